@@ -1,0 +1,117 @@
+//! Z-Y-X Euler angles and Euler rates (`REFERENCE.md` section 1, paper eqs. 6
+//! and 8).
+//!
+//! `R_GB = Rz(psi) Ry(theta) Rx(phi)`; the Euler rates follow from the body
+//! rates by `[phi', theta', psi'] = Q(phi, theta) [p, q, r]`.
+
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+
+/// Z-Y-X Euler angles of {B} in {G}, rad.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EulerAngles {
+    /// Roll about x of {B}, rad, in (-pi, pi].
+    pub phi: f64,
+    /// Pitch, rad, in [-pi/2, pi/2].
+    pub theta: f64,
+    /// Yaw about z of {G}, rad, in (-pi, pi].
+    pub psi: f64,
+}
+
+/// Time derivatives of the Z-Y-X Euler angles, rad/s.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EulerRates {
+    /// Roll rate, rad/s.
+    pub phi_dot: f64,
+    /// Pitch rate, rad/s.
+    pub theta_dot: f64,
+    /// Yaw rate, rad/s.
+    pub psi_dot: f64,
+}
+
+impl EulerAngles {
+    /// Extracts the angles from `R_GB` (paper eq. 6): `theta = -asin(R31)`,
+    /// `phi = atan2(R32, R33)`, `psi = atan2(R21, R11)`.
+    pub fn from_rotation(R_GB: &Matrix3<f64>) -> Self {
+        let s_theta = (-R_GB[(2, 0)]).clamp(-1.0, 1.0);
+        Self {
+            phi: R_GB[(2, 1)].atan2(R_GB[(2, 2)]),
+            theta: s_theta.asin(),
+            psi: R_GB[(1, 0)].atan2(R_GB[(0, 0)]),
+        }
+    }
+}
+
+/// `R_GB = Rz(psi) Ry(theta) Rx(phi)` as a unit quaternion.
+pub fn rotation_from_euler(e: &EulerAngles) -> UnitQuaternion<f64> {
+    let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), e.psi);
+    let ry = Rotation3::from_axis_angle(&Vector3::y_axis(), e.theta);
+    let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), e.phi);
+    UnitQuaternion::from_rotation_matrix(&(rz * ry * rx))
+}
+
+/// Euler rates from the body rates `w_GB_B = [p, q, r]` (paper eq. 8).
+/// Singular at `theta = +-pi/2`, where the Z-Y-X angles are undefined.
+pub fn euler_rates_from_body_rates(e: &EulerAngles, w_GB_B: &Vector3<f64>) -> EulerRates {
+    let (s_phi, c_phi) = e.phi.sin_cos();
+    let (s_theta, c_theta) = e.theta.sin_cos();
+    let (p, q, r) = (w_GB_B.x, w_GB_B.y, w_GB_B.z);
+    let t_theta = s_theta / c_theta;
+    EulerRates {
+        phi_dot: p + s_phi * t_theta * q + c_phi * t_theta * r,
+        theta_dot: c_phi * q - s_phi * r,
+        psi_dot: (s_phi * q + c_phi * r) / c_theta,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The explicit Z-Y-X composition agrees with nalgebra's roll-pitch-yaw
+        /// convention, and extraction inverts it away from the singularity.
+        #[test]
+        fn euler_round_trip(phi in -3.1f64..3.1, theta in -1.5f64..1.5, psi in -3.1f64..3.1) {
+            let e = EulerAngles { phi, theta, psi };
+            let q = rotation_from_euler(&e);
+            let q_na = UnitQuaternion::from_euler_angles(phi, theta, psi);
+            prop_assert!(q.angle_to(&q_na) < 1e-12);
+            let back = EulerAngles::from_rotation(q.to_rotation_matrix().matrix());
+            prop_assert!((back.phi - phi).abs() < 1e-9);
+            prop_assert!((back.theta - theta).abs() < 1e-9);
+            prop_assert!((back.psi - psi).abs() < 1e-9);
+        }
+
+        /// Q(phi, theta) agrees with a finite difference of the Euler angles
+        /// along a short rotation at constant body rate.
+        #[test]
+        fn euler_rates_match_finite_difference(
+            phi in -1.0f64..1.0, theta in -1.0f64..1.0, psi in -3.0f64..3.0,
+            p in -2.0f64..2.0, q in -2.0f64..2.0, r in -2.0f64..2.0,
+        ) {
+            let e = EulerAngles { phi, theta, psi };
+            let w = Vector3::new(p, q, r);
+            let h = 1e-6;
+            let R0 = rotation_from_euler(&e);
+            let plus = R0 * UnitQuaternion::from_scaled_axis(w * h);
+            let minus = R0 * UnitQuaternion::from_scaled_axis(-w * h);
+            let ep = EulerAngles::from_rotation(plus.to_rotation_matrix().matrix());
+            let em = EulerAngles::from_rotation(minus.to_rotation_matrix().matrix());
+            let rates = euler_rates_from_body_rates(&e, &w);
+            // Central difference: truncation ~h^2 |third derivative| plus
+            // rounding ~1e-16/h; both far below 1e-7 here.
+            let tol = 1e-7;
+            prop_assert!(((ep.phi - em.phi) / (2.0 * h) - rates.phi_dot).abs() < tol);
+            prop_assert!(((ep.theta - em.theta) / (2.0 * h) - rates.theta_dot).abs() < tol);
+            prop_assert!(((ep.psi - em.psi) / (2.0 * h) - rates.psi_dot).abs() < tol);
+        }
+    }
+
+    #[test]
+    fn level_rotation_is_identity() {
+        let q = rotation_from_euler(&EulerAngles::default());
+        assert_relative_eq!(q.to_rotation_matrix().matrix(), &Matrix3::identity());
+    }
+}

@@ -1,0 +1,149 @@
+//! The vehicle description exactly as it is written in TOML
+//! (`fixtures/vehicles/*.toml`). These types carry no guarantees: a
+//! [`crate::Vehicle`] is built from them only after validation.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole vehicle file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// Short name of the vehicle.
+    pub name: String,
+    /// Free text: where the numbers come from.
+    #[serde(default)]
+    pub description: String,
+    /// Structural parts that are neither motors nor propellers (`[[part]]`).
+    #[serde(rename = "part")]
+    pub parts: Vec<PartSpec>,
+    /// The four rotors (`[[rotor]]`), each a motor, a propeller and a joint.
+    #[serde(rename = "rotor")]
+    pub rotors: Vec<RotorSpec>,
+    /// Motor model shared by all rotors.
+    pub actuator: ActuatorSpec,
+}
+
+/// One rigid part: a shape, a mass and a position in {B}. Every part is
+/// axis-aligned with {B}; a shape's `axis` says which {B} axis its long or
+/// symmetry axis lies along.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartSpec {
+    /// Name, unique in the vehicle.
+    pub name: String,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of the part (its own centre of mass) in {B}, m.
+    pub position: [f64; 3],
+    /// Geometry; the inertia follows from it unless `inertia` is given.
+    pub shape: ShapeSpec,
+    /// Explicit principal inertia about the part's centre along the {B} axes
+    /// `[Ixx, Iyy, Izz]`, kg m^2. Overrides the inertia of the shape.
+    #[serde(default)]
+    pub inertia: Option<[f64; 3]>,
+    /// Acknowledgement that `inertia` breaks the triangle inequality (no mass
+    /// distribution can have it), with the reason it is kept anyway.
+    #[serde(default)]
+    pub non_physical_inertia: Option<String>,
+}
+
+/// The {B} axis a shape's axis lies along.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axis {
+    /// Along x of {B}.
+    X,
+    /// Along y of {B}.
+    Y,
+    /// Along z of {B}.
+    Z,
+}
+
+impl Axis {
+    /// Index of the axis (x = 0).
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+}
+
+/// Geometry of a part, all lengths in m.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// Solid cylinder of uniform density.
+    Cylinder {
+        /// Radius, m.
+        radius: f64,
+        /// Height along `axis`, m.
+        height: f64,
+        /// Symmetry axis.
+        axis: Axis,
+    },
+    /// Hollow tube of square section and uniform density.
+    SquareTube {
+        /// Length along `axis`, m.
+        length: f64,
+        /// Outer side of the square section, m.
+        side: f64,
+        /// Wall thickness, m (at most half the side).
+        wall: f64,
+        /// Long axis.
+        axis: Axis,
+    },
+    /// Solid box of uniform density.
+    Brick {
+        /// Edge lengths along x, y, z of {B}, m.
+        size: [f64; 3],
+    },
+    /// A point mass: no inertia about its own centre.
+    Point,
+}
+
+/// One rotor: motor, propeller and the propeller joint where its loads act.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorSpec {
+    /// Motor number, 1..=4 (front, right, rear, left).
+    pub index: u32,
+    /// Position of the propeller joint `P_i` in {B}, m: thrust and reaction
+    /// torque act here.
+    pub joint: [f64; 3],
+    /// Sign of the reaction torque about +z of {B}: -1 or +1.
+    pub reaction_sign: f64,
+    /// The motor body.
+    pub motor: PartSpec,
+    /// The propeller body (rigid, not spinning).
+    pub propeller: PartSpec,
+}
+
+/// Linear motor model `F = a v + b`, `M = c v + d` (paper eq. 19).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSpec {
+    /// Thrust coefficient, N/V.
+    pub a: f64,
+    /// Thrust constant, N.
+    pub b: f64,
+    /// Reaction torque coefficient, N m/V.
+    pub c: f64,
+    /// Reaction torque constant, N m.
+    pub d: f64,
+    /// Lowest motor voltage, V.
+    pub v_min: f64,
+    /// Highest motor voltage, V.
+    pub v_max: f64,
+}
+
+/// A payload: a point mass rigidly attached to the body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Position `l_o` of the payload in {B}, m.
+    pub position: [f64; 3],
+}

@@ -1,0 +1,40 @@
+//! The quadrotor as data, shared by every model.
+//!
+//! A [`Vehicle`] is read from TOML (`fixtures/vehicles/paper.toml` is the
+//! vehicle of `REFERENCE.md` section 2-3), validated once, and then gives the
+//! composite [`MassProperties`] about the body origin O, with or without a
+//! [`Payload`]. Both models build from the same validated parts, so the only
+//! thing they can disagree on is dynamics.
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use quadcog_vehicle::{Payload, Vehicle};
+//!
+//! let vehicle = Vehicle::paper();
+//! let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).unwrap();
+//! let mp = vehicle.mass_properties(Some(&payload));
+//! assert!((mp.mass - 1.81).abs() < 1e-12);
+//! assert!(mp.p_OC_B.z < 0.0); // the payload hangs below O
+//! ```
+//!
+//! Errors name the file and the field path on one line:
+//!
+//! ```
+//! use quadcog_vehicle::Vehicle;
+//! let text = quadcog_vehicle::PAPER_VEHICLE_TOML.replace("mass = 0.11304", "mass = -1.0");
+//! let err = Vehicle::from_toml_str(&text, "edited.toml").unwrap_err();
+//! assert_eq!(err.to_string(), "edited.toml: rotor[0].motor.mass: must be positive, got -1");
+//! ```
+#![allow(non_snake_case)]
+
+pub mod description;
+mod error;
+pub mod mass;
+mod toml_input;
+mod vehicle;
+
+pub use description::{ActuatorSpec, Axis, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec};
+pub use error::VehicleError;
+pub use mass::MassProperties;
+pub use toml_input::{TomlFieldError, from_toml_str};
+pub use vehicle::{Actuator, PAPER_VEHICLE_TOML, Part, PartRole, Payload, ROTOR_COUNT, Rotor, Vehicle};

@@ -1,0 +1,393 @@
+//! The validated vehicle: built once from a [`VehicleSpec`], after which every
+//! number is finite and physical.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+use crate::description::{ActuatorSpec, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec};
+use crate::error::VehicleError;
+use crate::mass::{MassAccumulator, MassProperties, satisfies_triangle_inequality, shape_principal_inertia};
+use crate::toml_input::from_toml_str;
+
+/// Number of rotors a vehicle has.
+pub const ROTOR_COUNT: usize = 4;
+
+/// What a part is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PartRole {
+    /// Centre body, frames and other structure.
+    Structure,
+    /// The motor of rotor `n` (1..=4).
+    Motor(usize),
+    /// The propeller of rotor `n` (1..=4).
+    Propeller(usize),
+}
+
+/// A validated rigid part.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    /// Name as written in the description.
+    pub name: String,
+    /// What the part is for.
+    pub role: PartRole,
+    /// Mass, kg (positive).
+    pub mass: f64,
+    /// Centre of mass P of the part, from O, in {B}, m.
+    pub p_OP_B: Vector3<f64>,
+    /// Geometry (axis-aligned with {B}).
+    pub shape: ShapeSpec,
+    /// Inertia about the part's centre P, in {B}, kg m^2 (diagonal: parts are
+    /// axis-aligned).
+    pub I_P_B: Matrix3<f64>,
+    /// Whether `I_P_B` came from an explicit value instead of the shape.
+    pub explicit_inertia: bool,
+}
+
+/// A validated rotor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rotor {
+    /// Motor number 1..=4.
+    pub index: usize,
+    /// Propeller joint `P_i` from O, in {B}, m.
+    pub p_OJ_B: Vector3<f64>,
+    /// Sign of the reaction torque about +z of {B} (-1 or +1).
+    pub reaction_sign: f64,
+}
+
+/// Linear motor model with voltage limits (paper eq. 19, REFERENCE.md
+/// section 3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    /// Thrust coefficient `a`, N/V (positive).
+    pub a: f64,
+    /// Thrust constant `b`, N.
+    pub b: f64,
+    /// Reaction torque coefficient `c`, N m/V.
+    pub c: f64,
+    /// Reaction torque constant `d`, N m.
+    pub d: f64,
+    /// Lowest voltage, V.
+    pub v_min: f64,
+    /// Highest voltage, V.
+    pub v_max: f64,
+}
+
+impl Actuator {
+    /// Thrust `F = a v + b`, N.
+    pub fn thrust(&self, volts: f64) -> f64 {
+        self.a * volts + self.b
+    }
+    /// Reaction torque magnitude `M = c v + d`, N m.
+    pub fn reaction(&self, volts: f64) -> f64 {
+        self.c * volts + self.d
+    }
+}
+
+/// A payload: a point mass rigidly attached to the body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Payload {
+    /// Mass `m_o`, kg (positive).
+    pub mass: f64,
+    /// Position `l_o` of the payload from O, in {B}, m.
+    pub p_OL_B: Vector3<f64>,
+}
+
+impl Payload {
+    /// Validates a payload; `origin` and `field` name where it came from in
+    /// error messages (e.g. the scenario file and `payload`).
+    pub fn from_spec(spec: &PayloadSpec, origin: &Path, field: &str) -> Result<Self, VehicleError> {
+        let v = Validator { origin };
+        v.positive(&format!("{field}.mass"), spec.mass)?;
+        v.finite3(&format!("{field}.position"), &spec.position)?;
+        Ok(Self { mass: spec.mass, p_OL_B: Vector3::from(spec.position) })
+    }
+
+    /// A payload from numbers, validated (the error names `payload`).
+    pub fn new(mass: f64, p_OL_B: Vector3<f64>) -> Result<Self, VehicleError> {
+        let spec = PayloadSpec { mass, position: p_OL_B.into() };
+        Self::from_spec(&spec, Path::new("<payload>"), "payload")
+    }
+}
+
+/// A validated vehicle description.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vehicle {
+    name: String,
+    origin: PathBuf,
+    parts: Vec<Part>,
+    rotors: [Rotor; ROTOR_COUNT],
+    actuator: Actuator,
+}
+
+impl Vehicle {
+    /// Reads and validates a vehicle file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, VehicleError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| VehicleError::Io { origin: path.to_owned(), source })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Parses and validates TOML text; `origin` labels it in error messages.
+    pub fn from_toml_str(text: &str, origin: impl AsRef<Path>) -> Result<Self, VehicleError> {
+        let origin = origin.as_ref();
+        let spec: VehicleSpec = from_toml_str(text).map_err(|e| VehicleError::Parse {
+            origin: origin.to_owned(),
+            field: e.field,
+            message: e.message,
+        })?;
+        Self::from_spec(&spec, origin)
+    }
+
+    /// The paper vehicle (`fixtures/vehicles/paper.toml`, compiled in).
+    pub fn paper() -> Self {
+        Self::from_toml_str(PAPER_VEHICLE_TOML, "fixtures/vehicles/paper.toml")
+            .expect("the shipped paper vehicle is valid (checked by a test)")
+    }
+
+    /// Validates a parsed description.
+    pub fn from_spec(spec: &VehicleSpec, origin: &Path) -> Result<Self, VehicleError> {
+        let v = Validator { origin };
+        if spec.name.trim().is_empty() {
+            return Err(v.invalid("name", "must not be empty"));
+        }
+        // Each part with the field path it was read from.
+        let mut parts: Vec<(Part, String)> = Vec::new();
+        for (i, part) in spec.parts.iter().enumerate() {
+            let field = format!("part[{i}]");
+            parts.push((v.part(&field, part, PartRole::Structure)?, field));
+        }
+        if spec.rotors.len() != ROTOR_COUNT {
+            return Err(v.invalid(
+                "rotor",
+                format!("expected {ROTOR_COUNT} rotors (indices 1..=4), found {}", spec.rotors.len()),
+            ));
+        }
+        let mut rotors: [Option<Rotor>; ROTOR_COUNT] = [None; ROTOR_COUNT];
+        for (i, rotor) in spec.rotors.iter().enumerate() {
+            let field = format!("rotor[{i}]");
+            let r = v.rotor(&field, rotor)?;
+            let slot = &mut rotors[r.index - 1];
+            if slot.is_some() {
+                return Err(
+                    v.invalid(&format!("{field}.index"), format!("duplicate motor index {}", r.index))
+                );
+            }
+            *slot = Some(r);
+            for (which, part, role) in [
+                ("motor", &rotor.motor, PartRole::Motor(r.index)),
+                ("propeller", &rotor.propeller, PartRole::Propeller(r.index)),
+            ] {
+                let field = format!("{field}.{which}");
+                parts.push((v.part(&field, part, role)?, field));
+            }
+        }
+        // Four rotors with no duplicate among indices 1..=4 cover every index.
+        let rotors = rotors.map(|r| r.expect("every index 1..=4 present"));
+        for (i, (part, field)) in parts.iter().enumerate() {
+            if parts[..i].iter().any(|(p, _)| p.name == part.name) {
+                return Err(
+                    v.invalid(&format!("{field}.name"), format!("duplicate part name {:?}", part.name))
+                );
+            }
+        }
+        let parts = parts.into_iter().map(|(part, _)| part).collect();
+        let actuator = v.actuator("actuator", &spec.actuator)?;
+        let vehicle = Self { name: spec.name.clone(), origin: origin.to_owned(), parts, rotors, actuator };
+        let eigen = SymmetricEigen::new(vehicle.mass_properties(None).I_C_B).eigenvalues;
+        if eigen.iter().any(|&e| e.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {
+            return Err(v.invalid(
+                "part",
+                format!("composite inertia about the CoG is not positive definite (eigenvalues {eigen:?})"),
+            ));
+        }
+        Ok(vehicle)
+    }
+
+    /// Name of the vehicle.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// File (or label) the vehicle was read from.
+    pub fn origin(&self) -> &Path {
+        &self.origin
+    }
+    /// Every part: structure, then motor and propeller of each rotor in file
+    /// order.
+    pub fn parts(&self) -> &[Part] {
+        &self.parts
+    }
+    /// The rotors, indexed by motor number minus one.
+    pub fn rotors(&self) -> &[Rotor; ROTOR_COUNT] {
+        &self.rotors
+    }
+    /// The motor model.
+    pub fn actuator(&self) -> &Actuator {
+        &self.actuator
+    }
+
+    /// Mean horizontal distance of the propeller joints from O, m: the `l` of
+    /// the mixer (REFERENCE.md section 4).
+    pub fn arm_length(&self) -> f64 {
+        self.rotors.iter().map(|r| r.p_OJ_B.xy().norm()).sum::<f64>() / ROTOR_COUNT as f64
+    }
+
+    /// Composite mass properties about O, with an optional payload.
+    pub fn mass_properties(&self, payload: Option<&Payload>) -> MassProperties {
+        let mut acc = MassAccumulator::default();
+        for part in &self.parts {
+            acc.add(part.mass, &part.p_OP_B, &part.I_P_B);
+        }
+        if let Some(payload) = payload {
+            acc.add(payload.mass, &payload.p_OL_B, &Matrix3::zeros());
+        }
+        acc.finish()
+    }
+}
+
+/// The shipped paper vehicle, compiled in so library users and tests need no
+/// working directory.
+pub const PAPER_VEHICLE_TOML: &str = include_str!("../../../fixtures/vehicles/paper.toml");
+
+struct Validator<'a> {
+    origin: &'a Path,
+}
+
+impl Validator<'_> {
+    fn invalid(&self, field: &str, problem: impl Into<String>) -> VehicleError {
+        VehicleError::Invalid {
+            origin: self.origin.to_owned(),
+            field: field.to_owned(),
+            problem: problem.into(),
+        }
+    }
+
+    fn finite(&self, field: &str, x: f64) -> Result<f64, VehicleError> {
+        if x.is_finite() { Ok(x) } else { Err(self.invalid(field, format!("must be finite, got {x}"))) }
+    }
+
+    fn positive(&self, field: &str, x: f64) -> Result<f64, VehicleError> {
+        self.finite(field, x)?;
+        if x > 0.0 { Ok(x) } else { Err(self.invalid(field, format!("must be positive, got {x}"))) }
+    }
+
+    fn finite3(&self, field: &str, x: &[f64; 3]) -> Result<Vector3<f64>, VehicleError> {
+        for (i, &xi) in x.iter().enumerate() {
+            self.finite(&format!("{field}[{i}]"), xi)?;
+        }
+        Ok(Vector3::from(*x))
+    }
+
+    fn shape(&self, field: &str, shape: &ShapeSpec) -> Result<(), VehicleError> {
+        match *shape {
+            ShapeSpec::Cylinder { radius, height, .. } => {
+                self.positive(&format!("{field}.radius"), radius)?;
+                self.positive(&format!("{field}.height"), height)?;
+            }
+            ShapeSpec::SquareTube { length, side, wall, .. } => {
+                self.positive(&format!("{field}.length"), length)?;
+                self.positive(&format!("{field}.side"), side)?;
+                self.positive(&format!("{field}.wall"), wall)?;
+                if wall > side / 2.0 {
+                    return Err(self.invalid(
+                        &format!("{field}.wall"),
+                        format!("wall {wall} m is thicker than half the side {side} m"),
+                    ));
+                }
+            }
+            ShapeSpec::Brick { size } => {
+                for (i, &s) in size.iter().enumerate() {
+                    self.positive(&format!("{field}.size[{i}]"), s)?;
+                }
+            }
+            ShapeSpec::Point => {}
+        }
+        Ok(())
+    }
+
+    fn part(&self, field: &str, spec: &PartSpec, role: PartRole) -> Result<Part, VehicleError> {
+        if spec.name.trim().is_empty() {
+            return Err(self.invalid(&format!("{field}.name"), "must not be empty"));
+        }
+        let mass = self.positive(&format!("{field}.mass"), spec.mass)?;
+        let p_OP_B = self.finite3(&format!("{field}.position"), &spec.position)?;
+        self.shape(&format!("{field}.shape"), &spec.shape)?;
+        let principal = match spec.inertia {
+            Some(inertia) => {
+                for (i, &x) in inertia.iter().enumerate() {
+                    let f = format!("{field}.inertia[{i}]");
+                    self.finite(&f, x)?;
+                    if x < 0.0 {
+                        return Err(self.invalid(&f, format!("must not be negative, got {x}")));
+                    }
+                }
+                inertia
+            }
+            None => shape_principal_inertia(&spec.shape, mass),
+        };
+        let physical = satisfies_triangle_inequality(&principal);
+        match (&spec.non_physical_inertia, physical) {
+            (None, false) => {
+                return Err(self.invalid(
+                    &format!("{field}.inertia"),
+                    format!(
+                        "principal inertia {principal:?} breaks the triangle inequality (no mass distribution has it); \
+                         set non_physical_inertia = \"<reason>\" to keep it anyway"
+                    ),
+                ));
+            }
+            (Some(reason), _) if reason.trim().is_empty() => {
+                return Err(
+                    self.invalid(&format!("{field}.non_physical_inertia"), "the reason must not be empty")
+                );
+            }
+            (Some(_), true) => {
+                return Err(self.invalid(
+                    &format!("{field}.non_physical_inertia"),
+                    "acknowledged, but the inertia satisfies the triangle inequality: remove the acknowledgement",
+                ));
+            }
+            _ => {}
+        }
+        Ok(Part {
+            name: spec.name.clone(),
+            role,
+            mass,
+            p_OP_B,
+            shape: spec.shape.clone(),
+            I_P_B: Matrix3::from_diagonal(&Vector3::from(principal)),
+            explicit_inertia: spec.inertia.is_some(),
+        })
+    }
+
+    fn rotor(&self, field: &str, spec: &RotorSpec) -> Result<Rotor, VehicleError> {
+        let index = spec.index as usize;
+        if !(1..=ROTOR_COUNT).contains(&index) {
+            return Err(self.invalid(&format!("{field}.index"), format!("must be 1..=4, got {}", spec.index)));
+        }
+        let p_OJ_B = self.finite3(&format!("{field}.joint"), &spec.joint)?;
+        if spec.reaction_sign != 1.0 && spec.reaction_sign != -1.0 {
+            return Err(self.invalid(
+                &format!("{field}.reaction_sign"),
+                format!("must be -1 or +1, got {}", spec.reaction_sign),
+            ));
+        }
+        Ok(Rotor { index, p_OJ_B, reaction_sign: spec.reaction_sign })
+    }
+
+    fn actuator(&self, field: &str, spec: &ActuatorSpec) -> Result<Actuator, VehicleError> {
+        let a = self.positive(&format!("{field}.a"), spec.a)?;
+        let b = self.finite(&format!("{field}.b"), spec.b)?;
+        let c = self.finite(&format!("{field}.c"), spec.c)?;
+        let d = self.finite(&format!("{field}.d"), spec.d)?;
+        let v_min = self.finite(&format!("{field}.v_min"), spec.v_min)?;
+        let v_max = self.finite(&format!("{field}.v_max"), spec.v_max)?;
+        if v_max <= v_min {
+            return Err(
+                self.invalid(&format!("{field}.v_max"), format!("must exceed v_min = {v_min}, got {v_max}"))
+            );
+        }
+        Ok(Actuator { a, b, c, d, v_min, v_max })
+    }
+}

@@ -1,0 +1,98 @@
+//! Composite mass properties against the paper's tables and first principles.
+
+use approx::assert_relative_eq;
+use nalgebra::{Matrix3, Vector3};
+use proptest::prelude::*;
+use quadcog_vehicle::mass::point_inertia;
+use quadcog_vehicle::{Payload, Vehicle, VehicleSpec, from_toml_str};
+
+/// Paper Table IV totals: Ixx = Iyy = 0.0222, Izz = 0.0510 kg m^2. The paper
+/// leaves out the propellers and the motors' own inertia; REFERENCE.md
+/// section 2 says the parts reproduce the table to about 1 %.
+const TABLE_IV_RELATIVE: f64 = 0.01;
+/// Paper eq. 12 ignores that the unloaded CoG is 0.15 mm above O
+/// (propellers at z = +0.02); the issue allows 0.2 mm.
+const EQ12_ABS_M: f64 = 2e-4;
+/// Summation of eleven terms in another order: a few ulps of the largest
+/// term, relative.
+const REORDER_RELATIVE: f64 = 1e-13;
+
+#[test]
+fn unloaded_vehicle_matches_table_iv() {
+    let mp = Vehicle::paper().mass_properties(None);
+    assert_relative_eq!(mp.mass, 1.61, max_relative = 1e-12);
+    for (i, paper) in [0.0222, 0.0222, 0.0510].into_iter().enumerate() {
+        let ours = mp.I_O_B[(i, i)];
+        assert!((ours - paper).abs() / paper < TABLE_IV_RELATIVE, "axis {i}: {ours} vs Table IV {paper}");
+    }
+    // Unloaded CoG: 4 propellers x 3 g at z = +0.02 m over 1.61 kg.
+    assert_relative_eq!(mp.p_OC_B, Vector3::new(0.0, 0.0, 4.0 * 0.003 * 0.02 / 1.61), epsilon = 1e-15);
+    // Ixx and Iyy differ (all propellers lie along x) on purpose.
+    assert!(mp.I_O_B[(1, 1)] > mp.I_O_B[(0, 0)]);
+}
+
+#[test]
+fn paper_payloads_match_eq_12() {
+    let vehicle = Vehicle::paper();
+    for (m_o, l_o) in [
+        (0.1, Vector3::new(0.02, 0.0, -0.15)),
+        (0.2, Vector3::new(0.02, 0.0, -0.15)),
+        (0.2, Vector3::new(0.02, 0.03, -0.15)),
+    ] {
+        let payload = Payload::new(m_o, l_o).unwrap();
+        let mp = vehicle.mass_properties(Some(&payload));
+        let eq12 = l_o * m_o / (1.61 + m_o);
+        assert!(
+            (mp.p_OC_B - eq12).amax() < EQ12_ABS_M,
+            "m_o = {m_o}: r_G {mp_r:?} vs eq. 12 {eq12:?}",
+            mp_r = mp.p_OC_B
+        );
+    }
+}
+
+#[test]
+fn inertia_about_cog_and_origin_are_consistent() {
+    let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).unwrap();
+    let mp = Vehicle::paper().mass_properties(Some(&payload));
+    let back = mp.I_C_B + point_inertia(&mp.p_OC_B) * mp.mass;
+    assert_relative_eq!(back, mp.I_O_B, max_relative = 1e-14);
+    // A lateral payload gives real products of inertia about O.
+    assert!(mp.I_O_B[(0, 1)].abs() > 1e-5 && mp.I_O_B[(1, 2)].abs() > 1e-4);
+    assert_eq!(mp.I_O_B, mp.I_O_B.transpose());
+}
+
+fn reversed(spec: &VehicleSpec) -> VehicleSpec {
+    let mut s = spec.clone();
+    s.parts.reverse();
+    s.rotors.reverse();
+    s
+}
+
+proptest! {
+    /// A payload adds exactly m_o (|l|^2 E - l l^T) to the inertia about O.
+    #[test]
+    fn payload_adds_point_inertia(m_o in 0.001f64..1.0, x in -0.3f64..0.3, y in -0.3f64..0.3, z in -0.3f64..0.3) {
+        let vehicle = Vehicle::paper();
+        let l = Vector3::new(x, y, z);
+        let bare = vehicle.mass_properties(None);
+        let loaded = vehicle.mass_properties(Some(&Payload::new(m_o, l).unwrap()));
+        let added: Matrix3<f64> = loaded.I_O_B - bare.I_O_B;
+        let expected = (Matrix3::identity() * l.norm_squared() - l * l.transpose()) * m_o;
+        // The difference of two sums of order 0.05 loses about 1e-17 absolute.
+        prop_assert!((added - expected).amax() < 1e-15, "{added} vs {expected}");
+        prop_assert!((loaded.mass - bare.mass - m_o).abs() < 1e-15);
+    }
+
+    /// The composite does not depend on the order in which parts are listed.
+    #[test]
+    fn order_independent(m_o in 0.001f64..1.0, x in -0.3f64..0.3, y in -0.3f64..0.3, z in -0.3f64..0.3) {
+        let spec: VehicleSpec = from_toml_str(quadcog_vehicle::PAPER_VEHICLE_TOML).unwrap();
+        let a = Vehicle::from_spec(&spec, "a".as_ref()).unwrap();
+        let b = Vehicle::from_spec(&reversed(&spec), "b".as_ref()).unwrap();
+        let p = Payload::new(m_o, Vector3::new(x, y, z)).unwrap();
+        let (ma, mb) = (a.mass_properties(Some(&p)), b.mass_properties(Some(&p)));
+        prop_assert!((ma.mass - mb.mass).abs() <= REORDER_RELATIVE * ma.mass);
+        prop_assert!((ma.p_OC_B - mb.p_OC_B).amax() <= REORDER_RELATIVE);
+        prop_assert!((ma.I_O_B - mb.I_O_B).amax() <= REORDER_RELATIVE * ma.I_O_B.amax());
+    }
+}

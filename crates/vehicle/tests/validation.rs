@@ -1,0 +1,152 @@
+//! Every class of bad vehicle description gets one error that names the file
+//! and the field path, never a panic.
+
+use quadcog_vehicle::{PAPER_VEHICLE_TOML, Payload, Vehicle, VehicleError};
+
+fn edited(from: &str, to: &str) -> String {
+    assert!(PAPER_VEHICLE_TOML.contains(from), "fixture has no {from:?}");
+    PAPER_VEHICLE_TOML.replacen(from, to, 1)
+}
+
+/// Parses `text` and returns the one-line message and field path.
+fn error_of(text: &str) -> (String, String) {
+    let err = Vehicle::from_toml_str(text, "bad.toml").expect_err("must be rejected");
+    let message = err.to_string();
+    assert!(!message.contains('\n'), "error spans lines: {message}");
+    assert!(message.starts_with("bad.toml: "), "error does not name the file: {message}");
+    (message, err.field().unwrap_or_default().to_owned())
+}
+
+#[test]
+fn paper_vehicle_is_valid_and_fixture_on_disk_matches() {
+    let v = Vehicle::paper();
+    assert_eq!(v.parts().len(), 11);
+    let from_disk =
+        Vehicle::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/vehicles/paper.toml")).unwrap();
+    assert_eq!(from_disk.parts(), v.parts());
+}
+
+#[test]
+fn unknown_field() {
+    let (msg, field) = error_of(&edited("name = \"frame-x\"", "name = \"frame-x\"\ncolour = \"red\""));
+    assert_eq!(field, "part[1].colour");
+    assert!(msg.contains("unknown field `colour`"), "{msg}");
+}
+
+#[test]
+fn missing_field() {
+    let (msg, field) = error_of(&edited("v_max = 11.1\n", ""));
+    assert_eq!(field, "actuator");
+    assert!(msg.contains("missing field `v_max`"), "{msg}");
+}
+
+#[test]
+fn mistyped_field() {
+    let (msg, field) = error_of(&edited("a = 0.8", "a = \"0.8\""));
+    assert_eq!(field, "actuator.a");
+    assert!(msg.contains("line"), "{msg}");
+}
+
+#[test]
+fn malformed_toml() {
+    let (msg, field) = error_of("name = ");
+    assert_eq!(field, ".");
+    assert!(msg.contains("line 1"), "{msg}");
+}
+
+#[test]
+fn non_finite_numbers() {
+    let (_, field) = error_of(&edited("mass = 1.09832", "mass = nan"));
+    assert_eq!(field, "part[0].mass");
+    let (_, field) = error_of(&edited("joint = [0.0, -0.285, 0.02]", "joint = [0.0, -inf, 0.02]"));
+    assert_eq!(field, "rotor[1].joint[1]");
+    let (_, field) = error_of(&edited("c = 0.016", "c = inf"));
+    assert_eq!(field, "actuator.c");
+}
+
+#[test]
+fn non_positive_mass_and_dimensions() {
+    let (_, field) = error_of(&edited("mass = 0.02376", "mass = 0.0"));
+    assert_eq!(field, "part[1].mass");
+    let (_, field) = error_of(&edited("radius = 0.015", "radius = -0.015"));
+    assert_eq!(field, "rotor[0].motor.shape.radius");
+    let (_, field) = error_of(&edited("size = [0.25, 0.02, 0.002]", "size = [0.25, 0.0, 0.002]"));
+    assert_eq!(field, "rotor[0].propeller.shape.size[1]");
+    let (_, field) = error_of(&edited("length = 0.66", "length = 0.0"));
+    assert_eq!(field, "part[1].shape.length");
+}
+
+#[test]
+fn tube_wall_thicker_than_half_side() {
+    let (msg, field) = error_of(&edited("wall = 0.001", "wall = 0.006"));
+    assert_eq!(field, "part[1].shape.wall");
+    assert!(msg.contains("thicker than half"), "{msg}");
+    // Exactly half is a solid bar: allowed.
+    Vehicle::from_toml_str(&edited("wall = 0.001", "wall = 0.005"), "ok.toml").unwrap();
+}
+
+#[test]
+fn duplicate_and_missing_motor_indices() {
+    let (msg, field) = error_of(&edited("index = 2", "index = 1"));
+    assert_eq!(field, "rotor[1].index");
+    assert!(msg.contains("duplicate motor index 1"), "{msg}");
+    let (_, field) = error_of(&edited("index = 4", "index = 5"));
+    assert_eq!(field, "rotor[3].index");
+    let three: String = {
+        let at = PAPER_VEHICLE_TOML.find("[[rotor]]\nindex = 4").unwrap();
+        let end = PAPER_VEHICLE_TOML[at..].find("[actuator]").unwrap() + at;
+        format!("{}{}", &PAPER_VEHICLE_TOML[..at], &PAPER_VEHICLE_TOML[end..])
+    };
+    let (msg, field) = error_of(&three);
+    assert_eq!(field, "rotor");
+    assert!(msg.contains("found 3"), "{msg}");
+}
+
+#[test]
+fn bad_reaction_sign_and_voltage_range() {
+    let (_, field) = error_of(&edited("reaction_sign = -1.0", "reaction_sign = 0.5"));
+    assert_eq!(field, "rotor[0].reaction_sign");
+    let (_, field) = error_of(&edited("v_max = 11.1", "v_max = -1.0"));
+    assert_eq!(field, "actuator.v_max");
+    let (_, field) = error_of(&edited("a = 0.8", "a = 0.0"));
+    assert_eq!(field, "actuator.a");
+}
+
+#[test]
+fn non_physical_inertia_needs_acknowledgement() {
+    let at = PAPER_VEHICLE_TOML.find("non_physical_inertia").unwrap();
+    let end = PAPER_VEHICLE_TOML[at..].find("\n\n").unwrap() + at;
+    let unacknowledged = format!("{}{}", &PAPER_VEHICLE_TOML[..at], &PAPER_VEHICLE_TOML[end..]);
+    let (msg, field) = error_of(&unacknowledged);
+    assert_eq!(field, "part[0].inertia");
+    assert!(msg.contains("triangle inequality"), "{msg}");
+    // A stale acknowledgement (physical inertia) is refused too.
+    let (_, field) =
+        error_of(&edited("inertia = [0.00248, 0.00248, 0.01157]", "inertia = [0.003, 0.003, 0.005]"));
+    assert_eq!(field, "part[0].non_physical_inertia");
+    let (_, field) =
+        error_of(&edited("inertia = [0.00248, 0.00248, 0.01157]", "inertia = [0.003, -0.003, 0.005]"));
+    assert_eq!(field, "part[0].inertia[1]");
+}
+
+#[test]
+fn duplicate_part_names() {
+    let (msg, field) = error_of(&edited("name = \"frame-y\"", "name = \"frame-x\""));
+    assert_eq!(field, "part[2].name");
+    assert!(msg.contains("duplicate part name"), "{msg}");
+}
+
+#[test]
+fn payload_validation() {
+    let err = Payload::new(0.1, nalgebra::Vector3::new(0.0, f64::NAN, 0.0)).unwrap_err();
+    assert_eq!(err.field(), Some("payload.position[1]"));
+    let err = Payload::new(-0.1, nalgebra::Vector3::zeros()).unwrap_err();
+    assert!(matches!(err, VehicleError::Invalid { .. }));
+    assert_eq!(err.to_string(), "<payload>: payload.mass: must be positive, got -0.1");
+}
+
+#[test]
+fn missing_file_is_an_io_error_naming_the_file() {
+    let err = Vehicle::load("/nonexistent/vehicle.toml").unwrap_err();
+    assert!(err.to_string().starts_with("/nonexistent/vehicle.toml: cannot read"), "{err}");
+}
