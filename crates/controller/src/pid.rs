@@ -1,0 +1,318 @@
+//! The PID channels, the tilt-compensated altitude law and the mixer.
+
+use std::f64::consts::PI;
+
+use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, STANDARD_GRAVITY};
+use quadcog_vehicle::{Actuator, Vehicle};
+
+use crate::reference::Reference;
+
+/// Gains of one PID channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidGains {
+    /// Proportional gain (output unit per error unit).
+    pub kp: f64,
+    /// Integral gain (output unit per error unit and second).
+    pub ki: f64,
+    /// Derivative gain on the measured rate (output unit per rate unit).
+    pub kd: f64,
+}
+
+/// Gains of the four channels; the default is the paper's Table V.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    /// Altitude: N per m.
+    pub altitude: PidGains,
+    /// Roll: N m per rad.
+    pub roll: PidGains,
+    /// Pitch: N m per rad.
+    pub pitch: PidGains,
+    /// Yaw: N m per rad.
+    pub yaw: PidGains,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Self {
+            altitude: PidGains { kp: 3.0, kd: 0.6, ki: 0.45 },
+            roll: PidGains { kp: 0.5, kd: 0.1, ki: 0.075 },
+            pitch: PidGains { kp: 0.5, kd: 0.1, ki: 0.075 },
+            yaw: PidGains { kp: 5.0, kd: 1.0, ki: 0.75 },
+        }
+    }
+}
+
+/// Everything the controller knows about the vehicle and its environment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerConfig {
+    /// Controller period `Ts`, s.
+    pub ts: f64,
+    /// PID gains.
+    pub gains: Gains,
+    /// Mass the altitude law compensates, kg (the vehicle without payload).
+    pub nominal_mass: f64,
+    /// Gravity the altitude law compensates, m/s^2.
+    pub gravity: f64,
+    /// Arm length `l` of the mixer, m.
+    pub arm_length: f64,
+    /// Motor model: the mixer's `k = c / a` and the voltage clamps.
+    pub actuator: Actuator,
+}
+
+impl ControllerConfig {
+    /// The paper's controller for `vehicle`: Table V gains, `Ts = 1 ms`,
+    /// `m_nom` the vehicle without payload (1.61 kg for the paper vehicle).
+    pub fn paper(vehicle: &Vehicle) -> Self {
+        Self {
+            ts: 1e-3,
+            gains: Gains::default(),
+            nominal_mass: vehicle.mass_properties(None).mass,
+            gravity: STANDARD_GRAVITY,
+            arm_length: vehicle.arm_length(),
+            actuator: *vehicle.actuator(),
+        }
+    }
+}
+
+/// A controller configuration that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("controller.{field}: {problem}")]
+pub struct ControllerError {
+    /// Name of the offending field, e.g. `gains.roll.kp`.
+    pub field: String,
+    /// What is wrong.
+    pub problem: String,
+}
+
+/// What the controller senses of the body origin O.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Measurement {
+    /// Altitude of O, m.
+    pub z: f64,
+    /// Rate of the altitude in {G}, m/s.
+    pub z_dot: f64,
+    /// Roll, pitch, yaw, rad.
+    pub euler: quadcog_plant::EulerAngles,
+    /// Euler angle rates, rad/s.
+    pub euler_rates: quadcog_plant::EulerRates,
+}
+
+impl From<&BodyState> for Measurement {
+    fn from(s: &BodyState) -> Self {
+        Self { z: s.p_GO_G.z, z_dot: s.v_GO_G().z, euler: s.euler(), euler_rates: s.euler_rates() }
+    }
+}
+
+/// Collective thrust and moments the PID channels ask for, before mixing.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Demand {
+    /// Collective thrust, N.
+    pub thrust: f64,
+    /// Roll moment, N m.
+    pub tau_x: f64,
+    /// Pitch moment, N m.
+    pub tau_y: f64,
+    /// Yaw moment, N m.
+    pub tau_z: f64,
+}
+
+/// One tick's result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlOutput {
+    /// What the channels asked for.
+    pub demand: Demand,
+    /// Clamped motor voltages, V.
+    pub volts: [f64; MOTOR_COUNT],
+    /// Applied thrusts and reaction torques, recomputed from `volts`.
+    pub loads: MotorLoads,
+    /// True when any voltage hit a limit this tick.
+    pub saturated: bool,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Integrators {
+    z: f64,
+    phi: f64,
+    theta: f64,
+    psi: f64,
+}
+
+/// The discrete controller. Build with [`Controller::new`].
+#[derive(Debug, Clone)]
+pub struct Controller {
+    config: ControllerConfig,
+    integrals: Integrators,
+}
+
+/// Wraps an angle to (-pi, pi].
+fn wrap_angle(a: f64) -> f64 {
+    let w = a - 2.0 * PI * ((a + PI) / (2.0 * PI)).floor();
+    if w <= -PI { w + 2.0 * PI } else { w }
+}
+
+impl Controller {
+    /// Validates `config` and starts with zero integrators.
+    pub fn new(config: ControllerConfig) -> Result<Self, ControllerError> {
+        let bad = |field: &str, problem: String| ControllerError { field: field.to_owned(), problem };
+        let positive = |field: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(field, format!("must be positive and finite, got {x}")))
+            }
+        };
+        positive("ts", config.ts)?;
+        positive("nominal_mass", config.nominal_mass)?;
+        positive("arm_length", config.arm_length)?;
+        if !config.gravity.is_finite() {
+            return Err(bad("gravity", format!("must be finite, got {}", config.gravity)));
+        }
+        let g = &config.gains;
+        for (name, gains) in [("altitude", g.altitude), ("roll", g.roll), ("pitch", g.pitch), ("yaw", g.yaw)]
+        {
+            for (k, x) in [("kp", gains.kp), ("ki", gains.ki), ("kd", gains.kd)] {
+                if !x.is_finite() {
+                    return Err(bad(&format!("gains.{name}.{k}"), format!("must be finite, got {x}")));
+                }
+            }
+        }
+        positive("actuator.a", config.actuator.a)?;
+        Ok(Self { config, integrals: Integrators::default() })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    /// Clears the integrators.
+    pub fn reset(&mut self) {
+        self.integrals = Integrators::default();
+    }
+
+    /// One controller tick.
+    pub fn tick(&mut self, reference: &Reference, m: &Measurement) -> ControlOutput {
+        let c = &self.config;
+        let ts = c.ts;
+        let pid = |gains: &PidGains, integral: &mut f64, error: f64, rate: f64| {
+            *integral += error * ts;
+            gains.kp * error + gains.ki * *integral - gains.kd * rate
+        };
+        let i = &mut self.integrals;
+        let e = &m.euler;
+        let r = &m.euler_rates;
+        let out_z = pid(&c.gains.altitude, &mut i.z, reference.z - m.z, m.z_dot);
+        let demand = Demand {
+            thrust: (c.nominal_mass * c.gravity + out_z) / (e.phi.cos() * e.theta.cos()),
+            tau_x: pid(&c.gains.roll, &mut i.phi, reference.phi - e.phi, r.phi_dot),
+            tau_y: pid(&c.gains.pitch, &mut i.theta, reference.theta - e.theta, r.theta_dot),
+            tau_z: pid(&c.gains.yaw, &mut i.psi, wrap_angle(reference.psi - e.psi), r.psi_dot),
+        };
+        self.mix(&demand)
+    }
+
+    /// The mixer, the voltage clamp and the actuator model.
+    pub fn mix(&self, d: &Demand) -> ControlOutput {
+        let c = &self.config;
+        let a = &c.actuator;
+        let k = a.c / a.a;
+        let (quarter, roll, pitch, yaw) = (
+            d.thrust / 4.0,
+            d.tau_x / (2.0 * c.arm_length),
+            d.tau_y / (2.0 * c.arm_length),
+            d.tau_z / (4.0 * k),
+        );
+        let wanted =
+            [quarter - pitch - yaw, quarter - roll + yaw, quarter + pitch - yaw, quarter + roll + yaw];
+        let mut saturated = false;
+        let volts = wanted.map(|f| {
+            let v = (f - a.b) / a.a;
+            // A NaN demand maps to the lower limit rather than propagating.
+            let clamped = if v.is_nan() { a.v_min } else { v.clamp(a.v_min, a.v_max) };
+            saturated |= clamped != v;
+            clamped
+        });
+        ControlOutput {
+            demand: *d,
+            volts,
+            loads: MotorLoads { thrust: volts.map(|v| a.thrust(v)), reaction: volts.map(|v| a.reaction(v)) },
+            saturated,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn controller() -> Controller {
+        Controller::new(ControllerConfig::paper(&Vehicle::paper())).unwrap()
+    }
+
+    proptest! {
+        /// Away from the clamps the mixer is the exact inverse of the rotor
+        /// moment equations of REFERENCE.md section 3.
+        #[test]
+        fn mixer_inverts_the_moment_equations(t in 8.0f64..24.0, tx in -0.3f64..0.3, ty in -0.3f64..0.3, tz in -0.05f64..0.05) {
+            let c = controller();
+            let out = c.mix(&Demand { thrust: t, tau_x: tx, tau_y: ty, tau_z: tz });
+            prop_assert!(!out.saturated);
+            let (f, m) = (out.loads.thrust, out.loads.reaction);
+            let l = 0.285;
+            prop_assert!((f.iter().sum::<f64>() - t).abs() < 1e-12);
+            prop_assert!((l * (f[3] - f[1]) - tx).abs() < 1e-12);
+            prop_assert!((l * (f[2] - f[0]) - ty).abs() < 1e-12);
+            prop_assert!((m[1] + m[3] - m[0] - m[2] - tz).abs() < 1e-12);
+        }
+
+        #[test]
+        fn wrap_angle_lands_in_half_open_interval(a in -100.0f64..100.0) {
+            let w = wrap_angle(a);
+            prop_assert!(w > -PI && w <= PI);
+            prop_assert!(((a - w) / (2.0 * PI)).round() * 2.0 * PI - (a - w) < 1e-9);
+        }
+    }
+
+    #[test]
+    fn clamps_and_recomputes() {
+        let c = controller();
+        let out = c.mix(&Demand { thrust: 100.0, tau_x: 0.0, tau_y: 0.0, tau_z: 0.0 });
+        assert!(out.saturated);
+        assert_eq!(out.volts, [11.1; 4]);
+        assert_eq!(out.loads.thrust, [0.8 * 11.1; 4]);
+        let out = c.mix(&Demand { thrust: -5.0, ..Demand::default() });
+        assert_eq!(out.volts, [0.0; 4]);
+        let out = c.mix(&Demand { thrust: f64::NAN, ..Demand::default() });
+        assert_eq!(out.volts, [0.0; 4]);
+    }
+
+    #[test]
+    fn pi_wraps_to_plus_pi() {
+        assert_eq!(wrap_angle(PI), PI);
+        assert_eq!(wrap_angle(-PI), PI);
+        assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn integral_uses_current_error_and_derivative_the_measured_rate() {
+        let mut c = controller();
+        let m =
+            Measurement { z: 0.0, z_dot: 0.5, euler: Default::default(), euler_rates: Default::default() };
+        let out = c.tick(&Reference { z: 1.0, ..Reference::default() }, &m);
+        // e = 1: kp 3 + ki 0.45 * (1 * 0.001) - kd 0.6 * 0.5
+        let expected = 1.61 * 9.81 + 3.0 + 0.45e-3 - 0.3;
+        assert!((out.demand.thrust - expected).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rejects_bad_config() {
+        let mut config = ControllerConfig::paper(&Vehicle::paper());
+        config.gains.roll.kd = f64::NAN;
+        let err = Controller::new(config).unwrap_err();
+        assert_eq!(err.to_string(), "controller.gains.roll.kd: must be finite, got NaN");
+        config = ControllerConfig::paper(&Vehicle::paper());
+        config.ts = 0.0;
+        assert_eq!(Controller::new(config).unwrap_err().field, "ts");
+    }
+}
