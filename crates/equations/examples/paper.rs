@@ -1,0 +1,46 @@
+//! Prints the composite mass properties of the paper vehicle with the 0.2 kg
+//! payload and one simulated second of the closed loop.
+//!
+//! `cargo run --release -p quadcog-equations --example paper`
+
+use nalgebra::Vector3;
+use quadcog_controller::{Controller, ControllerConfig, Measurement, ReferenceSchedule};
+use quadcog_equations::{EquationModel, EquationOptions};
+use quadcog_plant::Plant;
+use quadcog_vehicle::{Payload, Vehicle};
+
+fn main() {
+    let vehicle = Vehicle::paper();
+    let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).expect("valid payload");
+    let mp = vehicle.mass_properties(Some(&payload));
+    println!("vehicle {} with a 0.2 kg payload at (0.02, 0, -0.15) m", vehicle.name());
+    println!("  mass        {:.6} kg", mp.mass);
+    println!("  r_G (p_OC_B) [{:+.6e}, {:+.6e}, {:+.6e}] m", mp.p_OC_B.x, mp.p_OC_B.y, mp.p_OC_B.z);
+    for (label, inertia) in [("I_O_B (about O)", &mp.I_O_B), ("I_C_B (about the CoG)", &mp.I_C_B)] {
+        println!("  {label}, kg m^2:");
+        for row in inertia.row_iter() {
+            println!("    [{:+.6e}, {:+.6e}, {:+.6e}]", row[0], row[1], row[2]);
+        }
+    }
+
+    let mut model = EquationModel::new(&vehicle, Some(&payload), EquationOptions::default());
+    let mut controller = Controller::new(ControllerConfig::paper(&vehicle)).expect("paper controller");
+    let schedule = ReferenceSchedule::paper();
+    println!("{:>6} {:>12} {:>12} {:>12} {:>12}", "t (s)", "z (m)", "phi (rad)", "theta (rad)", "psi (rad)");
+    for k in 0..=1000u64 {
+        let state = model.state();
+        let out = controller.tick(&schedule.at(k), &Measurement::from(&state));
+        if k % 100 == 0 {
+            let e = state.euler();
+            println!(
+                "{:6.3} {:12.4e} {:12.4e} {:12.4e} {:12.4e}",
+                k as f64 * 1e-3,
+                state.p_GO_G.z,
+                e.phi,
+                e.theta,
+                e.psi
+            );
+        }
+        model.advance(&out.loads, 1e-3);
+    }
+}
