@@ -43,7 +43,7 @@
 //!
 //! # Integration
 //!
-//! [`EquationModel::advance`] takes `rk4_steps` classical fourth-order
+//! `Plant::advance` of [`EquationModel`] takes `rk4_steps` classical fourth-order
 //! Runge-Kutta steps over one controller interval (loads held constant), and
 //! renormalises the quaternion after each step. The tests bound its error
 //! against an adaptive Dormand-Prince 8(5,3) reference.
