@@ -1,0 +1,422 @@
+//! The rapier world of one vehicle, its loads, its sensing, and the
+//! [`Plant`] implementation.
+
+use std::num::NonZeroUsize;
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, Plant, STANDARD_GRAVITY};
+use quadcog_vehicle::mass::MassAccumulator;
+use quadcog_vehicle::{MassProperties, PartRole, Payload, Vehicle};
+use rapier3d_f64::prelude::*;
+
+use crate::convert::{mat_to_na, rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
+use crate::parts::{part_colliders, point_mass_collider};
+
+/// How the vehicle is put together in rapier.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Assembly {
+    /// Every part its own rigid body, welded by reduced-coordinate multibody
+    /// fixed joints: the analogue of the paper's SimMechanics model.
+    Welded,
+    /// One rigid body carrying every part as a collider; rapier aggregates
+    /// the mass properties.
+    Compound,
+}
+
+impl Assembly {
+    /// Lower-case name (`welded`, `compound`), used in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            Assembly::Welded => "welded",
+            Assembly::Compound => "compound",
+        }
+    }
+}
+
+/// Engine settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MultibodyOptions {
+    /// Which assembly to build.
+    pub assembly: Assembly,
+    /// Longest engine step, s. Each interval passed to [`Plant::advance`] is
+    /// split into the fewest equal steps no longer than this.
+    pub max_engine_dt: f64,
+    /// rapier's `num_solver_iterations`: substeps per engine step.
+    pub substeps: NonZeroUsize,
+    /// Gravitational acceleration along -z of {G}, m/s^2.
+    pub gravity: f64,
+}
+
+impl MultibodyOptions {
+    /// Default settings for `assembly` (see the crate docs for the
+    /// measurements behind them).
+    pub fn new(assembly: Assembly) -> Self {
+        let max_engine_dt = match assembly {
+            Assembly::Compound => DEFAULT_COMPOUND_DT,
+            Assembly::Welded => DEFAULT_WELDED_DT,
+        };
+        let substeps = match assembly {
+            Assembly::Compound => DEFAULT_COMPOUND_SUBSTEPS,
+            // More than one substep makes forces on multibody links ~10x less
+            // accurate (rapier-notes.md; measured in docs/multibody.md).
+            Assembly::Welded => NonZeroUsize::MIN,
+        };
+        Self { assembly, max_engine_dt, substeps, gravity: STANDARD_GRAVITY }
+    }
+}
+
+/// Default engine step of the compound assembly, s.
+pub const DEFAULT_COMPOUND_DT: f64 = 1e-4;
+/// Default substeps of the compound assembly: four substeps quarter the
+/// integrator error at almost no cost for a single body.
+pub const DEFAULT_COMPOUND_SUBSTEPS: NonZeroUsize = NonZeroUsize::new(4).unwrap();
+/// Default engine step of the welded assembly, s.
+pub const DEFAULT_WELDED_DT: f64 = 1e-4;
+
+/// Engine settings that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("multibody.{field}: {problem}")]
+pub struct MultibodyError {
+    /// The offending option.
+    pub field: &'static str,
+    /// What is wrong.
+    pub problem: String,
+}
+
+/// Which rapier bodies make up the vehicle.
+#[derive(Debug, Clone)]
+enum Bodies {
+    Compound {
+        body: RigidBodyHandle,
+    },
+    Welded {
+        /// Massless root (see the crate docs).
+        root: RigidBodyHandle,
+        /// Where the root's origin (and so its centre of mass) sits: from O,
+        /// in {B}. The composite CoG.
+        p_OR_B: Vector3<f64>,
+        /// Every part's body (payload included).
+        links: Vec<RigidBodyHandle>,
+        /// The propeller body of each rotor, where its loads act.
+        propellers: [RigidBodyHandle; MOTOR_COUNT],
+    },
+}
+
+/// The vehicle in a rapier world.
+pub struct MultibodyModel {
+    world: PhysicsWorld,
+    bodies: Bodies,
+    options: MultibodyOptions,
+    /// The composite CoG C from O, in {B} (from the vehicle description).
+    p_OC_B: Vector3<f64>,
+    /// Propeller joints from O, in {B}.
+    p_OJ_B: [Vector3<f64>; MOTOR_COUNT],
+    reaction_sign: [f64; MOTOR_COUNT],
+    name: String,
+}
+
+impl std::fmt::Debug for MultibodyModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MultibodyModel").field("options", &self.options).field("name", &self.name).finish()
+    }
+}
+
+fn link_body(p_GF_G: &Vector3<f64>) -> RigidBodyBuilder {
+    RigidBodyBuilder::dynamic()
+        .translation(vec_to_glam(p_GF_G))
+        .can_sleep(false)
+        .allow_fast_rotation(true)
+        .linear_damping(0.0)
+        .angular_damping(0.0)
+}
+
+fn no_contacts(builder: ColliderBuilder) -> ColliderBuilder {
+    builder.collision_groups(InteractionGroups::none()).solver_groups(InteractionGroups::none())
+}
+
+impl MultibodyModel {
+    /// Builds `vehicle` with `payload`, level at rest with O at the origin.
+    pub fn new(
+        vehicle: &Vehicle,
+        payload: Option<&Payload>,
+        options: MultibodyOptions,
+    ) -> Result<Self, MultibodyError> {
+        if !(options.max_engine_dt.is_finite() && options.max_engine_dt > 0.0) {
+            return Err(MultibodyError {
+                field: "max_engine_dt",
+                problem: format!("must be positive and finite, got {}", options.max_engine_dt),
+            });
+        }
+        if !options.gravity.is_finite() {
+            return Err(MultibodyError {
+                field: "gravity",
+                problem: format!("must be finite, got {}", options.gravity),
+            });
+        }
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -options.gravity);
+        world.integration_parameters.dt = options.max_engine_dt;
+        world.integration_parameters.num_solver_iterations = options.substeps.get();
+        let p_OC_B = vehicle.mass_properties(payload).p_OC_B;
+        let bodies = match options.assembly {
+            Assembly::Compound => build_compound(&mut world, vehicle, payload),
+            // The free root integrates its origin with the velocity the
+            // dynamics treat as its centre-of-mass velocity: a massless root
+            // at the composite CoG keeps both the same point.
+            Assembly::Welded => build_welded(&mut world, vehicle, payload, &p_OC_B),
+        };
+        let mut model = Self {
+            world,
+            bodies,
+            options,
+            p_OC_B,
+            p_OJ_B: vehicle.rotors().map(|r| r.p_OJ_B),
+            reaction_sign: vehicle.rotors().map(|r| r.reaction_sign),
+            name: options.assembly.name().to_owned(),
+        };
+        model.set_state(&BodyState::at_rest_level());
+        Ok(model)
+    }
+
+    /// The engine settings.
+    pub fn options(&self) -> &MultibodyOptions {
+        &self.options
+    }
+
+    /// Mass, CoG and inertia about O of the assembly as rapier holds them
+    /// (aggregated over the colliders of the compound body, or summed over
+    /// the welded link bodies), in {B}.
+    pub fn engine_mass_properties(&self) -> MassProperties {
+        let s = self.state();
+        let R_BG = s.q_GB.inverse();
+        let mut acc = MassAccumulator::default();
+        let handles: Vec<RigidBodyHandle> = match &self.bodies {
+            Bodies::Compound { body } => vec![*body],
+            Bodies::Welded { root, links, .. } => {
+                std::iter::once(*root).chain(links.iter().copied()).collect()
+            }
+        };
+        for h in handles {
+            let rb = &self.world.bodies[h];
+            let local = &rb.mass_properties().local_mprops;
+            if local.mass() == 0.0 {
+                continue;
+            }
+            let R_GL = rot_to_na(rb.position().rotation);
+            let R_BL = (R_BG * R_GL).to_rotation_matrix().into_inner();
+            let p_GL_G = vec_to_na(rb.position().translation);
+            let p_OLc_B = R_BG * (p_GL_G + R_GL * vec_to_na(local.local_com) - s.p_GO_G);
+            let I_L: Matrix3<f64> = mat_to_na(&local.reconstruct_inertia_matrix());
+            acc.add(local.mass(), &p_OLc_B, &(R_BL * I_L * R_BL.transpose()));
+        }
+        acc.finish()
+    }
+
+    /// The underlying rapier world (read-only), for inspection in tests.
+    pub fn world(&self) -> &PhysicsWorld {
+        &self.world
+    }
+
+    /// Position of O, R_GB, velocity of O and angular velocity, in {G},
+    /// converted from what rapier holds.
+    fn reference_frame(&self) -> (Vector3<f64>, UnitQuaternion<f64>, Vector3<f64>, Vector3<f64>) {
+        match &self.bodies {
+            Bodies::Compound { body } => {
+                let rb = &self.world.bodies[*body];
+                let q_GB = rot_to_na(rb.position().rotation);
+                let w_GB_G = vec_to_na(rb.angvel());
+                // linvel() is the velocity of the centre of mass, not of O.
+                let v_GC_G = vec_to_na(rb.linvel());
+                let p_GO_G = vec_to_na(rb.position().translation);
+                let v_GO_G = v_GC_G - w_GB_G.cross(&(q_GB * self.p_OC_B));
+                (p_GO_G, q_GB, v_GO_G, w_GB_G)
+            }
+            Bodies::Welded { root, p_OR_B, .. } => {
+                let link =
+                    self.world.multibody_joints.rigid_body_link(*root).expect("root is in a multibody");
+                let mb = self.world.multibody_joints.get_multibody(link.multibody).expect("multibody exists");
+                let pose = mb.root().local_to_world();
+                let q_GB = rot_to_na(pose.rotation);
+                // Link velocities are a substep stale after a step: read the
+                // generalized velocity (root: linear velocity of its centre
+                // of mass, then angular velocity, both in {G}).
+                let gv = mb.generalized_velocity();
+                let v_GR_G = Vector3::new(gv[0], gv[1], gv[2]);
+                let w_GB_G = Vector3::new(gv[3], gv[4], gv[5]);
+                let p_GR_G = vec_to_na(pose.translation);
+                let p_OR_G = q_GB * p_OR_B;
+                (p_GR_G - p_OR_G, q_GB, v_GR_G - w_GB_G.cross(&p_OR_G), w_GB_G)
+            }
+        }
+    }
+
+    fn apply_loads(&mut self, loads: &MotorLoads) {
+        let s = self.state();
+        let R_GB = s.q_GB;
+        let z_B_G = R_GB * Vector3::z();
+        // Forces and torques accumulate until reset, and reset_forces leaves
+        // the torques: clear both on every body every step.
+        let all: Vec<RigidBodyHandle> = self.world.bodies.iter().map(|(h, _)| h).collect();
+        for h in all {
+            let rb = &mut self.world.bodies[h];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
+        for i in 0..MOTOR_COUNT {
+            let f_G = z_B_G * loads.thrust[i];
+            let p_GJ_G = s.p_GO_G + R_GB * self.p_OJ_B[i];
+            let tau_reaction_G = z_B_G * (self.reaction_sign[i] * loads.reaction[i]);
+            // The lever arm is taken about the centre of mass of the body the
+            // force acts on, computed here from the current pose (rapier's
+            // own world_com can be stale right after set_state).
+            let (handle, p_GCm_G) = match &self.bodies {
+                Bodies::Compound { body } => (*body, s.p_GO_G + R_GB * self.p_OC_B),
+                Bodies::Welded { propellers, .. } => {
+                    let rb = &self.world.bodies[propellers[i]];
+                    let pose = rb.position();
+                    let com = pose.transform_point(rb.mass_properties().local_mprops.local_com);
+                    (propellers[i], vec_to_na(com))
+                }
+            };
+            let torque_G = (p_GJ_G - p_GCm_G).cross(&f_G) + tau_reaction_G;
+            let rb = &mut self.world.bodies[handle];
+            rb.add_force(vec_to_glam(&f_G), false);
+            rb.add_torque(vec_to_glam(&torque_G), false);
+        }
+    }
+}
+
+fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle, payload: Option<&Payload>) -> Bodies {
+    let body = world.insert_body(link_body(&Vector3::zeros()));
+    for part in vehicle.parts() {
+        for collider in part_colliders(part, &Vector3::zeros()) {
+            world.insert_collider(no_contacts(collider), Some(body));
+        }
+    }
+    if let Some(p) = payload {
+        world.insert_collider(no_contacts(point_mass_collider(p.mass, &p.p_OL_B)), Some(body));
+    }
+    Bodies::Compound { body }
+}
+
+fn build_welded(
+    world: &mut PhysicsWorld,
+    vehicle: &Vehicle,
+    payload: Option<&Payload>,
+    p_OR_B: &Vector3<f64>,
+) -> Bodies {
+    let root = world.insert_body(link_body(p_OR_B));
+    let weld = |world: &mut PhysicsWorld,
+                parent: RigidBodyHandle,
+                p_parent: &Vector3<f64>,
+                child: RigidBodyHandle,
+                p_child: &Vector3<f64>| {
+        let joint = FixedJointBuilder::new()
+            .local_anchor1(vec_to_glam(&(p_child - p_parent)))
+            .contacts_enabled(false);
+        world.insert_multibody_joint(parent, child, joint).expect("a tree of fixed joints is valid");
+    };
+    let mut links = Vec::new();
+    let mut body_of = |world: &mut PhysicsWorld, colliders: Vec<ColliderBuilder>, p_OF_B: &Vector3<f64>| {
+        let h = world.insert_body(link_body(p_OF_B));
+        for c in colliders {
+            world.insert_collider(no_contacts(c), Some(h));
+        }
+        links.push(h);
+        h
+    };
+    let parts = vehicle.parts();
+    let centre_part =
+        parts.iter().find(|p| p.role == PartRole::Structure).expect("a vehicle has a structural part");
+    let centre = body_of(world, part_colliders(centre_part, &centre_part.p_OP_B), &centre_part.p_OP_B);
+    weld(world, root, p_OR_B, centre, &centre_part.p_OP_B);
+    let mut motors = [None; MOTOR_COUNT];
+    let mut propellers = [None; MOTOR_COUNT];
+    for part in parts.iter().filter(|p| !std::ptr::eq(*p, centre_part)) {
+        let h = body_of(world, part_colliders(part, &part.p_OP_B), &part.p_OP_B);
+        match part.role {
+            PartRole::Structure => weld(world, centre, &centre_part.p_OP_B, h, &part.p_OP_B),
+            PartRole::Motor(n) => {
+                weld(world, centre, &centre_part.p_OP_B, h, &part.p_OP_B);
+                motors[n - 1] = Some((h, part.p_OP_B));
+            }
+            PartRole::Propeller(n) => propellers[n - 1] = Some((h, part.p_OP_B)),
+        }
+    }
+    // Each propeller sits on its motor.
+    for (motor, propeller) in motors.iter().zip(&propellers) {
+        let ((m, p_m), (p, p_p)) = (motor.expect("four motors"), propeller.expect("four propellers"));
+        weld(world, m, &p_m, p, &p_p);
+    }
+    if let Some(payload) = payload {
+        let h = body_of(world, vec![point_mass_collider(payload.mass, &Vector3::zeros())], &payload.p_OL_B);
+        weld(world, centre, &centre_part.p_OP_B, h, &payload.p_OL_B);
+    }
+    let link = *world.multibody_joints.rigid_body_link(root).expect("root is in the multibody");
+    let mb = world.multibody_joints.get_multibody_mut(link.multibody).expect("multibody exists");
+    // Every free DOF gets a default damping of 0.1; self-contacts default on.
+    mb.damping_mut().fill(0.0);
+    mb.set_self_contacts_enabled(false);
+    Bodies::Welded {
+        root,
+        p_OR_B: *p_OR_B,
+        links,
+        propellers: propellers.map(|p| p.expect("four propellers").0),
+    }
+}
+
+impl Plant for MultibodyModel {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn set_state(&mut self, state: &BodyState) {
+        let R_GB = state.q_GB;
+        let w_GB_G = R_GB * state.w_GB_B;
+        let r_G_G = R_GB * self.p_OC_B;
+        let v_GC_G = R_GB * state.v_GO_B + w_GB_G.cross(&r_G_G);
+        match &self.bodies {
+            Bodies::Compound { body } => {
+                let rb = &mut self.world.bodies[*body];
+                rb.set_position(Pose::from_parts(vec_to_glam(&state.p_GO_G), rot_to_glam(&R_GB)), true);
+                rb.set_linvel(vec_to_glam(&v_GC_G), true);
+                rb.set_angvel(vec_to_glam(&w_GB_G), true);
+            }
+            Bodies::Welded { root, p_OR_B, .. } => {
+                let root = *root;
+                let p_OR_G = R_GB * p_OR_B;
+                let p_GR_G = state.p_GO_G + p_OR_G;
+                let v_GR_G = R_GB * state.v_GO_B + w_GB_G.cross(&p_OR_G);
+                self.world.bodies[root]
+                    .set_position(Pose::from_parts(vec_to_glam(&p_GR_G), rot_to_glam(&R_GB)), true);
+                let link = *self.world.multibody_joints.rigid_body_link(root).expect("root in multibody");
+                let mb = self.world.multibody_joints.get_multibody_mut(link.multibody).expect("multibody");
+                mb.forward_kinematics(&self.world.bodies, true);
+                mb.update_rigid_bodies(&mut self.world.bodies, true);
+                // Builder velocities of multibody links are ignored: set the
+                // generalized velocity (root: CoM velocity, then angular).
+                let mut gv = mb.generalized_velocity_mut();
+                gv.fill(0.0);
+                for k in 0..3 {
+                    gv[k] = v_GR_G[k];
+                    gv[3 + k] = w_GB_G[k];
+                }
+            }
+        }
+    }
+
+    fn state(&self) -> BodyState {
+        let (p_GO_G, q_GB, v_GO_G, w_GB_G) = self.reference_frame();
+        let R_BG = q_GB.inverse();
+        BodyState { p_GO_G, q_GB, v_GO_B: R_BG * v_GO_G, w_GB_B: R_BG * w_GB_G }
+    }
+
+    fn advance(&mut self, loads: &MotorLoads, dt: f64) {
+        let n = (dt / self.options.max_engine_dt).ceil().max(1.0) as usize;
+        self.world.integration_parameters.dt = dt / n as f64;
+        for _ in 0..n {
+            self.apply_loads(loads);
+            self.world.step();
+        }
+    }
+}

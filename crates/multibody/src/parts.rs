@@ -1,0 +1,160 @@
+//! Each vehicle part as parry shapes carrying its mass.
+//!
+//! Shape-derived parts get only their mass (`ColliderBuilder::mass`): parry
+//! computes the inertia from the geometry, independently of the vehicle
+//! crate's formulas, and the tests compare the two. The hollow square tube
+//! is built exactly as four wall cuboids whose masses are proportional to
+//! their cross-section areas. Parts with an explicit inertia (the paper's
+//! centre body) and the point payload get explicit mass properties, expressed
+//! in the collider's own axes (rapier reads them there).
+
+use std::f64::consts::FRAC_PI_2;
+
+use nalgebra::Vector3;
+use quadcog_vehicle::{Axis, Part, ShapeSpec};
+use rapier3d_f64::prelude::*;
+
+use crate::convert::vec_to_glam;
+
+/// Radius of the ball that stands for the payload point mass: only for looks,
+/// it carries an explicit zero inertia.
+const PAYLOAD_BALL_RADIUS: f64 = 0.01;
+
+/// Rotation that takes parry's cylinder axis (local y) onto `axis` of {B}.
+fn cylinder_rotation(axis: Axis) -> Rotation {
+    match axis {
+        Axis::X => Rotation::from_rotation_z(-FRAC_PI_2),
+        Axis::Y => Rotation::IDENTITY,
+        Axis::Z => Rotation::from_rotation_x(FRAC_PI_2),
+    }
+}
+
+fn unit(axis: usize) -> Vector3<f64> {
+    let mut v = Vector3::zeros();
+    v[axis] = 1.0;
+    v
+}
+
+/// Colliders for `part`, posed relative to a body whose frame is {B}
+/// translated by `-p_OF_B` (the body origin F sits at `p_OF_B` in {B}).
+pub(crate) fn part_colliders(part: &Part, p_OF_B: &Vector3<f64>) -> Vec<ColliderBuilder> {
+    let p_FP_B = part.p_OP_B - p_OF_B;
+    let at = |builder: ColliderBuilder, offset: Vector3<f64>, rotation: Rotation| {
+        builder.position(Pose::from_parts(vec_to_glam(&(p_FP_B + offset)), rotation))
+    };
+    let explicit = |builder: ColliderBuilder, rotation: Rotation| {
+        // Parts are axis-aligned with {B}, so I_P_B is diagonal and its
+        // principal frame, seen from the collider's axes, is R_BL^-1. Giving
+        // rapier the principal values and frame directly avoids its 3x3
+        // eigen-solver, which loses ~1e-9 relative on the paper centre's
+        // repeated eigenvalue (Ixx = Iyy).
+        let principal = Vector::new(part.I_P_B[(0, 0)], part.I_P_B[(1, 1)], part.I_P_B[(2, 2)]);
+        at(builder, Vector3::zeros(), rotation).mass_properties(MassProperties::with_principal_inertia_frame(
+            Vector::ZERO,
+            part.mass,
+            principal,
+            rotation.inverse(),
+        ))
+    };
+    match (&part.shape, part.explicit_inertia) {
+        (ShapeSpec::Cylinder { radius, height, axis }, explicit_inertia) => {
+            let rotation = cylinder_rotation(*axis);
+            let builder = ColliderBuilder::cylinder(height / 2.0, *radius);
+            if explicit_inertia {
+                vec![explicit(builder, rotation)]
+            } else {
+                vec![at(builder, Vector3::zeros(), rotation).mass(part.mass)]
+            }
+        }
+        (ShapeSpec::Brick { size }, false) => {
+            vec![
+                at(
+                    ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+                    Vector3::zeros(),
+                    Rotation::IDENTITY,
+                )
+                .mass(part.mass),
+            ]
+        }
+        (ShapeSpec::Brick { size }, true) => {
+            vec![explicit(
+                ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+                Rotation::IDENTITY,
+            )]
+        }
+        (ShapeSpec::SquareTube { length, side, wall, axis }, false) => {
+            let a = axis.index();
+            let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+            let inner = side - 2.0 * wall;
+            let area = side * side - inner * inner;
+            let offset = (side - wall) / 2.0;
+            // Two walls of full width across b, two of inner width across c.
+            let mut walls = Vec::new();
+            for (across, along, width) in [(b, c, *side), (c, b, inner)] {
+                let mut half = Vector3::zeros();
+                half[a] = length / 2.0;
+                half[across] = wall / 2.0;
+                half[along] = width / 2.0;
+                let mass = part.mass * wall * width / area;
+                for sign in [-1.0, 1.0] {
+                    let cuboid = ColliderBuilder::cuboid(half.x, half.y, half.z);
+                    walls.push(at(cuboid, unit(across) * (sign * offset), Rotation::IDENTITY).mass(mass));
+                }
+            }
+            walls
+        }
+        (ShapeSpec::SquareTube { length, side, axis, .. }, true) => {
+            let mut half = Vector3::from_element(side / 2.0);
+            half[axis.index()] = length / 2.0;
+            vec![explicit(ColliderBuilder::cuboid(half.x, half.y, half.z), Rotation::IDENTITY)]
+        }
+        (ShapeSpec::Point, _) => {
+            vec![explicit(ColliderBuilder::ball(PAYLOAD_BALL_RADIUS), Rotation::IDENTITY)]
+        }
+    }
+}
+
+/// The payload point mass at `p_OL_B`, posed relative to the body origin F.
+pub(crate) fn point_mass_collider(mass: f64, p_FL_B: &Vector3<f64>) -> ColliderBuilder {
+    ColliderBuilder::ball(PAYLOAD_BALL_RADIUS)
+        .translation(vec_to_glam(p_FL_B))
+        .mass_properties(MassProperties::new(Vector::ZERO, mass, Vector::ZERO))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::convert::{mat_to_na, rot_to_na, vec_to_na};
+    use quadcog_vehicle::Vehicle;
+
+    /// Each part's parry colliders (the tube's four walls, explicit inertia
+    /// in the collider's axes) carry exactly the vehicle crate's mass and
+    /// inertia about the part's centre: parry's own shape formulas agree
+    /// with ours, to rounding.
+    #[test]
+    fn colliders_reproduce_part_mass_properties() {
+        for part in Vehicle::paper().parts() {
+            let mut acc = quadcog_vehicle::mass::MassAccumulator::default();
+            for c in part_colliders(part, &part.p_OP_B) {
+                let c = c.build();
+                let mp = c.mass_properties();
+                let pose = c.position();
+                let R = rot_to_na(pose.rotation).to_rotation_matrix().into_inner();
+                let com = vec_to_na(pose.transform_point(mp.local_com));
+                acc.add(mp.mass(), &com, &(R * mat_to_na(&mp.reconstruct_inertia_matrix()) * R.transpose()));
+            }
+            let m = acc.finish();
+            let scale = part.I_P_B.amax().max(1e-30);
+            // A handful of products of order-one numbers: a few ulps.
+            assert!(
+                (m.I_O_B - part.I_P_B).amax() <= 1e-14 * scale,
+                "{}: {} vs {}",
+                part.name,
+                m.I_O_B,
+                part.I_P_B
+            );
+            assert!((m.mass - part.mass).abs() <= 1e-15 * part.mass, "{}", part.name);
+            assert!(m.p_OC_B.amax() <= 1e-15, "{}: centre {}", part.name, m.p_OC_B);
+        }
+    }
+}
