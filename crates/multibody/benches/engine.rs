@@ -1,0 +1,31 @@
+//! Cost of the rapier assemblies: one engine step, and one 1 ms controller
+//! interval at the default engine settings.
+//!
+//! `cargo bench -p quadcog-multibody --bench engine`
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
+use quadcog_plant::{MotorLoads, Plant};
+use quadcog_vehicle::{Payload, Vehicle};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let vehicle = Vehicle::paper();
+    let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).expect("valid payload");
+    let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
+    for assembly in [Assembly::Compound, Assembly::Welded] {
+        let options = MultibodyOptions::new(assembly);
+        let mut model = MultibodyModel::new(&vehicle, Some(&payload), options).expect("valid options");
+        c.bench_function(&format!("engine_step/{}", assembly.name()), |b| {
+            b.iter(|| model.advance(black_box(&loads), options.max_engine_dt))
+        });
+        let mut model = MultibodyModel::new(&vehicle, Some(&payload), options).expect("valid options");
+        c.bench_function(&format!("controller_interval/{}", assembly.name()), |b| {
+            b.iter(|| model.advance(black_box(&loads), 1e-3))
+        });
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,53 @@
+//! Open-loop accuracy and cost of both assemblies against the equation model
+//! (2 s under constant unequal thrusts, lateral 0.2 kg payload), as a
+//! markdown table for `docs/multibody.md`.
+//!
+//! `cargo run --release -p quadcog-multibody --example convergence`
+
+use std::num::NonZeroUsize;
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use quadcog_equations::{EquationModel, EquationOptions};
+use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
+use quadcog_plant::{MotorLoads, Plant};
+use quadcog_vehicle::{Payload, Vehicle};
+
+fn main() {
+    let vehicle = Vehicle::paper();
+    let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).expect("valid payload");
+    let loads = MotorLoads { thrust: [4.6, 4.4, 4.5, 4.3], reaction: [0.09, 0.088, 0.09, 0.087] };
+    let ticks = 2000;
+    let mut reference = EquationModel::new(&vehicle, Some(&payload), EquationOptions::default());
+    let trajectory: Vec<_> = (0..ticks)
+        .map(|_| {
+            reference.advance(&loads, 1e-3);
+            reference.state()
+        })
+        .collect();
+    println!(
+        "| assembly | engine step (s) | substeps | max attitude diff (rad) | max position diff (m) | us per engine step |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for assembly in [Assembly::Compound, Assembly::Welded] {
+        for substeps in [1, 4] {
+            for dt in [1e-3, 5e-4, 2.5e-4, 1e-4, 5e-5, 2.5e-5] {
+                let mut options = MultibodyOptions::new(assembly);
+                options.max_engine_dt = dt;
+                options.substeps = NonZeroUsize::new(substeps).expect("nonzero");
+                let mut model =
+                    MultibodyModel::new(&vehicle, Some(&payload), options).expect("valid options");
+                let start = Instant::now();
+                let (mut rad, mut m) = (0.0f64, 0.0f64);
+                for expected in &trajectory {
+                    model.advance(&loads, 1e-3);
+                    let s = model.state();
+                    rad = rad.max(s.q_GB.angle_to(&expected.q_GB));
+                    m = m.max((s.p_GO_G - expected.p_GO_G).amax());
+                }
+                let us = start.elapsed().as_secs_f64() * 1e6 / (ticks as f64 * (1e-3 / dt).round());
+                println!("| {} | {dt:.1e} | {substeps} | {rad:.3e} | {m:.3e} | {us:.1} |", assembly.name());
+            }
+        }
+    }
+}
