@@ -1,0 +1,241 @@
+//! Channel-wise comparison of trajectories, the cross-check tolerances, and
+//! the convergence study of an engine model against the equation model.
+
+use std::f64::consts::PI;
+
+use crate::models::ModelKind;
+use crate::trajectory::{Channel, Sample, Trajectory};
+
+/// Largest and RMS difference of one channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChannelDiff {
+    /// The channel.
+    pub channel: Channel,
+    /// Largest |difference| (yaw wrapped to (-pi, pi]).
+    pub max: f64,
+    /// Root mean square of the difference.
+    pub rms: f64,
+    /// Time of the largest difference, s.
+    pub t_at_max: f64,
+}
+
+fn difference(channel: Channel, a: &Sample, b: &Sample) -> f64 {
+    let d = a.get(channel) - b.get(channel);
+    if channel == Channel::Psi { d - 2.0 * PI * (d / (2.0 * PI)).round() } else { d }
+}
+
+/// Per-channel differences `other - reference`. Both must have the same
+/// sample times.
+pub fn channel_diffs(reference: &Trajectory, other: &Trajectory) -> Vec<ChannelDiff> {
+    assert_eq!(reference.samples.len(), other.samples.len(), "trajectories of different length");
+    Channel::ALL
+        .iter()
+        .map(|&channel| {
+            let (mut max, mut sum2, mut t_at_max) = (0.0f64, 0.0f64, 0.0);
+            for (a, b) in reference.samples.iter().zip(&other.samples) {
+                let d = difference(channel, b, a).abs();
+                sum2 += d * d;
+                if d > max {
+                    max = d;
+                    t_at_max = a.t;
+                }
+            }
+            ChannelDiff { channel, max, rms: (sum2 / reference.samples.len() as f64).sqrt(), t_at_max }
+        })
+        .collect()
+}
+
+/// The three numbers the cross-check tolerances are about.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    /// Largest difference of any Euler angle, rad.
+    pub angles: f64,
+    /// Largest difference of z, m.
+    pub z: f64,
+    /// Largest difference of x or y, relative to the reference's largest
+    /// horizontal excursion (x and y are not controlled and drift tens of
+    /// metres).
+    pub xy_relative: f64,
+}
+
+impl Summary {
+    /// Summary of `other` against `reference`.
+    pub fn of(reference: &Trajectory, other: &Trajectory) -> Self {
+        let diffs = channel_diffs(reference, other);
+        let max_of = |cs: &[Channel]| diffs.iter().filter(|d| cs.contains(&d.channel)).map(|d| d.max).fold(0.0, f64::max);
+        Self {
+            angles: max_of(&Channel::ANGLES),
+            z: max_of(&[Channel::Z]),
+            xy_relative: max_of(&[Channel::X, Channel::Y]) / reference.max_excursion().max(1e-9),
+        }
+    }
+
+    /// The values as (name, value, unit) triples, in a fixed order.
+    pub fn parts(&self) -> [(&'static str, f64, &'static str); 3] {
+        [("angles", self.angles, "rad"), ("z", self.z, "m"), ("x, y", self.xy_relative, "of max excursion")]
+    }
+}
+
+/// Cross-check tolerance of an engine model against the equation model over
+/// a scenario at the default engine settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Euler angles, rad.
+    pub angles: f64,
+    /// Altitude, m.
+    pub z: f64,
+    /// x and y relative to the largest excursion.
+    pub xy_relative: f64,
+}
+
+/// Compound assembly, 20 s scenarios, default engine step: the issue's
+/// targets. Measured over the shipped scenarios (docs/cross-validation.md):
+/// up to 8.4e-6 rad, 4.8e-5 m in z, and 5.6e-5 of the excursion in x/y (the
+/// hover, whose excursion is only 1.6 m; 6e-6 for the payload scenarios).
+pub const COMPOUND_TOLERANCE: Tolerance = Tolerance { angles: 1e-4, z: 1e-4, xy_relative: 1e-4 };
+/// Welded assembly, 20 s scenarios, default engine step (1e-4 s with one
+/// substep, so a four times longer integrator step than the compound's and
+/// about four times its error). Measured up to 3.4e-5 rad, 1.9e-4 m in z
+/// and 2.5e-4 of the excursion in x/y (the hover; 1.1e-5 with a payload).
+/// The tolerances keep a margin of 2 or more.
+pub const WELDED_TOLERANCE: Tolerance = Tolerance { angles: 1e-4, z: 5e-4, xy_relative: 5e-4 };
+
+impl Tolerance {
+    /// The tolerance of an engine model (`None` for the equation model,
+    /// which is the reference).
+    pub fn for_model(kind: ModelKind) -> Option<Tolerance> {
+        match kind {
+            ModelKind::Equations => None,
+            ModelKind::Compound => Some(COMPOUND_TOLERANCE),
+            ModelKind::Welded => Some(WELDED_TOLERANCE),
+        }
+    }
+
+    /// The failures of `summary` against this tolerance, as
+    /// (group, value, bound) triples.
+    pub fn failures(&self, summary: &Summary) -> Vec<(&'static str, f64, f64)> {
+        let bounds = [self.angles, self.z, self.xy_relative];
+        summary
+            .parts()
+            .iter()
+            .zip(bounds)
+            .filter(|((_, v, _), bound)| !(*v <= *bound))
+            .map(|((name, v, _), bound)| (*name, *v, bound))
+            .collect()
+    }
+}
+
+/// Acceptable observed order of convergence: semi-implicit Euler with
+/// forces frozen over a step is first order.
+pub const ORDER_RANGE: std::ops::RangeInclusive<f64> = 0.8..=1.2;
+/// The Richardson-extrapolated trajectory `2 x(dt/2) - x(dt)` must agree with
+/// the equation model at least this many times better than `x(dt/2)`: it
+/// cancels the first-order error, and what is left is second order (a real
+/// model mismatch would instead leave a floor that no refinement removes).
+pub const RICHARDSON_GAIN: f64 = 10.0;
+
+/// The engine step refinements of a convergence study.
+pub const REFINEMENTS: [u32; 3] = [1, 2, 4];
+
+/// An engine model against the equation model at dt, dt/2 and dt/4.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Convergence {
+    /// The engine model.
+    pub model: ModelKind,
+    /// Engine step of each run, s.
+    pub engine_dt: [f64; 3],
+    /// Substeps of each run.
+    pub substeps: usize,
+    /// Difference from the equation model at each step.
+    pub summaries: [Summary; 3],
+    /// Difference of `2 x(dt/2) - x(dt)` from the equation model.
+    pub richardson: Summary,
+}
+
+/// `2 x(dt/2) - x(dt)`, channel by channel.
+pub fn richardson(coarse: &Trajectory, fine: &Trajectory) -> Trajectory {
+    let samples = coarse
+        .samples
+        .iter()
+        .zip(&fine.samples)
+        .map(|(c, f)| {
+            let x = |a: f64, b: f64| 2.0 * b - a;
+            Sample {
+                t: f.t,
+                x: x(c.x, f.x),
+                y: x(c.y, f.y),
+                z: x(c.z, f.z),
+                phi: x(c.phi, f.phi),
+                theta: x(c.theta, f.theta),
+                psi: x(c.psi, f.psi),
+                u: x(c.u, f.u),
+                v: x(c.v, f.v),
+                w: x(c.w, f.w),
+                p: x(c.p, f.p),
+                q: x(c.q, f.q),
+                r: x(c.r, f.r),
+                thrust: std::array::from_fn(|i| x(c.thrust[i], f.thrust[i])),
+            }
+        })
+        .collect();
+    Trajectory { model: format!("{}-richardson", fine.model), samples, ..fine.clone() }
+}
+
+impl Convergence {
+    /// The study from the equation model's trajectory and the engine's at
+    /// the three refinements.
+    pub fn new(
+        model: ModelKind,
+        engine_dt: [f64; 3],
+        substeps: usize,
+        reference: &Trajectory,
+        runs: [&Trajectory; 3],
+    ) -> Self {
+        let summaries = runs.map(|r| Summary::of(reference, r));
+        let richardson = Summary::of(reference, &richardson(runs[0], runs[1]));
+        Self { model, engine_dt, substeps, summaries, richardson }
+    }
+
+    /// Observed orders `log2(e(dt) / e(dt/2))` and `log2(e(dt/2) / e(dt/4))`
+    /// for angles, z and x/y.
+    pub fn orders(&self) -> [[f64; 3]; 2] {
+        let order = |a: &Summary, b: &Summary| {
+            [(a.angles / b.angles).log2(), (a.z / b.z).log2(), (a.xy_relative / b.xy_relative).log2()]
+        };
+        [order(&self.summaries[0], &self.summaries[1]), order(&self.summaries[1], &self.summaries[2])]
+    }
+
+    /// How many times closer to the equation model the Richardson
+    /// extrapolation is than `x(dt/2)`, for angles, z and x/y.
+    pub fn richardson_gains(&self) -> [f64; 3] {
+        let (f, r) = (&self.summaries[1], &self.richardson);
+        [f.angles / r.angles, f.z / r.z, f.xy_relative / r.xy_relative]
+    }
+
+    /// Everything that fails the study's criteria, in words.
+    pub fn failures(&self) -> Vec<String> {
+        let groups = ["angles", "z", "x, y"];
+        let mut out = Vec::new();
+        for (pair, orders) in self.orders().iter().enumerate() {
+            for (g, o) in groups.iter().zip(orders) {
+                if !ORDER_RANGE.contains(o) {
+                    out.push(format!(
+                        "{}: observed order {o:.3} of {g} between dt/{} and dt/{} is outside [0.8, 1.2]",
+                        self.model,
+                        REFINEMENTS[pair],
+                        REFINEMENTS[pair + 1]
+                    ));
+                }
+            }
+        }
+        for (g, gain) in groups.iter().zip(self.richardson_gains()) {
+            if !(gain >= RICHARDSON_GAIN) {
+                out.push(format!(
+                    "{}: Richardson extrapolation of {g} is only {gain:.2}x closer than x(dt/2) (need {RICHARDSON_GAIN}x)",
+                    self.model
+                ));
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,134 @@
+//! Golden trajectories: small decimated CSVs in `fixtures/golden/`, written
+//! only on an explicit refresh, compared in `cargo test`.
+
+use std::path::PathBuf;
+
+use crate::models::ModelKind;
+use crate::output::{OutputError, write_file};
+use crate::scenario::fixtures_dir;
+use crate::trajectory::{Channel, CsvError, Trajectory};
+
+/// Every `GOLDEN_DECIMATION`-th tick is kept (0.2 s at 1 ms): 101 rows for a
+/// 20 s run.
+pub const GOLDEN_DECIMATION: usize = 200;
+/// Environment variable that makes the golden tests rewrite the goldens.
+pub const UPDATE_ENV: &str = "QUADCOG_UPDATE_GOLDEN";
+/// The command that refreshes every golden.
+pub const REFRESH_COMMAND: &str = "cargo run --release -p quadcog -- golden --update";
+/// Allowed deviation, relative to the channel's largest magnitude in the
+/// golden (absolute below 1). Runs are deterministic: on one machine the
+/// same inputs give bit-identical trajectories. The bound leaves room for
+/// another libm's last-bit differences in sin/cos/atan2, which the closed
+/// loop carries along without growing much (an ulp-sized perturbation of
+/// the initial state moves the 20 s paper run by < 1e-12), while a change of
+/// the dynamics moves some channel by 1e-4 or more (the smallest mutant).
+pub const GOLDEN_RELATIVE: f64 = 1e-9;
+
+/// Where the golden of `model` in `scenario` lives.
+pub fn golden_path(scenario: &str, model: ModelKind) -> PathBuf {
+    fixtures_dir().join("golden").join(format!("{scenario}-{}.csv", model.name()))
+}
+
+/// A run that moved away from its golden, or a golden that is missing.
+#[derive(Debug, thiserror::Error)]
+pub enum GoldenError {
+    /// The golden file is absent.
+    #[error("{path}: no golden yet; create it with `{REFRESH_COMMAND}`")]
+    Missing {
+        /// The expected file.
+        path: PathBuf,
+    },
+    /// The golden file is unreadable.
+    #[error("{0}")]
+    Csv(#[from] CsvError),
+    /// The run and the golden differ in length.
+    #[error("{path}: {got} rows, golden has {expected}; if the change is intended, refresh with `{REFRESH_COMMAND}`")]
+    Length {
+        /// The golden.
+        path: PathBuf,
+        /// Rows in the golden.
+        expected: usize,
+        /// Rows in the run.
+        got: usize,
+    },
+    /// A channel moved.
+    #[error(
+        "{path}: {channel} at t = {time:.3} s is {got} instead of {expected} (off by {deviation:.3e} {unit}, \
+         bound {bound:.1e}); if the change is intended, refresh with `{REFRESH_COMMAND}` \
+         (or {UPDATE_ENV}=1 cargo test)"
+    )]
+    Moved {
+        /// The golden.
+        path: PathBuf,
+        /// The channel with the largest relative deviation.
+        channel: Channel,
+        /// When.
+        time: f64,
+        /// Golden value.
+        expected: f64,
+        /// Run value.
+        got: f64,
+        /// |got - expected|.
+        deviation: f64,
+        /// Unit of the channel.
+        unit: &'static str,
+        /// The bound that was exceeded.
+        bound: f64,
+    },
+}
+
+/// Compares a full-rate `run` with its golden.
+pub fn check_golden(run: &Trajectory, model: ModelKind) -> Result<(), GoldenError> {
+    let path = golden_path(&run.scenario, model);
+    if !path.is_file() {
+        return Err(GoldenError::Missing { path });
+    }
+    let file = std::fs::File::open(&path)
+        .map_err(|e| CsvError { origin: path.display().to_string(), problem: e.to_string() })?;
+    let golden = Trajectory::read_csv(file, &path.display().to_string(), model.name(), &run.scenario)?;
+    let run = run.decimated(GOLDEN_DECIMATION);
+    if golden.samples.len() != run.samples.len() {
+        return Err(GoldenError::Length { path, expected: golden.samples.len(), got: run.samples.len() });
+    }
+    // (relative deviation, channel, row, channel scale) of the worst point.
+    let mut worst: Option<(f64, Channel, usize, f64)> = None;
+    for channel in Channel::ALL {
+        let scale = golden.samples.iter().map(|s| s.get(channel).abs()).fold(1.0, f64::max);
+        for (i, (g, r)) in golden.samples.iter().zip(&run.samples).enumerate() {
+            let d = (g.get(channel) - r.get(channel)).abs() / scale;
+            let d = if d.is_nan() { f64::INFINITY } else { d };
+            if d > GOLDEN_RELATIVE && worst.is_none_or(|(w, ..)| d > w) {
+                worst = Some((d, channel, i, scale));
+            }
+        }
+    }
+    match worst {
+        None => Ok(()),
+        Some((_, channel, i, scale)) => {
+            let (g, r) = (golden.samples[i].get(channel), run.samples[i].get(channel));
+            Err(GoldenError::Moved {
+                path,
+                channel,
+                time: golden.samples[i].t,
+                expected: g,
+                got: r,
+                deviation: (g - r).abs(),
+                unit: channel.unit(),
+                bound: GOLDEN_RELATIVE * scale,
+            })
+        }
+    }
+}
+
+/// Writes the golden of a full-rate `run` (atomically).
+pub fn write_golden(run: &Trajectory, model: ModelKind) -> Result<PathBuf, OutputError> {
+    let path = golden_path(&run.scenario, model);
+    let decimated = run.decimated(GOLDEN_DECIMATION);
+    write_file(&path, |w| decimated.write_csv(w).map_err(std::io::Error::other))?;
+    Ok(path)
+}
+
+/// Whether the environment asks for a refresh instead of a comparison.
+pub fn update_requested() -> bool {
+    std::env::var_os(UPDATE_ENV).is_some_and(|v| v != "0" && !v.is_empty())
+}

@@ -1,0 +1,33 @@
+//! Closed-loop cross-validation of the quadcog models.
+//!
+//! A [`Scenario`] (vehicle, payload, references, gains, integration
+//! settings) runs through any [`quadcog_plant::Plant`] in the one
+//! zero-order-hold loop of [`simulate`]; the resulting [`Trajectory`]s are
+//! compared channel by channel, studied for convergence as the engine step
+//! shrinks, checked against goldens, plotted and reported.
+//!
+//! ```no_run
+//! use quadcog_harness::{ModelKind, Scenario, simulate};
+//!
+//! let scenario = Scenario::resolve("paper-payload-0.2kg")?;
+//! let mut plant = ModelKind::Equations.build(&scenario, 1);
+//! let trajectory = simulate(plant.as_mut(), &scenario, &mut |_| {})?;
+//! assert_eq!(trajectory.samples.len(), 20_001);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![allow(non_snake_case)]
+
+pub mod claims;
+pub mod compare;
+pub mod golden;
+mod models;
+pub mod output;
+pub mod mutants;
+mod run;
+pub mod scenario;
+mod trajectory;
+
+pub use models::ModelKind;
+pub use run::{RunError, simulate};
+pub use scenario::{Scenario, ScenarioError};
+pub use trajectory::{CSV_HEADER, Channel, CsvError, Sample, Trajectory};

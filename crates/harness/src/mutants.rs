@@ -1,0 +1,333 @@
+//! Deliberately wrong equation models, for the mutation guard: each must
+//! fail the cross-check against rapier wherever its slip acts, or the
+//! cross-check proves nothing.
+//!
+//! Four are the correct [`EquationModel`] built from wrong inputs (a flipped
+//! reaction-torque sign, the products of inertia dropped, the payload left
+//! out of the inertia, the rotor forces' lines of action moved with the
+//! CoG). The others implement the paper's printed equations (13)-(22) in
+//! their own Euler-angle form ([`PaperForm`]): literally, with only the slip
+//! that needs a lateral payload offset to show, and with every slip
+//! corrected (a control that must pass everywhere).
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use quadcog_equations::{EquationModel, EquationOptions};
+use quadcog_plant::{BodyState, EulerAngles, MOTOR_COUNT, MotorLoads, Plant, rotation_from_euler};
+use quadcog_vehicle::{MassProperties, Payload, Rotor, mass::point_inertia};
+
+use crate::scenario::Scenario;
+
+/// A wrong (or, for the control, a re-derived) equation model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Mutant {
+    /// Reaction torques with the opposite sign (`tau_z = M1 + M3 - M2 - M4`).
+    FlippedReactionSign,
+    /// The inertia tensor about O without its products of inertia.
+    ProductsOfInertiaDropped,
+    /// Mass and CoG with the payload, inertia without it.
+    PayloadInertiaIgnored,
+    /// Thrust applied through the CoG, with the rotor couples kept: the rotor
+    /// layout measured from the CoG instead of from O.
+    ThrustAtCog,
+    /// The paper's equations (13)-(22) exactly as printed.
+    PaperLiteral,
+    /// Only the slip of eqs. (13)/(15) that multiplies `y_G` (sign of `p'` in
+    /// the Z row): invisible unless the payload is offset laterally.
+    PaperLateralSlipOnly,
+    /// The paper's form with every slip corrected: not a mutant, the control
+    /// that shows [`PaperForm`] itself is right.
+    PaperCorrected,
+}
+
+impl Mutant {
+    /// Every variant.
+    pub const ALL: [Mutant; 7] = [
+        Mutant::FlippedReactionSign,
+        Mutant::ProductsOfInertiaDropped,
+        Mutant::PayloadInertiaIgnored,
+        Mutant::ThrustAtCog,
+        Mutant::PaperLiteral,
+        Mutant::PaperLateralSlipOnly,
+        Mutant::PaperCorrected,
+    ];
+
+    /// Short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mutant::FlippedReactionSign => "flipped-reaction-sign",
+            Mutant::ProductsOfInertiaDropped => "products-of-inertia-dropped",
+            Mutant::PayloadInertiaIgnored => "payload-inertia-ignored",
+            Mutant::ThrustAtCog => "thrust-at-cog",
+            Mutant::PaperLiteral => "paper-literal",
+            Mutant::PaperLateralSlipOnly => "paper-lateral-slip-only",
+            Mutant::PaperCorrected => "paper-corrected",
+        }
+    }
+
+    /// Whether the slip acts in `scenario` (what the cross-check must then
+    /// catch); physics decides, from the payload's position.
+    pub fn acts_in(self, scenario: &Scenario) -> bool {
+        let l = scenario.payload.map(|p| p.p_OL_B);
+        let off_axis = l.is_some_and(|l| l.x != 0.0 || l.y != 0.0);
+        match self {
+            // The yaw doublet needs reaction torques; roll doublets make the
+            // paper's gravity slip act.
+            Mutant::FlippedReactionSign | Mutant::PaperLiteral => true,
+            // A payload on the z axis adds no product of inertia and moves
+            // the CoG only along the thrust.
+            Mutant::ProductsOfInertiaDropped | Mutant::ThrustAtCog => off_axis,
+            Mutant::PayloadInertiaIgnored => l.is_some(),
+            Mutant::PaperLateralSlipOnly => l.is_some_and(|l| l.y != 0.0),
+            Mutant::PaperCorrected => false,
+        }
+    }
+
+    /// The model for `scenario`.
+    pub fn build(self, scenario: &Scenario) -> Box<dyn Plant + Send> {
+        let vehicle = &scenario.vehicle;
+        let payload = scenario.payload.as_ref();
+        let options = EquationOptions { gravity: scenario.controller.gravity, ..Default::default() };
+        let mut mass = vehicle.mass_properties(payload);
+        let mut rotors = *vehicle.rotors();
+        let paper = |slips| -> Box<dyn Plant + Send> {
+            Box::new(PaperForm::new(mass, payload, rotors, slips, options.gravity))
+        };
+        match self {
+            Mutant::FlippedReactionSign => rotors.iter_mut().for_each(|r| r.reaction_sign = -r.reaction_sign),
+            Mutant::ProductsOfInertiaDropped => mass.I_O_B = Matrix3::from_diagonal(&mass.I_O_B.diagonal()),
+            Mutant::PayloadInertiaIgnored => mass.I_O_B = vehicle.mass_properties(None).I_O_B,
+            Mutant::ThrustAtCog => rotors.iter_mut().for_each(|r| r.p_OJ_B += mass.p_OC_B),
+            Mutant::PaperLiteral => return paper(PaperSlips::ALL),
+            Mutant::PaperLateralSlipOnly => return paper(PaperSlips { z_row_sign: true, ..PaperSlips::NONE }),
+            Mutant::PaperCorrected => return paper(PaperSlips::NONE),
+        }
+        mass.I_C_B = mass.I_O_B - point_inertia(&mass.p_OC_B) * mass.mass;
+        Box::new(Named {
+            name: self.name(),
+            model: EquationModel::from_mass_properties(mass, &rotors, options)
+                .expect("mutated mass matrices stay positive definite"),
+        })
+    }
+}
+
+/// An equation model under another name.
+struct Named {
+    name: &'static str,
+    model: EquationModel,
+}
+
+impl Plant for Named {
+    fn name(&self) -> &str {
+        self.name
+    }
+    fn set_state(&mut self, state: &BodyState) {
+        self.model.set_state(state)
+    }
+    fn state(&self) -> BodyState {
+        self.model.state()
+    }
+    fn advance(&mut self, loads: &MotorLoads, dt: f64) {
+        self.model.advance(loads, dt)
+    }
+}
+
+/// Which of the paper's printed slips a [`PaperForm`] keeps
+/// (docs/paper-errata.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PaperSlips {
+    /// Eq. (12): CoG from the payload alone, `m_o l_o / (m + m_o)`.
+    pub eq12_cog: bool,
+    /// Eqs. (13)/(15): `y_G (r q - p')` in the Z row (`M(3,4) = -m y_G`).
+    pub z_row_sign: bool,
+    /// Eq. (13): no products of inertia.
+    pub products_dropped: bool,
+    /// Eq. (16): the acceleration couplings counted again in `C_B(v) v`.
+    pub double_counted_coupling: bool,
+    /// Eq. (20): `+m g cos(theta) sin(phi)` in the body-y gravity force.
+    pub gravity_y_sign: bool,
+    /// Eq. (22): `m g z_G cos(phi) cos(theta)` in the roll gravity moment.
+    pub roll_gravity_moment: bool,
+}
+
+impl PaperSlips {
+    /// The equations as printed.
+    pub const ALL: PaperSlips = PaperSlips {
+        eq12_cog: true,
+        z_row_sign: true,
+        products_dropped: true,
+        double_counted_coupling: true,
+        gravity_y_sign: true,
+        roll_gravity_moment: true,
+    };
+    /// Every slip corrected.
+    pub const NONE: PaperSlips = PaperSlips {
+        eq12_cog: false,
+        z_row_sign: false,
+        products_dropped: false,
+        double_counted_coupling: false,
+        gravity_y_sign: false,
+        roll_gravity_moment: false,
+    };
+}
+
+/// The paper's model in its own form: Euler angles integrated through
+/// `Q(phi, theta)` (eq. 8), body velocities through `M_B nu' + C_B(nu) nu =
+/// G_B + U_B` (eqs. 14-22), RK4 at the controller period.
+pub struct PaperForm {
+    name: &'static str,
+    m: f64,
+    r_G: Vector3<f64>,
+    I: Matrix3<f64>,
+    M_inv: Matrix6<f64>,
+    slips: PaperSlips,
+    gravity: f64,
+    p_OJ_B: [Vector3<f64>; MOTOR_COUNT],
+    reaction_sign: [f64; MOTOR_COUNT],
+    /// (x, y, z, phi, theta, psi, u, v, w, p, q, r).
+    x: [f64; 12],
+}
+
+impl PaperForm {
+    /// The paper-form model of a vehicle with `mass` (`payload` included),
+    /// keeping `slips`.
+    pub fn new(
+        mass: MassProperties,
+        payload: Option<&Payload>,
+        rotors: [Rotor; MOTOR_COUNT],
+        slips: PaperSlips,
+        gravity: f64,
+    ) -> Self {
+        let m = mass.mass;
+        // Eq. (12) takes the bare vehicle's CoG at O.
+        let r_G = match (slips.eq12_cog, payload) {
+            (true, Some(p)) => p.p_OL_B * (p.mass / m),
+            (true, None) => Vector3::zeros(),
+            (false, _) => mass.p_OC_B,
+        };
+        let I = if slips.products_dropped { Matrix3::from_diagonal(&mass.I_O_B.diagonal()) } else { mass.I_O_B };
+        let S = r_G.cross_matrix() * m;
+        let mut M = Matrix6::zeros();
+        M.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * m));
+        M.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-S));
+        M.fixed_view_mut::<3, 3>(3, 0).copy_from(&S);
+        M.fixed_view_mut::<3, 3>(3, 3).copy_from(&I);
+        if slips.z_row_sign {
+            M[(2, 3)] = -m * r_G.y;
+        }
+        if slips.double_counted_coupling {
+            // Eq. (16)'s C_B(v) v repeats every off-diagonal acceleration
+            // term of M_B (as printed): moved to the left they double.
+            let mut coupling = M;
+            coupling.fixed_view_mut::<3, 3>(0, 0).fill(0.0);
+            coupling.fixed_view_mut::<3, 3>(3, 3).fill(0.0);
+            M += coupling;
+        }
+        let M_inv = M.try_inverse().expect("the paper's mass matrix is invertible for these vehicles");
+        let name = match slips {
+            PaperSlips::ALL => "paper-literal",
+            PaperSlips::NONE => "paper-corrected",
+            _ => "paper-lateral-slip-only",
+        };
+        Self {
+            name,
+            m,
+            r_G,
+            I,
+            M_inv,
+            slips,
+            gravity,
+            p_OJ_B: rotors.map(|r| r.p_OJ_B),
+            reaction_sign: rotors.map(|r| r.reaction_sign),
+            x: [0.0; 12],
+        }
+    }
+
+    fn derivative(&self, x: &[f64; 12], loads: &MotorLoads) -> [f64; 12] {
+        let (phi, theta, psi) = (x[3], x[4], x[5]);
+        let v = Vector3::new(x[6], x[7], x[8]);
+        let w = Vector3::new(x[9], x[10], x[11]);
+        let (m, r, mg) = (self.m, &self.r_G, self.m * self.gravity);
+        let (s_phi, c_phi) = phi.sin_cos();
+        let (s_th, c_th) = theta.sin_cos();
+        // Eq. (20), and eq. (22) for the moments.
+        let f_g = Vector3::new(
+            mg * s_th,
+            if self.slips.gravity_y_sign { mg * c_th * s_phi } else { -mg * c_th * s_phi },
+            -mg * c_th * c_phi,
+        );
+        let f_g_true = Vector3::new(mg * s_th, -mg * c_th * s_phi, -mg * c_th * c_phi);
+        let mut tau_g = r.cross(&f_g_true);
+        if self.slips.roll_gravity_moment {
+            tau_g.x = -mg * r.y * c_phi * c_th + mg * r.z * c_phi * c_th;
+        }
+        // Eqs. (17)-(18).
+        let mut f_u = Vector3::zeros();
+        let mut tau_u = Vector3::zeros();
+        for i in 0..MOTOR_COUNT {
+            let f = Vector3::new(0.0, 0.0, loads.thrust[i]);
+            f_u += f;
+            tau_u += self.p_OJ_B[i].cross(&f);
+            tau_u.z += self.reaction_sign[i] * loads.reaction[i];
+        }
+        // Eq. (16) without its acceleration terms.
+        let c_f = (w.cross(&v) + w.cross(&w.cross(r))) * m;
+        let c_tau = w.cross(&(self.I * w)) + r.cross(&w.cross(&v)) * m;
+        let f = f_u + f_g - c_f;
+        let tau = tau_u + tau_g - c_tau;
+        let nu_dot = self.M_inv * Vector6::new(f.x, f.y, f.z, tau.x, tau.y, tau.z);
+        // Eqs. (6) and (8).
+        let R = rotation_from_euler(&EulerAngles { phi, theta, psi });
+        let p_dot = R * v;
+        let t_th = s_th / c_th;
+        let (p, q, rr) = (w.x, w.y, w.z);
+        [
+            p_dot.x,
+            p_dot.y,
+            p_dot.z,
+            p + s_phi * t_th * q + c_phi * t_th * rr,
+            c_phi * q - s_phi * rr,
+            (s_phi * q + c_phi * rr) / c_th,
+            nu_dot[0],
+            nu_dot[1],
+            nu_dot[2],
+            nu_dot[3],
+            nu_dot[4],
+            nu_dot[5],
+        ]
+    }
+}
+
+fn axpy(x: &[f64; 12], k: &[f64; 12], h: f64) -> [f64; 12] {
+    std::array::from_fn(|i| x[i] + h * k[i])
+}
+
+impl Plant for PaperForm {
+    fn name(&self) -> &str {
+        self.name
+    }
+    fn set_state(&mut self, s: &BodyState) {
+        let e = s.euler();
+        self.x = [
+            s.p_GO_G.x, s.p_GO_G.y, s.p_GO_G.z, e.phi, e.theta, e.psi, s.v_GO_B.x, s.v_GO_B.y, s.v_GO_B.z, s.w_GB_B.x,
+            s.w_GB_B.y, s.w_GB_B.z,
+        ];
+    }
+    fn state(&self) -> BodyState {
+        let x = &self.x;
+        let q = rotation_from_euler(&EulerAngles { phi: x[3], theta: x[4], psi: x[5] });
+        BodyState {
+            p_GO_G: Vector3::new(x[0], x[1], x[2]),
+            q_GB: q,
+            v_GO_B: Vector3::new(x[6], x[7], x[8]),
+            w_GB_B: Vector3::new(x[9], x[10], x[11]),
+        }
+    }
+    fn advance(&mut self, loads: &MotorLoads, h: f64) {
+        let x = self.x;
+        let k1 = self.derivative(&x, loads);
+        let k2 = self.derivative(&axpy(&x, &k1, h / 2.0), loads);
+        let k3 = self.derivative(&axpy(&x, &k2, h / 2.0), loads);
+        let k4 = self.derivative(&axpy(&x, &k3, h), loads);
+        self.x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+    }
+}

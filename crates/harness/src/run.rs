@@ -1,0 +1,107 @@
+//! The one closed loop: zero-order hold at the controller period, any plant.
+
+use quadcog_controller::{Controller, Measurement};
+use quadcog_plant::{BodyState, Plant};
+
+use crate::scenario::Scenario;
+use crate::trajectory::{Sample, Trajectory};
+
+/// A run that had to stop.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// The state left the scenario's limits or stopped being finite.
+    #[error("{model} diverged in {scenario} at t = {time:.3} s: {channel} = {value:.6e} {problem}")]
+    Diverged {
+        /// The model.
+        model: String,
+        /// The scenario.
+        scenario: String,
+        /// Simulated time of the offending sample, s.
+        time: f64,
+        /// Which quantity (`theta`, `|v_GO|`, ...).
+        channel: &'static str,
+        /// Its value.
+        value: f64,
+        /// What limit it broke.
+        problem: String,
+    },
+}
+
+/// Checks one state against the scenario's limits.
+fn check(state: &BodyState, scenario: &Scenario) -> Result<(), (&'static str, f64, String)> {
+    let values = [
+        ("x", state.p_GO_G.x),
+        ("y", state.p_GO_G.y),
+        ("z", state.p_GO_G.z),
+        ("q_GB.w", state.q_GB.w),
+        ("q_GB.i", state.q_GB.i),
+        ("q_GB.j", state.q_GB.j),
+        ("q_GB.k", state.q_GB.k),
+        ("u", state.v_GO_B.x),
+        ("v", state.v_GO_B.y),
+        ("w", state.v_GO_B.z),
+        ("p", state.w_GB_B.x),
+        ("q", state.w_GB_B.y),
+        ("r", state.w_GB_B.z),
+    ];
+    if let Some((name, x)) = values.iter().find(|(_, x)| !x.is_finite()) {
+        return Err((name, *x, "is not finite".to_owned()));
+    }
+    let l = &scenario.limits;
+    let e = state.euler();
+    for (name, x) in [("phi", e.phi), ("theta", e.theta)] {
+        if x.abs() > l.max_tilt {
+            return Err((name, x, format!("rad exceeds limits.max_tilt = {} rad", l.max_tilt)));
+        }
+    }
+    let speed = state.v_GO_B.norm();
+    if speed > l.max_speed {
+        return Err(("|v_GO|", speed, format!("m/s exceeds limits.max_speed = {} m/s", l.max_speed)));
+    }
+    let rate = state.w_GB_B.norm();
+    if rate > l.max_rate {
+        return Err(("|w_GB|", rate, format!("rad/s exceeds limits.max_rate = {} rad/s", l.max_rate)));
+    }
+    Ok(())
+}
+
+/// Runs `scenario` through `plant` from rest at the origin: at each tick
+/// `k = 0..=ticks` the controller reads the state of O, the sample is
+/// recorded, and (except after the last tick) the plant advances one period
+/// under the applied loads. `progress` is called with the number of ticks
+/// done. A state outside the limits stops the run with the time and the
+/// channel.
+pub fn simulate(
+    plant: &mut dyn Plant,
+    scenario: &Scenario,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Trajectory, RunError> {
+    let mut controller = Controller::new(scenario.controller).expect("validated with the scenario");
+    plant.set_state(&BodyState::at_rest_level());
+    let ts = scenario.ts();
+    let mut samples = Vec::with_capacity(scenario.ticks as usize + 1);
+    for k in 0..=scenario.ticks {
+        let state = plant.state();
+        let t = k as f64 * ts;
+        if let Err((channel, value, problem)) = check(&state, scenario) {
+            return Err(RunError::Diverged {
+                model: plant.name().to_owned(),
+                scenario: scenario.name.clone(),
+                time: t,
+                channel,
+                value,
+                problem,
+            });
+        }
+        let out = controller.tick(&scenario.schedule.at(k), &Measurement::from(&state));
+        samples.push(Sample::new(t, &state, out.loads.thrust));
+        if k < scenario.ticks {
+            plant.advance(&out.loads, ts);
+        }
+        if k % 1000 == 0 {
+            progress(k);
+        }
+    }
+    progress(scenario.ticks);
+    Ok(Trajectory { model: plant.name().to_owned(), scenario: scenario.name.clone(), samples })
+}

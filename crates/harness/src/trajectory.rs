@@ -1,0 +1,276 @@
+//! Trajectories: one sample per controller tick, the CSV format of
+//! REFERENCE.md section 6, and channel-wise access.
+
+use std::io::{Read, Write};
+
+use quadcog_plant::{BodyState, MOTOR_COUNT};
+
+/// A column of the trajectory CSV.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Channel {
+    /// Position of O in {G}, x, m.
+    X,
+    /// Position of O in {G}, y, m.
+    Y,
+    /// Position of O in {G}, z, m.
+    Z,
+    /// Roll, rad.
+    Phi,
+    /// Pitch, rad.
+    Theta,
+    /// Yaw, rad.
+    Psi,
+    /// Velocity of O in {B}, x, m/s.
+    U,
+    /// Velocity of O in {B}, y, m/s.
+    V,
+    /// Velocity of O in {B}, z, m/s.
+    W,
+    /// Body rate about x, rad/s.
+    P,
+    /// Body rate about y, rad/s.
+    Q,
+    /// Body rate about z, rad/s.
+    R,
+    /// Applied thrust of motor `n + 1`, N.
+    Thrust(usize),
+}
+
+impl Channel {
+    /// Every channel in CSV column order (after `t`).
+    pub const ALL: [Channel; 16] = [
+        Channel::X,
+        Channel::Y,
+        Channel::Z,
+        Channel::Phi,
+        Channel::Theta,
+        Channel::Psi,
+        Channel::U,
+        Channel::V,
+        Channel::W,
+        Channel::P,
+        Channel::Q,
+        Channel::R,
+        Channel::Thrust(0),
+        Channel::Thrust(1),
+        Channel::Thrust(2),
+        Channel::Thrust(3),
+    ];
+    /// The Euler angles.
+    pub const ANGLES: [Channel; 3] = [Channel::Phi, Channel::Theta, Channel::Psi];
+
+    /// CSV column name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Channel::X => "x",
+            Channel::Y => "y",
+            Channel::Z => "z",
+            Channel::Phi => "phi",
+            Channel::Theta => "theta",
+            Channel::Psi => "psi",
+            Channel::U => "u",
+            Channel::V => "v",
+            Channel::W => "w",
+            Channel::P => "p",
+            Channel::Q => "q",
+            Channel::R => "r",
+            Channel::Thrust(0) => "F1",
+            Channel::Thrust(1) => "F2",
+            Channel::Thrust(2) => "F3",
+            Channel::Thrust(_) => "F4",
+        }
+    }
+
+    /// Unit of the channel.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Channel::X | Channel::Y | Channel::Z => "m",
+            Channel::Phi | Channel::Theta | Channel::Psi => "rad",
+            Channel::U | Channel::V | Channel::W => "m/s",
+            Channel::P | Channel::Q | Channel::R => "rad/s",
+            Channel::Thrust(_) => "N",
+        }
+    }
+}
+
+impl std::fmt::Display for Channel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One row: the state of O at tick `k` and the thrusts computed there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time `k Ts`, s.
+    pub t: f64,
+    /// Position of O in {G}, m.
+    pub x: f64,
+    /// See `x`.
+    pub y: f64,
+    /// See `x`.
+    pub z: f64,
+    /// Z-Y-X Euler angles, rad.
+    pub phi: f64,
+    /// See `phi`.
+    pub theta: f64,
+    /// See `phi`.
+    pub psi: f64,
+    /// Velocity of O in {B}, m/s.
+    pub u: f64,
+    /// See `u`.
+    pub v: f64,
+    /// See `u`.
+    pub w: f64,
+    /// Angular velocity in {B}, rad/s.
+    pub p: f64,
+    /// See `p`.
+    pub q: f64,
+    /// See `p`.
+    pub r: f64,
+    /// Applied thrusts of that tick, N.
+    pub thrust: [f64; MOTOR_COUNT],
+}
+
+impl Sample {
+    /// The row for `state` at time `t` with `thrust`.
+    pub fn new(t: f64, state: &BodyState, thrust: [f64; MOTOR_COUNT]) -> Self {
+        let e = state.euler();
+        let (p, v, w) = (&state.p_GO_G, &state.v_GO_B, &state.w_GB_B);
+        Self {
+            t,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+            phi: e.phi,
+            theta: e.theta,
+            psi: e.psi,
+            u: v.x,
+            v: v.y,
+            w: v.z,
+            p: w.x,
+            q: w.y,
+            r: w.z,
+            thrust,
+        }
+    }
+
+    /// The value of one channel.
+    pub fn get(&self, channel: Channel) -> f64 {
+        match channel {
+            Channel::X => self.x,
+            Channel::Y => self.y,
+            Channel::Z => self.z,
+            Channel::Phi => self.phi,
+            Channel::Theta => self.theta,
+            Channel::Psi => self.psi,
+            Channel::U => self.u,
+            Channel::V => self.v,
+            Channel::W => self.w,
+            Channel::P => self.p,
+            Channel::Q => self.q,
+            Channel::R => self.r,
+            Channel::Thrust(i) => self.thrust[i],
+        }
+    }
+
+    fn from_values(t: f64, v: &[f64; 16]) -> Self {
+        Self {
+            t,
+            x: v[0],
+            y: v[1],
+            z: v[2],
+            phi: v[3],
+            theta: v[4],
+            psi: v[5],
+            u: v[6],
+            v: v[7],
+            w: v[8],
+            p: v[9],
+            q: v[10],
+            r: v[11],
+            thrust: [v[12], v[13], v[14], v[15]],
+        }
+    }
+}
+
+/// A whole run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Model name.
+    pub model: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// One sample per tick, `t = 0` and the end included.
+    pub samples: Vec<Sample>,
+}
+
+/// The CSV header of REFERENCE.md section 6.
+pub const CSV_HEADER: [&str; 17] =
+    ["t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "F1", "F2", "F3", "F4"];
+
+/// A trajectory CSV that cannot be read.
+#[derive(Debug, thiserror::Error)]
+#[error("{origin}: {problem}")]
+pub struct CsvError {
+    /// The file or label.
+    pub origin: String,
+    /// What is wrong, with the line where known.
+    pub problem: String,
+}
+
+impl Trajectory {
+    /// Largest horizontal excursion `max(|x|, |y|)`, m.
+    pub fn max_excursion(&self) -> f64 {
+        self.samples.iter().map(|s| s.x.abs().max(s.y.abs())).fold(0.0, f64::max)
+    }
+
+    /// Every `step`-th sample (the first and the last always kept).
+    pub fn decimated(&self, step: usize) -> Self {
+        let n = self.samples.len();
+        let samples =
+            self.samples.iter().enumerate().filter(|(i, _)| i % step == 0 || *i + 1 == n).map(|(_, s)| *s).collect();
+        Self { samples, ..self.clone() }
+    }
+
+    /// Writes the CSV of REFERENCE.md section 6 (shortest round-trip
+    /// formatting of every f64).
+    pub fn write_csv<W: Write>(&self, out: W) -> csv::Result<()> {
+        let mut w = csv::Writer::from_writer(out);
+        w.write_record(CSV_HEADER)?;
+        let mut row: Vec<String> = Vec::with_capacity(17);
+        for s in &self.samples {
+            row.clear();
+            row.push(s.t.to_string());
+            row.extend(Channel::ALL.iter().map(|c| s.get(*c).to_string()));
+            w.write_record(&row)?;
+        }
+        w.flush()?;
+        Ok(())
+    }
+
+    /// Reads a CSV written by [`Trajectory::write_csv`].
+    pub fn read_csv<R: Read>(input: R, origin: &str, model: &str, scenario: &str) -> Result<Self, CsvError> {
+        let err = |problem: String| CsvError { origin: origin.to_owned(), problem };
+        let mut r = csv::Reader::from_reader(input);
+        let header = r.headers().map_err(|e| err(e.to_string()))?;
+        if header.iter().ne(CSV_HEADER.iter().copied()) {
+            return Err(err(format!("header {header:?} is not {CSV_HEADER:?}")));
+        }
+        let mut samples = Vec::new();
+        for (i, record) in r.records().enumerate() {
+            let line = i + 2;
+            let record = record.map_err(|e| err(format!("line {line}: {e}")))?;
+            let mut values = [0.0; 17];
+            for (j, field) in record.iter().enumerate().take(17) {
+                values[j] = field
+                    .parse()
+                    .map_err(|_| err(format!("line {line}, column {}: {field:?} is not a number", CSV_HEADER[j])))?;
+            }
+            let mut rest = [0.0; 16];
+            rest.copy_from_slice(&values[1..]);
+            samples.push(Sample::from_values(values[0], &rest));
+        }
+        Ok(Self { model: model.to_owned(), scenario: scenario.to_owned(), samples })
+    }
+}
