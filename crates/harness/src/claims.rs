@@ -65,14 +65,12 @@ impl ClaimMetrics {
             })
             .min()
             .unwrap_or(s.len());
-        let pitch_initial_peak = s[..first_doublet.min(s.len())].iter().map(|x| x.theta.abs()).fold(0.0, f64::max);
-        let pitch_rms_error = (s
-            .iter()
-            .enumerate()
-            .map(|(k, x)| (x.theta - sched.theta.at(k as u64)).powi(2))
-            .sum::<f64>()
-            / s.len() as f64)
-            .sqrt();
+        let pitch_initial_peak =
+            s[..first_doublet.min(s.len())].iter().map(|x| x.theta.abs()).fold(0.0, f64::max);
+        let pitch_rms_error =
+            (s.iter().enumerate().map(|(k, x)| (x.theta - sched.theta.at(k as u64)).powi(2)).sum::<f64>()
+                / s.len() as f64)
+                .sqrt();
         let pitch_total_variation = s.windows(2).map(|w| (w[1].theta - w[0].theta).abs()).sum();
         let window = ((STEADY_WINDOW / ts) as usize).min(s.len());
         let tail = s.len() - window;

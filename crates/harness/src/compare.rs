@@ -62,7 +62,9 @@ impl Summary {
     /// Summary of `other` against `reference`.
     pub fn of(reference: &Trajectory, other: &Trajectory) -> Self {
         let diffs = channel_diffs(reference, other);
-        let max_of = |cs: &[Channel]| diffs.iter().filter(|d| cs.contains(&d.channel)).map(|d| d.max).fold(0.0, f64::max);
+        let max_of = |cs: &[Channel]| {
+            diffs.iter().filter(|d| cs.contains(&d.channel)).map(|d| d.max).fold(0.0, f64::max)
+        };
         Self {
             angles: max_of(&Channel::ANGLES),
             z: max_of(&[Channel::Z]),
@@ -119,7 +121,7 @@ impl Tolerance {
             .parts()
             .iter()
             .zip(bounds)
-            .filter(|((_, v, _), bound)| !(*v <= *bound))
+            .filter(|((_, v, _), bound)| v.is_nan() || *v > *bound)
             .map(|((name, v, _), bound)| (*name, *v, bound))
             .collect()
     }
@@ -229,7 +231,7 @@ impl Convergence {
             }
         }
         for (g, gain) in groups.iter().zip(self.richardson_gains()) {
-            if !(gain >= RICHARDSON_GAIN) {
+            if gain.is_nan() || gain < RICHARDSON_GAIN {
                 out.push(format!(
                     "{}: Richardson extrapolation of {g} is only {gain:.2}x closer than x(dt/2) (need {RICHARDSON_GAIN}x)",
                     self.model

@@ -42,7 +42,9 @@ pub enum GoldenError {
     #[error("{0}")]
     Csv(#[from] CsvError),
     /// The run and the golden differ in length.
-    #[error("{path}: {got} rows, golden has {expected}; if the change is intended, refresh with `{REFRESH_COMMAND}`")]
+    #[error(
+        "{path}: {got} rows, golden has {expected}; if the change is intended, refresh with `{REFRESH_COMMAND}`"
+    )]
     Length {
         /// The golden.
         path: PathBuf,

@@ -21,10 +21,13 @@ pub mod claims;
 pub mod compare;
 pub mod golden;
 mod models;
-pub mod output;
 pub mod mutants;
+pub mod output;
+pub mod plots;
+pub mod report;
 mod run;
 pub mod scenario;
+pub mod study;
 mod trajectory;
 
 pub use models::ModelKind;

@@ -67,7 +67,8 @@ impl ModelKind {
     pub fn build(self, scenario: &Scenario, refinement: u32) -> Box<dyn Plant + Send> {
         match self.engine_options(scenario, refinement) {
             None => {
-                let mut options = EquationOptions { gravity: scenario.controller.gravity, ..Default::default() };
+                let mut options =
+                    EquationOptions { gravity: scenario.controller.gravity, ..Default::default() };
                 if let Some(n) = scenario.integration.rk4_steps {
                     options.rk4_steps = n;
                 }

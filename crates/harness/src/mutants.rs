@@ -98,7 +98,9 @@ impl Mutant {
             Mutant::PayloadInertiaIgnored => mass.I_O_B = vehicle.mass_properties(None).I_O_B,
             Mutant::ThrustAtCog => rotors.iter_mut().for_each(|r| r.p_OJ_B += mass.p_OC_B),
             Mutant::PaperLiteral => return paper(PaperSlips::ALL),
-            Mutant::PaperLateralSlipOnly => return paper(PaperSlips { z_row_sign: true, ..PaperSlips::NONE }),
+            Mutant::PaperLateralSlipOnly => {
+                return paper(PaperSlips { z_row_sign: true, ..PaperSlips::NONE });
+            }
             Mutant::PaperCorrected => return paper(PaperSlips::NONE),
         }
         mass.I_C_B = mass.I_O_B - point_inertia(&mass.p_OC_B) * mass.mass;
@@ -204,7 +206,8 @@ impl PaperForm {
             (true, None) => Vector3::zeros(),
             (false, _) => mass.p_OC_B,
         };
-        let I = if slips.products_dropped { Matrix3::from_diagonal(&mass.I_O_B.diagonal()) } else { mass.I_O_B };
+        let I =
+            if slips.products_dropped { Matrix3::from_diagonal(&mass.I_O_B.diagonal()) } else { mass.I_O_B };
         let S = r_G.cross_matrix() * m;
         let mut M = Matrix6::zeros();
         M.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * m));
@@ -308,8 +311,8 @@ impl Plant for PaperForm {
     fn set_state(&mut self, s: &BodyState) {
         let e = s.euler();
         self.x = [
-            s.p_GO_G.x, s.p_GO_G.y, s.p_GO_G.z, e.phi, e.theta, e.psi, s.v_GO_B.x, s.v_GO_B.y, s.v_GO_B.z, s.w_GB_B.x,
-            s.w_GB_B.y, s.w_GB_B.z,
+            s.p_GO_G.x, s.p_GO_G.y, s.p_GO_G.z, e.phi, e.theta, e.psi, s.v_GO_B.x, s.v_GO_B.y, s.v_GO_B.z,
+            s.w_GB_B.x, s.w_GB_B.y, s.w_GB_B.z,
         ];
     }
     fn state(&self) -> BodyState {

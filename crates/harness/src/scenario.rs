@@ -263,9 +263,10 @@ impl ScenarioError {
 
 /// The workspace's `fixtures/` folder (override with `QUADCOG_FIXTURES`).
 pub fn fixtures_dir() -> PathBuf {
-    std::env::var_os("QUADCOG_FIXTURES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures"))
+    std::env::var_os("QUADCOG_FIXTURES").map(PathBuf::from).unwrap_or_else(|| {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+        dir.canonicalize().unwrap_or(dir)
+    })
 }
 
 /// Names of the shipped scenarios (`fixtures/scenarios/*.toml`), sorted.
@@ -289,7 +290,11 @@ struct Check<'a> {
 
 impl Check<'_> {
     fn invalid(&self, field: &str, problem: impl Into<String>) -> ScenarioError {
-        ScenarioError::Invalid { origin: self.origin.to_owned(), field: field.to_owned(), problem: problem.into() }
+        ScenarioError::Invalid {
+            origin: self.origin.to_owned(),
+            field: field.to_owned(),
+            problem: problem.into(),
+        }
     }
     fn finite(&self, field: &str, x: f64) -> Result<f64, ScenarioError> {
         if x.is_finite() { Ok(x) } else { Err(self.invalid(field, format!("must be finite, got {x}"))) }
@@ -306,7 +311,9 @@ impl Check<'_> {
         }
         let k = (t / ts).round();
         if (k * ts - t).abs() > 1e-9 * ts.max(t) {
-            return Err(self.invalid(field, format!("{t} s is not a whole number of controller periods ({ts} s)")));
+            return Err(
+                self.invalid(field, format!("{t} s is not a whole number of controller periods ({ts} s)"))
+            );
         }
         Ok(k as u64)
     }
@@ -402,7 +409,8 @@ impl Scenario {
             },
             None => Gains::default(),
         };
-        let controller = ControllerConfig { ts, gains, gravity: STANDARD_GRAVITY, ..ControllerConfig::paper(&vehicle) };
+        let controller =
+            ControllerConfig { ts, gains, gravity: STANDARD_GRAVITY, ..ControllerConfig::paper(&vehicle) };
         quadcog_controller::Controller::new(controller).map_err(|e| c.invalid(&e.field, e.problem))?;
         let i = &spec.integration;
         let integration = Integration {

@@ -228,8 +228,13 @@ impl Trajectory {
     /// Every `step`-th sample (the first and the last always kept).
     pub fn decimated(&self, step: usize) -> Self {
         let n = self.samples.len();
-        let samples =
-            self.samples.iter().enumerate().filter(|(i, _)| i % step == 0 || *i + 1 == n).map(|(_, s)| *s).collect();
+        let samples = self
+            .samples
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % step == 0 || *i + 1 == n)
+            .map(|(_, s)| *s)
+            .collect();
         Self { samples, ..self.clone() }
     }
 
@@ -263,9 +268,9 @@ impl Trajectory {
             let record = record.map_err(|e| err(format!("line {line}: {e}")))?;
             let mut values = [0.0; 17];
             for (j, field) in record.iter().enumerate().take(17) {
-                values[j] = field
-                    .parse()
-                    .map_err(|_| err(format!("line {line}, column {}: {field:?} is not a number", CSV_HEADER[j])))?;
+                values[j] = field.parse().map_err(|_| {
+                    err(format!("line {line}, column {}: {field:?} is not a number", CSV_HEADER[j]))
+                })?;
             }
             let mut rest = [0.0; 16];
             rest.copy_from_slice(&values[1..]);

@@ -1,0 +1,220 @@
+//! `quadcog`: run the paper's scenarios through the equation model and the
+//! rapier assemblies, compare them, and report.
+//!
+//! ```text
+//! quadcog compare paper-payload-0.2kg --out out/
+//! quadcog run paper-payload-0.2kg --model welded --out out/
+//! quadcog scenarios
+//! quadcog golden [--update]
+//! quadcog claims
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use quadcog_harness::claims::ClaimMetrics;
+use quadcog_harness::golden::{check_golden, write_golden};
+use quadcog_harness::report::{write_study, write_trajectory};
+use quadcog_harness::scenario::shipped_names;
+use quadcog_harness::study::{run_study, study_runs};
+use quadcog_harness::{ModelKind, Scenario, simulate};
+
+#[derive(Parser)]
+#[command(
+    name = "quadcog",
+    version,
+    about = "Cross-validate a quadrotor's equation model against a rapier multibody model"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Model {
+    Equations,
+    Compound,
+    Welded,
+}
+
+impl From<Model> for ModelKind {
+    fn from(m: Model) -> Self {
+        match m {
+            Model::Equations => ModelKind::Equations,
+            Model::Compound => ModelKind::Compound,
+            Model::Welded => ModelKind::Welded,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one scenario through one model; writes `DIR/MODEL-SCENARIO.csv`.
+    Run {
+        /// A shipped scenario name (see `quadcog scenarios`) or a TOML file.
+        scenario: String,
+        /// The model.
+        #[arg(long, value_enum, default_value = "equations")]
+        model: Model,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Run every model, write CSVs, plots and report.md; exit 1 when a
+    /// tolerance fails.
+    Compare {
+        /// A shipped scenario name or a TOML file.
+        scenario: String,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Skip the convergence study (engine step halved and quartered).
+        #[arg(long)]
+        no_convergence: bool,
+    },
+    /// List the shipped scenarios.
+    Scenarios,
+    /// Check every shipped scenario against its goldens, or rewrite them.
+    Golden {
+        /// Rewrite the goldens from fresh runs.
+        #[arg(long)]
+        update: bool,
+    },
+    /// Measure the paper's claims (REFERENCE.md section 7) on the shipped
+    /// scenarios, printed as markdown.
+    Claims {
+        /// Length of the runs, s (steady state needs about 60 s).
+        #[arg(long, default_value_t = 60.0)]
+        duration: f64,
+    },
+}
+
+fn bar(multi: &MultiProgress, total: u64, label: &str) -> ProgressBar {
+    let bar = multi.add(ProgressBar::new(total));
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>18} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(label.to_owned());
+    // Only draw once a run has lasted a second.
+    bar.enable_steady_tick(Duration::from_millis(200));
+    bar
+}
+
+fn progress() -> MultiProgress {
+    MultiProgress::with_draw_target(ProgressDrawTarget::stderr_with_hz(5))
+}
+
+fn run(scenario: &str, model: ModelKind, out: &Path) -> Result<()> {
+    let scenario = Scenario::resolve(scenario)?;
+    let multi = progress();
+    let pb = bar(&multi, scenario.ticks, model.name());
+    let mut plant = model.build(&scenario, 1);
+    let run = simulate(plant.as_mut(), &scenario, &mut |k| pb.set_position(k))?;
+    pb.finish_and_clear();
+    let path = write_trajectory(out, &run)?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+fn compare(scenario: &str, out: &Path, convergence: bool) -> Result<bool> {
+    let scenario = Scenario::resolve(scenario)?;
+    let multi = progress();
+    let bars: Vec<ProgressBar> =
+        study_runs(convergence).iter().map(|k| bar(&multi, scenario.ticks, &k.label())).collect();
+    let study = run_study(&scenario, convergence, &|i, k| bars[i].set_position(k))?;
+    bars.iter().for_each(ProgressBar::finish_and_clear);
+    let files = write_study(out, &study)?;
+    for (pass, line) in study.verdicts() {
+        println!("{} {line}", if pass { "PASS" } else { "FAIL" });
+    }
+    println!(
+        "wrote {} files to {} (report: {})",
+        files.len(),
+        out.display(),
+        out.join("report.md").display()
+    );
+    Ok(study.passed())
+}
+
+fn golden(update: bool) -> Result<bool> {
+    let mut ok = true;
+    for name in shipped_names() {
+        let scenario = Scenario::resolve(&name)?;
+        for model in ModelKind::ALL {
+            let mut plant = model.build(&scenario, 1);
+            let run = simulate(plant.as_mut(), &scenario, &mut |_| {})?;
+            if update {
+                let path = write_golden(&run, model)?;
+                println!("wrote {}", path.display());
+            } else if let Err(e) = check_golden(&run, model) {
+                println!("FAIL {e}");
+                ok = false;
+            } else {
+                println!("PASS {name} {model}");
+            }
+        }
+    }
+    Ok(ok)
+}
+
+fn claims(duration: f64) -> Result<()> {
+    anyhow::ensure!(duration.is_finite() && duration > 0.0, "--duration must be positive, got {duration}");
+    println!(
+        "| scenario | model | altitude overshoot | 2 % settling (s) | initial pitch peak (rad) | pitch RMS error (rad) \
+         | pitch total variation (rad) | steady |z - ref| (m) | steady angle error (rad) | doublet tracking |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for name in shipped_names() {
+        let scenario = Scenario::resolve(&name)?.with_duration(duration);
+        for model in [ModelKind::Equations, ModelKind::Compound] {
+            let mut plant = model.build(&scenario, 1);
+            let run = simulate(plant.as_mut(), &scenario, &mut |_| {})?;
+            let m = ClaimMetrics::of(&run, &scenario);
+            let settling = m.altitude_settling_time.map_or("not settled".to_owned(), |t| format!("{t:.2}"));
+            println!(
+                "| {name} | {model} | {:.1} % | {settling} | {:.4} | {:.4} | {:.3} | {:.2e} | {:.2e} | {:.1} % |",
+                100.0 * m.altitude_overshoot,
+                m.pitch_initial_peak,
+                m.pitch_rms_error,
+                m.pitch_total_variation,
+                m.steady_z,
+                m.steady_angle,
+                100.0 * m.doublet_tracking
+            );
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run { scenario, model, out } => run(&scenario, model.into(), &out).map(|()| true),
+        Command::Compare { scenario, out, no_convergence } => compare(&scenario, &out, !no_convergence),
+        Command::Scenarios => shipped_names()
+            .iter()
+            .map(|name| {
+                let s = Scenario::resolve(name).with_context(|| format!("shipped scenario {name}"))?;
+                println!("{name:24} {}", s.description);
+                Ok(())
+            })
+            .collect::<Result<Vec<()>>>()
+            .map(|_| true),
+        Command::Golden { update } => golden(update),
+        Command::Claims { duration } => claims(duration).map(|()| true),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

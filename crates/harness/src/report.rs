@@ -1,0 +1,199 @@
+//! `report.md`, the CSVs and the figures of a [`Study`].
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use plotters::style::RGBColor;
+
+use crate::compare::{ORDER_RANGE, RICHARDSON_GAIN, channel_diffs};
+use crate::output::{OutputError, write_file};
+use crate::plots::{Line, Panel, channel_points, difference_points, model_color, write_figure};
+use crate::study::Study;
+use crate::trajectory::{Channel, Trajectory};
+
+/// File name of a model's trajectory CSV (REFERENCE.md section 6).
+pub fn csv_name(model: &str, scenario: &str) -> String {
+    format!("{model}-{scenario}.csv")
+}
+
+/// Writes `run` as `dir/<model>-<scenario>.csv`, atomically.
+pub fn write_trajectory(dir: &Path, run: &Trajectory) -> Result<PathBuf, OutputError> {
+    let path = dir.join(csv_name(&run.model, &run.scenario));
+    write_file(&path, |w| run.write_csv(w).map_err(std::io::Error::other))?;
+    Ok(path)
+}
+
+fn reference_line(study: &Study, channel: Channel) -> Line {
+    let sched = &study.scenario.schedule;
+    let signal = match channel {
+        Channel::Z => &sched.z,
+        Channel::Phi => &sched.phi,
+        Channel::Theta => &sched.theta,
+        _ => &sched.psi,
+    };
+    let points = study
+        .reference
+        .samples
+        .iter()
+        .enumerate()
+        .step_by(10)
+        .map(|(k, s)| (s.t, signal.at(k as u64)))
+        .collect();
+    Line { label: "reference".into(), color: RGBColor(0, 0, 0), dashed: true, points }
+}
+
+fn model_lines(study: &Study, channel: Channel) -> Vec<Line> {
+    std::iter::once(&study.reference)
+        .chain(study.engines.iter().map(|e| &e.run))
+        .map(|run| Line {
+            label: run.model.clone(),
+            color: model_color(&run.model),
+            dashed: false,
+            points: channel_points(run, channel),
+        })
+        .collect()
+}
+
+/// Writes every output of `study` into `dir`: the three CSVs, the figures
+/// (PNG and SVG) and `report.md`. Returns the files written.
+pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputError> {
+    let mut files = Vec::new();
+    files.push(write_trajectory(dir, &study.reference)?);
+    for e in &study.engines {
+        files.push(write_trajectory(dir, &e.run)?);
+    }
+    let angle_panels: Vec<Panel> =
+        [(Channel::Phi, "roll phi"), (Channel::Theta, "pitch theta"), (Channel::Psi, "yaw psi")]
+            .iter()
+            .map(|&(c, title)| {
+                let mut lines = vec![reference_line(study, c)];
+                lines.extend(model_lines(study, c));
+                Panel { title: format!("{title}: {}", study.scenario.name), y_label: "rad".into(), lines }
+            })
+            .collect();
+    files.extend(write_figure(dir, "euler", &angle_panels)?);
+    let mut lines = vec![reference_line(study, Channel::Z)];
+    lines.extend(model_lines(study, Channel::Z));
+    let altitude =
+        [Panel { title: format!("altitude z: {}", study.scenario.name), y_label: "m".into(), lines }];
+    files.extend(write_figure(dir, "altitude", &altitude)?);
+    let diff_panels: Vec<Panel> =
+        [Channel::Phi, Channel::Theta, Channel::Psi, Channel::Z, Channel::X, Channel::Y]
+            .iter()
+            .map(|&c| Panel {
+                title: format!("{c} minus equations"),
+                y_label: c.unit().into(),
+                lines: study
+                    .engines
+                    .iter()
+                    .map(|e| Line {
+                        label: e.model.name().into(),
+                        color: model_color(e.model.name()),
+                        dashed: false,
+                        points: difference_points(&study.reference, &e.run, c),
+                    })
+                    .collect(),
+            })
+            .collect();
+    files.extend(write_figure(dir, "differences", &diff_panels)?);
+    let report = dir.join("report.md");
+    let text = markdown(study);
+    write_file(&report, |w| w.write_all(text.as_bytes()))?;
+    files.push(report);
+    Ok(files)
+}
+
+/// The report as markdown.
+pub fn markdown(study: &Study) -> String {
+    let sc = &study.scenario;
+    let mut s = String::new();
+    let _ = writeln!(s, "# quadcog compare: {}\n", sc.name);
+    let _ = writeln!(s, "{}\n", sc.description);
+    let payload = match sc.payload {
+        Some(p) => format!("{} kg at ({}, {}, {}) m", p.mass, p.p_OL_B.x, p.p_OL_B.y, p.p_OL_B.z),
+        None => "none".into(),
+    };
+    let mp = sc.vehicle.mass_properties(sc.payload.as_ref());
+    let _ = writeln!(
+        s,
+        "Vehicle `{}` ({}), payload {payload}; mass {:.5} kg, CoG r_G = ({:.4e}, {:.4e}, {:.4e}) m from O. \
+         {} s at Ts = {} s ({} ticks).\n",
+        sc.vehicle.name(),
+        sc.vehicle.origin().display(),
+        mp.mass,
+        mp.p_OC_B.x,
+        mp.p_OC_B.y,
+        mp.p_OC_B.z,
+        sc.ticks as f64 * sc.ts(),
+        sc.ts(),
+        sc.ticks
+    );
+    let _ = writeln!(s, "## Verdict\n");
+    for (pass, line) in study.verdicts() {
+        let _ = writeln!(s, "- **{}** {line}", if pass { "PASS" } else { "FAIL" });
+    }
+    let _ = writeln!(s, "\n## Differences from the equation model, per channel\n");
+    let _ = write!(s, "| channel | unit |");
+    for e in &study.engines {
+        let _ = write!(s, " {0} max | {0} RMS | {0} t at max (s) |", e.model);
+    }
+    let _ = writeln!(s, "\n|---|---|{}", "---|---|---|".repeat(study.engines.len()));
+    let diffs: Vec<_> = study.engines.iter().map(|e| channel_diffs(&study.reference, &e.run)).collect();
+    for (i, channel) in Channel::ALL.iter().enumerate() {
+        let _ = write!(s, "| {channel} | {} |", channel.unit());
+        for d in &diffs {
+            let _ = write!(s, " {:.3e} | {:.3e} | {:.3} |", d[i].max, d[i].rms, d[i].t_at_max);
+        }
+        let _ = writeln!(s);
+    }
+    let _ = writeln!(
+        s,
+        "\nLargest horizontal excursion of the equation model: {:.3} m.\n",
+        study.reference.max_excursion()
+    );
+    if study.engines.iter().any(|e| e.convergence.is_some()) {
+        let _ = writeln!(s, "## Convergence as the engine step shrinks\n");
+        let _ = writeln!(
+            s,
+            "Largest difference from the equation model; x, y relative to the largest excursion. A first-order \
+             engine halves its difference with the step (observed order in [{:.1}, {:.1}]), and the Richardson \
+             extrapolation 2 x(dt/2) - x(dt) must come at least {RICHARDSON_GAIN}x closer than x(dt/2); a real \
+             model mismatch would show as a floor that does not shrink.\n",
+            ORDER_RANGE.start(),
+            ORDER_RANGE.end()
+        );
+        let _ =
+            writeln!(s, "| model | engine step (s) | substeps | angles (rad) | z (m) | x, y (relative) |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|");
+        for c in study.engines.iter().filter_map(|e| e.convergence.as_ref()) {
+            for (dt, sum) in c.engine_dt.iter().zip(&c.summaries) {
+                let _ = writeln!(
+                    s,
+                    "| {} | {dt:.3e} | {} | {:.3e} | {:.3e} | {:.3e} |",
+                    c.model, c.substeps, sum.angles, sum.z, sum.xy_relative
+                );
+            }
+            let r = &c.richardson;
+            let _ = writeln!(
+                s,
+                "| {} Richardson | (dt, dt/2) | {} | {:.3e} | {:.3e} | {:.3e} |",
+                c.model, c.substeps, r.angles, r.z, r.xy_relative
+            );
+        }
+        let _ = writeln!(s);
+    }
+    let _ = writeln!(s, "## Figures\n");
+    for (file, what) in [
+        ("euler.png", "Euler angles per model (cf. paper Figs. 12 and 14)"),
+        ("altitude.png", "altitude per model (cf. paper Figs. 13 and 15)"),
+        ("differences.png", "engine models minus the equation model"),
+    ] {
+        let _ = writeln!(s, "![{what}]({file})\n");
+    }
+    let _ = writeln!(s, "## Runs\n");
+    for (label, seconds) in &study.timings {
+        let _ = writeln!(s, "- {label}: {seconds:.2} s wall clock");
+    }
+    let _ = writeln!(s, "\nReproduce: `cargo run --release -p quadcog -- compare {} --out <dir>`", sc.name);
+    s
+}
