@@ -7,6 +7,7 @@
 //! quadcog scenarios
 //! quadcog golden [--update]
 //! quadcog claims
+//! quadcog mutants
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -17,7 +18,9 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quadcog_harness::claims::ClaimMetrics;
+use quadcog_harness::compare::{Summary, Tolerance};
 use quadcog_harness::golden::{check_golden, write_golden};
+use quadcog_harness::mutants::Mutant;
 use quadcog_harness::report::{write_study, write_trajectory};
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{run_study, study_runs};
@@ -84,6 +87,9 @@ enum Command {
         #[arg(long)]
         update: bool,
     },
+    /// Run the deliberately wrong equation models of the mutation guard
+    /// against the compound assembly on every shipped scenario.
+    Mutants,
     /// Measure the paper's claims (REFERENCE.md section 7) on the shipped
     /// scenarios, printed as markdown.
     Claims {
@@ -163,11 +169,39 @@ fn golden(update: bool) -> Result<bool> {
     Ok(ok)
 }
 
+fn mutants() -> Result<()> {
+    let names = shipped_names();
+    println!("| mutant | {} |", names.join(" | "));
+    println!("|---|{}", "---|".repeat(names.len()));
+    let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n)).collect::<Result<_, _>>()?;
+    let references: Vec<_> = scenarios
+        .iter()
+        .map(|s| simulate(ModelKind::Compound.build(s, 1).as_mut(), s, &mut |_| {}))
+        .collect::<Result<_, _>>()?;
+    let tolerance = Tolerance::for_model(ModelKind::Compound).expect("engine model");
+    for mutant in Mutant::ALL {
+        let cells: Vec<String> = scenarios
+            .iter()
+            .zip(&references)
+            .map(|(s, reference)| match simulate(mutant.build(s).as_mut(), s, &mut |_| {}) {
+                Err(e) => format!("caught: {e}"),
+                Ok(run) => {
+                    let sum = Summary::of(reference, &run);
+                    let verdict = if tolerance.failures(&sum).is_empty() { "passes" } else { "caught" };
+                    format!("{verdict}: {:.1e} rad, {:.1e} m, {:.1e} rel", sum.angles, sum.z, sum.xy_relative)
+                }
+            })
+            .collect();
+        println!("| {} | {} |", mutant.name(), cells.join(" | "));
+    }
+    Ok(())
+}
+
 fn claims(duration: f64) -> Result<()> {
     anyhow::ensure!(duration.is_finite() && duration > 0.0, "--duration must be positive, got {duration}");
     println!(
         "| scenario | model | altitude overshoot | 2 % settling (s) | initial pitch peak (rad) | pitch RMS error (rad) \
-         | pitch total variation (rad) | steady |z - ref| (m) | steady angle error (rad) | doublet tracking |"
+         | pitch total variation (rad) | steady z error (m) | steady angle error (rad) | doublet tracking |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for name in shipped_names() {
@@ -208,6 +242,7 @@ fn main() -> ExitCode {
             .map(|_| true),
         Command::Golden { update } => golden(update),
         Command::Claims { duration } => claims(duration).map(|()| true),
+        Command::Mutants => mutants().map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -6,6 +6,9 @@ use crate::trajectory::Trajectory;
 
 /// Settling band of the altitude step: 2 % of its height.
 pub const SETTLING_BAND: f64 = 0.02;
+/// z must stay inside the band for at least this long at the end of a run
+/// for the run to count as settled, s.
+pub const SETTLING_HOLD: f64 = 5.0;
 /// Window at the end of a run over which steady-state errors are averaged, s.
 pub const STEADY_WINDOW: f64 = 10.0;
 
@@ -14,8 +17,9 @@ pub const STEADY_WINDOW: f64 = 10.0;
 pub struct ClaimMetrics {
     /// Peak of z above the 1 m step target, as a fraction of the step.
     pub altitude_overshoot: f64,
-    /// Last time z is outside the 2 % band around the step target, s; `None`
-    /// when it is still outside at the end of the run.
+    /// Time after which z stays inside the 2 % band around the step target,
+    /// s; `None` unless it then stays inside for at least [`SETTLING_HOLD`]
+    /// until the end of the run.
     pub altitude_settling_time: Option<f64>,
     /// Largest |theta| before the first doublet (the payload's pitch
     /// transient), rad.
@@ -51,11 +55,13 @@ impl ClaimMetrics {
         let after = &s[step_tick.min(s.len())..];
         let altitude_overshoot = (after.iter().map(|x| x.z).fold(f64::MIN, f64::max) - target) / height;
         let outside = |z: f64| (z - target).abs() > SETTLING_BAND * height;
+        let end = s.last().map_or(0.0, |x| x.t);
         let altitude_settling_time = match after.iter().rposition(|x| outside(x.z)) {
             Some(i) if i + 1 == after.len() => None,
             Some(i) => Some(after[i + 1].t),
-            None => Some(after.first().map_or(0.0, |x| x.t)),
-        };
+            None => after.first().map(|x| x.t),
+        }
+        .filter(|t| end - t >= SETTLING_HOLD);
         let first_doublet = [&sched.phi, &sched.theta, &sched.psi]
             .iter()
             .flat_map(|sig| sig.segments.iter())

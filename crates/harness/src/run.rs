@@ -18,7 +18,7 @@ pub enum RunError {
         scenario: String,
         /// Simulated time of the offending sample, s.
         time: f64,
-        /// Which quantity (`theta`, `|v_GO|`, ...).
+        /// Which quantity (`theta`, `norm(v_GO)`, ...).
         channel: &'static str,
         /// Its value.
         value: f64,
@@ -56,11 +56,11 @@ fn check(state: &BodyState, scenario: &Scenario) -> Result<(), (&'static str, f6
     }
     let speed = state.v_GO_B.norm();
     if speed > l.max_speed {
-        return Err(("|v_GO|", speed, format!("m/s exceeds limits.max_speed = {} m/s", l.max_speed)));
+        return Err(("norm(v_GO)", speed, format!("m/s exceeds limits.max_speed = {} m/s", l.max_speed)));
     }
     let rate = state.w_GB_B.norm();
     if rate > l.max_rate {
-        return Err(("|w_GB|", rate, format!("rad/s exceeds limits.max_rate = {} rad/s", l.max_rate)));
+        return Err(("norm(w_GB)", rate, format!("rad/s exceeds limits.max_rate = {} rad/s", l.max_rate)));
     }
     Ok(())
 }

@@ -1,0 +1,135 @@
+//! The `quadcog` binary end to end: outputs, exit codes, one-line errors,
+//! and no output file after a failure.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn quadcog(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_quadcog")).args(args).output().expect("runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("quadcog-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").canonicalize().unwrap()
+}
+
+/// A copy of a shipped scenario with `edit` applied, pointing at the shipped
+/// vehicle.
+fn scenario_file(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(fixtures().join("scenarios/paper-payload-0.2kg.toml")).unwrap();
+    let vehicle = fixtures().join("vehicles/paper.toml");
+    let text =
+        edit(text.replace("\"../vehicles/paper.toml\"", &format!("{:?}", vehicle.display().to_string())));
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn scenarios_lists_the_shipped_ones() {
+    let o = quadcog(&["scenarios"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    for name in ["hover-no-payload", "paper-payload-0.1kg", "paper-payload-0.2kg", "lateral-payload-0.2kg"] {
+        assert!(text.contains(name), "{text}");
+    }
+}
+
+#[test]
+fn run_writes_the_reference_csv() {
+    let dir = temp_dir("run");
+    let o = quadcog(&["run", "paper-payload-0.1kg", "--model", "equations", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.join("equations-paper-payload-0.1kg.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,F1,F2,F3,F4");
+    assert_eq!(lines.len(), 20_002);
+    // Only the CSV: no temporary file left behind.
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_bad_scenario_gets_one_line_naming_file_and_field() {
+    let dir = temp_dir("bad");
+    let file = scenario_file(&dir, "bad", |t| t.replace("start = 7.0", "start = 7.00025"));
+    let out = dir.join("out");
+    let o = quadcog(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("bad.toml") && err.contains("reference.theta[0].start"), "{err}");
+    assert!(!out.exists(), "no output after a failure");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_diverging_run_names_the_time_and_writes_nothing() {
+    let dir = temp_dir("diverge");
+    let file = scenario_file(&dir, "wild", |t| {
+        t.replace(
+            "[payload]",
+            "[gains]\naltitude = { kp = 3, ki = 0.45, kd = 0.6 }\nroll = { kp = 0.5, ki = 0.075, kd = -0.5 }\n\
+             pitch = { kp = 0.5, ki = 0.075, kd = -0.5 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[payload]",
+        )
+    });
+    let out = dir.join("out");
+    let o = quadcog(&["run", file.to_str().unwrap(), "--model", "compound", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("compound diverged") && err.contains("at t = ") && err.contains("limits."), "{err}");
+    assert!(!out.exists(), "no CSV of a diverged run");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn compare_writes_csvs_plots_and_report() {
+    let dir = temp_dir("compare");
+    // Two seconds keep the test short; the full comparison runs in the
+    // harness tests.
+    let file = scenario_file(&dir, "short", |t| t.replace("duration = 20.0", "duration = 2.0"));
+    let out = dir.join("out");
+    let o = quadcog(&["compare", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}\n{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    assert!(stdout.contains("PASS compound convergence"), "{stdout}");
+    for f in [
+        "equations-paper-payload-0.2kg.csv",
+        "compound-paper-payload-0.2kg.csv",
+        "welded-paper-payload-0.2kg.csv",
+        "euler.png",
+        "euler.svg",
+        "altitude.png",
+        "altitude.svg",
+        "differences.png",
+        "differences.svg",
+        "report.md",
+    ] {
+        let meta = std::fs::metadata(out.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
+        assert!(meta.len() > 100, "{f} is empty");
+    }
+    let png = std::fs::read(out.join("euler.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("## Verdict") && report.contains("| theta | rad |") && report.contains("Richardson")
+    );
+    assert!(!report.contains("FAIL"), "{report}");
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

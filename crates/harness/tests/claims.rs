@@ -1,0 +1,79 @@
+//! The paper's claims (REFERENCE.md section 7), computed from the models and
+//! asserted as the models show them. `docs/paper-claims.md` has the numbers
+//! (`cargo run --release -p quadcog -- claims`).
+
+use quadcog_harness::claims::ClaimMetrics;
+use quadcog_harness::{ModelKind, Scenario, simulate};
+
+/// The steady state needs a longer run than the paper's 20 s: the altitude
+/// loop is lightly damped (damping ratio about 0.08).
+const STEADY_DURATION: f64 = 60.0;
+/// The claim metrics of the compound assembly must agree with the equation
+/// model's to this fraction: its trajectories agree to 1e-4 (the
+/// cross-check), so metrics of order 1e-2 or more agree to about 1e-2.
+const METRIC_AGREEMENT: f64 = 1e-2;
+
+fn metrics(name: &str, model: ModelKind, duration: f64) -> ClaimMetrics {
+    let scenario = Scenario::resolve(name).unwrap().with_duration(duration);
+    let run = simulate(model.build(&scenario, 1).as_mut(), &scenario, &mut |_| {}).unwrap();
+    ClaimMetrics::of(&run, &scenario)
+}
+
+const BY_PAYLOAD: [&str; 3] = ["hover-no-payload", "paper-payload-0.1kg", "paper-payload-0.2kg"];
+
+#[test]
+fn claim_1_both_models_give_the_same_response() {
+    for name in BY_PAYLOAD {
+        let (a, b) = (metrics(name, ModelKind::Equations, 20.0), metrics(name, ModelKind::Compound, 20.0));
+        for (what, x, y) in [
+            ("overshoot", a.altitude_overshoot, b.altitude_overshoot),
+            ("pitch RMS", a.pitch_rms_error, b.pitch_rms_error),
+            ("pitch variation", a.pitch_total_variation, b.pitch_total_variation),
+            ("doublet tracking", a.doublet_tracking, b.doublet_tracking),
+        ] {
+            assert!((x - y).abs() <= METRIC_AGREEMENT * x.abs().max(y.abs()), "{name} {what}: {x} vs {y}");
+        }
+    }
+}
+
+#[test]
+fn claim_2_pid_stabilises_tracks_and_integral_removes_steady_error() {
+    for name in ["paper-payload-0.1kg", "paper-payload-0.2kg", "lateral-payload-0.2kg"] {
+        let m = metrics(name, ModelKind::Equations, STEADY_DURATION);
+        // Stable: the 60 s run completes inside the limits (simulate would
+        // have failed) and the errors at the end are small.
+        assert!(m.steady_angle < 2e-4, "{name}: steady attitude error {} rad", m.steady_angle);
+        // The altitude still oscillates a little (mean |error| of millimetres),
+        // with no offset left by the unknown payload.
+        assert!(m.steady_z < 1e-2, "{name}: steady |z - ref| {} m", m.steady_z);
+        // The doublets are followed with the right sign, to most of their
+        // amplitude (roll reaches only 76 % with the lateral payload).
+        assert!(m.doublet_tracking > 0.7, "{name}: doublet tracking {}", m.doublet_tracking);
+        // 2 % settling takes 40 s or more, not the paper's 20 s window.
+        let settling = m.altitude_settling_time.expect("settles within 60 s");
+        assert!(settling > 20.0 && settling < STEADY_DURATION, "{name}: settling {settling} s");
+        // And over the paper's 20 s the steady state is not reached yet.
+        let short = metrics(name, ModelKind::Equations, 20.0);
+        assert!(short.steady_z > 10.0 * m.steady_z, "{name}: {} vs {}", short.steady_z, m.steady_z);
+    }
+}
+
+#[test]
+fn claim_3_heavier_payload_more_pitch_oscillation() {
+    let m: Vec<ClaimMetrics> = BY_PAYLOAD.iter().map(|n| metrics(n, ModelKind::Equations, 20.0)).collect();
+    for w in m.windows(2) {
+        assert!(w[1].pitch_initial_peak > w[0].pitch_initial_peak, "initial pitch peak {:?}", m);
+        assert!(w[1].pitch_rms_error > w[0].pitch_rms_error, "pitch RMS error {:?}", m);
+        assert!(w[1].pitch_total_variation > w[0].pitch_total_variation, "pitch variation {:?}", m);
+    }
+}
+
+#[test]
+fn claim_4_heavier_payload_smaller_altitude_overshoot() {
+    let m: Vec<f64> =
+        BY_PAYLOAD.iter().map(|n| metrics(n, ModelKind::Equations, 20.0).altitude_overshoot).collect();
+    assert!(m[0] > m[1] && m[1] > m[2], "overshoots {m:?}");
+    // And the overshoot is large: the gains of Table V in these units give a
+    // lightly damped altitude loop.
+    assert!(m[2] > 0.3, "overshoots {m:?}");
+}

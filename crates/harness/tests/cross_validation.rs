@@ -1,0 +1,200 @@
+//! The cross-validation of the workspace: every shipped scenario
+//! (`fixtures/scenarios/*.toml`) through both rapier assemblies, against the
+//! equation model. Each check goes through one twin-test helper,
+//! [`for_each_scenario`], so a new scenario file is a new cross-check for
+//! free. Runs are cached for the whole test binary.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use quadcog_harness::compare::{Convergence, REFINEMENTS, Summary, Tolerance};
+use quadcog_harness::golden::{check_golden, update_requested, write_golden};
+use quadcog_harness::mutants::Mutant;
+use quadcog_harness::scenario::shipped_names;
+use quadcog_harness::{CSV_HEADER, ModelKind, RunError, Scenario, Trajectory, simulate};
+
+type Key = (String, ModelKind, u32);
+type Slot = Arc<OnceLock<Arc<Trajectory>>>;
+
+/// The run of `model` in `scenario` with the engine step divided by
+/// `refinement`, computed once per test binary.
+fn run(scenario: &Scenario, model: ModelKind, refinement: u32) -> Arc<Trajectory> {
+    static CACHE: OnceLock<Mutex<HashMap<Key, Slot>>> = OnceLock::new();
+    let slot = {
+        let mut cache = CACHE.get_or_init(Default::default).lock().unwrap();
+        cache.entry((scenario.name.clone(), model, refinement)).or_default().clone()
+    };
+    slot.get_or_init(|| {
+        let mut plant = model.build(scenario, refinement);
+        Arc::new(simulate(plant.as_mut(), scenario, &mut |_| {}).unwrap_or_else(|e| panic!("{e}")))
+    })
+    .clone()
+}
+
+/// The twin-test helper: runs `check` on every shipped scenario (in
+/// parallel) and fails with every problem it reports.
+fn for_each_scenario(check: impl Fn(&Scenario) -> Vec<String> + Sync) {
+    let names = shipped_names();
+    assert!(names.len() >= 4, "expected the shipped scenarios, found {names:?}");
+    let problems: Vec<String> = std::thread::scope(|s| {
+        let handles: Vec<_> = names
+            .iter()
+            .map(|name| {
+                let check = &check;
+                s.spawn(move || {
+                    let scenario = Scenario::resolve(name).unwrap_or_else(|e| panic!("{e}"));
+                    check(&scenario).into_iter().map(|p| format!("{name}: {p}")).collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles.into_iter().flat_map(|h| h.join().expect("check thread")).collect()
+    });
+    assert!(problems.is_empty(), "{} problem(s):\n{}", problems.len(), problems.join("\n"));
+}
+
+#[test]
+fn engine_models_agree_with_the_equation_model() {
+    for_each_scenario(|scenario| {
+        let reference = run(scenario, ModelKind::Equations, 1);
+        ModelKind::ENGINES
+            .iter()
+            .flat_map(|&model| {
+                let summary = Summary::of(&reference, &run(scenario, model, 1));
+                let tolerance = Tolerance::for_model(model).expect("engine");
+                tolerance.failures(&summary).into_iter().map(move |(what, value, bound)| {
+                    format!("{model} differs from the equation model in {what} by {value:.3e} (tolerance {bound:.1e})")
+                })
+            })
+            .collect()
+    });
+}
+
+#[test]
+fn engine_models_converge_at_first_order_towards_the_equation_model() {
+    for_each_scenario(|scenario| {
+        let reference = run(scenario, ModelKind::Equations, 1);
+        ModelKind::ENGINES
+            .iter()
+            .flat_map(|&model| {
+                let options = |r| model.engine_options(scenario, r).expect("engine");
+                let runs = REFINEMENTS.map(|r| run(scenario, model, r));
+                let study = Convergence::new(
+                    model,
+                    REFINEMENTS.map(|r| options(r).max_engine_dt),
+                    options(1).substeps.get(),
+                    &reference,
+                    [&runs[0], &runs[1], &runs[2]],
+                );
+                study.failures()
+            })
+            .collect()
+    });
+}
+
+/// A wrong model is caught when it diverges or breaks the compound
+/// tolerance against the compound assembly.
+fn caught(mutant: Mutant, scenario: &Scenario) -> Result<bool, String> {
+    let reference = run(scenario, ModelKind::Compound, 1);
+    match simulate(mutant.build(scenario).as_mut(), scenario, &mut |_| {}) {
+        Err(RunError::Diverged { .. }) => Ok(true),
+        Ok(t) => Ok(!Tolerance::for_model(ModelKind::Compound)
+            .expect("engine")
+            .failures(&Summary::of(&reference, &t))
+            .is_empty()),
+    }
+}
+
+#[test]
+fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
+    for_each_scenario(|scenario| {
+        Mutant::ALL
+            .iter()
+            .filter_map(|&m| {
+                let expected = m.acts_in(scenario);
+                match caught(m, scenario) {
+                    Ok(c) if c == expected => None,
+                    Ok(c) => Some(format!(
+                        "{}: the cross-check {} it, but its slip {} here",
+                        m.name(),
+                        if c { "caught" } else { "missed" },
+                        if expected { "acts" } else { "does not act" }
+                    )),
+                    Err(e) => Some(e),
+                }
+            })
+            .collect()
+    });
+    // Every mutant acts somewhere; the lateral-only slip only with y_G != 0.
+    let scenarios: Vec<Scenario> = shipped_names().iter().map(|n| Scenario::resolve(n).unwrap()).collect();
+    for m in Mutant::ALL.iter().filter(|m| **m != Mutant::PaperCorrected) {
+        assert!(scenarios.iter().any(|s| m.acts_in(s)), "{} acts in no shipped scenario", m.name());
+    }
+    let lateral: Vec<&str> = scenarios
+        .iter()
+        .filter(|s| Mutant::PaperLateralSlipOnly.acts_in(s))
+        .map(|s| s.name.as_str())
+        .collect();
+    assert_eq!(lateral, ["lateral-payload-0.2kg"]);
+}
+
+#[test]
+fn goldens_match() {
+    for_each_scenario(|scenario| {
+        ModelKind::ALL
+            .iter()
+            .filter_map(|&model| {
+                let trajectory = run(scenario, model, 1);
+                if update_requested() {
+                    write_golden(&trajectory, model).err().map(|e| e.to_string())
+                } else {
+                    check_golden(&trajectory, model).err().map(|e| e.to_string())
+                }
+            })
+            .collect()
+    });
+}
+
+#[test]
+fn a_golden_mismatch_names_channel_time_and_refresh_command() {
+    let scenario = Scenario::resolve("paper-payload-0.1kg").unwrap();
+    let mut moved = (*run(&scenario, ModelKind::Equations, 1)).clone();
+    // Goldens keep every 200th tick: move one that is kept.
+    moved.samples[7400].theta += 1e-3;
+    let message = check_golden(&moved, ModelKind::Equations).unwrap_err().to_string();
+    assert!(message.contains("theta at t = 7.400 s"), "{message}");
+    assert!(message.contains("off by 1.000e-3 rad"), "{message}");
+    assert!(message.contains("golden --update"), "{message}");
+}
+
+#[test]
+fn runs_are_deterministic_to_the_bit() {
+    let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap().with_duration(5.0);
+    for model in ModelKind::ALL {
+        let csv = || {
+            let t = simulate(model.build(&scenario, 1).as_mut(), &scenario, &mut |_| {}).unwrap();
+            let mut bytes = Vec::new();
+            t.write_csv(&mut bytes).unwrap();
+            bytes
+        };
+        assert!(csv() == csv(), "{model}: two runs gave different CSVs");
+    }
+}
+
+#[test]
+fn trajectory_csv_follows_reference_section_6() {
+    let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let t = run(&scenario, ModelKind::Equations, 1);
+    let mut bytes = Vec::new();
+    t.write_csv(&mut bytes).unwrap();
+    let text = String::from_utf8(bytes).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], CSV_HEADER.join(","));
+    assert_eq!(lines.len(), 1 + 20_001, "t = 0 and t = 20 included");
+    assert!(lines[1].starts_with("0,"), "{}", lines[1]);
+    assert!(lines[20_001].starts_with("20,"), "{}", lines[20_001]);
+    // Shortest round-trip formatting: parsing gives back the exact values.
+    let back = Trajectory::read_csv(text.as_bytes(), "memory", "equations", &scenario.name).unwrap();
+    assert!(back.samples == t.samples, "CSV did not round-trip");
+    // The drift REFERENCE.md section 6 describes: about 74 m.
+    assert!((t.max_excursion() - 74.0).abs() < 1.0, "excursion {}", t.max_excursion());
+}

@@ -1,0 +1,133 @@
+//! Scenario files: the shipped ones load, bad ones get one line naming the
+//! file and the field, and divergence stops a run with the time and the
+//! channel.
+
+use std::path::{Path, PathBuf};
+
+use quadcog_harness::mutants::Mutant;
+use quadcog_harness::scenario::{fixtures_dir, shipped_names};
+use quadcog_harness::{RunError, Scenario, ScenarioError, simulate};
+
+fn shipped_text(name: &str) -> String {
+    std::fs::read_to_string(fixtures_dir().join("scenarios").join(format!("{name}.toml"))).unwrap()
+}
+
+/// Parses `text` as if it were a shipped scenario file (so the vehicle path
+/// resolves) and returns the error.
+fn error_of(text: &str) -> ScenarioError {
+    let origin: PathBuf = fixtures_dir().join("scenarios").join("edited.toml");
+    let err = Scenario::from_toml_str(text, &origin).expect_err("must be rejected");
+    let message = err.to_string();
+    assert!(!message.contains('\n'), "not one line: {message}");
+    assert!(message.contains("edited.toml") || message.contains("paper.toml"), "names no file: {message}");
+    err
+}
+
+fn edited(from: &str, to: &str) -> String {
+    let text = shipped_text("paper-payload-0.2kg");
+    assert!(text.contains(from), "{from:?}");
+    text.replacen(from, to, 1)
+}
+
+#[test]
+fn shipped_scenarios_load() {
+    let names = shipped_names();
+    assert_eq!(
+        names,
+        ["hover-no-payload", "lateral-payload-0.2kg", "paper-payload-0.1kg", "paper-payload-0.2kg"]
+    );
+    for name in names {
+        let s = Scenario::resolve(&name).unwrap();
+        assert_eq!(s.ticks, 20_000);
+        assert_eq!(s.schedule.at(999).z, 0.0);
+        assert_eq!(s.schedule.at(1000).z, 1.0);
+        assert_eq!(
+            s.schedule,
+            quadcog_controller::ReferenceSchedule::paper(),
+            "{name}: references of section 5"
+        );
+    }
+}
+
+#[test]
+fn field_paths_in_errors() {
+    let cases = [
+        (edited("duration = 20.0", "duration = -1.0"), "duration"),
+        (edited("duration = 20.0", "duration = 20.0\nspeed = 3"), "speed"),
+        (edited("start = 3.0", "start = 3.0005"), "reference.phi[0].start"),
+        (
+            edited("width = 1.0, amplitude = 0.1 }]\ntheta", "width = 0.0, amplitude = 0.1 }]\ntheta"),
+            "reference.phi[0].width",
+        ),
+        (edited("mass = 0.2", "mass = nan"), "payload.mass"),
+        (edited("position = [0.02, 0.0, -0.15]", "position = [0.02, inf, -0.15]"), "payload.position[1]"),
+        (edited("kind = \"step\"", "kind = \"ramp\""), "reference.z[0].kind"),
+        (edited("[payload]", "[limits]\nmax_tilt = 0.0\n\n[payload]"), "limits.max_tilt"),
+        (
+            edited("[payload]", "[integration]\nwelded = { engine_dt = 1e-4, substeps = 0 }\n\n[payload]"),
+            "integration.welded.substeps",
+        ),
+        (
+            edited(
+                "[payload]",
+                "[gains]\naltitude = { kp = 3, ki = 0.45, kd = nan }\nroll = { kp = 0.5, ki = 0.075, kd = 0.1 }\npitch = { kp = 0.5, ki = 0.075, kd = 0.1 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[payload]",
+            ),
+            "gains.altitude.kd",
+        ),
+    ];
+    for (text, field) in cases {
+        let err = error_of(&text);
+        assert_eq!(err.field(), Some(field), "{err}");
+    }
+}
+
+#[test]
+fn a_bad_vehicle_file_is_named() {
+    let dir = std::env::temp_dir().join(format!("quadcog-scenario-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let vehicle = dir.join("vehicle.toml");
+    let paper = std::fs::read_to_string(fixtures_dir().join("vehicles/paper.toml")).unwrap();
+    std::fs::write(&vehicle, paper.replacen("wall = 0.001", "wall = 0.009", 1)).unwrap();
+    let scenario = dir.join("s.toml");
+    std::fs::write(
+        &scenario,
+        shipped_text("hover-no-payload").replace("../vehicles/paper.toml", "vehicle.toml"),
+    )
+    .unwrap();
+    let err = Scenario::load(&scenario).unwrap_err();
+    assert_eq!(err.field(), Some("part[1].shape.wall"));
+    assert!(err.to_string().starts_with(&vehicle.display().to_string()), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn unknown_scenario_lists_the_shipped_ones() {
+    let err = Scenario::resolve("paper-payload-9kg").unwrap_err().to_string();
+    assert!(err.contains("paper-payload-0.2kg") && err.contains("hover-no-payload"), "{err}");
+    let err = Scenario::load(Path::new("/nonexistent.toml")).unwrap_err().to_string();
+    assert!(err.starts_with("/nonexistent.toml: cannot read"), "{err}");
+}
+
+#[test]
+fn divergence_names_the_time_and_the_channel() {
+    let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    // A flipped reaction-torque sign turns the yaw loop into positive
+    // feedback: the vehicle spins up during the yaw doublet.
+    let err =
+        simulate(Mutant::FlippedReactionSign.build(&scenario).as_mut(), &scenario, &mut |_| {}).unwrap_err();
+    let RunError::Diverged { time, channel, .. } = &err;
+    assert!(*time > 11.0 && *time < 20.0, "{err}");
+    assert_eq!(*channel, "norm(w_GB)", "{err}");
+    let message = err.to_string();
+    assert!(message.contains("at t = ") && message.contains("limits.max_rate"), "{message}");
+    // Wild gains make the attitude loop unstable: caught as a tilt.
+    let text = edited(
+        "[payload]",
+        "[gains]\naltitude = { kp = 3, ki = 0.45, kd = 0.6 }\nroll = { kp = 0.5, ki = 0.075, kd = -0.5 }\npitch = { kp = 0.5, ki = 0.075, kd = -0.5 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[payload]",
+    );
+    let wild = Scenario::from_toml_str(&text, &fixtures_dir().join("scenarios/wild.toml")).unwrap();
+    let err = simulate(quadcog_harness::ModelKind::Equations.build(&wild, 1).as_mut(), &wild, &mut |_| {})
+        .unwrap_err();
+    let RunError::Diverged { channel, .. } = &err;
+    assert!(["phi", "theta", "norm(w_GB)"].contains(channel), "{err}");
+}
