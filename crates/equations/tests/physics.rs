@@ -84,6 +84,12 @@ prop_compose! {
     }
 }
 
+/// Kinetic energy of the rotation about the CoG, `w . I_C w / 2`: constant
+/// when no moment acts about the CoG.
+fn rotational_energy(model: &EquationModel, s: &BodyState) -> f64 {
+    0.5 * s.w_GB_B.dot(&(model.mass_properties().I_C_B * s.w_GB_B))
+}
+
 /// Position and velocity of the CoG in {G}, angular momentum about it in {G},
 /// and the total energy.
 fn invariants(model: &EquationModel, s: &BodyState) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>, f64) {
@@ -108,6 +114,7 @@ proptest! {
         let (_, _, H0, E0) = invariants(&model, &s0);
         let idle = MotorLoads::default();
         let (mut worst_H, mut worst_E, mut w_max) = (0.0f64, 0.0f64, s0.w_GB_B.norm());
+        let (K0, mut worst_K) = (rotational_energy(&model, &s0), 0.0f64);
         // Energy is measured relative to its largest term (the kinetic energy
         // of the fall reaches m (g T)^2 / 2).
         let m = model.mass_properties().mass;
@@ -119,11 +126,13 @@ proptest! {
             w_max = w_max.max(s.w_GB_B.norm());
             worst_H = worst_H.max((H - H0).norm() / H0.norm().max(1e-3));
             worst_E = worst_E.max((E - E0).abs() / energy_scale);
+            worst_K = worst_K.max((rotational_energy(&model, &s) - K0).abs() / K0.max(1e-6));
         }
         let bound = RK4_SAFETY * rk4_relative_error(w_max, 5.0) + ROUNDING_RELATIVE;
         prop_assert!(worst_H < bound, "angular momentum drift {worst_H:e} > {bound:e}");
         // The energy is quadratic in the velocities: twice their relative error.
         prop_assert!(worst_E < 2.0 * bound, "energy drift {worst_E:e} > {:e}", 2.0 * bound);
+        prop_assert!(worst_K < 2.0 * bound, "rotational energy drift {worst_K:e} > {:e}", 2.0 * bound);
     }
 
     #[test]

@@ -1,56 +1,15 @@
 //! The cross-validation of the workspace: every shipped scenario
 //! (`fixtures/scenarios/*.toml`) through both rapier assemblies, against the
 //! equation model. Each check goes through one twin-test helper,
-//! [`for_each_scenario`], so a new scenario file is a new cross-check for
-//! free. Runs are cached for the whole test binary.
-
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
+//! `quadcog_tests::for_each_scenario`, so a new scenario file is a new
+//! cross-check for free. Runs are cached for the whole test binary.
 
 use quadcog_harness::compare::{Convergence, REFINEMENTS, Summary, Tolerance};
 use quadcog_harness::golden::{check_golden, update_requested, write_golden};
 use quadcog_harness::mutants::Mutant;
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::{CSV_HEADER, ModelKind, RunError, Scenario, Trajectory, simulate};
-
-type Key = (String, ModelKind, u32);
-type Slot = Arc<OnceLock<Arc<Trajectory>>>;
-
-/// The run of `model` in `scenario` with the engine step divided by
-/// `refinement`, computed once per test binary.
-fn run(scenario: &Scenario, model: ModelKind, refinement: u32) -> Arc<Trajectory> {
-    static CACHE: OnceLock<Mutex<HashMap<Key, Slot>>> = OnceLock::new();
-    let slot = {
-        let mut cache = CACHE.get_or_init(Default::default).lock().unwrap();
-        cache.entry((scenario.name.clone(), model, refinement)).or_default().clone()
-    };
-    slot.get_or_init(|| {
-        let mut plant = model.build(scenario, refinement);
-        Arc::new(simulate(plant.as_mut(), scenario, &mut |_| {}).unwrap_or_else(|e| panic!("{e}")))
-    })
-    .clone()
-}
-
-/// The twin-test helper: runs `check` on every shipped scenario (in
-/// parallel) and fails with every problem it reports.
-fn for_each_scenario(check: impl Fn(&Scenario) -> Vec<String> + Sync) {
-    let names = shipped_names();
-    assert!(names.len() >= 4, "expected the shipped scenarios, found {names:?}");
-    let problems: Vec<String> = std::thread::scope(|s| {
-        let handles: Vec<_> = names
-            .iter()
-            .map(|name| {
-                let check = &check;
-                s.spawn(move || {
-                    let scenario = Scenario::resolve(name).unwrap_or_else(|e| panic!("{e}"));
-                    check(&scenario).into_iter().map(|p| format!("{name}: {p}")).collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles.into_iter().flat_map(|h| h.join().expect("check thread")).collect()
-    });
-    assert!(problems.is_empty(), "{} problem(s):\n{}", problems.len(), problems.join("\n"));
-}
+use quadcog_tests::{for_each_scenario, run};
 
 #[test]
 fn engine_models_agree_with_the_equation_model() {

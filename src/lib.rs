@@ -1,0 +1,59 @@
+//! Support for the workspace-level tests in `tests/`: the twin-test helper
+//! that runs a check on every shipped scenario, and a cache so that each
+//! (scenario, model, engine refinement) is simulated once per test binary.
+//!
+//! ```no_run
+//! use quadcog_harness::ModelKind;
+//! quadcog_tests::for_each_scenario(|scenario| {
+//!     let run = quadcog_tests::run(scenario, ModelKind::Equations, 1);
+//!     if run.samples.is_empty() { vec!["no samples".into()] } else { vec![] }
+//! });
+//! ```
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use quadcog_harness::scenario::shipped_names;
+use quadcog_harness::{ModelKind, Scenario, Trajectory, simulate};
+
+type Key = (String, ModelKind, u32);
+type Slot = Arc<OnceLock<Arc<Trajectory>>>;
+
+/// The run of `model` in `scenario` with the engine step divided by
+/// `refinement`, simulated once per process. Panics with the run error if
+/// the run diverges.
+pub fn run(scenario: &Scenario, model: ModelKind, refinement: u32) -> Arc<Trajectory> {
+    static CACHE: OnceLock<Mutex<HashMap<Key, Slot>>> = OnceLock::new();
+    let slot = {
+        let mut cache = CACHE.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
+        cache.entry((scenario.name.clone(), model, refinement)).or_default().clone()
+    };
+    slot.get_or_init(|| {
+        let mut plant = model.build(scenario, refinement);
+        Arc::new(simulate(plant.as_mut(), scenario, &mut |_| {}).unwrap_or_else(|e| panic!("{e}")))
+    })
+    .clone()
+}
+
+/// The twin-test helper: runs `check` on every shipped scenario
+/// (`fixtures/scenarios/*.toml`, in parallel) and panics with every problem
+/// the checks report, each prefixed with its scenario. A new scenario file
+/// is a new cross-check for free.
+pub fn for_each_scenario(check: impl Fn(&Scenario) -> Vec<String> + Sync) {
+    let names = shipped_names();
+    assert!(names.len() >= 4, "expected the shipped scenarios, found {names:?}");
+    let problems: Vec<String> = std::thread::scope(|s| {
+        let handles: Vec<_> = names
+            .iter()
+            .map(|name| {
+                let check = &check;
+                s.spawn(move || {
+                    let scenario = Scenario::resolve(name).unwrap_or_else(|e| panic!("{e}"));
+                    check(&scenario).into_iter().map(|p| format!("{name}: {p}")).collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles.into_iter().flat_map(|h| h.join().expect("check thread")).collect()
+    });
+    assert!(problems.is_empty(), "{} problem(s):\n{}", problems.len(), problems.join("\n"));
+}
