@@ -85,7 +85,7 @@ pub struct ControllerError {
 }
 
 /// What the controller senses of the body origin O.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {
     /// Altitude of O, m.
     pub z: f64,
@@ -95,11 +95,27 @@ pub struct Measurement {
     pub euler: quadcog_plant::EulerAngles,
     /// Euler angle rates, rad/s.
     pub euler_rates: quadcog_plant::EulerRates,
+    /// `cos(phi) cos(theta)`, for the altitude law's tilt compensation.
+    pub cos_phi_cos_theta: f64,
+}
+
+impl Default for Measurement {
+    /// Level at rest at z = 0.
+    fn default() -> Self {
+        Measurement::from(&BodyState::at_rest_level())
+    }
 }
 
 impl From<&BodyState> for Measurement {
     fn from(s: &BodyState) -> Self {
-        Self { z: s.p_GO_G.z, z_dot: s.v_GO_G().z, euler: s.euler(), euler_rates: s.euler_rates() }
+        let a = s.attitude();
+        Self {
+            z: s.p_GO_G.z,
+            z_dot: a.z_dot,
+            euler: a.euler,
+            euler_rates: a.rates,
+            cos_phi_cos_theta: a.cos_phi_cos_theta,
+        }
     }
 }
 
@@ -203,7 +219,7 @@ impl Controller {
         let r = &m.euler_rates;
         let out_z = pid(&c.gains.altitude, &mut i.z, reference.z - m.z, m.z_dot);
         let demand = Demand {
-            thrust: (c.nominal_mass * c.gravity + out_z) / (e.phi.cos() * e.theta.cos()),
+            thrust: (c.nominal_mass * c.gravity + out_z) / m.cos_phi_cos_theta,
             tau_x: pid(&c.gains.roll, &mut i.phi, reference.phi - e.phi, r.phi_dot),
             tau_y: pid(&c.gains.pitch, &mut i.theta, reference.theta - e.theta, r.theta_dot),
             tau_z: pid(&c.gains.yaw, &mut i.psi, wrap_angle(reference.psi - e.psi), r.psi_dot),
@@ -297,8 +313,7 @@ mod tests {
     #[test]
     fn integral_uses_current_error_and_derivative_the_measured_rate() {
         let mut c = controller();
-        let m =
-            Measurement { z: 0.0, z_dot: 0.5, euler: Default::default(), euler_rates: Default::default() };
+        let m = Measurement { z_dot: 0.5, ..Default::default() };
         let out = c.tick(&Reference { z: 1.0, ..Reference::default() }, &m);
         // e = 1: kp 3 + ki 0.45 * (1 * 0.001) - kd 0.6 * 0.5
         let expected = 1.61 * 9.81 + 3.0 + 0.45e-3 - 0.3;

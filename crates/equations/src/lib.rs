@@ -41,6 +41,18 @@
 //! `docs/paper-errata.md` lists where the paper's printed equations differ
 //! from these.
 //!
+//! # The integrated form
+//!
+//! The same equations, rearranged about the CoG C, avoid the 6x6 solve: the
+//! CoG accelerates as `a_C = F / m + g_B`, the attitude as
+//! `w' = I_C^-1 (tau_C - w x I_C w)` with `tau_C` the rotor moments about C
+//! (gravity has none), and O follows by the transfer
+//! `v' = a_C - w x v - w' x r_G - w x (w x r_G)`. The rotor terms are constant
+//! in {B} while the loads are held, so they are computed once per step.
+//! `EquationModel::accelerations_fossen` keeps the Fossen form above; the
+//! tests assert both agree to 1e-12, and agree with a third, independently
+//! written CoG formulation.
+//!
 //! # Integration
 //!
 //! `Plant::advance` of [`EquationModel`] takes `rk4_steps` classical fourth-order

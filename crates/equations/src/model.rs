@@ -43,6 +43,15 @@ pub struct Accelerations {
     pub wdot_GB_B: Vector3<f64>,
 }
 
+/// The rotors' part of the motion while the loads are held.
+#[derive(Debug, Clone, Copy)]
+struct RotorAcceleration {
+    /// Acceleration of the CoG from the rotor forces, in {B}, m/s^2.
+    a_C_B: Vector3<f64>,
+    /// Angular acceleration from the rotor moments about the CoG, rad/s^2.
+    alpha_B: Vector3<f64>,
+}
+
 /// The closed-form model. Build it with [`EquationModel::new`]; afterwards
 /// nothing can fail.
 #[derive(Debug, Clone)]
@@ -54,6 +63,8 @@ pub struct EquationModel {
     options: EquationOptions,
     /// Inverse of the rigid-body mass matrix about O (constant in {B}).
     M_inv: Matrix6<f64>,
+    /// Inverse of the inertia tensor about the CoG, in {B}.
+    I_C_inv: Matrix3<f64>,
     state: RigidState,
 }
 
@@ -75,12 +86,14 @@ impl EquationModel {
     ) -> Option<Self> {
         let M = mass_matrix(&mass);
         let M_inv = M.cholesky()?.inverse();
+        let I_C_inv = mass.I_C_B.cholesky()?.inverse();
         Some(Self {
             mass,
             p_OJ_B: rotors.map(|r| r.p_OJ_B),
             reaction_sign: rotors.map(|r| r.reaction_sign),
             options,
             M_inv,
+            I_C_inv,
             state: RigidState::from(&BodyState::at_rest_level()),
         })
     }
@@ -115,48 +128,75 @@ impl EquationModel {
         Wrench { f_B, tau_O_B: self.mass.p_OC_B.cross(&f_B) }
     }
 
-    /// Solves `M nu' = wrench - C(nu) nu` for the body accelerations.
+    /// The body accelerations under `loads`, from the integrated (CoG) form.
     pub fn accelerations(&self, state: &BodyState, loads: &MotorLoads) -> Accelerations {
-        self.accelerations_at(state.q_GB.to_rotation_matrix().matrix(), &state.v_GO_B, &state.w_GB_B, loads)
+        let d = self.derivative(&RigidState::from(state), loads);
+        Accelerations { vdot_GO_B: d.v_GO_B, wdot_GB_B: d.w_GB_B }
     }
 
-    #[inline]
-    fn accelerations_at(
-        &self,
-        R_GB: &Matrix3<f64>,
-        v_GO_B: &Vector3<f64>,
-        w_GB_B: &Vector3<f64>,
-        loads: &MotorLoads,
-    ) -> Accelerations {
+    /// The body accelerations from Fossen's form about O, `M nu' = tau -
+    /// C(nu) nu` solved with `M^-1` (the derivation in the crate docs). Slower
+    /// than [`EquationModel::accelerations`], which must agree with it to
+    /// rounding; kept as the documented reference.
+    pub fn accelerations_fossen(&self, state: &BodyState, loads: &MotorLoads) -> Accelerations {
+        let R_GB = state.q_GB.to_rotation_matrix().into_inner();
         let (m, r_G, I_O) = (self.mass.mass, &self.mass.p_OC_B, &self.mass.I_O_B);
+        let (v, w) = (&state.v_GO_B, &state.w_GB_B);
         let rotors = self.rotor_wrench(loads);
-        let gravity = self.gravity_wrench(R_GB);
-        let w_x_v = w_GB_B.cross(v_GO_B);
-        // C(nu) nu, the Coriolis-centripetal terms about O.
-        let c_f = (w_x_v + w_GB_B.cross(&w_GB_B.cross(r_G))) * m;
-        let c_tau = w_GB_B.cross(&(I_O * w_GB_B)) + r_G.cross(&w_x_v) * m;
+        let gravity = self.gravity_wrench(&R_GB);
+        let w_x_v = w.cross(v);
+        let c_f = (w_x_v + w.cross(&w.cross(r_G))) * m;
+        let c_tau = w.cross(&(I_O * w)) + r_G.cross(&w_x_v) * m;
         let f = rotors.f_B + gravity.f_B - c_f;
         let tau = rotors.tau_O_B + gravity.tau_O_B - c_tau;
-        let rhs = Vector6::new(f.x, f.y, f.z, tau.x, tau.y, tau.z);
-        let nu_dot = self.M_inv * rhs;
+        let nu_dot = self.M_inv * Vector6::new(f.x, f.y, f.z, tau.x, tau.y, tau.z);
         Accelerations {
             vdot_GO_B: nu_dot.fixed_rows::<3>(0).into_owned(),
             wdot_GB_B: nu_dot.fixed_rows::<3>(3).into_owned(),
         }
     }
 
+    /// The rotors' share of the motion while the loads are held: the CoG's
+    /// acceleration `F / m` and `I_C^-1 tau_C` (moment about the CoG), both
+    /// constant in {B}.
+    #[inline]
+    fn rotor_acceleration(&self, loads: &MotorLoads) -> RotorAcceleration {
+        let w = self.rotor_wrench(loads);
+        let tau_C_B = w.tau_O_B - self.mass.p_OC_B.cross(&w.f_B);
+        RotorAcceleration { a_C_B: w.f_B / self.mass.mass, alpha_B: self.I_C_inv * tau_C_B }
+    }
+
     /// The right-hand side of the equations of motion.
     #[inline]
     pub fn derivative(&self, x: &RigidState, loads: &MotorLoads) -> RigidStateDot {
+        self.derivative_with(x, &self.rotor_acceleration(loads))
+    }
+
+    /// The right-hand side, in the form integrated: Newton-Euler about the
+    /// CoG, transferred to O. Equivalent to the Fossen form about O (the
+    /// tests assert agreement to 1e-12) but without the 6x6 solve:
+    ///
+    /// ```text
+    /// w'  = I_C^-1 (tau_C - w x I_C w)
+    /// v'  = a_C - w x v - w' x r_G - w x (w x r_G),   a_C = F / m + g_B
+    /// ```
+    #[inline]
+    fn derivative_with(&self, x: &RigidState, rotors: &RotorAcceleration) -> RigidStateDot {
         // Inside an RK4 step |q| differs from 1 by O(h^5); the rotation is
         // taken from q as it is, consistently for every stage.
         let R_GB = UnitQuaternion::new_unchecked(x.q_GB).to_rotation_matrix().into_inner();
-        let acc = self.accelerations_at(&R_GB, &x.v_GO_B, &x.w_GB_B, loads);
+        let (r_G, I_C) = (&self.mass.p_OC_B, &self.mass.I_C_B);
+        let (v, w) = (&x.v_GO_B, &x.w_GB_B);
+        // R_GB^T [0, 0, -g]: minus g times the third row of R_GB.
+        let g_B = R_GB.row(2).transpose() * (-self.options.gravity);
+        let w_dot = rotors.alpha_B - self.I_C_inv * w.cross(&(I_C * w));
+        let w_x_r = w.cross(r_G);
+        let v_dot = rotors.a_C_B + g_B - w.cross(v) - w_dot.cross(r_G) - w.cross(&w_x_r);
         RigidStateDot {
-            p_GO_G: R_GB * x.v_GO_B,
-            q_GB: x.q_GB * Quaternion::from_imag(x.w_GB_B) * 0.5,
-            v_GO_B: acc.vdot_GO_B,
-            w_GB_B: acc.wdot_GB_B,
+            p_GO_G: R_GB * v,
+            q_GB: x.q_GB * Quaternion::from_imag(*w) * 0.5,
+            v_GO_B: v_dot,
+            w_GB_B: w_dot,
         }
     }
 
@@ -164,10 +204,11 @@ impl EquationModel {
     /// quaternion is renormalised afterwards.
     #[inline]
     pub fn rk4_step(&self, x: &RigidState, loads: &MotorLoads, h: f64) -> RigidState {
-        let k1 = self.derivative(x, loads);
-        let k2 = self.derivative(&x.add_scaled(&k1, h / 2.0), loads);
-        let k3 = self.derivative(&x.add_scaled(&k2, h / 2.0), loads);
-        let k4 = self.derivative(&x.add_scaled(&k3, h), loads);
+        let a = self.rotor_acceleration(loads);
+        let k1 = self.derivative_with(x, &a);
+        let k2 = self.derivative_with(&x.add_scaled(&k1, h / 2.0), &a);
+        let k3 = self.derivative_with(&x.add_scaled(&k2, h / 2.0), &a);
+        let k4 = self.derivative_with(&x.add_scaled(&k3, h), &a);
         x.add_scaled(&k1, h / 6.0)
             .add_scaled(&k2, h / 3.0)
             .add_scaled(&k3, h / 3.0)

@@ -90,7 +90,9 @@ impl From<&RigidState> for BodyState {
     fn from(s: &RigidState) -> Self {
         Self {
             p_GO_G: s.p_GO_G,
-            q_GB: UnitQuaternion::from_quaternion(s.q_GB),
+            // Unit between steps (RK4 renormalises, states are set from unit
+            // quaternions): no second normalisation.
+            q_GB: UnitQuaternion::new_unchecked(s.q_GB),
             v_GO_B: s.v_GO_B,
             w_GB_B: s.w_GB_B,
         }

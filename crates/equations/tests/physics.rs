@@ -204,6 +204,16 @@ proptest! {
         prop_assert!(dq < GALILEAN_ROTATION && dw < GALILEAN_ROTATION, "attitude {dq:e} rad, rate {dw:e} rad/s");
     }
 
+    /// The integrated form (about the CoG, transferred to O) and Fossen's
+    /// form about O solved with the 6x6 mass matrix agree to rounding.
+    #[test]
+    fn integrated_form_matches_fossen_form(payload in payload(), s in state(6.0), loads in loads()) {
+        let model = EquationModel::new(&vehicle(), Some(&payload), EquationOptions::default());
+        let (a, b) = (model.accelerations(&s, &loads), model.accelerations_fossen(&s, &loads));
+        prop_assert!((a.wdot_GB_B - b.wdot_GB_B).amax() < FORMULATION_ABS, "{} vs {}", a.wdot_GB_B, b.wdot_GB_B);
+        prop_assert!((a.vdot_GO_B - b.vdot_GO_B).amax() < FORMULATION_ABS, "{} vs {}", a.vdot_GO_B, b.vdot_GO_B);
+    }
+
     /// Newton-Euler about the CoG (m a_C = F, I_C w' + w x I_C w = tau_C) and
     /// the kinematic transfer a_C = v' + w x v + w' x r_G + w x (w x r_G)
     /// give the same v' and w' as the model's about-O form.
@@ -226,7 +236,9 @@ proptest! {
         let wdot = mp.I_C_B.try_inverse().unwrap() * (tau_C_B - w.cross(&(mp.I_C_B * w)));
         let a_C_B = F_B / m;
         let vdot = a_C_B - w.cross(&s.v_GO_B) - wdot.cross(&r_G) - w.cross(&w.cross(&r_G));
-        let acc = model.accelerations(&s, &loads);
+        // Against the documented Fossen form (the integrated form is checked
+        // against it above).
+        let acc = model.accelerations_fossen(&s, &loads);
         prop_assert!((acc.wdot_GB_B - wdot).amax() < FORMULATION_ABS, "{} vs {}", acc.wdot_GB_B, wdot);
         prop_assert!((acc.vdot_GO_B - vdot).amax() < FORMULATION_ABS, "{} vs {}", acc.vdot_GO_B, vdot);
     }

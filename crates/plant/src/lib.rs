@@ -23,7 +23,7 @@ mod state;
 
 pub use kinematics::{EulerAngles, EulerRates, euler_rates_from_body_rates, rotation_from_euler};
 pub use loads::{MOTOR_COUNT, MotorLoads};
-pub use state::BodyState;
+pub use state::{Attitude, BodyState};
 
 /// Standard gravity of `REFERENCE.md` section 1, m/s^2, acting along -z of {G}.
 pub const STANDARD_GRAVITY: f64 = 9.81;

@@ -2,7 +2,20 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use crate::kinematics::{EulerAngles, EulerRates, euler_rates_from_body_rates, rotation_from_euler};
+use crate::kinematics::{EulerAngles, EulerRates, rotation_from_euler};
+
+/// Attitude quantities the controller senses, computed together.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attitude {
+    /// Z-Y-X Euler angles.
+    pub euler: EulerAngles,
+    /// Their rates.
+    pub rates: EulerRates,
+    /// `cos(phi) cos(theta)`, the vertical component of body z.
+    pub cos_phi_cos_theta: f64,
+    /// Vertical velocity of O in {G}, m/s.
+    pub z_dot: f64,
+}
 
 /// State of the vehicle, always that of the body origin O (not the CoG).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,7 +58,30 @@ impl BodyState {
 
     /// Euler angle rates (paper eq. 8).
     pub fn euler_rates(&self) -> EulerRates {
-        euler_rates_from_body_rates(&self.euler(), &self.w_GB_B)
+        self.attitude().rates
+    }
+
+    /// Euler angles, their rates and `cos(phi) cos(theta)` from one rotation
+    /// matrix: the rates' sines and cosines come from its entries
+    /// (`sin(phi) cos(theta) = R32`, `cos(phi) cos(theta) = R33`,
+    /// `sin(theta) = -R31`), so only the angles themselves need inverse
+    /// trigonometry. Equal to [`crate::euler_rates_from_body_rates`] to rounding.
+    pub fn attitude(&self) -> Attitude {
+        let R = self.q_GB.to_rotation_matrix();
+        let m = R.matrix();
+        let euler = EulerAngles::from_rotation(m);
+        let (r31, r32, r33) = (m[(2, 0)], m[(2, 1)], m[(2, 2)]);
+        let c_theta = (r32 * r32 + r33 * r33).sqrt();
+        let (s_phi, c_phi) = (r32 / c_theta, r33 / c_theta);
+        let t_theta = -r31 / c_theta;
+        let (p, q, r) = (self.w_GB_B.x, self.w_GB_B.y, self.w_GB_B.z);
+        let rates = EulerRates {
+            phi_dot: p + (s_phi * q + c_phi * r) * t_theta,
+            theta_dot: c_phi * q - s_phi * r,
+            psi_dot: (s_phi * q + c_phi * r) / c_theta,
+        };
+        let z_dot = m.row(2).dot(&self.v_GO_B.transpose());
+        Attitude { euler, rates, cos_phi_cos_theta: r33, z_dot }
     }
 
     /// Velocity of O in {G}, expressed in {G}, m/s.

@@ -1,0 +1,42 @@
+//! Cost of the equation model: one RK4 step, one controller interval
+//! (controller included), and the RK4 step's baseline, one evaluation of the
+//! right-hand side.
+//!
+//! `cargo bench -p quadcog-equations --bench rk4`
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use quadcog_controller::{Controller, ControllerConfig, Measurement, ReferenceSchedule};
+use quadcog_equations::{EquationModel, EquationOptions};
+use quadcog_plant::{MotorLoads, Plant};
+use quadcog_vehicle::{Payload, Vehicle};
+
+fn bench(c: &mut Criterion) {
+    let vehicle = Vehicle::paper();
+    let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).expect("valid payload");
+    let model = EquationModel::new(&vehicle, Some(&payload), EquationOptions::default());
+    let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
+    let x = *model.rigid_state();
+    c.bench_function("equations/derivative", |b| {
+        b.iter(|| model.derivative(black_box(&x), black_box(&loads)))
+    });
+    c.bench_function("equations/rk4_step", |b| {
+        b.iter(|| model.rk4_step(black_box(&x), black_box(&loads), 1e-3))
+    });
+    let mut plant = model.clone();
+    let mut controller = Controller::new(ControllerConfig::paper(&vehicle)).expect("paper controller");
+    let schedule = ReferenceSchedule::paper();
+    let mut k = 0u64;
+    c.bench_function("equations/controller_interval", |b| {
+        b.iter(|| {
+            let out = controller.tick(&schedule.at(k % 20_000), &Measurement::from(&plant.state()));
+            plant.advance(&out.loads, 1e-3);
+            k += 1;
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
