@@ -95,8 +95,8 @@ enum Bodies {
         /// Where the root's origin (and so its centre of mass) sits: from O,
         /// in {B}. The composite CoG.
         p_OR_B: Vector3<f64>,
-        /// Every part's body (payload included).
-        links: Vec<RigidBodyHandle>,
+        /// Every body: the root first, then each part's (payload included).
+        all: Vec<RigidBodyHandle>,
         /// The propeller body of each rotor, where its loads act.
         propellers: [RigidBodyHandle; MOTOR_COUNT],
     },
@@ -190,13 +190,7 @@ impl MultibodyModel {
         let s = self.state();
         let R_BG = s.q_GB.inverse();
         let mut acc = MassAccumulator::default();
-        let handles: Vec<RigidBodyHandle> = match &self.bodies {
-            Bodies::Compound { body } => vec![*body],
-            Bodies::Welded { root, links, .. } => {
-                std::iter::once(*root).chain(links.iter().copied()).collect()
-            }
-        };
-        for h in handles {
+        for &h in self.body_handles() {
             let rb = &self.world.bodies[h];
             let local = &rb.mass_properties().local_mprops;
             if local.mass() == 0.0 {
@@ -250,14 +244,25 @@ impl MultibodyModel {
         }
     }
 
+    /// Every rapier body of the vehicle.
+    fn body_handles(&self) -> &[RigidBodyHandle] {
+        match &self.bodies {
+            Bodies::Compound { body } => std::slice::from_ref(body),
+            Bodies::Welded { all, .. } => all,
+        }
+    }
+
     fn apply_loads(&mut self, loads: &MotorLoads) {
         let s = self.state();
         let R_GB = s.q_GB;
         let z_B_G = R_GB * Vector3::z();
         // Forces and torques accumulate until reset, and reset_forces leaves
         // the torques: clear both on every body every step.
-        let all: Vec<RigidBodyHandle> = self.world.bodies.iter().map(|(h, _)| h).collect();
-        for h in all {
+        let all = match &self.bodies {
+            Bodies::Compound { body } => std::slice::from_ref(body),
+            Bodies::Welded { all, .. } => &all[..],
+        };
+        for &h in all {
             let rb = &mut self.world.bodies[h];
             rb.reset_forces(false);
             rb.reset_torques(false);
@@ -316,13 +321,13 @@ fn build_welded(
             .contacts_enabled(false);
         world.insert_multibody_joint(parent, child, joint).expect("a tree of fixed joints is valid");
     };
-    let mut links = Vec::new();
+    let mut all = vec![root];
     let mut body_of = |world: &mut PhysicsWorld, colliders: Vec<ColliderBuilder>, p_OF_B: &Vector3<f64>| {
         let h = world.insert_body(link_body(p_OF_B));
         for c in colliders {
             world.insert_collider(no_contacts(c), Some(h));
         }
-        links.push(h);
+        all.push(h);
         h
     };
     let parts = vehicle.parts();
@@ -360,7 +365,7 @@ fn build_welded(
     Bodies::Welded {
         root,
         p_OR_B: *p_OR_B,
-        links,
+        all,
         propellers: propellers.map(|p| p.expect("four propellers").0),
     }
 }
