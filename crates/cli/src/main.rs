@@ -8,6 +8,7 @@
 //! quadcog golden [--update]
 //! quadcog claims
 //! quadcog mutants
+//! quadcog sweep --out out/
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -24,6 +25,7 @@ use quadcog_harness::mutants::Mutant;
 use quadcog_harness::report::{write_study, write_trajectory};
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{run_study, study_runs};
+use quadcog_harness::sweep::{Class, GridAxis, SweepGrid, run_sweep, write_sweep};
 use quadcog_harness::{ModelKind, Scenario, simulate};
 
 #[derive(Parser)]
@@ -90,6 +92,30 @@ enum Command {
     /// Run the deliberately wrong equation models of the mutation guard
     /// against the compound assembly on every shipped scenario.
     Mutants,
+    /// The stability envelope: run the paper's controller and references
+    /// with a grid of payloads (mass by position) through the equation model,
+    /// in parallel; writes DIR/sweep.csv and heat maps.
+    Sweep {
+        /// Scenario giving the references, gains and limits (its payload is
+        /// replaced by each cell's).
+        #[arg(long, default_value = "paper-payload-0.2kg")]
+        scenario: String,
+        /// Payload masses, kg: START:END:COUNT or one value.
+        #[arg(long, default_value = "0:0.8:25", value_parser = parse_axis)]
+        mass: GridAxis,
+        /// Payload x in {B}, m.
+        #[arg(long, default_value = "-0.1:0.1:20", value_parser = parse_axis)]
+        x: GridAxis,
+        /// Payload y in {B}, m.
+        #[arg(long, default_value = "0", value_parser = parse_axis)]
+        y: GridAxis,
+        /// Payload z in {B}, m.
+        #[arg(long, default_value = "-0.3:0:20", value_parser = parse_axis)]
+        z: GridAxis,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// Measure the paper's claims (REFERENCE.md section 7) on the shipped
     /// scenarios, printed as markdown.
     Claims {
@@ -169,6 +195,27 @@ fn golden(update: bool) -> Result<bool> {
     Ok(ok)
 }
 
+fn parse_axis(text: &str) -> Result<GridAxis, String> {
+    GridAxis::parse(text)
+}
+
+fn sweep(scenario: &str, grid: SweepGrid, out: &Path) -> Result<()> {
+    let base = Scenario::resolve(scenario)?;
+    let total = grid.cells().len();
+    let multi = progress();
+    let pb = bar(&multi, total as u64, "sweep cells");
+    let start = std::time::Instant::now();
+    let cells = run_sweep(&base, &grid, ModelKind::Equations, &|done, _| pb.set_position(done as u64));
+    pb.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+    let files = write_sweep(out, &cells, &grid)?;
+    for class in [Class::Stable, Class::Saturating, Class::Diverged] {
+        println!("{:>10}: {} cells", class.name(), cells.iter().filter(|c| c.class == class).count());
+    }
+    println!("{total} cells in {seconds:.1} s; wrote {} files to {}", files.len(), out.display());
+    Ok(())
+}
+
 fn mutants() -> Result<()> {
     let names = shipped_names();
     println!("| mutant | {} |", names.join(" | "));
@@ -243,6 +290,9 @@ fn main() -> ExitCode {
         Command::Golden { update } => golden(update),
         Command::Claims { duration } => claims(duration).map(|()| true),
         Command::Mutants => mutants().map(|()| true),
+        Command::Sweep { scenario, mass, x, y, z, out } => {
+            sweep(&scenario, SweepGrid { mass, x, y, z }, &out).map(|()| true)
+        }
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -28,9 +28,10 @@ pub mod report;
 mod run;
 pub mod scenario;
 pub mod study;
+pub mod sweep;
 mod trajectory;
 
 pub use models::ModelKind;
-pub use run::{RunError, simulate};
+pub use run::{RunError, simulate, simulate_with};
 pub use scenario::{Scenario, ScenarioError};
 pub use trajectory::{CSV_HEADER, Channel, CsvError, Sample, Trajectory};

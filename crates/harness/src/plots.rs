@@ -174,3 +174,110 @@ pub fn difference_points(reference: &Trajectory, run: &Trajectory, channel: Chan
         .map(|(a, b)| (a.t, b.get(channel) - a.get(channel)))
         .collect()
 }
+
+/// One filled cell of a heat map.
+#[derive(Debug, Clone, Copy)]
+pub struct HeatCell {
+    /// Centre on the x axis.
+    pub x: f64,
+    /// Centre on the y axis.
+    pub y: f64,
+    /// Fill.
+    pub color: RGBColor,
+}
+
+/// Writes a categorical heat map as `stem.png` and `stem.svg` in `dir`.
+/// `legend` names each colour.
+pub fn write_heatmap(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    axis_labels: (&str, &str),
+    cells: &[HeatCell],
+    legend: &[(&str, RGBColor)],
+) -> Result<Vec<PathBuf>, OutputError> {
+    ensure_font();
+    let size = (900u32, 700u32);
+    let plot_error =
+        |path: &Path, e: String| OutputError { path: path.to_owned(), source: std::io::Error::other(e) };
+    let svg_path = dir.join(format!("{stem}.svg"));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        heatmap(&root, title, axis_labels, cells, legend).map_err(|e| plot_error(&svg_path, e))?;
+    }
+    write_file(&svg_path, |w| w.write_all(svg.as_bytes()))?;
+    let png_path = dir.join(format!("{stem}.png"));
+    let tmp = dir.join(format!(".{stem}.tmp-{}.png", std::process::id()));
+    let drawn = {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        heatmap(&root, title, axis_labels, cells, legend)
+    };
+    if let Err(e) = drawn.and_then(|()| std::fs::rename(&tmp, &png_path).map_err(|e| e.to_string())) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(plot_error(&png_path, e));
+    }
+    Ok(vec![png_path, svg_path])
+}
+
+/// Half the spacing of the sorted distinct values (1 for a single value).
+fn half_step(values: &mut Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values.dedup();
+    values.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min).min(2.0) / 2.0
+}
+
+fn heatmap<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    cells: &[HeatCell],
+    legend: &[(&str, RGBColor)],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (mut xs, mut ys): (Vec<f64>, Vec<f64>) = cells.iter().map(|c| (c.x, c.y)).unzip();
+    let (hx, hy) = (half_step(&mut xs), half_step(&mut ys));
+    let (hx, hy) = (if hx.is_finite() { hx } else { 0.5 }, if hy.is_finite() { hy } else { 0.5 });
+    let (x0, x1) = (xs.first().copied().unwrap_or(0.0) - hx, xs.last().copied().unwrap_or(1.0) + hx);
+    let (y0, y1) = (ys.first().copied().unwrap_or(0.0) - hy, ys.last().copied().unwrap_or(1.0) + hy);
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(
+            cells
+                .iter()
+                .map(|c| Rectangle::new([(c.x - hx, c.y - hy), (c.x + hx, c.y + hy)], c.color.filled())),
+        )
+        .map_err(|e| e.to_string())?;
+    for &(name, color) in legend {
+        chart
+            .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+            .map_err(|e| e.to_string())?
+            .label(name)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], color.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}

@@ -1,6 +1,6 @@
 //! The one closed loop: zero-order hold at the controller period, any plant.
 
-use quadcog_controller::{Controller, Measurement};
+use quadcog_controller::{ControlOutput, Controller, Measurement};
 use quadcog_plant::{BodyState, Plant};
 
 use crate::scenario::Scenario;
@@ -76,32 +76,45 @@ pub fn simulate(
     scenario: &Scenario,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Trajectory, RunError> {
+    let ts = scenario.ts();
+    let mut samples = Vec::with_capacity(scenario.ticks as usize + 1);
+    simulate_with(plant, scenario, &mut |k, state, out| {
+        samples.push(Sample::new(k as f64 * ts, state, out.loads.thrust));
+        if k % 1000 == 0 || k == scenario.ticks {
+            progress(k);
+        }
+    })?;
+    Ok(Trajectory { model: plant.name().to_owned(), scenario: scenario.name.clone(), samples })
+}
+
+/// The loop itself: like [`simulate`], but hands each tick's state and
+/// controller output to `observe` instead of recording a trajectory (the
+/// sweep computes its metrics on the fly this way).
+pub fn simulate_with(
+    plant: &mut dyn Plant,
+    scenario: &Scenario,
+    observe: &mut dyn FnMut(u64, &BodyState, &ControlOutput),
+) -> Result<(), RunError> {
     let mut controller = Controller::new(scenario.controller).expect("validated with the scenario");
     plant.set_state(&BodyState::at_rest_level());
     let ts = scenario.ts();
-    let mut samples = Vec::with_capacity(scenario.ticks as usize + 1);
     for k in 0..=scenario.ticks {
         let state = plant.state();
-        let t = k as f64 * ts;
         if let Err((channel, value, problem)) = check(&state, scenario) {
             return Err(RunError::Diverged {
                 model: plant.name().to_owned(),
                 scenario: scenario.name.clone(),
-                time: t,
+                time: k as f64 * ts,
                 channel,
                 value,
                 problem,
             });
         }
         let out = controller.tick(&scenario.schedule.at(k), &Measurement::from(&state));
-        samples.push(Sample::new(t, &state, out.loads.thrust));
+        observe(k, &state, &out);
         if k < scenario.ticks {
             plant.advance(&out.loads, ts);
         }
-        if k % 1000 == 0 {
-            progress(k);
-        }
     }
-    progress(scenario.ticks);
-    Ok(Trajectory { model: plant.name().to_owned(), scenario: scenario.name.clone(), samples })
+    Ok(())
 }

@@ -1,0 +1,49 @@
+//! Per-model cost in the closed loop: one controller interval (controller
+//! and plant) and a whole 20 s paper scenario, next to a fixed-work baseline
+//! measured in the same run (a 6x6 matrix-vector product), so results can be
+//! read as ratios on a shared, noisy machine.
+//!
+//! `cargo bench -p quadcog-harness --bench models`
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{Matrix6, Vector6};
+use quadcog_controller::{Controller, Measurement};
+use quadcog_harness::{ModelKind, Scenario, simulate};
+
+fn bench(c: &mut Criterion) {
+    let m = Matrix6::from_fn(|i, j| 1.0 / (1.0 + i as f64 + 2.0 * j as f64));
+    let v = Vector6::from_fn(|i, _| i as f64 - 2.5);
+    c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
+    let scenario = Scenario::resolve("paper-payload-0.2kg").expect("shipped scenario");
+    for model in ModelKind::ALL {
+        let mut plant = model.build(&scenario, 1);
+        let mut controller = Controller::new(scenario.controller).expect("valid controller");
+        let mut k = 0u64;
+        c.bench_function(&format!("interval/{model}"), |b| {
+            b.iter(|| {
+                // Cycle through the scenario's references; the loop keeps
+                // the vehicle near its trajectory.
+                let out =
+                    controller.tick(&scenario.schedule.at(k % 20_000), &Measurement::from(&plant.state()));
+                plant.advance(&out.loads, scenario.ts());
+                k += 1;
+            })
+        });
+    }
+    let mut group = c.benchmark_group("scenario");
+    group.sample_size(10).measurement_time(Duration::from_secs(8));
+    for model in ModelKind::ALL {
+        group.bench_function(model.name(), |b| {
+            b.iter(|| {
+                simulate(model.build(&scenario, 1).as_mut(), &scenario, &mut |_| {}).expect("paper scenario")
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

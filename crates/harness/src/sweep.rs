@@ -1,0 +1,325 @@
+//! The stability envelope: which payloads (mass and position) the paper's
+//! controller can carry. Each cell of a grid is a closed-loop run of a
+//! scenario with that payload, classified and measured on the fly; cells run
+//! in parallel (rayon).
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use nalgebra::Vector3;
+use quadcog_vehicle::Payload;
+use rayon::prelude::*;
+
+use crate::models::ModelKind;
+use crate::run::{RunError, simulate_with};
+use crate::scenario::Scenario;
+
+/// Evenly spaced values `start..=end`, `count` of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridAxis {
+    /// First value.
+    pub start: f64,
+    /// Last value.
+    pub end: f64,
+    /// Number of values (1: just `start`).
+    pub count: usize,
+}
+
+impl GridAxis {
+    /// A single value.
+    pub fn fixed(value: f64) -> Self {
+        Self { start: value, end: value, count: 1 }
+    }
+
+    /// The values.
+    pub fn values(&self) -> Vec<f64> {
+        match self.count {
+            0 => Vec::new(),
+            1 => vec![self.start],
+            n => (0..n).map(|i| self.start + (self.end - self.start) * i as f64 / (n - 1) as f64).collect(),
+        }
+    }
+
+    /// Parses `start:end:count` or a single value.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = text.split(':').collect();
+        let num = |s: &str| s.trim().parse::<f64>().map_err(|_| format!("{s:?} is not a number"));
+        let axis = match parts.as_slice() {
+            [v] => Self::fixed(num(v)?),
+            [a, b, n] => Self {
+                start: num(a)?,
+                end: num(b)?,
+                count: n.trim().parse().map_err(|_| format!("{n:?} is not a count"))?,
+            },
+            _ => return Err(format!("{text:?}: expected START:END:COUNT or a single value")),
+        };
+        if !(axis.start.is_finite() && axis.end.is_finite()) || axis.count == 0 {
+            return Err(format!("{text:?}: values must be finite and the count at least 1"));
+        }
+        Ok(axis)
+    }
+}
+
+/// The payload grid: masses (kg) by positions (m, in {B}).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepGrid {
+    /// Payload mass, kg (0: no payload).
+    pub mass: GridAxis,
+    /// Payload x, m.
+    pub x: GridAxis,
+    /// Payload y, m.
+    pub y: GridAxis,
+    /// Payload z, m.
+    pub z: GridAxis,
+}
+
+impl Default for SweepGrid {
+    /// 0 to 0.8 kg by x from -0.1 to 0.1 m and z from -0.3 to 0 m at y = 0:
+    /// 25 x 20 x 1 x 20 = 10,000 cells.
+    fn default() -> Self {
+        Self {
+            mass: GridAxis { start: 0.0, end: 0.8, count: 25 },
+            x: GridAxis { start: -0.1, end: 0.1, count: 20 },
+            y: GridAxis::fixed(0.0),
+            z: GridAxis { start: -0.3, end: 0.0, count: 20 },
+        }
+    }
+}
+
+impl SweepGrid {
+    /// Every cell as (mass, position).
+    pub fn cells(&self) -> Vec<(f64, Vector3<f64>)> {
+        let mut out = Vec::new();
+        for &m in &self.mass.values() {
+            for &x in &self.x.values() {
+                for &y in &self.y.values() {
+                    for &z in &self.z.values() {
+                        out.push((m, Vector3::new(x, y, z)));
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+/// A cell counts as saturating when some motor sits at a voltage limit for
+/// more than this fraction of its ticks. The paper's yaw doublet alone
+/// clamps the motors for 140 ticks (0.7 % of a 20 s run) at any payload:
+/// each yaw step asks for 0.5 N m, a 6 N swing per motor, more than a
+/// hovering motor's 4 N. Brief clamps at reference steps are a property of
+/// the references; sustained ones are the payload's.
+pub const SATURATION_FRACTION: f64 = 0.01;
+
+/// How a cell behaved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Class {
+    /// Within the limits, motors at a voltage limit for at most
+    /// [`SATURATION_FRACTION`] of the run.
+    Stable,
+    /// Within the limits, but motors at a voltage limit for longer.
+    Saturating,
+    /// Left the scenario's limits.
+    Diverged,
+}
+
+impl Class {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Class::Stable => "stable",
+            Class::Saturating => "saturating",
+            Class::Diverged => "diverged",
+        }
+    }
+}
+
+/// One cell's result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// Payload mass, kg.
+    pub mass: f64,
+    /// Payload position in {B}, m.
+    pub position: Vector3<f64>,
+    /// Classification.
+    pub class: Class,
+    /// Time after which z stays within 2 % of the step (None if it never
+    /// does within the run), s.
+    pub settling_time: Option<f64>,
+    /// Peak of z above the step target, as a fraction of the step.
+    pub overshoot: f64,
+    /// Largest |roll| or |pitch| during the run, rad.
+    pub max_tilt: f64,
+    /// Ticks with a motor voltage at a limit.
+    pub saturated_ticks: u64,
+    /// When the run diverged, s.
+    pub diverged_at: Option<f64>,
+}
+
+/// Runs `base` with the payload of one cell through `model`.
+pub fn run_cell(base: &Scenario, model: ModelKind, mass: f64, position: Vector3<f64>) -> Cell {
+    let mut scenario = base.clone();
+    scenario.payload =
+        if mass > 0.0 { Some(Payload::new(mass, position).expect("finite grid values")) } else { None };
+    let target = scenario.schedule.z.at(scenario.ticks);
+    let height = (target - scenario.schedule.z.at(0)).abs().max(1e-9);
+    let step_tick =
+        (0..=scenario.ticks).find(|&k| scenario.schedule.z.at(k) != scenario.schedule.z.at(0)).unwrap_or(0);
+    let ts = scenario.ts();
+    let (mut peak, mut max_tilt, mut saturated_ticks) = (f64::MIN, 0.0f64, 0u64);
+    let mut last_outside: Option<u64> = None;
+    let mut plant = model.build(&scenario, 1);
+    let result = simulate_with(plant.as_mut(), &scenario, &mut |k, s, out| {
+        let e = s.euler();
+        max_tilt = max_tilt.max(e.phi.abs()).max(e.theta.abs());
+        saturated_ticks += u64::from(out.saturated);
+        if k >= step_tick {
+            peak = peak.max(s.p_GO_G.z);
+            if (s.p_GO_G.z - target).abs() > crate::claims::SETTLING_BAND * height {
+                last_outside = Some(k);
+            }
+        }
+    });
+    let diverged_at = match result {
+        Ok(()) => None,
+        Err(RunError::Diverged { time, .. }) => Some(time),
+    };
+    let end = scenario.ticks as f64 * ts;
+    let settling_time = match last_outside {
+        Some(k) => Some((k + 1) as f64 * ts),
+        None => Some(step_tick as f64 * ts),
+    }
+    .filter(|t| diverged_at.is_none() && end - t >= crate::claims::SETTLING_HOLD);
+    let saturating = saturated_ticks as f64 > SATURATION_FRACTION * (scenario.ticks + 1) as f64;
+    let class = match (diverged_at, saturating) {
+        (Some(_), _) => Class::Diverged,
+        (None, false) => Class::Stable,
+        (None, true) => Class::Saturating,
+    };
+    Cell {
+        mass,
+        position,
+        class,
+        settling_time,
+        overshoot: (peak - target) / height,
+        max_tilt,
+        saturated_ticks,
+        diverged_at,
+    }
+}
+
+/// Runs every cell of `grid` in parallel; `progress(done, total)` after
+/// each cell.
+pub fn run_sweep(
+    base: &Scenario,
+    grid: &SweepGrid,
+    model: ModelKind,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<Cell> {
+    let cells = grid.cells();
+    let total = cells.len();
+    let done = AtomicUsize::new(0);
+    cells
+        .par_iter()
+        .map(|&(mass, position)| {
+            let cell = run_cell(base, model, mass, position);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            cell
+        })
+        .collect()
+}
+
+/// The sweep's CSV: one row per cell.
+pub fn write_cells_csv<W: std::io::Write>(cells: &[Cell], out: W) -> csv::Result<()> {
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record([
+        "mass",
+        "x",
+        "y",
+        "z",
+        "class",
+        "settling_time",
+        "overshoot",
+        "max_tilt",
+        "saturated_ticks",
+        "diverged_at",
+    ])?;
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
+    for c in cells {
+        w.write_record([
+            c.mass.to_string(),
+            c.position.x.to_string(),
+            c.position.y.to_string(),
+            c.position.z.to_string(),
+            c.class.name().to_owned(),
+            opt(c.settling_time),
+            c.overshoot.to_string(),
+            c.max_tilt.to_string(),
+            c.saturated_ticks.to_string(),
+            opt(c.diverged_at),
+        ])?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Colour of each class in the heat maps.
+pub fn class_color(class: Class) -> plotters::style::RGBColor {
+    use plotters::style::RGBColor;
+    match class {
+        Class::Stable => RGBColor(44, 160, 44),
+        Class::Saturating => RGBColor(255, 170, 40),
+        Class::Diverged => RGBColor(214, 39, 40),
+    }
+}
+
+/// Where the heat maps slice the grid: the axes not plotted are held at
+/// the grid value nearest to the paper's payload position
+/// `(0.02, 0, -0.15)` m.
+pub const SLICE_AT: [f64; 3] = [0.02, 0.0, -0.15];
+
+/// Writes `sweep.csv` and, for each position axis that varies, a heat map of
+/// the classification over mass and that axis, the other axes held at the
+/// grid values nearest [`SLICE_AT`]. Returns the files written.
+pub fn write_sweep(
+    dir: &std::path::Path,
+    cells: &[Cell],
+    grid: &SweepGrid,
+) -> Result<Vec<std::path::PathBuf>, crate::output::OutputError> {
+    use crate::plots::{HeatCell, write_heatmap};
+    let mut files = Vec::new();
+    let csv_path = dir.join("sweep.csv");
+    crate::output::write_file(&csv_path, |w| write_cells_csv(cells, w).map_err(std::io::Error::other))?;
+    files.push(csv_path);
+    let legend: Vec<(&str, plotters::style::RGBColor)> = [Class::Stable, Class::Saturating, Class::Diverged]
+        .iter()
+        .map(|&c| (c.name(), class_color(c)))
+        .collect();
+    let axes = [grid.x, grid.y, grid.z];
+    let nearest = |axis: &GridAxis, target: f64| {
+        axis.values()
+            .into_iter()
+            .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
+            .unwrap_or(target)
+    };
+    let slice: Vec<f64> = axes.iter().zip(SLICE_AT).map(|(a, t)| nearest(a, t)).collect();
+    for (i, name) in ["x", "y", "z"].iter().enumerate().filter(|(i, _)| axes[*i].count > 1) {
+        let heat: Vec<HeatCell> = cells
+            .iter()
+            .filter(|c| (0..3).all(|j| j == i || c.position[j] == slice[j]))
+            .map(|c| HeatCell { x: c.mass, y: c.position[i], color: class_color(c.class) })
+            .collect();
+        let held: Vec<String> = (0..3)
+            .filter(|&j| j != i)
+            .map(|j| format!("{} = {:.3} m", ["x", "y", "z"][j], slice[j]))
+            .collect();
+        files.extend(write_heatmap(
+            dir,
+            &format!("sweep-mass-{name}"),
+            &format!("stability envelope: payload mass by {name} ({})", held.join(", ")),
+            ("payload mass (kg)", &format!("payload {name} in {{B}} (m)")),
+            &heat,
+            &legend,
+        )?);
+    }
+    Ok(files)
+}
