@@ -21,12 +21,14 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quadcog_harness::claims::ClaimMetrics;
 use quadcog_harness::compare::{Summary, Tolerance};
 use quadcog_harness::golden::{check_golden, write_golden};
+use quadcog_harness::linear::linearise;
 use quadcog_harness::mutants::Mutant;
 use quadcog_harness::report::{write_study, write_trajectory};
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{run_study, study_runs};
-use quadcog_harness::sweep::{Class, GridAxis, SweepGrid, run_sweep, write_sweep};
+use quadcog_harness::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep, write_sweep};
 use quadcog_harness::{ModelKind, Scenario, simulate};
+use quadcog_harness::{Payload, Vector3};
 
 #[derive(Parser)]
 #[command(
@@ -115,6 +117,19 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+    },
+    /// Linearise the closed loop about hover trim along a line of payload
+    /// masses and compare its stability with the sweep's classification.
+    Linearise {
+        /// Scenario giving the vehicle, gains and references.
+        #[arg(long, default_value = "paper-payload-0.2kg")]
+        scenario: String,
+        /// Payload masses, kg: START:END:COUNT.
+        #[arg(long, default_value = "0:0.8:17", value_parser = parse_axis)]
+        mass: GridAxis,
+        /// Payload position in {B}, m.
+        #[arg(long, num_args = 3, default_values_t = [0.1, 0.0, -0.15], allow_negative_numbers = true)]
+        position: Vec<f64>,
     },
     /// Measure the paper's claims (REFERENCE.md section 7) on the shipped
     /// scenarios, printed as markdown.
@@ -216,6 +231,32 @@ fn sweep(scenario: &str, grid: SweepGrid, out: &Path) -> Result<()> {
     Ok(())
 }
 
+fn linearise_line(scenario: &str, mass: GridAxis, position: &[f64]) -> Result<()> {
+    let base = Scenario::resolve(scenario)?;
+    let p = Vector3::new(position[0], position[1], position[2]);
+    println!("payload at ({}, {}, {}) m in {{B}}, scenario {}", p.x, p.y, p.z, base.name);
+    println!();
+    println!(
+        "| mass (kg) | spectral radius (1 tick) | slowest time constant (s) | linear prediction | sweep | diverged at (s) | largest tilt (rad) |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for m in mass.values() {
+        let payload = if m > 0.0 { Some(Payload::new(m, p)?) } else { None };
+        let lin = linearise(&base, payload.as_ref());
+        let cell = run_cell(&base, ModelKind::Equations, m, p);
+        let tau = -base.ts() / lin.spectral_radius.ln();
+        println!(
+            "| {m:.3} | {:.9} | {tau:.2} | {} | {} | {} | {:.3} |",
+            lin.spectral_radius,
+            if lin.spectral_radius < 1.0 { "stable" } else { "unstable" },
+            cell.class.name(),
+            cell.diverged_at.map_or("-".to_owned(), |t| format!("{t:.3}")),
+            cell.max_tilt
+        );
+    }
+    Ok(())
+}
+
 fn mutants() -> Result<()> {
     let names = shipped_names();
     println!("| mutant | {} |", names.join(" | "));
@@ -290,6 +331,9 @@ fn main() -> ExitCode {
         Command::Golden { update } => golden(update),
         Command::Claims { duration } => claims(duration).map(|()| true),
         Command::Mutants => mutants().map(|()| true),
+        Command::Linearise { scenario, mass, position } => {
+            linearise_line(&scenario, mass, &position).map(|()| true)
+        }
         Command::Sweep { scenario, mass, x, y, z, out } => {
             sweep(&scenario, SweepGrid { mass, x, y, z }, &out).map(|()| true)
         }

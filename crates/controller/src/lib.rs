@@ -38,6 +38,7 @@ mod pid;
 mod reference;
 
 pub use pid::{
-    ControlOutput, Controller, ControllerConfig, ControllerError, Demand, Gains, Measurement, PidGains,
+    ControlOutput, Controller, ControllerConfig, ControllerError, Demand, Gains, Integrators, Measurement,
+    PidGains,
 };
 pub use reference::{Reference, ReferenceSchedule, Segment, Signal};

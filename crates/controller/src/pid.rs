@@ -145,12 +145,17 @@ pub struct ControlOutput {
     pub saturated: bool,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
-struct Integrators {
-    z: f64,
-    phi: f64,
-    theta: f64,
-    psi: f64,
+/// The four integrator states `I_k` (error integrated over time).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Integrators {
+    /// Altitude error integral, m s.
+    pub z: f64,
+    /// Roll error integral, rad s.
+    pub phi: f64,
+    /// Pitch error integral, rad s.
+    pub theta: f64,
+    /// Yaw error integral, rad s.
+    pub psi: f64,
 }
 
 /// The discrete controller. Build with [`Controller::new`].
@@ -204,6 +209,16 @@ impl Controller {
     /// Clears the integrators.
     pub fn reset(&mut self) {
         self.integrals = Integrators::default();
+    }
+
+    /// The integrator states.
+    pub fn integrals(&self) -> Integrators {
+        self.integrals
+    }
+
+    /// Replaces the integrator states (for linearisation about a trim).
+    pub fn set_integrals(&mut self, integrals: Integrators) {
+        self.integrals = integrals;
     }
 
     /// One controller tick.

@@ -42,6 +42,18 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // The loop alone (no trajectory recorded), as the sweep runs it: the
+    // 3 ms target of the 20 s scenario applies here.
+    group.bench_function("equations_loop_only", |b| {
+        b.iter(|| {
+            quadcog_harness::simulate_with(
+                ModelKind::Equations.build(&scenario, 1).as_mut(),
+                &scenario,
+                &mut |_, _, _| {},
+            )
+            .expect("paper scenario")
+        })
+    });
     group.finish();
 }
 

@@ -20,6 +20,7 @@
 pub mod claims;
 pub mod compare;
 pub mod golden;
+pub mod linear;
 mod models;
 pub mod mutants;
 pub mod output;
@@ -32,6 +33,10 @@ pub mod sweep;
 mod trajectory;
 
 pub use models::ModelKind;
+/// Re-exported for callers that build payloads.
+pub use nalgebra::Vector3;
+/// Re-exported for callers that build payloads.
+pub use quadcog_vehicle::Payload;
 pub use run::{RunError, simulate, simulate_with};
 pub use scenario::{Scenario, ScenarioError};
 pub use trajectory::{CSV_HEADER, Channel, CsvError, Sample, Trajectory};

@@ -1,0 +1,110 @@
+//! The closed loop linearised about hover trim: eigenvalues of the
+//! one-tick map, the small-signal view of the stability envelope.
+//!
+//! The state of the map is the vehicle's (altitude and its rate, Z-Y-X
+//! angles, body rates) and the controller's four integrators, at constant
+//! references (z = 1 m, level, yaw 0). Horizontal position and velocity are
+//! left out: at a level hover nothing depends on them (they are pure
+//! integrators of the tilt, eigenvalues exactly 1). The Jacobian is taken
+//! by central differences of one controller tick (controller, zero-order
+//! hold, RK4) around the trim; the loop is locally stable when every
+//! eigenvalue lies inside the unit circle.
+
+use nalgebra::{SMatrix, SVector, Vector3};
+use quadcog_controller::{Controller, Integrators, Measurement, Reference};
+use quadcog_equations::{EquationModel, EquationOptions};
+use quadcog_plant::{BodyState, EulerAngles, Plant};
+use quadcog_vehicle::Payload;
+
+use crate::scenario::Scenario;
+
+/// Number of states of the linearised map.
+pub const STATES: usize = 12;
+type State = SVector<f64, STATES>;
+
+/// Central-difference step for each state (m, m/s, rad, rad/s, integrals):
+/// the truncation error of a central difference is ~eps^2 |f'''| and the
+/// rounding ~1e-16 / eps: 1e-6 balances both far below the 1e-3 margin the
+/// stability verdicts need.
+const PERTURBATION: f64 = 1e-6;
+
+/// The hover trim of a payload and the one-tick closed-loop map about it.
+pub struct Linearisation {
+    /// Largest eigenvalue modulus of the one-tick map.
+    pub spectral_radius: f64,
+    /// Every eigenvalue (re, im).
+    pub eigenvalues: Vec<(f64, f64)>,
+    /// Whether a trim exists within the voltage limits.
+    pub trim_within_limits: bool,
+}
+
+fn pack(s: &BodyState, i: &Integrators) -> State {
+    let e = s.euler();
+    let z_dot = s.v_GO_G().z;
+    State::from_column_slice(&[
+        s.p_GO_G.z, z_dot, e.phi, e.theta, e.psi, s.w_GB_B.x, s.w_GB_B.y, s.w_GB_B.z, i.z, i.phi, i.theta,
+        i.psi,
+    ])
+}
+
+fn unpack(x: &State) -> (BodyState, Integrators) {
+    let euler = EulerAngles { phi: x[2], theta: x[3], psi: x[4] };
+    let q = quadcog_plant::rotation_from_euler(&euler);
+    // Vertical velocity in {G}, no horizontal velocity.
+    let v_GO_B = q.inverse() * Vector3::new(0.0, 0.0, x[1]);
+    let state = BodyState {
+        p_GO_G: Vector3::new(0.0, 0.0, x[0]),
+        q_GB: q,
+        v_GO_B,
+        w_GB_B: Vector3::new(x[5], x[6], x[7]),
+    };
+    (state, Integrators { z: x[8], phi: x[9], theta: x[10], psi: x[11] })
+}
+
+/// Linearises `scenario`'s closed loop (its vehicle, gains, period) with
+/// `payload` about hover at z = 1 m.
+pub fn linearise(scenario: &Scenario, payload: Option<&Payload>) -> Linearisation {
+    let options = EquationOptions { gravity: scenario.controller.gravity, ..Default::default() };
+    let model = EquationModel::new(&scenario.vehicle, payload, options);
+    let actuator = scenario.vehicle.actuator();
+    let trim = model.hover_trim(actuator).expect("four rotors balance any CoG");
+    let volts_ok = trim.thrust.iter().all(|f| {
+        let v = (f - actuator.b) / actuator.a;
+        v >= actuator.v_min && v <= actuator.v_max
+    });
+    let c = &scenario.controller;
+    let g = &c.gains;
+    let l = c.arm_length;
+    let f = trim.thrust;
+    // Integrators that make the controller output the trim at zero error.
+    let trim_integrals = Integrators {
+        z: (f.iter().sum::<f64>() - c.nominal_mass * c.gravity) / g.altitude.ki,
+        phi: l * (f[3] - f[1]) / g.roll.ki,
+        theta: l * (f[2] - f[0]) / g.pitch.ki,
+        psi: 0.0,
+    };
+    let hover = BodyState { p_GO_G: Vector3::new(0.0, 0.0, 1.0), ..BodyState::at_rest_level() };
+    let x0 = pack(&hover, &trim_integrals);
+    let reference = Reference { z: 1.0, ..Reference::default() };
+    let step = |x: &State| -> State {
+        let (state, integrals) = unpack(x);
+        let mut plant = model.clone();
+        plant.set_state(&state);
+        let mut controller = Controller::new(*c).expect("validated with the scenario");
+        controller.set_integrals(integrals);
+        let out = controller.tick(&reference, &Measurement::from(&state));
+        plant.advance(&out.loads, c.ts);
+        pack(&plant.state(), &controller.integrals())
+    };
+    let mut jacobian = SMatrix::<f64, STATES, STATES>::zeros();
+    for j in 0..STATES {
+        let mut plus = x0;
+        let mut minus = x0;
+        plus[j] += PERTURBATION;
+        minus[j] -= PERTURBATION;
+        jacobian.set_column(j, &((step(&plus) - step(&minus)) / (2.0 * PERTURBATION)));
+    }
+    let eigenvalues: Vec<(f64, f64)> = jacobian.complex_eigenvalues().iter().map(|z| (z.re, z.im)).collect();
+    let spectral_radius = eigenvalues.iter().map(|(re, im)| re.hypot(*im)).fold(0.0, f64::max);
+    Linearisation { spectral_radius, eigenvalues, trim_within_limits: volts_ok }
+}

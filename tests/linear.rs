@@ -1,0 +1,101 @@
+//! The closed loop linearised about hover trim: checked against the
+//! analytic PID loops, shown able to detect instability, and compared with
+//! the sweep's classification along a line of payload masses
+//! (`cargo run --release -p quadcog -- linearise`, `docs/stability.md`).
+
+use nalgebra::{Complex, Matrix3, Vector3};
+use quadcog_controller::PidGains;
+use quadcog_harness::linear::linearise;
+use quadcog_harness::sweep::{Class, run_cell};
+use quadcog_harness::{ModelKind, Payload, Scenario};
+
+/// Continuous-time poles `ln(lambda) / Ts` of the linearised one-tick map.
+fn poles(scenario: &Scenario, payload: Option<&Payload>) -> Vec<Complex<f64>> {
+    let ts = scenario.ts();
+    linearise(scenario, payload).eigenvalues.iter().map(|&(re, im)| Complex::new(re, im).ln() / ts).collect()
+}
+
+/// Roots of `J s^3 + kd s^2 + kp s + ki` (one PID channel on an inertia J,
+/// derivative on the measured rate), from the companion matrix.
+fn pid_roots(inertia: f64, g: &PidGains) -> Vec<Complex<f64>> {
+    let (a2, a1, a0) = (g.kd / inertia, g.kp / inertia, g.ki / inertia);
+    Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -a0, -a1, -a2).complex_eigenvalues().iter().copied().collect()
+}
+
+/// The 1 ms zero-order hold and the one-tick delay of the integrator shift
+/// the poles by about `|s|^2 Ts / 2`, 0.5 % of |s| at the fastest pole
+/// (-9.8). The yaw loop's fast pair is nearly a double root, whose position
+/// is ill-conditioned (it moves by 4 % for that shift), so the check
+/// compares each channel's characteristic polynomial, rebuilt from the
+/// matched poles: its coefficients move like the poles, 1 % bounds them.
+const COEFFICIENT_RELATIVE: f64 = 1e-2;
+
+#[test]
+fn linearisation_reproduces_the_four_pid_loops_at_hover() {
+    let scenario = Scenario::resolve("hover-no-payload").unwrap();
+    let mp = scenario.vehicle.mass_properties(None);
+    let g = &scenario.controller.gains;
+    let found = poles(&scenario, None);
+    assert_eq!(found.len(), 12);
+    let mut unused = found.clone();
+    for (name, inertia, gains) in [
+        ("altitude", mp.mass, &g.altitude),
+        ("roll", mp.I_C_B[(0, 0)], &g.roll),
+        ("pitch", mp.I_C_B[(1, 1)], &g.pitch),
+        ("yaw", mp.I_C_B[(2, 2)], &g.yaw),
+    ] {
+        // Take the linearisation's poles nearest to this channel's roots.
+        let matched: Vec<Complex<f64>> = pid_roots(inertia, gains)
+            .iter()
+            .map(|r| {
+                let i = (0..unused.len())
+                    .min_by(|&a, &b| (unused[a] - r).norm().total_cmp(&(unused[b] - r).norm()))
+                    .unwrap();
+                unused.swap_remove(i)
+            })
+            .collect();
+        // (s - a)(s - b)(s - c) = s^3 - (a+b+c) s^2 + (ab+bc+ca) s - abc.
+        let (a, b, c) = (matched[0], matched[1], matched[2]);
+        let coefficients = [-(a + b + c).re, (a * b + b * c + c * a).re, -(a * b * c).re];
+        let expected = [gains.kd / inertia, gains.kp / inertia, gains.ki / inertia];
+        for (got, want) in coefficients.iter().zip(expected) {
+            assert!(
+                (got - want).abs() <= COEFFICIENT_RELATIVE * want.abs(),
+                "{name}: {coefficients:?} vs {expected:?}"
+            );
+        }
+    }
+    // REFERENCE.md section 7: the altitude loop's damping ratio is about 0.08.
+    let altitude = found.iter().find(|s| s.im.abs() > 1.0 && s.im.abs() < 2.0).expect("altitude pair");
+    let zeta = -altitude.re / altitude.norm();
+    assert!((0.07..0.09).contains(&zeta), "altitude damping ratio {zeta}");
+}
+
+#[test]
+fn linearisation_detects_an_unstable_loop() {
+    let mut scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    scenario.controller.gains.roll.kd = -0.5;
+    let lin = linearise(&scenario, scenario.payload.as_ref());
+    assert!(lin.spectral_radius > 1.0, "spectral radius {}", lin.spectral_radius);
+    let cell = run_cell(&scenario, ModelKind::Equations, 0.2, Vector3::new(0.02, 0.0, -0.15));
+    assert_eq!(cell.class, Class::Diverged, "and the nonlinear run agrees");
+}
+
+#[test]
+fn linear_prediction_and_sweep_differ_for_heavy_far_forward_payloads() {
+    let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let p = Vector3::new(0.1, 0.0, -0.15);
+    for i in 0..=16 {
+        let m = 0.05 * f64::from(i);
+        let payload = (m > 0.0).then(|| Payload::new(m, p).unwrap());
+        let lin = linearise(&scenario, payload.as_ref());
+        // Small-signal: stable for every mass on the line.
+        assert!(lin.spectral_radius < 1.0 && lin.trim_within_limits, "m = {m}: {}", lin.spectral_radius);
+        // Large-signal: from a level start with empty integrators, the
+        // payload's pitch moment m g x tilts the vehicle past the limit
+        // before the integrator takes over, from 0.3 kg on.
+        let cell = run_cell(&scenario, ModelKind::Equations, m, p);
+        let expected = if m >= 0.3 - 1e-9 { Class::Diverged } else { Class::Stable };
+        assert_eq!(cell.class, expected, "m = {m}: largest tilt {} rad", cell.max_tilt);
+    }
+}
