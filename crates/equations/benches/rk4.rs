@@ -14,6 +14,10 @@ use quadcog_plant::{MotorLoads, Plant};
 use quadcog_vehicle::{Payload, Vehicle};
 
 fn bench(c: &mut Criterion) {
+    // Fixed-work baseline, timed in the same run (docs/performance.md).
+    let m = nalgebra::Matrix6::<f64>::from_fn(|i, j| 1.0 / (1.0 + i as f64 + 2.0 * j as f64));
+    let v = nalgebra::Vector6::<f64>::from_fn(|i, _| i as f64 - 2.5);
+    c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
     let vehicle = Vehicle::paper();
     let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).expect("valid payload");
     let model = EquationModel::new(&vehicle, Some(&payload), EquationOptions::default());

@@ -11,6 +11,10 @@ use quadcog_vehicle::{Payload, Vehicle};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
+    // Fixed-work baseline, timed in the same run (docs/performance.md).
+    let m = nalgebra::Matrix6::<f64>::from_fn(|i, j| 1.0 / (1.0 + i as f64 + 2.0 * j as f64));
+    let v = nalgebra::Vector6::<f64>::from_fn(|i, _| i as f64 - 2.5);
+    c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
     let vehicle = Vehicle::paper();
     let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).expect("valid payload");
     let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
