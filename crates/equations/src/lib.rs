@@ -43,15 +43,21 @@
 //!
 //! # The integrated form
 //!
-//! The same equations, rearranged about the CoG C, avoid the 6x6 solve: the
-//! CoG accelerates as `a_C = F / m + g_B`, the attitude as
-//! `w' = I_C^-1 (tau_C - w x I_C w)` with `tau_C` the rotor moments about C
-//! (gravity has none), and O follows by the transfer
-//! `v' = a_C - w x v - w' x r_G - w x (w x r_G)`. The rotor terms are constant
-//! in {B} while the loads are held, so they are computed once per step.
-//! `EquationModel::accelerations_fossen` keeps the Fossen form above; the
-//! tests assert both agree to 1e-12, and agree with a third, independently
-//! written CoG formulation.
+//! The same equations, written about the CoG C, are what is integrated: the
+//! state is that of C (position in {G}, velocity in {B}), the attitude and
+//! the body rates, and
+//!
+//! ```text
+//! v_C' = F / m + g_B - w x v_C,    w' = I_C^-1 (tau_C - w x I_C w)
+//! ```
+//!
+//! with `tau_C` the rotor moments about C (gravity has none there). The rotor
+//! terms are constant in {B} while the loads are held, so they are computed
+//! once per step; no 6x6 solve and no transfer terms are needed. The state of
+//! O is converted at the boundary (`p_GO = p_GC - R r_G`,
+//! `v_GO_B = v_GC_B - w x r_G`). `EquationModel::accelerations_fossen` keeps
+//! the Fossen form above; the tests assert both agree to 1e-12, and agree
+//! with a third, independently written CoG formulation.
 //!
 //! # Integration
 //!

@@ -94,7 +94,7 @@ impl EquationModel {
             options,
             M_inv,
             I_C_inv,
-            state: RigidState::from(&BodyState::at_rest_level()),
+            state: rigid_from_body(&mass.p_OC_B, &BodyState::at_rest_level()),
         })
     }
 
@@ -130,8 +130,9 @@ impl EquationModel {
 
     /// The body accelerations under `loads`, from the integrated (CoG) form.
     pub fn accelerations(&self, state: &BodyState, loads: &MotorLoads) -> Accelerations {
-        let d = self.derivative(&RigidState::from(state), loads);
-        Accelerations { vdot_GO_B: d.v_GO_B, wdot_GB_B: d.w_GB_B }
+        let d = self.derivative(&self.rigid_from_body(state), loads);
+        // v_GO_B = v_GC_B - w x r_G with r_G fixed in {B}.
+        Accelerations { vdot_GO_B: d.v_GC_B - d.w_GB_B.cross(&self.mass.p_OC_B), wdot_GB_B: d.w_GB_B }
     }
 
     /// The body accelerations from Fossen's form about O, `M nu' = tau -
@@ -173,30 +174,28 @@ impl EquationModel {
     }
 
     /// The right-hand side, in the form integrated: Newton-Euler about the
-    /// CoG, transferred to O. Equivalent to the Fossen form about O (the
-    /// tests assert agreement to 1e-12) but without the 6x6 solve:
+    /// CoG, whose state is integrated directly (O is derived at the
+    /// boundary). Equivalent to the Fossen form about O (the tests assert
+    /// agreement to 1e-12) but without the 6x6 solve or the transfer terms:
     ///
     /// ```text
-    /// w'  = I_C^-1 (tau_C - w x I_C w)
-    /// v'  = a_C - w x v - w' x r_G - w x (w x r_G),   a_C = F / m + g_B
+    /// w'   = I_C^-1 (tau_C - w x I_C w)
+    /// v_C' = F / m + g_B - w x v_C          (components in {B})
     /// ```
     #[inline]
     fn derivative_with(&self, x: &RigidState, rotors: &RotorAcceleration) -> RigidStateDot {
         // Inside an RK4 step |q| differs from 1 by O(h^5); the rotation is
         // taken from q as it is, consistently for every stage.
         let R_GB = UnitQuaternion::new_unchecked(x.q_GB).to_rotation_matrix().into_inner();
-        let (r_G, I_C) = (&self.mass.p_OC_B, &self.mass.I_C_B);
-        let (v, w) = (&x.v_GO_B, &x.w_GB_B);
+        let I_C = &self.mass.I_C_B;
+        let (v, w) = (&x.v_GC_B, &x.w_GB_B);
         // R_GB^T [0, 0, -g]: minus g times the third row of R_GB.
         let g_B = R_GB.row(2).transpose() * (-self.options.gravity);
-        let w_dot = rotors.alpha_B - self.I_C_inv * w.cross(&(I_C * w));
-        let w_x_r = w.cross(r_G);
-        let v_dot = rotors.a_C_B + g_B - w.cross(v) - w_dot.cross(r_G) - w.cross(&w_x_r);
         RigidStateDot {
-            p_GO_G: R_GB * v,
-            q_GB: x.q_GB * Quaternion::from_imag(*w) * 0.5,
-            v_GO_B: v_dot,
-            w_GB_B: w_dot,
+            p_GC_G: R_GB * v,
+            q_GB: x.q_GB * Quaternion::from_imag(*w * 0.5),
+            v_GC_B: rotors.a_C_B + g_B - w.cross(v),
+            w_GB_B: rotors.alpha_B - self.I_C_inv * w.cross(&(I_C * w)),
         }
     }
 
@@ -216,9 +215,27 @@ impl EquationModel {
             .normalized()
     }
 
-    /// The integration state (quaternion of unit norm).
+    /// The integration state, that of the CoG (quaternion of unit norm).
     pub fn rigid_state(&self) -> &RigidState {
         &self.state
+    }
+
+    /// The integration state (of the CoG) for a state of O.
+    pub fn rigid_from_body(&self, state: &BodyState) -> RigidState {
+        rigid_from_body(&self.mass.p_OC_B, state)
+    }
+
+    /// The state of O for an integration state (of the CoG). The quaternion
+    /// is taken as unit (as it is between steps): normalise first otherwise.
+    pub fn body_from_rigid(&self, x: &RigidState) -> BodyState {
+        let r_G = &self.mass.p_OC_B;
+        let q_GB = UnitQuaternion::new_unchecked(x.q_GB);
+        BodyState {
+            p_GO_G: x.p_GC_G - q_GB * r_G,
+            q_GB,
+            v_GO_B: x.v_GC_B - x.w_GB_B.cross(r_G),
+            w_GB_B: x.w_GB_B,
+        }
     }
 
     /// Thrusts and reaction torques that hold the vehicle still, level, at any
@@ -247,6 +264,17 @@ impl EquationModel {
     }
 }
 
+/// The CoG's state for the state of O: `p_GC = p_GO + R r_G`,
+/// `v_GC_B = v_GO_B + w x r_G`.
+fn rigid_from_body(r_G: &Vector3<f64>, s: &BodyState) -> RigidState {
+    RigidState {
+        p_GC_G: s.p_GO_G + s.q_GB * r_G,
+        q_GB: *s.q_GB.quaternion(),
+        v_GC_B: s.v_GO_B + s.w_GB_B.cross(r_G),
+        w_GB_B: s.w_GB_B,
+    }
+}
+
 /// `M = [[m E, -m S(r_G)], [m S(r_G), I_O]]`.
 fn mass_matrix(mass: &MassProperties) -> Matrix6<f64> {
     let S = mass.p_OC_B.cross_matrix() * mass.mass;
@@ -264,11 +292,11 @@ impl Plant for EquationModel {
     }
 
     fn set_state(&mut self, state: &BodyState) {
-        self.state = RigidState::from(state);
+        self.state = self.rigid_from_body(state);
     }
 
     fn state(&self) -> BodyState {
-        BodyState::from(&self.state)
+        self.body_from_rigid(&self.state)
     }
 
     fn advance(&mut self, loads: &MotorLoads, dt: f64) {

@@ -81,7 +81,7 @@ fn max_rk4_error(payload: Payload) -> (f64, f64, f64) {
             let mut a = [0.0; 13];
             a.copy_from_slice(y.as_slice());
             // Dop853 does not renormalise; its |q| stays within 1e-13 of 1.
-            BodyState::from(&RigidState::from_array(&a).normalized())
+            reference_model.body_from_rigid(&RigidState::from_array(&a).normalized())
         };
         let s = rk4.state();
         let q_ref: UnitQuaternion<f64> = reference.q_GB;
