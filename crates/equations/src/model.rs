@@ -193,7 +193,7 @@ impl EquationModel {
         let g_B = R_GB.row(2).transpose() * (-self.options.gravity);
         RigidStateDot {
             p_GC_G: R_GB * v,
-            q_GB: x.q_GB * Quaternion::from_imag(*w * 0.5),
+            q_GB: quaternion_rate(&x.q_GB, w),
             v_GC_B: rotors.a_C_B + g_B - w.cross(v),
             w_GB_B: rotors.alpha_B - self.I_C_inv * w.cross(&(I_C * w)),
         }
@@ -262,6 +262,19 @@ impl EquationModel {
         let thrust: [f64; MOTOR_COUNT] = thrust.into();
         Some(MotorLoads { thrust, reaction: thrust.map(|f| k * f + offset) })
     }
+}
+
+/// `q (0, w) / 2`, written out: the pure quaternion's zero real part saves
+/// a quarter of a general product.
+#[inline]
+fn quaternion_rate(q: &Quaternion<f64>, w: &Vector3<f64>) -> Quaternion<f64> {
+    let (p, r, s) = (0.5 * w.x, 0.5 * w.y, 0.5 * w.z);
+    Quaternion::new(
+        -(q.i * p + q.j * r + q.k * s),
+        q.w * p + q.j * s - q.k * r,
+        q.w * r + q.k * p - q.i * s,
+        q.w * s + q.i * r - q.j * p,
+    )
 }
 
 /// The CoG's state for the state of O: `p_GC = p_GO + R r_G`,

@@ -51,7 +51,8 @@ impl RigidState {
     /// The same state with a unit quaternion.
     #[inline]
     pub fn normalized(&self) -> Self {
-        Self { q_GB: self.q_GB.normalize(), ..*self }
+        // One division instead of four.
+        Self { q_GB: self.q_GB * (1.0 / self.q_GB.norm()), ..*self }
     }
 
     /// Flattens to `[p_GC_G, q_GB (w, i, j, k), v_GC_B, w_GB_B]`, for

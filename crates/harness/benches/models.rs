@@ -49,7 +49,7 @@ fn bench(c: &mut Criterion) {
             quadcog_harness::simulate_with(
                 ModelKind::Equations.build(&scenario, 1).as_mut(),
                 &scenario,
-                &mut |_, _, _| {},
+                &mut |_, _, _, _| {},
             )
             .expect("paper scenario")
         })

@@ -1,7 +1,7 @@
 //! The one closed loop: zero-order hold at the controller period, any plant.
 
 use quadcog_controller::{ControlOutput, Controller, Measurement};
-use quadcog_plant::{BodyState, Plant};
+use quadcog_plant::{BodyState, EulerAngles, Plant};
 
 use crate::scenario::Scenario;
 use crate::trajectory::{Sample, Trajectory};
@@ -27,8 +27,9 @@ pub enum RunError {
     },
 }
 
-/// Checks one state against the scenario's limits.
-fn check(state: &BodyState, scenario: &Scenario) -> Result<(), (&'static str, f64, String)> {
+/// Checks one state against the scenario's limits; `e` are its Euler angles
+/// (computed once per tick, for the controller).
+fn check(state: &BodyState, e: &EulerAngles, scenario: &Scenario) -> Result<(), (&'static str, f64, String)> {
     let values = [
         ("x", state.p_GO_G.x),
         ("y", state.p_GO_G.y),
@@ -48,7 +49,6 @@ fn check(state: &BodyState, scenario: &Scenario) -> Result<(), (&'static str, f6
         return Err((name, *x, "is not finite".to_owned()));
     }
     let l = &scenario.limits;
-    let e = state.euler();
     for (name, x) in [("phi", e.phi), ("theta", e.theta)] {
         if x.abs() > l.max_tilt {
             return Err((name, x, format!("rad exceeds limits.max_tilt = {} rad", l.max_tilt)));
@@ -78,8 +78,8 @@ pub fn simulate(
 ) -> Result<Trajectory, RunError> {
     let ts = scenario.ts();
     let mut samples = Vec::with_capacity(scenario.ticks as usize + 1);
-    simulate_with(plant, scenario, &mut |k, state, out| {
-        samples.push(Sample::new(k as f64 * ts, state, out.loads.thrust));
+    simulate_with(plant, scenario, &mut |k, state, measurement, out| {
+        samples.push(Sample::with_euler(k as f64 * ts, state, &measurement.euler, out.loads.thrust));
         if k % 1000 == 0 || k == scenario.ticks {
             progress(k);
         }
@@ -87,20 +87,22 @@ pub fn simulate(
     Ok(Trajectory { model: plant.name().to_owned(), scenario: scenario.name.clone(), samples })
 }
 
-/// The loop itself: like [`simulate`], but hands each tick's state and
-/// controller output to `observe` instead of recording a trajectory (the
-/// sweep computes its metrics on the fly this way).
+/// The loop itself: like [`simulate`], but hands each tick's state, what
+/// the controller sensed of it, and the controller's output to `observe`
+/// instead of recording a trajectory (the sweep computes its metrics on the
+/// fly this way).
 pub fn simulate_with(
     plant: &mut dyn Plant,
     scenario: &Scenario,
-    observe: &mut dyn FnMut(u64, &BodyState, &ControlOutput),
+    observe: &mut dyn FnMut(u64, &BodyState, &Measurement, &ControlOutput),
 ) -> Result<(), RunError> {
     let mut controller = Controller::new(scenario.controller).expect("validated with the scenario");
     plant.set_state(&BodyState::at_rest_level());
     let ts = scenario.ts();
     for k in 0..=scenario.ticks {
         let state = plant.state();
-        if let Err((channel, value, problem)) = check(&state, scenario) {
+        let measurement = Measurement::from(&state);
+        if let Err((channel, value, problem)) = check(&state, &measurement.euler, scenario) {
             return Err(RunError::Diverged {
                 model: plant.name().to_owned(),
                 scenario: scenario.name.clone(),
@@ -110,8 +112,8 @@ pub fn simulate_with(
                 problem,
             });
         }
-        let out = controller.tick(&scenario.schedule.at(k), &Measurement::from(&state));
-        observe(k, &state, &out);
+        let out = controller.tick(&scenario.schedule.at(k), &measurement);
+        observe(k, &state, &measurement, &out);
         if k < scenario.ticks {
             plant.advance(&out.loads, ts);
         }

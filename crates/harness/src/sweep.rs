@@ -168,8 +168,8 @@ pub fn run_cell(base: &Scenario, model: ModelKind, mass: f64, position: Vector3<
     let (mut peak, mut max_tilt, mut saturated_ticks) = (f64::MIN, 0.0f64, 0u64);
     let mut last_outside: Option<u64> = None;
     let mut plant = model.build(&scenario, 1);
-    let result = simulate_with(plant.as_mut(), &scenario, &mut |k, s, out| {
-        let e = s.euler();
+    let result = simulate_with(plant.as_mut(), &scenario, &mut |k, s, sensed, out| {
+        let e = &sensed.euler;
         max_tilt = max_tilt.max(e.phi.abs()).max(e.theta.abs());
         saturated_ticks += u64::from(out.saturated);
         if k >= step_tick {

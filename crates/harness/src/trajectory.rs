@@ -3,7 +3,7 @@
 
 use std::io::{Read, Write};
 
-use quadcog_plant::{BodyState, MOTOR_COUNT};
+use quadcog_plant::{BodyState, EulerAngles, MOTOR_COUNT};
 
 /// A column of the trajectory CSV.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -135,7 +135,11 @@ pub struct Sample {
 impl Sample {
     /// The row for `state` at time `t` with `thrust`.
     pub fn new(t: f64, state: &BodyState, thrust: [f64; MOTOR_COUNT]) -> Self {
-        let e = state.euler();
+        Self::with_euler(t, state, &state.euler(), thrust)
+    }
+
+    /// [`Sample::new`] with the state's Euler angles already computed.
+    pub fn with_euler(t: f64, state: &BodyState, e: &EulerAngles, thrust: [f64; MOTOR_COUNT]) -> Self {
         let (p, v, w) = (&state.p_GO_G, &state.v_GO_B, &state.w_GB_B);
         Self {
             t,
