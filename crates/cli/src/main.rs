@@ -103,16 +103,16 @@ enum Command {
         #[arg(long, default_value = "paper-payload-0.2kg")]
         scenario: String,
         /// Payload masses, kg: START:END:COUNT or one value.
-        #[arg(long, default_value = "0:0.8:25", value_parser = parse_axis)]
+        #[arg(long, default_value = "0:0.8:25", value_parser = parse_axis, allow_hyphen_values = true)]
         mass: GridAxis,
         /// Payload x in {B}, m.
-        #[arg(long, default_value = "-0.1:0.1:20", value_parser = parse_axis)]
+        #[arg(long, default_value = "-0.1:0.1:20", value_parser = parse_axis, allow_hyphen_values = true)]
         x: GridAxis,
         /// Payload y in {B}, m.
-        #[arg(long, default_value = "0", value_parser = parse_axis)]
+        #[arg(long, default_value = "0", value_parser = parse_axis, allow_hyphen_values = true)]
         y: GridAxis,
         /// Payload z in {B}, m.
-        #[arg(long, default_value = "-0.3:0:20", value_parser = parse_axis)]
+        #[arg(long, default_value = "-0.3:0:20", value_parser = parse_axis, allow_hyphen_values = true)]
         z: GridAxis,
         /// Output directory.
         #[arg(long, default_value = "out")]
@@ -125,7 +125,7 @@ enum Command {
         #[arg(long, default_value = "paper-payload-0.2kg")]
         scenario: String,
         /// Payload masses, kg: START:END:COUNT.
-        #[arg(long, default_value = "0:0.8:17", value_parser = parse_axis)]
+        #[arg(long, default_value = "0:0.8:17", value_parser = parse_axis, allow_hyphen_values = true)]
         mass: GridAxis,
         /// Payload position in {B}, m.
         #[arg(long, num_args = 3, default_values_t = [0.1, 0.0, -0.15], allow_negative_numbers = true)]

@@ -133,3 +133,31 @@ fn compare_writes_csvs_plots_and_report() {
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn sweep_takes_negative_ranges_and_writes_csv_and_heat_maps() {
+    let dir = temp_dir("sweep");
+    let out = dir.join("out");
+    let o = quadcog(&[
+        "sweep",
+        "--mass",
+        "0:0.4:3",
+        "--x",
+        "-0.1:0.1:3",
+        "--z",
+        "-0.15",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 9, "{csv}");
+    assert!(csv.starts_with("mass,x,y,z,class,"), "{csv}");
+    assert!(out.join("sweep-mass-x.png").is_file() && out.join("sweep-mass-x.svg").is_file());
+    // Only x varies: no z heat map.
+    assert!(!out.join("sweep-mass-z.png").exists());
+    let bad = quadcog(&["sweep", "--mass", "0:0.4", "--out", out.to_str().unwrap()]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("START:END:COUNT"), "{}", stderr(&bad));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -133,24 +133,38 @@ fn tick_label(y: f64, range: f64) -> String {
 
 /// Writes `panels` as `stem.png` and `stem.svg` in `dir`, atomically.
 pub fn write_figure(dir: &Path, stem: &str, panels: &[Panel]) -> Result<Vec<PathBuf>, OutputError> {
-    ensure_font();
     let size = (WIDTH, PANEL_HEIGHT * panels.len() as u32);
+    write_svg_and_png(dir, stem, size, |root| draw(root, panels), |root| draw(root, panels))
+}
+
+/// Renders one figure twice, as `stem.svg` and `stem.png` in `dir`, each
+/// written atomically. The two closures draw the same thing on the two
+/// backends (plotters' backends are different types).
+fn write_svg_and_png(
+    dir: &Path,
+    stem: &str,
+    size: (u32, u32),
+    draw_svg: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+    draw_png: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
+) -> Result<Vec<PathBuf>, OutputError> {
+    ensure_font();
     let plot_error =
         |path: &Path, e: String| OutputError { path: path.to_owned(), source: std::io::Error::other(e) };
     let svg_path = dir.join(format!("{stem}.svg"));
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw(&root, panels).map_err(|e| plot_error(&svg_path, e))?;
+        draw_svg(&root).map_err(|e| plot_error(&svg_path, e))?;
     }
     write_file(&svg_path, |w| w.write_all(svg.as_bytes()))?;
     // The bitmap backend encodes by file extension: draw into a hidden
     // temporary `.png` beside the target and rename it into place.
     let png_path = dir.join(format!("{stem}.png"));
+    std::fs::create_dir_all(dir).map_err(|source| OutputError { path: dir.to_owned(), source })?;
     let tmp = dir.join(format!(".{stem}.tmp-{}.png", std::process::id()));
     let drawn = {
         let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        draw(&root, panels)
+        draw_png(&root)
     };
     if let Err(e) = drawn.and_then(|()| std::fs::rename(&tmp, &png_path).map_err(|e| e.to_string())) {
         let _ = std::fs::remove_file(&tmp);
@@ -196,28 +210,13 @@ pub fn write_heatmap(
     cells: &[HeatCell],
     legend: &[(&str, RGBColor)],
 ) -> Result<Vec<PathBuf>, OutputError> {
-    ensure_font();
-    let size = (900u32, 700u32);
-    let plot_error =
-        |path: &Path, e: String| OutputError { path: path.to_owned(), source: std::io::Error::other(e) };
-    let svg_path = dir.join(format!("{stem}.svg"));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        heatmap(&root, title, axis_labels, cells, legend).map_err(|e| plot_error(&svg_path, e))?;
-    }
-    write_file(&svg_path, |w| w.write_all(svg.as_bytes()))?;
-    let png_path = dir.join(format!("{stem}.png"));
-    let tmp = dir.join(format!(".{stem}.tmp-{}.png", std::process::id()));
-    let drawn = {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        heatmap(&root, title, axis_labels, cells, legend)
-    };
-    if let Err(e) = drawn.and_then(|()| std::fs::rename(&tmp, &png_path).map_err(|e| e.to_string())) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(plot_error(&png_path, e));
-    }
-    Ok(vec![png_path, svg_path])
+    write_svg_and_png(
+        dir,
+        stem,
+        (900, 700),
+        |root| heatmap(root, title, axis_labels, cells, legend),
+        |root| heatmap(root, title, axis_labels, cells, legend),
+    )
 }
 
 /// Half the spacing of the sorted distinct values (1 for a single value).
