@@ -208,11 +208,7 @@ impl EquationModel {
         let k2 = self.derivative_with(&x.add_scaled(&k1, h / 2.0), &a);
         let k3 = self.derivative_with(&x.add_scaled(&k2, h / 2.0), &a);
         let k4 = self.derivative_with(&x.add_scaled(&k3, h), &a);
-        x.add_scaled(&k1, h / 6.0)
-            .add_scaled(&k2, h / 3.0)
-            .add_scaled(&k3, h / 3.0)
-            .add_scaled(&k4, h / 6.0)
-            .normalized()
+        x.add_scaled(&k1.rk4_combination(&k2, &k3, &k4), h / 6.0).normalized()
     }
 
     /// The integration state, that of the CoG (quaternion of unit norm).

@@ -75,6 +75,18 @@ impl RigidState {
 }
 
 impl RigidStateDot {
+    /// `self + 2 k2 + 2 k3 + k4`, the RK4 weights times six: one pass over
+    /// the state instead of four updates.
+    #[inline]
+    pub fn rk4_combination(&self, k2: &Self, k3: &Self, k4: &Self) -> Self {
+        Self {
+            p_GC_G: self.p_GC_G + (k2.p_GC_G + k3.p_GC_G) * 2.0 + k4.p_GC_G,
+            q_GB: self.q_GB + (k2.q_GB + k3.q_GB) * 2.0 + k4.q_GB,
+            v_GC_B: self.v_GC_B + (k2.v_GC_B + k3.v_GC_B) * 2.0 + k4.v_GC_B,
+            w_GB_B: self.w_GB_B + (k2.w_GB_B + k3.w_GB_B) * 2.0 + k4.w_GB_B,
+        }
+    }
+
     /// Flattens in the order of [`RigidState::to_array`].
     pub fn to_array(&self) -> [f64; RIGID_STATE_LEN] {
         RigidState { p_GC_G: self.p_GC_G, q_GB: self.q_GB, v_GC_B: self.v_GC_B, w_GB_B: self.w_GB_B }
