@@ -47,9 +47,10 @@
 //! Semi-implicit Euler is first order. `docs/multibody.md` has the measured
 //! table; in short, against the equation model over the 20 s paper scenarios
 //! in closed loop, the compound assembly at 1e-4 s with 4 substeps stays
-//! within 1e-5 rad, 5e-5 m in z and 5e-6 of the horizontal drift, for ~1.3 s
-//! of computing; the welded one at 1e-4 s with 1 substep within 4e-5 rad,
-//! 2e-4 m in z, for ~3 s. More substeps would make the welded assembly ~12x
+//! within 1e-5 rad, 5e-5 m in z and 6e-6 of the horizontal drift (5.6e-5
+//! without payload, whose drift is only 1.6 m), for ~1.3 s of computing; the
+//! welded one at 1e-4 s with 1 substep within 4e-5 rad, 2e-4 m in z, for ~3 s
+//! (`docs/cross-validation.md`). More substeps would make the welded assembly ~12x
 //! *less* accurate (forces frozen while the multibody Jacobians move).
 //!
 //! ```
