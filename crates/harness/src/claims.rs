@@ -12,6 +12,72 @@ pub const SETTLING_HOLD: f64 = 5.0;
 /// Window at the end of a run over which steady-state errors are averaged, s.
 pub const STEADY_WINDOW: f64 = 10.0;
 
+/// The altitude step's overshoot and 2 % settling time, accumulated sample
+/// by sample: shared by the claim metrics (from a trajectory) and the sweep
+/// (on the fly).
+#[derive(Debug, Clone, Copy)]
+pub struct AltitudeStep {
+    step_tick: u64,
+    target: f64,
+    height: f64,
+    ts: f64,
+    peak: f64,
+    last_outside: Option<u64>,
+    last_tick: u64,
+}
+
+impl AltitudeStep {
+    /// For `scenario`'s altitude reference: the step is the first `Step`
+    /// segment (tick 0 without one), its target the reference at the end.
+    pub fn new(scenario: &Scenario) -> Self {
+        let z = &scenario.schedule.z;
+        let step_tick = z
+            .segments
+            .iter()
+            .filter_map(|seg| match seg {
+                quadcog_controller::Segment::Step { start, .. } => Some(*start),
+                _ => None,
+            })
+            .min()
+            .unwrap_or(0);
+        let target = z.at(scenario.ticks);
+        Self {
+            step_tick,
+            target,
+            height: (target - z.at(0)).abs().max(1e-9),
+            ts: scenario.ts(),
+            peak: f64::MIN,
+            last_outside: None,
+            last_tick: 0,
+        }
+    }
+
+    /// Takes the altitude `z` of tick `k` (ticks in increasing order).
+    #[inline]
+    pub fn observe(&mut self, k: u64, z: f64) {
+        self.last_tick = k;
+        if k >= self.step_tick {
+            self.peak = self.peak.max(z);
+            if (z - self.target).abs() > SETTLING_BAND * self.height {
+                self.last_outside = Some(k);
+            }
+        }
+    }
+
+    /// Peak above the target as a fraction of the step.
+    pub fn overshoot(&self) -> f64 {
+        (self.peak - self.target) / self.height
+    }
+
+    /// Time after which z stays inside the band, if it then stays there for
+    /// at least [`SETTLING_HOLD`] until the last observed tick.
+    pub fn settling_time(&self) -> Option<f64> {
+        let settled = self.last_outside.map_or(self.step_tick, |k| k + 1);
+        let t = settled as f64 * self.ts;
+        (self.last_tick as f64 * self.ts - t >= SETTLING_HOLD).then_some(t)
+    }
+}
+
 /// What the paper's claims are about, measured on one run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClaimMetrics {
@@ -45,23 +111,11 @@ impl ClaimMetrics {
         let ts = scenario.ts();
         let s = &run.samples;
         let sched = &scenario.schedule;
-        let step_tick = sched.z.segments.iter().find_map(|seg| match seg {
-            quadcog_controller::Segment::Step { start, .. } => Some(*start as usize),
-            _ => None,
-        });
-        let step_tick = step_tick.unwrap_or(0);
-        let target = sched.z.at(s.len() as u64);
-        let height = (target - sched.z.at(0)).abs().max(1e-9);
-        let after = &s[step_tick.min(s.len())..];
-        let altitude_overshoot = (after.iter().map(|x| x.z).fold(f64::MIN, f64::max) - target) / height;
-        let outside = |z: f64| (z - target).abs() > SETTLING_BAND * height;
-        let end = s.last().map_or(0.0, |x| x.t);
-        let altitude_settling_time = match after.iter().rposition(|x| outside(x.z)) {
-            Some(i) if i + 1 == after.len() => None,
-            Some(i) => Some(after[i + 1].t),
-            None => after.first().map(|x| x.t),
+        let mut step = AltitudeStep::new(scenario);
+        for (k, x) in s.iter().enumerate() {
+            step.observe(k as u64, x.z);
         }
-        .filter(|t| end - t >= SETTLING_HOLD);
+        let (altitude_overshoot, altitude_settling_time) = (step.overshoot(), step.settling_time());
         let first_doublet = [&sched.phi, &sched.theta, &sched.psi]
             .iter()
             .flat_map(|sig| sig.segments.iter())

@@ -79,7 +79,7 @@ pub fn simulate(
     let ts = scenario.ts();
     let mut samples = Vec::with_capacity(scenario.ticks as usize + 1);
     simulate_with(plant, scenario, &mut |k, state, measurement, out| {
-        samples.push(Sample::with_euler(k as f64 * ts, state, &measurement.euler, out.loads.thrust));
+        samples.push(Sample::new(k as f64 * ts, state, &measurement.euler, out.loads.thrust));
         if k % 1000 == 0 || k == scenario.ticks {
             progress(k);
         }

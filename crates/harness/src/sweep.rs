@@ -9,6 +9,7 @@ use nalgebra::Vector3;
 use quadcog_vehicle::Payload;
 use rayon::prelude::*;
 
+use crate::claims::AltitudeStep;
 use crate::models::ModelKind;
 use crate::run::{RunError, simulate_with};
 use crate::scenario::Scenario;
@@ -160,35 +161,20 @@ pub fn run_cell(base: &Scenario, model: ModelKind, mass: f64, position: Vector3<
     let mut scenario = base.clone();
     scenario.payload =
         if mass > 0.0 { Some(Payload::new(mass, position).expect("finite grid values")) } else { None };
-    let target = scenario.schedule.z.at(scenario.ticks);
-    let height = (target - scenario.schedule.z.at(0)).abs().max(1e-9);
-    let step_tick =
-        (0..=scenario.ticks).find(|&k| scenario.schedule.z.at(k) != scenario.schedule.z.at(0)).unwrap_or(0);
-    let ts = scenario.ts();
-    let (mut peak, mut max_tilt, mut saturated_ticks) = (f64::MIN, 0.0f64, 0u64);
-    let mut last_outside: Option<u64> = None;
+    let mut step = AltitudeStep::new(&scenario);
+    let (mut max_tilt, mut saturated_ticks) = (0.0f64, 0u64);
     let mut plant = model.build(&scenario, 1);
     let result = simulate_with(plant.as_mut(), &scenario, &mut |k, s, sensed, out| {
         let e = &sensed.euler;
         max_tilt = max_tilt.max(e.phi.abs()).max(e.theta.abs());
         saturated_ticks += u64::from(out.saturated);
-        if k >= step_tick {
-            peak = peak.max(s.p_GO_G.z);
-            if (s.p_GO_G.z - target).abs() > crate::claims::SETTLING_BAND * height {
-                last_outside = Some(k);
-            }
-        }
+        step.observe(k, s.p_GO_G.z);
     });
     let diverged_at = match result {
         Ok(()) => None,
         Err(RunError::Diverged { time, .. }) => Some(time),
     };
-    let end = scenario.ticks as f64 * ts;
-    let settling_time = match last_outside {
-        Some(k) => Some((k + 1) as f64 * ts),
-        None => Some(step_tick as f64 * ts),
-    }
-    .filter(|t| diverged_at.is_none() && end - t >= crate::claims::SETTLING_HOLD);
+    let settling_time = step.settling_time().filter(|_| diverged_at.is_none());
     let saturating = saturated_ticks as f64 > SATURATION_FRACTION * (scenario.ticks + 1) as f64;
     let class = match (diverged_at, saturating) {
         (Some(_), _) => Class::Diverged,
@@ -200,7 +186,7 @@ pub fn run_cell(base: &Scenario, model: ModelKind, mass: f64, position: Vector3<
         position,
         class,
         settling_time,
-        overshoot: (peak - target) / height,
+        overshoot: step.overshoot(),
         max_tilt,
         saturated_ticks,
         diverged_at,

@@ -133,13 +133,9 @@ pub struct Sample {
 }
 
 impl Sample {
-    /// The row for `state` at time `t` with `thrust`.
-    pub fn new(t: f64, state: &BodyState, thrust: [f64; MOTOR_COUNT]) -> Self {
-        Self::with_euler(t, state, &state.euler(), thrust)
-    }
-
-    /// [`Sample::new`] with the state's Euler angles already computed.
-    pub fn with_euler(t: f64, state: &BodyState, e: &EulerAngles, thrust: [f64; MOTOR_COUNT]) -> Self {
+    /// The row for `state` at time `t` with `thrust`; `e` are the state's
+    /// Euler angles (computed once per tick by the loop).
+    pub fn new(t: f64, state: &BodyState, e: &EulerAngles, thrust: [f64; MOTOR_COUNT]) -> Self {
         let (p, v, w) = (&state.p_GO_G, &state.v_GO_B, &state.w_GB_B);
         Self {
             t,
