@@ -107,6 +107,7 @@ impl Default for Measurement {
 }
 
 impl From<&BodyState> for Measurement {
+    #[inline]
     fn from(s: &BodyState) -> Self {
         let a = s.attitude();
         Self {
@@ -163,9 +164,23 @@ pub struct Integrators {
 pub struct Controller {
     config: ControllerConfig,
     integrals: Integrators,
+    mixer: MixerScale,
+}
+
+/// The mixer's divisors, inverted once (the tick then has one division, by
+/// the tilt `cos(phi) cos(theta)`).
+#[derive(Debug, Clone, Copy)]
+struct MixerScale {
+    /// `1 / (2 l)`, 1/m.
+    inv_two_l: f64,
+    /// `1 / (4 k)` with `k = c / a`, 1/m.
+    inv_four_k: f64,
+    /// `1 / a`, V/N.
+    inv_a: f64,
 }
 
 /// Wraps an angle to (-pi, pi].
+#[inline]
 fn wrap_angle(a: f64) -> f64 {
     let w = a - 2.0 * PI * ((a + PI) / (2.0 * PI)).floor();
     if w <= -PI { w + 2.0 * PI } else { w }
@@ -198,7 +213,16 @@ impl Controller {
             }
         }
         positive("actuator.a", config.actuator.a)?;
-        Ok(Self { config, integrals: Integrators::default() })
+        let a = &config.actuator;
+        if !(a.c.is_finite() && a.c != 0.0) {
+            return Err(bad(
+                "actuator.c",
+                format!("must be finite and non-zero (the yaw mixer divides by it), got {}", a.c),
+            ));
+        }
+        let mixer =
+            MixerScale { inv_two_l: 0.5 / config.arm_length, inv_four_k: 0.25 * a.a / a.c, inv_a: 1.0 / a.a };
+        Ok(Self { config, integrals: Integrators::default(), mixer })
     }
 
     /// The configuration.
@@ -222,6 +246,7 @@ impl Controller {
     }
 
     /// One controller tick.
+    #[inline]
     pub fn tick(&mut self, reference: &Reference, m: &Measurement) -> ControlOutput {
         let c = &self.config;
         let ts = c.ts;
@@ -243,21 +268,17 @@ impl Controller {
     }
 
     /// The mixer, the voltage clamp and the actuator model.
+    #[inline]
     pub fn mix(&self, d: &Demand) -> ControlOutput {
-        let c = &self.config;
-        let a = &c.actuator;
-        let k = a.c / a.a;
-        let (quarter, roll, pitch, yaw) = (
-            d.thrust / 4.0,
-            d.tau_x / (2.0 * c.arm_length),
-            d.tau_y / (2.0 * c.arm_length),
-            d.tau_z / (4.0 * k),
-        );
+        let a = &self.config.actuator;
+        let s = &self.mixer;
+        let (quarter, roll, pitch, yaw) =
+            (0.25 * d.thrust, d.tau_x * s.inv_two_l, d.tau_y * s.inv_two_l, d.tau_z * s.inv_four_k);
         let wanted =
             [quarter - pitch - yaw, quarter - roll + yaw, quarter + pitch - yaw, quarter + roll + yaw];
         let mut saturated = false;
         let volts = wanted.map(|f| {
-            let v = (f - a.b) / a.a;
+            let v = (f - a.b) * s.inv_a;
             // A NaN demand maps to the lower limit rather than propagating.
             let clamped = if v.is_nan() { a.v_min } else { v.clamp(a.v_min, a.v_max) };
             saturated |= clamped != v;
@@ -344,5 +365,8 @@ mod tests {
         config = ControllerConfig::paper(&Vehicle::paper());
         config.ts = 0.0;
         assert_eq!(Controller::new(config).unwrap_err().field, "ts");
+        config = ControllerConfig::paper(&Vehicle::paper());
+        config.actuator.c = 0.0;
+        assert_eq!(Controller::new(config).unwrap_err().field, "actuator.c");
     }
 }

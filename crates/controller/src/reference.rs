@@ -24,6 +24,7 @@ pub enum Segment {
 
 impl Segment {
     /// Value of the segment at tick `k`.
+    #[inline]
     pub fn at(&self, k: u64) -> f64 {
         match *self {
             Segment::Step { start, amplitude } => {
@@ -57,6 +58,7 @@ pub struct Signal {
 
 impl Signal {
     /// Value at tick `k`.
+    #[inline]
     pub fn at(&self, k: u64) -> f64 {
         self.segments.iter().map(|s| s.at(k)).sum()
     }
@@ -104,6 +106,7 @@ impl ReferenceSchedule {
     }
 
     /// The references at tick `k`.
+    #[inline]
     pub fn at(&self, k: u64) -> Reference {
         Reference { z: self.z.at(k), phi: self.phi.at(k), theta: self.theta.at(k), psi: self.psi.at(k) }
     }

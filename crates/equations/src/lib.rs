@@ -44,20 +44,25 @@
 //! # The integrated form
 //!
 //! The same equations, written about the CoG C, are what is integrated: the
-//! state is that of C (position in {G}, velocity in {B}), the attitude and
-//! the body rates, and
+//! state is that of C (position and velocity in {G}), the attitude of the
+//! principal axes {P} of `I_C` (fixed to {B}, `R_GP = R_GB R_BP`) and the
+//! body rates in {P}:
 //!
 //! ```text
-//! v_C' = F / m + g_B - w x v_C,    w' = I_C^-1 (tau_C - w x I_C w)
+//! p_C' = v_C,   v_C' = R_GP (F_P / m) + [0, 0, -g]          (in {G})
+//! I1 w1' = tau_C1 + (I2 - I3) w2 w3, and cyclically         (in {P})
 //! ```
 //!
 //! with `tau_C` the rotor moments about C (gravity has none there). The rotor
-//! terms are constant in {B} while the loads are held, so they are computed
-//! once per step; no 6x6 solve and no transfer terms are needed. The state of
-//! O is converted at the boundary (`p_GO = p_GC - R r_G`,
-//! `v_GO_B = v_GC_B - w x r_G`). `EquationModel::accelerations_fossen` keeps
-//! the Fossen form above; the tests assert both agree to 1e-12, and agree
-//! with a third, independently written CoG formulation.
+//! terms are constant in {B} (hence in {P}) while the loads are held, so
+//! they are computed once per step; no 6x6 solve, no transfer terms and no
+//! 3x3 inertia products are needed, and the velocity needs no `w x v` term.
+//! The state of O in {B} is converted at the boundary (`q_GB = q_GP q_BP^-1`,
+//! `w_B = R_BP w_P`, `p_GO = p_GC - R_GB r_G`,
+//! `v_GO_B = R_GB^T v_GC_G - w x r_G`). A diagonal `I_C` keeps {P} = {B}
+//! exactly. `EquationModel::accelerations_fossen` keeps the Fossen form
+//! above; the tests assert both agree to 1e-12, and agree with a third,
+//! independently written CoG formulation.
 //!
 //! # Integration
 //!

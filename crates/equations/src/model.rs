@@ -2,7 +2,10 @@
 
 use std::num::NonZeroU32;
 
-use nalgebra::{Matrix3, Matrix4, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector4, Vector6};
+use nalgebra::{
+    Matrix3, Matrix4, Matrix6, Quaternion, Rotation3, SymmetricEigen, UnitQuaternion, Vector3, Vector4,
+    Vector6,
+};
 use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, Plant, STANDARD_GRAVITY};
 use quadcog_vehicle::{Actuator, MassProperties, Payload, Rotor, Vehicle};
 
@@ -43,13 +46,65 @@ pub struct Accelerations {
     pub wdot_GB_B: Vector3<f64>,
 }
 
-/// The rotors' part of the motion while the loads are held.
+/// The rotors' part of the motion while the loads are held, in {P}.
 #[derive(Debug, Clone, Copy)]
 struct RotorAcceleration {
-    /// Acceleration of the CoG from the rotor forces, in {B}, m/s^2.
-    a_C_B: Vector3<f64>,
-    /// Angular acceleration from the rotor moments about the CoG, rad/s^2.
-    alpha_B: Vector3<f64>,
+    /// Acceleration of the CoG from the rotor forces, in {P}, m/s^2.
+    a_C_P: Vector3<f64>,
+    /// Angular acceleration from the rotor moments about the CoG, in {P},
+    /// rad/s^2.
+    alpha_P: Vector3<f64>,
+}
+
+/// The principal axes {P} of the inertia about the CoG, fixed to {B}.
+#[derive(Debug, Clone, Copy)]
+struct PrincipalAxes {
+    /// Orientation of {P} in {B}.
+    q_BP: UnitQuaternion<f64>,
+    /// Its rotation matrix (columns: the principal axes in {B}).
+    R_BP: Matrix3<f64>,
+    /// Euler's gyroscopic coefficients `[(I2 - I3) / I1, (I3 - I1) / I2,
+    /// (I1 - I2) / I3]` of the principal moments `I1, I2, I3`.
+    gyro: Vector3<f64>,
+    /// `R_PB / m` applied to the rotors' force in {B}: the CoG's
+    /// acceleration per newton of thrust along +z of {B}, in {P}.
+    a_per_thrust_P: Vector3<f64>,
+    /// `diag(I1, I2, I3)^-1 R_PB`: angular acceleration in {P} per moment
+    /// about C in {B}.
+    alpha_per_moment: Matrix3<f64>,
+}
+
+impl PrincipalAxes {
+    /// The principal axes of `I_C_B` (right-handed). A diagonal tensor
+    /// keeps {P} = {B} exactly.
+    fn new(mass: &MassProperties) -> Self {
+        let I_C = &mass.I_C_B;
+        let diagonal = I_C[(0, 1)] == 0.0 && I_C[(0, 2)] == 0.0 && I_C[(1, 2)] == 0.0;
+        let R_BP = if diagonal {
+            Matrix3::identity()
+        } else {
+            let mut axes = SymmetricEigen::new(*I_C).eigenvectors;
+            if axes.determinant() < 0.0 {
+                axes.column_mut(2).neg_mut();
+            }
+            axes
+        };
+        // The model's {P} is the quaternion's (orthonormal to rounding), and
+        // its moments are those of I_C in that frame: the off-diagonal
+        // remainder is rounding (~1e-16 of the moments).
+        let q_BP = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(R_BP));
+        let R_BP = q_BP.to_rotation_matrix().into_inner();
+        let I_P = R_BP.transpose() * I_C * R_BP;
+        let (i1, i2, i3) = (I_P[(0, 0)], I_P[(1, 1)], I_P[(2, 2)]);
+        let inv = Matrix3::from_diagonal(&Vector3::new(1.0 / i1, 1.0 / i2, 1.0 / i3));
+        Self {
+            q_BP,
+            R_BP,
+            gyro: Vector3::new((i2 - i3) / i1, (i3 - i1) / i2, (i1 - i2) / i3),
+            a_per_thrust_P: R_BP.row(2).transpose() / mass.mass,
+            alpha_per_moment: inv * R_BP.transpose(),
+        }
+    }
 }
 
 /// The closed-form model. Build it with [`EquationModel::new`]; afterwards
@@ -63,8 +118,7 @@ pub struct EquationModel {
     options: EquationOptions,
     /// Inverse of the rigid-body mass matrix about O (constant in {B}).
     M_inv: Matrix6<f64>,
-    /// Inverse of the inertia tensor about the CoG, in {B}.
-    I_C_inv: Matrix3<f64>,
+    principal: PrincipalAxes,
     state: RigidState,
 }
 
@@ -86,15 +140,16 @@ impl EquationModel {
     ) -> Option<Self> {
         let M = mass_matrix(&mass);
         let M_inv = M.cholesky()?.inverse();
-        let I_C_inv = mass.I_C_B.cholesky()?.inverse();
+        mass.I_C_B.cholesky()?;
+        let principal = PrincipalAxes::new(&mass);
         Some(Self {
             mass,
             p_OJ_B: rotors.map(|r| r.p_OJ_B),
             reaction_sign: rotors.map(|r| r.reaction_sign),
             options,
             M_inv,
-            I_C_inv,
-            state: rigid_from_body(&mass.p_OC_B, &BodyState::at_rest_level()),
+            principal,
+            state: rigid_from_body(&mass.p_OC_B, &principal, &BodyState::at_rest_level()),
         })
     }
 
@@ -109,16 +164,19 @@ impl EquationModel {
     }
 
     /// The rotors' force and moment about O, in {B}.
+    #[inline]
     pub fn rotor_wrench(&self, loads: &MotorLoads) -> Wrench {
-        let mut f_B = Vector3::zeros();
-        let mut tau_O_B = Vector3::zeros();
+        // Thrust is along +z of {B}: p_OJ x [0, 0, F] = [p_y F, -p_x F, 0],
+        // written out (the compiler may not drop the products with zero).
+        let (mut f_z, mut tau_x, mut tau_y, mut tau_z) = (0.0, 0.0, 0.0, 0.0);
         for i in 0..MOTOR_COUNT {
-            let f_i = Vector3::new(0.0, 0.0, loads.thrust[i]);
-            f_B += f_i;
-            tau_O_B += self.p_OJ_B[i].cross(&f_i);
-            tau_O_B.z += self.reaction_sign[i] * loads.reaction[i];
+            let (p, f) = (&self.p_OJ_B[i], loads.thrust[i]);
+            f_z += f;
+            tau_x += p.y * f;
+            tau_y -= p.x * f;
+            tau_z += self.reaction_sign[i] * loads.reaction[i];
         }
-        Wrench { f_B, tau_O_B }
+        Wrench { f_B: Vector3::new(0.0, 0.0, f_z), tau_O_B: Vector3::new(tau_x, tau_y, tau_z) }
     }
 
     /// Gravity's force and moment about O, in {B}, at orientation `R_GB`.
@@ -130,9 +188,15 @@ impl EquationModel {
 
     /// The body accelerations under `loads`, from the integrated (CoG) form.
     pub fn accelerations(&self, state: &BodyState, loads: &MotorLoads) -> Accelerations {
-        let d = self.derivative(&self.rigid_from_body(state), loads);
+        let x = self.rigid_from_body(state);
+        let d = self.derivative(&x, loads);
+        let w = &state.w_GB_B;
+        let wdot_GB_B = self.principal.R_BP * d.w_GB_P;
+        // d/dt (R_GB^T v_GC_G) = R_GB^T a_C_G - w x v_GC_B, and
         // v_GO_B = v_GC_B - w x r_G with r_G fixed in {B}.
-        Accelerations { vdot_GO_B: d.v_GC_B - d.w_GB_B.cross(&self.mass.p_OC_B), wdot_GB_B: d.w_GB_B }
+        let v_GC_B = state.q_GB.inverse_transform_vector(&x.v_GC_G);
+        let vdot_GC_B = state.q_GB.inverse_transform_vector(&d.v_GC_G) - w.cross(&v_GC_B);
+        Accelerations { vdot_GO_B: vdot_GC_B - wdot_GB_B.cross(&self.mass.p_OC_B), wdot_GB_B }
     }
 
     /// The body accelerations from Fossen's form about O, `M nu' = tau -
@@ -159,12 +223,15 @@ impl EquationModel {
 
     /// The rotors' share of the motion while the loads are held: the CoG's
     /// acceleration `F / m` and `I_C^-1 tau_C` (moment about the CoG), both
-    /// constant in {B}.
+    /// constant in {B}, hence in {P}.
     #[inline]
     fn rotor_acceleration(&self, loads: &MotorLoads) -> RotorAcceleration {
         let w = self.rotor_wrench(loads);
-        let tau_C_B = w.tau_O_B - self.mass.p_OC_B.cross(&w.f_B);
-        RotorAcceleration { a_C_B: w.f_B / self.mass.mass, alpha_B: self.I_C_inv * tau_C_B }
+        // tau_C = tau_O - r_G x [0, 0, F_z].
+        let (r_G, f_z) = (&self.mass.p_OC_B, w.f_B.z);
+        let tau_C_B = Vector3::new(w.tau_O_B.x - r_G.y * f_z, w.tau_O_B.y + r_G.x * f_z, w.tau_O_B.z);
+        let p = &self.principal;
+        RotorAcceleration { a_C_P: p.a_per_thrust_P * f_z, alpha_P: p.alpha_per_moment * tau_C_B }
     }
 
     /// The right-hand side of the equations of motion.
@@ -175,27 +242,28 @@ impl EquationModel {
 
     /// The right-hand side, in the form integrated: Newton-Euler about the
     /// CoG, whose state is integrated directly (O is derived at the
-    /// boundary). Equivalent to the Fossen form about O (the tests assert
-    /// agreement to 1e-12) but without the 6x6 solve or the transfer terms:
+    /// boundary), translation in {G} and rotation in the principal axes {P}
+    /// (Euler's equations). Equivalent to the Fossen form about O (the tests
+    /// assert agreement to 1e-12) but without the 6x6 solve, the transfer
+    /// terms or a 3x3 inertia product:
     ///
     /// ```text
-    /// w'   = I_C^-1 (tau_C - w x I_C w)
-    /// v_C' = F / m + g_B - w x v_C          (components in {B})
+    /// p_C' = v_C,   v_C' = R_GP a_C_P + [0, 0, -g]          (in {G})
+    /// w1' = alpha1 + (I2 - I3) / I1 w2 w3, and cyclically   (in {P})
     /// ```
     #[inline]
     fn derivative_with(&self, x: &RigidState, rotors: &RotorAcceleration) -> RigidStateDot {
         // Inside an RK4 step |q| differs from 1 by O(h^5); the rotation is
         // taken from q as it is, consistently for every stage.
-        let R_GB = UnitQuaternion::new_unchecked(x.q_GB).to_rotation_matrix().into_inner();
-        let I_C = &self.mass.I_C_B;
-        let (v, w) = (&x.v_GC_B, &x.w_GB_B);
-        // R_GB^T [0, 0, -g]: minus g times the third row of R_GB.
-        let g_B = R_GB.row(2).transpose() * (-self.options.gravity);
+        let w = &x.w_GB_P;
+        let k = &self.principal.gyro;
+        let mut a_C_G = rotate(&x.q_GP, &rotors.a_C_P);
+        a_C_G.z -= self.options.gravity;
         RigidStateDot {
-            p_GC_G: R_GB * v,
-            q_GB: quaternion_rate(&x.q_GB, w),
-            v_GC_B: rotors.a_C_B + g_B - w.cross(v),
-            w_GB_B: rotors.alpha_B - self.I_C_inv * w.cross(&(I_C * w)),
+            p_GC_G: x.v_GC_G,
+            q_GP: quaternion_rate(&x.q_GP, w),
+            v_GC_G: a_C_G,
+            w_GB_P: rotors.alpha_P + Vector3::new(k.x * w.y * w.z, k.y * w.z * w.x, k.z * w.x * w.y),
         }
     }
 
@@ -218,19 +286,22 @@ impl EquationModel {
 
     /// The integration state (of the CoG) for a state of O.
     pub fn rigid_from_body(&self, state: &BodyState) -> RigidState {
-        rigid_from_body(&self.mass.p_OC_B, state)
+        rigid_from_body(&self.mass.p_OC_B, &self.principal, state)
     }
 
     /// The state of O for an integration state (of the CoG). The quaternion
     /// is taken as unit (as it is between steps): normalise first otherwise.
+    #[inline]
     pub fn body_from_rigid(&self, x: &RigidState) -> BodyState {
         let r_G = &self.mass.p_OC_B;
-        let q_GB = UnitQuaternion::new_unchecked(x.q_GB);
+        let p = &self.principal;
+        let q_GB = UnitQuaternion::new_unchecked(x.q_GP * p.q_BP.conjugate().into_inner());
+        let w_GB_B = p.R_BP * x.w_GB_P;
         BodyState {
             p_GO_G: x.p_GC_G - q_GB * r_G,
             q_GB,
-            v_GO_B: x.v_GC_B - x.w_GB_B.cross(r_G),
-            w_GB_B: x.w_GB_B,
+            v_GO_B: q_GB.inverse_transform_vector(&x.v_GC_G) - w_GB_B.cross(r_G),
+            w_GB_B,
         }
     }
 
@@ -273,14 +344,23 @@ fn quaternion_rate(q: &Quaternion<f64>, w: &Vector3<f64>) -> Quaternion<f64> {
     )
 }
 
+/// `R(q) v` for a quaternion of (near) unit norm, without building the
+/// matrix: `v + 2 w (u x v) + 2 u x (u x v)` with `u` the vector part.
+#[inline]
+fn rotate(q: &Quaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let u = Vector3::new(q.i, q.j, q.k);
+    let t = u.cross(v) * 2.0;
+    v + t * q.w + u.cross(&t)
+}
+
 /// The CoG's state for the state of O: `p_GC = p_GO + R r_G`,
-/// `v_GC_B = v_GO_B + w x r_G`.
-fn rigid_from_body(r_G: &Vector3<f64>, s: &BodyState) -> RigidState {
+/// `v_GC_G = R (v_GO_B + w x r_G)`, attitude and rates in {P}.
+fn rigid_from_body(r_G: &Vector3<f64>, principal: &PrincipalAxes, s: &BodyState) -> RigidState {
     RigidState {
         p_GC_G: s.p_GO_G + s.q_GB * r_G,
-        q_GB: *s.q_GB.quaternion(),
-        v_GC_B: s.v_GO_B + s.w_GB_B.cross(r_G),
-        w_GB_B: s.w_GB_B,
+        q_GP: *(s.q_GB * principal.q_BP).quaternion(),
+        v_GC_G: s.q_GB * (s.v_GO_B + s.w_GB_B.cross(r_G)),
+        w_GB_P: principal.R_BP.transpose() * s.w_GB_B,
     }
 }
 

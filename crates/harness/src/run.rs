@@ -45,7 +45,11 @@ fn check(state: &BodyState, e: &EulerAngles, scenario: &Scenario) -> Result<(), 
         ("q", state.w_GB_B.y),
         ("r", state.w_GB_B.z),
     ];
-    if let Some((name, x)) = values.iter().find(|(_, x)| !x.is_finite()) {
+    // The sum of finite values is finite unless it overflows: one test a
+    // tick, and the search for the culprit only when it fails.
+    if !values.iter().map(|(_, x)| x).sum::<f64>().is_finite()
+        && let Some((name, x)) = values.iter().find(|(_, x)| !x.is_finite())
+    {
         return Err((name, *x, "is not finite".to_owned()));
     }
     let l = &scenario.limits;
@@ -54,12 +58,14 @@ fn check(state: &BodyState, e: &EulerAngles, scenario: &Scenario) -> Result<(), 
             return Err((name, x, format!("rad exceeds limits.max_tilt = {} rad", l.max_tilt)));
         }
     }
-    let speed = state.v_GO_B.norm();
-    if speed > l.max_speed {
+    // Squared norms against squared limits: the square roots only for the
+    // message.
+    if state.v_GO_B.norm_squared() > l.max_speed * l.max_speed {
+        let speed = state.v_GO_B.norm();
         return Err(("norm(v_GO)", speed, format!("m/s exceeds limits.max_speed = {} m/s", l.max_speed)));
     }
-    let rate = state.w_GB_B.norm();
-    if rate > l.max_rate {
+    if state.w_GB_B.norm_squared() > l.max_rate * l.max_rate {
+        let rate = state.w_GB_B.norm();
         return Err(("norm(w_GB)", rate, format!("rad/s exceeds limits.max_rate = {} rad/s", l.max_rate)));
     }
     Ok(())

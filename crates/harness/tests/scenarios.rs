@@ -112,12 +112,18 @@ fn unknown_scenario_lists_the_shipped_ones() {
 fn divergence_names_the_time_and_the_channel() {
     let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
     // A flipped reaction-torque sign turns the yaw loop into positive
-    // feedback: the vehicle spins up during the yaw doublet.
+    // feedback (e-folding time ~30 ms with the paper's yaw gains): a yaw
+    // error at rounding level grows to a clamped spin-up within about a
+    // second, so *when* it starts depends on the rounding of the run
+    // (measured: 12.6 s with the body-frame integration, 10.9 s with the
+    // principal-axes one). The error must name the rate and a time inside
+    // the run.
     let err =
         simulate(Mutant::FlippedReactionSign.build(&scenario).as_mut(), &scenario, &mut |_| {}).unwrap_err();
-    let RunError::Diverged { time, channel, .. } = &err;
-    assert!(*time > 11.0 && *time < 20.0, "{err}");
+    let RunError::Diverged { time, channel, value, .. } = &err;
+    assert!(*time > 0.0 && *time < 20.0, "{err}");
     assert_eq!(*channel, "norm(w_GB)", "{err}");
+    assert!(*value > scenario.limits.max_rate, "{err}");
     let message = err.to_string();
     assert!(message.contains("at t = ") && message.contains("limits.max_rate"), "{message}");
     // Wild gains make the attitude loop unstable: caught as a tilt.

@@ -36,11 +36,17 @@ impl EulerAngles {
     /// (no dependence on the system's libm), and about three times cheaper
     /// than glibc's `atan2` wrapper, which dominated the controller's cost.
     pub fn from_rotation(R_GB: &Matrix3<f64>) -> Self {
-        let s_theta = (-R_GB[(2, 0)]).clamp(-1.0, 1.0);
+        Self::from_entries(R_GB[(0, 0)], R_GB[(1, 0)], R_GB[(2, 0)], R_GB[(2, 1)], R_GB[(2, 2)])
+    }
+
+    /// [`EulerAngles::from_rotation`] from the five entries of `R_GB` it
+    /// reads: `R11, R21, R31, R32, R33`.
+    #[inline]
+    pub(crate) fn from_entries(r11: f64, r21: f64, r31: f64, r32: f64, r33: f64) -> Self {
         Self {
-            phi: libm::atan2(R_GB[(2, 1)], R_GB[(2, 2)]),
-            theta: libm::asin(s_theta),
-            psi: libm::atan2(R_GB[(1, 0)], R_GB[(0, 0)]),
+            phi: libm::atan2(r32, r33),
+            theta: libm::asin((-r31).clamp(-1.0, 1.0)),
+            psi: libm::atan2(r21, r11),
         }
     }
 }

@@ -52,8 +52,25 @@ impl BodyState {
     }
 
     /// Z-Y-X Euler angles of {B} in {G}.
+    #[inline]
     pub fn euler(&self) -> EulerAngles {
-        EulerAngles::from_rotation(self.q_GB.to_rotation_matrix().matrix())
+        let [r11, r21, r31, r32, r33] = self.rotation_entries();
+        EulerAngles::from_entries(r11, r21, r31, r32, r33)
+    }
+
+    /// `[R11, R21, R31, R32, R33]` of `R_GB`, the entries the Euler angles,
+    /// their rates and `z_dot` need, from the unit quaternion `(w, x, y, z)`.
+    #[inline]
+    fn rotation_entries(&self) -> [f64; 5] {
+        let q = self.q_GB.quaternion();
+        let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y + w * z),
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ]
     }
 
     /// Euler angle rates (paper eq. 8).
@@ -66,21 +83,22 @@ impl BodyState {
     /// (`sin(phi) cos(theta) = R32`, `cos(phi) cos(theta) = R33`,
     /// `sin(theta) = -R31`), so only the angles themselves need inverse
     /// trigonometry. Equal to [`crate::euler_rates_from_body_rates`] to rounding.
+    #[inline]
     pub fn attitude(&self) -> Attitude {
-        let R = self.q_GB.to_rotation_matrix();
-        let m = R.matrix();
-        let euler = EulerAngles::from_rotation(m);
-        let (r31, r32, r33) = (m[(2, 0)], m[(2, 1)], m[(2, 2)]);
+        let [r11, r21, r31, r32, r33] = self.rotation_entries();
+        let euler = EulerAngles::from_entries(r11, r21, r31, r32, r33);
         let c_theta = (r32 * r32 + r33 * r33).sqrt();
-        let (s_phi, c_phi) = (r32 / c_theta, r33 / c_theta);
-        let t_theta = -r31 / c_theta;
+        let inv_c_theta = 1.0 / c_theta;
+        let (s_phi, c_phi) = (r32 * inv_c_theta, r33 * inv_c_theta);
+        let t_theta = -r31 * inv_c_theta;
         let (p, q, r) = (self.w_GB_B.x, self.w_GB_B.y, self.w_GB_B.z);
         let rates = EulerRates {
             phi_dot: p + (s_phi * q + c_phi * r) * t_theta,
             theta_dot: c_phi * q - s_phi * r,
-            psi_dot: (s_phi * q + c_phi * r) / c_theta,
+            psi_dot: (s_phi * q + c_phi * r) * inv_c_theta,
         };
-        let z_dot = m.row(2).dot(&self.v_GO_B.transpose());
+        let v = &self.v_GO_B;
+        let z_dot = r31 * v.x + r32 * v.y + r33 * v.z;
         Attitude { euler, rates, cos_phi_cos_theta: r33, z_dot }
     }
 

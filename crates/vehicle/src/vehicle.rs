@@ -75,10 +75,12 @@ pub struct Actuator {
 
 impl Actuator {
     /// Thrust `F = a v + b`, N.
+    #[inline]
     pub fn thrust(&self, volts: f64) -> f64 {
         self.a * volts + self.b
     }
     /// Reaction torque magnitude `M = c v + d`, N m.
+    #[inline]
     pub fn reaction(&self, volts: f64) -> f64 {
         self.c * volts + self.d
     }
