@@ -257,12 +257,14 @@ impl MultibodyModel {
         let R_GB = s.q_GB;
         let z_B_G = R_GB * Vector3::z();
         // Forces and torques accumulate until reset, and reset_forces leaves
-        // the torques: clear both on every body every step.
-        let all = match &self.bodies {
+        // the torques: clear both, every step, on the bodies the loads act
+        // on (and no other: every mutable access to a body makes rapier
+        // track it as modified, which grows its modified-body list).
+        let loaded = match &self.bodies {
             Bodies::Compound { body } => std::slice::from_ref(body),
-            Bodies::Welded { all, .. } => &all[..],
+            Bodies::Welded { propellers, .. } => &propellers[..],
         };
-        for &h in all {
+        for &h in loaded {
             let rb = &mut self.world.bodies[h];
             rb.reset_forces(false);
             rb.reset_torques(false);
