@@ -59,8 +59,9 @@
 //! 3x3 inertia products are needed, and the velocity needs no `w x v` term.
 //! The state of O in {B} is converted at the boundary (`q_GB = q_GP q_BP^-1`,
 //! `w_B = R_BP w_P`, `p_GO = p_GC - R_GB r_G`,
-//! `v_GO_B = R_GB^T v_GC_G - w x r_G`). A diagonal `I_C` keeps {P} = {B}
-//! exactly. `EquationModel::accelerations_fossen` keeps the Fossen form
+//! `v_GO_B = R_GB^T v_GC_G - w x r_G`). {P} is ordered and signed to lie
+//! closest to {B}; an `I_C` whose products of inertia are rounding residue
+//! (parts centred on the axes) keeps {P} = {B} exactly. `EquationModel::accelerations_fossen` keeps the Fossen form
 //! above; the tests assert both agree to 1e-12, and agree with a third,
 //! independently written CoG formulation.
 //!

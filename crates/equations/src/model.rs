@@ -56,6 +56,35 @@ struct RotorAcceleration {
     alpha_P: Vector3<f64>,
 }
 
+/// Products of inertia at most this fraction of the largest moment are
+/// rounding residue of the composition (parts centred on the axes leave
+/// ~1e-20 relative; a real payload offset leaves ~1e-5): a few ulps.
+const PRODUCT_ROUNDING: f64 = 8.0 * f64::EPSILON;
+
+/// The eigenvector columns reordered and signed so that column `i` is the
+/// one most nearly along body axis `i` (positive), then made right-handed:
+/// {P} as close to {B} as the tensor allows. Keeps the solver's order when
+/// the columns do not map one to one onto the axes (a degenerate pair of
+/// moments can leave any rotation in their plane).
+fn closest_to_body_axes(axes: Matrix3<f64>) -> Matrix3<f64> {
+    let along = |c: usize| axes.column(c).iamax();
+    let mut out = axes;
+    if (0..3).map(along).fold(0u8, |seen, a| seen | (1 << a)) == 0b111 {
+        for c in 0..3 {
+            out.set_column(along(c), &axes.column(c));
+        }
+    }
+    for c in 0..3 {
+        if out[(c, c)] < 0.0 {
+            out.column_mut(c).neg_mut();
+        }
+    }
+    if out.determinant() < 0.0 {
+        out.column_mut(2).neg_mut();
+    }
+    out
+}
+
 /// The principal axes {P} of the inertia about the CoG, fixed to {B}.
 #[derive(Debug, Clone, Copy)]
 struct PrincipalAxes {
@@ -75,19 +104,16 @@ struct PrincipalAxes {
 }
 
 impl PrincipalAxes {
-    /// The principal axes of `I_C_B` (right-handed). A diagonal tensor
-    /// keeps {P} = {B} exactly.
+    /// The principal axes of `I_C_B`, right-handed and ordered and signed to
+    /// lie closest to the body axes. A tensor whose products of inertia are
+    /// rounding residue keeps {P} = {B} exactly.
     fn new(mass: &MassProperties) -> Self {
         let I_C = &mass.I_C_B;
-        let diagonal = I_C[(0, 1)] == 0.0 && I_C[(0, 2)] == 0.0 && I_C[(1, 2)] == 0.0;
-        let R_BP = if diagonal {
+        let largest_product = I_C[(0, 1)].abs().max(I_C[(0, 2)].abs()).max(I_C[(1, 2)].abs());
+        let R_BP = if largest_product <= PRODUCT_ROUNDING * I_C.diagonal().amax() {
             Matrix3::identity()
         } else {
-            let mut axes = SymmetricEigen::new(*I_C).eigenvectors;
-            if axes.determinant() < 0.0 {
-                axes.column_mut(2).neg_mut();
-            }
-            axes
+            closest_to_body_axes(SymmetricEigen::new(*I_C).eigenvectors)
         };
         // The model's {P} is the quaternion's (orthonormal to rounding), and
         // its moments are those of I_C in that frame: the off-diagonal
@@ -394,5 +420,48 @@ impl Plant for EquationModel {
         for _ in 0..n {
             self.state = self.rk4_step(&self.state, loads, h);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Rounding of the eigen-decomposition and of the quaternion round
+    /// trip, relative to the largest principal moment: a few ulps.
+    const PRINCIPAL_RELATIVE: f64 = 1e-14;
+
+    proptest! {
+        /// {P} is a right-handed orthonormal frame in which the inertia
+        /// about the CoG is diagonal, for payloads anywhere.
+        #[test]
+        fn principal_axes_diagonalise_the_inertia(
+            mass in 0.01f64..0.8, x in -0.2f64..0.2, y in -0.2f64..0.2, z in -0.25f64..0.1,
+        ) {
+            let payload = Payload::new(mass, Vector3::new(x, y, z)).unwrap();
+            let mp = Vehicle::paper().mass_properties(Some(&payload));
+            let p = PrincipalAxes::new(&mp);
+            let R = &p.R_BP;
+            prop_assert!((R.transpose() * R - Matrix3::identity()).amax() < PRINCIPAL_RELATIVE);
+            prop_assert!((R.determinant() - 1.0).abs() < PRINCIPAL_RELATIVE);
+            let I_P = R.transpose() * mp.I_C_B * R;
+            let scale = I_P.amax();
+            for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+                prop_assert!(I_P[(i, j)].abs() < PRINCIPAL_RELATIVE * scale, "I_P = {I_P}");
+            }
+            // Euler's coefficients from the moments in that frame.
+            let (i1, i2, i3) = (I_P[(0, 0)], I_P[(1, 1)], I_P[(2, 2)]);
+            prop_assert!((p.gyro.x - (i2 - i3) / i1).abs() < PRINCIPAL_RELATIVE * (1.0 + p.gyro.x.abs()));
+        }
+    }
+
+    /// Without products of inertia {P} is {B} exactly (no rounding added).
+    #[test]
+    fn diagonal_inertia_keeps_the_body_axes() {
+        let mp = Vehicle::paper().mass_properties(None);
+        let p = PrincipalAxes::new(&mp);
+        assert_eq!(p.R_BP, Matrix3::identity());
+        assert_eq!(p.q_BP, UnitQuaternion::identity());
     }
 }
