@@ -381,7 +381,9 @@ impl Validator<'_> {
     fn actuator(&self, field: &str, spec: &ActuatorSpec) -> Result<Actuator, VehicleError> {
         let a = self.positive(&format!("{field}.a"), spec.a)?;
         let b = self.finite(&format!("{field}.b"), spec.b)?;
-        let c = self.finite(&format!("{field}.c"), spec.c)?;
+        // The reaction torque grows with the voltage (rotor drag); the yaw
+        // mixer divides by c.
+        let c = self.positive(&format!("{field}.c"), spec.c)?;
         let d = self.finite(&format!("{field}.d"), spec.d)?;
         let v_min = self.finite(&format!("{field}.v_min"), spec.v_min)?;
         let v_max = self.finite(&format!("{field}.v_max"), spec.v_max)?;

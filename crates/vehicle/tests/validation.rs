@@ -110,6 +110,9 @@ fn bad_reaction_sign_and_voltage_range() {
     assert_eq!(field, "actuator.v_max");
     let (_, field) = error_of(&edited("a = 0.8", "a = 0.0"));
     assert_eq!(field, "actuator.a");
+    let (msg, field) = error_of(&edited("c = 0.016", "c = 0.0"));
+    assert_eq!(field, "actuator.c");
+    assert!(msg.contains("positive"), "{msg}");
 }
 
 #[test]
