@@ -166,6 +166,7 @@ impl EquationModel {
     ) -> Option<Self> {
         let M = mass_matrix(&mass);
         let M_inv = M.cholesky()?.inverse();
+        // The principal moments must be positive (Euler's equations divide by them).
         mass.I_C_B.cholesky()?;
         let principal = PrincipalAxes::new(&mass);
         Some(Self {
