@@ -2,7 +2,7 @@
 //! asserted as the models show them. `docs/paper-claims.md` has the numbers
 //! (`cargo run --release -p quadcog -- claims`).
 
-use quadcog_harness::claims::ClaimMetrics;
+use quadcog_control_studies::claims::ClaimMetrics;
 use quadcog_harness::{ModelKind, Scenario, simulate};
 
 /// The steady state needs a longer run than the paper's 20 s: the altitude

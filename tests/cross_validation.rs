@@ -6,9 +6,9 @@
 
 use quadcog_harness::compare::{Convergence, REFINEMENTS, Summary, Tolerance};
 use quadcog_harness::golden::{check_golden, update_requested, write_golden};
-use quadcog_harness::mutants::Mutant;
 use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::{CSV_HEADER, ModelKind, RunError, Scenario, Trajectory, simulate};
+use quadcog_harness::{CSV_HEADER, ModelKind, Scenario, Trajectory, simulate};
+use quadcog_mutants::Mutant;
 use quadcog_tests::{for_each_scenario, run};
 
 #[test]
@@ -50,19 +50,6 @@ fn engine_models_converge_at_first_order_towards_the_equation_model() {
     });
 }
 
-/// A wrong model is caught when it diverges or breaks the compound
-/// tolerance against the compound assembly.
-fn caught(mutant: Mutant, scenario: &Scenario) -> Result<bool, String> {
-    let reference = run(scenario, ModelKind::Compound, 1);
-    match simulate(mutant.build(scenario).as_mut(), scenario, &mut |_| {}) {
-        Err(RunError::Diverged { .. }) => Ok(true),
-        Ok(t) => Ok(!Tolerance::for_model(ModelKind::Compound)
-            .expect("engine")
-            .failures(&Summary::of(&reference, &t))
-            .is_empty()),
-    }
-}
-
 #[test]
 fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
     for_each_scenario(|scenario| {
@@ -70,16 +57,15 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
             .iter()
             .filter_map(|&m| {
                 let expected = m.acts_in(scenario);
-                match caught(m, scenario) {
-                    Ok(c) if c == expected => None,
-                    Ok(c) => Some(format!(
+                let c = m.judge(scenario, &run(scenario, ModelKind::Compound, 1)).caught();
+                (c != expected).then(|| {
+                    format!(
                         "{}: the cross-check {} it, but its slip {} here",
                         m.name(),
                         if c { "caught" } else { "missed" },
                         if expected { "acts" } else { "does not act" }
-                    )),
-                    Err(e) => Some(e),
-                }
+                    )
+                })
             })
             .collect()
     });

@@ -4,9 +4,9 @@
 //! (`cargo run --release -p quadcog -- linearise`, `docs/stability.md`).
 
 use nalgebra::{Complex, Matrix3, Vector3};
+use quadcog_control_studies::linear::linearise;
+use quadcog_control_studies::sweep::{Class, run_cell};
 use quadcog_controller::PidGains;
-use quadcog_harness::linear::linearise;
-use quadcog_harness::sweep::{Class, run_cell};
 use quadcog_harness::{ModelKind, Payload, Scenario};
 
 /// Continuous-time poles `ln(lambda) / Ts` of the linearised one-tick map.

@@ -3,7 +3,7 @@
 //! the compound assembly and must get the same classification.
 
 use nalgebra::Vector3;
-use quadcog_harness::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep};
+use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep};
 use quadcog_harness::{ModelKind, Scenario};
 
 #[test]

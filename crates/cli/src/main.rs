@@ -18,17 +18,19 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use quadcog_harness::claims::ClaimMetrics;
-use quadcog_harness::compare::{Summary, Tolerance};
+use quadcog_control_studies::claims::ClaimMetrics;
+use quadcog_control_studies::linear::linearise;
+use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep};
 use quadcog_harness::golden::{check_golden, write_golden};
-use quadcog_harness::linear::linearise;
-use quadcog_harness::mutants::Mutant;
-use quadcog_harness::report::{write_study, write_trajectory};
+use quadcog_harness::output::write_trajectory;
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{run_study, study_runs};
-use quadcog_harness::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep, write_sweep};
 use quadcog_harness::{ModelKind, Scenario, simulate};
 use quadcog_harness::{Payload, Vector3};
+use quadcog_mutants::Mutant;
+use quadcog_report::study::write_study;
+use quadcog_report::sweep::write_sweep;
+use quadcog_report::tables;
 
 #[derive(Parser)]
 #[command(
@@ -234,81 +236,41 @@ fn sweep(scenario: &str, grid: SweepGrid, out: &Path) -> Result<()> {
 fn linearise_line(scenario: &str, mass: GridAxis, position: &[f64]) -> Result<()> {
     let base = Scenario::resolve(scenario)?;
     let p = Vector3::new(position[0], position[1], position[2]);
-    println!("payload at ({}, {}, {}) m in {{B}}, scenario {}", p.x, p.y, p.z, base.name);
-    println!();
-    println!(
-        "| mass (kg) | spectral radius (1 tick) | slowest time constant (s) | linear prediction | sweep | diverged at (s) | largest tilt (rad) |"
-    );
-    println!("|---|---|---|---|---|---|---|");
+    println!("{}", tables::linearise_header(&base.name, &p));
     for m in mass.values() {
         let payload = if m > 0.0 { Some(Payload::new(m, p)?) } else { None };
         let lin = linearise(&base, payload.as_ref());
         let cell = run_cell(&base, ModelKind::Equations, m, p);
-        let tau = -base.ts() / lin.spectral_radius.ln();
-        println!(
-            "| {m:.3} | {:.9} | {tau:.2} | {} | {} | {} | {:.3} |",
-            lin.spectral_radius,
-            if lin.spectral_radius < 1.0 { "stable" } else { "unstable" },
-            cell.class.name(),
-            cell.diverged_at.map_or("-".to_owned(), |t| format!("{t:.3}")),
-            cell.max_tilt
-        );
+        println!("{}", tables::linearise_row(m, &lin, &cell, base.ts()));
     }
     Ok(())
 }
 
 fn mutants() -> Result<()> {
     let names = shipped_names();
-    println!("| mutant | {} |", names.join(" | "));
-    println!("|---|{}", "---|".repeat(names.len()));
+    println!("{}", tables::mutants_header(&names));
     let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n)).collect::<Result<_, _>>()?;
     let references: Vec<_> = scenarios
         .iter()
         .map(|s| simulate(ModelKind::Compound.build(s, 1).as_mut(), s, &mut |_| {}))
         .collect::<Result<_, _>>()?;
-    let tolerance = Tolerance::for_model(ModelKind::Compound).expect("engine model");
     for mutant in Mutant::ALL {
-        let cells: Vec<String> = scenarios
-            .iter()
-            .zip(&references)
-            .map(|(s, reference)| match simulate(mutant.build(s).as_mut(), s, &mut |_| {}) {
-                Err(e) => format!("caught: {e}"),
-                Ok(run) => {
-                    let sum = Summary::of(reference, &run);
-                    let verdict = if tolerance.failures(&sum).is_empty() { "passes" } else { "caught" };
-                    format!("{verdict}: {:.1e} rad, {:.1e} m, {:.1e} rel", sum.angles, sum.z, sum.xy_relative)
-                }
-            })
-            .collect();
-        println!("| {} | {} |", mutant.name(), cells.join(" | "));
+        let outcomes: Vec<_> =
+            scenarios.iter().zip(&references).map(|(s, reference)| mutant.judge(s, reference)).collect();
+        println!("{}", tables::mutants_row(mutant, &outcomes));
     }
     Ok(())
 }
 
 fn claims(duration: f64) -> Result<()> {
     anyhow::ensure!(duration.is_finite() && duration > 0.0, "--duration must be positive, got {duration}");
-    println!(
-        "| scenario | model | altitude overshoot | 2 % settling (s) | initial pitch peak (rad) | pitch RMS error (rad) \
-         | pitch total variation (rad) | steady z error (m) | steady angle error (rad) | doublet tracking |"
-    );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("{}", tables::claims_header());
     for name in shipped_names() {
         let scenario = Scenario::resolve(&name)?.with_duration(duration);
         for model in [ModelKind::Equations, ModelKind::Compound] {
             let mut plant = model.build(&scenario, 1);
             let run = simulate(plant.as_mut(), &scenario, &mut |_| {})?;
-            let m = ClaimMetrics::of(&run, &scenario);
-            let settling = m.altitude_settling_time.map_or("not settled".to_owned(), |t| format!("{t:.2}"));
-            println!(
-                "| {name} | {model} | {:.1} % | {settling} | {:.4} | {:.4} | {:.3} | {:.2e} | {:.2e} | {:.1} % |",
-                100.0 * m.altitude_overshoot,
-                m.pitch_initial_peak,
-                m.pitch_rms_error,
-                m.pitch_total_variation,
-                m.steady_z,
-                m.steady_angle,
-                100.0 * m.doublet_tracking
-            );
+            println!("{}", tables::claims_row(&name, model, &ClaimMetrics::of(&run, &scenario)));
         }
     }
     Ok(())

@@ -1,10 +1,11 @@
-//! Closed-loop cross-validation of the quadcog models.
+//! The cross-check core of quadcog.
 //!
 //! A [`Scenario`] (vehicle, payload, references, gains, integration
 //! settings) runs through any [`quadcog_plant::Plant`] in the one
 //! zero-order-hold loop of [`simulate`]; the resulting [`Trajectory`]s are
 //! compared channel by channel, studied for convergence as the engine step
-//! shrinks, checked against goldens, plotted and reported.
+//! shrinks, and checked against goldens. Presentation (figures, report.md)
+//! lives in `quadcog-report`; this crate knows nothing of plotting.
 //!
 //! ```no_run
 //! use quadcog_harness::{ModelKind, Scenario, simulate};
@@ -17,19 +18,13 @@
 //! ```
 #![allow(non_snake_case)]
 
-pub mod claims;
 pub mod compare;
 pub mod golden;
-pub mod linear;
 mod models;
-pub mod mutants;
 pub mod output;
-pub mod plots;
-pub mod report;
 mod run;
 pub mod scenario;
 pub mod study;
-pub mod sweep;
 mod trajectory;
 
 pub use models::ModelKind;

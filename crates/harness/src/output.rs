@@ -5,6 +5,8 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use crate::trajectory::Trajectory;
+
 /// Writes `path` atomically with what `fill` writes.
 pub fn write_atomic(
     path: &Path,
@@ -45,4 +47,16 @@ pub fn write_file(
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), OutputError> {
     write_atomic(path, fill).map_err(|source| OutputError { path: path.to_owned(), source })
+}
+
+/// File name of a model's trajectory CSV (REFERENCE.md section 6).
+pub fn csv_name(model: &str, scenario: &str) -> String {
+    format!("{model}-{scenario}.csv")
+}
+
+/// Writes `run` as `dir/<model>-<scenario>.csv`, atomically.
+pub fn write_trajectory(dir: &Path, run: &Trajectory) -> Result<PathBuf, OutputError> {
+    let path = dir.join(csv_name(&run.model, &run.scenario));
+    write_file(&path, |w| run.write_csv(w).map_err(std::io::Error::other))?;
+    Ok(path)
 }

@@ -4,7 +4,6 @@
 
 use std::path::{Path, PathBuf};
 
-use quadcog_harness::mutants::Mutant;
 use quadcog_harness::scenario::{fixtures_dir, shipped_names};
 use quadcog_harness::{RunError, Scenario, ScenarioError, simulate};
 
@@ -110,22 +109,6 @@ fn unknown_scenario_lists_the_shipped_ones() {
 
 #[test]
 fn divergence_names_the_time_and_the_channel() {
-    let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
-    // A flipped reaction-torque sign turns the yaw loop into positive
-    // feedback (e-folding time ~30 ms with the paper's yaw gains): a yaw
-    // error at rounding level grows to a clamped spin-up within about a
-    // second, so *when* it starts depends on the rounding of the run
-    // (measured: 12.6 s with the body-frame integration, 10.9 s with the
-    // principal-axes one). The error must name the rate and a time inside
-    // the run.
-    let err =
-        simulate(Mutant::FlippedReactionSign.build(&scenario).as_mut(), &scenario, &mut |_| {}).unwrap_err();
-    let RunError::Diverged { time, channel, value, .. } = &err;
-    assert!(*time > 0.0 && *time < 20.0, "{err}");
-    assert_eq!(*channel, "norm(w_GB)", "{err}");
-    assert!(*value > scenario.limits.max_rate, "{err}");
-    let message = err.to_string();
-    assert!(message.contains("at t = ") && message.contains("limits.max_rate"), "{message}");
     // Wild gains make the attitude loop unstable: caught as a tilt.
     let text = edited(
         "[payload]",
@@ -134,6 +117,9 @@ fn divergence_names_the_time_and_the_channel() {
     let wild = Scenario::from_toml_str(&text, &fixtures_dir().join("scenarios/wild.toml")).unwrap();
     let err = simulate(quadcog_harness::ModelKind::Equations.build(&wild, 1).as_mut(), &wild, &mut |_| {})
         .unwrap_err();
-    let RunError::Diverged { channel, .. } = &err;
+    let RunError::Diverged { channel, time, .. } = &err;
     assert!(["phi", "theta", "norm(w_GB)"].contains(channel), "{err}");
+    assert!(*time > 0.0 && *time < 20.0, "{err}");
+    let message = err.to_string();
+    assert!(message.contains("at t = ") && message.contains("limits.max_tilt"), "{message}");
 }

@@ -1,27 +1,16 @@
-//! `report.md`, the CSVs and the figures of a [`Study`].
+//! `report.md`, the CSVs and the figures of a [`Study`] (`quadcog compare`).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use plotters::style::RGBColor;
 
-use crate::compare::{ORDER_RANGE, RICHARDSON_GAIN, channel_diffs};
-use crate::output::{OutputError, write_file};
+use quadcog_harness::Channel;
+use quadcog_harness::compare::{ORDER_RANGE, RICHARDSON_GAIN, channel_diffs};
+use quadcog_harness::output::{OutputError, write_file, write_trajectory};
+use quadcog_harness::study::Study;
+
 use crate::plots::{Line, Panel, channel_points, difference_points, model_color, write_figure};
-use crate::study::Study;
-use crate::trajectory::{Channel, Trajectory};
-
-/// File name of a model's trajectory CSV (REFERENCE.md section 6).
-pub fn csv_name(model: &str, scenario: &str) -> String {
-    format!("{model}-{scenario}.csv")
-}
-
-/// Writes `run` as `dir/<model>-<scenario>.csv`, atomically.
-pub fn write_trajectory(dir: &Path, run: &Trajectory) -> Result<PathBuf, OutputError> {
-    let path = dir.join(csv_name(&run.model, &run.scenario));
-    write_file(&path, |w| run.write_csv(w).map_err(std::io::Error::other))?;
-    Ok(path)
-}
 
 fn reference_line(study: &Study, channel: Channel) -> Line {
     let sched = &study.scenario.schedule;

@@ -1,8 +1,7 @@
 //! The paper's claims (REFERENCE.md section 7) as metrics computed from a
 //! trajectory.
 
-use crate::scenario::Scenario;
-use crate::trajectory::Trajectory;
+use quadcog_harness::{Sample, Scenario, Trajectory};
 
 /// Settling band of the altitude step: 2 % of its height.
 pub const SETTLING_BAND: f64 = 0.02;
@@ -145,9 +144,9 @@ impl ClaimMetrics {
         .fold(0.0, f64::max);
         let mut doublet_tracking = f64::INFINITY;
         for (signal, angle) in [
-            (&sched.phi, (|x: &crate::Sample| x.phi) as fn(&crate::Sample) -> f64),
-            (&sched.theta, |x: &crate::Sample| x.theta),
-            (&sched.psi, |x: &crate::Sample| x.psi),
+            (&sched.phi, (|x: &Sample| x.phi) as fn(&Sample) -> f64),
+            (&sched.theta, |x: &Sample| x.theta),
+            (&sched.psi, |x: &Sample| x.psi),
         ] {
             for seg in &signal.segments {
                 if let quadcog_controller::Segment::Doublet { start, width, amplitude } = *seg {

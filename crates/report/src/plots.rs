@@ -8,8 +8,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
-use crate::output::{OutputError, write_file};
-use crate::trajectory::{Channel, Trajectory};
+use quadcog_harness::output::{OutputError, write_file};
+use quadcog_harness::{Channel, Trajectory};
 
 const WIDTH: u32 = 1200;
 const PANEL_HEIGHT: u32 = 300;

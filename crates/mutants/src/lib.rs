@@ -10,12 +10,15 @@
 //! that needs a lateral payload offset to show, and with every slip
 //! corrected (a control that must pass everywhere).
 
+#![allow(non_snake_case)]
+
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_plant::{BodyState, EulerAngles, MOTOR_COUNT, MotorLoads, Plant, rotation_from_euler};
 use quadcog_vehicle::{MassProperties, Payload, Rotor, mass::point_inertia};
 
-use crate::scenario::Scenario;
+use quadcog_harness::compare::{COMPOUND_TOLERANCE, Summary};
+use quadcog_harness::{RunError, Scenario, Trajectory, simulate};
 
 /// A wrong (or, for the control, a re-derived) equation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -332,5 +335,46 @@ impl Plant for PaperForm {
         let k3 = self.derivative(&axpy(&x, &k2, h / 2.0), loads);
         let k4 = self.derivative(&axpy(&x, &k3, h), loads);
         self.x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+    }
+}
+
+/// What the mutation guard found for one mutant in one scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// The mutant left the scenario's limits (counts as caught).
+    Diverged(RunError),
+    /// The mutant ran to the end; `caught` when its difference from the
+    /// reference breaks the compound assembly's tolerance.
+    Compared {
+        /// Its difference from the reference run.
+        summary: Summary,
+        /// Whether the tolerance caught it.
+        caught: bool,
+    },
+}
+
+impl Outcome {
+    /// Whether the cross-check caught the mutant.
+    pub fn caught(&self) -> bool {
+        match self {
+            Outcome::Diverged(_) => true,
+            Outcome::Compared { caught, .. } => *caught,
+        }
+    }
+}
+
+impl Mutant {
+    /// Runs the mutant through `scenario` and judges it against
+    /// `reference`, the compound assembly's run of the same scenario, with
+    /// the compound tolerance.
+    pub fn judge(self, scenario: &Scenario, reference: &Trajectory) -> Outcome {
+        match simulate(self.build(scenario).as_mut(), scenario, &mut |_| {}) {
+            Err(e) => Outcome::Diverged(e),
+            Ok(run) => {
+                let summary = Summary::of(reference, &run);
+                let caught = !COMPOUND_TOLERANCE.failures(&summary).is_empty();
+                Outcome::Compared { summary, caught }
+            }
+        }
     }
 }

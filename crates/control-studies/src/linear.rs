@@ -16,7 +16,7 @@ use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_plant::{BodyState, EulerAngles, Plant};
 use quadcog_vehicle::Payload;
 
-use crate::scenario::Scenario;
+use quadcog_harness::Scenario;
 
 /// Number of states of the linearised map.
 pub const STATES: usize = 12;

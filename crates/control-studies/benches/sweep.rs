@@ -3,12 +3,12 @@
 //! a parallel speed-up and a per-cell cost. Target: at most 20 s on the
 //! 2-core machine.
 //!
-//! `cargo bench -p quadcog-harness --bench sweep`
+//! `cargo bench -p quadcog-control-studies --bench sweep`
 
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use quadcog_harness::sweep::{SweepGrid, run_cell, run_sweep};
+use quadcog_control_studies::sweep::{SweepGrid, run_cell, run_sweep};
 use quadcog_harness::{ModelKind, Scenario};
 
 fn main() {

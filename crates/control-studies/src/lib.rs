@@ -1,0 +1,24 @@
+//! Studies of the paper's controller, run on the equation model through the
+//! harness's one loop: the payload stability envelope ([`sweep`]), the
+//! closed loop linearised about hover trim ([`linear`]), and the paper's
+//! claims as metrics of a trajectory ([`claims`]).
+//!
+//! These ask what the controller does with a payload, not whether the
+//! models agree (that is `quadcog-harness`); presentation of their results
+//! is `quadcog-report`'s.
+//!
+//! ```no_run
+//! use quadcog_control_studies::sweep::run_cell;
+//! use quadcog_harness::{ModelKind, Scenario};
+//! use nalgebra::Vector3;
+//!
+//! let base = Scenario::resolve("paper-payload-0.2kg")?;
+//! let cell = run_cell(&base, ModelKind::Equations, 0.3, Vector3::new(0.05, 0.0, -0.15));
+//! println!("{}", cell.class.name());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![allow(non_snake_case)]
+
+pub mod claims;
+pub mod linear;
+pub mod sweep;

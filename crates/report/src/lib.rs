@@ -1,0 +1,22 @@
+//! Presentation of quadcog's results, for people: figures in pure Rust
+//! (plotters with an embedded font, PNG and SVG), `report.md` of a
+//! comparison, the stability sweep's heat maps, and the markdown tables of
+//! the claims, the mutation guard and the linearisation.
+//!
+//! Nothing here computes a result: every number comes from
+//! `quadcog-harness`, `quadcog-control-studies` or `quadcog-mutants`.
+//!
+//! ```no_run
+//! use quadcog_harness::Scenario;
+//! use quadcog_harness::study::run_study;
+//!
+//! let scenario = Scenario::resolve("paper-payload-0.2kg")?;
+//! let study = run_study(&scenario, false, &|_, _| {})?;
+//! quadcog_report::study::write_study(std::path::Path::new("out"), &study)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod plots;
+pub mod study;
+pub mod sweep;
+pub mod tables;

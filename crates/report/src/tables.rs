@@ -1,0 +1,79 @@
+//! Markdown tables printed by `quadcog claims`, `quadcog mutants` and
+//! `quadcog linearise`, a header and one row at a time (the command prints
+//! each row as soon as its runs are done).
+
+use nalgebra::Vector3;
+use quadcog_control_studies::claims::ClaimMetrics;
+use quadcog_control_studies::linear::Linearisation;
+use quadcog_control_studies::sweep::Cell;
+use quadcog_harness::ModelKind;
+use quadcog_mutants::{Mutant, Outcome};
+
+/// Header of the claims table.
+pub fn claims_header() -> String {
+    "| scenario | model | altitude overshoot | 2 % settling (s) | initial pitch peak (rad) | pitch RMS error (rad) \
+     | pitch total variation (rad) | steady z error (m) | steady angle error (rad) | doublet tracking |\n\
+     |---|---|---|---|---|---|---|---|---|---|"
+        .to_owned()
+}
+
+/// One row of the claims table.
+pub fn claims_row(scenario: &str, model: ModelKind, m: &ClaimMetrics) -> String {
+    let settling = m.altitude_settling_time.map_or("not settled".to_owned(), |t| format!("{t:.2}"));
+    format!(
+        "| {scenario} | {model} | {:.1} % | {settling} | {:.4} | {:.4} | {:.3} | {:.2e} | {:.2e} | {:.1} % |",
+        100.0 * m.altitude_overshoot,
+        m.pitch_initial_peak,
+        m.pitch_rms_error,
+        m.pitch_total_variation,
+        m.steady_z,
+        m.steady_angle,
+        100.0 * m.doublet_tracking
+    )
+}
+
+/// Header of the mutation guard's table, one column per scenario.
+pub fn mutants_header(scenarios: &[String]) -> String {
+    format!("| mutant | {} |\n|---|{}", scenarios.join(" | "), "---|".repeat(scenarios.len()))
+}
+
+/// One row of the mutation guard's table.
+pub fn mutants_row(mutant: Mutant, outcomes: &[Outcome]) -> String {
+    let cells: Vec<String> = outcomes
+        .iter()
+        .map(|o| match o {
+            Outcome::Diverged(e) => format!("caught: {e}"),
+            Outcome::Compared { summary: sum, caught } => {
+                let verdict = if *caught { "caught" } else { "passes" };
+                format!("{verdict}: {:.1e} rad, {:.1e} m, {:.1e} rel", sum.angles, sum.z, sum.xy_relative)
+            }
+        })
+        .collect();
+    format!("| {} | {} |", mutant.name(), cells.join(" | "))
+}
+
+/// Header of the linearisation table along a line of payload masses at
+/// `position` in {B}.
+pub fn linearise_header(scenario: &str, position: &Vector3<f64>) -> String {
+    let p = position;
+    format!(
+        "payload at ({}, {}, {}) m in {{B}}, scenario {scenario}\n\n\
+         | mass (kg) | spectral radius (1 tick) | slowest time constant (s) | linear prediction | sweep | diverged at (s) | largest tilt (rad) |\n\
+         |---|---|---|---|---|---|---|",
+        p.x, p.y, p.z
+    )
+}
+
+/// One row of the linearisation table: the linear prediction and the
+/// sweep's cell of the same payload; `ts` is the controller period, s.
+pub fn linearise_row(mass: f64, lin: &Linearisation, cell: &Cell, ts: f64) -> String {
+    let tau = -ts / lin.spectral_radius.ln();
+    format!(
+        "| {mass:.3} | {:.9} | {tau:.2} | {} | {} | {} | {:.3} |",
+        lin.spectral_radius,
+        if lin.spectral_radius < 1.0 { "stable" } else { "unstable" },
+        cell.class.name(),
+        cell.diverged_at.map_or("-".to_owned(), |t| format!("{t:.3}")),
+        cell.max_tilt
+    )
+}
