@@ -12,7 +12,11 @@ use quadcog_harness::{ModelKind, Payload, Scenario};
 /// Continuous-time poles `ln(lambda) / Ts` of the linearised one-tick map.
 fn poles(scenario: &Scenario, payload: Option<&Payload>) -> Vec<Complex<f64>> {
     let ts = scenario.ts();
-    linearise(scenario, payload).eigenvalues.iter().map(|&(re, im)| Complex::new(re, im).ln() / ts).collect()
+    linearise(&scenario.with_payload(payload))
+        .eigenvalues
+        .iter()
+        .map(|&(re, im)| Complex::new(re, im).ln() / ts)
+        .collect()
 }
 
 /// Roots of `J s^3 + kd s^2 + kp s + ki` (one PID channel on an inertia J,
@@ -33,7 +37,7 @@ const COEFFICIENT_RELATIVE: f64 = 1e-2;
 #[test]
 fn linearisation_reproduces_the_four_pid_loops_at_hover() {
     let scenario = Scenario::resolve("hover-no-payload").unwrap();
-    let mp = scenario.vehicle.mass_properties(None);
+    let mp = scenario.vehicle.nominal_mass_properties();
     let g = &scenario.controller.gains;
     let found = poles(&scenario, None);
     assert_eq!(found.len(), 12);
@@ -75,7 +79,7 @@ fn linearisation_reproduces_the_four_pid_loops_at_hover() {
 fn linearisation_detects_an_unstable_loop() {
     let mut scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
     scenario.controller.gains.roll.kd = -0.5;
-    let lin = linearise(&scenario, scenario.payload.as_ref());
+    let lin = linearise(&scenario);
     assert!(lin.spectral_radius > 1.0, "spectral radius {}", lin.spectral_radius);
     let cell = run_cell(&scenario, ModelKind::Equations, 0.2, Vector3::new(0.02, 0.0, -0.15));
     assert_eq!(cell.class, Class::Diverged, "and the nonlinear run agrees");
@@ -88,7 +92,7 @@ fn linear_prediction_and_sweep_differ_for_heavy_far_forward_payloads() {
     for i in 0..=16 {
         let m = 0.05 * f64::from(i);
         let payload = (m > 0.0).then(|| Payload::new(m, p).unwrap());
-        let lin = linearise(&scenario, payload.as_ref());
+        let lin = linearise(&scenario.with_payload(payload.as_ref()));
         // Small-signal: stable for every mass on the line.
         assert!(lin.spectral_radius < 1.0 && lin.trim_within_limits, "m = {m}: {}", lin.spectral_radius);
         // Large-signal: from a level start with empty integrators, the

@@ -239,7 +239,7 @@ fn linearise_line(scenario: &str, mass: GridAxis, position: &[f64]) -> Result<()
     println!("{}", tables::linearise_header(&base.name, &p));
     for m in mass.values() {
         let payload = if m > 0.0 { Some(Payload::new(m, p)?) } else { None };
-        let lin = linearise(&base, payload.as_ref());
+        let lin = linearise(&base.with_payload(payload.as_ref()));
         let cell = run_cell(&base, ModelKind::Equations, m, p);
         println!("{}", tables::linearise_row(m, &lin, &cell, base.ts()));
     }

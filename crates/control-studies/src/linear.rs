@@ -14,7 +14,6 @@ use nalgebra::{SMatrix, SVector, Vector3};
 use quadcog_controller::{Controller, Integrators, Measurement, Reference};
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_plant::{BodyState, EulerAngles, Plant};
-use quadcog_vehicle::Payload;
 
 use quadcog_harness::Scenario;
 
@@ -61,11 +60,11 @@ fn unpack(x: &State) -> (BodyState, Integrators) {
     (state, Integrators { z: x[8], phi: x[9], theta: x[10], psi: x[11] })
 }
 
-/// Linearises `scenario`'s closed loop (its vehicle, gains, period) with
-/// `payload` about hover at z = 1 m.
-pub fn linearise(scenario: &Scenario, payload: Option<&Payload>) -> Linearisation {
+/// Linearises `scenario`'s closed loop (its vehicle and payload, gains,
+/// period) about hover at z = 1 m.
+pub fn linearise(scenario: &Scenario) -> Linearisation {
     let options = EquationOptions { gravity: scenario.controller.gravity, ..Default::default() };
-    let model = EquationModel::new(&scenario.vehicle, payload, options);
+    let model = EquationModel::new(&scenario.vehicle, options);
     let actuator = scenario.vehicle.actuator();
     let trim = model.hover_trim(actuator).expect("four rotors balance any CoG");
     let volts_ok = trim.thrust.iter().all(|f| {

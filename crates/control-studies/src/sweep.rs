@@ -157,9 +157,8 @@ pub struct Cell {
 
 /// Runs `base` with the payload of one cell through `model`.
 pub fn run_cell(base: &Scenario, model: ModelKind, mass: f64, position: Vector3<f64>) -> Cell {
-    let mut scenario = base.clone();
-    scenario.payload =
-        if mass > 0.0 { Some(Payload::new(mass, position).expect("finite grid values")) } else { None };
+    let payload = (mass > 0.0).then(|| Payload::new(mass, position).expect("finite grid values"));
+    let scenario = base.with_payload(payload.as_ref());
     let mut step = AltitudeStep::new(&scenario);
     let (mut max_tilt, mut saturated_ticks) = (0.0f64, 0u64);
     let mut plant = model.build(&scenario, 1);

@@ -66,7 +66,7 @@ impl ControllerConfig {
         Self {
             ts: 1e-3,
             gains: Gains::default(),
-            nominal_mass: vehicle.mass_properties(None).mass,
+            nominal_mass: vehicle.nominal_mass_properties().mass,
             gravity: STANDARD_GRAVITY,
             arm_length: vehicle.arm_length(),
             actuator: *vehicle.actuator(),

@@ -20,7 +20,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
     let vehicle = Vehicle::paper();
     let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).expect("valid payload");
-    let model = EquationModel::new(&vehicle, Some(&payload), EquationOptions::default());
+    let model = EquationModel::new(&vehicle.with_payload(&payload), EquationOptions::default());
     let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
     let x = *model.rigid_state();
     c.bench_function("equations/derivative", |b| {

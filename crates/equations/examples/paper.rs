@@ -12,7 +12,7 @@ use quadcog_vehicle::{Payload, Vehicle};
 fn main() {
     let vehicle = Vehicle::paper();
     let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).expect("valid payload");
-    let mp = vehicle.mass_properties(Some(&payload));
+    let mp = vehicle.with_payload(&payload).mass_properties();
     println!("vehicle {} with a 0.2 kg payload at (0.02, 0, -0.15) m", vehicle.name());
     println!("  mass        {:.6} kg", mp.mass);
     println!("  r_G (p_OC_B) [{:+.6e}, {:+.6e}, {:+.6e}] m", mp.p_OC_B.x, mp.p_OC_B.y, mp.p_OC_B.z);
@@ -23,7 +23,7 @@ fn main() {
         }
     }
 
-    let mut model = EquationModel::new(&vehicle, Some(&payload), EquationOptions::default());
+    let mut model = EquationModel::new(&vehicle.with_payload(&payload), EquationOptions::default());
     let mut controller = Controller::new(ControllerConfig::paper(&vehicle)).expect("paper controller");
     let schedule = ReferenceSchedule::paper();
     println!("{:>6} {:>12} {:>12} {:>12} {:>12}", "t (s)", "z (m)", "phi (rad)", "theta (rad)", "psi (rad)");

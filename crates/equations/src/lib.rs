@@ -78,7 +78,7 @@
 //! use quadcog_vehicle::Vehicle;
 //!
 //! let vehicle = Vehicle::paper();
-//! let mut model = EquationModel::new(&vehicle, None, EquationOptions::default());
+//! let mut model = EquationModel::new(&vehicle, EquationOptions::default());
 //! let hover = model.hover_trim(vehicle.actuator()).unwrap();
 //! for _ in 0..1000 {
 //!     model.advance(&hover, 1e-3);

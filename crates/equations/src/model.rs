@@ -7,7 +7,7 @@ use nalgebra::{
     Vector6,
 };
 use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, Plant, STANDARD_GRAVITY};
-use quadcog_vehicle::{Actuator, MassProperties, Payload, Rotor, Vehicle};
+use quadcog_vehicle::{Actuator, MassProperties, Rotor, Vehicle};
 
 use crate::rigid::{RigidState, RigidStateDot};
 
@@ -149,9 +149,10 @@ pub struct EquationModel {
 }
 
 impl EquationModel {
-    /// The model of `vehicle` carrying `payload`, level at rest at the origin.
-    pub fn new(vehicle: &Vehicle, payload: Option<&Payload>, options: EquationOptions) -> Self {
-        Self::from_mass_properties(vehicle.mass_properties(payload), vehicle.rotors(), options)
+    /// The model of `vehicle` (its payload included), level at rest at the
+    /// origin.
+    pub fn new(vehicle: &Vehicle, options: EquationOptions) -> Self {
+        Self::from_mass_properties(vehicle.mass_properties(), vehicle.rotors(), options)
             .expect("a validated vehicle has a positive-definite mass matrix")
     }
 
@@ -428,6 +429,7 @@ impl Plant for EquationModel {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use quadcog_vehicle::Payload;
 
     /// Rounding of the eigen-decomposition and of the quaternion round
     /// trip, relative to the largest principal moment: a few ulps.
@@ -441,7 +443,7 @@ mod tests {
             mass in 0.01f64..0.8, x in -0.2f64..0.2, y in -0.2f64..0.2, z in -0.25f64..0.1,
         ) {
             let payload = Payload::new(mass, Vector3::new(x, y, z)).unwrap();
-            let mp = Vehicle::paper().mass_properties(Some(&payload));
+            let mp = Vehicle::paper().with_payload(&payload).mass_properties();
             let p = PrincipalAxes::new(&mp);
             let R = &p.R_BP;
             prop_assert!((R.transpose() * R - Matrix3::identity()).amax() < PRINCIPAL_RELATIVE);
@@ -460,7 +462,7 @@ mod tests {
     /// Without products of inertia {P} is {B} exactly (no rounding added).
     #[test]
     fn diagonal_inertia_keeps_the_body_axes() {
-        let mp = Vehicle::paper().mass_properties(None);
+        let mp = Vehicle::paper().mass_properties();
         let p = PrincipalAxes::new(&mp);
         assert_eq!(p.R_BP, Matrix3::identity());
         assert_eq!(p.q_BP, UnitQuaternion::identity());

@@ -109,7 +109,7 @@ proptest! {
 
     #[test]
     fn torque_free_motion_conserves_momentum_and_energy(payload in payload(), s0 in state(3.5)) {
-        let mut model = EquationModel::new(&vehicle(), Some(&payload), EquationOptions::default());
+        let mut model = EquationModel::new(&vehicle().with_payload(&payload), EquationOptions::default());
         model.set_state(&s0);
         let (_, _, H0, E0) = invariants(&model, &s0);
         let idle = MotorLoads::default();
@@ -137,7 +137,7 @@ proptest! {
 
     #[test]
     fn cog_follows_the_gravity_parabola_whatever_the_spin(payload in payload(), s0 in state(3.5)) {
-        let mut model = EquationModel::new(&vehicle(), Some(&payload), EquationOptions::default());
+        let mut model = EquationModel::new(&vehicle().with_payload(&payload), EquationOptions::default());
         model.set_state(&s0);
         let (c0, vc0, _, _) = invariants(&model, &s0);
         let idle = MotorLoads::default();
@@ -163,7 +163,7 @@ proptest! {
     #[test]
     fn hover_trim_holds_still_for_10_s(payload in payload(), yaw in -3.0f64..3.0) {
         let v = vehicle();
-        let mut model = EquationModel::new(&v, Some(&payload), EquationOptions::default());
+        let mut model = EquationModel::new(&v.with_payload(&payload), EquationOptions::default());
         let trim = model.hover_trim(v.actuator()).expect("four rotors balance any CoG");
         let s0 = BodyState { q_GB: UnitQuaternion::from_euler_angles(0.0, 0.0, yaw), ..BodyState::at_rest_level() };
         model.set_state(&s0);
@@ -178,7 +178,7 @@ proptest! {
     #[test]
     fn galilean_invariance(payload in payload(), s0 in state(2.0), loads in loads(), V in prop::array::uniform3(-10.0f64..10.0)) {
         let V_G = Vector3::from(V);
-        let mut a = EquationModel::new(&vehicle(), Some(&payload), EquationOptions::default());
+        let mut a = EquationModel::new(&vehicle().with_payload(&payload), EquationOptions::default());
         let mut b = a.clone();
         a.set_state(&s0);
         b.set_state(&BodyState { v_GO_B: s0.v_GO_B + s0.q_GB.inverse() * V_G, ..s0 });
@@ -208,7 +208,7 @@ proptest! {
     /// form about O solved with the 6x6 mass matrix agree to rounding.
     #[test]
     fn integrated_form_matches_fossen_form(payload in payload(), s in state(6.0), loads in loads()) {
-        let model = EquationModel::new(&vehicle(), Some(&payload), EquationOptions::default());
+        let model = EquationModel::new(&vehicle().with_payload(&payload), EquationOptions::default());
         let (a, b) = (model.accelerations(&s, &loads), model.accelerations_fossen(&s, &loads));
         prop_assert!((a.wdot_GB_B - b.wdot_GB_B).amax() < FORMULATION_ABS, "{} vs {}", a.wdot_GB_B, b.wdot_GB_B);
         prop_assert!((a.vdot_GO_B - b.vdot_GO_B).amax() < FORMULATION_ABS, "{} vs {}", a.vdot_GO_B, b.vdot_GO_B);
@@ -220,8 +220,8 @@ proptest! {
     #[test]
     fn accelerations_match_cog_formulation(payload in payload(), s in state(6.0), loads in loads()) {
         let v = vehicle();
-        let model = EquationModel::new(&v, Some(&payload), EquationOptions::default());
-        let mp = v.mass_properties(Some(&payload));
+        let model = EquationModel::new(&v.with_payload(&payload), EquationOptions::default());
+        let mp = v.with_payload(&payload).mass_properties();
         let (m, r_G) = (mp.mass, mp.p_OC_B);
         let R = s.q_GB.to_rotation_matrix();
         // Loads summed independently of the model's rotor_wrench.

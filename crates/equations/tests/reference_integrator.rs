@@ -57,7 +57,7 @@ fn record_closed_loop_loads(model: &EquationModel, vehicle: &Vehicle) -> Vec<Mot
 
 fn max_rk4_error(payload: Payload) -> (f64, f64, f64) {
     let vehicle = Vehicle::paper();
-    let mut rk4 = EquationModel::new(&vehicle, Some(&payload), EquationOptions::default());
+    let mut rk4 = EquationModel::new(&vehicle.with_payload(&payload), EquationOptions::default());
     let loads = record_closed_loop_loads(&rk4, &vehicle);
     rk4.set_state(&BodyState::at_rest_level());
     let reference_model = rk4.clone();

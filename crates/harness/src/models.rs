@@ -72,10 +72,10 @@ impl ModelKind {
                 if let Some(n) = scenario.integration.rk4_steps {
                     options.rk4_steps = n;
                 }
-                Box::new(EquationModel::new(&scenario.vehicle, scenario.payload.as_ref(), options))
+                Box::new(EquationModel::new(&scenario.vehicle, options))
             }
             Some(options) => Box::new(
-                MultibodyModel::new(&scenario.vehicle, scenario.payload.as_ref(), options)
+                MultibodyModel::new(&scenario.vehicle, options)
                     .expect("engine options validated with the scenario"),
             ),
         }

@@ -197,10 +197,8 @@ pub struct Scenario {
     pub description: String,
     /// The file it was read from.
     pub origin: PathBuf,
-    /// The vehicle.
+    /// The vehicle, its payload (if any) among its parts.
     pub vehicle: Vehicle,
-    /// The payload, if any.
-    pub payload: Option<Payload>,
     /// Reference signals on the tick grid.
     pub schedule: ReferenceSchedule,
     /// Number of controller intervals; the trajectory has `ticks + 1` rows.
@@ -389,9 +387,9 @@ impl Scenario {
         let ticks = c.ticks("duration", duration, ts)?;
         let vehicle_path = origin.parent().unwrap_or(Path::new(".")).join(&spec.vehicle);
         let vehicle = Vehicle::load(&vehicle_path)?;
-        let payload = match &spec.payload {
-            Some(p) => Some(Payload::from_spec(p, origin, "payload")?),
-            None => None,
+        let vehicle = match &spec.payload {
+            Some(p) => vehicle.with_payload(&Payload::from_spec(p, origin, "payload")?),
+            None => vehicle,
         };
         let r = &spec.reference;
         let schedule = ReferenceSchedule {
@@ -436,7 +434,6 @@ impl Scenario {
             description: spec.description,
             origin: origin.to_owned(),
             vehicle,
-            payload,
             schedule,
             ticks,
             controller,
@@ -448,6 +445,22 @@ impl Scenario {
     /// Controller period, s.
     pub fn ts(&self) -> f64 {
         self.controller.ts
+    }
+
+    /// The payload aboard, if any.
+    pub fn payload(&self) -> Option<Payload> {
+        self.vehicle.payload()
+    }
+
+    /// The same scenario with `payload` aboard instead of its own (none
+    /// for `None`); references, gains and the controller's nominal mass
+    /// stay.
+    pub fn with_payload(&self, payload: Option<&Payload>) -> Self {
+        let vehicle = match payload {
+            Some(p) => self.vehicle.with_payload(p),
+            None => self.vehicle.without_payload(),
+        };
+        Self { vehicle, ..self.clone() }
     }
 
     /// The same scenario run for `duration` seconds instead.

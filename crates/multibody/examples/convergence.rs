@@ -18,7 +18,7 @@ fn main() {
     let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).expect("valid payload");
     let loads = MotorLoads { thrust: [4.6, 4.4, 4.5, 4.3], reaction: [0.09, 0.088, 0.09, 0.087] };
     let ticks = 2000;
-    let mut reference = EquationModel::new(&vehicle, Some(&payload), EquationOptions::default());
+    let mut reference = EquationModel::new(&vehicle.with_payload(&payload), EquationOptions::default());
     let trajectory: Vec<_> = (0..ticks)
         .map(|_| {
             reference.advance(&loads, 1e-3);
@@ -36,7 +36,7 @@ fn main() {
                 options.max_engine_dt = dt;
                 options.substeps = NonZeroUsize::new(substeps).expect("nonzero");
                 let mut model =
-                    MultibodyModel::new(&vehicle, Some(&payload), options).expect("valid options");
+                    MultibodyModel::new(&vehicle.with_payload(&payload), options).expect("valid options");
                 let start = Instant::now();
                 let (mut rad, mut m) = (0.0f64, 0.0f64);
                 for expected in &trajectory {

@@ -19,7 +19,7 @@ fn main() {
     let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).expect("valid payload");
     let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
     let options = MultibodyOptions::new(assembly);
-    let mut model = MultibodyModel::new(&vehicle, Some(&payload), options).expect("valid options");
+    let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options).expect("valid options");
     let start = std::time::Instant::now();
     for _ in 0..intervals {
         model.advance(&loads, 1e-3);

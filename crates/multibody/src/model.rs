@@ -6,11 +6,11 @@ use std::num::NonZeroUsize;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, Plant, STANDARD_GRAVITY};
 use quadcog_vehicle::mass::MassAccumulator;
-use quadcog_vehicle::{MassProperties, PartRole, Payload, Vehicle};
+use quadcog_vehicle::{MassProperties, Part, PartRole, Vehicle};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::{mat_to_na, rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
-use crate::parts::{part_colliders, point_mass_collider};
+use crate::parts::part_colliders;
 
 /// How the vehicle is put together in rapier.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -135,12 +135,9 @@ fn no_contacts(builder: ColliderBuilder) -> ColliderBuilder {
 }
 
 impl MultibodyModel {
-    /// Builds `vehicle` with `payload`, level at rest with O at the origin.
-    pub fn new(
-        vehicle: &Vehicle,
-        payload: Option<&Payload>,
-        options: MultibodyOptions,
-    ) -> Result<Self, MultibodyError> {
+    /// Builds `vehicle` (its payload included), level at rest with O at the
+    /// origin.
+    pub fn new(vehicle: &Vehicle, options: MultibodyOptions) -> Result<Self, MultibodyError> {
         if !(options.max_engine_dt.is_finite() && options.max_engine_dt > 0.0) {
             return Err(MultibodyError {
                 field: "max_engine_dt",
@@ -157,13 +154,13 @@ impl MultibodyModel {
         world.gravity = Vector::new(0.0, 0.0, -options.gravity);
         world.integration_parameters.dt = options.max_engine_dt;
         world.integration_parameters.num_solver_iterations = options.substeps.get();
-        let p_OC_B = vehicle.mass_properties(payload).p_OC_B;
+        let p_OC_B = vehicle.mass_properties().p_OC_B;
         let bodies = match options.assembly {
-            Assembly::Compound => build_compound(&mut world, vehicle, payload),
+            Assembly::Compound => build_compound(&mut world, vehicle),
             // The free root integrates its origin with the velocity the
             // dynamics treat as its centre-of-mass velocity: a massless root
             // at the composite CoG keeps both the same point.
-            Assembly::Welded => build_welded(&mut world, vehicle, payload, &p_OC_B),
+            Assembly::Welded => build_welded(&mut world, vehicle, &p_OC_B),
         };
         let mut model = Self {
             world,
@@ -293,25 +290,17 @@ impl MultibodyModel {
     }
 }
 
-fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle, payload: Option<&Payload>) -> Bodies {
+fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle) -> Bodies {
     let body = world.insert_body(link_body(&Vector3::zeros()));
     for part in vehicle.parts() {
         for collider in part_colliders(part, &Vector3::zeros()) {
             world.insert_collider(no_contacts(collider), Some(body));
         }
     }
-    if let Some(p) = payload {
-        world.insert_collider(no_contacts(point_mass_collider(p.mass, &p.p_OL_B)), Some(body));
-    }
     Bodies::Compound { body }
 }
 
-fn build_welded(
-    world: &mut PhysicsWorld,
-    vehicle: &Vehicle,
-    payload: Option<&Payload>,
-    p_OR_B: &Vector3<f64>,
-) -> Bodies {
+fn build_welded(world: &mut PhysicsWorld, vehicle: &Vehicle, p_OR_B: &Vector3<f64>) -> Bodies {
     let root = world.insert_body(link_body(p_OR_B));
     let weld = |world: &mut PhysicsWorld,
                 parent: RigidBodyHandle,
@@ -339,10 +328,15 @@ fn build_welded(
     weld(world, root, p_OR_B, centre, &centre_part.p_OP_B);
     let mut motors = [None; MOTOR_COUNT];
     let mut propellers = [None; MOTOR_COUNT];
-    for part in parts.iter().filter(|p| !std::ptr::eq(*p, centre_part)) {
+    // The payload is welded last, after the propellers.
+    let (payload, others): (Vec<&Part>, Vec<&Part>) =
+        parts.iter().filter(|p| !std::ptr::eq(*p, centre_part)).partition(|p| p.role == PartRole::Payload);
+    for part in others {
         let h = body_of(world, part_colliders(part, &part.p_OP_B), &part.p_OP_B);
         match part.role {
-            PartRole::Structure => weld(world, centre, &centre_part.p_OP_B, h, &part.p_OP_B),
+            PartRole::Structure | PartRole::Payload => {
+                weld(world, centre, &centre_part.p_OP_B, h, &part.p_OP_B)
+            }
             PartRole::Motor(n) => {
                 weld(world, centre, &centre_part.p_OP_B, h, &part.p_OP_B);
                 motors[n - 1] = Some((h, part.p_OP_B));
@@ -355,9 +349,9 @@ fn build_welded(
         let ((m, p_m), (p, p_p)) = (motor.expect("four motors"), propeller.expect("four propellers"));
         weld(world, m, &p_m, p, &p_p);
     }
-    if let Some(payload) = payload {
-        let h = body_of(world, vec![point_mass_collider(payload.mass, &Vector3::zeros())], &payload.p_OL_B);
-        weld(world, centre, &centre_part.p_OP_B, h, &payload.p_OL_B);
+    for part in payload {
+        let h = body_of(world, part_colliders(part, &part.p_OP_B), &part.p_OP_B);
+        weld(world, centre, &centre_part.p_OP_B, h, &part.p_OP_B);
     }
     let link = *world.multibody_joints.rigid_body_link(root).expect("root is in the multibody");
     let mb = world.multibody_joints.get_multibody_mut(link.multibody).expect("multibody exists");

@@ -5,8 +5,10 @@
 //! crate's formulas, and the tests compare the two. The hollow square tube
 //! is built exactly as four wall cuboids whose masses are proportional to
 //! their cross-section areas. Parts with an explicit inertia (the paper's
-//! centre body) and the point payload get explicit mass properties, expressed
-//! in the collider's own axes (rapier reads them there).
+//! centre body) and point masses (the payload, a part like any other) get
+//! explicit mass properties, expressed in the collider's own axes (rapier
+//! reads them there). Every part, the payload included, goes through
+//! [`part_colliders`].
 
 use std::f64::consts::FRAC_PI_2;
 
@@ -16,9 +18,9 @@ use rapier3d_f64::prelude::*;
 
 use crate::convert::vec_to_glam;
 
-/// Radius of the ball that stands for the payload point mass: only for looks,
-/// it carries an explicit zero inertia.
-const PAYLOAD_BALL_RADIUS: f64 = 0.01;
+/// Radius of the ball that stands for a point mass (the payload): only for
+/// looks, it carries an explicit zero inertia.
+const POINT_BALL_RADIUS: f64 = 0.01;
 
 /// Rotation that takes parry's cylinder axis (local y) onto `axis` of {B}.
 fn cylinder_rotation(axis: Axis) -> Rotation {
@@ -109,23 +111,16 @@ pub(crate) fn part_colliders(part: &Part, p_OF_B: &Vector3<f64>) -> Vec<Collider
             vec![explicit(ColliderBuilder::cuboid(half.x, half.y, half.z), Rotation::IDENTITY)]
         }
         (ShapeSpec::Point, _) => {
-            vec![explicit(ColliderBuilder::ball(PAYLOAD_BALL_RADIUS), Rotation::IDENTITY)]
+            vec![explicit(ColliderBuilder::ball(POINT_BALL_RADIUS), Rotation::IDENTITY)]
         }
     }
-}
-
-/// The payload point mass at `p_OL_B`, posed relative to the body origin F.
-pub(crate) fn point_mass_collider(mass: f64, p_FL_B: &Vector3<f64>) -> ColliderBuilder {
-    ColliderBuilder::ball(PAYLOAD_BALL_RADIUS)
-        .translation(vec_to_glam(p_FL_B))
-        .mass_properties(MassProperties::new(Vector::ZERO, mass, Vector::ZERO))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::convert::{mat_to_na, rot_to_na, vec_to_na};
-    use quadcog_vehicle::Vehicle;
+    use quadcog_vehicle::{Payload, Vehicle};
 
     /// Each part's parry colliders (the tube's four walls, explicit inertia
     /// in the collider's axes) carry exactly the vehicle crate's mass and
@@ -133,7 +128,10 @@ mod tests {
     /// with ours, to rounding.
     #[test]
     fn colliders_reproduce_part_mass_properties() {
-        for part in Vehicle::paper().parts() {
+        let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).unwrap();
+        let vehicle = Vehicle::paper().with_payload(&payload);
+        assert_eq!(vehicle.parts().len(), Vehicle::paper().parts().len() + 1, "the payload is a part");
+        for part in vehicle.parts() {
             let mut acc = quadcog_vehicle::mass::MassAccumulator::default();
             for c in part_colliders(part, &part.p_OP_B) {
                 let c = c.build();

@@ -31,7 +31,7 @@ fn assert_same(engine: &MassProperties, ours: &MassProperties, what: &str) -> Re
 
 #[test]
 fn unloaded_vehicle() {
-    let ours = Vehicle::paper().mass_properties(None);
+    let ours = Vehicle::paper().mass_properties();
     for assembly in ASSEMBLIES {
         assert_same(&multibody(assembly, None).engine_mass_properties(), &ours, assembly.name()).unwrap();
     }
@@ -41,7 +41,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(32))]
     #[test]
     fn random_payloads(payload in payload()) {
-        let ours = Vehicle::paper().mass_properties(Some(&payload));
+        let ours = Vehicle::paper().with_payload(&payload).mass_properties();
         for assembly in ASSEMBLIES {
             assert_same(&multibody(assembly, Some(&payload)).engine_mass_properties(), &ours, assembly.name())?;
         }

@@ -122,7 +122,7 @@ fn trap_gravity_points_down_z() {
 #[test]
 fn trap_default_density_adds_no_mass() {
     // A collider whose mass is not set gets density 1 and adds mass.
-    let ours = Vehicle::paper().mass_properties(Some(&lateral_payload()));
+    let ours = Vehicle::paper().with_payload(&lateral_payload()).mass_properties();
     for assembly in ASSEMBLIES {
         let engine = multibody(assembly, Some(&lateral_payload())).engine_mass_properties();
         assert!(
@@ -138,7 +138,7 @@ fn trap_default_density_adds_no_mass() {
 fn trap_explicit_inertia_is_read_in_collider_axes() {
     // The centre cylinder is rotated (parry's cylinder axis is local y); its
     // explicit inertia must be given in the collider's axes.
-    let ours = Vehicle::paper().mass_properties(None);
+    let ours = Vehicle::paper().mass_properties();
     for assembly in ASSEMBLIES {
         let engine = multibody(assembly, None).engine_mass_properties();
         let d = (engine.I_O_B - ours.I_O_B).amax() / ours.I_O_B.amax();
@@ -194,7 +194,7 @@ fn trap_free_root_keeps_the_cog_on_a_straight_line() {
     for assembly in ASSEMBLIES {
         let payload = lateral_payload();
         let mut mb = multibody(assembly, Some(&payload));
-        let r_G = Vehicle::paper().mass_properties(Some(&payload)).p_OC_B;
+        let r_G = Vehicle::paper().with_payload(&payload).mass_properties().p_OC_B;
         mb.set_state(&BodyState { w_GB_B: Vector3::new(1.0, 0.1, 5.0), ..BodyState::at_rest_level() });
         let cog = |s: &BodyState| s.p_GO_G + s.q_GB * r_G;
         let s0 = mb.state();
@@ -216,7 +216,7 @@ fn trap_velocities_are_read_from_the_generalized_velocity() {
     // Link velocities are one substep stale after step(). A constant yaw
     // moment on the unloaded vehicle (principal axis through the CoG) gives
     // w_z = tau t / I_zz, which semi-implicit Euler reproduces exactly.
-    let ours = Vehicle::paper().mass_properties(None);
+    let ours = Vehicle::paper().mass_properties();
     let reaction = [0.0, 0.1, 0.0, 0.1];
     let loads = MotorLoads { thrust: [0.0; 4], reaction };
     for assembly in ASSEMBLIES {

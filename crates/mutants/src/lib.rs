@@ -70,7 +70,7 @@ impl Mutant {
     /// Whether the slip acts in `scenario` (what the cross-check must then
     /// catch); physics decides, from the payload's position.
     pub fn acts_in(self, scenario: &Scenario) -> bool {
-        let l = scenario.payload.map(|p| p.p_OL_B);
+        let l = scenario.payload().map(|p| p.p_OL_B);
         let off_axis = l.is_some_and(|l| l.x != 0.0 || l.y != 0.0);
         match self {
             // The yaw doublet needs reaction torques; roll doublets make the
@@ -88,9 +88,10 @@ impl Mutant {
     /// The model for `scenario`.
     pub fn build(self, scenario: &Scenario) -> Box<dyn Plant + Send> {
         let vehicle = &scenario.vehicle;
-        let payload = scenario.payload.as_ref();
+        let payload = vehicle.payload();
+        let payload = payload.as_ref();
         let options = EquationOptions { gravity: scenario.controller.gravity, ..Default::default() };
-        let mut mass = vehicle.mass_properties(payload);
+        let mut mass = vehicle.mass_properties();
         let mut rotors = *vehicle.rotors();
         let paper = |slips| -> Box<dyn Plant + Send> {
             Box::new(PaperForm::new(mass, payload, rotors, slips, options.gravity))
@@ -98,7 +99,7 @@ impl Mutant {
         match self {
             Mutant::FlippedReactionSign => rotors.iter_mut().for_each(|r| r.reaction_sign = -r.reaction_sign),
             Mutant::ProductsOfInertiaDropped => mass.I_O_B = Matrix3::from_diagonal(&mass.I_O_B.diagonal()),
-            Mutant::PayloadInertiaIgnored => mass.I_O_B = vehicle.mass_properties(None).I_O_B,
+            Mutant::PayloadInertiaIgnored => mass.I_O_B = vehicle.nominal_mass_properties().I_O_B,
             Mutant::ThrustAtCog => rotors.iter_mut().for_each(|r| r.p_OJ_B += mass.p_OC_B),
             Mutant::PaperLiteral => return paper(PaperSlips::ALL),
             Mutant::PaperLateralSlipOnly => {

@@ -98,11 +98,11 @@ pub fn markdown(study: &Study) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# quadcog compare: {}\n", sc.name);
     let _ = writeln!(s, "{}\n", sc.description);
-    let payload = match sc.payload {
+    let payload = match sc.payload() {
         Some(p) => format!("{} kg at ({}, {}, {}) m", p.mass, p.p_OL_B.x, p.p_OL_B.y, p.p_OL_B.z),
         None => "none".into(),
     };
-    let mp = sc.vehicle.mass_properties(sc.payload.as_ref());
+    let mp = sc.vehicle.mass_properties();
     let _ = writeln!(
         s,
         "Vehicle `{}` ({}), payload {payload}; mass {:.5} kg, CoG r_G = ({:.4e}, {:.4e}, {:.4e}) m from O. \

@@ -2,9 +2,11 @@
 //!
 //! A [`Vehicle`] is read from TOML (`fixtures/vehicles/paper.toml` is the
 //! vehicle of `REFERENCE.md` section 2-3), validated once, and then gives the
-//! composite [`MassProperties`] about the body origin O, with or without a
-//! [`Payload`]. Both models build from the same validated parts, so the only
-//! thing they can disagree on is dynamics.
+//! composite [`MassProperties`] about the body origin O. A [`Payload`] is a
+//! part like any other: [`Vehicle::with_payload`] returns the vehicle that
+//! carries it, and [`Vehicle::nominal_mass_properties`] are those without
+//! it. Both models build from the same validated parts, so the only thing
+//! they can disagree on is dynamics.
 //!
 //! ```
 //! use nalgebra::Vector3;
@@ -12,7 +14,7 @@
 //!
 //! let vehicle = Vehicle::paper();
 //! let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).unwrap();
-//! let mp = vehicle.mass_properties(Some(&payload));
+//! let mp = vehicle.with_payload(&payload).mass_properties();
 //! assert!((mp.mass - 1.81).abs() < 1e-12);
 //! assert!(mp.p_OC_B.z < 0.0); // the payload hangs below O
 //! ```
@@ -37,4 +39,6 @@ pub use description::{ActuatorSpec, Axis, PartSpec, PayloadSpec, RotorSpec, Shap
 pub use error::VehicleError;
 pub use mass::MassProperties;
 pub use toml_input::{TomlFieldError, from_toml_str};
-pub use vehicle::{Actuator, PAPER_VEHICLE_TOML, Part, PartRole, Payload, ROTOR_COUNT, Rotor, Vehicle};
+pub use vehicle::{
+    Actuator, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, Part, PartRole, Payload, ROTOR_COUNT, Rotor, Vehicle,
+};

@@ -22,6 +22,9 @@ pub enum PartRole {
     Motor(usize),
     /// The propeller of rotor `n` (1..=4).
     Propeller(usize),
+    /// The payload: a point mass added by [`Vehicle::with_payload`], always
+    /// the last part.
+    Payload,
 }
 
 /// A validated rigid part.
@@ -95,7 +98,23 @@ pub struct Payload {
     pub p_OL_B: Vector3<f64>,
 }
 
+/// Name of the part a payload becomes.
+pub const PAYLOAD_PART_NAME: &str = "payload";
+
 impl Payload {
+    /// The payload as a part of the vehicle: a point mass at `l_o`.
+    fn part(&self) -> Part {
+        Part {
+            name: PAYLOAD_PART_NAME.to_owned(),
+            role: PartRole::Payload,
+            mass: self.mass,
+            p_OP_B: self.p_OL_B,
+            shape: ShapeSpec::Point,
+            I_P_B: Matrix3::zeros(),
+            explicit_inertia: false,
+        }
+    }
+
     /// Validates a payload; `origin` and `field` name where it came from in
     /// error messages (e.g. the scenario file and `payload`).
     pub fn from_spec(spec: &PayloadSpec, origin: &Path, field: &str) -> Result<Self, VehicleError> {
@@ -197,7 +216,7 @@ impl Vehicle {
         let parts = parts.into_iter().map(|(part, _)| part).collect();
         let actuator = v.actuator("actuator", &spec.actuator)?;
         let vehicle = Self { name: spec.name.clone(), origin: origin.to_owned(), parts, rotors, actuator };
-        let eigen = SymmetricEigen::new(vehicle.mass_properties(None).I_C_B).eigenvalues;
+        let eigen = SymmetricEigen::new(vehicle.mass_properties().I_C_B).eigenvalues;
         if eigen.iter().any(|&e| e.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {
             return Err(v.invalid(
                 "part",
@@ -216,9 +235,31 @@ impl Vehicle {
         &self.origin
     }
     /// Every part: structure, then motor and propeller of each rotor in file
-    /// order.
+    /// order, then the payload if there is one.
     pub fn parts(&self) -> &[Part] {
         &self.parts
+    }
+
+    /// The same vehicle carrying `payload` (replacing any payload it had):
+    /// the payload becomes its last part.
+    pub fn with_payload(&self, payload: &Payload) -> Self {
+        let mut vehicle = self.without_payload();
+        vehicle.parts.push(payload.part());
+        vehicle
+    }
+
+    /// The same vehicle without its payload.
+    pub fn without_payload(&self) -> Self {
+        let parts = self.parts.iter().filter(|p| p.role != PartRole::Payload).cloned().collect();
+        Self { parts, ..self.clone() }
+    }
+
+    /// The payload aboard, if any.
+    pub fn payload(&self) -> Option<Payload> {
+        self.parts
+            .iter()
+            .find(|p| p.role == PartRole::Payload)
+            .map(|p| Payload { mass: p.mass, p_OL_B: p.p_OP_B })
     }
     /// The rotors, indexed by motor number minus one.
     pub fn rotors(&self) -> &[Rotor; ROTOR_COUNT] {
@@ -235,14 +276,22 @@ impl Vehicle {
         self.rotors.iter().map(|r| r.p_OJ_B.xy().norm()).sum::<f64>() / ROTOR_COUNT as f64
     }
 
-    /// Composite mass properties about O, with an optional payload.
-    pub fn mass_properties(&self, payload: Option<&Payload>) -> MassProperties {
+    /// Composite mass properties about O of every part, the payload
+    /// included.
+    pub fn mass_properties(&self) -> MassProperties {
+        Self::composite(self.parts.iter())
+    }
+
+    /// The nominal mass properties: those of the vehicle without its
+    /// payload (what the controller's `m_nom` assumes).
+    pub fn nominal_mass_properties(&self) -> MassProperties {
+        Self::composite(self.parts.iter().filter(|p| p.role != PartRole::Payload))
+    }
+
+    fn composite<'p>(parts: impl Iterator<Item = &'p Part>) -> MassProperties {
         let mut acc = MassAccumulator::default();
-        for part in &self.parts {
+        for part in parts {
             acc.add(part.mass, &part.p_OP_B, &part.I_P_B);
-        }
-        if let Some(payload) = payload {
-            acc.add(payload.mass, &payload.p_OL_B, &Matrix3::zeros());
         }
         acc.finish()
     }

@@ -4,7 +4,7 @@ use approx::assert_relative_eq;
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
 use quadcog_vehicle::mass::point_inertia;
-use quadcog_vehicle::{Payload, Vehicle, VehicleSpec, from_toml_str};
+use quadcog_vehicle::{PAYLOAD_PART_NAME, PartRole, Payload, ShapeSpec, Vehicle, VehicleSpec, from_toml_str};
 
 /// Paper Table IV totals: Ixx = Iyy = 0.0222, Izz = 0.0510 kg m^2. The paper
 /// leaves out the propellers and the motors' own inertia; REFERENCE.md
@@ -19,7 +19,7 @@ const REORDER_RELATIVE: f64 = 1e-13;
 
 #[test]
 fn unloaded_vehicle_matches_table_iv() {
-    let mp = Vehicle::paper().mass_properties(None);
+    let mp = Vehicle::paper().mass_properties();
     assert_relative_eq!(mp.mass, 1.61, max_relative = 1e-12);
     for (i, paper) in [0.0222, 0.0222, 0.0510].into_iter().enumerate() {
         let ours = mp.I_O_B[(i, i)];
@@ -40,7 +40,7 @@ fn paper_payloads_match_eq_12() {
         (0.2, Vector3::new(0.02, 0.03, -0.15)),
     ] {
         let payload = Payload::new(m_o, l_o).unwrap();
-        let mp = vehicle.mass_properties(Some(&payload));
+        let mp = vehicle.with_payload(&payload).mass_properties();
         let eq12 = l_o * m_o / (1.61 + m_o);
         assert!(
             (mp.p_OC_B - eq12).amax() < EQ12_ABS_M,
@@ -53,7 +53,7 @@ fn paper_payloads_match_eq_12() {
 #[test]
 fn inertia_about_cog_and_origin_are_consistent() {
     let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).unwrap();
-    let mp = Vehicle::paper().mass_properties(Some(&payload));
+    let mp = Vehicle::paper().with_payload(&payload).mass_properties();
     let back = mp.I_C_B + point_inertia(&mp.p_OC_B) * mp.mass;
     assert_relative_eq!(back, mp.I_O_B, max_relative = 1e-14);
     // A lateral payload gives real products of inertia about O.
@@ -74,8 +74,8 @@ proptest! {
     fn payload_adds_point_inertia(m_o in 0.001f64..1.0, x in -0.3f64..0.3, y in -0.3f64..0.3, z in -0.3f64..0.3) {
         let vehicle = Vehicle::paper();
         let l = Vector3::new(x, y, z);
-        let bare = vehicle.mass_properties(None);
-        let loaded = vehicle.mass_properties(Some(&Payload::new(m_o, l).unwrap()));
+        let bare = vehicle.mass_properties();
+        let loaded = vehicle.with_payload(&Payload::new(m_o, l).unwrap()).mass_properties();
         let added: Matrix3<f64> = loaded.I_O_B - bare.I_O_B;
         let expected = (Matrix3::identity() * l.norm_squared() - l * l.transpose()) * m_o;
         // The difference of two sums of order 0.05 loses about 1e-17 absolute.
@@ -90,9 +90,33 @@ proptest! {
         let a = Vehicle::from_spec(&spec, "a".as_ref()).unwrap();
         let b = Vehicle::from_spec(&reversed(&spec), "b".as_ref()).unwrap();
         let p = Payload::new(m_o, Vector3::new(x, y, z)).unwrap();
-        let (ma, mb) = (a.mass_properties(Some(&p)), b.mass_properties(Some(&p)));
+        let (ma, mb) = (a.with_payload(&p).mass_properties(), b.with_payload(&p).mass_properties());
         prop_assert!((ma.mass - mb.mass).abs() <= REORDER_RELATIVE * ma.mass);
         prop_assert!((ma.p_OC_B - mb.p_OC_B).amax() <= REORDER_RELATIVE);
         prop_assert!((ma.I_O_B - mb.I_O_B).amax() <= REORDER_RELATIVE * ma.I_O_B.amax());
     }
+}
+
+/// A payload is a part: `with_payload` appends one point-mass part (and
+/// replaces any payload already aboard), `without_payload` removes it, and
+/// the nominal mass properties are those of the vehicle without it.
+#[test]
+fn payload_is_the_last_part_and_nominal_mass_properties_leave_it_out() {
+    let bare = Vehicle::paper();
+    assert_eq!(bare.payload(), None);
+    let first = Payload::new(0.1, Vector3::new(0.02, 0.0, -0.15)).unwrap();
+    let second = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).unwrap();
+    let loaded = bare.with_payload(&first).with_payload(&second);
+    assert_eq!(loaded.parts().len(), bare.parts().len() + 1, "one payload at a time");
+    let last = loaded.parts().last().unwrap();
+    assert_eq!(
+        (last.name.as_str(), last.role, &last.shape),
+        (PAYLOAD_PART_NAME, PartRole::Payload, &ShapeSpec::Point)
+    );
+    assert_eq!(last.I_P_B, Matrix3::zeros());
+    assert_eq!(loaded.payload(), Some(second));
+    assert_eq!(loaded.nominal_mass_properties(), bare.mass_properties());
+    assert_eq!(loaded.without_payload(), bare);
+    let mp = loaded.mass_properties();
+    assert_eq!(mp.mass, bare.mass_properties().mass + 0.2);
 }

@@ -14,8 +14,14 @@ pub fn lateral_payload() -> Payload {
     Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).unwrap()
 }
 
+/// The paper vehicle, carrying `payload` if any.
+pub fn vehicle(payload: Option<&Payload>) -> Vehicle {
+    let v = Vehicle::paper();
+    payload.map_or_else(|| v.clone(), |p| v.with_payload(p))
+}
+
 pub fn multibody(assembly: Assembly, payload: Option<&Payload>) -> MultibodyModel {
-    MultibodyModel::new(&Vehicle::paper(), payload, MultibodyOptions::new(assembly)).unwrap()
+    MultibodyModel::new(&vehicle(payload), MultibodyOptions::new(assembly)).unwrap()
 }
 
 pub fn multibody_with(
@@ -27,11 +33,11 @@ pub fn multibody_with(
     let mut options = MultibodyOptions::new(assembly);
     options.max_engine_dt = dt;
     options.substeps = std::num::NonZeroUsize::new(substeps).unwrap();
-    MultibodyModel::new(&Vehicle::paper(), payload, options).unwrap()
+    MultibodyModel::new(&vehicle(payload), options).unwrap()
 }
 
 pub fn equations(payload: Option<&Payload>) -> EquationModel {
-    EquationModel::new(&Vehicle::paper(), payload, EquationOptions::default())
+    EquationModel::new(&vehicle(payload), EquationOptions::default())
 }
 
 /// Unequal constant thrusts and reaction torques: a moderate tumble
