@@ -11,11 +11,11 @@
 //! eigenvalue lies inside the unit circle.
 
 use nalgebra::{SMatrix, SVector, Vector3};
-use quadcog_controller::{Controller, Integrators, Measurement, Reference};
+use quadcog_controller::{Controller, Integrators, Reference};
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_plant::{BodyState, EulerAngles, Plant};
 
-use quadcog_harness::Scenario;
+use quadcog_harness::{Scenario, tick};
 
 /// Number of states of the linearised map.
 pub const STATES: usize = 12;
@@ -91,8 +91,7 @@ pub fn linearise(scenario: &Scenario) -> Linearisation {
         plant.set_state(&state);
         let mut controller = Controller::new(*c).expect("validated with the scenario");
         controller.set_integrals(integrals);
-        let out = controller.tick(&reference, &Measurement::from(&state));
-        plant.advance(&out.loads, c.ts);
+        tick(&mut plant, &mut controller, &reference, c.ts);
         pack(&plant.state(), &controller.integrals())
     };
     let mut jacobian = SMatrix::<f64, STATES, STATES>::zeros();

@@ -10,8 +10,8 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix6, Vector6};
-use quadcog_controller::{Controller, Measurement};
-use quadcog_harness::{ModelKind, Scenario, simulate};
+use quadcog_controller::Controller;
+use quadcog_harness::{ModelKind, Scenario, simulate, tick};
 
 fn bench(c: &mut Criterion) {
     let m = Matrix6::from_fn(|i, j| 1.0 / (1.0 + i as f64 + 2.0 * j as f64));
@@ -26,9 +26,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 // Cycle through the scenario's references; the loop keeps
                 // the vehicle near its trajectory.
-                let out =
-                    controller.tick(&scenario.schedule.at(k % 20_000), &Measurement::from(&plant.state()));
-                plant.advance(&out.loads, scenario.ts());
+                tick(plant.as_mut(), &mut controller, &scenario.schedule.at(k % 20_000), scenario.ts());
                 k += 1;
             })
         });

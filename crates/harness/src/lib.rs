@@ -32,6 +32,6 @@ pub use models::ModelKind;
 pub use nalgebra::Vector3;
 /// Re-exported for callers that build payloads.
 pub use quadcog_vehicle::Payload;
-pub use run::{RunError, simulate, simulate_with};
+pub use run::{RunError, Tick, control, simulate, simulate_with, tick};
 pub use scenario::{Scenario, ScenarioError};
 pub use trajectory::{CSV_HEADER, Channel, CsvError, Sample, Trajectory};

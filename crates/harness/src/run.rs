@@ -1,6 +1,12 @@
 //! The one closed loop: zero-order hold at the controller period, any plant.
+//!
+//! A tick is defined once, in [`control`] (read the state of O, sense,
+//! control) and [`tick`] (that, then hold the loads over one period).
+//! [`simulate_with`] runs ticks over a scenario with the divergence checks
+//! between sensing and holding; the linearisation, the benches and the
+//! allocation test call [`tick`] itself.
 
-use quadcog_controller::{ControlOutput, Controller, Measurement};
+use quadcog_controller::{ControlOutput, Controller, Measurement, Reference};
 use quadcog_plant::{BodyState, EulerAngles, Plant};
 
 use crate::scenario::Scenario;
@@ -71,6 +77,41 @@ fn check(state: &BodyState, e: &EulerAngles, scenario: &Scenario) -> Result<(), 
     Ok(())
 }
 
+/// What one tick read and did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    /// The state of O the controller read.
+    pub state: BodyState,
+    /// What it sensed of it.
+    pub measurement: Measurement,
+    /// Its output: the loads held over the next period.
+    pub output: ControlOutput,
+}
+
+/// The first half of a tick: read the state of O from `plant`, sense it,
+/// and run the controller on `reference`.
+#[inline]
+pub fn control<P: Plant + ?Sized>(plant: &P, controller: &mut Controller, reference: &Reference) -> Tick {
+    let state = plant.state();
+    let measurement = Measurement::from(&state);
+    let output = controller.tick(reference, &measurement);
+    Tick { state, measurement, output }
+}
+
+/// One whole tick: [`control`], then the plant advances `ts` under the
+/// controller's loads (zero-order hold).
+#[inline]
+pub fn tick<P: Plant + ?Sized>(
+    plant: &mut P,
+    controller: &mut Controller,
+    reference: &Reference,
+    ts: f64,
+) -> Tick {
+    let t = control(plant, controller, reference);
+    plant.advance(&t.output.loads, ts);
+    t
+}
+
 /// Runs `scenario` through `plant` from rest at the origin: at each tick
 /// `k = 0..=ticks` the controller reads the state of O, the sample is
 /// recorded, and (except after the last tick) the plant advances one period
@@ -106,8 +147,7 @@ pub fn simulate_with(
     plant.set_state(&BodyState::at_rest_level());
     let ts = scenario.ts();
     for k in 0..=scenario.ticks {
-        let state = plant.state();
-        let measurement = Measurement::from(&state);
+        let Tick { state, measurement, output } = control(plant, &mut controller, &scenario.schedule.at(k));
         if let Err((channel, value, problem)) = check(&state, &measurement.euler, scenario) {
             return Err(RunError::Diverged {
                 model: plant.name().to_owned(),
@@ -118,10 +158,9 @@ pub fn simulate_with(
                 problem,
             });
         }
-        let out = controller.tick(&scenario.schedule.at(k), &measurement);
-        observe(k, &state, &measurement, &out);
+        observe(k, &state, &measurement, &output);
         if k < scenario.ticks {
-            plant.advance(&out.loads, ts);
+            plant.advance(&output.loads, ts);
         }
     }
     Ok(())

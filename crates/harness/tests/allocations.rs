@@ -9,8 +9,8 @@ use std::backtrace::Backtrace;
 use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 
-use quadcog_controller::{Controller, Measurement};
-use quadcog_harness::{ModelKind, Scenario};
+use quadcog_controller::Controller;
+use quadcog_harness::{ModelKind, Scenario, tick};
 
 struct Counting;
 
@@ -100,15 +100,14 @@ fn allocations_per_loop(
     let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap();
     let mut plant = model.build(&scenario, 1);
     let mut controller = Controller::new(scenario.controller).unwrap();
-    let mut tick = |k: u64| {
-        let out = controller.tick(&scenario.schedule.at(k), &Measurement::from(&plant.state()));
-        plant.advance(&out.loads, scenario.ts());
+    let mut step = |k: u64| {
+        tick(plant.as_mut(), &mut controller, &scenario.schedule.at(k), scenario.ts());
     };
-    (0..warm_up).for_each(&mut tick);
+    (0..warm_up).for_each(&mut step);
     OWNERS.with(|o| o.borrow_mut().clear());
     let before = allocations();
     RECORDING.with(|r| r.set(record));
-    (warm_up..warm_up + ticks).for_each(&mut tick);
+    (warm_up..warm_up + ticks).for_each(&mut step);
     RECORDING.with(|r| r.set(false));
     let n = allocations() - before;
     let mut by_owner = BTreeMap::new();
