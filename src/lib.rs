@@ -5,31 +5,38 @@
 //! ```no_run
 //! use quadcog_harness::ModelKind;
 //! quadcog_tests::for_each_scenario(|scenario| {
-//!     let run = quadcog_tests::run(scenario, ModelKind::Equations, 1);
+//!     let run = quadcog_tests::run(scenario, ModelKind::Equations);
 //!     if run.samples.is_empty() { vec!["no samples".into()] } else { vec![] }
 //! });
 //! ```
 
 use std::collections::HashMap;
+use std::num::NonZeroU32;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::{ModelKind, Scenario, Trajectory, simulate};
 
-type Key = (String, ModelKind, u32);
+type Key = (String, ModelKind, NonZeroU32);
 type Slot = Arc<OnceLock<Arc<Trajectory>>>;
+
+/// The run of `model` in `scenario` at its own settings, simulated once per
+/// process. Panics with the run error if the run diverges.
+pub fn run(scenario: &Scenario, model: ModelKind) -> Arc<Trajectory> {
+    run_refined(scenario, model, NonZeroU32::MIN)
+}
 
 /// The run of `model` in `scenario` with the engine step divided by
 /// `refinement`, simulated once per process. Panics with the run error if
 /// the run diverges.
-pub fn run(scenario: &Scenario, model: ModelKind, refinement: u32) -> Arc<Trajectory> {
+pub fn run_refined(scenario: &Scenario, model: ModelKind, refinement: NonZeroU32) -> Arc<Trajectory> {
     static CACHE: OnceLock<Mutex<HashMap<Key, Slot>>> = OnceLock::new();
     let slot = {
         let mut cache = CACHE.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
-        cache.entry((scenario.name.clone(), model, refinement)).or_default().clone()
+        cache.entry((scenario.name().to_owned(), model, refinement)).or_default().clone()
     };
     slot.get_or_init(|| {
-        let mut plant = model.build(scenario, refinement);
+        let mut plant = model.build_refined(scenario, refinement);
         Arc::new(simulate(plant.as_mut(), scenario, &mut |_| {}).unwrap_or_else(|e| panic!("{e}")))
     })
     .clone()

@@ -14,8 +14,8 @@ const STEADY_DURATION: f64 = 60.0;
 const METRIC_AGREEMENT: f64 = 1e-2;
 
 fn metrics(name: &str, model: ModelKind, duration: f64) -> ClaimMetrics {
-    let scenario = Scenario::resolve(name).unwrap().with_duration(duration);
-    let run = simulate(model.build(&scenario, 1).as_mut(), &scenario, &mut |_| {}).unwrap();
+    let scenario = Scenario::resolve(name).unwrap().with_duration(duration).unwrap();
+    let run = simulate(model.build(&scenario).as_mut(), &scenario, &mut |_| {}).unwrap();
     ClaimMetrics::of(&run, &scenario)
 }
 

@@ -9,17 +9,17 @@ use quadcog_harness::golden::{check_golden, update_requested, write_golden};
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::{CSV_HEADER, ModelKind, Scenario, Trajectory, simulate};
 use quadcog_mutants::Mutant;
-use quadcog_tests::{for_each_scenario, run};
+use quadcog_tests::{for_each_scenario, run, run_refined};
 
 #[test]
 fn engine_models_agree_with_the_equation_model() {
     for_each_scenario(|scenario| {
-        let reference = run(scenario, ModelKind::Equations, 1);
+        let reference = run(scenario, ModelKind::Equations);
         ModelKind::ENGINES
             .iter()
             .flat_map(|&model| {
-                let summary = Summary::of(&reference, &run(scenario, model, 1));
-                let tolerance = Tolerance::for_model(model).expect("engine");
+                let summary = Summary::of(&reference, &run(scenario, model.into()));
+                let tolerance = Tolerance::of(model);
                 tolerance.failures(&summary).into_iter().map(move |(what, value, bound)| {
                     format!("{model} differs from the equation model in {what} by {value:.3e} (tolerance {bound:.1e})")
                 })
@@ -31,16 +31,16 @@ fn engine_models_agree_with_the_equation_model() {
 #[test]
 fn engine_models_converge_at_first_order_towards_the_equation_model() {
     for_each_scenario(|scenario| {
-        let reference = run(scenario, ModelKind::Equations, 1);
+        let reference = run(scenario, ModelKind::Equations);
         ModelKind::ENGINES
             .iter()
             .flat_map(|&model| {
-                let options = |r| model.engine_options(scenario, r).expect("engine");
-                let runs = REFINEMENTS.map(|r| run(scenario, model, r));
+                let options = |r| scenario.engine_options(model).refined(r);
+                let runs = REFINEMENTS.map(|r| run_refined(scenario, model.into(), r));
                 let study = Convergence::new(
                     model,
-                    REFINEMENTS.map(|r| options(r).max_engine_dt),
-                    options(1).substeps.get(),
+                    REFINEMENTS.map(|r| options(r).max_engine_dt()),
+                    options(REFINEMENTS[0]).substeps().get(),
                     &reference,
                     [&runs[0], &runs[1], &runs[2]],
                 );
@@ -57,7 +57,7 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
             .iter()
             .filter_map(|&m| {
                 let expected = m.acts_in(scenario);
-                let c = m.judge(scenario, &run(scenario, ModelKind::Compound, 1)).caught();
+                let c = m.judge(scenario, &run(scenario, ModelKind::Compound)).caught();
                 (c != expected).then(|| {
                     format!(
                         "{}: the cross-check {} it, but its slip {} here",
@@ -74,11 +74,8 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
     for m in Mutant::ALL.iter().filter(|m| **m != Mutant::PaperCorrected) {
         assert!(scenarios.iter().any(|s| m.acts_in(s)), "{} acts in no shipped scenario", m.name());
     }
-    let lateral: Vec<&str> = scenarios
-        .iter()
-        .filter(|s| Mutant::PaperLateralSlipOnly.acts_in(s))
-        .map(|s| s.name.as_str())
-        .collect();
+    let lateral: Vec<&str> =
+        scenarios.iter().filter(|s| Mutant::PaperLateralSlipOnly.acts_in(s)).map(|s| s.name()).collect();
     assert_eq!(lateral, ["lateral-payload-0.2kg"]);
 }
 
@@ -88,7 +85,7 @@ fn goldens_match() {
         ModelKind::ALL
             .iter()
             .filter_map(|&model| {
-                let trajectory = run(scenario, model, 1);
+                let trajectory = run(scenario, model);
                 if update_requested() {
                     write_golden(&trajectory, model).err().map(|e| e.to_string())
                 } else {
@@ -102,7 +99,7 @@ fn goldens_match() {
 #[test]
 fn a_golden_mismatch_names_channel_time_and_refresh_command() {
     let scenario = Scenario::resolve("paper-payload-0.1kg").unwrap();
-    let mut moved = (*run(&scenario, ModelKind::Equations, 1)).clone();
+    let mut moved = (*run(&scenario, ModelKind::Equations)).clone();
     // Goldens keep every 200th tick: move one that is kept.
     moved.samples[7400].theta += 1e-3;
     let message = check_golden(&moved, ModelKind::Equations).unwrap_err().to_string();
@@ -113,10 +110,10 @@ fn a_golden_mismatch_names_channel_time_and_refresh_command() {
 
 #[test]
 fn runs_are_deterministic_to_the_bit() {
-    let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap().with_duration(5.0);
+    let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap().with_duration(5.0).unwrap();
     for model in ModelKind::ALL {
         let csv = || {
-            let t = simulate(model.build(&scenario, 1).as_mut(), &scenario, &mut |_| {}).unwrap();
+            let t = simulate(model.build(&scenario).as_mut(), &scenario, &mut |_| {}).unwrap();
             let mut bytes = Vec::new();
             t.write_csv(&mut bytes).unwrap();
             bytes
@@ -128,7 +125,7 @@ fn runs_are_deterministic_to_the_bit() {
 #[test]
 fn trajectory_csv_follows_reference_section_6() {
     let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
-    let t = run(&scenario, ModelKind::Equations, 1);
+    let t = run(&scenario, ModelKind::Equations);
     let mut bytes = Vec::new();
     t.write_csv(&mut bytes).unwrap();
     let text = String::from_utf8(bytes).unwrap();
@@ -138,7 +135,7 @@ fn trajectory_csv_follows_reference_section_6() {
     assert!(lines[1].starts_with("0,"), "{}", lines[1]);
     assert!(lines[20_001].starts_with("20,"), "{}", lines[20_001]);
     // Shortest round-trip formatting: parsing gives back the exact values.
-    let back = Trajectory::read_csv(text.as_bytes(), "memory", "equations", &scenario.name).unwrap();
+    let back = Trajectory::read_csv(text.as_bytes(), "memory", "equations", scenario.name()).unwrap();
     assert!(back.samples == t.samples, "CSV did not round-trip");
     // The drift REFERENCE.md section 6 describes: about 74 m.
     assert!((t.max_excursion() - 74.0).abs() < 1.0, "excursion {}", t.max_excursion());

@@ -37,8 +37,8 @@ const COEFFICIENT_RELATIVE: f64 = 1e-2;
 #[test]
 fn linearisation_reproduces_the_four_pid_loops_at_hover() {
     let scenario = Scenario::resolve("hover-no-payload").unwrap();
-    let mp = scenario.vehicle.nominal_mass_properties();
-    let g = &scenario.controller.gains;
+    let mp = scenario.vehicle().nominal_mass_properties();
+    let g = &scenario.controller().gains();
     let found = poles(&scenario, None);
     assert_eq!(found.len(), 12);
     let mut unused = found.clone();
@@ -77,8 +77,10 @@ fn linearisation_reproduces_the_four_pid_loops_at_hover() {
 
 #[test]
 fn linearisation_detects_an_unstable_loop() {
-    let mut scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
-    scenario.controller.gains.roll.kd = -0.5;
+    let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let mut gains = *scenario.controller().gains();
+    gains.roll.kd = -0.5;
+    let scenario = scenario.with_gains(gains).unwrap();
     let lin = linearise(&scenario);
     assert!(lin.spectral_radius > 1.0, "spectral radius {}", lin.spectral_radius);
     let cell = run_cell(&scenario, ModelKind::Equations, 0.2, Vector3::new(0.02, 0.0, -0.15));

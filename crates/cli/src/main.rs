@@ -16,7 +16,8 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::builder::TypedValueParser;
+use clap::{Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quadcog_control_studies::claims::ClaimMetrics;
 use quadcog_control_studies::linear::linearise;
@@ -43,21 +44,10 @@ struct Cli {
     command: Command,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum Model {
-    Equations,
-    Compound,
-    Welded,
-}
-
-impl From<Model> for ModelKind {
-    fn from(m: Model) -> Self {
-        match m {
-            Model::Equations => ModelKind::Equations,
-            Model::Compound => ModelKind::Compound,
-            Model::Welded => ModelKind::Welded,
-        }
-    }
+/// The model names clap offers: `ModelKind`'s one list.
+fn model_parser() -> impl TypedValueParser<Value = ModelKind> {
+    let names: Vec<&'static str> = ModelKind::ALL.iter().map(|m| m.name()).collect();
+    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<ModelKind>())
 }
 
 #[derive(Subcommand)]
@@ -67,8 +57,8 @@ enum Command {
         /// A shipped scenario name (see `quadcog scenarios`) or a TOML file.
         scenario: String,
         /// The model.
-        #[arg(long, value_enum, default_value = "equations")]
-        model: Model,
+        #[arg(long, value_parser = model_parser(), default_value = "equations")]
+        model: ModelKind,
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -162,8 +152,8 @@ fn progress() -> MultiProgress {
 fn run(scenario: &str, model: ModelKind, out: &Path) -> Result<()> {
     let scenario = Scenario::resolve(scenario)?;
     let multi = progress();
-    let pb = bar(&multi, scenario.ticks, model.name());
-    let mut plant = model.build(&scenario, 1);
+    let pb = bar(&multi, scenario.ticks(), model.name());
+    let mut plant = model.build(&scenario);
     let run = simulate(plant.as_mut(), &scenario, &mut |k| pb.set_position(k))?;
     pb.finish_and_clear();
     let path = write_trajectory(out, &run)?;
@@ -175,7 +165,7 @@ fn compare(scenario: &str, out: &Path, convergence: bool) -> Result<bool> {
     let scenario = Scenario::resolve(scenario)?;
     let multi = progress();
     let bars: Vec<ProgressBar> =
-        study_runs(convergence).iter().map(|k| bar(&multi, scenario.ticks, &k.label())).collect();
+        study_runs(convergence).iter().map(|k| bar(&multi, scenario.ticks(), &k.label())).collect();
     let study = run_study(&scenario, convergence, &|i, k| bars[i].set_position(k))?;
     bars.iter().for_each(ProgressBar::finish_and_clear);
     let files = write_study(out, &study)?;
@@ -196,7 +186,7 @@ fn golden(update: bool) -> Result<bool> {
     for name in shipped_names() {
         let scenario = Scenario::resolve(&name)?;
         for model in ModelKind::ALL {
-            let mut plant = model.build(&scenario, 1);
+            let mut plant = model.build(&scenario);
             let run = simulate(plant.as_mut(), &scenario, &mut |_| {})?;
             if update {
                 let path = write_golden(&run, model)?;
@@ -236,7 +226,7 @@ fn sweep(scenario: &str, grid: SweepGrid, out: &Path) -> Result<()> {
 fn linearise_line(scenario: &str, mass: GridAxis, position: &[f64]) -> Result<()> {
     let base = Scenario::resolve(scenario)?;
     let p = Vector3::new(position[0], position[1], position[2]);
-    println!("{}", tables::linearise_header(&base.name, &p));
+    println!("{}", tables::linearise_header(base.name(), &p));
     for m in mass.values() {
         let payload = if m > 0.0 { Some(Payload::new(m, p)?) } else { None };
         let lin = linearise(&base.with_payload(payload.as_ref()));
@@ -252,7 +242,7 @@ fn mutants() -> Result<()> {
     let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n)).collect::<Result<_, _>>()?;
     let references: Vec<_> = scenarios
         .iter()
-        .map(|s| simulate(ModelKind::Compound.build(s, 1).as_mut(), s, &mut |_| {}))
+        .map(|s| simulate(ModelKind::Compound.build(s).as_mut(), s, &mut |_| {}))
         .collect::<Result<_, _>>()?;
     for mutant in Mutant::ALL {
         let outcomes: Vec<_> =
@@ -266,9 +256,9 @@ fn claims(duration: f64) -> Result<()> {
     anyhow::ensure!(duration.is_finite() && duration > 0.0, "--duration must be positive, got {duration}");
     println!("{}", tables::claims_header());
     for name in shipped_names() {
-        let scenario = Scenario::resolve(&name)?.with_duration(duration);
+        let scenario = Scenario::resolve(&name)?.with_duration(duration)?;
         for model in [ModelKind::Equations, ModelKind::Compound] {
-            let mut plant = model.build(&scenario, 1);
+            let mut plant = model.build(&scenario);
             let run = simulate(plant.as_mut(), &scenario, &mut |_| {})?;
             println!("{}", tables::claims_row(&name, model, &ClaimMetrics::of(&run, &scenario)));
         }
@@ -279,13 +269,13 @@ fn claims(duration: f64) -> Result<()> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scenario, model, out } => run(&scenario, model.into(), &out).map(|()| true),
+        Command::Run { scenario, model, out } => run(&scenario, model, &out).map(|()| true),
         Command::Compare { scenario, out, no_convergence } => compare(&scenario, &out, !no_convergence),
         Command::Scenarios => shipped_names()
             .iter()
             .map(|name| {
                 let s = Scenario::resolve(name).with_context(|| format!("shipped scenario {name}"))?;
-                println!("{name:24} {}", s.description);
+                println!("{name:24} {}", s.description());
                 Ok(())
             })
             .collect::<Result<Vec<()>>>()

@@ -29,7 +29,7 @@ impl AltitudeStep {
     /// For `scenario`'s altitude reference: the step is the first `Step`
     /// segment (tick 0 without one), its target the reference at the end.
     pub fn new(scenario: &Scenario) -> Self {
-        let z = &scenario.schedule.z;
+        let z = &scenario.schedule().z;
         let step_tick = z
             .segments
             .iter()
@@ -39,7 +39,7 @@ impl AltitudeStep {
             })
             .min()
             .unwrap_or(0);
-        let target = z.at(scenario.ticks);
+        let target = z.at(scenario.ticks());
         Self {
             step_tick,
             target,
@@ -109,7 +109,7 @@ impl ClaimMetrics {
     pub fn of(run: &Trajectory, scenario: &Scenario) -> Self {
         let ts = scenario.ts();
         let s = &run.samples;
-        let sched = &scenario.schedule;
+        let sched = &scenario.schedule();
         let mut step = AltitudeStep::new(scenario);
         for (k, x) in s.iter().enumerate() {
             step.observe(k as u64, x.z);

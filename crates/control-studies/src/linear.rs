@@ -12,7 +12,7 @@
 
 use nalgebra::{SMatrix, SVector, Vector3};
 use quadcog_controller::{Controller, Integrators, Reference};
-use quadcog_equations::{EquationModel, EquationOptions};
+use quadcog_equations::EquationModel;
 use quadcog_plant::{BodyState, EulerAngles, Plant};
 
 use quadcog_harness::{Scenario, tick};
@@ -63,21 +63,20 @@ fn unpack(x: &State) -> (BodyState, Integrators) {
 /// Linearises `scenario`'s closed loop (its vehicle and payload, gains,
 /// period) about hover at z = 1 m.
 pub fn linearise(scenario: &Scenario) -> Linearisation {
-    let options = EquationOptions { gravity: scenario.controller.gravity, ..Default::default() };
-    let model = EquationModel::new(&scenario.vehicle, options);
-    let actuator = scenario.vehicle.actuator();
+    let model = EquationModel::new(scenario.vehicle(), scenario.equation_options());
+    let actuator = scenario.vehicle().actuator();
     let trim = model.hover_trim(actuator).expect("four rotors balance any CoG");
     let volts_ok = trim.thrust.iter().all(|f| {
         let v = (f - actuator.b) / actuator.a;
         v >= actuator.v_min && v <= actuator.v_max
     });
-    let c = &scenario.controller;
-    let g = &c.gains;
-    let l = c.arm_length;
+    let c = scenario.controller();
+    let g = c.gains();
+    let l = c.arm_length();
     let f = trim.thrust;
     // Integrators that make the controller output the trim at zero error.
     let trim_integrals = Integrators {
-        z: (f.iter().sum::<f64>() - c.nominal_mass * c.gravity) / g.altitude.ki,
+        z: (f.iter().sum::<f64>() - c.nominal_mass() * c.gravity()) / g.altitude.ki,
         phi: l * (f[3] - f[1]) / g.roll.ki,
         theta: l * (f[2] - f[0]) / g.pitch.ki,
         psi: 0.0,
@@ -89,9 +88,9 @@ pub fn linearise(scenario: &Scenario) -> Linearisation {
         let (state, integrals) = unpack(x);
         let mut plant = model.clone();
         plant.set_state(&state);
-        let mut controller = Controller::new(*c).expect("validated with the scenario");
+        let mut controller = Controller::new(*c);
         controller.set_integrals(integrals);
-        tick(&mut plant, &mut controller, &reference, c.ts);
+        tick(&mut plant, &mut controller, &reference, c.ts());
         pack(&plant.state(), &controller.integrals())
     };
     let mut jacobian = SMatrix::<f64, STATES, STATES>::zeros();

@@ -161,7 +161,7 @@ pub fn run_cell(base: &Scenario, model: ModelKind, mass: f64, position: Vector3<
     let scenario = base.with_payload(payload.as_ref());
     let mut step = AltitudeStep::new(&scenario);
     let (mut max_tilt, mut saturated_ticks) = (0.0f64, 0u64);
-    let mut plant = model.build(&scenario, 1);
+    let mut plant = model.build(&scenario);
     let result = simulate_with(plant.as_mut(), &scenario, &mut |k, s, sensed, out| {
         let e = &sensed.euler;
         max_tilt = max_tilt.max(e.phi.abs()).max(e.theta.abs());
@@ -173,7 +173,7 @@ pub fn run_cell(base: &Scenario, model: ModelKind, mass: f64, position: Vector3<
         Err(RunError::Diverged { time, .. }) => Some(time),
     };
     let settling_time = step.settling_time().filter(|_| diverged_at.is_none());
-    let saturating = saturated_ticks as f64 > SATURATION_FRACTION * (scenario.ticks + 1) as f64;
+    let saturating = saturated_ticks as f64 > SATURATION_FRACTION * (scenario.ticks() + 1) as f64;
     let class = match (diverged_at, saturating) {
         (Some(_), _) => Class::Diverged,
         (None, false) => Class::Stable,

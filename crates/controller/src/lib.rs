@@ -26,7 +26,7 @@
 //! use quadcog_vehicle::Vehicle;
 //!
 //! let vehicle = Vehicle::paper();
-//! let mut controller = Controller::new(ControllerConfig::paper(&vehicle)).unwrap();
+//! let mut controller = Controller::new(ControllerConfig::paper(&vehicle));
 //! let schedule = ReferenceSchedule::paper();
 //! let at_rest = Measurement::from(&BodyState::at_rest_level());
 //! let out = controller.tick(&schedule.at(0), &at_rest);
@@ -38,7 +38,6 @@ mod pid;
 mod reference;
 
 pub use pid::{
-    ControlOutput, Controller, ControllerConfig, ControllerError, Demand, Gains, Integrators, Measurement,
-    PidGains,
+    ControlOutput, Controller, ControllerConfig, Demand, Gains, Integrators, Measurement, PidGains,
 };
 pub use reference::{Reference, ReferenceSchedule, Segment, Signal};

@@ -2,6 +2,7 @@
 
 use std::f64::consts::PI;
 
+use quadcog_input::{FieldError, Fields};
 use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, STANDARD_GRAVITY};
 use quadcog_vehicle::{Actuator, Vehicle};
 
@@ -31,6 +32,21 @@ pub struct Gains {
     pub yaw: PidGains,
 }
 
+impl Gains {
+    /// The gains, if every one is finite (the error names
+    /// `gains.<channel>.<k>`, labelled `controller`).
+    pub fn checked(self) -> Result<Self, FieldError> {
+        for (name, pid) in
+            [("altitude", self.altitude), ("roll", self.roll), ("pitch", self.pitch), ("yaw", self.yaw)]
+        {
+            for (k, x) in [("kp", pid.kp), ("ki", pid.ki), ("kd", pid.kd)] {
+                FIELDS.finite(&format!("gains.{name}.{k}"), x)?;
+            }
+        }
+        Ok(self)
+    }
+}
+
 impl Default for Gains {
     fn default() -> Self {
         Self {
@@ -43,25 +59,25 @@ impl Default for Gains {
 }
 
 /// Everything the controller knows about the vehicle and its environment.
+/// Built from a validated vehicle ([`ControllerConfig::paper`]) and changed
+/// only through checked setters, so a [`Controller`] built from it cannot
+/// fail.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControllerConfig {
-    /// Controller period `Ts`, s.
-    pub ts: f64,
-    /// PID gains.
-    pub gains: Gains,
-    /// Mass the altitude law compensates, kg (the vehicle without payload).
-    pub nominal_mass: f64,
-    /// Gravity the altitude law compensates, m/s^2.
-    pub gravity: f64,
-    /// Arm length `l` of the mixer, m.
-    pub arm_length: f64,
-    /// Motor model: the mixer's `k = c / a` and the voltage clamps.
-    pub actuator: Actuator,
+    ts: f64,
+    gains: Gains,
+    nominal_mass: f64,
+    gravity: f64,
+    arm_length: f64,
+    actuator: Actuator,
 }
 
 impl ControllerConfig {
     /// The paper's controller for `vehicle`: Table V gains, `Ts = 1 ms`,
-    /// `m_nom` the vehicle without payload (1.61 kg for the paper vehicle).
+    /// `m_nom` the vehicle's nominal (payload-free) mass (1.61 kg for the
+    /// paper vehicle), standard gravity. Valid by construction: a
+    /// validated vehicle has a positive mass and arm length and a positive
+    /// reaction-torque coefficient `c` (the yaw mixer divides by it).
     pub fn paper(vehicle: &Vehicle) -> Self {
         Self {
             ts: 1e-3,
@@ -72,17 +88,52 @@ impl ControllerConfig {
             actuator: *vehicle.actuator(),
         }
     }
+
+    /// The same with controller period `ts`, s (positive).
+    pub fn with_ts(self, ts: f64) -> Result<Self, FieldError> {
+        Ok(Self { ts: FIELDS.positive("ts", ts)?, ..self })
+    }
+
+    /// The same with `gains` (see [`Gains::checked`]).
+    pub fn with_gains(self, gains: Gains) -> Result<Self, FieldError> {
+        Ok(Self { gains: gains.checked()?, ..self })
+    }
+
+    /// The same with the gravity the altitude law compensates, m/s^2
+    /// (finite).
+    pub fn with_gravity(self, gravity: f64) -> Result<Self, FieldError> {
+        Ok(Self { gravity: FIELDS.finite("gravity", gravity)?, ..self })
+    }
+
+    /// Controller period `Ts`, s.
+    pub fn ts(&self) -> f64 {
+        self.ts
+    }
+    /// PID gains.
+    pub fn gains(&self) -> &Gains {
+        &self.gains
+    }
+    /// Mass the altitude law compensates, kg (the vehicle without payload).
+    pub fn nominal_mass(&self) -> f64 {
+        self.nominal_mass
+    }
+    /// Gravity the altitude law compensates, m/s^2.
+    pub fn gravity(&self) -> f64 {
+        self.gravity
+    }
+    /// Arm length `l` of the mixer, m.
+    pub fn arm_length(&self) -> f64 {
+        self.arm_length
+    }
+    /// Motor model: the mixer's `k = c / a` and the voltage clamps.
+    pub fn actuator(&self) -> &Actuator {
+        &self.actuator
+    }
 }
 
-/// A controller configuration that cannot be used.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("controller.{field}: {problem}")]
-pub struct ControllerError {
-    /// Name of the offending field, e.g. `gains.roll.kp`.
-    pub field: String,
-    /// What is wrong.
-    pub problem: String,
-}
+/// The checks of the controller's settings: errors are labelled
+/// `controller`; a scenario loader relabels them to its file.
+const FIELDS: Fields<'static> = Fields::new("controller");
 
 /// What the controller senses of the body origin O.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -187,42 +238,12 @@ fn wrap_angle(a: f64) -> f64 {
 }
 
 impl Controller {
-    /// Validates `config` and starts with zero integrators.
-    pub fn new(config: ControllerConfig) -> Result<Self, ControllerError> {
-        let bad = |field: &str, problem: String| ControllerError { field: field.to_owned(), problem };
-        let positive = |field: &str, x: f64| {
-            if x.is_finite() && x > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(field, format!("must be positive and finite, got {x}")))
-            }
-        };
-        positive("ts", config.ts)?;
-        positive("nominal_mass", config.nominal_mass)?;
-        positive("arm_length", config.arm_length)?;
-        if !config.gravity.is_finite() {
-            return Err(bad("gravity", format!("must be finite, got {}", config.gravity)));
-        }
-        let g = &config.gains;
-        for (name, gains) in [("altitude", g.altitude), ("roll", g.roll), ("pitch", g.pitch), ("yaw", g.yaw)]
-        {
-            for (k, x) in [("kp", gains.kp), ("ki", gains.ki), ("kd", gains.kd)] {
-                if !x.is_finite() {
-                    return Err(bad(&format!("gains.{name}.{k}"), format!("must be finite, got {x}")));
-                }
-            }
-        }
-        positive("actuator.a", config.actuator.a)?;
+    /// The controller of `config`, with zero integrators.
+    pub fn new(config: ControllerConfig) -> Self {
         let a = &config.actuator;
-        if !(a.c.is_finite() && a.c != 0.0) {
-            return Err(bad(
-                "actuator.c",
-                format!("must be finite and non-zero (the yaw mixer divides by it), got {}", a.c),
-            ));
-        }
         let mixer =
             MixerScale { inv_two_l: 0.5 / config.arm_length, inv_four_k: 0.25 * a.a / a.c, inv_a: 1.0 / a.a };
-        Ok(Self { config, integrals: Integrators::default(), mixer })
+        Self { config, integrals: Integrators::default(), mixer }
     }
 
     /// The configuration.
@@ -299,7 +320,7 @@ mod tests {
     use proptest::prelude::*;
 
     fn controller() -> Controller {
-        Controller::new(ControllerConfig::paper(&Vehicle::paper())).unwrap()
+        Controller::new(ControllerConfig::paper(&Vehicle::paper()))
     }
 
     proptest! {
@@ -358,15 +379,13 @@ mod tests {
 
     #[test]
     fn rejects_bad_config() {
-        let mut config = ControllerConfig::paper(&Vehicle::paper());
-        config.gains.roll.kd = f64::NAN;
-        let err = Controller::new(config).unwrap_err();
-        assert_eq!(err.to_string(), "controller.gains.roll.kd: must be finite, got NaN");
-        config = ControllerConfig::paper(&Vehicle::paper());
-        config.ts = 0.0;
-        assert_eq!(Controller::new(config).unwrap_err().field, "ts");
-        config = ControllerConfig::paper(&Vehicle::paper());
-        config.actuator.c = 0.0;
-        assert_eq!(Controller::new(config).unwrap_err().field, "actuator.c");
+        let config = ControllerConfig::paper(&Vehicle::paper());
+        let mut gains = Gains::default();
+        gains.roll.kd = f64::NAN;
+        let err = config.with_gains(gains).unwrap_err();
+        assert_eq!(err.to_string(), "controller: gains.roll.kd: must be finite, got NaN");
+        assert_eq!(config.with_ts(0.0).unwrap_err().field, "ts");
+        assert_eq!(config.with_gravity(f64::INFINITY).unwrap_err().field, "gravity");
+        assert_eq!(config.with_ts(2e-3).unwrap().ts(), 2e-3);
     }
 }

@@ -30,7 +30,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| model.rk4_step(black_box(&x), black_box(&loads), 1e-3))
     });
     let mut plant = model.clone();
-    let mut controller = Controller::new(ControllerConfig::paper(&vehicle)).expect("paper controller");
+    let mut controller = Controller::new(ControllerConfig::paper(&vehicle));
     let schedule = ReferenceSchedule::paper();
     let mut k = 0u64;
     c.bench_function("equations/controller_interval", |b| {

@@ -24,7 +24,7 @@ fn main() {
     }
 
     let mut model = EquationModel::new(&vehicle.with_payload(&payload), EquationOptions::default());
-    let mut controller = Controller::new(ControllerConfig::paper(&vehicle)).expect("paper controller");
+    let mut controller = Controller::new(ControllerConfig::paper(&vehicle));
     let schedule = ReferenceSchedule::paper();
     println!("{:>6} {:>12} {:>12} {:>12} {:>12}", "t (s)", "z (m)", "phi (rad)", "theta (rad)", "psi (rad)");
     for k in 0..=1000u64 {

@@ -6,23 +6,46 @@ use nalgebra::{
     Matrix3, Matrix4, Matrix6, Quaternion, Rotation3, SymmetricEigen, UnitQuaternion, Vector3, Vector4,
     Vector6,
 };
+use quadcog_input::{FieldError, Fields};
 use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, Plant, STANDARD_GRAVITY};
 use quadcog_vehicle::{Actuator, MassProperties, Rotor, Vehicle};
 
 use crate::rigid::{RigidState, RigidStateDot};
 
-/// Settings of the equation model.
+/// Settings of the equation model: standard gravity and one RK4 step per
+/// interval by default, changed only through checked setters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EquationOptions {
-    /// Gravitational acceleration along -z of {G}, m/s^2.
-    pub gravity: f64,
-    /// RK4 steps per call of [`Plant::advance`].
-    pub rk4_steps: NonZeroU32,
+    gravity: f64,
+    rk4_steps: NonZeroU32,
 }
 
 impl Default for EquationOptions {
     fn default() -> Self {
         Self { gravity: STANDARD_GRAVITY, rk4_steps: NonZeroU32::MIN }
+    }
+}
+
+impl EquationOptions {
+    /// The same with gravitational acceleration along -z of {G}, m/s^2
+    /// (finite; the error is labelled `equations`).
+    pub fn with_gravity(self, gravity: f64) -> Result<Self, FieldError> {
+        Ok(Self { gravity: Fields::new("equations").finite("gravity", gravity)?, ..self })
+    }
+
+    /// The same with `n` RK4 steps per call of [`Plant::advance`].
+    pub fn with_rk4_steps(self, n: NonZeroU32) -> Self {
+        Self { rk4_steps: n, ..self }
+    }
+
+    /// Gravitational acceleration along -z of {G}, m/s^2.
+    pub fn gravity(&self) -> f64 {
+        self.gravity
+    }
+
+    /// RK4 steps per call of [`Plant::advance`].
+    pub fn rk4_steps(&self) -> NonZeroU32 {
+        self.rk4_steps
     }
 }
 

@@ -44,7 +44,7 @@ impl System<f64, Vector13> for Interval<'_> {
 fn record_closed_loop_loads(model: &EquationModel, vehicle: &Vehicle) -> Vec<MotorLoads> {
     let mut plant = model.clone();
     plant.set_state(&BodyState::at_rest_level());
-    let mut controller = Controller::new(ControllerConfig::paper(vehicle)).unwrap();
+    let mut controller = Controller::new(ControllerConfig::paper(vehicle));
     let schedule = ReferenceSchedule::paper();
     (0..TICKS)
         .map(|k| {

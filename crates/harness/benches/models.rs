@@ -19,14 +19,14 @@ fn bench(c: &mut Criterion) {
     c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
     let scenario = Scenario::resolve("paper-payload-0.2kg").expect("shipped scenario");
     for model in ModelKind::ALL {
-        let mut plant = model.build(&scenario, 1);
-        let mut controller = Controller::new(scenario.controller).expect("valid controller");
+        let mut plant = model.build(&scenario);
+        let mut controller = Controller::new(*scenario.controller());
         let mut k = 0u64;
         c.bench_function(&format!("interval/{model}"), |b| {
             b.iter(|| {
                 // Cycle through the scenario's references; the loop keeps
                 // the vehicle near its trajectory.
-                tick(plant.as_mut(), &mut controller, &scenario.schedule.at(k % 20_000), scenario.ts());
+                tick(plant.as_mut(), &mut controller, &scenario.schedule().at(k % 20_000), scenario.ts());
                 k += 1;
             })
         });
@@ -36,7 +36,7 @@ fn bench(c: &mut Criterion) {
     for model in ModelKind::ALL {
         group.bench_function(model.name(), |b| {
             b.iter(|| {
-                simulate(model.build(&scenario, 1).as_mut(), &scenario, &mut |_| {}).expect("paper scenario")
+                simulate(model.build(&scenario).as_mut(), &scenario, &mut |_| {}).expect("paper scenario")
             })
         });
     }
@@ -45,7 +45,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("equations_loop_only", |b| {
         b.iter(|| {
             quadcog_harness::simulate_with(
-                ModelKind::Equations.build(&scenario, 1).as_mut(),
+                ModelKind::Equations.build(&scenario).as_mut(),
                 &scenario,
                 &mut |_, _, _, _| {},
             )

@@ -13,9 +13,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let start = std::time::Instant::now();
     let mut z = 0.0;
     for _ in 0..repeats {
-        let mut plant = ModelKind::Equations.build(&scenario, 1);
+        let mut plant = ModelKind::Equations.build(&scenario);
         simulate_with(plant.as_mut(), &scenario, &mut |k, state, _, _| {
-            if k == scenario.ticks {
+            if k == scenario.ticks() {
                 z += state.p_GO_G.z;
             }
         })?;

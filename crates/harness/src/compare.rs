@@ -3,7 +3,10 @@
 
 use std::f64::consts::PI;
 
-use crate::models::ModelKind;
+use std::num::NonZeroU32;
+
+use quadcog_multibody::Assembly;
+
 use crate::trajectory::{Channel, Sample, Trajectory};
 
 /// Largest and RMS difference of one channel.
@@ -103,13 +106,11 @@ pub const COMPOUND_TOLERANCE: Tolerance = Tolerance { angles: 1e-4, z: 1e-4, xy_
 pub const WELDED_TOLERANCE: Tolerance = Tolerance { angles: 1e-4, z: 5e-4, xy_relative: 5e-4 };
 
 impl Tolerance {
-    /// The tolerance of an engine model (`None` for the equation model,
-    /// which is the reference).
-    pub fn for_model(kind: ModelKind) -> Option<Tolerance> {
-        match kind {
-            ModelKind::Equations => None,
-            ModelKind::Compound => Some(COMPOUND_TOLERANCE),
-            ModelKind::Welded => Some(WELDED_TOLERANCE),
+    /// The tolerance of an engine model against the equation model.
+    pub fn of(assembly: Assembly) -> Tolerance {
+        match assembly {
+            Assembly::Compound => COMPOUND_TOLERANCE,
+            Assembly::Welded => WELDED_TOLERANCE,
         }
     }
 
@@ -137,13 +138,14 @@ pub const ORDER_RANGE: std::ops::RangeInclusive<f64> = 0.8..=1.2;
 pub const RICHARDSON_GAIN: f64 = 10.0;
 
 /// The engine step refinements of a convergence study.
-pub const REFINEMENTS: [u32; 3] = [1, 2, 4];
+pub const REFINEMENTS: [NonZeroU32; 3] =
+    [NonZeroU32::MIN, NonZeroU32::new(2).unwrap(), NonZeroU32::new(4).unwrap()];
 
 /// An engine model against the equation model at dt, dt/2 and dt/4.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Convergence {
     /// The engine model.
-    pub model: ModelKind,
+    pub model: Assembly,
     /// Engine step of each run, s.
     pub engine_dt: [f64; 3],
     /// Substeps of each run.
@@ -187,7 +189,7 @@ impl Convergence {
     /// The study from the equation model's trajectory and the engine's at
     /// the three refinements.
     pub fn new(
-        model: ModelKind,
+        model: Assembly,
         engine_dt: [f64; 3],
         substeps: usize,
         reference: &Trajectory,
@@ -222,10 +224,12 @@ impl Convergence {
             for (g, o) in groups.iter().zip(orders) {
                 if !ORDER_RANGE.contains(o) {
                     out.push(format!(
-                        "{}: observed order {o:.3} of {g} between dt/{} and dt/{} is outside [0.8, 1.2]",
-                        self.model,
+                        "{}: observed order {o:.3} of {g} between dt/{} and dt/{} is outside [{}, {}]",
+                        self.model.name(),
                         REFINEMENTS[pair],
-                        REFINEMENTS[pair + 1]
+                        REFINEMENTS[pair + 1],
+                        ORDER_RANGE.start(),
+                        ORDER_RANGE.end()
                     ));
                 }
             }
@@ -234,7 +238,7 @@ impl Convergence {
             if gain.is_nan() || gain < RICHARDSON_GAIN {
                 out.push(format!(
                     "{}: Richardson extrapolation of {g} is only {gain:.2}x closer than x(dt/2) (need {RICHARDSON_GAIN}x)",
-                    self.model
+                    self.model.name()
                 ));
             }
         }

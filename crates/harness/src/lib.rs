@@ -11,7 +11,7 @@
 //! use quadcog_harness::{ModelKind, Scenario, simulate};
 //!
 //! let scenario = Scenario::resolve("paper-payload-0.2kg")?;
-//! let mut plant = ModelKind::Equations.build(&scenario, 1);
+//! let mut plant = ModelKind::Equations.build(&scenario);
 //! let trajectory = simulate(plant.as_mut(), &scenario, &mut |_| {})?;
 //! assert_eq!(trajectory.samples.len(), 20_001);
 //! # Ok::<(), Box<dyn std::error::Error>>(())

@@ -1,10 +1,11 @@
 //! The models a scenario can be run through, built behind the one
 //! [`Plant`] interface.
 
+use std::num::NonZeroU32;
 use std::str::FromStr;
 
-use quadcog_equations::{EquationModel, EquationOptions};
-use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
+use quadcog_equations::EquationModel;
+use quadcog_multibody::{Assembly, MultibodyModel};
 use quadcog_plant::Plant;
 
 use crate::scenario::Scenario;
@@ -21,17 +22,17 @@ pub enum ModelKind {
 }
 
 impl ModelKind {
-    /// Every model, reference first.
+    /// Every model, reference first: the one list of model names.
     pub const ALL: [ModelKind; 3] = [ModelKind::Equations, ModelKind::Compound, ModelKind::Welded];
-    /// The two rapier assemblies.
-    pub const ENGINES: [ModelKind; 2] = [ModelKind::Compound, ModelKind::Welded];
+    /// The two rapier assemblies: the models with engine settings.
+    pub const ENGINES: [Assembly; 2] = [Assembly::Compound, Assembly::Welded];
 
-    /// Lower-case name used on the command line and in file names.
+    /// Lower-case name used on the command line and in file names (an
+    /// engine model's is its assembly's).
     pub fn name(self) -> &'static str {
-        match self {
-            ModelKind::Equations => "equations",
-            ModelKind::Compound => "compound",
-            ModelKind::Welded => "welded",
+        match self.assembly() {
+            None => "equations",
+            Some(a) => a.name(),
         }
     }
 
@@ -44,40 +45,29 @@ impl ModelKind {
         }
     }
 
-    /// The engine options the scenario asks for (or the defaults), with the
-    /// engine step divided by `refinement` (1 for the scenario's own step).
-    pub fn engine_options(self, scenario: &Scenario, refinement: u32) -> Option<MultibodyOptions> {
-        let assembly = self.assembly()?;
-        let mut options = MultibodyOptions::new(assembly);
-        let custom = match assembly {
-            Assembly::Compound => scenario.integration.compound,
-            Assembly::Welded => scenario.integration.welded,
-        };
-        if let Some(c) = custom {
-            options.max_engine_dt = c.engine_dt;
-            options.substeps = c.substeps;
-        }
-        options.max_engine_dt /= f64::from(refinement);
-        options.gravity = scenario.controller.gravity;
-        Some(options)
+    /// Builds the model for `scenario` at its own settings.
+    pub fn build(self, scenario: &Scenario) -> Box<dyn Plant + Send> {
+        self.build_refined(scenario, NonZeroU32::MIN)
     }
 
-    /// Builds the model for `scenario`, its engine step divided by
-    /// `refinement`.
-    pub fn build(self, scenario: &Scenario, refinement: u32) -> Box<dyn Plant + Send> {
-        match self.engine_options(scenario, refinement) {
-            None => {
-                let mut options =
-                    EquationOptions { gravity: scenario.controller.gravity, ..Default::default() };
-                if let Some(n) = scenario.integration.rk4_steps {
-                    options.rk4_steps = n;
-                }
-                Box::new(EquationModel::new(&scenario.vehicle, options))
-            }
-            Some(options) => Box::new(
-                MultibodyModel::new(&scenario.vehicle, options)
-                    .expect("engine options validated with the scenario"),
-            ),
+    /// Builds the model for `scenario`, an engine model's step divided by
+    /// `refinement` (the equation model is the reference and keeps its own).
+    pub fn build_refined(self, scenario: &Scenario, refinement: NonZeroU32) -> Box<dyn Plant + Send> {
+        match self.assembly() {
+            None => Box::new(EquationModel::new(scenario.vehicle(), scenario.equation_options())),
+            Some(a) => Box::new(MultibodyModel::new(
+                scenario.vehicle(),
+                scenario.engine_options(a).refined(refinement),
+            )),
+        }
+    }
+}
+
+impl From<Assembly> for ModelKind {
+    fn from(a: Assembly) -> Self {
+        match a {
+            Assembly::Compound => ModelKind::Compound,
+            Assembly::Welded => ModelKind::Welded,
         }
     }
 }
@@ -91,9 +81,9 @@ impl std::fmt::Display for ModelKind {
 impl FromStr for ModelKind {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        ModelKind::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| format!("unknown model {s:?}: expected equations, compound or welded"))
+        ModelKind::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = ModelKind::ALL.iter().map(|m| m.name()).collect();
+            format!("unknown model {s:?}: expected one of {}", names.join(", "))
+        })
     }
 }

@@ -58,7 +58,7 @@ fn check(state: &BodyState, e: &EulerAngles, scenario: &Scenario) -> Result<(), 
     {
         return Err((name, *x, "is not finite".to_owned()));
     }
-    let l = &scenario.limits;
+    let l = &scenario.limits();
     for (name, x) in [("phi", e.phi), ("theta", e.theta)] {
         if x.abs() > l.max_tilt {
             return Err((name, x, format!("rad exceeds limits.max_tilt = {} rad", l.max_tilt)));
@@ -124,14 +124,14 @@ pub fn simulate(
     progress: &mut dyn FnMut(u64),
 ) -> Result<Trajectory, RunError> {
     let ts = scenario.ts();
-    let mut samples = Vec::with_capacity(scenario.ticks as usize + 1);
+    let mut samples = Vec::with_capacity(scenario.ticks() as usize + 1);
     simulate_with(plant, scenario, &mut |k, state, measurement, out| {
         samples.push(Sample::new(k as f64 * ts, state, &measurement.euler, out.loads.thrust));
-        if k % 1000 == 0 || k == scenario.ticks {
+        if k % 1000 == 0 || k == scenario.ticks() {
             progress(k);
         }
     })?;
-    Ok(Trajectory { model: plant.name().to_owned(), scenario: scenario.name.clone(), samples })
+    Ok(Trajectory { model: plant.name().to_owned(), scenario: scenario.name().to_owned(), samples })
 }
 
 /// The loop itself: like [`simulate`], but hands each tick's state, what
@@ -143,15 +143,15 @@ pub fn simulate_with(
     scenario: &Scenario,
     observe: &mut dyn FnMut(u64, &BodyState, &Measurement, &ControlOutput),
 ) -> Result<(), RunError> {
-    let mut controller = Controller::new(scenario.controller).expect("validated with the scenario");
+    let mut controller = Controller::new(*scenario.controller());
     plant.set_state(&BodyState::at_rest_level());
     let ts = scenario.ts();
-    for k in 0..=scenario.ticks {
-        let Tick { state, measurement, output } = control(plant, &mut controller, &scenario.schedule.at(k));
+    for k in 0..=scenario.ticks() {
+        let Tick { state, measurement, output } = control(plant, &mut controller, &scenario.schedule().at(k));
         if let Err((channel, value, problem)) = check(&state, &measurement.euler, scenario) {
             return Err(RunError::Diverged {
                 model: plant.name().to_owned(),
-                scenario: scenario.name.clone(),
+                scenario: scenario.name().to_owned(),
                 time: k as f64 * ts,
                 channel,
                 value,
@@ -159,7 +159,7 @@ pub fn simulate_with(
             });
         }
         observe(k, &state, &measurement, &output);
-        if k < scenario.ticks {
+        if k < scenario.ticks() {
             plant.advance(&output.loads, ts);
         }
     }

@@ -3,9 +3,14 @@
 
 use std::path::{Path, PathBuf};
 
+use std::num::{NonZeroU32, NonZeroUsize};
+
 use quadcog_controller::{ControllerConfig, Gains, PidGains, ReferenceSchedule, Segment, Signal};
+use quadcog_equations::EquationOptions;
+use quadcog_input::{FieldError, Fields, from_toml_str};
+use quadcog_multibody::{Assembly, MultibodyOptions};
 use quadcog_plant::STANDARD_GRAVITY;
-use quadcog_vehicle::{Payload, PayloadSpec, Vehicle, VehicleError, from_toml_str};
+use quadcog_vehicle::{Payload, PayloadSpec, Vehicle, VehicleError};
 use serde::Deserialize;
 
 /// The controller period of the paper, s.
@@ -168,47 +173,41 @@ impl Default for Limits {
     }
 }
 
-/// Validated engine settings of one assembly, if the scenario sets them.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EngineSettings {
-    /// Longest engine step, s.
-    pub engine_dt: f64,
-    /// Substeps per engine step.
-    pub substeps: std::num::NonZeroUsize,
+/// A scenario file, parsed and validated on its own: everything but the
+/// vehicle it names, which [`ParsedScenario::resolve`] loads. Parsing does
+/// no I/O.
+#[derive(Debug, Clone)]
+pub struct ParsedScenario {
+    name: String,
+    description: String,
+    origin: PathBuf,
+    vehicle_path: PathBuf,
+    payload: Option<Payload>,
+    schedule: ReferenceSchedule,
+    ticks: u64,
+    ts: f64,
+    gains: Gains,
+    equations: EquationOptions,
+    compound: MultibodyOptions,
+    welded: MultibodyOptions,
+    limits: Limits,
 }
 
-/// Validated integration settings (`None`: the model's default).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Integration {
-    /// RK4 steps of the equation model per controller interval.
-    pub rk4_steps: Option<std::num::NonZeroU32>,
-    /// Compound rapier assembly.
-    pub compound: Option<EngineSettings>,
-    /// Welded rapier assembly.
-    pub welded: Option<EngineSettings>,
-}
-
-/// A scenario that is ready to run.
+/// A scenario that is ready to run: every value validated, the vehicle
+/// (with its payload) loaded.
 #[derive(Debug, Clone)]
 pub struct Scenario {
-    /// Name.
-    pub name: String,
-    /// Free text.
-    pub description: String,
-    /// The file it was read from.
-    pub origin: PathBuf,
-    /// The vehicle, its payload (if any) among its parts.
-    pub vehicle: Vehicle,
-    /// Reference signals on the tick grid.
-    pub schedule: ReferenceSchedule,
-    /// Number of controller intervals; the trajectory has `ticks + 1` rows.
-    pub ticks: u64,
-    /// The controller.
-    pub controller: ControllerConfig,
-    /// Integration settings.
-    pub integration: Integration,
-    /// Divergence limits.
-    pub limits: Limits,
+    name: String,
+    description: String,
+    origin: PathBuf,
+    vehicle: Vehicle,
+    schedule: ReferenceSchedule,
+    ticks: u64,
+    controller: ControllerConfig,
+    equations: EquationOptions,
+    compound: MultibodyOptions,
+    welded: MultibodyOptions,
+    limits: Limits,
 }
 
 /// A scenario file that cannot be used: names the file and the field.
@@ -223,16 +222,9 @@ pub enum ScenarioError {
         #[source]
         source: std::io::Error,
     },
-    /// Bad TOML or a field that does not match the schema, or a bad value.
-    #[error("{origin}: {field}: {problem}")]
-    Invalid {
-        /// The file.
-        origin: PathBuf,
-        /// Dotted path of the field.
-        field: String,
-        /// What is wrong.
-        problem: String,
-    },
+    /// Bad TOML, a field that does not match the schema, or a bad value.
+    #[error(transparent)]
+    Field(#[from] FieldError),
     /// The vehicle file the scenario names is bad.
     #[error("{0}")]
     Vehicle(#[from] VehicleError),
@@ -252,7 +244,7 @@ impl ScenarioError {
     /// The field the error names, if any.
     pub fn field(&self) -> Option<&str> {
         match self {
-            ScenarioError::Invalid { field, .. } => Some(field),
+            ScenarioError::Field(e) => Some(&e.field),
             ScenarioError::Vehicle(v) => v.field(),
             _ => None,
         }
@@ -282,73 +274,165 @@ pub fn shipped_names() -> Vec<String> {
     names
 }
 
-struct Check<'a> {
-    origin: &'a Path,
+/// A time as a whole number of controller periods `ts`.
+fn ticks(f: &Fields<'_>, field: &str, t: f64, ts: f64) -> Result<u64, FieldError> {
+    f.non_negative(field, t)?;
+    let k = (t / ts).round();
+    if (k * ts - t).abs() > 1e-9 * ts.max(t) {
+        return Err(f.invalid(field, format!("{t} s is not a whole number of controller periods ({ts} s)")));
+    }
+    Ok(k as u64)
 }
 
-impl Check<'_> {
-    fn invalid(&self, field: &str, problem: impl Into<String>) -> ScenarioError {
-        ScenarioError::Invalid {
-            origin: self.origin.to_owned(),
-            field: field.to_owned(),
-            problem: problem.into(),
-        }
-    }
-    fn finite(&self, field: &str, x: f64) -> Result<f64, ScenarioError> {
-        if x.is_finite() { Ok(x) } else { Err(self.invalid(field, format!("must be finite, got {x}"))) }
-    }
-    fn positive(&self, field: &str, x: f64) -> Result<f64, ScenarioError> {
-        self.finite(field, x)?;
-        if x > 0.0 { Ok(x) } else { Err(self.invalid(field, format!("must be positive, got {x}"))) }
-    }
-    /// A time as a whole number of ticks.
-    fn ticks(&self, field: &str, t: f64, ts: f64) -> Result<u64, ScenarioError> {
-        self.finite(field, t)?;
-        if t < 0.0 {
-            return Err(self.invalid(field, format!("must not be negative, got {t}")));
-        }
-        let k = (t / ts).round();
-        if (k * ts - t).abs() > 1e-9 * ts.max(t) {
-            return Err(
-                self.invalid(field, format!("{t} s is not a whole number of controller periods ({ts} s)"))
-            );
-        }
-        Ok(k as u64)
-    }
-    fn signal(&self, field: &str, segments: &[SegmentSpec], ts: f64) -> Result<Signal, ScenarioError> {
-        let mut out = Vec::new();
-        for (i, s) in segments.iter().enumerate() {
-            let f = format!("{field}[{i}]");
-            out.push(match *s {
-                SegmentSpec::Step { start, amplitude } => Segment::Step {
-                    start: self.ticks(&format!("{f}.start"), start, ts)?,
-                    amplitude: self.finite(&format!("{f}.amplitude"), amplitude)?,
-                },
-                SegmentSpec::Doublet { start, width, amplitude } => {
-                    self.positive(&format!("{f}.width"), width)?;
-                    Segment::Doublet {
-                        start: self.ticks(&format!("{f}.start"), start, ts)?,
-                        width: self.ticks(&format!("{f}.width"), width, ts)?,
-                        amplitude: self.finite(&format!("{f}.amplitude"), amplitude)?,
-                    }
+fn signal(f: &Fields<'_>, field: &str, segments: &[SegmentSpec], ts: f64) -> Result<Signal, FieldError> {
+    let mut out = Vec::new();
+    for (i, s) in segments.iter().enumerate() {
+        let g = format!("{field}[{i}]");
+        out.push(match *s {
+            SegmentSpec::Step { start, amplitude } => Segment::Step {
+                start: ticks(f, &format!("{g}.start"), start, ts)?,
+                amplitude: f.finite(&format!("{g}.amplitude"), amplitude)?,
+            },
+            SegmentSpec::Doublet { start, width, amplitude } => {
+                f.positive(&format!("{g}.width"), width)?;
+                Segment::Doublet {
+                    start: ticks(f, &format!("{g}.start"), start, ts)?,
+                    width: ticks(f, &format!("{g}.width"), width, ts)?,
+                    amplitude: f.finite(&format!("{g}.amplitude"), amplitude)?,
                 }
-            });
+            }
+        });
+    }
+    Ok(Signal { segments: out })
+}
+
+fn pid(p: &PidSpec) -> PidGains {
+    PidGains { kp: p.kp, ki: p.ki, kd: p.kd }
+}
+
+/// An assembly's options, the file's settings (if any) over the defaults.
+fn engine(
+    origin: &Path,
+    field: &str,
+    assembly: Assembly,
+    spec: &Option<EngineSpec>,
+) -> Result<MultibodyOptions, FieldError> {
+    let defaults = MultibodyOptions::new(assembly);
+    let Some(e) = spec else { return Ok(defaults) };
+    let substeps = NonZeroUsize::new(e.substeps as usize)
+        .ok_or_else(|| Fields::file(origin).invalid(&format!("{field}.substeps"), "must be at least 1"))?;
+    Ok(defaults
+        .with_engine_dt(e.engine_dt)
+        .map_err(|err| err.in_file(origin, field))?
+        .with_substeps(substeps))
+}
+
+impl ParsedScenario {
+    /// Parses and validates scenario text (no I/O); `origin` is the file it
+    /// came from (the vehicle path is relative to it).
+    pub fn parse(text: &str, origin: &Path) -> Result<Self, ScenarioError> {
+        let f = Fields::file(origin);
+        let spec: ScenarioSpec = from_toml_str(text, &f)?;
+        f.not_blank("name", &spec.name)?;
+        let ts = f.positive("ts", spec.ts.unwrap_or(DEFAULT_TS))?;
+        let duration = f.positive("duration", spec.duration)?;
+        let ticks = ticks(&f, "duration", duration, ts)?;
+        let vehicle_path = origin.parent().unwrap_or(Path::new(".")).join(&spec.vehicle);
+        let payload = match &spec.payload {
+            Some(p) => Some(Payload::from_spec(p, origin, "payload")?),
+            None => None,
+        };
+        let r = &spec.reference;
+        let schedule = ReferenceSchedule {
+            z: signal(&f, "reference.z", &r.z, ts)?,
+            phi: signal(&f, "reference.phi", &r.phi, ts)?,
+            theta: signal(&f, "reference.theta", &r.theta, ts)?,
+            psi: signal(&f, "reference.psi", &r.psi, ts)?,
+        };
+        let gains = match &spec.gains {
+            Some(g) => Gains {
+                altitude: pid(&g.altitude),
+                roll: pid(&g.roll),
+                pitch: pid(&g.pitch),
+                yaw: pid(&g.yaw),
+            }
+            .checked()
+            .map_err(|e| e.in_file(origin, ""))?,
+            None => Gains::default(),
+        };
+        let i = &spec.integration;
+        let mut equations = EquationOptions::default();
+        if let Some(n) = i.rk4_steps {
+            let n =
+                NonZeroU32::new(n).ok_or_else(|| f.invalid("integration.rk4_steps", "must be at least 1"))?;
+            equations = equations.with_rk4_steps(n);
         }
-        Ok(Signal { segments: out })
+        let compound = engine(origin, "integration.compound", Assembly::Compound, &i.compound)?;
+        let welded = engine(origin, "integration.welded", Assembly::Welded, &i.welded)?;
+        let d = Limits::default();
+        let l = &spec.limits;
+        let limits = Limits {
+            max_tilt: f.positive("limits.max_tilt", l.max_tilt.unwrap_or(d.max_tilt))?,
+            max_speed: f.positive("limits.max_speed", l.max_speed.unwrap_or(d.max_speed))?,
+            max_rate: f.positive("limits.max_rate", l.max_rate.unwrap_or(d.max_rate))?,
+        };
+        let parsed = Self {
+            name: spec.name,
+            description: spec.description,
+            origin: origin.to_owned(),
+            vehicle_path,
+            payload,
+            schedule,
+            ticks,
+            ts,
+            gains,
+            equations,
+            compound,
+            welded,
+            limits,
+        };
+        Ok(parsed)
     }
-    fn pid(&self, field: &str, p: &PidSpec) -> Result<PidGains, ScenarioError> {
-        Ok(PidGains {
-            kp: self.finite(&format!("{field}.kp"), p.kp)?,
-            ki: self.finite(&format!("{field}.ki"), p.ki)?,
-            kd: self.finite(&format!("{field}.kd"), p.kd)?,
+
+    /// The vehicle file the scenario names, resolved relative to the
+    /// scenario file.
+    pub fn vehicle_path(&self) -> &Path {
+        &self.vehicle_path
+    }
+
+    /// Loads the vehicle the scenario names and completes the scenario.
+    pub fn resolve(self) -> Result<Scenario, ScenarioError> {
+        let vehicle = Vehicle::load(&self.vehicle_path)?;
+        self.with_vehicle(&vehicle)
+    }
+
+    /// Completes the scenario with `vehicle` (no I/O): the payload goes
+    /// aboard, the controller is the paper's for the vehicle with the
+    /// file's period and gains.
+    pub fn with_vehicle(self, vehicle: &Vehicle) -> Result<Scenario, ScenarioError> {
+        let relabel = |e: FieldError| e.in_file(&self.origin, "");
+        let controller = ControllerConfig::paper(vehicle)
+            .with_ts(self.ts)
+            .and_then(|c| c.with_gains(self.gains))
+            .and_then(|c| c.with_gravity(STANDARD_GRAVITY))
+            .map_err(relabel)?;
+        let vehicle = match &self.payload {
+            Some(p) => vehicle.with_payload(p),
+            None => vehicle.without_payload(),
+        };
+        Ok(Scenario {
+            name: self.name,
+            description: self.description,
+            origin: self.origin,
+            vehicle,
+            schedule: self.schedule,
+            ticks: self.ticks,
+            controller,
+            equations: self.equations,
+            compound: self.compound,
+            welded: self.welded,
+            limits: self.limits,
         })
-    }
-    fn engine(&self, field: &str, e: &Option<EngineSpec>) -> Result<Option<EngineSettings>, ScenarioError> {
-        let Some(e) = e else { return Ok(None) };
-        let engine_dt = self.positive(&format!("{field}.engine_dt"), e.engine_dt)?;
-        let substeps = std::num::NonZeroUsize::new(e.substeps as usize)
-            .ok_or_else(|| self.invalid(&format!("{field}.substeps"), "must be at least 1"))?;
-        Ok(Some(EngineSettings { engine_dt, substeps }))
     }
 }
 
@@ -367,84 +451,67 @@ impl Scenario {
         Err(ScenarioError::Unknown { name: name_or_path.to_owned(), known: shipped_names().join(", "), dir })
     }
 
-    /// Reads and validates a scenario file.
+    /// Reads and validates a scenario file, and loads its vehicle.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path)
             .map_err(|source| ScenarioError::Io { origin: path.to_owned(), source })?;
         Self::from_toml_str(&text, path)
     }
 
-    /// Parses and validates scenario text; `origin` is the file it came
-    /// from (the vehicle path is relative to it).
+    /// Parses and validates scenario text, then loads the vehicle it names;
+    /// `origin` is the file it came from (the vehicle path is relative to
+    /// it).
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ScenarioError> {
-        let c = Check { origin };
-        let spec: ScenarioSpec = from_toml_str(text).map_err(|e| c.invalid(&e.field, e.message))?;
-        if spec.name.trim().is_empty() {
-            return Err(c.invalid("name", "must not be empty"));
+        ParsedScenario::parse(text, origin)?.resolve()
+    }
+
+    /// Name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Free text.
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+    /// The file it was read from.
+    pub fn origin(&self) -> &Path {
+        &self.origin
+    }
+    /// The vehicle, its payload (if any) among its parts.
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+    /// Reference signals on the tick grid.
+    pub fn schedule(&self) -> &ReferenceSchedule {
+        &self.schedule
+    }
+    /// Number of controller intervals; the trajectory has `ticks + 1` rows.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+    /// The controller.
+    pub fn controller(&self) -> &ControllerConfig {
+        &self.controller
+    }
+    /// The equation model's settings.
+    pub fn equation_options(&self) -> EquationOptions {
+        self.equations
+    }
+    /// The settings of a rapier assembly: the file's, else the defaults.
+    pub fn engine_options(&self, assembly: Assembly) -> MultibodyOptions {
+        match assembly {
+            Assembly::Compound => self.compound,
+            Assembly::Welded => self.welded,
         }
-        let ts = c.positive("ts", spec.ts.unwrap_or(DEFAULT_TS))?;
-        let duration = c.positive("duration", spec.duration)?;
-        let ticks = c.ticks("duration", duration, ts)?;
-        let vehicle_path = origin.parent().unwrap_or(Path::new(".")).join(&spec.vehicle);
-        let vehicle = Vehicle::load(&vehicle_path)?;
-        let vehicle = match &spec.payload {
-            Some(p) => vehicle.with_payload(&Payload::from_spec(p, origin, "payload")?),
-            None => vehicle,
-        };
-        let r = &spec.reference;
-        let schedule = ReferenceSchedule {
-            z: c.signal("reference.z", &r.z, ts)?,
-            phi: c.signal("reference.phi", &r.phi, ts)?,
-            theta: c.signal("reference.theta", &r.theta, ts)?,
-            psi: c.signal("reference.psi", &r.psi, ts)?,
-        };
-        let gains = match &spec.gains {
-            Some(g) => Gains {
-                altitude: c.pid("gains.altitude", &g.altitude)?,
-                roll: c.pid("gains.roll", &g.roll)?,
-                pitch: c.pid("gains.pitch", &g.pitch)?,
-                yaw: c.pid("gains.yaw", &g.yaw)?,
-            },
-            None => Gains::default(),
-        };
-        let controller =
-            ControllerConfig { ts, gains, gravity: STANDARD_GRAVITY, ..ControllerConfig::paper(&vehicle) };
-        quadcog_controller::Controller::new(controller).map_err(|e| c.invalid(&e.field, e.problem))?;
-        let i = &spec.integration;
-        let integration = Integration {
-            rk4_steps: match i.rk4_steps {
-                Some(n) => Some(
-                    std::num::NonZeroU32::new(n)
-                        .ok_or_else(|| c.invalid("integration.rk4_steps", "must be at least 1"))?,
-                ),
-                None => None,
-            },
-            compound: c.engine("integration.compound", &i.compound)?,
-            welded: c.engine("integration.welded", &i.welded)?,
-        };
-        let d = Limits::default();
-        let l = &spec.limits;
-        let limits = Limits {
-            max_tilt: c.positive("limits.max_tilt", l.max_tilt.unwrap_or(d.max_tilt))?,
-            max_speed: c.positive("limits.max_speed", l.max_speed.unwrap_or(d.max_speed))?,
-            max_rate: c.positive("limits.max_rate", l.max_rate.unwrap_or(d.max_rate))?,
-        };
-        Ok(Self {
-            name: spec.name,
-            description: spec.description,
-            origin: origin.to_owned(),
-            vehicle,
-            schedule,
-            ticks,
-            controller,
-            integration,
-            limits,
-        })
+    }
+    /// Divergence limits.
+    pub fn limits(&self) -> &Limits {
+        &self.limits
     }
 
     /// Controller period, s.
     pub fn ts(&self) -> f64 {
-        self.controller.ts
+        self.controller.ts()
     }
 
     /// The payload aboard, if any.
@@ -463,8 +530,16 @@ impl Scenario {
         Self { vehicle, ..self.clone() }
     }
 
-    /// The same scenario run for `duration` seconds instead.
-    pub fn with_duration(&self, duration: f64) -> Self {
-        Self { ticks: (duration / self.ts()).round() as u64, ..self.clone() }
+    /// The same scenario flown with `gains` (each finite).
+    pub fn with_gains(&self, gains: Gains) -> Result<Self, FieldError> {
+        Ok(Self { controller: self.controller.with_gains(gains)?, ..self.clone() })
+    }
+
+    /// The same scenario run for `duration` seconds instead (a positive
+    /// whole number of controller periods).
+    pub fn with_duration(&self, duration: f64) -> Result<Self, FieldError> {
+        let f = Fields::file(&self.origin);
+        f.positive("duration", duration)?;
+        Ok(Self { ticks: ticks(&f, "duration", duration, self.ts())?, ..self.clone() })
     }
 }

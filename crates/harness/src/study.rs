@@ -1,9 +1,12 @@
 //! A whole comparison of one scenario: the equation model, both rapier
 //! assemblies, optionally their convergence study, run in parallel.
 
+use std::num::NonZeroU32;
 use std::time::Instant;
 
-use crate::compare::{Convergence, REFINEMENTS, Summary, Tolerance};
+use quadcog_multibody::Assembly;
+
+use crate::compare::{Convergence, ORDER_RANGE, REFINEMENTS, RICHARDSON_GAIN, Summary, Tolerance};
 use crate::models::ModelKind;
 use crate::run::{RunError, simulate};
 use crate::scenario::Scenario;
@@ -15,13 +18,13 @@ pub struct RunKey {
     /// The model.
     pub model: ModelKind,
     /// Engine step divisor (1 for the scenario's own settings).
-    pub refinement: u32,
+    pub refinement: NonZeroU32,
 }
 
 impl RunKey {
     /// `compound`, `compound dt/2`, ...
     pub fn label(&self) -> String {
-        if self.refinement == 1 {
+        if self.refinement == NonZeroU32::MIN {
             self.model.name().to_owned()
         } else {
             format!("{} dt/{}", self.model, self.refinement)
@@ -31,10 +34,10 @@ impl RunKey {
 
 /// The runs a study needs.
 pub fn study_runs(with_convergence: bool) -> Vec<RunKey> {
-    let mut keys = vec![RunKey { model: ModelKind::Equations, refinement: 1 }];
-    for model in ModelKind::ENGINES {
-        let refinements: &[u32] = if with_convergence { &REFINEMENTS } else { &REFINEMENTS[..1] };
-        keys.extend(refinements.iter().map(|&refinement| RunKey { model, refinement }));
+    let mut keys = vec![RunKey { model: ModelKind::Equations, refinement: NonZeroU32::MIN }];
+    for assembly in ModelKind::ENGINES {
+        let refinements: &[NonZeroU32] = if with_convergence { &REFINEMENTS } else { &REFINEMENTS[..1] };
+        keys.extend(refinements.iter().map(|&refinement| RunKey { model: assembly.into(), refinement }));
     }
     keys
 }
@@ -43,7 +46,7 @@ pub fn study_runs(with_convergence: bool) -> Vec<RunKey> {
 #[derive(Debug, Clone)]
 pub struct EngineResult {
     /// The model.
-    pub model: ModelKind,
+    pub model: Assembly,
     /// Its run at the scenario's engine settings.
     pub run: Trajectory,
     /// Difference from the equation model.
@@ -80,7 +83,7 @@ pub fn run_study(
             .map(|(i, key)| {
                 s.spawn(move || {
                     let start = Instant::now();
-                    let mut plant = key.model.build(scenario, key.refinement);
+                    let mut plant = key.model.build_refined(scenario, key.refinement);
                     let run = simulate(plant.as_mut(), scenario, &mut |k| progress(i, k))?;
                     Ok((run, start.elapsed().as_secs_f64()))
                 })
@@ -95,26 +98,27 @@ pub fn run_study(
         timings.push((key.label(), seconds));
         runs.push((*key, run));
     }
-    let find = |model, refinement| {
+    let find = |model: ModelKind, refinement: NonZeroU32| {
         runs.iter().find(|(k, _)| k.model == model && k.refinement == refinement).map(|(_, r)| r)
     };
-    let reference = find(ModelKind::Equations, 1).expect("the reference run").clone();
+    // Every key of study_runs ran: a missing one is a bug here, not bad input.
+    let reference = find(ModelKind::Equations, NonZeroU32::MIN).expect("the reference run").clone();
     let engines = ModelKind::ENGINES
         .iter()
-        .map(|&model| {
-            let run = find(model, 1).expect("every engine ran").clone();
+        .map(|&assembly| {
+            let model = ModelKind::from(assembly);
+            let run = find(model, NonZeroU32::MIN).expect("every engine ran").clone();
             let convergence = with_convergence.then(|| {
-                let options = |r| model.engine_options(scenario, r).expect("engine model");
-                let o = options(1);
+                let options = |r| scenario.engine_options(assembly).refined(r);
                 Convergence::new(
-                    model,
-                    REFINEMENTS.map(|r| options(r).max_engine_dt),
-                    o.substeps.get(),
+                    assembly,
+                    REFINEMENTS.map(|r| options(r).max_engine_dt()),
+                    options(NonZeroU32::MIN).substeps().get(),
                     &reference,
                     REFINEMENTS.map(|r| find(model, r).expect("refined run")),
                 )
             });
-            EngineResult { model, summary: Summary::of(&reference, &run), run, convergence }
+            EngineResult { model: assembly, summary: Summary::of(&reference, &run), run, convergence }
         })
         .collect();
     Ok(Study { scenario: scenario.clone(), reference, engines, timings })
@@ -125,13 +129,16 @@ impl Study {
     pub fn verdicts(&self) -> Vec<(bool, String)> {
         let mut out = Vec::new();
         for e in &self.engines {
-            let tol = Tolerance::for_model(e.model).expect("engine model");
+            let tol = Tolerance::of(e.model);
             let bounds = [tol.angles, tol.z, tol.xy_relative];
             for ((name, value, unit), bound) in e.summary.parts().iter().zip(bounds) {
                 let pass = *value <= bound;
                 out.push((
                     pass,
-                    format!("{} vs equations, {name}: {value:.3e} {unit} (tolerance {bound:.1e})", e.model),
+                    format!(
+                        "{} vs equations, {name}: {value:.3e} {unit} (tolerance {bound:.1e})",
+                        e.model.name()
+                    ),
                 ));
             }
             if let Some(c) = &e.convergence {
@@ -141,15 +148,17 @@ impl Study {
                 out.push((
                     failures.is_empty(),
                     format!(
-                        "{} convergence: observed orders {:.3}/{:.3}/{:.3} and {:.3}/{:.3}/{:.3} (angles/z/xy, in [0.8, 1.2]), \
-                         Richardson {:.0}x/{:.0}x/{:.0}x closer (>= 10x){}",
-                        e.model,
+                        "{} convergence: observed orders {:.3}/{:.3}/{:.3} and {:.3}/{:.3}/{:.3} (angles/z/xy, in [{}, {}]), \
+                         Richardson {:.0}x/{:.0}x/{:.0}x closer (>= {RICHARDSON_GAIN}x){}",
+                        e.model.name(),
                         orders[0][0],
                         orders[0][1],
                         orders[0][2],
                         orders[1][0],
                         orders[1][1],
                         orders[1][2],
+                        ORDER_RANGE.start(),
+                        ORDER_RANGE.end(),
                         gains[0],
                         gains[1],
                         gains[2],

@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 
 use quadcog_controller::Controller;
 use quadcog_harness::{ModelKind, Scenario, tick};
+use quadcog_multibody::Assembly;
 
 struct Counting;
 
@@ -98,10 +99,10 @@ fn allocations_per_loop(
     record: bool,
 ) -> (usize, BTreeMap<String, usize>) {
     let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap();
-    let mut plant = model.build(&scenario, 1);
-    let mut controller = Controller::new(scenario.controller).unwrap();
+    let mut plant = model.build(&scenario);
+    let mut controller = Controller::new(*scenario.controller());
     let mut step = |k: u64| {
-        tick(plant.as_mut(), &mut controller, &scenario.schedule.at(k), scenario.ts());
+        tick(plant.as_mut(), &mut controller, &scenario.schedule().at(k), scenario.ts());
     };
     (0..warm_up).for_each(&mut step);
     OWNERS.with(|o| o.borrow_mut().clear());
@@ -150,18 +151,18 @@ fn recorder_attributes_our_own_allocations_to_us() {
 ///
 /// Neither can be avoided through rapier's public API: every mutable body
 /// access is tracked, and the solver's workspaces are rebuilt by rapier.
-const RAPIER_ALLOCATIONS_PER_STEP: [(ModelKind, usize); 2] =
-    [(ModelKind::Compound, 2), (ModelKind::Welded, 8)];
+const RAPIER_ALLOCATIONS_PER_STEP: [(Assembly, usize); 2] = [(Assembly::Compound, 2), (Assembly::Welded, 8)];
 
 /// Every allocation in the rapier models' loops is made by rapier's own
 /// code (none by this workspace's loads, sensing or controller), and there
 /// are no more per engine step than the sites above account for.
 #[test]
 fn rapier_model_loops_allocate_only_inside_rapier() {
-    for (model, per_step) in RAPIER_ALLOCATIONS_PER_STEP {
+    for (assembly, per_step) in RAPIER_ALLOCATIONS_PER_STEP {
+        let model = ModelKind::from(assembly);
         let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap();
-        let options = model.engine_options(&scenario, 1).unwrap();
-        let steps_per_tick = (scenario.ts() / options.max_engine_dt).round() as usize;
+        let options = scenario.engine_options(assembly);
+        let steps_per_tick = (scenario.ts() / options.max_engine_dt()).round() as usize;
         let ticks = 1_000;
         let (n, _) = allocations_per_loop(model, 100, ticks as u64, false);
         // A few allocations per run of slack for rapier's growth of its

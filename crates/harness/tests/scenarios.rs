@@ -37,11 +37,11 @@ fn shipped_scenarios_load() {
     );
     for name in names {
         let s = Scenario::resolve(&name).unwrap();
-        assert_eq!(s.ticks, 20_000);
-        assert_eq!(s.schedule.at(999).z, 0.0);
-        assert_eq!(s.schedule.at(1000).z, 1.0);
+        assert_eq!(s.ticks(), 20_000);
+        assert_eq!(s.schedule().at(999).z, 0.0);
+        assert_eq!(s.schedule().at(1000).z, 1.0);
         assert_eq!(
-            s.schedule,
+            *s.schedule(),
             quadcog_controller::ReferenceSchedule::paper(),
             "{name}: references of section 5"
         );
@@ -115,7 +115,7 @@ fn divergence_names_the_time_and_the_channel() {
         "[gains]\naltitude = { kp = 3, ki = 0.45, kd = 0.6 }\nroll = { kp = 0.5, ki = 0.075, kd = -0.5 }\npitch = { kp = 0.5, ki = 0.075, kd = -0.5 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[payload]",
     );
     let wild = Scenario::from_toml_str(&text, &fixtures_dir().join("scenarios/wild.toml")).unwrap();
-    let err = simulate(quadcog_harness::ModelKind::Equations.build(&wild, 1).as_mut(), &wild, &mut |_| {})
+    let err = simulate(quadcog_harness::ModelKind::Equations.build(&wild).as_mut(), &wild, &mut |_| {})
         .unwrap_err();
     let RunError::Diverged { channel, time, .. } = &err;
     assert!(["phi", "theta", "norm(w_GB)"].contains(channel), "{err}");

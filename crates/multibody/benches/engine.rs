@@ -20,11 +20,11 @@ fn bench(c: &mut Criterion) {
     let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
     for assembly in [Assembly::Compound, Assembly::Welded] {
         let options = MultibodyOptions::new(assembly);
-        let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options).expect("valid options");
+        let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options);
         c.bench_function(&format!("engine_step/{}", assembly.name()), |b| {
-            b.iter(|| model.advance(black_box(&loads), options.max_engine_dt))
+            b.iter(|| model.advance(black_box(&loads), options.max_engine_dt()))
         });
-        let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options).expect("valid options");
+        let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options);
         c.bench_function(&format!("controller_interval/{}", assembly.name()), |b| {
             b.iter(|| model.advance(black_box(&loads), 1e-3))
         });

@@ -32,11 +32,11 @@ fn main() {
     for assembly in [Assembly::Compound, Assembly::Welded] {
         for substeps in [1, 4] {
             for dt in [1e-3, 5e-4, 2.5e-4, 1e-4, 5e-5, 2.5e-5] {
-                let mut options = MultibodyOptions::new(assembly);
-                options.max_engine_dt = dt;
-                options.substeps = NonZeroUsize::new(substeps).expect("nonzero");
-                let mut model =
-                    MultibodyModel::new(&vehicle.with_payload(&payload), options).expect("valid options");
+                let options = MultibodyOptions::new(assembly)
+                    .with_engine_dt(dt)
+                    .expect("positive step")
+                    .with_substeps(NonZeroUsize::new(substeps).expect("nonzero"));
+                let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options);
                 let start = Instant::now();
                 let (mut rad, mut m) = (0.0f64, 0.0f64);
                 for expected in &trajectory {

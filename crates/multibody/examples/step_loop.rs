@@ -19,11 +19,11 @@ fn main() {
     let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).expect("valid payload");
     let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
     let options = MultibodyOptions::new(assembly);
-    let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options).expect("valid options");
+    let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options);
     let start = std::time::Instant::now();
     for _ in 0..intervals {
         model.advance(&loads, 1e-3);
     }
-    let steps = intervals as f64 * (1e-3 / options.max_engine_dt).round();
+    let steps = intervals as f64 * (1e-3 / options.max_engine_dt()).round();
     println!("{:?}: {:.2} us per engine step", assembly, start.elapsed().as_secs_f64() / steps * 1e6);
 }

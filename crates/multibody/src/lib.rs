@@ -59,7 +59,7 @@
 //! use quadcog_vehicle::Vehicle;
 //!
 //! let vehicle = Vehicle::paper();
-//! let mut model = MultibodyModel::new(&vehicle, MultibodyOptions::new(Assembly::Compound)).unwrap();
+//! let mut model = MultibodyModel::new(&vehicle, MultibodyOptions::new(Assembly::Compound));
 //! let quarter = 1.61 * 9.81 / 4.0;
 //! let hover = MotorLoads { thrust: [quarter; 4], reaction: [0.02 * quarter; 4] };
 //! model.advance(&hover, 1e-3);
@@ -73,6 +73,6 @@ mod model;
 mod parts;
 
 pub use model::{
-    Assembly, DEFAULT_COMPOUND_DT, DEFAULT_COMPOUND_SUBSTEPS, DEFAULT_WELDED_DT, MultibodyError,
-    MultibodyModel, MultibodyOptions,
+    Assembly, DEFAULT_COMPOUND_DT, DEFAULT_COMPOUND_SUBSTEPS, DEFAULT_WELDED_DT, MultibodyModel,
+    MultibodyOptions,
 };

@@ -1,9 +1,10 @@
 //! The rapier world of one vehicle, its loads, its sensing, and the
 //! [`Plant`] implementation.
 
-use std::num::NonZeroUsize;
+use std::num::{NonZeroU32, NonZeroUsize};
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use quadcog_input::{FieldError, Fields};
 use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, Plant, STANDARD_GRAVITY};
 use quadcog_vehicle::mass::MassAccumulator;
 use quadcog_vehicle::{MassProperties, Part, PartRole, Vehicle};
@@ -33,19 +34,25 @@ impl Assembly {
     }
 }
 
-/// Engine settings.
+impl std::fmt::Display for Assembly {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Engine settings: the defaults of [`MultibodyOptions::new`], changed only
+/// through checked setters, so a model built from them cannot fail.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MultibodyOptions {
-    /// Which assembly to build.
-    pub assembly: Assembly,
-    /// Longest engine step, s. Each interval passed to [`Plant::advance`] is
-    /// split into the fewest equal steps no longer than this.
-    pub max_engine_dt: f64,
-    /// rapier's `num_solver_iterations`: substeps per engine step.
-    pub substeps: NonZeroUsize,
-    /// Gravitational acceleration along -z of {G}, m/s^2.
-    pub gravity: f64,
+    assembly: Assembly,
+    max_engine_dt: f64,
+    substeps: NonZeroUsize,
+    gravity: f64,
 }
+
+/// The checks of the engine settings: errors are labelled `multibody`; a
+/// scenario loader relabels them to its file.
+const FIELDS: Fields<'static> = Fields::new("multibody");
 
 impl MultibodyOptions {
     /// Default settings for `assembly` (see the crate docs for the
@@ -63,6 +70,48 @@ impl MultibodyOptions {
         };
         Self { assembly, max_engine_dt, substeps, gravity: STANDARD_GRAVITY }
     }
+
+    /// The same with the longest engine step `dt`, s (positive): each
+    /// interval passed to [`Plant::advance`] is split into the fewest equal
+    /// steps no longer than this.
+    pub fn with_engine_dt(self, dt: f64) -> Result<Self, FieldError> {
+        Ok(Self { max_engine_dt: FIELDS.positive("engine_dt", dt)?, ..self })
+    }
+
+    /// The same with rapier's `num_solver_iterations`: substeps per engine
+    /// step.
+    pub fn with_substeps(self, substeps: NonZeroUsize) -> Self {
+        Self { substeps, ..self }
+    }
+
+    /// The same with gravitational acceleration along -z of {G}, m/s^2
+    /// (finite).
+    pub fn with_gravity(self, gravity: f64) -> Result<Self, FieldError> {
+        Ok(Self { gravity: FIELDS.finite("gravity", gravity)?, ..self })
+    }
+
+    /// The same with the engine step divided by `divisor` (a convergence
+    /// study's refinement).
+    pub fn refined(self, divisor: NonZeroU32) -> Self {
+        Self { max_engine_dt: self.max_engine_dt / f64::from(divisor.get()), ..self }
+    }
+
+    /// Which assembly to build.
+    pub fn assembly(&self) -> Assembly {
+        self.assembly
+    }
+    /// Longest engine step, s.
+    pub fn max_engine_dt(&self) -> f64 {
+        self.max_engine_dt
+    }
+    /// Substeps per engine step.
+    pub fn substeps(&self) -> NonZeroUsize {
+        self.substeps
+    }
+    /// Gravitational acceleration along -z of {G}, m/s^2.
+    pub fn gravity(&self) -> f64 {
+        self.gravity
+    }
 }
 
 /// Default engine step of the compound assembly, s.
@@ -72,16 +121,6 @@ pub const DEFAULT_COMPOUND_DT: f64 = 1e-4;
 pub const DEFAULT_COMPOUND_SUBSTEPS: NonZeroUsize = NonZeroUsize::new(4).unwrap();
 /// Default engine step of the welded assembly, s.
 pub const DEFAULT_WELDED_DT: f64 = 1e-4;
-
-/// Engine settings that cannot be used.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("multibody.{field}: {problem}")]
-pub struct MultibodyError {
-    /// The offending option.
-    pub field: &'static str,
-    /// What is wrong.
-    pub problem: String,
-}
 
 /// Which rapier bodies make up the vehicle.
 #[derive(Debug, Clone)]
@@ -137,19 +176,7 @@ fn no_contacts(builder: ColliderBuilder) -> ColliderBuilder {
 impl MultibodyModel {
     /// Builds `vehicle` (its payload included), level at rest with O at the
     /// origin.
-    pub fn new(vehicle: &Vehicle, options: MultibodyOptions) -> Result<Self, MultibodyError> {
-        if !(options.max_engine_dt.is_finite() && options.max_engine_dt > 0.0) {
-            return Err(MultibodyError {
-                field: "max_engine_dt",
-                problem: format!("must be positive and finite, got {}", options.max_engine_dt),
-            });
-        }
-        if !options.gravity.is_finite() {
-            return Err(MultibodyError {
-                field: "gravity",
-                problem: format!("must be finite, got {}", options.gravity),
-            });
-        }
+    pub fn new(vehicle: &Vehicle, options: MultibodyOptions) -> Self {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -options.gravity);
         world.integration_parameters.dt = options.max_engine_dt;
@@ -172,7 +199,7 @@ impl MultibodyModel {
             name: options.assembly.name().to_owned(),
         };
         model.set_state(&BodyState::at_rest_level());
-        Ok(model)
+        model
     }
 
     /// The engine settings.

@@ -64,8 +64,8 @@ fn open_loop_difference_shrinks_at_first_order() {
                 let mut mb = multibody_with(
                     assembly,
                     Some(&payload),
-                    defaults.max_engine_dt / k,
-                    defaults.substeps.get(),
+                    defaults.max_engine_dt() / k,
+                    defaults.substeps().get(),
                 );
                 let mut eq = equations(Some(&payload));
                 open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 2000)

@@ -112,7 +112,7 @@ fn trap_gravity_points_down_z() {
         let p = mb.state().p_GO_G;
         // Semi-implicit Euler falls g t h / 2 too far, h the substep length.
         let options = MultibodyOptions::new(assembly);
-        let h = options.max_engine_dt / options.substeps.get() as f64;
+        let h = options.max_engine_dt() / options.substeps().get() as f64;
         let expected_z = -0.5 * 9.81 - 9.81 * h / 2.0;
         assert!((p.z - expected_z).abs() < 1e-9, "{assembly:?}: z = {} vs {expected_z}", p.z);
         assert!(p.xy().amax() < 1e-12, "{assembly:?}: fell sideways to {p}");
@@ -234,7 +234,7 @@ fn trap_velocities_are_read_from_the_generalized_velocity() {
 fn trap_welded_uses_one_substep() {
     // With several substeps, forces applied to multibody links make the
     // error grow about tenfold (Jacobians re-evaluated, forces frozen).
-    assert_eq!(MultibodyOptions::new(Assembly::Welded).substeps.get(), 1);
+    assert_eq!(MultibodyOptions::new(Assembly::Welded).substeps().get(), 1);
     let payload = lateral_payload();
     let mut mb = multibody(Assembly::Welded, Some(&payload));
     let mut eq = equations(Some(&payload));

@@ -13,7 +13,7 @@
 #![allow(non_snake_case)]
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-use quadcog_equations::{EquationModel, EquationOptions};
+use quadcog_equations::EquationModel;
 use quadcog_plant::{BodyState, EulerAngles, MOTOR_COUNT, MotorLoads, Plant, rotation_from_euler};
 use quadcog_vehicle::{MassProperties, Payload, Rotor, mass::point_inertia};
 
@@ -70,7 +70,7 @@ impl Mutant {
     /// Whether the slip acts in `scenario` (what the cross-check must then
     /// catch); physics decides, from the payload's position.
     pub fn acts_in(self, scenario: &Scenario) -> bool {
-        let l = scenario.payload().map(|p| p.p_OL_B);
+        let l = scenario.payload().map(|p| p.p_OL_B());
         let off_axis = l.is_some_and(|l| l.x != 0.0 || l.y != 0.0);
         match self {
             // The yaw doublet needs reaction torques; roll doublets make the
@@ -87,14 +87,14 @@ impl Mutant {
 
     /// The model for `scenario`.
     pub fn build(self, scenario: &Scenario) -> Box<dyn Plant + Send> {
-        let vehicle = &scenario.vehicle;
+        let vehicle = &scenario.vehicle();
         let payload = vehicle.payload();
         let payload = payload.as_ref();
-        let options = EquationOptions { gravity: scenario.controller.gravity, ..Default::default() };
+        let options = scenario.equation_options();
         let mut mass = vehicle.mass_properties();
         let mut rotors = *vehicle.rotors();
         let paper = |slips| -> Box<dyn Plant + Send> {
-            Box::new(PaperForm::new(mass, payload, rotors, slips, options.gravity))
+            Box::new(PaperForm::new(mass, payload, rotors, slips, options.gravity()))
         };
         match self {
             Mutant::FlippedReactionSign => rotors.iter_mut().for_each(|r| r.reaction_sign = -r.reaction_sign),
@@ -206,7 +206,7 @@ impl PaperForm {
         let m = mass.mass;
         // Eq. (12) takes the bare vehicle's CoG at O.
         let r_G = match (slips.eq12_cog, payload) {
-            (true, Some(p)) => p.p_OL_B * (p.mass / m),
+            (true, Some(p)) => p.p_OL_B() * (p.mass() / m),
             (true, None) => Vector3::zeros(),
             (false, _) => mass.p_OC_B,
         };

@@ -18,7 +18,7 @@ fn flipped_reaction_sign_diverges_naming_the_rate_and_a_time_in_the_run() {
     let RunError::Diverged { time, channel, value, .. } = &err;
     assert!(*time > 0.0 && *time < 20.0, "{err}");
     assert_eq!(*channel, "norm(w_GB)", "{err}");
-    assert!(*value > scenario.limits.max_rate, "{err}");
+    assert!(*value > scenario.limits().max_rate, "{err}");
     let message = err.to_string();
     assert!(message.contains("at t = ") && message.contains("limits.max_rate"), "{message}");
 }

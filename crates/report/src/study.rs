@@ -13,7 +13,7 @@ use quadcog_harness::study::Study;
 use crate::plots::{Line, Panel, channel_points, difference_points, model_color, write_figure};
 
 fn reference_line(study: &Study, channel: Channel) -> Line {
-    let sched = &study.scenario.schedule;
+    let sched = &study.scenario.schedule();
     let signal = match channel {
         Channel::Z => &sched.z,
         Channel::Phi => &sched.phi,
@@ -57,14 +57,14 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
             .map(|&(c, title)| {
                 let mut lines = vec![reference_line(study, c)];
                 lines.extend(model_lines(study, c));
-                Panel { title: format!("{title}: {}", study.scenario.name), y_label: "rad".into(), lines }
+                Panel { title: format!("{title}: {}", study.scenario.name()), y_label: "rad".into(), lines }
             })
             .collect();
     files.extend(write_figure(dir, "euler", &angle_panels)?);
     let mut lines = vec![reference_line(study, Channel::Z)];
     lines.extend(model_lines(study, Channel::Z));
     let altitude =
-        [Panel { title: format!("altitude z: {}", study.scenario.name), y_label: "m".into(), lines }];
+        [Panel { title: format!("altitude z: {}", study.scenario.name()), y_label: "m".into(), lines }];
     files.extend(write_figure(dir, "altitude", &altitude)?);
     let diff_panels: Vec<Panel> =
         [Channel::Phi, Channel::Theta, Channel::Psi, Channel::Z, Channel::X, Channel::Y]
@@ -96,26 +96,29 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
 pub fn markdown(study: &Study) -> String {
     let sc = &study.scenario;
     let mut s = String::new();
-    let _ = writeln!(s, "# quadcog compare: {}\n", sc.name);
-    let _ = writeln!(s, "{}\n", sc.description);
+    let _ = writeln!(s, "# quadcog compare: {}\n", sc.name());
+    let _ = writeln!(s, "{}\n", sc.description());
     let payload = match sc.payload() {
-        Some(p) => format!("{} kg at ({}, {}, {}) m", p.mass, p.p_OL_B.x, p.p_OL_B.y, p.p_OL_B.z),
+        Some(p) => {
+            let l = p.p_OL_B();
+            format!("{} kg at ({}, {}, {}) m", p.mass(), l.x, l.y, l.z)
+        }
         None => "none".into(),
     };
-    let mp = sc.vehicle.mass_properties();
+    let mp = sc.vehicle().mass_properties();
     let _ = writeln!(
         s,
         "Vehicle `{}` ({}), payload {payload}; mass {:.5} kg, CoG r_G = ({:.4e}, {:.4e}, {:.4e}) m from O. \
          {} s at Ts = {} s ({} ticks).\n",
-        sc.vehicle.name(),
-        sc.vehicle.origin().display(),
+        sc.vehicle().name(),
+        sc.vehicle().origin().display(),
         mp.mass,
         mp.p_OC_B.x,
         mp.p_OC_B.y,
         mp.p_OC_B.z,
-        sc.ticks as f64 * sc.ts(),
+        sc.ticks() as f64 * sc.ts(),
         sc.ts(),
-        sc.ticks
+        sc.ticks()
     );
     let _ = writeln!(s, "## Verdict\n");
     for (pass, line) in study.verdicts() {
@@ -183,6 +186,6 @@ pub fn markdown(study: &Study) -> String {
     for (label, seconds) in &study.timings {
         let _ = writeln!(s, "- {label}: {seconds:.2} s wall clock");
     }
-    let _ = writeln!(s, "\nReproduce: `cargo run --release -p quadcog -- compare {} --out <dir>`", sc.name);
+    let _ = writeln!(s, "\nReproduce: `cargo run --release -p quadcog -- compare {} --out <dir>`", sc.name());
     s
 }

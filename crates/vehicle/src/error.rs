@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use quadcog_input::FieldError;
+
 /// A vehicle or payload description that could not be read or is unphysical.
 #[derive(Debug, thiserror::Error)]
 pub enum VehicleError {
@@ -15,27 +17,10 @@ pub enum VehicleError {
         #[source]
         source: std::io::Error,
     },
-    /// The text is not valid TOML, or does not match the schema (unknown,
-    /// missing or mistyped field).
-    #[error("{origin}: {field}: {message}")]
-    Parse {
-        /// The file (or a label for text that came from elsewhere).
-        origin: PathBuf,
-        /// Dotted path of the offending field, `.` for the document itself.
-        field: String,
-        /// What is wrong, on one line.
-        message: String,
-    },
-    /// The description parsed but is not a physical vehicle.
-    #[error("{origin}: {field}: {problem}")]
-    Invalid {
-        /// The file (or a label for text that came from elsewhere).
-        origin: PathBuf,
-        /// Dotted path of the offending field, e.g. `rotor[2].motor.mass`.
-        field: String,
-        /// What is wrong with it.
-        problem: String,
-    },
+    /// The text is not valid TOML, does not match the schema (unknown,
+    /// missing or mistyped field), or describes no physical vehicle.
+    #[error(transparent)]
+    Field(#[from] FieldError),
 }
 
 impl VehicleError {
@@ -43,7 +28,7 @@ impl VehicleError {
     pub fn field(&self) -> Option<&str> {
         match self {
             VehicleError::Io { .. } => None,
-            VehicleError::Parse { field, .. } | VehicleError::Invalid { field, .. } => Some(field),
+            VehicleError::Field(e) => Some(&e.field),
         }
     }
 }

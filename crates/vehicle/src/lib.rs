@@ -32,13 +32,11 @@
 pub mod description;
 mod error;
 pub mod mass;
-mod toml_input;
 mod vehicle;
 
 pub use description::{ActuatorSpec, Axis, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec};
 pub use error::VehicleError;
 pub use mass::MassProperties;
-pub use toml_input::{TomlFieldError, from_toml_str};
 pub use vehicle::{
     Actuator, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, Part, PartRole, Payload, ROTOR_COUNT, Rotor, Vehicle,
 };

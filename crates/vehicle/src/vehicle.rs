@@ -8,7 +8,7 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use crate::description::{ActuatorSpec, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec};
 use crate::error::VehicleError;
 use crate::mass::{MassAccumulator, MassProperties, satisfies_triangle_inequality, shape_principal_inertia};
-use crate::toml_input::from_toml_str;
+use quadcog_input::{FieldError, Fields, from_toml_str};
 
 /// Number of rotors a vehicle has.
 pub const ROTOR_COUNT: usize = 4;
@@ -89,19 +89,29 @@ impl Actuator {
     }
 }
 
-/// A payload: a point mass rigidly attached to the body.
+/// A payload: a point mass rigidly attached to the body. Built only
+/// through [`Payload::new`] or [`Payload::from_spec`], so its numbers are
+/// checked.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Payload {
-    /// Mass `m_o`, kg (positive).
-    pub mass: f64,
-    /// Position `l_o` of the payload from O, in {B}, m.
-    pub p_OL_B: Vector3<f64>,
+    mass: f64,
+    p_OL_B: Vector3<f64>,
 }
 
 /// Name of the part a payload becomes.
 pub const PAYLOAD_PART_NAME: &str = "payload";
 
 impl Payload {
+    /// Mass `m_o`, kg (positive).
+    pub fn mass(&self) -> f64 {
+        self.mass
+    }
+
+    /// Position `l_o` of the payload from O, in {B}, m.
+    pub fn p_OL_B(&self) -> Vector3<f64> {
+        self.p_OL_B
+    }
+
     /// The payload as a part of the vehicle: a point mass at `l_o`.
     fn part(&self) -> Part {
         Part {
@@ -117,15 +127,15 @@ impl Payload {
 
     /// Validates a payload; `origin` and `field` name where it came from in
     /// error messages (e.g. the scenario file and `payload`).
-    pub fn from_spec(spec: &PayloadSpec, origin: &Path, field: &str) -> Result<Self, VehicleError> {
-        let v = Validator { origin };
-        v.positive(&format!("{field}.mass"), spec.mass)?;
+    pub fn from_spec(spec: &PayloadSpec, origin: &Path, field: &str) -> Result<Self, FieldError> {
+        let v = Validator(Fields::file(origin));
+        v.0.positive(&format!("{field}.mass"), spec.mass)?;
         v.finite3(&format!("{field}.position"), &spec.position)?;
         Ok(Self { mass: spec.mass, p_OL_B: Vector3::from(spec.position) })
     }
 
     /// A payload from numbers, validated (the error names `payload`).
-    pub fn new(mass: f64, p_OL_B: Vector3<f64>) -> Result<Self, VehicleError> {
+    pub fn new(mass: f64, p_OL_B: Vector3<f64>) -> Result<Self, FieldError> {
         let spec = PayloadSpec { mass, position: p_OL_B.into() };
         Self::from_spec(&spec, Path::new("<payload>"), "payload")
     }
@@ -153,11 +163,7 @@ impl Vehicle {
     /// Parses and validates TOML text; `origin` labels it in error messages.
     pub fn from_toml_str(text: &str, origin: impl AsRef<Path>) -> Result<Self, VehicleError> {
         let origin = origin.as_ref();
-        let spec: VehicleSpec = from_toml_str(text).map_err(|e| VehicleError::Parse {
-            origin: origin.to_owned(),
-            field: e.field,
-            message: e.message,
-        })?;
+        let spec: VehicleSpec = from_toml_str(text, &Fields::file(origin))?;
         Self::from_spec(&spec, origin)
     }
 
@@ -169,10 +175,12 @@ impl Vehicle {
 
     /// Validates a parsed description.
     pub fn from_spec(spec: &VehicleSpec, origin: &Path) -> Result<Self, VehicleError> {
-        let v = Validator { origin };
-        if spec.name.trim().is_empty() {
-            return Err(v.invalid("name", "must not be empty"));
-        }
+        Ok(Self::validate(spec, origin)?)
+    }
+
+    fn validate(spec: &VehicleSpec, origin: &Path) -> Result<Self, FieldError> {
+        let v = Validator(Fields::file(origin));
+        v.0.not_blank("name", &spec.name)?;
         // Each part with the field path it was read from.
         let mut parts: Vec<(Part, String)> = Vec::new();
         for (i, part) in spec.parts.iter().enumerate() {
@@ -180,7 +188,7 @@ impl Vehicle {
             parts.push((v.part(&field, part, PartRole::Structure)?, field));
         }
         if spec.rotors.len() != ROTOR_COUNT {
-            return Err(v.invalid(
+            return Err(v.0.invalid(
                 "rotor",
                 format!("expected {ROTOR_COUNT} rotors (indices 1..=4), found {}", spec.rotors.len()),
             ));
@@ -191,9 +199,9 @@ impl Vehicle {
             let r = v.rotor(&field, rotor)?;
             let slot = &mut rotors[r.index - 1];
             if slot.is_some() {
-                return Err(
-                    v.invalid(&format!("{field}.index"), format!("duplicate motor index {}", r.index))
-                );
+                return Err(v
+                    .0
+                    .invalid(&format!("{field}.index"), format!("duplicate motor index {}", r.index)));
             }
             *slot = Some(r);
             for (which, part, role) in [
@@ -208,17 +216,24 @@ impl Vehicle {
         let rotors = rotors.map(|r| r.expect("every index 1..=4 present"));
         for (i, (part, field)) in parts.iter().enumerate() {
             if parts[..i].iter().any(|(p, _)| p.name == part.name) {
-                return Err(
-                    v.invalid(&format!("{field}.name"), format!("duplicate part name {:?}", part.name))
-                );
+                return Err(v
+                    .0
+                    .invalid(&format!("{field}.name"), format!("duplicate part name {:?}", part.name)));
             }
         }
         let parts = parts.into_iter().map(|(part, _)| part).collect();
         let actuator = v.actuator("actuator", &spec.actuator)?;
         let vehicle = Self { name: spec.name.clone(), origin: origin.to_owned(), parts, rotors, actuator };
+        // Joints are finite, so the mean distance is a number.
+        if vehicle.arm_length() <= 0.0 {
+            return Err(v.0.invalid(
+                "rotor",
+                "every propeller joint is on the z axis: the mixer's arm length would be zero",
+            ));
+        }
         let eigen = SymmetricEigen::new(vehicle.mass_properties().I_C_B).eigenvalues;
         if eigen.iter().any(|&e| e.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {
-            return Err(v.invalid(
+            return Err(v.0.invalid(
                 "part",
                 format!("composite inertia about the CoG is not positive definite (eigenvalues {eigen:?})"),
             ));
@@ -301,47 +316,27 @@ impl Vehicle {
 /// working directory.
 pub const PAPER_VEHICLE_TOML: &str = include_str!("../../../fixtures/vehicles/paper.toml");
 
-struct Validator<'a> {
-    origin: &'a Path,
-}
+/// The vehicle's own checks (shapes, parts, rotors, actuator), on top of
+/// the shared field checks.
+struct Validator<'a>(Fields<'a>);
 
 impl Validator<'_> {
-    fn invalid(&self, field: &str, problem: impl Into<String>) -> VehicleError {
-        VehicleError::Invalid {
-            origin: self.origin.to_owned(),
-            field: field.to_owned(),
-            problem: problem.into(),
-        }
+    fn finite3(&self, field: &str, x: &[f64; 3]) -> Result<Vector3<f64>, FieldError> {
+        self.0.finite3(field, x).map(Vector3::from)
     }
 
-    fn finite(&self, field: &str, x: f64) -> Result<f64, VehicleError> {
-        if x.is_finite() { Ok(x) } else { Err(self.invalid(field, format!("must be finite, got {x}"))) }
-    }
-
-    fn positive(&self, field: &str, x: f64) -> Result<f64, VehicleError> {
-        self.finite(field, x)?;
-        if x > 0.0 { Ok(x) } else { Err(self.invalid(field, format!("must be positive, got {x}"))) }
-    }
-
-    fn finite3(&self, field: &str, x: &[f64; 3]) -> Result<Vector3<f64>, VehicleError> {
-        for (i, &xi) in x.iter().enumerate() {
-            self.finite(&format!("{field}[{i}]"), xi)?;
-        }
-        Ok(Vector3::from(*x))
-    }
-
-    fn shape(&self, field: &str, shape: &ShapeSpec) -> Result<(), VehicleError> {
+    fn shape(&self, field: &str, shape: &ShapeSpec) -> Result<(), FieldError> {
         match *shape {
             ShapeSpec::Cylinder { radius, height, .. } => {
-                self.positive(&format!("{field}.radius"), radius)?;
-                self.positive(&format!("{field}.height"), height)?;
+                self.0.positive(&format!("{field}.radius"), radius)?;
+                self.0.positive(&format!("{field}.height"), height)?;
             }
             ShapeSpec::SquareTube { length, side, wall, .. } => {
-                self.positive(&format!("{field}.length"), length)?;
-                self.positive(&format!("{field}.side"), side)?;
-                self.positive(&format!("{field}.wall"), wall)?;
+                self.0.positive(&format!("{field}.length"), length)?;
+                self.0.positive(&format!("{field}.side"), side)?;
+                self.0.positive(&format!("{field}.wall"), wall)?;
                 if wall > side / 2.0 {
-                    return Err(self.invalid(
+                    return Err(self.0.invalid(
                         &format!("{field}.wall"),
                         format!("wall {wall} m is thicker than half the side {side} m"),
                     ));
@@ -349,7 +344,7 @@ impl Validator<'_> {
             }
             ShapeSpec::Brick { size } => {
                 for (i, &s) in size.iter().enumerate() {
-                    self.positive(&format!("{field}.size[{i}]"), s)?;
+                    self.0.positive(&format!("{field}.size[{i}]"), s)?;
                 }
             }
             ShapeSpec::Point => {}
@@ -357,20 +352,18 @@ impl Validator<'_> {
         Ok(())
     }
 
-    fn part(&self, field: &str, spec: &PartSpec, role: PartRole) -> Result<Part, VehicleError> {
-        if spec.name.trim().is_empty() {
-            return Err(self.invalid(&format!("{field}.name"), "must not be empty"));
-        }
-        let mass = self.positive(&format!("{field}.mass"), spec.mass)?;
+    fn part(&self, field: &str, spec: &PartSpec, role: PartRole) -> Result<Part, FieldError> {
+        self.0.not_blank(&format!("{field}.name"), &spec.name)?;
+        let mass = self.0.positive(&format!("{field}.mass"), spec.mass)?;
         let p_OP_B = self.finite3(&format!("{field}.position"), &spec.position)?;
         self.shape(&format!("{field}.shape"), &spec.shape)?;
         let principal = match spec.inertia {
             Some(inertia) => {
                 for (i, &x) in inertia.iter().enumerate() {
                     let f = format!("{field}.inertia[{i}]");
-                    self.finite(&f, x)?;
+                    self.0.finite(&f, x)?;
                     if x < 0.0 {
-                        return Err(self.invalid(&f, format!("must not be negative, got {x}")));
+                        return Err(self.0.invalid(&f, format!("must not be negative, got {x}")));
                     }
                 }
                 inertia
@@ -380,7 +373,7 @@ impl Validator<'_> {
         let physical = satisfies_triangle_inequality(&principal);
         match (&spec.non_physical_inertia, physical) {
             (None, false) => {
-                return Err(self.invalid(
+                return Err(self.0.invalid(
                     &format!("{field}.inertia"),
                     format!(
                         "principal inertia {principal:?} breaks the triangle inequality (no mass distribution has it); \
@@ -389,12 +382,12 @@ impl Validator<'_> {
                 ));
             }
             (Some(reason), _) if reason.trim().is_empty() => {
-                return Err(
-                    self.invalid(&format!("{field}.non_physical_inertia"), "the reason must not be empty")
-                );
+                return Err(self
+                    .0
+                    .invalid(&format!("{field}.non_physical_inertia"), "the reason must not be empty"));
             }
             (Some(_), true) => {
-                return Err(self.invalid(
+                return Err(self.0.invalid(
                     &format!("{field}.non_physical_inertia"),
                     "acknowledged, but the inertia satisfies the triangle inequality: remove the acknowledgement",
                 ));
@@ -412,14 +405,16 @@ impl Validator<'_> {
         })
     }
 
-    fn rotor(&self, field: &str, spec: &RotorSpec) -> Result<Rotor, VehicleError> {
+    fn rotor(&self, field: &str, spec: &RotorSpec) -> Result<Rotor, FieldError> {
         let index = spec.index as usize;
         if !(1..=ROTOR_COUNT).contains(&index) {
-            return Err(self.invalid(&format!("{field}.index"), format!("must be 1..=4, got {}", spec.index)));
+            return Err(self
+                .0
+                .invalid(&format!("{field}.index"), format!("must be 1..=4, got {}", spec.index)));
         }
         let p_OJ_B = self.finite3(&format!("{field}.joint"), &spec.joint)?;
         if spec.reaction_sign != 1.0 && spec.reaction_sign != -1.0 {
-            return Err(self.invalid(
+            return Err(self.0.invalid(
                 &format!("{field}.reaction_sign"),
                 format!("must be -1 or +1, got {}", spec.reaction_sign),
             ));
@@ -427,19 +422,19 @@ impl Validator<'_> {
         Ok(Rotor { index, p_OJ_B, reaction_sign: spec.reaction_sign })
     }
 
-    fn actuator(&self, field: &str, spec: &ActuatorSpec) -> Result<Actuator, VehicleError> {
-        let a = self.positive(&format!("{field}.a"), spec.a)?;
-        let b = self.finite(&format!("{field}.b"), spec.b)?;
+    fn actuator(&self, field: &str, spec: &ActuatorSpec) -> Result<Actuator, FieldError> {
+        let a = self.0.positive(&format!("{field}.a"), spec.a)?;
+        let b = self.0.finite(&format!("{field}.b"), spec.b)?;
         // The reaction torque grows with the voltage (rotor drag); the yaw
         // mixer divides by c.
-        let c = self.positive(&format!("{field}.c"), spec.c)?;
-        let d = self.finite(&format!("{field}.d"), spec.d)?;
-        let v_min = self.finite(&format!("{field}.v_min"), spec.v_min)?;
-        let v_max = self.finite(&format!("{field}.v_max"), spec.v_max)?;
+        let c = self.0.positive(&format!("{field}.c"), spec.c)?;
+        let d = self.0.finite(&format!("{field}.d"), spec.d)?;
+        let v_min = self.0.finite(&format!("{field}.v_min"), spec.v_min)?;
+        let v_max = self.0.finite(&format!("{field}.v_max"), spec.v_max)?;
         if v_max <= v_min {
-            return Err(
-                self.invalid(&format!("{field}.v_max"), format!("must exceed v_min = {v_min}, got {v_max}"))
-            );
+            return Err(self
+                .0
+                .invalid(&format!("{field}.v_max"), format!("must exceed v_min = {v_min}, got {v_max}")));
         }
         Ok(Actuator { a, b, c, d, v_min, v_max })
     }

@@ -3,8 +3,9 @@
 use approx::assert_relative_eq;
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
+use quadcog_input::{Fields, from_toml_str};
 use quadcog_vehicle::mass::point_inertia;
-use quadcog_vehicle::{PAYLOAD_PART_NAME, PartRole, Payload, ShapeSpec, Vehicle, VehicleSpec, from_toml_str};
+use quadcog_vehicle::{PAYLOAD_PART_NAME, PartRole, Payload, ShapeSpec, Vehicle, VehicleSpec};
 
 /// Paper Table IV totals: Ixx = Iyy = 0.0222, Izz = 0.0510 kg m^2. The paper
 /// leaves out the propellers and the motors' own inertia; REFERENCE.md
@@ -86,7 +87,7 @@ proptest! {
     /// The composite does not depend on the order in which parts are listed.
     #[test]
     fn order_independent(m_o in 0.001f64..1.0, x in -0.3f64..0.3, y in -0.3f64..0.3, z in -0.3f64..0.3) {
-        let spec: VehicleSpec = from_toml_str(quadcog_vehicle::PAPER_VEHICLE_TOML).unwrap();
+        let spec: VehicleSpec = from_toml_str(quadcog_vehicle::PAPER_VEHICLE_TOML, &Fields::new("paper.toml")).unwrap();
         let a = Vehicle::from_spec(&spec, "a".as_ref()).unwrap();
         let b = Vehicle::from_spec(&reversed(&spec), "b".as_ref()).unwrap();
         let p = Payload::new(m_o, Vector3::new(x, y, z)).unwrap();

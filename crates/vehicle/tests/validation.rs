@@ -1,7 +1,7 @@
 //! Every class of bad vehicle description gets one error that names the file
 //! and the field path, never a panic.
 
-use quadcog_vehicle::{PAPER_VEHICLE_TOML, Payload, Vehicle, VehicleError};
+use quadcog_vehicle::{PAPER_VEHICLE_TOML, Payload, Vehicle};
 
 fn edited(from: &str, to: &str) -> String {
     assert!(PAPER_VEHICLE_TOML.contains(from), "fixture has no {from:?}");
@@ -142,9 +142,8 @@ fn duplicate_part_names() {
 #[test]
 fn payload_validation() {
     let err = Payload::new(0.1, nalgebra::Vector3::new(0.0, f64::NAN, 0.0)).unwrap_err();
-    assert_eq!(err.field(), Some("payload.position[1]"));
+    assert_eq!(err.field, "payload.position[1]");
     let err = Payload::new(-0.1, nalgebra::Vector3::zeros()).unwrap_err();
-    assert!(matches!(err, VehicleError::Invalid { .. }));
     assert_eq!(err.to_string(), "<payload>: payload.mass: must be positive, got -0.1");
 }
 
@@ -152,4 +151,18 @@ fn payload_validation() {
 fn missing_file_is_an_io_error_naming_the_file() {
     let err = Vehicle::load("/nonexistent/vehicle.toml").unwrap_err();
     assert!(err.to_string().starts_with("/nonexistent/vehicle.toml: cannot read"), "{err}");
+}
+
+/// The mixer divides by the arm length: a vehicle whose propeller joints
+/// all sit on the z axis is refused, naming the rotors.
+#[test]
+fn zero_arm_length_is_refused() {
+    let text = PAPER_VEHICLE_TOML
+        .replace("joint = [0.285, 0.0, 0.02]", "joint = [0.0, 0.0, 0.02]")
+        .replace("joint = [0.0, -0.285, 0.02]", "joint = [0.0, 0.0, 0.02]")
+        .replace("joint = [-0.285, 0.0, 0.02]", "joint = [0.0, 0.0, 0.02]")
+        .replace("joint = [0.0, 0.285, 0.02]", "joint = [0.0, 0.0, 0.02]");
+    let (msg, field) = error_of(&text);
+    assert_eq!(field, "rotor");
+    assert!(msg.contains("arm length"), "{msg}");
 }

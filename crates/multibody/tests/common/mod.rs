@@ -21,7 +21,7 @@ pub fn vehicle(payload: Option<&Payload>) -> Vehicle {
 }
 
 pub fn multibody(assembly: Assembly, payload: Option<&Payload>) -> MultibodyModel {
-    MultibodyModel::new(&vehicle(payload), MultibodyOptions::new(assembly)).unwrap()
+    MultibodyModel::new(&vehicle(payload), MultibodyOptions::new(assembly))
 }
 
 pub fn multibody_with(
@@ -30,10 +30,11 @@ pub fn multibody_with(
     dt: f64,
     substeps: usize,
 ) -> MultibodyModel {
-    let mut options = MultibodyOptions::new(assembly);
-    options.max_engine_dt = dt;
-    options.substeps = std::num::NonZeroUsize::new(substeps).unwrap();
-    MultibodyModel::new(&vehicle(payload), options).unwrap()
+    let options = MultibodyOptions::new(assembly)
+        .with_engine_dt(dt)
+        .unwrap()
+        .with_substeps(std::num::NonZeroUsize::new(substeps).unwrap());
+    MultibodyModel::new(&vehicle(payload), options)
 }
 
 pub fn equations(payload: Option<&Payload>) -> EquationModel {

@@ -1,0 +1,133 @@
+//! The field error and the checks that produce it.
+
+use std::fmt;
+use std::path::Path;
+
+/// A value that cannot be used: the file (or label) it came from, the
+/// dotted path of the field, and what is wrong, on one line.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{origin}: {field}: {problem}")]
+pub struct FieldError {
+    /// The file as it was resolved, or a label (`controller`, `multibody`).
+    pub origin: String,
+    /// Dotted path of the field, e.g. `rotor[2].motor.mass`; `.` for the
+    /// document itself.
+    pub field: String,
+    /// What is wrong.
+    pub problem: String,
+}
+
+impl FieldError {
+    /// The same error, as found in `origin` under the field path `prefix`
+    /// (empty for none): how a loader reports a check made by a settings
+    /// type on the values it read.
+    pub fn in_file(self, origin: &Path, prefix: &str) -> Self {
+        let field = if prefix.is_empty() { self.field } else { format!("{prefix}.{}", self.field) };
+        Self { origin: origin.display().to_string(), field, problem: self.problem }
+    }
+}
+
+/// The checks of one source of values: every failure names the source and
+/// the field.
+#[derive(Debug, Clone, Copy)]
+pub struct Fields<'a> {
+    origin: Origin<'a>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Origin<'a> {
+    Label(&'a str),
+    File(&'a Path),
+}
+
+impl fmt::Display for Origin<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Origin::Label(l) => f.write_str(l),
+            Origin::File(p) => write!(f, "{}", p.display()),
+        }
+    }
+}
+
+impl<'a> Fields<'a> {
+    /// Checks of values labelled `origin` (a file name or a settings label).
+    pub const fn new(origin: &'a str) -> Self {
+        Self { origin: Origin::Label(origin) }
+    }
+
+    /// Checks of values read from the file `path`.
+    pub const fn file(path: &'a Path) -> Self {
+        Self { origin: Origin::File(path) }
+    }
+
+    /// An error at `field`.
+    pub fn invalid(&self, field: &str, problem: impl Into<String>) -> FieldError {
+        FieldError { origin: self.origin.to_string(), field: field.to_owned(), problem: problem.into() }
+    }
+
+    /// `x`, if finite.
+    pub fn finite(&self, field: &str, x: f64) -> Result<f64, FieldError> {
+        if x.is_finite() { Ok(x) } else { Err(self.invalid(field, format!("must be finite, got {x}"))) }
+    }
+
+    /// `x`, if finite and positive.
+    pub fn positive(&self, field: &str, x: f64) -> Result<f64, FieldError> {
+        self.finite(field, x)?;
+        if x > 0.0 { Ok(x) } else { Err(self.invalid(field, format!("must be positive, got {x}"))) }
+    }
+
+    /// `x`, if finite and not negative.
+    pub fn non_negative(&self, field: &str, x: f64) -> Result<f64, FieldError> {
+        self.finite(field, x)?;
+        if x >= 0.0 { Ok(x) } else { Err(self.invalid(field, format!("must not be negative, got {x}"))) }
+    }
+
+    /// `x`, if every component is finite (the error names `field[i]`).
+    pub fn finite3(&self, field: &str, x: &[f64; 3]) -> Result<[f64; 3], FieldError> {
+        for (i, &xi) in x.iter().enumerate() {
+            self.finite(&format!("{field}[{i}]"), xi)?;
+        }
+        Ok(*x)
+    }
+
+    /// `text`, if it is not blank.
+    pub fn not_blank<'t>(&self, field: &str, text: &'t str) -> Result<&'t str, FieldError> {
+        if text.trim().is_empty() { Err(self.invalid(field, "must not be empty")) } else { Ok(text) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_check_names_origin_and_field() {
+        let f = Fields::file(Path::new("dir/v.toml"));
+        assert_eq!(
+            f.finite("a", f64::NAN).unwrap_err().to_string(),
+            "dir/v.toml: a: must be finite, got NaN"
+        );
+        assert_eq!(f.positive("b", 0.0).unwrap_err().to_string(), "dir/v.toml: b: must be positive, got 0");
+        assert_eq!(
+            f.non_negative("c", -2.0).unwrap_err().to_string(),
+            "dir/v.toml: c: must not be negative, got -2"
+        );
+        let e = f.finite3("p", &[0.0, f64::INFINITY, 0.0]).unwrap_err();
+        assert_eq!(e.field, "p[1]");
+        assert_eq!(f.not_blank("name", " ").unwrap_err().problem, "must not be empty");
+        assert_eq!(f.non_negative("c", 0.0), Ok(0.0));
+    }
+
+    #[test]
+    fn a_settings_error_is_relabelled_to_the_file_and_its_table() {
+        let e = Fields::new("controller").positive("ts", -1.0).unwrap_err();
+        assert_eq!(e.to_string(), "controller: ts: must be positive, got -1");
+        let e = e.in_file(Path::new("s.toml"), "");
+        assert_eq!(e.to_string(), "s.toml: ts: must be positive, got -1");
+        let e = Fields::new("multibody").positive("engine_dt", 0.0).unwrap_err();
+        assert_eq!(
+            e.in_file(Path::new("s.toml"), "integration.welded").field,
+            "integration.welded.engine_dt"
+        );
+    }
+}

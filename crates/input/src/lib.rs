@@ -1,0 +1,25 @@
+//! Reading quadcog's input files, and the one way every value is
+//! validated.
+//!
+//! Every file format (vehicles, scenarios) is parsed with
+//! [`from_toml_str`], which reports the dotted path of the offending field,
+//! and validated with [`Fields`], whose checks all return the one
+//! [`FieldError`]: where (`origin`, a file or a label such as
+//! `controller`), which field, and what is wrong, on one line. Settings
+//! built from numbers rather than files (controller, engine options) use
+//! the same checks with a label as the origin; a loader that sets them
+//! from a file relabels the error with [`FieldError::in_file`].
+//!
+//! ```
+//! use quadcog_input::Fields;
+//! let fields = Fields::new("scenario.toml");
+//! assert_eq!(fields.positive("duration", 20.0), Ok(20.0));
+//! let err = fields.positive("duration", -1.0).unwrap_err();
+//! assert_eq!(err.to_string(), "scenario.toml: duration: must be positive, got -1");
+//! ```
+
+mod field;
+mod toml_input;
+
+pub use field::{FieldError, Fields};
+pub use toml_input::from_toml_str;
