@@ -123,3 +123,23 @@ fn divergence_names_the_time_and_the_channel() {
     let message = err.to_string();
     assert!(message.contains("at t = ") && message.contains("limits.max_tilt"), "{message}");
 }
+
+/// Parsing a scenario does no I/O: a file naming a vehicle that does not
+/// exist parses, says where it will look, and fails only when resolved,
+/// naming the vehicle file; `with_vehicle` completes it without I/O.
+#[test]
+fn scenario_parsing_is_pure_and_the_vehicle_is_a_separate_step() {
+    use quadcog_harness::scenario::ParsedScenario;
+    let text = edited("../vehicles/paper.toml", "../vehicles/nothere.toml");
+    let origin = fixtures_dir().join("scenarios").join("edited.toml");
+    let parsed = ParsedScenario::parse(&text, &origin).unwrap();
+    assert!(parsed.vehicle_path().ends_with("vehicles/nothere.toml"), "{}", parsed.vehicle_path().display());
+    let err = parsed.clone().resolve().unwrap_err().to_string();
+    assert!(err.contains("nothere.toml") && err.contains("cannot read"), "{err}");
+    let scenario = parsed.with_vehicle(&quadcog_vehicle::Vehicle::paper()).unwrap();
+    assert_eq!(scenario.payload().map(|p| p.mass()), Some(0.2));
+    assert_eq!(
+        scenario.vehicle().nominal_mass_properties().mass,
+        quadcog_vehicle::Vehicle::paper().mass_properties().mass
+    );
+}
