@@ -1,9 +1,7 @@
 //! The PID channels, the tilt-compensated altitude law and the mixer.
 
-use std::f64::consts::PI;
-
 use quadcog_input::{FieldError, Fields};
-use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, STANDARD_GRAVITY};
+use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, STANDARD_GRAVITY, wrap_angle};
 use quadcog_vehicle::{Actuator, Vehicle};
 
 use crate::reference::Reference;
@@ -230,13 +228,6 @@ struct MixerScale {
     inv_a: f64,
 }
 
-/// Wraps an angle to (-pi, pi].
-#[inline]
-fn wrap_angle(a: f64) -> f64 {
-    let w = a - 2.0 * PI * ((a + PI) / (2.0 * PI)).floor();
-    if w <= -PI { w + 2.0 * PI } else { w }
-}
-
 impl Controller {
     /// The controller of `config`, with zero integrators.
     pub fn new(config: ControllerConfig) -> Self {
@@ -338,13 +329,6 @@ mod tests {
             prop_assert!((l * (f[2] - f[0]) - ty).abs() < 1e-12);
             prop_assert!((m[1] + m[3] - m[0] - m[2] - tz).abs() < 1e-12);
         }
-
-        #[test]
-        fn wrap_angle_lands_in_half_open_interval(a in -100.0f64..100.0) {
-            let w = wrap_angle(a);
-            prop_assert!(w > -PI && w <= PI);
-            prop_assert!(((a - w) / (2.0 * PI)).round() * 2.0 * PI - (a - w) < 1e-9);
-        }
     }
 
     #[test]
@@ -358,13 +342,6 @@ mod tests {
         assert_eq!(out.volts, [0.0; 4]);
         let out = c.mix(&Demand { thrust: f64::NAN, ..Demand::default() });
         assert_eq!(out.volts, [0.0; 4]);
-    }
-
-    #[test]
-    fn pi_wraps_to_plus_pi() {
-        assert_eq!(wrap_angle(PI), PI);
-        assert_eq!(wrap_angle(-PI), PI);
-        assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-15);
     }
 
     #[test]

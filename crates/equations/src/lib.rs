@@ -32,8 +32,8 @@
 //!
 //! Loads, expressed in {B} and taken about O:
 //! - gravity acts at C: `f_g = R_GB^T [0, 0, -m g]`, moment `r_G x f_g`;
-//! - thrust `F_i` acts along +z of {B} at the propeller joint `P_i`:
-//!   force `[0, 0, F_i]`, moment `p_OP_i x [0, 0, F_i]`;
+//! - thrust `F_i` acts along +z of {B} at the propeller joint `J_i`:
+//!   force `[0, 0, F_i]`, moment `p_OJ_i x [0, 0, F_i]`;
 //! - the reaction torque `M_i` acts about +z of {B} with the rotor's sign.
 //!
 //! Kinematics: `p_GO' = R_GB v` and `q_GB' = q_GB (0, w) / 2` (unit quaternion,

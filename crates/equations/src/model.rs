@@ -161,7 +161,7 @@ impl PrincipalAxes {
 #[derive(Debug, Clone)]
 pub struct EquationModel {
     mass: MassProperties,
-    /// Propeller joints `P_i` from O, in {B}.
+    /// Propeller joints `J_i` from O, in {B}.
     p_OJ_B: [Vector3<f64>; MOTOR_COUNT],
     reaction_sign: [f64; MOTOR_COUNT],
     options: EquationOptions,

@@ -1,8 +1,7 @@
 //! Channel-wise comparison of trajectories, the cross-check tolerances, and
 //! the convergence study of an engine model against the equation model.
 
-use std::f64::consts::PI;
-
+use quadcog_plant::wrap_angle;
 use std::num::NonZeroU32;
 
 use quadcog_multibody::Assembly;
@@ -24,7 +23,7 @@ pub struct ChannelDiff {
 
 fn difference(channel: Channel, a: &Sample, b: &Sample) -> f64 {
     let d = a.get(channel) - b.get(channel);
-    if channel == Channel::Psi { d - 2.0 * PI * (d / (2.0 * PI)).round() } else { d }
+    if channel == Channel::Psi { wrap_angle(d) } else { d }
 }
 
 /// Per-channel differences `other - reference`. Both must have the same

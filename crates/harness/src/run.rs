@@ -10,7 +10,7 @@ use quadcog_controller::{ControlOutput, Controller, Measurement, Reference};
 use quadcog_plant::{BodyState, EulerAngles, Plant};
 
 use crate::scenario::Scenario;
-use crate::trajectory::{Sample, Trajectory};
+use crate::trajectory::{Channel, Sample, Trajectory};
 
 /// A run that had to stop.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -36,20 +36,22 @@ pub enum RunError {
 /// Checks one state against the scenario's limits; `e` are its Euler angles
 /// (computed once per tick, for the controller).
 fn check(state: &BodyState, e: &EulerAngles, scenario: &Scenario) -> Result<(), (&'static str, f64, String)> {
+    // The state's scalars, named as the trajectory's channels (the
+    // quaternion, which is no channel, by its components).
     let values = [
-        ("x", state.p_GO_G.x),
-        ("y", state.p_GO_G.y),
-        ("z", state.p_GO_G.z),
+        (Channel::X.name(), state.p_GO_G.x),
+        (Channel::Y.name(), state.p_GO_G.y),
+        (Channel::Z.name(), state.p_GO_G.z),
         ("q_GB.w", state.q_GB.w),
         ("q_GB.i", state.q_GB.i),
         ("q_GB.j", state.q_GB.j),
         ("q_GB.k", state.q_GB.k),
-        ("u", state.v_GO_B.x),
-        ("v", state.v_GO_B.y),
-        ("w", state.v_GO_B.z),
-        ("p", state.w_GB_B.x),
-        ("q", state.w_GB_B.y),
-        ("r", state.w_GB_B.z),
+        (Channel::U.name(), state.v_GO_B.x),
+        (Channel::V.name(), state.v_GO_B.y),
+        (Channel::W.name(), state.v_GO_B.z),
+        (Channel::P.name(), state.w_GB_B.x),
+        (Channel::Q.name(), state.w_GB_B.y),
+        (Channel::R.name(), state.w_GB_B.z),
     ];
     // The sum of finite values is finite unless it overflows: one test a
     // tick, and the search for the culprit only when it fails.
@@ -59,7 +61,7 @@ fn check(state: &BodyState, e: &EulerAngles, scenario: &Scenario) -> Result<(), 
         return Err((name, *x, "is not finite".to_owned()));
     }
     let l = &scenario.limits();
-    for (name, x) in [("phi", e.phi), ("theta", e.theta)] {
+    for (name, x) in [(Channel::Phi.name(), e.phi), (Channel::Theta.name(), e.theta)] {
         if x.abs() > l.max_tilt {
             return Err((name, x, format!("rad exceeds limits.max_tilt = {} rad", l.max_tilt)));
         }

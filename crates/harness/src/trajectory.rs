@@ -60,7 +60,7 @@ impl Channel {
     pub const ANGLES: [Channel; 3] = [Channel::Phi, Channel::Theta, Channel::Psi];
 
     /// CSV column name.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Channel::X => "x",
             Channel::Y => "y",
@@ -205,9 +205,17 @@ pub struct Trajectory {
     pub samples: Vec<Sample>,
 }
 
-/// The CSV header of REFERENCE.md section 6.
-pub const CSV_HEADER: [&str; 17] =
-    ["t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "F1", "F2", "F3", "F4"];
+/// The CSV header of REFERENCE.md section 6: `t`, then every channel's
+/// name in [`Channel::ALL`] order.
+pub const CSV_HEADER: [&str; 17] = {
+    let mut header = ["t"; 17];
+    let mut i = 0;
+    while i < Channel::ALL.len() {
+        header[i + 1] = Channel::ALL[i].name();
+        i += 1;
+    }
+    header
+};
 
 /// A trajectory CSV that cannot be read.
 #[derive(Debug, thiserror::Error)]

@@ -31,7 +31,7 @@
 //!
 //! Each engine step clears every body's force *and* torque, then applies
 //! each thrust `F_i` along the current body +z at the world position of the
-//! propeller joint `P_i` (on the propeller body in the welded assembly), as a
+//! propeller joint `J_i` (on the propeller body in the welded assembly), as a
 //! force plus its moment about that body's centre of mass computed from the
 //! current pose, and the reaction torque about body +z. Forces are frozen in
 //! world axes over the engine step (rapier's integrator), one source of the

@@ -220,12 +220,12 @@ impl MultibodyModel {
             if local.mass() == 0.0 {
                 continue;
             }
-            let R_GL = rot_to_na(rb.position().rotation);
-            let R_BL = (R_BG * R_GL).to_rotation_matrix().into_inner();
-            let p_GL_G = vec_to_na(rb.position().translation);
-            let p_OLc_B = R_BG * (p_GL_G + R_GL * vec_to_na(local.local_com) - s.p_GO_G);
-            let I_L: Matrix3<f64> = mat_to_na(&local.reconstruct_inertia_matrix());
-            acc.add(local.mass(), &p_OLc_B, &(R_BL * I_L * R_BL.transpose()));
+            let R_GK = rot_to_na(rb.position().rotation);
+            let R_BK = (R_BG * R_GK).to_rotation_matrix().into_inner();
+            let p_GK_G = vec_to_na(rb.position().translation);
+            let p_OKcm_B = R_BG * (p_GK_G + R_GK * vec_to_na(local.local_com) - s.p_GO_G);
+            let I_Kcm_K: Matrix3<f64> = mat_to_na(&local.reconstruct_inertia_matrix());
+            acc.add(local.mass(), &p_OKcm_B, &(R_BK * I_Kcm_K * R_BK.transpose()));
         }
         acc.finish()
     }
@@ -351,24 +351,24 @@ fn build_welded(world: &mut PhysicsWorld, vehicle: &Vehicle, p_OR_B: &Vector3<f6
     let parts = vehicle.parts();
     let centre_part =
         parts.iter().find(|p| p.role == PartRole::Structure).expect("a vehicle has a structural part");
-    let centre = body_of(world, part_colliders(centre_part, &centre_part.p_OP_B), &centre_part.p_OP_B);
-    weld(world, root, p_OR_B, centre, &centre_part.p_OP_B);
+    let centre = body_of(world, part_colliders(centre_part, &centre_part.p_OAcm_B), &centre_part.p_OAcm_B);
+    weld(world, root, p_OR_B, centre, &centre_part.p_OAcm_B);
     let mut motors = [None; MOTOR_COUNT];
     let mut propellers = [None; MOTOR_COUNT];
     // The payload is welded last, after the propellers.
     let (payload, others): (Vec<&Part>, Vec<&Part>) =
         parts.iter().filter(|p| !std::ptr::eq(*p, centre_part)).partition(|p| p.role == PartRole::Payload);
     for part in others {
-        let h = body_of(world, part_colliders(part, &part.p_OP_B), &part.p_OP_B);
+        let h = body_of(world, part_colliders(part, &part.p_OAcm_B), &part.p_OAcm_B);
         match part.role {
             PartRole::Structure | PartRole::Payload => {
-                weld(world, centre, &centre_part.p_OP_B, h, &part.p_OP_B)
+                weld(world, centre, &centre_part.p_OAcm_B, h, &part.p_OAcm_B)
             }
             PartRole::Motor(n) => {
-                weld(world, centre, &centre_part.p_OP_B, h, &part.p_OP_B);
-                motors[n - 1] = Some((h, part.p_OP_B));
+                weld(world, centre, &centre_part.p_OAcm_B, h, &part.p_OAcm_B);
+                motors[n - 1] = Some((h, part.p_OAcm_B));
             }
-            PartRole::Propeller(n) => propellers[n - 1] = Some((h, part.p_OP_B)),
+            PartRole::Propeller(n) => propellers[n - 1] = Some((h, part.p_OAcm_B)),
         }
     }
     // Each propeller sits on its motor.
@@ -377,8 +377,8 @@ fn build_welded(world: &mut PhysicsWorld, vehicle: &Vehicle, p_OR_B: &Vector3<f6
         weld(world, m, &p_m, p, &p_p);
     }
     for part in payload {
-        let h = body_of(world, part_colliders(part, &part.p_OP_B), &part.p_OP_B);
-        weld(world, centre, &centre_part.p_OP_B, h, &part.p_OP_B);
+        let h = body_of(world, part_colliders(part, &part.p_OAcm_B), &part.p_OAcm_B);
+        weld(world, centre, &centre_part.p_OAcm_B, h, &part.p_OAcm_B);
     }
     let link = *world.multibody_joints.rigid_body_link(root).expect("root is in the multibody");
     let mb = world.multibody_joints.get_multibody_mut(link.multibody).expect("multibody exists");

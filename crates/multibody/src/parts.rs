@@ -40,17 +40,17 @@ fn unit(axis: usize) -> Vector3<f64> {
 /// Colliders for `part`, posed relative to a body whose frame is {B}
 /// translated by `-p_OF_B` (the body origin F sits at `p_OF_B` in {B}).
 pub(crate) fn part_colliders(part: &Part, p_OF_B: &Vector3<f64>) -> Vec<ColliderBuilder> {
-    let p_FP_B = part.p_OP_B - p_OF_B;
+    let p_FAcm_B = part.p_OAcm_B - p_OF_B;
     let at = |builder: ColliderBuilder, offset: Vector3<f64>, rotation: Rotation| {
-        builder.position(Pose::from_parts(vec_to_glam(&(p_FP_B + offset)), rotation))
+        builder.position(Pose::from_parts(vec_to_glam(&(p_FAcm_B + offset)), rotation))
     };
     let explicit = |builder: ColliderBuilder, rotation: Rotation| {
-        // Parts are axis-aligned with {B}, so I_P_B is diagonal and its
-        // principal frame, seen from the collider's axes, is R_BL^-1. Giving
+        // Parts are axis-aligned with {B}, so I_Acm_B is diagonal and its
+        // principal frame, seen from the collider's axes, is R_BK^-1. Giving
         // rapier the principal values and frame directly avoids its 3x3
         // eigen-solver, which loses ~1e-9 relative on the paper centre's
         // repeated eigenvalue (Ixx = Iyy).
-        let principal = Vector::new(part.I_P_B[(0, 0)], part.I_P_B[(1, 1)], part.I_P_B[(2, 2)]);
+        let principal = Vector::new(part.I_Acm_B[(0, 0)], part.I_Acm_B[(1, 1)], part.I_Acm_B[(2, 2)]);
         at(builder, Vector3::zeros(), rotation).mass_properties(MassProperties::with_principal_inertia_frame(
             Vector::ZERO,
             part.mass,
@@ -133,7 +133,7 @@ mod tests {
         assert_eq!(vehicle.parts().len(), Vehicle::paper().parts().len() + 1, "the payload is a part");
         for part in vehicle.parts() {
             let mut acc = quadcog_vehicle::mass::MassAccumulator::default();
-            for c in part_colliders(part, &part.p_OP_B) {
+            for c in part_colliders(part, &part.p_OAcm_B) {
                 let c = c.build();
                 let mp = c.mass_properties();
                 let pose = c.position();
@@ -142,14 +142,14 @@ mod tests {
                 acc.add(mp.mass(), &com, &(R * mat_to_na(&mp.reconstruct_inertia_matrix()) * R.transpose()));
             }
             let m = acc.finish();
-            let scale = part.I_P_B.amax().max(1e-30);
+            let scale = part.I_Acm_B.amax().max(1e-30);
             // A handful of products of order-one numbers: a few ulps.
             assert!(
-                (m.I_O_B - part.I_P_B).amax() <= 1e-14 * scale,
+                (m.I_O_B - part.I_Acm_B).amax() <= 1e-14 * scale,
                 "{}: {} vs {}",
                 part.name,
                 m.I_O_B,
-                part.I_P_B
+                part.I_Acm_B
             );
             assert!((m.mass - part.mass).abs() <= 1e-15 * part.mass, "{}", part.name);
             assert!(m.p_OC_B.amax() <= 1e-15, "{}: centre {}", part.name, m.p_OC_B);

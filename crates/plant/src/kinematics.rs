@@ -4,7 +4,17 @@
 //! `R_GB = Rz(psi) Ry(theta) Rx(phi)`; the Euler rates follow from the body
 //! rates by `[phi', theta', psi'] = Q(phi, theta) [p, q, r]`.
 
+use std::f64::consts::PI;
+
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+
+/// Wraps an angle to (-pi, pi]: the yaw error of the controller and the yaw
+/// difference of two trajectories.
+#[inline]
+pub fn wrap_angle(a: f64) -> f64 {
+    let w = a - 2.0 * PI * ((a + PI) / (2.0 * PI)).floor();
+    if w <= -PI { w + 2.0 * PI } else { w }
+}
 
 /// Z-Y-X Euler angles of {B} in {G}, rad.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -78,6 +88,29 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use proptest::prelude::*;
+
+    /// Rounding of `a - 2 pi k` for |a| <= 100: a few ulps of 100.
+    const WRAP_RESIDUAL: f64 = 1e-12;
+
+    proptest! {
+        /// The wrapped angle lies in (-pi, pi] and differs from the input by
+        /// a whole number of turns (the residual's absolute value: a wrong
+        /// implementation can err in either direction).
+        #[test]
+        fn wrap_angle_lands_in_half_open_interval(a in -100.0f64..100.0) {
+            let w = wrap_angle(a);
+            prop_assert!(w > -PI && w <= PI);
+            let turns = (a - w) / (2.0 * PI);
+            prop_assert!((turns.round() - turns).abs() * 2.0 * PI < WRAP_RESIDUAL, "{a} -> {w}");
+        }
+    }
+
+    #[test]
+    fn pi_wraps_to_plus_pi() {
+        assert_eq!(wrap_angle(PI), PI);
+        assert_eq!(wrap_angle(-PI), PI);
+        assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < WRAP_RESIDUAL);
+    }
 
     proptest! {
         /// The explicit Z-Y-X composition agrees with nalgebra's roll-pitch-yaw

@@ -21,7 +21,7 @@ mod kinematics;
 mod loads;
 mod state;
 
-pub use kinematics::{EulerAngles, EulerRates, euler_rates_from_body_rates, rotation_from_euler};
+pub use kinematics::{EulerAngles, EulerRates, euler_rates_from_body_rates, rotation_from_euler, wrap_angle};
 pub use loads::{MOTOR_COUNT, MotorLoads};
 pub use state::{Attitude, BodyState};
 

@@ -8,8 +8,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
+use image::ColorType;
+use image::ImageEncoder;
+use image::codecs::png::PngEncoder;
 use quadcog_harness::output::{OutputError, write_file};
-use quadcog_harness::{Channel, Trajectory};
+use quadcog_harness::{Channel, ModelKind, Trajectory};
 
 const WIDTH: u32 = 1200;
 const PANEL_HEIGHT: u32 = 300;
@@ -41,13 +44,14 @@ pub struct Panel {
     pub lines: Vec<Line>,
 }
 
-/// Colour of each model's line.
+/// Colour of each model's line (by its name; anything else, such as a
+/// mutant, in purple).
 pub fn model_color(model: &str) -> RGBColor {
-    match model {
-        "equations" => RGBColor(31, 119, 180),
-        "compound" => RGBColor(255, 127, 14),
-        "welded" => RGBColor(44, 160, 44),
-        _ => RGBColor(148, 103, 189),
+    match model.parse::<ModelKind>() {
+        Ok(ModelKind::Equations) => RGBColor(31, 119, 180),
+        Ok(ModelKind::Compound) => RGBColor(255, 127, 14),
+        Ok(ModelKind::Welded) => RGBColor(44, 160, 44),
+        Err(_) => RGBColor(148, 103, 189),
     }
 }
 
@@ -157,19 +161,17 @@ fn write_svg_and_png(
         draw_svg(&root).map_err(|e| plot_error(&svg_path, e))?;
     }
     write_file(&svg_path, |w| w.write_all(svg.as_bytes()))?;
-    // The bitmap backend encodes by file extension: draw into a hidden
-    // temporary `.png` beside the target and rename it into place.
+    // The bitmap is drawn into memory and encoded as PNG straight into the
+    // atomic writer (the encoder plotters itself uses for files).
     let png_path = dir.join(format!("{stem}.png"));
-    std::fs::create_dir_all(dir).map_err(|source| OutputError { path: dir.to_owned(), source })?;
-    let tmp = dir.join(format!(".{stem}.tmp-{}.png", std::process::id()));
-    let drawn = {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        draw_png(&root)
-    };
-    if let Err(e) = drawn.and_then(|()| std::fs::rename(&tmp, &png_path).map_err(|e| e.to_string())) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(plot_error(&png_path, e));
+    let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw_png(&root).map_err(|e| plot_error(&png_path, e))?;
     }
+    write_file(&png_path, |w| {
+        PngEncoder::new(w).write_image(&rgb, size.0, size.1, ColorType::Rgb8).map_err(std::io::Error::other)
+    })?;
     Ok(vec![png_path, svg_path])
 }
 

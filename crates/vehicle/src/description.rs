@@ -109,7 +109,7 @@ pub enum ShapeSpec {
 pub struct RotorSpec {
     /// Motor number, 1..=4 (front, right, rear, left).
     pub index: u32,
-    /// Position of the propeller joint `P_i` in {B}, m: thrust and reaction
+    /// Position of the propeller joint `J_i` in {B}, m: thrust and reaction
     /// torque act here.
     pub joint: [f64; 3],
     /// Sign of the reaction torque about +z of {B}: -1 or +1.

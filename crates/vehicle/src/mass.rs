@@ -1,9 +1,9 @@
 //! Mass properties of shapes and of the composite vehicle about the body
 //! origin O.
 //!
-//! Each part's inertia about its own centre `P` comes from its shape (or an
-//! explicit value) and is moved to O by the parallel-axis theorem
-//! `I_O = I_P + m (|p|^2 E - p p^T)` with `p = p_OP_B`. Summing over the parts
+//! Each part A's inertia about its own centre of mass `Acm` comes from its
+//! shape (or an explicit value) and is moved to O by the parallel-axis
+//! theorem `I_O = I_Acm + m (|p|^2 E - p p^T)` with `p = p_OAcm_B`. Summing over the parts
 //! gives the mass, the first moment and the full inertia tensor about O, from
 //! which the CoG `p_OC_B` and the inertia about the CoG follow.
 
@@ -45,12 +45,12 @@ impl Default for MassAccumulator {
 }
 
 impl MassAccumulator {
-    /// Adds a body of mass `mass` whose centre of mass is at `p_OP_B` and whose
-    /// inertia about that centre is `I_P_B`.
-    pub fn add(&mut self, mass: f64, p_OP_B: &Vector3<f64>, I_P_B: &Matrix3<f64>) {
+    /// Adds a body of mass `mass` whose centre of mass is at `p_OAcm_B` and whose
+    /// inertia about that centre is `I_Acm_B`.
+    pub fn add(&mut self, mass: f64, p_OAcm_B: &Vector3<f64>, I_Acm_B: &Matrix3<f64>) {
         self.mass += mass;
-        self.first_moment_B += p_OP_B * mass;
-        self.I_O_B += I_P_B + point_inertia(p_OP_B) * mass;
+        self.first_moment_B += p_OAcm_B * mass;
+        self.I_O_B += I_Acm_B + point_inertia(p_OAcm_B) * mass;
     }
 
     /// The composite mass properties. The mass must be positive.

@@ -36,14 +36,14 @@ pub struct Part {
     pub role: PartRole,
     /// Mass, kg (positive).
     pub mass: f64,
-    /// Centre of mass P of the part, from O, in {B}, m.
-    pub p_OP_B: Vector3<f64>,
+    /// Centre of mass `Acm` of the part A, from O, in {B}, m.
+    pub p_OAcm_B: Vector3<f64>,
     /// Geometry (axis-aligned with {B}).
     pub shape: ShapeSpec,
-    /// Inertia about the part's centre P, in {B}, kg m^2 (diagonal: parts are
+    /// Inertia about the part's centre of mass `Acm`, in {B}, kg m^2 (diagonal: parts are
     /// axis-aligned).
-    pub I_P_B: Matrix3<f64>,
-    /// Whether `I_P_B` came from an explicit value instead of the shape.
+    pub I_Acm_B: Matrix3<f64>,
+    /// Whether `I_Acm_B` came from an explicit value instead of the shape.
     pub explicit_inertia: bool,
 }
 
@@ -52,7 +52,7 @@ pub struct Part {
 pub struct Rotor {
     /// Motor number 1..=4.
     pub index: usize,
-    /// Propeller joint `P_i` from O, in {B}, m.
+    /// Propeller joint `J_i` from O, in {B}, m.
     pub p_OJ_B: Vector3<f64>,
     /// Sign of the reaction torque about +z of {B} (-1 or +1).
     pub reaction_sign: f64,
@@ -118,9 +118,9 @@ impl Payload {
             name: PAYLOAD_PART_NAME.to_owned(),
             role: PartRole::Payload,
             mass: self.mass,
-            p_OP_B: self.p_OL_B,
+            p_OAcm_B: self.p_OL_B,
             shape: ShapeSpec::Point,
-            I_P_B: Matrix3::zeros(),
+            I_Acm_B: Matrix3::zeros(),
             explicit_inertia: false,
         }
     }
@@ -274,7 +274,7 @@ impl Vehicle {
         self.parts
             .iter()
             .find(|p| p.role == PartRole::Payload)
-            .map(|p| Payload { mass: p.mass, p_OL_B: p.p_OP_B })
+            .map(|p| Payload { mass: p.mass, p_OL_B: p.p_OAcm_B })
     }
     /// The rotors, indexed by motor number minus one.
     pub fn rotors(&self) -> &[Rotor; ROTOR_COUNT] {
@@ -306,7 +306,7 @@ impl Vehicle {
     fn composite<'p>(parts: impl Iterator<Item = &'p Part>) -> MassProperties {
         let mut acc = MassAccumulator::default();
         for part in parts {
-            acc.add(part.mass, &part.p_OP_B, &part.I_P_B);
+            acc.add(part.mass, &part.p_OAcm_B, &part.I_Acm_B);
         }
         acc.finish()
     }
@@ -355,7 +355,7 @@ impl Validator<'_> {
     fn part(&self, field: &str, spec: &PartSpec, role: PartRole) -> Result<Part, FieldError> {
         self.0.not_blank(&format!("{field}.name"), &spec.name)?;
         let mass = self.0.positive(&format!("{field}.mass"), spec.mass)?;
-        let p_OP_B = self.finite3(&format!("{field}.position"), &spec.position)?;
+        let p_OAcm_B = self.finite3(&format!("{field}.position"), &spec.position)?;
         self.shape(&format!("{field}.shape"), &spec.shape)?;
         let principal = match spec.inertia {
             Some(inertia) => {
@@ -398,9 +398,9 @@ impl Validator<'_> {
             name: spec.name.clone(),
             role,
             mass,
-            p_OP_B,
+            p_OAcm_B,
             shape: spec.shape.clone(),
-            I_P_B: Matrix3::from_diagonal(&Vector3::from(principal)),
+            I_Acm_B: Matrix3::from_diagonal(&Vector3::from(principal)),
             explicit_inertia: spec.inertia.is_some(),
         })
     }

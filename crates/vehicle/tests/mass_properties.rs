@@ -114,7 +114,7 @@ fn payload_is_the_last_part_and_nominal_mass_properties_leave_it_out() {
         (last.name.as_str(), last.role, &last.shape),
         (PAYLOAD_PART_NAME, PartRole::Payload, &ShapeSpec::Point)
     );
-    assert_eq!(last.I_P_B, Matrix3::zeros());
+    assert_eq!(last.I_Acm_B, Matrix3::zeros());
     assert_eq!(loaded.payload(), Some(second));
     assert_eq!(loaded.nominal_mass_properties(), bare.mass_properties());
     assert_eq!(loaded.without_payload(), bare);
