@@ -122,6 +122,12 @@ fn runs_are_deterministic_to_the_bit() {
     }
 }
 
+/// REFERENCE.md section 6: the 0.2 kg paper scenario drifts "about 74 m"
+/// by t = 20 s; "about" read as the nearest metre.
+const REFERENCE_DRIFT_M: f64 = 74.0;
+/// See [`REFERENCE_DRIFT_M`].
+const REFERENCE_DRIFT_ROUNDING_M: f64 = 1.0;
+
 #[test]
 fn trajectory_csv_follows_reference_section_6() {
     let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
@@ -138,5 +144,9 @@ fn trajectory_csv_follows_reference_section_6() {
     let back = Trajectory::read_csv(text.as_bytes(), "memory", "equations", scenario.name()).unwrap();
     assert!(back.samples == t.samples, "CSV did not round-trip");
     // The drift REFERENCE.md section 6 describes: about 74 m.
-    assert!((t.max_excursion() - 74.0).abs() < 1.0, "excursion {}", t.max_excursion());
+    assert!(
+        (t.max_excursion() - REFERENCE_DRIFT_M).abs() < REFERENCE_DRIFT_ROUNDING_M,
+        "excursion {}",
+        t.max_excursion()
+    );
 }

@@ -310,6 +310,10 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// Sums and differences of four thrusts of order 10 N (and torques of
+    /// order 0.1 N m): a few ulps, N or N m.
+    const MIXER_ROUNDING: f64 = 1e-12;
+
     fn controller() -> Controller {
         Controller::new(ControllerConfig::paper(&Vehicle::paper()))
     }
@@ -324,10 +328,10 @@ mod tests {
             prop_assert!(!out.saturated);
             let (f, m) = (out.loads.thrust, out.loads.reaction);
             let l = 0.285;
-            prop_assert!((f.iter().sum::<f64>() - t).abs() < 1e-12);
-            prop_assert!((l * (f[3] - f[1]) - tx).abs() < 1e-12);
-            prop_assert!((l * (f[2] - f[0]) - ty).abs() < 1e-12);
-            prop_assert!((m[1] + m[3] - m[0] - m[2] - tz).abs() < 1e-12);
+            prop_assert!((f.iter().sum::<f64>() - t).abs() < MIXER_ROUNDING);
+            prop_assert!((l * (f[3] - f[1]) - tx).abs() < MIXER_ROUNDING);
+            prop_assert!((l * (f[2] - f[0]) - ty).abs() < MIXER_ROUNDING);
+            prop_assert!((m[1] + m[3] - m[0] - m[2] - tz).abs() < MIXER_ROUNDING);
         }
     }
 
@@ -351,7 +355,7 @@ mod tests {
         let out = c.tick(&Reference { z: 1.0, ..Reference::default() }, &m);
         // e = 1: kp 3 + ki 0.45 * (1 * 0.001) - kd 0.6 * 0.5
         let expected = 1.61 * 9.81 + 3.0 + 0.45e-3 - 0.3;
-        assert!((out.demand.thrust - expected).abs() < 1e-12);
+        assert!((out.demand.thrust - expected).abs() < MIXER_ROUNDING);
     }
 
     #[test]

@@ -7,11 +7,10 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Vector3;
 use quadcog_controller::{Controller, ControllerConfig, Measurement, ReferenceSchedule};
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_plant::{MotorLoads, Plant};
-use quadcog_vehicle::{Payload, Vehicle};
+use quadcog_vehicle::Vehicle;
 
 fn bench(c: &mut Criterion) {
     // Fixed-work baseline, timed in the same run (docs/performance.md).
@@ -19,7 +18,7 @@ fn bench(c: &mut Criterion) {
     let v = nalgebra::Vector6::<f64>::from_fn(|i, _| i as f64 - 2.5);
     c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
     let vehicle = Vehicle::paper();
-    let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).expect("valid payload");
+    let payload = quadcog_testkit::lateral_payload();
     let model = EquationModel::new(&vehicle.with_payload(&payload), EquationOptions::default());
     let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
     let x = *model.rigid_state();

@@ -3,15 +3,14 @@
 //!
 //! `cargo run --release -p quadcog-equations --example paper`
 
-use nalgebra::Vector3;
 use quadcog_controller::{Controller, ControllerConfig, Measurement, ReferenceSchedule};
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_plant::Plant;
-use quadcog_vehicle::{Payload, Vehicle};
+use quadcog_vehicle::Vehicle;
 
 fn main() {
     let vehicle = Vehicle::paper();
-    let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).expect("valid payload");
+    let payload = quadcog_testkit::paper_payload(0.2);
     let mp = vehicle.with_payload(&payload).mass_properties();
     println!("vehicle {} with a 0.2 kg payload at (0.02, 0, -0.15) m", vehicle.name());
     println!("  mass        {:.6} kg", mp.mass);

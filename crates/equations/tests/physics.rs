@@ -15,7 +15,8 @@ use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_plant::{BodyState, MotorLoads, Plant};
-use quadcog_vehicle::{Payload, Vehicle};
+use quadcog_testkit::{loads, payload, state};
+use quadcog_vehicle::Vehicle;
 
 const DT: f64 = 1e-3;
 const G: f64 = 9.81;
@@ -27,6 +28,9 @@ const G: f64 = 9.81;
 /// factor covers the nonlinear coupling the linear estimate leaves out;
 /// measured errors over 300 random cases stayed below the estimate itself.
 const RK4_SAFETY: f64 = 4.0;
+/// An energy is quadratic in the velocities: its relative error is twice
+/// theirs, so its bound is this multiple of the momentum's.
+const QUADRATIC_IN_VELOCITY: f64 = 2.0;
 /// Relative rounding floor of quantities summed over 5000 steps.
 const ROUNDING_RELATIVE: f64 = 1e-12;
 /// The trim is exact to rounding (~1e-15 relative), but the open-loop
@@ -54,34 +58,6 @@ fn rk4_relative_error(w_max: f64, t: f64) -> f64 {
 
 fn vehicle() -> Vehicle {
     Vehicle::paper()
-}
-
-prop_compose! {
-    fn payload()(mass in 0.01f64..0.8, x in -0.2f64..0.2, y in -0.2f64..0.2, z in -0.25f64..0.1) -> Payload {
-        Payload::new(mass, Vector3::new(x, y, z)).unwrap()
-    }
-}
-
-prop_compose! {
-    fn state(max_w: f64)(
-        p in prop::array::uniform3(-5.0f64..5.0),
-        rpy in prop::array::uniform3(-1.2f64..1.2),
-        v in prop::array::uniform3(-3.0f64..3.0),
-        w in prop::array::uniform3(-max_w..max_w),
-    ) -> BodyState {
-        BodyState {
-            p_GO_G: Vector3::from(p),
-            q_GB: UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
-            v_GO_B: Vector3::from(v),
-            w_GB_B: Vector3::from(w),
-        }
-    }
-}
-
-prop_compose! {
-    fn loads()(thrust in prop::array::uniform4(0.0f64..8.88), volts in prop::array::uniform4(0.0f64..11.1)) -> MotorLoads {
-        MotorLoads { thrust, reaction: volts.map(|v| 0.016 * v) }
-    }
 }
 
 /// Kinetic energy of the rotation about the CoG, `w . I_C w / 2`: constant
@@ -130,9 +106,9 @@ proptest! {
         }
         let bound = RK4_SAFETY * rk4_relative_error(w_max, 5.0) + ROUNDING_RELATIVE;
         prop_assert!(worst_H < bound, "angular momentum drift {worst_H:e} > {bound:e}");
-        // The energy is quadratic in the velocities: twice their relative error.
-        prop_assert!(worst_E < 2.0 * bound, "energy drift {worst_E:e} > {:e}", 2.0 * bound);
-        prop_assert!(worst_K < 2.0 * bound, "rotational energy drift {worst_K:e} > {:e}", 2.0 * bound);
+        let energy_bound = QUADRATIC_IN_VELOCITY * bound;
+        prop_assert!(worst_E < energy_bound, "energy drift {worst_E:e} > {energy_bound:e}");
+        prop_assert!(worst_K < energy_bound, "rotational energy drift {worst_K:e} > {energy_bound:e}");
     }
 
     #[test]

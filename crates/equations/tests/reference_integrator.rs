@@ -8,7 +8,7 @@
 //! smooth only inside an interval, so the reference restarts at every tick).
 #![allow(non_snake_case)]
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::UnitQuaternion;
 use ode_solvers::{Dop853, SVector, System};
 use quadcog_controller::{Controller, ControllerConfig, Measurement, ReferenceSchedule};
 use quadcog_equations::{EquationModel, EquationOptions, RigidState};
@@ -92,18 +92,23 @@ fn max_rk4_error(payload: Payload) -> (f64, f64, f64) {
     (worst_rad, worst_m, x_max)
 }
 
+/// The paper scenario drifts tens of metres (REFERENCE.md section 6, 74 m
+/// by t = 20): the comparison covers large horizontal positions only if it
+/// drifts at least this far, m (a precondition, not a tolerance).
+const MIN_DRIFT_M: f64 = 10.0;
+
 #[test]
 fn rk4_within_1e_9_of_dop853_paper_payload() {
-    let (rad, m, x_max) = max_rk4_error(Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).unwrap());
+    let (rad, m, x_max) = max_rk4_error(quadcog_testkit::paper_payload(0.2));
     eprintln!("paper 0.2 kg: max |RK4 - Dop853| = {rad:e} rad, {m:e} m (drift up to {x_max:.1} m)");
-    assert!(x_max > 10.0, "the scenario should drift tens of metres, got {x_max}");
+    assert!(x_max > MIN_DRIFT_M, "the scenario should drift tens of metres, got {x_max}");
     assert!(rad < RK4_MAX_RAD, "attitude error {rad:e} rad");
     assert!(m < RK4_MAX_M, "position error {m:e} m");
 }
 
 #[test]
 fn rk4_within_1e_9_of_dop853_lateral_payload() {
-    let (rad, m, _) = max_rk4_error(Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).unwrap());
+    let (rad, m, _) = max_rk4_error(quadcog_testkit::lateral_payload());
     eprintln!("lateral 0.2 kg: max |RK4 - Dop853| = {rad:e} rad, {m:e} m");
     assert!(rad < RK4_MAX_RAD, "attitude error {rad:e} rad");
     assert!(m < RK4_MAX_M, "position error {m:e} m");

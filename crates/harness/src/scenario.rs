@@ -274,11 +274,17 @@ pub fn shipped_names() -> Vec<String> {
     names
 }
 
+/// How far a time may sit from the tick grid and still be read as on it,
+/// relative to the larger of the time and the period: decimal times such as
+/// 3.0 s at 1 ms are off the binary grid by a few ulps; a time one
+/// microsecond off at 1 ms (1e-3 relative) is refused.
+const TICK_GRID_RELATIVE: f64 = 1e-9;
+
 /// A time as a whole number of controller periods `ts`.
 fn ticks(f: &Fields<'_>, field: &str, t: f64, ts: f64) -> Result<u64, FieldError> {
     f.non_negative(field, t)?;
     let k = (t / ts).round();
-    if (k * ts - t).abs() > 1e-9 * ts.max(t) {
+    if (k * ts - t).abs() > TICK_GRID_RELATIVE * ts.max(t) {
         return Err(f.invalid(field, format!("{t} s is not a whole number of controller periods ({ts} s)")));
     }
     Ok(k as u64)

@@ -4,10 +4,9 @@
 //! `cargo bench -p quadcog-multibody --bench engine`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Vector3;
 use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
 use quadcog_plant::{MotorLoads, Plant};
-use quadcog_vehicle::{Payload, Vehicle};
+use quadcog_vehicle::Vehicle;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -16,7 +15,7 @@ fn bench(c: &mut Criterion) {
     let v = nalgebra::Vector6::<f64>::from_fn(|i, _| i as f64 - 2.5);
     c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
     let vehicle = Vehicle::paper();
-    let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).expect("valid payload");
+    let payload = quadcog_testkit::paper_payload(0.2);
     let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
     for assembly in [Assembly::Compound, Assembly::Welded] {
         let options = MultibodyOptions::new(assembly);

@@ -7,15 +7,14 @@
 use std::num::NonZeroUsize;
 use std::time::Instant;
 
-use nalgebra::Vector3;
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
 use quadcog_plant::{MotorLoads, Plant};
-use quadcog_vehicle::{Payload, Vehicle};
+use quadcog_vehicle::Vehicle;
 
 fn main() {
     let vehicle = Vehicle::paper();
-    let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).expect("valid payload");
+    let payload = quadcog_testkit::lateral_payload();
     let loads = MotorLoads { thrust: [4.6, 4.4, 4.5, 4.3], reaction: [0.09, 0.088, 0.09, 0.087] };
     let ticks = 2000;
     let mut reference = EquationModel::new(&vehicle.with_payload(&payload), EquationOptions::default());

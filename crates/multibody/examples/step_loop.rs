@@ -3,10 +3,9 @@
 //! `cargo build --release -p quadcog-multibody --example step_loop &&
 //!  valgrind --tool=callgrind target/release/examples/step_loop compound 200`
 
-use nalgebra::Vector3;
 use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
 use quadcog_plant::{MotorLoads, Plant};
-use quadcog_vehicle::{Payload, Vehicle};
+use quadcog_vehicle::Vehicle;
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -16,7 +15,7 @@ fn main() {
     };
     let intervals: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(2000);
     let vehicle = Vehicle::paper();
-    let payload = Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).expect("valid payload");
+    let payload = quadcog_testkit::paper_payload(0.2);
     let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
     let options = MultibodyOptions::new(assembly);
     let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options);

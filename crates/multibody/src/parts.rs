@@ -120,7 +120,13 @@ pub(crate) fn part_colliders(part: &Part, p_OF_B: &Vector3<f64>) -> Vec<Collider
 mod tests {
     use super::*;
     use crate::convert::{mat_to_na, rot_to_na, vec_to_na};
-    use quadcog_vehicle::{Payload, Vehicle};
+    use quadcog_vehicle::Vehicle;
+
+    /// A handful of products of order-one numbers: a few ulps.
+    const PARRY_RELATIVE: f64 = 1e-14;
+    /// A sum of one to four masses, and centres that cancel exactly up to
+    /// an ulp or two.
+    const ONE_ULP_SCALE: f64 = 1e-15;
 
     /// Each part's parry colliders (the tube's four walls, explicit inertia
     /// in the collider's axes) carry exactly the vehicle crate's mass and
@@ -128,7 +134,7 @@ mod tests {
     /// with ours, to rounding.
     #[test]
     fn colliders_reproduce_part_mass_properties() {
-        let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).unwrap();
+        let payload = quadcog_testkit::lateral_payload();
         let vehicle = Vehicle::paper().with_payload(&payload);
         assert_eq!(vehicle.parts().len(), Vehicle::paper().parts().len() + 1, "the payload is a part");
         for part in vehicle.parts() {
@@ -143,16 +149,15 @@ mod tests {
             }
             let m = acc.finish();
             let scale = part.I_Acm_B.amax().max(1e-30);
-            // A handful of products of order-one numbers: a few ulps.
             assert!(
-                (m.I_O_B - part.I_Acm_B).amax() <= 1e-14 * scale,
+                (m.I_O_B - part.I_Acm_B).amax() <= PARRY_RELATIVE * scale,
                 "{}: {} vs {}",
                 part.name,
                 m.I_O_B,
                 part.I_Acm_B
             );
-            assert!((m.mass - part.mass).abs() <= 1e-15 * part.mass, "{}", part.name);
-            assert!(m.p_OC_B.amax() <= 1e-15, "{}: centre {}", part.name, m.p_OC_B);
+            assert!((m.mass - part.mass).abs() <= ONE_ULP_SCALE * part.mass, "{}", part.name);
+            assert!(m.p_OC_B.amax() <= ONE_ULP_SCALE, "{}: centre {}", part.name, m.p_OC_B);
         }
     }
 }

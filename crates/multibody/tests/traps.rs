@@ -27,6 +27,25 @@ const SHORT_RUN_M: f64 = 5e-4;
 /// Rounding of the conversions between CoM and origin velocities, world and
 /// body axes, glam and nalgebra: a few ulps of values of order 10.
 const ROUND_TRIP: f64 = 1e-12;
+/// Quantities that semi-implicit Euler reproduces exactly (free fall, a
+/// spin about a principal axis, a straight CoG line, `w = tau t / I`): only
+/// the rounding of a few thousand steps of order-one values remains, a few
+/// thousand ulps (~1e-12). 1e-9 leaves room; each trap left unguarded moves
+/// them by 1e-3 or more (docs/multibody.md).
+const EXACT_IN_EULER: f64 = 1e-9;
+/// Mass properties rapier aggregates from the colliders against the vehicle
+/// crate's: sums of a dozen products, a few ulps relative.
+const MASS_PROPERTIES_RELATIVE: f64 = 1e-12;
+/// The lever-arm test is meaningful only if the vehicle turns at least this
+/// much, rad (a precondition, not a tolerance).
+const MIN_TURN_RAD: f64 = 1e-2;
+/// The welded assembly at one substep over the 2 s forced tumble, against
+/// the equation model: measured 3.3e-4 rad and 7.2e-4 m (four substeps:
+/// 4.0e-3 rad, docs/multibody.md). The bounds sit 1.5x above the one-substep
+/// figures and well below the four-substep one.
+const WELDED_TUMBLE_RAD: f64 = 5e-4;
+/// See [`WELDED_TUMBLE_RAD`], m.
+const WELDED_TUMBLE_M: f64 = 1e-3;
 
 #[test]
 fn trap_sleeping_bodies_keep_responding_after_a_long_hover() {
@@ -39,7 +58,7 @@ fn trap_sleeping_bodies_keep_responding_after_a_long_hover() {
         let hover = eq.hover_trim(Vehicle::paper().actuator()).unwrap();
         open_loop_difference(&mut mb, &mut eq, &hover, 3000);
         let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 500);
-        assert!(eq.state().q_GB.angle() > 1e-2, "the test needs the vehicle to turn");
+        assert!(eq.state().q_GB.angle() > MIN_TURN_RAD, "the test needs the vehicle to turn");
         assert!(rad < SHORT_RUN_RAD && m < SHORT_RUN_M, "{assembly:?}: {rad:e} rad, {m:e} m");
     }
 }
@@ -114,8 +133,8 @@ fn trap_gravity_points_down_z() {
         let options = MultibodyOptions::new(assembly);
         let h = options.max_engine_dt() / options.substeps().get() as f64;
         let expected_z = -0.5 * 9.81 - 9.81 * h / 2.0;
-        assert!((p.z - expected_z).abs() < 1e-9, "{assembly:?}: z = {} vs {expected_z}", p.z);
-        assert!(p.xy().amax() < 1e-12, "{assembly:?}: fell sideways to {p}");
+        assert!((p.z - expected_z).abs() < EXACT_IN_EULER, "{assembly:?}: z = {} vs {expected_z}", p.z);
+        assert!(p.xy().amax() < ROUND_TRIP, "{assembly:?}: fell sideways to {p}");
     }
 }
 
@@ -126,7 +145,7 @@ fn trap_default_density_adds_no_mass() {
     for assembly in ASSEMBLIES {
         let engine = multibody(assembly, Some(&lateral_payload())).engine_mass_properties();
         assert!(
-            (engine.mass - ours.mass).abs() < 1e-12,
+            (engine.mass - ours.mass).abs() < MASS_PROPERTIES_RELATIVE * ours.mass,
             "{assembly:?}: {} kg vs {} kg",
             engine.mass,
             ours.mass
@@ -142,7 +161,7 @@ fn trap_explicit_inertia_is_read_in_collider_axes() {
     for assembly in ASSEMBLIES {
         let engine = multibody(assembly, None).engine_mass_properties();
         let d = (engine.I_O_B - ours.I_O_B).amax() / ours.I_O_B.amax();
-        assert!(d < 1e-12, "{assembly:?}: inertia off by {d:e} relative");
+        assert!(d < MASS_PROPERTIES_RELATIVE, "{assembly:?}: inertia off by {d:e} relative");
     }
 }
 
@@ -158,7 +177,10 @@ fn trap_multibody_joint_damping_is_zero() {
         }
         let w = mb.state().w_GB_B;
         // A spin about a principal axis through the CoG stays exact.
-        assert!((w.z - 5.0).abs() < 1e-9 && w.xy().amax() < 1e-9, "{assembly:?}: w = {w}");
+        assert!(
+            (w.z - 5.0).abs() < EXACT_IN_EULER && w.xy().amax() < EXACT_IN_EULER,
+            "{assembly:?}: w = {w}"
+        );
     }
 }
 
@@ -183,7 +205,7 @@ fn trap_no_contacts_between_overlapping_parts() {
     for _ in 0..2000 {
         mb.advance(&hover, 1e-3);
     }
-    assert!(mb.state().p_GO_G.amax() < 1e-9, "hover drifted to {}", mb.state().p_GO_G);
+    assert!(mb.state().p_GO_G.amax() < EXACT_IN_EULER, "hover drifted to {}", mb.state().p_GO_G);
 }
 
 #[test]
@@ -207,7 +229,7 @@ fn trap_free_root_keeps_the_cog_on_a_straight_line() {
             // semi-implicit Euler.
             worst = worst.max((cog(&mb.state()) - (c0 + v0 * t)).xy().amax());
         }
-        assert!(worst < 1e-9, "{assembly:?}: CoG left its line by {worst:e} m");
+        assert!(worst < EXACT_IN_EULER, "{assembly:?}: CoG left its line by {worst:e} m");
     }
 }
 
@@ -225,7 +247,10 @@ fn trap_velocities_are_read_from_the_generalized_velocity() {
             mb.advance(&loads, 1e-3);
             let expected = 0.2 * (k as f64 * 1e-3) / ours.I_C_B[(2, 2)];
             let w = mb.state().w_GB_B.z;
-            assert!((w - expected).abs() < 1e-9 * expected, "{assembly:?} tick {k}: {w} vs {expected}");
+            assert!(
+                (w - expected).abs() < EXACT_IN_EULER * expected,
+                "{assembly:?} tick {k}: {w} vs {expected}"
+            );
         }
     }
 }
@@ -239,6 +264,5 @@ fn trap_welded_uses_one_substep() {
     let mut mb = multibody(Assembly::Welded, Some(&payload));
     let mut eq = equations(Some(&payload));
     let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 2000);
-    // Measured 3.3e-4 rad / 7.2e-4 m at one substep, 4.0e-3 rad at four.
-    assert!(rad < 5e-4 && m < 1e-3, "{rad:e} rad, {m:e} m");
+    assert!(rad < WELDED_TUMBLE_RAD && m < WELDED_TUMBLE_M, "{rad:e} rad, {m:e} m");
 }

@@ -91,6 +91,20 @@ mod tests {
 
     /// Rounding of `a - 2 pi k` for |a| <= 100: a few ulps of 100.
     const WRAP_RESIDUAL: f64 = 1e-12;
+    /// Two compositions of three rotations: a few ulps, rad.
+    const COMPOSITION_RAD: f64 = 1e-12;
+    /// Extraction by asin/atan2 up to |theta| = 1.5, where asin's slope
+    /// 1/cos(theta) ~ 14 amplifies the rounding of the matrix entries: well
+    /// below 1e-12 in practice; 1e-9 leaves room near the edge, rad.
+    const EXTRACTION_RAD: f64 = 1e-9;
+    /// Rounding of the Euler-rate map, amplified by 1/cos(theta) <= 6 near
+    /// the edges of the drawn range, rad/s.
+    const RATE_ROUNDING: f64 = 1e-12;
+    /// A product of two cosines, and a rotated velocity of order 10 m/s: a
+    /// few ulps.
+    const PRODUCT_ROUNDING: f64 = 1e-14;
+    /// See [`PRODUCT_ROUNDING`], m/s (values of order 10).
+    const VELOCITY_ROUNDING: f64 = 1e-13;
 
     proptest! {
         /// The wrapped angle lies in (-pi, pi] and differs from the input by
@@ -120,11 +134,11 @@ mod tests {
             let e = EulerAngles { phi, theta, psi };
             let q = rotation_from_euler(&e);
             let q_na = UnitQuaternion::from_euler_angles(phi, theta, psi);
-            prop_assert!(q.angle_to(&q_na) < 1e-12);
+            prop_assert!(q.angle_to(&q_na) < COMPOSITION_RAD);
             let back = EulerAngles::from_rotation(q.to_rotation_matrix().matrix());
-            prop_assert!((back.phi - phi).abs() < 1e-9);
-            prop_assert!((back.theta - theta).abs() < 1e-9);
-            prop_assert!((back.psi - psi).abs() < 1e-9);
+            prop_assert!((back.phi - phi).abs() < EXTRACTION_RAD);
+            prop_assert!((back.theta - theta).abs() < EXTRACTION_RAD);
+            prop_assert!((back.psi - psi).abs() < EXTRACTION_RAD);
         }
 
         /// Q(phi, theta) agrees with a finite difference of the Euler angles
@@ -163,13 +177,12 @@ mod tests {
             let s = crate::BodyState::from_euler(nalgebra::Vector3::zeros(), e, v.into(), w.into());
             let a = s.attitude();
             let expected = euler_rates_from_body_rates(&a.euler, &s.w_GB_B);
-            // Rounding, amplified by 1/cos(theta) <= 6 near the edges.
-            let tol = 1e-12;
+            let tol = RATE_ROUNDING;
             prop_assert!((a.rates.phi_dot - expected.phi_dot).abs() < tol);
             prop_assert!((a.rates.theta_dot - expected.theta_dot).abs() < tol);
             prop_assert!((a.rates.psi_dot - expected.psi_dot).abs() < tol);
-            prop_assert!((a.cos_phi_cos_theta - phi.cos() * theta.cos()).abs() < 1e-14);
-            prop_assert!((a.z_dot - s.v_GO_G().z).abs() < 1e-13);
+            prop_assert!((a.cos_phi_cos_theta - phi.cos() * theta.cos()).abs() < PRODUCT_ROUNDING);
+            prop_assert!((a.z_dot - s.v_GO_G().z).abs() < VELOCITY_ROUNDING);
         }
     }
 

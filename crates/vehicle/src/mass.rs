@@ -111,6 +111,12 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
+    /// Two ways of computing an inertia from the same numbers (a difference
+    /// of two boxes against the tube formula): a few ulps, relative.
+    const FORMULA_RELATIVE: f64 = 1e-12;
+    /// One product against its decimal value: one ulp, relative.
+    const ONE_ULP: f64 = 1e-15;
+
     #[test]
     fn tube_equals_outer_minus_inner_brick() {
         // Direct difference of two solid boxes of the same density.
@@ -124,7 +130,7 @@ mod tests {
         let tube =
             shape_principal_inertia(&ShapeSpec::SquareTube { length, side, wall, axis: Axis::X }, mass);
         for i in 0..3 {
-            assert_relative_eq!(tube[i], outer[i] - hole[i], max_relative = 1e-12);
+            assert_relative_eq!(tube[i], outer[i] - hole[i], max_relative = FORMULA_RELATIVE);
         }
     }
 
@@ -134,7 +140,7 @@ mod tests {
             shape_principal_inertia(&ShapeSpec::Cylinder { radius: 0.1, height: 0.3, axis: Axis::Z }, 2.0);
         let x =
             shape_principal_inertia(&ShapeSpec::Cylinder { radius: 0.1, height: 0.3, axis: Axis::X }, 2.0);
-        assert_relative_eq!(z[2], 2.0 * 0.1 * 0.1 / 2.0, max_relative = 1e-15);
+        assert_relative_eq!(z[2], 2.0 * 0.1 * 0.1 / 2.0, max_relative = ONE_ULP);
         assert_eq!(x[0], z[2]);
         assert_eq!(x[1], z[0]);
     }

@@ -17,17 +17,34 @@ const EQ12_ABS_M: f64 = 2e-4;
 /// Summation of eleven terms in another order: a few ulps of the largest
 /// term, relative.
 const REORDER_RELATIVE: f64 = 1e-13;
+/// A sum of eleven masses against its decimal value: a few ulps, relative.
+const SUM_RELATIVE: f64 = 1e-12;
+/// Quantities of order 1e-4 (the unloaded CoG) or differences of sums of
+/// order 0.05 (which lose about 1e-17): one ulp of a unit-sized value.
+const ABSOLUTE_ROUNDING: f64 = 1e-15;
+/// Moving an inertia to the CoG and back: a few ulps, relative.
+const PARALLEL_AXIS_RELATIVE: f64 = 1e-14;
+/// The lateral payload's products of inertia about O are real: m x y
+/// = 0.2 * 0.02 * 0.03 = 1.2e-4 and m y z = 9e-4 kg m^2, far above these
+/// thresholds (a precondition, not a tolerance).
+const REAL_PRODUCT_XY: f64 = 1e-5;
+/// See [`REAL_PRODUCT_XY`].
+const REAL_PRODUCT_YZ: f64 = 1e-4;
 
 #[test]
 fn unloaded_vehicle_matches_table_iv() {
     let mp = Vehicle::paper().mass_properties();
-    assert_relative_eq!(mp.mass, 1.61, max_relative = 1e-12);
+    assert_relative_eq!(mp.mass, 1.61, max_relative = SUM_RELATIVE);
     for (i, paper) in [0.0222, 0.0222, 0.0510].into_iter().enumerate() {
         let ours = mp.I_O_B[(i, i)];
         assert!((ours - paper).abs() / paper < TABLE_IV_RELATIVE, "axis {i}: {ours} vs Table IV {paper}");
     }
     // Unloaded CoG: 4 propellers x 3 g at z = +0.02 m over 1.61 kg.
-    assert_relative_eq!(mp.p_OC_B, Vector3::new(0.0, 0.0, 4.0 * 0.003 * 0.02 / 1.61), epsilon = 1e-15);
+    assert_relative_eq!(
+        mp.p_OC_B,
+        Vector3::new(0.0, 0.0, 4.0 * 0.003 * 0.02 / 1.61),
+        epsilon = ABSOLUTE_ROUNDING
+    );
     // Ixx and Iyy differ (all propellers lie along x) on purpose.
     assert!(mp.I_O_B[(1, 1)] > mp.I_O_B[(0, 0)]);
 }
@@ -56,9 +73,9 @@ fn inertia_about_cog_and_origin_are_consistent() {
     let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).unwrap();
     let mp = Vehicle::paper().with_payload(&payload).mass_properties();
     let back = mp.I_C_B + point_inertia(&mp.p_OC_B) * mp.mass;
-    assert_relative_eq!(back, mp.I_O_B, max_relative = 1e-14);
+    assert_relative_eq!(back, mp.I_O_B, max_relative = PARALLEL_AXIS_RELATIVE);
     // A lateral payload gives real products of inertia about O.
-    assert!(mp.I_O_B[(0, 1)].abs() > 1e-5 && mp.I_O_B[(1, 2)].abs() > 1e-4);
+    assert!(mp.I_O_B[(0, 1)].abs() > REAL_PRODUCT_XY && mp.I_O_B[(1, 2)].abs() > REAL_PRODUCT_YZ);
     assert_eq!(mp.I_O_B, mp.I_O_B.transpose());
 }
 
@@ -79,9 +96,8 @@ proptest! {
         let loaded = vehicle.with_payload(&Payload::new(m_o, l).unwrap()).mass_properties();
         let added: Matrix3<f64> = loaded.I_O_B - bare.I_O_B;
         let expected = (Matrix3::identity() * l.norm_squared() - l * l.transpose()) * m_o;
-        // The difference of two sums of order 0.05 loses about 1e-17 absolute.
-        prop_assert!((added - expected).amax() < 1e-15, "{added} vs {expected}");
-        prop_assert!((loaded.mass - bare.mass - m_o).abs() < 1e-15);
+        prop_assert!((added - expected).amax() < ABSOLUTE_ROUNDING, "{added} vs {expected}");
+        prop_assert!((loaded.mass - bare.mass - m_o).abs() < ABSOLUTE_ROUNDING);
     }
 
     /// The composite does not depend on the order in which parts are listed.

@@ -1,8 +1,7 @@
-//! Helpers shared by the multibody tests.
-#![allow(dead_code, non_snake_case)]
+//! Helpers shared by the multibody tests (each test binary includes this
+//! module and uses part of it, hence the allowances).
+#![allow(dead_code, unused_imports, non_snake_case)]
 
-use nalgebra::{UnitQuaternion, Vector3};
-use proptest::prelude::*;
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
 use quadcog_plant::{BodyState, MotorLoads, Plant};
@@ -10,8 +9,11 @@ use quadcog_vehicle::{Payload, Vehicle};
 
 pub const ASSEMBLIES: [Assembly; 2] = [Assembly::Compound, Assembly::Welded];
 
-pub fn lateral_payload() -> Payload {
-    Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).unwrap()
+pub use quadcog_testkit::{lateral_payload, loads, payload};
+
+/// A state of O turning up to 3 rad/s per axis.
+pub fn state() -> impl proptest::strategy::Strategy<Value = BodyState> {
+    quadcog_testkit::state(3.0)
 }
 
 /// The paper vehicle, carrying `payload` if any.
@@ -75,32 +77,4 @@ pub fn assert_state_close(a: &BodyState, b: &BodyState, tol: f64, what: &str) {
         (a.w_GB_B - b.w_GB_B).amax(),
     ];
     assert!(d.iter().all(|x| *x <= tol), "{what}: |dp|, |dq|, |dv|, |dw| = {d:?} > {tol}");
-}
-
-prop_compose! {
-    pub fn payload()(mass in 0.01f64..0.8, x in -0.2f64..0.2, y in -0.2f64..0.2, z in -0.25f64..0.1) -> Payload {
-        Payload::new(mass, Vector3::new(x, y, z)).unwrap()
-    }
-}
-
-prop_compose! {
-    pub fn state()(
-        p in prop::array::uniform3(-5.0f64..5.0),
-        rpy in prop::array::uniform3(-1.2f64..1.2),
-        v in prop::array::uniform3(-3.0f64..3.0),
-        w in prop::array::uniform3(-3.0f64..3.0),
-    ) -> BodyState {
-        BodyState {
-            p_GO_G: Vector3::from(p),
-            q_GB: UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
-            v_GO_B: Vector3::from(v),
-            w_GB_B: Vector3::from(w),
-        }
-    }
-}
-
-prop_compose! {
-    pub fn loads()(thrust in prop::array::uniform4(0.0f64..8.88), volts in prop::array::uniform4(0.0f64..11.1)) -> MotorLoads {
-        MotorLoads { thrust, reaction: volts.map(|v| 0.016 * v) }
-    }
 }

@@ -1,0 +1,70 @@
+//! What the quadcog tests share, so that a strategy or a standard payload
+//! is written once: the payloads of REFERENCE.md section 5 and the proptest
+//! strategies for payloads, states of O and rotor loads. A dev-dependency
+//! only (`publish = false`).
+//!
+//! ```
+//! use proptest::prelude::*;
+//! use quadcog_testkit::{lateral_payload, payload};
+//!
+//! assert_eq!(lateral_payload().mass(), 0.2);
+//! proptest!(|(p in payload())| { prop_assert!(p.mass() > 0.0); });
+//! ```
+
+use nalgebra::{UnitQuaternion, Vector3};
+use proptest::prelude::*;
+use quadcog_plant::{BodyState, MotorLoads};
+use quadcog_vehicle::Payload;
+
+/// Where the paper hangs its payload: `l_o = (0.02, 0, -0.15)` m in {B}
+/// (REFERENCE.md section 5).
+pub const PAPER_PAYLOAD_POSITION: [f64; 3] = [0.02, 0.0, -0.15];
+/// The lateral scenario's payload position, `(0.02, 0.03, -0.15)` m in {B}:
+/// every term of the equations acts (REFERENCE.md section 5).
+pub const LATERAL_PAYLOAD_POSITION: [f64; 3] = [0.02, 0.03, -0.15];
+
+/// The paper's payload of `mass` kg at [`PAPER_PAYLOAD_POSITION`].
+pub fn paper_payload(mass: f64) -> Payload {
+    Payload::new(mass, Vector3::from(PAPER_PAYLOAD_POSITION)).expect("a positive mass at a finite position")
+}
+
+/// The lateral scenario's 0.2 kg payload at [`LATERAL_PAYLOAD_POSITION`].
+pub fn lateral_payload() -> Payload {
+    Payload::new(0.2, Vector3::from(LATERAL_PAYLOAD_POSITION)).expect("a positive mass at a finite position")
+}
+
+prop_compose! {
+    /// A payload of 0.01-0.8 kg anywhere in a box around the centre body
+    /// (x, y within 0.2 m, z from 0.25 m below O to 0.1 m above).
+    pub fn payload()(mass in 0.01f64..0.8, x in -0.2f64..0.2, y in -0.2f64..0.2, z in -0.25f64..0.1) -> Payload {
+        Payload::new(mass, Vector3::new(x, y, z)).expect("a positive mass at a finite position")
+    }
+}
+
+prop_compose! {
+    /// A state of O within 5 m of the origin, tilted up to 1.2 rad about
+    /// each Z-Y-X axis, moving up to 3 m/s per axis and turning up to
+    /// `max_w` rad/s per axis.
+    pub fn state(max_w: f64)(
+        p in prop::array::uniform3(-5.0f64..5.0),
+        rpy in prop::array::uniform3(-1.2f64..1.2),
+        v in prop::array::uniform3(-3.0f64..3.0),
+        w in prop::array::uniform3(-max_w..max_w),
+    ) -> BodyState {
+        BodyState {
+            p_GO_G: Vector3::from(p),
+            q_GB: UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+            v_GO_B: Vector3::from(v),
+            w_GB_B: Vector3::from(w),
+        }
+    }
+}
+
+prop_compose! {
+    /// Rotor loads within the paper actuator's range: thrusts up to
+    /// `0.8 N/V x 11.1 V` and reaction torques `0.016 N m/V` times a voltage
+    /// up to 11.1 V.
+    pub fn loads()(thrust in prop::array::uniform4(0.0f64..8.88), volts in prop::array::uniform4(0.0f64..11.1)) -> MotorLoads {
+        MotorLoads { thrust, reaction: volts.map(|v| 0.016 * v) }
+    }
+}
