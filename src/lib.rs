@@ -15,9 +15,11 @@ use std::num::NonZeroU32;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::{ModelKind, Scenario, Trajectory, simulate};
+use quadcog_harness::study::{RunKey, judge_lookup};
+use quadcog_harness::verdict::{VERDICT_REFINEMENTS, Verdict};
+use quadcog_harness::{ModelKind, Scenario, Trajectory, simulate_from};
 
-type Key = (String, ModelKind, NonZeroU32);
+type Key = (String, RunKey);
 type Slot = Arc<OnceLock<Arc<Trajectory>>>;
 
 /// The run of `model` in `scenario` at its own settings, simulated once per
@@ -30,16 +32,45 @@ pub fn run(scenario: &Scenario, model: ModelKind) -> Arc<Trajectory> {
 /// `refinement`, simulated once per process. Panics with the run error if
 /// the run diverges.
 pub fn run_refined(scenario: &Scenario, model: ModelKind, refinement: NonZeroU32) -> Arc<Trajectory> {
+    run_key(scenario, RunKey::Model { model, refinement })
+}
+
+/// Any run of a study (the equation model's fine and twin runs included),
+/// simulated once per process. Panics with the run error if it diverges.
+pub fn run_key(scenario: &Scenario, key: RunKey) -> Arc<Trajectory> {
     static CACHE: OnceLock<Mutex<HashMap<Key, Slot>>> = OnceLock::new();
     let slot = {
         let mut cache = CACHE.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
-        cache.entry((scenario.name().to_owned(), model, refinement)).or_default().clone()
+        cache.entry((scenario.name().to_owned(), key)).or_default().clone()
     };
     slot.get_or_init(|| {
-        let mut plant = model.build_refined(scenario, refinement);
-        Arc::new(simulate(plant.as_mut(), scenario, &mut |_| {}).unwrap_or_else(|e| panic!("{e}")))
+        let mut plant = key.build(scenario);
+        let run = simulate_from(plant.as_mut(), scenario, &key.initial(), &mut |_| {});
+        if let Some(e) = run.diverged {
+            panic!("{e}");
+        }
+        Arc::new(run.trajectory)
     })
     .clone()
+}
+
+/// The verdict on `scenario` from the cached runs: the equation model, its
+/// fine and twin runs, each engine model at `h`, `h/2`, `h/4` (the
+/// shipped scenarios need no further refinement; if one did, the verdict
+/// would say inconclusive).
+pub fn verdict(scenario: &Scenario) -> Verdict {
+    let mut keys = vec![
+        RunKey::Model { model: ModelKind::Equations, refinement: NonZeroU32::MIN },
+        RunKey::ReferenceFine,
+        RunKey::Twin,
+    ];
+    for assembly in ModelKind::ENGINES {
+        keys.extend(
+            VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model: assembly.into(), refinement: r }),
+        );
+    }
+    let runs: Vec<(RunKey, Arc<Trajectory>)> = keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
+    judge_lookup(scenario, &|key| runs.iter().find(|(k, _)| k == key).map(|(_, t)| t.as_ref()))
 }
 
 /// The twin-test helper: runs `check` on every shipped scenario

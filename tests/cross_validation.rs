@@ -4,27 +4,31 @@
 //! `quadcog_tests::for_each_scenario`, so a new scenario file is a new
 //! cross-check for free. Runs are cached for the whole test binary.
 
-use quadcog_harness::compare::{Convergence, REFINEMENTS, Summary, Tolerance};
+use quadcog_harness::compare::{Convergence, REFINEMENTS};
 use quadcog_harness::golden::{check_golden, update_requested, write_golden};
 use quadcog_harness::scenario::shipped_names;
+use quadcog_harness::verdict::Outcome;
 use quadcog_harness::{CSV_HEADER, ModelKind, Scenario, Trajectory, simulate};
 use quadcog_mutants::Mutant;
-use quadcog_tests::{for_each_scenario, run, run_refined};
+use quadcog_tests::{for_each_scenario, run, run_refined, verdict};
 
+/// The verdict on the convergence sequence passes for both engine models
+/// on every shipped scenario, over the whole run (no horizon, no
+/// divergence), every column's observed order in the band.
 #[test]
-fn engine_models_agree_with_the_equation_model() {
+fn verdict_passes_on_every_shipped_scenario() {
     for_each_scenario(|scenario| {
-        let reference = run(scenario, ModelKind::Equations);
-        ModelKind::ENGINES
+        let v = verdict(scenario);
+        let mut problems: Vec<String> = v
+            .models
             .iter()
-            .flat_map(|&model| {
-                let summary = Summary::of(&reference, &run(scenario, model.into()));
-                let tolerance = Tolerance::of(model);
-                tolerance.failures(&summary).into_iter().map(move |(what, value, bound)| {
-                    format!("{model} differs from the equation model in {what} by {value:.3e} (tolerance {bound:.1e})")
-                })
-            })
-            .collect()
+            .filter(|m| m.outcome != Outcome::Pass)
+            .map(|m| format!("{}: {} {}", m.model, m.outcome.label(), m.reason))
+            .collect();
+        if v.horizon_s.is_some() || v.window_reason.is_some() {
+            problems.push(format!("judged only up to {} s: {:?}", v.judged_until_s, v.window_reason));
+        }
+        problems
     });
 }
 

@@ -11,8 +11,10 @@
 //! quadcog sweep --out out/
 //! ```
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Mutex;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
@@ -25,8 +27,9 @@ use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cell, run_s
 use quadcog_harness::golden::{check_golden, write_golden};
 use quadcog_harness::output::write_trajectory;
 use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::study::{run_study, study_runs};
-use quadcog_harness::{ModelKind, Scenario, simulate};
+use quadcog_harness::study::{Depth, run_study, study_runs};
+use quadcog_harness::verdict::{DEFAULT_MAX_LEVELS, Outcome};
+use quadcog_harness::{ModelKind, Scenario, Slip, simulate};
 use quadcog_harness::{Payload, Vector3};
 use quadcog_mutants::Mutant;
 use quadcog_report::study::write_study;
@@ -63,17 +66,28 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
-    /// Run every model, write CSVs, plots and report.md; exit 1 when a
-    /// tolerance fails.
+    /// Run every model, judge the engines on their convergence sequence, write
+    /// CSVs, plots, report.md and verdict.json; exit 0 pass, 1 fail, 3
+    /// inconclusive.
     Compare {
         /// A shipped scenario name or a TOML file.
         scenario: String,
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: PathBuf,
-        /// Skip the convergence study (engine step halved and quartered).
+        /// Only the quick screen: one run per model at its own engine step
+        /// against fixed screening tolerances (no verdict).
         #[arg(long)]
-        no_convergence: bool,
+        quick: bool,
+        /// Make one model wrong on purpose: MODEL:PATH=FACTOR multiplies one
+        /// number of that model's copy of the vehicle or payload (PATH as in
+        /// the vehicle file, arrays 0-based: `part.NAME.mass`,
+        /// `part.NAME.inertia.I`, `part.NAME.position.I`,
+        /// `rotor.INDEX.joint.I`, `rotor.INDEX.motor.mass`,
+        /// `rotor.INDEX.propeller.mass`, `rotor.INDEX.reaction_sign`,
+        /// `payload.mass`, `payload.position.I`). Repeatable.
+        #[arg(long, value_parser = parse_slip)]
+        slip: Vec<Slip>,
     },
     /// List the shipped scenarios.
     Scenarios,
@@ -161,24 +175,43 @@ fn run(scenario: &str, model: ModelKind, out: &Path) -> Result<()> {
     Ok(())
 }
 
-fn compare(scenario: &str, out: &Path, convergence: bool) -> Result<bool> {
-    let scenario = Scenario::resolve(scenario)?;
+fn parse_slip(text: &str) -> Result<Slip, String> {
+    text.parse()
+}
+
+fn compare(scenario: &str, slips: &[Slip], out: &Path, depth: Depth) -> Result<Outcome> {
+    let mut scenario = Scenario::resolve(scenario)?;
+    for slip in slips {
+        scenario = scenario.with_slip(slip)?;
+    }
     let multi = progress();
-    let bars: Vec<ProgressBar> =
-        study_runs(convergence).iter().map(|k| bar(&multi, scenario.ticks(), &k.label())).collect();
-    let study = run_study(&scenario, convergence, &|i, k| bars[i].set_position(k))?;
-    bars.iter().for_each(ProgressBar::finish_and_clear);
+    // One bar per run, created when the run first reports (refinement adds
+    // runs while the study goes on).
+    let bars: Mutex<HashMap<String, ProgressBar>> = Mutex::new(HashMap::new());
+    for key in study_runs(depth) {
+        bars.lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(key.label(), bar(&multi, scenario.ticks(), &key.label()));
+    }
+    let study = run_study(&scenario, depth, &|key, k| {
+        let mut bars = bars.lock().unwrap_or_else(|e| e.into_inner());
+        bars.entry(key.label())
+            .or_insert_with(|| bar(&multi, scenario.ticks(), &key.label()))
+            .set_position(k);
+    });
+    bars.into_inner().unwrap_or_else(|e| e.into_inner()).values().for_each(ProgressBar::finish_and_clear);
     let files = write_study(out, &study)?;
-    for (pass, line) in study.verdicts() {
-        println!("{} {line}", if pass { "PASS" } else { "FAIL" });
+    for (outcome, line) in study.verdicts() {
+        println!("{} {line}", outcome.label());
     }
     println!(
-        "wrote {} files to {} (report: {})",
+        "{}; wrote {} files to {} (report: {})",
+        study.outcome().label(),
         files.len(),
         out.display(),
         out.join("report.md").display()
     );
-    Ok(study.passed())
+    Ok(study.outcome())
 }
 
 fn golden(update: bool) -> Result<bool> {
@@ -270,7 +303,18 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run { scenario, model, out } => run(&scenario, model, &out).map(|()| true),
-        Command::Compare { scenario, out, no_convergence } => compare(&scenario, &out, !no_convergence),
+        Command::Compare { scenario, out, quick, slip } => {
+            let depth = if quick { Depth::Quick } else { Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS } };
+            return match compare(&scenario, &slip, &out, depth) {
+                Ok(Outcome::Pass) => ExitCode::SUCCESS,
+                Ok(Outcome::Fail) => ExitCode::FAILURE,
+                Ok(Outcome::Inconclusive) => ExitCode::from(3),
+                Err(e) => {
+                    eprintln!("error: {e:#}");
+                    ExitCode::from(2)
+                }
+            };
+        }
         Command::Scenarios => shipped_names()
             .iter()
             .map(|name| {

@@ -102,7 +102,8 @@ fn compare_writes_csvs_plots_and_report() {
     let o = quadcog(&["compare", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}\n{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
     let stdout = String::from_utf8(o.stdout).unwrap();
-    assert!(stdout.contains("PASS compound convergence"), "{stdout}");
+    assert!(stdout.contains("PASS compound vs equations over dt/1..dt/4"), "{stdout}");
+    assert!(stdout.contains("PASS welded vs equations over dt/1..dt/4"), "{stdout}");
     for f in [
         "equations-paper-payload-0.2kg.csv",
         "compound-paper-payload-0.2kg.csv",
@@ -113,6 +114,9 @@ fn compare_writes_csvs_plots_and_report() {
         "altitude.svg",
         "differences.png",
         "differences.svg",
+        "verdict.png",
+        "verdict.svg",
+        "verdict.json",
         "report.md",
     ] {
         let meta = std::fs::metadata(out.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
@@ -125,6 +129,25 @@ fn compare_writes_csvs_plots_and_report() {
         report.contains("## Verdict") && report.contains("| theta | rad |") && report.contains("Richardson")
     );
     assert!(!report.contains("FAIL"), "{report}");
+    let json = std::fs::read_to_string(out.join("verdict.json")).unwrap();
+    assert!(json.contains("\"verdict\": \"pass\"") && json.contains("\"horizon_s\": null"), "{json}");
+    for field in ["\"raw\"", "\"discretisation\"", "\"extrapolated\"", "\"band\"", "\"order\""] {
+        assert!(json.contains(field), "verdict.json has no {field}");
+    }
+    // The quick screen says it is one.
+    let quick = quadcog(&[
+        "compare",
+        file.to_str().unwrap(),
+        "--quick",
+        "--out",
+        dir.join("quick").to_str().unwrap(),
+    ]);
+    assert!(quick.status.success(), "{}", stderr(&quick));
+    assert!(
+        String::from_utf8_lossy(&quick.stdout).contains("quick screen"),
+        "{}",
+        String::from_utf8_lossy(&quick.stdout)
+    );
     let leftovers: Vec<_> = std::fs::read_dir(&out)
         .unwrap()
         .filter_map(|e| e.ok())
@@ -160,4 +183,40 @@ fn sweep_takes_negative_ranges_and_writes_csv_and_heat_maps() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr(&bad).contains("START:END:COUNT"), "{}", stderr(&bad));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_slip_in_one_model_fails_the_verdict_and_a_bad_slip_is_a_one_line_error() {
+    let dir = temp_dir("slip");
+    let file = scenario_file(&dir, "short", |t| t.replace("duration = 20.0", "duration = 2.0"));
+    let out = dir.join("out");
+    // 0.1 % on the centre's mass, in the compound assembly only (the first
+    // 2 s hold the altitude step, where the mass acts; a roll moment would
+    // not show before the roll doublet at 3 s).
+    let o = quadcog(&[
+        "compare",
+        file.to_str().unwrap(),
+        "--slip",
+        "compound:part.centre.mass=1.001",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{stdout}\n{}", stderr(&o));
+    assert!(stdout.contains("FAIL compound vs equations") && stdout.contains("exceeds its band"), "{stdout}");
+    assert!(stdout.contains("PASS welded vs equations"), "{stdout}");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("compound:part.centre.mass=1.001"), "the report names the slip");
+    let bad = quadcog(&[
+        "compare",
+        file.to_str().unwrap(),
+        "--slip",
+        "compound:part.nothere.mass=2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    let err = stderr(&bad);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("part.nothere.mass") && err.contains("no part named"), "{err}");
 }

@@ -26,12 +26,15 @@ mod run;
 pub mod scenario;
 pub mod study;
 mod trajectory;
+pub mod verdict;
 
 pub use models::ModelKind;
 /// Re-exported for callers that build payloads.
 pub use nalgebra::Vector3;
 /// Re-exported for callers that build payloads.
 pub use quadcog_vehicle::Payload;
-pub use run::{RunError, Tick, control, simulate, simulate_with, tick};
-pub use scenario::{Scenario, ScenarioError};
+pub use run::{
+    Run, RunError, Tick, control, simulate, simulate_from, simulate_from_with, simulate_with, tick,
+};
+pub use scenario::{Scenario, ScenarioError, Slip};
 pub use trajectory::{CSV_HEADER, Channel, CsvError, Sample, Trajectory};

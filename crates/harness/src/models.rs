@@ -54,9 +54,9 @@ impl ModelKind {
     /// `refinement` (the equation model is the reference and keeps its own).
     pub fn build_refined(self, scenario: &Scenario, refinement: NonZeroU32) -> Box<dyn Plant + Send> {
         match self.assembly() {
-            None => Box::new(EquationModel::new(scenario.vehicle(), scenario.equation_options())),
+            None => Box::new(EquationModel::new(scenario.vehicle_for(self), scenario.equation_options())),
             Some(a) => Box::new(MultibodyModel::new(
-                scenario.vehicle(),
+                scenario.vehicle_for(self),
                 scenario.engine_options(a).refined(refinement),
             )),
         }

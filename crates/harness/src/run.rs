@@ -125,15 +125,43 @@ pub fn simulate(
     scenario: &Scenario,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Trajectory, RunError> {
+    let run = simulate_from(plant, scenario, &BodyState::at_rest_level(), progress);
+    match run.diverged {
+        Some(e) => Err(e),
+        None => Ok(run.trajectory),
+    }
+}
+
+/// A run that may have stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Every sample recorded: all `ticks + 1` of them, or those before the
+    /// tick that left the limits.
+    pub trajectory: Trajectory,
+    /// Why the run stopped early, if it did.
+    pub diverged: Option<RunError>,
+}
+
+/// Like [`simulate`], but from `initial` (the state of O at tick 0), and a
+/// divergence keeps the trajectory up to the tick before it: what a
+/// comparison judges up to that time.
+pub fn simulate_from(
+    plant: &mut dyn Plant,
+    scenario: &Scenario,
+    initial: &BodyState,
+    progress: &mut dyn FnMut(u64),
+) -> Run {
     let ts = scenario.ts();
     let mut samples = Vec::with_capacity(scenario.ticks() as usize + 1);
-    simulate_with(plant, scenario, &mut |k, state, measurement, out| {
+    let result = simulate_from_with(plant, scenario, initial, &mut |k, state, measurement, out| {
         samples.push(Sample::new(k as f64 * ts, state, &measurement.euler, out.loads.thrust));
         if k % 1000 == 0 || k == scenario.ticks() {
             progress(k);
         }
-    })?;
-    Ok(Trajectory { model: plant.name().to_owned(), scenario: scenario.name().to_owned(), samples })
+    });
+    let trajectory =
+        Trajectory { model: plant.name().to_owned(), scenario: scenario.name().to_owned(), samples };
+    Run { trajectory, diverged: result.err() }
 }
 
 /// The loop itself: like [`simulate`], but hands each tick's state, what
@@ -145,8 +173,18 @@ pub fn simulate_with(
     scenario: &Scenario,
     observe: &mut dyn FnMut(u64, &BodyState, &Measurement, &ControlOutput),
 ) -> Result<(), RunError> {
+    simulate_from_with(plant, scenario, &BodyState::at_rest_level(), observe)
+}
+
+/// [`simulate_with`] from `initial` instead of rest at the origin.
+pub fn simulate_from_with(
+    plant: &mut dyn Plant,
+    scenario: &Scenario,
+    initial: &BodyState,
+    observe: &mut dyn FnMut(u64, &BodyState, &Measurement, &ControlOutput),
+) -> Result<(), RunError> {
     let mut controller = Controller::new(*scenario.controller());
-    plant.set_state(&BodyState::at_rest_level());
+    plant.set_state(initial);
     let ts = scenario.ts();
     for k in 0..=scenario.ticks() {
         let Tick { state, measurement, output } = control(plant, &mut controller, &scenario.schedule().at(k));

@@ -11,6 +11,8 @@ use quadcog_input::{FieldError, Fields, from_toml_str};
 use quadcog_multibody::{Assembly, MultibodyOptions};
 use quadcog_plant::STANDARD_GRAVITY;
 use quadcog_vehicle::{Payload, PayloadSpec, Vehicle, VehicleError};
+
+use crate::models::ModelKind;
 use serde::Deserialize;
 
 /// The controller period of the paper, s.
@@ -193,6 +195,37 @@ pub struct ParsedScenario {
     limits: Limits,
 }
 
+/// One model made wrong on purpose: one number of its copy of the vehicle
+/// (or payload) multiplied by `factor` ([`Vehicle::with_slip`]). Written
+/// `MODEL:PATH=FACTOR` on the command line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Slip {
+    /// The model whose copy is slipped.
+    pub model: ModelKind,
+    /// The number, in the vehicle file's names (`part.centre.mass`, ...).
+    pub path: String,
+    /// What it is multiplied by.
+    pub factor: f64,
+}
+
+impl std::str::FromStr for Slip {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let form = || format!("{text:?}: expected MODEL:PATH=FACTOR, e.g. compound:part.centre.mass=1.00001");
+        let (model, rest) = text.split_once(':').ok_or_else(form)?;
+        let (path, factor) = rest.split_once('=').ok_or_else(form)?;
+        let factor: f64 =
+            factor.trim().parse().map_err(|_| format!("{text:?}: {factor:?} is not a number"))?;
+        Ok(Self { model: model.trim().parse()?, path: path.trim().to_owned(), factor })
+    }
+}
+
+impl std::fmt::Display for Slip {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}={}", self.model, self.path, self.factor)
+    }
+}
+
 /// A scenario that is ready to run: every value validated, the vehicle
 /// (with its payload) loaded.
 #[derive(Debug, Clone)]
@@ -201,6 +234,9 @@ pub struct Scenario {
     description: String,
     origin: PathBuf,
     vehicle: Vehicle,
+    /// Models that fly a slipped copy of the vehicle, and the slips.
+    slipped: Vec<(ModelKind, Vehicle)>,
+    slips: Vec<Slip>,
     schedule: ReferenceSchedule,
     ticks: u64,
     controller: ControllerConfig,
@@ -431,6 +467,8 @@ impl ParsedScenario {
             description: self.description,
             origin: self.origin,
             vehicle,
+            slipped: Vec::new(),
+            slips: Vec::new(),
             schedule: self.schedule,
             ticks: self.ticks,
             controller,
@@ -487,6 +525,26 @@ impl Scenario {
     pub fn vehicle(&self) -> &Vehicle {
         &self.vehicle
     }
+    /// The vehicle `model` flies: its slipped copy if it has one.
+    pub fn vehicle_for(&self, model: ModelKind) -> &Vehicle {
+        self.slipped.iter().find(|(m, _)| *m == model).map_or(&self.vehicle, |(_, v)| v)
+    }
+    /// The slips applied, in order.
+    pub fn slips(&self) -> &[Slip] {
+        &self.slips
+    }
+
+    /// The same scenario with `slip` applied to its model's copy of the
+    /// vehicle (on top of earlier slips of that model); the other models
+    /// and the controller keep the vehicle as written.
+    pub fn with_slip(&self, slip: &Slip) -> Result<Self, FieldError> {
+        let slipped_vehicle = self.vehicle_for(slip.model).with_slip(&slip.path, slip.factor)?;
+        let mut out = self.clone();
+        out.slipped.retain(|(m, _)| *m != slip.model);
+        out.slipped.push((slip.model, slipped_vehicle));
+        out.slips.push(slip.clone());
+        Ok(out)
+    }
     /// Reference signals on the tick grid.
     pub fn schedule(&self) -> &ReferenceSchedule {
         &self.schedule
@@ -528,12 +586,15 @@ impl Scenario {
     /// The same scenario with `payload` aboard instead of its own (none
     /// for `None`); references, gains and the controller's nominal mass
     /// stay.
+    /// Slipped copies get the same payload (a slip of the payload itself is
+    /// replaced).
     pub fn with_payload(&self, payload: Option<&Payload>) -> Self {
-        let vehicle = match payload {
-            Some(p) => self.vehicle.with_payload(p),
-            None => self.vehicle.without_payload(),
+        let carry = |v: &Vehicle| match payload {
+            Some(p) => v.with_payload(p),
+            None => v.without_payload(),
         };
-        Self { vehicle, ..self.clone() }
+        let slipped = self.slipped.iter().map(|(m, v)| (*m, carry(v))).collect();
+        Self { vehicle: carry(&self.vehicle), slipped, ..self.clone() }
     }
 
     /// The same scenario flown with `gains` (each finite).

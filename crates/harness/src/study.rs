@@ -1,43 +1,116 @@
 //! A whole comparison of one scenario: the equation model, both rapier
-//! assemblies, optionally their convergence study, run in parallel.
+//! assemblies at a sequence of engine steps, the runs the verdict needs,
+//! run in parallel; then the verdict ([`crate::verdict`]), refining the
+//! engine step automatically within a budget when a sequence is not yet
+//! asymptotic.
 
 use std::num::NonZeroU32;
 use std::time::Instant;
 
+use nalgebra::{UnitQuaternion, Vector3};
+use quadcog_equations::EquationModel;
 use quadcog_multibody::Assembly;
+use quadcog_plant::{BodyState, Plant};
 
-use crate::compare::{Convergence, ORDER_RANGE, REFINEMENTS, RICHARDSON_GAIN, Summary, Tolerance};
+use crate::compare::{Convergence, REFINEMENTS, Summary, Tolerance, richardson};
 use crate::models::ModelKind;
-use crate::run::{RunError, simulate};
+use crate::run::{RunError, simulate_from};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
+use crate::verdict::{self, Inputs, Outcome, Sequence, TWIN_PERTURBATION, VERDICT_REFINEMENTS, Verdict};
 
 /// One run of a study.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct RunKey {
-    /// The model.
-    pub model: ModelKind,
-    /// Engine step divisor (1 for the scenario's own settings).
-    pub refinement: NonZeroU32,
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RunKey {
+    /// A model at an engine-step refinement (1 for the scenario's own).
+    Model {
+        /// The model.
+        model: ModelKind,
+        /// Engine step divisor.
+        refinement: NonZeroU32,
+    },
+    /// The equation model with twice its RK4 steps: its own error.
+    ReferenceFine,
+    /// The equation model from a perturbed initial state: how the flow
+    /// amplifies perturbations.
+    Twin,
 }
 
 impl RunKey {
-    /// `compound`, `compound dt/2`, ...
+    /// `compound`, `compound dt/2`, `equations 2x RK4`, `equations twin`.
     pub fn label(&self) -> String {
-        if self.refinement == NonZeroU32::MIN {
-            self.model.name().to_owned()
-        } else {
-            format!("{} dt/{}", self.model, self.refinement)
+        match self {
+            RunKey::Model { model, refinement } if *refinement == NonZeroU32::MIN => model.name().to_owned(),
+            RunKey::Model { model, refinement } => format!("{model} dt/{refinement}"),
+            RunKey::ReferenceFine => "equations 2x RK4".to_owned(),
+            RunKey::Twin => "equations twin".to_owned(),
+        }
+    }
+
+    /// The plant of this run.
+    pub fn build(&self, scenario: &Scenario) -> Box<dyn Plant + Send> {
+        match *self {
+            RunKey::Model { model, refinement } => model.build_refined(scenario, refinement),
+            RunKey::ReferenceFine => {
+                let o = scenario.equation_options();
+                let steps = o.rk4_steps().saturating_mul(NonZeroU32::new(2).expect("two"));
+                Box::new(EquationModel::new(
+                    scenario.vehicle_for(ModelKind::Equations),
+                    o.with_rk4_steps(steps),
+                ))
+            }
+            RunKey::Twin => ModelKind::Equations.build(scenario),
+        }
+    }
+
+    /// The state of O this run starts from.
+    pub fn initial(&self) -> BodyState {
+        match self {
+            RunKey::Twin => twin_start(),
+            _ => BodyState::at_rest_level(),
         }
     }
 }
 
-/// The runs a study needs.
-pub fn study_runs(with_convergence: bool) -> Vec<RunKey> {
-    let mut keys = vec![RunKey { model: ModelKind::Equations, refinement: NonZeroU32::MIN }];
+/// Rest at the origin, every component of the state of O moved by
+/// [`TWIN_PERTURBATION`] (m, rad, m/s, rad/s).
+pub fn twin_start() -> BodyState {
+    let d = TWIN_PERTURBATION;
+    BodyState {
+        p_GO_G: Vector3::repeat(d),
+        q_GB: UnitQuaternion::from_scaled_axis(Vector3::repeat(d)),
+        v_GO_B: Vector3::repeat(d),
+        w_GB_B: Vector3::repeat(d),
+    }
+}
+
+/// How much a comparison does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Depth {
+    /// One run per model at its own engine step, judged by the fixed
+    /// screening tolerances (`quadcog compare --quick`): a screen, not a
+    /// verdict.
+    Quick,
+    /// The verdict on the convergence sequence, with at most `max_levels`
+    /// engine steps per model (3 to 5: `h` to `h/16`).
+    Verdict {
+        /// Engine steps per model at most.
+        max_levels: usize,
+    },
+}
+
+/// The runs a study starts with.
+pub fn study_runs(depth: Depth) -> Vec<RunKey> {
+    let mut keys = vec![RunKey::Model { model: ModelKind::Equations, refinement: NonZeroU32::MIN }];
+    let levels: &[NonZeroU32] = match depth {
+        Depth::Quick => &REFINEMENTS[..1],
+        Depth::Verdict { .. } => {
+            keys.extend([RunKey::ReferenceFine, RunKey::Twin]);
+            &VERDICT_REFINEMENTS[..3]
+        }
+    };
     for assembly in ModelKind::ENGINES {
-        let refinements: &[NonZeroU32] = if with_convergence { &REFINEMENTS } else { &REFINEMENTS[..1] };
-        keys.extend(refinements.iter().map(|&refinement| RunKey { model: assembly.into(), refinement }));
+        keys.extend(levels.iter().map(|&refinement| RunKey::Model { model: assembly.into(), refinement }));
     }
     keys
 }
@@ -49,10 +122,14 @@ pub struct EngineResult {
     pub model: Assembly,
     /// Its run at the scenario's engine settings.
     pub run: Trajectory,
-    /// Difference from the equation model.
+    /// Difference from the equation model (the screen's numbers).
     pub summary: Summary,
-    /// The convergence study, if it was run.
+    /// The classic convergence table over dt, dt/2, dt/4, when the verdict
+    /// ran.
     pub convergence: Option<Convergence>,
+    /// The Richardson extrapolation `R` the verdict judged (from the finest
+    /// two levels), when the verdict ran.
+    pub extrapolated: Option<Trajectory>,
 }
 
 /// Everything `quadcog compare` reports.
@@ -64,69 +141,163 @@ pub struct Study {
     pub reference: Trajectory,
     /// Compound and welded.
     pub engines: Vec<EngineResult>,
+    /// The verdict, unless the study was a quick screen.
+    pub verdict: Option<Verdict>,
+    /// Runs that left the scenario's limits (every trajectory is then cut
+    /// to the shortest).
+    pub diverged: Vec<RunError>,
     /// Wall-clock seconds of each run.
     pub timings: Vec<(String, f64)>,
 }
 
-/// Runs the study; `progress(run index, ticks done)` is called from the
-/// worker threads.
-pub fn run_study(
-    scenario: &Scenario,
-    with_convergence: bool,
-    progress: &(dyn Fn(usize, u64) + Sync),
-) -> Result<Study, RunError> {
-    let keys = study_runs(with_convergence);
-    let results: Vec<Result<(Trajectory, f64), RunError>> = std::thread::scope(|s| {
+type Done = (RunKey, Trajectory, Option<RunError>, f64);
+
+fn run_all(scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Vec<Done> {
+    std::thread::scope(|s| {
         let handles: Vec<_> = keys
             .iter()
-            .enumerate()
-            .map(|(i, key)| {
+            .map(|key| {
                 s.spawn(move || {
                     let start = Instant::now();
-                    let mut plant = key.model.build_refined(scenario, key.refinement);
-                    let run = simulate(plant.as_mut(), scenario, &mut |k| progress(i, k))?;
-                    Ok((run, start.elapsed().as_secs_f64()))
+                    let mut plant = key.build(scenario);
+                    let run =
+                        simulate_from(plant.as_mut(), scenario, &key.initial(), &mut |k| progress(key, k));
+                    (*key, run.trajectory, run.diverged, start.elapsed().as_secs_f64())
                 })
             })
             .collect();
         handles.into_iter().map(|h| h.join().expect("a run thread panicked")).collect()
-    });
-    let mut runs = Vec::new();
-    let mut timings = Vec::new();
-    for (key, result) in keys.iter().zip(results) {
-        let (run, seconds) = result?;
-        timings.push((key.label(), seconds));
-        runs.push((*key, run));
+    })
+}
+
+/// Runs the study; `progress(run, ticks done)` is called from the worker
+/// threads (runs added by refinement appear as they start). A run that
+/// leaves the scenario's limits does not stop the study: it is recorded in
+/// [`Study::diverged`] and everything is judged up to it.
+pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Study {
+    let mut done = run_all(scenario, &study_runs(depth), progress);
+    let mut verdict = None;
+    if let Depth::Verdict { max_levels } = depth {
+        let max_levels = max_levels.clamp(3, VERDICT_REFINEMENTS.len());
+        loop {
+            let v = judge_runs(scenario, &done);
+            let next: Vec<RunKey> = v
+                .models
+                .iter()
+                .filter(|m| m.outcome == Outcome::Inconclusive && m.engine_dt.len() < max_levels)
+                .map(|m| RunKey::Model {
+                    model: m.model.into(),
+                    refinement: VERDICT_REFINEMENTS[m.engine_dt.len()],
+                })
+                .collect();
+            if next.is_empty() {
+                verdict = Some(v);
+                break;
+            }
+            done.extend(run_all(scenario, &next, progress));
+        }
     }
+    let diverged: Vec<RunError> = done.iter().filter_map(|d| d.2.clone()).collect();
+    let shortest = done.iter().map(|d| d.1.samples.len()).min().unwrap_or(0);
     let find = |model: ModelKind, refinement: NonZeroU32| {
-        runs.iter().find(|(k, _)| k.model == model && k.refinement == refinement).map(|(_, r)| r)
+        let mut t = done
+            .iter()
+            .find(|d| d.0 == RunKey::Model { model, refinement })
+            .map(|d| d.1.clone())
+            .expect("every model ran at its own step");
+        t.samples.truncate(shortest);
+        t
     };
-    // Every key of study_runs ran: a missing one is a bug here, not bad input.
-    let reference = find(ModelKind::Equations, NonZeroU32::MIN).expect("the reference run").clone();
+    let reference = find(ModelKind::Equations, NonZeroU32::MIN);
     let engines = ModelKind::ENGINES
         .iter()
         .map(|&assembly| {
             let model = ModelKind::from(assembly);
-            let run = find(model, NonZeroU32::MIN).expect("every engine ran").clone();
-            let convergence = with_convergence.then(|| {
+            let run = find(model, NonZeroU32::MIN);
+            let convergence = matches!(depth, Depth::Verdict { .. }).then(|| {
                 let options = |r| scenario.engine_options(assembly).refined(r);
+                let runs = REFINEMENTS.map(|r| find(model, r));
                 Convergence::new(
                     assembly,
                     REFINEMENTS.map(|r| options(r).max_engine_dt()),
                     options(NonZeroU32::MIN).substeps().get(),
                     &reference,
-                    REFINEMENTS.map(|r| find(model, r).expect("refined run")),
+                    [&runs[0], &runs[1], &runs[2]],
                 )
             });
-            EngineResult { model: assembly, summary: Summary::of(&reference, &run), run, convergence }
+            let extrapolated = verdict.as_ref().and_then(|v: &Verdict| {
+                let levels = v.models.iter().find(|m| m.model == assembly)?.engine_dt.len();
+                let (b, c) = (VERDICT_REFINEMENTS[levels - 2], VERDICT_REFINEMENTS[levels - 1]);
+                Some(richardson(&find(model, b), &find(model, c)))
+            });
+            EngineResult {
+                model: assembly,
+                summary: Summary::of(&reference, &run),
+                run,
+                convergence,
+                extrapolated,
+            }
         })
         .collect();
-    Ok(Study { scenario: scenario.clone(), reference, engines, timings })
+    let timings = done.iter().map(|d| (d.0.label(), d.3)).collect();
+    Study { scenario: scenario.clone(), reference, engines, verdict, diverged, timings }
+}
+
+/// The verdict on what has run so far.
+fn judge_runs(scenario: &Scenario, done: &[Done]) -> Verdict {
+    judge_lookup(scenario, &|key| done.iter().find(|d| d.0 == *key).map(|d| &d.1))
+}
+
+/// The verdict from runs looked up by key: the equation model, its fine
+/// and twin runs, and each engine model at every refinement available from
+/// `h` on (at least `h`, `h/2`, `h/4`). Panics if one of those is missing.
+pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<&'a Trajectory>) -> Verdict {
+    let get = |key: RunKey| lookup(&key).expect("the verdict's runs ran");
+    let reference = get(RunKey::Model { model: ModelKind::Equations, refinement: NonZeroU32::MIN });
+    let inputs = Inputs {
+        reference,
+        reference_fine: get(RunKey::ReferenceFine),
+        twin: get(RunKey::Twin),
+        ticks: scenario.ticks(),
+        ts: scenario.ts(),
+    };
+    let sequences: Vec<Sequence<'_>> = ModelKind::ENGINES
+        .iter()
+        .map(|&assembly| {
+            let model = ModelKind::from(assembly);
+            let levels: Vec<NonZeroU32> = VERDICT_REFINEMENTS
+                .iter()
+                .copied()
+                .take_while(|&r| lookup(&RunKey::Model { model, refinement: r }).is_some())
+                .collect();
+            let options = |r| scenario.engine_options(assembly).refined(r);
+            let finest = options(*levels.last().expect("three levels"));
+            Sequence {
+                model: assembly,
+                engine_dt: levels.iter().map(|&r| options(r).max_engine_dt()).collect(),
+                finest_steps_per_tick: (scenario.ts() / finest.max_engine_dt()).ceil()
+                    * finest.substeps().get() as f64,
+                runs: levels.iter().map(|&r| get(RunKey::Model { model, refinement: r })).collect(),
+            }
+        })
+        .collect();
+    verdict::judge(&inputs, &sequences)
 }
 
 impl Study {
-    /// Every tolerance check as (passed, line).
-    pub fn verdicts(&self) -> Vec<(bool, String)> {
+    /// The outcome: the verdict's, or the screen's (pass or fail) for a
+    /// quick study.
+    pub fn outcome(&self) -> Outcome {
+        match &self.verdict {
+            Some(v) => v.verdict,
+            None if self.screen().iter().all(|(p, _)| *p) && self.diverged.is_empty() => Outcome::Pass,
+            None => Outcome::Fail,
+        }
+    }
+
+    /// The quick screen: each engine model at its own step against the
+    /// fixed screening tolerances, as (passed, line).
+    pub fn screen(&self) -> Vec<(bool, String)> {
         let mut out = Vec::new();
         for e in &self.engines {
             let tol = Tolerance::of(e.model);
@@ -136,33 +307,8 @@ impl Study {
                 out.push((
                     pass,
                     format!(
-                        "{} vs equations, {name}: {value:.3e} {unit} (tolerance {bound:.1e})",
-                        e.model.name()
-                    ),
-                ));
-            }
-            if let Some(c) = &e.convergence {
-                let failures = c.failures();
-                let orders = c.orders();
-                let gains = c.richardson_gains();
-                out.push((
-                    failures.is_empty(),
-                    format!(
-                        "{} convergence: observed orders {:.3}/{:.3}/{:.3} and {:.3}/{:.3}/{:.3} (angles/z/xy, in [{}, {}]), \
-                         Richardson {:.0}x/{:.0}x/{:.0}x closer (>= {RICHARDSON_GAIN}x){}",
-                        e.model.name(),
-                        orders[0][0],
-                        orders[0][1],
-                        orders[0][2],
-                        orders[1][0],
-                        orders[1][1],
-                        orders[1][2],
-                        ORDER_RANGE.start(),
-                        ORDER_RANGE.end(),
-                        gains[0],
-                        gains[1],
-                        gains[2],
-                        if failures.is_empty() { String::new() } else { format!(": {}", failures.join("; ")) }
+                        "screen: {} vs equations, {name}: {value:.3e} {unit} (screening tolerance {bound:.1e})",
+                        e.model
                     ),
                 ));
             }
@@ -170,8 +316,76 @@ impl Study {
         out
     }
 
-    /// True when every check passed.
+    /// The lines a person reads, as (outcome, line): the verdict of each
+    /// engine model, or the screen's lines.
+    pub fn verdicts(&self) -> Vec<(Outcome, String)> {
+        let mut out: Vec<(Outcome, String)> = Vec::new();
+        match &self.verdict {
+            None => {
+                out.extend(self.diverged.iter().map(|e| (Outcome::Fail, format!("run stopped early: {e}"))));
+                out.extend(
+                    self.screen()
+                        .into_iter()
+                        .map(|(p, l)| (if p { Outcome::Pass } else { Outcome::Fail }, l)),
+                );
+                out.push((
+                    Outcome::Pass,
+                    "this was the quick screen (fixed tolerances at one engine step), not the verdict"
+                        .to_owned(),
+                ));
+            }
+            Some(v) => {
+                if let Some(reason) = &v.window_reason {
+                    // The first run to leave the limits, and how many did.
+                    let first = self.diverged.iter().min_by(|a, b| {
+                        let t = |e: &RunError| match e {
+                            RunError::Diverged { time, .. } => *time,
+                        };
+                        t(a).total_cmp(&t(b))
+                    });
+                    let which = first.map_or(String::new(), |e| {
+                        format!(
+                            " (first: {e}; {} of {} runs stopped early)",
+                            self.diverged.len(),
+                            self.timings.len()
+                        )
+                    });
+                    out.push((
+                        v.verdict,
+                        format!("judged up to t = {:.3} s: {reason}{which}", v.judged_until_s),
+                    ));
+                }
+                for m in &v.models {
+                    let orders: Vec<String> = m
+                        .channels
+                        .iter()
+                        .filter_map(|c| c.order)
+                        .map(|p| format!("{p:.3}"))
+                        .collect::<std::collections::BTreeSet<_>>()
+                        .into_iter()
+                        .collect();
+                    out.push((
+                        m.outcome,
+                        format!(
+                            "{} vs equations over dt/1..dt/{}: {} (observed orders {})",
+                            m.model,
+                            1u32 << (m.engine_dt.len() - 1),
+                            m.reason,
+                            if orders.is_empty() {
+                                "none above the floor".to_owned()
+                            } else {
+                                format!("{}..{}", orders[0], orders[orders.len() - 1])
+                            }
+                        ),
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    /// True when the outcome is a pass.
     pub fn passed(&self) -> bool {
-        self.verdicts().iter().all(|(p, _)| *p)
+        self.outcome() == Outcome::Pass
     }
 }

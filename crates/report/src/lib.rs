@@ -8,10 +8,10 @@
 //!
 //! ```no_run
 //! use quadcog_harness::Scenario;
-//! use quadcog_harness::study::run_study;
+//! use quadcog_harness::study::{Depth, run_study};
 //!
 //! let scenario = Scenario::resolve("paper-payload-0.2kg")?;
-//! let study = run_study(&scenario, false, &|_, _| {})?;
+//! let study = run_study(&scenario, Depth::Quick, &|_, _| {});
 //! quadcog_report::study::write_study(std::path::Path::new("out"), &study)?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

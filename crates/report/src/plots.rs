@@ -107,10 +107,13 @@ where
                 chart.draw_series(LineSeries::new(line.points.iter().copied(), style))
             };
             let color = line.color;
-            series
-                .map_err(|e| e.to_string())?
-                .label(&line.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            let series = series.map_err(|e| e.to_string())?;
+            // A line without a label (the second half of a band) has no legend entry.
+            if !line.label.is_empty() {
+                series
+                    .label(&line.label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            }
         }
         chart
             .configure_series_labels()

@@ -9,6 +9,7 @@ use quadcog_harness::Channel;
 use quadcog_harness::compare::{ORDER_RANGE, RICHARDSON_GAIN, channel_diffs};
 use quadcog_harness::output::{OutputError, write_file, write_trajectory};
 use quadcog_harness::study::Study;
+use quadcog_harness::verdict::{ORDER_BAND, SAFETY_FACTOR, Verdict};
 
 use crate::plots::{Line, Panel, channel_points, difference_points, model_color, write_figure};
 
@@ -85,11 +86,127 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
             })
             .collect();
     files.extend(write_figure(dir, "differences", &diff_panels)?);
+    if let Some(v) = &study.verdict {
+        files.extend(write_verdict_figure(dir, study, v)?);
+        let json = dir.join("verdict.json");
+        let text = serde_json::to_string_pretty(v)
+            .map_err(|e| OutputError { path: json.clone(), source: e.into() })?;
+        write_file(&json, |w| w.write_all(text.as_bytes()))?;
+        files.push(json);
+    }
     let report = dir.join("report.md");
     let text = markdown(study);
     write_file(&report, |w| w.write_all(text.as_bytes()))?;
     files.push(report);
     Ok(files)
+}
+
+/// `verdict.png`/`.svg`: for the six channels whose extrapolated difference
+/// comes closest to (or beyond) its band, `R - y` over time for each engine
+/// model, with `+-band` dashed.
+fn write_verdict_figure(dir: &Path, study: &Study, v: &Verdict) -> Result<Vec<PathBuf>, OutputError> {
+    let mut ratios: Vec<(Channel, f64)> = Channel::ALL
+        .iter()
+        .map(|&c| {
+            let worst = v
+                .models
+                .iter()
+                .flat_map(|m| m.channels.iter().filter(|x| x.channel == c))
+                .map(|x| x.extrapolated / x.band)
+                .fold(0.0, f64::max);
+            (c, worst)
+        })
+        .collect();
+    ratios.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let panels: Vec<Panel> = ratios
+        .iter()
+        .take(6)
+        .map(|&(c, ratio)| {
+            let mut lines = Vec::new();
+            for (e, m) in study.engines.iter().zip(&v.models) {
+                let Some(r) = &e.extrapolated else { continue };
+                let color = model_color(e.model.name());
+                let band = m.channels.iter().find(|x| x.channel == c).map_or(0.0, |x| x.band);
+                let end = v.judged_until_s;
+                lines.push(Line {
+                    label: format!("{} R - equations", e.model),
+                    color,
+                    dashed: false,
+                    points: difference_points(&study.reference, r, c)
+                        .into_iter()
+                        .filter(|p| p.0 <= end)
+                        .collect(),
+                });
+                for sign in [1.0, -1.0] {
+                    lines.push(Line {
+                        label: if sign > 0.0 { format!("{} band", e.model) } else { String::new() },
+                        color,
+                        dashed: true,
+                        points: vec![(0.0, sign * band), (end, sign * band)],
+                    });
+                }
+            }
+            Panel {
+                title: format!("{c}: extrapolated difference and its band (worst ratio {ratio:.3})"),
+                y_label: c.unit().into(),
+                lines,
+            }
+        })
+        .collect();
+    write_figure(dir, "verdict", &panels)
+}
+
+/// The verdict's table of each engine model (the same numbers as
+/// `verdict.json`).
+fn verdict_tables(s: &mut String, v: &Verdict) {
+    let _ = writeln!(
+        s,
+        "\nEach engine model runs at dt, dt/2, dt/4 (and finer when its sequence is not yet asymptotic). \
+         Per column: the raw difference from the equation model at dt, the estimated discretisation error at \
+         dt, the difference left after Richardson extrapolation `R = 2 x(dt_min) - x(2 dt_min)`, and its band \
+         ({SAFETY_FACTOR} x |R - R'| + the equation model's own error + the floating-point floor). PASS when \
+         every extrapolated difference is inside its band and every observed order in [{}, {}]. Judged \
+         over [0, {:.3}] s{}; perturbations amplified up to {:.3e} times.\n",
+        ORDER_BAND.start(),
+        ORDER_BAND.end(),
+        v.judged_until_s,
+        v.horizon_s.map_or(String::new(), |h| format!(", predictability horizon {h:.3} s")),
+        v.amplification
+    );
+    for m in &v.models {
+        let _ = writeln!(
+            s,
+            "### {} ({}, engine steps {})\n",
+            m.model,
+            m.outcome.label(),
+            m.engine_dt.iter().map(|d| format!("{d:.3e}")).collect::<Vec<_>>().join(", ")
+        );
+        let _ = writeln!(
+            s,
+            "| channel | unit | raw at dt | discretisation at dt | extrapolated | t at max (s) | estimate |R - R'| | reference error | floor | band | extrapolated / band | observed order | outcome |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        for c in &m.channels {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.3} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | {:.3} | {} | {} |",
+                c.channel,
+                c.channel.unit(),
+                c.raw,
+                c.discretisation,
+                c.extrapolated,
+                c.t_at_max,
+                c.estimate,
+                c.reference_error,
+                c.floor,
+                c.band,
+                c.extrapolated / c.band,
+                c.order.map_or("at floor".to_owned(), |p| format!("{p:.3}")),
+                c.outcome.label()
+            );
+        }
+        let _ = writeln!(s);
+    }
 }
 
 /// The report as markdown.
@@ -120,9 +237,20 @@ pub fn markdown(study: &Study) -> String {
         sc.ts(),
         sc.ticks()
     );
-    let _ = writeln!(s, "## Verdict\n");
-    for (pass, line) in study.verdicts() {
-        let _ = writeln!(s, "- **{}** {line}", if pass { "PASS" } else { "FAIL" });
+    if !sc.slips().is_empty() {
+        let slips: Vec<String> = sc.slips().iter().map(|x| format!("`{x}`")).collect();
+        let _ = writeln!(
+            s,
+            "**Slipped on purpose**: {} (each in that model's copy of the vehicle only).\n",
+            slips.join(", ")
+        );
+    }
+    let _ = writeln!(s, "## Verdict: {}\n", study.outcome().label());
+    for (outcome, line) in study.verdicts() {
+        let _ = writeln!(s, "- **{}** {line}", outcome.label());
+    }
+    if let Some(v) = &study.verdict {
+        verdict_tables(&mut s, v);
     }
     let _ = writeln!(s, "\n## Differences from the equation model, per channel\n");
     let _ = write!(s, "| channel | unit |");
@@ -179,6 +307,7 @@ pub fn markdown(study: &Study) -> String {
         ("euler.png", "Euler angles per model (cf. paper Figs. 12 and 14)"),
         ("altitude.png", "altitude per model (cf. paper Figs. 13 and 15)"),
         ("differences.png", "engine models minus the equation model"),
+        ("verdict.png", "extrapolated differences against their bands (when the verdict ran)"),
     ] {
         let _ = writeln!(s, "![{what}]({file})\n");
     }

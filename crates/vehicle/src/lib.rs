@@ -32,6 +32,7 @@
 pub mod description;
 mod error;
 pub mod mass;
+mod slip;
 mod vehicle;
 
 pub use description::{ActuatorSpec, Axis, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec};

@@ -146,6 +146,8 @@ impl Payload {
 pub struct Vehicle {
     name: String,
     origin: PathBuf,
+    /// The description it was validated from (without the payload).
+    spec: VehicleSpec,
     parts: Vec<Part>,
     rotors: [Rotor; ROTOR_COUNT],
     actuator: Actuator,
@@ -223,7 +225,14 @@ impl Vehicle {
         }
         let parts = parts.into_iter().map(|(part, _)| part).collect();
         let actuator = v.actuator("actuator", &spec.actuator)?;
-        let vehicle = Self { name: spec.name.clone(), origin: origin.to_owned(), parts, rotors, actuator };
+        let vehicle = Self {
+            name: spec.name.clone(),
+            origin: origin.to_owned(),
+            spec: spec.clone(),
+            parts,
+            rotors,
+            actuator,
+        };
         // Joints are finite, so the mean distance is a number.
         if vehicle.arm_length() <= 0.0 {
             return Err(v.0.invalid(
@@ -267,6 +276,27 @@ impl Vehicle {
     pub fn without_payload(&self) -> Self {
         let parts = self.parts.iter().filter(|p| p.role != PartRole::Payload).cloned().collect();
         Self { parts, ..self.clone() }
+    }
+
+    /// The description the vehicle was validated from (its payload, a part
+    /// added afterwards, is not in it).
+    pub fn spec(&self) -> &VehicleSpec {
+        &self.spec
+    }
+
+    /// The same vehicle with one number multiplied by `factor`: a slip,
+    /// for showing that the cross-check catches a wrong model. `path` uses
+    /// the vehicle file's names, arrays 0-based (`part.<name>.mass`,
+    /// `part.<name>.inertia.<i>`, `part.<name>.position.<i>` for any part
+    /// by name, motors and propellers included; `rotor.<index>.joint.<i>`,
+    /// `rotor.<index>.motor.mass`, `rotor.<index>.propeller.mass`,
+    /// `rotor.<index>.reaction_sign`; `payload.mass`,
+    /// `payload.position.<i>`). A shape-derived inertia becomes explicit
+    /// with the one entry slipped. A path that names nothing, a value of
+    /// zero (no relative change), or a slip that makes the vehicle invalid
+    /// is an error naming the path (origin `slip`).
+    pub fn with_slip(&self, path: &str, factor: f64) -> Result<Self, FieldError> {
+        crate::slip::apply(self, path, factor)
     }
 
     /// The payload aboard, if any.

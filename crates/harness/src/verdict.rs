@@ -1,0 +1,548 @@
+//! The verdict: does an engine model agree with the equation model, judged
+//! on the engine's own convergence sequence instead of a fixed tolerance.
+//!
+//! # The idea
+//!
+//! rapier's integrator is first order, so an engine run at step `h` is
+//! `x_h = y + C h + D h^2 + ...`, where `y` is what the engine would give at
+//! `h -> 0`. If the two models describe the same physics, `y` is the
+//! equation model's trajectory (whose own RK4 error is measured and added
+//! to the band). From runs at `h, h/2, h/4` (the finest three of a
+//! sequence that may be refined further):
+//!
+//! - the **observed order** `p = log2(|x_h - x_h/2| / |x_h/2 - x_h/4|)`
+//!   (maximum norms over the judged window) must lie in [`ORDER_BAND`],
+//!   or the sequence is not in its asymptotic range;
+//! - the **Richardson extrapolation** `R = 2 x_h/4 - x_h/2` cancels the
+//!   first-order term; the previous one, `R' = 2 x_h/2 - x_h`, carries four
+//!   times the remaining second-order error, so `|R - R'|` estimates three
+//!   times the error of `R` (Roache's grid-convergence reasoning, as in ASME
+//!   V&V 20). The **band** is [`SAFETY_FACTOR`] times that estimate, plus
+//!   the equation model's own error, plus a floating-point floor;
+//! - **PASS** when `|R - y|` stays inside the band on every one of the 16
+//!   columns, each on its own scale; **FAIL** when a column leaves it (the
+//!   report names the channel, the time of the largest mismatch and its
+//!   size); **INCONCLUSIVE** when a column's observed order is outside the
+//!   band at the finest refinement the budget allows.
+//!
+//! A slip in either model moves `x_h` and `y` apart by an amount that does
+//! not shrink with `h`: `R` keeps it while `|R - R'|` does not, so the
+//! smallest slip the verdict catches is set by the band, which is the
+//! engine's second-order remainder (about 1e-9 relative here), not by a
+//! tolerance chosen for the shipped scenarios.
+//!
+//! # Floors and the predictability horizon
+//!
+//! A **twin** of the equation model, started from a state perturbed by
+//! [`TWIN_PERTURBATION`], measures how much the flow amplifies
+//! perturbations (`A(t)`, the twin difference relative to the
+//! perturbation). The floating-point floor of a channel is the rounding of
+//! the finest engine run ([`ROUNDING_PER_STEP`] per engine step) amplified
+//! by the flow. Where `A(t)` exceeds [`MAX_AMPLIFICATION`], the engine's
+//! first-order error (about 1e-6 of the channel's scale at the finest
+//! level) is amplified beyond a per cent of the scale, the error expansion
+//! above stops holding, and no integrator can be expected to agree within
+//! the band: the run is judged only up to that time, the
+//! **predictability horizon**, and the report says "chaotic after t". A
+//! run that leaves the scenario's divergence limits is judged up to the
+//! last tick before it did.
+
+use std::num::NonZeroU32;
+
+use quadcog_multibody::Assembly;
+use serde::Serialize;
+
+use crate::trajectory::{Channel, Sample, Trajectory};
+
+/// Accepted observed orders. The engine is first order; a second-order
+/// remainder `D h^2` moves the observed order by about `D h / (2 C)`, so an
+/// order within 0.2 of 1 means the remainder is under ~40 % of the
+/// first-order term at the coarsest step, where the extrapolation's error
+/// estimate still holds. Outside it the sequence is not yet asymptotic.
+pub const ORDER_BAND: std::ops::RangeInclusive<f64> = 0.8..=1.2;
+
+/// Safety factor on the extrapolation's error estimate `|R - R'|`, which
+/// already estimates three times the remaining second-order error when the
+/// sequence is asymptotic; Roache recommends 1.25 on a grid-convergence
+/// index computed from three grids with a verified order (ASME V&V 20
+/// uses the same), and 3 when the order is not verified. The order is
+/// verified here (it must lie in [`ORDER_BAND`]), so 1.25.
+pub const SAFETY_FACTOR: f64 = 1.25;
+
+/// Relative rounding an engine step adds to a quantity: a few ulps of f64
+/// (`4 * f64::EPSILON`). Rounding errors of successive steps are
+/// uncorrelated and accumulate as a random walk (Henrici's classical model
+/// of round-off in step-by-step integration), `sqrt(N)` times one step's
+/// over N steps; the extrapolation `2 c - b - y` combines three such noises
+/// ([`ROUNDING_COMBINATION`]), and the flow amplifies them. That is the
+/// floating-point floor of a channel.
+pub const ROUNDING_PER_STEP: f64 = 4.0 * f64::EPSILON;
+
+/// The extrapolated difference `2 c - b - y` adds three independent
+/// rounding noises with weights 2, 1, 1: `sqrt(4 + 1 + 1) < 3`.
+pub const ROUNDING_COMBINATION: f64 = 3.0;
+
+/// The twin's initial perturbation, relative to unit scales (m, rad, m/s,
+/// rad/s): far above rounding (so the twin difference measures the flow,
+/// not fresh rounding), far below any engine error (so it stays linear).
+pub const TWIN_PERTURBATION: f64 = 1e-10;
+
+/// Amplification of perturbations beyond which the run is no longer
+/// predictable at the engine's accuracy: the finest engine level's error is
+/// about 1e-6 of a channel's scale (docs/cross-validation.md), and once the
+/// flow amplifies it 1e4 times it reaches a per cent of the scale, where
+/// the error's first-order expansion no longer holds.
+pub const MAX_AMPLIFICATION: f64 = 1e4;
+
+/// The refinements of a verdict: `h`, `h/2`, `h/4` always, then `h/8` and
+/// `h/16` when the sequence is not yet asymptotic (each doubles the cost of
+/// the finest run).
+pub const VERDICT_REFINEMENTS: [NonZeroU32; 5] = [
+    NonZeroU32::MIN,
+    NonZeroU32::new(2).unwrap(),
+    NonZeroU32::new(4).unwrap(),
+    NonZeroU32::new(8).unwrap(),
+    NonZeroU32::new(16).unwrap(),
+];
+
+/// How many refinements the verdict may use per engine model: `h` to
+/// `h/8`. The default budget keeps a 20 s `compare` near 20-30 s on two
+/// cores; the welded assembly at `h/16` alone would cost about 50 s.
+pub const DEFAULT_MAX_LEVELS: usize = 4;
+
+/// The outcome of a verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    /// Every column inside its band.
+    Pass,
+    /// Some column outside its band.
+    Fail,
+    /// The sequence is not in its asymptotic range within the budget.
+    Inconclusive,
+}
+
+impl Outcome {
+    /// `PASS`, `FAIL`, `INCONCLUSIVE`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Outcome::Pass => "PASS",
+            Outcome::Fail => "FAIL",
+            Outcome::Inconclusive => "INCONCLUSIVE",
+        }
+    }
+
+    /// The worse of two outcomes (fail over inconclusive over pass).
+    pub fn worst(self, other: Outcome) -> Outcome {
+        let rank = |o: Outcome| match o {
+            Outcome::Pass => 0,
+            Outcome::Inconclusive => 1,
+            Outcome::Fail => 2,
+        };
+        if rank(other) > rank(self) { other } else { self }
+    }
+}
+
+/// One column of one engine model's verdict (all maxima over the judged
+/// window, in the channel's unit).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ChannelVerdict {
+    /// The column.
+    #[serde(serialize_with = "channel_name")]
+    pub channel: Channel,
+    /// Largest |x_h - y|: the engine at its own step against the equation
+    /// model.
+    pub raw: f64,
+    /// Largest |x_h - R|: the estimated discretisation error of the engine
+    /// at its own step.
+    pub discretisation: f64,
+    /// Largest |R - y|: what is left of the difference once the
+    /// discretisation error is extrapolated away.
+    pub extrapolated: f64,
+    /// Time of the largest |R - y|, s.
+    pub t_at_max: f64,
+    /// Largest |R - R'|: the estimate of the extrapolation's own remaining
+    /// error (three times it, when the sequence is asymptotic).
+    pub estimate: f64,
+    /// The floating-point floor.
+    pub floor: f64,
+    /// The equation model's own error (RK4 at its step against twice the
+    /// steps).
+    pub reference_error: f64,
+    /// The band `|R - y|` must stay inside.
+    pub band: f64,
+    /// Observed order over the finest three levels; `None` when the
+    /// differences are at the floating-point floor (nothing to converge).
+    pub order: Option<f64>,
+    /// This column's outcome.
+    pub outcome: Outcome,
+}
+
+fn channel_name<S: serde::Serializer>(c: &Channel, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(c.name())
+}
+
+/// One engine model's verdict.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelVerdict {
+    /// The engine model.
+    #[serde(serialize_with = "assembly_name")]
+    pub model: Assembly,
+    /// Engine step of each level used, s (coarsest first).
+    pub engine_dt: Vec<f64>,
+    /// Every column.
+    pub channels: Vec<ChannelVerdict>,
+    /// The worst column's outcome.
+    pub outcome: Outcome,
+    /// Why, in words: the failing column, or why the sequence is not
+    /// asymptotic.
+    pub reason: String,
+}
+
+fn assembly_name<S: serde::Serializer>(a: &Assembly, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(a.name())
+}
+
+/// The whole verdict of a comparison.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verdict {
+    /// The worst model's outcome.
+    pub verdict: Outcome,
+    /// The predictability horizon, s; `None` when perturbations never grow
+    /// past [`MAX_AMPLIFICATION`] within the run.
+    pub horizon_s: Option<f64>,
+    /// The end of the judged window, s.
+    pub judged_until_s: f64,
+    /// Why the window ends before the run, if it does.
+    pub window_reason: Option<String>,
+    /// Largest amplification of perturbations within the judged window.
+    pub amplification: f64,
+    /// Each engine model.
+    pub models: Vec<ModelVerdict>,
+}
+
+/// What the verdict is computed from: trajectories of one scenario.
+#[derive(Debug, Clone, Copy)]
+pub struct Inputs<'a> {
+    /// The equation model at its own settings.
+    pub reference: &'a Trajectory,
+    /// The equation model with twice the RK4 steps (its own error).
+    pub reference_fine: &'a Trajectory,
+    /// The equation model from a perturbed initial state.
+    pub twin: &'a Trajectory,
+    /// Simulated ticks of the scenario (a run that diverged has fewer
+    /// samples than `ticks + 1`).
+    pub ticks: u64,
+    /// Controller period, s.
+    pub ts: f64,
+}
+
+/// One engine model's sequence: its runs at successive refinements.
+#[derive(Debug, Clone)]
+pub struct Sequence<'a> {
+    /// The engine model.
+    pub model: Assembly,
+    /// Engine step of each run, s (coarsest first).
+    pub engine_dt: Vec<f64>,
+    /// Engine steps per controller interval of the finest run.
+    pub finest_steps_per_tick: f64,
+    /// The runs, coarsest first (at least three).
+    pub runs: Vec<&'a Trajectory>,
+}
+
+/// Per-channel difference `a - b` (yaw wrapped).
+fn diff(channel: Channel, a: &Sample, b: &Sample) -> f64 {
+    let d = a.get(channel) - b.get(channel);
+    if channel == Channel::Psi { quadcog_plant::wrap_angle(d) } else { d }
+}
+
+/// The flow's amplification of perturbations at each tick: the largest
+/// twin difference over the channels, each relative to its scale and to the
+/// perturbation, running maximum.
+fn amplification(reference: &Trajectory, twin: &Trajectory, scales: &[f64; 16], n: usize) -> Vec<f64> {
+    let mut running = 0.0f64;
+    reference.samples[..n]
+        .iter()
+        .zip(&twin.samples)
+        .map(|(a, b)| {
+            let worst =
+                Channel::ALL.iter().zip(scales).map(|(&c, s)| diff(c, b, a).abs() / s).fold(0.0, f64::max);
+            running = running.max(worst / TWIN_PERTURBATION);
+            running
+        })
+        .collect()
+}
+
+/// The channel's scale: its largest magnitude in the reference, at least
+/// one unit (m, rad, m/s, rad/s, N) so that a channel that stays near zero
+/// is not judged against its own rounding.
+fn scale(reference: &Trajectory, channel: Channel, n: usize) -> f64 {
+    reference.samples[..n].iter().map(|s| s.get(channel).abs()).fold(1.0, f64::max)
+}
+
+/// The judged window: up to the horizon, and up to the shortest run.
+fn window(
+    inputs: &Inputs<'_>,
+    sequences: &[Sequence<'_>],
+    scales: &[f64; 16],
+) -> (usize, Option<f64>, Option<String>) {
+    let full = inputs.ticks as usize + 1;
+    let shortest = sequences
+        .iter()
+        .flat_map(|s| s.runs.iter().copied())
+        .chain([inputs.reference, inputs.reference_fine, inputs.twin])
+        .map(|t| t.samples.len())
+        .min()
+        .unwrap_or(0)
+        .min(full);
+    let amp = amplification(inputs.reference, inputs.twin, scales, shortest.min(inputs.twin.samples.len()));
+    let horizon = amp.iter().position(|&a| a > MAX_AMPLIFICATION);
+    let horizon_s = horizon.map(|k| k as f64 * inputs.ts);
+    let mut n = shortest;
+    let mut reason = (shortest < full).then(|| {
+        format!(
+            "a run left the scenario's divergence limits at t = {:.3} s: judged up to the tick before",
+            shortest as f64 * inputs.ts
+        )
+    });
+    if let Some(k) = horizon
+        && k < n
+    {
+        n = k;
+        reason = Some(format!(
+            "chaotic after t = {:.3} s (perturbations amplified more than {MAX_AMPLIFICATION:e} times): judged up to it",
+            k as f64 * inputs.ts
+        ));
+    }
+    (n, horizon_s, reason)
+}
+
+/// Judges one engine model on the first `n` ticks.
+fn judge_model(
+    inputs: &Inputs<'_>,
+    seq: &Sequence<'_>,
+    n: usize,
+    amp: f64,
+    scales: &[f64; 16],
+) -> ModelVerdict {
+    let levels = seq.runs.len();
+    let (a, b, c) = (seq.runs[levels - 3], seq.runs[levels - 2], seq.runs[levels - 1]);
+    let coarse = seq.runs[0];
+    let y = inputs.reference;
+    let y_fine = inputs.reference_fine;
+    // Rounding of the finest run, accumulated over its steps as a random
+    // walk, combined and amplified.
+    let steps = seq.finest_steps_per_tick * n as f64;
+    let rounding = ROUNDING_COMBINATION * ROUNDING_PER_STEP * steps.sqrt() * amp.max(1.0);
+    let channels: Vec<ChannelVerdict> = Channel::ALL
+        .iter()
+        .zip(scales)
+        .map(|(&ch, &s)| {
+            let floor = rounding * s;
+            let (mut d1, mut d2, mut estimate, mut extrapolated, mut t_at_max) =
+                (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0);
+            let (mut raw, mut discretisation, mut eq_error) = (0.0f64, 0.0f64, 0.0f64);
+            for k in 0..n {
+                let (sa, sb, sc, sy) = (&a.samples[k], &b.samples[k], &c.samples[k], &y.samples[k]);
+                let ab = diff(ch, sa, sb);
+                let bc = diff(ch, sb, sc);
+                d1 = d1.max(ab.abs());
+                d2 = d2.max(bc.abs());
+                // R = 2c - b = c - (b - c); R' = 2b - a = b - (a - b).
+                let r_minus_y = diff(ch, sc, sy) - bc;
+                let r_prime_minus_r = (ab - bc) - bc;
+                estimate = estimate.max(r_prime_minus_r.abs());
+                if r_minus_y.abs() > extrapolated {
+                    extrapolated = r_minus_y.abs();
+                    t_at_max = sy.t;
+                }
+                let coarse_minus_y = diff(ch, &coarse.samples[k], sy);
+                raw = raw.max(coarse_minus_y.abs());
+                discretisation = discretisation.max((coarse_minus_y - r_minus_y).abs());
+                // RK4 is fourth order: y - exact ~ (y - y_fine) 16/15.
+                eq_error = eq_error.max(diff(ch, sy, &y_fine.samples[k]).abs() * 16.0 / 15.0);
+            }
+            let order = (d1 > floor && d2 > floor).then(|| (d1 / d2).log2());
+            let band = SAFETY_FACTOR * estimate + eq_error + floor;
+            let outcome = match order {
+                Some(p) if !ORDER_BAND.contains(&p) => Outcome::Inconclusive,
+                _ if extrapolated > band => Outcome::Fail,
+                _ => Outcome::Pass,
+            };
+            ChannelVerdict {
+                channel: ch,
+                raw,
+                discretisation,
+                extrapolated,
+                t_at_max,
+                estimate,
+                floor,
+                reference_error: eq_error,
+                band,
+                order,
+                outcome,
+            }
+        })
+        .collect();
+    let outcome = channels.iter().fold(Outcome::Pass, |o, c| o.worst(c.outcome));
+    let reason = match outcome {
+        Outcome::Pass => "every column inside its band".to_owned(),
+        Outcome::Fail => {
+            let worst = channels
+                .iter()
+                .filter(|c| c.outcome == Outcome::Fail)
+                .max_by(|x, y| (x.extrapolated / x.band).total_cmp(&(y.extrapolated / y.band)))
+                .expect("a failing column");
+            format!(
+                "{}: extrapolated difference {:.3e} {} at t = {:.3} s exceeds its band {:.3e} ({:.1}x)",
+                worst.channel,
+                worst.extrapolated,
+                worst.channel.unit(),
+                worst.t_at_max,
+                worst.band,
+                worst.extrapolated / worst.band
+            )
+        }
+        Outcome::Inconclusive => {
+            let off: Vec<String> = channels
+                .iter()
+                .filter(|c| c.outcome == Outcome::Inconclusive)
+                .map(|c| format!("{} order {:.3}", c.channel, c.order.unwrap_or(f64::NAN)))
+                .collect();
+            format!(
+                "not in the asymptotic range at dt/{}: {} (accepted {}..{})",
+                1u32 << (levels - 1),
+                off.join(", "),
+                ORDER_BAND.start(),
+                ORDER_BAND.end()
+            )
+        }
+    };
+    ModelVerdict { model: seq.model, engine_dt: seq.engine_dt.clone(), channels, outcome, reason }
+}
+
+/// The verdict on `sequences` (each with at least three levels).
+pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
+    let full = (inputs.ticks as usize + 1).min(inputs.reference.samples.len());
+    let scales: [f64; 16] = std::array::from_fn(|i| scale(inputs.reference, Channel::ALL[i], full.max(1)));
+    let (n, horizon_s, window_reason) = window(inputs, sequences, &scales);
+    let amp = amplification(inputs.reference, inputs.twin, &scales, n).last().copied().unwrap_or(0.0);
+    let models: Vec<ModelVerdict> =
+        sequences.iter().map(|s| judge_model(inputs, s, n, amp, &scales)).collect();
+    let verdict = models.iter().fold(Outcome::Pass, |o, m| o.worst(m.outcome));
+    Verdict {
+        verdict,
+        horizon_s,
+        judged_until_s: n.saturating_sub(1) as f64 * inputs.ts,
+        window_reason,
+        amplification: amp,
+        models,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TS: f64 = 1e-3;
+    const TICKS: u64 = 2000;
+
+    /// A trajectory whose every channel is `f(t)`.
+    fn traj(f: impl Fn(f64) -> f64) -> Trajectory {
+        let samples = (0..=TICKS)
+            .map(|k| {
+                let t = k as f64 * TS;
+                let v = [f(t); 16];
+                let mut s = Sample {
+                    t,
+                    x: v[0],
+                    y: v[1],
+                    z: v[2],
+                    phi: v[3],
+                    theta: v[4],
+                    psi: v[5],
+                    u: v[6],
+                    v: v[7],
+                    w: v[8],
+                    p: v[9],
+                    q: v[10],
+                    r: v[11],
+                    thrust: [v[12]; 4],
+                };
+                s.psi = quadcog_plant::wrap_angle(s.psi);
+                s
+            })
+            .collect();
+        Trajectory { model: "synthetic".into(), scenario: "synthetic".into(), samples }
+    }
+
+    fn exact(t: f64) -> f64 {
+        (2.0 * t).sin()
+    }
+
+    /// An engine at step `h`: the exact solution plus first- and
+    /// second-order errors and an h-independent `slip`, with the error
+    /// scaling as `h^order`.
+    fn engine(h: f64, order: f64, slip: f64) -> Trajectory {
+        traj(move |t| exact(t) + 3.0 * h.powf(order) * t + 40.0 * h * h * t * t + slip * t)
+    }
+
+    fn verdict_of(order: f64, slip: f64, twin_growth: f64) -> Verdict {
+        let reference = traj(exact);
+        let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * (twin_growth * t).exp());
+        let h = 1e-4;
+        let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), order, slip)).collect();
+        let inputs =
+            Inputs { reference: &reference, reference_fine: &reference, twin: &twin, ticks: TICKS, ts: TS };
+        let seq = Sequence {
+            model: Assembly::Compound,
+            engine_dt: vec![h, h / 2.0, h / 4.0],
+            finest_steps_per_tick: 40.0,
+            runs: runs.iter().collect(),
+        };
+        judge(&inputs, &[seq])
+    }
+
+    #[test]
+    fn a_first_order_sequence_onto_the_reference_passes() {
+        let v = verdict_of(1.0, 0.0, 0.0);
+        assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models[0].reason);
+        for c in &v.models[0].channels {
+            let p = c.order.expect("above the floor");
+            assert!((p - 1.0).abs() < 0.01, "{}: order {p}", c.channel);
+            // Asymptotic: R's error is a third of |R - R'|.
+            assert!(c.extrapolated < c.estimate / 2.0, "{}: {} vs {}", c.channel, c.extrapolated, c.estimate);
+        }
+        assert_eq!(v.horizon_s, None);
+        assert_eq!(v.judged_until_s, TICKS as f64 * TS);
+    }
+
+    #[test]
+    fn an_h_independent_slip_fails_and_names_channel_time_and_size() {
+        // The second-order remainder here is 40 h^2 t^2 ~ 1e-6 at the end:
+        // a slip of 1e-6 t is of its size, 1e-5 t clearly beyond the band.
+        let v = verdict_of(1.0, 1e-5, 0.0);
+        assert_eq!(v.verdict, Outcome::Fail);
+        let m = &v.models[0];
+        assert!(m.reason.contains("at t = 2.000 s") && m.reason.contains("exceeds its band"), "{}", m.reason);
+        assert!(m.channels.iter().all(|c| c.outcome == Outcome::Fail));
+    }
+
+    #[test]
+    fn a_sequence_of_the_wrong_order_is_inconclusive() {
+        let v = verdict_of(0.5, 0.0, 0.0);
+        assert_eq!(v.verdict, Outcome::Inconclusive);
+        assert!(v.models[0].reason.contains("order 0.5"), "{}", v.models[0].reason);
+    }
+
+    #[test]
+    fn perturbations_that_grow_past_the_limit_set_the_horizon() {
+        // e-folding in 0.1 s: amplified 1e4 times after ln(1e4) / 10 = 0.92 s.
+        let v = verdict_of(1.0, 0.0, 10.0);
+        let h = v.horizon_s.expect("a horizon");
+        assert!((h - MAX_AMPLIFICATION.ln() / 10.0).abs() < 2.0 * TS, "horizon {h}");
+        assert!(
+            v.judged_until_s < h && v.window_reason.as_deref().is_some_and(|r| r.contains("chaotic after"))
+        );
+    }
+}

@@ -1,0 +1,159 @@
+//! Slips: one number of a vehicle (or its payload) multiplied by a factor,
+//! so that a deliberately wrong copy of a model can be built from data.
+
+use nalgebra::Vector3;
+use quadcog_input::{FieldError, Fields};
+
+use crate::description::{PartSpec, VehicleSpec};
+use crate::mass::shape_principal_inertia;
+use crate::vehicle::{Payload, Vehicle};
+
+const FIELDS: Fields<'static> = Fields::new("slip");
+
+fn index(field: &str, text: &str, len: usize) -> Result<usize, FieldError> {
+    match text.parse::<usize>() {
+        Ok(i) if i < len => Ok(i),
+        _ => Err(FIELDS.invalid(field, format!("{text:?} is not an index 0..{len}"))),
+    }
+}
+
+fn scale(field: &str, x: &mut f64, factor: f64) -> Result<(), FieldError> {
+    if *x == 0.0 {
+        return Err(FIELDS.invalid(field, "is zero: a relative slip cannot change it"));
+    }
+    *x *= factor;
+    Ok(())
+}
+
+/// Slips `what` (the path after `part.<name>.`) of one part description.
+fn slip_part(field: &str, part: &mut PartSpec, what: &[&str], factor: f64) -> Result<(), FieldError> {
+    match what {
+        ["mass"] => {
+            // A shape-derived inertia follows the mass; an explicit one stays.
+            scale(field, &mut part.mass, factor)
+        }
+        ["inertia", i] => {
+            let i = index(field, i, 3)?;
+            let mut inertia = part.inertia.unwrap_or_else(|| shape_principal_inertia(&part.shape, part.mass));
+            scale(field, &mut inertia[i], factor)?;
+            part.inertia = Some(inertia);
+            Ok(())
+        }
+        ["position", i] => {
+            let i = index(field, i, 3)?;
+            scale(field, &mut part.position[i], factor)
+        }
+        _ => Err(FIELDS.invalid(field, "names nothing: expected mass, inertia.<i> or position.<i>")),
+    }
+}
+
+fn part_by_name<'a>(spec: &'a mut VehicleSpec, name: &str) -> Option<&'a mut PartSpec> {
+    let rotors = spec.rotors.iter_mut().flat_map(|r| [&mut r.motor, &mut r.propeller]);
+    spec.parts.iter_mut().chain(rotors).find(|p| p.name == name)
+}
+
+pub(crate) fn apply(vehicle: &Vehicle, path: &str, factor: f64) -> Result<Vehicle, FieldError> {
+    FIELDS.finite(path, factor)?;
+    let mut spec = vehicle.spec().clone();
+    let mut payload = vehicle.payload();
+    let parts: Vec<&str> = path.split('.').collect();
+    match parts.as_slice() {
+        ["payload", rest @ ..] => {
+            let p = payload.ok_or_else(|| FIELDS.invalid(path, "names nothing: no payload aboard"))?;
+            let (mut mass, mut l) = (p.mass(), p.p_OL_B());
+            match rest {
+                ["mass"] => scale(path, &mut mass, factor)?,
+                ["position", i] => scale(path, &mut l[index(path, i, 3)?], factor)?,
+                _ => {
+                    return Err(
+                        FIELDS.invalid(path, "names nothing: expected payload.mass or payload.position.<i>")
+                    );
+                }
+            }
+            payload =
+                Some(Payload::new(mass, Vector3::from(l)).map_err(|e| FIELDS.invalid(path, e.problem))?);
+        }
+        ["part", name, rest @ ..] => {
+            let part = part_by_name(&mut spec, name)
+                .ok_or_else(|| FIELDS.invalid(path, format!("no part named {name:?}")))?;
+            slip_part(path, part, rest, factor)?;
+        }
+        ["rotor", n, rest @ ..] => {
+            let rotor = spec
+                .rotors
+                .iter_mut()
+                .find(|r| r.index.to_string() == *n)
+                .ok_or_else(|| FIELDS.invalid(path, format!("no rotor with index {n}")))?;
+            match rest {
+                ["joint", i] => scale(path, &mut rotor.joint[index(path, i, 3)?], factor)?,
+                ["motor", what @ ..] => slip_part(path, &mut rotor.motor, what, factor)?,
+                ["propeller", what @ ..] => slip_part(path, &mut rotor.propeller, what, factor)?,
+                ["reaction_sign"] => scale(path, &mut rotor.reaction_sign, factor)?,
+                _ => {
+                    return Err(FIELDS.invalid(
+                        path,
+                        "names nothing: expected joint.<i>, motor.<field>, propeller.<field> or reaction_sign",
+                    ));
+                }
+            }
+        }
+        _ => return Err(FIELDS.invalid(path, "names nothing: paths start with part., rotor. or payload.")),
+    }
+    let slipped = Vehicle::from_spec(&spec, vehicle.origin())
+        .map_err(|e| FIELDS.invalid(path, format!("makes the vehicle invalid: {e}")))?;
+    Ok(match payload {
+        Some(p) => slipped.with_payload(&p),
+        None => slipped,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_slip_changes_one_number_of_one_copy() {
+        let v = Vehicle::paper();
+        let s = v.with_slip("part.centre.mass", 1.01).unwrap();
+        assert!((s.mass_properties().mass - v.mass_properties().mass - 0.0109832).abs() < 1e-12);
+        let s = v.with_slip("rotor.2.reaction_sign", -1.0).unwrap();
+        assert_eq!(s.rotors()[1].reaction_sign, -1.0);
+        let s = v.with_slip("part.motor-3.position.0", 1.1).unwrap();
+        assert!(s.parts().iter().any(|p| p.name == "motor-3" && (p.p_OAcm_B.x + 0.3135).abs() < 1e-12));
+        let loaded = v.with_payload(&Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).unwrap());
+        let s = loaded.with_slip("payload.position.2", 2.0).unwrap();
+        assert_eq!(s.payload().unwrap().p_OL_B().z, -0.3);
+        // A shape inertia becomes explicit with one entry changed.
+        let s = v.with_slip("part.motor-1.inertia.1", 1.5).unwrap();
+        let (a, b) = (
+            v.parts().iter().find(|p| p.name == "motor-1").unwrap(),
+            s.parts().iter().find(|p| p.name == "motor-1").unwrap(),
+        );
+        assert!((b.I_Acm_B[(1, 1)] / a.I_Acm_B[(1, 1)] - 1.5).abs() < 1e-12);
+        assert_eq!(b.I_Acm_B[(0, 0)], a.I_Acm_B[(0, 0)]);
+    }
+
+    #[test]
+    fn bad_slips_are_one_line_errors_naming_the_path() {
+        let v = Vehicle::paper();
+        for (path, factor, words) in [
+            ("part.nothere.mass", 1.1, "no part named"),
+            ("part.centre.colour", 1.1, "names nothing"),
+            ("rotor.9.joint.0", 1.1, "no rotor"),
+            ("rotor.1.joint.1", 1.1, "is zero"),
+            ("rotor.1.joint.3", 1.1, "not an index"),
+            ("payload.mass", 1.1, "no payload aboard"),
+            ("part.centre.mass", -1.0, "makes the vehicle invalid"),
+            // A thin tube sits on the triangle inequality: one moment moved
+            // alone leaves every mass distribution.
+            ("part.frame-x.inertia.1", 1.5, "triangle inequality"),
+            ("part.centre.mass", f64::NAN, "must be finite"),
+            ("wings.0", 1.1, "names nothing"),
+        ] {
+            let e = v.with_slip(path, factor).unwrap_err();
+            let msg = e.to_string();
+            assert!(msg.starts_with(&format!("slip: {path}: ")), "{msg}");
+            assert!(msg.contains(words) && !msg.contains('\n'), "{path}: {msg}");
+        }
+    }
+}
