@@ -5,7 +5,7 @@
 //! cross-check for free. Runs are cached for the whole test binary.
 
 use quadcog_harness::compare::{Convergence, REFINEMENTS};
-use quadcog_harness::golden::{check_golden, update_requested, write_golden};
+use quadcog_harness::golden::{check_golden, departures, update_requested, write_golden};
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::verdict::Outcome;
 use quadcog_harness::{CSV_HEADER, ModelKind, Scenario, Trajectory, simulate};
@@ -109,7 +109,20 @@ fn a_golden_mismatch_names_channel_time_and_refresh_command() {
     let message = check_golden(&moved, ModelKind::Equations).unwrap_err().to_string();
     assert!(message.contains("theta at t = 7.400 s"), "{message}");
     assert!(message.contains("off by 1.000e-3 rad"), "{message}");
+    assert!(message.contains("first beyond it at t = 7.400 s"), "{message}");
     assert!(message.contains("golden --update"), "{message}");
+    // What moved: a change that starts acting at 5 s and grows moves z from
+    // the first kept row at or after 5 s, most at the end.
+    for (k, s) in moved.samples.iter_mut().enumerate().skip(5000) {
+        s.z += 1e-6 * (k - 4999) as f64;
+    }
+    let deps = departures(&moved, ModelKind::Equations).unwrap();
+    let channels: Vec<&str> = deps.iter().map(|d| d.channel.name()).collect();
+    assert_eq!(channels, ["z", "theta"]);
+    let (z, theta) = (&deps[0], &deps[1]);
+    assert_eq!((z.first_t, z.worst_t), (5.0, 20.0));
+    assert!((z.worst - 1e-6 * 15_001.0).abs() < 1e-12, "{z:?}");
+    assert_eq!((theta.first_t, theta.worst_t), (7.4, 7.4));
 }
 
 #[test]

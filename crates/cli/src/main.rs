@@ -24,7 +24,8 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quadcog_control_studies::claims::ClaimMetrics;
 use quadcog_control_studies::linear::linearise;
 use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep};
-use quadcog_harness::golden::{check_golden, write_golden};
+use quadcog_harness::golden::{check_golden, departures, read_golden, write_golden};
+use quadcog_harness::output::write_file;
 use quadcog_harness::output::write_trajectory;
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{Depth, run_study, study_runs};
@@ -32,6 +33,8 @@ use quadcog_harness::verdict::{DEFAULT_MAX_LEVELS, Outcome};
 use quadcog_harness::{ModelKind, Scenario, Slip, simulate};
 use quadcog_harness::{Payload, Vector3};
 use quadcog_mutants::Mutant;
+use quadcog_mutants::power::{measure, standard_probes};
+use quadcog_report::golden::Moved;
 use quadcog_report::study::write_study;
 use quadcog_report::sweep::write_sweep;
 use quadcog_report::tables;
@@ -89,6 +92,19 @@ enum Command {
         #[arg(long, value_parser = parse_slip)]
         slip: Vec<Slip>,
     },
+    /// Measure the verdict's detection power: for each number of a standard
+    /// list, the smallest slip (by decades) the verdict catches, with the
+    /// slip in each model in turn. Writes DIR/power-SCENARIO.md and .csv.
+    Power {
+        /// A shipped scenario name or a TOML file.
+        scenario: String,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Only the probes whose path contains this text.
+        #[arg(long)]
+        only: Option<String>,
+    },
     /// List the shipped scenarios.
     Scenarios,
     /// Check every shipped scenario against its goldens, or rewrite them.
@@ -96,6 +112,10 @@ enum Command {
         /// Rewrite the goldens from fresh runs.
         #[arg(long)]
         update: bool,
+        /// Write DIR/golden-diff.md (per channel: first departure, largest
+        /// and when) and a figure per model and scenario that moved.
+        #[arg(long, value_name = "DIR", conflicts_with = "update")]
+        diff: Option<PathBuf>,
     },
     /// Run the deliberately wrong equation models of the mutation guard
     /// against the compound assembly on every shipped scenario.
@@ -214,8 +234,31 @@ fn compare(scenario: &str, slips: &[Slip], out: &Path, depth: Depth) -> Result<O
     Ok(study.outcome())
 }
 
-fn golden(update: bool) -> Result<bool> {
+fn power(scenario: &str, out: &Path, only: Option<&str>) -> Result<()> {
+    let scenario = Scenario::resolve(scenario)?;
+    let probes: Vec<_> =
+        standard_probes(&scenario).into_iter().filter(|p| only.is_none_or(|o| p.path.contains(o))).collect();
+    anyhow::ensure!(!probes.is_empty(), "--only {only:?} selects no probe");
+    let multi = progress();
+    let pb = bar(&multi, probes.len() as u64, "probes");
+    let rows = measure(&scenario, &probes, &|done, _| pb.set_position(done as u64));
+    pb.finish_and_clear();
+    let md = tables::power_markdown(scenario.name(), &rows);
+    // Scenario names contain dots (`0.2kg`): no with_extension.
+    let (md_path, csv_path) = (
+        out.join(format!("power-{}.md", scenario.name())),
+        out.join(format!("power-{}.csv", scenario.name())),
+    );
+    write_file(&md_path, |w| w.write_all(md.as_bytes()))?;
+    write_file(&csv_path, |w| w.write_all(tables::power_csv(&rows).as_bytes()))?;
+    print!("{md}");
+    println!("\nwrote {} and {}", md_path.display(), csv_path.display());
+    Ok(())
+}
+
+fn golden(update: bool, diff: Option<&Path>) -> Result<bool> {
     let mut ok = true;
+    let mut moved = Vec::new();
     for name in shipped_names() {
         let scenario = Scenario::resolve(&name)?;
         for model in ModelKind::ALL {
@@ -224,13 +267,30 @@ fn golden(update: bool) -> Result<bool> {
             if update {
                 let path = write_golden(&run, model)?;
                 println!("wrote {}", path.display());
-            } else if let Err(e) = check_golden(&run, model) {
+                continue;
+            }
+            if let Err(e) = check_golden(&run, model) {
                 println!("FAIL {e}");
                 ok = false;
             } else {
                 println!("PASS {name} {model}");
             }
+            if diff.is_some() {
+                let departures = departures(&run, model)?;
+                let golden = read_golden(&name, model)?;
+                let m = Moved { scenario: name.clone(), model: model.name().to_owned(), departures };
+                moved.push((m, run, golden));
+            }
         }
+    }
+    if let Some(dir) = diff {
+        let files = quadcog_report::golden::write_diff(dir, &moved)?;
+        println!(
+            "wrote {} files to {} ({})",
+            files.len(),
+            dir.display(),
+            dir.join("golden-diff.md").display()
+        );
     }
     Ok(ok)
 }
@@ -324,7 +384,8 @@ fn main() -> ExitCode {
             })
             .collect::<Result<Vec<()>>>()
             .map(|_| true),
-        Command::Golden { update } => golden(update),
+        Command::Golden { update, diff } => golden(update, diff.as_deref()),
+        Command::Power { scenario, out, only } => power(&scenario, &out, only.as_deref()).map(|()| true),
         Command::Claims { duration } => claims(duration).map(|()| true),
         Command::Mutants => mutants().map(|()| true),
         Command::Linearise { scenario, mass, position } => {

@@ -56,16 +56,18 @@ pub enum GoldenError {
     /// A channel moved.
     #[error(
         "{path}: {channel} at t = {time:.3} s is {got} instead of {expected} (off by {deviation:.3e} {unit}, \
-         bound {bound:.1e}); if the change is intended, refresh with `{REFRESH_COMMAND}` \
-         (or {UPDATE_ENV}=1 cargo test)"
+         bound {bound:.1e}; first beyond it at t = {first:.3} s); if the change is intended, refresh with \
+         `{REFRESH_COMMAND}` (or {UPDATE_ENV}=1 cargo test); `quadcog golden --diff DIR` shows every channel"
     )]
     Moved {
         /// The golden.
         path: PathBuf,
         /// The channel with the largest relative deviation.
         channel: Channel,
-        /// When.
+        /// When it departs most.
         time: f64,
+        /// When it first departed beyond the bound.
+        first: f64,
         /// Golden value.
         expected: f64,
         /// Run value.
@@ -79,47 +81,86 @@ pub enum GoldenError {
     },
 }
 
-/// Compares a full-rate `run` with its golden.
-pub fn check_golden(run: &Trajectory, model: ModelKind) -> Result<(), GoldenError> {
-    let path = golden_path(&run.scenario, model);
+/// How one channel of a run departs from its golden.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Departure {
+    /// The channel.
+    pub channel: Channel,
+    /// The first golden row where the run is beyond the bound, s: where the
+    /// changed physics first acts.
+    pub first_t: f64,
+    /// Where it departs most, s.
+    pub worst_t: f64,
+    /// By how much there, in the channel's unit.
+    pub worst: f64,
+    /// The bound, in the channel's unit.
+    pub bound: f64,
+}
+
+/// The golden of `model` in `scenario`, read.
+pub fn read_golden(scenario: &str, model: ModelKind) -> Result<Trajectory, GoldenError> {
+    let path = golden_path(scenario, model);
     if !path.is_file() {
         return Err(GoldenError::Missing { path });
     }
     let file = std::fs::File::open(&path)
         .map_err(|e| CsvError { origin: path.display().to_string(), problem: e.to_string() })?;
-    let golden = Trajectory::read_csv(file, &path.display().to_string(), model.name(), &run.scenario)?;
+    Ok(Trajectory::read_csv(file, &path.display().to_string(), model.name(), scenario)?)
+}
+
+/// Every channel of a full-rate `run` that departs from its golden, in
+/// channel order: when first, where most, by how much.
+pub fn departures(run: &Trajectory, model: ModelKind) -> Result<Vec<Departure>, GoldenError> {
+    let golden = read_golden(&run.scenario, model)?;
     let run = run.decimated(GOLDEN_DECIMATION);
     if golden.samples.len() != run.samples.len() {
+        let path = golden_path(&run.scenario, model);
         return Err(GoldenError::Length { path, expected: golden.samples.len(), got: run.samples.len() });
     }
-    // (relative deviation, channel, row, channel scale) of the worst point.
-    let mut worst: Option<(f64, Channel, usize, f64)> = None;
+    let mut out = Vec::new();
     for channel in Channel::ALL {
         let scale = golden.samples.iter().map(|s| s.get(channel).abs()).fold(1.0, f64::max);
-        for (i, (g, r)) in golden.samples.iter().zip(&run.samples).enumerate() {
-            let d = (g.get(channel) - r.get(channel)).abs() / scale;
+        let bound = GOLDEN_RELATIVE * scale;
+        let mut found: Option<Departure> = None;
+        for (g, r) in golden.samples.iter().zip(&run.samples) {
+            let d = (g.get(channel) - r.get(channel)).abs();
             let d = if d.is_nan() { f64::INFINITY } else { d };
-            if d > GOLDEN_RELATIVE && worst.is_none_or(|(w, ..)| d > w) {
-                worst = Some((d, channel, i, scale));
+            if d > bound {
+                let dep =
+                    found.get_or_insert(Departure { channel, first_t: g.t, worst_t: g.t, worst: d, bound });
+                if d > dep.worst {
+                    dep.worst = d;
+                    dep.worst_t = g.t;
+                }
             }
         }
+        out.extend(found);
     }
-    match worst {
-        None => Ok(()),
-        Some((_, channel, i, scale)) => {
-            let (g, r) = (golden.samples[i].get(channel), run.samples[i].get(channel));
-            Err(GoldenError::Moved {
-                path,
-                channel,
-                time: golden.samples[i].t,
-                expected: g,
-                got: r,
-                deviation: (g - r).abs(),
-                unit: channel.unit(),
-                bound: GOLDEN_RELATIVE * scale,
-            })
-        }
-    }
+    Ok(out)
+}
+
+/// Compares a full-rate `run` with its golden: the error names the channel
+/// that departs most (relative to its bound), where, by how much, and when
+/// it first departed.
+pub fn check_golden(run: &Trajectory, model: ModelKind) -> Result<(), GoldenError> {
+    let deps = departures(run, model)?;
+    let Some(d) = deps.iter().max_by(|a, b| (a.worst / a.bound).total_cmp(&(b.worst / b.bound))) else {
+        return Ok(());
+    };
+    let golden = read_golden(&run.scenario, model)?;
+    let run = run.decimated(GOLDEN_DECIMATION);
+    let i = golden.samples.iter().position(|s| s.t == d.worst_t).unwrap_or(0);
+    Err(GoldenError::Moved {
+        path: golden_path(&run.scenario, model),
+        channel: d.channel,
+        time: d.worst_t,
+        first: d.first_t,
+        expected: golden.samples[i].get(d.channel),
+        got: run.samples[i].get(d.channel),
+        deviation: d.worst,
+        unit: d.channel.unit(),
+        bound: d.bound,
+    })
 }
 
 /// Writes the golden of a full-rate `run` (atomically).

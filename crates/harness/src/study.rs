@@ -170,6 +170,22 @@ fn run_all(scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64
     })
 }
 
+/// Runs `keys` of `scenario` in parallel: each trajectory, as far as it
+/// got before leaving the limits (what [`judge_lookup`] judges).
+pub fn run_keys(
+    scenario: &Scenario,
+    keys: &[RunKey],
+    progress: &(dyn Fn(&RunKey, u64) + Sync),
+) -> Vec<(RunKey, Trajectory)> {
+    run_all(scenario, keys, progress).into_iter().map(|d| (d.0, d.1)).collect()
+}
+
+/// The runs the verdict needs, at `h`, `h/2`, `h/4`: the equation model's
+/// three (reference, fine, twin) and each engine model's three.
+pub fn verdict_runs() -> Vec<RunKey> {
+    study_runs(Depth::Verdict { max_levels: 3 })
+}
+
 /// Runs the study; `progress(run, ticks done)` is called from the worker
 /// threads (runs added by refinement appear as they start). A run that
 /// leaves the scenario's limits does not stop the study: it is recorded in
@@ -260,6 +276,10 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
         twin: get(RunKey::Twin),
         ticks: scenario.ticks(),
         ts: scenario.ts(),
+        thrust_limits: {
+            let a = scenario.controller().actuator();
+            (a.thrust(a.v_min), a.thrust(a.v_max))
+        },
     };
     let sequences: Vec<Sequence<'_>> = ModelKind::ENGINES
         .iter()

@@ -235,6 +235,10 @@ pub struct Inputs<'a> {
     pub ticks: u64,
     /// Controller period, s.
     pub ts: f64,
+    /// A motor's thrust at its lowest and at its highest voltage, N: a
+    /// sample whose thrust equals one of them exactly has that motor at a
+    /// clamp.
+    pub thrust_limits: (f64, f64),
 }
 
 /// One engine model's sequence: its runs at successive refinements.
@@ -280,7 +284,28 @@ fn scale(reference: &Trajectory, channel: Channel, n: usize) -> f64 {
     reference.samples[..n].iter().map(|s| s.get(channel).abs()).fold(1.0, f64::max)
 }
 
-/// The judged window: up to the horizon, and up to the shortest run.
+/// Which motors sit at a voltage clamp: bit i for motor i + 1 at its
+/// lower limit, bit i + 4 at its upper one.
+fn clamp_pattern(s: &Sample, limits: (f64, f64)) -> u8 {
+    s.thrust.iter().enumerate().fold(0u8, |bits, (i, &f)| {
+        bits | (u8::from(f == limits.0) << i) | (u8::from(f == limits.1) << (i + 4))
+    })
+}
+
+/// The first tick at which the judged runs disagree on which motors are
+/// clamped, and the first such motor (0-based): a discrete event whose tick
+/// moves with the step. The error expansion the extrapolation rests on
+/// holds only while every run makes the same discrete decisions.
+fn first_event_mismatch(runs: &[&Trajectory], n: usize, limits: (f64, f64)) -> Option<(usize, usize)> {
+    (0..n).find_map(|k| {
+        let first = clamp_pattern(&runs[0].samples[k], limits);
+        let differing = runs.iter().fold(0u8, |d, r| d | (clamp_pattern(&r.samples[k], limits) ^ first));
+        (differing != 0).then(|| (k, differing.trailing_zeros() as usize % 4))
+    })
+}
+
+/// The judged window: up to the horizon, up to the shortest run, and up to
+/// the first clamp event whose tick differs between the runs judged.
 fn window(
     inputs: &Inputs<'_>,
     sequences: &[Sequence<'_>],
@@ -305,6 +330,19 @@ fn window(
             shortest as f64 * inputs.ts
         )
     });
+    let mut judged: Vec<&Trajectory> = vec![inputs.reference];
+    for s in sequences {
+        judged.extend(s.runs[s.runs.len() - 3..].iter().copied());
+    }
+    if let Some((k, motor)) = first_event_mismatch(&judged, n, inputs.thrust_limits) {
+        n = k;
+        reason = Some(format!(
+            "motor {} changes its voltage clamp at t = {:.3} s in some runs and not in others: a discrete \
+             event whose tick moves with the step, past which the error expansion does not hold; judged up to it",
+            motor + 1,
+            k as f64 * inputs.ts
+        ));
+    }
     if let Some(k) = horizon
         && k < n
     {
@@ -492,8 +530,14 @@ mod tests {
         let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * (twin_growth * t).exp());
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), order, slip)).collect();
-        let inputs =
-            Inputs { reference: &reference, reference_fine: &reference, twin: &twin, ticks: TICKS, ts: TS };
+        let inputs = Inputs {
+            reference: &reference,
+            reference_fine: &reference,
+            twin: &twin,
+            ticks: TICKS,
+            ts: TS,
+            thrust_limits: (-1e9, 1e9),
+        };
         let seq = Sequence {
             model: Assembly::Compound,
             engine_dt: vec![h, h / 2.0, h / 4.0],

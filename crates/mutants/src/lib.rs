@@ -12,6 +12,8 @@
 
 #![allow(non_snake_case)]
 
+pub mod power;
+
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use quadcog_equations::EquationModel;
 use quadcog_plant::{BodyState, EulerAngles, MOTOR_COUNT, MotorLoads, Plant, rotation_from_euler};

@@ -7,6 +7,7 @@ use quadcog_control_studies::claims::ClaimMetrics;
 use quadcog_control_studies::linear::Linearisation;
 use quadcog_control_studies::sweep::Cell;
 use quadcog_harness::ModelKind;
+use quadcog_mutants::power::{Found, PowerRow};
 use quadcog_mutants::{Mutant, Outcome};
 
 /// Header of the claims table.
@@ -76,4 +77,46 @@ pub fn linearise_row(mass: f64, lin: &Linearisation, cell: &Cell, ts: f64) -> St
         cell.diverged_at.map_or("-".to_owned(), |t| format!("{t:.3}")),
         cell.max_tilt
     )
+}
+
+/// The detection-power table of `scenario` as markdown: per probe, the
+/// smallest relative slip the verdict catches with the slip in each model.
+pub fn power_markdown(scenario: &str, rows: &[PowerRow]) -> String {
+    let mut s = format!(
+        "Detection power on `{scenario}`: the smallest relative slip (by decades, 1e-1 to 1e-9) at which the \
+         verdict FAILs, with the slip in the equation model, in the compound assembly or in the welded one \
+         (reaction signs: flipped).\n\n| slipped number | equations | compound | welded |\n|---|---|---|---|\n"
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            r.probe.path,
+            r.found[0].label(),
+            r.found[1].label(),
+            r.found[2].label()
+        ));
+    }
+    s
+}
+
+/// The same table as CSV (`path,equations,compound,welded`; decades as
+/// exponents, `caught`, `missed` or `invalid`).
+pub fn power_csv(rows: &[PowerRow]) -> String {
+    let cell = |f: &Found| match f {
+        Found::CaughtAt(d) => d.to_string(),
+        Found::Caught => "caught".into(),
+        Found::Missed => "missed".into(),
+        Found::Invalid(_) => "invalid".into(),
+    };
+    let mut s = "path,equations,compound,welded\n".to_owned();
+    for r in rows {
+        s.push_str(&format!(
+            "{},{},{},{}\n",
+            r.probe.path,
+            cell(&r.found[0]),
+            cell(&r.found[1]),
+            cell(&r.found[2])
+        ));
+    }
+    s
 }

@@ -1,0 +1,224 @@
+//! Detection power: the smallest slip of each vehicle number that the
+//! verdict catches, by decades, in whichever model the slip sits.
+//!
+//! A slip in the equation model leaves the engine runs untouched, so they
+//! are run once and each decade costs three equation runs (milliseconds).
+//! A slip in an engine model needs that engine's three runs at each decade
+//! tried (seconds): the search there starts at the decade the equation
+//! model's placement found and moves one decade at a time (down while it
+//! fails, up while it passes), so each engine costs two or three verdicts
+//! per slip.
+
+use quadcog_harness::study::{RunKey, judge_lookup, run_keys, verdict_runs};
+use quadcog_harness::verdict::{Outcome, VERDICT_REFINEMENTS};
+use quadcog_harness::{ModelKind, Scenario, Slip, Trajectory};
+
+/// The decades searched, largest first: relative slips `1e-1` to `1e-9`.
+pub const DECADES: [i32; 9] = [-1, -2, -3, -4, -5, -6, -7, -8, -9];
+
+/// One number of the standard list, and how it is slipped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Probe {
+    /// The vehicle path.
+    pub path: String,
+    /// A sign flip (factor -1) rather than a relative slip by decades.
+    pub flip: bool,
+}
+
+/// The standard list of `scenario`: every part's mass, the centre's inertia
+/// entries, the payload's mass and each coordinate, every non-zero rotor
+/// joint coordinate, each reaction sign flipped.
+pub fn standard_probes(scenario: &Scenario) -> Vec<Probe> {
+    let v = scenario.vehicle();
+    let slip = |path: String| Probe { path, flip: false };
+    let mut out: Vec<Probe> = v
+        .spec()
+        .parts
+        .iter()
+        .map(|p| slip(format!("part.{}.mass", p.name)))
+        .chain(v.spec().rotors.iter().flat_map(|r| {
+            [slip(format!("part.{}.mass", r.motor.name)), slip(format!("part.{}.mass", r.propeller.name))]
+        }))
+        .collect();
+    if let Some(centre) = v.spec().parts.first() {
+        out.extend((0..3).map(|i| slip(format!("part.{}.inertia.{i}", centre.name))));
+    }
+    if let Some(p) = scenario.payload() {
+        out.push(slip("payload.mass".into()));
+        let l = p.p_OL_B();
+        out.extend((0..3).filter(|&i| l[i] != 0.0).map(|i| slip(format!("payload.position.{i}"))));
+    }
+    for r in &v.spec().rotors {
+        out.extend(
+            (0..3).filter(|&i| r.joint[i] != 0.0).map(|i| slip(format!("rotor.{}.joint.{i}", r.index))),
+        );
+    }
+    out.extend(
+        v.spec()
+            .rotors
+            .iter()
+            .map(|r| Probe { path: format!("rotor.{}.reaction_sign", r.index), flip: true }),
+    );
+    out
+}
+
+/// What one placement of one probe found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Found {
+    /// The smallest decade (exponent) at which the verdict failed.
+    CaughtAt(i32),
+    /// A sign flip the verdict caught.
+    Caught,
+    /// Not caught even at the largest decade (or, for a flip, at all).
+    Missed,
+    /// The slip makes the vehicle invalid at every decade tried.
+    Invalid(String),
+}
+
+impl Found {
+    /// `1e-7`, `caught`, `not caught`, `invalid: ...`.
+    pub fn label(&self) -> String {
+        match self {
+            Found::CaughtAt(d) => format!("1e{d}"),
+            Found::Caught => "caught".into(),
+            Found::Missed => "not caught".into(),
+            Found::Invalid(e) => format!("invalid ({e})"),
+        }
+    }
+}
+
+/// One row of the power table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PowerRow {
+    /// The probe.
+    pub probe: Probe,
+    /// Found with the slip in the equation model, compound, welded.
+    pub found: [Found; 3],
+}
+
+fn factor(probe: &Probe, decade: i32) -> f64 {
+    if probe.flip { -1.0 } else { 1.0 + 10f64.powi(decade) }
+}
+
+/// Measures the power of the verdict on `scenario` for `probes`;
+/// `progress(done, total)` after each probe.
+pub fn measure(scenario: &Scenario, probes: &[Probe], progress: &dyn Fn(usize, usize)) -> Vec<PowerRow> {
+    let base = run_keys(scenario, &verdict_runs(), &|_, _| {});
+    let equation_keys: Vec<RunKey> = base
+        .iter()
+        .map(|(k, _)| *k)
+        .filter(|k| {
+            matches!(
+                k,
+                RunKey::ReferenceFine | RunKey::Twin | RunKey::Model { model: ModelKind::Equations, .. }
+            )
+        })
+        .collect();
+    // The verdict of `scenario` (slipped) with `fresh` runs replacing the base ones.
+    let verdict_with = |s: &Scenario, fresh: &[(RunKey, Trajectory)], model: Option<ModelKind>| {
+        let v = judge_lookup(s, &|key| fresh.iter().chain(&base).find(|(k, _)| k == key).map(|(_, t)| t));
+        match model.and_then(|m| m.assembly()) {
+            Some(a) => v.models.iter().find(|m| m.model == a).map_or(v.verdict, |m| m.outcome),
+            None => v.verdict,
+        }
+    };
+    // Whether the verdict fails with the slip at `decade` in `model`.
+    let fails = |probe: &Probe, model: ModelKind, decade: i32| -> Result<bool, String> {
+        let slip = Slip { model, path: probe.path.clone(), factor: factor(probe, decade) };
+        let s = scenario.with_slip(&slip).map_err(|e| e.problem)?;
+        let keys: Vec<RunKey> = match model {
+            ModelKind::Equations => equation_keys.clone(),
+            engine => VERDICT_REFINEMENTS[..3]
+                .iter()
+                .map(|&r| RunKey::Model { model: engine, refinement: r })
+                .collect(),
+        };
+        let fresh = run_keys(&s, &keys, &|_, _| {});
+        let judged = if model == ModelKind::Equations { None } else { Some(model) };
+        Ok(verdict_with(&s, &fresh, judged) == Outcome::Fail)
+    };
+    let mut rows = Vec::new();
+    for (n, probe) in probes.iter().enumerate() {
+        let eq = search(probe, &|d| fails(probe, ModelKind::Equations, d), None);
+        let start = match eq {
+            Found::CaughtAt(d) => Some(d),
+            _ => None,
+        };
+        let engines =
+            [ModelKind::Compound, ModelKind::Welded].map(|m| search(probe, &|d| fails(probe, m, d), start));
+        let [c, w] = engines;
+        rows.push(PowerRow { probe: probe.clone(), found: [eq, c, w] });
+        progress(n + 1, probes.len());
+    }
+    rows
+}
+
+/// The smallest failing decade. Without `start`: down from the largest
+/// decade to the first that fails (invalid decades skipped; one that passes
+/// ends the search, as smaller slips move the models less). With `start`:
+/// from there, up while it passes. Then down while it fails.
+fn search(probe: &Probe, fails: &dyn Fn(i32) -> Result<bool, String>, start: Option<i32>) -> Found {
+    if probe.flip {
+        return match fails(0) {
+            Ok(true) => Found::Caught,
+            Ok(false) => Found::Missed,
+            Err(e) => Found::Invalid(e),
+        };
+    }
+    // Each decade is judged at most once (an engine verdict costs seconds).
+    let memo = std::cell::RefCell::new(std::collections::HashMap::new());
+    let eval = |i: usize| memo.borrow_mut().entry(i).or_insert_with(|| fails(DECADES[i])).clone();
+    let (mut invalid, mut valid_seen) = (None, false);
+    let first = match start.and_then(|d| DECADES.iter().position(|&x| x == d)) {
+        None => {
+            let mut found = None;
+            for i in 0..DECADES.len() {
+                match eval(i) {
+                    Ok(true) => {
+                        found = Some(i);
+                        break;
+                    }
+                    Ok(false) => {
+                        valid_seen = true;
+                        break;
+                    }
+                    Err(e) => invalid = Some(e),
+                }
+            }
+            found
+        }
+        Some(mut i) => loop {
+            match eval(i) {
+                Ok(true) => break Some(i),
+                Ok(false) if i == 0 => {
+                    valid_seen = true;
+                    break None;
+                }
+                Ok(false) => {
+                    valid_seen = true;
+                    i -= 1;
+                }
+                Err(e) if i == 0 => {
+                    invalid = Some(e);
+                    break None;
+                }
+                Err(e) => {
+                    invalid = Some(e);
+                    i -= 1;
+                }
+            }
+        },
+    };
+    match first {
+        Some(mut i) => {
+            while i + 1 < DECADES.len() && eval(i + 1) == Ok(true) {
+                i += 1;
+            }
+            Found::CaughtAt(DECADES[i])
+        }
+        None => match invalid {
+            Some(e) if !valid_seen => Found::Invalid(e),
+            _ => Found::Missed,
+        },
+    }
+}

@@ -1,0 +1,172 @@
+//! No false alarms, and no blindness, shown statistically: scenarios drawn
+//! from the envelope a user would fly (none of them shipped) must PASS the
+//! verdict with the models as they are, and FAIL it when one model carries
+//! a 1e-4 slip of one number.
+//!
+//! The envelope: a payload of 0-0.5 kg anywhere in a box under the frame
+//! (x, y within 0.1 m of O, z from 0.05 to 0.25 m below it), every gain
+//! 0.5-2x Table V, an altitude step of 0.5-2 m and roll, pitch and yaw
+//! doublets of 0.05-0.2 rad at random times, actuator offsets b within
+//! -0.2..0.3 N and d within +-2 mN m, a voltage limit of 8-11.1 V; 3 s
+//! each. A run that leaves the divergence limits or outlives its
+//! predictability horizon is judged up to there (an honest window still
+//! has to PASS).
+//!
+//! Cost: two verdicts per case (~9 s of CPU); [`CASES`] cases with the
+//! fixed [`SEED`] keep the test near a minute on two cores.
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngSeed, TestRunner};
+use quadcog_harness::scenario::ParsedScenario;
+use quadcog_harness::study::{Depth, run_study};
+use quadcog_harness::verdict::Outcome;
+use quadcog_harness::{ModelKind, Scenario, Slip};
+use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
+
+/// Cases drawn (each is a correct run and a slipped one).
+const CASES: u32 = 8;
+/// The seed of the draws: the same cases on every run.
+const SEED: u64 = 0x5ca1_ab1e;
+/// The slip every case carries in one model: a hundred times the
+/// detection threshold of the numbers drawn (docs/cross-validation.md:
+/// 1e-6 or smaller on the shipped scenarios).
+const SLIP: f64 = 1e-4;
+/// Simulated time of each case, s.
+const DURATION: f64 = 3.0;
+
+/// One drawn case.
+#[derive(Debug, Clone)]
+struct Case {
+    payload: Option<(f64, [f64; 3])>,
+    gain_factors: [[f64; 3]; 4],
+    step: (f64, f64),
+    doublets: [(f64, f64, f64); 3],
+    b: f64,
+    d: f64,
+    v_max: f64,
+    slip_model: usize,
+    slip_number: usize,
+}
+
+/// A time on the 1 ms tick grid.
+fn on_grid(t: f64) -> f64 {
+    (t * 1000.0).round() / 1000.0
+}
+
+fn case() -> impl Strategy<Value = Case> {
+    let payload = (0.0f64..0.5, -0.1f64..0.1, -0.1f64..0.1, -0.25f64..-0.05)
+        .prop_map(|(m, x, y, z)| (m >= 0.01).then_some((m, [x, y, z])));
+    let factors = prop::array::uniform4(prop::array::uniform3(0.5f64..2.0));
+    let step = (0.2f64..1.0, 0.5f64..2.0);
+    let doublet = (0.5f64..1.5, 0.3f64..0.8, 0.05f64..0.2);
+    (
+        payload,
+        factors,
+        step,
+        prop::array::uniform3(doublet),
+        (-0.2f64..0.3, -0.002f64..0.002, 8.0f64..11.1),
+        0usize..3,
+        0usize..64,
+    )
+        .prop_map(|(payload, gain_factors, step, doublets, (b, d, v_max), slip_model, slip_number)| {
+            Case { payload, gain_factors, step, doublets, b, d, v_max, slip_model, slip_number }
+        })
+}
+
+fn scenario(c: &Case) -> Scenario {
+    let table_v = [[3.0, 0.45, 0.6], [0.5, 0.075, 0.1], [0.5, 0.075, 0.1], [5.0, 0.75, 1.0]];
+    let gains: Vec<String> = ["altitude", "roll", "pitch", "yaw"]
+        .iter()
+        .zip(table_v.iter().zip(&c.gain_factors))
+        .map(|(name, (g, f))| {
+            format!("{name} = {{ kp = {}, ki = {}, kd = {} }}", g[0] * f[0], g[1] * f[1], g[2] * f[2])
+        })
+        .collect();
+    let doublet = |(start, width, amplitude): (f64, f64, f64)| {
+        format!(
+            "[{{ kind = \"doublet\", start = {}, width = {}, amplitude = {amplitude} }}]",
+            on_grid(start),
+            on_grid(width)
+        )
+    };
+    let payload = c.payload.map_or(String::new(), |(m, p)| {
+        format!("[payload]\nmass = {m}\nposition = [{}, {}, {}]\n", p[0], p[1], p[2])
+    });
+    let text = format!(
+        "name = \"drawn\"\nvehicle = \"drawn-vehicle.toml\"\nduration = {DURATION}\n{payload}\
+         [reference]\nz = [{{ kind = \"step\", start = {}, amplitude = {} }}]\nphi = {}\ntheta = {}\npsi = {}\n\
+         [gains]\n{}\n",
+        on_grid(c.step.0),
+        c.step.1,
+        doublet(c.doublets[0]),
+        doublet(c.doublets[1]),
+        doublet(c.doublets[2]),
+        gains.join("\n")
+    );
+    let vehicle_text = PAPER_VEHICLE_TOML
+        .replace("b = 0.0", &format!("b = {}", c.b))
+        .replace("d = 0.0", &format!("d = {}", c.d))
+        .replace("v_max = 11.1", &format!("v_max = {}", c.v_max));
+    let vehicle = Vehicle::from_toml_str(&vehicle_text, "drawn-vehicle.toml").expect("a valid drawn vehicle");
+    ParsedScenario::parse(&text, std::path::Path::new("drawn.toml"))
+        .and_then(|p| p.with_vehicle(&vehicle))
+        .unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+/// The numbers a case may slip: those that act from t = 0, whatever the
+/// references: the large parts' masses (the controller's nominal mass
+/// meets the true weight at once) and the payload's mass and lever arm in x
+/// and y (its moment acts at once). A moment of inertia shows only once its
+/// axis accelerates, which a judged window cut short by a clamp event (see
+/// `verdict.rs`) may not reach; the power table (`quadcog power`) covers
+/// every number on the shipped scenarios.
+fn visible_numbers(s: &Scenario) -> Vec<String> {
+    let mut out = vec!["part.centre.mass".to_owned()];
+    out.extend((1..=4).map(|i| format!("part.motor-{i}.mass")));
+    if let Some(p) = s.payload() {
+        out.push("payload.mass".into());
+        let l = p.p_OL_B();
+        out.extend((0..2).filter(|&i| l[i].abs() > 1e-3).map(|i| format!("payload.position.{i}")));
+    }
+    out
+}
+
+#[test]
+fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
+    let mut runner = TestRunner::new(Config {
+        cases: CASES,
+        rng_seed: RngSeed::Fixed(SEED),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&case(), |c| {
+            let s = scenario(&c);
+            let depth = Depth::Verdict { max_levels: 4 };
+            let study = run_study(&s, depth, &|_, _| {});
+            let v = study.verdict.as_ref().expect("a verdict");
+            prop_assert_eq!(v.verdict, Outcome::Pass, "{:?}: {:?}", c, study.verdicts());
+            let numbers = visible_numbers(&s);
+            let model = ModelKind::ALL[c.slip_model];
+            let slip =
+                Slip { model, path: numbers[c.slip_number % numbers.len()].clone(), factor: 1.0 + SLIP };
+            let slipped = run_study(&s.with_slip(&slip).expect("a valid slip"), depth, &|_, _| {});
+            let v = slipped.verdict.as_ref().expect("a verdict");
+            prop_assert_eq!(v.verdict, Outcome::Fail, "{}: {:?}: {:?}", slip, c, slipped.verdicts());
+            // The failing engine is the slipped one, or both when the slip
+            // sits in the equation model.
+            for m in &v.models {
+                let slipped_here = model == ModelKind::Equations || ModelKind::from(m.model) == model;
+                prop_assert_eq!(
+                    m.outcome == Outcome::Fail,
+                    slipped_here,
+                    "{}: {}: {}",
+                    slip,
+                    m.model,
+                    m.reason
+                );
+            }
+            Ok(())
+        })
+        .unwrap();
+}
