@@ -73,6 +73,6 @@ mod model;
 mod parts;
 
 pub use model::{
-    Assembly, DEFAULT_COMPOUND_DT, DEFAULT_COMPOUND_SUBSTEPS, DEFAULT_WELDED_DT, MultibodyModel,
+    Assembly, DEFAULT_COMPOUND_DT, DEFAULT_COMPOUND_SUBSTEPS, DEFAULT_WELDED_DT, EngineFault, MultibodyModel,
     MultibodyOptions,
 };

@@ -48,6 +48,35 @@ pub struct MultibodyOptions {
     max_engine_dt: f64,
     substeps: NonZeroUsize,
     gravity: f64,
+    fault: Option<EngineFault>,
+}
+
+/// A deliberate fault of the engine model, for the mutation guard: each is
+/// a mistake a rapier model of this vehicle is easily built with, and the
+/// cross-check must catch every one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EngineFault {
+    /// The thrust's lever arm taken about O instead of the centre of mass
+    /// of the body it acts on (rapier's `add_force_at_point` trap inverted).
+    LeverArmAboutO,
+    /// The last part's colliders (the payload, when there is one) carry no
+    /// mass (compound assembly; the welded one ignores this fault).
+    LastColliderMassDropped,
+    /// Reaction torques of the wrong sign.
+    ReactionSignFlipped,
+    /// Thrust held along world z instead of body z (a force in the wrong
+    /// frame).
+    ThrustInWorldFrame,
+}
+
+impl EngineFault {
+    /// Every fault.
+    pub const ALL: [EngineFault; 4] = [
+        EngineFault::LeverArmAboutO,
+        EngineFault::LastColliderMassDropped,
+        EngineFault::ReactionSignFlipped,
+        EngineFault::ThrustInWorldFrame,
+    ];
 }
 
 /// The checks of the engine settings: errors are labelled `multibody`; a
@@ -68,7 +97,13 @@ impl MultibodyOptions {
             // accurate (rapier-notes.md; measured in docs/multibody.md).
             Assembly::Welded => NonZeroUsize::MIN,
         };
-        Self { assembly, max_engine_dt, substeps, gravity: STANDARD_GRAVITY }
+        Self { assembly, max_engine_dt, substeps, gravity: STANDARD_GRAVITY, fault: None }
+    }
+
+    /// The same with a deliberate fault (the mutation guard's engine
+    /// mutants).
+    pub fn with_fault(self, fault: EngineFault) -> Self {
+        Self { fault: Some(fault), ..self }
     }
 
     /// The same with the longest engine step `dt`, s (positive): each
@@ -183,7 +218,7 @@ impl MultibodyModel {
         world.integration_parameters.num_solver_iterations = options.substeps.get();
         let p_OC_B = vehicle.mass_properties().p_OC_B;
         let bodies = match options.assembly {
-            Assembly::Compound => build_compound(&mut world, vehicle),
+            Assembly::Compound => build_compound(&mut world, vehicle, options.fault),
             // The free root integrates its origin with the velocity the
             // dynamics treat as its centre-of-mass velocity: a massless root
             // at the composite CoG keeps both the same point.
@@ -293,10 +328,13 @@ impl MultibodyModel {
             rb.reset_forces(false);
             rb.reset_torques(false);
         }
+        let fault = self.options.fault;
+        let thrust_axis_G = if fault == Some(EngineFault::ThrustInWorldFrame) { Vector3::z() } else { z_B_G };
+        let reaction_sign = if fault == Some(EngineFault::ReactionSignFlipped) { -1.0 } else { 1.0 };
         for i in 0..MOTOR_COUNT {
-            let f_G = z_B_G * loads.thrust[i];
+            let f_G = thrust_axis_G * loads.thrust[i];
             let p_GJ_G = s.p_GO_G + R_GB * self.p_OJ_B[i];
-            let tau_reaction_G = z_B_G * (self.reaction_sign[i] * loads.reaction[i]);
+            let tau_reaction_G = z_B_G * (reaction_sign * self.reaction_sign[i] * loads.reaction[i]);
             // The lever arm is taken about the centre of mass of the body the
             // force acts on, computed here from the current pose (rapier's
             // own world_com can be stale right after set_state).
@@ -309,6 +347,7 @@ impl MultibodyModel {
                     (propellers[i], vec_to_na(com))
                 }
             };
+            let p_GCm_G = if fault == Some(EngineFault::LeverArmAboutO) { s.p_GO_G } else { p_GCm_G };
             let torque_G = (p_GJ_G - p_GCm_G).cross(&f_G) + tau_reaction_G;
             let rb = &mut self.world.bodies[handle];
             rb.add_force(vec_to_glam(&f_G), false);
@@ -317,10 +356,16 @@ impl MultibodyModel {
     }
 }
 
-fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle) -> Bodies {
+fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle, fault: Option<EngineFault>) -> Bodies {
     let body = world.insert_body(link_body(&Vector3::zeros()));
-    for part in vehicle.parts() {
+    let last = vehicle.parts().len() - 1;
+    for (i, part) in vehicle.parts().iter().enumerate() {
         for collider in part_colliders(part, &Vector3::zeros()) {
+            let collider = if fault == Some(EngineFault::LastColliderMassDropped) && i == last {
+                collider.mass(0.0)
+            } else {
+                collider
+            };
             world.insert_collider(no_contacts(collider), Some(body));
         }
     }
