@@ -64,6 +64,7 @@ pub fn verdict(scenario: &Scenario) -> Verdict {
         RunKey::ReferenceFine,
         RunKey::Twin,
     ];
+    keys.extend(ModelKind::ENGINES.map(RunKey::EngineTwin));
     for assembly in ModelKind::ENGINES {
         keys.extend(
             VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model: assembly.into(), refinement: r }),

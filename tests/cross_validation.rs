@@ -7,10 +7,13 @@
 use quadcog_harness::compare::{Convergence, REFINEMENTS};
 use quadcog_harness::golden::{check_golden, departures, update_requested, write_golden};
 use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::verdict::Outcome;
+use quadcog_harness::simulate_from;
+use quadcog_harness::study::{RunKey, judge_lookup, twin_start};
+use quadcog_harness::verdict::{Outcome, VERDICT_REFINEMENTS};
 use quadcog_harness::{CSV_HEADER, ModelKind, Scenario, Trajectory, simulate};
 use quadcog_mutants::Mutant;
-use quadcog_tests::{for_each_scenario, run, run_refined, verdict};
+use quadcog_plant::BodyState;
+use quadcog_tests::{for_each_scenario, run, run_key, run_refined, verdict};
 
 /// The verdict on the convergence sequence passes for both engine models
 /// on every shipped scenario, over the whole run (no horizon, no
@@ -166,4 +169,64 @@ fn trajectory_csv_follows_reference_section_6() {
         "excursion {}",
         t.max_excursion()
     );
+}
+
+/// The mutation guard on the verdict: each wrong equation model, put in the
+/// reference's place against the engines' unchanged sequences, FAILs the
+/// verdict exactly where its slip acts; the paper's form with every slip
+/// corrected (an implementation independent of `quadcog-equations`) PASSes
+/// everywhere. A mutant that leaves the limits is judged up to there.
+#[test]
+fn mutation_guard_on_the_verdict() {
+    for_each_scenario(|scenario| {
+        let mut keys: Vec<RunKey> = ModelKind::ENGINES.map(RunKey::EngineTwin).to_vec();
+        for assembly in ModelKind::ENGINES {
+            keys.extend(
+                VERDICT_REFINEMENTS[..3]
+                    .iter()
+                    .map(|&r| RunKey::Model { model: assembly.into(), refinement: r }),
+            );
+        }
+        let cached: Vec<(RunKey, std::sync::Arc<Trajectory>)> =
+            keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
+        Mutant::ALL
+            .iter()
+            .filter_map(|&m| {
+                let mutant = simulate_from(
+                    m.build(scenario).as_mut(),
+                    scenario,
+                    &BodyState::at_rest_level(),
+                    &mut |_| {},
+                );
+                // Its own twin: the amplification is that of the mutant's flow.
+                let twin = simulate_from(m.build(scenario).as_mut(), scenario, &twin_start(), &mut |_| {});
+                let reference =
+                    RunKey::Model { model: ModelKind::Equations, refinement: std::num::NonZeroU32::MIN };
+                // The mutant's own integration error is not estimated (it
+                // has one RK4 step per tick): it stands in for both.
+                let v = judge_lookup(scenario, &|key| {
+                    if *key == reference || *key == RunKey::ReferenceFine {
+                        Some(&mutant.trajectory)
+                    } else if *key == RunKey::Twin {
+                        Some(&twin.trajectory)
+                    } else {
+                        cached.iter().find(|(k, _)| k == key).map(|(_, t)| t.as_ref())
+                    }
+                });
+                let expected = if m.acts_in(scenario) { Outcome::Fail } else { Outcome::Pass };
+                (v.verdict != expected).then(|| {
+                    let mut reasons: Vec<String> =
+                        v.models.iter().map(|x| format!("{}: {}", x.model, x.reason)).collect();
+                    reasons.extend(v.window_reason.clone());
+                    format!(
+                        "{}: verdict {}, expected {} ({})",
+                        m.name(),
+                        v.verdict.label(),
+                        expected.label(),
+                        reasons.join("; ")
+                    )
+                })
+            })
+            .collect()
+    });
 }

@@ -34,6 +34,9 @@ pub enum RunKey {
     /// The equation model from a perturbed initial state: how the flow
     /// amplifies perturbations.
     Twin,
+    /// An engine model at its own step from the same perturbed state: its
+    /// flow must amplify the perturbation as the equation model's does.
+    EngineTwin(Assembly),
 }
 
 impl RunKey {
@@ -44,6 +47,7 @@ impl RunKey {
             RunKey::Model { model, refinement } => format!("{model} dt/{refinement}"),
             RunKey::ReferenceFine => "equations 2x RK4".to_owned(),
             RunKey::Twin => "equations twin".to_owned(),
+            RunKey::EngineTwin(a) => format!("{a} twin"),
         }
     }
 
@@ -60,13 +64,14 @@ impl RunKey {
                 ))
             }
             RunKey::Twin => ModelKind::Equations.build(scenario),
+            RunKey::EngineTwin(a) => ModelKind::from(a).build(scenario),
         }
     }
 
     /// The state of O this run starts from.
     pub fn initial(&self) -> BodyState {
         match self {
-            RunKey::Twin => twin_start(),
+            RunKey::Twin | RunKey::EngineTwin(_) => twin_start(),
             _ => BodyState::at_rest_level(),
         }
     }
@@ -106,6 +111,7 @@ pub fn study_runs(depth: Depth) -> Vec<RunKey> {
         Depth::Quick => &REFINEMENTS[..1],
         Depth::Verdict { .. } => {
             keys.extend([RunKey::ReferenceFine, RunKey::Twin]);
+            keys.extend(ModelKind::ENGINES.map(RunKey::EngineTwin));
             &VERDICT_REFINEMENTS[..3]
         }
     };
@@ -298,6 +304,7 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
                 finest_steps_per_tick: (scenario.ts() / finest.max_engine_dt()).ceil()
                     * finest.substeps().get() as f64,
                 runs: levels.iter().map(|&r| get(RunKey::Model { model, refinement: r })).collect(),
+                twin: lookup(&RunKey::EngineTwin(assembly)),
             }
         })
         .collect();

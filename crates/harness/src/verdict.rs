@@ -45,7 +45,15 @@
 //! the band: the run is judged only up to that time, the
 //! **predictability horizon**, and the report says "chaotic after t". A
 //! run that leaves the scenario's divergence limits is judged up to the
-//! last tick before it did.
+//! last tick before it did, and a motor clamp that switches at different
+//! ticks in the runs judged ends the window too (past a discrete event
+//! that moves with the step the error expansion does not hold).
+//!
+//! Two guards keep a short window honest: a window that ends at the first
+//! tick is INCONCLUSIVE, not PASS; and each engine model flies a twin of its
+//! own, so where a horizon cuts the window the two flows' amplifications
+//! must agree within [`AMPLIFICATION_AGREEMENT`], or the verdict FAILs: a
+//! wrong model whose flow explodes cannot hide behind its own horizon.
 
 use std::num::NonZeroU32;
 
@@ -93,6 +101,13 @@ pub const TWIN_PERTURBATION: f64 = 1e-10;
 /// flow amplifies it 1e4 times it reaches a per cent of the scale, where
 /// the error's first-order expansion no longer holds.
 pub const MAX_AMPLIFICATION: f64 = 1e4;
+
+/// How far apart the two models' amplifications of the same perturbation
+/// may be at the predictability horizon. Models that agree share one
+/// linearised flow, so their amplifications agree to the engine's relative
+/// error (1e-5 or better); a factor of 10 means one flow grows where the
+/// other does not: their dynamics differ, whatever the window shows.
+pub const AMPLIFICATION_AGREEMENT: f64 = 10.0;
 
 /// The refinements of a verdict: `h`, `h/2`, `h/4` always, then `h/8` and
 /// `h/16` when the sequence is not yet asymptotic (each doubles the cost of
@@ -252,6 +267,10 @@ pub struct Sequence<'a> {
     pub finest_steps_per_tick: f64,
     /// The runs, coarsest first (at least three).
     pub runs: Vec<&'a Trajectory>,
+    /// The engine model at its own step from the twin's perturbed start,
+    /// if it ran: its flow's amplification must match the equation
+    /// model's.
+    pub twin: Option<&'a Trajectory>,
 }
 
 /// Per-channel difference `a - b` (yaw wrapped).
@@ -465,8 +484,40 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     let scales: [f64; 16] = std::array::from_fn(|i| scale(inputs.reference, Channel::ALL[i], full.max(1)));
     let (n, horizon_s, window_reason) = window(inputs, sequences, &scales);
     let amp = amplification(inputs.reference, inputs.twin, &scales, n).last().copied().unwrap_or(0.0);
-    let models: Vec<ModelVerdict> =
+    let mut models: Vec<ModelVerdict> =
         sequences.iter().map(|s| judge_model(inputs, s, n, amp, &scales)).collect();
+    // Nothing judged cannot pass: a window that ends at the first tick (a
+    // horizon or an event at once) leaves only the initial state, which
+    // every model shares.
+    if n <= 1 {
+        for m in &mut models {
+            m.outcome = Outcome::Inconclusive;
+            m.reason = "nothing to judge: the window ends at the first tick".to_owned();
+        }
+    }
+    // Where a horizon cut the window, the flows that set it must agree: a
+    // wrong model whose own flow explodes would otherwise hide behind its
+    // horizon.
+    let len = inputs.reference.samples.len().min(inputs.twin.samples.len());
+    let amp_eq = amplification(inputs.reference, inputs.twin, &scales, len);
+    for (m, s) in models.iter_mut().zip(sequences) {
+        let Some(twin) = s.twin else { continue };
+        let own = s.runs[0];
+        let len = len.min(own.samples.len()).min(twin.samples.len());
+        let amp_engine = amplification(own, twin, &scales, len);
+        // The first tick at which either flow passes the limit.
+        let Some(k) = (0..len).find(|&k| amp_eq[k].max(amp_engine[k]) > MAX_AMPLIFICATION) else { continue };
+        let (a, b) = (amp_eq[k], amp_engine[k]);
+        if a.max(b) > AMPLIFICATION_AGREEMENT * a.min(b).max(1.0) {
+            m.outcome = Outcome::Fail;
+            m.reason = format!(
+                "the flows differ: at t = {:.3} s the equation model amplifies a perturbation {a:.3e} times, {} \
+                 {b:.3e} times (more than {AMPLIFICATION_AGREEMENT}x apart)",
+                k as f64 * inputs.ts,
+                m.model
+            );
+        }
+    }
     let verdict = models.iter().fold(Outcome::Pass, |o, m| o.worst(m.outcome));
     Verdict {
         verdict,
@@ -543,6 +594,7 @@ mod tests {
             engine_dt: vec![h, h / 2.0, h / 4.0],
             finest_steps_per_tick: 40.0,
             runs: runs.iter().collect(),
+            twin: None,
         };
         judge(&inputs, &[seq])
     }
@@ -577,6 +629,14 @@ mod tests {
         let v = verdict_of(0.5, 0.0, 0.0);
         assert_eq!(v.verdict, Outcome::Inconclusive);
         assert!(v.models[0].reason.contains("order 0.5"), "{}", v.models[0].reason);
+    }
+
+    #[test]
+    fn an_empty_window_is_inconclusive_not_a_pass() {
+        // Perturbations amplified 1e4 times within the first tick.
+        let v = verdict_of(1.0, 0.0, 1e5);
+        assert_eq!(v.verdict, Outcome::Inconclusive, "{:?}", v.window_reason);
+        assert!(v.models[0].reason.contains("nothing to judge"), "{}", v.models[0].reason);
     }
 
     #[test]
