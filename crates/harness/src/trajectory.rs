@@ -174,7 +174,8 @@ impl Sample {
         }
     }
 
-    fn from_values(t: f64, v: &[f64; 16]) -> Self {
+    /// The row at time `t` with the channels' values in [`Channel::ALL`] order.
+    pub(crate) fn from_values(t: f64, v: &[f64; 16]) -> Self {
         Self {
             t,
             x: v[0],

@@ -541,23 +541,7 @@ mod tests {
         let samples = (0..=TICKS)
             .map(|k| {
                 let t = k as f64 * TS;
-                let v = [f(t); 16];
-                let mut s = Sample {
-                    t,
-                    x: v[0],
-                    y: v[1],
-                    z: v[2],
-                    phi: v[3],
-                    theta: v[4],
-                    psi: v[5],
-                    u: v[6],
-                    v: v[7],
-                    w: v[8],
-                    p: v[9],
-                    q: v[10],
-                    r: v[11],
-                    thrust: [v[12]; 4],
-                };
+                let mut s = Sample::from_values(t, &[f(t); 16]);
                 s.psi = quadcog_plant::wrap_angle(s.psi);
                 s
             })
