@@ -74,5 +74,5 @@ mod parts;
 
 pub use model::{
     Assembly, DEFAULT_COMPOUND_DT, DEFAULT_COMPOUND_SUBSTEPS, DEFAULT_WELDED_DT, EngineFault, MultibodyModel,
-    MultibodyOptions,
+    MultibodyOptions, Workaround,
 };

@@ -49,6 +49,23 @@ pub struct MultibodyOptions {
     substeps: NonZeroUsize,
     gravity: f64,
     fault: Option<EngineFault>,
+    /// Workarounds switched off (bit per [`Workaround`]).
+    off: u8,
+}
+
+/// A workaround of a rapier trap (rapier-notes.md). Each trap test switches
+/// its workaround off with [`MultibodyOptions::without`] and shows that the
+/// test then fails: the suite itself proves each one is needed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Workaround {
+    /// Bodies may not sleep (`can_sleep(false)`).
+    KeepAwake,
+    /// Torques are cleared every step as well as forces.
+    ResetTorques,
+    /// World gravity along -z instead of rapier's default -y.
+    GravityAlongZ,
+    /// The multibody's default joint damping of 0.1 is zeroed (welded).
+    ZeroJointDamping,
 }
 
 /// A deliberate fault of the engine model, for the mutation guard: each is
@@ -97,7 +114,17 @@ impl MultibodyOptions {
             // accurate (rapier-notes.md; measured in docs/multibody.md).
             Assembly::Welded => NonZeroUsize::MIN,
         };
-        Self { assembly, max_engine_dt, substeps, gravity: STANDARD_GRAVITY, fault: None }
+        Self { assembly, max_engine_dt, substeps, gravity: STANDARD_GRAVITY, fault: None, off: 0 }
+    }
+
+    /// The same with a trap's workaround switched off, to show that its
+    /// test fails without it.
+    pub fn without(self, workaround: Workaround) -> Self {
+        Self { off: self.off | (1 << workaround as u8), ..self }
+    }
+
+    fn uses(&self, workaround: Workaround) -> bool {
+        self.off & (1 << workaround as u8) == 0
     }
 
     /// The same with a deliberate fault (the mutation guard's engine
@@ -195,10 +222,10 @@ impl std::fmt::Debug for MultibodyModel {
     }
 }
 
-fn link_body(p_GF_G: &Vector3<f64>) -> RigidBodyBuilder {
+fn link_body(p_GF_G: &Vector3<f64>, options: &MultibodyOptions) -> RigidBodyBuilder {
     RigidBodyBuilder::dynamic()
         .translation(vec_to_glam(p_GF_G))
-        .can_sleep(false)
+        .can_sleep(!options.uses(Workaround::KeepAwake))
         .allow_fast_rotation(true)
         .linear_damping(0.0)
         .angular_damping(0.0)
@@ -213,16 +240,20 @@ impl MultibodyModel {
     /// origin.
     pub fn new(vehicle: &Vehicle, options: MultibodyOptions) -> Self {
         let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -options.gravity);
+        world.gravity = if options.uses(Workaround::GravityAlongZ) {
+            Vector::new(0.0, 0.0, -options.gravity)
+        } else {
+            Vector::new(0.0, -options.gravity, 0.0)
+        };
         world.integration_parameters.dt = options.max_engine_dt;
         world.integration_parameters.num_solver_iterations = options.substeps.get();
         let p_OC_B = vehicle.mass_properties().p_OC_B;
         let bodies = match options.assembly {
-            Assembly::Compound => build_compound(&mut world, vehicle, options.fault),
+            Assembly::Compound => build_compound(&mut world, vehicle, &options),
             // The free root integrates its origin with the velocity the
             // dynamics treat as its centre-of-mass velocity: a massless root
             // at the composite CoG keeps both the same point.
-            Assembly::Welded => build_welded(&mut world, vehicle, &p_OC_B),
+            Assembly::Welded => build_welded(&mut world, vehicle, &p_OC_B, &options),
         };
         let mut model = Self {
             world,
@@ -326,7 +357,9 @@ impl MultibodyModel {
         for &h in loaded {
             let rb = &mut self.world.bodies[h];
             rb.reset_forces(false);
-            rb.reset_torques(false);
+            if self.options.uses(Workaround::ResetTorques) {
+                rb.reset_torques(false);
+            }
         }
         let fault = self.options.fault;
         let thrust_axis_G = if fault == Some(EngineFault::ThrustInWorldFrame) { Vector3::z() } else { z_B_G };
@@ -356,8 +389,9 @@ impl MultibodyModel {
     }
 }
 
-fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle, fault: Option<EngineFault>) -> Bodies {
-    let body = world.insert_body(link_body(&Vector3::zeros()));
+fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle, options: &MultibodyOptions) -> Bodies {
+    let fault = options.fault;
+    let body = world.insert_body(link_body(&Vector3::zeros(), options));
     let last = vehicle.parts().len() - 1;
     for (i, part) in vehicle.parts().iter().enumerate() {
         for collider in part_colliders(part, &Vector3::zeros()) {
@@ -372,8 +406,13 @@ fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle, fault: Option<Eng
     Bodies::Compound { body }
 }
 
-fn build_welded(world: &mut PhysicsWorld, vehicle: &Vehicle, p_OR_B: &Vector3<f64>) -> Bodies {
-    let root = world.insert_body(link_body(p_OR_B));
+fn build_welded(
+    world: &mut PhysicsWorld,
+    vehicle: &Vehicle,
+    p_OR_B: &Vector3<f64>,
+    options: &MultibodyOptions,
+) -> Bodies {
+    let root = world.insert_body(link_body(p_OR_B, options));
     let weld = |world: &mut PhysicsWorld,
                 parent: RigidBodyHandle,
                 p_parent: &Vector3<f64>,
@@ -386,7 +425,7 @@ fn build_welded(world: &mut PhysicsWorld, vehicle: &Vehicle, p_OR_B: &Vector3<f6
     };
     let mut all = vec![root];
     let mut body_of = |world: &mut PhysicsWorld, colliders: Vec<ColliderBuilder>, p_OF_B: &Vector3<f64>| {
-        let h = world.insert_body(link_body(p_OF_B));
+        let h = world.insert_body(link_body(p_OF_B, options));
         for c in colliders {
             world.insert_collider(no_contacts(c), Some(h));
         }
@@ -428,7 +467,9 @@ fn build_welded(world: &mut PhysicsWorld, vehicle: &Vehicle, p_OR_B: &Vector3<f6
     let link = *world.multibody_joints.rigid_body_link(root).expect("root is in the multibody");
     let mb = world.multibody_joints.get_multibody_mut(link.multibody).expect("multibody exists");
     // Every free DOF gets a default damping of 0.1; self-contacts default on.
-    mb.damping_mut().fill(0.0);
+    if options.uses(Workaround::ZeroJointDamping) {
+        mb.damping_mut().fill(0.0);
+    }
     mb.set_self_contacts_enabled(false);
     Bodies::Welded {
         root,

@@ -10,7 +10,7 @@ mod common;
 use common::*;
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use quadcog_multibody::{Assembly, MultibodyOptions};
+use quadcog_multibody::{Assembly, MultibodyOptions, Workaround};
 use quadcog_plant::{BodyState, MotorLoads, Plant};
 use quadcog_vehicle::Vehicle;
 use rapier3d_f64::prelude::InteractionGroups;
@@ -47,35 +47,54 @@ const WELDED_TUMBLE_RAD: f64 = 5e-4;
 /// See [`WELDED_TUMBLE_RAD`], m.
 const WELDED_TUMBLE_M: f64 = 1e-3;
 
+/// Whether `check` holds with every workaround on and fails with
+/// `workaround` off, for `assemblies`: the test shows its workaround is
+/// needed.
+fn needs(
+    workaround: Workaround,
+    assemblies: &[Assembly],
+    check: impl Fn(Assembly, Option<Workaround>) -> Result<(), String>,
+) {
+    for &assembly in assemblies {
+        if let Err(e) = check(assembly, None) {
+            panic!("{assembly:?} with every workaround: {e}");
+        }
+        assert!(
+            check(assembly, Some(workaround)).is_err(),
+            "{assembly:?}: the test passes with {workaround:?} off, so it does not show the trap"
+        );
+    }
+}
+
 #[test]
 fn trap_sleeping_bodies_keep_responding_after_a_long_hover() {
     // A still hover makes rapier put a sleep-enabled body to sleep within
     // 2 s; forces added with wake_up = false are then ignored.
-    for assembly in ASSEMBLIES {
+    needs(Workaround::KeepAwake, &ASSEMBLIES, |assembly, off| {
         let payload = lateral_payload();
-        let mut mb = multibody(assembly, Some(&payload));
+        let mut mb = multibody_without(assembly, Some(&payload), off);
         let mut eq = equations(Some(&payload));
         let hover = eq.hover_trim(Vehicle::paper().actuator()).unwrap();
         open_loop_difference(&mut mb, &mut eq, &hover, 3000);
         let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 500);
         assert!(eq.state().q_GB.angle() > MIN_TURN_RAD, "the test needs the vehicle to turn");
-        assert!(rad < SHORT_RUN_RAD && m < SHORT_RUN_M, "{assembly:?}: {rad:e} rad, {m:e} m");
-    }
+        (rad < SHORT_RUN_RAD && m < SHORT_RUN_M).then_some(()).ok_or(format!("{rad:e} rad, {m:e} m"))
+    });
 }
 
 #[test]
 fn trap_forces_and_torques_are_reset_every_step() {
     // User forces and torques accumulate until reset, and reset_forces()
     // does not clear torques: after the loads stop, nothing may linger.
-    for assembly in ASSEMBLIES {
+    needs(Workaround::ResetTorques, &ASSEMBLIES, |assembly, off| {
         let payload = lateral_payload();
-        let mut mb = multibody(assembly, Some(&payload));
+        let mut mb = multibody_without(assembly, Some(&payload), off);
         let mut eq = equations(Some(&payload));
         let (rad1, m1) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 300);
         let (rad2, m2) = open_loop_difference(&mut mb, &mut eq, &MotorLoads::default(), 300);
         let (rad, m) = (rad1.max(rad2), m1.max(m2));
-        assert!(rad < SHORT_RUN_RAD && m < SHORT_RUN_M, "{assembly:?}: {rad:e} rad, {m:e} m");
-    }
+        (rad < SHORT_RUN_RAD && m < SHORT_RUN_M).then_some(()).ok_or(format!("{rad:e} rad, {m:e} m"))
+    });
 }
 
 #[test]
@@ -123,8 +142,8 @@ proptest! {
 #[test]
 fn trap_gravity_points_down_z() {
     // rapier's default gravity is (0, -9.81, 0).
-    for assembly in ASSEMBLIES {
-        let mut mb = multibody(assembly, None);
+    needs(Workaround::GravityAlongZ, &ASSEMBLIES, |assembly, off| {
+        let mut mb = multibody_without(assembly, None, off);
         for _ in 0..1000 {
             mb.advance(&MotorLoads::default(), 1e-3);
         }
@@ -133,9 +152,11 @@ fn trap_gravity_points_down_z() {
         let options = MultibodyOptions::new(assembly);
         let h = options.max_engine_dt() / options.substeps().get() as f64;
         let expected_z = -0.5 * 9.81 - 9.81 * h / 2.0;
-        assert!((p.z - expected_z).abs() < EXACT_IN_EULER, "{assembly:?}: z = {} vs {expected_z}", p.z);
-        assert!(p.xy().amax() < ROUND_TRIP, "{assembly:?}: fell sideways to {p}");
-    }
+        if (p.z - expected_z).abs() >= EXACT_IN_EULER {
+            return Err(format!("z = {} vs {expected_z}", p.z));
+        }
+        (p.xy().amax() < ROUND_TRIP).then_some(()).ok_or(format!("fell sideways to {p}"))
+    });
 }
 
 #[test]
@@ -168,20 +189,20 @@ fn trap_explicit_inertia_is_read_in_collider_axes() {
 #[test]
 fn trap_multibody_joint_damping_is_zero() {
     // Every free DOF of a multibody gets a damping of 0.1 by default: a 5
-    // rad/s spin would decay to 1.9 rad/s in 0.5 s.
-    for assembly in ASSEMBLIES {
-        let mut mb = multibody(assembly, None);
+    // rad/s spin would decay to 1.9 rad/s in 0.5 s (welded: the compound
+    // body is no multibody).
+    needs(Workaround::ZeroJointDamping, &[Assembly::Welded], |assembly, off| {
+        let mut mb = multibody_without(assembly, None, off);
         mb.set_state(&BodyState { w_GB_B: Vector3::new(0.0, 0.0, 5.0), ..BodyState::at_rest_level() });
         for _ in 0..500 {
             mb.advance(&MotorLoads::default(), 1e-3);
         }
         let w = mb.state().w_GB_B;
         // A spin about a principal axis through the CoG stays exact.
-        assert!(
-            (w.z - 5.0).abs() < EXACT_IN_EULER && w.xy().amax() < EXACT_IN_EULER,
-            "{assembly:?}: w = {w}"
-        );
-    }
+        ((w.z - 5.0).abs() < EXACT_IN_EULER && w.xy().amax() < EXACT_IN_EULER)
+            .then_some(())
+            .ok_or(format!("w = {w}"))
+    });
 }
 
 #[test]

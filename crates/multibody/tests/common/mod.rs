@@ -26,6 +26,16 @@ pub fn multibody(assembly: Assembly, payload: Option<&Payload>) -> MultibodyMode
     MultibodyModel::new(&vehicle(payload), MultibodyOptions::new(assembly))
 }
 
+/// The model with one trap's workaround switched off (`None`: all on).
+pub fn multibody_without(
+    assembly: Assembly,
+    payload: Option<&Payload>,
+    off: Option<quadcog_multibody::Workaround>,
+) -> MultibodyModel {
+    let options = MultibodyOptions::new(assembly);
+    MultibodyModel::new(&vehicle(payload), off.map_or(options, |w| options.without(w)))
+}
+
 pub fn multibody_with(
     assembly: Assembly,
     payload: Option<&Payload>,
