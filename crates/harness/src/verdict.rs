@@ -328,7 +328,7 @@ fn first_event_mismatch(runs: &[&Trajectory], n: usize, limits: (f64, f64)) -> O
 fn window(
     inputs: &Inputs<'_>,
     sequences: &[Sequence<'_>],
-    scales: &[f64; 16],
+    amp: &[f64],
 ) -> (usize, Option<f64>, Option<String>) {
     let full = inputs.ticks as usize + 1;
     let shortest = sequences
@@ -339,8 +339,7 @@ fn window(
         .min()
         .unwrap_or(0)
         .min(full);
-    let amp = amplification(inputs.reference, inputs.twin, scales, shortest.min(inputs.twin.samples.len()));
-    let horizon = amp.iter().position(|&a| a > MAX_AMPLIFICATION);
+    let horizon = amp[..shortest.min(amp.len())].iter().position(|&a| a > MAX_AMPLIFICATION);
     let horizon_s = horizon.map(|k| k as f64 * inputs.ts);
     let mut n = shortest;
     let mut reason = (shortest < full).then(|| {
@@ -482,8 +481,12 @@ fn judge_model(
 pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     let full = (inputs.ticks as usize + 1).min(inputs.reference.samples.len());
     let scales: [f64; 16] = std::array::from_fn(|i| scale(inputs.reference, Channel::ALL[i], full.max(1)));
-    let (n, horizon_s, window_reason) = window(inputs, sequences, &scales);
-    let amp = amplification(inputs.reference, inputs.twin, &scales, n).last().copied().unwrap_or(0.0);
+    // The amplification is a running maximum: one pass serves the horizon,
+    // the floor (its value at the end of the window) and the flow check.
+    let len = inputs.reference.samples.len().min(inputs.twin.samples.len());
+    let amp_eq = amplification(inputs.reference, inputs.twin, &scales, len);
+    let (n, horizon_s, window_reason) = window(inputs, sequences, &amp_eq);
+    let amp = n.checked_sub(1).and_then(|k| amp_eq.get(k)).copied().unwrap_or(0.0);
     let mut models: Vec<ModelVerdict> =
         sequences.iter().map(|s| judge_model(inputs, s, n, amp, &scales)).collect();
     // Nothing judged cannot pass: a window that ends at the first tick (a
@@ -498,8 +501,6 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     // Where a horizon cut the window, the flows that set it must agree: a
     // wrong model whose own flow explodes would otherwise hide behind its
     // horizon.
-    let len = inputs.reference.samples.len().min(inputs.twin.samples.len());
-    let amp_eq = amplification(inputs.reference, inputs.twin, &scales, len);
     for (m, s) in models.iter_mut().zip(sequences) {
         let Some(twin) = s.twin else { continue };
         let own = s.runs[0];
