@@ -50,7 +50,7 @@ pub struct MultibodyOptions {
     gravity: f64,
     fault: Option<EngineFault>,
     /// Workarounds switched off (bit per [`Workaround`]).
-    off: u8,
+    off: u16,
 }
 
 /// A workaround of a rapier trap (rapier-notes.md). Each trap test switches
@@ -60,12 +60,39 @@ pub struct MultibodyOptions {
 pub enum Workaround {
     /// Bodies may not sleep (`can_sleep(false)`).
     KeepAwake,
-    /// Torques are cleared every step as well as forces.
+    /// Forces are cleared every step (they accumulate until reset).
+    ResetForces,
+    /// Torques are cleared every step as well as forces (`reset_forces`
+    /// leaves them).
     ResetTorques,
     /// World gravity along -z instead of rapier's default -y.
     GravityAlongZ,
     /// The multibody's default joint damping of 0.1 is zeroed (welded).
     ZeroJointDamping,
+    /// Velocities are converted between rapier's (centre-of-mass velocity,
+    /// angular velocity in world axes) and the state's (velocity of O,
+    /// angular velocity in body axes); off, they are copied as they are,
+    /// consistently both ways, so a round trip alone cannot see it.
+    ConvertVelocities,
+    /// Every collider's mass is set; off, shape-derived parts keep rapier's
+    /// default density of 1.
+    ColliderMassSet,
+    /// Explicit inertia is given in the collider's own axes; off, in the
+    /// body's axes (wrong for a rotated collider: parry's cylinder axis is
+    /// local y).
+    InertiaInColliderAxes,
+    /// Colliders are in no collision group and the multibody's
+    /// self-contacts are off (welded); off, both keep rapier's defaults.
+    NoContacts,
+    /// The welded tree hangs from a massless root at the composite CoG;
+    /// off, the root sits at O.
+    RootAtCompositeCog,
+    /// The welded state is read from the generalized velocity; off, from
+    /// the root link's `linvel`/`angvel`, one substep stale.
+    GeneralizedVelocity,
+    /// The welded assembly takes one substep per engine step; off, it takes
+    /// the compound's four.
+    OneWeldedSubstep,
 }
 
 /// A deliberate fault of the engine model, for the mutation guard: each is
@@ -123,7 +150,7 @@ impl MultibodyOptions {
         Self { off: self.off | (1 << workaround as u8), ..self }
     }
 
-    fn uses(&self, workaround: Workaround) -> bool {
+    pub(crate) fn uses(&self, workaround: Workaround) -> bool {
         self.off & (1 << workaround as u8) == 0
     }
 
@@ -231,8 +258,12 @@ fn link_body(p_GF_G: &Vector3<f64>, options: &MultibodyOptions) -> RigidBodyBuil
         .angular_damping(0.0)
 }
 
-fn no_contacts(builder: ColliderBuilder) -> ColliderBuilder {
-    builder.collision_groups(InteractionGroups::none()).solver_groups(InteractionGroups::none())
+fn no_contacts(builder: ColliderBuilder, options: &MultibodyOptions) -> ColliderBuilder {
+    if options.uses(Workaround::NoContacts) {
+        builder.collision_groups(InteractionGroups::none()).solver_groups(InteractionGroups::none())
+    } else {
+        builder
+    }
 }
 
 impl MultibodyModel {
@@ -246,14 +277,20 @@ impl MultibodyModel {
             Vector::new(0.0, -options.gravity, 0.0)
         };
         world.integration_parameters.dt = options.max_engine_dt;
-        world.integration_parameters.num_solver_iterations = options.substeps.get();
+        world.integration_parameters.num_solver_iterations =
+            if options.assembly == Assembly::Welded && !options.uses(Workaround::OneWeldedSubstep) {
+                DEFAULT_COMPOUND_SUBSTEPS.get()
+            } else {
+                options.substeps.get()
+            };
         let p_OC_B = vehicle.mass_properties().p_OC_B;
+        let p_OR_B = if options.uses(Workaround::RootAtCompositeCog) { p_OC_B } else { Vector3::zeros() };
         let bodies = match options.assembly {
             Assembly::Compound => build_compound(&mut world, vehicle, &options),
             // The free root integrates its origin with the velocity the
             // dynamics treat as its centre-of-mass velocity: a massless root
             // at the composite CoG keeps both the same point.
-            Assembly::Welded => build_welded(&mut world, vehicle, &p_OC_B, &options),
+            Assembly::Welded => build_welded(&mut world, vehicle, &p_OR_B, &options),
         };
         let mut model = Self {
             world,
@@ -304,16 +341,34 @@ impl MultibodyModel {
     /// Position of O, R_GB, velocity of O and angular velocity, in {G},
     /// converted from what rapier holds.
     fn reference_frame(&self) -> (Vector3<f64>, UnitQuaternion<f64>, Vector3<f64>, Vector3<f64>) {
+        // X: the point whose velocity rapier holds (the compound body's
+        // centre of mass, the welded root's origin); angular velocity in {G}.
+        let (p_GO_G, q_GB, v_GX_G, w_GB_G) = self.engine_frame();
+        if self.options.uses(Workaround::ConvertVelocities) {
+            let p_OX_G = q_GB * self.p_OX_B();
+            (p_GO_G, q_GB, v_GX_G - w_GB_G.cross(&p_OX_G), w_GB_G)
+        } else {
+            (p_GO_G, q_GB, v_GX_G, q_GB * w_GB_G)
+        }
+    }
+
+    /// From O, in {B}, the point X whose velocity rapier holds.
+    fn p_OX_B(&self) -> Vector3<f64> {
+        match &self.bodies {
+            Bodies::Compound { .. } => self.p_OC_B,
+            Bodies::Welded { p_OR_B, .. } => *p_OR_B,
+        }
+    }
+
+    /// Position of O, R_GB, and rapier's own velocities: of the point X
+    /// (see [`Self::p_OX_B`]) and the angular velocity, both in {G}.
+    fn engine_frame(&self) -> (Vector3<f64>, UnitQuaternion<f64>, Vector3<f64>, Vector3<f64>) {
         match &self.bodies {
             Bodies::Compound { body } => {
                 let rb = &self.world.bodies[*body];
                 let q_GB = rot_to_na(rb.position().rotation);
-                let w_GB_G = vec_to_na(rb.angvel());
                 // linvel() is the velocity of the centre of mass, not of O.
-                let v_GC_G = vec_to_na(rb.linvel());
-                let p_GO_G = vec_to_na(rb.position().translation);
-                let v_GO_G = v_GC_G - w_GB_G.cross(&(q_GB * self.p_OC_B));
-                (p_GO_G, q_GB, v_GO_G, w_GB_G)
+                (vec_to_na(rb.position().translation), q_GB, vec_to_na(rb.linvel()), vec_to_na(rb.angvel()))
             }
             Bodies::Welded { root, p_OR_B, .. } => {
                 let link =
@@ -324,12 +379,15 @@ impl MultibodyModel {
                 // Link velocities are a substep stale after a step: read the
                 // generalized velocity (root: linear velocity of its centre
                 // of mass, then angular velocity, both in {G}).
-                let gv = mb.generalized_velocity();
-                let v_GR_G = Vector3::new(gv[0], gv[1], gv[2]);
-                let w_GB_G = Vector3::new(gv[3], gv[4], gv[5]);
+                let (v_GR_G, w_GB_G) = if self.options.uses(Workaround::GeneralizedVelocity) {
+                    let gv = mb.generalized_velocity();
+                    (Vector3::new(gv[0], gv[1], gv[2]), Vector3::new(gv[3], gv[4], gv[5]))
+                } else {
+                    let rb = &self.world.bodies[*root];
+                    (vec_to_na(rb.linvel()), vec_to_na(rb.angvel()))
+                };
                 let p_GR_G = vec_to_na(pose.translation);
-                let p_OR_G = q_GB * p_OR_B;
-                (p_GR_G - p_OR_G, q_GB, v_GR_G - w_GB_G.cross(&p_OR_G), w_GB_G)
+                (p_GR_G - q_GB * p_OR_B, q_GB, v_GR_G, w_GB_G)
             }
         }
     }
@@ -356,7 +414,9 @@ impl MultibodyModel {
         };
         for &h in loaded {
             let rb = &mut self.world.bodies[h];
-            rb.reset_forces(false);
+            if self.options.uses(Workaround::ResetForces) {
+                rb.reset_forces(false);
+            }
             if self.options.uses(Workaround::ResetTorques) {
                 rb.reset_torques(false);
             }
@@ -394,13 +454,13 @@ fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle, options: &Multibo
     let body = world.insert_body(link_body(&Vector3::zeros(), options));
     let last = vehicle.parts().len() - 1;
     for (i, part) in vehicle.parts().iter().enumerate() {
-        for collider in part_colliders(part, &Vector3::zeros()) {
+        for collider in part_colliders(part, &Vector3::zeros(), options) {
             let collider = if fault == Some(EngineFault::LastColliderMassDropped) && i == last {
                 collider.mass(0.0)
             } else {
                 collider
             };
-            world.insert_collider(no_contacts(collider), Some(body));
+            world.insert_collider(no_contacts(collider, options), Some(body));
         }
     }
     Bodies::Compound { body }
@@ -427,7 +487,7 @@ fn build_welded(
     let mut body_of = |world: &mut PhysicsWorld, colliders: Vec<ColliderBuilder>, p_OF_B: &Vector3<f64>| {
         let h = world.insert_body(link_body(p_OF_B, options));
         for c in colliders {
-            world.insert_collider(no_contacts(c), Some(h));
+            world.insert_collider(no_contacts(c, options), Some(h));
         }
         all.push(h);
         h
@@ -435,7 +495,8 @@ fn build_welded(
     let parts = vehicle.parts();
     let centre_part =
         parts.iter().find(|p| p.role == PartRole::Structure).expect("a vehicle has a structural part");
-    let centre = body_of(world, part_colliders(centre_part, &centre_part.p_OAcm_B), &centre_part.p_OAcm_B);
+    let centre =
+        body_of(world, part_colliders(centre_part, &centre_part.p_OAcm_B, options), &centre_part.p_OAcm_B);
     weld(world, root, p_OR_B, centre, &centre_part.p_OAcm_B);
     let mut motors = [None; MOTOR_COUNT];
     let mut propellers = [None; MOTOR_COUNT];
@@ -443,7 +504,7 @@ fn build_welded(
     let (payload, others): (Vec<&Part>, Vec<&Part>) =
         parts.iter().filter(|p| !std::ptr::eq(*p, centre_part)).partition(|p| p.role == PartRole::Payload);
     for part in others {
-        let h = body_of(world, part_colliders(part, &part.p_OAcm_B), &part.p_OAcm_B);
+        let h = body_of(world, part_colliders(part, &part.p_OAcm_B, options), &part.p_OAcm_B);
         match part.role {
             PartRole::Structure | PartRole::Payload => {
                 weld(world, centre, &centre_part.p_OAcm_B, h, &part.p_OAcm_B)
@@ -461,7 +522,7 @@ fn build_welded(
         weld(world, m, &p_m, p, &p_p);
     }
     for part in payload {
-        let h = body_of(world, part_colliders(part, &part.p_OAcm_B), &part.p_OAcm_B);
+        let h = body_of(world, part_colliders(part, &part.p_OAcm_B, options), &part.p_OAcm_B);
         weld(world, centre, &centre_part.p_OAcm_B, h, &part.p_OAcm_B);
     }
     let link = *world.multibody_joints.rigid_body_link(root).expect("root is in the multibody");
@@ -470,7 +531,7 @@ fn build_welded(
     if options.uses(Workaround::ZeroJointDamping) {
         mb.damping_mut().fill(0.0);
     }
-    mb.set_self_contacts_enabled(false);
+    mb.set_self_contacts_enabled(!options.uses(Workaround::NoContacts));
     Bodies::Welded {
         root,
         p_OR_B: *p_OR_B,
@@ -486,21 +547,25 @@ impl Plant for MultibodyModel {
 
     fn set_state(&mut self, state: &BodyState) {
         let R_GB = state.q_GB;
-        let w_GB_G = R_GB * state.w_GB_B;
-        let r_G_G = R_GB * self.p_OC_B;
-        let v_GC_G = R_GB * state.v_GO_B + w_GB_G.cross(&r_G_G);
+        let p_OX_G = R_GB * self.p_OX_B();
+        // What rapier holds: the velocity of X and the angular velocity, {G}.
+        let (v_GX_G, w_GB_G) = if self.options.uses(Workaround::ConvertVelocities) {
+            let w_GB_G = R_GB * state.w_GB_B;
+            (R_GB * state.v_GO_B + w_GB_G.cross(&p_OX_G), w_GB_G)
+        } else {
+            (R_GB * state.v_GO_B, state.w_GB_B)
+        };
         match &self.bodies {
             Bodies::Compound { body } => {
                 let rb = &mut self.world.bodies[*body];
                 rb.set_position(Pose::from_parts(vec_to_glam(&state.p_GO_G), rot_to_glam(&R_GB)), true);
-                rb.set_linvel(vec_to_glam(&v_GC_G), true);
+                rb.set_linvel(vec_to_glam(&v_GX_G), true);
                 rb.set_angvel(vec_to_glam(&w_GB_G), true);
             }
-            Bodies::Welded { root, p_OR_B, .. } => {
+            Bodies::Welded { root, .. } => {
                 let root = *root;
-                let p_OR_G = R_GB * p_OR_B;
-                let p_GR_G = state.p_GO_G + p_OR_G;
-                let v_GR_G = R_GB * state.v_GO_B + w_GB_G.cross(&p_OR_G);
+                let p_GR_G = state.p_GO_G + p_OX_G;
+                let v_GR_G = v_GX_G;
                 self.world.bodies[root]
                     .set_position(Pose::from_parts(vec_to_glam(&p_GR_G), rot_to_glam(&R_GB)), true);
                 let link = *self.world.multibody_joints.rigid_body_link(root).expect("root in multibody");

@@ -17,6 +17,7 @@ use quadcog_vehicle::{Axis, Part, ShapeSpec};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::vec_to_glam;
+use crate::model::{MultibodyOptions, Workaround};
 
 /// Radius of the ball that stands for a point mass (the payload): only for
 /// looks, it carries an explicit zero inertia.
@@ -39,10 +40,23 @@ fn unit(axis: usize) -> Vector3<f64> {
 
 /// Colliders for `part`, posed relative to a body whose frame is {B}
 /// translated by `-p_OF_B` (the body origin F sits at `p_OF_B` in {B}).
-pub(crate) fn part_colliders(part: &Part, p_OF_B: &Vector3<f64>) -> Vec<ColliderBuilder> {
+/// `options` says which workarounds are on ([`Workaround::ColliderMassSet`],
+/// [`Workaround::InertiaInColliderAxes`]).
+pub(crate) fn part_colliders(
+    part: &Part,
+    p_OF_B: &Vector3<f64>,
+    options: &MultibodyOptions,
+) -> Vec<ColliderBuilder> {
     let p_FAcm_B = part.p_OAcm_B - p_OF_B;
     let at = |builder: ColliderBuilder, offset: Vector3<f64>, rotation: Rotation| {
         builder.position(Pose::from_parts(vec_to_glam(&(p_FAcm_B + offset)), rotation))
+    };
+    // A collider whose mass is not set gets density 1 and adds mass.
+    let with_mass = |builder: ColliderBuilder, mass: f64| {
+        if options.uses(Workaround::ColliderMassSet) { builder.mass(mass) } else { builder }
+    };
+    let principal_frame = |rotation: Rotation| {
+        if options.uses(Workaround::InertiaInColliderAxes) { rotation.inverse() } else { Rotation::IDENTITY }
     };
     let explicit = |builder: ColliderBuilder, rotation: Rotation| {
         // Parts are axis-aligned with {B}, so I_Acm_B is diagonal and its
@@ -55,7 +69,7 @@ pub(crate) fn part_colliders(part: &Part, p_OF_B: &Vector3<f64>) -> Vec<Collider
             Vector::ZERO,
             part.mass,
             principal,
-            rotation.inverse(),
+            principal_frame(rotation),
         ))
     };
     match (&part.shape, part.explicit_inertia) {
@@ -65,18 +79,18 @@ pub(crate) fn part_colliders(part: &Part, p_OF_B: &Vector3<f64>) -> Vec<Collider
             if explicit_inertia {
                 vec![explicit(builder, rotation)]
             } else {
-                vec![at(builder, Vector3::zeros(), rotation).mass(part.mass)]
+                vec![with_mass(at(builder, Vector3::zeros(), rotation), part.mass)]
             }
         }
         (ShapeSpec::Brick { size }, false) => {
-            vec![
+            vec![with_mass(
                 at(
                     ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
                     Vector3::zeros(),
                     Rotation::IDENTITY,
-                )
-                .mass(part.mass),
-            ]
+                ),
+                part.mass,
+            )]
         }
         (ShapeSpec::Brick { size }, true) => {
             vec![explicit(
@@ -100,7 +114,10 @@ pub(crate) fn part_colliders(part: &Part, p_OF_B: &Vector3<f64>) -> Vec<Collider
                 let mass = part.mass * wall * width / area;
                 for sign in [-1.0, 1.0] {
                     let cuboid = ColliderBuilder::cuboid(half.x, half.y, half.z);
-                    walls.push(at(cuboid, unit(across) * (sign * offset), Rotation::IDENTITY).mass(mass));
+                    walls.push(with_mass(
+                        at(cuboid, unit(across) * (sign * offset), Rotation::IDENTITY),
+                        mass,
+                    ));
                 }
             }
             walls
@@ -139,7 +156,8 @@ mod tests {
         assert_eq!(vehicle.parts().len(), Vehicle::paper().parts().len() + 1, "the payload is a part");
         for part in vehicle.parts() {
             let mut acc = quadcog_vehicle::mass::MassAccumulator::default();
-            for c in part_colliders(part, &part.p_OAcm_B) {
+            let options = MultibodyOptions::new(crate::Assembly::Compound);
+            for c in part_colliders(part, &part.p_OAcm_B, &options) {
                 let c = c.build();
                 let mp = c.mass_properties();
                 let pose = c.position();

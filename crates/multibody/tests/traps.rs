@@ -1,8 +1,10 @@
 //! One regression test per rapier trap of `shared/rapier-notes.md` that
 //! applies to this crate. Each test exercises the situation the trap
-//! corrupts, so removing the workaround makes it fail (each was checked by
-//! removing the workaround by hand; `docs/multibody.md` lists what each
-//! removal did).
+//! corrupts and runs its check twice: with every workaround on (it must
+//! hold) and with its own workaround switched off through
+//! [`MultibodyOptions::without`] (it must fail), so the suite itself shows
+//! that each workaround is needed. `docs/multibody.md` lists what each
+//! removal does.
 #![allow(non_snake_case)]
 
 mod common;
@@ -10,7 +12,7 @@ mod common;
 use common::*;
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use quadcog_multibody::{Assembly, MultibodyOptions, Workaround};
+use quadcog_multibody::{Assembly, EngineFault, MultibodyModel, MultibodyOptions, Workaround};
 use quadcog_plant::{BodyState, MotorLoads, Plant};
 use quadcog_vehicle::Vehicle;
 use rapier3d_f64::prelude::InteractionGroups;
@@ -47,22 +49,42 @@ const WELDED_TUMBLE_RAD: f64 = 5e-4;
 /// See [`WELDED_TUMBLE_RAD`], m.
 const WELDED_TUMBLE_M: f64 = 1e-3;
 
-/// Whether `check` holds with every workaround on and fails with
-/// `workaround` off, for `assemblies`: the test shows its workaround is
-/// needed.
+/// Asserts that `check` holds on every assembly with every workaround on,
+/// and fails with `workaround` off on each assembly of `bites` (those the
+/// trap can corrupt): the test shows its workaround is needed.
 fn needs(
     workaround: Workaround,
-    assemblies: &[Assembly],
+    bites: &[Assembly],
     check: impl Fn(Assembly, Option<Workaround>) -> Result<(), String>,
 ) {
-    for &assembly in assemblies {
+    for assembly in ASSEMBLIES {
         if let Err(e) = check(assembly, None) {
             panic!("{assembly:?} with every workaround: {e}");
         }
-        assert!(
-            check(assembly, Some(workaround)).is_err(),
-            "{assembly:?}: the test passes with {workaround:?} off, so it does not show the trap"
-        );
+    }
+    for &assembly in bites {
+        match check(assembly, Some(workaround)) {
+            // What the removal does (shown with --nocapture).
+            Err(e) => eprintln!("{assembly:?} without {workaround:?}: {e}"),
+            Ok(()) => {
+                panic!("{assembly:?}: the test passes with {workaround:?} off, so it does not show the trap")
+            }
+        }
+    }
+}
+
+/// Whether the open-loop differences are within the short-run bounds.
+fn short_run(rad: f64, m: f64) -> Result<(), String> {
+    (rad < SHORT_RUN_RAD && m < SHORT_RUN_M).then_some(()).ok_or(format!("{rad:e} rad, {m:e} m"))
+}
+
+/// A state far from the origin, tilted, moving and spinning.
+fn far_tumbling_state() -> BodyState {
+    BodyState {
+        p_GO_G: Vector3::new(100.0, -50.0, 20.0),
+        q_GB: UnitQuaternion::from_euler_angles(0.3, -0.2, 1.0),
+        v_GO_B: Vector3::new(1.0, 0.5, -0.2),
+        w_GB_B: Vector3::new(0.2, -0.1, 0.4),
     }
 }
 
@@ -78,7 +100,7 @@ fn trap_sleeping_bodies_keep_responding_after_a_long_hover() {
         open_loop_difference(&mut mb, &mut eq, &hover, 3000);
         let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 500);
         assert!(eq.state().q_GB.angle() > MIN_TURN_RAD, "the test needs the vehicle to turn");
-        (rad < SHORT_RUN_RAD && m < SHORT_RUN_M).then_some(()).ok_or(format!("{rad:e} rad, {m:e} m"))
+        short_run(rad, m)
     });
 }
 
@@ -86,15 +108,16 @@ fn trap_sleeping_bodies_keep_responding_after_a_long_hover() {
 fn trap_forces_and_torques_are_reset_every_step() {
     // User forces and torques accumulate until reset, and reset_forces()
     // does not clear torques: after the loads stop, nothing may linger.
-    needs(Workaround::ResetTorques, &ASSEMBLIES, |assembly, off| {
-        let payload = lateral_payload();
-        let mut mb = multibody_without(assembly, Some(&payload), off);
-        let mut eq = equations(Some(&payload));
-        let (rad1, m1) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 300);
-        let (rad2, m2) = open_loop_difference(&mut mb, &mut eq, &MotorLoads::default(), 300);
-        let (rad, m) = (rad1.max(rad2), m1.max(m2));
-        (rad < SHORT_RUN_RAD && m < SHORT_RUN_M).then_some(()).ok_or(format!("{rad:e} rad, {m:e} m"))
-    });
+    for workaround in [Workaround::ResetForces, Workaround::ResetTorques] {
+        needs(workaround, &ASSEMBLIES, |assembly, off| {
+            let payload = lateral_payload();
+            let mut mb = multibody_without(assembly, Some(&payload), off);
+            let mut eq = equations(Some(&payload));
+            let (rad1, m1) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 300);
+            let (rad2, m2) = open_loop_difference(&mut mb, &mut eq, &MotorLoads::default(), 300);
+            short_run(rad1.max(rad2), m1.max(m2))
+        });
+    }
 }
 
 #[test]
@@ -102,23 +125,44 @@ fn trap_lever_arm_is_about_the_centre_of_mass() {
     // Loads must be taken about the CoM of the body they act on (rapier's
     // add_force_at_point uses the world CoM as it was at the call), not about
     // O, and from the pose just set: far from the origin a stale CoM would
-    // mean a lever arm of ~100 m. Taking the lever about O instead costs
-    // 5e-2 rad here.
+    // mean a lever arm of ~100 m. In rapier 0.36.1 set_position refreshes
+    // the world CoM, so add_force_at_point gives the same moments to 1e-16
+    // (docs/multibody.md): no workaround to switch. The switch here is the
+    // engine mutant that takes the lever about O.
     for assembly in ASSEMBLIES {
-        let payload = lateral_payload();
-        let mut mb = multibody(assembly, Some(&payload));
-        let mut eq = equations(Some(&payload));
-        let s0 = BodyState {
-            p_GO_G: Vector3::new(100.0, -50.0, 20.0),
-            q_GB: UnitQuaternion::from_euler_angles(0.3, -0.2, 1.0),
-            v_GO_B: Vector3::new(1.0, 0.5, -0.2),
-            w_GB_B: Vector3::new(0.2, -0.1, 0.4),
+        let check = |options: MultibodyOptions| {
+            let payload = lateral_payload();
+            let mut mb = MultibodyModel::new(&vehicle(Some(&payload)), options);
+            let mut eq = equations(Some(&payload));
+            mb.set_state(&far_tumbling_state());
+            eq.set_state(&far_tumbling_state());
+            let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 200);
+            short_run(rad, m)
         };
-        mb.set_state(&s0);
-        eq.set_state(&s0);
-        let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 200);
-        assert!(rad < SHORT_RUN_RAD && m < SHORT_RUN_M, "{assembly:?}: {rad:e} rad, {m:e} m");
+        let options = MultibodyOptions::new(assembly);
+        check(options).unwrap_or_else(|e| panic!("{assembly:?}: {e}"));
+        assert!(
+            check(options.with_fault(EngineFault::LeverArmAboutO)).is_err(),
+            "{assembly:?}: passes with the lever about O"
+        );
     }
+}
+
+#[test]
+fn trap_velocities_are_converted_to_the_centre_of_mass_and_world_axes() {
+    // linvel() is the CoM velocity and angvel() is in world axes. Copying
+    // the state's velocities in unconverted, and back out the same way,
+    // round-trips exactly (the proptest below cannot see it), but flies the
+    // wrong motion: only a comparison with the equations shows the trap.
+    needs(Workaround::ConvertVelocities, &ASSEMBLIES, |assembly, off| {
+        let payload = lateral_payload();
+        let mut mb = multibody_without(assembly, Some(&payload), off);
+        let mut eq = equations(Some(&payload));
+        mb.set_state(&far_tumbling_state());
+        eq.set_state(&far_tumbling_state());
+        let (rad, m) = open_loop_difference(&mut mb, &mut eq, &MotorLoads::default(), 200);
+        short_run(rad, m)
+    });
 }
 
 proptest! {
@@ -163,15 +207,12 @@ fn trap_gravity_points_down_z() {
 fn trap_default_density_adds_no_mass() {
     // A collider whose mass is not set gets density 1 and adds mass.
     let ours = Vehicle::paper().with_payload(&lateral_payload()).mass_properties();
-    for assembly in ASSEMBLIES {
-        let engine = multibody(assembly, Some(&lateral_payload())).engine_mass_properties();
-        assert!(
-            (engine.mass - ours.mass).abs() < MASS_PROPERTIES_RELATIVE * ours.mass,
-            "{assembly:?}: {} kg vs {} kg",
-            engine.mass,
-            ours.mass
-        );
-    }
+    needs(Workaround::ColliderMassSet, &ASSEMBLIES, |assembly, off| {
+        let engine = multibody_without(assembly, Some(&lateral_payload()), off).engine_mass_properties();
+        ((engine.mass - ours.mass).abs() < MASS_PROPERTIES_RELATIVE * ours.mass)
+            .then_some(())
+            .ok_or(format!("{} kg vs {} kg", engine.mass, ours.mass))
+    });
 }
 
 #[test]
@@ -179,11 +220,11 @@ fn trap_explicit_inertia_is_read_in_collider_axes() {
     // The centre cylinder is rotated (parry's cylinder axis is local y); its
     // explicit inertia must be given in the collider's axes.
     let ours = Vehicle::paper().mass_properties();
-    for assembly in ASSEMBLIES {
-        let engine = multibody(assembly, None).engine_mass_properties();
+    needs(Workaround::InertiaInColliderAxes, &ASSEMBLIES, |assembly, off| {
+        let engine = multibody_without(assembly, None, off).engine_mass_properties();
         let d = (engine.I_O_B - ours.I_O_B).amax() / ours.I_O_B.amax();
-        assert!(d < MASS_PROPERTIES_RELATIVE, "{assembly:?}: inertia off by {d:e} relative");
-    }
+        (d < MASS_PROPERTIES_RELATIVE).then_some(()).ok_or(format!("inertia off by {d:e} relative"))
+    });
 }
 
 #[test]
@@ -219,24 +260,28 @@ fn trap_no_contacts_between_overlapping_parts() {
             assert!(!multibody.self_contacts_enabled(), "{assembly:?}");
         }
     }
-    // And the welded vehicle holds a still hover.
-    let payload = lateral_payload();
-    let mut mb = multibody(Assembly::Welded, Some(&payload));
-    let hover = equations(Some(&payload)).hover_trim(Vehicle::paper().actuator()).unwrap();
-    for _ in 0..2000 {
-        mb.advance(&hover, 1e-3);
-    }
-    assert!(mb.state().p_GO_G.amax() < EXACT_IN_EULER, "hover drifted to {}", mb.state().p_GO_G);
+    // And the vehicle tumbles as the equations say, which it does not with
+    // both guards off: 44 active contact pairs, 3.1 rad off in 2 s (a still
+    // hover does not show it). Welded only: colliders of one compound body
+    // never touch.
+    needs(Workaround::NoContacts, &[Assembly::Welded], |assembly, off| {
+        let payload = lateral_payload();
+        let mut mb = multibody_without(assembly, Some(&payload), off);
+        let mut eq = equations(Some(&payload));
+        let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 500);
+        short_run(rad, m)
+    });
 }
 
 #[test]
 fn trap_free_root_keeps_the_cog_on_a_straight_line() {
     // The free root integrates its origin with the velocity the dynamics
     // treat as its CoM velocity; unless the root sits at the composite CoG,
-    // the CoG of a spinning free assembly drifts at first order.
-    for assembly in ASSEMBLIES {
+    // the CoG of a spinning free assembly drifts at first order (welded: the
+    // compound body has no root).
+    needs(Workaround::RootAtCompositeCog, &[Assembly::Welded], |assembly, off| {
         let payload = lateral_payload();
-        let mut mb = multibody(assembly, Some(&payload));
+        let mut mb = multibody_without(assembly, Some(&payload), off);
         let r_G = Vehicle::paper().with_payload(&payload).mass_properties().p_OC_B;
         mb.set_state(&BodyState { w_GB_B: Vector3::new(1.0, 0.1, 5.0), ..BodyState::at_rest_level() });
         let cog = |s: &BodyState| s.p_GO_G + s.q_GB * r_G;
@@ -250,30 +295,31 @@ fn trap_free_root_keeps_the_cog_on_a_straight_line() {
             // semi-implicit Euler.
             worst = worst.max((cog(&mb.state()) - (c0 + v0 * t)).xy().amax());
         }
-        assert!(worst < EXACT_IN_EULER, "{assembly:?}: CoG left its line by {worst:e} m");
-    }
+        (worst < EXACT_IN_EULER).then_some(()).ok_or(format!("CoG left its line by {worst:e} m"))
+    });
 }
 
 #[test]
 fn trap_velocities_are_read_from_the_generalized_velocity() {
     // Link velocities are one substep stale after step(). A constant yaw
     // moment on the unloaded vehicle (principal axis through the CoG) gives
-    // w_z = tau t / I_zz, which semi-implicit Euler reproduces exactly.
+    // w_z = tau t / I_zz, which semi-implicit Euler reproduces exactly
+    // (welded: the compound body's velocities are current).
     let ours = Vehicle::paper().mass_properties();
     let reaction = [0.0, 0.1, 0.0, 0.1];
     let loads = MotorLoads { thrust: [0.0; 4], reaction };
-    for assembly in ASSEMBLIES {
-        let mut mb = multibody(assembly, None);
+    needs(Workaround::GeneralizedVelocity, &[Assembly::Welded], |assembly, off| {
+        let mut mb = multibody_without(assembly, None, off);
         for k in 1..=10 {
             mb.advance(&loads, 1e-3);
             let expected = 0.2 * (k as f64 * 1e-3) / ours.I_C_B[(2, 2)];
             let w = mb.state().w_GB_B.z;
-            assert!(
-                (w - expected).abs() < EXACT_IN_EULER * expected,
-                "{assembly:?} tick {k}: {w} vs {expected}"
-            );
+            if (w - expected).abs() >= EXACT_IN_EULER * expected {
+                return Err(format!("tick {k}: {w} vs {expected}"));
+            }
         }
-    }
+        Ok(())
+    });
 }
 
 #[test]
@@ -282,8 +328,12 @@ fn trap_welded_uses_one_substep() {
     // error grow about tenfold (Jacobians re-evaluated, forces frozen).
     assert_eq!(MultibodyOptions::new(Assembly::Welded).substeps().get(), 1);
     let payload = lateral_payload();
-    let mut mb = multibody(Assembly::Welded, Some(&payload));
-    let mut eq = equations(Some(&payload));
-    let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 2000);
-    assert!(rad < WELDED_TUMBLE_RAD && m < WELDED_TUMBLE_M, "{rad:e} rad, {m:e} m");
+    let check = |off| {
+        let mut mb = multibody_without(Assembly::Welded, Some(&payload), off);
+        let mut eq = equations(Some(&payload));
+        let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 2000);
+        (rad < WELDED_TUMBLE_RAD && m < WELDED_TUMBLE_M).then_some(()).ok_or(format!("{rad:e} rad, {m:e} m"))
+    };
+    check(None).unwrap();
+    assert!(check(Some(Workaround::OneWeldedSubstep)).is_err(), "passes with four substeps");
 }
