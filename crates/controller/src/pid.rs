@@ -103,6 +103,12 @@ impl ControllerConfig {
         Ok(Self { gravity: FIELDS.finite("gravity", gravity)?, ..self })
     }
 
+    /// The same with the mass the altitude law compensates, kg (positive):
+    /// the counterfactual of a controller that knows the payload.
+    pub fn with_nominal_mass(self, mass: f64) -> Result<Self, FieldError> {
+        Ok(Self { nominal_mass: FIELDS.positive("nominal_mass", mass)?, ..self })
+    }
+
     /// Controller period `Ts`, s.
     pub fn ts(&self) -> f64 {
         self.ts
@@ -111,7 +117,8 @@ impl ControllerConfig {
     pub fn gains(&self) -> &Gains {
         &self.gains
     }
-    /// Mass the altitude law compensates, kg (the vehicle without payload).
+    /// Mass the altitude law compensates, kg (by default the vehicle
+    /// without payload).
     pub fn nominal_mass(&self) -> f64 {
         self.nominal_mass
     }

@@ -36,5 +36,5 @@ pub use quadcog_vehicle::Payload;
 pub use run::{
     Run, RunError, Tick, control, simulate, simulate_from, simulate_from_with, simulate_with, tick,
 };
-pub use scenario::{Scenario, ScenarioError, Slip};
+pub use scenario::{NominalMass, Scenario, ScenarioError, Slip};
 pub use trajectory::{CSV_HEADER, Channel, CsvError, Sample, Trajectory};

@@ -42,6 +42,9 @@ pub struct ScenarioSpec {
     /// PID gains (default: paper Table V).
     #[serde(default)]
     pub gains: Option<GainsSpec>,
+    /// What the controller knows of the vehicle.
+    #[serde(default)]
+    pub controller: ControllerSpec,
     /// Integration settings of each model.
     #[serde(default)]
     pub integration: IntegrationSpec,
@@ -142,6 +145,80 @@ pub struct IntegrationSpec {
     pub welded: Option<EngineSpec>,
 }
 
+/// What the controller knows of the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// The mass the altitude law compensates (default `"nominal"`).
+    #[serde(default)]
+    pub nominal_mass: Option<NominalMass>,
+}
+
+/// The mass the altitude law `T = (m_nom g + out) / (cos phi cos theta)`
+/// compensates. Written `"nominal"`, `"true"` or a number of kg.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum NominalMass {
+    /// The vehicle without its payload (REFERENCE.md section 4: the
+    /// controller does not know the payload).
+    #[default]
+    Nominal,
+    /// The vehicle with its payload: the counterfactual of a controller that
+    /// knows the payload's mass.
+    True,
+    /// A given mass, kg.
+    Kilograms(f64),
+}
+
+impl NominalMass {
+    /// The mass, kg, for `vehicle` (its payload aboard).
+    pub fn of(self, vehicle: &Vehicle) -> f64 {
+        match self {
+            NominalMass::Nominal => vehicle.nominal_mass_properties().mass,
+            NominalMass::True => vehicle.mass_properties().mass,
+            NominalMass::Kilograms(m) => m,
+        }
+    }
+}
+
+impl std::fmt::Display for NominalMass {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NominalMass::Nominal => f.write_str("nominal"),
+            NominalMass::True => f.write_str("true"),
+            NominalMass::Kilograms(m) => write!(f, "{m} kg"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for NominalMass {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = NominalMass;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(r#""nominal", "true" (the mass with the payload) or a mass in kg"#)
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                match v {
+                    "nominal" => Ok(NominalMass::Nominal),
+                    "true" => Ok(NominalMass::True),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(NominalMass::Kilograms(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                Ok(NominalMass::Kilograms(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                Ok(NominalMass::Kilograms(v as f64))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
 /// Divergence limits; a run beyond any of them stops with an error.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -189,6 +266,7 @@ pub struct ParsedScenario {
     ticks: u64,
     ts: f64,
     gains: Gains,
+    nominal_mass: NominalMass,
     equations: EquationOptions,
     compound: MultibodyOptions,
     welded: MultibodyOptions,
@@ -240,6 +318,7 @@ pub struct Scenario {
     schedule: ReferenceSchedule,
     ticks: u64,
     controller: ControllerConfig,
+    nominal_mass: NominalMass,
     equations: EquationOptions,
     compound: MultibodyOptions,
     welded: MultibodyOptions,
@@ -402,6 +481,10 @@ impl ParsedScenario {
             .map_err(|e| e.in_file(origin, ""))?,
             None => Gains::default(),
         };
+        let nominal_mass = spec.controller.nominal_mass.unwrap_or_default();
+        if let NominalMass::Kilograms(m) = nominal_mass {
+            f.positive("controller.nominal_mass", m)?;
+        }
         let i = &spec.integration;
         let mut equations = EquationOptions::default();
         if let Some(n) = i.rk4_steps {
@@ -428,6 +511,7 @@ impl ParsedScenario {
             ticks,
             ts,
             gains,
+            nominal_mass,
             equations,
             compound,
             welded,
@@ -450,18 +534,19 @@ impl ParsedScenario {
 
     /// Completes the scenario with `vehicle` (no I/O): the payload goes
     /// aboard, the controller is the paper's for the vehicle with the
-    /// file's period and gains.
+    /// file's period, gains and nominal mass.
     pub fn with_vehicle(self, vehicle: &Vehicle) -> Result<Scenario, ScenarioError> {
         let relabel = |e: FieldError| e.in_file(&self.origin, "");
-        let controller = ControllerConfig::paper(vehicle)
-            .with_ts(self.ts)
-            .and_then(|c| c.with_gains(self.gains))
-            .and_then(|c| c.with_gravity(STANDARD_GRAVITY))
-            .map_err(relabel)?;
         let vehicle = match &self.payload {
             Some(p) => vehicle.with_payload(p),
             None => vehicle.without_payload(),
         };
+        let controller = ControllerConfig::paper(&vehicle)
+            .with_ts(self.ts)
+            .and_then(|c| c.with_gains(self.gains))
+            .and_then(|c| c.with_gravity(STANDARD_GRAVITY))
+            .and_then(|c| c.with_nominal_mass(self.nominal_mass.of(&vehicle)))
+            .map_err(relabel)?;
         Ok(Scenario {
             name: self.name,
             description: self.description,
@@ -472,6 +557,7 @@ impl ParsedScenario {
             schedule: self.schedule,
             ticks: self.ticks,
             controller,
+            nominal_mass: self.nominal_mass,
             equations: self.equations,
             compound: self.compound,
             welded: self.welded,
@@ -584,8 +670,9 @@ impl Scenario {
     }
 
     /// The same scenario with `payload` aboard instead of its own (none
-    /// for `None`); references, gains and the controller's nominal mass
-    /// stay.
+    /// for `None`); references and gains stay, and so does the
+    /// controller's nominal mass unless it is the `"true"` mass, which
+    /// follows the payload.
     /// Slipped copies get the same payload (a slip of the payload itself is
     /// replaced).
     pub fn with_payload(&self, payload: Option<&Payload>) -> Self {
@@ -594,7 +681,27 @@ impl Scenario {
             None => v.without_payload(),
         };
         let slipped = self.slipped.iter().map(|(m, v)| (*m, carry(v))).collect();
-        Self { vehicle: carry(&self.vehicle), slipped, ..self.clone() }
+        let vehicle = carry(&self.vehicle);
+        let controller = self
+            .controller
+            .with_nominal_mass(self.nominal_mass.of(&vehicle))
+            .expect("a valid vehicle's mass, or a validated one, is positive");
+        Self { vehicle, slipped, controller, ..self.clone() }
+    }
+
+    /// The same scenario with the controller compensating `nominal_mass`
+    /// (the counterfactual of claim 4: a controller that knows the
+    /// payload).
+    pub fn with_nominal_mass(&self, nominal_mass: NominalMass) -> Result<Self, FieldError> {
+        let f = Fields::file(&self.origin);
+        let mass = f.positive("controller.nominal_mass", nominal_mass.of(&self.vehicle))?;
+        let controller = self.controller.with_nominal_mass(mass).map_err(|e| e.in_file(&self.origin, ""))?;
+        Ok(Self { controller, nominal_mass, ..self.clone() })
+    }
+
+    /// What the controller's nominal mass was set to.
+    pub fn nominal_mass(&self) -> NominalMass {
+        self.nominal_mass
     }
 
     /// The same scenario flown with `gains` (each finite).

@@ -73,11 +73,41 @@ fn field_paths_in_errors() {
             ),
             "gains.altitude.kd",
         ),
+        (edited("[payload]", "[controller]\nnominal_mass = -1.0\n\n[payload]"), "controller.nominal_mass"),
+        (
+            edited("[payload]", "[controller]\nnominal_mass = \"known\"\n\n[payload]"),
+            "controller.nominal_mass",
+        ),
+        (edited("[payload]", "[controller]\nnominal_mass = true\n\n[payload]"), "controller.nominal_mass"),
     ];
     for (text, field) in cases {
         let err = error_of(&text);
         assert_eq!(err.field(), Some(field), "{err}");
     }
+}
+
+/// The controller's nominal mass: the payload-free mass by default, the
+/// mass with the payload for `"true"` (and it follows a swapped payload), or
+/// a number of kg.
+#[test]
+fn the_controller_nominal_mass_is_a_scenario_option() {
+    let with = |value: &str| {
+        let text = edited("[payload]", &format!("[controller]\nnominal_mass = {value}\n\n[payload]"));
+        Scenario::from_toml_str(&text, &fixtures_dir().join("scenarios").join("edited.toml")).unwrap()
+    };
+    let shipped = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let nominal = shipped.vehicle().nominal_mass_properties().mass;
+    let true_mass = shipped.vehicle().mass_properties().mass;
+    assert!(true_mass > nominal, "the payload adds mass");
+    assert_eq!(shipped.controller().nominal_mass(), nominal);
+    assert_eq!(with("\"nominal\"").controller().nominal_mass(), nominal);
+    let known = with("\"true\"");
+    assert_eq!(known.controller().nominal_mass(), true_mass);
+    assert_eq!(known.with_payload(None).controller().nominal_mass(), nominal, "follows the payload");
+    assert_eq!(with("2").controller().nominal_mass(), 2.0);
+    assert_eq!(with("1.75").with_payload(None).controller().nominal_mass(), 1.75, "a number stays");
+    let counterfactual = shipped.with_nominal_mass(quadcog_harness::NominalMass::True).unwrap();
+    assert_eq!(counterfactual.controller().nominal_mass(), true_mass);
 }
 
 #[test]
