@@ -1,110 +1,138 @@
-//! The paper's claims (REFERENCE.md section 7), computed from the models and
-//! asserted as the models show them. `docs/paper-claims.md` has the numbers
-//! (`cargo run --release -p quadcog -- claims`).
+//! The paper's claims (REFERENCE.md section 7), measured on the shipped
+//! scenarios by the same study `quadcog claims` runs, and asserted as the
+//! models show them: each verdict, the metrics behind it, and that
+//! `docs/paper-claims.md` is what the study writes today.
 
-use quadcog_control_studies::claims::ClaimMetrics;
-use quadcog_harness::{ModelKind, Scenario, simulate};
+use std::sync::OnceLock;
 
-/// The steady state needs a longer run than the paper's 20 s: the altitude
-/// loop is lightly damped (damping ratio about 0.08).
-const STEADY_DURATION: f64 = 60.0;
-/// The claim metrics of the compound assembly must agree with the equation
-/// model's to this fraction: its trajectories agree to 1e-4 (the
-/// cross-check), so metrics of order 1e-2 or more agree to about 1e-2.
-const METRIC_AGREEMENT: f64 = 1e-2;
-/// The paper's run length, s.
-const PAPER_WINDOW_S: f64 = 20.0;
-/// Claim 2's reading of "integral action removes the steady-state error"
-/// (issue 11 replaces the metric): mean |attitude error| over the last 10 s
-/// of a 60 s run. Measured with `quadcog claims`: 1.0e-6 rad (no payload) to
-/// 1.33e-4 rad (lateral payload); the bound keeps a margin of 1.5.
-const STEADY_ANGLE_RAD: f64 = 2e-4;
-/// Mean |z - ref| over the same window: measured 2.5e-3 to 5.9e-3 m (the
-/// lightly damped altitude loop still rings); no offset would leave 0.2 m
-/// (the 20 s value), an offset of the unknown payload's weight more.
-const STEADY_Z_M: f64 = 1e-2;
-/// Doublets followed with the right sign, to most of their amplitude:
-/// measured 75.7 % (roll, lateral payload) to 102.8 %.
-const DOUBLET_TRACKING_MIN: f64 = 0.7;
-/// Over the paper's 20 s the steady state is not reached: the 20 s steady z
-/// error is this many times the 60 s one at least (measured 37x to 75x).
+use quadcog_control_studies::claims::{
+    Axis, ClaimsStudy, LONG_WINDOW, PAPER_WINDOW, PAYLOAD_SERIES, REMOVED_FRACTION, TRACKING_REACHED,
+};
+use quadcog_harness::Scenario;
+use quadcog_harness::scenario::shipped_names;
+use quadcog_report::claims::{REGENERATE, claims_document};
+
+/// Over the paper's 20 s the altitude is not steady yet: the peak-to-peak
+/// of z over the last 10 s of 20 s is at least this many times the one of
+/// 60 s (measured 33x to 66x with `quadcog claims`; a loop that had
+/// settled by 20 s would give about 1x).
 const NOT_YET_STEADY_FACTOR: f64 = 10.0;
-/// Claim 4's overshoots are large (lightly damped loop): measured 48 % at
-/// 0.2 kg, the smallest.
-const LARGE_OVERSHOOT: f64 = 0.3;
+/// With the mass known the vehicle holds its reference before the step:
+/// its sag is below 1 % of the sag with the mass unknown (measured: below
+/// 1e-3 m against 0.22 and 0.42 m).
+const KNOWN_MASS_SAG_FRACTION: f64 = 1e-2;
+/// Without payload the vehicle holds z = 0 before the step up to the
+/// rounding of a thousand RK4 steps (measured 2.8e-16 m).
+const HOVER_ROUNDING_M: f64 = 1e-12;
 
-fn metrics(name: &str, model: ModelKind, duration: f64) -> ClaimMetrics {
-    let scenario = Scenario::resolve(name).unwrap().with_duration(duration).unwrap();
-    let run = simulate(model.build(&scenario).as_mut(), &scenario, &mut |_| {}).unwrap();
-    ClaimMetrics::of(&run, &scenario)
+fn study() -> &'static ClaimsStudy {
+    static STUDY: OnceLock<ClaimsStudy> = OnceLock::new();
+    STUDY.get_or_init(|| {
+        let scenarios: Vec<Scenario> =
+            shipped_names().iter().map(|n| Scenario::resolve(n).unwrap()).collect();
+        ClaimsStudy::measure(&scenarios, &|_, _| {}).unwrap()
+    })
 }
 
-const BY_PAYLOAD: [&str; 3] = ["hover-no-payload", "paper-payload-0.1kg", "paper-payload-0.2kg"];
+fn holds(claim: usize) -> bool {
+    study().verdicts()[claim - 1].holds
+}
 
 #[test]
 fn claim_1_both_models_give_the_same_response() {
-    for name in BY_PAYLOAD {
-        let (a, b) = (
-            metrics(name, ModelKind::Equations, PAPER_WINDOW_S),
-            metrics(name, ModelKind::Compound, PAPER_WINDOW_S),
-        );
-        for (what, x, y) in [
-            ("overshoot", a.altitude_overshoot, b.altitude_overshoot),
-            ("pitch RMS", a.pitch_rms_error, b.pitch_rms_error),
-            ("pitch variation", a.pitch_total_variation, b.pitch_total_variation),
-            ("doublet tracking", a.doublet_tracking, b.doublet_tracking),
-        ] {
-            assert!((x - y).abs() <= METRIC_AGREEMENT * x.abs().max(y.abs()), "{name} {what}: {x} vs {y}");
+    assert!(holds(1), "{}", study().verdicts()[0].evidence);
+    // Every metric of every engine run lies within the bound its channel
+    // differences from the equation model imply: the metric bounds are
+    // derived from the measured trajectory agreement, not chosen.
+    for s in &study().scenarios {
+        for m in s.paper.iter().chain(&s.long) {
+            assert!(m.agreement.is_ok(), "{} {}: {:?}", s.name, m.model, m.agreement);
         }
+        assert_eq!(s.paper.len(), 3, "every model over the paper's window");
     }
 }
 
 #[test]
 fn claim_2_pid_stabilises_tracks_and_integral_removes_steady_error() {
-    for name in ["paper-payload-0.1kg", "paper-payload-0.2kg", "lateral-payload-0.2kg"] {
-        let m = metrics(name, ModelKind::Equations, STEADY_DURATION);
-        // Stable: the 60 s run completes inside the limits (simulate would
-        // have failed) and the errors at the end are small.
-        assert!(m.steady_angle < STEADY_ANGLE_RAD, "{name}: steady attitude error {} rad", m.steady_angle);
-        // The altitude still oscillates a little (mean |error| of millimetres),
-        // with no offset left by the unknown payload.
-        assert!(m.steady_z < STEADY_Z_M, "{name}: steady |z - ref| {} m", m.steady_z);
-        // The doublets are followed with the right sign, to most of their
-        // amplitude (roll reaches only 76 % with the lateral payload).
-        assert!(m.doublet_tracking > DOUBLET_TRACKING_MIN, "{name}: doublet tracking {}", m.doublet_tracking);
-        // 2 % settling takes 40 s or more, not the paper's 20 s window.
-        let settling = m.altitude_settling_time.expect("settles within 60 s");
-        assert!(settling > PAPER_WINDOW_S && settling < STEADY_DURATION, "{name}: settling {settling} s");
-        // And over the paper's 20 s the steady state is not reached yet.
-        let short = metrics(name, ModelKind::Equations, PAPER_WINDOW_S);
+    assert!(holds(2), "{}", study().verdicts()[1].evidence);
+    for s in study().scenarios.iter().filter(|s| s.payload_mass > 0.0) {
+        let (short, long) = (s.equations(), s.equations_long());
+        for d in &short.doublets {
+            assert!(d.reached() >= TRACKING_REACHED, "{}: {d:?}", s.name);
+        }
+        // Integral action removes what a proportional-only loop would keep.
+        let p = &s.proportional_only;
         assert!(
-            short.steady_z > NOT_YET_STEADY_FACTOR * m.steady_z,
-            "{name}: {} vs {}",
-            short.steady_z,
-            m.steady_z
+            long.altitude.steady_mean.abs() < REMOVED_FRACTION * p.altitude,
+            "{}: {:?}",
+            s.name,
+            long.altitude
+        );
+        for (i, offset) in [(0, p.roll), (1, p.pitch)] {
+            if offset > 0.0 {
+                assert!(long.steady_attitude[i].abs() < REMOVED_FRACTION * offset, "{}: {:?}", s.name, long);
+            }
+        }
+        // 2 % settling takes longer than the paper's window.
+        let settling = long.altitude.settling_time.expect("settles within the long run");
+        assert!(settling > PAPER_WINDOW && settling < LONG_WINDOW, "{}: settling {settling} s", s.name);
+        assert!(
+            short.altitude.steady_peak_to_peak > NOT_YET_STEADY_FACTOR * long.altitude.steady_peak_to_peak,
+            "{}: {:?} vs {:?}",
+            s.name,
+            short.altitude,
+            long.altitude
         );
     }
 }
 
 #[test]
 fn claim_3_heavier_payload_more_pitch_oscillation() {
-    let m: Vec<ClaimMetrics> =
-        BY_PAYLOAD.iter().map(|n| metrics(n, ModelKind::Equations, PAPER_WINDOW_S)).collect();
-    for w in m.windows(2) {
-        assert!(w[1].pitch_initial_peak > w[0].pitch_initial_peak, "initial pitch peak {:?}", m);
-        assert!(w[1].pitch_rms_error > w[0].pitch_rms_error, "pitch RMS error {:?}", m);
-        assert!(w[1].pitch_total_variation > w[0].pitch_total_variation, "pitch variation {:?}", m);
+    assert!(holds(3), "{}", study().verdicts()[2].evidence);
+    let pitch: Vec<_> = PAYLOAD_SERIES
+        .iter()
+        .map(|n| *study().scenario(n).unwrap().equations().doublet(Axis::Pitch).unwrap())
+        .collect();
+    for w in pitch.windows(2) {
+        assert!(w[1].swing_overshoot > w[0].swing_overshoot, "{pitch:?}");
+        assert!(w[1].error_rms > w[0].error_rms, "{pitch:?}");
     }
 }
 
 #[test]
-fn claim_4_heavier_payload_smaller_altitude_overshoot() {
-    let m: Vec<f64> = BY_PAYLOAD
-        .iter()
-        .map(|n| metrics(n, ModelKind::Equations, PAPER_WINDOW_S).altitude_overshoot)
-        .collect();
-    assert!(m[0] > m[1] && m[1] > m[2], "overshoots {m:?}");
-    // And the overshoot is large: the gains of Table V in these units give a
-    // lightly damped altitude loop.
-    assert!(m[2] > LARGE_OVERSHOOT, "overshoots {m:?}");
+fn claim_4_smaller_overshoot_comes_from_the_unknown_mass() {
+    assert!(holds(4), "{}", study().verdicts()[3].evidence);
+    let series: Vec<_> = PAYLOAD_SERIES.iter().map(|n| study().scenario(n).unwrap()).collect();
+    let unknown: Vec<f64> = series.iter().map(|s| s.equations().altitude.overshoot).collect();
+    let known: Vec<f64> = series.iter().map(|s| s.known_mass.altitude.overshoot).collect();
+    // The claim: the overshoot falls with the payload ...
+    assert!(unknown[0] > unknown[1] && unknown[1] > unknown[2], "{unknown:?}");
+    // ... only because the controller does not know the mass: known, the
+    // same loop overshoots more with a heavier vehicle.
+    assert!(known[0] < known[1] && known[1] < known[2], "{known:?}");
+    // The loaded vehicle sags before the step, more with more payload; with
+    // the mass known it does not.
+    let sag: Vec<f64> = series.iter().map(|s| s.equations().altitude.sag).collect();
+    assert!(sag[0].abs() < HOVER_ROUNDING_M && sag[1] < 0.0 && sag[2] < sag[1], "{sag:?}");
+    for s in &series[1..] {
+        let known_sag = s.known_mass.altitude.sag.abs();
+        assert!(
+            known_sag < KNOWN_MASS_SAG_FRACTION * s.equations().altitude.sag.abs(),
+            "{}: {known_sag}",
+            s.name
+        );
+    }
+}
+
+#[test]
+fn paper_claims_doc_is_what_the_study_writes() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/paper-claims.md");
+    let written = std::fs::read_to_string(&path).unwrap();
+    let now = claims_document(study());
+    if written != now {
+        let line = written.lines().zip(now.lines()).position(|(a, b)| a != b).map_or(0, |i| i + 1);
+        panic!(
+            "docs/paper-claims.md is stale (first difference at line {line}); regenerate with `{REGENERATE}`"
+        );
+    }
 }

@@ -21,7 +21,7 @@ use anyhow::{Context, Result};
 use clap::builder::TypedValueParser;
 use clap::{Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use quadcog_control_studies::claims::ClaimMetrics;
+use quadcog_control_studies::claims::ClaimsStudy;
 use quadcog_control_studies::linear::linearise;
 use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep};
 use quadcog_harness::golden::{check_golden, departures, read_golden, write_golden};
@@ -34,6 +34,7 @@ use quadcog_harness::{ModelKind, Scenario, Slip, simulate};
 use quadcog_harness::{Payload, Vector3};
 use quadcog_mutants::Mutant;
 use quadcog_mutants::power::{measure, standard_probes};
+use quadcog_report::claims::claims_document;
 use quadcog_report::golden::Moved;
 use quadcog_report::study::write_study;
 use quadcog_report::sweep::write_sweep;
@@ -158,11 +159,13 @@ enum Command {
         position: Vec<f64>,
     },
     /// Measure the paper's claims (REFERENCE.md section 7) on the shipped
-    /// scenarios, printed as markdown.
+    /// scenarios (20 s and 60 s runs, and the controller knowing the mass)
+    /// and print docs/paper-claims.md as markdown
     Claims {
-        /// Length of the runs, s (steady state needs about 60 s).
-        #[arg(long, default_value_t = 60.0)]
-        duration: f64,
+        /// Write the document to this file (atomically) instead of standard
+        /// output.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -345,16 +348,22 @@ fn mutants() -> Result<()> {
     Ok(())
 }
 
-fn claims(duration: f64) -> Result<()> {
-    anyhow::ensure!(duration.is_finite() && duration > 0.0, "--duration must be positive, got {duration}");
-    println!("{}", tables::claims_header());
-    for name in shipped_names() {
-        let scenario = Scenario::resolve(&name)?.with_duration(duration)?;
-        for model in [ModelKind::Equations, ModelKind::Compound] {
-            let mut plant = model.build(&scenario);
-            let run = simulate(plant.as_mut(), &scenario, &mut |_| {})?;
-            println!("{}", tables::claims_row(&name, model, &ClaimMetrics::of(&run, &scenario)));
+fn claims(out: Option<&Path>) -> Result<()> {
+    let scenarios = shipped_names().iter().map(|n| Scenario::resolve(n)).collect::<Result<Vec<_>, _>>()?;
+    let multi = progress();
+    let pb = bar(&multi, 0, "claim runs");
+    let study = ClaimsStudy::measure(&scenarios, &|done, total| {
+        pb.set_length(total as u64);
+        pb.set_position(done as u64);
+    })?;
+    pb.finish_and_clear();
+    let document = claims_document(&study);
+    match out {
+        Some(path) => {
+            write_file(path, |w| w.write_all(document.as_bytes()))?;
+            eprintln!("wrote {}", path.display());
         }
+        None => print!("{document}"),
     }
     Ok(())
 }
@@ -386,7 +395,7 @@ fn main() -> ExitCode {
             .map(|_| true),
         Command::Golden { update, diff } => golden(update, diff.as_deref()),
         Command::Power { scenario, out, only } => power(&scenario, &out, only.as_deref()).map(|()| true),
-        Command::Claims { duration } => claims(duration).map(|()| true),
+        Command::Claims { out } => claims(out.as_deref()).map(|()| true),
         Command::Mutants => mutants().map(|()| true),
         Command::Linearise { scenario, mass, position } => {
             linearise_line(&scenario, mass, &position).map(|()| true)

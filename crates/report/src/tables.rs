@@ -1,37 +1,11 @@
-//! Markdown tables printed by `quadcog claims`, `quadcog mutants` and
-//! `quadcog linearise`, a header and one row at a time (the command prints
+//! Markdown tables printed by `quadcog mutants` and `quadcog linearise`, a header and one row at a time (the command prints
 //! each row as soon as its runs are done).
 
 use nalgebra::Vector3;
-use quadcog_control_studies::claims::ClaimMetrics;
 use quadcog_control_studies::linear::Linearisation;
 use quadcog_control_studies::sweep::Cell;
-use quadcog_harness::ModelKind;
 use quadcog_mutants::power::{Found, PowerRow};
 use quadcog_mutants::{Mutant, Outcome};
-
-/// Header of the claims table.
-pub fn claims_header() -> String {
-    "| scenario | model | altitude overshoot | 2 % settling (s) | initial pitch peak (rad) | pitch RMS error (rad) \
-     | pitch total variation (rad) | steady z error (m) | steady angle error (rad) | doublet tracking |\n\
-     |---|---|---|---|---|---|---|---|---|---|"
-        .to_owned()
-}
-
-/// One row of the claims table.
-pub fn claims_row(scenario: &str, model: ModelKind, m: &ClaimMetrics) -> String {
-    let settling = m.altitude_settling_time.map_or("not settled".to_owned(), |t| format!("{t:.2}"));
-    format!(
-        "| {scenario} | {model} | {:.1} % | {settling} | {:.4} | {:.4} | {:.3} | {:.2e} | {:.2e} | {:.1} % |",
-        100.0 * m.altitude_overshoot,
-        m.pitch_initial_peak,
-        m.pitch_rms_error,
-        m.pitch_total_variation,
-        m.steady_z,
-        m.steady_angle,
-        100.0 * m.doublet_tracking
-    )
-}
 
 /// Header of the mutation guard's table, one column per scenario.
 pub fn mutants_header(scenarios: &[String]) -> String {
