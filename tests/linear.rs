@@ -79,16 +79,50 @@ fn linearisation_reproduces_the_four_pid_loops_at_hover() {
     assert!(ALTITUDE_DAMPING.contains(&zeta), "altitude damping ratio {zeta}");
 }
 
+/// Roll derivative gain, N m s/rad, that destabilises the sampled loop
+/// while the continuous one stays stable: with derivative on the measured
+/// rate and a zero-order hold, the roll rate obeys, tick to tick,
+/// `p_(k+1) = (1 - kd Ts / I_xx) p_k`, which diverges once
+/// `kd Ts / I_xx > 2`, i.e. kd > 2 I_xx / Ts = 53 for the loaded vehicle
+/// (I_xx = 0.027 kg m^2 about O, Ts = 1 ms); 80 is 1.5x past that. Every
+/// gain positive: the continuous PID loop `J s^3 + kd s^2 + kp s + ki` is
+/// stable for any positive gains with kd kp > J ki.
+const SAMPLING_UNSTABLE_KD: f64 = 80.0;
+
+/// A loop unstable for a reason a continuous-time analysis cannot see: a
+/// large, positive roll derivative gain. The linearisation of the sampled
+/// loop finds it, the nonlinear run saturates, and the same gains at a ten
+/// times shorter controller period (kd Ts / I_xx = 0.3) are stable, linear
+/// and nonlinear: the sampling is the cause.
 #[test]
 fn linearisation_detects_an_unstable_loop() {
     let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
     let mut gains = *scenario.controller().gains();
-    gains.roll.kd = -0.5;
-    let scenario = scenario.with_gains(gains).unwrap();
-    let lin = linearise(&scenario);
+    gains.roll.kd = SAMPLING_UNSTABLE_KD;
+    assert!(gains.roll.kd > 0.0 && gains.roll.kp > 0.0 && gains.roll.ki > 0.0);
+    let unstable = scenario.with_gains(gains).unwrap();
+    let lin = linearise(&unstable);
     assert!(lin.spectral_radius > 1.0, "spectral radius {}", lin.spectral_radius);
-    let cell = run_cell(&scenario, ModelKind::Equations, 0.2, Vector3::new(0.02, 0.0, -0.15));
-    assert_eq!(cell.class, Class::Diverged, "and the nonlinear run agrees");
+    // The continuous-time PID loop on the roll inertia is stable.
+    let inertia = scenario.vehicle().mass_properties().I_O_B[(0, 0)];
+    assert!(pid_roots(inertia, &gains.roll).iter().all(|s| s.re < 0.0), "continuous loop stable");
+    let cell = run_cell(&unstable, ModelKind::Equations, 0.2, Vector3::new(0.02, 0.0, -0.15));
+    // The nonlinear run cannot grow without bound: the voltage clamps
+    // turn the divergence into a limit cycle of motors chattering between
+    // their limits (measured: 19,938 of 20,000 ticks at a limit, 0.15 rad
+    // of tilt) where the nominal gains spend almost none there.
+    assert_eq!(cell.class, Class::Saturating, "{cell:?}");
+    assert!(cell.saturated_ticks > unstable.ticks() * 9 / 10, "{cell:?}");
+    // Sampled ten times faster, the same gains are stable.
+    let text = std::fs::read_to_string(scenario.origin())
+        .unwrap()
+        .replace("duration = 20.0", "duration = 20.0\nts = 1e-4");
+    let fast = Scenario::from_toml_str(&text, scenario.origin()).unwrap().with_gains(gains).unwrap();
+    assert_eq!(fast.ts(), 1e-4);
+    let lin = linearise(&fast);
+    assert!(lin.spectral_radius < 1.0, "at 0.1 ms: spectral radius {}", lin.spectral_radius);
+    let cell = run_cell(&fast, ModelKind::Equations, 0.2, Vector3::new(0.02, 0.0, -0.15));
+    assert_eq!(cell.class, Class::Stable, "at 0.1 ms: {cell:?}");
 }
 
 #[test]

@@ -6,8 +6,9 @@
 //! reaction-torque sign, the products of inertia dropped, the payload left
 //! out of the inertia, the rotor forces' lines of action moved with the
 //! CoG). The others implement the paper's printed equations (13)-(22) in
-//! their own Euler-angle form ([`PaperForm`]): literally, with only the slip
-//! that needs a lateral payload offset to show, and with every slip
+//! their own Euler-angle form ([`PaperForm`]): with every printed slip (not
+//! a literal transcription: see [`Mutant::PaperWithSlips`]), with only the
+//! slip that needs a lateral payload offset to show, and with every slip
 //! corrected (a control that must pass everywhere).
 
 #![allow(non_snake_case)]
@@ -34,8 +35,15 @@ pub enum Mutant {
     /// Thrust applied through the CoG, with the rotor couples kept: the rotor
     /// layout measured from the CoG instead of from O.
     ThrustAtCog,
-    /// The paper's equations (13)-(22) exactly as printed.
-    PaperLiteral,
+    /// The paper's equations (13)-(22) with every printed slip of
+    /// [`PaperSlips`], in the paper's Euler-angle form. Not a literal
+    /// transcription, in two places where the print cannot be taken
+    /// literally: `m` is the total mass (eq. 12 names the vehicle without
+    /// payload `m`, and the later equations use `m` without saying which),
+    /// and the gravity moment is eq. (22)'s, K-row slip included, not eq.
+    /// (21)'s, whose moment rows repeat the force rows (a force is no
+    /// moment). Eq. (22)'s row 2 is eq. (20)'s, with its sign slip.
+    PaperWithSlips,
     /// Only the slip of eqs. (13)/(15) that multiplies `y_G` (sign of `p'` in
     /// the Z row): invisible unless the payload is offset laterally.
     PaperLateralSlipOnly,
@@ -51,7 +59,7 @@ impl Mutant {
         Mutant::ProductsOfInertiaDropped,
         Mutant::PayloadInertiaIgnored,
         Mutant::ThrustAtCog,
-        Mutant::PaperLiteral,
+        Mutant::PaperWithSlips,
         Mutant::PaperLateralSlipOnly,
         Mutant::PaperCorrected,
     ];
@@ -63,7 +71,7 @@ impl Mutant {
             Mutant::ProductsOfInertiaDropped => "products-of-inertia-dropped",
             Mutant::PayloadInertiaIgnored => "payload-inertia-ignored",
             Mutant::ThrustAtCog => "thrust-at-cog",
-            Mutant::PaperLiteral => "paper-literal",
+            Mutant::PaperWithSlips => "paper-slips",
             Mutant::PaperLateralSlipOnly => "paper-lateral-slip-only",
             Mutant::PaperCorrected => "paper-corrected",
         }
@@ -77,7 +85,7 @@ impl Mutant {
         match self {
             // The yaw doublet needs reaction torques; roll doublets make the
             // paper's gravity slip act.
-            Mutant::FlippedReactionSign | Mutant::PaperLiteral => true,
+            Mutant::FlippedReactionSign | Mutant::PaperWithSlips => true,
             // A payload on the z axis adds no product of inertia and moves
             // the CoG only along the thrust.
             Mutant::ProductsOfInertiaDropped | Mutant::ThrustAtCog => off_axis,
@@ -103,7 +111,7 @@ impl Mutant {
             Mutant::ProductsOfInertiaDropped => mass.I_O_B = Matrix3::from_diagonal(&mass.I_O_B.diagonal()),
             Mutant::PayloadInertiaIgnored => mass.I_O_B = vehicle.nominal_mass_properties().I_O_B,
             Mutant::ThrustAtCog => rotors.iter_mut().for_each(|r| r.p_OJ_B += mass.p_OC_B),
-            Mutant::PaperLiteral => return paper(PaperSlips::ALL),
+            Mutant::PaperWithSlips => return paper(PaperSlips::ALL),
             Mutant::PaperLateralSlipOnly => {
                 return paper(PaperSlips { z_row_sign: true, ..PaperSlips::NONE });
             }
@@ -158,7 +166,7 @@ pub struct PaperSlips {
 }
 
 impl PaperSlips {
-    /// The equations as printed.
+    /// Every printed slip.
     pub const ALL: PaperSlips = PaperSlips {
         eq12_cog: true,
         z_row_sign: true,
@@ -233,7 +241,7 @@ impl PaperForm {
         }
         let M_inv = M.try_inverse().expect("the paper's mass matrix is invertible for these vehicles");
         let name = match slips {
-            PaperSlips::ALL => "paper-literal",
+            PaperSlips::ALL => "paper-slips",
             PaperSlips::NONE => "paper-corrected",
             _ => "paper-lateral-slip-only",
         };
