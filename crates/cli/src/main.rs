@@ -182,6 +182,24 @@ fn bar(multi: &MultiProgress, total: u64, label: &str) -> ProgressBar {
     bar
 }
 
+/// The error and its causes on one line, each cause once: the workspace's
+/// errors include their cause in their own message (so that `to_string`
+/// is complete), and the chain repeats it; a cause already said is skipped.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut message = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if message.contains(&text) {
+            continue;
+        }
+        if !message.is_empty() {
+            message.push_str(": ");
+        }
+        message.push_str(&text);
+    }
+    message.replace('\n', " ")
+}
+
 fn progress() -> MultiProgress {
     MultiProgress::with_draw_target(ProgressDrawTarget::stderr_with_hz(5))
 }
@@ -408,7 +426,7 @@ fn main() -> ExitCode {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::FAILURE,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", one_line(&e));
             ExitCode::from(2)
         }
     }

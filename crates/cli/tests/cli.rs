@@ -73,6 +73,30 @@ fn a_bad_scenario_gets_one_line_naming_file_and_field() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Each cause is said once, and a missing vehicle file is named where it
+/// was looked for (relative to the scenario file), not as written.
+#[test]
+fn an_error_says_each_cause_once_and_where_a_file_was_looked_for() {
+    let dir = temp_dir("once");
+    let missing = scenario_file(&dir, "missing", |t| {
+        let vehicle = fixtures().join("vehicles/paper.toml");
+        t.replace(&format!("{:?}", vehicle.display().to_string()), "\"sub/../nothere.toml\"")
+    });
+    let negative = scenario_file(&dir, "negative", |t| t.replace("mass = 0.2", "mass = -0.1"));
+    for (file, cause) in [(&missing, "No such file or directory"), (&negative, "must be positive")] {
+        let o = quadcog(&["run", file.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2));
+        let err = stderr(&o);
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert_eq!(err.matches(cause).count(), 1, "{err}");
+    }
+    let err = stderr(&quadcog(&["run", missing.to_str().unwrap()]));
+    let looked_for = dir.canonicalize().unwrap().join("nothere.toml");
+    assert!(err.contains(&format!("{}: cannot read", looked_for.display())), "{err}");
+    assert_eq!(err.matches("nothere.toml").count(), 1, "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn a_diverging_run_names_the_time_and_writes_nothing() {
     let dir = temp_dir("diverge");

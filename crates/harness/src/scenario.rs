@@ -389,6 +389,25 @@ pub fn shipped_names() -> Vec<String> {
     names
 }
 
+/// `path` as named in the file `origin`: relative to the file's directory,
+/// made absolute and lexically normalised (`.` and `..` folded), so that an
+/// error shows where the file was looked for.
+fn resolved(origin: &Path, path: &Path) -> PathBuf {
+    let joined = origin.parent().unwrap_or(Path::new("")).join(path);
+    let absolute = std::path::absolute(&joined).unwrap_or(joined);
+    let mut out = PathBuf::new();
+    for part in absolute.components() {
+        match part {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    out
+}
+
 /// How far a time may sit from the tick grid and still be read as on it,
 /// relative to the larger of the time and the period: decimal times such as
 /// 3.0 s at 1 ms are off the binary grid by a few ulps; a time one
@@ -458,7 +477,7 @@ impl ParsedScenario {
         let ts = f.positive("ts", spec.ts.unwrap_or(DEFAULT_TS))?;
         let duration = f.positive("duration", spec.duration)?;
         let ticks = ticks(&f, "duration", duration, ts)?;
-        let vehicle_path = origin.parent().unwrap_or(Path::new(".")).join(&spec.vehicle);
+        let vehicle_path = resolved(origin, &spec.vehicle);
         let payload = match &spec.payload {
             Some(p) => Some(Payload::from_spec(p, origin, "payload")?),
             None => None,
@@ -521,7 +540,7 @@ impl ParsedScenario {
     }
 
     /// The vehicle file the scenario names, resolved relative to the
-    /// scenario file.
+    /// scenario file (absolute, `.` and `..` folded).
     pub fn vehicle_path(&self) -> &Path {
         &self.vehicle_path
     }
