@@ -12,9 +12,12 @@
 //! ```
 
 use std::collections::HashMap;
+use std::num::NonZeroU64;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, OnceLock};
 use std::time::Duration;
 
 use anyhow::{Context, Result};
@@ -25,15 +28,16 @@ use quadcog_control_studies::claims::ClaimsStudy;
 use quadcog_control_studies::linear::linearise;
 use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep};
 use quadcog_harness::golden::{check_golden, departures, read_golden, write_golden};
+use quadcog_harness::output::csv_name;
 use quadcog_harness::output::write_file;
-use quadcog_harness::output::write_trajectory;
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{Depth, run_study, study_runs};
 use quadcog_harness::verdict::{DEFAULT_MAX_LEVELS, Outcome};
-use quadcog_harness::{ModelKind, Scenario, Slip, simulate};
+use quadcog_harness::{CsvRows, ModelKind, Sample, Scenario, Slip, simulate, simulate_from_until};
 use quadcog_harness::{Payload, Vector3};
 use quadcog_mutants::Mutant;
 use quadcog_mutants::power::{measure, standard_probes};
+use quadcog_plant::BodyState;
 use quadcog_report::claims::claims_document;
 use quadcog_report::golden::Moved;
 use quadcog_report::study::write_study;
@@ -49,6 +53,40 @@ use quadcog_report::tables;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Longest simulated time a scenario may ask for, s: a longer one is
+    /// refused before anything runs (a study holds its runs' trajectories,
+    /// 136 bytes a tick each).
+    #[arg(long, global = true, default_value_t = DEFAULT_MAX_DURATION)]
+    max_duration: f64,
+}
+
+/// Default of `--max-duration`, s: ten minutes of simulated time, 600,000
+/// ticks at 1 ms, 82 MB a trajectory held in memory (a `compare` holds a
+/// dozen), and about a minute of a welded run per minute simulated.
+const DEFAULT_MAX_DURATION: f64 = 600.0;
+
+/// `--max-duration`, set once in `main`.
+static MAX_DURATION: OnceLock<f64> = OnceLock::new();
+
+/// Set by the first Ctrl-C: `run` stops at the next tick and removes its
+/// partial file; other commands exit at once (their files are written
+/// atomically, so none is left half-written under its name).
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// Whether a command is polling [`INTERRUPTED`] (else Ctrl-C exits).
+static POLLING: AtomicBool = AtomicBool::new(false);
+
+/// A shipped scenario or a file, refused if it asks for more simulated time
+/// than `--max-duration`.
+fn load(name_or_path: &str) -> Result<Scenario> {
+    let scenario = Scenario::resolve(name_or_path)?;
+    let max = *MAX_DURATION.get().unwrap_or(&DEFAULT_MAX_DURATION);
+    let duration = scenario.ticks() as f64 * scenario.ts();
+    anyhow::ensure!(
+        duration <= max,
+        "{}: duration: {duration} s exceeds the limit of {max} s (raise it with --max-duration)",
+        scenario.origin().display()
+    );
+    Ok(scenario)
 }
 
 /// The model names clap offers: `ModelKind`'s one list.
@@ -69,6 +107,9 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Keep every Nth row (the first and the last always).
+        #[arg(long, default_value_t = NonZeroU64::MIN)]
+        every: NonZeroU64,
     },
     /// Run every model, judge the engines on their convergence sequence, write
     /// CSVs, plots, report.md and verdict.json; exit 0 pass, 1 fail, 3
@@ -204,14 +245,56 @@ fn progress() -> MultiProgress {
     MultiProgress::with_draw_target(ProgressDrawTarget::stderr_with_hz(5))
 }
 
-fn run(scenario: &str, model: ModelKind, out: &Path) -> Result<()> {
-    let scenario = Scenario::resolve(scenario)?;
+/// Streams the run's rows to the file (memory does not grow with the
+/// duration); a divergence, an I/O error or Ctrl-C leaves no file.
+fn run(scenario: &str, model: ModelKind, out: &Path, every: NonZeroU64) -> Result<()> {
+    let scenario = load(scenario)?;
     let multi = progress();
     let pb = bar(&multi, scenario.ticks(), model.name());
     let mut plant = model.build(&scenario);
-    let run = simulate(plant.as_mut(), &scenario, &mut |k| pb.set_position(k))?;
+    let path = out.join(csv_name(model.name(), scenario.name()));
+    let (ts, ticks, every) = (scenario.ts(), scenario.ticks(), every.get());
+    let mut failure: Option<anyhow::Error> = None;
+    POLLING.store(true, Ordering::SeqCst);
+    let written = write_file(&path, |w| {
+        let mut rows = CsvRows::new(w)?;
+        let mut io_error = None;
+        let ended =
+            simulate_from_until(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |k, s, m, o| {
+                if k % every == 0 || k == ticks {
+                    if let Err(e) = rows.write(&Sample::new(k as f64 * ts, s, &m.euler, o.loads.thrust)) {
+                        io_error = Some(e);
+                        return ControlFlow::Break(());
+                    }
+                }
+                if k % 1000 == 0 {
+                    pb.set_position(k);
+                    if INTERRUPTED.load(Ordering::SeqCst) {
+                        return ControlFlow::Break(());
+                    }
+                }
+                ControlFlow::Continue(())
+            });
+        if let Some(e) = io_error {
+            return Err(e);
+        }
+        match ended {
+            Ok(ControlFlow::Continue(())) => rows.finish().map(|_| ()),
+            Ok(ControlFlow::Break(k)) => {
+                failure = Some(anyhow::anyhow!("interrupted at t = {:.3} s; nothing written", k as f64 * ts));
+                Err(std::io::Error::other("interrupted"))
+            }
+            Err(e) => {
+                failure = Some(e.into());
+                Err(std::io::Error::other("diverged"))
+            }
+        }
+    });
     pb.finish_and_clear();
-    let path = write_trajectory(out, &run)?;
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    written?;
     println!("wrote {}", path.display());
     Ok(())
 }
@@ -221,7 +304,7 @@ fn parse_slip(text: &str) -> Result<Slip, String> {
 }
 
 fn compare(scenario: &str, slips: &[Slip], out: &Path, depth: Depth) -> Result<Outcome> {
-    let mut scenario = Scenario::resolve(scenario)?;
+    let mut scenario = load(scenario)?;
     for slip in slips {
         scenario = scenario.with_slip(slip)?;
     }
@@ -256,7 +339,7 @@ fn compare(scenario: &str, slips: &[Slip], out: &Path, depth: Depth) -> Result<O
 }
 
 fn power(scenario: &str, out: &Path, only: Option<&str>) -> Result<()> {
-    let scenario = Scenario::resolve(scenario)?;
+    let scenario = load(scenario)?;
     let probes: Vec<_> =
         standard_probes(&scenario).into_iter().filter(|p| only.is_none_or(|o| p.path.contains(o))).collect();
     anyhow::ensure!(!probes.is_empty(), "--only {only:?} selects no probe");
@@ -321,7 +404,7 @@ fn parse_axis(text: &str) -> Result<GridAxis, String> {
 }
 
 fn sweep(scenario: &str, grid: SweepGrid, out: &Path) -> Result<()> {
-    let base = Scenario::resolve(scenario)?;
+    let base = load(scenario)?;
     let total = grid.cells().len();
     let multi = progress();
     let pb = bar(&multi, total as u64, "sweep cells");
@@ -338,7 +421,7 @@ fn sweep(scenario: &str, grid: SweepGrid, out: &Path) -> Result<()> {
 }
 
 fn linearise_line(scenario: &str, mass: GridAxis, position: &[f64]) -> Result<()> {
-    let base = Scenario::resolve(scenario)?;
+    let base = load(scenario)?;
     let p = Vector3::new(position[0], position[1], position[2]);
     println!("{}", tables::linearise_header(base.name(), &p));
     for m in mass.values() {
@@ -388,8 +471,20 @@ fn claims(out: Option<&Path>) -> Result<()> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if !(cli.max_duration.is_finite() && cli.max_duration > 0.0) {
+        eprintln!("error: --max-duration must be a positive number of seconds, got {}", cli.max_duration);
+        return ExitCode::from(2);
+    }
+    let _ = MAX_DURATION.set(cli.max_duration);
+    // Without a handler a Ctrl-C simply ends the process; with one, `run`
+    // can remove its partial file. A failure to install it changes nothing.
+    let _ = ctrlc::set_handler(|| {
+        if !POLLING.load(Ordering::SeqCst) || INTERRUPTED.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
     let result = match cli.command {
-        Command::Run { scenario, model, out } => run(&scenario, model, &out).map(|()| true),
+        Command::Run { scenario, model, out, every } => run(&scenario, model, &out, every).map(|()| true),
         Command::Compare { scenario, out, quick, slip } => {
             let depth = if quick { Depth::Quick } else { Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS } };
             return match compare(&scenario, &slip, &out, depth) {
@@ -397,7 +492,7 @@ fn main() -> ExitCode {
                 Ok(Outcome::Fail) => ExitCode::FAILURE,
                 Ok(Outcome::Inconclusive) => ExitCode::from(3),
                 Err(e) => {
-                    eprintln!("error: {e:#}");
+                    eprintln!("error: {}", one_line(&e));
                     ExitCode::from(2)
                 }
             };

@@ -244,3 +244,82 @@ fn a_slip_in_one_model_fails_the_verdict_and_a_bad_slip_is_a_one_line_error() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("part.nothere.mass") && err.contains("no part named"), "{err}");
 }
+
+/// Ctrl-C in the middle of a run that is streaming its CSV: the run stops,
+/// says so, and leaves neither the CSV nor its temporary file.
+#[test]
+fn an_interrupted_run_leaves_no_partial_file() {
+    let dir = temp_dir("sigint");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_quadcog"))
+        .args(["run", "paper-payload-0.2kg", "--model", "welded", "--out", dir.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until the temporary file is being written.
+    let start = std::time::Instant::now();
+    let temp = loop {
+        let names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        if let Some(name) = names.into_iter().find(|n| n.contains(".tmp-")) {
+            break dir.join(name);
+        }
+        assert!(start.elapsed().as_secs() < 30, "no temporary file appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    // Let some rows reach it, then interrupt.
+    while std::fs::metadata(&temp).map_or(0, |m| m.len()) < 100_000 {
+        assert!(start.elapsed().as_secs() < 60, "the run wrote nothing");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("interrupted at t = "), "{}", stderr(&out));
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A duration beyond --max-duration is refused before anything runs, and
+/// the flag raises the limit.
+#[test]
+fn a_run_longer_than_the_limit_is_refused_before_it_starts() {
+    let dir = temp_dir("long");
+    let file = scenario_file(&dir, "long", |t| t.replace("duration = 20.0", "duration = 1e12"));
+    let out = dir.join("out");
+    let o = quadcog(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("long.toml") && err.contains("duration") && err.contains("--max-duration"), "{err}");
+    assert!(!out.exists());
+    let o = quadcog(&["run", "paper-payload-0.2kg", "--max-duration", "10", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "20 s is over a 10 s limit");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The CSV reads back bit for bit, and `--every` keeps every Nth row and
+/// the last.
+#[test]
+fn the_csv_is_exact_and_can_be_thinned() {
+    let dir = temp_dir("thin");
+    let o = quadcog(&["run", "paper-payload-0.2kg", "--every", "7", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.join("equations-paper-payload-0.2kg.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + 20_000 / 7 + 1 + 1, "header, every 7th tick from 0, and the last");
+    assert!(lines[2].starts_with("0.007,"), "{}", lines[2]);
+    assert!(lines.last().unwrap().starts_with("20,"), "{}", lines.last().unwrap());
+    // Every field is the shortest round-trip form of its value.
+    for field in lines[1..].iter().flat_map(|l| l.split(',')) {
+        let x: f64 = field.parse().unwrap();
+        let mut buffer = ryu::Buffer::new();
+        let shortest = buffer.format(x);
+        assert_eq!(field, shortest.strip_suffix(".0").unwrap_or(shortest));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

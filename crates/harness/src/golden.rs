@@ -167,7 +167,7 @@ pub fn check_golden(run: &Trajectory, model: ModelKind) -> Result<(), GoldenErro
 pub fn write_golden(run: &Trajectory, model: ModelKind) -> Result<PathBuf, OutputError> {
     let path = golden_path(&run.scenario, model);
     let decimated = run.decimated(GOLDEN_DECIMATION);
-    write_file(&path, |w| decimated.write_csv(w).map_err(std::io::Error::other))?;
+    write_file(&path, |w| decimated.write_csv(w))?;
     Ok(path)
 }
 

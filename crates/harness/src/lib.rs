@@ -34,7 +34,8 @@ pub use nalgebra::Vector3;
 /// Re-exported for callers that build payloads.
 pub use quadcog_vehicle::Payload;
 pub use run::{
-    Run, RunError, Tick, control, simulate, simulate_from, simulate_from_with, simulate_with, tick,
+    Run, RunError, Tick, control, simulate, simulate_from, simulate_from_until, simulate_from_with,
+    simulate_with, tick,
 };
 pub use scenario::{NominalMass, Scenario, ScenarioError, Slip};
-pub use trajectory::{CSV_HEADER, Channel, CsvError, Sample, Trajectory};
+pub use trajectory::{CSV_HEADER, Channel, CsvError, CsvRows, Sample, Trajectory};

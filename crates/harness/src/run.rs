@@ -6,6 +6,8 @@
 //! between sensing and holding; the linearisation, the benches and the
 //! allocation test call [`tick`] itself.
 
+use std::ops::ControlFlow;
+
 use quadcog_controller::{ControlOutput, Controller, Measurement, Reference};
 use quadcog_plant::{BodyState, EulerAngles, Plant};
 
@@ -183,6 +185,22 @@ pub fn simulate_from_with(
     initial: &BodyState,
     observe: &mut dyn FnMut(u64, &BodyState, &Measurement, &ControlOutput),
 ) -> Result<(), RunError> {
+    simulate_from_until(plant, scenario, initial, &mut |k, state, measurement, output| {
+        observe(k, state, measurement, output);
+        ControlFlow::Continue(())
+    })
+    .map(|_| ())
+}
+
+/// [`simulate_from_with`] whose `observe` may stop the run (an output that
+/// cannot be written, an interrupt): `Ok(Break(k))` when it stopped at tick
+/// `k`, `Ok(Continue(()))` when the run completed.
+pub fn simulate_from_until(
+    plant: &mut dyn Plant,
+    scenario: &Scenario,
+    initial: &BodyState,
+    observe: &mut dyn FnMut(u64, &BodyState, &Measurement, &ControlOutput) -> ControlFlow<()>,
+) -> Result<ControlFlow<u64>, RunError> {
     let mut controller = Controller::new(*scenario.controller());
     plant.set_state(initial);
     let ts = scenario.ts();
@@ -198,10 +216,12 @@ pub fn simulate_from_with(
                 problem,
             });
         }
-        observe(k, &state, &measurement, &output);
+        if observe(k, &state, &measurement, &output).is_break() {
+            return Ok(ControlFlow::Break(k));
+        }
         if k < scenario.ticks() {
             plant.advance(&output.loads, ts);
         }
     }
-    Ok(())
+    Ok(ControlFlow::Continue(()))
 }

@@ -218,6 +218,49 @@ pub const CSV_HEADER: [&str; 17] = {
     header
 };
 
+/// Writes trajectory rows as the CSV of REFERENCE.md section 6, one at a
+/// time (a run streams its rows to the file instead of holding them).
+/// Every number in the shortest form that parses back to the same f64
+/// (`ryu`: scientific notation where it is shorter, `1` for `1.0`), so
+/// [`Trajectory::read_csv`] gives back the exact values.
+pub struct CsvRows<W: Write> {
+    out: W,
+    line: String,
+    number: ryu::Buffer,
+}
+
+impl<W: Write> CsvRows<W> {
+    /// Starts the file: writes the header.
+    pub fn new(mut out: W) -> std::io::Result<Self> {
+        out.write_all(CSV_HEADER.join(",").as_bytes())?;
+        out.write_all(b"\n")?;
+        Ok(Self { out, line: String::with_capacity(400), number: ryu::Buffer::new() })
+    }
+
+    /// Writes one row.
+    pub fn write(&mut self, s: &Sample) -> std::io::Result<()> {
+        self.line.clear();
+        push_number(&mut self.line, &mut self.number, s.t);
+        for c in Channel::ALL {
+            self.line.push(',');
+            push_number(&mut self.line, &mut self.number, s.get(c));
+        }
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes())
+    }
+
+    /// Flushes and hands back the writer.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+fn push_number(line: &mut String, buffer: &mut ryu::Buffer, x: f64) {
+    let text = buffer.format(x);
+    line.push_str(text.strip_suffix(".0").unwrap_or(text));
+}
+
 /// A trajectory CSV that cannot be read.
 #[derive(Debug, thiserror::Error)]
 #[error("{origin}: {problem}")]
@@ -247,20 +290,13 @@ impl Trajectory {
         Self { samples, ..self.clone() }
     }
 
-    /// Writes the CSV of REFERENCE.md section 6 (shortest round-trip
-    /// formatting of every f64).
-    pub fn write_csv<W: Write>(&self, out: W) -> csv::Result<()> {
-        let mut w = csv::Writer::from_writer(out);
-        w.write_record(CSV_HEADER)?;
-        let mut row: Vec<String> = Vec::with_capacity(17);
+    /// Writes the CSV of REFERENCE.md section 6 ([`CsvRows`]).
+    pub fn write_csv<W: Write>(&self, out: W) -> std::io::Result<()> {
+        let mut rows = CsvRows::new(out)?;
         for s in &self.samples {
-            row.clear();
-            row.push(s.t.to_string());
-            row.extend(Channel::ALL.iter().map(|c| s.get(*c).to_string()));
-            w.write_record(&row)?;
+            rows.write(s)?;
         }
-        w.flush()?;
-        Ok(())
+        rows.finish().map(|_| ())
     }
 
     /// Reads a CSV written by [`Trajectory::write_csv`].

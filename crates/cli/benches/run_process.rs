@@ -1,0 +1,66 @@
+//! What a `quadcog run` costs as a process against the simulation loop
+//! alone, measured in the same run (the machine is shared: the ratio is the
+//! result, not the milliseconds): a 20 s equations run of the paper's 0.2
+//! kg scenario, full CSV, and the bytes it writes.
+//!
+//! `cargo bench -p quadcog --bench run_process`
+
+use std::time::{Duration, Instant};
+
+use quadcog_harness::{ModelKind, Scenario, simulate_with};
+
+/// Repetitions of each measurement; the median is reported.
+const REPEATS: usize = 31;
+
+fn median(mut times: Vec<Duration>) -> Duration {
+    times.sort();
+    times[times.len() / 2]
+}
+
+fn main() {
+    let scenario = Scenario::resolve("paper-payload-0.2kg").expect("shipped scenario");
+    let dir = std::env::temp_dir().join(format!("quadcog-bench-run-{}", std::process::id()));
+    let time = |f: &mut dyn FnMut()| {
+        f(); // warm-up
+        median(
+            (0..REPEATS)
+                .map(|_| {
+                    let start = Instant::now();
+                    f();
+                    start.elapsed()
+                })
+                .collect(),
+        )
+    };
+    let simulation = time(&mut || {
+        let mut plant = ModelKind::Equations.build(&scenario);
+        simulate_with(plant.as_mut(), &scenario, &mut |_, _, _, _| {}).expect("runs");
+    });
+    let process = |extra: &[&str]| {
+        time(&mut || {
+            let status = std::process::Command::new(env!("CARGO_BIN_EXE_quadcog"))
+                .args(["run", "paper-payload-0.2kg", "--out", dir.to_str().unwrap()])
+                .args(extra)
+                .stdout(std::process::Stdio::null())
+                .status()
+                .expect("runs");
+            assert!(status.success());
+        })
+    };
+    let full = process(&[]);
+    let bytes = std::fs::metadata(dir.join("equations-paper-payload-0.2kg.csv")).expect("written").len();
+    let no_rows = process(&["--every", "100000"]);
+    let _ = std::fs::remove_dir_all(&dir);
+    println!("simulation loop alone          {:>8.2} ms (baseline)", simulation.as_secs_f64() * 1e3);
+    println!(
+        "quadcog run, full CSV          {:>8.2} ms  {:.1}x the loop  ({:.2} MB)",
+        full.as_secs_f64() * 1e3,
+        full.as_secs_f64() / simulation.as_secs_f64(),
+        bytes as f64 / 1e6
+    );
+    println!(
+        "quadcog run, first/last rows   {:>8.2} ms  {:.1}x the loop  (process start and loop)",
+        no_rows.as_secs_f64() * 1e3,
+        no_rows.as_secs_f64() / simulation.as_secs_f64()
+    );
+}
