@@ -104,7 +104,9 @@ fn a_diverging_run_names_the_time_and_writes_nothing() {
         t.replace(
             "[payload]",
             "[gains]\naltitude = { kp = 3, ki = 0.45, kd = 0.6 }\nroll = { kp = 0.5, ki = 0.075, kd = -0.5 }\n\
-             pitch = { kp = 0.5, ki = 0.075, kd = -0.5 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[payload]",
+             pitch = { kp = 0.5, ki = 0.075, kd = -0.5 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n\
+             [implausible]\n\"gains.roll.kd\" = \"unstable on purpose\"\n\
+             \"gains.pitch.kd\" = \"unstable on purpose\"\n\n[payload]",
         )
     });
     let out = dir.join("out");

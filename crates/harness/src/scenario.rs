@@ -51,6 +51,95 @@ pub struct ScenarioSpec {
     /// When a run counts as diverged.
     #[serde(default)]
     pub limits: LimitsSpec,
+    /// Values outside the plausible bounds ([`plausible`]) that the file
+    /// means: field path to the reason.
+    #[serde(default)]
+    pub implausible: std::collections::BTreeMap<String, String>,
+}
+
+/// Bounds a real vehicle of this kind, and a sensible run of it, stay
+/// inside. A scenario outside one is refused with a one-line error naming
+/// the field, unless its `[implausible]` table names that field with a
+/// reason (`"gains.roll.kd" = "a loop made unstable on purpose"`), as a
+/// vehicle file's `non_physical_inertia` does for an inertia.
+pub mod plausible {
+    /// The payload sits within this many arm lengths of O.
+    pub const REACH_ARM_LENGTHS: f64 = 3.0;
+    /// Shortest controller period, s (10 kHz: faster than any autopilot
+    /// loop, and the run's cost grows with it).
+    pub const MIN_TS: f64 = 1e-4;
+    /// Longest controller period, s (10 Hz: slower cannot hold attitude).
+    pub const MAX_TS: f64 = 0.1;
+    /// Shortest engine step, s: 10,000 steps per 1 ms period.
+    pub const MIN_ENGINE_DT: f64 = 1e-7;
+    /// Most substeps per engine step.
+    pub const MAX_SUBSTEPS: u32 = 64;
+    /// Most RK4 steps of the equation model per controller period.
+    pub const MAX_RK4_STEPS: u32 = 1000;
+    /// The fields these bounds apply to (what `[implausible]` may name).
+    pub const FIELDS: [&str; 20] = [
+        "ts",
+        "payload.mass",
+        "payload.position",
+        "gains.altitude.kp",
+        "gains.altitude.ki",
+        "gains.altitude.kd",
+        "gains.roll.kp",
+        "gains.roll.ki",
+        "gains.roll.kd",
+        "gains.pitch.kp",
+        "gains.pitch.ki",
+        "gains.pitch.kd",
+        "gains.yaw.kp",
+        "gains.yaw.ki",
+        "gains.yaw.kd",
+        "integration.rk4_steps",
+        "integration.compound.engine_dt",
+        "integration.compound.substeps",
+        "integration.welded.engine_dt",
+        "integration.welded.substeps",
+    ];
+}
+
+/// The `[implausible]` acknowledgements of a file, checked.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Acknowledged(std::collections::BTreeMap<String, String>);
+
+impl Acknowledged {
+    fn new(f: &Fields<'_>, table: &std::collections::BTreeMap<String, String>) -> Result<Self, FieldError> {
+        for (field, reason) in table {
+            let key = format!("implausible.{field}");
+            if !plausible::FIELDS.contains(&field.as_str()) {
+                return Err(f.invalid(
+                    &key,
+                    format!("names no bounded field (those are: {})", plausible::FIELDS.join(", ")),
+                ));
+            }
+            f.not_blank(&key, reason)?;
+        }
+        Ok(Self(table.clone()))
+    }
+
+    /// Ok if `ok`, or if the file acknowledges `field`; else the error
+    /// says what is implausible and how to acknowledge it.
+    fn check(
+        &self,
+        f: &Fields<'_>,
+        field: &str,
+        ok: bool,
+        problem: impl FnOnce() -> String,
+    ) -> Result<(), FieldError> {
+        if ok || self.0.contains_key(field) {
+            return Ok(());
+        }
+        Err(f.invalid(
+            field,
+            format!(
+                "{}; if that is meant, say why in the file: [implausible] \"{field}\" = \"...\"",
+                problem()
+            ),
+        ))
+    }
 }
 
 /// The four reference signals, each a list of segments.
@@ -271,6 +360,7 @@ pub struct ParsedScenario {
     compound: MultibodyOptions,
     welded: MultibodyOptions,
     limits: Limits,
+    acknowledged: Acknowledged,
 }
 
 /// One model made wrong on purpose: one number of its copy of the vehicle
@@ -474,7 +564,11 @@ impl ParsedScenario {
         let f = Fields::file(origin);
         let spec: ScenarioSpec = from_toml_str(text, &f)?;
         f.not_blank("name", &spec.name)?;
+        let ack = Acknowledged::new(&f, &spec.implausible)?;
         let ts = f.positive("ts", spec.ts.unwrap_or(DEFAULT_TS))?;
+        ack.check(&f, "ts", (plausible::MIN_TS..=plausible::MAX_TS).contains(&ts), || {
+            format!("{ts} s is outside {} to {} s", plausible::MIN_TS, plausible::MAX_TS)
+        })?;
         let duration = f.positive("duration", spec.duration)?;
         let ticks = ticks(&f, "duration", duration, ts)?;
         let vehicle_path = resolved(origin, &spec.vehicle);
@@ -500,6 +594,15 @@ impl ParsedScenario {
             .map_err(|e| e.in_file(origin, ""))?,
             None => Gains::default(),
         };
+        for (name, g) in
+            [("altitude", gains.altitude), ("roll", gains.roll), ("pitch", gains.pitch), ("yaw", gains.yaw)]
+        {
+            for (k, x) in [("kp", g.kp), ("ki", g.ki), ("kd", g.kd)] {
+                ack.check(&f, &format!("gains.{name}.{k}"), x >= 0.0, || {
+                    format!("{x} is negative: every loop needs kp, ki, kd >= 0 to hold its axis")
+                })?;
+            }
+        }
         let nominal_mass = spec.controller.nominal_mass.unwrap_or_default();
         if let NominalMass::Kilograms(m) = nominal_mass {
             f.positive("controller.nominal_mass", m)?;
@@ -509,10 +612,28 @@ impl ParsedScenario {
         if let Some(n) = i.rk4_steps {
             let n =
                 NonZeroU32::new(n).ok_or_else(|| f.invalid("integration.rk4_steps", "must be at least 1"))?;
+            ack.check(&f, "integration.rk4_steps", n.get() <= plausible::MAX_RK4_STEPS, || {
+                format!("{n} steps per period is more than {}", plausible::MAX_RK4_STEPS)
+            })?;
             equations = equations.with_rk4_steps(n);
         }
         let compound = engine(origin, "integration.compound", Assembly::Compound, &i.compound)?;
         let welded = engine(origin, "integration.welded", Assembly::Welded, &i.welded)?;
+        for (name, spec) in [("compound", &i.compound), ("welded", &i.welded)] {
+            let Some(e) = spec else { continue };
+            ack.check(
+                &f,
+                &format!("integration.{name}.engine_dt"),
+                e.engine_dt >= plausible::MIN_ENGINE_DT,
+                || format!("{} s is shorter than {} s", e.engine_dt, plausible::MIN_ENGINE_DT),
+            )?;
+            ack.check(
+                &f,
+                &format!("integration.{name}.substeps"),
+                e.substeps <= plausible::MAX_SUBSTEPS,
+                || format!("{} is more than {}", e.substeps, plausible::MAX_SUBSTEPS),
+            )?;
+        }
         let d = Limits::default();
         let l = &spec.limits;
         let limits = Limits {
@@ -535,6 +656,7 @@ impl ParsedScenario {
             compound,
             welded,
             limits,
+            acknowledged: ack,
         };
         Ok(parsed)
     }
@@ -556,6 +678,26 @@ impl ParsedScenario {
     /// file's period, gains and nominal mass.
     pub fn with_vehicle(self, vehicle: &Vehicle) -> Result<Scenario, ScenarioError> {
         let relabel = |e: FieldError| e.in_file(&self.origin, "");
+        if let Some(p) = &self.payload {
+            let f = Fields::file(&self.origin);
+            let reach = plausible::REACH_ARM_LENGTHS * vehicle.arm_length();
+            let distance = p.p_OL_B().norm();
+            self.acknowledged.check(&f, "payload.position", distance <= reach, || {
+                format!(
+                    "{distance} m from O is more than {} arm lengths ({reach} m)",
+                    plausible::REACH_ARM_LENGTHS
+                )
+            })?;
+            let a = vehicle.actuator();
+            let lift =
+                4.0 * (a.a * a.v_max + a.b) / STANDARD_GRAVITY - vehicle.nominal_mass_properties().mass;
+            self.acknowledged.check(&f, "payload.mass", p.mass() <= lift, || {
+                format!(
+                    "{} kg is more than the rotors can lift with the vehicle ({lift:.3} kg at full voltage)",
+                    p.mass()
+                )
+            })?;
+        }
         let vehicle = match &self.payload {
             Some(p) => vehicle.with_payload(p),
             None => vehicle.without_payload(),

@@ -110,6 +110,49 @@ fn the_controller_nominal_mass_is_a_scenario_option() {
     assert_eq!(counterfactual.controller().nominal_mass(), true_mass);
 }
 
+/// Values no real vehicle of this kind has are refused, naming the field
+/// and how to acknowledge them; an acknowledgement with a reason lets them
+/// through, and one that names no bounded field or gives no reason is an
+/// error itself.
+#[test]
+fn implausible_values_are_refused_unless_the_file_says_why() {
+    let origin = fixtures_dir().join("scenarios").join("edited.toml");
+    let cases = [
+        (edited("position = [0.02, 0.0, -0.15]", "position = [1e9, 0.0, 0.0]"), "payload.position"),
+        (edited("mass = 0.2", "mass = 1e308"), "payload.mass"),
+        (edited("mass = 0.2", "mass = 2.5"), "payload.mass"),
+        (edited("duration = 20.0", "duration = 20.0\nts = 1e-6"), "ts"),
+        (
+            edited(
+                "[payload]",
+                "[gains]\naltitude = { kp = 3, ki = 0.45, kd = 0.6 }\nroll = { kp = 0.5, ki = -0.075, kd = 0.1 }\npitch = { kp = 0.5, ki = 0.075, kd = 0.1 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[payload]",
+            ),
+            "gains.roll.ki",
+        ),
+        (edited("[payload]", "[integration]\nrk4_steps = 100000\n\n[payload]"), "integration.rk4_steps"),
+        (
+            edited("[payload]", "[integration]\ncompound = { engine_dt = 1e-12, substeps = 4 }\n\n[payload]"),
+            "integration.compound.engine_dt",
+        ),
+        (
+            edited("[payload]", "[integration]\nwelded = { engine_dt = 1e-4, substeps = 1000 }\n\n[payload]"),
+            "integration.welded.substeps",
+        ),
+    ];
+    for (text, field) in cases {
+        let err = error_of(&text);
+        assert_eq!(err.field(), Some(field), "{err}");
+        assert!(err.to_string().contains("[implausible]"), "{err}");
+        let acknowledged = format!("{text}\n[implausible]\n{field:?} = \"tested on purpose\"\n");
+        // TOML tables may come in any order: the acknowledgement goes last.
+        Scenario::from_toml_str(&acknowledged, &origin).unwrap_or_else(|e| panic!("{field}: {e}"));
+    }
+    let typo = format!("{}\n[implausible]\n\"gains.rol.kd\" = \"x\"\n", shipped_text("paper-payload-0.2kg"));
+    assert_eq!(error_of(&typo).field(), Some("implausible.gains.rol.kd"));
+    let blank = format!("{}\n[implausible]\n\"ts\" = \" \"\n", shipped_text("paper-payload-0.2kg"));
+    assert_eq!(error_of(&blank).field(), Some("implausible.ts"));
+}
+
 #[test]
 fn a_bad_vehicle_file_is_named() {
     let dir = std::env::temp_dir().join(format!("quadcog-scenario-{}", std::process::id()));
@@ -142,7 +185,7 @@ fn divergence_names_the_time_and_the_channel() {
     // Wild gains make the attitude loop unstable: caught as a tilt.
     let text = edited(
         "[payload]",
-        "[gains]\naltitude = { kp = 3, ki = 0.45, kd = 0.6 }\nroll = { kp = 0.5, ki = 0.075, kd = -0.5 }\npitch = { kp = 0.5, ki = 0.075, kd = -0.5 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[payload]",
+        "[gains]\naltitude = { kp = 3, ki = 0.45, kd = 0.6 }\nroll = { kp = 0.5, ki = 0.075, kd = -0.5 }\npitch = { kp = 0.5, ki = 0.075, kd = -0.5 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[implausible]\n\"gains.roll.kd\" = \"unstable on purpose\"\n\"gains.pitch.kd\" = \"unstable on purpose\"\n\n[payload]",
     );
     let wild = Scenario::from_toml_str(&text, &fixtures_dir().join("scenarios/wild.toml")).unwrap();
     let err = simulate(quadcog_harness::ModelKind::Equations.build(&wild).as_mut(), &wild, &mut |_| {})
