@@ -308,6 +308,14 @@ fn compare(scenario: &str, slips: &[Slip], out: &Path, depth: Depth) -> Result<O
     for slip in slips {
         scenario = scenario.with_slip(slip)?;
     }
+    // A study holds every run's trajectory: say how much.
+    let runs = study_runs(depth).len();
+    let bytes = runs as f64 * (scenario.ticks() + 1) as f64 * std::mem::size_of::<Sample>() as f64;
+    eprintln!(
+        "holding {runs} trajectories of {} samples in memory: {:.0} MB (each refinement level adds two more)",
+        scenario.ticks() + 1,
+        bytes / 1e6
+    );
     let multi = progress();
     // One bar per run, created when the run first reports (refinement adds
     // runs while the study goes on).
@@ -404,6 +412,12 @@ fn parse_axis(text: &str) -> Result<GridAxis, String> {
 }
 
 fn sweep(scenario: &str, grid: SweepGrid, out: &Path) -> Result<()> {
+    anyhow::ensure!(
+        grid.mass.start >= 0.0 && grid.mass.end >= 0.0,
+        "--mass: a payload mass cannot be negative ({}:{}); 0 means no payload",
+        grid.mass.start,
+        grid.mass.end
+    );
     let base = load(scenario)?;
     let total = grid.cells().len();
     let multi = progress();

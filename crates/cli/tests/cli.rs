@@ -208,6 +208,14 @@ fn sweep_takes_negative_ranges_and_writes_csv_and_heat_maps() {
     let bad = quadcog(&["sweep", "--mass", "0:0.4", "--out", out.to_str().unwrap()]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr(&bad).contains("START:END:COUNT"), "{}", stderr(&bad));
+    // A negative mass is not "no payload": it is refused.
+    let negative = quadcog(&["sweep", "--mass", "-0.2:0.2:3", "--out", out.to_str().unwrap()]);
+    assert_eq!(negative.status.code(), Some(2));
+    assert!(
+        stderr(&negative).contains("--mass") && stderr(&negative).contains("negative"),
+        "{}",
+        stderr(&negative)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

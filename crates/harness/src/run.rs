@@ -154,7 +154,9 @@ pub fn simulate_from(
     progress: &mut dyn FnMut(u64),
 ) -> Run {
     let ts = scenario.ts();
-    let mut samples = Vec::with_capacity(scenario.ticks() as usize + 1);
+    // Reserved up to a million samples (136 MB); a longer run grows the
+    // vector as it goes rather than asking for all of it at once.
+    let mut samples = Vec::with_capacity((scenario.ticks() as usize).saturating_add(1).min(1 << 20));
     let result = simulate_from_with(plant, scenario, initial, &mut |k, state, measurement, out| {
         samples.push(Sample::new(k as f64 * ts, state, &measurement.euler, out.loads.thrust));
         if k % 1000 == 0 || k == scenario.ticks() {
