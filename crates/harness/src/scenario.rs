@@ -64,7 +64,7 @@ pub struct ScenarioSpec {
 /// vehicle file's `non_physical_inertia` does for an inertia.
 pub mod plausible {
     /// The payload sits within this many arm lengths of O.
-    pub const REACH_ARM_LENGTHS: f64 = 3.0;
+    pub const REACH_ARM_LENGTHS: f64 = quadcog_vehicle::PLAUSIBLE_REACH_ARM_LENGTHS;
     /// Shortest controller period, s (10 kHz: faster than any autopilot
     /// loop, and the run's cost grows with it).
     pub const MIN_TS: f64 = 1e-4;

@@ -21,6 +21,11 @@ pub struct VehicleSpec {
     pub rotors: Vec<RotorSpec>,
     /// Motor model shared by all rotors.
     pub actuator: ActuatorSpec,
+    /// Part positions outside the plausible reach
+    /// ([`crate::PLAUSIBLE_REACH_ARM_LENGTHS`]) that the file means: field
+    /// path (`part[0].position`, `rotor[2].motor.position`) to the reason.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub implausible: std::collections::BTreeMap<String, String>,
 }
 
 /// One rigid part: a shape, a mass and a position in {B}. Every part is

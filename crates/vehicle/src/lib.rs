@@ -39,5 +39,6 @@ pub use description::{ActuatorSpec, Axis, PartSpec, PayloadSpec, RotorSpec, Shap
 pub use error::VehicleError;
 pub use mass::MassProperties;
 pub use vehicle::{
-    Actuator, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, Part, PartRole, Payload, ROTOR_COUNT, Rotor, Vehicle,
+    Actuator, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, PLAUSIBLE_REACH_ARM_LENGTHS, Part, PartRole, Payload,
+    ROTOR_COUNT, Rotor, Vehicle,
 };

@@ -141,6 +141,11 @@ impl Payload {
     }
 }
 
+/// Every part (and a scenario's payload) sits within this many arm lengths
+/// of O on a vehicle of this kind; farther is refused unless the file says
+/// why.
+pub const PLAUSIBLE_REACH_ARM_LENGTHS: f64 = 3.0;
+
 /// A validated vehicle description.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Vehicle {
@@ -223,6 +228,7 @@ impl Vehicle {
                     .invalid(&format!("{field}.name"), format!("duplicate part name {:?}", part.name)));
             }
         }
+        let fields: Vec<String> = parts.iter().map(|(_, field)| format!("{field}.position")).collect();
         let parts = parts.into_iter().map(|(part, _)| part).collect();
         let actuator = v.actuator("actuator", &spec.actuator)?;
         let vehicle = Self {
@@ -239,6 +245,25 @@ impl Vehicle {
                 "rotor",
                 "every propeller joint is on the z axis: the mixer's arm length would be zero",
             ));
+        }
+        for (field, reason) in &spec.implausible {
+            if !fields.contains(field) {
+                return Err(v.0.invalid(&format!("implausible.{field}"), "names no part position"));
+            }
+            v.0.not_blank(&format!("implausible.{field}"), reason)?;
+        }
+        let reach = PLAUSIBLE_REACH_ARM_LENGTHS * vehicle.arm_length();
+        for (part, field) in vehicle.parts.iter().zip(&fields) {
+            let distance = part.p_OAcm_B.norm();
+            if distance > reach && !spec.implausible.contains_key(field) {
+                return Err(v.0.invalid(
+                    field,
+                    format!(
+                        "{distance} m from O is more than {PLAUSIBLE_REACH_ARM_LENGTHS} arm lengths ({reach} m); \
+                         if that is meant, say why in the file: [implausible] \"{field}\" = \"...\""
+                    ),
+                ));
+            }
         }
         let eigen = SymmetricEigen::new(vehicle.mass_properties().I_C_B).eigenvalues;
         if eigen.iter().any(|&e| e.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {

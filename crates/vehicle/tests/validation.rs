@@ -166,3 +166,17 @@ fn zero_arm_length_is_refused() {
     assert_eq!(field, "rotor");
     assert!(msg.contains("arm length"), "{msg}");
 }
+
+/// A part farther from O than a vehicle of this kind reaches is refused,
+/// naming the part's position, unless the file says why.
+#[test]
+fn a_part_out_of_reach_is_refused_unless_acknowledged() {
+    let far = edited("position = [0.0, 0.0, 0.0]", "position = [5.0, 0.0, 0.0]");
+    let (message, field) = error_of(&far);
+    assert_eq!(field, "part[0].position", "{message}");
+    assert!(message.contains("arm lengths") && message.contains("[implausible]"), "{message}");
+    let acknowledged = format!("{far}\n[implausible]\n\"part[0].position\" = \"a boom on purpose\"\n");
+    Vehicle::from_toml_str(&acknowledged, "bad.toml").unwrap();
+    let typo = format!("{PAPER_VEHICLE_TOML}\n[implausible]\n\"part[9].position\" = \"x\"\n");
+    assert_eq!(error_of(&typo).1, "implausible.part[9].position");
+}
