@@ -28,8 +28,11 @@ const HOVER_ROUNDING_M: f64 = 1e-12;
 fn study() -> &'static ClaimsStudy {
     static STUDY: OnceLock<ClaimsStudy> = OnceLock::new();
     STUDY.get_or_init(|| {
-        let scenarios: Vec<Scenario> =
-            shipped_names().iter().map(|n| Scenario::resolve(n).unwrap()).collect();
+        let scenarios: Vec<Scenario> = shipped_names()
+            .iter()
+            .map(|n| Scenario::resolve(n).unwrap())
+            .filter(|s| s.events().is_empty())
+            .collect();
         ClaimsStudy::measure(&scenarios, &|_, _| {}).unwrap()
     })
 }

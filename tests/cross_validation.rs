@@ -83,7 +83,7 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
     }
     let lateral: Vec<&str> =
         scenarios.iter().filter(|s| Mutant::PaperLateralSlipOnly.acts_in(s)).map(|s| s.name()).collect();
-    assert_eq!(lateral, ["lateral-payload-0.2kg"]);
+    assert_eq!(lateral, ["grasp-climb-release", "lateral-payload-0.2kg"]);
 }
 
 #[test]

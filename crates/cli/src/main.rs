@@ -147,6 +147,17 @@ enum Command {
         #[arg(long)]
         only: Option<String>,
     },
+    /// What each payload change of a scenario does: its transient against
+    /// the run without it, with the controller compensating the
+    /// payload-free mass and told the mass aboard. Writes
+    /// DIR/events-SCENARIO.md and a figure.
+    Events {
+        /// A shipped scenario name or a TOML file (with `[[event]]`s).
+        scenario: String,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// List the shipped scenarios.
     Scenarios,
     /// Check every shipped scenario against its goldens, or rewrite them.
@@ -463,8 +474,28 @@ fn mutants() -> Result<()> {
     Ok(())
 }
 
+fn events(scenario: &str, out: &Path) -> Result<()> {
+    let scenario = load(scenario)?;
+    anyhow::ensure!(
+        !scenario.events().is_empty(),
+        "{}: no [[event]] to measure",
+        scenario.origin().display()
+    );
+    let transients = quadcog_control_studies::events::transients(&scenario)?;
+    let files = quadcog_report::events::write_events(out, scenario.name(), &transients)?;
+    print!("{}", quadcog_report::events::events_table(scenario.name(), &transients));
+    eprintln!("wrote {} files to {}", files.len(), out.display());
+    Ok(())
+}
+
 fn claims(out: Option<&Path>) -> Result<()> {
-    let scenarios = shipped_names().iter().map(|n| Scenario::resolve(n)).collect::<Result<Vec<_>, _>>()?;
+    // The paper's claims are about a payload fixed for the run: the
+    // scenarios with payload events are not among them.
+    let scenarios: Vec<Scenario> = shipped_names()
+        .iter()
+        .map(|n| Scenario::resolve(n))
+        .filter(|s| s.as_ref().map_or(true, |s| s.events().is_empty()))
+        .collect::<Result<_, _>>()?;
     let multi = progress();
     let pb = bar(&multi, 0, "claim runs");
     let study = ClaimsStudy::measure(&scenarios, &|done, total| {
@@ -523,6 +554,7 @@ fn main() -> ExitCode {
         Command::Golden { update, diff } => golden(update, diff.as_deref()),
         Command::Power { scenario, out, only } => power(&scenario, &out, only.as_deref()).map(|()| true),
         Command::Claims { out } => claims(out.as_deref()).map(|()| true),
+        Command::Events { scenario, out } => events(&scenario, &out).map(|()| true),
         Command::Mutants => mutants().map(|()| true),
         Command::Linearise { scenario, mass, position } => {
             linearise_line(&scenario, mass, &position).map(|()| true)

@@ -20,5 +20,6 @@
 #![allow(non_snake_case)]
 
 pub mod claims;
+pub mod events;
 pub mod linear;
 pub mod sweep;

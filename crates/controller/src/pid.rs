@@ -249,6 +249,15 @@ impl Controller {
         &self.config
     }
 
+    /// Compensates `mass` from now on (a payload-aware controller told of a
+    /// grasp or a release); the integrators keep their state. A mass that
+    /// is not positive and finite is ignored (the scenario validates it).
+    pub fn set_nominal_mass(&mut self, mass: f64) {
+        if let Ok(config) = self.config.with_nominal_mass(mass) {
+            self.config = config;
+        }
+    }
+
     /// Clears the integrators.
     pub fn reset(&mut self) {
         self.integrals = Integrators::default();

@@ -7,8 +7,9 @@ use nalgebra::{
     Vector6,
 };
 use quadcog_input::{FieldError, Fields};
-use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, Plant, STANDARD_GRAVITY};
-use quadcog_vehicle::{Actuator, MassProperties, Rotor, Vehicle};
+use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, PayloadChange, Plant, STANDARD_GRAVITY};
+use quadcog_vehicle::mass::grasp_velocities;
+use quadcog_vehicle::{Actuator, MassProperties, Payload, Rotor, Vehicle};
 
 use crate::rigid::{RigidState, RigidStateDot};
 
@@ -169,14 +170,18 @@ pub struct EquationModel {
     M_inv: Matrix6<f64>,
     principal: PrincipalAxes,
     state: RigidState,
+    /// The vehicle it was built from (`None` when built from bare mass
+    /// properties): what a payload change swaps the payload of.
+    vehicle: Option<Box<Vehicle>>,
 }
 
 impl EquationModel {
     /// The model of `vehicle` (its payload included), level at rest at the
     /// origin.
     pub fn new(vehicle: &Vehicle, options: EquationOptions) -> Self {
-        Self::from_mass_properties(vehicle.mass_properties(), vehicle.rotors(), options)
-            .expect("a validated vehicle has a positive-definite mass matrix")
+        let model = Self::from_mass_properties(vehicle.mass_properties(), vehicle.rotors(), options)
+            .expect("a validated vehicle has a positive-definite mass matrix");
+        Self { vehicle: Some(Box::new(vehicle.clone())), ..model }
     }
 
     /// The model of a rigid body with the given mass properties and rotors.
@@ -201,6 +206,7 @@ impl EquationModel {
             M_inv,
             principal,
             state: rigid_from_body(&mass.p_OC_B, &principal, &BodyState::at_rest_level()),
+            vehicle: None,
         })
     }
 
@@ -445,6 +451,28 @@ impl Plant for EquationModel {
         for _ in 0..n {
             self.state = self.rk4_step(&self.state, loads, h);
         }
+    }
+
+    /// The model is rebuilt for the vehicle with (or without) the payload:
+    /// new mass properties and principal axes; the state of O maps as
+    /// [`PayloadChange`] says.
+    fn change_payload(&mut self, change: &PayloadChange) {
+        let vehicle = self
+            .vehicle
+            .as_deref()
+            .expect("a model built from bare mass properties has no parts to change (mutants wrap it)");
+        let s = self.state();
+        let (next, v_GO_B, w_GB_B) = match *change {
+            PayloadChange::Grasp { mass, p_OL_B } => {
+                let payload = Payload::new(mass, p_OL_B).expect("a scenario's events are validated");
+                let next = vehicle.with_payload(&payload);
+                let (v, w) = grasp_velocities(&self.mass, &next.mass_properties(), &s.v_GO_B, &s.w_GB_B);
+                (next, v, w)
+            }
+            PayloadChange::Release => (vehicle.without_payload(), s.v_GO_B, s.w_GB_B),
+        };
+        *self = Self::new(&next, self.options);
+        self.set_state(&BodyState { v_GO_B, w_GB_B, ..s });
     }
 }
 

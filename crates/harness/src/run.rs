@@ -206,7 +206,16 @@ pub fn simulate_from_until(
     let mut controller = Controller::new(*scenario.controller());
     plant.set_state(initial);
     let ts = scenario.ts();
+    let events = scenario.events();
+    let mut next_event = 0;
     for k in 0..=scenario.ticks() {
+        // A payload change at tick k acts before the controller reads the
+        // state: the row of tick k shows the state after it.
+        while let Some(event) = events.get(next_event).filter(|e| e.tick == k) {
+            plant.change_payload(&event.change);
+            controller.set_nominal_mass(scenario.controller_mass_after(next_event));
+            next_event += 1;
+        }
         let Tick { state, measurement, output } = control(plant, &mut controller, &scenario.schedule().at(k));
         if let Err((channel, value, problem)) = check(&state, &measurement.euler, scenario) {
             return Err(RunError::Diverged {

@@ -55,6 +55,39 @@ pub struct ScenarioSpec {
     /// means: field path to the reason.
     #[serde(default)]
     pub implausible: std::collections::BTreeMap<String, String>,
+    /// Payload grasps and releases in flight (`[[event]]`), in time order.
+    #[serde(default, rename = "event")]
+    pub events: Vec<EventSpec>,
+}
+
+/// A payload change in flight, as written.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum EventSpec {
+    /// A point mass at rest in {G} attaches rigidly where O + R p puts it.
+    Grasp {
+        /// Time, s (a whole number of controller periods).
+        at: f64,
+        /// Mass, kg.
+        mass: f64,
+        /// Where it attaches: from O, in {B}, m.
+        position: [f64; 3],
+    },
+    /// The payload aboard leaves.
+    Release {
+        /// Time, s (a whole number of controller periods).
+        at: f64,
+    },
+}
+
+/// A validated payload change: at tick `tick`, before the controller reads
+/// the state (the row of that tick shows the state after it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// The tick.
+    pub tick: u64,
+    /// What changes.
+    pub change: quadcog_plant::PayloadChange,
 }
 
 /// Bounds a real vehicle of this kind, and a sensible run of it, stay
@@ -361,6 +394,7 @@ pub struct ParsedScenario {
     welded: MultibodyOptions,
     limits: Limits,
     acknowledged: Acknowledged,
+    events: Vec<Event>,
 }
 
 /// One model made wrong on purpose: one number of its copy of the vehicle
@@ -409,6 +443,7 @@ pub struct Scenario {
     ticks: u64,
     controller: ControllerConfig,
     nominal_mass: NominalMass,
+    events: Vec<Event>,
     equations: EquationOptions,
     compound: MultibodyOptions,
     welded: MultibodyOptions,
@@ -536,6 +571,58 @@ fn signal(f: &Fields<'_>, field: &str, segments: &[SegmentSpec], ts: f64) -> Res
     Ok(Signal { segments: out })
 }
 
+/// The events, checked: on the tick grid, within the run, in time order
+/// (two at one tick are out of order too), a grasp only with no payload
+/// aboard and a release only with one.
+fn events(
+    f: &Fields<'_>,
+    origin: &Path,
+    specs: &[EventSpec],
+    mut aboard: bool,
+    ts: f64,
+    last_tick: u64,
+) -> Result<Vec<Event>, FieldError> {
+    let mut out: Vec<Event> = Vec::new();
+    for (i, spec) in specs.iter().enumerate() {
+        let field = format!("event[{i}]");
+        let at = match *spec {
+            EventSpec::Grasp { at, .. } | EventSpec::Release { at } => at,
+        };
+        let tick = ticks(f, &format!("{field}.at"), at, ts)?;
+        if tick > last_tick {
+            return Err(f.invalid(&format!("{field}.at"), format!("{at} s is after the end of the run")));
+        }
+        if let Some(previous) = out.last().filter(|e| e.tick >= tick) {
+            return Err(f.invalid(
+                &format!("{field}.at"),
+                format!(
+                    "{at} s is not after the previous event ({} s): events must be in time order",
+                    previous.tick as f64 * ts
+                ),
+            ));
+        }
+        let change = match *spec {
+            EventSpec::Grasp { mass, position, .. } => {
+                if aboard {
+                    return Err(f.invalid(&field, "a grasp with a payload already aboard (release it first)"));
+                }
+                let p = Payload::from_spec(&PayloadSpec { mass, position }, origin, &field)?;
+                aboard = true;
+                quadcog_plant::PayloadChange::Grasp { mass: p.mass(), p_OL_B: p.p_OL_B() }
+            }
+            EventSpec::Release { .. } => {
+                if !aboard {
+                    return Err(f.invalid(&field, "a release with no payload aboard"));
+                }
+                aboard = false;
+                quadcog_plant::PayloadChange::Release
+            }
+        };
+        out.push(Event { tick, change });
+    }
+    Ok(out)
+}
+
 fn pid(p: &PidSpec) -> PidGains {
     PidGains { kp: p.kp, ki: p.ki, kd: p.kd }
 }
@@ -634,6 +721,7 @@ impl ParsedScenario {
                 || format!("{} is more than {}", e.substeps, plausible::MAX_SUBSTEPS),
             )?;
         }
+        let events = events(&f, origin, &spec.events, payload.is_some(), ts, ticks)?;
         let d = Limits::default();
         let l = &spec.limits;
         let limits = Limits {
@@ -657,6 +745,7 @@ impl ParsedScenario {
             welded,
             limits,
             acknowledged: ack,
+            events,
         };
         Ok(parsed)
     }
@@ -719,6 +808,7 @@ impl ParsedScenario {
             ticks: self.ticks,
             controller,
             nominal_mass: self.nominal_mass,
+            events: self.events,
             equations: self.equations,
             compound: self.compound,
             welded: self.welded,
@@ -863,6 +953,42 @@ impl Scenario {
     /// What the controller's nominal mass was set to.
     pub fn nominal_mass(&self) -> NominalMass {
         self.nominal_mass
+    }
+
+    /// The payload changes in flight, in time order.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// The same scenario with only its first `n` events (a valid list cut
+    /// short stays valid): what a study compares against to isolate the
+    /// effect of event `n`.
+    pub fn with_first_events(&self, n: usize) -> Self {
+        Self { events: self.events[..n.min(self.events.len())].to_vec(), ..self.clone() }
+    }
+
+    /// Every payload aboard at some time: the one at the start, then each
+    /// grasped one.
+    pub fn payloads_aboard(&self) -> Vec<Payload> {
+        let grasped = self.events.iter().filter_map(|e| match e.change {
+            quadcog_plant::PayloadChange::Grasp { mass, p_OL_B } => Payload::new(mass, p_OL_B).ok(),
+            quadcog_plant::PayloadChange::Release => None,
+        });
+        self.payload().into_iter().chain(grasped).collect()
+    }
+
+    /// The mass the controller compensates after event `index` (with
+    /// `"true"`, the vehicle's mass with the payload then aboard; else
+    /// unchanged).
+    pub fn controller_mass_after(&self, index: usize) -> f64 {
+        if self.nominal_mass != NominalMass::True {
+            return self.controller.nominal_mass();
+        }
+        let payload = match self.events[index].change {
+            quadcog_plant::PayloadChange::Grasp { mass, .. } => mass,
+            quadcog_plant::PayloadChange::Release => 0.0,
+        };
+        self.vehicle.nominal_mass_properties().mass + payload
     }
 
     /// The same scenario flown with `gains` (each finite).

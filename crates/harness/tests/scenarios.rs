@@ -33,7 +33,14 @@ fn shipped_scenarios_load() {
     let names = shipped_names();
     assert_eq!(
         names,
-        ["hover-no-payload", "lateral-payload-0.2kg", "paper-payload-0.1kg", "paper-payload-0.2kg"]
+        [
+            "grasp-climb-release",
+            "hover-no-payload",
+            "lateral-payload-0.2kg",
+            "paper-payload-0.1kg",
+            "paper-payload-0.2kg",
+            "release-during-doublet"
+        ]
     );
     for name in names {
         let s = Scenario::resolve(&name).unwrap();
@@ -151,6 +158,48 @@ fn implausible_values_are_refused_unless_the_file_says_why() {
     assert_eq!(error_of(&typo).field(), Some("implausible.gains.rol.kd"));
     let blank = format!("{}\n[implausible]\n\"ts\" = \" \"\n", shipped_text("paper-payload-0.2kg"));
     assert_eq!(error_of(&blank).field(), Some("implausible.ts"));
+}
+
+/// Payload events: on the tick grid, in order, within the run, a grasp only
+/// with no payload aboard and a release only with one; each mistake a
+/// one-line error naming the event.
+#[test]
+fn payload_events_are_validated() {
+    let release = |at: &str| format!("[[event]]\nkind = \"release\"\nat = {at}\n\n[payload]");
+    let grasp = |at: &str| {
+        format!(
+            "[[event]]\nkind = \"grasp\"\nat = {at}\nmass = 0.1\nposition = [0.0, 0.0, -0.1]\n\n[payload]"
+        )
+    };
+    let cases = [
+        (edited("[payload]", &grasp("2.0")), "event[0]"),
+        (
+            edited(
+                "[payload]",
+                &format!("{}\n{}", release("2.0").replace("\n\n[payload]", "\n"), release("3.0")),
+            ),
+            "event[1]",
+        ),
+        (
+            edited(
+                "[payload]",
+                &format!("{}\n{}", release("5.0").replace("\n\n[payload]", "\n"), grasp("4.0")),
+            ),
+            "event[1].at",
+        ),
+        (edited("[payload]", &release("2.0005")), "event[0].at"),
+        (edited("[payload]", &release("25.0")), "event[0].at"),
+        (edited("[payload]", "[[event]]\nkind = \"drop\"\nat = 2.0\n\n[payload]"), "event[0]"),
+    ];
+    for (text, field) in cases {
+        let err = error_of(&text);
+        assert!(err.field().is_some_and(|f| f.starts_with(field)), "{field}: {err}");
+    }
+    let s = Scenario::resolve("grasp-climb-release").unwrap();
+    assert_eq!(s.events().len(), 2);
+    assert_eq!((s.events()[0].tick, s.events()[1].tick), (1500, 9000));
+    assert_eq!(s.payloads_aboard().len(), 1);
+    assert!(s.payload().is_none(), "nothing aboard at the start");
 }
 
 #[test]

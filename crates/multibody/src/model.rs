@@ -5,9 +5,10 @@ use std::num::{NonZeroU32, NonZeroUsize};
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use quadcog_input::{FieldError, Fields};
-use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, Plant, STANDARD_GRAVITY};
+use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, PayloadChange, Plant, STANDARD_GRAVITY};
 use quadcog_vehicle::mass::MassAccumulator;
-use quadcog_vehicle::{MassProperties, Part, PartRole, Vehicle};
+use quadcog_vehicle::mass::grasp_velocities;
+use quadcog_vehicle::{MassProperties, Part, PartRole, Payload, Vehicle};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::{mat_to_na, rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
@@ -93,6 +94,14 @@ pub enum Workaround {
     /// The welded assembly takes one substep per engine step; off, it takes
     /// the compound's four.
     OneWeldedSubstep,
+    /// After a payload change the compound body's mass properties are
+    /// recomputed at once; off, rapier recomputes them at its next step,
+    /// and until then they are the old ones.
+    RecomputeMassAtChange,
+    /// After a payload change the velocities are set from the state of O
+    /// (continuous at a release, mapped at a grasp); off, rapier keeps the
+    /// velocity of the centre of mass, which moves at the change.
+    VelocitiesAtChange,
 }
 
 /// A deliberate fault of the engine model, for the mutation guard: each is
@@ -216,6 +225,8 @@ pub const DEFAULT_WELDED_DT: f64 = 1e-4;
 enum Bodies {
     Compound {
         body: RigidBodyHandle,
+        /// The payload's colliders, if one is aboard.
+        payload: Vec<ColliderHandle>,
     },
     Welded {
         /// Massless root (see the crate docs).
@@ -241,6 +252,9 @@ pub struct MultibodyModel {
     p_OJ_B: [Vector3<f64>; MOTOR_COUNT],
     reaction_sign: [f64; MOTOR_COUNT],
     name: String,
+    /// The vehicle as built (its payload, if any, aboard): what a payload
+    /// change swaps the payload of.
+    vehicle: Vehicle,
 }
 
 impl std::fmt::Debug for MultibodyModel {
@@ -300,6 +314,7 @@ impl MultibodyModel {
             p_OJ_B: vehicle.rotors().map(|r| r.p_OJ_B),
             reaction_sign: vehicle.rotors().map(|r| r.reaction_sign),
             name: options.assembly.name().to_owned(),
+            vehicle: vehicle.clone(),
         };
         model.set_state(&BodyState::at_rest_level());
         model
@@ -364,7 +379,7 @@ impl MultibodyModel {
     /// (see [`Self::p_OX_B`]) and the angular velocity, both in {G}.
     fn engine_frame(&self) -> (Vector3<f64>, UnitQuaternion<f64>, Vector3<f64>, Vector3<f64>) {
         match &self.bodies {
-            Bodies::Compound { body } => {
+            Bodies::Compound { body, .. } => {
                 let rb = &self.world.bodies[*body];
                 let q_GB = rot_to_na(rb.position().rotation);
                 // linvel() is the velocity of the centre of mass, not of O.
@@ -395,7 +410,7 @@ impl MultibodyModel {
     /// Every rapier body of the vehicle.
     fn body_handles(&self) -> &[RigidBodyHandle] {
         match &self.bodies {
-            Bodies::Compound { body } => std::slice::from_ref(body),
+            Bodies::Compound { body, .. } => std::slice::from_ref(body),
             Bodies::Welded { all, .. } => all,
         }
     }
@@ -409,7 +424,7 @@ impl MultibodyModel {
         // on (and no other: every mutable access to a body makes rapier
         // track it as modified, which grows its modified-body list).
         let loaded = match &self.bodies {
-            Bodies::Compound { body } => std::slice::from_ref(body),
+            Bodies::Compound { body, .. } => std::slice::from_ref(body),
             Bodies::Welded { propellers, .. } => &propellers[..],
         };
         for &h in loaded {
@@ -432,7 +447,7 @@ impl MultibodyModel {
             // force acts on, computed here from the current pose (rapier's
             // own world_com can be stale right after set_state).
             let (handle, p_GCm_G) = match &self.bodies {
-                Bodies::Compound { body } => (*body, s.p_GO_G + R_GB * self.p_OC_B),
+                Bodies::Compound { body, .. } => (*body, s.p_GO_G + R_GB * self.p_OC_B),
                 Bodies::Welded { propellers, .. } => {
                     let rb = &self.world.bodies[propellers[i]];
                     let pose = rb.position();
@@ -453,6 +468,7 @@ fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle, options: &Multibo
     let fault = options.fault;
     let body = world.insert_body(link_body(&Vector3::zeros(), options));
     let last = vehicle.parts().len() - 1;
+    let mut payload = Vec::new();
     for (i, part) in vehicle.parts().iter().enumerate() {
         for collider in part_colliders(part, &Vector3::zeros(), options) {
             let collider = if fault == Some(EngineFault::LastColliderMassDropped) && i == last {
@@ -460,10 +476,13 @@ fn build_compound(world: &mut PhysicsWorld, vehicle: &Vehicle, options: &Multibo
             } else {
                 collider
             };
-            world.insert_collider(no_contacts(collider, options), Some(body));
+            let handle = world.insert_collider(no_contacts(collider, options), Some(body));
+            if part.role == PartRole::Payload {
+                payload.push(handle);
+            }
         }
     }
-    Bodies::Compound { body }
+    Bodies::Compound { body, payload }
 }
 
 fn build_welded(
@@ -556,7 +575,7 @@ impl Plant for MultibodyModel {
             (R_GB * state.v_GO_B, state.w_GB_B)
         };
         match &self.bodies {
-            Bodies::Compound { body } => {
+            Bodies::Compound { body, .. } => {
                 let rb = &mut self.world.bodies[*body];
                 rb.set_position(Pose::from_parts(vec_to_glam(&state.p_GO_G), rot_to_glam(&R_GB)), true);
                 rb.set_linvel(vec_to_glam(&v_GX_G), true);
@@ -588,6 +607,54 @@ impl Plant for MultibodyModel {
         let (p_GO_G, q_GB, v_GO_G, w_GB_G) = self.reference_frame();
         let R_BG = q_GB.inverse();
         BodyState { p_GO_G, q_GB, v_GO_B: R_BG * v_GO_G, w_GB_B: R_BG * w_GB_G }
+    }
+
+    /// Compound: the payload's colliders are removed or added on the one
+    /// body and its mass properties recomputed. Welded: the tree is built
+    /// again with or without the payload's body and joint (its massless root
+    /// must sit at the new composite CoG, and a multibody cannot move its
+    /// root against its links in place). Then the velocities are set from
+    /// the state of O as [`PayloadChange`] says.
+    fn change_payload(&mut self, change: &PayloadChange) {
+        let s = self.state();
+        let before = self.vehicle.mass_properties();
+        let next = match *change {
+            PayloadChange::Grasp { mass, p_OL_B } => self
+                .vehicle
+                .with_payload(&Payload::new(mass, p_OL_B).expect("a scenario's events are validated")),
+            PayloadChange::Release => self.vehicle.without_payload(),
+        };
+        let after = next.mass_properties();
+        let (v_GO_B, w_GB_B) = match change {
+            PayloadChange::Grasp { .. } => grasp_velocities(&before, &after, &s.v_GO_B, &s.w_GB_B),
+            PayloadChange::Release => (s.v_GO_B, s.w_GB_B),
+        };
+        match &mut self.bodies {
+            Bodies::Compound { body, payload } => {
+                let body = *body;
+                for h in payload.drain(..) {
+                    self.world.remove_collider(h);
+                }
+                if let Some(part) = next.parts().iter().find(|p| p.role == PartRole::Payload) {
+                    for c in part_colliders(part, &Vector3::zeros(), &self.options) {
+                        payload.push(self.world.insert_collider(no_contacts(c, &self.options), Some(body)));
+                    }
+                }
+                if self.options.uses(Workaround::RecomputeMassAtChange) {
+                    let rb = &mut self.world.bodies[body];
+                    rb.recompute_mass_properties_from_colliders(&self.world.colliders);
+                }
+                self.p_OC_B = after.p_OC_B;
+                self.vehicle = next;
+                if self.options.uses(Workaround::VelocitiesAtChange) {
+                    self.set_state(&BodyState { v_GO_B, w_GB_B, ..s });
+                }
+            }
+            Bodies::Welded { .. } => {
+                *self = MultibodyModel::new(&next, self.options);
+                self.set_state(&BodyState { v_GO_B, w_GB_B, ..s });
+            }
+        }
     }
 
     fn advance(&mut self, loads: &MotorLoads, dt: f64) {

@@ -13,7 +13,7 @@ use common::*;
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use quadcog_multibody::{Assembly, EngineFault, MultibodyModel, MultibodyOptions, Workaround};
-use quadcog_plant::{BodyState, MotorLoads, Plant};
+use quadcog_plant::{BodyState, MotorLoads, PayloadChange, Plant};
 use quadcog_vehicle::Vehicle;
 use rapier3d_f64::prelude::InteractionGroups;
 
@@ -336,4 +336,46 @@ fn trap_welded_uses_one_substep() {
     };
     check(None).unwrap();
     assert!(check(Some(Workaround::OneWeldedSubstep)).is_err(), "passes with four substeps");
+}
+
+#[test]
+fn trap_velocity_of_the_centre_of_mass_is_kept_at_a_payload_change() {
+    // rapier keeps a body's linvel, the velocity of its centre of mass,
+    // when a collider leaves; the centre of mass moves with the payload, so
+    // unless the velocities are set again from the state of O, O's
+    // velocity jumps at a release (by w x the CoG shift: 4.2e-3 m/s here).
+    // Welded: the tree is rebuilt, and its state set, at every change.
+    needs(Workaround::VelocitiesAtChange, &[Assembly::Compound], |assembly, off| {
+        let payload = lateral_payload();
+        let mut mb = multibody_without(assembly, Some(&payload), off);
+        mb.set_state(&far_tumbling_state());
+        let before = mb.state();
+        mb.change_payload(&PayloadChange::Release);
+        let after = mb.state();
+        let jump = (after.v_GO_B - before.v_GO_B).amax().max((after.w_GB_B - before.w_GB_B).amax());
+        (jump < ROUND_TRIP).then_some(()).ok_or(format!("the state of O jumped by {jump:e} at a release"))
+    });
+}
+
+#[test]
+fn trap_mass_properties_are_recomputed_at_a_payload_change() {
+    // Removing or adding a collider leaves the body's mass properties as
+    // they were until rapier's next step recomputes them; the loads of
+    // that step would act on the old CoG. Recompute at once: right after a
+    // release (and a grasp) the engine holds the vehicle crate's mass
+    // properties.
+    needs(Workaround::RecomputeMassAtChange, &[Assembly::Compound], |assembly, off| {
+        let payload = lateral_payload();
+        let mut mb = multibody_without(assembly, Some(&payload), off);
+        mb.set_state(&far_tumbling_state());
+        mb.change_payload(&PayloadChange::Release);
+        let (engine, ours) = (mb.engine_mass_properties(), Vehicle::paper().mass_properties());
+        if (engine.mass - ours.mass).abs() >= MASS_PROPERTIES_RELATIVE * ours.mass {
+            return Err(format!("after a release: {} kg vs {} kg", engine.mass, ours.mass));
+        }
+        mb.change_payload(&PayloadChange::Grasp { mass: payload.mass(), p_OL_B: payload.p_OL_B() });
+        let (engine, ours) = (mb.engine_mass_properties(), vehicle(Some(&payload)).mass_properties());
+        let d = (engine.p_OC_B - ours.p_OC_B).amax();
+        (d < MASS_PROPERTIES_RELATIVE).then_some(()).ok_or(format!("after a grasp the CoG is {d:e} m off"))
+    });
 }

@@ -16,9 +16,12 @@
 pub mod power;
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-use quadcog_equations::EquationModel;
-use quadcog_plant::{BodyState, EulerAngles, MOTOR_COUNT, MotorLoads, Plant, rotation_from_euler};
-use quadcog_vehicle::{MassProperties, Payload, Rotor, mass::point_inertia};
+use quadcog_equations::{EquationModel, EquationOptions};
+use quadcog_plant::{
+    BodyState, EulerAngles, MOTOR_COUNT, MotorLoads, PayloadChange, Plant, rotation_from_euler,
+};
+use quadcog_vehicle::mass::{grasp_velocities, point_inertia};
+use quadcog_vehicle::{MassProperties, Payload, Rotor, Vehicle};
 
 use quadcog_harness::compare::{COMPOUND_TOLERANCE, Summary};
 use quadcog_harness::{RunError, Scenario, Trajectory, simulate};
@@ -50,11 +53,16 @@ pub enum Mutant {
     /// The paper's form with every slip corrected: not a mutant, the control
     /// that shows [`PaperForm`] itself is right.
     PaperCorrected,
+    /// At a grasp the mass properties switch but O keeps its velocities:
+    /// the momentum of the inelastic attach ignored.
+    GraspMomentumIgnored,
+    /// At a release the model keeps the mass properties with the payload.
+    ReleaseKeepsMassProperties,
 }
 
 impl Mutant {
     /// Every variant.
-    pub const ALL: [Mutant; 7] = [
+    pub const ALL: [Mutant; 9] = [
         Mutant::FlippedReactionSign,
         Mutant::ProductsOfInertiaDropped,
         Mutant::PayloadInertiaIgnored,
@@ -62,6 +70,8 @@ impl Mutant {
         Mutant::PaperWithSlips,
         Mutant::PaperLateralSlipOnly,
         Mutant::PaperCorrected,
+        Mutant::GraspMomentumIgnored,
+        Mutant::ReleaseKeepsMassProperties,
     ];
 
     /// Short name.
@@ -74,14 +84,21 @@ impl Mutant {
             Mutant::PaperWithSlips => "paper-slips",
             Mutant::PaperLateralSlipOnly => "paper-lateral-slip-only",
             Mutant::PaperCorrected => "paper-corrected",
+            Mutant::GraspMomentumIgnored => "grasp-momentum-ignored",
+            Mutant::ReleaseKeepsMassProperties => "release-keeps-mass-properties",
         }
     }
 
     /// Whether the slip acts in `scenario` (what the cross-check must then
     /// catch); physics decides, from the payload's position.
     pub fn acts_in(self, scenario: &Scenario) -> bool {
-        let l = scenario.payload().map(|p| p.p_OL_B());
-        let off_axis = l.is_some_and(|l| l.x != 0.0 || l.y != 0.0);
+        // Every payload aboard at some time: at the start, or grasped.
+        let aboard: Vec<Vector3<f64>> = scenario.payloads_aboard().iter().map(|p| p.p_OL_B()).collect();
+        let off_axis = aboard.iter().any(|l| l.x != 0.0 || l.y != 0.0);
+        let lateral = aboard.iter().any(|l| l.y != 0.0);
+        let changes = |grasp: bool| {
+            scenario.events().iter().any(|e| matches!(e.change, PayloadChange::Grasp { .. }) == grasp)
+        };
         match self {
             // The yaw doublet needs reaction torques; roll doublets make the
             // paper's gravity slip act.
@@ -89,52 +106,130 @@ impl Mutant {
             // A payload on the z axis adds no product of inertia and moves
             // the CoG only along the thrust.
             Mutant::ProductsOfInertiaDropped | Mutant::ThrustAtCog => off_axis,
-            Mutant::PayloadInertiaIgnored => l.is_some(),
-            Mutant::PaperLateralSlipOnly => l.is_some_and(|l| l.y != 0.0),
+            Mutant::PayloadInertiaIgnored => !aboard.is_empty(),
+            Mutant::PaperLateralSlipOnly => lateral,
             Mutant::PaperCorrected => false,
+            // A vehicle in flight has velocities for the attach to change.
+            Mutant::GraspMomentumIgnored => changes(true),
+            Mutant::ReleaseKeepsMassProperties => changes(false),
         }
     }
 
     /// The model for `scenario`.
     pub fn build(self, scenario: &Scenario) -> Box<dyn Plant + Send> {
-        let vehicle = &scenario.vehicle();
+        self.build_for(scenario.vehicle(), scenario.equation_options())
+    }
+
+    /// The model for `vehicle` (its payload aboard); a payload change
+    /// rebuilds it with the same mutation.
+    fn build_for(self, vehicle: &Vehicle, options: EquationOptions) -> Box<dyn Plant + Send> {
         let payload = vehicle.payload();
-        let payload = payload.as_ref();
-        let options = scenario.equation_options();
+        let paper = |slips| -> Box<dyn Plant + Send> {
+            let form = PaperForm::new(
+                vehicle.mass_properties(),
+                payload.as_ref(),
+                *vehicle.rotors(),
+                slips,
+                options.gravity(),
+            );
+            Box::new(form.for_vehicle(vehicle, options))
+        };
+        match self {
+            Mutant::PaperWithSlips => paper(PaperSlips::ALL),
+            Mutant::PaperLateralSlipOnly => paper(PaperSlips { z_row_sign: true, ..PaperSlips::NONE }),
+            Mutant::PaperCorrected => paper(PaperSlips::NONE),
+            _ => Box::new(Named::new(self, vehicle, options)),
+        }
+    }
+
+    /// The mass properties and rotors an equation-model mutant integrates
+    /// for `vehicle`.
+    fn mutated(self, vehicle: &Vehicle) -> (MassProperties, [Rotor; MOTOR_COUNT]) {
         let mut mass = vehicle.mass_properties();
         let mut rotors = *vehicle.rotors();
-        let paper = |slips| -> Box<dyn Plant + Send> {
-            Box::new(PaperForm::new(mass, payload, rotors, slips, options.gravity()))
-        };
         match self {
             Mutant::FlippedReactionSign => rotors.iter_mut().for_each(|r| r.reaction_sign = -r.reaction_sign),
             Mutant::ProductsOfInertiaDropped => mass.I_O_B = Matrix3::from_diagonal(&mass.I_O_B.diagonal()),
             Mutant::PayloadInertiaIgnored => mass.I_O_B = vehicle.nominal_mass_properties().I_O_B,
             Mutant::ThrustAtCog => rotors.iter_mut().for_each(|r| r.p_OJ_B += mass.p_OC_B),
-            Mutant::PaperWithSlips => return paper(PaperSlips::ALL),
-            Mutant::PaperLateralSlipOnly => {
-                return paper(PaperSlips { z_row_sign: true, ..PaperSlips::NONE });
+            // Correct mass properties: their fault is in the event.
+            Mutant::GraspMomentumIgnored | Mutant::ReleaseKeepsMassProperties => {}
+            Mutant::PaperWithSlips | Mutant::PaperLateralSlipOnly | Mutant::PaperCorrected => {
+                unreachable!("the paper-form mutants are built by build_for")
             }
-            Mutant::PaperCorrected => return paper(PaperSlips::NONE),
         }
         mass.I_C_B = mass.I_O_B - point_inertia(&mass.p_OC_B) * mass.mass;
-        Box::new(Named {
-            name: self.name(),
-            model: EquationModel::from_mass_properties(mass, &rotors, options)
-                .expect("mutated mass matrices stay positive definite"),
-        })
+        (mass, rotors)
     }
 }
 
-/// An equation model under another name.
+/// `vehicle` after `change`.
+fn changed(vehicle: &Vehicle, change: &PayloadChange) -> Vehicle {
+    match *change {
+        PayloadChange::Grasp { mass, p_OL_B } => {
+            vehicle.with_payload(&Payload::new(mass, p_OL_B).expect("a scenario's events are validated"))
+        }
+        PayloadChange::Release => vehicle.without_payload(),
+    }
+}
+
+/// The state of O after `change`, for a model whose mass properties go from
+/// `before` to `after`.
+fn mapped(
+    s: &BodyState,
+    change: &PayloadChange,
+    before: &MassProperties,
+    after: &MassProperties,
+) -> BodyState {
+    match change {
+        PayloadChange::Grasp { .. } => {
+            let (v_GO_B, w_GB_B) = grasp_velocities(before, after, &s.v_GO_B, &s.w_GB_B);
+            BodyState { v_GO_B, w_GB_B, ..*s }
+        }
+        PayloadChange::Release => *s,
+    }
+}
+
+/// A mutated equation model under the mutant's name, rebuilt with the same
+/// mutation at a payload change.
 struct Named {
-    name: &'static str,
+    mutant: Mutant,
     model: EquationModel,
+    vehicle: Vehicle,
+    options: EquationOptions,
+}
+
+impl Named {
+    fn new(mutant: Mutant, vehicle: &Vehicle, options: EquationOptions) -> Self {
+        let (mass, rotors) = mutant.mutated(vehicle);
+        let model = EquationModel::from_mass_properties(mass, &rotors, options)
+            .expect("mutated mass matrices stay positive definite");
+        Self { mutant, model, vehicle: vehicle.clone(), options }
+    }
 }
 
 impl Plant for Named {
     fn name(&self) -> &str {
-        self.name
+        self.mutant.name()
+    }
+    fn change_payload(&mut self, change: &PayloadChange) {
+        let s = self.state();
+        match (self.mutant, change) {
+            // Wrong on purpose: the payload leaves, the model keeps its
+            // mass properties.
+            (Mutant::ReleaseKeepsMassProperties, PayloadChange::Release) => {}
+            // Wrong on purpose: the payload attaches, O keeps its velocities.
+            (Mutant::GraspMomentumIgnored, PayloadChange::Grasp { .. }) => {
+                *self = Named::new(self.mutant, &changed(&self.vehicle, change), self.options);
+                self.set_state(&s);
+            }
+            _ => {
+                let before = *self.model.mass_properties();
+                *self = Named::new(self.mutant, &changed(&self.vehicle, change), self.options);
+                let after = *self.model.mass_properties();
+                self.set_state(&mapped(&s, change, &before, &after));
+            }
+        }
     }
     fn set_state(&mut self, state: &BodyState) {
         self.model.set_state(state)
@@ -201,6 +296,9 @@ pub struct PaperForm {
     reaction_sign: [f64; MOTOR_COUNT],
     /// (x, y, z, phi, theta, psi, u, v, w, p, q, r).
     x: [f64; 12],
+    /// The vehicle and options it was built for, if any: what a payload
+    /// change rebuilds it from.
+    vehicle: Option<(Vehicle, EquationOptions)>,
 }
 
 impl PaperForm {
@@ -256,7 +354,14 @@ impl PaperForm {
             p_OJ_B: rotors.map(|r| r.p_OJ_B),
             reaction_sign: rotors.map(|r| r.reaction_sign),
             x: [0.0; 12],
+            vehicle: None,
         }
+    }
+
+    /// The same, knowing the vehicle it stands for (so that a payload
+    /// change can rebuild it).
+    pub fn for_vehicle(self, vehicle: &Vehicle, options: EquationOptions) -> Self {
+        Self { vehicle: Some((vehicle.clone(), options)), ..self }
     }
 
     fn derivative(&self, x: &[f64; 12], loads: &MotorLoads) -> [f64; 12] {
@@ -338,6 +443,25 @@ impl Plant for PaperForm {
             v_GO_B: Vector3::new(x[6], x[7], x[8]),
             w_GB_B: Vector3::new(x[9], x[10], x[11]),
         }
+    }
+    fn change_payload(&mut self, change: &PayloadChange) {
+        let (vehicle, options) = self
+            .vehicle
+            .clone()
+            .expect("a paper-form model built without its vehicle has no payload to change");
+        let s = self.state();
+        let next = changed(&vehicle, change);
+        let payload = next.payload();
+        let rebuilt = PaperForm::new(
+            next.mass_properties(),
+            payload.as_ref(),
+            *next.rotors(),
+            self.slips,
+            self.gravity,
+        );
+        let before = vehicle.mass_properties();
+        *self = rebuilt.for_vehicle(&next, options);
+        self.set_state(&mapped(&s, change, &before, &next.mass_properties()));
     }
     fn advance(&mut self, loads: &MotorLoads, h: f64) {
         let x = self.x;

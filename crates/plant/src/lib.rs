@@ -25,6 +25,29 @@ pub use kinematics::{EulerAngles, EulerRates, euler_rates_from_body_rates, rotat
 pub use loads::{MOTOR_COUNT, MotorLoads};
 pub use state::{Attitude, BodyState};
 
+/// A payload picked up or dropped in flight (at a tick boundary).
+///
+/// - **Release**: the payload leaves with the velocity it had; the
+///   vehicle's velocity field does not change, so the state of O is
+///   continuous and only the mass properties switch.
+/// - **Grasp**: a point mass at rest in {G} at the point `O + R p_OL_B`
+///   becomes rigidly attached (a perfectly inelastic impulsive attach):
+///   linear momentum and angular momentum about the point of {G} that
+///   coincides with O are conserved, so the state of O jumps
+///   (`quadcog_vehicle::mass::grasp_velocities`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PayloadChange {
+    /// A point mass attaches at `p_OL_B`.
+    Grasp {
+        /// Mass, kg.
+        mass: f64,
+        /// Where it attaches: from O, in {B}, m.
+        p_OL_B: nalgebra::Vector3<f64>,
+    },
+    /// The payload aboard leaves.
+    Release,
+}
+
 /// Standard gravity of `REFERENCE.md` section 1, m/s^2, acting along -z of {G}.
 pub const STANDARD_GRAVITY: f64 = 9.81;
 
@@ -45,4 +68,9 @@ pub trait Plant {
     fn state(&self) -> BodyState;
     /// Advances the model by `dt` seconds under `loads`, held constant.
     fn advance(&mut self, loads: &MotorLoads, dt: f64);
+    /// Picks up or drops the payload now ([`PayloadChange`]): the mass
+    /// properties switch and the state maps as the change's physics says.
+    /// The caller (the scenario's validated events) guarantees that a grasp
+    /// finds no payload aboard and a release finds one.
+    fn change_payload(&mut self, change: &PayloadChange);
 }

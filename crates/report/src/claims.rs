@@ -40,7 +40,8 @@ pub fn claims_document(study: &ClaimsStudy) -> String {
         w,
         "# The paper's claims, checked against the models\n\n\
          REFERENCE.md section 7 lists four claims of the paper. Every number below is computed by \
-         `quadcog claims` from runs of the shipped scenarios; regenerate this file with\n\n    {REGENERATE}\n\n\
+         `quadcog claims` from runs of the shipped scenarios whose payload stays aboard (the paper's \
+         claims are about a fixed payload); regenerate this file with\n\n    {REGENERATE}\n\n\
          and `tests/claims.rs` asserts each verdict from the same metrics (and that this file is \
          current), so a change that overturns one fails `cargo test`.\n\n\
          Runs: every model over the paper's {PAPER_WINDOW} s; the equation model and the compound \

@@ -85,6 +85,7 @@ pub fn write_figure_of(
                     band(1.0, "bound"),
                     band(-1.0, ""),
                 ],
+                events: Vec::new(),
             }
         })
         .collect();

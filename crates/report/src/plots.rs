@@ -42,6 +42,8 @@ pub struct Panel {
     pub y_label: String,
     /// The lines.
     pub lines: Vec<Line>,
+    /// Times of payload changes, s: drawn as grey dashed verticals.
+    pub events: Vec<f64>,
 }
 
 /// Colour of each model's line (by its name; anything else, such as a
@@ -99,6 +101,18 @@ where
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(|e| e.to_string())?;
+        let grey = RGBColor(120, 120, 120);
+        for (i, &t) in panel.events.iter().filter(|t| (t0..=t1).contains(*t)).enumerate() {
+            let vertical = [(t, y0 - pad), (t, y1 + pad)];
+            let series = chart
+                .draw_series(DashedLineSeries::new(vertical, 4, 4, ShapeStyle::from(&grey).stroke_width(1)))
+                .map_err(|e| e.to_string())?;
+            if i == 0 {
+                series
+                    .label("payload change")
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], grey.stroke_width(1)));
+            }
+        }
         for line in &panel.lines {
             let style = ShapeStyle::from(&line.color).stroke_width(2);
             let series = if line.dashed {

@@ -52,20 +52,31 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
     for e in &study.engines {
         files.push(write_trajectory(dir, &e.run)?);
     }
+    let events: Vec<f64> =
+        study.scenario.events().iter().map(|e| e.tick as f64 * study.scenario.ts()).collect();
     let angle_panels: Vec<Panel> =
         [(Channel::Phi, "roll phi"), (Channel::Theta, "pitch theta"), (Channel::Psi, "yaw psi")]
             .iter()
             .map(|&(c, title)| {
                 let mut lines = vec![reference_line(study, c)];
                 lines.extend(model_lines(study, c));
-                Panel { title: format!("{title}: {}", study.scenario.name()), y_label: "rad".into(), lines }
+                Panel {
+                    title: format!("{title}: {}", study.scenario.name()),
+                    y_label: "rad".into(),
+                    lines,
+                    events: events.clone(),
+                }
             })
             .collect();
     files.extend(write_figure(dir, "euler", &angle_panels)?);
     let mut lines = vec![reference_line(study, Channel::Z)];
     lines.extend(model_lines(study, Channel::Z));
-    let altitude =
-        [Panel { title: format!("altitude z: {}", study.scenario.name()), y_label: "m".into(), lines }];
+    let altitude = [Panel {
+        title: format!("altitude z: {}", study.scenario.name()),
+        y_label: "m".into(),
+        lines,
+        events: events.clone(),
+    }];
     files.extend(write_figure(dir, "altitude", &altitude)?);
     let diff_panels: Vec<Panel> =
         [Channel::Phi, Channel::Theta, Channel::Psi, Channel::Z, Channel::X, Channel::Y]
@@ -73,6 +84,7 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
             .map(|&c| Panel {
                 title: format!("{c} minus equations"),
                 y_label: c.unit().into(),
+                events: events.clone(),
                 lines: study
                     .engines
                     .iter()
@@ -150,6 +162,7 @@ fn write_verdict_figure(dir: &Path, study: &Study, v: &Verdict) -> Result<Vec<Pa
                 title: format!("{c}: extrapolated difference and its band (worst ratio {ratio:.3})"),
                 y_label: c.unit().into(),
                 lines,
+                events: study.scenario.events().iter().map(|e| e.tick as f64 * study.scenario.ts()).collect(),
             }
         })
         .collect();
