@@ -333,3 +333,21 @@ fn the_csv_is_exact_and_can_be_thinned() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `events` measures each payload change of a scenario, both controller
+/// settings, and writes the table and the figure; a scenario without
+/// events is a one-line error.
+#[test]
+fn events_measures_each_payload_change() {
+    let dir = temp_dir("events");
+    let o = quadcog(&["events", "grasp-climb-release", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = std::fs::read_to_string(dir.join("events-grasp-climb-release.md")).unwrap();
+    assert_eq!(table.lines().filter(|l| l.contains("| grasp |")).count(), 2, "{table}");
+    assert_eq!(table.lines().filter(|l| l.contains("| release |")).count(), 2, "{table}");
+    assert!(dir.join("events-grasp-climb-release.png").is_file());
+    let none = quadcog(&["events", "paper-payload-0.2kg", "--out", dir.to_str().unwrap()]);
+    assert_eq!(none.status.code(), Some(2));
+    assert!(stderr(&none).contains("no [[event]]"), "{}", stderr(&none));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

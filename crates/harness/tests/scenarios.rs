@@ -200,6 +200,13 @@ fn payload_events_are_validated() {
     assert_eq!((s.events()[0].tick, s.events()[1].tick), (1500, 9000));
     assert_eq!(s.payloads_aboard().len(), 1);
     assert!(s.payload().is_none(), "nothing aboard at the start");
+    // The controller is not told unless the scenario says so; told, it
+    // compensates the mass aboard after each event.
+    let nominal = s.vehicle().nominal_mass_properties().mass;
+    assert_eq!((s.controller_mass_after(0), s.controller_mass_after(1)), (nominal, nominal));
+    let told = s.with_nominal_mass(quadcog_harness::NominalMass::True).unwrap();
+    assert_eq!(told.controller_mass_after(0), nominal + 0.15);
+    assert_eq!(told.controller_mass_after(1), nominal);
 }
 
 #[test]
