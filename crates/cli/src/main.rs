@@ -272,11 +272,11 @@ fn run(scenario: &str, model: ModelKind, out: &Path, every: NonZeroU64) -> Resul
         let mut io_error = None;
         let ended =
             simulate_from_until(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |k, s, m, o| {
-                if k % every == 0 || k == ticks {
-                    if let Err(e) = rows.write(&Sample::new(k as f64 * ts, s, &m.euler, o.loads.thrust)) {
-                        io_error = Some(e);
-                        return ControlFlow::Break(());
-                    }
+                if (k % every == 0 || k == ticks)
+                    && let Err(e) = rows.write(&Sample::new(k as f64 * ts, s, &m.euler, o.loads.thrust))
+                {
+                    io_error = Some(e);
+                    return ControlFlow::Break(());
                 }
                 if k % 1000 == 0 {
                     pb.set_position(k);

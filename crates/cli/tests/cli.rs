@@ -260,7 +260,7 @@ fn a_slip_in_one_model_fails_the_verdict_and_a_bad_slip_is_a_one_line_error() {
 #[test]
 fn an_interrupted_run_leaves_no_partial_file() {
     let dir = temp_dir("sigint");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_quadcog"))
+    let child = Command::new(env!("CARGO_BIN_EXE_quadcog"))
         .args(["run", "paper-payload-0.2kg", "--model", "welded", "--out", dir.to_str().unwrap()])
         .stderr(std::process::Stdio::piped())
         .stdout(std::process::Stdio::null())

@@ -106,6 +106,36 @@ pub fn satisfies_triangle_inequality(principal: &[f64; 3]) -> bool {
     (0..3).all(|i| principal[i] <= principal[(i + 1) % 3] + principal[(i + 2) % 3] + slack)
 }
 
+/// The velocities of O just after a point mass at rest in {G} attaches
+/// rigidly (a perfectly inelastic impulsive grasp): linear momentum and
+/// angular momentum about the point of {G} that coincides with O are
+/// conserved. With the spatial mass matrix about O,
+/// `M = [[m E, -m S(r_C)], [m S(r_C), I_O]]` (`S(a) b = a x b`), the
+/// momentum of the vehicle moving with `(v_O, w)` is `M (v_O, w)` (`m v_C`
+/// and `I_O w + m r_C x v_O`); the payload at rest adds none. So
+/// `M_after (v_O', w') = M_before (v_O, w)`. Everything in {B}; the
+/// attitude and the position of O do not jump.
+pub fn grasp_velocities(
+    before: &MassProperties,
+    after: &MassProperties,
+    v_GO_B: &Vector3<f64>,
+    w_GB_B: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let momentum = |m: &MassProperties, v: &Vector3<f64>, w: &Vector3<f64>| {
+        (m.mass * (v + w.cross(&m.p_OC_B)), m.I_O_B * w + m.mass * m.p_OC_B.cross(v))
+    };
+    let (P, H) = momentum(before, v_GO_B, w_GB_B);
+    let S = after.p_OC_B.cross_matrix() * after.mass;
+    let mut M = nalgebra::Matrix6::zeros();
+    M.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * after.mass));
+    M.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-S));
+    M.fixed_view_mut::<3, 3>(3, 0).copy_from(&S);
+    M.fixed_view_mut::<3, 3>(3, 3).copy_from(&after.I_O_B);
+    let rhs = nalgebra::Vector6::new(P.x, P.y, P.z, H.x, H.y, H.z);
+    let nu = M.cholesky().expect("a vehicle's spatial mass matrix is positive definite").solve(&rhs);
+    (Vector3::new(nu[0], nu[1], nu[2]), Vector3::new(nu[3], nu[4], nu[5]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -151,34 +181,4 @@ mod tests {
         assert!(satisfies_triangle_inequality(&[0.0, 0.0, 0.0]));
         assert!(!satisfies_triangle_inequality(&[0.00248, 0.00248, 0.01157]));
     }
-}
-
-/// The velocities of O just after a point mass at rest in {G} attaches
-/// rigidly (a perfectly inelastic impulsive grasp): linear momentum and
-/// angular momentum about the point of {G} that coincides with O are
-/// conserved. With the spatial mass matrix about O,
-/// `M = [[m E, -m S(r_C)], [m S(r_C), I_O]]` (`S(a) b = a x b`), the
-/// momentum of the vehicle moving with `(v_O, w)` is `M (v_O, w)` (`m v_C`
-/// and `I_O w + m r_C x v_O`); the payload at rest adds none. So
-/// `M_after (v_O', w') = M_before (v_O, w)`. Everything in {B}; the
-/// attitude and the position of O do not jump.
-pub fn grasp_velocities(
-    before: &MassProperties,
-    after: &MassProperties,
-    v_GO_B: &Vector3<f64>,
-    w_GB_B: &Vector3<f64>,
-) -> (Vector3<f64>, Vector3<f64>) {
-    let momentum = |m: &MassProperties, v: &Vector3<f64>, w: &Vector3<f64>| {
-        (m.mass * (v + w.cross(&m.p_OC_B)), m.I_O_B * w + m.mass * m.p_OC_B.cross(v))
-    };
-    let (P, H) = momentum(before, v_GO_B, w_GB_B);
-    let S = after.p_OC_B.cross_matrix() * after.mass;
-    let mut M = nalgebra::Matrix6::zeros();
-    M.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * after.mass));
-    M.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-S));
-    M.fixed_view_mut::<3, 3>(3, 0).copy_from(&S);
-    M.fixed_view_mut::<3, 3>(3, 3).copy_from(&after.I_O_B);
-    let rhs = nalgebra::Vector6::new(P.x, P.y, P.z, H.x, H.y, H.z);
-    let nu = M.cholesky().expect("a vehicle's spatial mass matrix is positive definite").solve(&rhs);
-    (Vector3::new(nu[0], nu[1], nu[2]), Vector3::new(nu[3], nu[4], nu[5]))
 }
