@@ -346,6 +346,15 @@ fn events_measures_each_payload_change() {
     assert_eq!(table.lines().filter(|l| l.contains("| grasp |")).count(), 2, "{table}");
     assert_eq!(table.lines().filter(|l| l.contains("| release |")).count(), 2, "{table}");
     assert!(dir.join("events-grasp-climb-release.png").is_file());
+    // The comparison's report says what changes and when.
+    let compared = dir.join("compare");
+    let o = quadcog(&["compare", "grasp-climb-release", "--quick", "--out", compared.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report = std::fs::read_to_string(compared.join("report.md")).unwrap();
+    assert!(
+        report.contains("grasp of 0.15 kg at (0.02, -0.01, -0.12) m at t = 1.500 s, release at t = 9.000 s"),
+        "{report}"
+    );
     let none = quadcog(&["events", "paper-payload-0.2kg", "--out", dir.to_str().unwrap()]);
     assert_eq!(none.status.code(), Some(2));
     assert!(stderr(&none).contains("no [[event]]"), "{}", stderr(&none));

@@ -235,6 +235,7 @@ pub fn markdown(study: &Study) -> String {
         }
         None => "none".into(),
     };
+    let payload = if sc.events().is_empty() { payload } else { format!("{payload} at the start") };
     let mp = sc.vehicle().mass_properties();
     let _ = writeln!(
         s,
@@ -250,6 +251,31 @@ pub fn markdown(study: &Study) -> String {
         sc.ts(),
         sc.ticks()
     );
+    if !sc.events().is_empty() {
+        let events: Vec<String> = sc
+            .events()
+            .iter()
+            .map(|e| {
+                let t = e.tick as f64 * sc.ts();
+                match e.change {
+                    quadcog_plant::PayloadChange::Grasp { mass, p_OL_B: l } => {
+                        format!("grasp of {mass} kg at ({}, {}, {}) m at t = {t:.3} s", l.x, l.y, l.z)
+                    }
+                    quadcog_plant::PayloadChange::Release => format!("release at t = {t:.3} s"),
+                }
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "Payload changes in flight (grey dashed lines in the figures; docs/dynamic-cog.md): {}; the \
+             controller compensates the {} mass.\n",
+            events.join(", "),
+            match sc.nominal_mass() {
+                quadcog_harness::NominalMass::True => "aboard",
+                _ => "payload-free (it is not told)",
+            }
+        );
+    }
     if !sc.slips().is_empty() {
         let slips: Vec<String> = sc.slips().iter().map(|x| format!("`{x}`")).collect();
         let _ = writeln!(
