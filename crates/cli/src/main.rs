@@ -361,7 +361,12 @@ fn power(scenario: &str, out: &Path, only: Option<&str>) -> Result<()> {
     let scenario = load(scenario)?;
     let probes: Vec<_> =
         standard_probes(&scenario).into_iter().filter(|p| only.is_none_or(|o| p.path.contains(o))).collect();
-    anyhow::ensure!(!probes.is_empty(), "--only {only:?} selects no probe");
+    anyhow::ensure!(
+        !probes.is_empty(),
+        "--only {}: selects none of the probes of {} (a payload probe needs a payload aboard at the start)",
+        only.unwrap_or_default(),
+        scenario.name()
+    );
     let multi = progress();
     let pb = bar(&multi, probes.len() as u64, "probes");
     let rows = measure(&scenario, &probes, &|done, _| pb.set_position(done as u64));
