@@ -111,6 +111,7 @@ fn linearisation_detects_an_unstable_loop() {
     // turn the divergence into a limit cycle of motors chattering between
     // their limits (measured: 19,938 of 20,000 ticks at a limit, 0.15 rad
     // of tilt) where the nominal gains spend almost none there.
+    eprintln!("kd = {SAMPLING_UNSTABLE_KD} at 1 ms: {cell:?}");
     assert_eq!(cell.class, Class::Saturating, "{cell:?}");
     assert!(cell.saturated_ticks > unstable.ticks() * 9 / 10, "{cell:?}");
     // Sampled ten times faster, the same gains are stable.

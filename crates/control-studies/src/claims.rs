@@ -465,8 +465,6 @@ pub struct ScenarioClaims {
     /// compensating the true mass ([`NominalMass::True`]): claim 4's
     /// counterfactual.
     pub known_mass: ClaimMetrics,
-    /// Its proportional-only offsets (no altitude offset).
-    pub known_mass_proportional_only: ProportionalOnly,
 }
 
 impl ScenarioClaims {
@@ -552,25 +550,29 @@ impl ClaimsStudy {
             .iter()
             .zip(runs.chunks(JOBS.len()))
             .map(|(base, runs)| {
+                // Each window's first run is the equation model's: the
+                // reference of the engines after it.
                 let models = |range: std::ops::Range<usize>| -> Vec<ModelClaims> {
                     let (reference_scenario, reference) = &runs[range.start];
+                    let reference_metrics = ClaimMetrics::of(reference, reference_scenario);
                     runs[range]
                         .iter()
                         .map(|(scenario, run)| {
                             let model: ModelKind =
                                 run.model.parse().expect("a trajectory is named after its model");
+                            if model == ModelKind::Equations {
+                                let metrics = reference_metrics.clone();
+                                return ModelClaims { model, metrics, differences: None, agreement: Ok(()) };
+                            }
                             let metrics = ClaimMetrics::of(run, scenario);
-                            let (differences, agreement) = if model == ModelKind::Equations {
-                                (None, Ok(()))
-                            } else {
-                                let d = ChannelDifferences::between(run, reference, reference_scenario);
-                                let reference_metrics = ClaimMetrics::of(reference, reference_scenario);
-                                (Some(d), reference_metrics.agrees_with(&metrics, &d, METRIC_ROUNDING))
-                            };
-                            ModelClaims { model, metrics, differences, agreement }
+                            let d = ChannelDifferences::between(run, reference, reference_scenario);
+                            let agreement = reference_metrics.agrees_with(&metrics, &d, METRIC_ROUNDING);
+                            ModelClaims { model, metrics, differences: Some(d), agreement }
                         })
                         .collect()
                 };
+                // JOBS: the paper window's three models, the long window's
+                // two, then the known-mass run.
                 let (known_scenario, known_run) = &runs[5];
                 ScenarioClaims {
                     name: base.name().to_owned(),
@@ -579,7 +581,6 @@ impl ClaimsStudy {
                     paper: models(0..3),
                     long: models(3..5),
                     known_mass: ClaimMetrics::of(known_run, known_scenario),
-                    known_mass_proportional_only: ProportionalOnly::of(known_scenario),
                 }
             })
             .collect();

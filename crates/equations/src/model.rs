@@ -8,8 +8,8 @@ use nalgebra::{
 };
 use quadcog_input::{FieldError, Fields};
 use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, PayloadChange, Plant, STANDARD_GRAVITY};
-use quadcog_vehicle::mass::grasp_velocities;
-use quadcog_vehicle::{Actuator, MassProperties, Payload, Rotor, Vehicle};
+use quadcog_vehicle::mass::state_after;
+use quadcog_vehicle::{Actuator, MassProperties, Rotor, Vehicle};
 
 use crate::rigid::{RigidState, RigidStateDot};
 
@@ -462,17 +462,10 @@ impl Plant for EquationModel {
             .as_deref()
             .expect("a model built from bare mass properties has no parts to change (mutants wrap it)");
         let s = self.state();
-        let (next, v_GO_B, w_GB_B) = match *change {
-            PayloadChange::Grasp { mass, p_OL_B } => {
-                let payload = Payload::new(mass, p_OL_B).expect("a scenario's events are validated");
-                let next = vehicle.with_payload(&payload);
-                let (v, w) = grasp_velocities(&self.mass, &next.mass_properties(), &s.v_GO_B, &s.w_GB_B);
-                (next, v, w)
-            }
-            PayloadChange::Release => (vehicle.without_payload(), s.v_GO_B, s.w_GB_B),
-        };
+        let next = vehicle.after(change);
+        let state = state_after(change, &self.mass, &next.mass_properties(), &s);
         *self = Self::new(&next, self.options);
-        self.set_state(&BodyState { v_GO_B, w_GB_B, ..s });
+        self.set_state(&state);
     }
 }
 

@@ -778,8 +778,8 @@ impl ParsedScenario {
                 )
             })?;
             let a = vehicle.actuator();
-            let lift =
-                4.0 * (a.a * a.v_max + a.b) / STANDARD_GRAVITY - vehicle.nominal_mass_properties().mass;
+            let lift = quadcog_vehicle::ROTOR_COUNT as f64 * (a.a * a.v_max + a.b) / STANDARD_GRAVITY
+                - vehicle.nominal_mass_properties().mass;
             self.acknowledged.check(&f, "payload.mass", p.mass() <= lift, || {
                 format!(
                     "{} kg is more than the rotors can lift with the vehicle ({lift:.3} kg at full voltage)",

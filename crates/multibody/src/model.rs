@@ -7,8 +7,8 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use quadcog_input::{FieldError, Fields};
 use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, PayloadChange, Plant, STANDARD_GRAVITY};
 use quadcog_vehicle::mass::MassAccumulator;
-use quadcog_vehicle::mass::grasp_velocities;
-use quadcog_vehicle::{MassProperties, Part, PartRole, Payload, Vehicle};
+use quadcog_vehicle::mass::state_after;
+use quadcog_vehicle::{MassProperties, Part, PartRole, Vehicle};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::{mat_to_na, rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
@@ -617,18 +617,9 @@ impl Plant for MultibodyModel {
     /// the state of O as [`PayloadChange`] says.
     fn change_payload(&mut self, change: &PayloadChange) {
         let s = self.state();
-        let before = self.vehicle.mass_properties();
-        let next = match *change {
-            PayloadChange::Grasp { mass, p_OL_B } => self
-                .vehicle
-                .with_payload(&Payload::new(mass, p_OL_B).expect("a scenario's events are validated")),
-            PayloadChange::Release => self.vehicle.without_payload(),
-        };
+        let next = self.vehicle.after(change);
         let after = next.mass_properties();
-        let (v_GO_B, w_GB_B) = match change {
-            PayloadChange::Grasp { .. } => grasp_velocities(&before, &after, &s.v_GO_B, &s.w_GB_B),
-            PayloadChange::Release => (s.v_GO_B, s.w_GB_B),
-        };
+        let state = state_after(change, &self.vehicle.mass_properties(), &after, &s);
         match &mut self.bodies {
             Bodies::Compound { body, payload } => {
                 let body = *body;
@@ -647,12 +638,12 @@ impl Plant for MultibodyModel {
                 self.p_OC_B = after.p_OC_B;
                 self.vehicle = next;
                 if self.options.uses(Workaround::VelocitiesAtChange) {
-                    self.set_state(&BodyState { v_GO_B, w_GB_B, ..s });
+                    self.set_state(&state);
                 }
             }
             Bodies::Welded { .. } => {
                 *self = MultibodyModel::new(&next, self.options);
-                self.set_state(&BodyState { v_GO_B, w_GB_B, ..s });
+                self.set_state(&state);
             }
         }
     }

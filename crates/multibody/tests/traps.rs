@@ -269,7 +269,8 @@ fn trap_no_contacts_between_overlapping_parts() {
         let mut mb = multibody_without(assembly, Some(&payload), off);
         let mut eq = equations(Some(&payload));
         let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 500);
-        short_run(rad, m)
+        let touching = mb.world().narrow_phase.contact_pairs().filter(|p| p.has_any_active_contact()).count();
+        short_run(rad, m).map_err(|e| format!("{e} ({touching} contact pairs touching)"))
     });
 }
 

@@ -20,7 +20,7 @@ use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_plant::{
     BodyState, EulerAngles, MOTOR_COUNT, MotorLoads, PayloadChange, Plant, rotation_from_euler,
 };
-use quadcog_vehicle::mass::{grasp_velocities, point_inertia};
+use quadcog_vehicle::mass::{point_inertia, state_after};
 use quadcog_vehicle::{MassProperties, Payload, Rotor, Vehicle};
 
 use quadcog_harness::compare::{COMPOUND_TOLERANCE, Summary};
@@ -163,33 +163,6 @@ impl Mutant {
     }
 }
 
-/// `vehicle` after `change`.
-fn changed(vehicle: &Vehicle, change: &PayloadChange) -> Vehicle {
-    match *change {
-        PayloadChange::Grasp { mass, p_OL_B } => {
-            vehicle.with_payload(&Payload::new(mass, p_OL_B).expect("a scenario's events are validated"))
-        }
-        PayloadChange::Release => vehicle.without_payload(),
-    }
-}
-
-/// The state of O after `change`, for a model whose mass properties go from
-/// `before` to `after`.
-fn mapped(
-    s: &BodyState,
-    change: &PayloadChange,
-    before: &MassProperties,
-    after: &MassProperties,
-) -> BodyState {
-    match change {
-        PayloadChange::Grasp { .. } => {
-            let (v_GO_B, w_GB_B) = grasp_velocities(before, after, &s.v_GO_B, &s.w_GB_B);
-            BodyState { v_GO_B, w_GB_B, ..*s }
-        }
-        PayloadChange::Release => *s,
-    }
-}
-
 /// A mutated equation model under the mutant's name, rebuilt with the same
 /// mutation at a payload change.
 struct Named {
@@ -213,23 +186,20 @@ impl Plant for Named {
         self.mutant.name()
     }
     fn change_payload(&mut self, change: &PayloadChange) {
-        let s = self.state();
-        match (self.mutant, change) {
-            // Wrong on purpose: the payload leaves, the model keeps its
-            // mass properties.
-            (Mutant::ReleaseKeepsMassProperties, PayloadChange::Release) => {}
-            // Wrong on purpose: the payload attaches, O keeps its velocities.
-            (Mutant::GraspMomentumIgnored, PayloadChange::Grasp { .. }) => {
-                *self = Named::new(self.mutant, &changed(&self.vehicle, change), self.options);
-                self.set_state(&s);
-            }
-            _ => {
-                let before = *self.model.mass_properties();
-                *self = Named::new(self.mutant, &changed(&self.vehicle, change), self.options);
-                let after = *self.model.mass_properties();
-                self.set_state(&mapped(&s, change, &before, &after));
-            }
+        // Wrong on purpose: the payload leaves, the model keeps its mass
+        // properties.
+        if self.mutant == Mutant::ReleaseKeepsMassProperties && *change == PayloadChange::Release {
+            return;
         }
+        let s = self.state();
+        let before = *self.model.mass_properties();
+        *self = Named::new(self.mutant, &self.vehicle.after(change), self.options);
+        let state = match self.mutant {
+            // Wrong on purpose: the payload attaches, O keeps its velocities.
+            Mutant::GraspMomentumIgnored => s,
+            _ => state_after(change, &before, self.model.mass_properties(), &s),
+        };
+        self.set_state(&state);
     }
     fn set_state(&mut self, state: &BodyState) {
         self.model.set_state(state)
@@ -450,7 +420,7 @@ impl Plant for PaperForm {
             .clone()
             .expect("a paper-form model built without its vehicle has no payload to change");
         let s = self.state();
-        let next = changed(&vehicle, change);
+        let next = vehicle.after(change);
         let payload = next.payload();
         let rebuilt = PaperForm::new(
             next.mass_properties(),
@@ -461,7 +431,7 @@ impl Plant for PaperForm {
         );
         let before = vehicle.mass_properties();
         *self = rebuilt.for_vehicle(&next, options);
-        self.set_state(&mapped(&s, change, &before, &next.mass_properties()));
+        self.set_state(&state_after(change, &before, &next.mass_properties(), &s));
     }
     fn advance(&mut self, loads: &MotorLoads, h: f64) {
         let x = self.x;

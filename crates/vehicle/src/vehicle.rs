@@ -303,6 +303,18 @@ impl Vehicle {
         Self { parts, ..self.clone() }
     }
 
+    /// The vehicle after `change`: the grasped payload aboard, or none
+    /// after a release. A grasp's mass and position come from a scenario's
+    /// validated events.
+    pub fn after(&self, change: &quadcog_plant::PayloadChange) -> Self {
+        match *change {
+            quadcog_plant::PayloadChange::Grasp { mass, p_OL_B } => {
+                self.with_payload(&Payload::new(mass, p_OL_B).expect("a scenario's events are validated"))
+            }
+            quadcog_plant::PayloadChange::Release => self.without_payload(),
+        }
+    }
+
     /// The description the vehicle was validated from (its payload, a part
     /// added afterwards, is not in it).
     pub fn spec(&self) -> &VehicleSpec {
