@@ -11,7 +11,8 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use quadcog_controller::Segment;
-use quadcog_harness::{ModelKind, NominalMass, RunError, Sample, Scenario, Trajectory};
+use quadcog_harness::compare::channel_diffs;
+use quadcog_harness::{Channel, ModelKind, NominalMass, RunError, Sample, Scenario, Trajectory};
 use quadcog_plant::wrap_angle;
 use rayon::prelude::*;
 
@@ -116,6 +117,15 @@ impl Axis {
             Axis::Roll => "roll",
             Axis::Pitch => "pitch",
             Axis::Yaw => "yaw",
+        }
+    }
+
+    /// The trajectory channel of the axis's angle.
+    fn channel(self) -> Channel {
+        match self {
+            Axis::Roll => Channel::Phi,
+            Axis::Pitch => Channel::Theta,
+            Axis::Yaw => Channel::Psi,
         }
     }
 
@@ -355,18 +365,17 @@ pub struct ChannelDifferences {
 }
 
 impl ChannelDifferences {
-    /// Between `a` and `b`, runs of `scenario`.
+    /// Between `a` and `b`, runs of `scenario` (the one per-channel
+    /// difference, [`channel_diffs`]).
     pub fn between(a: &Trajectory, b: &Trajectory, scenario: &Scenario) -> Self {
-        let mut d =
-            Self { z: 0.0, xy: 0.0, angle: [0.0; 3], step_height: AltitudeStep::new(scenario).height };
-        for (x, y) in a.samples.iter().zip(&b.samples) {
-            d.z = d.z.max((x.z - y.z).abs());
-            d.xy = d.xy.max((x.x - y.x).abs().max((x.y - y.y).abs()));
-            for (i, axis) in Axis::ALL.iter().enumerate() {
-                d.angle[i] = d.angle[i].max(wrap_angle(axis.angle(x) - axis.angle(y)).abs());
-            }
+        let diffs = channel_diffs(b, a);
+        let max = |c: Channel| diffs.iter().find(|d| d.channel == c).map_or(0.0, |d| d.max);
+        Self {
+            z: max(Channel::Z),
+            xy: max(Channel::X).max(max(Channel::Y)),
+            angle: Axis::ALL.map(|axis| max(axis.channel())),
+            step_height: AltitudeStep::new(scenario).height,
         }
-        d
     }
 
     /// Largest attitude difference, rad.

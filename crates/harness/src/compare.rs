@@ -1,12 +1,12 @@
 //! Channel-wise comparison of trajectories, the cross-check tolerances, and
 //! the convergence study of an engine model against the equation model.
 
-use quadcog_plant::wrap_angle;
 use std::num::NonZeroU32;
 
 use quadcog_multibody::Assembly;
 
-use crate::trajectory::{Channel, Sample, Trajectory};
+pub use crate::convergence::{LADDER, ORDER_BAND, observed_order, richardson};
+use crate::trajectory::{Channel, Trajectory};
 
 /// Largest and RMS difference of one channel.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,11 +21,6 @@ pub struct ChannelDiff {
     pub t_at_max: f64,
 }
 
-fn difference(channel: Channel, a: &Sample, b: &Sample) -> f64 {
-    let d = a.get(channel) - b.get(channel);
-    if channel == Channel::Psi { wrap_angle(d) } else { d }
-}
-
 /// Per-channel differences `other - reference`. Both must have the same
 /// sample times.
 pub fn channel_diffs(reference: &Trajectory, other: &Trajectory) -> Vec<ChannelDiff> {
@@ -35,7 +30,7 @@ pub fn channel_diffs(reference: &Trajectory, other: &Trajectory) -> Vec<ChannelD
         .map(|&channel| {
             let (mut max, mut sum2, mut t_at_max) = (0.0f64, 0.0f64, 0.0);
             for (a, b) in reference.samples.iter().zip(&other.samples) {
-                let d = difference(channel, b, a).abs();
+                let d = channel.difference(b, a).abs();
                 sum2 += d * d;
                 if d > max {
                     max = d;
@@ -127,18 +122,15 @@ impl Tolerance {
     }
 }
 
-/// Acceptable observed order of convergence: semi-implicit Euler with
-/// forces frozen over a step is first order.
-pub const ORDER_RANGE: std::ops::RangeInclusive<f64> = 0.8..=1.2;
 /// The Richardson-extrapolated trajectory `2 x(dt/2) - x(dt)` must agree with
 /// the equation model at least this many times better than `x(dt/2)`: it
 /// cancels the first-order error, and what is left is second order (a real
 /// model mismatch would instead leave a floor that no refinement removes).
 pub const RICHARDSON_GAIN: f64 = 10.0;
 
-/// The engine step refinements of a convergence study.
-pub const REFINEMENTS: [NonZeroU32; 3] =
-    [NonZeroU32::MIN, NonZeroU32::new(2).unwrap(), NonZeroU32::new(4).unwrap()];
+/// The engine step refinements of the convergence table: the first three
+/// of the one ladder.
+pub const REFINEMENTS: [NonZeroU32; 3] = [LADDER[0], LADDER[1], LADDER[2]];
 
 /// An engine model against the equation model at dt, dt/2 and dt/4.
 #[derive(Debug, Clone, PartialEq)]
@@ -153,35 +145,6 @@ pub struct Convergence {
     pub summaries: [Summary; 3],
     /// Difference of `2 x(dt/2) - x(dt)` from the equation model.
     pub richardson: Summary,
-}
-
-/// `2 x(dt/2) - x(dt)`, channel by channel.
-pub fn richardson(coarse: &Trajectory, fine: &Trajectory) -> Trajectory {
-    let samples = coarse
-        .samples
-        .iter()
-        .zip(&fine.samples)
-        .map(|(c, f)| {
-            let x = |a: f64, b: f64| 2.0 * b - a;
-            Sample {
-                t: f.t,
-                x: x(c.x, f.x),
-                y: x(c.y, f.y),
-                z: x(c.z, f.z),
-                phi: x(c.phi, f.phi),
-                theta: x(c.theta, f.theta),
-                psi: x(c.psi, f.psi),
-                u: x(c.u, f.u),
-                v: x(c.v, f.v),
-                w: x(c.w, f.w),
-                p: x(c.p, f.p),
-                q: x(c.q, f.q),
-                r: x(c.r, f.r),
-                thrust: std::array::from_fn(|i| x(c.thrust[i], f.thrust[i])),
-            }
-        })
-        .collect();
-    Trajectory { model: format!("{}-richardson", fine.model), samples, ..fine.clone() }
 }
 
 impl Convergence {
@@ -203,7 +166,11 @@ impl Convergence {
     /// for angles, z and x/y.
     pub fn orders(&self) -> [[f64; 3]; 2] {
         let order = |a: &Summary, b: &Summary| {
-            [(a.angles / b.angles).log2(), (a.z / b.z).log2(), (a.xy_relative / b.xy_relative).log2()]
+            [
+                observed_order(a.angles, b.angles),
+                observed_order(a.z, b.z),
+                observed_order(a.xy_relative, b.xy_relative),
+            ]
         };
         [order(&self.summaries[0], &self.summaries[1]), order(&self.summaries[1], &self.summaries[2])]
     }
@@ -221,14 +188,14 @@ impl Convergence {
         let mut out = Vec::new();
         for (pair, orders) in self.orders().iter().enumerate() {
             for (g, o) in groups.iter().zip(orders) {
-                if !ORDER_RANGE.contains(o) {
+                if !ORDER_BAND.contains(o) {
                     out.push(format!(
                         "{}: observed order {o:.3} of {g} between dt/{} and dt/{} is outside [{}, {}]",
                         self.model.name(),
                         REFINEMENTS[pair],
                         REFINEMENTS[pair + 1],
-                        ORDER_RANGE.start(),
-                        ORDER_RANGE.end()
+                        ORDER_BAND.start(),
+                        ORDER_BAND.end()
                     ));
                 }
             }

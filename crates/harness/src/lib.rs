@@ -19,6 +19,7 @@
 #![allow(non_snake_case)]
 
 pub mod compare;
+pub mod convergence;
 pub mod golden;
 mod models;
 pub mod output;

@@ -12,7 +12,8 @@ use quadcog_equations::EquationModel;
 use quadcog_multibody::Assembly;
 use quadcog_plant::{BodyState, Plant};
 
-use crate::compare::{Convergence, REFINEMENTS, Summary, Tolerance, richardson};
+use crate::compare::{Convergence, REFINEMENTS, Summary, Tolerance};
+use crate::convergence::richardson;
 use crate::models::ModelKind;
 use crate::run::{RunError, simulate_from};
 use crate::scenario::Scenario;

@@ -91,6 +91,15 @@ impl Channel {
             Channel::Thrust(_) => "N",
         }
     }
+
+    /// The channel's difference `a - b`, yaw wrapped to (-pi, pi]: the one
+    /// difference every comparison, the verdict, the claims and the figures
+    /// use (a yaw difference across +-pi is small, not 2 pi).
+    #[inline]
+    pub fn difference(self, a: &Sample, b: &Sample) -> f64 {
+        let d = a.get(self) - b.get(self);
+        if self == Channel::Psi { quadcog_plant::wrap_angle(d) } else { d }
+    }
 }
 
 impl std::fmt::Display for Channel {
@@ -175,7 +184,7 @@ impl Sample {
     }
 
     /// The row at time `t` with the channels' values in [`Channel::ALL`] order.
-    pub(crate) fn from_values(t: f64, v: &[f64; 16]) -> Self {
+    pub fn from_values(t: f64, v: &[f64; 16]) -> Self {
         Self {
             t,
             x: v[0],

@@ -60,14 +60,9 @@ use std::num::NonZeroU32;
 use quadcog_multibody::Assembly;
 use serde::Serialize;
 
+pub use crate::convergence::{LADDER, ORDER_BAND};
+use crate::convergence::{observed_order, richardson_minus};
 use crate::trajectory::{Channel, Sample, Trajectory};
-
-/// Accepted observed orders. The engine is first order; a second-order
-/// remainder `D h^2` moves the observed order by about `D h / (2 C)`, so an
-/// order within 0.2 of 1 means the remainder is under ~40 % of the
-/// first-order term at the coarsest step, where the extrapolation's error
-/// estimate still holds. Outside it the sequence is not yet asymptotic.
-pub const ORDER_BAND: std::ops::RangeInclusive<f64> = 0.8..=1.2;
 
 /// Safety factor on the extrapolation's error estimate `|R - R'|`, which
 /// already estimates three times the remaining second-order error when the
@@ -109,16 +104,8 @@ pub const MAX_AMPLIFICATION: f64 = 1e4;
 /// other does not: their dynamics differ, whatever the window shows.
 pub const AMPLIFICATION_AGREEMENT: f64 = 10.0;
 
-/// The refinements of a verdict: `h`, `h/2`, `h/4` always, then `h/8` and
-/// `h/16` when the sequence is not yet asymptotic (each doubles the cost of
-/// the finest run).
-pub const VERDICT_REFINEMENTS: [NonZeroU32; 5] = [
-    NonZeroU32::MIN,
-    NonZeroU32::new(2).unwrap(),
-    NonZeroU32::new(4).unwrap(),
-    NonZeroU32::new(8).unwrap(),
-    NonZeroU32::new(16).unwrap(),
-];
+/// The refinements of a verdict: the one ladder ([`LADDER`]).
+pub const VERDICT_REFINEMENTS: [NonZeroU32; 5] = LADDER;
 
 /// How many refinements the verdict may use per engine model: `h` to
 /// `h/8`. The default budget keeps a 20 s `compare` near 20-30 s on two
@@ -273,12 +260,6 @@ pub struct Sequence<'a> {
     pub twin: Option<&'a Trajectory>,
 }
 
-/// Per-channel difference `a - b` (yaw wrapped).
-fn diff(channel: Channel, a: &Sample, b: &Sample) -> f64 {
-    let d = a.get(channel) - b.get(channel);
-    if channel == Channel::Psi { quadcog_plant::wrap_angle(d) } else { d }
-}
-
 /// The flow's amplification of perturbations at each tick: the largest
 /// twin difference over the channels, each relative to its scale and to the
 /// perturbation, running maximum.
@@ -289,7 +270,7 @@ fn amplification(reference: &Trajectory, twin: &Trajectory, scales: &[f64; 16], 
         .zip(&twin.samples)
         .map(|(a, b)| {
             let worst =
-                Channel::ALL.iter().zip(scales).map(|(&c, s)| diff(c, b, a).abs() / s).fold(0.0, f64::max);
+                Channel::ALL.iter().zip(scales).map(|(&c, s)| c.difference(b, a).abs() / s).fold(0.0, f64::max);
             running = running.max(worst / TWIN_PERTURBATION);
             running
         })
@@ -400,25 +381,25 @@ fn judge_model(
             let (mut raw, mut discretisation, mut eq_error) = (0.0f64, 0.0f64, 0.0f64);
             for k in 0..n {
                 let (sa, sb, sc, sy) = (&a.samples[k], &b.samples[k], &c.samples[k], &y.samples[k]);
-                let ab = diff(ch, sa, sb);
-                let bc = diff(ch, sb, sc);
+                let ab = ch.difference(sa, sb);
+                let bc = ch.difference(sb, sc);
                 d1 = d1.max(ab.abs());
                 d2 = d2.max(bc.abs());
                 // R = 2c - b = c - (b - c); R' = 2b - a = b - (a - b).
-                let r_minus_y = diff(ch, sc, sy) - bc;
+                let r_minus_y = richardson_minus(ch.difference(sc, sy), bc);
                 let r_prime_minus_r = (ab - bc) - bc;
                 estimate = estimate.max(r_prime_minus_r.abs());
                 if r_minus_y.abs() > extrapolated {
                     extrapolated = r_minus_y.abs();
                     t_at_max = sy.t;
                 }
-                let coarse_minus_y = diff(ch, &coarse.samples[k], sy);
+                let coarse_minus_y = ch.difference(&coarse.samples[k], sy);
                 raw = raw.max(coarse_minus_y.abs());
                 discretisation = discretisation.max((coarse_minus_y - r_minus_y).abs());
                 // RK4 is fourth order: y - exact ~ (y - y_fine) 16/15.
-                eq_error = eq_error.max(diff(ch, sy, &y_fine.samples[k]).abs() * 16.0 / 15.0);
+                eq_error = eq_error.max(ch.difference(sy, &y_fine.samples[k]).abs() * 16.0 / 15.0);
             }
-            let order = (d1 > floor && d2 > floor).then(|| (d1 / d2).log2());
+            let order = (d1 > floor && d2 > floor).then(|| observed_order(d1, d2));
             let band = SAFETY_FACTOR * estimate + eq_error + floor;
             let outcome = match order {
                 Some(p) if !ORDER_BAND.contains(&p) => Outcome::Inconclusive,

@@ -197,14 +197,15 @@ pub fn channel_points(run: &Trajectory, channel: Channel) -> Vec<(f64, f64)> {
     run.samples.iter().step_by(PLOT_DECIMATION).map(|s| (s.t, s.get(channel))).collect()
 }
 
-/// Points of `run - reference` in `channel`.
+/// Points of `run - reference` in `channel` (the one wrapped difference:
+/// a yaw difference across +-pi is small).
 pub fn difference_points(reference: &Trajectory, run: &Trajectory, channel: Channel) -> Vec<(f64, f64)> {
     reference
         .samples
         .iter()
         .zip(&run.samples)
         .step_by(PLOT_DECIMATION)
-        .map(|(a, b)| (a.t, b.get(channel) - a.get(channel)))
+        .map(|(a, b)| (a.t, channel.difference(b, a)))
         .collect()
 }
 
@@ -298,4 +299,35 @@ where
         .draw()
         .map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quadcog_harness::Sample;
+
+    /// A yaw difference is at most a few ulps of pi off the true one.
+    const YAW_ROUNDING: f64 = 8.0 * f64::EPSILON * std::f64::consts::PI;
+
+    /// Regression: the differences figure subtracted yaw unwrapped, so two
+    /// runs 2e-3 rad apart across the +-pi cut plotted as 2 pi apart.
+    #[test]
+    fn a_yaw_difference_across_the_cut_plots_as_a_small_number() {
+        let run = |psi: f64| {
+            let samples = (0..=20)
+                .map(|k| {
+                    let mut s = Sample::from_values(k as f64 * 1e-3, &[0.0; 16]);
+                    s.psi = psi;
+                    s
+                })
+                .collect();
+            Trajectory { model: "m".into(), scenario: "s".into(), samples }
+        };
+        let (a, b) = (std::f64::consts::PI - 1e-3, -std::f64::consts::PI + 1e-3);
+        let points = difference_points(&run(a), &run(b), Channel::Psi);
+        assert!(!points.is_empty());
+        for (_, d) in points {
+            assert!((d - 2e-3).abs() < YAW_ROUNDING, "plotted yaw difference {d}");
+        }
+    }
 }

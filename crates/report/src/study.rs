@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::style::RGBColor;
 
 use quadcog_harness::Channel;
-use quadcog_harness::compare::{ORDER_RANGE, RICHARDSON_GAIN, channel_diffs};
+use quadcog_harness::compare::{RICHARDSON_GAIN, channel_diffs};
 use quadcog_harness::output::{OutputError, write_file, write_trajectory};
 use quadcog_harness::study::Study;
 use quadcog_harness::verdict::{ORDER_BAND, SAFETY_FACTOR, Verdict};
@@ -318,8 +318,8 @@ pub fn markdown(study: &Study) -> String {
              engine halves its difference with the step (observed order in [{:.1}, {:.1}]), and the Richardson \
              extrapolation 2 x(dt/2) - x(dt) must come at least {RICHARDSON_GAIN}x closer than x(dt/2); a real \
              model mismatch would show as a floor that does not shrink.\n",
-            ORDER_RANGE.start(),
-            ORDER_RANGE.end()
+            ORDER_BAND.start(),
+            ORDER_BAND.end()
         );
         let _ =
             writeln!(s, "| model | engine step (s) | substeps | angles (rad) | z (m) | x, y (relative) |");

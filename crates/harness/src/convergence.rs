@@ -1,0 +1,87 @@
+//! The one comparison vocabulary: the wrapped channel difference
+//! ([`Channel::difference`]), the refinement ladder, the observed order and
+//! its band, and Richardson's extrapolation. The verdict, the convergence
+//! table, the claims and the figures all use these; nothing computes them a
+//! second time.
+
+use std::num::NonZeroU32;
+
+use crate::trajectory::{Channel, Sample, Trajectory};
+
+/// The refinement ladder: engine steps `h`, `h/2`, `h/4` always, then `h/8`
+/// and `h/16` when the sequence is not yet asymptotic (each doubles the cost
+/// of the finest run).
+pub const LADDER: [NonZeroU32; 5] = [
+    NonZeroU32::MIN,
+    NonZeroU32::new(2).unwrap(),
+    NonZeroU32::new(4).unwrap(),
+    NonZeroU32::new(8).unwrap(),
+    NonZeroU32::new(16).unwrap(),
+];
+
+/// Accepted observed orders of a first-order engine. A second-order
+/// remainder `D h^2` moves the observed order by about `D h / (2 C)`, so an
+/// order within 0.2 of 1 means the remainder is under ~40 % of the
+/// first-order term at the coarsest step, where the extrapolation's error
+/// estimate still holds. Outside it the sequence is not yet asymptotic.
+pub const ORDER_BAND: std::ops::RangeInclusive<f64> = 0.8..=1.2;
+
+/// The observed order of two successive level-to-level differences of a
+/// sequence refined by halves: `log2(coarse / fine)`.
+pub fn observed_order(coarse: f64, fine: f64) -> f64 {
+    (coarse / fine).log2()
+}
+
+/// Richardson's first-order extrapolation `R = 2 x_fine - x_coarse`, less a
+/// reference `y`, from the two differences it is made of (each wrapped,
+/// [`Channel::difference`]): `R - y = (x_fine - y) - (x_coarse - x_fine)`.
+pub fn richardson_minus(fine_minus_y: f64, coarse_minus_fine: f64) -> f64 {
+    fine_minus_y - coarse_minus_fine
+}
+
+/// The extrapolation `R = 2 x_fine - x_coarse` of one sample, channel by
+/// channel ([`richardson_minus`] with `y = 0`; yaw wrapped).
+pub fn richardson_sample(coarse: &Sample, fine: &Sample) -> Sample {
+    let mut values = [0.0; 16];
+    for (v, &ch) in values.iter_mut().zip(&Channel::ALL) {
+        *v = richardson_minus(fine.get(ch), ch.difference(coarse, fine));
+    }
+    let mut r = Sample::from_values(fine.t, &values);
+    r.psi = quadcog_plant::wrap_angle(r.psi);
+    r
+}
+
+/// The extrapolated trajectory `2 x_fine - x_coarse`.
+pub fn richardson(coarse: &Trajectory, fine: &Trajectory) -> Trajectory {
+    let samples = coarse.samples.iter().zip(&fine.samples).map(|(c, f)| richardson_sample(c, f)).collect();
+    Trajectory { model: format!("{}-richardson", fine.model), samples, ..fine.clone() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rounding of the extrapolation of values of order one: a few ulps.
+    const ROUNDING: f64 = 4.0 * f64::EPSILON;
+
+    #[test]
+    fn richardson_cancels_a_first_order_error_across_the_yaw_cut() {
+        // Exact yaw just below pi; the coarse run is 2e, the fine e past it,
+        // both wrapped to near -pi: the extrapolation is the exact value.
+        let (exact, e) = (std::f64::consts::PI - 1e-3, 2e-3);
+        let at = |psi: f64| {
+            let mut s = Sample::from_values(0.0, &[0.0; 16]);
+            s.psi = quadcog_plant::wrap_angle(psi);
+            s
+        };
+        let r = richardson_sample(&at(exact + 2.0 * e), &at(exact + e));
+        assert!(Channel::Psi.difference(&r, &at(exact)).abs() < ROUNDING, "R = {}", r.psi);
+    }
+
+    #[test]
+    fn the_observed_order_of_a_first_order_sequence_is_one() {
+        assert_eq!(observed_order(2.0, 1.0), 1.0);
+        assert!(ORDER_BAND.contains(&observed_order(2.0, 1.0)));
+        assert!(!ORDER_BAND.contains(&observed_order(4.0, 1.0)));
+    }
+}
