@@ -17,7 +17,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{RunKey, judge_lookup};
 use quadcog_harness::verdict::{VERDICT_REFINEMENTS, Verdict};
-use quadcog_harness::{ModelKind, Scenario, Trajectory, simulate_from};
+use quadcog_harness::{ModelKind, Run, Scenario, Trajectory};
 
 type Key = (String, RunKey);
 type Slot = Arc<OnceLock<Arc<Trajectory>>>;
@@ -45,7 +45,7 @@ pub fn run_key(scenario: &Scenario, key: RunKey) -> Arc<Trajectory> {
     };
     slot.get_or_init(|| {
         let mut plant = key.build(scenario);
-        let run = simulate_from(plant.as_mut(), scenario, &key.initial(), &mut |_| {});
+        let run = Run::record(plant.as_mut(), scenario, &key.initial(), &mut |_| {});
         if let Some(e) = run.diverged {
             panic!("{e}");
         }

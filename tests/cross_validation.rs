@@ -7,10 +7,9 @@
 use quadcog_harness::compare::{Convergence, REFINEMENTS};
 use quadcog_harness::golden::{check_golden, departures, update_requested, write_golden};
 use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::simulate_from;
 use quadcog_harness::study::{RunKey, judge_lookup, twin_start};
 use quadcog_harness::verdict::{Outcome, VERDICT_REFINEMENTS};
-use quadcog_harness::{CSV_HEADER, ModelKind, Scenario, Trajectory, simulate};
+use quadcog_harness::{CSV_HEADER, ModelKind, Run, Scenario, Trajectory};
 use quadcog_mutants::Mutant;
 use quadcog_plant::BodyState;
 use quadcog_tests::{for_each_scenario, run, run_key, run_refined, verdict};
@@ -133,7 +132,14 @@ fn runs_are_deterministic_to_the_bit() {
     let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap().with_duration(5.0).unwrap();
     for model in ModelKind::ALL {
         let csv = || {
-            let t = simulate(model.build(&scenario).as_mut(), &scenario, &mut |_| {}).unwrap();
+            let t = Run::record(
+                model.build(&scenario).as_mut(),
+                &scenario,
+                &BodyState::at_rest_level(),
+                &mut |_| {},
+            )
+            .completed()
+            .unwrap();
             let mut bytes = Vec::new();
             t.write_csv(&mut bytes).unwrap();
             bytes
@@ -192,14 +198,14 @@ fn mutation_guard_on_the_verdict() {
         Mutant::ALL
             .iter()
             .filter_map(|&m| {
-                let mutant = simulate_from(
+                let mutant = Run::record(
                     m.build(scenario).as_mut(),
                     scenario,
                     &BodyState::at_rest_level(),
                     &mut |_| {},
                 );
                 // Its own twin: the amplification is that of the mutant's flow.
-                let twin = simulate_from(m.build(scenario).as_mut(), scenario, &twin_start(), &mut |_| {});
+                let twin = Run::record(m.build(scenario).as_mut(), scenario, &twin_start(), &mut |_| {});
                 let reference =
                     RunKey::Model { model: ModelKind::Equations, refinement: std::num::NonZeroU32::MIN };
                 // The mutant's own integration error is not estimated (it

@@ -6,8 +6,9 @@ use std::num::NonZeroU32;
 
 use quadcog_harness::study::{RunKey, judge_lookup, run_keys, verdict_runs};
 use quadcog_harness::verdict::{Outcome, VERDICT_REFINEMENTS};
-use quadcog_harness::{ModelKind, Scenario, Trajectory, simulate};
+use quadcog_harness::{ModelKind, Run, Scenario, Trajectory};
 use quadcog_multibody::{Assembly, EngineFault, MultibodyModel};
+use quadcog_plant::BodyState;
 
 /// Long enough for the roll doublet (3-5 s): every fault acts by then (the
 /// lateral payload's moments act from t = 0).
@@ -25,8 +26,9 @@ fn every_engine_fault_fails_the_verdict_in_its_assembly_only() {
                 .map(|&r: &NonZeroU32| {
                     let options = s.engine_options(Assembly::Compound).refined(r).with_fault(fault);
                     let mut plant = MultibodyModel::new(s.vehicle(), options);
-                    let run =
-                        simulate(&mut plant, &s, &mut |_| {}).unwrap_or_else(|e| panic!("{fault:?}: {e}"));
+                    let run = Run::record(&mut plant, &s, &BodyState::at_rest_level(), &mut |_| {})
+                        .completed()
+                        .unwrap_or_else(|e| panic!("{fault:?}: {e}"));
                     (RunKey::Model { model: ModelKind::Compound, refinement: r }, run)
                 })
                 .collect();

@@ -4,14 +4,15 @@
 //! grasp of a point mass at rest, linear momentum and angular momentum about
 //! the point of {G} at O are conserved and the pose does not jump; at a
 //! release the state of O is continuous; after each change the model holds
-//! the vehicle crate's composite mass properties.
+//! the vehicle crate's composite mass properties. Each change goes through
+//! the loop's one mapping, `quadcog_vehicle::change_payload`.
 #![allow(non_snake_case)]
 
 use nalgebra::{UnitQuaternion, Vector3};
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
-use quadcog_plant::{BodyState, PayloadChange, Plant};
-use quadcog_vehicle::{MassProperties, Payload, Vehicle};
+use quadcog_plant::{BodyState, Plant};
+use quadcog_vehicle::{MassProperties, Payload, PayloadChange, Vehicle, VehiclePlant, change_payload};
 
 /// Momenta of order 1 (kg m/s, kg m^2/s) from sums of a dozen products and
 /// a 6x6 solve: a few ulps, amplified by the mass matrix's condition
@@ -43,11 +44,11 @@ fn momentum(vehicle: &Vehicle, s: &BodyState) -> (Vector3<f64>, Vector3<f64>) {
     (P, H)
 }
 
-fn models(vehicle: &Vehicle) -> Vec<(String, Box<dyn Plant>)> {
+fn models(vehicle: &Vehicle) -> Vec<(String, Box<dyn VehiclePlant>)> {
     vec![
         (
             "equations".into(),
-            Box::new(EquationModel::new(vehicle, EquationOptions::default())) as Box<dyn Plant>,
+            Box::new(EquationModel::new(vehicle, EquationOptions::default())) as Box<dyn VehiclePlant>,
         ),
         (
             "compound".into(),
@@ -65,11 +66,11 @@ fn payload() -> Payload {
 fn a_grasp_conserves_momentum_and_keeps_the_pose() {
     let empty = Vehicle::paper();
     let loaded = empty.with_payload(&payload());
-    let grasp = PayloadChange::Grasp { mass: payload().mass(), p_OL_B: payload().p_OL_B() };
+    let grasp = PayloadChange::Grasp(payload());
     for (name, mut plant) in models(&empty) {
         plant.set_state(&in_flight());
         let before = plant.state();
-        plant.change_payload(&grasp);
+        change_payload(plant.as_mut(), &grasp);
         let after = plant.state();
         let (P0, H0) = momentum(&empty, &before);
         let (P1, H1) = momentum(&loaded, &after);
@@ -88,7 +89,7 @@ fn a_release_keeps_the_state_of_o() {
     for (name, mut plant) in models(&loaded) {
         plant.set_state(&in_flight());
         let before = plant.state();
-        plant.change_payload(&PayloadChange::Release);
+        change_payload(plant.as_mut(), &PayloadChange::Release);
         let after = plant.state();
         for (what, d) in [
             ("position", (after.p_GO_G - before.p_GO_G).amax()),
@@ -127,22 +128,22 @@ fn assert_same(name: &str, a: &MassProperties, b: &MassProperties) {
 fn after_each_change_the_models_hold_the_vehicle_crates_mass_properties() {
     let empty = Vehicle::paper();
     let loaded = empty.with_payload(&payload());
-    let grasp = PayloadChange::Grasp { mass: payload().mass(), p_OL_B: payload().p_OL_B() };
+    let grasp = PayloadChange::Grasp(payload());
     let mut eq = EquationModel::new(&empty, EquationOptions::default());
-    eq.change_payload(&grasp);
+    change_payload(&mut eq, &grasp);
     assert_same("equations after a grasp", eq.mass_properties(), &loaded.mass_properties());
-    eq.change_payload(&PayloadChange::Release);
+    change_payload(&mut eq, &PayloadChange::Release);
     assert_same("equations after a release", eq.mass_properties(), &empty.mass_properties());
     for assembly in [Assembly::Compound, Assembly::Welded] {
         let mut mb = MultibodyModel::new(&empty, MultibodyOptions::new(assembly));
         mb.set_state(&in_flight());
-        mb.change_payload(&grasp);
+        change_payload(&mut mb, &grasp);
         assert_same(
             &format!("{assembly} after a grasp"),
             &mb.engine_mass_properties(),
             &loaded.mass_properties(),
         );
-        mb.change_payload(&PayloadChange::Release);
+        change_payload(&mut mb, &PayloadChange::Release);
         assert_same(
             &format!("{assembly} after a release"),
             &mb.engine_mass_properties(),

@@ -5,9 +5,11 @@
 //!
 //! `cargo bench -p quadcog --bench run_process`
 
+use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
-use quadcog_harness::{ModelKind, Scenario, simulate_with};
+use quadcog_harness::{ModelKind, Scenario, Step, simulate};
+use quadcog_plant::BodyState;
 
 /// Repetitions of each measurement; the median is reported.
 const REPEATS: usize = 31;
@@ -34,7 +36,10 @@ fn main() {
     };
     let simulation = time(&mut || {
         let mut plant = ModelKind::Equations.build(&scenario);
-        simulate_with(plant.as_mut(), &scenario, &mut |_, _, _, _| {}).expect("runs");
+        let ended = simulate(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_: &Step| {
+            ControlFlow::Continue(())
+        });
+        assert!(ended.expect("runs").is_continue());
     });
     let process = |extra: &[&str]| {
         time(&mut || {

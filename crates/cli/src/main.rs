@@ -33,7 +33,7 @@ use quadcog_harness::output::write_file;
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{Depth, run_study, study_runs};
 use quadcog_harness::verdict::{DEFAULT_MAX_LEVELS, Outcome};
-use quadcog_harness::{CsvRows, ModelKind, Sample, Scenario, Slip, simulate, simulate_from_until};
+use quadcog_harness::{CsvRows, ModelKind, Run, Sample, Scenario, Slip, Step, simulate};
 use quadcog_harness::{Payload, Vector3};
 use quadcog_mutants::Mutant;
 use quadcog_mutants::power::{measure, standard_probes};
@@ -270,22 +270,21 @@ fn run(scenario: &str, model: ModelKind, out: &Path, every: NonZeroU64) -> Resul
     let written = write_file(&path, |w| {
         let mut rows = CsvRows::new(w)?;
         let mut io_error = None;
-        let ended =
-            simulate_from_until(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |k, s, m, o| {
-                if (k % every == 0 || k == ticks)
-                    && let Err(e) = rows.write(&Sample::new(k as f64 * ts, s, &m.euler, o.loads.thrust))
-                {
-                    io_error = Some(e);
+        let ended = simulate(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |s: &Step| {
+            if (s.k % every == 0 || s.k == ticks)
+                && let Err(e) = rows.write(&s.sample())
+            {
+                io_error = Some(e);
+                return ControlFlow::Break(());
+            }
+            if s.k % 1000 == 0 {
+                pb.set_position(s.k);
+                if INTERRUPTED.load(Ordering::SeqCst) {
                     return ControlFlow::Break(());
                 }
-                if k % 1000 == 0 {
-                    pb.set_position(k);
-                    if INTERRUPTED.load(Ordering::SeqCst) {
-                        return ControlFlow::Break(());
-                    }
-                }
-                ControlFlow::Continue(())
-            });
+            }
+            ControlFlow::Continue(())
+        });
         if let Some(e) = io_error {
             return Err(e);
         }
@@ -321,7 +320,8 @@ fn compare(scenario: &str, slips: &[Slip], out: &Path, depth: Depth) -> Result<O
     }
     // A study holds every run's trajectory: say how much.
     let runs = study_runs(depth).len();
-    let bytes = runs as f64 * (scenario.ticks() + 1) as f64 * std::mem::size_of::<Sample>() as f64;
+    let per_tick = std::mem::size_of::<Sample>() + std::mem::size_of::<quadcog_harness::Command>();
+    let bytes = runs as f64 * (scenario.ticks() + 1) as f64 * per_tick as f64;
     eprintln!(
         "holding {runs} trajectories of {} samples in memory: {:.0} MB (each refinement level adds two more)",
         scenario.ticks() + 1,
@@ -391,7 +391,8 @@ fn golden(update: bool, diff: Option<&Path>) -> Result<bool> {
         let scenario = Scenario::resolve(&name)?;
         for model in ModelKind::ALL {
             let mut plant = model.build(&scenario);
-            let run = simulate(plant.as_mut(), &scenario, &mut |_| {})?;
+            let run = Run::record(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_| {})
+                .completed()?;
             if update {
                 let path = write_golden(&run, model)?;
                 println!("wrote {}", path.display());
@@ -469,7 +470,10 @@ fn mutants() -> Result<()> {
     let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n)).collect::<Result<_, _>>()?;
     let references: Vec<_> = scenarios
         .iter()
-        .map(|s| simulate(ModelKind::Compound.build(s).as_mut(), s, &mut |_| {}))
+        .map(|s| {
+            Run::record(ModelKind::Compound.build(s).as_mut(), s, &BodyState::at_rest_level(), &mut |_| {})
+                .completed()
+        })
         .collect::<Result<_, _>>()?;
     for mutant in Mutant::ALL {
         let outcomes: Vec<_> =

@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use quadcog_controller::Segment;
 use quadcog_harness::compare::channel_diffs;
 use quadcog_harness::{Channel, ModelKind, NominalMass, RunError, Sample, Scenario, Trajectory};
-use quadcog_plant::wrap_angle;
+use quadcog_plant::{BodyState, wrap_angle};
 use rayon::prelude::*;
 
 /// Settling band of the altitude step: 2 % of its height.
@@ -550,7 +550,13 @@ impl ClaimsStudy {
                     ),
                 };
                 let scenario = scenario.expect("the claim windows are whole numbers of ticks");
-                let run = quadcog_harness::simulate(model.build(&scenario).as_mut(), &scenario, &mut |_| {})?;
+                let run = quadcog_harness::Run::record(
+                    model.build(&scenario).as_mut(),
+                    &scenario,
+                    &BodyState::at_rest_level(),
+                    &mut |_| {},
+                )
+                .completed()?;
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, jobs.len());
                 Ok((scenario, run))
             })
@@ -844,7 +850,7 @@ mod tests {
                 }
             })
             .collect();
-        Trajectory { model: "equations".into(), scenario: scenario.name().into(), samples }
+        Trajectory::new("equations", scenario.name(), samples)
     }
 
     /// The doublet metrics measure tracking, not a static deflection: a

@@ -4,8 +4,8 @@
 //! transient, with the controller compensating the payload-free mass (the
 //! paper's case) and with it told the mass aboard (`nominal_mass = "true"`).
 
-use quadcog_harness::{ModelKind, NominalMass, RunError, Scenario, Trajectory, simulate};
-use quadcog_plant::{PayloadChange, wrap_angle};
+use quadcog_harness::{ModelKind, NominalMass, PayloadChange, Run, RunError, Scenario, Trajectory};
+use quadcog_plant::{BodyState, wrap_angle};
 
 /// Recovery band of the altitude, m: the 2 % band of the scenarios' 1 m
 /// step.
@@ -67,7 +67,8 @@ pub fn transients(scenario: &Scenario) -> Result<Vec<Transient>, RunError> {
     for controller in [NominalMass::Nominal, NominalMass::True] {
         let base = scenario.with_nominal_mass(controller).expect("the vehicle's masses are positive");
         let run = |s: &Scenario| -> Result<Trajectory, RunError> {
-            simulate(ModelKind::Equations.build(s).as_mut(), s, &mut |_| {})
+            Run::record(ModelKind::Equations.build(s).as_mut(), s, &BodyState::at_rest_level(), &mut |_| {})
+                .completed()
         };
         for (i, event) in base.events().iter().enumerate() {
             // Later events are in neither run: the window runs to the end.
@@ -97,7 +98,7 @@ pub fn transients(scenario: &Scenario) -> Result<Vec<Transient>, RunError> {
                 event: i,
                 time: event.tick as f64 * ts,
                 kind: match event.change {
-                    PayloadChange::Grasp { .. } => "grasp",
+                    PayloadChange::Grasp(_) => "grasp",
                     PayloadChange::Release => "release",
                 },
                 controller,

@@ -3,13 +3,15 @@
 //! scenario with that payload, classified and measured on the fly; cells run
 //! in parallel (rayon).
 
+use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::Vector3;
 use quadcog_vehicle::Payload;
 use rayon::prelude::*;
 
-use quadcog_harness::{ModelKind, RunError, Scenario, simulate_with};
+use quadcog_harness::{ModelKind, RunError, Scenario, Step, simulate};
+use quadcog_plant::BodyState;
 
 use crate::claims::AltitudeStep;
 
@@ -162,14 +164,15 @@ pub fn run_cell(base: &Scenario, model: ModelKind, mass: f64, position: Vector3<
     let mut step = AltitudeStep::new(&scenario);
     let (mut max_tilt, mut saturated_ticks) = (0.0f64, 0u64);
     let mut plant = model.build(&scenario);
-    let result = simulate_with(plant.as_mut(), &scenario, &mut |k, s, sensed, out| {
-        let e = &sensed.euler;
+    let result = simulate(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |s: &Step| {
+        let e = &s.measurement.euler;
         max_tilt = max_tilt.max(e.phi.abs()).max(e.theta.abs());
-        saturated_ticks += u64::from(out.saturated);
-        step.observe(k, s.p_GO_G.z);
+        saturated_ticks += u64::from(s.output.saturated);
+        step.observe(s.k, s.state.p_GO_G.z);
+        ControlFlow::Continue(())
     });
     let diverged_at = match result {
-        Ok(()) => None,
+        Ok(_) => None,
         Err(RunError::Diverged { time, .. }) => Some(time),
     };
     let settling_time = step.settling_time().filter(|_| diverged_at.is_none());

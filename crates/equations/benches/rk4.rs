@@ -9,7 +9,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use quadcog_controller::{Controller, ControllerConfig, Measurement, ReferenceSchedule};
 use quadcog_equations::{EquationModel, EquationOptions};
-use quadcog_plant::{MotorLoads, Plant};
+use quadcog_plant::{Input, MotorLoads, Plant};
 use quadcog_vehicle::Vehicle;
 
 fn bench(c: &mut Criterion) {
@@ -35,7 +35,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("equations/controller_interval", |b| {
         b.iter(|| {
             let out = controller.tick(&schedule.at(k % 20_000), &Measurement::from(&plant.state()));
-            plant.advance(&out.loads, 1e-3);
+            plant.advance(&Input::still_air(out.loads), 1e-3);
             k += 1;
         })
     });

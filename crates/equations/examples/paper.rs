@@ -5,7 +5,7 @@
 
 use quadcog_controller::{Controller, ControllerConfig, Measurement, ReferenceSchedule};
 use quadcog_equations::{EquationModel, EquationOptions};
-use quadcog_plant::Plant;
+use quadcog_plant::{Input, Plant};
 use quadcog_vehicle::Vehicle;
 
 fn main() {
@@ -40,6 +40,6 @@ fn main() {
                 e.psi
             );
         }
-        model.advance(&out.loads, 1e-3);
+        model.advance(&Input::still_air(out.loads), 1e-3);
     }
 }

@@ -74,14 +74,14 @@
 //!
 //! ```
 //! use quadcog_equations::{EquationModel, EquationOptions};
-//! use quadcog_plant::{MotorLoads, Plant};
+//! use quadcog_plant::{Input, MotorLoads, Plant};
 //! use quadcog_vehicle::Vehicle;
 //!
 //! let vehicle = Vehicle::paper();
 //! let mut model = EquationModel::new(&vehicle, EquationOptions::default());
 //! let hover = model.hover_trim(vehicle.actuator()).unwrap();
 //! for _ in 0..1000 {
-//!     model.advance(&hover, 1e-3);
+//!     model.advance(&Input::still_air(hover), 1e-3);
 //! }
 //! assert!(model.state().p_GO_G.norm() < 1e-9); // one second of still hover
 //! ```

@@ -7,9 +7,8 @@ use nalgebra::{
     Vector6,
 };
 use quadcog_input::{FieldError, Fields};
-use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, PayloadChange, Plant, STANDARD_GRAVITY};
-use quadcog_vehicle::mass::state_after;
-use quadcog_vehicle::{Actuator, MassProperties, Rotor, Vehicle};
+use quadcog_plant::{BodyState, Input, MOTOR_COUNT, MotorLoads, Plant, STANDARD_GRAVITY};
+use quadcog_vehicle::{Actuator, MassProperties, Rotor, Vehicle, VehiclePlant};
 
 use crate::rigid::{RigidState, RigidStateDot};
 
@@ -170,25 +169,24 @@ pub struct EquationModel {
     M_inv: Matrix6<f64>,
     principal: PrincipalAxes,
     state: RigidState,
-    /// The vehicle it was built from (`None` when built from bare mass
-    /// properties): what a payload change swaps the payload of.
-    vehicle: Option<Box<Vehicle>>,
+    /// The vehicle it flies: what a payload change swaps the payload of.
+    vehicle: Box<Vehicle>,
 }
 
 impl EquationModel {
     /// The model of `vehicle` (its payload included), level at rest at the
     /// origin.
     pub fn new(vehicle: &Vehicle, options: EquationOptions) -> Self {
-        let model = Self::from_mass_properties(vehicle.mass_properties(), vehicle.rotors(), options)
-            .expect("a validated vehicle has a positive-definite mass matrix");
-        Self { vehicle: Some(Box::new(vehicle.clone())), ..model }
+        Self::from_mass_properties(vehicle, vehicle.mass_properties(), vehicle.rotors(), options)
+            .expect("a validated vehicle has a positive-definite mass matrix")
     }
 
-    /// The model of a rigid body with the given mass properties and rotors.
-    /// `None` when the mass matrix is not positive definite. This is how
-    /// deliberately wrong variants (dropped inertia terms, moved joints) are
-    /// built for the mutation tests.
+    /// The model of `vehicle` integrated with the given mass properties and
+    /// rotors instead of its own. `None` when the mass matrix is not
+    /// positive definite. This is how deliberately wrong variants (dropped
+    /// inertia terms, moved joints) are built for the mutation tests.
     pub fn from_mass_properties(
+        vehicle: &Vehicle,
         mass: MassProperties,
         rotors: &[Rotor; MOTOR_COUNT],
         options: EquationOptions,
@@ -206,7 +204,7 @@ impl EquationModel {
             M_inv,
             principal,
             state: rigid_from_body(&mass.p_OC_B, &principal, &BodyState::at_rest_level()),
-            vehicle: None,
+            vehicle: Box::new(vehicle.clone()),
         })
     }
 
@@ -445,27 +443,25 @@ impl Plant for EquationModel {
         self.body_from_rigid(&self.state)
     }
 
-    fn advance(&mut self, loads: &MotorLoads, dt: f64) {
+    fn advance(&mut self, input: &Input, dt: f64) {
         let n = self.options.rk4_steps.get();
         let h = dt / f64::from(n);
         for _ in 0..n {
-            self.state = self.rk4_step(&self.state, loads, h);
+            self.state = self.rk4_step(&self.state, &input.command, h);
         }
     }
+}
 
-    /// The model is rebuilt for the vehicle with (or without) the payload:
-    /// new mass properties and principal axes; the state of O maps as
-    /// [`PayloadChange`] says.
-    fn change_payload(&mut self, change: &PayloadChange) {
-        let vehicle = self
-            .vehicle
-            .as_deref()
-            .expect("a model built from bare mass properties has no parts to change (mutants wrap it)");
-        let s = self.state();
-        let next = vehicle.after(change);
-        let state = state_after(change, &self.mass, &next.mass_properties(), &s);
-        *self = Self::new(&next, self.options);
-        self.set_state(&state);
+/// The model is rebuilt for the vehicle with (or without) the payload: new
+/// mass properties and principal axes.
+impl VehiclePlant for EquationModel {
+    fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    fn carry(&mut self, vehicle: &Vehicle, state: &BodyState) {
+        *self = Self::new(vehicle, self.options);
+        self.set_state(state);
     }
 }
 

@@ -14,7 +14,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use quadcog_equations::{EquationModel, EquationOptions};
-use quadcog_plant::{BodyState, MotorLoads, Plant};
+use quadcog_plant::{BodyState, Input, MotorLoads, Plant};
 use quadcog_testkit::{loads, payload, state};
 use quadcog_vehicle::Vehicle;
 
@@ -96,7 +96,7 @@ proptest! {
         let m = model.mass_properties().mass;
         let energy_scale = E0.abs() + m * (G * 5.0).powi(2);
         for _ in 0..5000 {
-            model.advance(&idle, DT);
+            model.advance(&Input::still_air(idle), DT);
             let s = model.state();
             let (_, _, H, E) = invariants(&model, &s);
             w_max = w_max.max(s.w_GB_B.norm());
@@ -120,7 +120,7 @@ proptest! {
         let (mut worst, mut w_max, mut v_max, mut p_max) = (0.0f64, s0.w_GB_B.norm(), 0.0f64, 0.0f64);
         let t_end = 5.0;
         for k in 1..=5000 {
-            model.advance(&idle, DT);
+            model.advance(&Input::still_air(idle), DT);
             let t = k as f64 * DT;
             let expected = c0 + vc0 * t - Vector3::z() * (0.5 * G * t * t);
             let s = model.state();
@@ -144,7 +144,7 @@ proptest! {
         let s0 = BodyState { q_GB: UnitQuaternion::from_euler_angles(0.0, 0.0, yaw), ..BodyState::at_rest_level() };
         model.set_state(&s0);
         for _ in 0..10_000 {
-            model.advance(&trim, DT);
+            model.advance(&Input::still_air(trim), DT);
         }
         let s = model.state();
         prop_assert!(s.p_GO_G.amax() < HOVER_DRIFT_M, "drifted {:e} m", s.p_GO_G.amax());
@@ -164,8 +164,8 @@ proptest! {
         // into position; angles and rates do not depend on V at all.
         let (mut w_max, mut dv, mut dp, mut dq, mut dw) = (s0.w_GB_B.norm(), 0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for k in 1..=2000 {
-            a.advance(&loads, DT);
-            b.advance(&loads, DT);
+            a.advance(&Input::still_air(loads), DT);
+            b.advance(&Input::still_air(loads), DT);
             let (sa, sb) = (a.state(), b.state());
             let t = k as f64 * DT;
             w_max = w_max.max(sa.w_GB_B.norm());

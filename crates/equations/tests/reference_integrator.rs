@@ -12,7 +12,7 @@ use nalgebra::UnitQuaternion;
 use ode_solvers::{Dop853, SVector, System};
 use quadcog_controller::{Controller, ControllerConfig, Measurement, ReferenceSchedule};
 use quadcog_equations::{EquationModel, EquationOptions, RigidState};
-use quadcog_plant::{BodyState, MotorLoads, Plant};
+use quadcog_plant::{BodyState, Input, MotorLoads, Plant};
 use quadcog_vehicle::{Payload, Vehicle};
 
 const TS: f64 = 1e-3;
@@ -49,7 +49,7 @@ fn record_closed_loop_loads(model: &EquationModel, vehicle: &Vehicle) -> Vec<Mot
     (0..TICKS)
         .map(|k| {
             let out = controller.tick(&schedule.at(k), &Measurement::from(&plant.state()));
-            plant.advance(&out.loads, TS);
+            plant.advance(&Input::still_air(out.loads), TS);
             out.loads
         })
         .collect()
@@ -64,7 +64,7 @@ fn max_rk4_error(payload: Payload) -> (f64, f64, f64) {
     let mut y = Vector13::from_column_slice(&rk4.rigid_state().to_array());
     let (mut worst_rad, mut worst_m, mut x_max) = (0.0f64, 0.0f64, 0.0f64);
     for l in &loads {
-        rk4.advance(l, TS);
+        rk4.advance(&Input::still_air(*l), TS);
         let mut solver = Dop853::new(
             Interval { model: &reference_model, loads: *l },
             0.0,

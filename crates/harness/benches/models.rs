@@ -6,12 +6,15 @@
 //! `cargo bench -p quadcog-harness --bench models`
 
 use std::hint::black_box;
+use std::ops::ControlFlow;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix6, Vector6};
 use quadcog_controller::Controller;
-use quadcog_harness::{ModelKind, Scenario, simulate, tick};
+use quadcog_plant::BodyState;
+
+use quadcog_harness::{ModelKind, Run, Scenario, Step, simulate, tick};
 
 fn bench(c: &mut Criterion) {
     let m = Matrix6::from_fn(|i, j| 1.0 / (1.0 + i as f64 + 2.0 * j as f64));
@@ -36,7 +39,14 @@ fn bench(c: &mut Criterion) {
     for model in ModelKind::ALL {
         group.bench_function(model.name(), |b| {
             b.iter(|| {
-                simulate(model.build(&scenario).as_mut(), &scenario, &mut |_| {}).expect("paper scenario")
+                Run::record(
+                    model.build(&scenario).as_mut(),
+                    &scenario,
+                    &BodyState::at_rest_level(),
+                    &mut |_| {},
+                )
+                .completed()
+                .expect("paper scenario")
             })
         });
     }
@@ -44,10 +54,11 @@ fn bench(c: &mut Criterion) {
     // 3 ms target of the 20 s scenario applies here.
     group.bench_function("equations_loop_only", |b| {
         b.iter(|| {
-            quadcog_harness::simulate_with(
+            simulate(
                 ModelKind::Equations.build(&scenario).as_mut(),
                 &scenario,
-                &mut |_, _, _, _| {},
+                &BodyState::at_rest_level(),
+                &mut |_: &Step| ControlFlow::Continue(()),
             )
             .expect("paper scenario")
         })

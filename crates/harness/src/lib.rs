@@ -8,11 +8,13 @@
 //! lives in `quadcog-report`; this crate knows nothing of plotting.
 //!
 //! ```no_run
-//! use quadcog_harness::{ModelKind, Scenario, simulate};
+//! use quadcog_harness::{ModelKind, Run, Scenario};
+//! use quadcog_plant::BodyState;
 //!
 //! let scenario = Scenario::resolve("paper-payload-0.2kg")?;
 //! let mut plant = ModelKind::Equations.build(&scenario);
-//! let trajectory = simulate(plant.as_mut(), &scenario, &mut |_| {})?;
+//! let run = Run::record(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_| {});
+//! let trajectory = run.completed()?;
 //! assert_eq!(trajectory.samples.len(), 20_001);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -34,9 +36,7 @@ pub use models::ModelKind;
 pub use nalgebra::Vector3;
 /// Re-exported for callers that build payloads.
 pub use quadcog_vehicle::Payload;
-pub use run::{
-    Run, RunError, Tick, control, simulate, simulate_from, simulate_from_until, simulate_from_with,
-    simulate_with, tick,
-};
+pub use quadcog_vehicle::{PayloadChange, VehiclePlant};
+pub use run::{Observer, Recorder, Run, RunError, Step, Tick, control, input_of, simulate, tick};
 pub use scenario::{NominalMass, Scenario, ScenarioError, Slip};
-pub use trajectory::{CSV_HEADER, Channel, CsvError, CsvRows, Sample, Trajectory};
+pub use trajectory::{CSV_HEADER, Channel, Command, CsvError, CsvRows, Sample, Trajectory};

@@ -1,12 +1,12 @@
 //! The models a scenario can be run through, built behind the one
-//! [`Plant`] interface.
+//! plant interface ([`VehiclePlant`]).
 
 use std::num::NonZeroU32;
 use std::str::FromStr;
 
 use quadcog_equations::EquationModel;
 use quadcog_multibody::{Assembly, MultibodyModel};
-use quadcog_plant::Plant;
+use quadcog_vehicle::VehiclePlant;
 
 use crate::scenario::Scenario;
 
@@ -46,13 +46,13 @@ impl ModelKind {
     }
 
     /// Builds the model for `scenario` at its own settings.
-    pub fn build(self, scenario: &Scenario) -> Box<dyn Plant + Send> {
+    pub fn build(self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
         self.build_refined(scenario, NonZeroU32::MIN)
     }
 
     /// Builds the model for `scenario`, an engine model's step divided by
     /// `refinement` (the equation model is the reference and keeps its own).
-    pub fn build_refined(self, scenario: &Scenario, refinement: NonZeroU32) -> Box<dyn Plant + Send> {
+    pub fn build_refined(self, scenario: &Scenario, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
         match self.assembly() {
             None => Box::new(EquationModel::new(scenario.vehicle_for(self), scenario.equation_options())),
             Some(a) => Box::new(MultibodyModel::new(

@@ -1,18 +1,22 @@
 //! The one closed loop: zero-order hold at the controller period, any plant.
 //!
 //! A tick is defined once, in [`control`] (read the state of O, sense,
-//! control) and [`tick`] (that, then hold the loads over one period).
-//! [`simulate_with`] runs ticks over a scenario with the divergence checks
-//! between sensing and holding; the linearisation, the benches and the
-//! allocation test call [`tick`] itself.
+//! control) and [`tick`] (that, then hold the command over one period).
+//! [`simulate`] runs ticks over a scenario, applies its payload changes and
+//! checks for divergence between sensing and holding, showing each tick to
+//! an [`Observer`] that may stop it; [`Run::record`] records a trajectory
+//! through it. The linearisation, the benches and the allocation test call
+//! [`tick`] itself.
 
 use std::ops::ControlFlow;
 
+use nalgebra::Vector3;
 use quadcog_controller::{ControlOutput, Controller, Measurement, Reference};
-use quadcog_plant::{BodyState, EulerAngles, Plant};
+use quadcog_plant::{BodyState, EulerAngles, Input, MotorLoads, Plant};
+use quadcog_vehicle::{VehiclePlant, change_payload};
 
 use crate::scenario::Scenario;
-use crate::trajectory::{Channel, Sample, Trajectory};
+use crate::trajectory::{Channel, Command, Sample, Trajectory};
 
 /// A run that had to stop.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -88,7 +92,7 @@ pub struct Tick {
     pub state: BodyState,
     /// What it sensed of it.
     pub measurement: Measurement,
-    /// Its output: the loads held over the next period.
+    /// Its output: the command held over the next period.
     pub output: ControlOutput,
 }
 
@@ -102,8 +106,15 @@ pub fn control<P: Plant + ?Sized>(plant: &P, controller: &mut Controller, refere
     Tick { state, measurement, output }
 }
 
+/// The plant's input for the interval that starts at a tick: the
+/// controller's command and the air at that tick.
+#[inline]
+pub fn input_of(output: &ControlOutput) -> Input {
+    Input { command: output.loads, wind_G: Vector3::zeros() }
+}
+
 /// One whole tick: [`control`], then the plant advances `ts` under the
-/// controller's loads (zero-order hold).
+/// controller's command (zero-order hold).
 #[inline]
 pub fn tick<P: Plant + ?Sized>(
     plant: &mut P,
@@ -112,25 +123,84 @@ pub fn tick<P: Plant + ?Sized>(
     ts: f64,
 ) -> Tick {
     let t = control(plant, controller, reference);
-    plant.advance(&t.output.loads, ts);
+    plant.advance(&input_of(&t.output), ts);
     t
 }
 
-/// Runs `scenario` through `plant` from rest at the origin: at each tick
-/// `k = 0..=ticks` the controller reads the state of O, the sample is
-/// recorded, and (except after the last tick) the plant advances one period
-/// under the applied loads. `progress` is called with the number of ticks
-/// done. A state outside the limits stops the run with the time and the
-/// channel.
-pub fn simulate(
-    plant: &mut dyn Plant,
-    scenario: &Scenario,
-    progress: &mut dyn FnMut(u64),
-) -> Result<Trajectory, RunError> {
-    let run = simulate_from(plant, scenario, &BodyState::at_rest_level(), progress);
-    match run.diverged {
-        Some(e) => Err(e),
-        None => Ok(run.trajectory),
+/// What the loop shows an [`Observer`] at tick `k`: the state of O the
+/// controller read (after any payload change at that tick), what it sensed,
+/// its command, and the loads acting on the vehicle at `t_k`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// The tick.
+    pub k: u64,
+    /// Its time `k Ts`, s.
+    pub t: f64,
+    /// The state of O.
+    pub state: BodyState,
+    /// What the controller sensed of it.
+    pub measurement: Measurement,
+    /// The controller's output: its command for the interval from `t_k`.
+    pub output: ControlOutput,
+    /// The loads acting at `t_k` ([`Plant::acting`]): what a trajectory's
+    /// F columns record.
+    pub acting: MotorLoads,
+}
+
+impl Step {
+    /// The trajectory row of this tick.
+    pub fn sample(&self) -> Sample {
+        Sample::new(self.t, &self.state, &self.measurement.euler, self.acting.thrust)
+    }
+}
+
+/// What sees each tick of a run: it may stop the run (an output that
+/// cannot be written, an interrupt). Any `FnMut(&Step) -> ControlFlow<()>`
+/// is one; [`Recorder`] records a trajectory.
+pub trait Observer {
+    /// Sees tick `step.k`; `Break` stops the run there.
+    fn observe(&mut self, step: &Step) -> ControlFlow<()>;
+}
+
+impl<F: FnMut(&Step) -> ControlFlow<()>> Observer for F {
+    fn observe(&mut self, step: &Step) -> ControlFlow<()> {
+        self(step)
+    }
+}
+
+/// Records every tick's sample, and the controller's command beside it
+/// (kept in memory, not in the CSV: the verdict's clamp record).
+#[derive(Debug, Clone, Default)]
+pub struct Recorder {
+    samples: Vec<Sample>,
+    commands: Vec<Command>,
+}
+
+impl Recorder {
+    /// A recorder for a run of `scenario`: reserves up to a million samples
+    /// (136 MB); a longer run grows the vectors as it goes rather than
+    /// asking for all of it at once.
+    pub fn new(scenario: &Scenario) -> Self {
+        let n = (scenario.ticks() as usize).saturating_add(1).min(1 << 20);
+        Self { samples: Vec::with_capacity(n), commands: Vec::with_capacity(n) }
+    }
+
+    /// The trajectory recorded, of `model` in `scenario`.
+    pub fn into_trajectory(self, model: &str, scenario: &str) -> Trajectory {
+        Trajectory {
+            model: model.to_owned(),
+            scenario: scenario.to_owned(),
+            samples: self.samples,
+            commands: self.commands,
+        }
+    }
+}
+
+impl Observer for Recorder {
+    fn observe(&mut self, step: &Step) -> ControlFlow<()> {
+        self.samples.push(step.sample());
+        self.commands.push(Command::of(&step.output));
+        ControlFlow::Continue(())
     }
 }
 
@@ -144,67 +214,55 @@ pub struct Run {
     pub diverged: Option<RunError>,
 }
 
-/// Like [`simulate`], but from `initial` (the state of O at tick 0), and a
-/// divergence keeps the trajectory up to the tick before it: what a
-/// comparison judges up to that time.
-pub fn simulate_from(
-    plant: &mut dyn Plant,
-    scenario: &Scenario,
-    initial: &BodyState,
-    progress: &mut dyn FnMut(u64),
-) -> Run {
-    let ts = scenario.ts();
-    // Reserved up to a million samples (136 MB); a longer run grows the
-    // vector as it goes rather than asking for all of it at once.
-    let mut samples = Vec::with_capacity((scenario.ticks() as usize).saturating_add(1).min(1 << 20));
-    let result = simulate_from_with(plant, scenario, initial, &mut |k, state, measurement, out| {
-        samples.push(Sample::new(k as f64 * ts, state, &measurement.euler, out.loads.thrust));
-        if k % 1000 == 0 || k == scenario.ticks() {
-            progress(k);
+impl Run {
+    /// Runs `scenario` through `plant` from `start`, recording every tick
+    /// ([`simulate`] with a [`Recorder`]); `progress` is called with the
+    /// number of ticks done every thousand ticks and at the end. A
+    /// divergence keeps the trajectory up to the tick before it.
+    pub fn record(
+        plant: &mut dyn VehiclePlant,
+        scenario: &Scenario,
+        start: &BodyState,
+        progress: &mut dyn FnMut(u64),
+    ) -> Run {
+        let mut recorder = Recorder::new(scenario);
+        let last = scenario.ticks();
+        let ended = simulate(plant, scenario, start, &mut |step: &Step| {
+            let flow = recorder.observe(step);
+            if step.k % 1000 == 0 || step.k == last {
+                progress(step.k);
+            }
+            flow
+        });
+        Run { trajectory: recorder.into_trajectory(plant.name(), scenario.name()), diverged: ended.err() }
+    }
+
+    /// The trajectory, or the divergence that stopped it.
+    pub fn completed(self) -> Result<Trajectory, RunError> {
+        match self.diverged {
+            Some(e) => Err(e),
+            None => Ok(self.trajectory),
         }
-    });
-    let trajectory =
-        Trajectory { model: plant.name().to_owned(), scenario: scenario.name().to_owned(), samples };
-    Run { trajectory, diverged: result.err() }
+    }
 }
 
-/// The loop itself: like [`simulate`], but hands each tick's state, what
-/// the controller sensed of it, and the controller's output to `observe`
-/// instead of recording a trajectory (the sweep computes its metrics on the
-/// fly this way).
-pub fn simulate_with(
-    plant: &mut dyn Plant,
+/// **The loop.** Runs `scenario` through `plant` from `start` (the state of
+/// O at tick 0): at each tick `k = 0..=ticks` a payload change due at `k`
+/// is applied ([`change_payload`]: the one state mapping, for every plant),
+/// the controller reads the state of O, the state is checked against the
+/// scenario's limits, `observer` sees the tick, and (except after the last
+/// tick) the plant advances one period under the command. Returns
+/// `Ok(Break(k))` when the observer stopped the run at tick `k`,
+/// `Ok(Continue(()))` when it completed, and the time and the channel when
+/// the state left the limits.
+pub fn simulate(
+    plant: &mut dyn VehiclePlant,
     scenario: &Scenario,
-    observe: &mut dyn FnMut(u64, &BodyState, &Measurement, &ControlOutput),
-) -> Result<(), RunError> {
-    simulate_from_with(plant, scenario, &BodyState::at_rest_level(), observe)
-}
-
-/// [`simulate_with`] from `initial` instead of rest at the origin.
-pub fn simulate_from_with(
-    plant: &mut dyn Plant,
-    scenario: &Scenario,
-    initial: &BodyState,
-    observe: &mut dyn FnMut(u64, &BodyState, &Measurement, &ControlOutput),
-) -> Result<(), RunError> {
-    simulate_from_until(plant, scenario, initial, &mut |k, state, measurement, output| {
-        observe(k, state, measurement, output);
-        ControlFlow::Continue(())
-    })
-    .map(|_| ())
-}
-
-/// [`simulate_from_with`] whose `observe` may stop the run (an output that
-/// cannot be written, an interrupt): `Ok(Break(k))` when it stopped at tick
-/// `k`, `Ok(Continue(()))` when the run completed.
-pub fn simulate_from_until(
-    plant: &mut dyn Plant,
-    scenario: &Scenario,
-    initial: &BodyState,
-    observe: &mut dyn FnMut(u64, &BodyState, &Measurement, &ControlOutput) -> ControlFlow<()>,
+    start: &BodyState,
+    observer: &mut dyn Observer,
 ) -> Result<ControlFlow<u64>, RunError> {
     let mut controller = Controller::new(*scenario.controller());
-    plant.set_state(initial);
+    plant.set_state(start);
     let ts = scenario.ts();
     let events = scenario.events();
     let mut next_event = 0;
@@ -212,7 +270,7 @@ pub fn simulate_from_until(
         // A payload change at tick k acts before the controller reads the
         // state: the row of tick k shows the state after it.
         while let Some(event) = events.get(next_event).filter(|e| e.tick == k) {
-            plant.change_payload(&event.change);
+            change_payload(plant, &event.change);
             controller.set_nominal_mass(scenario.controller_mass_after(next_event));
             next_event += 1;
         }
@@ -227,11 +285,13 @@ pub fn simulate_from_until(
                 problem,
             });
         }
-        if observe(k, &state, &measurement, &output).is_break() {
+        let acting = plant.acting(&output.loads);
+        let step = Step { k, t: k as f64 * ts, state, measurement, output, acting };
+        if observer.observe(&step).is_break() {
             return Ok(ControlFlow::Break(k));
         }
         if k < scenario.ticks() {
-            plant.advance(&output.loads, ts);
+            plant.advance(&input_of(&output), ts);
         }
     }
     Ok(ControlFlow::Continue(()))

@@ -10,7 +10,7 @@ use quadcog_equations::EquationOptions;
 use quadcog_input::{FieldError, Fields, from_toml_str};
 use quadcog_multibody::{Assembly, MultibodyOptions};
 use quadcog_plant::STANDARD_GRAVITY;
-use quadcog_vehicle::{Payload, PayloadSpec, Vehicle, VehicleError};
+use quadcog_vehicle::{Payload, PayloadChange, PayloadSpec, Vehicle, VehicleError};
 
 use crate::models::ModelKind;
 use serde::Deserialize;
@@ -87,7 +87,7 @@ pub struct Event {
     /// The tick.
     pub tick: u64,
     /// What changes.
-    pub change: quadcog_plant::PayloadChange,
+    pub change: PayloadChange,
 }
 
 /// Bounds a real vehicle of this kind, and a sensible run of it, stay
@@ -608,14 +608,14 @@ fn events(
                 }
                 let p = Payload::from_spec(&PayloadSpec { mass, position }, origin, &field)?;
                 aboard = true;
-                quadcog_plant::PayloadChange::Grasp { mass: p.mass(), p_OL_B: p.p_OL_B() }
+                PayloadChange::Grasp(p)
             }
             EventSpec::Release { .. } => {
                 if !aboard {
                     return Err(f.invalid(&field, "a release with no payload aboard"));
                 }
                 aboard = false;
-                quadcog_plant::PayloadChange::Release
+                PayloadChange::Release
             }
         };
         out.push(Event { tick, change });
@@ -971,8 +971,8 @@ impl Scenario {
     /// grasped one.
     pub fn payloads_aboard(&self) -> Vec<Payload> {
         let grasped = self.events.iter().filter_map(|e| match e.change {
-            quadcog_plant::PayloadChange::Grasp { mass, p_OL_B } => Payload::new(mass, p_OL_B).ok(),
-            quadcog_plant::PayloadChange::Release => None,
+            PayloadChange::Grasp(p) => Some(p),
+            PayloadChange::Release => None,
         });
         self.payload().into_iter().chain(grasped).collect()
     }
@@ -985,8 +985,8 @@ impl Scenario {
             return self.controller.nominal_mass();
         }
         let payload = match self.events[index].change {
-            quadcog_plant::PayloadChange::Grasp { mass, .. } => mass,
-            quadcog_plant::PayloadChange::Release => 0.0,
+            PayloadChange::Grasp(p) => p.mass(),
+            PayloadChange::Release => 0.0,
         };
         self.vehicle.nominal_mass_properties().mass + payload
     }

@@ -10,12 +10,13 @@ use std::time::Instant;
 use nalgebra::{UnitQuaternion, Vector3};
 use quadcog_equations::EquationModel;
 use quadcog_multibody::Assembly;
-use quadcog_plant::{BodyState, Plant};
+use quadcog_plant::BodyState;
+use quadcog_vehicle::VehiclePlant;
 
 use crate::compare::{Convergence, REFINEMENTS, Summary, Tolerance};
 use crate::convergence::richardson;
 use crate::models::ModelKind;
-use crate::run::{RunError, simulate_from};
+use crate::run::{Run, RunError};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
 use crate::verdict::{self, Inputs, Outcome, Sequence, TWIN_PERTURBATION, VERDICT_REFINEMENTS, Verdict};
@@ -53,7 +54,7 @@ impl RunKey {
     }
 
     /// The plant of this run.
-    pub fn build(&self, scenario: &Scenario) -> Box<dyn Plant + Send> {
+    pub fn build(&self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
         match *self {
             RunKey::Model { model, refinement } => model.build_refined(scenario, refinement),
             RunKey::ReferenceFine => {
@@ -168,7 +169,7 @@ fn run_all(scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64
                     let start = Instant::now();
                     let mut plant = key.build(scenario);
                     let run =
-                        simulate_from(plant.as_mut(), scenario, &key.initial(), &mut |k| progress(key, k));
+                        Run::record(plant.as_mut(), scenario, &key.initial(), &mut |k| progress(key, k));
                     (*key, run.trajectory, run.diverged, start.elapsed().as_secs_f64())
                 })
             })
@@ -228,7 +229,7 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
             .find(|d| d.0 == RunKey::Model { model, refinement })
             .map(|d| d.1.clone())
             .expect("every model ran at its own step");
-        t.samples.truncate(shortest);
+        t.truncate(shortest);
         t
     };
     let reference = find(ModelKind::Equations, NonZeroU32::MIN);
@@ -283,9 +284,9 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
         twin: get(RunKey::Twin),
         ticks: scenario.ticks(),
         ts: scenario.ts(),
-        thrust_limits: {
+        volt_limits: {
             let a = scenario.controller().actuator();
-            (a.thrust(a.v_min), a.thrust(a.v_max))
+            (a.v_min, a.v_max)
         },
     };
     let sequences: Vec<Sequence<'_>> = ModelKind::ENGINES

@@ -204,6 +204,22 @@ impl Sample {
     }
 }
 
+/// The controller's command at a tick, kept beside its sample in memory
+/// (not in the CSV): what the verdict's clamp record reads, since with
+/// motor dynamics the F columns are the thrust acting, not the command.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Command {
+    /// The clamped motor voltages, V.
+    pub volts: [f64; quadcog_plant::MOTOR_COUNT],
+}
+
+impl Command {
+    /// The command of a controller output.
+    pub fn of(output: &quadcog_controller::ControlOutput) -> Self {
+        Self { volts: output.volts }
+    }
+}
+
 /// A whole run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
@@ -213,6 +229,23 @@ pub struct Trajectory {
     pub scenario: String,
     /// One sample per tick, `t = 0` and the end included.
     pub samples: Vec<Sample>,
+    /// The controller's command at each sample's tick, when the trajectory
+    /// was recorded from a run (empty when it was read from a CSV).
+    pub commands: Vec<Command>,
+}
+
+impl Trajectory {
+    /// A trajectory of `samples` with no commands beside them (read from a
+    /// file, or made for a test).
+    pub fn new(model: &str, scenario: &str, samples: Vec<Sample>) -> Self {
+        Self { model: model.to_owned(), scenario: scenario.to_owned(), samples, commands: Vec::new() }
+    }
+
+    /// Keeps the first `n` samples (and their commands).
+    pub fn truncate(&mut self, n: usize) {
+        self.samples.truncate(n);
+        self.commands.truncate(n);
+    }
 }
 
 /// The CSV header of REFERENCE.md section 6: `t`, then every channel's
@@ -330,6 +363,6 @@ impl Trajectory {
             rest.copy_from_slice(&values[1..]);
             samples.push(Sample::from_values(values[0], &rest));
         }
-        Ok(Self { model: model.to_owned(), scenario: scenario.to_owned(), samples })
+        Ok(Self::new(model, scenario, samples))
     }
 }

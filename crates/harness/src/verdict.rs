@@ -62,7 +62,7 @@ use serde::Serialize;
 
 pub use crate::convergence::{LADDER, ORDER_BAND};
 use crate::convergence::{observed_order, richardson_minus};
-use crate::trajectory::{Channel, Sample, Trajectory};
+use crate::trajectory::{Channel, Command, Trajectory};
 
 /// Safety factor on the extrapolation's error estimate `|R - R'|`, which
 /// already estimates three times the remaining second-order error when the
@@ -237,10 +237,9 @@ pub struct Inputs<'a> {
     pub ticks: u64,
     /// Controller period, s.
     pub ts: f64,
-    /// A motor's thrust at its lowest and at its highest voltage, N: a
-    /// sample whose thrust equals one of them exactly has that motor at a
-    /// clamp.
-    pub thrust_limits: (f64, f64),
+    /// A motor's lowest and highest voltage, V: a command equal to one of
+    /// them exactly has that motor at a clamp.
+    pub volt_limits: (f64, f64),
 }
 
 /// One engine model's sequence: its runs at successive refinements.
@@ -269,8 +268,11 @@ fn amplification(reference: &Trajectory, twin: &Trajectory, scales: &[f64; 16], 
         .iter()
         .zip(&twin.samples)
         .map(|(a, b)| {
-            let worst =
-                Channel::ALL.iter().zip(scales).map(|(&c, s)| c.difference(b, a).abs() / s).fold(0.0, f64::max);
+            let worst = Channel::ALL
+                .iter()
+                .zip(scales)
+                .map(|(&c, s)| c.difference(b, a).abs() / s)
+                .fold(0.0, f64::max);
             running = running.max(worst / TWIN_PERTURBATION);
             running
         })
@@ -284,11 +286,11 @@ fn scale(reference: &Trajectory, channel: Channel, n: usize) -> f64 {
     reference.samples[..n].iter().map(|s| s.get(channel).abs()).fold(1.0, f64::max)
 }
 
-/// Which motors sit at a voltage clamp: bit i for motor i + 1 at its
-/// lower limit, bit i + 4 at its upper one.
-fn clamp_pattern(s: &Sample, limits: (f64, f64)) -> u8 {
-    s.thrust.iter().enumerate().fold(0u8, |bits, (i, &f)| {
-        bits | (u8::from(f == limits.0) << i) | (u8::from(f == limits.1) << (i + 4))
+/// Which motors the command puts at a voltage clamp: bit i for motor
+/// i + 1 at its lower limit, bit i + 4 at its upper one.
+fn clamp_pattern(c: &Command, limits: (f64, f64)) -> u8 {
+    c.volts.iter().enumerate().fold(0u8, |bits, (i, &v)| {
+        bits | (u8::from(v == limits.0) << i) | (u8::from(v == limits.1) << (i + 4))
     })
 }
 
@@ -298,8 +300,8 @@ fn clamp_pattern(s: &Sample, limits: (f64, f64)) -> u8 {
 /// holds only while every run makes the same discrete decisions.
 fn first_event_mismatch(runs: &[&Trajectory], n: usize, limits: (f64, f64)) -> Option<(usize, usize)> {
     (0..n).find_map(|k| {
-        let first = clamp_pattern(&runs[0].samples[k], limits);
-        let differing = runs.iter().fold(0u8, |d, r| d | (clamp_pattern(&r.samples[k], limits) ^ first));
+        let first = clamp_pattern(&runs[0].commands[k], limits);
+        let differing = runs.iter().fold(0u8, |d, r| d | (clamp_pattern(&r.commands[k], limits) ^ first));
         (differing != 0).then(|| (k, differing.trailing_zeros() as usize % 4))
     })
 }
@@ -333,7 +335,7 @@ fn window(
     for s in sequences {
         judged.extend(s.runs[s.runs.len() - 3..].iter().copied());
     }
-    if let Some((k, motor)) = first_event_mismatch(&judged, n, inputs.thrust_limits) {
+    if let Some((k, motor)) = first_event_mismatch(&judged, n, inputs.volt_limits) {
         n = k;
         reason = Some(format!(
             "motor {} changes its voltage clamp at t = {:.3} s in some runs and not in others: a discrete \
@@ -514,13 +516,14 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::trajectory::Sample;
 
     const TS: f64 = 1e-3;
     const TICKS: u64 = 2000;
 
     /// A trajectory whose every channel is `f(t)`.
     fn traj(f: impl Fn(f64) -> f64) -> Trajectory {
-        let samples = (0..=TICKS)
+        let samples: Vec<Sample> = (0..=TICKS)
             .map(|k| {
                 let t = k as f64 * TS;
                 let mut s = Sample::from_values(t, &[f(t); 16]);
@@ -528,7 +531,8 @@ mod tests {
                 s
             })
             .collect();
-        Trajectory { model: "synthetic".into(), scenario: "synthetic".into(), samples }
+        let commands = vec![Command::default(); samples.len()];
+        Trajectory { commands, ..Trajectory::new("synthetic", "synthetic", samples) }
     }
 
     fn exact(t: f64) -> f64 {
@@ -553,7 +557,7 @@ mod tests {
             twin: &twin,
             ticks: TICKS,
             ts: TS,
-            thrust_limits: (-1e9, 1e9),
+            volt_limits: (-1e9, 1e9),
         };
         let seq = Sequence {
             model: Assembly::Compound,

@@ -12,7 +12,8 @@ use std::path::PathBuf;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
 use quadcog_harness::scenario::{ParsedScenario, fixtures_dir, shipped_names};
-use quadcog_harness::{ModelKind, Scenario, simulate};
+use quadcog_harness::{ModelKind, Run, Scenario};
+use quadcog_plant::BodyState;
 use quadcog_vehicle::Vehicle;
 
 /// Cases drawn: 2,000 take about 6 s (parsing, and a 20-tick run of each
@@ -172,7 +173,10 @@ fn fly(scenario: &Scenario) -> Result<(), TestCaseError> {
         Err(e) => return one_line(&e),
     };
     for model in ModelKind::ALL {
-        if let Err(e) = simulate(model.build(&short).as_mut(), &short, &mut |_| {}) {
+        if let Err(e) =
+            Run::record(model.build(&short).as_mut(), &short, &BodyState::at_rest_level(), &mut |_| {})
+                .completed()
+        {
             one_line(&e)?;
         }
     }

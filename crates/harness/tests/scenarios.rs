@@ -5,7 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use quadcog_harness::scenario::{fixtures_dir, shipped_names};
-use quadcog_harness::{RunError, Scenario, ScenarioError, simulate};
+use quadcog_harness::{Run, RunError, Scenario, ScenarioError};
+use quadcog_plant::BodyState;
 
 fn shipped_text(name: &str) -> String {
     std::fs::read_to_string(fixtures_dir().join("scenarios").join(format!("{name}.toml"))).unwrap()
@@ -244,8 +245,14 @@ fn divergence_names_the_time_and_the_channel() {
         "[gains]\naltitude = { kp = 3, ki = 0.45, kd = 0.6 }\nroll = { kp = 0.5, ki = 0.075, kd = -0.5 }\npitch = { kp = 0.5, ki = 0.075, kd = -0.5 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[implausible]\n\"gains.roll.kd\" = \"unstable on purpose\"\n\"gains.pitch.kd\" = \"unstable on purpose\"\n\n[payload]",
     );
     let wild = Scenario::from_toml_str(&text, &fixtures_dir().join("scenarios/wild.toml")).unwrap();
-    let err = simulate(quadcog_harness::ModelKind::Equations.build(&wild).as_mut(), &wild, &mut |_| {})
-        .unwrap_err();
+    let err = Run::record(
+        quadcog_harness::ModelKind::Equations.build(&wild).as_mut(),
+        &wild,
+        &BodyState::at_rest_level(),
+        &mut |_| {},
+    )
+    .completed()
+    .unwrap_err();
     let RunError::Diverged { channel, time, .. } = &err;
     assert!(["phi", "theta", "norm(w_GB)"].contains(channel), "{err}");
     assert!(*time > 0.0 && *time < 20.0, "{err}");

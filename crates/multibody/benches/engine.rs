@@ -5,7 +5,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
-use quadcog_plant::{MotorLoads, Plant};
+use quadcog_plant::{Input, MotorLoads, Plant};
 use quadcog_vehicle::Vehicle;
 use std::hint::black_box;
 
@@ -21,11 +21,11 @@ fn bench(c: &mut Criterion) {
         let options = MultibodyOptions::new(assembly);
         let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options);
         c.bench_function(&format!("engine_step/{}", assembly.name()), |b| {
-            b.iter(|| model.advance(black_box(&loads), options.max_engine_dt()))
+            b.iter(|| model.advance(&Input::still_air(*black_box(&loads)), options.max_engine_dt()))
         });
         let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options);
         c.bench_function(&format!("controller_interval/{}", assembly.name()), |b| {
-            b.iter(|| model.advance(black_box(&loads), 1e-3))
+            b.iter(|| model.advance(&Input::still_air(*black_box(&loads)), 1e-3))
         });
     }
 }

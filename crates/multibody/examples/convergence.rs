@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
-use quadcog_plant::{MotorLoads, Plant};
+use quadcog_plant::{Input, MotorLoads, Plant};
 use quadcog_vehicle::Vehicle;
 
 fn main() {
@@ -20,7 +20,7 @@ fn main() {
     let mut reference = EquationModel::new(&vehicle.with_payload(&payload), EquationOptions::default());
     let trajectory: Vec<_> = (0..ticks)
         .map(|_| {
-            reference.advance(&loads, 1e-3);
+            reference.advance(&Input::still_air(loads), 1e-3);
             reference.state()
         })
         .collect();
@@ -39,7 +39,7 @@ fn main() {
                 let start = Instant::now();
                 let (mut rad, mut m) = (0.0f64, 0.0f64);
                 for expected in &trajectory {
-                    model.advance(&loads, 1e-3);
+                    model.advance(&Input::still_air(loads), 1e-3);
                     let s = model.state();
                     rad = rad.max(s.q_GB.angle_to(&expected.q_GB));
                     m = m.max((s.p_GO_G - expected.p_GO_G).amax());

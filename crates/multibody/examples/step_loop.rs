@@ -4,7 +4,7 @@
 //!  valgrind --tool=callgrind target/release/examples/step_loop compound 200`
 
 use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
-use quadcog_plant::{MotorLoads, Plant};
+use quadcog_plant::{Input, MotorLoads, Plant};
 use quadcog_vehicle::Vehicle;
 
 fn main() {
@@ -21,7 +21,7 @@ fn main() {
     let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options);
     let start = std::time::Instant::now();
     for _ in 0..intervals {
-        model.advance(&loads, 1e-3);
+        model.advance(&Input::still_air(loads), 1e-3);
     }
     let steps = intervals as f64 * (1e-3 / options.max_engine_dt()).round();
     println!("{:?}: {:.2} us per engine step", assembly, start.elapsed().as_secs_f64() / steps * 1e6);

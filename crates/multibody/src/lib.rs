@@ -55,14 +55,14 @@
 //!
 //! ```
 //! use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
-//! use quadcog_plant::{MotorLoads, Plant};
+//! use quadcog_plant::{Input, MotorLoads, Plant};
 //! use quadcog_vehicle::Vehicle;
 //!
 //! let vehicle = Vehicle::paper();
 //! let mut model = MultibodyModel::new(&vehicle, MultibodyOptions::new(Assembly::Compound));
 //! let quarter = 1.61 * 9.81 / 4.0;
 //! let hover = MotorLoads { thrust: [quarter; 4], reaction: [0.02 * quarter; 4] };
-//! model.advance(&hover, 1e-3);
+//! model.advance(&Input::still_air(hover), 1e-3);
 //! // The unloaded CoG sits 0.15 mm above O on the z axis: a level hover.
 //! assert!(model.state().p_GO_G.norm() < 1e-12);
 //! ```

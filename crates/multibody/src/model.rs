@@ -5,10 +5,9 @@ use std::num::{NonZeroU32, NonZeroUsize};
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use quadcog_input::{FieldError, Fields};
-use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, PayloadChange, Plant, STANDARD_GRAVITY};
+use quadcog_plant::{BodyState, Input, MOTOR_COUNT, MotorLoads, Plant, STANDARD_GRAVITY};
 use quadcog_vehicle::mass::MassAccumulator;
-use quadcog_vehicle::mass::state_after;
-use quadcog_vehicle::{MassProperties, Part, PartRole, Vehicle};
+use quadcog_vehicle::{MassProperties, Part, PartRole, Vehicle, VehiclePlant};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::{mat_to_na, rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
@@ -609,17 +608,28 @@ impl Plant for MultibodyModel {
         BodyState { p_GO_G, q_GB, v_GO_B: R_BG * v_GO_G, w_GB_B: R_BG * w_GB_G }
     }
 
+    fn advance(&mut self, input: &Input, dt: f64) {
+        let n = (dt / self.options.max_engine_dt).ceil().max(1.0) as usize;
+        self.world.integration_parameters.dt = dt / n as f64;
+        for _ in 0..n {
+            self.apply_loads(&input.command);
+            self.world.step();
+        }
+    }
+}
+
+impl VehiclePlant for MultibodyModel {
+    fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
     /// Compound: the payload's colliders are removed or added on the one
     /// body and its mass properties recomputed. Welded: the tree is built
     /// again with or without the payload's body and joint (its massless root
     /// must sit at the new composite CoG, and a multibody cannot move its
     /// root against its links in place). Then the velocities are set from
-    /// the state of O as [`PayloadChange`] says.
-    fn change_payload(&mut self, change: &PayloadChange) {
-        let s = self.state();
-        let next = self.vehicle.after(change);
-        let after = next.mass_properties();
-        let state = state_after(change, &self.vehicle.mass_properties(), &after, &s);
+    /// `state`.
+    fn carry(&mut self, next: &Vehicle, state: &BodyState) {
         match &mut self.bodies {
             Bodies::Compound { body, payload } => {
                 let body = *body;
@@ -635,25 +645,16 @@ impl Plant for MultibodyModel {
                     let rb = &mut self.world.bodies[body];
                     rb.recompute_mass_properties_from_colliders(&self.world.colliders);
                 }
-                self.p_OC_B = after.p_OC_B;
-                self.vehicle = next;
+                self.p_OC_B = next.mass_properties().p_OC_B;
+                self.vehicle = next.clone();
                 if self.options.uses(Workaround::VelocitiesAtChange) {
-                    self.set_state(&state);
+                    self.set_state(state);
                 }
             }
             Bodies::Welded { .. } => {
-                *self = MultibodyModel::new(&next, self.options);
-                self.set_state(&state);
+                *self = MultibodyModel::new(next, self.options);
+                self.set_state(state);
             }
-        }
-    }
-
-    fn advance(&mut self, loads: &MotorLoads, dt: f64) {
-        let n = (dt / self.options.max_engine_dt).ceil().max(1.0) as usize;
-        self.world.integration_parameters.dt = dt / n as f64;
-        for _ in 0..n {
-            self.apply_loads(loads);
-            self.world.step();
         }
     }
 }

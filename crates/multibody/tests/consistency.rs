@@ -7,7 +7,7 @@ mod common;
 use common::*;
 use proptest::prelude::*;
 use quadcog_multibody::MultibodyOptions;
-use quadcog_plant::Plant;
+use quadcog_plant::{Input, Plant};
 
 /// Length of the single engine step whose velocity change implies the
 /// accelerations, s; a second probe uses half of it.
@@ -38,7 +38,7 @@ proptest! {
             let implied = |h: f64| {
                 let mut mb = multibody_with(assembly, Some(&payload), h, 1);
                 mb.set_state(&s0);
-                mb.advance(&loads, h);
+                mb.advance(&Input::still_air(loads), h);
                 let s1 = mb.state();
                 let a = (s1.v_GO_G() - s0.v_GO_G()) / h;
                 let wdot = (s1.q_GB * s1.w_GB_B - s0.q_GB * s0.w_GB_B) / h;

@@ -13,8 +13,8 @@ use common::*;
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use quadcog_multibody::{Assembly, EngineFault, MultibodyModel, MultibodyOptions, Workaround};
-use quadcog_plant::{BodyState, MotorLoads, PayloadChange, Plant};
-use quadcog_vehicle::Vehicle;
+use quadcog_plant::{BodyState, Input, MotorLoads, Plant};
+use quadcog_vehicle::{PayloadChange, Vehicle, change_payload};
 use rapier3d_f64::prelude::InteractionGroups;
 
 /// First-order engine error over these short runs (<= 0.6 s) at the default
@@ -189,7 +189,7 @@ fn trap_gravity_points_down_z() {
     needs(Workaround::GravityAlongZ, &ASSEMBLIES, |assembly, off| {
         let mut mb = multibody_without(assembly, None, off);
         for _ in 0..1000 {
-            mb.advance(&MotorLoads::default(), 1e-3);
+            mb.advance(&Input::still_air(MotorLoads::default()), 1e-3);
         }
         let p = mb.state().p_GO_G;
         // Semi-implicit Euler falls g t h / 2 too far, h the substep length.
@@ -236,7 +236,7 @@ fn trap_multibody_joint_damping_is_zero() {
         let mut mb = multibody_without(assembly, None, off);
         mb.set_state(&BodyState { w_GB_B: Vector3::new(0.0, 0.0, 5.0), ..BodyState::at_rest_level() });
         for _ in 0..500 {
-            mb.advance(&MotorLoads::default(), 1e-3);
+            mb.advance(&Input::still_air(MotorLoads::default()), 1e-3);
         }
         let w = mb.state().w_GB_B;
         // A spin about a principal axis through the CoG stays exact.
@@ -290,7 +290,7 @@ fn trap_free_root_keeps_the_cog_on_a_straight_line() {
         let (c0, v0) = (cog(&s0), s0.v_GO_G() + (s0.q_GB * s0.w_GB_B).cross(&(s0.q_GB * r_G)));
         let mut worst = 0.0f64;
         for k in 1..=2000 {
-            mb.advance(&MotorLoads::default(), 1e-3);
+            mb.advance(&Input::still_air(MotorLoads::default()), 1e-3);
             let t = k as f64 * 1e-3;
             // Horizontally gravity does nothing: a straight line, exact in
             // semi-implicit Euler.
@@ -312,7 +312,7 @@ fn trap_velocities_are_read_from_the_generalized_velocity() {
     needs(Workaround::GeneralizedVelocity, &[Assembly::Welded], |assembly, off| {
         let mut mb = multibody_without(assembly, None, off);
         for k in 1..=10 {
-            mb.advance(&loads, 1e-3);
+            mb.advance(&Input::still_air(loads), 1e-3);
             let expected = 0.2 * (k as f64 * 1e-3) / ours.I_C_B[(2, 2)];
             let w = mb.state().w_GB_B.z;
             if (w - expected).abs() >= EXACT_IN_EULER * expected {
@@ -351,7 +351,7 @@ fn trap_velocity_of_the_centre_of_mass_is_kept_at_a_payload_change() {
         let mut mb = multibody_without(assembly, Some(&payload), off);
         mb.set_state(&far_tumbling_state());
         let before = mb.state();
-        mb.change_payload(&PayloadChange::Release);
+        change_payload(&mut mb, &PayloadChange::Release);
         let after = mb.state();
         let jump = (after.v_GO_B - before.v_GO_B).amax().max((after.w_GB_B - before.w_GB_B).amax());
         (jump < ROUND_TRIP).then_some(()).ok_or(format!("the state of O jumped by {jump:e} at a release"))
@@ -369,12 +369,12 @@ fn trap_mass_properties_are_recomputed_at_a_payload_change() {
         let payload = lateral_payload();
         let mut mb = multibody_without(assembly, Some(&payload), off);
         mb.set_state(&far_tumbling_state());
-        mb.change_payload(&PayloadChange::Release);
+        change_payload(&mut mb, &PayloadChange::Release);
         let (engine, ours) = (mb.engine_mass_properties(), Vehicle::paper().mass_properties());
         if (engine.mass - ours.mass).abs() >= MASS_PROPERTIES_RELATIVE * ours.mass {
             return Err(format!("after a release: {} kg vs {} kg", engine.mass, ours.mass));
         }
-        mb.change_payload(&PayloadChange::Grasp { mass: payload.mass(), p_OL_B: payload.p_OL_B() });
+        change_payload(&mut mb, &PayloadChange::Grasp(payload));
         let (engine, ours) = (mb.engine_mass_properties(), vehicle(Some(&payload)).mass_properties());
         let d = (engine.p_OC_B - ours.p_OC_B).amax();
         (d < MASS_PROPERTIES_RELATIVE).then_some(()).ok_or(format!("after a grasp the CoG is {d:e} m off"))

@@ -17,14 +17,12 @@ pub mod power;
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use quadcog_equations::{EquationModel, EquationOptions};
-use quadcog_plant::{
-    BodyState, EulerAngles, MOTOR_COUNT, MotorLoads, PayloadChange, Plant, rotation_from_euler,
-};
+use quadcog_plant::{BodyState, EulerAngles, Input, MOTOR_COUNT, MotorLoads, Plant, rotation_from_euler};
 use quadcog_vehicle::mass::{point_inertia, state_after};
-use quadcog_vehicle::{MassProperties, Payload, Rotor, Vehicle};
+use quadcog_vehicle::{MassProperties, PayloadChange, Rotor, Vehicle, VehiclePlant};
 
 use quadcog_harness::compare::{COMPOUND_TOLERANCE, Summary};
-use quadcog_harness::{RunError, Scenario, Trajectory, simulate};
+use quadcog_harness::{Run, RunError, Scenario, Trajectory};
 
 /// A wrong (or, for the control, a re-derived) equation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -97,7 +95,7 @@ impl Mutant {
         let off_axis = aboard.iter().any(|l| l.x != 0.0 || l.y != 0.0);
         let lateral = aboard.iter().any(|l| l.y != 0.0);
         let changes = |grasp: bool| {
-            scenario.events().iter().any(|e| matches!(e.change, PayloadChange::Grasp { .. }) == grasp)
+            scenario.events().iter().any(|e| matches!(e.change, PayloadChange::Grasp(_)) == grasp)
         };
         match self {
             // The yaw doublet needs reaction torques; roll doublets make the
@@ -116,24 +114,15 @@ impl Mutant {
     }
 
     /// The model for `scenario`.
-    pub fn build(self, scenario: &Scenario) -> Box<dyn Plant + Send> {
+    pub fn build(self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
         self.build_for(scenario.vehicle(), scenario.equation_options())
     }
 
     /// The model for `vehicle` (its payload aboard); a payload change
     /// rebuilds it with the same mutation.
-    fn build_for(self, vehicle: &Vehicle, options: EquationOptions) -> Box<dyn Plant + Send> {
-        let payload = vehicle.payload();
-        let paper = |slips| -> Box<dyn Plant + Send> {
-            let form = PaperForm::new(
-                vehicle.mass_properties(),
-                payload.as_ref(),
-                *vehicle.rotors(),
-                slips,
-                options.gravity(),
-            );
-            Box::new(form.for_vehicle(vehicle, options))
-        };
+    fn build_for(self, vehicle: &Vehicle, options: EquationOptions) -> Box<dyn VehiclePlant + Send> {
+        let paper =
+            |slips| -> Box<dyn VehiclePlant + Send> { Box::new(PaperForm::new(vehicle, slips, options)) };
         match self {
             Mutant::PaperWithSlips => paper(PaperSlips::ALL),
             Mutant::PaperLateralSlipOnly => paper(PaperSlips { z_row_sign: true, ..PaperSlips::NONE }),
@@ -175,7 +164,7 @@ struct Named {
 impl Named {
     fn new(mutant: Mutant, vehicle: &Vehicle, options: EquationOptions) -> Self {
         let (mass, rotors) = mutant.mutated(vehicle);
-        let model = EquationModel::from_mass_properties(mass, &rotors, options)
+        let model = EquationModel::from_mass_properties(vehicle, mass, &rotors, options)
             .expect("mutated mass matrices stay positive definite");
         Self { mutant, model, vehicle: vehicle.clone(), options }
     }
@@ -185,30 +174,43 @@ impl Plant for Named {
     fn name(&self) -> &str {
         self.mutant.name()
     }
-    fn change_payload(&mut self, change: &PayloadChange) {
-        // Wrong on purpose: the payload leaves, the model keeps its mass
-        // properties.
-        if self.mutant == Mutant::ReleaseKeepsMassProperties && *change == PayloadChange::Release {
-            return;
-        }
-        let s = self.state();
-        let before = *self.model.mass_properties();
-        *self = Named::new(self.mutant, &self.vehicle.after(change), self.options);
-        let state = match self.mutant {
-            // Wrong on purpose: the payload attaches, O keeps its velocities.
-            Mutant::GraspMomentumIgnored => s,
-            _ => state_after(change, &before, self.model.mass_properties(), &s),
-        };
-        self.set_state(&state);
-    }
     fn set_state(&mut self, state: &BodyState) {
         self.model.set_state(state)
     }
     fn state(&self) -> BodyState {
         self.model.state()
     }
-    fn advance(&mut self, loads: &MotorLoads, dt: f64) {
-        self.model.advance(loads, dt)
+    fn advance(&mut self, input: &Input, dt: f64) {
+        self.model.advance(input, dt)
+    }
+}
+
+/// Rebuilt with the same mutation; the state of O maps through the one
+/// mapping, [`state_after`], with the mutant's own mass properties (those
+/// it integrates), except where the mutant is wrong about the event itself.
+impl VehiclePlant for Named {
+    fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+    fn carry(&mut self, next: &Vehicle, _state: &BodyState) {
+        let change = match next.payload() {
+            Some(p) => PayloadChange::Grasp(p),
+            None => PayloadChange::Release,
+        };
+        // Wrong on purpose: the payload leaves, the model keeps its mass
+        // properties.
+        if self.mutant == Mutant::ReleaseKeepsMassProperties && change == PayloadChange::Release {
+            return;
+        }
+        let s = self.state();
+        let before = *self.model.mass_properties();
+        *self = Named::new(self.mutant, next, self.options);
+        let state = match self.mutant {
+            // Wrong on purpose: the payload attaches, O keeps its velocities.
+            Mutant::GraspMomentumIgnored => s,
+            _ => state_after(&change, &before, self.model.mass_properties(), &s),
+        };
+        self.set_state(&state);
     }
 }
 
@@ -266,21 +268,18 @@ pub struct PaperForm {
     reaction_sign: [f64; MOTOR_COUNT],
     /// (x, y, z, phi, theta, psi, u, v, w, p, q, r).
     x: [f64; 12],
-    /// The vehicle and options it was built for, if any: what a payload
-    /// change rebuilds it from.
-    vehicle: Option<(Vehicle, EquationOptions)>,
+    /// The vehicle and options it was built for: what a payload change
+    /// rebuilds it from.
+    vehicle: Vehicle,
+    options: EquationOptions,
 }
 
 impl PaperForm {
-    /// The paper-form model of a vehicle with `mass` (`payload` included),
-    /// keeping `slips`.
-    pub fn new(
-        mass: MassProperties,
-        payload: Option<&Payload>,
-        rotors: [Rotor; MOTOR_COUNT],
-        slips: PaperSlips,
-        gravity: f64,
-    ) -> Self {
+    /// The paper-form model of `vehicle` (its payload included), keeping
+    /// `slips`, with the gravity of `options`.
+    pub fn new(vehicle: &Vehicle, slips: PaperSlips, options: EquationOptions) -> Self {
+        let (mass, payload, rotors) = (vehicle.mass_properties(), vehicle.payload(), vehicle.rotors());
+        let gravity = options.gravity();
         let m = mass.mass;
         // Eq. (12) takes the bare vehicle's CoG at O.
         let r_G = match (slips.eq12_cog, payload) {
@@ -324,14 +323,9 @@ impl PaperForm {
             p_OJ_B: rotors.map(|r| r.p_OJ_B),
             reaction_sign: rotors.map(|r| r.reaction_sign),
             x: [0.0; 12],
-            vehicle: None,
+            vehicle: vehicle.clone(),
+            options,
         }
-    }
-
-    /// The same, knowing the vehicle it stands for (so that a payload
-    /// change can rebuild it).
-    pub fn for_vehicle(self, vehicle: &Vehicle, options: EquationOptions) -> Self {
-        Self { vehicle: Some((vehicle.clone(), options)), ..self }
     }
 
     fn derivative(&self, x: &[f64; 12], loads: &MotorLoads) -> [f64; 12] {
@@ -414,32 +408,25 @@ impl Plant for PaperForm {
             w_GB_B: Vector3::new(x[9], x[10], x[11]),
         }
     }
-    fn change_payload(&mut self, change: &PayloadChange) {
-        let (vehicle, options) = self
-            .vehicle
-            .clone()
-            .expect("a paper-form model built without its vehicle has no payload to change");
-        let s = self.state();
-        let next = vehicle.after(change);
-        let payload = next.payload();
-        let rebuilt = PaperForm::new(
-            next.mass_properties(),
-            payload.as_ref(),
-            *next.rotors(),
-            self.slips,
-            self.gravity,
-        );
-        let before = vehicle.mass_properties();
-        *self = rebuilt.for_vehicle(&next, options);
-        self.set_state(&state_after(change, &before, &next.mass_properties(), &s));
-    }
-    fn advance(&mut self, loads: &MotorLoads, h: f64) {
+    fn advance(&mut self, input: &Input, h: f64) {
+        let loads = &input.command;
         let x = self.x;
         let k1 = self.derivative(&x, loads);
         let k2 = self.derivative(&axpy(&x, &k1, h / 2.0), loads);
         let k3 = self.derivative(&axpy(&x, &k2, h / 2.0), loads);
         let k4 = self.derivative(&axpy(&x, &k3, h), loads);
         self.x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+    }
+}
+
+/// Rebuilt for the vehicle after the change (its slips kept).
+impl VehiclePlant for PaperForm {
+    fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+    fn carry(&mut self, next: &Vehicle, state: &BodyState) {
+        *self = PaperForm::new(next, self.slips, self.options);
+        self.set_state(state);
     }
 }
 
@@ -473,7 +460,9 @@ impl Mutant {
     /// `reference`, the compound assembly's run of the same scenario, with
     /// the compound tolerance.
     pub fn judge(self, scenario: &Scenario, reference: &Trajectory) -> Outcome {
-        match simulate(self.build(scenario).as_mut(), scenario, &mut |_| {}) {
+        match Run::record(self.build(scenario).as_mut(), scenario, &BodyState::at_rest_level(), &mut |_| {})
+            .completed()
+        {
             Err(e) => Outcome::Diverged(e),
             Ok(run) => {
                 let summary = Summary::of(reference, &run);

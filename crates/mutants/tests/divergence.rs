@@ -1,7 +1,8 @@
 //! A mutant that diverges is stopped with the time and the channel.
 
-use quadcog_harness::{RunError, Scenario, simulate};
+use quadcog_harness::{Run, RunError, Scenario};
 use quadcog_mutants::Mutant;
+use quadcog_plant::BodyState;
 
 #[test]
 fn flipped_reaction_sign_diverges_naming_the_rate_and_a_time_in_the_run() {
@@ -13,8 +14,14 @@ fn flipped_reaction_sign_diverges_naming_the_rate_and_a_time_in_the_run() {
     // (measured: 12.6 s with the body-frame integration, 10.9 s with the
     // principal-axes one). The error must name the rate and a time inside
     // the run.
-    let err =
-        simulate(Mutant::FlippedReactionSign.build(&scenario).as_mut(), &scenario, &mut |_| {}).unwrap_err();
+    let err = Run::record(
+        Mutant::FlippedReactionSign.build(&scenario).as_mut(),
+        &scenario,
+        &BodyState::at_rest_level(),
+        &mut |_| {},
+    )
+    .completed()
+    .unwrap_err();
     let RunError::Diverged { time, channel, value, .. } = &err;
     assert!(*time > 0.0 && *time < 20.0, "{err}");
     assert_eq!(*channel, "norm(w_GB)", "{err}");

@@ -25,35 +25,33 @@ pub use kinematics::{EulerAngles, EulerRates, euler_rates_from_body_rates, rotat
 pub use loads::{MOTOR_COUNT, MotorLoads};
 pub use state::{Attitude, BodyState};
 
-/// A payload picked up or dropped in flight (at a tick boundary).
-///
-/// - **Release**: the payload leaves with the velocity it had; the
-///   vehicle's velocity field does not change, so the state of O is
-///   continuous and only the mass properties switch.
-/// - **Grasp**: a point mass at rest in {G} at the point `O + R p_OL_B`
-///   becomes rigidly attached (a perfectly inelastic impulsive attach):
-///   linear momentum and angular momentum about the point of {G} that
-///   coincides with O are conserved, so the state of O jumps
-///   (`quadcog_vehicle::mass::grasp_velocities`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PayloadChange {
-    /// A point mass attaches at `p_OL_B`.
-    Grasp {
-        /// Mass, kg.
-        mass: f64,
-        /// Where it attaches: from O, in {B}, m.
-        p_OL_B: nalgebra::Vector3<f64>,
-    },
-    /// The payload aboard leaves.
-    Release,
-}
-
 /// Standard gravity of `REFERENCE.md` section 1, m/s^2, acting along -z of {G}.
 pub const STANDARD_GRAVITY: f64 = 9.81;
 
+/// What the loop hands a plant for one controller interval, held over it
+/// (zero-order hold).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Input {
+    /// The controller's command: the thrusts and reaction torques its
+    /// clamped voltages ask for (`REFERENCE.md` section 4). A plant with
+    /// instantaneous motors applies exactly these; one with motor dynamics
+    /// follows them.
+    pub command: MotorLoads,
+    /// The wind at the start of the interval, in {G}, m/s (zero: still
+    /// air). Held over the interval like the command.
+    pub wind_G: nalgebra::Vector3<f64>,
+}
+
+impl Input {
+    /// The command `command` in still air.
+    pub fn still_air(command: MotorLoads) -> Self {
+        Self { command, wind_G: nalgebra::Vector3::zeros() }
+    }
+}
+
 /// What the harness needs from a model: set its state, read the state of the
-/// body origin O, and advance one controller interval under per-motor loads
-/// held constant over the interval (zero-order hold).
+/// body origin O, say which loads act now, and advance one controller
+/// interval under an [`Input`] held constant over it (zero-order hold).
 ///
 /// Implementations are deterministic: the same calls give bit-identical
 /// states. A model validates its configuration when it is built, so
@@ -62,15 +60,19 @@ pub const STANDARD_GRAVITY: f64 = 9.81;
 pub trait Plant {
     /// Short, stable name of the model (used in file names and reports).
     fn name(&self) -> &str;
-    /// Replaces the model's state with `state` (the state of O).
+    /// Replaces the model's state with `state` (the state of O). States of
+    /// the model's own beyond O's (motor dynamics, once a model has them)
+    /// start again from the next command, as at t = 0.
     fn set_state(&mut self, state: &BodyState);
     /// The current state of the body origin O.
     fn state(&self) -> BodyState;
-    /// Advances the model by `dt` seconds under `loads`, held constant.
-    fn advance(&mut self, loads: &MotorLoads, dt: f64);
-    /// Picks up or drops the payload now ([`PayloadChange`]): the mass
-    /// properties switch and the state maps as the change's physics says.
-    /// The caller (the scenario's validated events) guarantees that a grasp
-    /// finds no payload aboard and a release finds one.
-    fn change_payload(&mut self, change: &PayloadChange);
+    /// The loads acting on the vehicle now, when `command` is the command
+    /// of the interval that starts now: what a trajectory records at this
+    /// tick. Instantaneous motors (the default) apply the command itself;
+    /// a model with motor dynamics reports its motors' state.
+    fn acting(&self, command: &MotorLoads) -> MotorLoads {
+        *command
+    }
+    /// Advances the model by `dt` seconds under `input`, held constant.
+    fn advance(&mut self, input: &Input, dt: f64);
 }

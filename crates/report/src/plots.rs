@@ -321,7 +321,7 @@ mod tests {
                     s
                 })
                 .collect();
-            Trajectory { model: "m".into(), scenario: "s".into(), samples }
+            Trajectory::new("m", "s", samples)
         };
         let (a, b) = (std::f64::consts::PI - 1e-3, -std::f64::consts::PI + 1e-3);
         let points = difference_points(&run(a), &run(b), Channel::Psi);

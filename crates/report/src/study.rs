@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::style::RGBColor;
 
 use quadcog_harness::Channel;
+use quadcog_harness::PayloadChange;
 use quadcog_harness::compare::{RICHARDSON_GAIN, channel_diffs};
 use quadcog_harness::output::{OutputError, write_file, write_trajectory};
 use quadcog_harness::study::Study;
@@ -258,10 +259,11 @@ pub fn markdown(study: &Study) -> String {
             .map(|e| {
                 let t = e.tick as f64 * sc.ts();
                 match e.change {
-                    quadcog_plant::PayloadChange::Grasp { mass, p_OL_B: l } => {
+                    PayloadChange::Grasp(p) => {
+                        let (mass, l) = (p.mass(), p.p_OL_B());
                         format!("grasp of {mass} kg at ({}, {}, {}) m at t = {t:.3} s", l.x, l.y, l.z)
                     }
-                    quadcog_plant::PayloadChange::Release => format!("release at t = {t:.3} s"),
+                    PayloadChange::Release => format!("release at t = {t:.3} s"),
                 }
             })
             .collect();

@@ -29,12 +29,14 @@
 //! ```
 #![allow(non_snake_case)]
 
+mod change;
 pub mod description;
 mod error;
 pub mod mass;
 mod slip;
 mod vehicle;
 
+pub use change::{PayloadChange, VehiclePlant, change_payload};
 pub use description::{ActuatorSpec, Axis, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec};
 pub use error::VehicleError;
 pub use mass::MassProperties;

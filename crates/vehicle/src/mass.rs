@@ -110,17 +110,17 @@ pub fn satisfies_triangle_inequality(principal: &[f64; 3]) -> bool {
 /// go from `before` to `after`: continuous at a release, the velocities of
 /// [`grasp_velocities`] at a grasp (the pose never jumps).
 pub fn state_after(
-    change: &quadcog_plant::PayloadChange,
+    change: &crate::PayloadChange,
     before: &MassProperties,
     after: &MassProperties,
     s: &quadcog_plant::BodyState,
 ) -> quadcog_plant::BodyState {
     match change {
-        quadcog_plant::PayloadChange::Grasp { .. } => {
+        crate::PayloadChange::Grasp(_) => {
             let (v_GO_B, w_GB_B) = grasp_velocities(before, after, &s.v_GO_B, &s.w_GB_B);
             quadcog_plant::BodyState { v_GO_B, w_GB_B, ..*s }
         }
-        quadcog_plant::PayloadChange::Release => *s,
+        crate::PayloadChange::Release => *s,
     }
 }
 

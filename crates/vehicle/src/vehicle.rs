@@ -304,14 +304,11 @@ impl Vehicle {
     }
 
     /// The vehicle after `change`: the grasped payload aboard, or none
-    /// after a release. A grasp's mass and position come from a scenario's
-    /// validated events.
-    pub fn after(&self, change: &quadcog_plant::PayloadChange) -> Self {
-        match *change {
-            quadcog_plant::PayloadChange::Grasp { mass, p_OL_B } => {
-                self.with_payload(&Payload::new(mass, p_OL_B).expect("a scenario's events are validated"))
-            }
-            quadcog_plant::PayloadChange::Release => self.without_payload(),
+    /// after a release.
+    pub fn after(&self, change: &crate::PayloadChange) -> Self {
+        match change {
+            crate::PayloadChange::Grasp(payload) => self.with_payload(payload),
+            crate::PayloadChange::Release => self.without_payload(),
         }
     }
 

@@ -4,7 +4,7 @@
 
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
-use quadcog_plant::{BodyState, MotorLoads, Plant};
+use quadcog_plant::{BodyState, Input, MotorLoads, Plant};
 use quadcog_vehicle::{Payload, Vehicle};
 
 pub const ASSEMBLIES: [Assembly; 2] = [Assembly::Compound, Assembly::Welded];
@@ -70,8 +70,8 @@ pub fn open_loop_difference(
 ) -> (f64, f64) {
     let (mut rad, mut m) = (0.0f64, 0.0f64);
     for _ in 0..ticks {
-        a.advance(loads, 1e-3);
-        b.advance(loads, 1e-3);
+        a.advance(&Input::still_air(*loads), 1e-3);
+        b.advance(&Input::still_air(*loads), 1e-3);
         let (sa, sb) = (a.state(), b.state());
         rad = rad.max(sa.q_GB.angle_to(&sb.q_GB));
         m = m.max((sa.p_GO_G - sb.p_GO_G).amax());
