@@ -64,11 +64,9 @@ pub fn verdict(scenario: &Scenario) -> Verdict {
         RunKey::ReferenceFine,
         RunKey::Twin,
     ];
-    keys.extend(ModelKind::ENGINES.map(RunKey::EngineTwin));
-    for assembly in ModelKind::ENGINES {
-        keys.extend(
-            VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model: assembly.into(), refinement: r }),
-        );
+    keys.extend(ModelKind::engines().into_iter().map(RunKey::EngineTwin));
+    for model in ModelKind::engines() {
+        keys.extend(VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model, refinement: r }));
     }
     let runs: Vec<(RunKey, Arc<Trajectory>)> = keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
     judge_lookup(scenario, &|key| runs.iter().find(|(k, _)| k == key).map(|(_, t)| t.as_ref()))
@@ -96,3 +94,9 @@ pub fn for_each_scenario(check: impl Fn(&Scenario) -> Vec<String> + Sync) {
     });
     assert!(problems.is_empty(), "{} problem(s):\n{}", problems.len(), problems.join("\n"));
 }
+
+/// The README's Rust code blocks, compiled and run as doctests: an API
+/// change cannot leave them stale.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -38,15 +38,15 @@ fn verdict_passes_on_every_shipped_scenario() {
 fn engine_models_converge_at_first_order_towards_the_equation_model() {
     for_each_scenario(|scenario| {
         let reference = run(scenario, ModelKind::Equations);
-        ModelKind::ENGINES
-            .iter()
-            .flat_map(|&model| {
-                let options = |r| scenario.engine_options(model).refined(r);
-                let runs = REFINEMENTS.map(|r| run_refined(scenario, model.into(), r));
+        ModelKind::engines()
+            .into_iter()
+            .flat_map(|model| {
+                let step = |r| model.step(scenario, r).expect("an engine has a step");
+                let runs = REFINEMENTS.map(|r| run_refined(scenario, model, r));
                 let study = Convergence::new(
                     model,
-                    REFINEMENTS.map(|r| options(r).max_engine_dt()),
-                    options(REFINEMENTS[0]).substeps().get(),
+                    REFINEMENTS.map(|r| step(r).dt),
+                    step(REFINEMENTS[0]).substeps,
                     &reference,
                     [&runs[0], &runs[1], &runs[2]],
                 );
@@ -88,7 +88,7 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
 #[test]
 fn goldens_match() {
     for_each_scenario(|scenario| {
-        ModelKind::ALL
+        ModelKind::all()
             .iter()
             .filter_map(|&model| {
                 let trajectory = run(scenario, model);
@@ -101,6 +101,10 @@ fn goldens_match() {
             .collect()
     });
 }
+
+/// Rounding of the planted ramp `1e-6 (k - 4999)` added to z of order 1 m:
+/// a few ulps of 1 m.
+const PLANTED_ROUNDING: f64 = 1e-12;
 
 #[test]
 fn a_golden_mismatch_names_channel_time_and_refresh_command() {
@@ -123,14 +127,14 @@ fn a_golden_mismatch_names_channel_time_and_refresh_command() {
     assert_eq!(channels, ["z", "theta"]);
     let (z, theta) = (&deps[0], &deps[1]);
     assert_eq!((z.first_t, z.worst_t), (5.0, 20.0));
-    assert!((z.worst - 1e-6 * 15_001.0).abs() < 1e-12, "{z:?}");
+    assert!((z.worst - 1e-6 * 15_001.0).abs() < PLANTED_ROUNDING, "{z:?}");
     assert_eq!((theta.first_t, theta.worst_t), (7.4, 7.4));
 }
 
 #[test]
 fn runs_are_deterministic_to_the_bit() {
     let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap().with_duration(5.0).unwrap();
-    for model in ModelKind::ALL {
+    for model in ModelKind::all() {
         let csv = || {
             let t = Run::record(
                 model.build(&scenario).as_mut(),
@@ -185,13 +189,9 @@ fn trajectory_csv_follows_reference_section_6() {
 #[test]
 fn mutation_guard_on_the_verdict() {
     for_each_scenario(|scenario| {
-        let mut keys: Vec<RunKey> = ModelKind::ENGINES.map(RunKey::EngineTwin).to_vec();
-        for assembly in ModelKind::ENGINES {
-            keys.extend(
-                VERDICT_REFINEMENTS[..3]
-                    .iter()
-                    .map(|&r| RunKey::Model { model: assembly.into(), refinement: r }),
-            );
+        let mut keys: Vec<RunKey> = ModelKind::engines().into_iter().map(RunKey::EngineTwin).collect();
+        for model in ModelKind::engines() {
+            keys.extend(VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model, refinement: r }));
         }
         let cached: Vec<(RunKey, std::sync::Arc<Trajectory>)> =
             keys.iter().map(|&k| (k, run_key(scenario, k))).collect();

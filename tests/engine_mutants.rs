@@ -35,8 +35,8 @@ fn every_engine_fault_fails_the_verdict_in_its_assembly_only() {
             let v =
                 judge_lookup(&s, &|key| faulted.iter().chain(&base).find(|(k, _)| k == key).map(|(_, t)| t));
             let outcome =
-                |a: Assembly| v.models.iter().find(|m| m.model == a).map(|m| (m.outcome, m.reason.clone()));
-            match (outcome(Assembly::Compound), outcome(Assembly::Welded)) {
+                |a: ModelKind| v.models.iter().find(|m| m.model == a).map(|m| (m.outcome, m.reason.clone()));
+            match (outcome(ModelKind::Compound), outcome(ModelKind::Welded)) {
                 (Some((Outcome::Fail, _)), Some((Outcome::Pass, _))) => None,
                 other => Some(format!("{fault:?}: compound and welded gave {other:?}")),
             }

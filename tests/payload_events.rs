@@ -20,6 +20,10 @@ use quadcog_vehicle::{MassProperties, Payload, PayloadChange, Vehicle, VehiclePl
 const MOMENTUM_ROUNDING: f64 = 1e-12;
 /// Sums of a dozen products, relative.
 const MASS_PROPERTIES_RELATIVE: f64 = 1e-12;
+/// Smallest velocity jump of O that shows the grasp was felt, m/s: a 0.15 kg
+/// payload caught by the 1.6 kg vehicle moving at about 1.5 m/s changes its
+/// velocity by about m_o / m v ~ 0.13 m/s; a tenth of that.
+const EXCHANGE_FLOOR: f64 = 1e-2;
 
 /// A state in flight: tilted, moving, spinning.
 fn in_flight() -> BodyState {
@@ -79,7 +83,7 @@ fn a_grasp_conserves_momentum_and_keeps_the_pose() {
         assert!((after.p_GO_G - before.p_GO_G).amax() < MOMENTUM_ROUNDING, "{name}: O moved");
         assert!(after.q_GB.angle_to(&before.q_GB) < MOMENTUM_ROUNDING, "{name}: the attitude jumped");
         // And the velocities do jump: the attach is felt.
-        assert!((after.v_GO_B - before.v_GO_B).amax() > 1e-2, "{name}: no momentum exchange");
+        assert!((after.v_GO_B - before.v_GO_B).amax() > EXCHANGE_FLOOR, "{name}: no momentum exchange");
     }
 }
 

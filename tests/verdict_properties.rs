@@ -120,13 +120,17 @@ fn scenario(c: &Case) -> Scenario {
 /// axis accelerates, which a judged window cut short by a clamp event (see
 /// `verdict.rs`) may not reach; the power table (`quadcog power`) covers
 /// every number on the shipped scenarios.
+/// A payload coordinate smaller than this (1 mm) moves the CoG by under
+/// 0.1 mm: its relative slip is too small a moment to show in a short case.
+const VISIBLE_OFFSET: f64 = 1e-3;
+
 fn visible_numbers(s: &Scenario) -> Vec<String> {
     let mut out = vec!["part.centre.mass".to_owned()];
     out.extend((1..=4).map(|i| format!("part.motor-{i}.mass")));
     if let Some(p) = s.payload() {
         out.push("payload.mass".into());
         let l = p.p_OL_B();
-        out.extend((0..2).filter(|&i| l[i].abs() > 1e-3).map(|i| format!("payload.position.{i}")));
+        out.extend((0..2).filter(|&i| l[i].abs() > VISIBLE_OFFSET).map(|i| format!("payload.position.{i}")));
     }
     out
 }
@@ -147,7 +151,7 @@ fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
             let v = study.verdict.as_ref().expect("a verdict");
             prop_assert_eq!(v.verdict, Outcome::Pass, "{:?}: {:?}", c, study.verdicts());
             let numbers = visible_numbers(&s);
-            let model = ModelKind::ALL[c.slip_model];
+            let model = ModelKind::all()[c.slip_model];
             let slip =
                 Slip { model, path: numbers[c.slip_number % numbers.len()].clone(), factor: 1.0 + SLIP };
             let slipped = run_study(&s.with_slip(&slip).expect("a valid slip"), depth, &|_, _| {});
@@ -156,7 +160,7 @@ fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
             // The failing engine is the slipped one, or both when the slip
             // sits in the equation model.
             for m in &v.models {
-                let slipped_here = model == ModelKind::Equations || ModelKind::from(m.model) == model;
+                let slipped_here = model == ModelKind::Equations || m.model == model;
                 prop_assert_eq!(
                     m.outcome == Outcome::Fail,
                     slipped_here,

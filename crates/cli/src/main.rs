@@ -91,7 +91,7 @@ fn load(name_or_path: &str) -> Result<Scenario> {
 
 /// The model names clap offers: `ModelKind`'s one list.
 fn model_parser() -> impl TypedValueParser<Value = ModelKind> {
-    let names: Vec<&'static str> = ModelKind::ALL.iter().map(|m| m.name()).collect();
+    let names: Vec<&'static str> = ModelKind::all().iter().map(|m| m.name()).collect();
     clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<ModelKind>())
 }
 
@@ -271,13 +271,13 @@ fn run(scenario: &str, model: ModelKind, out: &Path, every: NonZeroU64) -> Resul
         let mut rows = CsvRows::new(w)?;
         let mut io_error = None;
         let ended = simulate(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |s: &Step| {
-            if (s.k % every == 0 || s.k == ticks)
+            if (s.k.is_multiple_of(every) || s.k == ticks)
                 && let Err(e) = rows.write(&s.sample())
             {
                 io_error = Some(e);
                 return ControlFlow::Break(());
             }
-            if s.k % 1000 == 0 {
+            if s.k.is_multiple_of(1000) {
                 pb.set_position(s.k);
                 if INTERRUPTED.load(Ordering::SeqCst) {
                     return ControlFlow::Break(());
@@ -389,7 +389,7 @@ fn golden(update: bool, diff: Option<&Path>) -> Result<bool> {
     let mut moved = Vec::new();
     for name in shipped_names() {
         let scenario = Scenario::resolve(&name)?;
-        for model in ModelKind::ALL {
+        for model in ModelKind::all() {
             let mut plant = model.build(&scenario);
             let run = Run::record(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_| {})
                 .completed()?;
@@ -471,8 +471,13 @@ fn mutants() -> Result<()> {
     let references: Vec<_> = scenarios
         .iter()
         .map(|s| {
-            Run::record(ModelKind::Compound.build(s).as_mut(), s, &BodyState::at_rest_level(), &mut |_| {})
-                .completed()
+            Run::record(
+                quadcog_mutants::REFERENCE.build(s).as_mut(),
+                s,
+                &BodyState::at_rest_level(),
+                &mut |_| {},
+            )
+            .completed()
         })
         .collect::<Result<_, _>>()?;
     for mutant in Mutant::ALL {

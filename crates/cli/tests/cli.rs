@@ -360,3 +360,47 @@ fn events_measures_each_payload_change() {
     assert!(stderr(&none).contains("no [[event]]"), "{}", stderr(&none));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Every command line of the README (its usage block, and each `cargo run
+/// ... -p quadcog -- ...` and `quadcog ...` line elsewhere) names a
+/// subcommand that exists, with flags it accepts: `quadcog SUB --help`
+/// succeeds and lists every `--flag` the line uses, and every model name the
+/// line offers is one `--model` accepts.
+#[test]
+fn every_command_in_the_readme_is_one_the_binary_accepts() {
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md")).unwrap();
+    let mut checked = 0;
+    for line in readme.lines() {
+        let line = line.trim();
+        let Some(args) =
+            line.strip_prefix("quadcog ").or_else(|| line.split_once("-p quadcog -- ").map(|(_, rest)| rest))
+        else {
+            continue;
+        };
+        // The usage block's description column starts after two spaces.
+        let command = args.split("  ").next().unwrap_or(args);
+        let words: Vec<&str> = command.split_whitespace().collect();
+        let sub = words[0];
+        if sub.starts_with("...") {
+            continue; // prose: "run any of them with `cargo run ... -- ...`"
+        }
+        let help = quadcog(&[sub, "--help"]);
+        assert!(help.status.success(), "README: `quadcog {sub}` is no subcommand: {}", stderr(&help));
+        let text = String::from_utf8_lossy(&help.stdout).into_owned();
+        for flag in
+            words.iter().map(|w| w.trim_matches(|c| c == '[' || c == ']')).filter(|w| w.starts_with("--"))
+        {
+            let flag = flag.split('=').next().unwrap();
+            assert!(text.contains(flag), "README: `quadcog {sub}` has no {flag}:\n{text}");
+        }
+        if let Some(models) = words.iter().position(|w| *w == "--model").map(|i| words[i + 1]) {
+            for model in models.split('|') {
+                assert!(text.contains(model), "README: --model {model} is not offered:\n{text}");
+            }
+        }
+        checked += 1;
+    }
+    // The usage block's ten commands and the main job's line at least.
+    assert!(checked >= 11, "only {checked} command lines found in the README");
+}

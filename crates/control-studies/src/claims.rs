@@ -515,14 +515,18 @@ enum Job {
     KnownMass,
 }
 
-const JOBS: [Job; 6] = [
-    Job::Paper(ModelKind::Equations),
-    Job::Paper(ModelKind::Compound),
-    Job::Paper(ModelKind::Welded),
-    Job::Long(ModelKind::Equations),
-    Job::Long(ModelKind::Compound),
-    Job::KnownMass,
-];
+/// The jobs of one scenario, from the registry: every model over the
+/// paper's window, the reference and the first engine over the long one
+/// (the long window asks what the controller does; one engine confirms the
+/// reference's answer at a third of the cost of all), and the reference
+/// with the controller knowing the mass.
+fn jobs() -> Vec<Job> {
+    let mut jobs: Vec<Job> = ModelKind::all().into_iter().map(Job::Paper).collect();
+    jobs.push(Job::Long(ModelKind::reference()));
+    jobs.extend(ModelKind::engines().first().map(|&m| Job::Long(m)));
+    jobs.push(Job::KnownMass);
+    jobs
+}
 
 impl ClaimsStudy {
     /// Runs every scenario through the jobs of the study (in parallel):
@@ -534,10 +538,13 @@ impl ClaimsStudy {
         scenarios: &[Scenario],
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<Self, RunError> {
+        let per_scenario = jobs();
+        let paper = per_scenario.iter().filter(|j| matches!(j, Job::Paper(_))).count();
+        let long = per_scenario.iter().filter(|j| matches!(j, Job::Long(_))).count();
         let jobs: Vec<(usize, Job)> =
-            (0..scenarios.len()).flat_map(|i| JOBS.iter().map(move |&j| (i, j))).collect();
+            (0..scenarios.len()).flat_map(|i| per_scenario.iter().map(move |&j| (i, j))).collect();
         let done = AtomicUsize::new(0);
-        let runs: Vec<(Scenario, Trajectory)> = jobs
+        let runs: Vec<(Scenario, ModelKind, Trajectory)> = jobs
             .par_iter()
             .map(|&(i, job)| {
                 let base = &scenarios[i];
@@ -546,7 +553,7 @@ impl ClaimsStudy {
                     Job::Long(m) => (base.with_duration(LONG_WINDOW), m),
                     Job::KnownMass => (
                         base.with_duration(PAPER_WINDOW).and_then(|s| s.with_nominal_mass(NominalMass::True)),
-                        ModelKind::Equations,
+                        ModelKind::reference(),
                     ),
                 };
                 let scenario = scenario.expect("the claim windows are whole numbers of ticks");
@@ -558,24 +565,22 @@ impl ClaimsStudy {
                 )
                 .completed()?;
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, jobs.len());
-                Ok((scenario, run))
+                Ok((scenario, model, run))
             })
             .collect::<Result<_, RunError>>()?;
         let scenarios = scenarios
             .iter()
-            .zip(runs.chunks(JOBS.len()))
+            .zip(runs.chunks(per_scenario.len()))
             .map(|(base, runs)| {
                 // Each window's first run is the equation model's: the
                 // reference of the engines after it.
                 let models = |range: std::ops::Range<usize>| -> Vec<ModelClaims> {
-                    let (reference_scenario, reference) = &runs[range.start];
+                    let (reference_scenario, _, reference) = &runs[range.start];
                     let reference_metrics = ClaimMetrics::of(reference, reference_scenario);
                     runs[range]
                         .iter()
-                        .map(|(scenario, run)| {
-                            let model: ModelKind =
-                                run.model.parse().expect("a trajectory is named after its model");
-                            if model == ModelKind::Equations {
+                        .map(|&(ref scenario, model, ref run)| {
+                            if model == ModelKind::reference() {
                                 let metrics = reference_metrics.clone();
                                 return ModelClaims { model, metrics, differences: None, agreement: Ok(()) };
                             }
@@ -586,15 +591,15 @@ impl ClaimsStudy {
                         })
                         .collect()
                 };
-                // JOBS: the paper window's three models, the long window's
-                // two, then the known-mass run.
-                let (known_scenario, known_run) = &runs[5];
+                // jobs(): the paper window's models, the long window's,
+                // then the known-mass run.
+                let (known_scenario, _, known_run) = &runs[paper + long];
                 ScenarioClaims {
                     name: base.name().to_owned(),
                     payload_mass: base.payload().map_or(0.0, |p| p.mass()),
                     proportional_only: ProportionalOnly::of(base),
-                    paper: models(0..3),
-                    long: models(3..5),
+                    paper: models(0..paper),
+                    long: models(paper..paper + long),
                     known_mass: ClaimMetrics::of(known_run, known_scenario),
                 }
             })
@@ -623,7 +628,7 @@ impl ClaimsStudy {
         let mut worst_z = 0.0f64;
         let mut per_engine = Vec::new();
         let mut outside = Vec::new();
-        for engine in [ModelKind::Compound, ModelKind::Welded] {
+        for engine in ModelKind::engines() {
             let (mut a, mut z) = (0.0f64, 0.0f64);
             for s in &self.scenarios {
                 for m in s.paper.iter().chain(&s.long).filter(|m| m.model == engine) {
@@ -853,6 +858,15 @@ mod tests {
         Trajectory::new("equations", scenario.name(), samples)
     }
 
+    /// A bias over the doublet's 0.1 rad amplitude: rounding of a ratio of
+    /// order one, amplified by the few thousand samples the overshoot is the
+    /// extreme of.
+    const HALF_OVERSHOOT_ROUNDING: f64 = 1e-9;
+    /// A 0.01 m sine sampled at 1 kHz over whole periods: its mean is zero and
+    /// its peak-to-peak 0.02 m to the sampling of its peaks (1 ms of a 1 s
+    /// period: `0.01 (1 - cos(2 pi 1e-3 / 2))`, 5e-7 m).
+    const SAMPLED_SINE: f64 = 1e-6;
+
     /// The doublet metrics measure tracking, not a static deflection: a
     /// vehicle that follows its references exactly, with or without a
     /// constant pitch offset, shows no overshoot and no error RMS, and the
@@ -868,8 +882,8 @@ mod tests {
             assert!(pitch.error_rms < ROUNDING, "{pitch:?}");
             assert!((pitch.bias - bias).abs() < ROUNDING, "{pitch:?}");
             // The halves see the bias with opposite signs.
-            assert!((pitch.first_half_overshoot - bias / 0.1).abs() < 1e-9, "{pitch:?}");
-            assert!((pitch.second_half_overshoot + bias / 0.1).abs() < 1e-9, "{pitch:?}");
+            assert!((pitch.first_half_overshoot - bias / 0.1).abs() < HALF_OVERSHOOT_ROUNDING, "{pitch:?}");
+            assert!((pitch.second_half_overshoot + bias / 0.1).abs() < HALF_OVERSHOOT_ROUNDING, "{pitch:?}");
             assert!(m.altitude.overshoot.abs() < ROUNDING && m.altitude.sag == 0.0, "{:?}", m.altitude);
             assert_eq!(m.doublets.len(), 3);
         }
@@ -887,8 +901,8 @@ mod tests {
             s.z += 0.01 * (2.0 * std::f64::consts::PI * k as f64 * 1e-3).sin();
         }
         let m = ClaimMetrics::of(&run, &scenario);
-        assert!(m.altitude.steady_mean.abs() < 1e-6, "{:?}", m.altitude);
-        assert!((m.altitude.steady_peak_to_peak - 0.02).abs() < 1e-6, "{:?}", m.altitude);
+        assert!(m.altitude.steady_mean.abs() < SAMPLED_SINE, "{:?}", m.altitude);
+        assert!((m.altitude.steady_peak_to_peak - 0.02).abs() < SAMPLED_SINE, "{:?}", m.altitude);
         for s in &mut run.samples[n - 20_000..] {
             s.z = 1.0 + 0.003;
         }

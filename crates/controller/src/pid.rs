@@ -87,6 +87,12 @@ impl ControllerConfig {
         }
     }
 
+    /// The same compensating `mass`'s total mass (a validated vehicle's,
+    /// positive by validation, so this cannot fail).
+    pub fn with_mass_of(self, mass: &quadcog_vehicle::MassProperties) -> Self {
+        Self { nominal_mass: mass.mass, ..self }
+    }
+
     /// The same with controller period `ts`, s (positive).
     pub fn with_ts(self, ts: f64) -> Result<Self, FieldError> {
         Ok(Self { ts: FIELDS.positive("ts", ts)?, ..self })

@@ -21,7 +21,7 @@ fn bench(c: &mut Criterion) {
     let v = Vector6::from_fn(|i, _| i as f64 - 2.5);
     c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
     let scenario = Scenario::resolve("paper-payload-0.2kg").expect("shipped scenario");
-    for model in ModelKind::ALL {
+    for model in ModelKind::all() {
         let mut plant = model.build(&scenario);
         let mut controller = Controller::new(*scenario.controller());
         let mut k = 0u64;
@@ -36,7 +36,7 @@ fn bench(c: &mut Criterion) {
     }
     let mut group = c.benchmark_group("scenario");
     group.sample_size(10).measurement_time(Duration::from_secs(8));
-    for model in ModelKind::ALL {
+    for model in ModelKind::all() {
         group.bench_function(model.name(), |b| {
             b.iter(|| {
                 Run::record(

@@ -3,9 +3,8 @@
 
 use std::num::NonZeroU32;
 
-use quadcog_multibody::Assembly;
-
 pub use crate::convergence::{LADDER, ORDER_BAND, observed_order, richardson};
+use crate::registry::ModelKind;
 use crate::trajectory::{Channel, Trajectory};
 
 /// Largest and RMS difference of one channel.
@@ -58,7 +57,12 @@ pub struct Summary {
 impl Summary {
     /// Summary of `other` against `reference`.
     pub fn of(reference: &Trajectory, other: &Trajectory) -> Self {
-        let diffs = channel_diffs(reference, other);
+        Self::from_diffs(&channel_diffs(reference, other), reference)
+    }
+
+    /// The summary of the channel differences `diffs` of a run against
+    /// `reference`.
+    pub fn from_diffs(diffs: &[ChannelDiff], reference: &Trajectory) -> Self {
         let max_of = |cs: &[Channel]| {
             diffs.iter().filter(|d| cs.contains(&d.channel)).map(|d| d.max).fold(0.0, f64::max)
         };
@@ -100,14 +104,6 @@ pub const COMPOUND_TOLERANCE: Tolerance = Tolerance { angles: 1e-4, z: 1e-4, xy_
 pub const WELDED_TOLERANCE: Tolerance = Tolerance { angles: 1e-4, z: 5e-4, xy_relative: 5e-4 };
 
 impl Tolerance {
-    /// The tolerance of an engine model against the equation model.
-    pub fn of(assembly: Assembly) -> Tolerance {
-        match assembly {
-            Assembly::Compound => COMPOUND_TOLERANCE,
-            Assembly::Welded => WELDED_TOLERANCE,
-        }
-    }
-
     /// The failures of `summary` against this tolerance, as
     /// (group, value, bound) triples.
     pub fn failures(&self, summary: &Summary) -> Vec<(&'static str, f64, f64)> {
@@ -136,7 +132,7 @@ pub const REFINEMENTS: [NonZeroU32; 3] = [LADDER[0], LADDER[1], LADDER[2]];
 #[derive(Debug, Clone, PartialEq)]
 pub struct Convergence {
     /// The engine model.
-    pub model: Assembly,
+    pub model: ModelKind,
     /// Engine step of each run, s.
     pub engine_dt: [f64; 3],
     /// Substeps of each run.
@@ -151,7 +147,7 @@ impl Convergence {
     /// The study from the equation model's trajectory and the engine's at
     /// the three refinements.
     pub fn new(
-        model: Assembly,
+        model: ModelKind,
         engine_dt: [f64; 3],
         substeps: usize,
         reference: &Trajectory,

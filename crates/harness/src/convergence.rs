@@ -19,6 +19,15 @@ pub const LADDER: [NonZeroU32; 5] = [
     NonZeroU32::new(16).unwrap(),
 ];
 
+/// How far an observed order may sit from the engine's order of accuracy.
+pub const ORDER_SLACK: f64 = 0.2;
+
+/// The accepted observed orders of an engine of `order`: within
+/// [`ORDER_SLACK`] of it ([`ORDER_BAND`] for a first-order engine).
+pub fn order_band(order: f64) -> std::ops::RangeInclusive<f64> {
+    if order == 1.0 { ORDER_BAND } else { order - ORDER_SLACK..=order + ORDER_SLACK }
+}
+
 /// Accepted observed orders of a first-order engine. A second-order
 /// remainder `D h^2` moves the observed order by about `D h / (2 C)`, so an
 /// order within 0.2 of 1 means the remainder is under ~40 % of the
@@ -32,11 +41,31 @@ pub fn observed_order(coarse: f64, fine: f64) -> f64 {
     (coarse / fine).log2()
 }
 
+/// The weight of the level-to-level difference in Richardson's
+/// extrapolation of an engine of `order` refined by halves: `R = x_fine +
+/// g (x_fine - x_coarse)`, `g = 1 / (2^order - 1)` (1 for first order).
+pub fn richardson_gain(order: f64) -> f64 {
+    1.0 / (order.exp2() - 1.0)
+}
+
 /// Richardson's first-order extrapolation `R = 2 x_fine - x_coarse`, less a
 /// reference `y`, from the two differences it is made of (each wrapped,
 /// [`Channel::difference`]): `R - y = (x_fine - y) - (x_coarse - x_fine)`.
 pub fn richardson_minus(fine_minus_y: f64, coarse_minus_fine: f64) -> f64 {
-    fine_minus_y - coarse_minus_fine
+    richardson_minus_of_order(fine_minus_y, coarse_minus_fine, 1.0)
+}
+
+/// [`richardson_minus`] for an engine whose extrapolation weight is `gain`
+/// ([`richardson_gain`]): `R - y = (x_fine - y) - g (x_coarse - x_fine)`.
+pub fn richardson_minus_of_order(fine_minus_y: f64, coarse_minus_fine: f64, gain: f64) -> f64 {
+    fine_minus_y - coarse_minus_fine * gain
+}
+
+/// `R - R'`, the change of the extrapolation from the levels `(a, b)` to
+/// `(b, c)`, from the differences `a - b` and `b - c` (weight `gain`):
+/// `(c + g (c - b)) - (b + g (b - a))`.
+pub fn extrapolation_change(a_minus_b: f64, b_minus_c: f64, gain: f64) -> f64 {
+    (a_minus_b * gain - b_minus_c) - b_minus_c * gain
 }
 
 /// The extrapolation `R = 2 x_fine - x_coarse` of one sample, channel by

@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use crate::models::ModelKind;
 use crate::output::{OutputError, write_file};
+use crate::registry::ModelKind;
 use crate::scenario::fixtures_dir;
 use crate::trajectory::{Channel, CsvError, Trajectory};
 
@@ -117,6 +117,13 @@ pub fn departures(run: &Trajectory, model: ModelKind) -> Result<Vec<Departure>, 
         let path = golden_path(&run.scenario, model);
         return Err(GoldenError::Length { path, expected: golden.samples.len(), got: run.samples.len() });
     }
+    Ok(departures_between(&golden, &run))
+}
+
+/// Every channel of `run` that departs from `golden` (both at the golden's
+/// rate, row by row), in channel order: when first, where most, by how
+/// much, against [`GOLDEN_RELATIVE`] of the golden channel's scale.
+pub fn departures_between(golden: &Trajectory, run: &Trajectory) -> Vec<Departure> {
     let mut out = Vec::new();
     for channel in Channel::ALL {
         let scale = golden.samples.iter().map(|s| s.get(channel).abs()).fold(1.0, f64::max);
@@ -136,7 +143,7 @@ pub fn departures(run: &Trajectory, model: ModelKind) -> Result<Vec<Departure>, 
         }
         out.extend(found);
     }
-    Ok(out)
+    out
 }
 
 /// Compares a full-rate `run` with its golden: the error names the channel

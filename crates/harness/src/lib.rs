@@ -25,18 +25,25 @@ pub mod convergence;
 pub mod golden;
 mod models;
 pub mod output;
+pub mod registry;
 mod run;
 pub mod scenario;
 pub mod study;
 mod trajectory;
 pub mod verdict;
+pub mod words;
 
-pub use models::ModelKind;
 /// Re-exported for callers that build payloads.
 pub use nalgebra::Vector3;
 /// Re-exported for callers that build payloads.
 pub use quadcog_vehicle::Payload;
 pub use quadcog_vehicle::{PayloadChange, VehiclePlant};
+pub use registry::ModelKind;
 pub use run::{Observer, Recorder, Run, RunError, Step, Tick, control, input_of, simulate, tick};
 pub use scenario::{NominalMass, Scenario, ScenarioError, Slip};
 pub use trajectory::{CSV_HEADER, Channel, Command, CsvError, CsvRows, Sample, Trajectory};
+
+/// The built-in registrations the registry starts with.
+pub(crate) fn builtin_models() -> Vec<&'static dyn registry::ModelDef> {
+    models::builtin()
+}

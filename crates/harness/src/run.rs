@@ -229,7 +229,7 @@ impl Run {
         let last = scenario.ticks();
         let ended = simulate(plant, scenario, start, &mut |step: &Step| {
             let flow = recorder.observe(step);
-            if step.k % 1000 == 0 || step.k == last {
+            if step.k.is_multiple_of(1000) || step.k == last {
                 progress(step.k);
             }
             flow

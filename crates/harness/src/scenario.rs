@@ -3,16 +3,14 @@
 
 use std::path::{Path, PathBuf};
 
-use std::num::{NonZeroU32, NonZeroUsize};
+use std::num::NonZeroU32;
 
 use quadcog_controller::{ControllerConfig, Gains, PidGains, ReferenceSchedule, Segment, Signal};
-use quadcog_equations::EquationOptions;
 use quadcog_input::{FieldError, Fields, from_toml_str};
-use quadcog_multibody::{Assembly, MultibodyOptions};
 use quadcog_plant::STANDARD_GRAVITY;
-use quadcog_vehicle::{Payload, PayloadChange, PayloadSpec, Vehicle, VehicleError};
+use quadcog_vehicle::{Payload, PayloadChange, PayloadSpec, Vehicle, VehicleError, VehiclePlant};
 
-use crate::models::ModelKind;
+use crate::registry::{EngineStep, ModelKind, SectionContext, Settings};
 use serde::Deserialize;
 
 /// The controller period of the paper, s.
@@ -45,9 +43,10 @@ pub struct ScenarioSpec {
     /// What the controller knows of the vehicle.
     #[serde(default)]
     pub controller: ControllerSpec,
-    /// Integration settings of each model.
+    /// Each model's settings section, `[integration.<model>]`, parsed by
+    /// the model's registration ([`crate::registry::ModelDef`]).
     #[serde(default)]
-    pub integration: IntegrationSpec,
+    pub integration: std::collections::BTreeMap<String, toml::Value>,
     /// When a run counts as diverged.
     #[serde(default)]
     pub limits: LimitsSpec,
@@ -109,8 +108,10 @@ pub mod plausible {
     pub const MAX_SUBSTEPS: u32 = 64;
     /// Most RK4 steps of the equation model per controller period.
     pub const MAX_RK4_STEPS: u32 = 1000;
-    /// The fields these bounds apply to (what `[implausible]` may name).
-    pub const FIELDS: [&str; 20] = [
+    /// The fields of the scenario itself these bounds apply to; each
+    /// model's own bounded fields follow from the registry
+    /// ([`fields`]).
+    pub const SCENARIO_FIELDS: [&str; 15] = [
         "ts",
         "payload.mass",
         "payload.position",
@@ -126,12 +127,17 @@ pub mod plausible {
         "gains.yaw.kp",
         "gains.yaw.ki",
         "gains.yaw.kd",
-        "integration.rk4_steps",
-        "integration.compound.engine_dt",
-        "integration.compound.substeps",
-        "integration.welded.engine_dt",
-        "integration.welded.substeps",
     ];
+
+    /// Every field the bounds apply to (what `[implausible]` may name):
+    /// the scenario's, then `integration.<model>.<field>` for each
+    /// registered model's [`crate::registry::ModelDef::bounded_fields`].
+    pub fn fields() -> Vec<String> {
+        let models = crate::ModelKind::all().into_iter().flat_map(|m| {
+            m.def().bounded_fields().iter().map(move |f| format!("integration.{}.{f}", m.name()))
+        });
+        SCENARIO_FIELDS.iter().map(|f| (*f).to_owned()).chain(models).collect()
+    }
 }
 
 /// The `[implausible]` acknowledgements of a file, checked.
@@ -140,13 +146,13 @@ struct Acknowledged(std::collections::BTreeMap<String, String>);
 
 impl Acknowledged {
     fn new(f: &Fields<'_>, table: &std::collections::BTreeMap<String, String>) -> Result<Self, FieldError> {
+        let fields = plausible::fields();
         for (field, reason) in table {
             let key = format!("implausible.{field}");
-            if !plausible::FIELDS.contains(&field.as_str()) {
-                return Err(f.invalid(
-                    &key,
-                    format!("names no bounded field (those are: {})", plausible::FIELDS.join(", ")),
-                ));
+            if !fields.contains(field) {
+                return Err(
+                    f.invalid(&key, format!("names no bounded field (those are: {})", fields.join(", ")))
+                );
             }
             f.not_blank(&key, reason)?;
         }
@@ -240,31 +246,6 @@ pub struct GainsSpec {
     pub pitch: PidSpec,
     /// Yaw channel.
     pub yaw: PidSpec,
-}
-
-/// Engine settings of one rapier assembly.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EngineSpec {
-    /// Longest engine step, s.
-    pub engine_dt: f64,
-    /// Substeps per engine step.
-    pub substeps: u32,
-}
-
-/// Integration settings; anything left out takes the model's default.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct IntegrationSpec {
-    /// RK4 steps of the equation model per controller interval.
-    #[serde(default)]
-    pub rk4_steps: Option<u32>,
-    /// Compound rapier assembly.
-    #[serde(default)]
-    pub compound: Option<EngineSpec>,
-    /// Welded rapier assembly.
-    #[serde(default)]
-    pub welded: Option<EngineSpec>,
 }
 
 /// What the controller knows of the vehicle.
@@ -389,9 +370,7 @@ pub struct ParsedScenario {
     ts: f64,
     gains: Gains,
     nominal_mass: NominalMass,
-    equations: EquationOptions,
-    compound: MultibodyOptions,
-    welded: MultibodyOptions,
+    settings: Vec<(ModelKind, Settings)>,
     limits: Limits,
     acknowledged: Acknowledged,
     events: Vec<Event>,
@@ -444,9 +423,9 @@ pub struct Scenario {
     controller: ControllerConfig,
     nominal_mass: NominalMass,
     events: Vec<Event>,
-    equations: EquationOptions,
-    compound: MultibodyOptions,
-    welded: MultibodyOptions,
+    /// The settings of each model whose section the file has (the others
+    /// fly at their defaults).
+    settings: Vec<(ModelKind, Settings)>,
     limits: Limits,
 }
 
@@ -627,21 +606,29 @@ fn pid(p: &PidSpec) -> PidGains {
     PidGains { kp: p.kp, ki: p.ki, kd: p.kd }
 }
 
-/// An assembly's options, the file's settings (if any) over the defaults.
-fn engine(
+/// Each model's section of `[integration]`, parsed by its registration;
+/// a section that names no registered model is an error.
+fn model_settings(
     origin: &Path,
-    field: &str,
-    assembly: Assembly,
-    spec: &Option<EngineSpec>,
-) -> Result<MultibodyOptions, FieldError> {
-    let defaults = MultibodyOptions::new(assembly);
-    let Some(e) = spec else { return Ok(defaults) };
-    let substeps = NonZeroUsize::new(e.substeps as usize)
-        .ok_or_else(|| Fields::file(origin).invalid(&format!("{field}.substeps"), "must be at least 1"))?;
-    Ok(defaults
-        .with_engine_dt(e.engine_dt)
-        .map_err(|err| err.in_file(origin, field))?
-        .with_substeps(substeps))
+    sections: &std::collections::BTreeMap<String, toml::Value>,
+    ack: &Acknowledged,
+) -> Result<Vec<(ModelKind, Settings)>, FieldError> {
+    let f = Fields::file(origin);
+    let mut out = Vec::new();
+    for (name, section) in sections {
+        let model = ModelKind::named(name).ok_or_else(|| {
+            let names: Vec<&str> = ModelKind::all().iter().map(|m| m.name()).collect();
+            f.invalid(
+                &format!("integration.{name}"),
+                format!("names no model (the models are: {})", names.join(", ")),
+            )
+        })?;
+        let plausible =
+            |field: &str, ok: bool, problem: &dyn Fn() -> String| ack.check(&f, field, ok, problem);
+        let cx = SectionContext { origin, section: format!("integration.{name}"), plausible: &plausible };
+        out.push((model, model.def().parse_settings(section, &cx)?));
+    }
+    Ok(out)
 }
 
 impl ParsedScenario {
@@ -694,33 +681,7 @@ impl ParsedScenario {
         if let NominalMass::Kilograms(m) = nominal_mass {
             f.positive("controller.nominal_mass", m)?;
         }
-        let i = &spec.integration;
-        let mut equations = EquationOptions::default();
-        if let Some(n) = i.rk4_steps {
-            let n =
-                NonZeroU32::new(n).ok_or_else(|| f.invalid("integration.rk4_steps", "must be at least 1"))?;
-            ack.check(&f, "integration.rk4_steps", n.get() <= plausible::MAX_RK4_STEPS, || {
-                format!("{n} steps per period is more than {}", plausible::MAX_RK4_STEPS)
-            })?;
-            equations = equations.with_rk4_steps(n);
-        }
-        let compound = engine(origin, "integration.compound", Assembly::Compound, &i.compound)?;
-        let welded = engine(origin, "integration.welded", Assembly::Welded, &i.welded)?;
-        for (name, spec) in [("compound", &i.compound), ("welded", &i.welded)] {
-            let Some(e) = spec else { continue };
-            ack.check(
-                &f,
-                &format!("integration.{name}.engine_dt"),
-                e.engine_dt >= plausible::MIN_ENGINE_DT,
-                || format!("{} s is shorter than {} s", e.engine_dt, plausible::MIN_ENGINE_DT),
-            )?;
-            ack.check(
-                &f,
-                &format!("integration.{name}.substeps"),
-                e.substeps <= plausible::MAX_SUBSTEPS,
-                || format!("{} is more than {}", e.substeps, plausible::MAX_SUBSTEPS),
-            )?;
-        }
+        let settings = model_settings(origin, &spec.integration, &ack)?;
         let events = events(&f, origin, &spec.events, payload.is_some(), ts, ticks)?;
         let d = Limits::default();
         let l = &spec.limits;
@@ -740,9 +701,7 @@ impl ParsedScenario {
             ts,
             gains,
             nominal_mass,
-            equations,
-            compound,
-            welded,
+            settings,
             limits,
             acknowledged: ack,
             events,
@@ -809,9 +768,7 @@ impl ParsedScenario {
             controller,
             nominal_mass: self.nominal_mass,
             events: self.events,
-            equations: self.equations,
-            compound: self.compound,
-            welded: self.welded,
+            settings: self.settings,
             limits: self.limits,
         })
     }
@@ -894,16 +851,12 @@ impl Scenario {
     pub fn controller(&self) -> &ControllerConfig {
         &self.controller
     }
-    /// The equation model's settings.
-    pub fn equation_options(&self) -> EquationOptions {
-        self.equations
-    }
-    /// The settings of a rapier assembly: the file's, else the defaults.
-    pub fn engine_options(&self, assembly: Assembly) -> MultibodyOptions {
-        match assembly {
-            Assembly::Compound => self.compound,
-            Assembly::Welded => self.welded,
-        }
+    /// The settings of `model`: its section's, else its defaults.
+    pub fn settings(&self, model: ModelKind) -> Settings {
+        self.settings
+            .iter()
+            .find(|(m, _)| *m == model)
+            .map_or_else(|| model.def().default_settings(), |(_, s)| s.clone())
     }
     /// Divergence limits.
     pub fn limits(&self) -> &Limits {
@@ -933,10 +886,12 @@ impl Scenario {
         };
         let slipped = self.slipped.iter().map(|(m, v)| (*m, carry(v))).collect();
         let vehicle = carry(&self.vehicle);
-        let controller = self
-            .controller
-            .with_nominal_mass(self.nominal_mass.of(&vehicle))
-            .expect("a valid vehicle's mass, or a validated one, is positive");
+        // A mass in kg stays as validated; the others are a vehicle's mass.
+        let controller = match self.nominal_mass {
+            NominalMass::Kilograms(_) => self.controller,
+            NominalMass::Nominal => self.controller.with_mass_of(&vehicle.nominal_mass_properties()),
+            NominalMass::True => self.controller.with_mass_of(&vehicle.mass_properties()),
+        };
         Self { vehicle, slipped, controller, ..self.clone() }
     }
 
@@ -1002,5 +957,24 @@ impl Scenario {
         let f = Fields::file(&self.origin);
         f.positive("duration", duration)?;
         Ok(Self { ticks: ticks(&f, "duration", duration, self.ts())?, ..self.clone() })
+    }
+}
+
+/// Building a model for a scenario: its copy of the vehicle, its settings.
+impl ModelKind {
+    /// An engine's step at `refinement` in `scenario`.
+    pub fn step(self, scenario: &Scenario, refinement: NonZeroU32) -> Option<EngineStep> {
+        self.def().step(&scenario.settings(self), refinement)
+    }
+
+    /// Builds the model for `scenario` at its own settings.
+    pub fn build(self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
+        self.build_refined(scenario, NonZeroU32::MIN)
+    }
+
+    /// Builds the model for `scenario` (its copy of the vehicle, which may
+    /// be slipped), its step divided by `refinement`.
+    pub fn build_refined(self, scenario: &Scenario, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
+        self.def().build(scenario.vehicle_for(self), &scenario.settings(self), refinement)
     }
 }

@@ -8,14 +8,12 @@ use std::num::NonZeroU32;
 use std::time::Instant;
 
 use nalgebra::{UnitQuaternion, Vector3};
-use quadcog_equations::EquationModel;
-use quadcog_multibody::Assembly;
 use quadcog_plant::BodyState;
 use quadcog_vehicle::VehiclePlant;
 
-use crate::compare::{Convergence, REFINEMENTS, Summary, Tolerance};
-use crate::convergence::richardson;
-use crate::models::ModelKind;
+use crate::compare::{ChannelDiff, Convergence, REFINEMENTS, Summary, channel_diffs};
+use crate::convergence::{LADDER, richardson};
+use crate::registry::ModelKind;
 use crate::run::{Run, RunError};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
@@ -31,14 +29,15 @@ pub enum RunKey {
         /// Engine step divisor.
         refinement: NonZeroU32,
     },
-    /// The equation model with twice its RK4 steps: its own error.
+    /// The reference at refinement 2 (the equation model with twice its
+    /// RK4 steps): its own error.
     ReferenceFine,
     /// The equation model from a perturbed initial state: how the flow
     /// amplifies perturbations.
     Twin,
     /// An engine model at its own step from the same perturbed state: its
     /// flow must amplify the perturbation as the equation model's does.
-    EngineTwin(Assembly),
+    EngineTwin(ModelKind),
 }
 
 impl RunKey {
@@ -47,8 +46,8 @@ impl RunKey {
         match self {
             RunKey::Model { model, refinement } if *refinement == NonZeroU32::MIN => model.name().to_owned(),
             RunKey::Model { model, refinement } => format!("{model} dt/{refinement}"),
-            RunKey::ReferenceFine => "equations 2x RK4".to_owned(),
-            RunKey::Twin => "equations twin".to_owned(),
+            RunKey::ReferenceFine => format!("{} 2x RK4", ModelKind::reference()),
+            RunKey::Twin => format!("{} twin", ModelKind::reference()),
             RunKey::EngineTwin(a) => format!("{a} twin"),
         }
     }
@@ -57,16 +56,9 @@ impl RunKey {
     pub fn build(&self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
         match *self {
             RunKey::Model { model, refinement } => model.build_refined(scenario, refinement),
-            RunKey::ReferenceFine => {
-                let o = scenario.equation_options();
-                let steps = o.rk4_steps().saturating_mul(NonZeroU32::new(2).expect("two"));
-                Box::new(EquationModel::new(
-                    scenario.vehicle_for(ModelKind::Equations),
-                    o.with_rk4_steps(steps),
-                ))
-            }
-            RunKey::Twin => ModelKind::Equations.build(scenario),
-            RunKey::EngineTwin(a) => ModelKind::from(a).build(scenario),
+            RunKey::ReferenceFine => ModelKind::reference().build_refined(scenario, LADDER[1]),
+            RunKey::Twin => ModelKind::reference().build(scenario),
+            RunKey::EngineTwin(model) => model.build(scenario),
         }
     }
 
@@ -108,28 +100,53 @@ pub enum Depth {
 
 /// The runs a study starts with.
 pub fn study_runs(depth: Depth) -> Vec<RunKey> {
-    let mut keys = vec![RunKey::Model { model: ModelKind::Equations, refinement: NonZeroU32::MIN }];
+    let mut keys = vec![RunKey::Model { model: ModelKind::reference(), refinement: NonZeroU32::MIN }];
     let levels: &[NonZeroU32] = match depth {
         Depth::Quick => &REFINEMENTS[..1],
         Depth::Verdict { .. } => {
             keys.extend([RunKey::ReferenceFine, RunKey::Twin]);
-            keys.extend(ModelKind::ENGINES.map(RunKey::EngineTwin));
+            keys.extend(ModelKind::engines().into_iter().map(RunKey::EngineTwin));
             &VERDICT_REFINEMENTS[..3]
         }
     };
-    for assembly in ModelKind::ENGINES {
-        keys.extend(levels.iter().map(|&refinement| RunKey::Model { model: assembly.into(), refinement }));
+    for model in ModelKind::engines() {
+        keys.extend(levels.iter().map(|&refinement| RunKey::Model { model, refinement }));
     }
     keys
+}
+
+/// One check of the quick screen: a group of channels of one engine model
+/// at its own step against its fixed tolerance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScreenCheck {
+    /// The engine model.
+    pub model: ModelKind,
+    /// `angles`, `z` or `x, y`.
+    pub group: &'static str,
+    /// Largest difference from the reference.
+    pub value: f64,
+    /// Its unit.
+    pub unit: &'static str,
+    /// The tolerance.
+    pub bound: f64,
+}
+
+impl ScreenCheck {
+    /// Within the tolerance.
+    pub fn passed(&self) -> bool {
+        self.value <= self.bound
+    }
 }
 
 /// An engine model's results in a study.
 #[derive(Debug, Clone)]
 pub struct EngineResult {
     /// The model.
-    pub model: Assembly,
+    pub model: ModelKind,
     /// Its run at the scenario's engine settings.
     pub run: Trajectory,
+    /// Difference from the equation model, channel by channel.
+    pub diffs: Vec<ChannelDiff>,
     /// Difference from the equation model (the screen's numbers).
     pub summary: Summary,
     /// The classic convergence table over dt, dt/2, dt/4, when the verdict
@@ -209,10 +226,7 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
                 .models
                 .iter()
                 .filter(|m| m.outcome == Outcome::Inconclusive && m.engine_dt.len() < max_levels)
-                .map(|m| RunKey::Model {
-                    model: m.model.into(),
-                    refinement: VERDICT_REFINEMENTS[m.engine_dt.len()],
-                })
+                .map(|m| RunKey::Model { model: m.model, refinement: VERDICT_REFINEMENTS[m.engine_dt.len()] })
                 .collect();
             if next.is_empty() {
                 verdict = Some(v);
@@ -232,31 +246,32 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
         t.truncate(shortest);
         t
     };
-    let reference = find(ModelKind::Equations, NonZeroU32::MIN);
-    let engines = ModelKind::ENGINES
-        .iter()
-        .map(|&assembly| {
-            let model = ModelKind::from(assembly);
+    let reference = find(ModelKind::reference(), NonZeroU32::MIN);
+    let engines = ModelKind::engines()
+        .into_iter()
+        .map(|model| {
             let run = find(model, NonZeroU32::MIN);
             let convergence = matches!(depth, Depth::Verdict { .. }).then(|| {
-                let options = |r| scenario.engine_options(assembly).refined(r);
+                let step = |r| model.step(scenario, r).expect("an engine has a step");
                 let runs = REFINEMENTS.map(|r| find(model, r));
                 Convergence::new(
-                    assembly,
-                    REFINEMENTS.map(|r| options(r).max_engine_dt()),
-                    options(NonZeroU32::MIN).substeps().get(),
+                    model,
+                    REFINEMENTS.map(|r| step(r).dt),
+                    step(NonZeroU32::MIN).substeps,
                     &reference,
                     [&runs[0], &runs[1], &runs[2]],
                 )
             });
             let extrapolated = verdict.as_ref().and_then(|v: &Verdict| {
-                let levels = v.models.iter().find(|m| m.model == assembly)?.engine_dt.len();
+                let levels = v.models.iter().find(|m| m.model == model)?.engine_dt.len();
                 let (b, c) = (VERDICT_REFINEMENTS[levels - 2], VERDICT_REFINEMENTS[levels - 1]);
                 Some(richardson(&find(model, b), &find(model, c)))
             });
+            let diffs = channel_diffs(&reference, &run);
             EngineResult {
-                model: assembly,
-                summary: Summary::of(&reference, &run),
+                model,
+                summary: Summary::from_diffs(&diffs, &reference),
+                diffs,
                 run,
                 convergence,
                 extrapolated,
@@ -277,7 +292,7 @@ fn judge_runs(scenario: &Scenario, done: &[Done]) -> Verdict {
 /// `h` on (at least `h`, `h/2`, `h/4`). Panics if one of those is missing.
 pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<&'a Trajectory>) -> Verdict {
     let get = |key: RunKey| lookup(&key).expect("the verdict's runs ran");
-    let reference = get(RunKey::Model { model: ModelKind::Equations, refinement: NonZeroU32::MIN });
+    let reference = get(RunKey::Model { model: ModelKind::reference(), refinement: NonZeroU32::MIN });
     let inputs = Inputs {
         reference,
         reference_fine: get(RunKey::ReferenceFine),
@@ -289,24 +304,23 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
             (a.v_min, a.v_max)
         },
     };
-    let sequences: Vec<Sequence<'_>> = ModelKind::ENGINES
-        .iter()
-        .map(|&assembly| {
-            let model = ModelKind::from(assembly);
+    let sequences: Vec<Sequence<'_>> = ModelKind::engines()
+        .into_iter()
+        .map(|model| {
             let levels: Vec<NonZeroU32> = VERDICT_REFINEMENTS
                 .iter()
                 .copied()
                 .take_while(|&r| lookup(&RunKey::Model { model, refinement: r }).is_some())
                 .collect();
-            let options = |r| scenario.engine_options(assembly).refined(r);
-            let finest = options(*levels.last().expect("three levels"));
+            let step = |r| model.step(scenario, r).expect("an engine has a step");
+            let finest = step(*levels.last().expect("three levels"));
             Sequence {
-                model: assembly,
-                engine_dt: levels.iter().map(|&r| options(r).max_engine_dt()).collect(),
-                finest_steps_per_tick: (scenario.ts() / finest.max_engine_dt()).ceil()
-                    * finest.substeps().get() as f64,
+                model,
+                order: model.engine().expect("an engine").order,
+                engine_dt: levels.iter().map(|&r| step(r).dt).collect(),
+                finest_steps_per_tick: (scenario.ts() / finest.dt).ceil() * finest.substeps as f64,
                 runs: levels.iter().map(|&r| get(RunKey::Model { model, refinement: r })).collect(),
-                twin: lookup(&RunKey::EngineTwin(assembly)),
+                twin: lookup(&RunKey::EngineTwin(model)),
             }
         })
         .collect();
@@ -319,98 +333,31 @@ impl Study {
     pub fn outcome(&self) -> Outcome {
         match &self.verdict {
             Some(v) => v.verdict,
-            None if self.screen().iter().all(|(p, _)| *p) && self.diverged.is_empty() => Outcome::Pass,
+            None if self.screen().iter().all(ScreenCheck::passed) && self.diverged.is_empty() => {
+                Outcome::Pass
+            }
             None => Outcome::Fail,
         }
     }
 
-    /// The quick screen: each engine model at its own step against the
-    /// fixed screening tolerances, as (passed, line).
-    pub fn screen(&self) -> Vec<(bool, String)> {
+    /// The quick screen: each engine model at its own step against its
+    /// fixed screening tolerances, check by check.
+    pub fn screen(&self) -> Vec<ScreenCheck> {
         let mut out = Vec::new();
         for e in &self.engines {
-            let tol = Tolerance::of(e.model);
+            let tol = e.model.engine().expect("an engine").screen;
             let bounds = [tol.angles, tol.z, tol.xy_relative];
-            for ((name, value, unit), bound) in e.summary.parts().iter().zip(bounds) {
-                let pass = *value <= bound;
-                out.push((
-                    pass,
-                    format!(
-                        "screen: {} vs equations, {name}: {value:.3e} {unit} (screening tolerance {bound:.1e})",
-                        e.model
-                    ),
-                ));
+            for ((group, value, unit), bound) in e.summary.parts().into_iter().zip(bounds) {
+                out.push(ScreenCheck { model: e.model, group, value, unit, bound });
             }
         }
         out
     }
 
     /// The lines a person reads, as (outcome, line): the verdict of each
-    /// engine model, or the screen's lines.
+    /// engine model, or the screen's lines ([`crate::words::study_lines`]).
     pub fn verdicts(&self) -> Vec<(Outcome, String)> {
-        let mut out: Vec<(Outcome, String)> = Vec::new();
-        match &self.verdict {
-            None => {
-                out.extend(self.diverged.iter().map(|e| (Outcome::Fail, format!("run stopped early: {e}"))));
-                out.extend(
-                    self.screen()
-                        .into_iter()
-                        .map(|(p, l)| (if p { Outcome::Pass } else { Outcome::Fail }, l)),
-                );
-                out.push((
-                    Outcome::Pass,
-                    "this was the quick screen (fixed tolerances at one engine step), not the verdict"
-                        .to_owned(),
-                ));
-            }
-            Some(v) => {
-                if let Some(reason) = &v.window_reason {
-                    // The first run to leave the limits, and how many did.
-                    let first = self.diverged.iter().min_by(|a, b| {
-                        let t = |e: &RunError| match e {
-                            RunError::Diverged { time, .. } => *time,
-                        };
-                        t(a).total_cmp(&t(b))
-                    });
-                    let which = first.map_or(String::new(), |e| {
-                        format!(
-                            " (first: {e}; {} of {} runs stopped early)",
-                            self.diverged.len(),
-                            self.timings.len()
-                        )
-                    });
-                    out.push((
-                        v.verdict,
-                        format!("judged up to t = {:.3} s: {reason}{which}", v.judged_until_s),
-                    ));
-                }
-                for m in &v.models {
-                    let orders: Vec<String> = m
-                        .channels
-                        .iter()
-                        .filter_map(|c| c.order)
-                        .map(|p| format!("{p:.3}"))
-                        .collect::<std::collections::BTreeSet<_>>()
-                        .into_iter()
-                        .collect();
-                    out.push((
-                        m.outcome,
-                        format!(
-                            "{} vs equations over dt/1..dt/{}: {} (observed orders {})",
-                            m.model,
-                            1u32 << (m.engine_dt.len() - 1),
-                            m.reason,
-                            if orders.is_empty() {
-                                "none above the floor".to_owned()
-                            } else {
-                                format!("{}..{}", orders[0], orders[orders.len() - 1])
-                            }
-                        ),
-                    ));
-                }
-            }
-        }
-        out
+        crate::words::study_lines(self)
     }
 
     /// True when the outcome is a pass.

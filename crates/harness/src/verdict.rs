@@ -57,11 +57,13 @@
 
 use std::num::NonZeroU32;
 
-use quadcog_multibody::Assembly;
 use serde::Serialize;
 
 pub use crate::convergence::{LADDER, ORDER_BAND};
-use crate::convergence::{observed_order, richardson_minus};
+use crate::convergence::{
+    extrapolation_change, observed_order, order_band, richardson_gain, richardson_minus_of_order,
+};
+use crate::registry::ModelKind;
 use crate::trajectory::{Channel, Command, Trajectory};
 
 /// Safety factor on the extrapolation's error estimate `|R - R'|`, which
@@ -180,6 +182,13 @@ pub struct ChannelVerdict {
     pub outcome: Outcome,
 }
 
+impl ChannelVerdict {
+    /// `extrapolated / band`: above 1 the column is outside its band.
+    pub fn ratio(&self) -> f64 {
+        self.extrapolated / self.band
+    }
+}
+
 fn channel_name<S: serde::Serializer>(c: &Channel, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(c.name())
 }
@@ -188,21 +197,84 @@ fn channel_name<S: serde::Serializer>(c: &Channel, s: S) -> Result<S::Ok, S::Err
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ModelVerdict {
     /// The engine model.
-    #[serde(serialize_with = "assembly_name")]
-    pub model: Assembly,
+    pub model: ModelKind,
     /// Engine step of each level used, s (coarsest first).
     pub engine_dt: Vec<f64>,
     /// Every column.
     pub channels: Vec<ChannelVerdict>,
     /// The worst column's outcome.
     pub outcome: Outcome,
-    /// Why, in words: the failing column, or why the sequence is not
-    /// asymptotic.
+    /// What decided it, as data.
+    #[serde(skip)]
+    pub finding: Finding,
+    /// Why, in words ([`crate::words::finding`]): the failing column, or
+    /// why the sequence is not asymptotic.
     pub reason: String,
 }
 
-fn assembly_name<S: serde::Serializer>(a: &Assembly, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_str(a.name())
+/// What decided one engine model's verdict.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Finding {
+    /// Every column inside its band, every order accepted.
+    Inside,
+    /// A column outside its band: the worst one (by extrapolated / band).
+    OutsideBand {
+        /// The column.
+        channel: Channel,
+        /// Its largest |R - y|.
+        extrapolated: f64,
+        /// When, s.
+        t: f64,
+        /// Its band.
+        band: f64,
+    },
+    /// Columns whose observed order lies outside the accepted band, at the
+    /// finest refinement used.
+    NotAsymptotic {
+        /// The finest refinement's divisor.
+        finest: u32,
+        /// Each such column and its order.
+        off: Vec<(Channel, f64)>,
+        /// The accepted orders.
+        accepted: (f64, f64),
+    },
+    /// The judged window ends at the first tick.
+    NothingToJudge,
+    /// Where a horizon cuts the window, the two flows amplify a
+    /// perturbation more than [`AMPLIFICATION_AGREEMENT`] times apart.
+    FlowsDiffer {
+        /// When, s.
+        t: f64,
+        /// The reference's amplification.
+        reference: f64,
+        /// The engine's.
+        engine: f64,
+    },
+}
+
+/// Why the judged window ends before the run, if it does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WindowCut {
+    /// It does not.
+    Full,
+    /// A run left the scenario's divergence limits at `t` (s).
+    Divergence {
+        /// When, s.
+        t: f64,
+    },
+    /// A motor changes its voltage clamp at `t` in some runs and not in
+    /// others.
+    ClampMismatch {
+        /// The motor (1-based).
+        motor: usize,
+        /// When, s.
+        t: f64,
+    },
+    /// Perturbations are amplified past [`MAX_AMPLIFICATION`] after `t`.
+    Horizon {
+        /// When, s.
+        t: f64,
+    },
 }
 
 /// The whole verdict of a comparison.
@@ -215,7 +287,11 @@ pub struct Verdict {
     pub horizon_s: Option<f64>,
     /// The end of the judged window, s.
     pub judged_until_s: f64,
-    /// Why the window ends before the run, if it does.
+    /// Why the window ends before the run, as data.
+    #[serde(skip)]
+    pub window: WindowCut,
+    /// Why the window ends before the run, if it does, in words
+    /// ([`crate::words::window`]).
     pub window_reason: Option<String>,
     /// Largest amplification of perturbations within the judged window.
     pub amplification: f64,
@@ -246,7 +322,9 @@ pub struct Inputs<'a> {
 #[derive(Debug, Clone)]
 pub struct Sequence<'a> {
     /// The engine model.
-    pub model: Assembly,
+    pub model: ModelKind,
+    /// Its order of accuracy in the step ([`crate::registry::Engine`]).
+    pub order: f64,
     /// Engine step of each run, s (coarsest first).
     pub engine_dt: Vec<f64>,
     /// Engine steps per controller interval of the finest run.
@@ -308,11 +386,7 @@ fn first_event_mismatch(runs: &[&Trajectory], n: usize, limits: (f64, f64)) -> O
 
 /// The judged window: up to the horizon, up to the shortest run, and up to
 /// the first clamp event whose tick differs between the runs judged.
-fn window(
-    inputs: &Inputs<'_>,
-    sequences: &[Sequence<'_>],
-    amp: &[f64],
-) -> (usize, Option<f64>, Option<String>) {
+fn window(inputs: &Inputs<'_>, sequences: &[Sequence<'_>], amp: &[f64]) -> (usize, Option<f64>, WindowCut) {
     let full = inputs.ticks as usize + 1;
     let shortest = sequences
         .iter()
@@ -325,35 +399,26 @@ fn window(
     let horizon = amp[..shortest.min(amp.len())].iter().position(|&a| a > MAX_AMPLIFICATION);
     let horizon_s = horizon.map(|k| k as f64 * inputs.ts);
     let mut n = shortest;
-    let mut reason = (shortest < full).then(|| {
-        format!(
-            "a run left the scenario's divergence limits at t = {:.3} s: judged up to the tick before",
-            shortest as f64 * inputs.ts
-        )
-    });
+    let mut cut = if shortest < full {
+        WindowCut::Divergence { t: shortest as f64 * inputs.ts }
+    } else {
+        WindowCut::Full
+    };
     let mut judged: Vec<&Trajectory> = vec![inputs.reference];
     for s in sequences {
         judged.extend(s.runs[s.runs.len() - 3..].iter().copied());
     }
     if let Some((k, motor)) = first_event_mismatch(&judged, n, inputs.volt_limits) {
         n = k;
-        reason = Some(format!(
-            "motor {} changes its voltage clamp at t = {:.3} s in some runs and not in others: a discrete \
-             event whose tick moves with the step, past which the error expansion does not hold; judged up to it",
-            motor + 1,
-            k as f64 * inputs.ts
-        ));
+        cut = WindowCut::ClampMismatch { motor: motor + 1, t: k as f64 * inputs.ts };
     }
     if let Some(k) = horizon
         && k < n
     {
         n = k;
-        reason = Some(format!(
-            "chaotic after t = {:.3} s (perturbations amplified more than {MAX_AMPLIFICATION:e} times): judged up to it",
-            k as f64 * inputs.ts
-        ));
+        cut = WindowCut::Horizon { t: k as f64 * inputs.ts };
     }
-    (n, horizon_s, reason)
+    (n, horizon_s, cut)
 }
 
 /// Judges one engine model on the first `n` ticks.
@@ -365,6 +430,7 @@ fn judge_model(
     scales: &[f64; 16],
 ) -> ModelVerdict {
     let levels = seq.runs.len();
+    let (gain, accepted) = (richardson_gain(seq.order), order_band(seq.order));
     let (a, b, c) = (seq.runs[levels - 3], seq.runs[levels - 2], seq.runs[levels - 1]);
     let coarse = seq.runs[0];
     let y = inputs.reference;
@@ -387,9 +453,9 @@ fn judge_model(
                 let bc = ch.difference(sb, sc);
                 d1 = d1.max(ab.abs());
                 d2 = d2.max(bc.abs());
-                // R = 2c - b = c - (b - c); R' = 2b - a = b - (a - b).
-                let r_minus_y = richardson_minus(ch.difference(sc, sy), bc);
-                let r_prime_minus_r = (ab - bc) - bc;
+                // R = c + g (c - b); R' = b + g (b - a) (g = 1: 2c - b, 2b - a).
+                let r_minus_y = richardson_minus_of_order(ch.difference(sc, sy), bc, gain);
+                let r_prime_minus_r = extrapolation_change(ab, bc, gain);
                 estimate = estimate.max(r_prime_minus_r.abs());
                 if r_minus_y.abs() > extrapolated {
                     extrapolated = r_minus_y.abs();
@@ -404,7 +470,7 @@ fn judge_model(
             let order = (d1 > floor && d2 > floor).then(|| observed_order(d1, d2));
             let band = SAFETY_FACTOR * estimate + eq_error + floor;
             let outcome = match order {
-                Some(p) if !ORDER_BAND.contains(&p) => Outcome::Inconclusive,
+                Some(p) if !accepted.contains(&p) => Outcome::Inconclusive,
                 _ if extrapolated > band => Outcome::Fail,
                 _ => Outcome::Pass,
             };
@@ -424,40 +490,33 @@ fn judge_model(
         })
         .collect();
     let outcome = channels.iter().fold(Outcome::Pass, |o, c| o.worst(c.outcome));
-    let reason = match outcome {
-        Outcome::Pass => "every column inside its band".to_owned(),
+    let finding = match outcome {
+        Outcome::Pass => Finding::Inside,
         Outcome::Fail => {
             let worst = channels
                 .iter()
                 .filter(|c| c.outcome == Outcome::Fail)
-                .max_by(|x, y| (x.extrapolated / x.band).total_cmp(&(y.extrapolated / y.band)))
+                .max_by(|x, y| x.ratio().total_cmp(&y.ratio()))
                 .expect("a failing column");
-            format!(
-                "{}: extrapolated difference {:.3e} {} at t = {:.3} s exceeds its band {:.3e} ({:.1}x)",
-                worst.channel,
-                worst.extrapolated,
-                worst.channel.unit(),
-                worst.t_at_max,
-                worst.band,
-                worst.extrapolated / worst.band
-            )
+            Finding::OutsideBand {
+                channel: worst.channel,
+                extrapolated: worst.extrapolated,
+                t: worst.t_at_max,
+                band: worst.band,
+            }
         }
-        Outcome::Inconclusive => {
-            let off: Vec<String> = channels
+        Outcome::Inconclusive => Finding::NotAsymptotic {
+            finest: 1u32 << (levels - 1),
+            off: channels
                 .iter()
                 .filter(|c| c.outcome == Outcome::Inconclusive)
-                .map(|c| format!("{} order {:.3}", c.channel, c.order.unwrap_or(f64::NAN)))
-                .collect();
-            format!(
-                "not in the asymptotic range at dt/{}: {} (accepted {}..{})",
-                1u32 << (levels - 1),
-                off.join(", "),
-                ORDER_BAND.start(),
-                ORDER_BAND.end()
-            )
-        }
+                .map(|c| (c.channel, c.order.unwrap_or(f64::NAN)))
+                .collect(),
+            accepted: (*accepted.start(), *accepted.end()),
+        },
     };
-    ModelVerdict { model: seq.model, engine_dt: seq.engine_dt.clone(), channels, outcome, reason }
+    let reason = crate::words::finding(&finding, seq.model);
+    ModelVerdict { model: seq.model, engine_dt: seq.engine_dt.clone(), channels, outcome, finding, reason }
 }
 
 /// The verdict on `sequences` (each with at least three levels).
@@ -468,7 +527,7 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     // the floor (its value at the end of the window) and the flow check.
     let len = inputs.reference.samples.len().min(inputs.twin.samples.len());
     let amp_eq = amplification(inputs.reference, inputs.twin, &scales, len);
-    let (n, horizon_s, window_reason) = window(inputs, sequences, &amp_eq);
+    let (n, horizon_s, window) = window(inputs, sequences, &amp_eq);
     let amp = n.checked_sub(1).and_then(|k| amp_eq.get(k)).copied().unwrap_or(0.0);
     let mut models: Vec<ModelVerdict> =
         sequences.iter().map(|s| judge_model(inputs, s, n, amp, &scales)).collect();
@@ -478,7 +537,8 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     if n <= 1 {
         for m in &mut models {
             m.outcome = Outcome::Inconclusive;
-            m.reason = "nothing to judge: the window ends at the first tick".to_owned();
+            m.finding = Finding::NothingToJudge;
+            m.reason = crate::words::finding(&m.finding, m.model);
         }
     }
     // Where a horizon cut the window, the flows that set it must agree: a
@@ -494,12 +554,8 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         let (a, b) = (amp_eq[k], amp_engine[k]);
         if a.max(b) > AMPLIFICATION_AGREEMENT * a.min(b).max(1.0) {
             m.outcome = Outcome::Fail;
-            m.reason = format!(
-                "the flows differ: at t = {:.3} s the equation model amplifies a perturbation {a:.3e} times, {} \
-                 {b:.3e} times (more than {AMPLIFICATION_AGREEMENT}x apart)",
-                k as f64 * inputs.ts,
-                m.model
-            );
+            m.finding = Finding::FlowsDiffer { t: k as f64 * inputs.ts, reference: a, engine: b };
+            m.reason = crate::words::finding(&m.finding, m.model);
         }
     }
     let verdict = models.iter().fold(Outcome::Pass, |o, m| o.worst(m.outcome));
@@ -507,7 +563,8 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         verdict,
         horizon_s,
         judged_until_s: n.saturating_sub(1) as f64 * inputs.ts,
-        window_reason,
+        window,
+        window_reason: crate::words::window(&window),
         amplification: amp,
         models,
     }
@@ -560,7 +617,8 @@ mod tests {
             volt_limits: (-1e9, 1e9),
         };
         let seq = Sequence {
-            model: Assembly::Compound,
+            model: ModelKind::Compound,
+            order: 1.0,
             engine_dt: vec![h, h / 2.0, h / 4.0],
             finest_steps_per_tick: 40.0,
             runs: runs.iter().collect(),

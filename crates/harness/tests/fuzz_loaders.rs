@@ -172,7 +172,7 @@ fn fly(scenario: &Scenario) -> Result<(), TestCaseError> {
         Ok(s) => s,
         Err(e) => return one_line(&e),
     };
-    for model in ModelKind::ALL {
+    for model in ModelKind::all() {
         if let Err(e) =
             Run::record(model.build(&short).as_mut(), &short, &BodyState::at_rest_level(), &mut |_| {})
                 .completed()

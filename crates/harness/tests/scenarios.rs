@@ -77,6 +77,21 @@ fn field_paths_in_errors() {
         (
             edited(
                 "[payload]",
+                "[integration]\nwelded = { engine_dt = 1e-4, substeps = 1, gravity = 9 }\n\n[payload]",
+            ),
+            "integration.welded.gravity",
+        ),
+        (
+            edited(
+                "[payload]",
+                "[integration]\nwelded = { engine_dt = \"fast\", substeps = 1 }\n\n[payload]",
+            ),
+            "integration.welded.engine_dt",
+        ),
+        (edited("[payload]", "[integration]\nmujoco = { dt = 1e-4 }\n\n[payload]"), "integration.mujoco"),
+        (
+            edited(
+                "[payload]",
                 "[gains]\naltitude = { kp = 3, ki = 0.45, kd = nan }\nroll = { kp = 0.5, ki = 0.075, kd = 0.1 }\npitch = { kp = 0.5, ki = 0.075, kd = 0.1 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[payload]",
             ),
             "gains.altitude.kd",
@@ -137,7 +152,10 @@ fn implausible_values_are_refused_unless_the_file_says_why() {
             ),
             "gains.roll.ki",
         ),
-        (edited("[payload]", "[integration]\nrk4_steps = 100000\n\n[payload]"), "integration.rk4_steps"),
+        (
+            edited("[payload]", "[integration.equations]\nrk4_steps = 100000\n\n[payload]"),
+            "integration.equations.rk4_steps",
+        ),
         (
             edited("[payload]", "[integration]\ncompound = { engine_dt = 1e-12, substeps = 4 }\n\n[payload]"),
             "integration.compound.engine_dt",

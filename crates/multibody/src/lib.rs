@@ -68,11 +68,19 @@
 //! ```
 #![allow(non_snake_case)]
 
+mod compound;
 mod convert;
+mod loads;
 mod model;
+mod options;
 mod parts;
+mod welded;
+mod world;
 
-pub use model::{
-    Assembly, DEFAULT_COMPOUND_DT, DEFAULT_COMPOUND_SUBSTEPS, DEFAULT_WELDED_DT, EngineFault, MultibodyModel,
+pub use compound::CompoundModel;
+pub use model::MultibodyModel;
+pub use options::{
+    Assembly, DEFAULT_COMPOUND_DT, DEFAULT_COMPOUND_SUBSTEPS, DEFAULT_WELDED_DT, EngineFault,
     MultibodyOptions, Workaround,
 };
+pub use welded::WeldedModel;

@@ -17,7 +17,7 @@ use quadcog_vehicle::{Axis, Part, ShapeSpec};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::vec_to_glam;
-use crate::model::{MultibodyOptions, Workaround};
+use crate::options::{MultibodyOptions, Workaround};
 
 /// Radius of the ball that stands for a point mass (the payload): only for
 /// looks, it carries an explicit zero inertia.

@@ -22,7 +22,12 @@ use quadcog_vehicle::mass::{point_inertia, state_after};
 use quadcog_vehicle::{MassProperties, PayloadChange, Rotor, Vehicle, VehiclePlant};
 
 use quadcog_harness::compare::{COMPOUND_TOLERANCE, Summary};
-use quadcog_harness::{Run, RunError, Scenario, Trajectory};
+use quadcog_harness::{ModelKind, Run, RunError, Scenario, Trajectory};
+
+/// The model the mutants are judged against (`quadcog mutants`, the
+/// screen-based guard): the compound assembly, whose screening tolerance
+/// [`Mutant::judge`] applies.
+pub const REFERENCE: ModelKind = ModelKind::Compound;
 
 /// A wrong (or, for the control, a re-derived) equation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

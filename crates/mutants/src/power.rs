@@ -92,8 +92,9 @@ impl Found {
 pub struct PowerRow {
     /// The probe.
     pub probe: Probe,
-    /// Found with the slip in the equation model, compound, welded.
-    pub found: [Found; 3],
+    /// Found with the slip in each model, in registry order (the
+    /// reference first).
+    pub found: Vec<(ModelKind, Found)>,
 }
 
 fn factor(probe: &Probe, decade: i32) -> f64 {
@@ -108,16 +109,14 @@ pub fn measure(scenario: &Scenario, probes: &[Probe], progress: &dyn Fn(usize, u
         .iter()
         .map(|(k, _)| *k)
         .filter(|k| {
-            matches!(
-                k,
-                RunKey::ReferenceFine | RunKey::Twin | RunKey::Model { model: ModelKind::Equations, .. }
-            )
+            matches!(k, RunKey::ReferenceFine | RunKey::Twin)
+                || matches!(k, RunKey::Model { model, .. } if *model == ModelKind::reference())
         })
         .collect();
     // The verdict of `scenario` (slipped) with `fresh` runs replacing the base ones.
     let verdict_with = |s: &Scenario, fresh: &[(RunKey, Trajectory)], model: Option<ModelKind>| {
         let v = judge_lookup(s, &|key| fresh.iter().chain(&base).find(|(k, _)| k == key).map(|(_, t)| t));
-        match model.and_then(|m| m.assembly()) {
+        match model {
             Some(a) => v.models.iter().find(|m| m.model == a).map_or(v.verdict, |m| m.outcome),
             None => v.verdict,
         }
@@ -126,28 +125,28 @@ pub fn measure(scenario: &Scenario, probes: &[Probe], progress: &dyn Fn(usize, u
     let fails = |probe: &Probe, model: ModelKind, decade: i32| -> Result<bool, String> {
         let slip = Slip { model, path: probe.path.clone(), factor: factor(probe, decade) };
         let s = scenario.with_slip(&slip).map_err(|e| e.problem)?;
-        let keys: Vec<RunKey> = match model {
-            ModelKind::Equations => equation_keys.clone(),
-            engine => VERDICT_REFINEMENTS[..3]
-                .iter()
-                .map(|&r| RunKey::Model { model: engine, refinement: r })
-                .collect(),
+        let keys: Vec<RunKey> = if model.is_engine() {
+            VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model, refinement: r }).collect()
+        } else {
+            equation_keys.clone()
         };
         let fresh = run_keys(&s, &keys, &|_, _| {});
-        let judged = if model == ModelKind::Equations { None } else { Some(model) };
+        let judged = model.is_engine().then_some(model);
         Ok(verdict_with(&s, &fresh, judged) == Outcome::Fail)
     };
     let mut rows = Vec::new();
     for (n, probe) in probes.iter().enumerate() {
-        let eq = search(probe, &|d| fails(probe, ModelKind::Equations, d), None);
+        let reference = ModelKind::reference();
+        let eq = search(probe, &|d| fails(probe, reference, d), None);
         let start = match eq {
             Found::CaughtAt(d) => Some(d),
             _ => None,
         };
-        let engines =
-            [ModelKind::Compound, ModelKind::Welded].map(|m| search(probe, &|d| fails(probe, m, d), start));
-        let [c, w] = engines;
-        rows.push(PowerRow { probe: probe.clone(), found: [eq, c, w] });
+        let mut found = vec![(reference, eq)];
+        found.extend(
+            ModelKind::engines().into_iter().map(|m| (m, search(probe, &|d| fails(probe, m, d), start))),
+        );
+        rows.push(PowerRow { probe: probe.clone(), found });
         progress(n + 1, probes.len());
     }
     rows

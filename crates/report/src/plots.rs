@@ -46,13 +46,22 @@ pub struct Panel {
     pub events: Vec<f64>,
 }
 
+/// The line colours of the registered models, by registry index (the
+/// reference first; a tenth model starts again).
+const MODEL_PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+];
+
 /// Colour of each model's line (by its name; anything else, such as a
 /// mutant, in purple).
 pub fn model_color(model: &str) -> RGBColor {
     match model.parse::<ModelKind>() {
-        Ok(ModelKind::Equations) => RGBColor(31, 119, 180),
-        Ok(ModelKind::Compound) => RGBColor(255, 127, 14),
-        Ok(ModelKind::Welded) => RGBColor(44, 160, 44),
+        Ok(m) => MODEL_PALETTE[m.index() % MODEL_PALETTE.len()],
         Err(_) => RGBColor(148, 103, 189),
     }
 }

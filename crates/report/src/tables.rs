@@ -4,6 +4,7 @@
 use nalgebra::Vector3;
 use quadcog_control_studies::linear::Linearisation;
 use quadcog_control_studies::sweep::Cell;
+use quadcog_harness::ModelKind;
 use quadcog_mutants::power::{Found, PowerRow};
 use quadcog_mutants::{Mutant, Outcome};
 
@@ -56,19 +57,19 @@ pub fn linearise_row(mass: f64, lin: &Linearisation, cell: &Cell, ts: f64) -> St
 /// The detection-power table of `scenario` as markdown: per probe, the
 /// smallest relative slip the verdict catches with the slip in each model.
 pub fn power_markdown(scenario: &str, rows: &[PowerRow]) -> String {
+    let models: Vec<ModelKind> =
+        rows.first().map_or_else(ModelKind::all, |r| r.found.iter().map(|f| f.0).collect());
+    let names: Vec<&str> = models.iter().map(|m| m.name()).collect();
     let mut s = format!(
         "Detection power on `{scenario}`: the smallest relative slip (by decades, 1e-1 to 1e-9) at which the \
-         verdict FAILs, with the slip in the equation model, in the compound assembly or in the welded one \
-         (reaction signs: flipped).\n\n| slipped number | equations | compound | welded |\n|---|---|---|---|\n"
+         verdict FAILs, with the slip in one model at a time, the model of each column (reaction signs: \
+         flipped).\n\n| slipped number | {} |\n|---|{}\n",
+        names.join(" | "),
+        "---|".repeat(names.len())
     );
     for r in rows {
-        s.push_str(&format!(
-            "| `{}` | {} | {} | {} |\n",
-            r.probe.path,
-            r.found[0].label(),
-            r.found[1].label(),
-            r.found[2].label()
-        ));
+        let cells: Vec<String> = r.found.iter().map(|(_, f)| f.label()).collect();
+        s.push_str(&format!("| `{}` | {} |\n", r.probe.path, cells.join(" | ")));
     }
     s
 }
@@ -82,15 +83,13 @@ pub fn power_csv(rows: &[PowerRow]) -> String {
         Found::Missed => "missed".into(),
         Found::Invalid(_) => "invalid".into(),
     };
-    let mut s = "path,equations,compound,welded\n".to_owned();
+    let models: Vec<ModelKind> =
+        rows.first().map_or_else(ModelKind::all, |r| r.found.iter().map(|f| f.0).collect());
+    let names: Vec<&str> = models.iter().map(|m| m.name()).collect();
+    let mut s = format!("path,{}\n", names.join(","));
     for r in rows {
-        s.push_str(&format!(
-            "{},{},{},{}\n",
-            r.probe.path,
-            cell(&r.found[0]),
-            cell(&r.found[1]),
-            cell(&r.found[2])
-        ));
+        let cells: Vec<String> = r.found.iter().map(|(_, f)| cell(f)).collect();
+        s.push_str(&format!("{},{}\n", r.probe.path, cells.join(",")));
     }
     s
 }

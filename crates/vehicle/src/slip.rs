@@ -111,15 +111,18 @@ pub(crate) fn apply(vehicle: &Vehicle, path: &str, factor: f64) -> Result<Vehicl
 mod tests {
     use super::*;
 
+    /// Sums and products of a few numbers of order one: a few ulps.
+    const ARITHMETIC: f64 = 1e-12;
+
     #[test]
     fn a_slip_changes_one_number_of_one_copy() {
         let v = Vehicle::paper();
         let s = v.with_slip("part.centre.mass", 1.01).unwrap();
-        assert!((s.mass_properties().mass - v.mass_properties().mass - 0.0109832).abs() < 1e-12);
+        assert!((s.mass_properties().mass - v.mass_properties().mass - 0.0109832).abs() < ARITHMETIC);
         let s = v.with_slip("rotor.2.reaction_sign", -1.0).unwrap();
         assert_eq!(s.rotors()[1].reaction_sign, -1.0);
         let s = v.with_slip("part.motor-3.position.0", 1.1).unwrap();
-        assert!(s.parts().iter().any(|p| p.name == "motor-3" && (p.p_OAcm_B.x + 0.3135).abs() < 1e-12));
+        assert!(s.parts().iter().any(|p| p.name == "motor-3" && (p.p_OAcm_B.x + 0.3135).abs() < ARITHMETIC));
         let loaded = v.with_payload(&Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).unwrap());
         let s = loaded.with_slip("payload.position.2", 2.0).unwrap();
         assert_eq!(s.payload().unwrap().p_OL_B().z, -0.3);
@@ -129,7 +132,7 @@ mod tests {
             v.parts().iter().find(|p| p.name == "motor-1").unwrap(),
             s.parts().iter().find(|p| p.name == "motor-1").unwrap(),
         );
-        assert!((b.I_Acm_B[(1, 1)] / a.I_Acm_B[(1, 1)] - 1.5).abs() < 1e-12);
+        assert!((b.I_Acm_B[(1, 1)] / a.I_Acm_B[(1, 1)] - 1.5).abs() < ARITHMETIC);
         assert_eq!(b.I_Acm_B[(0, 0)], a.I_Acm_B[(0, 0)]);
     }
 

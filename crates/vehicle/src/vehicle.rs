@@ -155,6 +155,9 @@ pub struct Vehicle {
     spec: VehicleSpec,
     parts: Vec<Part>,
     rotors: [Rotor; ROTOR_COUNT],
+    /// The indices in `parts` of each rotor's motor and propeller, in motor
+    /// order.
+    rotor_parts: [(usize, usize); ROTOR_COUNT],
     actuator: Actuator,
 }
 
@@ -190,6 +193,12 @@ impl Vehicle {
         v.0.not_blank("name", &spec.name)?;
         // Each part with the field path it was read from.
         let mut parts: Vec<(Part, String)> = Vec::new();
+        if spec.parts.is_empty() {
+            return Err(v.0.invalid(
+                "part",
+                "a vehicle needs at least one structural part: the first is the centre the others hang from",
+            ));
+        }
         for (i, part) in spec.parts.iter().enumerate() {
             let field = format!("part[{i}]");
             parts.push((v.part(&field, part, PartRole::Structure)?, field));
@@ -201,6 +210,7 @@ impl Vehicle {
             ));
         }
         let mut rotors: [Option<Rotor>; ROTOR_COUNT] = [None; ROTOR_COUNT];
+        let mut rotor_parts = [(0, 0); ROTOR_COUNT];
         for (i, rotor) in spec.rotors.iter().enumerate() {
             let field = format!("rotor[{i}]");
             let r = v.rotor(&field, rotor)?;
@@ -211,6 +221,7 @@ impl Vehicle {
                     .invalid(&format!("{field}.index"), format!("duplicate motor index {}", r.index)));
             }
             *slot = Some(r);
+            rotor_parts[r.index - 1] = (parts.len(), parts.len() + 1);
             for (which, part, role) in [
                 ("motor", &rotor.motor, PartRole::Motor(r.index)),
                 ("propeller", &rotor.propeller, PartRole::Propeller(r.index)),
@@ -237,6 +248,7 @@ impl Vehicle {
             spec: spec.clone(),
             parts,
             rotors,
+            rotor_parts,
             actuator,
         };
         // Joints are finite, so the mean distance is a number.
@@ -301,6 +313,23 @@ impl Vehicle {
     pub fn without_payload(&self) -> Self {
         let parts = self.parts.iter().filter(|p| p.role != PartRole::Payload).cloned().collect();
         Self { parts, ..self.clone() }
+    }
+
+    /// The centre: the first structural part, which the others hang from
+    /// (validation guarantees one).
+    pub fn centre(&self) -> &Part {
+        &self.parts[0]
+    }
+
+    /// Each rotor's motor and propeller parts, in motor order.
+    pub fn rotor_parts(&self) -> [(&Part, &Part); ROTOR_COUNT] {
+        self.rotor_parts.map(|(m, p)| (&self.parts[m], &self.parts[p]))
+    }
+
+    /// The indices in [`Vehicle::parts`] of each rotor's motor and
+    /// propeller, in motor order.
+    pub fn rotor_part_indices(&self) -> [(usize, usize); ROTOR_COUNT] {
+        self.rotor_parts
     }
 
     /// The vehicle after `change`: the grasped payload aboard, or none

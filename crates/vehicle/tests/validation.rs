@@ -180,3 +180,30 @@ fn a_part_out_of_reach_is_refused_unless_acknowledged() {
     let typo = format!("{PAPER_VEHICLE_TOML}\n[implausible]\n\"part[9].position\" = \"x\"\n");
     assert_eq!(error_of(&typo).1, "implausible.part[9].position");
 }
+
+/// Regression: a vehicle with rotors but an empty part list (`part = []`)
+/// was accepted, and the welded assembly, which hangs every part from the
+/// first structural one, would have panicked building it.
+#[test]
+fn a_vehicle_without_a_structural_part_is_refused() {
+    let start = PAPER_VEHICLE_TOML.find("[[part]]").unwrap();
+    let end = PAPER_VEHICLE_TOML.find("[[rotor]]").unwrap();
+    let first_table = PAPER_VEHICLE_TOML.find("\n[").unwrap() + 1;
+    let head = &PAPER_VEHICLE_TOML[..first_table.min(start)];
+    let rest =
+        format!("{}{}", &PAPER_VEHICLE_TOML[first_table.min(start)..start], &PAPER_VEHICLE_TOML[end..]);
+    let (msg, field) = error_of(&format!("{head}part = []\n{rest}"));
+    assert_eq!(field, "part");
+    assert!(msg.contains("at least one structural part"), "{msg}");
+}
+
+/// The centre and each rotor's parts, as the welded tree needs them.
+#[test]
+fn the_centre_and_the_rotor_parts_are_named_by_validation() {
+    let v = Vehicle::paper();
+    assert_eq!(v.centre().name, "centre");
+    for (i, (motor, propeller)) in v.rotor_parts().iter().enumerate() {
+        assert_eq!(motor.role, quadcog_vehicle::PartRole::Motor(i + 1));
+        assert_eq!(propeller.role, quadcog_vehicle::PartRole::Propeller(i + 1));
+    }
+}

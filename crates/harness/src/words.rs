@@ -1,0 +1,127 @@
+//! The one place where the core's findings become sentences: the verdict's
+//! reasons and window (for the terminal, `report.md` and `verdict.json`
+//! alike) and the lines a study prints. The verdict and the study return
+//! data ([`Finding`], [`WindowCut`], [`ScreenCheck`]); only this module
+//! words them.
+
+use crate::registry::ModelKind;
+use crate::run::RunError;
+use crate::study::{ScreenCheck, Study};
+use crate::verdict::{AMPLIFICATION_AGREEMENT, Finding, MAX_AMPLIFICATION, Outcome, WindowCut};
+
+/// Why one engine model's verdict is what it is.
+pub fn finding(f: &Finding, model: ModelKind) -> String {
+    match f {
+        Finding::Inside => "every column inside its band".to_owned(),
+        Finding::OutsideBand { channel, extrapolated, t, band } => format!(
+            "{channel}: extrapolated difference {extrapolated:.3e} {} at t = {t:.3} s exceeds its band {band:.3e} \
+             ({:.1}x)",
+            channel.unit(),
+            extrapolated / band
+        ),
+        Finding::NotAsymptotic { finest, off, accepted } => {
+            let off: Vec<String> = off.iter().map(|(c, p)| format!("{c} order {p:.3}")).collect();
+            format!(
+                "not in the asymptotic range at dt/{finest}: {} (accepted {}..{})",
+                off.join(", "),
+                accepted.0,
+                accepted.1
+            )
+        }
+        Finding::NothingToJudge => "nothing to judge: the window ends at the first tick".to_owned(),
+        Finding::FlowsDiffer { t, reference, engine } => format!(
+            "the flows differ: at t = {t:.3} s the equation model amplifies a perturbation {reference:.3e} times, \
+             {model} {engine:.3e} times (more than {AMPLIFICATION_AGREEMENT}x apart)"
+        ),
+    }
+}
+
+/// Why the judged window ends before the run (`None` when it does not).
+pub fn window(cut: &WindowCut) -> Option<String> {
+    match *cut {
+        WindowCut::Full => None,
+        WindowCut::Divergence { t } => Some(format!(
+            "a run left the scenario's divergence limits at t = {t:.3} s: judged up to the tick before"
+        )),
+        WindowCut::ClampMismatch { motor, t } => Some(format!(
+            "motor {motor} changes its voltage clamp at t = {t:.3} s in some runs and not in others: a discrete \
+             event whose tick moves with the step, past which the error expansion does not hold; judged up to it"
+        )),
+        WindowCut::Horizon { t } => Some(format!(
+            "chaotic after t = {t:.3} s (perturbations amplified more than {MAX_AMPLIFICATION:e} times): judged up to it"
+        )),
+    }
+}
+
+/// One check of the quick screen.
+pub fn screen_check(c: &ScreenCheck) -> String {
+    format!(
+        "screen: {} vs equations, {}: {:.3e} {} (screening tolerance {:.1e})",
+        c.model, c.group, c.value, c.unit, c.bound
+    )
+}
+
+/// The lines a person reads of a study, as (outcome, line): the verdict of
+/// each engine model, or the screen's lines.
+pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
+    let mut out: Vec<(Outcome, String)> = Vec::new();
+    match &study.verdict {
+        None => {
+            out.extend(study.diverged.iter().map(|e| (Outcome::Fail, format!("run stopped early: {e}"))));
+            out.extend(
+                study
+                    .screen()
+                    .iter()
+                    .map(|c| (if c.passed() { Outcome::Pass } else { Outcome::Fail }, screen_check(c))),
+            );
+            out.push((
+                Outcome::Pass,
+                "this was the quick screen (fixed tolerances at one engine step), not the verdict".to_owned(),
+            ));
+        }
+        Some(v) => {
+            if let Some(reason) = &v.window_reason {
+                // The first run to leave the limits, and how many did.
+                let first = study.diverged.iter().min_by(|a, b| {
+                    let t = |e: &RunError| match e {
+                        RunError::Diverged { time, .. } => *time,
+                    };
+                    t(a).total_cmp(&t(b))
+                });
+                let which = first.map_or(String::new(), |e| {
+                    format!(
+                        " (first: {e}; {} of {} runs stopped early)",
+                        study.diverged.len(),
+                        study.timings.len()
+                    )
+                });
+                out.push((v.verdict, format!("judged up to t = {:.3} s: {reason}{which}", v.judged_until_s)));
+            }
+            for m in &v.models {
+                let orders: Vec<String> = m
+                    .channels
+                    .iter()
+                    .filter_map(|c| c.order)
+                    .map(|p| format!("{p:.3}"))
+                    .collect::<std::collections::BTreeSet<_>>()
+                    .into_iter()
+                    .collect();
+                out.push((
+                    m.outcome,
+                    format!(
+                        "{} vs equations over dt/1..dt/{}: {} (observed orders {})",
+                        m.model,
+                        1u32 << (m.engine_dt.len() - 1),
+                        m.reason,
+                        if orders.is_empty() {
+                            "none above the floor".to_owned()
+                        } else {
+                            format!("{}..{}", orders[0], orders[orders.len() - 1])
+                        }
+                    ),
+                ));
+            }
+        }
+    }
+    out
+}

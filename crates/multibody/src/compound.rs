@@ -1,0 +1,144 @@
+//! The compound assembly: one rapier body whose origin is O, carrying every
+//! part as colliders; rapier aggregates their mass properties. A payload
+//! change removes or adds the payload's colliders in place.
+
+use nalgebra::Vector3;
+use quadcog_plant::{BodyState, Input, Plant};
+use quadcog_vehicle::{MassProperties, PartRole, Vehicle, VehiclePlant};
+use rapier3d_f64::prelude::*;
+
+use crate::convert::{rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
+use crate::loads::{Rotors, apply_loads, engine_steps};
+use crate::options::{EngineFault, MultibodyOptions, Workaround};
+use crate::parts::part_colliders;
+use crate::world::{engine_velocities, link_body, mass_properties_of, new_world, no_contacts, state_of_o};
+
+/// The vehicle as one rapier body.
+pub struct CompoundModel {
+    world: PhysicsWorld,
+    body: RigidBodyHandle,
+    /// The payload's colliders, if one is aboard.
+    payload: Vec<ColliderHandle>,
+    options: MultibodyOptions,
+    /// The composite CoG C from O, in {B} (from the vehicle description):
+    /// the point whose velocity rapier holds.
+    p_OC_B: Vector3<f64>,
+    rotors: Rotors,
+    /// The vehicle as built (its payload, if any, aboard).
+    vehicle: Vehicle,
+}
+
+impl CompoundModel {
+    /// Builds `vehicle` (its payload included), level at rest with O at the
+    /// origin.
+    pub fn new(vehicle: &Vehicle, options: MultibodyOptions) -> Self {
+        let mut world = new_world(&options);
+        let body = world.insert_body(link_body(&Vector3::zeros(), &options));
+        let last = vehicle.parts().len() - 1;
+        let mut payload = Vec::new();
+        for (i, part) in vehicle.parts().iter().enumerate() {
+            for collider in part_colliders(part, &Vector3::zeros(), &options) {
+                let collider = if options.fault == Some(EngineFault::LastColliderMassDropped) && i == last {
+                    collider.mass(0.0)
+                } else {
+                    collider
+                };
+                let handle = world.insert_collider(no_contacts(collider, &options), Some(body));
+                if part.role == PartRole::Payload {
+                    payload.push(handle);
+                }
+            }
+        }
+        let mut model = Self {
+            world,
+            body,
+            payload,
+            options,
+            p_OC_B: vehicle.mass_properties().p_OC_B,
+            rotors: Rotors::of(vehicle),
+            vehicle: vehicle.clone(),
+        };
+        model.set_state(&BodyState::at_rest_level());
+        model
+    }
+
+    /// The engine settings.
+    pub fn options(&self) -> &MultibodyOptions {
+        &self.options
+    }
+
+    /// Mass, CoG and inertia about O as rapier aggregates them over the
+    /// colliders, in {B}.
+    pub fn engine_mass_properties(&self) -> MassProperties {
+        mass_properties_of(&self.world, std::slice::from_ref(&self.body), &self.state())
+    }
+
+    /// The underlying rapier world (read-only), for inspection in tests.
+    pub fn world(&self) -> &PhysicsWorld {
+        &self.world
+    }
+}
+
+impl Plant for CompoundModel {
+    fn name(&self) -> &str {
+        "compound"
+    }
+
+    fn set_state(&mut self, state: &BodyState) {
+        let (v_GC_G, w_GB_G) = engine_velocities(state, &self.p_OC_B, &self.options);
+        let rb = &mut self.world.bodies[self.body];
+        rb.set_position(Pose::from_parts(vec_to_glam(&state.p_GO_G), rot_to_glam(&state.q_GB)), true);
+        rb.set_linvel(vec_to_glam(&v_GC_G), true);
+        rb.set_angvel(vec_to_glam(&w_GB_G), true);
+    }
+
+    fn state(&self) -> BodyState {
+        let rb = &self.world.bodies[self.body];
+        let q_GB = rot_to_na(rb.position().rotation);
+        // linvel() is the velocity of the centre of mass, not of O.
+        let (p_GO_G, v_GC_G, w_GB_G) =
+            (vec_to_na(rb.position().translation), vec_to_na(rb.linvel()), vec_to_na(rb.angvel()));
+        state_of_o(p_GO_G, q_GB, v_GC_G, w_GB_G, &self.p_OC_B, &self.options)
+    }
+
+    fn advance(&mut self, input: &Input, dt: f64) {
+        for _ in 0..engine_steps(&mut self.world, &self.options, dt) {
+            let s = self.state();
+            let p_GC_G = s.p_GO_G + s.q_GB * self.p_OC_B;
+            let body = self.body;
+            let on = |_: &PhysicsWorld, _: usize| (body, p_GC_G);
+            apply_loads(&mut self.world, &[body], on, &s, &self.rotors, &input.command, &self.options);
+            self.world.step();
+        }
+    }
+}
+
+/// In place: the payload's colliders are removed or added on the one body
+/// and its mass properties recomputed at once; then the velocities are set
+/// from `state` (rapier would keep the velocity of the old centre of mass).
+impl VehiclePlant for CompoundModel {
+    fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    fn carry(&mut self, next: &Vehicle, state: &BodyState) {
+        for h in self.payload.drain(..) {
+            self.world.remove_collider(h);
+        }
+        if let Some(part) = next.parts().iter().find(|p| p.role == PartRole::Payload) {
+            for c in part_colliders(part, &Vector3::zeros(), &self.options) {
+                let handle = self.world.insert_collider(no_contacts(c, &self.options), Some(self.body));
+                self.payload.push(handle);
+            }
+        }
+        if self.options.uses(Workaround::RecomputeMassAtChange) {
+            let rb = &mut self.world.bodies[self.body];
+            rb.recompute_mass_properties_from_colliders(&self.world.colliders);
+        }
+        self.p_OC_B = next.mass_properties().p_OC_B;
+        self.vehicle = next.clone();
+        if self.options.uses(Workaround::VelocitiesAtChange) {
+            self.set_state(state);
+        }
+    }
+}

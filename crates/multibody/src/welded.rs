@@ -1,0 +1,214 @@
+//! The welded assembly: every part its own rapier body, welded by
+//! reduced-coordinate multibody fixed joints to a massless root at the
+//! composite CoG (the analogue of the paper's SimMechanics model). A payload
+//! change builds the tree again: its root must move to the new composite
+//! CoG, and a multibody cannot move its root against its links in place.
+
+use nalgebra::Vector3;
+use quadcog_plant::{BodyState, Input, MOTOR_COUNT, Plant};
+use quadcog_vehicle::{MassProperties, PartRole, Vehicle, VehiclePlant};
+use rapier3d_f64::prelude::*;
+
+use crate::convert::{rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
+use crate::loads::{Rotors, apply_loads, engine_steps};
+use crate::options::{MultibodyOptions, Workaround};
+use crate::parts::part_colliders;
+use crate::world::{engine_velocities, link_body, mass_properties_of, new_world, no_contacts, state_of_o};
+
+/// The vehicle as a tree of welded rapier bodies.
+pub struct WeldedModel {
+    world: PhysicsWorld,
+    /// Massless root (see the crate docs).
+    root: RigidBodyHandle,
+    /// Where the root's origin (and so its centre of mass) sits: from O, in
+    /// {B}. The composite CoG.
+    p_OR_B: Vector3<f64>,
+    /// Every body: the root first, then each part's (payload included).
+    all: Vec<RigidBodyHandle>,
+    /// The propeller body of each rotor, where its loads act.
+    propellers: [RigidBodyHandle; MOTOR_COUNT],
+    options: MultibodyOptions,
+    rotors: Rotors,
+    /// The vehicle as built (its payload, if any, aboard).
+    vehicle: Vehicle,
+}
+
+impl WeldedModel {
+    /// Builds `vehicle` (its payload included), level at rest with O at the
+    /// origin.
+    pub fn new(vehicle: &Vehicle, options: MultibodyOptions) -> Self {
+        let mut world = new_world(&options);
+        // The free root integrates its origin with the velocity the
+        // dynamics treat as its centre-of-mass velocity: a massless root at
+        // the composite CoG keeps both the same point.
+        let p_OR_B = if options.uses(Workaround::RootAtCompositeCog) {
+            vehicle.mass_properties().p_OC_B
+        } else {
+            Vector3::zeros()
+        };
+        let (root, all, propellers) = build(&mut world, vehicle, &p_OR_B, &options);
+        let mut model = Self {
+            world,
+            root,
+            p_OR_B,
+            all,
+            propellers,
+            options,
+            rotors: Rotors::of(vehicle),
+            vehicle: vehicle.clone(),
+        };
+        model.set_state(&BodyState::at_rest_level());
+        model
+    }
+
+    /// The engine settings.
+    pub fn options(&self) -> &MultibodyOptions {
+        &self.options
+    }
+
+    /// Mass, CoG and inertia about O summed over the link bodies as rapier
+    /// holds them, in {B}.
+    pub fn engine_mass_properties(&self) -> MassProperties {
+        mass_properties_of(&self.world, &self.all, &self.state())
+    }
+
+    /// The underlying rapier world (read-only), for inspection in tests.
+    pub fn world(&self) -> &PhysicsWorld {
+        &self.world
+    }
+}
+
+/// Builds the tree: the root, the centre welded to it, frames, motors and
+/// the payload to the centre, each propeller to its motor.
+fn build(
+    world: &mut PhysicsWorld,
+    vehicle: &Vehicle,
+    p_OR_B: &Vector3<f64>,
+    options: &MultibodyOptions,
+) -> (RigidBodyHandle, Vec<RigidBodyHandle>, [RigidBodyHandle; MOTOR_COUNT]) {
+    let root = world.insert_body(link_body(p_OR_B, options));
+    let weld = |world: &mut PhysicsWorld,
+                parent: RigidBodyHandle,
+                p_parent: &Vector3<f64>,
+                child: RigidBodyHandle,
+                p_child: &Vector3<f64>| {
+        let joint = FixedJointBuilder::new()
+            .local_anchor1(vec_to_glam(&(p_child - p_parent)))
+            .contacts_enabled(false);
+        world.insert_multibody_joint(parent, child, joint).expect("a tree of fixed joints is valid");
+    };
+    let mut all = vec![root];
+    let mut body_of = |world: &mut PhysicsWorld, colliders: Vec<ColliderBuilder>, p_OF_B: &Vector3<f64>| {
+        let h = world.insert_body(link_body(p_OF_B, options));
+        for c in colliders {
+            world.insert_collider(no_contacts(c, options), Some(h));
+        }
+        all.push(h);
+        h
+    };
+    let parts = vehicle.parts();
+    let centre_part = vehicle.centre();
+    let centre =
+        body_of(world, part_colliders(centre_part, &centre_part.p_OAcm_B, options), &centre_part.p_OAcm_B);
+    weld(world, root, p_OR_B, centre, &centre_part.p_OAcm_B);
+    // Every other part but the payload, in the vehicle's order; the
+    // structure and the motors hang from the centre.
+    let mut handle_of = vec![centre; parts.len()];
+    for (i, part) in parts.iter().enumerate().skip(1).filter(|(_, p)| p.role != PartRole::Payload) {
+        let h = body_of(world, part_colliders(part, &part.p_OAcm_B, options), &part.p_OAcm_B);
+        handle_of[i] = h;
+        if !matches!(part.role, PartRole::Propeller(_)) {
+            weld(world, centre, &centre_part.p_OAcm_B, h, &part.p_OAcm_B);
+        }
+    }
+    // Each propeller sits on its motor.
+    let rotors = vehicle.rotor_part_indices();
+    for &(m, p) in &rotors {
+        weld(world, handle_of[m], &parts[m].p_OAcm_B, handle_of[p], &parts[p].p_OAcm_B);
+    }
+    // The payload is welded last, after the propellers.
+    for part in parts.iter().filter(|p| p.role == PartRole::Payload) {
+        let h = body_of(world, part_colliders(part, &part.p_OAcm_B, options), &part.p_OAcm_B);
+        weld(world, centre, &centre_part.p_OAcm_B, h, &part.p_OAcm_B);
+    }
+    let link = *world.multibody_joints.rigid_body_link(root).expect("root is in the multibody");
+    let mb = world.multibody_joints.get_multibody_mut(link.multibody).expect("multibody exists");
+    // Every free DOF gets a default damping of 0.1; self-contacts default on.
+    if options.uses(Workaround::ZeroJointDamping) {
+        mb.damping_mut().fill(0.0);
+    }
+    mb.set_self_contacts_enabled(!options.uses(Workaround::NoContacts));
+    (root, all, rotors.map(|(_, p)| handle_of[p]))
+}
+
+impl Plant for WeldedModel {
+    fn name(&self) -> &str {
+        "welded"
+    }
+
+    fn set_state(&mut self, state: &BodyState) {
+        let (v_GR_G, w_GB_G) = engine_velocities(state, &self.p_OR_B, &self.options);
+        let p_GR_G = state.p_GO_G + state.q_GB * self.p_OR_B;
+        let root = self.root;
+        self.world.bodies[root]
+            .set_position(Pose::from_parts(vec_to_glam(&p_GR_G), rot_to_glam(&state.q_GB)), true);
+        let link = *self.world.multibody_joints.rigid_body_link(root).expect("root in multibody");
+        let mb = self.world.multibody_joints.get_multibody_mut(link.multibody).expect("multibody");
+        mb.forward_kinematics(&self.world.bodies, true);
+        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        // Builder velocities of multibody links are ignored: set the
+        // generalized velocity (root: CoM velocity, then angular).
+        let mut gv = mb.generalized_velocity_mut();
+        gv.fill(0.0);
+        for k in 0..3 {
+            gv[k] = v_GR_G[k];
+            gv[3 + k] = w_GB_G[k];
+        }
+    }
+
+    fn state(&self) -> BodyState {
+        let link = self.world.multibody_joints.rigid_body_link(self.root).expect("root is in a multibody");
+        let mb = self.world.multibody_joints.get_multibody(link.multibody).expect("multibody exists");
+        let pose = mb.root().local_to_world();
+        let q_GB = rot_to_na(pose.rotation);
+        // Link velocities are a substep stale after a step: read the
+        // generalized velocity (root: linear velocity of its centre of
+        // mass, then angular velocity, both in {G}).
+        let (v_GR_G, w_GB_G) = if self.options.uses(Workaround::GeneralizedVelocity) {
+            let gv = mb.generalized_velocity();
+            (Vector3::new(gv[0], gv[1], gv[2]), Vector3::new(gv[3], gv[4], gv[5]))
+        } else {
+            let rb = &self.world.bodies[self.root];
+            (vec_to_na(rb.linvel()), vec_to_na(rb.angvel()))
+        };
+        let p_GR_G = vec_to_na(pose.translation);
+        state_of_o(p_GR_G - q_GB * self.p_OR_B, q_GB, v_GR_G, w_GB_G, &self.p_OR_B, &self.options)
+    }
+
+    fn advance(&mut self, input: &Input, dt: f64) {
+        for _ in 0..engine_steps(&mut self.world, &self.options, dt) {
+            let s = self.state();
+            let propellers = self.propellers;
+            // Each load on its propeller body, about that body's centre of
+            // mass from its current pose.
+            let on = |world: &PhysicsWorld, i: usize| {
+                let rb = &world.bodies[propellers[i]];
+                let com = rb.position().transform_point(rb.mass_properties().local_mprops.local_com);
+                (propellers[i], vec_to_na(com))
+            };
+            apply_loads(&mut self.world, &propellers, on, &s, &self.rotors, &input.command, &self.options);
+            self.world.step();
+        }
+    }
+}
+
+impl VehiclePlant for WeldedModel {
+    fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    fn carry(&mut self, next: &Vehicle, state: &BodyState) {
+        *self = WeldedModel::new(next, self.options);
+        self.set_state(state);
+    }
+}

@@ -1,0 +1,182 @@
+//! The invariants of `ARCHITECTURE.md`, enforced by reading the tree (as
+//! rust-analyzer's `tidy` tests do): the layer rule from the Cargo
+//! manifests, which crates may import rapier or draw, which do no I/O, a
+//! code-map heading for every crate, and no literal tolerance in a test.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
+}
+
+/// The layers, bottom up: a crate may depend (in `[dependencies]`) only on
+/// crates of a lower layer. The physics (input and plant; the vehicle; the
+/// controller, the two models and the test kit), the cross-check core, the
+/// two families that use it, presentation, the command line.
+const LAYERS: [(&str, u8); 12] = [
+    ("quadcog-input", 0),
+    ("quadcog-plant", 0),
+    ("quadcog-vehicle", 1),
+    ("quadcog-controller", 2),
+    ("quadcog-equations", 2),
+    ("quadcog-multibody", 2),
+    ("quadcog-testkit", 2),
+    ("quadcog-harness", 3),
+    ("quadcog-mutants", 4),
+    ("quadcog-control-studies", 4),
+    ("quadcog-report", 5),
+    ("quadcog", 6),
+];
+
+/// Every crate's package name and its `[dependencies]` (not dev).
+fn manifests() -> BTreeMap<String, (PathBuf, Vec<String>)> {
+    let mut out = BTreeMap::new();
+    for entry in std::fs::read_dir(root().join("crates")).expect("crates/") {
+        let dir = entry.expect("an entry").path();
+        let text = std::fs::read_to_string(dir.join("Cargo.toml")).expect("a manifest");
+        let manifest: toml::Table = text.parse().expect("a valid manifest");
+        let name = manifest["package"]["name"].as_str().expect("a package name").to_owned();
+        let deps = manifest
+            .get("dependencies")
+            .and_then(|d| d.as_table())
+            .map(|t| t.keys().cloned().collect())
+            .unwrap_or_default();
+        out.insert(name, (dir, deps));
+    }
+    out
+}
+
+fn layer(name: &str) -> Option<u8> {
+    LAYERS.iter().find(|(n, _)| *n == name).map(|(_, l)| *l)
+}
+
+#[test]
+fn every_crate_depends_only_on_lower_layers() {
+    let manifests = manifests();
+    let mut problems = Vec::new();
+    for (name, (_, deps)) in &manifests {
+        let Some(own) = layer(name) else {
+            problems.push(format!("{name} has no layer in LAYERS (and ARCHITECTURE.md)"));
+            continue;
+        };
+        for dep in deps.iter().filter(|d| d.starts_with("quadcog")) {
+            match layer(dep) {
+                Some(l) if l < own => {}
+                other => problems.push(format!("{name} (layer {own}) depends on {dep} (layer {other:?})")),
+            }
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+    // The rule is not vacuous: the harness sits above both models.
+    assert!(manifests["quadcog-harness"].1.iter().any(|d| d == "quadcog-multibody"));
+}
+
+/// The crates at or below the cross-check core.
+fn core_and_below() -> Vec<&'static str> {
+    LAYERS.iter().filter(|(_, l)| *l <= 3).map(|(n, _)| *n).collect()
+}
+
+#[test]
+fn only_the_multibody_crate_imports_rapier_and_the_core_draws_nothing() {
+    let manifests = manifests();
+    for (name, (_, deps)) in &manifests {
+        let rapier = deps.iter().any(|d| d.starts_with("rapier"));
+        assert_eq!(rapier, name == "quadcog-multibody", "{name} and rapier");
+        if core_and_below().contains(&name.as_str()) {
+            for banned in ["plotters", "rayon", "image"] {
+                assert!(!deps.iter().any(|d| d == banned), "{name} (the core or below) depends on {banned}");
+            }
+        }
+    }
+}
+
+/// Every `.rs` file under `dir`.
+fn sources(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let Ok(entries) = std::fs::read_dir(dir) else { return out };
+    for entry in entries.flatten() {
+        let p = entry.path();
+        if p.is_dir() {
+            out.extend(sources(&p));
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+    out
+}
+
+#[test]
+fn models_and_the_controller_do_no_io() {
+    for krate in ["plant", "equations", "multibody", "controller"] {
+        for file in sources(&root().join("crates").join(krate).join("src")) {
+            let text = std::fs::read_to_string(&file).expect("readable");
+            for banned in ["std::fs", "File::", "std::io::Write", "println!"] {
+                assert!(!text.contains(banned), "{} uses {banned}: models do no I/O", file.display());
+            }
+        }
+    }
+}
+
+#[test]
+fn the_code_map_has_a_heading_for_every_crate() {
+    let text = std::fs::read_to_string(root().join("ARCHITECTURE.md")).expect("ARCHITECTURE.md");
+    for (name, (dir, _)) in manifests() {
+        let folder = dir.file_name().expect("a folder").to_string_lossy().into_owned();
+        let heading = format!("### `crates/{folder}` (`{name}`");
+        assert!(text.contains(&heading), "ARCHITECTURE.md has no code-map heading {heading}");
+    }
+}
+
+/// A comparison of a value with a float literal in an assertion
+/// (`assert!(x.abs() < 1e-12)`) is a tolerance without a name.
+fn literal_tolerances(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let code = line.trim_start();
+        if code.starts_with("//") || !code.contains("assert") {
+            continue;
+        }
+        for op in ["< ", "> ", "<= ", ">= "] {
+            for (at, _) in code.match_indices(op) {
+                let rest = code[at + op.len()..].trim_start_matches('-');
+                let literal: String = rest
+                    .chars()
+                    .take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | '-' | '_'))
+                    .collect();
+                if literal.contains('e') && literal.starts_with(|c: char| c.is_ascii_digit()) {
+                    out.push(format!("line {}: {}", i + 1, code));
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_tolerance_in_a_test_is_a_named_constant() {
+    let mut files: Vec<PathBuf> = sources(&root().join("tests"));
+    files.extend(sources(&root().join("examples")));
+    for entry in std::fs::read_dir(root().join("crates")).expect("crates/").flatten() {
+        files.extend(sources(&entry.path()));
+    }
+    let mut problems = Vec::new();
+    // This file holds the check's own examples.
+    for file in files.into_iter().filter(|f| !f.ends_with("tests/architecture.rs")) {
+        let text = std::fs::read_to_string(&file).expect("readable");
+        // In a library file only its test module is test code.
+        let is_src = file.components().any(|c| c.as_os_str() == "src");
+        let test_code = if is_src { text.split("#[cfg(test)]").nth(1).unwrap_or("") } else { &text };
+        for p in literal_tolerances(test_code) {
+            problems.push(format!("{}: {p}", file.display()));
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "literal tolerances (name them, and say where the number comes from):\n{}",
+        problems.join("\n")
+    );
+    // The check is not vacuous.
+    assert_eq!(literal_tolerances("    assert!((a - b).abs() < 1e-12, \"{a}\");").len(), 1);
+    assert!(literal_tolerances("    assert!((a - b).abs() < ROUNDING);").is_empty());
+}
