@@ -75,14 +75,15 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
             })
             .collect()
     });
-    // Every mutant acts somewhere; the lateral-only slip only with y_G != 0.
+    // Every mutant acts somewhere; the lateral-only slip only with y_G != 0
+    // (and where the plant has dynamics its paper form lacks).
     let scenarios: Vec<Scenario> = shipped_names().iter().map(|n| Scenario::resolve(n).unwrap()).collect();
     for m in Mutant::ALL.iter().filter(|m| **m != Mutant::PaperCorrected) {
         assert!(scenarios.iter().any(|s| m.acts_in(s)), "{} acts in no shipped scenario", m.name());
     }
     let lateral: Vec<&str> =
         scenarios.iter().filter(|s| Mutant::PaperLateralSlipOnly.acts_in(s)).map(|s| s.name()).collect();
-    assert_eq!(lateral, ["grasp-climb-release", "lateral-payload-0.2kg"]);
+    assert_eq!(lateral, ["grasp-climb-release", "lateral-payload-0.2kg", "motor-lag-doublets"]);
 }
 
 #[test]

@@ -169,6 +169,10 @@ enum Command {
         /// and when) and a figure per model and scenario that moved.
         #[arg(long, value_name = "DIR", conflicts_with = "update")]
         diff: Option<PathBuf>,
+        /// Only this shipped scenario (e.g. to write the goldens of a new
+        /// one without rewriting the others).
+        #[arg(long)]
+        scenario: Option<String>,
     },
     /// Run the deliberately wrong equation models of the mutation guard
     /// against the compound assembly on every shipped scenario.
@@ -384,10 +388,16 @@ fn power(scenario: &str, out: &Path, only: Option<&str>) -> Result<()> {
     Ok(())
 }
 
-fn golden(update: bool, diff: Option<&Path>) -> Result<bool> {
+fn golden(update: bool, diff: Option<&Path>, only: Option<&str>) -> Result<bool> {
     let mut ok = true;
     let mut moved = Vec::new();
-    for name in shipped_names() {
+    let names: Vec<String> = shipped_names().into_iter().filter(|n| only.is_none_or(|o| o == n)).collect();
+    anyhow::ensure!(
+        !names.is_empty(),
+        "--scenario {}: no shipped scenario of that name (see `quadcog scenarios`)",
+        only.unwrap_or_default()
+    );
+    for name in names {
         let scenario = Scenario::resolve(&name)?;
         for model in ModelKind::all() {
             let mut plant = model.build(&scenario);
@@ -453,6 +463,13 @@ fn sweep(scenario: &str, grid: SweepGrid, out: &Path) -> Result<()> {
 
 fn linearise_line(scenario: &str, mass: GridAxis, position: &[f64]) -> Result<()> {
     let base = load(scenario)?;
+    if let Some(tau) = base.vehicle().motor_time_constant() {
+        anyhow::bail!(
+            "{}: motor.time_constant: the linearisation has no motor-lag states, so it would linearise the loop \
+             without the vehicle's {tau} s lag; use `quadcog sweep`, which flies it",
+            base.vehicle().origin().display()
+        );
+    }
     let p = Vector3::new(position[0], position[1], position[2]);
     println!("{}", tables::linearise_header(base.name(), &p));
     for m in mass.values() {
@@ -503,12 +520,13 @@ fn events(scenario: &str, out: &Path) -> Result<()> {
 }
 
 fn claims(out: Option<&Path>) -> Result<()> {
-    // The paper's claims are about a payload fixed for the run: the
-    // scenarios with payload events are not among them.
+    // The paper's claims are about its own plant with a payload fixed for
+    // the run: the scenarios with payload events or further dynamics are
+    // not among them.
     let scenarios: Vec<Scenario> = shipped_names()
         .iter()
         .map(|n| Scenario::resolve(n))
-        .filter(|s| s.as_ref().map_or(true, |s| s.events().is_empty()))
+        .filter(|s| s.as_ref().map_or(true, |s| s.is_papers()))
         .collect::<Result<_, _>>()?;
     let multi = progress();
     let pb = bar(&multi, 0, "claim runs");
@@ -565,7 +583,7 @@ fn main() -> ExitCode {
             })
             .collect::<Result<Vec<()>>>()
             .map(|_| true),
-        Command::Golden { update, diff } => golden(update, diff.as_deref()),
+        Command::Golden { update, diff, scenario } => golden(update, diff.as_deref(), scenario.as_deref()),
         Command::Power { scenario, out, only } => power(&scenario, &out, only.as_deref()).map(|()| true),
         Command::Claims { out } => claims(out.as_deref()).map(|()| true),
         Command::Events { scenario, out } => events(&scenario, &out).map(|()| true),

@@ -361,15 +361,21 @@ fn events_measures_each_payload_change() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Every command line of the README (its usage block, and each `cargo run
+/// Every command line of the README and the docs (the usage block, and each `cargo run
 /// ... -p quadcog -- ...` and `quadcog ...` line elsewhere) names a
 /// subcommand that exists, with flags it accepts: `quadcog SUB --help`
 /// succeeds and lists every `--flag` the line uses, and every model name the
 /// line offers is one `--model` accepts.
 #[test]
-fn every_command_in_the_readme_is_one_the_binary_accepts() {
-    let readme =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md")).unwrap();
+fn every_command_in_the_readme_and_the_docs_is_one_the_binary_accepts() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut texts = vec![std::fs::read_to_string(root.join("README.md")).unwrap()];
+    for entry in std::fs::read_dir(root.join("docs")).unwrap().flatten() {
+        if entry.path().extension().is_some_and(|e| e == "md") {
+            texts.push(std::fs::read_to_string(entry.path()).unwrap());
+        }
+    }
+    let readme = texts.join("\n");
     let mut checked = 0;
     for line in readme.lines() {
         let line = line.trim();
@@ -378,8 +384,9 @@ fn every_command_in_the_readme_is_one_the_binary_accepts() {
         else {
             continue;
         };
-        // The usage block's description column starts after two spaces.
-        let command = args.split("  ").next().unwrap_or(args);
+        // The usage block's description column starts after two spaces; a
+        // command quoted in prose ends at its backtick.
+        let command = args.split("  ").next().unwrap_or(args).split('`').next().unwrap_or(args);
         let words: Vec<&str> = command.split_whitespace().collect();
         let sub = words[0];
         if sub.starts_with("...") {
@@ -401,6 +408,6 @@ fn every_command_in_the_readme_is_one_the_binary_accepts() {
         }
         checked += 1;
     }
-    // The usage block's ten commands and the main job's line at least.
-    assert!(checked >= 11, "only {checked} command lines found in the README");
+    // The usage block's ten commands, the main job's line and the docs'.
+    assert!(checked >= 20, "only {checked} command lines found in the README and the docs");
 }

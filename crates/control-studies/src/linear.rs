@@ -61,7 +61,9 @@ fn unpack(x: &State) -> (BodyState, Integrators) {
 }
 
 /// Linearises `scenario`'s closed loop (its vehicle and payload, gains,
-/// period) about hover at z = 1 m.
+/// period) about hover at z = 1 m. The state is that of O and the
+/// integrators: a vehicle whose motors lag (`[motor]`) is linearised
+/// without its lag (`quadcog linearise` refuses one).
 pub fn linearise(scenario: &Scenario) -> Linearisation {
     let model = EquationModel::new(scenario.vehicle(), scenario.equation_options());
     let actuator = scenario.vehicle().actuator();

@@ -169,8 +169,37 @@ pub struct EquationModel {
     M_inv: Matrix6<f64>,
     principal: PrincipalAxes,
     state: RigidState,
+    /// The motors' lag, when the vehicle's motors lag.
+    lag: Option<Lag>,
     /// The vehicle it flies: what a payload change swaps the payload of.
     vehicle: Box<Vehicle>,
+}
+
+/// First-order motor lag (REFERENCE.md section 8), in closed form: over an
+/// interval of constant command `C` the loads are exactly
+/// `L(t) = C + (L0 - C) exp(-t / tau)` (thrust and reaction torque are
+/// affine in the voltage, so they lag as it does). `loads` is `None` until
+/// the first command, which the motors start at (as at t = 0, or after a
+/// `set_state`).
+#[derive(Debug, Clone, Copy)]
+struct Lag {
+    tau: f64,
+    loads: Option<MotorLoads>,
+}
+
+impl Lag {
+    /// The loads `t` seconds into an interval of `command` that started at
+    /// `start`.
+    #[inline]
+    fn at(&self, start: &MotorLoads, command: &MotorLoads, t: f64) -> MotorLoads {
+        let k = (-t / self.tau).exp();
+        MotorLoads {
+            thrust: std::array::from_fn(|i| command.thrust[i] + (start.thrust[i] - command.thrust[i]) * k),
+            reaction: std::array::from_fn(|i| {
+                command.reaction[i] + (start.reaction[i] - command.reaction[i]) * k
+            }),
+        }
+    }
 }
 
 impl EquationModel {
@@ -204,8 +233,17 @@ impl EquationModel {
             M_inv,
             principal,
             state: rigid_from_body(&mass.p_OC_B, &principal, &BodyState::at_rest_level()),
+            lag: vehicle.motor_time_constant().map(|tau| Lag { tau, loads: None }),
             vehicle: Box::new(vehicle.clone()),
         })
+    }
+
+    /// Takes the motors' state from `other` (a model rebuilt at a payload
+    /// change keeps its motors where they were).
+    pub fn carry_motors_from(&mut self, other: &EquationModel) {
+        if self.lag.is_some() {
+            self.lag = other.lag;
+        }
     }
 
     /// The mass properties the model integrates.
@@ -320,6 +358,27 @@ impl EquationModel {
             v_GC_G: a_C_G,
             w_GB_P: rotors.alpha_P + Vector3::new(k.x * w.y * w.z, k.y * w.z * w.x, k.z * w.x * w.y),
         }
+    }
+
+    /// One classical RK4 step of length `h` under loads that vary over it:
+    /// `start`, `mid` and `end` are the loads at its start, middle and end
+    /// (the motor lag's exact values there).
+    #[inline]
+    fn rk4_step_varying(
+        &self,
+        x: &RigidState,
+        start: &MotorLoads,
+        mid: &MotorLoads,
+        end: &MotorLoads,
+        h: f64,
+    ) -> RigidState {
+        let (a0, a1, a2) =
+            (self.rotor_acceleration(start), self.rotor_acceleration(mid), self.rotor_acceleration(end));
+        let k1 = self.derivative_with(x, &a0);
+        let k2 = self.derivative_with(&x.add_scaled(&k1, h / 2.0), &a1);
+        let k3 = self.derivative_with(&x.add_scaled(&k2, h / 2.0), &a1);
+        let k4 = self.derivative_with(&x.add_scaled(&k3, h), &a2);
+        x.add_scaled(&k1.rk4_combination(&k2, &k3, &k4), h / 6.0).normalized()
     }
 
     /// One classical RK4 step of length `h` under constant `loads`; the
@@ -437,6 +496,14 @@ impl Plant for EquationModel {
 
     fn set_state(&mut self, state: &BodyState) {
         self.state = self.rigid_from_body(state);
+        // The motors start again from the next command.
+        if let Some(lag) = &mut self.lag {
+            lag.loads = None;
+        }
+    }
+
+    fn acting(&self, command: &MotorLoads) -> MotorLoads {
+        self.lag.and_then(|l| l.loads).unwrap_or(*command)
     }
 
     fn state(&self) -> BodyState {
@@ -446,8 +513,26 @@ impl Plant for EquationModel {
     fn advance(&mut self, input: &Input, dt: f64) {
         let n = self.options.rk4_steps.get();
         let h = dt / f64::from(n);
-        for _ in 0..n {
-            self.state = self.rk4_step(&self.state, &input.command, h);
+        let command = &input.command;
+        match self.lag {
+            None => {
+                for _ in 0..n {
+                    self.state = self.rk4_step(&self.state, command, h);
+                }
+            }
+            Some(lag) => {
+                let start = lag.loads.unwrap_or(*command);
+                for j in 0..n {
+                    let t = f64::from(j) * h;
+                    let (a, b, c) = (
+                        lag.at(&start, command, t),
+                        lag.at(&start, command, t + h / 2.0),
+                        lag.at(&start, command, t + h),
+                    );
+                    self.state = self.rk4_step_varying(&self.state, &a, &b, &c, h);
+                }
+                self.lag = Some(Lag { loads: Some(lag.at(&start, command, dt)), ..lag });
+            }
         }
     }
 }
@@ -460,8 +545,11 @@ impl VehiclePlant for EquationModel {
     }
 
     fn carry(&mut self, vehicle: &Vehicle, state: &BodyState) {
+        let lag = self.lag;
         *self = Self::new(vehicle, self.options);
-        self.set_state(state);
+        self.state = self.rigid_from_body(state);
+        // The motors carry on as they were.
+        self.lag = lag;
     }
 }
 

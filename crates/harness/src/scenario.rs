@@ -910,6 +910,23 @@ impl Scenario {
         self.nominal_mass
     }
 
+    /// The dynamics beyond the paper that are on (REFERENCE.md section 8),
+    /// by name: empty for the paper's plant.
+    pub fn effects(&self) -> Vec<&'static str> {
+        let mut out = Vec::new();
+        if self.vehicle.motor_time_constant().is_some() {
+            out.push("motor lag");
+        }
+        out
+    }
+
+    /// True for the paper's own plant and problem: a payload fixed for the
+    /// run and none of the dynamics beyond the paper (what the paper's
+    /// claims are about).
+    pub fn is_papers(&self) -> bool {
+        self.events.is_empty() && self.effects().is_empty()
+    }
+
     /// The payload changes in flight, in time order.
     pub fn events(&self) -> &[Event] {
         &self.events

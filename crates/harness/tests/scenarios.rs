@@ -38,6 +38,7 @@ fn shipped_scenarios_load() {
             "grasp-climb-release",
             "hover-no-payload",
             "lateral-payload-0.2kg",
+            "motor-lag-doublets",
             "paper-payload-0.1kg",
             "paper-payload-0.2kg",
             "release-during-doublet"

@@ -3,12 +3,12 @@
 //! change removes or adds the payload's colliders in place.
 
 use nalgebra::Vector3;
-use quadcog_plant::{BodyState, Input, Plant};
+use quadcog_plant::{BodyState, Input, MotorLoads, Plant};
 use quadcog_vehicle::{MassProperties, PartRole, Vehicle, VehiclePlant};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::{rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
-use crate::loads::{Rotors, apply_loads, engine_steps};
+use crate::loads::{Lag, Rotors, apply_loads, engine_step_loads, engine_steps, lagged};
 use crate::options::{EngineFault, MultibodyOptions, Workaround};
 use crate::parts::part_colliders;
 use crate::world::{engine_velocities, link_body, mass_properties_of, new_world, no_contacts, state_of_o};
@@ -24,6 +24,8 @@ pub struct CompoundModel {
     /// the point whose velocity rapier holds.
     p_OC_B: Vector3<f64>,
     rotors: Rotors,
+    /// The motors' lag, if they lag.
+    lag: Option<Lag>,
     /// The vehicle as built (its payload, if any, aboard).
     vehicle: Vehicle,
 }
@@ -56,6 +58,7 @@ impl CompoundModel {
             options,
             p_OC_B: vehicle.mass_properties().p_OC_B,
             rotors: Rotors::of(vehicle),
+            lag: Lag::of(vehicle),
             vehicle: vehicle.clone(),
         };
         model.set_state(&BodyState::at_rest_level());
@@ -77,6 +80,15 @@ impl CompoundModel {
     pub fn world(&self) -> &PhysicsWorld {
         &self.world
     }
+
+    /// The pose and velocities of the body for the state of O.
+    fn place(&mut self, state: &BodyState) {
+        let (v_GC_G, w_GB_G) = engine_velocities(state, &self.p_OC_B, &self.options);
+        let rb = &mut self.world.bodies[self.body];
+        rb.set_position(Pose::from_parts(vec_to_glam(&state.p_GO_G), rot_to_glam(&state.q_GB)), true);
+        rb.set_linvel(vec_to_glam(&v_GC_G), true);
+        rb.set_angvel(vec_to_glam(&w_GB_G), true);
+    }
 }
 
 impl Plant for CompoundModel {
@@ -85,11 +97,14 @@ impl Plant for CompoundModel {
     }
 
     fn set_state(&mut self, state: &BodyState) {
-        let (v_GC_G, w_GB_G) = engine_velocities(state, &self.p_OC_B, &self.options);
-        let rb = &mut self.world.bodies[self.body];
-        rb.set_position(Pose::from_parts(vec_to_glam(&state.p_GO_G), rot_to_glam(&state.q_GB)), true);
-        rb.set_linvel(vec_to_glam(&v_GC_G), true);
-        rb.set_angvel(vec_to_glam(&w_GB_G), true);
+        self.place(state);
+        if let Some(lag) = &mut self.lag {
+            lag.restart();
+        }
+    }
+
+    fn acting(&self, command: &MotorLoads) -> MotorLoads {
+        lagged(&self.lag, command)
     }
 
     fn state(&self) -> BodyState {
@@ -102,12 +117,15 @@ impl Plant for CompoundModel {
     }
 
     fn advance(&mut self, input: &Input, dt: f64) {
-        for _ in 0..engine_steps(&mut self.world, &self.options, dt) {
+        let n = engine_steps(&mut self.world, &self.options, dt);
+        let h = self.world.integration_parameters.dt;
+        for _ in 0..n {
             let s = self.state();
             let p_GC_G = s.p_GO_G + s.q_GB * self.p_OC_B;
             let body = self.body;
             let on = |_: &PhysicsWorld, _: usize| (body, p_GC_G);
-            apply_loads(&mut self.world, &[body], on, &s, &self.rotors, &input.command, &self.options);
+            let loads = engine_step_loads(&mut self.lag, &input.command, h);
+            apply_loads(&mut self.world, &[body], on, &s, &self.rotors, &loads, &self.options);
             self.world.step();
         }
     }
@@ -137,8 +155,9 @@ impl VehiclePlant for CompoundModel {
         }
         self.p_OC_B = next.mass_properties().p_OC_B;
         self.vehicle = next.clone();
+        // The motors carry on as they were.
         if self.options.uses(Workaround::VelocitiesAtChange) {
-            self.set_state(state);
+            self.place(state);
         }
     }
 }

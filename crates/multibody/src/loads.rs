@@ -29,6 +29,67 @@ impl Rotors {
     }
 }
 
+/// First-order motor lag (REFERENCE.md section 8), integrated on the
+/// engine's own steps by the trapezoidal rule (Crank-Nicolson),
+/// `L' = (L (1 - c/2) + c C) / (1 + c/2)` with `c = h / tau`: second order,
+/// stable for any step, an implementation of its own, not the equation
+/// model's closed form. An engine step applies the mean of the loads at its
+/// two ends (the trapezoid's own quadrature), so the lag adds no first-order
+/// error to the engine's. `loads` is `None` until the first command, which
+/// the motors start at.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Lag {
+    tau: f64,
+    loads: Option<MotorLoads>,
+}
+
+impl Lag {
+    /// The vehicle's lag, if its motors lag.
+    pub(crate) fn of(vehicle: &Vehicle) -> Option<Self> {
+        vehicle.motor_time_constant().map(|tau| Self { tau, loads: None })
+    }
+
+    /// The loads acting now under `command`.
+    pub(crate) fn current(&self, command: &MotorLoads) -> MotorLoads {
+        self.loads.unwrap_or(*command)
+    }
+
+    /// One engine step of `h` seconds towards `command`: returns the loads
+    /// the step applies (the mean of its two ends) and moves the lag on.
+    pub(crate) fn step(&mut self, command: &MotorLoads, h: f64) -> MotorLoads {
+        let (l, c) = (self.current(command), h / self.tau);
+        let toward = |x: f64, target: f64| (x * (1.0 - c / 2.0) + c * target) / (1.0 + c / 2.0);
+        let next = MotorLoads {
+            thrust: std::array::from_fn(|i| toward(l.thrust[i], command.thrust[i])),
+            reaction: std::array::from_fn(|i| toward(l.reaction[i], command.reaction[i])),
+        };
+        self.loads = Some(next);
+        MotorLoads {
+            thrust: std::array::from_fn(|i| 0.5 * (l.thrust[i] + next.thrust[i])),
+            reaction: std::array::from_fn(|i| 0.5 * (l.reaction[i] + next.reaction[i])),
+        }
+    }
+
+    /// Starts again from the next command (after a `set_state`).
+    pub(crate) fn restart(&mut self) {
+        self.loads = None;
+    }
+}
+
+/// The loads acting now under `command`.
+pub(crate) fn lagged(lag: &Option<Lag>, command: &MotorLoads) -> MotorLoads {
+    lag.as_ref().map_or(*command, |l| l.current(command))
+}
+
+/// The loads an engine step of `h` applies under `command`: the command
+/// itself, or the lag's (which moves on).
+pub(crate) fn engine_step_loads(lag: &mut Option<Lag>, command: &MotorLoads, h: f64) -> MotorLoads {
+    match lag {
+        Some(l) => l.step(command, h),
+        None => *command,
+    }
+}
+
 /// Applies one engine step's `loads` at the state `s`: clears the force and
 /// the torque of every body in `loaded` (they accumulate until reset, and
 /// `reset_forces` leaves the torques; no other body is touched, as every

@@ -5,12 +5,12 @@
 //! CoG, and a multibody cannot move its root against its links in place.
 
 use nalgebra::Vector3;
-use quadcog_plant::{BodyState, Input, MOTOR_COUNT, Plant};
+use quadcog_plant::{BodyState, Input, MOTOR_COUNT, MotorLoads, Plant};
 use quadcog_vehicle::{MassProperties, PartRole, Vehicle, VehiclePlant};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::{rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
-use crate::loads::{Rotors, apply_loads, engine_steps};
+use crate::loads::{Lag, Rotors, apply_loads, engine_step_loads, engine_steps, lagged};
 use crate::options::{MultibodyOptions, Workaround};
 use crate::parts::part_colliders;
 use crate::world::{engine_velocities, link_body, mass_properties_of, new_world, no_contacts, state_of_o};
@@ -29,6 +29,8 @@ pub struct WeldedModel {
     propellers: [RigidBodyHandle; MOTOR_COUNT],
     options: MultibodyOptions,
     rotors: Rotors,
+    /// The motors' lag, if they lag.
+    lag: Option<Lag>,
     /// The vehicle as built (its payload, if any, aboard).
     vehicle: Vehicle,
 }
@@ -55,6 +57,7 @@ impl WeldedModel {
             propellers,
             options,
             rotors: Rotors::of(vehicle),
+            lag: Lag::of(vehicle),
             vehicle: vehicle.clone(),
         };
         model.set_state(&BodyState::at_rest_level());
@@ -147,6 +150,43 @@ impl Plant for WeldedModel {
     }
 
     fn set_state(&mut self, state: &BodyState) {
+        self.place(state);
+        if let Some(lag) = &mut self.lag {
+            lag.restart();
+        }
+    }
+
+    fn acting(&self, command: &MotorLoads) -> MotorLoads {
+        lagged(&self.lag, command)
+    }
+
+    fn state(&self) -> BodyState {
+        self.read()
+    }
+
+    fn advance(&mut self, input: &Input, dt: f64) {
+        let n = engine_steps(&mut self.world, &self.options, dt);
+        let h = self.world.integration_parameters.dt;
+        for _ in 0..n {
+            let s = self.state();
+            let propellers = self.propellers;
+            // Each load on its propeller body, about that body's centre of
+            // mass from its current pose.
+            let on = |world: &PhysicsWorld, i: usize| {
+                let rb = &world.bodies[propellers[i]];
+                let com = rb.position().transform_point(rb.mass_properties().local_mprops.local_com);
+                (propellers[i], vec_to_na(com))
+            };
+            let loads = engine_step_loads(&mut self.lag, &input.command, h);
+            apply_loads(&mut self.world, &propellers, on, &s, &self.rotors, &loads, &self.options);
+            self.world.step();
+        }
+    }
+}
+
+impl WeldedModel {
+    /// The pose and velocities of the tree for the state of O.
+    fn place(&mut self, state: &BodyState) {
         let (v_GR_G, w_GB_G) = engine_velocities(state, &self.p_OR_B, &self.options);
         let p_GR_G = state.p_GO_G + state.q_GB * self.p_OR_B;
         let root = self.root;
@@ -166,7 +206,8 @@ impl Plant for WeldedModel {
         }
     }
 
-    fn state(&self) -> BodyState {
+    /// The state of O from the root's pose and generalized velocity.
+    fn read(&self) -> BodyState {
         let link = self.world.multibody_joints.rigid_body_link(self.root).expect("root is in a multibody");
         let mb = self.world.multibody_joints.get_multibody(link.multibody).expect("multibody exists");
         let pose = mb.root().local_to_world();
@@ -184,22 +225,6 @@ impl Plant for WeldedModel {
         let p_GR_G = vec_to_na(pose.translation);
         state_of_o(p_GR_G - q_GB * self.p_OR_B, q_GB, v_GR_G, w_GB_G, &self.p_OR_B, &self.options)
     }
-
-    fn advance(&mut self, input: &Input, dt: f64) {
-        for _ in 0..engine_steps(&mut self.world, &self.options, dt) {
-            let s = self.state();
-            let propellers = self.propellers;
-            // Each load on its propeller body, about that body's centre of
-            // mass from its current pose.
-            let on = |world: &PhysicsWorld, i: usize| {
-                let rb = &world.bodies[propellers[i]];
-                let com = rb.position().transform_point(rb.mass_properties().local_mprops.local_com);
-                (propellers[i], vec_to_na(com))
-            };
-            apply_loads(&mut self.world, &propellers, on, &s, &self.rotors, &input.command, &self.options);
-            self.world.step();
-        }
-    }
 }
 
 impl VehiclePlant for WeldedModel {
@@ -208,7 +233,10 @@ impl VehiclePlant for WeldedModel {
     }
 
     fn carry(&mut self, next: &Vehicle, state: &BodyState) {
+        let lag = self.lag;
         *self = WeldedModel::new(next, self.options);
-        self.set_state(state);
+        self.place(state);
+        // The motors carry on as they were.
+        self.lag = lag;
     }
 }

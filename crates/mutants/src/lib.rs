@@ -59,13 +59,16 @@ pub enum Mutant {
     /// At a grasp the mass properties switch but O keeps its velocities:
     /// the momentum of the inelastic attach ignored.
     GraspMomentumIgnored,
+    /// The motor lag skipped: the motors follow their command at once
+    /// although the vehicle's lag (the effect left out of one model).
+    MotorLagSkipped,
     /// At a release the model keeps the mass properties with the payload.
     ReleaseKeepsMassProperties,
 }
 
 impl Mutant {
     /// Every variant.
-    pub const ALL: [Mutant; 9] = [
+    pub const ALL: [Mutant; 10] = [
         Mutant::FlippedReactionSign,
         Mutant::ProductsOfInertiaDropped,
         Mutant::PayloadInertiaIgnored,
@@ -75,6 +78,7 @@ impl Mutant {
         Mutant::PaperCorrected,
         Mutant::GraspMomentumIgnored,
         Mutant::ReleaseKeepsMassProperties,
+        Mutant::MotorLagSkipped,
     ];
 
     /// Short name.
@@ -89,6 +93,7 @@ impl Mutant {
             Mutant::PaperCorrected => "paper-corrected",
             Mutant::GraspMomentumIgnored => "grasp-momentum-ignored",
             Mutant::ReleaseKeepsMassProperties => "release-keeps-mass-properties",
+            Mutant::MotorLagSkipped => "motor-lag-skipped",
         }
     }
 
@@ -110,11 +115,14 @@ impl Mutant {
             // the CoG only along the thrust.
             Mutant::ProductsOfInertiaDropped | Mutant::ThrustAtCog => off_axis,
             Mutant::PayloadInertiaIgnored => !aboard.is_empty(),
-            Mutant::PaperLateralSlipOnly => lateral,
-            Mutant::PaperCorrected => false,
+            // Its paper form has the paper's instantaneous motors too.
+            Mutant::PaperLateralSlipOnly => lateral || !scenario.effects().is_empty(),
+            // The paper's form has the paper's instantaneous motors.
+            Mutant::PaperCorrected => !scenario.effects().is_empty(),
             // A vehicle in flight has velocities for the attach to change.
             Mutant::GraspMomentumIgnored => changes(true),
             Mutant::ReleaseKeepsMassProperties => changes(false),
+            Mutant::MotorLagSkipped => scenario.vehicle().motor_time_constant().is_some(),
         }
     }
 
@@ -147,7 +155,7 @@ impl Mutant {
             Mutant::PayloadInertiaIgnored => mass.I_O_B = vehicle.nominal_mass_properties().I_O_B,
             Mutant::ThrustAtCog => rotors.iter_mut().for_each(|r| r.p_OJ_B += mass.p_OC_B),
             // Correct mass properties: their fault is in the event.
-            Mutant::GraspMomentumIgnored | Mutant::ReleaseKeepsMassProperties => {}
+            Mutant::GraspMomentumIgnored | Mutant::ReleaseKeepsMassProperties | Mutant::MotorLagSkipped => {}
             Mutant::PaperWithSlips | Mutant::PaperLateralSlipOnly | Mutant::PaperCorrected => {
                 unreachable!("the paper-form mutants are built by build_for")
             }
@@ -169,7 +177,10 @@ struct Named {
 impl Named {
     fn new(mutant: Mutant, vehicle: &Vehicle, options: EquationOptions) -> Self {
         let (mass, rotors) = mutant.mutated(vehicle);
-        let model = EquationModel::from_mass_properties(vehicle, mass, &rotors, options)
+        // Wrong on purpose: the model flies the vehicle without its lag.
+        let flown =
+            if mutant == Mutant::MotorLagSkipped { vehicle.without_motor_lag() } else { vehicle.clone() };
+        let model = EquationModel::from_mass_properties(&flown, mass, &rotors, options)
             .expect("mutated mass matrices stay positive definite");
         Self { mutant, model, vehicle: vehicle.clone(), options }
     }
@@ -184,6 +195,9 @@ impl Plant for Named {
     }
     fn state(&self) -> BodyState {
         self.model.state()
+    }
+    fn acting(&self, command: &MotorLoads) -> MotorLoads {
+        self.model.acting(command)
     }
     fn advance(&mut self, input: &Input, dt: f64) {
         self.model.advance(input, dt)
@@ -209,6 +223,7 @@ impl VehiclePlant for Named {
         }
         let s = self.state();
         let before = *self.model.mass_properties();
+        let motors = self.model.clone();
         *self = Named::new(self.mutant, next, self.options);
         let state = match self.mutant {
             // Wrong on purpose: the payload attaches, O keeps its velocities.
@@ -216,6 +231,8 @@ impl VehiclePlant for Named {
             _ => state_after(&change, &before, self.model.mass_properties(), &s),
         };
         self.set_state(&state);
+        // The motors carry on as they were.
+        self.model.carry_motors_from(&motors);
     }
 }
 

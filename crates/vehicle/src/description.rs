@@ -21,11 +21,24 @@ pub struct VehicleSpec {
     pub rotors: Vec<RotorSpec>,
     /// Motor model shared by all rotors.
     pub actuator: ActuatorSpec,
+    /// Motor dynamics (`[motor]`, optional: absent, the motors follow their
+    /// command at once, as in the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor: Option<MotorSpec>,
     /// Part positions outside the plausible reach
     /// ([`crate::PLAUSIBLE_REACH_ARM_LENGTHS`]) that the file means: field
     /// path (`part[0].position`, `rotor[2].motor.position`) to the reason.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub implausible: std::collections::BTreeMap<String, String>,
+}
+
+/// The motors' dynamics (REFERENCE.md section 8).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorSpec {
+    /// First-order time constant of each motor's effective voltage, s:
+    /// `dV/dt = (V_cmd - V) / tau`; 0 is no lag.
+    pub time_constant: f64,
 }
 
 /// One rigid part: a shape, a mass and a position in {B}. Every part is

@@ -37,10 +37,12 @@ mod slip;
 mod vehicle;
 
 pub use change::{PayloadChange, VehiclePlant, change_payload};
-pub use description::{ActuatorSpec, Axis, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec};
+pub use description::{
+    ActuatorSpec, Axis, MotorSpec, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec,
+};
 pub use error::VehicleError;
 pub use mass::MassProperties;
 pub use vehicle::{
-    Actuator, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, PLAUSIBLE_REACH_ARM_LENGTHS, Part, PartRole, Payload,
-    ROTOR_COUNT, Rotor, Vehicle,
+    Actuator, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, PLAUSIBLE_MOTOR_TIME_CONSTANT,
+    PLAUSIBLE_REACH_ARM_LENGTHS, Part, PartRole, Payload, ROTOR_COUNT, Rotor, Vehicle,
 };

@@ -97,7 +97,19 @@ pub(crate) fn apply(vehicle: &Vehicle, path: &str, factor: f64) -> Result<Vehicl
                 }
             }
         }
-        _ => return Err(FIELDS.invalid(path, "names nothing: paths start with part., rotor. or payload.")),
+        ["motor", "time_constant"] => {
+            let motor = spec
+                .motor
+                .as_mut()
+                .ok_or_else(|| FIELDS.invalid(path, "names nothing: no [motor] section"))?;
+            scale(path, &mut motor.time_constant, factor)?;
+        }
+        _ => {
+            return Err(FIELDS.invalid(
+                path,
+                "names nothing: paths start with part., rotor., payload. or motor.time_constant",
+            ));
+        }
     }
     let slipped = Vehicle::from_spec(&spec, vehicle.origin())
         .map_err(|e| FIELDS.invalid(path, format!("makes the vehicle invalid: {e}")))?;

@@ -141,6 +141,11 @@ impl Payload {
     }
 }
 
+/// Plausible motor time constants, s, `[lo, hi)`: an electric motor with its
+/// propeller answers in a millisecond (a tiny rotor) to a few hundred
+/// milliseconds (a large, heavy one); outside, a file must say why.
+pub const PLAUSIBLE_MOTOR_TIME_CONSTANT: (f64, f64) = (1e-3, 1.0);
+
 /// Every part (and a scenario's payload) sits within this many arm lengths
 /// of O on a vehicle of this kind; farther is refused unless the file says
 /// why.
@@ -159,6 +164,8 @@ pub struct Vehicle {
     /// order.
     rotor_parts: [(usize, usize); ROTOR_COUNT],
     actuator: Actuator,
+    /// The motors' first-order time constant, s, when they lag.
+    motor_time_constant: Option<f64>,
 }
 
 impl Vehicle {
@@ -242,6 +249,26 @@ impl Vehicle {
         let fields: Vec<String> = parts.iter().map(|(_, field)| format!("{field}.position")).collect();
         let parts = parts.into_iter().map(|(part, _)| part).collect();
         let actuator = v.actuator("actuator", &spec.actuator)?;
+        let motor_time_constant = match &spec.motor {
+            None => None,
+            Some(m) => {
+                let tau = v.0.non_negative("motor.time_constant", m.time_constant)?;
+                let (lo, hi) = PLAUSIBLE_MOTOR_TIME_CONSTANT;
+                if tau != 0.0
+                    && !(lo..hi).contains(&tau)
+                    && !spec.implausible.contains_key("motor.time_constant")
+                {
+                    return Err(v.0.invalid(
+                        "motor.time_constant",
+                        format!(
+                            "{tau} s is outside {lo} to {hi} s; if that is meant, say why in the file: \
+                             [implausible] \"motor.time_constant\" = \"...\""
+                        ),
+                    ));
+                }
+                (tau > 0.0).then_some(tau)
+            }
+        };
         let vehicle = Self {
             name: spec.name.clone(),
             origin: origin.to_owned(),
@@ -250,6 +277,7 @@ impl Vehicle {
             rotors,
             rotor_parts,
             actuator,
+            motor_time_constant,
         };
         // Joints are finite, so the mean distance is a number.
         if vehicle.arm_length() <= 0.0 {
@@ -259,8 +287,11 @@ impl Vehicle {
             ));
         }
         for (field, reason) in &spec.implausible {
-            if !fields.contains(field) {
-                return Err(v.0.invalid(&format!("implausible.{field}"), "names no part position"));
+            if !fields.contains(field) && field != "motor.time_constant" {
+                return Err(v.0.invalid(
+                    &format!("implausible.{field}"),
+                    "names no bounded field (a part position or motor.time_constant)",
+                ));
             }
             v.0.not_blank(&format!("implausible.{field}"), reason)?;
         }
@@ -376,6 +407,19 @@ impl Vehicle {
     /// The motor model.
     pub fn actuator(&self) -> &Actuator {
         &self.actuator
+    }
+
+    /// The same vehicle with motors that follow their command at once (the
+    /// mutation guard's model that skips the lag).
+    pub fn without_motor_lag(&self) -> Self {
+        Self { motor_time_constant: None, ..self.clone() }
+    }
+
+    /// The motors' first-order time constant, s, when they lag (`[motor]`
+    /// with a positive `time_constant`); `None`: they follow their command
+    /// at once.
+    pub fn motor_time_constant(&self) -> Option<f64> {
+        self.motor_time_constant
     }
 
     /// Mean horizontal distance of the propeller joints from O, m: the `l` of

@@ -207,3 +207,26 @@ fn the_centre_and_the_rotor_parts_are_named_by_validation() {
         assert_eq!(propeller.role, quadcog_vehicle::PartRole::Propeller(i + 1));
     }
 }
+
+/// `[motor] time_constant`: finite, non-negative, 0 (no lag) or within the
+/// plausible bounds unless the file says why.
+#[test]
+fn the_motor_time_constant_is_validated() {
+    let with =
+        |tau: &str, extra: &str| format!("{PAPER_VEHICLE_TOML}\n[motor]\ntime_constant = {tau}\n{extra}");
+    let ok = Vehicle::from_toml_str(&with("0.04", ""), "lag.toml").unwrap();
+    assert_eq!(ok.motor_time_constant(), Some(0.04));
+    let none = Vehicle::from_toml_str(&with("0.0", ""), "lag.toml").unwrap();
+    assert_eq!(none.motor_time_constant(), None, "0 is no lag");
+    for (tau, problem) in [("-0.01", "negative"), ("nan", "finite"), ("5.0", "outside"), ("1e-5", "outside")]
+    {
+        let (msg, field) = error_of(&with(tau, ""));
+        assert_eq!(field, "motor.time_constant", "{tau}: {msg}");
+        assert!(msg.contains(problem) || msg.contains("must be"), "{tau}: {msg}");
+    }
+    let meant =
+        with("5.0", "\n[implausible]\n\"motor.time_constant\" = \"a very large rotor, on purpose\"\n");
+    assert_eq!(Vehicle::from_toml_str(&meant, "lag.toml").unwrap().motor_time_constant(), Some(5.0));
+    let (msg, field) = error_of(&with("0.04", "time_constant_typo = 1"));
+    assert!(field.starts_with("motor"), "{field}: {msg}");
+}
