@@ -1,11 +1,14 @@
 //! The mutation guard on the engine side: each deliberate fault of the
 //! rapier model ([`EngineFault`]) must fail the verdict, in the faulted
-//! assembly only (the other engine flies the model as built).
+//! assembly only (the other engine flies the model as built), by the rule
+//! the fault should trip. The faulted engine flies its own twin (from the
+//! same faulted options), so that the flow rule compares the faulted flow,
+//! not the correct one, with the reference's.
 
 use std::num::NonZeroU32;
 
-use quadcog_harness::study::{RunKey, judge_lookup, run_keys, verdict_runs};
-use quadcog_harness::verdict::{Outcome, VERDICT_REFINEMENTS};
+use quadcog_harness::study::{RunKey, judge_lookup, run_keys, twin_start, verdict_runs};
+use quadcog_harness::verdict::{Outcome, Rule, VERDICT_REFINEMENTS};
 use quadcog_harness::{ModelKind, Run, Scenario, Trajectory};
 use quadcog_multibody::{Assembly, EngineFault, MultibodyModel};
 use quadcog_plant::BodyState;
@@ -21,24 +24,39 @@ fn every_engine_fault_fails_the_verdict_in_its_assembly_only() {
     let problems: Vec<String> = EngineFault::ALL
         .iter()
         .filter_map(|&fault| {
-            let faulted: Vec<(RunKey, Trajectory)> = VERDICT_REFINEMENTS[..3]
+            let fly = |r: NonZeroU32, start: &BodyState| {
+                let options = s.engine_options(Assembly::Compound).refined(r).with_fault(fault);
+                let mut plant = MultibodyModel::new(s.vehicle(), options);
+                Run::record(&mut plant, &s, start, &mut |_| {}).trajectory
+            };
+            let mut faulted: Vec<(RunKey, Trajectory)> = VERDICT_REFINEMENTS[..3]
                 .iter()
                 .map(|&r: &NonZeroU32| {
-                    let options = s.engine_options(Assembly::Compound).refined(r).with_fault(fault);
-                    let mut plant = MultibodyModel::new(s.vehicle(), options);
-                    let run = Run::record(&mut plant, &s, &BodyState::at_rest_level(), &mut |_| {})
-                        .completed()
-                        .unwrap_or_else(|e| panic!("{fault:?}: {e}"));
-                    (RunKey::Model { model: ModelKind::Compound, refinement: r }, run)
+                    (
+                        RunKey::Model { model: ModelKind::Compound, refinement: r },
+                        fly(r, &BodyState::at_rest_level()),
+                    )
                 })
                 .collect();
+            faulted.push((RunKey::EngineTwin(ModelKind::Compound), fly(NonZeroU32::MIN, &twin_start())));
             let v =
                 judge_lookup(&s, &|key| faulted.iter().chain(&base).find(|(k, _)| k == key).map(|(_, t)| t));
-            let outcome =
-                |a: ModelKind| v.models.iter().find(|m| m.model == a).map(|m| (m.outcome, m.reason.clone()));
+            let outcome = |a: ModelKind| {
+                v.models.iter().find(|m| m.model == a).map(|m| (m.outcome, m.rule, m.reason.clone()))
+            };
+            println!("{fault:?}: compound {:?}", outcome(ModelKind::Compound));
+            // Each fault moves the trajectory by an amount that does not
+            // shrink with the step, and the band catches it; except a
+            // flipped reaction sign, which turns the yaw loop's feedback
+            // positive: that flow genuinely differs (its own twin's
+            // perturbation grows 1e4 times by 0.28 s, the reference's 15
+            // times), and the flow rule catches it first.
+            let expected = if fault == EngineFault::ReactionSignFlipped { Rule::Flows } else { Rule::Band };
             match (outcome(ModelKind::Compound), outcome(ModelKind::Welded)) {
-                (Some((Outcome::Fail, _)), Some((Outcome::Pass, _))) => None,
-                other => Some(format!("{fault:?}: compound and welded gave {other:?}")),
+                (Some((Outcome::Fail, rule, _)), Some((Outcome::Pass, ..))) if rule == expected => None,
+                other => Some(format!(
+                    "{fault:?}: compound and welded gave {other:?}, expected FAIL by {expected:?}"
+                )),
             }
         })
         .collect();

@@ -361,7 +361,15 @@ fn compare(scenario: &str, slips: &[Slip], out: &Path, depth: Depth) -> Result<O
     Ok(study.outcome())
 }
 
-fn power(scenario: &str, out: &Path, only: Option<&str>) -> Result<()> {
+/// What `power` did.
+enum PowerOutcome {
+    /// The table was written.
+    Written,
+    /// The unslipped verdict does not PASS: nothing to measure (exit 3).
+    BaselineNotPassing,
+}
+
+fn power(scenario: &str, out: &Path, only: Option<&str>) -> Result<PowerOutcome> {
     let scenario = load(scenario)?;
     let probes: Vec<_> =
         standard_probes(&scenario).into_iter().filter(|p| only.is_none_or(|o| p.path.contains(o))).collect();
@@ -375,6 +383,13 @@ fn power(scenario: &str, out: &Path, only: Option<&str>) -> Result<()> {
     let pb = bar(&multi, probes.len() as u64, "probes");
     let rows = measure(&scenario, &probes, &|done, _| pb.set_position(done as u64));
     pb.finish_and_clear();
+    let rows = match rows {
+        Ok(rows) => rows,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(PowerOutcome::BaselineNotPassing);
+        }
+    };
     let md = tables::power_markdown(scenario.name(), &rows);
     // Scenario names contain dots (`0.2kg`): no with_extension.
     let (md_path, csv_path) = (
@@ -385,7 +400,7 @@ fn power(scenario: &str, out: &Path, only: Option<&str>) -> Result<()> {
     write_file(&csv_path, |w| w.write_all(tables::power_csv(&rows).as_bytes()))?;
     print!("{md}");
     println!("\nwrote {} and {}", md_path.display(), csv_path.display());
-    Ok(())
+    Ok(PowerOutcome::Written)
 }
 
 fn golden(update: bool, diff: Option<&Path>, only: Option<&str>) -> Result<bool> {
@@ -584,7 +599,10 @@ fn main() -> ExitCode {
             .collect::<Result<Vec<()>>>()
             .map(|_| true),
         Command::Golden { update, diff, scenario } => golden(update, diff.as_deref(), scenario.as_deref()),
-        Command::Power { scenario, out, only } => power(&scenario, &out, only.as_deref()).map(|()| true),
+        Command::Power { scenario, out, only } => match power(&scenario, &out, only.as_deref()) {
+            Ok(PowerOutcome::BaselineNotPassing) => return ExitCode::from(3),
+            other => other.map(|_| true),
+        },
         Command::Claims { out } => claims(out.as_deref()).map(|()| true),
         Command::Events { scenario, out } => events(&scenario, &out).map(|()| true),
         Command::Mutants => mutants().map(|()| true),

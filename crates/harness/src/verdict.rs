@@ -204,6 +204,8 @@ pub struct ModelVerdict {
     pub channels: Vec<ChannelVerdict>,
     /// The worst column's outcome.
     pub outcome: Outcome,
+    /// The rule that decided it.
+    pub rule: Rule,
     /// What decided it, as data.
     #[serde(skip)]
     pub finding: Finding,
@@ -211,6 +213,55 @@ pub struct ModelVerdict {
     /// why the sequence is not asymptotic.
     pub reason: String,
 }
+
+/// The rule that decided a model's verdict (`verdict.json`'s `rule`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Rule {
+    /// The band: every column inside it (PASS), or a column outside it
+    /// (FAIL, also when its order is off but it is clearly outside:
+    /// [`CLEARLY_OUTSIDE`]).
+    Band,
+    /// The observed order: a column outside the accepted orders and not
+    /// clearly outside its band (INCONCLUSIVE).
+    Order,
+    /// The flows' amplifications differ at the horizon (FAIL).
+    Flows,
+    /// Nothing to judge: the window ends at the first tick (INCONCLUSIVE).
+    Window,
+}
+
+impl Rule {
+    /// `band`, `order`, `flows`, `window`: as in `verdict.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Rule::Band => "band",
+            Rule::Order => "order",
+            Rule::Flows => "flows",
+            Rule::Window => "window",
+        }
+    }
+}
+
+impl Finding {
+    /// The rule behind the finding.
+    pub fn rule(&self) -> Rule {
+        match self {
+            Finding::Inside | Finding::OutsideBand { .. } => Rule::Band,
+            Finding::NotAsymptotic { .. } => Rule::Order,
+            Finding::NothingToJudge => Rule::Window,
+            Finding::FlowsDiffer { .. } => Rule::Flows,
+        }
+    }
+}
+
+/// How far outside every level-to-level difference of its sequence a
+/// column's extrapolated difference must be to FAIL although its observed
+/// order is off: a discretisation error is of the size of the differences
+/// between levels (the extrapolation removes at most about that much), so
+/// an extrapolated difference ten times the largest of them is a
+/// difference of the models, not of the steps, whatever the order says.
+pub const CLEARLY_OUTSIDE: f64 = 10.0;
 
 /// What decided one engine model's verdict.
 #[derive(Debug, Clone, PartialEq)]
@@ -252,8 +303,10 @@ pub enum Finding {
     },
 }
 
-/// Why the judged window ends before the run, if it does.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Why the judged window ends before the run, if it does
+/// (`verdict.json`'s `window_cause`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case", tag = "cause")]
 pub enum WindowCut {
     /// It does not.
     Full,
@@ -288,7 +341,7 @@ pub struct Verdict {
     /// The end of the judged window, s.
     pub judged_until_s: f64,
     /// Why the window ends before the run, as data.
-    #[serde(skip)]
+    #[serde(rename = "window_cause")]
     pub window: WindowCut,
     /// Why the window ends before the run, if it does, in words
     /// ([`crate::words::window`]).
@@ -469,8 +522,9 @@ fn judge_model(
             }
             let order = (d1 > floor && d2 > floor).then(|| observed_order(d1, d2));
             let band = SAFETY_FACTOR * estimate + eq_error + floor;
+            let clearly_outside = extrapolated > band && extrapolated > CLEARLY_OUTSIDE * d1.max(d2);
             let outcome = match order {
-                Some(p) if !accepted.contains(&p) => Outcome::Inconclusive,
+                Some(p) if !accepted.contains(&p) && !clearly_outside => Outcome::Inconclusive,
                 _ if extrapolated > band => Outcome::Fail,
                 _ => Outcome::Pass,
             };
@@ -516,7 +570,16 @@ fn judge_model(
         },
     };
     let reason = crate::words::finding(&finding, seq.model);
-    ModelVerdict { model: seq.model, engine_dt: seq.engine_dt.clone(), channels, outcome, finding, reason }
+    let rule = finding.rule();
+    ModelVerdict {
+        model: seq.model,
+        engine_dt: seq.engine_dt.clone(),
+        channels,
+        outcome,
+        rule,
+        finding,
+        reason,
+    }
 }
 
 /// The verdict on `sequences` (each with at least three levels).
@@ -538,6 +601,7 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         for m in &mut models {
             m.outcome = Outcome::Inconclusive;
             m.finding = Finding::NothingToJudge;
+            m.rule = m.finding.rule();
             m.reason = crate::words::finding(&m.finding, m.model);
         }
     }
@@ -555,6 +619,7 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         if a.max(b) > AMPLIFICATION_AGREEMENT * a.min(b).max(1.0) {
             m.outcome = Outcome::Fail;
             m.finding = Finding::FlowsDiffer { t: k as f64 * inputs.ts, reference: a, engine: b };
+            m.rule = m.finding.rule();
             m.reason = crate::words::finding(&m.finding, m.model);
         }
     }
@@ -656,7 +721,70 @@ mod tests {
     fn a_sequence_of_the_wrong_order_is_inconclusive() {
         let v = verdict_of(0.5, 0.0, 0.0);
         assert_eq!(v.verdict, Outcome::Inconclusive);
+        assert_eq!(v.models[0].rule, Rule::Order);
         assert!(v.models[0].reason.contains("order 0.5"), "{}", v.models[0].reason);
+    }
+
+    /// Regression (issue 18): a column far outside its band whose order is
+    /// off was reported INCONCLUSIVE ("not asymptotic"). Beyond ten times
+    /// every level-to-level difference it FAILs by the band.
+    #[test]
+    fn a_column_clearly_outside_its_band_fails_even_when_its_order_is_off() {
+        // Order 0.5: the level differences 3 sqrt(h) t ~ 0.06 at the end;
+        // a slip of 1 t is 20 times the largest of them.
+        let v = verdict_of(0.5, 1.0, 0.0);
+        assert_eq!(v.verdict, Outcome::Fail, "{}", v.models[0].reason);
+        assert_eq!(v.models[0].rule, Rule::Band);
+        assert!(v.models[0].reason.contains("exceeds its band"), "{}", v.models[0].reason);
+        // A slip of the differences' own size stays INCONCLUSIVE: the
+        // evidence is not enough.
+        let v = verdict_of(0.5, 1e-2, 0.0);
+        assert_eq!(v.verdict, Outcome::Inconclusive, "{}", v.models[0].reason);
+    }
+
+    /// The flow rule with the engine's own twin: where the horizon cuts
+    /// the window, an engine whose twin diverges while the reference's
+    /// stays bounded FAILs by the flows, and one whose twin grows as the
+    /// reference's does passes.
+    #[test]
+    fn an_engine_whose_own_flow_explodes_fails_by_the_flows() {
+        let reference = traj(exact);
+        // The reference amplifies perturbations e-fold in 0.1 s: the
+        // horizon is at about 0.92 s.
+        let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * (10.0 * t).exp());
+        let h = 1e-4;
+        let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
+        let inputs = Inputs {
+            reference: &reference,
+            reference_fine: &reference,
+            twin: &twin,
+            ticks: TICKS,
+            ts: TS,
+            volt_limits: (-1e9, 1e9),
+        };
+        let judged = |engine_twin: &Trajectory| {
+            let seq = Sequence {
+                model: ModelKind::Compound,
+                order: 1.0,
+                engine_dt: vec![h, h / 2.0, h / 4.0],
+                finest_steps_per_tick: 40.0,
+                runs: runs.iter().collect(),
+                twin: Some(engine_twin),
+            };
+            judge(&inputs, &[seq])
+        };
+        let same = traj(move |t| {
+            engine(h, 1.0, 0.0).samples[(t / TS).round() as usize].x + TWIN_PERTURBATION * (10.0 * t).exp()
+        });
+        let v = judged(&same);
+        assert_eq!(v.models[0].outcome, Outcome::Pass, "{}", v.models[0].reason);
+        let exploding = traj(move |t| {
+            engine(h, 1.0, 0.0).samples[(t / TS).round() as usize].x + TWIN_PERTURBATION * (30.0 * t).exp()
+        });
+        let v = judged(&exploding);
+        assert_eq!(v.models[0].outcome, Outcome::Fail, "{}", v.models[0].reason);
+        assert_eq!(v.models[0].rule, Rule::Flows);
+        assert!(v.models[0].reason.contains("the flows differ"), "{}", v.models[0].reason);
     }
 
     #[test]

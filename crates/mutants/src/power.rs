@@ -10,7 +10,7 @@
 //! per slip.
 
 use quadcog_harness::study::{RunKey, judge_lookup, run_keys, verdict_runs};
-use quadcog_harness::verdict::{Outcome, VERDICT_REFINEMENTS};
+use quadcog_harness::verdict::{Outcome, Rule, VERDICT_REFINEMENTS};
 use quadcog_harness::{ModelKind, Scenario, Slip, Trajectory};
 
 /// The decades searched, largest first: relative slips `1e-1` to `1e-9`.
@@ -93,18 +93,58 @@ pub struct PowerRow {
     /// The probe.
     pub probe: Probe,
     /// Found with the slip in each model, in registry order (the
-    /// reference first).
-    pub found: Vec<(ModelKind, Found)>,
+    /// reference first), and the verdict's rule that caught it there (at
+    /// the smallest decade caught, or the flip).
+    pub found: Vec<(ModelKind, Found, Option<Rule>)>,
 }
 
 fn factor(probe: &Probe, decade: i32) -> f64 {
     if probe.flip { -1.0 } else { 1.0 + 10f64.powi(decade) }
 }
 
+/// Why a power table cannot be measured.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PowerError {
+    /// Without any slip the verdict does not PASS: every probe would read as
+    /// caught at the smallest decade.
+    #[error(
+        "the unslipped verdict on {scenario} is {outcome} ({reason}): the power table would measure nothing"
+    )]
+    Baseline {
+        /// The scenario.
+        scenario: String,
+        /// The unslipped verdict.
+        outcome: &'static str,
+        /// Why.
+        reason: String,
+    },
+}
+
 /// Measures the power of the verdict on `scenario` for `probes`;
-/// `progress(done, total)` after each probe.
-pub fn measure(scenario: &Scenario, probes: &[Probe], progress: &dyn Fn(usize, usize)) -> Vec<PowerRow> {
+/// `progress(done, total)` after each probe. The unslipped verdict must
+/// PASS first. A slipped engine flies its own twin (from the slipped
+/// vehicle), so that the flow rule compares the slipped flow with the
+/// reference's, not the correct engine's.
+pub fn measure(
+    scenario: &Scenario,
+    probes: &[Probe],
+    progress: &dyn Fn(usize, usize),
+) -> Result<Vec<PowerRow>, PowerError> {
     let base = run_keys(scenario, &verdict_runs(), &|_, _| {});
+    let baseline = judge_lookup(scenario, &|key| base.iter().find(|(k, _)| k == key).map(|(_, t)| t));
+    if baseline.verdict != Outcome::Pass {
+        let reasons: Vec<String> = baseline
+            .models
+            .iter()
+            .filter(|m| m.outcome != Outcome::Pass)
+            .map(|m| format!("{}: {}", m.model, m.reason))
+            .collect();
+        return Err(PowerError::Baseline {
+            scenario: scenario.name().to_owned(),
+            outcome: baseline.verdict.label(),
+            reason: reasons.join("; "),
+        });
+    }
     let equation_keys: Vec<RunKey> = base
         .iter()
         .map(|(k, _)| *k)
@@ -114,25 +154,46 @@ pub fn measure(scenario: &Scenario, probes: &[Probe], progress: &dyn Fn(usize, u
         })
         .collect();
     // The verdict of `scenario` (slipped) with `fresh` runs replacing the base ones.
-    let verdict_with = |s: &Scenario, fresh: &[(RunKey, Trajectory)], model: Option<ModelKind>| {
+    // The rule that FAILed the verdict of `scenario` (slipped) with `fresh`
+    // runs replacing the base ones, judged in `model` (an engine) or in
+    // any model (a slip of the reference); `None` when it did not fail.
+    let failed_by = |s: &Scenario, fresh: &[(RunKey, Trajectory)], model: Option<ModelKind>| {
         let v = judge_lookup(s, &|key| fresh.iter().chain(&base).find(|(k, _)| k == key).map(|(_, t)| t));
-        match model {
-            Some(a) => v.models.iter().find(|m| m.model == a).map_or(v.verdict, |m| m.outcome),
-            None => v.verdict,
-        }
+        v.models
+            .iter()
+            .filter(|m| model.is_none_or(|a| m.model == a))
+            .find(|m| m.outcome == Outcome::Fail)
+            .map(|m| m.rule)
     };
-    // Whether the verdict fails with the slip at `decade` in `model`.
-    let fails = |probe: &Probe, model: ModelKind, decade: i32| -> Result<bool, String> {
+    // The rule that caught the slip at `decade` in `model`, memoised.
+    let judged: std::cell::RefCell<std::collections::HashMap<(String, ModelKind, i32), Option<Rule>>> =
+        Default::default();
+    let caught_by = |probe: &Probe, model: ModelKind, decade: i32| -> Result<Option<Rule>, String> {
+        let key = (probe.path.clone(), model, decade);
+        if let Some(r) = judged.borrow().get(&key) {
+            return Ok(*r);
+        }
         let slip = Slip { model, path: probe.path.clone(), factor: factor(probe, decade) };
         let s = scenario.with_slip(&slip).map_err(|e| e.problem)?;
         let keys: Vec<RunKey> = if model.is_engine() {
-            VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model, refinement: r }).collect()
+            let mut k: Vec<RunKey> =
+                VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model, refinement: r }).collect();
+            k.push(RunKey::EngineTwin(model));
+            k
         } else {
             equation_keys.clone()
         };
         let fresh = run_keys(&s, &keys, &|_, _| {});
-        let judged = model.is_engine().then_some(model);
-        Ok(verdict_with(&s, &fresh, judged) == Outcome::Fail)
+        let rule = failed_by(&s, &fresh, model.is_engine().then_some(model));
+        judged.borrow_mut().insert(key, rule);
+        Ok(rule)
+    };
+    let fails =
+        |probe: &Probe, model: ModelKind, decade: i32| caught_by(probe, model, decade).map(|r| r.is_some());
+    let rule_of = |probe: &Probe, model: ModelKind, found: &Found| match found {
+        Found::CaughtAt(d) => caught_by(probe, model, *d).ok().flatten(),
+        Found::Caught => caught_by(probe, model, 0).ok().flatten(),
+        Found::Missed | Found::Invalid(_) => None,
     };
     let mut rows = Vec::new();
     for (n, probe) in probes.iter().enumerate() {
@@ -146,10 +207,11 @@ pub fn measure(scenario: &Scenario, probes: &[Probe], progress: &dyn Fn(usize, u
         found.extend(
             ModelKind::engines().into_iter().map(|m| (m, search(probe, &|d| fails(probe, m, d), start))),
         );
+        let found = found.into_iter().map(|(m, f)| (m, f.clone(), rule_of(probe, m, &f))).collect();
         rows.push(PowerRow { probe: probe.clone(), found });
         progress(n + 1, probes.len());
     }
-    rows
+    Ok(rows)
 }
 
 /// The smallest failing decade. Without `start`: down from the largest

@@ -63,19 +63,30 @@ pub fn power_markdown(scenario: &str, rows: &[PowerRow]) -> String {
     let mut s = format!(
         "Detection power on `{scenario}`: the smallest relative slip (by decades, 1e-1 to 1e-9) at which the \
          verdict FAILs, with the slip in one model at a time, the model of each column (reaction signs: \
-         flipped).\n\n| slipped number | {} |\n|---|{}\n",
+         flipped), and in brackets the verdict's rule that caught it (`band`: the extrapolated difference \
+         outside its band; `flows`: the slipped flow's amplification apart from the reference's).\n\n\
+         | slipped number | {} |\n|---|{}\n",
         names.join(" | "),
         "---|".repeat(names.len())
     );
     for r in rows {
-        let cells: Vec<String> = r.found.iter().map(|(_, f)| f.label()).collect();
+        let cells: Vec<String> = r
+            .found
+            .iter()
+            .map(|(_, f, rule)| match rule {
+                Some(rule) => format!("{} ({})", f.label(), rule.name()),
+                None => f.label(),
+            })
+            .collect();
         s.push_str(&format!("| `{}` | {} |\n", r.probe.path, cells.join(" | ")));
     }
     s
 }
 
-/// The same table as CSV (`path,equations,compound,welded`; decades as
-/// exponents, `caught`, `missed` or `invalid`).
+/// The same table as CSV (`path`, then each model's column and its rule's:
+/// `path,equations,compound,welded,equations_rule,...`; decades as
+/// exponents, `caught`, `missed` or `invalid`; rules `band`, `flows`, or
+/// empty when nothing was caught).
 pub fn power_csv(rows: &[PowerRow]) -> String {
     let cell = |f: &Found| match f {
         Found::CaughtAt(d) => d.to_string(),
@@ -86,10 +97,12 @@ pub fn power_csv(rows: &[PowerRow]) -> String {
     let models: Vec<ModelKind> =
         rows.first().map_or_else(ModelKind::all, |r| r.found.iter().map(|f| f.0).collect());
     let names: Vec<&str> = models.iter().map(|m| m.name()).collect();
-    let mut s = format!("path,{}\n", names.join(","));
+    let rules: Vec<String> = names.iter().map(|n| format!("{n}_rule")).collect();
+    let mut s = format!("path,{},{}\n", names.join(","), rules.join(","));
     for r in rows {
-        let cells: Vec<String> = r.found.iter().map(|(_, f)| cell(f)).collect();
-        s.push_str(&format!("{},{}\n", r.probe.path, cells.join(",")));
+        let cells: Vec<String> = r.found.iter().map(|(_, f, _)| cell(f)).collect();
+        let rules: Vec<&str> = r.found.iter().map(|(_, _, rule)| rule.map_or("", |r| r.name())).collect();
+        s.push_str(&format!("{},{},{}\n", r.probe.path, cells.join(","), rules.join(",")));
     }
     s
 }

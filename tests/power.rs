@@ -1,0 +1,49 @@
+//! The detection power (`quadcog power`) measured by the band: on a short
+//! scenario every model catches a small slip of the centre's mass, each
+//! catch names the rule that made it, and a scenario whose unslipped
+//! verdict does not PASS is refused rather than measured.
+
+use quadcog_harness::verdict::Rule;
+use quadcog_harness::{ModelKind, Scenario, Slip};
+use quadcog_mutants::power::{Found, PowerError, measure, standard_probes};
+
+/// Long enough for the altitude step at 1 s to move the vehicle, where a
+/// mass slip acts (the weight against the thrust).
+const SECONDS: f64 = 3.0;
+
+/// The largest decade a 1e-x slip of the centre's mass may be caught at and
+/// still show the band's power: the band is about 1e-9 of a channel's
+/// scale, so 1e-6 is a hundred-fold margin.
+const WEAKEST_DECADE: i32 = -6;
+
+#[test]
+fn every_model_catches_a_small_mass_slip_by_the_band() {
+    let s = Scenario::resolve("hover-no-payload").unwrap().with_duration(SECONDS).unwrap();
+    let probes: Vec<_> = standard_probes(&s).into_iter().filter(|p| p.path == "part.centre.mass").collect();
+    assert_eq!(probes.len(), 1);
+    let rows = measure(&s, &probes, &|_, _| {}).expect("the unslipped verdict passes");
+    let found = &rows[0].found;
+    assert_eq!(found.iter().map(|f| f.0).collect::<Vec<_>>(), ModelKind::all());
+    for (model, f, rule) in found {
+        println!("{model}: {} by {rule:?}", f.label());
+        match f {
+            Found::CaughtAt(d) => assert!(*d <= WEAKEST_DECADE, "{model}: caught only at 1e{d}"),
+            other => panic!("{model}: {other:?}"),
+        }
+        assert_eq!(*rule, Some(Rule::Band), "{model}: caught by {rule:?}, not by the band");
+    }
+}
+
+#[test]
+fn a_scenario_whose_unslipped_verdict_fails_is_refused() {
+    let s = Scenario::resolve("hover-no-payload").unwrap().with_duration(SECONDS).unwrap();
+    let wrong = s.with_slip(&"compound:part.centre.mass=1.01".parse::<Slip>().unwrap()).unwrap();
+    let probes = standard_probes(&wrong);
+    match measure(&wrong, &probes[..1], &|_, _| {}) {
+        Err(PowerError::Baseline { outcome, reason, .. }) => {
+            assert_eq!(outcome, "FAIL");
+            assert!(reason.contains("compound"), "{reason}");
+        }
+        Ok(rows) => panic!("measured on a failing baseline: {rows:?}"),
+    }
+}
