@@ -51,9 +51,12 @@
 //!
 //! Two guards keep a short window honest: a window that ends at the first
 //! tick is INCONCLUSIVE, not PASS; and each engine model flies a twin of its
-//! own, so where a horizon cuts the window the two flows' amplifications
-//! must agree within [`AMPLIFICATION_AGREEMENT`], or the verdict FAILs: a
-//! wrong model whose flow explodes cannot hide behind its own horizon.
+//! own (from the same, possibly slipped or faulted, model), so at the first
+//! tick where either flow's amplification passes [`MAX_AMPLIFICATION`] the
+//! two must agree within [`AMPLIFICATION_AGREEMENT`], or the verdict FAILs
+//! by the `flows` rule: a wrong model whose flow explodes cannot hide behind
+//! its own horizon. A column clearly outside its band ([`CLEARLY_OUTSIDE`])
+//! FAILs even when its observed order is off.
 
 use std::num::NonZeroU32;
 
@@ -605,9 +608,9 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
             m.reason = crate::words::finding(&m.finding, m.model);
         }
     }
-    // Where a horizon cut the window, the flows that set it must agree: a
-    // wrong model whose own flow explodes would otherwise hide behind its
-    // horizon.
+    // Wherever either flow's amplification first passes the limit (whether
+    // or not that cuts the window), the two flows must agree there: a wrong
+    // model whose own flow explodes would otherwise hide behind its horizon.
     for (m, s) in models.iter_mut().zip(sequences) {
         let Some(twin) = s.twin else { continue };
         let own = s.runs[0];
