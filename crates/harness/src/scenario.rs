@@ -910,6 +910,28 @@ impl Scenario {
         self.nominal_mass
     }
 
+    /// The first tick at which anything excites the vehicle: 0 with a
+    /// payload aboard from the start (its weight and moment act at once),
+    /// else the first change of a reference or the first payload event;
+    /// past the end when nothing does.
+    pub fn first_excitation_tick(&self) -> u64 {
+        if self.payload().is_some() {
+            return 0;
+        }
+        let s = &self.schedule;
+        let reference = [&s.z, &s.phi, &s.theta, &s.psi]
+            .into_iter()
+            .flat_map(|signal| &signal.segments)
+            .filter_map(|segment| match *segment {
+                quadcog_controller::Segment::Step { start, amplitude }
+                | quadcog_controller::Segment::Doublet { start, amplitude, .. } => {
+                    (amplitude != 0.0).then_some(start)
+                }
+            });
+        let events = self.events.iter().map(|e| e.tick);
+        reference.chain(events).min().unwrap_or(self.ticks + 1)
+    }
+
     /// The dynamics beyond the paper that are on (REFERENCE.md section 8),
     /// by name: empty for the paper's plant.
     pub fn effects(&self) -> Vec<&'static str> {

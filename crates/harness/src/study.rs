@@ -303,6 +303,7 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
             let a = scenario.controller().actuator();
             (a.v_min, a.v_max)
         },
+        excitation_tick: scenario.first_excitation_tick(),
     };
     let sequences: Vec<Sequence<'_>> = ModelKind::engines()
         .into_iter()

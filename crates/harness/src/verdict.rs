@@ -252,7 +252,7 @@ impl Finding {
         match self {
             Finding::Inside | Finding::OutsideBand { .. } => Rule::Band,
             Finding::NotAsymptotic { .. } => Rule::Order,
-            Finding::NothingToJudge => Rule::Window,
+            Finding::NothingToJudge | Finding::BeforeExcitation { .. } => Rule::Window,
             Finding::FlowsDiffer { .. } => Rule::Flows,
         }
     }
@@ -294,6 +294,14 @@ pub enum Finding {
     },
     /// The judged window ends at the first tick.
     NothingToJudge,
+    /// The judged window ends before the scenario's first excitation: only
+    /// a vehicle at rest was judged.
+    BeforeExcitation {
+        /// The end of the window, s.
+        window_end: f64,
+        /// The first excitation, s.
+        excitation: f64,
+    },
     /// Where a horizon cuts the window, the two flows amplify a
     /// perturbation more than [`AMPLIFICATION_AGREEMENT`] times apart.
     FlowsDiffer {
@@ -372,6 +380,10 @@ pub struct Inputs<'a> {
     /// A motor's lowest and highest voltage, V: a command equal to one of
     /// them exactly has that motor at a clamp.
     pub volt_limits: (f64, f64),
+    /// The first tick at which anything excites the vehicle (a payload
+    /// aboard from the start: 0; else the first reference change or payload
+    /// event): a window that ends before it judged nothing but rest.
+    pub excitation_tick: u64,
 }
 
 /// One engine model's sequence: its runs at successive refinements.
@@ -607,6 +619,18 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
             m.rule = m.finding.rule();
             m.reason = crate::words::finding(&m.finding, m.model);
         }
+    } else if ((n - 1) as u64) < inputs.excitation_tick {
+        // Nor can a window that ends before anything happened: a vehicle at
+        // rest agrees with every model.
+        for m in &mut models {
+            m.outcome = Outcome::Inconclusive;
+            m.finding = Finding::BeforeExcitation {
+                window_end: (n - 1) as f64 * inputs.ts,
+                excitation: inputs.excitation_tick as f64 * inputs.ts,
+            };
+            m.rule = m.finding.rule();
+            m.reason = crate::words::finding(&m.finding, m.model);
+        }
     }
     // Wherever either flow's amplification first passes the limit (whether
     // or not that cuts the window), the two flows must agree there: a wrong
@@ -672,6 +696,10 @@ mod tests {
     }
 
     fn verdict_of(order: f64, slip: f64, twin_growth: f64) -> Verdict {
+        verdict_excited_at(order, slip, twin_growth, 0)
+    }
+
+    fn verdict_excited_at(order: f64, slip: f64, twin_growth: f64, excitation_tick: u64) -> Verdict {
         let reference = traj(exact);
         let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * (twin_growth * t).exp());
         let h = 1e-4;
@@ -683,6 +711,7 @@ mod tests {
             ticks: TICKS,
             ts: TS,
             volt_limits: (-1e9, 1e9),
+            excitation_tick,
         };
         let seq = Sequence {
             model: ModelKind::Compound,
@@ -728,6 +757,24 @@ mod tests {
         assert!(v.models[0].reason.contains("order 0.5"), "{}", v.models[0].reason);
     }
 
+    /// A window that ends before the scenario's first excitation judged a
+    /// vehicle at rest: INCONCLUSIVE by the window rule, not PASS.
+    #[test]
+    fn a_window_that_ends_before_the_first_excitation_is_inconclusive() {
+        // The horizon at about 0.92 s, the first excitation at 1.5 s.
+        let v = verdict_excited_at(1.0, 0.0, 10.0, 1500);
+        assert_eq!(v.verdict, Outcome::Inconclusive, "{}", v.models[0].reason);
+        assert_eq!(v.models[0].rule, Rule::Window);
+        assert!(
+            v.models[0].reason.contains("before the scenario's first excitation"),
+            "{}",
+            v.models[0].reason
+        );
+        // Excited at 0.5 s, the same window is judged (and passes).
+        let v = verdict_excited_at(1.0, 0.0, 10.0, 500);
+        assert_eq!(v.verdict, Outcome::Pass, "{}", v.models[0].reason);
+    }
+
     /// Regression (issue 18): a column far outside its band whose order is
     /// off was reported INCONCLUSIVE ("not asymptotic"). Beyond ten times
     /// every level-to-level difference it FAILs by the band.
@@ -764,6 +811,7 @@ mod tests {
             ticks: TICKS,
             ts: TS,
             volt_limits: (-1e9, 1e9),
+            excitation_tick: 0,
         };
         let judged = |engine_twin: &Trajectory| {
             let seq = Sequence {

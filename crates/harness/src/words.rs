@@ -29,6 +29,10 @@ pub fn finding(f: &Finding, model: ModelKind) -> String {
             )
         }
         Finding::NothingToJudge => "nothing to judge: the window ends at the first tick".to_owned(),
+        Finding::BeforeExcitation { window_end, excitation } => format!(
+            "nothing to judge: the window ends at t = {window_end:.3} s, before the scenario's first excitation \
+             at t = {excitation:.3} s (only the vehicle at rest was judged)"
+        ),
         Finding::FlowsDiffer { t, reference, engine } => format!(
             "the flows differ: at t = {t:.3} s the equation model amplifies a perturbation {reference:.3e} times, \
              {model} {engine:.3e} times (more than {AMPLIFICATION_AGREEMENT}x apart)"

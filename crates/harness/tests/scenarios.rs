@@ -298,3 +298,16 @@ fn scenario_parsing_is_pure_and_the_vehicle_is_a_separate_step() {
         quadcog_vehicle::Vehicle::paper().mass_properties().mass
     );
 }
+
+/// The first excitation: a payload aboard from t = 0 excites at once;
+/// without one, the first reference change (the altitude step at 1 s).
+#[test]
+fn the_first_excitation_is_the_payload_or_the_first_reference_change() {
+    assert_eq!(Scenario::resolve("paper-payload-0.2kg").unwrap().first_excitation_tick(), 0);
+    assert_eq!(Scenario::resolve("hover-no-payload").unwrap().first_excitation_tick(), 1000);
+    // grasp-climb-release starts empty: its first excitation is the earlier
+    // of its first reference change and its first grasp.
+    let s = Scenario::resolve("grasp-climb-release").unwrap();
+    let first_event = s.events().first().map(|e| e.tick).unwrap();
+    assert!(s.first_excitation_tick() <= first_event);
+}
