@@ -83,7 +83,16 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
     }
     let lateral: Vec<&str> =
         scenarios.iter().filter(|s| Mutant::PaperLateralSlipOnly.acts_in(s)).map(|s| s.name()).collect();
-    assert_eq!(lateral, ["grasp-climb-release", "lateral-payload-0.2kg", "motor-lag-doublets"]);
+    assert_eq!(
+        lateral,
+        [
+            "all-effects-lateral-0.2kg",
+            "grasp-climb-release",
+            "lateral-payload-0.2kg",
+            "motor-lag-doublets",
+            "wind-gust-payload-0.2kg"
+        ]
+    );
 }
 
 #[test]

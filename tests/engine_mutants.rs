@@ -17,17 +17,29 @@ use quadcog_plant::BodyState;
 /// lateral payload's moments act from t = 0).
 const DURATION: f64 = 5.0;
 
-#[test]
-fn every_engine_fault_fails_the_verdict_in_its_assembly_only() {
-    let s = Scenario::resolve("lateral-payload-0.2kg").unwrap().with_duration(DURATION).unwrap();
-    let base: Vec<(RunKey, Trajectory)> = run_keys(&s, &verdict_runs(), &|_, _| {});
-    let problems: Vec<String> = EngineFault::ALL
+/// Long enough in the gusty scenario for every air fault to act: the
+/// breeze blows from t = 0 and the payload tilts the vehicle at once, so
+/// the centre of pressure, the rotation's share of the joints' airspeed and
+/// the frame of the wind all matter from the start; the lateral gust
+/// starts at 4 s.
+const AIR_DURATION: f64 = 5.0;
+
+/// Flies `faults` in the compound assembly of `s` and returns, for each
+/// fault not FAILed by its expected rule with the welded assembly
+/// PASSing, what happened.
+fn faults_caught(
+    s: &Scenario,
+    faults: &[EngineFault],
+    expected: impl Fn(EngineFault) -> Rule,
+) -> Vec<String> {
+    let base: Vec<(RunKey, Trajectory)> = run_keys(s, &verdict_runs(), &|_, _| {});
+    faults
         .iter()
         .filter_map(|&fault| {
             let fly = |r: NonZeroU32, start: &BodyState| {
                 let options = s.engine_options(Assembly::Compound).refined(r).with_fault(fault);
                 let mut plant = MultibodyModel::new(s.vehicle(), options);
-                Run::record(&mut plant, &s, start, &mut |_| {}).trajectory
+                Run::record(&mut plant, s, start, &mut |_| {}).trajectory
             };
             let mut faulted: Vec<(RunKey, Trajectory)> = VERDICT_REFINEMENTS[..3]
                 .iter()
@@ -40,18 +52,12 @@ fn every_engine_fault_fails_the_verdict_in_its_assembly_only() {
                 .collect();
             faulted.push((RunKey::EngineTwin(ModelKind::Compound), fly(NonZeroU32::MIN, &twin_start())));
             let v =
-                judge_lookup(&s, &|key| faulted.iter().chain(&base).find(|(k, _)| k == key).map(|(_, t)| t));
+                judge_lookup(s, &|key| faulted.iter().chain(&base).find(|(k, _)| k == key).map(|(_, t)| t));
             let outcome = |a: ModelKind| {
                 v.models.iter().find(|m| m.model == a).map(|m| (m.outcome, m.rule, m.reason.clone()))
             };
             println!("{fault:?}: compound {:?}", outcome(ModelKind::Compound));
-            // Each fault moves the trajectory by an amount that does not
-            // shrink with the step, and the band catches it; except a
-            // flipped reaction sign, which turns the yaw loop's feedback
-            // positive: that flow genuinely differs (its own twin's
-            // perturbation grows 1e4 times by 0.28 s, the reference's 15
-            // times), and the flow rule catches it first.
-            let expected = if fault == EngineFault::ReactionSignFlipped { Rule::Flows } else { Rule::Band };
+            let expected = expected(fault);
             match (outcome(ModelKind::Compound), outcome(ModelKind::Welded)) {
                 (Some((Outcome::Fail, rule, _)), Some((Outcome::Pass, ..))) if rule == expected => None,
                 other => Some(format!(
@@ -59,6 +65,30 @@ fn every_engine_fault_fails_the_verdict_in_its_assembly_only() {
                 )),
             }
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn every_engine_fault_fails_the_verdict_in_its_assembly_only() {
+    let s = Scenario::resolve("lateral-payload-0.2kg").unwrap().with_duration(DURATION).unwrap();
+    // Each fault moves the trajectory by an amount that does not shrink
+    // with the step, and the band catches it; except a flipped reaction
+    // sign, which turns the yaw loop's feedback positive: that flow
+    // genuinely differs (its own twin's perturbation grows 1e4 times by
+    // 0.28 s, the reference's 15 times), and the flow rule catches it
+    // first.
+    let problems = faults_caught(&s, &EngineFault::ALL, |fault| {
+        if fault == EngineFault::ReactionSignFlipped { Rule::Flows } else { Rule::Band }
+    });
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// The wrong implementations of the air's loads a developer could
+/// plausibly write (REFERENCE.md section 8): each FAILs by the band in the
+/// assembly it was put in, where the vehicle drags in wind.
+#[test]
+fn every_air_fault_fails_the_verdict_where_the_air_acts() {
+    let s = Scenario::resolve("wind-gust-payload-0.2kg").unwrap().with_duration(AIR_DURATION).unwrap();
+    let problems = faults_caught(&s, &EngineFault::AIR, |_| Rule::Band);
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }

@@ -171,6 +171,8 @@ pub struct EquationModel {
     state: RigidState,
     /// The motors' lag, when the vehicle's motors lag.
     lag: Option<Lag>,
+    /// The air's loads, when the vehicle has drag.
+    air: Option<Air>,
     /// The vehicle it flies: what a payload change swaps the payload of.
     vehicle: Box<Vehicle>,
 }
@@ -199,6 +201,62 @@ impl Lag {
                 command.reaction[i] + (start.reaction[i] - command.reaction[i]) * k
             }),
         }
+    }
+}
+
+/// Rotor and body drag (REFERENCE.md section 8) as the model evaluates
+/// them at every RK4 stage, in closed form in {B}: the airspeed of a point
+/// X fixed to the body is `v_X = R_GB^T (v_GC_G - wind_G) + w x p_CX`, the
+/// rotor plane is the x-y plane of {B} (so `v_perp` is `v`'s x and y), and
+/// each force's moment about the CoG C is `p_CX x f`.
+#[derive(Debug, Clone, Copy)]
+struct Air {
+    /// Rotor drag `k_r`, s/m (0: none).
+    rotor_drag: f64,
+    /// Each propeller joint J_i from the CoG C, in {B}.
+    p_CJ_B: [Vector3<f64>; MOTOR_COUNT],
+    /// `rho Cd A / 2` per axis of {B}, kg/m (zero: no body drag).
+    half_rho_drag_area: Vector3<f64>,
+    /// The centre of pressure Cp from the CoG C, in {B}.
+    p_CCp_B: Vector3<f64>,
+}
+
+impl Air {
+    fn of(vehicle: &Vehicle, mass: &MassProperties, rotors: &[Rotor; MOTOR_COUNT]) -> Option<Self> {
+        vehicle.aero().map(|a| Self {
+            rotor_drag: a.rotor_drag,
+            p_CJ_B: rotors.map(|r| r.p_OJ_B - mass.p_OC_B),
+            half_rho_drag_area: a.half_rho_drag_area(),
+            p_CCp_B: a.p_OCp_B - mass.p_OC_B,
+        })
+    }
+
+    /// The air's force and its moment about the CoG, both in {B}, for the
+    /// CoG's airspeed `v_C_B` and the body rates `w_B`, under `thrust`.
+    #[inline]
+    fn wrench(
+        &self,
+        v_C_B: &Vector3<f64>,
+        w_B: &Vector3<f64>,
+        thrust: &[f64; MOTOR_COUNT],
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let (mut f_B, mut tau_C_B) = (Vector3::zeros(), Vector3::zeros());
+        if self.rotor_drag > 0.0 {
+            for (r, &F) in self.p_CJ_B.iter().zip(thrust) {
+                let v = v_C_B + w_B.cross(r);
+                let f = Vector3::new(v.x, v.y, 0.0) * (-self.rotor_drag * F);
+                f_B += f;
+                tau_C_B += r.cross(&f);
+            }
+        }
+        if self.half_rho_drag_area != Vector3::zeros() {
+            let r = &self.p_CCp_B;
+            let v = v_C_B + w_B.cross(r);
+            let f = -self.half_rho_drag_area.component_mul(&v.abs().component_mul(&v));
+            f_B += f;
+            tau_C_B += r.cross(&f);
+        }
+        (f_B, tau_C_B)
     }
 }
 
@@ -234,6 +292,7 @@ impl EquationModel {
             principal,
             state: rigid_from_body(&mass.p_OC_B, &principal, &BodyState::at_rest_level()),
             lag: vehicle.motor_time_constant().map(|tau| Lag { tau, loads: None }),
+            air: Air::of(vehicle, &mass, rotors),
             vehicle: Box::new(vehicle.clone()),
         })
     }
@@ -327,10 +386,55 @@ impl EquationModel {
         RotorAcceleration { a_C_P: p.a_per_thrust_P * f_z, alpha_P: p.alpha_per_moment * tau_C_B }
     }
 
-    /// The right-hand side of the equations of motion.
+    /// The right-hand side of the equations of motion, in still air.
     #[inline]
     pub fn derivative(&self, x: &RigidState, loads: &MotorLoads) -> RigidStateDot {
-        self.derivative_with(x, &self.rotor_acceleration(loads))
+        self.derivative_in(x, loads, &self.rotor_acceleration(loads), &Vector3::zeros())
+    }
+
+    /// The air's share of the motion at the stage state `x` in `wind_G`:
+    /// the CoG's acceleration and the angular acceleration (in {P}) from the
+    /// drag's force and its moment about the CoG.
+    #[inline]
+    fn air_acceleration(
+        &self,
+        air: &Air,
+        x: &RigidState,
+        thrust: &[f64; MOTOR_COUNT],
+        wind_G: &Vector3<f64>,
+    ) -> RotorAcceleration {
+        let p = &self.principal;
+        // {B} in {G} at the stage, the quaternion as the stage has it.
+        let q_GB = x.q_GP * p.q_BP.conjugate().into_inner();
+        let v_C_B = rotate(&q_GB.conjugate(), &(x.v_GC_G - wind_G));
+        let w_B = p.R_BP * x.w_GB_P;
+        let (f_B, tau_C_B) = air.wrench(&v_C_B, &w_B, thrust);
+        RotorAcceleration {
+            a_C_P: p.R_BP.transpose() * f_B / self.mass.mass,
+            alpha_P: p.alpha_per_moment * tau_C_B,
+        }
+    }
+
+    /// The right-hand side at `x` under `loads` (whose rotor share is
+    /// `rotors`) in `wind_G`: the air's share added when the vehicle has
+    /// drag, else exactly [`EquationModel::derivative_with`].
+    #[inline]
+    fn derivative_in(
+        &self,
+        x: &RigidState,
+        loads: &MotorLoads,
+        rotors: &RotorAcceleration,
+        wind_G: &Vector3<f64>,
+    ) -> RigidStateDot {
+        match &self.air {
+            None => self.derivative_with(x, rotors),
+            Some(air) => {
+                let a = self.air_acceleration(air, x, &loads.thrust, wind_G);
+                let total =
+                    RotorAcceleration { a_C_P: rotors.a_C_P + a.a_C_P, alpha_P: rotors.alpha_P + a.alpha_P };
+                self.derivative_with(x, &total)
+            }
+        }
     }
 
     /// The right-hand side, in the form integrated: Newton-Euler about the
@@ -360,24 +464,24 @@ impl EquationModel {
         }
     }
 
-    /// One classical RK4 step of length `h` under loads that vary over it:
-    /// `start`, `mid` and `end` are the loads at its start, middle and end
-    /// (the motor lag's exact values there).
+    /// One classical RK4 step of length `h` in `wind_G` under loads that
+    /// vary over it: `start`, `mid` and `end` are the loads at its start,
+    /// middle and end (the motor lag's exact values there; all three the
+    /// command without lag). The air's loads are evaluated at each stage.
     #[inline]
     fn rk4_step_varying(
         &self,
         x: &RigidState,
-        start: &MotorLoads,
-        mid: &MotorLoads,
-        end: &MotorLoads,
+        [start, mid, end]: [&MotorLoads; 3],
+        wind_G: &Vector3<f64>,
         h: f64,
     ) -> RigidState {
         let (a0, a1, a2) =
             (self.rotor_acceleration(start), self.rotor_acceleration(mid), self.rotor_acceleration(end));
-        let k1 = self.derivative_with(x, &a0);
-        let k2 = self.derivative_with(&x.add_scaled(&k1, h / 2.0), &a1);
-        let k3 = self.derivative_with(&x.add_scaled(&k2, h / 2.0), &a1);
-        let k4 = self.derivative_with(&x.add_scaled(&k3, h), &a2);
+        let k1 = self.derivative_in(x, start, &a0, wind_G);
+        let k2 = self.derivative_in(&x.add_scaled(&k1, h / 2.0), mid, &a1, wind_G);
+        let k3 = self.derivative_in(&x.add_scaled(&k2, h / 2.0), mid, &a1, wind_G);
+        let k4 = self.derivative_in(&x.add_scaled(&k3, h), end, &a2, wind_G);
         x.add_scaled(&k1.rk4_combination(&k2, &k3, &k4), h / 6.0).normalized()
     }
 
@@ -515,9 +619,14 @@ impl Plant for EquationModel {
         let h = dt / f64::from(n);
         let command = &input.command;
         match self.lag {
-            None => {
+            None if self.air.is_none() => {
                 for _ in 0..n {
                     self.state = self.rk4_step(&self.state, command, h);
+                }
+            }
+            None => {
+                for _ in 0..n {
+                    self.state = self.rk4_step_varying(&self.state, [command; 3], &input.wind_G, h);
                 }
             }
             Some(lag) => {
@@ -529,7 +638,7 @@ impl Plant for EquationModel {
                         lag.at(&start, command, t + h / 2.0),
                         lag.at(&start, command, t + h),
                     );
-                    self.state = self.rk4_step_varying(&self.state, &a, &b, &c, h);
+                    self.state = self.rk4_step_varying(&self.state, [&a, &b, &c], &input.wind_G, h);
                 }
                 self.lag = Some(Lag { loads: Some(lag.at(&start, command, dt)), ..lag });
             }

@@ -31,6 +31,7 @@ pub mod scenario;
 pub mod study;
 mod trajectory;
 pub mod verdict;
+mod wind;
 pub mod words;
 
 /// Re-exported for callers that build payloads.
@@ -40,7 +41,7 @@ pub use quadcog_vehicle::Payload;
 pub use quadcog_vehicle::{PayloadChange, VehiclePlant};
 pub use registry::ModelKind;
 pub use run::{Observer, Recorder, Run, RunError, Step, Tick, control, input_of, simulate, tick};
-pub use scenario::{NominalMass, Scenario, ScenarioError, Slip};
+pub use scenario::{Gust, NominalMass, Scenario, ScenarioError, Slip, Wind};
 pub use trajectory::{CSV_HEADER, Channel, Command, CsvError, CsvRows, Sample, Trajectory};
 
 /// The built-in registrations the registry starts with.

@@ -107,14 +107,14 @@ pub fn control<P: Plant + ?Sized>(plant: &P, controller: &mut Controller, refere
 }
 
 /// The plant's input for the interval that starts at a tick: the
-/// controller's command and the air at that tick.
+/// controller's command and the wind at that tick, in {G}.
 #[inline]
-pub fn input_of(output: &ControlOutput) -> Input {
-    Input { command: output.loads, wind_G: Vector3::zeros() }
+pub fn input_of(output: &ControlOutput, wind_G: Vector3<f64>) -> Input {
+    Input { command: output.loads, wind_G }
 }
 
-/// One whole tick: [`control`], then the plant advances `ts` under the
-/// controller's command (zero-order hold).
+/// One whole tick in still air: [`control`], then the plant advances `ts`
+/// under the controller's command (zero-order hold).
 #[inline]
 pub fn tick<P: Plant + ?Sized>(
     plant: &mut P,
@@ -123,7 +123,7 @@ pub fn tick<P: Plant + ?Sized>(
     ts: f64,
 ) -> Tick {
     let t = control(plant, controller, reference);
-    plant.advance(&input_of(&t.output), ts);
+    plant.advance(&input_of(&t.output, Vector3::zeros()), ts);
     t
 }
 
@@ -291,7 +291,7 @@ pub fn simulate(
             return Ok(ControlFlow::Break(k));
         }
         if k < scenario.ticks() {
-            plant.advance(&input_of(&output), ts);
+            plant.advance(&input_of(&output, scenario.wind().at(k)), ts);
         }
     }
     Ok(ControlFlow::Continue(()))

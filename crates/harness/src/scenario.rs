@@ -11,6 +11,8 @@ use quadcog_plant::STANDARD_GRAVITY;
 use quadcog_vehicle::{Payload, PayloadChange, PayloadSpec, Vehicle, VehicleError, VehiclePlant};
 
 use crate::registry::{EngineStep, ModelKind, SectionContext, Settings};
+pub use crate::wind::{Gust, GustSpec, Wind, WindSpec};
+use nalgebra::Vector3;
 use serde::Deserialize;
 
 /// The controller period of the paper, s.
@@ -57,6 +59,9 @@ pub struct ScenarioSpec {
     /// Payload grasps and releases in flight (`[[event]]`), in time order.
     #[serde(default, rename = "event")]
     pub events: Vec<EventSpec>,
+    /// The wind (`[wind]`, optional: absent, still air).
+    #[serde(default)]
+    pub wind: Option<WindSpec>,
 }
 
 /// A payload change in flight, as written.
@@ -108,11 +113,16 @@ pub mod plausible {
     pub const MAX_SUBSTEPS: u32 = 64;
     /// Most RK4 steps of the equation model per controller period.
     pub const MAX_RK4_STEPS: u32 = 1000;
+    /// Strongest wind, m/s, steady and gusts summed: a strong gale
+    /// (Beaufort 10 is 24.5 to 28.4 m/s); no vehicle of this kind flies
+    /// in more.
+    pub const MAX_WIND: f64 = 30.0;
     /// The fields of the scenario itself these bounds apply to; each
     /// model's own bounded fields follow from the registry
     /// ([`fields`]).
-    pub const SCENARIO_FIELDS: [&str; 15] = [
+    pub const SCENARIO_FIELDS: [&str; 16] = [
         "ts",
+        "wind",
         "payload.mass",
         "payload.position",
         "gains.altitude.kp",
@@ -374,6 +384,7 @@ pub struct ParsedScenario {
     limits: Limits,
     acknowledged: Acknowledged,
     events: Vec<Event>,
+    wind: Wind,
 }
 
 /// One model made wrong on purpose: one number of its copy of the vehicle
@@ -423,6 +434,7 @@ pub struct Scenario {
     controller: ControllerConfig,
     nominal_mass: NominalMass,
     events: Vec<Event>,
+    wind: Wind,
     /// The settings of each model whose section the file has (the others
     /// fly at their defaults).
     settings: Vec<(ModelKind, Settings)>,
@@ -519,7 +531,7 @@ fn resolved(origin: &Path, path: &Path) -> PathBuf {
 const TICK_GRID_RELATIVE: f64 = 1e-9;
 
 /// A time as a whole number of controller periods `ts`.
-fn ticks(f: &Fields<'_>, field: &str, t: f64, ts: f64) -> Result<u64, FieldError> {
+fn grid_ticks(f: &Fields<'_>, field: &str, t: f64, ts: f64) -> Result<u64, FieldError> {
     f.non_negative(field, t)?;
     let k = (t / ts).round();
     if (k * ts - t).abs() > TICK_GRID_RELATIVE * ts.max(t) {
@@ -534,14 +546,14 @@ fn signal(f: &Fields<'_>, field: &str, segments: &[SegmentSpec], ts: f64) -> Res
         let g = format!("{field}[{i}]");
         out.push(match *s {
             SegmentSpec::Step { start, amplitude } => Segment::Step {
-                start: ticks(f, &format!("{g}.start"), start, ts)?,
+                start: grid_ticks(f, &format!("{g}.start"), start, ts)?,
                 amplitude: f.finite(&format!("{g}.amplitude"), amplitude)?,
             },
             SegmentSpec::Doublet { start, width, amplitude } => {
                 f.positive(&format!("{g}.width"), width)?;
                 Segment::Doublet {
-                    start: ticks(f, &format!("{g}.start"), start, ts)?,
-                    width: ticks(f, &format!("{g}.width"), width, ts)?,
+                    start: grid_ticks(f, &format!("{g}.start"), start, ts)?,
+                    width: grid_ticks(f, &format!("{g}.width"), width, ts)?,
                     amplitude: f.finite(&format!("{g}.amplitude"), amplitude)?,
                 }
             }
@@ -567,7 +579,7 @@ fn events(
         let at = match *spec {
             EventSpec::Grasp { at, .. } | EventSpec::Release { at } => at,
         };
-        let tick = ticks(f, &format!("{field}.at"), at, ts)?;
+        let tick = grid_ticks(f, &format!("{field}.at"), at, ts)?;
         if tick > last_tick {
             return Err(f.invalid(&format!("{field}.at"), format!("{at} s is after the end of the run")));
         }
@@ -644,7 +656,7 @@ impl ParsedScenario {
             format!("{ts} s is outside {} to {} s", plausible::MIN_TS, plausible::MAX_TS)
         })?;
         let duration = f.positive("duration", spec.duration)?;
-        let ticks = ticks(&f, "duration", duration, ts)?;
+        let ticks = grid_ticks(&f, "duration", duration, ts)?;
         let vehicle_path = resolved(origin, &spec.vehicle);
         let payload = match &spec.payload {
             Some(p) => Some(Payload::from_spec(p, origin, "payload")?),
@@ -683,6 +695,14 @@ impl ParsedScenario {
         }
         let settings = model_settings(origin, &spec.integration, &ack)?;
         let events = events(&f, origin, &spec.events, payload.is_some(), ts, ticks)?;
+        let wind = match &spec.wind {
+            None => Wind::default(),
+            Some(w) => Wind::from_spec(&f, w, ts, |field, t| grid_ticks(&f, field, t, ts))?,
+        };
+        let strongest = wind.strongest(ticks);
+        ack.check(&f, "wind", strongest <= plausible::MAX_WIND, || {
+            format!("{strongest} m/s (steady and gusts summed) is more than {} m/s", plausible::MAX_WIND)
+        })?;
         let d = Limits::default();
         let l = &spec.limits;
         let limits = Limits {
@@ -705,6 +725,7 @@ impl ParsedScenario {
             limits,
             acknowledged: ack,
             events,
+            wind,
         };
         Ok(parsed)
     }
@@ -746,6 +767,18 @@ impl ParsedScenario {
                 )
             })?;
         }
+        if !self.wind.is_still() && vehicle.aero().is_none() {
+            return Err(Fields::file(&self.origin)
+                .invalid(
+                    "wind",
+                    format!(
+                        "the vehicle ({}) has no [aero] drag, so the wind would act on nothing: \
+                         give the vehicle [aero] rotor_drag or drag_area, or remove [wind]",
+                        vehicle.origin().display()
+                    ),
+                )
+                .into());
+        }
         let vehicle = match &self.payload {
             Some(p) => vehicle.with_payload(p),
             None => vehicle.without_payload(),
@@ -768,6 +801,7 @@ impl ParsedScenario {
             controller,
             nominal_mass: self.nominal_mass,
             events: self.events,
+            wind: self.wind,
             settings: self.settings,
             limits: self.limits,
         })
@@ -911,11 +945,11 @@ impl Scenario {
     }
 
     /// The first tick at which anything excites the vehicle: 0 with a
-    /// payload aboard from the start (its weight and moment act at once),
-    /// else the first change of a reference or the first payload event;
-    /// past the end when nothing does.
+    /// payload aboard from the start (its weight and moment act at once)
+    /// or a steady wind, else the first change of a reference, the first
+    /// payload event or the first gust; past the end when nothing does.
     pub fn first_excitation_tick(&self) -> u64 {
-        if self.payload().is_some() {
+        if self.payload().is_some() || self.wind.steady_G() != Vector3::zeros() {
             return 0;
         }
         let s = &self.schedule;
@@ -929,7 +963,8 @@ impl Scenario {
                 }
             });
         let events = self.events.iter().map(|e| e.tick);
-        reference.chain(events).min().unwrap_or(self.ticks + 1)
+        let gusts = self.wind.gusts().iter().map(|g| g.start);
+        reference.chain(events).chain(gusts).min().unwrap_or(self.ticks + 1)
     }
 
     /// The dynamics beyond the paper that are on (REFERENCE.md section 8),
@@ -938,6 +973,17 @@ impl Scenario {
         let mut out = Vec::new();
         if self.vehicle.motor_time_constant().is_some() {
             out.push("motor lag");
+        }
+        if let Some(aero) = self.vehicle.aero() {
+            if aero.has_rotor_drag() {
+                out.push("rotor drag");
+            }
+            if aero.has_body_drag() {
+                out.push("body drag");
+            }
+        }
+        if !self.wind.is_still() {
+            out.push("wind");
         }
         out
     }
@@ -952,6 +998,27 @@ impl Scenario {
     /// The payload changes in flight, in time order.
     pub fn events(&self) -> &[Event] {
         &self.events
+    }
+
+    /// The wind.
+    pub fn wind(&self) -> &Wind {
+        &self.wind
+    }
+
+    /// The same scenario in `wind` (checked as the file's: at most
+    /// [`plausible::MAX_WIND`], and only on a vehicle with drag).
+    pub fn with_wind(&self, wind: Wind) -> Result<Self, FieldError> {
+        let f = Fields::file(&self.origin);
+        if !wind.is_still() && self.vehicle.aero().is_none() {
+            return Err(f.invalid("wind", "the vehicle has no [aero] drag, so the wind would act on nothing"));
+        }
+        let strongest = wind.strongest(self.ticks);
+        if strongest > plausible::MAX_WIND {
+            return Err(
+                f.invalid("wind", format!("{strongest} m/s is more than {} m/s", plausible::MAX_WIND))
+            );
+        }
+        Ok(Self { wind, ..self.clone() })
     }
 
     /// The same scenario with only its first `n` events (a valid list cut
@@ -995,7 +1062,7 @@ impl Scenario {
     pub fn with_duration(&self, duration: f64) -> Result<Self, FieldError> {
         let f = Fields::file(&self.origin);
         f.positive("duration", duration)?;
-        Ok(Self { ticks: ticks(&f, "duration", duration, self.ts())?, ..self.clone() })
+        Ok(Self { ticks: grid_ticks(&f, "duration", duration, self.ts())?, ..self.clone() })
     }
 }
 

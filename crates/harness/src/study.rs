@@ -325,7 +325,8 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
             }
         })
         .collect();
-    verdict::judge(&inputs, &sequences)
+    let verdict = verdict::judge(&inputs, &sequences);
+    Verdict { effects: scenario.effects().into_iter().map(str::to_owned).collect(), ..verdict }
 }
 
 impl Study {

@@ -359,6 +359,10 @@ pub struct Verdict {
     pub window_reason: Option<String>,
     /// Largest amplification of perturbations within the judged window.
     pub amplification: f64,
+    /// The dynamics beyond the paper that were on (REFERENCE.md section
+    /// 8), by name ([`crate::Scenario::effects`]): empty for the paper's
+    /// plant. Set by whoever knows the scenario.
+    pub effects: Vec<String>,
     /// Each engine model.
     pub models: Vec<ModelVerdict>,
 }
@@ -658,6 +662,7 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         window,
         window_reason: crate::words::window(&window),
         amplification: amp,
+        effects: Vec::new(),
         models,
     }
 }

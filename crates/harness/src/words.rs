@@ -4,6 +4,7 @@
 //! data ([`Finding`], [`WindowCut`], [`ScreenCheck`]); only this module
 //! words them.
 
+use crate::Scenario;
 use crate::registry::ModelKind;
 use crate::run::RunError;
 use crate::study::{ScreenCheck, Study};
@@ -126,6 +127,47 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
                 ));
             }
         }
+    }
+    out
+}
+
+/// Each effect of `scenario` beyond the paper with its numbers, for
+/// `report.md`: empty for the paper's plant.
+pub fn effects(scenario: &Scenario) -> Vec<String> {
+    let mut out = Vec::new();
+    let vehicle = scenario.vehicle();
+    if let Some(tau) = vehicle.motor_time_constant() {
+        out.push(format!(
+            "motor lag, time constant {tau} s (the F columns are the thrust acting, the verdict's clamp record \
+             the command)"
+        ));
+    }
+    if let Some(a) = vehicle.aero() {
+        if a.has_rotor_drag() {
+            out.push(format!("rotor drag k_r = {} s/m at each propeller joint", a.rotor_drag));
+        }
+        if a.has_body_drag() {
+            let (d, c) = (a.drag_area, a.p_OCp_B);
+            out.push(format!(
+                "body drag Cd A = ({}, {}, {}) m^2 at the centre of pressure ({}, {}, {}) m from O, air {} kg/m^3",
+                d.x, d.y, d.z, c.x, c.y, c.z, a.air_density
+            ));
+        }
+    }
+    let wind = scenario.wind();
+    if !wind.is_still() {
+        let w = wind.steady_G();
+        let ts = scenario.ts();
+        let gusts: Vec<String> = wind
+            .gusts()
+            .iter()
+            .map(|g| {
+                let (t, width) = (g.start as f64 * ts, g.width as f64 * ts);
+                format!("({}, {}, {}) m/s from {t} s for {width} s", g.v_G.x, g.v_G.y, g.v_G.z)
+            })
+            .collect();
+        let gusts = if gusts.is_empty() { String::new() } else { format!(", gusts {}", gusts.join(", ")) };
+        out.push(format!("wind ({}, {}, {}) m/s in {{G}}{gusts}", w.x, w.y, w.z));
     }
     out
 }

@@ -35,16 +35,25 @@ fn shipped_scenarios_load() {
     assert_eq!(
         names,
         [
+            "all-effects-lateral-0.2kg",
             "grasp-climb-release",
             "hover-no-payload",
             "lateral-payload-0.2kg",
             "motor-lag-doublets",
             "paper-payload-0.1kg",
             "paper-payload-0.2kg",
-            "release-during-doublet"
+            "release-during-doublet",
+            "wind-gust-payload-0.2kg"
         ]
     );
-    for name in names {
+    // The scenarios in wind fly references of their own.
+    let (windy, still): (Vec<String>, Vec<String>) =
+        names.into_iter().partition(|n| !Scenario::resolve(n).unwrap().wind().is_still());
+    assert_eq!(windy, ["all-effects-lateral-0.2kg", "wind-gust-payload-0.2kg"]);
+    let effects = |n: &str| Scenario::resolve(n).unwrap().effects();
+    assert_eq!(effects(&windy[0]), ["motor lag", "rotor drag", "body drag", "wind"]);
+    assert_eq!(effects(&windy[1]), ["rotor drag", "body drag", "wind"]);
+    for name in still {
         let s = Scenario::resolve(&name).unwrap();
         assert_eq!(s.ticks(), 20_000);
         assert_eq!(s.schedule().at(999).z, 0.0);
@@ -310,4 +319,47 @@ fn the_first_excitation_is_the_payload_or_the_first_reference_change() {
     let s = Scenario::resolve("grasp-climb-release").unwrap();
     let first_event = s.events().first().map(|e| e.tick).unwrap();
     assert!(s.first_excitation_tick() <= first_event);
+}
+
+fn windy(from: &str, to: &str) -> String {
+    let text = shipped_text("wind-gust-payload-0.2kg");
+    assert!(text.contains(from), "{from:?}");
+    text.replacen(from, to, 1)
+}
+
+/// `[wind]`: finite velocities, gusts on the tick grid with a positive
+/// width, at most 30 m/s summed unless the file says why, and only on a
+/// vehicle with drag; each a one-line error naming the field.
+#[test]
+fn the_wind_is_validated() {
+    let cases = [
+        (windy("velocity = [2.0, 0.0, 0.0]", "velocity = [2.0, nan, 0.0]"), "wind.velocity"),
+        (windy("start = 4.0, width = 2.0", "start = 4.0005, width = 2.0"), "wind.gusts[0].start"),
+        (windy("start = 4.0, width = 2.0", "start = 4.0, width = 0.0"), "wind.gusts[0].width"),
+        (windy("start = 6.5, width = 1.0", "start = 6.5, width = -1.0"), "wind.gusts[1].width"),
+        (windy("velocity = [0.0, 0.0, -2.0]", "velocity = [0.0, 0.0, inf]"), "wind.gusts[1].velocity"),
+        (windy("velocity = [2.0, 0.0, 0.0]", "velocity = [0.0, 29.0, 0.0]"), "wind"),
+        (windy("velocity = [2.0, 0.0, 0.0]", "speed = 3.0"), "wind"),
+        (windy("paper-drag.toml", "paper.toml"), "wind"),
+    ];
+    for (text, field) in cases {
+        let origin: PathBuf = fixtures_dir().join("scenarios").join("edited.toml");
+        let err = Scenario::from_toml_str(&text, &origin).expect_err("must be rejected");
+        let message = err.to_string();
+        assert!(!message.contains('\n'), "not one line: {message}");
+        assert!(err.field().is_some_and(|f| f.starts_with(field)), "{field}: {message}");
+    }
+    // The 29 m/s breeze plus the 3 m/s gust is 32 m/s: meant, it says why.
+    let strong = windy("velocity = [2.0, 0.0, 0.0]", "velocity = [0.0, 29.0, 0.0]");
+    let meant = format!("{strong}\n[implausible]\n\"wind\" = \"a storm, on purpose\"\n");
+    let origin: PathBuf = fixtures_dir().join("scenarios").join("edited.toml");
+    assert!(Scenario::from_toml_str(&meant, &origin).is_ok());
+    // The wind on the tick grid, held: the steady breeze, then the gusts.
+    let s = Scenario::resolve("wind-gust-payload-0.2kg").unwrap();
+    let w = s.wind();
+    assert_eq!(w.at(3999), quadcog_harness::Vector3::new(2.0, 0.0, 0.0));
+    assert_eq!(w.at(4000), quadcog_harness::Vector3::new(2.0, 3.0, 0.0));
+    assert_eq!(w.at(6000), quadcog_harness::Vector3::new(2.0, 0.0, 0.0));
+    assert_eq!(w.at(6500), quadcog_harness::Vector3::new(2.0, 0.0, -2.0));
+    assert_eq!(s.first_excitation_tick(), 0, "a steady wind excites at once");
 }

@@ -8,7 +8,9 @@ use quadcog_vehicle::{MassProperties, PartRole, Vehicle, VehiclePlant};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::{rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
-use crate::loads::{Lag, Rotors, apply_loads, engine_step_loads, engine_steps, lagged};
+use crate::loads::{
+    Air, Lag, Motion, Rotors, apply_air, apply_loads, engine_step_loads, engine_steps, lagged,
+};
 use crate::options::{EngineFault, MultibodyOptions, Workaround};
 use crate::parts::part_colliders;
 use crate::world::{engine_velocities, link_body, mass_properties_of, new_world, no_contacts, state_of_o};
@@ -26,6 +28,8 @@ pub struct CompoundModel {
     rotors: Rotors,
     /// The motors' lag, if they lag.
     lag: Option<Lag>,
+    /// The vehicle's drag, if it has any.
+    air: Option<Air>,
     /// The vehicle as built (its payload, if any, aboard).
     vehicle: Vehicle,
 }
@@ -59,6 +63,7 @@ impl CompoundModel {
             p_OC_B: vehicle.mass_properties().p_OC_B,
             rotors: Rotors::of(vehicle),
             lag: Lag::of(vehicle),
+            air: Air::of(vehicle),
             vehicle: vehicle.clone(),
         };
         model.set_state(&BodyState::at_rest_level());
@@ -126,6 +131,26 @@ impl Plant for CompoundModel {
             let on = |_: &PhysicsWorld, _: usize| (body, p_GC_G);
             let loads = engine_step_loads(&mut self.lag, &input.command, h);
             apply_loads(&mut self.world, &[body], on, &s, &self.rotors, &loads, &self.options);
+            if let Some(air) = &self.air {
+                // The body's point velocities from rapier's velocity of the
+                // centre of mass, at the centre of mass of the current pose.
+                let rb = &self.world.bodies[body];
+                let motion =
+                    Motion { p_GX_G: p_GC_G, v_GX_G: vec_to_na(rb.linvel()), w_GB_G: vec_to_na(rb.angvel()) };
+                let (thrust, wind_G) = (&loads.thrust, &input.wind_G);
+                let centre = (body, p_GC_G);
+                apply_air(
+                    &mut self.world,
+                    on,
+                    centre,
+                    &s,
+                    &motion,
+                    (air, &self.rotors),
+                    thrust,
+                    wind_G,
+                    &self.options,
+                );
+            }
             self.world.step();
         }
     }
@@ -154,6 +179,7 @@ impl VehiclePlant for CompoundModel {
             rb.recompute_mass_properties_from_colliders(&self.world.colliders);
         }
         self.p_OC_B = next.mass_properties().p_OC_B;
+        self.air = Air::of(next);
         self.vehicle = next.clone();
         // The motors carry on as they were.
         if self.options.uses(Workaround::VelocitiesAtChange) {

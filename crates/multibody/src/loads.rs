@@ -133,6 +133,116 @@ pub(crate) fn apply_loads(
     }
 }
 
+/// Rotor and body drag (REFERENCE.md section 8) as the engines apply
+/// them: forces at the points where they act, in {G}, from the point
+/// velocities of the body as rapier holds its motion.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Air {
+    /// Rotor drag `k_r`, s/m (0: none).
+    rotor_drag: f64,
+    /// `rho Cd A / 2` per axis of {B}, kg/m (zero: no body drag).
+    half_rho_drag_area: Vector3<f64>,
+    /// The centre of pressure from O, in {B}.
+    p_OCp_B: Vector3<f64>,
+}
+
+impl Air {
+    /// The vehicle's drag, if it has any.
+    pub(crate) fn of(vehicle: &Vehicle) -> Option<Self> {
+        vehicle.aero().map(|a| Self {
+            rotor_drag: a.rotor_drag,
+            half_rho_drag_area: a.half_rho_drag_area(),
+            p_OCp_B: a.p_OCp_B,
+        })
+    }
+
+    /// Whether the body drags (its load then acts on the centre's body).
+    pub(crate) fn has_body_drag(&self) -> bool {
+        self.half_rho_drag_area != Vector3::zeros()
+    }
+}
+
+/// The body's motion as rapier holds it: the velocity of one point X of
+/// the body and the angular velocity, both in {G}, with X's position.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Motion {
+    /// The point X, in {G}.
+    pub p_GX_G: Vector3<f64>,
+    /// Its velocity in {G}.
+    pub v_GX_G: Vector3<f64>,
+    /// Angular velocity of {B} in {G}, expressed in {G}.
+    pub w_GB_G: Vector3<f64>,
+}
+
+impl Motion {
+    /// The velocity in {G} of the body's point at `p_GP_G`.
+    fn velocity_at(&self, p_GP_G: &Vector3<f64>) -> Vector3<f64> {
+        self.v_GX_G + self.w_GB_G.cross(&(p_GP_G - self.p_GX_G))
+    }
+}
+
+/// Adds the air's loads of one engine step to the forces [`apply_loads`]
+/// set: at each joint J_i the rotor drag `-k_r F_i v_perp`, on the body
+/// `rotor_body(world, i)` returns (with its centre of mass in {G}), and at
+/// the centre of pressure the body drag `-rho CdA_j |v_j| v_j / 2` per
+/// body axis, on `centre` (its handle and centre of mass). `s` gives the
+/// pose, `motion` the point velocities; airspeed is a point's velocity
+/// minus `wind_G`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn apply_air(
+    world: &mut PhysicsWorld,
+    rotor_body: impl Fn(&PhysicsWorld, usize) -> (RigidBodyHandle, Vector3<f64>),
+    centre: (RigidBodyHandle, Vector3<f64>),
+    s: &BodyState,
+    motion: &Motion,
+    (air, rotors): (&Air, &Rotors),
+    thrust: &[f64; MOTOR_COUNT],
+    wind_G: &Vector3<f64>,
+    options: &MultibodyOptions,
+) {
+    let fault = options.fault;
+    let R_GB = s.q_GB;
+    let z_B_G = R_GB * Vector3::z();
+    let wind_G = if fault == Some(EngineFault::WindInBodyFrame) { R_GB * wind_G } else { *wind_G };
+    let push = |world: &mut PhysicsWorld,
+                (handle, p_GCm_G): (RigidBodyHandle, Vector3<f64>),
+                p_GP_G: &Vector3<f64>,
+                f_G: Vector3<f64>| {
+        let rb = &mut world.bodies[handle];
+        rb.add_force(vec_to_glam(&f_G), false);
+        rb.add_torque(vec_to_glam(&(p_GP_G - p_GCm_G).cross(&f_G)), false);
+    };
+    if air.rotor_drag > 0.0 {
+        for (i, (p_OJ_B, F)) in rotors.p_OJ_B.iter().zip(thrust).enumerate() {
+            let p_GJ_G = s.p_GO_G + R_GB * p_OJ_B;
+            let v_J_G = if fault == Some(EngineFault::RotorDragWithoutRotation) {
+                motion.v_GX_G
+            } else {
+                motion.velocity_at(&p_GJ_G)
+            };
+            let airspeed_G = v_J_G - wind_G;
+            let v_perp_G = airspeed_G - z_B_G * airspeed_G.dot(&z_B_G);
+            let on = rotor_body(world, i);
+            push(world, on, &p_GJ_G, v_perp_G * (-air.rotor_drag * F));
+        }
+    }
+    if air.has_body_drag() {
+        let p_OCp_B = if fault == Some(EngineFault::BodyDragAtO) { Vector3::zeros() } else { air.p_OCp_B };
+        let p_GCp_G = s.p_GO_G + R_GB * p_OCp_B;
+        let v_B = R_GB.inverse_transform_vector(&(motion.velocity_at(&p_GCp_G) - wind_G));
+        let f_B = match fault {
+            Some(EngineFault::BodyDragSignFlipped) => {
+                air.half_rho_drag_area.component_mul(&v_B.abs().component_mul(&v_B))
+            }
+            Some(EngineFault::BodyDragSquared) => {
+                -air.half_rho_drag_area.component_mul(&v_B.component_mul(&v_B))
+            }
+            _ => -air.half_rho_drag_area.component_mul(&v_B.abs().component_mul(&v_B)),
+        };
+        push(world, centre, &p_GCp_G, R_GB * f_B);
+    }
+}
+
 /// The number of equal engine steps no longer than the options' step that
 /// make up `dt`; sets the world's step to their length.
 pub(crate) fn engine_steps(world: &mut PhysicsWorld, options: &MultibodyOptions, dt: f64) -> usize {

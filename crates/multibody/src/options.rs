@@ -113,15 +113,42 @@ pub enum EngineFault {
     /// Thrust held along world z instead of body z (a force in the wrong
     /// frame).
     ThrustInWorldFrame,
+    /// The body drag applied at O, and its airspeed taken there, instead of
+    /// at the centre of pressure.
+    BodyDragAtO,
+    /// Each joint's airspeed for the rotor drag without the rotation's
+    /// `w x p` term (the velocity of the centre of mass used for every
+    /// joint).
+    RotorDragWithoutRotation,
+    /// The wind's components taken in {B} instead of {G} (the airspeed
+    /// `v - R wind` instead of `v - wind`).
+    WindInBodyFrame,
+    /// The body drag's sign flipped (`+ rho CdA |v| v / 2`: the air pushes
+    /// the vehicle along).
+    BodyDragSignFlipped,
+    /// The body drag's `|v| v` written `v^2`: it loses its sign and pushes
+    /// along -axis whichever way the air flows.
+    BodyDragSquared,
 }
 
 impl EngineFault {
-    /// Every fault.
+    /// Every fault of the paper's plant (they act in every scenario with a
+    /// payload).
     pub const ALL: [EngineFault; 4] = [
         EngineFault::LeverArmAboutO,
         EngineFault::LastColliderMassDropped,
         EngineFault::ReactionSignFlipped,
         EngineFault::ThrustInWorldFrame,
+    ];
+
+    /// Every fault of the air's loads (they act where the vehicle has
+    /// drag, and the wind's where there is wind).
+    pub const AIR: [EngineFault; 5] = [
+        EngineFault::BodyDragAtO,
+        EngineFault::RotorDragWithoutRotation,
+        EngineFault::WindInBodyFrame,
+        EngineFault::BodyDragSignFlipped,
+        EngineFault::BodyDragSquared,
     ];
 }
 

@@ -10,7 +10,9 @@ use quadcog_vehicle::{MassProperties, PartRole, Vehicle, VehiclePlant};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::{rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
-use crate::loads::{Lag, Rotors, apply_loads, engine_step_loads, engine_steps, lagged};
+use crate::loads::{
+    Air, Lag, Motion, Rotors, apply_air, apply_loads, engine_step_loads, engine_steps, lagged,
+};
 use crate::options::{MultibodyOptions, Workaround};
 use crate::parts::part_colliders;
 use crate::world::{engine_velocities, link_body, mass_properties_of, new_world, no_contacts, state_of_o};
@@ -31,6 +33,11 @@ pub struct WeldedModel {
     rotors: Rotors,
     /// The motors' lag, if they lag.
     lag: Option<Lag>,
+    /// The vehicle's drag, if it has any.
+    air: Option<Air>,
+    /// The bodies whose forces an engine step sets: the propellers, and
+    /// the centre's body when the body drags.
+    loaded: Vec<RigidBodyHandle>,
     /// The vehicle as built (its payload, if any, aboard).
     vehicle: Vehicle,
 }
@@ -49,6 +56,12 @@ impl WeldedModel {
             Vector3::zeros()
         };
         let (root, all, propellers) = build(&mut world, vehicle, &p_OR_B, &options);
+        let air = Air::of(vehicle);
+        let mut loaded = propellers.to_vec();
+        if air.is_some_and(|a| a.has_body_drag()) {
+            // The centre is the first body after the root.
+            loaded.push(all[1]);
+        }
         let mut model = Self {
             world,
             root,
@@ -58,6 +71,8 @@ impl WeldedModel {
             options,
             rotors: Rotors::of(vehicle),
             lag: Lag::of(vehicle),
+            air,
+            loaded,
             vehicle: vehicle.clone(),
         };
         model.set_state(&BodyState::at_rest_level());
@@ -172,19 +187,51 @@ impl Plant for WeldedModel {
             let propellers = self.propellers;
             // Each load on its propeller body, about that body's centre of
             // mass from its current pose.
-            let on = |world: &PhysicsWorld, i: usize| {
-                let rb = &world.bodies[propellers[i]];
-                let com = rb.position().transform_point(rb.mass_properties().local_mprops.local_com);
-                (propellers[i], vec_to_na(com))
-            };
+            let on = |world: &PhysicsWorld, i: usize| (propellers[i], centre_of_mass(world, propellers[i]));
             let loads = engine_step_loads(&mut self.lag, &input.command, h);
-            apply_loads(&mut self.world, &propellers, on, &s, &self.rotors, &loads, &self.options);
+            apply_loads(&mut self.world, &self.loaded, on, &s, &self.rotors, &loads, &self.options);
+            if let Some(air) = &self.air {
+                let motion = self.root_motion();
+                let centre = (self.all[1], centre_of_mass(&self.world, self.all[1]));
+                let (thrust, wind_G) = (&loads.thrust, &input.wind_G);
+                apply_air(
+                    &mut self.world,
+                    on,
+                    centre,
+                    &s,
+                    &motion,
+                    (air, &self.rotors),
+                    thrust,
+                    wind_G,
+                    &self.options,
+                );
+            }
             self.world.step();
         }
     }
 }
 
+/// The centre of mass of `body` in {G}, from its current pose.
+fn centre_of_mass(world: &PhysicsWorld, body: RigidBodyHandle) -> Vector3<f64> {
+    let rb = &world.bodies[body];
+    vec_to_na(rb.position().transform_point(rb.mass_properties().local_mprops.local_com))
+}
+
 impl WeldedModel {
+    /// The root's motion from the generalized velocity (the link bodies'
+    /// own velocities are a substep stale): the velocity of the root's
+    /// origin R (the composite CoG) and the angular velocity, in {G}.
+    fn root_motion(&self) -> Motion {
+        let link = self.world.multibody_joints.rigid_body_link(self.root).expect("root is in a multibody");
+        let mb = self.world.multibody_joints.get_multibody(link.multibody).expect("multibody exists");
+        let gv = mb.generalized_velocity();
+        Motion {
+            p_GX_G: vec_to_na(mb.root().local_to_world().translation),
+            v_GX_G: Vector3::new(gv[0], gv[1], gv[2]),
+            w_GB_G: Vector3::new(gv[3], gv[4], gv[5]),
+        }
+    }
+
     /// The pose and velocities of the tree for the state of O.
     fn place(&mut self, state: &BodyState) {
         let (v_GR_G, w_GB_G) = engine_velocities(state, &self.p_OR_B, &self.options);

@@ -27,7 +27,9 @@ pub struct Probe {
 
 /// The standard list of `scenario`: every part's mass, the centre's inertia
 /// entries, the payload's mass and each coordinate, every non-zero rotor
-/// joint coordinate, each reaction sign flipped.
+/// joint coordinate, each reaction sign flipped; where the effects are on,
+/// the motor time constant, the rotor drag, each non-zero drag area and
+/// centre-of-pressure coordinate, and the air density.
 pub fn standard_probes(scenario: &Scenario) -> Vec<Probe> {
     let v = scenario.vehicle();
     let slip = |path: String| Probe { path, flip: false };
@@ -59,6 +61,22 @@ pub fn standard_probes(scenario: &Scenario) -> Vec<Probe> {
             .iter()
             .map(|r| Probe { path: format!("rotor.{}.reaction_sign", r.index), flip: true }),
     );
+    // The effects' numbers, where they are on (REFERENCE.md section 8).
+    if v.motor_time_constant().is_some() {
+        out.push(slip("motor.time_constant".into()));
+    }
+    if let Some(a) = v.aero() {
+        if a.has_rotor_drag() {
+            out.push(slip("aero.rotor_drag".into()));
+        }
+        out.extend((0..3).filter(|&i| a.drag_area[i] != 0.0).map(|i| slip(format!("aero.drag_area.{i}"))));
+        if a.has_body_drag() {
+            out.extend(
+                (0..3).filter(|&i| a.p_OCp_B[i] != 0.0).map(|i| slip(format!("aero.centre_of_pressure.{i}"))),
+            );
+        }
+        out.push(slip("aero.air_density".into()));
+    }
     out
 }
 

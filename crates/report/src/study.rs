@@ -252,12 +252,11 @@ pub fn markdown(study: &Study) -> String {
         sc.ts(),
         sc.ticks()
     );
-    if let Some(tau) = sc.vehicle().motor_time_constant() {
+    if !sc.effects().is_empty() {
         let _ = writeln!(
             s,
-            "Dynamics beyond the paper (REFERENCE.md section 8): {}; motor time constant {tau} s (the F columns \
-             are the thrust acting, the verdict's clamp record the command).\n",
-            sc.effects().join(", ")
+            "Dynamics beyond the paper (REFERENCE.md section 8): {}.\n",
+            quadcog_harness::words::effects(sc).join("; ")
         );
     }
     if !sc.events().is_empty() {

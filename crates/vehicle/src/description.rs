@@ -25,6 +25,10 @@ pub struct VehicleSpec {
     /// command at once, as in the paper).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motor: Option<MotorSpec>,
+    /// Rotor and body drag (`[aero]`, optional: absent, no air acts on the
+    /// vehicle, as in the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aero: Option<AeroSpec>,
     /// Part positions outside the plausible reach
     /// ([`crate::PLAUSIBLE_REACH_ARM_LENGTHS`]) that the file means: field
     /// path (`part[0].position`, `rotor[2].motor.position`) to the reason.
@@ -39,6 +43,35 @@ pub struct MotorSpec {
     /// First-order time constant of each motor's effective voltage, s:
     /// `dV/dt = (V_cmd - V) / tau`; 0 is no lag.
     pub time_constant: f64,
+}
+
+/// The air's loads on the vehicle (REFERENCE.md section 8). Every field
+/// is optional; a zero one is that effect off.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AeroSpec {
+    /// Rotor drag `k_r`, s/m: at each propeller joint a force
+    /// `-k_r F_i v_perp`, with `v_perp` the joint's airspeed in the rotor
+    /// plane (default 0: none).
+    #[serde(default)]
+    pub rotor_drag: f64,
+    /// Drag areas `Cd A` along x, y, z of {B}, m^2 (default 0: no body drag).
+    #[serde(default)]
+    pub drag_area: [f64; 3],
+    /// Centre of pressure, where the body drag acts, from O in {B}, m
+    /// (default O).
+    #[serde(default)]
+    pub centre_of_pressure: [f64; 3],
+    /// Air density, kg/m^3 (default 1.225, sea level at 15 C).
+    #[serde(default = "sea_level_air_density")]
+    pub air_density: f64,
+}
+
+/// The ISA sea-level air density, kg/m^3.
+pub const SEA_LEVEL_AIR_DENSITY: f64 = 1.225;
+
+fn sea_level_air_density() -> f64 {
+    SEA_LEVEL_AIR_DENSITY
 }
 
 /// One rigid part: a shape, a mass and a position in {B}. Every part is

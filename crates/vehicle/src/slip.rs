@@ -104,10 +104,29 @@ pub(crate) fn apply(vehicle: &Vehicle, path: &str, factor: f64) -> Result<Vehicl
                 .ok_or_else(|| FIELDS.invalid(path, "names nothing: no [motor] section"))?;
             scale(path, &mut motor.time_constant, factor)?;
         }
+        ["aero", rest @ ..] => {
+            let aero =
+                spec.aero.as_mut().ok_or_else(|| FIELDS.invalid(path, "names nothing: no [aero] section"))?;
+            match rest {
+                ["rotor_drag"] => scale(path, &mut aero.rotor_drag, factor)?,
+                ["drag_area", i] => scale(path, &mut aero.drag_area[index(path, i, 3)?], factor)?,
+                ["centre_of_pressure", i] => {
+                    scale(path, &mut aero.centre_of_pressure[index(path, i, 3)?], factor)?
+                }
+                ["air_density"] => scale(path, &mut aero.air_density, factor)?,
+                _ => {
+                    return Err(FIELDS.invalid(
+                        path,
+                        "names nothing: expected aero.rotor_drag, aero.drag_area.<i>, \
+                         aero.centre_of_pressure.<i> or aero.air_density",
+                    ));
+                }
+            }
+        }
         _ => {
             return Err(FIELDS.invalid(
                 path,
-                "names nothing: paths start with part., rotor., payload. or motor.time_constant",
+                "names nothing: paths start with part., rotor., payload., aero. or motor.time_constant",
             ));
         }
     }
@@ -146,6 +165,27 @@ mod tests {
         );
         assert!((b.I_Acm_B[(1, 1)] / a.I_Acm_B[(1, 1)] - 1.5).abs() < ARITHMETIC);
         assert_eq!(b.I_Acm_B[(0, 0)], a.I_Acm_B[(0, 0)]);
+    }
+
+    /// The aero numbers slip like the others; without `[aero]` the paths
+    /// name nothing.
+    #[test]
+    fn aero_numbers_slip() {
+        let text = format!(
+            "{}\n[aero]\nrotor_drag = 0.02\ndrag_area = [0.01, 0.02, 0.05]\ncentre_of_pressure = [0.0, 0.0, 0.01]\n",
+            crate::PAPER_VEHICLE_TOML
+        );
+        let v = Vehicle::from_toml_str(&text, "aero.toml").unwrap();
+        let a = |v: &Vehicle| *v.aero().unwrap();
+        assert_eq!(a(&v.with_slip("aero.rotor_drag", 2.0).unwrap()).rotor_drag, 0.04);
+        assert_eq!(a(&v.with_slip("aero.drag_area.1", 2.0).unwrap()).drag_area.y, 0.04);
+        assert_eq!(a(&v.with_slip("aero.centre_of_pressure.2", 3.0).unwrap()).p_OCp_B.z, 0.03);
+        assert_eq!(a(&v.with_slip("aero.air_density", 0.5).unwrap()).air_density, 0.6125);
+        for path in ["aero.centre_of_pressure.0", "aero.colour", "aero.drag_area.3"] {
+            assert!(v.with_slip(path, 1.1).is_err(), "{path}");
+        }
+        let e = Vehicle::paper().with_slip("aero.rotor_drag", 1.1).unwrap_err();
+        assert!(e.to_string().contains("no [aero] section"), "{e}");
     }
 
     #[test]

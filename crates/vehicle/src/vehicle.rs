@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
-use crate::description::{ActuatorSpec, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec};
+use crate::description::{ActuatorSpec, AeroSpec, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec};
 use crate::error::VehicleError;
 use crate::mass::{MassAccumulator, MassProperties, satisfies_triangle_inequality, shape_principal_inertia};
 use quadcog_input::{FieldError, Fields, from_toml_str};
@@ -146,6 +146,44 @@ impl Payload {
 /// milliseconds (a large, heavy one); outside, a file must say why.
 pub const PLAUSIBLE_MOTOR_TIME_CONSTANT: (f64, f64) = (1e-3, 1.0);
 
+/// Plausible air densities, kg/m^3, `[lo, hi]`: from the air at 9 km
+/// (0.47 at Everest's summit) to cold air at sea level (1.45 at -30 C);
+/// outside, a file must say why.
+pub const PLAUSIBLE_AIR_DENSITY: (f64, f64) = (0.4, 1.6);
+
+/// The air's loads on a vehicle, validated (REFERENCE.md section 8): at
+/// least one of rotor drag and body drag is on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aero {
+    /// Rotor drag `k_r`, s/m (0: none): at each propeller joint J_i a
+    /// force `-k_r F_i v_perp,i` in the rotor plane.
+    pub rotor_drag: f64,
+    /// Drag areas `Cd A` along the axes of {B}, m^2 (all 0: no body drag).
+    pub drag_area: Vector3<f64>,
+    /// Centre of pressure Cp, where the body drag acts, from O, in {B}, m.
+    pub p_OCp_B: Vector3<f64>,
+    /// Air density, kg/m^3.
+    pub air_density: f64,
+}
+
+impl Aero {
+    /// Whether the rotors drag.
+    pub fn has_rotor_drag(&self) -> bool {
+        self.rotor_drag > 0.0
+    }
+
+    /// Whether the body drags.
+    pub fn has_body_drag(&self) -> bool {
+        self.drag_area != Vector3::zeros()
+    }
+
+    /// `rho Cd A / 2` per axis of {B}, kg/m: the body drag along axis j is
+    /// minus this times `|v_j| v_j`.
+    pub fn half_rho_drag_area(&self) -> Vector3<f64> {
+        self.drag_area * (0.5 * self.air_density)
+    }
+}
+
 /// Every part (and a scenario's payload) sits within this many arm lengths
 /// of O on a vehicle of this kind; farther is refused unless the file says
 /// why.
@@ -166,6 +204,8 @@ pub struct Vehicle {
     actuator: Actuator,
     /// The motors' first-order time constant, s, when they lag.
     motor_time_constant: Option<f64>,
+    /// The air's loads, when any is on.
+    aero: Option<Aero>,
 }
 
 impl Vehicle {
@@ -269,6 +309,10 @@ impl Vehicle {
                 (tau > 0.0).then_some(tau)
             }
         };
+        let aero = match &spec.aero {
+            None => None,
+            Some(a) => v.aero(a, &spec.implausible)?,
+        };
         let vehicle = Self {
             name: spec.name.clone(),
             origin: origin.to_owned(),
@@ -278,6 +322,7 @@ impl Vehicle {
             rotor_parts,
             actuator,
             motor_time_constant,
+            aero,
         };
         // Joints are finite, so the mean distance is a number.
         if vehicle.arm_length() <= 0.0 {
@@ -287,17 +332,24 @@ impl Vehicle {
             ));
         }
         for (field, reason) in &spec.implausible {
-            if !fields.contains(field) && field != "motor.time_constant" {
+            if !fields.contains(field) && !BOUNDED_SECTION_FIELDS.contains(&field.as_str()) {
                 return Err(v.0.invalid(
                     &format!("implausible.{field}"),
-                    "names no bounded field (a part position or motor.time_constant)",
+                    format!(
+                        "names no bounded field (a part position, {})",
+                        BOUNDED_SECTION_FIELDS.join(", ")
+                    ),
                 ));
             }
             v.0.not_blank(&format!("implausible.{field}"), reason)?;
         }
         let reach = PLAUSIBLE_REACH_ARM_LENGTHS * vehicle.arm_length();
-        for (part, field) in vehicle.parts.iter().zip(&fields) {
-            let distance = part.p_OAcm_B.norm();
+        let centre_of_pressure = vehicle.aero.map(|a| (a.p_OCp_B, "aero.centre_of_pressure".to_owned()));
+        for (position, field) in
+            vehicle.parts.iter().map(|p| p.p_OAcm_B).zip(fields.iter().cloned()).chain(centre_of_pressure)
+        {
+            let field = &field;
+            let distance = position.norm();
             if distance > reach && !spec.implausible.contains_key(field) {
                 return Err(v.0.invalid(
                     field,
@@ -385,7 +437,9 @@ impl Vehicle {
     /// by name, motors and propellers included; `rotor.<index>.joint.<i>`,
     /// `rotor.<index>.motor.mass`, `rotor.<index>.propeller.mass`,
     /// `rotor.<index>.reaction_sign`; `payload.mass`,
-    /// `payload.position.<i>`). A shape-derived inertia becomes explicit
+    /// `payload.position.<i>`; `motor.time_constant`; `aero.rotor_drag`,
+    /// `aero.drag_area.<i>`, `aero.centre_of_pressure.<i>`,
+    /// `aero.air_density`). A shape-derived inertia becomes explicit
     /// with the one entry slipped. A path that names nothing, a value of
     /// zero (no relative change), or a slip that makes the vehicle invalid
     /// is an error naming the path (origin `slip`).
@@ -413,6 +467,18 @@ impl Vehicle {
     /// mutation guard's model that skips the lag).
     pub fn without_motor_lag(&self) -> Self {
         Self { motor_time_constant: None, ..self.clone() }
+    }
+
+    /// The same vehicle in vacuum: no rotor or body drag (what a model
+    /// that leaves the air out flies).
+    pub fn without_aero(&self) -> Self {
+        Self { aero: None, ..self.clone() }
+    }
+
+    /// The air's loads on the vehicle (`[aero]` with a positive rotor drag
+    /// or drag area); `None`: no air acts on it.
+    pub fn aero(&self) -> Option<&Aero> {
+        self.aero.as_ref()
     }
 
     /// The motors' first-order time constant, s, when they lag (`[motor]`
@@ -452,6 +518,11 @@ impl Vehicle {
 /// The shipped paper vehicle, compiled in so library users and tests need no
 /// working directory.
 pub const PAPER_VEHICLE_TOML: &str = include_str!("../../../fixtures/vehicles/paper.toml");
+
+/// The fields of the optional sections whose plausible bounds an
+/// `[implausible]` entry may waive.
+const BOUNDED_SECTION_FIELDS: [&str; 3] =
+    ["motor.time_constant", "aero.centre_of_pressure", "aero.air_density"];
 
 /// The vehicle's own checks (shapes, parts, rotors, actuator), on top of
 /// the shared field checks.
@@ -559,11 +630,40 @@ impl Validator<'_> {
         Ok(Rotor { index, p_OJ_B, reaction_sign: spec.reaction_sign })
     }
 
+    /// The `[aero]` section: `None` when every drag is zero (the effect
+    /// skipped entirely). The centre of pressure's reach is checked with
+    /// the part positions.
+    fn aero(
+        &self,
+        spec: &AeroSpec,
+        implausible: &std::collections::BTreeMap<String, String>,
+    ) -> Result<Option<Aero>, FieldError> {
+        let rotor_drag = self.0.non_negative("aero.rotor_drag", spec.rotor_drag)?;
+        for (i, &x) in spec.drag_area.iter().enumerate() {
+            self.0.non_negative(&format!("aero.drag_area[{i}]"), x)?;
+        }
+        let p_OCp_B = self.finite3("aero.centre_of_pressure", &spec.centre_of_pressure)?;
+        let rho = self.0.positive("aero.air_density", spec.air_density)?;
+        let (lo, hi) = PLAUSIBLE_AIR_DENSITY;
+        if !(lo..=hi).contains(&rho) && !implausible.contains_key("aero.air_density") {
+            return Err(self.0.invalid(
+                "aero.air_density",
+                format!(
+                    "{rho} kg/m^3 is outside {lo} to {hi} kg/m^3; if that is meant, say why in the file: \
+                     [implausible] \"aero.air_density\" = \"...\""
+                ),
+            ));
+        }
+        let aero = Aero { rotor_drag, drag_area: Vector3::from(spec.drag_area), p_OCp_B, air_density: rho };
+        Ok((aero.has_rotor_drag() || aero.has_body_drag()).then_some(aero))
+    }
+
     fn actuator(&self, field: &str, spec: &ActuatorSpec) -> Result<Actuator, FieldError> {
         let a = self.0.positive(&format!("{field}.a"), spec.a)?;
         let b = self.0.finite(&format!("{field}.b"), spec.b)?;
-        // The reaction torque grows with the voltage (rotor drag); the yaw
-        // mixer divides by c.
+        // The reaction torque grows with the voltage (the propellers'
+        // aerodynamic torque about their axes, not the in-plane rotor drag
+        // of `[aero]`); the yaw mixer divides by c.
         let c = self.0.positive(&format!("{field}.c"), spec.c)?;
         let d = self.0.finite(&format!("{field}.d"), spec.d)?;
         let v_min = self.0.finite(&format!("{field}.v_min"), spec.v_min)?;

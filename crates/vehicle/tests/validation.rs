@@ -230,3 +230,48 @@ fn the_motor_time_constant_is_validated() {
     let (msg, field) = error_of(&with("0.04", "time_constant_typo = 1"));
     assert!(field.starts_with("motor"), "{field}: {msg}");
 }
+
+/// `[aero]`: drags non-negative and finite, the centre of pressure finite
+/// and within reach, the air density positive and plausible unless the
+/// file says why; all drags zero is no aero at all.
+#[test]
+fn the_aero_section_is_validated() {
+    let with = |body: &str, extra: &str| format!("{PAPER_VEHICLE_TOML}\n[aero]\n{body}\n{extra}");
+    let ok = Vehicle::from_toml_str(
+        &with("rotor_drag = 0.02\ndrag_area = [0.01, 0.01, 0.05]\ncentre_of_pressure = [0.0, 0.0, 0.01]", ""),
+        "aero.toml",
+    )
+    .unwrap();
+    let aero = ok.aero().expect("drags on");
+    assert_eq!(aero.rotor_drag, 0.02);
+    assert_eq!(aero.air_density, quadcog_vehicle::SEA_LEVEL_AIR_DENSITY, "the default density");
+    assert!(aero.has_rotor_drag() && aero.has_body_drag());
+    let off = Vehicle::from_toml_str(&with("rotor_drag = 0.0\ndrag_area = [0.0, 0.0, 0.0]", ""), "aero.toml");
+    assert_eq!(off.unwrap().aero(), None, "every drag zero: the effect is skipped");
+    for (body, field, problem) in [
+        ("rotor_drag = -0.1", "aero.rotor_drag", "negative"),
+        ("rotor_drag = nan", "aero.rotor_drag", "finite"),
+        ("drag_area = [0.01, -0.01, 0.0]", "aero.drag_area[1]", "negative"),
+        ("drag_area = [0.01, 0.01, inf]", "aero.drag_area[2]", "finite"),
+        ("rotor_drag = 0.02\ncentre_of_pressure = [0.0, nan, 0.0]", "aero.centre_of_pressure", "finite"),
+        (
+            "rotor_drag = 0.02\ncentre_of_pressure = [0.0, 0.0, -2.0]",
+            "aero.centre_of_pressure",
+            "arm lengths",
+        ),
+        ("rotor_drag = 0.02\nair_density = 0.0", "aero.air_density", "positive"),
+        ("rotor_drag = 0.02\nair_density = 12.0", "aero.air_density", "outside"),
+        ("rotor_drag = 0.02\ndrag_coefficient = 1.0", "aero", "unknown field"),
+    ] {
+        let (msg, got) = error_of(&with(body, ""));
+        assert!(got.starts_with(field), "{body}: field {got}: {msg}");
+        assert!(msg.contains(problem) || msg.contains("must be"), "{body}: {msg}");
+    }
+    let meant = with(
+        "rotor_drag = 0.02\nair_density = 12.0\ncentre_of_pressure = [0.0, 0.0, -2.0]",
+        "\n[implausible]\n\"aero.air_density\" = \"a pressurised test chamber\"\n\
+         \"aero.centre_of_pressure\" = \"a towed sail\"\n",
+    );
+    let v = Vehicle::from_toml_str(&meant, "aero.toml").unwrap();
+    assert_eq!(v.aero().unwrap().air_density, 12.0);
+}
