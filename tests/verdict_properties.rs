@@ -8,7 +8,10 @@
 //! 0.5-2x Table V, an altitude step of 0.5-2 m and roll, pitch and yaw
 //! doublets of 0.05-0.2 rad at random times, actuator offsets b within
 //! -0.2..0.3 N and d within +-2 mN m, a voltage limit of 8-11.1 V; 3 s
-//! each. A run that leaves the divergence limits or outlives its
+//! each. Half the cases fly the effects of REFERENCE.md section 8: motor
+//! lag of 10-100 ms in some, always rotor drag of 0-0.05 s/m and drag areas
+//! of 0-0.06 m^2 at a centre of pressure within 3 cm of O, in a steady wind
+//! of up to 4 m/s per axis with one gust of up to 3 m/s per axis. A run that leaves the divergence limits or outlives its
 //! predictability horizon is judged up to there (an honest window still
 //! has to PASS).
 //!
@@ -46,6 +49,36 @@ struct Case {
     v_max: f64,
     slip_model: usize,
     slip_number: usize,
+    effects: Option<Effects>,
+}
+
+/// The effects a case flies (REFERENCE.md section 8).
+#[derive(Debug, Clone)]
+struct Effects {
+    tau: Option<f64>,
+    rotor_drag: f64,
+    drag_area: [f64; 3],
+    centre_of_pressure: [f64; 3],
+    wind: [f64; 3],
+    gust: (f64, f64, [f64; 3]),
+}
+
+fn effects() -> impl Strategy<Value = Effects> {
+    let tau = prop::option::of(0.01f64..0.1);
+    let areas = prop::array::uniform3(0.0f64..0.06);
+    let cp = prop::array::uniform3(-0.03f64..0.03);
+    let wind = prop::array::uniform3(-4.0f64..4.0);
+    let gust = (0.2f64..2.0, 0.1f64..1.0, prop::array::uniform3(-3.0f64..3.0));
+    (tau, 0.0f64..0.05, areas, cp, wind, gust).prop_map(
+        |(tau, rotor_drag, drag_area, centre_of_pressure, wind, gust)| Effects {
+            tau,
+            rotor_drag,
+            drag_area,
+            centre_of_pressure,
+            wind,
+            gust,
+        },
+    )
 }
 
 /// A time on the 1 ms tick grid.
@@ -67,10 +100,22 @@ fn case() -> impl Strategy<Value = Case> {
         (-0.2f64..0.3, -0.002f64..0.002, 8.0f64..11.1),
         0usize..3,
         0usize..64,
+        prop::option::of(effects()),
     )
-        .prop_map(|(payload, gain_factors, step, doublets, (b, d, v_max), slip_model, slip_number)| {
-            Case { payload, gain_factors, step, doublets, b, d, v_max, slip_model, slip_number }
-        })
+        .prop_map(
+            |(payload, gain_factors, step, doublets, (b, d, v_max), slip_model, slip_number, effects)| Case {
+                payload,
+                gain_factors,
+                step,
+                doublets,
+                b,
+                d,
+                v_max,
+                slip_model,
+                slip_number,
+                effects,
+            },
+        )
 }
 
 fn scenario(c: &Case) -> Scenario {
@@ -92,6 +137,17 @@ fn scenario(c: &Case) -> Scenario {
     let payload = c.payload.map_or(String::new(), |(m, p)| {
         format!("[payload]\nmass = {m}\nposition = [{}, {}, {}]\n", p[0], p[1], p[2])
     });
+    let vec3 = |v: [f64; 3]| format!("[{}, {}, {}]", v[0], v[1], v[2]);
+    let wind = c.effects.as_ref().map_or(String::new(), |e| {
+        let (start, width, v) = e.gust;
+        format!(
+            "[wind]\nvelocity = {}\ngusts = [{{ start = {}, width = {}, velocity = {} }}]\n",
+            vec3(e.wind),
+            on_grid(start),
+            on_grid(width),
+            vec3(v)
+        )
+    });
     let text = format!(
         "name = \"drawn\"\nvehicle = \"drawn-vehicle.toml\"\nduration = {DURATION}\n{payload}\
          [reference]\nz = [{{ kind = \"step\", start = {}, amplitude = {} }}]\nphi = {}\ntheta = {}\npsi = {}\n\
@@ -102,11 +158,22 @@ fn scenario(c: &Case) -> Scenario {
         doublet(c.doublets[1]),
         doublet(c.doublets[2]),
         gains.join("\n")
-    );
-    let vehicle_text = PAPER_VEHICLE_TOML
+    ) + &wind;
+    let mut vehicle_text = PAPER_VEHICLE_TOML
         .replace("b = 0.0", &format!("b = {}", c.b))
         .replace("d = 0.0", &format!("d = {}", c.d))
         .replace("v_max = 11.1", &format!("v_max = {}", c.v_max));
+    if let Some(e) = &c.effects {
+        if let Some(tau) = e.tau {
+            vehicle_text += &format!("\n[motor]\ntime_constant = {tau}\n");
+        }
+        vehicle_text += &format!(
+            "\n[aero]\nrotor_drag = {}\ndrag_area = {}\ncentre_of_pressure = {}\n",
+            e.rotor_drag,
+            vec3(e.drag_area),
+            vec3(e.centre_of_pressure)
+        );
+    }
     let vehicle = Vehicle::from_toml_str(&vehicle_text, "drawn-vehicle.toml").expect("a valid drawn vehicle");
     ParsedScenario::parse(&text, std::path::Path::new("drawn.toml"))
         .and_then(|p| p.with_vehicle(&vehicle))
@@ -124,6 +191,14 @@ fn scenario(c: &Case) -> Scenario {
 /// 0.1 mm: its relative slip is too small a moment to show in a short case.
 const VISIBLE_OFFSET: f64 = 1e-3;
 
+/// A steady wind component (m/s), a drag area (m^2) and a rotor drag (s/m)
+/// under these make drags of under ~1e-2 N, whose 1e-4 slip moves the
+/// short case by less than its bands can show; over them, the drag's
+/// numbers act from t = 0 like the masses.
+const VISIBLE_WIND: f64 = 1.0;
+const VISIBLE_AREA: f64 = 0.01;
+const VISIBLE_ROTOR_DRAG: f64 = 0.005;
+
 fn visible_numbers(s: &Scenario) -> Vec<String> {
     let mut out = vec!["part.centre.mass".to_owned()];
     out.extend((1..=4).map(|i| format!("part.motor-{i}.mass")));
@@ -131,6 +206,17 @@ fn visible_numbers(s: &Scenario) -> Vec<String> {
         out.push("payload.mass".into());
         let l = p.p_OL_B();
         out.extend((0..2).filter(|&i| l[i].abs() > VISIBLE_OFFSET).map(|i| format!("payload.position.{i}")));
+    }
+    if let Some(a) = s.vehicle().aero() {
+        let w = s.wind().steady_G();
+        if a.rotor_drag > VISIBLE_ROTOR_DRAG && w.xy().amax() > VISIBLE_WIND {
+            out.push("aero.rotor_drag".into());
+        }
+        out.extend(
+            (0..3)
+                .filter(|&i| a.drag_area[i] > VISIBLE_AREA && w[i].abs() > VISIBLE_WIND)
+                .map(|i| format!("aero.drag_area.{i}")),
+        );
     }
     out
 }
@@ -154,6 +240,7 @@ fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
             let model = ModelKind::all()[c.slip_model];
             let slip =
                 Slip { model, path: numbers[c.slip_number % numbers.len()].clone(), factor: 1.0 + SLIP };
+            println!("case: effects {:?}, slip {slip}", s.effects());
             let slipped = run_study(&s.with_slip(&slip).expect("a valid slip"), depth, &|_, _| {});
             let v = slipped.verdict.as_ref().expect("a verdict");
             prop_assert_eq!(v.verdict, Outcome::Fail, "{}: {:?}: {:?}", slip, c, slipped.verdicts());

@@ -485,6 +485,13 @@ fn linearise_line(scenario: &str, mass: GridAxis, position: &[f64]) -> Result<()
             base.vehicle().origin().display()
         );
     }
+    if !base.wind().is_still() {
+        anyhow::bail!(
+            "{}: wind: the linearisation is about hover in still air, and a wind moves the operating point \
+             (the vehicle drifts with it); use `quadcog sweep`, which flies it",
+            base.origin().display()
+        );
+    }
     let p = Vector3::new(position[0], position[1], position[2]);
     println!("{}", tables::linearise_header(base.name(), &p));
     for m in mass.values() {

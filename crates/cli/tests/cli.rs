@@ -411,3 +411,19 @@ fn every_command_in_the_readme_and_the_docs_is_one_the_binary_accepts() {
     // The usage block's ten commands, the main job's line and the docs'.
     assert!(checked >= 20, "only {checked} command lines found in the README and the docs");
 }
+
+/// `linearise` is about hover in still air without motor states: a lagged
+/// vehicle and a windy scenario are each refused with one line naming the
+/// field, and exit 2.
+#[test]
+fn linearise_refuses_what_it_cannot_linearise() {
+    for (scenario, field) in
+        [("motor-lag-doublets", "motor.time_constant"), ("wind-gust-payload-0.2kg", "wind")]
+    {
+        let out = quadcog(&["linearise", "--scenario", scenario, "--mass", "0.1:0.1:1"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{scenario}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{scenario}: {err}");
+        assert!(err.contains(&format!(": {field}:")), "{scenario}: {err}");
+    }
+}

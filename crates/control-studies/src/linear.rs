@@ -63,7 +63,11 @@ fn unpack(x: &State) -> (BodyState, Integrators) {
 /// Linearises `scenario`'s closed loop (its vehicle and payload, gains,
 /// period) about hover at z = 1 m. The state is that of O and the
 /// integrators: a vehicle whose motors lag (`[motor]`) is linearised
-/// without its lag (`quadcog linearise` refuses one).
+/// without its lag (`quadcog linearise` refuses one). A vehicle with drag
+/// (`[aero]`) is linearised with it, in still air: the rotor drag adds its
+/// linear damping of the in-plane velocities, and the body drag, quadratic
+/// in the airspeed, has no linear part at hover. The scenario's wind is
+/// not in it (`quadcog linearise` refuses a windy scenario).
 pub fn linearise(scenario: &Scenario) -> Linearisation {
     let model = EquationModel::new(scenario.vehicle(), scenario.equation_options());
     let actuator = scenario.vehicle().actuator();
