@@ -28,6 +28,21 @@ fn bench(c: &mut Criterion) {
     c.bench_function("equations/rk4_step", |b| {
         b.iter(|| model.rk4_step(black_box(&x), black_box(&loads), 1e-3))
     });
+    // One controller interval (one RK4 step) of the plant alone, without
+    // and with every effect of REFERENCE.md section 8 (motor lag, rotor
+    // and body drag, in wind): the ratio is what the effects cost.
+    let mut plain = model.clone();
+    c.bench_function("equations/interval", |b| {
+        b.iter(|| plain.advance(&Input::still_air(*black_box(&loads)), 1e-3))
+    });
+    let effects =
+        Vehicle::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/vehicles/paper-all-effects.toml"))
+            .expect("the shipped vehicle with every effect");
+    let mut windy_plant = EquationModel::new(&effects.with_payload(&payload), EquationOptions::default());
+    let windy = Input { command: loads, wind_G: nalgebra::Vector3::new(2.0, -1.0, 0.5) };
+    c.bench_function("equations/interval_all_effects", |b| {
+        b.iter(|| windy_plant.advance(black_box(&windy), 1e-3))
+    });
     let mut plant = model.clone();
     let mut controller = Controller::new(ControllerConfig::paper(&vehicle));
     let schedule = ReferenceSchedule::paper();

@@ -15,6 +15,9 @@ fn bench(c: &mut Criterion) {
     let v = nalgebra::Vector6::<f64>::from_fn(|i, _| i as f64 - 2.5);
     c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
     let vehicle = Vehicle::paper();
+    let effects =
+        Vehicle::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/vehicles/paper-all-effects.toml"))
+            .expect("the shipped vehicle with every effect");
     let payload = quadcog_testkit::paper_payload(0.2);
     let loads = MotorLoads { thrust: [4.5, 4.4, 4.5, 4.4], reaction: [0.09, 0.088, 0.09, 0.088] };
     for assembly in [Assembly::Compound, Assembly::Welded] {
@@ -26,6 +29,14 @@ fn bench(c: &mut Criterion) {
         let mut model = MultibodyModel::new(&vehicle.with_payload(&payload), options);
         c.bench_function(&format!("controller_interval/{}", assembly.name()), |b| {
             b.iter(|| model.advance(&Input::still_air(*black_box(&loads)), 1e-3))
+        });
+        // The same step with every effect of REFERENCE.md section 8 on
+        // (motor lag, rotor and body drag, in wind): its cost over the
+        // step's above is what the effects add (docs/performance.md).
+        let mut model = MultibodyModel::new(&effects.with_payload(&payload), options);
+        let windy = Input { command: loads, wind_G: nalgebra::Vector3::new(2.0, -1.0, 0.5) };
+        c.bench_function(&format!("engine_step_all_effects/{}", assembly.name()), |b| {
+            b.iter(|| model.advance(black_box(&windy), options.max_engine_dt()))
         });
     }
 }
