@@ -115,3 +115,34 @@ fn without_a_motor_section_the_command_acts_at_once() {
         assert_eq!(plant.acting(&loads(4.0)), loads(4.0), "{name}");
     }
 }
+
+/// `docs/effects.md` holds the table `quadcog effects` writes today: the
+/// claims' metrics of the paper scenario with and without each effect.
+#[test]
+fn the_effects_doc_holds_the_table_the_study_writes() {
+    let scenario = quadcog_harness::Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let effects =
+        Vehicle::load(quadcog_harness::scenario::fixtures_dir().join("vehicles/paper-all-effects.toml"))
+            .expect("the shipped vehicle with every effect");
+    let study = quadcog_control_studies::effects::measure(&scenario, &effects).expect("every variant flies");
+    let table = quadcog_report::effects::effects_table(&study);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/effects.md");
+    let doc = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        doc.contains(table.trim()),
+        "docs/effects.md does not hold today's table; regenerate with \
+         `cargo run --release -p quadcog -- effects --out out/effects` and paste it:\n{table}"
+    );
+    // The study measures something: the lag raises the altitude overshoot,
+    // the drag shortens the drift, the wind tilts the vehicle without payload.
+    let row = |payload: bool, name: &str| {
+        study.runs.iter().find(|r| r.payload == payload && r.variant.name == name).expect("every variant")
+    };
+    assert!(
+        row(true, "motor lag").metrics.altitude.overshoot > row(true, "paper").metrics.altitude.overshoot
+    );
+    assert!(row(true, "drag, still air").drift().0 < row(true, "paper").drift().0);
+    assert!(
+        row(false, "drag, wind").metrics.pitch_initial_peak > row(false, "paper").metrics.pitch_initial_peak
+    );
+}

@@ -147,6 +147,24 @@ enum Command {
         #[arg(long)]
         only: Option<String>,
     },
+    /// What each effect beyond the paper (REFERENCE.md section 8) does to a
+    /// scenario, with and without its payload: the equation model on the
+    /// paper's plant, with motor lag, with drag in still air and in wind,
+    /// and with every effect. Prints the claims' metrics as markdown and
+    /// writes DIR/effects-SCENARIO.md and two figures.
+    Effects {
+        /// A shipped scenario name or a TOML file (its own effects are
+        /// replaced by each variant's).
+        #[arg(long, default_value = "paper-payload-0.2kg")]
+        scenario: String,
+        /// The vehicle file whose `[motor]` and `[aero]` give the effects'
+        /// numbers.
+        #[arg(long, default_value = "fixtures/vehicles/paper-all-effects.toml")]
+        effects: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// What each payload change of a scenario does: its transient against
     /// the run without it, with the controller compensating the
     /// payload-free mass and told the mass aboard. Writes
@@ -541,6 +559,31 @@ fn events(scenario: &str, out: &Path) -> Result<()> {
     Ok(())
 }
 
+fn effects(scenario: &str, vehicle: &Path, out: &Path) -> Result<()> {
+    let scenario = load(scenario)?;
+    // The default names the shipped file: resolve it in the fixtures
+    // folder when it is not found from here.
+    let path = if vehicle.is_file() {
+        vehicle.to_owned()
+    } else {
+        quadcog_harness::scenario::fixtures_dir()
+            .join("vehicles")
+            .join(vehicle.file_name().unwrap_or_default())
+    };
+    let effects = quadcog_vehicle::Vehicle::load(&path)?;
+    anyhow::ensure!(
+        effects.motor_time_constant().is_some() && effects.aero().is_some(),
+        "{}: the effects' vehicle needs both [motor] and [aero]",
+        path.display()
+    );
+    let study = quadcog_control_studies::effects::measure(&scenario, &effects)?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let files = quadcog_report::effects::write_effects(out, &study)?;
+    print!("{}", quadcog_report::effects::effects_table(&study));
+    eprintln!("wrote {} files to {}", files.len(), out.display());
+    Ok(())
+}
+
 fn claims(out: Option<&Path>) -> Result<()> {
     // The paper's claims are about its own plant with a payload fixed for
     // the run: the scenarios with payload events or further dynamics are
@@ -612,6 +655,9 @@ fn main() -> ExitCode {
         },
         Command::Claims { out } => claims(out.as_deref()).map(|()| true),
         Command::Events { scenario, out } => events(&scenario, &out).map(|()| true),
+        Command::Effects { scenario, effects: vehicle, out } => {
+            effects(&scenario, &vehicle, &out).map(|()| true)
+        }
         Command::Mutants => mutants().map(|()| true),
         Command::Linearise { scenario, mass, position } => {
             linearise_line(&scenario, mass, &position).map(|()| true)

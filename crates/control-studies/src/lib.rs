@@ -1,7 +1,8 @@
 //! Studies of the paper's controller, run on the equation model through the
 //! harness's one loop: the payload stability envelope ([`sweep`]), the
-//! closed loop linearised about hover trim ([`linear`]), and the paper's
-//! claims as metrics of a trajectory ([`claims`]).
+//! closed loop linearised about hover trim ([`linear`]), the paper's
+//! claims as metrics of a trajectory ([`claims`]), and what the effects
+//! beyond the paper do to them ([`effects`]).
 //!
 //! These ask what the controller does with a payload, not whether the
 //! models agree (that is `quadcog-harness`); presentation of their results
@@ -20,6 +21,7 @@
 #![allow(non_snake_case)]
 
 pub mod claims;
+pub mod effects;
 pub mod events;
 pub mod linear;
 pub mod sweep;

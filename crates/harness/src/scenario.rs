@@ -929,6 +929,31 @@ impl Scenario {
         Self { vehicle, slipped, controller, ..self.clone() }
     }
 
+    /// The same scenario flown by `vehicle` instead (its payload replaced by
+    /// the scenario's, slips dropped), in `wind`: how a study compares a
+    /// vehicle with and without an effect. The controller's nominal mass
+    /// follows the vehicle as the file's setting says; the wind is checked
+    /// as [`Scenario::with_wind`] checks it.
+    pub fn with_vehicle_in(&self, vehicle: &Vehicle, wind: Wind) -> Result<Self, FieldError> {
+        let vehicle = match self.payload() {
+            Some(p) => vehicle.with_payload(&p),
+            None => vehicle.without_payload(),
+        };
+        // The paper's controller for this vehicle (its arm length and
+        // actuator), with the scenario's period, gains and gravity.
+        let c = &self.controller;
+        let controller = ControllerConfig::paper(&vehicle)
+            .with_ts(c.ts())
+            .and_then(|n| n.with_gains(*c.gains()))
+            .and_then(|n| n.with_gravity(c.gravity()))
+            .and_then(|n| match self.nominal_mass {
+                NominalMass::Kilograms(_) => n.with_nominal_mass(c.nominal_mass()),
+                other => n.with_nominal_mass(other.of(&vehicle)),
+            })?;
+        let out = Self { vehicle, slipped: Vec::new(), slips: Vec::new(), controller, ..self.clone() };
+        out.with_wind(wind)
+    }
+
     /// The same scenario with the controller compensating `nominal_mass`
     /// (the counterfactual of claim 4: a controller that knows the
     /// payload).

@@ -91,6 +91,7 @@ pub fn write_events(
                 y_label: unit.into(),
                 lines,
                 events: vec![0.0],
+                events_label: "payload change",
             });
         }
     }

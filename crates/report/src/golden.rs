@@ -86,6 +86,7 @@ pub fn write_figure_of(
                     band(-1.0, ""),
                 ],
                 events: Vec::new(),
+                events_label: "payload change",
             }
         })
         .collect();

@@ -17,6 +17,7 @@
 //! ```
 
 pub mod claims;
+pub mod effects;
 pub mod events;
 pub mod golden;
 pub mod plots;

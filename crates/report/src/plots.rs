@@ -42,8 +42,11 @@ pub struct Panel {
     pub y_label: String,
     /// The lines.
     pub lines: Vec<Line>,
-    /// Times of payload changes, s: drawn as grey dashed verticals.
+    /// Times of events (payload changes, gusts), s: drawn as grey dashed
+    /// verticals.
     pub events: Vec<f64>,
+    /// What the verticals mark, for the legend ("payload change").
+    pub events_label: &'static str,
 }
 
 /// The line colours of the registered models, by registry index (the
@@ -118,7 +121,7 @@ where
                 .map_err(|e| e.to_string())?;
             if i == 0 {
                 series
-                    .label("payload change")
+                    .label(panel.events_label)
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], grey.stroke_width(1)));
             }
         }

@@ -66,6 +66,7 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
                     y_label: "rad".into(),
                     lines,
                     events: events.clone(),
+                    events_label: "payload change",
                 }
             })
             .collect();
@@ -77,6 +78,7 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
         y_label: "m".into(),
         lines,
         events: events.clone(),
+        events_label: "payload change",
     }];
     files.extend(write_figure(dir, "altitude", &altitude)?);
     let diff_panels: Vec<Panel> =
@@ -86,6 +88,7 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
                 title: format!("{c} minus equations"),
                 y_label: c.unit().into(),
                 events: events.clone(),
+                events_label: "payload change",
                 lines: study
                     .engines
                     .iter()
@@ -164,6 +167,7 @@ fn write_verdict_figure(dir: &Path, study: &Study, v: &Verdict) -> Result<Vec<Pa
                 y_label: c.unit().into(),
                 lines,
                 events: study.scenario.events().iter().map(|e| e.tick as f64 * study.scenario.ts()).collect(),
+                events_label: "payload change",
             }
         })
         .collect();
