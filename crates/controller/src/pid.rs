@@ -202,6 +202,9 @@ pub struct ControlOutput {
     pub demand: Demand,
     /// Clamped motor voltages, V.
     pub volts: [f64; MOTOR_COUNT],
+    /// The voltages the mixer asked for before the clamp, V (NaN where the
+    /// demand was NaN): how far a clamped motor is from its limit.
+    pub unclamped: [f64; MOTOR_COUNT],
     /// Applied thrusts and reaction torques, recomputed from `volts`.
     pub loads: MotorLoads,
     /// True when any voltage hit a limit this tick.
@@ -311,8 +314,8 @@ impl Controller {
         let wanted =
             [quarter - pitch - yaw, quarter - roll + yaw, quarter + pitch - yaw, quarter + roll + yaw];
         let mut saturated = false;
-        let volts = wanted.map(|f| {
-            let v = (f - a.b) * s.inv_a;
+        let unclamped = wanted.map(|f| (f - a.b) * s.inv_a);
+        let volts = unclamped.map(|v| {
             // A NaN demand maps to the lower limit rather than propagating.
             let clamped = if v.is_nan() { a.v_min } else { v.clamp(a.v_min, a.v_max) };
             saturated |= clamped != v;
@@ -321,6 +324,7 @@ impl Controller {
         ControlOutput {
             demand: *d,
             volts,
+            unclamped,
             loads: MotorLoads { thrust: volts.map(|v| a.thrust(v)), reaction: volts.map(|v| a.reaction(v)) },
             saturated,
         }

@@ -211,12 +211,15 @@ impl Sample {
 pub struct Command {
     /// The clamped motor voltages, V.
     pub volts: [f64; quadcog_plant::MOTOR_COUNT],
+    /// The voltages before the clamp, V: how far a motor at a limit is
+    /// from it (the verdict's clamp-tie margin).
+    pub unclamped: [f64; quadcog_plant::MOTOR_COUNT],
 }
 
 impl Command {
     /// The command of a controller output.
     pub fn of(output: &quadcog_controller::ControlOutput) -> Self {
-        Self { volts: output.volts }
+        Self { volts: output.volts, unclamped: output.unclamped }
     }
 }
 

@@ -43,14 +43,20 @@
 //! level) is amplified beyond a per cent of the scale, the error expansion
 //! above stops holding, and no integrator can be expected to agree within
 //! the band: the run is judged only up to that time, the
-//! **predictability horizon**, and the report says "chaotic after t". A
-//! run that leaves the scenario's divergence limits is judged up to the
-//! last tick before it did, and a motor clamp that switches at different
-//! ticks in the runs judged ends the window too (past a discrete event
-//! that moves with the step the error expansion does not hold).
+//! **predictability horizon**, and the report says "chaotic after t".
+//!
+//! Only the scenario may cut the window: the horizon, the reference
+//! leaving the divergence limits, or a **clamp tie** (a motor's clamp
+//! decision that differs between the runs while the reference's unclamped
+//! command lies within [`CLAMP_TIE_SAFETY`] times the engine's
+//! level-to-level spread of it of the limit: past such a discrete event,
+//! which refining could move, the error expansion does not hold). A clamp
+//! decision or a divergence that only one engine model makes, beyond those
+//! margins, is a FAIL of that model (the `clamp` and `divergence` rules).
 //!
 //! Two guards keep a short window honest: a window that ends at the first
-//! tick is INCONCLUSIVE, not PASS; and each engine model flies a twin of its
+//! tick, before the first excitation or within [`MIN_JUDGED_TICKS`] of it
+//! is INCONCLUSIVE, not PASS; and each engine model flies a twin of its
 //! own (from the same, possibly slipped or faulted, model), so at the first
 //! tick where either flow's amplification passes [`MAX_AMPLIFICATION`] the
 //! two must agree within [`AMPLIFICATION_AGREEMENT`], or the verdict FAILs
@@ -230,17 +236,27 @@ pub enum Rule {
     Order,
     /// The flows' amplifications differ at the horizon (FAIL).
     Flows,
-    /// Nothing to judge: the window ends at the first tick (INCONCLUSIVE).
+    /// The model's clamp decision differs from the reference's beyond the
+    /// tie margin (FAIL).
+    Clamp,
+    /// The model's run left the divergence limits inside the window, where
+    /// the reference did not (FAIL).
+    Divergence,
+    /// Too little to judge: the window ends at the first tick, before the
+    /// first excitation, or too soon after it (INCONCLUSIVE).
     Window,
 }
 
 impl Rule {
-    /// `band`, `order`, `flows`, `window`: as in `verdict.json`.
+    /// `band`, `order`, `flows`, `clamp`, `divergence`, `window`: as in
+    /// `verdict.json`.
     pub fn name(self) -> &'static str {
         match self {
             Rule::Band => "band",
             Rule::Order => "order",
             Rule::Flows => "flows",
+            Rule::Clamp => "clamp",
+            Rule::Divergence => "divergence",
             Rule::Window => "window",
         }
     }
@@ -252,8 +268,12 @@ impl Finding {
         match self {
             Finding::Inside | Finding::OutsideBand { .. } => Rule::Band,
             Finding::NotAsymptotic { .. } => Rule::Order,
-            Finding::NothingToJudge | Finding::BeforeExcitation { .. } => Rule::Window,
+            Finding::NothingToJudge | Finding::BeforeExcitation { .. } | Finding::TooShort { .. } => {
+                Rule::Window
+            }
             Finding::FlowsDiffer { .. } => Rule::Flows,
+            Finding::ClampDiffers { .. } => Rule::Clamp,
+            Finding::Diverged { .. } => Rule::Divergence,
         }
     }
 }
@@ -302,6 +322,34 @@ pub enum Finding {
         /// The first excitation, s.
         excitation: f64,
     },
+    /// The window ends fewer than [`MIN_JUDGED_TICKS`] ticks after the
+    /// scenario's first excitation: too little was judged.
+    TooShort {
+        /// The end of the window, s.
+        window_end: f64,
+        /// The first excitation, s.
+        excitation: f64,
+    },
+    /// The model's clamp decision at a tick differs from the reference's,
+    /// and the reference's unclamped command there is farther from the
+    /// limit than refining the model could move it.
+    ClampDiffers {
+        /// The motor (1-based).
+        motor: usize,
+        /// When, s.
+        t: f64,
+        /// The reference's unclamped command's distance from the limit, V.
+        distance: f64,
+        /// The tie margin, V.
+        margin: f64,
+    },
+    /// The model's run left the scenario's divergence limits at `t`,
+    /// inside the window, where the reference did not (or not within the
+    /// tie margin of when it did).
+    Diverged {
+        /// When, s.
+        t: f64,
+    },
     /// Where a horizon cuts the window, the two flows amplify a
     /// perturbation more than [`AMPLIFICATION_AGREEMENT`] times apart.
     FlowsDiffer {
@@ -321,18 +369,26 @@ pub enum Finding {
 pub enum WindowCut {
     /// It does not.
     Full,
-    /// A run left the scenario's divergence limits at `t` (s).
-    Divergence {
+    /// The reference (the equation model) left the scenario's divergence
+    /// limits at `t` (s): the scenario itself diverges.
+    ReferenceDivergence {
         /// When, s.
         t: f64,
     },
-    /// A motor changes its voltage clamp at `t` in some runs and not in
-    /// others.
-    ClampMismatch {
+    /// A motor's clamp decision at `t` differs between the runs, and the
+    /// reference's unclamped command lies within the tie margin of the
+    /// limit: refining could move the decision across it.
+    ClampTie {
         /// The motor (1-based).
         motor: usize,
         /// When, s.
         t: f64,
+        /// The reference's unclamped command's distance from the limit, V.
+        distance: f64,
+        /// The tie margin, V: [`CLAMP_TIE_SAFETY`] times the engine's
+        /// level-to-level spread of that command, plus the reference's own
+        /// error in it.
+        margin: f64,
     },
     /// Perturbations are amplified past [`MAX_AMPLIFICATION`] after `t`.
     Horizon {
@@ -340,6 +396,37 @@ pub enum WindowCut {
         t: f64,
     },
 }
+
+impl WindowCut {
+    /// `full`, `reference-divergence`, `clamp-tie`, `horizon`: as in
+    /// `verdict.json`.
+    pub fn cause(&self) -> &'static str {
+        match self {
+            WindowCut::Full => "full",
+            WindowCut::ReferenceDivergence { .. } => "reference-divergence",
+            WindowCut::ClampTie { .. } => "clamp-tie",
+            WindowCut::Horizon { .. } => "horizon",
+        }
+    }
+}
+
+/// How many times the engine's level-to-level spread of a command (plus
+/// the reference's own error in it) the reference's unclamped command may
+/// lie from a limit for a clamp decision that differs to be a tie: the
+/// engine's command converges at first order, so the finest level is about
+/// one last level-to-level difference from its limit `h -> 0`; the sum of
+/// the two differences is three of those, and twice that leaves room for
+/// the order being off by its band. Farther, refining cannot move the
+/// decision across the limit, and the model that makes it is wrong. The
+/// same factor, on the levels' spread of when they stop, judges a run that
+/// leaves its limits near when the reference does.
+pub const CLAMP_TIE_SAFETY: f64 = 2.0;
+
+/// The fewest controller periods the window must reach past the first
+/// excitation for a PASS: the PID's derivative and integral terms act over
+/// several periods, and a window of a few ticks judges only the engines'
+/// first steps (a two-sample window judged one step of motion).
+pub const MIN_JUDGED_TICKS: u64 = 10;
 
 /// The whole verdict of a comparison.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -351,6 +438,8 @@ pub struct Verdict {
     pub horizon_s: Option<f64>,
     /// The end of the judged window, s.
     pub judged_until_s: f64,
+    /// The end of the run, s.
+    pub duration_s: f64,
     /// Why the window ends before the run, as data.
     #[serde(rename = "window_cause")]
     pub window: WindowCut,
@@ -444,53 +533,111 @@ fn clamp_pattern(c: &Command, limits: (f64, f64)) -> u8 {
     })
 }
 
-/// The first tick at which the judged runs disagree on which motors are
-/// clamped, and the first such motor (0-based): a discrete event whose tick
-/// moves with the step. The error expansion the extrapolation rests on
-/// holds only while every run makes the same discrete decisions.
-fn first_event_mismatch(runs: &[&Trajectory], n: usize, limits: (f64, f64)) -> Option<(usize, usize)> {
-    (0..n).find_map(|k| {
-        let first = clamp_pattern(&runs[0].commands[k], limits);
-        let differing = runs.iter().fold(0u8, |d, r| d | (clamp_pattern(&r.commands[k], limits) ^ first));
-        (differing != 0).then(|| (k, differing.trailing_zeros() as usize % 4))
-    })
+/// The judged window and what each engine model did inside it.
+struct Window {
+    /// Samples judged.
+    n: usize,
+    /// The predictability horizon, s.
+    horizon_s: Option<f64>,
+    /// Why the window ends, if before the run.
+    cut: WindowCut,
+    /// Per engine model: the tick and the finding of a clamp decision or
+    /// a divergence of its own inside the window, beyond the tie margins.
+    own: Vec<Option<(usize, Finding)>>,
 }
 
-/// The judged window: up to the horizon, up to the shortest run, and up to
-/// the first clamp event whose tick differs between the runs judged.
-fn window(inputs: &Inputs<'_>, sequences: &[Sequence<'_>], amp: &[f64]) -> (usize, Option<f64>, WindowCut) {
+/// The judged window: only causes that belong to the scenario cut it (the
+/// reference's divergence, its predictability horizon, a clamp tie); a
+/// clamp decision or a divergence that only an engine model makes, beyond
+/// the tie margin, is that model's own finding.
+fn window(inputs: &Inputs<'_>, sequences: &[Sequence<'_>], amp: &[f64]) -> Window {
+    let ts = inputs.ts;
     let full = inputs.ticks as usize + 1;
-    let shortest = sequences
+    let reference_len = [inputs.reference, inputs.reference_fine, inputs.twin]
         .iter()
-        .flat_map(|s| s.runs.iter().copied())
-        .chain([inputs.reference, inputs.reference_fine, inputs.twin])
         .map(|t| t.samples.len())
         .min()
         .unwrap_or(0)
         .min(full);
-    let horizon = amp[..shortest.min(amp.len())].iter().position(|&a| a > MAX_AMPLIFICATION);
-    let horizon_s = horizon.map(|k| k as f64 * inputs.ts);
-    let mut n = shortest;
-    let mut cut = if shortest < full {
-        WindowCut::Divergence { t: shortest as f64 * inputs.ts }
+    let mut n = reference_len;
+    let mut cut = if reference_len < full {
+        WindowCut::ReferenceDivergence { t: reference_len as f64 * ts }
     } else {
         WindowCut::Full
     };
-    let mut judged: Vec<&Trajectory> = vec![inputs.reference];
-    for s in sequences {
-        judged.extend(s.runs[s.runs.len() - 3..].iter().copied());
-    }
-    if let Some((k, motor)) = first_event_mismatch(&judged, n, inputs.volt_limits) {
-        n = k;
-        cut = WindowCut::ClampMismatch { motor: motor + 1, t: k as f64 * inputs.ts };
-    }
+    let horizon = amp[..n.min(amp.len())].iter().position(|&a| a > MAX_AMPLIFICATION);
+    let horizon_s = horizon.map(|k| k as f64 * ts);
     if let Some(k) = horizon
         && k < n
     {
         n = k;
-        cut = WindowCut::Horizon { t: k as f64 * inputs.ts };
+        cut = WindowCut::Horizon { t: k as f64 * ts };
     }
-    (n, horizon_s, cut)
+    let limits = inputs.volt_limits;
+    let mut own: Vec<Option<(usize, Finding)>> = vec![None; sequences.len()];
+    let mut tie: Option<(usize, WindowCut)> = None;
+    for (slot, s) in own.iter_mut().zip(sequences) {
+        let runs = &s.runs[s.runs.len() - 3..];
+        let lens: Vec<usize> = runs.iter().map(|r| r.samples.len()).collect();
+        let len = lens.iter().copied().min().unwrap_or(0);
+        // The first tick at which the model's runs and the reference
+        // decide a clamp differently (where every run kept its commands).
+        let recorded = runs.iter().chain([&inputs.reference]).map(|r| r.commands.len()).min().unwrap_or(0);
+        let clamp = (0..n.min(len).min(recorded)).find_map(|k| {
+            let reference = clamp_pattern(&inputs.reference.commands[k], limits);
+            let differing =
+                runs.iter().fold(0u8, |d, r| d | (clamp_pattern(&r.commands[k], limits) ^ reference));
+            (differing != 0).then_some((k, differing.trailing_zeros() as usize))
+        });
+        if let Some((k, bit)) = clamp {
+            let (motor, limit) = (bit % 4, if bit < 4 { limits.0 } else { limits.1 });
+            let u = |r: &Trajectory| r.commands[k].unclamped[motor];
+            let spread = (u(runs[0]) - u(runs[1])).abs() + (u(runs[1]) - u(runs[2])).abs();
+            let own_error = inputs
+                .reference_fine
+                .commands
+                .get(k)
+                .map_or(0.0, |c| (c.unclamped[motor] - u(inputs.reference)).abs());
+            let margin = CLAMP_TIE_SAFETY * spread + own_error;
+            let distance = (u(inputs.reference) - limit).abs();
+            let t = k as f64 * ts;
+            if distance <= margin {
+                if tie.as_ref().is_none_or(|(first, _)| k < *first) {
+                    tie = Some((k, WindowCut::ClampTie { motor: motor + 1, t, distance, margin }));
+                }
+            } else {
+                *slot = Some((k, Finding::ClampDiffers { motor: motor + 1, t, distance, margin }));
+            }
+        }
+        // The model's runs stop inside the window: a divergence of its own,
+        // unless the reference stops too, within the levels' spread of when
+        // they stop.
+        if len < n && slot.as_ref().is_none_or(|(k, _)| len < *k) {
+            let spread = lens.windows(2).map(|w| w[0].abs_diff(w[1])).sum::<usize>() as f64;
+            let near_reference = reference_len < full
+                && (reference_len.abs_diff(len) as f64) <= CLAMP_TIE_SAFETY * spread + 1.0;
+            if near_reference {
+                if tie.as_ref().is_none_or(|(first, _)| len < *first) {
+                    tie = Some((len, WindowCut::ReferenceDivergence { t: len as f64 * ts }));
+                }
+            } else {
+                *slot = Some((len, Finding::Diverged { t: len as f64 * ts }));
+            }
+        }
+    }
+    if let Some((k, c)) = tie
+        && k < n
+    {
+        n = k;
+        cut = c;
+    }
+    // What a model does after the window's end is not judged.
+    for slot in &mut own {
+        if slot.as_ref().is_some_and(|(k, _)| *k >= n) {
+            *slot = None;
+        }
+    }
+    Window { n, horizon_s, cut, own }
 }
 
 /// Judges one engine model on the first `n` ticks.
@@ -609,31 +756,58 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     // the floor (its value at the end of the window) and the flow check.
     let len = inputs.reference.samples.len().min(inputs.twin.samples.len());
     let amp_eq = amplification(inputs.reference, inputs.twin, &scales, len);
-    let (n, horizon_s, window) = window(inputs, sequences, &amp_eq);
-    let amp = n.checked_sub(1).and_then(|k| amp_eq.get(k)).copied().unwrap_or(0.0);
-    let mut models: Vec<ModelVerdict> =
-        sequences.iter().map(|s| judge_model(inputs, s, n, amp, &scales)).collect();
-    // Nothing judged cannot pass: a window that ends at the first tick (a
-    // horizon or an event at once) leaves only the initial state, which
-    // every model shares.
-    if n <= 1 {
-        for m in &mut models {
-            m.outcome = Outcome::Inconclusive;
-            m.finding = Finding::NothingToJudge;
-            m.rule = m.finding.rule();
-            m.reason = crate::words::finding(&m.finding, m.model);
-        }
-    } else if ((n - 1) as u64) < inputs.excitation_tick {
-        // Nor can a window that ends before anything happened: a vehicle at
-        // rest agrees with every model.
-        for m in &mut models {
-            m.outcome = Outcome::Inconclusive;
-            m.finding = Finding::BeforeExcitation {
-                window_end: (n - 1) as f64 * inputs.ts,
-                excitation: inputs.excitation_tick as f64 * inputs.ts,
-            };
-            m.rule = m.finding.rule();
-            m.reason = crate::words::finding(&m.finding, m.model);
+    let Window { n, horizon_s, cut: window, own } = window(inputs, sequences, &amp_eq);
+    let amp_at = |n: usize| n.checked_sub(1).and_then(|k| amp_eq.get(k)).copied().unwrap_or(0.0);
+    let amp = amp_at(n);
+    let set = |m: &mut ModelVerdict, outcome: Outcome, finding: Finding| {
+        m.outcome = outcome;
+        m.finding = finding;
+        m.rule = m.finding.rule();
+        m.reason = crate::words::finding(&m.finding, m.model);
+    };
+    let mut models: Vec<ModelVerdict> = sequences
+        .iter()
+        .zip(&own)
+        .map(|(s, own)| match own {
+            None => judge_model(inputs, s, n, amp, &scales),
+            // A model's own clamp decision or divergence: judged by the band
+            // up to it (a band failure there is the first sign), else a
+            // FAIL by that rule.
+            Some((k, finding)) => {
+                let mut m = judge_model(inputs, s, *k, amp_at(*k), &scales);
+                if m.outcome != Outcome::Fail {
+                    set(&mut m, Outcome::Fail, finding.clone());
+                }
+                m
+            }
+        })
+        .collect();
+    // Too little judged cannot pass: a window that ends at the first tick
+    // (a horizon or an event at once) leaves only the initial state, which
+    // every model shares; one that ends before anything happened judged a
+    // vehicle at rest; one that ends within a few ticks of it judged the
+    // engines' first steps only. A model's own FAIL stands.
+    let last = n.saturating_sub(1) as u64;
+    let too_little = if n <= 1 {
+        Some(Finding::NothingToJudge)
+    } else if last < inputs.excitation_tick {
+        Some(Finding::BeforeExcitation {
+            window_end: last as f64 * inputs.ts,
+            excitation: inputs.excitation_tick as f64 * inputs.ts,
+        })
+    } else if last < inputs.excitation_tick + MIN_JUDGED_TICKS {
+        Some(Finding::TooShort {
+            window_end: last as f64 * inputs.ts,
+            excitation: inputs.excitation_tick as f64 * inputs.ts,
+        })
+    } else {
+        None
+    };
+    if let Some(finding) = too_little {
+        for (m, own) in models.iter_mut().zip(&own) {
+            if own.is_none() {
+                set(m, Outcome::Inconclusive, finding.clone());
+            }
         }
     }
     // Wherever either flow's amplification first passes the limit (whether
@@ -659,6 +833,7 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         verdict,
         horizon_s,
         judged_until_s: n.saturating_sub(1) as f64 * inputs.ts,
+        duration_s: inputs.ticks as f64 * inputs.ts,
         window,
         window_reason: crate::words::window(&window),
         amplification: amp,
@@ -860,5 +1035,155 @@ mod tests {
         assert!(
             v.judged_until_s < h && v.window_reason.as_deref().is_some_and(|r| r.contains("chaotic after"))
         );
+    }
+
+    /// Limits of the clamp tests, V.
+    const LIMITS: (f64, f64) = (0.0, 10.0);
+    /// Where the clamp tests put their clamp decision.
+    const CLAMP_TICK: usize = 1200;
+
+    /// `t` with motor 1's commands: 5 V throughout except at
+    /// [`CLAMP_TICK`], where the mixer asks for `unclamped`.
+    fn with_command(mut t: Trajectory, unclamped: f64) -> Trajectory {
+        for c in &mut t.commands {
+            *c = Command { volts: [5.0; 4], unclamped: [5.0; 4] };
+        }
+        let c = &mut t.commands[CLAMP_TICK];
+        c.unclamped[0] = unclamped;
+        c.volts[0] = unclamped.clamp(LIMITS.0, LIMITS.1);
+        t
+    }
+
+    /// The verdict of two engine models, the second always correct, the
+    /// first's levels asking motor 1 for `levels` at [`CLAMP_TICK`] and
+    /// stopping after `stop` samples (`None`: they run to the end), the
+    /// reference for `reference`.
+    fn verdict_with_clamps(reference_u: f64, levels: [f64; 3], stop: Option<usize>) -> Verdict {
+        let reference = with_command(traj(exact), reference_u);
+        let twin = with_command(traj(move |t| exact(t) + TWIN_PERTURBATION * t), reference_u);
+        let h = 1e-4;
+        let runs = |us: [f64; 3], stop: Option<usize>| -> Vec<Trajectory> {
+            (0..3)
+                .map(|i| {
+                    let mut r = with_command(engine(h / f64::from(1u32 << i), 1.0, 0.0), us[i]);
+                    if let Some(n) = stop {
+                        r.samples.truncate(n);
+                        r.commands.truncate(n);
+                    }
+                    r
+                })
+                .collect()
+        };
+        let (first, second) = (runs(levels, stop), runs([reference_u; 3], None));
+        let inputs = Inputs {
+            reference: &reference,
+            reference_fine: &reference,
+            twin: &twin,
+            ticks: TICKS,
+            ts: TS,
+            volt_limits: LIMITS,
+            excitation_tick: 0,
+        };
+        fn seq(model: ModelKind, h: f64, runs: &[Trajectory]) -> Sequence<'_> {
+            Sequence {
+                model,
+                order: 1.0,
+                engine_dt: vec![h, h / 2.0, h / 4.0],
+                finest_steps_per_tick: 40.0,
+                runs: runs.iter().collect(),
+                twin: None,
+            }
+        }
+        judge(&inputs, &[seq(ModelKind::Compound, h, &first), seq(ModelKind::Welded, h, &second)])
+    }
+
+    /// A clamp decision that differs between the levels, with the
+    /// reference's unclamped command within the levels' spread of the
+    /// limit: a tie, which cuts the window for every model (and names the
+    /// margin); both models PASS up to it.
+    #[test]
+    fn a_clamp_tie_cuts_the_window_for_everyone() {
+        // The reference asks for 9.9999 V (1e-4 V under the limit); the
+        // engine's levels for 10.0008, 10.0004, 10.0002: spread 6e-4 V,
+        // margin 1.2e-3 V.
+        let v = verdict_with_clamps(9.9999, [10.0008, 10.0004, 10.0002], None);
+        assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models);
+        let WindowCut::ClampTie { motor, t, distance, margin } = v.window else { panic!("{:?}", v.window) };
+        assert_eq!((motor, v.window.cause()), (1, "clamp-tie"));
+        assert!(t == CLAMP_TICK as f64 * TS && distance < margin, "{t} {distance} {margin}");
+        assert_eq!(v.judged_until_s, (CLAMP_TICK - 1) as f64 * TS);
+        assert!(
+            v.window_reason.as_deref().is_some_and(|r| r.contains("tie margin")),
+            "{:?}",
+            v.window_reason
+        );
+    }
+
+    /// A clamp decision only one model makes, with the reference's
+    /// command far from the limit: a FAIL of that model by the clamp rule,
+    /// naming the motor, the time and the margin; the window is not cut,
+    /// and the other model PASSes over the whole run.
+    #[test]
+    fn a_clamp_decision_only_one_model_makes_fails_that_model() {
+        let v = verdict_with_clamps(9.0, [10.3, 10.3, 10.3], None);
+        assert_eq!(v.window, WindowCut::Full);
+        let (first, second) = (&v.models[0], &v.models[1]);
+        assert_eq!((first.outcome, first.rule), (Outcome::Fail, Rule::Clamp), "{}", first.reason);
+        assert!(first.reason.contains("motor 1") && first.reason.contains("t = 1.200 s"), "{}", first.reason);
+        assert!(first.reason.contains("tie margin"), "{}", first.reason);
+        assert_eq!(second.outcome, Outcome::Pass, "{}", second.reason);
+    }
+
+    /// One model's runs stop (leave the divergence limits) where the
+    /// reference's do not: a FAIL of that model by the divergence rule; the
+    /// window is the whole run for the other.
+    #[test]
+    fn a_run_that_diverges_alone_fails_its_model() {
+        let v = verdict_with_clamps(5.0, [5.0; 3], Some(1500));
+        assert_eq!(v.window, WindowCut::Full);
+        let (first, second) = (&v.models[0], &v.models[1]);
+        assert_eq!((first.outcome, first.rule), (Outcome::Fail, Rule::Divergence), "{}", first.reason);
+        assert!(first.reason.contains("t = 1.500 s"), "{}", first.reason);
+        assert_eq!(second.outcome, Outcome::Pass, "{}", second.reason);
+        assert_eq!(v.judged_until_s, TICKS as f64 * TS);
+    }
+
+    /// A window of two samples (the reference stops after the first
+    /// interval) judged one step of motion: INCONCLUSIVE by the window
+    /// rule, not PASS.
+    #[test]
+    fn a_two_sample_window_is_inconclusive() {
+        let mut reference = traj(exact);
+        reference.samples.truncate(2);
+        reference.commands.truncate(2);
+        let twin = traj(exact);
+        let h = 1e-4;
+        let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
+        let inputs = Inputs {
+            reference: &reference,
+            reference_fine: &reference,
+            twin: &twin,
+            ticks: TICKS,
+            ts: TS,
+            volt_limits: (-1e9, 1e9),
+            excitation_tick: 0,
+        };
+        let seq = Sequence {
+            model: ModelKind::Compound,
+            order: 1.0,
+            engine_dt: vec![h, h / 2.0, h / 4.0],
+            finest_steps_per_tick: 40.0,
+            runs: runs.iter().collect(),
+            twin: None,
+        };
+        let v = judge(&inputs, &[seq]);
+        assert_eq!(v.window.cause(), "reference-divergence");
+        assert_eq!(
+            (v.verdict, v.models[0].rule),
+            (Outcome::Inconclusive, Rule::Window),
+            "{}",
+            v.models[0].reason
+        );
+        assert!(v.models[0].reason.contains("too little to judge"), "{}", v.models[0].reason);
     }
 }

@@ -8,7 +8,9 @@ use crate::Scenario;
 use crate::registry::ModelKind;
 use crate::run::RunError;
 use crate::study::{ScreenCheck, Study};
-use crate::verdict::{AMPLIFICATION_AGREEMENT, Finding, MAX_AMPLIFICATION, Outcome, WindowCut};
+use crate::verdict::{
+    AMPLIFICATION_AGREEMENT, Finding, MAX_AMPLIFICATION, MIN_JUDGED_TICKS, Outcome, WindowCut,
+};
 
 /// Why one engine model's verdict is what it is.
 pub fn finding(f: &Finding, model: ModelKind) -> String {
@@ -34,6 +36,19 @@ pub fn finding(f: &Finding, model: ModelKind) -> String {
             "nothing to judge: the window ends at t = {window_end:.3} s, before the scenario's first excitation \
              at t = {excitation:.3} s (only the vehicle at rest was judged)"
         ),
+        Finding::TooShort { window_end, excitation } => format!(
+            "too little to judge: the window ends at t = {window_end:.3} s, fewer than {MIN_JUDGED_TICKS} \
+             controller periods after the scenario's first excitation at t = {excitation:.3} s"
+        ),
+        Finding::ClampDiffers { motor, t, distance, margin } => format!(
+            "motor {motor}'s clamp decision at t = {t:.3} s differs from the equation model's, whose unclamped \
+             command there is {distance:.3e} V from the limit, beyond the tie margin {margin:.3e} V (refining \
+             {model} could not move it across)"
+        ),
+        Finding::Diverged { t } => format!(
+            "{model} left the scenario's divergence limits at t = {t:.3} s, inside the judged window, where the \
+             equation model did not"
+        ),
         Finding::FlowsDiffer { t, reference, engine } => format!(
             "the flows differ: at t = {t:.3} s the equation model amplifies a perturbation {reference:.3e} times, \
              {model} {engine:.3e} times (more than {AMPLIFICATION_AGREEMENT}x apart)"
@@ -45,12 +60,14 @@ pub fn finding(f: &Finding, model: ModelKind) -> String {
 pub fn window(cut: &WindowCut) -> Option<String> {
     match *cut {
         WindowCut::Full => None,
-        WindowCut::Divergence { t } => Some(format!(
-            "a run left the scenario's divergence limits at t = {t:.3} s: judged up to the tick before"
+        WindowCut::ReferenceDivergence { t } => Some(format!(
+            "the scenario diverges: the equation model left its divergence limits at t = {t:.3} s; judged up to \
+             the tick before"
         )),
-        WindowCut::ClampMismatch { motor, t } => Some(format!(
-            "motor {motor} changes its voltage clamp at t = {t:.3} s in some runs and not in others: a discrete \
-             event whose tick moves with the step, past which the error expansion does not hold; judged up to it"
+        WindowCut::ClampTie { motor, t, distance, margin } => Some(format!(
+            "motor {motor} sits at its voltage limit at t = {t:.3} s within the tie margin (the equation model's \
+             unclamped command is {distance:.3e} V from it, margin {margin:.3e} V): a clamp decision refining \
+             could move, past which the error expansion does not hold; judged up to it"
         )),
         WindowCut::Horizon { t } => Some(format!(
             "chaotic after t = {t:.3} s (perturbations amplified more than {MAX_AMPLIFICATION:e} times): judged up to it"
@@ -100,7 +117,15 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
                         study.timings.len()
                     )
                 });
-                out.push((v.verdict, format!("judged up to t = {:.3} s: {reason}{which}", v.judged_until_s)));
+                out.push((
+                    v.verdict,
+                    format!(
+                        "up to t = {:.3} of {:.3} s ({}): {reason}{which}",
+                        v.judged_until_s,
+                        v.duration_s,
+                        v.window.cause()
+                    ),
+                ));
             }
             for m in &v.models {
                 let orders: Vec<String> = m
