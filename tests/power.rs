@@ -6,6 +6,7 @@
 use quadcog_harness::verdict::Rule;
 use quadcog_harness::{ModelKind, Scenario, Slip};
 use quadcog_mutants::power::{Found, PowerError, measure, standard_probes};
+use quadcog_report::tables::{generated_marker, holds_generated, power_command, power_markdown};
 
 /// Long enough for the altitude step at 1 s to move the vehicle, where a
 /// mass slip acts (the weight against the thrust).
@@ -32,6 +33,18 @@ fn every_model_catches_a_small_mass_slip_by_the_band() {
         }
         assert_eq!(*rule, Some(Rule::Band), "{model}: caught by {rule:?}, not by the band");
     }
+    // docs/cross-validation.md holds this very table, as the command that
+    // writes it names it.
+    let command = power_command("hover-no-payload", Some(SECONDS), Some("part.centre.mass"));
+    let table = power_markdown(s.name(), &rows);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cross-validation.md");
+    let doc = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        holds_generated(&doc, &generated_marker(&command), &table),
+        "docs/cross-validation.md does not hold today's table; regenerate with \
+         `cargo run --release -p quadcog -- {} --doc docs/cross-validation.md`:\n{table}",
+        command.trim_start_matches("quadcog ")
+    );
 }
 
 #[test]
