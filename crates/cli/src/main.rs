@@ -156,6 +156,16 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         doc: Option<PathBuf>,
     },
+    /// Every shipped scenario through the verdict (three refinements): per
+    /// scenario the window, the amplification, each engine's outcome and
+    /// worst column, the observed orders. Prints markdown; --doc FILE also
+    /// writes it in place of FILE's table under the line naming
+    /// `quadcog agreement`.
+    Agreement {
+        /// The markdown file to write the table into.
+        #[arg(long, value_name = "FILE")]
+        doc: Option<PathBuf>,
+    },
     /// What each effect beyond the paper (REFERENCE.md section 8) does to a
     /// scenario, with and without its payload: the equation model on the
     /// paper's plant, with motor lag, with drag in still air and in wind,
@@ -450,7 +460,10 @@ fn power(
     write_file(&csv_path, |w| w.write_all(tables::power_csv(&rows).as_bytes()))?;
     print!("{md}");
     println!("\nwrote {} and {}", md_path.display(), csv_path.display());
-    if let Some((path, text)) = doc_text {
+    if let Some((path, _)) = doc_text {
+        // Read again: the document may have changed while the probes ran.
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
         let spliced = tables::splice_generated(&text, &marker, &md).map_err(|e| anyhow::anyhow!("{e}"))?;
         write_file(path, |w| w.write_all(spliced.as_bytes()))?;
         println!("wrote the table into {}", path.display());
@@ -596,6 +609,40 @@ fn events(scenario: &str, out: &Path) -> Result<()> {
     Ok(())
 }
 
+fn agreement(doc: Option<&Path>) -> Result<()> {
+    let marker = tables::generated_marker("quadcog agreement");
+    if let Some(path) = doc {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+        tables::splice_generated(&text, &marker, "")
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    }
+    let names = shipped_names();
+    let multi = progress();
+    let pb = bar(&multi, names.len() as u64, "scenarios");
+    let mut rows = Vec::new();
+    for name in &names {
+        let scenario = load(name)?;
+        let study = run_study(&scenario, Depth::Verdict { max_levels: 3 }, &|_, _| {});
+        let verdict = study.verdict.context("a verdict study has a verdict")?;
+        rows.push((name.clone(), verdict));
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let table = tables::agreement_markdown(&rows);
+    print!("{table}");
+    if let Some(path) = doc {
+        // Read again: the document may have changed while the verdicts ran.
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+        let spliced = tables::splice_generated(&text, &marker, &table)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        write_file(path, |w| w.write_all(spliced.as_bytes()))?;
+        eprintln!("wrote the table into {}", path.display());
+    }
+    Ok(())
+}
+
 fn effects(scenario: &str, vehicle: &Path, out: &Path) -> Result<()> {
     let scenario = load(scenario)?;
     // The default names the shipped file: resolve it in the fixtures
@@ -694,6 +741,7 @@ fn main() -> ExitCode {
         }
         Command::Claims { out } => claims(out.as_deref()).map(|()| true),
         Command::Events { scenario, out } => events(&scenario, &out).map(|()| true),
+        Command::Agreement { doc } => agreement(doc.as_deref()).map(|()| true),
         Command::Effects { scenario, effects: vehicle, out } => {
             effects(&scenario, &vehicle, &out).map(|()| true)
         }

@@ -287,6 +287,19 @@ fn judge_runs(scenario: &Scenario, done: &[Done]) -> Verdict {
     judge_lookup(scenario, &|key| done.iter().find(|d| d.0 == *key).map(|d| &d.1))
 }
 
+/// The largest change one volt on one motor, held for one controller
+/// period, makes to the state relative to unit scales: the thrust's
+/// `a ts / m` on a velocity, its moment `a l ts / I` and the reaction
+/// torque's `c ts / I` on a rate, with the smallest principal inertia about
+/// the CoG; for the vehicle without its payload (lighter, and with less
+/// inertia, than with any).
+fn volt_effect(scenario: &Scenario) -> f64 {
+    let vehicle = scenario.vehicle().without_payload();
+    let (a, mp) = (vehicle.actuator(), vehicle.mass_properties());
+    let i_min = mp.I_C_B.symmetric_eigenvalues().min();
+    scenario.ts() * (a.a / mp.mass).max(a.a * vehicle.arm_length() / i_min).max(a.c / i_min)
+}
+
 /// The verdict from runs looked up by key: the equation model, its fine
 /// and twin runs, and each engine model at every refinement available from
 /// `h` on (at least `h`, `h/2`, `h/4`). Panics if one of those is missing.
@@ -304,6 +317,7 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
             (a.v_min, a.v_max)
         },
         excitation_tick: scenario.first_excitation_tick(),
+        volt_effect: volt_effect(scenario),
     };
     let sequences: Vec<Sequence<'_>> = ModelKind::engines()
         .into_iter()

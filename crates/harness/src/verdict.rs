@@ -45,14 +45,19 @@
 //! the band: the run is judged only up to that time, the
 //! **predictability horizon**, and the report says "chaotic after t".
 //!
-//! Only the scenario may cut the window: the horizon, the reference
-//! leaving the divergence limits, or a **clamp tie** (a motor's clamp
-//! decision that differs between the runs while the reference's unclamped
-//! command lies within [`CLAMP_TIE_SAFETY`] times the engine's
-//! level-to-level spread of it of the limit: past such a discrete event,
-//! which refining could move, the error expansion does not hold). A clamp
-//! decision or a divergence that only one engine model makes, beyond those
-//! margins, is a FAIL of that model (the `clamp` and `divergence` rules).
+//! Only the scenario may cut the window: the horizon, or the reference
+//! leaving the divergence limits. A motor's clamp decision that differs
+//! between the runs while the reference's unclamped command lies within
+//! [`CLAMP_TIE_SAFETY`] times the engine's level-to-level spread of it of
+//! the limit is a **clamp tie**: a discrete event that refining could move,
+//! across which the error expansion holds only up to what the tie injects.
+//! It is judged across: the thrust columns are not judged at its tick, and
+//! from it on every band is widened by [`clamp_tie_allowance`] (each
+//! level's departure from its smooth expansion, `|u_l - limit|` volts, as
+//! the extrapolation carries it, times what a volt does in a period),
+//! amplified by the flow. A clamp decision or a divergence that only one
+//! engine model makes, beyond those margins, is a FAIL of that model (the
+//! `clamp` and `divergence` rules).
 //!
 //! Two guards keep a short window honest: a window that ends at the first
 //! tick, before the first excitation or within [`MIN_JUDGED_TICKS`] of it
@@ -182,8 +187,13 @@ pub struct ChannelVerdict {
     /// The equation model's own error (RK4 at its step against twice the
     /// steps).
     pub reference_error: f64,
-    /// The band `|R - y|` must stay inside.
+    /// The band `|R - y|` must stay inside (at the time of the largest
+    /// `|R - y|`, the clamp ties' allowance up to then included).
     pub band: f64,
+    /// The part of `band` that the clamp ties crossed before that time
+    /// allow ([`clamp_tie_allowance`], propagated by the flow's
+    /// amplification), in the channel's unit.
+    pub tie_allowance: f64,
     /// Observed order over the finest three levels; `None` when the
     /// differences are at the floating-point floor (nothing to converge).
     pub order: Option<f64>,
@@ -375,21 +385,6 @@ pub enum WindowCut {
         /// When, s.
         t: f64,
     },
-    /// A motor's clamp decision at `t` differs between the runs, and the
-    /// reference's unclamped command lies within the tie margin of the
-    /// limit: refining could move the decision across it.
-    ClampTie {
-        /// The motor (1-based).
-        motor: usize,
-        /// When, s.
-        t: f64,
-        /// The reference's unclamped command's distance from the limit, V.
-        distance: f64,
-        /// The tie margin, V: [`CLAMP_TIE_SAFETY`] times the engine's
-        /// level-to-level spread of that command, plus the reference's own
-        /// error in it.
-        margin: f64,
-    },
     /// Perturbations are amplified past [`MAX_AMPLIFICATION`] after `t`.
     Horizon {
         /// When, s.
@@ -398,13 +393,12 @@ pub enum WindowCut {
 }
 
 impl WindowCut {
-    /// `full`, `reference-divergence`, `clamp-tie`, `horizon`: as in
+    /// `full`, `reference-divergence`, `horizon`: as in
     /// `verdict.json`.
     pub fn cause(&self) -> &'static str {
         match self {
             WindowCut::Full => "full",
             WindowCut::ReferenceDivergence { .. } => "reference-divergence",
-            WindowCut::ClampTie { .. } => "clamp-tie",
             WindowCut::Horizon { .. } => "horizon",
         }
     }
@@ -448,6 +442,12 @@ pub struct Verdict {
     pub window_reason: Option<String>,
     /// Largest amplification of perturbations within the judged window.
     pub amplification: f64,
+    /// Ticks at which some engine model's runs decided a clamp unlike the
+    /// reference within the tie margin, and were judged across (the most
+    /// of any model).
+    pub clamp_ties: usize,
+    /// The first of them.
+    pub first_clamp_tie: Option<WindowTie>,
     /// The dynamics beyond the paper that were on (REFERENCE.md section
     /// 8), by name ([`crate::Scenario::effects`]): empty for the paper's
     /// plant. Set by whoever knows the scenario.
@@ -477,6 +477,19 @@ pub struct Inputs<'a> {
     /// aboard from the start: 0; else the first reference change or payload
     /// event): a window that ends before it judged nothing but rest.
     pub excitation_tick: u64,
+    /// The largest change one volt on one motor held for one controller
+    /// period makes to the state, relative to unit scales (1 m/s, 1 rad/s):
+    /// what a clamp tie can inject ([`clamp_tie_allowance`]).
+    pub volt_effect: f64,
+}
+
+/// What one clamp tie can inject into the extrapolation of a model, as a
+/// relative state perturbation: at a tie, level `l`'s load departs from
+/// its smooth expansion by `|u_l - limit|` volts on that motor (it decided
+/// the clamp unlike the reference); the extrapolation `R = 2 x_c - x_b`
+/// carries `2 d_c + d_b` of it, each volt worth `volt_effect`.
+pub fn clamp_tie_allowance(d_b: f64, d_c: f64, volt_effect: f64) -> f64 {
+    (2.0 * d_c + d_b) * volt_effect
 }
 
 /// One engine model's sequence: its runs at successive refinements.
@@ -544,6 +557,25 @@ struct Window {
     /// Per engine model: the tick and the finding of a clamp decision or
     /// a divergence of its own inside the window, beyond the tie margins.
     own: Vec<Option<(usize, Finding)>>,
+    /// Per engine model: the clamp ties judged across, as (tick, relative
+    /// injection).
+    ties: Vec<Vec<(usize, f64)>>,
+    /// The first clamp tie, if any.
+    first_tie: Option<WindowTie>,
+}
+
+/// The first clamp tie the verdict judged across (`verdict.json`'s
+/// `first_clamp_tie`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WindowTie {
+    /// The motor (1-based).
+    pub motor: usize,
+    /// When, s.
+    pub t: f64,
+    /// The reference's unclamped command's distance from the limit, V.
+    pub distance: f64,
+    /// The tie margin, V.
+    pub margin: f64,
 }
 
 /// The judged window: only causes that belong to the scenario cut it (the
@@ -575,21 +607,25 @@ fn window(inputs: &Inputs<'_>, sequences: &[Sequence<'_>], amp: &[f64]) -> Windo
     }
     let limits = inputs.volt_limits;
     let mut own: Vec<Option<(usize, Finding)>> = vec![None; sequences.len()];
+    let mut ties: Vec<Vec<(usize, f64)>> = vec![Vec::new(); sequences.len()];
     let mut tie: Option<(usize, WindowCut)> = None;
-    for (slot, s) in own.iter_mut().zip(sequences) {
+    let mut first_tie: Option<WindowTie> = None;
+    for ((slot, tie_ticks), s) in own.iter_mut().zip(&mut ties).zip(sequences) {
         let runs = &s.runs[s.runs.len() - 3..];
         let lens: Vec<usize> = runs.iter().map(|r| r.samples.len()).collect();
         let len = lens.iter().copied().min().unwrap_or(0);
-        // The first tick at which the model's runs and the reference
-        // decide a clamp differently (where every run kept its commands).
+        // Every tick at which the model's runs and the reference decide a
+        // clamp differently: a tie is judged across (with its allowance),
+        // the first decision beyond the margin is the model's own.
         let recorded = runs.iter().chain([&inputs.reference]).map(|r| r.commands.len()).min().unwrap_or(0);
-        let clamp = (0..n.min(len).min(recorded)).find_map(|k| {
+        for k in 0..n.min(len).min(recorded) {
             let reference = clamp_pattern(&inputs.reference.commands[k], limits);
             let differing =
                 runs.iter().fold(0u8, |d, r| d | (clamp_pattern(&r.commands[k], limits) ^ reference));
-            (differing != 0).then_some((k, differing.trailing_zeros() as usize))
-        });
-        if let Some((k, bit)) = clamp {
+            if differing == 0 {
+                continue;
+            }
+            let bit = differing.trailing_zeros() as usize;
             let (motor, limit) = (bit % 4, if bit < 4 { limits.0 } else { limits.1 });
             let u = |r: &Trajectory| r.commands[k].unclamped[motor];
             let spread = (u(runs[0]) - u(runs[1])).abs() + (u(runs[1]) - u(runs[2])).abs();
@@ -602,11 +638,28 @@ fn window(inputs: &Inputs<'_>, sequences: &[Sequence<'_>], amp: &[f64]) -> Windo
             let distance = (u(inputs.reference) - limit).abs();
             let t = k as f64 * ts;
             if distance <= margin {
-                if tie.as_ref().is_none_or(|(first, _)| k < *first) {
-                    tie = Some((k, WindowCut::ClampTie { motor: motor + 1, t, distance, margin }));
+                // Each motor the levels decide unlike the reference departs
+                // from its smooth expansion by its distance from the limit.
+                let departure = |r: &Trajectory| -> f64 {
+                    let bits = clamp_pattern(&r.commands[k], limits) ^ reference;
+                    (0..8)
+                        .filter(|b| bits & (1 << b) != 0)
+                        .map(|b| {
+                            let l = if b < 4 { limits.0 } else { limits.1 };
+                            (r.commands[k].unclamped[b % 4] - l).abs()
+                        })
+                        .sum()
+                };
+                tie_ticks.push((
+                    k,
+                    clamp_tie_allowance(departure(runs[1]), departure(runs[2]), inputs.volt_effect),
+                ));
+                if first_tie.is_none_or(|f| t < f.t) {
+                    first_tie = Some(WindowTie { motor: motor + 1, t, distance, margin });
                 }
             } else {
                 *slot = Some((k, Finding::ClampDiffers { motor: motor + 1, t, distance, margin }));
+                break;
             }
         }
         // The model's runs stop inside the window: a divergence of its own,
@@ -637,17 +690,32 @@ fn window(inputs: &Inputs<'_>, sequences: &[Sequence<'_>], amp: &[f64]) -> Windo
             *slot = None;
         }
     }
-    Window { n, horizon_s, cut, own }
+    for t in &mut ties {
+        t.retain(|(k, _)| *k < n);
+    }
+    Window { n, horizon_s, cut, own, ties, first_tie }
 }
 
 /// Judges one engine model on the first `n` ticks.
 fn judge_model(
     inputs: &Inputs<'_>,
     seq: &Sequence<'_>,
-    n: usize,
+    (n, ties): (usize, &[(usize, f64)]),
     amp: f64,
     scales: &[f64; 16],
 ) -> ModelVerdict {
+    // The clamp ties' allowance at each tick, relative to unit scales: what
+    // the ties crossed so far can have injected, amplified by the flow
+    // (its amplification over the window bounds every perturbation's).
+    let mut allowance = vec![0.0f64; n];
+    let mut tie_tick = vec![false; n];
+    for &(k, inj) in ties.iter().filter(|(k, _)| *k < n) {
+        allowance[k] += inj * amp.max(1.0);
+        tie_tick[k] = true;
+    }
+    for k in 1..n {
+        allowance[k] += allowance[k - 1];
+    }
     let levels = seq.runs.len();
     let (gain, accepted) = (richardson_gain(seq.order), order_band(seq.order));
     let (a, b, c) = (seq.runs[levels - 3], seq.runs[levels - 2], seq.runs[levels - 1]);
@@ -666,7 +734,13 @@ fn judge_model(
             let (mut d1, mut d2, mut estimate, mut extrapolated, mut t_at_max) =
                 (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0);
             let (mut raw, mut discretisation, mut eq_error) = (0.0f64, 0.0f64, 0.0f64);
-            for k in 0..n {
+            // The largest |R - y| beyond the ties' allowance at its tick,
+            // and the allowance where |R - y| is largest.
+            let (mut excess, mut tie_allowance) = (0.0f64, 0.0f64);
+            // A thrust column at a tie tick is the clamp decision itself,
+            // which differs there by construction: not judged.
+            let force = matches!(ch, Channel::Thrust(_));
+            for k in (0..n).filter(|&k| !(force && tie_tick[k])) {
                 let (sa, sb, sc, sy) = (&a.samples[k], &b.samples[k], &c.samples[k], &y.samples[k]);
                 let ab = ch.difference(sa, sb);
                 let bc = ch.difference(sb, sc);
@@ -676,9 +750,12 @@ fn judge_model(
                 let r_minus_y = richardson_minus_of_order(ch.difference(sc, sy), bc, gain);
                 let r_prime_minus_r = extrapolation_change(ab, bc, gain);
                 estimate = estimate.max(r_prime_minus_r.abs());
+                let allowed = allowance[k] * s;
+                excess = excess.max(r_minus_y.abs() - allowed);
                 if r_minus_y.abs() > extrapolated {
                     extrapolated = r_minus_y.abs();
                     t_at_max = sy.t;
+                    tie_allowance = allowed;
                 }
                 let coarse_minus_y = ch.difference(&coarse.samples[k], sy);
                 raw = raw.max(coarse_minus_y.abs());
@@ -687,13 +764,15 @@ fn judge_model(
                 eq_error = eq_error.max(ch.difference(sy, &y_fine.samples[k]).abs() * 16.0 / 15.0);
             }
             let order = (d1 > floor && d2 > floor).then(|| observed_order(d1, d2));
-            let band = SAFETY_FACTOR * estimate + eq_error + floor;
-            let clearly_outside = extrapolated > band && extrapolated > CLEARLY_OUTSIDE * d1.max(d2);
+            let base = SAFETY_FACTOR * estimate + eq_error + floor;
+            let outside = excess > base;
+            let clearly_outside = outside && excess > CLEARLY_OUTSIDE * d1.max(d2);
             let outcome = match order {
                 Some(p) if !accepted.contains(&p) && !clearly_outside => Outcome::Inconclusive,
-                _ if extrapolated > band => Outcome::Fail,
+                _ if outside => Outcome::Fail,
                 _ => Outcome::Pass,
             };
+            let band = base + tie_allowance;
             ChannelVerdict {
                 channel: ch,
                 raw,
@@ -704,6 +783,7 @@ fn judge_model(
                 floor,
                 reference_error: eq_error,
                 band,
+                tie_allowance,
                 order,
                 outcome,
             }
@@ -756,7 +836,7 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     // the floor (its value at the end of the window) and the flow check.
     let len = inputs.reference.samples.len().min(inputs.twin.samples.len());
     let amp_eq = amplification(inputs.reference, inputs.twin, &scales, len);
-    let Window { n, horizon_s, cut: window, own } = window(inputs, sequences, &amp_eq);
+    let Window { n, horizon_s, cut: window, own, ties, first_tie } = window(inputs, sequences, &amp_eq);
     let amp_at = |n: usize| n.checked_sub(1).and_then(|k| amp_eq.get(k)).copied().unwrap_or(0.0);
     let amp = amp_at(n);
     let set = |m: &mut ModelVerdict, outcome: Outcome, finding: Finding| {
@@ -768,13 +848,14 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     let mut models: Vec<ModelVerdict> = sequences
         .iter()
         .zip(&own)
-        .map(|(s, own)| match own {
-            None => judge_model(inputs, s, n, amp, &scales),
+        .zip(&ties)
+        .map(|((s, own), ties)| match own {
+            None => judge_model(inputs, s, (n, ties), amp, &scales),
             // A model's own clamp decision or divergence: judged by the band
             // up to it (a band failure there is the first sign), else a
             // FAIL by that rule.
             Some((k, finding)) => {
-                let mut m = judge_model(inputs, s, *k, amp_at(*k), &scales);
+                let mut m = judge_model(inputs, s, (*k, ties), amp_at(*k), &scales);
                 if m.outcome != Outcome::Fail {
                     set(&mut m, Outcome::Fail, finding.clone());
                 }
@@ -837,6 +918,8 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         window,
         window_reason: crate::words::window(&window),
         amplification: amp,
+        clamp_ties: ties.iter().map(Vec::len).max().unwrap_or(0),
+        first_clamp_tie: first_tie,
         effects: Vec::new(),
         models,
     }
@@ -846,9 +929,16 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
 mod tests {
     use super::*;
     use crate::trajectory::Sample;
+    use crate::words;
 
     const TS: f64 = 1e-3;
     const TICKS: u64 = 2000;
+    /// Rounding of the departures `10.0004 - 10` and `10.0002 - 10` (an
+    /// ulp of 10 V on 2e-4 V) in the allowance: ~1e-11 relative.
+    const TIE_ROUNDING: f64 = 1e-10;
+    /// The paper vehicle's `volt_effect` at 1 ms: a rate of ~1e-2 rad/s
+    /// per volt and period (`a l ts / I`).
+    const VOLT_EFFECT: f64 = 1e-2;
 
     /// A trajectory whose every channel is `f(t)`.
     fn traj(f: impl Fn(f64) -> f64) -> Trajectory {
@@ -892,6 +982,7 @@ mod tests {
             ts: TS,
             volt_limits: (-1e9, 1e9),
             excitation_tick,
+            volt_effect: VOLT_EFFECT,
         };
         let seq = Sequence {
             model: ModelKind::Compound,
@@ -992,6 +1083,7 @@ mod tests {
             ts: TS,
             volt_limits: (-1e9, 1e9),
             excitation_tick: 0,
+            volt_effect: VOLT_EFFECT,
         };
         let judged = |engine_twin: &Trajectory| {
             let seq = Sequence {
@@ -1083,6 +1175,7 @@ mod tests {
             ts: TS,
             volt_limits: LIMITS,
             excitation_tick: 0,
+            volt_effect: VOLT_EFFECT,
         };
         fn seq(model: ModelKind, h: f64, runs: &[Trajectory]) -> Sequence<'_> {
             Sequence {
@@ -1099,24 +1192,30 @@ mod tests {
 
     /// A clamp decision that differs between the levels, with the
     /// reference's unclamped command within the levels' spread of the
-    /// limit: a tie, which cuts the window for every model (and names the
-    /// margin); both models PASS up to it.
+    /// limit: a tie, judged across (the window stays whole, the thrust
+    /// column is not judged at the tie's tick, each band is widened by what
+    /// the tie can inject); both models PASS over the whole run, and the
+    /// verdict names the tie.
     #[test]
-    fn a_clamp_tie_cuts_the_window_for_everyone() {
+    fn a_clamp_tie_is_judged_across() {
         // The reference asks for 9.9999 V (1e-4 V under the limit); the
         // engine's levels for 10.0008, 10.0004, 10.0002: spread 6e-4 V,
         // margin 1.2e-3 V.
         let v = verdict_with_clamps(9.9999, [10.0008, 10.0004, 10.0002], None);
         assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models);
-        let WindowCut::ClampTie { motor, t, distance, margin } = v.window else { panic!("{:?}", v.window) };
-        assert_eq!((motor, v.window.cause()), (1, "clamp-tie"));
-        assert!(t == CLAMP_TICK as f64 * TS && distance < margin, "{t} {distance} {margin}");
-        assert_eq!(v.judged_until_s, (CLAMP_TICK - 1) as f64 * TS);
-        assert!(
-            v.window_reason.as_deref().is_some_and(|r| r.contains("tie margin")),
-            "{:?}",
-            v.window_reason
-        );
+        assert_eq!(v.window, WindowCut::Full);
+        assert_eq!(v.judged_until_s, TICKS as f64 * TS);
+        let tie = v.first_clamp_tie.expect("a tie");
+        assert_eq!((tie.motor, v.clamp_ties), (1, 1));
+        assert!(tie.t == CLAMP_TICK as f64 * TS && tie.distance < tie.margin, "{tie:?}");
+        // The allowance: (2 x 2e-4 + 4e-4) V x VOLT_EFFECT, amplified, from
+        // the tie on; none before it.
+        let first = &v.models[0];
+        let w = first.channels.iter().find(|c| c.channel == Channel::W).unwrap();
+        // |R - y| is largest at the end, after the tie; w's scale is 1.
+        let expected = clamp_tie_allowance(4e-4, 2e-4, VOLT_EFFECT) * v.amplification.max(1.0);
+        assert!((w.tie_allowance - expected).abs() <= TIE_ROUNDING * expected, "{w:?}: {expected}");
+        assert!(words::clamp_ties(v.clamp_ties, &tie).contains("judged across 1 clamp tie"));
     }
 
     /// A clamp decision only one model makes, with the reference's
@@ -1167,6 +1266,7 @@ mod tests {
             ts: TS,
             volt_limits: (-1e9, 1e9),
             excitation_tick: 0,
+            volt_effect: VOLT_EFFECT,
         };
         let seq = Sequence {
             model: ModelKind::Compound,

@@ -64,11 +64,6 @@ pub fn window(cut: &WindowCut) -> Option<String> {
             "the scenario diverges: the equation model left its divergence limits at t = {t:.3} s; judged up to \
              the tick before"
         )),
-        WindowCut::ClampTie { motor, t, distance, margin } => Some(format!(
-            "motor {motor} sits at its voltage limit at t = {t:.3} s within the tie margin (the equation model's \
-             unclamped command is {distance:.3e} V from it, margin {margin:.3e} V): a clamp decision refining \
-             could move, past which the error expansion does not hold; judged up to it"
-        )),
         WindowCut::Horizon { t } => Some(format!(
             "chaotic after t = {t:.3} s (perturbations amplified more than {MAX_AMPLIFICATION:e} times): judged up to it"
         )),
@@ -126,6 +121,9 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
                         v.window.cause()
                     ),
                 ));
+            }
+            if let Some(tie) = &v.first_clamp_tie {
+                out.push((v.verdict, clamp_ties(v.clamp_ties, tie)));
             }
             for m in &v.models {
                 let orders: Vec<String> = m
@@ -195,4 +193,13 @@ pub fn effects(scenario: &Scenario) -> Vec<String> {
         out.push(format!("wind ({}, {}, {}) m/s in {{G}}{gusts}", w.x, w.y, w.z));
     }
     out
+}
+
+/// The clamp ties a verdict judged across.
+pub fn clamp_ties(count: usize, first: &crate::verdict::WindowTie) -> String {
+    format!(
+        "judged across {count} clamp tie(s) (first: motor {} at t = {:.3} s, the equation model's unclamped command \
+         {:.3e} V from its limit, within the tie margin {:.3e} V), each band widened by what its tie can inject",
+        first.motor, first.t, first.distance, first.margin
+    )
 }

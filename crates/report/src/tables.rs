@@ -151,6 +151,53 @@ pub fn power_csv(rows: &[PowerRow]) -> String {
     s
 }
 
+/// The agreement table of the shipped scenarios (`quadcog agreement`): per
+/// scenario the effects on, the judged window, the flow's amplification,
+/// each engine model's outcome and its worst column (`|R - y| / band`), and
+/// the observed orders.
+pub fn agreement_markdown(rows: &[(String, quadcog_harness::verdict::Verdict)]) -> String {
+    let engines: Vec<ModelKind> =
+        rows.first().map_or_else(ModelKind::engines, |(_, v)| v.models.iter().map(|m| m.model).collect());
+    let mut s = format!(
+        "Every shipped scenario through the verdict at three refinements (`h`, `h/2`, `h/4`): the judged \
+         window, the flow's amplification, and per engine model its outcome and its worst column, the largest \
+         `|R - y| / band` of the 16 (at or under `1 / (3 x {SAFETY}) = {:.3}` when the engine's own \
+         second-order remainder is all that separates it from the equation model).\n\n\
+         | scenario | effects | judged (s) | amplification | {} | observed orders |\n|---|---|---|---|{}---|\n",
+        1.0 / (3.0 * quadcog_harness::verdict::SAFETY_FACTOR),
+        engines.iter().map(|m| format!("{m} worst")).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(engines.len()),
+        SAFETY = quadcog_harness::verdict::SAFETY_FACTOR,
+    );
+    for (name, v) in rows {
+        let cells: Vec<String> = v
+            .models
+            .iter()
+            .map(|m| {
+                let worst = m.channels.iter().max_by(|a, b| a.ratio().total_cmp(&b.ratio()));
+                match worst {
+                    Some(c) => format!("{} {:.3} ({})", m.outcome.label(), c.ratio(), c.channel),
+                    None => m.outcome.label().to_owned(),
+                }
+            })
+            .collect();
+        let orders: Vec<f64> =
+            v.models.iter().flat_map(|m| m.channels.iter().filter_map(|c| c.order)).collect();
+        let (lo, hi) =
+            orders.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+        let effects = if v.effects.is_empty() { "-".to_owned() } else { v.effects.join(", ") };
+        s.push_str(&format!(
+            "| {name} | {effects} | {:.3} of {:.3} | {:.1} | {} | {} |\n",
+            v.judged_until_s,
+            v.duration_s,
+            v.amplification,
+            cells.join(" | "),
+            if orders.is_empty() { "-".to_owned() } else { format!("{lo:.4}-{hi:.4}") }
+        ));
+    }
+    s
+}
+
 #[cfg(test)]
 mod generated_tests {
     use super::*;
