@@ -34,6 +34,29 @@ fn verdict_passes_on_every_shipped_scenario() {
     });
 }
 
+/// docs/cross-validation.md holds the agreement table `quadcog agreement`
+/// writes today, from the same verdicts (three refinements) this binary
+/// judges above.
+#[test]
+fn the_agreement_table_in_the_docs_is_today_s() {
+    let rows: Vec<(String, quadcog_harness::verdict::Verdict)> = shipped_names()
+        .into_iter()
+        .map(|name| {
+            let v = verdict(&Scenario::resolve(&name).unwrap());
+            (name, v)
+        })
+        .collect();
+    let table = quadcog_report::tables::agreement_markdown(&rows);
+    let marker = quadcog_report::tables::generated_marker("quadcog agreement");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cross-validation.md");
+    let doc = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        quadcog_report::tables::holds_generated(&doc, &marker, &table),
+        "docs/cross-validation.md does not hold today's agreement table; regenerate with \
+         `cargo run --release -p quadcog -- agreement --doc docs/cross-validation.md`:\n{table}"
+    );
+}
+
 #[test]
 fn engine_models_converge_at_first_order_towards_the_equation_model() {
     for_each_scenario(|scenario| {
@@ -92,6 +115,28 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
             "motor-lag-doublets",
             "wind-gust-payload-0.2kg"
         ]
+    );
+}
+
+/// docs/cross-validation.md holds the mutation guard's table `quadcog
+/// mutants` writes today (every mutant against the compound assembly on
+/// every shipped scenario, from this binary's cached runs).
+#[test]
+fn the_mutants_table_in_the_docs_is_today_s() {
+    let names = shipped_names();
+    let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n).unwrap()).collect();
+    let mut table = format!("{}\n", quadcog_report::tables::mutants_header(&names));
+    for m in Mutant::ALL {
+        let outcomes: Vec<_> = scenarios.iter().map(|s| m.judge(s, &run(s, ModelKind::Compound))).collect();
+        table += &format!("{}\n", quadcog_report::tables::mutants_row(m, &outcomes));
+    }
+    let marker = quadcog_report::tables::generated_marker("quadcog mutants");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cross-validation.md");
+    let doc = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        quadcog_report::tables::holds_generated(&doc, &marker, &table),
+        "docs/cross-validation.md does not hold today's mutants table; regenerate with \
+         `cargo run --release -p quadcog -- mutants --doc docs/cross-validation.md`:\n{table}"
     );
 }
 

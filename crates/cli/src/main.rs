@@ -213,7 +213,12 @@ enum Command {
     },
     /// Run the deliberately wrong equation models of the mutation guard
     /// against the compound assembly on every shipped scenario.
-    Mutants,
+    Mutants {
+        /// Also write the table into this markdown file, in place of the
+        /// table under the line naming `quadcog mutants`.
+        #[arg(long, value_name = "FILE")]
+        doc: Option<PathBuf>,
+    },
     /// The stability envelope: run the paper's controller and references
     /// with a grid of payloads (mass by position) through the equation model,
     /// in parallel; writes DIR/sweep.csv and heat maps.
@@ -571,9 +576,16 @@ fn linearise_line(scenario: &str, mass: GridAxis, position: &[f64]) -> Result<()
     Ok(())
 }
 
-fn mutants() -> Result<()> {
+fn mutants(doc: Option<&Path>) -> Result<()> {
+    let marker = tables::generated_marker("quadcog mutants");
+    if let Some(path) = doc {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+        tables::splice_generated(&text, &marker, "")
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    }
     let names = shipped_names();
-    println!("{}", tables::mutants_header(&names));
+    let mut table = format!("{}\n", tables::mutants_header(&names));
     let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n)).collect::<Result<_, _>>()?;
     let references: Vec<_> = scenarios
         .iter()
@@ -590,7 +602,16 @@ fn mutants() -> Result<()> {
     for mutant in Mutant::ALL {
         let outcomes: Vec<_> =
             scenarios.iter().zip(&references).map(|(s, reference)| mutant.judge(s, reference)).collect();
-        println!("{}", tables::mutants_row(mutant, &outcomes));
+        table += &format!("{}\n", tables::mutants_row(mutant, &outcomes));
+    }
+    print!("{table}");
+    if let Some(path) = doc {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+        let spliced = tables::splice_generated(&text, &marker, &table)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        write_file(path, |w| w.write_all(spliced.as_bytes()))?;
+        eprintln!("wrote the table into {}", path.display());
     }
     Ok(())
 }
@@ -745,7 +766,7 @@ fn main() -> ExitCode {
         Command::Effects { scenario, effects: vehicle, out } => {
             effects(&scenario, &vehicle, &out).map(|()| true)
         }
-        Command::Mutants => mutants().map(|()| true),
+        Command::Mutants { doc } => mutants(doc.as_deref()).map(|()| true),
         Command::Linearise { scenario, mass, position } => {
             linearise_line(&scenario, mass, &position).map(|()| true)
         }
