@@ -54,6 +54,23 @@ pub fn run_key(scenario: &Scenario, key: RunKey) -> Arc<Trajectory> {
     .clone()
 }
 
+/// Every registered model of `vehicle` at its default settings, with its
+/// name and its engine step (0 for a model without one): what a physics
+/// test checks in every model alike.
+pub fn every_model(
+    vehicle: &quadcog_vehicle::Vehicle,
+) -> Vec<(&'static str, Box<dyn quadcog_harness::VehiclePlant + Send>, f64)> {
+    ModelKind::all()
+        .into_iter()
+        .map(|m| {
+            let (def, refinement) = (m.def(), NonZeroU32::MIN);
+            let settings = def.default_settings();
+            let h = def.step(&settings, refinement).map_or(0.0, |s| s.dt);
+            (m.name(), def.build(vehicle, &settings, refinement), h)
+        })
+        .collect()
+}
+
 /// The verdict on `scenario` from the cached runs: the equation model, its
 /// fine and twin runs, each engine model at `h`, `h/2`, `h/4` (the
 /// shipped scenarios need no further refinement; if one did, the verdict

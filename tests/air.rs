@@ -10,9 +10,8 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 use quadcog_equations::{EquationModel, EquationOptions};
-use quadcog_multibody::{Assembly, DEFAULT_COMPOUND_DT, DEFAULT_WELDED_DT, MultibodyModel, MultibodyOptions};
 use quadcog_plant::{BodyState, Input, MotorLoads, STANDARD_GRAVITY};
-use quadcog_vehicle::{AeroSpec, Payload, SEA_LEVEL_AIR_DENSITY, Vehicle, VehiclePlant};
+use quadcog_vehicle::{AeroSpec, Payload, SEA_LEVEL_AIR_DENSITY, Vehicle};
 
 /// Controller period, s.
 const TS: f64 = 1e-3;
@@ -54,23 +53,6 @@ fn aero(rotor_drag: f64, drag_area: [f64; 3], centre_of_pressure: [f64; 3]) -> A
     AeroSpec { rotor_drag, drag_area, centre_of_pressure, air_density: SEA_LEVEL_AIR_DENSITY }
 }
 
-/// Each model with its engine step (0 for the equation model).
-fn models(vehicle: &Vehicle) -> Vec<(&'static str, Box<dyn VehiclePlant>, f64)> {
-    vec![
-        ("equations", Box::new(EquationModel::new(vehicle, EquationOptions::default())), 0.0),
-        (
-            "compound",
-            Box::new(MultibodyModel::new(vehicle, MultibodyOptions::new(Assembly::Compound))),
-            DEFAULT_COMPOUND_DT,
-        ),
-        (
-            "welded",
-            Box::new(MultibodyModel::new(vehicle, MultibodyOptions::new(Assembly::Welded))),
-            DEFAULT_WELDED_DT,
-        ),
-    ]
-}
-
 /// Equal thrust `thrust` on every rotor; the reaction torques equal too,
 /// so that the two pairs' yaw moments cancel.
 fn equal(thrust: f64) -> MotorLoads {
@@ -94,7 +76,7 @@ fn a_vertical_wind_is_balanced_by_the_thrust_the_drag_area_predicts() {
     let w = 4.0;
     let drag = 0.5 * SEA_LEVEL_AIR_DENSITY * DRAG_AREA[2] * w * w;
     let wind_G = Vector3::new(0.0, 0.0, -w);
-    for (name, mut plant, _) in models(&v) {
+    for (name, mut plant, _) in quadcog_tests::every_model(&v) {
         let mut fly = |total: f64| {
             plant.set_state(&BodyState::at_rest_level());
             for _ in 0..1000 {
@@ -142,7 +124,7 @@ fn a_drifting_vehicle_loses_its_airspeed_as_the_closed_form_says() {
     let wind = 5.0;
     let (a, b) = (K_R * STANDARD_GRAVITY, 0.5 * SEA_LEVEL_AIR_DENSITY * DRAG_AREA[0] / m);
     let wind_G = Vector3::new(wind, 0.0, 0.0);
-    for (name, mut plant, h) in models(&v) {
+    for (name, mut plant, h) in quadcog_tests::every_model(&v) {
         plant.set_state(&BodyState::at_rest_level());
         // First-order engines: the global error of a decay of rate
         // `a + 2 b W` integrated by (semi-implicit) Euler at step h is
@@ -203,7 +185,7 @@ fn rotor_drag_above_the_cog_gives_the_moment_the_lever_arms_predict() {
         "a moment about both axes: {expected}"
     );
     let I_C: Matrix3<f64> = mp.I_C_B;
-    for (name, mut plant, _) in models(&v) {
+    for (name, mut plant, _) in quadcog_tests::every_model(&v) {
         plant.set_state(&BodyState::at_rest_level());
         plant.advance(&Input { command: trim, wind_G }, TS);
         let measured = I_C * plant.state().w_GB_B / TS;

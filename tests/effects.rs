@@ -5,10 +5,8 @@
 //! change.
 
 use nalgebra::Vector3;
-use quadcog_equations::{EquationModel, EquationOptions};
-use quadcog_multibody::{Assembly, DEFAULT_COMPOUND_DT, DEFAULT_WELDED_DT, MultibodyModel, MultibodyOptions};
 use quadcog_plant::{BodyState, Input, MotorLoads};
-use quadcog_vehicle::{Payload, PayloadChange, Vehicle, VehiclePlant, change_payload};
+use quadcog_vehicle::{Payload, PayloadChange, Vehicle, change_payload};
 
 /// Controller period, s.
 const TS: f64 = 1e-3;
@@ -26,24 +24,6 @@ fn loads(thrust: f64) -> MotorLoads {
     MotorLoads { thrust: [thrust; 4], reaction: [0.02 * thrust; 4] }
 }
 
-/// Each model with the engine step its lag is integrated on (0 for the
-/// closed form).
-fn models(vehicle: &Vehicle) -> Vec<(&'static str, Box<dyn VehiclePlant>, f64)> {
-    vec![
-        ("equations", Box::new(EquationModel::new(vehicle, EquationOptions::default())), 0.0),
-        (
-            "compound",
-            Box::new(MultibodyModel::new(vehicle, MultibodyOptions::new(Assembly::Compound))),
-            DEFAULT_COMPOUND_DT,
-        ),
-        (
-            "welded",
-            Box::new(MultibodyModel::new(vehicle, MultibodyOptions::new(Assembly::Welded))),
-            DEFAULT_WELDED_DT,
-        ),
-    ]
-}
-
 /// The bound on a lag integrated by the trapezoidal rule at step `h`
 /// against the exponential, for a step of size `jump`: one step's factor
 /// `(1 - c/2) / (1 + c/2)` (`c = h / tau`) is `exp(-c)` to `c^3 / 12`, so
@@ -58,7 +38,7 @@ fn the_loads_follow_a_step_command_as_one_minus_exp() {
     let vehicle = lagged();
     let tau = vehicle.motor_time_constant().expect("the lagged vehicle lags");
     let (a, b) = (loads(3.0), loads(4.0));
-    for (name, mut plant, h) in models(&vehicle) {
+    for (name, mut plant, h) in quadcog_tests::every_model(&vehicle) {
         plant.set_state(&BodyState::at_rest_level());
         // The motors start at the first command.
         assert_eq!(plant.acting(&a), a, "{name}: the lag starts at the first command");
@@ -90,7 +70,7 @@ fn the_motors_carry_on_across_a_payload_change() {
     let vehicle = lagged();
     let payload = Payload::new(0.15, Vector3::new(0.02, 0.0, -0.12)).unwrap();
     let (a, b) = (loads(3.0), loads(4.0));
-    for (name, mut plant, _) in models(&vehicle) {
+    for (name, mut plant, _) in quadcog_tests::every_model(&vehicle) {
         plant.set_state(&BodyState::at_rest_level());
         plant.advance(&Input::still_air(a), TS);
         for _ in 0..20 {
@@ -109,7 +89,7 @@ fn the_motors_carry_on_across_a_payload_change() {
 fn without_a_motor_section_the_command_acts_at_once() {
     let vehicle = Vehicle::paper();
     assert_eq!(vehicle.motor_time_constant(), None);
-    for (name, mut plant, _) in models(&vehicle) {
+    for (name, mut plant, _) in quadcog_tests::every_model(&vehicle) {
         plant.set_state(&BodyState::at_rest_level());
         plant.advance(&Input::still_air(loads(3.0)), TS);
         assert_eq!(plant.acting(&loads(4.0)), loads(4.0), "{name}");

@@ -426,16 +426,9 @@ fn power(
     // check it first, so a missing marker costs no measurement.
     let command = tables::power_command(name, duration, only);
     let marker = tables::generated_marker(&command);
-    let doc_text = match doc {
-        Some(path) => {
-            let text =
-                std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-            tables::splice_generated(&text, &marker, "")
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            Some((path, text))
-        }
-        None => None,
-    };
+    if let Some(path) = doc {
+        check_doc(path, &marker)?;
+    }
     let probes: Vec<_> =
         standard_probes(&scenario).into_iter().filter(|p| only.is_none_or(|o| p.path.contains(o))).collect();
     anyhow::ensure!(
@@ -465,15 +458,30 @@ fn power(
     write_file(&csv_path, |w| w.write_all(tables::power_csv(&rows).as_bytes()))?;
     print!("{md}");
     println!("\nwrote {} and {}", md_path.display(), csv_path.display());
-    if let Some((path, _)) = doc_text {
-        // Read again: the document may have changed while the probes ran.
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-        let spliced = tables::splice_generated(&text, &marker, &md).map_err(|e| anyhow::anyhow!("{e}"))?;
-        write_file(path, |w| w.write_all(spliced.as_bytes()))?;
-        println!("wrote the table into {}", path.display());
+    if let Some(path) = doc {
+        write_into_doc(path, &marker, &md)?;
     }
     Ok(PowerOutcome::Written)
+}
+
+/// Checks, before any measurement, that the document at `path` has the
+/// generated table `marker` opens (so a missing marker costs nothing).
+fn check_doc(path: &Path, marker: &str) -> Result<()> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    tables::splice_generated(&text, marker, "").map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    Ok(())
+}
+
+/// Writes `table` into the document at `path` in place of the generated
+/// table `marker` opens, reading the document again (it may have changed
+/// while the measurement ran); atomic.
+fn write_into_doc(path: &Path, marker: &str, table: &str) -> Result<()> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let spliced = tables::splice_generated(&text, marker, table)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    write_file(path, |w| w.write_all(spliced.as_bytes()))?;
+    eprintln!("wrote the table into {}", path.display());
+    Ok(())
 }
 
 fn golden(update: bool, diff: Option<&Path>, only: Option<&str>) -> Result<bool> {
@@ -579,10 +587,7 @@ fn linearise_line(scenario: &str, mass: GridAxis, position: &[f64]) -> Result<()
 fn mutants(doc: Option<&Path>) -> Result<()> {
     let marker = tables::generated_marker("quadcog mutants");
     if let Some(path) = doc {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-        tables::splice_generated(&text, &marker, "")
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        check_doc(path, &marker)?;
     }
     let names = shipped_names();
     let mut table = format!("{}\n", tables::mutants_header(&names));
@@ -606,12 +611,7 @@ fn mutants(doc: Option<&Path>) -> Result<()> {
     }
     print!("{table}");
     if let Some(path) = doc {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-        let spliced = tables::splice_generated(&text, &marker, &table)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-        write_file(path, |w| w.write_all(spliced.as_bytes()))?;
-        eprintln!("wrote the table into {}", path.display());
+        write_into_doc(path, &marker, &table)?;
     }
     Ok(())
 }
@@ -633,10 +633,7 @@ fn events(scenario: &str, out: &Path) -> Result<()> {
 fn agreement(doc: Option<&Path>) -> Result<()> {
     let marker = tables::generated_marker("quadcog agreement");
     if let Some(path) = doc {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-        tables::splice_generated(&text, &marker, "")
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        check_doc(path, &marker)?;
     }
     let names = shipped_names();
     let multi = progress();
@@ -653,13 +650,7 @@ fn agreement(doc: Option<&Path>) -> Result<()> {
     let table = tables::agreement_markdown(&rows);
     print!("{table}");
     if let Some(path) = doc {
-        // Read again: the document may have changed while the verdicts ran.
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-        let spliced = tables::splice_generated(&text, &marker, &table)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-        write_file(path, |w| w.write_all(spliced.as_bytes()))?;
-        eprintln!("wrote the table into {}", path.display());
+        write_into_doc(path, &marker, &table)?;
     }
     Ok(())
 }
