@@ -46,14 +46,18 @@ fn the_agreement_table_in_the_docs_is_today_s() {
             (name, v)
         })
         .collect();
-    let table = quadcog_report::tables::agreement_markdown(&rows);
-    let marker = quadcog_report::tables::generated_marker("quadcog agreement");
+    assert_doc_holds("agreement", &quadcog_report::tables::agreement_markdown(&rows));
+}
+
+/// docs/cross-validation.md holds `table` as `quadcog COMMAND` writes it.
+fn assert_doc_holds(command: &str, table: &str) {
+    let marker = quadcog_report::tables::generated_marker(&format!("quadcog {command}"));
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cross-validation.md");
     let doc = std::fs::read_to_string(&path).unwrap();
     assert!(
-        quadcog_report::tables::holds_generated(&doc, &marker, &table),
-        "docs/cross-validation.md does not hold today's agreement table; regenerate with \
-         `cargo run --release -p quadcog -- agreement --doc docs/cross-validation.md`:\n{table}"
+        quadcog_report::tables::holds_generated(&doc, &marker, table),
+        "docs/cross-validation.md does not hold today's {command} table; regenerate with \
+         `cargo run --release -p quadcog -- {command} --doc docs/cross-validation.md`:\n{table}"
     );
 }
 
@@ -125,19 +129,11 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
 fn the_mutants_table_in_the_docs_is_today_s() {
     let names = shipped_names();
     let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n).unwrap()).collect();
-    let mut table = format!("{}\n", quadcog_report::tables::mutants_header(&names));
-    for m in Mutant::ALL {
-        let outcomes: Vec<_> = scenarios.iter().map(|s| m.judge(s, &run(s, ModelKind::Compound))).collect();
-        table += &format!("{}\n", quadcog_report::tables::mutants_row(m, &outcomes));
-    }
-    let marker = quadcog_report::tables::generated_marker("quadcog mutants");
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cross-validation.md");
-    let doc = std::fs::read_to_string(&path).unwrap();
-    assert!(
-        quadcog_report::tables::holds_generated(&doc, &marker, &table),
-        "docs/cross-validation.md does not hold today's mutants table; regenerate with \
-         `cargo run --release -p quadcog -- mutants --doc docs/cross-validation.md`:\n{table}"
-    );
+    let rows: Vec<_> = Mutant::ALL
+        .iter()
+        .map(|&m| (m, scenarios.iter().map(|s| m.judge(s, &run(s, ModelKind::Compound))).collect()))
+        .collect();
+    assert_doc_holds("mutants", &quadcog_report::tables::mutants_table(&names, &rows));
 }
 
 #[test]

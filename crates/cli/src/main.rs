@@ -590,7 +590,6 @@ fn mutants(doc: Option<&Path>) -> Result<()> {
         check_doc(path, &marker)?;
     }
     let names = shipped_names();
-    let mut table = format!("{}\n", tables::mutants_header(&names));
     let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n)).collect::<Result<_, _>>()?;
     let references: Vec<_> = scenarios
         .iter()
@@ -604,11 +603,13 @@ fn mutants(doc: Option<&Path>) -> Result<()> {
             .completed()
         })
         .collect::<Result<_, _>>()?;
-    for mutant in Mutant::ALL {
-        let outcomes: Vec<_> =
-            scenarios.iter().zip(&references).map(|(s, reference)| mutant.judge(s, reference)).collect();
-        table += &format!("{}\n", tables::mutants_row(mutant, &outcomes));
-    }
+    let rows: Vec<_> = Mutant::ALL
+        .iter()
+        .map(|&m| {
+            (m, scenarios.iter().zip(&references).map(|(s, reference)| m.judge(s, reference)).collect())
+        })
+        .collect();
+    let table = tables::mutants_table(&names, &rows);
     print!("{table}");
     if let Some(path) = doc {
         write_into_doc(path, &marker, &table)?;

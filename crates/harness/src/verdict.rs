@@ -954,6 +954,42 @@ mod tests {
         Trajectory { commands, ..Trajectory::new("synthetic", "synthetic", samples) }
     }
 
+    /// The inputs of a synthetic verdict: `reference` is its own fine run.
+    fn synthetic_inputs<'a>(
+        reference: &'a Trajectory,
+        twin: &'a Trajectory,
+        volt_limits: (f64, f64),
+        excitation_tick: u64,
+    ) -> Inputs<'a> {
+        Inputs {
+            reference,
+            reference_fine: reference,
+            twin,
+            ticks: TICKS,
+            ts: TS,
+            volt_limits,
+            excitation_tick,
+            volt_effect: VOLT_EFFECT,
+        }
+    }
+
+    /// A first-order sequence of `runs` at `h`, `h/2`, `h/4`.
+    fn sequence<'a>(
+        model: ModelKind,
+        h: f64,
+        runs: &'a [Trajectory],
+        twin: Option<&'a Trajectory>,
+    ) -> Sequence<'a> {
+        Sequence {
+            model,
+            order: 1.0,
+            engine_dt: vec![h, h / 2.0, h / 4.0],
+            finest_steps_per_tick: 40.0,
+            runs: runs.iter().collect(),
+            twin,
+        }
+    }
+
     fn exact(t: f64) -> f64 {
         (2.0 * t).sin()
     }
@@ -974,24 +1010,8 @@ mod tests {
         let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * (twin_growth * t).exp());
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), order, slip)).collect();
-        let inputs = Inputs {
-            reference: &reference,
-            reference_fine: &reference,
-            twin: &twin,
-            ticks: TICKS,
-            ts: TS,
-            volt_limits: (-1e9, 1e9),
-            excitation_tick,
-            volt_effect: VOLT_EFFECT,
-        };
-        let seq = Sequence {
-            model: ModelKind::Compound,
-            order: 1.0,
-            engine_dt: vec![h, h / 2.0, h / 4.0],
-            finest_steps_per_tick: 40.0,
-            runs: runs.iter().collect(),
-            twin: None,
-        };
+        let inputs = synthetic_inputs(&reference, &twin, (-1e9, 1e9), excitation_tick);
+        let seq = sequence(ModelKind::Compound, h, &runs, None);
         judge(&inputs, &[seq])
     }
 
@@ -1075,25 +1095,9 @@ mod tests {
         let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * (10.0 * t).exp());
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
-        let inputs = Inputs {
-            reference: &reference,
-            reference_fine: &reference,
-            twin: &twin,
-            ticks: TICKS,
-            ts: TS,
-            volt_limits: (-1e9, 1e9),
-            excitation_tick: 0,
-            volt_effect: VOLT_EFFECT,
-        };
+        let inputs = synthetic_inputs(&reference, &twin, (-1e9, 1e9), 0);
         let judged = |engine_twin: &Trajectory| {
-            let seq = Sequence {
-                model: ModelKind::Compound,
-                order: 1.0,
-                engine_dt: vec![h, h / 2.0, h / 4.0],
-                finest_steps_per_tick: 40.0,
-                runs: runs.iter().collect(),
-                twin: Some(engine_twin),
-            };
+            let seq = sequence(ModelKind::Compound, h, &runs, Some(engine_twin));
             judge(&inputs, &[seq])
         };
         let same = traj(move |t| {
@@ -1167,27 +1171,11 @@ mod tests {
                 .collect()
         };
         let (first, second) = (runs(levels, stop), runs([reference_u; 3], None));
-        let inputs = Inputs {
-            reference: &reference,
-            reference_fine: &reference,
-            twin: &twin,
-            ticks: TICKS,
-            ts: TS,
-            volt_limits: LIMITS,
-            excitation_tick: 0,
-            volt_effect: VOLT_EFFECT,
-        };
-        fn seq(model: ModelKind, h: f64, runs: &[Trajectory]) -> Sequence<'_> {
-            Sequence {
-                model,
-                order: 1.0,
-                engine_dt: vec![h, h / 2.0, h / 4.0],
-                finest_steps_per_tick: 40.0,
-                runs: runs.iter().collect(),
-                twin: None,
-            }
-        }
-        judge(&inputs, &[seq(ModelKind::Compound, h, &first), seq(ModelKind::Welded, h, &second)])
+        let inputs = synthetic_inputs(&reference, &twin, LIMITS, 0);
+        judge(
+            &inputs,
+            &[sequence(ModelKind::Compound, h, &first, None), sequence(ModelKind::Welded, h, &second, None)],
+        )
     }
 
     /// A clamp decision that differs between the levels, with the
@@ -1258,24 +1246,8 @@ mod tests {
         let twin = traj(exact);
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
-        let inputs = Inputs {
-            reference: &reference,
-            reference_fine: &reference,
-            twin: &twin,
-            ticks: TICKS,
-            ts: TS,
-            volt_limits: (-1e9, 1e9),
-            excitation_tick: 0,
-            volt_effect: VOLT_EFFECT,
-        };
-        let seq = Sequence {
-            model: ModelKind::Compound,
-            order: 1.0,
-            engine_dt: vec![h, h / 2.0, h / 4.0],
-            finest_steps_per_tick: 40.0,
-            runs: runs.iter().collect(),
-            twin: None,
-        };
+        let inputs = synthetic_inputs(&reference, &twin, (-1e9, 1e9), 0);
+        let seq = sequence(ModelKind::Compound, h, &runs, None);
         let v = judge(&inputs, &[seq]);
         assert_eq!(v.window.cause(), "reference-divergence");
         assert_eq!(

@@ -28,6 +28,15 @@ pub fn mutants_row(mutant: Mutant, outcomes: &[Outcome]) -> String {
     format!("| {} | {} |", mutant.name(), cells.join(" | "))
 }
 
+/// The whole mutants table: the header, then each mutant's row.
+pub fn mutants_table(scenarios: &[String], rows: &[(Mutant, Vec<Outcome>)]) -> String {
+    let mut table = format!("{}\n", mutants_header(scenarios));
+    for (mutant, outcomes) in rows {
+        table += &format!("{}\n", mutants_row(*mutant, outcomes));
+    }
+    table
+}
+
 /// Header of the linearisation table along a line of payload masses at
 /// `position` in {B}.
 pub fn linearise_header(scenario: &str, position: &Vector3<f64>) -> String {
