@@ -4,19 +4,21 @@
 //! computes the inertia from the geometry, independently of the vehicle
 //! crate's formulas, and the tests compare the two. The hollow square tube
 //! is built exactly as four wall cuboids whose masses are proportional to
-//! their cross-section areas. Parts with an explicit inertia (the paper's
-//! centre body) and point masses (the payload, a part like any other) get
-//! explicit mass properties, expressed in the collider's own axes (rapier
-//! reads them there). Every part, the payload included, goes through
-//! [`part_colliders`].
+//! their cross-section areas. A part turned by its file's `orientation`
+//! has its shape turned with it. Parts with an explicit inertia (the
+//! paper's centre body, a full tensor read from a URDF), point masses (the
+//! payload, a part like any other) and parts without a shape get explicit
+//! mass properties: principal values and axes, expressed in the collider's
+//! own axes (rapier reads them there). Every part, the payload included,
+//! goes through [`part_colliders`].
 
 use std::f64::consts::FRAC_PI_2;
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
 use quadcog_vehicle::{Axis, Part, ShapeSpec};
 use rapier3d_f64::prelude::*;
 
-use crate::convert::vec_to_glam;
+use crate::convert::{rot_to_glam, vec_to_glam};
 use crate::options::{MultibodyOptions, Workaround};
 
 /// Radius of the ball that stands for a point mass (the payload): only for
@@ -38,8 +40,29 @@ fn unit(axis: usize) -> Vector3<f64> {
     v
 }
 
+/// The principal moments of `I` and the rotation from its principal axes
+/// to {B}: a diagonal tensor as it is (no eigen-solver: rapier's own loses
+/// ~1e-9 relative on a repeated eigenvalue, as the paper centre's Ixx =
+/// Iyy), else nalgebra's symmetric eigen-decomposition, made right-handed.
+fn principal_frame(I: &Matrix3<f64>) -> (Vector, Rotation) {
+    let off = [I[(0, 1)], I[(0, 2)], I[(1, 2)]];
+    if off.iter().all(|&x| x == 0.0) {
+        return (Vector::new(I[(0, 0)], I[(1, 1)], I[(2, 2)]), Rotation::IDENTITY);
+    }
+    let eigen = SymmetricEigen::new(*I);
+    let mut axes = eigen.eigenvectors;
+    if axes.determinant() < 0.0 {
+        axes.column_mut(2).neg_mut();
+    }
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(axes));
+    let e = eigen.eigenvalues;
+    (Vector::new(e[0], e[1], e[2]), rot_to_glam(&q))
+}
+
 /// Colliders for `part`, posed relative to a body whose frame is {B}
 /// translated by `-p_OF_B` (the body origin F sits at `p_OF_B` in {B}).
+/// A shape is posed in the part's frame A (`R_BA`); a part without a shape
+/// is a small ball carrying its explicit mass properties.
 /// `options` says which workarounds are on ([`Workaround::ColliderMassSet`],
 /// [`Workaround::InertiaInColliderAxes`]).
 pub(crate) fn part_colliders(
@@ -48,31 +71,35 @@ pub(crate) fn part_colliders(
     options: &MultibodyOptions,
 ) -> Vec<ColliderBuilder> {
     let p_FAcm_B = part.p_OAcm_B - p_OF_B;
-    let at = |builder: ColliderBuilder, offset: Vector3<f64>, rotation: Rotation| {
-        builder.position(Pose::from_parts(vec_to_glam(&(p_FAcm_B + offset)), rotation))
+    let R_BA_na = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(part.R_BA));
+    let R_BA = rot_to_glam(&R_BA_na);
+    // A collider at `offset_A` from the part's centre, turned by
+    // `rotation_A`, both in A.
+    let at = |builder: ColliderBuilder, offset_A: Vector3<f64>, rotation_A: Rotation| {
+        builder.position(Pose::from_parts(vec_to_glam(&(p_FAcm_B + R_BA_na * offset_A)), R_BA * rotation_A))
     };
     // A collider whose mass is not set gets density 1 and adds mass.
     let with_mass = |builder: ColliderBuilder, mass: f64| {
         if options.uses(Workaround::ColliderMassSet) { builder.mass(mass) } else { builder }
     };
-    let principal_frame = |rotation: Rotation| {
-        if options.uses(Workaround::InertiaInColliderAxes) { rotation.inverse() } else { Rotation::IDENTITY }
+    let explicit = |builder: ColliderBuilder, rotation_A: Rotation| {
+        // Rapier reads the principal frame in the collider's own axes: the
+        // principal axes in {B}, seen from the collider turned by
+        // R_BA rotation_A.
+        let (principal, principal_B) = principal_frame(&part.I_Acm_B);
+        let frame = if options.uses(Workaround::InertiaInColliderAxes) {
+            (R_BA * rotation_A).inverse() * principal_B
+        } else {
+            principal_B
+        };
+        at(builder, Vector3::zeros(), rotation_A).mass_properties(
+            MassProperties::with_principal_inertia_frame(Vector::ZERO, part.mass, principal, frame),
+        )
     };
-    let explicit = |builder: ColliderBuilder, rotation: Rotation| {
-        // Parts are axis-aligned with {B}, so I_Acm_B is diagonal and its
-        // principal frame, seen from the collider's axes, is R_BK^-1. Giving
-        // rapier the principal values and frame directly avoids its 3x3
-        // eigen-solver, which loses ~1e-9 relative on the paper centre's
-        // repeated eigenvalue (Ixx = Iyy).
-        let principal = Vector::new(part.I_Acm_B[(0, 0)], part.I_Acm_B[(1, 1)], part.I_Acm_B[(2, 2)]);
-        at(builder, Vector3::zeros(), rotation).mass_properties(MassProperties::with_principal_inertia_frame(
-            Vector::ZERO,
-            part.mass,
-            principal,
-            principal_frame(rotation),
-        ))
+    let Some(shape) = &part.shape else {
+        return vec![explicit(ColliderBuilder::ball(POINT_BALL_RADIUS), Rotation::IDENTITY)];
     };
-    match (&part.shape, part.explicit_inertia) {
+    match (shape, part.explicit_inertia) {
         (ShapeSpec::Cylinder { radius, height, axis }, explicit_inertia) => {
             let rotation = cylinder_rotation(*axis);
             let builder = ColliderBuilder::cylinder(height / 2.0, *radius);

@@ -27,7 +27,8 @@ pub struct WeldedModel {
     p_OR_B: Vector3<f64>,
     /// Every body: the root first, then each part's (payload included).
     all: Vec<RigidBodyHandle>,
-    /// The propeller body of each rotor, where its loads act.
+    /// The body each rotor's loads act on: its propeller (its motor, or
+    /// the centre, when the file gives no propeller body).
     propellers: [RigidBodyHandle; MOTOR_COUNT],
     options: MultibodyOptions,
     rotors: Rotors,
@@ -57,10 +58,14 @@ impl WeldedModel {
         };
         let (root, all, propellers) = build(&mut world, vehicle, &p_OR_B, &options);
         let air = Air::of(vehicle);
-        let mut loaded = propellers.to_vec();
-        if air.is_some_and(|a| a.has_body_drag()) {
-            // The centre is the first body after the root.
-            loaded.push(all[1]);
+        // The centre is the first body after the root; rotors without a
+        // propeller body may share one, listed once.
+        let body_drag = air.is_some_and(|a| a.has_body_drag()).then_some(all[1]);
+        let mut loaded: Vec<RigidBodyHandle> = Vec::new();
+        for h in propellers.into_iter().chain(body_drag) {
+            if !loaded.contains(&h) {
+                loaded.push(h);
+            }
         }
         let mut model = Self {
             world,
@@ -139,10 +144,16 @@ fn build(
             weld(world, centre, &centre_part.p_OAcm_B, h, &part.p_OAcm_B);
         }
     }
-    // Each propeller sits on its motor.
+    // Each propeller sits on its motor (on the centre without one).
     let rotors = vehicle.rotor_part_indices();
-    for &(m, p) in &rotors {
-        weld(world, handle_of[m], &parts[m].p_OAcm_B, handle_of[p], &parts[p].p_OAcm_B);
+    for r in &rotors {
+        if let Some(p) = r.propeller {
+            let (parent, p_parent) = match r.motor {
+                Some(m) => (handle_of[m], parts[m].p_OAcm_B),
+                None => (centre, centre_part.p_OAcm_B),
+            };
+            weld(world, parent, &p_parent, handle_of[p], &parts[p].p_OAcm_B);
+        }
     }
     // The payload is welded last, after the propellers.
     for part in parts.iter().filter(|p| p.role == PartRole::Payload) {
@@ -156,7 +167,9 @@ fn build(
         mb.damping_mut().fill(0.0);
     }
     mb.set_self_contacts_enabled(!options.uses(Workaround::NoContacts));
-    (root, all, rotors.map(|(_, p)| handle_of[p]))
+    // A rotor's loads act on its propeller; without one, on the body that
+    // carries its joint (the motor, else the centre).
+    (root, all, rotors.map(|r| r.propeller.or(r.motor).map_or(centre, |i| handle_of[i])))
 }
 
 impl Plant for WeldedModel {

@@ -47,3 +47,21 @@ proptest! {
         }
     }
 }
+
+/// Parts turned in {B}, a full inertia tensor with products of inertia, a
+/// part without a shape and rotors whose masses are ordinary parts: rapier
+/// holds the same mass properties (each assembly from the same parts).
+#[test]
+fn turned_parts_and_full_tensors() {
+    let vehicle = quadcog_testkit::turned_vehicle();
+    let ours = vehicle.mass_properties();
+    assert!(ours.I_O_B[(0, 1)] != 0.0, "the battery's products reach the composite");
+    for assembly in ASSEMBLIES {
+        let engine = quadcog_multibody::MultibodyModel::new(
+            &vehicle,
+            quadcog_multibody::MultibodyOptions::new(assembly),
+        )
+        .engine_mass_properties();
+        assert_same(&engine, &ours, assembly.name()).unwrap();
+    }
+}

@@ -38,12 +38,22 @@ pub fn standard_probes(scenario: &Scenario) -> Vec<Probe> {
         .parts
         .iter()
         .map(|p| slip(format!("part.{}.mass", p.name)))
-        .chain(v.spec().rotors.iter().flat_map(|r| {
-            [slip(format!("part.{}.mass", r.motor.name)), slip(format!("part.{}.mass", r.propeller.name))]
-        }))
+        .chain(
+            v.spec()
+                .rotors
+                .iter()
+                .flat_map(|r| [&r.motor, &r.propeller])
+                .flatten()
+                .map(|p| slip(format!("part.{}.mass", p.name))),
+        )
         .collect();
     if let Some(centre) = v.spec().parts.first() {
-        out.extend((0..3).map(|i| slip(format!("part.{}.inertia.{i}", centre.name))));
+        match centre.inertia_tensor {
+            Some(_) => out.extend(
+                ["ixx", "iyy", "izz"].map(|key| slip(format!("part.{}.inertia_tensor.{key}", centre.name))),
+            ),
+            None => out.extend((0..3).map(|i| slip(format!("part.{}.inertia.{i}", centre.name)))),
+        }
     }
     if let Some(p) = scenario.payload() {
         out.push(slip("payload.mass".into()));

@@ -14,7 +14,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use quadcog_plant::{BodyState, MotorLoads};
-use quadcog_vehicle::Payload;
+use quadcog_vehicle::{InertiaTensorSpec, PartSpec, Payload, Vehicle};
 
 /// Where the paper hangs its payload: `l_o = (0.02, 0, -0.15)` m in {B}
 /// (REFERENCE.md section 5).
@@ -32,6 +32,48 @@ pub fn paper_payload(mass: f64) -> Payload {
 pub fn lateral_payload() -> Payload {
     Payload::new(0.2, Vector3::from(LATERAL_PAYLOAD_POSITION)).expect("a positive mass at a finite position")
 }
+
+/// The paper vehicle written the way a URDF import writes a vehicle, with
+/// every schema feature a part can use: the motors and propellers are
+/// ordinary parts (the rotors carry no bodies), the propellers of rotors 2
+/// and 4 are turned (`orientation`), and a battery known only by a full
+/// inertia tensor with products of inertia hangs under O, turned as well.
+/// A different vehicle from the paper's (the turns change the inertia),
+/// physical in every part but the centre.
+pub fn turned_vehicle() -> Vehicle {
+    let mut spec = Vehicle::paper().spec().clone();
+    for rotor in &mut spec.rotors {
+        let (mut motor, mut propeller) = (
+            rotor.motor.take().expect("the paper rotor has a motor"),
+            rotor.propeller.take().expect("and a propeller"),
+        );
+        if rotor.index % 2 == 0 {
+            propeller.orientation = Some(TURN_RPY);
+            motor.orientation = Some([0.0, 0.0, 0.4]);
+        }
+        spec.parts.extend([motor, propeller]);
+    }
+    spec.parts.push(PartSpec {
+        name: "battery".into(),
+        mass: 0.15,
+        position: [0.01, -0.02, -0.03],
+        shape: None,
+        inertia: None,
+        inertia_tensor: Some(BATTERY_INERTIA),
+        orientation: Some([0.5, -0.4, 0.3]),
+        non_physical_inertia: None,
+    });
+    spec.name = "paper-turned".into();
+    Vehicle::from_spec(&spec, std::path::Path::new("<turned vehicle>")).expect("the turned vehicle is valid")
+}
+
+/// The turn of [`turned_vehicle`]'s even propellers (roll, pitch, yaw), rad.
+pub const TURN_RPY: [f64; 3] = [0.1, 0.2, 0.3];
+
+/// [`turned_vehicle`]'s battery inertia about its centre in its own frame,
+/// kg m^2: principal moments about 2e-4 to 4e-4, products a tenth of that.
+pub const BATTERY_INERTIA: InertiaTensorSpec =
+    InertiaTensorSpec { ixx: 2e-4, iyy: 3e-4, izz: 4e-4, ixy: 1e-5, ixz: -2e-5, iyz: 3e-5 };
 
 prop_compose! {
     /// A payload of 0.01-0.8 kg anywhere in a box around the centre body

@@ -74,9 +74,10 @@ fn sea_level_air_density() -> f64 {
     SEA_LEVEL_AIR_DENSITY
 }
 
-/// One rigid part: a shape, a mass and a position in {B}. Every part is
-/// axis-aligned with {B}; a shape's `axis` says which {B} axis its long or
-/// symmetry axis lies along.
+/// One rigid part: a mass at a position in {B}, with a shape or an
+/// explicit inertia. A part's own frame A is {B} unless `orientation`
+/// turns it; a shape's `axis` says which axis of A its long or symmetry
+/// axis lies along, and an explicit inertia is written in A.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PartSpec {
@@ -86,16 +87,94 @@ pub struct PartSpec {
     pub mass: f64,
     /// Centre of the part (its own centre of mass) in {B}, m.
     pub position: [f64; 3],
-    /// Geometry; the inertia follows from it unless `inertia` is given.
-    pub shape: ShapeSpec,
-    /// Explicit principal inertia about the part's centre along the {B} axes
-    /// `[Ixx, Iyy, Izz]`, kg m^2. Overrides the inertia of the shape.
-    #[serde(default)]
+    /// Geometry; the inertia follows from it unless `inertia` or
+    /// `inertia_tensor` is given. Optional when one of them is (a part
+    /// read from a URDF `<inertial>` has no shape).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape: Option<ShapeSpec>,
+    /// Explicit principal inertia about the part's centre along the axes
+    /// of A `[Ixx, Iyy, Izz]`, kg m^2. Overrides the inertia of the shape.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertia: Option<[f64; 3]>,
-    /// Acknowledgement that `inertia` breaks the triangle inequality (no mass
-    /// distribution can have it), with the reason it is kept anyway.
-    #[serde(default)]
+    /// Explicit full inertia tensor about the part's centre in A, kg m^2
+    /// (products of inertia included, as URDF writes it). Overrides the
+    /// inertia of the shape; not together with `inertia`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia_tensor: Option<InertiaTensorSpec>,
+    /// Orientation of the part's frame A in {B}, rad: roll, pitch, yaw
+    /// about the fixed x, y, z axes, `R_BA = Rz(yaw) Ry(pitch) Rx(roll)`
+    /// (URDF's `rpy`). Absent: A is {B}.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<[f64; 3]>,
+    /// Acknowledgement that the inertia breaks the triangle inequality (no
+    /// mass distribution can have it), with the reason it is kept anyway.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub non_physical_inertia: Option<String>,
+}
+
+/// A symmetric inertia tensor by its six entries, kg m^2 (URDF's
+/// `<inertia>` attributes; `ixy` is the tensor's entry, i.e. minus the
+/// product of inertia `sum m x y`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InertiaTensorSpec {
+    /// `Ixx`.
+    pub ixx: f64,
+    /// `Iyy`.
+    pub iyy: f64,
+    /// `Izz`.
+    pub izz: f64,
+    /// `Ixy` (default 0).
+    #[serde(default)]
+    pub ixy: f64,
+    /// `Ixz` (default 0).
+    #[serde(default)]
+    pub ixz: f64,
+    /// `Iyz` (default 0).
+    #[serde(default)]
+    pub iyz: f64,
+}
+
+impl InertiaTensorSpec {
+    /// The entries by name, in the order of the fields.
+    pub const KEYS: [&str; 6] = ["ixx", "iyy", "izz", "ixy", "ixz", "iyz"];
+
+    /// The entry named `key` (one of [`Self::KEYS`]).
+    pub fn entry_mut(&mut self, key: &str) -> Option<&mut f64> {
+        match key {
+            "ixx" => Some(&mut self.ixx),
+            "iyy" => Some(&mut self.iyy),
+            "izz" => Some(&mut self.izz),
+            "ixy" => Some(&mut self.ixy),
+            "ixz" => Some(&mut self.ixz),
+            "iyz" => Some(&mut self.iyz),
+            _ => None,
+        }
+    }
+
+    /// The entries in [`Self::KEYS`] order.
+    pub fn entries(&self) -> [f64; 6] {
+        [self.ixx, self.iyy, self.izz, self.ixy, self.ixz, self.iyz]
+    }
+
+    /// The tensor as a matrix.
+    pub fn matrix(&self) -> nalgebra::Matrix3<f64> {
+        nalgebra::Matrix3::new(
+            self.ixx, self.ixy, self.ixz, self.ixy, self.iyy, self.iyz, self.ixz, self.iyz, self.izz,
+        )
+    }
+
+    /// The six entries of a (symmetric) matrix; the upper triangle is read.
+    pub fn from_matrix(m: &nalgebra::Matrix3<f64>) -> Self {
+        Self {
+            ixx: m[(0, 0)],
+            iyy: m[(1, 1)],
+            izz: m[(2, 2)],
+            ixy: m[(0, 1)],
+            ixz: m[(0, 2)],
+            iyz: m[(1, 2)],
+        }
+    }
 }
 
 /// The {B} axis a shape's axis lies along.
@@ -154,7 +233,10 @@ pub enum ShapeSpec {
     Point,
 }
 
-/// One rotor: motor, propeller and the propeller joint where its loads act.
+/// One rotor: the propeller joint where its loads act and, optionally, its
+/// motor and propeller bodies. A vehicle read from a URDF has neither: its
+/// motor and propeller masses live in ordinary `[[part]]`s, and the loads
+/// act on the centre at the joint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RotorSpec {
@@ -166,9 +248,12 @@ pub struct RotorSpec {
     /// Sign of the reaction torque about +z of {B}: -1 or +1.
     pub reaction_sign: f64,
     /// The motor body.
-    pub motor: PartSpec,
-    /// The propeller body (rigid, not spinning).
-    pub propeller: PartSpec,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor: Option<PartSpec>,
+    /// The propeller body (rigid, not spinning), on the motor when there
+    /// is one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub propeller: Option<PartSpec>,
 }
 
 /// Linear motor model `F = a v + b`, `M = c v + d` (paper eq. 19).

@@ -38,13 +38,13 @@ mod vehicle;
 
 pub use change::{PayloadChange, VehiclePlant, change_payload};
 pub use description::{
-    ActuatorSpec, AeroSpec, Axis, MotorSpec, PartSpec, PayloadSpec, RotorSpec, SEA_LEVEL_AIR_DENSITY,
-    ShapeSpec, VehicleSpec,
+    ActuatorSpec, AeroSpec, Axis, InertiaTensorSpec, MotorSpec, PartSpec, PayloadSpec, RotorSpec,
+    SEA_LEVEL_AIR_DENSITY, ShapeSpec, VehicleSpec,
 };
 pub use error::VehicleError;
 pub use mass::MassProperties;
 pub use vehicle::{
     Actuator, Aero, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, PLAUSIBLE_AIR_DENSITY,
     PLAUSIBLE_MOTOR_TIME_CONSTANT, PLAUSIBLE_REACH_ARM_LENGTHS, Part, PartRole, Payload, ROTOR_COUNT, Rotor,
-    Vehicle,
+    RotorParts, Vehicle, principal_moments, rotation_rpy,
 };

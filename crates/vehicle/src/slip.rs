@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 use quadcog_input::{FieldError, Fields};
 
-use crate::description::{PartSpec, VehicleSpec};
+use crate::description::{InertiaTensorSpec, PartSpec, VehicleSpec};
 use crate::mass::shape_principal_inertia;
 use crate::vehicle::{Payload, Vehicle};
 
@@ -34,21 +34,43 @@ fn slip_part(field: &str, part: &mut PartSpec, what: &[&str], factor: f64) -> Re
         }
         ["inertia", i] => {
             let i = index(field, i, 3)?;
-            let mut inertia = part.inertia.unwrap_or_else(|| shape_principal_inertia(&part.shape, part.mass));
+            if part.inertia_tensor.is_some() {
+                return Err(FIELDS.invalid(
+                    field,
+                    "names nothing: the part has a full inertia_tensor (slip inertia_tensor.<ixx|iyy|izz|ixy|ixz|iyz>)",
+                ));
+            }
+            let mut inertia = match (part.inertia, &part.shape) {
+                (Some(inertia), _) => inertia,
+                (None, Some(shape)) => shape_principal_inertia(shape, part.mass),
+                (None, None) => unreachable!("a validated part has a shape or an inertia"),
+            };
             scale(field, &mut inertia[i], factor)?;
             part.inertia = Some(inertia);
             Ok(())
+        }
+        ["inertia_tensor", key] => {
+            let tensor = part.inertia_tensor.as_mut().ok_or_else(|| {
+                FIELDS.invalid(field, "names nothing: the part has no inertia_tensor (slip inertia.<i>)")
+            })?;
+            let entry = tensor.entry_mut(key).ok_or_else(|| {
+                FIELDS.invalid(field, format!("{key:?} is not one of {:?}", InertiaTensorSpec::KEYS))
+            })?;
+            scale(field, entry, factor)
         }
         ["position", i] => {
             let i = index(field, i, 3)?;
             scale(field, &mut part.position[i], factor)
         }
-        _ => Err(FIELDS.invalid(field, "names nothing: expected mass, inertia.<i> or position.<i>")),
+        _ => Err(FIELDS.invalid(
+            field,
+            "names nothing: expected mass, inertia.<i>, inertia_tensor.<entry> or position.<i>",
+        )),
     }
 }
 
 fn part_by_name<'a>(spec: &'a mut VehicleSpec, name: &str) -> Option<&'a mut PartSpec> {
-    let rotors = spec.rotors.iter_mut().flat_map(|r| [&mut r.motor, &mut r.propeller]);
+    let rotors = spec.rotors.iter_mut().flat_map(|r| [r.motor.as_mut(), r.propeller.as_mut()]).flatten();
     spec.parts.iter_mut().chain(rotors).find(|p| p.name == name)
 }
 
@@ -86,8 +108,13 @@ pub(crate) fn apply(vehicle: &Vehicle, path: &str, factor: f64) -> Result<Vehicl
                 .ok_or_else(|| FIELDS.invalid(path, format!("no rotor with index {n}")))?;
             match rest {
                 ["joint", i] => scale(path, &mut rotor.joint[index(path, i, 3)?], factor)?,
-                ["motor", what @ ..] => slip_part(path, &mut rotor.motor, what, factor)?,
-                ["propeller", what @ ..] => slip_part(path, &mut rotor.propeller, what, factor)?,
+                [which @ ("motor" | "propeller"), what @ ..] => {
+                    let part = if *which == "motor" { &mut rotor.motor } else { &mut rotor.propeller };
+                    let part = part.as_mut().ok_or_else(|| {
+                        FIELDS.invalid(path, format!("names nothing: rotor {n} has no {which} body"))
+                    })?;
+                    slip_part(path, part, what, factor)?
+                }
                 ["reaction_sign"] => scale(path, &mut rotor.reaction_sign, factor)?,
                 _ => {
                     return Err(FIELDS.invalid(

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
-use crate::description::{ActuatorSpec, AeroSpec, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec};
+use crate::description::{
+    ActuatorSpec, AeroSpec, InertiaTensorSpec, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec,
+};
 use crate::error::VehicleError;
 use crate::mass::{MassAccumulator, MassProperties, satisfies_triangle_inequality, shape_principal_inertia};
 use quadcog_input::{FieldError, Fields, from_toml_str};
@@ -38,13 +40,27 @@ pub struct Part {
     pub mass: f64,
     /// Centre of mass `Acm` of the part A, from O, in {B}, m.
     pub p_OAcm_B: Vector3<f64>,
-    /// Geometry (axis-aligned with {B}).
-    pub shape: ShapeSpec,
-    /// Inertia about the part's centre of mass `Acm`, in {B}, kg m^2 (diagonal: parts are
-    /// axis-aligned).
+    /// Geometry, in the part's frame A (none: a part known only by its
+    /// mass properties, as a URDF `<inertial>` gives them).
+    pub shape: Option<ShapeSpec>,
+    /// Orientation of the part's frame A in {B} (identity unless the file
+    /// turns the part).
+    pub R_BA: Matrix3<f64>,
+    /// Inertia about the part's centre of mass `Acm`, in {B}, kg m^2
+    /// (`R_BA I_Acm_A R_BA^T`; diagonal for a part along {B} with a shape
+    /// or principal moments).
     pub I_Acm_B: Matrix3<f64>,
     /// Whether `I_Acm_B` came from an explicit value instead of the shape.
     pub explicit_inertia: bool,
+}
+
+/// Where a rotor's motor and propeller are in [`Vehicle::parts`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RotorParts {
+    /// The motor's index, if the rotor has a motor body.
+    pub motor: Option<usize>,
+    /// The propeller's index, if the rotor has a propeller body.
+    pub propeller: Option<usize>,
 }
 
 /// A validated rotor.
@@ -119,7 +135,8 @@ impl Payload {
             role: PartRole::Payload,
             mass: self.mass,
             p_OAcm_B: self.p_OL_B,
-            shape: ShapeSpec::Point,
+            shape: Some(ShapeSpec::Point),
+            R_BA: Matrix3::identity(),
             I_Acm_B: Matrix3::zeros(),
             explicit_inertia: false,
         }
@@ -199,8 +216,8 @@ pub struct Vehicle {
     parts: Vec<Part>,
     rotors: [Rotor; ROTOR_COUNT],
     /// The indices in `parts` of each rotor's motor and propeller, in motor
-    /// order.
-    rotor_parts: [(usize, usize); ROTOR_COUNT],
+    /// order (none for a rotor whose masses live in ordinary parts).
+    rotor_parts: [RotorParts; ROTOR_COUNT],
     actuator: Actuator,
     /// The motors' first-order time constant, s, when they lag.
     motor_time_constant: Option<f64>,
@@ -257,7 +274,7 @@ impl Vehicle {
             ));
         }
         let mut rotors: [Option<Rotor>; ROTOR_COUNT] = [None; ROTOR_COUNT];
-        let mut rotor_parts = [(0, 0); ROTOR_COUNT];
+        let mut rotor_parts = [RotorParts::default(); ROTOR_COUNT];
         for (i, rotor) in spec.rotors.iter().enumerate() {
             let field = format!("rotor[{i}]");
             let r = v.rotor(&field, rotor)?;
@@ -268,13 +285,16 @@ impl Vehicle {
                     .invalid(&format!("{field}.index"), format!("duplicate motor index {}", r.index)));
             }
             *slot = Some(r);
-            rotor_parts[r.index - 1] = (parts.len(), parts.len() + 1);
-            for (which, part, role) in [
-                ("motor", &rotor.motor, PartRole::Motor(r.index)),
-                ("propeller", &rotor.propeller, PartRole::Propeller(r.index)),
+            let own = &mut rotor_parts[r.index - 1];
+            for (which, part, role, index) in [
+                ("motor", &rotor.motor, PartRole::Motor(r.index), &mut own.motor),
+                ("propeller", &rotor.propeller, PartRole::Propeller(r.index), &mut own.propeller),
             ] {
-                let field = format!("{field}.{which}");
-                parts.push((v.part(&field, part, role)?, field));
+                if let Some(part) = part {
+                    let field = format!("{field}.{which}");
+                    *index = Some(parts.len());
+                    parts.push((v.part(&field, part, role)?, field));
+                }
             }
         }
         // Four rotors with no duplicate among indices 1..=4 cover every index.
@@ -404,14 +424,15 @@ impl Vehicle {
         &self.parts[0]
     }
 
-    /// Each rotor's motor and propeller parts, in motor order.
-    pub fn rotor_parts(&self) -> [(&Part, &Part); ROTOR_COUNT] {
-        self.rotor_parts.map(|(m, p)| (&self.parts[m], &self.parts[p]))
+    /// Each rotor's motor and propeller parts, in motor order (`None`
+    /// where the rotor's file gives none: its masses are ordinary parts).
+    pub fn rotor_parts(&self) -> [(Option<&Part>, Option<&Part>); ROTOR_COUNT] {
+        self.rotor_parts.map(|r| (r.motor.map(|m| &self.parts[m]), r.propeller.map(|p| &self.parts[p])))
     }
 
     /// The indices in [`Vehicle::parts`] of each rotor's motor and
     /// propeller, in motor order.
-    pub fn rotor_part_indices(&self) -> [(usize, usize); ROTOR_COUNT] {
+    pub fn rotor_part_indices(&self) -> [RotorParts; ROTOR_COUNT] {
         self.rotor_parts
     }
 
@@ -515,6 +536,25 @@ impl Vehicle {
     }
 }
 
+/// `R = Rz(yaw) Ry(pitch) Rx(roll)` for `rpy = [roll, pitch, yaw]` (URDF's
+/// convention: rotations about the fixed x, y, z axes in that order).
+pub fn rotation_rpy(rpy: &Vector3<f64>) -> Matrix3<f64> {
+    nalgebra::Rotation3::from_euler_angles(rpy.x, rpy.y, rpy.z).into_inner()
+}
+
+/// The principal moments of a symmetric inertia tensor, ascending; a
+/// diagonal tensor's own diagonal (exactly, in axis order) without an
+/// eigen-solver.
+pub fn principal_moments(I: &Matrix3<f64>) -> [f64; 3] {
+    let off = [I[(0, 1)], I[(0, 2)], I[(1, 2)], I[(1, 0)], I[(2, 0)], I[(2, 1)]];
+    if off.iter().all(|&x| x == 0.0) {
+        return [I[(0, 0)], I[(1, 1)], I[(2, 2)]];
+    }
+    let mut e: [f64; 3] = SymmetricEigen::new(*I).eigenvalues.into();
+    e.sort_by(f64::total_cmp);
+    e
+}
+
 /// The shipped paper vehicle, compiled in so library users and tests need no
 /// working directory.
 pub const PAPER_VEHICLE_TOML: &str = include_str!("../../../fixtures/vehicles/paper.toml");
@@ -564,9 +604,21 @@ impl Validator<'_> {
         self.0.not_blank(&format!("{field}.name"), &spec.name)?;
         let mass = self.0.positive(&format!("{field}.mass"), spec.mass)?;
         let p_OAcm_B = self.finite3(&format!("{field}.position"), &spec.position)?;
-        self.shape(&format!("{field}.shape"), &spec.shape)?;
-        let principal = match spec.inertia {
-            Some(inertia) => {
+        if let Some(shape) = &spec.shape {
+            self.shape(&format!("{field}.shape"), shape)?;
+        }
+        let R_BA = match spec.orientation {
+            Some(rpy) => rotation_rpy(&self.finite3(&format!("{field}.orientation"), &rpy)?),
+            None => Matrix3::identity(),
+        };
+        let (I_Acm_A, inertia_field) = match (spec.inertia, spec.inertia_tensor, &spec.shape) {
+            (Some(_), Some(_), _) => {
+                return Err(self.0.invalid(
+                    &format!("{field}.inertia_tensor"),
+                    "give either inertia (principal moments) or inertia_tensor, not both",
+                ));
+            }
+            (Some(inertia), None, _) => {
                 for (i, &x) in inertia.iter().enumerate() {
                     let f = format!("{field}.inertia[{i}]");
                     self.0.finite(&f, x)?;
@@ -574,15 +626,40 @@ impl Validator<'_> {
                         return Err(self.0.invalid(&f, format!("must not be negative, got {x}")));
                     }
                 }
-                inertia
+                (Matrix3::from_diagonal(&Vector3::from(inertia)), "inertia")
             }
-            None => shape_principal_inertia(&spec.shape, mass),
+            (None, Some(tensor), _) => {
+                for (key, x) in InertiaTensorSpec::KEYS.iter().zip(tensor.entries()) {
+                    self.0.finite(&format!("{field}.inertia_tensor.{key}"), x)?;
+                }
+                (tensor.matrix(), "inertia_tensor")
+            }
+            (None, None, Some(shape)) => {
+                (Matrix3::from_diagonal(&Vector3::from(shape_principal_inertia(shape, mass))), "inertia")
+            }
+            (None, None, None) => {
+                return Err(self.0.invalid(
+                    &format!("{field}.shape"),
+                    "a part needs a shape, or an explicit inertia or inertia_tensor",
+                ));
+            }
         };
+        let principal = principal_moments(&I_Acm_A);
+        // Rounding slack of an eigen-solver: a few ulps of the trace.
+        let slack = 8.0 * f64::EPSILON * I_Acm_A.trace().abs();
+        if let Some(&lowest) = principal.iter().find(|&&e| e < -slack) {
+            return Err(self.0.invalid(
+                &format!("{field}.{inertia_field}"),
+                format!(
+                    "is not positive semi-definite (principal moments {principal:?}, lowest {lowest}):                      no mass distribution has a negative moment"
+                ),
+            ));
+        }
         let physical = satisfies_triangle_inequality(&principal);
         match (&spec.non_physical_inertia, physical) {
             (None, false) => {
                 return Err(self.0.invalid(
-                    &format!("{field}.inertia"),
+                    &format!("{field}.{inertia_field}"),
                     format!(
                         "principal inertia {principal:?} breaks the triangle inequality (no mass distribution has it); \
                          set non_physical_inertia = \"<reason>\" to keep it anyway"
@@ -602,14 +679,16 @@ impl Validator<'_> {
             }
             _ => {}
         }
+        let I_Acm_B = if spec.orientation.is_some() { R_BA * I_Acm_A * R_BA.transpose() } else { I_Acm_A };
         Ok(Part {
             name: spec.name.clone(),
             role,
             mass,
             p_OAcm_B,
             shape: spec.shape.clone(),
-            I_Acm_B: Matrix3::from_diagonal(&Vector3::from(principal)),
-            explicit_inertia: spec.inertia.is_some(),
+            R_BA,
+            I_Acm_B,
+            explicit_inertia: spec.inertia.is_some() || spec.inertia_tensor.is_some(),
         })
     }
 

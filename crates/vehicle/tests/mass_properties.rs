@@ -128,7 +128,7 @@ fn payload_is_the_last_part_and_nominal_mass_properties_leave_it_out() {
     let last = loaded.parts().last().unwrap();
     assert_eq!(
         (last.name.as_str(), last.role, &last.shape),
-        (PAYLOAD_PART_NAME, PartRole::Payload, &ShapeSpec::Point)
+        (PAYLOAD_PART_NAME, PartRole::Payload, &Some(ShapeSpec::Point))
     );
     assert_eq!(last.I_Acm_B, Matrix3::zeros());
     assert_eq!(loaded.payload(), Some(second));

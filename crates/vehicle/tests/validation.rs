@@ -1,5 +1,6 @@
 //! Every class of bad vehicle description gets one error that names the file
 //! and the field path, never a panic.
+#![allow(non_snake_case)]
 
 use quadcog_vehicle::{PAPER_VEHICLE_TOML, Payload, Vehicle};
 
@@ -203,8 +204,8 @@ fn the_centre_and_the_rotor_parts_are_named_by_validation() {
     let v = Vehicle::paper();
     assert_eq!(v.centre().name, "centre");
     for (i, (motor, propeller)) in v.rotor_parts().iter().enumerate() {
-        assert_eq!(motor.role, quadcog_vehicle::PartRole::Motor(i + 1));
-        assert_eq!(propeller.role, quadcog_vehicle::PartRole::Propeller(i + 1));
+        assert_eq!(motor.expect("the paper rotor has a motor").role, quadcog_vehicle::PartRole::Motor(i + 1));
+        assert_eq!(propeller.expect("and a propeller").role, quadcog_vehicle::PartRole::Propeller(i + 1));
     }
 }
 
@@ -274,4 +275,77 @@ fn the_aero_section_is_validated() {
     );
     let v = Vehicle::from_toml_str(&meant, "aero.toml").unwrap();
     assert_eq!(v.aero().unwrap().air_density, 12.0);
+}
+
+/// The frame-x tube of the paper file, as written there.
+const FRAME_X: &str =
+    "shape = { kind = \"square-tube\", length = 0.66, side = 0.010, wall = 0.001, axis = \"x\" }";
+
+#[test]
+fn full_inertia_tensors_and_orientations_are_checked() {
+    let tensor = "inertia_tensor = { ixx = 1e-4, iyy = 1e-4, izz = 1.5e-4, ixy = 2e-5 }";
+    // A tensor and principal moments together.
+    let (msg, field) = error_of(&edited(FRAME_X, &format!("{FRAME_X}\ninertia = [1, 1, 1]\n{tensor}")));
+    assert_eq!(field, "part[1].inertia_tensor");
+    assert!(msg.contains("not both"), "{msg}");
+    // Neither a shape nor an inertia.
+    let (msg, field) = error_of(&edited(FRAME_X, ""));
+    assert_eq!(field, "part[1].shape");
+    assert!(msg.contains("needs a shape"), "{msg}");
+    // A tensor with a negative principal moment (ixy larger than the moments).
+    let (msg, field) =
+        error_of(&edited(FRAME_X, "inertia_tensor = { ixx = 1e-4, iyy = 1e-4, izz = 1.5e-4, ixy = 2e-4 }"));
+    assert_eq!(field, "part[1].inertia_tensor");
+    assert!(msg.contains("not positive semi-definite"), "{msg}");
+    // A tensor whose principal moments break the triangle inequality.
+    let (msg, field) =
+        error_of(&edited(FRAME_X, "inertia_tensor = { ixx = 1e-5, iyy = 1e-5, izz = 1e-4, ixy = 1e-6 }"));
+    assert_eq!(field, "part[1].inertia_tensor");
+    assert!(msg.contains("triangle inequality"), "{msg}");
+    // A non-finite entry and a non-finite orientation.
+    let (_, field) = error_of(&edited(FRAME_X, "inertia_tensor = { ixx = 1e-4, iyy = 1e-4, izz = inf }"));
+    assert_eq!(field, "part[1].inertia_tensor.izz");
+    let (_, field) = error_of(&edited(FRAME_X, &format!("{FRAME_X}\norientation = [0, nan, 0]")));
+    assert_eq!(field, "part[1].orientation[1]");
+    // Without a shape, a tensor is enough.
+    let v = Vehicle::from_toml_str(&edited(FRAME_X, tensor), "ok.toml").expect("a part by its tensor");
+    assert_eq!(v.parts()[1].shape, None);
+    assert_eq!(v.parts()[1].I_Acm_B[(0, 1)], 2e-5);
+}
+
+/// Tolerance of a rotated tensor against the same product computed
+/// another way (quaternions against the matrix of Euler angles): a few
+/// ulps of the largest entry.
+const ROTATED_RELATIVE: f64 = 1e-15;
+
+#[test]
+fn a_turned_part_carries_its_inertia_into_b() {
+    let v = quadcog_testkit::turned_vehicle();
+    let battery = v.parts().iter().find(|p| p.name == "battery").expect("a battery part");
+    let [roll, pitch, yaw] = [0.5, -0.4, 0.3];
+    // R_BA by quaternions about the fixed axes, z last.
+    let q = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), yaw)
+        * nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::y_axis(), pitch)
+        * nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), roll);
+    let R_BA = q.to_rotation_matrix().into_inner();
+    let expected = R_BA * quadcog_testkit::BATTERY_INERTIA.matrix() * R_BA.transpose();
+    let scale = expected.amax();
+    assert!((battery.I_Acm_B - expected).amax() <= ROTATED_RELATIVE * scale, "{}", battery.I_Acm_B);
+    // The rotors have no bodies of their own; their masses are parts.
+    assert!(v.rotor_parts().iter().all(|(m, p)| m.is_none() && p.is_none()));
+    let paper = Vehicle::paper().mass_properties();
+    let turned_no_battery = v.mass_properties().mass - battery.mass;
+    assert!((turned_no_battery - paper.mass).abs() <= ROTATED_RELATIVE * paper.mass);
+}
+
+#[test]
+fn rotors_without_bodies_name_what_they_lack_in_a_slip() {
+    let v = quadcog_testkit::turned_vehicle();
+    let err = v.with_slip("rotor.1.motor.mass", 1.1).unwrap_err();
+    assert!(err.to_string().contains("rotor 1 has no motor body"), "{err}");
+    let err = v.with_slip("part.battery.inertia.0", 1.1).unwrap_err();
+    assert!(err.to_string().contains("full inertia_tensor"), "{err}");
+    let slipped = v.with_slip("part.battery.inertia_tensor.ixy", 1.5).expect("a tensor entry slips");
+    assert_ne!(slipped.mass_properties().I_O_B, v.mass_properties().I_O_B);
+    assert!(v.with_slip("part.battery.inertia_tensor.ixw", 1.5).is_err());
 }
