@@ -12,9 +12,10 @@ fn root() -> PathBuf {
 
 /// The layers, bottom up: a crate may depend (in `[dependencies]`) only on
 /// crates of a lower layer. The physics (input and plant; the vehicle; the
-/// controller, the two models and the test kit), the cross-check core, the
-/// two families that use it, presentation, the command line.
-const LAYERS: [(&str, u8); 12] = [
+/// controller, the two models, the test kit and the vehicle's formats),
+/// the cross-check core, the two families that use it, presentation, the
+/// command line.
+const LAYERS: [(&str, u8); 13] = [
     ("quadcog-input", 0),
     ("quadcog-plant", 0),
     ("quadcog-vehicle", 1),
@@ -22,6 +23,7 @@ const LAYERS: [(&str, u8); 12] = [
     ("quadcog-equations", 2),
     ("quadcog-multibody", 2),
     ("quadcog-testkit", 2),
+    ("quadcog-interop", 2),
     ("quadcog-harness", 3),
     ("quadcog-mutants", 4),
     ("quadcog-control-studies", 4),

@@ -114,6 +114,7 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
         lateral,
         [
             "all-effects-lateral-0.2kg",
+            "crazyflie-plus-payload",
             "grasp-climb-release",
             "lateral-payload-0.2kg",
             "motor-lag-doublets",

@@ -9,6 +9,9 @@
 //! quadcog claims
 //! quadcog mutants
 //! quadcog sweep --out out/
+//! quadcog inspect paper-payload-0.2kg --json
+//! quadcog export paper-payload-0.2kg --format mjcf --out out/paper.xml
+//! quadcog import vehicle.urdf --like fixtures/vehicles/paper.toml --rotors a,b,c,d --out vehicle.toml
 //! ```
 
 use std::collections::HashMap;
@@ -43,6 +46,7 @@ use quadcog_report::golden::Moved;
 use quadcog_report::study::write_study;
 use quadcog_report::sweep::write_sweep;
 use quadcog_report::tables;
+use quadcog_vehicle::Vehicle;
 
 #[derive(Parser)]
 #[command(
@@ -256,6 +260,50 @@ enum Command {
         #[arg(long, num_args = 3, default_values_t = [0.1, 0.0, -0.15], allow_negative_numbers = true)]
         position: Vec<f64>,
     },
+    /// The composite mass properties of a vehicle (with a scenario's
+    /// payload): mass, the CoG from O, the inertia about O and about the
+    /// CoG, the principal axes, whether the composite and each part is a
+    /// physical rigid body, the rotor points and a table of the parts.
+    Inspect {
+        /// A vehicle file, or a shipped scenario name or scenario file.
+        vehicle: String,
+        /// Print one JSON object instead of text (keys in docs/interop.md).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write a vehicle (with a scenario's payload) as MJCF for MuJoCo or as
+    /// URDF for ROS tools, with the exact numbers of every part
+    /// (docs/interop.md).
+    Export {
+        /// A vehicle file, or a shipped scenario name or scenario file.
+        vehicle: String,
+        /// The format.
+        #[arg(long, value_enum)]
+        format: ExportFormat,
+        /// The file to write (atomically).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Read a vehicle from a URDF: its parts from the links' `<inertial>`
+    /// (through the fixed joints, at the root link's frame O), the rotor
+    /// points from the named links, the actuator, reaction signs, `[motor]`
+    /// and `[aero]` from the vehicle file it is like.
+    Import {
+        /// The URDF file.
+        urdf: PathBuf,
+        /// The vehicle file whose actuator, reaction signs, `[motor]` and
+        /// `[aero]` the new vehicle takes (read before --out is written; it
+        /// may be the same file).
+        #[arg(long)]
+        like: PathBuf,
+        /// The links at the propeller joints, in motor order (front, right,
+        /// rear, left), comma separated.
+        #[arg(long, value_delimiter = ',', num_args = 1)]
+        rotors: Vec<String>,
+        /// The vehicle file to write (atomically).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Measure the paper's claims (REFERENCE.md section 7) on the shipped
     /// scenarios (20 s and 60 s runs, and the controller knowing the mass)
     /// and print docs/paper-claims.md as markdown
@@ -265,6 +313,93 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// The formats `quadcog export` writes.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ExportFormat {
+    /// MuJoCo's MJCF.
+    Mjcf,
+    /// The ROS Unified Robot Description Format.
+    Urdf,
+}
+
+/// A vehicle file (a TOML file with `[[rotor]]`s), or a scenario's vehicle
+/// with its payload aboard; with the label the export's header gives.
+fn load_vehicle(arg: &str) -> Result<(Vehicle, String)> {
+    let path = Path::new(arg);
+    if path.is_file() {
+        let text = std::fs::read_to_string(path).with_context(|| format!("{arg}: cannot read"))?;
+        let is_vehicle = text.parse::<toml::Table>().is_ok_and(|t| t.contains_key("rotor"));
+        if is_vehicle {
+            return Ok((Vehicle::from_toml_str(&text, path)?, arg.to_owned()));
+        }
+    }
+    let scenario = load(arg)?;
+    let label = format!("the scenario {}", scenario.name());
+    Ok((scenario.vehicle().clone(), label))
+}
+
+fn inspect(arg: &str, json: bool) -> Result<()> {
+    let (vehicle, _) = load_vehicle(arg)?;
+    let report = quadcog_interop::inspect(&vehicle);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{report}");
+    }
+    Ok(())
+}
+
+fn export(arg: &str, format: ExportFormat, out: &Path) -> Result<()> {
+    let (vehicle, label) = load_vehicle(arg)?;
+    let text = match format {
+        ExportFormat::Mjcf => quadcog_interop::to_mjcf(&vehicle, &label),
+        ExportFormat::Urdf => quadcog_interop::to_urdf(&vehicle, &label)?,
+    };
+    write_file(out, |w| w.write_all(text.as_bytes()))?;
+    let flagged = quadcog_interop::inspect(&vehicle).parts.into_iter().filter(|p| !p.physical);
+    let flagged: Vec<String> = flagged.map(|p| p.name).collect();
+    println!("wrote {} ({} bytes)", out.display(), text.len());
+    if !flagged.is_empty() {
+        println!(
+            "note: not a physical rigid body, written exactly and flagged in the file: {} \
+             (docs/interop.md: loading it in MuJoCo)",
+            flagged.join(", ")
+        );
+    }
+    Ok(())
+}
+
+fn import(urdf: &Path, like: &Path, rotors: &[String], out: &Path) -> Result<()> {
+    let rotors: [String; 4] = rotors.to_vec().try_into().map_err(|r: Vec<String>| {
+        anyhow::anyhow!("--rotors: expected 4 link names (motors 1..4), got {}", r.len())
+    })?;
+    // Both inputs are read before the output is written: --like may be --out.
+    let like = Vehicle::load(like)?;
+    let text = std::fs::read_to_string(urdf).with_context(|| format!("{}: cannot read", urdf.display()))?;
+    let origin = urdf.display().to_string();
+    let spec = quadcog_interop::from_urdf(&text, &origin, like.spec(), &rotors)?;
+    let vehicle = Vehicle::from_spec(&spec, out)?;
+    let body = toml::to_string(&spec)?;
+    let header = format!(
+        "# Written by quadcog import from {origin} (rotors {}) with the actuator of {}.\n\
+         # Parts are the URDF's links at O (its root link's frame); re-run the import to refresh.\n\n",
+        rotors.join(","),
+        like.origin().display()
+    );
+    write_file(out, |w| w.write_all(header.as_bytes()).and_then(|()| w.write_all(body.as_bytes())))?;
+    let mp = vehicle.mass_properties();
+    println!(
+        "wrote {} ({} parts, {:.6} kg, CoG ({:.6}, {:.6}, {:.6}) m from O)",
+        out.display(),
+        vehicle.parts().len(),
+        mp.mass,
+        mp.p_OC_B.x,
+        mp.p_OC_B.y,
+        mp.p_OC_B.z
+    );
+    Ok(())
 }
 
 fn bar(multi: &MultiProgress, total: u64, label: &str) -> ProgressBar {
@@ -753,6 +888,9 @@ fn main() -> ExitCode {
             }
         }
         Command::Claims { out } => claims(out.as_deref()).map(|()| true),
+        Command::Inspect { vehicle, json } => inspect(&vehicle, json).map(|()| true),
+        Command::Export { vehicle, format, out } => export(&vehicle, format, &out).map(|()| true),
+        Command::Import { urdf, like, rotors, out } => import(&urdf, &like, &rotors, &out).map(|()| true),
         Command::Events { scenario, out } => events(&scenario, &out).map(|()| true),
         Command::Agreement { doc } => agreement(doc.as_deref()).map(|()| true),
         Command::Effects { scenario, effects: vehicle, out } => {

@@ -427,3 +427,89 @@ fn linearise_refuses_what_it_cannot_linearise() {
         assert!(err.contains(&format!(": {field}:")), "{scenario}: {err}");
     }
 }
+
+/// `inspect --json` prints one object with the keys docs/interop.md lists;
+/// `export` writes both formats atomically; `import` reads a URDF back
+/// (with `--like` the very file it writes) and refuses what it cannot
+/// represent with one line, exit 2, and no file.
+#[test]
+fn inspect_export_and_import_end_to_end() {
+    let dir = temp_dir("interop");
+    let o = quadcog(&["inspect", "paper-payload-0.2kg", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = String::from_utf8_lossy(&o.stdout);
+    for key in [
+        "\"mass\"",
+        "\"p_OG_B\"",
+        "\"I_O_B\"",
+        "\"I_G_B\"",
+        "\"physical\": false",
+        "\"rotors\"",
+        "\"p_OJ_B\"",
+    ] {
+        assert!(json.contains(key), "no {key} in {json}");
+    }
+    let o = quadcog(&["inspect", fixtures().join("vehicles/crazyflie2-plus.toml").to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("every part is a physical rigid body"));
+    let (mjcf, urdf) = (dir.join("v.xml"), dir.join("v.urdf"));
+    for (format, path) in [("mjcf", &mjcf), ("urdf", &urdf)] {
+        let o =
+            quadcog(&["export", "paper-payload-0.2kg", "--format", format, "--out", path.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("flagged in the file: centre"));
+    }
+    // Import the export, with the paper vehicle's actuator: the payload
+    // comes back as a part of the vehicle.
+    let like = dir.join("like.toml");
+    std::fs::copy(fixtures().join("vehicles/paper.toml"), &like).unwrap();
+    let rotors = "rotor_1,rotor_2,rotor_3,rotor_4";
+    let args =
+        ["import", urdf.to_str().unwrap(), "--like", like.to_str().unwrap(), "--rotors", rotors, "--out"];
+    let o = quadcog(&[&args[..], &[like.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("12 parts, 1.810000 kg"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    // Refusals: three rotor links, a tilted rotor; nothing written.
+    let out = dir.join("never.toml");
+    let o = quadcog(&[
+        "import",
+        urdf.to_str().unwrap(),
+        "--like",
+        like.to_str().unwrap(),
+        "--rotors",
+        "rotor_1,rotor_2,rotor_3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--rotors: expected 4 link names"), "{}", stderr(&o));
+    let tilted = dir.join("tilted.urdf");
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    std::fs::write(
+        &tilted,
+        text.replace(
+            "<origin xyz=\"0.285 0 0.02\" rpy=\"0 0 0\"/>",
+            "<origin xyz=\"0.285 0 0.02\" rpy=\"0 0.3 0\"/>",
+        ),
+    )
+    .unwrap();
+    let o = quadcog(&[
+        "import",
+        tilted.to_str().unwrap(),
+        "--like",
+        like.to_str().unwrap(),
+        "--rotors",
+        rotors,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("rotor link 'rotor_1': its z axis is"), "{err}");
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1013,11 +1013,15 @@ impl Scenario {
         out
     }
 
-    /// True for the paper's own plant and problem: a payload fixed for the
-    /// run and none of the dynamics beyond the paper (what the paper's
-    /// claims are about).
+    /// True for the paper's own plant and problem: the paper's vehicle (its
+    /// parts and actuator), a payload fixed for the run and none of the
+    /// dynamics beyond the paper (what the paper's claims are about).
     pub fn is_papers(&self) -> bool {
-        self.events.is_empty() && self.effects().is_empty()
+        let paper = Vehicle::paper();
+        self.events.is_empty()
+            && self.effects().is_empty()
+            && self.vehicle.without_payload().parts() == paper.parts()
+            && self.vehicle.actuator() == paper.actuator()
     }
 
     /// The payload changes in flight, in time order.

@@ -36,6 +36,7 @@ fn shipped_scenarios_load() {
         names,
         [
             "all-effects-lateral-0.2kg",
+            "crazyflie-plus-payload",
             "grasp-climb-release",
             "hover-no-payload",
             "lateral-payload-0.2kg",
@@ -53,6 +54,12 @@ fn shipped_scenarios_load() {
     let effects = |n: &str| Scenario::resolve(n).unwrap().effects();
     assert_eq!(effects(&windy[0]), ["motor lag", "rotor drag", "body drag", "wind"]);
     assert_eq!(effects(&windy[1]), ["rotor drag", "body drag", "wind"]);
+    // The second vehicle (docs/interop.md) flies references scaled to it.
+    let (second, still): (Vec<String>, Vec<String>) =
+        still.into_iter().partition(|n| Scenario::resolve(n).unwrap().vehicle().name() == "crazyflie2-plus");
+    assert_eq!(second, ["crazyflie-plus-payload"]);
+    let crazyflie = Scenario::resolve(&second[0]).unwrap();
+    assert_eq!((crazyflie.ticks(), crazyflie.schedule().at(1000).z), (10_000, 0.5));
     for name in still {
         let s = Scenario::resolve(&name).unwrap();
         assert_eq!(s.ticks(), 20_000);

@@ -15,8 +15,12 @@
 //!   root's centre-of-mass velocity, and with the root anywhere else the CoG
 //!   of a spinning assembly drifts at first order (1e-5 m in 2 s with the
 //!   root at O; `trap_free_root_keeps_the_cog_on_a_straight_line`).
-//! - [`Assembly::Compound`]: one rapier body whose origin is O, carrying every
-//!   part as colliders; rapier aggregates their mass properties.
+//! - [`Assembly::Compound`]: one rapier body whose origin is O carrying
+//!   every part's mass properties: parry's, from each part's colliders,
+//!   summed in f64 and handed to the body as principal values and axes
+//!   (rapier's own sum goes through an eigen-solver that fails on small
+//!   inertias, `trap_small_inertias_are_summed_outside_rapier`); the
+//!   colliders themselves are not inserted.
 //!
 //! Shapes are parry's: cylinders (rotated onto their {B} axis), cuboids for
 //! the bricks, the hollow tube as four wall cuboids (exact), a small ball for

@@ -57,8 +57,8 @@ impl MultibodyModel {
     }
 
     /// Mass, CoG and inertia about O of the assembly as rapier holds them
-    /// (aggregated over the colliders of the compound body, or summed over
-    /// the welded link bodies), in {B}.
+    /// (the compound body's, or summed over the welded link bodies), in
+    /// {B}.
     pub fn engine_mass_properties(&self) -> MassProperties {
         match self {
             Self::Compound(m) => m.engine_mass_properties(),

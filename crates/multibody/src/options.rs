@@ -13,8 +13,8 @@ pub enum Assembly {
     /// Every part its own rigid body, welded by reduced-coordinate multibody
     /// fixed joints: the analogue of the paper's SimMechanics model.
     Welded,
-    /// One rigid body carrying every part as a collider; rapier aggregates
-    /// the mass properties.
+    /// One rigid body carrying every part's mass properties (parry's, from
+    /// each part's colliders, summed outside rapier).
     Compound,
 }
 
@@ -44,7 +44,7 @@ pub struct MultibodyOptions {
     pub(crate) gravity: f64,
     pub(crate) fault: Option<EngineFault>,
     /// Workarounds switched off (bit per [`Workaround`]).
-    off: u16,
+    off: u32,
 }
 
 /// A workaround of a rapier trap (rapier-notes.md). Each trap test switches
@@ -91,6 +91,16 @@ pub enum Workaround {
     /// recomputed at once; off, rapier recomputes them at its next step,
     /// and until then they are the old ones.
     RecomputeMassAtChange,
+    /// The compound body's mass properties are the sum of its colliders'
+    /// (parry's, each from its shape), added in f64 outside rapier and
+    /// handed over as principal values and axes (nalgebra's
+    /// eigen-decomposition); the colliders then carry none. Off, rapier
+    /// adds them and diagonalises the sum with glamx's closed-form 3x3
+    /// solver, whose absolute threshold (`d_max < 1e-20` on squared cross
+    /// products of `I - lambda E`) returns the x axis as an eigenvector
+    /// once the inertia is a few 1e-5 kg m^2: a Crazyflie's (2.4e-5) came
+    /// out 1 % wrong, the paper vehicle's (2e-2) exact.
+    OwnInertiaSum,
     /// After a payload change the velocities are set from the state of O
     /// (continuous at a release, mapped at a grasp); off, rapier keeps the
     /// velocity of the centre of mass, which moves at the change.

@@ -44,7 +44,7 @@ fn unit(axis: usize) -> Vector3<f64> {
 /// to {B}: a diagonal tensor as it is (no eigen-solver: rapier's own loses
 /// ~1e-9 relative on a repeated eigenvalue, as the paper centre's Ixx =
 /// Iyy), else nalgebra's symmetric eigen-decomposition, made right-handed.
-fn principal_frame(I: &Matrix3<f64>) -> (Vector, Rotation) {
+pub(crate) fn principal_frame(I: &Matrix3<f64>) -> (Vector, Rotation) {
     let off = [I[(0, 1)], I[(0, 2)], I[(1, 2)]];
     if off.iter().all(|&x| x == 0.0) {
         return (Vector::new(I[(0, 0)], I[(1, 1)], I[(2, 2)]), Rotation::IDENTITY);

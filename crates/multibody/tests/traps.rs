@@ -380,3 +380,31 @@ fn trap_mass_properties_are_recomputed_at_a_payload_change() {
         (d < MASS_PROPERTIES_RELATIVE).then_some(()).ok_or(format!("after a grasp the CoG is {d:e} m off"))
     });
 }
+
+#[test]
+fn trap_small_inertias_are_summed_outside_rapier() {
+    // Rapier sums a body's colliders and diagonalises the sum with glamx's
+    // closed-form 3x3 solver, whose absolute threshold returns the x axis as
+    // an eigenvector for small inertias: the Crazyflie (2.4e-5 kg m^2) with
+    // a 5 g payload off its axes came out 1 % wrong. The paper vehicle's
+    // (2e-2) does not show it: the trap depends on the scale.
+    let vehicle =
+        Vehicle::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/vehicles/crazyflie2-plus.toml"))
+            .expect("the shipped Crazyflie")
+            .with_payload(
+                &quadcog_vehicle::Payload::new(0.005, Vector3::new(0.004, 0.003, -0.02))
+                    .expect("a valid payload"),
+            );
+    let ours = vehicle.mass_properties();
+    needs(Workaround::OwnInertiaSum, &[Assembly::Compound], |assembly, off| {
+        let options = match off {
+            Some(w) => MultibodyOptions::new(assembly).without(w),
+            None => MultibodyOptions::new(assembly),
+        };
+        let engine = MultibodyModel::new(&vehicle, options).engine_mass_properties();
+        let d = (engine.I_C_B - ours.I_C_B).amax() / ours.I_C_B.amax();
+        (d < MASS_PROPERTIES_RELATIVE)
+            .then_some(())
+            .ok_or(format!("inertia about the CoG off by {d:e} relative"))
+    });
+}

@@ -1,0 +1,323 @@
+//! A vehicle description from a URDF: the parts from the links'
+//! `<inertial>` elements, expressed at O (the root link's frame) through
+//! the chain of fixed joints, the rotor points from named links' frames,
+//! and everything a URDF does not say (the actuator map, the reaction
+//! signs, `[motor]`, `[aero]`) from a vehicle file the new one is like.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use quadcog_vehicle::mass::satisfies_triangle_inequality;
+use quadcog_vehicle::{InertiaTensorSpec, PartSpec, RotorSpec, VehicleSpec, principal_moments, rotation_rpy};
+use quick_xml::events::{BytesStart, Event};
+
+use crate::InteropError;
+
+/// How far a rotor link's z axis may point from the body z axis (each
+/// component of the difference of unit vectors): rounding of the rpy of a
+/// chain of joints, a few ulps; anything larger is a tilted rotor, which
+/// the actuator model (thrust along z of {B}) cannot represent.
+pub const ROTOR_AXIS_TOLERANCE: f64 = 1e-12;
+
+/// The `[implausible]` keys of a `--like` file that carry over: those of
+/// its `[motor]` and `[aero]` sections (its part positions are not the
+/// new vehicle's).
+const CARRIED_ACKNOWLEDGEMENTS: [&str; 3] =
+    ["motor.time_constant", "aero.centre_of_pressure", "aero.air_density"];
+
+/// What the event scan of the raw text finds that the URDF parser does not
+/// report: which links have an `<inertial>`, and quadcog's own
+/// `non_physical_inertia` acknowledgements.
+#[derive(Debug, Default)]
+struct Scan {
+    with_inertial: BTreeSet<String>,
+    non_physical: BTreeMap<String, String>,
+}
+
+fn attribute(e: &BytesStart<'_>, key: &str) -> Option<String> {
+    e.try_get_attribute(key).ok().flatten().and_then(|a| a.unescape_value().ok()).map(|v| v.into_owned())
+}
+
+fn scan(text: &str, origin: &str) -> Result<Scan, InteropError> {
+    let mut reader = quick_xml::Reader::from_str(text);
+    let mut out = Scan::default();
+    // The names of the open elements, and the link's name while a link
+    // (a child of <robot>) is open.
+    let mut stack: Vec<Vec<u8>> = Vec::new();
+    let mut link: Option<String> = None;
+    loop {
+        let event = reader.read_event().map_err(|e| InteropError::Parse {
+            origin: origin.to_owned(),
+            problem: format!("at byte {}: {e}", reader.buffer_position()),
+        })?;
+        match event {
+            Event::Start(e) => {
+                let name = e.name().as_ref().to_vec();
+                if stack.len() == 1 && name == b"link" {
+                    link = attribute(&e, "name");
+                } else if name == b"inertial"
+                    && let Some(l) = &link
+                {
+                    out.with_inertial.insert(l.clone());
+                }
+                stack.push(name);
+            }
+            Event::Empty(e) => {
+                let name = e.name();
+                if name.as_ref() == b"inertial"
+                    && let Some(l) = &link
+                {
+                    out.with_inertial.insert(l.clone());
+                }
+                if name.as_ref() == b"quadcog:non_physical_inertia"
+                    && let Some(l) = attribute(&e, "link")
+                {
+                    out.non_physical.insert(l, attribute(&e, "reason").unwrap_or_default());
+                }
+            }
+            Event::End(_) => {
+                stack.pop();
+                if stack.len() == 1 {
+                    link = None;
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
+/// A link's pose in the root frame: where its origin is, and how it is
+/// turned.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    p: Vector3<f64>,
+    R: Matrix3<f64>,
+}
+
+fn pose_frame(pose: &urdf_rs::Pose) -> Frame {
+    let (xyz, rpy) = (Vector3::from(*pose.xyz), Vector3::from(*pose.rpy));
+    let R = if rpy == Vector3::zeros() { Matrix3::identity() } else { rotation_rpy(&rpy) };
+    Frame { p: xyz, R }
+}
+
+fn compose(a: &Frame, b: &Frame) -> Frame {
+    Frame { p: a.p + a.R * b.p, R: a.R * b.R }
+}
+
+/// The parts, rotors and sections of a vehicle description read from the
+/// URDF `text` (`origin` names it in errors) with the actuator, reaction
+/// signs, `[motor]`, `[aero]` and their acknowledgements of `like`; the
+/// rotor points are the frames of the links `rotors` names, in motor
+/// order. The result still goes through the vehicle's validation.
+pub fn from_urdf(
+    text: &str,
+    origin: &str,
+    like: &VehicleSpec,
+    rotors: &[String; 4],
+) -> Result<VehicleSpec, InteropError> {
+    let scanned = scan(text, origin)?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| InteropError::Parse {
+        origin: origin.to_owned(),
+        problem: e.to_string().replace('\n', " "),
+    })?;
+    let element = |what: String, problem: String| InteropError::element(origin, what, problem);
+    for joint in &robot.joints {
+        if !matches!(joint.joint_type, urdf_rs::JointType::Fixed) {
+            return Err(element(
+                format!("joint '{}'", joint.name),
+                format!(
+                    "is {:?}: only fixed joints can be imported (the vehicle is one rigid body; a spinning \
+                     propeller's joint is fixed here, its speed is the actuator's business)",
+                    joint.joint_type
+                )
+                .to_lowercase(),
+            ));
+        }
+    }
+    let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    let children: BTreeSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    let roots: Vec<&str> = names.iter().copied().filter(|n| !children.contains(n)).collect();
+    let root = match roots.as_slice() {
+        [root] => *root,
+        [] => return Err(element("robot".into(), "has no root link (every link is a joint's child)".into())),
+        _ => {
+            return Err(element(
+                "robot".into(),
+                format!("has {} root links ({}): a vehicle is one tree", roots.len(), roots.join(", ")),
+            ));
+        }
+    };
+    // Each link's frame in the root's, through the fixed joints.
+    let mut frames: BTreeMap<&str, Frame> = BTreeMap::new();
+    frames.insert(root, Frame { p: Vector3::zeros(), R: Matrix3::identity() });
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for joint in &robot.joints {
+            let (parent, child) = (joint.parent.link.as_str(), joint.child.link.as_str());
+            if frames.contains_key(child) {
+                continue;
+            }
+            if let Some(p) = frames.get(parent).copied() {
+                frames.insert(child, compose(&p, &pose_frame(&joint.origin)));
+                changed = true;
+            }
+        }
+    }
+    for joint in &robot.joints {
+        for link in [&joint.parent.link, &joint.child.link] {
+            if !names.contains(&link.as_str()) {
+                return Err(element(format!("joint '{}'", joint.name), format!("names no link '{link}'")));
+            }
+        }
+    }
+    let rotor_names: Vec<&str> = rotors.iter().map(String::as_str).collect();
+    for (i, name) in rotor_names.iter().enumerate() {
+        if !names.contains(name) {
+            return Err(element(
+                format!("rotor link '{name}' (motor {})", i + 1),
+                format!("does not exist; the links are {}", names.join(", ")),
+            ));
+        }
+        if rotor_names[..i].contains(name) {
+            return Err(element(format!("rotor link '{name}'"), "is named for two motors".into()));
+        }
+    }
+    let mut parts = Vec::new();
+    let ordered = std::iter::once(root).chain(names.iter().copied().filter(|n| *n != root));
+    for name in ordered {
+        let link = robot.links.iter().find(|l| l.name == name).expect("a listed link");
+        let what = format!("link '{name}'");
+        if !scanned.with_inertial.contains(name) {
+            if rotor_names.contains(&name) || (name == root && robot.links.len() > 1) {
+                // A rotor's or the root's frame may be massless.
+                continue;
+            }
+            return Err(element(
+                what,
+                "has no <inertial>: its mass is unknown (give it one, with mass 0 for a frame)".into(),
+            ));
+        }
+        let inertial = &link.inertial;
+        let mass = inertial.mass.value;
+        if !mass.is_finite() || mass < 0.0 {
+            return Err(element(
+                what,
+                format!("<mass value> must be a finite non-negative number, got {mass}"),
+            ));
+        }
+        if mass == 0.0 {
+            continue;
+        }
+        let frame = frames[name];
+        let at = compose(&frame, &pose_frame(&inertial.origin));
+        let i = &inertial.inertia;
+        let tensor =
+            InertiaTensorSpec { ixx: i.ixx, iyy: i.iyy, izz: i.izz, ixy: i.ixy, ixz: i.ixz, iyz: i.iyz };
+        if tensor.entries().iter().any(|x| !x.is_finite()) {
+            return Err(element(what, format!("<inertia> has a non-finite entry: {:?}", tensor.entries())));
+        }
+        let moments = principal_moments(&tensor.matrix());
+        let zero = tensor.entries().iter().all(|&x| x == 0.0);
+        if !zero && moments.iter().any(|&m| m <= 0.0) {
+            return Err(element(
+                what,
+                format!(
+                    "<inertia> is not positive definite (principal moments {moments:?}); a point mass has \
+                     every entry 0"
+                ),
+            ));
+        }
+        let non_physical_inertia = match (
+            satisfies_triangle_inequality(&moments),
+            scanned.non_physical.get(name),
+        ) {
+            (true, _) => None,
+            (false, Some(reason)) => Some(reason.clone()),
+            (false, None) => {
+                return Err(element(
+                    what,
+                    format!(
+                        "<inertia> principal moments {moments:?} break the triangle inequality A + B >= C \
+                         (no mass distribution has them); a file written by quadcog export says why in \
+                         <quadcog:non_physical_inertia>"
+                    ),
+                ));
+            }
+        };
+        let orientation = (at.R != Matrix3::identity()).then(|| {
+            let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(at.R).euler_angles();
+            [roll, pitch, yaw]
+        });
+        parts.push(PartSpec {
+            name: name.to_owned(),
+            mass,
+            position: at.p.into(),
+            shape: None,
+            inertia: None,
+            inertia_tensor: Some(tensor),
+            orientation,
+            non_physical_inertia,
+        });
+    }
+    if parts.is_empty() {
+        return Err(element("robot".into(), "has no link with a mass".into()));
+    }
+    let mut rotor_specs = Vec::new();
+    for (i, name) in rotor_names.iter().enumerate() {
+        let Some(frame) = frames.get(name) else {
+            return Err(element(
+                format!("rotor link '{name}'"),
+                format!("is not connected to the root '{root}'"),
+            ));
+        };
+        let z = frame.R * Vector3::z();
+        if (z - Vector3::z()).amax() > ROTOR_AXIS_TOLERANCE {
+            return Err(element(
+                format!("rotor link '{name}'"),
+                format!(
+                    "its z axis is ({}, {}, {}) in the root frame, not the body z axis: thrust acts along \
+                     z of {{B}} only",
+                    z.x, z.y, z.z
+                ),
+            ));
+        }
+        let index = i as u32 + 1;
+        let like_rotor = like.rotors.iter().find(|r| r.index == index).ok_or_else(|| {
+            element(format!("rotor link '{name}'"), format!("the --like vehicle has no rotor {index}"))
+        })?;
+        rotor_specs.push(RotorSpec {
+            index,
+            joint: frame.p.into(),
+            reaction_sign: like_rotor.reaction_sign,
+            motor: None,
+            propeller: None,
+        });
+    }
+    let implausible = like
+        .implausible
+        .iter()
+        .filter(|(k, _)| CARRIED_ACKNOWLEDGEMENTS.contains(&k.as_str()))
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
+    Ok(VehicleSpec {
+        name: robot.name.clone(),
+        description: format!(
+            "Imported from {origin} (URDF robot '{}') by quadcog import, rotors {}; the actuator, the \
+             reaction signs{}{} from the vehicle '{}'.",
+            robot.name,
+            rotor_names.join(", "),
+            if like.motor.is_some() { ", [motor]" } else { "" },
+            if like.aero.is_some() { ", [aero]" } else { "" },
+            like.name
+        ),
+        parts,
+        rotors: rotor_specs,
+        actuator: like.actuator,
+        motor: like.motor,
+        aero: like.aero,
+        implausible,
+    })
+}

@@ -1,0 +1,116 @@
+//! The vehicle as a URDF for ROS tools (and PyBullet, Gazebo, MuJoCo).
+//!
+//! The root link `base` is {B} at O and has no mass; each part is a link
+//! whose frame sits at the part's centre of mass (a fixed joint from
+//! `base`, no rotation), with its `<inertial>` mass and full inertia in
+//! {B}; a massless link `rotor_<i>` sits at each propeller joint J_i. What
+//! URDF has no element for (the actuator map, the reaction signs, the
+//! motor lag, the non-physical acknowledgements) is written in elements of
+//! the [`QUADCOG_URDF_NAMESPACE`], which URDF readers skip.
+
+use std::fmt::Write;
+
+use crate::InteropError;
+use crate::mjcf::{header, non_physical_parts};
+use crate::xml::{attr, num, vec3};
+use quadcog_vehicle::Vehicle;
+
+/// The namespace of quadcog's extension elements in an exported URDF.
+pub const QUADCOG_URDF_NAMESPACE: &str = "https://example.invalid/quadcog/urdf";
+
+/// The rotor links an exported URDF has, in motor order (what
+/// `quadcog import --rotors` names to read one back).
+pub const EXPORTED_ROTOR_LINKS: [&str; 4] = ["rotor_1", "rotor_2", "rotor_3", "rotor_4"];
+
+/// The root link of an exported URDF: {B} at O.
+pub(crate) const ROOT_LINK: &str = "base";
+
+/// The vehicle (its payload, if any, aboard) as URDF; `source` names where
+/// it came from in the header. A part named like the root or a rotor link
+/// is an error naming it.
+pub fn to_urdf(vehicle: &Vehicle, source: &str) -> Result<String, InteropError> {
+    for part in vehicle.parts() {
+        if part.name == ROOT_LINK || EXPORTED_ROTOR_LINKS.contains(&part.name.as_str()) {
+            return Err(InteropError::element(
+                source,
+                format!("part '{}'", part.name),
+                "its name is one the URDF export gives to the root or a rotor link; rename the part",
+            ));
+        }
+    }
+    let act = vehicle.actuator();
+    let mut out = String::new();
+    let _ = writeln!(out, "<?xml version=\"1.0\"?>");
+    out.push_str(&header(vehicle, source, "URDF"));
+    let _ =
+        writeln!(out, "<robot name=\"{}\" xmlns:quadcog=\"{QUADCOG_URDF_NAMESPACE}\">", attr(vehicle.name()));
+    let _ = writeln!(out, "  <!-- {{B}} at O: the root link carries no mass -->");
+    let _ = writeln!(out, "  <link name=\"{ROOT_LINK}\"/>");
+    for part in vehicle.parts() {
+        let I = &part.I_Acm_B;
+        let name = attr(&part.name);
+        let _ = writeln!(out, "  <link name=\"{name}\">");
+        let _ = writeln!(out, "    <inertial>");
+        let _ = writeln!(out, "      <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>");
+        let _ = writeln!(out, "      <mass value=\"{}\"/>", num(part.mass));
+        let _ = writeln!(
+            out,
+            "      <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>",
+            num(I[(0, 0)]),
+            num(I[(0, 1)]),
+            num(I[(0, 2)]),
+            num(I[(1, 1)]),
+            num(I[(1, 2)]),
+            num(I[(2, 2)])
+        );
+        let _ = writeln!(out, "    </inertial>");
+        let _ = writeln!(out, "  </link>");
+        let _ = writeln!(out, "  <joint name=\"{name}_joint\" type=\"fixed\">");
+        let _ = writeln!(out, "    <parent link=\"{ROOT_LINK}\"/>");
+        let _ = writeln!(out, "    <child link=\"{name}\"/>");
+        let _ = writeln!(out, "    <origin xyz=\"{}\" rpy=\"0 0 0\"/>", vec3(&part.p_OAcm_B));
+        let _ = writeln!(out, "  </joint>");
+    }
+    for (r, link) in vehicle.rotors().iter().zip(EXPORTED_ROTOR_LINKS) {
+        let _ = writeln!(out, "  <!-- propeller joint J_{}: thrust along this link's z -->", r.index);
+        let _ = writeln!(out, "  <link name=\"{link}\"/>");
+        let _ = writeln!(out, "  <joint name=\"{link}_joint\" type=\"fixed\">");
+        let _ = writeln!(out, "    <parent link=\"{ROOT_LINK}\"/>");
+        let _ = writeln!(out, "    <child link=\"{link}\"/>");
+        let _ = writeln!(out, "    <origin xyz=\"{}\" rpy=\"0 0 0\"/>", vec3(&r.p_OJ_B));
+        let _ = writeln!(out, "  </joint>");
+    }
+    let _ = writeln!(out, "  <!-- quadcog's extension: URDF readers skip these elements -->");
+    let lag = match vehicle.motor_time_constant() {
+        Some(tau) => format!(" time_constant=\"{}\"", num(tau)),
+        None => String::new(),
+    };
+    let _ = writeln!(
+        out,
+        "  <quadcog:actuator a=\"{}\" b=\"{}\" c=\"{}\" d=\"{}\" v_min=\"{}\" v_max=\"{}\"{lag}/>",
+        num(act.a),
+        num(act.b),
+        num(act.c),
+        num(act.d),
+        num(act.v_min),
+        num(act.v_max)
+    );
+    for (r, link) in vehicle.rotors().iter().zip(EXPORTED_ROTOR_LINKS) {
+        let _ = writeln!(
+            out,
+            "  <quadcog:rotor index=\"{}\" link=\"{link}\" reaction_sign=\"{}\"/>",
+            r.index,
+            num(r.reaction_sign)
+        );
+    }
+    for (name, reason) in non_physical_parts(vehicle) {
+        let _ = writeln!(
+            out,
+            "  <quadcog:non_physical_inertia link=\"{}\" reason=\"{}\"/>",
+            attr(&name),
+            attr(&reason)
+        );
+    }
+    let _ = writeln!(out, "</robot>");
+    Ok(out)
+}
