@@ -2,12 +2,13 @@
 """MuJoCo's flight of an exported quadcog vehicle, timed: the baseline the
 verdict's cost is measured against (docs/performance.md, issue 22).
 
-    .venv/bin/python scripts/mujoco_flight.py [--quadcog BIN] [--scenario NAME] [--seconds 20] [--repeat 3]
+    .venv/bin/python scripts/mujoco_flight.py [--quadcog BIN] [--scenario NAME] [--seconds 20] [--dt 1e-4] [--repeat 3]
 
 Exports the scenario's vehicle as MJCF, loads it as docs/interop.md says
-(the non-physical centre mended), and steps it at 1e-4 s with RK4 for the
-scenario's duration under its hover voltages, setting the controls once a
-1 ms tick as a controller would. Prints the best of `--repeat` wall times.
+(the non-physical centre mended), and steps it at `--dt` with RK4 for
+`--seconds` under its hover voltages, setting the controls once a 1 ms
+tick as a controller would. Prints the best of `--repeat` wall times, in
+seconds, on its last line.
 """
 
 import argparse
@@ -28,6 +29,7 @@ def main():
     parser.add_argument("--quadcog", default=str(ROOT / "target/release/quadcog"))
     parser.add_argument("--scenario", default="paper-payload-0.2kg")
     parser.add_argument("--seconds", type=float, default=20.0)
+    parser.add_argument("--dt", type=float, default=MUJOCO_DT)
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
@@ -35,8 +37,8 @@ def main():
         quadcog(args.quadcog, "export", args.scenario, "--format", "mjcf", "--out", str(mjcf))
         inspected = json.loads(quadcog(args.quadcog, "inspect", args.scenario, "--json"))
         model, _ = load_mjcf(mjcf)
-    model.opt.timestep = MUJOCO_DT
-    per_tick = round(1e-3 / MUJOCO_DT)
+    model.opt.timestep = args.dt
+    per_tick = round(1e-3 / args.dt)
     ticks = round(args.seconds / 1e-3)
     thrust = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "thrust_1")
     a = model.actuator_gainprm[thrust][0]
@@ -49,7 +51,8 @@ def main():
             data.ctrl[:] = hover
             mujoco.mj_step(model, data, nstep=per_tick)
         best = min(best, time.perf_counter() - start)
-    print(f"mujoco flight: {args.seconds:g} s of {args.scenario} at {MUJOCO_DT:g} s (RK4, {ticks * per_tick} steps): {best:.3f} s wall")
+    print(f"mujoco flight: {args.seconds:g} s of {args.scenario} at {args.dt:g} s (RK4, {ticks * per_tick} steps)")
+    print(f"{best:.6f}")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,10 @@
 //! What a `quadcog run` costs as a process against the simulation loop
 //! alone, measured in the same run (the machine is shared: the ratio is the
 //! result, not the milliseconds): a 20 s equations run of the paper's 0.2
-//! kg scenario, full CSV, and the bytes it writes.
+//! kg scenario, full CSV, and the bytes it writes; and, when MuJoCo is
+//! installed (`scripts/mujoco-check` puts it in `.venv`), MuJoCo stepping
+//! the same vehicle 20,000 times at the loop's 1 ms (RK4,
+//! `scripts/mujoco_flight.py`, the best of five).
 //!
 //! `cargo bench -p quadcog --bench run_process`
 
@@ -56,6 +59,19 @@ fn main() {
     let bytes = std::fs::metadata(dir.join("equations-paper-payload-0.2kg.csv")).expect("written").len();
     let no_rows = process(&["--every", "100000"]);
     let _ = std::fs::remove_dir_all(&dir);
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let python = root.join(".venv/bin/python");
+    let mujoco = python.exists().then(|| {
+        let out = std::process::Command::new(&python)
+            .arg(root.join("scripts/mujoco_flight.py"))
+            .args(["--quadcog", env!("CARGO_BIN_EXE_quadcog"), "--dt", "1e-3", "--repeat", "5"])
+            .output()
+            .expect("python runs");
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        let seconds: f64 = text.lines().last().and_then(|l| l.trim().parse().ok()).expect("seconds");
+        Duration::from_secs_f64(seconds)
+    });
     println!("simulation loop alone          {:>8.2} ms (baseline)", simulation.as_secs_f64() * 1e3);
     println!(
         "quadcog run, full CSV          {:>8.2} ms  {:.1}x the loop  ({:.2} MB)",
@@ -68,4 +84,13 @@ fn main() {
         no_rows.as_secs_f64() * 1e3,
         no_rows.as_secs_f64() / simulation.as_secs_f64()
     );
+    match mujoco {
+        Some(m) => println!(
+            "MuJoCo, 20,000 steps of 1 ms   {:>8.2} ms  {:.1}x the loop  (quadcog run: {:.2}x MuJoCo)",
+            m.as_secs_f64() * 1e3,
+            m.as_secs_f64() / simulation.as_secs_f64(),
+            full.as_secs_f64() / m.as_secs_f64()
+        ),
+        None => println!("MuJoCo: not in .venv (scripts/mujoco-check installs it); not measured"),
+    }
 }

@@ -266,12 +266,13 @@ pub const CSV_HEADER: [&str; 17] = {
 /// Writes trajectory rows as the CSV of REFERENCE.md section 6, one at a
 /// time (a run streams its rows to the file instead of holding them).
 /// Every number in the shortest form that parses back to the same f64
-/// (`ryu`: scientific notation where it is shorter, `1` for `1.0`), so
+/// (`zmij`: scientific notation where it is shorter, `1` for `1.0`, no `+`
+/// in an exponent: the text `ryu` wrote before, digit for digit), so
 /// [`Trajectory::read_csv`] gives back the exact values.
 pub struct CsvRows<W: Write> {
     out: W,
     line: String,
-    number: ryu::Buffer,
+    number: zmij::Buffer,
 }
 
 impl<W: Write> CsvRows<W> {
@@ -279,7 +280,7 @@ impl<W: Write> CsvRows<W> {
     pub fn new(mut out: W) -> std::io::Result<Self> {
         out.write_all(CSV_HEADER.join(",").as_bytes())?;
         out.write_all(b"\n")?;
-        Ok(Self { out, line: String::with_capacity(400), number: ryu::Buffer::new() })
+        Ok(Self { out, line: String::with_capacity(400), number: zmij::Buffer::new() })
     }
 
     /// Writes one row.
@@ -301,9 +302,21 @@ impl<W: Write> CsvRows<W> {
     }
 }
 
-fn push_number(line: &mut String, buffer: &mut ryu::Buffer, x: f64) {
+/// Below this magnitude zmij writes no positive exponent (it switches to
+/// scientific notation at 1e16; one decade of margin).
+const LARGEST_WITHOUT_EXPONENT: f64 = 1e15;
+
+fn push_number(line: &mut String, buffer: &mut zmij::Buffer, x: f64) {
     let text = buffer.format(x);
-    line.push_str(text.strip_suffix(".0").unwrap_or(text));
+    let text = text.strip_suffix(".0").unwrap_or(text);
+    // zmij writes `1e+21` where ryu wrote `1e21`, and only numbers this
+    // large have a positive exponent: testing the magnitude is cheaper than
+    // searching every number's text (a third of the formatting's cost).
+    if x.abs() >= LARGEST_WITHOUT_EXPONENT {
+        line.push_str(&text.replacen("e+", "e", 1));
+    } else {
+        line.push_str(text);
+    }
 }
 
 /// A trajectory CSV that cannot be read.
@@ -367,5 +380,51 @@ impl Trajectory {
             samples.push(Sample::from_values(values[0], &rest));
         }
         Ok(Self::new(model, scenario, samples))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    /// The CSV's text of one number.
+    fn text(x: f64) -> String {
+        let mut line = String::new();
+        super::push_number(&mut line, &mut zmij::Buffer::new(), x);
+        line
+    }
+
+    /// What the CSV wrote with ryu before zmij: the shortest round-trip
+    /// text, `.0` dropped.
+    fn ryu_text(x: f64) -> String {
+        let mut b = ryu::Buffer::new();
+        let t = b.format(x);
+        t.strip_suffix(".0").unwrap_or(t).to_owned()
+    }
+
+    #[test]
+    fn the_text_of_every_decade_is_ryus() {
+        for e in -325..=308 {
+            for m in [1.0, 1.5, 9.999999999999999, std::f64::consts::PI] {
+                let x = m * 10f64.powi(e);
+                if x.is_finite() {
+                    assert_eq!(text(x), ryu_text(x), "{x:e}");
+                    assert_eq!(text(-x), ryu_text(-x), "{x:e}");
+                }
+            }
+        }
+        assert_eq!(text(0.0), "0");
+        assert_eq!(text(1e21), "1e21");
+    }
+
+    proptest! {
+        #[test]
+        fn any_number_reads_back_and_matches_ryu(bits in any::<u64>()) {
+            let x = f64::from_bits(bits);
+            prop_assume!(x.is_finite());
+            let t = text(x);
+            prop_assert_eq!(t.parse::<f64>().unwrap().to_bits(), x.to_bits());
+            prop_assert_eq!(t, ryu_text(x));
+        }
     }
 }

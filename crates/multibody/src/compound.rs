@@ -10,12 +10,12 @@ use quadcog_plant::{BodyState, Input, MotorLoads, Plant};
 use quadcog_vehicle::{MassProperties, PartRole, Vehicle, VehiclePlant};
 use rapier3d_f64::prelude::*;
 
-use crate::convert::{mat_to_na, rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
+use crate::convert::{rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
 use crate::loads::{
     Air, Lag, Motion, Rotors, apply_air, apply_loads, engine_step_loads, engine_steps, lagged,
 };
 use crate::options::{EngineFault, MultibodyOptions, Workaround};
-use crate::parts::{part_colliders, principal_frame};
+use crate::parts::{Share, part_colliders};
 use crate::world::{engine_velocities, link_body, mass_properties_of, new_world, no_contacts, state_of_o};
 
 /// The vehicle as one rapier body.
@@ -60,16 +60,21 @@ impl CompoundModel {
                     collider
                 };
                 let is_payload = part.role == PartRole::Payload;
-                match insert(&mut world, body, collider, &options) {
-                    Inserted::Collider(handle) if is_payload => payload.push(handle),
-                    Inserted::Collider(_) => {}
-                    Inserted::Share(share) => shares.push((is_payload, share)),
+                if options.uses(Workaround::OwnInertiaSum) {
+                    shares.push((is_payload, Share::of(&collider)));
+                } else {
+                    let handle = world.insert_collider(no_contacts(collider, &options), Some(body));
+                    if is_payload {
+                        payload.push(handle);
+                    }
                 }
             }
         }
-        hand_over(&mut world, body, &shares, &options);
-        let rb = &mut world.bodies[body];
-        rb.recompute_mass_properties_from_colliders(&world.colliders);
+        if options.uses(Workaround::OwnInertiaSum) {
+            let rb = &mut world.bodies[body];
+            rb.set_additional_mass_properties(Share::total(shares.iter().map(|(_, s)| s)), true);
+            rb.recompute_mass_properties_from_colliders(&world.colliders);
+        }
         let mut model = Self {
             world,
             body,
@@ -187,13 +192,20 @@ impl VehiclePlant for CompoundModel {
         self.shares.retain(|(is_payload, _)| !is_payload);
         if let Some(part) = next.parts().iter().find(|p| p.role == PartRole::Payload) {
             for c in part_colliders(part, &Vector3::zeros(), &self.options) {
-                match insert(&mut self.world, self.body, c, &self.options) {
-                    Inserted::Collider(handle) => self.payload.push(handle),
-                    Inserted::Share(share) => self.shares.push((true, share)),
+                if self.options.uses(Workaround::OwnInertiaSum) {
+                    self.shares.push((true, Share::of(&c)));
+                } else {
+                    let handle = self.world.insert_collider(no_contacts(c, &self.options), Some(self.body));
+                    self.payload.push(handle);
                 }
             }
         }
-        hand_over(&mut self.world, self.body, &self.shares, &self.options);
+        if self.options.uses(Workaround::OwnInertiaSum) {
+            // Rapier takes them at its next step (RecomputeMassAtChange: at
+            // once).
+            let total = Share::total(self.shares.iter().map(|(_, s)| s));
+            self.world.bodies[self.body].set_additional_mass_properties(total, true);
+        }
         if self.options.uses(Workaround::RecomputeMassAtChange) {
             let rb = &mut self.world.bodies[self.body];
             rb.recompute_mass_properties_from_colliders(&self.world.colliders);
@@ -206,71 +218,4 @@ impl VehiclePlant for CompoundModel {
             self.place(state);
         }
     }
-}
-
-/// One collider's mass, centre of mass from O and inertia about that
-/// centre, in {B}: parry's, from its shape (or its explicit values).
-#[derive(Debug, Clone, Copy)]
-struct Share {
-    mass: f64,
-    p_OAcm_B: Vector3<f64>,
-    I_Acm_B: nalgebra::Matrix3<f64>,
-}
-
-/// What became of a collider: inserted on the body, or (with
-/// [`Workaround::OwnInertiaSum`]) kept as its share of the mass properties.
-enum Inserted {
-    Collider(ColliderHandle),
-    Share(Share),
-}
-
-/// Inserts `collider` on `body`, or with [`Workaround::OwnInertiaSum`]
-/// returns its share of the mass properties instead.
-fn insert(
-    world: &mut PhysicsWorld,
-    body: RigidBodyHandle,
-    collider: ColliderBuilder,
-    options: &MultibodyOptions,
-) -> Inserted {
-    if !options.uses(Workaround::OwnInertiaSum) {
-        return Inserted::Collider(world.insert_collider(no_contacts(collider, options), Some(body)));
-    }
-    let built = collider.clone().build();
-    let mp = built.mass_properties();
-    let pose = built.position();
-    let R = rot_to_na(pose.rotation).to_rotation_matrix().into_inner();
-    let share = Share {
-        mass: mp.mass(),
-        p_OAcm_B: vec_to_na(pose.transform_point(mp.local_com)),
-        I_Acm_B: R * mat_to_na(&mp.reconstruct_inertia_matrix()) * R.transpose(),
-    };
-    Inserted::Share(share)
-}
-
-/// Sums the shares and hands the body the total as principal values and
-/// axes ([`Workaround::OwnInertiaSum`]; nothing without it). Rapier takes
-/// them at its next step ([`Workaround::RecomputeMassAtChange`] makes a
-/// payload change take them at once; a new model recomputes itself).
-fn hand_over(
-    world: &mut PhysicsWorld,
-    body: RigidBodyHandle,
-    shares: &[(bool, Share)],
-    options: &MultibodyOptions,
-) {
-    if !options.uses(Workaround::OwnInertiaSum) {
-        return;
-    }
-    let mut acc = quadcog_vehicle::mass::MassAccumulator::default();
-    for (_, s) in shares {
-        acc.add(s.mass, &s.p_OAcm_B, &s.I_Acm_B);
-    }
-    let total = acc.finish();
-    let (principal, frame) = principal_frame(&total.I_C_B);
-    let mp = rapier3d_f64::prelude::MassProperties::with_principal_inertia_frame(
-        vec_to_glam(&total.p_OC_B),
-        total.mass,
-        principal,
-        frame,
-    );
-    world.bodies[body].set_additional_mass_properties(mp, true);
 }

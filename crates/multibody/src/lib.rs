@@ -27,9 +27,12 @@
 //! the payload. Shape-derived parts hand rapier only their mass, so parry
 //! computes their inertia independently of the vehicle crate; the centre's
 //! explicit (non-physical) inertia and the point payload are handed over as
-//! principal values and frame in the collider's axes. No collider is in any
-//! collision group, the multibody's self-contacts are off, nothing sleeps,
-//! nothing is damped.
+//! principal values and frame in the collider's axes. Each body then
+//! carries the sum of its colliders' parry mass properties, summed in f64,
+//! and not the colliders (`Workaround::OwnInertiaSum`: rapier's own sum
+//! fails on small inertias, and unused colliders cost every step); with
+//! the colliders inserted, none is in any collision group. The multibody's
+//! self-contacts are off, nothing sleeps, nothing is damped.
 //!
 //! # Loads and sensing
 //!

@@ -91,15 +91,17 @@ pub enum Workaround {
     /// recomputed at once; off, rapier recomputes them at its next step,
     /// and until then they are the old ones.
     RecomputeMassAtChange,
-    /// The compound body's mass properties are the sum of its colliders'
-    /// (parry's, each from its shape), added in f64 outside rapier and
-    /// handed over as principal values and axes (nalgebra's
-    /// eigen-decomposition); the colliders then carry none. Off, rapier
-    /// adds them and diagonalises the sum with glamx's closed-form 3x3
-    /// solver, whose absolute threshold (`d_max < 1e-20` on squared cross
-    /// products of `I - lambda E`) returns the x axis as an eigenvector
-    /// once the inertia is a few 1e-5 kg m^2: a Crazyflie's (2.4e-5) came
-    /// out 1 % wrong, the paper vehicle's (2e-2) exact.
+    /// Each body's mass properties are the sum of its colliders' (parry's,
+    /// each from its shape), added in f64 outside rapier and handed over as
+    /// principal values and axes (nalgebra's eigen-decomposition); the
+    /// colliders themselves are not inserted (nothing touches, and each
+    /// would cost an AABB update and a broad-phase entry every step). Off,
+    /// the colliders are inserted and rapier adds them, diagonalising the
+    /// sum with glamx's closed-form 3x3 solver, whose absolute threshold
+    /// (`d_max < 1e-20` on squared cross products of `I - lambda E`)
+    /// returns the x axis as an eigenvector once the inertia is a few 1e-5
+    /// kg m^2: a Crazyflie's (2.4e-5) came out 1 % wrong in the compound
+    /// body, the paper vehicle's (2e-2) exact.
     OwnInertiaSum,
     /// After a payload change the velocities are set from the state of O
     /// (continuous at a release, mapped at a grasp); off, rapier keeps the

@@ -18,7 +18,7 @@ use nalgebra::{Matrix3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
 use quadcog_vehicle::{Axis, Part, ShapeSpec};
 use rapier3d_f64::prelude::*;
 
-use crate::convert::{rot_to_glam, vec_to_glam};
+use crate::convert::{mat_to_na, rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
 use crate::options::{MultibodyOptions, Workaround};
 
 /// Radius of the ball that stands for a point mass (the payload): only for
@@ -157,6 +157,46 @@ pub(crate) fn part_colliders(
         (ShapeSpec::Point, _) => {
             vec![explicit(ColliderBuilder::ball(POINT_BALL_RADIUS), Rotation::IDENTITY)]
         }
+    }
+}
+
+/// One collider's mass, centre of mass and inertia about that centre, in
+/// the frame of the body it belongs to: parry's, from its shape (or its
+/// explicit values). With [`Workaround::OwnInertiaSum`] a body gets the
+/// [`Share::total`] of its colliders' shares instead of the colliders:
+/// rapier's own sum goes through glamx's eigen-solver, which fails on
+/// small inertias (docs/multibody.md).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Share {
+    mass: f64,
+    p_FAcm: Vector3<f64>,
+    I_Acm: Matrix3<f64>,
+}
+
+impl Share {
+    /// The share of the collider `builder` would build.
+    pub(crate) fn of(builder: &ColliderBuilder) -> Self {
+        let built = builder.clone().build();
+        let mp = built.mass_properties();
+        let pose = built.position();
+        let R = rot_to_na(pose.rotation).to_rotation_matrix().into_inner();
+        Self {
+            mass: mp.mass(),
+            p_FAcm: vec_to_na(pose.transform_point(mp.local_com)),
+            I_Acm: R * mat_to_na(&mp.reconstruct_inertia_matrix()) * R.transpose(),
+        }
+    }
+
+    /// The sum of `shares`, summed in f64 and given as principal values and
+    /// axes (nalgebra's eigen-decomposition, or a diagonal as it is).
+    pub(crate) fn total<'s>(shares: impl Iterator<Item = &'s Share>) -> MassProperties {
+        let mut acc = quadcog_vehicle::mass::MassAccumulator::default();
+        for s in shares {
+            acc.add(s.mass, &s.p_FAcm, &s.I_Acm);
+        }
+        let total = acc.finish();
+        let (principal, frame) = principal_frame(&total.I_C_B);
+        MassProperties::with_principal_inertia_frame(vec_to_glam(&total.p_OC_B), total.mass, principal, frame)
     }
 }
 

@@ -14,7 +14,7 @@ use crate::loads::{
     Air, Lag, Motion, Rotors, apply_air, apply_loads, engine_step_loads, engine_steps, lagged,
 };
 use crate::options::{MultibodyOptions, Workaround};
-use crate::parts::part_colliders;
+use crate::parts::{Share, part_colliders};
 use crate::world::{engine_velocities, link_body, mass_properties_of, new_world, no_contacts, state_of_o};
 
 /// The vehicle as a tree of welded rapier bodies.
@@ -123,8 +123,18 @@ fn build(
     let mut all = vec![root];
     let mut body_of = |world: &mut PhysicsWorld, colliders: Vec<ColliderBuilder>, p_OF_B: &Vector3<f64>| {
         let h = world.insert_body(link_body(p_OF_B, options));
-        for c in colliders {
-            world.insert_collider(no_contacts(c, options), Some(h));
+        if options.uses(Workaround::OwnInertiaSum) {
+            // The link carries its colliders' mass properties, not the
+            // colliders (nothing touches; each collider would cost an AABB
+            // update and a broad-phase entry every step).
+            let shares: Vec<Share> = colliders.iter().map(Share::of).collect();
+            let rb = &mut world.bodies[h];
+            rb.set_additional_mass_properties(Share::total(shares.iter()), true);
+            rb.recompute_mass_properties_from_colliders(&world.colliders);
+        } else {
+            for c in colliders {
+                world.insert_collider(no_contacts(c, options), Some(h));
+            }
         }
         all.push(h);
         h

@@ -250,9 +250,14 @@ fn trap_multibody_joint_damping_is_zero() {
 fn trap_no_contacts_between_overlapping_parts() {
     // Welded links overlap (motors and propellers, frames and centre):
     // contacts between them corrupt the motion. Two guards: every collider
-    // is in no collision group, and the multibody's self-contacts are off.
+    // is in no collision group, and the multibody's self-contacts are off
+    // (shown with the colliders inserted, `OwnInertiaSum` off: by default
+    // the bodies carry none).
     for assembly in ASSEMBLIES {
-        let mb = multibody(assembly, Some(&lateral_payload()));
+        assert_eq!(multibody(assembly, Some(&lateral_payload())).world().colliders.len(), 0);
+        let options = MultibodyOptions::new(assembly).without(Workaround::OwnInertiaSum);
+        let mb = MultibodyModel::new(&vehicle(Some(&lateral_payload())), options);
+        assert!(!mb.world().colliders.is_empty(), "{assembly:?}: the colliders are inserted");
         for (_, c) in mb.world().colliders.iter() {
             assert_eq!(c.collision_groups(), InteractionGroups::none(), "{assembly:?}");
         }
@@ -263,10 +268,14 @@ fn trap_no_contacts_between_overlapping_parts() {
     // And the vehicle tumbles as the equations say, which it does not with
     // both guards off: 44 active contact pairs, 3.1 rad off in 2 s (a still
     // hover does not show it). Welded only: colliders of one compound body
-    // never touch.
+    // never touch. The bodies carry their colliders here: with
+    // `OwnInertiaSum` (on by default) they carry only their mass
+    // properties, and nothing could touch.
     needs(Workaround::NoContacts, &[Assembly::Welded], |assembly, off| {
         let payload = lateral_payload();
-        let mut mb = multibody_without(assembly, Some(&payload), off);
+        let options = MultibodyOptions::new(assembly).without(Workaround::OwnInertiaSum);
+        let options = off.map_or(options, |w| options.without(w));
+        let mut mb = MultibodyModel::new(&vehicle(Some(&payload)), options);
         let mut eq = equations(Some(&payload));
         let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 500);
         let touching = mb.world().narrow_phase.contact_pairs().filter(|p| p.has_any_active_contact()).count();
