@@ -29,11 +29,12 @@ use clap::{Parser, Subcommand};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quadcog_control_studies::claims::ClaimsStudy;
 use quadcog_control_studies::linear::linearise;
-use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep};
+use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cell, run_cells};
 use quadcog_harness::golden::{check_golden, departures, read_golden, write_golden};
 use quadcog_harness::output::csv_name;
 use quadcog_harness::output::write_file;
 use quadcog_harness::scenario::shipped_names;
+use quadcog_harness::shard::ShardSpec;
 use quadcog_harness::study::{Depth, run_study, study_runs};
 use quadcog_harness::verdict::{DEFAULT_MAX_LEVELS, Outcome};
 use quadcog_harness::{CsvRows, ModelKind, Run, Sample, Scenario, Slip, Step, simulate};
@@ -48,10 +49,15 @@ use quadcog_report::sweep::write_sweep;
 use quadcog_report::tables;
 use quadcog_vehicle::Vehicle;
 
+mod shards;
+
+/// The version `--version` prints, with the build's commit.
+const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("QUADCOG_COMMIT"), ")");
+
 #[derive(Parser)]
 #[command(
     name = "quadcog",
-    version,
+    version = VERSION,
     about = "Cross-validate a quadrotor's equation model against a rapier multibody model"
 )]
 struct Cli {
@@ -245,6 +251,21 @@ enum Command {
         z: GridAxis,
         /// Output directory.
         #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Run only shard K of N (0-based; `auto/N` takes K from
+        /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX) and write
+        /// DIR/sweep-shard-K-of-N.json; `quadcog merge` joins the shards.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<ShardSpec>,
+    },
+    /// Join the shards of a sharded run (`--shard K/N`) into exactly the
+    /// files the unsharded command writes.
+    Merge {
+        /// The shards' output directories (each holds `*-shard-K-of-N.json`).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
         out: PathBuf,
     },
     /// Linearise the closed loop about hover trim along a line of payload
@@ -705,26 +726,60 @@ fn parse_axis(text: &str) -> Result<GridAxis, String> {
     GridAxis::parse(text)
 }
 
-fn sweep(scenario: &str, grid: SweepGrid, out: &Path) -> Result<()> {
+fn sweep(scenario: &str, grid: SweepGrid, out: &Path, shard: Option<ShardSpec>) -> Result<()> {
     anyhow::ensure!(
         grid.mass.start >= 0.0 && grid.mass.end >= 0.0,
         "--mass: a payload mass cannot be negative ({}:{}); 0 means no payload",
         grid.mass.start,
         grid.mass.end
     );
+    let shard = match shard {
+        Some(spec) => {
+            Some(spec.resolve(|name| std::env::var(name).ok()).map_err(|e| anyhow::anyhow!("--shard: {e}"))?)
+        }
+        None => None,
+    };
     let base = load(scenario)?;
-    let total = grid.cells().len();
+    let all = grid.cells();
+    let indices: Vec<usize> = (0..all.len()).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
+    let mine: Vec<_> = indices.iter().map(|&i| all[i]).collect();
     let multi = progress();
-    let pb = bar(&multi, total as u64, "sweep cells");
+    let pb = bar(&multi, mine.len() as u64, "sweep cells");
     let start = std::time::Instant::now();
-    let cells = run_sweep(&base, &grid, ModelKind::Equations, &|done, _| pb.set_position(done as u64));
+    let cells = run_cells(&base, &mine, ModelKind::Equations, &|done, _| pb.set_position(done as u64));
     pb.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
-    let files = write_sweep(out, &cells, &grid)?;
     for class in [Class::Stable, Class::Saturating, Class::Diverged] {
         println!("{:>10}: {} cells", class.name(), cells.iter().filter(|c| c.class == class).count());
     }
-    println!("{total} cells in {seconds:.1} s; wrote {} files to {}", files.len(), out.display());
+    let files = match shard {
+        None => write_sweep(out, &cells, &grid)?,
+        Some(shard) => {
+            let part = shards::SweepPart::new(base.name(), &grid, shard, VERSION, &indices, &cells);
+            vec![part.write(out)?]
+        }
+    };
+    let whole = shard.map_or(String::new(), |s| format!(" (shard {s} of {} cells)", all.len()));
+    println!(
+        "{} cells{whole} in {seconds:.1} s; wrote {} files to {}",
+        cells.len(),
+        files.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// Joins the shards in `dirs` into what the unsharded command writes.
+fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
+    let (grid, cells) = shards::SweepPart::merge(dirs, VERSION)?;
+    let files = write_sweep(out, &cells, &grid)?;
+    println!(
+        "merged {} shards' {} cells; wrote {} files to {}",
+        dirs.len(),
+        cells.len(),
+        files.len(),
+        out.display()
+    );
     Ok(())
 }
 
@@ -936,9 +991,10 @@ fn main() -> ExitCode {
         Command::Linearise { scenario, mass, position } => {
             linearise_line(&scenario, mass, &position).map(|()| true)
         }
-        Command::Sweep { scenario, mass, x, y, z, out } => {
-            sweep(&scenario, SweepGrid { mass, x, y, z }, &out).map(|()| true)
+        Command::Sweep { scenario, mass, x, y, z, out, shard } => {
+            sweep(&scenario, SweepGrid { mass, x, y, z }, &out, shard).map(|()| true)
         }
+        Command::Merge { dirs, out } => merge(&dirs, &out).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -513,3 +513,78 @@ fn inspect_export_and_import_end_to_end() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A sweep sharded 3 ways (two by `--shard K/3`, one by `auto/3` from
+/// `SLURM_ARRAY_TASK_ID`, and the same shard again from
+/// `JOB_COMPLETION_INDEX`) merges into exactly the unsharded sweep's files,
+/// figures included; merge refuses a missing shard, a shard given twice and
+/// parts of another run, each in one line naming the shard; `auto` without
+/// a task index is one line too.
+#[test]
+fn a_sharded_sweep_merges_into_the_unsharded_one() {
+    let dir = temp_dir("shards");
+    let grid = ["--mass", "0:0.6:4", "--x", "-0.1:0.1:3", "--z", "-0.2:0:3"];
+    let sweep = |out: &Path, shard: Option<&str>, env: Option<(&str, &str)>| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_quadcog"));
+        c.arg("sweep").args(grid).args(["--out", out.to_str().unwrap()]);
+        c.env_remove("SLURM_ARRAY_TASK_ID").env_remove("JOB_COMPLETION_INDEX");
+        if let Some(s) = shard {
+            c.args(["--shard", s]);
+        }
+        if let Some((k, v)) = env {
+            c.env(k, v);
+        }
+        c.output().expect("runs")
+    };
+    let whole = dir.join("whole");
+    assert!(sweep(&whole, None, None).status.success());
+    let parts = [dir.join("s0"), dir.join("s1"), dir.join("s2")];
+    assert!(sweep(&parts[0], Some("0/3"), None).status.success());
+    assert!(sweep(&parts[1], Some("1/3"), None).status.success());
+    assert!(sweep(&parts[2], Some("auto/3"), Some(("SLURM_ARRAY_TASK_ID", "2"))).status.success());
+    let again = dir.join("s2-k8s");
+    assert!(sweep(&again, Some("auto/3"), Some(("JOB_COMPLETION_INDEX", "2"))).status.success());
+    let part = |d: &Path| std::fs::read(d.join("sweep-shard-2-of-3.json")).unwrap();
+    assert_eq!(part(&parts[2]), part(&again), "the same shard from either variable");
+    let merged = dir.join("merged");
+    let paths: Vec<&str> = parts.iter().map(|p| p.to_str().unwrap()).collect();
+    let o = quadcog(&[&["merge"], &paths[..], &["--out", merged.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<_> = std::fs::read_dir(&whole).unwrap().map(|e| e.unwrap().file_name()).collect();
+    names.sort();
+    assert!(names.len() >= 5, "the CSV and two heat maps as PNG and SVG: {names:?}");
+    for name in &names {
+        let (a, b) = (std::fs::read(whole.join(name)).unwrap(), std::fs::read(merged.join(name)).unwrap());
+        assert!(a == b, "{name:?} differs between the sharded and the unsharded sweep");
+    }
+    let refused = |args: &[&str], needle: &str| {
+        let o = quadcog(&[&["merge"], args, &["--out", dir.join("never").to_str().unwrap()]].concat());
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = stderr(&o);
+        assert!(err.lines().count() == 1 && err.contains(needle), "{args:?}: {err}");
+    };
+    refused(&paths[..2], "shard 2/3 is missing");
+    refused(&[paths[0], paths[1], paths[1]], "shard 1/3 given twice");
+    let other = dir.join("other");
+    let mut c = Command::new(env!("CARGO_BIN_EXE_quadcog"));
+    let o = c.args(["sweep", "--mass", "0:0.6:5", "--x", "-0.1:0.1:3", "--z", "-0.2:0:3", "--shard", "2/3"]);
+    assert!(o.args(["--out", other.to_str().unwrap()]).output().unwrap().status.success());
+    refused(&[paths[0], paths[1], other.to_str().unwrap()], "of another run");
+    let o = sweep(&dir.join("never"), Some("auto/3"), None);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("neither SLURM_ARRAY_TASK_ID nor JOB_COMPLETION_INDEX is set"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("never").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `quadcog --version` names the build's commit (what each shard records).
+#[test]
+fn the_version_names_the_commit() {
+    let o = quadcog(&["--version"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.starts_with("quadcog ") && text.contains("(commit "), "{text}");
+}

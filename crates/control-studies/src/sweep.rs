@@ -202,7 +202,17 @@ pub fn run_sweep(
     model: ModelKind,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Vec<Cell> {
-    let cells = grid.cells();
+    run_cells(base, &grid.cells(), model, progress)
+}
+
+/// Runs the payloads `cells` (mass, position) in parallel, in their order
+/// (a shard's share of a grid); `progress(done, total)` after each.
+pub fn run_cells(
+    base: &Scenario,
+    cells: &[(f64, Vector3<f64>)],
+    model: ModelKind,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<Cell> {
     let total = cells.len();
     let done = AtomicUsize::new(0);
     cells

@@ -28,6 +28,7 @@ pub mod output;
 pub mod registry;
 mod run;
 pub mod scenario;
+pub mod shard;
 pub mod study;
 mod trajectory;
 pub mod verdict;
