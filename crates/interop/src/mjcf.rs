@@ -15,7 +15,7 @@ use std::fmt::Write;
 use quadcog_vehicle::mass::satisfies_triangle_inequality;
 use quadcog_vehicle::{Vehicle, principal_moments};
 
-use crate::xml::{attr, comment, is_diagonal, num, vec3};
+use crate::xml::{attr, comment, is_diagonal, num, tensor_entries, vec3};
 
 /// What neither export format carries, for the header comment.
 pub(crate) fn not_carried(vehicle: &Vehicle) -> Vec<String> {
@@ -140,18 +140,11 @@ pub fn to_mjcf(vehicle: &Vehicle, source: &str) -> String {
     let flagged = non_physical_parts(vehicle);
     for part in vehicle.parts() {
         let I = &part.I_Acm_B;
+        let [xx, xy, xz, yy, yz, zz] = tensor_entries(I);
         let inertia = if is_diagonal(I) {
-            format!("diaginertia=\"{} {} {}\"", num(I[(0, 0)]), num(I[(1, 1)]), num(I[(2, 2)]))
+            format!("diaginertia=\"{xx} {yy} {zz}\"")
         } else {
-            format!(
-                "fullinertia=\"{} {} {} {} {} {}\"",
-                num(I[(0, 0)]),
-                num(I[(1, 1)]),
-                num(I[(2, 2)]),
-                num(I[(0, 1)]),
-                num(I[(0, 2)]),
-                num(I[(1, 2)])
-            )
+            format!("fullinertia=\"{xx} {yy} {zz} {xy} {xz} {yz}\"")
         };
         if flagged.iter().any(|(name, _)| *name == part.name) {
             let _ = writeln!(out, "      <!-- NON-PHYSICAL INERTIA (see the header): written exactly -->");

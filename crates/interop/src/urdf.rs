@@ -12,7 +12,7 @@ use std::fmt::Write;
 
 use crate::InteropError;
 use crate::mjcf::{header, non_physical_parts};
-use crate::xml::{attr, num, vec3};
+use crate::xml::{attr, num, tensor_entries, vec3};
 use quadcog_vehicle::Vehicle;
 
 /// The namespace of quadcog's extension elements in an exported URDF.
@@ -24,6 +24,16 @@ pub const EXPORTED_ROTOR_LINKS: [&str; 4] = ["rotor_1", "rotor_2", "rotor_3", "r
 
 /// The root link of an exported URDF: {B} at O.
 pub(crate) const ROOT_LINK: &str = "base";
+
+/// A fixed joint from the root to the link `child` (an attribute-escaped
+/// name) at `p` from O.
+fn fixed_joint(out: &mut String, child: &str, p: &nalgebra::Vector3<f64>) {
+    let _ = writeln!(out, "  <joint name=\"{child}_joint\" type=\"fixed\">");
+    let _ = writeln!(out, "    <parent link=\"{ROOT_LINK}\"/>");
+    let _ = writeln!(out, "    <child link=\"{child}\"/>");
+    let _ = writeln!(out, "    <origin xyz=\"{}\" rpy=\"0 0 0\"/>", vec3(p));
+    let _ = writeln!(out, "  </joint>");
+}
 
 /// The vehicle (its payload, if any, aboard) as URDF; `source` names where
 /// it came from in the header. A part named like the root or a rotor link
@@ -53,32 +63,19 @@ pub fn to_urdf(vehicle: &Vehicle, source: &str) -> Result<String, InteropError> 
         let _ = writeln!(out, "    <inertial>");
         let _ = writeln!(out, "      <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>");
         let _ = writeln!(out, "      <mass value=\"{}\"/>", num(part.mass));
+        let [xx, xy, xz, yy, yz, zz] = tensor_entries(I);
         let _ = writeln!(
             out,
-            "      <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>",
-            num(I[(0, 0)]),
-            num(I[(0, 1)]),
-            num(I[(0, 2)]),
-            num(I[(1, 1)]),
-            num(I[(1, 2)]),
-            num(I[(2, 2)])
+            "      <inertia ixx=\"{xx}\" ixy=\"{xy}\" ixz=\"{xz}\" iyy=\"{yy}\" iyz=\"{yz}\" izz=\"{zz}\"/>"
         );
         let _ = writeln!(out, "    </inertial>");
         let _ = writeln!(out, "  </link>");
-        let _ = writeln!(out, "  <joint name=\"{name}_joint\" type=\"fixed\">");
-        let _ = writeln!(out, "    <parent link=\"{ROOT_LINK}\"/>");
-        let _ = writeln!(out, "    <child link=\"{name}\"/>");
-        let _ = writeln!(out, "    <origin xyz=\"{}\" rpy=\"0 0 0\"/>", vec3(&part.p_OAcm_B));
-        let _ = writeln!(out, "  </joint>");
+        fixed_joint(&mut out, &name, &part.p_OAcm_B);
     }
     for (r, link) in vehicle.rotors().iter().zip(EXPORTED_ROTOR_LINKS) {
         let _ = writeln!(out, "  <!-- propeller joint J_{}: thrust along this link's z -->", r.index);
         let _ = writeln!(out, "  <link name=\"{link}\"/>");
-        let _ = writeln!(out, "  <joint name=\"{link}_joint\" type=\"fixed\">");
-        let _ = writeln!(out, "    <parent link=\"{ROOT_LINK}\"/>");
-        let _ = writeln!(out, "    <child link=\"{link}\"/>");
-        let _ = writeln!(out, "    <origin xyz=\"{}\" rpy=\"0 0 0\"/>", vec3(&r.p_OJ_B));
-        let _ = writeln!(out, "  </joint>");
+        fixed_joint(&mut out, link, &r.p_OJ_B);
     }
     let _ = writeln!(out, "  <!-- quadcog's extension: URDF readers skip these elements -->");
     let lag = match vehicle.motor_time_constant() {

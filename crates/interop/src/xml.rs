@@ -18,6 +18,12 @@ pub(crate) fn vec3(v: &Vector3<f64>) -> String {
     format!("{} {} {}", num(v.x), num(v.y), num(v.z))
 }
 
+/// The six entries of a symmetric tensor, exact, in URDF's order: `ixx`,
+/// `ixy`, `ixz`, `iyy`, `iyz`, `izz`.
+pub(crate) fn tensor_entries(I: &Matrix3<f64>) -> [String; 6] {
+    [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)].map(|ij| num(I[ij]))
+}
+
 /// Whether every off-diagonal entry is exactly zero.
 pub(crate) fn is_diagonal(m: &Matrix3<f64>) -> bool {
     (0..3).all(|i| (0..3).all(|j| i == j || m[(i, j)] == 0.0))
