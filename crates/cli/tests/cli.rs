@@ -474,16 +474,11 @@ fn inspect_export_and_import_end_to_end() {
     );
     // Refusals: three rotor links, a tilted rotor; nothing written.
     let out = dir.join("never.toml");
-    let o = quadcog(&[
-        "import",
-        urdf.to_str().unwrap(),
-        "--like",
-        like.to_str().unwrap(),
-        "--rotors",
-        "rotor_1,rotor_2,rotor_3",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let import = |file: &Path, rotors: &str| {
+        let (file, like, out) = (file.to_str().unwrap(), like.to_str().unwrap(), out.to_str().unwrap());
+        quadcog(&["import", file, "--like", like, "--rotors", rotors, "--out", out])
+    };
+    let o = import(&urdf, "rotor_1,rotor_2,rotor_3");
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--rotors: expected 4 link names"), "{}", stderr(&o));
     let tilted = dir.join("tilted.urdf");
@@ -496,16 +491,7 @@ fn inspect_export_and_import_end_to_end() {
         ),
     )
     .unwrap();
-    let o = quadcog(&[
-        "import",
-        tilted.to_str().unwrap(),
-        "--like",
-        like.to_str().unwrap(),
-        "--rotors",
-        rotors,
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = import(&tilted, rotors);
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
     assert_eq!(err.lines().count(), 1, "{err}");
