@@ -1,13 +1,15 @@
 //! A sharded run's parts on disk, and joining them (docs/scale-out.md).
 //!
 //! A shard writes `DIR/<kind>-shard-K-of-N.json`: the inputs that define
-//! the whole run (what it is, its scenario, its grid, N, the build), its K,
-//! and its items by their index in the whole run, every number exact
-//! (serde_json writes the shortest round-trip form). `merge` refuses parts
-//! of different runs, a missing shard and a shard given twice, naming the
+//! the whole run (what it is, its scenario or seed, its grid or cases, N,
+//! the build), its K, and its items by their index in the whole run, every
+//! number exact (serde_json writes the shortest round-trip form and, with
+//! `float_roundtrip`, reads it back exactly). `merge` refuses parts of
+//! different runs, a missing shard and a shard given twice, naming the
 //! shard, then hands the items to the same writer the unsharded command
 //! uses, so the files are the same bytes.
 
+use std::fmt::Debug;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail, ensure};
@@ -15,132 +17,80 @@ use nalgebra::Vector3;
 use quadcog_control_studies::sweep::{Cell, Class, GridAxis, SweepGrid};
 use quadcog_harness::output::write_file;
 use quadcog_harness::shard::Shard;
+use quadcog_mutants::campaign::Record;
+use quadcog_mutants::power::PowerRow;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-/// What defines a sharded sweep: equal in every shard of one run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SweepRun {
-    /// `sweep`.
-    pub kind: String,
-    /// The scenario's name.
-    pub scenario: String,
-    /// The grid: `[start, end, count]` of mass, x, y, z.
-    pub grid: [(f64, f64, usize); 4],
+/// The inputs that define a sharded run: equal in every shard of one run.
+pub trait RunInputs: PartialEq + Debug + Serialize + DeserializeOwned {
+    /// `sweep`, `power`, `campaign`: the parts' file names begin with it.
+    const KIND: &'static str;
     /// N.
-    pub shards: usize,
+    fn shards(&self) -> usize;
+    /// The items of the whole run.
+    fn items(&self) -> usize;
     /// `quadcog --version` of the build that ran it.
-    pub build: String,
+    fn build(&self) -> &str;
 }
 
-/// One cell of a shard, with its index in the whole grid.
+/// A shard's part of a run: `items` are `(index in the whole run, item)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct CellRow {
-    index: usize,
-    mass: f64,
-    position: [f64; 3],
-    class: String,
-    settling_time: Option<f64>,
-    overshoot: f64,
-    max_tilt: f64,
-    saturated_ticks: u64,
-    diverged_at: Option<f64>,
-}
-
-/// A shard's part of a sweep.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SweepPart {
-    run: SweepRun,
+pub struct Part<R, T> {
+    run: R,
     shard: usize,
-    cells: Vec<CellRow>,
+    items: Vec<(usize, T)>,
 }
 
-fn axis(a: &GridAxis) -> (f64, f64, usize) {
-    (a.start, a.end, a.count)
-}
-
-fn grid_of(g: &[(f64, f64, usize); 4]) -> SweepGrid {
-    let a = |(start, end, count): (f64, f64, usize)| GridAxis { start, end, count };
-    SweepGrid { mass: a(g[0]), x: a(g[1]), y: a(g[2]), z: a(g[3]) }
-}
-
-impl SweepPart {
-    /// The part of `shard`: `cells[j]` is the whole grid's cell `indices[j]`.
-    pub fn new(
-        scenario: &str,
-        grid: &SweepGrid,
-        shard: Shard,
-        build: &str,
-        indices: &[usize],
-        cells: &[Cell],
-    ) -> Self {
-        let run = SweepRun {
-            kind: "sweep".into(),
-            scenario: scenario.into(),
-            grid: [axis(&grid.mass), axis(&grid.x), axis(&grid.y), axis(&grid.z)],
-            shards: shard.count(),
-            build: build.into(),
-        };
-        let cells = indices
-            .iter()
-            .zip(cells)
-            .map(|(&index, c)| CellRow {
-                index,
-                mass: c.mass,
-                position: c.position.into(),
-                class: c.class.name().into(),
-                settling_time: c.settling_time,
-                overshoot: c.overshoot,
-                max_tilt: c.max_tilt,
-                saturated_ticks: c.saturated_ticks,
-                diverged_at: c.diverged_at,
-            })
-            .collect();
-        Self { run, shard: shard.index(), cells }
+impl<R: RunInputs, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
+    /// The part of `shard`: `items[j]` is the whole run's item `indices[j]`.
+    pub fn new(run: R, shard: Shard, indices: &[usize], items: &[T]) -> Self {
+        debug_assert_eq!(run.shards(), shard.count());
+        Self {
+            run,
+            shard: shard.index(),
+            items: indices.iter().copied().zip(items.iter().cloned()).collect(),
+        }
     }
 
     fn file_name(shard: usize, count: usize) -> String {
-        format!("sweep-shard-{shard}-of-{count}.json")
+        format!("{}-shard-{shard}-of-{count}.json", R::KIND)
     }
 
     /// Writes the part into `dir` (atomically); returns its path.
     pub fn write(&self, dir: &Path) -> Result<PathBuf> {
-        let path = dir.join(Self::file_name(self.shard, self.run.shards));
+        let path = dir.join(Self::file_name(self.shard, self.run.shards()));
         let text = serde_json::to_string_pretty(self)?;
         write_file(&path, |w| w.write_all(text.as_bytes()))?;
         Ok(path)
     }
 
-    /// The one sweep part in `dir`.
+    /// The one part of this kind in `dir`.
     fn read(dir: &Path) -> Result<(PathBuf, Self)> {
-        let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-            .with_context(|| format!("{}: cannot read the shard's directory", dir.display()))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.file_name()
-                    .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.starts_with("sweep-shard-") && n.ends_with(".json"))
-            })
-            .collect();
-        found.sort();
+        let found = part_files(dir, R::KIND)?;
         let path = match found.as_slice() {
             [one] => one.clone(),
-            [] => bail!("{}: no sweep-shard-K-of-N.json (not a shard's output)", dir.display()),
+            [] => bail!(
+                "{}: no {}-shard-K-of-N.json (not a {} shard's output)",
+                dir.display(),
+                R::KIND,
+                R::KIND
+            ),
             _ => bail!("{}: {} shard files; give each shard's directory", dir.display(), found.len()),
         };
         let text =
             std::fs::read_to_string(&path).with_context(|| format!("{}: cannot read", path.display()))?;
-        let part: Self =
-            serde_json::from_str(&text).with_context(|| format!("{}: not a shard part", path.display()))?;
+        let part: Self = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a {} shard part", path.display(), R::KIND))?;
         Ok((path, part))
     }
 
-    /// Joins the parts in `dirs`: one run, every shard once, every cell of
-    /// its grid once. The build that merges must be the one that ran
-    /// (`build`), so that the files are what it would have written.
-    pub fn merge(dirs: &[PathBuf], build: &str) -> Result<(SweepGrid, Vec<Cell>)> {
+    /// Joins the parts in `dirs`: one run, every shard once, every item of
+    /// the run once, in its order. The build that merges must be the one
+    /// that ran (`build`), so that the files are what it would have
+    /// written.
+    pub fn merge(dirs: &[PathBuf], build: &str) -> Result<(R, Vec<T>)> {
         let parts: Vec<(PathBuf, Self)> = dirs.iter().map(|d| Self::read(d)).collect::<Result<_>>()?;
         let (first_path, first) = &parts[0];
         for (path, part) in &parts {
@@ -155,12 +105,12 @@ impl SweepPart {
             );
         }
         ensure!(
-            first.run.build == build,
+            first.run.build() == build,
             "{}: ran with quadcog {}, merging with {build}: merge with the build that ran",
             first_path.display(),
-            first.run.build
+            first.run.build()
         );
-        let count = first.run.shards;
+        let count = first.run.shards();
         let mut seen: Vec<Option<&Path>> = vec![None; count];
         for (path, part) in &parts {
             ensure!(part.shard < count, "{}: shard {} of {count} does not exist", path.display(), part.shard);
@@ -177,40 +127,219 @@ impl SweepPart {
         if let Some(missing) = seen.iter().position(Option::is_none) {
             bail!("shard {missing}/{count} is missing (given: {} of {count})", parts.len());
         }
-        let grid = grid_of(&first.run.grid);
-        let all = grid.cells();
-        let mut cells: Vec<Option<Cell>> = vec![None; all.len()];
+        let total = first.run.items();
+        let mut items: Vec<Option<T>> = vec![None; total];
         for (path, part) in &parts {
             let shard = Shard::new(part.shard, count).expect("checked above");
-            for row in &part.cells {
+            for (index, item) in &part.items {
                 ensure!(
-                    row.index < all.len() && shard.takes(row.index) && cells[row.index].is_none(),
-                    "{}: cell {} is not shard {}'s, or is given twice",
+                    *index < total && shard.takes(*index) && items[*index].is_none(),
+                    "{}: item {index} is not shard {}'s, or is given twice",
                     path.display(),
-                    row.index,
                     part.shard
                 );
-                let class = [Class::Stable, Class::Saturating, Class::Diverged]
-                    .into_iter()
-                    .find(|c| c.name() == row.class)
-                    .with_context(|| {
-                        format!("{}: cell {}: class {:?}", path.display(), row.index, row.class)
-                    })?;
-                cells[row.index] = Some(Cell {
-                    mass: row.mass,
-                    position: Vector3::from(row.position),
-                    class,
-                    settling_time: row.settling_time,
-                    overshoot: row.overshoot,
-                    max_tilt: row.max_tilt,
-                    saturated_ticks: row.saturated_ticks,
-                    diverged_at: row.diverged_at,
-                });
+                items[*index] = Some(item.clone());
             }
         }
-        if let Some(gap) = cells.iter().position(Option::is_none) {
-            bail!("cell {gap} of {} is in no shard (shard {}/{count} incomplete)", all.len(), gap % count);
+        if let Some(gap) = items.iter().position(Option::is_none) {
+            bail!("item {gap} of {total} is in no shard (shard {}/{count} incomplete)", gap % count);
         }
-        Ok((grid, cells.into_iter().map(|c| c.expect("checked above")).collect()))
+        let run = parts.into_iter().next().expect("one part at least").1.run;
+        Ok((run, items.into_iter().map(|c| c.expect("checked above")).collect()))
     }
 }
+
+/// The part files of `kind` in `dir`, sorted.
+fn part_files(dir: &Path, kind: &str) -> Result<Vec<PathBuf>> {
+    let prefix = format!("{kind}-shard-");
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("{}: cannot read the shard's directory", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with(&prefix) && n.ends_with(".json"))
+        })
+        .collect();
+    found.sort();
+    Ok(found)
+}
+
+/// Which kind of run the parts in `dir` are of: the first kind with a part
+/// there.
+pub fn kind_in(dir: &Path) -> Result<&'static str> {
+    for kind in [SweepRun::KIND, PowerRun::KIND, CampaignRun::KIND] {
+        if !part_files(dir, kind)?.is_empty() {
+            return Ok(kind);
+        }
+    }
+    bail!("{}: no sweep-, power- or campaign-shard-K-of-N.json (not a shard's output)", dir.display())
+}
+
+/// What defines a sharded sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepRun {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The grid: `[start, end, count]` of mass, x, y, z.
+    pub grid: [(f64, f64, usize); 4],
+    /// N.
+    pub shards: usize,
+    /// `quadcog --version` of the build that ran it.
+    pub build: String,
+}
+
+impl RunInputs for SweepRun {
+    const KIND: &'static str = "sweep";
+    fn shards(&self) -> usize {
+        self.shards
+    }
+    fn items(&self) -> usize {
+        self.grid().cells().len()
+    }
+    fn build(&self) -> &str {
+        &self.build
+    }
+}
+
+fn axis(a: &GridAxis) -> (f64, f64, usize) {
+    (a.start, a.end, a.count)
+}
+
+impl SweepRun {
+    /// The run of `grid` on `scenario` in `shards` shards.
+    pub fn new(scenario: &str, grid: &SweepGrid, shards: usize, build: &str) -> Self {
+        Self {
+            scenario: scenario.into(),
+            grid: [axis(&grid.mass), axis(&grid.x), axis(&grid.y), axis(&grid.z)],
+            shards,
+            build: build.into(),
+        }
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> SweepGrid {
+        let a = |(start, end, count): (f64, f64, usize)| GridAxis { start, end, count };
+        let g = &self.grid;
+        SweepGrid { mass: a(g[0]), x: a(g[1]), y: a(g[2]), z: a(g[3]) }
+    }
+}
+
+/// One cell of a sweep, as data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellRow {
+    mass: f64,
+    position: [f64; 3],
+    class: String,
+    settling_time: Option<f64>,
+    overshoot: f64,
+    max_tilt: f64,
+    saturated_ticks: u64,
+    diverged_at: Option<f64>,
+}
+
+impl From<&Cell> for CellRow {
+    fn from(c: &Cell) -> Self {
+        Self {
+            mass: c.mass,
+            position: c.position.into(),
+            class: c.class.name().into(),
+            settling_time: c.settling_time,
+            overshoot: c.overshoot,
+            max_tilt: c.max_tilt,
+            saturated_ticks: c.saturated_ticks,
+            diverged_at: c.diverged_at,
+        }
+    }
+}
+
+impl CellRow {
+    /// The cell back.
+    pub fn cell(&self) -> Result<Cell> {
+        let class = [Class::Stable, Class::Saturating, Class::Diverged]
+            .into_iter()
+            .find(|c| c.name() == self.class)
+            .with_context(|| format!("class {:?} is none of stable, saturating, diverged", self.class))?;
+        Ok(Cell {
+            mass: self.mass,
+            position: Vector3::from(self.position),
+            class,
+            settling_time: self.settling_time,
+            overshoot: self.overshoot,
+            max_tilt: self.max_tilt,
+            saturated_ticks: self.saturated_ticks,
+            diverged_at: self.diverged_at,
+        })
+    }
+}
+
+/// A sweep's part.
+pub type SweepPart = Part<SweepRun, CellRow>;
+
+/// What defines a sharded power table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PowerRun {
+    /// The scenario's name.
+    pub scenario: String,
+    /// `--duration`.
+    pub duration: Option<f64>,
+    /// `--only`.
+    pub only: Option<String>,
+    /// The probes of the whole table.
+    pub probes: usize,
+    /// N.
+    pub shards: usize,
+    /// `quadcog --version` of the build that ran it.
+    pub build: String,
+}
+
+impl RunInputs for PowerRun {
+    const KIND: &'static str = "power";
+    fn shards(&self) -> usize {
+        self.shards
+    }
+    fn items(&self) -> usize {
+        self.probes
+    }
+    fn build(&self) -> &str {
+        &self.build
+    }
+}
+
+/// A power table's part: its probes' rows.
+pub type PowerPart = Part<PowerRun, PowerRow>;
+
+/// What defines a sharded campaign.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignRun {
+    /// The seed.
+    pub seed: u64,
+    /// The cases of the whole campaign.
+    pub cases: u64,
+    /// The slip's size.
+    pub slip: f64,
+    /// N.
+    pub shards: usize,
+    /// `quadcog --version` of the build that ran it.
+    pub build: String,
+}
+
+impl RunInputs for CampaignRun {
+    const KIND: &'static str = "campaign";
+    fn shards(&self) -> usize {
+        self.shards
+    }
+    fn items(&self) -> usize {
+        self.cases as usize
+    }
+    fn build(&self) -> &str {
+        &self.build
+    }
+}
+
+/// A campaign's part: its cases' records.
+pub type CampaignPart = Part<CampaignRun, Record>;

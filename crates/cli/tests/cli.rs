@@ -500,6 +500,120 @@ fn inspect_export_and_import_end_to_end() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Runs `quadcog ARGS --out OUT [--shard SHARD]` with neither task index
+/// variable set but `env`.
+fn sharded(args: &[&str], out: &Path, shard: Option<&str>, env: Option<(&str, &str)>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_quadcog"));
+    c.args(args).args(["--out", out.to_str().unwrap()]);
+    c.env_remove("SLURM_ARRAY_TASK_ID").env_remove("JOB_COMPLETION_INDEX");
+    if let Some(s) = shard {
+        c.args(["--shard", s]);
+    }
+    if let Some((k, v)) = env {
+        c.env(k, v);
+    }
+    c.output().expect("runs")
+}
+
+/// Runs `args` unsharded into `DIR/whole` and in 3 shards (`0/3`, and
+/// `auto/3` with `variable` = 1, and `2/3`), merges them into
+/// `DIR/merged`, and asserts that every file of the unsharded run is the
+/// same bytes in the merge. Returns the shards' directories.
+fn merges_into_the_unsharded_run(dir: &Path, args: &[&str], variable: &str) -> Vec<PathBuf> {
+    let whole = dir.join("whole");
+    let o = sharded(args, &whole, None, None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let parts = vec![dir.join("s0"), dir.join("s1"), dir.join("s2")];
+    for (k, (shard, env)) in
+        [("0/3", None), ("auto/3", Some((variable, "1"))), ("2/3", None)].into_iter().enumerate()
+    {
+        let o = sharded(args, &parts[k], Some(shard), env);
+        assert!(o.status.success(), "shard {k}: {}", stderr(&o));
+    }
+    let merged = dir.join("merged");
+    let paths: Vec<&str> = parts.iter().map(|p| p.to_str().unwrap()).collect();
+    let o = quadcog(&[&["merge"], &paths[..], &["--out", merged.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<_> = std::fs::read_dir(&whole).unwrap().map(|e| e.unwrap().file_name()).collect();
+    names.sort();
+    for name in &names {
+        let (a, b) = (std::fs::read(whole.join(name)).unwrap(), std::fs::read(merged.join(name)).unwrap());
+        assert!(a == b, "{name:?} differs between the sharded and the unsharded run of {args:?}");
+    }
+    parts
+}
+
+/// A power table sharded 3 ways (by `--shard` and `JOB_COMPLETION_INDEX`)
+/// merges into the unsharded table's bytes; `--doc` with `--shard` is
+/// refused (the document belongs to the whole table).
+#[test]
+fn a_sharded_power_table_merges_into_the_unsharded_one() {
+    let dir = temp_dir("power-shards");
+    let args = ["power", "paper-payload-0.2kg", "--only", "payload", "--duration", "2"];
+    merges_into_the_unsharded_run(&dir, &args, "JOB_COMPLETION_INDEX");
+    let names: Vec<_> =
+        std::fs::read_dir(dir.join("whole")).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names.len(), 2, "the table as markdown and CSV: {names:?}");
+    let o = quadcog(&[&args[..], &["--shard", "0/3", "--doc", "README.md"]].concat());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A campaign sharded 3 ways (by `--shard` and `SLURM_ARRAY_TASK_ID`)
+/// merges into the unsharded campaign's bytes; each shard's folder holds
+/// its own cases; any case emitted as a scenario reproduces its verdict
+/// with the slip the command prints; a bad slip size is one line.
+#[test]
+fn a_sharded_campaign_merges_into_the_unsharded_one_and_a_case_reproduces() {
+    let dir = temp_dir("campaign-shards");
+    let args = ["campaign", "--cases", "3", "--seed", "1"];
+    let parts = merges_into_the_unsharded_run(&dir, &args, "SLURM_ARRAY_TASK_ID");
+    let csv = std::fs::read_to_string(dir.join("whole/campaign.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(csv.lines().count(), 4, "a header and three cases:\n{csv}");
+    let own = std::fs::read_to_string(parts[1].join("campaign.csv")).unwrap();
+    assert_eq!(own.lines().nth(1), csv.lines().nth(2), "shard 1 of 3 holds case 1");
+    assert!(parts[1].join("campaign-shard-1-of-3.json").exists());
+    // Case 1 alone: emitted, flown with its slip, the verdict the campaign found.
+    let row: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
+    let column = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    let file = dir.join("case1.toml");
+    let o = quadcog(&["campaign", "--seed", "1", "--case", "1", "--emit", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let printed = String::from_utf8_lossy(&o.stdout).into_owned();
+    let slip = printed.split("--slip ").nth(1).unwrap().trim().to_owned();
+    assert_eq!(slip, format!("{}:{}={}", column("slip_model"), column("slip_path"), column("slip_factor")));
+    let o = quadcog(&[
+        "compare",
+        file.to_str().unwrap(),
+        "--slip",
+        &slip,
+        "--out",
+        dir.join("c").to_str().unwrap(),
+    ]);
+    let expected = match column("slipped_verdict") {
+        "PASS" => 0,
+        "FAIL" => 1,
+        _ => 3,
+    };
+    assert_eq!(o.status.code(), Some(expected), "{printed}{}", stderr(&o));
+    let o = quadcog(&[
+        "campaign",
+        "--cases",
+        "2",
+        "--seed",
+        "1",
+        "--slip",
+        "2",
+        "--out",
+        dir.join("never").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).lines().count() == 1 && stderr(&o).contains("--slip"), "{}", stderr(&o));
+    assert!(!dir.join("never").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A sweep sharded 3 ways (two by `--shard K/3`, one by `auto/3` from
 /// `SLURM_ARRAY_TASK_ID`, and the same shard again from
 /// `JOB_COMPLETION_INDEX`) merges into exactly the unsharded sweep's files,
@@ -510,18 +624,8 @@ fn inspect_export_and_import_end_to_end() {
 fn a_sharded_sweep_merges_into_the_unsharded_one() {
     let dir = temp_dir("shards");
     let grid = ["--mass", "0:0.6:4", "--x", "-0.1:0.1:3", "--z", "-0.2:0:3"];
-    let sweep = |out: &Path, shard: Option<&str>, env: Option<(&str, &str)>| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_quadcog"));
-        c.arg("sweep").args(grid).args(["--out", out.to_str().unwrap()]);
-        c.env_remove("SLURM_ARRAY_TASK_ID").env_remove("JOB_COMPLETION_INDEX");
-        if let Some(s) = shard {
-            c.args(["--shard", s]);
-        }
-        if let Some((k, v)) = env {
-            c.env(k, v);
-        }
-        c.output().expect("runs")
-    };
+    let args = [&["sweep"], &grid[..]].concat();
+    let sweep = |out: &Path, shard, env| sharded(&args, out, shard, env);
     let whole = dir.join("whole");
     assert!(sweep(&whole, None, None).status.success());
     let parts = [dir.join("s0"), dir.join("s1"), dir.join("s2")];

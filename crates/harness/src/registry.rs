@@ -261,6 +261,14 @@ impl serde::Serialize for ModelKind {
     }
 }
 
+impl<'de> serde::Deserialize<'de> for ModelKind {
+    /// By name, as [`ModelKind::named`] (a model registered in this process).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        name.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 impl FromStr for ModelKind {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {

@@ -234,7 +234,7 @@ pub struct ModelVerdict {
 }
 
 /// The rule that decided a model's verdict (`verdict.json`'s `rule`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Rule {
     /// The band: every column inside it (PASS), or a column outside it

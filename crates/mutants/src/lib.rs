@@ -13,6 +13,7 @@
 
 #![allow(non_snake_case)]
 
+pub mod campaign;
 pub mod power;
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};

@@ -17,7 +17,7 @@ use quadcog_harness::{ModelKind, Scenario, Slip, Trajectory};
 pub const DECADES: [i32; 9] = [-1, -2, -3, -4, -5, -6, -7, -8, -9];
 
 /// One number of the standard list, and how it is slipped.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Probe {
     /// The vehicle path.
     pub path: String,
@@ -91,7 +91,7 @@ pub fn standard_probes(scenario: &Scenario) -> Vec<Probe> {
 }
 
 /// What one placement of one probe found.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Found {
     /// The smallest decade (exponent) at which the verdict failed.
     CaughtAt(i32),
@@ -116,7 +116,7 @@ impl Found {
 }
 
 /// One row of the power table.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PowerRow {
     /// The probe.
     pub probe: Probe,

@@ -1,0 +1,113 @@
+//! `quadcog campaign`: the verdict's false-alarm and miss rates on drawn
+//! cases (crates/mutants/src/campaign.rs), sharded like a sweep, and any
+//! case written as a scenario file (docs/scale-out.md).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, ensure};
+use quadcog_harness::output::write_file;
+use quadcog_harness::shard::{Shard, ShardSpec};
+use quadcog_mutants::campaign::{Found, Record, draw, run_case};
+use quadcog_report::campaign::{CampaignInputs, campaign_csv, campaign_markdown};
+
+use crate::shards::{CampaignPart, CampaignRun};
+use crate::{VERSION, bar, progress, resolve_shard};
+
+/// A slip size a campaign takes: a relative change that leaves every
+/// number's sign (`0 < SIZE < 1`).
+fn check_slip(slip: f64) -> Result<()> {
+    ensure!(
+        slip.is_finite() && slip > 0.0 && slip < 1.0,
+        "--slip: the relative slip must lie in (0, 1), got {slip}"
+    );
+    Ok(())
+}
+
+/// Draws and judges cases `0..cases` of `seed` (the shard's, with
+/// `--shard`) and writes their files into `out`.
+pub fn run(cases: u64, seed: u64, slip: f64, out: &Path, shard: Option<ShardSpec>) -> Result<()> {
+    check_slip(slip)?;
+    ensure!(cases > 0, "--cases: a campaign needs at least one case");
+    let shard = resolve_shard(shard)?;
+    let ids: Vec<u64> = (0..cases).filter(|&i| shard.is_none_or(|s| s.takes(i as usize))).collect();
+    let multi = progress();
+    let pb = bar(&multi, ids.len() as u64, "campaign cases");
+    let start = Instant::now();
+    let mut records = Vec::with_capacity(ids.len());
+    for &id in &ids {
+        records.push(run_case(seed, &draw(seed, id), slip));
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+    let run =
+        CampaignRun { seed, cases, slip, shards: shard.map_or(1, |s| s.count()), build: VERSION.into() };
+    let mut files = write(out, &run, &records, shard)?;
+    if let Some(shard) = shard {
+        let indices: Vec<usize> = ids.iter().map(|&i| i as usize).collect();
+        files.push(CampaignPart::new(run, shard, &indices, &records).write(out)?);
+    }
+    let invalid = records.iter().filter(|r| matches!(r.found, Found::Invalid(_))).count();
+    let whole = shard.map_or(String::new(), |s| format!(" (shard {s} of {cases})"));
+    println!(
+        "{} cases{whole} in {seconds:.1} s ({:.2} s a case{}); wrote {}",
+        records.len(),
+        seconds / records.len().max(1) as f64,
+        if invalid > 0 { format!(", {invalid} invalid") } else { String::new() },
+        files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+    );
+    Ok(())
+}
+
+/// DIR/campaign.csv and DIR/campaign.md of `records` (a shard's own, with
+/// `shard`); prints the markdown.
+pub fn write(
+    out: &Path,
+    run: &CampaignRun,
+    records: &[Record],
+    shard: Option<Shard>,
+) -> Result<Vec<PathBuf>> {
+    let inputs = CampaignInputs { seed: run.seed, cases: run.cases, slip: run.slip };
+    let label = shard.map(|s| s.to_string());
+    let md = campaign_markdown(&inputs, records, label.as_deref());
+    let (csv_path, md_path) = (out.join("campaign.csv"), out.join("campaign.md"));
+    write_file(&csv_path, |w| w.write_all(campaign_csv(records).as_bytes()))?;
+    write_file(&md_path, |w| w.write_all(md.as_bytes()))?;
+    print!("{md}");
+    Ok(vec![csv_path, md_path])
+}
+
+/// Writes case `id` of `seed` as the scenario file `file` and its vehicle
+/// beside it (`STEM-vehicle.toml`), checks that they load, and prints the
+/// `--slip` its second verdict carries.
+pub fn emit(seed: u64, id: u64, slip: f64, file: &Path) -> Result<()> {
+    check_slip(slip)?;
+    let stem = file
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .with_context(|| format!("--emit {}: not a file name", file.display()))?;
+    let vehicle_name = format!("{stem}-vehicle.toml");
+    let vehicle_path = file.with_file_name(&vehicle_name);
+    let case = draw(seed, id);
+    let scenario = case.scenario(seed).map_err(|e| anyhow::anyhow!("case {id} of seed {seed}: {e}"))?;
+    let (text, vehicle) = case.files(seed, &vehicle_name);
+    write_file(&vehicle_path, |w| w.write_all(vehicle.as_bytes()))?;
+    write_file(file, |w| w.write_all(text.as_bytes()))?;
+    // What was written must fly the very case.
+    let loaded = quadcog_harness::Scenario::resolve(&file.display().to_string())
+        .with_context(|| format!("{}: the emitted scenario does not load", file.display()))?;
+    ensure!(
+        loaded.ticks() == scenario.ticks() && loaded.ts() == scenario.ts(),
+        "{}: the emitted scenario is not case {id}",
+        file.display()
+    );
+    let slip = case.slip(&scenario, slip);
+    println!(
+        "wrote {} and {}\ncase {id} of seed {seed}: quadcog compare {} (correct models), then add --slip {slip}",
+        file.display(),
+        vehicle_path.display(),
+        file.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,613 @@
+//! Verdict campaigns: the verdict's false-alarm and miss rates, measured on
+//! scenarios drawn from the envelope a user would fly (none of them
+//! shipped), with confidence bounds (docs/scale-out.md).
+//!
+//! Case `id` of seed `S` is drawn from its own random stream (ChaCha8 keyed
+//! by `S`, stream `id`), so any case can be drawn alone, on any machine, in
+//! any shard. Each case is judged twice: with the models as they are (a
+//! FAIL is a false alarm) and with one slip of a given size in one drawn
+//! number and model the case can show ([`visible_numbers`]; a PASS is a
+//! miss). INCONCLUSIVE is counted apart from both.
+//!
+//! The envelope ([`draw`]): the paper's vehicle; a controller period of
+//! 0.5, 1 or 2 ms; 2 to 8 s of flight; a payload of 0.01-0.5 kg anywhere
+//! in a box under the frame (x, y within 0.1 m of O, z from 0.05 to 0.25 m
+//! below it) in three cases of four, else none; a grasp (when none is
+//! aboard) or a release (when one is) in flight in half the cases; every
+//! gain 0.5-2x Table V; an altitude step of 0.5-2 m and roll, pitch and yaw
+//! doublets of 0.05-0.2 rad of either sign at random times; actuator
+//! offsets b within -0.2..0.3 N and d within +-2 mN m, a voltage limit of
+//! 8-11.1 V; divergence limits of 0.8-1.5 rad of tilt and 20-60 rad/s.
+//! Half the cases fly the effects of REFERENCE.md section 8: motor lag of
+//! 10-100 ms in half of those, always rotor drag of 0-0.05 s/m and drag
+//! areas of 0-0.06 m^2 at a centre of pressure within 3 cm of O, in a
+//! steady wind of up to 4 m/s per axis with one gust of up to 3 m/s per
+//! axis.
+
+use quadcog_harness::scenario::ParsedScenario;
+use quadcog_harness::study::{RunKey, judge_lookup, run_keys, verdict_runs};
+use quadcog_harness::verdict::{ModelVerdict, Outcome, VERDICT_REFINEMENTS, Verdict};
+use quadcog_harness::{ModelKind, Scenario, Slip, Trajectory};
+use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+/// The slip a campaign puts in one model by default: a hundred times the
+/// detection threshold of the numbers drawn (docs/cross-validation.md:
+/// 1e-6 or smaller on the shipped scenarios).
+pub const DEFAULT_SLIP: f64 = 1e-4;
+
+/// The most engine steps per model a campaign's verdict refines to (as
+/// `quadcog compare`: `h` to `h/8`).
+pub const MAX_LEVELS: usize = 4;
+
+/// Table V's gains `[kp, ki, kd]` for altitude, roll, pitch, yaw.
+const TABLE_V: [[f64; 3]; 4] = [[3.0, 0.45, 0.6], [0.5, 0.075, 0.1], [0.5, 0.075, 0.1], [5.0, 0.75, 1.0]];
+
+/// The axes' names in a scenario's `[gains]`.
+pub const GAIN_AXES: [&str; 4] = ["altitude", "roll", "pitch", "yaw"];
+
+/// The payload a grasp takes aboard (when none is aboard at the start).
+const GRASPED: (f64, [f64; 3]) = (0.15, [0.02, -0.01, -0.12]);
+
+/// A payload change in flight.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EventKind {
+    /// A 0.15 kg payload taken aboard at (0.02, -0.01, -0.12) m.
+    Grasp,
+    /// The payload let go.
+    Release,
+}
+
+/// A reference doublet: start and width (s, on the tick grid), amplitude
+/// (rad, signed).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Doublet {
+    /// Start, s.
+    pub start: f64,
+    /// Width of each half, s.
+    pub width: f64,
+    /// Amplitude, rad.
+    pub amplitude: f64,
+}
+
+/// The effects a case flies (REFERENCE.md section 8).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Effects {
+    /// Motor time constant, s.
+    pub tau: Option<f64>,
+    /// Rotor drag, s/m.
+    pub rotor_drag: f64,
+    /// Drag areas in {B}, m^2.
+    pub drag_area: [f64; 3],
+    /// Centre of pressure in {B}, m.
+    pub centre_of_pressure: [f64; 3],
+    /// Steady wind in {G}, m/s.
+    pub wind: [f64; 3],
+    /// One gust: start, width (s), velocity in {G} (m/s).
+    pub gust: (f64, f64, [f64; 3]),
+}
+
+/// One drawn case: every number that defines its scenario (times on the
+/// tick grid), and the slip it carries in the second verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    /// The case's index.
+    pub id: u64,
+    /// Controller period, s.
+    pub ts: f64,
+    /// Duration, s.
+    pub duration: f64,
+    /// Payload mass (kg) and position `p_OL_B` (m) at the start.
+    pub payload: Option<(f64, [f64; 3])>,
+    /// A payload change in flight, and when (s).
+    pub event: Option<(EventKind, f64)>,
+    /// `[kp, ki, kd]` of altitude, roll, pitch, yaw.
+    pub gains: [[f64; 3]; 4],
+    /// The altitude step: start (s), amplitude (m).
+    pub step: (f64, f64),
+    /// Roll, pitch and yaw doublets.
+    pub doublets: [Doublet; 3],
+    /// Actuator offsets: thrust `b` (N), torque `d` (N m).
+    pub b: f64,
+    /// See `b`.
+    pub d: f64,
+    /// Voltage limit, V.
+    pub v_max: f64,
+    /// Divergence limits: tilt (rad), rate (rad/s).
+    pub limits: (f64, f64),
+    /// The effects, in half the cases.
+    pub effects: Option<Effects>,
+    /// The slip's model (drawn).
+    pub slip_model: ModelKind,
+    /// The slip's number: an index into [`visible_numbers`] (taken modulo
+    /// its length, which depends on the scenario).
+    pub slip_number: usize,
+}
+
+/// A time on the tick grid of period `ts`.
+fn on_grid(t: f64, ts: f64) -> f64 {
+    (t / ts).round() * ts
+}
+
+/// The random stream of case `id` of seed `seed`: ChaCha8 keyed by the
+/// seed, one stream a case.
+fn stream(seed: u64, id: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(id);
+    rng
+}
+
+/// Case `id` of the campaign seeded `seed`: the same case wherever and
+/// whenever it is drawn.
+pub fn draw(seed: u64, id: u64) -> Case {
+    let mut r = stream(seed, id);
+    let ts = [5e-4, 1e-3, 2e-3][r.random_range(0..3usize)];
+    let duration = on_grid(r.random_range(2.0..8.0), ts);
+    let at = |fraction: f64| on_grid(fraction * duration, ts);
+    let payload = r.random_bool(0.75).then(|| {
+        let m = r.random_range(0.01..0.5);
+        (m, [r.random_range(-0.1..0.1), r.random_range(-0.1..0.1), r.random_range(-0.25..-0.05)])
+    });
+    let event = r.random_bool(0.5).then(|| {
+        let kind = if payload.is_some() { EventKind::Release } else { EventKind::Grasp };
+        (kind, at(r.random_range(0.2..0.8)))
+    });
+    let mut gains = TABLE_V;
+    for g in gains.iter_mut().flatten() {
+        *g *= r.random_range(0.5..2.0);
+    }
+    let step = (at(r.random_range(0.05..0.2)), r.random_range(0.5..2.0));
+    let doublets = [(); 3].map(|()| {
+        let start = at(r.random_range(0.1..0.6));
+        let width = at(r.random_range(0.05..0.15)).max(ts);
+        let a = r.random_range(0.05..0.2);
+        Doublet { start, width, amplitude: if r.random_bool(0.5) { -a } else { a } }
+    });
+    let (b, d, v_max) = (r.random_range(-0.2..0.3), r.random_range(-0.002..0.002), r.random_range(8.0..11.1));
+    let limits = (r.random_range(0.8..1.5), r.random_range(20.0..60.0));
+    let effects = r.random_bool(0.5).then(|| {
+        let tau = r.random_bool(0.5).then(|| r.random_range(0.01..0.1));
+        let rotor_drag = r.random_range(0.0..0.05);
+        let drag_area = [(); 3].map(|()| r.random_range(0.0..0.06));
+        let centre_of_pressure = [(); 3].map(|()| r.random_range(-0.03..0.03));
+        let wind = [(); 3].map(|()| r.random_range(-4.0..4.0));
+        let (start, width) = (at(r.random_range(0.1..0.6)), at(r.random_range(0.05..0.3)).max(ts));
+        let gust = (start, width, [(); 3].map(|()| r.random_range(-3.0..3.0)));
+        Effects { tau, rotor_drag, drag_area, centre_of_pressure, wind, gust }
+    });
+    let slip_model = ModelKind::all()[r.random_range(0..ModelKind::all().len())];
+    let slip_number = r.random_range(0..64usize);
+    Case {
+        id,
+        ts,
+        duration,
+        payload,
+        event,
+        gains,
+        step,
+        doublets,
+        b,
+        d,
+        v_max,
+        limits,
+        effects,
+        slip_model,
+        slip_number,
+    }
+}
+
+fn vec3(v: [f64; 3]) -> String {
+    format!("[{}, {}, {}]", v[0], v[1], v[2])
+}
+
+impl Case {
+    /// The case's scenario name in campaign `seed`.
+    pub fn name(&self, seed: u64) -> String {
+        format!("campaign-{seed}-case-{}", self.id)
+    }
+
+    /// The case as a scenario file naming `vehicle_file`, and that vehicle
+    /// file: every number written in its shortest exact form, so the files
+    /// fly the very case.
+    pub fn files(&self, seed: u64, vehicle_file: &str) -> (String, String) {
+        let gains: Vec<String> = GAIN_AXES
+            .iter()
+            .zip(&self.gains)
+            .map(|(name, g)| format!("{name} = {{ kp = {}, ki = {}, kd = {} }}", g[0], g[1], g[2]))
+            .collect();
+        let doublet = |d: &Doublet| {
+            format!(
+                "[{{ kind = \"doublet\", start = {}, width = {}, amplitude = {} }}]",
+                d.start, d.width, d.amplitude
+            )
+        };
+        let payload = self
+            .payload
+            .map_or(String::new(), |(m, p)| format!("\n[payload]\nmass = {m}\nposition = {}\n", vec3(p)));
+        let event = self.event.map_or(String::new(), |(kind, at)| match kind {
+            EventKind::Release => format!("\n[[event]]\nkind = \"release\"\nat = {at}\n"),
+            EventKind::Grasp => format!(
+                "\n[[event]]\nkind = \"grasp\"\nat = {at}\nmass = {}\nposition = {}\n",
+                GRASPED.0,
+                vec3(GRASPED.1)
+            ),
+        });
+        let wind = self.effects.as_ref().map_or(String::new(), |e| {
+            let (start, width, v) = e.gust;
+            format!(
+                "\n[wind]\nvelocity = {}\ngusts = [{{ start = {start}, width = {width}, velocity = {} }}]\n",
+                vec3(e.wind),
+                vec3(v)
+            )
+        });
+        let scenario = format!(
+            "# Case {id} of `quadcog campaign --seed {seed}` (docs/scale-out.md).\n\
+             name = \"{name}\"\nvehicle = \"{vehicle_file}\"\nduration = {duration}\nts = {ts}\n{payload}\n\
+             [reference]\nz = [{{ kind = \"step\", start = {}, amplitude = {} }}]\nphi = {}\ntheta = {}\npsi = {}\n\n\
+             [gains]\n{}\n\n[limits]\nmax_tilt = {}\nmax_rate = {}\n{event}{wind}",
+            self.step.0,
+            self.step.1,
+            doublet(&self.doublets[0]),
+            doublet(&self.doublets[1]),
+            doublet(&self.doublets[2]),
+            gains.join("\n"),
+            self.limits.0,
+            self.limits.1,
+            id = self.id,
+            name = self.name(seed),
+            duration = self.duration,
+            ts = self.ts,
+        );
+        let mut vehicle = PAPER_VEHICLE_TOML
+            .replace("b = 0.0", &format!("b = {}", self.b))
+            .replace("d = 0.0", &format!("d = {}", self.d))
+            .replace("v_max = 11.1", &format!("v_max = {}", self.v_max));
+        if let Some(e) = &self.effects {
+            if let Some(tau) = e.tau {
+                vehicle += &format!("\n[motor]\ntime_constant = {tau}\n");
+            }
+            vehicle += &format!(
+                "\n[aero]\nrotor_drag = {}\ndrag_area = {}\ncentre_of_pressure = {}\n",
+                e.rotor_drag,
+                vec3(e.drag_area),
+                vec3(e.centre_of_pressure)
+            );
+        }
+        (scenario, vehicle)
+    }
+
+    /// The case's scenario, or why the drawn numbers make none (a message
+    /// naming the field).
+    pub fn scenario(&self, seed: u64) -> Result<Scenario, String> {
+        let vehicle_file = "case-vehicle.toml";
+        let (text, vehicle_text) = self.files(seed, vehicle_file);
+        let vehicle = Vehicle::from_toml_str(&vehicle_text, vehicle_file).map_err(|e| e.to_string())?;
+        ParsedScenario::parse(&text, std::path::Path::new("case.toml"))
+            .and_then(|p| p.with_vehicle(&vehicle))
+            .map_err(|e| e.to_string())
+    }
+
+    /// The slip of `size` the case carries in its second verdict.
+    pub fn slip(&self, scenario: &Scenario, size: f64) -> Slip {
+        let numbers = visible_numbers(scenario);
+        Slip {
+            model: self.slip_model,
+            path: numbers[self.slip_number % numbers.len()].clone(),
+            factor: 1.0 + size,
+        }
+    }
+}
+
+/// A payload coordinate smaller than this (1 mm) moves the CoG by under
+/// 0.1 mm: its relative slip is too small a moment to show in a short case.
+pub const VISIBLE_OFFSET: f64 = 1e-3;
+
+/// A steady wind component (m/s), a drag area (m^2) and a rotor drag (s/m)
+/// under these make drags of under ~1e-2 N, whose 1e-4 slip moves the
+/// short case by less than its bands can show; over them, the drag's
+/// numbers act from t = 0 like the masses.
+pub const VISIBLE_WIND: f64 = 1.0;
+/// See [`VISIBLE_WIND`].
+pub const VISIBLE_AREA: f64 = 0.01;
+/// See [`VISIBLE_WIND`].
+pub const VISIBLE_ROTOR_DRAG: f64 = 0.005;
+
+/// The numbers a case may slip, from every family, each one that acts once
+/// the case's doublets have moved every axis: masses (the controller's
+/// nominal mass meets the true weight at once), the motors' and
+/// propellers' masses, the centre's inertias (each axis has a doublet), the
+/// motors' radial positions and the joints' in-plane coordinates (their
+/// moments), the payload's mass and lever arm in x and y while it is
+/// aboard from the start, the drag's numbers where the wind makes them act.
+/// The joints' z cannot be seen (the thrust acts along it:
+/// docs/cross-validation.md). For the paper's vehicle, which the envelope
+/// flies.
+pub fn visible_numbers(s: &Scenario) -> Vec<String> {
+    let mut out = vec!["part.centre.mass".to_owned()];
+    out.extend((1..=4).map(|i| format!("part.motor-{i}.mass")));
+    out.extend((1..=4).map(|i| format!("part.propeller-{i}.mass")));
+    out.extend((0..3).map(|i| format!("part.centre.inertia.{i}")));
+    out.extend(["part.motor-1.position.0", "part.motor-2.position.1"].map(str::to_owned));
+    out.extend(
+        ["rotor.1.joint.0", "rotor.2.joint.1", "rotor.3.joint.0", "rotor.4.joint.1"].map(str::to_owned),
+    );
+    if let Some(p) = s.payload() {
+        out.push("payload.mass".into());
+        let l = p.p_OL_B();
+        out.extend((0..2).filter(|&i| l[i].abs() > VISIBLE_OFFSET).map(|i| format!("payload.position.{i}")));
+    }
+    if let Some(a) = s.vehicle().aero() {
+        let w = s.wind().steady_G();
+        if a.rotor_drag > VISIBLE_ROTOR_DRAG && w.xy().amax() > VISIBLE_WIND {
+            out.push("aero.rotor_drag".into());
+        }
+        out.extend(
+            (0..3)
+                .filter(|&i| a.drag_area[i] > VISIBLE_AREA && w[i].abs() > VISIBLE_WIND)
+                .map(|i| format!("aero.drag_area.{i}")),
+        );
+    }
+    out
+}
+
+/// One engine model's part of a verdict, as a campaign keeps it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelJudged {
+    /// The engine model.
+    pub model: ModelKind,
+    /// `PASS`, `FAIL`, `INCONCLUSIVE`.
+    pub outcome: String,
+    /// The rule that decided it.
+    pub rule: String,
+    /// The largest `extrapolated / band` of its columns.
+    pub worst_ratio: f64,
+}
+
+/// A verdict, as a campaign keeps it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Judged {
+    /// `PASS`, `FAIL`, `INCONCLUSIVE`.
+    pub outcome: String,
+    /// The rule of the first model whose outcome is the verdict's.
+    pub rule: String,
+    /// The end of the judged window, s.
+    pub judged_until_s: f64,
+    /// Why it ends there (`full`, `horizon`, `reference-divergence`).
+    pub window: String,
+    /// Each engine model.
+    pub models: Vec<ModelJudged>,
+}
+
+fn worst_ratio(m: &ModelVerdict) -> f64 {
+    m.channels.iter().map(|c| c.ratio()).filter(|r| r.is_finite()).fold(0.0, f64::max)
+}
+
+impl Judged {
+    fn of(v: &Verdict) -> Self {
+        let deciding = v.models.iter().find(|m| m.outcome == v.verdict);
+        Self {
+            outcome: v.verdict.label().into(),
+            rule: deciding.map_or("", |m| m.rule.name()).into(),
+            judged_until_s: v.judged_until_s,
+            window: v.window.cause().into(),
+            models: v
+                .models
+                .iter()
+                .map(|m| ModelJudged {
+                    model: m.model,
+                    outcome: m.outcome.label().into(),
+                    rule: m.rule.name().into(),
+                    worst_ratio: worst_ratio(m),
+                })
+                .collect(),
+        }
+    }
+
+    /// Whether the outcome is `outcome`.
+    pub fn is(&self, outcome: Outcome) -> bool {
+        self.outcome == outcome.label()
+    }
+
+    /// The largest ratio over `models` (all when `None`).
+    pub fn worst_ratio(&self, model: Option<ModelKind>) -> f64 {
+        self.models
+            .iter()
+            .filter(|m| model.is_none_or(|k| m.model == k))
+            .map(|m| m.worst_ratio)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// What a case found: both verdicts, or why the case is not a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Found {
+    /// The correct models' verdict and the slipped one's.
+    Judged {
+        /// The slip.
+        slip: SlipRecord,
+        /// With the models as they are.
+        correct: Box<Judged>,
+        /// With the slip.
+        slipped: Box<Judged>,
+    },
+    /// The drawn numbers make no valid scenario (the message).
+    Invalid(String),
+}
+
+/// A slip, as data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlipRecord {
+    /// The model.
+    pub model: ModelKind,
+    /// The vehicle path.
+    pub path: String,
+    /// The factor.
+    pub factor: f64,
+}
+
+impl SlipRecord {
+    /// As `--slip` takes it.
+    pub fn slip(&self) -> Slip {
+        Slip { model: self.model, path: self.path.clone(), factor: self.factor }
+    }
+}
+
+/// One case of a campaign and what it found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Record {
+    /// The case.
+    pub case: Case,
+    /// What it found.
+    pub found: Found,
+}
+
+/// The verdict on `scenario` from `runs`, refining each INCONCLUSIVE
+/// engine up to [`MAX_LEVELS`] steps (as [`quadcog_harness::study::run_study`]
+/// does); the runs added are kept in `runs`.
+fn verdict_of(scenario: &Scenario, runs: &mut Vec<(RunKey, Trajectory)>) -> Verdict {
+    loop {
+        let v = judge_lookup(scenario, &|key| runs.iter().find(|(k, _)| k == key).map(|(_, t)| t));
+        let next: Vec<RunKey> = v
+            .models
+            .iter()
+            .filter(|m| m.outcome == Outcome::Inconclusive && m.engine_dt.len() < MAX_LEVELS)
+            .map(|m| RunKey::Model { model: m.model, refinement: VERDICT_REFINEMENTS[m.engine_dt.len()] })
+            .collect();
+        if next.is_empty() {
+            return v;
+        }
+        runs.extend(run_keys(scenario, &next, &|_, _| {}));
+    }
+}
+
+/// Whether run `key` flies `model`'s copy of the vehicle.
+fn flies(key: &RunKey, model: ModelKind) -> bool {
+    match *key {
+        RunKey::Model { model: m, .. } | RunKey::EngineTwin(m) => m == model,
+        RunKey::ReferenceFine | RunKey::Twin => model == ModelKind::reference(),
+    }
+}
+
+/// Runs case `case` of campaign `seed` with a slip of `size`: the verdict
+/// with the models as they are, then with the slip, re-running only the
+/// runs that fly the slipped model (the others are the same runs).
+pub fn run_case(seed: u64, case: &Case, size: f64) -> Record {
+    let scenario = match case.scenario(seed) {
+        Ok(s) => s,
+        Err(e) => return Record { case: case.clone(), found: Found::Invalid(e) },
+    };
+    let mut runs = run_keys(&scenario, &verdict_runs(), &|_, _| {});
+    let correct = Judged::of(&verdict_of(&scenario, &mut runs));
+    let slip = case.slip(&scenario, size);
+    let slipped = match scenario.with_slip(&slip) {
+        Ok(s) => s,
+        Err(e) => return Record { case: case.clone(), found: Found::Invalid(e.to_string()) },
+    };
+    let again: Vec<RunKey> = runs.iter().map(|(k, _)| *k).filter(|k| flies(k, slip.model)).collect();
+    let mut slipped_runs: Vec<(RunKey, Trajectory)> =
+        runs.into_iter().filter(|(k, _)| !flies(k, slip.model)).collect();
+    slipped_runs.extend(run_keys(&slipped, &again, &|_, _| {}));
+    let slipped_verdict = Judged::of(&verdict_of(&slipped, &mut slipped_runs));
+    Record {
+        case: case.clone(),
+        found: Found::Judged {
+            slip: SlipRecord { model: slip.model, path: slip.path, factor: slip.factor },
+            correct: Box::new(correct),
+            slipped: Box::new(slipped_verdict),
+        },
+    }
+}
+
+/// The exact (Clopper-Pearson) two-sided confidence interval of a binomial
+/// proportion: `k` events in `n` trials, at `confidence` (0.95): the `p`
+/// at which `P(X >= k) = alpha / 2` and the one at which
+/// `P(X <= k) = alpha / 2`, found by bisection on the binomial tails
+/// (summed in logarithms; exact to the bisection's 1e-12). `(0, 1)` for
+/// `n = 0`.
+pub fn clopper_pearson(k: u64, n: u64, confidence: f64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let tail = (1.0 - confidence) / 2.0;
+    // P(X <= k) for X ~ Binomial(n, p).
+    let cdf = |k: u64, p: f64| -> f64 {
+        if p <= 0.0 {
+            return 1.0;
+        }
+        if p >= 1.0 {
+            return if k >= n { 1.0 } else { 0.0 };
+        }
+        let (lp, lq) = (p.ln(), (1.0 - p).ln());
+        let mut log_choose = 0.0; // ln C(n, 0)
+        let mut sum = 0.0;
+        for i in 0..=k.min(n) {
+            if i > 0 {
+                log_choose += ((n - i + 1) as f64).ln() - (i as f64).ln();
+            }
+            sum += (log_choose + i as f64 * lp + (n - i) as f64 * lq).exp();
+        }
+        sum.min(1.0)
+    };
+    // The p in (0, 1) where `f`, monotone in p, crosses `target`.
+    let bisect = |f: &dyn Fn(f64) -> f64, increasing: bool| {
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        while hi - lo > 1e-12 {
+            let mid = 0.5 * (lo + hi);
+            if (f(mid) < tail) == increasing {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    // Lower: P(X >= k) = 1 - P(X <= k - 1) grows with p.
+    let lower = if k == 0 { 0.0 } else { bisect(&|p| 1.0 - cdf(k - 1, p), true) };
+    // Upper: P(X <= k) falls with p.
+    let upper = if k >= n { 1.0 } else { bisect(&|p| cdf(k, p), false) };
+    (lower, upper)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bisection's resolution and the tails' rounding.
+    const BOUND_TOLERANCE: f64 = 1e-9;
+    /// Half the last printed digit of a seven-digit reference value.
+    const PRINTED: f64 = 1e-6;
+
+    #[test]
+    fn clopper_pearson_meets_its_closed_forms_and_a_published_value() {
+        // k = 0: upper = 1 - (alpha/2)^(1/n); k = n: lower = (alpha/2)^(1/n).
+        for n in [1u64, 10, 300, 1000] {
+            let (lo, hi) = clopper_pearson(0, n, 0.95);
+            assert_eq!(lo, 0.0);
+            assert!((hi - (1.0 - 0.025f64.powf(1.0 / n as f64))).abs() < BOUND_TOLERANCE, "{n}: {hi}");
+            let (lo, hi) = clopper_pearson(n, n, 0.95);
+            assert_eq!(hi, 1.0);
+            assert!((lo - 0.025f64.powf(1.0 / n as f64)).abs() < BOUND_TOLERANCE, "{n}: {lo}");
+        }
+        // 5 of 20 at 95 %, as R's binom.test prints it (seven digits).
+        let (lo, hi) = clopper_pearson(5, 20, 0.95);
+        assert!((lo - 0.086_571_5).abs() < PRINTED && (hi - 0.491_045_9).abs() < PRINTED, "{lo} {hi}");
+    }
+
+    #[test]
+    fn a_case_is_drawn_alone_the_same_and_unlike_its_neighbours() {
+        assert_eq!(draw(7, 12), draw(7, 12));
+        assert_ne!(draw(7, 12), Case { id: 12, ..draw(7, 13) });
+        assert_ne!(draw(7, 12), Case { id: 12, ..draw(8, 12) });
+        // Every drawn case of the envelope is a valid scenario whose file
+        // form parses back to the same numbers.
+        for id in 0..40 {
+            let case = draw(3, id);
+            let s = case.scenario(3).unwrap_or_else(|e| panic!("case {id}: {e}"));
+            assert_eq!(s.ts(), case.ts);
+            assert!(!visible_numbers(&s).is_empty());
+        }
+    }
+}
