@@ -48,13 +48,13 @@ pub fn run(cases: u64, seed: u64, slip: f64, out: &Path, shard: Option<ShardSpec
         let indices: Vec<usize> = ids.iter().map(|&i| i as usize).collect();
         files.push(CampaignPart::new(run, shard, &indices, &records).write(out)?);
     }
-    let invalid = records.iter().filter(|r| matches!(r.found, Found::Invalid(_))).count();
+    let invalid = records.iter().filter(|r| !matches!(r.found, Found::Judged { .. })).count();
     let whole = shard.map_or(String::new(), |s| format!(" (shard {s} of {cases})"));
     println!(
         "{} cases{whole} in {seconds:.1} s ({:.2} s a case{}); wrote {}",
         records.len(),
         seconds / records.len().max(1) as f64,
-        if invalid > 0 { format!(", {invalid} invalid") } else { String::new() },
+        if invalid > 0 { format!(", {invalid} invalid or crashed") } else { String::new() },
         files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
     );
     Ok(())

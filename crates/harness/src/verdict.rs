@@ -757,9 +757,14 @@ fn judge_model(
                     t_at_max = sy.t;
                     tie_allowance = allowed;
                 }
-                let coarse_minus_y = ch.difference(&coarse.samples[k], sy);
-                raw = raw.max(coarse_minus_y.abs());
-                discretisation = discretisation.max((coarse_minus_y - r_minus_y).abs());
+                // The engine at its own step, where it ran: with four levels
+                // or more it is not among the three judged, and it may have
+                // stopped before them (near the reference's own divergence).
+                if let Some(cs) = coarse.samples.get(k) {
+                    let coarse_minus_y = ch.difference(cs, sy);
+                    raw = raw.max(coarse_minus_y.abs());
+                    discretisation = discretisation.max((coarse_minus_y - r_minus_y).abs());
+                }
                 // RK4 is fourth order: y - exact ~ (y - y_fine) 16/15.
                 eq_error = eq_error.max(ch.difference(sy, &y_fine.samples[k]).abs() * 16.0 / 15.0);
             }
@@ -1013,6 +1018,29 @@ mod tests {
         let inputs = synthetic_inputs(&reference, &twin, (-1e9, 1e9), excitation_tick);
         let seq = sequence(ModelKind::Compound, h, &runs, None);
         judge(&inputs, &[seq])
+    }
+
+    /// Found by a campaign (seed 2026): a model refined to four levels whose
+    /// run at its own step `h` stopped before the three judged ones (the
+    /// reference diverges near there) is judged on those three, its `h` run
+    /// compared where it ran; before, indexing past its end panicked.
+    #[test]
+    fn a_coarse_run_that_stopped_early_is_not_read_past_its_end() {
+        let reference = traj(exact);
+        let twin = reference.clone();
+        let h = 1e-4;
+        let mut runs: Vec<Trajectory> = (0..4).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
+        let stop = TICKS as usize / 2;
+        runs[0].samples.truncate(stop);
+        runs[0].commands.truncate(stop);
+        let inputs = synthetic_inputs(&reference, &twin, (-1e9, 1e9), 0);
+        let seq = Sequence {
+            engine_dt: (0..4).map(|i| h / f64::from(1u32 << i)).collect(),
+            ..sequence(ModelKind::Compound, h, &runs, None)
+        };
+        let v = judge(&inputs, &[seq]);
+        assert_eq!(v.verdict, Outcome::Pass, "{}", v.models[0].reason);
+        assert_eq!(v.judged_until_s, TICKS as f64 * TS, "the judged levels ran to the end");
     }
 
     #[test]

@@ -364,6 +364,8 @@ pub struct ModelJudged {
     pub rule: String,
     /// The largest `extrapolated / band` of its columns.
     pub worst_ratio: f64,
+    /// The engine steps judged (3, or 4 after a refinement).
+    pub levels: usize,
 }
 
 /// A verdict, as a campaign keeps it.
@@ -401,6 +403,7 @@ impl Judged {
                     outcome: m.outcome.label().into(),
                     rule: m.rule.name().into(),
                     worst_ratio: worst_ratio(m),
+                    levels: m.engine_dt.len(),
                 })
                 .collect(),
         }
@@ -435,6 +438,9 @@ pub enum Found {
     },
     /// The drawn numbers make no valid scenario (the message).
     Invalid(String),
+    /// quadcog panicked on the case (a defect: the message); the campaign
+    /// goes on with the next case.
+    Crashed(String),
 }
 
 /// A slip, as data.
@@ -493,8 +499,23 @@ fn flies(key: &RunKey, model: ModelKind) -> bool {
 
 /// Runs case `case` of campaign `seed` with a slip of `size`: the verdict
 /// with the models as they are, then with the slip, re-running only the
-/// runs that fly the slipped model (the others are the same runs).
+/// runs that fly the slipped model (the others are the same runs). A panic
+/// is recorded as [`Found::Crashed`] (the default hook has printed it), so
+/// that one defect does not cost a shard its other cases.
 pub fn run_case(seed: u64, case: &Case, size: f64) -> Record {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| judge_case(seed, case, size))).unwrap_or_else(
+        |payload| {
+            let message = payload
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_owned())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic without a message".into());
+            Record { case: case.clone(), found: Found::Crashed(message) }
+        },
+    )
+}
+
+fn judge_case(seed: u64, case: &Case, size: f64) -> Record {
     let scenario = match case.scenario(seed) {
         Ok(s) => s,
         Err(e) => return Record { case: case.clone(), found: Found::Invalid(e) },

@@ -55,7 +55,7 @@ pub fn csv_header() -> String {
             ["verdict", "rule", "judged_until", "window", "worst_ratio"].map(|c| format!("{which}_{c}")),
         );
     }
-    h.push("invalid".into());
+    h.push("error".into());
     h.join(",")
 }
 
@@ -115,10 +115,11 @@ pub fn campaign_csv(records: &[Record]) -> String {
                 row.extend(judged_cells(slipped));
                 row.push(String::new());
             }
-            Found::Invalid(e) => {
+            Found::Invalid(e) | Found::Crashed(e) => {
                 row.extend([(); 13].map(|()| String::new()));
+                let what = if matches!(r.found, Found::Invalid(_)) { "invalid" } else { "crashed" };
                 // The message in quotes, its own quotes doubled (RFC 4180).
-                row.push(format!("\"{}\"", e.replace('"', "\"\"")));
+                row.push(format!("\"{what}: {}\"", e.replace('"', "\"\"")));
             }
         }
         s.push_str(&row.join(","));
@@ -191,7 +192,8 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
          that PASSed or FAILed, with exact (Clopper-Pearson) {:.0} % bounds.\n\n",
         CONFIDENCE * 100.0
     );
-    let invalid: Vec<&Record> = records.iter().filter(|r| matches!(r.found, Found::Invalid(_))).collect();
+    let invalid: Vec<&Record> =
+        records.iter().filter(|r| matches!(r.found, Found::Invalid(_) | Found::Crashed(_))).collect();
     let (correct, slipped) = counts(records, None);
     s += "| | cases | PASS | FAIL | INCONCLUSIVE | rate |\n|---|---:|---:|---:|---:|---|\n";
     s += &format!(
@@ -211,7 +213,10 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
         rate(slipped.pass, slipped.decided())
     );
     if !invalid.is_empty() {
-        s += &format!("{} drawn cases made no valid scenario (listed below).\n\n", invalid.len());
+        s += &format!(
+            "{} drawn cases made no valid scenario or crashed quadcog (listed below).\n\n",
+            invalid.len()
+        );
     }
     s += "By the slipped model:\n\n| slip in | cases | caught | missed | INCONCLUSIVE | miss rate |\n|---|---:|---:|---:|---:|---|\n";
     for m in ModelKind::all() {
@@ -231,7 +236,7 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
             Found::Judged { slip, correct, slipped } => {
                 Some((r, &**correct, &**slipped, slip.slip().to_string()))
             }
-            Found::Invalid(_) => None,
+            Found::Invalid(_) | Found::Crashed(_) => None,
         })
         .collect();
     // Margins: the correct verdicts nearest a false alarm (largest
@@ -289,9 +294,41 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
         );
     }
     for r in invalid {
-        if let Found::Invalid(e) = &r.found {
-            s += &format!("| {} | invalid | | | | {e} |\n", r.case.id);
+        match &r.found {
+            Found::Invalid(e) => s += &format!("| {} | invalid | | | | {e} |\n", r.case.id),
+            Found::Crashed(e) => s += &format!("| {} | crashed | | | | {e} |\n", r.case.id),
+            Found::Judged { .. } => {}
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quadcog_mutants::campaign::draw;
+
+    /// A case that is no scenario, or crashed quadcog, is a row with every
+    /// column (the drawn numbers, empty verdicts, the message quoted) and a
+    /// line of the unexpected cases; neither counts in a rate.
+    #[test]
+    fn invalid_and_crashed_cases_keep_the_columns_and_are_listed() {
+        let records = [
+            Record { case: draw(1, 0), found: Found::Invalid("payload.mass: \"x\"".into()) },
+            Record { case: draw(1, 1), found: Found::Crashed("index out of bounds".into()) },
+        ];
+        let csv = campaign_csv(&records);
+        let columns = csv_header().split(',').count();
+        for line in csv.lines().skip(1) {
+            // The message has no comma here: a plain split counts columns.
+            assert_eq!(line.split(',').count(), columns, "{line}");
+        }
+        assert!(
+            csv.contains("\"invalid: payload.mass: \"\"x\"\"\"")
+                && csv.contains("\"crashed: index out of bounds\"")
+        );
+        let md = campaign_markdown(&CampaignInputs { seed: 1, cases: 2, slip: 1e-4 }, &records, None);
+        assert!(md.contains("| 1 | crashed |") && md.contains("| 0 | invalid |"), "{md}");
+        assert!(md.contains("no decided case"), "{md}");
+    }
 }
