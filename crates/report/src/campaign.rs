@@ -249,20 +249,24 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     near_miss.sort_by(|a, b| {
         a.2.worst_ratio(None).total_cmp(&b.2.worst_ratio(None)).then(a.0.case.id.cmp(&b.0.case.id))
     });
-    s += "\nThe slimmest margins (worst `|R - y| / band` of any engine model's 16 columns: a correct verdict \
-          FAILs above 1, a slipped one PASSes at or under 1):\n\n| | case | worst ratio | slip |\n|---|---:|---:|---|\n";
+    s += "\nThe slimmest margins: the worst `|R - y| / band` of any engine model's 16 columns, at the time \
+          of each column's largest `|R - y|` (a PASS is at or under 1 everywhere; a FAIL by the band is over 1 \
+          somewhere, which after clamp ties, whose allowance grows with time, can be at another time than the \
+          ratio's), and the rule that decided:\n\n| | case | worst ratio | rule | slip |\n|---|---:|---:|---|---|\n";
     for j in near_alarm.iter().take(MARGIN_ROWS) {
         s += &format!(
-            "| correct, nearest a false alarm | {} | {:.3} | |\n",
+            "| correct, nearest a false alarm | {} | {:.3} | {} | |\n",
             j.0.case.id,
-            j.1.worst_ratio(None)
+            j.1.worst_ratio(None),
+            j.1.rule
         );
     }
     for j in near_miss.iter().take(MARGIN_ROWS) {
         s += &format!(
-            "| slipped, nearest a miss | {} | {:.3} | `{}` |\n",
+            "| slipped, nearest a miss | {} | {:.3} | {} | `{}` |\n",
             j.0.case.id,
             j.2.worst_ratio(None),
+            j.2.rule,
             j.3
         );
     }
