@@ -559,18 +559,21 @@ fn a_sharded_power_table_merges_into_the_unsharded_one() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A campaign sharded 3 ways (by `--shard` and `SLURM_ARRAY_TASK_ID`)
-/// merges into the unsharded campaign's bytes; each shard's folder holds
+/// A campaign sharded 3 ways (by `--shard` and `SLURM_ARRAY_TASK_ID`; one
+/// shard empty) merges into the unsharded campaign's bytes; each shard's folder holds
 /// its own cases; any case emitted as a scenario reproduces its verdict
 /// with the slip the command prints; a bad slip size is one line.
 #[test]
 fn a_sharded_campaign_merges_into_the_unsharded_one_and_a_case_reproduces() {
     let dir = temp_dir("campaign-shards");
-    let args = ["campaign", "--cases", "3", "--seed", "1"];
+    // Two cases in three shards: shard 2 holds none, and merges all the
+    // same. Seed 7's two cases are short flights (3.1 and 2.6 s): the test
+    // is about the files, not the verdict.
+    let args = ["campaign", "--cases", "2", "--seed", "7"];
     let parts = merges_into_the_unsharded_run(&dir, &args, "SLURM_ARRAY_TASK_ID");
     let csv = std::fs::read_to_string(dir.join("whole/campaign.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    assert_eq!(csv.lines().count(), 4, "a header and three cases:\n{csv}");
+    assert_eq!(csv.lines().count(), 3, "a header and two cases:\n{csv}");
     let own = std::fs::read_to_string(parts[1].join("campaign.csv")).unwrap();
     assert_eq!(own.lines().nth(1), csv.lines().nth(2), "shard 1 of 3 holds case 1");
     assert!(parts[1].join("campaign-shard-1-of-3.json").exists());
@@ -578,7 +581,7 @@ fn a_sharded_campaign_merges_into_the_unsharded_one_and_a_case_reproduces() {
     let row: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
     let column = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
     let file = dir.join("case1.toml");
-    let o = quadcog(&["campaign", "--seed", "1", "--case", "1", "--emit", file.to_str().unwrap()]);
+    let o = quadcog(&["campaign", "--seed", "7", "--case", "1", "--emit", file.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let printed = String::from_utf8_lossy(&o.stdout).into_owned();
     let slip = printed.split("--slip ").nth(1).unwrap().trim().to_owned();
