@@ -629,27 +629,15 @@ fn a_sharded_sweep_merges_into_the_unsharded_one() {
     let grid = ["--mass", "0:0.6:4", "--x", "-0.1:0.1:3", "--z", "-0.2:0:3"];
     let args = [&["sweep"], &grid[..]].concat();
     let sweep = |out: &Path, shard, env| sharded(&args, out, shard, env);
-    let whole = dir.join("whole");
-    assert!(sweep(&whole, None, None).status.success());
-    let parts = [dir.join("s0"), dir.join("s1"), dir.join("s2")];
-    assert!(sweep(&parts[0], Some("0/3"), None).status.success());
-    assert!(sweep(&parts[1], Some("1/3"), None).status.success());
-    assert!(sweep(&parts[2], Some("auto/3"), Some(("SLURM_ARRAY_TASK_ID", "2"))).status.success());
-    let again = dir.join("s2-k8s");
-    assert!(sweep(&again, Some("auto/3"), Some(("JOB_COMPLETION_INDEX", "2"))).status.success());
-    let part = |d: &Path| std::fs::read(d.join("sweep-shard-2-of-3.json")).unwrap();
-    assert_eq!(part(&parts[2]), part(&again), "the same shard from either variable");
-    let merged = dir.join("merged");
-    let paths: Vec<&str> = parts.iter().map(|p| p.to_str().unwrap()).collect();
-    let o = quadcog(&[&["merge"], &paths[..], &["--out", merged.to_str().unwrap()]].concat());
-    assert!(o.status.success(), "{}", stderr(&o));
-    let mut names: Vec<_> = std::fs::read_dir(&whole).unwrap().map(|e| e.unwrap().file_name()).collect();
-    names.sort();
+    let parts = merges_into_the_unsharded_run(&dir, &args, "SLURM_ARRAY_TASK_ID");
+    let names: Vec<_> =
+        std::fs::read_dir(dir.join("whole")).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert!(names.len() >= 5, "the CSV and two heat maps as PNG and SVG: {names:?}");
-    for name in &names {
-        let (a, b) = (std::fs::read(whole.join(name)).unwrap(), std::fs::read(merged.join(name)).unwrap());
-        assert!(a == b, "{name:?} differs between the sharded and the unsharded sweep");
-    }
+    let again = dir.join("s1-k8s");
+    assert!(sweep(&again, Some("auto/3"), Some(("JOB_COMPLETION_INDEX", "1"))).status.success());
+    let part = |d: &Path| std::fs::read(d.join("sweep-shard-1-of-3.json")).unwrap();
+    assert_eq!(part(&parts[1]), part(&again), "the same shard from either variable");
+    let paths: Vec<&str> = parts.iter().map(|p| p.to_str().unwrap()).collect();
     let refused = |args: &[&str], needle: &str| {
         let o = quadcog(&[&["merge"], args, &["--out", dir.join("never").to_str().unwrap()]].concat());
         assert_eq!(o.status.code(), Some(2), "{args:?}");

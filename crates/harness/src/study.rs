@@ -211,6 +211,18 @@ pub fn verdict_runs() -> Vec<RunKey> {
     study_runs(Depth::Verdict { max_levels: 3 })
 }
 
+/// The runs that refine `verdict`: the next level of each INCONCLUSIVE
+/// engine model that has fewer than `max_levels`; none when nothing is
+/// left to refine.
+pub fn refinements(verdict: &Verdict, max_levels: usize) -> Vec<RunKey> {
+    verdict
+        .models
+        .iter()
+        .filter(|m| m.outcome == Outcome::Inconclusive && m.engine_dt.len() < max_levels)
+        .map(|m| RunKey::Model { model: m.model, refinement: VERDICT_REFINEMENTS[m.engine_dt.len()] })
+        .collect()
+}
+
 /// Runs the study; `progress(run, ticks done)` is called from the worker
 /// threads (runs added by refinement appear as they start). A run that
 /// leaves the scenario's limits does not stop the study: it is recorded in
@@ -222,12 +234,7 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
         let max_levels = max_levels.clamp(3, VERDICT_REFINEMENTS.len());
         loop {
             let v = judge_runs(scenario, &done);
-            let next: Vec<RunKey> = v
-                .models
-                .iter()
-                .filter(|m| m.outcome == Outcome::Inconclusive && m.engine_dt.len() < max_levels)
-                .map(|m| RunKey::Model { model: m.model, refinement: VERDICT_REFINEMENTS[m.engine_dt.len()] })
-                .collect();
+            let next = refinements(&v, max_levels);
             if next.is_empty() {
                 verdict = Some(v);
                 break;

@@ -25,8 +25,8 @@
 //! axis.
 
 use quadcog_harness::scenario::ParsedScenario;
-use quadcog_harness::study::{RunKey, judge_lookup, run_keys, verdict_runs};
-use quadcog_harness::verdict::{ModelVerdict, Outcome, VERDICT_REFINEMENTS, Verdict};
+use quadcog_harness::study::{RunKey, judge_lookup, refinements, run_keys, verdict_runs};
+use quadcog_harness::verdict::{ModelVerdict, Outcome, Verdict};
 use quadcog_harness::{ModelKind, Scenario, Slip, Trajectory};
 use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
 use rand::rngs::ChaCha8Rng;
@@ -476,12 +476,7 @@ pub struct Record {
 fn verdict_of(scenario: &Scenario, runs: &mut Vec<(RunKey, Trajectory)>) -> Verdict {
     loop {
         let v = judge_lookup(scenario, &|key| runs.iter().find(|(k, _)| k == key).map(|(_, t)| t));
-        let next: Vec<RunKey> = v
-            .models
-            .iter()
-            .filter(|m| m.outcome == Outcome::Inconclusive && m.engine_dt.len() < MAX_LEVELS)
-            .map(|m| RunKey::Model { model: m.model, refinement: VERDICT_REFINEMENTS[m.engine_dt.len()] })
-            .collect();
+        let next = refinements(&v, MAX_LEVELS);
         if next.is_empty() {
             return v;
         }

@@ -196,22 +196,20 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
         records.iter().filter(|r| matches!(r.found, Found::Invalid(_) | Found::Crashed(_))).collect();
     let (correct, slipped) = counts(records, None);
     s += "| | cases | PASS | FAIL | INCONCLUSIVE | rate |\n|---|---:|---:|---:|---:|---|\n";
-    s += &format!(
-        "| correct models: false alarms | {} | {} | {} | {} | {} |\n",
-        correct.decided() + correct.inconclusive,
-        correct.pass,
-        correct.fail,
-        correct.inconclusive,
-        rate(correct.fail, correct.decided())
-    );
-    s += &format!(
-        "| one slip: misses | {} | {} | {} | {} | {} |\n\n",
-        slipped.decided() + slipped.inconclusive,
-        slipped.pass,
-        slipped.fail,
-        slipped.inconclusive,
-        rate(slipped.pass, slipped.decided())
-    );
+    // A row of counts and the rate of `wrong` (FAILs or PASSes) among them.
+    let row = |label: &str, c: &Counts, wrong: u64| {
+        format!(
+            "| {label} | {} | {} | {} | {} | {} |\n",
+            c.decided() + c.inconclusive,
+            c.pass,
+            c.fail,
+            c.inconclusive,
+            rate(wrong, c.decided())
+        )
+    };
+    s += &row("correct models: false alarms", &correct, correct.fail);
+    s += &row("one slip: misses", &slipped, slipped.pass);
+    s.push('\n');
     if !invalid.is_empty() {
         s += &format!(
             "{} drawn cases made no valid scenario or crashed quadcog (listed below).\n\n",
