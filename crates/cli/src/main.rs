@@ -685,7 +685,7 @@ fn power(
     };
     if let Some(shard) = shard {
         let run = shards::PowerRun {
-            scenario: name.to_owned(),
+            scenario: scenario.name().to_owned(),
             duration,
             only: only.map(str::to_owned),
             probes: total,
@@ -696,7 +696,7 @@ fn power(
         println!("{} of {total} probes (shard {shard}); wrote {}", rows.len(), path.display());
         return Ok(PowerOutcome::Written);
     }
-    write_power(out, &scenario, &rows)?;
+    write_power(out, scenario.name(), &rows)?;
     if let Some(path) = doc {
         let md = tables::power_markdown(scenario.name(), &rows);
         write_into_doc(path, &marker, &md)?;
@@ -713,19 +713,22 @@ fn resolve_shard(shard: Option<ShardSpec>) -> Result<Option<quadcog_harness::sha
         .transpose()
 }
 
-/// The power table's files: DIR/power-SCENARIO.md and .csv.
-fn write_power(out: &Path, scenario: &Scenario, rows: &[quadcog_mutants::power::PowerRow]) -> Result<()> {
-    let md = tables::power_markdown(scenario.name(), rows);
+/// The power table of the scenario named `scenario`: DIR/power-SCENARIO.md
+/// and .csv; returns their paths.
+fn write_power(
+    out: &Path,
+    scenario: &str,
+    rows: &[quadcog_mutants::power::PowerRow],
+) -> Result<Vec<PathBuf>> {
+    let md = tables::power_markdown(scenario, rows);
     // Scenario names contain dots (`0.2kg`): no with_extension.
-    let (md_path, csv_path) = (
-        out.join(format!("power-{}.md", scenario.name())),
-        out.join(format!("power-{}.csv", scenario.name())),
-    );
+    let (md_path, csv_path) =
+        (out.join(format!("power-{scenario}.md")), out.join(format!("power-{scenario}.csv")));
     write_file(&md_path, |w| w.write_all(md.as_bytes()))?;
     write_file(&csv_path, |w| w.write_all(tables::power_csv(rows).as_bytes()))?;
     print!("{md}");
     println!("\nwrote {} and {}", md_path.display(), csv_path.display());
-    Ok(())
+    Ok(vec![md_path, csv_path])
 }
 
 /// Checks, before any measurement, that the document at `path` has the
@@ -848,12 +851,7 @@ fn merge(dirs: &[PathBuf], out: &Path) -> Result<()> {
         }
         "power" => {
             let (run, rows) = shards::PowerPart::merge(dirs, VERSION)?;
-            let mut scenario = load(&run.scenario)?;
-            if let Some(d) = run.duration {
-                scenario = scenario.with_duration(d)?;
-            }
-            write_power(out, &scenario, &rows)?;
-            (rows.len(), 2)
+            (rows.len(), write_power(out, &run.scenario, &rows)?.len())
         }
         _ => {
             let (run, records) = shards::CampaignPart::merge(dirs, VERSION)?;
