@@ -52,12 +52,13 @@ fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
         );
         // No false alarm: no model FAILs with the models as they are. An
         // engine whose sequence is not asymptotic within the budget (clamp
-        // ties scatter its observed orders) is INCONCLUSIVE: the verdict
-        // saying it cannot tell, counted apart by `quadcog campaign`.
+        // ties scatter its observed orders), or that would PASS only by
+        // the clamp ties' allowance, is INCONCLUSIVE: the verdict saying it
+        // cannot tell, counted apart by `quadcog campaign`.
         for m in &correct.models {
             assert_ne!(m.outcome, "FAIL", "case {id}: a false alarm: {case:?}: {m:?}");
             if m.outcome == "INCONCLUSIVE" {
-                assert!(["order", "window"].contains(&m.rule.as_str()), "case {id}: {m:?}");
+                assert!(["order", "window", "ties"].contains(&m.rule.as_str()), "case {id}: {m:?}");
             }
         }
         // No miss: the slipped engine, or both when the slip sits in the

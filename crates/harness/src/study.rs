@@ -17,7 +17,9 @@ use crate::registry::ModelKind;
 use crate::run::{Run, RunError};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
-use crate::verdict::{self, Inputs, Outcome, Sequence, TWIN_PERTURBATION, VERDICT_REFINEMENTS, Verdict};
+use crate::verdict::{
+    self, Inputs, Outcome, Rule, Sequence, TWIN_PERTURBATION, VERDICT_REFINEMENTS, Verdict,
+};
 
 /// One run of a study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -213,12 +215,17 @@ pub fn verdict_runs() -> Vec<RunKey> {
 
 /// The runs that refine `verdict`: the next level of each INCONCLUSIVE
 /// engine model that has fewer than `max_levels`; none when nothing is
-/// left to refine.
+/// left to refine. A model INCONCLUSIVE by the `ties` rule is not refined:
+/// a tie's allowance is first order in the step (the levels' departures
+/// from the limit) and the convergence band second order, so a finer level
+/// leaves more of the band to the ties, not less.
 pub fn refinements(verdict: &Verdict, max_levels: usize) -> Vec<RunKey> {
     verdict
         .models
         .iter()
-        .filter(|m| m.outcome == Outcome::Inconclusive && m.engine_dt.len() < max_levels)
+        .filter(|m| {
+            m.outcome == Outcome::Inconclusive && m.rule != Rule::Ties && m.engine_dt.len() < max_levels
+        })
         .map(|m| RunKey::Model { model: m.model, refinement: VERDICT_REFINEMENTS[m.engine_dt.len()] })
         .collect()
 }

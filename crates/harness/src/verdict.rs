@@ -57,7 +57,10 @@
 //! the extrapolation carries it, times what a volt does in a period),
 //! amplified by the flow. A clamp decision or a divergence that only one
 //! engine model makes, beyond those margins, is a FAIL of that model (the
-//! `clamp` and `divergence` rules).
+//! `clamp` and `divergence` rules). The allowance may not make a PASS: a
+//! column inside its widened band but more than [`MAX_TIE_LEAN`] times
+//! outside the band convergence measured is INCONCLUSIVE (the `ties`
+//! rule).
 //!
 //! Two guards keep a short window honest: a window that ends at the first
 //! tick, before the first excitation or within [`MIN_JUDGED_TICKS`] of it
@@ -255,11 +258,15 @@ pub enum Rule {
     /// Too little to judge: the window ends at the first tick, before the
     /// first excitation, or too soon after it (INCONCLUSIVE).
     Window,
+    /// A column inside its band only by the clamp ties' allowance, which
+    /// there is more than [`MAX_TIE_LEAN`] times its convergence band
+    /// (INCONCLUSIVE): the ties, not convergence, would make the PASS.
+    Ties,
 }
 
 impl Rule {
-    /// `band`, `order`, `flows`, `clamp`, `divergence`, `window`: as in
-    /// `verdict.json`.
+    /// `band`, `order`, `flows`, `clamp`, `divergence`, `window`, `ties`:
+    /// as in `verdict.json`.
     pub fn name(self) -> &'static str {
         match self {
             Rule::Band => "band",
@@ -268,6 +275,7 @@ impl Rule {
             Rule::Clamp => "clamp",
             Rule::Divergence => "divergence",
             Rule::Window => "window",
+            Rule::Ties => "ties",
         }
     }
 }
@@ -284,6 +292,7 @@ impl Finding {
             Finding::FlowsDiffer { .. } => Rule::Flows,
             Finding::ClampDiffers { .. } => Rule::Clamp,
             Finding::Diverged { .. } => Rule::Divergence,
+            Finding::LeansOnTies { .. } => Rule::Ties,
         }
     }
 }
@@ -295,6 +304,20 @@ impl Finding {
 /// an extrapolated difference ten times the largest of them is a
 /// difference of the models, not of the steps, whatever the order says.
 pub const CLEARLY_OUTSIDE: f64 = 10.0;
+
+/// How much of its band beyond what convergence measured a column may owe
+/// to the clamp ties' allowance and still PASS, relative to that
+/// convergence band (`base`: the extrapolation's error estimate, the
+/// equation model's error, the floor). The allowance is a bound on what
+/// the ties *may* have injected, taken from the tie margins, not a
+/// measurement of what they did: a slip of that size looks the same. So a
+/// PASS across ties still bounds `|R - y|` by `(1 + MAX_TIE_LEAN)` times the
+/// convergence band, the detectable slip at most doubled; a column that
+/// needs more of the allowance than that is INCONCLUSIVE (the `ties` rule),
+/// and one outside even the widened band FAILs. Found by the campaign
+/// (docs/scale-out.md): with 601 ties the allowance had made a band of
+/// 101 m in x, and three slipped models PASSed on it.
+pub const MAX_TIE_LEAN: f64 = 1.0;
 
 /// What decided one engine model's verdict.
 #[derive(Debug, Clone, PartialEq)]
@@ -321,6 +344,21 @@ pub enum Finding {
         off: Vec<(Channel, f64)>,
         /// The accepted orders.
         accepted: (f64, f64),
+    },
+    /// A column is inside its band only by the clamp ties' allowance, and
+    /// by more than [`MAX_TIE_LEAN`] times its convergence band: the worst
+    /// such column (by extrapolated / convergence band).
+    LeansOnTies {
+        /// The column.
+        channel: Channel,
+        /// Its largest |R - y|.
+        extrapolated: f64,
+        /// When, s.
+        t: f64,
+        /// Its band without the ties' allowance: what convergence measured.
+        base: f64,
+        /// The ties' allowance there.
+        allowance: f64,
     },
     /// The judged window ends at the first tick.
     NothingToJudge,
@@ -772,9 +810,14 @@ fn judge_model(
             let base = SAFETY_FACTOR * estimate + eq_error + floor;
             let outside = excess > base;
             let clearly_outside = outside && excess > CLEARLY_OUTSIDE * d1.max(d2);
+            // Inside the widened band, but beyond the convergence band by
+            // more than the ties may buy (only possible after a tie: with
+            // no allowance, `excess` is `extrapolated`).
+            let leans_on_ties = extrapolated > (1.0 + MAX_TIE_LEAN) * base;
             let outcome = match order {
                 Some(p) if !accepted.contains(&p) && !clearly_outside => Outcome::Inconclusive,
                 _ if outside => Outcome::Fail,
+                _ if leans_on_ties => Outcome::Inconclusive,
                 _ => Outcome::Pass,
             };
             let band = base + tie_allowance;
@@ -810,15 +853,36 @@ fn judge_model(
                 band: worst.band,
             }
         }
-        Outcome::Inconclusive => Finding::NotAsymptotic {
-            finest: 1u32 << (levels - 1),
-            off: channels
+        Outcome::Inconclusive => {
+            let off: Vec<(Channel, f64)> = channels
                 .iter()
                 .filter(|c| c.outcome == Outcome::Inconclusive)
-                .map(|c| (c.channel, c.order.unwrap_or(f64::NAN)))
-                .collect(),
-            accepted: (*accepted.start(), *accepted.end()),
-        },
+                .filter_map(|c| c.order.filter(|p| !accepted.contains(p)).map(|p| (c.channel, p)))
+                .collect();
+            if off.is_empty() {
+                // Every inconclusive column's order is accepted: each leans on
+                // the ties.
+                let base = |c: &ChannelVerdict| c.band - c.tie_allowance;
+                let worst = channels
+                    .iter()
+                    .filter(|c| c.outcome == Outcome::Inconclusive)
+                    .max_by(|x, y| (x.extrapolated / base(x)).total_cmp(&(y.extrapolated / base(y))))
+                    .expect("an inconclusive column");
+                Finding::LeansOnTies {
+                    channel: worst.channel,
+                    extrapolated: worst.extrapolated,
+                    t: worst.t_at_max,
+                    base: base(worst),
+                    allowance: worst.tie_allowance,
+                }
+            } else {
+                Finding::NotAsymptotic {
+                    finest: 1u32 << (levels - 1),
+                    off,
+                    accepted: (*accepted.start(), *accepted.end()),
+                }
+            }
+        }
     };
     let reason = crate::words::finding(&finding, seq.model);
     let rule = finding.rule();
@@ -1232,6 +1296,65 @@ mod tests {
         let expected = clamp_tie_allowance(4e-4, 2e-4, VOLT_EFFECT) * v.amplification.max(1.0);
         assert!((w.tie_allowance - expected).abs() <= TIE_ROUNDING * expected, "{w:?}: {expected}");
         assert!(words::clamp_ties(v.clamp_ties, &tie).contains("judged across 1 clamp tie"));
+    }
+
+    /// [`verdict_with_clamps`]'s tie, with the first model's levels
+    /// moved off the reference by an h-independent `slip * (t - t_tie)`
+    /// from the tie on: what a slip the tie's allowance may cover looks
+    /// like.
+    fn verdict_across_a_tie_with_slip(slip: f64) -> Verdict {
+        let t_tie = CLAMP_TICK as f64 * TS;
+        let reference = with_command(traj(exact), 9.9999);
+        let twin = with_command(traj(move |t| exact(t) + TWIN_PERTURBATION * t), 9.9999);
+        let h = 1e-4;
+        let runs = |levels: [f64; 3], slip: f64| -> Vec<Trajectory> {
+            (0..3)
+                .map(|i| {
+                    let h = h / f64::from(1u32 << i);
+                    let run = traj(move |t| {
+                        exact(t) + 3.0 * h * t + 40.0 * h * h * t * t + slip * (t - t_tie).max(0.0)
+                    });
+                    with_command(run, levels[i])
+                })
+                .collect()
+        };
+        let (first, second) = (runs([10.0008, 10.0004, 10.0002], slip), runs([9.9999; 3], 0.0));
+        let inputs = synthetic_inputs(&reference, &twin, LIMITS, 0);
+        judge(
+            &inputs,
+            &[sequence(ModelKind::Compound, h, &first, None), sequence(ModelKind::Welded, h, &second, None)],
+        )
+    }
+
+    /// The campaign's misses (docs/scale-out.md): a slip after a tie that
+    /// leaves the convergence band but stays inside the tie's allowance is
+    /// not a PASS the allowance can buy but INCONCLUSIVE by the `ties`
+    /// rule, naming the column, its convergence band and the allowance; a
+    /// slip beyond the widened band still FAILs by the band, and one
+    /// within the convergence band still PASSes. The other model, correct,
+    /// PASSes throughout.
+    #[test]
+    fn a_pass_the_ties_allowance_would_buy_is_inconclusive() {
+        // The allowance in w: (2 x 2e-4 + 4e-4) V x 1e-2 = 8e-6 (amplified
+        // ~2x); its convergence band is under 1e-6 (40 h^2 t^2 terms).
+        let small = verdict_across_a_tie_with_slip(1e-9);
+        assert_eq!(small.models[0].outcome, Outcome::Pass, "{}", small.models[0].reason);
+        let covered = verdict_across_a_tie_with_slip(1e-5);
+        let m = &covered.models[0];
+        assert_eq!((m.outcome, m.rule), (Outcome::Inconclusive, Rule::Ties), "{}", m.reason);
+        let Finding::LeansOnTies { extrapolated, base, allowance, t, .. } = m.finding else {
+            panic!("{:?}", m.finding)
+        };
+        assert!(
+            extrapolated > (1.0 + MAX_TIE_LEAN) * base && extrapolated <= base + allowance,
+            "{:?}",
+            m.finding
+        );
+        assert!(t > CLAMP_TICK as f64 * TS, "after the tie: {t}");
+        assert!(m.reason.contains("the ties, not convergence"), "{}", m.reason);
+        assert_eq!(covered.models[1].outcome, Outcome::Pass, "{}", covered.models[1].reason);
+        let beyond = verdict_across_a_tie_with_slip(1e-3);
+        assert_eq!((beyond.models[0].outcome, beyond.models[0].rule), (Outcome::Fail, Rule::Band));
     }
 
     /// A clamp decision only one model makes, with the reference's

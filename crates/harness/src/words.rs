@@ -9,7 +9,7 @@ use crate::registry::ModelKind;
 use crate::run::RunError;
 use crate::study::{ScreenCheck, Study};
 use crate::verdict::{
-    AMPLIFICATION_AGREEMENT, Finding, MAX_AMPLIFICATION, MIN_JUDGED_TICKS, Outcome, WindowCut,
+    AMPLIFICATION_AGREEMENT, Finding, MAX_AMPLIFICATION, MAX_TIE_LEAN, MIN_JUDGED_TICKS, Outcome, WindowCut,
 };
 
 /// Why one engine model's verdict is what it is.
@@ -31,6 +31,13 @@ pub fn finding(f: &Finding, model: ModelKind) -> String {
                 accepted.1
             )
         }
+        Finding::LeansOnTies { channel, extrapolated, t, base, allowance } => format!(
+            "{channel}: extrapolated difference {extrapolated:.3e} {unit} at t = {t:.3} s is {:.1}x its convergence \
+             band {base:.3e}, inside only by the clamp ties' allowance {allowance:.3e} {unit} (more than \
+             {MAX_TIE_LEAN} convergence band of it: the ties, not convergence, would make the PASS)",
+            extrapolated / base,
+            unit = channel.unit(),
+        ),
         Finding::NothingToJudge => "nothing to judge: the window ends at the first tick".to_owned(),
         Finding::BeforeExcitation { window_end, excitation } => format!(
             "nothing to judge: the window ends at t = {window_end:.3} s, before the scenario's first excitation \
