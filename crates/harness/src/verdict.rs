@@ -178,9 +178,11 @@ pub struct ChannelVerdict {
     /// at its own step.
     pub discretisation: f64,
     /// Largest |R - y|: what is left of the difference once the
-    /// discretisation error is extrapolated away.
+    /// discretisation error is extrapolated away. For a FAILing column,
+    /// `|R - y|` where it is farthest outside its band, which after clamp
+    /// ties need not be the largest.
     pub extrapolated: f64,
-    /// Time of the largest |R - y|, s.
+    /// Time of `extrapolated`, s.
     pub t_at_max: f64,
     /// Largest |R - R'|: the estimate of the extrapolation's own remaining
     /// error (three times it, when the sequence is asymptotic).
@@ -190,8 +192,8 @@ pub struct ChannelVerdict {
     /// The equation model's own error (RK4 at its step against twice the
     /// steps).
     pub reference_error: f64,
-    /// The band `|R - y|` must stay inside (at the time of the largest
-    /// `|R - y|`, the clamp ties' allowance up to then included).
+    /// The band `|R - y|` must stay inside (at `t_at_max`, the clamp ties'
+    /// allowance up to then included).
     pub band: f64,
     /// The part of `band` that the clamp ties crossed before that time
     /// allow ([`clamp_tie_allowance`], propagated by the flow's
@@ -772,9 +774,11 @@ fn judge_model(
             let (mut d1, mut d2, mut estimate, mut extrapolated, mut t_at_max) =
                 (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0);
             let (mut raw, mut discretisation, mut eq_error) = (0.0f64, 0.0f64, 0.0f64);
-            // The largest |R - y| beyond the ties' allowance at its tick,
-            // and the allowance where |R - y| is largest.
-            let (mut excess, mut tie_allowance) = (0.0f64, 0.0f64);
+            // The allowance where |R - y| is largest, and the tick where
+            // |R - y| is farthest beyond the ties' allowance: (that excess,
+            // |R - y|, t, the allowance).
+            let mut tie_allowance = 0.0f64;
+            let mut decisive = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
             // A thrust column at a tie tick is the clamp decision itself,
             // which differs there by construction: not judged.
             let force = matches!(ch, Channel::Thrust(_));
@@ -789,7 +793,9 @@ fn judge_model(
                 let r_prime_minus_r = extrapolation_change(ab, bc, gain);
                 estimate = estimate.max(r_prime_minus_r.abs());
                 let allowed = allowance[k] * s;
-                excess = excess.max(r_minus_y.abs() - allowed);
+                if r_minus_y.abs() - allowed > decisive.0 {
+                    decisive = (r_minus_y.abs() - allowed, r_minus_y.abs(), sy.t, allowed);
+                }
                 if r_minus_y.abs() > extrapolated {
                     extrapolated = r_minus_y.abs();
                     t_at_max = sy.t;
@@ -808,6 +814,7 @@ fn judge_model(
             }
             let order = (d1 > floor && d2 > floor).then(|| observed_order(d1, d2));
             let base = SAFETY_FACTOR * estimate + eq_error + floor;
+            let excess = decisive.0;
             let outside = excess > base;
             let clearly_outside = outside && excess > CLEARLY_OUTSIDE * d1.max(d2);
             // Inside the widened band, but beyond the convergence band by
@@ -820,6 +827,12 @@ fn judge_model(
                 _ if leans_on_ties => Outcome::Inconclusive,
                 _ => Outcome::Pass,
             };
+            // A failing column is reported where it is farthest outside its
+            // band: after clamp ties that need not be where |R - y| is
+            // largest (the allowance grows with time).
+            if outcome == Outcome::Fail {
+                (_, extrapolated, t_at_max, tie_allowance) = decisive;
+            }
             let band = base + tie_allowance;
             ChannelVerdict {
                 channel: ch,
@@ -1304,21 +1317,25 @@ mod tests {
     /// like.
     fn verdict_across_a_tie_with_slip(slip: f64) -> Verdict {
         let t_tie = CLAMP_TICK as f64 * TS;
+        verdict_across_a_tie(move |t| slip * (t - t_tie).max(0.0))
+    }
+
+    /// [`verdict_with_clamps`]'s tie, with the first model's levels moved
+    /// off the reference by an h-independent `offset(t)`.
+    fn verdict_across_a_tie(offset: impl Fn(f64) -> f64) -> Verdict {
         let reference = with_command(traj(exact), 9.9999);
         let twin = with_command(traj(move |t| exact(t) + TWIN_PERTURBATION * t), 9.9999);
         let h = 1e-4;
-        let runs = |levels: [f64; 3], slip: f64| -> Vec<Trajectory> {
+        let runs = |levels: [f64; 3], offset: &dyn Fn(f64) -> f64| -> Vec<Trajectory> {
             (0..3)
                 .map(|i| {
                     let h = h / f64::from(1u32 << i);
-                    let run = traj(move |t| {
-                        exact(t) + 3.0 * h * t + 40.0 * h * h * t * t + slip * (t - t_tie).max(0.0)
-                    });
+                    let run = traj(|t| exact(t) + 3.0 * h * t + 40.0 * h * h * t * t + offset(t));
                     with_command(run, levels[i])
                 })
                 .collect()
         };
-        let (first, second) = (runs([10.0008, 10.0004, 10.0002], slip), runs([9.9999; 3], 0.0));
+        let (first, second) = (runs([10.0008, 10.0004, 10.0002], &offset), runs([9.9999; 3], &|_| 0.0));
         let inputs = synthetic_inputs(&reference, &twin, LIMITS, 0);
         judge(
             &inputs,
@@ -1355,6 +1372,28 @@ mod tests {
         assert_eq!(covered.models[1].outcome, Outcome::Pass, "{}", covered.models[1].reason);
         let beyond = verdict_across_a_tie_with_slip(1e-3);
         assert_eq!((beyond.models[0].outcome, beyond.models[0].rule), (Outcome::Fail, Rule::Band));
+    }
+
+    /// A slip that leaves the convergence band before a tie and comes
+    /// back, then a larger difference after the tie that the allowance
+    /// covers: the FAIL is reported where the column is farthest outside
+    /// its band (before the tie, above 1x), not where |R - y| is largest
+    /// (after it, inside the widened band). Before, the report named the
+    /// later tick and a band larger than the difference: "exceeds its band
+    /// (0.0x)" (campaign case 224, seed 2026, welded p).
+    #[test]
+    fn a_fail_is_reported_where_the_column_is_outside_its_band() {
+        let t_tie = CLAMP_TICK as f64 * TS;
+        let v = verdict_across_a_tie(move |t| {
+            let bump = if (0.5..0.6).contains(&t) { 5e-6 } else { 0.0 };
+            bump + 1e-5 * (t - t_tie).max(0.0)
+        });
+        let m = &v.models[0];
+        assert_eq!((m.outcome, m.rule), (Outcome::Fail, Rule::Band), "{}", m.reason);
+        let Finding::OutsideBand { extrapolated, t, band, .. } = m.finding else { panic!("{:?}", m.finding) };
+        assert!((0.5..0.6).contains(&t) && extrapolated > band, "{:?}", m.finding);
+        let worst = m.channels.iter().find(|c| c.outcome == Outcome::Fail).unwrap();
+        assert!(worst.ratio() > 1.0 && worst.tie_allowance == 0.0, "{worst:?}");
     }
 
     /// A clamp decision only one model makes, with the reference's

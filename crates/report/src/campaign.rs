@@ -248,9 +248,9 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
         a.2.worst_ratio(None).total_cmp(&b.2.worst_ratio(None)).then(a.0.case.id.cmp(&b.0.case.id))
     });
     s += "\nThe slimmest margins: the worst `|R - y| / band` of any engine model's 16 columns, at the time \
-          of each column's largest `|R - y|` (a PASS is at or under 1 everywhere; a FAIL by the band is over 1 \
-          somewhere, which after clamp ties, whose allowance grows with time, can be at another time than the \
-          ratio's), and the rule that decided:\n\n| | case | worst ratio | rule | slip |\n|---|---:|---:|---|---|\n";
+          of each column's largest `|R - y|`, or for a column that FAILs where it is farthest outside its band \
+          (a PASS is at or under 1 everywhere; a FAIL by the band is over 1), and the rule that \
+          decided:\n\n| | case | worst ratio | rule | slip |\n|---|---:|---:|---|---|\n";
     for j in near_alarm.iter().take(MARGIN_ROWS) {
         s += &format!(
             "| correct, nearest a false alarm | {} | {:.3} | {} | |\n",
