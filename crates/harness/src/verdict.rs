@@ -318,7 +318,8 @@ pub const CLEARLY_OUTSIDE: f64 = 10.0;
 /// needs more of the allowance than that is INCONCLUSIVE (the `ties` rule),
 /// and one outside even the widened band FAILs. Found by the campaign
 /// (docs/scale-out.md): with 601 ties the allowance had made a band of
-/// 101 m in x, and three slipped models PASSed on it.
+/// 101 m in x, and two slipped models PASSed inside it only by the
+/// allowance.
 pub const MAX_TIE_LEAN: f64 = 1.0;
 
 /// What decided one engine model's verdict.
