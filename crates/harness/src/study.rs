@@ -332,6 +332,7 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
         },
         excitation_tick: scenario.first_excitation_tick(),
         volt_effect: volt_effect(scenario),
+        limits: *scenario.limits(),
     };
     let sequences: Vec<Sequence<'_>> = ModelKind::engines()
         .into_iter()

@@ -81,7 +81,8 @@ use crate::convergence::{
     extrapolation_change, observed_order, order_band, richardson_gain, richardson_minus_of_order,
 };
 use crate::registry::ModelKind;
-use crate::trajectory::{Channel, Command, Trajectory};
+use crate::scenario::Limits;
+use crate::trajectory::{Channel, Command, Sample, Trajectory};
 
 /// Safety factor on the extrapolation's error estimate `|R - R'|`, which
 /// already estimates three times the remaining second-order error when the
@@ -431,16 +432,24 @@ pub enum WindowCut {
         /// When, s.
         t: f64,
     },
+    /// An engine model's runs left the divergence limits at `t` (s) where
+    /// the reference, still inside, was within their levels' spread of a
+    /// limit: a tie, which refining could move.
+    LimitTie {
+        /// When, s.
+        t: f64,
+    },
 }
 
 impl WindowCut {
-    /// `full`, `reference-divergence`, `horizon`: as in
+    /// `full`, `reference-divergence`, `horizon`, `limit-tie`: as in
     /// `verdict.json`.
     pub fn cause(&self) -> &'static str {
         match self {
             WindowCut::Full => "full",
             WindowCut::ReferenceDivergence { .. } => "reference-divergence",
             WindowCut::Horizon { .. } => "horizon",
+            WindowCut::LimitTie { .. } => "limit-tie",
         }
     }
 }
@@ -522,6 +531,10 @@ pub struct Inputs<'a> {
     /// period makes to the state, relative to unit scales (1 m/s, 1 rad/s):
     /// what a clamp tie can inject ([`clamp_tie_allowance`]).
     pub volt_effect: f64,
+    /// The scenario's divergence limits: where an engine model's runs
+    /// leave them and the reference does not, the reference's distance
+    /// from them decides whether that is a tie.
+    pub limits: Limits,
 }
 
 /// What one clamp tie can inject into the extrapolation of a model, as a
@@ -619,6 +632,32 @@ pub struct WindowTie {
     pub margin: f64,
 }
 
+/// What the divergence limits bound, as the loop checks them: |roll|,
+/// |pitch|, the speed of O and the angular speed, each with its limit.
+fn limited(s: &Sample, l: &Limits) -> [(f64, f64); 4] {
+    let speed = (s.u * s.u + s.v * s.v + s.w * s.w).sqrt();
+    let rate = (s.p * s.p + s.q * s.q + s.r * s.r).sqrt();
+    [(s.phi.abs(), l.max_tilt), (s.theta.abs(), l.max_tilt), (speed, l.max_speed), (rate, l.max_rate)]
+}
+
+/// Whether runs that stopped at tick `k` (each has samples `..k`) left
+/// the limits at a tie: the reference, still inside at `k`, lies within
+/// [`CLAMP_TIE_SAFETY`] times the levels' spread (at their last tick) of
+/// some limit, plus its own error there, as for a clamp tie.
+fn limit_tie(inputs: &Inputs<'_>, runs: &[&Trajectory], k: usize) -> bool {
+    let (Some(last), Some(reference)) = (k.checked_sub(1), inputs.reference.samples.get(k)) else {
+        return false;
+    };
+    let l = &inputs.limits;
+    let levels: Vec<[(f64, f64); 4]> = runs.iter().map(|r| limited(&r.samples[last], l)).collect();
+    let fine = inputs.reference_fine.samples.get(k).map(|s| limited(s, l));
+    limited(reference, l).iter().enumerate().any(|(i, &(q, limit))| {
+        let spread = (levels[0][i].0 - levels[1][i].0).abs() + (levels[1][i].0 - levels[2][i].0).abs();
+        let own_error = fine.map_or(0.0, |f| (f[i].0 - q).abs());
+        limit - q <= CLAMP_TIE_SAFETY * spread + own_error
+    })
+}
+
 /// The judged window: only causes that belong to the scenario cut it (the
 /// reference's divergence, its predictability horizon, a clamp tie); a
 /// clamp decision or a divergence that only an engine model makes, beyond
@@ -710,9 +749,17 @@ fn window(inputs: &Inputs<'_>, sequences: &[Sequence<'_>], amp: &[f64]) -> Windo
             let spread = lens.windows(2).map(|w| w[0].abs_diff(w[1])).sum::<usize>() as f64;
             let near_reference = reference_len < full
                 && (reference_len.abs_diff(len) as f64) <= CLAMP_TIE_SAFETY * spread + 1.0;
-            if near_reference {
+            let t = len as f64 * ts;
+            let cut = if near_reference {
+                Some(WindowCut::ReferenceDivergence { t })
+            } else if limit_tie(inputs, runs, len) {
+                Some(WindowCut::LimitTie { t })
+            } else {
+                None
+            };
+            if let Some(cut) = cut {
                 if tie.as_ref().is_none_or(|(first, _)| len < *first) {
-                    tie = Some((len, WindowCut::ReferenceDivergence { t: len as f64 * ts }));
+                    tie = Some((len, cut));
                 }
             } else {
                 *slot = Some((len, Finding::Diverged { t: len as f64 * ts }));
@@ -1053,6 +1100,7 @@ mod tests {
             volt_limits,
             excitation_tick,
             volt_effect: VOLT_EFFECT,
+            limits: Limits::default(),
         }
     }
 
@@ -1424,6 +1472,64 @@ mod tests {
         assert!(first.reason.contains("t = 1.500 s"), "{}", first.reason);
         assert_eq!(second.outcome, Outcome::Pass, "{}", second.reason);
         assert_eq!(v.judged_until_s, TICKS as f64 * TS);
+    }
+
+    /// Campaign case 290 (seed 2026): an engine model's runs leave the
+    /// divergence limits at a tick where the reference, still inside, is
+    /// within the levels' spread of a limit: a limit tie, which cuts the
+    /// window for every model (judged up to the tick before), not a FAIL
+    /// by the divergence rule; with the limit farther than the spread
+    /// ([`a_run_that_diverges_alone_fails_its_model`]) it stays a FAIL.
+    #[test]
+    fn runs_that_leave_the_limits_where_the_reference_nearly_does_are_a_tie() {
+        let stop = 1500;
+        let reference = traj(exact);
+        let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * t);
+        let h = 1e-4;
+        let runs = |stop: Option<usize>| -> Vec<Trajectory> {
+            (0..3)
+                .map(|i| {
+                    let mut r = engine(h / f64::from(1u32 << i), 1.0, 0.0);
+                    if let Some(n) = stop {
+                        r.samples.truncate(n);
+                        r.commands.truncate(n);
+                    }
+                    r
+                })
+                .collect()
+        };
+        let (first, second) = (runs(Some(stop)), runs(None));
+        let verdict = |margin: f64| {
+            // The tilt limit `margin` above the reference's |roll| at the
+            // tick the first model's runs stop.
+            let max_tilt = reference.samples[stop].phi.abs() + margin;
+            let inputs = Inputs {
+                limits: Limits { max_tilt, ..Limits::default() },
+                ..synthetic_inputs(&reference, &twin, (-1e9, 1e9), 0)
+            };
+            judge(
+                &inputs,
+                &[
+                    sequence(ModelKind::Compound, h, &first, None),
+                    sequence(ModelKind::Welded, h, &second, None),
+                ],
+            )
+        };
+        // The levels' spread in roll there: 3 (h - h/4) t = 3.4e-4 rad.
+        let spread = 3.0 * (h - h / 4.0) * stop as f64 * TS;
+        let tie = verdict(spread);
+        assert_eq!(tie.window, WindowCut::LimitTie { t: stop as f64 * TS });
+        assert_eq!(tie.judged_until_s, (stop - 1) as f64 * TS);
+        assert_eq!(
+            tie.verdict,
+            Outcome::Pass,
+            "{:?}",
+            tie.models.iter().map(|m| &m.reason).collect::<Vec<_>>()
+        );
+        assert!(words::window(&tie.window).is_some_and(|w| w.contains("limit tie")));
+        let apart = verdict(10.0 * CLAMP_TIE_SAFETY * spread);
+        assert_eq!(apart.window, WindowCut::Full);
+        assert_eq!((apart.models[0].outcome, apart.models[0].rule), (Outcome::Fail, Rule::Divergence));
     }
 
     /// A window of two samples (the reference stops after the first

@@ -71,6 +71,11 @@ pub fn window(cut: &WindowCut) -> Option<String> {
             "the scenario diverges: the equation model left its divergence limits at t = {t:.3} s; judged up to \
              the tick before"
         )),
+        WindowCut::LimitTie { t } => Some(format!(
+            "a limit tie: an engine model left the scenario's divergence limits at t = {t:.3} s where the equation \
+             model, still inside, was within the engine's level-to-level spread of a limit; judged up to the tick \
+             before"
+        )),
         WindowCut::Horizon { t } => Some(format!(
             "chaotic after t = {t:.3} s (perturbations amplified more than {MAX_AMPLIFICATION:e} times): judged up to it"
         )),
