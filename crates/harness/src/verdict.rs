@@ -1309,13 +1309,26 @@ mod tests {
     /// stopping after `stop` samples (`None`: they run to the end), the
     /// reference for `reference`.
     fn verdict_with_clamps(reference_u: f64, levels: [f64; 3], stop: Option<usize>) -> Verdict {
+        verdict_of_pair(reference_u, levels, &|_| 0.0, stop)
+    }
+
+    /// [`verdict_with_clamps`], the first model's levels also moved off
+    /// the reference by an h-independent `offset(t)`.
+    fn verdict_of_pair(
+        reference_u: f64,
+        levels: [f64; 3],
+        offset: &dyn Fn(f64) -> f64,
+        stop: Option<usize>,
+    ) -> Verdict {
         let reference = with_command(traj(exact), reference_u);
         let twin = with_command(traj(move |t| exact(t) + TWIN_PERTURBATION * t), reference_u);
         let h = 1e-4;
-        let runs = |us: [f64; 3], stop: Option<usize>| -> Vec<Trajectory> {
+        let runs = |us: [f64; 3], offset: &dyn Fn(f64) -> f64, stop: Option<usize>| -> Vec<Trajectory> {
             (0..3)
                 .map(|i| {
-                    let mut r = with_command(engine(h / f64::from(1u32 << i), 1.0, 0.0), us[i]);
+                    let h = h / f64::from(1u32 << i);
+                    let run = traj(|t| exact(t) + 3.0 * h * t + 40.0 * h * h * t * t + offset(t));
+                    let mut r = with_command(run, us[i]);
                     if let Some(n) = stop {
                         r.samples.truncate(n);
                         r.commands.truncate(n);
@@ -1324,7 +1337,7 @@ mod tests {
                 })
                 .collect()
         };
-        let (first, second) = (runs(levels, stop), runs([reference_u; 3], None));
+        let (first, second) = (runs(levels, offset, stop), runs([reference_u; 3], &|_| 0.0, None));
         let inputs = synthetic_inputs(&reference, &twin, LIMITS, 0);
         judge(
             &inputs,
@@ -1372,24 +1385,7 @@ mod tests {
     /// [`verdict_with_clamps`]'s tie, with the first model's levels moved
     /// off the reference by an h-independent `offset(t)`.
     fn verdict_across_a_tie(offset: impl Fn(f64) -> f64) -> Verdict {
-        let reference = with_command(traj(exact), 9.9999);
-        let twin = with_command(traj(move |t| exact(t) + TWIN_PERTURBATION * t), 9.9999);
-        let h = 1e-4;
-        let runs = |levels: [f64; 3], offset: &dyn Fn(f64) -> f64| -> Vec<Trajectory> {
-            (0..3)
-                .map(|i| {
-                    let h = h / f64::from(1u32 << i);
-                    let run = traj(|t| exact(t) + 3.0 * h * t + 40.0 * h * h * t * t + offset(t));
-                    with_command(run, levels[i])
-                })
-                .collect()
-        };
-        let (first, second) = (runs([10.0008, 10.0004, 10.0002], &offset), runs([9.9999; 3], &|_| 0.0));
-        let inputs = synthetic_inputs(&reference, &twin, LIMITS, 0);
-        judge(
-            &inputs,
-            &[sequence(ModelKind::Compound, h, &first, None), sequence(ModelKind::Welded, h, &second, None)],
-        )
+        verdict_of_pair(9.9999, [10.0008, 10.0004, 10.0002], &offset, None)
     }
 
     /// The campaign's misses (docs/scale-out.md): a slip after a tie that
