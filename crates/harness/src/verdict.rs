@@ -1129,7 +1129,12 @@ mod tests {
     /// second-order errors and an h-independent `slip`, with the error
     /// scaling as `h^order`.
     fn engine(h: f64, order: f64, slip: f64) -> Trajectory {
-        traj(move |t| exact(t) + 3.0 * h.powf(order) * t + 40.0 * h * h * t * t + slip * t)
+        engine_with(h, order, &|t| slip * t)
+    }
+
+    /// [`engine`] with an h-independent `offset(t)` in place of the slip.
+    fn engine_with(h: f64, order: f64, offset: &dyn Fn(f64) -> f64) -> Trajectory {
+        traj(|t| exact(t) + 3.0 * h.powf(order) * t + 40.0 * h * h * t * t + offset(t))
     }
 
     fn verdict_of(order: f64, slip: f64, twin_growth: f64) -> Verdict {
@@ -1309,16 +1314,18 @@ mod tests {
     /// stopping after `stop` samples (`None`: they run to the end), the
     /// reference for `reference`.
     fn verdict_with_clamps(reference_u: f64, levels: [f64; 3], stop: Option<usize>) -> Verdict {
-        verdict_of_pair(reference_u, levels, &|_| 0.0, stop)
+        verdict_of_pair(reference_u, levels, &|_| 0.0, stop, Limits::default())
     }
 
     /// [`verdict_with_clamps`], the first model's levels also moved off
-    /// the reference by an h-independent `offset(t)`.
+    /// the reference by an h-independent `offset(t)`, under the
+    /// divergence `limits`.
     fn verdict_of_pair(
         reference_u: f64,
         levels: [f64; 3],
         offset: &dyn Fn(f64) -> f64,
         stop: Option<usize>,
+        limits: Limits,
     ) -> Verdict {
         let reference = with_command(traj(exact), reference_u);
         let twin = with_command(traj(move |t| exact(t) + TWIN_PERTURBATION * t), reference_u);
@@ -1326,9 +1333,7 @@ mod tests {
         let runs = |us: [f64; 3], offset: &dyn Fn(f64) -> f64, stop: Option<usize>| -> Vec<Trajectory> {
             (0..3)
                 .map(|i| {
-                    let h = h / f64::from(1u32 << i);
-                    let run = traj(|t| exact(t) + 3.0 * h * t + 40.0 * h * h * t * t + offset(t));
-                    let mut r = with_command(run, us[i]);
+                    let mut r = with_command(engine_with(h / f64::from(1u32 << i), 1.0, offset), us[i]);
                     if let Some(n) = stop {
                         r.samples.truncate(n);
                         r.commands.truncate(n);
@@ -1338,7 +1343,7 @@ mod tests {
                 .collect()
         };
         let (first, second) = (runs(levels, offset, stop), runs([reference_u; 3], &|_| 0.0, None));
-        let inputs = synthetic_inputs(&reference, &twin, LIMITS, 0);
+        let inputs = Inputs { limits, ..synthetic_inputs(&reference, &twin, LIMITS, 0) };
         judge(
             &inputs,
             &[sequence(ModelKind::Compound, h, &first, None), sequence(ModelKind::Welded, h, &second, None)],
@@ -1385,7 +1390,7 @@ mod tests {
     /// [`verdict_with_clamps`]'s tie, with the first model's levels moved
     /// off the reference by an h-independent `offset(t)`.
     fn verdict_across_a_tie(offset: impl Fn(f64) -> f64) -> Verdict {
-        verdict_of_pair(9.9999, [10.0008, 10.0004, 10.0002], &offset, None)
+        verdict_of_pair(9.9999, [10.0008, 10.0004, 10.0002], &offset, None, Limits::default())
     }
 
     /// The campaign's misses (docs/scale-out.md): a slip after a tie that
@@ -1479,37 +1484,12 @@ mod tests {
     #[test]
     fn runs_that_leave_the_limits_where_the_reference_nearly_does_are_a_tie() {
         let stop = 1500;
-        let reference = traj(exact);
-        let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * t);
         let h = 1e-4;
-        let runs = |stop: Option<usize>| -> Vec<Trajectory> {
-            (0..3)
-                .map(|i| {
-                    let mut r = engine(h / f64::from(1u32 << i), 1.0, 0.0);
-                    if let Some(n) = stop {
-                        r.samples.truncate(n);
-                        r.commands.truncate(n);
-                    }
-                    r
-                })
-                .collect()
-        };
-        let (first, second) = (runs(Some(stop)), runs(None));
+        // The tilt limit `margin` above the reference's |roll| at the tick
+        // the first model's runs stop (every channel of `traj` is `exact`).
         let verdict = |margin: f64| {
-            // The tilt limit `margin` above the reference's |roll| at the
-            // tick the first model's runs stop.
-            let max_tilt = reference.samples[stop].phi.abs() + margin;
-            let inputs = Inputs {
-                limits: Limits { max_tilt, ..Limits::default() },
-                ..synthetic_inputs(&reference, &twin, (-1e9, 1e9), 0)
-            };
-            judge(
-                &inputs,
-                &[
-                    sequence(ModelKind::Compound, h, &first, None),
-                    sequence(ModelKind::Welded, h, &second, None),
-                ],
-            )
+            let max_tilt = exact(stop as f64 * TS).abs() + margin;
+            verdict_of_pair(5.0, [5.0; 3], &|_| 0.0, Some(stop), Limits { max_tilt, ..Limits::default() })
         };
         // The levels' spread in roll there: 3 (h - h/4) t = 3.4e-4 rad.
         let spread = 3.0 * (h - h / 4.0) * stop as f64 * TS;

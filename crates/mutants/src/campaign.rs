@@ -377,7 +377,8 @@ pub struct Judged {
     pub rule: String,
     /// The end of the judged window, s.
     pub judged_until_s: f64,
-    /// Why it ends there (`full`, `horizon`, `reference-divergence`).
+    /// Why it ends there (`full`, `horizon`, `reference-divergence`,
+    /// `limit-tie`).
     pub window: String,
     /// Each engine model.
     pub models: Vec<ModelJudged>,
