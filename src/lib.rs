@@ -14,12 +14,15 @@ use std::collections::HashMap;
 use std::num::NonZeroU32;
 use std::sync::{Arc, Mutex, OnceLock};
 
+use quadcog_harness::pilot::Decisions;
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{RunKey, judge_lookup};
 use quadcog_harness::verdict::{VERDICT_REFINEMENTS, Verdict};
 use quadcog_harness::{ModelKind, Run, Scenario, Trajectory};
 
-type Key = (String, RunKey);
+/// A scenario, a run, and whether it flies its own decisions (a plain
+/// flight) rather than the pilot's.
+type Key = (String, RunKey, bool);
 type Slot = Arc<OnceLock<Arc<Trajectory>>>;
 
 /// The run of `model` in `scenario` at its own settings, simulated once per
@@ -36,16 +39,32 @@ pub fn run_refined(scenario: &Scenario, model: ModelKind, refinement: NonZeroU32
 }
 
 /// Any run of a study (the equation model's fine and twin runs included),
-/// simulated once per process. Panics with the run error if it diverges.
+/// simulated once per process, as a verdict flies it: the pilot
+/// ([`RunKey::pilot`]) with its own decisions, every other run following
+/// them. Panics with the run error if it diverges.
 pub fn run_key(scenario: &Scenario, key: RunKey) -> Arc<Trajectory> {
+    cached(scenario, key, false)
+}
+
+/// The plain flight of `model` in `scenario` at its own settings, with its
+/// own clamp decisions (as `quadcog run` flies it), simulated once per
+/// process. Panics with the run error if it diverges.
+pub fn plain_run(scenario: &Scenario, model: ModelKind) -> Arc<Trajectory> {
+    cached(scenario, RunKey::Model { model, refinement: NonZeroU32::MIN }, true)
+}
+
+fn cached(scenario: &Scenario, key: RunKey, own: bool) -> Arc<Trajectory> {
     static CACHE: OnceLock<Mutex<HashMap<Key, Slot>>> = OnceLock::new();
+    let own = own || key == RunKey::pilot();
     let slot = {
         let mut cache = CACHE.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
-        cache.entry((scenario.name().to_owned(), key)).or_default().clone()
+        cache.entry((scenario.name().to_owned(), key, own)).or_default().clone()
     };
     slot.get_or_init(|| {
+        let pilot = (!own).then(|| Decisions::of(&run_key(scenario, RunKey::pilot()), scenario.ticks()));
         let mut plant = key.build(scenario);
-        let run = Run::record(plant.as_mut(), scenario, &key.initial(), &mut |_| {});
+        let run =
+            Run::record_following(plant.as_mut(), scenario, &key.initial(), pilot.as_ref(), &mut |_| {});
         if let Some(e) = run.diverged {
             panic!("{e}");
         }

@@ -6,13 +6,14 @@
 
 use quadcog_harness::compare::{Convergence, REFINEMENTS};
 use quadcog_harness::golden::{check_golden, departures, update_requested, write_golden};
+use quadcog_harness::pilot::Decisions;
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{RunKey, judge_lookup, twin_start};
-use quadcog_harness::verdict::{Outcome, VERDICT_REFINEMENTS};
+use quadcog_harness::verdict::{Outcome, Rule, VERDICT_REFINEMENTS};
 use quadcog_harness::{CSV_HEADER, ModelKind, Run, Scenario, Trajectory};
 use quadcog_mutants::Mutant;
 use quadcog_plant::BodyState;
-use quadcog_tests::{for_each_scenario, run, run_key, run_refined, verdict};
+use quadcog_tests::{for_each_scenario, plain_run, run, run_key, run_refined, verdict};
 
 /// The verdict on the convergence sequence passes for both engine models
 /// on every shipped scenario, over the whole run (no horizon, no
@@ -88,9 +89,10 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
     for_each_scenario(|scenario| {
         Mutant::ALL
             .iter()
+            .filter(|m| m.fits(scenario))
             .filter_map(|&m| {
                 let expected = m.acts_in(scenario);
-                let c = m.judge(scenario, &run(scenario, ModelKind::Compound)).caught();
+                let c = m.judge(scenario, &plain_run(scenario, quadcog_mutants::REFERENCE)).caught();
                 (c != expected).then(|| {
                     format!(
                         "{}: the cross-check {} it, but its slip {} here",
@@ -102,25 +104,22 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
             })
             .collect()
     });
-    // Every mutant acts somewhere; the lateral-only slip only with y_G != 0
-    // (and where the plant has dynamics its paper form lacks).
+    // Every mutant acts somewhere it fits; the lateral-only slip only with
+    // y_G != 0 on the paper's plant.
     let scenarios: Vec<Scenario> = shipped_names().iter().map(|n| Scenario::resolve(n).unwrap()).collect();
     for m in Mutant::ALL.iter().filter(|m| **m != Mutant::PaperCorrected) {
-        assert!(scenarios.iter().any(|s| m.acts_in(s)), "{} acts in no shipped scenario", m.name());
+        assert!(
+            scenarios.iter().any(|s| m.fits(s) && m.acts_in(s)),
+            "{} acts in no shipped scenario it fits",
+            m.name()
+        );
     }
-    let lateral: Vec<&str> =
-        scenarios.iter().filter(|s| Mutant::PaperLateralSlipOnly.acts_in(s)).map(|s| s.name()).collect();
-    assert_eq!(
-        lateral,
-        [
-            "all-effects-lateral-0.2kg",
-            "crazyflie-plus-payload",
-            "grasp-climb-release",
-            "lateral-payload-0.2kg",
-            "motor-lag-doublets",
-            "wind-gust-payload-0.2kg"
-        ]
-    );
+    let lateral: Vec<&str> = scenarios
+        .iter()
+        .filter(|s| Mutant::PaperLateralSlipOnly.fits(s) && Mutant::PaperLateralSlipOnly.acts_in(s))
+        .map(|s| s.name())
+        .collect();
+    assert_eq!(lateral, ["crazyflie-plus-payload", "grasp-climb-release", "lateral-payload-0.2kg"]);
 }
 
 /// docs/cross-validation.md holds the mutation guard's table `quadcog
@@ -132,7 +131,12 @@ fn the_mutants_table_in_the_docs_is_today_s() {
     let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n).unwrap()).collect();
     let rows: Vec<_> = Mutant::ALL
         .iter()
-        .map(|&m| (m, scenarios.iter().map(|s| m.judge(s, &run(s, ModelKind::Compound))).collect()))
+        .map(|&m| {
+            let outcomes = scenarios
+                .iter()
+                .map(|s| m.fits(s).then(|| m.judge(s, &plain_run(s, quadcog_mutants::REFERENCE))));
+            (m, outcomes.collect())
+        })
         .collect();
     assert_doc_holds("mutants", &quadcog_report::tables::mutants_table(&names, &rows));
 }
@@ -233,11 +237,33 @@ fn trajectory_csv_follows_reference_section_6() {
     );
 }
 
+/// The rules that may catch mutant `m` in the verdict where it acts: the
+/// band (its trajectory moves by an amount that does not shrink with the
+/// engine step), except a flipped reaction sign, which turns the yaw loop's
+/// feedback positive: its flow amplifies perturbations where the engines'
+/// do not, and the flow rule sees that first. The paper's form with its
+/// printed slips carries the gravity term of eq. (20) with the wrong sign,
+/// which pushes a rolled vehicle further over: where its flow's
+/// amplification passes the limit inside the run (measured: at 0.95 s in
+/// `crazyflie-plus-payload`, at 14 s in `paper-payload-0.2kg`) the flow rule
+/// decides, elsewhere the band.
+fn expected_rules(m: Mutant) -> &'static [Rule] {
+    match m {
+        Mutant::FlippedReactionSign => &[Rule::Flows],
+        Mutant::PaperWithSlips => &[Rule::Band, Rule::Flows],
+        _ => &[Rule::Band],
+    }
+}
+
 /// The mutation guard on the verdict: each wrong equation model, put in the
 /// reference's place against the engines' unchanged sequences, FAILs the
-/// verdict exactly where its slip acts; the paper's form with every slip
-/// corrected (an implementation independent of `quadcog-equations`) PASSes
-/// everywhere. A mutant that leaves the limits is judged up to there.
+/// verdict exactly where its slip acts, by the rule its defect should trip
+/// ([`expected_rule`]); the paper's form with every slip corrected (an
+/// implementation independent of `quadcog-equations`) PASSes wherever it
+/// fits. A mutant flies the decisions of the correct pilot, as the engines
+/// do (an input sequence every run of the verdict shares), so that the
+/// engines' runs stay as they are; a mutant whose form lacks the
+/// scenario's dynamics ([`Mutant::fits`]) is not judged there.
 #[test]
 fn mutation_guard_on_the_verdict() {
     for_each_scenario(|scenario| {
@@ -247,17 +273,23 @@ fn mutation_guard_on_the_verdict() {
         }
         let cached: Vec<(RunKey, std::sync::Arc<Trajectory>)> =
             keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
+        let pilot = Decisions::of(&run_key(scenario, RunKey::pilot()), scenario.ticks());
         Mutant::ALL
             .iter()
+            .filter(|m| m.fits(scenario))
             .filter_map(|&m| {
-                let mutant = Run::record(
-                    m.build(scenario).as_mut(),
-                    scenario,
-                    &BodyState::at_rest_level(),
-                    &mut |_| {},
-                );
+                let fly = |start: &BodyState| {
+                    Run::record_following(
+                        m.build(scenario).as_mut(),
+                        scenario,
+                        start,
+                        Some(&pilot),
+                        &mut |_| {},
+                    )
+                };
+                let mutant = fly(&BodyState::at_rest_level());
                 // Its own twin: the amplification is that of the mutant's flow.
-                let twin = Run::record(m.build(scenario).as_mut(), scenario, &twin_start(), &mut |_| {});
+                let twin = fly(&twin_start());
                 let reference =
                     RunKey::Model { model: ModelKind::Equations, refinement: std::num::NonZeroU32::MIN };
                 // The mutant's own integration error is not estimated (it
@@ -272,12 +304,16 @@ fn mutation_guard_on_the_verdict() {
                     }
                 });
                 let expected = if m.acts_in(scenario) { Outcome::Fail } else { Outcome::Pass };
-                (v.verdict != expected).then(|| {
+                let rule = v.models.iter().find(|x| x.outcome == v.verdict).map(|x| x.rule);
+                let wanted = (expected == Outcome::Fail).then(|| expected_rules(m));
+                println!("{}: {}: {} by {rule:?}", scenario.name(), m.name(), v.verdict.label());
+                let by_another = wanted.is_some_and(|r| !rule.is_some_and(|rule| r.contains(&rule)));
+                (v.verdict != expected || by_another).then(|| {
                     let mut reasons: Vec<String> =
                         v.models.iter().map(|x| format!("{}: {}", x.model, x.reason)).collect();
                     reasons.extend(v.window_reason.clone());
                     format!(
-                        "{}: verdict {}, expected {} ({})",
+                        "{}: verdict {} by {rule:?}, expected {} by {wanted:?} ({})",
                         m.name(),
                         v.verdict.label(),
                         expected.label(),

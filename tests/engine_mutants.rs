@@ -7,7 +7,7 @@
 
 use std::num::NonZeroU32;
 
-use quadcog_harness::study::{RunKey, judge_lookup, run_keys, twin_start, verdict_runs};
+use quadcog_harness::study::{Flights, RunKey, judge_lookup, twin_start, verdict_runs};
 use quadcog_harness::verdict::{Outcome, Rule, VERDICT_REFINEMENTS};
 use quadcog_harness::{ModelKind, Run, Scenario, Trajectory};
 use quadcog_multibody::{Assembly, EngineFault, MultibodyModel};
@@ -32,14 +32,14 @@ fn faults_caught(
     faults: &[EngineFault],
     expected: impl Fn(EngineFault) -> Rule,
 ) -> Vec<String> {
-    let base: Vec<(RunKey, Trajectory)> = run_keys(s, &verdict_runs(), &|_, _| {});
+    let base = Flights::fly(s, &verdict_runs(), &|_, _| {});
     faults
         .iter()
         .filter_map(|&fault| {
             let fly = |r: NonZeroU32, start: &BodyState| {
                 let options = s.engine_options(Assembly::Compound).refined(r).with_fault(fault);
                 let mut plant = MultibodyModel::new(s.vehicle(), options);
-                Run::record(&mut plant, s, start, &mut |_| {}).trajectory
+                Run::record_following(&mut plant, s, start, Some(&base.decisions), &mut |_| {}).trajectory
             };
             let mut faulted: Vec<(RunKey, Trajectory)> = VERDICT_REFINEMENTS[..3]
                 .iter()
@@ -51,8 +51,9 @@ fn faults_caught(
                 })
                 .collect();
             faulted.push((RunKey::EngineTwin(ModelKind::Compound), fly(NonZeroU32::MIN, &twin_start())));
-            let v =
-                judge_lookup(s, &|key| faulted.iter().chain(&base).find(|(k, _)| k == key).map(|(_, t)| t));
+            let v = judge_lookup(s, &|key| {
+                faulted.iter().find(|(k, _)| k == key).map(|(_, t)| t).or_else(|| base.get(key))
+            });
             let outcome = |a: ModelKind| {
                 v.models.iter().find(|m| m.model == a).map(|m| (m.outcome, m.rule, m.reason.clone()))
             };

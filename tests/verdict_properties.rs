@@ -3,10 +3,12 @@
 //! is `quadcog campaign`'s, crates/mutants/src/campaign.rs) must PASS the
 //! verdict with the models as they are, and FAIL it, by the band, in the
 //! model that carries it, when one model carries a 1e-4 slip of one number
-//! the case can show ([`visible_numbers`]). An engine that cannot be
-//! judged within the refinement budget may be INCONCLUSIVE (never a FAIL
-//! unslipped, never a PASS slipped): `quadcog campaign` counts those apart
-//! and states the rates with bounds (docs/scale-out.md).
+//! the case can show ([`visible_numbers`]). The verdict must be decisive:
+//! at most [`MAX_INCONCLUSIVE`] correct engine verdict of the cases may be
+//! INCONCLUSIVE (an engine not asymptotic within the refinement budget),
+//! and none where the pilot never holds a motor at a limit. `quadcog
+//! campaign` states the rates with bounds on hundreds of cases
+//! (docs/scale-out.md).
 //!
 //! A run that leaves the divergence limits or outlives its predictability
 //! horizon is judged up to there (an honest window still has to PASS).
@@ -26,11 +28,17 @@ const SEED: u64 = 0x5ca1_ab1e;
 /// detection threshold of the numbers drawn (docs/cross-validation.md:
 /// 1e-6 or smaller on the shipped scenarios).
 const SLIP: f64 = quadcog_mutants::campaign::DEFAULT_SLIP;
+/// The most correct engine verdicts of the [`CASES`] cases (two each) that
+/// may be INCONCLUSIVE: the 1,000-case campaign's target is under 2 % of
+/// the correct verdicts (docs/scale-out.md), and at that rate 14 verdicts
+/// hold none with probability 0.75 and at most one with 0.97.
+const MAX_INCONCLUSIVE: usize = 1;
 
 #[test]
 fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
     use quadcog_harness::ModelKind;
     let mut decided = 0;
+    let mut inconclusive = Vec::new();
     for id in 0..CASES {
         let case = draw(SEED, id);
         let scenario = case.scenario(SEED).unwrap_or_else(|e| panic!("case {id} is no scenario: {e}"));
@@ -51,14 +59,15 @@ fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
             slip.slip()
         );
         // No false alarm: no model FAILs with the models as they are. An
-        // engine whose sequence is not asymptotic within the budget (clamp
-        // ties scatter its observed orders), or that would PASS only by
-        // the clamp ties' allowance, is INCONCLUSIVE: the verdict saying it
-        // cannot tell, counted apart by `quadcog campaign`.
+        // engine whose sequence is not asymptotic within the budget is
+        // INCONCLUSIVE, by the order or the window: rarely, and never where
+        // the pilot holds no motor at a limit.
         for m in &correct.models {
             assert_ne!(m.outcome, "FAIL", "case {id}: a false alarm: {case:?}: {m:?}");
             if m.outcome == "INCONCLUSIVE" {
-                assert!(["order", "window", "ties"].contains(&m.rule.as_str()), "case {id}: {m:?}");
+                assert!(["order", "window"].contains(&m.rule.as_str()), "case {id}: {m:?}");
+                assert!(correct.clamped_ticks > 0, "case {id}: INCONCLUSIVE without a clamp: {m:?}");
+                inconclusive.push((id, m.model, m.rule.clone()));
             }
         }
         // No miss: the slipped engine, or both when the slip sits in the
@@ -81,5 +90,6 @@ fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
         }
         decided += usize::from(correct.outcome == "PASS");
     }
-    println!("{decided} of {CASES} cases PASSed unslipped; the others were INCONCLUSIVE");
+    println!("{decided} of {CASES} cases PASSed unslipped; INCONCLUSIVE: {inconclusive:?}");
+    assert!(inconclusive.len() <= MAX_INCONCLUSIVE, "not decisive: {inconclusive:?}");
 }

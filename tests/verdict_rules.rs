@@ -1,7 +1,10 @@
-//! The verdict's own rules on real runs: a slip whose first effect is a
-//! clamp decision that only the slipped model makes FAILs that model by
-//! the clamp rule (not by the band, not by cutting everyone's window).
+//! The verdict's own rules on real runs: every run applies the pilot's
+//! clamp decisions, so a slip whose first effect would be a clamp decision
+//! only the slipped model makes is judged by the band on the same input
+//! sequence (not by cutting everyone's window), and the decision it would
+//! have made is reported.
 
+use quadcog_controller::Clamp;
 use quadcog_harness::scenario::ParsedScenario;
 use quadcog_harness::study::{Depth, run_study};
 use quadcog_harness::verdict::{Outcome, Rule, WindowCut};
@@ -10,21 +13,28 @@ use quadcog_plant::BodyState;
 use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
 
 /// How far under the voltage limit the reference's command sits at tick
-/// 1, V: far beyond the engines' tie margin there (their levels' commands
-/// after one interval differ by ~1e-9 V), far under the slip's effect on
-/// the slipped model's command (~1e-4 V).
+/// 1, V: far beyond the engines' level-to-level differences there (their
+/// commands after one interval differ by ~1e-9 V), far under the slip's
+/// effect on the slipped model's command (~1e-4 V).
 const UNDER_THE_LIMIT: f64 = 1e-5;
+
+/// How far the slip moves the slipped model's command at tick 1 at most,
+/// V: the heavier payload sinks it ~1e-4 V worth in one interval (the
+/// construction below); a hundred times that bounds how far past the limit
+/// its own decision can lie.
+const SLIPPED_COMMAND_SHIFT: f64 = 1e-2;
 
 /// The construction: the paper's 0.2 kg scenario for 0.5 s, with the
 /// upper voltage limit set just above the equation model's highest command
 /// at tick 1 (and above its tick-0 command), so that the reference does
 /// not clamp there; the compound assembly carries a payload 1.5 times as
 /// heavy, which sinks it a little faster in the first interval, so that
-/// its controller asks for ~1e-4 V more at tick 1 and clamps. Nothing
-/// before tick 1 can show the slip (every model starts from the same
-/// state), so the band has nothing to catch: the clamp rule must.
+/// its controller asks for ~1e-4 V more at tick 1 and, on its own, would
+/// clamp. It follows the pilot instead (free, 1e-4 V past the limit), and
+/// the heavier payload shows in its state: a FAIL by the band, with the
+/// clamp it would have made reported at t = 0.001 s.
 #[test]
-fn a_slip_first_seen_through_a_clamp_decision_fails_by_the_clamp_rule() {
+fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
     let base = Scenario::resolve("paper-payload-0.2kg").unwrap().with_duration(0.5).unwrap();
     let mut plant = ModelKind::Equations.build(&base);
     let run =
@@ -58,8 +68,14 @@ fn a_slip_first_seen_through_a_clamp_decision_fails_by_the_clamp_rule() {
     let compound = v.models.iter().find(|m| m.model == ModelKind::Compound).unwrap();
     let welded = v.models.iter().find(|m| m.model == ModelKind::Welded).unwrap();
     println!("{}: {:?} {}", slip, compound.rule, compound.reason);
-    assert_eq!((compound.outcome, compound.rule), (Outcome::Fail, Rule::Clamp), "{}", compound.reason);
-    assert!(compound.reason.contains("t = 0.001 s"), "{}", compound.reason);
+    assert_eq!((compound.outcome, compound.rule), (Outcome::Fail, Rule::Band), "{}", compound.reason);
+    // The compound's runs would have clamped at tick 1, the pilot did not.
+    let departed =
+        v.departures.iter().find(|d| d.run == "compound").expect("the compound at its own step departs");
+    let first = departed.first.expect("a clamp departure");
+    assert_eq!((first.t, first.applied, first.own), (0.001, Clamp::Free, Clamp::High), "{departed:?}");
+    assert!(first.volts > 0.0 && first.volts < SLIPPED_COMMAND_SHIFT, "{first:?}");
+    assert!(v.departures.iter().all(|d| !d.run.starts_with("welded")), "{:?}", v.departures);
     // The slip is the compound's own: the window is not cut for the welded
     // assembly, which PASSes over the whole run.
     assert_eq!(v.window, WindowCut::Full);

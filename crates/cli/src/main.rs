@@ -911,7 +911,11 @@ fn mutants(doc: Option<&Path>) -> Result<()> {
     let rows: Vec<_> = Mutant::ALL
         .iter()
         .map(|&m| {
-            (m, scenarios.iter().zip(&references).map(|(s, reference)| m.judge(s, reference)).collect())
+            let outcomes = scenarios
+                .iter()
+                .zip(&references)
+                .map(|(s, reference)| m.fits(s).then(|| m.judge(s, reference)));
+            (m, outcomes.collect())
         })
         .collect();
     let table = tables::mutants_table(&names, &rows);

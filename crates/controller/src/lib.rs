@@ -38,6 +38,6 @@ mod pid;
 mod reference;
 
 pub use pid::{
-    ControlOutput, Controller, ControllerConfig, Demand, Gains, Integrators, Measurement, PidGains,
+    Clamp, ControlOutput, Controller, ControllerConfig, Demand, Gains, Integrators, Measurement, PidGains,
 };
 pub use reference::{Reference, ReferenceSchedule, Segment, Signal};

@@ -195,6 +195,58 @@ pub struct Demand {
     pub tau_z: f64,
 }
 
+/// A motor's clamp decision at one tick: the one discrete choice the
+/// controller makes. A plain flight makes its own ([`Clamp::of`] its
+/// unclamped command); the runs of one verdict all apply the decisions of
+/// one pilot run ([`Controller::tick_following`]), so that each is the
+/// same control law applied to its own plant, a smooth function of its
+/// step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Clamp {
+    /// The motor gets its unclamped command.
+    #[default]
+    Free,
+    /// The motor is held at its lowest voltage.
+    Low,
+    /// The motor is held at its highest voltage.
+    High,
+}
+
+impl Clamp {
+    /// The decision the clamp makes on the unclamped command `v`: below
+    /// the actuator's range low, above it high, inside free; a NaN command
+    /// (a NaN demand) low.
+    #[inline]
+    pub fn of(v: f64, a: &Actuator) -> Clamp {
+        if v.is_nan() || v < a.v_min {
+            Clamp::Low
+        } else if v > a.v_max {
+            Clamp::High
+        } else {
+            Clamp::Free
+        }
+    }
+
+    /// The voltage this decision applies to the unclamped command `v`.
+    #[inline]
+    pub fn apply(self, v: f64, a: &Actuator) -> f64 {
+        match self {
+            Clamp::Free => v,
+            Clamp::Low => a.v_min,
+            Clamp::High => a.v_max,
+        }
+    }
+
+    /// `free`, `low`, `high`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Clamp::Free => "free",
+            Clamp::Low => "low",
+            Clamp::High => "high",
+        }
+    }
+}
+
 /// One tick's result.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControlOutput {
@@ -205,9 +257,12 @@ pub struct ControlOutput {
     /// The voltages the mixer asked for before the clamp, V (NaN where the
     /// demand was NaN): how far a clamped motor is from its limit.
     pub unclamped: [f64; MOTOR_COUNT],
+    /// The clamp decision applied to each motor (its own, or the pilot's
+    /// it followed).
+    pub clamps: [Clamp; MOTOR_COUNT],
     /// Applied thrusts and reaction torques, recomputed from `volts`.
     pub loads: MotorLoads,
-    /// True when any voltage hit a limit this tick.
+    /// True when any motor was clamped this tick.
     pub saturated: bool,
 }
 
@@ -282,9 +337,31 @@ impl Controller {
         self.integrals = integrals;
     }
 
-    /// One controller tick.
+    /// One controller tick: the PID channels, then the mixer with the
+    /// clamp's own decisions.
     #[inline]
     pub fn tick(&mut self, reference: &Reference, m: &Measurement) -> ControlOutput {
+        let demand = self.demand(reference, m);
+        self.mix(&demand)
+    }
+
+    /// One controller tick that applies the given clamp decisions instead
+    /// of its own ([`Controller::mix_following`]).
+    #[inline]
+    pub fn tick_following(
+        &mut self,
+        reference: &Reference,
+        m: &Measurement,
+        clamps: &[Clamp; MOTOR_COUNT],
+    ) -> ControlOutput {
+        let demand = self.demand(reference, m);
+        self.mix_following(&demand, clamps)
+    }
+
+    /// The PID channels and the tilt-compensated altitude law: what the
+    /// channels ask for (the integrators advance).
+    #[inline]
+    fn demand(&mut self, reference: &Reference, m: &Measurement) -> Demand {
         let c = &self.config;
         let ts = c.ts;
         let pid = |gains: &PidGains, integral: &mut f64, error: f64, rate: f64| {
@@ -295,38 +372,58 @@ impl Controller {
         let e = &m.euler;
         let r = &m.euler_rates;
         let out_z = pid(&c.gains.altitude, &mut i.z, reference.z - m.z, m.z_dot);
-        let demand = Demand {
+        Demand {
             thrust: (c.nominal_mass * c.gravity + out_z) / m.cos_phi_cos_theta,
             tau_x: pid(&c.gains.roll, &mut i.phi, reference.phi - e.phi, r.phi_dot),
             tau_y: pid(&c.gains.pitch, &mut i.theta, reference.theta - e.theta, r.theta_dot),
             tau_z: pid(&c.gains.yaw, &mut i.psi, wrap_angle(reference.psi - e.psi), r.psi_dot),
-        };
-        self.mix(&demand)
+        }
     }
 
-    /// The mixer, the voltage clamp and the actuator model.
+    /// The voltages the mixer asks for, before any clamp, V.
     #[inline]
-    pub fn mix(&self, d: &Demand) -> ControlOutput {
+    fn unclamped(&self, d: &Demand) -> [f64; MOTOR_COUNT] {
         let a = &self.config.actuator;
         let s = &self.mixer;
         let (quarter, roll, pitch, yaw) =
             (0.25 * d.thrust, d.tau_x * s.inv_two_l, d.tau_y * s.inv_two_l, d.tau_z * s.inv_four_k);
         let wanted =
             [quarter - pitch - yaw, quarter - roll + yaw, quarter + pitch - yaw, quarter + roll + yaw];
-        let mut saturated = false;
-        let unclamped = wanted.map(|f| (f - a.b) * s.inv_a);
-        let volts = unclamped.map(|v| {
-            // A NaN demand maps to the lower limit rather than propagating.
-            let clamped = if v.is_nan() { a.v_min } else { v.clamp(a.v_min, a.v_max) };
-            saturated |= clamped != v;
-            clamped
-        });
+        wanted.map(|f| (f - a.b) * s.inv_a)
+    }
+
+    /// The mixer, the voltage clamp and the actuator model.
+    #[inline]
+    pub fn mix(&self, d: &Demand) -> ControlOutput {
+        let a = &self.config.actuator;
+        let unclamped = self.unclamped(d);
+        self.output(d, unclamped, unclamped.map(|v| Clamp::of(v, a)))
+    }
+
+    /// The mixer and the actuator model with the clamp decisions `clamps`
+    /// instead of the clamp's own: a clamped motor gets its limit, a free
+    /// one its unclamped command, even where that lies past a limit.
+    #[inline]
+    pub fn mix_following(&self, d: &Demand, clamps: &[Clamp; MOTOR_COUNT]) -> ControlOutput {
+        self.output(d, self.unclamped(d), *clamps)
+    }
+
+    #[inline]
+    fn output(
+        &self,
+        d: &Demand,
+        unclamped: [f64; MOTOR_COUNT],
+        clamps: [Clamp; MOTOR_COUNT],
+    ) -> ControlOutput {
+        let a = &self.config.actuator;
+        let volts: [f64; MOTOR_COUNT] = std::array::from_fn(|i| clamps[i].apply(unclamped[i], a));
         ControlOutput {
             demand: *d,
             volts,
             unclamped,
+            clamps,
             loads: MotorLoads { thrust: volts.map(|v| a.thrust(v)), reaction: volts.map(|v| a.reaction(v)) },
-            saturated,
+            saturated: clamps.iter().any(|&c| c != Clamp::Free),
         }
     }
 }
@@ -372,6 +469,27 @@ mod tests {
         assert_eq!(out.volts, [0.0; 4]);
         let out = c.mix(&Demand { thrust: f64::NAN, ..Demand::default() });
         assert_eq!(out.volts, [0.0; 4]);
+        assert_eq!(out.clamps, [Clamp::Low; 4]);
+    }
+
+    /// Following decisions: a clamped motor gets its limit whatever it
+    /// asks, a free one its command even past a limit; following the
+    /// clamp's own decisions is the plain mixer, bit for bit.
+    #[test]
+    fn following_applies_the_given_decisions() {
+        let c = controller();
+        let over = Demand { thrust: 40.0, tau_x: 0.1, ..Demand::default() };
+        let own = c.mix(&over);
+        assert_eq!(c.mix_following(&over, &own.clamps), own);
+        let free = c.mix_following(&over, &[Clamp::Free; 4]);
+        assert_eq!(free.volts, free.unclamped);
+        assert!(free.volts.iter().all(|&v| v > 11.1), "{:?}", free.volts);
+        assert!(!free.saturated);
+        let calm = Demand { thrust: 16.0, ..Demand::default() };
+        let held = c.mix_following(&calm, &[Clamp::High, Clamp::Free, Clamp::Low, Clamp::Free]);
+        assert_eq!([held.volts[0], held.volts[2]], [11.1, 0.0]);
+        assert_eq!(held.volts[1], held.unclamped[1]);
+        assert!(held.saturated);
     }
 
     #[test]

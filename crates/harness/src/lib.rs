@@ -25,6 +25,7 @@ pub mod convergence;
 pub mod golden;
 mod models;
 pub mod output;
+pub mod pilot;
 pub mod registry;
 mod run;
 pub mod scenario;
@@ -41,7 +42,10 @@ pub use nalgebra::Vector3;
 pub use quadcog_vehicle::Payload;
 pub use quadcog_vehicle::{PayloadChange, VehiclePlant};
 pub use registry::ModelKind;
-pub use run::{Observer, Recorder, Run, RunError, Step, Tick, control, input_of, simulate, tick};
+pub use run::{
+    FOLLOWER_LIMIT_FACTOR, Observer, Recorder, Run, RunError, Step, Tick, control, input_of, simulate,
+    simulate_following, tick,
+};
 pub use scenario::{Gust, NominalMass, Scenario, ScenarioError, Slip, Wind};
 pub use trajectory::{CSV_HEADER, Channel, Command, CsvError, CsvRows, Sample, Trajectory};
 

@@ -5,8 +5,10 @@
 //! [`simulate`] runs ticks over a scenario, applies its payload changes and
 //! checks for divergence between sensing and holding, showing each tick to
 //! an [`Observer`] that may stop it; [`Run::record`] records a trajectory
-//! through it. The linearisation, the benches and the allocation test call
-//! [`tick`] itself.
+//! through it. [`simulate_following`] is the same loop with the clamp
+//! decisions and the stop of a pilot run ([`Decisions`]) instead of its
+//! own: how every run of a verdict flies. The linearisation, the benches
+//! and the allocation test call [`tick`] itself.
 
 use std::ops::ControlFlow;
 
@@ -15,8 +17,16 @@ use quadcog_controller::{ControlOutput, Controller, Measurement, Reference};
 use quadcog_plant::{BodyState, EulerAngles, Input, MotorLoads, Plant};
 use quadcog_vehicle::{VehiclePlant, change_payload};
 
+use crate::pilot::Decisions;
 use crate::scenario::Scenario;
 use crate::trajectory::{Channel, Command, Sample, Trajectory};
+
+/// How far past the scenario's divergence limits a run that follows a
+/// pilot may go before it ends: its limits are the pilot's decision (it
+/// stops where the pilot stopped), but a state ten times beyond them (or a
+/// non-finite one) is a run that has left every regime the comparison is
+/// about, and its model FAILs by the divergence rule.
+pub const FOLLOWER_LIMIT_FACTOR: f64 = 10.0;
 
 /// A run that had to stop.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -39,9 +49,15 @@ pub enum RunError {
     },
 }
 
-/// Checks one state against the scenario's limits; `e` are its Euler angles
-/// (computed once per tick, for the controller).
-fn check(state: &BodyState, e: &EulerAngles, scenario: &Scenario) -> Result<(), (&'static str, f64, String)> {
+/// Checks one state against the scenario's limits times `factor` (1 for a
+/// run's own limits, [`FOLLOWER_LIMIT_FACTOR`] for a follower's); `e` are
+/// its Euler angles (computed once per tick, for the controller).
+fn check(
+    state: &BodyState,
+    e: &EulerAngles,
+    scenario: &Scenario,
+    factor: f64,
+) -> Result<(), (&'static str, f64, String)> {
     // The state's scalars, named as the trajectory's channels (the
     // quaternion, which is no channel, by its components).
     let values = [
@@ -67,20 +83,30 @@ fn check(state: &BodyState, e: &EulerAngles, scenario: &Scenario) -> Result<(), 
         return Err((name, *x, "is not finite".to_owned()));
     }
     let l = &scenario.limits();
+    let times = if factor == 1.0 { String::new() } else { format!("{factor} x ") };
+    let (max_tilt, max_speed, max_rate) = (factor * l.max_tilt, factor * l.max_speed, factor * l.max_rate);
     for (name, x) in [(Channel::Phi.name(), e.phi), (Channel::Theta.name(), e.theta)] {
-        if x.abs() > l.max_tilt {
-            return Err((name, x, format!("rad exceeds limits.max_tilt = {} rad", l.max_tilt)));
+        if x.abs() > max_tilt {
+            return Err((name, x, format!("rad exceeds {times}limits.max_tilt = {} rad", l.max_tilt)));
         }
     }
     // Squared norms against squared limits: the square roots only for the
     // message.
-    if state.v_GO_B.norm_squared() > l.max_speed * l.max_speed {
+    if state.v_GO_B.norm_squared() > max_speed * max_speed {
         let speed = state.v_GO_B.norm();
-        return Err(("norm(v_GO)", speed, format!("m/s exceeds limits.max_speed = {} m/s", l.max_speed)));
+        return Err((
+            "norm(v_GO)",
+            speed,
+            format!("m/s exceeds {times}limits.max_speed = {} m/s", l.max_speed),
+        ));
     }
-    if state.w_GB_B.norm_squared() > l.max_rate * l.max_rate {
+    if state.w_GB_B.norm_squared() > max_rate * max_rate {
         let rate = state.w_GB_B.norm();
-        return Err(("norm(w_GB)", rate, format!("rad/s exceeds limits.max_rate = {} rad/s", l.max_rate)));
+        return Err((
+            "norm(w_GB)",
+            rate,
+            format!("rad/s exceeds {times}limits.max_rate = {} rad/s", l.max_rate),
+        ));
     }
     Ok(())
 }
@@ -225,9 +251,22 @@ impl Run {
         start: &BodyState,
         progress: &mut dyn FnMut(u64),
     ) -> Run {
+        Self::record_following(plant, scenario, start, None, progress)
+    }
+
+    /// [`Run::record`] with the clamp decisions and the stop of `pilot`,
+    /// when given ([`simulate_following`]): a run that reaches the pilot's
+    /// stop ends there without an error.
+    pub fn record_following(
+        plant: &mut dyn VehiclePlant,
+        scenario: &Scenario,
+        start: &BodyState,
+        pilot: Option<&Decisions>,
+        progress: &mut dyn FnMut(u64),
+    ) -> Run {
         let mut recorder = Recorder::new(scenario);
         let last = scenario.ticks();
-        let ended = simulate(plant, scenario, start, &mut |step: &Step| {
+        let ended = simulate_following(plant, scenario, start, pilot, &mut |step: &Step| {
             let flow = recorder.observe(step);
             if step.k.is_multiple_of(1000) || step.k == last {
                 progress(step.k);
@@ -261,6 +300,24 @@ pub fn simulate(
     start: &BodyState,
     observer: &mut dyn Observer,
 ) -> Result<ControlFlow<u64>, RunError> {
+    simulate_following(plant, scenario, start, None, observer)
+}
+
+/// [`simulate`], following `pilot` when given: at every tick the controller
+/// applies the pilot's clamp decisions instead of its own
+/// ([`Controller::tick_following`]), the run ends without an error at the
+/// tick where the pilot left the limits (`Ok(Break(k))`), and the run's own
+/// limits are [`FOLLOWER_LIMIT_FACTOR`] times the scenario's (a state past
+/// them, or a non-finite one, is the error). Without a pilot, the plain
+/// flight with its own decisions.
+pub fn simulate_following(
+    plant: &mut dyn VehiclePlant,
+    scenario: &Scenario,
+    start: &BodyState,
+    pilot: Option<&Decisions>,
+    observer: &mut dyn Observer,
+) -> Result<ControlFlow<u64>, RunError> {
+    let factor = if pilot.is_some() { FOLLOWER_LIMIT_FACTOR } else { 1.0 };
     let mut controller = Controller::new(*scenario.controller());
     plant.set_state(start);
     let ts = scenario.ts();
@@ -274,8 +331,18 @@ pub fn simulate(
             controller.set_nominal_mass(scenario.controller_mass_after(next_event));
             next_event += 1;
         }
-        let Tick { state, measurement, output } = control(plant, &mut controller, &scenario.schedule().at(k));
-        if let Err((channel, value, problem)) = check(&state, &measurement.euler, scenario) {
+        let reference = scenario.schedule().at(k);
+        let Tick { state, measurement, output } = match pilot {
+            None => control(plant, &mut controller, &reference),
+            Some(p) => {
+                let Some(clamps) = p.at(k) else { return Ok(ControlFlow::Break(k)) };
+                let state = plant.state();
+                let measurement = Measurement::from(&state);
+                let output = controller.tick_following(&reference, &measurement, clamps);
+                Tick { state, measurement, output }
+            }
+        };
+        if let Err((channel, value, problem)) = check(&state, &measurement.euler, scenario, factor) {
             return Err(RunError::Diverged {
                 model: plant.name().to_owned(),
                 scenario: scenario.name().to_owned(),

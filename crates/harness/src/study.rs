@@ -1,8 +1,10 @@
 //! A whole comparison of one scenario: the equation model, both rapier
-//! assemblies at a sequence of engine steps, the runs the verdict needs,
-//! run in parallel; then the verdict ([`crate::verdict`]), refining the
-//! engine step automatically within a budget when a sequence is not yet
-//! asymptotic.
+//! assemblies at a sequence of engine steps, the runs the verdict needs;
+//! then the verdict ([`crate::verdict`]), refining the engine step
+//! automatically within a budget when a sequence is not yet asymptotic.
+//! The pilot (the equation model at its own settings) flies first, with
+//! its own decisions; every other run follows them, in parallel
+//! ([`Flights`], [`crate::pilot`]).
 
 use std::num::NonZeroU32;
 use std::time::Instant;
@@ -13,13 +15,12 @@ use quadcog_vehicle::VehiclePlant;
 
 use crate::compare::{ChannelDiff, Convergence, REFINEMENTS, Summary, channel_diffs};
 use crate::convergence::{LADDER, richardson};
+use crate::pilot::{Decisions, departures};
 use crate::registry::ModelKind;
 use crate::run::{Run, RunError};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
-use crate::verdict::{
-    self, Inputs, Outcome, Rule, Sequence, TWIN_PERTURBATION, VERDICT_REFINEMENTS, Verdict,
-};
+use crate::verdict::{self, Inputs, Outcome, Sequence, TWIN_PERTURBATION, VERDICT_REFINEMENTS, Verdict};
 
 /// One run of a study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -69,6 +70,20 @@ impl RunKey {
         match self {
             RunKey::Twin | RunKey::EngineTwin(_) => twin_start(),
             _ => BodyState::at_rest_level(),
+        }
+    }
+
+    /// The pilot: the equation model at its own settings.
+    pub fn pilot() -> Self {
+        RunKey::Model { model: ModelKind::reference(), refinement: NonZeroU32::MIN }
+    }
+
+    /// Whether this run flies `model`'s copy of the vehicle (the reference's
+    /// fine run and twin fly the reference's).
+    pub fn flies(&self, model: ModelKind) -> bool {
+        match *self {
+            RunKey::Model { model: m, .. } | RunKey::EngineTwin(m) => m == model,
+            RunKey::ReferenceFine | RunKey::Twin => model == ModelKind::reference(),
         }
     }
 }
@@ -177,9 +192,28 @@ pub struct Study {
     pub timings: Vec<(String, f64)>,
 }
 
-type Done = (RunKey, Trajectory, Option<RunError>, f64);
+/// One run of a study: its key, what it recorded, why it stopped early if
+/// it did, and its wall-clock seconds.
+#[derive(Debug, Clone)]
+pub struct Flown {
+    /// The run.
+    pub key: RunKey,
+    /// Its trajectory (shared: a slipped study keeps the runs the slip
+    /// does not touch).
+    pub trajectory: std::sync::Arc<Trajectory>,
+    /// Why it stopped before the pilot's stop, if it did.
+    pub diverged: Option<RunError>,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
 
-fn run_all(scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Vec<Done> {
+/// Runs `keys` of `scenario` in parallel, each following `pilot` when given.
+fn run_all(
+    scenario: &Scenario,
+    keys: &[RunKey],
+    pilot: Option<&Decisions>,
+    progress: &(dyn Fn(&RunKey, u64) + Sync),
+) -> Vec<Flown> {
     std::thread::scope(|s| {
         let handles: Vec<_> = keys
             .iter()
@@ -188,8 +222,15 @@ fn run_all(scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64
                     let start = Instant::now();
                     let mut plant = key.build(scenario);
                     let run =
-                        Run::record(plant.as_mut(), scenario, &key.initial(), &mut |k| progress(key, k));
-                    (*key, run.trajectory, run.diverged, start.elapsed().as_secs_f64())
+                        Run::record_following(plant.as_mut(), scenario, &key.initial(), pilot, &mut |k| {
+                            progress(key, k)
+                        });
+                    Flown {
+                        key: *key,
+                        trajectory: std::sync::Arc::new(run.trajectory),
+                        diverged: run.diverged,
+                        seconds: start.elapsed().as_secs_f64(),
+                    }
                 })
             })
             .collect();
@@ -197,14 +238,110 @@ fn run_all(scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64
     })
 }
 
-/// Runs `keys` of `scenario` in parallel: each trajectory, as far as it
-/// got before leaving the limits (what [`judge_lookup`] judges).
+/// The runs of one scenario under one pilot: the pilot's decisions and
+/// every run that applied them (the pilot's own among them).
+#[derive(Debug, Clone)]
+pub struct Flights {
+    /// The pilot's decisions.
+    pub decisions: Decisions,
+    /// Every run so far, the pilot first.
+    pub runs: Vec<Flown>,
+}
+
+impl Flights {
+    /// Flies the pilot of `scenario` with its own decisions, then every
+    /// other run of `keys` in parallel, following it.
+    pub fn fly(scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Self {
+        let pilot = run_all(scenario, &[RunKey::pilot()], None, progress);
+        let decisions = Decisions::of(&pilot[0].trajectory, scenario.ticks());
+        let mut flights = Self { decisions, runs: pilot };
+        flights.add(scenario, keys, progress);
+        flights
+    }
+
+    /// Flies those of `keys` not flown yet, following the pilot.
+    pub fn add(&mut self, scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64) + Sync)) {
+        let mut new: Vec<RunKey> = Vec::new();
+        for k in keys {
+            if self.get(k).is_none() && !new.contains(k) {
+                new.push(*k);
+            }
+        }
+        let flown = run_all(scenario, &new, Some(&self.decisions), progress);
+        self.runs.extend(flown);
+    }
+
+    /// The flights of `slipped` (this scenario with a slip in `model`):
+    /// the runs that fly `model` again, the others kept. A slip of the
+    /// reference flies the pilot again; where its decisions moved, every
+    /// run flies again under them.
+    pub fn slipped(&self, slipped: &Scenario, model: ModelKind) -> Self {
+        let keys: Vec<RunKey> = self.runs.iter().map(|f| f.key).collect();
+        if model == ModelKind::reference() {
+            let pilot = run_all(slipped, &[RunKey::pilot()], None, &|_, _| {});
+            let decisions = Decisions::of(&pilot[0].trajectory, slipped.ticks());
+            let kept: Vec<Flown> = if decisions == self.decisions {
+                self.runs.iter().filter(|f| !f.key.flies(model)).cloned().collect()
+            } else {
+                Vec::new()
+            };
+            let mut flights = Self { decisions, runs: pilot };
+            flights.runs.extend(kept);
+            flights.add(slipped, &keys, &|_, _| {});
+            flights
+        } else {
+            let mut flights = Self {
+                decisions: self.decisions.clone(),
+                runs: self.runs.iter().filter(|f| !f.key.flies(model)).cloned().collect(),
+            };
+            flights.add(slipped, &keys, &|_, _| {});
+            flights
+        }
+    }
+
+    /// The trajectory of run `key`, if it flew.
+    pub fn get(&self, key: &RunKey) -> Option<&Trajectory> {
+        self.runs.iter().find(|f| f.key == *key).map(|f| f.trajectory.as_ref())
+    }
+
+    /// The verdict on what has flown ([`judge_lookup`]).
+    pub fn verdict(&self, scenario: &Scenario) -> Verdict {
+        judge_lookup(scenario, &|key| self.get(key))
+    }
+
+    /// The verdict, refining each INCONCLUSIVE engine model up to
+    /// `max_levels` levels ([`refinements`]); the runs added stay.
+    pub fn refined_verdict(
+        &mut self,
+        scenario: &Scenario,
+        max_levels: usize,
+        progress: &(dyn Fn(&RunKey, u64) + Sync),
+    ) -> Verdict {
+        let max_levels = max_levels.clamp(3, VERDICT_REFINEMENTS.len());
+        loop {
+            let v = self.verdict(scenario);
+            let next = refinements(&v, max_levels);
+            if next.is_empty() {
+                return v;
+            }
+            self.add(scenario, &next, progress);
+        }
+    }
+}
+
+/// Runs `keys` of `scenario` under its pilot ([`Flights::fly`]): each
+/// trajectory, as far as it got (what [`judge_lookup`] judges).
 pub fn run_keys(
     scenario: &Scenario,
     keys: &[RunKey],
     progress: &(dyn Fn(&RunKey, u64) + Sync),
 ) -> Vec<(RunKey, Trajectory)> {
-    run_all(scenario, keys, progress).into_iter().map(|d| (d.0, d.1)).collect()
+    Flights::fly(scenario, keys, progress)
+        .runs
+        .into_iter()
+        .filter(|f| keys.contains(&f.key))
+        .map(|f| (f.key, std::sync::Arc::unwrap_or_clone(f.trajectory)))
+        .collect()
 }
 
 /// The runs the verdict needs, at `h`, `h/2`, `h/4`: the equation model's
@@ -215,17 +352,12 @@ pub fn verdict_runs() -> Vec<RunKey> {
 
 /// The runs that refine `verdict`: the next level of each INCONCLUSIVE
 /// engine model that has fewer than `max_levels`; none when nothing is
-/// left to refine. A model INCONCLUSIVE by the `ties` rule is not refined:
-/// a tie's allowance is first order in the step (the levels' departures
-/// from the limit) and the convergence band second order, so a finer level
-/// leaves more of the band to the ties, not less.
+/// left to refine.
 pub fn refinements(verdict: &Verdict, max_levels: usize) -> Vec<RunKey> {
     verdict
         .models
         .iter()
-        .filter(|m| {
-            m.outcome == Outcome::Inconclusive && m.rule != Rule::Ties && m.engine_dt.len() < max_levels
-        })
+        .filter(|m| m.outcome == Outcome::Inconclusive && m.engine_dt.len() < max_levels)
         .map(|m| RunKey::Model { model: m.model, refinement: VERDICT_REFINEMENTS[m.engine_dt.len()] })
         .collect()
 }
@@ -235,27 +367,18 @@ pub fn refinements(verdict: &Verdict, max_levels: usize) -> Vec<RunKey> {
 /// leaves the scenario's limits does not stop the study: it is recorded in
 /// [`Study::diverged`] and everything is judged up to it.
 pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Study {
-    let mut done = run_all(scenario, &study_runs(depth), progress);
-    let mut verdict = None;
-    if let Depth::Verdict { max_levels } = depth {
-        let max_levels = max_levels.clamp(3, VERDICT_REFINEMENTS.len());
-        loop {
-            let v = judge_runs(scenario, &done);
-            let next = refinements(&v, max_levels);
-            if next.is_empty() {
-                verdict = Some(v);
-                break;
-            }
-            done.extend(run_all(scenario, &next, progress));
-        }
-    }
-    let diverged: Vec<RunError> = done.iter().filter_map(|d| d.2.clone()).collect();
-    let shortest = done.iter().map(|d| d.1.samples.len()).min().unwrap_or(0);
+    let mut flights = Flights::fly(scenario, &study_runs(depth), progress);
+    let verdict = match depth {
+        Depth::Verdict { max_levels } => Some(flights.refined_verdict(scenario, max_levels, progress)),
+        Depth::Quick => None,
+    };
+    let done = &flights.runs;
+    let diverged: Vec<RunError> = done.iter().filter_map(|d| d.diverged.clone()).collect();
+    let shortest = done.iter().map(|d| d.trajectory.samples.len()).min().unwrap_or(0);
     let find = |model: ModelKind, refinement: NonZeroU32| {
-        let mut t = done
-            .iter()
-            .find(|d| d.0 == RunKey::Model { model, refinement })
-            .map(|d| d.1.clone())
+        let mut t = flights
+            .get(&RunKey::Model { model, refinement })
+            .cloned()
             .expect("every model ran at its own step");
         t.truncate(shortest);
         t
@@ -292,26 +415,8 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
             }
         })
         .collect();
-    let timings = done.iter().map(|d| (d.0.label(), d.3)).collect();
+    let timings = done.iter().map(|d| (d.key.label(), d.seconds)).collect();
     Study { scenario: scenario.clone(), reference, engines, verdict, diverged, timings }
-}
-
-/// The verdict on what has run so far.
-fn judge_runs(scenario: &Scenario, done: &[Done]) -> Verdict {
-    judge_lookup(scenario, &|key| done.iter().find(|d| d.0 == *key).map(|d| &d.1))
-}
-
-/// The largest change one volt on one motor, held for one controller
-/// period, makes to the state relative to unit scales: the thrust's
-/// `a ts / m` on a velocity, its moment `a l ts / I` and the reaction
-/// torque's `c ts / I` on a rate, with the smallest principal inertia about
-/// the CoG; for the vehicle without its payload (lighter, and with less
-/// inertia, than with any).
-fn volt_effect(scenario: &Scenario) -> f64 {
-    let vehicle = scenario.vehicle().without_payload();
-    let (a, mp) = (vehicle.actuator(), vehicle.mass_properties());
-    let i_min = mp.I_C_B.symmetric_eigenvalues().min();
-    scenario.ts() * (a.a / mp.mass).max(a.a * vehicle.arm_length() / i_min).max(a.c / i_min)
 }
 
 /// The verdict from runs looked up by key: the equation model, its fine
@@ -319,21 +424,20 @@ fn volt_effect(scenario: &Scenario) -> f64 {
 /// `h` on (at least `h`, `h/2`, `h/4`). Panics if one of those is missing.
 pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<&'a Trajectory>) -> Verdict {
     let get = |key: RunKey| lookup(&key).expect("the verdict's runs ran");
-    let reference = get(RunKey::Model { model: ModelKind::reference(), refinement: NonZeroU32::MIN });
+    let reference = get(RunKey::pilot());
     let inputs = Inputs {
         reference,
         reference_fine: get(RunKey::ReferenceFine),
         twin: get(RunKey::Twin),
         ticks: scenario.ticks(),
         ts: scenario.ts(),
-        volt_limits: {
-            let a = scenario.controller().actuator();
-            (a.v_min, a.v_max)
-        },
         excitation_tick: scenario.first_excitation_tick(),
-        volt_effect: volt_effect(scenario),
-        limits: *scenario.limits(),
     };
+    // Every run of one verdict applies the pilot's decisions: a run that
+    // followed another pilot (a slipped reference's) would be judged on
+    // another input sequence.
+    let decisions = Decisions::of(reference, scenario.ticks());
+    let mut keys = vec![RunKey::ReferenceFine, RunKey::Twin];
     let sequences: Vec<Sequence<'_>> = ModelKind::engines()
         .into_iter()
         .map(|model| {
@@ -354,8 +458,30 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
             }
         })
         .collect();
+    keys.extend(sequences.iter().flat_map(|s| {
+        let model = s.model;
+        let levels = s.runs.len();
+        VERDICT_REFINEMENTS[..levels]
+            .iter()
+            .map(move |&refinement| RunKey::Model { model, refinement })
+            .chain([RunKey::EngineTwin(model)])
+    }));
+    let actuator = *scenario.controller().actuator();
+    let mut departed = Vec::new();
+    for key in keys {
+        let Some(run) = lookup(&key) else { continue };
+        assert!(decisions.followed_by(run), "{} did not follow the pilot of this verdict", key.label());
+        let d = departures(&key.label(), run, &actuator, scenario.limits());
+        if !d.none() {
+            departed.push(d);
+        }
+    }
     let verdict = verdict::judge(&inputs, &sequences);
-    Verdict { effects: scenario.effects().into_iter().map(str::to_owned).collect(), ..verdict }
+    Verdict {
+        effects: scenario.effects().into_iter().map(str::to_owned).collect(),
+        departures: departed,
+        ..verdict
+    }
 }
 
 impl Study {

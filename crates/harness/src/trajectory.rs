@@ -211,15 +211,19 @@ impl Sample {
 pub struct Command {
     /// The clamped motor voltages, V.
     pub volts: [f64; quadcog_plant::MOTOR_COUNT],
-    /// The voltages before the clamp, V: how far a motor at a limit is
-    /// from it (the verdict's clamp-tie margin).
+    /// The voltages before the clamp, V: how far a motor is from a limit
+    /// (where a run's own decision would have differed from the pilot's it
+    /// followed, by how much).
     pub unclamped: [f64; quadcog_plant::MOTOR_COUNT],
+    /// The clamp decision applied to each motor: the run's own, or the
+    /// pilot's it followed.
+    pub clamps: [quadcog_controller::Clamp; quadcog_plant::MOTOR_COUNT],
 }
 
 impl Command {
     /// The command of a controller output.
     pub fn of(output: &quadcog_controller::ControlOutput) -> Self {
-        Self { volts: output.volts, unclamped: output.unclamped }
+        Self { volts: output.volts, unclamped: output.unclamped, clamps: output.clamps }
     }
 }
 

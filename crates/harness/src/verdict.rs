@@ -17,19 +17,27 @@
 //!   first-order term; the previous one, `R' = 2 x_h/2 - x_h`, carries four
 //!   times the remaining second-order error, so `|R - R'|` estimates three
 //!   times the error of `R` (Roache's grid-convergence reasoning, as in ASME
-//!   V&V 20). The **band** is [`SAFETY_FACTOR`] times that estimate, plus
-//!   the equation model's own error, plus a floating-point floor;
-//! - **PASS** when `|R - y|` stays inside the band on every one of the 16
-//!   columns, each on its own scale; **FAIL** when a column leaves it (the
-//!   report names the channel, the time of the largest mismatch and its
-//!   size); **INCONCLUSIVE** when a column's observed order is outside the
-//!   band at the finest refinement the budget allows.
+//!   V&V 20). The **band** at tick `k` is [`SAFETY_FACTOR`] times the
+//!   largest such estimate up to `k`, plus the equation model's own error
+//!   up to `k`, plus the floating-point floor at `k`: what happens later
+//!   cannot widen the band an earlier tick is judged by;
+//! - **PASS** when `|R - y|` stays inside its band at every tick on every
+//!   one of the 16 columns, each on its own scale; **FAIL** when a column
+//!   leaves it (the report names the channel, the tick where it is
+//!   farthest outside, and the size); **INCONCLUSIVE** when a column's
+//!   observed order is outside the band at the finest refinement the
+//!   budget allows.
 //!
-//! A slip in either model moves `x_h` and `y` apart by an amount that does
-//! not shrink with `h`: `R` keeps it while `|R - R'|` does not, so the
-//! smallest slip the verdict catches is set by the band, which is the
-//! engine's second-order remainder (about 1e-9 relative here), not by a
-//! tolerance chosen for the shipped scenarios.
+//! # One pilot
+//!
+//! Every run of a verdict applies the discrete decisions of one pilot, the
+//! equation model at its own settings ([`crate::pilot`]): its clamp
+//! decision per tick and motor, and where it leaves the divergence limits.
+//! Each run is then the same control law applied to its own plant, a
+//! smooth function of its step, and the expansion above holds with no
+//! allowance for decisions that refining could move. Where a run's own
+//! decision would have differed is reported as information
+//! ([`Verdict::departures`]), never as a rule.
 //!
 //! # Floors and the predictability horizon
 //!
@@ -45,32 +53,19 @@
 //! the band: the run is judged only up to that time, the
 //! **predictability horizon**, and the report says "chaotic after t".
 //!
-//! Only the scenario may cut the window: the horizon, or the reference
-//! leaving the divergence limits. A motor's clamp decision that differs
-//! between the runs while the reference's unclamped command lies within
-//! [`CLAMP_TIE_SAFETY`] times the engine's level-to-level spread of it of
-//! the limit is a **clamp tie**: a discrete event that refining could move,
-//! across which the error expansion holds only up to what the tie injects.
-//! It is judged across: the thrust columns are not judged at its tick, and
-//! from it on every band is widened by [`clamp_tie_allowance`] (each
-//! level's departure from its smooth expansion, `|u_l - limit|` volts, as
-//! the extrapolation carries it, times what a volt does in a period),
-//! amplified by the flow. A clamp decision or a divergence that only one
-//! engine model makes, beyond those margins, is a FAIL of that model (the
-//! `clamp` and `divergence` rules). The allowance may not make a PASS: a
-//! column inside its widened band but more than [`MAX_TIE_LEAN`] times
-//! outside the band convergence measured is INCONCLUSIVE (the `ties`
-//! rule).
+//! # The rules
 //!
-//! Two guards keep a short window honest: a window that ends at the first
-//! tick, before the first excitation or within [`MIN_JUDGED_TICKS`] of it
-//! is INCONCLUSIVE, not PASS; and each engine model flies a twin of its
-//! own (from the same, possibly slipped or faulted, model), so at the first
-//! tick where either flow's amplification passes [`MAX_AMPLIFICATION`] the
-//! two must agree within [`AMPLIFICATION_AGREEMENT`], or the verdict FAILs
-//! by the `flows` rule: a wrong model whose flow explodes cannot hide behind
-//! its own horizon. A column clearly outside its band ([`CLEARLY_OUTSIDE`])
-//! FAILs even when its observed order is off.
+//! `band` and `order` above; `flows`: each engine model flies a twin of its
+//! own, and where either flow's amplification first passes
+//! [`MAX_AMPLIFICATION`] the two must agree within
+//! [`AMPLIFICATION_AGREEMENT`] (a wrong model whose flow explodes cannot
+//! hide behind its own horizon); `divergence`: a judged run that ends
+//! before the pilot's stop went [`crate::FOLLOWER_LIMIT_FACTOR`] times past
+//! the divergence limits or stopped being finite; `window`: a window that
+//! ends at the first tick, before the first excitation or within
+//! [`MIN_JUDGED_TICKS`] of it is INCONCLUSIVE, not PASS. A column clearly
+//! outside its band ([`CLEARLY_OUTSIDE`]) FAILs even when its observed
+//! order is off.
 
 use std::num::NonZeroU32;
 
@@ -80,9 +75,9 @@ pub use crate::convergence::{LADDER, ORDER_BAND};
 use crate::convergence::{
     extrapolation_change, observed_order, order_band, richardson_gain, richardson_minus_of_order,
 };
+use crate::pilot::Departures;
 use crate::registry::ModelKind;
-use crate::scenario::Limits;
-use crate::trajectory::{Channel, Command, Sample, Trajectory};
+use crate::trajectory::{Channel, Trajectory};
 
 /// Safety factor on the extrapolation's error estimate `|R - R'|`, which
 /// already estimates three times the remaining second-order error when the
@@ -132,6 +127,20 @@ pub const VERDICT_REFINEMENTS: [NonZeroU32; 5] = LADDER;
 /// cores; the welded assembly at `h/16` alone would cost about 50 s.
 pub const DEFAULT_MAX_LEVELS: usize = 4;
 
+/// How far outside every level-to-level difference of its sequence a
+/// column's extrapolated difference must be to FAIL although its observed
+/// order is off: a discretisation error is of the size of the differences
+/// between levels (the extrapolation removes at most about that much), so
+/// an extrapolated difference ten times the largest of them is a
+/// difference of the models, not of the steps, whatever the order says.
+pub const CLEARLY_OUTSIDE: f64 = 10.0;
+
+/// The fewest controller periods the window must reach past the first
+/// excitation for a PASS: the PID's derivative and integral terms act over
+/// several periods, and a window of a few ticks judges only the engines'
+/// first steps (a two-sample window judged one step of motion).
+pub const MIN_JUDGED_TICKS: u64 = 10;
+
 /// The outcome of a verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -165,41 +174,38 @@ impl Outcome {
     }
 }
 
-/// One column of one engine model's verdict (all maxima over the judged
-/// window, in the channel's unit).
+/// One column of one engine model's verdict, in the channel's unit. The
+/// band and its parts are those of the tick where `|R - y| / band` is
+/// largest over the judged window (`t_at_max`): each tick is judged by the
+/// band of its own time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ChannelVerdict {
     /// The column.
     #[serde(serialize_with = "channel_name")]
     pub channel: Channel,
-    /// Largest |x_h - y|: the engine at its own step against the equation
-    /// model.
+    /// Largest |x_h - y| over the window: the engine at its own step
+    /// against the equation model.
     pub raw: f64,
-    /// Largest |x_h - R|: the estimated discretisation error of the engine
-    /// at its own step.
+    /// Largest |x_h - R| over the window: the estimated discretisation
+    /// error of the engine at its own step.
     pub discretisation: f64,
-    /// Largest |R - y|: what is left of the difference once the
-    /// discretisation error is extrapolated away. For a FAILing column,
-    /// `|R - y|` where it is farthest outside its band, which after clamp
-    /// ties need not be the largest.
+    /// |R - y| at `t_at_max`: what is left of the difference once the
+    /// discretisation error is extrapolated away.
     pub extrapolated: f64,
-    /// Time of `extrapolated`, s.
+    /// The tick where `|R - y| / band` is largest, s.
     pub t_at_max: f64,
-    /// Largest |R - R'|: the estimate of the extrapolation's own remaining
-    /// error (three times it, when the sequence is asymptotic).
+    /// Largest |R - R'| up to `t_at_max`: the estimate of the
+    /// extrapolation's own remaining error (three times it, when the
+    /// sequence is asymptotic).
     pub estimate: f64,
-    /// The floating-point floor.
+    /// The floating-point floor at `t_at_max`.
     pub floor: f64,
-    /// The equation model's own error (RK4 at its step against twice the
-    /// steps).
+    /// The equation model's own error up to `t_at_max` (RK4 at its step
+    /// against twice the steps).
     pub reference_error: f64,
-    /// The band `|R - y|` must stay inside (at `t_at_max`, the clamp ties'
-    /// allowance up to then included).
+    /// The band `|R - y|` must stay inside at `t_at_max`:
+    /// [`SAFETY_FACTOR`] `estimate + reference_error + floor`.
     pub band: f64,
-    /// The part of `band` that the clamp ties crossed before that time
-    /// allow ([`clamp_tie_allowance`], propagated by the flow's
-    /// amplification), in the channel's unit.
-    pub tie_allowance: f64,
     /// Observed order over the finest three levels; `None` when the
     /// differences are at the floating-point floor (nothing to converge).
     pub order: Option<f64>,
@@ -210,7 +216,7 @@ pub struct ChannelVerdict {
 impl ChannelVerdict {
     /// `extrapolated / band`: above 1 the column is outside its band.
     pub fn ratio(&self) -> f64 {
-        self.extrapolated / self.band
+        if self.extrapolated == 0.0 { 0.0 } else { self.extrapolated / self.band }
     }
 }
 
@@ -252,33 +258,24 @@ pub enum Rule {
     Order,
     /// The flows' amplifications differ at the horizon (FAIL).
     Flows,
-    /// The model's clamp decision differs from the reference's beyond the
-    /// tie margin (FAIL).
-    Clamp,
-    /// The model's run left the divergence limits inside the window, where
-    /// the reference did not (FAIL).
+    /// A judged run of the model ended before the pilot's stop: it went
+    /// far past the divergence limits or stopped being finite (FAIL).
     Divergence,
     /// Too little to judge: the window ends at the first tick, before the
     /// first excitation, or too soon after it (INCONCLUSIVE).
     Window,
-    /// A column inside its band only by the clamp ties' allowance, which
-    /// there is more than [`MAX_TIE_LEAN`] times its convergence band
-    /// (INCONCLUSIVE): the ties, not convergence, would make the PASS.
-    Ties,
 }
 
 impl Rule {
-    /// `band`, `order`, `flows`, `clamp`, `divergence`, `window`, `ties`:
-    /// as in `verdict.json`.
+    /// `band`, `order`, `flows`, `divergence`, `window`: as in
+    /// `verdict.json`.
     pub fn name(self) -> &'static str {
         match self {
             Rule::Band => "band",
             Rule::Order => "order",
             Rule::Flows => "flows",
-            Rule::Clamp => "clamp",
             Rule::Divergence => "divergence",
             Rule::Window => "window",
-            Rule::Ties => "ties",
         }
     }
 }
@@ -293,50 +290,26 @@ impl Finding {
                 Rule::Window
             }
             Finding::FlowsDiffer { .. } => Rule::Flows,
-            Finding::ClampDiffers { .. } => Rule::Clamp,
             Finding::Diverged { .. } => Rule::Divergence,
-            Finding::LeansOnTies { .. } => Rule::Ties,
         }
     }
 }
-
-/// How far outside every level-to-level difference of its sequence a
-/// column's extrapolated difference must be to FAIL although its observed
-/// order is off: a discretisation error is of the size of the differences
-/// between levels (the extrapolation removes at most about that much), so
-/// an extrapolated difference ten times the largest of them is a
-/// difference of the models, not of the steps, whatever the order says.
-pub const CLEARLY_OUTSIDE: f64 = 10.0;
-
-/// How much of its band beyond what convergence measured a column may owe
-/// to the clamp ties' allowance and still PASS, relative to that
-/// convergence band (`base`: the extrapolation's error estimate, the
-/// equation model's error, the floor). The allowance is a bound on what
-/// the ties *may* have injected, taken from the tie margins, not a
-/// measurement of what they did: a slip of that size looks the same. So a
-/// PASS across ties still bounds `|R - y|` by `(1 + MAX_TIE_LEAN)` times the
-/// convergence band, the detectable slip at most doubled; a column that
-/// needs more of the allowance than that is INCONCLUSIVE (the `ties` rule),
-/// and one outside even the widened band FAILs. Found by the campaign
-/// (docs/scale-out.md): with 601 ties the allowance had made a band of
-/// 101 m in x, and two slipped models PASSed inside it only by the
-/// allowance.
-pub const MAX_TIE_LEAN: f64 = 1.0;
 
 /// What decided one engine model's verdict.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Finding {
     /// Every column inside its band, every order accepted.
     Inside,
-    /// A column outside its band: the worst one (by extrapolated / band).
+    /// A column outside its band: the worst one (by extrapolated / band),
+    /// where it is farthest outside.
     OutsideBand {
         /// The column.
         channel: Channel,
-        /// Its largest |R - y|.
+        /// Its |R - y| there.
         extrapolated: f64,
         /// When, s.
         t: f64,
-        /// Its band.
+        /// Its band there.
         band: f64,
     },
     /// Columns whose observed order lies outside the accepted band, at the
@@ -348,21 +321,6 @@ pub enum Finding {
         off: Vec<(Channel, f64)>,
         /// The accepted orders.
         accepted: (f64, f64),
-    },
-    /// A column is inside its band only by the clamp ties' allowance, and
-    /// by more than [`MAX_TIE_LEAN`] times its convergence band: the worst
-    /// such column (by extrapolated / convergence band).
-    LeansOnTies {
-        /// The column.
-        channel: Channel,
-        /// Its largest |R - y|.
-        extrapolated: f64,
-        /// When, s.
-        t: f64,
-        /// Its band without the ties' allowance: what convergence measured.
-        base: f64,
-        /// The ties' allowance there.
-        allowance: f64,
     },
     /// The judged window ends at the first tick.
     NothingToJudge,
@@ -382,22 +340,9 @@ pub enum Finding {
         /// The first excitation, s.
         excitation: f64,
     },
-    /// The model's clamp decision at a tick differs from the reference's,
-    /// and the reference's unclamped command there is farther from the
-    /// limit than refining the model could move it.
-    ClampDiffers {
-        /// The motor (1-based).
-        motor: usize,
-        /// When, s.
-        t: f64,
-        /// The reference's unclamped command's distance from the limit, V.
-        distance: f64,
-        /// The tie margin, V.
-        margin: f64,
-    },
-    /// The model's run left the scenario's divergence limits at `t`,
-    /// inside the window, where the reference did not (or not within the
-    /// tie margin of when it did).
+    /// A judged run of the model ended at `t`, inside the window, before
+    /// the pilot's stop: it went [`crate::FOLLOWER_LIMIT_FACTOR`] times
+    /// past the divergence limits, or stopped being finite.
     Diverged {
         /// When, s.
         t: f64,
@@ -415,14 +360,16 @@ pub enum Finding {
 }
 
 /// Why the judged window ends before the run, if it does
-/// (`verdict.json`'s `window_cause`).
+/// (`verdict.json`'s `window_cause`). Only the scenario cuts it: the pilot
+/// decides where every run stops, and the flow where none is predictable.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "kebab-case", tag = "cause")]
 pub enum WindowCut {
     /// It does not.
     Full,
-    /// The reference (the equation model) left the scenario's divergence
-    /// limits at `t` (s): the scenario itself diverges.
+    /// The reference (the equation model, the pilot) left the scenario's
+    /// divergence limits at `t` (s): the scenario itself diverges, and
+    /// every run stops there.
     ReferenceDivergence {
         /// When, s.
         t: f64,
@@ -432,45 +379,18 @@ pub enum WindowCut {
         /// When, s.
         t: f64,
     },
-    /// An engine model's runs left the divergence limits at `t` (s) where
-    /// the reference, still inside, was within their levels' spread of a
-    /// limit: a tie, which refining could move.
-    LimitTie {
-        /// When, s.
-        t: f64,
-    },
 }
 
 impl WindowCut {
-    /// `full`, `reference-divergence`, `horizon`, `limit-tie`: as in
-    /// `verdict.json`.
+    /// `full`, `reference-divergence`, `horizon`: as in `verdict.json`.
     pub fn cause(&self) -> &'static str {
         match self {
             WindowCut::Full => "full",
             WindowCut::ReferenceDivergence { .. } => "reference-divergence",
             WindowCut::Horizon { .. } => "horizon",
-            WindowCut::LimitTie { .. } => "limit-tie",
         }
     }
 }
-
-/// How many times the engine's level-to-level spread of a command (plus
-/// the reference's own error in it) the reference's unclamped command may
-/// lie from a limit for a clamp decision that differs to be a tie: the
-/// engine's command converges at first order, so the finest level is about
-/// one last level-to-level difference from its limit `h -> 0`; the sum of
-/// the two differences is three of those, and twice that leaves room for
-/// the order being off by its band. Farther, refining cannot move the
-/// decision across the limit, and the model that makes it is wrong. The
-/// same factor, on the levels' spread of when they stop, judges a run that
-/// leaves its limits near when the reference does.
-pub const CLAMP_TIE_SAFETY: f64 = 2.0;
-
-/// The fewest controller periods the window must reach past the first
-/// excitation for a PASS: the PID's derivative and integral terms act over
-/// several periods, and a window of a few ticks judges only the engines'
-/// first steps (a two-sample window judged one step of motion).
-pub const MIN_JUDGED_TICKS: u64 = 10;
 
 /// The whole verdict of a comparison.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -492,24 +412,26 @@ pub struct Verdict {
     pub window_reason: Option<String>,
     /// Largest amplification of perturbations within the judged window.
     pub amplification: f64,
-    /// Ticks at which some engine model's runs decided a clamp unlike the
-    /// reference within the tie margin, and were judged across (the most
-    /// of any model).
-    pub clamp_ties: usize,
-    /// The first of them.
-    pub first_clamp_tie: Option<WindowTie>,
-    /// The dynamics beyond the paper that were on (REFERENCE.md section
-    /// 8), by name ([`crate::Scenario::effects`]): empty for the paper's
-    /// plant. Set by whoever knows the scenario.
+    /// Ticks of the judged window at which the pilot held some motor at a
+    /// voltage limit (every run of the verdict applied those decisions).
+    pub clamped_ticks: usize,
+    /// Each run of the verdict whose own decisions would have differed
+    /// from the pilot's somewhere (information, not a rule). Set by whoever
+    /// knows the runs ([`crate::study::judge_lookup`]).
+    pub departures: Vec<Departures>,
+    /// The dynamics beyond the paper that were on (docs/model.md, "Effects
+    /// beyond the paper"), by name ([`crate::Scenario::effects`]): empty
+    /// for the paper's plant. Set by whoever knows the scenario.
     pub effects: Vec<String>,
     /// Each engine model.
     pub models: Vec<ModelVerdict>,
 }
 
-/// What the verdict is computed from: trajectories of one scenario.
+/// What the verdict is computed from: trajectories of one scenario, every
+/// one of which applied the pilot's decisions ([`crate::pilot`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Inputs<'a> {
-    /// The equation model at its own settings.
+    /// The equation model at its own settings: the pilot.
     pub reference: &'a Trajectory,
     /// The equation model with twice the RK4 steps (its own error).
     pub reference_fine: &'a Trajectory,
@@ -520,30 +442,10 @@ pub struct Inputs<'a> {
     pub ticks: u64,
     /// Controller period, s.
     pub ts: f64,
-    /// A motor's lowest and highest voltage, V: a command equal to one of
-    /// them exactly has that motor at a clamp.
-    pub volt_limits: (f64, f64),
     /// The first tick at which anything excites the vehicle (a payload
     /// aboard from the start: 0; else the first reference change or payload
     /// event): a window that ends before it judged nothing but rest.
     pub excitation_tick: u64,
-    /// The largest change one volt on one motor held for one controller
-    /// period makes to the state, relative to unit scales (1 m/s, 1 rad/s):
-    /// what a clamp tie can inject ([`clamp_tie_allowance`]).
-    pub volt_effect: f64,
-    /// The scenario's divergence limits: where an engine model's runs
-    /// leave them and the reference does not, the reference's distance
-    /// from them decides whether that is a tie.
-    pub limits: Limits,
-}
-
-/// What one clamp tie can inject into the extrapolation of a model, as a
-/// relative state perturbation: at a tie, level `l`'s load departs from
-/// its smooth expansion by `|u_l - limit|` volts on that motor (it decided
-/// the clamp unlike the reference); the extrapolation `R = 2 x_c - x_b`
-/// carries `2 d_c + d_b` of it, each volt worth `volt_effect`.
-pub fn clamp_tie_allowance(d_b: f64, d_c: f64, volt_effect: f64) -> f64 {
-    (2.0 * d_c + d_b) * volt_effect
 }
 
 /// One engine model's sequence: its runs at successive refinements.
@@ -592,15 +494,8 @@ fn scale(reference: &Trajectory, channel: Channel, n: usize) -> f64 {
     reference.samples[..n].iter().map(|s| s.get(channel).abs()).fold(1.0, f64::max)
 }
 
-/// Which motors the command puts at a voltage clamp: bit i for motor
-/// i + 1 at its lower limit, bit i + 4 at its upper one.
-fn clamp_pattern(c: &Command, limits: (f64, f64)) -> u8 {
-    c.volts.iter().enumerate().fold(0u8, |bits, (i, &v)| {
-        bits | (u8::from(v == limits.0) << i) | (u8::from(v == limits.1) << (i + 4))
-    })
-}
-
-/// The judged window and what each engine model did inside it.
+/// The judged window: the reference's runs (the pilot's stop) or the
+/// predictability horizon end it.
 struct Window {
     /// Samples judged.
     n: usize,
@@ -608,62 +503,9 @@ struct Window {
     horizon_s: Option<f64>,
     /// Why the window ends, if before the run.
     cut: WindowCut,
-    /// Per engine model: the tick and the finding of a clamp decision or
-    /// a divergence of its own inside the window, beyond the tie margins.
-    own: Vec<Option<(usize, Finding)>>,
-    /// Per engine model: the clamp ties judged across, as (tick, relative
-    /// injection).
-    ties: Vec<Vec<(usize, f64)>>,
-    /// The first clamp tie, if any.
-    first_tie: Option<WindowTie>,
 }
 
-/// The first clamp tie the verdict judged across (`verdict.json`'s
-/// `first_clamp_tie`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct WindowTie {
-    /// The motor (1-based).
-    pub motor: usize,
-    /// When, s.
-    pub t: f64,
-    /// The reference's unclamped command's distance from the limit, V.
-    pub distance: f64,
-    /// The tie margin, V.
-    pub margin: f64,
-}
-
-/// What the divergence limits bound, as the loop checks them: |roll|,
-/// |pitch|, the speed of O and the angular speed, each with its limit.
-fn limited(s: &Sample, l: &Limits) -> [(f64, f64); 4] {
-    let speed = (s.u * s.u + s.v * s.v + s.w * s.w).sqrt();
-    let rate = (s.p * s.p + s.q * s.q + s.r * s.r).sqrt();
-    [(s.phi.abs(), l.max_tilt), (s.theta.abs(), l.max_tilt), (speed, l.max_speed), (rate, l.max_rate)]
-}
-
-/// Whether runs that stopped at tick `k` (each has samples `..k`) left
-/// the limits at a tie: the reference, still inside at `k`, lies within
-/// [`CLAMP_TIE_SAFETY`] times the levels' spread (at their last tick) of
-/// some limit, plus its own error there, as for a clamp tie.
-fn limit_tie(inputs: &Inputs<'_>, runs: &[&Trajectory], k: usize) -> bool {
-    let (Some(last), Some(reference)) = (k.checked_sub(1), inputs.reference.samples.get(k)) else {
-        return false;
-    };
-    let l = &inputs.limits;
-    let levels: Vec<[(f64, f64); 4]> = runs.iter().map(|r| limited(&r.samples[last], l)).collect();
-    let fine = inputs.reference_fine.samples.get(k).map(|s| limited(s, l));
-    limited(reference, l).iter().enumerate().any(|(i, &(q, limit))| {
-        let spread = (levels[0][i].0 - levels[1][i].0).abs() + (levels[1][i].0 - levels[2][i].0).abs();
-        let own_error = fine.map_or(0.0, |f| (f[i].0 - q).abs());
-        limit - q <= CLAMP_TIE_SAFETY * spread + own_error
-    })
-}
-
-/// The judged window: only causes that belong to the scenario cut it (the
-/// reference's divergence, its predictability horizon, a clamp tie); a
-/// clamp decision or a divergence that only an engine model makes, beyond
-/// the tie margin, is that model's own finding.
-fn window(inputs: &Inputs<'_>, sequences: &[Sequence<'_>], amp: &[f64]) -> Window {
-    let ts = inputs.ts;
+fn window(inputs: &Inputs<'_>, amp: &[f64]) -> Window {
     let full = inputs.ticks as usize + 1;
     let reference_len = [inputs.reference, inputs.reference_fine, inputs.twin]
         .iter()
@@ -673,288 +515,231 @@ fn window(inputs: &Inputs<'_>, sequences: &[Sequence<'_>], amp: &[f64]) -> Windo
         .min(full);
     let mut n = reference_len;
     let mut cut = if reference_len < full {
-        WindowCut::ReferenceDivergence { t: reference_len as f64 * ts }
+        WindowCut::ReferenceDivergence { t: reference_len as f64 * inputs.ts }
     } else {
         WindowCut::Full
     };
     let horizon = amp[..n.min(amp.len())].iter().position(|&a| a > MAX_AMPLIFICATION);
-    let horizon_s = horizon.map(|k| k as f64 * ts);
+    let horizon_s = horizon.map(|k| k as f64 * inputs.ts);
     if let Some(k) = horizon
         && k < n
     {
         n = k;
-        cut = WindowCut::Horizon { t: k as f64 * ts };
+        cut = WindowCut::Horizon { t: k as f64 * inputs.ts };
     }
-    let limits = inputs.volt_limits;
-    let mut own: Vec<Option<(usize, Finding)>> = vec![None; sequences.len()];
-    let mut ties: Vec<Vec<(usize, f64)>> = vec![Vec::new(); sequences.len()];
-    let mut tie: Option<(usize, WindowCut)> = None;
-    let mut first_tie: Option<WindowTie> = None;
-    for ((slot, tie_ticks), s) in own.iter_mut().zip(&mut ties).zip(sequences) {
-        let runs = &s.runs[s.runs.len() - 3..];
-        let lens: Vec<usize> = runs.iter().map(|r| r.samples.len()).collect();
-        let len = lens.iter().copied().min().unwrap_or(0);
-        // Every tick at which the model's runs and the reference decide a
-        // clamp differently: a tie is judged across (with its allowance),
-        // the first decision beyond the margin is the model's own.
-        let recorded = runs.iter().chain([&inputs.reference]).map(|r| r.commands.len()).min().unwrap_or(0);
-        for k in 0..n.min(len).min(recorded) {
-            let reference = clamp_pattern(&inputs.reference.commands[k], limits);
-            let differing =
-                runs.iter().fold(0u8, |d, r| d | (clamp_pattern(&r.commands[k], limits) ^ reference));
-            if differing == 0 {
-                continue;
-            }
-            let bit = differing.trailing_zeros() as usize;
-            let (motor, limit) = (bit % 4, if bit < 4 { limits.0 } else { limits.1 });
-            let u = |r: &Trajectory| r.commands[k].unclamped[motor];
-            let spread = (u(runs[0]) - u(runs[1])).abs() + (u(runs[1]) - u(runs[2])).abs();
-            let own_error = inputs
-                .reference_fine
-                .commands
-                .get(k)
-                .map_or(0.0, |c| (c.unclamped[motor] - u(inputs.reference)).abs());
-            let margin = CLAMP_TIE_SAFETY * spread + own_error;
-            let distance = (u(inputs.reference) - limit).abs();
-            let t = k as f64 * ts;
-            if distance <= margin {
-                // Each motor the levels decide unlike the reference departs
-                // from its smooth expansion by its distance from the limit.
-                let departure = |r: &Trajectory| -> f64 {
-                    let bits = clamp_pattern(&r.commands[k], limits) ^ reference;
-                    (0..8)
-                        .filter(|b| bits & (1 << b) != 0)
-                        .map(|b| {
-                            let l = if b < 4 { limits.0 } else { limits.1 };
-                            (r.commands[k].unclamped[b % 4] - l).abs()
-                        })
-                        .sum()
-                };
-                tie_ticks.push((
-                    k,
-                    clamp_tie_allowance(departure(runs[1]), departure(runs[2]), inputs.volt_effect),
-                ));
-                if first_tie.is_none_or(|f| t < f.t) {
-                    first_tie = Some(WindowTie { motor: motor + 1, t, distance, margin });
-                }
-            } else {
-                *slot = Some((k, Finding::ClampDiffers { motor: motor + 1, t, distance, margin }));
-                break;
-            }
-        }
-        // The model's runs stop inside the window: a divergence of its own,
-        // unless the reference stops too, within the levels' spread of when
-        // they stop.
-        if len < n && slot.as_ref().is_none_or(|(k, _)| len < *k) {
-            let spread = lens.windows(2).map(|w| w[0].abs_diff(w[1])).sum::<usize>() as f64;
-            let near_reference = reference_len < full
-                && (reference_len.abs_diff(len) as f64) <= CLAMP_TIE_SAFETY * spread + 1.0;
-            let t = len as f64 * ts;
-            let cut = if near_reference {
-                Some(WindowCut::ReferenceDivergence { t })
-            } else if limit_tie(inputs, runs, len) {
-                Some(WindowCut::LimitTie { t })
-            } else {
-                None
-            };
-            if let Some(cut) = cut {
-                if tie.as_ref().is_none_or(|(first, _)| len < *first) {
-                    tie = Some((len, cut));
-                }
-            } else {
-                *slot = Some((len, Finding::Diverged { t: len as f64 * ts }));
-            }
-        }
-    }
-    if let Some((k, c)) = tie
-        && k < n
-    {
-        n = k;
-        cut = c;
-    }
-    // What a model does after the window's end is not judged.
-    for slot in &mut own {
-        if slot.as_ref().is_some_and(|(k, _)| *k >= n) {
-            *slot = None;
-        }
-    }
-    for t in &mut ties {
-        t.retain(|(k, _)| *k < n);
-    }
-    Window { n, horizon_s, cut, own, ties, first_tie }
+    Window { n, horizon_s, cut }
 }
 
-/// Judges one engine model on the first `n` ticks.
+/// Where `|R - y|` is farthest outside (or nearest to) its band, with the
+/// band's parts there.
+#[derive(Debug, Clone, Copy, Default)]
+struct Worst {
+    ratio: f64,
+    extrapolated: f64,
+    t: f64,
+    band: f64,
+    estimate: f64,
+    reference_error: f64,
+    floor: f64,
+}
+
+/// One column's account over the window, tick by tick.
+#[derive(Debug, Clone, Copy, Default)]
+struct Column {
+    /// Largest |x_h - x_h/2| and |x_h/2 - x_h/4| of the judged levels.
+    d1: f64,
+    d2: f64,
+    /// Running maxima: the estimate |R - R'| and the equation model's
+    /// error.
+    estimate: f64,
+    reference_error: f64,
+    /// Largest |R - y|.
+    extrapolated: f64,
+    /// Largest |x_h - y| and |x_h - R| of the run at the model's own step.
+    raw: f64,
+    discretisation: f64,
+    worst: Worst,
+}
+
+/// What one tick gives a column: the judged levels `a, b, c` (coarsest
+/// first), the run at the model's own step where it ran, the reference and
+/// its fine run.
+struct Row<'a> {
+    a: &'a crate::Sample,
+    b: &'a crate::Sample,
+    c: &'a crate::Sample,
+    coarse: Option<&'a crate::Sample>,
+    y: &'a crate::Sample,
+    y_fine: &'a crate::Sample,
+}
+
+impl Column {
+    /// Adds tick `t` with floor `floor` (channel units) to the account;
+    /// `gain` is the extrapolation's weight.
+    fn add(&mut self, ch: Channel, t: &Row<'_>, gain: f64, floor: f64) {
+        let ab = ch.difference(t.a, t.b);
+        let bc = ch.difference(t.b, t.c);
+        self.d1 = self.d1.max(ab.abs());
+        self.d2 = self.d2.max(bc.abs());
+        // R = c + g (c - b); R' = b + g (b - a) (g = 1: 2c - b, 2b - a).
+        let signed = richardson_minus_of_order(ch.difference(t.c, t.y), bc, gain);
+        let r_minus_y = signed.abs();
+        self.estimate = self.estimate.max(extrapolation_change(ab, bc, gain).abs());
+        // RK4 is fourth order: y - exact ~ (y - y_fine) 16/15.
+        self.reference_error = self.reference_error.max(ch.difference(t.y, t.y_fine).abs() * 16.0 / 15.0);
+        self.extrapolated = self.extrapolated.max(r_minus_y);
+        // The engine at its own step, where it ran: with four levels or
+        // more it is not among the three judged.
+        if let Some(cs) = t.coarse {
+            let coarse_minus_y = ch.difference(cs, t.y);
+            self.raw = self.raw.max(coarse_minus_y.abs());
+            self.discretisation = self.discretisation.max((coarse_minus_y - signed).abs());
+        }
+        let band = SAFETY_FACTOR * self.estimate + self.reference_error + floor;
+        // A NaN difference is as far outside as can be.
+        let ratio = if r_minus_y == 0.0 {
+            0.0
+        } else if r_minus_y.is_nan() {
+            f64::INFINITY
+        } else {
+            r_minus_y / band
+        };
+        // Ties go to the later tick: a column at zero everywhere reports
+        // the band at the window's end.
+        if ratio >= self.worst.ratio {
+            self.worst = Worst {
+                ratio,
+                extrapolated: r_minus_y,
+                t: t.y.t,
+                band,
+                estimate: self.estimate,
+                reference_error: self.reference_error,
+                floor,
+            };
+        }
+    }
+
+    /// The column's verdict: `accepted` orders, `floor` the floor at the
+    /// window's end (below it a level difference is rounding).
+    fn verdict(&self, ch: Channel, accepted: &std::ops::RangeInclusive<f64>, floor: f64) -> ChannelVerdict {
+        let order = (self.d1 > floor && self.d2 > floor).then(|| observed_order(self.d1, self.d2));
+        let w = &self.worst;
+        let outside = w.ratio > 1.0;
+        let clearly_outside = outside && self.extrapolated > CLEARLY_OUTSIDE * self.d1.max(self.d2);
+        let outcome = match order {
+            Some(p) if !accepted.contains(&p) && !clearly_outside => Outcome::Inconclusive,
+            _ if outside => Outcome::Fail,
+            _ => Outcome::Pass,
+        };
+        ChannelVerdict {
+            channel: ch,
+            raw: self.raw,
+            discretisation: self.discretisation,
+            extrapolated: w.extrapolated,
+            t_at_max: w.t,
+            estimate: w.estimate,
+            floor: w.floor,
+            reference_error: w.reference_error,
+            band: w.band,
+            order,
+            outcome,
+        }
+    }
+}
+
+/// The finding of a model whose columns are `channels`.
+fn finding_of(
+    channels: &[ChannelVerdict],
+    accepted: &std::ops::RangeInclusive<f64>,
+    levels: usize,
+) -> Finding {
+    let worst_of = |outcome: Outcome| {
+        channels.iter().filter(|c| c.outcome == outcome).max_by(|x, y| x.ratio().total_cmp(&y.ratio()))
+    };
+    if let Some(worst) = worst_of(Outcome::Fail) {
+        return Finding::OutsideBand {
+            channel: worst.channel,
+            extrapolated: worst.extrapolated,
+            t: worst.t_at_max,
+            band: worst.band,
+        };
+    }
+    let off: Vec<(Channel, f64)> = channels
+        .iter()
+        .filter(|c| c.outcome == Outcome::Inconclusive)
+        .filter_map(|c| c.order.filter(|p| !accepted.contains(p)).map(|p| (c.channel, p)))
+        .collect();
+    if off.is_empty() {
+        Finding::Inside
+    } else {
+        Finding::NotAsymptotic {
+            finest: 1u32 << (levels - 1),
+            off,
+            accepted: (*accepted.start(), *accepted.end()),
+        }
+    }
+}
+
+/// Judges one engine model on the first `n` ticks; `amp` is the flow's
+/// amplification at each tick (running maximum).
 fn judge_model(
     inputs: &Inputs<'_>,
     seq: &Sequence<'_>,
-    (n, ties): (usize, &[(usize, f64)]),
-    amp: f64,
+    n: usize,
+    amp: &[f64],
     scales: &[f64; 16],
 ) -> ModelVerdict {
-    // The clamp ties' allowance at each tick, relative to unit scales: what
-    // the ties crossed so far can have injected, amplified by the flow
-    // (its amplification over the window bounds every perturbation's).
-    let mut allowance = vec![0.0f64; n];
-    let mut tie_tick = vec![false; n];
-    for &(k, inj) in ties.iter().filter(|(k, _)| *k < n) {
-        allowance[k] += inj * amp.max(1.0);
-        tie_tick[k] = true;
-    }
-    for k in 1..n {
-        allowance[k] += allowance[k - 1];
-    }
     let levels = seq.runs.len();
     let (gain, accepted) = (richardson_gain(seq.order), order_band(seq.order));
     let (a, b, c) = (seq.runs[levels - 3], seq.runs[levels - 2], seq.runs[levels - 1]);
-    let coarse = seq.runs[0];
-    let y = inputs.reference;
-    let y_fine = inputs.reference_fine;
-    // Rounding of the finest run, accumulated over its steps as a random
-    // walk, combined and amplified.
-    let steps = seq.finest_steps_per_tick * n as f64;
-    let rounding = ROUNDING_COMBINATION * ROUNDING_PER_STEP * steps.sqrt() * amp.max(1.0);
-    let channels: Vec<ChannelVerdict> = Channel::ALL
+    // Rounding of the finest run up to tick k, accumulated over its steps
+    // as a random walk, combined and amplified, relative to unit scales.
+    let rounding = |k: usize| {
+        let steps = seq.finest_steps_per_tick * k.max(1) as f64;
+        ROUNDING_COMBINATION * ROUNDING_PER_STEP * steps.sqrt() * amp.get(k).copied().unwrap_or(0.0).max(1.0)
+    };
+    let mut columns = [Column::default(); 16];
+    for k in 0..n {
+        let tick = Row {
+            a: &a.samples[k],
+            b: &b.samples[k],
+            c: &c.samples[k],
+            coarse: seq.runs[0].samples.get(k),
+            y: &inputs.reference.samples[k],
+            y_fine: &inputs.reference_fine.samples[k],
+        };
+        let unit = rounding(k);
+        for ((column, &ch), s) in columns.iter_mut().zip(&Channel::ALL).zip(scales) {
+            column.add(ch, &tick, gain, unit * s);
+        }
+    }
+    let end = rounding(n.saturating_sub(1));
+    let channels: Vec<ChannelVerdict> = columns
         .iter()
+        .zip(&Channel::ALL)
         .zip(scales)
-        .map(|(&ch, &s)| {
-            let floor = rounding * s;
-            let (mut d1, mut d2, mut estimate, mut extrapolated, mut t_at_max) =
-                (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0);
-            let (mut raw, mut discretisation, mut eq_error) = (0.0f64, 0.0f64, 0.0f64);
-            // The allowance where |R - y| is largest, and the tick where
-            // |R - y| is farthest beyond the ties' allowance: (that excess,
-            // |R - y|, t, the allowance).
-            let mut tie_allowance = 0.0f64;
-            let mut decisive = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-            // A thrust column at a tie tick is the clamp decision itself,
-            // which differs there by construction: not judged.
-            let force = matches!(ch, Channel::Thrust(_));
-            for k in (0..n).filter(|&k| !(force && tie_tick[k])) {
-                let (sa, sb, sc, sy) = (&a.samples[k], &b.samples[k], &c.samples[k], &y.samples[k]);
-                let ab = ch.difference(sa, sb);
-                let bc = ch.difference(sb, sc);
-                d1 = d1.max(ab.abs());
-                d2 = d2.max(bc.abs());
-                // R = c + g (c - b); R' = b + g (b - a) (g = 1: 2c - b, 2b - a).
-                let r_minus_y = richardson_minus_of_order(ch.difference(sc, sy), bc, gain);
-                let r_prime_minus_r = extrapolation_change(ab, bc, gain);
-                estimate = estimate.max(r_prime_minus_r.abs());
-                let allowed = allowance[k] * s;
-                if r_minus_y.abs() - allowed > decisive.0 {
-                    decisive = (r_minus_y.abs() - allowed, r_minus_y.abs(), sy.t, allowed);
-                }
-                if r_minus_y.abs() > extrapolated {
-                    extrapolated = r_minus_y.abs();
-                    t_at_max = sy.t;
-                    tie_allowance = allowed;
-                }
-                // The engine at its own step, where it ran: with four levels
-                // or more it is not among the three judged, and it may have
-                // stopped before them (near the reference's own divergence).
-                if let Some(cs) = coarse.samples.get(k) {
-                    let coarse_minus_y = ch.difference(cs, sy);
-                    raw = raw.max(coarse_minus_y.abs());
-                    discretisation = discretisation.max((coarse_minus_y - r_minus_y).abs());
-                }
-                // RK4 is fourth order: y - exact ~ (y - y_fine) 16/15.
-                eq_error = eq_error.max(ch.difference(sy, &y_fine.samples[k]).abs() * 16.0 / 15.0);
-            }
-            let order = (d1 > floor && d2 > floor).then(|| observed_order(d1, d2));
-            let base = SAFETY_FACTOR * estimate + eq_error + floor;
-            let excess = decisive.0;
-            let outside = excess > base;
-            let clearly_outside = outside && excess > CLEARLY_OUTSIDE * d1.max(d2);
-            // Inside the widened band, but beyond the convergence band by
-            // more than the ties may buy (only possible after a tie: with
-            // no allowance, `excess` is `extrapolated`).
-            let leans_on_ties = extrapolated > (1.0 + MAX_TIE_LEAN) * base;
-            let outcome = match order {
-                Some(p) if !accepted.contains(&p) && !clearly_outside => Outcome::Inconclusive,
-                _ if outside => Outcome::Fail,
-                _ if leans_on_ties => Outcome::Inconclusive,
-                _ => Outcome::Pass,
-            };
-            // A failing column is reported where it is farthest outside its
-            // band: after clamp ties that need not be where |R - y| is
-            // largest (the allowance grows with time).
-            if outcome == Outcome::Fail {
-                (_, extrapolated, t_at_max, tie_allowance) = decisive;
-            }
-            let band = base + tie_allowance;
-            ChannelVerdict {
-                channel: ch,
-                raw,
-                discretisation,
-                extrapolated,
-                t_at_max,
-                estimate,
-                floor,
-                reference_error: eq_error,
-                band,
-                tie_allowance,
-                order,
-                outcome,
-            }
-        })
+        .map(|((column, &ch), s)| column.verdict(ch, &accepted, end * s))
         .collect();
     let outcome = channels.iter().fold(Outcome::Pass, |o, c| o.worst(c.outcome));
-    let finding = match outcome {
-        Outcome::Pass => Finding::Inside,
-        Outcome::Fail => {
-            let worst = channels
-                .iter()
-                .filter(|c| c.outcome == Outcome::Fail)
-                .max_by(|x, y| x.ratio().total_cmp(&y.ratio()))
-                .expect("a failing column");
-            Finding::OutsideBand {
-                channel: worst.channel,
-                extrapolated: worst.extrapolated,
-                t: worst.t_at_max,
-                band: worst.band,
-            }
-        }
-        Outcome::Inconclusive => {
-            let off: Vec<(Channel, f64)> = channels
-                .iter()
-                .filter(|c| c.outcome == Outcome::Inconclusive)
-                .filter_map(|c| c.order.filter(|p| !accepted.contains(p)).map(|p| (c.channel, p)))
-                .collect();
-            if off.is_empty() {
-                // Every inconclusive column's order is accepted: each leans on
-                // the ties.
-                let base = |c: &ChannelVerdict| c.band - c.tie_allowance;
-                let worst = channels
-                    .iter()
-                    .filter(|c| c.outcome == Outcome::Inconclusive)
-                    .max_by(|x, y| (x.extrapolated / base(x)).total_cmp(&(y.extrapolated / base(y))))
-                    .expect("an inconclusive column");
-                Finding::LeansOnTies {
-                    channel: worst.channel,
-                    extrapolated: worst.extrapolated,
-                    t: worst.t_at_max,
-                    base: base(worst),
-                    allowance: worst.tie_allowance,
-                }
-            } else {
-                Finding::NotAsymptotic {
-                    finest: 1u32 << (levels - 1),
-                    off,
-                    accepted: (*accepted.start(), *accepted.end()),
-                }
-            }
-        }
-    };
-    let reason = crate::words::finding(&finding, seq.model);
-    let rule = finding.rule();
+    let finding = finding_of(&channels, &accepted, levels);
     ModelVerdict {
         model: seq.model,
         engine_dt: seq.engine_dt.clone(),
+        reason: crate::words::finding(&finding, seq.model),
+        rule: finding.rule(),
         channels,
         outcome,
-        rule,
         finding,
-        reason,
+    }
+}
+
+impl ModelVerdict {
+    /// Sets the outcome and the finding (the rule and the reason follow).
+    fn set(&mut self, outcome: Outcome, finding: Finding) {
+        self.outcome = outcome;
+        self.rule = finding.rule();
+        self.reason = crate::words::finding(&finding, self.model);
+        self.finding = finding;
     }
 }
 
@@ -963,33 +748,26 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     let full = (inputs.ticks as usize + 1).min(inputs.reference.samples.len());
     let scales: [f64; 16] = std::array::from_fn(|i| scale(inputs.reference, Channel::ALL[i], full.max(1)));
     // The amplification is a running maximum: one pass serves the horizon,
-    // the floor (its value at the end of the window) and the flow check.
+    // the floor and the flow check.
     let len = inputs.reference.samples.len().min(inputs.twin.samples.len());
     let amp_eq = amplification(inputs.reference, inputs.twin, &scales, len);
-    let Window { n, horizon_s, cut: window, own, ties, first_tie } = window(inputs, sequences, &amp_eq);
+    let Window { n, horizon_s, cut } = window(inputs, &amp_eq);
     let amp_at = |n: usize| n.checked_sub(1).and_then(|k| amp_eq.get(k)).copied().unwrap_or(0.0);
-    let amp = amp_at(n);
-    let set = |m: &mut ModelVerdict, outcome: Outcome, finding: Finding| {
-        m.outcome = outcome;
-        m.finding = finding;
-        m.rule = m.finding.rule();
-        m.reason = crate::words::finding(&m.finding, m.model);
-    };
     let mut models: Vec<ModelVerdict> = sequences
         .iter()
-        .zip(&own)
-        .zip(&ties)
-        .map(|((s, own), ties)| match own {
-            None => judge_model(inputs, s, (n, ties), amp, &scales),
-            // A model's own clamp decision or divergence: judged by the band
-            // up to it (a band failure there is the first sign), else a
-            // FAIL by that rule.
-            Some((k, finding)) => {
-                let mut m = judge_model(inputs, s, (*k, ties), amp_at(*k), &scales);
+        .map(|s| {
+            // A judged run that ended inside the window went far past the
+            // limits: judged by the band up to there (a band failure there
+            // is the first sign), else a FAIL by the divergence rule.
+            let stopped = s.runs[s.runs.len() - 3..].iter().map(|r| r.samples.len()).min().unwrap_or(0);
+            if stopped < n {
+                let mut m = judge_model(inputs, s, stopped, &amp_eq, &scales);
                 if m.outcome != Outcome::Fail {
-                    set(&mut m, Outcome::Fail, finding.clone());
+                    m.set(Outcome::Fail, Finding::Diverged { t: stopped as f64 * inputs.ts });
                 }
                 m
+            } else {
+                judge_model(inputs, s, n, &amp_eq, &scales)
             }
         })
         .collect();
@@ -997,28 +775,22 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     // (a horizon or an event at once) leaves only the initial state, which
     // every model shares; one that ends before anything happened judged a
     // vehicle at rest; one that ends within a few ticks of it judged the
-    // engines' first steps only. A model's own FAIL stands.
+    // engines' first steps only. A model's divergence stands.
     let last = n.saturating_sub(1) as u64;
+    let excitation = inputs.excitation_tick as f64 * inputs.ts;
+    let window_end = last as f64 * inputs.ts;
     let too_little = if n <= 1 {
         Some(Finding::NothingToJudge)
     } else if last < inputs.excitation_tick {
-        Some(Finding::BeforeExcitation {
-            window_end: last as f64 * inputs.ts,
-            excitation: inputs.excitation_tick as f64 * inputs.ts,
-        })
+        Some(Finding::BeforeExcitation { window_end, excitation })
     } else if last < inputs.excitation_tick + MIN_JUDGED_TICKS {
-        Some(Finding::TooShort {
-            window_end: last as f64 * inputs.ts,
-            excitation: inputs.excitation_tick as f64 * inputs.ts,
-        })
+        Some(Finding::TooShort { window_end, excitation })
     } else {
         None
     };
     if let Some(finding) = too_little {
-        for (m, own) in models.iter_mut().zip(&own) {
-            if own.is_none() {
-                set(m, Outcome::Inconclusive, finding.clone());
-            }
+        for m in models.iter_mut().filter(|m| m.rule != Rule::Divergence) {
+            m.set(Outcome::Inconclusive, finding.clone());
         }
     }
     // Wherever either flow's amplification first passes the limit (whether
@@ -1033,23 +805,23 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         let Some(k) = (0..len).find(|&k| amp_eq[k].max(amp_engine[k]) > MAX_AMPLIFICATION) else { continue };
         let (a, b) = (amp_eq[k], amp_engine[k]);
         if a.max(b) > AMPLIFICATION_AGREEMENT * a.min(b).max(1.0) {
-            m.outcome = Outcome::Fail;
-            m.finding = Finding::FlowsDiffer { t: k as f64 * inputs.ts, reference: a, engine: b };
-            m.rule = m.finding.rule();
-            m.reason = crate::words::finding(&m.finding, m.model);
+            m.set(Outcome::Fail, Finding::FlowsDiffer { t: k as f64 * inputs.ts, reference: a, engine: b });
         }
     }
-    let verdict = models.iter().fold(Outcome::Pass, |o, m| o.worst(m.outcome));
+    let clamped_ticks = inputs.reference.commands[..n.min(inputs.reference.commands.len())]
+        .iter()
+        .filter(|c| c.clamps.iter().any(|&m| m != quadcog_controller::Clamp::Free))
+        .count();
     Verdict {
-        verdict,
+        verdict: models.iter().fold(Outcome::Pass, |o, m| o.worst(m.outcome)),
         horizon_s,
         judged_until_s: n.saturating_sub(1) as f64 * inputs.ts,
         duration_s: inputs.ticks as f64 * inputs.ts,
-        window,
-        window_reason: crate::words::window(&window),
-        amplification: amp,
-        clamp_ties: ties.iter().map(Vec::len).max().unwrap_or(0),
-        first_clamp_tie: first_tie,
+        window: cut,
+        window_reason: crate::words::window(&cut),
+        amplification: amp_at(n),
+        clamped_ticks,
+        departures: Vec::new(),
         effects: Vec::new(),
         models,
     }
@@ -1058,17 +830,10 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trajectory::Sample;
-    use crate::words;
+    use crate::trajectory::{Command, Sample};
 
     const TS: f64 = 1e-3;
     const TICKS: u64 = 2000;
-    /// Rounding of the departures `10.0004 - 10` and `10.0002 - 10` (an
-    /// ulp of 10 V on 2e-4 V) in the allowance: ~1e-11 relative.
-    const TIE_ROUNDING: f64 = 1e-10;
-    /// The paper vehicle's `volt_effect` at 1 ms: a rate of ~1e-2 rad/s
-    /// per volt and period (`a l ts / I`).
-    const VOLT_EFFECT: f64 = 1e-2;
 
     /// A trajectory whose every channel is `f(t)`.
     fn traj(f: impl Fn(f64) -> f64) -> Trajectory {
@@ -1088,20 +853,9 @@ mod tests {
     fn synthetic_inputs<'a>(
         reference: &'a Trajectory,
         twin: &'a Trajectory,
-        volt_limits: (f64, f64),
         excitation_tick: u64,
     ) -> Inputs<'a> {
-        Inputs {
-            reference,
-            reference_fine: reference,
-            twin,
-            ticks: TICKS,
-            ts: TS,
-            volt_limits,
-            excitation_tick,
-            volt_effect: VOLT_EFFECT,
-            limits: Limits::default(),
-        }
+        Inputs { reference, reference_fine: reference, twin, ticks: TICKS, ts: TS, excitation_tick }
     }
 
     /// A first-order sequence of `runs` at `h`, `h/2`, `h/4`.
@@ -1146,7 +900,7 @@ mod tests {
         let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * (twin_growth * t).exp());
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), order, slip)).collect();
-        let inputs = synthetic_inputs(&reference, &twin, (-1e9, 1e9), excitation_tick);
+        let inputs = synthetic_inputs(&reference, &twin, excitation_tick);
         let seq = sequence(ModelKind::Compound, h, &runs, None);
         judge(&inputs, &[seq])
     }
@@ -1164,7 +918,7 @@ mod tests {
         let stop = TICKS as usize / 2;
         runs[0].samples.truncate(stop);
         runs[0].commands.truncate(stop);
-        let inputs = synthetic_inputs(&reference, &twin, (-1e9, 1e9), 0);
+        let inputs = synthetic_inputs(&reference, &twin, 0);
         let seq = Sequence {
             engine_dt: (0..4).map(|i| h / f64::from(1u32 << i)).collect(),
             ..sequence(ModelKind::Compound, h, &runs, None)
@@ -1192,10 +946,13 @@ mod tests {
     fn an_h_independent_slip_fails_and_names_channel_time_and_size() {
         // The second-order remainder here is 40 h^2 t^2 ~ 1e-6 at the end:
         // a slip of 1e-6 t is of its size, 1e-5 t clearly beyond the band.
+        // Judged by the band of its own time, the slip is outside it from
+        // the first tick on (1e-8 against a band of rounding there), which
+        // is where the report names it.
         let v = verdict_of(1.0, 1e-5, 0.0);
         assert_eq!(v.verdict, Outcome::Fail);
         let m = &v.models[0];
-        assert!(m.reason.contains("at t = 2.000 s") && m.reason.contains("exceeds its band"), "{}", m.reason);
+        assert!(m.reason.contains("at t = 0.001 s") && m.reason.contains("exceeds its band"), "{}", m.reason);
         assert!(m.channels.iter().all(|c| c.outcome == Outcome::Fail));
     }
 
@@ -1254,7 +1011,7 @@ mod tests {
         let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * (10.0 * t).exp());
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
-        let inputs = synthetic_inputs(&reference, &twin, (-1e9, 1e9), 0);
+        let inputs = synthetic_inputs(&reference, &twin, 0);
         let judged = |engine_twin: &Trajectory| {
             let seq = sequence(ModelKind::Compound, h, &runs, Some(engine_twin));
             judge(&inputs, &[seq])
@@ -1292,48 +1049,18 @@ mod tests {
         );
     }
 
-    /// Limits of the clamp tests, V.
-    const LIMITS: (f64, f64) = (0.0, 10.0);
-    /// Where the clamp tests put their clamp decision.
-    const CLAMP_TICK: usize = 1200;
-
-    /// `t` with motor 1's commands: 5 V throughout except at
-    /// [`CLAMP_TICK`], where the mixer asks for `unclamped`.
-    fn with_command(mut t: Trajectory, unclamped: f64) -> Trajectory {
-        for c in &mut t.commands {
-            *c = Command { volts: [5.0; 4], unclamped: [5.0; 4] };
-        }
-        let c = &mut t.commands[CLAMP_TICK];
-        c.unclamped[0] = unclamped;
-        c.volts[0] = unclamped.clamp(LIMITS.0, LIMITS.1);
-        t
-    }
-
     /// The verdict of two engine models, the second always correct, the
-    /// first's levels asking motor 1 for `levels` at [`CLAMP_TICK`] and
-    /// stopping after `stop` samples (`None`: they run to the end), the
-    /// reference for `reference`.
-    fn verdict_with_clamps(reference_u: f64, levels: [f64; 3], stop: Option<usize>) -> Verdict {
-        verdict_of_pair(reference_u, levels, &|_| 0.0, stop, Limits::default())
-    }
-
-    /// [`verdict_with_clamps`], the first model's levels also moved off
-    /// the reference by an h-independent `offset(t)`, under the
-    /// divergence `limits`.
-    fn verdict_of_pair(
-        reference_u: f64,
-        levels: [f64; 3],
-        offset: &dyn Fn(f64) -> f64,
-        stop: Option<usize>,
-        limits: Limits,
-    ) -> Verdict {
-        let reference = with_command(traj(exact), reference_u);
-        let twin = with_command(traj(move |t| exact(t) + TWIN_PERTURBATION * t), reference_u);
+    /// first's levels moved off the reference by an h-independent
+    /// `offset(t)` and stopping after `stop` samples (`None`: they run to
+    /// the end, the pilot's stop).
+    fn verdict_of_pair(offset: &dyn Fn(f64) -> f64, stop: Option<usize>) -> Verdict {
+        let reference = traj(exact);
+        let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * t);
         let h = 1e-4;
-        let runs = |us: [f64; 3], offset: &dyn Fn(f64) -> f64, stop: Option<usize>| -> Vec<Trajectory> {
+        let runs = |offset: &dyn Fn(f64) -> f64, stop: Option<usize>| -> Vec<Trajectory> {
             (0..3)
                 .map(|i| {
-                    let mut r = with_command(engine_with(h / f64::from(1u32 << i), 1.0, offset), us[i]);
+                    let mut r = engine_with(h / f64::from(1u32 << i), 1.0, offset);
                     if let Some(n) = stop {
                         r.samples.truncate(n);
                         r.commands.truncate(n);
@@ -1342,131 +1069,77 @@ mod tests {
                 })
                 .collect()
         };
-        let (first, second) = (runs(levels, offset, stop), runs([reference_u; 3], &|_| 0.0, None));
-        let inputs = Inputs { limits, ..synthetic_inputs(&reference, &twin, LIMITS, 0) };
+        let (first, second) = (runs(offset, stop), runs(&|_| 0.0, None));
+        let inputs = synthetic_inputs(&reference, &twin, 0);
         judge(
             &inputs,
             &[sequence(ModelKind::Compound, h, &first, None), sequence(ModelKind::Welded, h, &second, None)],
         )
     }
 
-    /// A clamp decision that differs between the levels, with the
-    /// reference's unclamped command within the levels' spread of the
-    /// limit: a tie, judged across (the window stays whole, the thrust
-    /// column is not judged at the tie's tick, each band is widened by what
-    /// the tie can inject); both models PASS over the whole run, and the
-    /// verdict names the tie.
+    /// A slip visible early and scatter after it: the band at each tick
+    /// uses the estimate up to that tick, so the early slip is judged by
+    /// the band of its own time and FAILs, reported there. Before, the
+    /// band was the whole window's largest estimate, which the later
+    /// scatter inflated (campaign case 298, seed 2026: the slipped welded
+    /// assembly's `|R - y|` before the first clamp was 7-395 times the band
+    /// of those ticks, and 0.03-0.22 of the band used: a PASS). The
+    /// correct model, with the same scatter, PASSes.
     #[test]
-    fn a_clamp_tie_is_judged_across() {
-        // The reference asks for 9.9999 V (1e-4 V under the limit); the
-        // engine's levels for 10.0008, 10.0004, 10.0002: spread 6e-4 V,
-        // margin 1.2e-3 V.
-        let v = verdict_with_clamps(9.9999, [10.0008, 10.0004, 10.0002], None);
-        assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models);
-        assert_eq!(v.window, WindowCut::Full);
-        assert_eq!(v.judged_until_s, TICKS as f64 * TS);
-        let tie = v.first_clamp_tie.expect("a tie");
-        assert_eq!((tie.motor, v.clamp_ties), (1, 1));
-        assert!(tie.t == CLAMP_TICK as f64 * TS && tie.distance < tie.margin, "{tie:?}");
-        // The allowance: (2 x 2e-4 + 4e-4) V x VOLT_EFFECT, amplified, from
-        // the tie on; none before it.
-        let first = &v.models[0];
-        let w = first.channels.iter().find(|c| c.channel == Channel::W).unwrap();
-        // |R - y| is largest at the end, after the tie; w's scale is 1.
-        let expected = clamp_tie_allowance(4e-4, 2e-4, VOLT_EFFECT) * v.amplification.max(1.0);
-        assert!((w.tie_allowance - expected).abs() <= TIE_ROUNDING * expected, "{w:?}: {expected}");
-        assert!(words::clamp_ties(v.clamp_ties, &tie).contains("judged across 1 clamp tie"));
-    }
-
-    /// [`verdict_with_clamps`]'s tie, with the first model's levels
-    /// moved off the reference by an h-independent `slip * (t - t_tie)`
-    /// from the tie on: what a slip the tie's allowance may cover looks
-    /// like.
-    fn verdict_across_a_tie_with_slip(slip: f64) -> Verdict {
-        let t_tie = CLAMP_TICK as f64 * TS;
-        verdict_across_a_tie(move |t| slip * (t - t_tie).max(0.0))
-    }
-
-    /// [`verdict_with_clamps`]'s tie, with the first model's levels moved
-    /// off the reference by an h-independent `offset(t)`.
-    fn verdict_across_a_tie(offset: impl Fn(f64) -> f64) -> Verdict {
-        verdict_of_pair(9.9999, [10.0008, 10.0004, 10.0002], &offset, None, Limits::default())
-    }
-
-    /// The campaign's misses (docs/scale-out.md): a slip after a tie that
-    /// leaves the convergence band but stays inside the tie's allowance is
-    /// not a PASS the allowance can buy but INCONCLUSIVE by the `ties`
-    /// rule, naming the column, its convergence band and the allowance; a
-    /// slip beyond the widened band still FAILs by the band, and one
-    /// within the convergence band still PASSes. The other model, correct,
-    /// PASSes throughout.
-    #[test]
-    fn a_pass_the_ties_allowance_would_buy_is_inconclusive() {
-        // The allowance in w: (2 x 2e-4 + 4e-4) V x 1e-2 = 8e-6 (amplified
-        // ~2x); its convergence band is under 1e-6 (40 h^2 t^2 terms).
-        let small = verdict_across_a_tie_with_slip(1e-9);
-        assert_eq!(small.models[0].outcome, Outcome::Pass, "{}", small.models[0].reason);
-        let covered = verdict_across_a_tie_with_slip(1e-5);
-        let m = &covered.models[0];
-        assert_eq!((m.outcome, m.rule), (Outcome::Inconclusive, Rule::Ties), "{}", m.reason);
-        let Finding::LeansOnTies { extrapolated, base, allowance, t, .. } = m.finding else {
-            panic!("{:?}", m.finding)
+    fn a_slip_visible_early_is_judged_by_the_band_of_its_time() {
+        // The levels carry 3 h t + 40 h^2 t^2 and, from 1.5 s on, a second-
+        // order scatter 1e3 (t - 1.5) h^2: |R - R'| reaches 3/8 x 5e2 x
+        // 1e-8 ~ 1.9e-6 at the end, while before 1.5 s it is 3/8 x 40 t^2
+        // x 1e-8 (6e-9 at 0.4 s). The order stays first: the scatter is 1e-2
+        // of the first-order term.
+        let h = 1e-4;
+        let scatter = |t: f64| 1e3 * (t - 1.5).max(0.0) * h * h;
+        let levels = |offset: &dyn Fn(f64) -> f64| -> Vec<Trajectory> {
+            (0..3)
+                .map(|i| {
+                    let hi = h / f64::from(1u32 << i);
+                    traj(|t| {
+                        exact(t)
+                            + 3.0 * hi * t
+                            + 40.0 * hi * hi * t * t
+                            + scatter(t) * (hi / h).powi(2)
+                            + offset(t)
+                    })
+                })
+                .collect()
         };
-        assert!(
-            extrapolated > (1.0 + MAX_TIE_LEAN) * base && extrapolated <= base + allowance,
-            "{:?}",
-            m.finding
+        let reference = traj(exact);
+        let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * t);
+        // The slip: 1e-6 between 0.3 and 0.4 s, gone after.
+        let slipped = levels(&|t| if (0.3..0.4).contains(&t) { 1e-6 } else { 0.0 });
+        let correct = levels(&|_| 0.0);
+        let inputs = synthetic_inputs(&reference, &twin, 0);
+        let v = judge(
+            &inputs,
+            &[
+                sequence(ModelKind::Compound, h, &slipped, None),
+                sequence(ModelKind::Welded, h, &correct, None),
+            ],
         );
-        assert!(t > CLAMP_TICK as f64 * TS, "after the tie: {t}");
-        assert!(m.reason.contains("the ties, not convergence"), "{}", m.reason);
-        assert_eq!(covered.models[1].outcome, Outcome::Pass, "{}", covered.models[1].reason);
-        let beyond = verdict_across_a_tie_with_slip(1e-3);
-        assert_eq!((beyond.models[0].outcome, beyond.models[0].rule), (Outcome::Fail, Rule::Band));
-    }
-
-    /// A slip that leaves the convergence band before a tie and comes
-    /// back, then a larger difference after the tie that the allowance
-    /// covers: the FAIL is reported where the column is farthest outside
-    /// its band (before the tie, above 1x), not where |R - y| is largest
-    /// (after it, inside the widened band). Before, the report named the
-    /// later tick and a band larger than the difference: "exceeds its band
-    /// (0.0x)" (campaign case 224, seed 2026, welded p).
-    #[test]
-    fn a_fail_is_reported_where_the_column_is_outside_its_band() {
-        let t_tie = CLAMP_TICK as f64 * TS;
-        let v = verdict_across_a_tie(move |t| {
-            let bump = if (0.5..0.6).contains(&t) { 5e-6 } else { 0.0 };
-            bump + 1e-5 * (t - t_tie).max(0.0)
-        });
-        let m = &v.models[0];
-        assert_eq!((m.outcome, m.rule), (Outcome::Fail, Rule::Band), "{}", m.reason);
-        let Finding::OutsideBand { extrapolated, t, band, .. } = m.finding else { panic!("{:?}", m.finding) };
-        assert!((0.5..0.6).contains(&t) && extrapolated > band, "{:?}", m.finding);
-        let worst = m.channels.iter().find(|c| c.outcome == Outcome::Fail).unwrap();
-        assert!(worst.ratio() > 1.0 && worst.tie_allowance == 0.0, "{worst:?}");
-    }
-
-    /// A clamp decision only one model makes, with the reference's
-    /// command far from the limit: a FAIL of that model by the clamp rule,
-    /// naming the motor, the time and the margin; the window is not cut,
-    /// and the other model PASSes over the whole run.
-    #[test]
-    fn a_clamp_decision_only_one_model_makes_fails_that_model() {
-        let v = verdict_with_clamps(9.0, [10.3, 10.3, 10.3], None);
-        assert_eq!(v.window, WindowCut::Full);
         let (first, second) = (&v.models[0], &v.models[1]);
-        assert_eq!((first.outcome, first.rule), (Outcome::Fail, Rule::Clamp), "{}", first.reason);
-        assert!(first.reason.contains("motor 1") && first.reason.contains("t = 1.200 s"), "{}", first.reason);
-        assert!(first.reason.contains("tie margin"), "{}", first.reason);
+        assert_eq!((first.outcome, first.rule), (Outcome::Fail, Rule::Band), "{}", first.reason);
+        let Finding::OutsideBand { t, extrapolated, band, .. } = first.finding else {
+            panic!("{:?}", first.finding)
+        };
+        assert!((0.3..0.4).contains(&t) && extrapolated > band, "{:?}", first.finding);
         assert_eq!(second.outcome, Outcome::Pass, "{}", second.reason);
+        for c in &second.channels {
+            let p = c.order.expect("above the floor");
+            assert!(ORDER_BAND.contains(&p), "{}: order {p}", c.channel);
+        }
     }
 
-    /// One model's runs stop (leave the divergence limits) where the
-    /// reference's do not: a FAIL of that model by the divergence rule; the
-    /// window is the whole run for the other.
+    /// One model's judged runs end before the pilot's stop (they went far
+    /// past the divergence limits): a FAIL of that model by the divergence
+    /// rule; the window is the whole run for the other.
     #[test]
     fn a_run_that_diverges_alone_fails_its_model() {
-        let v = verdict_with_clamps(5.0, [5.0; 3], Some(1500));
+        let v = verdict_of_pair(&|_| 0.0, Some(1500));
         assert_eq!(v.window, WindowCut::Full);
         let (first, second) = (&v.models[0], &v.models[1]);
         assert_eq!((first.outcome, first.rule), (Outcome::Fail, Rule::Divergence), "{}", first.reason);
@@ -1475,37 +1148,20 @@ mod tests {
         assert_eq!(v.judged_until_s, TICKS as f64 * TS);
     }
 
-    /// Campaign case 290 (seed 2026): an engine model's runs leave the
-    /// divergence limits at a tick where the reference, still inside, is
-    /// within the levels' spread of a limit: a limit tie, which cuts the
-    /// window for every model (judged up to the tick before), not a FAIL
-    /// by the divergence rule; with the limit farther than the spread
-    /// ([`a_run_that_diverges_alone_fails_its_model`]) it stays a FAIL.
+    /// The pilot's clamps are counted over the judged window.
     #[test]
-    fn runs_that_leave_the_limits_where_the_reference_nearly_does_are_a_tie() {
-        let stop = 1500;
+    fn the_pilots_clamped_ticks_are_counted() {
+        let mut reference = traj(exact);
+        for c in &mut reference.commands[100..130] {
+            c.clamps[2] = quadcog_controller::Clamp::High;
+        }
+        reference.commands[0] = Command::default();
+        let twin = traj(exact);
         let h = 1e-4;
-        // The tilt limit `margin` above the reference's |roll| at the tick
-        // the first model's runs stop (every channel of `traj` is `exact`).
-        let verdict = |margin: f64| {
-            let max_tilt = exact(stop as f64 * TS).abs() + margin;
-            verdict_of_pair(5.0, [5.0; 3], &|_| 0.0, Some(stop), Limits { max_tilt, ..Limits::default() })
-        };
-        // The levels' spread in roll there: 3 (h - h/4) t = 3.4e-4 rad.
-        let spread = 3.0 * (h - h / 4.0) * stop as f64 * TS;
-        let tie = verdict(spread);
-        assert_eq!(tie.window, WindowCut::LimitTie { t: stop as f64 * TS });
-        assert_eq!(tie.judged_until_s, (stop - 1) as f64 * TS);
-        assert_eq!(
-            tie.verdict,
-            Outcome::Pass,
-            "{:?}",
-            tie.models.iter().map(|m| &m.reason).collect::<Vec<_>>()
-        );
-        assert!(words::window(&tie.window).is_some_and(|w| w.contains("limit tie")));
-        let apart = verdict(10.0 * CLAMP_TIE_SAFETY * spread);
-        assert_eq!(apart.window, WindowCut::Full);
-        assert_eq!((apart.models[0].outcome, apart.models[0].rule), (Outcome::Fail, Rule::Divergence));
+        let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
+        let v =
+            judge(&synthetic_inputs(&reference, &twin, 0), &[sequence(ModelKind::Compound, h, &runs, None)]);
+        assert_eq!(v.clamped_ticks, 30);
     }
 
     /// A window of two samples (the reference stops after the first
@@ -1519,7 +1175,7 @@ mod tests {
         let twin = traj(exact);
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
-        let inputs = synthetic_inputs(&reference, &twin, (-1e9, 1e9), 0);
+        let inputs = synthetic_inputs(&reference, &twin, 0);
         let seq = sequence(ModelKind::Compound, h, &runs, None);
         let v = judge(&inputs, &[seq]);
         assert_eq!(v.window.cause(), "reference-divergence");

@@ -5,12 +5,14 @@
 //! words them.
 
 use crate::Scenario;
+use crate::pilot::{ClampDeparture, Departures};
 use crate::registry::ModelKind;
 use crate::run::RunError;
 use crate::study::{ScreenCheck, Study};
 use crate::verdict::{
-    AMPLIFICATION_AGREEMENT, Finding, MAX_AMPLIFICATION, MAX_TIE_LEAN, MIN_JUDGED_TICKS, Outcome, WindowCut,
+    AMPLIFICATION_AGREEMENT, Finding, MAX_AMPLIFICATION, MIN_JUDGED_TICKS, Outcome, WindowCut,
 };
+use quadcog_controller::Clamp;
 
 /// Why one engine model's verdict is what it is.
 pub fn finding(f: &Finding, model: ModelKind) -> String {
@@ -31,13 +33,6 @@ pub fn finding(f: &Finding, model: ModelKind) -> String {
                 accepted.1
             )
         }
-        Finding::LeansOnTies { channel, extrapolated, t, base, allowance } => format!(
-            "{channel}: extrapolated difference {extrapolated:.3e} {unit} at t = {t:.3} s is {:.1}x its convergence \
-             band {base:.3e}, inside only by the clamp ties' allowance {allowance:.3e} {unit} (more than \
-             {MAX_TIE_LEAN} convergence band of it: the ties, not convergence, would make the PASS)",
-            extrapolated / base,
-            unit = channel.unit(),
-        ),
         Finding::NothingToJudge => "nothing to judge: the window ends at the first tick".to_owned(),
         Finding::BeforeExcitation { window_end, excitation } => format!(
             "nothing to judge: the window ends at t = {window_end:.3} s, before the scenario's first excitation \
@@ -47,14 +42,10 @@ pub fn finding(f: &Finding, model: ModelKind) -> String {
             "too little to judge: the window ends at t = {window_end:.3} s, fewer than {MIN_JUDGED_TICKS} \
              controller periods after the scenario's first excitation at t = {excitation:.3} s"
         ),
-        Finding::ClampDiffers { motor, t, distance, margin } => format!(
-            "motor {motor}'s clamp decision at t = {t:.3} s differs from the equation model's, whose unclamped \
-             command there is {distance:.3e} V from the limit, beyond the tie margin {margin:.3e} V (refining \
-             {model} could not move it across)"
-        ),
         Finding::Diverged { t } => format!(
-            "{model} left the scenario's divergence limits at t = {t:.3} s, inside the judged window, where the \
-             equation model did not"
+            "{model}'s run ended at t = {t:.3} s, inside the judged window, before the equation model's: it went \
+             {} times past the scenario's divergence limits or stopped being finite",
+            crate::FOLLOWER_LIMIT_FACTOR
         ),
         Finding::FlowsDiffer { t, reference, engine } => format!(
             "the flows differ: at t = {t:.3} s the equation model amplifies a perturbation {reference:.3e} times, \
@@ -68,13 +59,8 @@ pub fn window(cut: &WindowCut) -> Option<String> {
     match *cut {
         WindowCut::Full => None,
         WindowCut::ReferenceDivergence { t } => Some(format!(
-            "the scenario diverges: the equation model left its divergence limits at t = {t:.3} s; judged up to \
-             the tick before"
-        )),
-        WindowCut::LimitTie { t } => Some(format!(
-            "a limit tie: an engine model left the scenario's divergence limits at t = {t:.3} s where the equation \
-             model, still inside, was within the engine's level-to-level spread of a limit; judged up to the tick \
-             before"
+            "the scenario diverges: the equation model (the pilot) left its divergence limits at t = {t:.3} s, \
+             where every run stops; judged up to the tick before"
         )),
         WindowCut::Horizon { t } => Some(format!(
             "chaotic after t = {t:.3} s (perturbations amplified more than {MAX_AMPLIFICATION:e} times): judged up to it"
@@ -134,8 +120,11 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
                     ),
                 ));
             }
-            if let Some(tie) = &v.first_clamp_tie {
-                out.push((v.verdict, clamp_ties(v.clamp_ties, tie)));
+            if v.clamped_ticks > 0 {
+                out.push((v.verdict, pilot_clamps(v.clamped_ticks)));
+            }
+            if let Some(line) = departures_line(&v.departures) {
+                out.push((v.verdict, line));
             }
             for m in &v.models {
                 let orders: Vec<String> = m
@@ -207,11 +196,73 @@ pub fn effects(scenario: &Scenario) -> Vec<String> {
     out
 }
 
-/// The clamp ties a verdict judged across.
-pub fn clamp_ties(count: usize, first: &crate::verdict::WindowTie) -> String {
+/// The pilot's clamps, for the terminal and `report.md`.
+pub fn pilot_clamps(ticks: usize) -> String {
     format!(
-        "judged across {count} clamp tie(s) (first: motor {} at t = {:.3} s, the equation model's unclamped command \
-         {:.3e} V from its limit, within the tie margin {:.3e} V), each band widened by what its tie can inject",
-        first.motor, first.t, first.distance, first.margin
+        "the equation model (the pilot) held a motor at a voltage limit on {ticks} tick(s); every run applied its \
+         clamp decisions"
     )
+}
+
+/// Where a run's own clamp decision would have differed from the pilot's
+/// it applied: "welded dt/2 would not have clamped motor 4 at t = 9.113 s
+/// (2.1e-7 V inside its upper limit)".
+pub fn clamp_departure(run: &str, d: &ClampDeparture) -> String {
+    let side = |c: Clamp| if c == Clamp::Low { "lower" } else { "upper" };
+    match (d.applied, d.own) {
+        (applied, Clamp::Free) => format!(
+            "{run} would not have clamped motor {} at t = {:.3} s ({:.2e} V inside its {} limit)",
+            d.motor,
+            d.t,
+            d.volts,
+            side(applied)
+        ),
+        (Clamp::Free, own) => format!(
+            "{run} would have clamped motor {} at t = {:.3} s ({:.2e} V past its {} limit)",
+            d.motor,
+            d.t,
+            d.volts,
+            side(own)
+        ),
+        (applied, own) => format!(
+            "{run} would have clamped motor {} at its {} limit at t = {:.3} s, not its {}",
+            d.motor,
+            side(own),
+            d.t,
+            side(applied)
+        ),
+    }
+}
+
+/// One run's departures from the pilot, in words.
+pub fn departures(d: &Departures) -> String {
+    let mut parts = Vec::new();
+    if let Some(first) = &d.first {
+        let more = if d.clamps > 1 { format!(" and {} more", d.clamps - 1) } else { String::new() };
+        parts.push(format!("{}{more}", clamp_departure(&d.run, first)));
+        if let Some(far) = d.farthest.filter(|f| d.clamps > 1 && f != first) {
+            parts.push(format!("farthest: {}", clamp_departure(&d.run, &far)));
+        }
+    }
+    if let Some(l) = &d.limits {
+        parts.push(format!(
+            "{} would have left the limits at t = {:.3} s ({} {:.6} against {:.6})",
+            d.run, l.t, l.quantity, l.value, l.limit
+        ));
+    }
+    parts.join("; ")
+}
+
+/// The line a study prints about the runs whose own decisions would have
+/// differed from the pilot's (`None` when none would have).
+pub fn departures_line(all: &[Departures]) -> Option<String> {
+    let departed: Vec<&Departures> = all.iter().filter(|d| !d.none()).collect();
+    let first = departed.first()?;
+    let others =
+        if departed.len() > 1 { format!("; {} more run(s) too", departed.len() - 1) } else { String::new() };
+    Some(format!(
+        "information, not a rule: {} of the verdict's runs would have decided otherwise on their own ({}{others})",
+        departed.len(),
+        departures(first)
+    ))
 }

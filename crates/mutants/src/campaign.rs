@@ -25,9 +25,9 @@
 //! axis.
 
 use quadcog_harness::scenario::ParsedScenario;
-use quadcog_harness::study::{RunKey, judge_lookup, refinements, run_keys, verdict_runs};
+use quadcog_harness::study::{Flights, verdict_runs};
 use quadcog_harness::verdict::{ModelVerdict, Outcome, Verdict};
-use quadcog_harness::{ModelKind, Scenario, Slip, Trajectory};
+use quadcog_harness::{ModelKind, Scenario, Slip};
 use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -377,9 +377,11 @@ pub struct Judged {
     pub rule: String,
     /// The end of the judged window, s.
     pub judged_until_s: f64,
-    /// Why it ends there (`full`, `horizon`, `reference-divergence`,
-    /// `limit-tie`).
+    /// Why it ends there (`full`, `horizon`, `reference-divergence`).
     pub window: String,
+    /// Ticks of the window at which the pilot held a motor at a voltage
+    /// limit.
+    pub clamped_ticks: usize,
     /// Each engine model.
     pub models: Vec<ModelJudged>,
 }
@@ -396,6 +398,7 @@ impl Judged {
             rule: deciding.map_or("", |m| m.rule.name()).into(),
             judged_until_s: v.judged_until_s,
             window: v.window.cause().into(),
+            clamped_ticks: v.clamped_ticks,
             models: v
                 .models
                 .iter()
@@ -413,6 +416,19 @@ impl Judged {
     /// Whether the outcome is `outcome`.
     pub fn is(&self, outcome: Outcome) -> bool {
         self.outcome == outcome.label()
+    }
+
+    /// The engine model `model`'s own part of the verdict, if it was judged.
+    pub fn own(&self, model: ModelKind) -> Option<&ModelJudged> {
+        self.models.iter().find(|m| m.model == model)
+    }
+
+    /// The outcome that counts for a slip in `model`: an engine model's own
+    /// outcome, whatever the other models do; for the reference, which
+    /// every engine model is judged against, the verdict's (its slip is
+    /// caught when any engine model FAILs it).
+    pub fn own_outcome(&self, model: ModelKind) -> &str {
+        self.own(model).map_or(self.outcome.as_str(), |m| m.outcome.as_str())
     }
 
     /// The largest ratio over `models` (all when `None`).
@@ -471,28 +487,6 @@ pub struct Record {
     pub found: Found,
 }
 
-/// The verdict on `scenario` from `runs`, refining each INCONCLUSIVE
-/// engine up to [`MAX_LEVELS`] steps (as [`quadcog_harness::study::run_study`]
-/// does); the runs added are kept in `runs`.
-fn verdict_of(scenario: &Scenario, runs: &mut Vec<(RunKey, Trajectory)>) -> Verdict {
-    loop {
-        let v = judge_lookup(scenario, &|key| runs.iter().find(|(k, _)| k == key).map(|(_, t)| t));
-        let next = refinements(&v, MAX_LEVELS);
-        if next.is_empty() {
-            return v;
-        }
-        runs.extend(run_keys(scenario, &next, &|_, _| {}));
-    }
-}
-
-/// Whether run `key` flies `model`'s copy of the vehicle.
-fn flies(key: &RunKey, model: ModelKind) -> bool {
-    match *key {
-        RunKey::Model { model: m, .. } | RunKey::EngineTwin(m) => m == model,
-        RunKey::ReferenceFine | RunKey::Twin => model == ModelKind::reference(),
-    }
-}
-
 /// Runs case `case` of campaign `seed` with a slip of `size`: the verdict
 /// with the models as they are, then with the slip, re-running only the
 /// runs that fly the slipped model (the others are the same runs). A panic
@@ -516,18 +510,15 @@ fn judge_case(seed: u64, case: &Case, size: f64) -> Record {
         Ok(s) => s,
         Err(e) => return Record { case: case.clone(), found: Found::Invalid(e) },
     };
-    let mut runs = run_keys(&scenario, &verdict_runs(), &|_, _| {});
-    let correct = Judged::of(&verdict_of(&scenario, &mut runs));
+    let mut flights = Flights::fly(&scenario, &verdict_runs(), &|_, _| {});
+    let correct = Judged::of(&flights.refined_verdict(&scenario, MAX_LEVELS, &|_, _| {}));
     let slip = case.slip(&scenario, size);
     let slipped = match scenario.with_slip(&slip) {
         Ok(s) => s,
         Err(e) => return Record { case: case.clone(), found: Found::Invalid(e.to_string()) },
     };
-    let again: Vec<RunKey> = runs.iter().map(|(k, _)| *k).filter(|k| flies(k, slip.model)).collect();
-    let mut slipped_runs: Vec<(RunKey, Trajectory)> =
-        runs.into_iter().filter(|(k, _)| !flies(k, slip.model)).collect();
-    slipped_runs.extend(run_keys(&slipped, &again, &|_, _| {}));
-    let slipped_verdict = Judged::of(&verdict_of(&slipped, &mut slipped_runs));
+    let mut slipped_flights = flights.slipped(&slipped, slip.model);
+    let slipped_verdict = Judged::of(&slipped_flights.refined_verdict(&slipped, MAX_LEVELS, &|_, _| {}));
     Record {
         case: case.clone(),
         found: Found::Judged {

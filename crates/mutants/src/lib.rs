@@ -98,8 +98,24 @@ impl Mutant {
         }
     }
 
-    /// Whether the slip acts in `scenario` (what the cross-check must then
-    /// catch); physics decides, from the payload's position.
+    /// Whether this mutant's model carries every dynamic `scenario` has, so
+    /// that what tells it apart there is its defect alone: the paper's form
+    /// has the paper's plant only (instantaneous motors, still air, no
+    /// drag), and is judged only where the scenario has no effect beyond
+    /// it. Elsewhere it would be told apart by what it lacks, not by its
+    /// slip, and is not counted.
+    pub fn fits(self, scenario: &Scenario) -> bool {
+        match self {
+            Mutant::PaperWithSlips | Mutant::PaperLateralSlipOnly | Mutant::PaperCorrected => {
+                scenario.effects().is_empty()
+            }
+            _ => true,
+        }
+    }
+
+    /// Whether the defect acts in `scenario` (what the cross-check must then
+    /// catch), where the mutant [`fits`](Mutant::fits); physics decides,
+    /// from the payload's position.
     pub fn acts_in(self, scenario: &Scenario) -> bool {
         // Every payload aboard at some time: at the start, or grasped.
         let aboard: Vec<Vector3<f64>> = scenario.payloads_aboard().iter().map(|p| p.p_OL_B()).collect();
@@ -116,10 +132,11 @@ impl Mutant {
             // the CoG only along the thrust.
             Mutant::ProductsOfInertiaDropped | Mutant::ThrustAtCog => off_axis,
             Mutant::PayloadInertiaIgnored => !aboard.is_empty(),
-            // Its paper form has the paper's instantaneous motors too.
-            Mutant::PaperLateralSlipOnly => lateral || !scenario.effects().is_empty(),
-            // The paper's form has the paper's instantaneous motors.
-            Mutant::PaperCorrected => !scenario.effects().is_empty(),
+            // The paper's z-row slip multiplies the lateral gravity terms.
+            Mutant::PaperLateralSlipOnly => lateral,
+            // Every slip corrected: an independent implementation of the
+            // same physics.
+            Mutant::PaperCorrected => false,
             // A vehicle in flight has velocities for the attach to change.
             Mutant::GraspMomentumIgnored => changes(true),
             Mutant::ReleaseKeepsMassProperties => changes(false),

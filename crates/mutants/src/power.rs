@@ -9,9 +9,9 @@
 //! fails, up while it passes), so each engine costs two or three verdicts
 //! per slip.
 
-use quadcog_harness::study::{RunKey, judge_lookup, run_keys, verdict_runs};
-use quadcog_harness::verdict::{Outcome, Rule, VERDICT_REFINEMENTS};
-use quadcog_harness::{ModelKind, Scenario, Slip, Trajectory};
+use quadcog_harness::study::{Flights, verdict_runs};
+use quadcog_harness::verdict::{Outcome, Rule};
+use quadcog_harness::{ModelKind, Scenario, Slip};
 
 /// The decades searched, largest first: relative slips `1e-1` to `1e-9`.
 pub const DECADES: [i32; 9] = [-1, -2, -3, -4, -5, -6, -7, -8, -9];
@@ -158,8 +158,8 @@ pub fn measure(
     probes: &[Probe],
     progress: &dyn Fn(usize, usize),
 ) -> Result<Vec<PowerRow>, PowerError> {
-    let base = run_keys(scenario, &verdict_runs(), &|_, _| {});
-    let baseline = judge_lookup(scenario, &|key| base.iter().find(|(k, _)| k == key).map(|(_, t)| t));
+    let base = Flights::fly(scenario, &verdict_runs(), &|_, _| {});
+    let baseline = base.verdict(scenario);
     if baseline.verdict != Outcome::Pass {
         let reasons: Vec<String> = baseline
             .models
@@ -173,23 +173,15 @@ pub fn measure(
             reason: reasons.join("; "),
         });
     }
-    let equation_keys: Vec<RunKey> = base
-        .iter()
-        .map(|(k, _)| *k)
-        .filter(|k| {
-            matches!(k, RunKey::ReferenceFine | RunKey::Twin)
-                || matches!(k, RunKey::Model { model, .. } if *model == ModelKind::reference())
-        })
-        .collect();
-    // The verdict of `scenario` (slipped) with `fresh` runs replacing the base ones.
-    // The rule that FAILed the verdict of `scenario` (slipped) with `fresh`
-    // runs replacing the base ones, judged in `model` (an engine) or in
-    // any model (a slip of the reference); `None` when it did not fail.
-    let failed_by = |s: &Scenario, fresh: &[(RunKey, Trajectory)], model: Option<ModelKind>| {
-        let v = judge_lookup(s, &|key| fresh.iter().chain(&base).find(|(k, _)| k == key).map(|(_, t)| t));
+    // The rule that FAILed the verdict of `scenario` (slipped in `model`)
+    // with the runs that fly `model` flown again, judged in `model` (an
+    // engine) or in any model (a slip of the reference); `None` when it
+    // did not fail.
+    let failed_by = |s: &Scenario, model: ModelKind| {
+        let v = base.slipped(s, model).verdict(s);
         v.models
             .iter()
-            .filter(|m| model.is_none_or(|a| m.model == a))
+            .filter(|m| !model.is_engine() || m.model == model)
             .find(|m| m.outcome == Outcome::Fail)
             .map(|m| m.rule)
     };
@@ -203,16 +195,7 @@ pub fn measure(
         }
         let slip = Slip { model, path: probe.path.clone(), factor: factor(probe, decade) };
         let s = scenario.with_slip(&slip).map_err(|e| e.problem)?;
-        let keys: Vec<RunKey> = if model.is_engine() {
-            let mut k: Vec<RunKey> =
-                VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model, refinement: r }).collect();
-            k.push(RunKey::EngineTwin(model));
-            k
-        } else {
-            equation_keys.clone()
-        };
-        let fresh = run_keys(&s, &keys, &|_, _| {});
-        let rule = failed_by(&s, &fresh, model.is_engine().then_some(model));
+        let rule = failed_by(&s, model);
         judged.borrow_mut().insert(key, rule);
         Ok(rule)
     };

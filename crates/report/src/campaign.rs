@@ -4,6 +4,11 @@
 //! INCONCLUSIVE apart, the slimmest margins, and every case that did not
 //! come out as expected. Both are functions of the records alone (no
 //! times), so a merged campaign's files are the unsharded one's bytes.
+//!
+//! Each model is counted by its own outcome: a false alarm is a correct
+//! engine model's FAIL, a miss the slipped model's own PASS
+//! ([`Judged::own_outcome`]: for a slip of the reference, the verdict's),
+//! whatever the other models do; INCONCLUSIVE is counted per model too.
 
 use quadcog_harness::ModelKind;
 use quadcog_harness::verdict::Outcome;
@@ -55,6 +60,8 @@ pub fn csv_header() -> String {
             ["verdict", "rule", "judged_until", "window", "worst_ratio"].map(|c| format!("{which}_{c}")),
         );
     }
+    h.extend(ModelKind::engines().into_iter().map(|m| format!("correct_{m}_verdict")));
+    h.push("slipped_own_verdict".into());
     h.push("error".into());
     h.join(",")
 }
@@ -113,10 +120,17 @@ pub fn campaign_csv(records: &[Record]) -> String {
                 row.extend([slip.model.name().to_owned(), slip.path.clone(), slip.factor.to_string()]);
                 row.extend(judged_cells(correct));
                 row.extend(judged_cells(slipped));
+                row.extend(
+                    ModelKind::engines()
+                        .into_iter()
+                        .map(|m| correct.own(m).map_or(String::new(), |j| j.outcome.clone())),
+                );
+                row.push(slipped.own_outcome(slip.model).to_owned());
                 row.push(String::new());
             }
             Found::Invalid(e) | Found::Crashed(e) => {
-                row.extend([(); 13].map(|()| String::new()));
+                let empty = 14 + ModelKind::engines().len();
+                row.extend(std::iter::repeat_n(String::new(), empty));
                 let what = if matches!(r.found, Found::Invalid(_)) { "invalid" } else { "crashed" };
                 // The message in quotes, its own quotes doubled (RFC 4180).
                 row.push(format!("\"{what}: {}\"", e.replace('"', "\"\"")));
@@ -128,7 +142,7 @@ pub fn campaign_csv(records: &[Record]) -> String {
     s
 }
 
-/// Counts of one verdict over the cases judged.
+/// Counts of one kind of verdict.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Counts {
     /// PASS.
@@ -140,34 +154,58 @@ pub struct Counts {
 }
 
 impl Counts {
-    fn add(&mut self, j: &Judged) {
-        if j.is(Outcome::Pass) {
+    fn add(&mut self, outcome: &str) {
+        if outcome == Outcome::Pass.label() {
             self.pass += 1;
-        } else if j.is(Outcome::Fail) {
+        } else if outcome == Outcome::Fail.label() {
             self.fail += 1;
         } else {
             self.inconclusive += 1;
         }
     }
-    /// PASS and FAIL: the cases a rate counts.
+    /// PASS and FAIL: the verdicts a rate counts.
     pub fn decided(&self) -> u64 {
         self.pass + self.fail
     }
+    /// Every verdict counted.
+    pub fn all(&self) -> u64 {
+        self.decided() + self.inconclusive
+    }
 }
 
-/// The counts of the correct verdicts and of the slipped ones, over every
-/// judged case (`model`: only the cases slipped in it).
-pub fn counts(records: &[Record], model: Option<ModelKind>) -> (Counts, Counts) {
-    let (mut correct, mut slipped) = (Counts::default(), Counts::default());
+/// The correct verdicts of engine model `model` (every engine model when
+/// `None`), one per case, each by its own outcome.
+pub fn correct_counts(records: &[Record], model: Option<ModelKind>) -> Counts {
+    let mut c = Counts::default();
     for r in records {
-        if let Found::Judged { slip, correct: c, slipped: s } = &r.found
-            && model.is_none_or(|m| slip.model == m)
-        {
-            correct.add(c);
-            slipped.add(s);
+        if let Found::Judged { correct, .. } = &r.found {
+            for m in correct.models.iter().filter(|m| model.is_none_or(|k| m.model == k)) {
+                c.add(&m.outcome);
+            }
         }
     }
-    (correct, slipped)
+    c
+}
+
+/// The slipped models' own verdicts ([`Judged::own_outcome`]), over the
+/// cases slipped in `model` (every case when `None`).
+pub fn slipped_counts(records: &[Record], model: Option<ModelKind>) -> Counts {
+    let mut c = Counts::default();
+    for r in records {
+        if let Found::Judged { slip, slipped, .. } = &r.found
+            && model.is_none_or(|m| slip.model == m)
+        {
+            c.add(slipped.own_outcome(slip.model));
+        }
+    }
+    c
+}
+
+/// The worst ratio that decides a slipped case: the slipped engine model's
+/// own, or for a slip of the reference the largest of the engine models'
+/// (the one that catches it most clearly).
+fn slipped_ratio(slipped: &Judged, model: ModelKind) -> f64 {
+    slipped.own(model).map_or_else(|| slipped.worst_ratio(None), |m| m.worst_ratio)
 }
 
 fn rate(k: u64, n: u64) -> String {
@@ -187,28 +225,34 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     let mut s = format!(
         "# Verdict campaign: seed {seed}, {cases} cases, slip {slip:e}{whose}\n\n\
          Each case is drawn alone from `(seed, id)` (docs/scale-out.md), judged with the models as they are \
-         (a FAIL is a false alarm) and with a relative slip of {slip:e} in one drawn number and model the case \
-         can show (a PASS is a miss). INCONCLUSIVE is counted apart from both; the rates are over the cases \
-         that PASSed or FAILed, with exact (Clopper-Pearson) {:.0} % bounds.\n\n",
+         (a correct engine model's FAIL is a false alarm) and with a relative slip of {slip:e} in one drawn \
+         number and model the case can show (the slipped model's own PASS is a miss, whatever the other \
+         models do). Each model is counted by its own outcome; INCONCLUSIVE apart; the rates are over the \
+         verdicts that PASSed or FAILed, with exact (Clopper-Pearson) {:.0} % bounds.\n\n",
         CONFIDENCE * 100.0
     );
     let invalid: Vec<&Record> =
         records.iter().filter(|r| matches!(r.found, Found::Invalid(_) | Found::Crashed(_))).collect();
-    let (correct, slipped) = counts(records, None);
-    s += "| | cases | PASS | FAIL | INCONCLUSIVE | rate |\n|---|---:|---:|---:|---:|---|\n";
+    s += "| | verdicts | PASS | FAIL | INCONCLUSIVE | rate |\n|---|---:|---:|---:|---:|---|\n";
     // A row of counts and the rate of `wrong` (FAILs or PASSes) among them.
     let row = |label: &str, c: &Counts, wrong: u64| {
         format!(
             "| {label} | {} | {} | {} | {} | {} |\n",
-            c.decided() + c.inconclusive,
+            c.all(),
             c.pass,
             c.fail,
             c.inconclusive,
             rate(wrong, c.decided())
         )
     };
-    s += &row("correct models: false alarms", &correct, correct.fail);
-    s += &row("one slip: misses", &slipped, slipped.pass);
+    for m in ModelKind::engines() {
+        let c = correct_counts(records, Some(m));
+        s += &row(&format!("correct {m}: false alarms"), &c, c.fail);
+    }
+    let correct = correct_counts(records, None);
+    s += &row("correct, every engine model: false alarms", &correct, correct.fail);
+    let slipped = slipped_counts(records, None);
+    s += &row("one slip, the slipped model's own verdict: misses", &slipped, slipped.pass);
     s.push('\n');
     if !invalid.is_empty() {
         s += &format!(
@@ -216,60 +260,67 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
             invalid.len()
         );
     }
-    s += "By the slipped model:\n\n| slip in | cases | caught | missed | INCONCLUSIVE | miss rate |\n|---|---:|---:|---:|---:|---|\n";
+    s += "By the slipped model (its own verdict; a slip of the reference is caught when any engine model \
+          FAILs it):\n\n| slip in | cases | caught | missed | INCONCLUSIVE | miss rate |\n|---|---:|---:|---:|---:|---|\n";
     for m in ModelKind::all() {
-        let (_, sl) = counts(records, Some(m));
+        let sl = slipped_counts(records, Some(m));
         s += &format!(
             "| {m} | {} | {} | {} | {} | {} |\n",
-            sl.decided() + sl.inconclusive,
+            sl.all(),
             sl.fail,
             sl.pass,
             sl.inconclusive,
             rate(sl.pass, sl.decided())
         );
     }
-    let judged: Vec<(&Record, &Judged, &Judged, String)> = records
+    let judged: Vec<(&Record, &Judged, &Judged, ModelKind, String)> = records
         .iter()
         .filter_map(|r| match &r.found {
             Found::Judged { slip, correct, slipped } => {
-                Some((r, &**correct, &**slipped, slip.slip().to_string()))
+                Some((r, &**correct, &**slipped, slip.model, slip.slip().to_string()))
             }
             Found::Invalid(_) | Found::Crashed(_) => None,
         })
         .collect();
-    // Margins: the correct verdicts nearest a false alarm (largest
-    // |R - y| / band), the slipped ones nearest a miss (smallest).
-    let mut near_alarm: Vec<_> = judged.iter().filter(|j| j.1.is(Outcome::Pass)).collect();
-    near_alarm.sort_by(|a, b| {
-        b.1.worst_ratio(None).total_cmp(&a.1.worst_ratio(None)).then(a.0.case.id.cmp(&b.0.case.id))
-    });
-    let mut near_miss: Vec<_> = judged.iter().filter(|j| j.2.is(Outcome::Fail)).collect();
+    // Margins: the correct engine models nearest a false alarm (largest
+    // |R - y| / band of a PASS), the slipped models nearest a miss
+    // (smallest of a FAIL).
+    let mut near_alarm: Vec<(u64, ModelKind, f64, &str)> = judged
+        .iter()
+        .flat_map(|j| {
+            j.1.models
+                .iter()
+                .filter(|m| m.outcome == Outcome::Pass.label())
+                .map(|m| (j.0.case.id, m.model, m.worst_ratio, m.rule.as_str()))
+        })
+        .collect();
+    near_alarm.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
+    let mut near_miss: Vec<_> =
+        judged.iter().filter(|j| j.2.own_outcome(j.3) == Outcome::Fail.label()).collect();
     near_miss.sort_by(|a, b| {
-        a.2.worst_ratio(None).total_cmp(&b.2.worst_ratio(None)).then(a.0.case.id.cmp(&b.0.case.id))
+        slipped_ratio(a.2, a.3).total_cmp(&slipped_ratio(b.2, b.3)).then(a.0.case.id.cmp(&b.0.case.id))
     });
-    s += "\nThe slimmest margins: the worst `|R - y| / band` of any engine model's 16 columns, at the time \
-          of each column's largest `|R - y|`, or for a column that FAILs where it is farthest outside its band \
-          (a PASS is at or under 1 everywhere; a FAIL by the band is over 1), and the rule that \
-          decided:\n\n| | case | worst ratio | rule | slip |\n|---|---:|---:|---|---|\n";
-    for j in near_alarm.iter().take(MARGIN_ROWS) {
-        s += &format!(
-            "| correct, nearest a false alarm | {} | {:.3} | {} | |\n",
-            j.0.case.id,
-            j.1.worst_ratio(None),
-            j.1.rule
-        );
+    s += "\nThe slimmest margins: the worst `|R - y| / band` of a model's 16 columns, each at the tick where \
+          it is largest (a PASS is at or under 1 everywhere; a FAIL by the band is over 1), and the rule that \
+          decided:\n\n| | case | model | worst ratio | rule | slip |\n|---|---:|---|---:|---|---|\n";
+    for (id, model, ratio, rule) in near_alarm.iter().take(MARGIN_ROWS) {
+        s += &format!("| correct, nearest a false alarm | {id} | {model} | {ratio:.3} | {rule} | |\n");
     }
     for j in near_miss.iter().take(MARGIN_ROWS) {
+        let rule = j.2.own(j.3).map_or(j.2.rule.as_str(), |m| m.rule.as_str());
         s += &format!(
-            "| slipped, nearest a miss | {} | {:.3} | {} | `{}` |\n",
+            "| slipped, nearest a miss | {} | {} | {:.3} | {rule} | `{}` |\n",
             j.0.case.id,
-            j.2.worst_ratio(None),
-            j.2.rule,
-            j.3
+            j.3,
+            slipped_ratio(j.2, j.3),
+            j.4
         );
     }
-    let unexpected: Vec<_> =
-        judged.iter().filter(|j| !j.1.is(Outcome::Pass) || !j.2.is(Outcome::Fail)).collect();
+    let as_expected = |j: &&(&Record, &Judged, &Judged, ModelKind, String)| {
+        j.1.models.iter().all(|m| m.outcome == Outcome::Pass.label())
+            && j.2.own_outcome(j.3) == Outcome::Fail.label()
+    };
+    let unexpected: Vec<_> = judged.iter().filter(|j| !as_expected(j)).collect();
     s += &format!(
         "\n## Cases that did not come out as expected: {} of {}\n\n",
         unexpected.len() + invalid.len(),
@@ -280,17 +331,28 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
         return s;
     }
     s += "Each reproduces alone: `quadcog campaign --seed SEED --case ID --emit case.toml` writes it as a \
-          scenario, then `quadcog compare case.toml [--slip SLIP]`.\n\n\
+          scenario, then `quadcog compare case.toml [--slip SLIP]`. Each model's own outcome (rule), the \
+          slipped model's first.\n\n\
           | case | correct | slipped | slip | judged until (s) | window |\n|---:|---|---|---|---:|---|\n";
     for j in unexpected {
-        let label = |v: &Judged| format!("{} ({})", v.outcome, v.rule);
-        let shown = if j.1.is(Outcome::Pass) { j.2 } else { j.1 };
+        let models = |v: &Judged| {
+            v.models
+                .iter()
+                .map(|m| format!("{} {} ({})", m.model, m.outcome, m.rule))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let own = j.2.own(j.3).map_or_else(
+            || format!("{} {} ({})", j.3, j.2.outcome, j.2.rule),
+            |m| format!("{} {} ({})", m.model, m.outcome, m.rule),
+        );
+        let correct_passed = j.1.models.iter().all(|m| m.outcome == Outcome::Pass.label());
+        let shown = if correct_passed { j.2 } else { j.1 };
         s += &format!(
-            "| {} | {} | {} | `{}` | {} | {} |\n",
+            "| {} | {} | {own} | `{}` | {} | {} |\n",
             j.0.case.id,
-            label(j.1),
-            label(j.2),
-            j.3,
+            models(j.1),
+            j.4,
             shown.judged_until_s,
             shown.window
         );
@@ -308,7 +370,76 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
 #[cfg(test)]
 mod tests {
     use super::*;
-    use quadcog_mutants::campaign::draw;
+    use quadcog_mutants::campaign::{ModelJudged, SlipRecord, draw};
+
+    /// A verdict whose engine models came out as `outcomes` (compound,
+    /// welded), the verdict the worst of them.
+    fn judged(outcomes: [Outcome; 2]) -> Judged {
+        let worst = outcomes[0].worst(outcomes[1]);
+        Judged {
+            outcome: worst.label().into(),
+            rule: "band".into(),
+            judged_until_s: 1.0,
+            window: "full".into(),
+            clamped_ticks: 0,
+            models: ModelKind::engines()
+                .into_iter()
+                .zip(outcomes)
+                .map(|(model, o)| ModelJudged {
+                    model,
+                    outcome: o.label().into(),
+                    rule: "band".into(),
+                    worst_ratio: if o == Outcome::Fail { 2.0 } else { 0.3 },
+                    levels: 3,
+                })
+                .collect(),
+        }
+    }
+
+    fn record(id: u64, slipped_in: ModelKind, correct: [Outcome; 2], slipped: [Outcome; 2]) -> Record {
+        Record {
+            case: draw(1, id),
+            found: Found::Judged {
+                slip: SlipRecord { model: slipped_in, path: "payload.mass".into(), factor: 1.0001 },
+                correct: Box::new(judged(correct)),
+                slipped: Box::new(judged(slipped)),
+            },
+        }
+    }
+
+    /// Each model by its own outcome: a slipped compound that PASSes is a
+    /// miss although the welded assembly FAILs (a false alarm of its own,
+    /// counted as such); a slipped welded assembly that PASSes is a miss
+    /// although the compound is INCONCLUSIVE; a slip of the reference is
+    /// caught by any engine model's FAIL. The CSV carries the columns.
+    #[test]
+    fn each_model_is_counted_by_its_own_outcome() {
+        use Outcome::{Fail, Inconclusive, Pass};
+        let records = [
+            record(0, ModelKind::Compound, [Pass, Fail], [Pass, Fail]),
+            record(1, ModelKind::Welded, [Inconclusive, Pass], [Inconclusive, Pass]),
+            record(2, ModelKind::Equations, [Pass, Pass], [Pass, Fail]),
+        ];
+        let compound = correct_counts(&records, Some(ModelKind::Compound));
+        assert_eq!((compound.pass, compound.fail, compound.inconclusive), (2, 0, 1));
+        let welded = correct_counts(&records, Some(ModelKind::Welded));
+        assert_eq!((welded.pass, welded.fail, welded.inconclusive), (2, 1, 0));
+        let slipped = slipped_counts(&records, None);
+        assert_eq!((slipped.pass, slipped.fail, slipped.inconclusive), (2, 1, 0), "two misses, one catch");
+        let csv = campaign_csv(&records);
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let column = |row: usize, name: &str| {
+            let cells: Vec<&str> = csv.lines().nth(row + 1).unwrap().split(',').collect();
+            cells[header.iter().position(|h| *h == name).expect(name)].to_owned()
+        };
+        assert_eq!(column(0, "correct_welded_verdict"), "FAIL");
+        assert_eq!(column(0, "slipped_own_verdict"), "PASS");
+        assert_eq!(column(1, "correct_compound_verdict"), "INCONCLUSIVE");
+        assert_eq!(column(2, "slipped_own_verdict"), "FAIL");
+        let md = campaign_markdown(&CampaignInputs { seed: 1, cases: 3, slip: 1e-4 }, &records, None);
+        assert!(md.contains("| one slip, the slipped model's own verdict: misses | 3 | 2 | 1 | 0 |"), "{md}");
+        assert!(md.contains("| correct welded: false alarms | 3 | 2 | 1 | 0 |"), "{md}");
+    }
 
     /// A case that is no scenario, or crashed quadcog, is a row with every
     /// column (the drawn numbers, empty verdicts, the message quoted) and a

@@ -13,13 +13,15 @@ pub fn mutants_header(scenarios: &[String]) -> String {
     format!("| mutant | {} |\n|---|{}", scenarios.join(" | "), "---|".repeat(scenarios.len()))
 }
 
-/// One row of the mutation guard's table.
-pub fn mutants_row(mutant: Mutant, outcomes: &[Outcome]) -> String {
+/// One row of the mutation guard's table; `None` where the mutant does
+/// not fit the scenario ([`Mutant::fits`]) and is not judged.
+pub fn mutants_row(mutant: Mutant, outcomes: &[Option<Outcome>]) -> String {
     let cells: Vec<String> = outcomes
         .iter()
         .map(|o| match o {
-            Outcome::Diverged(e) => format!("caught: {e}"),
-            Outcome::Compared { summary: sum, caught } => {
+            None => "not judged: its form lacks this scenario's effects".to_owned(),
+            Some(Outcome::Diverged(e)) => format!("caught: {e}"),
+            Some(Outcome::Compared { summary: sum, caught }) => {
                 let verdict = if *caught { "caught" } else { "passes" };
                 format!("{verdict}: {:.1e} rad, {:.1e} m, {:.1e} rel", sum.angles, sum.z, sum.xy_relative)
             }
@@ -29,7 +31,7 @@ pub fn mutants_row(mutant: Mutant, outcomes: &[Outcome]) -> String {
 }
 
 /// The whole mutants table: the header, then each mutant's row.
-pub fn mutants_table(scenarios: &[String], rows: &[(Mutant, Vec<Outcome>)]) -> String {
+pub fn mutants_table(scenarios: &[String], rows: &[(Mutant, Vec<Option<Outcome>>)]) -> String {
     let mut table = format!("{}\n", mutants_header(scenarios));
     for (mutant, outcomes) in rows {
         table += &format!("{}\n", mutants_row(*mutant, outcomes));
@@ -73,8 +75,9 @@ pub fn power_markdown(scenario: &str, rows: &[PowerRow]) -> String {
         "Detection power on `{scenario}`: the smallest relative slip (by decades, 1e-1 to 1e-9) at which the \
          verdict FAILs, with the slip in one model at a time, the model of each column (reaction signs: \
          flipped), and in brackets the verdict's rule that caught it (`band`: the extrapolated difference \
-         outside its band; `flows`: the slipped flow's amplification apart from the reference's; `clamp`, \
-         `divergence`: a clamp decision or a divergence only the slipped model made).\n\n\
+         outside its band; `flows`: the slipped flow's amplification apart from the reference's; \
+         `divergence`: a run of the slipped model that went far past the divergence limits before the pilot's \
+         stop).\n\n\
          | slipped number | {} |\n|---|{}\n",
         names.join(" | "),
         "---|".repeat(names.len())
