@@ -23,7 +23,19 @@ pub struct Probe {
     pub path: String,
     /// A sign flip (factor -1) rather than a relative slip by decades.
     pub flip: bool,
+    /// Why no load of this scenario depends on the number, when none does:
+    /// such a probe is not judged, and its table lists it apart.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inert: Option<String>,
 }
+
+/// Why a rotor joint's coordinate along the thrust axis cannot act where
+/// no rotor drag acts at the joint: the thrust acts along body z through
+/// the joint, and moving its point along its own line changes neither the
+/// force nor its moment (`(p + s z) x F z = p x F z`); the reaction torque
+/// is a pure moment.
+pub const JOINT_ALONG_THRUST: &str = "moves the thrust's point of action along its own line: neither the \
+     force nor its moment changes, and no rotor drag acts at the joint here";
 
 /// The standard list of `scenario`: every part's mass, the centre's inertia
 /// entries, the payload's mass and each coordinate, every non-zero rotor
@@ -32,7 +44,7 @@ pub struct Probe {
 /// centre-of-pressure coordinate, and the air density.
 pub fn standard_probes(scenario: &Scenario) -> Vec<Probe> {
     let v = scenario.vehicle();
-    let slip = |path: String| Probe { path, flip: false };
+    let slip = |path: String| Probe { path, flip: false, inert: None };
     let mut out: Vec<Probe> = v
         .spec()
         .parts
@@ -60,17 +72,18 @@ pub fn standard_probes(scenario: &Scenario) -> Vec<Probe> {
         let l = p.p_OL_B();
         out.extend((0..3).filter(|&i| l[i] != 0.0).map(|i| slip(format!("payload.position.{i}"))));
     }
+    let rotor_drag = v.aero().is_some_and(|a| a.has_rotor_drag());
     for r in &v.spec().rotors {
-        out.extend(
-            (0..3).filter(|&i| r.joint[i] != 0.0).map(|i| slip(format!("rotor.{}.joint.{i}", r.index))),
-        );
+        out.extend((0..3).filter(|&i| r.joint[i] != 0.0).map(|i| Probe {
+            inert: (i == 2 && !rotor_drag).then(|| JOINT_ALONG_THRUST.to_owned()),
+            ..slip(format!("rotor.{}.joint.{i}", r.index))
+        }));
     }
-    out.extend(
-        v.spec()
-            .rotors
-            .iter()
-            .map(|r| Probe { path: format!("rotor.{}.reaction_sign", r.index), flip: true }),
-    );
+    out.extend(v.spec().rotors.iter().map(|r| Probe {
+        path: format!("rotor.{}.reaction_sign", r.index),
+        flip: true,
+        inert: None,
+    }));
     // The effects' numbers, where they are on (REFERENCE.md section 8).
     if v.motor_time_constant().is_some() {
         out.push(slip("motor.time_constant".into()));
@@ -101,6 +114,8 @@ pub enum Found {
     Missed,
     /// The slip makes the vehicle invalid at every decade tried.
     Invalid(String),
+    /// Not judged: no load of the scenario depends on the number (why).
+    Inert(String),
 }
 
 impl Found {
@@ -111,6 +126,7 @@ impl Found {
             Found::Caught => "caught".into(),
             Found::Missed => "not caught".into(),
             Found::Invalid(e) => format!("invalid ({e})"),
+            Found::Inert(_) => "cannot act".into(),
         }
     }
 }
@@ -204,32 +220,34 @@ pub fn measure(
     let rule_of = |probe: &Probe, model: ModelKind, found: &Found| match found {
         Found::CaughtAt(d) => caught_by(probe, model, *d).ok().flatten(),
         Found::Caught => caught_by(probe, model, 0).ok().flatten(),
-        Found::Missed | Found::Invalid(_) => None,
+        Found::Missed | Found::Invalid(_) | Found::Inert(_) => None,
     };
     let mut rows = Vec::new();
     for (n, probe) in probes.iter().enumerate() {
-        let reference = ModelKind::reference();
-        let eq = search(probe, &|d| fails(probe, reference, d), None);
-        let start = match eq {
-            Found::CaughtAt(d) => Some(d),
-            _ => None,
-        };
-        let mut found = vec![(reference, eq)];
-        found.extend(
-            ModelKind::engines().into_iter().map(|m| (m, search(probe, &|d| fails(probe, m, d), start))),
-        );
-        let found = found.into_iter().map(|(m, f)| (m, f.clone(), rule_of(probe, m, &f))).collect();
+        // Every model on its own, from the largest decade down: an entry
+        // is a decade that FAILs with every larger one judged and failing.
+        let found = ModelKind::all()
+            .into_iter()
+            .map(|m| match &probe.inert {
+                Some(why) => (m, Found::Inert(why.clone()), None),
+                None => {
+                    let f = search(probe, &|d| fails(probe, m, d));
+                    (m, f.clone(), rule_of(probe, m, &f))
+                }
+            })
+            .collect();
         rows.push(PowerRow { probe: probe.clone(), found });
         progress(n + 1, probes.len());
     }
     Ok(rows)
 }
 
-/// The smallest failing decade. Without `start`: down from the largest
-/// decade to the first that fails (invalid decades skipped; one that passes
-/// ends the search, as smaller slips move the models less). With `start`:
-/// from there, up while it passes. Then down while it fails.
-fn search(probe: &Probe, fails: &dyn Fn(i32) -> Result<bool, String>, start: Option<i32>) -> Found {
+/// The smallest failing decade below which nothing larger passes: down
+/// from the largest decade while it fails (invalid decades skipped before
+/// the first verdict); a decade that passes before any fails ends the
+/// search (missed), as smaller slips move the models less. Every decade
+/// from the largest to the entry is judged.
+fn search(probe: &Probe, fails: &dyn Fn(i32) -> Result<bool, String>) -> Found {
     if probe.flip {
         return match fails(0) {
             Ok(true) => Found::Caught,
@@ -241,46 +259,20 @@ fn search(probe: &Probe, fails: &dyn Fn(i32) -> Result<bool, String>, start: Opt
     let memo = std::cell::RefCell::new(std::collections::HashMap::new());
     let eval = |i: usize| memo.borrow_mut().entry(i).or_insert_with(|| fails(DECADES[i])).clone();
     let (mut invalid, mut valid_seen) = (None, false);
-    let first = match start.and_then(|d| DECADES.iter().position(|&x| x == d)) {
-        None => {
-            let mut found = None;
-            for i in 0..DECADES.len() {
-                match eval(i) {
-                    Ok(true) => {
-                        found = Some(i);
-                        break;
-                    }
-                    Ok(false) => {
-                        valid_seen = true;
-                        break;
-                    }
-                    Err(e) => invalid = Some(e),
-                }
+    let mut first = None;
+    for i in 0..DECADES.len() {
+        match eval(i) {
+            Ok(true) => {
+                first = Some(i);
+                break;
             }
-            found
+            Ok(false) => {
+                valid_seen = true;
+                break;
+            }
+            Err(e) => invalid = Some(e),
         }
-        Some(mut i) => loop {
-            match eval(i) {
-                Ok(true) => break Some(i),
-                Ok(false) if i == 0 => {
-                    valid_seen = true;
-                    break None;
-                }
-                Ok(false) => {
-                    valid_seen = true;
-                    i -= 1;
-                }
-                Err(e) if i == 0 => {
-                    invalid = Some(e);
-                    break None;
-                }
-                Err(e) => {
-                    invalid = Some(e);
-                    i -= 1;
-                }
-            }
-        },
-    };
+    }
     match first {
         Some(mut i) => {
             while i + 1 < DECADES.len() && eval(i + 1) == Ok(true) {
@@ -292,5 +284,52 @@ fn search(probe: &Probe, fails: &dyn Fn(i32) -> Result<bool, String>, start: Opt
             Some(e) if !valid_seen => Found::Invalid(e),
             _ => Found::Missed,
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every decade from the largest to the entry is judged, for every
+    /// model alike: a slip that FAILs from 1e-1 down to 1e-6 and PASSes
+    /// below is entered at 1e-6 after judging 1e-1 to 1e-7; one that PASSes
+    /// at the largest decade is missed there, whatever smaller decades
+    /// would say (before, an engine's search started at the equation
+    /// model's entry and judged only downwards from it).
+    #[test]
+    fn every_larger_decade_is_judged_and_fails() {
+        let probe = Probe { path: "part.centre.mass".into(), flip: false, inert: None };
+        let judged = std::cell::RefCell::new(Vec::new());
+        let found = search(&probe, &|d| {
+            judged.borrow_mut().push(d);
+            Ok(d >= -6)
+        });
+        assert_eq!(found, Found::CaughtAt(-6));
+        assert_eq!(*judged.borrow(), vec![-1, -2, -3, -4, -5, -6, -7]);
+        let missed = search(&probe, &|d| Ok(d <= -3));
+        assert_eq!(missed, Found::Missed);
+    }
+}
+
+#[cfg(test)]
+mod probe_tests {
+    use super::*;
+
+    /// The joints' z coordinates are listed as unable to act on a plant
+    /// without rotor drag, and as ordinary probes where rotor drag acts at
+    /// the joints (its horizontal force there has a moment that grows with
+    /// z).
+    #[test]
+    fn a_joint_along_the_thrust_is_inert_without_rotor_drag() {
+        let inert = |name: &str| -> Vec<String> {
+            let s = Scenario::resolve(name).unwrap();
+            standard_probes(&s).into_iter().filter(|p| p.inert.is_some()).map(|p| p.path).collect()
+        };
+        assert_eq!(
+            inert("paper-payload-0.2kg"),
+            (1..=4).map(|i| format!("rotor.{i}.joint.2")).collect::<Vec<_>>()
+        );
+        assert!(inert("wind-gust-payload-0.2kg").is_empty());
     }
 }

@@ -82,7 +82,8 @@ pub fn power_markdown(scenario: &str, rows: &[PowerRow]) -> String {
         names.join(" | "),
         "---|".repeat(names.len())
     );
-    for r in rows {
+    let inert = |r: &&PowerRow| r.found.iter().any(|(_, f, _)| matches!(f, Found::Inert(_)));
+    for r in rows.iter().filter(|r| !inert(r)) {
         let cells: Vec<String> = r
             .found
             .iter()
@@ -92,6 +93,19 @@ pub fn power_markdown(scenario: &str, rows: &[PowerRow]) -> String {
             })
             .collect();
         s.push_str(&format!("| `{}` | {} |\n", r.probe.path, cells.join(" | ")));
+    }
+    // The numbers no load of this scenario depends on, by reason.
+    let mut apart: Vec<(String, Vec<&str>)> = Vec::new();
+    for r in rows.iter().filter(inert) {
+        let why = r.probe.inert.clone().unwrap_or_default();
+        match apart.iter_mut().find(|(w, _)| *w == why) {
+            Some((_, paths)) => paths.push(&r.probe.path),
+            None => apart.push((why, vec![&r.probe.path])),
+        }
+    }
+    for (why, paths) in apart {
+        let paths: Vec<String> = paths.iter().map(|p| format!("`{p}`")).collect();
+        s.push_str(&format!("\nNot judged, as no model can tell them here: {} ({why}).\n", paths.join(", ")));
     }
     s
 }
@@ -149,6 +163,7 @@ pub fn power_csv(rows: &[PowerRow]) -> String {
         Found::Caught => "caught".into(),
         Found::Missed => "missed".into(),
         Found::Invalid(_) => "invalid".into(),
+        Found::Inert(_) => "inert".into(),
     };
     let models: Vec<ModelKind> =
         rows.first().map_or_else(ModelKind::all, |r| r.found.iter().map(|f| f.0).collect());
