@@ -1,4 +1,4 @@
-//! The air's loads (REFERENCE.md section 8: rotor drag, body drag, wind),
+//! The air's loads (docs/model.md section 8: rotor drag, body drag, wind),
 //! checked against closed-form answers in every model: the thrust that
 //! balances a vertical wind, the decay of the airspeed of a vehicle that
 //! drifts with a horizontal one, and the moment about the CoG of the

@@ -1,7 +1,8 @@
 //! The invariants of `ARCHITECTURE.md`, enforced by reading the tree (as
 //! rust-analyzer's `tidy` tests do): the layer rule from the Cargo
 //! manifests, which crates may import rapier or draw, which do no I/O, a
-//! code-map heading for every crate, and no literal tolerance in a test.
+//! code-map heading for every crate, no literal tolerance in a test, and
+//! no citation of a file outside the repository.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -181,4 +182,49 @@ fn every_tolerance_in_a_test_is_a_named_constant() {
     // The check is not vacuous.
     assert_eq!(literal_tolerances("    assert!((a - b).abs() < 1e-12, \"{a}\");").len(), 1);
     assert!(literal_tolerances("    assert!((a - b).abs() < ROUNDING);").is_empty());
+}
+
+/// Every file of the repository that a person reads: sources, manifests,
+/// docs, fixtures, scripts, deployment files (not the build's output, not
+/// git's).
+fn repository_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).expect("a directory") {
+        let path = entry.expect("an entry").path();
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if path.is_dir() {
+            if !["target", ".git", ".venv", "out"].contains(&name.as_str()) {
+                repository_files(&path, out);
+            }
+        } else if ["rs", "md", "toml", "py", "sh", "yaml", "urdf", "xml", "sbatch"]
+            .iter()
+            .any(|ext| name.ends_with(&format!(".{ext}")))
+            || path
+                .parent()
+                .and_then(Path::file_name)
+                .is_some_and(|p| ["scripts", ".ci", "slurm"].contains(&&*p.to_string_lossy()))
+        {
+            out.push(path);
+        }
+    }
+}
+
+/// The repository stands alone: a clone has only what is committed, so nothing
+/// cites a file outside it (the model the code follows is docs/model.md).
+#[test]
+fn nothing_cites_a_file_a_clone_does_not_have() {
+    let mut files = Vec::new();
+    repository_files(&root(), &mut files);
+    assert!(files.len() > 100, "the walk found the repository: {}", files.len());
+    // Spelled in two pieces, so that this file does not cite them itself.
+    let cited = [["REFERENCE", ".md"], ["rapier-notes", ".md"], ["../sha", "red/"]].map(|p| p.concat());
+    let mut found = Vec::new();
+    for f in files {
+        let Ok(text) = std::fs::read_to_string(&f) else { continue };
+        for (n, line) in text.lines().enumerate() {
+            if let Some(c) = cited.iter().find(|c| line.contains(c.as_str())) {
+                found.push(format!("{}:{}: {c}", f.display(), n + 1));
+            }
+        }
+    }
+    assert!(found.is_empty(), "cite docs/model.md (or the doc that holds it) instead:\n{}", found.join("\n"));
 }

@@ -1,4 +1,4 @@
-//! The paper's claims (REFERENCE.md section 7), measured on the shipped
+//! The paper's claims (docs/model.md section 7), measured on the shipped
 //! scenarios by the same study `quadcog claims` runs, and asserted as the
 //! models show them: each verdict, the metrics behind it, and that
 //! `docs/paper-claims.md` is what the study writes today.

@@ -208,7 +208,7 @@ fn runs_are_deterministic_to_the_bit() {
     }
 }
 
-/// REFERENCE.md section 6: the 0.2 kg paper scenario drifts "about 74 m"
+/// docs/model.md section 6: the 0.2 kg paper scenario drifts "about 74 m"
 /// by t = 20 s; "about" read as the nearest metre.
 const REFERENCE_DRIFT_M: f64 = 74.0;
 /// See [`REFERENCE_DRIFT_M`].
@@ -229,7 +229,7 @@ fn trajectory_csv_follows_reference_section_6() {
     // Shortest round-trip formatting: parsing gives back the exact values.
     let back = Trajectory::read_csv(text.as_bytes(), "memory", "equations", scenario.name()).unwrap();
     assert!(back.samples == t.samples, "CSV did not round-trip");
-    // The drift REFERENCE.md section 6 describes: about 74 m.
+    // The drift docs/model.md section 6 describes: about 74 m.
     assert!(
         (t.max_excursion() - REFERENCE_DRIFT_M).abs() < REFERENCE_DRIFT_ROUNDING_M,
         "excursion {}",

@@ -1,4 +1,4 @@
-//! The dynamics beyond the paper (REFERENCE.md section 8), checked against
+//! The dynamics beyond the paper (docs/model.md section 8), checked against
 //! closed-form answers in every model. Motor lag: the step response of the
 //! loads acting is `B + (A - B) exp(-t / tau)`; it starts at the first
 //! command, restarts after a `set_state`, and carries on across a payload

@@ -85,7 +85,7 @@ fn every_engine_fault_fails_the_verdict_in_its_assembly_only() {
 }
 
 /// The wrong implementations of the air's loads a developer could
-/// plausibly write (REFERENCE.md section 8): each FAILs by the band in the
+/// plausibly write (docs/model.md section 8): each FAILs by the band in the
 /// assembly it was put in, where the vehicle drags in wind.
 #[test]
 fn every_air_fault_fails_the_verdict_where_the_air_acts() {

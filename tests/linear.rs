@@ -34,7 +34,7 @@ fn pid_roots(inertia: f64, g: &PidGains) -> Vec<Complex<f64>> {
 /// matched poles: its coefficients move like the poles, 1 % bounds them.
 const COEFFICIENT_RELATIVE: f64 = 1e-2;
 
-/// REFERENCE.md section 7: the altitude loop's damping ratio is "about
+/// docs/model.md section 7: the altitude loop's damping ratio is "about
 /// 0.08" with the Table V gains; "about" read as the next digit.
 const ALTITUDE_DAMPING: std::ops::Range<f64> = 0.07..0.09;
 
@@ -73,7 +73,7 @@ fn linearisation_reproduces_the_four_pid_loops_at_hover() {
             );
         }
     }
-    // REFERENCE.md section 7: the altitude loop's damping ratio is about 0.08.
+    // docs/model.md section 7: the altitude loop's damping ratio is about 0.08.
     let altitude = found.iter().find(|s| s.im.abs() > 1.0 && s.im.abs() < 2.0).expect("altitude pair");
     let zeta = -altitude.re / altitude.norm();
     assert!(ALTITUDE_DAMPING.contains(&zeta), "altitude damping ratio {zeta}");

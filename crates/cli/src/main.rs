@@ -214,7 +214,7 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         doc: Option<PathBuf>,
     },
-    /// What each effect beyond the paper (REFERENCE.md section 8) does to a
+    /// What each effect beyond the paper (docs/model.md section 8) does to a
     /// scenario, with and without its payload: the equation model on the
     /// paper's plant, with motor lag, with drag in still air and in wind,
     /// and with every effect. Prints the claims' metrics as markdown and
@@ -363,7 +363,7 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Measure the paper's claims (REFERENCE.md section 7) on the shipped
+    /// Measure the paper's claims (docs/model.md section 7) on the shipped
     /// scenarios (20 s and 60 s runs, and the controller knowing the mass)
     /// and print docs/paper-claims.md as markdown
     Claims {

@@ -1,4 +1,4 @@
-//! The paper's claims (REFERENCE.md section 7) as metrics computed from a
+//! The paper's claims (docs/model.md section 7) as metrics computed from a
 //! trajectory ([`ClaimMetrics`]), the runs that measure them on the shipped
 //! scenarios ([`ClaimsStudy`]) and the verdicts drawn from those metrics
 //! ([`ClaimsStudy::verdicts`]).
@@ -422,7 +422,7 @@ impl ProportionalOnly {
 pub const PAPER_WINDOW: f64 = 20.0;
 /// The run length at which the steady state is judged, s: the altitude
 /// loop (damping ratio about 0.08) settles to 2 % after about 40 s
-/// (REFERENCE.md section 7).
+/// (docs/model.md section 7).
 pub const LONG_WINDOW: f64 = 60.0;
 /// The scenarios of claims 3 and 4, by payload: none, 0.1 kg, 0.2 kg at the
 /// same place.
@@ -497,7 +497,7 @@ pub struct ClaimsStudy {
 /// A claim and what the models say of it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClaimVerdict {
-    /// 1 to 4, as in REFERENCE.md section 7.
+    /// 1 to 4, as in docs/model.md section 7.
     pub claim: usize,
     /// The claim.
     pub statement: &'static str,

@@ -1,4 +1,4 @@
-//! What each effect of REFERENCE.md section 8 does to a paper scenario,
+//! What each effect of docs/model.md section 8 does to a paper scenario,
 //! with and without its payload: the same references flown by the
 //! equation model on the paper's plant, with motor lag, with rotor and
 //! body drag in still air, with the drag in a wind, and with every effect,

@@ -1,4 +1,4 @@
-//! The controller of `REFERENCE.md` section 4, identical for every model.
+//! The controller of docs/model.md section 4, identical for every model.
 //!
 //! Discrete PID at `Ts = 1 ms` with zero-order hold. Each tick reads the
 //! sensed state of the body origin O and, per channel with error

@@ -443,7 +443,7 @@ mod tests {
 
     proptest! {
         /// Away from the clamps the mixer is the exact inverse of the rotor
-        /// moment equations of REFERENCE.md section 3.
+        /// moment equations of docs/model.md section 3.
         #[test]
         fn mixer_inverts_the_moment_equations(t in 8.0f64..24.0, tx in -0.3f64..0.3, ty in -0.3f64..0.3, tz in -0.05f64..0.05) {
             let c = controller();

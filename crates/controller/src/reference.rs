@@ -91,7 +91,7 @@ pub struct ReferenceSchedule {
 }
 
 impl ReferenceSchedule {
-    /// `REFERENCE.md` section 5 at `Ts = 1 ms`: altitude step to 1 m at 1 s;
+    /// docs/model.md section 5 at `Ts = 1 ms`: altitude step to 1 m at 1 s;
     /// 0.1 rad doublets of 1 s halves in roll at 3 s, pitch at 7 s, yaw at
     /// 11 s.
     pub fn paper() -> Self {

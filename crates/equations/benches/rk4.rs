@@ -29,7 +29,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| model.rk4_step(black_box(&x), black_box(&loads), 1e-3))
     });
     // One controller interval (one RK4 step) of the plant alone, without
-    // and with every effect of REFERENCE.md section 8 (motor lag, rotor
+    // and with every effect of docs/model.md section 8 (motor lag, rotor
     // and body drag, in wind): the ratio is what the effects cost.
     let mut plain = model.clone();
     c.bench_function("equations/interval", |b| {

@@ -177,7 +177,7 @@ pub struct EquationModel {
     vehicle: Box<Vehicle>,
 }
 
-/// First-order motor lag (REFERENCE.md section 8), in closed form: over an
+/// First-order motor lag (docs/model.md section 8), in closed form: over an
 /// interval of constant command `C` the loads are exactly
 /// `L(t) = C + (L0 - C) exp(-t / tau)` (thrust and reaction torque are
 /// affine in the voltage, so they lag as it does). `loads` is `None` until
@@ -204,7 +204,7 @@ impl Lag {
     }
 }
 
-/// Rotor and body drag (REFERENCE.md section 8) as the model evaluates
+/// Rotor and body drag (docs/model.md section 8) as the model evaluates
 /// them at every RK4 stage, in closed form in {B}: the airspeed of a point
 /// X fixed to the body is `v_X = R_GB^T (v_GC_G - wind_G) + w x p_CX`, the
 /// rotor plane is the x-y plane of {B} (so `v_perp` is `v`'s x and y), and

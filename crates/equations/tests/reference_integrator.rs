@@ -17,7 +17,9 @@ use quadcog_vehicle::{Payload, Vehicle};
 
 const TS: f64 = 1e-3;
 const TICKS: u64 = 20_000;
-/// The bound on RK4's error over the 20 s scenario.
+/// The bound set on RK4's error over the 20 s scenario: far under any
+/// engine's error (1e-6 and more), so the reference's own error never
+/// decides a comparison.
 const RK4_MAX_RAD: f64 = 1e-9;
 /// See [`RK4_MAX_RAD`].
 const RK4_MAX_M: f64 = 1e-9;
@@ -92,7 +94,7 @@ fn max_rk4_error(payload: Payload) -> (f64, f64, f64) {
     (worst_rad, worst_m, x_max)
 }
 
-/// The paper scenario drifts tens of metres (REFERENCE.md section 6, 74 m
+/// The paper scenario drifts tens of metres (docs/model.md section 6, 74 m
 /// by t = 20): the comparison covers large horizontal positions only if it
 /// drifts at least this far, m (a precondition, not a tolerance).
 const MIN_DRIFT_M: f64 = 10.0;

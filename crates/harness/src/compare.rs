@@ -91,7 +91,7 @@ pub struct Tolerance {
     pub xy_relative: f64,
 }
 
-/// Compound assembly, 20 s scenarios, default engine step: the issue's
+/// Compound assembly, 20 s scenarios, default engine step: the screen's
 /// targets. Measured over the shipped scenarios (docs/cross-validation.md):
 /// up to 8.4e-6 rad, 4.8e-5 m in z, and 5.6e-5 of the excursion in x/y (the
 /// hover, whose excursion is only 1.6 m; 6e-6 for the payload scenarios).

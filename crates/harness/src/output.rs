@@ -60,7 +60,7 @@ pub fn write_file(
     write_atomic(path, fill).map_err(|source| OutputError { path: path.to_owned(), source })
 }
 
-/// File name of a model's trajectory CSV (REFERENCE.md section 6).
+/// File name of a model's trajectory CSV (docs/model.md section 6).
 pub fn csv_name(model: &str, scenario: &str) -> String {
     format!("{model}-{scenario}.csv")
 }

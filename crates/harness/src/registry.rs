@@ -12,8 +12,8 @@
 //!
 //! The three built-in models are registered when the registry is first
 //! read; a program using the library registers its own at run time with
-//! [`register`] (see `docs/adding-a-model.md` and the harness's
-//! `examples/third_model.rs`).
+//! [`register`] (see `docs/adding-a-model.md` and the workspace's
+//! `examples/adding_a_model.rs`).
 
 use std::any::Any;
 use std::num::NonZeroU32;

@@ -271,7 +271,7 @@ pub struct ControllerSpec {
 /// compensates. Written `"nominal"`, `"true"` or a number of kg.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum NominalMass {
-    /// The vehicle without its payload (REFERENCE.md section 4: the
+    /// The vehicle without its payload (docs/model.md section 4: the
     /// controller does not know the payload).
     #[default]
     Nominal,
@@ -992,7 +992,7 @@ impl Scenario {
         reference.chain(events).chain(gusts).min().unwrap_or(self.ticks + 1)
     }
 
-    /// The dynamics beyond the paper that are on (REFERENCE.md section 8),
+    /// The dynamics beyond the paper that are on (docs/model.md section 8),
     /// by name: empty for the paper's plant.
     pub fn effects(&self) -> Vec<&'static str> {
         let mut out = Vec::new();

@@ -1,5 +1,5 @@
 //! Trajectories: one sample per controller tick, the CSV format of
-//! REFERENCE.md section 6, and channel-wise access.
+//! docs/model.md section 6, and channel-wise access.
 
 use std::io::{Read, Write};
 
@@ -255,7 +255,7 @@ impl Trajectory {
     }
 }
 
-/// The CSV header of REFERENCE.md section 6: `t`, then every channel's
+/// The CSV header of docs/model.md section 6: `t`, then every channel's
 /// name in [`Channel::ALL`] order.
 pub const CSV_HEADER: [&str; 17] = {
     let mut header = ["t"; 17];
@@ -267,7 +267,7 @@ pub const CSV_HEADER: [&str; 17] = {
     header
 };
 
-/// Writes trajectory rows as the CSV of REFERENCE.md section 6, one at a
+/// Writes trajectory rows as the CSV of docs/model.md section 6, one at a
 /// time (a run streams its rows to the file instead of holding them).
 /// Every number in the shortest form that parses back to the same f64
 /// (`zmij`: scientific notation where it is shorter, `1` for `1.0`, no `+`
@@ -352,7 +352,7 @@ impl Trajectory {
         Self { samples, ..self.clone() }
     }
 
-    /// Writes the CSV of REFERENCE.md section 6 ([`CsvRows`]).
+    /// Writes the CSV of docs/model.md section 6 ([`CsvRows`]).
     pub fn write_csv<W: Write>(&self, out: W) -> std::io::Result<()> {
         let mut rows = CsvRows::new(out)?;
         for s in &self.samples {

@@ -982,7 +982,7 @@ mod tests {
         assert_eq!(v.verdict, Outcome::Pass, "{}", v.models[0].reason);
     }
 
-    /// Regression (issue 18): a column far outside its band whose order is
+    /// Regression: a column far outside its band whose order is
     /// off was reported INCONCLUSIVE ("not asymptotic"). Beyond ten times
     /// every level-to-level difference it FAILs by the band.
     #[test]

@@ -1,4 +1,4 @@
-//! The scenario's wind (REFERENCE.md section 8): a steady velocity in {G}
+//! The scenario's wind (docs/model.md section 8): a steady velocity in {G}
 //! and gusts added on whole ticks, a function of the tick like the
 //! references, held over each controller interval.
 

@@ -22,7 +22,7 @@ pub(crate) fn not_carried(vehicle: &Vehicle) -> Vec<String> {
     let mut out = Vec::new();
     if let Some(aero) = vehicle.aero() {
         out.push(format!(
-            "the air's loads (REFERENCE.md section 8): rotor drag k_r = {} s/m, drag areas Cd A = {} m^2 \
+            "the air's loads (docs/model.md section 8): rotor drag k_r = {} s/m, drag areas Cd A = {} m^2 \
              along x y z of {{B}} at the centre of pressure {} m from O, air density {} kg/m^3; \
              an engine user adds them as passive forces (docs/interop.md)",
             num(aero.rotor_drag),
@@ -74,7 +74,7 @@ pub(crate) fn header(vehicle: &Vehicle, source: &str, format: &str) -> String {
     );
     let _ = writeln!(
         out,
-        "  Frames (REFERENCE.md section 1): {{B}} has its origin at O, x forward (motor 1), y left, z up;"
+        "  Frames (docs/model.md section 1): {{B}} has its origin at O, x forward (motor 1), y left, z up;"
     );
     let _ = writeln!(out, "  the world is z up, gravity 9.81 m/s^2 along -z.");
     let mp = vehicle.mass_properties();

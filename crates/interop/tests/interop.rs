@@ -1,4 +1,4 @@
-//! Export, import and inspection: round trips to the issue's bound, the
+//! Export, import and inspection: round trips to rounding, the
 //! shipped Crazyflie import reproduced byte for byte, and one clear error
 //! for each URDF the vehicle schema cannot represent.
 
@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 use quadcog_interop::{EXPORTED_ROTOR_LINKS, InteropError, from_urdf, inspect, to_mjcf, to_urdf};
 use quadcog_vehicle::{MassProperties, Payload, Vehicle, VehicleSpec};
 
-/// The issue's round-trip bound, relative to each quantity's largest
+/// The round trip's bound, relative to each quantity's largest
 /// entry: export writes the shortest decimal of each f64 (exact), import
 /// reads it back, so only the re-summed composite's rounding remains.
 const ROUND_TRIP_RELATIVE: f64 = 1e-14;
@@ -180,7 +180,7 @@ fn the_mjcf_carries_every_part_site_and_actuator() {
 
 #[test]
 fn inspect_reports_what_an_engine_needs() {
-    // REFERENCE.md section 2 / the issue: the paper vehicle about its CoG
+    // docs/model.md section 2: the paper vehicle about its CoG
     // breaks A + B >= C without a payload and with 0.1 kg, not with 0.2 kg;
     // its centre always does.
     let paper = Vehicle::paper();
@@ -191,7 +191,7 @@ fn inspect_reports_what_an_engine_needs() {
     let (none, light, heavy) = (margin(0.0), margin(0.1), margin(0.2));
     assert!(!none.composite_physical && !light.composite_physical && heavy.composite_physical);
     assert!(!heavy.physical, "the centre part breaks it");
-    // The issue's figures, to their four decimals.
+    // The margins docs/interop.md quotes, to their four decimals.
     let four = |x: f64| (x * 1e4).round() / 1e4;
     assert_eq!(
         [four(none.triangle_margin), four(light.triangle_margin), four(heavy.triangle_margin)],

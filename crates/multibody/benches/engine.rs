@@ -30,7 +30,7 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("controller_interval/{}", assembly.name()), |b| {
             b.iter(|| model.advance(&Input::still_air(*black_box(&loads)), 1e-3))
         });
-        // The same step with every effect of REFERENCE.md section 8 on
+        // The same step with every effect of docs/model.md section 8 on
         // (motor lag, rotor and body drag, in wind): its cost over the
         // step's above is what the effects add (docs/performance.md).
         let mut model = MultibodyModel::new(&effects.with_payload(&payload), options);

@@ -29,7 +29,7 @@ impl Rotors {
     }
 }
 
-/// First-order motor lag (REFERENCE.md section 8), integrated on the
+/// First-order motor lag (docs/model.md section 8), integrated on the
 /// engine's own steps by the trapezoidal rule (Crank-Nicolson),
 /// `L' = (L (1 - c/2) + c C) / (1 + c/2)` with `c = h / tau`: second order,
 /// stable for any step, an implementation of its own, not the equation
@@ -133,7 +133,7 @@ pub(crate) fn apply_loads(
     }
 }
 
-/// Rotor and body drag (REFERENCE.md section 8) as the engines apply
+/// Rotor and body drag (docs/model.md section 8) as the engines apply
 /// them: forces at the points where they act, in {G}, from the point
 /// velocities of the body as rapier holds its motion.
 #[derive(Debug, Clone, Copy)]

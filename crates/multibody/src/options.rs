@@ -47,7 +47,7 @@ pub struct MultibodyOptions {
     off: u32,
 }
 
-/// A workaround of a rapier trap (rapier-notes.md). Each trap test switches
+/// A workaround of a rapier trap (docs/multibody.md, "Traps"). Each trap test switches
 /// its workaround off with [`MultibodyOptions::without`] and shows that the
 /// test then fails: the suite itself proves each one is needed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -179,7 +179,7 @@ impl MultibodyOptions {
         let substeps = match assembly {
             Assembly::Compound => DEFAULT_COMPOUND_SUBSTEPS,
             // More than one substep makes forces on multibody links ~10x less
-            // accurate (rapier-notes.md; measured in docs/multibody.md).
+            // accurate (measured in docs/multibody.md).
             Assembly::Welded => NonZeroUsize::MIN,
         };
         Self { assembly, max_engine_dt, substeps, gravity: STANDARD_GRAVITY, fault: None, off: 0 }

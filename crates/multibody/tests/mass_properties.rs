@@ -6,7 +6,7 @@ use common::{ASSEMBLIES, multibody, payload};
 use proptest::prelude::*;
 use quadcog_vehicle::{MassProperties, Vehicle};
 
-/// The bound. Measured: 1e-16 relative (rounding), once the explicit
+/// Far above rounding, far below any physics. Measured: 1e-16 relative (rounding), once the explicit
 /// centre inertia is handed to rapier as principal values and frame.
 const MASS_PROPERTIES_RELATIVE: f64 = 1e-9;
 

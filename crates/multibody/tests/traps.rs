@@ -1,4 +1,4 @@
-//! One regression test per rapier trap of `shared/rapier-notes.md` that
+//! One regression test per rapier trap of docs/multibody.md's trap table that
 //! applies to this crate. Each test exercises the situation the trap
 //! corrupts and runs its check twice: with every workaround on (it must
 //! hold) and with its own workaround switched off through

@@ -18,7 +18,7 @@
 //! doublets of 0.05-0.2 rad of either sign at random times; actuator
 //! offsets b within -0.2..0.3 N and d within +-2 mN m, a voltage limit of
 //! 8-11.1 V; divergence limits of 0.8-1.5 rad of tilt and 20-60 rad/s.
-//! Half the cases fly the effects of REFERENCE.md section 8: motor lag of
+//! Half the cases fly the effects of docs/model.md section 8: motor lag of
 //! 10-100 ms in half of those, always rotor drag of 0-0.05 s/m and drag
 //! areas of 0-0.06 m^2 at a centre of pressure within 3 cm of O, in a
 //! steady wind of up to 4 m/s per axis with one gust of up to 3 m/s per
@@ -73,7 +73,7 @@ pub struct Doublet {
     pub amplitude: f64,
 }
 
-/// The effects a case flies (REFERENCE.md section 8).
+/// The effects a case flies (docs/model.md section 8).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Effects {
     /// Motor time constant, s.

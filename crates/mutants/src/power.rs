@@ -84,7 +84,7 @@ pub fn standard_probes(scenario: &Scenario) -> Vec<Probe> {
         flip: true,
         inert: None,
     }));
-    // The effects' numbers, where they are on (REFERENCE.md section 8).
+    // The effects' numbers, where they are on (docs/model.md section 8).
     if v.motor_time_constant().is_some() {
         out.push(slip("motor.time_constant".into()));
     }

@@ -1,4 +1,4 @@
-//! Z-Y-X Euler angles and Euler rates (`REFERENCE.md` section 1, paper eqs. 6
+//! Z-Y-X Euler angles and Euler rates (docs/model.md section 1, paper eqs. 6
 //! and 8).
 //!
 //! `R_GB = Rz(psi) Ry(theta) Rx(phi)`; the Euler rates follow from the body

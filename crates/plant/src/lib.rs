@@ -3,7 +3,7 @@
 //! Every quadcog model (the closed-form equation model and both rapier
 //! assemblies) reports the state of the **body origin O**, the geometric centre
 //! of the centre cylinder, never that of the centre of gravity: see
-//! `REFERENCE.md` section 1. Names follow Drake's monogram notation:
+//! docs/model.md section 1. Names follow Drake's monogram notation:
 //! `p_GO_G` is the position of point O measured from the origin of {G},
 //! expressed in {G}; `v_GO_B` is the velocity of O in {G}, expressed in {B};
 //! `w_GB_B` is the angular velocity of {B} in {G}, expressed in {B};
@@ -25,7 +25,7 @@ pub use kinematics::{EulerAngles, EulerRates, euler_rates_from_body_rates, rotat
 pub use loads::{MOTOR_COUNT, MotorLoads};
 pub use state::{Attitude, BodyState};
 
-/// Standard gravity of `REFERENCE.md` section 1, m/s^2, acting along -z of {G}.
+/// Standard gravity of docs/model.md section 1, m/s^2, acting along -z of {G}.
 pub const STANDARD_GRAVITY: f64 = 9.81;
 
 /// What the loop hands a plant for one controller interval, held over it
@@ -33,7 +33,7 @@ pub const STANDARD_GRAVITY: f64 = 9.81;
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Input {
     /// The controller's command: the thrusts and reaction torques its
-    /// clamped voltages ask for (`REFERENCE.md` section 4). A plant with
+    /// clamped voltages ask for (docs/model.md section 4). A plant with
     /// instantaneous motors applies exactly these; one with motor dynamics
     /// follows them.
     pub command: MotorLoads,

@@ -7,7 +7,7 @@ pub const MOTOR_COUNT: usize = 4;
 ///
 /// Index `i` holds motor `i + 1`. Thrust acts along +z of {B} at the
 /// propeller joint of the motor; the reaction torque acts about +z of {B}
-/// with the sign the vehicle description gives that motor (REFERENCE.md
+/// with the sign the vehicle description gives that motor (docs/model.md
 /// section 3: `-, +, -, +` for motors 1..4).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct MotorLoads {

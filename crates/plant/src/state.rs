@@ -31,7 +31,7 @@ pub struct BodyState {
 }
 
 impl BodyState {
-    /// O at the origin of {G}, level, at rest (`REFERENCE.md` section 5).
+    /// O at the origin of {G}, level, at rest (docs/model.md section 5).
     pub fn at_rest_level() -> Self {
         Self {
             p_GO_G: Vector3::zeros(),

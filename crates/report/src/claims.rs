@@ -39,7 +39,7 @@ pub fn claims_document(study: &ClaimsStudy) -> String {
     let _ = writeln!(
         w,
         "# The paper's claims, checked against the models\n\n\
-         REFERENCE.md section 7 lists four claims of the paper. Every number below is computed by \
+         docs/model.md section 7 lists four claims of the paper. Every number below is computed by \
          `quadcog claims` from runs of the shipped scenarios whose payload stays aboard (the paper's \
          claims are about a fixed payload); regenerate this file with\n\n    {REGENERATE}\n\n\
          and `tests/claims.rs` asserts each verdict from the same metrics (and that this file is \

@@ -259,7 +259,7 @@ pub fn markdown(study: &Study) -> String {
     if !sc.effects().is_empty() {
         let _ = writeln!(
             s,
-            "Dynamics beyond the paper (REFERENCE.md section 8): {}.\n",
+            "Dynamics beyond the paper (docs/model.md section 8): {}.\n",
             quadcog_harness::words::effects(sc).join("; ")
         );
     }

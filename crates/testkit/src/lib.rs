@@ -1,5 +1,5 @@
 //! What the quadcog tests share, so that a strategy or a standard payload
-//! is written once: the payloads of REFERENCE.md section 5 and the proptest
+//! is written once: the payloads of docs/model.md section 5 and the proptest
 //! strategies for payloads, states of O and rotor loads. A dev-dependency
 //! only (`publish = false`).
 //!
@@ -17,10 +17,10 @@ use quadcog_plant::{BodyState, MotorLoads};
 use quadcog_vehicle::{InertiaTensorSpec, PartSpec, Payload, Vehicle};
 
 /// Where the paper hangs its payload: `l_o = (0.02, 0, -0.15)` m in {B}
-/// (REFERENCE.md section 5).
+/// (docs/model.md section 5).
 pub const PAPER_PAYLOAD_POSITION: [f64; 3] = [0.02, 0.0, -0.15];
 /// The lateral scenario's payload position, `(0.02, 0.03, -0.15)` m in {B}:
-/// every term of the equations acts (REFERENCE.md section 5).
+/// every term of the equations acts (docs/model.md section 5).
 pub const LATERAL_PAYLOAD_POSITION: [f64; 3] = [0.02, 0.03, -0.15];
 
 /// The paper's payload of `mass` kg at [`PAPER_PAYLOAD_POSITION`].

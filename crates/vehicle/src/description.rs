@@ -36,7 +36,7 @@ pub struct VehicleSpec {
     pub implausible: std::collections::BTreeMap<String, String>,
 }
 
-/// The motors' dynamics (REFERENCE.md section 8).
+/// The motors' dynamics (docs/model.md section 8).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MotorSpec {
@@ -45,7 +45,7 @@ pub struct MotorSpec {
     pub time_constant: f64,
 }
 
-/// The air's loads on the vehicle (REFERENCE.md section 8). Every field
+/// The air's loads on the vehicle (docs/model.md section 8). Every field
 /// is optional; a zero one is that effect off.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -162,18 +162,6 @@ impl InertiaTensorSpec {
         nalgebra::Matrix3::new(
             self.ixx, self.ixy, self.ixz, self.ixy, self.iyy, self.iyz, self.ixz, self.iyz, self.izz,
         )
-    }
-
-    /// The six entries of a (symmetric) matrix; the upper triangle is read.
-    pub fn from_matrix(m: &nalgebra::Matrix3<f64>) -> Self {
-        Self {
-            ixx: m[(0, 0)],
-            iyy: m[(1, 1)],
-            izz: m[(2, 2)],
-            ixy: m[(0, 1)],
-            ixz: m[(0, 2)],
-            iyz: m[(1, 2)],
-        }
     }
 }
 

@@ -1,7 +1,7 @@
 //! The quadrotor as data, shared by every model.
 //!
 //! A [`Vehicle`] is read from TOML (`fixtures/vehicles/paper.toml` is the
-//! vehicle of `REFERENCE.md` section 2-3), validated once, and then gives the
+//! vehicle of docs/model.md section 2-3), validated once, and then gives the
 //! composite [`MassProperties`] about the body origin O. A [`Payload`] is a
 //! part like any other: [`Vehicle::with_payload`] returns the vehicle that
 //! carries it, and [`Vehicle::nominal_mass_properties`] are those without

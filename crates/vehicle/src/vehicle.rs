@@ -74,7 +74,7 @@ pub struct Rotor {
     pub reaction_sign: f64,
 }
 
-/// Linear motor model with voltage limits (paper eq. 19, REFERENCE.md
+/// Linear motor model with voltage limits (paper eq. 19, docs/model.md
 /// section 3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Actuator {
@@ -168,7 +168,7 @@ pub const PLAUSIBLE_MOTOR_TIME_CONSTANT: (f64, f64) = (1e-3, 1.0);
 /// outside, a file must say why.
 pub const PLAUSIBLE_AIR_DENSITY: (f64, f64) = (0.4, 1.6);
 
-/// The air's loads on a vehicle, validated (REFERENCE.md section 8): at
+/// The air's loads on a vehicle, validated (docs/model.md section 8): at
 /// least one of rotor drag and body drag is on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Aero {
@@ -490,12 +490,6 @@ impl Vehicle {
         Self { motor_time_constant: None, ..self.clone() }
     }
 
-    /// The same vehicle in vacuum: no rotor or body drag (what a model
-    /// that leaves the air out flies).
-    pub fn without_aero(&self) -> Self {
-        Self { aero: None, ..self.clone() }
-    }
-
     /// The air's loads on the vehicle (`[aero]` with a positive rotor drag
     /// or drag area); `None`: no air acts on it.
     pub fn aero(&self) -> Option<&Aero> {
@@ -510,7 +504,7 @@ impl Vehicle {
     }
 
     /// Mean horizontal distance of the propeller joints from O, m: the `l` of
-    /// the mixer (REFERENCE.md section 4).
+    /// the mixer (docs/model.md section 4).
     pub fn arm_length(&self) -> f64 {
         self.rotors.iter().map(|r| r.p_OJ_B.xy().norm()).sum::<f64>() / ROTOR_COUNT as f64
     }

@@ -8,11 +8,11 @@ use quadcog_vehicle::mass::point_inertia;
 use quadcog_vehicle::{PAYLOAD_PART_NAME, PartRole, Payload, ShapeSpec, Vehicle, VehicleSpec};
 
 /// Paper Table IV totals: Ixx = Iyy = 0.0222, Izz = 0.0510 kg m^2. The paper
-/// leaves out the propellers and the motors' own inertia; REFERENCE.md
+/// leaves out the propellers and the motors' own inertia; docs/model.md
 /// section 2 says the parts reproduce the table to about 1 %.
 const TABLE_IV_RELATIVE: f64 = 0.01;
 /// Paper eq. 12 ignores that the unloaded CoG is 0.15 mm above O
-/// (propellers at z = +0.02); the issue allows 0.2 mm.
+/// (propellers at z = +0.02); 0.2 mm is that offset with a margin.
 const EQ12_ABS_M: f64 = 2e-4;
 /// Summation of eleven terms in another order: a few ulps of the largest
 /// term, relative.
