@@ -61,7 +61,7 @@ fn cached(scenario: &Scenario, key: RunKey, own: bool) -> Arc<Trajectory> {
         cache.entry((scenario.name().to_owned(), key, own)).or_default().clone()
     };
     slot.get_or_init(|| {
-        let pilot = (!own).then(|| Decisions::of(&run_key(scenario, RunKey::pilot()), scenario.ticks()));
+        let pilot = (!own).then(|| Decisions::of(&run_key(scenario, RunKey::pilot())));
         let mut plant = key.build(scenario);
         let run =
             Run::record_following(plant.as_mut(), scenario, &key.initial(), pilot.as_ref(), &mut |_| {});

@@ -273,7 +273,7 @@ fn mutation_guard_on_the_verdict() {
         }
         let cached: Vec<(RunKey, std::sync::Arc<Trajectory>)> =
             keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
-        let pilot = Decisions::of(&run_key(scenario, RunKey::pilot()), scenario.ticks());
+        let pilot = Decisions::of(&run_key(scenario, RunKey::pilot()));
         Mutant::ALL
             .iter()
             .filter(|m| m.fits(scenario))

@@ -23,41 +23,27 @@ use quadcog_plant::MOTOR_COUNT;
 use crate::scenario::Limits;
 use crate::trajectory::{Sample, Trajectory};
 
-/// The pilot's decisions: its clamp decision per tick and motor, and the
-/// tick at which it left the divergence limits, if it did.
+/// The pilot's decisions: its clamp decision at every tick it recorded,
+/// per motor. It stopped (left the divergence limits) at the first tick it
+/// has none for, unless that is past the run's end.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Decisions {
     clamps: Vec<[Clamp; MOTOR_COUNT]>,
-    stop: Option<u64>,
 }
 
 impl Decisions {
-    /// The decisions the pilot's run `pilot` of a scenario of `ticks` ticks
-    /// made: its clamps at every recorded tick, and its stop when it has
-    /// fewer than `ticks + 1` samples (it left the limits at the tick
-    /// after its last sample).
-    pub fn of(pilot: &Trajectory, ticks: u64) -> Self {
+    /// The decisions the pilot's run `pilot` made: its clamps at every
+    /// tick it recorded (a pilot that left the limits has fewer than the
+    /// scenario's ticks).
+    pub fn of(pilot: &Trajectory) -> Self {
         let recorded = pilot.samples.len().min(pilot.commands.len());
-        let clamps = pilot.commands[..recorded].iter().map(|c| c.clamps).collect();
-        let stop = ((recorded as u64) < ticks.saturating_add(1)).then_some(recorded as u64);
-        Self { clamps, stop }
+        Self { clamps: pilot.commands[..recorded].iter().map(|c| c.clamps).collect() }
     }
 
     /// The decisions at tick `k`; `None` at and after the pilot's stop.
     #[inline]
     pub fn at(&self, k: u64) -> Option<&[Clamp; MOTOR_COUNT]> {
         usize::try_from(k).ok().and_then(|k| self.clamps.get(k))
-    }
-
-    /// The tick at which the pilot left the divergence limits (its run
-    /// has samples up to the tick before), if it did.
-    pub fn stop(&self) -> Option<u64> {
-        self.stop
-    }
-
-    /// Ticks at which the pilot held some motor at a limit.
-    pub fn clamped_ticks(&self) -> usize {
-        self.clamps.iter().filter(|c| c.iter().any(|&m| m != Clamp::Free)).count()
     }
 
     /// Whether `run` applied these decisions at every tick both recorded

@@ -13,8 +13,8 @@
 use std::ops::ControlFlow;
 
 use nalgebra::Vector3;
-use quadcog_controller::{ControlOutput, Controller, Measurement, Reference};
-use quadcog_plant::{BodyState, EulerAngles, Input, MotorLoads, Plant};
+use quadcog_controller::{Clamp, ControlOutput, Controller, Measurement, Reference};
+use quadcog_plant::{BodyState, EulerAngles, Input, MOTOR_COUNT, MotorLoads, Plant};
 use quadcog_vehicle::{VehiclePlant, change_payload};
 
 use crate::pilot::Decisions;
@@ -83,11 +83,12 @@ fn check(
         return Err((name, *x, "is not finite".to_owned()));
     }
     let l = &scenario.limits();
-    let times = if factor == 1.0 { String::new() } else { format!("{factor} x ") };
+    // Only an error formats its message (this runs every tick).
+    let times = || if factor == 1.0 { String::new() } else { format!("{factor} x ") };
     let (max_tilt, max_speed, max_rate) = (factor * l.max_tilt, factor * l.max_speed, factor * l.max_rate);
     for (name, x) in [(Channel::Phi.name(), e.phi), (Channel::Theta.name(), e.theta)] {
         if x.abs() > max_tilt {
-            return Err((name, x, format!("rad exceeds {times}limits.max_tilt = {} rad", l.max_tilt)));
+            return Err((name, x, format!("rad exceeds {}limits.max_tilt = {} rad", times(), l.max_tilt)));
         }
     }
     // Squared norms against squared limits: the square roots only for the
@@ -97,7 +98,7 @@ fn check(
         return Err((
             "norm(v_GO)",
             speed,
-            format!("m/s exceeds {times}limits.max_speed = {} m/s", l.max_speed),
+            format!("m/s exceeds {}limits.max_speed = {} m/s", times(), l.max_speed),
         ));
     }
     if state.w_GB_B.norm_squared() > max_rate * max_rate {
@@ -105,7 +106,7 @@ fn check(
         return Err((
             "norm(w_GB)",
             rate,
-            format!("rad/s exceeds {times}limits.max_rate = {} rad/s", l.max_rate),
+            format!("rad/s exceeds {}limits.max_rate = {} rad/s", times(), l.max_rate),
         ));
     }
     Ok(())
@@ -126,9 +127,24 @@ pub struct Tick {
 /// and run the controller on `reference`.
 #[inline]
 pub fn control<P: Plant + ?Sized>(plant: &P, controller: &mut Controller, reference: &Reference) -> Tick {
+    control_following(plant, controller, reference, None)
+}
+
+/// [`control`] with the clamp decisions `clamps` instead of the
+/// controller's own, when given ([`Controller::tick_following`]).
+#[inline]
+pub fn control_following<P: Plant + ?Sized>(
+    plant: &P,
+    controller: &mut Controller,
+    reference: &Reference,
+    clamps: Option<&[Clamp; MOTOR_COUNT]>,
+) -> Tick {
     let state = plant.state();
     let measurement = Measurement::from(&state);
-    let output = controller.tick(reference, &measurement);
+    let output = match clamps {
+        None => controller.tick(reference, &measurement),
+        Some(clamps) => controller.tick_following(reference, &measurement, clamps),
+    };
     Tick { state, measurement, output }
 }
 
@@ -332,16 +348,14 @@ pub fn simulate_following(
             next_event += 1;
         }
         let reference = scenario.schedule().at(k);
-        let Tick { state, measurement, output } = match pilot {
-            None => control(plant, &mut controller, &reference),
-            Some(p) => {
-                let Some(clamps) = p.at(k) else { return Ok(ControlFlow::Break(k)) };
-                let state = plant.state();
-                let measurement = Measurement::from(&state);
-                let output = controller.tick_following(&reference, &measurement, clamps);
-                Tick { state, measurement, output }
-            }
+        let clamps = match pilot.map(|p| p.at(k)) {
+            None => None,
+            Some(Some(clamps)) => Some(clamps),
+            // The pilot stopped here: so does its follower.
+            Some(None) => return Ok(ControlFlow::Break(k)),
         };
+        let Tick { state, measurement, output } =
+            control_following(plant, &mut controller, &reference, clamps);
         if let Err((channel, value, problem)) = check(&state, &measurement.euler, scenario, factor) {
             return Err(RunError::Diverged {
                 model: plant.name().to_owned(),

@@ -253,7 +253,7 @@ impl Flights {
     /// other run of `keys` in parallel, following it.
     pub fn fly(scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Self {
         let pilot = run_all(scenario, &[RunKey::pilot()], None, progress);
-        let decisions = Decisions::of(&pilot[0].trajectory, scenario.ticks());
+        let decisions = Decisions::of(&pilot[0].trajectory);
         let mut flights = Self { decisions, runs: pilot };
         flights.add(scenario, keys, progress);
         flights
@@ -277,26 +277,18 @@ impl Flights {
     /// run flies again under them.
     pub fn slipped(&self, slipped: &Scenario, model: ModelKind) -> Self {
         let keys: Vec<RunKey> = self.runs.iter().map(|f| f.key).collect();
-        if model == ModelKind::reference() {
+        let (decisions, mut runs) = if model == ModelKind::reference() {
             let pilot = run_all(slipped, &[RunKey::pilot()], None, &|_, _| {});
-            let decisions = Decisions::of(&pilot[0].trajectory, slipped.ticks());
-            let kept: Vec<Flown> = if decisions == self.decisions {
-                self.runs.iter().filter(|f| !f.key.flies(model)).cloned().collect()
-            } else {
-                Vec::new()
-            };
-            let mut flights = Self { decisions, runs: pilot };
-            flights.runs.extend(kept);
-            flights.add(slipped, &keys, &|_, _| {});
-            flights
+            (Decisions::of(&pilot[0].trajectory), pilot)
         } else {
-            let mut flights = Self {
-                decisions: self.decisions.clone(),
-                runs: self.runs.iter().filter(|f| !f.key.flies(model)).cloned().collect(),
-            };
-            flights.add(slipped, &keys, &|_, _| {});
-            flights
+            (self.decisions.clone(), Vec::new())
+        };
+        if decisions == self.decisions {
+            runs.extend(self.runs.iter().filter(|f| !f.key.flies(model)).cloned());
         }
+        let mut flights = Self { decisions, runs };
+        flights.add(slipped, &keys, &|_, _| {});
+        flights
     }
 
     /// The trajectory of run `key`, if it flew.
@@ -327,21 +319,6 @@ impl Flights {
             self.add(scenario, &next, progress);
         }
     }
-}
-
-/// Runs `keys` of `scenario` under its pilot ([`Flights::fly`]): each
-/// trajectory, as far as it got (what [`judge_lookup`] judges).
-pub fn run_keys(
-    scenario: &Scenario,
-    keys: &[RunKey],
-    progress: &(dyn Fn(&RunKey, u64) + Sync),
-) -> Vec<(RunKey, Trajectory)> {
-    Flights::fly(scenario, keys, progress)
-        .runs
-        .into_iter()
-        .filter(|f| keys.contains(&f.key))
-        .map(|f| (f.key, std::sync::Arc::unwrap_or_clone(f.trajectory)))
-        .collect()
 }
 
 /// The runs the verdict needs, at `h`, `h/2`, `h/4`: the equation model's
@@ -436,7 +413,7 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
     // Every run of one verdict applies the pilot's decisions: a run that
     // followed another pilot (a slipped reference's) would be judged on
     // another input sequence.
-    let decisions = Decisions::of(reference, scenario.ticks());
+    let decisions = Decisions::of(reference);
     let mut keys = vec![RunKey::ReferenceFine, RunKey::Twin];
     let sequences: Vec<Sequence<'_>> = ModelKind::engines()
         .into_iter()

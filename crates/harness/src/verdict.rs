@@ -1155,7 +1155,6 @@ mod tests {
         for c in &mut reference.commands[100..130] {
             c.clamps[2] = quadcog_controller::Clamp::High;
         }
-        reference.commands[0] = Command::default();
         let twin = traj(exact);
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();

@@ -26,7 +26,7 @@
 
 use quadcog_harness::scenario::ParsedScenario;
 use quadcog_harness::study::{Flights, verdict_runs};
-use quadcog_harness::verdict::{ModelVerdict, Outcome, Verdict};
+use quadcog_harness::verdict::{ModelVerdict, Verdict};
 use quadcog_harness::{ModelKind, Scenario, Slip};
 use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
 use rand::rngs::ChaCha8Rng;
@@ -411,11 +411,6 @@ impl Judged {
                 })
                 .collect(),
         }
-    }
-
-    /// Whether the outcome is `outcome`.
-    pub fn is(&self, outcome: Outcome) -> bool {
-        self.outcome == outcome.label()
     }
 
     /// The engine model `model`'s own part of the verdict, if it was judged.
