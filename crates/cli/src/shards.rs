@@ -12,11 +12,11 @@
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
 
+use crate::shard::Shard;
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::Vector3;
 use quadcog_control_studies::sweep::{Cell, Class, GridAxis, SweepGrid};
 use quadcog_harness::output::write_file;
-use quadcog_harness::shard::Shard;
 use quadcog_mutants::campaign::Record;
 use quadcog_mutants::power::PowerRow;
 use serde::de::DeserializeOwned;

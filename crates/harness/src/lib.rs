@@ -29,7 +29,6 @@ pub mod pilot;
 pub mod registry;
 mod run;
 pub mod scenario;
-pub mod shard;
 pub mod study;
 mod trajectory;
 pub mod verdict;

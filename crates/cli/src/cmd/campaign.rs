@@ -5,14 +5,59 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::shard::{Shard, ShardSpec};
 use anyhow::{Context, Result, ensure};
 use quadcog_harness::output::write_file;
-use quadcog_harness::shard::{Shard, ShardSpec};
 use quadcog_mutants::campaign::{Found, Record, draw, run_case};
 use quadcog_report::campaign::{CampaignInputs, campaign_csv, campaign_markdown};
 
+use crate::common::{Exit, VERSION, bar, progress, resolve_shard};
 use crate::shards::{CampaignPart, CampaignRun};
-use crate::{VERSION, bar, progress, resolve_shard};
+
+/// The verdict's false-alarm and miss rates on N scenarios drawn from
+/// a stated envelope (docs/scale-out.md), each judged with the models
+/// as they are and with one slip; writes DIR/campaign.csv and
+/// DIR/campaign.md. With --case ID --emit FILE.toml: writes case ID as
+/// a scenario file instead.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Cases to draw (ids 0 to N-1).
+    #[arg(long, required_unless_present = "case")]
+    cases: Option<u64>,
+    /// The seed: case ID of seed S is the same case everywhere.
+    #[arg(long)]
+    seed: u64,
+    /// The relative size of the slip each case carries in its second
+    /// verdict.
+    #[arg(long, default_value_t = quadcog_mutants::campaign::DEFAULT_SLIP)]
+    slip: f64,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Run only shard K of N of the cases (0-based; `auto/N` from
+    /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX); writes
+    /// DIR/campaign-shard-K-of-N.json beside the shard's own files.
+    #[arg(long, value_name = "K/N", conflicts_with = "case")]
+    shard: Option<ShardSpec>,
+    /// With --emit: the case to write.
+    #[arg(long, requires = "emit", conflicts_with = "cases")]
+    case: Option<u64>,
+    /// Write case --case as this scenario file (and its vehicle beside
+    /// it, FILE-vehicle.toml); prints the --slip to add.
+    #[arg(long, value_name = "FILE.toml", requires = "case")]
+    emit: Option<PathBuf>,
+}
+
+/// The campaign, or with `--case` and `--emit` one case written out.
+pub fn run(args: Args) -> Result<Exit> {
+    let Args { cases, seed, slip, out, shard, case, emit } = args;
+    match (case, emit, cases) {
+        (Some(id), Some(file), _) => emit_case(seed, id, slip, &file),
+        (_, _, Some(cases)) => campaign(cases, seed, slip, &out, shard),
+        _ => anyhow::bail!("--cases: how many cases to draw (or --case ID --emit FILE.toml)"),
+    }?;
+    Ok(Exit::Success)
+}
 
 /// A slip size a campaign takes: a relative change that leaves every
 /// number's sign (`0 < SIZE < 1`).
@@ -26,7 +71,7 @@ fn check_slip(slip: f64) -> Result<()> {
 
 /// Draws and judges cases `0..cases` of `seed` (the shard's, with
 /// `--shard`) and writes their files into `out`.
-pub fn run(cases: u64, seed: u64, slip: f64, out: &Path, shard: Option<ShardSpec>) -> Result<()> {
+fn campaign(cases: u64, seed: u64, slip: f64, out: &Path, shard: Option<ShardSpec>) -> Result<()> {
     check_slip(slip)?;
     ensure!(cases > 0, "--cases: a campaign needs at least one case");
     let shard = resolve_shard(shard)?;
@@ -81,7 +126,7 @@ pub fn write(
 /// Writes case `id` of `seed` as the scenario file `file` and its vehicle
 /// beside it (`STEM-vehicle.toml`), checks that they load, and prints the
 /// `--slip` its second verdict carries.
-pub fn emit(seed: u64, id: u64, slip: f64, file: &Path) -> Result<()> {
+fn emit_case(seed: u64, id: u64, slip: f64, file: &Path) -> Result<()> {
     check_slip(slip)?;
     let stem = file
         .file_stem()

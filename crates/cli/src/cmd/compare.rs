@@ -1,0 +1,91 @@
+//! `quadcog compare`: every model through the verdict (or the quick
+//! screen), with the report, figures and verdict.json.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use anyhow::Result;
+use indicatif::ProgressBar;
+use quadcog_harness::study::{Depth, run_study, study_runs};
+use quadcog_harness::verdict::DEFAULT_MAX_LEVELS;
+use quadcog_harness::{Sample, Slip};
+use quadcog_report::study::write_study;
+
+use crate::common::{Exit, bar, load, progress};
+
+/// Run every model, judge the engines on their convergence sequence, write
+/// CSVs, plots, report.md and verdict.json; exit 0 pass, 1 fail, 3
+/// inconclusive.
+#[derive(clap::Args)]
+pub struct Args {
+    /// A shipped scenario name or a TOML file.
+    scenario: String,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Only the quick screen: one run per model at its own engine step
+    /// against fixed screening tolerances (no verdict).
+    #[arg(long)]
+    quick: bool,
+    /// Make one model wrong on purpose: MODEL:PATH=FACTOR multiplies one
+    /// number of that model's copy of the vehicle or payload (PATH as in
+    /// the vehicle file, arrays 0-based: `part.NAME.mass`,
+    /// `part.NAME.inertia.I`, `part.NAME.position.I`,
+    /// `rotor.INDEX.joint.I`, `rotor.INDEX.motor.mass`,
+    /// `rotor.INDEX.propeller.mass`, `rotor.INDEX.reaction_sign`,
+    /// `payload.mass`, `payload.position.I`). Repeatable.
+    #[arg(long, value_parser = parse_slip)]
+    slip: Vec<Slip>,
+}
+
+fn parse_slip(text: &str) -> Result<Slip, String> {
+    text.parse()
+}
+
+/// Flies the study, writes its files, prints each verdict's line.
+pub fn run(args: Args) -> Result<Exit> {
+    let Args { scenario, out, quick, slip } = args;
+    let depth = if quick { Depth::Quick } else { Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS } };
+    let mut scenario = load(&scenario)?;
+    for slip in &slip {
+        scenario = scenario.with_slip(slip)?;
+    }
+    // A study holds every run's trajectory: say how much.
+    let runs = study_runs(depth).len();
+    let per_tick = std::mem::size_of::<Sample>() + std::mem::size_of::<quadcog_harness::Command>();
+    let bytes = runs as f64 * (scenario.ticks() + 1) as f64 * per_tick as f64;
+    eprintln!(
+        "holding {runs} trajectories of {} samples in memory: {:.0} MB (each refinement level adds two more)",
+        scenario.ticks() + 1,
+        bytes / 1e6
+    );
+    let multi = progress();
+    // One bar per run, created when the run first reports (refinement adds
+    // runs while the study goes on).
+    let bars: Mutex<HashMap<String, ProgressBar>> = Mutex::new(HashMap::new());
+    for key in study_runs(depth) {
+        bars.lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(key.label(), bar(&multi, scenario.ticks(), &key.label()));
+    }
+    let study = run_study(&scenario, depth, &|key, k| {
+        let mut bars = bars.lock().unwrap_or_else(|e| e.into_inner());
+        bars.entry(key.label())
+            .or_insert_with(|| bar(&multi, scenario.ticks(), &key.label()))
+            .set_position(k);
+    });
+    bars.into_inner().unwrap_or_else(|e| e.into_inner()).values().for_each(ProgressBar::finish_and_clear);
+    let files = write_study(&out, &study)?;
+    for (outcome, line) in study.verdicts() {
+        println!("{} {line}", outcome.label());
+    }
+    println!(
+        "{}; wrote {} files to {} (report: {})",
+        study.outcome().label(),
+        files.len(),
+        out.display(),
+        out.join("report.md").display()
+    );
+    Ok(Exit::of(study.outcome()))
+}

@@ -1,0 +1,45 @@
+//! `quadcog merge`: the shards of a sharded sweep, power table or campaign
+//! joined into exactly what the unsharded command writes.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use quadcog_report::sweep::write_sweep;
+
+use crate::common::{Exit, VERSION};
+use crate::shards;
+
+/// Join the shards of a sharded run (`--shard K/N`) into exactly the
+/// files the unsharded command writes.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The shards' output directories (each holds `*-shard-K-of-N.json`).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Joins the shards in `dirs` into what the unsharded command writes.
+pub fn run(args: Args) -> Result<Exit> {
+    let Args { dirs, out } = args;
+    let kind = shards::kind_in(&dirs[0])?;
+    let (items, files) = match kind {
+        "sweep" => {
+            let (run, rows) = shards::SweepPart::merge(&dirs, VERSION)?;
+            let cells = rows.iter().map(shards::CellRow::cell).collect::<Result<Vec<_>>>()?;
+            (cells.len(), write_sweep(&out, &cells, &run.grid())?.len())
+        }
+        "power" => {
+            let (run, rows) = shards::PowerPart::merge(&dirs, VERSION)?;
+            (rows.len(), super::power::write(&out, &run.scenario, &rows)?.len())
+        }
+        _ => {
+            let (run, records) = shards::CampaignPart::merge(&dirs, VERSION)?;
+            (records.len(), super::campaign::write(&out, &run, &records, None)?.len())
+        }
+    };
+    println!("merged {} {kind} shards' {items} items; wrote {files} files to {}", dirs.len(), out.display());
+    Ok(Exit::Success)
+}

@@ -1,0 +1,20 @@
+//! `quadcog scenarios`: the shipped scenarios, one line each.
+
+use anyhow::{Context, Result};
+use quadcog_harness::Scenario;
+use quadcog_harness::scenario::shipped_names;
+
+use crate::common::Exit;
+
+/// List the shipped scenarios.
+#[derive(clap::Args)]
+pub struct Args {}
+
+/// Prints each shipped scenario's name and description.
+pub fn run(_: Args) -> Result<Exit> {
+    for name in shipped_names() {
+        let s = Scenario::resolve(&name).with_context(|| format!("shipped scenario {name}"))?;
+        println!("{name:24} {}", s.description());
+    }
+    Ok(Exit::Success)
+}

@@ -1,0 +1,91 @@
+//! `quadcog sweep`: the stability envelope over a grid of payloads, whole
+//! or one shard of its cells.
+
+use std::path::PathBuf;
+
+use crate::shard::ShardSpec;
+use anyhow::Result;
+use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cells};
+use quadcog_harness::ModelKind;
+use quadcog_report::sweep::write_sweep;
+
+use crate::common::{Exit, VERSION, bar, load, progress, resolve_shard};
+use crate::shards;
+
+/// The stability envelope: run the paper's controller and references
+/// with a grid of payloads (mass by position) through the equation model,
+/// in parallel; writes DIR/sweep.csv and heat maps.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario giving the references, gains and limits (its payload is
+    /// replaced by each cell's).
+    #[arg(long, default_value = "paper-payload-0.2kg")]
+    scenario: String,
+    /// Payload masses, kg: START:END:COUNT or one value.
+    #[arg(long, default_value = "0:0.8:25", value_parser = parse_axis, allow_hyphen_values = true)]
+    mass: GridAxis,
+    /// Payload x in {B}, m.
+    #[arg(long, default_value = "-0.1:0.1:20", value_parser = parse_axis, allow_hyphen_values = true)]
+    x: GridAxis,
+    /// Payload y in {B}, m.
+    #[arg(long, default_value = "0", value_parser = parse_axis, allow_hyphen_values = true)]
+    y: GridAxis,
+    /// Payload z in {B}, m.
+    #[arg(long, default_value = "-0.3:0:20", value_parser = parse_axis, allow_hyphen_values = true)]
+    z: GridAxis,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Run only shard K of N (0-based; `auto/N` takes K from
+    /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX) and write
+    /// DIR/sweep-shard-K-of-N.json; `quadcog merge` joins the shards.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<ShardSpec>,
+}
+
+/// A grid axis, `START:END:COUNT` or one value.
+pub fn parse_axis(text: &str) -> Result<GridAxis, String> {
+    GridAxis::parse(text)
+}
+
+/// Flies the cells and writes the sweep (or the shard's part).
+pub fn run(args: Args) -> Result<Exit> {
+    let Args { scenario, mass, x, y, z, out, shard } = args;
+    let grid = SweepGrid { mass, x, y, z };
+    anyhow::ensure!(
+        grid.mass.start >= 0.0 && grid.mass.end >= 0.0,
+        "--mass: a payload mass cannot be negative ({}:{}); 0 means no payload",
+        grid.mass.start,
+        grid.mass.end
+    );
+    let shard = resolve_shard(shard)?;
+    let base = load(&scenario)?;
+    let all = grid.cells();
+    let indices: Vec<usize> = (0..all.len()).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
+    let mine: Vec<_> = indices.iter().map(|&i| all[i]).collect();
+    let multi = progress();
+    let pb = bar(&multi, mine.len() as u64, "sweep cells");
+    let start = std::time::Instant::now();
+    let cells = run_cells(&base, &mine, ModelKind::Equations, &|done, _| pb.set_position(done as u64));
+    pb.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+    for class in [Class::Stable, Class::Saturating, Class::Diverged] {
+        println!("{:>10}: {} cells", class.name(), cells.iter().filter(|c| c.class == class).count());
+    }
+    let files = match shard {
+        None => write_sweep(&out, &cells, &grid)?,
+        Some(shard) => {
+            let run = shards::SweepRun::new(base.name(), &grid, shard.count(), VERSION);
+            let rows: Vec<shards::CellRow> = cells.iter().map(shards::CellRow::from).collect();
+            vec![shards::SweepPart::new(run, shard, &indices, &rows).write(&out)?]
+        }
+    };
+    let whole = shard.map_or(String::new(), |s| format!(" (shard {s} of {} cells)", all.len()));
+    println!(
+        "{} cells{whole} in {seconds:.1} s; wrote {} files to {}",
+        cells.len(),
+        files.len(),
+        out.display()
+    );
+    Ok(Exit::Success)
+}

@@ -1,0 +1,172 @@
+//! What the commands share: the build's version, the scenario and vehicle
+//! loaders with the command line's limits, progress bars, one-line errors,
+//! generated tables written into documents, `--shard`, and the exit
+//! statuses.
+
+use std::path::Path;
+use std::process::ExitCode;
+use std::sync::OnceLock;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use crate::shard::{Shard, ShardSpec};
+use anyhow::{Context, Result};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use quadcog_harness::Scenario;
+use quadcog_harness::output::write_file;
+use quadcog_harness::verdict::Outcome;
+use quadcog_report::tables;
+use quadcog_vehicle::Vehicle;
+
+/// The version `--version` prints, with the build's commit.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("QUADCOG_COMMIT"), ")");
+
+/// Default of `--max-duration`, s: ten minutes of simulated time, 600,000
+/// ticks at 1 ms, 82 MB a trajectory held in memory (a `compare` holds a
+/// dozen), and about a minute of a welded run per minute simulated.
+pub const DEFAULT_MAX_DURATION: f64 = 600.0;
+
+/// `--max-duration`, set once in `main`.
+pub static MAX_DURATION: OnceLock<f64> = OnceLock::new();
+
+/// Set by the first Ctrl-C: `run` stops at the next tick and removes its
+/// partial file; other commands exit at once (their files are written
+/// atomically, so none is left half-written under its name).
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// Whether a command is polling [`INTERRUPTED`] (else Ctrl-C exits).
+pub static POLLING: AtomicBool = AtomicBool::new(false);
+
+/// How a command that did not fail with an error ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Exit {
+    /// Exit 0.
+    Success,
+    /// Exit 1: a check the command made failed (a FAIL, a moved golden).
+    Failure,
+    /// Exit 3: no answer (an INCONCLUSIVE verdict, a baseline that does
+    /// not pass).
+    Inconclusive,
+}
+
+impl Exit {
+    /// The status of a verdict: 0 PASS, 1 FAIL, 3 INCONCLUSIVE.
+    pub fn of(outcome: Outcome) -> Exit {
+        match outcome {
+            Outcome::Pass => Exit::Success,
+            Outcome::Fail => Exit::Failure,
+            Outcome::Inconclusive => Exit::Inconclusive,
+        }
+    }
+
+    /// 0 when `ok`, else 1.
+    pub fn ok(ok: bool) -> Exit {
+        if ok { Exit::Success } else { Exit::Failure }
+    }
+}
+
+impl From<Exit> for ExitCode {
+    fn from(exit: Exit) -> ExitCode {
+        match exit {
+            Exit::Success => ExitCode::SUCCESS,
+            Exit::Failure => ExitCode::FAILURE,
+            Exit::Inconclusive => ExitCode::from(3),
+        }
+    }
+}
+
+/// A shipped scenario or a file, refused if it asks for more simulated time
+/// than `--max-duration`.
+pub fn load(name_or_path: &str) -> Result<Scenario> {
+    let scenario = Scenario::resolve(name_or_path)?;
+    let max = *MAX_DURATION.get().unwrap_or(&DEFAULT_MAX_DURATION);
+    let duration = scenario.ticks() as f64 * scenario.ts();
+    anyhow::ensure!(
+        duration <= max,
+        "{}: duration: {duration} s exceeds the limit of {max} s (raise it with --max-duration)",
+        scenario.origin().display()
+    );
+    Ok(scenario)
+}
+
+/// A vehicle file (a TOML file with `[[rotor]]`s), or a scenario's vehicle
+/// with its payload aboard; with the label the export's header gives.
+pub fn load_vehicle(arg: &str) -> Result<(Vehicle, String)> {
+    let path = Path::new(arg);
+    if path.is_file() {
+        let text = std::fs::read_to_string(path).with_context(|| format!("{arg}: cannot read"))?;
+        let is_vehicle = text.parse::<toml::Table>().is_ok_and(|t| t.contains_key("rotor"));
+        if is_vehicle {
+            return Ok((Vehicle::from_toml_str(&text, path)?, arg.to_owned()));
+        }
+    }
+    let scenario = load(arg)?;
+    let label = format!("the scenario {}", scenario.name());
+    Ok((scenario.vehicle().clone(), label))
+}
+
+/// A progress bar of `total` steps under `multi`, drawn once it has lasted
+/// a second.
+pub fn bar(multi: &MultiProgress, total: u64, label: &str) -> ProgressBar {
+    let bar = multi.add(ProgressBar::new(total));
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>18} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(label.to_owned());
+    // Only draw once a run has lasted a second.
+    bar.enable_steady_tick(Duration::from_millis(200));
+    bar
+}
+
+/// The bars' common home, on standard error.
+pub fn progress() -> MultiProgress {
+    MultiProgress::with_draw_target(ProgressDrawTarget::stderr_with_hz(5))
+}
+
+/// The error and its causes on one line, each cause once: the workspace's
+/// errors include their cause in their own message (so that `to_string`
+/// is complete), and the chain repeats it; a cause already said is skipped.
+pub fn one_line(e: &anyhow::Error) -> String {
+    let mut message = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if message.contains(&text) {
+            continue;
+        }
+        if !message.is_empty() {
+            message.push_str(": ");
+        }
+        message.push_str(&text);
+    }
+    message.replace('\n', " ")
+}
+
+/// Checks, before any measurement, that the document at `path` has the
+/// generated table `marker` opens (so a missing marker costs nothing).
+pub fn check_doc(path: &Path, marker: &str) -> Result<()> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    tables::splice_generated(&text, marker, "").map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    Ok(())
+}
+
+/// Writes `table` into the document at `path` in place of the generated
+/// table `marker` opens, reading the document again (it may have changed
+/// while the measurement ran); atomic.
+pub fn write_into_doc(path: &Path, marker: &str, table: &str) -> Result<()> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let spliced = tables::splice_generated(&text, marker, table)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    write_file(path, |w| w.write_all(spliced.as_bytes()))?;
+    eprintln!("wrote the table into {}", path.display());
+    Ok(())
+}
+
+/// `--shard`, with `auto`'s K from the environment.
+pub fn resolve_shard(shard: Option<ShardSpec>) -> Result<Option<Shard>> {
+    shard
+        .map(|spec| {
+            spec.resolve(|name| std::env::var(name).ok()).map_err(|e| anyhow::anyhow!("--shard: {e}"))
+        })
+        .transpose()
+}
