@@ -17,7 +17,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 use quadcog_harness::pilot::Decisions;
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{RunKey, judge_lookup};
-use quadcog_harness::verdict::{VERDICT_REFINEMENTS, Verdict};
+use quadcog_harness::verdict::{LADDER, Verdict};
 use quadcog_harness::{ModelKind, Run, Scenario, Trajectory};
 
 /// A scenario, a run, and whether it flies its own decisions (a plain
@@ -102,7 +102,7 @@ pub fn verdict(scenario: &Scenario) -> Verdict {
     ];
     keys.extend(ModelKind::engines().into_iter().map(RunKey::EngineTwin));
     for model in ModelKind::engines() {
-        keys.extend(VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model, refinement: r }));
+        keys.extend(LADDER[..3].iter().map(|&r| RunKey::Model { model, refinement: r }));
     }
     let runs: Vec<(RunKey, Arc<Trajectory>)> = keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
     judge_lookup(scenario, &|key| runs.iter().find(|(k, _)| k == key).map(|(_, t)| t.as_ref()))

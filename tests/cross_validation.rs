@@ -4,12 +4,12 @@
 //! `quadcog_tests::for_each_scenario`, so a new scenario file is a new
 //! cross-check for free. Runs are cached for the whole test binary.
 
-use quadcog_harness::compare::{Convergence, REFINEMENTS};
+use quadcog_harness::compare::Convergence;
 use quadcog_harness::golden::{check_golden, departures, update_requested, write_golden};
 use quadcog_harness::pilot::Decisions;
 use quadcog_harness::scenario::shipped_names;
 use quadcog_harness::study::{RunKey, judge_lookup, twin_start};
-use quadcog_harness::verdict::{Outcome, Rule, VERDICT_REFINEMENTS};
+use quadcog_harness::verdict::{LADDER, Outcome, Rule, ladder};
 use quadcog_harness::{CSV_HEADER, ModelKind, Run, Scenario, Trajectory};
 use quadcog_mutants::Mutant;
 use quadcog_plant::BodyState;
@@ -70,11 +70,11 @@ fn engine_models_converge_at_first_order_towards_the_equation_model() {
             .into_iter()
             .flat_map(|model| {
                 let step = |r| model.step(scenario, r).expect("an engine has a step");
-                let runs = REFINEMENTS.map(|r| run_refined(scenario, model, r));
+                let runs = ladder::<3>().map(|r| run_refined(scenario, model, r));
                 let study = Convergence::new(
                     model,
-                    REFINEMENTS.map(|r| step(r).dt),
-                    step(REFINEMENTS[0]).substeps,
+                    ladder::<3>().map(|r| step(r).dt),
+                    step(LADDER[0]).substeps,
                     &reference,
                     [&runs[0], &runs[1], &runs[2]],
                 );
@@ -269,7 +269,7 @@ fn mutation_guard_on_the_verdict() {
     for_each_scenario(|scenario| {
         let mut keys: Vec<RunKey> = ModelKind::engines().into_iter().map(RunKey::EngineTwin).collect();
         for model in ModelKind::engines() {
-            keys.extend(VERDICT_REFINEMENTS[..3].iter().map(|&r| RunKey::Model { model, refinement: r }));
+            keys.extend(LADDER[..3].iter().map(|&r| RunKey::Model { model, refinement: r }));
         }
         let cached: Vec<(RunKey, std::sync::Arc<Trajectory>)> =
             keys.iter().map(|&k| (k, run_key(scenario, k))).collect();

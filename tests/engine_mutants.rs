@@ -8,7 +8,7 @@
 use std::num::NonZeroU32;
 
 use quadcog_harness::study::{Flights, RunKey, judge_lookup, twin_start, verdict_runs};
-use quadcog_harness::verdict::{Outcome, Rule, VERDICT_REFINEMENTS};
+use quadcog_harness::verdict::{LADDER, Outcome, Rule};
 use quadcog_harness::{ModelKind, Run, Scenario, Trajectory};
 use quadcog_multibody::{Assembly, EngineFault, MultibodyModel};
 use quadcog_plant::BodyState;
@@ -41,7 +41,7 @@ fn faults_caught(
                 let mut plant = MultibodyModel::new(s.vehicle(), options);
                 Run::record_following(&mut plant, s, start, Some(&base.decisions), &mut |_| {}).trajectory
             };
-            let mut faulted: Vec<(RunKey, Trajectory)> = VERDICT_REFINEMENTS[..3]
+            let mut faulted: Vec<(RunKey, Trajectory)> = LADDER[..3]
                 .iter()
                 .map(|&r: &NonZeroU32| {
                     (

@@ -1,9 +1,7 @@
 //! Channel-wise comparison of trajectories, the cross-check tolerances, and
 //! the convergence study of an engine model against the equation model.
 
-use std::num::NonZeroU32;
-
-pub use crate::convergence::{LADDER, ORDER_BAND, observed_order, richardson};
+pub use crate::convergence::{LADDER, ORDER_BAND, ladder, observed_order, richardson};
 use crate::registry::ModelKind;
 use crate::trajectory::{Channel, Trajectory};
 
@@ -124,10 +122,6 @@ impl Tolerance {
 /// model mismatch would instead leave a floor that no refinement removes).
 pub const RICHARDSON_GAIN: f64 = 10.0;
 
-/// The engine step refinements of the convergence table: the first three
-/// of the one ladder.
-pub const REFINEMENTS: [NonZeroU32; 3] = [LADDER[0], LADDER[1], LADDER[2]];
-
 /// An engine model against the equation model at dt, dt/2 and dt/4.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Convergence {
@@ -188,8 +182,8 @@ impl Convergence {
                     out.push(format!(
                         "{}: observed order {o:.3} of {g} between dt/{} and dt/{} is outside [{}, {}]",
                         self.model.name(),
-                        REFINEMENTS[pair],
-                        REFINEMENTS[pair + 1],
+                        LADDER[pair],
+                        LADDER[pair + 1],
                         ORDER_BAND.start(),
                         ORDER_BAND.end()
                     ));

@@ -19,6 +19,20 @@ pub const LADDER: [NonZeroU32; 5] = [
     NonZeroU32::new(16).unwrap(),
 ];
 
+/// The first `N` rungs of [`LADDER`] (`ladder::<3>()`: `h, h/2, h/4`, what
+/// the convergence table and a verdict's first sequence fly); `N` above
+/// the ladder's five does not compile.
+pub const fn ladder<const N: usize>() -> [NonZeroU32; N] {
+    const { assert!(N <= LADDER.len(), "the ladder has five rungs") };
+    let mut out = [NonZeroU32::MIN; N];
+    let mut i = 0;
+    while i < N {
+        out[i] = LADDER[i];
+        i += 1;
+    }
+    out
+}
+
 /// How far an observed order may sit from the engine's order of accuracy.
 pub const ORDER_SLACK: f64 = 0.2;
 

@@ -8,7 +8,7 @@ use std::num::NonZeroU32;
 use quadcog_controller::{ControllerConfig, Gains, PidGains, ReferenceSchedule, Segment, Signal};
 use quadcog_input::{FieldError, Fields, from_toml_str};
 use quadcog_plant::STANDARD_GRAVITY;
-use quadcog_vehicle::{Payload, PayloadChange, PayloadSpec, Vehicle, VehicleError, VehiclePlant};
+use quadcog_vehicle::{Number, Payload, PayloadChange, PayloadSpec, Vehicle, VehicleError, VehiclePlant};
 
 use crate::registry::{EngineStep, ModelKind, SectionContext, Settings};
 pub use crate::wind::{Gust, GustSpec, Wind, WindSpec};
@@ -751,7 +751,7 @@ impl ParsedScenario {
             let f = Fields::file(&self.origin);
             let reach = plausible::REACH_ARM_LENGTHS * vehicle.arm_length();
             let distance = p.p_OL_B().norm();
-            self.acknowledged.check(&f, "payload.position", distance <= reach, || {
+            self.acknowledged.check(&f, Number::PayloadPosition(0).field(), distance <= reach, || {
                 format!(
                     "{distance} m from O is more than {} arm lengths ({reach} m)",
                     plausible::REACH_ARM_LENGTHS
@@ -760,7 +760,7 @@ impl ParsedScenario {
             let a = vehicle.actuator();
             let lift = quadcog_vehicle::ROTOR_COUNT as f64 * (a.a * a.v_max + a.b) / STANDARD_GRAVITY
                 - vehicle.nominal_mass_properties().mass;
-            self.acknowledged.check(&f, "payload.mass", p.mass() <= lift, || {
+            self.acknowledged.check(&f, Number::PayloadMass.field(), p.mass() <= lift, || {
                 format!(
                     "{} kg is more than the rotors can lift with the vehicle ({lift:.3} kg at full voltage)",
                     p.mass()

@@ -13,14 +13,14 @@ use nalgebra::{UnitQuaternion, Vector3};
 use quadcog_plant::BodyState;
 use quadcog_vehicle::VehiclePlant;
 
-use crate::compare::{ChannelDiff, Convergence, REFINEMENTS, Summary, channel_diffs};
-use crate::convergence::{LADDER, richardson};
+use crate::compare::{ChannelDiff, Convergence, Summary, channel_diffs};
+use crate::convergence::{LADDER, ladder, richardson};
 use crate::pilot::{Decisions, departures};
 use crate::registry::ModelKind;
 use crate::run::{Run, RunError};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
-use crate::verdict::{self, Inputs, Outcome, Sequence, TWIN_PERTURBATION, VERDICT_REFINEMENTS, Verdict};
+use crate::verdict::{self, Inputs, Outcome, Sequence, TWIN_PERTURBATION, Verdict};
 
 /// One run of a study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -119,11 +119,11 @@ pub enum Depth {
 pub fn study_runs(depth: Depth) -> Vec<RunKey> {
     let mut keys = vec![RunKey::Model { model: ModelKind::reference(), refinement: NonZeroU32::MIN }];
     let levels: &[NonZeroU32] = match depth {
-        Depth::Quick => &REFINEMENTS[..1],
+        Depth::Quick => &LADDER[..1],
         Depth::Verdict { .. } => {
             keys.extend([RunKey::ReferenceFine, RunKey::Twin]);
             keys.extend(ModelKind::engines().into_iter().map(RunKey::EngineTwin));
-            &VERDICT_REFINEMENTS[..3]
+            &LADDER[..3]
         }
     };
     for model in ModelKind::engines() {
@@ -309,7 +309,7 @@ impl Flights {
         max_levels: usize,
         progress: &(dyn Fn(&RunKey, u64) + Sync),
     ) -> Verdict {
-        let max_levels = max_levels.clamp(3, VERDICT_REFINEMENTS.len());
+        let max_levels = max_levels.clamp(3, LADDER.len());
         loop {
             let v = self.verdict(scenario);
             let next = refinements(&v, max_levels);
@@ -335,7 +335,7 @@ pub fn refinements(verdict: &Verdict, max_levels: usize) -> Vec<RunKey> {
         .models
         .iter()
         .filter(|m| m.outcome == Outcome::Inconclusive && m.engine_dt.len() < max_levels)
-        .map(|m| RunKey::Model { model: m.model, refinement: VERDICT_REFINEMENTS[m.engine_dt.len()] })
+        .map(|m| RunKey::Model { model: m.model, refinement: LADDER[m.engine_dt.len()] })
         .collect()
 }
 
@@ -367,10 +367,10 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
             let run = find(model, NonZeroU32::MIN);
             let convergence = matches!(depth, Depth::Verdict { .. }).then(|| {
                 let step = |r| model.step(scenario, r).expect("an engine has a step");
-                let runs = REFINEMENTS.map(|r| find(model, r));
+                let runs = ladder::<3>().map(|r| find(model, r));
                 Convergence::new(
                     model,
-                    REFINEMENTS.map(|r| step(r).dt),
+                    ladder::<3>().map(|r| step(r).dt),
                     step(NonZeroU32::MIN).substeps,
                     &reference,
                     [&runs[0], &runs[1], &runs[2]],
@@ -378,7 +378,7 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
             });
             let extrapolated = verdict.as_ref().and_then(|v: &Verdict| {
                 let levels = v.models.iter().find(|m| m.model == model)?.engine_dt.len();
-                let (b, c) = (VERDICT_REFINEMENTS[levels - 2], VERDICT_REFINEMENTS[levels - 1]);
+                let (b, c) = (LADDER[levels - 2], LADDER[levels - 1]);
                 Some(richardson(&find(model, b), &find(model, c)))
             });
             let diffs = channel_diffs(&reference, &run);
@@ -418,7 +418,7 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
     let sequences: Vec<Sequence<'_>> = ModelKind::engines()
         .into_iter()
         .map(|model| {
-            let levels: Vec<NonZeroU32> = VERDICT_REFINEMENTS
+            let levels: Vec<NonZeroU32> = LADDER
                 .iter()
                 .copied()
                 .take_while(|&r| lookup(&RunKey::Model { model, refinement: r }).is_some())
@@ -438,7 +438,7 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
     keys.extend(sequences.iter().flat_map(|s| {
         let model = s.model;
         let levels = s.runs.len();
-        VERDICT_REFINEMENTS[..levels]
+        LADDER[..levels]
             .iter()
             .map(move |&refinement| RunKey::Model { model, refinement })
             .chain([RunKey::EngineTwin(model)])

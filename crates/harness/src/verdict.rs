@@ -67,11 +67,9 @@
 //! outside its band ([`CLEARLY_OUTSIDE`]) FAILs even when its observed
 //! order is off.
 
-use std::num::NonZeroU32;
-
 use serde::Serialize;
 
-pub use crate::convergence::{LADDER, ORDER_BAND};
+pub use crate::convergence::{LADDER, ORDER_BAND, ladder};
 use crate::convergence::{
     extrapolation_change, observed_order, order_band, richardson_gain, richardson_minus_of_order,
 };
@@ -118,9 +116,6 @@ pub const MAX_AMPLIFICATION: f64 = 1e4;
 /// error (1e-5 or better); a factor of 10 means one flow grows where the
 /// other does not: their dynamics differ, whatever the window shows.
 pub const AMPLIFICATION_AGREEMENT: f64 = 10.0;
-
-/// The refinements of a verdict: the one ladder ([`LADDER`]).
-pub const VERDICT_REFINEMENTS: [NonZeroU32; 5] = LADDER;
 
 /// How many refinements the verdict may use per engine model: `h` to
 /// `h/8`. The default budget keeps a 20 s `compare` near 20-30 s on two

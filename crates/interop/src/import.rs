@@ -19,12 +19,6 @@ use crate::InteropError;
 /// the actuator model (thrust along z of {B}) cannot represent.
 pub const ROTOR_AXIS_TOLERANCE: f64 = 1e-12;
 
-/// The `[implausible]` keys of a `--like` file that carry over: those of
-/// its `[motor]` and `[aero]` sections (its part positions are not the
-/// new vehicle's).
-const CARRIED_ACKNOWLEDGEMENTS: [&str; 3] =
-    ["motor.time_constant", "aero.centre_of_pressure", "aero.air_density"];
-
 /// What the event scan of the raw text finds that the URDF parser does not
 /// report: which links have an `<inertial>`, and quadcog's own
 /// `non_physical_inertia` acknowledgements.
@@ -296,10 +290,13 @@ pub fn from_urdf(
             propeller: None,
         });
     }
+    // The `[implausible]` keys of the `--like` file that carry over: those
+    // of its `[motor]` and `[aero]` sections (its part positions are not
+    // the new vehicle's).
     let implausible = like
         .implausible
         .iter()
-        .filter(|(k, _)| CARRIED_ACKNOWLEDGEMENTS.contains(&k.as_str()))
+        .filter(|(k, _)| quadcog_vehicle::BOUNDED_SECTION_FIELDS.contains(&k.as_str()))
         .map(|(k, v)| (k.clone(), v.clone()))
         .collect();
     Ok(VehicleSpec {

@@ -28,7 +28,7 @@ use quadcog_harness::scenario::ParsedScenario;
 use quadcog_harness::study::{Flights, verdict_runs};
 use quadcog_harness::verdict::{ModelVerdict, Verdict};
 use quadcog_harness::{ModelKind, Scenario, Slip};
-use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
+use quadcog_vehicle::{Number, PAPER_VEHICLE_TOML, PartNumber, Vehicle};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -326,31 +326,31 @@ pub const VISIBLE_ROTOR_DRAG: f64 = 0.005;
 /// docs/cross-validation.md). For the paper's vehicle, which the envelope
 /// flies.
 pub fn visible_numbers(s: &Scenario) -> Vec<String> {
-    let mut out = vec!["part.centre.mass".to_owned()];
-    out.extend((1..=4).map(|i| format!("part.motor-{i}.mass")));
-    out.extend((1..=4).map(|i| format!("part.propeller-{i}.mass")));
-    out.extend((0..3).map(|i| format!("part.centre.inertia.{i}")));
-    out.extend(["part.motor-1.position.0", "part.motor-2.position.1"].map(str::to_owned));
-    out.extend(
-        ["rotor.1.joint.0", "rotor.2.joint.1", "rotor.3.joint.0", "rotor.4.joint.1"].map(str::to_owned),
-    );
+    let part = |name: String, n: PartNumber| Number::Part(name, n);
+    let mut out = vec![part("centre".into(), PartNumber::Mass)];
+    out.extend((1..=4).map(|i| part(format!("motor-{i}"), PartNumber::Mass)));
+    out.extend((1..=4).map(|i| part(format!("propeller-{i}"), PartNumber::Mass)));
+    out.extend((0..3).map(|i| part("centre".into(), PartNumber::Inertia(i))));
+    out.push(part("motor-1".into(), PartNumber::Position(0)));
+    out.push(part("motor-2".into(), PartNumber::Position(1)));
+    out.extend([(1, 0), (2, 1), (3, 0), (4, 1)].map(|(r, i)| Number::RotorJoint(r, i)));
     if let Some(p) = s.payload() {
-        out.push("payload.mass".into());
+        out.push(Number::PayloadMass);
         let l = p.p_OL_B();
-        out.extend((0..2).filter(|&i| l[i].abs() > VISIBLE_OFFSET).map(|i| format!("payload.position.{i}")));
+        out.extend((0..2).filter(|&i| l[i].abs() > VISIBLE_OFFSET).map(Number::PayloadPosition));
     }
     if let Some(a) = s.vehicle().aero() {
         let w = s.wind().steady_G();
         if a.rotor_drag > VISIBLE_ROTOR_DRAG && w.xy().amax() > VISIBLE_WIND {
-            out.push("aero.rotor_drag".into());
+            out.push(Number::RotorDrag);
         }
         out.extend(
             (0..3)
                 .filter(|&i| a.drag_area[i] > VISIBLE_AREA && w[i].abs() > VISIBLE_WIND)
-                .map(|i| format!("aero.drag_area.{i}")),
+                .map(Number::DragArea),
         );
     }
-    out
+    out.iter().map(Number::to_string).collect()
 }
 
 /// One engine model's part of a verdict, as a campaign keeps it.

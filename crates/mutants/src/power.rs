@@ -2,16 +2,17 @@
 //! verdict catches, by decades, in whichever model the slip sits.
 //!
 //! A slip in the equation model leaves the engine runs untouched, so they
-//! are run once and each decade costs three equation runs (milliseconds).
-//! A slip in an engine model needs that engine's three runs at each decade
-//! tried (seconds): the search there starts at the decade the equation
-//! model's placement found and moves one decade at a time (down while it
-//! fails, up while it passes), so each engine costs two or three verdicts
-//! per slip.
+//! are run once and each decade costs the equation model's runs
+//! (milliseconds). A slip in an engine model needs that engine's runs
+//! again at each decade tried (seconds). Every model's column is searched
+//! on its own from the largest decade down, every decade judged until one
+//! passes: a 20 s scenario's table costs about an hour of two cores, most
+//! of it the welded assembly's finest runs (docs/cross-validation.md).
 
 use quadcog_harness::study::{Flights, verdict_runs};
 use quadcog_harness::verdict::{Outcome, Rule};
 use quadcog_harness::{ModelKind, Scenario, Slip};
+use quadcog_vehicle::{Number, PartNumber};
 
 /// The decades searched, largest first: relative slips `1e-1` to `1e-9`.
 pub const DECADES: [i32; 9] = [-1, -2, -3, -4, -5, -6, -7, -8, -9];
@@ -44,61 +45,49 @@ pub const JOINT_ALONG_THRUST: &str = "moves the thrust's point of action along i
 /// centre-of-pressure coordinate, and the air density.
 pub fn standard_probes(scenario: &Scenario) -> Vec<Probe> {
     let v = scenario.vehicle();
-    let slip = |path: String| Probe { path, flip: false, inert: None };
+    let slip = |number: Number| Probe { path: number.to_string(), flip: false, inert: None };
+    let part = |name: &str, n: PartNumber| Number::Part(name.to_owned(), n);
     let mut out: Vec<Probe> = v
         .spec()
         .parts
         .iter()
-        .map(|p| slip(format!("part.{}.mass", p.name)))
-        .chain(
-            v.spec()
-                .rotors
-                .iter()
-                .flat_map(|r| [&r.motor, &r.propeller])
-                .flatten()
-                .map(|p| slip(format!("part.{}.mass", p.name))),
-        )
+        .chain(v.spec().rotors.iter().flat_map(|r| [&r.motor, &r.propeller]).flatten())
+        .map(|p| slip(part(&p.name, PartNumber::Mass)))
         .collect();
     if let Some(centre) = v.spec().parts.first() {
         match centre.inertia_tensor {
             Some(_) => out.extend(
-                ["ixx", "iyy", "izz"].map(|key| slip(format!("part.{}.inertia_tensor.{key}", centre.name))),
+                ["ixx", "iyy", "izz"].map(|key| slip(part(&centre.name, PartNumber::InertiaTensor(key)))),
             ),
-            None => out.extend((0..3).map(|i| slip(format!("part.{}.inertia.{i}", centre.name)))),
+            None => out.extend((0..3).map(|i| slip(part(&centre.name, PartNumber::Inertia(i))))),
         }
     }
     if let Some(p) = scenario.payload() {
-        out.push(slip("payload.mass".into()));
+        out.push(slip(Number::PayloadMass));
         let l = p.p_OL_B();
-        out.extend((0..3).filter(|&i| l[i] != 0.0).map(|i| slip(format!("payload.position.{i}"))));
+        out.extend((0..3).filter(|&i| l[i] != 0.0).map(|i| slip(Number::PayloadPosition(i))));
     }
     let rotor_drag = v.aero().is_some_and(|a| a.has_rotor_drag());
     for r in &v.spec().rotors {
         out.extend((0..3).filter(|&i| r.joint[i] != 0.0).map(|i| Probe {
             inert: (i == 2 && !rotor_drag).then(|| JOINT_ALONG_THRUST.to_owned()),
-            ..slip(format!("rotor.{}.joint.{i}", r.index))
+            ..slip(Number::RotorJoint(r.index, i))
         }));
     }
-    out.extend(v.spec().rotors.iter().map(|r| Probe {
-        path: format!("rotor.{}.reaction_sign", r.index),
-        flip: true,
-        inert: None,
-    }));
+    out.extend(v.spec().rotors.iter().map(|r| Probe { flip: true, ..slip(Number::ReactionSign(r.index)) }));
     // The effects' numbers, where they are on (docs/model.md section 8).
     if v.motor_time_constant().is_some() {
-        out.push(slip("motor.time_constant".into()));
+        out.push(slip(Number::MotorTimeConstant));
     }
     if let Some(a) = v.aero() {
         if a.has_rotor_drag() {
-            out.push(slip("aero.rotor_drag".into()));
+            out.push(slip(Number::RotorDrag));
         }
-        out.extend((0..3).filter(|&i| a.drag_area[i] != 0.0).map(|i| slip(format!("aero.drag_area.{i}"))));
+        out.extend((0..3).filter(|&i| a.drag_area[i] != 0.0).map(|i| slip(Number::DragArea(i))));
         if a.has_body_drag() {
-            out.extend(
-                (0..3).filter(|&i| a.p_OCp_B[i] != 0.0).map(|i| slip(format!("aero.centre_of_pressure.{i}"))),
-            );
+            out.extend((0..3).filter(|&i| a.p_OCp_B[i] != 0.0).map(|i| slip(Number::CentreOfPressure(i))));
         }
-        out.push(slip("aero.air_density".into()));
+        out.push(slip(Number::AirDensity));
     }
     out
 }

@@ -33,6 +33,7 @@ mod change;
 pub mod description;
 mod error;
 pub mod mass;
+mod number;
 mod slip;
 mod vehicle;
 
@@ -43,6 +44,7 @@ pub use description::{
 };
 pub use error::VehicleError;
 pub use mass::MassProperties;
+pub use number::{BOUNDED_SECTION_FIELDS, Number, PartNumber, RotorBody};
 pub use vehicle::{
     Actuator, Aero, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, PLAUSIBLE_AIR_DENSITY,
     PLAUSIBLE_MOTOR_TIME_CONSTANT, PLAUSIBLE_REACH_ARM_LENGTHS, Part, PartRole, Payload, ROTOR_COUNT, Rotor,

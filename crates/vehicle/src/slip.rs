@@ -1,21 +1,16 @@
-//! Slips: one number of a vehicle (or its payload) multiplied by a factor,
-//! so that a deliberately wrong copy of a model can be built from data.
+//! Slips: one number of a vehicle (or its payload), named by its
+//! [`Number`], multiplied by a factor, so that a deliberately wrong copy of
+//! a model can be built from data.
 
 use nalgebra::Vector3;
 use quadcog_input::{FieldError, Fields};
 
 use crate::description::{InertiaTensorSpec, PartSpec, VehicleSpec};
 use crate::mass::shape_principal_inertia;
+use crate::number::{Number, PartNumber, RotorBody};
 use crate::vehicle::{Payload, Vehicle};
 
 const FIELDS: Fields<'static> = Fields::new("slip");
-
-fn index(field: &str, text: &str, len: usize) -> Result<usize, FieldError> {
-    match text.parse::<usize>() {
-        Ok(i) if i < len => Ok(i),
-        _ => Err(FIELDS.invalid(field, format!("{text:?} is not an index 0..{len}"))),
-    }
-}
 
 fn scale(field: &str, x: &mut f64, factor: f64) -> Result<(), FieldError> {
     if *x == 0.0 {
@@ -25,15 +20,12 @@ fn scale(field: &str, x: &mut f64, factor: f64) -> Result<(), FieldError> {
     Ok(())
 }
 
-/// Slips `what` (the path after `part.<name>.`) of one part description.
-fn slip_part(field: &str, part: &mut PartSpec, what: &[&str], factor: f64) -> Result<(), FieldError> {
-    match what {
-        ["mass"] => {
-            // A shape-derived inertia follows the mass; an explicit one stays.
-            scale(field, &mut part.mass, factor)
-        }
-        ["inertia", i] => {
-            let i = index(field, i, 3)?;
+/// Slips `number` of one part description.
+fn slip_part(field: &str, part: &mut PartSpec, number: PartNumber, factor: f64) -> Result<(), FieldError> {
+    match number {
+        // A shape-derived inertia follows the mass; an explicit one stays.
+        PartNumber::Mass => scale(field, &mut part.mass, factor),
+        PartNumber::Inertia(i) => {
             if part.inertia_tensor.is_some() {
                 return Err(FIELDS.invalid(
                     field,
@@ -43,13 +35,17 @@ fn slip_part(field: &str, part: &mut PartSpec, what: &[&str], factor: f64) -> Re
             let mut inertia = match (part.inertia, &part.shape) {
                 (Some(inertia), _) => inertia,
                 (None, Some(shape)) => shape_principal_inertia(shape, part.mass),
-                (None, None) => unreachable!("a validated part has a shape or an inertia"),
+                (None, None) => {
+                    return Err(
+                        FIELDS.invalid(field, "names nothing: the part has neither a shape nor an inertia")
+                    );
+                }
             };
             scale(field, &mut inertia[i], factor)?;
             part.inertia = Some(inertia);
             Ok(())
         }
-        ["inertia_tensor", key] => {
+        PartNumber::InertiaTensor(key) => {
             let tensor = part.inertia_tensor.as_mut().ok_or_else(|| {
                 FIELDS.invalid(field, "names nothing: the part has no inertia_tensor (slip inertia.<i>)")
             })?;
@@ -58,14 +54,7 @@ fn slip_part(field: &str, part: &mut PartSpec, what: &[&str], factor: f64) -> Re
             })?;
             scale(field, entry, factor)
         }
-        ["position", i] => {
-            let i = index(field, i, 3)?;
-            scale(field, &mut part.position[i], factor)
-        }
-        _ => Err(FIELDS.invalid(
-            field,
-            "names nothing: expected mass, inertia.<i>, inertia_tensor.<entry> or position.<i>",
-        )),
+        PartNumber::Position(i) => scale(field, &mut part.position[i], factor),
     }
 }
 
@@ -76,86 +65,62 @@ fn part_by_name<'a>(spec: &'a mut VehicleSpec, name: &str) -> Option<&'a mut Par
 
 pub(crate) fn apply(vehicle: &Vehicle, path: &str, factor: f64) -> Result<Vehicle, FieldError> {
     FIELDS.finite(path, factor)?;
+    let number = Number::parse(path)?;
     let mut spec = vehicle.spec().clone();
     let mut payload = vehicle.payload();
-    let parts: Vec<&str> = path.split('.').collect();
-    match parts.as_slice() {
-        ["payload", rest @ ..] => {
+    let no_aero = || FIELDS.invalid(path, "names nothing: no [aero] section");
+    match &number {
+        Number::PayloadMass | Number::PayloadPosition(_) => {
             let p = payload.ok_or_else(|| FIELDS.invalid(path, "names nothing: no payload aboard"))?;
             let (mut mass, mut l) = (p.mass(), p.p_OL_B());
-            match rest {
-                ["mass"] => scale(path, &mut mass, factor)?,
-                ["position", i] => scale(path, &mut l[index(path, i, 3)?], factor)?,
-                _ => {
-                    return Err(
-                        FIELDS.invalid(path, "names nothing: expected payload.mass or payload.position.<i>")
-                    );
-                }
+            match number {
+                Number::PayloadPosition(i) => scale(path, &mut l[i], factor)?,
+                _ => scale(path, &mut mass, factor)?,
             }
             payload =
                 Some(Payload::new(mass, Vector3::from(l)).map_err(|e| FIELDS.invalid(path, e.problem))?);
         }
-        ["part", name, rest @ ..] => {
+        Number::Part(name, what) => {
             let part = part_by_name(&mut spec, name)
                 .ok_or_else(|| FIELDS.invalid(path, format!("no part named {name:?}")))?;
-            slip_part(path, part, rest, factor)?;
+            slip_part(path, part, *what, factor)?;
         }
-        ["rotor", n, rest @ ..] => {
+        &Number::RotorJoint(n, _) | &Number::RotorBody(n, ..) | &Number::ReactionSign(n) => {
             let rotor = spec
                 .rotors
                 .iter_mut()
-                .find(|r| r.index.to_string() == *n)
+                .find(|r| r.index == n)
                 .ok_or_else(|| FIELDS.invalid(path, format!("no rotor with index {n}")))?;
-            match rest {
-                ["joint", i] => scale(path, &mut rotor.joint[index(path, i, 3)?], factor)?,
-                [which @ ("motor" | "propeller"), what @ ..] => {
-                    let part = if *which == "motor" { &mut rotor.motor } else { &mut rotor.propeller };
+            match number {
+                Number::RotorJoint(_, i) => scale(path, &mut rotor.joint[i], factor)?,
+                Number::RotorBody(_, which, what) => {
+                    let part = match which {
+                        RotorBody::Motor => &mut rotor.motor,
+                        RotorBody::Propeller => &mut rotor.propeller,
+                    };
                     let part = part.as_mut().ok_or_else(|| {
-                        FIELDS.invalid(path, format!("names nothing: rotor {n} has no {which} body"))
+                        FIELDS.invalid(path, format!("names nothing: rotor {n} has no {} body", which.name()))
                     })?;
                     slip_part(path, part, what, factor)?
                 }
-                ["reaction_sign"] => scale(path, &mut rotor.reaction_sign, factor)?,
-                _ => {
-                    return Err(FIELDS.invalid(
-                        path,
-                        "names nothing: expected joint.<i>, motor.<field>, propeller.<field> or reaction_sign",
-                    ));
-                }
+                _ => scale(path, &mut rotor.reaction_sign, factor)?,
             }
         }
-        ["motor", "time_constant"] => {
+        Number::MotorTimeConstant => {
             let motor = spec
                 .motor
                 .as_mut()
                 .ok_or_else(|| FIELDS.invalid(path, "names nothing: no [motor] section"))?;
             scale(path, &mut motor.time_constant, factor)?;
         }
-        ["aero", rest @ ..] => {
-            let aero =
-                spec.aero.as_mut().ok_or_else(|| FIELDS.invalid(path, "names nothing: no [aero] section"))?;
-            match rest {
-                ["rotor_drag"] => scale(path, &mut aero.rotor_drag, factor)?,
-                ["drag_area", i] => scale(path, &mut aero.drag_area[index(path, i, 3)?], factor)?,
-                ["centre_of_pressure", i] => {
-                    scale(path, &mut aero.centre_of_pressure[index(path, i, 3)?], factor)?
-                }
-                ["air_density"] => scale(path, &mut aero.air_density, factor)?,
-                _ => {
-                    return Err(FIELDS.invalid(
-                        path,
-                        "names nothing: expected aero.rotor_drag, aero.drag_area.<i>, \
-                         aero.centre_of_pressure.<i> or aero.air_density",
-                    ));
-                }
-            }
+        &Number::RotorDrag => scale(path, &mut spec.aero.as_mut().ok_or_else(no_aero)?.rotor_drag, factor)?,
+        &Number::DragArea(i) => {
+            scale(path, &mut spec.aero.as_mut().ok_or_else(no_aero)?.drag_area[i], factor)?
         }
-        _ => {
-            return Err(FIELDS.invalid(
-                path,
-                "names nothing: paths start with part., rotor., payload., aero. or motor.time_constant",
-            ));
+        &Number::CentreOfPressure(i) => {
+            scale(path, &mut spec.aero.as_mut().ok_or_else(no_aero)?.centre_of_pressure[i], factor)?
         }
+        Number::AirDensity => scale(path, &mut spec.aero.as_mut().ok_or_else(no_aero)?.air_density, factor)?,
     }
     let slipped = Vehicle::from_spec(&spec, vehicle.origin())
         .map_err(|e| FIELDS.invalid(path, format!("makes the vehicle invalid: {e}")))?;

@@ -10,6 +10,7 @@ use crate::description::{
 };
 use crate::error::VehicleError;
 use crate::mass::{MassAccumulator, MassProperties, satisfies_triangle_inequality, shape_principal_inertia};
+use crate::number::{BOUNDED_SECTION_FIELDS, Number};
 use quadcog_input::{FieldError, Fields, from_toml_str};
 
 /// Number of rotors a vehicle has.
@@ -312,17 +313,15 @@ impl Vehicle {
         let motor_time_constant = match &spec.motor {
             None => None,
             Some(m) => {
-                let tau = v.0.non_negative("motor.time_constant", m.time_constant)?;
+                let field = Number::MotorTimeConstant.field();
+                let tau = v.0.non_negative(field, m.time_constant)?;
                 let (lo, hi) = PLAUSIBLE_MOTOR_TIME_CONSTANT;
-                if tau != 0.0
-                    && !(lo..hi).contains(&tau)
-                    && !spec.implausible.contains_key("motor.time_constant")
-                {
+                if tau != 0.0 && !(lo..hi).contains(&tau) && !spec.implausible.contains_key(field) {
                     return Err(v.0.invalid(
-                        "motor.time_constant",
+                        field,
                         format!(
                             "{tau} s is outside {lo} to {hi} s; if that is meant, say why in the file: \
-                             [implausible] \"motor.time_constant\" = \"...\""
+                             [implausible] \"{field}\" = \"...\""
                         ),
                     ));
                 }
@@ -364,7 +363,8 @@ impl Vehicle {
             v.0.not_blank(&format!("implausible.{field}"), reason)?;
         }
         let reach = PLAUSIBLE_REACH_ARM_LENGTHS * vehicle.arm_length();
-        let centre_of_pressure = vehicle.aero.map(|a| (a.p_OCp_B, "aero.centre_of_pressure".to_owned()));
+        let centre_of_pressure =
+            vehicle.aero.map(|a| (a.p_OCp_B, Number::CentreOfPressure(0).field().to_owned()));
         for (position, field) in
             vehicle.parts.iter().map(|p| p.p_OAcm_B).zip(fields.iter().cloned()).chain(centre_of_pressure)
         {
@@ -553,11 +553,6 @@ pub fn principal_moments(I: &Matrix3<f64>) -> [f64; 3] {
 /// working directory.
 pub const PAPER_VEHICLE_TOML: &str = include_str!("../../../fixtures/vehicles/paper.toml");
 
-/// The fields of the optional sections whose plausible bounds an
-/// `[implausible]` entry may waive.
-const BOUNDED_SECTION_FIELDS: [&str; 3] =
-    ["motor.time_constant", "aero.centre_of_pressure", "aero.air_density"];
-
 /// The vehicle's own checks (shapes, parts, rotors, actuator), on top of
 /// the shared field checks.
 struct Validator<'a>(Fields<'a>);
@@ -711,19 +706,20 @@ impl Validator<'_> {
         spec: &AeroSpec,
         implausible: &std::collections::BTreeMap<String, String>,
     ) -> Result<Option<Aero>, FieldError> {
-        let rotor_drag = self.0.non_negative("aero.rotor_drag", spec.rotor_drag)?;
+        let rotor_drag = self.0.non_negative(Number::RotorDrag.field(), spec.rotor_drag)?;
         for (i, &x) in spec.drag_area.iter().enumerate() {
-            self.0.non_negative(&format!("aero.drag_area[{i}]"), x)?;
+            self.0.non_negative(&format!("{}[{i}]", Number::DragArea(i).field()), x)?;
         }
-        let p_OCp_B = self.finite3("aero.centre_of_pressure", &spec.centre_of_pressure)?;
-        let rho = self.0.positive("aero.air_density", spec.air_density)?;
+        let p_OCp_B = self.finite3(Number::CentreOfPressure(0).field(), &spec.centre_of_pressure)?;
+        let field = Number::AirDensity.field();
+        let rho = self.0.positive(field, spec.air_density)?;
         let (lo, hi) = PLAUSIBLE_AIR_DENSITY;
-        if !(lo..=hi).contains(&rho) && !implausible.contains_key("aero.air_density") {
+        if !(lo..=hi).contains(&rho) && !implausible.contains_key(field) {
             return Err(self.0.invalid(
-                "aero.air_density",
+                field,
                 format!(
                     "{rho} kg/m^3 is outside {lo} to {hi} kg/m^3; if that is meant, say why in the file: \
-                     [implausible] \"aero.air_density\" = \"...\""
+                     [implausible] \"{field}\" = \"...\""
                 ),
             ));
         }
