@@ -170,3 +170,45 @@ pub fn resolve_shard(shard: Option<ShardSpec>) -> Result<Option<Shard>> {
         })
         .transpose()
 }
+
+/// Makes `--out` ready before anything is computed: a directory (created
+/// if missing, with its parents) that this process can write into. A
+/// file in its place, or a directory that refuses a write, is one line
+/// now instead of an error after the computation. The directories made
+/// here go again when the command ends with them empty (an error, a
+/// divergence), so a failed command leaves nothing behind.
+pub fn out_dir(out: &Path) -> Result<OutDir> {
+    if out.exists() && !out.is_dir() {
+        anyhow::bail!("--out {}: is a file, not a directory", out.display());
+    }
+    // The outermost directory this call makes, if any.
+    let made =
+        out.ancestors().take_while(|a| !a.as_os_str().is_empty() && !a.exists()).last().map(Path::to_owned);
+    std::fs::create_dir_all(out)
+        .map_err(|e| anyhow::anyhow!("--out {}: cannot create the directory: {e}", out.display()))?;
+    let guard = OutDir { out: out.to_owned(), made };
+    let probe = out.join(format!(".quadcog-write-check-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .map_err(|e| anyhow::anyhow!("--out {}: cannot write into it: {e}", out.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(guard)
+}
+
+/// `--out` as [`out_dir`] made it: removes, on drop, the directories it
+/// made that are still empty.
+pub struct OutDir {
+    out: std::path::PathBuf,
+    made: Option<std::path::PathBuf>,
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        let Some(top) = &self.made else { return };
+        for dir in self.out.ancestors() {
+            // remove_dir refuses a directory that is not empty.
+            if std::fs::remove_dir(dir).is_err() || dir == top.as_path() {
+                break;
+            }
+        }
+    }
+}

@@ -84,8 +84,36 @@ enum Command {
     Claims(cmd::claims::Args),
 }
 
+/// A command line clap refuses, as one line: its message without the
+/// usage block clap appends (help and version print as clap prints them).
+fn parse() -> Result<Cli, ExitCode> {
+    use clap::error::ErrorKind;
+    Cli::try_parse().map_err(|e| {
+        if matches!(
+            e.kind(),
+            ErrorKind::DisplayHelp
+                | ErrorKind::DisplayVersion
+                | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+        ) {
+            e.exit();
+        }
+        let text = e.to_string();
+        let said: Vec<&str> = text
+            .lines()
+            .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
+        eprintln!("{} (quadcog help lists the arguments)", said.join(" "));
+        ExitCode::from(2)
+    })
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse() {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     if !(cli.max_duration.is_finite() && cli.max_duration > 0.0) {
         eprintln!("error: --max-duration must be a positive number of seconds, got {}", cli.max_duration);
         return ExitCode::from(2);

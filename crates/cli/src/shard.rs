@@ -57,10 +57,15 @@ impl fmt::Display for Shard {
     }
 }
 
+/// The most shards a run may be split into: a Kubernetes Indexed Job's
+/// largest completion count (Slurm's default array limit is 1,001); a
+/// merge keeps one entry a shard.
+pub const MAX_SHARDS: usize = 100_000;
+
 fn count_of(text: &str) -> Result<usize, String> {
     match text.parse::<usize>() {
-        Ok(n) if n > 0 => Ok(n),
-        _ => Err(format!("N must be a whole number of shards, at least 1, got {text:?}")),
+        Ok(n) if (1..=MAX_SHARDS).contains(&n) => Ok(n),
+        _ => Err(format!("N must be a whole number of shards from 1 to {MAX_SHARDS}, got {text:?}")),
     }
 }
 

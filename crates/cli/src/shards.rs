@@ -110,7 +110,18 @@ impl<R: RunInputs, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
             first_path.display(),
             first.run.build()
         );
+        // Sizes come from the files: a count or a total larger than what
+        // the parts hold is refused before anything is allocated for it.
         let count = first.run.shards();
+        if count > parts.len() {
+            let given: std::collections::BTreeSet<usize> = parts.iter().map(|(_, p)| p.shard).collect();
+            let missing = (0..=parts.len()).find(|k| !given.contains(k)).unwrap_or(parts.len());
+            bail!(
+                "{}: shard {missing}/{count} is missing (given: {} of {count})",
+                first_path.display(),
+                parts.len()
+            );
+        }
         let mut seen: Vec<Option<&Path>> = vec![None; count];
         for (path, part) in &parts {
             ensure!(part.shard < count, "{}: shard {} of {count} does not exist", path.display(), part.shard);
@@ -128,6 +139,12 @@ impl<R: RunInputs, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
             bail!("shard {missing}/{count} is missing (given: {} of {count})", parts.len());
         }
         let total = first.run.items();
+        let given: usize = parts.iter().map(|(_, p)| p.items.len()).sum();
+        ensure!(
+            total <= given,
+            "{}: names {total} items, the shards hold {given}: items are missing",
+            first_path.display()
+        );
         let mut items: Vec<Option<T>> = vec![None; total];
         for (path, part) in &parts {
             let shard = Shard::new(part.shard, count).expect("checked above");
@@ -196,7 +213,9 @@ impl RunInputs for SweepRun {
         self.shards
     }
     fn items(&self) -> usize {
-        self.grid().cells().len()
+        // Counted, not listed: a grid beyond the sweep's limit counts as
+        // more items than any shard holds.
+        self.grid().size().unwrap_or(usize::MAX)
     }
     fn build(&self) -> &str {
         &self.build

@@ -57,9 +57,17 @@ impl GridAxis {
         if !(axis.start.is_finite() && axis.end.is_finite()) || axis.count == 0 {
             return Err(format!("{text:?}: values must be finite and the count at least 1"));
         }
+        if axis.count > MAX_CELLS {
+            return Err(format!("{text:?}: {} values is more than a sweep's {MAX_CELLS} cells", axis.count));
+        }
         Ok(axis)
     }
 }
+
+/// The most cells a sweep flies: about a quarter of an hour on two cores at
+/// a millisecond a cell (docs/performance.md), and 40 MB of cells; a grid
+/// beyond it is refused before anything is allocated.
+pub const MAX_CELLS: usize = 1_000_000;
 
 /// The payload grid: masses (kg) by positions (m, in {B}).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,6 +96,20 @@ impl Default for SweepGrid {
 }
 
 impl SweepGrid {
+    /// The number of cells, refused (naming the axes' counts) beyond
+    /// [`MAX_CELLS`].
+    pub fn size(&self) -> Result<usize, String> {
+        let counts = [self.mass.count, self.x.count, self.y.count, self.z.count];
+        counts.iter().try_fold(1usize, |n, &c| n.checked_mul(c)).filter(|&n| n <= MAX_CELLS).ok_or_else(
+            || {
+                format!(
+                    "a grid of {} x {} x {} x {} cells (mass, x, y, z) is more than {MAX_CELLS}",
+                    counts[0], counts[1], counts[2], counts[3]
+                )
+            },
+        )
+    }
+
     /// Every cell as (mass, position).
     pub fn cells(&self) -> Vec<(f64, Vector3<f64>)> {
         let mut out = Vec::new();

@@ -643,6 +643,38 @@ fn model_settings(
     Ok(out)
 }
 
+/// Longest scenario name, in characters: it becomes part of the output
+/// files' names (`MODEL-NAME.csv`, `power-NAME.md`), which file systems
+/// cap at 255 bytes.
+pub const MAX_NAME_LEN: usize = 100;
+
+/// A scenario's name names files under `--out`: ASCII letters, digits,
+/// `.`, `-` and `_`, not beginning with `.` (no separator, no `..`, no
+/// hidden file), at most [`MAX_NAME_LEN`] characters.
+fn check_name(f: &Fields<'_>, name: &str) -> Result<(), FieldError> {
+    let len = name.chars().count();
+    if len > MAX_NAME_LEN {
+        return Err(f.invalid(
+            "name",
+            format!("is {len} characters long, more than {MAX_NAME_LEN}: it names the output files"),
+        ));
+    }
+    let allowed = |c: char| c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_');
+    if let Some(c) = name.chars().find(|&c| !allowed(c)) {
+        return Err(f.invalid(
+            "name",
+            format!("holds {c:?}: a name may hold only ASCII letters, digits, '.', '-' and '_' (it names the output files)"),
+        ));
+    }
+    if name.starts_with('.') {
+        return Err(f.invalid(
+            "name",
+            "begins with '.': it names the output files, which would be hidden or outside --out",
+        ));
+    }
+    Ok(())
+}
+
 impl ParsedScenario {
     /// Parses and validates scenario text (no I/O); `origin` is the file it
     /// came from (the vehicle path is relative to it).
@@ -650,6 +682,7 @@ impl ParsedScenario {
         let f = Fields::file(origin);
         let spec: ScenarioSpec = from_toml_str(text, &f)?;
         f.not_blank("name", &spec.name)?;
+        check_name(&f, &spec.name)?;
         let ack = Acknowledged::new(&f, &spec.implausible)?;
         let ts = f.positive("ts", spec.ts.unwrap_or(DEFAULT_TS))?;
         ack.check(&f, "ts", (plausible::MIN_TS..=plausible::MAX_TS).contains(&ts), || {
@@ -783,6 +816,14 @@ impl ParsedScenario {
             Some(p) => vehicle.with_payload(p),
             None => vehicle.without_payload(),
         };
+        // Every model integrates the composite: it must be a rigid body
+        // (an acknowledged 1e300 kg payload is not one).
+        if let Some(problem) = vehicle.composite_problem() {
+            let field = if self.payload.is_some() { "payload" } else { "vehicle" };
+            return Err(Fields::file(&self.origin)
+                .invalid(field, format!("with it aboard, {problem}"))
+                .into());
+        }
         let controller = ControllerConfig::paper(&vehicle)
             .with_ts(self.ts)
             .and_then(|c| c.with_gains(self.gains))

@@ -159,7 +159,6 @@ fn implausible_values_are_refused_unless_the_file_says_why() {
     let origin = fixtures_dir().join("scenarios").join("edited.toml");
     let cases = [
         (edited("position = [0.02, 0.0, -0.15]", "position = [1e9, 0.0, 0.0]"), "payload.position"),
-        (edited("mass = 0.2", "mass = 1e308"), "payload.mass"),
         (edited("mass = 0.2", "mass = 2.5"), "payload.mass"),
         (edited("duration = 20.0", "duration = 20.0\nts = 1e-6"), "ts"),
         (
@@ -190,6 +189,15 @@ fn implausible_values_are_refused_unless_the_file_says_why() {
         // TOML tables may come in any order: the acknowledgement goes last.
         Scenario::from_toml_str(&acknowledged, &origin).unwrap_or_else(|e| panic!("{field}: {e}"));
     }
+    // An acknowledged 1e308 kg payload is still no rigid body: with it
+    // aboard the composite's inertia rounds away (the equation model used
+    // to panic on it).
+    let absurd = edited("mass = 0.2", "mass = 1e308");
+    assert_eq!(error_of(&absurd).field(), Some("payload.mass"));
+    let acknowledged = format!("{absurd}\n[implausible]\n\"payload.mass\" = \"tested on purpose\"\n");
+    let err = error_of(&acknowledged);
+    assert_eq!(err.field(), Some("payload"), "{err}");
+    assert!(err.to_string().contains("its inertia about the CoG is not"), "{err}");
     let typo = format!("{}\n[implausible]\n\"gains.rol.kd\" = \"x\"\n", shipped_text("paper-payload-0.2kg"));
     assert_eq!(error_of(&typo).field(), Some("implausible.gains.rol.kd"));
     let blank = format!("{}\n[implausible]\n\"ts\" = \" \"\n", shipped_text("paper-payload-0.2kg"));
@@ -369,4 +377,32 @@ fn the_wind_is_validated() {
     assert_eq!(w.at(6000), quadcog_harness::Vector3::new(2.0, 0.0, 0.0));
     assert_eq!(w.at(6500), quadcog_harness::Vector3::new(2.0, 0.0, -2.0));
     assert_eq!(s.first_excitation_tick(), 0, "a steady wind excites at once");
+}
+
+/// A scenario's name becomes part of the output files' names: a name that
+/// could leave `--out` (a separator, `..`), hide a file, or overflow a
+/// file name is refused naming the field; the message does not repeat a
+/// long name. Before, `name = "x/../../../pwned"` wrote `pwned.csv`
+/// three directories above `--out`.
+#[test]
+fn a_name_that_could_leave_the_output_folder_is_refused() {
+    let named = |name: &str| edited("name = \"paper-payload-0.2kg\"", &format!("name = {name:?}"));
+    for (name, words) in [
+        ("x/../../../pwned", "holds '/'"),
+        ("..", "begins with '.'"),
+        (".hidden", "begins with '.'"),
+        ("a\\b", "holds '\\\\'"),
+        ("a b", "holds ' '"),
+        ("caf\u{e9}", "holds '\u{e9}'"),
+    ] {
+        let err = error_of(&named(name));
+        assert_eq!(err.field(), Some("name"), "{name}: {err}");
+        assert!(err.to_string().contains(words), "{name}: {err}");
+    }
+    let long = "x".repeat(quadcog_harness::scenario::MAX_NAME_LEN + 1);
+    let err = error_of(&named(&long)).to_string();
+    assert!(err.contains("more than 100") && !err.contains(&long), "{err}");
+    // What the shipped and drawn scenarios are called stays accepted.
+    let origin = fixtures_dir().join("scenarios").join("ok.toml");
+    assert!(Scenario::from_toml_str(&named("seed-2027-case_153.v2"), &origin).is_ok());
 }

@@ -32,6 +32,21 @@ fn attribute(e: &BytesStart<'_>, key: &str) -> Option<String> {
     e.try_get_attribute(key).ok().flatten().and_then(|a| a.unescape_value().ok()).map(|v| v.into_owned())
 }
 
+/// `names` joined for a message: the first ten, then how many more.
+fn listed(names: &[&str]) -> String {
+    const SHOWN: usize = 10;
+    let head = names[..names.len().min(SHOWN)].join(", ");
+    match names.len().checked_sub(SHOWN) {
+        Some(more) if more > 0 => format!("{head} and {more} more"),
+        _ => head,
+    }
+}
+
+/// How deep a URDF's elements may nest: `robot > link > visual > geometry >
+/// mesh` is five; the XML readers below recurse per level, and a file
+/// nested thousands deep would overflow the stack.
+pub const MAX_XML_DEPTH: usize = 64;
+
 fn scan(text: &str, origin: &str) -> Result<Scan, InteropError> {
     let mut reader = quick_xml::Reader::from_str(text);
     let mut out = Scan::default();
@@ -46,6 +61,15 @@ fn scan(text: &str, origin: &str) -> Result<Scan, InteropError> {
         })?;
         match event {
             Event::Start(e) => {
+                if stack.len() >= MAX_XML_DEPTH {
+                    return Err(InteropError::Parse {
+                        origin: origin.to_owned(),
+                        problem: format!(
+                            "at byte {}: elements nested more than {MAX_XML_DEPTH} deep (a URDF is about 5)",
+                            reader.buffer_position()
+                        ),
+                    });
+                }
                 let name = e.name().as_ref().to_vec();
                 if stack.len() == 1 && name == b"link" {
                     link = attribute(&e, "name");
@@ -130,49 +154,75 @@ pub fn from_urdf(
             ));
         }
     }
-    let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
-    let children: BTreeSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
-    let roots: Vec<&str> = names.iter().copied().filter(|n| !children.contains(n)).collect();
+    // A vehicle is one tree of links: each name once, every joint between
+    // two links, each link the child of one joint at most, one root, and
+    // every link reached from it (a link left over sits on a cycle). One
+    // pass over the joints and one walk from the root: linear in the file.
+    let mut names: Vec<&str> = Vec::with_capacity(robot.links.len());
+    let mut known: BTreeSet<&str> = BTreeSet::new();
+    for l in &robot.links {
+        if !known.insert(l.name.as_str()) {
+            return Err(element(
+                format!("link '{}'", l.name),
+                "is defined twice: a link's name is its key".into(),
+            ));
+        }
+        names.push(l.name.as_str());
+    }
+    let mut parent_joint: BTreeMap<&str, &str> = BTreeMap::new();
+    let mut children: BTreeMap<&str, Vec<&urdf_rs::Joint>> = BTreeMap::new();
+    for joint in &robot.joints {
+        for link in [&joint.parent.link, &joint.child.link] {
+            if !known.contains(link.as_str()) {
+                return Err(element(format!("joint '{}'", joint.name), format!("names no link '{link}'")));
+            }
+        }
+        if let Some(other) = parent_joint.insert(joint.child.link.as_str(), joint.name.as_str()) {
+            return Err(element(
+                format!("link '{}'", joint.child.link),
+                format!("is the child of two joints ('{other}' and '{}'): a vehicle is one tree", joint.name),
+            ));
+        }
+        children.entry(joint.parent.link.as_str()).or_default().push(joint);
+    }
+    let roots: Vec<&str> = names.iter().copied().filter(|n| !parent_joint.contains_key(n)).collect();
     let root = match roots.as_slice() {
         [root] => *root,
         [] => return Err(element("robot".into(), "has no root link (every link is a joint's child)".into())),
         _ => {
             return Err(element(
                 "robot".into(),
-                format!("has {} root links ({}): a vehicle is one tree", roots.len(), roots.join(", ")),
+                format!("has {} root links ({}): a vehicle is one tree", roots.len(), listed(&roots)),
             ));
         }
     };
     // Each link's frame in the root's, through the fixed joints.
     let mut frames: BTreeMap<&str, Frame> = BTreeMap::new();
     frames.insert(root, Frame { p: Vector3::zeros(), R: Matrix3::identity() });
-    let mut changed = true;
-    while changed {
-        changed = false;
-        for joint in &robot.joints {
-            let (parent, child) = (joint.parent.link.as_str(), joint.child.link.as_str());
-            if frames.contains_key(child) {
-                continue;
-            }
-            if let Some(p) = frames.get(parent).copied() {
-                frames.insert(child, compose(&p, &pose_frame(&joint.origin)));
-                changed = true;
-            }
+    let mut queue = std::collections::VecDeque::from([root]);
+    while let Some(link) = queue.pop_front() {
+        let at = frames[link];
+        for joint in children.get(link).into_iter().flatten() {
+            let child = joint.child.link.as_str();
+            frames.insert(child, compose(&at, &pose_frame(&joint.origin)));
+            queue.push_back(child);
         }
     }
-    for joint in &robot.joints {
-        for link in [&joint.parent.link, &joint.child.link] {
-            if !names.contains(&link.as_str()) {
-                return Err(element(format!("joint '{}'", joint.name), format!("names no link '{link}'")));
-            }
-        }
+    if let Some(left) = names.iter().find(|n| !frames.contains_key(*n)) {
+        return Err(element(
+            format!("link '{left}'"),
+            format!(
+                "is not reached from the root link '{root}': its joints form a cycle (through '{}')",
+                parent_joint.get(left).copied().unwrap_or_default()
+            ),
+        ));
     }
     let rotor_names: Vec<&str> = rotors.iter().map(String::as_str).collect();
     for (i, name) in rotor_names.iter().enumerate() {
         if !names.contains(name) {
             return Err(element(
                 format!("rotor link '{name}' (motor {})", i + 1),
-                format!("does not exist; the links are {}", names.join(", ")),
+                format!("does not exist; the links are {}", listed(&names)),
             ));
         }
         if rotor_names[..i].contains(name) {
@@ -180,9 +230,9 @@ pub fn from_urdf(
         }
     }
     let mut parts = Vec::new();
-    let ordered = std::iter::once(root).chain(names.iter().copied().filter(|n| *n != root));
-    for name in ordered {
-        let link = robot.links.iter().find(|l| l.name == name).expect("a listed link");
+    let root_link = robot.links.iter().filter(|l| l.name == root);
+    for link in root_link.chain(robot.links.iter().filter(|l| l.name != root)) {
+        let name = link.name.as_str();
         let what = format!("link '{name}'");
         if !scanned.with_inertial.contains(name) {
             if rotor_names.contains(&name) || (name == root && robot.links.len() > 1) {

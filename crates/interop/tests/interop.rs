@@ -202,3 +202,70 @@ fn inspect_reports_what_an_engine_needs() {
     assert!((axes[0].cross(&axes[1]) - axes[2]).amax() < ROUND_TRIP_RELATIVE * 100.0);
     assert_eq!(heavy.rotors.iter().map(|r| r.reaction_sign).collect::<Vec<_>>(), [-1, 1, -1, 1]);
 }
+
+/// A body and four rotor links on fixed joints, with `extra` inside the
+/// robot element.
+fn small_robot(extra: &str) -> String {
+    format!(
+        r#"<robot name="t">
+      <link name="body"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.015" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="r1"/><link name="r2"/><link name="r3"/><link name="r4"/>
+      <joint name="a" type="fixed"><parent link="body"/><child link="r1"/><origin xyz="0.2 0 0"/></joint>
+      <joint name="b" type="fixed"><parent link="body"/><child link="r2"/><origin xyz="0 -0.2 0"/></joint>
+      <joint name="c" type="fixed"><parent link="body"/><child link="r3"/><origin xyz="-0.2 0 0"/></joint>
+      <joint name="d" type="fixed"><parent link="body"/><child link="r4"/><origin xyz="0 0.2 0"/></joint>
+      {extra}
+    </robot>"#
+    )
+}
+
+const MASSLESS: &str =
+    r#"<inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>"#;
+
+/// What is not a tree is refused in one line naming the link: a joint
+/// cycle (which used to panic), a link with two parents, a name given
+/// twice; and a file nested past the depth limit (which used to overflow
+/// the stack).
+#[test]
+fn a_urdf_that_is_not_a_tree_is_refused_naming_the_link() {
+    let r = ["r1", "r2", "r3", "r4"].map(String::from);
+    assert!(from_urdf(&small_robot(""), "t.urdf", Vehicle::paper().spec(), &r).is_ok());
+    let cycle = small_robot(&format!(
+        r#"<link name="p">{MASSLESS}</link><link name="q">{MASSLESS}</link>
+        <joint name="pq" type="fixed"><parent link="p"/><child link="q"/></joint>
+        <joint name="qp" type="fixed"><parent link="q"/><child link="p"/></joint>"#
+    ));
+    let e = import_error(&cycle, &r);
+    assert!(e.contains("link 'p': is not reached from the root link 'body': its joints form a cycle"), "{e}");
+    let two_parents =
+        small_robot(r#"<joint name="e" type="fixed"><parent link="r1"/><child link="r2"/></joint>"#);
+    let e = import_error(&two_parents, &r);
+    assert!(e.contains("link 'r2': is the child of two joints ('b' and 'e')"), "{e}");
+    let twice = small_robot(r#"<link name="r3"/>"#);
+    assert!(import_error(&twice, &r).contains("link 'r3': is defined twice"));
+    let deep = small_robot(&format!("{}{}", "<a>".repeat(30_000), "</a>".repeat(30_000)));
+    let e = import_error(&deep, &r);
+    assert!(e.contains(&format!("nested more than {} deep", quadcog_interop::MAX_XML_DEPTH)), "{e}");
+}
+
+/// A long chain of massless links imports (the walk from the root is
+/// linear; it used to rescan every joint per link), and the rotor error
+/// of a file with many links lists ten of them, not all.
+#[test]
+fn a_long_chain_imports_and_errors_stay_one_short_line() {
+    const LINKS: usize = 20_000;
+    let chain: String = (0..LINKS)
+        .map(|i| {
+            let parent = if i == 0 { "body".to_owned() } else { format!("l{}", i - 1) };
+            format!(
+                r#"<link name="l{i}">{MASSLESS}</link><joint name="j{i}" type="fixed"><parent link="{parent}"/><child link="l{i}"/></joint>"#
+            )
+        })
+        .collect();
+    let urdf = small_robot(&chain);
+    let r = ["r1", "r2", "r3", "r4"].map(String::from);
+    assert!(from_urdf(&urdf, "t.urdf", Vehicle::paper().spec(), &r).is_ok());
+    let missing = ["r1", "r2", "nope", "r4"].map(String::from);
+    let e = import_error(&urdf, &missing);
+    assert!(e.contains(&format!("and {} more", LINKS + 5 - 10)) && e.len() < 300, "{e}");
+}

@@ -137,7 +137,9 @@ impl Number {
                 ));
             }
             _ => {
-                return Err(nothing("paths start with part., rotor., payload., aero. or motor.time_constant"));
+                return Err(nothing(
+                    "paths start with part., rotor., payload., aero. or motor.time_constant",
+                ));
             }
         })
     }

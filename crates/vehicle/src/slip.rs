@@ -124,10 +124,16 @@ pub(crate) fn apply(vehicle: &Vehicle, path: &str, factor: f64) -> Result<Vehicl
     }
     let slipped = Vehicle::from_spec(&spec, vehicle.origin())
         .map_err(|e| FIELDS.invalid(path, format!("makes the vehicle invalid: {e}")))?;
-    Ok(match payload {
+    let slipped = match payload {
         Some(p) => slipped.with_payload(&p),
         None => slipped,
-    })
+    };
+    // What the scenario checks of the vehicle it flies, the slipped copy
+    // passes too.
+    match slipped.composite_problem() {
+        Some(problem) => Err(FIELDS.invalid(path, format!("makes the vehicle invalid: {problem}"))),
+        None => Ok(slipped),
+    }
 }
 
 #[cfg(test)]
@@ -178,6 +184,22 @@ mod tests {
         }
         let e = Vehicle::paper().with_slip("aero.rotor_drag", 1.1).unwrap_err();
         assert!(e.to_string().contains("no [aero] section"), "{e}");
+    }
+
+    /// A payload slipped to 1e300 kg leaves no rigid body (its inertia
+    /// about the CoG rounds away): refused here, where the equation model
+    /// used to panic on it.
+    #[test]
+    fn a_slip_that_leaves_no_rigid_body_is_refused() {
+        let loaded =
+            Vehicle::paper().with_payload(&Payload::new(0.2, Vector3::new(0.02, 0.0, -0.15)).unwrap());
+        let e = loaded.with_slip("payload.mass", 1e300).unwrap_err().to_string();
+        assert!(
+            e.starts_with("slip: payload.mass: makes the vehicle invalid: its inertia about the CoG"),
+            "{e}"
+        );
+        assert!(!e.contains("000000000000"), "numbers in short form: {e}");
+        assert!(loaded.composite_problem().is_none());
     }
 
     #[test]

@@ -412,6 +412,28 @@ impl Vehicle {
         vehicle
     }
 
+    /// Why the vehicle as a whole is no rigid body a model can integrate,
+    /// if it is none: a composite mass that is not a positive finite
+    /// number, or an inertia about the CoG that is not finite and positive
+    /// definite. Each part is validated on its own; the composite can
+    /// still fail when its numbers span so many decades that the sums
+    /// round away (a payload of 1e300 kg beside a 1 kg frame).
+    pub fn composite_problem(&self) -> Option<String> {
+        let mp = self.mass_properties();
+        if !(mp.mass.is_finite() && mp.mass > 0.0) {
+            return Some(format!("its mass {:.6e} kg is not a positive finite number", mp.mass));
+        }
+        let finite = mp.I_C_B.iter().chain(mp.p_OC_B.iter()).all(|x| x.is_finite());
+        if !finite || mp.I_C_B.cholesky().is_none() {
+            return Some(format!(
+                "its inertia about the CoG is not {} (mass {:.6e} kg): its parts' numbers span too many decades",
+                if finite { "positive definite" } else { "finite" },
+                mp.mass
+            ));
+        }
+        None
+    }
+
     /// The same vehicle without its payload.
     pub fn without_payload(&self) -> Self {
         let parts = self.parts.iter().filter(|p| p.role != PartRole::Payload).cloned().collect();

@@ -11,7 +11,7 @@ use quadcog_harness::output::write_file;
 use quadcog_mutants::campaign::{Found, Record, draw, run_case};
 use quadcog_report::campaign::{CampaignInputs, campaign_csv, campaign_markdown};
 
-use crate::common::{Exit, VERSION, bar, progress, resolve_shard};
+use crate::common::{Exit, VERSION, bar, out_dir, progress, resolve_shard};
 use crate::shards::{CampaignPart, CampaignRun};
 
 /// The verdict's false-alarm and miss rates on N scenarios drawn from
@@ -75,6 +75,7 @@ fn campaign(cases: u64, seed: u64, slip: f64, out: &Path, shard: Option<ShardSpe
     check_slip(slip)?;
     ensure!(cases > 0, "--cases: a campaign needs at least one case");
     let shard = resolve_shard(shard)?;
+    let _out = out_dir(out)?;
     let ids: Vec<u64> = (0..cases).filter(|&i| shard.is_none_or(|s| s.takes(i as usize))).collect();
     let multi = progress();
     let pb = bar(&multi, ids.len() as u64, "campaign cases");

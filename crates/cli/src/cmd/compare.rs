@@ -12,7 +12,7 @@ use quadcog_harness::verdict::DEFAULT_MAX_LEVELS;
 use quadcog_harness::{Sample, Slip};
 use quadcog_report::study::write_study;
 
-use crate::common::{Exit, bar, load, progress};
+use crate::common::{Exit, bar, load, out_dir, progress};
 
 /// Run every model, judge the engines on their convergence sequence, write
 /// CSVs, plots, report.md and verdict.json; exit 0 pass, 1 fail, 3
@@ -51,6 +51,7 @@ pub fn run(args: Args) -> Result<Exit> {
     for slip in &slip {
         scenario = scenario.with_slip(slip)?;
     }
+    let _out = out_dir(&out)?;
     // A study holds every run's trajectory: say how much.
     let runs = study_runs(depth).len();
     let per_tick = std::mem::size_of::<Sample>() + std::mem::size_of::<quadcog_harness::Command>();

@@ -3,9 +3,9 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
-use crate::common::{Exit, load};
+use crate::common::{Exit, load, out_dir};
 
 /// What each effect beyond the paper (docs/model.md section 8) does to a
 /// scenario, with and without its payload: the equation model on the
@@ -47,7 +47,7 @@ pub fn run(args: Args) -> Result<Exit> {
         path.display()
     );
     let study = quadcog_control_studies::effects::measure(&scenario, &effects)?;
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let _out = out_dir(&out)?;
     let files = quadcog_report::effects::write_effects(&out, &study)?;
     print!("{}", quadcog_report::effects::effects_table(&study));
     eprintln!("wrote {} files to {}", files.len(), out.display());

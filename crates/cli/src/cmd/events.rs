@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 
-use crate::common::{Exit, load};
+use crate::common::{Exit, load, out_dir};
 
 /// What each payload change of a scenario does: its transient against
 /// the run without it, with the controller compensating the
@@ -27,6 +27,7 @@ pub fn run(args: Args) -> Result<Exit> {
         "{}: no [[event]] to measure",
         scenario.origin().display()
     );
+    let _out = out_dir(&args.out)?;
     let transients = quadcog_control_studies::events::transients(&scenario)?;
     let files = quadcog_report::events::write_events(&args.out, scenario.name(), &transients)?;
     print!("{}", quadcog_report::events::events_table(scenario.name(), &transients));

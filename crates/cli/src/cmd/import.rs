@@ -36,6 +36,17 @@ pub fn run(args: Args) -> Result<Exit> {
     let rotors: [String; 4] = rotors.try_into().map_err(|r: Vec<String>| {
         anyhow::anyhow!("--rotors: expected 4 link names (motors 1..4), got {}", r.len())
     })?;
+    // The URDF is an input only: a vehicle file written over it would lose
+    // it. (--like may be --out: both inputs are read before the output is
+    // written, which is how a vehicle file is refreshed.)
+    let same = |a: &std::path::Path, b: &std::path::Path| {
+        a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+    };
+    anyhow::ensure!(
+        !same(&urdf, &out),
+        "--out {}: is the URDF being imported; write the vehicle file elsewhere",
+        out.display()
+    );
     // Both inputs are read before the output is written: --like may be --out.
     let like = Vehicle::load(&like)?;
     let text = std::fs::read_to_string(&urdf).with_context(|| format!("{}: cannot read", urdf.display()))?;

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use quadcog_report::sweep::write_sweep;
 
-use crate::common::{Exit, VERSION};
+use crate::common::{Exit, VERSION, out_dir};
 use crate::shards;
 
 /// Join the shards of a sharded run (`--shard K/N`) into exactly the
@@ -25,18 +25,22 @@ pub struct Args {
 pub fn run(args: Args) -> Result<Exit> {
     let Args { dirs, out } = args;
     let kind = shards::kind_in(&dirs[0])?;
+    // The shards are read and checked before --out is made.
     let (items, files) = match kind {
         "sweep" => {
             let (run, rows) = shards::SweepPart::merge(&dirs, VERSION)?;
             let cells = rows.iter().map(shards::CellRow::cell).collect::<Result<Vec<_>>>()?;
+            let _out = out_dir(&out)?;
             (cells.len(), write_sweep(&out, &cells, &run.grid())?.len())
         }
         "power" => {
             let (run, rows) = shards::PowerPart::merge(&dirs, VERSION)?;
+            let _out = out_dir(&out)?;
             (rows.len(), super::power::write(&out, &run.scenario, &rows)?.len())
         }
         _ => {
             let (run, records) = shards::CampaignPart::merge(&dirs, VERSION)?;
+            let _out = out_dir(&out)?;
             (records.len(), super::campaign::write(&out, &run, &records, None)?.len())
         }
     };

@@ -9,7 +9,7 @@ use quadcog_harness::output::write_file;
 use quadcog_mutants::power::{PowerRow, measure, standard_probes};
 use quadcog_report::tables;
 
-use crate::common::{Exit, VERSION, bar, check_doc, load, progress, resolve_shard, write_into_doc};
+use crate::common::{Exit, VERSION, bar, check_doc, load, out_dir, progress, resolve_shard, write_into_doc};
 use crate::shards;
 
 /// Measure the verdict's detection power: for each number of a standard
@@ -58,6 +58,7 @@ pub fn run(args: Args) -> Result<Exit> {
     if let Some(path) = &doc {
         check_doc(path, &marker)?;
     }
+    let _out = out_dir(&out)?;
     let probes: Vec<_> =
         standard_probes(&scenario).into_iter().filter(|p| only.is_none_or(|o| p.path.contains(o))).collect();
     anyhow::ensure!(

@@ -11,7 +11,7 @@ use quadcog_harness::output::{csv_name, write_file};
 use quadcog_harness::{CsvRows, ModelKind, Sample, Step, simulate};
 use quadcog_plant::BodyState;
 
-use crate::common::{Exit, INTERRUPTED, POLLING, bar, load, progress};
+use crate::common::{Exit, INTERRUPTED, POLLING, bar, load, out_dir, progress};
 
 /// Run one scenario through one model; writes `DIR/MODEL-SCENARIO.csv`.
 #[derive(clap::Args)]
@@ -49,6 +49,7 @@ const BATCHES_IN_FLIGHT: usize = 8;
 pub fn run(args: Args) -> Result<Exit> {
     let Args { scenario, model, out, every } = args;
     let scenario = load(&scenario)?;
+    let _out = out_dir(&out)?;
     let multi = progress();
     let pb = bar(&multi, scenario.ticks(), model.name());
     let path = out.join(csv_name(model.name(), scenario.name()));

@@ -9,7 +9,7 @@ use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cells};
 use quadcog_harness::ModelKind;
 use quadcog_report::sweep::write_sweep;
 
-use crate::common::{Exit, VERSION, bar, load, progress, resolve_shard};
+use crate::common::{Exit, VERSION, bar, load, out_dir, progress, resolve_shard};
 use crate::shards;
 
 /// The stability envelope: run the paper's controller and references
@@ -58,8 +58,10 @@ pub fn run(args: Args) -> Result<Exit> {
         grid.mass.start,
         grid.mass.end
     );
+    grid.size().map_err(|e| anyhow::anyhow!("--mass, --x, --y, --z: {e}"))?;
     let shard = resolve_shard(shard)?;
     let base = load(&scenario)?;
+    let _out = out_dir(&out)?;
     let all = grid.cells();
     let indices: Vec<usize> = (0..all.len()).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
     let mine: Vec<_> = indices.iter().map(|&i| all[i]).collect();

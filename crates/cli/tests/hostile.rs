@@ -1,0 +1,234 @@
+//! Hostile input end to end (docs/robustness.md): files other people wrote
+//! must not make quadcog write outside `--out`, panic, or allocate without
+//! bound. Each test is a probe that once misbehaved; each asserts exit 2,
+//! one line of stderr naming what is wrong, and nothing written where it
+//! should not be.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn quadcog(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_quadcog"))
+        .args(args)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("JOB_COMPLETION_INDEX")
+        .output()
+        .expect("runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("quadcog-hostile-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").canonicalize().unwrap()
+}
+
+/// Exit 2 and one line of stderr holding each of `words`.
+fn refused(o: &Output, words: &[&str]) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    for w in words {
+        assert!(err.contains(w), "{w:?} not in {err}");
+    }
+    err
+}
+
+/// Every file under `dir`, recursively.
+fn files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let p = e.path();
+        if p.is_dir() { out.extend(files(&p)) } else { out.push(p) }
+    }
+    out
+}
+
+/// A scenario named to climb out of `--out` is refused before anything
+/// runs; before, `run` wrote `pwned.csv` three levels above `--out` and
+/// exited 0.
+#[test]
+fn a_scenario_name_cannot_write_outside_out() {
+    let dir = temp_dir("name");
+    let text = std::fs::read_to_string(fixtures().join("scenarios/paper-payload-0.2kg.toml")).unwrap();
+    let vehicle = format!("{:?}", fixtures().join("vehicles/paper.toml").display().to_string());
+    let text = text
+        .replace("\"../vehicles/paper.toml\"", &vehicle)
+        .replace("name = \"paper-payload-0.2kg\"", "name = \"x/../../../pwned\"");
+    let file = dir.join("t.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("work/o/r");
+    for command in [&["run"][..], &["compare", "--quick"]] {
+        let o = quadcog(&[command, &[file.to_str().unwrap(), "--out", out.to_str().unwrap()]].concat());
+        refused(&o, &["t.toml", "name", "holds '/'"]);
+    }
+    assert_eq!(files(&dir), vec![file], "nothing but the scenario");
+}
+
+/// An `--out` that is a file is said before the computation, as itself.
+#[test]
+fn an_out_that_is_a_file_is_refused_at_once() {
+    let dir = temp_dir("out-file");
+    let file = dir.join("taken");
+    std::fs::write(&file, "mine").unwrap();
+    for args in [
+        vec!["run", "hover-no-payload"],
+        vec!["compare", "hover-no-payload"],
+        vec!["sweep", "--mass", "0.2", "--x", "0", "--z", "0"],
+    ] {
+        let o = quadcog(&[&args[..], &["--out", file.to_str().unwrap()]].concat());
+        refused(&o, &["--out", "is a file, not a directory"]);
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+}
+
+/// Sizes are checked before anything is allocated: a sweep grid of 1e8
+/// cells (it took 4 GB), a shard count of 2^32 (its merge took 64 GB).
+#[test]
+fn sizes_from_the_command_line_are_bounded() {
+    let dir = temp_dir("sizes");
+    let out = dir.join("o");
+    let o = quadcog(&[
+        "sweep",
+        "--mass",
+        "0.2",
+        "--x",
+        "0",
+        "--z",
+        "0:0:100000000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    refused(&o, &["0:0:100000000", "more than a sweep's 1000000 cells"]);
+    let o = quadcog(&[
+        "sweep",
+        "--mass",
+        "0:0.2:1000",
+        "--x",
+        "0:1:1000",
+        "--z",
+        "0:1:2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    refused(&o, &["1000 x 1000 x 1 x 2 cells", "more than 1000000"]);
+    let o = quadcog(&["sweep", "--shard", "0/4294967296", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("from 1 to 100000"));
+    assert!(files(&dir).is_empty());
+}
+
+/// A shard whose counts were edited is refused in one line before the
+/// merge allocates for them (a "shards" of 2^64 - 1 made it panic with a
+/// capacity overflow).
+#[test]
+fn a_shard_with_edited_counts_is_refused() {
+    let dir = temp_dir("shards");
+    let part = dir.join("s0");
+    let o = quadcog(&[
+        "sweep",
+        "--mass",
+        "0.2",
+        "--x",
+        "0",
+        "--z",
+        "-0.15",
+        "--shard",
+        "0/1",
+        "--out",
+        part.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json = part.join("sweep-shard-0-of-1.json");
+    let text = std::fs::read_to_string(&json).unwrap();
+    assert!(text.contains("\"shards\": 1"), "{text}");
+    let merged = dir.join("m");
+    for (from, to, words) in [
+        ("\"shards\": 1", "\"shards\": 18446744073709551615", "shard 1/18446744073709551615 is missing"),
+        ("\"shards\": 1", "\"shards\": 4294967296", "shard 1/4294967296 is missing"),
+    ] {
+        std::fs::write(&json, text.replacen(from, to, 1)).unwrap();
+        let o = quadcog(&["merge", part.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+        refused(&o, &[json.file_name().unwrap().to_str().unwrap(), words]);
+    }
+    // A grid edited to a trillion cells is counted, never listed.
+    let huge = text.replacen("0.2,\n        1\n", "0.2,\n        1000000000000\n", 1);
+    assert_ne!(huge, text, "the grid's count is where the test expects it: {text}");
+    std::fs::write(&json, huge).unwrap();
+    let o = quadcog(&["merge", part.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    refused(&o, &["items are missing"]);
+    assert!(!merged.exists());
+}
+
+/// A slip that leaves no rigid body is an error naming the slip: the
+/// equation model used to panic on it (exit 101).
+#[test]
+fn a_slip_to_an_absurd_number_is_an_error_not_a_panic() {
+    let dir = temp_dir("slip");
+    let o = quadcog(&[
+        "compare",
+        "paper-payload-0.2kg",
+        "--quick",
+        "--slip",
+        "equations:payload.mass=1e300",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    refused(&o, &["slip: payload.mass: makes the vehicle invalid"]);
+    assert!(files(&dir).is_empty());
+}
+
+/// `import --out` naming the URDF would overwrite it; a URDF whose joints
+/// form a cycle used to panic ("no entry found for key").
+#[test]
+fn import_keeps_its_input_and_refuses_a_cycle() {
+    let dir = temp_dir("import");
+    let urdf = dir.join("v.urdf");
+    let o = quadcog(&["export", "paper-payload-0.2kg", "--format", "urdf", "--out", urdf.to_str().unwrap()]);
+    assert!(o.status.success());
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    let like = fixtures().join("vehicles/paper.toml");
+    let rotors = "rotor_1,rotor_2,rotor_3,rotor_4";
+    let o = quadcog(&[
+        "import",
+        urdf.to_str().unwrap(),
+        "--like",
+        like.to_str().unwrap(),
+        "--rotors",
+        rotors,
+        "--out",
+        urdf.to_str().unwrap(),
+    ]);
+    refused(&o, &["is the URDF being imported"]);
+    assert_eq!(std::fs::read_to_string(&urdf).unwrap(), text);
+    let massless =
+        r#"<inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>"#;
+    let cycle = text.replacen(
+        "</robot>",
+        &format!(
+            r#"<link name="p">{massless}</link><link name="q">{massless}</link>
+            <joint name="pq" type="fixed"><parent link="p"/><child link="q"/></joint>
+            <joint name="qp" type="fixed"><parent link="q"/><child link="p"/></joint></robot>"#
+        ),
+        1,
+    );
+    let bad = dir.join("cycle.urdf");
+    std::fs::write(&bad, cycle).unwrap();
+    let out = dir.join("v.toml");
+    let o = quadcog(&[
+        "import",
+        bad.to_str().unwrap(),
+        "--like",
+        like.to_str().unwrap(),
+        "--rotors",
+        rotors,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    refused(&o, &["cycle.urdf", "link 'p'", "form a cycle"]);
+    assert!(!out.exists());
+}
