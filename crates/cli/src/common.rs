@@ -93,7 +93,8 @@ pub fn load(name_or_path: &str) -> Result<Scenario> {
 pub fn load_vehicle(arg: &str) -> Result<(Vehicle, String)> {
     let path = Path::new(arg);
     if path.is_file() {
-        let text = std::fs::read_to_string(path).with_context(|| format!("{arg}: cannot read"))?;
+        let text = quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
+            .with_context(|| format!("{arg}: cannot read"))?;
         let is_vehicle = text.parse::<toml::Table>().is_ok_and(|t| t.contains_key("rotor"));
         if is_vehicle {
             return Ok((Vehicle::from_toml_str(&text, path)?, arg.to_owned()));

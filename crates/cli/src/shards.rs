@@ -79,8 +79,8 @@ impl<R: RunInputs, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
             ),
             _ => bail!("{}: {} shard files; give each shard's directory", dir.display(), found.len()),
         };
-        let text =
-            std::fs::read_to_string(&path).with_context(|| format!("{}: cannot read", path.display()))?;
+        let text = quadcog_input::read_text(&path, quadcog_input::MAX_SHARD_BYTES)
+            .with_context(|| format!("{}: cannot read", path.display()))?;
         let part: Self = serde_json::from_str(&text)
             .with_context(|| format!("{}: not a {} shard part", path.display(), R::KIND))?;
         Ok((path, part))

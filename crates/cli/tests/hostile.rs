@@ -232,3 +232,97 @@ fn import_keeps_its_input_and_refuses_a_cycle() {
     refused(&o, &["cycle.urdf", "link 'p'", "form a cycle"]);
     assert!(!out.exists());
 }
+
+/// A copy of the 0.2 kg scenario in `dir` with `edit` applied, flying the
+/// shipped vehicle.
+fn scenario(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(fixtures().join("scenarios/paper-payload-0.2kg.toml")).unwrap();
+    let vehicle = format!("{:?}", fixtures().join("vehicles/paper.toml").display().to_string());
+    let path = dir.join(name);
+    std::fs::write(&path, edit(text.replace("\"../vehicles/paper.toml\"", &vehicle))).unwrap();
+    path
+}
+
+/// Reads are bounded: a device (it used to read `/dev/zero` until memory
+/// ran out), a file past its kind's limit, bytes that are not UTF-8 (now
+/// with their line), each refused naming the file before it is parsed.
+#[test]
+fn reads_are_bounded_and_refuse_special_files() {
+    let dir = temp_dir("reads");
+    let out = dir.join("o");
+    let zero =
+        scenario(&dir, "zero.toml", |t| t.replacen("vehicle = ", "vehicle = \"/dev/zero\"\n# was ", 1));
+    let o = quadcog(&["run", zero.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    refused(&o, &["/dev/zero: cannot read: is a device, FIFO or socket, not a regular file"]);
+    let like = fixtures().join("vehicles/paper.toml");
+    let o = quadcog(&[
+        "import",
+        "/dev/zero",
+        "--like",
+        like.to_str().unwrap(),
+        "--rotors",
+        "a,b,c,d",
+        "--out",
+        out.join("v.toml").to_str().unwrap(),
+    ]);
+    refused(&o, &["/dev/zero: cannot read: is a device"]);
+    let urdf = dir.join("v.urdf");
+    assert!(
+        quadcog(&["export", "hover-no-payload", "--format", "urdf", "--out", urdf.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let o = quadcog(&[
+        "import",
+        urdf.to_str().unwrap(),
+        "--like",
+        "/dev/urandom",
+        "--rotors",
+        "rotor_1,rotor_2,rotor_3,rotor_4",
+        "--out",
+        out.join("v.toml").to_str().unwrap(),
+    ]);
+    refused(&o, &["/dev/urandom: cannot read: is a device"]);
+    let limit = quadcog_input::MAX_TOML_BYTES as usize;
+    let big = scenario(&dir, "big.toml", |t| format!("{t}\n#{}\n", "x".repeat(limit)));
+    let o = quadcog(&["run", big.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    refused(&o, &["big.toml: cannot read: is", "more than the 16 MiB"]);
+    let latin =
+        scenario(&dir, "latin.toml", |t| t.replacen("description = \"", "description = \"caf\u{e9} ", 1));
+    let bytes = std::fs::read(&latin).unwrap();
+    // The same text in Latin-1: 0xe9 where UTF-8 has 0xc3 0xa9.
+    let at = bytes.windows(2).position(|w| w == [0xc3, 0xa9]).expect("an e-acute");
+    let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+    std::fs::write(&latin, [&bytes[..at], &[0xe9], &bytes[at + 2..]].concat()).unwrap();
+    let o = quadcog(&["run", latin.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    refused(&o, &["latin.toml: cannot read: is not UTF-8 text", &format!("line {line}, "), "(0xe9)"]);
+    assert!(!out.exists());
+}
+
+/// A fixed-length list must have its length: a fourth element, or junk
+/// after the third, was dropped without a word.
+#[test]
+fn a_list_longer_than_its_field_is_refused() {
+    let dir = temp_dir("lists");
+    let out = dir.join("o");
+    for (edit, words) in [
+        (
+            "position = [0.02, 0.0, -0.15, 4.0]",
+            &["payload.position", "invalid length 4, expected 3 numbers"][..],
+        ),
+        ("position = [0.02, 0.0, -0.15, \"junk\", {a = 1}]", &["payload.position[3]", "expected f64"]),
+        ("position = [0.02, 0.0]", &["payload.position", "invalid length 2, expected 3 numbers"]),
+    ] {
+        let file = scenario(&dir, "list.toml", |t| t.replacen("position = [0.02, 0.0, -0.15]", edit, 1));
+        let o = quadcog(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        refused(&o, words);
+    }
+    let vehicle = std::fs::read_to_string(fixtures().join("vehicles/paper.toml")).unwrap();
+    let joint = vehicle.find("joint = [").expect("a rotor joint");
+    let end = joint + vehicle[joint..].find(']').unwrap();
+    let longer = format!("{}, 0.0{}", &vehicle[..end], &vehicle[end..]);
+    let file = dir.join("v.toml");
+    std::fs::write(&file, longer).unwrap();
+    let o = quadcog(&["inspect", file.to_str().unwrap()]);
+    refused(&o, &["v.toml", "joint", "invalid length 4, expected 3 numbers"]);
+}

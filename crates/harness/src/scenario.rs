@@ -75,6 +75,7 @@ pub enum EventSpec {
         /// Mass, kg.
         mass: f64,
         /// Where it attaches: from O, in {B}, m.
+        #[serde(deserialize_with = "quadcog_input::exact::array")]
         position: [f64; 3],
     },
     /// The payload aboard leaves.
@@ -866,7 +867,7 @@ impl Scenario {
 
     /// Reads and validates a scenario file, and loads its vehicle.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path)
+        let text = quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
             .map_err(|source| ScenarioError::Io { origin: path.to_owned(), source })?;
         Self::from_toml_str(&text, path)
     }

@@ -11,7 +11,7 @@ use serde::Deserialize;
 #[serde(deny_unknown_fields)]
 pub struct WindSpec {
     /// Steady wind, in {G}, m/s (default still air).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "quadcog_input::exact::array")]
     pub velocity: [f64; 3],
     /// Gusts added to it.
     #[serde(default)]
@@ -27,6 +27,7 @@ pub struct GustSpec {
     /// Duration, s (positive, a whole number of controller periods).
     pub width: f64,
     /// Added wind, in {G}, m/s.
+    #[serde(deserialize_with = "quadcog_input::exact::array")]
     pub velocity: [f64; 3],
 }
 

@@ -18,8 +18,11 @@
 //! assert_eq!(err.to_string(), "scenario.toml: duration: must be positive, got -1");
 //! ```
 
+pub mod exact;
 mod field;
+mod read;
 mod toml_input;
 
 pub use field::{FieldError, Fields};
+pub use read::{MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, read_text};
 pub use toml_input::from_toml_str;

@@ -56,11 +56,11 @@ pub struct AeroSpec {
     #[serde(default)]
     pub rotor_drag: f64,
     /// Drag areas `Cd A` along x, y, z of {B}, m^2 (default 0: no body drag).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "quadcog_input::exact::array")]
     pub drag_area: [f64; 3],
     /// Centre of pressure, where the body drag acts, from O in {B}, m
     /// (default O).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "quadcog_input::exact::array")]
     pub centre_of_pressure: [f64; 3],
     /// Air density, kg/m^3 (default 1.225, sea level at 15 C).
     #[serde(default = "sea_level_air_density")]
@@ -86,6 +86,7 @@ pub struct PartSpec {
     /// Mass, kg.
     pub mass: f64,
     /// Centre of the part (its own centre of mass) in {B}, m.
+    #[serde(deserialize_with = "quadcog_input::exact::array")]
     pub position: [f64; 3],
     /// Geometry; the inertia follows from it unless `inertia` or
     /// `inertia_tensor` is given. Optional when one of them is (a part
@@ -94,7 +95,11 @@ pub struct PartSpec {
     pub shape: Option<ShapeSpec>,
     /// Explicit principal inertia about the part's centre along the axes
     /// of A `[Ixx, Iyy, Izz]`, kg m^2. Overrides the inertia of the shape.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "quadcog_input::exact::option_array"
+    )]
     pub inertia: Option<[f64; 3]>,
     /// Explicit full inertia tensor about the part's centre in A, kg m^2
     /// (products of inertia included, as URDF writes it). Overrides the
@@ -104,7 +109,11 @@ pub struct PartSpec {
     /// Orientation of the part's frame A in {B}, rad: roll, pitch, yaw
     /// about the fixed x, y, z axes, `R_BA = Rz(yaw) Ry(pitch) Rx(roll)`
     /// (URDF's `rpy`). Absent: A is {B}.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "quadcog_input::exact::option_array"
+    )]
     pub orientation: Option<[f64; 3]>,
     /// Acknowledgement that the inertia breaks the triangle inequality (no
     /// mass distribution can have it), with the reason it is kept anyway.
@@ -215,6 +224,7 @@ pub enum ShapeSpec {
     /// Solid box of uniform density.
     Brick {
         /// Edge lengths along x, y, z of {B}, m.
+        #[serde(deserialize_with = "quadcog_input::exact::array")]
         size: [f64; 3],
     },
     /// A point mass: no inertia about its own centre.
@@ -232,6 +242,7 @@ pub struct RotorSpec {
     pub index: u32,
     /// Position of the propeller joint `J_i` in {B}, m: thrust and reaction
     /// torque act here.
+    #[serde(deserialize_with = "quadcog_input::exact::array")]
     pub joint: [f64; 3],
     /// Sign of the reaction torque about +z of {B}: -1 or +1.
     pub reaction_sign: f64,
@@ -269,5 +280,6 @@ pub struct PayloadSpec {
     /// Mass, kg.
     pub mass: f64,
     /// Position `l_o` of the payload in {B}, m.
+    #[serde(deserialize_with = "quadcog_input::exact::array")]
     pub position: [f64; 3],
 }

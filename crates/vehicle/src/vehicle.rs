@@ -230,7 +230,7 @@ impl Vehicle {
     /// Reads and validates a vehicle file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, VehicleError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
+        let text = quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
             .map_err(|source| VehicleError::Io { origin: path.to_owned(), source })?;
         Self::from_toml_str(&text, path)
     }

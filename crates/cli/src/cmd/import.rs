@@ -49,7 +49,8 @@ pub fn run(args: Args) -> Result<Exit> {
     );
     // Both inputs are read before the output is written: --like may be --out.
     let like = Vehicle::load(&like)?;
-    let text = std::fs::read_to_string(&urdf).with_context(|| format!("{}: cannot read", urdf.display()))?;
+    let text = quadcog_input::read_text(&urdf, quadcog_input::MAX_XML_BYTES)
+        .with_context(|| format!("{}: cannot read", urdf.display()))?;
     let origin = urdf.display().to_string();
     let spec = quadcog_interop::from_urdf(&text, &origin, like.spec(), &rotors)?;
     let vehicle = Vehicle::from_spec(&spec, &out)?;

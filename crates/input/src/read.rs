@@ -1,0 +1,92 @@
+//! Reading an input file within bounds: a regular file of at most a
+//! stated size, in UTF-8. A file someone else wrote may be a device
+//! (`/dev/zero`), a FIFO that never ends, or merely enormous; each is one
+//! error before memory runs out.
+
+use std::io::Read;
+use std::path::Path;
+
+/// The most bytes a TOML input (a scenario, a vehicle) may have: the
+/// largest shipped one is under 4 KiB, a vehicle of a thousand parts
+/// under 1 MiB.
+pub const MAX_TOML_BYTES: u64 = 16 << 20;
+
+/// The most bytes a URDF or MJCF may have: meshes live in files of their
+/// own, and the largest robot descriptions of ROS and MuJoCo Menagerie
+/// are a few MiB.
+pub const MAX_XML_BYTES: u64 = 64 << 20;
+
+/// The most bytes a shard's part may have: a campaign shard of 10,000
+/// cases is about 40 MiB.
+pub const MAX_SHARD_BYTES: u64 = 256 << 20;
+
+/// `path` as UTF-8 text of at most `limit` bytes. A path that is not a
+/// regular file (a device, a FIFO, a socket, a directory), a larger file,
+/// or bytes that are not UTF-8 (with the line of the first bad byte) are
+/// an [`std::io::ErrorKind::InvalidData`] error saying so.
+pub fn read_text(path: &Path, limit: u64) -> std::io::Result<String> {
+    let invalid = |what: String| std::io::Error::new(std::io::ErrorKind::InvalidData, what);
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() { "a directory" } else { "a device, FIFO or socket" };
+        return Err(invalid(format!("is {kind}, not a regular file")));
+    }
+    if meta.len() > limit {
+        return Err(invalid(format!(
+            "is {} bytes, more than the {} MiB an input of its kind may have",
+            meta.len(),
+            limit >> 20
+        )));
+    }
+    // The file may grow between the check and the read: read one byte
+    // past the limit at most.
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)?.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(invalid(format!("grew past the {} MiB an input of its kind may have", limit >> 20)));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+        let column = 1 + at - bytes[..at].iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        invalid(format!("is not UTF-8 text: line {line}, byte {column} of the line (0x{:02x})", bytes[at]))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp(name: &str, bytes: &[u8]) -> std::path::PathBuf {
+        let p = std::env::temp_dir().join(format!("quadcog-read-{name}-{}", std::process::id()));
+        std::fs::write(&p, bytes).unwrap();
+        p
+    }
+
+    /// A file within the limit reads; a larger one, a directory and
+    /// bytes that are not UTF-8 are refused saying which.
+    #[test]
+    fn reads_are_bounded_and_say_why_not() {
+        let ok = temp("ok", b"a = 1\n");
+        assert_eq!(read_text(&ok, 16).unwrap(), "a = 1\n");
+        let e = read_text(&ok, 4).unwrap_err().to_string();
+        assert!(e.contains("is 6 bytes, more than"), "{e}");
+        let dir = std::env::temp_dir();
+        assert!(read_text(&dir, 16).unwrap_err().to_string().contains("is a directory"));
+        let bad = temp("bad", b"a = 1\nb = \"\xff\"\n");
+        let e = read_text(&bad, 64).unwrap_err().to_string();
+        assert!(e.contains("line 2, byte 6 of the line (0xff)"), "{e}");
+        for p in [ok, bad] {
+            std::fs::remove_file(p).unwrap();
+        }
+    }
+
+    /// A device is refused before a byte is read (`/dev/zero` never ends).
+    #[cfg(unix)]
+    #[test]
+    fn a_device_is_refused() {
+        let e = read_text(Path::new("/dev/zero"), MAX_TOML_BYTES).unwrap_err().to_string();
+        assert!(e.contains("a device, FIFO or socket"), "{e}");
+    }
+}
