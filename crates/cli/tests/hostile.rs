@@ -27,6 +27,11 @@ fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").canonicalize().unwrap()
 }
 
+/// `quadcog sweep ARGS --out OUT`.
+fn sweep(args: &[&str], out: &Path) -> Output {
+    quadcog(&[&["sweep"], args, &["--out", out.to_str().unwrap()]].concat())
+}
+
 /// Exit 2 and one line of stderr holding each of `words`.
 fn refused(o: &Output, words: &[&str]) -> String {
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
@@ -92,31 +97,11 @@ fn an_out_that_is_a_file_is_refused_at_once() {
 fn sizes_from_the_command_line_are_bounded() {
     let dir = temp_dir("sizes");
     let out = dir.join("o");
-    let o = quadcog(&[
-        "sweep",
-        "--mass",
-        "0.2",
-        "--x",
-        "0",
-        "--z",
-        "0:0:100000000",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = sweep(&["--mass", "0.2", "--x", "0", "--z", "0:0:100000000"], &out);
     refused(&o, &["0:0:100000000", "more than a sweep's 1000000 cells"]);
-    let o = quadcog(&[
-        "sweep",
-        "--mass",
-        "0:0.2:1000",
-        "--x",
-        "0:1:1000",
-        "--z",
-        "0:1:2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = sweep(&["--mass", "0:0.2:1000", "--x", "0:1:1000", "--z", "0:1:2"], &out);
     refused(&o, &["1000 x 1000 x 1 x 2 cells", "more than 1000000"]);
-    let o = quadcog(&["sweep", "--shard", "0/4294967296", "--out", out.to_str().unwrap()]);
+    let o = sweep(&["--shard", "0/4294967296"], &out);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("from 1 to 100000"));
     assert!(files(&dir).is_empty());
@@ -129,19 +114,7 @@ fn sizes_from_the_command_line_are_bounded() {
 fn a_shard_with_edited_counts_is_refused() {
     let dir = temp_dir("shards");
     let part = dir.join("s0");
-    let o = quadcog(&[
-        "sweep",
-        "--mass",
-        "0.2",
-        "--x",
-        "0",
-        "--z",
-        "-0.15",
-        "--shard",
-        "0/1",
-        "--out",
-        part.to_str().unwrap(),
-    ]);
+    let o = sweep(&["--mass", "0.2", "--x", "0", "--z", "-0.15", "--shard", "0/1"], &part);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let json = part.join("sweep-shard-0-of-1.json");
     let text = std::fs::read_to_string(&json).unwrap();
