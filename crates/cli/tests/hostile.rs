@@ -299,3 +299,24 @@ fn a_list_longer_than_its_field_is_refused() {
     let o = quadcog(&["inspect", file.to_str().unwrap()]);
     refused(&o, &["v.toml", "joint", "invalid length 4, expected 3 numbers"]);
 }
+
+/// A vehicle its rotors cannot lift is said to be the vehicle's fault,
+/// naming its file, in short numbers: a part mass of 1e300 was reported as
+/// the payload being too heavy, with a lift of three hundred digits.
+#[test]
+fn a_vehicle_too_heavy_to_fly_is_named_in_short_numbers() {
+    let dir = temp_dir("heavy");
+    let vehicle = std::fs::read_to_string(fixtures().join("vehicles/paper.toml")).unwrap();
+    let heavy = dir.join("heavy.toml");
+    std::fs::write(&heavy, vehicle.replacen("mass = 1.09832", "mass = 1e300", 1)).unwrap();
+    let file = scenario(&dir, "s.toml", |t| {
+        t.replace(
+            &format!("{:?}", fixtures().join("vehicles/paper.toml").display().to_string()),
+            &format!("{:?}", heavy.display().to_string()),
+        )
+    });
+    let o = quadcog(&["run", file.to_str().unwrap(), "--out", dir.join("o").to_str().unwrap()]);
+    let err =
+        refused(&o, &["s.toml: vehicle: ", "heavy.toml: its mass 1e300 kg is more than its rotors can lift"]);
+    assert!(err.len() < 300, "{err}");
+}

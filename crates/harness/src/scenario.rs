@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::num::NonZeroU32;
 
 use quadcog_controller::{ControllerConfig, Gains, PidGains, ReferenceSchedule, Segment, Signal};
-use quadcog_input::{FieldError, Fields, from_toml_str};
+use quadcog_input::{FieldError, Fields, from_toml_str, short};
 use quadcog_plant::STANDARD_GRAVITY;
 use quadcog_vehicle::{Number, Payload, PayloadChange, PayloadSpec, Vehicle, VehicleError, VehiclePlant};
 
@@ -792,12 +792,29 @@ impl ParsedScenario {
                 )
             })?;
             let a = vehicle.actuator();
-            let lift = quadcog_vehicle::ROTOR_COUNT as f64 * (a.a * a.v_max + a.b) / STANDARD_GRAVITY
-                - vehicle.nominal_mass_properties().mass;
+            let full = quadcog_vehicle::ROTOR_COUNT as f64 * (a.a * a.v_max + a.b) / STANDARD_GRAVITY;
+            let own = vehicle.nominal_mass_properties().mass;
+            // A vehicle its rotors cannot lift is the vehicle's fault, not
+            // the payload's.
+            if own >= full {
+                return Err(f
+                    .invalid(
+                        "vehicle",
+                        format!(
+                            "{}: its mass {} kg is more than its rotors can lift ({} kg at full voltage)",
+                            vehicle.origin().display(),
+                            short(own),
+                            short(full)
+                        ),
+                    )
+                    .into());
+            }
+            let lift = full - own;
             self.acknowledged.check(&f, Number::PayloadMass.field(), p.mass() <= lift, || {
                 format!(
-                    "{} kg is more than the rotors can lift with the vehicle ({lift:.3} kg at full voltage)",
-                    p.mass()
+                    "{} kg is more than the rotors can lift with the vehicle ({} kg at full voltage)",
+                    short(p.mass()),
+                    short(lift)
                 )
             })?;
         }

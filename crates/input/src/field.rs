@@ -96,9 +96,48 @@ impl<'a> Fields<'a> {
     }
 }
 
+/// `x` with at most six significant digits, for messages: `1.26592`,
+/// `0.2`, `1e300` (never three hundred digits of a huge or tiny number).
+pub fn short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let exponent = x.abs().log10().floor() as i32;
+    if (-4..6).contains(&exponent) {
+        let decimals = (5 - exponent).max(0) as usize;
+        let text = format!("{x:.decimals$}");
+        if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_owned() } else { text }
+    } else {
+        let text = format!("{x:.5e}");
+        let (mantissa, exp) = text.split_once('e').unwrap_or((&text, "0"));
+        let mantissa = if mantissa.contains('.') {
+            mantissa.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            mantissa
+        };
+        format!("{mantissa}e{exp}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Six significant digits at most, trailing zeros dropped.
+    #[test]
+    fn short_numbers_have_six_significant_digits() {
+        for (x, text) in [
+            (1.2659174, "1.26592"),
+            (0.2, "0.2"),
+            (-1e300, "-1e300"),
+            (123456789.0, "1.23457e8"),
+            (1.5e-7, "1.5e-7"),
+            (42.0, "42"),
+            (0.000123456789, "0.000123457"),
+        ] {
+            assert_eq!(short(x), text, "{x}");
+        }
+    }
 
     #[test]
     fn every_check_names_origin_and_field() {

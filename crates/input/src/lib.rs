@@ -23,6 +23,6 @@ mod field;
 mod read;
 mod toml_input;
 
-pub use field::{FieldError, Fields};
+pub use field::{FieldError, Fields, short};
 pub use read::{MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, read_text};
 pub use toml_input::from_toml_str;
