@@ -18,14 +18,15 @@
 
 use std::num::NonZeroU32;
 use std::path::Path;
+use std::sync::Arc;
 
 use quadcog_equations::{EquationModel, EquationOptions, RigidState};
 use quadcog_harness::compare::Tolerance;
 use quadcog_harness::golden::{GOLDEN_DECIMATION, departures_between};
-use quadcog_harness::registry::{self, Engine, EngineStep, ModelDef, SectionContext, Settings};
+use quadcog_harness::registry::{EngineDef, EngineStep, Model, SectionContext};
 use quadcog_harness::study::{Depth, Study, run_study};
 use quadcog_harness::verdict::{DEFAULT_MAX_LEVELS, Outcome};
-use quadcog_harness::{ModelKind, Run, Scenario, Trajectory};
+use quadcog_harness::{ModelKind, Registry, Run, Scenario, Trajectory};
 use quadcog_input::FieldError;
 use quadcog_plant::{BodyState, Input, Plant};
 use quadcog_report::golden::Moved;
@@ -89,42 +90,51 @@ pub struct EulerDef {
     pub thrust_gain: f64,
 }
 
-impl ModelDef for EulerDef {
+/// Its step at a refinement level: the longest step divided by it.
+fn euler_step(s: &EulerSettings, refinement: NonZeroU32) -> EngineStep {
+    EngineStep { dt: s.engine_dt / f64::from(refinement.get()), substeps: 1 }
+}
+
+impl Model for EulerDef {
+    type Settings = EulerSettings;
     fn name(&self) -> &'static str {
         self.name
     }
-    fn engine(&self) -> Option<Engine> {
+    fn engine(&self) -> Option<EngineDef<EulerSettings>> {
         // The quick screen's tolerances: explicit Euler at 0.1 ms over 20 s
         // stays within these of RK4 on the paper's scenarios.
-        Some(Engine { order: 1.0, screen: Tolerance { angles: 1e-3, z: 1e-3, xy_relative: 1e-3 } })
+        let screen = Tolerance { angles: 1e-3, z: 1e-3, xy_relative: 1e-3 };
+        Some(EngineDef { order: 1.0, screen, step: euler_step })
     }
-    fn default_settings(&self) -> Settings {
-        Settings::new(EulerSettings { engine_dt: 1e-4 })
+    fn default_settings(&self) -> EulerSettings {
+        EulerSettings { engine_dt: 1e-4 }
     }
-    fn parse_settings(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<Settings, FieldError> {
+    fn parse_settings(
+        &self,
+        section: &toml::Value,
+        cx: &SectionContext<'_>,
+    ) -> Result<EulerSettings, FieldError> {
         let s: EulerSettings = cx.deserialize(section)?;
         cx.fields().positive(&cx.path("engine_dt"), s.engine_dt)?;
-        Ok(Settings::new(s))
+        Ok(s)
     }
     fn build(
         &self,
         vehicle: &Vehicle,
-        settings: &Settings,
+        settings: &EulerSettings,
         refinement: NonZeroU32,
     ) -> Box<dyn VehiclePlant + Send> {
-        let engine_dt = self.step(settings, refinement).expect("an engine").dt;
+        let engine_dt = euler_step(settings, refinement).dt;
         let model = EquationModel::new(vehicle, EquationOptions::default());
         let x = *model.rigid_state();
         Box::new(EulerPlant { name: self.name, model, x, engine_dt, thrust_gain: self.thrust_gain })
-    }
-    fn step(&self, settings: &Settings, refinement: NonZeroU32) -> Option<EngineStep> {
-        let s = settings.get::<EulerSettings>().expect("the Euler engine's settings");
-        Some(EngineStep { dt: s.engine_dt / f64::from(refinement.get()), substeps: 1 })
     }
 }
 
 /// What the example found.
 pub struct Found {
+    /// The built-in models and the two engines.
+    pub registry: Arc<Registry>,
     /// The whole comparison (every registered model).
     pub study: Study,
     /// The correct Euler engine and its wrong variant.
@@ -141,23 +151,24 @@ pub struct Found {
 /// the paper's 0.2 kg scenario, writes the report and the golden diff to
 /// `out`.
 pub fn run(out: &Path, seconds: f64) -> Result<Found, Box<dyn std::error::Error>> {
-    let euler = registry::register(Box::new(EulerDef { name: "euler", thrust_gain: 1.0 }))?;
-    let wrong =
-        registry::register(Box::new(EulerDef { name: "euler-thrust-slip", thrust_gain: 1.0 + 1e-5 }))?;
-    let scenario = Scenario::resolve("paper-payload-0.2kg")?.with_duration(seconds)?;
+    let mut registry = Registry::builtin();
+    let euler = registry.register(EulerDef { name: "euler", thrust_gain: 1.0 })?;
+    let wrong = registry.register(EulerDef { name: "euler-thrust-slip", thrust_gain: 1.0 + 1e-5 })?;
+    let registry = Arc::new(registry);
+    let scenario = Scenario::resolve_in("paper-payload-0.2kg", &registry)?.with_duration(seconds)?;
     let study = run_study(&scenario, Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS }, &|_, _| {});
     let mut files = quadcog_report::study::write_study(out, &study)?;
     // The golden of the correct engine, and what moved in the wrong one.
     let record = |m: ModelKind| -> Result<Trajectory, quadcog_harness::RunError> {
-        Run::record(m.build(&scenario).as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_| {})
+        Run::record(scenario.build(m).as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_| {})
             .completed()
     };
     let golden = record(euler)?.decimated(GOLDEN_DECIMATION);
     let moved_run = record(wrong)?;
     let departures = departures_between(&golden, &moved_run.decimated(GOLDEN_DECIMATION));
     let moved = Moved { scenario: scenario.name().to_owned(), model: euler.name().to_owned(), departures };
-    files.extend(quadcog_report::golden::write_diff(out, &[(moved.clone(), moved_run, golden)])?);
-    Ok(Found { study, euler, wrong, moved, files })
+    files.extend(quadcog_report::golden::write_diff(out, &registry, &[(moved.clone(), moved_run, golden)])?);
+    Ok(Found { registry, study, euler, wrong, moved, files })
 }
 
 #[allow(dead_code)]

@@ -5,7 +5,7 @@
 //! ```no_run
 //! use quadcog_harness::ModelKind;
 //! quadcog_tests::for_each_scenario(|scenario| {
-//!     let run = quadcog_tests::run(scenario, ModelKind::Equations);
+//!     let run = quadcog_tests::run(scenario, ModelKind::EQUATIONS);
 //!     if run.samples.is_empty() { vec!["no samples".into()] } else { vec![] }
 //! });
 //! ```
@@ -16,9 +16,9 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use quadcog_harness::pilot::Decisions;
 use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::study::{RunKey, judge_lookup};
-use quadcog_harness::verdict::{LADDER, Verdict};
-use quadcog_harness::{ModelKind, Run, Scenario, Trajectory};
+use quadcog_harness::study::{RunKey, judge_lookup, verdict_runs};
+use quadcog_harness::verdict::Verdict;
+use quadcog_harness::{ModelKind, Registry, Run, Scenario, Trajectory};
 
 /// A scenario, a run, and whether it flies its own decisions (a plain
 /// flight) rather than the pilot's.
@@ -79,13 +79,13 @@ fn cached(scenario: &Scenario, key: RunKey, own: bool) -> Arc<Trajectory> {
 pub fn every_model(
     vehicle: &quadcog_vehicle::Vehicle,
 ) -> Vec<(&'static str, Box<dyn quadcog_harness::VehiclePlant + Send>, f64)> {
-    ModelKind::all()
+    let registry = Registry::builtin();
+    registry
+        .all()
         .into_iter()
-        .map(|m| {
-            let (def, refinement) = (m.def(), NonZeroU32::MIN);
-            let settings = def.default_settings();
-            let h = def.step(&settings, refinement).map_or(0.0, |s| s.dt);
-            (m.name(), def.build(vehicle, &settings, refinement), h)
+        .filter_map(|m| {
+            let (plant, step) = registry.build_default(m, vehicle)?;
+            Some((m.name(), plant, step.map_or(0.0, |s| s.dt)))
         })
         .collect()
 }
@@ -95,15 +95,7 @@ pub fn every_model(
 /// shipped scenarios need no further refinement; if one did, the verdict
 /// would say inconclusive).
 pub fn verdict(scenario: &Scenario) -> Verdict {
-    let mut keys = vec![
-        RunKey::Model { model: ModelKind::Equations, refinement: NonZeroU32::MIN },
-        RunKey::ReferenceFine,
-        RunKey::Twin,
-    ];
-    keys.extend(ModelKind::engines().into_iter().map(RunKey::EngineTwin));
-    for model in ModelKind::engines() {
-        keys.extend(LADDER[..3].iter().map(|&r| RunKey::Model { model, refinement: r }));
-    }
+    let keys = verdict_runs(scenario.registry());
     let runs: Vec<(RunKey, Arc<Trajectory>)> = keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
     judge_lookup(scenario, &|key| runs.iter().find(|(k, _)| k == key).map(|(_, t)| t.as_ref()))
 }

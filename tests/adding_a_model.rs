@@ -23,9 +23,9 @@ fn a_model_registered_at_run_time_is_judged_reported_and_diffed() {
     }
     let outcome = |k: ModelKind| verdict.models.iter().find(|m| m.model == k).expect("judged");
     // Every engine is judged, the new ones included.
-    assert_eq!(verdict.models.len(), ModelKind::engines().len());
-    assert_eq!(ModelKind::engines().len(), 4, "compound, welded, euler, euler-thrust-slip");
-    for m in [ModelKind::Compound, ModelKind::Welded, found.euler] {
+    assert_eq!(verdict.models.len(), found.registry.engines().len());
+    assert_eq!(found.registry.engines().len(), 4, "compound, welded, euler, euler-thrust-slip");
+    for m in [ModelKind::COMPOUND, ModelKind::WELDED, found.euler] {
         assert_eq!(outcome(m).outcome, Outcome::Pass, "{m}: {}", outcome(m).reason);
     }
     let wrong = outcome(found.wrong);
@@ -46,14 +46,22 @@ fn a_model_registered_at_run_time_is_judged_reported_and_diffed() {
     let text = std::fs::read_to_string(dir.join("paper-payload-0.2kg.toml")).expect("shipped scenario");
     let origin = dir.join("edited.toml");
     let with = |section: &str| {
-        quadcog_harness::scenario::ParsedScenario::parse(
+        quadcog_harness::scenario::ParsedScenario::parse_in(
             &format!("{text}\n[integration.euler]\n{section}\n"),
             &origin,
+            &found.registry,
         )
     };
     assert!(with("engine_dt = 5e-5").is_ok());
     let err = with("engine_dt = -1.0").expect_err("a negative step");
     assert!(err.to_string().contains("integration.euler.engine_dt"), "{err}");
+    // The built-in registry does not know it: there is no global.
+    let err = quadcog_harness::scenario::ParsedScenario::parse(
+        &format!("{text}\n[integration.euler]\nengine_dt = 5e-5\n"),
+        &origin,
+    )
+    .expect_err("the built-in models have no euler");
+    assert!(err.to_string().contains("integration.euler: names no model"), "{err}");
     let _ = Scenario::resolve("paper-payload-0.2kg").expect("still resolves");
     let _ = std::fs::remove_dir_all(&out);
 }

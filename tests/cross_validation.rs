@@ -65,11 +65,13 @@ fn assert_doc_holds(command: &str, table: &str) {
 #[test]
 fn engine_models_converge_at_first_order_towards_the_equation_model() {
     for_each_scenario(|scenario| {
-        let reference = run(scenario, ModelKind::Equations);
-        ModelKind::engines()
+        let reference = run(scenario, ModelKind::EQUATIONS);
+        scenario
+            .models()
             .into_iter()
-            .flat_map(|model| {
-                let step = |r| model.step(scenario, r).expect("an engine has a step");
+            .filter_map(|model| scenario.engine(model).map(|engine| (model, engine)))
+            .flat_map(|(model, engine)| {
+                let step = |r| engine.step(r);
                 let runs = ladder::<3>().map(|r| run_refined(scenario, model, r));
                 let study = Convergence::new(
                     model,
@@ -144,7 +146,8 @@ fn the_mutants_table_in_the_docs_is_today_s() {
 #[test]
 fn goldens_match() {
     for_each_scenario(|scenario| {
-        ModelKind::all()
+        scenario
+            .models()
             .iter()
             .filter_map(|&model| {
                 let trajectory = run(scenario, model);
@@ -165,10 +168,10 @@ const PLANTED_ROUNDING: f64 = 1e-12;
 #[test]
 fn a_golden_mismatch_names_channel_time_and_refresh_command() {
     let scenario = Scenario::resolve("paper-payload-0.1kg").unwrap();
-    let mut moved = (*run(&scenario, ModelKind::Equations)).clone();
+    let mut moved = (*run(&scenario, ModelKind::EQUATIONS)).clone();
     // Goldens keep every 200th tick: move one that is kept.
     moved.samples[7400].theta += 1e-3;
-    let message = check_golden(&moved, ModelKind::Equations).unwrap_err().to_string();
+    let message = check_golden(&moved, ModelKind::EQUATIONS).unwrap_err().to_string();
     assert!(message.contains("theta at t = 7.400 s"), "{message}");
     assert!(message.contains("off by 1.000e-3 rad"), "{message}");
     assert!(message.contains("first beyond it at t = 7.400 s"), "{message}");
@@ -178,7 +181,7 @@ fn a_golden_mismatch_names_channel_time_and_refresh_command() {
     for (k, s) in moved.samples.iter_mut().enumerate().skip(5000) {
         s.z += 1e-6 * (k - 4999) as f64;
     }
-    let deps = departures(&moved, ModelKind::Equations).unwrap();
+    let deps = departures(&moved, ModelKind::EQUATIONS).unwrap();
     let channels: Vec<&str> = deps.iter().map(|d| d.channel.name()).collect();
     assert_eq!(channels, ["z", "theta"]);
     let (z, theta) = (&deps[0], &deps[1]);
@@ -190,10 +193,10 @@ fn a_golden_mismatch_names_channel_time_and_refresh_command() {
 #[test]
 fn runs_are_deterministic_to_the_bit() {
     let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap().with_duration(5.0).unwrap();
-    for model in ModelKind::all() {
+    for model in scenario.models() {
         let csv = || {
             let t = Run::record(
-                model.build(&scenario).as_mut(),
+                scenario.build(model).as_mut(),
                 &scenario,
                 &BodyState::at_rest_level(),
                 &mut |_| {},
@@ -217,7 +220,7 @@ const REFERENCE_DRIFT_ROUNDING_M: f64 = 1.0;
 #[test]
 fn trajectory_csv_follows_reference_section_6() {
     let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
-    let t = run(&scenario, ModelKind::Equations);
+    let t = run(&scenario, ModelKind::EQUATIONS);
     let mut bytes = Vec::new();
     t.write_csv(&mut bytes).unwrap();
     let text = String::from_utf8(bytes).unwrap();
@@ -267,8 +270,8 @@ fn expected_rules(m: Mutant) -> &'static [Rule] {
 #[test]
 fn mutation_guard_on_the_verdict() {
     for_each_scenario(|scenario| {
-        let mut keys: Vec<RunKey> = ModelKind::engines().into_iter().map(RunKey::EngineTwin).collect();
-        for model in ModelKind::engines() {
+        let mut keys: Vec<RunKey> = scenario.engines().into_iter().map(RunKey::EngineTwin).collect();
+        for model in scenario.engines() {
             keys.extend(LADDER[..3].iter().map(|&r| RunKey::Model { model, refinement: r }));
         }
         let cached: Vec<(RunKey, std::sync::Arc<Trajectory>)> =
@@ -291,7 +294,7 @@ fn mutation_guard_on_the_verdict() {
                 // Its own twin: the amplification is that of the mutant's flow.
                 let twin = fly(&twin_start());
                 let reference =
-                    RunKey::Model { model: ModelKind::Equations, refinement: std::num::NonZeroU32::MIN };
+                    RunKey::Model { model: ModelKind::EQUATIONS, refinement: std::num::NonZeroU32::MIN };
                 // The mutant's own integration error is not estimated (it
                 // has one RK4 step per tick): it stands in for both.
                 let v = judge_lookup(scenario, &|key| {

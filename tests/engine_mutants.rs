@@ -32,7 +32,7 @@ fn faults_caught(
     faults: &[EngineFault],
     expected: impl Fn(EngineFault) -> Rule,
 ) -> Vec<String> {
-    let base = Flights::fly(s, &verdict_runs(), &|_, _| {});
+    let base = Flights::fly(s, &verdict_runs(s.registry()), &|_, _| {});
     faults
         .iter()
         .filter_map(|&fault| {
@@ -45,21 +45,21 @@ fn faults_caught(
                 .iter()
                 .map(|&r: &NonZeroU32| {
                     (
-                        RunKey::Model { model: ModelKind::Compound, refinement: r },
+                        RunKey::Model { model: ModelKind::COMPOUND, refinement: r },
                         fly(r, &BodyState::at_rest_level()),
                     )
                 })
                 .collect();
-            faulted.push((RunKey::EngineTwin(ModelKind::Compound), fly(NonZeroU32::MIN, &twin_start())));
+            faulted.push((RunKey::EngineTwin(ModelKind::COMPOUND), fly(NonZeroU32::MIN, &twin_start())));
             let v = judge_lookup(s, &|key| {
                 faulted.iter().find(|(k, _)| k == key).map(|(_, t)| t).or_else(|| base.get(key))
             });
             let outcome = |a: ModelKind| {
                 v.models.iter().find(|m| m.model == a).map(|m| (m.outcome, m.rule, m.reason.clone()))
             };
-            println!("{fault:?}: compound {:?}", outcome(ModelKind::Compound));
+            println!("{fault:?}: compound {:?}", outcome(ModelKind::COMPOUND));
             let expected = expected(fault);
-            match (outcome(ModelKind::Compound), outcome(ModelKind::Welded)) {
+            match (outcome(ModelKind::COMPOUND), outcome(ModelKind::WELDED)) {
                 (Some((Outcome::Fail, rule, _)), Some((Outcome::Pass, ..))) if rule == expected => None,
                 other => Some(format!(
                     "{fault:?}: compound and welded gave {other:?}, expected FAIL by {expected:?}"

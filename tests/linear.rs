@@ -106,7 +106,7 @@ fn linearisation_detects_an_unstable_loop() {
     // The continuous-time PID loop on the roll inertia is stable.
     let inertia = scenario.vehicle().mass_properties().I_O_B[(0, 0)];
     assert!(pid_roots(inertia, &gains.roll).iter().all(|s| s.re < 0.0), "continuous loop stable");
-    let cell = run_cell(&unstable, ModelKind::Equations, 0.2, Vector3::new(0.02, 0.0, -0.15));
+    let cell = run_cell(&unstable, ModelKind::EQUATIONS, 0.2, Vector3::new(0.02, 0.0, -0.15));
     // The nonlinear run cannot grow without bound: the voltage clamps
     // turn the divergence into a limit cycle of motors chattering between
     // their limits (measured: 19,938 of 20,000 ticks at a limit, 0.15 rad
@@ -122,7 +122,7 @@ fn linearisation_detects_an_unstable_loop() {
     assert_eq!(fast.ts(), 1e-4);
     let lin = linearise(&fast);
     assert!(lin.spectral_radius < 1.0, "at 0.1 ms: spectral radius {}", lin.spectral_radius);
-    let cell = run_cell(&fast, ModelKind::Equations, 0.2, Vector3::new(0.02, 0.0, -0.15));
+    let cell = run_cell(&fast, ModelKind::EQUATIONS, 0.2, Vector3::new(0.02, 0.0, -0.15));
     assert_eq!(cell.class, Class::Stable, "at 0.1 ms: {cell:?}");
 }
 
@@ -139,7 +139,7 @@ fn linear_prediction_and_sweep_differ_for_heavy_far_forward_payloads() {
         // Large-signal: from a level start with empty integrators, the
         // payload's pitch moment m g x tilts the vehicle past the limit
         // before the integrator takes over, from 0.3 kg on.
-        let cell = run_cell(&scenario, ModelKind::Equations, m, p);
+        let cell = run_cell(&scenario, ModelKind::EQUATIONS, m, p);
         let expected = if m >= 0.3 - 1e-9 { Class::Diverged } else { Class::Stable };
         assert_eq!(cell.class, expected, "m = {m}: largest tilt {} rad", cell.max_tilt);
     }

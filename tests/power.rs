@@ -4,7 +4,7 @@
 //! verdict does not PASS is refused rather than measured.
 
 use quadcog_harness::verdict::Rule;
-use quadcog_harness::{ModelKind, Scenario, Slip};
+use quadcog_harness::{Scenario, Slip};
 use quadcog_mutants::power::{Found, PowerError, measure, standard_probes};
 use quadcog_report::tables::{generated_marker, holds_generated, power_command, power_markdown};
 
@@ -24,7 +24,7 @@ fn every_model_catches_a_small_mass_slip_by_the_band() {
     assert_eq!(probes.len(), 1);
     let rows = measure(&s, &probes, &|_, _| {}).expect("the unslipped verdict passes");
     let found = &rows[0].found;
-    assert_eq!(found.iter().map(|f| f.0).collect::<Vec<_>>(), ModelKind::all());
+    assert_eq!(found.iter().map(|f| f.0).collect::<Vec<_>>(), s.models());
     for (model, f, rule) in found {
         println!("{model}: {} by {rule:?}", f.label());
         match f {
@@ -50,7 +50,8 @@ fn every_model_catches_a_small_mass_slip_by_the_band() {
 #[test]
 fn a_scenario_whose_unslipped_verdict_fails_is_refused() {
     let s = Scenario::resolve("hover-no-payload").unwrap().with_duration(SECONDS).unwrap();
-    let wrong = s.with_slip(&"compound:part.centre.mass=1.01".parse::<Slip>().unwrap()).unwrap();
+    let wrong =
+        s.with_slip(&Slip::parse_in("compound:part.centre.mass=1.01", s.registry()).unwrap()).unwrap();
     let probes = standard_probes(&wrong);
     match measure(&wrong, &probes[..1], &|_, _| {}) {
         Err(PowerError::Baseline { outcome, reason, .. }) => {

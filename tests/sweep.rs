@@ -17,7 +17,7 @@ fn boundary_cells_classify_the_same_in_rapier() {
         y: GridAxis::fixed(0.0),
         z: GridAxis::fixed(-0.15),
     };
-    let cells = run_sweep(&base, &grid, ModelKind::Equations, &|_, _| {});
+    let cells = run_sweep(&base, &grid, ModelKind::EQUATIONS, &|_, _| {});
     let key = |m: f64, x: f64| cells.iter().find(|c| c.mass == m && c.position.x == x).unwrap();
     // Neighbours along the mass axis with different classes.
     let (masses, xs) = (grid.mass.values(), grid.x.values());
@@ -38,9 +38,9 @@ fn boundary_cells_classify_the_same_in_rapier() {
     );
     // Three boundary pairs (six cells) and one cell deep inside.
     let mut chosen: Vec<_> = boundary.iter().take(6).copied().collect();
-    chosen.push(run_cell(&base, ModelKind::Equations, 0.1, Vector3::new(0.02, 0.0, -0.15)));
+    chosen.push(run_cell(&base, ModelKind::EQUATIONS, 0.1, Vector3::new(0.02, 0.0, -0.15)));
     for cell in chosen {
-        let engine = run_cell(&base, ModelKind::Compound, cell.mass, cell.position);
+        let engine = run_cell(&base, ModelKind::COMPOUND, cell.mass, cell.position);
         assert_eq!(
             engine.class, cell.class,
             "payload {} kg at {:?}: equations {:?} (diverged at {:?}), compound {:?} (diverged at {:?})",

@@ -74,7 +74,7 @@ fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
         // equation model, FAILs by the band wherever it PASSed unslipped,
         // and PASSes nowhere; the other engine keeps its outcome.
         for (m, before) in slipped.models.iter().zip(&correct.models) {
-            let slipped_here = slip.model == ModelKind::Equations || m.model == slip.model;
+            let slipped_here = slip.model == ModelKind::EQUATIONS || m.model == slip.model;
             if !slipped_here {
                 assert_eq!(m.outcome, before.outcome, "case {id}: {}: {m:?}", slip.slip());
             } else if before.outcome == "PASS" {

@@ -36,7 +36,7 @@ const SLIPPED_COMMAND_SHIFT: f64 = 1e-2;
 #[test]
 fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
     let base = Scenario::resolve("paper-payload-0.2kg").unwrap().with_duration(0.5).unwrap();
-    let mut plant = ModelKind::Equations.build(&base);
+    let mut plant = base.build(ModelKind::EQUATIONS);
     let run =
         Run::record(plant.as_mut(), &base, &BodyState::at_rest_level(), &mut |_| {}).completed().unwrap();
     let highest = |k: usize| run.commands[k].unclamped.iter().copied().fold(f64::MIN, f64::max);
@@ -62,11 +62,11 @@ fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
     let study = run_study(&scenario, depth, &|_, _| {});
     let v = study.verdict.as_ref().unwrap();
     assert_eq!(v.verdict, Outcome::Pass, "the scenario as it is: {:?}", study.verdicts());
-    let slip = Slip { model: ModelKind::Compound, path: "payload.mass".into(), factor: 1.5 };
+    let slip = Slip { model: ModelKind::COMPOUND, path: "payload.mass".into(), factor: 1.5 };
     let slipped = run_study(&scenario.with_slip(&slip).unwrap(), depth, &|_, _| {});
     let v = slipped.verdict.as_ref().unwrap();
-    let compound = v.models.iter().find(|m| m.model == ModelKind::Compound).unwrap();
-    let welded = v.models.iter().find(|m| m.model == ModelKind::Welded).unwrap();
+    let compound = v.models.iter().find(|m| m.model == ModelKind::COMPOUND).unwrap();
+    let welded = v.models.iter().find(|m| m.model == ModelKind::WELDED).unwrap();
     println!("{}: {:?} {}", slip, compound.rule, compound.reason);
     assert_eq!((compound.outcome, compound.rule), (Outcome::Fail, Rule::Band), "{}", compound.reason);
     // The compound's runs would have clamped at tick 1, the pilot did not.

@@ -38,7 +38,7 @@ fn main() {
         )
     };
     let simulation = time(&mut || {
-        let mut plant = ModelKind::Equations.build(&scenario);
+        let mut plant = scenario.build(ModelKind::EQUATIONS);
         let ended = simulate(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_: &Step| {
             ControlFlow::Continue(())
         });

@@ -3,8 +3,10 @@
 //! generated tables written into documents, `--shard`, and the exit
 //! statuses.
 
+use quadcog_harness::Registry;
 use std::path::Path;
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::sync::OnceLock;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
@@ -76,8 +78,8 @@ impl From<Exit> for ExitCode {
 
 /// A shipped scenario or a file, refused if it asks for more simulated time
 /// than `--max-duration`.
-pub fn load(name_or_path: &str) -> Result<Scenario> {
-    let scenario = Scenario::resolve(name_or_path)?;
+pub fn load(name_or_path: &str, registry: &Arc<Registry>) -> Result<Scenario> {
+    let scenario = Scenario::resolve_in(name_or_path, registry)?;
     let max = *MAX_DURATION.get().unwrap_or(&DEFAULT_MAX_DURATION);
     let duration = scenario.ticks() as f64 * scenario.ts();
     anyhow::ensure!(
@@ -90,7 +92,7 @@ pub fn load(name_or_path: &str) -> Result<Scenario> {
 
 /// A vehicle file (a TOML file with `[[rotor]]`s), or a scenario's vehicle
 /// with its payload aboard; with the label the export's header gives.
-pub fn load_vehicle(arg: &str) -> Result<(Vehicle, String)> {
+pub fn load_vehicle(registry: &Arc<Registry>, arg: &str) -> Result<(Vehicle, String)> {
     let path = Path::new(arg);
     if path.is_file() {
         let text = quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
@@ -100,7 +102,7 @@ pub fn load_vehicle(arg: &str) -> Result<(Vehicle, String)> {
             return Ok((Vehicle::from_toml_str(&text, path)?, arg.to_owned()));
         }
     }
-    let scenario = load(arg)?;
+    let scenario = load(arg, registry)?;
     let label = format!("the scenario {}", scenario.name());
     Ok((scenario.vehicle().clone(), label))
 }

@@ -15,9 +15,11 @@
 //! ```
 
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
 use clap::{Parser, Subcommand};
+use quadcog_harness::Registry;
 
 mod common;
 mod shard;
@@ -84,11 +86,18 @@ enum Command {
     Claims(cmd::claims::Args),
 }
 
-/// A command line clap refuses, as one line: its message without the
-/// usage block clap appends (help and version print as clap prints them).
-fn parse() -> Result<Cli, ExitCode> {
+/// The command line, its model arguments offering the models of
+/// `registry`; one a command line clap refuses, as one line: its message
+/// without the usage block clap appends (help and version print as clap
+/// prints them).
+fn parse(registry: &Registry) -> Result<Cli, ExitCode> {
     use clap::error::ErrorKind;
-    Cli::try_parse().map_err(|e| {
+    use clap::{CommandFactory, FromArgMatches};
+    let names: Vec<&'static str> = registry.all().iter().map(|m| m.name()).collect();
+    let command = Cli::command().mut_subcommand("run", |c| {
+        c.mut_arg("model", |a| a.value_parser(clap::builder::PossibleValuesParser::new(names)))
+    });
+    command.try_get_matches().and_then(|m| Cli::from_arg_matches(&m)).map_err(|e| {
         if matches!(
             e.kind(),
             ErrorKind::DisplayHelp
@@ -110,7 +119,9 @@ fn parse() -> Result<Cli, ExitCode> {
 }
 
 fn main() -> ExitCode {
-    let cli = match parse() {
+    // The models every command runs: the one registry of the process.
+    let registry = Arc::new(Registry::builtin());
+    let cli = match parse(&registry) {
         Ok(cli) => cli,
         Err(code) => return code,
     };
@@ -127,23 +138,23 @@ fn main() -> ExitCode {
         }
     });
     let result = match cli.command {
-        Command::Run(args) => cmd::run::run(args),
-        Command::Compare(args) => cmd::compare::run(args),
-        Command::Power(args) => cmd::power::run(args),
-        Command::Campaign(args) => cmd::campaign::run(args),
-        Command::Agreement(args) => cmd::agreement::run(args),
-        Command::Effects(args) => cmd::effects::run(args),
-        Command::Events(args) => cmd::events::run(args),
-        Command::Scenarios(args) => cmd::scenarios::run(args),
-        Command::Golden(args) => cmd::golden::run(args),
-        Command::Mutants(args) => cmd::mutants::run(args),
-        Command::Sweep(args) => cmd::sweep::run(args),
+        Command::Run(args) => cmd::run::run(args, &registry),
+        Command::Compare(args) => cmd::compare::run(args, &registry),
+        Command::Power(args) => cmd::power::run(args, &registry),
+        Command::Campaign(args) => cmd::campaign::run(args, &registry),
+        Command::Agreement(args) => cmd::agreement::run(args, &registry),
+        Command::Effects(args) => cmd::effects::run(args, &registry),
+        Command::Events(args) => cmd::events::run(args, &registry),
+        Command::Scenarios(args) => cmd::scenarios::run(args, &registry),
+        Command::Golden(args) => cmd::golden::run(args, &registry),
+        Command::Mutants(args) => cmd::mutants::run(args, &registry),
+        Command::Sweep(args) => cmd::sweep::run(args, &registry),
         Command::Merge(args) => cmd::merge::run(args),
-        Command::Linearise(args) => cmd::linearise::run(args),
-        Command::Inspect(args) => cmd::inspect::run(args),
-        Command::Export(args) => cmd::export::run(args),
+        Command::Linearise(args) => cmd::linearise::run(args, &registry),
+        Command::Inspect(args) => cmd::inspect::run(args, &registry),
+        Command::Export(args) => cmd::export::run(args, &registry),
         Command::Import(args) => cmd::import::run(args),
-        Command::Claims(args) => cmd::claims::run(args),
+        Command::Claims(args) => cmd::claims::run(args, &registry),
     };
     match result {
         Ok(exit) => exit.into(),

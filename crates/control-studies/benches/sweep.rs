@@ -19,7 +19,7 @@ fn main() {
     let start = Instant::now();
     let repeats = 20;
     for _ in 0..repeats {
-        std::hint::black_box(run_cell(&base, ModelKind::Equations, 0.2, Vector3::new(0.02, 0.0, -0.15)));
+        std::hint::black_box(run_cell(&base, ModelKind::EQUATIONS, 0.2, Vector3::new(0.02, 0.0, -0.15)));
     }
     let one = start.elapsed().as_secs_f64() / repeats as f64;
     println!("baseline: one stable cell (20 s paper scenario, 0.2 kg): {:.3} ms", one * 1e3);
@@ -29,7 +29,7 @@ fn main() {
     let grid = SweepGrid::default();
     let n = grid.cells().len();
     let start = Instant::now();
-    let cells = run_sweep(&base, &grid, ModelKind::Equations, &|_, _| {});
+    let cells = run_sweep(&base, &grid, ModelKind::EQUATIONS, &|_, _| {});
     let total = start.elapsed().as_secs_f64();
     assert_eq!(cells.len(), n);
     println!(

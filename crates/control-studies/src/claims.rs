@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use quadcog_controller::Segment;
 use quadcog_harness::compare::channel_diffs;
-use quadcog_harness::{Channel, ModelKind, NominalMass, RunError, Sample, Scenario, Trajectory};
+use quadcog_harness::{Channel, ModelKind, NominalMass, Registry, RunError, Sample, Scenario, Trajectory};
 use quadcog_plant::{BodyState, wrap_angle};
 use rayon::prelude::*;
 
@@ -520,10 +520,10 @@ enum Job {
 /// (the long window asks what the controller does; one engine confirms the
 /// reference's answer at a third of the cost of all), and the reference
 /// with the controller knowing the mass.
-fn jobs() -> Vec<Job> {
-    let mut jobs: Vec<Job> = ModelKind::all().into_iter().map(Job::Paper).collect();
-    jobs.push(Job::Long(ModelKind::reference()));
-    jobs.extend(ModelKind::engines().first().map(|&m| Job::Long(m)));
+fn jobs(registry: &Registry) -> Vec<Job> {
+    let mut jobs: Vec<Job> = registry.all().into_iter().map(Job::Paper).collect();
+    jobs.push(Job::Long(ModelKind::REFERENCE));
+    jobs.extend(registry.engines().first().map(|&m| Job::Long(m)));
     jobs.push(Job::KnownMass);
     jobs
 }
@@ -538,11 +538,9 @@ impl ClaimsStudy {
         scenarios: &[Scenario],
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<Self, RunError> {
-        let per_scenario = jobs();
-        let paper = per_scenario.iter().filter(|j| matches!(j, Job::Paper(_))).count();
-        let long = per_scenario.iter().filter(|j| matches!(j, Job::Long(_))).count();
+        let per_scenario: Vec<Vec<Job>> = scenarios.iter().map(|s| jobs(s.registry())).collect();
         let jobs: Vec<(usize, Job)> =
-            (0..scenarios.len()).flat_map(|i| per_scenario.iter().map(move |&j| (i, j))).collect();
+            per_scenario.iter().enumerate().flat_map(|(i, jobs)| jobs.iter().map(move |&j| (i, j))).collect();
         let done = AtomicUsize::new(0);
         let runs: Vec<(Scenario, ModelKind, Trajectory)> = jobs
             .par_iter()
@@ -553,12 +551,12 @@ impl ClaimsStudy {
                     Job::Long(m) => (base.with_duration(LONG_WINDOW), m),
                     Job::KnownMass => (
                         base.with_duration(PAPER_WINDOW).and_then(|s| s.with_nominal_mass(NominalMass::True)),
-                        ModelKind::reference(),
+                        ModelKind::REFERENCE,
                     ),
                 };
                 let scenario = scenario.expect("the claim windows are whole numbers of ticks");
                 let run = quadcog_harness::Run::record(
-                    model.build(&scenario).as_mut(),
+                    scenario.build(model).as_mut(),
                     &scenario,
                     &BodyState::at_rest_level(),
                     &mut |_| {},
@@ -568,10 +566,16 @@ impl ClaimsStudy {
                 Ok((scenario, model, run))
             })
             .collect::<Result<_, RunError>>()?;
+        let mut runs = runs.as_slice();
         let scenarios = scenarios
             .iter()
-            .zip(runs.chunks(per_scenario.len()))
-            .map(|(base, runs)| {
+            .zip(&per_scenario)
+            .map(|(base, jobs)| {
+                let paper = jobs.iter().filter(|j| matches!(j, Job::Paper(_))).count();
+                let long = jobs.iter().filter(|j| matches!(j, Job::Long(_))).count();
+                let (these, rest) = runs.split_at(jobs.len());
+                runs = rest;
+                let runs = these;
                 // Each window's first run is the equation model's: the
                 // reference of the engines after it.
                 let models = |range: std::ops::Range<usize>| -> Vec<ModelClaims> {
@@ -580,7 +584,7 @@ impl ClaimsStudy {
                     runs[range]
                         .iter()
                         .map(|&(ref scenario, model, ref run)| {
-                            if model == ModelKind::reference() {
+                            if model == ModelKind::REFERENCE {
                                 let metrics = reference_metrics.clone();
                                 return ModelClaims { model, metrics, differences: None, agreement: Ok(()) };
                             }
@@ -628,7 +632,11 @@ impl ClaimsStudy {
         let mut worst_z = 0.0f64;
         let mut per_engine = Vec::new();
         let mut outside = Vec::new();
-        for engine in ModelKind::engines() {
+        // The engines, as the study ran them.
+        let engines: Vec<ModelKind> = self.scenarios.first().map_or_else(Vec::new, |s| {
+            s.paper.iter().map(|m| m.model).filter(|&m| m != ModelKind::REFERENCE).collect()
+        });
+        for engine in engines {
             let (mut a, mut z) = (0.0f64, 0.0f64);
             for s in &self.scenarios {
                 for m in s.paper.iter().chain(&s.long).filter(|m| m.model == engine) {

@@ -114,7 +114,7 @@ pub fn measure(base: &Scenario, effects: &Vehicle) -> Result<EffectsStudy, Effec
             let vehicle = Vehicle::from_spec(&spec, effects.origin()).map_err(|e| build(e.to_string()))?;
             let wind = if variant.wind { windy(&scenario) } else { Wind::default() };
             let s = scenario.with_vehicle_in(&vehicle, wind).map_err(|e| build(e.to_string()))?;
-            let mut plant = ModelKind::Equations.build(&s);
+            let mut plant = s.build(ModelKind::EQUATIONS);
             let run =
                 Run::record(plant.as_mut(), &s, &BodyState::at_rest_level(), &mut |_| {}).completed()?;
             let metrics = ClaimMetrics::of(&run, &s);

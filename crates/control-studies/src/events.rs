@@ -67,7 +67,7 @@ pub fn transients(scenario: &Scenario) -> Result<Vec<Transient>, RunError> {
     for controller in [NominalMass::Nominal, NominalMass::True] {
         let base = scenario.with_nominal_mass(controller).expect("the vehicle's masses are positive");
         let run = |s: &Scenario| -> Result<Trajectory, RunError> {
-            Run::record(ModelKind::reference().build(s).as_mut(), s, &BodyState::at_rest_level(), &mut |_| {})
+            Run::record(s.build(ModelKind::REFERENCE).as_mut(), s, &BodyState::at_rest_level(), &mut |_| {})
                 .completed()
         };
         for (i, event) in base.events().iter().enumerate() {

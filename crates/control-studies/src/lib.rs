@@ -14,7 +14,7 @@
 //! use nalgebra::Vector3;
 //!
 //! let base = Scenario::resolve("paper-payload-0.2kg")?;
-//! let cell = run_cell(&base, ModelKind::Equations, 0.3, Vector3::new(0.05, 0.0, -0.15));
+//! let cell = run_cell(&base, ModelKind::EQUATIONS, 0.3, Vector3::new(0.05, 0.0, -0.15));
 //! println!("{}", cell.class.name());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

@@ -185,7 +185,7 @@ pub fn run_cell(base: &Scenario, model: ModelKind, mass: f64, position: Vector3<
     let scenario = base.with_payload(payload.as_ref());
     let mut step = AltitudeStep::new(&scenario);
     let (mut max_tilt, mut saturated_ticks) = (0.0f64, 0u64);
-    let mut plant = model.build(&scenario);
+    let mut plant = scenario.build(model);
     let result = simulate(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |s: &Step| {
         let e = &s.measurement.euler;
         max_tilt = max_tilt.max(e.phi.abs()).max(e.theta.abs());

@@ -21,8 +21,8 @@ fn bench(c: &mut Criterion) {
     let v = Vector6::from_fn(|i, _| i as f64 - 2.5);
     c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
     let scenario = Scenario::resolve("paper-payload-0.2kg").expect("shipped scenario");
-    for model in ModelKind::all() {
-        let mut plant = model.build(&scenario);
+    for model in scenario.models() {
+        let mut plant = scenario.build(model);
         let mut controller = Controller::new(*scenario.controller());
         let mut k = 0u64;
         c.bench_function(&format!("interval/{model}"), |b| {
@@ -36,11 +36,11 @@ fn bench(c: &mut Criterion) {
     }
     let mut group = c.benchmark_group("scenario");
     group.sample_size(10).measurement_time(Duration::from_secs(8));
-    for model in ModelKind::all() {
+    for model in scenario.models() {
         group.bench_function(model.name(), |b| {
             b.iter(|| {
                 Run::record(
-                    model.build(&scenario).as_mut(),
+                    scenario.build(model).as_mut(),
                     &scenario,
                     &BodyState::at_rest_level(),
                     &mut |_| {},
@@ -55,7 +55,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("equations_loop_only", |b| {
         b.iter(|| {
             simulate(
-                ModelKind::Equations.build(&scenario).as_mut(),
+                scenario.build(ModelKind::EQUATIONS).as_mut(),
                 &scenario,
                 &BodyState::at_rest_level(),
                 &mut |_: &Step| ControlFlow::Continue(()),

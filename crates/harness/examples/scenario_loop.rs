@@ -16,7 +16,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let start = std::time::Instant::now();
     let mut z = 0.0;
     for _ in 0..repeats {
-        let mut plant = ModelKind::Equations.build(&scenario);
+        let mut plant = scenario.build(ModelKind::EQUATIONS);
         let ended = simulate(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |s: &Step| {
             if s.k == scenario.ticks() {
                 z += s.state.p_GO_G.z;

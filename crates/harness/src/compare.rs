@@ -89,18 +89,6 @@ pub struct Tolerance {
     pub xy_relative: f64,
 }
 
-/// Compound assembly, 20 s scenarios, default engine step: the screen's
-/// targets. Measured over the shipped scenarios (docs/cross-validation.md):
-/// up to 8.4e-6 rad, 4.8e-5 m in z, and 5.6e-5 of the excursion in x/y (the
-/// hover, whose excursion is only 1.6 m; 6e-6 for the payload scenarios).
-pub const COMPOUND_TOLERANCE: Tolerance = Tolerance { angles: 1e-4, z: 1e-4, xy_relative: 1e-4 };
-/// Welded assembly, 20 s scenarios, default engine step (1e-4 s with one
-/// substep, so a four times longer integrator step than the compound's and
-/// about four times its error). Measured up to 3.4e-5 rad, 1.9e-4 m in z
-/// and 2.5e-4 of the excursion in x/y (the hover; 1.1e-5 with a payload).
-/// The tolerances keep a margin of 2 or more.
-pub const WELDED_TOLERANCE: Tolerance = Tolerance { angles: 1e-4, z: 5e-4, xy_relative: 5e-4 };
-
 impl Tolerance {
     /// The failures of `summary` against this tolerance, as
     /// (group, value, bound) triples.

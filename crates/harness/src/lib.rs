@@ -12,7 +12,7 @@
 //! use quadcog_plant::BodyState;
 //!
 //! let scenario = Scenario::resolve("paper-payload-0.2kg")?;
-//! let mut plant = ModelKind::Equations.build(&scenario);
+//! let mut plant = scenario.build(ModelKind::EQUATIONS);
 //! let run = Run::record(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_| {});
 //! let trajectory = run.completed()?;
 //! assert_eq!(trajectory.samples.len(), 20_001);
@@ -23,7 +23,7 @@
 pub mod compare;
 pub mod convergence;
 pub mod golden;
-mod models;
+pub mod models;
 pub mod output;
 pub mod pilot;
 pub mod registry;
@@ -40,15 +40,10 @@ pub use nalgebra::Vector3;
 /// Re-exported for callers that build payloads.
 pub use quadcog_vehicle::Payload;
 pub use quadcog_vehicle::{PayloadChange, VehiclePlant};
-pub use registry::ModelKind;
+pub use registry::{ModelKind, Registry};
 pub use run::{
     FOLLOWER_LIMIT_FACTOR, Observer, Recorder, Run, RunError, Step, Tick, control, input_of, simulate,
     simulate_following, tick,
 };
 pub use scenario::{Gust, NominalMass, Scenario, ScenarioError, Slip, Wind};
 pub use trajectory::{CSV_HEADER, Channel, Command, CsvError, CsvRows, Sample, Trajectory};
-
-/// The built-in registrations the registry starts with.
-pub(crate) fn builtin_models() -> Vec<&'static dyn registry::ModelDef> {
-    models::builtin()
-}

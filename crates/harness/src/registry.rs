@@ -1,62 +1,57 @@
-//! The model registry: every model a scenario can be run through, each
-//! registered once.
+//! The model registry: every model a scenario can be run through, as a
+//! value built at start-up and carried by each [`crate::Scenario`] resolved
+//! in it.
 //!
-//! A model is a [`ModelDef`]: its name, how it is built from a vehicle
-//! (which may be slipped or faulted) and its settings at a refinement
-//! level, whether it is an engine with a step the verdict refines (and its
-//! order of accuracy), and its settings section in the scenario file,
-//! `[integration.<name>]`. The harness, the study, the verdict, the claims,
-//! the CLI and the plausible bounds read the registry; nothing else names a
-//! model. The first model registered is the **reference** (the equation
-//! model): the engines are judged against it.
+//! A model is a [`Model`]: its name, whether it is an engine (with its
+//! order of accuracy, its screen tolerances and its step at a refinement
+//! level: one [`EngineDef`]), its typed settings (its defaults, and its
+//! section of a scenario file, `[integration.<name>]`, parsed and
+//! validated), the fields of that section that plausible bounds apply to,
+//! and how it is built from a vehicle. A [`Registry`] holds models in
+//! order; the first is the **reference** (the equation model), which every
+//! engine is judged against.
 //!
-//! The three built-in models are registered when the registry is first
-//! read; a program using the library registers its own at run time with
-//! [`register`] (see `docs/adding-a-model.md` and the workspace's
-//! `examples/adding_a_model.rs`).
+//! [`Registry::builtin`] holds the three built-in models (`models.rs`); a
+//! program adds its own with [`Registry::register`] and resolves scenarios
+//! in the result (`Scenario::resolve_in`; see `docs/adding-a-model.md` and
+//! the workspace's `examples/adding_a_model.rs`). There is no global: two
+//! registries in one process do not see each other's models.
 
 use std::any::Any;
 use std::num::NonZeroU32;
 use std::path::Path;
-use std::str::FromStr;
-use std::sync::{Arc, OnceLock, RwLock};
+use std::sync::Arc;
 
 use quadcog_input::{FieldError, Fields};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 
 use crate::compare::Tolerance;
 
-/// A model's validated settings, as its section of a scenario file set
-/// them (or its defaults): the model's own type inside.
-#[derive(Clone)]
-pub struct Settings(Arc<dyn Any + Send + Sync>);
-
-impl Settings {
-    /// Settings holding `value`.
-    pub fn new<T: Any + Send + Sync>(value: T) -> Self {
-        Self(Arc::new(value))
-    }
-
-    /// The settings as the model's own type, if they are of it.
-    pub fn get<T: Any>(&self) -> Option<&T> {
-        self.0.downcast_ref()
-    }
-}
-
-impl std::fmt::Debug for Settings {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("Settings(..)")
-    }
-}
-
 /// What makes a model an engine: a step the verdict refines.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Engine {
+pub struct EngineDef<S> {
     /// Order of accuracy in its step: the verdict's Richardson
     /// extrapolation and its observed-order band are built on it (rapier's
     /// semi-implicit Euler: 1).
     pub order: f64,
     /// The quick screen's fixed tolerances against the reference.
+    pub screen: Tolerance,
+    /// Its step at a refinement level, from its settings.
+    pub step: fn(&S, NonZeroU32) -> EngineStep,
+}
+
+impl<S> Clone for EngineDef<S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<S> Copy for EngineDef<S> {}
+
+/// An engine's order and screen, without its settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Engine {
+    /// Order of accuracy in its step ([`EngineDef::order`]).
+    pub order: f64,
+    /// The quick screen's fixed tolerances ([`EngineDef::screen`]).
     pub screen: Tolerance,
 }
 
@@ -107,7 +102,7 @@ impl SectionContext<'_> {
 
     /// Ok when `ok` or when the file acknowledges `field` of the section
     /// in its `[implausible]` table (the field must be one of the model's
-    /// [`ModelDef::bounded_fields`]); else an error saying what is
+    /// [`Model::bounded_fields`]); else an error saying what is
     /// implausible and how to acknowledge it.
     pub fn plausible(&self, field: &str, ok: bool, problem: &dyn Fn() -> String) -> Result<(), FieldError> {
         (self.plausible)(&self.path(field), ok, problem)
@@ -127,22 +122,30 @@ impl SectionContext<'_> {
     }
 }
 
-/// A model, registered once.
-pub trait ModelDef: Send + Sync + 'static {
+/// A model: everything about it, in one place.
+pub trait Model: Send + Sync + 'static {
+    /// Its validated settings, as its section of a scenario file set them
+    /// (or its defaults).
+    type Settings: Clone + std::fmt::Debug + Send + Sync + 'static;
+
     /// Lower-case name: on the command line, in file names, and the
     /// scenario file's section `[integration.<name>]`.
     fn name(&self) -> &'static str;
 
     /// `Some` for an engine: a model with a step the verdict refines.
-    fn engine(&self) -> Option<Engine> {
+    fn engine(&self) -> Option<EngineDef<Self::Settings>> {
         None
     }
 
     /// The settings of a scenario whose file has no section for the model.
-    fn default_settings(&self) -> Settings;
+    fn default_settings(&self) -> Self::Settings;
 
     /// The model's section of a scenario file, parsed and validated.
-    fn parse_settings(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<Settings, FieldError>;
+    fn parse_settings(
+        &self,
+        section: &toml::Value,
+        cx: &SectionContext<'_>,
+    ) -> Result<Self::Settings, FieldError>;
 
     /// The fields of its section that plausible bounds apply to (what a
     /// file's `[implausible]` may name, after `integration.<name>.`).
@@ -156,14 +159,9 @@ pub trait ModelDef: Send + Sync + 'static {
     fn build(
         &self,
         vehicle: &Vehicle,
-        settings: &Settings,
+        settings: &Self::Settings,
         refinement: NonZeroU32,
     ) -> Box<dyn VehiclePlant + Send>;
-
-    /// An engine's step at `refinement` (`None` for a model without one).
-    fn step(&self, _settings: &Settings, _refinement: NonZeroU32) -> Option<EngineStep> {
-        None
-    }
 }
 
 /// Why a model cannot be registered.
@@ -177,137 +175,362 @@ pub enum RegistryError {
         "model name {0:?}: use lower-case letters, digits and '-' (it names files and a scenario section)"
     )]
     BadName(String),
+    /// The registry is full.
+    #[error("a registry holds at most {} models", u16::MAX)]
+    Full,
 }
 
-/// A registered model: a handle on its [`ModelDef`], in registration
-/// order (the reference first).
+/// A model of a registry: its position (the reference is 0) and its name.
+/// A handle is only meaningful in the registry that made it; the built-in
+/// models' handles ([`ModelKind::EQUATIONS`], ...) are the same in every
+/// registry, which begins with them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct ModelKind(u16);
-
-#[allow(non_upper_case_globals)]
-impl ModelKind {
-    /// The closed-form Newton-Euler model (RK4): the reference.
-    pub const Equations: ModelKind = ModelKind(0);
-    /// rapier, one compound body.
-    pub const Compound: ModelKind = ModelKind(1);
-    /// rapier, one body per part, welded.
-    pub const Welded: ModelKind = ModelKind(2);
+pub struct ModelKind {
+    index: u16,
+    name: &'static str,
 }
 
 impl ModelKind {
-    pub(crate) fn at(index: usize) -> Self {
-        Self(u16::try_from(index).expect("fewer than 65,536 models"))
-    }
-
-    /// Every registered model, the reference first: the one list of model
-    /// names.
-    pub fn all() -> Vec<ModelKind> {
-        (0..len()).map(Self::at).collect()
-    }
-
-    /// The engines: the models with a step the verdict refines, in
-    /// registration order.
-    pub fn engines() -> Vec<ModelKind> {
-        Self::all().into_iter().filter(|m| m.is_engine()).collect()
-    }
-
-    /// The reference every engine is judged against (registered first).
-    pub fn reference() -> ModelKind {
-        ModelKind(0)
-    }
-
-    /// Its registration.
-    pub fn def(self) -> &'static dyn ModelDef {
-        at(usize::from(self.0))
+    pub(crate) const fn new(index: u16, name: &'static str) -> Self {
+        Self { index, name }
     }
 
     /// Lower-case name used on the command line, in file names and as the
     /// scenario section `[integration.<name>]`.
     pub fn name(self) -> &'static str {
-        self.def().name()
+        self.name
     }
 
     /// Its position in the registry (the reference is 0): what keys a
     /// model's colour in the figures.
     pub fn index(self) -> usize {
-        usize::from(self.0)
-    }
-
-    /// `Some` for an engine.
-    pub fn engine(self) -> Option<Engine> {
-        self.def().engine()
-    }
-
-    /// True for an engine.
-    pub fn is_engine(self) -> bool {
-        self.engine().is_some()
-    }
-
-    /// The model named `name`, if one is registered.
-    pub fn named(name: &str) -> Option<ModelKind> {
-        Self::all().into_iter().find(|m| m.name() == name)
+        usize::from(self.index)
     }
 }
 
 impl std::fmt::Display for ModelKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        f.write_str(self.name)
     }
 }
 
 impl serde::Serialize for ModelKind {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(self.name())
+        s.serialize_str(self.name)
     }
 }
 
 impl<'de> serde::Deserialize<'de> for ModelKind {
-    /// By name, as [`ModelKind::named`] (a model registered in this process).
+    /// By name, among the built-in models: the records that are read back
+    /// (campaign and power shards) are of built-in models only.
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let name = String::deserialize(d)?;
-        name.parse().map_err(serde::de::Error::custom)
+        Registry::builtin().parse(&name).map_err(serde::de::Error::custom)
     }
 }
 
-impl FromStr for ModelKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        ModelKind::named(s).ok_or_else(|| {
-            let names: Vec<&str> = ModelKind::all().iter().map(|m| m.name()).collect();
-            format!("unknown model {s:?}: expected one of {}", names.join(", "))
+/// A model with the settings of one scenario.
+#[derive(Clone)]
+pub(crate) struct Configured(Arc<dyn ConfiguredModel>);
+
+impl std::fmt::Debug for Configured {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.debug(f)
+    }
+}
+
+impl Configured {
+    pub(crate) fn build(&self, vehicle: &Vehicle, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
+        self.0.build(vehicle, refinement)
+    }
+    pub(crate) fn engine(&self) -> Option<EngineAt<'_>> {
+        self.0.engine()
+    }
+    pub(crate) fn settings(&self) -> &dyn Any {
+        self.0.settings()
+    }
+}
+
+/// An engine with the settings of one scenario: its order, its screen, and
+/// its step at each refinement.
+pub struct EngineAt<'a> {
+    /// Order of accuracy in its step.
+    pub order: f64,
+    /// The quick screen's fixed tolerances against the reference.
+    pub screen: Tolerance,
+    step: Box<dyn Fn(NonZeroU32) -> EngineStep + 'a>,
+}
+
+impl EngineAt<'_> {
+    /// Its step at `refinement`.
+    pub fn step(&self, refinement: NonZeroU32) -> EngineStep {
+        (self.step)(refinement)
+    }
+}
+
+trait ConfiguredModel: Send + Sync {
+    fn build(&self, vehicle: &Vehicle, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send>;
+    fn engine(&self) -> Option<EngineAt<'_>>;
+    fn settings(&self) -> &dyn Any;
+    fn debug(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result;
+}
+
+struct Bound<M: Model> {
+    model: Arc<M>,
+    settings: M::Settings,
+}
+
+impl<M: Model> ConfiguredModel for Bound<M> {
+    fn build(&self, vehicle: &Vehicle, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
+        self.model.build(vehicle, &self.settings, refinement)
+    }
+    fn engine(&self) -> Option<EngineAt<'_>> {
+        M::engine(&self.model).map(|e| EngineAt {
+            order: e.order,
+            screen: e.screen,
+            step: Box::new(move |r| (e.step)(&self.settings, r)),
         })
     }
-}
-
-fn registry() -> &'static RwLock<Vec<&'static dyn ModelDef>> {
-    static REGISTRY: OnceLock<RwLock<Vec<&'static dyn ModelDef>>> = OnceLock::new();
-    REGISTRY.get_or_init(|| RwLock::new(crate::builtin_models()))
-}
-
-/// Registers `model` for the rest of the process: every scenario can then
-/// be run through it, its section read from scenario files, and the study
-/// and the verdict include it (an engine is judged against the reference).
-/// Scenarios resolved before the registration hold no settings of it and
-/// fly it at its defaults.
-pub fn register(model: Box<dyn ModelDef>) -> Result<ModelKind, RegistryError> {
-    let name = model.name();
-    if name.is_empty() || !name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-') {
-        return Err(RegistryError::BadName(name.to_owned()));
+    fn settings(&self) -> &dyn Any {
+        &self.settings
     }
-    let mut list = registry().write().unwrap_or_else(|e| e.into_inner());
-    if list.iter().any(|m| m.name() == name) {
-        return Err(RegistryError::Taken(name.to_owned()));
+    fn debug(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {:?}", self.model.name(), self.settings)
     }
-    list.push(Box::leak(model));
-    Ok(ModelKind::at(list.len() - 1))
 }
 
-/// The number of models registered.
-pub(crate) fn len() -> usize {
-    registry().read().unwrap_or_else(|e| e.into_inner()).len()
+/// A registered model, its settings type erased.
+trait Registered: Send + Sync {
+    fn name(&self) -> &'static str;
+    fn engine(&self) -> Option<Engine>;
+    fn bounded_fields(&self) -> &'static [&'static str];
+    fn defaults(&self) -> Configured;
+    fn parse(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<Configured, FieldError>;
 }
 
-/// The model at `index` of the registry.
-pub(crate) fn at(index: usize) -> &'static dyn ModelDef {
-    registry().read().unwrap_or_else(|e| e.into_inner())[index]
+impl<M: Model> Registered for Arc<M> {
+    fn name(&self) -> &'static str {
+        M::name(self)
+    }
+    fn engine(&self) -> Option<Engine> {
+        M::engine(self).map(|e| Engine { order: e.order, screen: e.screen })
+    }
+    fn bounded_fields(&self) -> &'static [&'static str] {
+        M::bounded_fields(self)
+    }
+    fn defaults(&self) -> Configured {
+        Configured(Arc::new(Bound { model: Arc::clone(self), settings: self.default_settings() }))
+    }
+    fn parse(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<Configured, FieldError> {
+        let settings = self.parse_settings(section, cx)?;
+        Ok(Configured(Arc::new(Bound { model: Arc::clone(self), settings })))
+    }
+}
+
+/// The models a scenario can be run through, in order: the reference
+/// first. Cloning shares the models.
+#[derive(Clone)]
+pub struct Registry {
+    models: Vec<Arc<dyn Registered>>,
+}
+
+impl std::fmt::Debug for Registry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.models.iter().map(|m| m.name())).finish()
+    }
+}
+
+impl Registry {
+    /// The built-in models: the equation model (the reference), the
+    /// compound and the welded rapier assemblies.
+    pub fn builtin() -> Self {
+        let mut r = Self { models: Vec::new() };
+        crate::models::register_builtin(&mut r);
+        r
+    }
+
+    /// Adds `model` after the models already held: every scenario resolved
+    /// in the registry can then be run through it, its section is read
+    /// from scenario files, and the study and the verdict include it (an
+    /// engine is judged against the reference).
+    pub fn register<M: Model>(&mut self, model: M) -> Result<ModelKind, RegistryError> {
+        let name = model.name();
+        if name.is_empty() || !name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-')
+        {
+            return Err(RegistryError::BadName(name.to_owned()));
+        }
+        if self.named(name).is_some() {
+            return Err(RegistryError::Taken(name.to_owned()));
+        }
+        let index = u16::try_from(self.models.len()).map_err(|_| RegistryError::Full)?;
+        self.models.push(Arc::new(Arc::new(model)));
+        Ok(ModelKind::new(index, name))
+    }
+
+    /// Every model, the reference first: the one list of model names.
+    pub fn all(&self) -> Vec<ModelKind> {
+        (0..self.models.len()).map(|i| self.kind(i)).collect()
+    }
+
+    /// The engines: the models with a step the verdict refines, in order.
+    pub fn engines(&self) -> Vec<ModelKind> {
+        self.all().into_iter().filter(|&m| self.engine(m).is_some()).collect()
+    }
+
+    /// `Some` for an engine of this registry.
+    pub fn engine(&self, model: ModelKind) -> Option<Engine> {
+        self.get(model).and_then(|m| m.engine())
+    }
+
+    /// The model named `name`, if the registry holds one.
+    pub fn named(&self, name: &str) -> Option<ModelKind> {
+        self.all().into_iter().find(|m| m.name() == name)
+    }
+
+    /// The model named `name`, or an error listing the names.
+    pub fn parse(&self, name: &str) -> Result<ModelKind, String> {
+        self.named(name).ok_or_else(|| format!("unknown model {name:?}: expected one of {}", self.names()))
+    }
+
+    /// The models' names, comma-separated.
+    pub fn names(&self) -> String {
+        self.all().iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+    }
+
+    /// Every field the model's plausible bounds apply to, as
+    /// `integration.<model>.<field>`.
+    pub(crate) fn bounded_fields(&self) -> Vec<String> {
+        self.models
+            .iter()
+            .flat_map(|m| m.bounded_fields().iter().map(move |f| format!("integration.{}.{f}", m.name())))
+            .collect()
+    }
+
+    /// Each model configured for a scenario: by its section of
+    /// `[integration]` in `sections` if it has one, else at its defaults.
+    /// A section that names no model of the registry is an error.
+    pub(crate) fn configure(
+        &self,
+        origin: &Path,
+        sections: &std::collections::BTreeMap<String, toml::Value>,
+        plausible: PlausibleCheck<'_>,
+    ) -> Result<Vec<Configured>, FieldError> {
+        let mut found: Vec<Option<Configured>> = vec![None; self.models.len()];
+        for (name, section) in sections {
+            let model = self.named(name).ok_or_else(|| {
+                Fields::file(origin).invalid(
+                    &format!("integration.{name}"),
+                    format!("names no model (the models are: {})", self.names()),
+                )
+            })?;
+            let cx = SectionContext { origin, section: format!("integration.{name}"), plausible };
+            found[model.index()] = Some(self.models[model.index()].parse(section, &cx)?);
+        }
+        Ok(self.models.iter().zip(found).map(|(m, c)| c.unwrap_or_else(|| m.defaults())).collect())
+    }
+
+    /// `model` of `vehicle` at its default settings and its own step, with
+    /// that step if it is an engine: what a physics test checks in every
+    /// model alike. `None` for a handle of another registry.
+    pub fn build_default(
+        &self,
+        model: ModelKind,
+        vehicle: &Vehicle,
+    ) -> Option<(Box<dyn VehiclePlant + Send>, Option<EngineStep>)> {
+        let c = self.get(model)?.defaults();
+        let step = c.engine().map(|e| e.step(NonZeroU32::MIN));
+        Some((c.build(vehicle, NonZeroU32::MIN), step))
+    }
+
+    fn kind(&self, index: usize) -> ModelKind {
+        // `register` keeps the length within u16.
+        ModelKind::new(index as u16, self.models[index].name())
+    }
+
+    fn get(&self, model: ModelKind) -> Option<&Arc<dyn Registered>> {
+        self.models.get(model.index()).filter(|m| m.name() == model.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::COMPOUND_TOLERANCE;
+
+    /// A model that builds the equation model: what a registration needs
+    /// and nothing more.
+    struct Extra(&'static str);
+
+    impl Model for Extra {
+        type Settings = f64;
+        fn name(&self) -> &'static str {
+            self.0
+        }
+        fn engine(&self) -> Option<EngineDef<f64>> {
+            Some(EngineDef {
+                order: 2.0,
+                screen: COMPOUND_TOLERANCE,
+                step: |dt, r| EngineStep { dt: dt / f64::from(r.get()), substeps: 1 },
+            })
+        }
+        fn default_settings(&self) -> f64 {
+            1e-4
+        }
+        fn parse_settings(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<f64, FieldError> {
+            section.get("dt").and_then(toml::Value::as_float).ok_or_else(|| cx.invalid("dt", "a number"))
+        }
+        fn build(&self, vehicle: &Vehicle, _: &f64, _: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
+            Box::new(quadcog_equations::EquationModel::new(vehicle, Default::default()))
+        }
+    }
+
+    #[test]
+    fn the_builtin_registry_holds_the_three_models_at_their_constants() {
+        let r = Registry::builtin();
+        assert_eq!(r.all(), [ModelKind::EQUATIONS, ModelKind::COMPOUND, ModelKind::WELDED]);
+        assert_eq!(r.engines(), [ModelKind::COMPOUND, ModelKind::WELDED]);
+        assert_eq!(r.all()[0], ModelKind::REFERENCE);
+        assert_eq!(r.parse("welded"), Ok(ModelKind::WELDED));
+        let err = r.parse("rapier").unwrap_err();
+        assert!(err.contains("equations, compound, welded"), "{err}");
+    }
+
+    #[test]
+    fn a_registry_is_a_value_the_others_do_not_see() {
+        let mut mine = Registry::builtin();
+        let extra = mine.register(Extra("extra")).expect("a free name");
+        assert_eq!(extra.index(), 3);
+        assert_eq!(mine.engines().last(), Some(&extra));
+        assert_eq!(mine.engine(extra).map(|e| e.order), Some(2.0));
+        let builtin = Registry::builtin();
+        assert_eq!(builtin.named("extra"), None, "another registry does not see it");
+        assert_eq!(builtin.engine(extra), None, "nor answers for its handle");
+        assert!(builtin.bounded_fields().iter().all(|f| !f.contains("extra")));
+        // A clone shares the models; registering in it leaves the original.
+        let mut copy = mine.clone();
+        copy.register(Extra("more")).expect("a free name");
+        assert_eq!((mine.all().len(), copy.all().len()), (4, 5));
+    }
+
+    #[test]
+    fn a_taken_or_unusable_name_is_refused() {
+        let mut r = Registry::builtin();
+        assert_eq!(r.register(Extra("welded")), Err(RegistryError::Taken("welded".into())));
+        for bad in ["", "Euler", "a b", "a/b", "ä"] {
+            assert_eq!(r.register(Extra(bad)), Err(RegistryError::BadName(bad.into())), "{bad:?}");
+        }
+        assert_eq!(r.all().len(), 3, "nothing was added");
+    }
+
+    #[test]
+    fn a_model_built_at_its_defaults_has_its_engine_step() {
+        let mut r = Registry::builtin();
+        let extra = r.register(Extra("extra")).unwrap();
+        let vehicle = Vehicle::load(crate::scenario::fixtures_dir().join("vehicles/paper.toml")).unwrap();
+        let (_, step) = r.build_default(extra, &vehicle).unwrap();
+        assert_eq!(step, Some(EngineStep { dt: 1e-4, substeps: 1 }));
+        let (_, step) = r.build_default(ModelKind::EQUATIONS, &vehicle).unwrap();
+        assert_eq!(step, None, "the reference is no engine");
+        assert!(Registry::builtin().build_default(extra, &vehicle).is_none(), "a handle of another registry");
+    }
 }

@@ -10,7 +10,9 @@ use quadcog_input::{FieldError, Fields, from_toml_str, short};
 use quadcog_plant::STANDARD_GRAVITY;
 use quadcog_vehicle::{Number, Payload, PayloadChange, PayloadSpec, Vehicle, VehicleError, VehiclePlant};
 
-use crate::registry::{EngineStep, ModelKind, SectionContext, Settings};
+use std::sync::Arc;
+
+use crate::registry::{Configured, EngineAt, ModelKind, Registry};
 pub use crate::wind::{Gust, GustSpec, Wind, WindSpec};
 use nalgebra::Vector3;
 use serde::Deserialize;
@@ -46,7 +48,7 @@ pub struct ScenarioSpec {
     #[serde(default)]
     pub controller: ControllerSpec,
     /// Each model's settings section, `[integration.<model>]`, parsed by
-    /// the model's registration ([`crate::registry::ModelDef`]).
+    /// the model itself ([`crate::registry::Model::parse_settings`]).
     #[serde(default)]
     pub integration: std::collections::BTreeMap<String, toml::Value>,
     /// When a run counts as diverged.
@@ -108,18 +110,12 @@ pub mod plausible {
     pub const MIN_TS: f64 = 1e-4;
     /// Longest controller period, s (10 Hz: slower cannot hold attitude).
     pub const MAX_TS: f64 = 0.1;
-    /// Shortest engine step, s: 10,000 steps per 1 ms period.
-    pub const MIN_ENGINE_DT: f64 = 1e-7;
-    /// Most substeps per engine step.
-    pub const MAX_SUBSTEPS: u32 = 64;
-    /// Most RK4 steps of the equation model per controller period.
-    pub const MAX_RK4_STEPS: u32 = 1000;
     /// Strongest wind, m/s, steady and gusts summed: a strong gale
     /// (Beaufort 10 is 24.5 to 28.4 m/s); no vehicle of this kind flies
     /// in more.
     pub const MAX_WIND: f64 = 30.0;
     /// The fields of the scenario itself these bounds apply to; each
-    /// model's own bounded fields follow from the registry
+    /// model's own bounded fields (and their bounds) are the model's
     /// ([`fields`]).
     pub const SCENARIO_FIELDS: [&str; 16] = [
         "ts",
@@ -141,13 +137,10 @@ pub mod plausible {
     ];
 
     /// Every field the bounds apply to (what `[implausible]` may name):
-    /// the scenario's, then `integration.<model>.<field>` for each
-    /// registered model's [`crate::registry::ModelDef::bounded_fields`].
-    pub fn fields() -> Vec<String> {
-        let models = crate::ModelKind::all().into_iter().flat_map(|m| {
-            m.def().bounded_fields().iter().map(move |f| format!("integration.{}.{f}", m.name()))
-        });
-        SCENARIO_FIELDS.iter().map(|f| (*f).to_owned()).chain(models).collect()
+    /// the scenario's, then `integration.<model>.<field>` for each model of
+    /// `registry` ([`crate::registry::Model::bounded_fields`]).
+    pub fn fields(registry: &crate::Registry) -> Vec<String> {
+        SCENARIO_FIELDS.iter().map(|f| (*f).to_owned()).chain(registry.bounded_fields()).collect()
     }
 }
 
@@ -156,8 +149,12 @@ pub mod plausible {
 struct Acknowledged(std::collections::BTreeMap<String, String>);
 
 impl Acknowledged {
-    fn new(f: &Fields<'_>, table: &std::collections::BTreeMap<String, String>) -> Result<Self, FieldError> {
-        let fields = plausible::fields();
+    fn new(
+        f: &Fields<'_>,
+        table: &std::collections::BTreeMap<String, String>,
+        registry: &Registry,
+    ) -> Result<Self, FieldError> {
+        let fields = plausible::fields(registry);
         for (field, reason) in table {
             let key = format!("implausible.{field}");
             if !fields.contains(field) {
@@ -381,7 +378,8 @@ pub struct ParsedScenario {
     ts: f64,
     gains: Gains,
     nominal_mass: NominalMass,
-    settings: Vec<(ModelKind, Settings)>,
+    registry: Arc<Registry>,
+    configured: Vec<Configured>,
     limits: Limits,
     acknowledged: Acknowledged,
     events: Vec<Event>,
@@ -401,15 +399,15 @@ pub struct Slip {
     pub factor: f64,
 }
 
-impl std::str::FromStr for Slip {
-    type Err = String;
-    fn from_str(text: &str) -> Result<Self, Self::Err> {
+impl Slip {
+    /// A slip written `MODEL:PATH=FACTOR`, its model one of `registry`'s.
+    pub fn parse_in(text: &str, registry: &Registry) -> Result<Self, String> {
         let form = || format!("{text:?}: expected MODEL:PATH=FACTOR, e.g. compound:part.centre.mass=1.00001");
         let (model, rest) = text.split_once(':').ok_or_else(form)?;
         let (path, factor) = rest.split_once('=').ok_or_else(form)?;
         let factor: f64 =
             factor.trim().parse().map_err(|_| format!("{text:?}: {factor:?} is not a number"))?;
-        Ok(Self { model: model.trim().parse()?, path: path.trim().to_owned(), factor })
+        Ok(Self { model: registry.parse(model.trim())?, path: path.trim().to_owned(), factor })
     }
 }
 
@@ -436,9 +434,11 @@ pub struct Scenario {
     nominal_mass: NominalMass,
     events: Vec<Event>,
     wind: Wind,
-    /// The settings of each model whose section the file has (the others
-    /// fly at their defaults).
-    settings: Vec<(ModelKind, Settings)>,
+    /// The models it can be run through.
+    registry: Arc<Registry>,
+    /// Each model of the registry with its settings: its section's, else
+    /// its defaults.
+    configured: Vec<Configured>,
     limits: Limits,
 }
 
@@ -619,31 +619,6 @@ fn pid(p: &PidSpec) -> PidGains {
     PidGains { kp: p.kp, ki: p.ki, kd: p.kd }
 }
 
-/// Each model's section of `[integration]`, parsed by its registration;
-/// a section that names no registered model is an error.
-fn model_settings(
-    origin: &Path,
-    sections: &std::collections::BTreeMap<String, toml::Value>,
-    ack: &Acknowledged,
-) -> Result<Vec<(ModelKind, Settings)>, FieldError> {
-    let f = Fields::file(origin);
-    let mut out = Vec::new();
-    for (name, section) in sections {
-        let model = ModelKind::named(name).ok_or_else(|| {
-            let names: Vec<&str> = ModelKind::all().iter().map(|m| m.name()).collect();
-            f.invalid(
-                &format!("integration.{name}"),
-                format!("names no model (the models are: {})", names.join(", ")),
-            )
-        })?;
-        let plausible =
-            |field: &str, ok: bool, problem: &dyn Fn() -> String| ack.check(&f, field, ok, problem);
-        let cx = SectionContext { origin, section: format!("integration.{name}"), plausible: &plausible };
-        out.push((model, model.def().parse_settings(section, &cx)?));
-    }
-    Ok(out)
-}
-
 /// Longest scenario name, in characters: it becomes part of the output
 /// files' names (`MODEL-NAME.csv`, `power-NAME.md`), which file systems
 /// cap at 255 bytes.
@@ -677,14 +652,21 @@ fn check_name(f: &Fields<'_>, name: &str) -> Result<(), FieldError> {
 }
 
 impl ParsedScenario {
-    /// Parses and validates scenario text (no I/O); `origin` is the file it
-    /// came from (the vehicle path is relative to it).
+    /// Parses and validates scenario text (no I/O) for the built-in models;
+    /// `origin` is the file it came from (the vehicle path is relative to
+    /// it).
     pub fn parse(text: &str, origin: &Path) -> Result<Self, ScenarioError> {
+        Self::parse_in(text, origin, &Arc::new(Registry::builtin()))
+    }
+
+    /// Parses and validates scenario text (no I/O) for the models of
+    /// `registry`: their sections of `[integration]` are theirs to read.
+    pub fn parse_in(text: &str, origin: &Path, registry: &Arc<Registry>) -> Result<Self, ScenarioError> {
         let f = Fields::file(origin);
         let spec: ScenarioSpec = from_toml_str(text, &f)?;
         f.not_blank("name", &spec.name)?;
         check_name(&f, &spec.name)?;
-        let ack = Acknowledged::new(&f, &spec.implausible)?;
+        let ack = Acknowledged::new(&f, &spec.implausible, registry)?;
         let ts = f.positive("ts", spec.ts.unwrap_or(DEFAULT_TS))?;
         ack.check(&f, "ts", (plausible::MIN_TS..=plausible::MAX_TS).contains(&ts), || {
             format!("{ts} s is outside {} to {} s", plausible::MIN_TS, plausible::MAX_TS)
@@ -727,7 +709,9 @@ impl ParsedScenario {
         if let NominalMass::Kilograms(m) = nominal_mass {
             f.positive("controller.nominal_mass", m)?;
         }
-        let settings = model_settings(origin, &spec.integration, &ack)?;
+        let plausible =
+            |field: &str, ok: bool, problem: &dyn Fn() -> String| ack.check(&f, field, ok, problem);
+        let configured = registry.configure(origin, &spec.integration, &plausible)?;
         let events = events(&f, origin, &spec.events, payload.is_some(), ts, ticks)?;
         let wind = match &spec.wind {
             None => Wind::default(),
@@ -755,7 +739,8 @@ impl ParsedScenario {
             ts,
             gains,
             nominal_mass,
-            settings,
+            registry: Arc::clone(registry),
+            configured,
             limits,
             acknowledged: ack,
             events,
@@ -861,32 +846,47 @@ impl ParsedScenario {
             nominal_mass: self.nominal_mass,
             events: self.events,
             wind: self.wind,
-            settings: self.settings,
+            registry: self.registry,
+            configured: self.configured,
             limits: self.limits,
         })
     }
 }
 
 impl Scenario {
-    /// Reads a shipped scenario by name, or a scenario file by path.
+    /// Reads a shipped scenario by name, or a scenario file by path, for
+    /// the built-in models.
     pub fn resolve(name_or_path: &str) -> Result<Self, ScenarioError> {
+        Self::resolve_in(name_or_path, &Arc::new(Registry::builtin()))
+    }
+
+    /// Reads a shipped scenario by name, or a scenario file by path, for
+    /// the models of `registry`.
+    pub fn resolve_in(name_or_path: &str, registry: &Arc<Registry>) -> Result<Self, ScenarioError> {
         let path = Path::new(name_or_path);
         if path.is_file() {
-            return Self::load(path);
+            return Self::load_in(path, registry);
         }
         let dir = fixtures_dir().join("scenarios");
         let shipped = dir.join(format!("{name_or_path}.toml"));
         if shipped.is_file() {
-            return Self::load(&shipped);
+            return Self::load_in(&shipped, registry);
         }
         Err(ScenarioError::Unknown { name: name_or_path.to_owned(), known: shipped_names().join(", "), dir })
     }
 
-    /// Reads and validates a scenario file, and loads its vehicle.
+    /// Reads and validates a scenario file, and loads its vehicle, for the
+    /// built-in models.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        Self::load_in(path, &Arc::new(Registry::builtin()))
+    }
+
+    /// Reads and validates a scenario file, and loads its vehicle, for the
+    /// models of `registry`.
+    pub fn load_in(path: &Path, registry: &Arc<Registry>) -> Result<Self, ScenarioError> {
         let text = quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
             .map_err(|source| ScenarioError::Io { origin: path.to_owned(), source })?;
-        Self::from_toml_str(&text, path)
+        ParsedScenario::parse_in(&text, path, registry)?.resolve()
     }
 
     /// Parses and validates scenario text, then loads the vehicle it names;
@@ -894,6 +894,19 @@ impl Scenario {
     /// it).
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ScenarioError> {
         ParsedScenario::parse(text, origin)?.resolve()
+    }
+
+    /// The models it can be run through.
+    pub fn registry(&self) -> &Registry {
+        &self.registry
+    }
+    /// Every model, the reference first ([`Registry::all`]).
+    pub fn models(&self) -> Vec<ModelKind> {
+        self.registry.all()
+    }
+    /// The engines ([`Registry::engines`]).
+    pub fn engines(&self) -> Vec<ModelKind> {
+        self.registry.engines()
     }
 
     /// Name.
@@ -944,12 +957,36 @@ impl Scenario {
     pub fn controller(&self) -> &ControllerConfig {
         &self.controller
     }
-    /// The settings of `model`: its section's, else its defaults.
-    pub fn settings(&self, model: ModelKind) -> Settings {
-        self.settings
-            .iter()
-            .find(|(m, _)| *m == model)
-            .map_or_else(|| model.def().default_settings(), |(_, s)| s.clone())
+    /// The settings of `model` (its section's, else its defaults) as the
+    /// model's own type `T`; `None` if they are of another type.
+    pub fn settings_of<T: 'static>(&self, model: ModelKind) -> Option<&T> {
+        self.configured(model).settings().downcast_ref()
+    }
+
+    /// `model` with its settings: a handle of another registry is a
+    /// programming error.
+    fn configured(&self, model: ModelKind) -> &Configured {
+        match self.registry.named(model.name()) {
+            Some(m) if m == model => &self.configured[m.index()],
+            _ => panic!("model {model} is not of this scenario's registry ({:?})", self.registry),
+        }
+    }
+
+    /// `Some` for an engine: its order, screen and step at each
+    /// refinement with this scenario's settings.
+    pub fn engine(&self, model: ModelKind) -> Option<EngineAt<'_>> {
+        self.configured(model).engine()
+    }
+
+    /// Builds `model` for this scenario at its own settings.
+    pub fn build(&self, model: ModelKind) -> Box<dyn VehiclePlant + Send> {
+        self.build_refined(model, NonZeroU32::MIN)
+    }
+
+    /// Builds `model` for this scenario (its copy of the vehicle, which may
+    /// be slipped), its step divided by `refinement`.
+    pub fn build_refined(&self, model: ModelKind, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
+        self.configured(model).build(self.vehicle_for(model), refinement)
     }
     /// Divergence limits.
     pub fn limits(&self) -> &Limits {
@@ -1151,24 +1188,5 @@ impl Scenario {
         let f = Fields::file(&self.origin);
         f.positive("duration", duration)?;
         Ok(Self { ticks: grid_ticks(&f, "duration", duration, self.ts())?, ..self.clone() })
-    }
-}
-
-/// Building a model for a scenario: its copy of the vehicle, its settings.
-impl ModelKind {
-    /// An engine's step at `refinement` in `scenario`.
-    pub fn step(self, scenario: &Scenario, refinement: NonZeroU32) -> Option<EngineStep> {
-        self.def().step(&scenario.settings(self), refinement)
-    }
-
-    /// Builds the model for `scenario` at its own settings.
-    pub fn build(self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
-        self.build_refined(scenario, NonZeroU32::MIN)
-    }
-
-    /// Builds the model for `scenario` (its copy of the vehicle, which may
-    /// be slipped), its step divided by `refinement`.
-    pub fn build_refined(self, scenario: &Scenario, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
-        self.def().build(scenario.vehicle_for(self), &scenario.settings(self), refinement)
     }
 }

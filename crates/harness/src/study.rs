@@ -16,7 +16,7 @@ use quadcog_vehicle::VehiclePlant;
 use crate::compare::{ChannelDiff, Convergence, Summary, channel_diffs};
 use crate::convergence::{LADDER, ladder, richardson};
 use crate::pilot::{Decisions, departures};
-use crate::registry::ModelKind;
+use crate::registry::{ModelKind, Registry};
 use crate::run::{Run, RunError};
 use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
@@ -49,8 +49,8 @@ impl RunKey {
         match self {
             RunKey::Model { model, refinement } if *refinement == NonZeroU32::MIN => model.name().to_owned(),
             RunKey::Model { model, refinement } => format!("{model} dt/{refinement}"),
-            RunKey::ReferenceFine => format!("{} 2x RK4", ModelKind::reference()),
-            RunKey::Twin => format!("{} twin", ModelKind::reference()),
+            RunKey::ReferenceFine => format!("{} 2x RK4", ModelKind::REFERENCE),
+            RunKey::Twin => format!("{} twin", ModelKind::REFERENCE),
             RunKey::EngineTwin(a) => format!("{a} twin"),
         }
     }
@@ -58,10 +58,10 @@ impl RunKey {
     /// The plant of this run.
     pub fn build(&self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
         match *self {
-            RunKey::Model { model, refinement } => model.build_refined(scenario, refinement),
-            RunKey::ReferenceFine => ModelKind::reference().build_refined(scenario, LADDER[1]),
-            RunKey::Twin => ModelKind::reference().build(scenario),
-            RunKey::EngineTwin(model) => model.build(scenario),
+            RunKey::Model { model, refinement } => scenario.build_refined(model, refinement),
+            RunKey::ReferenceFine => scenario.build_refined(ModelKind::REFERENCE, LADDER[1]),
+            RunKey::Twin => scenario.build(ModelKind::REFERENCE),
+            RunKey::EngineTwin(model) => scenario.build(model),
         }
     }
 
@@ -75,7 +75,7 @@ impl RunKey {
 
     /// The pilot: the equation model at its own settings.
     pub fn pilot() -> Self {
-        RunKey::Model { model: ModelKind::reference(), refinement: NonZeroU32::MIN }
+        RunKey::Model { model: ModelKind::REFERENCE, refinement: NonZeroU32::MIN }
     }
 
     /// Whether this run flies `model`'s copy of the vehicle (the reference's
@@ -83,7 +83,7 @@ impl RunKey {
     pub fn flies(&self, model: ModelKind) -> bool {
         match *self {
             RunKey::Model { model: m, .. } | RunKey::EngineTwin(m) => m == model,
-            RunKey::ReferenceFine | RunKey::Twin => model == ModelKind::reference(),
+            RunKey::ReferenceFine | RunKey::Twin => model == ModelKind::REFERENCE,
         }
     }
 }
@@ -115,18 +115,18 @@ pub enum Depth {
     },
 }
 
-/// The runs a study starts with.
-pub fn study_runs(depth: Depth) -> Vec<RunKey> {
-    let mut keys = vec![RunKey::Model { model: ModelKind::reference(), refinement: NonZeroU32::MIN }];
+/// The runs a study of the models of `registry` starts with.
+pub fn study_runs(registry: &Registry, depth: Depth) -> Vec<RunKey> {
+    let mut keys = vec![RunKey::Model { model: ModelKind::REFERENCE, refinement: NonZeroU32::MIN }];
     let levels: &[NonZeroU32] = match depth {
         Depth::Quick => &LADDER[..1],
         Depth::Verdict { .. } => {
             keys.extend([RunKey::ReferenceFine, RunKey::Twin]);
-            keys.extend(ModelKind::engines().into_iter().map(RunKey::EngineTwin));
+            keys.extend(registry.engines().into_iter().map(RunKey::EngineTwin));
             &LADDER[..3]
         }
     };
-    for model in ModelKind::engines() {
+    for model in registry.engines() {
         keys.extend(levels.iter().map(|&refinement| RunKey::Model { model, refinement }));
     }
     keys
@@ -277,7 +277,7 @@ impl Flights {
     /// run flies again under them.
     pub fn slipped(&self, slipped: &Scenario, model: ModelKind) -> Self {
         let keys: Vec<RunKey> = self.runs.iter().map(|f| f.key).collect();
-        let (decisions, mut runs) = if model == ModelKind::reference() {
+        let (decisions, mut runs) = if model == ModelKind::REFERENCE {
             let pilot = run_all(slipped, &[RunKey::pilot()], None, &|_, _| {});
             (Decisions::of(&pilot[0].trajectory), pilot)
         } else {
@@ -323,8 +323,8 @@ impl Flights {
 
 /// The runs the verdict needs, at `h`, `h/2`, `h/4`: the equation model's
 /// three (reference, fine, twin) and each engine model's three.
-pub fn verdict_runs() -> Vec<RunKey> {
-    study_runs(Depth::Verdict { max_levels: 3 })
+pub fn verdict_runs(registry: &Registry) -> Vec<RunKey> {
+    study_runs(registry, Depth::Verdict { max_levels: 3 })
 }
 
 /// The runs that refine `verdict`: the next level of each INCONCLUSIVE
@@ -344,7 +344,7 @@ pub fn refinements(verdict: &Verdict, max_levels: usize) -> Vec<RunKey> {
 /// leaves the scenario's limits does not stop the study: it is recorded in
 /// [`Study::diverged`] and everything is judged up to it.
 pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Study {
-    let mut flights = Flights::fly(scenario, &study_runs(depth), progress);
+    let mut flights = Flights::fly(scenario, &study_runs(scenario.registry(), depth), progress);
     let verdict = match depth {
         Depth::Verdict { max_levels } => Some(flights.refined_verdict(scenario, max_levels, progress)),
         Depth::Quick => None,
@@ -360,13 +360,15 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
         t.truncate(shortest);
         t
     };
-    let reference = find(ModelKind::reference(), NonZeroU32::MIN);
-    let engines = ModelKind::engines()
+    let reference = find(ModelKind::REFERENCE, NonZeroU32::MIN);
+    let engines = scenario
+        .models()
         .into_iter()
-        .map(|model| {
+        .filter_map(|model| scenario.engine(model).map(|engine| (model, engine)))
+        .map(|(model, engine)| {
             let run = find(model, NonZeroU32::MIN);
             let convergence = matches!(depth, Depth::Verdict { .. }).then(|| {
-                let step = |r| model.step(scenario, r).expect("an engine has a step");
+                let step = |r| engine.step(r);
                 let runs = ladder::<3>().map(|r| find(model, r));
                 Convergence::new(
                     model,
@@ -415,19 +417,21 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
     // another input sequence.
     let decisions = Decisions::of(reference);
     let mut keys = vec![RunKey::ReferenceFine, RunKey::Twin];
-    let sequences: Vec<Sequence<'_>> = ModelKind::engines()
+    let sequences: Vec<Sequence<'_>> = scenario
+        .models()
         .into_iter()
-        .map(|model| {
+        .filter_map(|model| scenario.engine(model).map(|engine| (model, engine)))
+        .map(|(model, engine)| {
             let levels: Vec<NonZeroU32> = LADDER
                 .iter()
                 .copied()
                 .take_while(|&r| lookup(&RunKey::Model { model, refinement: r }).is_some())
                 .collect();
-            let step = |r| model.step(scenario, r).expect("an engine has a step");
+            let step = |r| engine.step(r);
             let finest = step(*levels.last().expect("three levels"));
             Sequence {
                 model,
-                order: model.engine().expect("an engine").order,
+                order: engine.order,
                 engine_dt: levels.iter().map(|&r| step(r).dt).collect(),
                 finest_steps_per_tick: (scenario.ts() / finest.dt).ceil() * finest.substeps as f64,
                 runs: levels.iter().map(|&r| get(RunKey::Model { model, refinement: r })).collect(),
@@ -479,7 +483,9 @@ impl Study {
     pub fn screen(&self) -> Vec<ScreenCheck> {
         let mut out = Vec::new();
         for e in &self.engines {
-            let tol = e.model.engine().expect("an engine").screen;
+            let Some(tol) = self.scenario.registry().engine(e.model).map(|e| e.screen) else {
+                continue;
+            };
             let bounds = [tol.angles, tol.z, tol.xy_relative];
             for ((group, value, unit), bound) in e.summary.parts().into_iter().zip(bounds) {
                 out.push(ScreenCheck { model: e.model, group, value, unit, bound });

@@ -896,7 +896,7 @@ mod tests {
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), order, slip)).collect();
         let inputs = synthetic_inputs(&reference, &twin, excitation_tick);
-        let seq = sequence(ModelKind::Compound, h, &runs, None);
+        let seq = sequence(ModelKind::COMPOUND, h, &runs, None);
         judge(&inputs, &[seq])
     }
 
@@ -916,7 +916,7 @@ mod tests {
         let inputs = synthetic_inputs(&reference, &twin, 0);
         let seq = Sequence {
             engine_dt: (0..4).map(|i| h / f64::from(1u32 << i)).collect(),
-            ..sequence(ModelKind::Compound, h, &runs, None)
+            ..sequence(ModelKind::COMPOUND, h, &runs, None)
         };
         let v = judge(&inputs, &[seq]);
         assert_eq!(v.verdict, Outcome::Pass, "{}", v.models[0].reason);
@@ -1008,7 +1008,7 @@ mod tests {
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
         let inputs = synthetic_inputs(&reference, &twin, 0);
         let judged = |engine_twin: &Trajectory| {
-            let seq = sequence(ModelKind::Compound, h, &runs, Some(engine_twin));
+            let seq = sequence(ModelKind::COMPOUND, h, &runs, Some(engine_twin));
             judge(&inputs, &[seq])
         };
         let same = traj(move |t| {
@@ -1068,7 +1068,7 @@ mod tests {
         let inputs = synthetic_inputs(&reference, &twin, 0);
         judge(
             &inputs,
-            &[sequence(ModelKind::Compound, h, &first, None), sequence(ModelKind::Welded, h, &second, None)],
+            &[sequence(ModelKind::COMPOUND, h, &first, None), sequence(ModelKind::WELDED, h, &second, None)],
         )
     }
 
@@ -1112,8 +1112,8 @@ mod tests {
         let v = judge(
             &inputs,
             &[
-                sequence(ModelKind::Compound, h, &slipped, None),
-                sequence(ModelKind::Welded, h, &correct, None),
+                sequence(ModelKind::COMPOUND, h, &slipped, None),
+                sequence(ModelKind::WELDED, h, &correct, None),
             ],
         );
         let (first, second) = (&v.models[0], &v.models[1]);
@@ -1154,7 +1154,7 @@ mod tests {
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
         let v =
-            judge(&synthetic_inputs(&reference, &twin, 0), &[sequence(ModelKind::Compound, h, &runs, None)]);
+            judge(&synthetic_inputs(&reference, &twin, 0), &[sequence(ModelKind::COMPOUND, h, &runs, None)]);
         assert_eq!(v.clamped_ticks, 30);
     }
 
@@ -1170,7 +1170,7 @@ mod tests {
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
         let inputs = synthetic_inputs(&reference, &twin, 0);
-        let seq = sequence(ModelKind::Compound, h, &runs, None);
+        let seq = sequence(ModelKind::COMPOUND, h, &runs, None);
         let v = judge(&inputs, &[seq]);
         assert_eq!(v.window.cause(), "reference-divergence");
         assert_eq!(

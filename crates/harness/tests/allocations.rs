@@ -99,7 +99,7 @@ fn allocations_per_loop(
     record: bool,
 ) -> (usize, BTreeMap<String, usize>) {
     let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap();
-    let mut plant = model.build(&scenario);
+    let mut plant = scenario.build(model);
     let mut controller = Controller::new(*scenario.controller());
     let mut step = |k: u64| {
         tick(plant.as_mut(), &mut controller, &scenario.schedule().at(k), scenario.ts());
@@ -120,7 +120,7 @@ fn allocations_per_loop(
 
 #[test]
 fn equation_model_loop_does_not_allocate() {
-    assert_eq!(allocations_per_loop(ModelKind::Equations, 10, 5_000, false).0, 0);
+    assert_eq!(allocations_per_loop(ModelKind::EQUATIONS, 10, 5_000, false).0, 0);
 }
 
 /// The recorder attributes allocations correctly: one made by this

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
 use quadcog_harness::scenario::{ParsedScenario, fixtures_dir, shipped_names};
-use quadcog_harness::{ModelKind, Run, Scenario};
+use quadcog_harness::{Run, Scenario};
 use quadcog_plant::BodyState;
 use quadcog_vehicle::Vehicle;
 
@@ -172,9 +172,9 @@ fn fly(scenario: &Scenario) -> Result<(), TestCaseError> {
         Ok(s) => s,
         Err(e) => return one_line(&e),
     };
-    for model in ModelKind::all() {
+    for model in short.models() {
         if let Err(e) =
-            Run::record(model.build(&short).as_mut(), &short, &BodyState::at_rest_level(), &mut |_| {})
+            Run::record(short.build(model).as_mut(), &short, &BodyState::at_rest_level(), &mut |_| {})
                 .completed()
         {
             one_line(&e)?;

@@ -289,7 +289,7 @@ fn divergence_names_the_time_and_the_channel() {
     );
     let wild = Scenario::from_toml_str(&text, &fixtures_dir().join("scenarios/wild.toml")).unwrap();
     let err = Run::record(
-        quadcog_harness::ModelKind::Equations.build(&wild).as_mut(),
+        wild.build(quadcog_harness::ModelKind::EQUATIONS).as_mut(),
         &wild,
         &BodyState::at_rest_level(),
         &mut |_| {},

@@ -27,7 +27,7 @@
 use quadcog_harness::scenario::ParsedScenario;
 use quadcog_harness::study::{Flights, verdict_runs};
 use quadcog_harness::verdict::{ModelVerdict, Verdict};
-use quadcog_harness::{ModelKind, Scenario, Slip};
+use quadcog_harness::{ModelKind, Registry, Scenario, Slip};
 use quadcog_vehicle::{Number, PAPER_VEHICLE_TOML, PartNumber, Vehicle};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -178,7 +178,10 @@ pub fn draw(seed: u64, id: u64) -> Case {
         let gust = (start, width, [(); 3].map(|()| r.random_range(-3.0..3.0)));
         Effects { tau, rotor_drag, drag_area, centre_of_pressure, wind, gust }
     });
-    let slip_model = ModelKind::all()[r.random_range(0..ModelKind::all().len())];
+    // A campaign draws among the built-in models: its records are read
+    // back by name (`ModelKind`'s `Deserialize`).
+    let models = Registry::builtin().all();
+    let slip_model = models[r.random_range(0..models.len())];
     let slip_number = r.random_range(0..64usize);
     Case {
         id,
@@ -505,7 +508,7 @@ fn judge_case(seed: u64, case: &Case, size: f64) -> Record {
         Ok(s) => s,
         Err(e) => return Record { case: case.clone(), found: Found::Invalid(e) },
     };
-    let mut flights = Flights::fly(&scenario, &verdict_runs(), &|_, _| {});
+    let mut flights = Flights::fly(&scenario, &verdict_runs(scenario.registry()), &|_, _| {});
     let correct = Judged::of(&flights.refined_verdict(&scenario, MAX_LEVELS, &|_, _| {}));
     let slip = case.slip(&scenario, size);
     let slipped = match scenario.with_slip(&slip) {

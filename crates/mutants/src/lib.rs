@@ -22,13 +22,14 @@ use quadcog_plant::{BodyState, EulerAngles, Input, MOTOR_COUNT, MotorLoads, Plan
 use quadcog_vehicle::mass::{point_inertia, state_after};
 use quadcog_vehicle::{MassProperties, PayloadChange, Rotor, Vehicle, VehiclePlant};
 
-use quadcog_harness::compare::{COMPOUND_TOLERANCE, Summary};
+use quadcog_harness::compare::Summary;
+use quadcog_harness::models::COMPOUND_TOLERANCE;
 use quadcog_harness::{ModelKind, Run, RunError, Scenario, Trajectory};
 
 /// The model the mutants are judged against (`quadcog mutants`, the
 /// screen-based guard): the compound assembly, whose screening tolerance
 /// [`Mutant::judge`] applies.
-pub const REFERENCE: ModelKind = ModelKind::Compound;
+pub const REFERENCE: ModelKind = ModelKind::COMPOUND;
 
 /// A wrong (or, for the control, a re-derived) equation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -163,7 +163,7 @@ pub fn measure(
     probes: &[Probe],
     progress: &dyn Fn(usize, usize),
 ) -> Result<Vec<PowerRow>, PowerError> {
-    let base = Flights::fly(scenario, &verdict_runs(), &|_, _| {});
+    let base = Flights::fly(scenario, &verdict_runs(scenario.registry()), &|_, _| {});
     let baseline = base.verdict(scenario);
     if baseline.verdict != Outcome::Pass {
         let reasons: Vec<String> = baseline
@@ -186,7 +186,7 @@ pub fn measure(
         let v = base.slipped(s, model).verdict(s);
         v.models
             .iter()
-            .filter(|m| !model.is_engine() || m.model == model)
+            .filter(|m| s.registry().engine(model).is_none() || m.model == model)
             .find(|m| m.outcome == Outcome::Fail)
             .map(|m| m.rule)
     };
@@ -215,7 +215,8 @@ pub fn measure(
     for (n, probe) in probes.iter().enumerate() {
         // Every model on its own, from the largest decade down: an entry
         // is a decade that FAILs with every larger one judged and failing.
-        let found = ModelKind::all()
+        let found = scenario
+            .models()
             .into_iter()
             .map(|m| match &probe.inert {
                 Some(why) => (m, Found::Inert(why.clone()), None),

@@ -10,8 +10,8 @@
 //! ([`Judged::own_outcome`]: for a slip of the reference, the verdict's),
 //! whatever the other models do; INCONCLUSIVE is counted per model too.
 
-use quadcog_harness::ModelKind;
 use quadcog_harness::verdict::Outcome;
+use quadcog_harness::{ModelKind, Registry};
 use quadcog_mutants::campaign::{Case, EventKind, Found, Judged, Record, clopper_pearson};
 
 /// The confidence of the bounds.
@@ -60,7 +60,7 @@ pub fn csv_header() -> String {
             ["verdict", "rule", "judged_until", "window", "worst_ratio"].map(|c| format!("{which}_{c}")),
         );
     }
-    h.extend(ModelKind::engines().into_iter().map(|m| format!("correct_{m}_verdict")));
+    h.extend(Registry::builtin().engines().into_iter().map(|m| format!("correct_{m}_verdict")));
     h.push("slipped_own_verdict".into());
     h.push("error".into());
     h.join(",")
@@ -121,7 +121,8 @@ pub fn campaign_csv(records: &[Record]) -> String {
                 row.extend(judged_cells(correct));
                 row.extend(judged_cells(slipped));
                 row.extend(
-                    ModelKind::engines()
+                    Registry::builtin()
+                        .engines()
                         .into_iter()
                         .map(|m| correct.own(m).map_or(String::new(), |j| j.outcome.clone())),
                 );
@@ -129,7 +130,7 @@ pub fn campaign_csv(records: &[Record]) -> String {
                 row.push(String::new());
             }
             Found::Invalid(e) | Found::Crashed(e) => {
-                let empty = 14 + ModelKind::engines().len();
+                let empty = 14 + Registry::builtin().engines().len();
                 row.extend(std::iter::repeat_n(String::new(), empty));
                 let what = if matches!(r.found, Found::Invalid(_)) { "invalid" } else { "crashed" };
                 // The message in quotes, its own quotes doubled (RFC 4180).
@@ -245,7 +246,7 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
             rate(wrong, c.decided())
         )
     };
-    for m in ModelKind::engines() {
+    for m in Registry::builtin().engines() {
         let c = correct_counts(records, Some(m));
         s += &row(&format!("correct {m}: false alarms"), &c, c.fail);
     }
@@ -262,7 +263,7 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     }
     s += "By the slipped model (its own verdict; a slip of the reference is caught when any engine model \
           FAILs it):\n\n| slip in | cases | caught | missed | INCONCLUSIVE | miss rate |\n|---|---:|---:|---:|---:|---|\n";
-    for m in ModelKind::all() {
+    for m in Registry::builtin().all() {
         let sl = slipped_counts(records, Some(m));
         s += &format!(
             "| {m} | {} | {} | {} | {} | {} |\n",
@@ -382,7 +383,8 @@ mod tests {
             judged_until_s: 1.0,
             window: "full".into(),
             clamped_ticks: 0,
-            models: ModelKind::engines()
+            models: Registry::builtin()
+                .engines()
                 .into_iter()
                 .zip(outcomes)
                 .map(|(model, o)| ModelJudged {
@@ -416,13 +418,13 @@ mod tests {
     fn each_model_is_counted_by_its_own_outcome() {
         use Outcome::{Fail, Inconclusive, Pass};
         let records = [
-            record(0, ModelKind::Compound, [Pass, Fail], [Pass, Fail]),
-            record(1, ModelKind::Welded, [Inconclusive, Pass], [Inconclusive, Pass]),
-            record(2, ModelKind::Equations, [Pass, Pass], [Pass, Fail]),
+            record(0, ModelKind::COMPOUND, [Pass, Fail], [Pass, Fail]),
+            record(1, ModelKind::WELDED, [Inconclusive, Pass], [Inconclusive, Pass]),
+            record(2, ModelKind::EQUATIONS, [Pass, Pass], [Pass, Fail]),
         ];
-        let compound = correct_counts(&records, Some(ModelKind::Compound));
+        let compound = correct_counts(&records, Some(ModelKind::COMPOUND));
         assert_eq!((compound.pass, compound.fail, compound.inconclusive), (2, 0, 1));
-        let welded = correct_counts(&records, Some(ModelKind::Welded));
+        let welded = correct_counts(&records, Some(ModelKind::WELDED));
         assert_eq!((welded.pass, welded.fail, welded.inconclusive), (2, 1, 0));
         let slipped = slipped_counts(&records, None);
         assert_eq!((slipped.pass, slipped.fail, slipped.inconclusive), (2, 1, 0), "two misses, one catch");

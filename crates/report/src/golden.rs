@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use quadcog_harness::golden::{Departure, GOLDEN_DECIMATION};
 use quadcog_harness::output::{OutputError, write_file};
-use quadcog_harness::{Channel, Trajectory};
+use quadcog_harness::{Channel, Registry, Trajectory};
 
 use crate::plots::{Line, Panel, model_color, write_figure};
 
@@ -57,12 +57,13 @@ pub fn markdown(moved: &[Moved]) -> String {
 /// departing channel, with `+-bound` dashed.
 pub fn write_figure_of(
     dir: &Path,
+    registry: &Registry,
     moved: &Moved,
     run: &Trajectory,
     golden: &Trajectory,
 ) -> Result<Vec<PathBuf>, OutputError> {
     let run = run.decimated(GOLDEN_DECIMATION);
-    let color = model_color(&moved.model);
+    let color = model_color(registry, &moved.model);
     let panels: Vec<Panel> = moved
         .departures
         .iter()
@@ -93,14 +94,16 @@ pub fn write_figure_of(
     write_figure(dir, &format!("golden-{}-{}", moved.model, moved.scenario), &panels)
 }
 
-/// Writes `DIR/golden-diff.md` and the figures; returns the files.
+/// Writes `DIR/golden-diff.md` and the figures (each model coloured by
+/// its place in `registry`); returns the files.
 pub fn write_diff(
     dir: &Path,
+    registry: &Registry,
     moved: &[(Moved, Trajectory, Trajectory)],
 ) -> Result<Vec<PathBuf>, OutputError> {
     let mut files = Vec::new();
     for (m, run, golden) in moved.iter().filter(|(m, ..)| !m.departures.is_empty()) {
-        files.extend(write_figure_of(dir, m, run, golden)?);
+        files.extend(write_figure_of(dir, registry, m, run, golden)?);
     }
     let table: Vec<Moved> = moved.iter().map(|(m, ..)| m.clone()).collect();
     let path = dir.join("golden-diff.md");

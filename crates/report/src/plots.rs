@@ -12,7 +12,7 @@ use image::ColorType;
 use image::ImageEncoder;
 use image::codecs::png::PngEncoder;
 use quadcog_harness::output::{OutputError, write_file};
-use quadcog_harness::{Channel, ModelKind, Trajectory};
+use quadcog_harness::{Channel, Registry, Trajectory};
 
 const WIDTH: u32 = 1200;
 const PANEL_HEIGHT: u32 = 300;
@@ -60,12 +60,12 @@ const MODEL_PALETTE: [RGBColor; 6] = [
     RGBColor(227, 119, 194),
 ];
 
-/// Colour of each model's line (by its name; anything else, such as a
-/// mutant, in purple).
-pub fn model_color(model: &str) -> RGBColor {
-    match model.parse::<ModelKind>() {
-        Ok(m) => MODEL_PALETTE[m.index() % MODEL_PALETTE.len()],
-        Err(_) => RGBColor(148, 103, 189),
+/// Colour of each model's line (by its place in `registry`; anything
+/// else, such as a mutant, in purple).
+pub fn model_color(registry: &Registry, model: &str) -> RGBColor {
+    match registry.named(model) {
+        Some(m) => MODEL_PALETTE[m.index() % MODEL_PALETTE.len()],
+        None => RGBColor(148, 103, 189),
     }
 }
 

@@ -38,7 +38,7 @@ fn model_lines(study: &Study, channel: Channel) -> Vec<Line> {
         .chain(study.engines.iter().map(|e| &e.run))
         .map(|run| Line {
             label: run.model.clone(),
-            color: model_color(&run.model),
+            color: model_color(study.scenario.registry(), &run.model),
             dashed: false,
             points: channel_points(run, channel),
         })
@@ -94,7 +94,7 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
                     .iter()
                     .map(|e| Line {
                         label: e.model.name().into(),
-                        color: model_color(e.model.name()),
+                        color: model_color(study.scenario.registry(), e.model.name()),
                         dashed: false,
                         points: difference_points(&study.reference, &e.run, c),
                     })
@@ -141,7 +141,7 @@ fn write_verdict_figure(dir: &Path, study: &Study, v: &Verdict) -> Result<Vec<Pa
             let mut lines = Vec::new();
             for (e, m) in study.engines.iter().zip(&v.models) {
                 let Some(r) = &e.extrapolated else { continue };
-                let color = model_color(e.model.name());
+                let color = model_color(study.scenario.registry(), e.model.name());
                 let band = m.channels.iter().find(|x| x.channel == c).map_or(0.0, |x| x.band);
                 let end = v.judged_until_s;
                 lines.push(Line {

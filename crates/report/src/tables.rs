@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 use quadcog_control_studies::linear::Linearisation;
 use quadcog_control_studies::sweep::Cell;
-use quadcog_harness::ModelKind;
+use quadcog_harness::{ModelKind, Registry};
 use quadcog_mutants::power::{Found, PowerRow};
 use quadcog_mutants::{Mutant, Outcome};
 
@@ -69,7 +69,7 @@ pub fn linearise_row(mass: f64, lin: &Linearisation, cell: &Cell, ts: f64) -> St
 /// smallest relative slip the verdict catches with the slip in each model.
 pub fn power_markdown(scenario: &str, rows: &[PowerRow]) -> String {
     let models: Vec<ModelKind> =
-        rows.first().map_or_else(ModelKind::all, |r| r.found.iter().map(|f| f.0).collect());
+        rows.first().map_or_else(|| Registry::builtin().all(), |r| r.found.iter().map(|f| f.0).collect());
     let names: Vec<&str> = models.iter().map(|m| m.name()).collect();
     let mut s = format!(
         "Detection power on `{scenario}`: the smallest relative slip (by decades, 1e-1 to 1e-9) at which the \
@@ -166,7 +166,7 @@ pub fn power_csv(rows: &[PowerRow]) -> String {
         Found::Inert(_) => "inert".into(),
     };
     let models: Vec<ModelKind> =
-        rows.first().map_or_else(ModelKind::all, |r| r.found.iter().map(|f| f.0).collect());
+        rows.first().map_or_else(|| Registry::builtin().all(), |r| r.found.iter().map(|f| f.0).collect());
     let names: Vec<&str> = models.iter().map(|m| m.name()).collect();
     let rules: Vec<String> = names.iter().map(|n| format!("{n}_rule")).collect();
     let mut s = format!("path,{},{}\n", names.join(","), rules.join(","));
@@ -183,8 +183,9 @@ pub fn power_csv(rows: &[PowerRow]) -> String {
 /// each engine model's outcome and its worst column (`|R - y| / band`), and
 /// the observed orders.
 pub fn agreement_markdown(rows: &[(String, quadcog_harness::verdict::Verdict)]) -> String {
-    let engines: Vec<ModelKind> =
-        rows.first().map_or_else(ModelKind::engines, |(_, v)| v.models.iter().map(|m| m.model).collect());
+    let engines: Vec<ModelKind> = rows
+        .first()
+        .map_or_else(|| Registry::builtin().engines(), |(_, v)| v.models.iter().map(|m| m.model).collect());
     let mut s = format!(
         "Every shipped scenario through the verdict at three refinements (`h`, `h/2`, `h/4`): the judged \
          window, the flow's amplification, and per engine model its outcome and its worst column, the largest \

@@ -1,7 +1,9 @@
 //! `quadcog agreement`: every shipped scenario through the verdict, one
 //! row each.
 
+use quadcog_harness::Registry;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use quadcog_harness::scenario::shipped_names;
@@ -23,7 +25,7 @@ pub struct Args {
 }
 
 /// Prints the table (and writes it into `--doc`).
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let marker = tables::generated_marker("quadcog agreement");
     if let Some(path) = &args.doc {
         check_doc(path, &marker)?;
@@ -33,7 +35,7 @@ pub fn run(args: Args) -> Result<Exit> {
     let pb = bar(&multi, names.len() as u64, "scenarios");
     let mut rows = Vec::new();
     for name in &names {
-        let scenario = load(name)?;
+        let scenario = load(name, registry)?;
         let study = run_study(&scenario, Depth::Verdict { max_levels: 3 }, &|_, _| {});
         let verdict = study.verdict.context("a verdict study has a verdict")?;
         rows.push((name.clone(), verdict));

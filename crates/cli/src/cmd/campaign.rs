@@ -2,7 +2,9 @@
 //! cases (crates/mutants/src/campaign.rs), sharded like a sweep, and any
 //! case written as a scenario file (docs/scale-out.md).
 
+use quadcog_harness::Registry;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::shard::{Shard, ShardSpec};
@@ -49,10 +51,10 @@ pub struct Args {
 }
 
 /// The campaign, or with `--case` and `--emit` one case written out.
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { cases, seed, slip, out, shard, case, emit } = args;
     match (case, emit, cases) {
-        (Some(id), Some(file), _) => emit_case(seed, id, slip, &file),
+        (Some(id), Some(file), _) => emit_case(registry, seed, id, slip, &file),
         (_, _, Some(cases)) => campaign(cases, seed, slip, &out, shard),
         _ => anyhow::bail!("--cases: how many cases to draw (or --case ID --emit FILE.toml)"),
     }?;
@@ -127,7 +129,7 @@ pub fn write(
 /// Writes case `id` of `seed` as the scenario file `file` and its vehicle
 /// beside it (`STEM-vehicle.toml`), checks that they load, and prints the
 /// `--slip` its second verdict carries.
-fn emit_case(seed: u64, id: u64, slip: f64, file: &Path) -> Result<()> {
+fn emit_case(registry: &Arc<Registry>, seed: u64, id: u64, slip: f64, file: &Path) -> Result<()> {
     check_slip(slip)?;
     let stem = file
         .file_stem()
@@ -141,7 +143,7 @@ fn emit_case(seed: u64, id: u64, slip: f64, file: &Path) -> Result<()> {
     write_file(&vehicle_path, |w| w.write_all(vehicle.as_bytes()))?;
     write_file(file, |w| w.write_all(text.as_bytes()))?;
     // What was written must fly the very case.
-    let loaded = quadcog_harness::Scenario::resolve(&file.display().to_string())
+    let loaded = quadcog_harness::Scenario::resolve_in(&file.display().to_string(), registry)
         .with_context(|| format!("{}: the emitted scenario does not load", file.display()))?;
     ensure!(
         loaded.ticks() == scenario.ticks() && loaded.ts() == scenario.ts(),

@@ -1,6 +1,8 @@
 //! `quadcog claims`: the paper's claims measured on the shipped scenarios.
 
+use quadcog_harness::Registry;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::Result;
 use quadcog_control_studies::claims::ClaimsStudy;
@@ -23,13 +25,13 @@ pub struct Args {
 }
 
 /// Measures the claims and prints (or writes) the document.
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     // The paper's claims are about its own plant with a payload fixed for
     // the run: the scenarios with payload events or further dynamics are
     // not among them.
     let scenarios: Vec<Scenario> = shipped_names()
         .iter()
-        .map(|n| Scenario::resolve(n))
+        .map(|n| Scenario::resolve_in(n, registry))
         .filter(|s| s.as_ref().map_or(true, |s| s.is_papers()))
         .collect::<Result<_, _>>()?;
     let multi = progress();

@@ -1,8 +1,10 @@
 //! `quadcog compare`: every model through the verdict (or the quick
 //! screen), with the report, figures and verdict.json.
 
+use quadcog_harness::Registry;
 use std::collections::HashMap;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::Mutex;
 
 use anyhow::Result;
@@ -35,25 +37,22 @@ pub struct Args {
     /// `rotor.INDEX.joint.I`, `rotor.INDEX.motor.mass`,
     /// `rotor.INDEX.propeller.mass`, `rotor.INDEX.reaction_sign`,
     /// `payload.mass`, `payload.position.I`). Repeatable.
-    #[arg(long, value_parser = parse_slip)]
-    slip: Vec<Slip>,
-}
-
-fn parse_slip(text: &str) -> Result<Slip, String> {
-    text.parse()
+    #[arg(long)]
+    slip: Vec<String>,
 }
 
 /// Flies the study, writes its files, prints each verdict's line.
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario, out, quick, slip } = args;
     let depth = if quick { Depth::Quick } else { Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS } };
-    let mut scenario = load(&scenario)?;
+    let mut scenario = load(&scenario, registry)?;
     for slip in &slip {
-        scenario = scenario.with_slip(slip)?;
+        let slip = Slip::parse_in(slip, registry).map_err(|e| anyhow::anyhow!("--slip {e}"))?;
+        scenario = scenario.with_slip(&slip)?;
     }
     let _out = out_dir(&out)?;
     // A study holds every run's trajectory: say how much.
-    let runs = study_runs(depth).len();
+    let runs = study_runs(registry, depth).len();
     let per_tick = std::mem::size_of::<Sample>() + std::mem::size_of::<quadcog_harness::Command>();
     let bytes = runs as f64 * (scenario.ticks() + 1) as f64 * per_tick as f64;
     eprintln!(
@@ -65,7 +64,7 @@ pub fn run(args: Args) -> Result<Exit> {
     // One bar per run, created when the run first reports (refinement adds
     // runs while the study goes on).
     let bars: Mutex<HashMap<String, ProgressBar>> = Mutex::new(HashMap::new());
-    for key in study_runs(depth) {
+    for key in study_runs(registry, depth) {
         bars.lock()
             .unwrap_or_else(|e| e.into_inner())
             .insert(key.label(), bar(&multi, scenario.ticks(), &key.label()));

@@ -1,7 +1,9 @@
 //! `quadcog effects`: what each effect beyond the paper does to a
 //! scenario.
 
+use quadcog_harness::Registry;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::Result;
 
@@ -28,9 +30,9 @@ pub struct Args {
 }
 
 /// Measures the variants, writes the page and the figures.
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario, effects: vehicle, out } = args;
-    let scenario = load(&scenario)?;
+    let scenario = load(&scenario, registry)?;
     // The default names the shipped file: resolve it in the fixtures
     // folder when it is not found from here.
     let path = if vehicle.is_file() {

@@ -1,6 +1,8 @@
 //! `quadcog events`: what each payload change of a scenario does.
 
+use quadcog_harness::Registry;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::Result;
 
@@ -20,8 +22,8 @@ pub struct Args {
 }
 
 /// Measures the transients, writes the page and the figure.
-pub fn run(args: Args) -> Result<Exit> {
-    let scenario = load(&args.scenario)?;
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+    let scenario = load(&args.scenario, registry)?;
     anyhow::ensure!(
         !scenario.events().is_empty(),
         "{}: no [[event]] to measure",

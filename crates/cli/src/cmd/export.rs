@@ -1,6 +1,8 @@
 //! `quadcog export`: a vehicle as MJCF or URDF.
 
+use quadcog_harness::Registry;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::Result;
 use quadcog_harness::output::write_file;
@@ -32,9 +34,9 @@ enum Format {
 }
 
 /// Writes the file and flags the parts that are not physical rigid bodies.
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { vehicle, format, out } = args;
-    let (vehicle, label) = load_vehicle(&vehicle)?;
+    let (vehicle, label) = load_vehicle(registry, &vehicle)?;
     let text = match format {
         Format::Mjcf => quadcog_interop::to_mjcf(&vehicle, &label),
         Format::Urdf => quadcog_interop::to_urdf(&vehicle, &label)?,

@@ -1,12 +1,14 @@
 //! `quadcog golden`: every shipped scenario against its goldens, or the
 //! goldens rewritten.
 
+use quadcog_harness::Registry;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::Result;
 use quadcog_harness::golden::{check_golden, departures, read_golden, write_golden};
 use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::{ModelKind, Run, Scenario};
+use quadcog_harness::{Run, Scenario};
 use quadcog_plant::BodyState;
 use quadcog_report::golden::Moved;
 
@@ -29,7 +31,7 @@ pub struct Args {
 }
 
 /// Exit 1 when a golden moved.
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { update, diff, scenario: only } = args;
     let mut ok = true;
     let mut moved = Vec::new();
@@ -41,9 +43,9 @@ pub fn run(args: Args) -> Result<Exit> {
         only.unwrap_or_default()
     );
     for name in names {
-        let scenario = Scenario::resolve(&name)?;
-        for model in ModelKind::all() {
-            let mut plant = model.build(&scenario);
+        let scenario = Scenario::resolve_in(&name, registry)?;
+        for model in scenario.models() {
+            let mut plant = scenario.build(model);
             let run = Run::record(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_| {})
                 .completed()?;
             if update {
@@ -66,7 +68,7 @@ pub fn run(args: Args) -> Result<Exit> {
         }
     }
     if let Some(dir) = &diff {
-        let files = quadcog_report::golden::write_diff(dir, &moved)?;
+        let files = quadcog_report::golden::write_diff(dir, registry, &moved)?;
         println!(
             "wrote {} files to {} ({})",
             files.len(),

@@ -1,6 +1,8 @@
 //! `quadcog inspect`: a vehicle's composite mass properties.
 
 use anyhow::Result;
+use quadcog_harness::Registry;
+use std::sync::Arc;
 
 use crate::common::{Exit, load_vehicle};
 
@@ -18,8 +20,8 @@ pub struct Args {
 }
 
 /// Prints the report, as text or JSON.
-pub fn run(args: Args) -> Result<Exit> {
-    let (vehicle, _) = load_vehicle(&args.vehicle)?;
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+    let (vehicle, _) = load_vehicle(registry, &args.vehicle)?;
     let report = quadcog_interop::inspect(&vehicle);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);

@@ -4,8 +4,10 @@
 use anyhow::Result;
 use quadcog_control_studies::linear::linearise;
 use quadcog_control_studies::sweep::{GridAxis, run_cell};
+use quadcog_harness::Registry;
 use quadcog_harness::{ModelKind, Payload, Vector3};
 use quadcog_report::tables;
+use std::sync::Arc;
 
 use super::sweep::parse_axis;
 use crate::common::{Exit, load};
@@ -26,9 +28,9 @@ pub struct Args {
 }
 
 /// Prints one row a mass.
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario, mass, position } = args;
-    let base = load(&scenario)?;
+    let base = load(&scenario, registry)?;
     if let Some(tau) = base.vehicle().motor_time_constant() {
         anyhow::bail!(
             "{}: motor.time_constant: the linearisation has no motor-lag states, so it would linearise the loop \
@@ -48,7 +50,7 @@ pub fn run(args: Args) -> Result<Exit> {
     for m in mass.values() {
         let payload = if m > 0.0 { Some(Payload::new(m, p)?) } else { None };
         let lin = linearise(&base.with_payload(payload.as_ref()));
-        let cell = run_cell(&base, ModelKind::Equations, m, p);
+        let cell = run_cell(&base, ModelKind::EQUATIONS, m, p);
         println!("{}", tables::linearise_row(m, &lin, &cell, base.ts()));
     }
     Ok(Exit::Success)

@@ -1,7 +1,9 @@
 //! `quadcog mutants`: the mutation guard's table, each deliberately wrong
 //! equation model against the compound assembly on every shipped scenario.
 
+use quadcog_harness::Registry;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::Result;
 use quadcog_harness::scenario::shipped_names;
@@ -23,18 +25,19 @@ pub struct Args {
 }
 
 /// Prints the table (and writes it into `--doc`).
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let marker = tables::generated_marker("quadcog mutants");
     if let Some(path) = &args.doc {
         check_doc(path, &marker)?;
     }
     let names = shipped_names();
-    let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n)).collect::<Result<_, _>>()?;
+    let scenarios: Vec<Scenario> =
+        names.iter().map(|n| Scenario::resolve_in(n, registry)).collect::<Result<_, _>>()?;
     let references: Vec<_> = scenarios
         .iter()
         .map(|s| {
             Run::record(
-                quadcog_mutants::REFERENCE.build(s).as_mut(),
+                s.build(quadcog_mutants::REFERENCE).as_mut(),
                 s,
                 &BodyState::at_rest_level(),
                 &mut |_| {},

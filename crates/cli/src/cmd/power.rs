@@ -1,7 +1,9 @@
 //! `quadcog power`: the verdict's detection power on one scenario, whole or
 //! one shard of its probes.
 
+use quadcog_harness::Registry;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::shard::ShardSpec;
 use anyhow::Result;
@@ -43,11 +45,11 @@ pub struct Args {
 
 /// Measures the table (or the shard's rows) and writes it; exit 3 when the
 /// unslipped verdict does not PASS, as there is nothing to measure then.
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario: name, out, only, duration, doc, shard } = args;
     let only = only.as_deref();
     let shard = resolve_shard(shard)?;
-    let mut scenario = load(&name)?;
+    let mut scenario = load(&name, registry)?;
     if let Some(d) = duration {
         scenario = scenario.with_duration(d)?;
     }

@@ -1,14 +1,15 @@
 //! `quadcog run`: one scenario through one model, streamed to a CSV.
 
+use quadcog_harness::Registry;
 use std::num::NonZeroU64;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
 use anyhow::Result;
-use clap::builder::TypedValueParser;
 use quadcog_harness::output::{csv_name, write_file};
-use quadcog_harness::{CsvRows, ModelKind, Sample, Step, simulate};
+use quadcog_harness::{CsvRows, Sample, Step, simulate};
 use quadcog_plant::BodyState;
 
 use crate::common::{Exit, INTERRUPTED, POLLING, bar, load, out_dir, progress};
@@ -18,21 +19,15 @@ use crate::common::{Exit, INTERRUPTED, POLLING, bar, load, out_dir, progress};
 pub struct Args {
     /// A shipped scenario name (see `quadcog scenarios`) or a TOML file.
     scenario: String,
-    /// The model.
-    #[arg(long, value_parser = model_parser(), default_value = "equations")]
-    model: ModelKind,
+    /// The model (main() offers the registry's).
+    #[arg(long, default_value = "equations")]
+    model: String,
     /// Output directory.
     #[arg(long, default_value = "out")]
     out: PathBuf,
     /// Keep every Nth row (the first and the last always).
     #[arg(long, default_value_t = NonZeroU64::MIN)]
     every: NonZeroU64,
-}
-
-/// The model names clap offers: `ModelKind`'s one list.
-fn model_parser() -> impl TypedValueParser<Value = ModelKind> {
-    let names: Vec<&'static str> = ModelKind::all().iter().map(|m| m.name()).collect();
-    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<ModelKind>())
 }
 
 /// Rows a batch carries from the simulating thread to the writing one.
@@ -46,9 +41,10 @@ const BATCHES_IN_FLIGHT: usize = 8;
 /// them (the exact shortest round-trip text of every number costs more
 /// than the simulation). Memory does not grow with the duration; a
 /// divergence, an I/O error or Ctrl-C leaves no file.
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario, model, out, every } = args;
-    let scenario = load(&scenario)?;
+    let model = registry.parse(&model).map_err(anyhow::Error::msg)?;
+    let scenario = load(&scenario, registry)?;
     let _out = out_dir(&out)?;
     let multi = progress();
     let pb = bar(&multi, scenario.ticks(), model.name());
@@ -62,7 +58,7 @@ pub fn run(args: Args) -> Result<Exit> {
         let (scenario, pb) = (&scenario, &pb);
         std::thread::scope(|threads| {
             let simulating = threads.spawn(move || {
-                let mut plant = model.build(scenario);
+                let mut plant = scenario.build(model);
                 let mut batch = Vec::with_capacity(ROW_BATCH);
                 let ended =
                     simulate(plant.as_mut(), scenario, &BodyState::at_rest_level(), &mut |s: &Step| {

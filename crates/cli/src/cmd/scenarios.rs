@@ -1,8 +1,10 @@
 //! `quadcog scenarios`: the shipped scenarios, one line each.
 
 use anyhow::{Context, Result};
+use quadcog_harness::Registry;
 use quadcog_harness::Scenario;
 use quadcog_harness::scenario::shipped_names;
+use std::sync::Arc;
 
 use crate::common::Exit;
 
@@ -11,9 +13,9 @@ use crate::common::Exit;
 pub struct Args {}
 
 /// Prints each shipped scenario's name and description.
-pub fn run(_: Args) -> Result<Exit> {
+pub fn run(_: Args, registry: &Arc<Registry>) -> Result<Exit> {
     for name in shipped_names() {
-        let s = Scenario::resolve(&name).with_context(|| format!("shipped scenario {name}"))?;
+        let s = Scenario::resolve_in(&name, registry).with_context(|| format!("shipped scenario {name}"))?;
         println!("{name:24} {}", s.description());
     }
     Ok(Exit::Success)

@@ -1,7 +1,9 @@
 //! `quadcog sweep`: the stability envelope over a grid of payloads, whole
 //! or one shard of its cells.
 
+use quadcog_harness::Registry;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use crate::shard::ShardSpec;
 use anyhow::Result;
@@ -49,7 +51,7 @@ pub fn parse_axis(text: &str) -> Result<GridAxis, String> {
 }
 
 /// Flies the cells and writes the sweep (or the shard's part).
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario, mass, x, y, z, out, shard } = args;
     let grid = SweepGrid { mass, x, y, z };
     anyhow::ensure!(
@@ -60,7 +62,7 @@ pub fn run(args: Args) -> Result<Exit> {
     );
     grid.size().map_err(|e| anyhow::anyhow!("--mass, --x, --y, --z: {e}"))?;
     let shard = resolve_shard(shard)?;
-    let base = load(&scenario)?;
+    let base = load(&scenario, registry)?;
     let _out = out_dir(&out)?;
     let all = grid.cells();
     let indices: Vec<usize> = (0..all.len()).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
@@ -68,7 +70,7 @@ pub fn run(args: Args) -> Result<Exit> {
     let multi = progress();
     let pb = bar(&multi, mine.len() as u64, "sweep cells");
     let start = std::time::Instant::now();
-    let cells = run_cells(&base, &mine, ModelKind::Equations, &|done, _| pb.set_position(done as u64));
+    let cells = run_cells(&base, &mine, ModelKind::EQUATIONS, &|done, _| pb.set_position(done as u64));
     pb.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     for class in [Class::Stable, Class::Saturating, Class::Diverged] {
