@@ -176,7 +176,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::env::args().nth(1).unwrap_or_else(|| "out/third-model".to_owned());
     let found = run(Path::new(&out), 3.0)?;
     for m in &found.study.verdict.as_ref().expect("the verdict ran").models {
-        println!("{} {}: {}", m.outcome.label(), m.model, m.reason);
+        println!(
+            "{} {}: {}",
+            m.outcome.label(),
+            m.model,
+            quadcog_report::words::finding(&m.finding, m.model)
+        );
     }
     let outcome = |k: ModelKind| {
         found.study.verdict.as_ref().and_then(|v| v.models.iter().find(|m| m.model == k)).map(|m| m.outcome)

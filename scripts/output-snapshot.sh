@@ -3,14 +3,20 @@
 # SNAPSHOT.md5, so that a refactor can show it changed no output:
 #   scripts/output-snapshot.sh /tmp/before && ... && scripts/output-snapshot.sh /tmp/after
 #   diff /tmp/before/SNAPSHOT.md5 /tmp/after/SNAPSHOT.md5
+# With QUADCOG_BIN=PATH it runs that binary instead of building one (a copy
+# of a commit's `target/release/quadcog`, so that work can go on meanwhile).
 # Lines that say how long things took (report.md's "wall clock") are dropped
 # before hashing. Takes about three minutes on two cores.
 set -euo pipefail
 out=${1:?usage: output-snapshot.sh DIR}
 cd "$(dirname "$0")/.."
 rm -rf "$out"; mkdir -p "$out"
-q() { ./target/release/quadcog "$@"; }
-cargo build --release -p quadcog --locked -q
+bin=${QUADCOG_BIN:-}
+if [ -z "$bin" ]; then
+  cargo build --release -p quadcog --locked -q
+  bin=./target/release/quadcog
+fi
+q() { "$bin" "$@"; }
 q compare paper-payload-0.2kg --out "$out/compare-paper" > "$out/compare-paper.txt" 2>/dev/null || true
 q compare release-during-doublet --out "$out/compare-release" > "$out/compare-release.txt" 2>/dev/null || true
 q compare lateral-payload-0.2kg --quick --out "$out/compare-quick" > "$out/compare-quick.txt" 2>/dev/null || true

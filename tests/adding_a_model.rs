@@ -19,18 +19,24 @@ fn a_model_registered_at_run_time_is_judged_reported_and_diffed() {
     let found = adding_a_model::run(&out, SECONDS).expect("the example runs");
     let verdict = found.study.verdict.as_ref().expect("the verdict ran");
     for m in &verdict.models {
-        println!("{} {}: {}", m.outcome.label(), m.model, m.reason);
+        println!(
+            "{} {}: {}",
+            m.outcome.label(),
+            m.model,
+            quadcog_report::words::finding(&m.finding, m.model)
+        );
     }
     let outcome = |k: ModelKind| verdict.models.iter().find(|m| m.model == k).expect("judged");
     // Every engine is judged, the new ones included.
     assert_eq!(verdict.models.len(), found.registry.engines().len());
     assert_eq!(found.registry.engines().len(), 4, "compound, welded, euler, euler-thrust-slip");
     for m in [ModelKind::COMPOUND, ModelKind::WELDED, found.euler] {
-        assert_eq!(outcome(m).outcome, Outcome::Pass, "{m}: {}", outcome(m).reason);
+        assert_eq!(outcome(m).outcome, Outcome::Pass, "{m}: {:?}", outcome(m).finding);
     }
     let wrong = outcome(found.wrong);
-    assert_eq!(wrong.outcome, Outcome::Fail, "{}", wrong.reason);
-    assert!(wrong.reason.contains("exceeds its band"), "caught by the band: {}", wrong.reason);
+    let reason = quadcog_report::words::finding(&wrong.finding, wrong.model);
+    assert_eq!(wrong.outcome, Outcome::Fail, "{reason}");
+    assert!(reason.contains("exceeds its band"), "caught by the band: {reason}");
     // The report has the new models' sections and figures.
     let report = std::fs::read_to_string(out.join("report.md")).expect("report.md");
     assert!(report.contains("euler-thrust-slip"), "the report names the wrong variant");

@@ -26,10 +26,18 @@ fn verdict_passes_on_every_shipped_scenario() {
             .models
             .iter()
             .filter(|m| m.outcome != Outcome::Pass)
-            .map(|m| format!("{}: {} {}", m.model, m.outcome.label(), m.reason))
+            .map(|m| {
+                format!(
+                    "{}: {} {}",
+                    m.model,
+                    m.outcome.label(),
+                    quadcog_report::words::finding(&m.finding, m.model)
+                )
+            })
             .collect();
-        if v.horizon_s.is_some() || v.window_reason.is_some() {
-            problems.push(format!("judged only up to {} s: {:?}", v.judged_until_s, v.window_reason));
+        let why = quadcog_report::words::window(&v.window);
+        if v.horizon_s.is_some() || why.is_some() {
+            problems.push(format!("judged only up to {} s: {why:?}", v.judged_until_s));
         }
         problems
     });
@@ -312,9 +320,14 @@ fn mutation_guard_on_the_verdict() {
                 println!("{}: {}: {} by {rule:?}", scenario.name(), m.name(), v.verdict.label());
                 let by_another = wanted.is_some_and(|r| !rule.is_some_and(|rule| r.contains(&rule)));
                 (v.verdict != expected || by_another).then(|| {
-                    let mut reasons: Vec<String> =
-                        v.models.iter().map(|x| format!("{}: {}", x.model, x.reason)).collect();
-                    reasons.extend(v.window_reason.clone());
+                    let mut reasons: Vec<String> = v
+                        .models
+                        .iter()
+                        .map(|x| {
+                            format!("{}: {}", x.model, quadcog_report::words::finding(&x.finding, x.model))
+                        })
+                        .collect();
+                    reasons.extend(quadcog_report::words::window(&v.window));
                     format!(
                         "{}: verdict {} by {rule:?}, expected {} by {wanted:?} ({})",
                         m.name(),

@@ -55,7 +55,10 @@ fn faults_caught(
                 faulted.iter().find(|(k, _)| k == key).map(|(_, t)| t).or_else(|| base.get(key))
             });
             let outcome = |a: ModelKind| {
-                v.models.iter().find(|m| m.model == a).map(|m| (m.outcome, m.rule, m.reason.clone()))
+                v.models
+                    .iter()
+                    .find(|m| m.model == a)
+                    .map(|m| (m.outcome, m.rule, quadcog_report::words::finding(&m.finding, m.model)))
             };
             println!("{fault:?}: compound {:?}", outcome(ModelKind::COMPOUND));
             let expected = expected(fault);

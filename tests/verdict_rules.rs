@@ -61,14 +61,21 @@ fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
     let depth = Depth::Verdict { max_levels: 3 };
     let study = run_study(&scenario, depth, &|_, _| {});
     let v = study.verdict.as_ref().unwrap();
-    assert_eq!(v.verdict, Outcome::Pass, "the scenario as it is: {:?}", study.verdicts());
+    assert_eq!(
+        v.verdict,
+        Outcome::Pass,
+        "the scenario as it is: {:?}",
+        quadcog_report::words::study_lines(&study)
+    );
     let slip = Slip { model: ModelKind::COMPOUND, path: "payload.mass".into(), factor: 1.5 };
     let slipped = run_study(&scenario.with_slip(&slip).unwrap(), depth, &|_, _| {});
     let v = slipped.verdict.as_ref().unwrap();
     let compound = v.models.iter().find(|m| m.model == ModelKind::COMPOUND).unwrap();
     let welded = v.models.iter().find(|m| m.model == ModelKind::WELDED).unwrap();
-    println!("{}: {:?} {}", slip, compound.rule, compound.reason);
-    assert_eq!((compound.outcome, compound.rule), (Outcome::Fail, Rule::Band), "{}", compound.reason);
+    let why =
+        |m: &quadcog_harness::verdict::ModelVerdict| quadcog_report::words::finding(&m.finding, m.model);
+    println!("{}: {:?} {}", slip, compound.rule, why(compound));
+    assert_eq!((compound.outcome, compound.rule), (Outcome::Fail, Rule::Band), "{}", why(compound));
     // The compound's runs would have clamped at tick 1, the pilot did not.
     let departed =
         v.departures.iter().find(|d| d.run == "compound").expect("the compound at its own step departs");
@@ -79,5 +86,5 @@ fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
     // The slip is the compound's own: the window is not cut for the welded
     // assembly, which PASSes over the whole run.
     assert_eq!(v.window, WindowCut::Full);
-    assert_eq!(welded.outcome, Outcome::Pass, "{}", welded.reason);
+    assert_eq!(welded.outcome, Outcome::Pass, "{}", why(welded));
 }

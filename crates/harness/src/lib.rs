@@ -33,7 +33,6 @@ pub mod study;
 mod trajectory;
 pub mod verdict;
 mod wind;
-pub mod words;
 
 /// Re-exported for callers that build payloads.
 pub use nalgebra::Vector3;

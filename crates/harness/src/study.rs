@@ -494,12 +494,6 @@ impl Study {
         out
     }
 
-    /// The lines a person reads, as (outcome, line): the verdict of each
-    /// engine model, or the screen's lines ([`crate::words::study_lines`]).
-    pub fn verdicts(&self) -> Vec<(Outcome, String)> {
-        crate::words::study_lines(self)
-    }
-
     /// True when the outcome is a pass.
     pub fn passed(&self) -> bool {
         self.outcome() == Outcome::Pass

@@ -232,12 +232,10 @@ pub struct ModelVerdict {
     pub outcome: Outcome,
     /// The rule that decided it.
     pub rule: Rule,
-    /// What decided it, as data.
+    /// What decided it, as data (`quadcog_report::words::finding` words
+    /// it).
     #[serde(skip)]
     pub finding: Finding,
-    /// Why, in words ([`crate::words::finding`]): the failing column, or
-    /// why the sequence is not asymptotic.
-    pub reason: String,
 }
 
 /// The rule that decided a model's verdict (`verdict.json`'s `rule`).
@@ -402,9 +400,6 @@ pub struct Verdict {
     /// Why the window ends before the run, as data.
     #[serde(rename = "window_cause")]
     pub window: WindowCut,
-    /// Why the window ends before the run, if it does, in words
-    /// ([`crate::words::window`]).
-    pub window_reason: Option<String>,
     /// Largest amplification of perturbations within the judged window.
     pub amplification: f64,
     /// Ticks of the judged window at which the pilot held some motor at a
@@ -720,7 +715,6 @@ fn judge_model(
     ModelVerdict {
         model: seq.model,
         engine_dt: seq.engine_dt.clone(),
-        reason: crate::words::finding(&finding, seq.model),
         rule: finding.rule(),
         channels,
         outcome,
@@ -729,11 +723,10 @@ fn judge_model(
 }
 
 impl ModelVerdict {
-    /// Sets the outcome and the finding (the rule and the reason follow).
+    /// Sets the outcome and the finding (the rule follows).
     fn set(&mut self, outcome: Outcome, finding: Finding) {
         self.outcome = outcome;
         self.rule = finding.rule();
-        self.reason = crate::words::finding(&finding, self.model);
         self.finding = finding;
     }
 }
@@ -813,7 +806,6 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         judged_until_s: n.saturating_sub(1) as f64 * inputs.ts,
         duration_s: inputs.ticks as f64 * inputs.ts,
         window: cut,
-        window_reason: crate::words::window(&cut),
         amplification: amp_at(n),
         clamped_ticks,
         departures: Vec::new(),
@@ -919,14 +911,14 @@ mod tests {
             ..sequence(ModelKind::COMPOUND, h, &runs, None)
         };
         let v = judge(&inputs, &[seq]);
-        assert_eq!(v.verdict, Outcome::Pass, "{}", v.models[0].reason);
+        assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models[0].finding);
         assert_eq!(v.judged_until_s, TICKS as f64 * TS, "the judged levels ran to the end");
     }
 
     #[test]
     fn a_first_order_sequence_onto_the_reference_passes() {
         let v = verdict_of(1.0, 0.0, 0.0);
-        assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models[0].reason);
+        assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models[0].finding);
         for c in &v.models[0].channels {
             let p = c.order.expect("above the floor");
             assert!((p - 1.0).abs() < 0.01, "{}: order {p}", c.channel);
@@ -947,7 +939,11 @@ mod tests {
         let v = verdict_of(1.0, 1e-5, 0.0);
         assert_eq!(v.verdict, Outcome::Fail);
         let m = &v.models[0];
-        assert!(m.reason.contains("at t = 0.001 s") && m.reason.contains("exceeds its band"), "{}", m.reason);
+        assert!(
+            matches!(m.finding, Finding::OutsideBand { t, .. } if (t - TS).abs() < TS / 2.0),
+            "{:?}",
+            m.finding
+        );
         assert!(m.channels.iter().all(|c| c.outcome == Outcome::Fail));
     }
 
@@ -956,7 +952,12 @@ mod tests {
         let v = verdict_of(0.5, 0.0, 0.0);
         assert_eq!(v.verdict, Outcome::Inconclusive);
         assert_eq!(v.models[0].rule, Rule::Order);
-        assert!(v.models[0].reason.contains("order 0.5"), "{}", v.models[0].reason);
+        assert!(
+            matches!(&v.models[0].finding, Finding::NotAsymptotic { off, .. }
+                if off.iter().any(|(_, p)| (p - 0.5).abs() < 5e-4)),
+            "{:?}",
+            v.models[0].finding
+        );
     }
 
     /// A window that ends before the scenario's first excitation judged a
@@ -965,16 +966,12 @@ mod tests {
     fn a_window_that_ends_before_the_first_excitation_is_inconclusive() {
         // The horizon at about 0.92 s, the first excitation at 1.5 s.
         let v = verdict_excited_at(1.0, 0.0, 10.0, 1500);
-        assert_eq!(v.verdict, Outcome::Inconclusive, "{}", v.models[0].reason);
+        assert_eq!(v.verdict, Outcome::Inconclusive, "{:?}", v.models[0].finding);
         assert_eq!(v.models[0].rule, Rule::Window);
-        assert!(
-            v.models[0].reason.contains("before the scenario's first excitation"),
-            "{}",
-            v.models[0].reason
-        );
+        assert!(matches!(v.models[0].finding, Finding::BeforeExcitation { .. }), "{:?}", v.models[0].finding);
         // Excited at 0.5 s, the same window is judged (and passes).
         let v = verdict_excited_at(1.0, 0.0, 10.0, 500);
-        assert_eq!(v.verdict, Outcome::Pass, "{}", v.models[0].reason);
+        assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models[0].finding);
     }
 
     /// Regression: a column far outside its band whose order is
@@ -985,13 +982,13 @@ mod tests {
         // Order 0.5: the level differences 3 sqrt(h) t ~ 0.06 at the end;
         // a slip of 1 t is 20 times the largest of them.
         let v = verdict_of(0.5, 1.0, 0.0);
-        assert_eq!(v.verdict, Outcome::Fail, "{}", v.models[0].reason);
+        assert_eq!(v.verdict, Outcome::Fail, "{:?}", v.models[0].finding);
         assert_eq!(v.models[0].rule, Rule::Band);
-        assert!(v.models[0].reason.contains("exceeds its band"), "{}", v.models[0].reason);
+        assert!(matches!(v.models[0].finding, Finding::OutsideBand { .. }), "{:?}", v.models[0].finding);
         // A slip of the differences' own size stays INCONCLUSIVE: the
         // evidence is not enough.
         let v = verdict_of(0.5, 1e-2, 0.0);
-        assert_eq!(v.verdict, Outcome::Inconclusive, "{}", v.models[0].reason);
+        assert_eq!(v.verdict, Outcome::Inconclusive, "{:?}", v.models[0].finding);
     }
 
     /// The flow rule with the engine's own twin: where the horizon cuts
@@ -1015,22 +1012,26 @@ mod tests {
             engine(h, 1.0, 0.0).samples[(t / TS).round() as usize].x + TWIN_PERTURBATION * (10.0 * t).exp()
         });
         let v = judged(&same);
-        assert_eq!(v.models[0].outcome, Outcome::Pass, "{}", v.models[0].reason);
+        assert_eq!(v.models[0].outcome, Outcome::Pass, "{:?}", v.models[0].finding);
         let exploding = traj(move |t| {
             engine(h, 1.0, 0.0).samples[(t / TS).round() as usize].x + TWIN_PERTURBATION * (30.0 * t).exp()
         });
         let v = judged(&exploding);
-        assert_eq!(v.models[0].outcome, Outcome::Fail, "{}", v.models[0].reason);
+        assert_eq!(v.models[0].outcome, Outcome::Fail, "{:?}", v.models[0].finding);
         assert_eq!(v.models[0].rule, Rule::Flows);
-        assert!(v.models[0].reason.contains("the flows differ"), "{}", v.models[0].reason);
+        assert!(matches!(v.models[0].finding, Finding::FlowsDiffer { .. }), "{:?}", v.models[0].finding);
     }
 
     #[test]
     fn an_empty_window_is_inconclusive_not_a_pass() {
         // Perturbations amplified 1e4 times within the first tick.
         let v = verdict_of(1.0, 0.0, 1e5);
-        assert_eq!(v.verdict, Outcome::Inconclusive, "{:?}", v.window_reason);
-        assert!(v.models[0].reason.contains("nothing to judge"), "{}", v.models[0].reason);
+        assert_eq!(v.verdict, Outcome::Inconclusive, "{:?}", v.window);
+        assert!(
+            matches!(v.models[0].finding, Finding::NothingToJudge | Finding::BeforeExcitation { .. }),
+            "{:?}",
+            v.models[0].finding
+        );
     }
 
     #[test]
@@ -1039,9 +1040,7 @@ mod tests {
         let v = verdict_of(1.0, 0.0, 10.0);
         let h = v.horizon_s.expect("a horizon");
         assert!((h - MAX_AMPLIFICATION.ln() / 10.0).abs() < 2.0 * TS, "horizon {h}");
-        assert!(
-            v.judged_until_s < h && v.window_reason.as_deref().is_some_and(|r| r.contains("chaotic after"))
-        );
+        assert!(v.judged_until_s < h && matches!(v.window, WindowCut::Horizon { .. }), "{:?}", v.window);
     }
 
     /// The verdict of two engine models, the second always correct, the
@@ -1117,12 +1116,12 @@ mod tests {
             ],
         );
         let (first, second) = (&v.models[0], &v.models[1]);
-        assert_eq!((first.outcome, first.rule), (Outcome::Fail, Rule::Band), "{}", first.reason);
+        assert_eq!((first.outcome, first.rule), (Outcome::Fail, Rule::Band), "{:?}", first.finding);
         let Finding::OutsideBand { t, extrapolated, band, .. } = first.finding else {
             panic!("{:?}", first.finding)
         };
         assert!((0.3..0.4).contains(&t) && extrapolated > band, "{:?}", first.finding);
-        assert_eq!(second.outcome, Outcome::Pass, "{}", second.reason);
+        assert_eq!(second.outcome, Outcome::Pass, "{:?}", second.finding);
         for c in &second.channels {
             let p = c.order.expect("above the floor");
             assert!(ORDER_BAND.contains(&p), "{}: order {p}", c.channel);
@@ -1137,9 +1136,13 @@ mod tests {
         let v = verdict_of_pair(&|_| 0.0, Some(1500));
         assert_eq!(v.window, WindowCut::Full);
         let (first, second) = (&v.models[0], &v.models[1]);
-        assert_eq!((first.outcome, first.rule), (Outcome::Fail, Rule::Divergence), "{}", first.reason);
-        assert!(first.reason.contains("t = 1.500 s"), "{}", first.reason);
-        assert_eq!(second.outcome, Outcome::Pass, "{}", second.reason);
+        assert_eq!((first.outcome, first.rule), (Outcome::Fail, Rule::Divergence), "{:?}", first.finding);
+        assert!(
+            matches!(first.finding, Finding::Diverged { t } if (t - 1.5).abs() < 5e-4),
+            "{:?}",
+            first.finding
+        );
+        assert_eq!(second.outcome, Outcome::Pass, "{:?}", second.finding);
         assert_eq!(v.judged_until_s, TICKS as f64 * TS);
     }
 
@@ -1176,9 +1179,9 @@ mod tests {
         assert_eq!(
             (v.verdict, v.models[0].rule),
             (Outcome::Inconclusive, Rule::Window),
-            "{}",
-            v.models[0].reason
+            "{:?}",
+            v.models[0].finding
         );
-        assert!(v.models[0].reason.contains("too little to judge"), "{}", v.models[0].reason);
+        assert!(matches!(v.models[0].finding, Finding::TooShort { .. }), "{:?}", v.models[0].finding);
     }
 }

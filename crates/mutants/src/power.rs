@@ -170,7 +170,7 @@ pub fn measure(
             .models
             .iter()
             .filter(|m| m.outcome != Outcome::Pass)
-            .map(|m| format!("{}: {}", m.model, m.reason))
+            .map(|m| format!("{}: {} by {:?}", m.model, m.outcome.label(), m.finding))
             .collect();
         return Err(PowerError::Baseline {
             scenario: scenario.name().to_owned(),

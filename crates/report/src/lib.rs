@@ -25,3 +25,4 @@ pub mod plots;
 pub mod study;
 pub mod sweep;
 pub mod tables;
+pub mod words;

@@ -6,11 +6,15 @@ use std::path::{Path, PathBuf};
 use plotters::style::RGBColor;
 
 use quadcog_harness::Channel;
+use quadcog_harness::ModelKind;
 use quadcog_harness::PayloadChange;
 use quadcog_harness::compare::{RICHARDSON_GAIN, channel_diffs};
 use quadcog_harness::output::{OutputError, write_file, write_trajectory};
+use quadcog_harness::pilot::Departures;
 use quadcog_harness::study::Study;
-use quadcog_harness::verdict::{ORDER_BAND, SAFETY_FACTOR, Verdict};
+use quadcog_harness::verdict::{
+    ChannelVerdict, ORDER_BAND, Outcome, Rule, SAFETY_FACTOR, Verdict, WindowCut,
+};
 
 use crate::plots::{Line, Panel, channel_points, difference_points, model_color, write_figure};
 
@@ -105,7 +109,7 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
     if let Some(v) = &study.verdict {
         files.extend(write_verdict_figure(dir, study, v)?);
         let json = dir.join("verdict.json");
-        let text = serde_json::to_string_pretty(v)
+        let text = serde_json::to_string_pretty(&VerdictJson::of(v))
             .map_err(|e| OutputError { path: json.clone(), source: e.into() })?;
         write_file(&json, |w| w.write_all(text.as_bytes()))?;
         files.push(json);
@@ -260,7 +264,7 @@ pub fn markdown(study: &Study) -> String {
         let _ = writeln!(
             s,
             "Dynamics beyond the paper (docs/model.md section 8): {}.\n",
-            quadcog_harness::words::effects(sc).join("; ")
+            crate::words::effects(sc).join("; ")
         );
     }
     if !sc.events().is_empty() {
@@ -298,7 +302,7 @@ pub fn markdown(study: &Study) -> String {
         );
     }
     let _ = writeln!(s, "## Verdict: {}\n", study.outcome().label());
-    for (outcome, line) in study.verdicts() {
+    for (outcome, line) in crate::words::study_lines(study) {
         let _ = writeln!(s, "- **{}** {line}", outcome.label());
     }
     if let Some(v) = &study.verdict {
@@ -369,4 +373,62 @@ pub fn markdown(study: &Study) -> String {
     }
     let _ = writeln!(s, "\nReproduce: `cargo run --release -p quadcog -- compare {} --out <dir>`", sc.name());
     s
+}
+
+/// `verdict.json`: the verdict's data with its words beside them (each
+/// model's `reason`, the window's `window_reason`), in the verdict's own
+/// field order.
+#[derive(serde::Serialize)]
+struct VerdictJson<'a> {
+    verdict: Outcome,
+    horizon_s: Option<f64>,
+    judged_until_s: f64,
+    duration_s: f64,
+    window_cause: WindowCut,
+    window_reason: Option<String>,
+    amplification: f64,
+    clamped_ticks: usize,
+    departures: &'a [Departures],
+    effects: &'a [String],
+    models: Vec<ModelJson<'a>>,
+}
+
+/// One model of `verdict.json`.
+#[derive(serde::Serialize)]
+struct ModelJson<'a> {
+    model: ModelKind,
+    engine_dt: &'a [f64],
+    channels: &'a [ChannelVerdict],
+    outcome: Outcome,
+    rule: Rule,
+    reason: String,
+}
+
+impl<'a> VerdictJson<'a> {
+    fn of(v: &'a Verdict) -> Self {
+        Self {
+            verdict: v.verdict,
+            horizon_s: v.horizon_s,
+            judged_until_s: v.judged_until_s,
+            duration_s: v.duration_s,
+            window_cause: v.window,
+            window_reason: crate::words::window(&v.window),
+            amplification: v.amplification,
+            clamped_ticks: v.clamped_ticks,
+            departures: &v.departures,
+            effects: &v.effects,
+            models: v
+                .models
+                .iter()
+                .map(|m| ModelJson {
+                    model: m.model,
+                    engine_dt: &m.engine_dt,
+                    channels: &m.channels,
+                    outcome: m.outcome,
+                    rule: m.rule,
+                    reason: crate::words::finding(&m.finding, m.model),
+                })
+                .collect(),
+        }
+    }
 }

@@ -77,7 +77,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     });
     bars.into_inner().unwrap_or_else(|e| e.into_inner()).values().for_each(ProgressBar::finish_and_clear);
     let files = write_study(&out, &study)?;
-    for (outcome, line) in study.verdicts() {
+    for (outcome, line) in quadcog_report::words::study_lines(&study) {
         println!("{} {line}", outcome.label());
     }
     println!(

@@ -4,15 +4,13 @@
 //! data ([`Finding`], [`WindowCut`], [`ScreenCheck`]); only this module
 //! words them.
 
-use crate::Scenario;
-use crate::pilot::{ClampDeparture, Departures};
-use crate::registry::ModelKind;
-use crate::run::RunError;
-use crate::study::{ScreenCheck, Study};
-use crate::verdict::{
+use quadcog_controller::Clamp;
+use quadcog_harness::pilot::{ClampDeparture, Departures};
+use quadcog_harness::study::{ScreenCheck, Study};
+use quadcog_harness::verdict::{
     AMPLIFICATION_AGREEMENT, Finding, MAX_AMPLIFICATION, MIN_JUDGED_TICKS, Outcome, WindowCut,
 };
-use quadcog_controller::Clamp;
+use quadcog_harness::{ModelKind, RunError, Scenario};
 
 /// Why one engine model's verdict is what it is.
 pub fn finding(f: &Finding, model: ModelKind) -> String {
@@ -45,7 +43,7 @@ pub fn finding(f: &Finding, model: ModelKind) -> String {
         Finding::Diverged { t } => format!(
             "{model}'s run ended at t = {t:.3} s, inside the judged window, before the equation model's: it went \
              {} times past the scenario's divergence limits or stopped being finite",
-            crate::FOLLOWER_LIMIT_FACTOR
+            quadcog_harness::FOLLOWER_LIMIT_FACTOR
         ),
         Finding::FlowsDiffer { t, reference, engine } => format!(
             "the flows differ: at t = {t:.3} s the equation model amplifies a perturbation {reference:.3e} times, \
@@ -95,7 +93,7 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
             ));
         }
         Some(v) => {
-            if let Some(reason) = &v.window_reason {
+            if let Some(reason) = window(&v.window) {
                 // The first run to leave the limits, and how many did.
                 let first = study.diverged.iter().min_by(|a, b| {
                     let t = |e: &RunError| match e {
@@ -141,7 +139,7 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
                         "{} vs equations over dt/1..dt/{}: {} (observed orders {})",
                         m.model,
                         1u32 << (m.engine_dt.len() - 1),
-                        m.reason,
+                        finding(&m.finding, m.model),
                         if orders.is_empty() {
                             "none above the floor".to_owned()
                         } else {
@@ -265,4 +263,35 @@ pub fn departures_line(all: &[Departures]) -> Option<String> {
         departed.len(),
         departures(first)
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quadcog_harness::Channel;
+
+    /// The findings' words say what the data says: the channel, the time
+    /// and the size of a band failure; the orders off; the window's cause.
+    #[test]
+    fn findings_are_worded_with_their_numbers() {
+        let m = ModelKind::COMPOUND;
+        let band = Finding::OutsideBand { channel: Channel::Z, extrapolated: 2e-6, t: 0.001, band: 1e-6 };
+        let text = finding(&band, m);
+        assert!(
+            text.contains("z:") && text.contains("at t = 0.001 s") && text.contains("exceeds its band"),
+            "{text}"
+        );
+        assert!(text.contains("(2.0x)"), "{text}");
+        let order =
+            Finding::NotAsymptotic { finest: 4, off: vec![(Channel::Phi, 0.5)], accepted: (0.7, 1.3) };
+        let text = finding(&order, m);
+        assert!(text.contains("order 0.500") && text.contains("dt/4"), "{text}");
+        let diverged = finding(&Finding::Diverged { t: 1.5 }, m);
+        assert!(diverged.starts_with("compound's run ended at t = 1.500 s"), "{diverged}");
+        let flows = finding(&Finding::FlowsDiffer { t: 0.5, reference: 1e4, engine: 1e6 }, m);
+        assert!(flows.contains("the flows differ") && flows.contains("compound 1.000e6 times"), "{flows}");
+        assert_eq!(window(&WindowCut::Full), None);
+        let horizon = window(&WindowCut::Horizon { t: 0.92 }).expect("a cut window");
+        assert!(horizon.starts_with("chaotic after t = 0.920 s"), "{horizon}");
+    }
 }
