@@ -21,16 +21,18 @@ use std::path::Path;
 use std::sync::Arc;
 
 use quadcog_equations::{EquationModel, EquationOptions, RigidState};
-use quadcog_harness::compare::Tolerance;
 use quadcog_harness::golden::{GOLDEN_DECIMATION, departures_between};
-use quadcog_harness::registry::{EngineDef, EngineStep, Model, SectionContext};
-use quadcog_harness::study::{Depth, Study, run_study};
-use quadcog_harness::verdict::{DEFAULT_MAX_LEVELS, Outcome};
-use quadcog_harness::{ModelKind, Registry, Run, Scenario, Trajectory};
+use quadcog_harness::{Run, Trajectory};
 use quadcog_input::FieldError;
 use quadcog_plant::{BodyState, Input, Plant};
+use quadcog_registry::Tolerance;
+use quadcog_registry::{EngineDef, EngineStep, Model, SectionContext};
+use quadcog_registry::{ModelKind, Registry};
 use quadcog_report::golden::Moved;
+use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Vehicle, VehiclePlant};
+use quadcog_verdict::{DEFAULT_MAX_LEVELS, Outcome};
+use quadcog_verdict::{Depth, Study, run_study};
 
 /// The settings of the Euler engine: its longest step, s. A scenario file
 /// may set it in `[integration.euler] engine_dt = 5e-5`.

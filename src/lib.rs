@@ -3,7 +3,7 @@
 //! (scenario, model, engine refinement) is simulated once per test binary.
 //!
 //! ```no_run
-//! use quadcog_harness::ModelKind;
+//! use quadcog_registry::ModelKind;
 //! quadcog_tests::for_each_scenario(|scenario| {
 //!     let run = quadcog_tests::run(scenario, ModelKind::EQUATIONS);
 //!     if run.samples.is_empty() { vec!["no samples".into()] } else { vec![] }
@@ -15,10 +15,12 @@ use std::num::NonZeroU32;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use quadcog_harness::pilot::Decisions;
-use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::study::{RunKey, judge_lookup, verdict_runs};
-use quadcog_harness::verdict::Verdict;
-use quadcog_harness::{ModelKind, Registry, Run, Scenario, Trajectory};
+use quadcog_harness::{Run, Trajectory};
+use quadcog_registry::{ModelKind, Registry};
+use quadcog_scenario::Scenario;
+use quadcog_scenario::shipped_names;
+use quadcog_verdict::Verdict;
+use quadcog_verdict::{RunKey, judge_lookup, verdict_runs};
 
 /// A scenario, a run, and whether it flies its own decisions (a plain
 /// flight) rather than the pilot's.
@@ -78,7 +80,7 @@ fn cached(scenario: &Scenario, key: RunKey, own: bool) -> Arc<Trajectory> {
 /// test checks in every model alike.
 pub fn every_model(
     vehicle: &quadcog_vehicle::Vehicle,
-) -> Vec<(&'static str, Box<dyn quadcog_harness::VehiclePlant + Send>, f64)> {
+) -> Vec<(&'static str, Box<dyn quadcog_vehicle::VehiclePlant + Send>, f64)> {
     let registry = Registry::builtin();
     registry
         .all()

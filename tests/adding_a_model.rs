@@ -6,8 +6,9 @@
 #[path = "../examples/adding_a_model.rs"]
 mod adding_a_model;
 
-use quadcog_harness::verdict::Outcome;
-use quadcog_harness::{ModelKind, Scenario};
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
+use quadcog_verdict::Outcome;
 
 /// Seconds of the paper's scenario the example judges: the step at 1 s and
 /// the roll doublet from 3 s are inside (the doublet's first tick).
@@ -48,11 +49,11 @@ fn a_model_registered_at_run_time_is_judged_reported_and_diffed() {
         found.moved.departures.iter().map(|d| d.channel.name()).collect::<Vec<_>>()
     );
     // The new model's settings section is read from scenario files.
-    let dir = quadcog_harness::scenario::fixtures_dir().join("scenarios");
+    let dir = quadcog_scenario::fixtures_dir().join("scenarios");
     let text = std::fs::read_to_string(dir.join("paper-payload-0.2kg.toml")).expect("shipped scenario");
     let origin = dir.join("edited.toml");
     let with = |section: &str| {
-        quadcog_harness::scenario::ParsedScenario::parse_in(
+        quadcog_scenario::ParsedScenario::parse_in(
             &format!("{text}\n[integration.euler]\n{section}\n"),
             &origin,
             &found.registry,
@@ -62,7 +63,7 @@ fn a_model_registered_at_run_time_is_judged_reported_and_diffed() {
     let err = with("engine_dt = -1.0").expect_err("a negative step");
     assert!(err.to_string().contains("integration.euler.engine_dt"), "{err}");
     // The built-in registry does not know it: there is no global.
-    let err = quadcog_harness::scenario::ParsedScenario::parse(
+    let err = quadcog_scenario::ParsedScenario::parse(
         &format!("{text}\n[integration.euler]\nengine_dt = 5e-5\n"),
         &origin,
     )

@@ -1,8 +1,11 @@
 //! The invariants of `ARCHITECTURE.md`, enforced by reading the tree (as
 //! rust-analyzer's `tidy` tests do): the layer rule from the Cargo
-//! manifests, which crates may import rapier or draw, which do no I/O, a
-//! code-map heading for every crate, no literal tolerance in a test, and
-//! no citation of a file outside the repository.
+//! manifests, no module circle inside a crate, one front door for the
+//! crates split by concept, a core that knows no model, a registry that
+//! is a value, a verdict that words nothing, which crates may import
+//! rapier or draw, which do no I/O, a code-map heading for every crate, no
+//! literal tolerance in a test, and no citation of a file outside the
+//! repository.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -14,9 +17,9 @@ fn root() -> PathBuf {
 /// The layers, bottom up: a crate may depend (in `[dependencies]`) only on
 /// crates of a lower layer. The physics (input and plant; the vehicle; the
 /// controller, the two models, the test kit and the vehicle's formats),
-/// the cross-check core, the two families that use it, presentation, the
-/// command line.
-const LAYERS: [(&str, u8); 13] = [
+/// the cross-check core (the registry, the scenario, the loop, the
+/// verdict), the two families that use it, presentation, the command line.
+const LAYERS: [(&str, u8); 16] = [
     ("quadcog-input", 0),
     ("quadcog-plant", 0),
     ("quadcog-vehicle", 1),
@@ -25,12 +28,18 @@ const LAYERS: [(&str, u8); 13] = [
     ("quadcog-multibody", 2),
     ("quadcog-testkit", 2),
     ("quadcog-interop", 2),
-    ("quadcog-harness", 3),
-    ("quadcog-mutants", 4),
-    ("quadcog-control-studies", 4),
-    ("quadcog-report", 5),
-    ("quadcog", 6),
+    ("quadcog-registry", 3),
+    ("quadcog-scenario", 4),
+    ("quadcog-harness", 5),
+    ("quadcog-verdict", 6),
+    ("quadcog-mutants", 7),
+    ("quadcog-control-studies", 7),
+    ("quadcog-report", 8),
+    ("quadcog", 9),
 ];
+
+/// The top layer of the cross-check core (the verdict).
+const CORE_TOP: u8 = 6;
 
 /// Every crate's package name and its `[dependencies]` (not dev).
 fn manifests() -> BTreeMap<String, (PathBuf, Vec<String>)> {
@@ -71,13 +80,13 @@ fn every_crate_depends_only_on_lower_layers() {
         }
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
-    // The rule is not vacuous: the harness sits above both models.
-    assert!(manifests["quadcog-harness"].1.iter().any(|d| d == "quadcog-multibody"));
+    // The rule is not vacuous: the registry sits above both models.
+    assert!(manifests["quadcog-registry"].1.iter().any(|d| d == "quadcog-multibody"));
 }
 
 /// The crates at or below the cross-check core.
 fn core_and_below() -> Vec<&'static str> {
-    LAYERS.iter().filter(|(_, l)| *l <= 3).map(|(n, _)| *n).collect()
+    LAYERS.iter().filter(|(_, l)| *l <= CORE_TOP).map(|(n, _)| *n).collect()
 }
 
 #[test]
@@ -227,4 +236,145 @@ fn nothing_cites_a_file_a_clone_does_not_have() {
         }
     }
     assert!(found.is_empty(), "cite docs/model.md (or the doc that holds it) instead:\n{}", found.join("\n"));
+}
+
+/// A library file's code: what comes before its test module, without
+/// comment lines (a doc link is no dependency).
+fn code_of(text: &str) -> String {
+    let code = text.split("#[cfg(test)]").next().unwrap_or("");
+    code.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n")
+}
+
+/// The module of `file` within `src` (a file's top-level module: `cmd/run.rs`
+/// is `cmd`), `None` for the crate root.
+fn module_of(src: &Path, file: &Path) -> Option<String> {
+    let first = file.strip_prefix(src).ok()?.components().next()?.as_os_str().to_string_lossy().into_owned();
+    let name = first.trim_end_matches(".rs").to_owned();
+    (!["lib", "main"].contains(&name.as_str())).then_some(name)
+}
+
+/// The modules `text` names by `crate::<module>`.
+fn named_modules(text: &str) -> BTreeMap<String, ()> {
+    let mut out = BTreeMap::new();
+    for (at, _) in text.match_indices("crate::") {
+        let name: String = text[at + 7..]
+            .chars()
+            .take_while(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || *c == '_')
+            .collect();
+        if !name.is_empty() {
+            out.insert(name, ());
+        }
+    }
+    out
+}
+
+/// A circle among `edges` (module -> the modules it names), if any.
+fn circle(edges: &BTreeMap<String, Vec<String>>) -> Option<Vec<String>> {
+    fn walk(n: &str, edges: &BTreeMap<String, Vec<String>>, path: &mut Vec<String>) -> Option<Vec<String>> {
+        if let Some(at) = path.iter().position(|p| p == n) {
+            let mut c = path[at..].to_vec();
+            c.push(n.to_owned());
+            return Some(c);
+        }
+        path.push(n.to_owned());
+        for d in edges.get(n).into_iter().flatten() {
+            if let Some(c) = walk(d, edges, path) {
+                return Some(c);
+            }
+        }
+        path.pop();
+        None
+    }
+    edges.keys().find_map(|n| walk(n, edges, &mut Vec::new()))
+}
+
+/// No module of any crate names, through others, itself: each crate's
+/// modules form layers of their own.
+#[test]
+fn no_module_circle_inside_any_crate() {
+    let mut problems = Vec::new();
+    for (name, (dir, _)) in manifests() {
+        let src = dir.join("src");
+        let mut edges: BTreeMap<String, Vec<String>> = BTreeMap::new();
+        for file in sources(&src) {
+            let Some(module) = module_of(&src, &file) else { continue };
+            let text = code_of(&std::fs::read_to_string(&file).expect("readable"));
+            let entry = edges.entry(module.clone()).or_default();
+            entry.extend(named_modules(&text).into_keys().filter(|m| *m != module));
+        }
+        // Only the crate's own modules (not `crate::Item` of the root).
+        let modules: Vec<String> = edges.keys().cloned().collect();
+        for deps in edges.values_mut() {
+            deps.retain(|d| modules.contains(d));
+        }
+        if let Some(c) = circle(&edges) {
+            problems.push(format!("{name}: {}", c.join(" -> ")));
+        }
+    }
+    assert!(problems.is_empty(), "module circles:\n{}", problems.join("\n"));
+    // The check is not vacuous.
+    let two =
+        BTreeMap::from([("a".to_owned(), vec!["b".to_owned()]), ("b".to_owned(), vec!["a".to_owned()])]);
+    assert!(circle(&two).is_some());
+}
+
+/// The crates split by concept.
+const CONCEPT_CRATES: [&str; 3] = ["registry", "scenario", "verdict"];
+
+/// The crates split by concept have one front door: their modules are
+/// private and their root re-exports each public item once, so every item
+/// has one public path.
+#[test]
+fn the_concept_crates_have_one_front_door() {
+    for krate in CONCEPT_CRATES {
+        let lib =
+            std::fs::read_to_string(root().join("crates").join(krate).join("src/lib.rs")).expect("lib.rs");
+        for line in code_of(&lib).lines().map(str::trim) {
+            assert!(
+                !line.starts_with("pub mod"),
+                "crates/{krate}/src/lib.rs: {line}: keep the module private"
+            );
+        }
+        assert!(lib.contains("pub use"), "crates/{krate}/src/lib.rs re-exports its items");
+    }
+}
+
+/// The scenario, the loop and the verdict know no model: they reach the
+/// models through the registry only, so a new model touches none of them.
+#[test]
+fn the_scenario_the_loop_and_the_verdict_know_no_model() {
+    let manifests = manifests();
+    for krate in ["quadcog-scenario", "quadcog-harness", "quadcog-verdict"] {
+        let deps = &manifests[krate].1;
+        for model in ["quadcog-equations", "quadcog-multibody"] {
+            assert!(!deps.iter().any(|d| d == model), "{krate} depends on {model}");
+        }
+    }
+}
+
+/// The registry is a value: no global holds it, nothing leaks a model to
+/// keep it, and no model's settings are downcast on the way to its build.
+#[test]
+fn the_registry_is_a_value() {
+    for file in sources(&root().join("crates/registry/src")) {
+        let text = code_of(&std::fs::read_to_string(&file).expect("readable"));
+        for banned in ["OnceLock", "RwLock", "Mutex", "Box::leak", "downcast"] {
+            assert!(!text.contains(banned), "{} holds {banned:?}", file.display());
+        }
+        // A `static` item (the lifetime `'static` is no global).
+        let global = text.match_indices("static ").any(|(at, _)| !text[..at].ends_with('\''));
+        assert!(!global, "{} holds a static", file.display());
+    }
+}
+
+/// The verdict returns data: its rules and comparisons word nothing
+/// (`quadcog-report`'s `words` does).
+#[test]
+fn the_verdict_words_nothing() {
+    for file in ["verdict.rs", "compare.rs"] {
+        let text = code_of(
+            &std::fs::read_to_string(root().join("crates/verdict/src").join(file)).expect("readable"),
+        );
+        assert!(!text.contains("format!"), "crates/verdict/src/{file} words a finding");
+    }
 }

@@ -7,7 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 
 fn runs() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/campaign/runs");

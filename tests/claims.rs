@@ -8,9 +8,9 @@ use std::sync::OnceLock;
 use quadcog_control_studies::claims::{
     Axis, ClaimsStudy, LONG_WINDOW, PAPER_WINDOW, PAYLOAD_SERIES, REMOVED_FRACTION, TRACKING_REACHED,
 };
-use quadcog_harness::Scenario;
-use quadcog_harness::scenario::shipped_names;
 use quadcog_report::claims::{REGENERATE, claims_document};
+use quadcog_scenario::Scenario;
+use quadcog_scenario::shipped_names;
 
 /// Over the paper's 20 s the altitude is not steady yet: the peak-to-peak
 /// of z over the last 10 s of 20 s is at least this many times the one of

@@ -4,16 +4,18 @@
 //! `quadcog_tests::for_each_scenario`, so a new scenario file is a new
 //! cross-check for free. Runs are cached for the whole test binary.
 
-use quadcog_harness::compare::Convergence;
 use quadcog_harness::golden::{check_golden, departures, update_requested, write_golden};
 use quadcog_harness::pilot::Decisions;
-use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::study::{RunKey, judge_lookup, twin_start};
-use quadcog_harness::verdict::{LADDER, Outcome, Rule, ladder};
-use quadcog_harness::{CSV_HEADER, ModelKind, Run, Scenario, Trajectory};
+use quadcog_harness::{CSV_HEADER, Run, Trajectory};
 use quadcog_mutants::Mutant;
 use quadcog_plant::BodyState;
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
+use quadcog_scenario::shipped_names;
 use quadcog_tests::{for_each_scenario, plain_run, run, run_key, run_refined, verdict};
+use quadcog_verdict::Convergence;
+use quadcog_verdict::{LADDER, Outcome, Rule, ladder};
+use quadcog_verdict::{RunKey, judge_lookup, twin_start};
 
 /// The verdict on the convergence sequence passes for both engine models
 /// on every shipped scenario, over the whole run (no horizon, no
@@ -48,7 +50,7 @@ fn verdict_passes_on_every_shipped_scenario() {
 /// judges above.
 #[test]
 fn the_agreement_table_in_the_docs_is_today_s() {
-    let rows: Vec<(String, quadcog_harness::verdict::Verdict)> = shipped_names()
+    let rows: Vec<(String, quadcog_verdict::Verdict)> = shipped_names()
         .into_iter()
         .map(|name| {
             let v = verdict(&Scenario::resolve(&name).unwrap());
@@ -88,7 +90,7 @@ fn engine_models_converge_at_first_order_towards_the_equation_model() {
                     &reference,
                     [&runs[0], &runs[1], &runs[2]],
                 );
-                study.failures()
+                quadcog_report::words::convergence_failures(&study)
             })
             .collect()
     });

@@ -16,7 +16,7 @@ const TS: f64 = 1e-3;
 const CLOSED_FORM_ROUNDING: f64 = 1e-12;
 
 fn lagged() -> Vehicle {
-    let path = quadcog_harness::scenario::fixtures_dir().join("vehicles/paper-lagged.toml");
+    let path = quadcog_scenario::fixtures_dir().join("vehicles/paper-lagged.toml");
     Vehicle::load(&path).expect("the lagged paper vehicle")
 }
 
@@ -100,10 +100,9 @@ fn without_a_motor_section_the_command_acts_at_once() {
 /// claims' metrics of the paper scenario with and without each effect.
 #[test]
 fn the_effects_doc_holds_the_table_the_study_writes() {
-    let scenario = quadcog_harness::Scenario::resolve("paper-payload-0.2kg").unwrap();
-    let effects =
-        Vehicle::load(quadcog_harness::scenario::fixtures_dir().join("vehicles/paper-all-effects.toml"))
-            .expect("the shipped vehicle with every effect");
+    let scenario = quadcog_scenario::Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let effects = Vehicle::load(quadcog_scenario::fixtures_dir().join("vehicles/paper-all-effects.toml"))
+        .expect("the shipped vehicle with every effect");
     let study = quadcog_control_studies::effects::measure(&scenario, &effects).expect("every variant flies");
     let table = quadcog_report::effects::effects_table(&study);
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/effects.md");

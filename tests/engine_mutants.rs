@@ -7,11 +7,13 @@
 
 use std::num::NonZeroU32;
 
-use quadcog_harness::study::{Flights, RunKey, judge_lookup, twin_start, verdict_runs};
-use quadcog_harness::verdict::{LADDER, Outcome, Rule};
-use quadcog_harness::{ModelKind, Run, Scenario, Trajectory};
-use quadcog_multibody::{Assembly, EngineFault, MultibodyModel};
+use quadcog_harness::{Run, Trajectory};
+use quadcog_multibody::{EngineFault, MultibodyModel, MultibodyOptions};
 use quadcog_plant::BodyState;
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
+use quadcog_verdict::{Flights, RunKey, judge_lookup, twin_start, verdict_runs};
+use quadcog_verdict::{LADDER, Outcome, Rule};
 
 /// Long enough for the roll doublet (3-5 s): every fault acts by then (the
 /// lateral payload's moments act from t = 0).
@@ -37,7 +39,11 @@ fn faults_caught(
         .iter()
         .filter_map(|&fault| {
             let fly = |r: NonZeroU32, start: &BodyState| {
-                let options = s.engine_options(Assembly::Compound).refined(r).with_fault(fault);
+                let options = s
+                    .settings_of::<MultibodyOptions>(ModelKind::COMPOUND)
+                    .expect("every registry begins with the built-in models (Registry::builtin)")
+                    .refined(r)
+                    .with_fault(fault);
                 let mut plant = MultibodyModel::new(s.vehicle(), options);
                 Run::record_following(&mut plant, s, start, Some(&base.decisions), &mut |_| {}).trajectory
             };

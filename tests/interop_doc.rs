@@ -2,8 +2,8 @@
 //! holds what inspect says today: every shipped scenario in exactly one
 //! row, each number to the digits the row prints.
 
-use quadcog_harness::Scenario;
-use quadcog_harness::scenario::shipped_names;
+use quadcog_scenario::Scenario;
+use quadcog_scenario::shipped_names;
 
 /// Whether `printed` (as the doc writes it: `+0.149`, `-16.44`, `1.9e-5`)
 /// is `value` rounded to its last printed digit (half a unit of it, plus

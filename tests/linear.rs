@@ -7,7 +7,9 @@ use nalgebra::{Complex, Matrix3, Vector3};
 use quadcog_control_studies::linear::linearise;
 use quadcog_control_studies::sweep::{Class, run_cell};
 use quadcog_controller::PidGains;
-use quadcog_harness::{ModelKind, Payload, Scenario};
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
+use quadcog_vehicle::Payload;
 
 /// Continuous-time poles `ln(lambda) / Ts` of the linearised one-tick map.
 fn poles(scenario: &Scenario, payload: Option<&Payload>) -> Vec<Complex<f64>> {

@@ -3,10 +3,10 @@
 //! catch names the rule that made it, and a scenario whose unslipped
 //! verdict does not PASS is refused rather than measured.
 
-use quadcog_harness::verdict::Rule;
-use quadcog_harness::{Scenario, Slip};
 use quadcog_mutants::power::{Found, PowerError, measure, standard_probes};
 use quadcog_report::tables::{generated_marker, holds_generated, power_command, power_markdown};
+use quadcog_scenario::{Scenario, Slip};
+use quadcog_verdict::Rule;
 
 /// Long enough for the altitude step at 1 s to move the vehicle, where a
 /// mass slip acts (the weight against the thrust).

@@ -4,7 +4,8 @@
 
 use nalgebra::Vector3;
 use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep};
-use quadcog_harness::{ModelKind, Scenario};
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
 
 #[test]
 fn boundary_cells_classify_the_same_in_rapier() {

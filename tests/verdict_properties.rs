@@ -36,7 +36,7 @@ const MAX_INCONCLUSIVE: usize = 1;
 
 #[test]
 fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
-    use quadcog_harness::ModelKind;
+    use quadcog_registry::ModelKind;
     let mut decided = 0;
     let mut inconclusive = Vec::new();
     for id in 0..CASES {

@@ -5,12 +5,14 @@
 //! have made is reported.
 
 use quadcog_controller::Clamp;
-use quadcog_harness::scenario::ParsedScenario;
-use quadcog_harness::study::{Depth, run_study};
-use quadcog_harness::verdict::{Outcome, Rule, WindowCut};
-use quadcog_harness::{ModelKind, Run, Scenario, Slip};
+use quadcog_harness::Run;
 use quadcog_plant::BodyState;
+use quadcog_registry::ModelKind;
+use quadcog_scenario::ParsedScenario;
+use quadcog_scenario::{Scenario, Slip};
 use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
+use quadcog_verdict::{Depth, run_study};
+use quadcog_verdict::{Outcome, Rule, WindowCut};
 
 /// How far under the voltage limit the reference's command sits at tick
 /// 1, V: far beyond the engines' level-to-level differences there (their
@@ -48,7 +50,7 @@ fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
     )
     .unwrap();
     let text = std::fs::read_to_string(
-        quadcog_harness::scenario::fixtures_dir().join("scenarios/paper-payload-0.2kg.toml"),
+        quadcog_scenario::fixtures_dir().join("scenarios/paper-payload-0.2kg.toml"),
     )
     .unwrap()
     .replace("duration = 20.0", "duration = 0.5")
@@ -72,8 +74,7 @@ fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
     let v = slipped.verdict.as_ref().unwrap();
     let compound = v.models.iter().find(|m| m.model == ModelKind::COMPOUND).unwrap();
     let welded = v.models.iter().find(|m| m.model == ModelKind::WELDED).unwrap();
-    let why =
-        |m: &quadcog_harness::verdict::ModelVerdict| quadcog_report::words::finding(&m.finding, m.model);
+    let why = |m: &quadcog_verdict::ModelVerdict| quadcog_report::words::finding(&m.finding, m.model);
     println!("{}: {:?} {}", slip, compound.rule, why(compound));
     assert_eq!((compound.outcome, compound.rule), (Outcome::Fail, Rule::Band), "{}", why(compound));
     // The compound's runs would have clamped at tick 1, the pilot did not.

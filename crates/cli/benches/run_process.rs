@@ -11,8 +11,10 @@
 use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
-use quadcog_harness::{ModelKind, Scenario, Step, simulate};
+use quadcog_harness::{Step, simulate};
 use quadcog_plant::BodyState;
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
 
 /// Repetitions of each measurement; the median is reported.
 const REPEATS: usize = 31;

@@ -3,7 +3,7 @@
 //! generated tables written into documents, `--shard`, and the exit
 //! statuses.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -14,11 +14,11 @@ use std::time::Duration;
 use crate::shard::{Shard, ShardSpec};
 use anyhow::{Context, Result};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use quadcog_harness::Scenario;
 use quadcog_harness::output::write_file;
-use quadcog_harness::verdict::Outcome;
 use quadcog_report::tables;
+use quadcog_scenario::Scenario;
 use quadcog_vehicle::Vehicle;
+use quadcog_verdict::Outcome;
 
 /// The version `--version` prints, with the build's commit.
 pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("QUADCOG_COMMIT"), ")");

@@ -19,7 +19,7 @@ use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
 use clap::{Parser, Subcommand};
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 
 mod common;
 mod shard;

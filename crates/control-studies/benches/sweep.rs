@@ -9,7 +9,8 @@ use std::time::Instant;
 
 use nalgebra::Vector3;
 use quadcog_control_studies::sweep::{SweepGrid, run_cell, run_sweep};
-use quadcog_harness::{ModelKind, Scenario};
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
 
 fn main() {
     // `cargo test --benches` runs bench targets with `--bench` absent: do

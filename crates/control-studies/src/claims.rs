@@ -11,9 +11,11 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use quadcog_controller::Segment;
-use quadcog_harness::compare::channel_diffs;
-use quadcog_harness::{Channel, ModelKind, NominalMass, Registry, RunError, Sample, Scenario, Trajectory};
+use quadcog_harness::{Channel, RunError, Sample, Trajectory};
 use quadcog_plant::{BodyState, wrap_angle};
+use quadcog_registry::{ModelKind, Registry};
+use quadcog_scenario::{NominalMass, Scenario};
+use quadcog_verdict::channel_diffs;
 use rayon::prelude::*;
 
 /// Settling band of the altitude step: 2 % of its height.

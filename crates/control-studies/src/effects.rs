@@ -4,8 +4,11 @@
 //! body drag in still air, with the drag in a wind, and with every effect,
 //! and the claims' metrics ([`ClaimMetrics`]) of each run.
 
-use quadcog_harness::{ModelKind, Run, RunError, Scenario, Trajectory, Vector3, Wind};
+use nalgebra::Vector3;
+use quadcog_harness::{Run, RunError, Trajectory};
 use quadcog_plant::BodyState;
+use quadcog_registry::ModelKind;
+use quadcog_scenario::{Scenario, Wind};
 use quadcog_vehicle::Vehicle;
 
 use crate::claims::{Axis, ClaimMetrics};
@@ -137,7 +140,7 @@ pub fn measure(base: &Scenario, effects: &Vehicle) -> Result<EffectsStudy, Effec
 fn windy(scenario: &Scenario) -> Wind {
     let ts = scenario.ts();
     let tick = |t: f64| (t / ts).round() as u64;
-    Wind::steady(steady_wind()).with_gust(quadcog_harness::Gust {
+    Wind::steady(steady_wind()).with_gust(quadcog_scenario::Gust {
         start: tick(GUST_START),
         width: tick(GUST_WIDTH).max(1),
         v_G: gust(),

@@ -4,8 +4,11 @@
 //! transient, with the controller compensating the payload-free mass (the
 //! paper's case) and with it told the mass aboard (`nominal_mass = "true"`).
 
-use quadcog_harness::{ModelKind, NominalMass, PayloadChange, Run, RunError, Scenario, Trajectory};
+use quadcog_harness::{Run, RunError, Trajectory};
 use quadcog_plant::{BodyState, wrap_angle};
+use quadcog_registry::ModelKind;
+use quadcog_scenario::{NominalMass, Scenario};
+use quadcog_vehicle::PayloadChange;
 
 /// Recovery band of the altitude, m: the 2 % band of the scenarios' 1 m
 /// step.

@@ -5,12 +5,13 @@
 //! beyond the paper do to them ([`effects`]).
 //!
 //! These ask what the controller does with a payload, not whether the
-//! models agree (that is `quadcog-harness`); presentation of their results
+//! models agree (that is `quadcog-verdict`); presentation of their results
 //! is `quadcog-report`'s.
 //!
 //! ```no_run
 //! use quadcog_control_studies::sweep::run_cell;
-//! use quadcog_harness::{ModelKind, Scenario};
+//! use quadcog_registry::ModelKind;
+//! use quadcog_scenario::Scenario;
 //! use nalgebra::Vector3;
 //!
 //! let base = Scenario::resolve("paper-payload-0.2kg")?;

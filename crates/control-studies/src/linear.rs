@@ -15,7 +15,8 @@ use quadcog_controller::{Controller, Integrators, Reference};
 use quadcog_equations::EquationModel;
 use quadcog_plant::{BodyState, EulerAngles, Plant};
 
-use quadcog_harness::{Scenario, tick};
+use quadcog_harness::tick;
+use quadcog_scenario::Scenario;
 
 /// Number of states of the linearised map.
 pub const STATES: usize = 12;
@@ -69,7 +70,12 @@ fn unpack(x: &State) -> (BodyState, Integrators) {
 /// in the airspeed, has no linear part at hover. The scenario's wind is
 /// not in it (`quadcog linearise` refuses a windy scenario).
 pub fn linearise(scenario: &Scenario) -> Linearisation {
-    let model = EquationModel::new(scenario.vehicle(), scenario.equation_options());
+    let model = EquationModel::new(
+        scenario.vehicle(),
+        *scenario
+            .settings_of::<quadcog_equations::EquationOptions>(quadcog_registry::ModelKind::EQUATIONS)
+            .expect("every registry begins with the built-in models (Registry::builtin)"),
+    );
     let actuator = scenario.vehicle().actuator();
     let trim = model.hover_trim(actuator).expect("four rotors balance any CoG");
     let volts_ok = trim.thrust.iter().all(|f| {

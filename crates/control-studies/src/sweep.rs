@@ -10,8 +10,10 @@ use nalgebra::Vector3;
 use quadcog_vehicle::Payload;
 use rayon::prelude::*;
 
-use quadcog_harness::{ModelKind, RunError, Scenario, Step, simulate};
+use quadcog_harness::{RunError, Step, simulate};
 use quadcog_plant::BodyState;
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
 
 use crate::claims::AltitudeStep;
 

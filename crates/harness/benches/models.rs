@@ -14,7 +14,9 @@ use nalgebra::{Matrix6, Vector6};
 use quadcog_controller::Controller;
 use quadcog_plant::BodyState;
 
-use quadcog_harness::{ModelKind, Run, Scenario, Step, simulate, tick};
+use quadcog_harness::{Run, Step, simulate, tick};
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
 
 fn bench(c: &mut Criterion) {
     let m = Matrix6::from_fn(|i, j| 1.0 / (1.0 + i as f64 + 2.0 * j as f64));

@@ -7,8 +7,10 @@
 
 use std::ops::ControlFlow;
 
-use quadcog_harness::{ModelKind, Scenario, Step, simulate};
+use quadcog_harness::{Step, simulate};
 use quadcog_plant::BodyState;
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let repeats: u32 = std::env::args().nth(1).map(|a| a.parse()).transpose()?.unwrap_or(20);

@@ -4,9 +4,9 @@
 use std::path::PathBuf;
 
 use crate::output::{OutputError, write_file};
-use crate::registry::ModelKind;
-use crate::scenario::fixtures_dir;
 use crate::trajectory::{Channel, CsvError, Trajectory};
+use quadcog_registry::ModelKind;
+use quadcog_scenario::fixtures_dir;
 
 /// Every `GOLDEN_DECIMATION`-th tick is kept (0.2 s at 1 ms): 101 rows for a
 /// 20 s run.

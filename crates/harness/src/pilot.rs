@@ -20,8 +20,8 @@
 use quadcog_controller::Clamp;
 use quadcog_plant::MOTOR_COUNT;
 
-use crate::scenario::Limits;
 use crate::trajectory::{Sample, Trajectory};
+use quadcog_scenario::Limits;
 
 /// The pilot's decisions: its clamp decision at every tick it recorded,
 /// per motor. It stopped (left the divergence limits) at the first tick it

@@ -18,8 +18,8 @@ use quadcog_plant::{BodyState, EulerAngles, Input, MOTOR_COUNT, MotorLoads, Plan
 use quadcog_vehicle::{VehiclePlant, change_payload};
 
 use crate::pilot::Decisions;
-use crate::scenario::Scenario;
 use crate::trajectory::{Channel, Command, Sample, Trajectory};
+use quadcog_scenario::Scenario;
 
 /// How far past the scenario's divergence limits a run that follows a
 /// pilot may go before it ends: its limits are the pilot's decision (it

@@ -10,8 +10,10 @@ use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 
 use quadcog_controller::Controller;
-use quadcog_harness::{ModelKind, Scenario, tick};
-use quadcog_multibody::Assembly;
+use quadcog_harness::tick;
+use quadcog_multibody::{Assembly, MultibodyOptions};
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
 
 struct Counting;
 
@@ -161,7 +163,9 @@ fn rapier_model_loops_allocate_only_inside_rapier() {
     for (assembly, per_step) in RAPIER_ALLOCATIONS_PER_STEP {
         let model = ModelKind::from(assembly);
         let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap();
-        let options = scenario.engine_options(assembly);
+        let options = *scenario
+            .settings_of::<MultibodyOptions>(assembly.into())
+            .expect("every registry begins with the built-in models (Registry::builtin)");
         let steps_per_tick = (scenario.ts() / options.max_engine_dt()).round() as usize;
         let ticks = 1_000;
         let (n, _) = allocations_per_loop(model, 100, ticks as u64, false);

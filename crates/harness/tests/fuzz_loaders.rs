@@ -11,9 +11,10 @@ use std::path::PathBuf;
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
-use quadcog_harness::scenario::{ParsedScenario, fixtures_dir, shipped_names};
-use quadcog_harness::{Run, Scenario};
+use quadcog_harness::Run;
 use quadcog_plant::BodyState;
+use quadcog_scenario::Scenario;
+use quadcog_scenario::{ParsedScenario, fixtures_dir, shipped_names};
 use quadcog_vehicle::Vehicle;
 
 /// Cases drawn: 2,000 take about 6 s (parsing, and a 20-tick run of each

@@ -4,9 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use quadcog_harness::scenario::{fixtures_dir, shipped_names};
-use quadcog_harness::{Run, RunError, Scenario, ScenarioError};
+use quadcog_harness::{Run, RunError};
 use quadcog_plant::BodyState;
+use quadcog_scenario::{Scenario, ScenarioError};
+use quadcog_scenario::{fixtures_dir, shipped_names};
 
 fn shipped_text(name: &str) -> String {
     std::fs::read_to_string(fixtures_dir().join("scenarios").join(format!("{name}.toml"))).unwrap()
@@ -146,7 +147,7 @@ fn the_controller_nominal_mass_is_a_scenario_option() {
     assert_eq!(known.with_payload(None).controller().nominal_mass(), nominal, "follows the payload");
     assert_eq!(with("2").controller().nominal_mass(), 2.0);
     assert_eq!(with("1.75").with_payload(None).controller().nominal_mass(), 1.75, "a number stays");
-    let counterfactual = shipped.with_nominal_mass(quadcog_harness::NominalMass::True).unwrap();
+    let counterfactual = shipped.with_nominal_mass(quadcog_scenario::NominalMass::True).unwrap();
     assert_eq!(counterfactual.controller().nominal_mass(), true_mass);
 }
 
@@ -248,7 +249,7 @@ fn payload_events_are_validated() {
     // compensates the mass aboard after each event.
     let nominal = s.vehicle().nominal_mass_properties().mass;
     assert_eq!((s.controller_mass_after(0), s.controller_mass_after(1)), (nominal, nominal));
-    let told = s.with_nominal_mass(quadcog_harness::NominalMass::True).unwrap();
+    let told = s.with_nominal_mass(quadcog_scenario::NominalMass::True).unwrap();
     assert_eq!(told.controller_mass_after(0), nominal + 0.15);
     assert_eq!(told.controller_mass_after(1), nominal);
 }
@@ -289,7 +290,7 @@ fn divergence_names_the_time_and_the_channel() {
     );
     let wild = Scenario::from_toml_str(&text, &fixtures_dir().join("scenarios/wild.toml")).unwrap();
     let err = Run::record(
-        wild.build(quadcog_harness::ModelKind::EQUATIONS).as_mut(),
+        wild.build(quadcog_registry::ModelKind::EQUATIONS).as_mut(),
         &wild,
         &BodyState::at_rest_level(),
         &mut |_| {},
@@ -308,7 +309,7 @@ fn divergence_names_the_time_and_the_channel() {
 /// naming the vehicle file; `with_vehicle` completes it without I/O.
 #[test]
 fn scenario_parsing_is_pure_and_the_vehicle_is_a_separate_step() {
-    use quadcog_harness::scenario::ParsedScenario;
+    use quadcog_scenario::ParsedScenario;
     let text = edited("../vehicles/paper.toml", "../vehicles/nothere.toml");
     let origin = fixtures_dir().join("scenarios").join("edited.toml");
     let parsed = ParsedScenario::parse(&text, &origin).unwrap();
@@ -372,10 +373,10 @@ fn the_wind_is_validated() {
     // The wind on the tick grid, held: the steady breeze, then the gusts.
     let s = Scenario::resolve("wind-gust-payload-0.2kg").unwrap();
     let w = s.wind();
-    assert_eq!(w.at(3999), quadcog_harness::Vector3::new(2.0, 0.0, 0.0));
-    assert_eq!(w.at(4000), quadcog_harness::Vector3::new(2.0, 3.0, 0.0));
-    assert_eq!(w.at(6000), quadcog_harness::Vector3::new(2.0, 0.0, 0.0));
-    assert_eq!(w.at(6500), quadcog_harness::Vector3::new(2.0, 0.0, -2.0));
+    assert_eq!(w.at(3999), nalgebra::Vector3::new(2.0, 0.0, 0.0));
+    assert_eq!(w.at(4000), nalgebra::Vector3::new(2.0, 3.0, 0.0));
+    assert_eq!(w.at(6000), nalgebra::Vector3::new(2.0, 0.0, 0.0));
+    assert_eq!(w.at(6500), nalgebra::Vector3::new(2.0, 0.0, -2.0));
     assert_eq!(s.first_excitation_tick(), 0, "a steady wind excites at once");
 }
 
@@ -399,7 +400,7 @@ fn a_name_that_could_leave_the_output_folder_is_refused() {
         assert_eq!(err.field(), Some("name"), "{name}: {err}");
         assert!(err.to_string().contains(words), "{name}: {err}");
     }
-    let long = "x".repeat(quadcog_harness::scenario::MAX_NAME_LEN + 1);
+    let long = "x".repeat(quadcog_scenario::MAX_NAME_LEN + 1);
     let err = error_of(&named(&long)).to_string();
     assert!(err.contains("more than 100") && !err.contains(&long), "{err}");
     // What the shipped and drawn scenarios are called stays accepted.

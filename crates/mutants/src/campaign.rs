@@ -24,11 +24,12 @@
 //! steady wind of up to 4 m/s per axis with one gust of up to 3 m/s per
 //! axis.
 
-use quadcog_harness::scenario::ParsedScenario;
-use quadcog_harness::study::{Flights, verdict_runs};
-use quadcog_harness::verdict::{ModelVerdict, Verdict};
-use quadcog_harness::{ModelKind, Registry, Scenario, Slip};
+use quadcog_registry::{ModelKind, Registry};
+use quadcog_scenario::ParsedScenario;
+use quadcog_scenario::{Scenario, Slip};
 use quadcog_vehicle::{Number, PAPER_VEHICLE_TOML, PartNumber, Vehicle};
+use quadcog_verdict::{Flights, verdict_runs};
+use quadcog_verdict::{ModelVerdict, Verdict};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};

@@ -22,9 +22,11 @@ use quadcog_plant::{BodyState, EulerAngles, Input, MOTOR_COUNT, MotorLoads, Plan
 use quadcog_vehicle::mass::{point_inertia, state_after};
 use quadcog_vehicle::{MassProperties, PayloadChange, Rotor, Vehicle, VehiclePlant};
 
-use quadcog_harness::compare::Summary;
-use quadcog_harness::models::COMPOUND_TOLERANCE;
-use quadcog_harness::{ModelKind, Run, RunError, Scenario, Trajectory};
+use quadcog_harness::{Run, RunError, Trajectory};
+use quadcog_registry::COMPOUND_TOLERANCE;
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
+use quadcog_verdict::Summary;
 
 /// The model the mutants are judged against (`quadcog mutants`, the
 /// screen-based guard): the compound assembly, whose screening tolerance
@@ -147,7 +149,12 @@ impl Mutant {
 
     /// The model for `scenario`.
     pub fn build(self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
-        self.build_for(scenario.vehicle(), scenario.equation_options())
+        self.build_for(
+            scenario.vehicle(),
+            *scenario
+                .settings_of::<EquationOptions>(quadcog_registry::ModelKind::EQUATIONS)
+                .expect("every registry begins with the built-in models (Registry::builtin)"),
+        )
     }
 
     /// The model for `vehicle` (its payload aboard); a payload change
@@ -507,7 +514,7 @@ impl Mutant {
             Err(e) => Outcome::Diverged(e),
             Ok(run) => {
                 let summary = Summary::of(reference, &run);
-                let caught = !COMPOUND_TOLERANCE.failures(&summary).is_empty();
+                let caught = !summary.failures(&COMPOUND_TOLERANCE).is_empty();
                 Outcome::Compared { summary, caught }
             }
         }

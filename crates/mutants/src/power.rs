@@ -9,10 +9,11 @@
 //! passes: a 20 s scenario's table costs about an hour of two cores, most
 //! of it the welded assembly's finest runs (docs/cross-validation.md).
 
-use quadcog_harness::study::{Flights, verdict_runs};
-use quadcog_harness::verdict::{Outcome, Rule};
-use quadcog_harness::{ModelKind, Scenario, Slip};
+use quadcog_registry::ModelKind;
+use quadcog_scenario::{Scenario, Slip};
 use quadcog_vehicle::{Number, PartNumber};
+use quadcog_verdict::{Flights, verdict_runs};
+use quadcog_verdict::{Outcome, Rule};
 
 /// The decades searched, largest first: relative slips `1e-1` to `1e-9`.
 pub const DECADES: [i32; 9] = [-1, -2, -3, -4, -5, -6, -7, -8, -9];

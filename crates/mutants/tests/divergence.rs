@@ -1,8 +1,9 @@
 //! A mutant that diverges is stopped with the time and the channel.
 
-use quadcog_harness::{Run, RunError, Scenario};
+use quadcog_harness::{Run, RunError};
 use quadcog_mutants::Mutant;
 use quadcog_plant::BodyState;
+use quadcog_scenario::Scenario;
 
 #[test]
 fn flipped_reaction_sign_diverges_naming_the_rate_and_a_time_in_the_run() {

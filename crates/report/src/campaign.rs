@@ -10,9 +10,9 @@
 //! ([`Judged::own_outcome`]: for a slip of the reference, the verdict's),
 //! whatever the other models do; INCONCLUSIVE is counted per model too.
 
-use quadcog_harness::verdict::Outcome;
-use quadcog_harness::{ModelKind, Registry};
 use quadcog_mutants::campaign::{Case, EventKind, Found, Judged, Record, clopper_pearson};
+use quadcog_registry::{ModelKind, Registry};
+use quadcog_verdict::Outcome;
 
 /// The confidence of the bounds.
 pub const CONFIDENCE: f64 = 0.95;

@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use quadcog_control_studies::events::{ALTITUDE_BAND, ATTITUDE_BAND, Transient, WINDOW};
-use quadcog_harness::NominalMass;
 use quadcog_harness::output::{OutputError, write_file};
+use quadcog_scenario::NominalMass;
 
 use crate::plots::{Line, Panel, write_figure};
 

@@ -4,11 +4,12 @@
 //! the claims, the mutation guard and the linearisation.
 //!
 //! Nothing here computes a result: every number comes from
-//! `quadcog-harness`, `quadcog-control-studies` or `quadcog-mutants`.
+//! `quadcog-harness`, `quadcog-verdict`, `quadcog-control-studies` or
+//! `quadcog-mutants`; `words` is the one place a finding becomes a sentence.
 //!
 //! ```no_run
-//! use quadcog_harness::Scenario;
-//! use quadcog_harness::study::{Depth, run_study};
+//! use quadcog_scenario::Scenario;
+//! use quadcog_verdict::{Depth, run_study};
 //!
 //! let scenario = Scenario::resolve("paper-payload-0.2kg")?;
 //! let study = run_study(&scenario, Depth::Quick, &|_, _| {});

@@ -12,7 +12,8 @@ use image::ColorType;
 use image::ImageEncoder;
 use image::codecs::png::PngEncoder;
 use quadcog_harness::output::{OutputError, write_file};
-use quadcog_harness::{Channel, Registry, Trajectory};
+use quadcog_harness::{Channel, Trajectory};
+use quadcog_registry::Registry;
 
 const WIDTH: u32 = 1200;
 const PANEL_HEIGHT: u32 = 300;

@@ -6,15 +6,13 @@ use std::path::{Path, PathBuf};
 use plotters::style::RGBColor;
 
 use quadcog_harness::Channel;
-use quadcog_harness::ModelKind;
-use quadcog_harness::PayloadChange;
-use quadcog_harness::compare::{RICHARDSON_GAIN, channel_diffs};
 use quadcog_harness::output::{OutputError, write_file, write_trajectory};
 use quadcog_harness::pilot::Departures;
-use quadcog_harness::study::Study;
-use quadcog_harness::verdict::{
-    ChannelVerdict, ORDER_BAND, Outcome, Rule, SAFETY_FACTOR, Verdict, WindowCut,
-};
+use quadcog_registry::ModelKind;
+use quadcog_vehicle::PayloadChange;
+use quadcog_verdict::Study;
+use quadcog_verdict::{ChannelVerdict, ORDER_BAND, Outcome, Rule, SAFETY_FACTOR, Verdict, WindowCut};
+use quadcog_verdict::{RICHARDSON_GAIN, channel_diffs};
 
 use crate::plots::{Line, Panel, channel_points, difference_points, model_color, write_figure};
 
@@ -288,7 +286,7 @@ pub fn markdown(study: &Study) -> String {
              controller compensates the {} mass.\n",
             events.join(", "),
             match sc.nominal_mass() {
-                quadcog_harness::NominalMass::True => "aboard",
+                quadcog_scenario::NominalMass::True => "aboard",
                 _ => "payload-free (it is not told)",
             }
         );

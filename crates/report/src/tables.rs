@@ -4,9 +4,9 @@
 use nalgebra::Vector3;
 use quadcog_control_studies::linear::Linearisation;
 use quadcog_control_studies::sweep::Cell;
-use quadcog_harness::{ModelKind, Registry};
 use quadcog_mutants::power::{Found, PowerRow};
 use quadcog_mutants::{Mutant, Outcome};
+use quadcog_registry::{ModelKind, Registry};
 
 /// Header of the mutation guard's table, one column per scenario.
 pub fn mutants_header(scenarios: &[String]) -> String {
@@ -182,7 +182,7 @@ pub fn power_csv(rows: &[PowerRow]) -> String {
 /// scenario the effects on, the judged window, the flow's amplification,
 /// each engine model's outcome and its worst column (`|R - y| / band`), and
 /// the observed orders.
-pub fn agreement_markdown(rows: &[(String, quadcog_harness::verdict::Verdict)]) -> String {
+pub fn agreement_markdown(rows: &[(String, quadcog_verdict::Verdict)]) -> String {
     let engines: Vec<ModelKind> = rows
         .first()
         .map_or_else(|| Registry::builtin().engines(), |(_, v)| v.models.iter().map(|m| m.model).collect());
@@ -192,10 +192,10 @@ pub fn agreement_markdown(rows: &[(String, quadcog_harness::verdict::Verdict)]) 
          `|R - y| / band` of the 16 (at or under `1 / (3 x {SAFETY}) = {:.3}` when the engine's own \
          second-order remainder is all that separates it from the equation model).\n\n\
          | scenario | effects | judged (s) | amplification | {} | observed orders |\n|---|---|---|---|{}---|\n",
-        1.0 / (3.0 * quadcog_harness::verdict::SAFETY_FACTOR),
+        1.0 / (3.0 * quadcog_verdict::SAFETY_FACTOR),
         engines.iter().map(|m| format!("{m} worst")).collect::<Vec<_>>().join(" | "),
         "---|".repeat(engines.len()),
-        SAFETY = quadcog_harness::verdict::SAFETY_FACTOR,
+        SAFETY = quadcog_verdict::SAFETY_FACTOR,
     );
     for (name, v) in rows {
         let cells: Vec<String> = v

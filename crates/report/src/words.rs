@@ -5,12 +5,14 @@
 //! words them.
 
 use quadcog_controller::Clamp;
+use quadcog_harness::RunError;
 use quadcog_harness::pilot::{ClampDeparture, Departures};
-use quadcog_harness::study::{ScreenCheck, Study};
-use quadcog_harness::verdict::{
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
+use quadcog_verdict::{
     AMPLIFICATION_AGREEMENT, Finding, MAX_AMPLIFICATION, MIN_JUDGED_TICKS, Outcome, WindowCut,
 };
-use quadcog_harness::{ModelKind, RunError, Scenario};
+use quadcog_verdict::{Convergence, LADDER, ORDER_BAND, RICHARDSON_GAIN, ScreenCheck, Study};
 
 /// Why one engine model's verdict is what it is.
 pub fn finding(f: &Finding, model: ModelKind) -> String {
@@ -263,6 +265,36 @@ pub fn departures_line(all: &[Departures]) -> Option<String> {
         departed.len(),
         departures(first)
     ))
+}
+
+/// Everything in `c` that fails the three-step convergence table's
+/// criteria (orders in the band, Richardson's gain), in words.
+pub fn convergence_failures(c: &Convergence) -> Vec<String> {
+    let groups = ["angles", "z", "x, y"];
+    let mut out = Vec::new();
+    for (pair, orders) in c.orders().iter().enumerate() {
+        for (g, o) in groups.iter().zip(orders) {
+            if !ORDER_BAND.contains(o) {
+                out.push(format!(
+                    "{}: observed order {o:.3} of {g} between dt/{} and dt/{} is outside [{}, {}]",
+                    c.model.name(),
+                    LADDER[pair],
+                    LADDER[pair + 1],
+                    ORDER_BAND.start(),
+                    ORDER_BAND.end()
+                ));
+            }
+        }
+    }
+    for (g, gain) in groups.iter().zip(c.richardson_gains()) {
+        if gain.is_nan() || gain < RICHARDSON_GAIN {
+            out.push(format!(
+                "{}: Richardson extrapolation of {g} is only {gain:.2}x closer than x(dt/2) (need {RICHARDSON_GAIN}x)",
+                c.model.name()
+            ));
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -63,7 +63,7 @@ fn part_by_name<'a>(spec: &'a mut VehicleSpec, name: &str) -> Option<&'a mut Par
     spec.parts.iter_mut().chain(rotors).find(|p| p.name == name)
 }
 
-pub(crate) fn apply(vehicle: &Vehicle, path: &str, factor: f64) -> Result<Vehicle, FieldError> {
+fn apply(vehicle: &Vehicle, path: &str, factor: f64) -> Result<Vehicle, FieldError> {
     FIELDS.finite(path, factor)?;
     let number = Number::parse(path)?;
     let mut spec = vehicle.spec().clone();
@@ -133,6 +133,25 @@ pub(crate) fn apply(vehicle: &Vehicle, path: &str, factor: f64) -> Result<Vehicl
     match slipped.composite_problem() {
         Some(problem) => Err(FIELDS.invalid(path, format!("makes the vehicle invalid: {problem}"))),
         None => Ok(slipped),
+    }
+}
+
+impl Vehicle {
+    /// The same vehicle with one number multiplied by `factor`: a slip,
+    /// for showing that the cross-check catches a wrong model. `path` uses
+    /// the vehicle file's names, arrays 0-based (`part.<name>.mass`,
+    /// `part.<name>.inertia.<i>`, `part.<name>.position.<i>` for any part
+    /// by name, motors and propellers included; `rotor.<index>.joint.<i>`,
+    /// `rotor.<index>.motor.mass`, `rotor.<index>.propeller.mass`,
+    /// `rotor.<index>.reaction_sign`; `payload.mass`,
+    /// `payload.position.<i>`; `motor.time_constant`; `aero.rotor_drag`,
+    /// `aero.drag_area.<i>`, `aero.centre_of_pressure.<i>`,
+    /// `aero.air_density`). A shape-derived inertia becomes explicit
+    /// with the one entry slipped. A path that names nothing, a value of
+    /// zero (no relative change), or a slip that makes the vehicle invalid
+    /// is an error naming the path (origin `slip`).
+    pub fn with_slip(&self, path: &str, factor: f64) -> Result<Self, FieldError> {
+        apply(self, path, factor)
     }
 }
 

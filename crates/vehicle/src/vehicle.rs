@@ -473,23 +473,6 @@ impl Vehicle {
         &self.spec
     }
 
-    /// The same vehicle with one number multiplied by `factor`: a slip,
-    /// for showing that the cross-check catches a wrong model. `path` uses
-    /// the vehicle file's names, arrays 0-based (`part.<name>.mass`,
-    /// `part.<name>.inertia.<i>`, `part.<name>.position.<i>` for any part
-    /// by name, motors and propellers included; `rotor.<index>.joint.<i>`,
-    /// `rotor.<index>.motor.mass`, `rotor.<index>.propeller.mass`,
-    /// `rotor.<index>.reaction_sign`; `payload.mass`,
-    /// `payload.position.<i>`; `motor.time_constant`; `aero.rotor_drag`,
-    /// `aero.drag_area.<i>`, `aero.centre_of_pressure.<i>`,
-    /// `aero.air_density`). A shape-derived inertia becomes explicit
-    /// with the one entry slipped. A path that names nothing, a value of
-    /// zero (no relative change), or a slip that makes the vehicle invalid
-    /// is an error naming the path (origin `slip`).
-    pub fn with_slip(&self, path: &str, factor: f64) -> Result<Self, FieldError> {
-        crate::slip::apply(self, path, factor)
-    }
-
     /// The payload aboard, if any.
     pub fn payload(&self) -> Option<Payload> {
         self.parts

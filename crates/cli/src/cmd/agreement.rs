@@ -1,14 +1,14 @@
 //! `quadcog agreement`: every shipped scenario through the verdict, one
 //! row each.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::{Context, Result};
-use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::study::{Depth, run_study};
 use quadcog_report::tables;
+use quadcog_scenario::shipped_names;
+use quadcog_verdict::{Depth, run_study};
 
 use crate::common::{Exit, bar, check_doc, load, progress, write_into_doc};
 

@@ -2,7 +2,7 @@
 //! cases (crates/mutants/src/campaign.rs), sharded like a sweep, and any
 //! case written as a scenario file (docs/scale-out.md).
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -143,7 +143,7 @@ fn emit_case(registry: &Arc<Registry>, seed: u64, id: u64, slip: f64, file: &Pat
     write_file(&vehicle_path, |w| w.write_all(vehicle.as_bytes()))?;
     write_file(file, |w| w.write_all(text.as_bytes()))?;
     // What was written must fly the very case.
-    let loaded = quadcog_harness::Scenario::resolve_in(&file.display().to_string(), registry)
+    let loaded = quadcog_scenario::Scenario::resolve_in(&file.display().to_string(), registry)
         .with_context(|| format!("{}: the emitted scenario does not load", file.display()))?;
     ensure!(
         loaded.ticks() == scenario.ticks() && loaded.ts() == scenario.ts(),

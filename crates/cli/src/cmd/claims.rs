@@ -1,15 +1,15 @@
 //! `quadcog claims`: the paper's claims measured on the shipped scenarios.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::Result;
 use quadcog_control_studies::claims::ClaimsStudy;
-use quadcog_harness::Scenario;
 use quadcog_harness::output::write_file;
-use quadcog_harness::scenario::shipped_names;
 use quadcog_report::claims::claims_document;
+use quadcog_scenario::Scenario;
+use quadcog_scenario::shipped_names;
 
 use crate::common::{Exit, bar, progress};
 

@@ -1,7 +1,7 @@
 //! `quadcog compare`: every model through the verdict (or the quick
 //! screen), with the report, figures and verdict.json.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -9,10 +9,11 @@ use std::sync::Mutex;
 
 use anyhow::Result;
 use indicatif::ProgressBar;
-use quadcog_harness::study::{Depth, run_study, study_runs};
-use quadcog_harness::verdict::DEFAULT_MAX_LEVELS;
-use quadcog_harness::{Sample, Slip};
+use quadcog_harness::Sample;
 use quadcog_report::study::write_study;
+use quadcog_scenario::Slip;
+use quadcog_verdict::DEFAULT_MAX_LEVELS;
+use quadcog_verdict::{Depth, run_study, study_runs};
 
 use crate::common::{Exit, bar, load, out_dir, progress};
 

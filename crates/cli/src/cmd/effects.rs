@@ -1,7 +1,7 @@
 //! `quadcog effects`: what each effect beyond the paper does to a
 //! scenario.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -38,9 +38,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let path = if vehicle.is_file() {
         vehicle
     } else {
-        quadcog_harness::scenario::fixtures_dir()
-            .join("vehicles")
-            .join(vehicle.file_name().unwrap_or_default())
+        quadcog_scenario::fixtures_dir().join("vehicles").join(vehicle.file_name().unwrap_or_default())
     };
     let effects = quadcog_vehicle::Vehicle::load(&path)?;
     anyhow::ensure!(

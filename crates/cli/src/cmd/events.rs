@@ -1,6 +1,6 @@
 //! `quadcog events`: what each payload change of a scenario does.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::PathBuf;
 use std::sync::Arc;
 

@@ -1,6 +1,6 @@
 //! `quadcog export`: a vehicle as MJCF or URDF.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::PathBuf;
 use std::sync::Arc;
 

@@ -1,16 +1,17 @@
 //! `quadcog golden`: every shipped scenario against its goldens, or the
 //! goldens rewritten.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::Result;
+use quadcog_harness::Run;
 use quadcog_harness::golden::{check_golden, departures, read_golden, write_golden};
-use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::{Run, Scenario};
 use quadcog_plant::BodyState;
 use quadcog_report::golden::Moved;
+use quadcog_scenario::Scenario;
+use quadcog_scenario::shipped_names;
 
 use crate::common::Exit;
 

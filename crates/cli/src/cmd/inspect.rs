@@ -1,7 +1,7 @@
 //! `quadcog inspect`: a vehicle's composite mass properties.
 
 use anyhow::Result;
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::sync::Arc;
 
 use crate::common::{Exit, load_vehicle};

@@ -2,11 +2,13 @@
 //! line of payload masses, beside the sweep's classification.
 
 use anyhow::Result;
+use nalgebra::Vector3;
 use quadcog_control_studies::linear::linearise;
 use quadcog_control_studies::sweep::{GridAxis, run_cell};
-use quadcog_harness::Registry;
-use quadcog_harness::{ModelKind, Payload, Vector3};
+use quadcog_registry::ModelKind;
+use quadcog_registry::Registry;
 use quadcog_report::tables;
+use quadcog_vehicle::Payload;
 use std::sync::Arc;
 
 use super::sweep::parse_axis;

@@ -1,16 +1,17 @@
 //! `quadcog mutants`: the mutation guard's table, each deliberately wrong
 //! equation model against the compound assembly on every shipped scenario.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::Result;
-use quadcog_harness::scenario::shipped_names;
-use quadcog_harness::{Run, Scenario};
+use quadcog_harness::Run;
 use quadcog_mutants::Mutant;
 use quadcog_plant::BodyState;
 use quadcog_report::tables;
+use quadcog_scenario::Scenario;
+use quadcog_scenario::shipped_names;
 
 use crate::common::{Exit, check_doc, write_into_doc};
 

@@ -1,7 +1,7 @@
 //! `quadcog power`: the verdict's detection power on one scenario, whole or
 //! one shard of its probes.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 

@@ -1,6 +1,6 @@
 //! `quadcog run`: one scenario through one model, streamed to a CSV.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::num::NonZeroU64;
 use std::ops::ControlFlow;
 use std::path::PathBuf;

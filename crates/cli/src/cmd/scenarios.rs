@@ -1,9 +1,9 @@
 //! `quadcog scenarios`: the shipped scenarios, one line each.
 
 use anyhow::{Context, Result};
-use quadcog_harness::Registry;
-use quadcog_harness::Scenario;
-use quadcog_harness::scenario::shipped_names;
+use quadcog_registry::Registry;
+use quadcog_scenario::Scenario;
+use quadcog_scenario::shipped_names;
 use std::sync::Arc;
 
 use crate::common::Exit;

@@ -1,14 +1,14 @@
 //! `quadcog sweep`: the stability envelope over a grid of payloads, whole
 //! or one shard of its cells.
 
-use quadcog_harness::Registry;
+use quadcog_registry::Registry;
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::shard::ShardSpec;
 use anyhow::Result;
 use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cells};
-use quadcog_harness::ModelKind;
+use quadcog_registry::ModelKind;
 use quadcog_report::sweep::write_sweep;
 
 use crate::common::{Exit, VERSION, bar, load, out_dir, progress, resolve_shard};

@@ -1,9 +1,9 @@
 //! Channel-wise comparison of trajectories, the cross-check tolerances, and
 //! the convergence study of an engine model against the equation model.
 
-pub use crate::convergence::{LADDER, ORDER_BAND, ladder, observed_order, richardson};
-use crate::registry::ModelKind;
-use crate::trajectory::{Channel, Trajectory};
+use crate::convergence::{observed_order, richardson};
+use quadcog_harness::{Channel, Trajectory};
+use quadcog_registry::{ModelKind, Tolerance};
 
 /// Largest and RMS difference of one channel.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,36 +71,21 @@ impl Summary {
         }
     }
 
-    /// The values as (name, value, unit) triples, in a fixed order.
-    pub fn parts(&self) -> [(&'static str, f64, &'static str); 3] {
-        [("angles", self.angles, "rad"), ("z", self.z, "m"), ("x, y", self.xy_relative, "of max excursion")]
-    }
-}
-
-/// Cross-check tolerance of an engine model against the equation model over
-/// a scenario at the default engine settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tolerance {
-    /// Euler angles, rad.
-    pub angles: f64,
-    /// Altitude, m.
-    pub z: f64,
-    /// x and y relative to the largest excursion.
-    pub xy_relative: f64,
-}
-
-impl Tolerance {
-    /// The failures of `summary` against this tolerance, as
-    /// (group, value, bound) triples.
-    pub fn failures(&self, summary: &Summary) -> Vec<(&'static str, f64, f64)> {
-        let bounds = [self.angles, self.z, self.xy_relative];
-        summary
-            .parts()
+    /// The failures of this summary against `tolerance` (an engine's quick
+    /// screen), as (group, value, bound) triples.
+    pub fn failures(&self, tolerance: &Tolerance) -> Vec<(&'static str, f64, f64)> {
+        let bounds = [tolerance.angles, tolerance.z, tolerance.xy_relative];
+        self.parts()
             .iter()
             .zip(bounds)
             .filter(|((_, v, _), bound)| v.is_nan() || *v > *bound)
             .map(|((name, v, _), bound)| (*name, *v, bound))
             .collect()
+    }
+
+    /// The values as (name, value, unit) triples, in a fixed order.
+    pub fn parts(&self) -> [(&'static str, f64, &'static str); 3] {
+        [("angles", self.angles, "rad"), ("z", self.z, "m"), ("x, y", self.xy_relative, "of max excursion")]
     }
 }
 
@@ -158,34 +143,5 @@ impl Convergence {
     pub fn richardson_gains(&self) -> [f64; 3] {
         let (f, r) = (&self.summaries[1], &self.richardson);
         [f.angles / r.angles, f.z / r.z, f.xy_relative / r.xy_relative]
-    }
-
-    /// Everything that fails the study's criteria, in words.
-    pub fn failures(&self) -> Vec<String> {
-        let groups = ["angles", "z", "x, y"];
-        let mut out = Vec::new();
-        for (pair, orders) in self.orders().iter().enumerate() {
-            for (g, o) in groups.iter().zip(orders) {
-                if !ORDER_BAND.contains(o) {
-                    out.push(format!(
-                        "{}: observed order {o:.3} of {g} between dt/{} and dt/{} is outside [{}, {}]",
-                        self.model.name(),
-                        LADDER[pair],
-                        LADDER[pair + 1],
-                        ORDER_BAND.start(),
-                        ORDER_BAND.end()
-                    ));
-                }
-            }
-        }
-        for (g, gain) in groups.iter().zip(self.richardson_gains()) {
-            if gain.is_nan() || gain < RICHARDSON_GAIN {
-                out.push(format!(
-                    "{}: Richardson extrapolation of {g} is only {gain:.2}x closer than x(dt/2) (need {RICHARDSON_GAIN}x)",
-                    self.model.name()
-                ));
-            }
-        }
-        out
     }
 }

@@ -15,12 +15,12 @@ use quadcog_vehicle::VehiclePlant;
 
 use crate::compare::{ChannelDiff, Convergence, Summary, channel_diffs};
 use crate::convergence::{LADDER, ladder, richardson};
-use crate::pilot::{Decisions, departures};
-use crate::registry::{ModelKind, Registry};
-use crate::run::{Run, RunError};
-use crate::scenario::Scenario;
-use crate::trajectory::Trajectory;
 use crate::verdict::{self, Inputs, Outcome, Sequence, TWIN_PERTURBATION, Verdict};
+use quadcog_harness::Trajectory;
+use quadcog_harness::pilot::{Decisions, departures};
+use quadcog_harness::{Run, RunError};
+use quadcog_registry::{ModelKind, Registry};
+use quadcog_scenario::Scenario;
 
 /// One run of a study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

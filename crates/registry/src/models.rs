@@ -3,7 +3,8 @@
 //! holds, here, everything about itself: its name, its settings section
 //! and their plausible bounds, its order and screen tolerances, how it is
 //! built. With the handles' constants ([`ModelKind::EQUATIONS`], ...),
-//! this file is the only place in the harness that names a built-in model.
+//! this file is the only place above the models' own crates that names a
+//! built-in model.
 
 use std::num::{NonZeroU32, NonZeroUsize};
 
@@ -13,9 +14,7 @@ use quadcog_multibody::{Assembly, MultibodyModel, MultibodyOptions};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 use serde::Deserialize;
 
-use crate::compare::Tolerance;
-use crate::registry::{EngineDef, EngineStep, Model, ModelKind, Registry, SectionContext};
-use crate::scenario::Scenario;
+use crate::registry::{EngineDef, EngineStep, Model, ModelKind, Registry, SectionContext, Tolerance};
 
 /// Compound assembly, 20 s scenarios, default engine step: the screen's
 /// targets. Measured over the shipped scenarios (docs/cross-validation.md):
@@ -56,6 +55,25 @@ impl From<Assembly> for ModelKind {
             Assembly::Compound => ModelKind::COMPOUND,
             Assembly::Welded => ModelKind::WELDED,
         }
+    }
+}
+
+impl Registry {
+    /// The built-in models: the equation model (the reference), the
+    /// compound and the welded rapier assemblies.
+    pub fn builtin() -> Self {
+        let mut r = Self::empty();
+        register_builtin(&mut r);
+        r
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for ModelKind {
+    /// By name, among the built-in models: the records that are read back
+    /// (campaign and power shards) are of built-in models only.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Registry::builtin().parse(&name).map_err(serde::de::Error::custom)
     }
 }
 
@@ -184,21 +202,5 @@ impl Model for Rapier {
         refinement: NonZeroU32,
     ) -> Box<dyn VehiclePlant + Send> {
         Box::new(MultibodyModel::new(vehicle, o.refined(refinement)))
-    }
-}
-
-/// The built-in models' settings, typed.
-impl Scenario {
-    /// The equation model's settings.
-    pub fn equation_options(&self) -> EquationOptions {
-        *self
-            .settings_of::<EquationOptions>(ModelKind::EQUATIONS)
-            .expect("every registry begins with the equation model (Registry::builtin)")
-    }
-    /// The settings of a rapier assembly: the file's, else the defaults.
-    pub fn engine_options(&self, assembly: Assembly) -> MultibodyOptions {
-        *self
-            .settings_of::<MultibodyOptions>(assembly.into())
-            .expect("every registry begins with the built-in models (Registry::builtin)")
     }
 }

@@ -6,7 +6,7 @@
 
 use std::num::NonZeroU32;
 
-use crate::trajectory::{Channel, Sample, Trajectory};
+use quadcog_harness::{Channel, Sample, Trajectory};
 
 /// The refinement ladder: engine steps `h`, `h/2`, `h/4` always, then `h/8`
 /// and `h/16` when the sequence is not yet asymptotic (each doubles the cost

@@ -60,7 +60,7 @@
 //! [`MAX_AMPLIFICATION`] the two must agree within
 //! [`AMPLIFICATION_AGREEMENT`] (a wrong model whose flow explodes cannot
 //! hide behind its own horizon); `divergence`: a judged run that ends
-//! before the pilot's stop went [`crate::FOLLOWER_LIMIT_FACTOR`] times past
+//! before the pilot's stop went [`quadcog_harness::FOLLOWER_LIMIT_FACTOR`] times past
 //! the divergence limits or stopped being finite; `window`: a window that
 //! ends at the first tick, before the first excitation or within
 //! [`MIN_JUDGED_TICKS`] of it is INCONCLUSIVE, not PASS. A column clearly
@@ -69,20 +69,19 @@
 
 use serde::Serialize;
 
-pub use crate::convergence::{LADDER, ORDER_BAND, ladder};
 use crate::convergence::{
     extrapolation_change, observed_order, order_band, richardson_gain, richardson_minus_of_order,
 };
-use crate::pilot::Departures;
-use crate::registry::ModelKind;
-use crate::trajectory::{Channel, Trajectory};
+use quadcog_harness::pilot::Departures;
+use quadcog_harness::{Channel, Trajectory};
+use quadcog_registry::ModelKind;
 
 /// Safety factor on the extrapolation's error estimate `|R - R'|`, which
 /// already estimates three times the remaining second-order error when the
 /// sequence is asymptotic; Roache recommends 1.25 on a grid-convergence
 /// index computed from three grids with a verified order (ASME V&V 20
 /// uses the same), and 3 when the order is not verified. The order is
-/// verified here (it must lie in [`ORDER_BAND`]), so 1.25.
+/// verified here (it must lie in [`crate::ORDER_BAND`]), so 1.25.
 pub const SAFETY_FACTOR: f64 = 1.25;
 
 /// Relative rounding an engine step adds to a quantity: a few ulps of f64
@@ -334,7 +333,7 @@ pub enum Finding {
         excitation: f64,
     },
     /// A judged run of the model ended at `t`, inside the window, before
-    /// the pilot's stop: it went [`crate::FOLLOWER_LIMIT_FACTOR`] times
+    /// the pilot's stop: it went [`quadcog_harness::FOLLOWER_LIMIT_FACTOR`] times
     /// past the divergence limits, or stopped being finite.
     Diverged {
         /// When, s.
@@ -410,7 +409,7 @@ pub struct Verdict {
     /// knows the runs ([`crate::study::judge_lookup`]).
     pub departures: Vec<Departures>,
     /// The dynamics beyond the paper that were on (docs/model.md, "Effects
-    /// beyond the paper"), by name ([`crate::Scenario::effects`]): empty
+    /// beyond the paper"), by name ([`quadcog_scenario::Scenario::effects`]): empty
     /// for the paper's plant. Set by whoever knows the scenario.
     pub effects: Vec<String>,
     /// Each engine model.
@@ -418,7 +417,7 @@ pub struct Verdict {
 }
 
 /// What the verdict is computed from: trajectories of one scenario, every
-/// one of which applied the pilot's decisions ([`crate::pilot`]).
+/// one of which applied the pilot's decisions ([`quadcog_harness::pilot`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Inputs<'a> {
     /// The equation model at its own settings: the pilot.
@@ -443,7 +442,7 @@ pub struct Inputs<'a> {
 pub struct Sequence<'a> {
     /// The engine model.
     pub model: ModelKind,
-    /// Its order of accuracy in the step ([`crate::registry::Engine`]).
+    /// Its order of accuracy in the step ([`quadcog_registry::Engine`]).
     pub order: f64,
     /// Engine step of each run, s (coarsest first).
     pub engine_dt: Vec<f64>,
@@ -555,12 +554,12 @@ struct Column {
 /// first), the run at the model's own step where it ran, the reference and
 /// its fine run.
 struct Row<'a> {
-    a: &'a crate::Sample,
-    b: &'a crate::Sample,
-    c: &'a crate::Sample,
-    coarse: Option<&'a crate::Sample>,
-    y: &'a crate::Sample,
-    y_fine: &'a crate::Sample,
+    a: &'a quadcog_harness::Sample,
+    b: &'a quadcog_harness::Sample,
+    c: &'a quadcog_harness::Sample,
+    coarse: Option<&'a quadcog_harness::Sample>,
+    y: &'a quadcog_harness::Sample,
+    y_fine: &'a quadcog_harness::Sample,
 }
 
 impl Column {
@@ -817,7 +816,8 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trajectory::{Command, Sample};
+    use crate::convergence::ORDER_BAND;
+    use quadcog_harness::{Command, Sample};
 
     const TS: f64 = 1e-3;
     const TICKS: u64 = 2000;

@@ -1,6 +1,3 @@
-//! Scenarios as data (`fixtures/scenarios/*.toml`): vehicle, payload,
-//! references, duration, gains, integration settings and divergence limits.
-
 use std::path::{Path, PathBuf};
 
 use std::num::NonZeroU32;
@@ -12,9 +9,9 @@ use quadcog_vehicle::{Number, Payload, PayloadChange, PayloadSpec, Vehicle, Vehi
 
 use std::sync::Arc;
 
-use crate::registry::{Configured, EngineAt, ModelKind, Registry};
-pub use crate::wind::{Gust, GustSpec, Wind, WindSpec};
+use crate::wind::{Wind, WindSpec};
 use nalgebra::Vector3;
+use quadcog_registry::{Configured, EngineAt, ModelKind, Registry};
 use serde::Deserialize;
 
 /// The controller period of the paper, s.
@@ -48,7 +45,7 @@ pub struct ScenarioSpec {
     #[serde(default)]
     pub controller: ControllerSpec,
     /// Each model's settings section, `[integration.<model>]`, parsed by
-    /// the model itself ([`crate::registry::Model::parse_settings`]).
+    /// the model itself ([`quadcog_registry::Model::parse_settings`]).
     #[serde(default)]
     pub integration: std::collections::BTreeMap<String, toml::Value>,
     /// When a run counts as diverged.
@@ -138,8 +135,8 @@ pub mod plausible {
 
     /// Every field the bounds apply to (what `[implausible]` may name):
     /// the scenario's, then `integration.<model>.<field>` for each model of
-    /// `registry` ([`crate::registry::Model::bounded_fields`]).
-    pub fn fields(registry: &crate::Registry) -> Vec<String> {
+    /// `registry` ([`quadcog_registry::Model::bounded_fields`]).
+    pub fn fields(registry: &quadcog_registry::Registry) -> Vec<String> {
         SCENARIO_FIELDS.iter().map(|f| (*f).to_owned()).chain(registry.bounded_fields()).collect()
     }
 }

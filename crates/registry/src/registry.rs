@@ -1,22 +1,3 @@
-//! The model registry: every model a scenario can be run through, as a
-//! value built at start-up and carried by each [`crate::Scenario`] resolved
-//! in it.
-//!
-//! A model is a [`Model`]: its name, whether it is an engine (with its
-//! order of accuracy, its screen tolerances and its step at a refinement
-//! level: one [`EngineDef`]), its typed settings (its defaults, and its
-//! section of a scenario file, `[integration.<name>]`, parsed and
-//! validated), the fields of that section that plausible bounds apply to,
-//! and how it is built from a vehicle. A [`Registry`] holds models in
-//! order; the first is the **reference** (the equation model), which every
-//! engine is judged against.
-//!
-//! [`Registry::builtin`] holds the three built-in models (`models.rs`); a
-//! program adds its own with [`Registry::register`] and resolves scenarios
-//! in the result (`Scenario::resolve_in`; see `docs/adding-a-model.md` and
-//! the workspace's `examples/adding_a_model.rs`). There is no global: two
-//! registries in one process do not see each other's models.
-
 use std::any::Any;
 use std::num::NonZeroU32;
 use std::path::Path;
@@ -25,7 +6,17 @@ use std::sync::Arc;
 use quadcog_input::{FieldError, Fields};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 
-use crate::compare::Tolerance;
+/// An engine's quick-screen tolerances against the reference over a
+/// scenario at its default settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Euler angles, rad.
+    pub angles: f64,
+    /// Altitude, m.
+    pub z: f64,
+    /// x and y relative to the largest excursion.
+    pub xy_relative: f64,
+}
 
 /// What makes a model an engine: a step the verdict refines.
 pub struct EngineDef<S> {
@@ -66,7 +57,7 @@ pub struct EngineStep {
 
 /// The check of one plausible bound: the field's dotted path, whether the
 /// value is plausible, and what to say when it is not.
-pub(crate) type PlausibleCheck<'a> = &'a dyn Fn(&str, bool, &dyn Fn() -> String) -> Result<(), FieldError>;
+pub type PlausibleCheck<'a> = &'a dyn Fn(&str, bool, &dyn Fn() -> String) -> Result<(), FieldError>;
 
 /// What a model's settings parser may use: the file, the dotted path of
 /// the section, and the file's `[implausible]` acknowledgements.
@@ -75,7 +66,8 @@ pub struct SectionContext<'a> {
     pub origin: &'a Path,
     /// The section's dotted path (`integration.welded`).
     pub section: String,
-    pub(crate) plausible: PlausibleCheck<'a>,
+    /// Checks one plausible bound ([`SectionContext::plausible`]).
+    pub plausible: PlausibleCheck<'a>,
 }
 
 impl SectionContext<'_> {
@@ -220,18 +212,9 @@ impl serde::Serialize for ModelKind {
     }
 }
 
-impl<'de> serde::Deserialize<'de> for ModelKind {
-    /// By name, among the built-in models: the records that are read back
-    /// (campaign and power shards) are of built-in models only.
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let name = String::deserialize(d)?;
-        Registry::builtin().parse(&name).map_err(serde::de::Error::custom)
-    }
-}
-
-/// A model with the settings of one scenario.
+/// A model with the settings of one scenario ([`Registry::configure`]).
 #[derive(Clone)]
-pub(crate) struct Configured(Arc<dyn ConfiguredModel>);
+pub struct Configured(Arc<dyn ConfiguredModel>);
 
 impl std::fmt::Debug for Configured {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -240,13 +223,16 @@ impl std::fmt::Debug for Configured {
 }
 
 impl Configured {
-    pub(crate) fn build(&self, vehicle: &Vehicle, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
+    /// The model of `vehicle` at `refinement`.
+    pub fn build(&self, vehicle: &Vehicle, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
         self.0.build(vehicle, refinement)
     }
-    pub(crate) fn engine(&self) -> Option<EngineAt<'_>> {
+    /// `Some` for an engine: its order, screen and step.
+    pub fn engine(&self) -> Option<EngineAt<'_>> {
         self.0.engine()
     }
-    pub(crate) fn settings(&self) -> &dyn Any {
+    /// The settings, as the model's own type behind `Any`.
+    pub fn settings(&self) -> &dyn Any {
         self.0.settings()
     }
 }
@@ -341,12 +327,10 @@ impl std::fmt::Debug for Registry {
 }
 
 impl Registry {
-    /// The built-in models: the equation model (the reference), the
-    /// compound and the welded rapier assemblies.
-    pub fn builtin() -> Self {
-        let mut r = Self { models: Vec::new() };
-        crate::models::register_builtin(&mut r);
-        r
+    /// A registry without models: only the built-in registry starts from
+    /// it, so that every registry begins with the built-in models.
+    pub(crate) fn empty() -> Self {
+        Self { models: Vec::new() }
     }
 
     /// Adds `model` after the models already held: every scenario resolved
@@ -399,7 +383,7 @@ impl Registry {
 
     /// Every field the model's plausible bounds apply to, as
     /// `integration.<model>.<field>`.
-    pub(crate) fn bounded_fields(&self) -> Vec<String> {
+    pub fn bounded_fields(&self) -> Vec<String> {
         self.models
             .iter()
             .flat_map(|m| m.bounded_fields().iter().map(move |f| format!("integration.{}.{f}", m.name())))
@@ -409,7 +393,7 @@ impl Registry {
     /// Each model configured for a scenario: by its section of
     /// `[integration]` in `sections` if it has one, else at its defaults.
     /// A section that names no model of the registry is an error.
-    pub(crate) fn configure(
+    pub fn configure(
         &self,
         origin: &Path,
         sections: &std::collections::BTreeMap<String, toml::Value>,
@@ -526,7 +510,9 @@ mod tests {
     fn a_model_built_at_its_defaults_has_its_engine_step() {
         let mut r = Registry::builtin();
         let extra = r.register(Extra("extra")).unwrap();
-        let vehicle = Vehicle::load(crate::scenario::fixtures_dir().join("vehicles/paper.toml")).unwrap();
+        let vehicle =
+            Vehicle::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/vehicles/paper.toml"))
+                .unwrap();
         let (_, step) = r.build_default(extra, &vehicle).unwrap();
         assert_eq!(step, Some(EngineStep { dt: 1e-4, substeps: 1 }));
         let (_, step) = r.build_default(ModelKind::EQUATIONS, &vehicle).unwrap();

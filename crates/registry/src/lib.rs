@@ -1,0 +1,28 @@
+//! The model registry: every model a scenario can be run through, as a
+//! value built at start-up and carried by each scenario (`quadcog_scenario::Scenario`) resolved
+//! in it.
+//!
+//! A model is a [`Model`]: its name, whether it is an engine (with its
+//! order of accuracy, its screen tolerances and its step at a refinement
+//! level: one [`EngineDef`]), its typed settings (its defaults, and its
+//! section of a scenario file, `[integration.<name>]`, parsed and
+//! validated), the fields of that section that plausible bounds apply to,
+//! and how it is built from a vehicle. A [`Registry`] holds models in
+//! order; the first is the **reference** (the equation model), which every
+//! engine is judged against.
+//!
+//! [`Registry::builtin`] holds the three built-in models (`models.rs`); a
+//! program adds its own with [`Registry::register`] and resolves scenarios
+//! in the result (`quadcog_scenario::Scenario::resolve_in`; see `docs/adding-a-model.md` and
+//! the workspace's `examples/adding_a_model.rs`). There is no global: two
+//! registries in one process do not see each other's models.
+#![allow(non_snake_case)]
+
+mod models;
+mod registry;
+
+pub use models::{COMPOUND_TOLERANCE, MAX_RK4_STEPS, MAX_SUBSTEPS, MIN_ENGINE_DT, WELDED_TOLERANCE};
+pub use registry::{
+    Configured, Engine, EngineAt, EngineDef, EngineStep, Model, ModelKind, PlausibleCheck, Registry,
+    RegistryError, SectionContext, Tolerance,
+};

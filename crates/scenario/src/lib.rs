@@ -1,0 +1,13 @@
+//! Scenarios as data (`fixtures/scenarios/*.toml`): vehicle, payload,
+//! references, duration, gains, integration settings and divergence limits.
+#![allow(non_snake_case)]
+
+mod scenario;
+mod wind;
+
+pub use scenario::{
+    ControllerSpec, DEFAULT_TS, Event, EventSpec, GainsSpec, Limits, LimitsSpec, MAX_NAME_LEN, NominalMass,
+    ParsedScenario, PidSpec, ReferenceSpec, Scenario, ScenarioError, ScenarioSpec, SegmentSpec, Slip,
+    fixtures_dir, plausible, shipped_names,
+};
+pub use wind::{Gust, GustSpec, Wind, WindSpec};

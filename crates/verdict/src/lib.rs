@@ -1,0 +1,35 @@
+//! The verdict of quadcog: is each engine model the reference's dynamics,
+//! and how sure is that? One scenario's runs are flown (the pilot first,
+//! every other run following its decisions, [`Flights`]), compared channel
+//! by channel ([`channel_diffs`], [`Summary`]), screened against an
+//! engine's fixed tolerances ([`Depth::Quick`]) or judged on each engine's
+//! convergence sequence by Richardson extrapolation inside an
+//! error-controlled band ([`judge`], [`run_study`]). Everything returns
+//! data ([`Verdict`], [`Finding`], [`WindowCut`]); `quadcog-report` words
+//! and draws it.
+//!
+//! One concept a file: `convergence.rs` the comparison vocabulary (the
+//! ladder, observed orders, Richardson), `compare.rs` the channel
+//! differences and the three-step convergence table, `verdict.rs` the
+//! rules, `study.rs` the runs of a comparison and their refinement.
+#![allow(non_snake_case)]
+
+mod compare;
+mod convergence;
+mod study;
+mod verdict;
+
+pub use compare::{ChannelDiff, Convergence, RICHARDSON_GAIN, Summary, channel_diffs};
+pub use convergence::{
+    LADDER, ORDER_BAND, ORDER_SLACK, extrapolation_change, ladder, observed_order, order_band, richardson,
+    richardson_gain, richardson_minus, richardson_minus_of_order, richardson_sample,
+};
+pub use study::{
+    Depth, EngineResult, Flights, Flown, RunKey, ScreenCheck, Study, judge_lookup, refinements, run_study,
+    study_runs, twin_start, verdict_runs,
+};
+pub use verdict::{
+    AMPLIFICATION_AGREEMENT, CLEARLY_OUTSIDE, ChannelVerdict, DEFAULT_MAX_LEVELS, Finding, Inputs,
+    MAX_AMPLIFICATION, MIN_JUDGED_TICKS, ModelVerdict, Outcome, ROUNDING_COMBINATION, ROUNDING_PER_STEP,
+    Rule, SAFETY_FACTOR, Sequence, TWIN_PERTURBATION, Verdict, WindowCut, judge,
+};
