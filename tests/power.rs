@@ -3,9 +3,10 @@
 //! catch names the rule that made it, and a scenario whose unslipped
 //! verdict does not PASS is refused rather than measured.
 
+use quadcog_mutants::Slip;
 use quadcog_mutants::power::{Found, PowerError, measure, standard_probes};
 use quadcog_report::tables::{generated_marker, holds_generated, power_command, power_markdown};
-use quadcog_scenario::{Scenario, Slip};
+use quadcog_scenario::Scenario;
 use quadcog_verdict::Rule;
 
 /// Long enough for the altitude step at 1 s to move the vehicle, where a
@@ -50,8 +51,7 @@ fn every_model_catches_a_small_mass_slip_by_the_band() {
 #[test]
 fn a_scenario_whose_unslipped_verdict_fails_is_refused() {
     let s = Scenario::resolve("hover-no-payload").unwrap().with_duration(SECONDS).unwrap();
-    let wrong =
-        s.with_slip(&Slip::parse_in("compound:part.centre.mass=1.01", s.registry()).unwrap()).unwrap();
+    let wrong = Slip::parse_in("compound:part.centre.mass=1.01", s.registry()).unwrap().apply(&s).unwrap();
     let probes = standard_probes(&wrong);
     match measure(&wrong, &probes[..1], &|_, _| {}) {
         Err(PowerError::Baseline { outcome, reason, .. }) => {

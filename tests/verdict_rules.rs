@@ -6,10 +6,11 @@
 
 use quadcog_controller::Clamp;
 use quadcog_harness::Run;
+use quadcog_mutants::Slip;
 use quadcog_plant::BodyState;
 use quadcog_registry::ModelKind;
 use quadcog_scenario::ParsedScenario;
-use quadcog_scenario::{Scenario, Slip};
+use quadcog_scenario::Scenario;
 use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
 use quadcog_verdict::{Depth, run_study};
 use quadcog_verdict::{Outcome, Rule, WindowCut};
@@ -70,7 +71,7 @@ fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
         quadcog_report::words::study_lines(&study)
     );
     let slip = Slip { model: ModelKind::COMPOUND, path: "payload.mass".into(), factor: 1.5 };
-    let slipped = run_study(&scenario.with_slip(&slip).unwrap(), depth, &|_, _| {});
+    let slipped = run_study(&slip.apply(&scenario).unwrap(), depth, &|_, _| {});
     let v = slipped.verdict.as_ref().unwrap();
     let compound = v.models.iter().find(|m| m.model == ModelKind::COMPOUND).unwrap();
     let welded = v.models.iter().find(|m| m.model == ModelKind::WELDED).unwrap();

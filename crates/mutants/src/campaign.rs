@@ -24,9 +24,10 @@
 //! steady wind of up to 4 m/s per axis with one gust of up to 3 m/s per
 //! axis.
 
+use crate::Slip;
 use quadcog_registry::{ModelKind, Registry};
 use quadcog_scenario::ParsedScenario;
-use quadcog_scenario::{Scenario, Slip};
+use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Number, PAPER_VEHICLE_TOML, PartNumber, Vehicle};
 use quadcog_verdict::{Flights, verdict_runs};
 use quadcog_verdict::{ModelVerdict, Verdict};
@@ -512,7 +513,7 @@ fn judge_case(seed: u64, case: &Case, size: f64) -> Record {
     let mut flights = Flights::fly(&scenario, &verdict_runs(scenario.registry()), &|_, _| {});
     let correct = Judged::of(&flights.refined_verdict(&scenario, MAX_LEVELS, &|_, _| {}));
     let slip = case.slip(&scenario, size);
-    let slipped = match scenario.with_slip(&slip) {
+    let slipped = match slip.apply(&scenario) {
         Ok(s) => s,
         Err(e) => return Record { case: case.clone(), found: Found::Invalid(e.to_string()) },
     };

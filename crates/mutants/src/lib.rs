@@ -15,6 +15,9 @@
 
 pub mod campaign;
 pub mod power;
+mod slip;
+
+pub use slip::Slip;
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use quadcog_equations::{EquationModel, EquationOptions};

@@ -9,8 +9,9 @@
 //! passes: a 20 s scenario's table costs about an hour of two cores, most
 //! of it the welded assembly's finest runs (docs/cross-validation.md).
 
+use crate::Slip;
 use quadcog_registry::ModelKind;
-use quadcog_scenario::{Scenario, Slip};
+use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Number, PartNumber};
 use quadcog_verdict::{Flights, verdict_runs};
 use quadcog_verdict::{Outcome, Rule};
@@ -200,7 +201,7 @@ pub fn measure(
             return Ok(*r);
         }
         let slip = Slip { model, path: probe.path.clone(), factor: factor(probe, decade) };
-        let s = scenario.with_slip(&slip).map_err(|e| e.problem)?;
+        let s = slip.apply(scenario).map_err(|e| e.problem)?;
         let rule = failed_by(&s, model);
         judged.borrow_mut().insert(key, rule);
         Ok(rule)

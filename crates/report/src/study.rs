@@ -291,8 +291,8 @@ pub fn markdown(study: &Study) -> String {
             }
         );
     }
-    if !sc.slips().is_empty() {
-        let slips: Vec<String> = sc.slips().iter().map(|x| format!("`{x}`")).collect();
+    if !sc.changes().is_empty() {
+        let slips: Vec<String> = sc.changes().iter().map(|x| format!("`{x}`")).collect();
         let _ = writeln!(
             s,
             "**Slipped on purpose**: {} (each in that model's copy of the vehicle only).\n",

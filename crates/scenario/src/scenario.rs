@@ -383,37 +383,6 @@ pub struct ParsedScenario {
     wind: Wind,
 }
 
-/// One model made wrong on purpose: one number of its copy of the vehicle
-/// (or payload) multiplied by `factor` ([`Vehicle::with_slip`]). Written
-/// `MODEL:PATH=FACTOR` on the command line.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Slip {
-    /// The model whose copy is slipped.
-    pub model: ModelKind,
-    /// The number, in the vehicle file's names (`part.centre.mass`, ...).
-    pub path: String,
-    /// What it is multiplied by.
-    pub factor: f64,
-}
-
-impl Slip {
-    /// A slip written `MODEL:PATH=FACTOR`, its model one of `registry`'s.
-    pub fn parse_in(text: &str, registry: &Registry) -> Result<Self, String> {
-        let form = || format!("{text:?}: expected MODEL:PATH=FACTOR, e.g. compound:part.centre.mass=1.00001");
-        let (model, rest) = text.split_once(':').ok_or_else(form)?;
-        let (path, factor) = rest.split_once('=').ok_or_else(form)?;
-        let factor: f64 =
-            factor.trim().parse().map_err(|_| format!("{text:?}: {factor:?} is not a number"))?;
-        Ok(Self { model: registry.parse(model.trim())?, path: path.trim().to_owned(), factor })
-    }
-}
-
-impl std::fmt::Display for Slip {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}:{}={}", self.model, self.path, self.factor)
-    }
-}
-
 /// A scenario that is ready to run: every value validated, the vehicle
 /// (with its payload) loaded.
 #[derive(Debug, Clone)]
@@ -422,9 +391,9 @@ pub struct Scenario {
     description: String,
     origin: PathBuf,
     vehicle: Vehicle,
-    /// Models that fly a slipped copy of the vehicle, and the slips.
+    /// Models that fly a changed copy of the vehicle, and the changes.
     slipped: Vec<(ModelKind, Vehicle)>,
-    slips: Vec<Slip>,
+    changes: Vec<String>,
     schedule: ReferenceSchedule,
     ticks: u64,
     controller: ControllerConfig,
@@ -836,7 +805,7 @@ impl ParsedScenario {
             origin: self.origin,
             vehicle,
             slipped: Vec::new(),
-            slips: Vec::new(),
+            changes: Vec::new(),
             schedule: self.schedule,
             ticks: self.ticks,
             controller,
@@ -922,25 +891,26 @@ impl Scenario {
     pub fn vehicle(&self) -> &Vehicle {
         &self.vehicle
     }
-    /// The vehicle `model` flies: its slipped copy if it has one.
+    /// The vehicle `model` flies: its changed copy if it has one.
     pub fn vehicle_for(&self, model: ModelKind) -> &Vehicle {
         self.slipped.iter().find(|(m, _)| *m == model).map_or(&self.vehicle, |(_, v)| v)
     }
-    /// The slips applied, in order.
-    pub fn slips(&self) -> &[Slip] {
-        &self.slips
+    /// The changes of some model's copy of the vehicle, in order, as
+    /// their makers wrote them (`quadcog_mutants::Slip`).
+    pub fn changes(&self) -> &[String] {
+        &self.changes
     }
 
-    /// The same scenario with `slip` applied to its model's copy of the
-    /// vehicle (on top of earlier slips of that model); the other models
-    /// and the controller keep the vehicle as written.
-    pub fn with_slip(&self, slip: &Slip) -> Result<Self, FieldError> {
-        let slipped_vehicle = self.vehicle_for(slip.model).with_slip(&slip.path, slip.factor)?;
+    /// The same scenario with `model` flying `vehicle` (its copy made
+    /// wrong on purpose, on top of earlier changes of that model), `what`
+    /// recorded among the changes; the other models and the controller
+    /// keep the vehicle as written.
+    pub fn with_vehicle_of(&self, model: ModelKind, vehicle: Vehicle, what: String) -> Self {
         let mut out = self.clone();
-        out.slipped.retain(|(m, _)| *m != slip.model);
-        out.slipped.push((slip.model, slipped_vehicle));
-        out.slips.push(slip.clone());
-        Ok(out)
+        out.slipped.retain(|(m, _)| *m != model);
+        out.slipped.push((model, vehicle));
+        out.changes.push(what);
+        out
     }
     /// Reference signals on the tick grid.
     pub fn schedule(&self) -> &ReferenceSchedule {
@@ -1043,7 +1013,7 @@ impl Scenario {
                 NominalMass::Kilograms(_) => n.with_nominal_mass(c.nominal_mass()),
                 other => n.with_nominal_mass(other.of(&vehicle)),
             })?;
-        let out = Self { vehicle, slipped: Vec::new(), slips: Vec::new(), controller, ..self.clone() };
+        let out = Self { vehicle, slipped: Vec::new(), changes: Vec::new(), controller, ..self.clone() };
         out.with_wind(wind)
     }
 

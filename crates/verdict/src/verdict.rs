@@ -730,6 +730,72 @@ impl ModelVerdict {
     }
 }
 
+/// The band and order rules on the judged window of `n` ticks, and the
+/// divergence rule: a judged run that ended inside the window went far
+/// past the limits, so it is judged by the band up to there (a band
+/// failure there is the first sign), else it FAILs by divergence.
+fn band_and_divergence(
+    inputs: &Inputs<'_>,
+    s: &Sequence<'_>,
+    n: usize,
+    amp: &[f64],
+    scales: &[f64; 16],
+) -> ModelVerdict {
+    let stopped = s.runs[s.runs.len() - 3..].iter().map(|r| r.samples.len()).min().unwrap_or(0);
+    if stopped >= n {
+        return judge_model(inputs, s, n, amp, scales);
+    }
+    let mut m = judge_model(inputs, s, stopped, amp, scales);
+    if m.outcome != Outcome::Fail {
+        m.set(Outcome::Fail, Finding::Diverged { t: stopped as f64 * inputs.ts });
+    }
+    m
+}
+
+/// The window rule: too little judged cannot pass. A window that ends at
+/// the first tick (a horizon or an event at once) leaves only the initial
+/// state, which every model shares; one that ends before anything happened
+/// judged a vehicle at rest; one that ends within a few ticks of it judged
+/// the engines' first steps only.
+fn too_little(inputs: &Inputs<'_>, n: usize) -> Option<Finding> {
+    let last = n.saturating_sub(1) as u64;
+    let excitation = inputs.excitation_tick as f64 * inputs.ts;
+    let window_end = last as f64 * inputs.ts;
+    if n <= 1 {
+        Some(Finding::NothingToJudge)
+    } else if last < inputs.excitation_tick {
+        Some(Finding::BeforeExcitation { window_end, excitation })
+    } else if last < inputs.excitation_tick + MIN_JUDGED_TICKS {
+        Some(Finding::TooShort { window_end, excitation })
+    } else {
+        None
+    }
+}
+
+/// The flows rule: wherever either flow's amplification first passes the
+/// limit (whether or not that cuts the window), the reference's (`amp_eq`)
+/// and the engine's own (from its twin) must agree there; a wrong model
+/// whose own flow explodes would otherwise hide behind its horizon.
+fn flows_differ(
+    inputs: &Inputs<'_>,
+    s: &Sequence<'_>,
+    amp_eq: &[f64],
+    scales: &[f64; 16],
+) -> Option<Finding> {
+    let twin = s.twin?;
+    let own = s.runs[0];
+    let len = amp_eq.len().min(own.samples.len()).min(twin.samples.len());
+    let amp_engine = amplification(own, twin, scales, len);
+    // The first tick at which either flow passes the limit.
+    let k = (0..len).find(|&k| amp_eq[k].max(amp_engine[k]) > MAX_AMPLIFICATION)?;
+    let (a, b) = (amp_eq[k], amp_engine[k]);
+    (a.max(b) > AMPLIFICATION_AGREEMENT * a.min(b).max(1.0)).then_some(Finding::FlowsDiffer {
+        t: k as f64 * inputs.ts,
+        reference: a,
+        engine: b,
+    })
+}
+
 /// The verdict on `sequences` (each with at least three levels).
 pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     let full = (inputs.ticks as usize + 1).min(inputs.reference.samples.len());
@@ -740,59 +806,16 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     let amp_eq = amplification(inputs.reference, inputs.twin, &scales, len);
     let Window { n, horizon_s, cut } = window(inputs, &amp_eq);
     let amp_at = |n: usize| n.checked_sub(1).and_then(|k| amp_eq.get(k)).copied().unwrap_or(0.0);
-    let mut models: Vec<ModelVerdict> = sequences
-        .iter()
-        .map(|s| {
-            // A judged run that ended inside the window went far past the
-            // limits: judged by the band up to there (a band failure there
-            // is the first sign), else a FAIL by the divergence rule.
-            let stopped = s.runs[s.runs.len() - 3..].iter().map(|r| r.samples.len()).min().unwrap_or(0);
-            if stopped < n {
-                let mut m = judge_model(inputs, s, stopped, &amp_eq, &scales);
-                if m.outcome != Outcome::Fail {
-                    m.set(Outcome::Fail, Finding::Diverged { t: stopped as f64 * inputs.ts });
-                }
-                m
-            } else {
-                judge_model(inputs, s, n, &amp_eq, &scales)
-            }
-        })
-        .collect();
-    // Too little judged cannot pass: a window that ends at the first tick
-    // (a horizon or an event at once) leaves only the initial state, which
-    // every model shares; one that ends before anything happened judged a
-    // vehicle at rest; one that ends within a few ticks of it judged the
-    // engines' first steps only. A model's divergence stands.
-    let last = n.saturating_sub(1) as u64;
-    let excitation = inputs.excitation_tick as f64 * inputs.ts;
-    let window_end = last as f64 * inputs.ts;
-    let too_little = if n <= 1 {
-        Some(Finding::NothingToJudge)
-    } else if last < inputs.excitation_tick {
-        Some(Finding::BeforeExcitation { window_end, excitation })
-    } else if last < inputs.excitation_tick + MIN_JUDGED_TICKS {
-        Some(Finding::TooShort { window_end, excitation })
-    } else {
-        None
-    };
-    if let Some(finding) = too_little {
+    let mut models: Vec<ModelVerdict> =
+        sequences.iter().map(|s| band_and_divergence(inputs, s, n, &amp_eq, &scales)).collect();
+    if let Some(finding) = too_little(inputs, n) {
         for m in models.iter_mut().filter(|m| m.rule != Rule::Divergence) {
             m.set(Outcome::Inconclusive, finding.clone());
         }
     }
-    // Wherever either flow's amplification first passes the limit (whether
-    // or not that cuts the window), the two flows must agree there: a wrong
-    // model whose own flow explodes would otherwise hide behind its horizon.
     for (m, s) in models.iter_mut().zip(sequences) {
-        let Some(twin) = s.twin else { continue };
-        let own = s.runs[0];
-        let len = len.min(own.samples.len()).min(twin.samples.len());
-        let amp_engine = amplification(own, twin, &scales, len);
-        // The first tick at which either flow passes the limit.
-        let Some(k) = (0..len).find(|&k| amp_eq[k].max(amp_engine[k]) > MAX_AMPLIFICATION) else { continue };
-        let (a, b) = (amp_eq[k], amp_engine[k]);
-        if a.max(b) > AMPLIFICATION_AGREEMENT * a.min(b).max(1.0) {
-            m.set(Outcome::Fail, Finding::FlowsDiffer { t: k as f64 * inputs.ts, reference: a, engine: b });
+        if let Some(finding) = flows_differ(inputs, s, &amp_eq[..len], &scales) {
+            m.set(Outcome::Fail, finding);
         }
     }
     let clamped_ticks = inputs.reference.commands[..n.min(inputs.reference.commands.len())]

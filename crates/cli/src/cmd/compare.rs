@@ -10,8 +10,8 @@ use std::sync::Mutex;
 use anyhow::Result;
 use indicatif::ProgressBar;
 use quadcog_harness::Sample;
+use quadcog_mutants::Slip;
 use quadcog_report::study::write_study;
-use quadcog_scenario::Slip;
 use quadcog_verdict::DEFAULT_MAX_LEVELS;
 use quadcog_verdict::{Depth, run_study, study_runs};
 
@@ -49,7 +49,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let mut scenario = load(&scenario, registry)?;
     for slip in &slip {
         let slip = Slip::parse_in(slip, registry).map_err(|e| anyhow::anyhow!("--slip {e}"))?;
-        scenario = scenario.with_slip(&slip)?;
+        scenario = slip.apply(&scenario)?;
     }
     let _out = out_dir(&out)?;
     // A study holds every run's trajectory: say how much.
