@@ -407,3 +407,34 @@ fn a_name_that_could_leave_the_output_folder_is_refused() {
     let origin = fixtures_dir().join("scenarios").join("ok.toml");
     assert!(Scenario::from_toml_str(&named("seed-2027-case_153.v2"), &origin).is_ok());
 }
+
+/// A payload change at the run's last tick and a gust that starts at it or
+/// later act on nothing flown: refused, naming the event or the gust,
+/// unless `[implausible]` says why (one key for each list: `events`,
+/// `wind`); a change or a gust one period earlier is flown.
+#[test]
+fn a_change_or_a_gust_at_the_end_of_the_run_is_implausible() {
+    let text = |name: &str, from: &str, to: &str| {
+        let text = shipped_text(name);
+        assert!(text.contains(from), "{from:?}");
+        text.replacen(from, to, 1)
+    };
+    let origin: PathBuf = fixtures_dir().join("scenarios").join("edited.toml");
+    let load = |t: &str| Scenario::from_toml_str(t, &origin);
+    // grasp-climb-release: 20 s, its release at 9 s.
+    let release_at_end = text("grasp-climb-release", "at = 9.0", "at = 20.0");
+    let err = error_of(&release_at_end);
+    assert_eq!(err.field(), Some("event[1].at"), "{err}");
+    assert!(err.to_string().contains("[implausible] \"events\""), "{err}");
+    assert!(load(&format!("{release_at_end}\n[implausible]\n\"events\" = \"on purpose\"\n")).is_ok());
+    assert!(load(&text("grasp-climb-release", "at = 9.0", "at = 19.999")).is_ok(), "a period before the end");
+    // wind-gust-payload-0.2kg: 12 s, its second gust from 6.5 s.
+    for late in ["12.0", "13.0"] {
+        let gust_late = text("wind-gust-payload-0.2kg", "start = 6.5", &format!("start = {late}"));
+        let err = error_of(&gust_late);
+        assert_eq!(err.field(), Some("wind.gusts[1].start"), "{err}");
+        assert!(err.to_string().contains("not before the end of the run (12 s)"), "{err}");
+        assert!(load(&format!("{gust_late}\n[implausible]\n\"wind\" = \"on purpose\"\n")).is_ok());
+    }
+    assert!(load(&text("wind-gust-payload-0.2kg", "start = 6.5", "start = 11.999")).is_ok());
+}

@@ -98,7 +98,10 @@ pub struct Event {
 /// inside. A scenario outside one is refused with a one-line error naming
 /// the field, unless its `[implausible]` table names that field with a
 /// reason (`"gains.roll.kd" = "a loop made unstable on purpose"`), as a
-/// vehicle file's `non_physical_inertia` does for an inertia.
+/// vehicle file's `non_physical_inertia` does for an inertia. Besides the
+/// numeric bounds here, every payload event and every gust must come
+/// before the run's last tick (else it acts on nothing flown); the file
+/// acknowledges those as `"events"` and `"wind"`.
 pub mod plausible {
     /// The payload sits within this many arm lengths of O.
     pub const REACH_ARM_LENGTHS: f64 = quadcog_vehicle::PLAUSIBLE_REACH_ARM_LENGTHS;
@@ -114,9 +117,10 @@ pub mod plausible {
     /// The fields of the scenario itself these bounds apply to; each
     /// model's own bounded fields (and their bounds) are the model's
     /// ([`fields`]).
-    pub const SCENARIO_FIELDS: [&str; 16] = [
+    pub const SCENARIO_FIELDS: [&str; 17] = [
         "ts",
         "wind",
+        "events",
         "payload.mass",
         "payload.position",
         "gains.altitude.kp",
@@ -173,13 +177,26 @@ impl Acknowledged {
         ok: bool,
         problem: impl FnOnce() -> String,
     ) -> Result<(), FieldError> {
-        if ok || self.0.contains_key(field) {
+        self.check_as(f, field, field, ok, problem)
+    }
+
+    /// [`Acknowledged::check`] of `field` acknowledged as `key` (one key
+    /// for a list's elements: `events`, `wind`).
+    fn check_as(
+        &self,
+        f: &Fields<'_>,
+        field: &str,
+        key: &str,
+        ok: bool,
+        problem: impl FnOnce() -> String,
+    ) -> Result<(), FieldError> {
+        if ok || self.0.contains_key(key) {
             return Ok(());
         }
         Err(f.invalid(
             field,
             format!(
-                "{}; if that is meant, say why in the file: [implausible] \"{field}\" = \"...\"",
+                "{}; if that is meant, say why in the file: [implausible] \"{key}\" = \"...\"",
                 problem()
             ),
         ))
@@ -683,6 +700,27 @@ impl ParsedScenario {
             None => Wind::default(),
             Some(w) => Wind::from_spec(&f, w, ts, |field, t| grid_ticks(&f, field, t, ts))?,
         };
+        // A payload change at the run's last tick, or a gust that starts
+        // at it or later, acts on nothing that is flown.
+        for (i, e) in events.iter().enumerate() {
+            ack.check_as(&f, &format!("event[{i}].at"), "events", e.tick < ticks, || {
+                format!(
+                    "{} s is the end of the run: the change acts on nothing flown",
+                    short(e.tick as f64 * ts)
+                )
+            })?;
+        }
+        for (i, g) in spec.wind.iter().flat_map(|w| w.gusts.iter()).enumerate() {
+            let field = format!("wind.gusts[{i}].start");
+            let start = grid_ticks(&f, &field, g.start, ts)?;
+            ack.check_as(&f, &field, "wind", start < ticks, || {
+                format!(
+                    "{} s is not before the end of the run ({} s): the gust blows on nothing flown",
+                    short(g.start),
+                    short(ticks as f64 * ts)
+                )
+            })?;
+        }
         let strongest = wind.strongest(ticks);
         ack.check(&f, "wind", strongest <= plausible::MAX_WIND, || {
             format!("{strongest} m/s (steady and gusts summed) is more than {} m/s", plausible::MAX_WIND)
