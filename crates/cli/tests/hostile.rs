@@ -320,3 +320,29 @@ fn a_vehicle_too_heavy_to_fly_is_named_in_short_numbers() {
         refused(&o, &["s.toml: vehicle: ", "heavy.toml: its mass 1e300 kg is more than its rotors can lift"]);
     assert!(err.len() < 300, "{err}");
 }
+
+/// A sweep grid that puts a payload farther from O than a scenario file
+/// may (three arm lengths, `quadcog_scenario::plausible`) is refused in one
+/// line naming the distance and the acknowledgement, before anything runs;
+/// before, `--y 1e9` flew every cell. A scenario that acknowledges
+/// `payload.position` may, and a grid within the reach runs.
+#[test]
+fn a_sweep_grid_beyond_the_plausible_reach_is_refused() {
+    let dir = temp_dir("reach");
+    let out = dir.join("o");
+    let o = sweep(&["--mass", "0.2", "--x", "0", "--y", "1e9", "--z", "0"], &out);
+    refused(&o, &["--x, --y, --z", "reaches 1e9 m from O", "[implausible] \"payload.position\""]);
+    assert!(!out.exists(), "nothing was made");
+    let text = std::fs::read_to_string(fixtures().join("scenarios/hover-no-payload.toml")).unwrap();
+    let meant = dir.join("far.toml");
+    let vehicle = fixtures().join("vehicles/paper.toml");
+    let text = text.replace("../vehicles/paper.toml", vehicle.to_str().unwrap());
+    std::fs::write(&meant, format!("{text}\n[implausible]\n\"payload.position\" = \"far on purpose\"\n"))
+        .unwrap();
+    let args = ["--scenario", meant.to_str().unwrap(), "--mass", "0.01", "--x", "0", "--y", "2", "--z", "0"];
+    let o = sweep(&args, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let near = sweep(&["--mass", "0.2", "--x", "0", "--y", "0.1", "--z", "0"], &dir.join("near"));
+    assert!(near.status.success(), "{}", String::from_utf8_lossy(&near.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -423,6 +423,8 @@ pub struct Scenario {
     /// its defaults.
     configured: Vec<Configured>,
     limits: Limits,
+    /// The file's `[implausible]` acknowledgements.
+    acknowledged: Acknowledged,
 }
 
 /// A scenario file that cannot be used: names the file and the field.
@@ -853,6 +855,7 @@ impl ParsedScenario {
             registry: self.registry,
             configured: self.configured,
             limits: self.limits,
+            acknowledged: self.acknowledged,
         })
     }
 }
@@ -933,6 +936,13 @@ impl Scenario {
     pub fn vehicle_for(&self, model: ModelKind) -> &Vehicle {
         self.slipped.iter().find(|(m, _)| *m == model).map_or(&self.vehicle, |(_, v)| v)
     }
+    /// Whether the file's `[implausible]` table acknowledges `field` (one
+    /// of [`plausible::fields`]): what a study that replaces the
+    /// scenario's values checks its own against.
+    pub fn acknowledges(&self, field: &str) -> bool {
+        self.acknowledged.0.contains_key(field)
+    }
+
     /// The changes of some model's copy of the vehicle, in order, as
     /// their makers wrote them (`quadcog_mutants::Slip`).
     pub fn changes(&self) -> &[String] {

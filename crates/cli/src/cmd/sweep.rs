@@ -8,8 +8,11 @@ use std::sync::Arc;
 use crate::shard::ShardSpec;
 use anyhow::Result;
 use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cells};
+use quadcog_input::short;
 use quadcog_registry::ModelKind;
 use quadcog_report::sweep::write_sweep;
+use quadcog_scenario::{Scenario, plausible};
+use quadcog_vehicle::Number;
 
 use crate::common::{Exit, VERSION, bar, load, out_dir, progress, resolve_shard};
 use crate::shards;
@@ -50,6 +53,31 @@ pub fn parse_axis(text: &str) -> Result<GridAxis, String> {
     GridAxis::parse(text)
 }
 
+/// A payload farther from O than the scenario's plausible reach is refused,
+/// as in a scenario file, unless the scenario's `[implausible]`
+/// acknowledges `payload.position` (a grid of massless payloads reaches
+/// nothing).
+fn check_reach(grid: &SweepGrid, base: &Scenario) -> Result<()> {
+    let reach = plausible::REACH_ARM_LENGTHS * base.vehicle().arm_length();
+    let ends = |a: &GridAxis| [a.start, a.end];
+    let farthest = ends(&grid.x)
+        .into_iter()
+        .flat_map(|x| ends(&grid.y).map(move |y| (x, y)))
+        .flat_map(|(x, y)| ends(&grid.z).map(move |z| (x * x + y * y + z * z).sqrt()))
+        .fold(0.0, f64::max);
+    let field = Number::PayloadPosition(0).field();
+    let massless = grid.mass.start == 0.0 && grid.mass.end == 0.0;
+    anyhow::ensure!(
+        farthest <= reach || massless || base.acknowledges(field),
+        "--x, --y, --z: the grid reaches {} m from O, more than {} arm lengths of the vehicle ({} m); if that is \
+         meant, say why in the scenario file: [implausible] \"{field}\" = \"...\"",
+        short(farthest),
+        plausible::REACH_ARM_LENGTHS,
+        short(reach)
+    );
+    Ok(())
+}
+
 /// Flies the cells and writes the sweep (or the shard's part).
 pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario, mass, x, y, z, out, shard } = args;
@@ -63,6 +91,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     grid.size().map_err(|e| anyhow::anyhow!("--mass, --x, --y, --z: {e}"))?;
     let shard = resolve_shard(shard)?;
     let base = load(&scenario, registry)?;
+    check_reach(&grid, &base)?;
     let _out = out_dir(&out)?;
     let all = grid.cells();
     let indices: Vec<usize> = (0..all.len()).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
