@@ -774,7 +774,7 @@ impl ParsedScenario {
         let relabel = |e: FieldError| e.in_file(&self.origin, "");
         if let Some(p) = &self.payload {
             let f = Fields::file(&self.origin);
-            let reach = plausible::REACH_ARM_LENGTHS * vehicle.arm_length();
+            let reach = vehicle.plausible_reach();
             let distance = p.p_OL_B().norm();
             self.acknowledged.check(&f, Number::PayloadPosition(0).field(), distance <= reach, || {
                 format!(

@@ -362,7 +362,7 @@ impl Vehicle {
             }
             v.0.not_blank(&format!("implausible.{field}"), reason)?;
         }
-        let reach = PLAUSIBLE_REACH_ARM_LENGTHS * vehicle.arm_length();
+        let reach = vehicle.plausible_reach();
         let centre_of_pressure =
             vehicle.aero.map(|a| (a.p_OCp_B, Number::CentreOfPressure(0).field().to_owned()));
         for (position, field) in
@@ -512,6 +512,12 @@ impl Vehicle {
     /// the mixer (docs/model.md section 4).
     pub fn arm_length(&self) -> f64 {
         self.rotors.iter().map(|r| r.p_OJ_B.xy().norm()).sum::<f64>() / ROTOR_COUNT as f64
+    }
+
+    /// How far from O a payload or a centre of pressure plausibly lies, m:
+    /// [`PLAUSIBLE_REACH_ARM_LENGTHS`] arm lengths.
+    pub fn plausible_reach(&self) -> f64 {
+        PLAUSIBLE_REACH_ARM_LENGTHS * self.arm_length()
     }
 
     /// Composite mass properties about O of every part, the payload

@@ -58,7 +58,7 @@ pub fn parse_axis(text: &str) -> Result<GridAxis, String> {
 /// acknowledges `payload.position` (a grid of massless payloads reaches
 /// nothing).
 fn check_reach(grid: &SweepGrid, base: &Scenario) -> Result<()> {
-    let reach = plausible::REACH_ARM_LENGTHS * base.vehicle().arm_length();
+    let reach = base.vehicle().plausible_reach();
     let ends = |a: &GridAxis| [a.start, a.end];
     let farthest = ends(&grid.x)
         .into_iter()
