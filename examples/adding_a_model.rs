@@ -153,7 +153,7 @@ pub struct Found {
 /// the paper's 0.2 kg scenario, writes the report and the golden diff to
 /// `out`.
 pub fn run(out: &Path, seconds: f64) -> Result<Found, Box<dyn std::error::Error>> {
-    let mut registry = Registry::builtin();
+    let mut registry = quadcog_models::builtin();
     let euler = registry.register(EulerDef { name: "euler", thrust_gain: 1.0 })?;
     let wrong = registry.register(EulerDef { name: "euler-thrust-slip", thrust_gain: 1.0 + 1e-5 })?;
     let registry = Arc::new(registry);

@@ -5,7 +5,7 @@
 //! ```no_run
 //! use quadcog_registry::ModelKind;
 //! quadcog_tests::for_each_scenario(|scenario| {
-//!     let run = quadcog_tests::run(scenario, ModelKind::EQUATIONS);
+//!     let run = quadcog_tests::run(scenario, quadcog_models::EQUATIONS);
 //!     if run.samples.is_empty() { vec!["no samples".into()] } else { vec![] }
 //! });
 //! ```
@@ -16,7 +16,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use quadcog_harness::pilot::Decisions;
 use quadcog_harness::{Run, Trajectory};
-use quadcog_registry::{ModelKind, Registry};
+use quadcog_registry::ModelKind;
 use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
 use quadcog_verdict::Verdict;
@@ -57,13 +57,13 @@ pub fn plain_run(scenario: &Scenario, model: ModelKind) -> Arc<Trajectory> {
 
 fn cached(scenario: &Scenario, key: RunKey, own: bool) -> Arc<Trajectory> {
     static CACHE: OnceLock<Mutex<HashMap<Key, Slot>>> = OnceLock::new();
-    let own = own || key == RunKey::pilot();
+    let own = own || key == RunKey::pilot(scenario.registry());
     let slot = {
         let mut cache = CACHE.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
         cache.entry((scenario.name().to_owned(), key, own)).or_default().clone()
     };
     slot.get_or_init(|| {
-        let pilot = (!own).then(|| Decisions::of(&run_key(scenario, RunKey::pilot())));
+        let pilot = (!own).then(|| Decisions::of(&run_key(scenario, RunKey::pilot(scenario.registry()))));
         let mut plant = key.build(scenario);
         let run =
             Run::record_following(plant.as_mut(), scenario, &key.initial(), pilot.as_ref(), &mut |_| {});
@@ -81,7 +81,7 @@ fn cached(scenario: &Scenario, key: RunKey, own: bool) -> Arc<Trajectory> {
 pub fn every_model(
     vehicle: &quadcog_vehicle::Vehicle,
 ) -> Vec<(&'static str, Box<dyn quadcog_vehicle::VehiclePlant + Send>, f64)> {
-    let registry = Registry::builtin();
+    let registry = quadcog_models::builtin();
     registry
         .all()
         .into_iter()
@@ -115,7 +115,7 @@ pub fn for_each_scenario(check: impl Fn(&Scenario) -> Vec<String> + Sync) {
             .map(|name| {
                 let check = &check;
                 s.spawn(move || {
-                    let scenario = Scenario::resolve(name).unwrap_or_else(|e| panic!("{e}"));
+                    let scenario = quadcog_models::resolve(name).unwrap_or_else(|e| panic!("{e}"));
                     check(&scenario).into_iter().map(|p| format!("{name}: {p}")).collect::<Vec<_>>()
                 })
             })

@@ -7,7 +7,6 @@
 mod adding_a_model;
 
 use quadcog_registry::ModelKind;
-use quadcog_scenario::Scenario;
 use quadcog_verdict::Outcome;
 
 /// Seconds of the paper's scenario the example judges: the step at 1 s and
@@ -31,7 +30,7 @@ fn a_model_registered_at_run_time_is_judged_reported_and_diffed() {
     // Every engine is judged, the new ones included.
     assert_eq!(verdict.models.len(), found.registry.engines().len());
     assert_eq!(found.registry.engines().len(), 4, "compound, welded, euler, euler-thrust-slip");
-    for m in [ModelKind::COMPOUND, ModelKind::WELDED, found.euler] {
+    for m in [quadcog_models::COMPOUND, quadcog_models::WELDED, found.euler] {
         assert_eq!(outcome(m).outcome, Outcome::Pass, "{m}: {:?}", outcome(m).finding);
     }
     let wrong = outcome(found.wrong);
@@ -63,12 +62,9 @@ fn a_model_registered_at_run_time_is_judged_reported_and_diffed() {
     let err = with("engine_dt = -1.0").expect_err("a negative step");
     assert!(err.to_string().contains("integration.euler.engine_dt"), "{err}");
     // The built-in registry does not know it: there is no global.
-    let err = quadcog_scenario::ParsedScenario::parse(
-        &format!("{text}\n[integration.euler]\nengine_dt = 5e-5\n"),
-        &origin,
-    )
-    .expect_err("the built-in models have no euler");
+    let err = quadcog_models::parse(&format!("{text}\n[integration.euler]\nengine_dt = 5e-5\n"), &origin)
+        .expect_err("the built-in models have no euler");
     assert!(err.to_string().contains("integration.euler: names no model"), "{err}");
-    let _ = Scenario::resolve("paper-payload-0.2kg").expect("still resolves");
+    let _ = quadcog_models::resolve("paper-payload-0.2kg").expect("still resolves");
     let _ = std::fs::remove_dir_all(&out);
 }

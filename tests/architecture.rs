@@ -15,21 +15,23 @@ fn root() -> PathBuf {
 }
 
 /// The layers, bottom up: a crate may depend (in `[dependencies]`) only on
-/// crates of a lower layer. The physics (input and plant; the vehicle; the
-/// controller, the two models, the test kit and the vehicle's formats),
-/// the cross-check core (the registry, the scenario, the loop, the
-/// verdict), the two families that use it, presentation, the command line.
-const LAYERS: [(&str, u8); 16] = [
+/// crates of a lower layer. Input and plant; the vehicle; the controller,
+/// the test kit, the vehicle's formats and the registry (which names no
+/// model); the two models (each with its `Model`) and the scenario; the
+/// built-in list; the loop; the verdict; the two families that use it;
+/// presentation; the command line.
+const LAYERS: [(&str, u8); 17] = [
     ("quadcog-input", 0),
     ("quadcog-plant", 0),
     ("quadcog-vehicle", 1),
     ("quadcog-controller", 2),
-    ("quadcog-equations", 2),
-    ("quadcog-multibody", 2),
     ("quadcog-testkit", 2),
     ("quadcog-interop", 2),
-    ("quadcog-registry", 3),
-    ("quadcog-scenario", 4),
+    ("quadcog-registry", 2),
+    ("quadcog-equations", 3),
+    ("quadcog-multibody", 3),
+    ("quadcog-scenario", 3),
+    ("quadcog-models", 4),
     ("quadcog-harness", 5),
     ("quadcog-verdict", 6),
     ("quadcog-mutants", 7),
@@ -80,8 +82,8 @@ fn every_crate_depends_only_on_lower_layers() {
         }
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
-    // The rule is not vacuous: the registry sits above both models.
-    assert!(manifests["quadcog-registry"].1.iter().any(|d| d == "quadcog-multibody"));
+    // The rule is not vacuous: the built-in list sits above both models.
+    assert!(manifests["quadcog-models"].1.iter().any(|d| d == "quadcog-multibody"));
 }
 
 /// The crates at or below the cross-check core.
@@ -350,6 +352,39 @@ fn the_scenario_the_loop_and_the_verdict_know_no_model() {
             assert!(!deps.iter().any(|d| d == model), "{krate} depends on {model}");
         }
     }
+}
+
+/// Each built-in model is one file of its own crate, and the list of them
+/// is one function: outside its tests, only a model's `registration.rs`
+/// implements `Model`, and only `quadcog-models` registers the built-in
+/// ones; the registry names none of them.
+#[test]
+fn a_model_is_one_file_of_its_crate_and_one_line_of_the_list() {
+    let mut implementers = Vec::new();
+    for file in sources(&root().join("crates")) {
+        let text = code_of(&std::fs::read_to_string(&file).expect("readable"));
+        let rel = file.strip_prefix(root()).expect("under the root").to_string_lossy().replace('\\', "/");
+        if text.contains("impl Model for") {
+            implementers.push(rel.clone());
+        }
+        for built_in in ["Registry::new(Equations)", "Rapier(Assembly::"] {
+            if text.contains(built_in) {
+                assert!(rel.starts_with("crates/models/"), "{rel} registers a built-in model ({built_in})");
+            }
+        }
+        if rel.starts_with("crates/registry/") {
+            for name in
+                ["\"equations\"", "\"compound\"", "\"welded\"", "quadcog_equations", "quadcog_multibody"]
+            {
+                assert!(!text.contains(name), "{rel} names a model: {name}");
+            }
+        }
+    }
+    for rel in &implementers {
+        assert!(rel.ends_with("/src/registration.rs"), "{rel} implements Model: keep it in registration.rs");
+    }
+    // Not vacuous: both built-in models' crates were found.
+    assert!(implementers.len() >= 2, "the files that implement Model: {implementers:?}");
 }
 
 /// The registry is a value: no global holds it, nothing leaks a model to

@@ -7,8 +7,6 @@
 
 use std::path::{Path, PathBuf};
 
-use quadcog_registry::Registry;
-
 fn runs() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/campaign/runs");
     let mut runs: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -94,7 +92,7 @@ fn each_records_rates_are_what_its_csv_counts() {
             format!("| {label} | {} | {p} | {f} | {i} |", p + f + i)
         };
         let mut all = (0, 0, 0);
-        for m in Registry::builtin().engines() {
+        for m in quadcog_models::builtin().engines() {
             let c = count(&rows, &header, &format!("correct_{m}_verdict"), None);
             all = (all.0 + c.0, all.1 + c.1, all.2 + c.2);
             let line = row(&format!("correct {m}: false alarms"), c);
@@ -107,7 +105,7 @@ fn each_records_rates_are_what_its_csv_counts() {
         assert!(md.contains(&line), "{}: no {line:?}", run.display());
         // By the slipped model: its cases, caught (FAIL), missed (PASS).
         let model = header.iter().position(|h| h == "slip_model").unwrap();
-        for m in Registry::builtin().all() {
+        for m in quadcog_models::builtin().all() {
             let name = m.name().to_owned();
             let only = move |r: &[String]| r[model] == name;
             let (p, f, i) = count(&rows, &header, "slipped_own_verdict", Some(&only));

@@ -28,8 +28,11 @@ const HOVER_ROUNDING_M: f64 = 1e-12;
 fn study() -> &'static ClaimsStudy {
     static STUDY: OnceLock<ClaimsStudy> = OnceLock::new();
     STUDY.get_or_init(|| {
-        let scenarios: Vec<Scenario> =
-            shipped_names().iter().map(|n| Scenario::resolve(n).unwrap()).filter(|s| s.is_papers()).collect();
+        let scenarios: Vec<Scenario> = shipped_names()
+            .iter()
+            .map(|n| quadcog_models::resolve(n).unwrap())
+            .filter(|s| s.is_papers())
+            .collect();
         ClaimsStudy::measure(&scenarios, &|_, _| {}).unwrap()
     })
 }

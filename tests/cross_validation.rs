@@ -9,7 +9,6 @@ use quadcog_harness::pilot::Decisions;
 use quadcog_harness::{CSV_HEADER, Run, Trajectory};
 use quadcog_mutants::Mutant;
 use quadcog_plant::BodyState;
-use quadcog_registry::ModelKind;
 use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
 use quadcog_tests::{for_each_scenario, plain_run, run, run_key, run_refined, verdict};
@@ -53,7 +52,7 @@ fn the_agreement_table_in_the_docs_is_today_s() {
     let rows: Vec<(String, quadcog_verdict::Verdict)> = shipped_names()
         .into_iter()
         .map(|name| {
-            let v = verdict(&Scenario::resolve(&name).unwrap());
+            let v = verdict(&quadcog_models::resolve(&name).unwrap());
             (name, v)
         })
         .collect();
@@ -75,7 +74,7 @@ fn assert_doc_holds(command: &str, table: &str) {
 #[test]
 fn engine_models_converge_at_first_order_towards_the_equation_model() {
     for_each_scenario(|scenario| {
-        let reference = run(scenario, ModelKind::EQUATIONS);
+        let reference = run(scenario, quadcog_models::EQUATIONS);
         scenario
             .models()
             .into_iter()
@@ -118,7 +117,8 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
     });
     // Every mutant acts somewhere it fits; the lateral-only slip only with
     // y_G != 0 on the paper's plant.
-    let scenarios: Vec<Scenario> = shipped_names().iter().map(|n| Scenario::resolve(n).unwrap()).collect();
+    let scenarios: Vec<Scenario> =
+        shipped_names().iter().map(|n| quadcog_models::resolve(n).unwrap()).collect();
     for m in Mutant::ALL.iter().filter(|m| **m != Mutant::PaperCorrected) {
         assert!(
             scenarios.iter().any(|s| m.fits(s) && m.acts_in(s)),
@@ -140,7 +140,7 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
 #[test]
 fn the_mutants_table_in_the_docs_is_today_s() {
     let names = shipped_names();
-    let scenarios: Vec<Scenario> = names.iter().map(|n| Scenario::resolve(n).unwrap()).collect();
+    let scenarios: Vec<Scenario> = names.iter().map(|n| quadcog_models::resolve(n).unwrap()).collect();
     let rows: Vec<_> = Mutant::ALL
         .iter()
         .map(|&m| {
@@ -177,11 +177,11 @@ const PLANTED_ROUNDING: f64 = 1e-12;
 
 #[test]
 fn a_golden_mismatch_names_channel_time_and_refresh_command() {
-    let scenario = Scenario::resolve("paper-payload-0.1kg").unwrap();
-    let mut moved = (*run(&scenario, ModelKind::EQUATIONS)).clone();
+    let scenario = quadcog_models::resolve("paper-payload-0.1kg").unwrap();
+    let mut moved = (*run(&scenario, quadcog_models::EQUATIONS)).clone();
     // Goldens keep every 200th tick: move one that is kept.
     moved.samples[7400].theta += 1e-3;
-    let message = check_golden(&moved, ModelKind::EQUATIONS).unwrap_err().to_string();
+    let message = check_golden(&moved, quadcog_models::EQUATIONS).unwrap_err().to_string();
     assert!(message.contains("theta at t = 7.400 s"), "{message}");
     assert!(message.contains("off by 1.000e-3 rad"), "{message}");
     assert!(message.contains("first beyond it at t = 7.400 s"), "{message}");
@@ -191,7 +191,7 @@ fn a_golden_mismatch_names_channel_time_and_refresh_command() {
     for (k, s) in moved.samples.iter_mut().enumerate().skip(5000) {
         s.z += 1e-6 * (k - 4999) as f64;
     }
-    let deps = departures(&moved, ModelKind::EQUATIONS).unwrap();
+    let deps = departures(&moved, quadcog_models::EQUATIONS).unwrap();
     let channels: Vec<&str> = deps.iter().map(|d| d.channel.name()).collect();
     assert_eq!(channels, ["z", "theta"]);
     let (z, theta) = (&deps[0], &deps[1]);
@@ -202,7 +202,7 @@ fn a_golden_mismatch_names_channel_time_and_refresh_command() {
 
 #[test]
 fn runs_are_deterministic_to_the_bit() {
-    let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap().with_duration(5.0).unwrap();
+    let scenario = quadcog_models::resolve("lateral-payload-0.2kg").unwrap().with_duration(5.0).unwrap();
     for model in scenario.models() {
         let csv = || {
             let t = Run::record(
@@ -229,8 +229,8 @@ const REFERENCE_DRIFT_ROUNDING_M: f64 = 1.0;
 
 #[test]
 fn trajectory_csv_follows_reference_section_6() {
-    let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
-    let t = run(&scenario, ModelKind::EQUATIONS);
+    let scenario = quadcog_models::resolve("paper-payload-0.2kg").unwrap();
+    let t = run(&scenario, quadcog_models::EQUATIONS);
     let mut bytes = Vec::new();
     t.write_csv(&mut bytes).unwrap();
     let text = String::from_utf8(bytes).unwrap();
@@ -286,7 +286,7 @@ fn mutation_guard_on_the_verdict() {
         }
         let cached: Vec<(RunKey, std::sync::Arc<Trajectory>)> =
             keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
-        let pilot = Decisions::of(&run_key(scenario, RunKey::pilot()));
+        let pilot = Decisions::of(&run_key(scenario, RunKey::pilot(scenario.registry())));
         Mutant::ALL
             .iter()
             .filter(|m| m.fits(scenario))
@@ -303,14 +303,14 @@ fn mutation_guard_on_the_verdict() {
                 let mutant = fly(&BodyState::at_rest_level());
                 // Its own twin: the amplification is that of the mutant's flow.
                 let twin = fly(&twin_start());
-                let reference =
-                    RunKey::Model { model: ModelKind::EQUATIONS, refinement: std::num::NonZeroU32::MIN };
+                let reference = RunKey::pilot(scenario.registry());
+                let r = scenario.registry().reference();
                 // The mutant's own integration error is not estimated (it
                 // has one RK4 step per tick): it stands in for both.
                 let v = judge_lookup(scenario, &|key| {
-                    if *key == reference || *key == RunKey::ReferenceFine {
+                    if *key == reference || *key == RunKey::ReferenceFine(r) {
                         Some(&mutant.trajectory)
-                    } else if *key == RunKey::Twin {
+                    } else if *key == RunKey::Twin(r) {
                         Some(&twin.trajectory)
                     } else {
                         cached.iter().find(|(k, _)| k == key).map(|(_, t)| t.as_ref())

@@ -100,7 +100,7 @@ fn without_a_motor_section_the_command_acts_at_once() {
 /// claims' metrics of the paper scenario with and without each effect.
 #[test]
 fn the_effects_doc_holds_the_table_the_study_writes() {
-    let scenario = quadcog_scenario::Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let scenario = quadcog_models::resolve("paper-payload-0.2kg").unwrap();
     let effects = Vehicle::load(quadcog_scenario::fixtures_dir().join("vehicles/paper-all-effects.toml"))
         .expect("the shipped vehicle with every effect");
     let study = quadcog_control_studies::effects::measure(&scenario, &effects).expect("every variant flies");

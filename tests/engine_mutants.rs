@@ -40,8 +40,8 @@ fn faults_caught(
         .filter_map(|&fault| {
             let fly = |r: NonZeroU32, start: &BodyState| {
                 let options = s
-                    .settings_of::<MultibodyOptions>(ModelKind::COMPOUND)
-                    .expect("every registry begins with the built-in models (Registry::builtin)")
+                    .settings_of::<MultibodyOptions>(quadcog_models::COMPOUND)
+                    .expect("the built-in registry holds the rapier assemblies")
                     .refined(r)
                     .with_fault(fault);
                 let mut plant = MultibodyModel::new(s.vehicle(), options);
@@ -51,12 +51,12 @@ fn faults_caught(
                 .iter()
                 .map(|&r: &NonZeroU32| {
                     (
-                        RunKey::Model { model: ModelKind::COMPOUND, refinement: r },
+                        RunKey::Model { model: quadcog_models::COMPOUND, refinement: r },
                         fly(r, &BodyState::at_rest_level()),
                     )
                 })
                 .collect();
-            faulted.push((RunKey::EngineTwin(ModelKind::COMPOUND), fly(NonZeroU32::MIN, &twin_start())));
+            faulted.push((RunKey::EngineTwin(quadcog_models::COMPOUND), fly(NonZeroU32::MIN, &twin_start())));
             let v = judge_lookup(s, &|key| {
                 faulted.iter().find(|(k, _)| k == key).map(|(_, t)| t).or_else(|| base.get(key))
             });
@@ -66,9 +66,9 @@ fn faults_caught(
                     .find(|m| m.model == a)
                     .map(|m| (m.outcome, m.rule, quadcog_report::words::finding(&m.finding, m.model)))
             };
-            println!("{fault:?}: compound {:?}", outcome(ModelKind::COMPOUND));
+            println!("{fault:?}: compound {:?}", outcome(quadcog_models::COMPOUND));
             let expected = expected(fault);
-            match (outcome(ModelKind::COMPOUND), outcome(ModelKind::WELDED)) {
+            match (outcome(quadcog_models::COMPOUND), outcome(quadcog_models::WELDED)) {
                 (Some((Outcome::Fail, rule, _)), Some((Outcome::Pass, ..))) if rule == expected => None,
                 other => Some(format!(
                     "{fault:?}: compound and welded gave {other:?}, expected FAIL by {expected:?}"
@@ -80,7 +80,7 @@ fn faults_caught(
 
 #[test]
 fn every_engine_fault_fails_the_verdict_in_its_assembly_only() {
-    let s = Scenario::resolve("lateral-payload-0.2kg").unwrap().with_duration(DURATION).unwrap();
+    let s = quadcog_models::resolve("lateral-payload-0.2kg").unwrap().with_duration(DURATION).unwrap();
     // Each fault moves the trajectory by an amount that does not shrink
     // with the step, and the band catches it; except a flipped reaction
     // sign, which turns the yaw loop's feedback positive: that flow
@@ -98,7 +98,7 @@ fn every_engine_fault_fails_the_verdict_in_its_assembly_only() {
 /// assembly it was put in, where the vehicle drags in wind.
 #[test]
 fn every_air_fault_fails_the_verdict_where_the_air_acts() {
-    let s = Scenario::resolve("wind-gust-payload-0.2kg").unwrap().with_duration(AIR_DURATION).unwrap();
+    let s = quadcog_models::resolve("wind-gust-payload-0.2kg").unwrap().with_duration(AIR_DURATION).unwrap();
     let problems = faults_caught(&s, &EngineFault::AIR, |_| Rule::Band);
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }

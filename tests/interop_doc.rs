@@ -2,7 +2,6 @@
 //! holds what inspect says today: every shipped scenario in exactly one
 //! row, each number to the digits the row prints.
 
-use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
 
 /// Whether `printed` (as the doc writes it: `+0.149`, `-16.44`, `1.9e-5`)
@@ -36,7 +35,7 @@ fn the_inspect_table_in_docs_interop_is_todays() {
             .collect();
         assert_eq!(named.len(), 1, "{name}: in {} rows of the table", named.len());
         let row = named[0];
-        let report = quadcog_interop::inspect(Scenario::resolve(&name).unwrap().vehicle());
+        let report = quadcog_interop::inspect(quadcog_models::resolve(&name).unwrap().vehicle());
         let checks = [
             ("mass", shows(row[1], report.mass)),
             ("CoG z", shows(row[2], report.p_OG_B[2] * 1e3)),

@@ -7,7 +7,6 @@ use nalgebra::{Complex, Matrix3, Vector3};
 use quadcog_control_studies::linear::linearise;
 use quadcog_control_studies::sweep::{Class, run_cell};
 use quadcog_controller::PidGains;
-use quadcog_registry::ModelKind;
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::Payload;
 
@@ -42,7 +41,7 @@ const ALTITUDE_DAMPING: std::ops::Range<f64> = 0.07..0.09;
 
 #[test]
 fn linearisation_reproduces_the_four_pid_loops_at_hover() {
-    let scenario = Scenario::resolve("hover-no-payload").unwrap();
+    let scenario = quadcog_models::resolve("hover-no-payload").unwrap();
     let mp = scenario.vehicle().nominal_mass_properties();
     let g = &scenario.controller().gains();
     let found = poles(&scenario, None);
@@ -98,7 +97,7 @@ const SAMPLING_UNSTABLE_KD: f64 = 80.0;
 /// and nonlinear: the sampling is the cause.
 #[test]
 fn linearisation_detects_an_unstable_loop() {
-    let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let scenario = quadcog_models::resolve("paper-payload-0.2kg").unwrap();
     let mut gains = *scenario.controller().gains();
     gains.roll.kd = SAMPLING_UNSTABLE_KD;
     assert!(gains.roll.kd > 0.0 && gains.roll.kp > 0.0 && gains.roll.ki > 0.0);
@@ -108,7 +107,7 @@ fn linearisation_detects_an_unstable_loop() {
     // The continuous-time PID loop on the roll inertia is stable.
     let inertia = scenario.vehicle().mass_properties().I_O_B[(0, 0)];
     assert!(pid_roots(inertia, &gains.roll).iter().all(|s| s.re < 0.0), "continuous loop stable");
-    let cell = run_cell(&unstable, ModelKind::EQUATIONS, 0.2, Vector3::new(0.02, 0.0, -0.15));
+    let cell = run_cell(&unstable, quadcog_models::EQUATIONS, 0.2, Vector3::new(0.02, 0.0, -0.15));
     // The nonlinear run cannot grow without bound: the voltage clamps
     // turn the divergence into a limit cycle of motors chattering between
     // their limits (measured: 19,938 of 20,000 ticks at a limit, 0.15 rad
@@ -120,17 +119,17 @@ fn linearisation_detects_an_unstable_loop() {
     let text = std::fs::read_to_string(scenario.origin())
         .unwrap()
         .replace("duration = 20.0", "duration = 20.0\nts = 1e-4");
-    let fast = Scenario::from_toml_str(&text, scenario.origin()).unwrap().with_gains(gains).unwrap();
+    let fast = quadcog_models::from_toml_str(&text, scenario.origin()).unwrap().with_gains(gains).unwrap();
     assert_eq!(fast.ts(), 1e-4);
     let lin = linearise(&fast);
     assert!(lin.spectral_radius < 1.0, "at 0.1 ms: spectral radius {}", lin.spectral_radius);
-    let cell = run_cell(&fast, ModelKind::EQUATIONS, 0.2, Vector3::new(0.02, 0.0, -0.15));
+    let cell = run_cell(&fast, quadcog_models::EQUATIONS, 0.2, Vector3::new(0.02, 0.0, -0.15));
     assert_eq!(cell.class, Class::Stable, "at 0.1 ms: {cell:?}");
 }
 
 #[test]
 fn linear_prediction_and_sweep_differ_for_heavy_far_forward_payloads() {
-    let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let scenario = quadcog_models::resolve("paper-payload-0.2kg").unwrap();
     let p = Vector3::new(0.1, 0.0, -0.15);
     for i in 0..=16 {
         let m = 0.05 * f64::from(i);
@@ -141,7 +140,7 @@ fn linear_prediction_and_sweep_differ_for_heavy_far_forward_payloads() {
         // Large-signal: from a level start with empty integrators, the
         // payload's pitch moment m g x tilts the vehicle past the limit
         // before the integrator takes over, from 0.3 kg on.
-        let cell = run_cell(&scenario, ModelKind::EQUATIONS, m, p);
+        let cell = run_cell(&scenario, quadcog_models::EQUATIONS, m, p);
         let expected = if m >= 0.3 - 1e-9 { Class::Diverged } else { Class::Stable };
         assert_eq!(cell.class, expected, "m = {m}: largest tilt {} rad", cell.max_tilt);
     }

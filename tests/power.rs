@@ -6,7 +6,6 @@
 use quadcog_mutants::Slip;
 use quadcog_mutants::power::{Found, PowerError, measure, standard_probes};
 use quadcog_report::tables::{generated_marker, holds_generated, power_command, power_markdown};
-use quadcog_scenario::Scenario;
 use quadcog_verdict::Rule;
 
 /// Long enough for the altitude step at 1 s to move the vehicle, where a
@@ -20,7 +19,7 @@ const WEAKEST_DECADE: i32 = -6;
 
 #[test]
 fn every_model_catches_a_small_mass_slip_by_the_band() {
-    let s = Scenario::resolve("hover-no-payload").unwrap().with_duration(SECONDS).unwrap();
+    let s = quadcog_models::resolve("hover-no-payload").unwrap().with_duration(SECONDS).unwrap();
     let probes: Vec<_> = standard_probes(&s).into_iter().filter(|p| p.path == "part.centre.mass").collect();
     assert_eq!(probes.len(), 1);
     let rows = measure(&s, &probes, &|_, _| {}).expect("the unslipped verdict passes");
@@ -50,7 +49,7 @@ fn every_model_catches_a_small_mass_slip_by_the_band() {
 
 #[test]
 fn a_scenario_whose_unslipped_verdict_fails_is_refused() {
-    let s = Scenario::resolve("hover-no-payload").unwrap().with_duration(SECONDS).unwrap();
+    let s = quadcog_models::resolve("hover-no-payload").unwrap().with_duration(SECONDS).unwrap();
     let wrong = Slip::parse_in("compound:part.centre.mass=1.01", s.registry()).unwrap().apply(&s).unwrap();
     let probes = standard_probes(&wrong);
     match measure(&wrong, &probes[..1], &|_, _| {}) {

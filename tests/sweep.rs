@@ -4,12 +4,10 @@
 
 use nalgebra::Vector3;
 use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cell, run_sweep};
-use quadcog_registry::ModelKind;
-use quadcog_scenario::Scenario;
 
 #[test]
 fn boundary_cells_classify_the_same_in_rapier() {
-    let base = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let base = quadcog_models::resolve("paper-payload-0.2kg").unwrap();
     // A slice through the edge of the envelope of the default sweep
     // (`quadcog sweep`: heavy payloads far forward diverge).
     let grid = SweepGrid {
@@ -18,7 +16,7 @@ fn boundary_cells_classify_the_same_in_rapier() {
         y: GridAxis::fixed(0.0),
         z: GridAxis::fixed(-0.15),
     };
-    let cells = run_sweep(&base, &grid, ModelKind::EQUATIONS, &|_, _| {});
+    let cells = run_sweep(&base, &grid, quadcog_models::EQUATIONS, &|_, _| {});
     let key = |m: f64, x: f64| cells.iter().find(|c| c.mass == m && c.position.x == x).unwrap();
     // Neighbours along the mass axis with different classes.
     let (masses, xs) = (grid.mass.values(), grid.x.values());
@@ -39,9 +37,9 @@ fn boundary_cells_classify_the_same_in_rapier() {
     );
     // Three boundary pairs (six cells) and one cell deep inside.
     let mut chosen: Vec<_> = boundary.iter().take(6).copied().collect();
-    chosen.push(run_cell(&base, ModelKind::EQUATIONS, 0.1, Vector3::new(0.02, 0.0, -0.15)));
+    chosen.push(run_cell(&base, quadcog_models::EQUATIONS, 0.1, Vector3::new(0.02, 0.0, -0.15)));
     for cell in chosen {
-        let engine = run_cell(&base, ModelKind::COMPOUND, cell.mass, cell.position);
+        let engine = run_cell(&base, quadcog_models::COMPOUND, cell.mass, cell.position);
         assert_eq!(
             engine.class, cell.class,
             "payload {} kg at {:?}: equations {:?} (diverged at {:?}), compound {:?} (diverged at {:?})",

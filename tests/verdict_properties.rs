@@ -36,7 +36,6 @@ const MAX_INCONCLUSIVE: usize = 1;
 
 #[test]
 fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
-    use quadcog_registry::ModelKind;
     let mut decided = 0;
     let mut inconclusive = Vec::new();
     for id in 0..CASES {
@@ -74,7 +73,7 @@ fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
         // equation model, FAILs by the band wherever it PASSed unslipped,
         // and PASSes nowhere; the other engine keeps its outcome.
         for (m, before) in slipped.models.iter().zip(&correct.models) {
-            let slipped_here = slip.model == ModelKind::EQUATIONS || m.model == slip.model;
+            let slipped_here = slip.model == quadcog_models::EQUATIONS || m.model == slip.model;
             if !slipped_here {
                 assert_eq!(m.outcome, before.outcome, "case {id}: {}: {m:?}", slip.slip());
             } else if before.outcome == "PASS" {

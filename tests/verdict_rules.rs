@@ -8,9 +8,6 @@ use quadcog_controller::Clamp;
 use quadcog_harness::Run;
 use quadcog_mutants::Slip;
 use quadcog_plant::BodyState;
-use quadcog_registry::ModelKind;
-use quadcog_scenario::ParsedScenario;
-use quadcog_scenario::Scenario;
 use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
 use quadcog_verdict::{Depth, run_study};
 use quadcog_verdict::{Outcome, Rule, WindowCut};
@@ -38,8 +35,8 @@ const SLIPPED_COMMAND_SHIFT: f64 = 1e-2;
 /// clamp it would have made reported at t = 0.001 s.
 #[test]
 fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
-    let base = Scenario::resolve("paper-payload-0.2kg").unwrap().with_duration(0.5).unwrap();
-    let mut plant = base.build(ModelKind::EQUATIONS);
+    let base = quadcog_models::resolve("paper-payload-0.2kg").unwrap().with_duration(0.5).unwrap();
+    let mut plant = base.build(quadcog_models::EQUATIONS);
     let run =
         Run::record(plant.as_mut(), &base, &BodyState::at_rest_level(), &mut |_| {}).completed().unwrap();
     let highest = |k: usize| run.commands[k].unclamped.iter().copied().fold(f64::MIN, f64::max);
@@ -57,7 +54,7 @@ fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
     .replace("duration = 20.0", "duration = 0.5")
         + "\n[implausible]\n\"payload.mass\" = \"the limit sits at the hover command on purpose: the vehicle \
            cannot climb, and every model clamps once it sinks\"\n";
-    let scenario = ParsedScenario::parse(&text, std::path::Path::new("clamped.toml"))
+    let scenario = quadcog_models::parse(&text, std::path::Path::new("clamped.toml"))
         .unwrap()
         .with_vehicle(&vehicle)
         .unwrap();
@@ -70,11 +67,11 @@ fn a_slip_whose_first_effect_is_a_clamp_decision_fails_by_the_band() {
         "the scenario as it is: {:?}",
         quadcog_report::words::study_lines(&study)
     );
-    let slip = Slip { model: ModelKind::COMPOUND, path: "payload.mass".into(), factor: 1.5 };
+    let slip = Slip { model: quadcog_models::COMPOUND, path: "payload.mass".into(), factor: 1.5 };
     let slipped = run_study(&slip.apply(&scenario).unwrap(), depth, &|_, _| {});
     let v = slipped.verdict.as_ref().unwrap();
-    let compound = v.models.iter().find(|m| m.model == ModelKind::COMPOUND).unwrap();
-    let welded = v.models.iter().find(|m| m.model == ModelKind::WELDED).unwrap();
+    let compound = v.models.iter().find(|m| m.model == quadcog_models::COMPOUND).unwrap();
+    let welded = v.models.iter().find(|m| m.model == quadcog_models::WELDED).unwrap();
     let why = |m: &quadcog_verdict::ModelVerdict| quadcog_report::words::finding(&m.finding, m.model);
     println!("{}: {:?} {}", slip, compound.rule, why(compound));
     assert_eq!((compound.outcome, compound.rule), (Outcome::Fail, Rule::Band), "{}", why(compound));

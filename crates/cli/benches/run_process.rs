@@ -13,8 +13,6 @@ use std::time::{Duration, Instant};
 
 use quadcog_harness::{Step, simulate};
 use quadcog_plant::BodyState;
-use quadcog_registry::ModelKind;
-use quadcog_scenario::Scenario;
 
 /// Repetitions of each measurement; the median is reported.
 const REPEATS: usize = 31;
@@ -25,7 +23,7 @@ fn median(mut times: Vec<Duration>) -> Duration {
 }
 
 fn main() {
-    let scenario = Scenario::resolve("paper-payload-0.2kg").expect("shipped scenario");
+    let scenario = quadcog_models::resolve("paper-payload-0.2kg").expect("shipped scenario");
     let dir = std::env::temp_dir().join(format!("quadcog-bench-run-{}", std::process::id()));
     let time = |f: &mut dyn FnMut()| {
         f(); // warm-up
@@ -40,7 +38,7 @@ fn main() {
         )
     };
     let simulation = time(&mut || {
-        let mut plant = scenario.build(ModelKind::EQUATIONS);
+        let mut plant = scenario.build(quadcog_models::EQUATIONS);
         let ended = simulate(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_: &Step| {
             ControlFlow::Continue(())
         });

@@ -120,7 +120,7 @@ fn parse(registry: &Registry) -> Result<Cli, ExitCode> {
 
 fn main() -> ExitCode {
     // The models every command runs: the one registry of the process.
-    let registry = Arc::new(Registry::builtin());
+    let registry = Arc::new(quadcog_models::builtin());
     let cli = match parse(&registry) {
         Ok(cli) => cli,
         Err(code) => return code,

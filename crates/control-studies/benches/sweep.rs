@@ -9,18 +9,16 @@ use std::time::Instant;
 
 use nalgebra::Vector3;
 use quadcog_control_studies::sweep::{SweepGrid, run_cell, run_sweep};
-use quadcog_registry::ModelKind;
-use quadcog_scenario::Scenario;
 
 fn main() {
     // `cargo test --benches` runs bench targets with `--bench` absent: do
     // the quick part only then.
     let full = std::env::args().any(|a| a == "--bench");
-    let base = Scenario::resolve("paper-payload-0.2kg").expect("shipped scenario");
+    let base = quadcog_models::resolve("paper-payload-0.2kg").expect("shipped scenario");
     let start = Instant::now();
     let repeats = 20;
     for _ in 0..repeats {
-        std::hint::black_box(run_cell(&base, ModelKind::EQUATIONS, 0.2, Vector3::new(0.02, 0.0, -0.15)));
+        std::hint::black_box(run_cell(&base, quadcog_models::EQUATIONS, 0.2, Vector3::new(0.02, 0.0, -0.15)));
     }
     let one = start.elapsed().as_secs_f64() / repeats as f64;
     println!("baseline: one stable cell (20 s paper scenario, 0.2 kg): {:.3} ms", one * 1e3);
@@ -30,7 +28,7 @@ fn main() {
     let grid = SweepGrid::default();
     let n = grid.cells().len();
     let start = Instant::now();
-    let cells = run_sweep(&base, &grid, ModelKind::EQUATIONS, &|_, _| {});
+    let cells = run_sweep(&base, &grid, quadcog_models::EQUATIONS, &|_, _| {});
     let total = start.elapsed().as_secs_f64();
     assert_eq!(cells.len(), n);
     println!(

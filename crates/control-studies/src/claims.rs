@@ -524,7 +524,7 @@ enum Job {
 /// with the controller knowing the mass.
 fn jobs(registry: &Registry) -> Vec<Job> {
     let mut jobs: Vec<Job> = registry.all().into_iter().map(Job::Paper).collect();
-    jobs.push(Job::Long(ModelKind::REFERENCE));
+    jobs.push(Job::Long(quadcog_models::REFERENCE));
     jobs.extend(registry.engines().first().map(|&m| Job::Long(m)));
     jobs.push(Job::KnownMass);
     jobs
@@ -553,7 +553,7 @@ impl ClaimsStudy {
                     Job::Long(m) => (base.with_duration(LONG_WINDOW), m),
                     Job::KnownMass => (
                         base.with_duration(PAPER_WINDOW).and_then(|s| s.with_nominal_mass(NominalMass::True)),
-                        ModelKind::REFERENCE,
+                        quadcog_models::REFERENCE,
                     ),
                 };
                 let scenario = scenario.expect("the claim windows are whole numbers of ticks");
@@ -586,7 +586,7 @@ impl ClaimsStudy {
                     runs[range]
                         .iter()
                         .map(|&(ref scenario, model, ref run)| {
-                            if model == ModelKind::REFERENCE {
+                            if model == quadcog_models::REFERENCE {
                                 let metrics = reference_metrics.clone();
                                 return ModelClaims { model, metrics, differences: None, agreement: Ok(()) };
                             }
@@ -636,7 +636,7 @@ impl ClaimsStudy {
         let mut outside = Vec::new();
         // The engines, as the study ran them.
         let engines: Vec<ModelKind> = self.scenarios.first().map_or_else(Vec::new, |s| {
-            s.paper.iter().map(|m| m.model).filter(|&m| m != ModelKind::REFERENCE).collect()
+            s.paper.iter().map(|m| m.model).filter(|&m| m != quadcog_models::REFERENCE).collect()
         });
         for engine in engines {
             let (mut a, mut z) = (0.0f64, 0.0f64);
@@ -884,7 +884,7 @@ mod tests {
     /// of the whole pitch error, grew with such an offset.)
     #[test]
     fn a_static_deflection_is_not_oscillation() {
-        let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
+        let scenario = quadcog_models::resolve("paper-payload-0.2kg").unwrap();
         for bias in [0.0, 0.05] {
             let m = ClaimMetrics::of(&tracking(&scenario, bias), &scenario);
             let pitch = m.doublet(Axis::Pitch).unwrap();
@@ -903,7 +903,7 @@ mod tests {
     /// the signed mean; an offset in the mean, not in the peak-to-peak.
     #[test]
     fn steady_state_tells_an_offset_from_an_oscillation() {
-        let scenario = Scenario::resolve("hover-no-payload").unwrap();
+        let scenario = quadcog_models::resolve("hover-no-payload").unwrap();
         let mut run = tracking(&scenario, 0.0);
         let n = run.samples.len();
         for (k, s) in run.samples.iter_mut().enumerate() {
@@ -926,7 +926,7 @@ mod tests {
     /// metrics by up to d, and a metric moved further is reported.
     #[test]
     fn agreement_bounds_follow_the_channel_differences() {
-        let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
+        let scenario = quadcog_models::resolve("paper-payload-0.2kg").unwrap();
         let a = tracking(&scenario, 0.0);
         let b = tracking(&scenario, 1e-4);
         let (ma, mb) = (ClaimMetrics::of(&a, &scenario), ClaimMetrics::of(&b, &scenario));

@@ -7,7 +7,6 @@
 use nalgebra::Vector3;
 use quadcog_harness::{Run, RunError, Trajectory};
 use quadcog_plant::BodyState;
-use quadcog_registry::ModelKind;
 use quadcog_scenario::{Scenario, Wind};
 use quadcog_vehicle::Vehicle;
 
@@ -117,7 +116,7 @@ pub fn measure(base: &Scenario, effects: &Vehicle) -> Result<EffectsStudy, Effec
             let vehicle = Vehicle::from_spec(&spec, effects.origin()).map_err(|e| build(e.to_string()))?;
             let wind = if variant.wind { windy(&scenario) } else { Wind::default() };
             let s = scenario.with_vehicle_in(&vehicle, wind).map_err(|e| build(e.to_string()))?;
-            let mut plant = s.build(ModelKind::EQUATIONS);
+            let mut plant = s.build(quadcog_models::EQUATIONS);
             let run =
                 Run::record(plant.as_mut(), &s, &BodyState::at_rest_level(), &mut |_| {}).completed()?;
             let metrics = ClaimMetrics::of(&run, &s);

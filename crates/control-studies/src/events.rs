@@ -6,7 +6,6 @@
 
 use quadcog_harness::{Run, RunError, Trajectory};
 use quadcog_plant::{BodyState, wrap_angle};
-use quadcog_registry::ModelKind;
 use quadcog_scenario::{NominalMass, Scenario};
 use quadcog_vehicle::PayloadChange;
 
@@ -70,8 +69,13 @@ pub fn transients(scenario: &Scenario) -> Result<Vec<Transient>, RunError> {
     for controller in [NominalMass::Nominal, NominalMass::True] {
         let base = scenario.with_nominal_mass(controller).expect("the vehicle's masses are positive");
         let run = |s: &Scenario| -> Result<Trajectory, RunError> {
-            Run::record(s.build(ModelKind::REFERENCE).as_mut(), s, &BodyState::at_rest_level(), &mut |_| {})
-                .completed()
+            Run::record(
+                s.build(quadcog_models::REFERENCE).as_mut(),
+                s,
+                &BodyState::at_rest_level(),
+                &mut |_| {},
+            )
+            .completed()
         };
         for (i, event) in base.events().iter().enumerate() {
             // Later events are in neither run: the window runs to the end.

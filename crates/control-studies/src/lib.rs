@@ -14,8 +14,8 @@
 //! use quadcog_scenario::Scenario;
 //! use nalgebra::Vector3;
 //!
-//! let base = Scenario::resolve("paper-payload-0.2kg")?;
-//! let cell = run_cell(&base, ModelKind::EQUATIONS, 0.3, Vector3::new(0.05, 0.0, -0.15));
+//! let base = quadcog_models::resolve("paper-payload-0.2kg")?;
+//! let cell = run_cell(&base, quadcog_models::EQUATIONS, 0.3, Vector3::new(0.05, 0.0, -0.15));
 //! println!("{}", cell.class.name());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

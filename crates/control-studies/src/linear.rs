@@ -72,9 +72,12 @@ fn unpack(x: &State) -> (BodyState, Integrators) {
 pub fn linearise(scenario: &Scenario) -> Linearisation {
     let model = EquationModel::new(
         scenario.vehicle(),
-        *scenario
-            .settings_of::<quadcog_equations::EquationOptions>(quadcog_registry::ModelKind::EQUATIONS)
-            .expect("every registry begins with the built-in models (Registry::builtin)"),
+        // The equation model's settings, or its defaults in a registry
+        // without it.
+        scenario
+            .settings_of::<quadcog_equations::EquationOptions>(quadcog_models::EQUATIONS)
+            .copied()
+            .unwrap_or_default(),
     );
     let actuator = scenario.vehicle().actuator();
     let trim = model.hover_trim(actuator).expect("four rotors balance any CoG");

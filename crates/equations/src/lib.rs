@@ -88,7 +88,9 @@
 #![allow(non_snake_case)]
 
 mod model;
+mod registration;
 mod rigid;
 
 pub use model::{Accelerations, EquationModel, EquationOptions, Wrench};
+pub use registration::{Equations, MAX_RK4_STEPS};
 pub use rigid::{RigidState, RigidStateDot};

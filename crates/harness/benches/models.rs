@@ -15,14 +15,12 @@ use quadcog_controller::Controller;
 use quadcog_plant::BodyState;
 
 use quadcog_harness::{Run, Step, simulate, tick};
-use quadcog_registry::ModelKind;
-use quadcog_scenario::Scenario;
 
 fn bench(c: &mut Criterion) {
     let m = Matrix6::from_fn(|i, j| 1.0 / (1.0 + i as f64 + 2.0 * j as f64));
     let v = Vector6::from_fn(|i, _| i as f64 - 2.5);
     c.bench_function("baseline/matvec6", |b| b.iter(|| black_box(&m) * black_box(&v)));
-    let scenario = Scenario::resolve("paper-payload-0.2kg").expect("shipped scenario");
+    let scenario = quadcog_models::resolve("paper-payload-0.2kg").expect("shipped scenario");
     for model in scenario.models() {
         let mut plant = scenario.build(model);
         let mut controller = Controller::new(*scenario.controller());
@@ -57,7 +55,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("equations_loop_only", |b| {
         b.iter(|| {
             simulate(
-                scenario.build(ModelKind::EQUATIONS).as_mut(),
+                scenario.build(quadcog_models::EQUATIONS).as_mut(),
                 &scenario,
                 &BodyState::at_rest_level(),
                 &mut |_: &Step| ControlFlow::Continue(()),

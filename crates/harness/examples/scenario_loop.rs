@@ -9,16 +9,14 @@ use std::ops::ControlFlow;
 
 use quadcog_harness::{Step, simulate};
 use quadcog_plant::BodyState;
-use quadcog_registry::ModelKind;
-use quadcog_scenario::Scenario;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let repeats: u32 = std::env::args().nth(1).map(|a| a.parse()).transpose()?.unwrap_or(20);
-    let scenario = Scenario::resolve("paper-payload-0.2kg")?;
+    let scenario = quadcog_models::resolve("paper-payload-0.2kg")?;
     let start = std::time::Instant::now();
     let mut z = 0.0;
     for _ in 0..repeats {
-        let mut plant = scenario.build(ModelKind::EQUATIONS);
+        let mut plant = scenario.build(quadcog_models::EQUATIONS);
         let ended = simulate(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |s: &Step| {
             if s.k == scenario.ticks() {
                 z += s.state.p_GO_G.z;

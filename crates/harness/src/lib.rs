@@ -15,8 +15,8 @@
 //! use quadcog_registry::ModelKind;
 //! use quadcog_scenario::Scenario;
 //!
-//! let scenario = Scenario::resolve("paper-payload-0.2kg")?;
-//! let mut plant = scenario.build(ModelKind::EQUATIONS);
+//! let scenario = quadcog_models::resolve("paper-payload-0.2kg")?;
+//! let mut plant = scenario.build(quadcog_models::EQUATIONS);
 //! let run = Run::record(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_| {});
 //! let trajectory = run.completed()?;
 //! assert_eq!(trajectory.samples.len(), 20_001);

@@ -13,7 +13,6 @@ use quadcog_controller::Controller;
 use quadcog_harness::tick;
 use quadcog_multibody::{Assembly, MultibodyOptions};
 use quadcog_registry::ModelKind;
-use quadcog_scenario::Scenario;
 
 struct Counting;
 
@@ -100,7 +99,7 @@ fn allocations_per_loop(
     ticks: u64,
     record: bool,
 ) -> (usize, BTreeMap<String, usize>) {
-    let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap();
+    let scenario = quadcog_models::resolve("lateral-payload-0.2kg").unwrap();
     let mut plant = scenario.build(model);
     let mut controller = Controller::new(*scenario.controller());
     let mut step = |k: u64| {
@@ -122,7 +121,7 @@ fn allocations_per_loop(
 
 #[test]
 fn equation_model_loop_does_not_allocate() {
-    assert_eq!(allocations_per_loop(ModelKind::EQUATIONS, 10, 5_000, false).0, 0);
+    assert_eq!(allocations_per_loop(quadcog_models::EQUATIONS, 10, 5_000, false).0, 0);
 }
 
 /// The recorder attributes allocations correctly: one made by this
@@ -131,7 +130,7 @@ fn equation_model_loop_does_not_allocate() {
 fn recorder_attributes_our_own_allocations_to_us() {
     OWNERS.with(|o| o.borrow_mut().clear());
     RECORDING.with(|r| r.set(true));
-    let scenario = std::hint::black_box(Scenario::resolve("hover-no-payload")).unwrap();
+    let scenario = std::hint::black_box(quadcog_models::resolve("hover-no-payload")).unwrap();
     RECORDING.with(|r| r.set(false));
     let owners = OWNERS.with(|o| std::mem::take(&mut *o.borrow_mut()));
     drop(scenario);
@@ -161,11 +160,11 @@ const RAPIER_ALLOCATIONS_PER_STEP: [(Assembly, usize); 2] = [(Assembly::Compound
 #[test]
 fn rapier_model_loops_allocate_only_inside_rapier() {
     for (assembly, per_step) in RAPIER_ALLOCATIONS_PER_STEP {
-        let model = ModelKind::from(assembly);
-        let scenario = Scenario::resolve("lateral-payload-0.2kg").unwrap();
+        let model = quadcog_models::kind_of(assembly);
+        let scenario = quadcog_models::resolve("lateral-payload-0.2kg").unwrap();
         let options = *scenario
-            .settings_of::<MultibodyOptions>(assembly.into())
-            .expect("every registry begins with the built-in models (Registry::builtin)");
+            .settings_of::<MultibodyOptions>(quadcog_models::kind_of(assembly))
+            .expect("the built-in registry holds the rapier assemblies");
         let steps_per_tick = (scenario.ts() / options.max_engine_dt()).round() as usize;
         let ticks = 1_000;
         let (n, _) = allocations_per_loop(model, 100, ticks as u64, false);

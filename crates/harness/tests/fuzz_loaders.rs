@@ -14,7 +14,7 @@ use proptest::test_runner::{Config, RngSeed, TestRunner};
 use quadcog_harness::Run;
 use quadcog_plant::BodyState;
 use quadcog_scenario::Scenario;
-use quadcog_scenario::{ParsedScenario, fixtures_dir, shipped_names};
+use quadcog_scenario::{fixtures_dir, shipped_names};
 use quadcog_vehicle::Vehicle;
 
 /// Cases drawn: 2,000 take about 6 s (parsing, and a 20-tick run of each
@@ -223,7 +223,7 @@ fn mutated_fixtures_load_to_a_result_or_one_line_error_and_never_panic() {
                 if is_vehicle {
                     match Vehicle::from_toml_str(&text, path) {
                         Ok(vehicle) => {
-                            let parsed = ParsedScenario::parse(&paper_scenario, &scenario_origin)
+                            let parsed = quadcog_models::parse(&paper_scenario, &scenario_origin)
                                 .expect("the shipped scenario parses");
                             match parsed.with_vehicle(&vehicle) {
                                 Ok(s) => {
@@ -236,7 +236,7 @@ fn mutated_fixtures_load_to_a_result_or_one_line_error_and_never_panic() {
                         Err(e) => one_line(&e),
                     }
                 } else {
-                    match Scenario::from_toml_str(&text, path) {
+                    match quadcog_models::from_toml_str(&text, path) {
                         Ok(s) => {
                             accepted.set(accepted.get() + 1);
                             fly(&s)

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use quadcog_harness::{Run, RunError};
 use quadcog_plant::BodyState;
-use quadcog_scenario::{Scenario, ScenarioError};
+use quadcog_scenario::ScenarioError;
 use quadcog_scenario::{fixtures_dir, shipped_names};
 
 fn shipped_text(name: &str) -> String {
@@ -17,7 +17,7 @@ fn shipped_text(name: &str) -> String {
 /// resolves) and returns the error.
 fn error_of(text: &str) -> ScenarioError {
     let origin: PathBuf = fixtures_dir().join("scenarios").join("edited.toml");
-    let err = Scenario::from_toml_str(text, &origin).expect_err("must be rejected");
+    let err = quadcog_models::from_toml_str(text, &origin).expect_err("must be rejected");
     let message = err.to_string();
     assert!(!message.contains('\n'), "not one line: {message}");
     assert!(message.contains("edited.toml") || message.contains("paper.toml"), "names no file: {message}");
@@ -50,19 +50,20 @@ fn shipped_scenarios_load() {
     );
     // The scenarios in wind fly references of their own.
     let (windy, still): (Vec<String>, Vec<String>) =
-        names.into_iter().partition(|n| !Scenario::resolve(n).unwrap().wind().is_still());
+        names.into_iter().partition(|n| !quadcog_models::resolve(n).unwrap().wind().is_still());
     assert_eq!(windy, ["all-effects-lateral-0.2kg", "wind-gust-payload-0.2kg"]);
-    let effects = |n: &str| Scenario::resolve(n).unwrap().effects();
+    let effects = |n: &str| quadcog_models::resolve(n).unwrap().effects();
     assert_eq!(effects(&windy[0]), ["motor lag", "rotor drag", "body drag", "wind"]);
     assert_eq!(effects(&windy[1]), ["rotor drag", "body drag", "wind"]);
     // The second vehicle (docs/interop.md) flies references scaled to it.
-    let (second, still): (Vec<String>, Vec<String>) =
-        still.into_iter().partition(|n| Scenario::resolve(n).unwrap().vehicle().name() == "crazyflie2-plus");
+    let (second, still): (Vec<String>, Vec<String>) = still
+        .into_iter()
+        .partition(|n| quadcog_models::resolve(n).unwrap().vehicle().name() == "crazyflie2-plus");
     assert_eq!(second, ["crazyflie-plus-payload"]);
-    let crazyflie = Scenario::resolve(&second[0]).unwrap();
+    let crazyflie = quadcog_models::resolve(&second[0]).unwrap();
     assert_eq!((crazyflie.ticks(), crazyflie.schedule().at(1000).z), (10_000, 0.5));
     for name in still {
-        let s = Scenario::resolve(&name).unwrap();
+        let s = quadcog_models::resolve(&name).unwrap();
         assert_eq!(s.ticks(), 20_000);
         assert_eq!(s.schedule().at(999).z, 0.0);
         assert_eq!(s.schedule().at(1000).z, 1.0);
@@ -134,9 +135,9 @@ fn field_paths_in_errors() {
 fn the_controller_nominal_mass_is_a_scenario_option() {
     let with = |value: &str| {
         let text = edited("[payload]", &format!("[controller]\nnominal_mass = {value}\n\n[payload]"));
-        Scenario::from_toml_str(&text, &fixtures_dir().join("scenarios").join("edited.toml")).unwrap()
+        quadcog_models::from_toml_str(&text, &fixtures_dir().join("scenarios").join("edited.toml")).unwrap()
     };
-    let shipped = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let shipped = quadcog_models::resolve("paper-payload-0.2kg").unwrap();
     let nominal = shipped.vehicle().nominal_mass_properties().mass;
     let true_mass = shipped.vehicle().mass_properties().mass;
     assert!(true_mass > nominal, "the payload adds mass");
@@ -188,7 +189,7 @@ fn implausible_values_are_refused_unless_the_file_says_why() {
         assert!(err.to_string().contains("[implausible]"), "{err}");
         let acknowledged = format!("{text}\n[implausible]\n{field:?} = \"tested on purpose\"\n");
         // TOML tables may come in any order: the acknowledgement goes last.
-        Scenario::from_toml_str(&acknowledged, &origin).unwrap_or_else(|e| panic!("{field}: {e}"));
+        quadcog_models::from_toml_str(&acknowledged, &origin).unwrap_or_else(|e| panic!("{field}: {e}"));
     }
     // An acknowledged 1e308 kg payload is still no rigid body: with it
     // aboard the composite's inertia rounds away (the equation model used
@@ -240,7 +241,7 @@ fn payload_events_are_validated() {
         let err = error_of(&text);
         assert!(err.field().is_some_and(|f| f.starts_with(field)), "{field}: {err}");
     }
-    let s = Scenario::resolve("grasp-climb-release").unwrap();
+    let s = quadcog_models::resolve("grasp-climb-release").unwrap();
     assert_eq!(s.events().len(), 2);
     assert_eq!((s.events()[0].tick, s.events()[1].tick), (1500, 9000));
     assert_eq!(s.payloads_aboard().len(), 1);
@@ -267,7 +268,7 @@ fn a_bad_vehicle_file_is_named() {
         shipped_text("hover-no-payload").replace("../vehicles/paper.toml", "vehicle.toml"),
     )
     .unwrap();
-    let err = Scenario::load(&scenario).unwrap_err();
+    let err = quadcog_models::load(&scenario).unwrap_err();
     assert_eq!(err.field(), Some("part[1].shape.wall"));
     assert!(err.to_string().starts_with(&vehicle.display().to_string()), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
@@ -275,9 +276,9 @@ fn a_bad_vehicle_file_is_named() {
 
 #[test]
 fn unknown_scenario_lists_the_shipped_ones() {
-    let err = Scenario::resolve("paper-payload-9kg").unwrap_err().to_string();
+    let err = quadcog_models::resolve("paper-payload-9kg").unwrap_err().to_string();
     assert!(err.contains("paper-payload-0.2kg") && err.contains("hover-no-payload"), "{err}");
-    let err = Scenario::load(Path::new("/nonexistent.toml")).unwrap_err().to_string();
+    let err = quadcog_models::load(Path::new("/nonexistent.toml")).unwrap_err().to_string();
     assert!(err.starts_with("/nonexistent.toml: cannot read"), "{err}");
 }
 
@@ -288,9 +289,9 @@ fn divergence_names_the_time_and_the_channel() {
         "[payload]",
         "[gains]\naltitude = { kp = 3, ki = 0.45, kd = 0.6 }\nroll = { kp = 0.5, ki = 0.075, kd = -0.5 }\npitch = { kp = 0.5, ki = 0.075, kd = -0.5 }\nyaw = { kp = 5, ki = 0.75, kd = 1 }\n\n[implausible]\n\"gains.roll.kd\" = \"unstable on purpose\"\n\"gains.pitch.kd\" = \"unstable on purpose\"\n\n[payload]",
     );
-    let wild = Scenario::from_toml_str(&text, &fixtures_dir().join("scenarios/wild.toml")).unwrap();
+    let wild = quadcog_models::from_toml_str(&text, &fixtures_dir().join("scenarios/wild.toml")).unwrap();
     let err = Run::record(
-        wild.build(quadcog_registry::ModelKind::EQUATIONS).as_mut(),
+        wild.build(quadcog_models::EQUATIONS).as_mut(),
         &wild,
         &BodyState::at_rest_level(),
         &mut |_| {},
@@ -309,10 +310,9 @@ fn divergence_names_the_time_and_the_channel() {
 /// naming the vehicle file; `with_vehicle` completes it without I/O.
 #[test]
 fn scenario_parsing_is_pure_and_the_vehicle_is_a_separate_step() {
-    use quadcog_scenario::ParsedScenario;
     let text = edited("../vehicles/paper.toml", "../vehicles/nothere.toml");
     let origin = fixtures_dir().join("scenarios").join("edited.toml");
-    let parsed = ParsedScenario::parse(&text, &origin).unwrap();
+    let parsed = quadcog_models::parse(&text, &origin).unwrap();
     assert!(parsed.vehicle_path().ends_with("vehicles/nothere.toml"), "{}", parsed.vehicle_path().display());
     let err = parsed.clone().resolve().unwrap_err().to_string();
     assert!(err.contains("nothere.toml") && err.contains("cannot read"), "{err}");
@@ -328,11 +328,11 @@ fn scenario_parsing_is_pure_and_the_vehicle_is_a_separate_step() {
 /// without one, the first reference change (the altitude step at 1 s).
 #[test]
 fn the_first_excitation_is_the_payload_or_the_first_reference_change() {
-    assert_eq!(Scenario::resolve("paper-payload-0.2kg").unwrap().first_excitation_tick(), 0);
-    assert_eq!(Scenario::resolve("hover-no-payload").unwrap().first_excitation_tick(), 1000);
+    assert_eq!(quadcog_models::resolve("paper-payload-0.2kg").unwrap().first_excitation_tick(), 0);
+    assert_eq!(quadcog_models::resolve("hover-no-payload").unwrap().first_excitation_tick(), 1000);
     // grasp-climb-release starts empty: its first excitation is the earlier
     // of its first reference change and its first grasp.
-    let s = Scenario::resolve("grasp-climb-release").unwrap();
+    let s = quadcog_models::resolve("grasp-climb-release").unwrap();
     let first_event = s.events().first().map(|e| e.tick).unwrap();
     assert!(s.first_excitation_tick() <= first_event);
 }
@@ -360,7 +360,7 @@ fn the_wind_is_validated() {
     ];
     for (text, field) in cases {
         let origin: PathBuf = fixtures_dir().join("scenarios").join("edited.toml");
-        let err = Scenario::from_toml_str(&text, &origin).expect_err("must be rejected");
+        let err = quadcog_models::from_toml_str(&text, &origin).expect_err("must be rejected");
         let message = err.to_string();
         assert!(!message.contains('\n'), "not one line: {message}");
         assert!(err.field().is_some_and(|f| f.starts_with(field)), "{field}: {message}");
@@ -369,9 +369,9 @@ fn the_wind_is_validated() {
     let strong = windy("velocity = [2.0, 0.0, 0.0]", "velocity = [0.0, 29.0, 0.0]");
     let meant = format!("{strong}\n[implausible]\n\"wind\" = \"a storm, on purpose\"\n");
     let origin: PathBuf = fixtures_dir().join("scenarios").join("edited.toml");
-    assert!(Scenario::from_toml_str(&meant, &origin).is_ok());
+    assert!(quadcog_models::from_toml_str(&meant, &origin).is_ok());
     // The wind on the tick grid, held: the steady breeze, then the gusts.
-    let s = Scenario::resolve("wind-gust-payload-0.2kg").unwrap();
+    let s = quadcog_models::resolve("wind-gust-payload-0.2kg").unwrap();
     let w = s.wind();
     assert_eq!(w.at(3999), nalgebra::Vector3::new(2.0, 0.0, 0.0));
     assert_eq!(w.at(4000), nalgebra::Vector3::new(2.0, 3.0, 0.0));
@@ -405,7 +405,7 @@ fn a_name_that_could_leave_the_output_folder_is_refused() {
     assert!(err.contains("more than 100") && !err.contains(&long), "{err}");
     // What the shipped and drawn scenarios are called stays accepted.
     let origin = fixtures_dir().join("scenarios").join("ok.toml");
-    assert!(Scenario::from_toml_str(&named("seed-2027-case_153.v2"), &origin).is_ok());
+    assert!(quadcog_models::from_toml_str(&named("seed-2027-case_153.v2"), &origin).is_ok());
 }
 
 /// A payload change at the run's last tick and a gust that starts at it or
@@ -420,7 +420,7 @@ fn a_change_or_a_gust_at_the_end_of_the_run_is_implausible() {
         text.replacen(from, to, 1)
     };
     let origin: PathBuf = fixtures_dir().join("scenarios").join("edited.toml");
-    let load = |t: &str| Scenario::from_toml_str(t, &origin);
+    let load = |t: &str| quadcog_models::from_toml_str(t, &origin);
     // grasp-climb-release: 20 s, its release at 9 s.
     let release_at_end = text("grasp-climb-release", "at = 9.0", "at = 20.0");
     let err = error_of(&release_at_end);

@@ -81,6 +81,7 @@ mod loads;
 mod model;
 mod options;
 mod parts;
+mod registration;
 mod welded;
 mod world;
 
@@ -90,4 +91,5 @@ pub use options::{
     Assembly, DEFAULT_COMPOUND_DT, DEFAULT_COMPOUND_SUBSTEPS, DEFAULT_WELDED_DT, EngineFault,
     MultibodyOptions, Workaround,
 };
+pub use registration::{COMPOUND_TOLERANCE, MAX_SUBSTEPS, MIN_ENGINE_DT, Rapier, WELDED_TOLERANCE};
 pub use welded::WeldedModel;

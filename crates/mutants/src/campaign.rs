@@ -25,8 +25,7 @@
 //! axis.
 
 use crate::Slip;
-use quadcog_registry::{ModelKind, Registry};
-use quadcog_scenario::ParsedScenario;
+use quadcog_registry::ModelKind;
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Number, PAPER_VEHICLE_TOML, PartNumber, Vehicle};
 use quadcog_verdict::{Flights, verdict_runs};
@@ -123,6 +122,7 @@ pub struct Case {
     /// The effects, in half the cases.
     pub effects: Option<Effects>,
     /// The slip's model (drawn).
+    #[serde(deserialize_with = "quadcog_models::by_name")]
     pub slip_model: ModelKind,
     /// The slip's number: an index into [`visible_numbers`] (taken modulo
     /// its length, which depends on the scenario).
@@ -181,8 +181,8 @@ pub fn draw(seed: u64, id: u64) -> Case {
         Effects { tau, rotor_drag, drag_area, centre_of_pressure, wind, gust }
     });
     // A campaign draws among the built-in models: its records are read
-    // back by name (`ModelKind`'s `Deserialize`).
-    let models = Registry::builtin().all();
+    // back by name (`quadcog_models::by_name`).
+    let models = quadcog_models::builtin().all();
     let slip_model = models[r.random_range(0..models.len())];
     let slip_number = r.random_range(0..64usize);
     Case {
@@ -290,7 +290,7 @@ impl Case {
         let vehicle_file = "case-vehicle.toml";
         let (text, vehicle_text) = self.files(seed, vehicle_file);
         let vehicle = Vehicle::from_toml_str(&vehicle_text, vehicle_file).map_err(|e| e.to_string())?;
-        ParsedScenario::parse(&text, std::path::Path::new("case.toml"))
+        quadcog_models::parse(&text, std::path::Path::new("case.toml"))
             .and_then(|p| p.with_vehicle(&vehicle))
             .map_err(|e| e.to_string())
     }
@@ -362,6 +362,7 @@ pub fn visible_numbers(s: &Scenario) -> Vec<String> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelJudged {
     /// The engine model.
+    #[serde(deserialize_with = "quadcog_models::by_name")]
     pub model: ModelKind,
     /// `PASS`, `FAIL`, `INCONCLUSIVE`.
     pub outcome: String,
@@ -464,6 +465,7 @@ pub enum Found {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SlipRecord {
     /// The model.
+    #[serde(deserialize_with = "quadcog_models::by_name")]
     pub model: ModelKind,
     /// The vehicle path.
     pub path: String,

@@ -26,7 +26,7 @@ use quadcog_vehicle::mass::{point_inertia, state_after};
 use quadcog_vehicle::{MassProperties, PayloadChange, Rotor, Vehicle, VehiclePlant};
 
 use quadcog_harness::{Run, RunError, Trajectory};
-use quadcog_registry::COMPOUND_TOLERANCE;
+use quadcog_multibody::COMPOUND_TOLERANCE;
 use quadcog_registry::ModelKind;
 use quadcog_scenario::Scenario;
 use quadcog_verdict::Summary;
@@ -34,7 +34,7 @@ use quadcog_verdict::Summary;
 /// The model the mutants are judged against (`quadcog mutants`, the
 /// screen-based guard): the compound assembly, whose screening tolerance
 /// [`Mutant::judge`] applies.
-pub const REFERENCE: ModelKind = ModelKind::COMPOUND;
+pub const REFERENCE: ModelKind = quadcog_models::COMPOUND;
 
 /// A wrong (or, for the control, a re-derived) equation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -154,9 +154,9 @@ impl Mutant {
     pub fn build(self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
         self.build_for(
             scenario.vehicle(),
-            *scenario
-                .settings_of::<EquationOptions>(quadcog_registry::ModelKind::EQUATIONS)
-                .expect("every registry begins with the built-in models (Registry::builtin)"),
+            // The equation model's settings, or its defaults in a registry
+            // without it.
+            scenario.settings_of::<EquationOptions>(quadcog_models::EQUATIONS).copied().unwrap_or_default(),
         )
     }
 

@@ -130,7 +130,24 @@ pub struct PowerRow {
     /// Found with the slip in each model, in registry order (the
     /// reference first), and the verdict's rule that caught it there (at
     /// the smallest decade caught, or the flip).
-    pub found: Vec<(ModelKind, Found, Option<Rule>)>,
+    #[serde(deserialize_with = "found_by_name")]
+    pub found: Vec<ModelFound>,
+}
+
+/// What one model's slip found, and the rule that caught it.
+pub type ModelFound = (ModelKind, Found, Option<Rule>);
+
+/// A row's findings read back: each model by its name among the built-in
+/// models (power shards hold built-in models only).
+fn found_by_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<ModelFound>, D::Error> {
+    let named: Vec<(String, Found, Option<Rule>)> = serde::Deserialize::deserialize(d)?;
+    let registry = quadcog_models::builtin();
+    named
+        .into_iter()
+        .map(|(name, found, rule)| {
+            Ok((registry.parse(&name).map_err(serde::de::Error::custom)?, found, rule))
+        })
+        .collect()
 }
 
 fn factor(probe: &Probe, decade: i32) -> f64 {
@@ -315,7 +332,7 @@ mod probe_tests {
     #[test]
     fn a_joint_along_the_thrust_is_inert_without_rotor_drag() {
         let inert = |name: &str| -> Vec<String> {
-            let s = Scenario::resolve(name).unwrap();
+            let s = quadcog_models::resolve(name).unwrap();
             standard_probes(&s).into_iter().filter(|p| p.inert.is_some()).map(|p| p.path).collect()
         };
         assert_eq!(

@@ -3,11 +3,10 @@
 use quadcog_harness::{Run, RunError};
 use quadcog_mutants::Mutant;
 use quadcog_plant::BodyState;
-use quadcog_scenario::Scenario;
 
 #[test]
 fn flipped_reaction_sign_diverges_naming_the_rate_and_a_time_in_the_run() {
-    let scenario = Scenario::resolve("paper-payload-0.2kg").unwrap();
+    let scenario = quadcog_models::resolve("paper-payload-0.2kg").unwrap();
     // A flipped reaction-torque sign turns the yaw loop into positive
     // feedback (e-folding time ~30 ms with the paper's yaw gains): a yaw
     // error at rounding level grows to a clamped spin-up within about a

@@ -8,20 +8,21 @@
 //! section of a scenario file, `[integration.<name>]`, parsed and
 //! validated), the fields of that section that plausible bounds apply to,
 //! and how it is built from a vehicle. A [`Registry`] holds models in
-//! order; the first is the **reference** (the equation model), which every
-//! engine is judged against.
+//! order; the first is the **reference**, which every engine is judged
+//! against ([`Registry::new`] takes it).
 //!
-//! [`Registry::builtin`] holds the three built-in models (`models.rs`); a
+//! This crate names no model. Each model's own crate implements [`Model`]
+//! (`quadcog_equations::Equations`, `quadcog_multibody::Rapier`), and
+//! `quadcog_models::builtin()` is the one list of the built-in ones; a
 //! program adds its own with [`Registry::register`] and resolves scenarios
-//! in the result (`quadcog_scenario::Scenario::resolve_in`; see `docs/adding-a-model.md` and
-//! the workspace's `examples/adding_a_model.rs`). There is no global: two
-//! registries in one process do not see each other's models.
+//! in the result (`quadcog_scenario::Scenario::resolve_in`; see
+//! `docs/adding-a-model.md` and the workspace's
+//! `examples/adding_a_model.rs`). There is no global: two registries in one
+//! process do not see each other's models.
 #![allow(non_snake_case)]
 
-mod models;
 mod registry;
 
-pub use models::{COMPOUND_TOLERANCE, MAX_RK4_STEPS, MAX_SUBSTEPS, MIN_ENGINE_DT, WELDED_TOLERANCE};
 pub use registry::{
     Configured, Engine, EngineAt, EngineDef, EngineStep, Model, ModelKind, PlausibleCheck, Registry,
     RegistryError, SectionContext, Tolerance,

@@ -173,9 +173,10 @@ pub enum RegistryError {
 }
 
 /// A model of a registry: its position (the reference is 0) and its name.
-/// A handle is only meaningful in the registry that made it; the built-in
-/// models' handles ([`ModelKind::EQUATIONS`], ...) are the same in every
-/// registry, which begins with them.
+/// A handle is only meaningful in the registry that holds that model at
+/// that place: every lookup checks both, so a handle of another registry
+/// finds nothing. The built-in models' handles (`quadcog_models::COMPOUND`,
+/// ...) are the same in every registry that begins with them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ModelKind {
     index: u16,
@@ -183,7 +184,10 @@ pub struct ModelKind {
 }
 
 impl ModelKind {
-    pub(crate) const fn new(index: u16, name: &'static str) -> Self {
+    /// The handle of the model named `name` at place `index`: what
+    /// [`Registry::register`] returns, written as a constant where a list
+    /// of models is fixed (the built-in list).
+    pub const fn new(index: u16, name: &'static str) -> Self {
         Self { index, name }
     }
 
@@ -327,10 +331,13 @@ impl std::fmt::Debug for Registry {
 }
 
 impl Registry {
-    /// A registry without models: only the built-in registry starts from
-    /// it, so that every registry begins with the built-in models.
-    pub(crate) fn empty() -> Self {
-        Self { models: Vec::new() }
+    /// A registry holding `reference` alone: the model every engine is
+    /// judged against, at place 0. Engines and other models follow it
+    /// ([`Registry::register`]).
+    pub fn new<M: Model>(reference: M) -> Result<Self, RegistryError> {
+        let mut r = Self { models: Vec::new() };
+        r.register(reference)?;
+        Ok(r)
     }
 
     /// Adds `model` after the models already held: every scenario resolved
@@ -349,6 +356,13 @@ impl Registry {
         let index = u16::try_from(self.models.len()).map_err(|_| RegistryError::Full)?;
         self.models.push(Arc::new(Arc::new(model)));
         Ok(ModelKind::new(index, name))
+    }
+
+    /// The reference: the first model, which every engine is judged
+    /// against.
+    pub fn reference(&self) -> ModelKind {
+        // `new` registers it, and nothing removes a model.
+        self.kind(0)
     }
 
     /// Every model, the reference first: the one list of model names.
@@ -439,11 +453,39 @@ impl Registry {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::models::COMPOUND_TOLERANCE;
 
-    /// A model that builds the equation model: what a registration needs
-    /// and nothing more.
-    struct Extra(&'static str);
+    /// A screen of no particular engine.
+    const SCREEN: Tolerance = Tolerance { angles: 1e-4, z: 1e-4, xy_relative: 1e-4 };
+
+    /// A plant that holds its state: what a build needs and nothing more.
+    struct Still(quadcog_plant::BodyState, Vehicle);
+
+    impl quadcog_plant::Plant for Still {
+        fn name(&self) -> &str {
+            "still"
+        }
+        fn set_state(&mut self, state: &quadcog_plant::BodyState) {
+            self.0 = *state;
+        }
+        fn state(&self) -> quadcog_plant::BodyState {
+            self.0
+        }
+        fn advance(&mut self, _: &quadcog_plant::Input, _: f64) {}
+    }
+
+    impl VehiclePlant for Still {
+        fn vehicle(&self) -> &Vehicle {
+            &self.1
+        }
+        fn carry(&mut self, vehicle: &Vehicle, state: &quadcog_plant::BodyState) {
+            self.1 = vehicle.clone();
+            self.0 = *state;
+        }
+    }
+
+    /// A model (an engine with a step when `engine`): what a registration
+    /// needs and nothing more.
+    struct Extra(&'static str, bool);
 
     impl Model for Extra {
         type Settings = f64;
@@ -451,9 +493,9 @@ mod tests {
             self.0
         }
         fn engine(&self) -> Option<EngineDef<f64>> {
-            Some(EngineDef {
+            self.1.then_some(EngineDef {
                 order: 2.0,
-                screen: COMPOUND_TOLERANCE,
+                screen: SCREEN,
                 step: |dt, r| EngineStep { dt: dt / f64::from(r.get()), substeps: 1 },
             })
         }
@@ -464,59 +506,67 @@ mod tests {
             section.get("dt").and_then(toml::Value::as_float).ok_or_else(|| cx.invalid("dt", "a number"))
         }
         fn build(&self, vehicle: &Vehicle, _: &f64, _: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
-            Box::new(quadcog_equations::EquationModel::new(vehicle, Default::default()))
+            Box::new(Still(quadcog_plant::BodyState::at_rest_level(), vehicle.clone()))
         }
     }
 
+    fn three() -> (Registry, [ModelKind; 3]) {
+        let mut r = Registry::new(Extra("reference", false)).expect("a usable name");
+        let a = r.register(Extra("a", true)).expect("a free name");
+        let b = r.register(Extra("b", true)).expect("a free name");
+        let reference = r.reference();
+        (r, [reference, a, b])
+    }
+
     #[test]
-    fn the_builtin_registry_holds_the_three_models_at_their_constants() {
-        let r = Registry::builtin();
-        assert_eq!(r.all(), [ModelKind::EQUATIONS, ModelKind::COMPOUND, ModelKind::WELDED]);
-        assert_eq!(r.engines(), [ModelKind::COMPOUND, ModelKind::WELDED]);
-        assert_eq!(r.all()[0], ModelKind::REFERENCE);
-        assert_eq!(r.parse("welded"), Ok(ModelKind::WELDED));
-        let err = r.parse("rapier").unwrap_err();
-        assert!(err.contains("equations, compound, welded"), "{err}");
+    fn a_registry_holds_its_reference_first_and_its_models_in_order() {
+        let (r, [reference, a, b]) = three();
+        assert_eq!(r.all(), [reference, a, b]);
+        assert_eq!(reference, ModelKind::new(0, "reference"));
+        assert_eq!(r.engines(), [a, b], "the reference is no engine here");
+        assert_eq!(r.parse("b"), Ok(b));
+        let err = r.parse("c").unwrap_err();
+        assert!(err.contains("reference, a, b"), "{err}");
     }
 
     #[test]
     fn a_registry_is_a_value_the_others_do_not_see() {
-        let mut mine = Registry::builtin();
-        let extra = mine.register(Extra("extra")).expect("a free name");
+        let (mut mine, _) = three();
+        let extra = mine.register(Extra("extra", true)).expect("a free name");
         assert_eq!(extra.index(), 3);
         assert_eq!(mine.engines().last(), Some(&extra));
         assert_eq!(mine.engine(extra).map(|e| e.order), Some(2.0));
-        let builtin = Registry::builtin();
-        assert_eq!(builtin.named("extra"), None, "another registry does not see it");
-        assert_eq!(builtin.engine(extra), None, "nor answers for its handle");
-        assert!(builtin.bounded_fields().iter().all(|f| !f.contains("extra")));
+        let (other, _) = three();
+        assert_eq!(other.named("extra"), None, "another registry does not see it");
+        assert_eq!(other.engine(extra), None, "nor answers for its handle");
         // A clone shares the models; registering in it leaves the original.
         let mut copy = mine.clone();
-        copy.register(Extra("more")).expect("a free name");
+        copy.register(Extra("more", true)).expect("a free name");
         assert_eq!((mine.all().len(), copy.all().len()), (4, 5));
     }
 
     #[test]
     fn a_taken_or_unusable_name_is_refused() {
-        let mut r = Registry::builtin();
-        assert_eq!(r.register(Extra("welded")), Err(RegistryError::Taken("welded".into())));
+        let (mut r, _) = three();
+        assert_eq!(r.register(Extra("a", true)), Err(RegistryError::Taken("a".into())));
         for bad in ["", "Euler", "a b", "a/b", "ä"] {
-            assert_eq!(r.register(Extra(bad)), Err(RegistryError::BadName(bad.into())), "{bad:?}");
+            assert_eq!(r.register(Extra(bad, true)), Err(RegistryError::BadName(bad.into())), "{bad:?}");
+            assert!(Registry::new(Extra(bad, false)).is_err(), "{bad:?} as a reference");
         }
         assert_eq!(r.all().len(), 3, "nothing was added");
     }
 
     #[test]
     fn a_model_built_at_its_defaults_has_its_engine_step() {
-        let mut r = Registry::builtin();
-        let extra = r.register(Extra("extra")).unwrap();
+        let (mut r, [reference, ..]) = three();
+        let extra = r.register(Extra("extra", true)).unwrap();
         let vehicle =
             Vehicle::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/vehicles/paper.toml"))
                 .unwrap();
         let (_, step) = r.build_default(extra, &vehicle).unwrap();
         assert_eq!(step, Some(EngineStep { dt: 1e-4, substeps: 1 }));
-        let (_, step) = r.build_default(ModelKind::EQUATIONS, &vehicle).unwrap();
+        let (_, step) = r.build_default(reference, &vehicle).unwrap();
         assert_eq!(step, None, "the reference is no engine");
-        assert!(Registry::builtin().build_default(extra, &vehicle).is_none(), "a handle of another registry");
+        assert!(three().0.build_default(extra, &vehicle).is_none(), "a handle of another registry");
     }
 }

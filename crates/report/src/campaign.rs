@@ -11,7 +11,7 @@
 //! whatever the other models do; INCONCLUSIVE is counted per model too.
 
 use quadcog_mutants::campaign::{Case, EventKind, Found, Judged, Record, clopper_pearson};
-use quadcog_registry::{ModelKind, Registry};
+use quadcog_registry::ModelKind;
 use quadcog_verdict::Outcome;
 
 /// The confidence of the bounds.
@@ -60,7 +60,7 @@ pub fn csv_header() -> String {
             ["verdict", "rule", "judged_until", "window", "worst_ratio"].map(|c| format!("{which}_{c}")),
         );
     }
-    h.extend(Registry::builtin().engines().into_iter().map(|m| format!("correct_{m}_verdict")));
+    h.extend(quadcog_models::builtin().engines().into_iter().map(|m| format!("correct_{m}_verdict")));
     h.push("slipped_own_verdict".into());
     h.push("error".into());
     h.join(",")
@@ -121,7 +121,7 @@ pub fn campaign_csv(records: &[Record]) -> String {
                 row.extend(judged_cells(correct));
                 row.extend(judged_cells(slipped));
                 row.extend(
-                    Registry::builtin()
+                    quadcog_models::builtin()
                         .engines()
                         .into_iter()
                         .map(|m| correct.own(m).map_or(String::new(), |j| j.outcome.clone())),
@@ -130,7 +130,7 @@ pub fn campaign_csv(records: &[Record]) -> String {
                 row.push(String::new());
             }
             Found::Invalid(e) | Found::Crashed(e) => {
-                let empty = 14 + Registry::builtin().engines().len();
+                let empty = 14 + quadcog_models::builtin().engines().len();
                 row.extend(std::iter::repeat_n(String::new(), empty));
                 let what = if matches!(r.found, Found::Invalid(_)) { "invalid" } else { "crashed" };
                 // The message in quotes, its own quotes doubled (RFC 4180).
@@ -246,7 +246,7 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
             rate(wrong, c.decided())
         )
     };
-    for m in Registry::builtin().engines() {
+    for m in quadcog_models::builtin().engines() {
         let c = correct_counts(records, Some(m));
         s += &row(&format!("correct {m}: false alarms"), &c, c.fail);
     }
@@ -263,7 +263,7 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     }
     s += "By the slipped model (its own verdict; a slip of the reference is caught when any engine model \
           FAILs it):\n\n| slip in | cases | caught | missed | INCONCLUSIVE | miss rate |\n|---|---:|---:|---:|---:|---|\n";
-    for m in Registry::builtin().all() {
+    for m in quadcog_models::builtin().all() {
         let sl = slipped_counts(records, Some(m));
         s += &format!(
             "| {m} | {} | {} | {} | {} | {} |\n",
@@ -383,7 +383,7 @@ mod tests {
             judged_until_s: 1.0,
             window: "full".into(),
             clamped_ticks: 0,
-            models: Registry::builtin()
+            models: quadcog_models::builtin()
                 .engines()
                 .into_iter()
                 .zip(outcomes)
@@ -418,13 +418,13 @@ mod tests {
     fn each_model_is_counted_by_its_own_outcome() {
         use Outcome::{Fail, Inconclusive, Pass};
         let records = [
-            record(0, ModelKind::COMPOUND, [Pass, Fail], [Pass, Fail]),
-            record(1, ModelKind::WELDED, [Inconclusive, Pass], [Inconclusive, Pass]),
-            record(2, ModelKind::EQUATIONS, [Pass, Pass], [Pass, Fail]),
+            record(0, quadcog_models::COMPOUND, [Pass, Fail], [Pass, Fail]),
+            record(1, quadcog_models::WELDED, [Inconclusive, Pass], [Inconclusive, Pass]),
+            record(2, quadcog_models::EQUATIONS, [Pass, Pass], [Pass, Fail]),
         ];
-        let compound = correct_counts(&records, Some(ModelKind::COMPOUND));
+        let compound = correct_counts(&records, Some(quadcog_models::COMPOUND));
         assert_eq!((compound.pass, compound.fail, compound.inconclusive), (2, 0, 1));
-        let welded = correct_counts(&records, Some(ModelKind::WELDED));
+        let welded = correct_counts(&records, Some(quadcog_models::WELDED));
         assert_eq!((welded.pass, welded.fail, welded.inconclusive), (2, 1, 0));
         let slipped = slipped_counts(&records, None);
         assert_eq!((slipped.pass, slipped.fail, slipped.inconclusive), (2, 1, 0), "two misses, one catch");

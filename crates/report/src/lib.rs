@@ -11,7 +11,7 @@
 //! use quadcog_scenario::Scenario;
 //! use quadcog_verdict::{Depth, run_study};
 //!
-//! let scenario = Scenario::resolve("paper-payload-0.2kg")?;
+//! let scenario = quadcog_models::resolve("paper-payload-0.2kg")?;
 //! let study = run_study(&scenario, Depth::Quick, &|_, _| {});
 //! quadcog_report::study::write_study(std::path::Path::new("out"), &study)?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())

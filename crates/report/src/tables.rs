@@ -6,7 +6,7 @@ use quadcog_control_studies::linear::Linearisation;
 use quadcog_control_studies::sweep::Cell;
 use quadcog_mutants::power::{Found, PowerRow};
 use quadcog_mutants::{Mutant, Outcome};
-use quadcog_registry::{ModelKind, Registry};
+use quadcog_registry::ModelKind;
 
 /// Header of the mutation guard's table, one column per scenario.
 pub fn mutants_header(scenarios: &[String]) -> String {
@@ -68,8 +68,9 @@ pub fn linearise_row(mass: f64, lin: &Linearisation, cell: &Cell, ts: f64) -> St
 /// The detection-power table of `scenario` as markdown: per probe, the
 /// smallest relative slip the verdict catches with the slip in each model.
 pub fn power_markdown(scenario: &str, rows: &[PowerRow]) -> String {
-    let models: Vec<ModelKind> =
-        rows.first().map_or_else(|| Registry::builtin().all(), |r| r.found.iter().map(|f| f.0).collect());
+    let models: Vec<ModelKind> = rows
+        .first()
+        .map_or_else(|| quadcog_models::builtin().all(), |r| r.found.iter().map(|f| f.0).collect());
     let names: Vec<&str> = models.iter().map(|m| m.name()).collect();
     let mut s = format!(
         "Detection power on `{scenario}`: the smallest relative slip (by decades, 1e-1 to 1e-9) at which the \
@@ -165,8 +166,9 @@ pub fn power_csv(rows: &[PowerRow]) -> String {
         Found::Invalid(_) => "invalid".into(),
         Found::Inert(_) => "inert".into(),
     };
-    let models: Vec<ModelKind> =
-        rows.first().map_or_else(|| Registry::builtin().all(), |r| r.found.iter().map(|f| f.0).collect());
+    let models: Vec<ModelKind> = rows
+        .first()
+        .map_or_else(|| quadcog_models::builtin().all(), |r| r.found.iter().map(|f| f.0).collect());
     let names: Vec<&str> = models.iter().map(|m| m.name()).collect();
     let rules: Vec<String> = names.iter().map(|n| format!("{n}_rule")).collect();
     let mut s = format!("path,{},{}\n", names.join(","), rules.join(","));
@@ -183,9 +185,10 @@ pub fn power_csv(rows: &[PowerRow]) -> String {
 /// each engine model's outcome and its worst column (`|R - y| / band`), and
 /// the observed orders.
 pub fn agreement_markdown(rows: &[(String, quadcog_verdict::Verdict)]) -> String {
-    let engines: Vec<ModelKind> = rows
-        .first()
-        .map_or_else(|| Registry::builtin().engines(), |(_, v)| v.models.iter().map(|m| m.model).collect());
+    let engines: Vec<ModelKind> = rows.first().map_or_else(
+        || quadcog_models::builtin().engines(),
+        |(_, v)| v.models.iter().map(|m| m.model).collect(),
+    );
     let mut s = format!(
         "Every shipped scenario through the verdict at three refinements (`h`, `h/2`, `h/4`): the judged \
          window, the flow's amplification, and per engine model its outcome and its worst column, the largest \

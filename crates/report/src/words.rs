@@ -306,7 +306,7 @@ mod tests {
     /// and the size of a band failure; the orders off; the window's cause.
     #[test]
     fn findings_are_worded_with_their_numbers() {
-        let m = ModelKind::COMPOUND;
+        let m = quadcog_models::COMPOUND;
         let band = Finding::OutsideBand { channel: Channel::Z, extrapolated: 2e-6, t: 0.001, band: 1e-6 };
         let text = finding(&band, m);
         assert!(

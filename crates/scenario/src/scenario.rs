@@ -637,13 +637,6 @@ fn check_name(f: &Fields<'_>, name: &str) -> Result<(), FieldError> {
 }
 
 impl ParsedScenario {
-    /// Parses and validates scenario text (no I/O) for the built-in models;
-    /// `origin` is the file it came from (the vehicle path is relative to
-    /// it).
-    pub fn parse(text: &str, origin: &Path) -> Result<Self, ScenarioError> {
-        Self::parse_in(text, origin, &Arc::new(Registry::builtin()))
-    }
-
     /// Parses and validates scenario text (no I/O) for the models of
     /// `registry`: their sections of `[integration]` are theirs to read.
     pub fn parse_in(text: &str, origin: &Path, registry: &Arc<Registry>) -> Result<Self, ScenarioError> {
@@ -862,12 +855,6 @@ impl ParsedScenario {
 
 impl Scenario {
     /// Reads a shipped scenario by name, or a scenario file by path, for
-    /// the built-in models.
-    pub fn resolve(name_or_path: &str) -> Result<Self, ScenarioError> {
-        Self::resolve_in(name_or_path, &Arc::new(Registry::builtin()))
-    }
-
-    /// Reads a shipped scenario by name, or a scenario file by path, for
     /// the models of `registry`.
     pub fn resolve_in(name_or_path: &str, registry: &Arc<Registry>) -> Result<Self, ScenarioError> {
         let path = Path::new(name_or_path);
@@ -883,24 +870,11 @@ impl Scenario {
     }
 
     /// Reads and validates a scenario file, and loads its vehicle, for the
-    /// built-in models.
-    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        Self::load_in(path, &Arc::new(Registry::builtin()))
-    }
-
-    /// Reads and validates a scenario file, and loads its vehicle, for the
     /// models of `registry`.
     pub fn load_in(path: &Path, registry: &Arc<Registry>) -> Result<Self, ScenarioError> {
         let text = quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
             .map_err(|source| ScenarioError::Io { origin: path.to_owned(), source })?;
         ParsedScenario::parse_in(&text, path, registry)?.resolve()
-    }
-
-    /// Parses and validates scenario text, then loads the vehicle it names;
-    /// `origin` is the file it came from (the vehicle path is relative to
-    /// it).
-    pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ScenarioError> {
-        ParsedScenario::parse(text, origin)?.resolve()
     }
 
     /// The models it can be run through.
@@ -973,9 +947,11 @@ impl Scenario {
         &self.controller
     }
     /// The settings of `model` (its section's, else its defaults) as the
-    /// model's own type `T`; `None` if they are of another type.
+    /// model's own type `T`; `None` if the scenario's registry holds no
+    /// such model or they are of another type.
     pub fn settings_of<T: 'static>(&self, model: ModelKind) -> Option<&T> {
-        self.configured(model).settings().downcast_ref()
+        let held = self.registry.named(model.name()).filter(|&m| m == model)?;
+        self.configured[held.index()].settings().downcast_ref()
     }
 
     /// `model` with its settings: a handle of another registry is a

@@ -34,10 +34,10 @@ pub enum RunKey {
     },
     /// The reference at refinement 2 (the equation model with twice its
     /// RK4 steps): its own error.
-    ReferenceFine,
+    ReferenceFine(ModelKind),
     /// The equation model from a perturbed initial state: how the flow
     /// amplifies perturbations.
-    Twin,
+    Twin(ModelKind),
     /// An engine model at its own step from the same perturbed state: its
     /// flow must amplify the perturbation as the equation model's does.
     EngineTwin(ModelKind),
@@ -49,8 +49,8 @@ impl RunKey {
         match self {
             RunKey::Model { model, refinement } if *refinement == NonZeroU32::MIN => model.name().to_owned(),
             RunKey::Model { model, refinement } => format!("{model} dt/{refinement}"),
-            RunKey::ReferenceFine => format!("{} 2x RK4", ModelKind::REFERENCE),
-            RunKey::Twin => format!("{} twin", ModelKind::REFERENCE),
+            RunKey::ReferenceFine(r) => format!("{r} 2x RK4"),
+            RunKey::Twin(r) => format!("{r} twin"),
             RunKey::EngineTwin(a) => format!("{a} twin"),
         }
     }
@@ -59,8 +59,8 @@ impl RunKey {
     pub fn build(&self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
         match *self {
             RunKey::Model { model, refinement } => scenario.build_refined(model, refinement),
-            RunKey::ReferenceFine => scenario.build_refined(ModelKind::REFERENCE, LADDER[1]),
-            RunKey::Twin => scenario.build(ModelKind::REFERENCE),
+            RunKey::ReferenceFine(r) => scenario.build_refined(r, LADDER[1]),
+            RunKey::Twin(r) => scenario.build(r),
             RunKey::EngineTwin(model) => scenario.build(model),
         }
     }
@@ -68,14 +68,14 @@ impl RunKey {
     /// The state of O this run starts from.
     pub fn initial(&self) -> BodyState {
         match self {
-            RunKey::Twin | RunKey::EngineTwin(_) => twin_start(),
+            RunKey::Twin(_) | RunKey::EngineTwin(_) => twin_start(),
             _ => BodyState::at_rest_level(),
         }
     }
 
-    /// The pilot: the equation model at its own settings.
-    pub fn pilot() -> Self {
-        RunKey::Model { model: ModelKind::REFERENCE, refinement: NonZeroU32::MIN }
+    /// The pilot: the reference at its own settings.
+    pub fn pilot(registry: &Registry) -> Self {
+        RunKey::Model { model: registry.reference(), refinement: NonZeroU32::MIN }
     }
 
     /// Whether this run flies `model`'s copy of the vehicle (the reference's
@@ -83,7 +83,7 @@ impl RunKey {
     pub fn flies(&self, model: ModelKind) -> bool {
         match *self {
             RunKey::Model { model: m, .. } | RunKey::EngineTwin(m) => m == model,
-            RunKey::ReferenceFine | RunKey::Twin => model == ModelKind::REFERENCE,
+            RunKey::ReferenceFine(r) | RunKey::Twin(r) => model == r,
         }
     }
 }
@@ -117,11 +117,11 @@ pub enum Depth {
 
 /// The runs a study of the models of `registry` starts with.
 pub fn study_runs(registry: &Registry, depth: Depth) -> Vec<RunKey> {
-    let mut keys = vec![RunKey::Model { model: ModelKind::REFERENCE, refinement: NonZeroU32::MIN }];
+    let mut keys = vec![RunKey::pilot(registry)];
     let levels: &[NonZeroU32] = match depth {
         Depth::Quick => &LADDER[..1],
         Depth::Verdict { .. } => {
-            keys.extend([RunKey::ReferenceFine, RunKey::Twin]);
+            keys.extend([RunKey::ReferenceFine(registry.reference()), RunKey::Twin(registry.reference())]);
             keys.extend(registry.engines().into_iter().map(RunKey::EngineTwin));
             &LADDER[..3]
         }
@@ -252,7 +252,7 @@ impl Flights {
     /// Flies the pilot of `scenario` with its own decisions, then every
     /// other run of `keys` in parallel, following it.
     pub fn fly(scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Self {
-        let pilot = run_all(scenario, &[RunKey::pilot()], None, progress);
+        let pilot = run_all(scenario, &[RunKey::pilot(scenario.registry())], None, progress);
         let decisions = Decisions::of(&pilot[0].trajectory);
         let mut flights = Self { decisions, runs: pilot };
         flights.add(scenario, keys, progress);
@@ -277,8 +277,8 @@ impl Flights {
     /// run flies again under them.
     pub fn slipped(&self, slipped: &Scenario, model: ModelKind) -> Self {
         let keys: Vec<RunKey> = self.runs.iter().map(|f| f.key).collect();
-        let (decisions, mut runs) = if model == ModelKind::REFERENCE {
-            let pilot = run_all(slipped, &[RunKey::pilot()], None, &|_, _| {});
+        let (decisions, mut runs) = if model == slipped.registry().reference() {
+            let pilot = run_all(slipped, &[RunKey::pilot(slipped.registry())], None, &|_, _| {});
             (Decisions::of(&pilot[0].trajectory), pilot)
         } else {
             (self.decisions.clone(), Vec::new())
@@ -360,7 +360,7 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
         t.truncate(shortest);
         t
     };
-    let reference = find(ModelKind::REFERENCE, NonZeroU32::MIN);
+    let reference = find(scenario.registry().reference(), NonZeroU32::MIN);
     let engines = scenario
         .models()
         .into_iter()
@@ -403,11 +403,12 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
 /// `h` on (at least `h`, `h/2`, `h/4`). Panics if one of those is missing.
 pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<&'a Trajectory>) -> Verdict {
     let get = |key: RunKey| lookup(&key).expect("the verdict's runs ran");
-    let reference = get(RunKey::pilot());
+    let r = scenario.registry().reference();
+    let reference = get(RunKey::pilot(scenario.registry()));
     let inputs = Inputs {
         reference,
-        reference_fine: get(RunKey::ReferenceFine),
-        twin: get(RunKey::Twin),
+        reference_fine: get(RunKey::ReferenceFine(r)),
+        twin: get(RunKey::Twin(r)),
         ticks: scenario.ticks(),
         ts: scenario.ts(),
         excitation_tick: scenario.first_excitation_tick(),
@@ -416,7 +417,7 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
     // followed another pilot (a slipped reference's) would be judged on
     // another input sequence.
     let decisions = Decisions::of(reference);
-    let mut keys = vec![RunKey::ReferenceFine, RunKey::Twin];
+    let mut keys = vec![RunKey::ReferenceFine(r), RunKey::Twin(r)];
     let sequences: Vec<Sequence<'_>> = scenario
         .models()
         .into_iter()

@@ -911,7 +911,7 @@ mod tests {
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), order, slip)).collect();
         let inputs = synthetic_inputs(&reference, &twin, excitation_tick);
-        let seq = sequence(ModelKind::COMPOUND, h, &runs, None);
+        let seq = sequence(quadcog_models::COMPOUND, h, &runs, None);
         judge(&inputs, &[seq])
     }
 
@@ -931,7 +931,7 @@ mod tests {
         let inputs = synthetic_inputs(&reference, &twin, 0);
         let seq = Sequence {
             engine_dt: (0..4).map(|i| h / f64::from(1u32 << i)).collect(),
-            ..sequence(ModelKind::COMPOUND, h, &runs, None)
+            ..sequence(quadcog_models::COMPOUND, h, &runs, None)
         };
         let v = judge(&inputs, &[seq]);
         assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models[0].finding);
@@ -1028,7 +1028,7 @@ mod tests {
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
         let inputs = synthetic_inputs(&reference, &twin, 0);
         let judged = |engine_twin: &Trajectory| {
-            let seq = sequence(ModelKind::COMPOUND, h, &runs, Some(engine_twin));
+            let seq = sequence(quadcog_models::COMPOUND, h, &runs, Some(engine_twin));
             judge(&inputs, &[seq])
         };
         let same = traj(move |t| {
@@ -1090,7 +1090,10 @@ mod tests {
         let inputs = synthetic_inputs(&reference, &twin, 0);
         judge(
             &inputs,
-            &[sequence(ModelKind::COMPOUND, h, &first, None), sequence(ModelKind::WELDED, h, &second, None)],
+            &[
+                sequence(quadcog_models::COMPOUND, h, &first, None),
+                sequence(quadcog_models::WELDED, h, &second, None),
+            ],
         )
     }
 
@@ -1134,8 +1137,8 @@ mod tests {
         let v = judge(
             &inputs,
             &[
-                sequence(ModelKind::COMPOUND, h, &slipped, None),
-                sequence(ModelKind::WELDED, h, &correct, None),
+                sequence(quadcog_models::COMPOUND, h, &slipped, None),
+                sequence(quadcog_models::WELDED, h, &correct, None),
             ],
         );
         let (first, second) = (&v.models[0], &v.models[1]);
@@ -1179,8 +1182,10 @@ mod tests {
         let twin = traj(exact);
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
-        let v =
-            judge(&synthetic_inputs(&reference, &twin, 0), &[sequence(ModelKind::COMPOUND, h, &runs, None)]);
+        let v = judge(
+            &synthetic_inputs(&reference, &twin, 0),
+            &[sequence(quadcog_models::COMPOUND, h, &runs, None)],
+        );
         assert_eq!(v.clamped_ticks, 30);
     }
 
@@ -1196,7 +1201,7 @@ mod tests {
         let h = 1e-4;
         let runs: Vec<Trajectory> = (0..3).map(|i| engine(h / f64::from(1u32 << i), 1.0, 0.0)).collect();
         let inputs = synthetic_inputs(&reference, &twin, 0);
-        let seq = sequence(ModelKind::COMPOUND, h, &runs, None);
+        let seq = sequence(quadcog_models::COMPOUND, h, &runs, None);
         let v = judge(&inputs, &[seq]);
         assert_eq!(v.window.cause(), "reference-divergence");
         assert_eq!(

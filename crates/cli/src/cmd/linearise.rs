@@ -5,7 +5,6 @@ use anyhow::Result;
 use nalgebra::Vector3;
 use quadcog_control_studies::linear::linearise;
 use quadcog_control_studies::sweep::{GridAxis, run_cell};
-use quadcog_registry::ModelKind;
 use quadcog_registry::Registry;
 use quadcog_report::tables;
 use quadcog_vehicle::Payload;
@@ -52,7 +51,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     for m in mass.values() {
         let payload = if m > 0.0 { Some(Payload::new(m, p)?) } else { None };
         let lin = linearise(&base.with_payload(payload.as_ref()));
-        let cell = run_cell(&base, ModelKind::EQUATIONS, m, p);
+        let cell = run_cell(&base, quadcog_models::EQUATIONS, m, p);
         println!("{}", tables::linearise_row(m, &lin, &cell, base.ts()));
     }
     Ok(Exit::Success)

@@ -9,7 +9,6 @@ use crate::shard::ShardSpec;
 use anyhow::Result;
 use quadcog_control_studies::sweep::{Class, GridAxis, SweepGrid, run_cells};
 use quadcog_input::short;
-use quadcog_registry::ModelKind;
 use quadcog_report::sweep::write_sweep;
 use quadcog_scenario::{Scenario, plausible};
 use quadcog_vehicle::Number;
@@ -99,7 +98,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let multi = progress();
     let pb = bar(&multi, mine.len() as u64, "sweep cells");
     let start = std::time::Instant::now();
-    let cells = run_cells(&base, &mine, ModelKind::EQUATIONS, &|done, _| pb.set_position(done as u64));
+    let cells = run_cells(&base, &mine, quadcog_models::EQUATIONS, &|done, _| pb.set_position(done as u64));
     pb.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     for class in [Class::Stable, Class::Saturating, Class::Diverged] {

@@ -1,0 +1,111 @@
+//! The built-in models, listed once: [`builtin`] registers the equation
+//! model (the reference), then the compound and the welded rapier
+//! assemblies. Each model's own crate holds everything about it (its
+//! [`quadcog_registry::Model`] implementation: name, settings section and
+//! bounds, order, screen, step, build); this crate holds only the list,
+//! the handles of its places ([`EQUATIONS`], [`COMPOUND`], [`WELDED`]),
+//! and the scenario entry points that resolve in it ([`resolve`],
+//! [`load`], [`parse`], [`from_toml_str`]).
+//!
+//! A shipped model adds one line to [`builtin`] (and a handle beside the
+//! others if code names it); nothing else of the workspace names it.
+//!
+//! ```
+//! let scenario = quadcog_models::resolve("paper-payload-0.2kg").unwrap();
+//! assert_eq!(scenario.registry().reference(), quadcog_models::EQUATIONS);
+//! assert_eq!(scenario.engines(), [quadcog_models::COMPOUND, quadcog_models::WELDED]);
+//! ```
+
+use std::path::Path;
+use std::sync::Arc;
+
+use quadcog_equations::Equations;
+use quadcog_multibody::{Assembly, Rapier};
+use quadcog_registry::{ModelKind, Registry};
+use quadcog_scenario::{ParsedScenario, Scenario, ScenarioError};
+
+/// The closed-form Newton-Euler model (RK4): the reference.
+pub const EQUATIONS: ModelKind = ModelKind::new(0, "equations");
+/// The reference of the built-in registry: the equation model.
+pub const REFERENCE: ModelKind = EQUATIONS;
+/// rapier, one compound body.
+pub const COMPOUND: ModelKind = ModelKind::new(1, "compound");
+/// rapier, one body per part, welded.
+pub const WELDED: ModelKind = ModelKind::new(2, "welded");
+
+/// The built-in models, the reference first, each at its handle's place.
+pub fn builtin() -> Registry {
+    let list = || -> Result<Registry, quadcog_registry::RegistryError> {
+        let mut r = Registry::new(Equations)?;
+        r.register(Rapier(Assembly::Compound))?;
+        r.register(Rapier(Assembly::Welded))?;
+        Ok(r)
+    };
+    // The names are fixed and distinct; the handles' test checks the places.
+    list().expect("the built-in models register")
+}
+
+/// The handle of a rapier assembly in the built-in registry.
+pub fn kind_of(assembly: Assembly) -> ModelKind {
+    match assembly {
+        Assembly::Compound => COMPOUND,
+        Assembly::Welded => WELDED,
+    }
+}
+
+/// A built-in model by its name, for records read back (campaign and
+/// power shards hold built-in models only): use as
+/// `#[serde(deserialize_with = "quadcog_models::by_name")]`.
+pub fn by_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<ModelKind, D::Error> {
+    let name = <String as serde::Deserialize>::deserialize(d)?;
+    builtin().parse(&name).map_err(serde::de::Error::custom)
+}
+
+/// Reads a shipped scenario by name, or a scenario file by path, for the
+/// built-in models ([`Scenario::resolve_in`]).
+pub fn resolve(name_or_path: &str) -> Result<Scenario, ScenarioError> {
+    Scenario::resolve_in(name_or_path, &Arc::new(builtin()))
+}
+
+/// Reads and validates a scenario file, and loads its vehicle, for the
+/// built-in models ([`Scenario::load_in`]).
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    Scenario::load_in(path, &Arc::new(builtin()))
+}
+
+/// Parses and validates scenario text (no I/O) for the built-in models;
+/// `origin` is the file it came from (the vehicle path is relative to it).
+pub fn parse(text: &str, origin: &Path) -> Result<ParsedScenario, ScenarioError> {
+    ParsedScenario::parse_in(text, origin, &Arc::new(builtin()))
+}
+
+/// Parses and validates scenario text, then loads the vehicle it names,
+/// for the built-in models.
+pub fn from_toml_str(text: &str, origin: &Path) -> Result<Scenario, ScenarioError> {
+    parse(text, origin)?.resolve()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_builtin_registry_holds_the_three_models_at_their_handles() {
+        let r = builtin();
+        assert_eq!(r.all(), [EQUATIONS, COMPOUND, WELDED]);
+        assert_eq!(r.reference(), REFERENCE);
+        assert_eq!(r.engines(), [COMPOUND, WELDED]);
+        assert_eq!(r.parse("welded"), Ok(WELDED));
+        assert_eq!([Assembly::Compound, Assembly::Welded].map(kind_of), [COMPOUND, WELDED]);
+        let err = r.parse("rapier").unwrap_err();
+        assert!(err.contains("equations, compound, welded"), "{err}");
+    }
+
+    #[test]
+    fn a_record_names_a_builtin_model() {
+        let read =
+            |name: &str| by_name(serde::de::value::StrDeserializer::<serde::de::value::Error>::new(name));
+        assert_eq!(read("compound"), Ok(COMPOUND));
+        assert!(read("rapier").unwrap_err().to_string().contains("equations, compound, welded"));
+    }
+}
