@@ -4,17 +4,17 @@
 //! statuses.
 
 use quadcog_registry::Registry;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
-use std::sync::OnceLock;
 use std::sync::atomic::AtomicBool;
+use std::sync::{Mutex, OnceLock};
 use std::time::Duration;
 
 use crate::shard::{Shard, ShardSpec};
 use anyhow::{Context, Result};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use quadcog_harness::output::write_file;
+use quadcog_harness::output::{Staging, write_file};
 use quadcog_report::tables;
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::Vehicle;
@@ -174,12 +174,48 @@ pub fn resolve_shard(shard: Option<ShardSpec>) -> Result<Option<Shard>> {
         .transpose()
 }
 
+/// The lock file a command holds in its `--out` while it writes there.
+pub const LOCK_NAME: &str = ".quadcog-lock";
+
+/// What a signal must undo of the command's `--out` (the one [`OutDir`]
+/// of the process): its lock, and the directories [`out_dir`] made.
+static HELD: Mutex<Option<Held>> = Mutex::new(None);
+
+struct Held {
+    out: PathBuf,
+    lock: PathBuf,
+    made: Option<PathBuf>,
+    /// The outputs are in place.
+    committed: bool,
+}
+
+impl Held {
+    /// Removes the lock, then the directories made that are empty.
+    fn release(&self) {
+        let _ = std::fs::remove_file(&self.lock);
+        let Some(top) = &self.made else { return };
+        for dir in self.out.ancestors() {
+            // remove_dir refuses a directory that is not empty.
+            if std::fs::remove_dir(dir).is_err() || dir == top.as_path() {
+                break;
+            }
+        }
+    }
+}
+
 /// Makes `--out` ready before anything is computed: a directory (created
-/// if missing, with its parents) that this process can write into. A
-/// file in its place, or a directory that refuses a write, is one line
-/// now instead of an error after the computation. The directories made
-/// here go again when the command ends with them empty (an error, a
-/// divergence), so a failed command leaves nothing behind.
+/// if missing, with its parents) that this process can write into and
+/// that no other quadcog is writing into (its lock, [`LOCK_NAME`], holds
+/// the writer's process id; a lock whose process is gone is taken over).
+/// A file in its place, a directory that refuses a write, or a held lock
+/// is one line now instead of an error after the computation.
+///
+/// Every file the command then writes, in `--out` or elsewhere, is staged
+/// ([`quadcog_harness::output::Staging`]): its temporary sibling until
+/// [`OutDir::commit`] renames them all into place. A command that fails,
+/// or a signal ([`interrupted`]), removes them, so either all of a
+/// command's outputs are replaced or none are; the directories made here
+/// go again too.
 pub fn out_dir(out: &Path) -> Result<OutDir> {
     if out.exists() && !out.is_dir() {
         anyhow::bail!("--out {}: is a file, not a directory", out.display());
@@ -189,29 +225,104 @@ pub fn out_dir(out: &Path) -> Result<OutDir> {
         out.ancestors().take_while(|a| !a.as_os_str().is_empty() && !a.exists()).last().map(Path::to_owned);
     std::fs::create_dir_all(out)
         .map_err(|e| anyhow::anyhow!("--out {}: cannot create the directory: {e}", out.display()))?;
-    let guard = OutDir { out: out.to_owned(), made };
-    let probe = out.join(format!(".quadcog-write-check-{}", std::process::id()));
-    std::fs::write(&probe, b"")
-        .map_err(|e| anyhow::anyhow!("--out {}: cannot write into it: {e}", out.display()))?;
-    let _ = std::fs::remove_file(&probe);
+    let held = Held { out: out.to_owned(), lock: out.join(LOCK_NAME), made, committed: false };
+    if let Err(e) = take_lock(&held.lock) {
+        // Nothing of ours to remove but the directories made.
+        Held { lock: PathBuf::new(), ..held }.release();
+        return Err(e.context(format!("--out {}", out.display())));
+    }
+    *HELD.lock().unwrap_or_else(|e| e.into_inner()) = Some(held);
+    // The guard releases the lock if the staging cannot open.
+    let mut guard = OutDir { staging: None };
+    guard.staging = Some(Staging::open()?);
     Ok(guard)
 }
 
-/// `--out` as [`out_dir`] made it: removes, on drop, the directories it
-/// made that are still empty.
+/// Creates `lock` holding this process's id; a lock of a process that is
+/// gone (on Linux, no `/proc/PID`) is taken over.
+fn take_lock(lock: &Path) -> Result<()> {
+    for _ in 0..2 {
+        match std::fs::OpenOptions::new().write(true).create_new(true).open(lock) {
+            Ok(mut file) => {
+                use std::io::Write;
+                return file
+                    .write_all(std::process::id().to_string().as_bytes())
+                    .map_err(|e| anyhow::anyhow!("cannot write into it: {e}"));
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                let pid = std::fs::read_to_string(lock).unwrap_or_default();
+                let pid = pid.trim();
+                let gone = Path::new("/proc/self").exists()
+                    && pid.parse::<u32>().is_ok_and(|p| !Path::new(&format!("/proc/{p}")).exists());
+                if !gone {
+                    anyhow::bail!(
+                        "another quadcog (process {pid}) is writing into it; if none is, remove {}",
+                        lock.display()
+                    );
+                }
+                let _ = std::fs::remove_file(lock);
+            }
+            Err(e) => anyhow::bail!("cannot write into it: {e}"),
+        }
+    }
+    anyhow::bail!("cannot take {}: another process keeps making it", lock.display())
+}
+
+/// `--out` as [`out_dir`] made it: the staging of the command's outputs
+/// and the lock. Dropped without [`OutDir::commit`], it removes what was
+/// written, then the lock and the directories it made that are empty.
 pub struct OutDir {
-    out: std::path::PathBuf,
-    made: Option<std::path::PathBuf>,
+    staging: Option<Staging>,
+}
+
+impl OutDir {
+    /// Replaces the outputs by what the command wrote, all of them (a
+    /// final path that is a directory replaces none); returns how many.
+    pub fn commit(mut self) -> Result<usize> {
+        let staging = self.staging.take().context("the outputs were committed already")?;
+        // Held through the renames, so that a signal sees them done or
+        // not begun.
+        let mut held = HELD.lock().unwrap_or_else(|e| e.into_inner());
+        let n = staging.commit()?;
+        if let Some(h) = held.as_mut() {
+            h.committed = true;
+        }
+        Ok(n)
+    }
 }
 
 impl Drop for OutDir {
     fn drop(&mut self) {
-        let Some(top) = &self.made else { return };
-        for dir in self.out.ancestors() {
-            // remove_dir refuses a directory that is not empty.
-            if std::fs::remove_dir(dir).is_err() || dir == top.as_path() {
-                break;
-            }
+        // The staged files first: the directories may then be empty.
+        drop(self.staging.take());
+        if let Some(held) = HELD.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            held.release();
         }
     }
+}
+
+/// On a signal: removes every staged output and the lock, and says so in
+/// one line. What the signal handler calls before the process exits.
+pub fn interrupted() {
+    // First `--out`'s state: this waits for a commit under way.
+    let held = HELD.lock().unwrap_or_else(|e| e.into_inner()).take();
+    let removed = quadcog_harness::output::abandon_staged();
+    // Not eprintln: a closed standard error must not stop the exit.
+    use std::io::Write;
+    let mut err = std::io::stderr();
+    let _ = match held {
+        Some(held) if held.committed => {
+            held.release();
+            writeln!(err, "interrupted: the outputs in {} were written in full", held.out.display())
+        }
+        Some(held) => {
+            held.release();
+            writeln!(
+                err,
+                "interrupted: nothing written ({removed} unfinished outputs removed); {} holds what it held before",
+                held.out.display()
+            )
+        }
+        None => writeln!(err, "interrupted: nothing written"),
+    };
 }

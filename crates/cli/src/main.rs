@@ -130,10 +130,13 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     let _ = MAX_DURATION.set(cli.max_duration);
-    // Without a handler a Ctrl-C simply ends the process; with one, `run`
-    // can remove its partial file. A failure to install it changes nothing.
+    // On SIGINT, SIGTERM or SIGHUP: `run` stops at its next tick and ends
+    // with its error (a second signal ends it at once); any other command
+    // removes its staged outputs and its lock, says so in one line, and
+    // exits 130. A failure to install the handler changes nothing.
     let _ = ctrlc::set_handler(|| {
         if !POLLING.load(Ordering::SeqCst) || INTERRUPTED.swap(true, Ordering::SeqCst) {
+            common::interrupted();
             std::process::exit(130);
         }
     });

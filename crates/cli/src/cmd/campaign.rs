@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use crate::shard::{Shard, ShardSpec};
 use anyhow::{Context, Result, ensure};
-use quadcog_harness::output::write_file;
+use quadcog_harness::output::{Staging, write_file};
 use quadcog_mutants::campaign::{Found, Record, draw, run_case};
 use quadcog_report::campaign::{CampaignInputs, campaign_csv, campaign_markdown};
 
@@ -77,7 +77,7 @@ fn campaign(cases: u64, seed: u64, slip: f64, out: &Path, shard: Option<ShardSpe
     check_slip(slip)?;
     ensure!(cases > 0, "--cases: a campaign needs at least one case");
     let shard = resolve_shard(shard)?;
-    let _out = out_dir(out)?;
+    let staged = out_dir(out)?;
     let ids: Vec<u64> = (0..cases).filter(|&i| shard.is_none_or(|s| s.takes(i as usize))).collect();
     let multi = progress();
     let pb = bar(&multi, ids.len() as u64, "campaign cases");
@@ -96,6 +96,7 @@ fn campaign(cases: u64, seed: u64, slip: f64, out: &Path, shard: Option<ShardSpe
         let indices: Vec<usize> = ids.iter().map(|&i| i as usize).collect();
         files.push(CampaignPart::new(run, shard, &indices, &records).write(out)?);
     }
+    staged.commit()?;
     let invalid = records.iter().filter(|r| !matches!(r.found, Found::Judged { .. })).count();
     let whole = shard.map_or(String::new(), |s| format!(" (shard {s} of {cases})"));
     println!(
@@ -140,16 +141,28 @@ fn emit_case(registry: &Arc<Registry>, seed: u64, id: u64, slip: f64, file: &Pat
     let case = draw(seed, id);
     let scenario = case.scenario(seed).map_err(|e| anyhow::anyhow!("case {id} of seed {seed}: {e}"))?;
     let (text, vehicle) = case.files(seed, &vehicle_name);
+    // Both files or neither: a path that cannot take a file (a directory)
+    // replaces nothing.
+    let staging = Staging::open()?;
     write_file(&vehicle_path, |w| w.write_all(vehicle.as_bytes()))?;
     write_file(file, |w| w.write_all(text.as_bytes()))?;
-    // What was written must fly the very case.
+    staging.commit().map_err(|e| anyhow::anyhow!("--emit {}: {e}", file.display()))?;
+    // What was written must fly the very case; if it does not, it goes.
     let loaded = quadcog_scenario::Scenario::resolve_in(&file.display().to_string(), registry)
-        .with_context(|| format!("{}: the emitted scenario does not load", file.display()))?;
-    ensure!(
-        loaded.ticks() == scenario.ticks() && loaded.ts() == scenario.ts(),
-        "{}: the emitted scenario is not case {id}",
-        file.display()
-    );
+        .with_context(|| format!("{}: the emitted scenario does not load", file.display()))
+        .and_then(|loaded| {
+            ensure!(
+                loaded.ticks() == scenario.ticks() && loaded.ts() == scenario.ts(),
+                "{}: the emitted scenario is not case {id}",
+                file.display()
+            );
+            Ok(loaded)
+        });
+    if loaded.is_err() {
+        let _ = std::fs::remove_file(file);
+        let _ = std::fs::remove_file(&vehicle_path);
+    }
+    loaded?;
     let slip = case.slip(&scenario, slip);
     println!(
         "wrote {} and {}\ncase {id} of seed {seed}: quadcog compare {} (correct models), then add --slip {slip}",

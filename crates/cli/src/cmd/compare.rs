@@ -51,7 +51,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         let slip = Slip::parse_in(slip, registry).map_err(|e| anyhow::anyhow!("--slip {e}"))?;
         scenario = slip.apply(&scenario)?;
     }
-    let _out = out_dir(&out)?;
+    let staged = out_dir(&out)?;
     // A study holds every run's trajectory: say how much.
     let runs = study_runs(registry, depth).len();
     let per_tick = std::mem::size_of::<Sample>() + std::mem::size_of::<quadcog_harness::Command>();
@@ -78,6 +78,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     });
     bars.into_inner().unwrap_or_else(|e| e.into_inner()).values().for_each(ProgressBar::finish_and_clear);
     let files = write_study(&out, &study)?;
+    staged.commit()?;
     for (outcome, line) in quadcog_report::words::study_lines(&study) {
         println!("{} {line}", outcome.label());
     }

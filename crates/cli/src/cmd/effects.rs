@@ -47,8 +47,9 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         path.display()
     );
     let study = quadcog_control_studies::effects::measure(&scenario, &effects)?;
-    let _out = out_dir(&out)?;
+    let staged = out_dir(&out)?;
     let files = quadcog_report::effects::write_effects(&out, &study)?;
+    staged.commit()?;
     print!("{}", quadcog_report::effects::effects_table(&study));
     eprintln!("wrote {} files to {}", files.len(), out.display());
     Ok(Exit::Success)

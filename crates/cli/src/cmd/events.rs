@@ -29,9 +29,10 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         "{}: no [[event]] to measure",
         scenario.origin().display()
     );
-    let _out = out_dir(&args.out)?;
+    let staged = out_dir(&args.out)?;
     let transients = quadcog_control_studies::events::transients(&scenario)?;
     let files = quadcog_report::events::write_events(&args.out, scenario.name(), &transients)?;
+    staged.commit()?;
     print!("{}", quadcog_report::events::events_table(scenario.name(), &transients));
     eprintln!("wrote {} files to {}", files.len(), args.out.display());
     Ok(Exit::Success)

@@ -13,7 +13,8 @@ use quadcog_report::golden::Moved;
 use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
 
-use crate::common::Exit;
+use crate::common::{Exit, out_dir};
+use quadcog_harness::output::Staging;
 
 /// Check every shipped scenario against its goldens, or rewrite them.
 #[derive(clap::Args)]
@@ -43,6 +44,11 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         "--scenario {}: no shipped scenario of that name (see `quadcog scenarios`)",
         only.unwrap_or_default()
     );
+    // --diff's folder is made ready, and an update staged, before anything
+    // runs: an update that fails on one scenario replaces no golden.
+    let diff_out = diff.as_deref().map(out_dir).transpose()?;
+    let staging = update.then(Staging::open).transpose()?;
+    let mut written = Vec::new();
     for name in names {
         let scenario = Scenario::resolve_in(&name, registry)?;
         for model in scenario.models() {
@@ -50,8 +56,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
             let run = Run::record(plant.as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_| {})
                 .completed()?;
             if update {
-                let path = write_golden(&run, model)?;
-                println!("wrote {}", path.display());
+                written.push(write_golden(&run, model)?);
                 continue;
             }
             if let Err(e) = check_golden(&run, model) {
@@ -68,8 +73,13 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
             }
         }
     }
-    if let Some(dir) = &diff {
+    if let Some(staging) = staging {
+        staging.commit()?;
+        written.iter().for_each(|path| println!("wrote {}", path.display()));
+    }
+    if let (Some(dir), Some(staged)) = (&diff, diff_out) {
         let files = quadcog_report::golden::write_diff(dir, registry, &moved)?;
+        staged.commit()?;
         println!(
             "wrote {} files to {} ({})",
             files.len(),

@@ -26,24 +26,28 @@ pub fn run(args: Args) -> Result<Exit> {
     let Args { dirs, out } = args;
     let kind = shards::kind_in(&dirs[0])?;
     // The shards are read and checked before --out is made.
-    let (items, files) = match kind {
+    let (items, files, staged) = match kind {
         "sweep" => {
             let (run, rows) = shards::SweepPart::merge(&dirs, VERSION)?;
             let cells = rows.iter().map(shards::CellRow::cell).collect::<Result<Vec<_>>>()?;
-            let _out = out_dir(&out)?;
-            (cells.len(), write_sweep(&out, &cells, &run.grid())?.len())
+            let staged = out_dir(&out)?;
+            let files = write_sweep(&out, &cells, &run.grid())?;
+            (cells.len(), files.len(), staged)
         }
         "power" => {
             let (run, rows) = shards::PowerPart::merge(&dirs, VERSION)?;
-            let _out = out_dir(&out)?;
-            (rows.len(), super::power::write(&out, &run.scenario, &rows)?.len())
+            let staged = out_dir(&out)?;
+            let files = super::power::write(&out, &run.scenario, &rows)?;
+            (rows.len(), files.len(), staged)
         }
         _ => {
             let (run, records) = shards::CampaignPart::merge(&dirs, VERSION)?;
-            let _out = out_dir(&out)?;
-            (records.len(), super::campaign::write(&out, &run, &records, None)?.len())
+            let staged = out_dir(&out)?;
+            let files = super::campaign::write(&out, &run, &records, None)?;
+            (records.len(), files.len(), staged)
         }
     };
+    staged.commit()?;
     println!("merged {} {kind} shards' {items} items; wrote {files} files to {}", dirs.len(), out.display());
     Ok(Exit::Success)
 }

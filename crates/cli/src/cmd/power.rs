@@ -60,7 +60,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     if let Some(path) = &doc {
         check_doc(path, &marker)?;
     }
-    let _out = out_dir(&out)?;
+    let staged = out_dir(&out)?;
     let probes: Vec<_> =
         standard_probes(&scenario).into_iter().filter(|p| only.is_none_or(|o| p.path.contains(o))).collect();
     anyhow::ensure!(
@@ -93,14 +93,17 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
             build: VERSION.to_owned(),
         };
         let path = shards::PowerPart::new(run, shard, &indices, &rows).write(&out)?;
+        staged.commit()?;
         println!("{} of {total} probes (shard {shard}); wrote {}", rows.len(), path.display());
         return Ok(Exit::Success);
     }
-    write(&out, scenario.name(), &rows)?;
+    let files = write(&out, scenario.name(), &rows)?;
     if let Some(path) = &doc {
         let md = tables::power_markdown(scenario.name(), &rows);
         write_into_doc(path, &marker, &md)?;
     }
+    staged.commit()?;
+    println!("\nwrote {}", files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" and "));
     Ok(Exit::Success)
 }
 
@@ -114,6 +117,5 @@ pub fn write(out: &Path, scenario: &str, rows: &[PowerRow]) -> Result<Vec<PathBu
     write_file(&md_path, |w| w.write_all(md.as_bytes()))?;
     write_file(&csv_path, |w| w.write_all(tables::power_csv(rows).as_bytes()))?;
     print!("{md}");
-    println!("\nwrote {} and {}", md_path.display(), csv_path.display());
     Ok(vec![md_path, csv_path])
 }

@@ -45,7 +45,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario, model, out, every } = args;
     let model = registry.parse(&model).map_err(anyhow::Error::msg)?;
     let scenario = load(&scenario, registry)?;
-    let _out = out_dir(&out)?;
+    let staged = out_dir(&out)?;
     let multi = progress();
     let pb = bar(&multi, scenario.ticks(), model.name());
     let path = out.join(csv_name(model.name(), scenario.name()));
@@ -118,6 +118,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         return Err(e);
     }
     written?;
+    staged.commit()?;
     println!("wrote {}", path.display());
     Ok(Exit::Success)
 }

@@ -91,7 +91,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let shard = resolve_shard(shard)?;
     let base = load(&scenario, registry)?;
     check_reach(&grid, &base)?;
-    let _out = out_dir(&out)?;
+    let staged = out_dir(&out)?;
     let all = grid.cells();
     let indices: Vec<usize> = (0..all.len()).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
     let mine: Vec<_> = indices.iter().map(|&i| all[i]).collect();
@@ -112,6 +112,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
             vec![shards::SweepPart::new(run, shard, &indices, &rows).write(&out)?]
         }
     };
+    staged.commit()?;
     let whole = shard.map_or(String::new(), |s| format!(" (shard {s} of {} cells)", all.len()));
     println!(
         "{} cells{whole} in {seconds:.1} s; wrote {} files to {}",
