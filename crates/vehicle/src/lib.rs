@@ -46,7 +46,7 @@ pub use error::VehicleError;
 pub use mass::MassProperties;
 pub use number::{BOUNDED_SECTION_FIELDS, Number, PartNumber, RotorBody};
 pub use vehicle::{
-    Actuator, Aero, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, PLAUSIBLE_AIR_DENSITY,
-    PLAUSIBLE_MOTOR_TIME_CONSTANT, PLAUSIBLE_REACH_ARM_LENGTHS, Part, PartRole, Payload, ROTOR_COUNT, Rotor,
-    RotorParts, Vehicle, principal_moments, rotation_rpy,
+    ARM_LENGTH_FIELD, Actuator, Aero, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, PLAUSIBLE_AIR_DENSITY,
+    PLAUSIBLE_ARM_LENGTH, PLAUSIBLE_MOTOR_TIME_CONSTANT, PLAUSIBLE_REACH_ARM_LENGTHS, Part, PartRole,
+    Payload, ROTOR_COUNT, Rotor, RotorParts, Vehicle, principal_moments, rotation_rpy,
 };

@@ -202,6 +202,16 @@ impl Aero {
     }
 }
 
+/// Plausible arm lengths (the mean distance of the propeller joints from
+/// the z axis of {B}), m, `[lo, hi]`: from a nano quadrotor's 1 cm (the
+/// Crazyflie's is 4 cm) to 5 m, past the largest heavy-lift multirotors
+/// (about 2 m); outside, a file must say why.
+pub const PLAUSIBLE_ARM_LENGTH: (f64, f64) = (0.01, 5.0);
+
+/// The `[implausible]` key that acknowledges an arm length outside
+/// [`PLAUSIBLE_ARM_LENGTH`]: the rotors' joints make it.
+pub const ARM_LENGTH_FIELD: &str = "rotor.joint";
+
 /// Every part (and a scenario's payload) sits within this many arm lengths
 /// of O on a vehicle of this kind; farther is refused unless the file says
 /// why.
@@ -350,12 +360,27 @@ impl Vehicle {
                 "every propeller joint is on the z axis: the mixer's arm length would be zero",
             ));
         }
+        let arm = vehicle.arm_length();
+        let (lo, hi) = PLAUSIBLE_ARM_LENGTH;
+        if !(lo..=hi).contains(&arm) && !spec.implausible.contains_key(ARM_LENGTH_FIELD) {
+            return Err(v.0.invalid(
+                ARM_LENGTH_FIELD,
+                format!(
+                    "the arm length (the joints' mean distance from the z axis) is {} m, outside {lo} to {hi} m; \
+                     if that is meant, say why in the file: [implausible] \"{ARM_LENGTH_FIELD}\" = \"...\"",
+                    quadcog_input::short(arm)
+                ),
+            ));
+        }
         for (field, reason) in &spec.implausible {
-            if !fields.contains(field) && !BOUNDED_SECTION_FIELDS.contains(&field.as_str()) {
+            if !fields.contains(field)
+                && !BOUNDED_SECTION_FIELDS.contains(&field.as_str())
+                && field != ARM_LENGTH_FIELD
+            {
                 return Err(v.0.invalid(
                     &format!("implausible.{field}"),
                     format!(
-                        "names no bounded field (a part position, {})",
+                        "names no bounded field (a part position, {ARM_LENGTH_FIELD}, {})",
                         BOUNDED_SECTION_FIELDS.join(", ")
                     ),
                 ));

@@ -349,3 +349,35 @@ fn rotors_without_bodies_name_what_they_lack_in_a_slip() {
     assert_ne!(slipped.mass_properties().I_O_B, v.mass_properties().I_O_B);
     assert!(v.with_slip("part.battery.inertia_tensor.ixw", 1.5).is_err());
 }
+
+/// Before, arms of 1e9 m were accepted. An arm length outside
+/// `PLAUSIBLE_ARM_LENGTH` is refused, naming `rotor.joint`, the length in
+/// short numbers and the bound, unless the file says why.
+#[test]
+fn an_arm_length_outside_its_plausible_range_is_refused_unless_acknowledged() {
+    use quadcog_vehicle::{ARM_LENGTH_FIELD, PLAUSIBLE_ARM_LENGTH};
+    let scaled = |arm: &str| {
+        PAPER_VEHICLE_TOML
+            .replace("joint = [0.285, 0.0, 0.02]", &format!("joint = [{arm}, 0.0, 0.02]"))
+            .replace("joint = [0.0, -0.285, 0.02]", &format!("joint = [0.0, -{arm}, 0.02]"))
+            .replace("joint = [-0.285, 0.0, 0.02]", &format!("joint = [-{arm}, 0.0, 0.02]"))
+            .replace("joint = [0.0, 0.285, 0.02]", &format!("joint = [0.0, {arm}, 0.02]"))
+    };
+    let (lo, hi) = PLAUSIBLE_ARM_LENGTH;
+    for arm in ["1e9", "0.001"] {
+        let text = scaled(arm);
+        let (message, field) = error_of(&text);
+        assert_eq!(field, ARM_LENGTH_FIELD, "{message}");
+        assert!(message.contains(&format!("is {arm} m")), "{message}");
+        assert!(
+            message.contains(&format!("outside {lo} to {hi} m")) && message.contains("[implausible]"),
+            "{message}"
+        );
+    }
+    let acknowledged = format!("{}\n[implausible]\n\"rotor.joint\" = \"a scale study\"\n", scaled("1e9"));
+    let v = Vehicle::from_toml_str(&acknowledged, "bad.toml").unwrap();
+    assert!(v.arm_length() > hi);
+    // The top of the range is plausible (the bottom is held by the shipped
+    // Crazyflie's 4 cm arms, whose parts sit within their reach).
+    Vehicle::from_toml_str(&scaled(&hi.to_string()), "ok.toml").unwrap();
+}
