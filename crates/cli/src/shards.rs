@@ -8,6 +8,15 @@
 //! different runs, a missing shard and a shard given twice, naming the
 //! shard, then hands the items to the same writer the unsharded command
 //! uses, so the files are the same bytes.
+//!
+//! A part shows tampering: it carries the SHA-256 of its run's inputs and
+//! of each item (with its index), and `merge` refuses, naming the shard
+//! and the item, a part whose digests do not match, or whose items are
+//! not what the run's inputs make them (a sweep cell's mass and position
+//! from the grid, a campaign case's drawn numbers from the seed and its
+//! id, a power probe from the scenario when it resolves here). A digest
+//! shows an edit by hand or a damaged transfer; it is no signature, as
+//! whoever edits a file can compute it again.
 
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
@@ -17,13 +26,13 @@ use anyhow::{Context, Result, bail, ensure};
 use nalgebra::Vector3;
 use quadcog_control_studies::sweep::{Cell, Class, GridAxis, SweepGrid};
 use quadcog_harness::output::write_file;
-use quadcog_mutants::campaign::Record;
-use quadcog_mutants::power::PowerRow;
+use quadcog_mutants::campaign::{Record, draw};
+use quadcog_mutants::power::{PowerRow, Probe, standard_probes};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 /// The inputs that define a sharded run: equal in every shard of one run.
-pub trait RunInputs: PartialEq + Debug + Serialize + DeserializeOwned {
+pub trait RunInputs<T>: PartialEq + Debug + Serialize + DeserializeOwned {
     /// `sweep`, `power`, `campaign`: the parts' file names begin with it.
     const KIND: &'static str;
     /// N.
@@ -32,6 +41,29 @@ pub trait RunInputs: PartialEq + Debug + Serialize + DeserializeOwned {
     fn items(&self) -> usize;
     /// `quadcog --version` of the build that ran it.
     fn build(&self) -> &str;
+    /// What item `index` of the run must be, as far as the inputs say:
+    /// `Err` says how `item` differs.
+    fn derives(&self) -> Result<Derives<'_, T>>;
+}
+
+/// What item `index` of a run must be ([`RunInputs::derives`]).
+pub type Derives<'a, T> = Box<dyn Fn(usize, &T) -> Result<(), String> + 'a>;
+
+/// The hex SHA-256 of `value`'s JSON, its keys sorted (a `serde_json`
+/// value's order), so that any reader can compute it again from the file.
+fn digest(value: &impl Serialize) -> Result<String> {
+    use sha2::Digest;
+    let json = serde_json::to_vec(&serde_json::to_value(value)?)?;
+    Ok(sha2::Sha256::digest(&json).iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// One item of a part: its index in the whole run, its digest, itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Item<T> {
+    index: usize,
+    digest: String,
+    item: T,
 }
 
 /// A shard's part of a run: `items` are `(index in the whole run, item)`.
@@ -39,19 +71,41 @@ pub trait RunInputs: PartialEq + Debug + Serialize + DeserializeOwned {
 #[serde(deny_unknown_fields)]
 pub struct Part<R, T> {
     run: R,
+    run_digest: String,
     shard: usize,
-    items: Vec<(usize, T)>,
+    items: Vec<Item<T>>,
 }
 
-impl<R: RunInputs, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
+impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
     /// The part of `shard`: `items[j]` is the whole run's item `indices[j]`.
-    pub fn new(run: R, shard: Shard, indices: &[usize], items: &[T]) -> Self {
+    pub fn new(run: R, shard: Shard, indices: &[usize], items: &[T]) -> Result<Self> {
         debug_assert_eq!(run.shards(), shard.count());
-        Self {
-            run,
-            shard: shard.index(),
-            items: indices.iter().copied().zip(items.iter().cloned()).collect(),
+        let items = indices
+            .iter()
+            .zip(items)
+            .map(|(&index, item)| Ok(Item { index, digest: digest(&(index, item))?, item: item.clone() }))
+            .collect::<Result<_>>()?;
+        Ok(Self { run_digest: digest(&run)?, run, shard: shard.index(), items })
+    }
+
+    /// Ok when the digests match what the part holds and each item is what
+    /// the run's inputs make it; else one line naming the shard and the
+    /// item.
+    fn check(&self, path: &Path) -> Result<()> {
+        let shard = format!("{}: shard {}", path.display(), self.shard);
+        ensure!(
+            digest(&self.run)? == self.run_digest,
+            "{shard}: the run's inputs do not match their digest (edited or damaged)"
+        );
+        let derives = self.run.derives().map_err(|e| anyhow::anyhow!("{shard}: {e}"))?;
+        for Item { index, digest: d, item } in &self.items {
+            ensure!(
+                digest(&(index, item))? == *d,
+                "{shard}: item {index} does not match its digest (edited or damaged)"
+            );
+            derives(*index, item).map_err(|e| anyhow::anyhow!("{shard}: item {index} {e}"))?;
         }
+        Ok(())
     }
 
     fn file_name(shard: usize, count: usize) -> String {
@@ -83,6 +137,7 @@ impl<R: RunInputs, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
             .with_context(|| format!("{}: cannot read", path.display()))?;
         let part: Self = serde_json::from_str(&text)
             .with_context(|| format!("{}: not a {} shard part", path.display(), R::KIND))?;
+        part.check(&path)?;
         Ok((path, part))
     }
 
@@ -148,7 +203,7 @@ impl<R: RunInputs, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
         let mut items: Vec<Option<T>> = vec![None; total];
         for (path, part) in &parts {
             let shard = Shard::new(part.shard, count).expect("checked above");
-            for (index, item) in &part.items {
+            for Item { index, item, .. } in &part.items {
                 ensure!(
                     *index < total && shard.takes(*index) && items[*index].is_none(),
                     "{}: item {index} is not shard {}'s, or is given twice",
@@ -207,7 +262,7 @@ pub struct SweepRun {
     pub build: String,
 }
 
-impl RunInputs for SweepRun {
+impl RunInputs<CellRow> for SweepRun {
     const KIND: &'static str = "sweep";
     fn shards(&self) -> usize {
         self.shards
@@ -219,6 +274,23 @@ impl RunInputs for SweepRun {
     }
     fn build(&self) -> &str {
         &self.build
+    }
+    fn derives(&self) -> Result<Derives<'_, CellRow>> {
+        let grid = self.grid();
+        grid.size().map_err(|e| anyhow::anyhow!("its grid: {e}"))?;
+        let cells = grid.cells();
+        Ok(Box::new(move |i, row| {
+            let (mass, position) = cells.get(i).ok_or("is beyond the grid")?;
+            if row.mass == *mass && row.position == <[f64; 3]>::from(*position) {
+                return Ok(());
+            }
+            Err(format!(
+                "is off the grid: {} kg at {:?} m, where the grid's cell {i} is {mass} kg at {:?} m",
+                row.mass,
+                row.position,
+                <[f64; 3]>::from(*position)
+            ))
+        }))
     }
 }
 
@@ -315,7 +387,7 @@ pub struct PowerRun {
     pub build: String,
 }
 
-impl RunInputs for PowerRun {
+impl RunInputs<PowerRow> for PowerRun {
     const KIND: &'static str = "power";
     fn shards(&self) -> usize {
         self.shards
@@ -326,6 +398,29 @@ impl RunInputs for PowerRun {
     fn build(&self) -> &str {
         &self.build
     }
+    fn derives(&self) -> Result<Derives<'_, PowerRow>> {
+        // The probes follow from the scenario: where it resolves here (a
+        // shipped name, or a file that is here), each row's probe must be
+        // the run's; elsewhere the digests are the check.
+        let probes: Option<Vec<Probe>> = quadcog_models::resolve(&self.scenario).ok().map(|s| {
+            standard_probes(&s)
+                .into_iter()
+                .filter(|p| self.only.as_deref().is_none_or(|o| p.path.contains(o)))
+                .collect()
+        });
+        Ok(Box::new(move |i, row| match probes.as_ref().map(|p| p.get(i)) {
+            None => Ok(()),
+            Some(Some(probe)) if *probe == row.probe => Ok(()),
+            Some(Some(probe)) => {
+                Err(format!("probes {}, where the run's probe {i} is {}", row.probe.path, probe.path))
+            }
+            Some(None) => Err(format!("is beyond the {} probes of {}", probes_len(&probes), self.scenario)),
+        }))
+    }
+}
+
+fn probes_len(probes: &Option<Vec<Probe>>) -> usize {
+    probes.as_ref().map_or(0, Vec::len)
 }
 
 /// A power table's part: its probes' rows.
@@ -347,7 +442,7 @@ pub struct CampaignRun {
     pub build: String,
 }
 
-impl RunInputs for CampaignRun {
+impl RunInputs<Record> for CampaignRun {
     const KIND: &'static str = "campaign";
     fn shards(&self) -> usize {
         self.shards
@@ -358,7 +453,52 @@ impl RunInputs for CampaignRun {
     fn build(&self) -> &str {
         &self.build
     }
+    fn derives(&self) -> Result<Derives<'_, Record>> {
+        Ok(Box::new(|i, record| {
+            if record.case == draw(self.seed, i as u64) {
+                Ok(())
+            } else {
+                Err(format!("is not case {i} of seed {}: its drawn numbers differ", self.seed))
+            }
+        }))
+    }
 }
 
 /// A campaign's part: its cases' records.
 pub type CampaignPart = Part<CampaignRun, Record>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A power row's probe must be the run's probe of its index when the
+    /// scenario resolves here; a scenario that does not resolve leaves the
+    /// digests as the check.
+    #[test]
+    fn a_power_row_must_probe_what_its_index_names() {
+        let run = |scenario: &str| PowerRun {
+            scenario: scenario.into(),
+            duration: None,
+            only: None,
+            probes: 1,
+            shards: 1,
+            build: "test".into(),
+        };
+        let probes = standard_probes(&quadcog_models::resolve("hover-no-payload").unwrap());
+        let row = |probe: &Probe| PowerRow { probe: probe.clone(), found: Vec::new() };
+        let shipped = run("hover-no-payload");
+        let derives = shipped.derives().unwrap();
+        derives(0, &row(&probes[0])).unwrap();
+        let err = derives(0, &row(&probes[1])).unwrap_err();
+        assert!(
+            err.contains(&format!(
+                "probes {}, where the run's probe 0 is {}",
+                probes[1].path, probes[0].path
+            )),
+            "{err}"
+        );
+        assert!(derives(probes.len(), &row(&probes[0])).unwrap_err().contains("is beyond the"));
+        let elsewhere = run("a-scenario-not-here");
+        elsewhere.derives().unwrap()(0, &row(&probes[1])).unwrap();
+    }
+}

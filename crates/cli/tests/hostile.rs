@@ -107,33 +107,107 @@ fn sizes_from_the_command_line_are_bounded() {
     assert!(files(&dir).is_empty());
 }
 
-/// A shard whose counts were edited is refused in one line before the
-/// merge allocates for them (a "shards" of 2^64 - 1 made it panic with a
-/// capacity overflow).
+/// The hex SHA-256 of a JSON value, as a shard's digests are made: what
+/// someone who edits a shard and covers the edit would compute.
+fn digest(value: &serde_json::Value) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(serde_json::to_vec(value).unwrap()).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// `part` with `edit` applied and, when `cover`, its digests made again.
+fn tampered(part: &serde_json::Value, cover: bool, edit: impl Fn(&mut serde_json::Value)) -> String {
+    let mut part = part.clone();
+    edit(&mut part);
+    if cover {
+        part["run_digest"] = digest(&part["run"]).into();
+        for item in part["items"].as_array_mut().unwrap() {
+            let pair = serde_json::json!([item["index"], item["item"]]);
+            item["digest"] = digest(&pair).into();
+        }
+    }
+    serde_json::to_string_pretty(&part).unwrap()
+}
+
+/// A shard whose numbers or counts were edited is refused in one line,
+/// naming the shard and the item, before the merge allocates for them:
+/// before, `merge` accepted edited numbers and a cell off the grid (exit
+/// 0), and a "shards" of 2^64 - 1 made it panic with a capacity overflow.
+/// An edit whose digests were made again is caught by what the run's
+/// inputs re-derive, or by the counts.
 #[test]
-fn a_shard_with_edited_counts_is_refused() {
+fn a_shard_with_edited_numbers_or_counts_is_refused() {
     let dir = temp_dir("shards");
     let part = dir.join("s0");
     let o = sweep(&["--mass", "0.2", "--x", "0", "--z", "-0.15", "--shard", "0/1"], &part);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let json = part.join("sweep-shard-0-of-1.json");
-    let text = std::fs::read_to_string(&json).unwrap();
-    assert!(text.contains("\"shards\": 1"), "{text}");
+    let original: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let merged = dir.join("m");
-    for (from, to, words) in [
-        ("\"shards\": 1", "\"shards\": 18446744073709551615", "shard 1/18446744073709551615 is missing"),
-        ("\"shards\": 1", "\"shards\": 4294967296", "shard 1/4294967296 is missing"),
-    ] {
-        std::fs::write(&json, text.replacen(from, to, 1)).unwrap();
+    let name = json.file_name().unwrap().to_str().unwrap().to_owned();
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(bool, Edit, &str)> = vec![
+        (
+            false,
+            Box::new(|p| p["run"]["shards"] = 4.into()),
+            "shard 0: the run's inputs do not match their digest",
+        ),
+        (
+            false,
+            Box::new(|p| p["items"][0]["item"]["overshoot"] = 0.5.into()),
+            "shard 0: item 0 does not match its digest",
+        ),
+        (
+            true,
+            Box::new(|p| p["items"][0]["item"]["mass"] = 0.3.into()),
+            "shard 0: item 0 is off the grid: 0.3 kg",
+        ),
+        (true, Box::new(|p| p["run"]["shards"] = u64::MAX.into()), "shard 1/18446744073709551615 is missing"),
+        (true, Box::new(|p| p["run"]["shards"] = 4294967296u64.into()), "shard 1/4294967296 is missing"),
+        // A grid edited to a trillion cells is counted, never listed.
+        (true, Box::new(|p| p["run"]["grid"][0][2] = 1_000_000_000_000u64.into()), "is more than 1000000"),
+    ];
+    for (cover, edit, words) in cases {
+        std::fs::write(&json, tampered(&original, cover, edit)).unwrap();
         let o = quadcog(&["merge", part.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
-        refused(&o, &[json.file_name().unwrap().to_str().unwrap(), words]);
+        refused(&o, &[&name, words]);
+        assert!(!merged.exists(), "{words}: nothing written");
     }
-    // A grid edited to a trillion cells is counted, never listed.
-    let huge = text.replacen("0.2,\n        1\n", "0.2,\n        1000000000000\n", 1);
-    assert_ne!(huge, text, "the grid's count is where the test expects it: {text}");
-    std::fs::write(&json, huge).unwrap();
+    // The part as written merges.
+    std::fs::write(&json, tampered(&original, false, |_| {})).unwrap();
     let o = quadcog(&["merge", part.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
-    refused(&o, &["items are missing"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// A campaign shard whose drawn numbers were edited, digests and all, is
+/// refused: the merge draws the case again from the seed and its id.
+#[test]
+fn a_campaign_shard_with_an_edited_case_is_refused() {
+    let dir = temp_dir("campaign-shard");
+    let part = dir.join("s0");
+    let o = quadcog(&[
+        "campaign",
+        "--seed",
+        "7",
+        "--cases",
+        "1",
+        "--shard",
+        "0/1",
+        "--out",
+        part.to_str().unwrap(),
+    ]);
+    assert!(o.status.code().is_some_and(|c| c != 2), "{}", String::from_utf8_lossy(&o.stderr));
+    let json = part.join("campaign-shard-0-of-1.json");
+    let original: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let case = &original["items"][0]["item"]["case"];
+    assert!(case["duration"].is_f64(), "{case}");
+    std::fs::write(
+        &json,
+        tampered(&original, true, |p| p["items"][0]["item"]["case"]["duration"] = 99.0.into()),
+    )
+    .unwrap();
+    let merged = dir.join("m");
+    let o = quadcog(&["merge", part.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    refused(&o, &["campaign-shard-0-of-1.json: shard 0: item 0 is not case 0 of seed 7"]);
     assert!(!merged.exists());
 }
 

@@ -94,7 +94,7 @@ fn campaign(cases: u64, seed: u64, slip: f64, out: &Path, shard: Option<ShardSpe
     let mut files = write(out, &run, &records, shard)?;
     if let Some(shard) = shard {
         let indices: Vec<usize> = ids.iter().map(|&i| i as usize).collect();
-        files.push(CampaignPart::new(run, shard, &indices, &records).write(out)?);
+        files.push(CampaignPart::new(run, shard, &indices, &records)?.write(out)?);
     }
     staged.commit()?;
     let invalid = records.iter().filter(|r| !matches!(r.found, Found::Judged { .. })).count();

@@ -92,7 +92,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
             shards: shard.count(),
             build: VERSION.to_owned(),
         };
-        let path = shards::PowerPart::new(run, shard, &indices, &rows).write(&out)?;
+        let path = shards::PowerPart::new(run, shard, &indices, &rows)?.write(&out)?;
         staged.commit()?;
         println!("{} of {total} probes (shard {shard}); wrote {}", rows.len(), path.display());
         return Ok(Exit::Success);

@@ -109,7 +109,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         Some(shard) => {
             let run = shards::SweepRun::new(base.name(), &grid, shard.count(), VERSION);
             let rows: Vec<shards::CellRow> = cells.iter().map(shards::CellRow::from).collect();
-            vec![shards::SweepPart::new(run, shard, &indices, &rows).write(&out)?]
+            vec![shards::SweepPart::new(run, shard, &indices, &rows)?.write(&out)?]
         }
     };
     staged.commit()?;
