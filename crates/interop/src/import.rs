@@ -42,6 +42,32 @@ fn listed(names: &[&str]) -> String {
     }
 }
 
+/// The farthest a URDF origin may place a link or its centre of mass from
+/// its parent's frame, m: a kilometre is no vehicle's.
+pub const MAX_ORIGIN_DISTANCE: f64 = 1e3;
+/// The largest roll, pitch or yaw of a URDF origin, rad: a few turns; far
+/// beyond, the angle's sine and cosine lose every digit.
+pub const MAX_ORIGIN_ANGLE: f64 = 100.0;
+
+/// Why `pose` cannot place a part: a non-finite or absurd number.
+fn pose_problem(pose: &urdf_rs::Pose) -> Option<String> {
+    let (xyz, rpy) = (*pose.xyz, *pose.rpy);
+    if xyz.iter().chain(&rpy).any(|x| !x.is_finite()) {
+        return Some(format!("<origin> has a non-finite number: xyz {xyz:?}, rpy {rpy:?}"));
+    }
+    // hypot: the norm of 1e300 m is 1e300, not an overflow.
+    let distance = xyz.iter().fold(0.0, |d: f64, &x| d.hypot(x));
+    if distance > MAX_ORIGIN_DISTANCE {
+        return Some(format!(
+            "<origin xyz> is {} m from its parent's frame, more than {MAX_ORIGIN_DISTANCE} m",
+            quadcog_input::short(distance)
+        ));
+    }
+    rpy.iter().find(|a| a.abs() > MAX_ORIGIN_ANGLE).map(|a| {
+        format!("<origin rpy> has {} rad, more than {MAX_ORIGIN_ANGLE} rad", quadcog_input::short(*a))
+    })
+}
+
 /// How deep a URDF's elements may nest: `robot > link > visual > geometry >
 /// mesh` is five; the XML readers below recurse per level, and a file
 /// nested thousands deep would overflow the stack.
@@ -142,6 +168,9 @@ pub fn from_urdf(
     })?;
     let element = |what: String, problem: String| InteropError::element(origin, what, problem);
     for joint in &robot.joints {
+        if let Some(problem) = pose_problem(&joint.origin) {
+            return Err(element(format!("joint '{}'", joint.name), problem));
+        }
         if !matches!(joint.joint_type, urdf_rs::JointType::Fixed) {
             return Err(element(
                 format!("joint '{}'", joint.name),
@@ -254,6 +283,9 @@ pub fn from_urdf(
         }
         if mass == 0.0 {
             continue;
+        }
+        if let Some(problem) = pose_problem(&inertial.origin) {
+            return Err(element(format!("{what} <inertial>"), problem));
         }
         let frame = frames[name];
         let at = compose(&frame, &pose_frame(&inertial.origin));

@@ -36,7 +36,7 @@ mod urdf;
 mod xml;
 
 pub use error::InteropError;
-pub use import::{MAX_XML_DEPTH, ROTOR_AXIS_TOLERANCE, from_urdf};
+pub use import::{MAX_ORIGIN_ANGLE, MAX_ORIGIN_DISTANCE, MAX_XML_DEPTH, ROTOR_AXIS_TOLERANCE, from_urdf};
 pub use inspect::{Inspection, PartReport, RotorReport, inspect};
 pub use mjcf::to_mjcf;
 pub use urdf::{EXPORTED_ROTOR_LINKS, QUADCOG_URDF_NAMESPACE, to_urdf};

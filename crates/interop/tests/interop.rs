@@ -248,6 +248,39 @@ fn a_urdf_that_is_not_a_tree_is_refused_naming_the_link() {
     assert!(e.contains(&format!("nested more than {} deep", quadcog_interop::MAX_XML_DEPTH)), "{e}");
 }
 
+/// Before, an origin of 1e300 imported (the trouble surfaced later, in
+/// the vehicle's checks, as "inf m"). An origin that is not finite, lies
+/// more than `MAX_ORIGIN_DISTANCE` from its parent's frame or turns more
+/// than `MAX_ORIGIN_ANGLE` is refused in one line naming the joint or the
+/// link's inertial.
+#[test]
+fn an_absurd_urdf_origin_is_refused_naming_the_element() {
+    use quadcog_interop::{MAX_ORIGIN_ANGLE, MAX_ORIGIN_DISTANCE};
+    let r = ["r1", "r2", "r3", "r4"].map(String::from);
+    let base = small_robot("");
+    let far = base.replace(r#"<origin xyz="0.2 0 0"/>"#, r#"<origin xyz="1e300 0 0"/>"#);
+    let e = import_error(&far, &r);
+    assert!(
+        e.contains(&format!(
+            "joint 'a': <origin xyz> is 1e300 m from its parent's frame, more than {MAX_ORIGIN_DISTANCE} m"
+        )),
+        "{e}"
+    );
+    let infinite = base.replace(r#"<origin xyz="0 -0.2 0"/>"#, r#"<origin xyz="0 inf 0"/>"#);
+    assert!(import_error(&infinite, &r).contains("joint 'b': <origin> has a non-finite number"));
+    let turned = base.replace(
+        r#"<inertial><mass value="1"/>"#,
+        r#"<inertial><origin xyz="0 0 0" rpy="1e9 0 0"/><mass value="1"/>"#,
+    );
+    let e = import_error(&turned, &r);
+    assert!(
+        e.contains(&format!(
+            "link 'body' <inertial>: <origin rpy> has 1e9 rad, more than {MAX_ORIGIN_ANGLE} rad"
+        )),
+        "{e}"
+    );
+}
+
 /// A long chain of massless links imports (the walk from the root is
 /// linear; it used to rescan every joint per link), and the rotor error
 /// of a file with many links lists ten of them, not all.

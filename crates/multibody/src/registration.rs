@@ -75,7 +75,7 @@ impl Model for Rapier {
             .map_err(|err| cx.relabel(err))?
             .with_substeps(substeps);
         cx.plausible("engine_dt", e.engine_dt >= MIN_ENGINE_DT, &|| {
-            format!("{} s is shorter than {MIN_ENGINE_DT} s", e.engine_dt)
+            format!("{} s is shorter than {MIN_ENGINE_DT} s", quadcog_input::short(e.engine_dt))
         })?;
         cx.plausible("substeps", e.substeps <= MAX_SUBSTEPS, &|| {
             format!("{} is more than {MAX_SUBSTEPS}", e.substeps)

@@ -521,7 +521,10 @@ fn grid_ticks(f: &Fields<'_>, field: &str, t: f64, ts: f64) -> Result<u64, Field
     f.non_negative(field, t)?;
     let k = (t / ts).round();
     if (k * ts - t).abs() > TICK_GRID_RELATIVE * ts.max(t) {
-        return Err(f.invalid(field, format!("{t} s is not a whole number of controller periods ({ts} s)")));
+        return Err(f.invalid(
+            field,
+            format!("{} s is not a whole number of controller periods ({} s)", short(t), short(ts)),
+        ));
     }
     Ok(k as u64)
 }
@@ -567,14 +570,17 @@ fn events(
         };
         let tick = grid_ticks(f, &format!("{field}.at"), at, ts)?;
         if tick > last_tick {
-            return Err(f.invalid(&format!("{field}.at"), format!("{at} s is after the end of the run")));
+            return Err(
+                f.invalid(&format!("{field}.at"), format!("{} s is after the end of the run", short(at)))
+            );
         }
         if let Some(previous) = out.last().filter(|e| e.tick >= tick) {
             return Err(f.invalid(
                 &format!("{field}.at"),
                 format!(
-                    "{at} s is not after the previous event ({} s): events must be in time order",
-                    previous.tick as f64 * ts
+                    "{} s is not after the previous event ({} s): events must be in time order",
+                    short(at),
+                    short(previous.tick as f64 * ts)
                 ),
             ));
         }
@@ -647,7 +653,7 @@ impl ParsedScenario {
         let ack = Acknowledged::new(&f, &spec.implausible, registry)?;
         let ts = f.positive("ts", spec.ts.unwrap_or(DEFAULT_TS))?;
         ack.check(&f, "ts", (plausible::MIN_TS..=plausible::MAX_TS).contains(&ts), || {
-            format!("{ts} s is outside {} to {} s", plausible::MIN_TS, plausible::MAX_TS)
+            format!("{} s is outside {} to {} s", short(ts), plausible::MIN_TS, plausible::MAX_TS)
         })?;
         let duration = f.positive("duration", spec.duration)?;
         let ticks = grid_ticks(&f, "duration", duration, ts)?;
@@ -718,7 +724,11 @@ impl ParsedScenario {
         }
         let strongest = wind.strongest(ticks);
         ack.check(&f, "wind", strongest <= plausible::MAX_WIND, || {
-            format!("{strongest} m/s (steady and gusts summed) is more than {} m/s", plausible::MAX_WIND)
+            format!(
+                "{} m/s (steady and gusts summed) is more than {} m/s",
+                short(strongest),
+                plausible::MAX_WIND
+            )
         })?;
         let d = Limits::default();
         let l = &spec.limits;
@@ -771,8 +781,10 @@ impl ParsedScenario {
             let distance = p.p_OL_B().norm();
             self.acknowledged.check(&f, Number::PayloadPosition(0).field(), distance <= reach, || {
                 format!(
-                    "{distance} m from O is more than {} arm lengths ({reach} m)",
-                    plausible::REACH_ARM_LENGTHS
+                    "{} m from O is more than {} arm lengths ({} m)",
+                    short(distance),
+                    plausible::REACH_ARM_LENGTHS,
+                    short(reach)
                 )
             })?;
             let a = vehicle.actuator();
@@ -1130,9 +1142,10 @@ impl Scenario {
         }
         let strongest = wind.strongest(self.ticks);
         if strongest > plausible::MAX_WIND {
-            return Err(
-                f.invalid("wind", format!("{strongest} m/s is more than {} m/s", plausible::MAX_WIND))
-            );
+            return Err(f.invalid(
+                "wind",
+                format!("{} m/s is more than {} m/s", short(strongest), plausible::MAX_WIND),
+            ));
         }
         Ok(Self { wind, ..self.clone() })
     }

@@ -68,7 +68,11 @@ impl Wind {
             if width == 0 {
                 return Err(f.invalid(
                     &format!("{field}.width"),
-                    format!("{} s is shorter than a period {ts} s", g.width),
+                    format!(
+                        "{} s is shorter than a period {} s",
+                        quadcog_input::short(g.width),
+                        quadcog_input::short(ts)
+                    ),
                 ));
             }
             let v_G = Vector3::from(f.finite3(&format!("{field}.velocity"), &g.velocity)?);

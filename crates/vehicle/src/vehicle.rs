@@ -330,8 +330,9 @@ impl Vehicle {
                     return Err(v.0.invalid(
                         field,
                         format!(
-                            "{tau} s is outside {lo} to {hi} s; if that is meant, say why in the file: \
-                             [implausible] \"{field}\" = \"...\""
+                            "{} s is outside {lo} to {hi} s; if that is meant, say why in the file: \
+                             [implausible] \"{field}\" = \"...\"",
+                            quadcog_input::short(tau)
                         ),
                     ));
                 }
@@ -399,8 +400,10 @@ impl Vehicle {
                 return Err(v.0.invalid(
                     field,
                     format!(
-                        "{distance} m from O is more than {PLAUSIBLE_REACH_ARM_LENGTHS} arm lengths ({reach} m); \
-                         if that is meant, say why in the file: [implausible] \"{field}\" = \"...\""
+                        "{} m from O is more than {PLAUSIBLE_REACH_ARM_LENGTHS} arm lengths ({} m); \
+                         if that is meant, say why in the file: [implausible] \"{field}\" = \"...\"",
+                        quadcog_input::short(distance),
+                        quadcog_input::short(reach)
                     ),
                 ));
             }
