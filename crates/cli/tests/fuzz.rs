@@ -73,27 +73,6 @@ fn mutation() -> impl Strategy<Value = Mutation> {
     ]
 }
 
-/// Byte ranges of the numbers in `text`.
-fn numbers(text: &str) -> Vec<(usize, usize)> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        if b[i].is_ascii_digit() && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_')) {
-            let start = if i > 0 && b[i - 1] == b'-' { i - 1 } else { i };
-            let mut j = i;
-            while j < b.len() && (b[j].is_ascii_digit() || b"._eE+-".contains(&b[j])) {
-                j += 1;
-            }
-            out.push((start, j));
-            i = j;
-        } else {
-            i += 1;
-        }
-    }
-    out
-}
-
 /// `text` mutated; `open` and `close` are the nesting of its format.
 fn apply(text: &str, m: &Mutation, (open, close): (&str, &str)) -> Vec<u8> {
     // An earlier mutation may have left nothing to work on.
@@ -127,7 +106,7 @@ fn apply(text: &str, m: &Mutation, (open, close): (&str, &str)) -> Vec<u8> {
             join(ls)
         }
         Mutation::ReplaceNumber { which, with } => {
-            let n = numbers(text);
+            let n = quadcog_testkit::number_spans(text);
             if n.is_empty() {
                 return text.as_bytes().to_vec();
             }

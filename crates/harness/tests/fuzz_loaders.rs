@@ -68,28 +68,6 @@ fn mutation() -> impl Strategy<Value = Mutation> {
     ]
 }
 
-/// Byte ranges of the numbers in `text` (a digit run with its sign, point
-/// and exponent).
-fn numbers(text: &str) -> Vec<(usize, usize)> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        if b[i].is_ascii_digit() && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_')) {
-            let start = if i > 0 && b[i - 1] == b'-' { i - 1 } else { i };
-            let mut j = i;
-            while j < b.len() && (b[j].is_ascii_digit() || b"._eE+-".contains(&b[j])) {
-                j += 1;
-            }
-            out.push((start, j));
-            i = j;
-        } else {
-            i += 1;
-        }
-    }
-    out
-}
-
 /// Line ranges of each `[table]` block: its header to the next header.
 fn tables(text: &str) -> Vec<(usize, usize)> {
     let mut starts: Vec<usize> = Vec::new();
@@ -128,14 +106,14 @@ fn apply(text: &str, m: &Mutation) -> Vec<u8> {
             b = out.into_bytes();
         }
         Mutation::ReplaceNumber { which, with } => {
-            let n = numbers(text);
+            let n = quadcog_testkit::number_spans(text);
             if let Some(k) = pick(n.len(), which) {
                 let (s, e) = n[k];
                 b = format!("{}{}{}", &text[..s], REPLACEMENTS[with], &text[e..]).into_bytes();
             }
         }
         Mutation::HugeArray { which, len } => {
-            let n = numbers(text);
+            let n = quadcog_testkit::number_spans(text);
             if let Some(k) = pick(n.len(), which) {
                 let (s, e) = n[k];
                 let array = format!("[{}]", vec!["0.5"; len].join(", "));

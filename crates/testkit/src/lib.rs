@@ -110,3 +110,26 @@ prop_compose! {
         MotorLoads { thrust, reaction: volts.map(|v| 0.016 * v) }
     }
 }
+
+/// Byte ranges of the numbers in `text` (a digit run with its sign, point
+/// and exponent, not part of a name): where the fuzz suites put a hostile
+/// value in place of a number.
+pub fn number_spans(text: &str) -> Vec<(usize, usize)> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i].is_ascii_digit() && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_')) {
+            let start = if i > 0 && b[i - 1] == b'-' { i - 1 } else { i };
+            let mut j = i;
+            while j < b.len() && (b[j].is_ascii_digit() || b"._eE+-".contains(&b[j])) {
+                j += 1;
+            }
+            out.push((start, j));
+            i = j;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
