@@ -278,17 +278,18 @@ impl RunInputs<CellRow> for SweepRun {
     fn derives(&self) -> Result<Derives<'_, CellRow>> {
         let grid = self.grid();
         grid.size().map_err(|e| anyhow::anyhow!("its grid: {e}"))?;
-        let cells = grid.cells();
+        // Each cell from its index: a part's check costs its own items,
+        // not the whole grid's.
         Ok(Box::new(move |i, row| {
-            let (mass, position) = cells.get(i).ok_or("is beyond the grid")?;
-            if row.mass == *mass && row.position == <[f64; 3]>::from(*position) {
+            let (mass, position) = grid.cell(i).ok_or("is beyond the grid")?;
+            if row.mass == mass && row.position == <[f64; 3]>::from(position) {
                 return Ok(());
             }
             Err(format!(
                 "is off the grid: {} kg at {:?} m, where the grid's cell {i} is {mass} kg at {:?} m",
                 row.mass,
                 row.position,
-                <[f64; 3]>::from(*position)
+                <[f64; 3]>::from(position)
             ))
         }))
     }

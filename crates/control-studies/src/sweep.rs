@@ -36,10 +36,14 @@ impl GridAxis {
 
     /// The values.
     pub fn values(&self) -> Vec<f64> {
+        (0..self.count).map(|k| self.value(k)).collect()
+    }
+
+    /// Value `k` of [`GridAxis::values`] (`k < count`).
+    pub fn value(&self, k: usize) -> f64 {
         match self.count {
-            0 => Vec::new(),
-            1 => vec![self.start],
-            n => (0..n).map(|i| self.start + (self.end - self.start) * i as f64 / (n - 1) as f64).collect(),
+            1 => self.start,
+            n => self.start + (self.end - self.start) * k as f64 / (n - 1) as f64,
         }
     }
 
@@ -110,6 +114,23 @@ impl SweepGrid {
                 )
             },
         )
+    }
+
+    /// Cell `i` of [`SweepGrid::cells`], computed without listing them;
+    /// `None` beyond the grid.
+    pub fn cell(&self, i: usize) -> Option<(f64, Vector3<f64>)> {
+        let mut rest = i;
+        let mut k = [0usize; 4];
+        for (slot, axis) in [&self.z, &self.y, &self.x, &self.mass].into_iter().enumerate() {
+            if axis.count == 0 {
+                return None;
+            }
+            k[slot] = rest % axis.count;
+            rest /= axis.count;
+        }
+        (rest == 0).then(|| {
+            (self.mass.value(k[3]), Vector3::new(self.x.value(k[2]), self.y.value(k[1]), self.z.value(k[0])))
+        })
     }
 
     /// Every cell as (mass, position).
@@ -281,4 +302,24 @@ pub fn write_cells_csv<W: std::io::Write>(cells: &[Cell], out: W) -> csv::Result
     }
     w.flush()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cell computed from its index is the listed one, bit for bit.
+    #[test]
+    fn a_cell_from_its_index_is_the_listed_cell() {
+        let a = |start, end, count| GridAxis { start, end, count };
+        let grid =
+            SweepGrid { mass: a(0.0, 0.4, 3), x: a(-0.1, 0.1, 2), y: a(0.02, 0.02, 1), z: a(-0.3, 0.0, 4) };
+        let cells = grid.cells();
+        assert_eq!(cells.len(), 24);
+        for (i, cell) in cells.iter().enumerate() {
+            assert_eq!(grid.cell(i), Some(*cell), "cell {i}");
+        }
+        assert_eq!(grid.cell(cells.len()), None);
+        assert_eq!(SweepGrid { z: a(0.0, 1.0, 0), ..grid }.cell(0), None);
+    }
 }

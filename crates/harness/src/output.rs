@@ -42,7 +42,8 @@ fn writing() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
 }
 
 /// Holds every file written until [`Staging::commit`]; dropped without a
-/// commit, it removes them.
+/// commit, it removes them. It is the process's one staging: a file any
+/// thread writes while it is open is staged.
 #[must_use = "a staging that is dropped removes what was written"]
 pub struct Staging {
     _open: (),
