@@ -14,7 +14,13 @@ Run by .ci/run after the Rust tests, with the quadcog binary they built:
    (checked: the flag in the file is true), and load as docs/interop.md says:
    compile with a placeholder (balanceinertia), then write the exact
    principal inertia and its frame into the compiled model.
-3. Flights: MuJoCo (RK4, dt 1e-4) flies, open loop, the voltages that
+3. MJCF import: every file in fixtures/mjcf/ (written as published models
+   are: classes, childclass, geom-derived inertia, every way of turning a
+   frame) and every exported physical vehicle compiles in MuJoCo, and
+   `quadcog import` then `quadcog inspect --json` give MuJoCo's compiled
+   mass, CoG and inertia about O (in the free body's frame) and its rotor
+   sites to MASS_PROPERTIES_RELATIVE of each quantity's largest entry.
+4. Flights: MuJoCo (RK4, dt 1e-4) flies, open loop, the voltages that
    `quadcog run --model equations` recorded for FLIGHT_SECONDS, and its
    states match the equation model's to STATE_TOLERANCE (m, rad).
 
@@ -88,6 +94,21 @@ MUTANTS = [
     ("payload mass x (1 + 1e-6)", _payload_mass_slip),
     ("reaction sign of rotor 1 flipped", _reaction_sign_flip),
     ("placeholder inertia kept", lambda model: None),
+]
+
+def _geom_body_inertia_slip(model):
+    b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "x4")
+    model.body_inertia[b][2] *= 1 + 1e-10
+
+
+def _gimbal_mass_slip(model):
+    b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "gimbal")
+    model.body_mass[b] *= 1 + 1e-10
+
+
+IMPORT_MUTANTS = [
+    ("body x4's Izz x (1 + 1e-10)", _geom_body_inertia_slip),
+    ("body gimbal's mass x (1 + 1e-10)", _gimbal_mass_slip),
 ]
 
 FLIGHTS = [
@@ -181,6 +202,75 @@ def physical(binary, tmp, label, arg, results):
         body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"rotor_{i}")
         d = float(np.max(np.abs(data.xpos[body] - J)))
         results.append((f"{label} (URDF)", f"link rotor_{i}", d, SITE_TOLERANCE, d <= SITE_TOLERANCE))
+
+
+def free_body(model):
+    """The body with the free joint."""
+    for b in range(1, model.nbody):
+        for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b]):
+            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+                return b
+    raise ValueError("no free body")
+
+
+def subtree_in_body_frame(model, data, root):
+    """Mass, CoG and inertia about the body's origin, in its frame, of the
+    body `root` and everything below it."""
+    p0, R0 = data.xpos[root], data.xmat[root].reshape(3, 3)
+    mass, first, I = 0.0, np.zeros(3), np.zeros((3, 3))
+    for b in range(1, model.nbody):
+        up = b
+        while up not in (0, root):
+            up = model.body_parentid[up]
+        if up != root:
+            continue
+        m = model.body_mass[b]
+        p = R0.T @ (data.xipos[b] - p0)
+        R = R0.T @ data.ximat[b].reshape(3, 3)
+        mass += m
+        first += m * p
+        I += R @ np.diag(model.body_inertia[b]) @ R.T + m * (np.dot(p, p) * np.eye(3) - np.outer(p, p))
+    return mass, first / mass, I
+
+
+def imported(binary, tmp, label, path, results, spoil=None):
+    """MuJoCo's compiled numbers of the MJCF file `path` against quadcog's
+    import of it; with `spoil` (a name and a function that changes the
+    compiled model), the comparison must fail instead."""
+    model = mujoco.MjModel.from_xml_path(str(path))
+    if spoil:
+        spoil[1](model)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    root = free_body(model)
+    mass, cog, I_O = subtree_in_body_frame(model, data, root)
+    vehicle = tmp / f"{label}-imported.toml"
+    quadcog(binary, "import", str(path), "--out", str(vehicle))
+    inspected = json.loads(quadcog(binary, "inspect", str(vehicle), "--json"))
+    worst = []
+    for what, ours, theirs in [
+        ("mass", inspected["mass"], mass),
+        ("CoG", inspected["p_OG_B"], cog),
+        ("I_O", inspected["I_O_B"], I_O),
+    ]:
+        d, bound = close(theirs, ours, ours)
+        worst.append((d / bound, d, bound))
+        if not spoil:
+            results.append((f"{label} (import)", what, d, bound, d <= bound))
+    if spoil:
+        ratio, d, bound = max(worst)
+        results.append((f"{label} (import) mutant", f"{spoil[0]} caught", d, bound, ratio > 1))
+        return
+    # The rotor sites in the order of their first actuator.
+    sites = []
+    for a in range(model.nu):
+        if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_SITE and model.actuator_trnid[a][0] not in sites:
+            sites.append(model.actuator_trnid[a][0])
+    p0, R0 = data.xpos[root], data.xmat[root].reshape(3, 3)
+    theirs = [R0.T @ (data.site_xpos[s] - p0) for s in sites]
+    ours = [r["p_OJ_B"] for r in inspected["rotors"]]
+    d, bound = close(theirs, ours, ours)
+    results.append((f"{label} (import)", "rotor sites", d, bound, d <= bound))
 
 
 def exact_inertia(element):
@@ -317,6 +407,14 @@ def main():
         ]
         for label, arg in cases:
             physical(args.quadcog, tmp, label, arg, results)
+        for path in sorted((ROOT / "fixtures/mjcf").glob("*.xml")):
+            imported(args.quadcog, tmp, path.stem, path, results)
+        for label, _ in cases:
+            imported(args.quadcog, tmp, f"{label} exported", tmp / f"{label}.xml", results)
+        # The comparison can fail: MuJoCo's compiled model a hair off.
+        x4 = ROOT / "fixtures/mjcf/x4-published.xml"
+        for spoil in IMPORT_MUTANTS:
+            imported(args.quadcog, tmp, "x4-published", x4, results, spoil)
         # The paper's own vehicle is refused as written (its centre).
         paper_xml = tmp / "paper.xml"
         quadcog(args.quadcog, "export", str(ROOT / "fixtures/vehicles/paper.toml"), "--format", "mjcf", "--out", str(paper_xml))

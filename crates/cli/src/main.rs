@@ -140,24 +140,23 @@ fn main() -> ExitCode {
             std::process::exit(130);
         }
     });
-    let result = match cli.command {
-        Command::Run(args) => cmd::run::run(args, &registry),
-        Command::Compare(args) => cmd::compare::run(args, &registry),
-        Command::Power(args) => cmd::power::run(args, &registry),
-        Command::Campaign(args) => cmd::campaign::run(args, &registry),
-        Command::Agreement(args) => cmd::agreement::run(args, &registry),
-        Command::Effects(args) => cmd::effects::run(args, &registry),
-        Command::Events(args) => cmd::events::run(args, &registry),
-        Command::Scenarios(args) => cmd::scenarios::run(args, &registry),
-        Command::Golden(args) => cmd::golden::run(args, &registry),
-        Command::Mutants(args) => cmd::mutants::run(args, &registry),
-        Command::Sweep(args) => cmd::sweep::run(args, &registry),
-        Command::Merge(args) => cmd::merge::run(args),
-        Command::Linearise(args) => cmd::linearise::run(args, &registry),
-        Command::Inspect(args) => cmd::inspect::run(args, &registry),
-        Command::Export(args) => cmd::export::run(args, &registry),
-        Command::Import(args) => cmd::import::run(args),
-        Command::Claims(args) => cmd::claims::run(args, &registry),
+    // A reader that closes standard output early (`quadcog inspect ... |
+    // head`) makes `println!` panic on the broken pipe. That is no bug: the
+    // panic unwinds (the staged outputs and the lock go, as on a signal),
+    // says nothing, and the process exits 141 as a Unix tool ended by
+    // SIGPIPE does. Any other panic is reported as usual.
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !is_broken_pipe(info.payload()) {
+            report(info);
+        }
+    }));
+    let dispatched =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command, &registry)));
+    let result = match dispatched {
+        Ok(result) => result,
+        Err(payload) if is_broken_pipe(payload.as_ref()) => return ExitCode::from(141),
+        Err(payload) => std::panic::resume_unwind(payload),
     };
     match result {
         Ok(exit) => exit.into(),
@@ -165,5 +164,38 @@ fn main() -> ExitCode {
             eprintln!("error: {}", one_line(&e));
             ExitCode::from(2)
         }
+    }
+}
+
+/// Whether a panic is `println!`'s on a closed standard output.
+fn is_broken_pipe(payload: &(dyn std::any::Any + Send)) -> bool {
+    let text = payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())
+        .unwrap_or_default();
+    text.starts_with("failed printing to stdout") && text.contains("Broken pipe")
+}
+
+/// Runs one command.
+fn dispatch(command: Command, registry: &Arc<Registry>) -> anyhow::Result<common::Exit> {
+    match command {
+        Command::Run(args) => cmd::run::run(args, registry),
+        Command::Compare(args) => cmd::compare::run(args, registry),
+        Command::Power(args) => cmd::power::run(args, registry),
+        Command::Campaign(args) => cmd::campaign::run(args, registry),
+        Command::Agreement(args) => cmd::agreement::run(args, registry),
+        Command::Effects(args) => cmd::effects::run(args, registry),
+        Command::Events(args) => cmd::events::run(args, registry),
+        Command::Scenarios(args) => cmd::scenarios::run(args, registry),
+        Command::Golden(args) => cmd::golden::run(args, registry),
+        Command::Mutants(args) => cmd::mutants::run(args, registry),
+        Command::Sweep(args) => cmd::sweep::run(args, registry),
+        Command::Merge(args) => cmd::merge::run(args),
+        Command::Linearise(args) => cmd::linearise::run(args, registry),
+        Command::Inspect(args) => cmd::inspect::run(args, registry),
+        Command::Export(args) => cmd::export::run(args, registry),
+        Command::Import(args) => cmd::import::run(args),
+        Command::Claims(args) => cmd::claims::run(args, registry),
     }
 }

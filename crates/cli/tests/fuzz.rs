@@ -1,9 +1,9 @@
 //! The command line fuzzed (docs/robustness.md): the shipped scenario,
-//! vehicle, URDF and a shard part, each mutated the ways files get broken
+//! vehicle, URDF, MJCF file and a shard part, each mutated the ways files get broken
 //! (truncated, bytes flipped, lines duplicated, reordered or dropped,
 //! numbers made huge, tiny, non-finite or of another type, elements nested
 //! deep), then handed to the command that reads it: `run` (a scenario
-//! shortened to 20 ticks), `inspect` (a vehicle), `import` (a URDF),
+//! shortened to 20 ticks), `inspect` (a vehicle), `import` (a URDF, an MJCF file),
 //! `merge` (a shard). For every case: exit 0 or 2, never a panic; on exit
 //! 2 one line of standard error; nothing written outside the case's
 //! output folder, no temporary file and no lock left anywhere.
@@ -18,7 +18,7 @@ use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
 
-/// Cases per input kind at scale 1: 4,000 cases of a few milliseconds
+/// Cases per input kind at scale 1: 5,000 cases of a few milliseconds
 /// each (a process, a load and at most 20 ticks) on two threads take
 /// about 15 s.
 const CASES: u32 = 1000;
@@ -193,6 +193,16 @@ fn kinds(shard: String) -> Vec<Kind> {
                 ["import", &s(file), "--like", &s(&like), "--rotors", rotors, "--out", &s(&v)]
                     .map(str::to_owned)
                     .to_vec()
+            },
+        },
+        Kind {
+            name: "mjcf",
+            text: read("mjcf/x4-published.xml"),
+            nesting: ("<body name=\"n\">", "</body>"),
+            file: "q.xml",
+            beside: vec![],
+            args: |file, _, out| {
+                ["import", &s(file), "--out", &s(&out.join("v.toml"))].map(str::to_owned).to_vec()
             },
         },
         Kind {

@@ -250,7 +250,7 @@ fn import_keeps_its_input_and_refuses_a_cycle() {
         "--out",
         urdf.to_str().unwrap(),
     ]);
-    refused(&o, &["is the URDF being imported"]);
+    refused(&o, &["is the file being imported"]);
     assert_eq!(std::fs::read_to_string(&urdf).unwrap(), text);
     let massless =
         r#"<inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>"#;
@@ -419,4 +419,34 @@ fn a_sweep_grid_beyond_the_plausible_reach_is_refused() {
     let near = sweep(&["--mass", "0.2", "--x", "0", "--y", "0.1", "--z", "0"], &dir.join("near"));
     assert!(near.status.success(), "{}", String::from_utf8_lossy(&near.stderr));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A reader that closes standard output before quadcog writes (`quadcog
+/// inspect ... --json | head -c 1` at its worst): before, `println!`
+/// panicked on the broken pipe (exit 101 and a backtrace). Now the
+/// process ends quietly with 141, as a Unix tool ended by SIGPIPE does,
+/// and a command writing into `--out` leaves no lock or staged file.
+#[test]
+fn a_closed_standard_output_ends_quietly() {
+    let dir = temp_dir("pipe");
+    for args in [
+        vec!["inspect", "paper-payload-0.2kg", "--json"],
+        vec!["scenarios"],
+        vec!["run", "hover-no-payload", "--model", "equations", "--out", dir.to_str().unwrap()],
+    ] {
+        let (reader, writer) = std::io::pipe().expect("a pipe");
+        drop(reader);
+        let o = Command::new(env!("CARGO_BIN_EXE_quadcog"))
+            .args(&args)
+            .stdout(writer)
+            .stderr(std::process::Stdio::piped())
+            .output()
+            .expect("runs");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(141), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    let left: Vec<PathBuf> =
+        files(&dir).into_iter().filter(|p| !p.extension().is_some_and(|e| e == "csv")).collect();
+    assert!(left.is_empty(), "{left:?}");
 }

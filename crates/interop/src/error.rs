@@ -3,11 +3,13 @@
 /// An export or import that cannot be done.
 #[derive(Debug, thiserror::Error)]
 pub enum InteropError {
-    /// The file is not a URDF the parser reads.
-    #[error("{origin}: not a readable URDF: {problem}")]
+    /// The file is not a URDF or MJCF file the parser reads.
+    #[error("{origin}: not a readable {format}: {problem}")]
     Parse {
         /// The file.
         origin: String,
+        /// `URDF` or `MJCF file`.
+        format: &'static str,
         /// What the parser said (on one line).
         problem: String,
     },

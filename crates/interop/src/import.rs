@@ -82,6 +82,7 @@ fn scan(text: &str, origin: &str) -> Result<Scan, InteropError> {
     let mut link: Option<String> = None;
     loop {
         let event = reader.read_event().map_err(|e| InteropError::Parse {
+            format: "URDF",
             origin: origin.to_owned(),
             problem: format!("at byte {}: {e}", reader.buffer_position()),
         })?;
@@ -89,6 +90,7 @@ fn scan(text: &str, origin: &str) -> Result<Scan, InteropError> {
             Event::Start(e) => {
                 if stack.len() >= MAX_XML_DEPTH {
                     return Err(InteropError::Parse {
+                        format: "URDF",
                         origin: origin.to_owned(),
                         problem: format!(
                             "at byte {}: elements nested more than {MAX_XML_DEPTH} deep (a URDF is about 5)",
@@ -163,6 +165,7 @@ pub fn from_urdf(
 ) -> Result<VehicleSpec, InteropError> {
     let scanned = scan(text, origin)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| InteropError::Parse {
+        format: "URDF",
         origin: origin.to_owned(),
         problem: e.to_string().replace('\n', " "),
     })?;

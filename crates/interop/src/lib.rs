@@ -28,15 +28,19 @@
 //! ```
 #![allow(non_snake_case)]
 
+mod dom;
 mod error;
 mod import;
 mod inspect;
 mod mjcf;
+mod mjcf_in;
 mod urdf;
 mod xml;
 
+pub use dom::root_element;
 pub use error::InteropError;
 pub use import::{MAX_ORIGIN_ANGLE, MAX_ORIGIN_DISTANCE, MAX_XML_DEPTH, ROTOR_AXIS_TOLERANCE, from_urdf};
 pub use inspect::{Inspection, PartReport, RotorReport, inspect};
 pub use mjcf::to_mjcf;
-pub use urdf::{EXPORTED_ROTOR_LINKS, QUADCOG_URDF_NAMESPACE, to_urdf};
+pub use mjcf_in::{MJCF_AXIS_TOLERANCE, Mjcf, MjcfRotor, QUADCOG_CUSTOM_PREFIX, read_mjcf};
+pub use urdf::{EXPORTED_ROTOR_LINKS, QUADCOG_URDF_NAMESPACE, exported_rotor_links, to_urdf};

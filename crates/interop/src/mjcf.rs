@@ -118,6 +118,48 @@ pub(crate) fn header(vehicle: &Vehicle, source: &str, format: &str) -> String {
     out
 }
 
+/// The free body's name: `vehicle`, or with as many `_` appended as make
+/// it no part's (MuJoCo's body names are unique).
+pub(crate) fn free_body_name(vehicle: &Vehicle) -> String {
+    let mut name = String::from("vehicle");
+    while vehicle.parts().iter().any(|p| p.name == name) {
+        name.push('_');
+    }
+    name
+}
+
+/// What MJCF has no element for, as user data MuJoCo keeps and `quadcog
+/// import` reads back: the reasons of non-physical inertias and `[aero]`.
+fn custom(out: &mut String, vehicle: &Vehicle) {
+    let flagged = non_physical_parts(vehicle);
+    let aero = vehicle.spec().aero;
+    if flagged.is_empty() && aero.is_none() {
+        return;
+    }
+    let p = crate::QUADCOG_CUSTOM_PREFIX;
+    let _ = writeln!(out, "  <custom>");
+    for (name, reason) in flagged {
+        let _ = writeln!(
+            out,
+            "    <text name=\"{}\" data=\"{}\"/>",
+            attr(&format!("{p}non_physical_inertia:{name}")),
+            attr(&reason)
+        );
+    }
+    if let Some(a) = aero {
+        let _ = writeln!(out, "    <numeric name=\"{p}aero:rotor_drag\" data=\"{}\"/>", num(a.rotor_drag));
+        for (key, v) in [("drag_area", a.drag_area), ("centre_of_pressure", a.centre_of_pressure)] {
+            let _ = writeln!(
+                out,
+                "    <numeric name=\"{p}aero:{key}\" data=\"{}\"/>",
+                vec3(&nalgebra::Vector3::from(v))
+            );
+        }
+        let _ = writeln!(out, "    <numeric name=\"{p}aero:air_density\" data=\"{}\"/>", num(a.air_density));
+    }
+    let _ = writeln!(out, "  </custom>");
+}
+
 /// The vehicle (its payload, if any, aboard) as MJCF; `source` names
 /// where it came from in the header.
 pub fn to_mjcf(vehicle: &Vehicle, source: &str) -> String {
@@ -135,7 +177,7 @@ pub fn to_mjcf(vehicle: &Vehicle, source: &str) -> String {
     let _ = writeln!(out, "    <flag contact=\"disable\"/>");
     let _ = writeln!(out, "  </option>");
     let _ = writeln!(out, "  <worldbody>");
-    let _ = writeln!(out, "    <body name=\"vehicle\" pos=\"0 0 0\">");
+    let _ = writeln!(out, "    <body name=\"{}\" pos=\"0 0 0\">", attr(&free_body_name(vehicle)));
     let _ = writeln!(out, "      <freejoint name=\"root\"/>");
     let flagged = non_physical_parts(vehicle);
     for part in vehicle.parts() {
@@ -183,6 +225,7 @@ pub fn to_mjcf(vehicle: &Vehicle, source: &str) -> String {
         );
     }
     let _ = writeln!(out, "  </actuator>");
+    custom(&mut out, vehicle);
     let _ = writeln!(out, "</mujoco>");
     out
 }

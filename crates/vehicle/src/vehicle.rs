@@ -707,7 +707,15 @@ impl Validator<'_> {
             }
             _ => {}
         }
-        let I_Acm_B = if spec.orientation.is_some() { R_BA * I_Acm_A * R_BA.transpose() } else { I_Acm_A };
+        // R I R^T rounds its two halves differently; an inertia tensor is
+        // symmetric, so the lower triangle mirrors the upper (what every
+        // export writes, so that a file reads back bit for bit).
+        let I_Acm_B = if spec.orientation.is_some() {
+            let turned = R_BA * I_Acm_A * R_BA.transpose();
+            Matrix3::from_fn(|i, j| turned[(i.min(j), i.max(j))])
+        } else {
+            I_Acm_A
+        };
         Ok(Part {
             name: spec.name.clone(),
             role,

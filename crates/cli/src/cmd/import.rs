@@ -1,28 +1,33 @@
-//! `quadcog import`: a vehicle read from a URDF.
+//! `quadcog import`: a vehicle read from an MJCF or a URDF file.
 
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use quadcog_harness::output::write_file;
-use quadcog_vehicle::Vehicle;
+use quadcog_vehicle::{Vehicle, VehicleSpec};
 
 use crate::common::Exit;
 
-/// Read a vehicle from a URDF: its parts from the links' `<inertial>`
-/// (through the fixed joints, at the root link's frame O), the rotor
-/// points from the named links, the actuator, reaction signs, `[motor]`
-/// and `[aero]` from the vehicle file it is like.
+/// Read a vehicle from an MJCF file (root `<mujoco>`: the body with the
+/// free joint and its subtree, the rotors from the thrust actuators on
+/// sites) or a URDF (root `<robot>`: the parts from the links'
+/// `<inertial>` through the fixed joints, at the root link's frame O, the
+/// rotor points from the named links, the actuator, reaction signs,
+/// `[motor]` and `[aero]` from the vehicle file it is like).
 #[derive(clap::Args)]
 pub struct Args {
-    /// The URDF file.
-    urdf: PathBuf,
+    /// The MJCF or URDF file.
+    file: PathBuf,
     /// The vehicle file whose actuator, reaction signs, `[motor]` and
-    /// `[aero]` the new vehicle takes (read before --out is written; it
-    /// may be the same file).
+    /// `[aero]` the new vehicle takes (needed for a URDF; for an MJCF file,
+    /// which carries its actuators, only its `[aero]` is taken). Read
+    /// before --out is written; it may be the same file.
     #[arg(long)]
-    like: PathBuf,
-    /// The links at the propeller joints, in motor order (front, right,
-    /// rear, left), comma separated.
+    like: Option<PathBuf>,
+    /// The rotors in motor order (front, right, rear, left), comma
+    /// separated: a URDF's links at the propeller joints (default: those a
+    /// file written by `quadcog export` names), or an MJCF file's actuated
+    /// sites (default: the order of their actuators).
     #[arg(long, value_delimiter = ',', num_args = 1)]
     rotors: Vec<String>,
     /// The vehicle file to write (atomically).
@@ -30,36 +35,76 @@ pub struct Args {
     out: PathBuf,
 }
 
-/// Reads both inputs, writes the vehicle file, prints its mass and CoG.
+/// Reads the inputs, writes the vehicle file, prints its mass and CoG and
+/// what the file had that the vehicle does not carry.
 pub fn run(args: Args) -> Result<Exit> {
-    let Args { urdf, like, rotors, out } = args;
-    let rotors: [String; 4] = rotors.try_into().map_err(|r: Vec<String>| {
-        anyhow::anyhow!("--rotors: expected 4 link names (motors 1..4), got {}", r.len())
-    })?;
-    // The URDF is an input only: a vehicle file written over it would lose
-    // it. (--like may be --out: both inputs are read before the output is
-    // written, which is how a vehicle file is refreshed.)
+    let Args { file, like, rotors, out } = args;
+    // The input file is an input only: a vehicle file written over it would
+    // lose it. (--like may be --out: both inputs are read before the output
+    // is written, which is how a vehicle file is refreshed.)
     let same = |a: &std::path::Path, b: &std::path::Path| {
         a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
     };
     anyhow::ensure!(
-        !same(&urdf, &out),
-        "--out {}: is the URDF being imported; write the vehicle file elsewhere",
+        !same(&file, &out),
+        "--out {}: is the file being imported; write the vehicle file elsewhere",
         out.display()
     );
-    // Both inputs are read before the output is written: --like may be --out.
-    let like = Vehicle::load(&like)?;
-    let text = quadcog_input::read_text(&urdf, quadcog_input::MAX_XML_BYTES)
-        .with_context(|| format!("{}: cannot read", urdf.display()))?;
-    let origin = urdf.display().to_string();
-    let spec = quadcog_interop::from_urdf(&text, &origin, like.spec(), &rotors)?;
+    let like = like.map(Vehicle::load).transpose()?;
+    let text = quadcog_input::read_text(&file, quadcog_input::MAX_XML_BYTES)
+        .with_context(|| format!("{}: cannot read", file.display()))?;
+    let origin = file.display().to_string();
+    let (spec, not_carried, source): (VehicleSpec, Vec<String>, String) = match quadcog_interop::root_element(
+        &text,
+    )
+    .as_deref()
+    {
+        Some("mujoco") => {
+            let order = (!rotors.is_empty()).then_some(rotors.as_slice());
+            let mjcf = quadcog_interop::read_mjcf(&text, &origin, order)?;
+            let aero = like.as_ref().and_then(|l| l.spec().aero);
+            let spec = mjcf.to_spec(&origin, aero)?;
+            let sites: Vec<&str> = mjcf.rotors.iter().map(|r| r.site.as_str()).collect();
+            let source = match &like {
+                Some(l) => format!(
+                    "(MJCF, rotors at {}; [aero] of {} if the file has none)",
+                    sites.join(","),
+                    l.origin().display()
+                ),
+                None => format!("(MJCF, rotors at {})", sites.join(",")),
+            };
+            (spec, mjcf.not_carried, source)
+        }
+        Some("robot") => {
+            let like = like.ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "{origin}: a URDF has no actuators: give --like VEHICLE.toml for the actuator, reaction signs, [motor] and [aero]"
+                    )
+                })?;
+            let rotors: [String; 4] = match quadcog_interop::exported_rotor_links(&text) {
+                Some(written) if rotors.is_empty() => written,
+                _ => rotors.try_into().map_err(|r: Vec<String>| {
+                    anyhow::anyhow!("--rotors: expected 4 link names (motors 1..4), got {}", r.len())
+                })?,
+            };
+            let spec = quadcog_interop::from_urdf(&text, &origin, like.spec(), &rotors)?;
+            let source = format!(
+                "(URDF, rotors {}) with the actuator of {}",
+                rotors.join(","),
+                like.origin().display()
+            );
+            (spec, Vec::new(), source)
+        }
+        Some(other) => anyhow::bail!(
+            "{origin}: its root element is <{other}>: neither MJCF (<mujoco>) nor URDF (<robot>)"
+        ),
+        None => anyhow::bail!("{origin}: not an XML file with a root element (MJCF or URDF)"),
+    };
     let vehicle = Vehicle::from_spec(&spec, &out)?;
     let body = toml::to_string(&spec)?;
     let header = format!(
-        "# Written by quadcog import from {origin} (rotors {}) with the actuator of {}.\n\
-         # Parts are the URDF's links at O (its root link's frame); re-run the import to refresh.\n\n",
-        rotors.join(","),
-        like.origin().display()
+        "# Written by quadcog import from {origin} {source}.\n\
+         # Parts are at O (the file's root frame); re-run the import to refresh.\n\n"
     );
     write_file(&out, |w| w.write_all(header.as_bytes()).and_then(|()| w.write_all(body.as_bytes())))?;
     let mp = vehicle.mass_properties();
@@ -72,5 +117,8 @@ pub fn run(args: Args) -> Result<Exit> {
         mp.p_OC_B.y,
         mp.p_OC_B.z
     );
+    for line in not_carried {
+        println!("not carried: {line}");
+    }
     Ok(Exit::Success)
 }
