@@ -159,7 +159,7 @@ pub fn run(out: &Path, seconds: f64) -> Result<Found, Box<dyn std::error::Error>
     let registry = Arc::new(registry);
     let scenario = Scenario::resolve_in("paper-payload-0.2kg", &registry)?.with_duration(seconds)?;
     let study = run_study(&scenario, Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS }, &|_, _| {});
-    let mut files = quadcog_report::study::write_study(out, &study)?;
+    let mut files = quadcog_report::study::write_study(out, &study, &[])?;
     // The golden of the correct engine, and what moved in the wrong one.
     let record = |m: ModelKind| -> Result<Trajectory, quadcog_harness::RunError> {
         Run::record(scenario.build(m).as_mut(), &scenario, &BodyState::at_rest_level(), &mut |_| {})

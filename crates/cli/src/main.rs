@@ -22,6 +22,7 @@ use clap::{Parser, Subcommand};
 use quadcog_registry::Registry;
 
 mod common;
+mod preflight;
 mod shard;
 mod shards;
 /// One file a command: its arguments (`Args`, whose doc comment is the
@@ -29,6 +30,7 @@ mod shards;
 mod cmd {
     pub mod agreement;
     pub mod campaign;
+    pub mod check;
     pub mod claims;
     pub mod compare;
     pub mod effects;
@@ -81,6 +83,7 @@ enum Command {
     Merge(cmd::merge::Args),
     Linearise(cmd::linearise::Args),
     Inspect(cmd::inspect::Args),
+    Check(cmd::check::Args),
     Export(cmd::export::Args),
     Import(cmd::import::Args),
     Claims(cmd::claims::Args),
@@ -194,6 +197,7 @@ fn dispatch(command: Command, registry: &Arc<Registry>) -> anyhow::Result<common
         Command::Merge(args) => cmd::merge::run(args),
         Command::Linearise(args) => cmd::linearise::run(args, registry),
         Command::Inspect(args) => cmd::inspect::run(args, registry),
+        Command::Check(args) => cmd::check::run(args, registry),
         Command::Export(args) => cmd::export::run(args, registry),
         Command::Import(args) => cmd::import::run(args),
         Command::Claims(args) => cmd::claims::run(args, registry),

@@ -373,6 +373,7 @@ pub fn from_urdf(
             reaction_sign: like_rotor.reaction_sign,
             motor: None,
             propeller: None,
+            spin: None,
         });
     }
     // The `[implausible]` keys of the `--like` file that carry over: those

@@ -1306,6 +1306,7 @@ impl Mjcf {
                 index: i as u32 + 1,
                 joint: r.p_OJ_B.into(),
                 reaction_sign: r.c.signum(),
+                spin: None,
                 motor: None,
                 propeller: None,
             })

@@ -62,15 +62,7 @@ fn full_inertia_vehicle() -> Vehicle {
 
 #[test]
 fn every_exported_vehicle_imports_back_to_the_same_numbers() {
-    let mut vehicles: Vec<Vehicle> =
-        ["paper", "paper-drag", "paper-lagged", "paper-all-effects", "crazyflie2-plus"]
-            .iter()
-            .map(|v| Vehicle::load(fixtures().join(format!("vehicles/{v}.toml"))).expect("shipped"))
-            .collect();
-    let paper = Vehicle::paper();
-    vehicles.push(paper.with_payload(&quadcog_testkit::paper_payload(0.2)));
-    vehicles.push(paper.with_payload(&quadcog_testkit::lateral_payload()));
-    vehicles.push(quadcog_testkit::turned_vehicle());
+    let mut vehicles = quadcog_testkit::shipped_and_varied_vehicles();
     vehicles.push(full_inertia_vehicle());
     for vehicle in &vehicles {
         let what = vehicle.name();

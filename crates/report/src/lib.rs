@@ -13,7 +13,7 @@
 //!
 //! let scenario = quadcog_models::resolve("paper-payload-0.2kg")?;
 //! let study = run_study(&scenario, Depth::Quick, &|_, _| {});
-//! quadcog_report::study::write_study(std::path::Path::new("out"), &study)?;
+//! quadcog_report::study::write_study(std::path::Path::new("out"), &study, &[])?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 

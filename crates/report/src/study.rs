@@ -48,8 +48,11 @@ fn model_lines(study: &Study, channel: Channel) -> Vec<Line> {
 }
 
 /// Writes every output of `study` into `dir`: the three CSVs, the figures
-/// (PNG and SVG) and `report.md`. Returns the files written.
-pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputError> {
+/// (PNG and SVG) and `report.md`; `preflight` is what the vehicle's
+/// conventions check found wrong (`quadcog check`: one line each, empty
+/// when every convention holds), written in `report.md` and
+/// `verdict.json`. Returns the files written.
+pub fn write_study(dir: &Path, study: &Study, preflight: &[String]) -> Result<Vec<PathBuf>, OutputError> {
     let mut files = Vec::new();
     files.push(write_trajectory(dir, &study.reference)?);
     for e in &study.engines {
@@ -107,13 +110,13 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<PathBuf>, OutputErro
     if let Some(v) = &study.verdict {
         files.extend(write_verdict_figure(dir, study, v)?);
         let json = dir.join("verdict.json");
-        let text = serde_json::to_string_pretty(&VerdictJson::of(v))
+        let text = serde_json::to_string_pretty(&VerdictJson::of(v, preflight))
             .map_err(|e| OutputError { path: json.clone(), source: e.into() })?;
         write_file(&json, |w| w.write_all(text.as_bytes()))?;
         files.push(json);
     }
     let report = dir.join("report.md");
-    let text = markdown(study);
+    let text = markdown(study, preflight);
     write_file(&report, |w| w.write_all(text.as_bytes()))?;
     files.push(report);
     Ok(files)
@@ -229,8 +232,9 @@ fn verdict_tables(s: &mut String, v: &Verdict) {
     }
 }
 
-/// The report as markdown.
-pub fn markdown(study: &Study) -> String {
+/// The report as markdown, with the pre-flight's failed conventions (see
+/// [`write_study`]).
+pub fn markdown(study: &Study, preflight: &[String]) -> String {
     let sc = &study.scenario;
     let mut s = String::new();
     let _ = writeln!(s, "# quadcog compare: {}\n", sc.name());
@@ -258,6 +262,17 @@ pub fn markdown(study: &Study) -> String {
         sc.ts(),
         sc.ticks()
     );
+    if !preflight.is_empty() {
+        let _ = writeln!(
+            s,
+            "**Pre-flight** (`quadcog check`, docs/interop.md): the vehicle is not what a controller expects; \
+             the flights ran anyway, as a study of it may mean to:\n"
+        );
+        for line in preflight {
+            let _ = writeln!(s, "- {line}");
+        }
+        let _ = writeln!(s);
+    }
     if !sc.effects().is_empty() {
         let _ = writeln!(
             s,
@@ -388,6 +403,8 @@ struct VerdictJson<'a> {
     clamped_ticks: usize,
     departures: &'a [Departures],
     effects: &'a [String],
+    /// The vehicle's failed conventions (`quadcog check`), one line each.
+    preflight: &'a [String],
     models: Vec<ModelJson<'a>>,
 }
 
@@ -403,7 +420,7 @@ struct ModelJson<'a> {
 }
 
 impl<'a> VerdictJson<'a> {
-    fn of(v: &'a Verdict) -> Self {
+    fn of(v: &'a Verdict, preflight: &'a [String]) -> Self {
         Self {
             verdict: v.verdict,
             horizon_s: v.horizon_s,
@@ -415,6 +432,7 @@ impl<'a> VerdictJson<'a> {
             clamped_ticks: v.clamped_ticks,
             departures: &v.departures,
             effects: &v.effects,
+            preflight,
             models: v
                 .models
                 .iter()

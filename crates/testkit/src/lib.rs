@@ -67,6 +67,28 @@ pub fn turned_vehicle() -> Vehicle {
     Vehicle::from_spec(&spec, std::path::Path::new("<turned vehicle>")).expect("the turned vehicle is valid")
 }
 
+/// Every shipped vehicle file (`fixtures/vehicles/*.toml`), then the
+/// paper vehicle with the standard 0.2 kg and lateral payloads aboard,
+/// then [`turned_vehicle`]: the vehicles a check over "every vehicle"
+/// runs on.
+pub fn shipped_and_varied_vehicles() -> Vec<Vehicle> {
+    let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/vehicles"));
+    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
+        .expect("the shipped vehicles")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    let mut out: Vec<Vehicle> =
+        files.iter().map(|f| Vehicle::load(f).expect("a shipped vehicle is valid")).collect();
+    let paper = Vehicle::paper();
+    out.push(paper.with_payload(&paper_payload(0.2)));
+    out.push(paper.with_payload(&lateral_payload()));
+    out.push(turned_vehicle());
+    out
+}
+
 /// The turn of [`turned_vehicle`]'s even propellers (roll, pitch, yaw), rad.
 pub const TURN_RPY: [f64; 3] = [0.1, 0.2, 0.3];
 

@@ -246,6 +246,11 @@ pub struct RotorSpec {
     pub joint: [f64; 3],
     /// Sign of the reaction torque about +z of {B}: -1 or +1.
     pub reaction_sign: f64,
+    /// Which way the propeller spins, seen from above (optional): where a
+    /// file states it, `quadcog check` holds the reaction sign to it (a
+    /// propeller spun counter-clockwise turns the body clockwise: -1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spin: Option<Spin>,
     /// The motor body.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motor: Option<PartSpec>,
@@ -253,6 +258,27 @@ pub struct RotorSpec {
     /// is one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub propeller: Option<PartSpec>,
+}
+
+/// Which way a propeller spins, seen from above (from +z of {B}).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Spin {
+    /// Counter-clockwise (angular velocity along +z): its reaction turns
+    /// the body about -z, reaction sign -1.
+    Ccw,
+    /// Clockwise (angular velocity along -z): reaction sign +1.
+    Cw,
+}
+
+impl Spin {
+    /// Its name in a message.
+    pub fn name(self) -> &'static str {
+        match self {
+            Spin::Ccw => "counter-clockwise",
+            Spin::Cw => "clockwise",
+        }
+    }
 }
 
 /// Linear motor model `F = a v + b`, `M = c v + d` (paper eq. 19).

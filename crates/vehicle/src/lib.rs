@@ -40,7 +40,7 @@ mod vehicle;
 pub use change::{PayloadChange, VehiclePlant, change_payload};
 pub use description::{
     ActuatorSpec, AeroSpec, Axis, InertiaTensorSpec, MotorSpec, PartSpec, PayloadSpec, RotorSpec,
-    SEA_LEVEL_AIR_DENSITY, ShapeSpec, VehicleSpec,
+    SEA_LEVEL_AIR_DENSITY, ShapeSpec, Spin, VehicleSpec,
 };
 pub use error::VehicleError;
 pub use mass::MassProperties;

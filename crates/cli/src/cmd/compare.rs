@@ -52,6 +52,10 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         scenario = slip.apply(&scenario)?;
     }
     let staged = out_dir(&out)?;
+    // The vehicle's conventions, before the verdict: a failure is said,
+    // and the flights still run (a bad vehicle may be studied on purpose).
+    let preflight = crate::preflight::lines(&crate::preflight::scenario(&scenario));
+    crate::preflight::print(&preflight);
     // A study holds every run's trajectory: say how much.
     let runs = study_runs(registry, depth).len();
     let per_tick = std::mem::size_of::<Sample>() + std::mem::size_of::<quadcog_harness::Command>();
@@ -77,7 +81,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
             .set_position(k);
     });
     bars.into_inner().unwrap_or_else(|e| e.into_inner()).values().for_each(ProgressBar::finish_and_clear);
-    let files = write_study(&out, &study)?;
+    let files = write_study(&out, &study, &preflight)?;
     staged.commit()?;
     for (outcome, line) in quadcog_report::words::study_lines(&study) {
         println!("{} {line}", outcome.label());

@@ -35,8 +35,9 @@ pub struct Args {
     out: PathBuf,
 }
 
-/// Reads the inputs, writes the vehicle file, prints its mass and CoG and
-/// what the file had that the vehicle does not carry.
+/// Reads the inputs, writes the vehicle file, prints its mass and CoG,
+/// what the file had that the vehicle does not carry, and the written
+/// vehicle's failed conventions (`quadcog check`; said, not refused).
 pub fn run(args: Args) -> Result<Exit> {
     let Args { file, like, rotors, out } = args;
     // The input file is an input only: a vehicle file written over it would
@@ -54,11 +55,12 @@ pub fn run(args: Args) -> Result<Exit> {
     let text = quadcog_input::read_text(&file, quadcog_input::MAX_XML_BYTES)
         .with_context(|| format!("{}: cannot read", file.display()))?;
     let origin = file.display().to_string();
-    let (spec, not_carried, source): (VehicleSpec, Vec<String>, String) = match quadcog_interop::root_element(
-        &text,
-    )
-    .as_deref()
-    {
+    let (spec, not_carried, source, stated): (
+        VehicleSpec,
+        Vec<String>,
+        String,
+        Option<crate::preflight::Configuration>,
+    ) = match quadcog_interop::root_element(&text).as_deref() {
         Some("mujoco") => {
             let order = (!rotors.is_empty()).then_some(rotors.as_slice());
             let mjcf = quadcog_interop::read_mjcf(&text, &origin, order)?;
@@ -73,7 +75,8 @@ pub fn run(args: Args) -> Result<Exit> {
                 ),
                 None => format!("(MJCF, rotors at {})", sites.join(",")),
             };
-            (spec, mjcf.not_carried, source)
+            let stated = crate::preflight::mjcf(&mjcf, &origin, quadcog_plant::STANDARD_GRAVITY);
+            (spec, mjcf.not_carried.clone(), source, Some(stated))
         }
         Some("robot") => {
             let like = like.ok_or_else(|| {
@@ -93,7 +96,7 @@ pub fn run(args: Args) -> Result<Exit> {
                 rotors.join(","),
                 like.origin().display()
             );
-            (spec, Vec::new(), source)
+            (spec, Vec::new(), source, None)
         }
         Some(other) => anyhow::bail!(
             "{origin}: its root element is <{other}>: neither MJCF (<mujoco>) nor URDF (<robot>)"
@@ -120,5 +123,9 @@ pub fn run(args: Args) -> Result<Exit> {
     for line in not_carried {
         println!("not carried: {line}");
     }
+    // The written vehicle's conventions (the MJCF file's as it stands, the
+    // same checks, when it was one): said, not refused.
+    let judged = stated.unwrap_or_else(|| crate::preflight::vehicle(&vehicle));
+    crate::preflight::print(&crate::preflight::lines(std::slice::from_ref(&judged)));
     Ok(Exit::Success)
 }

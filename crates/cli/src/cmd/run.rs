@@ -46,6 +46,8 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let model = registry.parse(&model).map_err(anyhow::Error::msg)?;
     let scenario = load(&scenario, registry)?;
     let staged = out_dir(&out)?;
+    // The vehicle's conventions before the flight (it still flies).
+    crate::preflight::print(&crate::preflight::lines(&crate::preflight::scenario(&scenario)));
     let multi = progress();
     let pb = bar(&multi, scenario.ticks(), model.name());
     let path = out.join(csv_name(model.name(), scenario.name()));
