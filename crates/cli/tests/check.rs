@@ -76,10 +76,21 @@ fn the_x2_yaw_gear_error_fails_with_its_line() {
     assert_eq!(c["allocation"]["rank"], 3);
     assert_eq!(c["findings"][0]["check"], "allocation");
     assert_eq!(c["findings"][0]["holds"], false);
-    // Imported, the vehicle is written and the pre-flight says why it is bad.
+    // Import refuses it in one line and writes nothing; with
+    // --despite-check it is written and the pre-flight says why it is bad.
     let dir = temp_dir("x2");
     let v = dir.join("x2.toml");
     let o = quadcog(&["import", s(&file), "--out", s(&v)]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("fails 3 of its conventions (allocation: yaw cannot be commanded without roll")
+            && err.contains("--despite-check"),
+        "{err}"
+    );
+    assert!(!v.exists());
+    let o = quadcog(&["import", s(&file), "--out", s(&v), "--despite-check"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(
         stdout(&o).contains("pre-flight: FAIL allocation: yaw cannot be commanded without roll"),

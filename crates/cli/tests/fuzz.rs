@@ -22,6 +22,10 @@ use proptest::test_runner::{Config, RngSeed, TestRunner};
 /// each (a process, a load and at most 20 ticks) on two threads take
 /// about 15 s.
 const CASES: u32 = 1000;
+/// The longest a case may take: each is a process, a load and at most 20
+/// ticks, a few milliseconds; half a minute is a hang even on a loaded
+/// machine.
+const CASE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(30);
 /// The seed: the same cases on every run.
 const SEED: u64 = 0x0bad_f11e;
 /// Ticks a fuzzed scenario flies: its duration is set to this many
@@ -150,6 +154,8 @@ struct Kind {
     beside: Vec<(&'static str, String)>,
     /// The command, given `in/<file>`, `in/` and `out`.
     args: fn(&Path, &Path, &Path) -> Vec<String>,
+    /// Whether exit 1 is a result too (`check`: a convention fails).
+    exit_one: bool,
 }
 
 fn s(p: &Path) -> String {
@@ -172,6 +178,7 @@ fn kinds(shard: String) -> Vec<Kind> {
             args: |file, _, out| {
                 ["run", &s(file), "--model", "equations", "--out", &s(out)].map(str::to_owned).to_vec()
             },
+            exit_one: false,
         },
         Kind {
             name: "vehicle",
@@ -180,6 +187,7 @@ fn kinds(shard: String) -> Vec<Kind> {
             file: "v.toml",
             beside: vec![],
             args: |file, _, _| ["inspect", &s(file)].map(str::to_owned).to_vec(),
+            exit_one: false,
         },
         Kind {
             name: "urdf",
@@ -194,6 +202,7 @@ fn kinds(shard: String) -> Vec<Kind> {
                     .map(str::to_owned)
                     .to_vec()
             },
+            exit_one: false,
         },
         Kind {
             name: "mjcf",
@@ -204,6 +213,7 @@ fn kinds(shard: String) -> Vec<Kind> {
             args: |file, _, out| {
                 ["import", &s(file), "--out", &s(&out.join("v.toml"))].map(str::to_owned).to_vec()
             },
+            exit_one: false,
         },
         Kind {
             name: "shard",
@@ -212,6 +222,7 @@ fn kinds(shard: String) -> Vec<Kind> {
             file: "sweep-shard-0-of-1.json",
             beside: vec![],
             args: |_, dir, out| ["merge", &s(dir), "--out", &s(out)].map(str::to_owned).to_vec(),
+            exit_one: false,
         },
     ]
 }
@@ -231,15 +242,41 @@ fn one_case(kind: &Kind, bytes: &[u8], case: &Path) -> Result<bool, String> {
         std::fs::write(input.join(name), text).unwrap();
     }
     let inputs_before = tree(&input);
-    let o = Command::new(env!("CARGO_BIN_EXE_quadcog"))
+    let mut child = Command::new(env!("CARGO_BIN_EXE_quadcog"))
         .args((kind.args)(&input.join(kind.file), &input, &out))
         .env_remove("SLURM_ARRAY_TASK_ID")
         .env_remove("JOB_COMPLETION_INDEX")
-        .output()
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
         .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    let accepted = match o.status.code() {
+    // A case that does not end is a finding, not a hung suite (the long
+    // campaign once met one: an SVD iterating without end).
+    // Standard error is drained beside the wait, so that a long message
+    // cannot fill the pipe and stall the child.
+    let mut stderr = child.stderr.take().unwrap();
+    let drained = std::thread::spawn(move || {
+        let mut text = Vec::new();
+        let _ = std::io::Read::read_to_end(&mut stderr, &mut text);
+        text
+    });
+    let started = std::time::Instant::now();
+    let mut pause = std::time::Duration::from_micros(100);
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > CASE_TIMEOUT {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!("no result in {} s (killed)", CASE_TIMEOUT.as_secs()));
+        }
+        std::thread::sleep(pause);
+        pause = (pause * 2).min(std::time::Duration::from_millis(5));
+    }
+    let status = child.wait().unwrap();
+    let stderr = drained.join().unwrap();
+    let err = String::from_utf8_lossy(&stderr);
+    let accepted = match status.code() {
         Some(0) => true,
+        Some(1) if kind.exit_one => true,
         Some(2) if err.trim_end().lines().count() == 1 => false,
         Some(2) => return Err(format!("exit 2 with {} lines: {err}", err.lines().count())),
         other => return Err(format!("exit {other:?}: {err}")),
@@ -474,8 +511,6 @@ fn scenario_text() -> impl Strategy<Value = String> {
 #[test]
 fn generated_scenarios_run_to_a_result_or_one_line() {
     let scale: u32 = std::env::var("QUADCOG_FUZZ_SCALE").ok().and_then(|v| v.parse().ok()).unwrap_or(1);
-    let root = std::env::temp_dir().join(format!("quadcog-fuzz-generated-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
     let kind = Kind {
         name: "generated",
         text: String::new(),
@@ -488,21 +523,362 @@ fn generated_scenarios_run_to_a_result_or_one_line() {
         args: |file, _, out| {
             ["run", &s(file), "--model", "equations", "--out", &s(out)].map(str::to_owned).to_vec()
         },
+        exit_one: false,
     };
     let cases = CASES * scale;
+    let (accepted, found) = run_generated(&kind, scenario_text().boxed(), SEED ^ 0x5ce0, cases);
+    eprintln!("generated scenarios: {cases} cases, {accepted} accepted");
+    assert!(found.is_empty(), "{} findings:\n{}", found.len(), found.join("\n"));
+    assert!(accepted > 0, "no generated scenario was accepted");
+}
+
+/// `usual` nearly always (twenty to one), else one of `odd`: the
+/// generators of whole vehicles draw dozens of fields, and a file is
+/// accepted only when every one is sound.
+fn usually(usual: &'static str, odd: Vec<&'static str>) -> impl Strategy<Value = &'static str> {
+    prop_oneof![20 => Just(usual), 1 => proptest::sample::select(odd)]
+}
+
+/// Three small positive numbers (a size, a principal inertia) nearly
+/// always, else any list.
+fn positive3() -> impl Strategy<Value = String> {
+    prop_oneof![
+        20 => proptest::collection::vec((1e-3f64..0.2).prop_map(|x| format!("{x:?}")), 3..=3).prop_map(|v| format!("[{}]", v.join(", "))),
+        1 => vector(3),
+    ]
+}
+
+/// `n` small positive numbers of an XML attribute nearly always, else any.
+fn xml_positive(n: usize) -> impl Strategy<Value = String> {
+    prop_oneof![
+        20 => proptest::collection::vec((1e-3f64..0.2).prop_map(|x| format!("{x:?}")), n..=n).prop_map(|v| v.join(" ")),
+        1 => xml_numbers(n),
+    ]
+}
+
+/// A mass or a length near a vehicle's nearly always, else any number.
+fn plausible(lo: f64, hi: f64) -> impl Strategy<Value = String> {
+    prop_oneof![20 => (lo..hi).prop_map(|x| format!("{x:?}")), 1 => number()]
+}
+
+/// One part of a vehicle file: a shape, a principal inertia, a full
+/// tensor, or nothing, now and then turned or acknowledged non-physical.
+fn part_text() -> impl Strategy<Value = String> {
+    let name = usually("p", vec!["", "centre", "a/b", "q"]);
+    let inertia = prop_oneof![
+        2 => (plausible(0.01, 0.1), plausible(0.05, 0.3), usually("z", vec!["x", "w"]))
+            .prop_map(|(r, h, axis)| format!("shape = {{ kind = \"cylinder\", radius = {r}, height = {h}, axis = \"{axis}\" }}\n")),
+        1 => positive3().prop_map(|size| format!("shape = {{ kind = \"brick\", size = {size} }}\n")),
+        1 => Just("shape = { kind = \"point\" }\n".to_owned()),
+        1 => positive3().prop_map(|i| format!("inertia = {i}\n")),
+        1 => (plausible(1e-4, 1e-3), plausible(1e-4, 1e-3), plausible(1e-4, 1e-3), number())
+            .prop_map(|(x, y, z, p)| format!("inertia_tensor = {{ ixx = {x}, iyy = {y}, izz = {z}, ixy = {p} }}\n")),
+        1 => Just(String::new()),
+    ];
+    let extra = proptest::option::weighted(
+        0.2,
+        prop_oneof![
+            vector(3).prop_map(|o| format!("orientation = {o}\n")),
+            Just("non_physical_inertia = \"on purpose\"\n".to_owned())
+        ],
+    );
+    (name, plausible(0.01, 1.0), small_vector(), inertia, extra).prop_map(
+        |(name, mass, position, inertia, extra)| {
+            format!(
+                "\n[[part]]\nname = \"{name}\"\nmass = {mass}\nposition = {position}\n{inertia}{}",
+                extra.unwrap_or_default()
+            )
+        },
+    )
+}
+
+/// One `[[rotor]]` of [`vehicle_text`]: its index (or an odd one), its
+/// joint on its arm of a "+" (arm length, height; else any list), its sign
+/// and a spin.
+type RotorDraw = (&'static str, Result<(f64, f64), String>, &'static str, Option<&'static str>);
+
+fn rotor() -> impl Strategy<Value = RotorDraw> {
+    let joint = prop_oneof![20 => (0.1f64..0.4, -0.05f64..0.05).prop_map(|(l, h)| Ok((l, h))), 1 => vector(3).prop_map(Err)];
+    (
+        usually("i", vec!["1", "0", "9"]),
+        joint,
+        usually("s", vec!["0.0", "2.0", "nan"]),
+        proptest::option::weighted(0.2, usually("ccw", vec!["cw", "up"])),
+    )
+}
+
+/// The `[[rotor]]` tables of [`vehicle_text`].
+fn rotors_text(
+    rotors: Vec<(&'static str, Result<(f64, f64), String>, &'static str, Option<&'static str>)>,
+) -> String {
+    // Rotor i of a "+": front, right, rear, left (docs/model.md).
+    let arms = [(1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (0.0, 1.0)];
+    let mut t = String::new();
+    for (i, (index, joint, sign, spin)) in rotors.into_iter().enumerate() {
+        let index = if index == "i" { (i + 1).to_string() } else { index.to_owned() };
+        let sign = if sign == "s" { ["-1.0", "1.0"][i % 2] } else { sign };
+        let joint = match joint {
+            Ok((l, h)) => {
+                let (cx, cy) = arms[i % 4];
+                format!("[{:?}, {:?}, {h:?}]", cx * l, cy * l)
+            }
+            Err(raw) => raw,
+        };
+        t += &format!("\n[[rotor]]\nindex = {index}\njoint = {joint}\nreaction_sign = {sign}\n");
+        if let Some(spin) = spin {
+            t += &format!("spin = \"{spin}\"\n");
+        }
+    }
+    t
+}
+
+/// A vehicle file drawn from the schema: parts, four rotors (now and then
+/// three or five, an index out of range, a sign that is not one, a spin),
+/// the actuator, `[motor]` and `[aero]`.
+fn vehicle_text() -> impl Strategy<Value = String> {
+    let actuator = (
+        plausible(0.5, 1.0),
+        plausible(-0.1, 0.1),
+        plausible(0.01, 0.02),
+        plausible(-0.01, 0.01),
+        plausible(0.0, 1.0),
+        plausible(10.0, 12.0),
+    );
+    let motor = proptest::option::weighted(0.2, plausible(0.01, 0.1));
+    let aero = proptest::option::weighted(0.2, (plausible(0.0, 0.05), vector(3), vector(3)));
+    let count = prop_oneof![12 => Just(4usize), 1 => 3usize..6];
+    let rotors = count.prop_flat_map(|n| proptest::collection::vec(rotor(), n..=n)).prop_map(rotors_text);
+    let parts = prop_oneof![12 => 1usize..4, 1 => 0usize..1]
+        .prop_flat_map(|n| proptest::collection::vec(part_text(), n..=n));
+    (parts, rotors, actuator, motor, aero).prop_map(
+        |(parts, rotors, (a, b, c, d, lo, hi), motor, aero)| {
+            let mut t = format!(
+                "name = \"g\"\n{}{rotors}\n[actuator]\na = {a}\nb = {b}\nc = {c}\nd = {d}\nv_min = {lo}\nv_max = {hi}\n",
+                parts.iter().enumerate().map(|(i, p)| p.replacen("name = \"p\"", &format!("name = \"p{i}\""), 1)).collect::<String>()
+            );
+            if let Some(tau) = motor {
+                t += &format!("\n[motor]\ntime_constant = {tau}\n");
+            }
+            if let Some((kr, area, cop)) = aero {
+                t += &format!("\n[aero]\nrotor_drag = {kr}\ndrag_area = {area}\ncentre_of_pressure = {cop}\n");
+            }
+            t
+        },
+    )
+}
+
+/// `n` numbers separated by spaces, as XML attributes hold them (now and
+/// then another count, or a word).
+fn xml_numbers(n: usize) -> impl Strategy<Value = String> {
+    prop_oneof![
+        20 => proptest::collection::vec(number(), n..=n).prop_map(|v| v.join(" ")),
+        1 => proptest::collection::vec(number(), 0..8).prop_map(|v| v.join(" ")),
+        1 => Just("x".to_owned()),
+    ]
+}
+
+/// A rotor's place on a "+" (the numbers of an XML attribute) most of the
+/// time, else any three numbers.
+fn xml_arm(i: usize) -> impl Strategy<Value = String> {
+    let (cx, cy) = [(1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (0.0, 1.0)][i % 4];
+    prop_oneof![
+        20 => (0.1f64..0.4).prop_map(move |l| format!("{:?} {:?} 0.02", cx * l, cy * l)),
+        1 => xml_numbers(3),
+    ]
+}
+
+/// A URDF drawn from its schema: a root `base`, a few links with or
+/// without an `<inertial>`, four rotor links, joints mostly fixed and from
+/// the root (now and then from another link, a cycle, or moving).
+fn urdf_text() -> impl Strategy<Value = String> {
+    let inertial = (plausible(0.01, 1.0), xml_numbers(3), xml_numbers(3), plausible(1e-4, 1e-3), number());
+    let link = proptest::option::weighted(0.8, inertial);
+    let parent = || usually("base", vec!["l0", "l1", "r1", "nowhere"]);
+    let kind = usually("fixed", vec!["continuous", "revolute"]);
+    let extra = proptest::collection::vec((link, parent(), kind, xml_numbers(3), xml_numbers(3)), 0..4);
+    let rotors = (xml_arm(0), xml_arm(1), xml_arm(2), xml_arm(3), parent());
+    (proptest::option::weighted(0.9, (plausible(0.5, 1.5), plausible(1e-3, 1e-2))), extra, rotors).prop_map(
+        |(root, extra, (r1, r2, r3, r4, rotor_parent))| {
+            let inertial = |mass: &String, xyz: &str, rpy: &str, i: &String, product: &str| {
+                format!(
+                    "<inertial><origin xyz=\"{xyz}\" rpy=\"{rpy}\"/><mass value=\"{mass}\"/><inertia ixx=\"{i}\" ixy=\"{product}\" ixz=\"0\" iyy=\"{i}\" iyz=\"0\" izz=\"{i}\"/></inertial>"
+                )
+            };
+            let mut t = String::from("<?xml version=\"1.0\"?>\n<robot name=\"g\">\n");
+            t += &match root {
+                Some((m, i)) => format!("<link name=\"base\">{}</link>\n", inertial(&m, "0 0 0", "0 0 0", &i, "0")),
+                None => "<link name=\"base\"/>\n".into(),
+            };
+            for (k, (link, parent, kind, xyz, rpy)) in extra.iter().enumerate() {
+                let body = link.as_ref().map(|(m, x, r, i, p)| inertial(m, x, r, i, p)).unwrap_or_default();
+                t += &format!("<link name=\"l{k}\">{body}</link>\n");
+                t += &format!(
+                    "<joint name=\"j{k}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"l{k}\"/><origin xyz=\"{xyz}\" rpy=\"{rpy}\"/></joint>\n"
+                );
+            }
+            for (i, at) in [r1, r2, r3, r4].iter().enumerate() {
+                let parent = if i == 0 { rotor_parent } else { "base" };
+                t += &format!(
+                    "<link name=\"r{}\"/>\n<joint name=\"rj{}\" type=\"fixed\"><parent link=\"{parent}\"/><child link=\"r{}\"/><origin xyz=\"{at}\"/></joint>\n",
+                    i + 1,
+                    i + 1,
+                    i + 1
+                );
+            }
+            t + "</robot>\n"
+        },
+    )
+}
+
+/// An MJCF file drawn from its schema: a compiler, defaults, one free body
+/// (now and then none) with geoms of every type, an `<inertial>` or none,
+/// four rotor sites and their actuators (gears mostly a thrust and a yaw
+/// moment, now and then anything).
+fn mjcf_text() -> impl Strategy<Value = String> {
+    let kind = prop_oneof![
+        4 => Just("box"),
+        2 => Just("sphere"),
+        2 => Just("capsule"),
+        2 => Just("cylinder"),
+        2 => Just("ellipsoid"),
+        1 => proptest::sample::select(vec!["mesh", "plane", "sdf", "torus"]),
+    ];
+    let turn = prop_oneof![
+        (Just("euler"), xml_numbers(3)),
+        (Just("quat"), xml_numbers(4)),
+        (Just("axisangle"), xml_numbers(4)),
+        (Just("xyaxes"), xml_numbers(6)),
+        (Just("zaxis"), xml_numbers(3)),
+        (Just("fromto"), xml_numbers(6)),
+    ];
+    let geom = (
+        kind,
+        xml_positive(3),
+        proptest::option::weighted(0.5, plausible(0.01, 1.0)),
+        proptest::option::weighted(0.3, xml_numbers(3)),
+        proptest::option::weighted(0.3, turn),
+    );
+    let gear = |i: usize| {
+        let yaw = [-0.02, 0.02][i % 2];
+        prop_oneof![6 => Just(format!("0 0 1 0 0 {yaw}")), 1 => xml_numbers(6)]
+    };
+    let rotor = |i: usize| (xml_arm(i), gear(i), usually("motor", vec!["general", "position"]));
+    (
+        usually("degree", vec!["radian", "grad"]),
+        proptest::option::weighted(0.3, plausible(100.0, 2000.0)),
+        usually("0 12", vec!["12 0", "", "nan 1"]),
+        usually("<freejoint/>", vec!["", "<joint type=\"hinge\"/>"]),
+        proptest::collection::vec(geom, 0..4),
+        proptest::option::weighted(0.3, (plausible(0.1, 2.0), xml_positive(3))),
+        (rotor(0), rotor(1), rotor(2), rotor(3)),
+    )
+        .prop_map(|(angle, density, range, joint, geoms, inertial, rotors)| {
+            let mut t = format!("<mujoco model=\"g\">\n<compiler angle=\"{angle}\"/>\n<default>");
+            if let Some(d) = density {
+                t += &format!("<geom density=\"{d}\"/>");
+            }
+            t += &format!("<motor ctrlrange=\"{range}\"/><general ctrlrange=\"{range}\"/></default>\n");
+            t += &format!("<worldbody><body name=\"v\" pos=\"0 0 1\">{joint}\n");
+            if let Some((mass, diag)) = inertial {
+                t += &format!("<inertial pos=\"0 0 0\" mass=\"{mass}\" diaginertia=\"{diag}\"/>\n");
+            }
+            for (kind, size, mass, pos, turn) in geoms {
+                let mut g = format!("<geom type=\"{kind}\" size=\"{size}\"");
+                if let Some(m) = mass {
+                    g += &format!(" mass=\"{m}\"");
+                }
+                if let Some(p) = pos {
+                    g += &format!(" pos=\"{p}\"");
+                }
+                if let Some((key, v)) = turn {
+                    g += &format!(" {key}=\"{v}\"");
+                }
+                t += &(g + "/>\n");
+            }
+            let (a, b, c, d) = rotors;
+            for (i, (at, _, _)) in [&a, &b, &c, &d].iter().enumerate() {
+                t += &format!("<site name=\"s{}\" pos=\"{at}\"/>\n", i + 1);
+            }
+            t += "</body></worldbody>\n<actuator>\n";
+            for (i, (_, gear, element)) in [a, b, c, d].iter().enumerate() {
+                t += &format!("<{element} site=\"s{}\" gear=\"{gear}\"/>\n", i + 1);
+            }
+            t + "</actuator>\n</mujoco>\n"
+        })
+}
+
+/// A JSON number, ordinary or at an edge (JSON has no NaN).
+fn json_number() -> impl Strategy<Value = String> {
+    prop_oneof![
+        6 => (-3.0f64..3.0).prop_map(|x| format!("{x:?}")),
+        1 => proptest::sample::select(vec!["0", "-0.0", "1e308", "-1e308", "18446744073709551615", "1e-320", "\"x\"", "null"])
+            .prop_map(str::to_owned),
+    ]
+}
+
+/// A sweep shard part drawn from its schema: the run (a scenario, a grid,
+/// a count of shards), digests (hex or not), and items.
+fn shard_text() -> impl Strategy<Value = String> {
+    let axis = (json_number(), json_number(), usually("1", vec!["0", "3", "1000001"]));
+    let grid = proptest::collection::vec(axis, 4..=4);
+    let digest =
+        || usually("e67077142e8229ff1ece67e6296a4c96951d12f8c4351a05c7246f47a69ef86b", vec!["", "zz", "00"]);
+    let item = (
+        usually("0", vec!["1", "-1", "99"]),
+        digest(),
+        json_number(),
+        (json_number(), json_number(), json_number()),
+        usually("stable", vec!["diverged", "odd"]),
+        json_number(),
+    );
+    (
+        usually("paper-payload-0.2kg", vec!["missing", "../x", ""]),
+        grid,
+        usually("1", vec!["0", "2", "18446744073709551615"]),
+        digest(),
+        usually("0", vec!["1", "7"]),
+        proptest::collection::vec(item, 0..3),
+    )
+        .prop_map(|(scenario, grid, shards, run_digest, shard, items)| {
+            let grid: Vec<String> = grid.into_iter().map(|(lo, hi, n)| format!("[{lo}, {hi}, {n}]")).collect();
+            let items: Vec<String> = items
+                .into_iter()
+                .map(|(index, digest, mass, (x, y, z), class, overshoot)| {
+                    format!(
+                        "{{\"index\": {index}, \"digest\": \"{digest}\", \"item\": {{\"mass\": {mass}, \"position\": [{x}, {y}, {z}], \"class\": \"{class}\", \"settling_time\": null, \"overshoot\": {overshoot}, \"max_tilt\": 0.1, \"saturated_ticks\": 0, \"diverged_at\": null}}}}"
+                    )
+                })
+                .collect();
+            format!(
+                "{{\"run\": {{\"scenario\": \"{scenario}\", \"grid\": [{}], \"shards\": {shards}, \"build\": \"x\"}}, \"run_digest\": \"{run_digest}\", \"shard\": {shard}, \"items\": [{}]}}",
+                grid.join(", "),
+                items.join(", ")
+            )
+        })
+}
+
+/// Runs `cases` files drawn from `strategy` (seeded) through `kind`'s
+/// command on two threads: the number accepted, and the findings.
+fn run_generated(
+    kind: &Kind,
+    strategy: BoxedStrategy<String>,
+    seed: u64,
+    cases: u32,
+) -> (usize, Vec<String>) {
+    let root = std::env::temp_dir().join(format!("quadcog-fuzz-{}-{}", kind.name, std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
     let mut runner = TestRunner::new(Config {
         cases,
-        rng_seed: RngSeed::Fixed(SEED ^ 0x5ce0),
+        rng_seed: RngSeed::Fixed(seed),
         failure_persistence: None,
         ..Config::default()
     });
-    let strategy = scenario_text();
     let drawn: Vec<String> = (0..cases).map(|_| strategy.new_tree(&mut runner).unwrap().current()).collect();
     let accepted = std::sync::atomic::AtomicUsize::new(0);
     let found = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|t| {
         for lane in 0..2 {
-            let (drawn, kind, root, accepted, found) = (&drawn, &kind, &root, &accepted, &found);
+            let (drawn, root, accepted, found) = (&drawn, &root, &accepted, &found);
             t.spawn(move || {
                 for (i, text) in drawn.iter().enumerate().filter(|(i, _)| i % 2 == lane) {
                     match one_case(kind, text.as_bytes(), &root.join(format!("g-{lane}"))) {
@@ -510,16 +886,81 @@ fn generated_scenarios_run_to_a_result_or_one_line() {
                             accepted.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                         }
                         Ok(false) => {}
-                        Err(e) => found.lock().unwrap().push(format!("case {i}:\n{text}\n=> {e}")),
+                        Err(e) => {
+                            found.lock().unwrap().push(format!("{} case {i}:\n{text}\n=> {e}", kind.name))
+                        }
                     }
                 }
             });
         }
     });
     let _ = std::fs::remove_dir_all(&root);
-    let found = found.into_inner().unwrap();
-    let accepted = accepted.into_inner();
-    eprintln!("generated scenarios: {cases} cases, {accepted} accepted");
-    assert!(found.is_empty(), "{} findings:\n{}", found.len(), found.join("\n"));
-    assert!(accepted > 0, "no generated scenario was accepted");
+    (accepted.into_inner(), found.into_inner().unwrap())
+}
+
+/// Vehicles, URDFs, MJCF files and shard parts generated from their
+/// schemas (not mutations of a shipped file), through `check`, `import`,
+/// `check` and `merge`, with the same assertions as the mutated inputs
+/// (exit 1 is a result of `check`: a convention fails).
+#[test]
+fn generated_vehicles_urdfs_mjcf_files_and_shards_reach_a_result_or_one_line() {
+    let scale: u32 = std::env::var("QUADCOG_FUZZ_SCALE").ok().and_then(|v| v.parse().ok()).unwrap_or(1);
+    let paper = std::fs::read_to_string(fixtures().join("vehicles/paper.toml")).unwrap();
+    // A kind whose files are drawn, not mutated: no text, no nesting.
+    let drawn = |name, file, beside, args, exit_one| Kind {
+        name,
+        text: String::new(),
+        nesting: ("", ""),
+        file,
+        beside,
+        args,
+        exit_one,
+    };
+    let check: fn(&Path, &Path, &Path) -> Vec<String> =
+        |file, _, _| ["check", &s(file)].map(str::to_owned).to_vec();
+    let kinds: Vec<(Kind, BoxedStrategy<String>, bool)> = vec![
+        (drawn("generated-vehicle", "v.toml", vec![], check, true), vehicle_text().boxed(), true),
+        (
+            drawn(
+                "generated-urdf",
+                "g.urdf",
+                vec![("like.toml", paper)],
+                |file, dir, out| {
+                    let (like, v) = (dir.join("like.toml"), out.join("v.toml"));
+                    ["import", &s(file), "--like", &s(&like), "--rotors", "r1,r2,r3,r4", "--out", &s(&v)]
+                        .map(str::to_owned)
+                        .to_vec()
+                },
+                false,
+            ),
+            urdf_text().boxed(),
+            true,
+        ),
+        (drawn("generated-mjcf", "g.xml", vec![], check, true), mjcf_text().boxed(), true),
+        (
+            drawn(
+                "generated-shard",
+                "sweep-shard-0-of-1.json",
+                vec![],
+                |_, dir, out| ["merge", &s(dir), "--out", &s(out)].map(str::to_owned).to_vec(),
+                false,
+            ),
+            shard_text().boxed(),
+            // A shard's digests cannot be drawn: every one is refused.
+            false,
+        ),
+    ];
+    let mut findings = Vec::new();
+    let mut counts = Vec::new();
+    for (k, (kind, strategy, some_accepted)) in kinds.iter().enumerate() {
+        let cases = CASES * scale;
+        let (accepted, found) = run_generated(kind, strategy.clone(), SEED ^ (0x9e00 + k as u64), cases);
+        findings.extend(found);
+        counts.push(format!("{}: {cases} cases, {accepted} accepted", kind.name));
+        if *some_accepted {
+            assert!(accepted > 0, "{}: nothing accepted", kind.name);
+        }
+    }
+    eprintln!("{}", counts.join("; "));
+    assert!(findings.is_empty(), "{} findings:\n{}", findings.len(), findings.join("\n"));
 }

@@ -450,3 +450,32 @@ fn a_closed_standard_output_ends_quietly() {
         files(&dir).into_iter().filter(|p| !p.extension().is_some_and(|e| e == "csv")).collect();
     assert!(left.is_empty(), "{left:?}");
 }
+
+/// `import --rotors` naming a URDF's rotor links in another order: before,
+/// imported without a word (the trouble surfaced in flight). Now refused
+/// by the conventions check in one line, nothing written; kept, with the
+/// pre-flight's lines, when --despite-check says it is meant.
+#[test]
+fn a_permuted_rotor_order_is_refused_by_the_conventions_check() {
+    let dir = temp_dir("permuted");
+    let f = fixtures();
+    let (urdf, like) = (f.join("urdf/crazyflie2-plus.urdf"), f.join("vehicles/crazyflie2-plus.toml"));
+    let out = dir.join("v.toml");
+    let import = |order: &str, extra: &[&str]| {
+        let base = ["import", urdf.to_str().unwrap(), "--like", like.to_str().unwrap(), "--rotors", order];
+        quadcog(&[&base[..], &["--out", out.to_str().unwrap()], extra].concat())
+    };
+    let permuted = "prop_right,prop_front,prop_rear,prop_left";
+    refused(
+        &import(permuted, &[]),
+        &["fails 3 of its conventions", "the rows are dependent", "--despite-check"],
+    );
+    assert!(!out.exists());
+    let o = import(permuted, &["--despite-check"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("pre-flight: FAIL spin: rotors 1 and 3 are neighbours"), "{said}");
+    let o = import("prop_front,prop_right,prop_rear,prop_left", &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("pre-flight"));
+}

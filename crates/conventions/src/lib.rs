@@ -61,6 +61,11 @@ pub const AXIS_TOLERANCE: f64 = 1e-9;
 /// it changes no verdict.
 pub const MIXER_FIT_TOLERANCE: f64 = 1e-6;
 
+/// The most iterations the allocation matrix's SVD may take: a 4 x 4
+/// matrix converges in a few dozen; a thousand is far beyond any that
+/// converges at all.
+pub const MAX_SVD_ITERATIONS: usize = 1000;
+
 /// The four axes of the allocation matrix, in its row order.
 pub const AXES: [&str; 4] = ["thrust", "roll", "pitch", "yaw"];
 
@@ -339,7 +344,40 @@ fn allocation(layout: &Layout, A: &DMatrix<f64>) -> (Allocation, Finding) {
         let s = norm(&rows[k]);
         if s == 0.0 { 0.0 } else { A[(k, i)] / s }
     });
-    let svd = scaled.clone().svd(true, false);
+    // nalgebra's SVD iterates until it converges, which a matrix whose
+    // entries span hundreds of decades (a gear of 1e300 beside one of 1)
+    // never does: the iterations are bounded, and a matrix that does not
+    // converge within them, or holds a non-finite entry, is a failed check.
+    let finite = A.iter().all(|x| x.is_finite());
+    let svd =
+        if finite { scaled.clone().try_svd(true, false, f64::EPSILON, MAX_SVD_ITERATIONS) } else { None };
+    let Some(svd) = svd else {
+        let matrix = (0..n).map(|i| [A[(0, i)], A[(1, i)], A[(2, i)], A[(3, i)]]).collect();
+        let why = if finite {
+            format!(
+                "it did not converge in {MAX_SVD_ITERATIONS} iterations (its entries span too many decades)"
+            )
+        } else {
+            "it has a non-finite entry (a gain or a place beyond f64)".to_owned()
+        };
+        let problems = vec![format!("the allocation matrix cannot be decomposed: {why}")];
+        return (
+            Allocation {
+                matrix,
+                singular_values: Vec::new(),
+                rank: 0,
+                condition: f64::INFINITY,
+                commandable: Vec::new(),
+            },
+            Finding {
+                check: Check::Allocation,
+                holds: false,
+                counts: true,
+                summary: "not decomposed".into(),
+                problems,
+            },
+        );
+    };
     let mut singular: Vec<f64> = svd.singular_values.iter().copied().collect();
     singular.sort_by(|a, b| b.total_cmp(a));
     let largest = singular.first().copied().unwrap_or(0.0);
@@ -387,14 +425,19 @@ fn allocation(layout: &Layout, A: &DMatrix<f64>) -> (Allocation, Finding) {
     }
     if rank < 4 && n >= 4 && problems.is_empty() {
         for v in &null {
-            let terms: Vec<String> = (0..4)
-                .filter(|&k| v[k].abs() > RANK_TOLERANCE)
-                .map(|k| format!("{} {}", short(v[k]), AXES[k]))
-                .collect();
+            let mut terms = String::new();
+            for k in (0..4).filter(|&k| v[k].abs() > RANK_TOLERANCE) {
+                let sign = match (terms.is_empty(), v[k] < 0.0) {
+                    (true, false) => "",
+                    (true, true) => "-",
+                    (false, false) => " + ",
+                    (false, true) => " - ",
+                };
+                let _ = write!(terms, "{sign}{} {}", short(v[k].abs()), AXES[k]);
+            }
             problems.push(format!(
-                "the rows are dependent ({} = 0, rows scaled to unit length): {} cannot each be commanded alone",
-                terms.join(" + "),
-                (0..4).filter(|&k| v[k].abs() > RANK_TOLERANCE).map(|k| AXES[k]).collect::<Vec<_>>().join(", ")
+                "the rows are dependent ({terms} = 0, rows scaled to unit length): {} cannot each be commanded alone",
+                words(&(0..4).filter(|&k| v[k].abs() > RANK_TOLERANCE).map(|k| AXES[k]).collect::<Vec<_>>())
             ));
         }
     }

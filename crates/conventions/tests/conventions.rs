@@ -238,3 +238,18 @@ fn a_stated_spin_must_agree_with_the_reaction_sign() {
     let spin = failed(&judged(&contradicts), Check::Spin);
     assert!(spin.contains("rotor 1 spins clockwise (seen from above) but its reaction sign is -1"), "{spin}");
 }
+
+/// Found by the generated MJCF files' long campaign (docs/robustness.md):
+/// a gear of 1e300 beside gears of 1 made `check` hang in the SVD, which
+/// iterated without a bound. Now the check ends, and says why.
+#[test]
+fn an_absurd_gain_ends_the_check_with_a_failure_not_a_hang() {
+    let mut layout = Layout::of(&Vehicle::paper(), 9.81);
+    layout.rotors[1].n_B = Vector3::new(1.0, -2.6e-300, 0.0);
+    layout.rotors[1].a = 1e300;
+    let c = check(&layout, Some(&ControllerConfig::paper(&Vehicle::paper())));
+    assert!(!c.holds(), "{}", c.text());
+    layout.rotors[1].a = f64::INFINITY;
+    let allocation = failed(&check(&layout, None), Check::Allocation);
+    assert!(allocation.contains("cannot be decomposed: it has a non-finite entry"), "{allocation}");
+}

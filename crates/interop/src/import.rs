@@ -12,6 +12,7 @@ use quadcog_vehicle::{InertiaTensorSpec, PartSpec, RotorSpec, VehicleSpec, princ
 use quick_xml::events::{BytesStart, Event};
 
 use crate::InteropError;
+use crate::xml::shorts;
 
 /// How far a rotor link's z axis may point from the body z axis (each
 /// component of the difference of unit vectors): rounding of the rpy of a
@@ -281,7 +282,10 @@ pub fn from_urdf(
         if !mass.is_finite() || mass < 0.0 {
             return Err(element(
                 what,
-                format!("<mass value> must be a finite non-negative number, got {mass}"),
+                format!(
+                    "<mass value> must be a finite non-negative number, got {}",
+                    quadcog_input::short(mass)
+                ),
             ));
         }
         if mass == 0.0 {
@@ -296,7 +300,10 @@ pub fn from_urdf(
         let tensor =
             InertiaTensorSpec { ixx: i.ixx, iyy: i.iyy, izz: i.izz, ixy: i.ixy, ixz: i.ixz, iyz: i.iyz };
         if tensor.entries().iter().any(|x| !x.is_finite()) {
-            return Err(element(what, format!("<inertia> has a non-finite entry: {:?}", tensor.entries())));
+            return Err(element(
+                what,
+                format!("<inertia> has a non-finite entry: {}", shorts(&tensor.entries())),
+            ));
         }
         let moments = principal_moments(&tensor.matrix());
         let zero = tensor.entries().iter().all(|&x| x == 0.0);
@@ -304,28 +311,28 @@ pub fn from_urdf(
             return Err(element(
                 what,
                 format!(
-                    "<inertia> is not positive definite (principal moments {moments:?}); a point mass has \
-                     every entry 0"
+                    "<inertia> is not positive definite (principal moments {}); a point mass has \
+                     every entry 0",
+                    shorts(&moments)
                 ),
             ));
         }
-        let non_physical_inertia = match (
-            satisfies_triangle_inequality(&moments),
-            scanned.non_physical.get(name),
-        ) {
-            (true, _) => None,
-            (false, Some(reason)) => Some(reason.clone()),
-            (false, None) => {
-                return Err(element(
-                    what,
-                    format!(
-                        "<inertia> principal moments {moments:?} break the triangle inequality A + B >= C \
+        let non_physical_inertia =
+            match (satisfies_triangle_inequality(&moments), scanned.non_physical.get(name)) {
+                (true, _) => None,
+                (false, Some(reason)) => Some(reason.clone()),
+                (false, None) => {
+                    return Err(element(
+                        what,
+                        format!(
+                            "<inertia> principal moments {} break the triangle inequality A + B >= C \
                          (no mass distribution has them); a file written by quadcog export says why in \
-                         <quadcog:non_physical_inertia>"
-                    ),
-                ));
-            }
-        };
+                         <quadcog:non_physical_inertia>",
+                            shorts(&moments)
+                        ),
+                    ));
+                }
+            };
         let orientation = (at.R != Matrix3::identity()).then(|| {
             let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(at.R).euler_angles();
             [roll, pitch, yaw]
@@ -357,9 +364,9 @@ pub fn from_urdf(
             return Err(element(
                 format!("rotor link '{name}'"),
                 format!(
-                    "its z axis is ({}, {}, {}) in the root frame, not the body z axis: thrust acts along \
+                    "its z axis is {} in the root frame, not the body z axis: thrust acts along \
                      z of {{B}} only",
-                    z.x, z.y, z.z
+                    shorts(z.as_slice())
                 ),
             ));
         }

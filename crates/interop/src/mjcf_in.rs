@@ -30,6 +30,8 @@ use quadcog_vehicle::{
 
 use crate::InteropError;
 use crate::dom::{self, Element};
+use crate::xml::shorts;
+use quadcog_input::short;
 
 /// The prefix of quadcog's own entries in an MJCF `<custom>` section:
 /// `quadcog:non_physical_inertia:<part>` (text, the reason),
@@ -423,7 +425,9 @@ impl Walk<'_, '_> {
         what: &str,
     ) -> Result<(), InteropError> {
         if !(mass.is_finite() && mass >= 0.0) {
-            return Err(self.r.error(what, &format!("mass {mass} must be a finite non-negative number")));
+            return Err(self
+                .r
+                .error(what, &format!("mass {} must be a finite non-negative number", short(mass))));
         }
         if mass == 0.0 {
             return Ok(());
@@ -681,9 +685,10 @@ impl Walk<'_, '_> {
             }
         };
         if size[..needed].iter().any(|&s| s <= 0.0) {
-            return Err(
-                r.error(&what, &format!("a {kind} needs {needed} positive size numbers, got {size:?}"))
-            );
+            return Err(r.error(
+                &what,
+                &format!("a {kind} needs {needed} positive size numbers, got {}", shorts(&size)),
+            ));
         }
         let (m, moments) = geom_mass_properties(&kind, size, mass, density).expect("a primitive");
         let name = attrs.get("name").cloned().unwrap_or_else(|| format!("{body_name}_geom{k}"));
@@ -843,7 +848,10 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
         if moments.iter().any(|&m| m < 0.0) {
             return Err(r.error(
                 &format!("part '{}'", part.name),
-                &format!("its inertia is not positive semi-definite (principal moments {moments:?})"),
+                &format!(
+                    "its inertia is not positive semi-definite (principal moments {})",
+                    shorts(&moments)
+                ),
             ));
         }
         if !satisfies_triangle_inequality(&moments) {
@@ -852,7 +860,7 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
                 None => {
                     return Err(r.error(
                         &format!("body or geom '{}'", part.name),
-                        &format!("principal moments {moments:?} break the triangle inequality A + B >= C (no mass distribution has them; MuJoCo refuses them too)"),
+                        &format!("principal moments {} break the triangle inequality A + B >= C (no mass distribution has them; MuJoCo refuses them too)", shorts(&moments)),
                     ));
                 }
             }
@@ -1116,9 +1124,10 @@ fn actuated(
             let tau =
                 r.padded::<10>(what, attrs, "dynprm", [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])?[0];
             if tau <= 0.0 {
-                return Err(
-                    r.error(what, &format!("dynprm {tau}: a filter's time constant must be positive"))
-                );
+                return Err(r.error(
+                    what,
+                    &format!("dynprm {}: a filter's time constant must be positive", short(tau)),
+                ));
             }
             Some(tau)
         }
@@ -1135,7 +1144,7 @@ fn actuated(
             return Err(r.error(what, "has no control range (ctrlrange, ctrllimited): quadcog's controller clamps each motor's command to it"));
         }
         (_, Some([lo, hi])) if lo < hi => [lo, hi],
-        (_, Some(range)) => return Err(r.error(what, &format!("ctrlrange {range:?} is empty"))),
+        (_, Some(range)) => return Err(r.error(what, &format!("ctrlrange {} is empty", shorts(&range)))),
     };
     if attrs.get("forcelimited").map(String::as_str) != Some("false") && attrs.contains_key("forcerange") {
         not_carried.push(format!("{what}: its forcerange (quadcog limits the command, not the force)"));
@@ -1203,7 +1212,14 @@ fn rotor(r: &Reader, site: &str, frame: &Frame, acts: &[Actuated]) -> Result<Mjc
     };
     let along = moment.dot(&n_site);
     if (moment - n_site * along).amax() > MJCF_AXIS_TOLERANCE * moment.amax().max(f64::MIN_POSITIVE) {
-        return Err(r.error(&what, &format!("its moment gear {:?} is not about its thrust axis {:?}: a rotor's reaction acts about its axis", moment.as_slice(), thrust.force.as_slice())));
+        return Err(r.error(
+            &what,
+            &format!(
+                "its moment gear {} is not about its thrust axis {}: a rotor's reaction acts about its axis",
+                shorts(moment.as_slice()),
+                shorts(thrust.force.as_slice())
+            ),
+        ));
     }
     if let Some(m) = torque
         && (m.range != thrust.range || m.time_constant != thrust.time_constant)
@@ -1262,8 +1278,8 @@ impl Mjcf {
                 return Err(error(
                     what,
                     format!(
-                        "thrusts along ({}, {}, {}) of {{B}}: the vehicle schema carries thrust along +z of {{B}} only (`quadcog check` judges the file as it is)",
-                        r.n_B.x, r.n_B.y, r.n_B.z
+                        "thrusts along {} of {{B}}: the vehicle schema carries thrust along +z of {{B}} only (`quadcog check` judges the file as it is)",
+                        shorts(r.n_B.as_slice())
                     ),
                 ));
             }
@@ -1283,7 +1299,14 @@ impl Mjcf {
                     what,
                     format!(
                         "F = {} u + {}, M = {} u + {} differs from rotor 1's F = {} u + {}, M = {} u + {}: the vehicle schema has one actuator for all four",
-                        r.a, r.b, r.c, r.d, first.a, first.b, first.c, first.d
+                        short(r.a),
+                        short(r.b),
+                        short(r.c),
+                        short(r.d),
+                        short(first.a),
+                        short(first.b),
+                        short(first.c),
+                        short(first.d)
                     ),
                 ));
             }
@@ -1291,8 +1314,11 @@ impl Mjcf {
                 return Err(error(
                     what,
                     format!(
-                        "its control range {:?} or lag {:?} differs from rotor 1's {:?}, {:?}",
-                        r.range, r.time_constant, first.range, first.time_constant
+                        "its control range {} or lag {:?} s differs from rotor 1's {}, {:?} s",
+                        shorts(&r.range),
+                        r.time_constant.map(short),
+                        shorts(&first.range),
+                        first.time_constant.map(short)
                     ),
                 ));
             }

@@ -13,6 +13,13 @@ pub(crate) fn num(x: f64) -> String {
     text.strip_suffix(".0").unwrap_or(text).to_owned()
 }
 
+/// Numbers for a message, each with at most six significant digits:
+/// `(0.00248, 0.00248, 0.01157)`.
+pub(crate) fn shorts(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| quadcog_input::short(*x)).collect();
+    format!("({})", parts.join(", "))
+}
+
 /// Three numbers separated by spaces.
 pub(crate) fn vec3(v: &Vector3<f64>) -> String {
     format!("{} {} {}", num(v.x), num(v.y), num(v.z))

@@ -412,7 +412,10 @@ impl Vehicle {
         if eigen.iter().any(|&e| e.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {
             return Err(v.0.invalid(
                 "part",
-                format!("composite inertia about the CoG is not positive definite (eigenvalues {eigen:?})"),
+                format!(
+                    "composite inertia about the CoG is not positive definite (eigenvalues {})",
+                    eigen.iter().map(|e| quadcog_input::short(*e)).collect::<Vec<_>>().join(", ")
+                ),
             ));
         }
         Ok(vehicle)

@@ -33,13 +33,19 @@ pub struct Args {
     /// The vehicle file to write (atomically).
     #[arg(long)]
     out: PathBuf,
+    /// Import a vehicle that fails its conventions check (`quadcog check`:
+    /// a rotor order, a spin or a yaw gear a controller cannot fly) as it
+    /// is, to study it; without it such a vehicle is refused.
+    #[arg(long)]
+    despite_check: bool,
 }
 
-/// Reads the inputs, writes the vehicle file, prints its mass and CoG,
-/// what the file had that the vehicle does not carry, and the written
-/// vehicle's failed conventions (`quadcog check`; said, not refused).
+/// Reads the inputs, checks the vehicle's conventions, writes the vehicle
+/// file, prints its mass and CoG, what the file had that the vehicle does
+/// not carry, and any failed convention kept with --despite-check or
+/// mixer note (`quadcog check`).
 pub fn run(args: Args) -> Result<Exit> {
-    let Args { file, like, rotors, out } = args;
+    let Args { file, like, rotors, out, despite_check } = args;
     // The input file is an input only: a vehicle file written over it would
     // lose it. (--like may be --out: both inputs are read before the output
     // is written, which is how a vehicle file is refreshed.)
@@ -104,6 +110,22 @@ pub fn run(args: Args) -> Result<Exit> {
         None => anyhow::bail!("{origin}: not an XML file with a root element (MJCF or URDF)"),
     };
     let vehicle = Vehicle::from_spec(&spec, &out)?;
+    // The vehicle's conventions (an MJCF file's as it stands): a failed
+    // one is refused before anything is written, unless --despite-check
+    // says the vehicle is meant as it is; a mixer that does not fit is a
+    // note only.
+    let judged = stated.unwrap_or_else(|| crate::preflight::vehicle(&vehicle));
+    if !judged.conventions.holds() && !despite_check {
+        let failed: Vec<&quadcog_conventions::Finding> =
+            judged.conventions.findings.iter().filter(|f| f.counts && !f.holds).collect();
+        let first = failed.first().map(|f| format!("{}: {}", f.check.name(), f.problems.join("; ")));
+        anyhow::bail!(
+            "{origin}: the vehicle fails {} of its conventions ({}); --despite-check imports it as it is, \
+             and `quadcog check` on the vehicle written (or on an MJCF file itself) says each",
+            failed.len(),
+            first.unwrap_or_default()
+        );
+    }
     let body = toml::to_string(&spec)?;
     let header = format!(
         "# Written by quadcog import from {origin} {source}.\n\
@@ -123,9 +145,6 @@ pub fn run(args: Args) -> Result<Exit> {
     for line in not_carried {
         println!("not carried: {line}");
     }
-    // The written vehicle's conventions (the MJCF file's as it stands, the
-    // same checks, when it was one): said, not refused.
-    let judged = stated.unwrap_or_else(|| crate::preflight::vehicle(&vehicle));
     crate::preflight::print(&crate::preflight::lines(std::slice::from_ref(&judged)));
     Ok(Exit::Success)
 }
