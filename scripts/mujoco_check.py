@@ -245,7 +245,8 @@ def imported(binary, tmp, label, path, results, spoil=None):
     root = free_body(model)
     mass, cog, I_O = subtree_in_body_frame(model, data, root)
     vehicle = tmp / f"{label}-imported.toml"
-    quadcog(binary, "import", str(path), "--out", str(vehicle))
+    # --despite-check: the yaw-gear error file fails its conventions on purpose.
+    quadcog(binary, "import", str(path), "--out", str(vehicle), "--despite-check")
     inspected = json.loads(quadcog(binary, "inspect", str(vehicle), "--json"))
     worst = []
     for what, ours, theirs in [
