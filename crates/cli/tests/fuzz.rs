@@ -608,9 +608,7 @@ fn rotor() -> impl Strategy<Value = RotorDraw> {
 }
 
 /// The `[[rotor]]` tables of [`vehicle_text`].
-fn rotors_text(
-    rotors: Vec<(&'static str, Result<(f64, f64), String>, &'static str, Option<&'static str>)>,
-) -> String {
+fn rotors_text(rotors: Vec<RotorDraw>) -> String {
     // Rotor i of a "+": front, right, rear, left (docs/model.md).
     let arms = [(1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (0.0, 1.0)];
     let mut t = String::new();

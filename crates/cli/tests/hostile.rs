@@ -447,7 +447,7 @@ fn a_closed_standard_output_ends_quietly() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
     let left: Vec<PathBuf> =
-        files(&dir).into_iter().filter(|p| !p.extension().is_some_and(|e| e == "csv")).collect();
+        files(&dir).into_iter().filter(|p| p.extension().is_none_or(|e| e != "csv")).collect();
     assert!(left.is_empty(), "{left:?}");
 }
 
