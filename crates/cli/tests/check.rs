@@ -130,10 +130,12 @@ fn bad_input_is_exit_2_in_one_line() {
     let dir = temp_dir("bad");
     let not_mjcf = dir.join("page.xml");
     std::fs::write(&not_mjcf, "<html/>").unwrap();
+    let urdf = fixtures().join("urdf/crazyflie2-plus.urdf");
     for args in [
         vec!["check", "no-such-scenario"],
         vec!["check", s(&not_mjcf)],
         vec!["check", "paper-payload-0.2kg", "--rotors", "a,b,c,d"],
+        vec!["check", urdf.to_str().unwrap()],
     ] {
         let o = quadcog(&args);
         let err = String::from_utf8_lossy(&o.stderr);

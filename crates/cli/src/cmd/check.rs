@@ -43,33 +43,39 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { vehicle: arg, rotors, json } = args;
     let path = Path::new(&arg);
     let mut source = arg.clone();
-    let configurations: Vec<Configuration> =
-        if path.is_file() && path.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml")) {
-            let text = quadcog_input::read_text(path, quadcog_input::MAX_XML_BYTES)
-                .with_context(|| format!("{arg}: cannot read"))?;
-            let order = (!rotors.is_empty()).then_some(rotors.as_slice());
-            let mjcf = quadcog_interop::read_mjcf(&text, &arg, order)?;
-            source = format!("{arg} (MJCF model '{}')", mjcf.model);
-            vec![preflight::mjcf(&mjcf, &arg, quadcog_plant::STANDARD_GRAVITY)]
+    let configurations: Vec<Configuration> = if path.is_file()
+        && path.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+    {
+        let text = quadcog_input::read_text(path, quadcog_input::MAX_XML_BYTES)
+            .with_context(|| format!("{arg}: cannot read"))?;
+        let order = (!rotors.is_empty()).then_some(rotors.as_slice());
+        let mjcf = quadcog_interop::read_mjcf(&text, &arg, order)?;
+        source = format!("{arg} (MJCF model '{}')", mjcf.model);
+        vec![preflight::mjcf(&mjcf, &arg, quadcog_plant::STANDARD_GRAVITY)]
+    } else {
+        anyhow::ensure!(
+            !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")),
+            "{arg}: a URDF has no actuators to check: import it (quadcog import {arg} --like VEHICLE.toml \
+                 --rotors ... --out V.toml) and check the vehicle file"
+        );
+        anyhow::ensure!(rotors.is_empty(), "--rotors: only for an MJCF file");
+        let is_vehicle = path.is_file()
+            && quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
+                .ok()
+                .and_then(|t| t.parse::<toml::Table>().ok())
+                .is_some_and(|t| t.contains_key("rotor"));
+        if is_vehicle {
+            vec![preflight::vehicle(&quadcog_vehicle::Vehicle::load(path)?)]
         } else {
-            anyhow::ensure!(rotors.is_empty(), "--rotors: only for an MJCF file");
-            let is_vehicle = path.is_file()
-                && quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
-                    .ok()
-                    .and_then(|t| t.parse::<toml::Table>().ok())
-                    .is_some_and(|t| t.contains_key("rotor"));
-            if is_vehicle {
-                vec![preflight::vehicle(&quadcog_vehicle::Vehicle::load(path)?)]
-            } else {
-                let scenario = load(&arg, registry)?;
-                source = format!(
-                    "the scenario {} (vehicle {})",
-                    scenario.name(),
-                    scenario.vehicle().origin().display()
-                );
-                preflight::scenario(&scenario)
-            }
-        };
+            let scenario = load(&arg, registry)?;
+            source = format!(
+                "the scenario {} (vehicle {})",
+                scenario.name(),
+                scenario.vehicle().origin().display()
+            );
+            preflight::scenario(&scenario)
+        }
+    };
     let holds = configurations.iter().all(|c| c.conventions.holds());
     if json {
         let report = Report { source: &source, holds, configurations: &configurations };
