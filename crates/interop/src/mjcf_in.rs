@@ -398,6 +398,9 @@ fn counted(n: usize, one: &str, many: &str) -> String {
 
 struct Walk<'r, 'a> {
     r: &'r Reader<'a>,
+    /// The parts' names, and each repeated name's next suffix.
+    names: std::collections::HashSet<String>,
+    next_suffix: std::collections::HashMap<String, usize>,
     parts: Vec<PartSpec>,
     sites: Vec<(String, Frame)>,
     meshes: usize,
@@ -406,14 +409,20 @@ struct Walk<'r, 'a> {
 }
 
 impl Walk<'_, '_> {
-    fn unique(&self, name: String) -> String {
-        if !self.parts.iter().any(|p| p.name == name) {
-            return name;
+    /// `name`, or `name_k` with the first `k` from 2 that no part has:
+    /// the names taken and each name's next suffix are kept, so that a
+    /// file of many geoms of one name stays linear.
+    fn unique(&mut self, name: String) -> String {
+        let mut out = name.clone();
+        if self.names.contains(&out) {
+            let next = self.next_suffix.entry(name.clone()).or_insert(2);
+            while self.names.contains(&out) {
+                out = format!("{name}_{next}");
+                *next += 1;
+            }
         }
-        (2..)
-            .map(|k| format!("{name}_{k}"))
-            .find(|n| !self.parts.iter().any(|p| p.name == *n))
-            .expect("a free name")
+        self.names.insert(out.clone());
+        out
     }
 
     fn part(
@@ -838,8 +847,16 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
         }
     };
     let body_name = body.get("name").unwrap_or("vehicle").to_owned();
-    let mut walk =
-        Walk { r, parts: Vec::new(), sites: Vec::new(), meshes: 0, colliding: 0, joints: Vec::new() };
+    let mut walk = Walk {
+        r,
+        names: std::collections::HashSet::new(),
+        next_suffix: std::collections::HashMap::new(),
+        parts: Vec::new(),
+        sites: Vec::new(),
+        meshes: 0,
+        colliding: 0,
+        joints: Vec::new(),
+    };
     walk.body(body, Frame::B, MAIN, true)?;
     let Walk { mut parts, sites, meshes, colliding, joints, .. } = walk;
     for part in &mut parts {
@@ -871,6 +888,7 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
     }
     // The actuators, grouped by the site they drive.
     let mut by_site: Vec<(String, Vec<Actuated>)> = Vec::new();
+    let mut site_index: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
     let mut others = Vec::new();
     for section in root.children_named("actuator") {
         for (i, a) in section.children.iter().enumerate() {
@@ -906,9 +924,12 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
                 ));
             }
             let act = actuated(r, &what, &a.name, &attrs, &mut not_carried)?;
-            match by_site.iter_mut().find(|(s, _)| *s == site) {
-                Some((_, list)) => list.push(act),
-                None => by_site.push((site, vec![act])),
+            match site_index.get(&site) {
+                Some(&k) => by_site[k].1.push(act),
+                None => {
+                    site_index.insert(site.clone(), by_site.len());
+                    by_site.push((site, vec![act]));
+                }
             }
         }
     }
@@ -916,8 +937,13 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
         not_carried.push(format!("actuators on joints, tendons or bodies: {}", others.join("; ")));
     }
     let mut rotors = Vec::new();
+    // The first site of each name, as MuJoCo's lookup by name finds it.
+    let mut site_frames: std::collections::HashMap<&str, Frame> = std::collections::HashMap::new();
+    for (name, frame) in &sites {
+        site_frames.entry(name.as_str()).or_insert(*frame);
+    }
     for (site, acts) in &by_site {
-        let frame = sites.iter().find(|(n, _)| n == site).map(|(_, f)| *f).ok_or_else(|| {
+        let frame = site_frames.get(site.as_str()).copied().ok_or_else(|| {
             r.error(
                 &format!("actuator '{}'", acts[0].name),
                 &format!("drives the site '{site}', which is not on the vehicle's body or below it"),
@@ -1018,7 +1044,7 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
             }
         }
     }
-    if tally("fluidshape") > 0 || root_has_attribute(&root, "fluidshape") {
+    if root_has_attribute(&root, "fluidshape") {
         not_carried.push("the fluid model (geom fluidshape)".into());
     }
     let aero = if aero_numbers.is_empty() {

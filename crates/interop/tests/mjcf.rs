@@ -365,3 +365,36 @@ fn generated_names_never_clash_with_a_part() {
     let back = Vehicle::from_spec(&import(&to_mjcf(&renamed, "v")), Path::new("mjcf")).expect("valid");
     assert_eq!(numbers(&inspect(&back)), numbers(&inspect(&renamed)));
 }
+
+/// Geoms that share a name become parts of distinct names, `g`, `g_2`,
+/// `g_3`, ..., stepping past a name a geom already has; a file of
+/// thousands of them reads (the names are kept in a set: the first reader
+/// searched every part per geom and took minutes on 20,000).
+#[test]
+fn geoms_of_one_name_get_distinct_names() {
+    let names = ["g", "g_2", "g", "g", "g_3"];
+    let geoms: String = names
+        .iter()
+        .map(|n| format!("<geom name=\"{n}\" type=\"sphere\" size=\".01\" mass=\".1\"/>"))
+        .collect();
+    let text = lone_geom("type=\"box\" size=\".1 .1 .01\" mass=\"1\"").replacen(
+        "<site",
+        &format!("{geoms}<site"),
+        1,
+    );
+    let spec = import(&text);
+    let got: Vec<&str> = spec.parts.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(got[1..], ["g", "g_2", "g_3", "g_4", "g_3_2"]);
+    let many = 5_000;
+    let geoms = "<geom name=\"g\" type=\"sphere\" size=\".01\" mass=\".001\"/>".repeat(many);
+    let text = lone_geom("type=\"box\" size=\".1 .1 .01\" mass=\"1\"").replacen(
+        "<site",
+        &format!("{geoms}<site"),
+        1,
+    );
+    let spec = import(&text);
+    let mut seen: Vec<&str> = spec.parts.iter().map(|p| p.name.as_str()).collect();
+    seen.sort_unstable();
+    seen.dedup();
+    assert_eq!(seen.len(), many + 1, "every part's name is its own");
+}
