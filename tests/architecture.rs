@@ -17,11 +17,12 @@ fn root() -> PathBuf {
 /// The layers, bottom up: a crate may depend (in `[dependencies]`) only on
 /// crates of a lower layer. Input and plant; the vehicle; the controller,
 /// the test kit, the vehicle's formats and the registry (which names no
-/// model); the two models (each with its `Model`), the scenario and the
-/// vehicle's conventions (the pre-flight check); the
+/// model); the two models (each with its `Model`), the outside engines
+/// (their `Model`, a process), the scenario and the vehicle's conventions
+/// (the pre-flight check); the
 /// built-in list; the loop; the verdict; the two families that use it;
 /// presentation; the command line.
-const LAYERS: [(&str, u8); 18] = [
+const LAYERS: [(&str, u8); 19] = [
     ("quadcog-input", 0),
     ("quadcog-plant", 0),
     ("quadcog-vehicle", 1),
@@ -33,6 +34,7 @@ const LAYERS: [(&str, u8); 18] = [
     ("quadcog-multibody", 3),
     ("quadcog-scenario", 3),
     ("quadcog-conventions", 3),
+    ("quadcog-engines", 3),
     ("quadcog-models", 4),
     ("quadcog-harness", 5),
     ("quadcog-verdict", 6),

@@ -31,6 +31,9 @@ pub const DEFAULT_MAX_DURATION: f64 = 600.0;
 /// `--max-duration`, set once in `main`.
 pub static MAX_DURATION: OnceLock<f64> = OnceLock::new();
 
+/// The outside engines registered, set once in `main`.
+pub static ENGINES: OnceLock<Vec<quadcog_engines::EngineSpec>> = OnceLock::new();
+
 /// Set by the first Ctrl-C: `run` stops at the next tick and removes its
 /// partial file; other commands exit at once (their files are written
 /// atomically, so none is left half-written under its name).
@@ -80,6 +83,19 @@ impl From<Exit> for ExitCode {
 /// than `--max-duration`.
 pub fn load(name_or_path: &str, registry: &Arc<Registry>) -> Result<Scenario> {
     let scenario = Scenario::resolve_in(name_or_path, registry)?;
+    // An outside engine flown must be able to fly the scenario.
+    let needs = quadcog_engines::needs(
+        scenario.vehicle(),
+        !scenario.wind().is_still(),
+        !scenario.events().is_empty(),
+    );
+    for model in scenario.models() {
+        if let Some(spec) = ENGINES.get().and_then(|e| e.iter().find(|s| s.name == model.name()))
+            && let Some(refusal) = quadcog_engines::refusal(spec, &needs)
+        {
+            anyhow::bail!("{}: {refusal}", scenario.origin().display());
+        }
+    }
     let max = *MAX_DURATION.get().unwrap_or(&DEFAULT_MAX_DURATION);
     let duration = scenario.ticks() as f64 * scenario.ts();
     anyhow::ensure!(

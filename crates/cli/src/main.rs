@@ -64,6 +64,70 @@ struct Cli {
     /// 136 bytes a tick each).
     #[arg(long, global = true, default_value_t = DEFAULT_MAX_DURATION)]
     max_duration: f64,
+    /// A folder of outside engines (each `NAME/engine.toml`), or one
+    /// engine's folder; repeatable. QUADCOG_ENGINES adds more
+    /// (':'-separated); the shipped `engines/` are always read
+    /// (docs/engines.md).
+    #[arg(long, global = true, value_name = "DIR")]
+    engines: Vec<std::path::PathBuf>,
+    /// The models to fly, comma-separated: the built-ins (equations,
+    /// compound, welded) by default; outside engines by their names. The
+    /// reference (equations) is always flown.
+    #[arg(long, global = true, value_delimiter = ',', value_name = "LIST")]
+    models: Vec<String>,
+}
+
+/// The values of `--engines` and `--models` on the command line, read
+/// before clap parses it (the registry they make is what clap offers).
+fn prescan(args: &[String]) -> (Vec<std::path::PathBuf>, Vec<String>) {
+    let (mut engines, mut models) = (Vec::new(), Vec::new());
+    let mut it = args.iter().skip(1);
+    while let Some(arg) = it.next() {
+        if arg == "--" {
+            break;
+        }
+        let (key, value) = match arg.split_once('=') {
+            Some((k, v)) if k.starts_with("--") => (k, Some(v.to_owned())),
+            _ => (arg.as_str(), None),
+        };
+        if key != "--engines" && key != "--models" {
+            continue;
+        }
+        let Some(value) = value.or_else(|| it.next().cloned()) else { break };
+        if key == "--engines" {
+            engines.push(value.into());
+        } else {
+            models.extend(value.split(',').map(|m| m.trim().to_owned()).filter(|m| !m.is_empty()));
+        }
+    }
+    (engines, models)
+}
+
+/// The registry of this process: the built-ins, then every outside engine
+/// of the shipped folder, QUADCOG_ENGINES and `--engines`, flying the
+/// built-ins or `--models`.
+fn registry(engines: &[std::path::PathBuf], models: &[String]) -> anyhow::Result<Registry> {
+    let mut folders = vec![std::path::PathBuf::from(quadcog_engines::SHIPPED_ENGINES)];
+    if let Some(paths) = std::env::var_os("QUADCOG_ENGINES") {
+        folders.extend(std::env::split_paths(&paths).filter(|p| !p.as_os_str().is_empty()));
+    }
+    for dir in engines {
+        anyhow::ensure!(dir.is_dir(), "--engines {}: no such folder", dir.display());
+    }
+    folders.extend(engines.iter().cloned());
+    let mut registry = quadcog_models::builtin();
+    let builtins = registry.registered();
+    let specs = quadcog_engines::discover(&folders)?;
+    for spec in &specs {
+        let file = spec.dir.join(quadcog_engines::ENGINE_FILE);
+        registry
+            .register(quadcog_engines::Outside::new(spec.clone()))
+            .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    }
+    let _ = common::ENGINES.set(specs);
+    let flown: Vec<&str> =
+        if models.is_empty() { builtins } else { models.iter().map(String::as_str).collect() };
+    registry.flying(&flown).map_err(|e| anyhow::anyhow!("--models: {e}"))
 }
 
 /// The commands, in the order `quadcog --help` lists them.
@@ -96,7 +160,7 @@ enum Command {
 fn parse(registry: &Registry) -> Result<Cli, ExitCode> {
     use clap::error::ErrorKind;
     use clap::{CommandFactory, FromArgMatches};
-    let names: Vec<&'static str> = registry.all().iter().map(|m| m.name()).collect();
+    let names: Vec<&'static str> = registry.registered();
     let command = Cli::command().mut_subcommand("run", |c| {
         c.mut_arg("model", |a| a.value_parser(clap::builder::PossibleValuesParser::new(names)))
     });
@@ -123,7 +187,14 @@ fn parse(registry: &Registry) -> Result<Cli, ExitCode> {
 
 fn main() -> ExitCode {
     // The models every command runs: the one registry of the process.
-    let registry = Arc::new(quadcog_models::builtin());
+    let (engines, models) = prescan(&std::env::args().collect::<Vec<_>>());
+    let registry = match registry(&engines, &models) {
+        Ok(r) => Arc::new(r),
+        Err(e) => {
+            eprintln!("error: {}", one_line(&e));
+            return ExitCode::from(2);
+        }
+    };
     let cli = match parse(&registry) {
         Ok(cli) => cli,
         Err(code) => return code,
@@ -140,6 +211,7 @@ fn main() -> ExitCode {
     let _ = ctrlc::set_handler(|| {
         if !POLLING.load(Ordering::SeqCst) || INTERRUPTED.swap(true, Ordering::SeqCst) {
             common::interrupted();
+            quadcog_engines::end_all();
             std::process::exit(130);
         }
     });

@@ -47,6 +47,29 @@ pub enum RunError {
         /// What limit it broke.
         problem: String,
     },
+    /// An outside engine could not go on ([`Plant::fault`]): its process
+    /// crashed, closed its pipe, timed out or sent a malformed frame. No
+    /// verdict is given on a run cut short so.
+    #[error("{model} failed in {scenario} at tick {tick} (t = {time:.3} s): {what}")]
+    Engine {
+        /// The model.
+        model: String,
+        /// The scenario.
+        scenario: String,
+        /// The tick at which the loop found the fault.
+        tick: u64,
+        /// Simulated time of the tick, s.
+        time: f64,
+        /// What happened.
+        what: String,
+    },
+}
+
+impl RunError {
+    /// Whether an outside engine failed (no model diverged).
+    pub fn is_engine_fault(&self) -> bool {
+        matches!(self, RunError::Engine { .. })
+    }
 }
 
 /// Checks one state against the scenario's limits times `factor` (1 for a
@@ -354,6 +377,15 @@ pub fn simulate_following(
             // The pilot stopped here: so does its follower.
             Some(None) => return Ok(ControlFlow::Break(k)),
         };
+        if let Some(what) = plant.fault() {
+            return Err(RunError::Engine {
+                model: plant.name().to_owned(),
+                scenario: scenario.name().to_owned(),
+                tick: k,
+                time: k as f64 * ts,
+                what,
+            });
+        }
         let Tick { state, measurement, output } =
             control_following(plant, &mut controller, &reference, clamps);
         if let Err((channel, value, problem)) = check(&state, &measurement.euler, scenario, factor) {

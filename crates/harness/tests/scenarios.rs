@@ -298,7 +298,7 @@ fn divergence_names_the_time_and_the_channel() {
     )
     .completed()
     .unwrap_err();
-    let RunError::Diverged { channel, time, .. } = &err;
+    let RunError::Diverged { channel, time, .. } = &err else { panic!("{err}: not a divergence") };
     assert!(["phi", "theta", "norm(w_GB)"].contains(channel), "{err}");
     assert!(*time > 0.0 && *time < 20.0, "{err}");
     let message = err.to_string();

@@ -22,7 +22,7 @@ fn flipped_reaction_sign_diverges_naming_the_rate_and_a_time_in_the_run() {
     )
     .completed()
     .unwrap_err();
-    let RunError::Diverged { time, channel, value, .. } = &err;
+    let RunError::Diverged { time, channel, value, .. } = &err else { panic!("{err}: not a divergence") };
     assert!(*time > 0.0 && *time < 20.0, "{err}");
     assert_eq!(*channel, "norm(w_GB)", "{err}");
     assert!(*value > scenario.limits().max_rate, "{err}");

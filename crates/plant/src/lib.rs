@@ -55,7 +55,8 @@ impl Input {
 ///
 /// Implementations are deterministic: the same calls give bit-identical
 /// states. A model validates its configuration when it is built, so
-/// [`Plant::advance`] cannot fail; a diverging trajectory shows up as a
+/// [`Plant::advance`] cannot fail (an outside engine's process can: it
+/// says so in [`Plant::fault`]); a diverging trajectory shows up as a
 /// non-finite or out-of-bounds state that the harness checks.
 pub trait Plant {
     /// Short, stable name of the model (used in file names and reports).
@@ -75,4 +76,11 @@ pub trait Plant {
     }
     /// Advances the model by `dt` seconds under `input`, held constant.
     fn advance(&mut self, input: &Input, dt: f64);
+    /// Why the model cannot go on, if it cannot: a model in this workspace
+    /// never fails (none), an outside engine's process can (it crashed,
+    /// closed its pipe, sent a malformed frame, timed out). The loop checks
+    /// this at every tick and ends the run with the reason.
+    fn fault(&self) -> Option<String> {
+        None
+    }
 }

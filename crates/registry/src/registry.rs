@@ -322,6 +322,8 @@ impl<M: Model> Registered for Arc<M> {
 #[derive(Clone)]
 pub struct Registry {
     models: Vec<Arc<dyn Registered>>,
+    /// Whether each model is flown ([`Registry::flying`]).
+    flown: Vec<bool>,
 }
 
 impl std::fmt::Debug for Registry {
@@ -335,7 +337,7 @@ impl Registry {
     /// judged against, at place 0. Engines and other models follow it
     /// ([`Registry::register`]).
     pub fn new<M: Model>(reference: M) -> Result<Self, RegistryError> {
-        let mut r = Self { models: Vec::new() };
+        let mut r = Self { models: Vec::new(), flown: Vec::new() };
         r.register(reference)?;
         Ok(r)
     }
@@ -355,7 +357,30 @@ impl Registry {
         }
         let index = u16::try_from(self.models.len()).map_err(|_| RegistryError::Full)?;
         self.models.push(Arc::new(Arc::new(model)));
+        self.flown.push(true);
         Ok(ModelKind::new(index, name))
+    }
+
+    /// A copy that flies only the models named in `names` and the
+    /// reference (`quadcog compare --models`): a model left out stays
+    /// registered, so its section of a scenario file is still read and its
+    /// handle and its name still find it, but [`Registry::all`] and
+    /// [`Registry::engines`] no longer list it, and no study flies it. An
+    /// unknown name is an error listing the registered ones.
+    pub fn flying(&self, names: &[&str]) -> Result<Registry, String> {
+        let mut out = self.clone();
+        for (i, m) in self.models.iter().enumerate() {
+            out.flown[i] = i == 0 || names.contains(&m.name());
+        }
+        for name in names {
+            self.parse(name)?;
+        }
+        Ok(out)
+    }
+
+    /// Every registered model's name, flown or not.
+    pub fn registered(&self) -> Vec<&'static str> {
+        self.models.iter().map(|m| m.name()).collect()
     }
 
     /// The reference: the first model, which every engine is judged
@@ -365,9 +390,10 @@ impl Registry {
         self.kind(0)
     }
 
-    /// Every model, the reference first: the one list of model names.
+    /// Every model flown, the reference first: the one list of model
+    /// names ([`Registry::flying`] leaves some out).
     pub fn all(&self) -> Vec<ModelKind> {
-        (0..self.models.len()).map(|i| self.kind(i)).collect()
+        (0..self.models.len()).filter(|&i| self.flown[i]).map(|i| self.kind(i)).collect()
     }
 
     /// The engines: the models with a step the verdict refines, in order.
@@ -380,9 +406,9 @@ impl Registry {
         self.get(model).and_then(|m| m.engine())
     }
 
-    /// The model named `name`, if the registry holds one.
+    /// The model named `name`, if the registry holds one (flown or not).
     pub fn named(&self, name: &str) -> Option<ModelKind> {
-        self.all().into_iter().find(|m| m.name() == name)
+        (0..self.models.len()).map(|i| self.kind(i)).find(|m| m.name() == name)
     }
 
     /// The model named `name`, or an error listing the names.
@@ -390,9 +416,9 @@ impl Registry {
         self.named(name).ok_or_else(|| format!("unknown model {name:?}: expected one of {}", self.names()))
     }
 
-    /// The models' names, comma-separated.
+    /// The models' names, flown or not, comma-separated.
     pub fn names(&self) -> String {
-        self.all().iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+        self.registered().join(", ")
     }
 
     /// Every field the model's plausible bounds apply to, as
@@ -554,6 +580,25 @@ mod tests {
             assert!(Registry::new(Extra(bad, false)).is_err(), "{bad:?} as a reference");
         }
         assert_eq!(r.all().len(), 3, "nothing was added");
+    }
+
+    #[test]
+    fn a_registry_flying_some_models_keeps_the_others_registered() {
+        let (r, [reference, a, b]) = three();
+        let only_b = r.flying(&["b"]).expect("known names");
+        assert_eq!(only_b.all(), [reference, b], "the reference is always flown");
+        assert_eq!(only_b.engines(), [b]);
+        assert_eq!(only_b.engine(a).map(|e| e.order), Some(2.0), "a's handle still finds it");
+        assert_eq!(only_b.named("a"), Some(a), "and its name");
+        assert_eq!(only_b.registered(), ["reference", "a", "b"]);
+        let err = r.flying(&["c"]).unwrap_err();
+        assert!(err.contains("reference, a, b"), "{err}");
+        // A section of a model left out is still read.
+        let sections = [("a".to_owned(), toml::toml! { dt = 2e-4 }.into())].into_iter().collect();
+        let configured = only_b
+            .configure(Path::new("s.toml"), &sections, &|_, _, _| Ok(()))
+            .expect("a's section is known");
+        assert_eq!(format!("{:?}", configured[a.index()]), "a: 0.0002");
     }
 
     #[test]

@@ -99,7 +99,7 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
                 // The first run to leave the limits, and how many did.
                 let first = study.diverged.iter().min_by(|a, b| {
                     let t = |e: &RunError| match e {
-                        RunError::Diverged { time, .. } => *time,
+                        RunError::Diverged { time, .. } | RunError::Engine { time, .. } => *time,
                     };
                     t(a).total_cmp(&t(b))
                 });

@@ -81,6 +81,11 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
             .set_position(k);
     });
     bars.into_inner().unwrap_or_else(|e| e.into_inner()).values().for_each(ProgressBar::finish_and_clear);
+    // An outside engine that failed leaves no verdict: its line, nothing
+    // written.
+    if let Some(fault) = study.diverged.iter().find(|e| e.is_engine_fault()) {
+        anyhow::bail!("{fault}");
+    }
     let files = write_study(&out, &study, &preflight)?;
     staged.commit()?;
     for (outcome, line) in quadcog_report::words::study_lines(&study) {

@@ -1,0 +1,262 @@
+//! Outside engines under the verdict (docs/engines.md): the shipped
+//! example engine PASSes, and FAILs with each of its faults and a slip; an
+//! engine that breaks the protocol (`tests/engines/rogue`) is one line
+//! naming the engine, the tick and what happened, and leaves nothing
+//! written; a scenario that needs a feature the engine lacks is refused;
+//! no engine process outlives its run, Ctrl-C included.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn quadcog() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_quadcog"));
+    c.env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("JOB_COMPLETION_INDEX")
+        .env_remove("QUADCOG_ENGINE_FAULT")
+        .env_remove("QUADCOG_ENGINES");
+    c
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The folder of the test's own engines.
+fn test_engines() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/engines")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("quadcog-engines-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A scenario written for this test and not shipped: 4 s of the paper
+/// vehicle with a 0.2 kg payload off both axes, an altitude step, a roll
+/// and a yaw doublet.
+fn scenario(dir: &Path) -> PathBuf {
+    let path = dir.join("engine-check.toml");
+    let vehicle = root().join("fixtures/vehicles/paper.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"engine-check\"\nvehicle = {vehicle:?}\nduration = 4.0\n\
+             [payload]\nmass = 0.2\nposition = [0.02, 0.03, -0.15]\n\
+             [reference]\nz = [{{ kind = \"step\", start = 0.5, amplitude = 1.0 }}]\n\
+             phi = [{{ kind = \"doublet\", start = 1.5, width = 0.5, amplitude = 0.1 }}]\n\
+             psi = [{{ kind = \"doublet\", start = 2.5, width = 0.5, amplitude = 0.1 }}]\n"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+/// The example engine flies the verdict like a built-in model: PASS as
+/// it is; FAIL with each fault its adapter makes on purpose, by the rule
+/// expected; FAIL with a 1e-5 slip of a part's mass in the vehicle it is
+/// handed, by the band.
+#[test]
+fn the_example_engine_passes_and_its_faults_and_a_slip_fail() {
+    let dir = temp_dir("example");
+    let scenario = scenario(&dir);
+    let compare = |fault: Option<&str>, slip: Option<&str>, out: &str| {
+        let mut c = quadcog();
+        c.args(["compare", scenario.to_str().unwrap(), "--models", "equations,example", "--out"])
+            .arg(dir.join(out));
+        if let Some(f) = fault {
+            c.env("QUADCOG_ENGINE_FAULT", f);
+        }
+        if let Some(s) = slip {
+            c.args(["--slip", s]);
+        }
+        c.output().expect("runs")
+    };
+    let o = compare(None, None, "pass");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(text(&o).contains("PASS example vs equations"), "{}", text(&o));
+    let verdict = std::fs::read_to_string(dir.join("pass/verdict.json")).expect("written");
+    assert!(verdict.contains("\"example\""), "the engine is in verdict.json");
+    // A fault for another engine leaves this one alone.
+    let o = compare(Some("mujoco:reaction-sign"), None, "other");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    for (fault, rule) in [("reaction-sign", "the flows differ"), ("thrust-at-o", "the flows differ")] {
+        let o = compare(Some(fault), None, fault);
+        assert_eq!(o.status.code(), Some(1), "{fault}: {}", text(&o));
+        let line = text(&o).lines().find(|l| l.starts_with("FAIL example vs equations")).map(str::to_owned);
+        let line = line.unwrap_or_else(|| panic!("{fault}: no verdict line in {}", text(&o)));
+        assert!(line.contains(rule), "{fault}: {line}");
+    }
+    let o = compare(None, Some("example:part.centre.mass=1.00001"), "slip");
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("FAIL example vs equations") && text(&o).contains("exceeds its band"),
+        "{}",
+        text(&o)
+    );
+}
+
+/// Each way the rogue engine breaks the protocol, and the words that say so.
+const ROGUE_FAULTS: [(&str, &str); 7] = [
+    (
+        "crash",
+        "at tick 100 (t = 0.100 s): closed its output: it crashed (exit status: 3); its last word: rogue: a crash on purpose",
+    ),
+    ("eof", "at tick 100 (t = 0.100 s): closed its output"),
+    ("nan", "at tick 100 (t = 0.100 s): sent a non-finite state: p_GO_G.x = NaN"),
+    ("hang", "at tick 10 (t = 0.010 s): did not answer within 2 s (timeout in engine.toml); killed"),
+    ("silent", "at tick 0 (t = 0.000 s): did not answer within 2 s"),
+    ("welcome", "at tick 0 (t = 0.000 s): sent a malformed welcome"),
+    ("order", "at tick 0 (t = 0.000 s): rogue 1 says its order is 2, its engine.toml 1"),
+];
+
+#[test]
+fn an_engine_that_breaks_the_protocol_is_one_line_and_nothing_written() {
+    let dir = temp_dir("rogue");
+    for (fault, words) in ROGUE_FAULTS {
+        let out = dir.join(fault);
+        let o = quadcog()
+            .arg("--engines")
+            .arg(test_engines())
+            .args(["compare", "hover-no-payload", "--quick", "--models", "rogue", "--out"])
+            .arg(&out)
+            .env("QUADCOG_ENGINE_FAULT", fault)
+            .output()
+            .expect("runs");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{fault}: {err}");
+        let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("holding")).collect();
+        assert_eq!(lines.len(), 1, "{fault}: {err}");
+        assert!(lines[0].starts_with("error: rogue failed in hover-no-payload"), "{fault}: {err}");
+        assert!(lines[0].contains(words), "{fault}: {words:?} not in {err}");
+        assert!(!out.exists(), "{fault}: {} was written", out.display());
+    }
+    // The same engine, well behaved, is flown and screened.
+    let o = quadcog()
+        .arg("--engines")
+        .arg(test_engines())
+        .args(["compare", "hover-no-payload", "--quick", "--models", "rogue", "--out"])
+        .arg(dir.join("none"))
+        .output()
+        .expect("runs");
+    assert!(text(&o).contains("rogue"), "{}", text(&o));
+    assert!(dir.join("none/report.md").is_file(), "{}", text(&o));
+}
+
+#[test]
+fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
+    let dir = temp_dir("refused");
+    for (scenario, feature) in [
+        ("motor-lag-doublets", "motor lag (motor_lag)"),
+        ("wind-gust-payload-0.2kg", "wind (wind)"),
+        ("grasp-climb-release", "payload events (payload_events)"),
+    ] {
+        let o = quadcog()
+            .args(["compare", scenario, "--models", "example", "--out"])
+            .arg(dir.join(scenario))
+            .output()
+            .expect("runs");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{scenario}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{scenario}: {err}");
+        assert!(
+            err.contains("the engine example cannot fly this scenario") && err.contains(feature),
+            "{err}"
+        );
+    }
+    let o = quadcog().args(["compare", "hover-no-payload", "--models", "equations,nope"]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--models: unknown model \"nope\": expected one of equations, compound, welded"),
+        "{err}"
+    );
+}
+
+/// Whether the process `pid` is alive (a zombie is not).
+fn alive(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .map(|s| s.rsplit(')').next().is_some_and(|rest| !rest.trim_start().starts_with('Z')))
+        .unwrap_or(false)
+}
+
+/// The engines' processes, each hanging deaf to its input, end when
+/// quadcog is interrupted (SIGINT, as Ctrl-C sends, to quadcog alone);
+/// and every engine of a completed study has ended when quadcog exits.
+#[test]
+fn no_engine_process_outlives_quadcog() {
+    let dir = temp_dir("pids");
+    let pids = dir.join("pids");
+    std::fs::create_dir_all(&pids).unwrap();
+    // The rogue engine with a long timeout: it hangs until killed.
+    let engines = dir.join("engines/deaf");
+    std::fs::create_dir_all(&engines).unwrap();
+    let rogue = test_engines().join("rogue");
+    std::fs::write(engines.join("engine.py"), std::fs::read(rogue.join("engine.py")).unwrap()).unwrap();
+    let toml =
+        std::fs::read_to_string(rogue.join("engine.toml")).unwrap().replace("timeout = 2", "timeout = 600");
+    std::fs::write(engines.join("engine.toml"), toml).unwrap();
+    let mut child = quadcog()
+        .arg("--engines")
+        .arg(dir.join("engines"))
+        .args(["compare", "hover-no-payload", "--models", "deaf", "--out"])
+        .arg(dir.join("out"))
+        .env("QUADCOG_ENGINE_FAULT", "hang")
+        .env("ROGUE_PIDS", &pids)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("starts");
+    // Wait for the verdict's engine runs (h, h/2, h/4 at least) to hang.
+    let start = Instant::now();
+    let started = || std::fs::read_dir(&pids).map(|d| d.count()).unwrap_or(0);
+    while started() < 3 && start.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(started() >= 3, "the engine runs started");
+    std::thread::sleep(Duration::from_millis(300));
+    let running: Vec<u32> = std::fs::read_dir(&pids)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().parse().unwrap())
+        .collect();
+    assert!(running.iter().all(|&p| alive(p)), "the engines hang");
+    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    for pid in &running {
+        assert!(!alive(*pid), "engine process {pid} outlived quadcog");
+    }
+    // Nor do the runs' files (the vehicle as each engine was handed it).
+    let prefix = format!("quadcog-deaf-{}-", child.id());
+    let left: Vec<_> = std::fs::read_dir(std::env::temp_dir())
+        .unwrap()
+        .filter_map(Result::ok)
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    // A study that completes: its engines have ended when it exits.
+    let before = started();
+    let o = quadcog()
+        .arg("--engines")
+        .arg(test_engines())
+        .args(["compare", "hover-no-payload", "--quick", "--models", "rogue", "--out"])
+        .arg(dir.join("quick"))
+        .env("ROGUE_PIDS", &pids)
+        .output()
+        .unwrap();
+    assert!(dir.join("quick/report.md").is_file(), "{}", text(&o));
+    let all: Vec<u32> = std::fs::read_dir(&pids)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().parse().unwrap())
+        .collect();
+    assert!(all.len() > before, "the quick study flew the engine");
+    for pid in all {
+        assert!(!alive(pid), "engine process {pid} outlived quadcog");
+    }
+}

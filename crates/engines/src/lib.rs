@@ -1,0 +1,24 @@
+//! Outside engines as models: a simulator in its own process (MuJoCo,
+//! Drake, a user's own), registered by a file `engines/<name>/engine.toml`
+//! and driven in lockstep with the loop over its standard input and output
+//! (docs/engines.md, the protocol).
+//!
+//! [`discover`] reads the engine files of some folders into [`EngineSpec`]s;
+//! [`Outside`] is one as a [`quadcog_registry::Model`], which a program
+//! registers beside the built-ins; its plant, built per run, starts the
+//! engine's process, gives it the vehicle in the handshake and then sends
+//! each tick's voltages and wind and reads back the state of O and the
+//! acting thrusts. [`needs`] lists the [`Feature`]s a flight asks of an
+//! engine, so that a scenario an engine cannot fly is refused before any
+//! run. This is the one model crate that does I/O: it starts processes.
+#![allow(non_snake_case)]
+
+mod plant;
+pub use plant::{FAULT_VARIABLE, SHIPPED_ENGINES, end_all};
+mod protocol;
+mod registration;
+mod spec;
+
+pub use protocol::{ADVANCE, Feature, PROTOCOL_VERSION, RESET, STATE_LEN, engine_view};
+pub use registration::{Outside, OutsideSettings};
+pub use spec::{ENGINE_FILE, EngineError, EngineSpec, discover, needs, refusal};

@@ -1,0 +1,153 @@
+//! The lockstep protocol, version [`PROTOCOL_VERSION`] (docs/engines.md):
+//! one JSON line each way, then binary frames of little-endian f64.
+//!
+//! - quadcog writes the **hello**: `{"protocol", "engine", "vehicle"
+//!   (`engine_view`), "files" (the vehicle as `quadcog export` writes it:
+//!   `mjcf`, `urdf` when the vehicle is physical, `inspect`), "dt" (the
+//!   engine step of this run, s), "refinement", "needs" (the features this
+//!   flight uses), "fault" (null, or the fault the adapter is asked to
+//!   make on purpose)}`.
+//! - the engine answers with its **welcome**: `{"protocol", "engine",
+//!   "version", "order", "features"}`.
+//! - then quadcog sends frames and the engine answers each with a state
+//!   frame of [`STATE_LEN`] f64: `p_GO_G` (3), `q_GB` (w, i, j, k), `v_GO_B`
+//!   (3), `w_GB_B` (3), the four acting thrusts `F_i`, N.
+//!   - reset, [`RESET`] and the state of O (13 f64): the engine takes the
+//!     state; its motors start at the next advance's voltages.
+//!   - advance, [`ADVANCE`], the period `Ts`, the four voltages and the
+//!     wind `w_G` (3): 9 f64. The engine advances `Ts` in steps of `dt`
+//!     under the voltages and wind held constant.
+//! - quadcog closes the engine's standard input at the end: the engine
+//!   exits.
+
+use quadcog_vehicle::Vehicle;
+use serde::{Deserialize, Serialize};
+
+/// The protocol's version: the hello and the welcome both name it, and
+/// quadcog refuses an engine that speaks another.
+pub const PROTOCOL_VERSION: u32 = 1;
+
+/// The tag of a reset frame.
+pub const RESET: f64 = 1.0;
+/// The tag of an advance frame.
+pub const ADVANCE: f64 = 2.0;
+/// f64 in a reset frame: the tag and the state of O.
+pub const RESET_LEN: usize = 14;
+/// f64 in an advance frame: the tag, `Ts`, four voltages, the wind.
+pub const ADVANCE_LEN: usize = 9;
+/// f64 in the engine's answer: the state of O and four acting thrusts.
+pub const STATE_LEN: usize = 17;
+
+/// The longest hello or welcome line, bytes.
+pub const MAX_LINE: usize = 1 << 20;
+
+/// What a flight may ask of an engine beyond a rigid body under four
+/// thrusts and reaction torques.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Feature {
+    /// First-order motor lag (docs/model.md section 8).
+    MotorLag,
+    /// Rotor drag at the propeller joints.
+    RotorDrag,
+    /// Body drag at the centre of pressure.
+    BodyDrag,
+    /// Wind (the air's velocity in {G}).
+    Wind,
+    /// A payload grasped or released in flight.
+    PayloadEvents,
+    /// A vehicle whose composite or a part breaks the triangle inequality
+    /// (the paper's).
+    NonPhysicalInertia,
+}
+
+impl Feature {
+    /// Its name in the protocol and in engine.toml.
+    pub fn name(self) -> &'static str {
+        match self {
+            Feature::MotorLag => "motor_lag",
+            Feature::RotorDrag => "rotor_drag",
+            Feature::BodyDrag => "body_drag",
+            Feature::Wind => "wind",
+            Feature::PayloadEvents => "payload_events",
+            Feature::NonPhysicalInertia => "non_physical_inertia",
+        }
+    }
+
+    /// In words, with its name.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Feature::MotorLag => "motor lag (motor_lag)",
+            Feature::RotorDrag => "rotor drag (rotor_drag)",
+            Feature::BodyDrag => "body drag (body_drag)",
+            Feature::Wind => "wind (wind)",
+            Feature::PayloadEvents => "payload events (payload_events)",
+            Feature::NonPhysicalInertia => {
+                "an inertia that breaks the triangle inequality (non_physical_inertia)"
+            }
+        }
+    }
+}
+
+/// The vehicle as an engine needs it, in the project's names and SI
+/// units, everything in {B}: its mass, the CoG C from O, the inertia about
+/// C and about O, the actuator (`F = a V + b` along +z of {B} at each
+/// propeller joint, `M = c V + d` about +z times the rotor's reaction
+/// sign), each rotor's joint, the motor time constant (null: none), the
+/// air's loads (null: none), and `inspect`'s report (every part).
+pub fn engine_view(vehicle: &Vehicle) -> serde_json::Value {
+    let mp = vehicle.mass_properties();
+    let act = vehicle.actuator();
+    let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+    let m3 = |m: &nalgebra::Matrix3<f64>| [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]]);
+    let rotors: Vec<serde_json::Value> = vehicle
+        .rotors()
+        .iter()
+        .map(|r| serde_json::json!({"index": r.index, "p_OJ_B": v3(&r.p_OJ_B), "reaction_sign": r.reaction_sign}))
+        .collect();
+    let aero = vehicle.aero().map(|a| {
+        serde_json::json!({
+            "rotor_drag": a.rotor_drag,
+            "drag_area": v3(&a.drag_area),
+            "p_OCp_B": v3(&a.p_OCp_B),
+            "air_density": a.air_density,
+        })
+    });
+    serde_json::json!({
+        "name": vehicle.name(),
+        "mass": mp.mass,
+        "p_OC_B": v3(&mp.p_OC_B),
+        "I_C_B": m3(&mp.I_C_B),
+        "I_O_B": m3(&mp.I_O_B),
+        "actuator": {"a": act.a, "b": act.b, "c": act.c, "d": act.d, "v_min": act.v_min, "v_max": act.v_max},
+        "rotors": rotors,
+        "motor_time_constant": vehicle.motor_time_constant(),
+        "aero": aero,
+        "gravity": quadcog_plant::STANDARD_GRAVITY,
+        "inspect": quadcog_interop::inspect(vehicle),
+    })
+}
+
+/// The engine's welcome.
+#[derive(Debug, Clone, Deserialize)]
+pub(crate) struct Welcome {
+    pub protocol: u32,
+    pub engine: String,
+    pub version: String,
+    pub order: f64,
+    pub features: Vec<Feature>,
+}
+
+/// Little-endian bytes of `values`.
+pub(crate) fn frame(values: &[f64]) -> Vec<u8> {
+    values.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// The f64 of a state frame's bytes.
+pub(crate) fn state_of(bytes: &[u8; STATE_LEN * 8]) -> [f64; STATE_LEN] {
+    std::array::from_fn(|i| {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(&bytes[8 * i..8 * i + 8]);
+        f64::from_le_bytes(b)
+    })
+}

@@ -1,0 +1,91 @@
+"""A minimal outside engine (docs/engines.md): the vehicle as one rigid body,
+explicit Euler on the state of its CoG C, loads at the propeller joints.
+
+Faults on purpose (QUADCOG_ENGINE_FAULT): `reaction-sign` flips every
+reaction torque, `thrust-at-o` applies the thrusts at O instead of J_i.
+"""
+
+import math
+
+import quadcog_engine as qe
+
+
+def cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def mat(m, x):
+    return tuple(m[i][0] * x[0] + m[i][1] * x[1] + m[i][2] * x[2] for i in range(3))
+
+
+def rot(q):
+    """R_GB of the unit quaternion q = (w, i, j, k)."""
+    w, x, y, z = q
+    return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
+
+
+def inverse(m):
+    (a, b, c), (d, e, f), (g, h, k) = m
+    det = a * (e * k - f * h) - b * (d * k - f * g) + c * (d * h - e * g)
+    return ((( e * k - f * h) / det, (c * h - b * k) / det, (b * f - c * e) / det),
+            ((f * g - d * k) / det, (a * k - c * g) / det, (c * d - a * f) / det),
+            ((d * h - e * g) / det, (b * g - a * h) / det, (a * e - b * d) / det))
+
+
+class Example(qe.Engine):
+    name, version, order, features = "example", "1", 1.0, ["non_physical_inertia"]
+
+    def __init__(self, hello):
+        super().__init__(hello)
+        v = self.vehicle
+        self.m, self.g, self.c = v["mass"], v["gravity"], tuple(v["p_OC_B"])
+        self.I, self.I_inv = v["I_C_B"], inverse(v["I_C_B"])
+        self.act = v["actuator"]
+        at_o = self.fault == "thrust-at-o"
+        self.arms = [cross(tuple(-x for x in self.c) if at_o else tuple(j - c for j, c in zip(r["p_OJ_B"], self.c)), (0, 0, 1))
+                     for r in v["rotors"]]
+        flip = -1.0 if self.fault == "reaction-sign" else 1.0
+        self.signs = [flip * r["reaction_sign"] for r in v["rotors"]]
+
+    def reset(self, p, q, v, w):
+        R = rot(q)
+        self.q, self.w = q, w
+        self.p_C = tuple(a + b for a, b in zip(p, mat(R, self.c)))
+        self.v_C = mat(R, tuple(a + b for a, b in zip(v, cross(w, self.c))))
+        self.F = [0.0] * 4
+        return self.answer()
+
+    def advance(self, ts, volts, wind):
+        a = self.act
+        self.F = [a["a"] * u + a["b"] for u in volts]
+        M = [s * (a["c"] * u + a["d"]) for s, u in zip(self.signs, volts)]
+        tau = [sum(f * arm[i] for f, arm in zip(self.F, self.arms)) for i in range(3)]
+        tau[2] += sum(M)
+        h = self.dt
+        for _ in range(self.steps(ts)):
+            R = rot(self.q)
+            acc = (R[0][2] * sum(self.F) / self.m, R[1][2] * sum(self.F) / self.m, R[2][2] * sum(self.F) / self.m - self.g)
+            w = self.w
+            dw = mat(self.I_inv, tuple(t - g for t, g in zip(tau, cross(w, mat(self.I, w)))))
+            qw, qx, qy, qz = self.q
+            dq = (-qx * w[0] - qy * w[1] - qz * w[2], qw * w[0] + qy * w[2] - qz * w[1],
+                  qw * w[1] - qx * w[2] + qz * w[0], qw * w[2] + qx * w[1] - qy * w[0])
+            self.p_C = tuple(p + h * v for p, v in zip(self.p_C, self.v_C))
+            self.v_C = tuple(v + h * d for v, d in zip(self.v_C, acc))
+            q = tuple(x + 0.5 * h * d for x, d in zip(self.q, dq))
+            n = math.sqrt(sum(x * x for x in q))
+            self.q = tuple(x / n for x in q)
+            self.w = tuple(x + h * d for x, d in zip(w, dw))
+        return self.answer()
+
+    def answer(self):
+        R = rot(self.q)
+        Rt = tuple(zip(*R))
+        p = tuple(a - b for a, b in zip(self.p_C, mat(R, self.c)))
+        v = tuple(a - b for a, b in zip(mat(Rt, self.v_C), cross(self.w, self.c)))
+        return p, self.q, v, self.w, self.F
+
+
+qe.serve(Example)

@@ -1,0 +1,123 @@
+"""quadcog's engine protocol, version 1, for adapters written in Python.
+
+An adapter fills in an `Engine` (its `reset` and `advance`) and calls
+`serve`; this module speaks the protocol of docs/engines.md: it reads the
+hello, writes the welcome, then answers every reset and advance frame with
+the engine's state frame, until quadcog closes the pipe.
+
+    import quadcog_engine as qe
+
+    class Mine(qe.Engine):
+        name, version, order, features = "mine", "1", 1.0, []
+        def reset(self, p_GO_G, q_GB, v_GO_B, w_GB_B): ...; return self.answer()
+        def advance(self, ts, volts, wind_G): ...; return self.answer()
+
+    qe.serve(Mine)
+
+Every state is (p_GO_G, q_GB as (w, i, j, k), v_GO_B, w_GB_B, thrusts):
+the body origin O's position in {G}, the attitude, O's velocity in {G}
+expressed in {B}, the body rate in {B}, and the four acting thrusts, N.
+"""
+
+import json
+import os
+import signal
+import struct
+import sys
+
+PROTOCOL = 1
+RESET = 1.0
+ADVANCE = 2.0
+_RESET = struct.Struct("<13d")
+_ADVANCE = struct.Struct("<8d")
+_STATE = struct.Struct("<17d")
+_TAG = struct.Struct("<d")
+
+
+class Engine:
+    """An outside engine: `hello` is quadcog's handshake (docs/engines.md)."""
+
+    name = "engine"
+    version = "0"
+    order = 1.0
+    features = []
+
+    def __init__(self, hello):
+        self.hello = hello
+        self.vehicle = hello["vehicle"]
+        self.dt = hello["dt"]
+        self.fault = hello.get("fault")
+
+    def reset(self, p_GO_G, q_GB, v_GO_B, w_GB_B):
+        """Takes the state of O; returns the state (motors start at the next advance's voltages)."""
+        raise NotImplementedError
+
+    def advance(self, ts, volts, wind_G):
+        """Advances `ts` seconds in steps of `self.dt` under `volts` and `wind_G` held; returns the state."""
+        raise NotImplementedError
+
+    def steps(self, ts):
+        """How many steps of `self.dt` make `ts` (at least one)."""
+        return max(1, round(ts / self.dt))
+
+
+def _read(stream, n):
+    data = b""
+    while len(data) < n:
+        chunk = stream.read(n - len(data))
+        if not chunk:
+            return None
+        data += chunk
+    return data
+
+
+def _flat(state):
+    p, q, v, w, thrusts = state
+    return _STATE.pack(*p, *q, *v, *w, *thrusts)
+
+
+def serve(make):
+    """Runs the engine `make(hello)` until quadcog closes standard input."""
+    # Ctrl-C reaches the whole process group: quadcog ends the engine itself.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    stdin, stdout = sys.stdin.buffer, sys.stdout.buffer
+    line = stdin.readline()
+    if not line:
+        return
+    hello = json.loads(line)
+    engine = make(hello)
+    welcome = {
+        "protocol": PROTOCOL,
+        "engine": engine.name,
+        "version": str(engine.version),
+        "order": float(engine.order),
+        "features": list(engine.features),
+    }
+    try:
+        stdout.write(json.dumps(welcome).encode() + b"\n")
+        stdout.flush()
+        while True:
+            tag = _read(stdin, _TAG.size)
+            if tag is None:
+                return
+            (tag,) = _TAG.unpack(tag)
+            if tag == RESET:
+                body = _read(stdin, _RESET.size)
+                if body is None:
+                    return
+                x = _RESET.unpack(body)
+                state = engine.reset(x[0:3], x[3:7], x[7:10], x[10:13])
+            elif tag == ADVANCE:
+                body = _read(stdin, _ADVANCE.size)
+                if body is None:
+                    return
+                x = _ADVANCE.unpack(body)
+                state = engine.advance(x[0], x[1:5], x[5:8])
+            else:
+                sys.stderr.write(f"{engine.name}: unknown frame tag {tag}\n")
+                sys.exit(2)
+            stdout.write(_flat(state))
+            stdout.flush()
+    except BrokenPipeError:
+        # quadcog went away: nothing more to say.
+        os._exit(0)
