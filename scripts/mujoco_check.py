@@ -3,7 +3,7 @@
 
 Run by .ci/run after the Rust tests, with the quadcog binary they built:
 
-    .venv/bin/python scripts/mujoco_check.py [--quadcog target/release/quadcog] [--markdown]
+    .venv/bin/python scripts/mujoco_check.py [--quadcog target/release/quadcog]
 
 1. Physical vehicles (every part and the composite satisfy A + B >= C): the
    files `quadcog export` writes load in MuJoCo unchanged, and MuJoCo's
@@ -11,26 +11,25 @@ Run by .ci/run after the Rust tests, with the quadcog binary they built:
    to MASS_PROPERTIES_RELATIVE of each quantity's largest entry; the sites
    (MJCF) and rotor links (URDF) sit at the J_i.
 2. Non-physical vehicles are refused by MuJoCo's compiler as they are written
-   (checked: the flag in the file is true), and load as docs/interop.md says:
-   compile with a placeholder (balanceinertia), then write the exact
-   principal inertia and its frame into the compiled model.
+   (checked: the flag in the file is true); they load as docs/interop.md
+   says (a placeholder, then the exact inertia written into the compiled
+   model), which engines/mujoco/adapter.py does and scripts/engines-check
+   flies under the verdict.
 3. MJCF import: every file in fixtures/mjcf/ (written as published models
    are: classes, childclass, geom-derived inertia, every way of turning a
    frame) and every exported physical vehicle compiles in MuJoCo, and
    `quadcog import` then `quadcog inspect --json` give MuJoCo's compiled
    mass, CoG and inertia about O (in the free body's frame) and its rotor
    sites to MASS_PROPERTIES_RELATIVE of each quantity's largest entry.
-4. Flights: MuJoCo (RK4, dt 1e-4) flies, open loop, the voltages that
-   `quadcog run --model equations` recorded for FLIGHT_SECONDS, and its
-   states match the equation model's to STATE_TOLERANCE (m, rad).
+Flights are the verdict's now: MuJoCo flies in closed loop as an outside
+engine (engines/mujoco, scripts/engines-check, docs/engines.md), the
+non-physical vehicles with the mend of item 2.
 
 Exit status 0 when every check holds, 1 otherwise; one line per check.
 """
 
 import argparse
-import csv
 import json
-import math
 import pathlib
 import re
 import subprocess
@@ -50,14 +49,6 @@ MASS_PROPERTIES_RELATIVE = 1e-12
 ZERO_FLOOR = 1e-15
 # Sites and rotor links at J_i: one transform of a literal, m.
 SITE_TOLERANCE = 1e-15
-# The issue's bound on the open-loop flight, m and rad: two fourth-order
-# integrators of the same equations at 1e-4 and 1e-3/rk4 steps differ by
-# their truncation errors, far below it (measured in docs/interop.md).
-STATE_TOLERANCE = 1e-8
-# How long the open-loop flights last, s.
-FLIGHT_SECONDS = 2.0
-# MuJoCo's step in the flights, s.
-MUJOCO_DT = 1e-4
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -80,22 +71,6 @@ orientation = [0.5, -0.4, 0.3]
 """
 assert "orientation = [0.1" in TURNED
 
-def _payload_mass_slip(model):
-    b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "payload")
-    model.body_mass[b] *= 1 + 1e-6
-
-
-def _reaction_sign_flip(model):
-    a = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "reaction_1")
-    model.actuator_gear[a][5] = -model.actuator_gear[a][5]
-
-
-MUTANTS = [
-    ("payload mass x (1 + 1e-6)", _payload_mass_slip),
-    ("reaction sign of rotor 1 flipped", _reaction_sign_flip),
-    ("placeholder inertia kept", lambda model: None),
-]
-
 def _geom_body_inertia_slip(model):
     b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "x4")
     model.body_inertia[b][2] *= 1 + 1e-10
@@ -110,15 +85,6 @@ IMPORT_MUTANTS = [
     ("body x4's Izz x (1 + 1e-10)", _geom_body_inertia_slip),
     ("body gimbal's mass x (1 + 1e-10)", _gimbal_mass_slip),
 ]
-
-FLIGHTS = [
-    "hover-no-payload",
-    "paper-payload-0.1kg",
-    "paper-payload-0.2kg",
-    "lateral-payload-0.2kg",
-    "crazyflie-plus-payload",
-]
-
 
 def quadcog(binary, *args):
     out = subprocess.run([binary, *args], capture_output=True, text=True)
@@ -274,129 +240,11 @@ def imported(binary, tmp, label, path, results, spoil=None):
     results.append((f"{label} (import)", "rotor sites", d, bound, d <= bound))
 
 
-def exact_inertia(element):
-    """The tensor an <inertial> element writes, as a matrix."""
-    if "fullinertia" in element.attrib:
-        xx, yy, zz, xy, xz, yz = map(float, element.attrib["fullinertia"].split())
-        return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-    return np.diag(list(map(float, element.attrib["diaginertia"].split())))
-
-
-def breaks_triangle(moments):
-    a, b, c = sorted(moments)
-    return c > a + b + 8 * np.finfo(float).eps * (a + b + c)
-
-
-def load_mjcf(path, mend=True):
-    """The exported MJCF in MuJoCo, as docs/interop.md says: as written if
-    MuJoCo takes it; else compiled with balanceinertia as a placeholder and
-    the exact principal inertia and frame written into the compiled model.
-    Returns the model and the names of the bodies so mended."""
-    try:
-        return mujoco.MjModel.from_xml_path(str(path)), []
-    except ValueError as refused:
-        assert "A + B >= C" in str(refused) or "triangle" in str(refused), refused
-    spec = mujoco.MjSpec.from_file(str(path))
-    spec.compiler.balanceinertia = True
-    model = spec.compile()
-    mended = []
-    if not mend:
-        return model, ["(placeholder kept)"]
-    for body in ET.parse(path).getroot().iter("body"):
-        inertial = body.find("inertial")
-        if inertial is None:
-            continue
-        I = exact_inertia(inertial)
-        moments, axes = np.linalg.eigh(I)
-        if not breaks_triangle(moments):
-            continue
-        if np.linalg.det(axes) < 0:
-            axes[:, 2] = -axes[:, 2]
-        b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body.attrib["name"])
-        if np.count_nonzero(I - np.diag(np.diag(I))) == 0:
-            moments, quat = np.diag(I), np.array([1.0, 0.0, 0.0, 0.0])
-        else:
-            quat = np.zeros(4)
-            mujoco.mju_mat2Quat(quat, axes.flatten())
-        model.body_inertia[b] = moments
-        model.body_iquat[b] = quat
-        mended.append(body.attrib["name"])
-    return model, mended
-
-
-def euler_zyx(q):
-    w, x, y, z = q
-    phi = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    theta = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    psi = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return phi, theta, psi
-
-
-def flight(binary, tmp, scenario, results, table, mutant=None):
-    """Flies `scenario` open loop in MuJoCo; with `mutant` (a name and a
-    function that spoils the loaded model, or the mending), the check must
-    fail instead."""
-    inspected = json.loads(quadcog(binary, "inspect", scenario, "--json"))
-    mjcf = tmp / f"{scenario}.xml"
-    quadcog(binary, "export", scenario, "--format", "mjcf", "--out", str(mjcf))
-    model, mended = load_mjcf(mjcf, mend=not (mutant and mutant[0] == "placeholder inertia kept"))
-    if not inspected["physical"]:
-        assert mended, f"{scenario}: a non-physical vehicle that MuJoCo took as written"
-    if mutant:
-        mutant[1](model)
-    quadcog(binary, "run", scenario, "--model", "equations", "--out", str(tmp))
-    with open(tmp / f"equations-{scenario}.csv") as f:
-        rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
-    ts = rows[1]["t"] - rows[0]["t"]
-    steps = round(ts / MUJOCO_DT)
-    assert abs(steps * MUJOCO_DT - ts) < 1e-12, f"{scenario}: period {ts} s is no multiple of {MUJOCO_DT}"
-    model.opt.timestep = MUJOCO_DT
-    a, b = inspected_actuator(mjcf)
-    data = mujoco.MjData(model)
-    ticks = round(FLIGHT_SECONDS / ts)
-    worst = {"m": 0.0, "rad": 0.0, "m/s": 0.0, "rad/s": 0.0}
-    for k in range(ticks):
-        volts = [(rows[k][f"F{i}"] - b) / a for i in range(1, 5)]
-        for i, v in enumerate(volts, start=1):
-            data.ctrl[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"thrust_{i}")] = v
-            data.ctrl[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"reaction_{i}")] = v
-        for _ in range(steps):
-            mujoco.mj_step(model, data)
-        r = rows[k + 1]
-        q = data.qpos[3:7]
-        R = np.zeros(9)
-        mujoco.mju_quat2Mat(R, q)
-        v_B = R.reshape(3, 3).T @ data.qvel[0:3]
-        euler = euler_zyx(q)
-        worst["m"] = max(worst["m"], max(abs(data.qpos[j] - r[c]) for j, c in enumerate("xyz")))
-        worst["rad"] = max(worst["rad"], max(abs(e - r[c]) for e, c in zip(euler, ["phi", "theta", "psi"])))
-        worst["m/s"] = max(worst["m/s"], max(abs(v_B[j] - r[c]) for j, c in enumerate("uvw")))
-        worst["rad/s"] = max(worst["rad/s"], max(abs(data.qvel[3 + j] - r[c]) for j, c in enumerate("pqr")))
-    if mutant:
-        # Caught when either channel leaves the bound.
-        caught = worst["m"] > STATE_TOLERANCE or worst["rad"] > STATE_TOLERANCE
-        d = max(worst["m"], worst["rad"])
-        results.append((f"{scenario} mutant", f"{mutant[0]} caught", d, STATE_TOLERANCE, caught))
-        return
-    for unit in ["m", "rad"]:
-        ok = worst[unit] <= STATE_TOLERANCE
-        results.append((f"{scenario} flight", f"|d| ({unit})", worst[unit], STATE_TOLERANCE, ok))
-    table.append((scenario, inspected["physical"], mended, worst))
-
-
-def inspected_actuator(mjcf):
-    """The thrust map a and b the exported file's first thrust actuator holds."""
-    root = ET.parse(mjcf).getroot()
-    thrust = root.find("actuator/general[@name='thrust_1']")
-    return float(thrust.attrib["gainprm"]), float(thrust.attrib["biasprm"])
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quadcog", default=str(ROOT / "target/release/quadcog"))
-    parser.add_argument("--markdown", action="store_true", help="print the agreement table as markdown")
     args = parser.parse_args()
-    results, table = [], []
+    results = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
         cases = [
@@ -424,26 +272,10 @@ def main():
             results.append(("paper (MJCF)", "refused as written", 0.0, 0.0, False))
         except ValueError as e:
             results.append(("paper (MJCF)", "refused as written", 0.0, 0.0, "A + B >= C" in str(e)))
-        for scenario in FLIGHTS:
-            flight(args.quadcog, tmp, scenario, results, table)
-        # The flights can fail: each mutant of MuJoCo's model must leave the
-        # bound (a 1e-6 slip of the payload's mass, one reaction torque's
-        # sign, and the placeholder inertia left in place of the exact one).
-        for mutant in MUTANTS:
-            flight(args.quadcog, tmp, "lateral-payload-0.2kg", results, table, mutant)
     failed = [r for r in results if not r[4]]
     for label, what, d, bound, ok in results:
         op = ">" if what.endswith("caught") else "<="
         print(f"{'ok  ' if ok else 'FAIL'} {label:34} {what:34} {d:.3e} {op} {bound:.1e}")
-    if args.markdown:
-        print()
-        print(f"| scenario | physical | mended bodies | position (m) | angle (rad) | velocity (m/s) | rate (rad/s) |")
-        print("|---|---|---|---|---|---|---|")
-        for scenario, phys, mended, w in table:
-            print(
-                f"| {scenario} | {'yes' if phys else 'no'} | {', '.join(mended) or '-'} | "
-                f"{w['m']:.1e} | {w['rad']:.1e} | {w['m/s']:.1e} | {w['rad/s']:.1e} |"
-            )
     print(f"{len(results) - len(failed)} of {len(results)} MuJoCo checks hold")
     return 1 if failed else 0
 

@@ -20,8 +20,14 @@ import time
 
 import mujoco
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from mujoco_check import MUJOCO_DT, ROOT, load_mjcf, quadcog  # noqa: E402
+HERE = pathlib.Path(__file__).resolve().parent
+for path in [HERE, HERE.parent / "engines", HERE.parent / "engines/mujoco"]:
+    sys.path.insert(0, str(path))
+from adapter import load  # noqa: E402  (engines/mujoco: the mend of docs/interop.md)
+from mujoco_check import ROOT, quadcog  # noqa: E402
+
+# MuJoCo's step, s: ten RK4 steps a 1 ms period.
+MUJOCO_DT = 1e-4
 
 
 def main():
@@ -36,7 +42,7 @@ def main():
         mjcf = pathlib.Path(tmp) / "v.xml"
         quadcog(args.quadcog, "export", args.scenario, "--format", "mjcf", "--out", str(mjcf))
         inspected = json.loads(quadcog(args.quadcog, "inspect", args.scenario, "--json"))
-        model, _ = load_mjcf(mjcf)
+        model = load(str(mjcf))
     model.opt.timestep = args.dt
     per_tick = round(1e-3 / args.dt)
     ticks = round(args.seconds / 1e-3)

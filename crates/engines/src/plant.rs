@@ -3,9 +3,8 @@
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::PathBuf;
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, sync_channel};
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -34,13 +33,6 @@ const EXIT_GRACE: Duration = Duration::from_secs(2);
 /// Lines of the engine's standard error kept for a message.
 const STDERR_LINES: usize = 20;
 
-/// What the engine's reader thread saw.
-enum Reply {
-    Line(String),
-    State(Box<[u8; STATE_LEN * 8]>),
-    Closed(String),
-}
-
 /// Every engine process alive, by run: what [`end_all`] kills.
 static LIVE: Mutex<Vec<Live>> = Mutex::new(Vec::new());
 
@@ -67,14 +59,71 @@ struct Link {
     run: u64,
     child: Arc<Mutex<Child>>,
     stdin: Option<ChildStdin>,
-    replies: Receiver<Reply>,
+    stdout: BufReader<ChildStdout>,
+    watch: Arc<Watch>,
     stderr: Arc<Mutex<Vec<String>>>,
     timeout: Duration,
     files: PathBuf,
 }
 
+/// The watchdog of one engine: a thread that kills the engine when an
+/// answer is overdue, so that a read on the run's own thread needs no
+/// timeout of its own (a read through another thread would cost a second
+/// wake-up every tick).
+struct Watch {
+    /// When the answer now awaited is overdue, in ms since `start`; 0 when
+    /// none is awaited.
+    deadline: AtomicU64,
+    start: Instant,
+    /// Whether the watchdog killed the engine.
+    fired: AtomicBool,
+    /// Whether the run is over.
+    done: AtomicBool,
+}
+
+/// How often the watchdog looks at its deadline.
+const WATCH_PERIOD: Duration = Duration::from_millis(50);
+
+impl Watch {
+    fn start(child: Arc<Mutex<Child>>) -> Arc<Self> {
+        let watch = Arc::new(Self {
+            deadline: AtomicU64::new(0),
+            start: Instant::now(),
+            fired: AtomicBool::new(false),
+            done: AtomicBool::new(false),
+        });
+        let w = Arc::clone(&watch);
+        std::thread::spawn(move || {
+            while !w.done.load(Ordering::SeqCst) {
+                std::thread::sleep(WATCH_PERIOD);
+                let deadline = w.deadline.load(Ordering::SeqCst);
+                if deadline != 0 && w.now() > deadline {
+                    w.fired.store(true, Ordering::SeqCst);
+                    let _ = child.lock().unwrap_or_else(|e| e.into_inner()).kill();
+                    return;
+                }
+            }
+        });
+        watch
+    }
+
+    fn now(&self) -> u64 {
+        u64::try_from(self.start.elapsed().as_millis()).unwrap_or(u64::MAX)
+    }
+
+    fn arm(&self, timeout: Duration) {
+        let ms = u64::try_from(timeout.as_millis()).unwrap_or(u64::MAX);
+        self.deadline.store(self.now().saturating_add(ms).max(1), Ordering::SeqCst);
+    }
+
+    fn disarm(&self) {
+        self.deadline.store(0, Ordering::SeqCst);
+    }
+}
+
 impl Drop for Link {
     fn drop(&mut self) {
+        self.watch.done.store(true, Ordering::SeqCst);
         LIVE.lock().unwrap_or_else(|e| e.into_inner()).retain(|(run, ..)| *run != self.run);
         // Closing its input ends the engine; one that does not end is killed.
         drop(self.stdin.take());
@@ -118,26 +167,46 @@ impl Link {
             .map_err(|e| self.ended(&format!("cannot be written to ({e})")))
     }
 
-    fn receive(&mut self) -> Result<Reply, String> {
-        match self.replies.recv_timeout(self.timeout) {
-            Ok(Reply::Closed(why)) => Err(self.ended(&why)),
-            Ok(reply) => Ok(reply),
-            Err(RecvTimeoutError::Timeout) => {
-                let _ = self.child().kill();
-                Err(format!(
-                    "did not answer within {} s (timeout in engine.toml); killed",
-                    self.timeout.as_secs_f64()
-                ))
+    /// Reads the engine's answer into `buf` (exactly, or a line when
+    /// `line`), with the watchdog armed: an engine that does not answer
+    /// within the timeout is killed, which ends the read.
+    fn read(&mut self, buf: &mut Vec<u8>, line: bool) -> Result<(), String> {
+        self.watch.arm(self.timeout);
+        let read = if line {
+            (&mut self.stdout)
+                .take(MAX_LINE as u64)
+                .read_until(b'\n', buf)
+                .map(|n| n > 0 && buf.ends_with(b"\n"))
+        } else {
+            self.stdout.read_exact(buf).map(|()| true)
+        };
+        self.watch.disarm();
+        if self.watch.fired.load(Ordering::SeqCst) {
+            return Err(format!(
+                "did not answer within {} s (timeout in engine.toml); killed",
+                self.timeout.as_secs_f64()
+            ));
+        }
+        match read {
+            Ok(true) => Ok(()),
+            Ok(false) if line && buf.len() >= MAX_LINE => {
+                Err(format!("sent a welcome longer than {MAX_LINE} bytes"))
             }
-            Err(RecvTimeoutError::Disconnected) => Err(self.ended("closed its output")),
+            Ok(false) | Err(_) if !line || buf.is_empty() => Err(self.ended(if line {
+                "closed its output before its welcome"
+            } else {
+                "closed its output"
+            })),
+            Ok(false) => Err(self.ended("closed its output in its welcome")),
+            Err(e) => Err(self.ended(&format!("cannot be read ({e})"))),
         }
     }
 
     fn state(&mut self) -> Result<[f64; STATE_LEN], String> {
-        match self.receive()? {
-            Reply::State(bytes) => Ok(state_of(&bytes)),
-            Reply::Line(_) | Reply::Closed(_) => Err("sent a line where a state frame was due".into()),
-        }
+        let mut buf = vec![0u8; STATE_LEN * 8];
+        self.read(&mut buf, false)?;
+        let bytes: &[u8; STATE_LEN * 8] = buf.as_slice().try_into().expect("read exactly");
+        Ok(state_of(bytes))
     }
 
     /// What happened to an engine whose pipe failed: how it exited, if it
@@ -252,8 +321,6 @@ fn start(
     let stdout = child.stdout.take().expect("piped");
     let stderr_pipe = child.stderr.take().expect("piped");
     let stdin = child.stdin.take();
-    let (tx, replies) = sync_channel(1);
-    std::thread::spawn(move || read_replies(stdout, &tx));
     let stderr = Arc::new(Mutex::new(Vec::new()));
     let kept = Arc::clone(&stderr);
     std::thread::spawn(move || {
@@ -270,21 +337,23 @@ fn start(
             kept.push(line);
         }
     });
+    let child = Arc::new(Mutex::new(child));
+    let watch = Watch::start(Arc::clone(&child));
     let mut link = Link {
         run,
-        child: Arc::new(Mutex::new(child)),
+        child,
         stdin,
-        replies,
+        stdout: BufReader::with_capacity(1 << 12, stdout),
+        watch,
         stderr,
         timeout: Duration::from_secs_f64(spec.timeout),
         files,
     };
     LIVE.lock().unwrap_or_else(|e| e.into_inner()).push((run, Arc::clone(&link.child), link.files.clone()));
     link.send_line(&hello.to_string())?;
-    let line = match link.receive()? {
-        Reply::Line(line) => line,
-        _ => return Err("sent a frame where its welcome was due".into()),
-    };
+    let mut buf = Vec::new();
+    link.read(&mut buf, true)?;
+    let line = String::from_utf8_lossy(&buf).trim().to_owned();
     let welcome: Welcome = serde_json::from_str(&line).map_err(|e| {
         let quoted: String = line.chars().take(80).collect();
         format!("sent a malformed welcome ({e}): {quoted:?}")
@@ -302,46 +371,6 @@ fn start(
     Ok((link, welcome))
 }
 
-/// The reader of the engine's output: its welcome line, then state frames.
-fn read_replies(stdout: std::process::ChildStdout, tx: &std::sync::mpsc::SyncSender<Reply>) {
-    let mut reader = BufReader::with_capacity(1 << 16, stdout);
-    let mut line = Vec::new();
-    match (&mut reader).take(MAX_LINE as u64).read_until(b'\n', &mut line) {
-        Ok(0) => {
-            let _ = tx.send(Reply::Closed("closed its output before its welcome".into()));
-            return;
-        }
-        Ok(_) if line.last() != Some(&b'\n') => {
-            let _ = tx.send(Reply::Closed(format!("sent a welcome longer than {MAX_LINE} bytes, or none")));
-            return;
-        }
-        Ok(_) => {
-            let text = String::from_utf8_lossy(&line).trim().to_owned();
-            if tx.send(Reply::Line(text)).is_err() {
-                return;
-            }
-        }
-        Err(e) => {
-            let _ = tx.send(Reply::Closed(format!("cannot be read ({e})")));
-            return;
-        }
-    }
-    loop {
-        let mut bytes = Box::new([0u8; STATE_LEN * 8]);
-        let reply = match reader.read_exact(bytes.as_mut()) {
-            Ok(()) => Reply::State(bytes),
-            Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
-                Reply::Closed("closed its output".into())
-            }
-            Err(e) => Reply::Closed(format!("cannot be read ({e})")),
-        };
-        let closed = matches!(reply, Reply::Closed(_));
-        if tx.send(reply).is_err() || closed {
-            return;
-        }
-    }
-}
-
 /// An outside engine's run: the state of O as the engine last said it.
 pub(crate) struct OutsidePlant {
     name: &'static str,
@@ -354,7 +383,15 @@ pub(crate) struct OutsidePlant {
     features: Vec<Feature>,
     /// Controller periods advanced since the last reset.
     periods: u64,
+    /// The engine step of this run, s.
+    dt: f64,
 }
+
+/// How far a whole number of engine steps may miss the controller
+/// period, relative: the decimal steps of engine.toml (1e-4 s against
+/// 1e-3 s) are not exact in binary, and their quotient is an integer to a
+/// few ulps.
+const STEP_FIT: f64 = 1e-9;
 
 impl OutsidePlant {
     /// Starts the engine of `spec` for `vehicle` at step `dt`.
@@ -379,6 +416,7 @@ impl OutsidePlant {
             lagged_thrust: None,
             features,
             periods: 0,
+            dt,
         }
     }
 
@@ -456,6 +494,14 @@ impl Plant for OutsidePlant {
         }
         if input.wind_G != Vector3::zeros() && !self.features.contains(&Feature::Wind) {
             self.fail(format!("does not support {}, which the scenario asks for", Feature::Wind.describe()));
+            return;
+        }
+        let steps = (dt / self.dt).round();
+        if steps < 1.0 || (steps * self.dt - dt).abs() > STEP_FIT * dt {
+            self.fail(format!(
+                "cannot advance the controller period {dt} s in whole steps of {} s: choose a dt that divides it (engine.toml, or [integration.{}] dt)",
+                self.dt, self.name
+            ));
             return;
         }
         let a = self.vehicle.actuator();

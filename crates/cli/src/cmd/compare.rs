@@ -40,13 +40,20 @@ pub struct Args {
     /// `payload.mass`, `payload.position.I`). Repeatable.
     #[arg(long)]
     slip: Vec<String>,
+    /// Fly only the first S seconds of the scenario (a whole number of
+    /// controller periods; its events and wind within them).
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
 }
 
 /// Flies the study, writes its files, prints each verdict's line.
 pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
-    let Args { scenario, out, quick, slip } = args;
+    let Args { scenario, out, quick, slip, duration } = args;
     let depth = if quick { Depth::Quick } else { Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS } };
     let mut scenario = load(&scenario, registry)?;
+    if let Some(d) = duration {
+        scenario = scenario.with_duration(d)?;
+    }
     for slip in &slip {
         let slip = Slip::parse_in(slip, registry).map_err(|e| anyhow::anyhow!("--slip {e}"))?;
         scenario = slip.apply(&scenario)?;

@@ -1,0 +1,172 @@
+"""MuJoCo as an outside engine of quadcog (docs/engines.md).
+
+Flies the MJCF that `quadcog export` writes: the vehicle's bodies under a
+free joint, a thrust and a reaction actuator per rotor at its site (filter
+actuators with the motor lag), RK4 at the step quadcog asks for. Rotor
+drag, body drag and wind are forces at J_i and the centre of pressure,
+added in a passive callback at every RK4 stage. A non-physical vehicle (the
+paper's centre) is compiled with a placeholder and its exact inertia
+written into the compiled model (docs/interop.md).
+
+Faults on purpose: `reaction-sign` flips every reaction actuator's gear,
+`thrust-at-o` moves the rotor sites (where the thrusts act) to O,
+`placeholder-inertia` keeps the compiler's placeholder in place of a
+non-physical part's exact inertia.
+"""
+
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+
+import quadcog_engine as qe
+
+
+def exact_inertia(element):
+    if "fullinertia" in element.attrib:
+        xx, yy, zz, xy, xz, yz = map(float, element.attrib["fullinertia"].split())
+        return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    return np.diag(list(map(float, element.attrib["diaginertia"].split())))
+
+
+def breaks_triangle(moments):
+    a, b, c = sorted(moments)
+    return c > a + b + 8 * np.finfo(float).eps * (a + b + c)
+
+
+def load(path, mend=True):
+    """The model of the exported file, mended where MuJoCo refuses an
+    inertia (without `mend`, the placeholder is kept: a fault)."""
+    try:
+        return mujoco.MjModel.from_xml_path(path)
+    except ValueError as refused:
+        if "A + B >= C" not in str(refused) and "triangle" not in str(refused):
+            raise
+    spec = mujoco.MjSpec.from_file(path)
+    spec.compiler.balanceinertia = True
+    model = spec.compile()
+    if not mend:
+        return model
+    for body in ET.parse(path).getroot().iter("body"):
+        inertial = body.find("inertial")
+        if inertial is None:
+            continue
+        I = exact_inertia(inertial)
+        moments, axes = np.linalg.eigh(I)
+        if not breaks_triangle(moments):
+            continue
+        b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body.attrib["name"])
+        if np.count_nonzero(I - np.diag(np.diag(I))) == 0:
+            moments, quat = np.diag(I), np.array([1.0, 0.0, 0.0, 0.0])
+        else:
+            if np.linalg.det(axes) < 0:
+                axes[:, 2] = -axes[:, 2]
+            quat = np.zeros(4)
+            mujoco.mju_mat2Quat(quat, axes.flatten())
+        model.body_inertia[b] = moments
+        model.body_iquat[b] = quat
+    return model
+
+
+class MuJoCo(qe.Engine):
+    name = "mujoco"
+    version = mujoco.__version__
+    order = 4.0
+    features = ["motor_lag", "rotor_drag", "body_drag", "wind", "non_physical_inertia"]
+
+    def __init__(self, hello):
+        super().__init__(hello)
+        v = self.vehicle
+        self.model = m = load(hello["files"]["mjcf"], mend=self.fault != "placeholder-inertia")
+        m.opt.timestep = self.dt
+        m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+        self.data = mujoco.MjData(m)
+        act = v["actuator"]
+        self.a, self.b = act["a"], act["b"]
+        ids = lambda kind, names: [mujoco.mj_name2id(m, kind, n) for n in names]
+        self.thrust = np.array(ids(mujoco.mjtObj.mjOBJ_ACTUATOR, [f"thrust_{i}" for i in range(1, 5)]))
+        self.reaction = ids(mujoco.mjtObj.mjOBJ_ACTUATOR, [f"reaction_{i}" for i in range(1, 5)])
+        self.sites = ids(mujoco.mjtObj.mjOBJ_SITE, [f"rotor_{i}" for i in range(1, 5)])
+        self.body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "vehicle")
+        self.lagged = v["motor_time_constant"] is not None
+        if self.fault == "reaction-sign":
+            for r in self.reaction:
+                m.actuator_gear[r][5] *= -1
+        elif self.fault == "thrust-at-o":
+            for s in self.sites:
+                m.site_pos[s] = 0
+        elif self.fault and self.fault != "placeholder-inertia":
+            raise SystemExit(f"mujoco: unknown fault {self.fault!r}")
+        aero = v["aero"]
+        self.wind = np.zeros(3)
+        self.k_r = aero["rotor_drag"] if aero else 0.0
+        self.half_rho_cda = 0.5 * aero["air_density"] * np.array(aero["drag_area"]) if aero else np.zeros(3)
+        self.p_OCp_B = np.array(aero["p_OCp_B"]) if aero else np.zeros(3)
+        self.body_drag = bool(np.any(self.half_rho_cda))
+        self.p_OJ_B = np.array([r["p_OJ_B"] for r in v["rotors"]])
+        self.act_of_thrust = np.array([m.actuator_actadr[t] for t in self.thrust])
+        mujoco.set_mjcb_passive(self.passive if aero else None)
+        self.fresh = True
+
+    def thrusts(self):
+        d = self.data
+        u = d.act[self.act_of_thrust] if self.lagged else d.ctrl[self.thrust]
+        return self.a * u + self.b
+
+    def passive(self, m, d):
+        """The air's loads at this RK4 stage (docs/model.md section 8), as
+        one wrench about O: rotor drag at each J_i, body drag at Cp."""
+        R = d.xmat[self.body].reshape(3, 3)
+        w_B = d.qvel[3:6]
+        air_O_B = R.T @ (d.qvel[0:3] - self.wind)
+        force_B, torque_B = np.zeros(3), np.zeros(3)
+        if self.k_r:
+            v_J_B = air_O_B + np.cross(w_B, self.p_OJ_B)
+            v_J_B[:, 2] = 0.0
+            f_B = -self.k_r * self.thrusts()[:, None] * v_J_B
+            force_B += f_B.sum(axis=0)
+            torque_B += np.cross(self.p_OJ_B, f_B).sum(axis=0)
+        if self.body_drag:
+            v_C_B = air_O_B + np.cross(w_B, self.p_OCp_B)
+            f_B = -self.half_rho_cda * np.abs(v_C_B) * v_C_B
+            force_B += f_B
+            torque_B += np.cross(self.p_OCp_B, f_B)
+        mujoco.mj_applyFT(m, d, R @ force_B, R @ torque_B, d.xpos[self.body], self.body, d.qfrc_passive)
+
+    def reset(self, p, q, v, w):
+        d = self.data
+        mujoco.mj_resetData(self.model, d)
+        d.qpos[0:3], d.qpos[3:7] = p, q
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, np.array(q))
+        d.qvel[0:3] = R.reshape(3, 3) @ np.array(v)
+        d.qvel[3:6] = w
+        self.fresh = True
+        mujoco.mj_forward(self.model, d)
+        return self.answer()
+
+    def advance(self, ts, volts, wind):
+        d = self.data
+        for t, r, u in zip(self.thrust, self.reaction, volts):
+            d.ctrl[t] = d.ctrl[r] = u
+        if self.fresh and self.lagged:
+            # The motors start at the first command.
+            for t, r, u in zip(self.thrust, self.reaction, volts):
+                d.act[self.model.actuator_actadr[t]] = d.act[self.model.actuator_actadr[r]] = u
+        self.fresh = False
+        self.wind[:] = wind
+        for _ in range(self.steps(ts)):
+            mujoco.mj_step(self.model, d)
+        return self.answer()
+
+    def answer(self):
+        d = self.data
+        q = d.qpos[3:7] / np.linalg.norm(d.qpos[3:7])
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, q)
+        v_B = R.reshape(3, 3).T @ d.qvel[0:3]
+        return tuple(d.qpos[0:3]), tuple(q), tuple(v_B), tuple(d.qvel[3:6]), tuple(self.thrusts())
+
+
+if __name__ == "__main__":
+    qe.serve(MuJoCo)
