@@ -83,18 +83,8 @@ impl From<Exit> for ExitCode {
 /// than `--max-duration`.
 pub fn load(name_or_path: &str, registry: &Arc<Registry>) -> Result<Scenario> {
     let scenario = Scenario::resolve_in(name_or_path, registry)?;
-    // An outside engine flown must be able to fly the scenario.
-    let needs = quadcog_engines::needs(
-        scenario.vehicle(),
-        !scenario.wind().is_still(),
-        !scenario.events().is_empty(),
-    );
     for model in scenario.models() {
-        if let Some(spec) = ENGINES.get().and_then(|e| e.iter().find(|s| s.name == model.name()))
-            && let Some(refusal) = quadcog_engines::refusal(spec, &needs)
-        {
-            anyhow::bail!("{}: {refusal}", scenario.origin().display());
-        }
+        can_fly(&scenario, model)?;
     }
     let max = *MAX_DURATION.get().unwrap_or(&DEFAULT_MAX_DURATION);
     let duration = scenario.ticks() as f64 * scenario.ts();
@@ -104,6 +94,23 @@ pub fn load(name_or_path: &str, registry: &Arc<Registry>) -> Result<Scenario> {
         scenario.origin().display()
     );
     Ok(scenario)
+}
+
+/// Ok unless `model` is an outside engine that lacks a feature the
+/// scenario needs: then the one line refusing it.
+pub fn can_fly(scenario: &Scenario, model: quadcog_registry::ModelKind) -> Result<()> {
+    let Some(spec) = ENGINES.get().and_then(|e| e.iter().find(|s| s.name == model.name())) else {
+        return Ok(());
+    };
+    let needs = quadcog_engines::needs(
+        scenario.vehicle(),
+        !scenario.wind().is_still(),
+        !scenario.events().is_empty(),
+    );
+    match quadcog_engines::refusal(spec, &needs) {
+        Some(refusal) => anyhow::bail!("{}: {refusal}", scenario.origin().display()),
+        None => Ok(()),
+    }
 }
 
 /// A vehicle file (a TOML file with `[[rotor]]`s), or a scenario's vehicle

@@ -107,7 +107,8 @@ fn prescan(args: &[String]) -> (Vec<std::path::PathBuf>, Vec<String>) {
 /// of the shipped folder, QUADCOG_ENGINES and `--engines`, flying the
 /// built-ins or `--models`.
 fn registry(engines: &[std::path::PathBuf], models: &[String]) -> anyhow::Result<Registry> {
-    let mut folders = vec![std::path::PathBuf::from(quadcog_engines::SHIPPED_ENGINES)];
+    let shipped = std::path::PathBuf::from(quadcog_engines::SHIPPED_ENGINES);
+    let mut folders = vec![std::fs::canonicalize(&shipped).unwrap_or(shipped)];
     if let Some(paths) = std::env::var_os("QUADCOG_ENGINES") {
         folders.extend(std::env::split_paths(&paths).filter(|p| !p.as_os_str().is_empty()));
     }

@@ -137,6 +137,23 @@ fn an_engine_that_breaks_the_protocol_is_one_line_and_nothing_written() {
         assert!(lines[0].contains(words), "{fault}: {words:?} not in {err}");
         assert!(!out.exists(), "{fault}: {} was written", out.display());
     }
+    // `run` says the same in one line, and writes no CSV.
+    let out = dir.join("run");
+    let o = quadcog()
+        .arg("--engines")
+        .arg(test_engines())
+        .args(["run", "hover-no-payload", "--model", "rogue", "--out"])
+        .arg(&out)
+        .env("QUADCOG_ENGINE_FAULT", "crash")
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.trim_end().lines().count() == 1 && err.contains("rogue failed in hover-no-payload at tick 100"),
+        "{err}"
+    );
+    assert!(!out.join("rogue-hover-no-payload.csv").exists(), "{err}");
     // The same engine, well behaved, is flown and screened.
     let o = quadcog()
         .arg("--engines")
@@ -170,6 +187,16 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
             "{err}"
         );
     }
+    // `run` of one engine is refused alike, naming the engine's file.
+    let o = quadcog()
+        .args(["run", "motor-lag-doublets", "--model", "example", "--out"])
+        .arg(dir.join("run"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("cannot fly this scenario") && err.contains("engines/example/engine.toml"), "{err}");
+    assert!(!err.contains(".."), "the shipped folder's path is canonical: {err}");
     let o = quadcog().args(["compare", "hover-no-payload", "--models", "equations,nope"]).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");

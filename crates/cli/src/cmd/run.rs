@@ -45,6 +45,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario, model, out, every } = args;
     let model = registry.parse(&model).map_err(anyhow::Error::msg)?;
     let scenario = load(&scenario, registry)?;
+    crate::common::can_fly(&scenario, model)?;
     let staged = out_dir(&out)?;
     // The vehicle's conventions before the flight (it still flies).
     crate::preflight::print(&crate::preflight::lines(&crate::preflight::scenario(&scenario)));
