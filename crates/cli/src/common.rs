@@ -96,6 +96,19 @@ pub fn load(name_or_path: &str, registry: &Arc<Registry>) -> Result<Scenario> {
     Ok(scenario)
 }
 
+/// Ok when `registry` flies built-in models only; else the one line saying
+/// that `what` cannot take an outside engine (its records name models by
+/// the built-in list).
+pub fn builtin_only(registry: &Registry, what: &str) -> Result<()> {
+    let builtin = quadcog_models::builtin().registered();
+    match registry.all().into_iter().find(|m| !builtin.contains(&m.name())) {
+        Some(m) => anyhow::bail!(
+            "{what} flies the built-in models only; --models names the outside engine {m} (docs/engines.md)"
+        ),
+        None => Ok(()),
+    }
+}
+
 /// Ok unless `model` is an outside engine that lacks a feature the
 /// scenario needs: then the one line refusing it.
 pub fn can_fly(scenario: &Scenario, model: quadcog_registry::ModelKind) -> Result<()> {

@@ -187,6 +187,20 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
             "{err}"
         );
     }
+    // A campaign draws among the built-in models: it refuses an engine
+    // rather than leave it out in silence; so do power's shards.
+    for args in [
+        &["campaign", "--cases", "2", "--seed", "1", "--models", "equations,example"][..],
+        &["power", "hover-no-payload", "--shard", "0/2", "--models", "equations,example"][..],
+    ] {
+        let o = quadcog().args(args).arg("--out").arg(dir.join("campaign")).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("flies the built-in models only; --models names the outside engine example"),
+            "{err}"
+        );
+    }
     // `run` of one engine is refused alike, naming the engine's file.
     let o = quadcog()
         .args(["run", "motor-lag-doublets", "--model", "example", "--out"])

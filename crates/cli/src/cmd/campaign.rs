@@ -53,6 +53,7 @@ pub struct Args {
 /// The campaign, or with `--case` and `--emit` one case written out.
 pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { cases, seed, slip, out, shard, case, emit } = args;
+    crate::common::builtin_only(registry, "campaign")?;
     match (case, emit, cases) {
         (Some(id), Some(file), _) => emit_case(registry, seed, id, slip, &file),
         (_, _, Some(cases)) => campaign(cases, seed, slip, &out, shard),

@@ -49,6 +49,9 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario: name, out, only, duration, doc, shard } = args;
     let only = only.as_deref();
     let shard = resolve_shard(shard)?;
+    if shard.is_some() || doc.is_some() {
+        crate::common::builtin_only(registry, "power --shard or --doc")?;
+    }
     let mut scenario = load(&name, registry)?;
     if let Some(d) = duration {
         scenario = scenario.with_duration(d)?;
