@@ -151,20 +151,28 @@ impl Link {
     }
 
     fn send(&mut self, values: &[f64]) -> Result<(), String> {
-        let stdin = self.stdin.as_mut().ok_or("its input is closed")?;
-        stdin
-            .write_all(&frame(values))
-            .and_then(|()| stdin.flush())
-            .map_err(|e| self.ended(&format!("cannot be written to ({e})")))
+        self.write(&frame(values))
     }
 
     fn send_line(&mut self, line: &str) -> Result<(), String> {
+        self.write(format!("{line}\n").as_bytes())
+    }
+
+    /// Writes `bytes` to the engine, with the watchdog armed: an engine
+    /// that does not read a hello larger than its pipe holds is killed.
+    fn write(&mut self, bytes: &[u8]) -> Result<(), String> {
         let stdin = self.stdin.as_mut().ok_or("its input is closed")?;
-        stdin
-            .write_all(line.as_bytes())
-            .and_then(|()| stdin.write_all(b"\n"))
-            .and_then(|()| stdin.flush())
-            .map_err(|e| self.ended(&format!("cannot be written to ({e})")))
+        self.watch.arm(self.timeout);
+        let written = stdin.write_all(bytes).and_then(|()| stdin.flush());
+        self.watch.disarm();
+        if self.watch.fired.load(Ordering::SeqCst) {
+            return Err(self.overdue());
+        }
+        written.map_err(|e| self.ended(&format!("cannot be written to ({e})")))
+    }
+
+    fn overdue(&self) -> String {
+        format!("did not answer within {} s (timeout in engine.toml); killed", self.timeout.as_secs_f64())
     }
 
     /// Reads the engine's answer into `buf` (exactly, or a line when
@@ -182,10 +190,7 @@ impl Link {
         };
         self.watch.disarm();
         if self.watch.fired.load(Ordering::SeqCst) {
-            return Err(format!(
-                "did not answer within {} s (timeout in engine.toml); killed",
-                self.timeout.as_secs_f64()
-            ));
+            return Err(self.overdue());
         }
         match read {
             Ok(true) => Ok(()),
