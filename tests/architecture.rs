@@ -124,6 +124,25 @@ fn sources(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
+/// Only the outside engines' plant starts a process: an engine's process is
+/// ended on every path there (docs/engines.md), and nothing else spawns one
+/// to leave behind.
+#[test]
+fn only_the_engines_plant_starts_processes() {
+    let mut starters = Vec::new();
+    for file in
+        sources(&root().join("crates")).into_iter().filter(|f| f.components().any(|c| c.as_os_str() == "src"))
+    {
+        let text = code_of(&std::fs::read_to_string(&file).expect("readable"));
+        if text.contains("Command::new") || text.contains("process::Command") {
+            starters.push(
+                file.strip_prefix(root()).expect("under the root").to_string_lossy().replace('\\', "/"),
+            );
+        }
+    }
+    assert_eq!(starters, ["crates/engines/src/plant.rs"], "the files that start processes");
+}
+
 #[test]
 fn models_and_the_controller_do_no_io() {
     for krate in ["plant", "equations", "multibody", "controller"] {
