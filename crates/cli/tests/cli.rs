@@ -549,7 +549,11 @@ fn merges_into_the_unsharded_run(dir: &Path, args: &[&str], variable: &str) -> V
 #[test]
 fn a_sharded_power_table_merges_into_the_unsharded_one() {
     let dir = temp_dir("power-shards");
-    let args = ["power", "paper-payload-0.2kg", "--only", "payload", "--duration", "2"];
+    // The payload's x and z (its y is 0: no slip of it acts), 1.5 s: two
+    // rows in three shards (one empty), the test being about the files.
+    // With the payload's mass as well and 2 s, this test was the suite's
+    // longest (140 s of `.ci/run`'s 850 s test phase).
+    let args = ["power", "paper-payload-0.2kg", "--only", "payload.position", "--duration", "1.5"];
     merges_into_the_unsharded_run(&dir, &args, "JOB_COMPLETION_INDEX");
     let names: Vec<_> =
         std::fs::read_dir(dir.join("whole")).unwrap().map(|e| e.unwrap().file_name()).collect();
