@@ -13,8 +13,7 @@ use quadcog_plant::{BodyState, Input, MOTOR_COUNT, MotorLoads, Plant};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 
 use crate::protocol::{
-    ADVANCE, Feature, MAX_LINE, PROTOCOL_VERSION, RESET, RESET_LEN, STATE_LEN, Welcome, engine_view, frame,
-    state_of,
+    ADVANCE, Feature, MAX_LINE, PROTOCOL_VERSION, RESET, RESET_LEN, STATE_LEN, Welcome, frame, state_of,
 };
 use crate::spec::EngineSpec;
 
@@ -32,6 +31,9 @@ const EXIT_GRACE: Duration = Duration::from_secs(2);
 
 /// Lines of the engine's standard error kept for a message.
 const STDERR_LINES: usize = 20;
+
+/// Bytes of each such line kept.
+const STDERR_LINE_BYTES: u64 = 300;
 
 /// Every engine process alive, by run: what [`end_all`] kills.
 static LIVE: Mutex<Vec<Live>> = Mutex::new(Vec::new());
@@ -151,7 +153,7 @@ impl Link {
     }
 
     fn send(&mut self, values: &[f64]) -> Result<(), String> {
-        self.write(&frame(values))
+        self.write(&frame(values)[..8 * values.len()])
     }
 
     fn send_line(&mut self, line: &str) -> Result<(), String> {
@@ -175,43 +177,35 @@ impl Link {
         format!("did not answer within {} s (timeout in engine.toml); killed", self.timeout.as_secs_f64())
     }
 
-    /// Reads the engine's answer into `buf` (exactly, or a line when
-    /// `line`), with the watchdog armed: an engine that does not answer
-    /// within the timeout is killed, which ends the read.
-    fn read(&mut self, buf: &mut Vec<u8>, line: bool) -> Result<(), String> {
+    /// Runs `read` with the watchdog armed: an engine that does not
+    /// answer within the timeout is killed, which ends the read.
+    fn watched<T>(&mut self, read: impl FnOnce(&mut BufReader<ChildStdout>) -> T) -> Result<T, String> {
         self.watch.arm(self.timeout);
-        let read = if line {
-            (&mut self.stdout)
-                .take(MAX_LINE as u64)
-                .read_until(b'\n', buf)
-                .map(|n| n > 0 && buf.ends_with(b"\n"))
-        } else {
-            self.stdout.read_exact(buf).map(|()| true)
-        };
+        let result = read(&mut self.stdout);
         self.watch.disarm();
-        if self.watch.fired.load(Ordering::SeqCst) {
-            return Err(self.overdue());
-        }
+        if self.watch.fired.load(Ordering::SeqCst) { Err(self.overdue()) } else { Ok(result) }
+    }
+
+    /// The engine's welcome line, at most [`MAX_LINE`] bytes.
+    fn welcome_line(&mut self) -> Result<String, String> {
+        let mut buf = Vec::new();
+        let read = self.watched(|out| out.take(MAX_LINE as u64).read_until(b'\n', &mut buf))?;
         match read {
-            Ok(true) => Ok(()),
-            Ok(false) if line && buf.len() >= MAX_LINE => {
-                Err(format!("sent a welcome longer than {MAX_LINE} bytes"))
-            }
-            Ok(false) | Err(_) if !line || buf.is_empty() => Err(self.ended(if line {
-                "closed its output before its welcome"
-            } else {
-                "closed its output"
-            })),
-            Ok(false) => Err(self.ended("closed its output in its welcome")),
+            Ok(_) if buf.ends_with(b"\n") => Ok(String::from_utf8_lossy(&buf).trim().to_owned()),
+            Ok(_) if buf.len() >= MAX_LINE => Err(format!("sent a welcome longer than {MAX_LINE} bytes")),
+            Ok(_) | Err(_) if buf.is_empty() => Err(self.ended("closed its output before its welcome")),
+            Ok(_) => Err(self.ended("closed its output in its welcome")),
             Err(e) => Err(self.ended(&format!("cannot be read ({e})"))),
         }
     }
 
+    /// The engine's next state frame.
     fn state(&mut self) -> Result<[f64; STATE_LEN], String> {
-        let mut buf = vec![0u8; STATE_LEN * 8];
-        self.read(&mut buf, false)?;
-        let bytes: &[u8; STATE_LEN * 8] = buf.as_slice().try_into().expect("read exactly");
-        Ok(state_of(bytes))
+        let mut bytes = [0u8; STATE_LEN * 8];
+        match self.watched(|out| out.read_exact(&mut bytes))? {
+            Ok(()) => Ok(state_of(&bytes)),
+            Err(_) => Err(self.ended("closed its output")),
+        }
     }
 
     /// What happened to an engine whose pipe failed: how it exited, if it
@@ -260,35 +254,34 @@ fn fault_for(engine: &str) -> Option<String> {
 }
 
 /// Writes the vehicle's files and starts the engine; the link, or why not.
-fn start(
-    spec: &EngineSpec,
-    vehicle: &Vehicle,
-    dt: f64,
-    refinement: u32,
-    needs: &[Feature],
-) -> Result<(Link, Welcome), String> {
+fn start(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Result<(Link, Welcome), String> {
     static RUNS: AtomicU64 = AtomicU64::new(0);
     let run = RUNS.fetch_add(1, Ordering::Relaxed);
     let files =
         run_folder(&spec.name, run).map_err(|e| format!("cannot make a folder for its files: {e}"))?;
     let write = |name: &str, text: &str| -> Result<PathBuf, String> {
         let path = files.join(name);
-        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        std::fs::write(&path, text).map_err(|e| {
+            let _ = std::fs::remove_dir_all(&files);
+            format!("cannot write {}: {e}", path.display())
+        })?;
         Ok(path)
     };
     let source = format!("quadcog's {} run", spec.name);
+    let inspection = quadcog_interop::inspect(vehicle);
+    // Wind and payload events are the scenario's, refused before any run.
+    let needs = crate::spec::needs_of(vehicle, inspection.physical, false, false);
     let mjcf = write("vehicle.xml", &quadcog_interop::to_mjcf(vehicle, &source))?;
     let urdf = match quadcog_interop::to_urdf(vehicle, &source) {
-        Ok(text) if quadcog_interop::inspect(vehicle).physical => Some(write("vehicle.urdf", &text)?),
+        Ok(text) if inspection.physical => Some(write("vehicle.urdf", &text)?),
         _ => None,
     };
     let inspect =
-        serde_json::to_string_pretty(&quadcog_interop::inspect(vehicle)).map_err(|e| e.to_string())?;
-    let inspect = write("inspect.json", &inspect)?;
+        write("inspect.json", &serde_json::to_string_pretty(&inspection).map_err(|e| e.to_string())?)?;
     let hello = serde_json::json!({
         "protocol": PROTOCOL_VERSION,
         "engine": spec.name,
-        "vehicle": engine_view(vehicle),
+        "vehicle": crate::protocol::view(vehicle, &inspection),
         "files": {"mjcf": mjcf, "urdf": urdf, "inspect": inspect},
         "dt": dt,
         "refinement": refinement,
@@ -329,9 +322,19 @@ fn start(
     let stderr = Arc::new(Mutex::new(Vec::new()));
     let kept = Arc::clone(&stderr);
     std::thread::spawn(move || {
-        for line in BufReader::new(stderr_pipe).lines() {
-            let Ok(line) = line else { break };
-            let line: String = line.trim().chars().take(300).collect();
+        // Each line's first STDERR_LINE_BYTES bytes are kept, the rest
+        // skipped: an engine that writes without a newline costs no memory.
+        let mut reader = BufReader::new(stderr_pipe);
+        loop {
+            let mut line = Vec::new();
+            match (&mut reader).take(STDERR_LINE_BYTES).read_until(b'\n', &mut line) {
+                Ok(0) | Err(_) => break,
+                Ok(_) => {}
+            }
+            if !line.ends_with(b"\n") && reader.skip_until(b'\n').is_err() {
+                break;
+            }
+            let line = String::from_utf8_lossy(&line).trim().to_owned();
             if line.is_empty() {
                 continue;
             }
@@ -356,9 +359,7 @@ fn start(
     };
     LIVE.lock().unwrap_or_else(|e| e.into_inner()).push((run, Arc::clone(&link.child), link.files.clone()));
     link.send_line(&hello.to_string())?;
-    let mut buf = Vec::new();
-    link.read(&mut buf, true)?;
-    let line = String::from_utf8_lossy(&buf).trim().to_owned();
+    let line = link.welcome_line()?;
     let welcome: Welcome = serde_json::from_str(&line).map_err(|e| {
         let quoted: String = line.chars().take(80).collect();
         format!("sent a malformed welcome ({e}): {quoted:?}")
@@ -407,8 +408,7 @@ impl OutsidePlant {
         dt: f64,
         refinement: u32,
     ) -> Self {
-        let needs = crate::spec::needs(vehicle, false, false);
-        let (link, fault, features) = match start(spec, vehicle, dt, refinement, &needs) {
+        let (link, fault, features) = match start(spec, vehicle, dt, refinement) {
             Ok((link, welcome)) => (Some(link), None, welcome.features),
             Err(e) => (None, Some(e), Vec::new()),
         };

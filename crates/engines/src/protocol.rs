@@ -62,18 +62,6 @@ pub enum Feature {
 }
 
 impl Feature {
-    /// Its name in the protocol and in engine.toml.
-    pub fn name(self) -> &'static str {
-        match self {
-            Feature::MotorLag => "motor_lag",
-            Feature::RotorDrag => "rotor_drag",
-            Feature::BodyDrag => "body_drag",
-            Feature::Wind => "wind",
-            Feature::PayloadEvents => "payload_events",
-            Feature::NonPhysicalInertia => "non_physical_inertia",
-        }
-    }
-
     /// In words, with its name.
     pub fn describe(self) -> &'static str {
         match self {
@@ -96,6 +84,11 @@ impl Feature {
 /// sign), each rotor's joint, the motor time constant (null: none), the
 /// air's loads (null: none), and `inspect`'s report (every part).
 pub fn engine_view(vehicle: &Vehicle) -> serde_json::Value {
+    view(vehicle, &quadcog_interop::inspect(vehicle))
+}
+
+/// [`engine_view`] with the vehicle's inspection made already.
+pub(crate) fn view(vehicle: &Vehicle, inspection: &quadcog_interop::Inspection) -> serde_json::Value {
     let mp = vehicle.mass_properties();
     let act = vehicle.actuator();
     let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
@@ -124,7 +117,7 @@ pub fn engine_view(vehicle: &Vehicle) -> serde_json::Value {
         "motor_time_constant": vehicle.motor_time_constant(),
         "aero": aero,
         "gravity": quadcog_plant::STANDARD_GRAVITY,
-        "inspect": quadcog_interop::inspect(vehicle),
+        "inspect": inspection,
     })
 }
 
@@ -138,9 +131,15 @@ pub(crate) struct Welcome {
     pub features: Vec<Feature>,
 }
 
-/// Little-endian bytes of `values`.
-pub(crate) fn frame(values: &[f64]) -> Vec<u8> {
-    values.iter().flat_map(|x| x.to_le_bytes()).collect()
+/// Little-endian bytes of a frame of quadcog's (`values`, at most
+/// [`RESET_LEN`] of them), on the stack: the first `8 values.len()` bytes.
+pub(crate) fn frame(values: &[f64]) -> [u8; RESET_LEN * 8] {
+    debug_assert!(values.len() <= RESET_LEN, "a frame of quadcog is at most a reset");
+    let mut out = [0u8; RESET_LEN * 8];
+    for (chunk, x) in out.chunks_exact_mut(8).zip(values) {
+        chunk.copy_from_slice(&x.to_le_bytes());
+    }
+    out
 }
 
 /// The f64 of a state frame's bytes.

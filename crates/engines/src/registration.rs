@@ -11,7 +11,7 @@ use quadcog_vehicle::{Vehicle, VehiclePlant};
 use serde::Deserialize;
 
 use crate::plant::OutsidePlant;
-use crate::spec::EngineSpec;
+use crate::spec::{EngineSpec, MAX_DT, MIN_DT};
 
 /// An outside engine: a [`Model`] whose plant is a process.
 #[derive(Debug, Clone)]
@@ -77,8 +77,8 @@ impl Model for Outside {
     ) -> Result<OutsideSettings, FieldError> {
         let s: Section = cx.deserialize(section)?;
         let dt = s.dt.unwrap_or(self.spec.dt);
-        if !(dt.is_finite() && dt > 0.0 && dt <= 0.02) {
-            return Err(cx.invalid("dt", format!("{dt} s: must be in (0, 0.02] s")));
+        if !(dt.is_finite() && (MIN_DT..=MAX_DT).contains(&dt)) {
+            return Err(cx.invalid("dt", format!("{dt} s: must be in [{MIN_DT}, {MAX_DT}] s")));
         }
         Ok(OutsideSettings { dt })
     }

@@ -22,10 +22,10 @@ pub const DEFAULT_TIMEOUT: f64 = 60.0;
 pub const DEFAULT_SCREEN: Tolerance = Tolerance { angles: 1e-4, z: 5e-4, xy_relative: 5e-4 };
 
 /// Shortest plausible engine step, s (the built-in engines' bound).
-const MIN_DT: f64 = 1e-7;
+pub(crate) const MIN_DT: f64 = 1e-7;
 
 /// Longest plausible engine step, s: one step a 20 ms period at most.
-const MAX_DT: f64 = 0.02;
+pub(crate) const MAX_DT: f64 = 0.02;
 
 /// An outside engine as its file registers it.
 #[derive(Debug, Clone, PartialEq)]
@@ -202,6 +202,11 @@ pub fn discover(folders: &[PathBuf]) -> Result<Vec<EngineSpec>, EngineError> {
 /// body drag, whether its inertia is physical, and (from the scenario)
 /// wind and payload events.
 pub fn needs(vehicle: &Vehicle, wind: bool, events: bool) -> Vec<Feature> {
+    needs_of(vehicle, quadcog_interop::inspect(vehicle).physical, wind, events)
+}
+
+/// [`needs`], with whether the vehicle is physical known already.
+pub(crate) fn needs_of(vehicle: &Vehicle, physical: bool, wind: bool, events: bool) -> Vec<Feature> {
     let mut out = Vec::new();
     if vehicle.motor_time_constant().is_some() {
         out.push(Feature::MotorLag);
@@ -220,7 +225,7 @@ pub fn needs(vehicle: &Vehicle, wind: bool, events: bool) -> Vec<Feature> {
     if events {
         out.push(Feature::PayloadEvents);
     }
-    if !quadcog_interop::inspect(vehicle).physical {
+    if !physical {
         out.push(Feature::NonPhysicalInertia);
     }
     out
