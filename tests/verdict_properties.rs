@@ -38,14 +38,17 @@ const MAX_INCONCLUSIVE: usize = 1;
 fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
     let mut decided = 0;
     let mut inconclusive = Vec::new();
+    let registry = std::sync::Arc::new(quadcog_models::builtin());
     for id in 0..CASES {
-        let case = draw(SEED, id);
-        let scenario = case.scenario(SEED).unwrap_or_else(|e| panic!("case {id} is no scenario: {e}"));
+        let case = draw(SEED, id, &registry);
+        let scenario =
+            case.scenario(SEED, &registry).unwrap_or_else(|e| panic!("case {id} is no scenario: {e}"));
         assert!(!visible_numbers(&scenario).is_empty());
-        let record = run_case(SEED, &case, SLIP);
-        let Found::Judged { slip, correct, slipped } = &record.found else {
+        let record = run_case(SEED, &case, SLIP, &registry);
+        let Found::Judged { slip, correct, slipped, left_out } = &record.found else {
             panic!("case {id}: {:?}", record.found)
         };
+        assert!(left_out.is_empty(), "the built-in models fly every case: {left_out:?}");
         println!(
             "case {id}: {} s at {} ms, payload {:?}, event {:?}, effects {:?}, judged to {} s ({}); slip {}",
             case.duration,

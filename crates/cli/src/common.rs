@@ -31,9 +31,6 @@ pub const DEFAULT_MAX_DURATION: f64 = 600.0;
 /// `--max-duration`, set once in `main`.
 pub static MAX_DURATION: OnceLock<f64> = OnceLock::new();
 
-/// The outside engines registered, set once in `main`.
-pub static ENGINES: OnceLock<Vec<quadcog_engines::EngineSpec>> = OnceLock::new();
-
 /// Set by the first Ctrl-C: `run` stops at the next tick and removes its
 /// partial file; other commands exit at once (their files are written
 /// atomically, so none is left half-written under its name).
@@ -97,8 +94,8 @@ pub fn load(name_or_path: &str, registry: &Arc<Registry>) -> Result<Scenario> {
 }
 
 /// Ok when `registry` flies built-in models only; else the one line saying
-/// that `what` cannot take an outside engine (its records name models by
-/// the built-in list).
+/// that `what` cannot take an outside engine (`power --doc`: the documents'
+/// tables are the built-in models').
 pub fn builtin_only(registry: &Registry, what: &str) -> Result<()> {
     let builtin = quadcog_models::builtin().registered();
     match registry.all().into_iter().find(|m| !builtin.contains(&m.name())) {
@@ -112,15 +109,13 @@ pub fn builtin_only(registry: &Registry, what: &str) -> Result<()> {
 /// Ok unless `model` is an outside engine that lacks a feature the
 /// scenario needs: then the one line refusing it.
 pub fn can_fly(scenario: &Scenario, model: quadcog_registry::ModelKind) -> Result<()> {
-    let Some(spec) = ENGINES.get().and_then(|e| e.iter().find(|s| s.name == model.name())) else {
-        return Ok(());
-    };
-    let needs = quadcog_engines::needs(
+    let refusal = scenario.registry().refusal(
+        model,
         scenario.vehicle(),
         !scenario.wind().is_still(),
         !scenario.events().is_empty(),
     );
-    match quadcog_engines::refusal(spec, &needs) {
+    match refusal {
         Some(refusal) => anyhow::bail!("{}: {refusal}", scenario.origin().display()),
         None => Ok(()),
     }

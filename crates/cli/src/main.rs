@@ -125,7 +125,6 @@ fn registry(engines: &[std::path::PathBuf], models: &[String]) -> anyhow::Result
             .register(quadcog_engines::Outside::new(spec.clone()))
             .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     }
-    let _ = common::ENGINES.set(specs);
     let flown: Vec<&str> =
         if models.is_empty() { builtins } else { models.iter().map(String::as_str).collect() };
     registry.flying(&flown).map_err(|e| anyhow::anyhow!("--models: {e}"))
@@ -267,7 +266,7 @@ fn dispatch(command: Command, registry: &Arc<Registry>) -> anyhow::Result<common
         Command::Golden(args) => cmd::golden::run(args, registry),
         Command::Mutants(args) => cmd::mutants::run(args, registry),
         Command::Sweep(args) => cmd::sweep::run(args, registry),
-        Command::Merge(args) => cmd::merge::run(args),
+        Command::Merge(args) => cmd::merge::run(args, registry),
         Command::Linearise(args) => cmd::linearise::run(args, registry),
         Command::Inspect(args) => cmd::inspect::run(args, registry),
         Command::Check(args) => cmd::check::run(args, registry),

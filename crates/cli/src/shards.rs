@@ -20,6 +20,7 @@
 
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::shard::Shard;
 use anyhow::{Context, Result, bail, ensure};
@@ -28,6 +29,7 @@ use quadcog_control_studies::sweep::{Cell, Class, GridAxis, SweepGrid};
 use quadcog_harness::output::write_file;
 use quadcog_mutants::campaign::{Record, draw};
 use quadcog_mutants::power::{PowerRow, Probe, standard_probes};
+use quadcog_registry::Registry;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -41,9 +43,13 @@ pub trait RunInputs<T>: PartialEq + Debug + Serialize + DeserializeOwned {
     fn items(&self) -> usize;
     /// `quadcog --version` of the build that ran it.
     fn build(&self) -> &str;
-    /// What item `index` of the run must be, as far as the inputs say:
-    /// `Err` says how `item` differs.
-    fn derives(&self) -> Result<Derives<'_, T>>;
+    /// The models it flew, by name (none for a run of the reference alone).
+    fn models(&self) -> &[String] {
+        &[]
+    }
+    /// What item `index` of the run must be, as far as the inputs say (with
+    /// the models of `registry`): `Err` says how `item` differs.
+    fn derives(&self, registry: &Arc<Registry>) -> Result<Derives<'_, T>>;
 }
 
 /// What item `index` of a run must be ([`RunInputs::derives`]).
@@ -91,13 +97,13 @@ impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
     /// Ok when the digests match what the part holds and each item is what
     /// the run's inputs make it; else one line naming the shard and the
     /// item.
-    fn check(&self, path: &Path) -> Result<()> {
+    fn check(&self, path: &Path, registry: &Arc<Registry>) -> Result<()> {
         let shard = format!("{}: shard {}", path.display(), self.shard);
         ensure!(
             digest(&self.run)? == self.run_digest,
             "{shard}: the run's inputs do not match their digest (edited or damaged)"
         );
-        let derives = self.run.derives().map_err(|e| anyhow::anyhow!("{shard}: {e}"))?;
+        let derives = self.run.derives(registry).map_err(|e| anyhow::anyhow!("{shard}: {e}"))?;
         for Item { index, digest: d, item } in &self.items {
             ensure!(
                 digest(&(index, item))? == *d,
@@ -120,8 +126,8 @@ impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
         Ok(path)
     }
 
-    /// The one part of this kind in `dir`.
-    fn read(dir: &Path) -> Result<(PathBuf, Self)> {
+    /// The one part of this kind in `dir`, its models found in `registry`.
+    fn read(dir: &Path, registry: &Arc<Registry>) -> Result<(PathBuf, Self)> {
         let found = part_files(dir, R::KIND)?;
         let path = match found.as_slice() {
             [one] => one.clone(),
@@ -135,9 +141,25 @@ impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
         };
         let text = quadcog_input::read_text(&path, quadcog_input::MAX_SHARD_BYTES)
             .with_context(|| format!("{}: cannot read", path.display()))?;
-        let part: Self = serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a {} shard part", path.display(), R::KIND))?;
-        part.check(&path)?;
+        // The run's models first: a model not registered here is named as
+        // such, not as a malformed part.
+        #[derive(Deserialize)]
+        struct RunOnly<R> {
+            run: R,
+        }
+        let not_a_part = || format!("{}: not a {} shard part", path.display(), R::KIND);
+        let RunOnly { run } = serde_json::from_str::<RunOnly<R>>(&text).with_context(not_a_part)?;
+        if let Some(name) = run.models().iter().find(|m| registry.named(m).is_none()) {
+            bail!(
+                "{}: the run flew the model {name}, which is not registered here (the models are: {}): \
+                 give an outside engine's folder with --engines or QUADCOG_ENGINES (docs/engines.md)",
+                path.display(),
+                registry.names()
+            );
+        }
+        let part: Self =
+            quadcog_models::reading(registry, || serde_json::from_str(&text)).with_context(not_a_part)?;
+        part.check(&path, registry)?;
         Ok((path, part))
     }
 
@@ -145,8 +167,9 @@ impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
     /// the run once, in its order. The build that merges must be the one
     /// that ran (`build`), so that the files are what it would have
     /// written.
-    pub fn merge(dirs: &[PathBuf], build: &str) -> Result<(R, Vec<T>)> {
-        let parts: Vec<(PathBuf, Self)> = dirs.iter().map(|d| Self::read(d)).collect::<Result<_>>()?;
+    pub fn merge(dirs: &[PathBuf], build: &str, registry: &Arc<Registry>) -> Result<(R, Vec<T>)> {
+        let parts: Vec<(PathBuf, Self)> =
+            dirs.iter().map(|d| Self::read(d, registry)).collect::<Result<_>>()?;
         let (first_path, first) = &parts[0];
         for (path, part) in &parts {
             ensure!(
@@ -275,7 +298,7 @@ impl RunInputs<CellRow> for SweepRun {
     fn build(&self) -> &str {
         &self.build
     }
-    fn derives(&self) -> Result<Derives<'_, CellRow>> {
+    fn derives(&self, _: &Arc<Registry>) -> Result<Derives<'_, CellRow>> {
         let grid = self.grid();
         grid.size().map_err(|e| anyhow::anyhow!("its grid: {e}"))?;
         // Each cell from its index: a part's check costs its own items,
@@ -380,6 +403,8 @@ pub struct PowerRun {
     pub duration: Option<f64>,
     /// `--only`.
     pub only: Option<String>,
+    /// The models flown (`--models`), the reference first.
+    pub models: Vec<String>,
     /// The probes of the whole table.
     pub probes: usize,
     /// N.
@@ -390,6 +415,9 @@ pub struct PowerRun {
 
 impl RunInputs<PowerRow> for PowerRun {
     const KIND: &'static str = "power";
+    fn models(&self) -> &[String] {
+        &self.models
+    }
     fn shards(&self) -> usize {
         self.shards
     }
@@ -399,11 +427,12 @@ impl RunInputs<PowerRow> for PowerRun {
     fn build(&self) -> &str {
         &self.build
     }
-    fn derives(&self) -> Result<Derives<'_, PowerRow>> {
+    fn derives(&self, registry: &Arc<Registry>) -> Result<Derives<'_, PowerRow>> {
         // The probes follow from the scenario: where it resolves here (a
         // shipped name, or a file that is here), each row's probe must be
         // the run's; elsewhere the digests are the check.
-        let probes: Option<Vec<Probe>> = quadcog_models::resolve(&self.scenario).ok().map(|s| {
+        let resolved = quadcog_scenario::Scenario::resolve_in(&self.scenario, registry);
+        let probes: Option<Vec<Probe>> = resolved.ok().map(|s| {
             standard_probes(&s)
                 .into_iter()
                 .filter(|p| self.only.as_deref().is_none_or(|o| p.path.contains(o)))
@@ -437,6 +466,8 @@ pub struct CampaignRun {
     pub cases: u64,
     /// The slip's size.
     pub slip: f64,
+    /// The models flown (`--models`), the reference first.
+    pub models: Vec<String>,
     /// N.
     pub shards: usize,
     /// `quadcog --version` of the build that ran it.
@@ -445,6 +476,9 @@ pub struct CampaignRun {
 
 impl RunInputs<Record> for CampaignRun {
     const KIND: &'static str = "campaign";
+    fn models(&self) -> &[String] {
+        &self.models
+    }
     fn shards(&self) -> usize {
         self.shards
     }
@@ -454,9 +488,12 @@ impl RunInputs<Record> for CampaignRun {
     fn build(&self) -> &str {
         &self.build
     }
-    fn derives(&self) -> Result<Derives<'_, Record>> {
-        Ok(Box::new(|i, record| {
-            if record.case == draw(self.seed, i as u64) {
+    fn derives(&self, registry: &Arc<Registry>) -> Result<Derives<'_, Record>> {
+        let names: Vec<&str> = self.models.iter().map(String::as_str).collect();
+        let flown =
+            Arc::new(registry.flying(&names).map_err(|e| anyhow::anyhow!("the campaign's models: {e}"))?);
+        Ok(Box::new(move |i, record| {
+            if record.case == draw(self.seed, i as u64, &flown) {
                 Ok(())
             } else {
                 Err(format!("is not case {i} of seed {}: its drawn numbers differ", self.seed))
@@ -481,6 +518,7 @@ mod tests {
             scenario: scenario.into(),
             duration: None,
             only: None,
+            models: vec!["equations".into()],
             probes: 1,
             shards: 1,
             build: "test".into(),
@@ -488,7 +526,8 @@ mod tests {
         let probes = standard_probes(&quadcog_models::resolve("hover-no-payload").unwrap());
         let row = |probe: &Probe| PowerRow { probe: probe.clone(), found: Vec::new() };
         let shipped = run("hover-no-payload");
-        let derives = shipped.derives().unwrap();
+        let builtin = Arc::new(quadcog_models::builtin());
+        let derives = shipped.derives(&builtin).unwrap();
         derives(0, &row(&probes[0])).unwrap();
         let err = derives(0, &row(&probes[1])).unwrap_err();
         assert!(
@@ -500,6 +539,6 @@ mod tests {
         );
         assert!(derives(probes.len(), &row(&probes[0])).unwrap_err().contains("is beyond the"));
         let elsewhere = run("a-scenario-not-here");
-        elsewhere.derives().unwrap()(0, &row(&probes[1])).unwrap();
+        elsewhere.derives(&builtin).unwrap()(0, &row(&probes[1])).unwrap();
     }
 }

@@ -549,15 +549,32 @@ fn merges_into_the_unsharded_run(dir: &Path, args: &[&str], variable: &str) -> V
 #[test]
 fn a_sharded_power_table_merges_into_the_unsharded_one() {
     let dir = temp_dir("power-shards");
-    // The payload's x and z (its y is 0: no slip of it acts), 1.5 s: two
-    // rows in three shards (one empty), the test being about the files.
-    // With the payload's mass as well and 2 s, this test was the suite's
-    // longest (140 s of `.ci/run`'s 850 s test phase).
-    let args = ["power", "paper-payload-0.2kg", "--only", "payload.position", "--duration", "1.5"];
-    merges_into_the_unsharded_run(&dir, &args, "JOB_COMPLETION_INDEX");
+    // The payload's x and z (its y is 0: no slip of it acts), 1.5 s, the
+    // equation model and the compound assembly: two rows in three shards
+    // (one empty), the test being about the files. With every model, the
+    // payload's mass as well and 2 s, this test was the suite's longest
+    // (140 s of `.ci/run`'s 850 s test phase; the welded assembly's runs
+    // were 85 % of it).
+    let mut args = vec!["power", "paper-payload-0.2kg", "--only", "payload.position", "--duration", "1.5"];
+    args.extend(["--models", "equations,compound"]);
+    let parts = merges_into_the_unsharded_run(&dir, &args, "JOB_COMPLETION_INDEX");
     let names: Vec<_> =
         std::fs::read_dir(dir.join("whole")).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names.len(), 2, "the table as markdown and CSV: {names:?}");
+    // A shard that flew other models is of another run.
+    let other = dir.join("other");
+    let o = sharded(&args[..args.len() - 2], &other, Some("2/3"), None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = quadcog(&[
+        "merge",
+        parts[0].to_str().unwrap(),
+        parts[1].to_str().unwrap(),
+        other.to_str().unwrap(),
+        "--out",
+        dir.join("mixed").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is of another run") && stderr(&o).contains("welded"), "{}", stderr(&o));
     let o = quadcog(&[&args[..], &["--shard", "0/3", "--doc", "README.md"]].concat());
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).unwrap();
@@ -571,9 +588,11 @@ fn a_sharded_power_table_merges_into_the_unsharded_one() {
 fn a_sharded_campaign_merges_into_the_unsharded_one_and_a_case_reproduces() {
     let dir = temp_dir("campaign-shards");
     // Two cases in three shards: shard 2 holds none, and merges all the
-    // same. Seed 7's two cases are short flights (3.1 and 2.6 s): the test
-    // is about the files, not the verdict.
-    let args = ["campaign", "--cases", "2", "--seed", "7"];
+    // same. Seed 7's two cases are short flights (3.1 and 2.6 s), flown by
+    // the equation model and the compound assembly: the test is about the
+    // files, not the verdict (the welded assembly cost 90 % of its time).
+    let models = ["--models", "equations,compound"];
+    let args = [&["campaign", "--cases", "2", "--seed", "7"][..], &models].concat();
     let parts = merges_into_the_unsharded_run(&dir, &args, "SLURM_ARRAY_TASK_ID");
     let csv = std::fs::read_to_string(dir.join("whole/campaign.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -585,7 +604,10 @@ fn a_sharded_campaign_merges_into_the_unsharded_one_and_a_case_reproduces() {
     let row: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
     let column = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
     let file = dir.join("case1.toml");
-    let o = quadcog(&["campaign", "--seed", "7", "--case", "1", "--emit", file.to_str().unwrap()]);
+    let o = quadcog(
+        &[&["campaign", "--seed", "7", "--case", "1", "--emit", file.to_str().unwrap()][..], &models]
+            .concat(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let printed = String::from_utf8_lossy(&o.stdout).into_owned();
     let slip = printed.split("--slip ").nth(1).unwrap().trim().to_owned();
@@ -595,6 +617,8 @@ fn a_sharded_campaign_merges_into_the_unsharded_one_and_a_case_reproduces() {
         file.to_str().unwrap(),
         "--slip",
         &slip,
+        "--models",
+        "equations,compound",
         "--out",
         dir.join("c").to_str().unwrap(),
     ]);

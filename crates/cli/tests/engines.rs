@@ -187,20 +187,27 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
             "{err}"
         );
     }
-    // A campaign draws among the built-in models: it refuses an engine
-    // rather than leave it out in silence; so do power's shards.
-    for args in [
-        &["campaign", "--cases", "2", "--seed", "1", "--models", "equations,example"][..],
-        &["power", "hover-no-payload", "--shard", "0/2", "--models", "equations,example"][..],
-    ] {
-        let o = quadcog().args(args).arg("--out").arg(dir.join("campaign")).output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            err.contains("flies the built-in models only; --models names the outside engine example"),
-            "{err}"
-        );
-    }
+    // The documents' power tables are the built-in models': `--doc`
+    // refuses an engine rather than leave it out in silence.
+    let o = quadcog()
+        .args(["power", "hover-no-payload", "--doc", "README.md", "--models", "equations,example", "--out"])
+        .arg(dir.join("power"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("power --doc flies the built-in models only; --models names the outside engine example"),
+        "{err}"
+    );
+    // A campaign needs an engine model to judge.
+    let o = quadcog()
+        .args(["campaign", "--cases", "1", "--seed", "1", "--models", "equations"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--models: a campaign judges engine models"), "{err}");
     // `run` of one engine is refused alike, naming the engine's file.
     let o = quadcog()
         .args(["run", "motor-lag-doublets", "--model", "example", "--out"])
@@ -218,6 +225,81 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
         err.contains("--models: unknown model \"nope\": expected one of equations, compound, welded"),
         "{err}"
     );
+}
+
+/// One CSV column's cells, a row a case.
+fn column(csv: &str, name: &str) -> Vec<String> {
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let i = header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
+    csv.lines().skip(1).map(|l| l.split(',').nth(i).unwrap_or_default().to_owned()).collect()
+}
+
+/// A campaign flies a user's engine (given by `--engines`) like a built-in
+/// model: a case it cannot fly (seed 2's case 0 grasps a payload in
+/// flight, which the example cannot) is judged without it, its column
+/// says so and the page says why; the case it can fly (case 1, 2.3 s,
+/// no effect) it PASSes; the slip is drawn among the models that fly the
+/// case. Its shards merge into the unsharded bytes, and a merge where the
+/// engine is not registered is one line naming it.
+#[test]
+fn a_campaign_judges_an_outside_engine_and_leaves_it_out_where_it_cannot_fly() {
+    let dir = temp_dir("campaign");
+    let mine = dir.join("engines/mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    let example = root().join("engines/example");
+    let toml = std::fs::read_to_string(example.join("engine.toml")).unwrap().replace(
+        "command = [\"python3\", \"engine.py\"]",
+        &format!("command = [\"python3\", {:?}]", example.join("engine.py")),
+    );
+    assert!(toml.contains("example/engine.py"), "{toml}");
+    std::fs::write(mine.join("engine.toml"), toml).unwrap();
+    let campaign = |out: &str, shard: Option<&str>| {
+        let mut c = quadcog();
+        c.arg("--engines").arg(dir.join("engines"));
+        c.args(["campaign", "--cases", "2", "--seed", "2", "--models", "equations,compound,mine", "--out"]);
+        c.arg(dir.join(out));
+        if let Some(k) = shard {
+            c.args(["--shard", k]);
+        }
+        let o = c.output().expect("runs");
+        assert!(o.status.success(), "{}", text(&o));
+    };
+    campaign("whole", None);
+    let csv = std::fs::read_to_string(dir.join("whole/campaign.csv")).unwrap();
+    assert_eq!(column(&csv, "correct_mine_verdict"), ["left-out", "PASS"], "{csv}");
+    assert_eq!(column(&csv, "correct_compound_verdict"), ["PASS", "PASS"], "{csv}");
+    assert_eq!(column(&csv, "slipped_own_verdict"), ["FAIL", "FAIL"], "{csv}");
+    assert_ne!(column(&csv, "slip_model")[0], "mine", "the slip is among the models that fly the case");
+    let md = std::fs::read_to_string(dir.join("whole/campaign.md")).unwrap();
+    assert!(
+        md.contains("mine was left out of 1 judged cases it cannot fly")
+            && md.contains("does not support payload events (payload_events)")
+            && md.contains("| correct mine: false alarms | 1 | 1 | 0 | 0 |"),
+        "{md}"
+    );
+    campaign("s0", Some("0/2"));
+    campaign("s1", Some("1/2"));
+    let merge = |engines: bool, out: &str| {
+        let mut c = quadcog();
+        if engines {
+            c.arg("--engines").arg(dir.join("engines"));
+        }
+        c.arg("merge").arg(dir.join("s0")).arg(dir.join("s1")).arg("--out").arg(dir.join(out));
+        c.output().expect("runs")
+    };
+    let o = merge(true, "merged");
+    assert!(o.status.success(), "{}", text(&o));
+    for name in ["campaign.csv", "campaign.md"] {
+        let (a, b) =
+            (std::fs::read(dir.join("whole").join(name)), std::fs::read(dir.join("merged").join(name)));
+        assert!(a.unwrap() == b.unwrap(), "{name} differs between the sharded and the unsharded campaign");
+    }
+    let o = merge(false, "unmerged");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("the run flew the model mine, which is not registered here"), "{err}");
+    assert!(!dir.join("unmerged").exists(), "nothing written");
 }
 
 /// Whether the process `pid` is alive (a zombie is not).

@@ -83,6 +83,10 @@ impl Model for Outside {
         Ok(OutsideSettings { dt })
     }
 
+    fn refusal(&self, vehicle: &Vehicle, wind: bool, events: bool) -> Option<String> {
+        crate::spec::refusal(&self.spec, &crate::spec::needs(vehicle, wind, events))
+    }
+
     fn build(
         &self,
         vehicle: &Vehicle,

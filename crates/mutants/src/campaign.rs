@@ -23,9 +23,17 @@
 //! areas of 0-0.06 m^2 at a centre of pressure within 3 cm of O, in a
 //! steady wind of up to 4 m/s per axis with one gust of up to 3 m/s per
 //! axis.
+//!
+//! The models are a value ([`Registry`]): the campaign flies the models
+//! it flies (`--models`, outside engines included). A case an outside
+//! engine cannot fly (a feature it lacks: payload events, drag, wind) is
+//! judged without that engine, and its record says so ([`LeftOut`]); the
+//! slip is drawn among the models that fly the case.
+
+use std::sync::Arc;
 
 use crate::Slip;
-use quadcog_registry::ModelKind;
+use quadcog_registry::{ModelKind, Registry};
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Number, PAPER_VEHICLE_TOML, PartNumber, Vehicle};
 use quadcog_verdict::{Flights, verdict_runs};
@@ -121,7 +129,7 @@ pub struct Case {
     pub limits: (f64, f64),
     /// The effects, in half the cases.
     pub effects: Option<Effects>,
-    /// The slip's model (drawn).
+    /// The slip's model (drawn among the models that fly the case).
     #[serde(deserialize_with = "quadcog_models::by_name")]
     pub slip_model: ModelKind,
     /// The slip's number: an index into [`visible_numbers`] (taken modulo
@@ -142,9 +150,11 @@ fn stream(seed: u64, id: u64) -> ChaCha8Rng {
     rng
 }
 
-/// Case `id` of the campaign seeded `seed`: the same case wherever and
-/// whenever it is drawn.
-pub fn draw(seed: u64, id: u64) -> Case {
+/// Case `id` of the campaign seeded `seed` with the models `registry`
+/// flies: the same case wherever and whenever it is drawn. The drawn
+/// numbers do not depend on the models; the slip's model is drawn among
+/// those that can fly the case ([`Case::refusals`]).
+pub fn draw(seed: u64, id: u64, registry: &Arc<Registry>) -> Case {
     let mut r = stream(seed, id);
     let ts = [5e-4, 1e-3, 2e-3][r.random_range(0..3usize)];
     let duration = on_grid(r.random_range(2.0..8.0), ts);
@@ -180,12 +190,7 @@ pub fn draw(seed: u64, id: u64) -> Case {
         let gust = (start, width, [(); 3].map(|()| r.random_range(-3.0..3.0)));
         Effects { tau, rotor_drag, drag_area, centre_of_pressure, wind, gust }
     });
-    // A campaign draws among the built-in models: its records are read
-    // back by name (`quadcog_models::by_name`).
-    let models = quadcog_models::builtin().all();
-    let slip_model = models[r.random_range(0..models.len())];
-    let slip_number = r.random_range(0..64usize);
-    Case {
+    let mut case = Case {
         id,
         ts,
         duration,
@@ -199,9 +204,14 @@ pub fn draw(seed: u64, id: u64) -> Case {
         v_max,
         limits,
         effects,
-        slip_model,
-        slip_number,
-    }
+        slip_model: registry.reference(),
+        slip_number: 0,
+    };
+    let left_out: Vec<ModelKind> = case.refusals(seed, registry).into_iter().map(|(m, _)| m).collect();
+    let models: Vec<ModelKind> = registry.all().into_iter().filter(|m| !left_out.contains(m)).collect();
+    case.slip_model = models[r.random_range(0..models.len())];
+    case.slip_number = r.random_range(0..64usize);
+    case
 }
 
 fn vec3(v: [f64; 3]) -> String {
@@ -284,15 +294,25 @@ impl Case {
         (scenario, vehicle)
     }
 
-    /// The case's scenario, or why the drawn numbers make none (a message
-    /// naming the field).
-    pub fn scenario(&self, seed: u64) -> Result<Scenario, String> {
+    /// The case's scenario in `registry`, or why the drawn numbers make
+    /// none (a message naming the field).
+    pub fn scenario(&self, seed: u64, registry: &Arc<Registry>) -> Result<Scenario, String> {
         let vehicle_file = "case-vehicle.toml";
         let (text, vehicle_text) = self.files(seed, vehicle_file);
         let vehicle = Vehicle::from_toml_str(&vehicle_text, vehicle_file).map_err(|e| e.to_string())?;
-        quadcog_models::parse(&text, std::path::Path::new("case.toml"))
+        quadcog_scenario::ParsedScenario::parse_in(&text, std::path::Path::new("case.toml"), registry)
             .and_then(|p| p.with_vehicle(&vehicle))
             .map_err(|e| e.to_string())
+    }
+
+    /// The models `registry` flies that cannot fly the case, each with its
+    /// one-line refusal (none for a case that makes no scenario: it is
+    /// judged by no model).
+    pub fn refusals(&self, seed: u64, registry: &Arc<Registry>) -> Vec<(ModelKind, String)> {
+        self.scenario(seed, registry).map_or_else(
+            |_| Vec::new(),
+            |s| registry.refusals(s.vehicle(), !s.wind().is_still(), !s.events().is_empty()),
+        )
     }
 
     /// The slip of `size` the case carries in its second verdict.
@@ -442,6 +462,16 @@ impl Judged {
     }
 }
 
+/// An outside engine a case was judged without: it cannot fly the case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LeftOut {
+    /// The engine.
+    #[serde(deserialize_with = "quadcog_models::by_name")]
+    pub model: ModelKind,
+    /// Its refusal: the features it lacks.
+    pub why: String,
+}
+
 /// What a case found: both verdicts, or why the case is not a scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Found {
@@ -453,9 +483,13 @@ pub enum Found {
         correct: Box<Judged>,
         /// With the slip.
         slipped: Box<Judged>,
+        /// The engines that cannot fly the case, left out of both verdicts.
+        left_out: Vec<LeftOut>,
     },
     /// The drawn numbers make no valid scenario (the message).
     Invalid(String),
+    /// No engine model flown can fly the case (their refusals).
+    Refused(String),
     /// quadcog panicked on the case (a defect: the message); the campaign
     /// goes on with the next case.
     Crashed(String),
@@ -494,21 +528,26 @@ pub struct Record {
 /// runs that fly the slipped model (the others are the same runs). A panic
 /// is recorded as [`Found::Crashed`] (the default hook has printed it), so
 /// that one defect does not cost a shard its other cases.
-pub fn run_case(seed: u64, case: &Case, size: f64) -> Record {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| judge_case(seed, case, size))).unwrap_or_else(
-        |payload| {
+pub fn run_case(seed: u64, case: &Case, size: f64, registry: &Arc<Registry>) -> Record {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| judge_case(seed, case, size, registry)))
+        .unwrap_or_else(|payload| {
             let message = payload
                 .downcast_ref::<&str>()
                 .map(|s| (*s).to_owned())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "a panic without a message".into());
             Record { case: case.clone(), found: Found::Crashed(message) }
-        },
-    )
+        })
 }
 
-fn judge_case(seed: u64, case: &Case, size: f64) -> Record {
-    let scenario = match case.scenario(seed) {
+fn judge_case(seed: u64, case: &Case, size: f64, registry: &Arc<Registry>) -> Record {
+    let refused = case.refusals(seed, registry);
+    let fleet = Arc::new(registry.leaving_out(&refused.iter().map(|(m, _)| *m).collect::<Vec<_>>()));
+    if fleet.engines().is_empty() {
+        let why = refused.into_iter().map(|(_, why)| why).collect::<Vec<_>>().join("; ");
+        return Record { case: case.clone(), found: Found::Refused(why) };
+    }
+    let scenario = match case.scenario(seed, &fleet) {
         Ok(s) => s,
         Err(e) => return Record { case: case.clone(), found: Found::Invalid(e) },
     };
@@ -527,6 +566,7 @@ fn judge_case(seed: u64, case: &Case, size: f64) -> Record {
             slip: SlipRecord { model: slip.model, path: slip.path, factor: slip.factor },
             correct: Box::new(correct),
             slipped: Box::new(slipped_verdict),
+            left_out: refused.into_iter().map(|(model, why)| LeftOut { model, why }).collect(),
         },
     }
 }
@@ -608,14 +648,15 @@ mod tests {
 
     #[test]
     fn a_case_is_drawn_alone_the_same_and_unlike_its_neighbours() {
-        assert_eq!(draw(7, 12), draw(7, 12));
-        assert_ne!(draw(7, 12), Case { id: 12, ..draw(7, 13) });
-        assert_ne!(draw(7, 12), Case { id: 12, ..draw(8, 12) });
+        let r = Arc::new(quadcog_models::builtin());
+        assert_eq!(draw(7, 12, &r), draw(7, 12, &r));
+        assert_ne!(draw(7, 12, &r), Case { id: 12, ..draw(7, 13, &r) });
+        assert_ne!(draw(7, 12, &r), Case { id: 12, ..draw(8, 12, &r) });
         // Every drawn case of the envelope is a valid scenario whose file
         // form parses back to the same numbers.
         for id in 0..40 {
-            let case = draw(3, id);
-            let s = case.scenario(3).unwrap_or_else(|e| panic!("case {id}: {e}"));
+            let case = draw(3, id, &r);
+            let s = case.scenario(3, &r).unwrap_or_else(|e| panic!("case {id}: {e}"));
             assert_eq!(s.ts(), case.ts);
             assert!(!visible_numbers(&s).is_empty());
         }

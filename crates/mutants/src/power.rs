@@ -137,15 +137,14 @@ pub struct PowerRow {
 /// What one model's slip found, and the rule that caught it.
 pub type ModelFound = (ModelKind, Found, Option<Rule>);
 
-/// A row's findings read back: each model by its name among the built-in
-/// models (power shards hold built-in models only).
+/// A row's findings read back: each model by its name
+/// ([`quadcog_models::record_model`]: in the registry `merge` reads with).
 fn found_by_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<ModelFound>, D::Error> {
     let named: Vec<(String, Found, Option<Rule>)> = serde::Deserialize::deserialize(d)?;
-    let registry = quadcog_models::builtin();
     named
         .into_iter()
         .map(|(name, found, rule)| {
-            Ok((registry.parse(&name).map_err(serde::de::Error::custom)?, found, rule))
+            Ok((quadcog_models::record_model(&name).map_err(serde::de::Error::custom)?, found, rule))
         })
         .collect()
 }

@@ -145,6 +145,15 @@ pub trait Model: Send + Sync + 'static {
         &[]
     }
 
+    /// Why the model cannot fly `vehicle` (in a wind when `wind`, with
+    /// payload events when `events`): one line naming the model and what it
+    /// lacks; `None` when it can. The built-in models fly everything; an
+    /// outside engine says which features it supports (docs/engines.md).
+    fn refusal(&self, vehicle: &Vehicle, wind: bool, events: bool) -> Option<String> {
+        let _ = (vehicle, wind, events);
+        None
+    }
+
     /// The model of `vehicle` with `settings` at `refinement`: an engine's
     /// step divided by it; the reference's own step divided by it too (its
     /// refinement 2 estimates its own error).
@@ -294,6 +303,7 @@ trait Registered: Send + Sync {
     fn name(&self) -> &'static str;
     fn engine(&self) -> Option<Engine>;
     fn bounded_fields(&self) -> &'static [&'static str];
+    fn refusal(&self, vehicle: &Vehicle, wind: bool, events: bool) -> Option<String>;
     fn defaults(&self) -> Configured;
     fn parse(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<Configured, FieldError>;
 }
@@ -307,6 +317,9 @@ impl<M: Model> Registered for Arc<M> {
     }
     fn bounded_fields(&self) -> &'static [&'static str] {
         M::bounded_fields(self)
+    }
+    fn refusal(&self, vehicle: &Vehicle, wind: bool, events: bool) -> Option<String> {
+        M::refusal(self, vehicle, wind, events)
     }
     fn defaults(&self) -> Configured {
         Configured(Arc::new(Bound { model: Arc::clone(self), settings: self.default_settings() }))
@@ -376,6 +389,34 @@ impl Registry {
             self.parse(name)?;
         }
         Ok(out)
+    }
+
+    /// A copy that no longer flies `models` (the reference always flies):
+    /// what a campaign case flies when an outside engine cannot fly it.
+    pub fn leaving_out(&self, models: &[ModelKind]) -> Registry {
+        let mut out = self.clone();
+        for (i, m) in self.models.iter().enumerate() {
+            if i > 0 && models.iter().any(|k| k.index() == i && k.name() == m.name()) {
+                out.flown[i] = false;
+            }
+        }
+        out
+    }
+
+    /// The models flown that cannot fly `vehicle` (in a wind when `wind`,
+    /// with payload events when `events`), each with its one-line refusal
+    /// ([`Model::refusal`]).
+    pub fn refusals(&self, vehicle: &Vehicle, wind: bool, events: bool) -> Vec<(ModelKind, String)> {
+        self.all()
+            .into_iter()
+            .filter_map(|m| self.refusal(m, vehicle, wind, events).map(|why| (m, why)))
+            .collect()
+    }
+
+    /// Why `model` cannot fly `vehicle` ([`Model::refusal`]); `None` when it
+    /// can, or for a handle of another registry.
+    pub fn refusal(&self, model: ModelKind, vehicle: &Vehicle, wind: bool, events: bool) -> Option<String> {
+        self.get(model)?.refusal(vehicle, wind, events)
     }
 
     /// Every registered model's name, flown or not.
@@ -599,6 +640,49 @@ mod tests {
             .configure(Path::new("s.toml"), &sections, &|_, _, _| Ok(()))
             .expect("a's section is known");
         assert_eq!(format!("{:?}", configured[a.index()]), "a: 0.0002");
+    }
+
+    /// An engine that cannot fly in a wind.
+    struct Windless;
+
+    impl Model for Windless {
+        type Settings = f64;
+        fn name(&self) -> &'static str {
+            "windless"
+        }
+        fn engine(&self) -> Option<EngineDef<f64>> {
+            Extra("windless", true).engine()
+        }
+        fn default_settings(&self) -> f64 {
+            1e-4
+        }
+        fn parse_settings(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<f64, FieldError> {
+            Extra("windless", true).parse_settings(section, cx)
+        }
+        fn refusal(&self, _: &Vehicle, wind: bool, _: bool) -> Option<String> {
+            wind.then(|| "windless cannot fly a wind".to_owned())
+        }
+        fn build(&self, vehicle: &Vehicle, s: &f64, r: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
+            Extra("windless", true).build(vehicle, s, r)
+        }
+    }
+
+    #[test]
+    fn a_model_that_cannot_fly_a_scenario_says_so_and_can_be_left_out() {
+        let (mut r, [reference, a, b]) = three();
+        let windless = r.register(Windless).unwrap();
+        let vehicle =
+            Vehicle::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/vehicles/paper.toml"))
+                .unwrap();
+        assert!(r.refusals(&vehicle, false, true).is_empty(), "no wind: every model flies");
+        let refused = r.refusals(&vehicle, true, false);
+        assert_eq!(refused, [(windless, "windless cannot fly a wind".to_owned())]);
+        let left = r.leaving_out(&[windless, reference]);
+        assert_eq!(left.all(), [reference, a, b], "the reference always flies");
+        assert!(left.refusals(&vehicle, true, false).is_empty(), "a model left out is not asked");
+        assert_eq!(left.named("windless"), Some(windless), "and stays registered");
+        let other = three().0.leaving_out(&[ModelKind::new(1, "z")]);
+        assert_eq!(other.all().len(), 3, "a handle of another registry leaves nothing out");
     }
 
     #[test]

@@ -9,9 +9,12 @@
 //! engine model's FAIL, a miss the slipped model's own PASS
 //! ([`Judged::own_outcome`]: for a slip of the reference, the verdict's),
 //! whatever the other models do; INCONCLUSIVE is counted per model too.
+//! The models are the campaign's ([`CampaignInputs::models`]): an outside
+//! engine has its columns like a built-in one, and the cases it could not
+//! fly are listed with why.
 
 use quadcog_mutants::campaign::{Case, EventKind, Found, Judged, Record, clopper_pearson};
-use quadcog_registry::ModelKind;
+use quadcog_registry::{ModelKind, Registry};
 use quadcog_verdict::Outcome;
 
 /// The confidence of the bounds.
@@ -21,7 +24,7 @@ pub const CONFIDENCE: f64 = 0.95;
 const MARGIN_ROWS: usize = 5;
 
 /// The inputs that define a campaign, as its files state them.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CampaignInputs {
     /// The seed.
     pub seed: u64,
@@ -29,14 +32,27 @@ pub struct CampaignInputs {
     pub cases: u64,
     /// The slip's size.
     pub slip: f64,
+    /// The models flown, the reference first.
+    pub models: Vec<ModelKind>,
+    /// The engine models among them: each has its column.
+    pub engines: Vec<ModelKind>,
+}
+
+impl CampaignInputs {
+    /// A campaign of `cases` cases of `seed` with a slip of `slip`, flying
+    /// the models `registry` flies.
+    pub fn new(seed: u64, cases: u64, slip: f64, registry: &Registry) -> Self {
+        Self { seed, cases, slip, models: registry.all(), engines: registry.engines() }
+    }
 }
 
 fn opt(v: Option<f64>) -> String {
     v.map_or(String::new(), |x| x.to_string())
 }
 
-/// The CSV's header: fixed columns, the same for every case.
-pub fn csv_header() -> String {
+/// The CSV's header: fixed columns, the same for every case, and a column
+/// of each engine model in `engines`.
+pub fn csv_header(engines: &[ModelKind]) -> String {
     let mut h: Vec<String> = ["id", "ts", "duration", "payload_mass", "payload_x", "payload_y", "payload_z"]
         .map(str::to_owned)
         .into();
@@ -60,7 +76,7 @@ pub fn csv_header() -> String {
             ["verdict", "rule", "judged_until", "window", "worst_ratio"].map(|c| format!("{which}_{c}")),
         );
     }
-    h.extend(quadcog_models::builtin().engines().into_iter().map(|m| format!("correct_{m}_verdict")));
+    h.extend(engines.iter().map(|m| format!("correct_{m}_verdict")));
     h.push("slipped_own_verdict".into());
     h.push("error".into());
     h.join(",")
@@ -109,30 +125,33 @@ fn judged_cells(j: &Judged) -> [String; 5] {
     ]
 }
 
-/// `campaign.csv`: the header and one row a case, in case order.
-pub fn campaign_csv(records: &[Record]) -> String {
-    let mut s = csv_header();
+/// A model's cell when a case was judged without it (it cannot fly it).
+pub const LEFT_OUT: &str = "left-out";
+
+/// `campaign.csv`: the header and one row a case, in case order, a
+/// column of each engine model in `engines`.
+pub fn campaign_csv(records: &[Record], engines: &[ModelKind]) -> String {
+    let mut s = csv_header(engines);
     s.push('\n');
     for r in records {
         let mut row = case_cells(&r.case);
         match &r.found {
-            Found::Judged { slip, correct, slipped } => {
+            Found::Judged { slip, correct, slipped, left_out } => {
                 row.extend([slip.model.name().to_owned(), slip.path.clone(), slip.factor.to_string()]);
                 row.extend(judged_cells(correct));
                 row.extend(judged_cells(slipped));
-                row.extend(
-                    quadcog_models::builtin()
-                        .engines()
-                        .into_iter()
-                        .map(|m| correct.own(m).map_or(String::new(), |j| j.outcome.clone())),
-                );
+                row.extend(engines.iter().map(|&m| match correct.own(m) {
+                    Some(j) => j.outcome.clone(),
+                    None if left_out.iter().any(|l| l.model == m) => LEFT_OUT.to_owned(),
+                    None => String::new(),
+                }));
                 row.push(slipped.own_outcome(slip.model).to_owned());
                 row.push(String::new());
             }
-            Found::Invalid(e) | Found::Crashed(e) => {
-                let empty = 14 + quadcog_models::builtin().engines().len();
+            Found::Invalid(e) | Found::Refused(e) | Found::Crashed(e) => {
+                let empty = 14 + engines.len();
                 row.extend(std::iter::repeat_n(String::new(), empty));
-                let what = if matches!(r.found, Found::Invalid(_)) { "invalid" } else { "crashed" };
+                let what = unjudged_label(&r.found);
                 // The message in quotes, its own quotes doubled (RFC 4180).
                 row.push(format!("\"{what}: {}\"", e.replace('"', "\"\"")));
             }
@@ -141,6 +160,15 @@ pub fn campaign_csv(records: &[Record]) -> String {
         s.push('\n');
     }
     s
+}
+
+/// `invalid`, `refused` or `crashed`: why a case was not judged.
+fn unjudged_label(found: &Found) -> &'static str {
+    match found {
+        Found::Invalid(_) => "invalid",
+        Found::Refused(_) => "refused",
+        Found::Crashed(_) | Found::Judged { .. } => "crashed",
+    }
 }
 
 /// Counts of one kind of verdict.
@@ -221,7 +249,7 @@ fn rate(k: u64, n: u64) -> String {
 /// rates by the slipped model; the slimmest margins; the cases that did not
 /// PASS (correct) or FAIL (slipped). `part` names a shard's own cases.
 pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Option<&str>) -> String {
-    let CampaignInputs { seed, cases, slip } = *inputs;
+    let CampaignInputs { seed, cases, slip, .. } = *inputs;
     let whose = part.map_or(String::new(), |p| format!(" (shard {p}: its {} cases)", records.len()));
     let mut s = format!(
         "# Verdict campaign: seed {seed}, {cases} cases, slip {slip:e}{whose}\n\n\
@@ -232,8 +260,7 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
          verdicts that PASSed or FAILed, with exact (Clopper-Pearson) {:.0} % bounds.\n\n",
         CONFIDENCE * 100.0
     );
-    let invalid: Vec<&Record> =
-        records.iter().filter(|r| matches!(r.found, Found::Invalid(_) | Found::Crashed(_))).collect();
+    let invalid: Vec<&Record> = records.iter().filter(|r| !matches!(r.found, Found::Judged { .. })).collect();
     s += "| | verdicts | PASS | FAIL | INCONCLUSIVE | rate |\n|---|---:|---:|---:|---:|---|\n";
     // A row of counts and the rate of `wrong` (FAILs or PASSes) among them.
     let row = |label: &str, c: &Counts, wrong: u64| {
@@ -246,7 +273,7 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
             rate(wrong, c.decided())
         )
     };
-    for m in quadcog_models::builtin().engines() {
+    for &m in &inputs.engines {
         let c = correct_counts(records, Some(m));
         s += &row(&format!("correct {m}: false alarms"), &c, c.fail);
     }
@@ -257,13 +284,28 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     s.push('\n');
     if !invalid.is_empty() {
         s += &format!(
-            "{} drawn cases made no valid scenario or crashed quadcog (listed below).\n\n",
+            "{} drawn cases made no valid scenario, no engine model flown could fly them, or they crashed \
+             quadcog (listed below).\n\n",
             invalid.len()
         );
     }
+    // The engines left out of cases they cannot fly: how often, and the
+    // first refusal (they differ only by the features the case needs).
+    for &m in &inputs.engines {
+        let mut why = records.iter().filter_map(|r| match &r.found {
+            Found::Judged { left_out, .. } => left_out.iter().find(|l| l.model == m).map(|l| l.why.as_str()),
+            _ => None,
+        });
+        if let Some(first) = why.next() {
+            s += &format!(
+                "{m} was left out of {} judged cases it cannot fly (the first: {first}).\n\n",
+                1 + why.count()
+            );
+        }
+    }
     s += "By the slipped model (its own verdict; a slip of the reference is caught when any engine model \
           FAILs it):\n\n| slip in | cases | caught | missed | INCONCLUSIVE | miss rate |\n|---|---:|---:|---:|---:|---|\n";
-    for m in quadcog_models::builtin().all() {
+    for &m in &inputs.models {
         let sl = slipped_counts(records, Some(m));
         s += &format!(
             "| {m} | {} | {} | {} | {} | {} |\n",
@@ -277,10 +319,10 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     let judged: Vec<(&Record, &Judged, &Judged, ModelKind, String)> = records
         .iter()
         .filter_map(|r| match &r.found {
-            Found::Judged { slip, correct, slipped } => {
+            Found::Judged { slip, correct, slipped, .. } => {
                 Some((r, &**correct, &**slipped, slip.model, slip.slip().to_string()))
             }
-            Found::Invalid(_) | Found::Crashed(_) => None,
+            Found::Invalid(_) | Found::Refused(_) | Found::Crashed(_) => None,
         })
         .collect();
     // Margins: the correct engine models nearest a false alarm (largest
@@ -360,8 +402,9 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     }
     for r in invalid {
         match &r.found {
-            Found::Invalid(e) => s += &format!("| {} | invalid | | | | {e} |\n", r.case.id),
-            Found::Crashed(e) => s += &format!("| {} | crashed | | | | {e} |\n", r.case.id),
+            Found::Invalid(e) | Found::Refused(e) | Found::Crashed(e) => {
+                s += &format!("| {} | {} | | | | {e} |\n", r.case.id, unjudged_label(&r.found));
+            }
             Found::Judged { .. } => {}
         }
     }
@@ -398,13 +441,22 @@ mod tests {
         }
     }
 
+    fn builtin() -> std::sync::Arc<Registry> {
+        std::sync::Arc::new(quadcog_models::builtin())
+    }
+
+    fn inputs(cases: u64) -> CampaignInputs {
+        CampaignInputs::new(1, cases, 1e-4, &builtin())
+    }
+
     fn record(id: u64, slipped_in: ModelKind, correct: [Outcome; 2], slipped: [Outcome; 2]) -> Record {
         Record {
-            case: draw(1, id),
+            case: draw(1, id, &builtin()),
             found: Found::Judged {
                 slip: SlipRecord { model: slipped_in, path: "payload.mass".into(), factor: 1.0001 },
                 correct: Box::new(judged(correct)),
                 slipped: Box::new(judged(slipped)),
+                left_out: Vec::new(),
             },
         }
     }
@@ -428,7 +480,7 @@ mod tests {
         assert_eq!((welded.pass, welded.fail, welded.inconclusive), (2, 1, 0));
         let slipped = slipped_counts(&records, None);
         assert_eq!((slipped.pass, slipped.fail, slipped.inconclusive), (2, 1, 0), "two misses, one catch");
-        let csv = campaign_csv(&records);
+        let csv = campaign_csv(&records, &inputs(3).engines);
         let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
         let column = |row: usize, name: &str| {
             let cells: Vec<&str> = csv.lines().nth(row + 1).unwrap().split(',').collect();
@@ -438,7 +490,7 @@ mod tests {
         assert_eq!(column(0, "slipped_own_verdict"), "PASS");
         assert_eq!(column(1, "correct_compound_verdict"), "INCONCLUSIVE");
         assert_eq!(column(2, "slipped_own_verdict"), "FAIL");
-        let md = campaign_markdown(&CampaignInputs { seed: 1, cases: 3, slip: 1e-4 }, &records, None);
+        let md = campaign_markdown(&inputs(3), &records, None);
         assert!(md.contains("| one slip, the slipped model's own verdict: misses | 3 | 2 | 1 | 0 |"), "{md}");
         assert!(md.contains("| correct welded: false alarms | 3 | 2 | 1 | 0 |"), "{md}");
     }
@@ -449,11 +501,13 @@ mod tests {
     #[test]
     fn invalid_and_crashed_cases_keep_the_columns_and_are_listed() {
         let records = [
-            Record { case: draw(1, 0), found: Found::Invalid("payload.mass: \"x\"".into()) },
-            Record { case: draw(1, 1), found: Found::Crashed("index out of bounds".into()) },
+            Record { case: draw(1, 0, &builtin()), found: Found::Invalid("payload.mass: \"x\"".into()) },
+            Record { case: draw(1, 1, &builtin()), found: Found::Crashed("index out of bounds".into()) },
+            Record { case: draw(1, 2, &builtin()), found: Found::Refused("the engine x cannot".into()) },
         ];
-        let csv = campaign_csv(&records);
-        let columns = csv_header().split(',').count();
+        let engines = inputs(3).engines;
+        let csv = campaign_csv(&records, &engines);
+        let columns = csv_header(&engines).split(',').count();
         for line in csv.lines().skip(1) {
             // The message has no comma here: a plain split counts columns.
             assert_eq!(line.split(',').count(), columns, "{line}");
@@ -461,9 +515,11 @@ mod tests {
         assert!(
             csv.contains("\"invalid: payload.mass: \"\"x\"\"\"")
                 && csv.contains("\"crashed: index out of bounds\"")
+                && csv.contains("\"refused: the engine x cannot\"")
         );
-        let md = campaign_markdown(&CampaignInputs { seed: 1, cases: 2, slip: 1e-4 }, &records, None);
+        let md = campaign_markdown(&inputs(3), &records, None);
         assert!(md.contains("| 1 | crashed |") && md.contains("| 0 | invalid |"), "{md}");
+        assert!(md.contains("| 2 | refused | | | | the engine x cannot |"), "{md}");
         assert!(md.contains("no decided case"), "{md}");
     }
 }

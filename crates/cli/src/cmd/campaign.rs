@@ -53,10 +53,13 @@ pub struct Args {
 /// The campaign, or with `--case` and `--emit` one case written out.
 pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { cases, seed, slip, out, shard, case, emit } = args;
-    crate::common::builtin_only(registry, "campaign")?;
+    ensure!(
+        !registry.engines().is_empty(),
+        "--models: a campaign judges engine models against the reference; name one at least"
+    );
     match (case, emit, cases) {
         (Some(id), Some(file), _) => emit_case(registry, seed, id, slip, &file),
-        (_, _, Some(cases)) => campaign(cases, seed, slip, &out, shard),
+        (_, _, Some(cases)) => campaign(registry, cases, seed, slip, &out, shard),
         _ => anyhow::bail!("--cases: how many cases to draw (or --case ID --emit FILE.toml)"),
     }?;
     Ok(Exit::Success)
@@ -73,8 +76,16 @@ fn check_slip(slip: f64) -> Result<()> {
 }
 
 /// Draws and judges cases `0..cases` of `seed` (the shard's, with
-/// `--shard`) and writes their files into `out`.
-fn campaign(cases: u64, seed: u64, slip: f64, out: &Path, shard: Option<ShardSpec>) -> Result<()> {
+/// `--shard`) with the models `registry` flies, and writes their files
+/// into `out`.
+fn campaign(
+    registry: &Arc<Registry>,
+    cases: u64,
+    seed: u64,
+    slip: f64,
+    out: &Path,
+    shard: Option<ShardSpec>,
+) -> Result<()> {
     check_slip(slip)?;
     ensure!(cases > 0, "--cases: a campaign needs at least one case");
     let shard = resolve_shard(shard)?;
@@ -85,44 +96,63 @@ fn campaign(cases: u64, seed: u64, slip: f64, out: &Path, shard: Option<ShardSpe
     let start = Instant::now();
     let mut records = Vec::with_capacity(ids.len());
     for &id in &ids {
-        records.push(run_case(seed, &draw(seed, id), slip));
+        records.push(run_case(seed, &draw(seed, id, registry), slip, registry));
         pb.inc(1);
     }
     pb.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
-    let run =
-        CampaignRun { seed, cases, slip, shards: shard.map_or(1, |s| s.count()), build: VERSION.into() };
-    let mut files = write(out, &run, &records, shard)?;
+    let run = CampaignRun {
+        seed,
+        cases,
+        slip,
+        models: registry.all().iter().map(|m| m.name().to_owned()).collect(),
+        shards: shard.map_or(1, |s| s.count()),
+        build: VERSION.into(),
+    };
+    let mut files = write(registry, out, &run, &records, shard)?;
     if let Some(shard) = shard {
         let indices: Vec<usize> = ids.iter().map(|&i| i as usize).collect();
         files.push(CampaignPart::new(run, shard, &indices, &records)?.write(out)?);
     }
     staged.commit()?;
     let invalid = records.iter().filter(|r| !matches!(r.found, Found::Judged { .. })).count();
+    let left_out = records
+        .iter()
+        .filter(|r| matches!(&r.found, Found::Judged { left_out, .. } if !left_out.is_empty()))
+        .count();
     let whole = shard.map_or(String::new(), |s| format!(" (shard {s} of {cases})"));
     println!(
-        "{} cases{whole} in {seconds:.1} s ({:.2} s a case{}); wrote {}",
+        "{} cases{whole} in {seconds:.1} s ({:.2} s a case{}{}); wrote {}",
         records.len(),
         seconds / records.len().max(1) as f64,
-        if invalid > 0 { format!(", {invalid} invalid or crashed") } else { String::new() },
+        if invalid > 0 { format!(", {invalid} invalid, refused or crashed") } else { String::new() },
+        if left_out > 0 {
+            format!(", {left_out} judged without an engine that cannot fly them")
+        } else {
+            String::new()
+        },
         files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
     );
     Ok(())
 }
 
 /// DIR/campaign.csv and DIR/campaign.md of `records` (a shard's own, with
-/// `shard`); prints the markdown.
+/// `shard`), the models those of `run` (found in `registry`); prints the
+/// markdown.
 pub fn write(
+    registry: &Registry,
     out: &Path,
     run: &CampaignRun,
     records: &[Record],
     shard: Option<Shard>,
 ) -> Result<Vec<PathBuf>> {
-    let inputs = CampaignInputs { seed: run.seed, cases: run.cases, slip: run.slip };
+    let names: Vec<&str> = run.models.iter().map(String::as_str).collect();
+    let flown = registry.flying(&names).map_err(|e| anyhow::anyhow!("the campaign's models: {e}"))?;
+    let inputs = CampaignInputs::new(run.seed, run.cases, run.slip, &flown);
     let label = shard.map(|s| s.to_string());
     let md = campaign_markdown(&inputs, records, label.as_deref());
     let (csv_path, md_path) = (out.join("campaign.csv"), out.join("campaign.md"));
-    write_file(&csv_path, |w| w.write_all(campaign_csv(records).as_bytes()))?;
+    write_file(&csv_path, |w| w.write_all(campaign_csv(records, &inputs.engines).as_bytes()))?;
     write_file(&md_path, |w| w.write_all(md.as_bytes()))?;
     print!("{md}");
     Ok(vec![csv_path, md_path])
@@ -139,8 +169,9 @@ fn emit_case(registry: &Arc<Registry>, seed: u64, id: u64, slip: f64, file: &Pat
         .with_context(|| format!("--emit {}: not a file name", file.display()))?;
     let vehicle_name = format!("{stem}-vehicle.toml");
     let vehicle_path = file.with_file_name(&vehicle_name);
-    let case = draw(seed, id);
-    let scenario = case.scenario(seed).map_err(|e| anyhow::anyhow!("case {id} of seed {seed}: {e}"))?;
+    let case = draw(seed, id, registry);
+    let scenario =
+        case.scenario(seed, registry).map_err(|e| anyhow::anyhow!("case {id} of seed {seed}: {e}"))?;
     let (text, vehicle) = case.files(seed, &vehicle_name);
     // Both files or neither: a path that cannot take a file (a directory)
     // replaces nothing.
@@ -165,8 +196,18 @@ fn emit_case(registry: &Arc<Registry>, seed: u64, id: u64, slip: f64, file: &Pat
     }
     loaded?;
     let slip = case.slip(&scenario, slip);
+    // The case's slip is drawn among the models that fly it: its compare
+    // flies them.
+    let left_out: Vec<_> = case.refusals(seed, registry).into_iter().map(|(m, _)| m).collect();
+    let flown: Vec<&str> =
+        registry.all().into_iter().filter(|m| !left_out.contains(m)).map(|m| m.name()).collect();
+    let models = if flown == quadcog_models::builtin().registered() {
+        String::new()
+    } else {
+        format!(" --models {}", flown.join(","))
+    };
     println!(
-        "wrote {} and {}\ncase {id} of seed {seed}: quadcog compare {} (correct models), then add --slip {slip}",
+        "wrote {} and {}\ncase {id} of seed {seed}: quadcog compare {}{models} (correct models), then add --slip {slip}",
         file.display(),
         vehicle_path.display(),
         file.display()

@@ -2,8 +2,10 @@
 //! joined into exactly what the unsharded command writes.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::Result;
+use quadcog_registry::Registry;
 use quadcog_report::sweep::write_sweep;
 
 use crate::common::{Exit, VERSION, out_dir};
@@ -22,28 +24,28 @@ pub struct Args {
 }
 
 /// Joins the shards in `dirs` into what the unsharded command writes.
-pub fn run(args: Args) -> Result<Exit> {
+pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { dirs, out } = args;
     let kind = shards::kind_in(&dirs[0])?;
     // The shards are read and checked before --out is made.
     let (items, files, staged) = match kind {
         "sweep" => {
-            let (run, rows) = shards::SweepPart::merge(&dirs, VERSION)?;
+            let (run, rows) = shards::SweepPart::merge(&dirs, VERSION, registry)?;
             let cells = rows.iter().map(shards::CellRow::cell).collect::<Result<Vec<_>>>()?;
             let staged = out_dir(&out)?;
             let files = write_sweep(&out, &cells, &run.grid())?;
             (cells.len(), files.len(), staged)
         }
         "power" => {
-            let (run, rows) = shards::PowerPart::merge(&dirs, VERSION)?;
+            let (run, rows) = shards::PowerPart::merge(&dirs, VERSION, registry)?;
             let staged = out_dir(&out)?;
             let files = super::power::write(&out, &run.scenario, &rows)?;
             (rows.len(), files.len(), staged)
         }
         _ => {
-            let (run, records) = shards::CampaignPart::merge(&dirs, VERSION)?;
+            let (run, records) = shards::CampaignPart::merge(&dirs, VERSION, registry)?;
             let staged = out_dir(&out)?;
-            let files = super::campaign::write(&out, &run, &records, None)?;
+            let files = super::campaign::write(registry, &out, &run, &records, None)?;
             (records.len(), files.len(), staged)
         }
     };

@@ -49,8 +49,8 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario: name, out, only, duration, doc, shard } = args;
     let only = only.as_deref();
     let shard = resolve_shard(shard)?;
-    if shard.is_some() || doc.is_some() {
-        crate::common::builtin_only(registry, "power --shard or --doc")?;
+    if doc.is_some() {
+        crate::common::builtin_only(registry, "power --doc")?;
     }
     let mut scenario = load(&name, registry)?;
     if let Some(d) = duration {
@@ -91,6 +91,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
             scenario: scenario.name().to_owned(),
             duration,
             only: only.map(str::to_owned),
+            models: registry.all().iter().map(|m| m.name().to_owned()).collect(),
             probes: total,
             shards: shard.count(),
             build: VERSION.to_owned(),
