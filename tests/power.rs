@@ -57,6 +57,7 @@ fn a_scenario_whose_unslipped_verdict_fails_is_refused() {
             assert_eq!(outcome, "FAIL");
             assert!(reason.contains("compound"), "{reason}");
         }
+        Err(e @ PowerError::Engine(_)) => panic!("no outside engine flies here: {e}"),
         Ok(rows) => panic!("measured on a failing baseline: {rows:?}"),
     }
 }

@@ -109,13 +109,7 @@ pub fn builtin_only(registry: &Registry, what: &str) -> Result<()> {
 /// Ok unless `model` is an outside engine that lacks a feature the
 /// scenario needs: then the one line refusing it.
 pub fn can_fly(scenario: &Scenario, model: quadcog_registry::ModelKind) -> Result<()> {
-    let refusal = scenario.registry().refusal(
-        model,
-        scenario.vehicle(),
-        !scenario.wind().is_still(),
-        !scenario.events().is_empty(),
-    );
-    match refusal {
+    match scenario.refusal(model) {
         Some(refusal) => anyhow::bail!("{}: {refusal}", scenario.origin().display()),
         None => Ok(()),
     }

@@ -187,6 +187,37 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
             "{err}"
         );
     }
+    // An engine step that does not divide the controller period (the
+    // rogue's 1 ms against 0.5 ms), refused before any run; a section
+    // that sets a step that divides it flies.
+    let half = dir.join("half-ms.toml");
+    let half_text = std::fs::read_to_string(scenario(&dir))
+        .unwrap()
+        .replace("duration = 4.0", "duration = 0.2\nts = 0.0005");
+    std::fs::write(&half, &half_text).unwrap();
+    let o = quadcog()
+        .arg("--engines")
+        .arg(test_engines())
+        .args(["compare", half.to_str().unwrap(), "--quick", "--models", "rogue", "--out"])
+        .arg(dir.join("half"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("the engine rogue cannot fly this scenario: its step 0.001 s does not divide the controller period 0.0005 s"),
+        "{err}"
+    );
+    std::fs::write(&half, format!("{half_text}\n[integration.rogue]\ndt = 2.5e-4\n")).unwrap();
+    let o = quadcog()
+        .arg("--engines")
+        .arg(test_engines())
+        .args(["compare", half.to_str().unwrap(), "--quick", "--models", "rogue", "--out"])
+        .arg(dir.join("half"))
+        .output()
+        .unwrap();
+    assert!(dir.join("half/report.md").is_file(), "{}", text(&o));
     // The documents' power tables are the built-in models': `--doc`
     // refuses an engine rather than leave it out in silence.
     let o = quadcog()
@@ -225,6 +256,44 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
         err.contains("--models: unknown model \"nope\": expected one of equations, compound, welded"),
         "{err}"
     );
+}
+
+/// An engine that fails (the rogue's crash at tick 100) is no finding: a
+/// campaign records the case as `engine-failed` with the engine's line
+/// and counts it in no rate (it was a FAIL by divergence); a power table
+/// stops with the line (it would have read as a slip caught).
+#[test]
+fn an_engine_that_fails_in_a_campaign_or_a_power_table_is_no_finding() {
+    let dir = temp_dir("failing");
+    let crash = "at tick 100 (t = 0.100 s): closed its output: it crashed (exit status: 3)";
+    // Seed 25's case 0: 2.1 s at 1 ms, no effect, no event (the rogue flies it).
+    let o = quadcog()
+        .arg("--engines")
+        .arg(test_engines())
+        .args(["campaign", "--cases", "1", "--seed", "25", "--models", "equations,rogue", "--out"])
+        .arg(dir.join("campaign"))
+        .env("QUADCOG_ENGINE_FAULT", "crash")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = std::fs::read_to_string(dir.join("campaign/campaign.csv")).unwrap();
+    assert!(csv.contains(&format!("\"engine-failed: rogue failed in campaign-25-case-0 {crash}")), "{csv}");
+    assert_eq!(column(&csv, "correct_verdict"), [""], "no verdict: {csv}");
+    let md = std::fs::read_to_string(dir.join("campaign/campaign.md")).unwrap();
+    assert!(md.contains("| correct rogue: false alarms | 0 | 0 | 0 | 0 | no decided case |"), "{md}");
+    let o = quadcog()
+        .arg("--engines")
+        .arg(test_engines())
+        .args(["power", "hover-no-payload", "--duration", "0.5", "--models", "equations,rogue", "--out"])
+        .arg(dir.join("power"))
+        .env("QUADCOG_ENGINE_FAULT", "crash")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains(crash) && err.contains("no power is measured on runs an engine cut short"), "{err}");
+    assert!(!dir.join("power").exists(), "nothing written");
 }
 
 /// One CSV column's cells, a row a case.

@@ -399,6 +399,13 @@ pub(crate) struct OutsidePlant {
 /// few ulps.
 const STEP_FIT: f64 = 1e-9;
 
+/// Whether whole engine steps of `dt` make the controller period `ts`
+/// (within [`STEP_FIT`]).
+pub(crate) fn divides(dt: f64, ts: f64) -> bool {
+    let steps = (ts / dt).round();
+    steps >= 1.0 && (steps * dt - ts).abs() <= STEP_FIT * ts
+}
+
 impl OutsidePlant {
     /// Starts the engine of `spec` for `vehicle` at step `dt`.
     pub(crate) fn start(
@@ -501,8 +508,7 @@ impl Plant for OutsidePlant {
             self.fail(format!("does not support {}, which the scenario asks for", Feature::Wind.describe()));
             return;
         }
-        let steps = (dt / self.dt).round();
-        if steps < 1.0 || (steps * self.dt - dt).abs() > STEP_FIT * dt {
+        if !divides(self.dt, dt) {
             self.fail(format!(
                 "cannot advance the controller period {dt} s in whole steps of {} s: choose a dt that divides it (engine.toml, or [integration.{}] dt)",
                 self.dt, self.name

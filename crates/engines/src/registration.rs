@@ -6,7 +6,7 @@ use std::num::NonZeroU32;
 use std::sync::Arc;
 
 use quadcog_input::FieldError;
-use quadcog_registry::{EngineDef, EngineStep, Model, SectionContext};
+use quadcog_registry::{EngineDef, EngineStep, Flight, Model, SectionContext};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 use serde::Deserialize;
 
@@ -83,8 +83,21 @@ impl Model for Outside {
         Ok(OutsideSettings { dt })
     }
 
-    fn refusal(&self, vehicle: &Vehicle, wind: bool, events: bool) -> Option<String> {
-        crate::spec::refusal(&self.spec, &crate::spec::needs(vehicle, wind, events))
+    fn refusal(&self, settings: &OutsideSettings, flight: &Flight<'_>) -> Option<String> {
+        let needs = crate::spec::needs(flight.vehicle, flight.wind, flight.events);
+        crate::spec::refusal(&self.spec, &needs).or_else(|| {
+            (!crate::plant::divides(settings.dt, flight.ts)).then(|| {
+                format!(
+                    "the engine {} cannot fly this scenario: its step {} s does not divide the controller period {} s \
+                     (set [integration.{}] dt to a divisor, or dt in {})",
+                    self.name,
+                    settings.dt,
+                    flight.ts,
+                    self.name,
+                    self.spec.dir.join(crate::spec::ENGINE_FILE).display()
+                )
+            })
+        })
     }
 
     fn build(

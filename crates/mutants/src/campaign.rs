@@ -309,10 +309,7 @@ impl Case {
     /// one-line refusal (none for a case that makes no scenario: it is
     /// judged by no model).
     pub fn refusals(&self, seed: u64, registry: &Arc<Registry>) -> Vec<(ModelKind, String)> {
-        self.scenario(seed, registry).map_or_else(
-            |_| Vec::new(),
-            |s| registry.refusals(s.vehicle(), !s.wind().is_still(), !s.events().is_empty()),
-        )
+        self.scenario(seed, registry).map_or_else(|_| Vec::new(), |s| s.refusals())
     }
 
     /// The slip of `size` the case carries in its second verdict.
@@ -490,6 +487,9 @@ pub enum Found {
     Invalid(String),
     /// No engine model flown can fly the case (their refusals).
     Refused(String),
+    /// An outside engine failed on the case (its one line: crash, timeout,
+    /// malformed frame); no verdict is given on runs cut short so.
+    EngineFailed(String),
     /// quadcog panicked on the case (a defect: the message); the campaign
     /// goes on with the next case.
     Crashed(String),
@@ -552,14 +552,22 @@ fn judge_case(seed: u64, case: &Case, size: f64, registry: &Arc<Registry>) -> Re
         Err(e) => return Record { case: case.clone(), found: Found::Invalid(e) },
     };
     let mut flights = Flights::fly(&scenario, &verdict_runs(scenario.registry()), &|_, _| {});
-    let correct = Judged::of(&flights.refined_verdict(&scenario, MAX_LEVELS, &|_, _| {}));
+    let correct = flights.refined_verdict(&scenario, MAX_LEVELS, &|_, _| {});
+    if let Some(e) = flights.engine_fault() {
+        return Record { case: case.clone(), found: Found::EngineFailed(e.to_string()) };
+    }
+    let correct = Judged::of(&correct);
     let slip = case.slip(&scenario, size);
     let slipped = match slip.apply(&scenario) {
         Ok(s) => s,
         Err(e) => return Record { case: case.clone(), found: Found::Invalid(e.to_string()) },
     };
     let mut slipped_flights = flights.slipped(&slipped, slip.model);
-    let slipped_verdict = Judged::of(&slipped_flights.refined_verdict(&slipped, MAX_LEVELS, &|_, _| {}));
+    let slipped_verdict = slipped_flights.refined_verdict(&slipped, MAX_LEVELS, &|_, _| {});
+    if let Some(e) = slipped_flights.engine_fault() {
+        return Record { case: case.clone(), found: Found::EngineFailed(e.to_string()) };
+    }
+    let slipped_verdict = Judged::of(&slipped_verdict);
     Record {
         case: case.clone(),
         found: Found::Judged {

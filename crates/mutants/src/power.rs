@@ -169,6 +169,10 @@ pub enum PowerError {
         /// Why.
         reason: String,
     },
+    /// An outside engine failed (crash, timeout, malformed frame): a run
+    /// cut short so is no finding, caught or missed.
+    #[error("{0}: no power is measured on runs an engine cut short")]
+    Engine(String),
 }
 
 /// Measures the power of the verdict on `scenario` for `probes`;
@@ -182,6 +186,9 @@ pub fn measure(
     progress: &dyn Fn(usize, usize),
 ) -> Result<Vec<PowerRow>, PowerError> {
     let base = Flights::fly(scenario, &verdict_runs(scenario.registry()), &|_, _| {});
+    if let Some(e) = base.engine_fault() {
+        return Err(PowerError::Engine(e.to_string()));
+    }
     let baseline = base.verdict(scenario);
     if baseline.verdict != Outcome::Pass {
         let reasons: Vec<String> = baseline
@@ -200,8 +207,15 @@ pub fn measure(
     // with the runs that fly `model` flown again, judged in `model` (an
     // engine) or in any model (a slip of the reference); `None` when it
     // did not fail.
+    // The first engine failure of a slipped flight: the measurement stops.
+    let engine_fault: std::cell::RefCell<Option<String>> = Default::default();
     let failed_by = |s: &Scenario, model: ModelKind| {
-        let v = base.slipped(s, model).verdict(s);
+        let flights = base.slipped(s, model);
+        if let Some(e) = flights.engine_fault() {
+            engine_fault.borrow_mut().get_or_insert_with(|| e.to_string());
+            return None;
+        }
+        let v = flights.verdict(s);
         v.models
             .iter()
             .filter(|m| s.registry().engine(model).is_none() || m.model == model)
@@ -244,6 +258,9 @@ pub fn measure(
                 }
             })
             .collect();
+        if let Some(e) = engine_fault.borrow_mut().take() {
+            return Err(PowerError::Engine(e));
+        }
         rows.push(PowerRow { probe: probe.clone(), found });
         progress(n + 1, probes.len());
     }

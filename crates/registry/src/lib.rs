@@ -24,6 +24,6 @@
 mod registry;
 
 pub use registry::{
-    Configured, Engine, EngineAt, EngineDef, EngineStep, Model, ModelKind, PlausibleCheck, Registry,
+    Configured, Engine, EngineAt, EngineDef, EngineStep, Flight, Model, ModelKind, PlausibleCheck, Registry,
     RegistryError, SectionContext, Tolerance,
 };

@@ -145,12 +145,13 @@ pub trait Model: Send + Sync + 'static {
         &[]
     }
 
-    /// Why the model cannot fly `vehicle` (in a wind when `wind`, with
-    /// payload events when `events`): one line naming the model and what it
-    /// lacks; `None` when it can. The built-in models fly everything; an
-    /// outside engine says which features it supports (docs/engines.md).
-    fn refusal(&self, vehicle: &Vehicle, wind: bool, events: bool) -> Option<String> {
-        let _ = (vehicle, wind, events);
+    /// Why the model with `settings` cannot fly `flight`: one line naming
+    /// the model and what it lacks; `None` when it can. The built-in
+    /// models fly everything; an outside engine says which features it
+    /// supports, and its step must divide the controller period
+    /// (docs/engines.md).
+    fn refusal(&self, settings: &Self::Settings, flight: &Flight<'_>) -> Option<String> {
+        let _ = (settings, flight);
         None
     }
 
@@ -163,6 +164,20 @@ pub trait Model: Send + Sync + 'static {
         settings: &Self::Settings,
         refinement: NonZeroU32,
     ) -> Box<dyn VehiclePlant + Send>;
+}
+
+/// What a flight asks of a model beyond a rigid body under its rotors'
+/// loads: what [`Model::refusal`] is asked about.
+#[derive(Debug, Clone, Copy)]
+pub struct Flight<'a> {
+    /// The vehicle the model flies (its payload aboard, its slip if any).
+    pub vehicle: &'a Vehicle,
+    /// The controller period, s.
+    pub ts: f64,
+    /// Whether the scenario has wind.
+    pub wind: bool,
+    /// Whether the scenario grasps or releases a payload in flight.
+    pub events: bool,
 }
 
 /// Why a model cannot be registered.
@@ -244,6 +259,10 @@ impl Configured {
     pub fn engine(&self) -> Option<EngineAt<'_>> {
         self.0.engine()
     }
+    /// Why it cannot fly `flight` ([`Model::refusal`]), if it cannot.
+    pub fn refusal(&self, flight: &Flight<'_>) -> Option<String> {
+        self.0.refusal(flight)
+    }
     /// The settings, as the model's own type behind `Any`.
     pub fn settings(&self) -> &dyn Any {
         self.0.settings()
@@ -270,6 +289,7 @@ impl EngineAt<'_> {
 trait ConfiguredModel: Send + Sync {
     fn build(&self, vehicle: &Vehicle, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send>;
     fn engine(&self) -> Option<EngineAt<'_>>;
+    fn refusal(&self, flight: &Flight<'_>) -> Option<String>;
     fn settings(&self) -> &dyn Any;
     fn debug(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result;
 }
@@ -290,6 +310,9 @@ impl<M: Model> ConfiguredModel for Bound<M> {
             step: Box::new(move |r| (e.step)(&self.settings, r)),
         })
     }
+    fn refusal(&self, flight: &Flight<'_>) -> Option<String> {
+        self.model.refusal(&self.settings, flight)
+    }
     fn settings(&self) -> &dyn Any {
         &self.settings
     }
@@ -303,7 +326,6 @@ trait Registered: Send + Sync {
     fn name(&self) -> &'static str;
     fn engine(&self) -> Option<Engine>;
     fn bounded_fields(&self) -> &'static [&'static str];
-    fn refusal(&self, vehicle: &Vehicle, wind: bool, events: bool) -> Option<String>;
     fn defaults(&self) -> Configured;
     fn parse(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<Configured, FieldError>;
 }
@@ -317,9 +339,6 @@ impl<M: Model> Registered for Arc<M> {
     }
     fn bounded_fields(&self) -> &'static [&'static str] {
         M::bounded_fields(self)
-    }
-    fn refusal(&self, vehicle: &Vehicle, wind: bool, events: bool) -> Option<String> {
-        M::refusal(self, vehicle, wind, events)
     }
     fn defaults(&self) -> Configured {
         Configured(Arc::new(Bound { model: Arc::clone(self), settings: self.default_settings() }))
@@ -401,22 +420,6 @@ impl Registry {
             }
         }
         out
-    }
-
-    /// The models flown that cannot fly `vehicle` (in a wind when `wind`,
-    /// with payload events when `events`), each with its one-line refusal
-    /// ([`Model::refusal`]).
-    pub fn refusals(&self, vehicle: &Vehicle, wind: bool, events: bool) -> Vec<(ModelKind, String)> {
-        self.all()
-            .into_iter()
-            .filter_map(|m| self.refusal(m, vehicle, wind, events).map(|why| (m, why)))
-            .collect()
-    }
-
-    /// Why `model` cannot fly `vehicle` ([`Model::refusal`]); `None` when it
-    /// can, or for a handle of another registry.
-    pub fn refusal(&self, model: ModelKind, vehicle: &Vehicle, wind: bool, events: bool) -> Option<String> {
-        self.get(model)?.refusal(vehicle, wind, events)
     }
 
     /// Every registered model's name, flown or not.
@@ -642,7 +645,8 @@ mod tests {
         assert_eq!(format!("{:?}", configured[a.index()]), "a: 0.0002");
     }
 
-    /// An engine that cannot fly in a wind.
+    /// An engine that cannot fly in a wind, nor a controller period its
+    /// step does not divide.
     struct Windless;
 
     impl Model for Windless {
@@ -654,13 +658,16 @@ mod tests {
             Extra("windless", true).engine()
         }
         fn default_settings(&self) -> f64 {
-            1e-4
+            1e-3
         }
         fn parse_settings(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<f64, FieldError> {
             Extra("windless", true).parse_settings(section, cx)
         }
-        fn refusal(&self, _: &Vehicle, wind: bool, _: bool) -> Option<String> {
-            wind.then(|| "windless cannot fly a wind".to_owned())
+        fn refusal(&self, dt: &f64, flight: &Flight<'_>) -> Option<String> {
+            if flight.wind {
+                return Some("windless cannot fly a wind".to_owned());
+            }
+            (flight.ts < *dt).then(|| format!("windless steps {dt} s"))
         }
         fn build(&self, vehicle: &Vehicle, s: &f64, r: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
             Extra("windless", true).build(vehicle, s, r)
@@ -668,19 +675,24 @@ mod tests {
     }
 
     #[test]
-    fn a_model_that_cannot_fly_a_scenario_says_so_and_can_be_left_out() {
+    fn a_model_that_cannot_fly_a_flight_says_so_with_its_settings_and_can_be_left_out() {
         let (mut r, [reference, a, b]) = three();
         let windless = r.register(Windless).unwrap();
         let vehicle =
             Vehicle::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/vehicles/paper.toml"))
                 .unwrap();
-        assert!(r.refusals(&vehicle, false, true).is_empty(), "no wind: every model flies");
-        let refused = r.refusals(&vehicle, true, false);
-        assert_eq!(refused, [(windless, "windless cannot fly a wind".to_owned())]);
+        let flight = Flight { vehicle: &vehicle, ts: 1e-3, wind: false, events: true };
+        let sections = [("windless".to_owned(), toml::toml! { dt = 2e-3 }.into())].into_iter().collect();
+        let defaults = r.configure(Path::new("s.toml"), &Default::default(), &|_, _, _| Ok(())).unwrap();
+        let slow = r.configure(Path::new("s.toml"), &sections, &|_, _, _| Ok(())).unwrap();
+        assert!(defaults.iter().all(|c| c.refusal(&flight).is_none()), "no wind, a step that fits");
+        assert_eq!(slow[windless.index()].refusal(&flight).as_deref(), Some("windless steps 0.002 s"));
+        let windy = Flight { wind: true, ..flight };
+        assert_eq!(defaults[windless.index()].refusal(&windy).as_deref(), Some("windless cannot fly a wind"));
+        assert!(defaults[a.index()].refusal(&windy).is_none(), "a model flies everything by default");
         let left = r.leaving_out(&[windless, reference]);
         assert_eq!(left.all(), [reference, a, b], "the reference always flies");
-        assert!(left.refusals(&vehicle, true, false).is_empty(), "a model left out is not asked");
-        assert_eq!(left.named("windless"), Some(windless), "and stays registered");
+        assert_eq!(left.named("windless"), Some(windless), "and a model left out stays registered");
         let other = three().0.leaving_out(&[ModelKind::new(1, "z")]);
         assert_eq!(other.all().len(), 3, "a handle of another registry leaves nothing out");
     }

@@ -148,7 +148,7 @@ pub fn campaign_csv(records: &[Record], engines: &[ModelKind]) -> String {
                 row.push(slipped.own_outcome(slip.model).to_owned());
                 row.push(String::new());
             }
-            Found::Invalid(e) | Found::Refused(e) | Found::Crashed(e) => {
+            Found::Invalid(e) | Found::Refused(e) | Found::EngineFailed(e) | Found::Crashed(e) => {
                 let empty = 14 + engines.len();
                 row.extend(std::iter::repeat_n(String::new(), empty));
                 let what = unjudged_label(&r.found);
@@ -162,11 +162,13 @@ pub fn campaign_csv(records: &[Record], engines: &[ModelKind]) -> String {
     s
 }
 
-/// `invalid`, `refused` or `crashed`: why a case was not judged.
+/// `invalid`, `refused`, `engine-failed` or `crashed`: why a case was not
+/// judged.
 fn unjudged_label(found: &Found) -> &'static str {
     match found {
         Found::Invalid(_) => "invalid",
         Found::Refused(_) => "refused",
+        Found::EngineFailed(_) => "engine-failed",
         Found::Crashed(_) | Found::Judged { .. } => "crashed",
     }
 }
@@ -284,8 +286,8 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     s.push('\n');
     if !invalid.is_empty() {
         s += &format!(
-            "{} drawn cases made no valid scenario, no engine model flown could fly them, or they crashed \
-             quadcog (listed below).\n\n",
+            "{} drawn cases made no valid scenario, no engine model flown could fly them, an outside engine \
+             failed on them, or they crashed quadcog (listed below).\n\n",
             invalid.len()
         );
     }
@@ -322,7 +324,7 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
             Found::Judged { slip, correct, slipped, .. } => {
                 Some((r, &**correct, &**slipped, slip.model, slip.slip().to_string()))
             }
-            Found::Invalid(_) | Found::Refused(_) | Found::Crashed(_) => None,
+            Found::Invalid(_) | Found::Refused(_) | Found::EngineFailed(_) | Found::Crashed(_) => None,
         })
         .collect();
     // Margins: the correct engine models nearest a false alarm (largest
@@ -402,7 +404,7 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     }
     for r in invalid {
         match &r.found {
-            Found::Invalid(e) | Found::Refused(e) | Found::Crashed(e) => {
+            Found::Invalid(e) | Found::Refused(e) | Found::EngineFailed(e) | Found::Crashed(e) => {
                 s += &format!("| {} | {} | | | | {e} |\n", r.case.id, unjudged_label(&r.found));
             }
             Found::Judged { .. } => {}
@@ -504,6 +506,7 @@ mod tests {
             Record { case: draw(1, 0, &builtin()), found: Found::Invalid("payload.mass: \"x\"".into()) },
             Record { case: draw(1, 1, &builtin()), found: Found::Crashed("index out of bounds".into()) },
             Record { case: draw(1, 2, &builtin()), found: Found::Refused("the engine x cannot".into()) },
+            Record { case: draw(1, 3, &builtin()), found: Found::EngineFailed("x failed at tick 3".into()) },
         ];
         let engines = inputs(3).engines;
         let csv = campaign_csv(&records, &engines);
@@ -517,8 +520,10 @@ mod tests {
                 && csv.contains("\"crashed: index out of bounds\"")
                 && csv.contains("\"refused: the engine x cannot\"")
         );
-        let md = campaign_markdown(&inputs(3), &records, None);
+        assert!(csv.contains("\"engine-failed: x failed at tick 3\""), "{csv}");
+        let md = campaign_markdown(&inputs(4), &records, None);
         assert!(md.contains("| 1 | crashed |") && md.contains("| 0 | invalid |"), "{md}");
+        assert!(md.contains("| 3 | engine-failed | | | | x failed at tick 3 |"), "{md}");
         assert!(md.contains("| 2 | refused | | | | the engine x cannot |"), "{md}");
         assert!(md.contains("no decided case"), "{md}");
     }

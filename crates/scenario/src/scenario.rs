@@ -902,6 +902,24 @@ impl Scenario {
         self.registry.engines()
     }
 
+    /// Why `model` cannot fly this scenario with its settings here (a
+    /// feature it lacks, a step that does not divide the controller
+    /// period: [`quadcog_registry::Model::refusal`]), if it cannot.
+    pub fn refusal(&self, model: ModelKind) -> Option<String> {
+        let flight = quadcog_registry::Flight {
+            vehicle: self.vehicle_for(model),
+            ts: self.ts(),
+            wind: !self.wind().is_still(),
+            events: !self.events().is_empty(),
+        };
+        self.configured(model).refusal(&flight)
+    }
+
+    /// Every model flown that cannot fly this scenario, with its refusal.
+    pub fn refusals(&self) -> Vec<(ModelKind, String)> {
+        self.models().into_iter().filter_map(|m| self.refusal(m).map(|why| (m, why))).collect()
+    }
+
     /// Name.
     pub fn name(&self) -> &str {
         &self.name

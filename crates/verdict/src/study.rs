@@ -291,6 +291,13 @@ impl Flights {
         flights
     }
 
+    /// The first run cut short by an outside engine's failure (a crash, a
+    /// timeout, a malformed frame: [`RunError::Engine`]), if one was: no
+    /// verdict is given on such runs (a caller reports the failure).
+    pub fn engine_fault(&self) -> Option<&RunError> {
+        self.runs.iter().filter_map(|f| f.diverged.as_ref()).find(|e| e.is_engine_fault())
+    }
+
     /// The trajectory of run `key`, if it flew.
     pub fn get(&self, key: &RunKey) -> Option<&Trajectory> {
         self.runs.iter().find(|f| f.key == *key).map(|f| f.trajectory.as_ref())

@@ -125,7 +125,11 @@ fn campaign(
         "{} cases{whole} in {seconds:.1} s ({:.2} s a case{}{}); wrote {}",
         records.len(),
         seconds / records.len().max(1) as f64,
-        if invalid > 0 { format!(", {invalid} invalid, refused or crashed") } else { String::new() },
+        if invalid > 0 {
+            format!(", {invalid} not judged: invalid, refused, an engine failed or crashed")
+        } else {
+            String::new()
+        },
         if left_out > 0 {
             format!(", {left_out} judged without an engine that cannot fly them")
         } else {

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use crate::shard::ShardSpec;
 use anyhow::Result;
 use quadcog_harness::output::write_file;
-use quadcog_mutants::power::{PowerRow, measure, standard_probes};
+use quadcog_mutants::power::{PowerError, PowerRow, measure, standard_probes};
 use quadcog_report::tables;
 
 use crate::common::{Exit, VERSION, bar, check_doc, load, out_dir, progress, resolve_shard, write_into_doc};
@@ -81,6 +81,8 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     pb.finish_and_clear();
     let rows = match rows {
         Ok(rows) => rows,
+        // An outside engine that failed is an error, as in `compare`.
+        Err(e @ PowerError::Engine(_)) => anyhow::bail!("{e}"),
         Err(e) => {
             eprintln!("error: {e}");
             return Ok(Exit::Inconclusive);
