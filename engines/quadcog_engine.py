@@ -61,6 +61,37 @@ class Engine:
         return max(1, round(ts / self.dt))
 
 
+# Small 3-vector and 3x3 helpers on tuples, for adapters in plain Python
+# (no numpy): the example engine's arithmetic.
+
+
+def cross(a, b):
+    """a x b."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def mat(m, x):
+    """m x, m a 3x3 matrix as rows."""
+    return tuple(m[i][0] * x[0] + m[i][1] * x[1] + m[i][2] * x[2] for i in range(3))
+
+
+def rot(q):
+    """R_GB of the unit quaternion q = (w, i, j, k)."""
+    w, x, y, z = q
+    return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
+
+
+def inverse(m):
+    """The inverse of a 3x3 matrix (rows)."""
+    (a, b, c), (d, e, f), (g, h, k) = m
+    det = a * (e * k - f * h) - b * (d * k - f * g) + c * (d * h - e * g)
+    return ((( e * k - f * h) / det, (c * h - b * k) / det, (b * f - c * e) / det),
+            ((f * g - d * k) / det, (a * k - c * g) / det, (c * d - a * f) / det),
+            ((d * h - e * g) / det, (b * g - a * h) / det, (a * e - b * d) / det))
+
+
 def _read(stream, n):
     data = b""
     while len(data) < n:
