@@ -195,13 +195,16 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
         .unwrap()
         .replace("duration = 4.0", "duration = 0.2\nts = 0.0005");
     std::fs::write(&half, &half_text).unwrap();
-    let o = quadcog()
-        .arg("--engines")
-        .arg(test_engines())
-        .args(["compare", half.to_str().unwrap(), "--quick", "--models", "rogue", "--out"])
-        .arg(dir.join("half"))
-        .output()
-        .unwrap();
+    let quick = || {
+        quadcog()
+            .arg("--engines")
+            .arg(test_engines())
+            .args(["compare", half.to_str().unwrap(), "--quick", "--models", "rogue", "--out"])
+            .arg(dir.join("half"))
+            .output()
+            .unwrap()
+    };
+    let o = quick();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
@@ -210,13 +213,7 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
         "{err}"
     );
     std::fs::write(&half, format!("{half_text}\n[integration.rogue]\ndt = 2.5e-4\n")).unwrap();
-    let o = quadcog()
-        .arg("--engines")
-        .arg(test_engines())
-        .args(["compare", half.to_str().unwrap(), "--quick", "--models", "rogue", "--out"])
-        .arg(dir.join("half"))
-        .output()
-        .unwrap();
+    let o = quick();
     assert!(dir.join("half/report.md").is_file(), "{}", text(&o));
     // The documents' power tables are the built-in models': `--doc`
     // refuses an engine rather than leave it out in silence.

@@ -562,6 +562,12 @@ fn judge_case(seed: u64, case: &Case, size: f64, registry: &Arc<Registry>) -> Re
         Ok(s) => s,
         Err(e) => return Record { case: case.clone(), found: Found::Invalid(e.to_string()) },
     };
+    // The slipped copy may ask what the engine cannot fly (a slipped
+    // inertia past the triangle inequality, for an engine of physical
+    // vehicles only).
+    if let Some(why) = slipped.refusal(slip.model) {
+        return Record { case: case.clone(), found: Found::Refused(why) };
+    }
     let mut slipped_flights = flights.slipped(&slipped, slip.model);
     let slipped_verdict = slipped_flights.refined_verdict(&slipped, MAX_LEVELS, &|_, _| {});
     if let Some(e) = slipped_flights.engine_fault() {

@@ -150,9 +150,15 @@ pub fn write(
     records: &[Record],
     shard: Option<Shard>,
 ) -> Result<Vec<PathBuf>> {
-    let names: Vec<&str> = run.models.iter().map(String::as_str).collect();
-    let flown = registry.flying(&names).map_err(|e| anyhow::anyhow!("the campaign's models: {e}"))?;
-    let inputs = CampaignInputs::new(run.seed, run.cases, run.slip, &flown);
+    // The models in the run's order (a merging process may register its
+    // engines in another).
+    let models = run
+        .models
+        .iter()
+        .map(|name| registry.parse(name).map_err(|e| anyhow::anyhow!("the campaign's models: {e}")))
+        .collect::<Result<Vec<_>>>()?;
+    let engines = models.iter().copied().filter(|&m| registry.engine(m).is_some()).collect();
+    let inputs = CampaignInputs { seed: run.seed, cases: run.cases, slip: run.slip, models, engines };
     let label = shard.map(|s| s.to_string());
     let md = campaign_markdown(&inputs, records, label.as_deref());
     let (csv_path, md_path) = (out.join("campaign.csv"), out.join("campaign.md"));
