@@ -8,9 +8,9 @@
 //! registers beside the built-ins; its plant, built per run, starts the
 //! engine's process, gives it the vehicle in the handshake and then sends
 //! each tick's voltages and wind and reads back the state of O and the
-//! acting thrusts. [`needs`] lists the [`Feature`]s a flight asks of an
-//! engine, so that a scenario an engine cannot fly is refused before any
-//! run. This is the one model crate that does I/O: it starts processes.
+//! acting thrusts. Its `Model::refusal` compares the [`Feature`]s a flight
+//! asks for, and the controller period, with what the engine's file says,
+//! so that a scenario an engine cannot fly is refused before any run. This is the one model crate that does I/O: it starts processes.
 #![allow(non_snake_case)]
 
 mod plant;
@@ -21,4 +21,4 @@ mod spec;
 
 pub use protocol::{ADVANCE, Feature, PROTOCOL_VERSION, RESET, STATE_LEN, engine_view};
 pub use registration::{Outside, OutsideSettings};
-pub use spec::{ENGINE_FILE, EngineError, EngineSpec, discover, needs, refusal};
+pub use spec::{ENGINE_FILE, EngineError, EngineSpec, discover};

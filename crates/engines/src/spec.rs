@@ -201,7 +201,7 @@ pub fn discover(folders: &[PathBuf]) -> Result<Vec<EngineSpec>, EngineError> {
 /// What a flight of `vehicle` asks of an engine: its motor lag, rotor and
 /// body drag, whether its inertia is physical, and (from the scenario)
 /// wind and payload events.
-pub fn needs(vehicle: &Vehicle, wind: bool, events: bool) -> Vec<Feature> {
+pub(crate) fn needs(vehicle: &Vehicle, wind: bool, events: bool) -> Vec<Feature> {
     needs_of(vehicle, quadcog_interop::inspect(vehicle).physical, wind, events)
 }
 
@@ -233,7 +233,7 @@ pub(crate) fn needs_of(vehicle: &Vehicle, physical: bool, wind: bool, events: bo
 
 /// The one line refusing a flight that needs what `spec` lacks, if it
 /// does: `needs` as [`needs`] lists them.
-pub fn refusal(spec: &EngineSpec, needs: &[Feature]) -> Option<String> {
+pub(crate) fn refusal(spec: &EngineSpec, needs: &[Feature]) -> Option<String> {
     let lacking: Vec<&str> = needs.iter().filter(|f| !spec.supports(**f)).map(|f| f.describe()).collect();
     (!lacking.is_empty()).then(|| {
         format!(

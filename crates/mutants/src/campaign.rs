@@ -208,7 +208,10 @@ pub fn draw(seed: u64, id: u64, registry: &Arc<Registry>) -> Case {
         slip_number: 0,
     };
     let left_out: Vec<ModelKind> = case.refusals(seed, registry).into_iter().map(|(m, _)| m).collect();
-    let models: Vec<ModelKind> = registry.all().into_iter().filter(|m| !left_out.contains(m)).collect();
+    // The reference always flies (`Registry::leaving_out`): the list is never empty.
+    let reference = registry.reference();
+    let models: Vec<ModelKind> =
+        registry.all().into_iter().filter(|&m| m == reference || !left_out.contains(&m)).collect();
     case.slip_model = models[r.random_range(0..models.len())];
     case.slip_number = r.random_range(0..64usize);
     case
@@ -658,6 +661,69 @@ mod tests {
         // 5 of 20 at 95 %, as R's binom.test prints it (seven digits).
         let (lo, hi) = clopper_pearson(5, 20, 0.95);
         assert!((lo - 0.086_571_5).abs() < PRINTED && (hi - 0.491_045_9).abs() < PRINTED, "{lo} {hi}");
+    }
+
+    use quadcog_multibody::{Assembly, MultibodyOptions, Rapier};
+    use quadcog_registry::{EngineDef, Flight, Model, SectionContext};
+
+    /// The compound assembly, refusing payload events: what an outside
+    /// engine without them is to a campaign.
+    struct Eventless;
+
+    impl Model for Eventless {
+        type Settings = MultibodyOptions;
+        fn name(&self) -> &'static str {
+            "eventless"
+        }
+        fn engine(&self) -> Option<EngineDef<MultibodyOptions>> {
+            Rapier(Assembly::Compound).engine()
+        }
+        fn default_settings(&self) -> MultibodyOptions {
+            Rapier(Assembly::Compound).default_settings()
+        }
+        fn parse_settings(
+            &self,
+            section: &toml::Value,
+            cx: &SectionContext<'_>,
+        ) -> Result<MultibodyOptions, quadcog_input::FieldError> {
+            Rapier(Assembly::Compound).parse_settings(section, cx)
+        }
+        fn refusal(&self, _: &MultibodyOptions, flight: &Flight<'_>) -> Option<String> {
+            flight.events.then(|| "eventless cannot fly payload events".to_owned())
+        }
+        fn build(
+            &self,
+            vehicle: &Vehicle,
+            settings: &MultibodyOptions,
+            refinement: std::num::NonZeroU32,
+        ) -> Box<dyn quadcog_vehicle::VehiclePlant + Send> {
+            Rapier(Assembly::Compound).build(vehicle, settings, refinement)
+        }
+    }
+
+    /// A model that cannot fly a case is never its slip's model, and is
+    /// where it can; the drawn numbers are the same whatever the models.
+    #[test]
+    fn the_slip_is_drawn_among_the_models_that_fly_the_case() {
+        let builtin = Arc::new(quadcog_models::builtin());
+        let mut r = quadcog_models::builtin();
+        let eventless = r.register(Eventless).unwrap();
+        let r = Arc::new(r);
+        let mut slipped_where_it_flies = 0;
+        for id in 0..60 {
+            let case = draw(3, id, &r);
+            let refusals = case.refusals(3, &r);
+            if case.event.is_some() {
+                assert_eq!(refusals.len(), 1, "case {id}: {refusals:?}");
+                assert_ne!(case.slip_model, eventless, "case {id} has an event");
+            } else {
+                assert!(refusals.is_empty(), "case {id}: {refusals:?}");
+                slipped_where_it_flies += usize::from(case.slip_model == eventless);
+            }
+            let b = draw(3, id, &builtin);
+            assert_eq!(Case { slip_model: b.slip_model, slip_number: b.slip_number, ..case }, b, "case {id}");
+        }
+        assert!(slipped_where_it_flies > 0, "the model is drawn where it can fly");
     }
 
     #[test]

@@ -210,6 +210,9 @@ pub fn measure(
     // The first engine failure of a slipped flight: the measurement stops.
     let engine_fault: std::cell::RefCell<Option<String>> = Default::default();
     let failed_by = |s: &Scenario, model: ModelKind| {
+        if engine_fault.borrow().is_some() {
+            return None; // nothing more is flown once an engine failed
+        }
         let flights = base.slipped(s, model);
         if let Some(e) = flights.engine_fault() {
             engine_fault.borrow_mut().get_or_insert_with(|| e.to_string());
