@@ -122,7 +122,8 @@ pub fn departures(run: &Trajectory, model: ModelKind) -> Result<Vec<Departure>, 
 
 /// Every channel of `run` that departs from `golden` (both at the golden's
 /// rate, row by row), in channel order: when first, where most, by how
-/// much, against [`GOLDEN_RELATIVE`] of the golden channel's scale.
+/// much (roll and yaw wrapped: [`Channel::difference`]), against
+/// [`GOLDEN_RELATIVE`] of the golden channel's scale.
 pub fn departures_between(golden: &Trajectory, run: &Trajectory) -> Vec<Departure> {
     let mut out = Vec::new();
     for channel in Channel::ALL {
@@ -130,7 +131,7 @@ pub fn departures_between(golden: &Trajectory, run: &Trajectory) -> Vec<Departur
         let bound = GOLDEN_RELATIVE * scale;
         let mut found: Option<Departure> = None;
         for (g, r) in golden.samples.iter().zip(&run.samples) {
-            let d = (g.get(channel) - r.get(channel)).abs();
+            let d = channel.difference(r, g).abs();
             let d = if d.is_nan() { f64::INFINITY } else { d };
             if d > bound {
                 let dep =

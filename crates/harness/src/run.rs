@@ -239,15 +239,20 @@ impl<F: FnMut(&Step) -> ControlFlow<()>> Observer for F {
 pub struct Recorder {
     samples: Vec<Sample>,
     commands: Vec<Command>,
+    attitudes: Vec<nalgebra::UnitQuaternion<f64>>,
 }
 
 impl Recorder {
     /// A recorder for a run of `scenario`: reserves up to a million samples
-    /// (136 MB); a longer run grows the vectors as it goes rather than
+    /// (about 240 MB with their commands and attitudes); a longer run grows the vectors as it goes rather than
     /// asking for all of it at once.
     pub fn new(scenario: &Scenario) -> Self {
         let n = (scenario.ticks() as usize).saturating_add(1).min(1 << 20);
-        Self { samples: Vec::with_capacity(n), commands: Vec::with_capacity(n) }
+        Self {
+            samples: Vec::with_capacity(n),
+            commands: Vec::with_capacity(n),
+            attitudes: Vec::with_capacity(n),
+        }
     }
 
     /// The trajectory recorded, of `model` in `scenario`.
@@ -257,6 +262,7 @@ impl Recorder {
             scenario: scenario.to_owned(),
             samples: self.samples,
             commands: self.commands,
+            attitudes: self.attitudes,
         }
     }
 }
@@ -265,6 +271,7 @@ impl Observer for Recorder {
     fn observe(&mut self, step: &Step) -> ControlFlow<()> {
         self.samples.push(step.sample());
         self.commands.push(Command::of(&step.output));
+        self.attitudes.push(step.state.q_GB);
         ControlFlow::Continue(())
     }
 }

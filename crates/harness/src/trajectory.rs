@@ -3,7 +3,8 @@
 
 use std::io::{Read, Write};
 
-use quadcog_plant::{BodyState, EulerAngles, MOTOR_COUNT};
+use nalgebra::{UnitQuaternion, Vector3};
+use quadcog_plant::{BodyState, EulerAngles, MOTOR_COUNT, rotation_from_euler};
 
 /// A column of the trajectory CSV.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -34,6 +35,12 @@ pub enum Channel {
     R,
     /// Applied thrust of motor `n + 1`, N.
     Thrust(usize),
+    /// Component `n` (x, y, z) of an attitude as a rotation vector, rad:
+    /// not a CSV column but what the verdict judges in place of the Euler
+    /// angles. Of one sample, the rotation of {B} from level ([`Sample::get`]);
+    /// of two, the rotation from `b`'s attitude to `a`'s in `b`'s body
+    /// frame ([`Channel::difference`]), which neither wraps nor locks.
+    Attitude(usize),
 }
 
 impl Channel {
@@ -58,6 +65,28 @@ impl Channel {
     ];
     /// The Euler angles.
     pub const ANGLES: [Channel; 3] = [Channel::Phi, Channel::Theta, Channel::Psi];
+    /// The attitude as a rotation vector's three components.
+    pub const ATTITUDE: [Channel; 3] = [Channel::Attitude(0), Channel::Attitude(1), Channel::Attitude(2)];
+    /// The columns the verdict judges: [`Channel::ALL`] with the attitude as
+    /// a rotation ([`Channel::ATTITUDE`]) in place of the Euler angles.
+    pub const JUDGED: [Channel; 16] = [
+        Channel::X,
+        Channel::Y,
+        Channel::Z,
+        Channel::Attitude(0),
+        Channel::Attitude(1),
+        Channel::Attitude(2),
+        Channel::U,
+        Channel::V,
+        Channel::W,
+        Channel::P,
+        Channel::Q,
+        Channel::R,
+        Channel::Thrust(0),
+        Channel::Thrust(1),
+        Channel::Thrust(2),
+        Channel::Thrust(3),
+    ];
 
     /// CSV column name.
     pub const fn name(self) -> &'static str {
@@ -78,6 +107,9 @@ impl Channel {
             Channel::Thrust(1) => "F2",
             Channel::Thrust(2) => "F3",
             Channel::Thrust(_) => "F4",
+            Channel::Attitude(0) => "att_x",
+            Channel::Attitude(1) => "att_y",
+            Channel::Attitude(_) => "att_z",
         }
     }
 
@@ -85,21 +117,45 @@ impl Channel {
     pub fn unit(self) -> &'static str {
         match self {
             Channel::X | Channel::Y | Channel::Z => "m",
-            Channel::Phi | Channel::Theta | Channel::Psi => "rad",
+            Channel::Phi | Channel::Theta | Channel::Psi | Channel::Attitude(_) => "rad",
             Channel::U | Channel::V | Channel::W => "m/s",
             Channel::P | Channel::Q | Channel::R => "rad/s",
             Channel::Thrust(_) => "N",
         }
     }
 
-    /// The channel's difference `a - b`, yaw wrapped to (-pi, pi]: the one
-    /// difference every comparison, the verdict, the claims and the figures
-    /// use (a yaw difference across +-pi is small, not 2 pi).
+    /// The channel's difference `a - b`, roll and yaw wrapped to (-pi, pi]:
+    /// the one difference every comparison, the claims and the figures use
+    /// (a roll or yaw difference across +-pi is small, not 2 pi; pitch lies
+    /// in [-pi/2, pi/2] and needs no wrap). For [`Channel::Attitude`], the
+    /// rotation from `b`'s attitude to `a`'s in `b`'s body frame, from their
+    /// Euler angles (the verdict uses the runs' own quaternions:
+    /// [`Trajectory::attitude`], [`rotation_between`]).
     #[inline]
     pub fn difference(self, a: &Sample, b: &Sample) -> f64 {
-        let d = a.get(self) - b.get(self);
-        if self == Channel::Psi { quadcog_plant::wrap_angle(d) } else { d }
+        match self {
+            Channel::Phi | Channel::Psi => quadcog_plant::wrap_angle(a.get(self) - b.get(self)),
+            Channel::Attitude(i) => rotation_between(&b.attitude(), &a.attitude())[i],
+            _ => a.get(self) - b.get(self),
+        }
     }
+}
+
+/// The rotation vector (axis times angle, rad) of `q_from^-1 q_to`: the
+/// rotation from attitude `q_from` to `q_to`, in `q_from`'s body frame, its
+/// angle in [0, pi]. Well conditioned everywhere: near the identity it is
+/// twice the quaternion's vector part to rounding, and it has no wrap and
+/// no gimbal lock.
+pub fn rotation_between(q_from: &UnitQuaternion<f64>, q_to: &UnitQuaternion<f64>) -> Vector3<f64> {
+    let q = (q_from.inverse() * q_to).into_inner();
+    // q and -q are one rotation: take the half with w >= 0 (angle <= pi).
+    let (w, v) = if q.w < 0.0 { (-q.w, -q.imag()) } else { (q.w, q.imag()) };
+    let s = v.norm();
+    if s == 0.0 {
+        return Vector3::zeros();
+    }
+    // angle = 2 atan2(|v|, w); axis = v / |v|.
+    v * (2.0 * libm::atan2(s, w) / s)
 }
 
 impl std::fmt::Display for Channel {
@@ -180,7 +236,15 @@ impl Sample {
             Channel::Q => self.q,
             Channel::R => self.r,
             Channel::Thrust(i) => self.thrust[i],
+            Channel::Attitude(i) => rotation_between(&UnitQuaternion::identity(), &self.attitude())[i],
         }
+    }
+
+    /// The attitude `R_GB` of this sample's Euler angles (exact to rounding
+    /// except near gimbal lock, where the angles themselves lose digits; a
+    /// recorded run keeps its plant's own: [`Trajectory::attitude`]).
+    pub fn attitude(&self) -> UnitQuaternion<f64> {
+        rotation_from_euler(&EulerAngles { phi: self.phi, theta: self.theta, psi: self.psi })
     }
 
     /// The row at time `t` with the channels' values in [`Channel::ALL`] order.
@@ -239,19 +303,37 @@ pub struct Trajectory {
     /// The controller's command at each sample's tick, when the trajectory
     /// was recorded from a run (empty when it was read from a CSV).
     pub commands: Vec<Command>,
+    /// The plant's own attitude `q_GB` at each sample's tick, when the
+    /// trajectory was recorded from a run (empty when it was read from a
+    /// CSV, which keeps Euler angles only): what the verdict compares, with
+    /// none of the Euler angles' loss of digits near gimbal lock.
+    pub attitudes: Vec<UnitQuaternion<f64>>,
 }
 
 impl Trajectory {
     /// A trajectory of `samples` with no commands beside them (read from a
     /// file, or made for a test).
     pub fn new(model: &str, scenario: &str, samples: Vec<Sample>) -> Self {
-        Self { model: model.to_owned(), scenario: scenario.to_owned(), samples, commands: Vec::new() }
+        Self {
+            model: model.to_owned(),
+            scenario: scenario.to_owned(),
+            samples,
+            commands: Vec::new(),
+            attitudes: Vec::new(),
+        }
     }
 
-    /// Keeps the first `n` samples (and their commands).
+    /// Keeps the first `n` samples (and their commands and attitudes).
     pub fn truncate(&mut self, n: usize) {
         self.samples.truncate(n);
         self.commands.truncate(n);
+        self.attitudes.truncate(n);
+    }
+
+    /// The attitude `q_GB` at sample `k`: the plant's own where it was
+    /// recorded, else from the sample's Euler angles ([`Sample::attitude`]).
+    pub fn attitude(&self, k: usize) -> UnitQuaternion<f64> {
+        self.attitudes.get(k).copied().unwrap_or_else(|| self.samples[k].attitude())
     }
 }
 
@@ -429,6 +511,63 @@ mod tests {
             let t = text(x);
             prop_assert_eq!(t.parse::<f64>().unwrap().to_bits(), x.to_bits());
             prop_assert_eq!(t, ryu_text(x));
+        }
+    }
+
+    /// Rounding of rotations of order one: a few ulps.
+    const ROTATION_ROUNDING: f64 = 8.0 * f64::EPSILON;
+
+    fn roll(phi: f64) -> nalgebra::UnitQuaternion<f64> {
+        nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), phi)
+    }
+
+    /// Roll wraps at +-pi: two attitudes 2e apart across it are 2e apart,
+    /// as the Euler difference (wrapped now) and as a rotation.
+    #[test]
+    fn a_roll_difference_across_pi_is_small() {
+        let e = 1e-3;
+        let pi = std::f64::consts::PI;
+        let at = |phi: f64| {
+            let mut s = super::Sample::from_values(0.0, &[0.0; 16]);
+            s.phi = quadcog_plant::wrap_angle(phi);
+            s
+        };
+        let (a, b) = (at(pi + e), at(pi - e));
+        assert!(a.phi < 0.0 && b.phi > 0.0, "the two sides of the cut");
+        assert!((super::Channel::Phi.difference(&a, &b) - 2.0 * e).abs() < 1e-12);
+        let d = super::rotation_between(&roll(pi - e), &roll(pi + e));
+        assert!((d.x - 2.0 * e).abs() < ROTATION_ROUNDING && d.y.abs() < ROTATION_ROUNDING, "{d:?}");
+        assert!((super::Channel::Attitude(0).difference(&a, &b) - 2.0 * e).abs() < 1e-12);
+    }
+
+    /// At gimbal lock the Euler angles lose roll and yaw apart, the
+    /// rotation does not: a rotation of 1e-12 about body x at pitch pi/2 is
+    /// 1e-12 about x.
+    #[test]
+    fn a_rotation_at_gimbal_lock_is_measured_exactly() {
+        let q = nalgebra::UnitQuaternion::from_euler_angles(0.3, std::f64::consts::FRAC_PI_2, -0.2);
+        let turned = q * roll(1e-12);
+        let d = super::rotation_between(&q, &turned);
+        assert!((d.x - 1e-12).abs() < 1e-12 * 1e-3, "{d:?}");
+        assert!(d.y.abs() < ROTATION_ROUNDING && d.z.abs() < ROTATION_ROUNDING, "{d:?}");
+        // q and -q are one attitude.
+        let minus = nalgebra::UnitQuaternion::new_unchecked(-q.into_inner());
+        assert!(super::rotation_between(&q, &minus).norm() < ROTATION_ROUNDING);
+    }
+
+    proptest! {
+        /// The rotation vector turns `from` into `to`, its angle at most pi.
+        #[test]
+        fn the_rotation_between_two_attitudes_turns_one_into_the_other(
+            a in prop::array::uniform3(-3.0f64..3.0),
+            b in prop::array::uniform3(-3.0f64..3.0),
+        ) {
+            let from = nalgebra::UnitQuaternion::from_scaled_axis(nalgebra::Vector3::from(a));
+            let to = nalgebra::UnitQuaternion::from_scaled_axis(nalgebra::Vector3::from(b));
+            let d = super::rotation_between(&from, &to);
+            prop_assert!(d.norm() <= std::f64::consts::PI + ROTATION_ROUNDING);
+            let back = from * nalgebra::UnitQuaternion::from_scaled_axis(d);
+            prop_assert!(back.angle_to(&to) < 1e-7);
         }
     }
 }

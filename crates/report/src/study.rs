@@ -126,7 +126,7 @@ pub fn write_study(dir: &Path, study: &Study, preflight: &[String]) -> Result<Ve
 /// comes closest to (or beyond) its band, `R - y` over time for each engine
 /// model, with `+-band` dashed.
 fn write_verdict_figure(dir: &Path, study: &Study, v: &Verdict) -> Result<Vec<PathBuf>, OutputError> {
-    let mut ratios: Vec<(Channel, f64)> = Channel::ALL
+    let mut ratios: Vec<(Channel, f64)> = Channel::JUDGED
         .iter()
         .map(|&c| {
             let worst = v

@@ -6,7 +6,9 @@
 
 use std::num::NonZeroU32;
 
-use quadcog_harness::{Channel, Sample, Trajectory};
+use nalgebra::UnitQuaternion;
+use quadcog_harness::{Channel, Sample, Trajectory, rotation_between};
+use quadcog_plant::EulerAngles;
 
 /// The refinement ladder: engine steps `h`, `h/2`, `h/4` always, then `h/8`
 /// and `h/16` when the sequence is not yet asymptotic (each doubles the cost
@@ -83,21 +85,44 @@ pub fn extrapolation_change(a_minus_b: f64, b_minus_c: f64, gain: f64) -> f64 {
 }
 
 /// The extrapolation `R = 2 x_fine - x_coarse` of one sample, channel by
-/// channel ([`richardson_minus`] with `y = 0`; yaw wrapped).
+/// channel ([`richardson_minus`] with `y = 0`), its attitude extrapolated as
+/// a rotation ([`richardson_attitude`]) from the samples' Euler angles.
 pub fn richardson_sample(coarse: &Sample, fine: &Sample) -> Sample {
+    extrapolated_sample(coarse, fine, &richardson_attitude(&coarse.attitude(), &fine.attitude()))
+}
+
+/// The attitude `R = 2 q_fine - q_coarse` on the rotations: `q_fine` turned
+/// on by the rotation from `q_coarse` to `q_fine` (each run's attitude a
+/// point of one chart, [`rotation_between`]): no wrap, no gimbal lock.
+pub fn richardson_attitude(
+    q_coarse: &UnitQuaternion<f64>,
+    q_fine: &UnitQuaternion<f64>,
+) -> UnitQuaternion<f64> {
+    q_fine * UnitQuaternion::from_scaled_axis(rotation_between(q_coarse, q_fine))
+}
+
+/// The sample of `R` with attitude `q_R`: every other channel extrapolated
+/// as a number, the Euler angles those of `q_R`.
+fn extrapolated_sample(coarse: &Sample, fine: &Sample, q_R: &UnitQuaternion<f64>) -> Sample {
     let mut values = [0.0; 16];
     for (v, &ch) in values.iter_mut().zip(&Channel::ALL) {
         *v = richardson_minus(fine.get(ch), ch.difference(coarse, fine));
     }
     let mut r = Sample::from_values(fine.t, &values);
-    r.psi = quadcog_plant::wrap_angle(r.psi);
+    let e = EulerAngles::from_rotation(q_R.to_rotation_matrix().matrix());
+    (r.phi, r.theta, r.psi) = (e.phi, e.theta, e.psi);
     r
 }
 
-/// The extrapolated trajectory `2 x_fine - x_coarse`.
+/// The extrapolated trajectory `2 x_fine - x_coarse`, its attitudes
+/// extrapolated as rotations from the runs' own ([`richardson_attitude`]).
 pub fn richardson(coarse: &Trajectory, fine: &Trajectory) -> Trajectory {
-    let samples = coarse.samples.iter().zip(&fine.samples).map(|(c, f)| richardson_sample(c, f)).collect();
-    Trajectory { model: format!("{}-richardson", fine.model), samples, ..fine.clone() }
+    let n = coarse.samples.len().min(fine.samples.len());
+    let attitudes: Vec<UnitQuaternion<f64>> =
+        (0..n).map(|k| richardson_attitude(&coarse.attitude(k), &fine.attitude(k))).collect();
+    let samples =
+        (0..n).map(|k| extrapolated_sample(&coarse.samples[k], &fine.samples[k], &attitudes[k])).collect();
+    Trajectory { model: format!("{}-richardson", fine.model), samples, attitudes, ..fine.clone() }
 }
 
 #[cfg(test)]

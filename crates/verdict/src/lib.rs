@@ -22,7 +22,7 @@ mod verdict;
 pub use compare::{ChannelDiff, Convergence, RICHARDSON_GAIN, Summary, channel_diffs};
 pub use convergence::{
     LADDER, ORDER_BAND, ORDER_SLACK, extrapolation_change, ladder, observed_order, order_band, richardson,
-    richardson_gain, richardson_minus, richardson_minus_of_order, richardson_sample,
+    richardson_attitude, richardson_gain, richardson_minus, richardson_minus_of_order, richardson_sample,
 };
 pub use study::{
     Depth, EngineResult, Flights, Flown, RunKey, ScreenCheck, Study, judge_lookup, refinements, run_study,

@@ -73,7 +73,7 @@ use crate::convergence::{
     extrapolation_change, observed_order, order_band, richardson_gain, richardson_minus_of_order,
 };
 use quadcog_harness::pilot::Departures;
-use quadcog_harness::{Channel, Trajectory};
+use quadcog_harness::{Channel, Trajectory, rotation_between};
 use quadcog_registry::ModelKind;
 
 /// Safety factor on the extrapolation's error estimate `|R - R'|`, which
@@ -456,19 +456,29 @@ pub struct Sequence<'a> {
     pub twin: Option<&'a Trajectory>,
 }
 
+/// The difference `x - y` of judged column `ch` ([`Channel::JUDGED`]) at
+/// tick `k`: the attitude as the rotation from `y`'s to `x`'s in `y`'s body
+/// frame, from the runs' own attitudes ([`Trajectory::attitude`]); every
+/// other column as [`Channel::difference`] gives it.
+fn difference_at(ch: Channel, x: &Trajectory, y: &Trajectory, k: usize) -> f64 {
+    match ch {
+        Channel::Attitude(i) => rotation_between(&y.attitude(k), &x.attitude(k))[i],
+        _ => ch.difference(&x.samples[k], &y.samples[k]),
+    }
+}
+
 /// The flow's amplification of perturbations at each tick: the largest
-/// twin difference over the channels, each relative to its scale and to the
-/// perturbation, running maximum.
+/// twin difference over the judged columns, each relative to its scale and
+/// to the perturbation, running maximum.
 fn amplification(reference: &Trajectory, twin: &Trajectory, scales: &[f64; 16], n: usize) -> Vec<f64> {
     let mut running = 0.0f64;
-    reference.samples[..n]
-        .iter()
-        .zip(&twin.samples)
-        .map(|(a, b)| {
-            let worst = Channel::ALL
+    let n = n.min(reference.samples.len()).min(twin.samples.len());
+    (0..n)
+        .map(|k| {
+            let worst = Channel::JUDGED
                 .iter()
                 .zip(scales)
-                .map(|(&c, s)| c.difference(b, a).abs() / s)
+                .map(|(&c, s)| difference_at(c, twin, reference, k).abs() / s)
                 .fold(0.0, f64::max);
             running = running.max(worst / TWIN_PERTURBATION);
             running
@@ -476,11 +486,16 @@ fn amplification(reference: &Trajectory, twin: &Trajectory, scales: &[f64; 16], 
         .collect()
 }
 
-/// The channel's scale: its largest magnitude in the reference, at least
-/// one unit (m, rad, m/s, rad/s, N) so that a channel that stays near zero
-/// is not judged against its own rounding.
+/// The column's scale: its largest magnitude in the reference (for the
+/// attitude, the largest angle of its rotation from level), at least one
+/// unit (m, rad, m/s, rad/s, N) so that a column that stays near zero is
+/// not judged against its own rounding.
 fn scale(reference: &Trajectory, channel: Channel, n: usize) -> f64 {
-    reference.samples[..n].iter().map(|s| s.get(channel).abs()).fold(1.0, f64::max)
+    let magnitude = |k: usize| match channel {
+        Channel::Attitude(_) => reference.attitude(k).angle(),
+        _ => reference.samples[k].get(channel).abs(),
+    };
+    (0..n.min(reference.samples.len())).map(magnitude).fold(1.0, f64::max)
 }
 
 /// The judged window: the reference's runs (the pilot's stop) or the
@@ -550,37 +565,89 @@ struct Column {
     worst: Worst,
 }
 
-/// What one tick gives a column: the judged levels `a, b, c` (coarsest
-/// first), the run at the model's own step where it ran, the reference and
-/// its fine run.
-struct Row<'a> {
-    a: &'a quadcog_harness::Sample,
-    b: &'a quadcog_harness::Sample,
-    c: &'a quadcog_harness::Sample,
-    coarse: Option<&'a quadcog_harness::Sample>,
-    y: &'a quadcog_harness::Sample,
-    y_fine: &'a quadcog_harness::Sample,
+/// What one tick gives a column, in the reference's chart at that tick
+/// ([`difference_at`]): the differences of the judged levels `a, b, c`
+/// (coarsest first), of the finest level and of the reference's fine run
+/// from the reference `y`, and of the run at the model's own step where it
+/// ran.
+struct Row {
+    t: f64,
+    ab: f64,
+    bc: f64,
+    c_minus_y: f64,
+    y_minus_fine: f64,
+    coarse_minus_y: Option<f64>,
+}
+
+/// The runs of one tick: the judged levels, the run at the model's own
+/// step (where it ran), the reference and its fine run.
+struct Runs<'a> {
+    a: &'a Trajectory,
+    b: &'a Trajectory,
+    c: &'a Trajectory,
+    coarse: &'a Trajectory,
+    y: &'a Trajectory,
+    y_fine: &'a Trajectory,
+}
+
+impl Runs<'_> {
+    /// Column `ch`'s row at tick `k`. The attitude's differences are taken
+    /// in the one chart of `y`'s attitude (each run's rotation from it), so
+    /// that they add and subtract as vectors and Richardson's expansion
+    /// holds in them; every other column's as [`Channel::difference`].
+    fn row(&self, ch: Channel, k: usize) -> Row {
+        let coarse = (k < self.coarse.samples.len()).then_some(self.coarse);
+        let t = self.y.samples[k].t;
+        match ch {
+            Channel::Attitude(_) => {
+                let (a, b, c) = (
+                    difference_at(ch, self.a, self.y, k),
+                    difference_at(ch, self.b, self.y, k),
+                    difference_at(ch, self.c, self.y, k),
+                );
+                Row {
+                    t,
+                    ab: a - b,
+                    bc: b - c,
+                    c_minus_y: c,
+                    y_minus_fine: -difference_at(ch, self.y_fine, self.y, k),
+                    coarse_minus_y: coarse.map(|r| difference_at(ch, r, self.y, k)),
+                }
+            }
+            _ => {
+                fn at(r: &Trajectory, k: usize) -> &quadcog_harness::Sample {
+                    &r.samples[k]
+                }
+                Row {
+                    t,
+                    ab: ch.difference(at(self.a, k), at(self.b, k)),
+                    bc: ch.difference(at(self.b, k), at(self.c, k)),
+                    c_minus_y: ch.difference(at(self.c, k), at(self.y, k)),
+                    y_minus_fine: ch.difference(at(self.y, k), at(self.y_fine, k)),
+                    coarse_minus_y: coarse.map(|r| ch.difference(at(r, k), at(self.y, k))),
+                }
+            }
+        }
+    }
 }
 
 impl Column {
     /// Adds tick `t` with floor `floor` (channel units) to the account;
     /// `gain` is the extrapolation's weight.
-    fn add(&mut self, ch: Channel, t: &Row<'_>, gain: f64, floor: f64) {
-        let ab = ch.difference(t.a, t.b);
-        let bc = ch.difference(t.b, t.c);
+    fn add(&mut self, t: &Row, gain: f64, floor: f64) {
+        let (ab, bc) = (t.ab, t.bc);
         self.d1 = self.d1.max(ab.abs());
         self.d2 = self.d2.max(bc.abs());
         // R = c + g (c - b); R' = b + g (b - a) (g = 1: 2c - b, 2b - a).
-        let signed = richardson_minus_of_order(ch.difference(t.c, t.y), bc, gain);
+        let signed = richardson_minus_of_order(t.c_minus_y, bc, gain);
         let r_minus_y = signed.abs();
         self.estimate = self.estimate.max(extrapolation_change(ab, bc, gain).abs());
         // RK4 is fourth order: y - exact ~ (y - y_fine) 16/15.
-        self.reference_error = self.reference_error.max(ch.difference(t.y, t.y_fine).abs() * 16.0 / 15.0);
+        self.reference_error = self.reference_error.max(t.y_minus_fine.abs() * 16.0 / 15.0);
         self.extrapolated = self.extrapolated.max(r_minus_y);
         // The engine at its own step, where it ran: with four levels or
         // more it is not among the three judged.
-        if let Some(cs) = t.coarse {
-            let coarse_minus_y = ch.difference(cs, t.y);
+        if let Some(coarse_minus_y) = t.coarse_minus_y {
             self.raw = self.raw.max(coarse_minus_y.abs());
             self.discretisation = self.discretisation.max((coarse_minus_y - signed).abs());
         }
@@ -599,7 +666,7 @@ impl Column {
             self.worst = Worst {
                 ratio,
                 extrapolated: r_minus_y,
-                t: t.y.t,
+                t: t.t,
                 band,
                 estimate: self.estimate,
                 reference_error: self.reference_error,
@@ -688,24 +755,17 @@ fn judge_model(
         ROUNDING_COMBINATION * ROUNDING_PER_STEP * steps.sqrt() * amp.get(k).copied().unwrap_or(0.0).max(1.0)
     };
     let mut columns = [Column::default(); 16];
+    let runs = Runs { a, b, c, coarse: seq.runs[0], y: inputs.reference, y_fine: inputs.reference_fine };
     for k in 0..n {
-        let tick = Row {
-            a: &a.samples[k],
-            b: &b.samples[k],
-            c: &c.samples[k],
-            coarse: seq.runs[0].samples.get(k),
-            y: &inputs.reference.samples[k],
-            y_fine: &inputs.reference_fine.samples[k],
-        };
         let unit = rounding(k);
-        for ((column, &ch), s) in columns.iter_mut().zip(&Channel::ALL).zip(scales) {
-            column.add(ch, &tick, gain, unit * s);
+        for ((column, &ch), s) in columns.iter_mut().zip(&Channel::JUDGED).zip(scales) {
+            column.add(&runs.row(ch, k), gain, unit * s);
         }
     }
     let end = rounding(n.saturating_sub(1));
     let channels: Vec<ChannelVerdict> = columns
         .iter()
-        .zip(&Channel::ALL)
+        .zip(&Channel::JUDGED)
         .zip(scales)
         .map(|((column, &ch), s)| column.verdict(ch, &accepted, end * s))
         .collect();
@@ -799,7 +859,7 @@ fn flows_differ(
 /// The verdict on `sequences` (each with at least three levels).
 pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     let full = (inputs.ticks as usize + 1).min(inputs.reference.samples.len());
-    let scales: [f64; 16] = std::array::from_fn(|i| scale(inputs.reference, Channel::ALL[i], full.max(1)));
+    let scales: [f64; 16] = std::array::from_fn(|i| scale(inputs.reference, Channel::JUDGED[i], full.max(1)));
     // The amplification is a running maximum: one pass serves the horizon,
     // the floor and the flow check.
     let len = inputs.reference.samples.len().min(inputs.twin.samples.len());
@@ -1211,5 +1271,69 @@ mod tests {
             v.models[0].finding
         );
         assert!(matches!(v.models[0].finding, Finding::TooShort { .. }), "{:?}", v.models[0].finding);
+    }
+
+    /// A trajectory turning about body `axis` at 4 rad/s, through +-pi
+    /// about x and through gimbal lock (pitch pi/2) about y, its attitude
+    /// `4 t + err(t)` recorded as the plant's quaternion and its Euler
+    /// angles those of it; every other channel `exact(t)`.
+    fn turning(axis: nalgebra::Unit<nalgebra::Vector3<f64>>, err: impl Fn(f64) -> f64) -> Trajectory {
+        let mut tr = traj(exact);
+        tr.attitudes = tr
+            .samples
+            .iter_mut()
+            .map(|s| {
+                let q = nalgebra::UnitQuaternion::from_axis_angle(&axis, 4.0 * s.t + err(s.t));
+                let e = quadcog_plant::EulerAngles::from_rotation(q.to_rotation_matrix().matrix());
+                (s.phi, s.theta, s.psi) = (e.phi, e.theta, e.psi);
+                q
+            })
+            .collect();
+        tr
+    }
+
+    /// A flip about x (the attitude through pi, roll wrapping) and one
+    /// about y (through gimbal lock, where roll and yaw jump by pi): the
+    /// attitude is judged as a rotation, so a first-order sequence onto
+    /// the reference PASSes with order 1 and an h-independent slip of
+    /// 1e-5 rad/s FAILs on the attitude. (Judged as Euler angles, the
+    /// correct flip about y was INCONCLUSIVE, roll and yaw of order 0 where
+    /// they jump by pi at the lock: tried.)
+    #[test]
+    fn a_flip_is_judged_on_the_attitude_as_a_rotation() {
+        // A first-order error large enough (0.3 t rad at h) that the
+        // levels cross the cut and the lock tens of ticks apart.
+        const FAR: f64 = 3e3;
+        let h = 1e-4;
+        for axis in [nalgebra::Vector3::x_axis(), nalgebra::Vector3::y_axis()] {
+            let reference = turning(axis, |_| 0.0);
+            let twin = reference.clone();
+            let levels = |slip: f64| -> Vec<Trajectory> {
+                (0..3)
+                    .map(|i| {
+                        let hi = h / f64::from(1u32 << i);
+                        turning(axis, move |t| FAR * hi * t + 40.0 * hi * hi * t * t + slip * t)
+                    })
+                    .collect()
+            };
+            let inputs = synthetic_inputs(&reference, &twin, 0);
+            let correct = levels(0.0);
+            let v = judge(&inputs, &[sequence(quadcog_models::COMPOUND, h, &correct, None)]);
+            let m = &v.models[0];
+            assert_eq!(m.outcome, Outcome::Pass, "{axis:?}: {:?}", m.finding);
+            let turned =
+                m.channels.iter().find(|c| c.channel == Channel::Attitude(if axis.x == 1.0 { 0 } else { 1 }));
+            let p = turned.and_then(|c| c.order).expect("the turned axis converges");
+            assert!((p - 1.0).abs() < 0.01, "{axis:?}: order {p}");
+            let slipped = levels(1e-5);
+            let v = judge(&inputs, &[sequence(quadcog_models::COMPOUND, h, &slipped, None)]);
+            let m = &v.models[0];
+            assert_eq!((m.outcome, m.rule), (Outcome::Fail, Rule::Band), "{axis:?}: {:?}", m.finding);
+            assert!(
+                matches!(m.finding, Finding::OutsideBand { channel: Channel::Attitude(_), .. }),
+                "{axis:?}: {:?}",
+                m.finding
+            );
+        }
     }
 }
