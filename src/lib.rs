@@ -20,7 +20,7 @@ use quadcog_registry::ModelKind;
 use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
 use quadcog_verdict::Verdict;
-use quadcog_verdict::{RunKey, judge_lookup, verdict_runs};
+use quadcog_verdict::{RunKey, judge_lookup, reference_refinements, verdict_runs};
 
 /// A scenario, a run, and whether it flies its own decisions (a plain
 /// flight) rather than the pilot's.
@@ -93,13 +93,25 @@ pub fn every_model(
 }
 
 /// The verdict on `scenario` from the cached runs: the equation model, its
-/// fine and twin runs, each engine model at `h`, `h/2`, `h/4` (the
-/// shipped scenarios need no further refinement; if one did, the verdict
-/// would say inconclusive).
+/// fine and twin runs, each engine model at `h`, `h/2`, `h/4`, and the
+/// reference flown finer where its own error would take too much of a band
+/// (`quadcog_verdict::reference_refinements`, as `quadcog compare` flies
+/// it; the shipped scenarios need no engine refinement; if one did, the
+/// verdict would say inconclusive).
 pub fn verdict(scenario: &Scenario) -> Verdict {
-    let keys = verdict_runs(scenario.registry());
-    let runs: Vec<(RunKey, Arc<Trajectory>)> = keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
-    judge_lookup(scenario, &|key| runs.iter().find(|(k, _)| k == key).map(|(_, t)| t.as_ref()))
+    let mut keys = verdict_runs(scenario.registry());
+    loop {
+        let runs: Vec<(RunKey, Arc<Trajectory>)> = keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
+        let v = judge_lookup(scenario, &|key| runs.iter().find(|(k, _)| k == key).map(|(_, t)| t.as_ref()));
+        let finer: Vec<RunKey> = reference_refinements(&v, scenario.registry().reference())
+            .into_iter()
+            .filter(|k| !keys.contains(k))
+            .collect();
+        if finer.is_empty() {
+            return v;
+        }
+        keys.extend(finer);
+    }
 }
 
 /// The twin-test helper: runs `check` on every shipped scenario

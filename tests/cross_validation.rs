@@ -308,7 +308,7 @@ fn mutation_guard_on_the_verdict() {
                 // The mutant's own integration error is not estimated (it
                 // has one RK4 step per tick): it stands in for both.
                 let v = judge_lookup(scenario, &|key| {
-                    if *key == reference || *key == RunKey::ReferenceFine(r) {
+                    if *key == reference || *key == (RunKey::Model { model: r, refinement: LADDER[1] }) {
                         Some(&mutant.trajectory)
                     } else if *key == RunKey::Twin(r) {
                         Some(&twin.trajectory)

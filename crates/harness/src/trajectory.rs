@@ -517,6 +517,18 @@ mod tests {
     /// Rounding of rotations of order one: a few ulps.
     const ROTATION_ROUNDING: f64 = 8.0 * f64::EPSILON;
 
+    /// Rounding of the difference of two angles near pi, 2e apart: the
+    /// angles' own rounding (ulps of pi) and of the Euler round trip.
+    const ANGLE_ROUNDING: f64 = 1e-12;
+
+    /// Relative rounding of a rotation of 1e-12 rad composed onto an
+    /// attitude of order one: the attitude's ulps (2e-16) against 1e-12.
+    const TINY_ROTATION_RELATIVE: f64 = 1e-3;
+
+    /// How closely `from * exp(d)` comes back to `to`: `angle_to` takes
+    /// an arccosine, which near 0 resolves about `sqrt(eps)` = 1.5e-8.
+    const ROUND_TRIP: f64 = 1e-7;
+
     fn roll(phi: f64) -> nalgebra::UnitQuaternion<f64> {
         nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), phi)
     }
@@ -534,10 +546,10 @@ mod tests {
         };
         let (a, b) = (at(pi + e), at(pi - e));
         assert!(a.phi < 0.0 && b.phi > 0.0, "the two sides of the cut");
-        assert!((super::Channel::Phi.difference(&a, &b) - 2.0 * e).abs() < 1e-12);
+        assert!((super::Channel::Phi.difference(&a, &b) - 2.0 * e).abs() < ANGLE_ROUNDING);
         let d = super::rotation_between(&roll(pi - e), &roll(pi + e));
         assert!((d.x - 2.0 * e).abs() < ROTATION_ROUNDING && d.y.abs() < ROTATION_ROUNDING, "{d:?}");
-        assert!((super::Channel::Attitude(0).difference(&a, &b) - 2.0 * e).abs() < 1e-12);
+        assert!((super::Channel::Attitude(0).difference(&a, &b) - 2.0 * e).abs() < ANGLE_ROUNDING);
     }
 
     /// At gimbal lock the Euler angles lose roll and yaw apart, the
@@ -546,9 +558,10 @@ mod tests {
     #[test]
     fn a_rotation_at_gimbal_lock_is_measured_exactly() {
         let q = nalgebra::UnitQuaternion::from_euler_angles(0.3, std::f64::consts::FRAC_PI_2, -0.2);
-        let turned = q * roll(1e-12);
+        let tiny = 1e-12;
+        let turned = q * roll(tiny);
         let d = super::rotation_between(&q, &turned);
-        assert!((d.x - 1e-12).abs() < 1e-12 * 1e-3, "{d:?}");
+        assert!((d.x - tiny).abs() < tiny * TINY_ROTATION_RELATIVE, "{d:?}");
         assert!(d.y.abs() < ROTATION_ROUNDING && d.z.abs() < ROTATION_ROUNDING, "{d:?}");
         // q and -q are one attitude.
         let minus = nalgebra::UnitQuaternion::new_unchecked(-q.into_inner());
@@ -567,7 +580,7 @@ mod tests {
             let d = super::rotation_between(&from, &to);
             prop_assert!(d.norm() <= std::f64::consts::PI + ROTATION_ROUNDING);
             let back = from * nalgebra::UnitQuaternion::from_scaled_axis(d);
-            prop_assert!(back.angle_to(&to) < 1e-7);
+            prop_assert!(back.angle_to(&to) < ROUND_TRIP);
         }
     }
 }

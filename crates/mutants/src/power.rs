@@ -185,11 +185,14 @@ pub fn measure(
     probes: &[Probe],
     progress: &dyn Fn(usize, usize),
 ) -> Result<Vec<PowerRow>, PowerError> {
-    let base = Flights::fly(scenario, &verdict_runs(scenario.registry()), &|_, _| {});
+    let mut base = Flights::fly(scenario, &verdict_runs(scenario.registry()), &|_, _| {});
     if let Some(e) = base.engine_fault() {
         return Err(PowerError::Engine(e.to_string()));
     }
-    let baseline = base.verdict(scenario);
+    // Three levels (no engine refinement), the reference flown finer where
+    // its own error would take too much of a band; every slipped verdict
+    // flies the same runs again.
+    let baseline = base.refined_verdict(scenario, 3, &|_, _| {});
     if baseline.verdict != Outcome::Pass {
         let reasons: Vec<String> = baseline
             .models

@@ -401,6 +401,9 @@ struct VerdictJson<'a> {
     window_reason: Option<String>,
     amplification: f64,
     clamped_ticks: usize,
+    /// The reference's refinement the engines were judged against (1: the
+    /// pilot; more where its own error would take too much of a band).
+    reference_refinement: u32,
     departures: &'a [Departures],
     effects: &'a [String],
     /// The vehicle's failed conventions (`quadcog check`), one line each.
@@ -430,6 +433,7 @@ impl<'a> VerdictJson<'a> {
             window_reason: crate::words::window(&v.window),
             amplification: v.amplification,
             clamped_ticks: v.clamped_ticks,
+            reference_refinement: v.reference_refinement,
             departures: &v.departures,
             effects: &v.effects,
             preflight,

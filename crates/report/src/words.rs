@@ -123,6 +123,9 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
             if v.clamped_ticks > 0 {
                 out.push((v.verdict, pilot_clamps(v.clamped_ticks)));
             }
+            if v.reference_refinement > 1 {
+                out.push((v.verdict, reference_refined(v.reference_refinement)));
+            }
             if let Some(line) = departures_line(&v.departures) {
                 out.push((v.verdict, line));
             }
@@ -201,6 +204,16 @@ pub fn pilot_clamps(ticks: usize) -> String {
     format!(
         "the equation model (the pilot) held a motor at a voltage limit on {ticks} tick(s); every run applied its \
          clamp decisions"
+    )
+}
+
+/// The reference flown finer than the pilot, for the terminal and
+/// `report.md`.
+pub fn reference_refined(refinement: u32) -> String {
+    format!(
+        "the engines were judged against the equation model at {refinement} times its steps (under the pilot's \
+         decisions): at its own its error would have taken more than {} of a band",
+        quadcog_verdict::REFERENCE_SHARE
     )
 }
 

@@ -25,11 +25,12 @@ pub use convergence::{
     richardson_attitude, richardson_gain, richardson_minus, richardson_minus_of_order, richardson_sample,
 };
 pub use study::{
-    Depth, EngineResult, Flights, Flown, RunKey, ScreenCheck, Study, judge_lookup, refinements, run_study,
-    study_runs, twin_start, verdict_runs,
+    Depth, EngineResult, Flights, Flown, MAX_REFERENCE_REFINEMENT, RunKey, ScreenCheck, Study, judge_lookup,
+    reference_refinements, refinements, run_study, study_runs, twin_start, verdict_runs,
 };
 pub use verdict::{
     AMPLIFICATION_AGREEMENT, CLEARLY_OUTSIDE, ChannelVerdict, DEFAULT_MAX_LEVELS, Finding, Inputs,
-    MAX_AMPLIFICATION, MIN_JUDGED_TICKS, ModelVerdict, Outcome, ROUNDING_COMBINATION, ROUNDING_PER_STEP,
-    Rule, SAFETY_FACTOR, Sequence, TWIN_PERTURBATION, Verdict, WindowCut, judge,
+    MAX_AMPLIFICATION, MIN_JUDGED_TICKS, ModelVerdict, Outcome, REFERENCE_ORDER, REFERENCE_SHARE,
+    ROUNDING_COMBINATION, ROUNDING_PER_STEP, Rule, SAFETY_FACTOR, Sequence, TWIN_PERTURBATION, Verdict,
+    WindowCut, judge,
 };

@@ -15,7 +15,9 @@ use quadcog_vehicle::VehiclePlant;
 
 use crate::compare::{ChannelDiff, Convergence, Summary, channel_diffs};
 use crate::convergence::{LADDER, ladder, richardson};
-use crate::verdict::{self, Inputs, Outcome, Sequence, TWIN_PERTURBATION, Verdict};
+use crate::verdict::{
+    self, Inputs, Outcome, REFERENCE_ORDER, REFERENCE_SHARE, Sequence, TWIN_PERTURBATION, Verdict,
+};
 use quadcog_harness::Trajectory;
 use quadcog_harness::pilot::{Decisions, departures};
 use quadcog_harness::{Run, RunError};
@@ -25,16 +27,16 @@ use quadcog_scenario::Scenario;
 /// One run of a study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum RunKey {
-    /// A model at an engine-step refinement (1 for the scenario's own).
+    /// A model at an engine-step refinement (1 for the scenario's own; for
+    /// the reference, its steps multiplied: `Model { reference, 2 }` is its
+    /// error estimate's fine run, finer ones keep its error out of the
+    /// band, [`reference_refinements`]).
     Model {
         /// The model.
         model: ModelKind,
         /// Engine step divisor.
         refinement: NonZeroU32,
     },
-    /// The reference at refinement 2 (the equation model with twice its
-    /// RK4 steps): its own error.
-    ReferenceFine(ModelKind),
     /// The equation model from a perturbed initial state: how the flow
     /// amplifies perturbations.
     Twin(ModelKind),
@@ -44,12 +46,11 @@ pub enum RunKey {
 }
 
 impl RunKey {
-    /// `compound`, `compound dt/2`, `equations 2x RK4`, `equations twin`.
+    /// `compound`, `compound dt/2`, `equations dt/2`, `equations twin`.
     pub fn label(&self) -> String {
         match self {
             RunKey::Model { model, refinement } if *refinement == NonZeroU32::MIN => model.name().to_owned(),
             RunKey::Model { model, refinement } => format!("{model} dt/{refinement}"),
-            RunKey::ReferenceFine(r) => format!("{r} 2x RK4"),
             RunKey::Twin(r) => format!("{r} twin"),
             RunKey::EngineTwin(a) => format!("{a} twin"),
         }
@@ -59,7 +60,6 @@ impl RunKey {
     pub fn build(&self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
         match *self {
             RunKey::Model { model, refinement } => scenario.build_refined(model, refinement),
-            RunKey::ReferenceFine(r) => scenario.build_refined(r, LADDER[1]),
             RunKey::Twin(r) => scenario.build(r),
             RunKey::EngineTwin(model) => scenario.build(model),
         }
@@ -79,11 +79,11 @@ impl RunKey {
     }
 
     /// Whether this run flies `model`'s copy of the vehicle (the reference's
-    /// fine run and twin fly the reference's).
+    /// twin flies the reference's).
     pub fn flies(&self, model: ModelKind) -> bool {
         match *self {
             RunKey::Model { model: m, .. } | RunKey::EngineTwin(m) => m == model,
-            RunKey::ReferenceFine(r) | RunKey::Twin(r) => model == r,
+            RunKey::Twin(r) => model == r,
         }
     }
 }
@@ -121,7 +121,8 @@ pub fn study_runs(registry: &Registry, depth: Depth) -> Vec<RunKey> {
     let levels: &[NonZeroU32] = match depth {
         Depth::Quick => &LADDER[..1],
         Depth::Verdict { .. } => {
-            keys.extend([RunKey::ReferenceFine(registry.reference()), RunKey::Twin(registry.reference())]);
+            let fine = RunKey::Model { model: registry.reference(), refinement: LADDER[1] };
+            keys.extend([fine, RunKey::Twin(registry.reference())]);
             keys.extend(registry.engines().into_iter().map(RunKey::EngineTwin));
             &LADDER[..3]
         }
@@ -309,7 +310,9 @@ impl Flights {
     }
 
     /// The verdict, refining each INCONCLUSIVE engine model up to
-    /// `max_levels` levels ([`refinements`]); the runs added stay.
+    /// `max_levels` levels ([`refinements`]) and the reference wherever its
+    /// own error would take more than [`REFERENCE_SHARE`] of a band
+    /// ([`reference_refinements`]); the runs added stay.
     pub fn refined_verdict(
         &mut self,
         scenario: &Scenario,
@@ -317,15 +320,75 @@ impl Flights {
         progress: &(dyn Fn(&RunKey, u64) + Sync),
     ) -> Verdict {
         let max_levels = max_levels.clamp(3, LADDER.len());
+        let reference = scenario.registry().reference();
+        // The reference's share at the refinement before: once a finer
+        // reference no longer halves it, its own rounding rules and finer
+        // steps would not help.
+        let mut before: Option<(u32, f64)> = None;
         loop {
             let v = self.verdict(scenario);
-            let next = refinements(&v, max_levels);
+            let mut next = refinements(&v, max_levels);
+            let share = v.reference_share();
+            let progressing = before.is_none_or(|(rho, s)| v.reference_refinement == rho || share < s / 2.0);
+            if progressing {
+                before = Some((v.reference_refinement, share));
+                next.extend(reference_refinements(&v, reference));
+            }
+            next.retain(|k| self.get(k).is_none());
             if next.is_empty() {
                 return v;
             }
             self.add(scenario, &next, progress);
         }
     }
+}
+
+/// The most the reference's steps are multiplied by to keep its own error
+/// out of the bands ([`REFERENCE_SHARE`]): RK4 at 64 and 128 times its
+/// steps (the judged run and its fine run) cost the equation model about a
+/// second of a 20 s flight on this machine, each doubling 16 times less
+/// error.
+pub const MAX_REFERENCE_REFINEMENT: u32 = 64;
+
+/// The reference's runs that keep its own error out of `verdict`'s bands:
+/// where it takes more than [`REFERENCE_SHARE`] of the rest of one, the
+/// reference at `2^d` times the refinement judged and its fine run, `d`
+/// the doublings its order needs (`share / REFERENCE_SHARE` divided by
+/// `2^p` each), up to [`MAX_REFERENCE_REFINEMENT`]; none otherwise.
+pub fn reference_refinements(verdict: &Verdict, reference: ModelKind) -> Vec<RunKey> {
+    let (share, now) = (verdict.reference_share(), verdict.reference_refinement);
+    if share <= REFERENCE_SHARE || now >= MAX_REFERENCE_REFINEMENT || share.is_nan() {
+        return Vec::new();
+    }
+    let doublings = ((share / REFERENCE_SHARE).log2() / REFERENCE_ORDER).ceil().clamp(1.0, 6.0) as u32;
+    let rho = now.saturating_mul(1 << doublings).min(MAX_REFERENCE_REFINEMENT);
+    [rho, 2 * rho]
+        .into_iter()
+        .filter_map(NonZeroU32::new)
+        .map(|refinement| RunKey::Model { model: reference, refinement })
+        .collect()
+}
+
+/// The reference's refinement judged in what `lookup` holds: the largest
+/// power of two `rho` up to [`MAX_REFERENCE_REFINEMENT`] whose run and
+/// `2 rho`'s are both there (1, the pilot and its fine run, at least).
+fn reference_refinement<'a>(
+    reference: ModelKind,
+    lookup: &dyn Fn(&RunKey) -> Option<&'a Trajectory>,
+) -> NonZeroU32 {
+    let has = |rho: u32| {
+        NonZeroU32::new(rho)
+            .is_some_and(|refinement| lookup(&RunKey::Model { model: reference, refinement }).is_some())
+    };
+    let mut best = NonZeroU32::MIN;
+    let mut rho = 1u32;
+    while rho <= MAX_REFERENCE_REFINEMENT {
+        if has(rho) && has(2 * rho) {
+            best = NonZeroU32::new(rho).unwrap_or(NonZeroU32::MIN);
+        }
+        rho *= 2;
+    }
+    best
 }
 
 /// The runs the verdict needs, at `h`, `h/2`, `h/4`: the equation model's
@@ -411,10 +474,14 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
 pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<&'a Trajectory>) -> Verdict {
     let get = |key: RunKey| lookup(&key).expect("the verdict's runs ran");
     let r = scenario.registry().reference();
-    let reference = get(RunKey::pilot(scenario.registry()));
+    let pilot = get(RunKey::pilot(scenario.registry()));
+    let rho = reference_refinement(r, lookup);
+    let judged = RunKey::Model { model: r, refinement: rho };
+    let fine = RunKey::Model { model: r, refinement: rho.saturating_mul(LADDER[1]) };
     let inputs = Inputs {
-        reference,
-        reference_fine: get(RunKey::ReferenceFine(r)),
+        pilot,
+        reference: get(judged),
+        reference_fine: get(fine),
         twin: get(RunKey::Twin(r)),
         ticks: scenario.ticks(),
         ts: scenario.ts(),
@@ -423,8 +490,10 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
     // Every run of one verdict applies the pilot's decisions: a run that
     // followed another pilot (a slipped reference's) would be judged on
     // another input sequence.
-    let decisions = Decisions::of(reference);
-    let mut keys = vec![RunKey::ReferenceFine(r), RunKey::Twin(r)];
+    let decisions = Decisions::of(pilot);
+    let mut keys: Vec<RunKey> =
+        [judged, fine].into_iter().filter(|k| *k != RunKey::pilot(scenario.registry())).collect();
+    keys.push(RunKey::Twin(r));
     let sequences: Vec<Sequence<'_>> = scenario
         .models()
         .into_iter()
@@ -469,6 +538,7 @@ pub fn judge_lookup<'a>(scenario: &Scenario, lookup: &dyn Fn(&RunKey) -> Option<
     Verdict {
         effects: scenario.effects().into_iter().map(str::to_owned).collect(),
         departures: departed,
+        reference_refinement: rho.get(),
         ..verdict
     }
 }

@@ -116,6 +116,25 @@ pub const MAX_AMPLIFICATION: f64 = 1e4;
 /// other does not: their dynamics differ, whatever the window shows.
 pub const AMPLIFICATION_AGREEMENT: f64 = 10.0;
 
+/// The largest share of the rest of a band (the engine's estimate and the
+/// floor) that the reference's own error estimate may take at the tick
+/// that decides a column; beyond it the reference flies finer
+/// (`quadcog_verdict::Flights::refined_verdict`). The reference's error
+/// enters the band as an estimate, `|y - y_fine| 2^p / (2^p - 1)`, exact
+/// only while its own sequence is asymptotic; an estimate wrong by its
+/// whole size then moves the band by at most a tenth, well inside the 25 %
+/// that [`SAFETY_FACTOR`] grants the engine's own estimate. Without it an
+/// engine more accurate than the reference is judged on the reference's
+/// error against an estimate of it, with no margin (MuJoCo at 0.92 of its
+/// band on all-effects-lateral-0.2kg, where its own estimate was 1 % of
+/// the reference's).
+pub const REFERENCE_SHARE: f64 = 0.1;
+
+/// The reference's order of accuracy in its step (the equation model's
+/// RK4): its error estimate is `|y - y_fine| 2^p / (2^p - 1)`, and each
+/// doubling of its steps divides its error by `2^p`.
+pub const REFERENCE_ORDER: f64 = 4.0;
+
 /// How many refinements the verdict may use per engine model: `h` to
 /// `h/8`. The default budget keeps a 20 s `compare` near 20-30 s on two
 /// cores; the welded assembly at `h/16` alone would cost about 50 s.
@@ -211,6 +230,15 @@ impl ChannelVerdict {
     /// `extrapolated / band`: above 1 the column is outside its band.
     pub fn ratio(&self) -> f64 {
         if self.extrapolated == 0.0 { 0.0 } else { self.extrapolated / self.band }
+    }
+
+    /// The reference's own error against the rest of the band at
+    /// `t_at_max` (the engine's estimate and the floor): above
+    /// [`REFERENCE_SHARE`] the reference's error, not the engine's, would
+    /// decide the column.
+    pub fn reference_share(&self) -> f64 {
+        let rest = SAFETY_FACTOR * self.estimate + self.floor;
+        if self.reference_error == 0.0 { 0.0 } else { self.reference_error / rest }
     }
 }
 
@@ -412,17 +440,35 @@ pub struct Verdict {
     /// beyond the paper"), by name ([`quadcog_scenario::Scenario::effects`]): empty
     /// for the paper's plant. Set by whoever knows the scenario.
     pub effects: Vec<String>,
+    /// The reference's refinement the engines were judged against (1: the
+    /// pilot itself; `n`: `n` times its steps, under the pilot's
+    /// decisions, [`REFERENCE_SHARE`]). Set by whoever knows the runs.
+    pub reference_refinement: u32,
     /// Each engine model.
     pub models: Vec<ModelVerdict>,
+}
+
+impl Verdict {
+    /// The largest share the reference's own error takes of the rest of a
+    /// band, over every model's columns ([`ChannelVerdict::reference_share`]).
+    pub fn reference_share(&self) -> f64 {
+        self.models.iter().flat_map(|m| &m.channels).map(ChannelVerdict::reference_share).fold(0.0, f64::max)
+    }
 }
 
 /// What the verdict is computed from: trajectories of one scenario, every
 /// one of which applied the pilot's decisions ([`quadcog_harness::pilot`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Inputs<'a> {
-    /// The equation model at its own settings: the pilot.
+    /// The equation model at its own settings: the pilot (its scales, its
+    /// twin's amplification, its clamps).
+    pub pilot: &'a Trajectory,
+    /// The reference `y` the engines are judged against: the pilot, or the
+    /// reference model flown finer under the pilot's decisions when the
+    /// pilot's own error would take too much of the band
+    /// ([`REFERENCE_SHARE`]).
     pub reference: &'a Trajectory,
-    /// The equation model with twice the RK4 steps (its own error).
+    /// The reference model with twice the steps of `reference`: its error.
     pub reference_fine: &'a Trajectory,
     /// The equation model from a perturbed initial state.
     pub twin: &'a Trajectory,
@@ -511,7 +557,7 @@ struct Window {
 
 fn window(inputs: &Inputs<'_>, amp: &[f64]) -> Window {
     let full = inputs.ticks as usize + 1;
-    let reference_len = [inputs.reference, inputs.reference_fine, inputs.twin]
+    let reference_len = [inputs.pilot, inputs.reference, inputs.reference_fine, inputs.twin]
         .iter()
         .map(|t| t.samples.len())
         .min()
@@ -642,8 +688,9 @@ impl Column {
         let signed = richardson_minus_of_order(t.c_minus_y, bc, gain);
         let r_minus_y = signed.abs();
         self.estimate = self.estimate.max(extrapolation_change(ab, bc, gain).abs());
-        // RK4 is fourth order: y - exact ~ (y - y_fine) 16/15.
-        self.reference_error = self.reference_error.max(t.y_minus_fine.abs() * 16.0 / 15.0);
+        // Of order p (RK4: 4): y - exact ~ (y - y_fine) 2^p / (2^p - 1).
+        let weight = REFERENCE_ORDER.exp2() / (REFERENCE_ORDER.exp2() - 1.0);
+        self.reference_error = self.reference_error.max(t.y_minus_fine.abs() * weight);
         self.extrapolated = self.extrapolated.max(r_minus_y);
         // The engine at its own step, where it ran: with four levels or
         // more it is not among the three judged.
@@ -858,12 +905,12 @@ fn flows_differ(
 
 /// The verdict on `sequences` (each with at least three levels).
 pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
-    let full = (inputs.ticks as usize + 1).min(inputs.reference.samples.len());
-    let scales: [f64; 16] = std::array::from_fn(|i| scale(inputs.reference, Channel::JUDGED[i], full.max(1)));
+    let full = (inputs.ticks as usize + 1).min(inputs.pilot.samples.len());
+    let scales: [f64; 16] = std::array::from_fn(|i| scale(inputs.pilot, Channel::JUDGED[i], full.max(1)));
     // The amplification is a running maximum: one pass serves the horizon,
     // the floor and the flow check.
-    let len = inputs.reference.samples.len().min(inputs.twin.samples.len());
-    let amp_eq = amplification(inputs.reference, inputs.twin, &scales, len);
+    let len = inputs.pilot.samples.len().min(inputs.twin.samples.len());
+    let amp_eq = amplification(inputs.pilot, inputs.twin, &scales, len);
     let Window { n, horizon_s, cut } = window(inputs, &amp_eq);
     let amp_at = |n: usize| n.checked_sub(1).and_then(|k| amp_eq.get(k)).copied().unwrap_or(0.0);
     let mut models: Vec<ModelVerdict> =
@@ -878,7 +925,7 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
             m.set(Outcome::Fail, finding);
         }
     }
-    let clamped_ticks = inputs.reference.commands[..n.min(inputs.reference.commands.len())]
+    let clamped_ticks = inputs.pilot.commands[..n.min(inputs.pilot.commands.len())]
         .iter()
         .filter(|c| c.clamps.iter().any(|&m| m != quadcog_controller::Clamp::Free))
         .count();
@@ -892,6 +939,7 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         clamped_ticks,
         departures: Vec::new(),
         effects: Vec::new(),
+        reference_refinement: 1,
         models,
     }
 }
@@ -925,7 +973,15 @@ mod tests {
         twin: &'a Trajectory,
         excitation_tick: u64,
     ) -> Inputs<'a> {
-        Inputs { reference, reference_fine: reference, twin, ticks: TICKS, ts: TS, excitation_tick }
+        Inputs {
+            pilot: reference,
+            reference,
+            reference_fine: reference,
+            twin,
+            ticks: TICKS,
+            ts: TS,
+            excitation_tick,
+        }
     }
 
     /// A first-order sequence of `runs` at `h`, `h/2`, `h/4`.
