@@ -118,6 +118,25 @@ fn an_engine_more_accurate_than_the_reference_is_judged_on_its_own_error() {
     assert!(v.reference_share() <= REFERENCE_SHARE, "share {}", v.reference_share());
     assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models.iter().map(|m| &m.finding).collect::<Vec<_>>());
     assert!(worst(&v) < OWN_ERROR_RATIO, "the engine's own error: {}", worst(&v));
+    // docs/cross-validation.md says these numbers: the page holds what
+    // this test measures.
+    let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/cross-validation.md"))
+        .expect("docs/cross-validation.md");
+    let page = page.split_whitespace().collect::<Vec<_>>().join(" ");
+    for said in [
+        format!(
+            "the reference's share is {share:.2} and the engine's worst ratio {:.3};",
+            worst(&against_pilot)
+        ),
+        format!(
+            "refined ({} times) the share is {:.3} and the worst ratio {:.3},",
+            v.reference_refinement,
+            v.reference_share(),
+            worst(&v)
+        ),
+    ] {
+        assert!(page.contains(&said), "docs/cross-validation.md does not say: {said}");
+    }
     // A slip of 1e-6 in the engine FAILs by the band against the refined
     // reference.
     let slip = Slip { model: engine, path: "part.centre.inertia.0".into(), factor: 1.0 + 1e-6 };

@@ -65,28 +65,22 @@ impl Channel {
     ];
     /// The Euler angles.
     pub const ANGLES: [Channel; 3] = [Channel::Phi, Channel::Theta, Channel::Psi];
-    /// The attitude as a rotation vector's three components.
-    pub const ATTITUDE: [Channel; 3] = [Channel::Attitude(0), Channel::Attitude(1), Channel::Attitude(2)];
     /// The columns the verdict judges: [`Channel::ALL`] with the attitude as
-    /// a rotation ([`Channel::ATTITUDE`]) in place of the Euler angles.
-    pub const JUDGED: [Channel; 16] = [
-        Channel::X,
-        Channel::Y,
-        Channel::Z,
-        Channel::Attitude(0),
-        Channel::Attitude(1),
-        Channel::Attitude(2),
-        Channel::U,
-        Channel::V,
-        Channel::W,
-        Channel::P,
-        Channel::Q,
-        Channel::R,
-        Channel::Thrust(0),
-        Channel::Thrust(1),
-        Channel::Thrust(2),
-        Channel::Thrust(3),
-    ];
+    /// a rotation ([`Channel::Attitude`]) in place of the Euler angles.
+    pub const JUDGED: [Channel; 16] = {
+        let mut judged = Channel::ALL;
+        let mut i = 0;
+        while i < judged.len() {
+            judged[i] = match judged[i] {
+                Channel::Phi => Channel::Attitude(0),
+                Channel::Theta => Channel::Attitude(1),
+                Channel::Psi => Channel::Attitude(2),
+                other => other,
+            };
+            i += 1;
+        }
+        judged
+    };
 
     /// CSV column name.
     pub const fn name(self) -> &'static str {

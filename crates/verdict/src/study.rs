@@ -321,19 +321,10 @@ impl Flights {
     ) -> Verdict {
         let max_levels = max_levels.clamp(3, LADDER.len());
         let reference = scenario.registry().reference();
-        // The reference's share at the refinement before: once a finer
-        // reference no longer halves it, its own rounding rules and finer
-        // steps would not help.
-        let mut before: Option<(u32, f64)> = None;
         loop {
             let v = self.verdict(scenario);
             let mut next = refinements(&v, max_levels);
-            let share = v.reference_share();
-            let progressing = before.is_none_or(|(rho, s)| v.reference_refinement == rho || share < s / 2.0);
-            if progressing {
-                before = Some((v.reference_refinement, share));
-                next.extend(reference_refinements(&v, reference));
-            }
+            next.extend(reference_refinements(&v, reference));
             next.retain(|k| self.get(k).is_none());
             if next.is_empty() {
                 return v;
@@ -344,10 +335,11 @@ impl Flights {
 }
 
 /// The most the reference's steps are multiplied by to keep its own error
-/// out of the bands ([`REFERENCE_SHARE`]): RK4 at 64 and 128 times its
-/// steps (the judged run and its fine run) cost the equation model about a
-/// second of a 20 s flight on this machine, each doubling 16 times less
-/// error.
+/// out of the bands ([`REFERENCE_SHARE`]), each doubling 16 times less
+/// error: RK4 at 64 and 128 times its steps (the judged run and its fine
+/// run) flew paper-payload-0.2kg's 20 s in 0.12 s and 0.19 s against
+/// 0.02 s at its own (`quadcog run` with `[integration.equations]
+/// rk4_steps`, two cores), a few per cent of a verdict.
 pub const MAX_REFERENCE_REFINEMENT: u32 = 64;
 
 /// The reference's runs that keep its own error out of `verdict`'s bands:

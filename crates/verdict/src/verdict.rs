@@ -213,8 +213,8 @@ pub struct ChannelVerdict {
     pub estimate: f64,
     /// The floating-point floor at `t_at_max`.
     pub floor: f64,
-    /// The equation model's own error up to `t_at_max` (RK4 at its step
-    /// against twice the steps).
+    /// The reference's own error up to `t_at_max` (the reference judged
+    /// against twice its steps, [`Verdict::reference_refinement`]).
     pub reference_error: f64,
     /// The band `|R - y|` must stay inside at `t_at_max`:
     /// [`SAFETY_FACTOR`] `estimate + reference_error + floor`.
@@ -502,15 +502,16 @@ pub struct Sequence<'a> {
     pub twin: Option<&'a Trajectory>,
 }
 
-/// The difference `x - y` of judged column `ch` ([`Channel::JUDGED`]) at
-/// tick `k`: the attitude as the rotation from `y`'s to `x`'s in `y`'s body
-/// frame, from the runs' own attitudes ([`Trajectory::attitude`]); every
-/// other column as [`Channel::difference`] gives it.
-fn difference_at(ch: Channel, x: &Trajectory, y: &Trajectory, k: usize) -> f64 {
-    match ch {
-        Channel::Attitude(i) => rotation_between(&y.attitude(k), &x.attitude(k))[i],
-        _ => ch.difference(&x.samples[k], &y.samples[k]),
-    }
+/// The differences `x - y` of every judged column ([`Channel::JUDGED`])
+/// at tick `k`: the attitude as the rotation from `y`'s to `x`'s in `y`'s
+/// body frame, from the runs' own attitudes ([`Trajectory::attitude`]),
+/// taken once; every other column as [`Channel::difference`] gives it.
+fn differences(x: &Trajectory, y: &Trajectory, k: usize) -> [f64; 16] {
+    let turn = rotation_between(&y.attitude(k), &x.attitude(k));
+    std::array::from_fn(|i| match Channel::JUDGED[i] {
+        Channel::Attitude(j) => turn[j],
+        ch => ch.difference(&x.samples[k], &y.samples[k]),
+    })
 }
 
 /// The flow's amplification of perturbations at each tick: the largest
@@ -521,10 +522,10 @@ fn amplification(reference: &Trajectory, twin: &Trajectory, scales: &[f64; 16], 
     let n = n.min(reference.samples.len()).min(twin.samples.len());
     (0..n)
         .map(|k| {
-            let worst = Channel::JUDGED
+            let worst = differences(twin, reference, k)
                 .iter()
                 .zip(scales)
-                .map(|(&c, s)| difference_at(c, twin, reference, k).abs() / s)
+                .map(|(d, s)| d.abs() / s)
                 .fold(0.0, f64::max);
             running = running.max(worst / TWIN_PERTURBATION);
             running
@@ -612,7 +613,7 @@ struct Column {
 }
 
 /// What one tick gives a column, in the reference's chart at that tick
-/// ([`difference_at`]): the differences of the judged levels `a, b, c`
+/// ([`differences`]): the differences of the judged levels `a, b, c`
 /// (coarsest first), of the finest level and of the reference's fine run
 /// from the reference `y`, and of the run at the model's own step where it
 /// ran.
@@ -637,43 +638,37 @@ struct Runs<'a> {
 }
 
 impl Runs<'_> {
-    /// Column `ch`'s row at tick `k`. The attitude's differences are taken
-    /// in the one chart of `y`'s attitude (each run's rotation from it), so
-    /// that they add and subtract as vectors and Richardson's expansion
-    /// holds in them; every other column's as [`Channel::difference`].
-    fn row(&self, ch: Channel, k: usize) -> Row {
-        let coarse = (k < self.coarse.samples.len()).then_some(self.coarse);
-        let t = self.y.samples[k].t;
-        match ch {
-            Channel::Attitude(_) => {
-                let (a, b, c) = (
-                    difference_at(ch, self.a, self.y, k),
-                    difference_at(ch, self.b, self.y, k),
-                    difference_at(ch, self.c, self.y, k),
-                );
-                Row {
-                    t,
-                    ab: a - b,
-                    bc: b - c,
-                    c_minus_y: c,
-                    y_minus_fine: -difference_at(ch, self.y_fine, self.y, k),
-                    coarse_minus_y: coarse.map(|r| difference_at(ch, r, self.y, k)),
-                }
-            }
-            _ => {
-                fn at(r: &Trajectory, k: usize) -> &quadcog_harness::Sample {
-                    &r.samples[k]
-                }
-                Row {
-                    t,
-                    ab: ch.difference(at(self.a, k), at(self.b, k)),
-                    bc: ch.difference(at(self.b, k), at(self.c, k)),
-                    c_minus_y: ch.difference(at(self.c, k), at(self.y, k)),
-                    y_minus_fine: ch.difference(at(self.y, k), at(self.y_fine, k)),
-                    coarse_minus_y: coarse.map(|r| ch.difference(at(r, k), at(self.y, k))),
-                }
-            }
+    /// Every judged column's row at tick `k`. The attitude's differences
+    /// are taken in the one chart of `y`'s attitude (each run's rotation
+    /// from it, one per run), so that they add and subtract as vectors and
+    /// Richardson's expansion holds in them; every other column's as
+    /// [`Channel::difference`].
+    fn rows(&self, k: usize) -> [Row; 16] {
+        fn at(r: &Trajectory, k: usize) -> &quadcog_harness::Sample {
+            &r.samples[k]
         }
+        let turn = |r: &Trajectory| rotation_between(&self.y.attitude(k), &r.attitude(k));
+        let (a, b, c, fine) = (turn(self.a), turn(self.b), turn(self.c), turn(self.y_fine));
+        let coarse = (k < self.coarse.samples.len()).then(|| (at(self.coarse, k), turn(self.coarse)));
+        let (t, y) = (at(self.y, k).t, at(self.y, k));
+        std::array::from_fn(|i| match Channel::JUDGED[i] {
+            Channel::Attitude(j) => Row {
+                t,
+                ab: a[j] - b[j],
+                bc: b[j] - c[j],
+                c_minus_y: c[j],
+                y_minus_fine: -fine[j],
+                coarse_minus_y: coarse.map(|(_, v)| v[j]),
+            },
+            ch => Row {
+                t,
+                ab: ch.difference(at(self.a, k), at(self.b, k)),
+                bc: ch.difference(at(self.b, k), at(self.c, k)),
+                c_minus_y: ch.difference(at(self.c, k), y),
+                y_minus_fine: ch.difference(y, at(self.y_fine, k)),
+                coarse_minus_y: coarse.map(|(s, _)| ch.difference(s, y)),
+            },
+        })
     }
 }
 
@@ -805,8 +800,8 @@ fn judge_model(
     let runs = Runs { a, b, c, coarse: seq.runs[0], y: inputs.reference, y_fine: inputs.reference_fine };
     for k in 0..n {
         let unit = rounding(k);
-        for ((column, &ch), s) in columns.iter_mut().zip(&Channel::JUDGED).zip(scales) {
-            column.add(&runs.row(ch, k), gain, unit * s);
+        for ((column, row), s) in columns.iter_mut().zip(runs.rows(k)).zip(scales) {
+            column.add(&row, gain, unit * s);
         }
     }
     let end = rounding(n.saturating_sub(1));
