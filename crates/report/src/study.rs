@@ -139,6 +139,9 @@ fn write_verdict_figure(dir: &Path, study: &Study, v: &Verdict) -> Result<Vec<Pa
         })
         .collect();
     ratios.sort_by(|a, b| b.1.total_cmp(&a.1));
+    // What the verdict judged R against: the reference flown finer where
+    // its own error would have decided a band.
+    let judged = study.judged_reference.as_ref().unwrap_or(&study.reference);
     let panels: Vec<Panel> = ratios
         .iter()
         .take(6)
@@ -150,13 +153,13 @@ fn write_verdict_figure(dir: &Path, study: &Study, v: &Verdict) -> Result<Vec<Pa
                 let band = m.channels.iter().find(|x| x.channel == c).map_or(0.0, |x| x.band);
                 let end = v.judged_until_s;
                 lines.push(Line {
-                    label: format!("{} R - equations", e.model),
+                    label: match v.reference_refinement {
+                        1 => format!("{} R - equations", e.model),
+                        n => format!("{} R - equations ({n} x steps)", e.model),
+                    },
                     color,
                     dashed: false,
-                    points: difference_points(&study.reference, r, c)
-                        .into_iter()
-                        .filter(|p| p.0 <= end)
-                        .collect(),
+                    points: difference_points(judged, r, c).into_iter().filter(|p| p.0 <= end).collect(),
                 });
                 for sign in [1.0, -1.0] {
                     lines.push(Line {

@@ -88,7 +88,7 @@ pub fn extrapolation_change(a_minus_b: f64, b_minus_c: f64, gain: f64) -> f64 {
 /// channel ([`richardson_minus`] with `y = 0`), its attitude extrapolated as
 /// a rotation ([`richardson_attitude`]) from the samples' Euler angles.
 pub fn richardson_sample(coarse: &Sample, fine: &Sample) -> Sample {
-    extrapolated_sample(coarse, fine, &richardson_attitude(&coarse.attitude(), &fine.attitude()))
+    extrapolated_sample(coarse, fine, &richardson_attitude(&coarse.attitude(), &fine.attitude()), 1.0)
 }
 
 /// The attitude `R = 2 q_fine - q_coarse` on the rotations: `q_fine` turned
@@ -98,15 +98,25 @@ pub fn richardson_attitude(
     q_coarse: &UnitQuaternion<f64>,
     q_fine: &UnitQuaternion<f64>,
 ) -> UnitQuaternion<f64> {
-    q_fine * UnitQuaternion::from_scaled_axis(rotation_between(q_coarse, q_fine))
+    attitude_of_gain(q_coarse, q_fine, 1.0)
+}
+
+/// [`richardson_attitude`] with the weight `gain` ([`richardson_gain`]):
+/// `q_fine` turned on by `gain` times the rotation from `q_coarse`.
+fn attitude_of_gain(
+    q_coarse: &UnitQuaternion<f64>,
+    q_fine: &UnitQuaternion<f64>,
+    gain: f64,
+) -> UnitQuaternion<f64> {
+    q_fine * UnitQuaternion::from_scaled_axis(rotation_between(q_coarse, q_fine) * gain)
 }
 
 /// The sample of `R` with attitude `q_R`: every other channel extrapolated
 /// as a number, the Euler angles those of `q_R`.
-fn extrapolated_sample(coarse: &Sample, fine: &Sample, q_R: &UnitQuaternion<f64>) -> Sample {
+fn extrapolated_sample(coarse: &Sample, fine: &Sample, q_R: &UnitQuaternion<f64>, gain: f64) -> Sample {
     let mut values = [0.0; 16];
     for (v, &ch) in values.iter_mut().zip(&Channel::ALL) {
-        *v = richardson_minus(fine.get(ch), ch.difference(coarse, fine));
+        *v = richardson_minus_of_order(fine.get(ch), ch.difference(coarse, fine), gain);
     }
     let mut r = Sample::from_values(fine.t, &values);
     let e = EulerAngles::from_rotation(q_R.to_rotation_matrix().matrix());
@@ -117,11 +127,20 @@ fn extrapolated_sample(coarse: &Sample, fine: &Sample, q_R: &UnitQuaternion<f64>
 /// The extrapolated trajectory `2 x_fine - x_coarse`, its attitudes
 /// extrapolated as rotations from the runs' own ([`richardson_attitude`]).
 pub fn richardson(coarse: &Trajectory, fine: &Trajectory) -> Trajectory {
+    richardson_of_order(coarse, fine, 1.0)
+}
+
+/// The extrapolated trajectory of an engine of `order` refined by halves,
+/// `x_fine + g (x_fine - x_coarse)` ([`richardson_gain`]): what the verdict
+/// judges ([`richardson`] for a first-order engine).
+pub fn richardson_of_order(coarse: &Trajectory, fine: &Trajectory, order: f64) -> Trajectory {
+    let gain = richardson_gain(order);
     let n = coarse.samples.len().min(fine.samples.len());
     let attitudes: Vec<UnitQuaternion<f64>> =
-        (0..n).map(|k| richardson_attitude(&coarse.attitude(k), &fine.attitude(k))).collect();
-    let samples =
-        (0..n).map(|k| extrapolated_sample(&coarse.samples[k], &fine.samples[k], &attitudes[k])).collect();
+        (0..n).map(|k| attitude_of_gain(&coarse.attitude(k), &fine.attitude(k), gain)).collect();
+    let samples = (0..n)
+        .map(|k| extrapolated_sample(&coarse.samples[k], &fine.samples[k], &attitudes[k], gain))
+        .collect();
     Trajectory { model: format!("{}-richardson", fine.model), samples, attitudes, ..fine.clone() }
 }
 

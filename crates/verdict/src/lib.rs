@@ -22,7 +22,8 @@ mod verdict;
 pub use compare::{ChannelDiff, Convergence, RICHARDSON_GAIN, Summary, channel_diffs};
 pub use convergence::{
     LADDER, ORDER_BAND, ORDER_SLACK, extrapolation_change, ladder, observed_order, order_band, richardson,
-    richardson_attitude, richardson_gain, richardson_minus, richardson_minus_of_order, richardson_sample,
+    richardson_attitude, richardson_gain, richardson_minus, richardson_minus_of_order, richardson_of_order,
+    richardson_sample,
 };
 pub use study::{
     Depth, EngineResult, Flights, Flown, MAX_REFERENCE_REFINEMENT, RunKey, ScreenCheck, Study, judge_lookup,

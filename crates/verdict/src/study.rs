@@ -14,7 +14,7 @@ use quadcog_plant::BodyState;
 use quadcog_vehicle::VehiclePlant;
 
 use crate::compare::{ChannelDiff, Convergence, Summary, channel_diffs};
-use crate::convergence::{LADDER, ladder, richardson};
+use crate::convergence::{LADDER, ladder, richardson_of_order};
 use crate::verdict::{
     self, Inputs, Outcome, REFERENCE_ORDER, REFERENCE_SHARE, Sequence, TWIN_PERTURBATION, Verdict,
 };
@@ -171,7 +171,7 @@ pub struct EngineResult {
     /// ran.
     pub convergence: Option<Convergence>,
     /// The Richardson extrapolation `R` the verdict judged (from the finest
-    /// two levels), when the verdict ran.
+    /// two levels, weighted for the engine's order), when the verdict ran.
     pub extrapolated: Option<Trajectory>,
 }
 
@@ -182,6 +182,10 @@ pub struct Study {
     pub scenario: Scenario,
     /// The equation model's run (the reference).
     pub reference: Trajectory,
+    /// The reference the verdict judged the extrapolations against, when
+    /// it ran: `reference` itself, or the reference flown finer where its
+    /// own error would have decided a band ([`Verdict::reference_refinement`]).
+    pub judged_reference: Option<Trajectory>,
     /// Compound and welded.
     pub engines: Vec<EngineResult>,
     /// The verdict, unless the study was a quick screen.
@@ -443,7 +447,7 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
             let extrapolated = verdict.as_ref().and_then(|v: &Verdict| {
                 let levels = v.models.iter().find(|m| m.model == model)?.engine_dt.len();
                 let (b, c) = (LADDER[levels - 2], LADDER[levels - 1]);
-                Some(richardson(&find(model, b), &find(model, c)))
+                Some(richardson_of_order(&find(model, b), &find(model, c), engine.order))
             });
             let diffs = channel_diffs(&reference, &run);
             EngineResult {
@@ -456,8 +460,12 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
             }
         })
         .collect();
+    let judged_reference = verdict.as_ref().map(|v| {
+        let refinement = NonZeroU32::new(v.reference_refinement).unwrap_or(NonZeroU32::MIN);
+        find(scenario.registry().reference(), refinement)
+    });
     let timings = done.iter().map(|d| (d.key.label(), d.seconds)).collect();
-    Study { scenario: scenario.clone(), reference, engines, verdict, diverged, timings }
+    Study { scenario: scenario.clone(), reference, judged_reference, engines, verdict, diverged, timings }
 }
 
 /// The verdict from runs looked up by key: the equation model, its fine
