@@ -6,7 +6,8 @@ mass in the vehicle they are handed, by the band; and FAIL with each fault
 their adapters make on purpose (a flipped reaction sign, the thrust at O
 instead of J_i), by the rules FAULTS names. Then both fly a scenario this script
 writes and that is not shipped (another payload, other gains and
-reference), and must PASS. Prints the table docs/engines.md holds
+reference), and must PASS; MuJoCo flies the two flights through pi of
+fixtures/tumbling/ and must PASS them, and FAIL with a 1e-5 slip. Prints the table docs/engines.md holds
 (--markdown) and exits 1 if any check fails.
 """
 
@@ -117,6 +118,13 @@ def main():
         check("fault placeholder-inertia", "paper-payload-0.2kg", 3.0, ["mujoco"], "FAIL", ("exceeds its band",),
               fault="mujoco:placeholder-inertia")
         check("written here, not shipped", unshipped(tmp), None, ["mujoco", "drake"], "PASS")
+        # Flights through pi (docs/cross-validation.md): a deliberate roll
+        # flip and a roll-over after the motors saturate, MuJoCo under the
+        # verdict (the built-in engines': tests/tumbling.rs).
+        for scenario in ("fixtures/tumbling/roll-flip.toml", "fixtures/tumbling/roll-over-saturated.toml"):
+            check("through pi", scenario, None, ["mujoco"], "PASS")
+            check("through pi, 1e-5 slip of the payload's mass", scenario, None, ["mujoco"], "FAIL",
+                  ("exceeds its band",), slips=[f"mujoco:payload.{SLIP}"])
     if args.markdown:
         print("| scenario | engine | run | verdict | rule, orders, band | s |")
         print("|---|---|---|---|---|---|")

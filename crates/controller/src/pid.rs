@@ -1,7 +1,7 @@
 //! The PID channels, the tilt-compensated altitude law and the mixer.
 
 use quadcog_input::{FieldError, Fields};
-use quadcog_plant::{BodyState, MOTOR_COUNT, MotorLoads, STANDARD_GRAVITY, wrap_angle};
+use quadcog_plant::{BodyState, EulerAngles, MOTOR_COUNT, MotorLoads, STANDARD_GRAVITY, wrap_angle};
 use quadcog_vehicle::{Actuator, Vehicle};
 
 use crate::reference::Reference;
@@ -287,6 +287,14 @@ pub struct Controller {
     mixer: MixerScale,
 }
 
+/// `angle` shifted by the whole turns that bring it nearest `to` (itself,
+/// exactly, when they are less than half a turn apart).
+#[inline]
+fn nearest_turn(angle: f64, to: f64) -> f64 {
+    let turns = ((to - angle) / std::f64::consts::TAU).round();
+    if turns == 0.0 { angle } else { angle + turns * std::f64::consts::TAU }
+}
+
 /// The mixer's divisors, inverted once (the tick then has one division, by
 /// the tilt `cos(phi) cos(theta)`).
 #[derive(Debug, Clone, Copy)]
@@ -345,16 +353,25 @@ impl Controller {
         self.mix(&demand)
     }
 
-    /// One controller tick that applies the given clamp decisions instead
-    /// of its own ([`Controller::mix_following`]).
+    /// One controller tick that applies a pilot's decisions instead of its
+    /// own: its clamp decisions ([`Controller::mix_following`]) and the
+    /// branch of its angle errors. Roll and yaw are sensed in (-pi, pi]
+    /// and the yaw error is wrapped there, so where a vehicle turns
+    /// through pi an error jumps by 2 pi at the tick it crosses; a follower
+    /// takes each error on the whole-turn branch nearest the pilot's error,
+    /// which it computes from the pilot's sensed angles `pilot` and the
+    /// same reference. Where the two are on one branch (every flight that
+    /// does not turn through pi, and every tick away from the crossing)
+    /// the errors are exactly [`Controller::tick`]'s.
     #[inline]
     pub fn tick_following(
         &mut self,
         reference: &Reference,
         m: &Measurement,
         clamps: &[Clamp; MOTOR_COUNT],
+        pilot: &EulerAngles,
     ) -> ControlOutput {
-        let demand = self.demand(reference, m);
+        let demand = self.demand_on(reference, m, Some(pilot));
         self.mix_following(&demand, clamps)
     }
 
@@ -362,21 +379,35 @@ impl Controller {
     /// channels ask for (the integrators advance).
     #[inline]
     fn demand(&mut self, reference: &Reference, m: &Measurement) -> Demand {
+        self.demand_on(reference, m, None)
+    }
+
+    /// [`Controller::demand`] with the angle errors on the branch of the
+    /// errors of a pilot that sensed `pilot`, when given.
+    #[inline]
+    fn demand_on(&mut self, reference: &Reference, m: &Measurement, pilot: Option<&EulerAngles>) -> Demand {
         let c = &self.config;
         let ts = c.ts;
         let pid = |gains: &PidGains, integral: &mut f64, error: f64, rate: f64| {
             *integral += error * ts;
             gains.kp * error + gains.ki * *integral - gains.kd * rate
         };
-        let i = &mut self.integrals;
         let e = &m.euler;
+        let (roll, yaw) = match pilot {
+            None => (reference.phi - e.phi, wrap_angle(reference.psi - e.psi)),
+            Some(p) => (
+                nearest_turn(reference.phi - e.phi, reference.phi - p.phi),
+                nearest_turn(reference.psi - e.psi, wrap_angle(reference.psi - p.psi)),
+            ),
+        };
+        let i = &mut self.integrals;
         let r = &m.euler_rates;
         let out_z = pid(&c.gains.altitude, &mut i.z, reference.z - m.z, m.z_dot);
         Demand {
             thrust: (c.nominal_mass * c.gravity + out_z) / m.cos_phi_cos_theta,
-            tau_x: pid(&c.gains.roll, &mut i.phi, reference.phi - e.phi, r.phi_dot),
+            tau_x: pid(&c.gains.roll, &mut i.phi, roll, r.phi_dot),
             tau_y: pid(&c.gains.pitch, &mut i.theta, reference.theta - e.theta, r.theta_dot),
-            tau_z: pid(&c.gains.yaw, &mut i.psi, wrap_angle(reference.psi - e.psi), r.psi_dot),
+            tau_z: pid(&c.gains.yaw, &mut i.psi, yaw, r.psi_dot),
         }
     }
 
@@ -512,5 +543,46 @@ mod tests {
         assert_eq!(config.with_ts(0.0).unwrap_err().field, "ts");
         assert_eq!(config.with_gravity(f64::INFINITY).unwrap_err().field, "gravity");
         assert_eq!(config.with_ts(2e-3).unwrap().ts(), 2e-3);
+    }
+    /// Roll and yaw sensed across the cut at pi: the pilot a hair short of
+    /// it, a follower a hair past it (sensed near -pi). On its own the follower's
+    /// roll error is 2 pi from the pilot's and its moments far apart; on
+    /// the pilot's branch they differ by the hair times the gains. A
+    /// follower on the pilot's side is exactly the plain tick.
+    #[test]
+    fn a_follower_takes_its_angle_errors_on_the_pilots_branch() {
+        use std::f64::consts::PI;
+        let at = |phi: f64, psi: f64| Measurement {
+            euler: EulerAngles { phi, theta: 0.1, psi },
+            cos_phi_cos_theta: 0.5,
+            ..Measurement::default()
+        };
+        let reference = Reference { z: 0.0, phi: 0.0, theta: 0.0, psi: 0.0 };
+        let hair = 1e-6;
+        let pilot = at(PI - hair, PI - hair).euler;
+        // In truth at pi + hair: sensed in (-pi, pi].
+        let follower = at(-PI + hair, -PI + hair);
+        let free = [Clamp::Free; MOTOR_COUNT];
+        let pilots = controller().tick_following(&reference, &at(PI - hair, PI - hair), &free, &pilot);
+        let own = controller().tick(&reference, &follower);
+        let following = controller().tick_following(&reference, &follower, &free, &pilot);
+        let torque = |o: &ControlOutput| {
+            let (f, m) = (o.loads.thrust, o.loads.reaction);
+            (0.285 * (f[3] - f[1]), m[1] + m[3] - m[0] - m[2])
+        };
+        let (p, o, f) = (torque(&pilots), torque(&own), torque(&following));
+        // Two hairs apart: the moments move by the gains (kp 5) times 2e-6,
+        // 1e-5 N m; 2 pi moves them by the gains times 6.3, over 1 N m.
+        const HAIRS_APART: f64 = 1e-4;
+        const TURN_APART: f64 = 1.0;
+        assert!(
+            (f.0 - p.0).abs() < HAIRS_APART && (f.1 - p.1).abs() < HAIRS_APART,
+            "following {f:?}, pilot {p:?}"
+        );
+        assert!((o.0 - p.0).abs() > TURN_APART && (o.1 - p.1).abs() > TURN_APART, "own {o:?}, pilot {p:?}");
+        // On the pilot's side of the cut: the plain tick, bit for bit.
+        let same_side = at(PI - 2.0 * hair, PI - 2.0 * hair);
+        let plain = controller().tick(&reference, &same_side);
+        assert_eq!(controller().tick_following(&reference, &same_side, &plain.clamps, &pilot), plain);
     }
 }

@@ -1,16 +1,21 @@
 //! One set of discrete decisions for every run of a verdict.
 //!
-//! A closed-loop run makes two kinds of discrete decision: per tick and
-//! per motor whether the voltage clamp holds it at a limit, and the tick
-//! at which the state leaves the scenario's divergence limits and the run
-//! stops. Near a limit, runs of one convergence sequence would decide
+//! A closed-loop run makes three kinds of discrete decision: per tick and
+//! per motor whether the voltage clamp holds it at a limit; per tick the
+//! branch of the controller's roll and yaw errors (the angles are sensed
+//! in (-pi, pi] and the yaw error is wrapped there, so a vehicle that
+//! turns through pi has an error jump by 2 pi at the tick it crosses);
+//! and the tick at which the
+//! state leaves the scenario's divergence limits and the run stops. Near a limit, runs of one convergence sequence would decide
 //! differently, and their trajectories would stop being smooth functions
 //! of the engine step. So the verdict flies one **pilot**, the reference
 //! (the equation model at its own settings) with its own decisions, and
 //! every other run of the verdict applies the pilot's [`Decisions`]
 //! instead of its own ([`crate::run::simulate_following`]): clamped where
-//! the pilot clamped, its unclamped command where the pilot did not, and
-//! stopped where the pilot stopped. Each run is then the same control law,
+//! the pilot clamped, its unclamped command where the pilot did not, its
+//! roll and yaw errors on the pilot's branch
+//! ([`quadcog_controller::Controller::tick_following`]), and stopped where
+//! the pilot stopped. Each run is then the same control law,
 //! a known input sequence, applied to its own plant (docs/cross-validation.md,
 //! "One pilot").
 //!
@@ -18,32 +23,49 @@
 //! information ([`departures`]), never as a rule.
 
 use quadcog_controller::Clamp;
-use quadcog_plant::MOTOR_COUNT;
+use quadcog_plant::{EulerAngles, MOTOR_COUNT};
 
 use crate::trajectory::{Sample, Trajectory};
 use quadcog_scenario::Limits;
 
 /// The pilot's decisions: its clamp decision at every tick it recorded,
-/// per motor. It stopped (left the divergence limits) at the first tick it
-/// has none for, unless that is past the run's end.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// per motor, and the Euler angles it sensed there (their branch). It
+/// stopped (left the divergence limits) at the first tick it has none
+/// for, unless that is past the run's end.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Decisions {
     clamps: Vec<[Clamp; MOTOR_COUNT]>,
+    euler: Vec<EulerAngles>,
 }
 
 impl Decisions {
-    /// The decisions the pilot's run `pilot` made: its clamps at every
-    /// tick it recorded (a pilot that left the limits has fewer than the
-    /// scenario's ticks).
+    /// The decisions the pilot's run `pilot` made: its clamps and its
+    /// sensed Euler angles at every tick it recorded (a pilot that left
+    /// the limits has fewer than the scenario's ticks).
     pub fn of(pilot: &Trajectory) -> Self {
         let recorded = pilot.samples.len().min(pilot.commands.len());
-        Self { clamps: pilot.commands[..recorded].iter().map(|c| c.clamps).collect() }
+        Self {
+            clamps: pilot.commands[..recorded].iter().map(|c| c.clamps).collect(),
+            euler: pilot.samples[..recorded]
+                .iter()
+                .map(|s| EulerAngles { phi: s.phi, theta: s.theta, psi: s.psi })
+                .collect(),
+        }
     }
 
-    /// The decisions at tick `k`; `None` at and after the pilot's stop.
+    /// The clamp decisions at tick `k`; `None` at and after the pilot's
+    /// stop.
     #[inline]
     pub fn at(&self, k: u64) -> Option<&[Clamp; MOTOR_COUNT]> {
         usize::try_from(k).ok().and_then(|k| self.clamps.get(k))
+    }
+
+    /// The Euler angles the pilot sensed at tick `k`, on whose errors'
+    /// branch a follower takes its own; `None` at and after the pilot's
+    /// stop.
+    #[inline]
+    pub fn euler_at(&self, k: u64) -> Option<&EulerAngles> {
+        usize::try_from(k).ok().and_then(|k| self.euler.get(k))
     }
 
     /// Whether `run` applied these decisions at every tick both recorded

@@ -153,20 +153,21 @@ pub fn control<P: Plant + ?Sized>(plant: &P, controller: &mut Controller, refere
     control_following(plant, controller, reference, None)
 }
 
-/// [`control`] with the clamp decisions `clamps` instead of the
-/// controller's own, when given ([`Controller::tick_following`]).
+/// [`control`] with a pilot's decisions at this tick instead of the
+/// controller's own, when given: its clamps and the branch of its angle
+/// errors, from the Euler angles it sensed ([`Controller::tick_following`]).
 #[inline]
 pub fn control_following<P: Plant + ?Sized>(
     plant: &P,
     controller: &mut Controller,
     reference: &Reference,
-    clamps: Option<&[Clamp; MOTOR_COUNT]>,
+    pilot: Option<(&[Clamp; MOTOR_COUNT], &EulerAngles)>,
 ) -> Tick {
     let state = plant.state();
     let measurement = Measurement::from(&state);
-    let output = match clamps {
+    let output = match pilot {
         None => controller.tick(reference, &measurement),
-        Some(clamps) => controller.tick_following(reference, &measurement, clamps),
+        Some((clamps, euler)) => controller.tick_following(reference, &measurement, clamps, euler),
     };
     Tick { state, measurement, output }
 }
@@ -378,9 +379,9 @@ pub fn simulate_following(
             next_event += 1;
         }
         let reference = scenario.schedule().at(k);
-        let clamps = match pilot.map(|p| p.at(k)) {
+        let decided = match pilot.map(|p| p.at(k).zip(p.euler_at(k))) {
             None => None,
-            Some(Some(clamps)) => Some(clamps),
+            Some(Some(decided)) => Some(decided),
             // The pilot stopped here: so does its follower.
             Some(None) => return Ok(ControlFlow::Break(k)),
         };
@@ -394,7 +395,7 @@ pub fn simulate_following(
             });
         }
         let Tick { state, measurement, output } =
-            control_following(plant, &mut controller, &reference, clamps);
+            control_following(plant, &mut controller, &reference, decided);
         if let Err((channel, value, problem)) = check(&state, &measurement.euler, scenario, factor) {
             return Err(RunError::Diverged {
                 model: plant.name().to_owned(),

@@ -12,7 +12,7 @@ use image::ColorType;
 use image::ImageEncoder;
 use image::codecs::png::PngEncoder;
 use quadcog_harness::output::{OutputError, write_file};
-use quadcog_harness::{Channel, Trajectory};
+use quadcog_harness::{Channel, Trajectory, rotation_between};
 use quadcog_registry::Registry;
 
 const WIDTH: u32 = 1200;
@@ -20,6 +20,15 @@ const PANEL_HEIGHT: u32 = 300;
 /// Plot every `PLOT_DECIMATION`-th sample (10 ms): plenty for the eye, and
 /// keeps the SVGs small.
 const PLOT_DECIMATION: usize = 10;
+/// Height of one legend entry and the legend box's margins, and of a
+/// panel's plotting area, px (18 px captions and 13 px labels in a 300 px
+/// panel): the legend gets that much room above the data.
+const LEGEND_ENTRY_PX: f64 = 17.0;
+const LEGEND_MARGIN_PX: f64 = 14.0;
+const PLOT_PX: f64 = 230.0;
+/// At most this share of a panel's height goes to the legend (a panel of
+/// many lines keeps some room for its data).
+const MAX_LEGEND_SHARE: f64 = 0.6;
 
 /// One line of a panel.
 #[derive(Debug, Clone)]
@@ -99,12 +108,17 @@ where
             (t0, t1, y0, y1) = (0.0, 1.0, -1.0, 1.0);
         }
         let pad = ((y1 - y0) * 0.08).max(1e-12 + 1e-9 * y1.abs().max(y0.abs()));
+        // Room above the data for the legend, so that it covers none of it.
+        let entries = panel.lines.iter().filter(|l| !l.label.is_empty()).count()
+            + usize::from(!panel.events.is_empty());
+        let share = (LEGEND_ENTRY_PX * entries as f64 + LEGEND_MARGIN_PX) / PLOT_PX;
+        let room = (y1 - y0 + 2.0 * pad) * share.min(MAX_LEGEND_SHARE) / (1.0 - share.min(MAX_LEGEND_SHARE));
         let mut chart = ChartBuilder::on(area)
             .caption(&panel.title, ("sans-serif", 18))
             .margin(8)
             .x_label_area_size(32)
             .y_label_area_size(80)
-            .build_cartesian_2d(t0..t1, (y0 - pad)..(y1 + pad))
+            .build_cartesian_2d(t0..t1, (y0 - pad)..(y1 + pad + room))
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
@@ -144,6 +158,7 @@ where
         }
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 13))
@@ -219,6 +234,34 @@ pub fn difference_points(reference: &Trajectory, run: &Trajectory, channel: Chan
         .zip(&run.samples)
         .step_by(PLOT_DECIMATION)
         .map(|(a, b)| (a.t, channel.difference(b, a)))
+        .collect()
+}
+
+/// Points of `run - reference` in a judged column ([`Channel::JUDGED`]):
+/// the attitude as `run`'s rotation from `reference`'s, as the verdict
+/// takes it; every other column as [`difference_points`] gives it.
+pub fn judged_difference_points(
+    reference: &Trajectory,
+    run: &Trajectory,
+    channel: Channel,
+) -> Vec<(f64, f64)> {
+    let Channel::Attitude(i) = channel else {
+        return difference_points(reference, run, channel);
+    };
+    let n = reference.samples.len().min(run.samples.len());
+    (0..n)
+        .step_by(PLOT_DECIMATION)
+        .map(|k| (reference.samples[k].t, rotation_between(&reference.attitude(k), &run.attitude(k))[i]))
+        .collect()
+}
+
+/// `values` at ticks `k Ts` from 0, decimated for plotting: the largest of
+/// each ten ticks (the decimation of every figure), so that no peak is lost.
+pub fn tick_points(values: &[f64], ts: f64) -> Vec<(f64, f64)> {
+    values
+        .chunks(PLOT_DECIMATION)
+        .enumerate()
+        .map(|(j, chunk)| ((j * PLOT_DECIMATION) as f64 * ts, chunk.iter().copied().fold(f64::MIN, f64::max)))
         .collect()
 }
 

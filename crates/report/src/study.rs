@@ -11,10 +11,15 @@ use quadcog_harness::pilot::Departures;
 use quadcog_registry::ModelKind;
 use quadcog_vehicle::PayloadChange;
 use quadcog_verdict::Study;
-use quadcog_verdict::{ChannelVerdict, ORDER_BAND, Outcome, Rule, SAFETY_FACTOR, Verdict, WindowCut};
+use quadcog_verdict::{
+    ChannelVerdict, ExpansionBreak, ORDER_BAND, Outcome, Rule, SAFETY_FACTOR, Verdict, WindowCut,
+};
 use quadcog_verdict::{RICHARDSON_GAIN, channel_diffs};
 
-use crate::plots::{Line, Panel, channel_points, difference_points, model_color, write_figure};
+use crate::plots::{
+    Line, Panel, channel_points, difference_points, judged_difference_points, model_color, tick_points,
+    write_figure,
+};
 
 fn reference_line(study: &Study, channel: Channel) -> Line {
     let sched = &study.scenario.schedule();
@@ -122,63 +127,83 @@ pub fn write_study(dir: &Path, study: &Study, preflight: &[String]) -> Result<Ve
     Ok(files)
 }
 
-/// `verdict.png`/`.svg`: for the six channels whose extrapolated difference
-/// comes closest to (or beyond) its band, `R - y` over time for each engine
-/// model, with `+-band` dashed.
+/// `verdict.png`/`.svg`: what was judged. The first panel is every engine
+/// model's `|R - y| / band` tick by tick (the largest over its columns),
+/// with 1 marked: the margin at a glance. Then, for each model, its
+/// three columns nearest to (or beyond) their bands: `R - y` and `+-band`,
+/// the band as it was at each tick, each on its own scale.
 fn write_verdict_figure(dir: &Path, study: &Study, v: &Verdict) -> Result<Vec<PathBuf>, OutputError> {
-    let mut ratios: Vec<(Channel, f64)> = Channel::JUDGED
-        .iter()
-        .map(|&c| {
-            let worst = v
-                .models
-                .iter()
-                .flat_map(|m| m.channels.iter().filter(|x| x.channel == c))
-                .map(|x| x.extrapolated / x.band)
-                .fold(0.0, f64::max);
-            (c, worst)
-        })
-        .collect();
-    ratios.sort_by(|a, b| b.1.total_cmp(&a.1));
     // What the verdict judged R against: the reference flown finer where
     // its own error would have decided a band.
     let judged = study.judged_reference.as_ref().unwrap_or(&study.reference);
-    let panels: Vec<Panel> = ratios
+    let ts = study.scenario.ts();
+    let registry = study.scenario.registry();
+    let events: Vec<f64> = study.scenario.events().iter().map(|e| e.tick as f64 * ts).collect();
+    let end = v.models.iter().map(|m| m.judged_until_s).fold(0.0, f64::max);
+    let mut margin: Vec<Line> = v
+        .models
         .iter()
-        .take(6)
-        .map(|&(c, ratio)| {
-            let mut lines = Vec::new();
-            for (e, m) in study.engines.iter().zip(&v.models) {
-                let Some(r) = &e.extrapolated else { continue };
-                let color = model_color(study.scenario.registry(), e.model.name());
-                let band = m.channels.iter().find(|x| x.channel == c).map_or(0.0, |x| x.band);
-                let end = v.judged_until_s;
-                lines.push(Line {
-                    label: match v.reference_refinement {
-                        1 => format!("{} R - equations", e.model),
-                        n => format!("{} R - equations ({n} x steps)", e.model),
-                    },
-                    color,
-                    dashed: false,
-                    points: difference_points(judged, r, c).into_iter().filter(|p| p.0 <= end).collect(),
-                });
-                for sign in [1.0, -1.0] {
-                    lines.push(Line {
-                        label: if sign > 0.0 { format!("{} band", e.model) } else { String::new() },
-                        color,
-                        dashed: true,
-                        points: vec![(0.0, sign * band), (end, sign * band)],
-                    });
-                }
-            }
-            Panel {
-                title: format!("{c}: extrapolated difference and its band (worst ratio {ratio:.3})"),
-                y_label: c.unit().into(),
-                lines,
-                events: study.scenario.events().iter().map(|e| e.tick as f64 * study.scenario.ts()).collect(),
-                events_label: "payload change",
-            }
+        .map(|m| Line {
+            label: format!("{}: largest |R - y| / band", m.model),
+            color: model_color(registry, m.model.name()),
+            dashed: false,
+            points: tick_points(&m.trace.ratio, ts),
         })
         .collect();
+    margin.push(Line {
+        label: "1: the band".into(),
+        color: RGBColor(0, 0, 0),
+        dashed: true,
+        points: vec![(0.0, 1.0), (end, 1.0)],
+    });
+    let mut panels = vec![Panel {
+        title: "|R - y| / band at each tick, every column (above 1: outside its band)".into(),
+        y_label: "ratio".into(),
+        lines: margin,
+        events: events.clone(),
+        events_label: "payload change",
+    }];
+    let reference_label = match v.reference_refinement {
+        1 => "equations".to_owned(),
+        n => format!("equations at {n} x steps"),
+    };
+    for (e, m) in study.engines.iter().zip(&v.models) {
+        let Some(r) = &e.extrapolated else { continue };
+        let color = model_color(registry, e.model.name());
+        let mut worst: Vec<(usize, &ChannelVerdict)> = m.channels.iter().enumerate().collect();
+        worst.sort_by(|a, b| b.1.ratio().total_cmp(&a.1.ratio()));
+        for &(i, c) in worst.iter().take(3) {
+            let until = m.judged_until_s;
+            let band: Vec<f64> = m.trace.band.iter().map(|b| b[i]).collect();
+            let upper = tick_points(&band, ts);
+            let lower = upper.iter().map(|&(t, b)| (t, -b)).collect();
+            panels.push(Panel {
+                title: format!(
+                    "{}, {}: R - {reference_label} and its band (worst ratio {:.3} at {:.3} s)",
+                    e.model,
+                    c.channel,
+                    c.ratio(),
+                    c.t_at_max
+                ),
+                y_label: c.channel.unit().into(),
+                lines: vec![
+                    Line {
+                        label: format!("{} R - {reference_label}", e.model),
+                        color,
+                        dashed: false,
+                        points: judged_difference_points(judged, r, c.channel)
+                            .into_iter()
+                            .filter(|p| p.0 <= until)
+                            .collect(),
+                    },
+                    Line { label: "band at each tick".into(), color, dashed: true, points: upper },
+                    Line { label: String::new(), color, dashed: true, points: lower },
+                ],
+                events: events.clone(),
+                events_label: "payload change",
+            });
+        }
+    }
     write_figure(dir, "verdict", &panels)
 }
 
@@ -423,6 +448,12 @@ struct ModelJson<'a> {
     outcome: Outcome,
     rule: Rule,
     reason: String,
+    /// This model's judged window's end, s (its expansion's break, if
+    /// earlier than the verdict's).
+    judged_until_s: f64,
+    /// Where its error expansion breaks, with its reason.
+    not_asymptotic: Option<ExpansionBreak>,
+    not_asymptotic_reason: Option<String>,
 }
 
 impl<'a> VerdictJson<'a> {
@@ -450,6 +481,9 @@ impl<'a> VerdictJson<'a> {
                     outcome: m.outcome,
                     rule: m.rule,
                     reason: crate::words::finding(&m.finding, m.model),
+                    judged_until_s: m.judged_until_s,
+                    not_asymptotic: m.breaks,
+                    not_asymptotic_reason: m.breaks.as_ref().map(crate::words::expansion_break),
                 })
                 .collect(),
         }

@@ -10,7 +10,8 @@ use quadcog_harness::pilot::{ClampDeparture, Departures};
 use quadcog_registry::ModelKind;
 use quadcog_scenario::Scenario;
 use quadcog_verdict::{
-    AMPLIFICATION_AGREEMENT, Finding, MAX_AMPLIFICATION, MIN_JUDGED_TICKS, Outcome, WindowCut,
+    AMPLIFICATION_AGREEMENT, ExpansionBreak, Finding, MAX_AMPLIFICATION, MIN_BREAK_AMPLIFICATION,
+    MIN_JUDGED_TICKS, Outcome, WindowCut,
 };
 use quadcog_verdict::{Convergence, LADDER, ORDER_BAND, RICHARDSON_GAIN, ScreenCheck, Study};
 
@@ -47,11 +48,26 @@ pub fn finding(f: &Finding, model: ModelKind) -> String {
              {} times past the scenario's divergence limits or stopped being finite",
             quadcog_harness::FOLLOWER_LIMIT_FACTOR
         ),
+        Finding::BreaksEarly(b) => format!(
+            "{}; the flow had amplified perturbations only {:.3e} times there (fewer than \
+             {MIN_BREAK_AMPLIFICATION}): {model}'s own steps break the expansion, not the flight",
+            expansion_break(b),
+            b.amplification
+        ),
         Finding::FlowsDiffer { t, reference, engine } => format!(
             "the flows differ: at t = {t:.3} s the equation model amplifies a perturbation {reference:.3e} times, \
              {model} {engine:.3e} times (more than {AMPLIFICATION_AGREEMENT}x apart)"
         ),
     }
+}
+
+/// Where a model's error expansion breaks, in words.
+pub fn expansion_break(b: &ExpansionBreak) -> String {
+    format!(
+        "not asymptotic after t = {:.3} s: {}'s error estimate shrank {:.3}x from dt/1..dt/4 to dt/2..dt/8 \
+         (asymptotic {:.0}x..{:.0}x), judged up to it",
+        b.t, b.channel, b.shrink, b.accepted.0, b.accepted.1
+    )
 }
 
 /// Why the judged window ends before the run (`None` when it does not).
@@ -138,10 +154,15 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
                     .collect::<std::collections::BTreeSet<_>>()
                     .into_iter()
                     .collect();
+                // A break that decided nothing more is said after the finding.
+                let breaks = m
+                    .breaks
+                    .filter(|_| m.rule != quadcog_verdict::Rule::Expansion)
+                    .map_or(String::new(), |b| format!("; {}", expansion_break(&b)));
                 out.push((
                     m.outcome,
                     format!(
-                        "{} vs equations over dt/1..dt/{}: {} (observed orders {})",
+                        "{} vs equations over dt/1..dt/{}: {} (observed orders {}){breaks}",
                         m.model,
                         1u32 << (m.engine_dt.len() - 1),
                         finding(&m.finding, m.model),

@@ -30,8 +30,8 @@ pub use study::{
     reference_refinements, refinements, run_study, study_runs, twin_start, verdict_runs,
 };
 pub use verdict::{
-    AMPLIFICATION_AGREEMENT, CLEARLY_OUTSIDE, ChannelVerdict, DEFAULT_MAX_LEVELS, Finding, Inputs,
-    MAX_AMPLIFICATION, MIN_JUDGED_TICKS, ModelVerdict, Outcome, REFERENCE_ORDER, REFERENCE_SHARE,
-    ROUNDING_COMBINATION, ROUNDING_PER_STEP, Rule, SAFETY_FACTOR, Sequence, TWIN_PERTURBATION, Verdict,
-    WindowCut, judge,
+    AMPLIFICATION_AGREEMENT, BREAK_SHARE, CLEARLY_OUTSIDE, ChannelVerdict, DEFAULT_MAX_LEVELS,
+    EXPANSION_SLACK, ExpansionBreak, Finding, Inputs, MAX_AMPLIFICATION, MIN_BREAK_AMPLIFICATION,
+    MIN_JUDGED_TICKS, ModelVerdict, Outcome, REFERENCE_ORDER, REFERENCE_SHARE, ROUNDING_COMBINATION,
+    ROUNDING_PER_STEP, Rule, SAFETY_FACTOR, Sequence, TWIN_PERTURBATION, Trace, Verdict, WindowCut, judge,
 };

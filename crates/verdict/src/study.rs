@@ -16,7 +16,8 @@ use quadcog_vehicle::VehiclePlant;
 use crate::compare::{ChannelDiff, Convergence, Summary, channel_diffs};
 use crate::convergence::{LADDER, ladder, richardson_of_order};
 use crate::verdict::{
-    self, Inputs, Outcome, REFERENCE_ORDER, REFERENCE_SHARE, Sequence, TWIN_PERTURBATION, Verdict,
+    self, Inputs, MIN_BREAK_AMPLIFICATION, ModelVerdict, Outcome, REFERENCE_ORDER, REFERENCE_SHARE, Rule,
+    Sequence, TWIN_PERTURBATION, Verdict,
 };
 use quadcog_harness::Trajectory;
 use quadcog_harness::pilot::{Decisions, departures};
@@ -393,14 +394,25 @@ pub fn verdict_runs(registry: &Registry) -> Vec<RunKey> {
     study_runs(registry, Depth::Verdict { max_levels: 3 })
 }
 
-/// The runs that refine `verdict`: the next level of each INCONCLUSIVE
-/// engine model that has fewer than `max_levels`; none when nothing is
-/// left to refine.
+/// The runs that refine `verdict`: the next level of each engine model
+/// that has fewer than `max_levels` and is INCONCLUSIVE, or FAILs by its
+/// band where the flow has amplified perturbations at least
+/// [`MIN_BREAK_AMPLIFICATION`] times (there its expansion may have broken,
+/// which only a fourth level can test, [`crate::EXPANSION_SLACK`]; below
+/// it a break would be the engine's own and could not rescue it); none
+/// when nothing is left to refine.
 pub fn refinements(verdict: &Verdict, max_levels: usize) -> Vec<RunKey> {
+    let may_break = |m: &ModelVerdict| {
+        m.rule == Rule::Band
+            && m.channels
+                .iter()
+                .any(|c| c.outcome == Outcome::Fail && c.amplification >= MIN_BREAK_AMPLIFICATION)
+    };
     verdict
         .models
         .iter()
-        .filter(|m| m.outcome == Outcome::Inconclusive && m.engine_dt.len() < max_levels)
+        .filter(|m| m.engine_dt.len() < max_levels)
+        .filter(|m| m.outcome == Outcome::Inconclusive || (m.outcome == Outcome::Fail && may_break(m)))
         .map(|m| RunKey::Model { model: m.model, refinement: LADDER[m.engine_dt.len()] })
         .collect()
 }

@@ -154,6 +154,37 @@ pub const CLEARLY_OUTSIDE: f64 = 10.0;
 /// first steps (a two-sample window judged one step of motion).
 pub const MIN_JUDGED_TICKS: u64 = 10;
 
+/// How far, in orders, the extrapolation's error estimate may shrink from
+/// the coarser three levels to the finer three away from the expansion's
+/// next order (`p + 1` for an engine of order `p`): accepted shrink factors
+/// `2^(p + 1 - 1)` to `2^(p + 1 + 1)`, 2 to 8 for a first-order engine.
+/// Derived for a first-order engine with a third-order term `x` times the
+/// second-order one at the finest step: the band `1.25 |R - R'|` misses
+/// `R`'s true error only for `x` in (-0.487, -0.355), where the finer
+/// estimate shrinks 15 times or more (docs/cross-validation.md, "Where the
+/// expansion breaks"), outside 8; a shrink under 2 means the next term
+/// does not fall with the step at all.
+pub const EXPANSION_SLACK: f64 = 1.0;
+
+/// The least share of the band's estimate (the finer three levels'
+/// `|R - R'|`, running maximum) a tick's own estimates must reach for the
+/// expansion to be tested there ([`EXPANSION_SLACK`]): below half of it,
+/// even an estimate three times short of the tick's true error (a shrink
+/// four times off) leaves that error inside the band `1.25 |R - R'|`
+/// holds; and the ratio of two estimates near their zero crossings is
+/// noise, not a test.
+pub const BREAK_SHARE: f64 = 0.5;
+
+/// The least amplification of perturbations at which the flow, not the
+/// engine's own step, may be blamed for a break of the expansion
+/// ([`EXPANSION_SLACK`]): the factor the flows rule already takes as no
+/// growth to speak of ([`AMPLIFICATION_AGREEMENT`]). Where the flow has
+/// amplified less, a smooth engine's error is within an order of magnitude
+/// of its local errors (about 1e-6 of the scale at the finest level), far
+/// in the expansion's range: a break there is the engine's (a kink in its
+/// step), and its model cannot PASS.
+pub const MIN_BREAK_AMPLIFICATION: f64 = AMPLIFICATION_AGREEMENT;
+
 /// The outcome of a verdict.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -213,6 +244,9 @@ pub struct ChannelVerdict {
     pub estimate: f64,
     /// The floating-point floor at `t_at_max`.
     pub floor: f64,
+    /// The flow's amplification of perturbations at `t_at_max` (running
+    /// maximum).
+    pub amplification: f64,
     /// The reference's own error up to `t_at_max` (the reference judged
     /// against twice its steps, [`Verdict::reference_refinement`]).
     pub reference_error: f64,
@@ -259,10 +293,53 @@ pub struct ModelVerdict {
     pub outcome: Outcome,
     /// The rule that decided it.
     pub rule: Rule,
+    /// The end of this model's judged window, s: the verdict's, or where
+    /// its own expansion breaks ([`ModelVerdict::breaks`]) or its run
+    /// stopped.
+    pub judged_until_s: f64,
+    /// Where this model's error expansion stops being asymptotic, if it
+    /// does inside the verdict's window: the model is judged only up to
+    /// there ([`EXPANSION_SLACK`]; needs four levels).
+    #[serde(rename = "not_asymptotic")]
+    pub breaks: Option<ExpansionBreak>,
+    /// Tick by tick over the model's window, what was judged: the figure
+    /// draws it (`verdict.png`).
+    #[serde(skip)]
+    pub trace: Trace,
     /// What decided it, as data (`quadcog_report::words::finding` words
     /// it).
     #[serde(skip)]
     pub finding: Finding,
+}
+
+/// One model's verdict tick by tick over its judged window: each tick is
+/// judged by the band of its own time.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trace {
+    /// The band of every judged column ([`Channel::JUDGED`]) at each tick.
+    pub band: Vec<[f64; 16]>,
+    /// The largest `|R - y| / band` over the columns at each tick.
+    pub ratio: Vec<f64>,
+}
+
+/// Where a model's error expansion breaks: the first tick at which the
+/// extrapolation's error estimate from its finer three levels does not
+/// shrink against the one from its coarser three by the expansion's next
+/// order ([`EXPANSION_SLACK`]), on the first column to show it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ExpansionBreak {
+    /// The tick, s: the model is judged on the ticks before it.
+    pub t: f64,
+    /// The column.
+    #[serde(serialize_with = "channel_name")]
+    pub channel: Channel,
+    /// Its estimate's shrink, coarser over finer (running maxima up to
+    /// `t`).
+    pub shrink: f64,
+    /// The accepted shrinks.
+    pub accepted: (f64, f64),
+    /// The flow's amplification of perturbations at `t`.
+    pub amplification: f64,
 }
 
 /// The rule that decided a model's verdict (`verdict.json`'s `rule`).
@@ -284,6 +361,10 @@ pub enum Rule {
     /// Too little to judge: the window ends at the first tick, before the
     /// first excitation, or too soon after it (INCONCLUSIVE).
     Window,
+    /// The model's error expansion breaks where the flow has hardly
+    /// amplified anything ([`MIN_BREAK_AMPLIFICATION`]): its own step is
+    /// not smooth (INCONCLUSIVE).
+    Expansion,
 }
 
 impl Rule {
@@ -296,6 +377,7 @@ impl Rule {
             Rule::Flows => "flows",
             Rule::Divergence => "divergence",
             Rule::Window => "window",
+            Rule::Expansion => "expansion",
         }
     }
 }
@@ -311,6 +393,7 @@ impl Finding {
             }
             Finding::FlowsDiffer { .. } => Rule::Flows,
             Finding::Diverged { .. } => Rule::Divergence,
+            Finding::BreaksEarly(_) => Rule::Expansion,
         }
     }
 }
@@ -367,6 +450,10 @@ pub enum Finding {
         /// When, s.
         t: f64,
     },
+    /// The model's error expansion breaks where the flow has amplified
+    /// perturbations less than [`MIN_BREAK_AMPLIFICATION`] times, and no
+    /// column left its band before.
+    BreaksEarly(ExpansionBreak),
     /// Where a horizon cuts the window, the two flows amplify a
     /// perturbation more than [`AMPLIFICATION_AGREEMENT`] times apart.
     FlowsDiffer {
@@ -592,6 +679,7 @@ struct Worst {
     estimate: f64,
     reference_error: f64,
     floor: f64,
+    amplification: f64,
 }
 
 /// One column's account over the window, tick by tick.
@@ -673,9 +761,11 @@ impl Runs<'_> {
 }
 
 impl Column {
-    /// Adds tick `t` with floor `floor` (channel units) to the account;
-    /// `gain` is the extrapolation's weight.
-    fn add(&mut self, t: &Row, gain: f64, floor: f64) {
+    /// Adds tick `t` with floor `floor` (channel units) and the flow's
+    /// amplification `amplification` to the account; `gain` is the
+    /// extrapolation's weight. Returns the band of this tick and the
+    /// tick's `|R - y| / band`.
+    fn add(&mut self, t: &Row, gain: f64, floor: f64, amplification: f64) -> (f64, f64) {
         let (ab, bc) = (t.ab, t.bc);
         self.d1 = self.d1.max(ab.abs());
         self.d2 = self.d2.max(bc.abs());
@@ -713,8 +803,10 @@ impl Column {
                 estimate: self.estimate,
                 reference_error: self.reference_error,
                 floor,
+                amplification,
             };
         }
+        (band, ratio)
     }
 
     /// The column's verdict: `accepted` orders, `floor` the floor at the
@@ -737,6 +829,7 @@ impl Column {
             t_at_max: w.t,
             estimate: w.estimate,
             floor: w.floor,
+            amplification: w.amplification,
             reference_error: w.reference_error,
             band: w.band,
             order,
@@ -778,6 +871,81 @@ fn finding_of(
     }
 }
 
+/// Rounding of the finest run of `seq` up to tick `k`, accumulated over its
+/// steps as a random walk, combined and amplified by the flow (`amp`),
+/// relative to unit scales.
+fn rounding(seq: &Sequence<'_>, amp: &[f64], k: usize) -> f64 {
+    let steps = seq.finest_steps_per_tick * k.max(1) as f64;
+    ROUNDING_COMBINATION * ROUNDING_PER_STEP * steps.sqrt() * amp.get(k).copied().unwrap_or(0.0).max(1.0)
+}
+
+/// Where the error expansion of `seq` breaks within the first `n` ticks:
+/// with four levels or more, the first tick at which a column's estimate
+/// `|R - R'|` from the finer three levels has not shrunk against the one
+/// from the coarser three at the same tick by the expansion's next order
+/// within [`EXPANSION_SLACK`]. A tick is tested where the coarser three
+/// are themselves asymptotic by their observed order (where they are not,
+/// the finer three are the first asymptotic levels and nothing finer tests
+/// them), where one of its two estimates (the coarser's divided by the
+/// factor expected) is above the floor, and where it is at least
+/// [`BREAK_SHARE`] of the finer estimate's running maximum, the estimate
+/// the band holds (a tick whose estimates are far below it is not where
+/// the band is decided, and near their zero crossings their ratio means
+/// nothing). `None` with three levels: nothing to test with.
+fn expansion_break(
+    inputs: &Inputs<'_>,
+    seq: &Sequence<'_>,
+    n: usize,
+    amp: &[f64],
+    scales: &[f64; 16],
+) -> Option<ExpansionBreak> {
+    let levels = seq.runs.len();
+    if levels < 4 {
+        return None;
+    }
+    let (gain, accepted_order) = (richardson_gain(seq.order), order_band(seq.order));
+    let next = seq.order + 1.0;
+    let (expected, accepted) =
+        (next.exp2(), ((next - EXPANSION_SLACK).exp2(), (next + EXPANSION_SLACK).exp2()));
+    let [w, a, b, c] = [levels - 4, levels - 3, levels - 2, levels - 1].map(|i| seq.runs[i]);
+    let n = [w, a, b, c].iter().map(|r| r.samples.len()).fold(n, usize::min);
+    let (y, y_fine) = (inputs.reference, inputs.reference_fine);
+    let coarser = Runs { a: w, b: a, c: b, coarse: w, y, y_fine };
+    let finer = Runs { a, b, c, coarse: w, y, y_fine };
+    // Per column, running maxima: the coarser three's level differences,
+    // the finer three's estimate.
+    let mut m = [[0.0f64; 3]; 16];
+    for k in 0..n {
+        let unit = rounding(seq, amp, k);
+        for (i, (rc, rf)) in coarser.rows(k).iter().zip(finer.rows(k)).enumerate() {
+            let acc = &mut m[i];
+            acc[0] = acc[0].max(rc.ab.abs());
+            acc[1] = acc[1].max(rc.bc.abs());
+            let coarse = extrapolation_change(rc.ab, rc.bc, gain).abs();
+            let fine = extrapolation_change(rf.ab, rf.bc, gain).abs();
+            acc[2] = acc[2].max(fine);
+            let floor = unit * scales[i];
+            let asymptotic = acc[1] > floor && accepted_order.contains(&observed_order(acc[0], acc[1]));
+            let size = fine.max(coarse / expected);
+            let shrink = coarse / fine;
+            if asymptotic
+                && size > floor
+                && size >= BREAK_SHARE * acc[2]
+                && !(accepted.0..=accepted.1).contains(&shrink)
+            {
+                return Some(ExpansionBreak {
+                    t: k as f64 * inputs.ts,
+                    channel: Channel::JUDGED[i],
+                    shrink,
+                    accepted,
+                    amplification: amp.get(k).copied().unwrap_or(0.0),
+                });
+            }
+        }
+    }
+    None
+}
+
 /// Judges one engine model on the first `n` ticks; `amp` is the flow's
 /// amplification at each tick (running maximum).
 fn judge_model(
@@ -790,21 +958,23 @@ fn judge_model(
     let levels = seq.runs.len();
     let (gain, accepted) = (richardson_gain(seq.order), order_band(seq.order));
     let (a, b, c) = (seq.runs[levels - 3], seq.runs[levels - 2], seq.runs[levels - 1]);
-    // Rounding of the finest run up to tick k, accumulated over its steps
-    // as a random walk, combined and amplified, relative to unit scales.
-    let rounding = |k: usize| {
-        let steps = seq.finest_steps_per_tick * k.max(1) as f64;
-        ROUNDING_COMBINATION * ROUNDING_PER_STEP * steps.sqrt() * amp.get(k).copied().unwrap_or(0.0).max(1.0)
-    };
     let mut columns = [Column::default(); 16];
     let runs = Runs { a, b, c, coarse: seq.runs[0], y: inputs.reference, y_fine: inputs.reference_fine };
+    let mut trace = Trace { band: Vec::with_capacity(n), ratio: Vec::with_capacity(n) };
     for k in 0..n {
-        let unit = rounding(k);
-        for ((column, row), s) in columns.iter_mut().zip(runs.rows(k)).zip(scales) {
-            column.add(&row, gain, unit * s);
+        let unit = rounding(seq, amp, k);
+        let amplification = amp.get(k).copied().unwrap_or(0.0);
+        let mut bands = [0.0; 16];
+        let mut worst = 0.0f64;
+        for (((column, row), s), band) in columns.iter_mut().zip(runs.rows(k)).zip(scales).zip(&mut bands) {
+            let (b, ratio) = column.add(&row, gain, unit * s, amplification);
+            *band = b;
+            worst = worst.max(ratio);
         }
+        trace.band.push(bands);
+        trace.ratio.push(worst);
     }
-    let end = rounding(n.saturating_sub(1));
+    let end = rounding(seq, amp, n.saturating_sub(1));
     let channels: Vec<ChannelVerdict> = columns
         .iter()
         .zip(&Channel::JUDGED)
@@ -817,6 +987,9 @@ fn judge_model(
         model: seq.model,
         engine_dt: seq.engine_dt.clone(),
         rule: finding.rule(),
+        judged_until_s: n.saturating_sub(1) as f64 * inputs.ts,
+        breaks: None,
+        trace,
         channels,
         outcome,
         finding,
@@ -832,10 +1005,14 @@ impl ModelVerdict {
     }
 }
 
-/// The band and order rules on the judged window of `n` ticks, and the
-/// divergence rule: a judged run that ended inside the window went far
-/// past the limits, so it is judged by the band up to there (a band
-/// failure there is the first sign), else it FAILs by divergence.
+/// The band and order rules on the judged window of `n` ticks, the
+/// expansion's, and the divergence rule. Where the model's own expansion
+/// breaks ([`expansion_break`]) the model is judged up to there: a column
+/// outside its band before still FAILs; a break where the flow has
+/// amplified less than [`MIN_BREAK_AMPLIFICATION`] is the engine's own and
+/// cannot PASS. A judged run that ended inside the window went far past
+/// the limits, so it is judged by the band up to there (a band failure
+/// there is the first sign), else it FAILs by divergence.
 fn band_and_divergence(
     inputs: &Inputs<'_>,
     s: &Sequence<'_>,
@@ -843,13 +1020,19 @@ fn band_and_divergence(
     amp: &[f64],
     scales: &[f64; 16],
 ) -> ModelVerdict {
+    let breaks = expansion_break(inputs, s, n, amp, scales);
+    let n = breaks.map_or(n, |b| n.min((b.t / inputs.ts).round() as usize));
     let stopped = s.runs[s.runs.len() - 3..].iter().map(|r| r.samples.len()).min().unwrap_or(0);
-    if stopped >= n {
-        return judge_model(inputs, s, n, amp, scales);
-    }
-    let mut m = judge_model(inputs, s, stopped, amp, scales);
-    if m.outcome != Outcome::Fail {
+    let mut m = judge_model(inputs, s, n.min(stopped), amp, scales);
+    m.breaks = breaks;
+    if stopped < n && m.outcome != Outcome::Fail {
         m.set(Outcome::Fail, Finding::Diverged { t: stopped as f64 * inputs.ts });
+    }
+    if let Some(b) = breaks
+        && b.amplification < MIN_BREAK_AMPLIFICATION
+        && m.outcome != Outcome::Fail
+    {
+        m.set(Outcome::Inconclusive, Finding::BreaksEarly(b));
     }
     m
 }
@@ -910,9 +1093,12 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
     let amp_at = |n: usize| n.checked_sub(1).and_then(|k| amp_eq.get(k)).copied().unwrap_or(0.0);
     let mut models: Vec<ModelVerdict> =
         sequences.iter().map(|s| band_and_divergence(inputs, s, n, &amp_eq, &scales)).collect();
-    if let Some(finding) = too_little(inputs, n) {
-        for m in models.iter_mut().filter(|m| m.rule != Rule::Divergence) {
-            m.set(Outcome::Inconclusive, finding.clone());
+    for m in models.iter_mut().filter(|m| !matches!(m.rule, Rule::Divergence | Rule::Expansion)) {
+        // Each model's own window: the verdict's, or up to its expansion's
+        // break.
+        let own = m.breaks.map_or(n, |b| n.min((b.t / inputs.ts).round() as usize));
+        if let Some(finding) = too_little(inputs, own) {
+            m.set(Outcome::Inconclusive, finding);
         }
     }
     for (m, s) in models.iter_mut().zip(sequences) {
@@ -1385,6 +1571,142 @@ mod tests {
                 "{axis:?}: {:?}",
                 m.finding
             );
+        }
+    }
+    /// Four levels at `h .. h/8` of an engine whose error is
+    /// `3 h t + 40 h^2 t^2 + term(h, t)`, judged against the exact solution
+    /// with a twin that amplifies perturbations `e^(growth t)` times.
+    fn verdict_of_four(term: &dyn Fn(f64, f64) -> f64, growth: f64) -> Verdict {
+        verdict_of_levels(term, growth, 0)
+    }
+
+    /// [`verdict_of_four`] on the levels from `first` on (1: the finest
+    /// three, `h/2 .. h/8`, without the fourth that tests the expansion).
+    fn verdict_of_levels(term: &dyn Fn(f64, f64) -> f64, growth: f64, first: u32) -> Verdict {
+        let reference = traj(exact);
+        let twin = traj(move |t| exact(t) + TWIN_PERTURBATION * (growth * t).exp());
+        let h = 1e-4;
+        let steps: Vec<f64> = (first..4).map(|i| h / f64::from(1u32 << i)).collect();
+        let runs: Vec<Trajectory> = steps
+            .iter()
+            .map(|&h| traj(|t| exact(t) + 3.0 * h * t + 40.0 * h * h * t * t + term(h, t)))
+            .collect();
+        let inputs = synthetic_inputs(&reference, &twin, 0);
+        let seq = Sequence { engine_dt: steps, ..sequence(quadcog_models::COMPOUND, h, &runs, None) };
+        judge(&inputs, &[seq])
+    }
+
+    /// When the kink begins, s, and how large it is: a term `sqrt(h)`
+    /// times the time since, of order one half (its estimate shrinks by
+    /// `sqrt(2)` a halving, not by the second order's 4).
+    const KINK_AT: f64 = 1.0;
+    const KINK: f64 = 1e-3;
+
+    fn kink(h: f64, t: f64) -> f64 {
+        KINK * h.sqrt() * (t - KINK_AT).max(0.0)
+    }
+
+    /// The amplification `e^(3 t)` passes `MIN_BREAK_AMPLIFICATION` (10)
+    /// at 0.77 s, before the kink; `e^(0.5 t)` stays under 3 to the end.
+    const GROWING: f64 = 3.0;
+    const CALM: f64 = 0.5;
+
+    /// An expansion that breaks where the flow amplifies ends the model's
+    /// window there, named; the same sequence judged on its finest three
+    /// levels alone FAILs (the band rests on an estimate the broken
+    /// expansion makes too small): the test is what keeps it from a false
+    /// alarm.
+    #[test]
+    fn where_the_expansion_breaks_the_window_ends_instead_of_failing() {
+        let v = verdict_of_four(&kink, GROWING);
+        let m = &v.models[0];
+        assert_eq!(m.outcome, Outcome::Pass, "{:?}", m.finding);
+        let b = m.breaks.expect("the kink breaks the expansion");
+        assert!(b.t > KINK_AT && b.t < KINK_AT + 0.1, "the break at {} s, the kink at {KINK_AT} s", b.t);
+        assert!(!(b.accepted.0..=b.accepted.1).contains(&b.shrink), "{b:?}");
+        assert!(b.amplification >= MIN_BREAK_AMPLIFICATION, "{b:?}");
+        assert!(m.judged_until_s < b.t, "judged until {} s", m.judged_until_s);
+        // Judged on the same finest three levels without the fourth (the
+        // break cannot be seen), the kink FAILs the band.
+        let three = verdict_of_levels(&kink, GROWING, 1);
+        assert_eq!(three.models[0].outcome, Outcome::Fail, "{:?}", three.models[0].finding);
+        assert!(
+            matches!(three.models[0].finding, Finding::OutsideBand { t, .. } if t > KINK_AT),
+            "{:?}",
+            three.models[0].finding
+        );
+    }
+
+    /// A wrong model cannot buy a PASS with a break: a slip that shows
+    /// before the break still FAILs.
+    #[test]
+    fn a_slip_before_the_break_still_fails() {
+        let slipped = |h: f64, t: f64| kink(h, t) + 1e-5 * t;
+        let v = verdict_of_four(&slipped, GROWING);
+        let m = &v.models[0];
+        assert_eq!((m.outcome, m.rule), (Outcome::Fail, Rule::Band), "{:?}", m.finding);
+        assert!(matches!(m.finding, Finding::OutsideBand { t, .. } if t < KINK_AT), "{:?}", m.finding);
+    }
+
+    /// A break where the flow has hardly amplified anything is the
+    /// engine's own (a kink in its step): INCONCLUSIVE by the expansion,
+    /// not a PASS up to it.
+    #[test]
+    fn a_break_where_the_flow_is_calm_cannot_pass() {
+        let v = verdict_of_four(&kink, CALM);
+        let m = &v.models[0];
+        assert_eq!((m.outcome, m.rule), (Outcome::Inconclusive, Rule::Expansion), "{:?}", m.finding);
+        assert!(matches!(m.finding, Finding::BreaksEarly(b) if b.amplification < MIN_BREAK_AMPLIFICATION));
+    }
+
+    /// An asymptotic sequence is not cut: four levels of the first-order
+    /// engine with its second-order remainder pass over the whole run.
+    #[test]
+    fn an_asymptotic_sequence_is_judged_to_the_end() {
+        let v = verdict_of_four(&|_, _| 0.0, GROWING.min(CALM));
+        let m = &v.models[0];
+        assert_eq!(m.outcome, Outcome::Pass, "{:?}", m.finding);
+        assert_eq!(m.breaks, None);
+        assert_eq!(m.judged_until_s, TICKS as f64 * TS);
+    }
+
+    /// A third-order term `E h^3` with `E = x D / (3 h_f)`, `D = 40 t^2`
+    /// the second-order coefficient and `h_f` the finest step: in the
+    /// extrapolation from the finest pair (`h_f`, `2 h_f`) the error of `R`
+    /// is `D' s^2 + E' s^3` with `s = 2 h_f`, `D' = -D / 2` and
+    /// `E' = -3 E / 4`, so that `x = E' s / D'`, the ratio of the
+    /// derivation (docs/cross-validation.md).
+    fn third_order(x: f64) -> impl Fn(f64, f64) -> f64 {
+        let h_finest = 1e-4 / 8.0;
+        move |h: f64, t: f64| x * 40.0 / (3.0 * h_finest) * h * h * h * t * t
+    }
+
+    /// The third-order term the derivation says the band of three levels
+    /// misses (x = -0.42 inside (-0.487, -0.355)) FAILs a correct model on
+    /// those three; on four the expansion is cut and it does not. Without
+    /// this the property below could hold because no third-order term
+    /// ever mattered.
+    #[test]
+    fn the_third_order_term_the_band_misses_fails_three_levels_not_four() {
+        let third = third_order(-0.42);
+        let three = verdict_of_levels(&third, GROWING, 1);
+        assert_eq!(three.models[0].outcome, Outcome::Fail, "{:?}", three.models[0].finding);
+        let four = verdict_of_four(&third, GROWING);
+        assert_ne!(four.models[0].outcome, Outcome::Fail, "{:?}", four.models[0].finding);
+        assert!(four.models[0].breaks.is_some());
+    }
+
+    proptest::proptest! {
+        /// A correct model with a third-order term of any size and sign
+        /// against its second-order one (`x` at the finest step) never
+        /// FAILs on four levels: where the band would miss `R`'s error
+        /// (derived: `x` in (-0.487, -0.355), docs/cross-validation.md),
+        /// the finer estimate has shrunk 15 times or more and the
+        /// expansion is cut.
+        #[test]
+        fn a_third_order_term_never_fails_a_correct_model(x in -2.0f64..2.0) {
+            let v = verdict_of_four(&third_order(x), GROWING);
+            proptest::prop_assert_ne!(v.models[0].outcome, Outcome::Fail, "x = {}: {:?}", x, v.models[0].finding);
         }
     }
 }

@@ -1,0 +1,102 @@
+//! Flights through pi (docs/cross-validation.md, "Flights through pi"): a
+//! deliberate roll flip and a roll-over after the motors saturate
+//! (`fixtures/tumbling/`), judged as `quadcog compare` judges them. The
+//! built-in engines PASS them over the whole run or up to the named
+//! horizon, and a slip of 1e-5 in an engine's copy of the vehicle FAILs by
+//! the band.
+//!
+//! Before the pilot decided the branch of the controller's angle errors,
+//! the roll-over FAILed both engines (compound 84.6x, welded 124.7x its
+//! band): runs that sensed roll just short of and just past pi at one tick
+//! took roll errors 2 pi apart, an h-independent step in the PID's
+//! integrator that no refinement removes.
+
+use std::path::Path;
+
+use quadcog_mutants::Slip;
+use quadcog_registry::ModelKind;
+use quadcog_scenario::Scenario;
+use quadcog_verdict::{DEFAULT_MAX_LEVELS, Flights, Outcome, Rule, Verdict, WindowCut, verdict_runs};
+
+/// The factor a slip multiplies a number of one engine's copy by: the
+/// issue's 1e-5, a hundred times the smallest slip the verdict catches on
+/// the shipped scenarios (docs/cross-validation.md).
+const SLIP: f64 = 1.0 + 1e-5;
+
+fn scenario(name: &str) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/tumbling").join(format!("{name}.toml"));
+    quadcog_models::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The verdict as `quadcog compare` flies it, and the flights (to fly a
+/// slipped copy from).
+fn judged(scenario: &Scenario) -> (Verdict, Flights) {
+    let mut flights = Flights::fly(scenario, &verdict_runs(scenario.registry()), &|_, _| {});
+    let v = flights.refined_verdict(scenario, DEFAULT_MAX_LEVELS, &|_, _| {});
+    (v, flights)
+}
+
+/// The ticks at which the pilot's sensed roll jumps across the cut at pi.
+fn roll_wraps(flights: &Flights, scenario: &Scenario) -> Vec<usize> {
+    let pilot = flights.get(&quadcog_verdict::RunKey::pilot(scenario.registry())).expect("the pilot flew");
+    pilot
+        .samples
+        .windows(2)
+        .enumerate()
+        .filter(|(_, w)| (w[1].phi - w[0].phi).abs() > 3.0)
+        .map(|(k, _)| k + 1)
+        .collect()
+}
+
+fn every_model_passes(v: &Verdict) {
+    for m in &v.models {
+        assert_eq!(m.outcome, Outcome::Pass, "{}: {:?}", m.model, m.finding);
+    }
+}
+
+/// A slip of `path` in `model`'s copy FAILs that model by the band.
+fn slip_fails(scenario: &Scenario, flights: &Flights, model: ModelKind, path: &str) {
+    let slip = Slip { model, path: path.into(), factor: SLIP };
+    let slipped = slip.apply(scenario).expect("a slippable number");
+    let v = flights.slipped(&slipped, model).refined_verdict(&slipped, DEFAULT_MAX_LEVELS, &|_, _| {});
+    let m = v.models.iter().find(|m| m.model == model).expect("judged");
+    assert_eq!((m.outcome, m.rule), (Outcome::Fail, Rule::Band), "{model} {path}: {:?}", m.finding);
+}
+
+#[test]
+fn a_roll_flip_passes_over_the_whole_run_and_its_slip_fails() {
+    let s = scenario("roll-flip");
+    let (v, flights) = judged(&s);
+    let wraps = roll_wraps(&flights, &s);
+    assert!(!wraps.is_empty(), "the flip turns through pi");
+    assert!(v.clamped_ticks > 0, "the motors saturate during the flip");
+    every_model_passes(&v);
+    assert_eq!(v.window, WindowCut::Full, "judged over the whole run");
+    slip_fails(&s, &flights, quadcog_models::COMPOUND, "payload.mass");
+}
+
+#[test]
+fn a_roll_over_after_saturation_passes_up_to_its_horizon_and_its_slip_fails() {
+    let s = scenario("roll-over-saturated");
+    let (v, flights) = judged(&s);
+    let wraps = roll_wraps(&flights, &s);
+    let first_clamp = flights
+        .get(&quadcog_verdict::RunKey::pilot(s.registry()))
+        .expect("the pilot flew")
+        .commands
+        .iter()
+        .position(|c| c.clamps.iter().any(|&m| m != quadcog_controller::Clamp::Free))
+        .expect("the motors saturate");
+    assert!(
+        wraps.len() >= 3 && first_clamp < wraps[0],
+        "clamped from {first_clamp}, through pi at {wraps:?}"
+    );
+    every_model_passes(&v);
+    assert!(matches!(v.window, WindowCut::Horizon { .. }), "{:?}", v.window);
+    assert!(
+        wraps.iter().filter(|&&k| (k as f64) * s.ts() < v.judged_until_s).count() >= 3,
+        "the judged window holds the turns through pi: {wraps:?} before {} s",
+        v.judged_until_s
+    );
+    slip_fails(&s, &flights, quadcog_models::WELDED, "payload.mass");
+}
