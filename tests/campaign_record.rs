@@ -114,3 +114,56 @@ fn each_records_rates_are_what_its_csv_counts() {
         }
     }
 }
+
+/// The slip every recorded campaign carried (each `campaign.md` says so in
+/// its title).
+const RECORDED_SLIP: f64 = 1e-4;
+
+/// Recorded cases flown again, each as `quadcog campaign --seed SEED`
+/// flies it: today's row of `campaign.csv` must be the record's, column by
+/// column (the drawn case, both verdicts, their rules and windows, each
+/// model's own outcome: everything a rate counts), so that a change of the
+/// verdict that moves a case, and so a rate, fails here until the record is
+/// renewed. The worst ratios are compared too where the record was flown
+/// at or after the verdict judged the attitude as a rotation (f2583e0);
+/// both records are older, and their ratios moved with that change and
+/// the reference flown finer (seed 2026 case 272's correct ratio 0.335 ->
+/// 0.379, seed 2027 case 273's slipped ratio 19,517 -> 32,575; no outcome
+/// moved): renewing them costs about 30 min and an hour of two cores. The cases are the shortest of each
+/// record (2.0-2.1 s), the slip in each model once, with and without a
+/// payload change and motor lag.
+#[test]
+fn recorded_cases_fly_again_as_recorded() {
+    let registry = std::sync::Arc::new(quadcog_models::builtin());
+    let engines = registry.engines();
+    for (run, seed, ids, ratios) in
+        [("seed-2026-300", 2026u64, [229u64, 272], false), ("seed-2027-1000", 2027, [273, 107], false)]
+    {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/campaign/runs").join(run);
+        let recorded = std::fs::read_to_string(dir.join("campaign.csv")).unwrap();
+        let mut lines = recorded.lines();
+        let header = lines.next().expect("a header");
+        assert_eq!(header, quadcog_report::campaign::csv_header(&engines), "{run}: the CSV's columns moved");
+        let columns: Vec<&str> = header.split(',').collect();
+        for id in ids {
+            let case = quadcog_mutants::campaign::draw(seed, id, &registry);
+            let record = quadcog_mutants::campaign::run_case(seed, &case, RECORDED_SLIP, &registry);
+            let today = quadcog_report::campaign::campaign_csv(&[record], &engines);
+            let row = today.lines().nth(1).expect("one row");
+            let was = lines.clone().find(|l| l.split(',').next() == Some(&id.to_string())).expect("recorded");
+            let moved: Vec<String> = row
+                .split(',')
+                .zip(was.split(','))
+                .zip(&columns)
+                .filter(|((now, then), column)| now != then && (ratios || !column.ends_with("_worst_ratio")))
+                .map(|((now, then), column)| format!("{column}: {then} recorded, {now} today"))
+                .collect();
+            assert!(
+                moved.is_empty(),
+                "{run} case {id} flies otherwise today than recorded (renew the record, docs/scale-out.md, or \
+                 find what moved):\n{}",
+                moved.join("\n")
+            );
+        }
+    }
+}

@@ -269,16 +269,24 @@ fn expected_rules(m: Mutant) -> &'static [Rule] {
 }
 
 /// The mutation guard on the verdict: each wrong equation model, put in the
-/// reference's place against the engines' unchanged sequences, FAILs the
-/// verdict exactly where its slip acts, by the rule its defect should trip
-/// ([`expected_rule`]); the paper's form with every slip corrected (an
-/// implementation independent of `quadcog-equations`) PASSes wherever it
-/// fits. A mutant flies the decisions of the correct pilot, as the engines
-/// do (an input sequence every run of the verdict shares), so that the
-/// engines' runs stay as they are; a mutant whose form lacks the
-/// scenario's dynamics ([`Mutant::fits`]) is not judged there.
+/// reference's place against the engines' unchanged sequences, FAILs
+/// every engine model's verdict exactly where its slip acts, by the rule
+/// its defect should trip ([`expected_rules`]); the paper's form with every
+/// slip corrected (an implementation independent of `quadcog-equations`)
+/// PASSes wherever it fits. The mutant flies its own finer run (twice its
+/// RK4 steps), from which the verdict estimates its integration error as
+/// it does the reference's, and its own twin; all fly the decisions of the
+/// correct pilot, as the engines do (an input sequence every run of the
+/// verdict shares), so that the engines' runs stay as they are; a mutant
+/// whose form lacks the scenario's dynamics ([`Mutant::fits`]) is not
+/// judged there. Per mutant, scenario and engine model, the outcome, the
+/// rule and the channel that caught it (where the band did, and when) are
+/// docs/cross-validation.md's table, which this test writes: a change that
+/// moves any of them fails until the table is renewed
+/// (`QUADCOG_UPDATE_GOLDEN=1`).
 #[test]
 fn mutation_guard_on_the_verdict() {
+    let rows = std::sync::Mutex::new(Vec::<(String, String)>::new());
     for_each_scenario(|scenario| {
         let mut keys: Vec<RunKey> = scenario.engines().into_iter().map(RunKey::EngineTwin).collect();
         for model in scenario.engines() {
@@ -290,26 +298,28 @@ fn mutation_guard_on_the_verdict() {
         Mutant::ALL
             .iter()
             .filter(|m| m.fits(scenario))
-            .filter_map(|&m| {
-                let fly = |start: &BodyState| {
+            .flat_map(|&m| {
+                let fly = |refinement, start: &BodyState| {
                     Run::record_following(
-                        m.build(scenario).as_mut(),
+                        m.build_refined(scenario, refinement).as_mut(),
                         scenario,
                         start,
                         Some(&pilot),
                         &mut |_| {},
                     )
                 };
-                let mutant = fly(&BodyState::at_rest_level());
+                let mutant = fly(LADDER[0], &BodyState::at_rest_level());
+                // Its own finer run: its own integration error.
+                let fine = fly(LADDER[1], &BodyState::at_rest_level());
                 // Its own twin: the amplification is that of the mutant's flow.
-                let twin = fly(&twin_start());
+                let twin = fly(LADDER[0], &twin_start());
                 let reference = RunKey::pilot(scenario.registry());
                 let r = scenario.registry().reference();
-                // The mutant's own integration error is not estimated (it
-                // has one RK4 step per tick): it stands in for both.
                 let v = judge_lookup(scenario, &|key| {
-                    if *key == reference || *key == (RunKey::Model { model: r, refinement: LADDER[1] }) {
+                    if *key == reference {
                         Some(&mutant.trajectory)
+                    } else if *key == (RunKey::Model { model: r, refinement: LADDER[1] }) {
+                        Some(&fine.trajectory)
                     } else if *key == RunKey::Twin(r) {
                         Some(&twin.trajectory)
                     } else {
@@ -317,28 +327,61 @@ fn mutation_guard_on_the_verdict() {
                     }
                 });
                 let expected = if m.acts_in(scenario) { Outcome::Fail } else { Outcome::Pass };
-                let rule = v.models.iter().find(|x| x.outcome == v.verdict).map(|x| x.rule);
-                let wanted = (expected == Outcome::Fail).then(|| expected_rules(m));
-                println!("{}: {}: {} by {rule:?}", scenario.name(), m.name(), v.verdict.label());
-                let by_another = wanted.is_some_and(|r| !rule.is_some_and(|rule| r.contains(&rule)));
-                (v.verdict != expected || by_another).then(|| {
-                    let mut reasons: Vec<String> = v
-                        .models
-                        .iter()
-                        .map(|x| {
-                            format!("{}: {}", x.model, quadcog_report::words::finding(&x.finding, x.model))
-                        })
-                        .collect();
-                    reasons.extend(quadcog_report::words::window(&v.window));
-                    format!(
-                        "{}: verdict {} by {rule:?}, expected {} by {wanted:?} ({})",
-                        m.name(),
-                        v.verdict.label(),
-                        expected.label(),
-                        reasons.join("; ")
-                    )
-                })
+                let found: Vec<String> = v
+                    .models
+                    .iter()
+                    .map(|x| {
+                        let how = match &x.finding {
+                            quadcog_verdict::Finding::OutsideBand { channel, t, .. } => {
+                                format!("{} {channel} at {t:.3} s", x.rule.name())
+                            }
+                            _ => x.rule.name().to_owned(),
+                        };
+                        format!("{}: {} {how}", x.model, x.outcome.label())
+                    })
+                    .collect();
+                rows.lock().unwrap().push((format!("{} | {}", m.name(), scenario.name()), found.join("; ")));
+                v.models
+                    .iter()
+                    .filter(|x| {
+                        let by = expected == Outcome::Pass || expected_rules(m).contains(&x.rule);
+                        x.outcome != expected || !by
+                    })
+                    .map(|x| {
+                        format!(
+                            "{} against {}: {} by {}, expected {} ({})",
+                            m.name(),
+                            x.model,
+                            x.outcome.label(),
+                            x.rule.name(),
+                            expected.label(),
+                            quadcog_report::words::finding(&x.finding, x.model)
+                        )
+                    })
+                    .collect::<Vec<_>>()
             })
             .collect()
     });
+    let mut rows = rows.into_inner().unwrap();
+    rows.sort();
+    let mut table = String::from(
+        "| mutant | scenario | each engine model: outcome, rule (the band's column, where it is farthest outside) |\n|---|---|---|\n",
+    );
+    for (key, found) in &rows {
+        table.push_str(&format!("| {key} | {found} |\n"));
+    }
+    let marker =
+        quadcog_report::tables::generated_marker("tests/cross_validation.rs, mutation_guard_on_the_verdict");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cross-validation.md");
+    let doc = std::fs::read_to_string(&path).unwrap();
+    if quadcog_harness::golden::update_requested() {
+        let renewed = quadcog_report::tables::splice_generated(&doc, &marker, &table).unwrap();
+        std::fs::write(&path, renewed).unwrap();
+    } else {
+        assert!(
+            quadcog_report::tables::holds_generated(&doc, &marker, &table),
+            "docs/cross-validation.md does not hold the verdict guard's table of today; renew it with \
+             QUADCOG_UPDATE_GOLDEN=1 cargo test --release --test cross_validation mutation_guard_on_the_verdict:\n{table}"
+        );
+    }
 }

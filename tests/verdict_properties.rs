@@ -67,7 +67,7 @@ fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
         for m in &correct.models {
             assert_ne!(m.outcome, "FAIL", "case {id}: a false alarm: {case:?}: {m:?}");
             if m.outcome == "INCONCLUSIVE" {
-                assert!(["order", "window"].contains(&m.rule.as_str()), "case {id}: {m:?}");
+                assert!(["order", "window", "expansion"].contains(&m.rule.as_str()), "case {id}: {m:?}");
                 assert!(correct.clamped_ticks > 0, "case {id}: INCONCLUSIVE without a clamp: {m:?}");
                 inconclusive.push((id, m.model, m.rule.clone()));
             }

@@ -30,9 +30,15 @@ fn expand(arg: &str, name: &str, value: &str) -> String {
     arg.replace(&format!("$({name})"), value)
 }
 
-/// The cases the test's pods draw instead of the manifest's (the one number
-/// changed: 300 cases are tens of minutes).
+/// The cases the test's pods draw instead of the manifest's (300 cases are
+/// tens of minutes).
 const TEST_CASES: &str = "2";
+
+/// The models the test's pods fly, added to the manifest's line: the
+/// welded assembly was 85-90 % of the sharded runs' time in the CLI tests
+/// (docs/performance.md), and what this test shows, that the pods merge
+/// into the unsharded campaign, does not depend on which engines fly.
+const TEST_MODELS: [&str; 2] = ["--models", "equations,compound"];
 
 #[test]
 fn the_indexed_job_is_consistent_and_its_pods_merge_into_the_unsharded_campaign() {
@@ -95,6 +101,7 @@ fn the_indexed_job_is_consistent_and_its_pods_merge_into_the_unsharded_campaign(
             let s = a.iter().position(|x| x == "--shard").unwrap();
             a.drain(s..s + 2);
         }
+        a.extend(TEST_MODELS.map(str::to_owned));
         a
     };
     let quadcog = || {

@@ -19,6 +19,8 @@ mod slip;
 
 pub use slip::Slip;
 
+use std::num::NonZeroU32;
+
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_plant::{BodyState, EulerAngles, Input, MOTOR_COUNT, MotorLoads, Plant, rotation_from_euler};
@@ -152,11 +154,20 @@ impl Mutant {
 
     /// The model for `scenario`.
     pub fn build(self, scenario: &Scenario) -> Box<dyn VehiclePlant + Send> {
+        self.build_refined(scenario, NonZeroU32::MIN)
+    }
+
+    /// [`Mutant::build`] with `refinement` times the equation model's RK4
+    /// steps: the mutant's own finer run, from which the verdict estimates
+    /// its integration error as it does the reference's.
+    pub fn build_refined(self, scenario: &Scenario, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
+        // The equation model's settings, or its defaults in a registry
+        // without it.
+        let options =
+            scenario.settings_of::<EquationOptions>(quadcog_models::EQUATIONS).copied().unwrap_or_default();
         self.build_for(
             scenario.vehicle(),
-            // The equation model's settings, or its defaults in a registry
-            // without it.
-            scenario.settings_of::<EquationOptions>(quadcog_models::EQUATIONS).copied().unwrap_or_default(),
+            options.with_rk4_steps(options.rk4_steps().saturating_mul(refinement)),
         )
     }
 
@@ -459,14 +470,20 @@ impl Plant for PaperForm {
             w_GB_B: Vector3::new(x[9], x[10], x[11]),
         }
     }
+    /// `rk4_steps` classical RK4 steps of `h / rk4_steps` (one by default),
+    /// as the equation model takes them.
     fn advance(&mut self, input: &Input, h: f64) {
         let loads = &input.command;
-        let x = self.x;
-        let k1 = self.derivative(&x, loads);
-        let k2 = self.derivative(&axpy(&x, &k1, h / 2.0), loads);
-        let k3 = self.derivative(&axpy(&x, &k2, h / 2.0), loads);
-        let k4 = self.derivative(&axpy(&x, &k3, h), loads);
-        self.x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        let steps = self.options.rk4_steps().get();
+        let h = h / f64::from(steps);
+        for _ in 0..steps {
+            let x = self.x;
+            let k1 = self.derivative(&x, loads);
+            let k2 = self.derivative(&axpy(&x, &k1, h / 2.0), loads);
+            let k3 = self.derivative(&axpy(&x, &k2, h / 2.0), loads);
+            let k4 = self.derivative(&axpy(&x, &k3, h), loads);
+            self.x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        }
     }
 }
 

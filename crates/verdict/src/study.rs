@@ -396,17 +396,20 @@ pub fn verdict_runs(registry: &Registry) -> Vec<RunKey> {
 
 /// The runs that refine `verdict`: the next level of each engine model
 /// that has fewer than `max_levels` and is INCONCLUSIVE, or FAILs by its
-/// band where the flow has amplified perturbations at least
-/// [`MIN_BREAK_AMPLIFICATION`] times (there its expansion may have broken,
-/// which only a fourth level can test, [`crate::EXPANSION_SLACK`]; below
-/// it a break would be the engine's own and could not rescue it); none
-/// when nothing is left to refine.
+/// band, on no column clearly outside it
+/// ([`crate::ChannelVerdict::clearly_outside`]), with a column that first
+/// left its band where the flow had amplified perturbations at least
+/// [`MIN_BREAK_AMPLIFICATION`] times (there its expansion may have broken
+/// before, which only a fourth level can test, [`crate::EXPANSION_SLACK`];
+/// a column that left it earlier could only be preceded by a break of the
+/// engine's own, and one clearly outside is a difference of the models:
+/// neither can be rescued); none when nothing is left to refine.
 pub fn refinements(verdict: &Verdict, max_levels: usize) -> Vec<RunKey> {
     let may_break = |m: &ModelVerdict| {
+        let failing = || m.channels.iter().filter(|c| c.outcome == Outcome::Fail);
         m.rule == Rule::Band
-            && m.channels
-                .iter()
-                .any(|c| c.outcome == Outcome::Fail && c.amplification >= MIN_BREAK_AMPLIFICATION)
+            && !failing().any(|c| c.clearly_outside)
+            && failing().any(|c| c.first_outside_amplification.is_some_and(|a| a >= MIN_BREAK_AMPLIFICATION))
     };
     verdict
         .models

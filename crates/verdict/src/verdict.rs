@@ -256,6 +256,14 @@ pub struct ChannelVerdict {
     /// Observed order over the finest three levels; `None` when the
     /// differences are at the floating-point floor (nothing to converge).
     pub order: Option<f64>,
+    /// Outside its band by more than [`CLEARLY_OUTSIDE`] times every
+    /// level-to-level difference: a difference of the models, whatever the
+    /// expansion does (no fourth level can make it a discretisation error).
+    pub clearly_outside: bool,
+    /// The flow's amplification at the first tick outside the band, if
+    /// any: below [`MIN_BREAK_AMPLIFICATION`] no break of the expansion
+    /// could come before it and leave the model a PASS.
+    pub first_outside_amplification: Option<f64>,
     /// This column's outcome.
     pub outcome: Outcome,
 }
@@ -698,6 +706,8 @@ struct Column {
     raw: f64,
     discretisation: f64,
     worst: Worst,
+    /// The amplification at the first tick outside the band.
+    first_outside: Option<f64>,
 }
 
 /// What one tick gives a column, in the reference's chart at that tick
@@ -792,6 +802,9 @@ impl Column {
         } else {
             r_minus_y / band
         };
+        if ratio > 1.0 && self.first_outside.is_none() {
+            self.first_outside = Some(amplification);
+        }
         // Ties go to the later tick: a column at zero everywhere reports
         // the band at the window's end.
         if ratio >= self.worst.ratio {
@@ -833,6 +846,8 @@ impl Column {
             reference_error: w.reference_error,
             band: w.band,
             order,
+            clearly_outside,
+            first_outside_amplification: self.first_outside,
             outcome,
         }
     }
@@ -1008,7 +1023,8 @@ impl ModelVerdict {
 /// The band and order rules on the judged window of `n` ticks, the
 /// expansion's, and the divergence rule. Where the model's own expansion
 /// breaks ([`expansion_break`]) the model is judged up to there: a column
-/// outside its band before still FAILs; a break where the flow has
+/// outside its band before still FAILs, and so does one clearly outside
+/// ([`CLEARLY_OUTSIDE`]) anywhere in the window; a break where the flow has
 /// amplified less than [`MIN_BREAK_AMPLIFICATION`] is the engine's own and
 /// cannot PASS. A judged run that ended inside the window went far past
 /// the limits, so it is judged by the band up to there (a band failure
@@ -1021,8 +1037,17 @@ fn band_and_divergence(
     scales: &[f64; 16],
 ) -> ModelVerdict {
     let breaks = expansion_break(inputs, s, n, amp, scales);
-    let n = breaks.map_or(n, |b| n.min((b.t / inputs.ts).round() as usize));
     let stopped = s.runs[s.runs.len() - 3..].iter().map(|r| r.samples.len()).min().unwrap_or(0);
+    // A column clearly outside its band anywhere in the window is a
+    // difference of the models, not of the steps: no break rescues it.
+    if breaks.is_some() {
+        let mut whole = judge_model(inputs, s, n.min(stopped), amp, scales);
+        if whole.channels.iter().any(|c| c.outcome == Outcome::Fail && c.clearly_outside) {
+            whole.breaks = breaks;
+            return whole;
+        }
+    }
+    let n = breaks.map_or(n, |b| n.min((b.t / inputs.ts).round() as usize));
     let mut m = judge_model(inputs, s, n.min(stopped), amp, scales);
     m.breaks = breaks;
     if stopped < n && m.outcome != Outcome::Fail {
@@ -1646,6 +1671,21 @@ mod tests {
         let m = &v.models[0];
         assert_eq!((m.outcome, m.rule), (Outcome::Fail, Rule::Band), "{:?}", m.finding);
         assert!(matches!(m.finding, Finding::OutsideBand { t, .. } if t < KINK_AT), "{:?}", m.finding);
+    }
+
+    /// Nor can a break hide a difference of the models: a slip that starts
+    /// after the break but leaves every level difference ten times behind
+    /// ([`CLEARLY_OUTSIDE`]) FAILs the model over the whole window.
+    #[test]
+    fn a_slip_clearly_outside_after_the_break_still_fails() {
+        // The level differences are 3 h t, at most 6e-4 here; the slip
+        // reaches 8e-3 by the end.
+        let slipped = |h: f64, t: f64| kink(h, t) + 1e-2 * (t - KINK_AT - 0.2).max(0.0);
+        let v = verdict_of_four(&slipped, GROWING);
+        let m = &v.models[0];
+        assert_eq!((m.outcome, m.rule), (Outcome::Fail, Rule::Band), "{:?}", m.finding);
+        assert!(m.breaks.is_some_and(|b| b.t < KINK_AT + 0.2), "{:?}", m.breaks);
+        assert!(matches!(m.finding, Finding::OutsideBand { t, .. } if t > KINK_AT + 0.2), "{:?}", m.finding);
     }
 
     /// A break where the flow has hardly amplified anything is the
