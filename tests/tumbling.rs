@@ -48,6 +48,44 @@ fn roll_wraps(flights: &Flights, scenario: &Scenario) -> Vec<usize> {
         .collect()
 }
 
+/// The flight's row of docs/cross-validation.md's table: the window, each
+/// built-in engine's outcome with its worst `|R - y| / band` and column,
+/// and the reference's refinement, as measured here.
+fn doc_row(name: &str, v: &Verdict) -> String {
+    let number = |x: f64| if x >= 1e3 { format!("{x:.2e}") } else { format!("{x:.2}") };
+    let window = match v.window {
+        WindowCut::Full => format!("whole run ({:.3} s)", v.duration_s),
+        WindowCut::Horizon { .. } => {
+            format!("to the horizon, {:.3} s of {:.3}", v.judged_until_s, v.duration_s)
+        }
+        WindowCut::ReferenceDivergence { t } => format!("to the reference's divergence at {t:.3} s"),
+    };
+    let cell = |model: ModelKind| {
+        let m = v.models.iter().find(|m| m.model == model).expect("judged");
+        let worst = m.channels.iter().max_by(|a, b| a.ratio().total_cmp(&b.ratio())).expect("16 columns");
+        format!("{} {:.3} ({})", m.outcome.label(), worst.ratio(), worst.channel.name())
+    };
+    format!(
+        "| {name} | {window}, amplification {} | {} | {} | {} x its steps |",
+        number(v.amplification),
+        cell(quadcog_models::COMPOUND),
+        cell(quadcog_models::WELDED),
+        v.reference_refinement
+    )
+}
+
+/// docs/cross-validation.md holds the flight's row as measured.
+fn the_page_holds(name: &str, v: &Verdict) {
+    let page =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cross-validation.md"))
+            .expect("the page");
+    let row = doc_row(name, v);
+    assert!(
+        page.contains(&row),
+        "docs/cross-validation.md, \"Flights through pi\": put this row in its table:\n{row}"
+    );
+}
+
 fn every_model_passes(v: &Verdict) {
     for m in &v.models {
         assert_eq!(m.outcome, Outcome::Pass, "{}: {:?}", m.model, m.finding);
@@ -72,6 +110,7 @@ fn a_roll_flip_passes_over_the_whole_run_and_its_slip_fails() {
     assert!(v.clamped_ticks > 0, "the motors saturate during the flip");
     every_model_passes(&v);
     assert_eq!(v.window, WindowCut::Full, "judged over the whole run");
+    the_page_holds("roll-flip", &v);
     slip_fails(&s, &flights, quadcog_models::COMPOUND, "payload.mass");
 }
 
@@ -98,5 +137,6 @@ fn a_roll_over_after_saturation_passes_up_to_its_horizon_and_its_slip_fails() {
         "the judged window holds the turns through pi: {wraps:?} before {} s",
         v.judged_until_s
     );
+    the_page_holds("roll-over-saturated", &v);
     slip_fails(&s, &flights, quadcog_models::WELDED, "payload.mass");
 }

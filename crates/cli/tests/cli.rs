@@ -628,6 +628,24 @@ fn a_sharded_campaign_merges_into_the_unsharded_one_and_a_case_reproduces() {
         _ => 3,
     };
     assert_eq!(o.status.code(), Some(expected), "{printed}{}", stderr(&o));
+    // Case 1 alone flown again (`--case`, no `--emit`): the campaign's row.
+    let alone = dir.join("alone");
+    let o = quadcog(
+        &[&["campaign", "--seed", "7", "--case", "1", "--out", alone.to_str().unwrap()][..], &models]
+            .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let again = std::fs::read_to_string(alone.join("campaign.csv")).unwrap();
+    assert_eq!(again.lines().collect::<Vec<_>>(), [csv.lines().next().unwrap(), csv.lines().nth(2).unwrap()]);
+    let md = std::fs::read_to_string(alone.join("campaign.md")).unwrap();
+    assert!(
+        md.starts_with("# Verdict campaign: seed 7, 1 cases, slip 1e-4 (case 1 alone: its 1 cases)"),
+        "{md}"
+    );
+    // Two cases cannot be one file.
+    let o = quadcog(&["campaign", "--seed", "7", "--case", "0,1", "--emit", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--emit") && stderr(&o).contains("writes one case"), "{}", stderr(&o));
     let o = quadcog(&[
         "campaign",
         "--cases",

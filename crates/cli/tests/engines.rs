@@ -246,6 +246,16 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("cannot fly this scenario") && err.contains("engines/example/engine.toml"), "{err}");
     assert!(!err.contains(".."), "the shipped folder's path is canonical: {err}");
+    // From the repository's folder the file is named relative to it, as a
+    // campaign's record names it wherever its clone is.
+    let o = quadcog()
+        .current_dir(root())
+        .args(["run", "motor-lag-doublets", "--model", "example", "--out"])
+        .arg(dir.join("run"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("(engines/example/engine.toml)"), "{err}");
     let o = quadcog().args(["compare", "hover-no-payload", "--models", "equations,nope"]).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");

@@ -94,7 +94,7 @@ impl Model for Outside {
                     settings.dt,
                     flight.ts,
                     self.name,
-                    self.spec.dir.join(crate::spec::ENGINE_FILE).display()
+                    crate::spec::shown_file(&self.spec)
                 )
             })
         })

@@ -231,6 +231,16 @@ pub(crate) fn needs_of(vehicle: &Vehicle, physical: bool, wind: bool, events: bo
     out
 }
 
+/// `spec`'s file as a refusal names it: relative to the current directory
+/// when it lies under it (a campaign's record names the same file
+/// wherever its clone is), else as found.
+pub(crate) fn shown_file(spec: &EngineSpec) -> String {
+    let file = spec.dir.join(ENGINE_FILE);
+    let here = std::env::current_dir().ok().and_then(|d| d.canonicalize().ok());
+    here.and_then(|d| file.strip_prefix(d).ok().map(|p| p.display().to_string()))
+        .unwrap_or_else(|| file.display().to_string())
+}
+
 /// The one line refusing a flight that needs what `spec` lacks, if it
 /// does: `needs` as [`needs`] lists them.
 pub(crate) fn refusal(spec: &EngineSpec, needs: &[Feature]) -> Option<String> {
@@ -240,7 +250,7 @@ pub(crate) fn refusal(spec: &EngineSpec, needs: &[Feature]) -> Option<String> {
             "the engine {} cannot fly this scenario: it does not support {} ({})",
             spec.name,
             lacking.join(", "),
-            spec.dir.join(ENGINE_FILE).display()
+            shown_file(spec)
         )
     })
 }

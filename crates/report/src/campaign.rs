@@ -249,10 +249,11 @@ fn rate(k: u64, n: u64) -> String {
 
 /// `campaign.md`: the rates with their bounds, INCONCLUSIVE apart; the
 /// rates by the slipped model; the slimmest margins; the cases that did not
-/// PASS (correct) or FAIL (slipped). `part` names a shard's own cases.
+/// PASS (correct) or FAIL (slipped). `part` names the part of a campaign
+/// the records are (`shard K/N`, or some cases alone).
 pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Option<&str>) -> String {
     let CampaignInputs { seed, cases, slip, .. } = *inputs;
-    let whose = part.map_or(String::new(), |p| format!(" (shard {p}: its {} cases)", records.len()));
+    let whose = part.map_or(String::new(), |p| format!(" ({p}: its {} cases)", records.len()));
     let mut s = format!(
         "# Verdict campaign: seed {seed}, {cases} cases, slip {slip:e}{whose}\n\n\
          Each case is drawn alone from `(seed, id)` (docs/scale-out.md), judged with the models as they are \

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::shard::{Shard, ShardSpec};
+use crate::shard::ShardSpec;
 use anyhow::{Context, Result, ensure};
 use quadcog_harness::output::{Staging, write_file};
 use quadcog_mutants::campaign::{Found, Record, draw, run_case};
@@ -19,8 +19,9 @@ use crate::shards::{CampaignPart, CampaignRun};
 /// The verdict's false-alarm and miss rates on N scenarios drawn from
 /// a stated envelope (docs/scale-out.md), each judged with the models
 /// as they are and with one slip; writes DIR/campaign.csv and
-/// DIR/campaign.md. With --case ID --emit FILE.toml: writes case ID as
-/// a scenario file instead.
+/// DIR/campaign.md. With --case ID,...: those cases only (each row as
+/// the whole campaign writes it). With --case ID --emit FILE.toml: writes
+/// case ID as a scenario file instead.
 #[derive(clap::Args)]
 pub struct Args {
     /// Cases to draw (ids 0 to N-1).
@@ -41,9 +42,11 @@ pub struct Args {
     /// DIR/campaign-shard-K-of-N.json beside the shard's own files.
     #[arg(long, value_name = "K/N", conflicts_with = "case")]
     shard: Option<ShardSpec>,
-    /// With --emit: the case to write.
-    #[arg(long, requires = "emit", conflicts_with = "cases")]
-    case: Option<u64>,
+    /// Only these cases (comma-separated ids), each flown and written as
+    /// the whole campaign flies and writes it (to fly a recorded case
+    /// again); with --emit, the one case to write.
+    #[arg(long, value_delimiter = ',', num_args = 1.., conflicts_with = "cases")]
+    case: Vec<u64>,
     /// Write case --case as this scenario file (and its vehicle beside
     /// it, FILE-vehicle.toml); prints the --slip to add.
     #[arg(long, value_name = "FILE.toml", requires = "case")]
@@ -57,9 +60,13 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         !registry.engines().is_empty(),
         "--models: a campaign judges engine models against the reference; name one at least"
     );
-    match (case, emit, cases) {
-        (Some(id), Some(file), _) => emit_case(registry, seed, id, slip, &file),
-        (_, _, Some(cases)) => campaign(registry, cases, seed, slip, &out, shard),
+    match (case.as_slice(), emit, cases) {
+        ([id], Some(file), _) => emit_case(registry, seed, *id, slip, &file),
+        (_, Some(file), _) => {
+            anyhow::bail!("--emit {}: writes one case, and --case names {}", file.display(), case.len())
+        }
+        ([], None, Some(cases)) => campaign(registry, Cases::First(cases), seed, slip, &out, shard),
+        (_, None, _) if !case.is_empty() => campaign(registry, Cases::Only(case), seed, slip, &out, shard),
         _ => anyhow::bail!("--cases: how many cases to draw (or --case ID --emit FILE.toml)"),
     }?;
     Ok(Exit::Success)
@@ -75,22 +82,40 @@ fn check_slip(slip: f64) -> Result<()> {
     Ok(())
 }
 
-/// Draws and judges cases `0..cases` of `seed` (the shard's, with
-/// `--shard`) with the models `registry` flies, and writes their files
-/// into `out`.
+/// The cases a campaign flies.
+enum Cases {
+    /// Ids `0..N`.
+    First(u64),
+    /// These ids alone (`--case`), in the order given.
+    Only(Vec<u64>),
+}
+
+/// Draws and judges `cases` of `seed` (the shard's, with `--shard`) with
+/// the models `registry` flies, and writes their files into `out`.
 fn campaign(
     registry: &Arc<Registry>,
-    cases: u64,
+    cases: Cases,
     seed: u64,
     slip: f64,
     out: &Path,
     shard: Option<ShardSpec>,
 ) -> Result<()> {
     check_slip(slip)?;
-    ensure!(cases > 0, "--cases: a campaign needs at least one case");
     let shard = resolve_shard(shard)?;
+    // The ids, what part of a campaign they are, and the campaign's size.
+    let (ids, part, cases) = match cases {
+        Cases::First(cases) => {
+            ensure!(cases > 0, "--cases: a campaign needs at least one case");
+            let ids: Vec<u64> = (0..cases).filter(|&i| shard.is_none_or(|s| s.takes(i as usize))).collect();
+            (ids, shard.map(|s| format!("shard {s}")), cases)
+        }
+        Cases::Only(ids) => {
+            let list = ids.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
+            let n = ids.len() as u64;
+            (ids, Some(format!("case {list} alone")), n)
+        }
+    };
     let staged = out_dir(out)?;
-    let ids: Vec<u64> = (0..cases).filter(|&i| shard.is_none_or(|s| s.takes(i as usize))).collect();
     let multi = progress();
     let pb = bar(&multi, ids.len() as u64, "campaign cases");
     let start = Instant::now();
@@ -109,7 +134,7 @@ fn campaign(
         shards: shard.map_or(1, |s| s.count()),
         build: VERSION.into(),
     };
-    let mut files = write(registry, out, &run, &records, shard)?;
+    let mut files = write(registry, out, &run, &records, part.as_deref())?;
     if let Some(shard) = shard {
         let indices: Vec<usize> = ids.iter().map(|&i| i as usize).collect();
         files.push(CampaignPart::new(run, shard, &indices, &records)?.write(out)?);
@@ -120,7 +145,11 @@ fn campaign(
         .iter()
         .filter(|r| matches!(&r.found, Found::Judged { left_out, .. } if !left_out.is_empty()))
         .count();
-    let whole = shard.map_or(String::new(), |s| format!(" (shard {s} of {cases})"));
+    let whole = match (shard, &part) {
+        (Some(s), _) => format!(" (shard {s} of {cases})"),
+        (None, Some(part)) => format!(" ({part})"),
+        (None, None) => String::new(),
+    };
     println!(
         "{} cases{whole} in {seconds:.1} s ({:.2} s a case{}{}); wrote {}",
         records.len(),
@@ -140,15 +169,15 @@ fn campaign(
     Ok(())
 }
 
-/// DIR/campaign.csv and DIR/campaign.md of `records` (a shard's own, with
-/// `shard`), the models those of `run` (found in `registry`); prints the
-/// markdown.
+/// DIR/campaign.csv and DIR/campaign.md of `records` (a part's own, named
+/// by `part`: `shard K/N` or the cases alone), the models those of `run`
+/// (found in `registry`); prints the markdown.
 pub fn write(
     registry: &Registry,
     out: &Path,
     run: &CampaignRun,
     records: &[Record],
-    shard: Option<Shard>,
+    part: Option<&str>,
 ) -> Result<Vec<PathBuf>> {
     // The models in the run's order (a merging process may register its
     // engines in another).
@@ -159,8 +188,7 @@ pub fn write(
         .collect::<Result<Vec<_>>>()?;
     let engines = models.iter().copied().filter(|&m| registry.engine(m).is_some()).collect();
     let inputs = CampaignInputs { seed: run.seed, cases: run.cases, slip: run.slip, models, engines };
-    let label = shard.map(|s| s.to_string());
-    let md = campaign_markdown(&inputs, records, label.as_deref());
+    let md = campaign_markdown(&inputs, records, part);
     let (csv_path, md_path) = (out.join("campaign.csv"), out.join("campaign.md"));
     write_file(&csv_path, |w| w.write_all(campaign_csv(records, &inputs.engines).as_bytes()))?;
     write_file(&md_path, |w| w.write_all(md.as_bytes()))?;
