@@ -76,15 +76,16 @@ def worst(out, engine):
 
 # The outside engines' campaign records (fixtures/campaign/runs/, the ones
 # whose CSV has an outside engine's columns) and how many of each record's
-# cases fly again here: the shortest ones the engine flew.
+# cases fly again here: the shortest the engine flew of each controller
+# period, the shortest periods first.
 RUNS = ROOT / "fixtures/campaign/runs"
 BUILTIN = ("compound", "welded")
 REFLOWN = 2
 
 
 def recorded_cases_fly_again(binary, tmp):
-    """Each outside engine's campaign record, its REFLOWN shortest cases
-    that an outside engine flew, flown again (`campaign --case`): the rows
+    """Each outside engine's campaign record, REFLOWN of its cases that an
+    outside engine flew (the shortest of each controller period), flown again (`campaign --case`): the rows
     must be the record's, column by column (as tests/campaign_record.rs
     does for the built-in engines' records). Returns the failures."""
     failures = []
@@ -104,8 +105,15 @@ def recorded_cases_fly_again(binary, tmp):
         col = {h: i for i, h in enumerate(header)}
         flown = [r for r in rows if any(r[col[f"correct_{e}_verdict"]] in ("PASS", "FAIL", "INCONCLUSIVE")
                                         for e in outside)]
-        flown.sort(key=lambda r: (float(r[col["duration"]]), int(r[col["id"]])))
-        ids = [r[0] for r in flown[:REFLOWN]]
+        # The shortest case of each controller period, the shortest periods
+        # first: a step fitted to the period is flown again too.
+        flown.sort(key=lambda r: (float(r[col["ts"]]), float(r[col["duration"]]), int(r[col["id"]])))
+        periods, ids = set(), []
+        for r in flown:
+            if r[col["ts"]] not in periods:
+                periods.add(r[col["ts"]])
+                ids.append(r[0])
+        ids = ids[:REFLOWN]
         out = f"{tmp}/refly-{run.name}"
         args = [binary, "campaign", "--seed", seed, "--case", ",".join(ids),
                 "--models", ",".join(["equations"] + engines), "--out", out]
@@ -171,6 +179,17 @@ def unshipped(tmp):
     return str(path)
 
 
+def half_ms(tmp):
+    """The scenario `unshipped` writes, under a 0.5 ms controller (the
+    paper's default 1 ms halved), 2 s: MuJoCo's 1 ms step is fitted to
+    the period (docs/engines.md, "Features and refusals")."""
+    text = Path(unshipped(tmp)).read_text()
+    path = Path(tmp) / "crazyflie-half-ms.toml"
+    path.write_text(text.replace('name = "crazyflie-unshipped"', 'name = "crazyflie-half-ms"')
+                    .replace("duration = 3.0", "duration = 2.0\nts = 0.0005"))
+    return str(path)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quadcog", default=str(ROOT / "target/release/quadcog"))
@@ -204,6 +223,12 @@ def main():
         check("fault placeholder-inertia", "paper-payload-0.2kg", 3.0, ["mujoco"], "FAIL", ("exceeds its band",),
               fault="mujoco:placeholder-inertia")
         check("written here, not shipped", unshipped(tmp), None, ["mujoco", "drake"], "PASS")
+        # A controller period MuJoCo's 1 ms does not divide: its ladder
+        # starts at the period.
+        half = half_ms(tmp)
+        check("0.5 ms controller, step fitted", half, None, ["mujoco"], "PASS")
+        check("0.5 ms controller, 1e-5 slip of the body's mass", half, None, ["mujoco"], "FAIL",
+              ("exceeds its band",), slips=[f"mujoco:part.base_link.{SLIP}"])
         # Flights through pi (docs/cross-validation.md): a deliberate roll
         # flip and a roll-over after the motors saturate, MuJoCo under the
         # verdict (the built-in engines': tests/tumbling.rs).

@@ -159,11 +159,11 @@ const RECORDED_SLIP: f64 = 1e-4;
 /// model's own outcome: everything a rate counts), so that a change of the
 /// verdict that moves a case, and so a rate, fails here until the record is
 /// renewed. The worst ratios are compared too where the record was flown
-/// at or after the verdict judged the attitude as a rotation (f2583e0);
-/// both records are older, and their ratios moved with that change and
-/// the reference flown finer (seed 2026 case 272's correct ratio 0.335 ->
-/// 0.379, seed 2027 case 273's slipped ratio 19,517 -> 32,575; no outcome
-/// moved): renewing them costs about 30 min and an hour of two cores. The cases are the shortest of each
+/// at or after the verdict judged the attitude as a rotation (f2583e0):
+/// seed 2026's record (flown again at a3fe9d6). Seed 2027's is older, and
+/// its ratios moved with that change and the reference flown finer (case
+/// 273's slipped ratio 19,517 -> 32,575; no outcome moved): renewing it
+/// costs about an hour of two cores. The cases are the shortest of each
 /// record (2.0-2.1 s), the slip in each model once, with and without a
 /// payload change and motor lag.
 #[test]
@@ -171,7 +171,7 @@ fn recorded_cases_fly_again_as_recorded() {
     let registry = std::sync::Arc::new(quadcog_models::builtin());
     let engines = registry.engines();
     for (run, seed, ids, ratios) in
-        [("seed-2026-300", 2026u64, [229u64, 272], false), ("seed-2027-1000", 2027, [273, 107], false)]
+        [("seed-2026-300", 2026u64, [229u64, 272], true), ("seed-2027-1000", 2027, [273, 107], false)]
     {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/campaign/runs").join(run);
         let recorded = std::fs::read_to_string(dir.join("campaign.csv")).unwrap();

@@ -38,6 +38,19 @@ impl Outside {
     }
 }
 
+/// The engine file's step `dt` fitted to the controller period `ts`: `dt`
+/// itself where whole steps of it make the period, else the largest step
+/// under it that does (`ts / ceil(ts / dt)`: a 1 ms engine flies a 0.5 ms
+/// controller at 0.5 ms, a 1.5 ms one at 0.75 ms). The ladder starts
+/// there; a step a scenario's section sets is taken as set (and refused
+/// if it does not divide the period).
+pub fn fitted(dt: f64, ts: f64) -> f64 {
+    if crate::plant::divides(dt, ts) || !(dt > 0.0 && ts > 0.0) {
+        return dt;
+    }
+    ts / (ts / dt).ceil()
+}
+
 /// An outside engine's settings in a scenario: its step at refinement 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OutsideSettings {
@@ -70,13 +83,17 @@ impl Model for Outside {
         OutsideSettings { dt: self.spec.dt }
     }
 
+    fn default_settings_for(&self, ts: f64) -> OutsideSettings {
+        OutsideSettings { dt: fitted(self.spec.dt, ts) }
+    }
+
     fn parse_settings(
         &self,
         section: &toml::Value,
         cx: &SectionContext<'_>,
     ) -> Result<OutsideSettings, FieldError> {
         let s: Section = cx.deserialize(section)?;
-        let dt = s.dt.unwrap_or(self.spec.dt);
+        let dt = s.dt.unwrap_or_else(|| fitted(self.spec.dt, cx.ts));
         if !(dt.is_finite() && (MIN_DT..=MAX_DT).contains(&dt)) {
             return Err(cx.invalid("dt", format!("{dt} s: must be in [{MIN_DT}, {MAX_DT}] s")));
         }
@@ -88,12 +105,13 @@ impl Model for Outside {
         crate::spec::refusal(&self.spec, &needs).or_else(|| {
             (!crate::plant::divides(settings.dt, flight.ts)).then(|| {
                 format!(
-                    "the engine {} cannot fly this scenario: its step {} s does not divide the controller period {} s \
-                     (set [integration.{}] dt to a divisor, or dt in {})",
+                    "the engine {} cannot fly this scenario: its step {} s (set in [integration.{}]) does not divide \
+                     the controller period {} s (set a divisor, or leave dt out: the step of {} is then fitted to \
+                     the period)",
                     self.name,
                     settings.dt,
-                    flight.ts,
                     self.name,
+                    flight.ts,
                     crate::spec::shown_file(&self.spec)
                 )
             })
@@ -108,5 +126,24 @@ impl Model for Outside {
     ) -> Box<dyn VehiclePlant + Send> {
         let dt = settings.dt / f64::from(refinement.get());
         Box::new(OutsidePlant::start(self.name, &self.spec, vehicle, dt, refinement.get()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fitted;
+
+    #[test]
+    fn an_engine_step_is_fitted_to_a_controller_period_it_does_not_divide() {
+        assert_eq!(fitted(1e-3, 2e-3), 1e-3, "whole steps make the period: kept");
+        assert_eq!(fitted(1e-3, 5e-4), 5e-4, "a period shorter than the step: one step a period");
+        assert_eq!(fitted(1e-3, 1.5e-3), 7.5e-4, "the largest step under it that divides it");
+        for (dt, ts) in [(1e-3, 2.1e-3), (2.5e-4, 1e-4), (1e-3, 7e-4), (3e-4, 1e-3)] {
+            let fit = fitted(dt, ts);
+            let steps = ts / fit;
+            // Over half the step, or the period itself when it is shorter.
+            assert!(fit <= dt && (fit > dt / 2.0 || fit == ts), "{dt} for {ts}: {fit}");
+            assert!((steps - steps.round()).abs() < 1e-9, "{dt} for {ts}: {fit} does not divide it");
+        }
     }
 }

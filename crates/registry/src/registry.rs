@@ -68,6 +68,8 @@ pub struct SectionContext<'a> {
     pub section: String,
     /// Checks one plausible bound ([`SectionContext::plausible`]).
     pub plausible: PlausibleCheck<'a>,
+    /// The scenario's controller period, s.
+    pub ts: f64,
 }
 
 impl SectionContext<'_> {
@@ -131,6 +133,15 @@ pub trait Model: Send + Sync + 'static {
 
     /// The settings of a scenario whose file has no section for the model.
     fn default_settings(&self) -> Self::Settings;
+
+    /// The settings of a scenario with controller period `ts` (s) whose
+    /// file has no section for the model: [`Model::default_settings`]
+    /// unless the model fits its defaults to the period (an outside
+    /// engine's step to one that divides it).
+    fn default_settings_for(&self, ts: f64) -> Self::Settings {
+        let _ = ts;
+        self.default_settings()
+    }
 
     /// The model's section of a scenario file, parsed and validated.
     fn parse_settings(
@@ -327,6 +338,7 @@ trait Registered: Send + Sync {
     fn engine(&self) -> Option<Engine>;
     fn bounded_fields(&self) -> &'static [&'static str];
     fn defaults(&self) -> Configured;
+    fn defaults_for(&self, ts: f64) -> Configured;
     fn parse(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<Configured, FieldError>;
 }
 
@@ -342,6 +354,9 @@ impl<M: Model> Registered for Arc<M> {
     }
     fn defaults(&self) -> Configured {
         Configured(Arc::new(Bound { model: Arc::clone(self), settings: self.default_settings() }))
+    }
+    fn defaults_for(&self, ts: f64) -> Configured {
+        Configured(Arc::new(Bound { model: Arc::clone(self), settings: self.default_settings_for(ts) }))
     }
     fn parse(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<Configured, FieldError> {
         let settings = self.parse_settings(section, cx)?;
@@ -474,14 +489,16 @@ impl Registry {
             .collect()
     }
 
-    /// Each model configured for a scenario: by its section of
-    /// `[integration]` in `sections` if it has one, else at its defaults.
-    /// A section that names no model of the registry is an error.
+    /// Each model configured for a scenario of controller period `ts`
+    /// (s): by its section of `[integration]` in `sections` if it has one,
+    /// else at its defaults for that period. A section that names no model
+    /// of the registry is an error.
     pub fn configure(
         &self,
         origin: &Path,
         sections: &std::collections::BTreeMap<String, toml::Value>,
         plausible: PlausibleCheck<'_>,
+        ts: f64,
     ) -> Result<Vec<Configured>, FieldError> {
         let mut found: Vec<Option<Configured>> = vec![None; self.models.len()];
         for (name, section) in sections {
@@ -491,10 +508,10 @@ impl Registry {
                     format!("names no model (the models are: {})", self.names()),
                 )
             })?;
-            let cx = SectionContext { origin, section: format!("integration.{name}"), plausible };
+            let cx = SectionContext { origin, section: format!("integration.{name}"), plausible, ts };
             found[model.index()] = Some(self.models[model.index()].parse(section, &cx)?);
         }
-        Ok(self.models.iter().zip(found).map(|(m, c)| c.unwrap_or_else(|| m.defaults())).collect())
+        Ok(self.models.iter().zip(found).map(|(m, c)| c.unwrap_or_else(|| m.defaults_for(ts))).collect())
     }
 
     /// `model` of `vehicle` at its default settings and its own step, with
@@ -640,7 +657,7 @@ mod tests {
         // A section of a model left out is still read.
         let sections = [("a".to_owned(), toml::toml! { dt = 2e-4 }.into())].into_iter().collect();
         let configured = only_b
-            .configure(Path::new("s.toml"), &sections, &|_, _, _| Ok(()))
+            .configure(Path::new("s.toml"), &sections, &|_, _, _| Ok(()), 1e-3)
             .expect("a's section is known");
         assert_eq!(format!("{:?}", configured[a.index()]), "a: 0.0002");
     }
@@ -683,8 +700,9 @@ mod tests {
                 .unwrap();
         let flight = Flight { vehicle: &vehicle, ts: 1e-3, wind: false, events: true };
         let sections = [("windless".to_owned(), toml::toml! { dt = 2e-3 }.into())].into_iter().collect();
-        let defaults = r.configure(Path::new("s.toml"), &Default::default(), &|_, _, _| Ok(())).unwrap();
-        let slow = r.configure(Path::new("s.toml"), &sections, &|_, _, _| Ok(())).unwrap();
+        let defaults =
+            r.configure(Path::new("s.toml"), &Default::default(), &|_, _, _| Ok(()), 1e-3).unwrap();
+        let slow = r.configure(Path::new("s.toml"), &sections, &|_, _, _| Ok(()), 1e-3).unwrap();
         assert!(defaults.iter().all(|c| c.refusal(&flight).is_none()), "no wind, a step that fits");
         assert_eq!(slow[windless.index()].refusal(&flight).as_deref(), Some("windless steps 0.002 s"));
         let windy = Flight { wind: true, ..flight };

@@ -695,7 +695,7 @@ impl ParsedScenario {
         }
         let plausible =
             |field: &str, ok: bool, problem: &dyn Fn() -> String| ack.check(&f, field, ok, problem);
-        let configured = registry.configure(origin, &spec.integration, &plausible)?;
+        let configured = registry.configure(origin, &spec.integration, &plausible, ts)?;
         let events = events(&f, origin, &spec.events, payload.is_some(), ts, ticks)?;
         let wind = match &spec.wind {
             None => Wind::default(),
