@@ -28,7 +28,9 @@ import sys
 PROTOCOL = 1
 RESET = 1.0
 ADVANCE = 2.0
+CARRY = 3.0
 _RESET = struct.Struct("<13d")
+_CARRY = struct.Struct("<23d")
 _ADVANCE = struct.Struct("<8d")
 _STATE = struct.Struct("<17d")
 _TAG = struct.Struct("<d")
@@ -55,6 +57,13 @@ class Engine:
     def advance(self, ts, volts, wind_G):
         """Advances `ts` seconds in steps of `self.dt` under `volts` and `wind_G` held; returns the state."""
         raise NotImplementedError
+
+    def carry(self, mass, p_OC_B, I_C_B, p_GO_G, q_GB, v_GO_B, w_GB_B):
+        """Takes the vehicle's new mass properties (a payload grasped or
+        released: the mass, the CoG from O, the inertia about C as rows)
+        and the state of O after the change; the motors carry on. Returns
+        the state. Only an engine that lists `payload_events` is sent it."""
+        raise NotImplementedError(f"{self.name} does not take payload changes")
 
     def steps(self, ts):
         """How many steps of `self.dt` make `ts` (at least one)."""
@@ -144,6 +153,14 @@ def serve(make):
                     return
                 x = _ADVANCE.unpack(body)
                 state = engine.advance(x[0], x[1:5], x[5:8])
+            elif tag == CARRY:
+                body = _read(stdin, _CARRY.size)
+                if body is None:
+                    return
+                x = _CARRY.unpack(body)
+                xx, yy, zz, xy, xz, yz = x[4:10]
+                inertia = ((xx, xy, xz), (xy, yy, yz), (xz, yz, zz))
+                state = engine.carry(x[0], x[1:4], inertia, x[10:13], x[13:17], x[17:20], x[20:23])
             else:
                 sys.stderr.write(f"{engine.name}: unknown frame tag {tag}\n")
                 sys.exit(2)

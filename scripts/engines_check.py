@@ -190,6 +190,22 @@ def half_ms(tmp):
     return str(path)
 
 
+def carried(tmp):
+    """The scenario `unshipped` writes with a payload picked up and put
+    down: its 3 g payload replaced by 4 g grasped at 0.6 s (forward,
+    left, below O) and released at 1.6 s, 2.4 s in all."""
+    text = Path(unshipped(tmp)).read_text()
+    path = Path(tmp) / "crazyflie-carry.toml"
+    text = (text.replace('name = "crazyflie-unshipped"', 'name = "crazyflie-carry"')
+            .replace("duration = 3.0", "duration = 2.4")
+            .replace("[payload]\nmass = 0.003\nposition = [0.006, -0.004, -0.015]\n",
+                     '[[event]]\nkind = "grasp"\nat = 0.6\nmass = 0.004\nposition = [0.008, 0.005, -0.012]\n'
+                     '[[event]]\nkind = "release"\nat = 1.6\n'))
+    assert "[[event]]" in text, "the unshipped scenario's payload moved"
+    path.write_text(text)
+    return str(path)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quadcog", default=str(ROOT / "target/release/quadcog"))
@@ -223,6 +239,14 @@ def main():
         check("fault placeholder-inertia", "paper-payload-0.2kg", 3.0, ["mujoco"], "FAIL", ("exceeds its band",),
               fault="mujoco:placeholder-inertia")
         check("written here, not shipped", unshipped(tmp), None, ["mujoco", "drake"], "PASS")
+        # A payload grasped and released in flight (the carry frame);
+        # without the change's mass properties (the fault no-carry) the
+        # band catches it.
+        carry = carried(tmp)
+        check("grasp and release", carry, None, ["mujoco"], "PASS")
+        check("grasp and release, 1e-5 slip of the body's mass", carry, None, ["mujoco"], "FAIL",
+              ("exceeds its band",), slips=[f"mujoco:part.base_link.{SLIP}"])
+        check("fault no-carry", carry, None, ["mujoco"], "FAIL", ("exceeds its band",), fault="mujoco:no-carry")
         # A controller period MuJoCo's 1 ms does not divide: its ladder
         # starts at the period.
         half = half_ms(tmp)

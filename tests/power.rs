@@ -9,8 +9,10 @@ use quadcog_report::tables::{generated_marker, holds_generated, power_command, p
 use quadcog_verdict::Rule;
 
 /// Long enough for the altitude step at 1 s to move the vehicle, where a
-/// mass slip acts (the weight against the thrust).
-const SECONDS: f64 = 3.0;
+/// mass slip acts (the weight against the thrust), for a second: every
+/// model catches 1e-9 there as over 3 s (measured; 2 s cost two thirds,
+/// about 20 s of CI).
+const SECONDS: f64 = 2.0;
 
 /// The largest decade a 1e-x slip of the centre's mass may be caught at and
 /// still show the band's power: the band is about 1e-9 of a channel's

@@ -2,7 +2,9 @@
 explicit Euler on the state of its CoG C, loads at the propeller joints.
 
 Faults on purpose (QUADCOG_ENGINE_FAULT): `reaction-sign` flips every
-reaction torque, `thrust-at-o` applies the thrusts at O instead of J_i.
+reaction torque, `thrust-at-o` applies the thrusts at O instead of J_i,
+`no-carry` takes a payload change's state but keeps the old mass
+properties.
 """
 
 import math
@@ -12,19 +14,32 @@ from quadcog_engine import cross, inverse, mat, rot
 
 
 class Example(qe.Engine):
-    name, version, order, features = "example", "1", 1.0, ["non_physical_inertia"]
+    name, version, order, features = "example", "1", 1.0, ["non_physical_inertia", "payload_events"]
 
     def __init__(self, hello):
         super().__init__(hello)
         v = self.vehicle
-        self.m, self.g, self.c = v["mass"], v["gravity"], tuple(v["p_OC_B"])
-        self.I, self.I_inv = v["I_C_B"], inverse(v["I_C_B"])
-        self.act = v["actuator"]
-        at_o = self.fault == "thrust-at-o"
-        self.arms = [cross(tuple(-x for x in self.c) if at_o else tuple(j - c for j, c in zip(r["p_OJ_B"], self.c)), (0, 0, 1))
-                     for r in v["rotors"]]
+        self.g, self.act = v["gravity"], v["actuator"]
         flip = -1.0 if self.fault == "reaction-sign" else 1.0
         self.signs = [flip * r["reaction_sign"] for r in v["rotors"]]
+        self.body(v["mass"], v["p_OC_B"], v["I_C_B"])
+
+    def body(self, mass, c, I):
+        """The rigid body's mass properties: the mass, C from O, the
+        inertia about C; the thrusts' arms about C."""
+        self.m, self.c = mass, tuple(c)
+        self.I, self.I_inv = I, inverse(I)
+        at_o = self.fault == "thrust-at-o"
+        self.arms = [cross(tuple(-x for x in self.c) if at_o else tuple(j - c for j, c in zip(r["p_OJ_B"], self.c)), (0, 0, 1))
+                     for r in self.vehicle["rotors"]]
+
+    def carry(self, mass, c, I, p, q, v, w):
+        if self.fault != "no-carry":
+            self.body(mass, c, I)
+        F = self.F
+        self.reset(p, q, v, w)
+        self.F = F
+        return self.answer()
 
     def reset(self, p, q, v, w):
         R = rot(q)

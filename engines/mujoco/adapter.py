@@ -11,7 +11,8 @@ written into the compiled model (docs/interop.md).
 Faults on purpose: `reaction-sign` flips every reaction actuator's gear,
 `thrust-at-o` moves the rotor sites (where the thrusts act) to O,
 `placeholder-inertia` keeps the compiler's placeholder in place of a
-non-physical part's exact inertia.
+non-physical part's exact inertia, `no-carry` takes a payload change's
+state but keeps the old mass properties.
 """
 
 import xml.etree.ElementTree as ET
@@ -72,7 +73,7 @@ class MuJoCo(qe.Engine):
     name = "mujoco"
     version = mujoco.__version__
     order = 4.0
-    features = ["motor_lag", "rotor_drag", "body_drag", "wind", "non_physical_inertia"]
+    features = ["motor_lag", "rotor_drag", "body_drag", "wind", "non_physical_inertia", "payload_events"]
 
     def __init__(self, hello):
         super().__init__(hello)
@@ -95,7 +96,7 @@ class MuJoCo(qe.Engine):
         elif self.fault == "thrust-at-o":
             for s in self.sites:
                 m.site_pos[s] = 0
-        elif self.fault and self.fault != "placeholder-inertia":
+        elif self.fault and self.fault not in ("placeholder-inertia", "no-carry"):
             raise SystemExit(f"mujoco: unknown fault {self.fault!r}")
         aero = v["aero"]
         self.wind = np.zeros(3)
@@ -143,6 +144,38 @@ class MuJoCo(qe.Engine):
         d.qvel[3:6] = w
         self.fresh = True
         mujoco.mj_forward(self.model, d)
+        return self.answer()
+
+    def carry(self, mass, c, I, p, q, v, w):
+        """A payload grasped or released: from now on the vehicle's bodies
+        fly as one, the root body holding the new composite (mass, CoG,
+        inertia about C in its principal axes) and the others none (they
+        are welded to it: the same rigid body); the state of O is the one
+        after the change, the actuators' states carry on."""
+        m, d = self.model, self.data
+        if self.fault != "no-carry":
+            for b in range(1, m.nbody):
+                if b != self.body and m.body_rootid[b] == self.body:
+                    m.body_mass[b] = 0.0
+                    m.body_inertia[b] = 0.0
+            moments, axes = np.linalg.eigh(np.array(I))
+            if np.linalg.det(axes) < 0:
+                axes[:, 2] = -axes[:, 2]
+            quat = np.zeros(4)
+            mujoco.mju_mat2Quat(quat, axes.flatten())
+            m.body_mass[self.body] = mass
+            m.body_ipos[self.body] = c
+            m.body_inertia[self.body] = moments
+            m.body_iquat[self.body] = quat
+            # The compiler marks a body whose inertial frame is its own
+            # (`sameframe`) and then reads neither ipos nor iquat.
+            m.body_sameframe[self.body] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
+        d.qpos[0:3], d.qpos[3:7] = p, q
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, np.array(q))
+        d.qvel[0:3] = R.reshape(3, 3) @ np.array(v)
+        d.qvel[3:6] = w
+        mujoco.mj_forward(m, d)
         return self.answer()
 
     def advance(self, ts, volts, wind):

@@ -102,6 +102,54 @@ fn the_example_engine_passes_and_its_faults_and_a_slip_fail() {
     );
 }
 
+/// The example engine flies a payload grasped and released in flight (the
+/// carry frame: the new mass properties and the state of O after the
+/// change): PASS as it is, FAIL by the band with a 1e-5 slip of its
+/// centre's mass, and FAIL by the band with the adapter's fault `no-carry`
+/// (the change's state taken, its mass properties not). Written for the
+/// test: the paper
+/// vehicle, 0.1 kg grasped at 0.3 s off both axes, released at 0.7 s,
+/// an altitude step.
+#[test]
+fn the_example_engine_flies_a_grasp_and_a_release() {
+    let dir = temp_dir("carry");
+    let path = dir.join("carry.toml");
+    let vehicle = root().join("fixtures/vehicles/paper.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"carry\"\nvehicle = {vehicle:?}\nduration = 1.0\n\
+             [[event]]\nkind = \"grasp\"\nat = 0.3\nmass = 0.1\nposition = [0.03, -0.02, -0.1]\n\
+             [[event]]\nkind = \"release\"\nat = 0.7\n\
+             [reference]\nz = [{{ kind = \"step\", start = 0.1, amplitude = 1.0 }}]\n"
+        ),
+    )
+    .unwrap();
+    let compare = |slip: Option<&str>, fault: Option<&str>, out: &str| {
+        let mut c = quadcog();
+        c.args(["compare", path.to_str().unwrap(), "--models", "equations,example", "--out"])
+            .arg(dir.join(out));
+        if let Some(s) = slip {
+            c.args(["--slip", s]);
+        }
+        if let Some(f) = fault {
+            c.env("QUADCOG_ENGINE_FAULT", f);
+        }
+        c.output().expect("runs")
+    };
+    let o = compare(None, None, "pass");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(text(&o).contains("PASS example vs equations"), "{}", text(&o));
+    for (slip, fault, out) in
+        [(Some("example:part.centre.mass=1.00001"), None, "slip"), (None, Some("no-carry"), "fault")]
+    {
+        let o = compare(slip, fault, out);
+        assert_eq!(o.status.code(), Some(1), "{out}: {}", text(&o));
+        let line = text(&o).lines().find(|l| l.starts_with("FAIL example vs equations")).map(str::to_owned);
+        assert!(line.as_deref().is_some_and(|l| l.contains("exceeds its band")), "{out}: {}", text(&o));
+    }
+}
+
 /// Each way the rogue engine breaks the protocol, and the words that say so.
 const ROGUE_FAULTS: [(&str, &str); 7] = [
     (
@@ -169,13 +217,16 @@ fn an_engine_that_breaks_the_protocol_is_one_line_and_nothing_written() {
 #[test]
 fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
     let dir = temp_dir("refused");
-    for (scenario, feature) in [
-        ("motor-lag-doublets", "motor lag (motor_lag)"),
-        ("wind-gust-payload-0.2kg", "wind (wind)"),
-        ("grasp-climb-release", "payload events (payload_events)"),
+    // The example lacks motor lag and wind, the rogue payload events.
+    for (scenario, engine, feature) in [
+        ("motor-lag-doublets", "example", "motor lag (motor_lag)"),
+        ("wind-gust-payload-0.2kg", "example", "wind (wind)"),
+        ("grasp-climb-release", "rogue", "payload events (payload_events)"),
     ] {
         let o = quadcog()
-            .args(["compare", scenario, "--models", "example", "--out"])
+            .arg("--engines")
+            .arg(test_engines())
+            .args(["compare", scenario, "--models", engine, "--out"])
             .arg(dir.join(scenario))
             .output()
             .expect("runs");
@@ -183,7 +234,7 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
         assert_eq!(o.status.code(), Some(2), "{scenario}: {err}");
         assert_eq!(err.trim_end().lines().count(), 1, "{scenario}: {err}");
         assert!(
-            err.contains("the engine example cannot fly this scenario") && err.contains(feature),
+            err.contains(&format!("the engine {engine} cannot fly this scenario")) && err.contains(feature),
             "{err}"
         );
     }
@@ -328,11 +379,16 @@ fn a_campaign_judges_an_outside_engine_and_leaves_it_out_where_it_cannot_fly() {
     let mine = dir.join("engines/mine");
     std::fs::create_dir_all(&mine).unwrap();
     let example = root().join("engines/example");
-    let toml = std::fs::read_to_string(example.join("engine.toml")).unwrap().replace(
-        "command = [\"python3\", \"engine.py\"]",
-        &format!("command = [\"python3\", {:?}]", example.join("engine.py")),
-    );
-    assert!(toml.contains("example/engine.py"), "{toml}");
+    // The example without its payload events (a file may claim less than
+    // its engine can do): case 0 is one it cannot fly.
+    let toml = std::fs::read_to_string(example.join("engine.toml"))
+        .unwrap()
+        .replace(
+            "command = [\"python3\", \"engine.py\"]",
+            &format!("command = [\"python3\", {:?}]", example.join("engine.py")),
+        )
+        .replace(", \"payload_events\"]", "]");
+    assert!(toml.contains("example/engine.py") && !toml.contains("payload_events"), "{toml}");
     std::fs::write(mine.join("engine.toml"), toml).unwrap();
     let campaign = |out: &str, shard: Option<&str>| {
         let mut c = quadcog();

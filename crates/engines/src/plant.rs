@@ -13,7 +13,8 @@ use quadcog_plant::{BodyState, Input, MOTOR_COUNT, MotorLoads, Plant};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 
 use crate::protocol::{
-    ADVANCE, Feature, MAX_LINE, PROTOCOL_VERSION, RESET, RESET_LEN, STATE_LEN, Welcome, frame, state_of,
+    ADVANCE, CARRY, CARRY_LEN, Feature, MAX_LINE, PROTOCOL_VERSION, RESET, RESET_LEN, STATE_LEN, Welcome,
+    frame, state_of,
 };
 use crate::spec::EngineSpec;
 
@@ -541,9 +542,50 @@ impl VehiclePlant for OutsidePlant {
         &self.vehicle
     }
 
+    /// The carry frame: the new vehicle's mass properties and the state of
+    /// O after the change; the motors' states carry on (the answer's
+    /// thrusts are theirs).
     fn carry(&mut self, vehicle: &Vehicle, state: &BodyState) {
         self.vehicle = vehicle.clone();
         self.state = *state;
-        self.fail(format!("does not support {}", Feature::PayloadEvents.describe()));
+        if !self.features.contains(&Feature::PayloadEvents) {
+            self.fail(format!("does not support {}", Feature::PayloadEvents.describe()));
+            return;
+        }
+        let Some(link) = self.link.as_mut() else { return };
+        let mp = vehicle.mass_properties();
+        let (c, i) = (&mp.p_OC_B, &mp.I_C_B);
+        let q = state.q_GB.quaternion();
+        let (p, v, w) = (&state.p_GO_G, &state.v_GO_B, &state.w_GB_B);
+        let values: [f64; CARRY_LEN] = [
+            CARRY,
+            mp.mass,
+            c.x,
+            c.y,
+            c.z,
+            i[(0, 0)],
+            i[(1, 1)],
+            i[(2, 2)],
+            i[(0, 1)],
+            i[(0, 2)],
+            i[(1, 2)],
+            p.x,
+            p.y,
+            p.z,
+            q.w,
+            q.i,
+            q.j,
+            q.k,
+            v.x,
+            v.y,
+            v.z,
+            w.x,
+            w.y,
+            w.z,
+        ];
+        let result = link.send(&values).and_then(|()| link.state()).and_then(|v| self.take_state(v));
+        if let Err(e) = result {
+            self.fail(format!("at a payload change: {e}"));
+        }
     }
 }

@@ -17,6 +17,11 @@
 //!   - advance, [`ADVANCE`], the period `Ts`, the four voltages and the
 //!     wind `w_G` (3): 9 f64. The engine advances `Ts` in steps of `dt`
 //!     under the voltages and wind held constant.
+//!   - carry, [`CARRY`], the vehicle's new mass, `p_OC_B`, `I_C_B` (xx, yy,
+//!     zz, xy, xz, yz) and the state of O after the change: 24 f64, sent
+//!     at a payload's grasp or release to an engine that supports payload
+//!     events. The engine takes the mass properties and the state; its
+//!     motors' states carry on.
 //! - quadcog closes the engine's standard input at the end: the engine
 //!   exits.
 
@@ -31,8 +36,15 @@ pub const PROTOCOL_VERSION: u32 = 1;
 pub const RESET: f64 = 1.0;
 /// The tag of an advance frame.
 pub const ADVANCE: f64 = 2.0;
+/// The tag of a carry frame: the vehicle's mass properties change in
+/// flight (a payload grasped or released), sent only to an engine that
+/// supports payload events.
+pub const CARRY: f64 = 3.0;
 /// f64 in a reset frame: the tag and the state of O.
 pub const RESET_LEN: usize = 14;
+/// f64 in a carry frame: the tag, the mass, `p_OC_B` (3), `I_C_B` (xx,
+/// yy, zz, xy, xz, yz) and the state of O after the change (13).
+pub const CARRY_LEN: usize = 24;
 /// f64 in an advance frame: the tag, `Ts`, four voltages, the wind.
 pub const ADVANCE_LEN: usize = 9;
 /// f64 in the engine's answer: the state of O and four acting thrusts.
@@ -132,10 +144,10 @@ pub(crate) struct Welcome {
 }
 
 /// Little-endian bytes of a frame of quadcog's (`values`, at most
-/// [`RESET_LEN`] of them), on the stack: the first `8 values.len()` bytes.
-pub(crate) fn frame(values: &[f64]) -> [u8; RESET_LEN * 8] {
-    debug_assert!(values.len() <= RESET_LEN, "a frame of quadcog is at most a reset");
-    let mut out = [0u8; RESET_LEN * 8];
+/// [`CARRY_LEN`] of them), on the stack: the first `8 values.len()` bytes.
+pub(crate) fn frame(values: &[f64]) -> [u8; CARRY_LEN * 8] {
+    debug_assert!(values.len() <= CARRY_LEN, "a frame of quadcog is at most a carry");
+    let mut out = [0u8; CARRY_LEN * 8];
     for (chunk, x) in out.chunks_exact_mut(8).zip(values) {
         chunk.copy_from_slice(&x.to_le_bytes());
     }

@@ -140,10 +140,9 @@ mod tests {
         assert_eq!(fitted(1e-3, 1.5e-3), 7.5e-4, "the largest step under it that divides it");
         for (dt, ts) in [(1e-3, 2.1e-3), (2.5e-4, 1e-4), (1e-3, 7e-4), (3e-4, 1e-3)] {
             let fit = fitted(dt, ts);
-            let steps = ts / fit;
             // Over half the step, or the period itself when it is shorter.
             assert!(fit <= dt && (fit > dt / 2.0 || fit == ts), "{dt} for {ts}: {fit}");
-            assert!((steps - steps.round()).abs() < 1e-9, "{dt} for {ts}: {fit} does not divide it");
+            assert!(crate::plant::divides(fit, ts), "{dt} for {ts}: {fit} does not divide it");
         }
     }
 }
