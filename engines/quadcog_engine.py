@@ -1,9 +1,13 @@
-"""quadcog's engine protocol, version 1, for adapters written in Python.
+"""quadcog's engine protocol, version 2, for adapters written in Python.
 
 An adapter fills in an `Engine` (its `reset` and `advance`) and calls
 `serve`; this module speaks the protocol of docs/engines.md: it reads the
-hello, writes the welcome, then answers every reset and advance frame with
-the engine's state frame, until quadcog closes the pipe.
+hello, writes the welcome, then answers every reset, advance and carry
+frame with the engine's state frame; at a next frame it reads the next
+run's hello and makes a new engine for it, in the same process (the
+library's import is paid once), until quadcog closes the pipe.
+`QUADCOG_ENGINE_PROTOCOL=1` in the environment makes it speak protocol 1:
+one run per process.
 
     import quadcog_engine as qe
 
@@ -25,10 +29,11 @@ import signal
 import struct
 import sys
 
-PROTOCOL = 1
+PROTOCOL = int(os.environ.get("QUADCOG_ENGINE_PROTOCOL") or 2)
 RESET = 1.0
 ADVANCE = 2.0
 CARRY = 3.0
+NEXT = 4.0
 _RESET = struct.Struct("<13d")
 _CARRY = struct.Struct("<23d")
 _ADVANCE = struct.Struct("<8d")
@@ -117,15 +122,26 @@ def _flat(state):
 
 
 def serve(make):
-    """Runs the engine `make(hello)` until quadcog closes standard input."""
+    """Runs the engine `make(hello)` for each run, until quadcog closes
+    standard input."""
     # Ctrl-C reaches the whole process group: quadcog ends the engine itself.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     stdin, stdout = sys.stdin.buffer, sys.stdout.buffer
-    line = stdin.readline()
-    if not line:
-        return
-    hello = json.loads(line)
-    engine = make(hello)
+    try:
+        while True:
+            line = stdin.readline()
+            if not line:
+                return
+            if not _run(make(json.loads(line)), stdin, stdout):
+                return
+    except BrokenPipeError:
+        # quadcog went away: nothing more to say.
+        os._exit(0)
+
+
+def _run(engine, stdin, stdout):
+    """One run: the welcome, then every frame answered; whether the next
+    frame asked for another run (else quadcog closed the pipe)."""
     welcome = {
         "protocol": PROTOCOL,
         "engine": engine.name,
@@ -133,39 +149,37 @@ def serve(make):
         "order": float(engine.order),
         "features": list(engine.features),
     }
-    try:
-        stdout.write(json.dumps(welcome).encode() + b"\n")
+    stdout.write(json.dumps(welcome).encode() + b"\n")
+    stdout.flush()
+    while True:
+        tag = _read(stdin, _TAG.size)
+        if tag is None:
+            return False
+        (tag,) = _TAG.unpack(tag)
+        if tag == RESET:
+            body = _read(stdin, _RESET.size)
+            if body is None:
+                return False
+            x = _RESET.unpack(body)
+            state = engine.reset(x[0:3], x[3:7], x[7:10], x[10:13])
+        elif tag == ADVANCE:
+            body = _read(stdin, _ADVANCE.size)
+            if body is None:
+                return False
+            x = _ADVANCE.unpack(body)
+            state = engine.advance(x[0], x[1:5], x[5:8])
+        elif tag == CARRY:
+            body = _read(stdin, _CARRY.size)
+            if body is None:
+                return False
+            x = _CARRY.unpack(body)
+            xx, yy, zz, xy, xz, yz = x[4:10]
+            inertia = ((xx, xy, xz), (xy, yy, yz), (xz, yz, zz))
+            state = engine.carry(x[0], x[1:4], inertia, x[10:13], x[13:17], x[17:20], x[20:23])
+        elif tag == NEXT and PROTOCOL >= 2:
+            return True
+        else:
+            sys.stderr.write(f"{engine.name}: unknown frame tag {tag}\n")
+            sys.exit(2)
+        stdout.write(_flat(state))
         stdout.flush()
-        while True:
-            tag = _read(stdin, _TAG.size)
-            if tag is None:
-                return
-            (tag,) = _TAG.unpack(tag)
-            if tag == RESET:
-                body = _read(stdin, _RESET.size)
-                if body is None:
-                    return
-                x = _RESET.unpack(body)
-                state = engine.reset(x[0:3], x[3:7], x[7:10], x[10:13])
-            elif tag == ADVANCE:
-                body = _read(stdin, _ADVANCE.size)
-                if body is None:
-                    return
-                x = _ADVANCE.unpack(body)
-                state = engine.advance(x[0], x[1:5], x[5:8])
-            elif tag == CARRY:
-                body = _read(stdin, _CARRY.size)
-                if body is None:
-                    return
-                x = _CARRY.unpack(body)
-                xx, yy, zz, xy, xz, yz = x[4:10]
-                inertia = ((xx, xy, xz), (xy, yy, yz), (xz, yz, zz))
-                state = engine.carry(x[0], x[1:4], inertia, x[10:13], x[13:17], x[17:20], x[20:23])
-            else:
-                sys.stderr.write(f"{engine.name}: unknown frame tag {tag}\n")
-                sys.exit(2)
-            stdout.write(_flat(state))
-            stdout.flush()
-    except BrokenPipeError:
-        # quadcog went away: nothing more to say.
-        os._exit(0)

@@ -30,11 +30,11 @@ ROOT = Path(__file__).resolve().parent.parent
 
 # (scenario, seconds flown, engines, the part whose mass is slipped): the
 # Crazyflie as shipped (no effect), with lagged motors, and with every
-# effect (MuJoCo alone: Drake's adapter has no air loads).
+# effect (rotor and body drag, wind).
 CASES = [
     ("crazyflie-plus-payload", 4.0, ["mujoco", "drake"], "base_link"),
     ("fixtures/engines/crazyflie-lagged.toml", None, ["mujoco", "drake"], "base_link"),
-    ("fixtures/engines/crazyflie-effects.toml", 3.0, ["mujoco"], "base_link"),
+    ("fixtures/engines/crazyflie-effects.toml", 3.0, ["mujoco", "drake"], "base_link"),
     # The paper's vehicle, whose centre MuJoCo refuses: flown with the mend
     # of docs/interop.md (Drake validates inertia: none).
     ("paper-payload-0.2kg", 3.0, ["mujoco"], "centre"),
@@ -238,6 +238,10 @@ def main():
         # exact inertia of the paper's centre is caught.
         check("fault placeholder-inertia", "paper-payload-0.2kg", 3.0, ["mujoco"], "FAIL", ("exceeds its band",),
               fault="mujoco:placeholder-inertia")
+        # Drake's air loads see the wind: without it (the fault still-air)
+        # the band catches the crosswind's drift.
+        check("fault still-air", "fixtures/engines/crazyflie-effects.toml", 3.0, ["drake"], "FAIL",
+              ("exceeds its band",), fault="drake:still-air")
         check("written here, not shipped", unshipped(tmp), None, ["mujoco", "drake"], "PASS")
         # A payload grasped and released in flight (the carry frame);
         # without the change's mass properties (the fault no-carry) the

@@ -124,11 +124,11 @@ fn sources(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// Only the outside engines' plant starts a process: an engine's process is
-/// ended on every path there (docs/engines.md), and nothing else spawns one
-/// to leave behind.
+/// Only the outside engines' process module starts a process: an engine's
+/// process is ended on every path there (docs/engines.md), and nothing
+/// else spawns one to leave behind.
 #[test]
-fn only_the_engines_plant_starts_processes() {
+fn only_the_engines_process_module_starts_processes() {
     let mut starters = Vec::new();
     for file in
         sources(&root().join("crates")).into_iter().filter(|f| f.components().any(|c| c.as_os_str() == "src"))
@@ -140,7 +140,7 @@ fn only_the_engines_plant_starts_processes() {
             );
         }
     }
-    assert_eq!(starters, ["crates/engines/src/plant.rs"], "the files that start processes");
+    assert_eq!(starters, ["crates/engines/src/process.rs"], "the files that start processes");
 }
 
 #[test]

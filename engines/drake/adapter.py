@@ -9,8 +9,15 @@ Drake Propellers at its joint J_i: one whose command is the thrust
 those eight commands exactly, after a FirstOrderLowPassFilter of the motor
 time constant when the vehicle has one.
 
+Rotor drag, body drag and the wind (docs/model.md section 8) are forces at
+each J_i and at the centre of pressure from a system of this file
+(`Air`, a LeafSystem), which Drake evaluates at every RK3
+stage with that stage's state and acting thrusts, applied as the free
+joint's generalized force beside the propellers' spatial forces.
+
 Faults on purpose: `reaction-sign` flips every reaction torque,
-`thrust-at-o` puts the thrust propellers at O instead of J_i.
+`thrust-at-o` puts the thrust propellers at O instead of J_i, `still-air`
+takes the airspeed as O's velocity, the wind left out.
 """
 
 from importlib.metadata import version
@@ -22,22 +29,78 @@ from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant, Propeller, PropellerInfo
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import AffineSystem, FirstOrderLowPassFilter
 
 import quadcog_engine as qe
+
+
+class Air(LeafSystem):
+    """The air's loads on the free body, as the free joint's generalized
+    force (the torque about O and the force, both in {G}), of the plant's
+    state (q_GB, p_GO_G, w in {G}, v_GO_G), the eight load commands (the
+    acting thrusts first) and the wind w_G: rotor drag at each joint J_i
+    (against the airspeed of J_i in the rotor plane, by the acting thrust),
+    body drag at the centre of pressure Cp (quadratic in each axis of {B}),
+    the airspeed being O's velocity less the wind. Drake calls it at every
+    RK3 stage; it is plain Python on floats, 20 us a call, where numpy on
+    3-vectors took 550 us and a SymbolicVectorSystem more."""
+
+    def __init__(self, aero, rotors):
+        LeafSystem.__init__(self)
+        self.k_r = aero["rotor_drag"]
+        self.half_rho_cda = tuple(0.5 * aero["air_density"] * a for a in aero["drag_area"])
+        self.body_drag = any(self.half_rho_cda)
+        self.p_OCp_B = tuple(aero["p_OCp_B"])
+        self.p_OJ_B = [tuple(r["p_OJ_B"]) for r in rotors]
+        self.state = self.DeclareVectorInputPort("state", 13)
+        self.commands = self.DeclareVectorInputPort("commands", 8)
+        self.wind = self.DeclareVectorInputPort("wind", 3)
+        self.DeclareVectorOutputPort("generalized force", 6, self.wrench)
+
+    def wrench(self, context, output):
+        w, i, j, k, _, _, _, wx, wy, wz, vx, vy, vz = self.state.Eval(context).tolist()
+        ax, ay, az = self.wind.Eval(context).tolist()
+        n = 1.0 / (w * w + i * i + j * j + k * k) ** 0.5
+        w, i, j, k = w * n, i * n, j * n, k * n
+        R = ((1 - 2 * (j * j + k * k), 2 * (i * j - w * k), 2 * (i * k + w * j)),
+             (2 * (i * j + w * k), 1 - 2 * (i * i + k * k), 2 * (j * k - w * i)),
+             (2 * (i * k - w * j), 2 * (j * k + w * i), 1 - 2 * (i * i + j * j)))
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
+        # The body rate and O's airspeed in {B}: R^T of theirs in {G}.
+        p, q, r = r00 * wx + r10 * wy + r20 * wz, r01 * wx + r11 * wy + r21 * wz, r02 * wx + r12 * wy + r22 * wz
+        ux, uy, uz = vx - ax, vy - ay, vz - az
+        ax, ay, az = r00 * ux + r10 * uy + r20 * uz, r01 * ux + r11 * uy + r21 * uz, r02 * ux + r12 * uy + r22 * uz
+        fx = fy = fz = tx = ty = tz = 0.0
+        if self.k_r:
+            for (jx, jy, jz), F in zip(self.p_OJ_B, self.commands.Eval(context).tolist()):
+                # J_i's airspeed in the rotor plane: O's plus w x p_OJ_B, z dropped.
+                gx = -self.k_r * F * (ax + q * jz - r * jy)
+                gy = -self.k_r * F * (ay + r * jx - p * jz)
+                fx, fy = fx + gx, fy + gy
+                tx, ty, tz = tx - jz * gy, ty + jz * gx, tz + jx * gy - jy * gx
+        if self.body_drag:
+            cx, cy, cz = self.p_OCp_B
+            ux, uy, uz = ax + q * cz - r * cy, ay + r * cx - p * cz, az + p * cy - q * cx
+            hx, hy, hz = self.half_rho_cda
+            gx, gy, gz = -hx * abs(ux) * ux, -hy * abs(uy) * uy, -hz * abs(uz) * uz
+            fx, fy, fz = fx + gx, fy + gy, fz + gz
+            tx, ty, tz = tx + cy * gz - cz * gy, ty + cz * gx - cx * gz, tz + cx * gy - cy * gx
+        output.SetFromVector([r00 * tx + r01 * ty + r02 * tz, r10 * tx + r11 * ty + r12 * tz,
+                              r20 * tx + r21 * ty + r22 * tz, r00 * fx + r01 * fy + r02 * fz,
+                              r10 * fx + r11 * fy + r12 * fz, r20 * fx + r21 * fy + r22 * fz])
 
 
 class Drake(qe.Engine):
     name = "drake"
     version = version("drake")
     order = 3.0
-    features = ["motor_lag"]
+    features = ["motor_lag", "rotor_drag", "body_drag", "wind"]
 
     def __init__(self, hello):
         super().__init__(hello)
         v = self.vehicle
-        if self.fault not in (None, "reaction-sign", "thrust-at-o"):
+        if self.fault not in (None, "reaction-sign", "thrust-at-o", "still-air"):
             raise SystemExit(f"drake: unknown fault {self.fault!r}")
         if hello["files"]["urdf"] is None:
             raise SystemExit("drake: the vehicle is not physical, and Drake validates every inertia")
@@ -51,8 +114,16 @@ class Drake(qe.Engine):
         infos = [PropellerInfo(base.index(), RigidTransform(p), 1.0, 0.0) for p in joints]
         infos += [PropellerInfo(base.index(), RigidTransform(r["p_OJ_B"]), 0.0, 1.0) for r in v["rotors"]]
         propellers = builder.AddSystem(Propeller(infos))
-        builder.Connect(propellers.get_spatial_forces_output_port(), plant.get_applied_spatial_force_input_port())
         builder.Connect(plant.get_body_poses_output_port(), propellers.get_body_poses_input_port())
+        builder.Connect(propellers.get_spatial_forces_output_port(), plant.get_applied_spatial_force_input_port())
+        aero = v["aero"]
+        self.air = None
+        if aero is not None:
+            # The free joint alone: q = (q_GB, p_GO_G), v = (w in {G}, v_GO_G).
+            assert (plant.num_positions(), plant.num_velocities()) == (7, 6), "one free body"
+            self.air = builder.AddSystem(Air(aero, v["rotors"]))
+            builder.Connect(plant.get_state_output_port(), self.air.state)
+            builder.Connect(self.air.get_output_port(), plant.get_applied_generalized_force_input_port())
         act = v["actuator"]
         self.a, self.b = act["a"], act["b"]
         flip = -1.0 if self.fault == "reaction-sign" else 1.0
@@ -62,6 +133,8 @@ class Drake(qe.Engine):
         loads = builder.AddSystem(
             AffineSystem(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros(0), np.zeros((8, 0)), D, y0))
         builder.Connect(loads.get_output_port(), propellers.get_command_input_port())
+        if self.air is not None:
+            builder.Connect(loads.get_output_port(), self.air.commands)
         tau = v["motor_time_constant"]
         self.filter = None
         if tau is not None:
@@ -70,6 +143,8 @@ class Drake(qe.Engine):
             builder.ExportInput(self.filter.get_input_port(), "volts")
         else:
             builder.ExportInput(loads.get_input_port(), "volts")
+        if self.air is not None:
+            builder.ExportInput(self.air.wind, "wind")
         self.diagram = builder.Build()
         self.simulator = Simulator(self.diagram)
         ApplySimulatorConfig(
@@ -96,6 +171,9 @@ class Drake(qe.Engine):
     def advance(self, ts, volts, wind):
         self.volts = np.array(volts)
         self.diagram.get_input_port(0).FixValue(self.context, self.volts)
+        if self.air is not None:
+            still = self.fault == "still-air"
+            self.diagram.get_input_port(1).FixValue(self.context, np.zeros(3) if still else np.array(wind))
         if self.fresh and self.filter is not None:
             # The motors start at the first command.
             self.filter.set_initial_output_value(self.filter.GetMyMutableContextFromRoot(self.context), self.volts)

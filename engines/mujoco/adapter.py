@@ -53,20 +53,25 @@ def load(path, mend=True):
         if inertial is None:
             continue
         I = exact_inertia(inertial)
-        moments, axes = np.linalg.eigh(I)
-        if not breaks_triangle(moments):
+        if not breaks_triangle(np.linalg.eigvalsh(I)):
             continue
         b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body.attrib["name"])
-        if np.count_nonzero(I - np.diag(np.diag(I))) == 0:
-            moments, quat = np.diag(I), np.array([1.0, 0.0, 0.0, 0.0])
-        else:
-            if np.linalg.det(axes) < 0:
-                axes[:, 2] = -axes[:, 2]
-            quat = np.zeros(4)
-            mujoco.mju_mat2Quat(quat, axes.flatten())
-        model.body_inertia[b] = moments
-        model.body_iquat[b] = quat
+        model.body_inertia[b], model.body_iquat[b] = principal(I)
     return model
+
+
+def principal(I):
+    """The principal moments of the inertia I and the quaternion of its
+    principal axes in the body (a right-handed frame; none for a diagonal
+    I, whose axes are the body's)."""
+    if np.count_nonzero(I - np.diag(np.diag(I))) == 0:
+        return np.diag(I).copy(), np.array([1.0, 0.0, 0.0, 0.0])
+    moments, axes = np.linalg.eigh(I)
+    if np.linalg.det(axes) < 0:
+        axes[:, 2] = -axes[:, 2]
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, axes.flatten())
+    return moments, quat
 
 
 class MuJoCo(qe.Engine):
@@ -78,6 +83,9 @@ class MuJoCo(qe.Engine):
     def __init__(self, hello):
         super().__init__(hello)
         v = self.vehicle
+        # The callback is MuJoCo's global: an earlier run's (of this
+        # process, protocol 2) would be called with this run's model.
+        mujoco.set_mjcb_passive(None)
         self.model = m = load(hello["files"]["mjcf"], mend=self.fault != "placeholder-inertia")
         m.opt.timestep = self.dt
         m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
@@ -137,12 +145,18 @@ class MuJoCo(qe.Engine):
     def reset(self, p, q, v, w):
         d = self.data
         mujoco.mj_resetData(self.model, d)
+        self.fresh = True
+        return self.set_state(p, q, v, w)
+
+    def set_state(self, p, q, v, w):
+        """Puts the free joint at the state of O (v in {B}, as quadcog
+        sends it; MuJoCo's in {G}) and answers with it."""
+        d = self.data
         d.qpos[0:3], d.qpos[3:7] = p, q
         R = np.zeros(9)
         mujoco.mju_quat2Mat(R, np.array(q))
         d.qvel[0:3] = R.reshape(3, 3) @ np.array(v)
         d.qvel[3:6] = w
-        self.fresh = True
         mujoco.mj_forward(self.model, d)
         return self.answer()
 
@@ -152,31 +166,19 @@ class MuJoCo(qe.Engine):
         inertia about C in its principal axes) and the others none (they
         are welded to it: the same rigid body); the state of O is the one
         after the change, the actuators' states carry on."""
-        m, d = self.model, self.data
+        m = self.model
         if self.fault != "no-carry":
             for b in range(1, m.nbody):
                 if b != self.body and m.body_rootid[b] == self.body:
                     m.body_mass[b] = 0.0
                     m.body_inertia[b] = 0.0
-            moments, axes = np.linalg.eigh(np.array(I))
-            if np.linalg.det(axes) < 0:
-                axes[:, 2] = -axes[:, 2]
-            quat = np.zeros(4)
-            mujoco.mju_mat2Quat(quat, axes.flatten())
             m.body_mass[self.body] = mass
             m.body_ipos[self.body] = c
-            m.body_inertia[self.body] = moments
-            m.body_iquat[self.body] = quat
+            m.body_inertia[self.body], m.body_iquat[self.body] = principal(np.array(I))
             # The compiler marks a body whose inertial frame is its own
             # (`sameframe`) and then reads neither ipos nor iquat.
             m.body_sameframe[self.body] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
-        d.qpos[0:3], d.qpos[3:7] = p, q
-        R = np.zeros(9)
-        mujoco.mju_quat2Mat(R, np.array(q))
-        d.qvel[0:3] = R.reshape(3, 3) @ np.array(v)
-        d.qvel[3:6] = w
-        mujoco.mj_forward(m, d)
-        return self.answer()
+        return self.set_state(p, q, v, w)
 
     def advance(self, ts, volts, wind):
         d = self.data

@@ -228,6 +228,8 @@ fn main() -> ExitCode {
     }));
     let dispatched =
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command, &registry)));
+    // Engine processes kept for runs that did not come end with the command.
+    quadcog_engines::end_idle();
     let result = match dispatched {
         Ok(result) => result,
         Err(payload) if is_broken_pipe(payload.as_ref()) => return ExitCode::from(141),

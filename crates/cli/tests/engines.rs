@@ -520,3 +520,83 @@ fn no_engine_process_outlives_quadcog() {
         assert!(!alive(pid), "engine process {pid} outlived quadcog");
     }
 }
+
+/// The example engine, counted: each run it is made for leaves a file
+/// `PID-N` in `$COUNTED_RUNS`; with `COUNTED_ONCE` set, a process asked
+/// for a second run exits instead (an engine whose state outlives a run).
+fn counted_engine(dir: &Path) -> PathBuf {
+    let engines = dir.join("engines");
+    let counted = engines.join("counted");
+    std::fs::create_dir_all(&counted).unwrap();
+    let example = root().join("engines/example");
+    let toml = std::fs::read_to_string(example.join("engine.toml")).unwrap();
+    std::fs::write(counted.join("engine.toml"), toml).unwrap();
+    std::fs::write(
+        counted.join("engine.py"),
+        format!(
+            "import os, sys, uuid\nsys.path.insert(0, {:?})\nimport quadcog_engine as qe\n\
+             made, runs = qe.Engine.__init__, []\n\
+             def counted(self, hello):\n\
+             \x20   if runs and os.environ.get('COUNTED_ONCE'):\n\
+             \x20       sys.exit('counted: one run a process')\n\
+             \x20   runs.append(1)\n\
+             \x20   open(os.path.join(os.environ['COUNTED_RUNS'], f'{{os.getpid()}}-{{uuid.uuid4().hex}}'), 'w').close()\n\
+             \x20   made(self, hello)\n\
+             qe.Engine.__init__ = counted\nimport engine\n",
+            example.display().to_string()
+        ),
+    )
+    .unwrap();
+    engines
+}
+
+/// An engine of protocol 2 (the shipped Python helper) flies run after run
+/// in one process: a campaign case's runs in fewer processes than runs,
+/// with the very rows one process per run writes (the helper speaking
+/// protocol 1); a kept process that fails its next run is replaced, the
+/// rows the same, with one warning; no process outlives quadcog.
+#[test]
+fn one_engine_process_serves_many_runs() {
+    let dir = temp_dir("many");
+    let engines = counted_engine(&dir);
+    let fly = |name: &str, env: &[(&str, &str)]| {
+        let runs = dir.join(format!("runs-{name}"));
+        std::fs::create_dir_all(&runs).unwrap();
+        let mut c = quadcog();
+        c.arg("--engines").arg(&engines);
+        c.args(["campaign", "--seed", "2", "--case", "1", "--models", "equations,counted", "--out"]);
+        c.arg(dir.join(name)).env("COUNTED_RUNS", &runs);
+        for (k, v) in env {
+            c.env(k, v);
+        }
+        let o = c.output().expect("runs");
+        assert!(o.status.success(), "{}", text(&o));
+        let made: Vec<u32> = std::fs::read_dir(&runs)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().split('-').next().unwrap().parse().unwrap())
+            .collect();
+        let mut processes = made.clone();
+        processes.sort_unstable();
+        processes.dedup();
+        for pid in &processes {
+            assert!(!alive(*pid), "engine process {pid} outlived quadcog");
+        }
+        let csv = std::fs::read_to_string(dir.join(name).join("campaign.csv")).unwrap();
+        (csv, made.len(), processes.len(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (one_csv, one_runs, one_processes, _) = fly("one", &[("QUADCOG_ENGINE_PROTOCOL", "1")]);
+    assert_eq!(one_processes, one_runs, "protocol 1: a process per run");
+    let (many_csv, many_runs, many_processes, err) = fly("many", &[]);
+    assert_eq!(many_csv, one_csv, "the same rows");
+    assert_eq!(many_runs, one_runs, "the same runs");
+    assert!(many_processes < many_runs, "{many_runs} runs in {many_processes} processes");
+    assert!(!err.contains("warning"), "{err}");
+    let (once_csv, _, _, err) = fly("once", &[("COUNTED_ONCE", "1")]);
+    assert_eq!(once_csv, one_csv, "a kept process that fails its next run changes no row");
+    assert_eq!(
+        err.matches("warning: the engine counted did not take a next run in its process").count(),
+        1,
+        "{err}"
+    );
+    assert!(err.contains("counted: one run a process"), "the engine's last word: {err}");
+}

@@ -14,11 +14,15 @@
 #![allow(non_snake_case)]
 
 mod plant;
-pub use plant::{FAULT_VARIABLE, SHIPPED_ENGINES, end_all};
+pub use plant::FAULT_VARIABLE;
+mod process;
+pub use process::{SHIPPED_ENGINES, end_all, end_idle};
 mod protocol;
 mod registration;
 mod spec;
 
-pub use protocol::{ADVANCE, Feature, PROTOCOL_VERSION, RESET, STATE_LEN, engine_view};
+pub use protocol::{
+    ADVANCE, Feature, MANY_RUNS, NEXT, OLDEST_PROTOCOL, PROTOCOL_VERSION, RESET, STATE_LEN, engine_view,
+};
 pub use registration::{Outside, OutsideSettings};
 pub use spec::{ENGINE_FILE, EngineError, EngineSpec, discover};

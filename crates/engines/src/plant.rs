@@ -1,20 +1,17 @@
-//! One run of an outside engine: its process, the handshake, and the
-//! frames of each tick.
+//! One run of an outside engine: the handshake, and the frames of each
+//! tick (its process: `process.rs`).
 
-use std::io::{BufRead, BufReader, Read, Write};
 use std::path::PathBuf;
-use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use quadcog_plant::{BodyState, Input, MOTOR_COUNT, MotorLoads, Plant};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 
+use crate::process::Link;
 use crate::protocol::{
-    ADVANCE, CARRY, CARRY_LEN, Feature, MAX_LINE, PROTOCOL_VERSION, RESET, RESET_LEN, STATE_LEN, Welcome,
-    frame, state_of,
+    ADVANCE, CARRY, CARRY_LEN, Feature, NEXT, OLDEST_PROTOCOL, PROTOCOL_VERSION, RESET, RESET_LEN, STATE_LEN,
+    Welcome, frame,
 };
 use crate::spec::EngineSpec;
 
@@ -22,224 +19,10 @@ use crate::spec::EngineSpec;
 /// `FAULT` for every engine, `ENGINE:FAULT` for one (docs/engines.md).
 pub const FAULT_VARIABLE: &str = "QUADCOG_ENGINE_FAULT";
 
-/// The shipped engines' folder, which holds the Python helper
-/// `quadcog_engine.py` that every engine process finds on its PYTHONPATH.
-pub const SHIPPED_ENGINES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../engines");
-
-/// How long an engine may take to exit once its input is closed, before it
-/// is killed.
-const EXIT_GRACE: Duration = Duration::from_secs(2);
-
-/// Lines of the engine's standard error kept for a message.
-const STDERR_LINES: usize = 20;
-
-/// Bytes of each such line kept.
-const STDERR_LINE_BYTES: u64 = 300;
-
-/// Every engine process alive, by run: what [`end_all`] kills.
-static LIVE: Mutex<Vec<Live>> = Mutex::new(Vec::new());
-
-/// A live engine: its run, its process, its run's files.
-type Live = (u64, Arc<Mutex<Child>>, PathBuf);
-
-/// Kills every engine process this process started that is still alive,
-/// and removes its run's files:
-/// for a program about to exit without unwinding (a signal handler's
-/// `std::process::exit`). Every other exit path ends its engines as their
-/// runs are dropped.
-pub fn end_all() {
-    let live = std::mem::take(&mut *LIVE.lock().unwrap_or_else(|e| e.into_inner()));
-    for (_, child, files) in live {
-        let mut child = child.lock().unwrap_or_else(|e| e.into_inner());
-        let _ = child.kill();
-        let _ = child.wait();
-        let _ = std::fs::remove_dir_all(files);
-    }
-}
-
-/// The engine's process and its pipes.
-struct Link {
-    run: u64,
-    child: Arc<Mutex<Child>>,
-    stdin: Option<ChildStdin>,
-    stdout: BufReader<ChildStdout>,
-    watch: Arc<Watch>,
-    stderr: Arc<Mutex<Vec<String>>>,
-    timeout: Duration,
-    files: PathBuf,
-}
-
-/// The watchdog of one engine: a thread that kills the engine when an
-/// answer is overdue, so that a read on the run's own thread needs no
-/// timeout of its own (a read through another thread would cost a second
-/// wake-up every tick).
-struct Watch {
-    /// When the answer now awaited is overdue, in ms since `start`; 0 when
-    /// none is awaited.
-    deadline: AtomicU64,
-    start: Instant,
-    /// Whether the watchdog killed the engine.
-    fired: AtomicBool,
-    /// Whether the run is over.
-    done: AtomicBool,
-}
-
-/// How often the watchdog looks at its deadline.
-const WATCH_PERIOD: Duration = Duration::from_millis(50);
-
-impl Watch {
-    fn start(child: Arc<Mutex<Child>>) -> Arc<Self> {
-        let watch = Arc::new(Self {
-            deadline: AtomicU64::new(0),
-            start: Instant::now(),
-            fired: AtomicBool::new(false),
-            done: AtomicBool::new(false),
-        });
-        let w = Arc::clone(&watch);
-        std::thread::spawn(move || {
-            while !w.done.load(Ordering::SeqCst) {
-                std::thread::sleep(WATCH_PERIOD);
-                let deadline = w.deadline.load(Ordering::SeqCst);
-                if deadline != 0 && w.now() > deadline {
-                    w.fired.store(true, Ordering::SeqCst);
-                    let _ = child.lock().unwrap_or_else(|e| e.into_inner()).kill();
-                    return;
-                }
-            }
-        });
-        watch
-    }
-
-    fn now(&self) -> u64 {
-        u64::try_from(self.start.elapsed().as_millis()).unwrap_or(u64::MAX)
-    }
-
-    fn arm(&self, timeout: Duration) {
-        let ms = u64::try_from(timeout.as_millis()).unwrap_or(u64::MAX);
-        self.deadline.store(self.now().saturating_add(ms).max(1), Ordering::SeqCst);
-    }
-
-    fn disarm(&self) {
-        self.deadline.store(0, Ordering::SeqCst);
-    }
-}
-
-impl Drop for Link {
-    fn drop(&mut self) {
-        self.watch.done.store(true, Ordering::SeqCst);
-        LIVE.lock().unwrap_or_else(|e| e.into_inner()).retain(|(run, ..)| *run != self.run);
-        // Closing its input ends the engine; one that does not end is killed.
-        drop(self.stdin.take());
-        let start = Instant::now();
-        loop {
-            // The guard is dropped before an arm locks the child again.
-            let status = self.child().try_wait();
-            match status {
-                Ok(Some(_)) => break,
-                Ok(None) if start.elapsed() < EXIT_GRACE => std::thread::sleep(Duration::from_millis(5)),
-                _ => {
-                    let _ = self.child().kill();
-                    let _ = self.child().wait();
-                    break;
-                }
-            }
-        }
-        let _ = std::fs::remove_dir_all(&self.files);
-    }
-}
-
-impl Link {
-    fn child(&self) -> std::sync::MutexGuard<'_, Child> {
-        self.child.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    fn send(&mut self, values: &[f64]) -> Result<(), String> {
-        self.write(&frame(values)[..8 * values.len()])
-    }
-
-    fn send_line(&mut self, line: &str) -> Result<(), String> {
-        self.write(format!("{line}\n").as_bytes())
-    }
-
-    /// Writes `bytes` to the engine, with the watchdog armed: an engine
-    /// that does not read a hello larger than its pipe holds is killed.
-    fn write(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let stdin = self.stdin.as_mut().ok_or("its input is closed")?;
-        self.watch.arm(self.timeout);
-        let written = stdin.write_all(bytes).and_then(|()| stdin.flush());
-        self.watch.disarm();
-        if self.watch.fired.load(Ordering::SeqCst) {
-            return Err(self.overdue());
-        }
-        written.map_err(|e| self.ended(&format!("cannot be written to ({e})")))
-    }
-
-    fn overdue(&self) -> String {
-        format!("did not answer within {} s (timeout in engine.toml); killed", self.timeout.as_secs_f64())
-    }
-
-    /// Runs `read` with the watchdog armed: an engine that does not
-    /// answer within the timeout is killed, which ends the read.
-    fn watched<T>(&mut self, read: impl FnOnce(&mut BufReader<ChildStdout>) -> T) -> Result<T, String> {
-        self.watch.arm(self.timeout);
-        let result = read(&mut self.stdout);
-        self.watch.disarm();
-        if self.watch.fired.load(Ordering::SeqCst) { Err(self.overdue()) } else { Ok(result) }
-    }
-
-    /// The engine's welcome line, at most [`MAX_LINE`] bytes.
-    fn welcome_line(&mut self) -> Result<String, String> {
-        let mut buf = Vec::new();
-        let read = self.watched(|out| out.take(MAX_LINE as u64).read_until(b'\n', &mut buf))?;
-        match read {
-            Ok(_) if buf.ends_with(b"\n") => Ok(String::from_utf8_lossy(&buf).trim().to_owned()),
-            Ok(_) if buf.len() >= MAX_LINE => Err(format!("sent a welcome longer than {MAX_LINE} bytes")),
-            Ok(_) | Err(_) if buf.is_empty() => Err(self.ended("closed its output before its welcome")),
-            Ok(_) => Err(self.ended("closed its output in its welcome")),
-            Err(e) => Err(self.ended(&format!("cannot be read ({e})"))),
-        }
-    }
-
-    /// The engine's next state frame.
-    fn state(&mut self) -> Result<[f64; STATE_LEN], String> {
-        let mut bytes = [0u8; STATE_LEN * 8];
-        match self.watched(|out| out.read_exact(&mut bytes))? {
-            Ok(()) => Ok(state_of(&bytes)),
-            Err(_) => Err(self.ended("closed its output")),
-        }
-    }
-
-    /// What happened to an engine whose pipe failed: how it exited, if it
-    /// did, with the last line of its standard error.
-    fn ended(&mut self, what: &str) -> String {
-        let start = Instant::now();
-        let status = loop {
-            let status = self.child().try_wait();
-            match status {
-                Ok(Some(status)) => break Some(status),
-                Ok(None) if start.elapsed() < Duration::from_millis(500) => {
-                    std::thread::sleep(Duration::from_millis(5))
-                }
-                _ => break None,
-            }
-        };
-        let how = match status {
-            Some(s) if s.success() => format!("{what}: it exited"),
-            Some(s) => format!("{what}: it crashed ({s})"),
-            None => what.to_owned(),
-        };
-        // The reader of standard error may lag the exit by a moment.
-        std::thread::sleep(Duration::from_millis(20));
-        let last = self.stderr.lock().unwrap_or_else(|e| e.into_inner()).last().cloned();
-        match last {
-            Some(line) => format!("{how}; its last word: {line}"),
-            None => how,
-        }
-    }
-}
-
 /// A fresh folder for one run's vehicle files.
-fn run_folder(engine: &str, n: u64) -> std::io::Result<PathBuf> {
+fn run_folder(engine: &str) -> std::io::Result<PathBuf> {
+    static RUNS: AtomicU64 = AtomicU64::new(0);
+    let n = RUNS.fetch_add(1, Ordering::Relaxed);
     let dir = std::env::temp_dir().join(format!("quadcog-{engine}-{}-{n}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     Ok(dir)
@@ -254,12 +37,15 @@ fn fault_for(engine: &str) -> Option<String> {
     }
 }
 
-/// Writes the vehicle's files and starts the engine; the link, or why not.
-fn start(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Result<(Link, Welcome), String> {
-    static RUNS: AtomicU64 = AtomicU64::new(0);
-    let run = RUNS.fetch_add(1, Ordering::Relaxed);
-    let files =
-        run_folder(&spec.name, run).map_err(|e| format!("cannot make a folder for its files: {e}"))?;
+/// Writes the vehicle's files for a run into a fresh folder; the folder
+/// and the hello, or why not.
+fn hello(
+    spec: &EngineSpec,
+    vehicle: &Vehicle,
+    dt: f64,
+    refinement: u32,
+) -> Result<(PathBuf, String), String> {
+    let files = run_folder(&spec.name).map_err(|e| format!("cannot make a folder for its files: {e}"))?;
     let write = |name: &str, text: &str| -> Result<PathBuf, String> {
         let path = files.join(name);
         std::fs::write(&path, text).map_err(|e| {
@@ -289,85 +75,54 @@ fn start(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Resu
         "needs": needs,
         "fault": fault_for(&spec.name),
     });
-    let python_path = match std::env::var_os("PYTHONPATH") {
-        Some(p) if !p.is_empty() => {
-            let mut paths = vec![PathBuf::from(SHIPPED_ENGINES)];
-            paths.extend(std::env::split_paths(&p));
-            std::env::join_paths(paths).unwrap_or_else(|_| SHIPPED_ENGINES.into())
+    Ok((files, hello.to_string()))
+}
+
+/// Starts a run of `spec`'s engine: a process kept from an earlier run
+/// when one serves many (the next frame and this run's hello), else a new
+/// one (the hello); the link, or why not. A kept process that does not
+/// welcome the run is ended and a new one asked instead, so that a kept
+/// process never changes what a run says.
+fn start(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Result<(Link, Welcome), String> {
+    if let Some(mut link) = crate::process::take_idle(spec) {
+        let (files, hello) = hello(spec, vehicle, dt, refinement)?;
+        link.run_starts(files);
+        let next = frame(&[NEXT]);
+        match link.send_with_line(&next[..8], &hello).and_then(|()| greeted(spec, &mut link)) {
+            Ok(welcome) => return Ok((link, welcome)),
+            // Ended, with this run's files: a new process has them written
+            // again, and none of this engine is kept from now on.
+            Err(e) => {
+                drop(link);
+                crate::process::keep_none(spec, &e);
+            }
         }
-        _ => SHIPPED_ENGINES.into(),
-    };
-    let program = spec.program();
-    let spawned = Command::new(&program)
-        .args(&spec.command[1..])
-        .current_dir(&spec.dir)
-        .env("PYTHONPATH", python_path)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn();
-    let mut child = match spawned {
-        Ok(child) => child,
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&files);
-            return Err(format!(
-                "cannot start {} ({e}; command in {})",
-                program.display(),
-                spec.dir.join(crate::ENGINE_FILE).display()
-            ));
-        }
-    };
-    let stdout = child.stdout.take().expect("piped");
-    let stderr_pipe = child.stderr.take().expect("piped");
-    let stdin = child.stdin.take();
-    let stderr = Arc::new(Mutex::new(Vec::new()));
-    let kept = Arc::clone(&stderr);
-    std::thread::spawn(move || {
-        // Each line's first STDERR_LINE_BYTES bytes are kept, the rest
-        // skipped: an engine that writes without a newline costs no memory.
-        let mut reader = BufReader::new(stderr_pipe);
-        loop {
-            let mut line = Vec::new();
-            match (&mut reader).take(STDERR_LINE_BYTES).read_until(b'\n', &mut line) {
-                Ok(0) | Err(_) => break,
-                Ok(_) => {}
-            }
-            if !line.ends_with(b"\n") && reader.skip_until(b'\n').is_err() {
-                break;
-            }
-            let line = String::from_utf8_lossy(&line).trim().to_owned();
-            if line.is_empty() {
-                continue;
-            }
-            let mut kept = kept.lock().unwrap_or_else(|e| e.into_inner());
-            if kept.len() == STDERR_LINES {
-                kept.remove(0);
-            }
-            kept.push(line);
-        }
-    });
-    let child = Arc::new(Mutex::new(child));
-    let watch = Watch::start(Arc::clone(&child));
-    let mut link = Link {
-        run,
-        child,
-        stdin,
-        stdout: BufReader::with_capacity(1 << 12, stdout),
-        watch,
-        stderr,
-        timeout: Duration::from_secs_f64(spec.timeout),
-        files,
-    };
-    LIVE.lock().unwrap_or_else(|e| e.into_inner()).push((run, Arc::clone(&link.child), link.files.clone()));
-    link.send_line(&hello.to_string())?;
+    }
+    fresh(spec, vehicle, dt, refinement)
+}
+
+/// [`start`] in a new process.
+fn fresh(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Result<(Link, Welcome), String> {
+    let (files, hello) = hello(spec, vehicle, dt, refinement)?;
+    let mut link = Link::spawn(spec, files)?;
+    link.send_with_line(&[], &hello)?;
+    let welcome = greeted(spec, &mut link)?;
+    Ok((link, welcome))
+}
+
+/// The engine's welcome, checked against its file.
+fn greeted(spec: &EngineSpec, link: &mut Link) -> Result<Welcome, String> {
     let line = link.welcome_line()?;
     let welcome: Welcome = serde_json::from_str(&line).map_err(|e| {
         let quoted: String = line.chars().take(80).collect();
         format!("sent a malformed welcome ({e}): {quoted:?}")
     })?;
     let who = format!("{} {}", welcome.engine, welcome.version);
-    if welcome.protocol != PROTOCOL_VERSION {
-        return Err(format!("{who} speaks protocol {}, quadcog {PROTOCOL_VERSION}", welcome.protocol));
+    if !(OLDEST_PROTOCOL..=PROTOCOL_VERSION).contains(&welcome.protocol) {
+        return Err(format!(
+            "{who} speaks protocol {}, quadcog {OLDEST_PROTOCOL} to {PROTOCOL_VERSION}",
+            welcome.protocol
+        ));
     }
     if welcome.order != spec.order {
         return Err(format!("{who} says its order is {}, its engine.toml {}", welcome.order, spec.order));
@@ -375,7 +130,8 @@ fn start(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Resu
     if let Some(f) = spec.features.iter().find(|f| !welcome.features.contains(f)) {
         return Err(format!("{who} does not support {}, which its engine.toml claims", f.describe()));
     }
-    Ok((link, welcome))
+    link.protocol = welcome.protocol;
+    Ok(welcome)
 }
 
 /// An outside engine's run: the state of O as the engine last said it.
@@ -392,6 +148,9 @@ pub(crate) struct OutsidePlant {
     periods: u64,
     /// The engine step of this run, s.
     dt: f64,
+    /// The engine's file: a process that serves many runs is kept for the
+    /// next of this engine.
+    spec: EngineSpec,
 }
 
 /// How far a whole number of engine steps may miss the controller
@@ -430,6 +189,7 @@ impl OutsidePlant {
             features,
             periods: 0,
             dt,
+            spec: spec.clone(),
         }
     }
 
@@ -465,6 +225,14 @@ impl OutsidePlant {
     }
 }
 
+/// The state of O as the frames carry it: `p_GO_G`, `q_GB` (w, i, j, k),
+/// `v_GO_B`, `w_GB_B`.
+fn state_values(state: &BodyState) -> [f64; 13] {
+    let q = state.q_GB.quaternion();
+    let (p, v, w) = (&state.p_GO_G, &state.v_GO_B, &state.w_GB_B);
+    [p.x, p.y, p.z, q.w, q.i, q.j, q.k, v.x, v.y, v.z, w.x, w.y, w.z]
+}
+
 impl Plant for OutsidePlant {
     fn name(&self) -> &str {
         self.name
@@ -475,10 +243,9 @@ impl Plant for OutsidePlant {
         self.lagged_thrust = None;
         self.periods = 0;
         let Some(link) = self.link.as_mut() else { return };
-        let q = state.q_GB.quaternion();
-        let (p, v, w) = (&state.p_GO_G, &state.v_GO_B, &state.w_GB_B);
-        let values: [f64; RESET_LEN] =
-            [RESET, p.x, p.y, p.z, q.w, q.i, q.j, q.k, v.x, v.y, v.z, w.x, w.y, w.z];
+        let mut values = [0.0; RESET_LEN];
+        values[0] = RESET;
+        values[1..].copy_from_slice(&state_values(state));
         let result = link.send(&values).and_then(|()| link.state()).and_then(|v| self.take_state(v));
         // The motors start again from the next command.
         self.lagged_thrust = None;
@@ -537,6 +304,19 @@ impl Plant for OutsidePlant {
     }
 }
 
+impl Drop for OutsidePlant {
+    /// A run that ended well leaves its process, if it serves many runs,
+    /// to the next run of its engine; any other ends with it.
+    fn drop(&mut self) {
+        if let Some(link) = self.link.take()
+            && self.fault.is_none()
+            && link.protocol >= crate::protocol::MANY_RUNS
+        {
+            crate::process::keep_idle(&self.spec, link);
+        }
+    }
+}
+
 impl VehiclePlant for OutsidePlant {
     fn vehicle(&self) -> &Vehicle {
         &self.vehicle
@@ -555,9 +335,8 @@ impl VehiclePlant for OutsidePlant {
         let Some(link) = self.link.as_mut() else { return };
         let mp = vehicle.mass_properties();
         let (c, i) = (&mp.p_OC_B, &mp.I_C_B);
-        let q = state.q_GB.quaternion();
-        let (p, v, w) = (&state.p_GO_G, &state.v_GO_B, &state.w_GB_B);
-        let values: [f64; CARRY_LEN] = [
+        let mut values = [0.0; CARRY_LEN];
+        values[..11].copy_from_slice(&[
             CARRY,
             mp.mass,
             c.x,
@@ -569,20 +348,8 @@ impl VehiclePlant for OutsidePlant {
             i[(0, 1)],
             i[(0, 2)],
             i[(1, 2)],
-            p.x,
-            p.y,
-            p.z,
-            q.w,
-            q.i,
-            q.j,
-            q.k,
-            v.x,
-            v.y,
-            v.z,
-            w.x,
-            w.y,
-            w.z,
-        ];
+        ]);
+        values[11..].copy_from_slice(&state_values(state));
         let result = link.send(&values).and_then(|()| link.state()).and_then(|v| self.take_state(v));
         if let Err(e) = result {
             self.fail(format!("at a payload change: {e}"));

@@ -22,15 +22,30 @@
 //!     at a payload's grasp or release to an engine that supports payload
 //!     events. The engine takes the mass properties and the state; its
 //!     motors' states carry on.
-//! - quadcog closes the engine's standard input at the end: the engine
-//!   exits.
+//! - at the end of a run, quadcog either closes the engine's standard
+//!   input (the engine exits) or, to an engine whose welcome named
+//!   protocol [`MANY_RUNS`] or later, sends the next frame, [`NEXT`] (1
+//!   f64), then the next run's hello line: the engine answers with its
+//!   welcome for that run, in the same process.
+//!
+//! quadcog's hello names [`PROTOCOL_VERSION`]; an engine welcomes with the
+//! protocol it speaks, [`OLDEST_PROTOCOL`] to [`PROTOCOL_VERSION`]: one of
+//! protocol 1 flies one run per process, as before the next frame was.
 
 use quadcog_vehicle::Vehicle;
 use serde::{Deserialize, Serialize};
 
-/// The protocol's version: the hello and the welcome both name it, and
-/// quadcog refuses an engine that speaks another.
-pub const PROTOCOL_VERSION: u32 = 1;
+/// The protocol's version: the newest quadcog speaks, which its hello
+/// names.
+pub const PROTOCOL_VERSION: u32 = 2;
+
+/// The oldest protocol quadcog still speaks: an engine whose welcome
+/// names one outside [`OLDEST_PROTOCOL`]..=[`PROTOCOL_VERSION`] is refused.
+pub const OLDEST_PROTOCOL: u32 = 1;
+
+/// The first protocol whose engines serve many runs in one process (the
+/// next frame).
+pub const MANY_RUNS: u32 = 2;
 
 /// The tag of a reset frame.
 pub const RESET: f64 = 1.0;
@@ -40,6 +55,9 @@ pub const ADVANCE: f64 = 2.0;
 /// flight (a payload grasped or released), sent only to an engine that
 /// supports payload events.
 pub const CARRY: f64 = 3.0;
+/// The tag of the next frame: the run is over, the next run's hello line
+/// follows (protocol [`MANY_RUNS`]).
+pub const NEXT: f64 = 4.0;
 /// f64 in a reset frame: the tag and the state of O.
 pub const RESET_LEN: usize = 14;
 /// f64 in a carry frame: the tag, the mass, `p_OC_B` (3), `I_C_B` (xx,

@@ -1,0 +1,445 @@
+//! An outside engine's process: starting it, its pipes and watchdog, and
+//! the processes kept between runs for an engine that serves many
+//! (protocol 2's next frame).
+//!
+//! Every process alive is in [`LIVE`], with its run's files while it flies
+//! one: what [`end_all`] kills on a signal. A process of protocol 2 whose
+//! run ended well waits in [`IDLE`] for the next run of its engine, at most
+//! [`MAX_IDLE`] of them an engine; [`end_idle`] ends them at the program's
+//! end.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::PathBuf;
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+use crate::protocol::{MAX_LINE, STATE_LEN, frame, state_of};
+use crate::spec::EngineSpec;
+
+/// The shipped engines' folder, which holds the Python helper
+/// `quadcog_engine.py` that every engine process finds on its PYTHONPATH.
+pub const SHIPPED_ENGINES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../engines");
+
+/// How long an engine may take to exit once its input is closed, before it
+/// is killed.
+const EXIT_GRACE: Duration = Duration::from_secs(2);
+
+/// Lines of the engine's standard error kept for a message.
+const STDERR_LINES: usize = 20;
+
+/// Bytes of each such line kept.
+const STDERR_LINE_BYTES: u64 = 300;
+
+/// Processes of one engine kept between runs. A study flies an engine's
+/// runs at once (h, h/2, h/4 and the twin: four), and the next study of a
+/// campaign as many again: four processes serve them all; more would only
+/// hold memory.
+const MAX_IDLE: usize = 4;
+
+/// Every engine process alive.
+static LIVE: Mutex<Vec<Live>> = Mutex::new(Vec::new());
+
+/// A live engine process: its number, the process, the files of the run it
+/// flies (none between runs).
+type Live = (u64, Arc<Mutex<Child>>, Option<PathBuf>);
+
+/// Processes between runs, by their engine's [`key`].
+static IDLE: Mutex<Vec<(String, Link)>> = Mutex::new(Vec::new());
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Kills every engine process this process started that is still alive,
+/// and removes its run's files: for a program about to exit without
+/// unwinding (a signal handler's `std::process::exit`). Every other exit
+/// path ends its engines as their runs are dropped, and [`end_idle`] those
+/// kept between runs.
+pub fn end_all() {
+    let live = std::mem::take(&mut *lock(&LIVE));
+    for (_, child, files) in live {
+        let mut child = lock(&child);
+        let _ = child.kill();
+        let _ = child.wait();
+        if let Some(files) = files {
+            let _ = std::fs::remove_dir_all(files);
+        }
+    }
+    // Dead already: dropping them only reaps.
+    let idle = std::mem::take(&mut *lock(&IDLE));
+    drop(idle);
+}
+
+/// Ends the engine processes kept between runs, as a run's end does: their
+/// input closed (at once, so that they end together), then killed if they
+/// have not exited within the grace. For a program's end: one that does
+/// not call it leaves them to end when its pipes close with it.
+pub fn end_idle() {
+    let mut idle = std::mem::take(&mut *lock(&IDLE));
+    for (_, link) in &mut idle {
+        drop(link.stdin.take());
+    }
+    drop(idle);
+}
+
+/// The engine a process serves: processes are only shared by the same
+/// name, folder and command.
+fn key(spec: &EngineSpec) -> String {
+    format!("{}\0{}\0{:?}", spec.name, spec.dir.display(), spec.command)
+}
+
+/// A process of `spec`'s engine kept between runs, if one is alive.
+pub(crate) fn take_idle(spec: &EngineSpec) -> Option<Link> {
+    let key = key(spec);
+    loop {
+        let mut idle = lock(&IDLE);
+        let i = idle.iter().position(|(k, _)| *k == key)?;
+        let (_, mut link) = idle.swap_remove(i);
+        drop(idle);
+        let status = link.child().try_wait();
+        if matches!(status, Ok(None)) {
+            link.timeout = Duration::from_secs_f64(spec.timeout);
+            lock(&link.stderr).clear();
+            return Some(link);
+        }
+    }
+}
+
+/// Keeps `link`, whose run ended well, for the next run of `spec`'s
+/// engine; beyond [`MAX_IDLE`], or for an engine whose kept process once
+/// failed the next run ([`keep_none`]), it is ended.
+pub(crate) fn keep_idle(spec: &EngineSpec, mut link: Link) {
+    link.run_ended();
+    let key = key(spec);
+    if lock(&KEEP_NONE).contains(&key) {
+        return;
+    }
+    let mut idle = lock(&IDLE);
+    if idle.iter().filter(|(k, _)| *k == key).count() < MAX_IDLE {
+        idle.push((key, link));
+    } else {
+        drop(idle);
+        drop(link);
+    }
+}
+
+/// Engines whose kept process failed a next run: each of their runs now
+/// starts a process of its own.
+static KEEP_NONE: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+/// A kept process of `spec`'s engine did not welcome its next run (`why`):
+/// the run starts a new process, and so will every later run of the engine
+/// in this program, which says so once on standard error (a bug of the
+/// engine's that one process per run hides: state that outlives a run).
+pub(crate) fn keep_none(spec: &EngineSpec, why: &str) {
+    let key = key(spec);
+    let mut none = lock(&KEEP_NONE);
+    if !none.contains(&key) {
+        none.push(key.clone());
+        eprintln!(
+            "warning: the engine {} did not take a next run in its process ({why}); each of its runs now starts a process of its own",
+            spec.name
+        );
+    }
+    drop(none);
+    let ended: Vec<_> = {
+        let mut idle = lock(&IDLE);
+        let (ended, kept) = std::mem::take(&mut *idle).into_iter().partition(|(k, _)| *k == key);
+        *idle = kept;
+        ended
+    };
+    drop(ended);
+}
+
+/// The engine's process and its pipes.
+pub(crate) struct Link {
+    id: u64,
+    child: Arc<Mutex<Child>>,
+    stdin: Option<ChildStdin>,
+    stdout: BufReader<ChildStdout>,
+    watch: Arc<Watch>,
+    stderr: Arc<Mutex<Vec<String>>>,
+    timeout: Duration,
+    /// The files of the run it flies.
+    files: Option<PathBuf>,
+    /// The protocol its welcome named: 2 serves many runs.
+    pub(crate) protocol: u32,
+}
+
+/// The watchdog of one engine: a thread that kills the engine when an
+/// answer is overdue, so that a read on the run's own thread needs no
+/// timeout of its own (a read through another thread would cost a second
+/// wake-up every tick).
+struct Watch {
+    /// When the answer now awaited is overdue, in ms since `start`; 0 when
+    /// none is awaited.
+    deadline: AtomicU64,
+    start: Instant,
+    /// Whether the watchdog killed the engine.
+    fired: AtomicBool,
+    /// Whether the process is ended.
+    done: AtomicBool,
+}
+
+/// How often the watchdog looks at its deadline.
+const WATCH_PERIOD: Duration = Duration::from_millis(50);
+
+impl Watch {
+    fn start(child: Arc<Mutex<Child>>) -> Arc<Self> {
+        let watch = Arc::new(Self {
+            deadline: AtomicU64::new(0),
+            start: Instant::now(),
+            fired: AtomicBool::new(false),
+            done: AtomicBool::new(false),
+        });
+        let w = Arc::clone(&watch);
+        std::thread::spawn(move || {
+            while !w.done.load(Ordering::SeqCst) {
+                std::thread::sleep(WATCH_PERIOD);
+                let deadline = w.deadline.load(Ordering::SeqCst);
+                if deadline != 0 && w.now() > deadline {
+                    w.fired.store(true, Ordering::SeqCst);
+                    let _ = lock(&child).kill();
+                    return;
+                }
+            }
+        });
+        watch
+    }
+
+    fn now(&self) -> u64 {
+        u64::try_from(self.start.elapsed().as_millis()).unwrap_or(u64::MAX)
+    }
+
+    fn arm(&self, timeout: Duration) {
+        let ms = u64::try_from(timeout.as_millis()).unwrap_or(u64::MAX);
+        self.deadline.store(self.now().saturating_add(ms).max(1), Ordering::SeqCst);
+    }
+
+    fn disarm(&self) {
+        self.deadline.store(0, Ordering::SeqCst);
+    }
+}
+
+impl Drop for Link {
+    fn drop(&mut self) {
+        self.watch.done.store(true, Ordering::SeqCst);
+        lock(&LIVE).retain(|(id, ..)| *id != self.id);
+        // Closing its input ends the engine; one that does not end is killed.
+        drop(self.stdin.take());
+        let start = Instant::now();
+        loop {
+            // The guard is dropped before an arm locks the child again.
+            let status = self.child().try_wait();
+            match status {
+                Ok(Some(_)) => break,
+                Ok(None) if start.elapsed() < EXIT_GRACE => std::thread::sleep(Duration::from_millis(5)),
+                _ => {
+                    let _ = self.child().kill();
+                    let _ = self.child().wait();
+                    break;
+                }
+            }
+        }
+        self.run_ended();
+    }
+}
+
+impl Link {
+    /// Starts `spec`'s engine (its folder as the working directory, the
+    /// shipped helper on its PYTHONPATH) for a run whose files are `files`.
+    pub(crate) fn spawn(spec: &EngineSpec, files: PathBuf) -> Result<Self, String> {
+        static PROCESSES: AtomicU64 = AtomicU64::new(0);
+        let python_path = match std::env::var_os("PYTHONPATH") {
+            Some(p) if !p.is_empty() => {
+                let mut paths = vec![PathBuf::from(SHIPPED_ENGINES)];
+                paths.extend(std::env::split_paths(&p));
+                std::env::join_paths(paths).unwrap_or_else(|_| SHIPPED_ENGINES.into())
+            }
+            _ => SHIPPED_ENGINES.into(),
+        };
+        let program = spec.program();
+        let spawned = Command::new(&program)
+            .args(&spec.command[1..])
+            .current_dir(&spec.dir)
+            .env("PYTHONPATH", python_path)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn();
+        let mut child = match spawned {
+            Ok(child) => child,
+            Err(e) => {
+                let _ = std::fs::remove_dir_all(&files);
+                return Err(format!(
+                    "cannot start {} ({e}; command in {})",
+                    program.display(),
+                    spec.dir.join(crate::ENGINE_FILE).display()
+                ));
+            }
+        };
+        let stdout = child.stdout.take().expect("piped");
+        let stderr = keep_stderr(child.stderr.take().expect("piped"));
+        let stdin = child.stdin.take();
+        let child = Arc::new(Mutex::new(child));
+        let id = PROCESSES.fetch_add(1, Ordering::Relaxed);
+        lock(&LIVE).push((id, Arc::clone(&child), Some(files.clone())));
+        Ok(Link {
+            id,
+            watch: Watch::start(Arc::clone(&child)),
+            child,
+            stdin,
+            stdout: BufReader::with_capacity(1 << 12, stdout),
+            stderr,
+            timeout: Duration::from_secs_f64(spec.timeout),
+            files: Some(files),
+            protocol: 1,
+        })
+    }
+
+    /// The process now flies the run whose files are `files`.
+    pub(crate) fn run_starts(&mut self, files: PathBuf) {
+        self.run_ended();
+        if let Some(entry) = lock(&LIVE).iter_mut().find(|(id, ..)| *id == self.id) {
+            entry.2 = Some(files.clone());
+        }
+        self.files = Some(files);
+    }
+
+    /// The run's files are removed.
+    fn run_ended(&mut self) {
+        if let Some(files) = self.files.take() {
+            let _ = std::fs::remove_dir_all(files);
+        }
+        if let Some(entry) = lock(&LIVE).iter_mut().find(|(id, ..)| *id == self.id) {
+            entry.2 = None;
+        }
+    }
+
+    fn child(&self) -> MutexGuard<'_, Child> {
+        lock(&self.child)
+    }
+
+    pub(crate) fn send(&mut self, values: &[f64]) -> Result<(), String> {
+        self.write(&frame(values)[..8 * values.len()])
+    }
+
+    /// Writes `bytes` then `line` and a newline, at once.
+    pub(crate) fn send_with_line(&mut self, bytes: &[u8], line: &str) -> Result<(), String> {
+        let mut all = Vec::with_capacity(bytes.len() + line.len() + 1);
+        all.extend_from_slice(bytes);
+        all.extend_from_slice(line.as_bytes());
+        all.push(b'\n');
+        self.write(&all)
+    }
+
+    /// Writes `bytes` to the engine, with the watchdog armed: an engine
+    /// that does not read a hello larger than its pipe holds is killed.
+    fn write(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let stdin = self.stdin.as_mut().ok_or("its input is closed")?;
+        self.watch.arm(self.timeout);
+        let written = stdin.write_all(bytes).and_then(|()| stdin.flush());
+        self.watch.disarm();
+        if self.watch.fired.load(Ordering::SeqCst) {
+            return Err(self.overdue());
+        }
+        written.map_err(|e| self.ended(&format!("cannot be written to ({e})")))
+    }
+
+    fn overdue(&self) -> String {
+        format!("did not answer within {} s (timeout in engine.toml); killed", self.timeout.as_secs_f64())
+    }
+
+    /// Runs `read` with the watchdog armed: an engine that does not
+    /// answer within the timeout is killed, which ends the read.
+    fn watched<T>(&mut self, read: impl FnOnce(&mut BufReader<ChildStdout>) -> T) -> Result<T, String> {
+        self.watch.arm(self.timeout);
+        let result = read(&mut self.stdout);
+        self.watch.disarm();
+        if self.watch.fired.load(Ordering::SeqCst) { Err(self.overdue()) } else { Ok(result) }
+    }
+
+    /// The engine's welcome line, at most [`MAX_LINE`] bytes.
+    pub(crate) fn welcome_line(&mut self) -> Result<String, String> {
+        let mut buf = Vec::new();
+        let read = self.watched(|out| out.take(MAX_LINE as u64).read_until(b'\n', &mut buf))?;
+        match read {
+            Ok(_) if buf.ends_with(b"\n") => Ok(String::from_utf8_lossy(&buf).trim().to_owned()),
+            Ok(_) if buf.len() >= MAX_LINE => Err(format!("sent a welcome longer than {MAX_LINE} bytes")),
+            Ok(_) | Err(_) if buf.is_empty() => Err(self.ended("closed its output before its welcome")),
+            Ok(_) => Err(self.ended("closed its output in its welcome")),
+            Err(e) => Err(self.ended(&format!("cannot be read ({e})"))),
+        }
+    }
+
+    /// The engine's next state frame.
+    pub(crate) fn state(&mut self) -> Result<[f64; STATE_LEN], String> {
+        let mut bytes = [0u8; STATE_LEN * 8];
+        match self.watched(|out| out.read_exact(&mut bytes))? {
+            Ok(()) => Ok(state_of(&bytes)),
+            Err(_) => Err(self.ended("closed its output")),
+        }
+    }
+
+    /// What happened to an engine whose pipe failed: how it exited, if it
+    /// did, with the last line of its standard error.
+    fn ended(&mut self, what: &str) -> String {
+        let start = Instant::now();
+        let status = loop {
+            let status = self.child().try_wait();
+            match status {
+                Ok(Some(status)) => break Some(status),
+                Ok(None) if start.elapsed() < Duration::from_millis(500) => {
+                    std::thread::sleep(Duration::from_millis(5))
+                }
+                _ => break None,
+            }
+        };
+        let how = match status {
+            Some(s) if s.success() => format!("{what}: it exited"),
+            Some(s) => format!("{what}: it crashed ({s})"),
+            None => what.to_owned(),
+        };
+        // The reader of standard error may lag the exit by a moment.
+        std::thread::sleep(Duration::from_millis(20));
+        let last = lock(&self.stderr).last().cloned();
+        match last {
+            Some(line) => format!("{how}; its last word: {line}"),
+            None => how,
+        }
+    }
+}
+
+/// Keeps the last [`STDERR_LINES`] lines of an engine's standard error,
+/// each its first [`STDERR_LINE_BYTES`] bytes (the rest skipped: an engine
+/// that writes without a newline costs no memory), read on a thread of
+/// its own.
+fn keep_stderr(pipe: std::process::ChildStderr) -> Arc<Mutex<Vec<String>>> {
+    let stderr = Arc::new(Mutex::new(Vec::new()));
+    let kept = Arc::clone(&stderr);
+    std::thread::spawn(move || {
+        let mut reader = BufReader::new(pipe);
+        loop {
+            let mut line = Vec::new();
+            match (&mut reader).take(STDERR_LINE_BYTES).read_until(b'\n', &mut line) {
+                Ok(0) | Err(_) => break,
+                Ok(_) => {}
+            }
+            if !line.ends_with(b"\n") && reader.skip_until(b'\n').is_err() {
+                break;
+            }
+            let line = String::from_utf8_lossy(&line).trim().to_owned();
+            if line.is_empty() {
+                continue;
+            }
+            let mut kept = lock(&kept);
+            if kept.len() == STDERR_LINES {
+                kept.remove(0);
+            }
+            kept.push(line);
+        }
+    });
+    stderr
+}
