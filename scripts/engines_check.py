@@ -80,12 +80,13 @@ def worst(out, engine):
 # period, the shortest periods first.
 RUNS = ROOT / "fixtures/campaign/runs"
 BUILTIN = ("compound", "welded")
-REFLOWN = 2
+REFLOWN = {"mujoco-seed-2026-40": 2}
 
 
 def recorded_cases_fly_again(binary, tmp):
-    """Each outside engine's campaign record, REFLOWN of its cases that an
-    outside engine flew (the shortest of each controller period), flown again (`campaign --case`): the rows
+    """Each outside engine's campaign record, REFLOWN of its cases (one
+    unless said) that an outside engine flew (the shortest of each
+    controller period), flown again (`campaign --case`): the rows
     must be the record's, column by column (as tests/campaign_record.rs
     does for the built-in engines' records). Returns the failures."""
     failures = []
@@ -100,7 +101,10 @@ def recorded_cases_fly_again(binary, tmp):
         outside = [e for e in engines if e not in BUILTIN]
         if not outside:
             continue
-        seed = re.search(r"seed (\d+)", (run / "campaign.md").read_text()).group(1)
+        title = (run / "campaign.md").read_text().splitlines()[0]
+        seed = re.search(r"seed (\d+)", title).group(1)
+        envelope = re.search(r"envelope (\w+)", title)
+        envelope = ["--envelope", envelope.group(1)] if envelope else []
         rows = [l.split(",") for l in lines[1:]]
         col = {h: i for i, h in enumerate(header)}
         flown = [r for r in rows if any(r[col[f"correct_{e}_verdict"]] in ("PASS", "FAIL", "INCONCLUSIVE")
@@ -113,9 +117,9 @@ def recorded_cases_fly_again(binary, tmp):
             if r[col["ts"]] not in periods:
                 periods.add(r[col["ts"]])
                 ids.append(r[0])
-        ids = ids[:REFLOWN]
+        ids = ids[:REFLOWN.get(run.name, 1)]
         out = f"{tmp}/refly-{run.name}"
-        args = [binary, "campaign", "--seed", seed, "--case", ",".join(ids),
+        args = [binary, "campaign", *envelope, "--seed", seed, "--case", ",".join(ids),
                 "--models", ",".join(["equations"] + engines), "--out", out]
         p = subprocess.run(args, cwd=ROOT, capture_output=True, text=True)
         if p.returncode != 0:
@@ -247,10 +251,11 @@ def main():
         # without the change's mass properties (the fault no-carry) the
         # band catches it.
         carry = carried(tmp)
-        check("grasp and release", carry, None, ["mujoco"], "PASS")
-        check("grasp and release, 1e-5 slip of the body's mass", carry, None, ["mujoco"], "FAIL",
-              ("exceeds its band",), slips=[f"mujoco:part.base_link.{SLIP}"])
-        check("fault no-carry", carry, None, ["mujoco"], "FAIL", ("exceeds its band",), fault="mujoco:no-carry")
+        both = ["mujoco", "drake"]
+        check("grasp and release", carry, None, both, "PASS")
+        check("grasp and release, 1e-5 slip of the body's mass", carry, None, both, "FAIL",
+              ("exceeds its band",), slips=[f"{e}:part.base_link.{SLIP}" for e in both])
+        check("fault no-carry", carry, None, both, "FAIL", ("exceeds its band",), fault="no-carry")
         # A controller period MuJoCo's 1 ms does not divide: its ladder
         # starts at the period.
         half = half_ms(tmp)

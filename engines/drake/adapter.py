@@ -15,9 +15,15 @@ each J_i and at the centre of pressure from a system of this file
 stage with that stage's state and acting thrusts, applied as the free
 joint's generalized force beside the propellers' spatial forces.
 
+A payload grasped or released (a carry frame) sets the mass parameters in
+the plant's context: the root body takes the new composite (its mass, CoG
+and inertia about C) and every body welded to it none; the state is the
+carry's, the motor filter's carries on.
+
 Faults on purpose: `reaction-sign` flips every reaction torque,
 `thrust-at-o` puts the thrust propellers at O instead of J_i, `still-air`
-takes the airspeed as O's velocity, the wind left out.
+takes the airspeed as O's velocity, the wind left out, `no-carry` takes a
+payload change's state but keeps the old mass properties.
 """
 
 from importlib.metadata import version
@@ -28,6 +34,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant, Propeller, PropellerInfo
+from pydrake.multibody.tree import BodyIndex, RotationalInertia, SpatialInertia
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import AffineSystem, FirstOrderLowPassFilter
@@ -95,12 +102,12 @@ class Drake(qe.Engine):
     name = "drake"
     version = version("drake")
     order = 3.0
-    features = ["motor_lag", "rotor_drag", "body_drag", "wind"]
+    features = ["motor_lag", "rotor_drag", "body_drag", "wind", "payload_events"]
 
     def __init__(self, hello):
         super().__init__(hello)
         v = self.vehicle
-        if self.fault not in (None, "reaction-sign", "thrust-at-o", "still-air"):
+        if self.fault not in (None, "reaction-sign", "thrust-at-o", "still-air", "no-carry"):
             raise SystemExit(f"drake: unknown fault {self.fault!r}")
         if hello["files"]["urdf"] is None:
             raise SystemExit("drake: the vehicle is not physical, and Drake validates every inertia")
@@ -156,12 +163,33 @@ class Drake(qe.Engine):
         self.volts = np.zeros(4)
         self.fresh = True
 
-    def reset(self, p, q, v, w):
+    def set_state(self, p, q, v, w):
+        """Puts the free body at the state of O (v and w in {B}, as quadcog
+        sends them; Drake's in {G})."""
         X = RigidTransform(Quaternion(np.array(q) / np.linalg.norm(q)), np.array(p))
         self.plant.SetFreeBodyPose(self.plant_context, self.base, X)
         R = X.rotation().matrix()
         self.plant.SetFreeBodySpatialVelocity(
             self.base, SpatialVelocity(R @ np.array(w), R @ np.array(v)), self.plant_context)
+
+    def carry(self, mass, c, I, p, q, v, w):
+        """A payload grasped or released: the root body holds the new
+        composite from now on, the bodies welded to it none (one rigid
+        body); the state of O is the one after the change, the motors'
+        filter state and the clock carry on."""
+        if self.fault != "no-carry":
+            ctx, plant = self.plant_context, self.plant
+            for b in range(plant.num_bodies()):
+                body = plant.get_body(BodyIndex(b))
+                if body.index() not in (plant.world_body().index(), self.base.index()):
+                    body.SetSpatialInertiaInBodyFrame(ctx, SpatialInertia.Zero())
+            central = RotationalInertia(I[0][0], I[1][1], I[2][2], I[0][1], I[0][2], I[1][2])
+            self.base.SetSpatialInertiaInBodyFrame(ctx, SpatialInertia.MakeFromCentralInertia(mass, np.array(c), central))
+        self.set_state(p, q, v, w)
+        return self.answer()
+
+    def reset(self, p, q, v, w):
+        self.set_state(p, q, v, w)
         self.fresh = True
         self.periods = 0
         self.context.SetTime(0.0)

@@ -27,7 +27,7 @@ use anyhow::{Context, Result, bail, ensure};
 use nalgebra::Vector3;
 use quadcog_control_studies::sweep::{Cell, Class, GridAxis, SweepGrid};
 use quadcog_harness::output::write_file;
-use quadcog_mutants::campaign::{Record, draw};
+use quadcog_mutants::campaign::{Envelope, Record, draw_in};
 use quadcog_mutants::power::{PowerRow, Probe, standard_probes};
 use quadcog_registry::Registry;
 use serde::de::DeserializeOwned;
@@ -460,6 +460,9 @@ pub type PowerPart = Part<PowerRun, PowerRow>;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CampaignRun {
+    /// The envelope the cases are drawn from (the paper's unless said).
+    #[serde(default, skip_serializing_if = "is_paper")]
+    pub envelope: Envelope,
     /// The seed.
     pub seed: u64,
     /// The cases of the whole campaign.
@@ -493,13 +496,21 @@ impl RunInputs<Record> for CampaignRun {
         let flown =
             Arc::new(registry.flying(&names).map_err(|e| anyhow::anyhow!("the campaign's models: {e}"))?);
         Ok(Box::new(move |i, record| {
-            if record.case == draw(self.seed, i as u64, &flown) {
+            if record.case == draw_in(self.envelope, self.seed, i as u64, &flown) {
                 Ok(())
             } else {
-                Err(format!("is not case {i} of seed {}: its drawn numbers differ", self.seed))
+                Err(format!(
+                    "is not case {i} of seed {} ({} envelope): its drawn numbers differ",
+                    self.seed,
+                    self.envelope.name()
+                ))
             }
         }))
     }
+}
+
+fn is_paper(e: &Envelope) -> bool {
+    *e == Envelope::Paper
 }
 
 /// A campaign's part: its cases' records.

@@ -663,6 +663,83 @@ fn a_sharded_campaign_merges_into_the_unsharded_one_and_a_case_reproduces() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A campaign of the Crazyflie's envelope flies the Crazyflie (its one
+/// part slipped, its vehicle file emitted), says its envelope in its title,
+/// merges from its shards into the unsharded bytes, and a shard of the
+/// paper's envelope is of another run; an unknown envelope is one line
+/// naming the envelopes.
+#[test]
+fn a_campaign_of_the_crazyflie_envelope_flies_the_crazyflie() {
+    let dir = temp_dir("campaign-crazyflie");
+    let models = ["--models", "equations,compound"];
+    let args =
+        [&["campaign", "--envelope", "crazyflie", "--cases", "2", "--seed", "7"][..], &models].concat();
+    let parts = merges_into_the_unsharded_run(&dir, &args, "SLURM_ARRAY_TASK_ID");
+    let md = std::fs::read_to_string(dir.join("whole/campaign.md")).unwrap();
+    assert!(md.starts_with("# Verdict campaign: seed 7, 2 cases, slip 1e-4, envelope crazyflie\n"), "{md}");
+    let csv = std::fs::read_to_string(dir.join("whole/campaign.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let slip_path = header.iter().position(|h| *h == "slip_path").unwrap();
+    for row in csv.lines().skip(1) {
+        let path = row.split(',').nth(slip_path).unwrap();
+        assert!(
+            path.starts_with("part.base_link.") || path.starts_with("rotor.") || path.starts_with("payload."),
+            "{row}"
+        );
+    }
+    let file = dir.join("case0.toml");
+    let o = quadcog(
+        &[
+            &[
+                "campaign",
+                "--envelope",
+                "crazyflie",
+                "--seed",
+                "7",
+                "--case",
+                "0",
+                "--emit",
+                file.to_str().unwrap(),
+            ][..],
+            &models,
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let vehicle = std::fs::read_to_string(dir.join("case0-vehicle.toml")).unwrap();
+    assert!(
+        vehicle.contains("name = \"crazyflie2-plus\"") && vehicle.contains("name = \"base_link\""),
+        "{vehicle}"
+    );
+    // Shard 2 of the paper's envelope, same seed and models: another run.
+    let paper = dir.join("paper");
+    let o = sharded(
+        &[&["campaign", "--cases", "2", "--seed", "7"][..], &models].concat(),
+        &paper,
+        Some("2/3"),
+        None,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = quadcog(&[
+        "merge",
+        parts[0].to_str().unwrap(),
+        parts[1].to_str().unwrap(),
+        paper.to_str().unwrap(),
+        "--out",
+        dir.join("mixed").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is of another run"), "{}", stderr(&o));
+    let o = quadcog(&["campaign", "--envelope", "moon", "--cases", "1", "--seed", "7"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no envelope \"moon\": the envelopes are paper, crazyflie"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A sweep sharded 3 ways (two by `--shard K/3`, one by `auto/3` from
 /// `SLURM_ARRAY_TASK_ID`, and the same shard again from
 /// `JOB_COMPLETION_INDEX`) merges into exactly the unsharded sweep's files,

@@ -57,14 +57,160 @@ const TABLE_V: [[f64; 3]; 4] = [[3.0, 0.45, 0.6], [0.5, 0.075, 0.1], [0.5, 0.075
 /// The axes' names in a scenario's `[gains]`.
 pub const GAIN_AXES: [&str; 4] = ["altitude", "roll", "pitch", "yaw"];
 
-/// The payload a grasp takes aboard (when none is aboard at the start).
-const GRASPED: (f64, [f64; 3]) = (0.15, [0.02, -0.01, -0.12]);
+/// The Crazyflie 2.x (+) as shipped (imported from its URDF): the vehicle
+/// of the Crazyflie envelope.
+pub const CRAZYFLIE_VEHICLE_TOML: &str = include_str!("../../../fixtures/vehicles/crazyflie2-plus.toml");
+
+/// The vehicle a campaign's cases fly and the ranges their numbers are
+/// drawn from (`quadcog campaign --envelope`, docs/scale-out.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Envelope {
+    /// The paper's vehicle: 1.61 kg, its centre's inertia non-physical
+    /// (an engine of physical vehicles refuses it).
+    #[default]
+    Paper,
+    /// The Crazyflie 2.x (+) of `fixtures/vehicles/crazyflie2-plus.toml`:
+    /// 27 g, a physical rigid body (every engine flies it), the paper's
+    /// ranges scaled to it.
+    Crazyflie,
+}
+
+impl Envelope {
+    /// Every envelope, the default first.
+    pub const ALL: [Envelope; 2] = [Envelope::Paper, Envelope::Crazyflie];
+
+    /// Its name, as `--envelope` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Envelope::Paper => "paper",
+            Envelope::Crazyflie => "crazyflie",
+        }
+    }
+
+    /// The envelope named `name`, or a line naming the ones there are.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        Self::ALL.into_iter().find(|e| e.name() == name).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|e| e.name()).collect();
+            format!("no envelope {name:?}: the envelopes are {}", names.join(", "))
+        })
+    }
+
+    fn is_paper(&self) -> bool {
+        *self == Envelope::Paper
+    }
+
+    /// Its vehicle and ranges.
+    fn ranges(self) -> &'static Ranges {
+        match self {
+            Envelope::Paper => &PAPER,
+            Envelope::Crazyflie => &CRAZYFLIE,
+        }
+    }
+}
+
+/// The numbers an envelope draws from: each a half-open range `lo..hi`
+/// (or a half-width `+-w`), in SI units.
+struct Ranges {
+    /// The vehicle's file, its actuator at `b = 0.0`, `d = 0.0` and the
+    /// voltage limit `v_max_line`.
+    vehicle: &'static str,
+    v_max_line: &'static str,
+    payload_mass: (f64, f64),
+    /// x and y of the payload within +-this of O; z within `payload_z`.
+    payload_xy: f64,
+    payload_z: (f64, f64),
+    /// The payload a grasp takes aboard (when none is aboard at the start).
+    grasped: (f64, [f64; 3]),
+    /// The gains drawn around: `[kp, ki, kd]` of altitude, roll, pitch, yaw.
+    gains: [[f64; 3]; 4],
+    step: (f64, f64),
+    b: (f64, f64),
+    d: (f64, f64),
+    v_max: (f64, f64),
+    tau: (f64, f64),
+    rotor_drag: (f64, f64),
+    drag_area: (f64, f64),
+    centre_of_pressure: f64,
+    wind: f64,
+    gust: f64,
+    /// Under these a steady wind component, a drag area and a rotor drag
+    /// make drags whose 1e-4 slip the short case's bands cannot show
+    /// ([`VISIBLE_WIND`]).
+    visible_wind: f64,
+    visible_area: f64,
+    visible_rotor_drag: f64,
+}
+
+/// The paper's envelope (docs/scale-out.md).
+const PAPER: Ranges = Ranges {
+    vehicle: PAPER_VEHICLE_TOML,
+    v_max_line: "v_max = 11.1",
+    payload_mass: (0.01, 0.5),
+    payload_xy: 0.1,
+    payload_z: (-0.25, -0.05),
+    grasped: (0.15, [0.02, -0.01, -0.12]),
+    gains: TABLE_V,
+    step: (0.5, 2.0),
+    b: (-0.2, 0.3),
+    d: (-0.002, 0.002),
+    v_max: (8.0, 11.1),
+    tau: (0.01, 0.1),
+    rotor_drag: (0.0, 0.05),
+    drag_area: (0.0, 0.06),
+    centre_of_pressure: 0.03,
+    wind: 4.0,
+    gust: 3.0,
+    visible_wind: VISIBLE_WIND,
+    visible_area: VISIBLE_AREA,
+    visible_rotor_drag: VISIBLE_ROTOR_DRAG,
+};
+
+/// The Crazyflie's: the paper's ranges scaled to a 27 g vehicle with 4 cm
+/// arms (docs/scale-out.md). Payloads of 0.2-8 g (the paper's 0.6-31 % of
+/// the mass) within 1.5 cm of O in x and y and 0.8-4 cm below it (the
+/// paper's box by the arm ratio, about 1/6); crazyflie-plus-payload's
+/// gains (the paper's poles) times 0.5-2; steps of 0.2-1 m; the thrust
+/// offset b within -3..+5 mN and d within +-30 uN m (the paper's share of
+/// the hover thrust and torque); a voltage limit of 3.2-4.2 V (at 8 g the
+/// hover takes 2.4 V); motor lag of 10-50 ms; rotor drag as the paper's
+/// (its unit is per thrust); drag areas of up to 1e-3 m^2 (the paper's
+/// drag over weight) at a centre of pressure within 5 mm of O; wind of up
+/// to 2 m/s a component, gusts of 1.5 m/s.
+const CRAZYFLIE: Ranges = Ranges {
+    vehicle: CRAZYFLIE_VEHICLE_TOML,
+    v_max_line: "v_max = 4.2",
+    payload_mass: (0.0002, 0.008),
+    payload_xy: 0.015,
+    payload_z: (-0.04, -0.008),
+    grasped: (0.004, [0.003, -0.002, -0.015]),
+    gains: [
+        [0.05, 0.0075, 0.01],
+        [5.4e-4, 8.1e-5, 1.08e-4],
+        [5.4e-4, 8.1e-5, 1.08e-4],
+        [3.17e-3, 4.76e-4, 6.34e-4],
+    ],
+    step: (0.2, 1.0),
+    b: (-0.003, 0.005),
+    d: (-3e-5, 3e-5),
+    v_max: (3.2, 4.2),
+    tau: (0.01, 0.05),
+    rotor_drag: (0.0, 0.05),
+    drag_area: (0.0, 0.001),
+    centre_of_pressure: 0.005,
+    wind: 2.0,
+    gust: 1.5,
+    visible_wind: 0.5,
+    visible_area: 1.5e-4,
+    visible_rotor_drag: VISIBLE_ROTOR_DRAG,
+};
 
 /// A payload change in flight.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EventKind {
-    /// A 0.15 kg payload taken aboard at (0.02, -0.01, -0.12) m.
+    /// A payload taken aboard: the paper's 0.15 kg at (0.02, -0.01,
+    /// -0.12) m, the Crazyflie's 4 g at (3, -2, -15) mm.
     Grasp,
     /// The payload let go.
     Release,
@@ -135,6 +281,9 @@ pub struct Case {
     /// The slip's number: an index into [`visible_numbers`] (taken modulo
     /// its length, which depends on the scenario).
     pub slip_number: usize,
+    /// The envelope it is drawn from (the paper's unless said).
+    #[serde(default, skip_serializing_if = "Envelope::is_paper")]
+    pub envelope: Envelope,
 }
 
 /// A time on the tick grid of period `ts`.
@@ -155,39 +304,48 @@ fn stream(seed: u64, id: u64) -> ChaCha8Rng {
 /// numbers do not depend on the models; the slip's model is drawn among
 /// those that can fly the case ([`Case::refusals`]).
 pub fn draw(seed: u64, id: u64, registry: &Arc<Registry>) -> Case {
+    draw_in(Envelope::Paper, seed, id, registry)
+}
+
+/// [`draw`] from `envelope`: case `id` of seed `seed` there.
+pub fn draw_in(envelope: Envelope, seed: u64, id: u64, registry: &Arc<Registry>) -> Case {
+    let e = envelope.ranges();
+    let within = |r: &mut ChaCha8Rng, (lo, hi): (f64, f64)| r.random_range(lo..hi);
     let mut r = stream(seed, id);
     let ts = [5e-4, 1e-3, 2e-3][r.random_range(0..3usize)];
     let duration = on_grid(r.random_range(2.0..8.0), ts);
     let at = |fraction: f64| on_grid(fraction * duration, ts);
     let payload = r.random_bool(0.75).then(|| {
-        let m = r.random_range(0.01..0.5);
-        (m, [r.random_range(-0.1..0.1), r.random_range(-0.1..0.1), r.random_range(-0.25..-0.05)])
+        let m = within(&mut r, e.payload_mass);
+        let xy = (-e.payload_xy, e.payload_xy);
+        (m, [within(&mut r, xy), within(&mut r, xy), within(&mut r, e.payload_z)])
     });
     let event = r.random_bool(0.5).then(|| {
         let kind = if payload.is_some() { EventKind::Release } else { EventKind::Grasp };
         (kind, at(r.random_range(0.2..0.8)))
     });
-    let mut gains = TABLE_V;
+    let mut gains = e.gains;
     for g in gains.iter_mut().flatten() {
         *g *= r.random_range(0.5..2.0);
     }
-    let step = (at(r.random_range(0.05..0.2)), r.random_range(0.5..2.0));
+    let step = (at(r.random_range(0.05..0.2)), within(&mut r, e.step));
     let doublets = [(); 3].map(|()| {
         let start = at(r.random_range(0.1..0.6));
         let width = at(r.random_range(0.05..0.15)).max(ts);
         let a = r.random_range(0.05..0.2);
         Doublet { start, width, amplitude: if r.random_bool(0.5) { -a } else { a } }
     });
-    let (b, d, v_max) = (r.random_range(-0.2..0.3), r.random_range(-0.002..0.002), r.random_range(8.0..11.1));
+    let (b, d, v_max) = (within(&mut r, e.b), within(&mut r, e.d), within(&mut r, e.v_max));
     let limits = (r.random_range(0.8..1.5), r.random_range(20.0..60.0));
     let effects = r.random_bool(0.5).then(|| {
-        let tau = r.random_bool(0.5).then(|| r.random_range(0.01..0.1));
-        let rotor_drag = r.random_range(0.0..0.05);
-        let drag_area = [(); 3].map(|()| r.random_range(0.0..0.06));
-        let centre_of_pressure = [(); 3].map(|()| r.random_range(-0.03..0.03));
-        let wind = [(); 3].map(|()| r.random_range(-4.0..4.0));
+        let tau = r.random_bool(0.5).then(|| within(&mut r, e.tau));
+        let rotor_drag = within(&mut r, e.rotor_drag);
+        let drag_area = [(); 3].map(|()| within(&mut r, e.drag_area));
+        let cp = (-e.centre_of_pressure, e.centre_of_pressure);
+        let centre_of_pressure = [(); 3].map(|()| within(&mut r, cp));
+        let wind = [(); 3].map(|()| within(&mut r, (-e.wind, e.wind)));
         let (start, width) = (at(r.random_range(0.1..0.6)), at(r.random_range(0.05..0.3)).max(ts));
-        let gust = (start, width, [(); 3].map(|()| r.random_range(-3.0..3.0)));
+        let gust = (start, width, [(); 3].map(|()| within(&mut r, (-e.gust, e.gust))));
         Effects { tau, rotor_drag, drag_area, centre_of_pressure, wind, gust }
     });
     let mut case = Case {
@@ -206,6 +364,7 @@ pub fn draw(seed: u64, id: u64, registry: &Arc<Registry>) -> Case {
         effects,
         slip_model: registry.reference(),
         slip_number: 0,
+        envelope,
     };
     let left_out: Vec<ModelKind> = case.refusals(seed, registry).into_iter().map(|(m, _)| m).collect();
     // The reference always flies (`Registry::leaving_out`): the list is never empty.
@@ -249,8 +408,8 @@ impl Case {
             EventKind::Release => format!("\n[[event]]\nkind = \"release\"\nat = {at}\n"),
             EventKind::Grasp => format!(
                 "\n[[event]]\nkind = \"grasp\"\nat = {at}\nmass = {}\nposition = {}\n",
-                GRASPED.0,
-                vec3(GRASPED.1)
+                self.envelope.ranges().grasped.0,
+                vec3(self.envelope.ranges().grasped.1)
             ),
         });
         let wind = self.effects.as_ref().map_or(String::new(), |e| {
@@ -279,10 +438,12 @@ impl Case {
             duration = self.duration,
             ts = self.ts,
         );
-        let mut vehicle = PAPER_VEHICLE_TOML
+        let e = self.envelope.ranges();
+        let mut vehicle = e
+            .vehicle
             .replace("b = 0.0", &format!("b = {}", self.b))
             .replace("d = 0.0", &format!("d = {}", self.d))
-            .replace("v_max = 11.1", &format!("v_max = {}", self.v_max));
+            .replace(e.v_max_line, &format!("v_max = {}", self.v_max));
         if let Some(e) = &self.effects {
             if let Some(tau) = e.tau {
                 vehicle += &format!("\n[motor]\ntime_constant = {tau}\n");
@@ -317,7 +478,7 @@ impl Case {
 
     /// The slip of `size` the case carries in its second verdict.
     pub fn slip(&self, scenario: &Scenario, size: f64) -> Slip {
-        let numbers = visible_numbers(scenario);
+        let numbers = visible_numbers_in(self.envelope, scenario);
         Slip {
             model: self.slip_model,
             path: numbers[self.slip_number % numbers.len()].clone(),
@@ -348,16 +509,32 @@ pub const VISIBLE_ROTOR_DRAG: f64 = 0.005;
 /// moments), the payload's mass and lever arm in x and y while it is
 /// aboard from the start, the drag's numbers where the wind makes them act.
 /// The joints' z cannot be seen (the thrust acts along it:
-/// docs/cross-validation.md). For the paper's vehicle, which the envelope
-/// flies.
+/// docs/cross-validation.md). For the paper's vehicle, which the default
+/// envelope flies.
 pub fn visible_numbers(s: &Scenario) -> Vec<String> {
+    visible_numbers_in(Envelope::Paper, s)
+}
+
+/// [`visible_numbers`] of a case of `envelope`: the Crazyflie's one part,
+/// its mass and its tensor's diagonal, in place of the paper's parts.
+pub fn visible_numbers_in(envelope: Envelope, s: &Scenario) -> Vec<String> {
     let part = |name: String, n: PartNumber| Number::Part(name, n);
-    let mut out = vec![part("centre".into(), PartNumber::Mass)];
-    out.extend((1..=4).map(|i| part(format!("motor-{i}"), PartNumber::Mass)));
-    out.extend((1..=4).map(|i| part(format!("propeller-{i}"), PartNumber::Mass)));
-    out.extend((0..3).map(|i| part("centre".into(), PartNumber::Inertia(i))));
-    out.push(part("motor-1".into(), PartNumber::Position(0)));
-    out.push(part("motor-2".into(), PartNumber::Position(1)));
+    let mut out = Vec::new();
+    match envelope {
+        Envelope::Paper => {
+            out.push(part("centre".into(), PartNumber::Mass));
+            out.extend((1..=4).map(|i| part(format!("motor-{i}"), PartNumber::Mass)));
+            out.extend((1..=4).map(|i| part(format!("propeller-{i}"), PartNumber::Mass)));
+            out.extend((0..3).map(|i| part("centre".into(), PartNumber::Inertia(i))));
+            out.push(part("motor-1".into(), PartNumber::Position(0)));
+            out.push(part("motor-2".into(), PartNumber::Position(1)));
+        }
+        Envelope::Crazyflie => {
+            out.push(part("base_link".into(), PartNumber::Mass));
+            out.extend(["ixx", "iyy", "izz"].map(|k| part("base_link".into(), PartNumber::InertiaTensor(k))));
+        }
+    }
+    let e = envelope.ranges();
     out.extend([(1, 0), (2, 1), (3, 0), (4, 1)].map(|(r, i)| Number::RotorJoint(r, i)));
     if let Some(p) = s.payload() {
         out.push(Number::PayloadMass);
@@ -366,12 +543,12 @@ pub fn visible_numbers(s: &Scenario) -> Vec<String> {
     }
     if let Some(a) = s.vehicle().aero() {
         let w = s.wind().steady_G();
-        if a.rotor_drag > VISIBLE_ROTOR_DRAG && w.xy().amax() > VISIBLE_WIND {
+        if a.rotor_drag > e.visible_rotor_drag && w.xy().amax() > e.visible_wind {
             out.push(Number::RotorDrag);
         }
         out.extend(
             (0..3)
-                .filter(|&i| a.drag_area[i] > VISIBLE_AREA && w[i].abs() > VISIBLE_WIND)
+                .filter(|&i| a.drag_area[i] > e.visible_area && w[i].abs() > e.visible_wind)
                 .map(Number::DragArea),
         );
     }
@@ -732,13 +909,24 @@ mod tests {
         assert_eq!(draw(7, 12, &r), draw(7, 12, &r));
         assert_ne!(draw(7, 12, &r), Case { id: 12, ..draw(7, 13, &r) });
         assert_ne!(draw(7, 12, &r), Case { id: 12, ..draw(8, 12, &r) });
-        // Every drawn case of the envelope is a valid scenario whose file
-        // form parses back to the same numbers.
-        for id in 0..40 {
-            let case = draw(3, id, &r);
-            let s = case.scenario(3, &r).unwrap_or_else(|e| panic!("case {id}: {e}"));
-            assert_eq!(s.ts(), case.ts);
-            assert!(!visible_numbers(&s).is_empty());
+        // Every drawn case of each envelope is a valid scenario whose file
+        // form parses back to the same numbers, and each of its visible
+        // numbers names a number of its vehicle.
+        for envelope in Envelope::ALL {
+            for id in 0..40 {
+                let case = draw_in(envelope, 3, id, &r);
+                let s = case.scenario(3, &r).unwrap_or_else(|e| panic!("{envelope:?} case {id}: {e}"));
+                assert_eq!(s.ts(), case.ts);
+                let numbers = visible_numbers_in(envelope, &s);
+                assert!(!numbers.is_empty());
+                for n in 0..numbers.len() {
+                    let slip = Case { slip_number: n, ..case.clone() }.slip(&s, DEFAULT_SLIP);
+                    slip.apply(&s).unwrap_or_else(|e| panic!("{envelope:?} case {id}: {}: {e}", slip.path));
+                }
+            }
         }
+        // The paper's envelope is the default: its cases are `draw`'s.
+        assert_eq!(draw_in(Envelope::Paper, 7, 12, &r), draw(7, 12, &r));
+        assert_ne!(draw_in(Envelope::Crazyflie, 7, 12, &r), draw(7, 12, &r));
     }
 }

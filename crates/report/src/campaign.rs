@@ -13,7 +13,7 @@
 //! engine has its columns like a built-in one, and the cases it could not
 //! fly are listed with why.
 
-use quadcog_mutants::campaign::{Case, EventKind, Found, Judged, Record, clopper_pearson};
+use quadcog_mutants::campaign::{Case, Envelope, EventKind, Found, Judged, Record, clopper_pearson};
 use quadcog_registry::{ModelKind, Registry};
 use quadcog_verdict::Outcome;
 
@@ -254,8 +254,14 @@ fn rate(k: u64, n: u64) -> String {
 pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Option<&str>) -> String {
     let CampaignInputs { seed, cases, slip, .. } = *inputs;
     let whose = part.map_or(String::new(), |p| format!(" ({p}: its {} cases)", records.len()));
+    // The paper's envelope is the default, and its title says none.
+    let envelope = records
+        .first()
+        .map(|r| r.case.envelope)
+        .filter(|e| *e != Envelope::Paper)
+        .map_or(String::new(), |e| format!(", envelope {}", e.name()));
     let mut s = format!(
-        "# Verdict campaign: seed {seed}, {cases} cases, slip {slip:e}{whose}\n\n\
+        "# Verdict campaign: seed {seed}, {cases} cases, slip {slip:e}{envelope}{whose}\n\n\
          Each case is drawn alone from `(seed, id)` (docs/scale-out.md), judged with the models as they are \
          (a correct engine model's FAIL is a false alarm) and with a relative slip of {slip:e} in one drawn \
          number and model the case can show (the slipped model's own PASS is a miss, whatever the other \

@@ -10,7 +10,7 @@ use std::time::Instant;
 use crate::shard::ShardSpec;
 use anyhow::{Context, Result, ensure};
 use quadcog_harness::output::{Staging, write_file};
-use quadcog_mutants::campaign::{Found, Record, draw, run_case};
+use quadcog_mutants::campaign::{Envelope, Found, Record, draw_in, run_case};
 use quadcog_report::campaign::{CampaignInputs, campaign_csv, campaign_markdown};
 
 use crate::common::{Exit, VERSION, bar, out_dir, progress, resolve_shard};
@@ -51,22 +51,28 @@ pub struct Args {
     /// it, FILE-vehicle.toml); prints the --slip to add.
     #[arg(long, value_name = "FILE.toml", requires = "case")]
     emit: Option<PathBuf>,
+    /// The envelope the cases are drawn from: `paper` (the paper's
+    /// vehicle) or `crazyflie` (the Crazyflie 2.x, a physical vehicle that
+    /// every engine flies; docs/scale-out.md).
+    #[arg(long, default_value = "paper", value_parser = Envelope::parse)]
+    envelope: Envelope,
 }
 
 /// The campaign, or with `--case` and `--emit` one case written out.
 pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
-    let Args { cases, seed, slip, out, shard, case, emit } = args;
+    let Args { cases, seed, slip, out, shard, case, emit, envelope } = args;
+    let drawn = Drawn { envelope, seed, slip };
     ensure!(
         !registry.engines().is_empty(),
         "--models: a campaign judges engine models against the reference; name one at least"
     );
     match (case.as_slice(), emit, cases) {
-        ([id], Some(file), _) => emit_case(registry, seed, *id, slip, &file),
+        ([id], Some(file), _) => emit_case(registry, drawn, *id, &file),
         (_, Some(file), _) => {
             anyhow::bail!("--emit {}: writes one case, and --case names {}", file.display(), case.len())
         }
-        ([], None, Some(cases)) => campaign(registry, Cases::First(cases), seed, slip, &out, shard),
-        (_, None, _) if !case.is_empty() => campaign(registry, Cases::Only(case), seed, slip, &out, shard),
+        ([], None, Some(cases)) => campaign(registry, Cases::First(cases), drawn, &out, shard),
+        (_, None, _) if !case.is_empty() => campaign(registry, Cases::Only(case), drawn, &out, shard),
         _ => anyhow::bail!("--cases: how many cases to draw (or --case ID --emit FILE.toml)"),
     }?;
     Ok(Exit::Success)
@@ -82,6 +88,15 @@ fn check_slip(slip: f64) -> Result<()> {
     Ok(())
 }
 
+/// Where a campaign's cases come from: the envelope, the seed, the slip's
+/// size.
+#[derive(Clone, Copy)]
+struct Drawn {
+    envelope: Envelope,
+    seed: u64,
+    slip: f64,
+}
+
 /// The cases a campaign flies.
 enum Cases {
     /// Ids `0..N`.
@@ -95,8 +110,7 @@ enum Cases {
 fn campaign(
     registry: &Arc<Registry>,
     cases: Cases,
-    seed: u64,
-    slip: f64,
+    Drawn { envelope, seed, slip }: Drawn,
     out: &Path,
     shard: Option<ShardSpec>,
 ) -> Result<()> {
@@ -121,12 +135,13 @@ fn campaign(
     let start = Instant::now();
     let mut records = Vec::with_capacity(ids.len());
     for &id in &ids {
-        records.push(run_case(seed, &draw(seed, id, registry), slip, registry));
+        records.push(run_case(seed, &draw_in(envelope, seed, id, registry), slip, registry));
         pb.inc(1);
     }
     pb.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     let run = CampaignRun {
+        envelope,
         seed,
         cases,
         slip,
@@ -199,7 +214,12 @@ pub fn write(
 /// Writes case `id` of `seed` as the scenario file `file` and its vehicle
 /// beside it (`STEM-vehicle.toml`), checks that they load, and prints the
 /// `--slip` its second verdict carries.
-fn emit_case(registry: &Arc<Registry>, seed: u64, id: u64, slip: f64, file: &Path) -> Result<()> {
+fn emit_case(
+    registry: &Arc<Registry>,
+    Drawn { envelope, seed, slip }: Drawn,
+    id: u64,
+    file: &Path,
+) -> Result<()> {
     check_slip(slip)?;
     let stem = file
         .file_stem()
@@ -207,7 +227,7 @@ fn emit_case(registry: &Arc<Registry>, seed: u64, id: u64, slip: f64, file: &Pat
         .with_context(|| format!("--emit {}: not a file name", file.display()))?;
     let vehicle_name = format!("{stem}-vehicle.toml");
     let vehicle_path = file.with_file_name(&vehicle_name);
-    let case = draw(seed, id, registry);
+    let case = draw_in(envelope, seed, id, registry);
     let scenario =
         case.scenario(seed, registry).map_err(|e| anyhow::anyhow!("case {id} of seed {seed}: {e}"))?;
     let (text, vehicle) = case.files(seed, &vehicle_name);
