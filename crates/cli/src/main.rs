@@ -210,6 +210,9 @@ fn main() -> ExitCode {
     // exits 130. A failure to install the handler changes nothing.
     let _ = ctrlc::set_handler(|| {
         if !POLLING.load(Ordering::SeqCst) || INTERRUPTED.swap(true, Ordering::SeqCst) {
+            // The command's own thread must not end first (an engine
+            // killed here fails its read: that error is not the exit).
+            ENDING.store(true, Ordering::SeqCst);
             common::interrupted();
             quadcog_engines::end_all();
             std::process::exit(130);
@@ -228,6 +231,10 @@ fn main() -> ExitCode {
     }));
     let dispatched =
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command, &registry)));
+    // Interrupted: the handler is ending the process with 130.
+    while ENDING.load(Ordering::SeqCst) {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
     // Engine processes kept for runs that did not come end with the command.
     quadcog_engines::end_idle();
     let result = match dispatched {
@@ -243,6 +250,10 @@ fn main() -> ExitCode {
         }
     }
 }
+
+/// Set by the signal handler as it ends the process: the command's thread
+/// then waits for that exit instead of returning its own.
+static ENDING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// Whether a panic is `println!`'s on a closed standard output.
 fn is_broken_pipe(payload: &(dyn std::any::Any + Send)) -> bool {

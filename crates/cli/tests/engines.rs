@@ -600,3 +600,103 @@ fn one_engine_process_serves_many_runs() {
     );
     assert!(err.contains("counted: one run a process"), "the engine's last word: {err}");
 }
+
+/// An engine's children: one forked in its process group ends with it
+/// after a good run; one that left the group (`setsid`) and holds the
+/// engine's output open does not hold the read past the engine's timeout
+/// (before, the read waited for it: 40 s for a 2 s timeout). Each is one
+/// line, and nothing is written.
+#[test]
+fn an_engine_child_ends_with_its_group_and_holds_no_read() {
+    let dir = temp_dir("children");
+    let pids = dir.join("pids");
+    let fly = |fault: &str, out: &str| {
+        std::fs::create_dir_all(&pids).unwrap();
+        let start = Instant::now();
+        let o = quadcog()
+            .arg("--engines")
+            .arg(test_engines())
+            .args(["compare", "hover-no-payload", "--quick", "--models", "rogue", "--out"])
+            .arg(dir.join(out))
+            .env("QUADCOG_ENGINE_FAULT", fault)
+            .env("ROGUE_PIDS", &pids)
+            .output()
+            .expect("runs");
+        let seen: Vec<u32> = std::fs::read_dir(&pids)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().parse().unwrap())
+            .collect();
+        std::fs::remove_dir_all(&pids).unwrap();
+        (o, start.elapsed(), seen)
+    };
+    let (o, _, seen) = fly("fork", "fork");
+    assert!(dir.join("fork/report.md").is_file(), "{}", text(&o));
+    assert!(seen.len() >= 2, "an engine and its child at least: {seen:?}");
+    for pid in &seen {
+        assert!(!alive(*pid), "process {pid} of the engine's group outlived quadcog");
+    }
+    let (o, took, seen) = fly("setsid-hang", "setsid");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("did not answer within 2 s"), "{err}");
+    assert!(!dir.join("setsid").exists());
+    // The engine's 2 s, its exit's grace and the study's other runs: far
+    // under the child's 1000 s sleep, which held the read before.
+    assert!(took < Duration::from_secs(HELD_READ_BOUND), "{took:?}: {err}");
+    // The child left the group: it is the engine's to end (here, the test's).
+    for pid in seen.iter().filter(|p| alive(**p)) {
+        let _ = Command::new("kill").args(["-KILL", &pid.to_string()]).status();
+    }
+}
+
+/// Seconds a command may take when an engine hangs with a 2 s timeout and
+/// a child holds its output: its timeout, two seconds' grace at its end,
+/// and the quick study's other runs; the child sleeps 1000 s.
+const HELD_READ_BOUND: u64 = 60;
+
+/// An engine's folder is resolved once: a relative `--engines DIR` whose
+/// engine's command is `./run.sh` starts `DIR/NAME/run.sh` (before, the
+/// folder was joined twice: `cannot start eng/mine/./run.sh`). And the
+/// runs' files go under an existing `TMPDIR` only: a missing one is one
+/// line naming it, and quadcog makes no folder there.
+#[test]
+fn engine_paths_are_resolved_once_and_tmpdir_must_exist() {
+    let dir = temp_dir("paths");
+    let mine = dir.join("eng/mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    let example = root().join("engines/example");
+    let toml = std::fs::read_to_string(example.join("engine.toml"))
+        .unwrap()
+        .replace("command = [\"python3\", \"engine.py\"]", "command = [\"./run.sh\"]");
+    std::fs::write(mine.join("engine.toml"), toml).unwrap();
+    let script = mine.join("run.sh");
+    std::fs::write(&script, format!("#!/bin/sh\nexec python3 {:?}\n", example.join("engine.py"))).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let compare = |tmp: Option<&Path>, out: &str| {
+        let mut c = quadcog();
+        c.current_dir(&dir).args([
+            "--engines",
+            "eng",
+            "compare",
+            "hover-no-payload",
+            "--quick",
+            "--models",
+            "mine",
+        ]);
+        c.args(["--duration", "1", "--out", out]);
+        if let Some(t) = tmp {
+            c.env("TMPDIR", t);
+        }
+        c.output().expect("runs")
+    };
+    let o = compare(None, "relative");
+    assert!(o.status.success(), "{}", text(&o));
+    let missing = dir.join("no-such-tmp");
+    let o = compare(Some(&missing), "never");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("(TMPDIR, which must exist)") && err.contains("no-such-tmp"), "{err}");
+    assert!(!missing.exists(), "quadcog made {}", missing.display());
+    assert!(!dir.join("never").exists());
+}

@@ -19,12 +19,16 @@ use crate::spec::EngineSpec;
 /// `FAULT` for every engine, `ENGINE:FAULT` for one (docs/engines.md).
 pub const FAULT_VARIABLE: &str = "QUADCOG_ENGINE_FAULT";
 
-/// A fresh folder for one run's vehicle files.
-fn run_folder(engine: &str) -> std::io::Result<PathBuf> {
+/// A fresh folder for one run's vehicle files, in the temporary folder
+/// (`TMPDIR`), which must exist: quadcog makes no folder above its own.
+fn run_folder(engine: &str) -> Result<PathBuf, String> {
     static RUNS: AtomicU64 = AtomicU64::new(0);
     let n = RUNS.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("quadcog-{engine}-{}-{n}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
+    let tmp = std::env::temp_dir();
+    let dir = tmp.join(format!("quadcog-{engine}-{}-{n}", std::process::id()));
+    std::fs::create_dir(&dir).map_err(|e| {
+        format!("cannot make a folder for its files in {} (TMPDIR, which must exist): {e}", tmp.display())
+    })?;
     Ok(dir)
 }
 
@@ -45,7 +49,7 @@ fn hello(
     dt: f64,
     refinement: u32,
 ) -> Result<(PathBuf, String), String> {
-    let files = run_folder(&spec.name).map_err(|e| format!("cannot make a folder for its files: {e}"))?;
+    let files = run_folder(&spec.name)?;
     let write = |name: &str, text: &str| -> Result<PathBuf, String> {
         let path = files.join(name);
         std::fs::write(&path, text).map_err(|e| {

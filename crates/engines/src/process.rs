@@ -9,6 +9,8 @@
 //! end.
 
 use std::io::{BufRead, BufReader, Read, Write};
+use std::os::fd::AsRawFd;
+use std::os::unix::process::CommandExt;
 use std::path::PathBuf;
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -52,6 +54,23 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// Kills the engine and every process of its group: it leads a group of
+/// its own ([`Link::spawn`]), so a child it forked, a wrapper script's
+/// background job included, ends with it (one that left the group with
+/// `setsid` does not, but it cannot hold a read past the timeout:
+/// [`Link::readable`]).
+fn kill(child: &mut Child) {
+    if let Ok(pid) = libc::pid_t::try_from(child.id()) {
+        // SAFETY: kill(2) with a negative pid signals that process group;
+        // it touches no memory of ours. The group is the engine's own (it
+        // was started as its leader), so no other process is named.
+        unsafe {
+            libc::kill(-pid, libc::SIGKILL);
+        }
+    }
+    let _ = child.kill();
+}
+
 /// Kills every engine process this process started that is still alive,
 /// and removes its run's files: for a program about to exit without
 /// unwinding (a signal handler's `std::process::exit`). Every other exit
@@ -61,7 +80,7 @@ pub fn end_all() {
     let live = std::mem::take(&mut *lock(&LIVE));
     for (_, child, files) in live {
         let mut child = lock(&child);
-        let _ = child.kill();
+        kill(&mut child);
         let _ = child.wait();
         if let Some(files) = files {
             let _ = std::fs::remove_dir_all(files);
@@ -168,10 +187,10 @@ pub(crate) struct Link {
     pub(crate) protocol: u32,
 }
 
-/// The watchdog of one engine: a thread that kills the engine when an
-/// answer is overdue, so that a read on the run's own thread needs no
-/// timeout of its own (a read through another thread would cost a second
-/// wake-up every tick).
+/// The watchdog of one engine's writes: a thread that kills the engine
+/// and its group when a write is overdue (an engine that does not read a
+/// hello larger than its pipe holds). Reads wait by `poll(2)` instead
+/// ([`Link::readable`]).
 struct Watch {
     /// When the answer now awaited is overdue, in ms since `start`; 0 when
     /// none is awaited.
@@ -201,7 +220,7 @@ impl Watch {
                 let deadline = w.deadline.load(Ordering::SeqCst);
                 if deadline != 0 && w.now() > deadline {
                     w.fired.store(true, Ordering::SeqCst);
-                    let _ = lock(&child).kill();
+                    kill(&mut lock(&child));
                     return;
                 }
             }
@@ -227,7 +246,8 @@ impl Drop for Link {
     fn drop(&mut self) {
         self.watch.done.store(true, Ordering::SeqCst);
         lock(&LIVE).retain(|(id, ..)| *id != self.id);
-        // Closing its input ends the engine; one that does not end is killed.
+        // Closing its input ends the engine; one that does not end is
+        // killed. Its group goes either way: a child it left behind dies.
         drop(self.stdin.take());
         let start = Instant::now();
         loop {
@@ -236,13 +256,13 @@ impl Drop for Link {
             match status {
                 Ok(Some(_)) => break,
                 Ok(None) if start.elapsed() < EXIT_GRACE => std::thread::sleep(Duration::from_millis(5)),
-                _ => {
-                    let _ = self.child().kill();
-                    let _ = self.child().wait();
-                    break;
-                }
+                _ => break,
             }
         }
+        let mut child = self.child();
+        kill(&mut child);
+        let _ = child.wait();
+        drop(child);
         self.run_ended();
     }
 }
@@ -264,6 +284,8 @@ impl Link {
         let spawned = Command::new(&program)
             .args(&spec.command[1..])
             .current_dir(&spec.dir)
+            // The leader of a group of its own: ended as a group.
+            .process_group(0)
             .env("PYTHONPATH", python_path)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
@@ -352,35 +374,85 @@ impl Link {
         format!("did not answer within {} s (timeout in engine.toml); killed", self.timeout.as_secs_f64())
     }
 
-    /// Runs `read` with the watchdog armed: an engine that does not
-    /// answer within the timeout is killed, which ends the read.
-    fn watched<T>(&mut self, read: impl FnOnce(&mut BufReader<ChildStdout>) -> T) -> Result<T, String> {
-        self.watch.arm(self.timeout);
-        let result = read(&mut self.stdout);
-        self.watch.disarm();
-        if self.watch.fired.load(Ordering::SeqCst) { Err(self.overdue()) } else { Ok(result) }
+    /// Waits until the engine's output has bytes buffered or to read (or
+    /// is closed), at most until `deadline`: past it the engine and its
+    /// group are killed. The wait is `poll(2)` on the pipe itself, so no
+    /// process that keeps the pipe open (a child that left the group)
+    /// holds a read past the timeout, and a tick costs no second thread's
+    /// wake-up.
+    fn readable(&mut self, deadline: Instant) -> Result<(), String> {
+        if !self.stdout.buffer().is_empty() {
+            return Ok(());
+        }
+        let fd = self.stdout.get_ref().as_raw_fd();
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                kill(&mut self.child());
+                return Err(self.overdue());
+            }
+            let ms = libc::c_int::try_from(left.as_millis().max(1)).unwrap_or(libc::c_int::MAX);
+            let mut pfd = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
+            // SAFETY: one pollfd of a pipe this link owns, valid for the
+            // call; poll(2) writes only its revents.
+            let n = unsafe { libc::poll(&mut pfd, 1, ms) };
+            if n > 0 {
+                return Ok(());
+            }
+            if n < 0 && std::io::Error::last_os_error().kind() != std::io::ErrorKind::Interrupted {
+                return Err(format!("cannot be waited for ({})", std::io::Error::last_os_error()));
+            }
+        }
     }
 
-    /// The engine's welcome line, at most [`MAX_LINE`] bytes.
+    /// The engine's welcome line, at most [`MAX_LINE`] bytes, within the
+    /// timeout.
     pub(crate) fn welcome_line(&mut self) -> Result<String, String> {
-        let mut buf = Vec::new();
-        let read = self.watched(|out| out.take(MAX_LINE as u64).read_until(b'\n', &mut buf))?;
-        match read {
-            Ok(_) if buf.ends_with(b"\n") => Ok(String::from_utf8_lossy(&buf).trim().to_owned()),
-            Ok(_) if buf.len() >= MAX_LINE => Err(format!("sent a welcome longer than {MAX_LINE} bytes")),
-            Ok(_) | Err(_) if buf.is_empty() => Err(self.ended("closed its output before its welcome")),
-            Ok(_) => Err(self.ended("closed its output in its welcome")),
-            Err(e) => Err(self.ended(&format!("cannot be read ({e})"))),
+        let deadline = Instant::now() + self.timeout;
+        let mut line = Vec::new();
+        loop {
+            self.readable(deadline)?;
+            let chunk = match self.stdout.fill_buf() {
+                Ok(chunk) => chunk,
+                Err(e) => return Err(self.ended(&format!("cannot be read ({e})"))),
+            };
+            if chunk.is_empty() {
+                let what = if line.is_empty() {
+                    "closed its output before its welcome"
+                } else {
+                    "closed its output in its welcome"
+                };
+                return Err(self.ended(what));
+            }
+            let (take, done) = match chunk.iter().position(|&b| b == b'\n') {
+                Some(i) => (i + 1, true),
+                None => (chunk.len(), false),
+            };
+            let take = take.min(MAX_LINE - line.len());
+            line.extend_from_slice(&chunk[..take]);
+            self.stdout.consume(take);
+            if done && line.ends_with(b"\n") {
+                return Ok(String::from_utf8_lossy(&line).trim().to_owned());
+            }
+            if line.len() >= MAX_LINE {
+                return Err(format!("sent a welcome longer than {MAX_LINE} bytes"));
+            }
         }
     }
 
-    /// The engine's next state frame.
+    /// The engine's next state frame, within the timeout.
     pub(crate) fn state(&mut self) -> Result<[f64; STATE_LEN], String> {
+        let deadline = Instant::now() + self.timeout;
         let mut bytes = [0u8; STATE_LEN * 8];
-        match self.watched(|out| out.read_exact(&mut bytes))? {
-            Ok(()) => Ok(state_of(&bytes)),
-            Err(_) => Err(self.ended("closed its output")),
+        let mut filled = 0;
+        while filled < bytes.len() {
+            self.readable(deadline)?;
+            match self.stdout.read(&mut bytes[filled..]) {
+                Ok(0) | Err(_) => return Err(self.ended("closed its output")),
+                Ok(n) => filled += n,
+            }
         }
+        Ok(state_of(&bytes))
     }
 
     /// What happened to an engine whose pipe failed: how it exited, if it

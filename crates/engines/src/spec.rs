@@ -113,6 +113,13 @@ impl EngineSpec {
                 )
                 .into());
         }
+        // The folder resolved once, against the folder quadcog runs in:
+        // the engine runs in it, and a command relative to it is joined to
+        // it once (a relative `--engines DIR` is not joined twice).
+        let dir = dir.canonicalize().unwrap_or_else(|_| {
+            let here = if dir.as_os_str().is_empty() { Path::new(".") } else { dir.as_path() };
+            std::path::absolute(here).unwrap_or(dir.clone())
+        });
         if file.command.is_empty() || file.command[0].is_empty() {
             return Err(f.invalid("command", "names no program").into());
         }
@@ -273,8 +280,13 @@ mod tests {
         assert_eq!(s.program(), Path::new("python3"), "a bare program is looked up in PATH");
         assert_eq!((s.order, s.dt, s.timeout, s.screen), (1.0, 1e-4, DEFAULT_TIMEOUT, DEFAULT_SCREEN));
         assert!(s.supports(Feature::Wind) && !s.supports(Feature::MotorLag));
+        // Relative to the folder, resolved once against the current one:
+        // the engine starts in its folder, so a relative path would be
+        // joined to it twice.
         let relative = spec(&GOOD.replace("\"python3\"", "\"../../.venv/bin/python\"")).unwrap();
-        assert_eq!(relative.program(), Path::new("engines/mine/../../.venv/bin/python"));
+        let here = std::env::current_dir().unwrap();
+        assert_eq!(relative.program(), here.join("engines/mine/../../.venv/bin/python"));
+        assert!(relative.program().is_absolute());
     }
 
     #[test]

@@ -1,8 +1,11 @@
 """Breaks quadcog's engine protocol as its fault says (see engine.toml):
 crash, eof and nan at advance 100, hang at advance 10 (sleeping, deaf to
 its input), welcome (a malformed welcome), order (a welcome of another
-order), silent (no welcome at all), none (a well-behaved still body).
-With ROGUE_PIDS set, it leaves a file named by its pid in that folder."""
+order), silent (no welcome at all), none (a well-behaved still body);
+fork (a child forked at the start that sleeps holding the output, the
+engine well behaved), setsid-hang (such a child that leaves the process
+group, and the engine hangs at advance 10). With ROGUE_PIDS set, it and
+its child leave a file named by their pid in that folder."""
 
 import json
 import math
@@ -13,6 +16,14 @@ import time
 import quadcog_engine as qe
 
 fault = json.loads(sys.stdin.readline()).get("fault") or "none"
+if fault in ("fork", "setsid-hang") and os.fork() == 0:
+    # The child: it keeps the output pipe open and outlives a well-behaved run.
+    if fault == "setsid-hang":
+        os.setsid()
+    if os.environ.get("ROGUE_PIDS"):
+        open(os.path.join(os.environ["ROGUE_PIDS"], str(os.getpid())), "w").close()
+    time.sleep(1000)
+    os._exit(0)
 if os.environ.get("ROGUE_PIDS"):
     open(os.path.join(os.environ["ROGUE_PIDS"], str(os.getpid())), "w").close()
 out = sys.stdout.buffer
@@ -44,7 +55,7 @@ while True:
         if n == 100 and fault == "eof":
             os.close(1)
             time.sleep(1000)
-        if n == 10 and fault == "hang":
+        if n == 10 and fault in ("hang", "setsid-hang"):
             time.sleep(1000)
         if n == 100 and fault == "nan":
             state = ((math.nan, 0.0, 0.0),) + state[1:]
