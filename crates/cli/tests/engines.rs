@@ -700,3 +700,22 @@ fn engine_paths_are_resolved_once_and_tmpdir_must_exist() {
     assert!(!missing.exists(), "quadcog made {}", missing.display());
     assert!(!dir.join("never").exists());
 }
+
+/// docs/engines.md's table of what each shipped engine flies is what the
+/// engines' files say: each engine's row lists its `engine.toml`'s
+/// features (the welcome must confirm them), in the files' order.
+#[test]
+fn the_page_lists_what_each_shipped_engine_flies() {
+    let page = std::fs::read_to_string(root().join("docs/engines.md")).unwrap();
+    let specs = quadcog_engines::discover(&[root().join("engines")]).expect("the shipped engines");
+    assert!(specs.len() >= 3, "example, mujoco, drake: {specs:?}");
+    for spec in specs {
+        let features: Vec<String> = spec
+            .features
+            .iter()
+            .map(|f| format!("`{}`", serde_json::to_value(f).unwrap().as_str().unwrap()))
+            .collect();
+        let row = format!("| {} | {} |", spec.name, features.join(", "));
+        assert!(page.contains(&row), "docs/engines.md has no row {row:?}");
+    }
+}
