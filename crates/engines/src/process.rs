@@ -28,6 +28,10 @@ pub const SHIPPED_ENGINES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../en
 /// is killed.
 const EXIT_GRACE: Duration = Duration::from_secs(2);
 
+/// How long an engine whose pipe failed may take to exit by itself, so
+/// that its exit status can be told, before it is killed.
+const ENDED_GRACE: Duration = Duration::from_millis(500);
+
 /// Lines of the engine's standard error kept for a message.
 const STDERR_LINES: usize = 20;
 
@@ -58,17 +62,59 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 /// its own ([`Link::spawn`]), so a child it forked, a wrapper script's
 /// background job included, ends with it (one that left the group with
 /// `setsid` does not, but it cannot hold a read past the timeout:
-/// [`Link::readable`]).
+/// [`Link::readable`]). The group is signalled only while the engine is
+/// not yet reaped: until then its pid, the group's id, cannot be another
+/// process's. Every path reaps after this ([`reap_after_its_group`]).
 fn kill(child: &mut Child) {
-    if let Ok(pid) = libc::pid_t::try_from(child.id()) {
+    if let Ok(pid) = libc::pid_t::try_from(child.id())
+        && waitable(child).is_some()
+    {
         // SAFETY: kill(2) with a negative pid signals that process group;
         // it touches no memory of ours. The group is the engine's own (it
-        // was started as its leader), so no other process is named.
+        // was started as its leader, and is not reaped), so no other
+        // process is named.
         unsafe {
             libc::kill(-pid, libc::SIGKILL);
         }
     }
     let _ = child.kill();
+}
+
+/// Whether the engine is still ours to signal (`Some`: running or exited
+/// and not yet reaped) and whether it has exited (`Some(true)`), without
+/// reaping it (`waitid(2)` with `WNOWAIT`).
+fn waitable(child: &Child) -> Option<bool> {
+    let pid = libc::id_t::try_from(child.id()).ok()?;
+    // SAFETY: waitid(2) writes only the siginfo_t we own; WNOWAIT leaves
+    // the child waitable, WNOHANG returns at once.
+    unsafe {
+        let mut info: libc::siginfo_t = std::mem::zeroed();
+        let r = libc::waitid(libc::P_PID, pid, &mut info, libc::WEXITED | libc::WNOHANG | libc::WNOWAIT);
+        (r == 0).then(|| info.si_pid() != 0)
+    }
+}
+
+/// Waits up to `grace` for the engine to exit, kills what is left of its
+/// group (the engine too, if it has not exited), then reaps it: its exit
+/// status if it exited by itself within the grace.
+fn reap_after_its_group(child: &Mutex<Child>, grace: Duration) -> Option<std::process::ExitStatus> {
+    let start = Instant::now();
+    let exited = loop {
+        // The guard is dropped before the sleep: the watchdog may lock it.
+        let state = waitable(&lock(child));
+        match state {
+            Some(false) if start.elapsed() < grace => std::thread::sleep(Duration::from_millis(5)),
+            Some(exited) => break exited,
+            // Reaped already (or not ours): nothing of its group is named.
+            None => break false,
+        }
+    };
+    let mut child = lock(child);
+    // Unreaped still: the group's id is the engine's (a SIGKILL to an
+    // engine that has exited changes nothing of its status).
+    kill(&mut child);
+    let status = child.wait().ok();
+    if exited { status } else { None }
 }
 
 /// Kills every engine process this process started that is still alive,
@@ -117,8 +163,8 @@ pub(crate) fn take_idle(spec: &EngineSpec) -> Option<Link> {
         let i = idle.iter().position(|(k, _)| *k == key)?;
         let (_, mut link) = idle.swap_remove(i);
         drop(idle);
-        let status = link.child().try_wait();
-        if matches!(status, Ok(None)) {
+        let running = waitable(&link.child()) == Some(false);
+        if running {
             link.timeout = Duration::from_secs_f64(spec.timeout);
             lock(&link.stderr).clear();
             return Some(link);
@@ -249,20 +295,7 @@ impl Drop for Link {
         // Closing its input ends the engine; one that does not end is
         // killed. Its group goes either way: a child it left behind dies.
         drop(self.stdin.take());
-        let start = Instant::now();
-        loop {
-            // The guard is dropped before an arm locks the child again.
-            let status = self.child().try_wait();
-            match status {
-                Ok(Some(_)) => break,
-                Ok(None) if start.elapsed() < EXIT_GRACE => std::thread::sleep(Duration::from_millis(5)),
-                _ => break,
-            }
-        }
-        let mut child = self.child();
-        kill(&mut child);
-        let _ = child.wait();
-        drop(child);
+        reap_after_its_group(&self.child, EXIT_GRACE);
         self.run_ended();
     }
 }
@@ -458,17 +491,8 @@ impl Link {
     /// What happened to an engine whose pipe failed: how it exited, if it
     /// did, with the last line of its standard error.
     fn ended(&mut self, what: &str) -> String {
-        let start = Instant::now();
-        let status = loop {
-            let status = self.child().try_wait();
-            match status {
-                Ok(Some(status)) => break Some(status),
-                Ok(None) if start.elapsed() < Duration::from_millis(500) => {
-                    std::thread::sleep(Duration::from_millis(5))
-                }
-                _ => break None,
-            }
-        };
+        // A failed pipe ends the engine's run: it and its group go now.
+        let status = reap_after_its_group(&self.child, ENDED_GRACE);
         let how = match status {
             Some(s) if s.success() => format!("{what}: it exited"),
             Some(s) => format!("{what}: it crashed ({s})"),
