@@ -107,12 +107,13 @@ class MuJoCo(qe.Engine):
         elif self.fault and self.fault not in ("placeholder-inertia", "no-carry"):
             raise SystemExit(f"mujoco: unknown fault {self.fault!r}")
         aero = v["aero"]
-        self.wind = np.zeros(3)
+        self.wind = (0.0, 0.0, 0.0)
         self.k_r = aero["rotor_drag"] if aero else 0.0
-        self.half_rho_cda = 0.5 * aero["air_density"] * np.array(aero["drag_area"]) if aero else np.zeros(3)
-        self.p_OCp_B = np.array(aero["p_OCp_B"]) if aero else np.zeros(3)
-        self.body_drag = bool(np.any(self.half_rho_cda))
-        self.p_OJ_B = np.array([r["p_OJ_B"] for r in v["rotors"]])
+        self.half_rho_cda = tuple(0.5 * aero["air_density"] * a for a in aero["drag_area"]) if aero else (0.0,) * 3
+        self.p_OCp_B = tuple(aero["p_OCp_B"]) if aero else (0.0,) * 3
+        self.body_drag = any(self.half_rho_cda)
+        self.p_OJ_B = [tuple(r["p_OJ_B"]) for r in v["rotors"]]
+        self.force_G, self.torque_G = np.zeros(3), np.zeros(3)
         self.act_of_thrust = np.array([m.actuator_actadr[t] for t in self.thrust])
         mujoco.set_mjcb_passive(self.passive if aero else None)
         self.fresh = True
@@ -124,23 +125,34 @@ class MuJoCo(qe.Engine):
 
     def passive(self, m, d):
         """The air's loads at this RK4 stage (docs/model.md section 8), as
-        one wrench about O: rotor drag at each J_i, body drag at Cp."""
-        R = d.xmat[self.body].reshape(3, 3)
-        w_B = d.qvel[3:6]
-        air_O_B = R.T @ (d.qvel[0:3] - self.wind)
-        force_B, torque_B = np.zeros(3), np.zeros(3)
+        one wrench about O: rotor drag at each J_i, body drag at Cp. Plain
+        Python on floats: numpy on 3-vectors (np.cross) made a flight with
+        air loads cost four times one without (Drake's Air measured the
+        same: 550 us a call against 20 us)."""
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = d.xmat[self.body].tolist()
+        vx, vy, vz, p, q, r = d.qvel[0:6].tolist()
+        wx, wy, wz = self.wind
+        # O's airspeed in {B}: R^T of (v_GO_G - wind); MuJoCo's w is in {B}.
+        ux, uy, uz = vx - wx, vy - wy, vz - wz
+        ax, ay, az = r00 * ux + r10 * uy + r20 * uz, r01 * ux + r11 * uy + r21 * uz, r02 * ux + r12 * uy + r22 * uz
+        fx = fy = fz = tx = ty = tz = 0.0
         if self.k_r:
-            v_J_B = air_O_B + np.cross(w_B, self.p_OJ_B)
-            v_J_B[:, 2] = 0.0
-            f_B = -self.k_r * self.thrusts()[:, None] * v_J_B
-            force_B += f_B.sum(axis=0)
-            torque_B += np.cross(self.p_OJ_B, f_B).sum(axis=0)
+            for (jx, jy, jz), F in zip(self.p_OJ_B, self.thrusts().tolist()):
+                # J_i's airspeed in the rotor plane: O's plus w x p_OJ_B, z dropped.
+                gx = -self.k_r * F * (ax + q * jz - r * jy)
+                gy = -self.k_r * F * (ay + r * jx - p * jz)
+                fx, fy = fx + gx, fy + gy
+                tx, ty, tz = tx - jz * gy, ty + jz * gx, tz + jx * gy - jy * gx
         if self.body_drag:
-            v_C_B = air_O_B + np.cross(w_B, self.p_OCp_B)
-            f_B = -self.half_rho_cda * np.abs(v_C_B) * v_C_B
-            force_B += f_B
-            torque_B += np.cross(self.p_OCp_B, f_B)
-        mujoco.mj_applyFT(m, d, R @ force_B, R @ torque_B, d.xpos[self.body], self.body, d.qfrc_passive)
+            cx, cy, cz = self.p_OCp_B
+            ux, uy, uz = ax + q * cz - r * cy, ay + r * cx - p * cz, az + p * cy - q * cx
+            hx, hy, hz = self.half_rho_cda
+            gx, gy, gz = -hx * abs(ux) * ux, -hy * abs(uy) * uy, -hz * abs(uz) * uz
+            fx, fy, fz = fx + gx, fy + gy, fz + gz
+            tx, ty, tz = tx + cy * gz - cz * gy, ty + cz * gx - cx * gz, tz + cx * gy - cy * gx
+        self.force_G[:] = (r00 * fx + r01 * fy + r02 * fz, r10 * fx + r11 * fy + r12 * fz, r20 * fx + r21 * fy + r22 * fz)
+        self.torque_G[:] = (r00 * tx + r01 * ty + r02 * tz, r10 * tx + r11 * ty + r12 * tz, r20 * tx + r21 * ty + r22 * tz)
+        mujoco.mj_applyFT(m, d, self.force_G, self.torque_G, d.xpos[self.body], self.body, d.qfrc_passive)
 
     def reset(self, p, q, v, w):
         d = self.data
@@ -189,7 +201,7 @@ class MuJoCo(qe.Engine):
             for t, r, u in zip(self.thrust, self.reaction, volts):
                 d.act[self.model.actuator_actadr[t]] = d.act[self.model.actuator_actadr[r]] = u
         self.fresh = False
-        self.wind[:] = wind
+        self.wind = tuple(map(float, wind))
         for _ in range(self.steps(ts)):
             mujoco.mj_step(self.model, d)
         return self.answer()
