@@ -173,7 +173,8 @@ pub fn one_line(e: &anyhow::Error) -> String {
 /// Checks, before any measurement, that the document at `path` has the
 /// generated table `marker` opens (so a missing marker costs nothing).
 pub fn check_doc(path: &Path, marker: &str) -> Result<()> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let text = quadcog_input::read_text_to_rewrite(path, quadcog_input::MAX_DOC_BYTES)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
     tables::splice_generated(&text, marker, "").map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     Ok(())
 }
@@ -182,7 +183,8 @@ pub fn check_doc(path: &Path, marker: &str) -> Result<()> {
 /// table `marker` opens, reading the document again (it may have changed
 /// while the measurement ran); atomic.
 pub fn write_into_doc(path: &Path, marker: &str, table: &str) -> Result<()> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let text = quadcog_input::read_text_to_rewrite(path, quadcog_input::MAX_DOC_BYTES)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
     let spliced = tables::splice_generated(&text, marker, table)
         .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     write_file(path, |w| w.write_all(spliced.as_bytes()))?;

@@ -4,6 +4,8 @@
 //! one line of stderr naming what is wrong, and nothing written where it
 //! should not be.
 
+#[cfg(unix)]
+use std::os::unix::fs::FileTypeExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -280,6 +282,44 @@ fn import_keeps_its_input_and_refuses_a_cycle() {
     assert!(!out.exists());
 }
 
+/// An output takes the place of nothing but a regular file that is not
+/// the command's input: before, the atomic rename put a file where a FIFO,
+/// a link (dangling, or to `/proc/self/fd/1`) or a device was (`--out
+/// /dev/null` run as root replaced the system's), and `export v.toml
+/// --out v.toml` wrote MJCF over its own vehicle, each with exit 0. What
+/// was there stays; a vehicle file refreshed by `import --like F --out F`
+/// is still written.
+#[cfg(unix)]
+#[test]
+fn an_output_replaces_only_a_regular_file_that_is_not_an_input() {
+    let dir = temp_dir("replace");
+    let vehicle = dir.join("v.toml");
+    std::fs::copy(fixtures().join("vehicles/paper.toml"), &vehicle).unwrap();
+    let text = std::fs::read_to_string(&vehicle).unwrap();
+    let v = vehicle.to_str().unwrap();
+    let export = |out: &Path| quadcog(&["export", v, "--format", "mjcf", "--out", out.to_str().unwrap()]);
+    refused(&export(&vehicle), &["v.toml", "is an input of this command"]);
+    assert_eq!(std::fs::read_to_string(&vehicle).unwrap(), text);
+    let fifo = dir.join("fifo");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    refused(&export(&fifo), &["fifo", "device, FIFO or socket"]);
+    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
+    refused(&export(Path::new("/dev/null")), &["/dev/null", "device, FIFO or socket"]);
+    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+    for (name, target) in [("dangling", dir.join("nowhere")), ("stdout", PathBuf::from("/proc/self/fd/1"))] {
+        let link = dir.join(name);
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        refused(&export(&link), &[name, "is a symbolic link"]);
+        assert_eq!(std::fs::read_link(&link).unwrap(), target);
+    }
+    assert!(!dir.join("nowhere").exists());
+    // The one input an output may replace: the vehicle file refreshed.
+    let mjcf = dir.join("v.xml");
+    assert!(export(&mjcf).status.success());
+    let o = quadcog(&["import", mjcf.to_str().unwrap(), "--like", v, "--out", v]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 /// A copy of the 0.2 kg scenario in `dir` with `edit` applied, flying the
 /// shipped vehicle.
 fn scenario(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
@@ -330,6 +370,10 @@ fn reads_are_bounded_and_refuse_special_files() {
         out.join("v.toml").to_str().unwrap(),
     ]);
     refused(&o, &["/dev/urandom: cannot read: is a device"]);
+    // A document whose table a command rewrites: it was read whole
+    // (`mutants --doc /dev/zero` grew past 1 GB).
+    let o = quadcog(&["mutants", "--doc", "/dev/zero"]);
+    refused(&o, &["/dev/zero: cannot read: is a device"]);
     let limit = quadcog_input::MAX_TOML_BYTES as usize;
     let big = scenario(&dir, "big.toml", |t| format!("{t}\n#{}\n", "x".repeat(limit)));
     let o = quadcog(&["run", big.to_str().unwrap(), "--out", out.to_str().unwrap()]);

@@ -95,6 +95,15 @@ impl Staging {
             remove(files.iter().map(|(tmp, _)| tmp), &staged.made);
             return Err(StagingError::Directory(to));
         }
+        // What was checked when the file was written may have changed
+        // since (a link made meanwhile): checked again, before any rename.
+        for (_, to) in &files {
+            if let Err(source) = may_replace(to) {
+                let path = to.clone();
+                remove(files.iter().map(|(tmp, _)| tmp), &staged.made);
+                return Err(StagingError::Rename { path, source });
+            }
+        }
         for (i, (tmp, to)) in files.iter().enumerate() {
             if let Err(source) = std::fs::rename(tmp, to) {
                 remove(files[i..].iter().map(|(tmp, _)| tmp), &[]);
@@ -138,12 +147,42 @@ pub fn abandon_staged() -> usize {
     files.len() + loose.len()
 }
 
+/// Whether an output may take the place of `path`: when nothing is there,
+/// or a regular file that is not one of the process's inputs
+/// ([`quadcog_input::is_input`]). A link is never replaced (the rename
+/// would put a file where the link was, and the file it names would keep
+/// its content: `--out` naming `/proc/self/fd/1`), nor a device, FIFO or
+/// socket (`--out /dev/null` run as root would replace the system's), nor
+/// what the command read (`export v.toml --out v.toml`). An
+/// [`std::io::ErrorKind::InvalidInput`] error saying which.
+pub fn may_replace(path: &Path) -> std::io::Result<()> {
+    let refuse = |what: &str| Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, what.to_owned()));
+    let meta = match std::fs::symlink_metadata(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(e),
+        Ok(meta) => meta,
+    };
+    if meta.file_type().is_symlink() {
+        refuse("is a symbolic link: an output never replaces one (name the file it points to, or remove it)")
+    } else if meta.is_dir() {
+        refuse("is a directory: an output never replaces one")
+    } else if !meta.is_file() {
+        refuse("is a device, FIFO or socket, not a regular file: an output never replaces one")
+    } else if quadcog_input::is_input(&meta) {
+        refuse("is an input of this command: an output never replaces what the command reads")
+    } else {
+        Ok(())
+    }
+}
+
 /// Writes `path` atomically with what `fill` writes: renamed into place at
-/// once, or, within a [`Staging`], at its commit.
+/// once, or, within a [`Staging`], at its commit. Refused before anything
+/// is written where an output may not go ([`may_replace`]).
 pub fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
+    may_replace(path)?;
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     // The directories made for this file (innermost first) go again if
     // the file fails.
@@ -165,7 +204,7 @@ pub fn write_atomic(
         writing().push(tmp.clone());
     }
     let result = (|| {
-        let mut file = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(&tmp)?);
+        let mut file = std::io::BufWriter::with_capacity(1 << 16, create_new(&tmp)?);
         fill(&mut file)?;
         // No fsync: the rename is atomic against the process ending at any
         // moment (Ctrl-C, a kill, a panic), which is what a half-written
@@ -201,6 +240,20 @@ pub fn write_atomic(
         }
     }
     result
+}
+
+/// Creates `tmp` afresh, never through what is there: a file left by an
+/// earlier process of the same id (or a link put in its place) is removed
+/// first (removing a link leaves the file it names alone).
+fn create_new(tmp: &Path) -> std::io::Result<std::fs::File> {
+    let open = || std::fs::OpenOptions::new().write(true).create_new(true).open(tmp);
+    match open() {
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            std::fs::remove_file(tmp)?;
+            open()
+        }
+        other => other,
+    }
 }
 
 /// Marks the staged `tmp` as written, to become `path` at the commit; a

@@ -49,11 +49,17 @@ fn a_staging_replaces_all_of_its_outputs_or_none() {
     assert!(!dir.join("new").exists(), "the directory made for a dropped file goes");
     assert_eq!(std::fs::read_to_string(&a).unwrap(), "first a");
 
-    // A final path that is a directory: the commit replaces nothing.
+    // A final path that is a directory is refused when written; one that
+    // became a directory after its file was written: the commit replaces
+    // nothing.
     std::fs::create_dir_all(dir.join("report.md")).unwrap();
+    let err = write(&dir.join("report.md"), "report").unwrap_err();
+    assert!(err.to_string().contains("is a directory"), "{err}");
+    std::fs::remove_dir(dir.join("report.md")).unwrap();
     let staging = Staging::open().unwrap();
     write(&a, "third a").unwrap();
     write(&dir.join("report.md"), "report").unwrap();
+    std::fs::create_dir_all(dir.join("report.md")).unwrap();
     let err = staging.commit().unwrap_err();
     assert!(matches!(&err, StagingError::Directory(p) if p.ends_with("report.md")), "{err}");
     assert_eq!(std::fs::read_to_string(&a).unwrap(), "first a");

@@ -24,5 +24,8 @@ mod read;
 mod toml_input;
 
 pub use field::{FieldError, Fields, short};
-pub use read::{MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, read_text};
+pub use read::{
+    MAX_DOC_BYTES, MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, is_input, read_text, read_text_to_rewrite,
+    refreshes,
+};
 pub use toml_input::from_toml_str;

@@ -4,7 +4,9 @@
 //! error before memory runs out.
 
 use std::io::Read;
+use std::os::unix::fs::MetadataExt;
 use std::path::Path;
+use std::sync::Mutex;
 
 /// The most bytes a TOML input (a scenario, a vehicle) may have: the
 /// largest shipped one is under 4 KiB, a vehicle of a thousand parts
@@ -20,11 +22,59 @@ pub const MAX_XML_BYTES: u64 = 64 << 20;
 /// cases is about 40 MiB.
 pub const MAX_SHARD_BYTES: u64 = 256 << 20;
 
-/// `path` as UTF-8 text of at most `limit` bytes. A path that is not a
-/// regular file (a device, a FIFO, a socket, a directory), a larger file,
-/// or bytes that are not UTF-8 (with the line of the first bad byte) are
-/// an [`std::io::ErrorKind::InvalidData`] error saying so.
+/// The most bytes a document whose generated table a command rewrites
+/// (`--doc`) may have: the longest page of docs/ is under 64 KiB.
+pub const MAX_DOC_BYTES: u64 = 16 << 20;
+
+/// The files this process read with [`read_text`], as (device, inode): an
+/// output never replaces one ([`is_input`]), so that a command cannot
+/// write over what it read (`export v.toml --out v.toml`). One set for the
+/// process, as a process runs one command; it only grows, but by one
+/// entry per file read.
+static INPUTS: Mutex<Vec<(u64, u64)>> = Mutex::new(Vec::new());
+
+fn inputs() -> std::sync::MutexGuard<'static, Vec<(u64, u64)>> {
+    INPUTS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Whether the file `meta` describes (followed through links) is one this
+/// process read as an input with [`read_text`].
+pub fn is_input(meta: &std::fs::Metadata) -> bool {
+    inputs().contains(&(meta.dev(), meta.ino()))
+}
+
+/// The command writes the input at `path` anew on purpose (a vehicle file
+/// refreshed by `import --like FILE --out FILE`): an output may replace it
+/// from now on. A path that does not exist changes nothing.
+pub fn refreshes(path: &Path) {
+    if let Ok(meta) = std::fs::metadata(path) {
+        inputs().retain(|&id| id != (meta.dev(), meta.ino()));
+    }
+}
+
+/// `path` as UTF-8 text of at most `limit` bytes, remembered as an input
+/// of the process (an output never replaces it: [`is_input`]). A path that
+/// is not a regular file (a device, a FIFO, a socket, a directory), a
+/// larger file, or bytes that are not UTF-8 (with the line of the first
+/// bad byte) are an [`std::io::ErrorKind::InvalidData`] error saying so.
 pub fn read_text(path: &Path, limit: u64) -> std::io::Result<String> {
+    let (text, meta) = read_bounded(path, limit)?;
+    let id = (meta.dev(), meta.ino());
+    let mut read = inputs();
+    if !read.contains(&id) {
+        read.push(id);
+    }
+    Ok(text)
+}
+
+/// [`read_text`] for a file the command then rewrites in place (a
+/// document whose generated table `--doc` replaces): bounded the same, not
+/// remembered as an input.
+pub fn read_text_to_rewrite(path: &Path, limit: u64) -> std::io::Result<String> {
+    read_bounded(path, limit).map(|(text, _)| text)
+}
+
+fn read_bounded(path: &Path, limit: u64) -> std::io::Result<(String, std::fs::Metadata)> {
     let invalid = |what: String| std::io::Error::new(std::io::ErrorKind::InvalidData, what);
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
@@ -45,13 +95,14 @@ pub fn read_text(path: &Path, limit: u64) -> std::io::Result<String> {
     if bytes.len() as u64 > limit {
         return Err(invalid(format!("grew past the {} MiB an input of its kind may have", limit >> 20)));
     }
-    String::from_utf8(bytes).map_err(|e| {
+    let text = String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let bytes = e.as_bytes();
         let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
         let column = 1 + at - bytes[..at].iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
         invalid(format!("is not UTF-8 text: line {line}, byte {column} of the line (0x{:02x})", bytes[at]))
-    })
+    })?;
+    Ok((text, meta))
 }
 
 #[cfg(test)]
@@ -78,6 +129,25 @@ mod tests {
         let e = read_text(&bad, 64).unwrap_err().to_string();
         assert!(e.contains("line 2, byte 6 of the line (0xff)"), "{e}");
         for p in [ok, bad] {
+            std::fs::remove_file(p).unwrap();
+        }
+    }
+
+    /// A file read is an input until the command says it refreshes it; a
+    /// file read to be rewritten is none.
+    #[test]
+    fn what_was_read_is_an_input() {
+        let a = temp("input-a", b"a = 1\n");
+        let b = temp("input-b", b"b = 1\n");
+        let meta = |p: &Path| std::fs::metadata(p).unwrap();
+        assert!(!is_input(&meta(&a)));
+        read_text(&a, 16).unwrap();
+        read_text_to_rewrite(&b, 16).unwrap();
+        assert!(is_input(&meta(&a)));
+        assert!(!is_input(&meta(&b)));
+        refreshes(&a);
+        assert!(!is_input(&meta(&a)));
+        for p in [a, b] {
             std::fs::remove_file(p).unwrap();
         }
     }

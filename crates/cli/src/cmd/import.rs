@@ -57,7 +57,14 @@ pub fn run(args: Args) -> Result<Exit> {
         "--out {}: is the file being imported; write the vehicle file elsewhere",
         out.display()
     );
-    let like = like.map(Vehicle::load).transpose()?;
+    let like = like
+        .map(|path| {
+            let vehicle = Vehicle::load(&path)?;
+            // The vehicle file refreshed: the one input --out may replace.
+            quadcog_input::refreshes(&path);
+            anyhow::Ok(vehicle)
+        })
+        .transpose()?;
     let text = quadcog_input::read_text(&file, quadcog_input::MAX_XML_BYTES)
         .with_context(|| format!("{}: cannot read", file.display()))?;
     let origin = file.display().to_string();
