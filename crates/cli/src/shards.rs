@@ -47,6 +47,13 @@ pub trait RunInputs<T>: PartialEq + Debug + Serialize + DeserializeOwned {
     fn models(&self) -> &[String] {
         &[]
     }
+    /// The digest of what the run computes from, where a name alone does
+    /// not say it (a sweep's or power table's scenario:
+    /// [`inputs_digest`]); none where the inputs are all in the run (a
+    /// campaign's seed and cases).
+    fn inputs(&self) -> Option<(&str, &str)> {
+        None
+    }
     /// What item `index` of the run must be, as far as the inputs say (with
     /// the models of `registry`): `Err` says how `item` differs.
     fn derives(&self, registry: &Arc<Registry>) -> Result<Derives<'_, T>>;
@@ -54,6 +61,16 @@ pub trait RunInputs<T>: PartialEq + Debug + Serialize + DeserializeOwned {
 
 /// What item `index` of a run must be ([`RunInputs::derives`]).
 pub type Derives<'a, T> = Box<dyn Fn(usize, &T) -> Result<(), String> + 'a>;
+
+/// The digest a sweep or power shard records of its scenario: the hex
+/// SHA-256 of [`quadcog_scenario::Scenario::identity`] (the vehicle, the
+/// reference, the controller, the events, the wind, each model's
+/// settings, exactly), so that two files that share a name but fly
+/// differently are two runs, and two copies of one file, wherever they
+/// are, one.
+pub fn inputs_digest(scenario: &quadcog_scenario::Scenario) -> Result<String> {
+    digest(&scenario.identity())
+}
 
 /// The hex SHA-256 of `value`'s JSON, its keys sorted (a `serde_json`
 /// value's order), so that any reader can compute it again from the file.
@@ -172,6 +189,18 @@ impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
             dirs.iter().map(|d| Self::read(d, registry)).collect::<Result<_>>()?;
         let (first_path, first) = &parts[0];
         for (path, part) in &parts {
+            if let (Some((name, theirs)), Some((_, ours))) = (part.run.inputs(), first.run.inputs()) {
+                ensure!(
+                    theirs == ours,
+                    "{}: shard {}'s scenario '{name}' is not the one {} flew: it computes from other \
+                     inputs (digest {} against {}): shards of two different files that share a name",
+                    path.display(),
+                    part.shard,
+                    first_path.display(),
+                    &theirs[..theirs.len().min(12)],
+                    &ours[..ours.len().min(12)]
+                );
+            }
             ensure!(
                 part.run == first.run,
                 "{}: shard {} is of another run than {} ({:?} against {:?})",
@@ -277,6 +306,8 @@ pub fn kind_in(dir: &Path) -> Result<&'static str> {
 pub struct SweepRun {
     /// The scenario's name.
     pub scenario: String,
+    /// The digest of what the scenario computes from ([`inputs_digest`]).
+    pub inputs: String,
     /// The grid: `[start, end, count]` of mass, x, y, z.
     pub grid: [(f64, f64, usize); 4],
     /// N.
@@ -287,6 +318,9 @@ pub struct SweepRun {
 
 impl RunInputs<CellRow> for SweepRun {
     const KIND: &'static str = "sweep";
+    fn inputs(&self) -> Option<(&str, &str)> {
+        Some((&self.scenario, &self.inputs))
+    }
     fn shards(&self) -> usize {
         self.shards
     }
@@ -324,13 +358,19 @@ fn axis(a: &GridAxis) -> (f64, f64, usize) {
 
 impl SweepRun {
     /// The run of `grid` on `scenario` in `shards` shards.
-    pub fn new(scenario: &str, grid: &SweepGrid, shards: usize, build: &str) -> Self {
-        Self {
-            scenario: scenario.into(),
+    pub fn new(
+        scenario: &quadcog_scenario::Scenario,
+        grid: &SweepGrid,
+        shards: usize,
+        build: &str,
+    ) -> Result<Self> {
+        Ok(Self {
+            scenario: scenario.name().into(),
+            inputs: inputs_digest(scenario)?,
             grid: [axis(&grid.mass), axis(&grid.x), axis(&grid.y), axis(&grid.z)],
             shards,
             build: build.into(),
-        }
+        })
     }
 
     /// The grid.
@@ -399,6 +439,8 @@ pub type SweepPart = Part<SweepRun, CellRow>;
 pub struct PowerRun {
     /// The scenario's name.
     pub scenario: String,
+    /// The digest of what the scenario computes from ([`inputs_digest`]).
+    pub inputs: String,
     /// `--duration`.
     pub duration: Option<f64>,
     /// `--only`.
@@ -415,6 +457,9 @@ pub struct PowerRun {
 
 impl RunInputs<PowerRow> for PowerRun {
     const KIND: &'static str = "power";
+    fn inputs(&self) -> Option<(&str, &str)> {
+        Some((&self.scenario, &self.inputs))
+    }
     fn models(&self) -> &[String] {
         &self.models
     }
@@ -527,6 +572,7 @@ mod tests {
     fn a_power_row_must_probe_what_its_index_names() {
         let run = |scenario: &str| PowerRun {
             scenario: scenario.into(),
+            inputs: String::new(),
             duration: None,
             only: None,
             models: vec!["equations".into()],

@@ -180,6 +180,36 @@ fn a_shard_with_edited_numbers_or_counts_is_refused() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// A sweep shard is of what its scenario computes from, not of its name:
+/// before, shards of two files that share a name (one flown 20 s, the
+/// other 10 s) merged, exit 0, into one table of two scenarios. Two copies
+/// of one file in two folders are one run.
+#[test]
+fn shards_of_two_files_that_share_a_name_do_not_merge() {
+    let dir = temp_dir("shard-identity");
+    let long = scenario(&dir, "long.toml", |t| t);
+    let short = scenario(&dir, "short.toml", |t| t.replacen("duration = 20.0", "duration = 10.0", 1));
+    std::fs::create_dir_all(dir.join("copy")).unwrap();
+    let copy = dir.join("copy/long.toml");
+    std::fs::copy(&long, &copy).unwrap();
+    let grid = ["--mass", "0.2", "--x", "0:0.01:2", "--z", "-0.15"];
+    let part = |file: &Path, k: usize| {
+        let out = dir.join(format!("{}-{k}", file.to_str().unwrap().replace('/', "_")));
+        let shard = format!("{k}/2");
+        let o =
+            sweep(&[&grid[..], &["--scenario", file.to_str().unwrap(), "--shard", &shard]].concat(), &out);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let (a, b, c) = (part(&long, 0), part(&short, 1), part(&copy, 1));
+    let merged = dir.join("m");
+    let o = quadcog(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    refused(&o, &["shard 1's scenario 'paper-payload-0.2kg' is not the one", "computes from other inputs"]);
+    assert!(!merged.exists());
+    let o = quadcog(&["merge", a.to_str().unwrap(), c.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 /// A campaign shard whose drawn numbers were edited, digests and all, is
 /// refused: the merge draws the case again from the seed and its id.
 #[test]

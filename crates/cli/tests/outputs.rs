@@ -75,7 +75,7 @@ fn a_report_path_that_is_a_directory_replaces_no_output() {
     let before: Vec<_> = before.into_iter().filter(|(p, _)| *p != report).collect();
     // Another payload: every output would differ.
     let o = run(&["compare", "paper-payload-0.2kg", "--quick", "--out", out.to_str().unwrap()]);
-    refused(&o, "report.md: is a directory: no output was replaced");
+    refused(&o, "report.md: cannot write: is a directory: no output was replaced");
     assert_eq!(contents(&out), before, "every file as it was, no temporary file, no lock");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -165,7 +165,7 @@ pub fn may_replace(path: &Path) -> std::io::Result<()> {
     if meta.file_type().is_symlink() {
         refuse("is a symbolic link: an output never replaces one (name the file it points to, or remove it)")
     } else if meta.is_dir() {
-        refuse("is a directory: an output never replaces one")
+        refuse("is a directory: no output was replaced")
     } else if !meta.is_file() {
         refuse("is a device, FIFO or socket, not a regular file: an output never replaces one")
     } else if quadcog_input::is_input(&meta) {

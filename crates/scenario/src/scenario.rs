@@ -928,6 +928,50 @@ impl Scenario {
     pub fn description(&self) -> &str {
         &self.description
     }
+    /// What the scenario computes from, as text: the vehicle (and each
+    /// slipped copy) by [`Vehicle::identity`], the reference, the ticks,
+    /// the controller, the events, the wind, each model's settings and the
+    /// limits, exactly; not its name, its words, its file or its
+    /// acknowledgements. Two files that fly the same are one identity; a
+    /// sharded sweep or power table records its digest, so that `merge`
+    /// refuses parts of two different files that share a name.
+    pub fn identity(&self) -> String {
+        let Self {
+            name: _,
+            description: _,
+            origin: _,
+            vehicle,
+            slipped,
+            changes,
+            schedule,
+            ticks,
+            controller,
+            nominal_mass,
+            events,
+            wind,
+            registry: _,
+            configured,
+            limits,
+            acknowledged: _,
+        } = self;
+        let slipped: Vec<(ModelKind, String)> = slipped.iter().map(|(m, v)| (*m, v.identity())).collect();
+        format!(
+            "{:?}",
+            (
+                vehicle.identity(),
+                slipped,
+                changes,
+                schedule,
+                ticks,
+                controller,
+                nominal_mass,
+                events,
+                wind,
+                configured,
+                limits
+            )
+        )
+    }
     /// The file it was read from.
     pub fn origin(&self) -> &Path {
         &self.origin

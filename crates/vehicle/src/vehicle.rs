@@ -429,6 +429,25 @@ impl Vehicle {
     pub fn origin(&self) -> &Path {
         &self.origin
     }
+    /// What the vehicle is to a computation, as text: every number and
+    /// choice it flies with, exactly (Rust's `Debug` of an `f64` is its
+    /// shortest round-trip form), without its name or the file it came
+    /// from. Equal for two copies of one vehicle file wherever they are; a
+    /// shard's identity is a digest of it (docs/scale-out.md).
+    pub fn identity(&self) -> String {
+        let Self {
+            name: _,
+            origin: _,
+            spec,
+            parts,
+            rotors,
+            rotor_parts,
+            actuator,
+            motor_time_constant,
+            aero,
+        } = self;
+        format!("{:?}", (spec, parts, rotors, rotor_parts, actuator, motor_time_constant, aero))
+    }
     /// Every part: structure, then motor and propeller of each rotor in file
     /// order, then the payload if there is one.
     pub fn parts(&self) -> &[Part] {

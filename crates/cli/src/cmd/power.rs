@@ -91,6 +91,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     if let Some(shard) = shard {
         let run = shards::PowerRun {
             scenario: scenario.name().to_owned(),
+            inputs: shards::inputs_digest(&scenario)?,
             duration,
             only: only.map(str::to_owned),
             models: registry.all().iter().map(|m| m.name().to_owned()).collect(),

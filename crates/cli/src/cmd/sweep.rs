@@ -107,7 +107,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let files = match shard {
         None => write_sweep(&out, &cells, &grid)?,
         Some(shard) => {
-            let run = shards::SweepRun::new(base.name(), &grid, shard.count(), VERSION);
+            let run = shards::SweepRun::new(&base, &grid, shard.count(), VERSION)?;
             let rows: Vec<shards::CellRow> = cells.iter().map(shards::CellRow::from).collect();
             vec![shards::SweepPart::new(run, shard, &indices, &rows)?.write(&out)?]
         }
