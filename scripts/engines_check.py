@@ -80,7 +80,7 @@ def worst(out, engine):
 # period, the shortest periods first.
 RUNS = ROOT / "fixtures/campaign/runs"
 BUILTIN = ("compound", "welded")
-REFLOWN = {"mujoco-seed-2026-40": 2}
+REFLOWN = {"mujoco-seed-2026-300": 2}
 
 
 def recorded_cases_fly_again(binary, tmp):

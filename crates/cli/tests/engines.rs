@@ -151,13 +151,14 @@ fn the_example_engine_flies_a_grasp_and_a_release() {
 }
 
 /// Each way the rogue engine breaks the protocol, and the words that say so.
-const ROGUE_FAULTS: [(&str, &str); 7] = [
+const ROGUE_FAULTS: [(&str, &str); 8] = [
     (
         "crash",
         "at tick 100 (t = 0.100 s): closed its output: it crashed (exit status: 3); its last word: rogue: a crash on purpose",
     ),
     ("eof", "at tick 100 (t = 0.100 s): closed its output"),
     ("nan", "at tick 100 (t = 0.100 s): sent a non-finite state: p_GO_G.x = NaN"),
+    ("quaternion", "at tick 100 (t = 0.100 s): sent a quaternion of norm 1.9, not of norm 1 within 1e-6"),
     ("hang", "at tick 10 (t = 0.010 s): did not answer within 2 s (timeout in engine.toml); killed"),
     ("silent", "at tick 0 (t = 0.000 s): did not answer within 2 s"),
     ("welcome", "at tick 0 (t = 0.000 s): sent a malformed welcome"),

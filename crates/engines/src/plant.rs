@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use quadcog_input::short;
 use quadcog_plant::{BodyState, Input, MOTOR_COUNT, MotorLoads, Plant};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 
@@ -18,6 +19,17 @@ use crate::spec::EngineSpec;
 /// The environment variable that asks adapters for a fault on purpose:
 /// `FAULT` for every engine, `ENGINE:FAULT` for one (docs/engines.md).
 pub const FAULT_VARIABLE: &str = "QUADCOG_ENGINE_FAULT";
+
+/// How far from 1 the norm of the attitude quaternion an engine sends may
+/// be. The protocol's `q_GB` is a rotation, normalised by the engine: the
+/// shipped ones send norms within 1e-15 of 1 (MuJoCo's is normalised by
+/// the adapter, Drake's made from its rotation matrix), and an engine that
+/// integrates a quaternion and normalises it each step stays at rounding
+/// level. 1e-6 is far above rounding and far below any scaling a defect
+/// makes (a norm of 1.9 was taken as a rotation before); an unnormalised
+/// quaternion's drift over a flight would move the attitude far more than
+/// the verdict's bands allow anyway.
+pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-6;
 
 /// A fresh folder for one run's vehicle files, in the temporary folder
 /// (`TMPDIR`), which must exist: quadcog makes no folder above its own.
@@ -215,8 +227,12 @@ impl OutsidePlant {
         }
         let q = Quaternion::new(values[3], values[4], values[5], values[6]);
         let norm = q.norm();
-        if !(0.5..2.0).contains(&norm) {
-            return Err(format!("sent a quaternion of norm {norm}, not a rotation"));
+        if (norm - 1.0).abs() > QUATERNION_NORM_TOLERANCE {
+            return Err(format!(
+                "sent a quaternion of norm {}, not of norm 1 within {QUATERNION_NORM_TOLERANCE:e} (normalise it \
+                 before sending)",
+                short(norm)
+            ));
         }
         self.state = BodyState {
             p_GO_G: Vector3::new(values[0], values[1], values[2]),

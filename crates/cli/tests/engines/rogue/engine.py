@@ -1,5 +1,5 @@
 """Breaks quadcog's engine protocol as its fault says (see engine.toml):
-crash, eof and nan at advance 100, hang at advance 10 (sleeping, deaf to
+crash, eof, nan and quaternion (scaled to norm 1.9) at advance 100, hang at advance 10 (sleeping, deaf to
 its input), welcome (a malformed welcome), order (a welcome of another
 order), silent (no welcome at all), none (a well-behaved still body);
 fork (a child forked at the start that sleeps holding the output, the
@@ -59,5 +59,8 @@ while True:
             time.sleep(1000)
         if n == 100 and fault == "nan":
             state = ((math.nan, 0.0, 0.0),) + state[1:]
+        if n == 100 and fault == "quaternion":
+            # A rotation's quaternion scaled: 1.9 was taken as a rotation.
+            state = (state[0], tuple(1.9 * x for x in state[1])) + state[2:]
     out.write(qe._flat(state))
     out.flush()
