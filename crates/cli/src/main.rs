@@ -79,25 +79,32 @@ struct Cli {
 
 /// The values of `--engines` and `--models` on the command line, read
 /// before clap parses it (the registry they make is what clap offers).
-fn prescan(args: &[String]) -> (Vec<std::path::PathBuf>, Vec<String>) {
+/// Arguments are the operating system's: a folder may be named by bytes
+/// that are not UTF-8; a `--models` list that is not UTF-8 is left to
+/// clap, which refuses it in one line.
+fn prescan(args: &[std::ffi::OsString]) -> (Vec<std::path::PathBuf>, Vec<String>) {
+    use std::os::unix::ffi::OsStrExt;
     let (mut engines, mut models) = (Vec::new(), Vec::new());
     let mut it = args.iter().skip(1);
     while let Some(arg) = it.next() {
-        if arg == "--" {
+        let bytes = arg.as_bytes();
+        if bytes == b"--" {
             break;
         }
-        let (key, value) = match arg.split_once('=') {
-            Some((k, v)) if k.starts_with("--") => (k, Some(v.to_owned())),
-            _ => (arg.as_str(), None),
+        let (key, value) = match bytes.iter().position(|&b| b == b'=') {
+            Some(at) if bytes.starts_with(b"--") => {
+                (&bytes[..at], Some(std::ffi::OsStr::from_bytes(&bytes[at + 1..]).to_owned()))
+            }
+            _ => (bytes, None),
         };
-        if key != "--engines" && key != "--models" {
+        if key != b"--engines" && key != b"--models" {
             continue;
         }
         let Some(value) = value.or_else(|| it.next().cloned()) else { break };
-        if key == "--engines" {
+        if key == b"--engines" {
             engines.push(value.into());
-        } else {
-            models.extend(value.split(',').map(|m| m.trim().to_owned()).filter(|m| !m.is_empty()));
+        } else if let Some(list) = value.to_str() {
+            models.extend(list.split(',').map(|m| m.trim().to_owned()).filter(|m| !m.is_empty()));
         }
     }
     (engines, models)
@@ -187,7 +194,7 @@ fn parse(registry: &Registry) -> Result<Cli, ExitCode> {
 
 fn main() -> ExitCode {
     // The models every command runs: the one registry of the process.
-    let (engines, models) = prescan(&std::env::args().collect::<Vec<_>>());
+    let (engines, models) = prescan(&std::env::args_os().collect::<Vec<_>>());
     let registry = match registry(&engines, &models) {
         Ok(r) => Arc::new(r),
         Err(e) => {

@@ -350,6 +350,50 @@ fn an_output_replaces_only_a_regular_file_that_is_not_an_input() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// Arguments are the operating system's bytes: one that is not UTF-8
+/// made the hand-written scan for `--engines` and `--models` panic (exit
+/// 101). Now a value clap reads as text is refused in one line, and a
+/// folder whose name is not UTF-8 is a folder.
+#[cfg(unix)]
+#[test]
+fn an_argument_that_is_not_utf8_is_refused_not_a_panic() {
+    use std::ffi::OsStr;
+    use std::os::unix::ffi::OsStrExt;
+    let bad = OsStr::from_bytes(b"\xff");
+    let run =
+        |args: &[&OsStr]| Command::new(env!("CARGO_BIN_EXE_quadcog")).args(args).output().expect("runs");
+    for args in [
+        vec![OsStr::new("scenarios"), bad],
+        vec![OsStr::new("--models"), bad, OsStr::new("scenarios")],
+        vec![OsStr::new("compare"), bad, OsStr::new("--quick")],
+    ] {
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
+    let folder = temp_dir("not-utf8").join(OsStr::from_bytes(b"engines-\xff"));
+    std::fs::create_dir_all(&folder).unwrap();
+    let o = run(&[OsStr::new("--engines"), folder.as_os_str(), OsStr::new("scenarios")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// `linearise` checks its payloads as a scenario file's: a payload of
+/// 1e300 kg, or one 1e300 m from O, left no rigid body and the
+/// linearisation panicked ("a validated vehicle has a positive-definite
+/// mass matrix"). `sweep` checks its heaviest payload the same way.
+#[test]
+fn a_payload_from_the_command_line_is_checked_as_a_files() {
+    let o = quadcog(&["linearise", "--position", "1e300", "0", "0"]);
+    refused(&o, &["--mass, --position", "payload.position", "m from O is more than 3 arm lengths"]);
+    let o = quadcog(&["linearise", "--mass", "0:1e300:3"]);
+    refused(&o, &["--mass, --position", "payload.mass", "kg is more than the rotors can lift"]);
+    let dir = temp_dir("heaviest");
+    let o = sweep(&["--mass", "0:1e300:3", "--x", "0", "--z", "-0.15"], &dir.join("o"));
+    refused(&o, &["--mass, --x, --y, --z", "payload.mass", "kg is more than the rotors can lift"]);
+    assert!(!dir.join("o").exists());
+}
+
 /// A copy of the 0.2 kg scenario in `dir` with `edit` applied, flying the
 /// shipped vehicle.
 fn scenario(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {

@@ -27,6 +27,20 @@ impl Element {
         self.children.iter().filter(move |c| c.name == name)
     }
 
+    /// The first element among this one's descendants (depth first, in
+    /// file order) whose name is one of `names`, with its parent's name:
+    /// what the reader refuses wherever it sits. Walked without recursion.
+    pub fn find_descendant(&self, names: &[&str]) -> Option<(&Element, &str)> {
+        let mut stack: Vec<&Element> = vec![self];
+        while let Some(e) = stack.pop() {
+            if let Some(found) = e.children.iter().find(|c| names.contains(&c.name.as_str())) {
+                return Some((found, e.name.as_str()));
+            }
+            stack.extend(e.children.iter().rev());
+        }
+        None
+    }
+
     /// How this element is named in a message: `body 'arm'`, or `body
     /// #3` (its place among its siblings of the same kind) without a name.
     pub fn label(&self, place: usize) -> String {

@@ -785,13 +785,13 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
         reader.defaults = defaults;
     }
     let r = &reader;
-    for child in &root.children {
-        if matches!(child.name.as_str(), "include" | "replicate" | "attach") {
-            return Err(r.error(
-                &format!("<{}>", child.name),
-                "is not read: flatten the model first (MuJoCo's `mj_saveLastXML` writes one file)",
-            ));
-        }
+    // Anywhere in the file (in <worldbody>, <actuator> or <default> it was
+    // skipped without a word): what it would bring in is not read.
+    if let Some((child, parent)) = root.find_descendant(&["include", "replicate", "attach"]) {
+        return Err(r.error(
+            &format!("<{}> in <{parent}>", child.name),
+            "is not read: flatten the model first (MuJoCo's `mj_saveLastXML` writes one file)",
+        ));
     }
     // The custom entries quadcog export writes.
     let mut acknowledged: BTreeMap<String, String> = BTreeMap::new();

@@ -273,7 +273,21 @@ fn what_cannot_be_carried_is_refused_in_one_line() {
         ),
         (edit("<motor ctrlrange=\"0 13\"/>", ""), "has no control range"),
         (edit("<freejoint/>", ""), "has no body with a free joint"),
-        (edit("<worldbody>", "<include file=\"other.xml\"/><worldbody>"), "<include>: is not read"),
+        (
+            edit("<worldbody>", "<include file=\"other.xml\"/><worldbody>"),
+            "<include> in <mujoco>: is not read",
+        ),
+        // Anywhere else it was skipped without a word ("every convention
+        // holds"); `check` of one in <worldbody> panicked.
+        (
+            edit("<worldbody>", "<worldbody><include file=\"other.xml\"/>"),
+            "<include> in <worldbody>: is not read",
+        ),
+        (
+            edit("<actuator>", "<actuator><include file=\"other.xml\"/>"),
+            "<include> in <actuator>: is not read",
+        ),
+        (edit("<default>", "<default><include file=\"other.xml\"/>"), "<include> in <default>: is not read"),
         (
             edit("<motor class=\"x4\" name=\"thrust1\"", "<position class=\"x4\" name=\"thrust1\""),
             "is a <position>",

@@ -400,6 +400,62 @@ pub struct ParsedScenario {
     wind: Wind,
 }
 
+/// A payload `p` aboard `vehicle` (without its own payload) as a scenario
+/// file's payload is checked: within the vehicle's plausible reach of O and
+/// no heavier than its rotors can lift with it (each unless `acknowledged`),
+/// and the composite a rigid body. What a file's `[payload]`, `sweep`'s
+/// cells and `linearise`'s masses all pass; `f` names where it came from.
+fn payload_plausible(
+    vehicle: &Vehicle,
+    p: &Payload,
+    acknowledged: &Acknowledged,
+    f: &Fields<'_>,
+) -> Result<(), ScenarioError> {
+    let reach = vehicle.plausible_reach();
+    // Scaled by its largest component first: 1e300 m squared is inf.
+    let p_OL_B = p.p_OL_B();
+    let scale = p_OL_B.amax();
+    let distance = if scale > 0.0 { scale * (p_OL_B / scale).norm() } else { 0.0 };
+    acknowledged.check(f, Number::PayloadPosition(0).field(), distance <= reach, || {
+        format!(
+            "{} m from O is more than {} arm lengths ({} m)",
+            short(distance),
+            plausible::REACH_ARM_LENGTHS,
+            short(reach)
+        )
+    })?;
+    let a = vehicle.actuator();
+    let full = quadcog_vehicle::ROTOR_COUNT as f64 * (a.a * a.v_max + a.b) / STANDARD_GRAVITY;
+    let own = vehicle.nominal_mass_properties().mass;
+    // A vehicle its rotors cannot lift is the vehicle's fault, not
+    // the payload's.
+    if own >= full {
+        return Err(f
+            .invalid(
+                "vehicle",
+                format!(
+                    "{}: its mass {} kg is more than its rotors can lift ({} kg at full voltage)",
+                    vehicle.origin().display(),
+                    short(own),
+                    short(full)
+                ),
+            )
+            .into());
+    }
+    let lift = full - own;
+    acknowledged.check(f, Number::PayloadMass.field(), p.mass() <= lift, || {
+        format!(
+            "{} kg is more than the rotors can lift with the vehicle ({} kg at full voltage)",
+            short(p.mass()),
+            short(lift)
+        )
+    })?;
+    if let Some(problem) = vehicle.with_payload(p).composite_problem() {
+        return Err(f.invalid("payload", format!("with it aboard, {problem}")).into());
+    }
+    Ok(())
+}
+
 /// A scenario that is ready to run: every value validated, the vehicle
 /// (with its payload) loaded.
 #[derive(Debug, Clone)]
@@ -776,43 +832,7 @@ impl ParsedScenario {
     pub fn with_vehicle(self, vehicle: &Vehicle) -> Result<Scenario, ScenarioError> {
         let relabel = |e: FieldError| e.in_file(&self.origin, "");
         if let Some(p) = &self.payload {
-            let f = Fields::file(&self.origin);
-            let reach = vehicle.plausible_reach();
-            let distance = p.p_OL_B().norm();
-            self.acknowledged.check(&f, Number::PayloadPosition(0).field(), distance <= reach, || {
-                format!(
-                    "{} m from O is more than {} arm lengths ({} m)",
-                    short(distance),
-                    plausible::REACH_ARM_LENGTHS,
-                    short(reach)
-                )
-            })?;
-            let a = vehicle.actuator();
-            let full = quadcog_vehicle::ROTOR_COUNT as f64 * (a.a * a.v_max + a.b) / STANDARD_GRAVITY;
-            let own = vehicle.nominal_mass_properties().mass;
-            // A vehicle its rotors cannot lift is the vehicle's fault, not
-            // the payload's.
-            if own >= full {
-                return Err(f
-                    .invalid(
-                        "vehicle",
-                        format!(
-                            "{}: its mass {} kg is more than its rotors can lift ({} kg at full voltage)",
-                            vehicle.origin().display(),
-                            short(own),
-                            short(full)
-                        ),
-                    )
-                    .into());
-            }
-            let lift = full - own;
-            self.acknowledged.check(&f, Number::PayloadMass.field(), p.mass() <= lift, || {
-                format!(
-                    "{} kg is more than the rotors can lift with the vehicle ({} kg at full voltage)",
-                    short(p.mass()),
-                    short(lift)
-                )
-            })?;
+            payload_plausible(vehicle, p, &self.acknowledged, &Fields::file(&self.origin))?;
         }
         if !self.wind.is_still() && vehicle.aero().is_none() {
             return Err(Fields::file(&self.origin)
@@ -989,6 +1009,16 @@ impl Scenario {
     /// scenario's values checks its own against.
     pub fn acknowledges(&self, field: &str) -> bool {
         self.acknowledged.0.contains_key(field)
+    }
+
+    /// Whether `payload` may fly this scenario in place of its own,
+    /// checked as the file's payload is (reach, lift, a rigid composite;
+    /// the file's `[implausible]` acknowledgements hold): what a command
+    /// that puts payloads of its own aboard (`sweep`, `linearise`) checks
+    /// before it flies them. `origin` labels the error (the arguments the
+    /// payload came from).
+    pub fn check_payload(&self, payload: &Payload, origin: &str) -> Result<(), ScenarioError> {
+        payload_plausible(&self.vehicle.without_payload(), payload, &self.acknowledged, &Fields::new(origin))
     }
 
     /// The changes of some model's copy of the vehicle, in order, as

@@ -47,9 +47,24 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         );
     }
     let p = Vector3::new(position[0], position[1], position[2]);
+    // Every payload checked as a scenario file's is, before one is
+    // linearised (a 1e300 kg or a 1e300 m one made no rigid body: a panic).
+    let payloads: Vec<(f64, Option<Payload>)> = mass
+        .values()
+        .into_iter()
+        .map(|m| {
+            let payload = if m > 0.0 {
+                let payload = Payload::new(m, p).map_err(|e| anyhow::anyhow!("--mass, --position: {e}"))?;
+                base.check_payload(&payload, "--mass, --position")?;
+                Some(payload)
+            } else {
+                None
+            };
+            anyhow::Ok((m, payload))
+        })
+        .collect::<Result<_>>()?;
     println!("{}", tables::linearise_header(base.name(), &p));
-    for m in mass.values() {
-        let payload = if m > 0.0 { Some(Payload::new(m, p)?) } else { None };
+    for (m, payload) in payloads {
         let lin = linearise(&base.with_payload(payload.as_ref()));
         let cell = run_cell(&base, quadcog_models::EQUATIONS, m, p);
         println!("{}", tables::linearise_row(m, &lin, &cell, base.ts()));

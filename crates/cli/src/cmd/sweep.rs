@@ -77,6 +77,27 @@ fn check_reach(grid: &SweepGrid, base: &Scenario) -> Result<()> {
     Ok(())
 }
 
+/// The heaviest payload of the grid at each of its corners, checked as a
+/// scenario file's payload is (no heavier than the rotors can lift, a
+/// rigid composite): `--mass 0:1e300:3` was flown.
+fn check_heaviest(grid: &SweepGrid, base: &Scenario) -> Result<()> {
+    let heaviest = grid.mass.start.max(grid.mass.end);
+    if heaviest <= 0.0 {
+        return Ok(());
+    }
+    let ends = |a: &GridAxis| [a.start, a.end];
+    for x in ends(&grid.x) {
+        for y in ends(&grid.y) {
+            for z in ends(&grid.z) {
+                let payload = quadcog_vehicle::Payload::new(heaviest, nalgebra::Vector3::new(x, y, z))
+                    .map_err(|e| anyhow::anyhow!("--mass, --x, --y, --z: {e}"))?;
+                base.check_payload(&payload, "--mass, --x, --y, --z")?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Flies the cells and writes the sweep (or the shard's part).
 pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let Args { scenario, mass, x, y, z, out, shard } = args;
@@ -91,6 +112,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let shard = resolve_shard(shard)?;
     let base = load(&scenario, registry)?;
     check_reach(&grid, &base)?;
+    check_heaviest(&grid, &base)?;
     let staged = out_dir(&out)?;
     let all = grid.cells();
     let indices: Vec<usize> = (0..all.len()).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
