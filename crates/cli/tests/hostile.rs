@@ -106,6 +106,17 @@ fn sizes_from_the_command_line_are_bounded() {
     let o = sweep(&["--shard", "0/4294967296"], &out);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("from 1 to 100000"));
+    // A campaign's size: `--cases 2^64 - 1` was accepted.
+    let o = quadcog(&[
+        "campaign",
+        "--cases",
+        "18446744073709551615",
+        "--seed",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    refused(&o, &["--cases: 18446744073709551615 is more than a campaign's 1000000 cases"]);
     assert!(files(&dir).is_empty());
 }
 
@@ -182,13 +193,13 @@ fn a_shard_with_edited_numbers_or_counts_is_refused() {
 
 /// A sweep shard is of what its scenario computes from, not of its name:
 /// before, shards of two files that share a name (one flown 20 s, the
-/// other 10 s) merged, exit 0, into one table of two scenarios. Two copies
+/// other 15 s) merged, exit 0, into one table of two scenarios. Two copies
 /// of one file in two folders are one run.
 #[test]
 fn shards_of_two_files_that_share_a_name_do_not_merge() {
     let dir = temp_dir("shard-identity");
     let long = scenario(&dir, "long.toml", |t| t);
-    let short = scenario(&dir, "short.toml", |t| t.replacen("duration = 20.0", "duration = 10.0", 1));
+    let short = scenario(&dir, "short.toml", |t| t.replacen("duration = 20.0", "duration = 15.0", 1));
     std::fs::create_dir_all(dir.join("copy")).unwrap();
     let copy = dir.join("copy/long.toml");
     std::fs::copy(&long, &copy).unwrap();

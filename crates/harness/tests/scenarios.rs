@@ -206,6 +206,58 @@ fn implausible_values_are_refused_unless_the_file_says_why() {
     assert_eq!(error_of(&blank).field(), Some("implausible.ts"));
 }
 
+/// The reference, the nominal mass and the duration, each plausible:
+/// before, an altitude step of 1e308 m, a 100 rad roll doublet,
+/// `nominal_mass = 5000` for a 1.8 kg vehicle and a duration of 1e-300 s
+/// (no tick flown, and the verdict said PASS) were all flown. Each is one
+/// line naming the field; the first three fly when the file says why (one
+/// key for the reference, as for events), the duration never. A segment
+/// after the run's end is allowed: a scenario shortened by its duration
+/// alone keeps its later references.
+#[test]
+fn the_reference_the_nominal_mass_and_the_duration_are_plausible() {
+    let origin = fixtures_dir().join("scenarios").join("edited.toml");
+    let cases = [
+        (
+            edited("start = 1.0, amplitude = 1.0", "start = 1.0, amplitude = 1e308"),
+            "reference.z[0].amplitude",
+            "reference",
+        ),
+        (
+            edited(
+                "start = 3.0, width = 1.0, amplitude = 0.1",
+                "start = 3.0, width = 1.0, amplitude = 100.0",
+            ),
+            "reference.phi[0].amplitude",
+            "reference",
+        ),
+        (
+            edited("[payload]", "[controller]\nnominal_mass = 5000.0\n\n[payload]"),
+            "controller.nominal_mass",
+            "controller.nominal_mass",
+        ),
+    ];
+    for (text, field, key) in cases {
+        let err = error_of(&text);
+        assert_eq!(err.field(), Some(field), "{err}");
+        assert!(err.to_string().contains("[implausible]"), "{err}");
+        let acknowledged = format!("{text}\n[implausible]\n{key:?} = \"tested on purpose\"\n");
+        quadcog_models::from_toml_str(&acknowledged, &origin).unwrap_or_else(|e| panic!("{field}: {e}"));
+    }
+    // A flip through pi is plausible (fixtures/tumbling command 3.5 rad),
+    // and so is a nominal mass a few times off on purpose.
+    for text in [
+        edited("start = 3.0, width = 1.0, amplitude = 0.1", "start = 3.0, width = 1.0, amplitude = 3.5"),
+        edited("duration = 20.0", "duration = 2.0"),
+        edited("[payload]", "[controller]\nnominal_mass = 5.0\n\n[payload]"),
+    ] {
+        quadcog_models::from_toml_str(&text, &origin).unwrap_or_else(|e| panic!("{e}"));
+    }
+    let err = error_of(&edited("duration = 20.0", "duration = 1e-300"));
+    assert_eq!(err.field(), Some("duration"), "{err}");
+    assert!(err.to_string().contains("less than one controller period"), "{err}");
+}
+
 /// Payload events: on the tick grid, in order, within the run, a grasp only
 /// with no payload aboard and a release only with one; each mistake a
 /// one-line error naming the event.

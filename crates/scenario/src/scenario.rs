@@ -114,13 +114,29 @@ pub mod plausible {
     /// (Beaufort 10 is 24.5 to 28.4 m/s); no vehicle of this kind flies
     /// in more.
     pub const MAX_WIND: f64 = 30.0;
+    /// Largest altitude step, m: far above any flight of this kind (120 m
+    /// is the usual legal ceiling for small drones); the shipped and drawn
+    /// steps are at most 2 m.
+    pub const MAX_ALTITUDE_STEP: f64 = 1000.0;
+    /// Largest attitude step or doublet, rad: one full turn (the flips of
+    /// fixtures/tumbling command 3.5 rad, through pi); an angle beyond is
+    /// the same attitude commanded as a spin.
+    pub const MAX_ATTITUDE_STEP: f64 = std::f64::consts::TAU;
+    /// The controller's nominal mass (`[controller] nominal_mass` in kg)
+    /// within this factor of the vehicle's true mass with its payload, both
+    /// ways: a mass the controller is told wrongly on purpose is a study
+    /// (`nominal_mass = "nominal"` leaves the payload out); 5000 kg for a
+    /// 1.8 kg vehicle is a typo.
+    pub const NOMINAL_MASS_FACTOR: f64 = 10.0;
     /// The fields of the scenario itself these bounds apply to; each
     /// model's own bounded fields (and their bounds) are the model's
     /// ([`fields`]).
-    pub const SCENARIO_FIELDS: [&str; 17] = [
+    pub const SCENARIO_FIELDS: [&str; 19] = [
         "ts",
         "wind",
         "events",
+        "reference",
+        "controller.nominal_mass",
         "payload.mass",
         "payload.position",
         "gains.altitude.kp",
@@ -585,6 +601,25 @@ fn grid_ticks(f: &Fields<'_>, field: &str, t: f64, ts: f64) -> Result<u64, Field
     Ok(k as u64)
 }
 
+/// A run's duration as its ticks: positive, on the grid, and at least one
+/// controller period (1e-300 s was on the grid as 0 ticks: nothing flown,
+/// and the verdict said PASS).
+fn duration_ticks(f: &Fields<'_>, duration: f64, ts: f64) -> Result<u64, FieldError> {
+    f.positive("duration", duration)?;
+    let ticks = grid_ticks(f, "duration", duration, ts)?;
+    if ticks == 0 {
+        return Err(f.invalid(
+            "duration",
+            format!(
+                "{} s is less than one controller period ({} s): nothing would be flown",
+                short(duration),
+                short(ts)
+            ),
+        ));
+    }
+    Ok(ticks)
+}
+
 fn signal(f: &Fields<'_>, field: &str, segments: &[SegmentSpec], ts: f64) -> Result<Signal, FieldError> {
     let mut out = Vec::new();
     for (i, s) in segments.iter().enumerate() {
@@ -711,8 +746,7 @@ impl ParsedScenario {
         ack.check(&f, "ts", (plausible::MIN_TS..=plausible::MAX_TS).contains(&ts), || {
             format!("{} s is outside {} to {} s", short(ts), plausible::MIN_TS, plausible::MAX_TS)
         })?;
-        let duration = f.positive("duration", spec.duration)?;
-        let ticks = grid_ticks(&f, "duration", duration, ts)?;
+        let ticks = duration_ticks(&f, spec.duration, ts)?;
         let vehicle_path = resolved(origin, &spec.vehicle);
         let payload = match &spec.payload {
             Some(p) => Some(Payload::from_spec(p, origin, "payload")?),
@@ -725,6 +759,27 @@ impl ParsedScenario {
             theta: signal(&f, "reference.theta", &r.theta, ts)?,
             psi: signal(&f, "reference.psi", &r.psi, ts)?,
         };
+        // Each segment's amplitude plausible (one key for them all, as for
+        // events). A segment that starts after the run's end is flown as
+        // nothing, and is allowed: a scenario shortened by its duration
+        // alone keeps its later references.
+        for (field, signal, most, unit) in [
+            ("reference.z", &schedule.z, plausible::MAX_ALTITUDE_STEP, "m"),
+            ("reference.phi", &schedule.phi, plausible::MAX_ATTITUDE_STEP, "rad"),
+            ("reference.theta", &schedule.theta, plausible::MAX_ATTITUDE_STEP, "rad"),
+            ("reference.psi", &schedule.psi, plausible::MAX_ATTITUDE_STEP, "rad"),
+        ] {
+            for (i, segment) in signal.segments.iter().enumerate() {
+                let (Segment::Step { amplitude, .. } | Segment::Doublet { amplitude, .. }) = *segment;
+                ack.check_as(
+                    &f,
+                    &format!("{field}[{i}].amplitude"),
+                    "reference",
+                    amplitude.abs() <= most,
+                    || format!("{} {unit} is more than {} {unit}", short(amplitude), short(most)),
+                )?;
+            }
+        }
         let gains = match &spec.gains {
             Some(g) => Gains {
                 altitude: pid(&g.altitude),
@@ -850,6 +905,25 @@ impl ParsedScenario {
             Some(p) => vehicle.with_payload(p),
             None => vehicle.without_payload(),
         };
+        if let NominalMass::Kilograms(m) = self.nominal_mass {
+            let true_mass = vehicle.mass_properties().mass;
+            let k = plausible::NOMINAL_MASS_FACTOR;
+            let ratio = m / true_mass;
+            self.acknowledged
+                .check(
+                    &Fields::file(&self.origin),
+                    "controller.nominal_mass",
+                    (1.0 / k..=k).contains(&ratio),
+                    || {
+                        format!(
+                            "{} kg is not within {k} times the vehicle's {} kg (with its payload, if any)",
+                            short(m),
+                            short(true_mass)
+                        )
+                    },
+                )
+                .map_err(ScenarioError::from)?;
+        }
         // Every model integrates the composite: it must be a rigid body
         // (an acknowledged 1e300 kg payload is not one).
         if let Some(problem) = vehicle.composite_problem() {
@@ -1282,7 +1356,6 @@ impl Scenario {
     /// whole number of controller periods).
     pub fn with_duration(&self, duration: f64) -> Result<Self, FieldError> {
         let f = Fields::file(&self.origin);
-        f.positive("duration", duration)?;
-        Ok(Self { ticks: grid_ticks(&f, "duration", duration, self.ts())?, ..self.clone() })
+        Ok(Self { ticks: duration_ticks(&f, duration, self.ts())?, ..self.clone() })
     }
 }

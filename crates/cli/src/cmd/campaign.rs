@@ -88,6 +88,13 @@ fn check_slip(slip: f64) -> Result<()> {
     Ok(())
 }
 
+/// The most cases a campaign may ask for: 1000 times the largest record
+/// (seed 2027's 1,000), and at 6.1 core-seconds a case with the built-in
+/// engines (docs/scale-out.md, "Cost") 70 core-days, half a day of a
+/// 100-node, 2-core cluster; `--cases 18446744073709551615` was accepted
+/// and listed its ids.
+pub const MAX_CASES: u64 = 1_000_000;
+
 /// Where a campaign's cases come from: the envelope, the seed, the slip's
 /// size.
 #[derive(Clone, Copy)]
@@ -120,6 +127,11 @@ fn campaign(
     let (ids, part, cases) = match cases {
         Cases::First(cases) => {
             ensure!(cases > 0, "--cases: a campaign needs at least one case");
+            ensure!(
+                cases <= MAX_CASES,
+                "--cases: {cases} is more than a campaign's {MAX_CASES} cases (at 6.1 core-seconds a case with the \
+                 built-in engines, a million are 70 core-days)"
+            );
             let ids: Vec<u64> = (0..cases).filter(|&i| shard.is_none_or(|s| s.takes(i as usize))).collect();
             (ids, shard.map(|s| format!("shard {s}")), cases)
         }
