@@ -106,6 +106,35 @@ def inverse(m):
             ((d * h - e * g) / det, (b * g - a * h) / det, (a * e - b * d) / det))
 
 
+def air_loads_B(a_B, w_B, k_r, thrusts, p_OJ_B, half_rho_cda, p_OCp_B):
+    """The air's loads (docs/model.md section 8) as one wrench about O in
+    {B}, (fx, fy, fz, tx, ty, tz): rotor drag at each joint J_i (against
+    J_i's airspeed in the rotor plane, by its acting thrust) and body drag
+    at the centre of pressure Cp (quadratic in each axis of {B}). a_B is
+    O's airspeed (its velocity less the wind) and w_B the body rate, both
+    in {B}; `thrusts()` gives the acting thrusts, called only with rotor
+    drag on. Plain floats: an engine calls it at every integrator stage,
+    and numpy on 3-vectors cost 550 us a call against 20 us."""
+    ax, ay, az = a_B
+    p, q, r = w_B
+    fx = fy = fz = tx = ty = tz = 0.0
+    if k_r:
+        for (jx, jy, jz), F in zip(p_OJ_B, thrusts()):
+            # J_i's airspeed in the rotor plane: O's plus w x p_OJ_B, z dropped.
+            gx = -k_r * F * (ax + q * jz - r * jy)
+            gy = -k_r * F * (ay + r * jx - p * jz)
+            fx, fy = fx + gx, fy + gy
+            tx, ty, tz = tx - jz * gy, ty + jz * gx, tz + jx * gy - jy * gx
+    if any(half_rho_cda):
+        cx, cy, cz = p_OCp_B
+        ux, uy, uz = ax + q * cz - r * cy, ay + r * cx - p * cz, az + p * cy - q * cx
+        hx, hy, hz = half_rho_cda
+        gx, gy, gz = -hx * abs(ux) * ux, -hy * abs(uy) * uy, -hz * abs(uz) * uz
+        fx, fy, fz = fx + gx, fy + gy, fz + gz
+        tx, ty, tz = tx + cy * gz - cz * gy, ty + cz * gx - cx * gz, tz + cx * gy - cy * gx
+    return fx, fy, fz, tx, ty, tz
+
+
 def _read(stream, n):
     data = b""
     while len(data) < n:

@@ -57,7 +57,6 @@ class Air(LeafSystem):
         LeafSystem.__init__(self)
         self.k_r = aero["rotor_drag"]
         self.half_rho_cda = tuple(0.5 * aero["air_density"] * a for a in aero["drag_area"])
-        self.body_drag = any(self.half_rho_cda)
         self.p_OCp_B = tuple(aero["p_OCp_B"])
         self.p_OJ_B = [tuple(r["p_OJ_B"]) for r in rotors]
         self.state = self.DeclareVectorInputPort("state", 13)
@@ -78,21 +77,9 @@ class Air(LeafSystem):
         p, q, r = r00 * wx + r10 * wy + r20 * wz, r01 * wx + r11 * wy + r21 * wz, r02 * wx + r12 * wy + r22 * wz
         ux, uy, uz = vx - ax, vy - ay, vz - az
         ax, ay, az = r00 * ux + r10 * uy + r20 * uz, r01 * ux + r11 * uy + r21 * uz, r02 * ux + r12 * uy + r22 * uz
-        fx = fy = fz = tx = ty = tz = 0.0
-        if self.k_r:
-            for (jx, jy, jz), F in zip(self.p_OJ_B, self.commands.Eval(context).tolist()):
-                # J_i's airspeed in the rotor plane: O's plus w x p_OJ_B, z dropped.
-                gx = -self.k_r * F * (ax + q * jz - r * jy)
-                gy = -self.k_r * F * (ay + r * jx - p * jz)
-                fx, fy = fx + gx, fy + gy
-                tx, ty, tz = tx - jz * gy, ty + jz * gx, tz + jx * gy - jy * gx
-        if self.body_drag:
-            cx, cy, cz = self.p_OCp_B
-            ux, uy, uz = ax + q * cz - r * cy, ay + r * cx - p * cz, az + p * cy - q * cx
-            hx, hy, hz = self.half_rho_cda
-            gx, gy, gz = -hx * abs(ux) * ux, -hy * abs(uy) * uy, -hz * abs(uz) * uz
-            fx, fy, fz = fx + gx, fy + gy, fz + gz
-            tx, ty, tz = tx + cy * gz - cz * gy, ty + cz * gx - cx * gz, tz + cx * gy - cy * gx
+        fx, fy, fz, tx, ty, tz = qe.air_loads_B((ax, ay, az), (p, q, r), self.k_r,
+                                                lambda: self.commands.Eval(context).tolist(),
+                                                self.p_OJ_B, self.half_rho_cda, self.p_OCp_B)
         output.SetFromVector([r00 * tx + r01 * ty + r02 * tz, r10 * tx + r11 * ty + r12 * tz,
                               r20 * tx + r21 * ty + r22 * tz, r00 * fx + r01 * fy + r02 * fz,
                               r10 * fx + r11 * fy + r12 * fz, r20 * fx + r21 * fy + r22 * fz])

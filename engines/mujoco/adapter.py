@@ -111,7 +111,6 @@ class MuJoCo(qe.Engine):
         self.k_r = aero["rotor_drag"] if aero else 0.0
         self.half_rho_cda = tuple(0.5 * aero["air_density"] * a for a in aero["drag_area"]) if aero else (0.0,) * 3
         self.p_OCp_B = tuple(aero["p_OCp_B"]) if aero else (0.0,) * 3
-        self.body_drag = any(self.half_rho_cda)
         self.p_OJ_B = [tuple(r["p_OJ_B"]) for r in v["rotors"]]
         self.force_G, self.torque_G = np.zeros(3), np.zeros(3)
         self.act_of_thrust = np.array([m.actuator_actadr[t] for t in self.thrust])
@@ -125,31 +124,17 @@ class MuJoCo(qe.Engine):
 
     def passive(self, m, d):
         """The air's loads at this RK4 stage (docs/model.md section 8), as
-        one wrench about O: rotor drag at each J_i, body drag at Cp. Plain
-        Python on floats: numpy on 3-vectors (np.cross) made a flight with
-        air loads cost four times one without (Drake's Air measured the
-        same: 550 us a call against 20 us)."""
+        one wrench about O (`qe.air_loads_B`, plain floats: numpy on
+        3-vectors made a case with air loads cost 4.5 times), applied in
+        {G}."""
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = d.xmat[self.body].tolist()
         vx, vy, vz, p, q, r = d.qvel[0:6].tolist()
         wx, wy, wz = self.wind
         # O's airspeed in {B}: R^T of (v_GO_G - wind); MuJoCo's w is in {B}.
         ux, uy, uz = vx - wx, vy - wy, vz - wz
         ax, ay, az = r00 * ux + r10 * uy + r20 * uz, r01 * ux + r11 * uy + r21 * uz, r02 * ux + r12 * uy + r22 * uz
-        fx = fy = fz = tx = ty = tz = 0.0
-        if self.k_r:
-            for (jx, jy, jz), F in zip(self.p_OJ_B, self.thrusts().tolist()):
-                # J_i's airspeed in the rotor plane: O's plus w x p_OJ_B, z dropped.
-                gx = -self.k_r * F * (ax + q * jz - r * jy)
-                gy = -self.k_r * F * (ay + r * jx - p * jz)
-                fx, fy = fx + gx, fy + gy
-                tx, ty, tz = tx - jz * gy, ty + jz * gx, tz + jx * gy - jy * gx
-        if self.body_drag:
-            cx, cy, cz = self.p_OCp_B
-            ux, uy, uz = ax + q * cz - r * cy, ay + r * cx - p * cz, az + p * cy - q * cx
-            hx, hy, hz = self.half_rho_cda
-            gx, gy, gz = -hx * abs(ux) * ux, -hy * abs(uy) * uy, -hz * abs(uz) * uz
-            fx, fy, fz = fx + gx, fy + gy, fz + gz
-            tx, ty, tz = tx + cy * gz - cz * gy, ty + cz * gx - cx * gz, tz + cx * gy - cy * gx
+        fx, fy, fz, tx, ty, tz = qe.air_loads_B((ax, ay, az), (p, q, r), self.k_r, lambda: self.thrusts().tolist(),
+                                                self.p_OJ_B, self.half_rho_cda, self.p_OCp_B)
         self.force_G[:] = (r00 * fx + r01 * fy + r02 * fz, r10 * fx + r11 * fy + r12 * fz, r20 * fx + r21 * fy + r22 * fz)
         self.torque_G[:] = (r00 * tx + r01 * ty + r02 * tz, r10 * tx + r11 * ty + r12 * tz, r20 * tx + r21 * ty + r22 * tz)
         mujoco.mj_applyFT(m, d, self.force_G, self.torque_G, d.xpos[self.body], self.body, d.qfrc_passive)

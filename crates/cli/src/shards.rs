@@ -197,8 +197,8 @@ impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
                     path.display(),
                     part.shard,
                     first_path.display(),
-                    &theirs[..theirs.len().min(12)],
-                    &ours[..ours.len().min(12)]
+                    theirs.chars().take(12).collect::<String>(),
+                    ours.chars().take(12).collect::<String>()
                 );
             }
             ensure!(
@@ -506,7 +506,7 @@ pub type PowerPart = Part<PowerRun, PowerRow>;
 #[serde(deny_unknown_fields)]
 pub struct CampaignRun {
     /// The envelope the cases are drawn from (the paper's unless said).
-    #[serde(default, skip_serializing_if = "is_paper")]
+    #[serde(default, skip_serializing_if = "Envelope::is_paper")]
     pub envelope: Envelope,
     /// The seed.
     pub seed: u64,
@@ -552,10 +552,6 @@ impl RunInputs<Record> for CampaignRun {
             }
         }))
     }
-}
-
-fn is_paper(e: &Envelope) -> bool {
-    *e == Envelope::Paper
 }
 
 /// A campaign's part: its cases' records.

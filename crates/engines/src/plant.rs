@@ -22,10 +22,9 @@ pub const FAULT_VARIABLE: &str = "QUADCOG_ENGINE_FAULT";
 
 /// How far from 1 the norm of the attitude quaternion an engine sends may
 /// be. The protocol's `q_GB` is a rotation, normalised by the engine: the
-/// shipped ones send norms within 1e-15 of 1 (MuJoCo's is normalised by
-/// the adapter, Drake's made from its rotation matrix), and an engine that
-/// integrates a quaternion and normalises it each step stays at rounding
-/// level. 1e-6 is far above rounding and far below any scaling a defect
+/// shipped ones normalise theirs (MuJoCo's adapter divides by its norm,
+/// Drake's is made from its rotation matrix, the example engine's is
+/// normalised each step), which leaves the norm at rounding level. 1e-6 is far above rounding and far below any scaling a defect
 /// makes (a norm of 1.9 was taken as a rotation before); an unnormalised
 /// quaternion's drift over a flight would move the attitude far more than
 /// the verdict's bands allow anyway.

@@ -96,7 +96,8 @@ impl Envelope {
         })
     }
 
-    fn is_paper(&self) -> bool {
+    /// The paper's envelope (what a record leaves unsaid).
+    pub fn is_paper(&self) -> bool {
         *self == Envelope::Paper
     }
 

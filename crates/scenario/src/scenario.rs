@@ -418,9 +418,10 @@ pub struct ParsedScenario {
 
 /// A payload `p` aboard `vehicle` (without its own payload) as a scenario
 /// file's payload is checked: within the vehicle's plausible reach of O and
-/// no heavier than its rotors can lift with it (each unless `acknowledged`),
-/// and the composite a rigid body. What a file's `[payload]`, `sweep`'s
-/// cells and `linearise`'s masses all pass; `f` names where it came from.
+/// no heavier than its rotors can lift with it (each unless `acknowledged`).
+/// What a file's `[payload]`, `sweep`'s heaviest and `linearise`'s masses
+/// all pass, the composite then checked a rigid body
+/// ([`Vehicle::composite_problem`]); `f` names where it came from.
 fn payload_plausible(
     vehicle: &Vehicle,
     p: &Payload,
@@ -466,9 +467,6 @@ fn payload_plausible(
             short(lift)
         )
     })?;
-    if let Some(problem) = vehicle.with_payload(p).composite_problem() {
-        return Err(f.invalid("payload", format!("with it aboard, {problem}")).into());
-    }
     Ok(())
 }
 
@@ -1092,7 +1090,12 @@ impl Scenario {
     /// before it flies them. `origin` labels the error (the arguments the
     /// payload came from).
     pub fn check_payload(&self, payload: &Payload, origin: &str) -> Result<(), ScenarioError> {
-        payload_plausible(&self.vehicle.without_payload(), payload, &self.acknowledged, &Fields::new(origin))
+        let (vehicle, f) = (self.vehicle.without_payload(), Fields::new(origin));
+        payload_plausible(&vehicle, payload, &self.acknowledged, &f)?;
+        match vehicle.with_payload(payload).composite_problem() {
+            Some(problem) => Err(f.invalid("payload", format!("with it aboard, {problem}")).into()),
+            None => Ok(()),
+        }
     }
 
     /// The changes of some model's copy of the vehicle, in order, as

@@ -431,8 +431,9 @@ impl Vehicle {
     }
     /// What the vehicle is to a computation, as text: every number and
     /// choice it flies with, exactly (Rust's `Debug` of an `f64` is its
-    /// shortest round-trip form), without its name or the file it came
-    /// from. Equal for two copies of one vehicle file wherever they are; a
+    /// shortest round-trip form; its description too, which the MJCF an
+    /// outside engine flies is written from), without its name, its words,
+    /// its `[implausible]` reasons or the file it came from. Equal for two copies of one vehicle file wherever they are; a
     /// shard's identity is a digest of it (docs/scale-out.md).
     pub fn identity(&self) -> String {
         let Self {
@@ -446,6 +447,12 @@ impl Vehicle {
             motor_time_constant,
             aero,
         } = self;
+        let spec = VehicleSpec {
+            name: String::new(),
+            description: String::new(),
+            implausible: spec.implausible.keys().map(|k| (k.clone(), String::new())).collect(),
+            ..spec.clone()
+        };
         format!("{:?}", (spec, parts, rotors, rotor_parts, actuator, motor_time_constant, aero))
     }
     /// Every part: structure, then motor and propeller of each rotor in file

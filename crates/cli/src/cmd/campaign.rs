@@ -90,10 +90,15 @@ fn check_slip(slip: f64) -> Result<()> {
 
 /// The most cases a campaign may ask for: 1000 times the largest record
 /// (seed 2027's 1,000), and at 6.1 core-seconds a case with the built-in
-/// engines (docs/scale-out.md, "Cost") 70 core-days, half a day of a
+/// engines ([`CORE_SECONDS_A_CASE`]) 71 core-days, half a day of a
 /// 100-node, 2-core cluster; `--cases 18446744073709551615` was accepted
 /// and listed its ids.
 pub const MAX_CASES: u64 = 1_000_000;
+
+/// What a case cost with the built-in engines in the 1,000-case campaign
+/// (docs/scale-out.md, "Cost"): what `--cases` past [`MAX_CASES`] is said
+/// to ask for.
+const CORE_SECONDS_A_CASE: f64 = 6.1;
 
 /// Where a campaign's cases come from: the envelope, the seed, the slip's
 /// size.
@@ -129,8 +134,9 @@ fn campaign(
             ensure!(cases > 0, "--cases: a campaign needs at least one case");
             ensure!(
                 cases <= MAX_CASES,
-                "--cases: {cases} is more than a campaign's {MAX_CASES} cases (at 6.1 core-seconds a case with the \
-                 built-in engines, a million are 70 core-days)"
+                "--cases: {cases} is more than a campaign's {MAX_CASES} cases (at {CORE_SECONDS_A_CASE} \
+                 core-seconds a case with the built-in engines, {:.0} core-days)",
+                MAX_CASES as f64 * CORE_SECONDS_A_CASE / 86_400.0
             );
             let ids: Vec<u64> = (0..cases).filter(|&i| shard.is_none_or(|s| s.takes(i as usize))).collect();
             (ids, shard.map(|s| format!("shard {s}")), cases)
