@@ -115,6 +115,13 @@ mod tests {
         p
     }
 
+    /// Forgets and removes a test's file. Its inode may be the next temp
+    /// file's: a remembered one would make that file an input.
+    fn remove(p: &Path) {
+        refreshes(p);
+        std::fs::remove_file(p).unwrap();
+    }
+
     /// A file within the limit reads; a larger one, a directory and
     /// bytes that are not UTF-8 are refused saying which.
     #[test]
@@ -129,7 +136,7 @@ mod tests {
         let e = read_text(&bad, 64).unwrap_err().to_string();
         assert!(e.contains("line 2, byte 6 of the line (0xff)"), "{e}");
         for p in [ok, bad] {
-            std::fs::remove_file(p).unwrap();
+            remove(&p);
         }
     }
 
@@ -148,7 +155,7 @@ mod tests {
         refreshes(&a);
         assert!(!is_input(&meta(&a)));
         for p in [a, b] {
-            std::fs::remove_file(p).unwrap();
+            remove(&p);
         }
     }
 
