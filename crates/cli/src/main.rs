@@ -211,19 +211,23 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     let _ = MAX_DURATION.set(cli.max_duration);
-    // On SIGINT, SIGTERM or SIGHUP: `run` stops at its next tick and ends
-    // with its error (a second signal ends it at once); any other command
-    // removes its staged outputs and its lock, says so in one line, and
-    // exits 130. A failure to install the handler changes nothing.
+    // On SIGINT, SIGTERM or SIGHUP: `run` stops at its next check and
+    // ends with its error, exit 130; any other command, or a `run` that
+    // has not stopped within STOP_GRACE (a tick that never ends: a second
+    // signal does not wait), removes its staged outputs and its lock,
+    // says so in one line, and exits 130. A failure to install the
+    // handler changes nothing.
     let _ = ctrlc::set_handler(|| {
-        if !POLLING.load(Ordering::SeqCst) || INTERRUPTED.swap(true, Ordering::SeqCst) {
-            // The command's own thread must not end first (an engine
-            // killed here fails its read: that error is not the exit).
-            ENDING.store(true, Ordering::SeqCst);
-            common::interrupted();
-            quadcog_engines::end_all();
-            std::process::exit(130);
+        if POLLING.load(Ordering::SeqCst) && !INTERRUPTED.swap(true, Ordering::SeqCst) {
+            // The process ends while this thread sleeps if `run` stops.
+            std::thread::sleep(STOP_GRACE);
         }
+        // The command's own thread must not end first (an engine killed
+        // here fails its read: that error is not the exit).
+        ENDING.store(true, Ordering::SeqCst);
+        common::interrupted();
+        quadcog_engines::end_all();
+        std::process::exit(130);
     });
     // A reader that closes standard output early (`quadcog inspect ... |
     // head`) makes `println!` panic on the broken pipe. That is no bug: the
@@ -243,7 +247,12 @@ fn main() -> ExitCode {
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
     // Engine processes kept for runs that did not come end with the command.
-    quadcog_engines::end_idle();
+    // After a signal they are killed at once: the grace is the handler's.
+    if INTERRUPTED.load(Ordering::SeqCst) {
+        quadcog_engines::end_all();
+    } else {
+        quadcog_engines::end_idle();
+    }
     let result = match dispatched {
         Ok(result) => result,
         Err(payload) if is_broken_pipe(payload.as_ref()) => return ExitCode::from(141),
@@ -251,12 +260,22 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(exit) => exit.into(),
+        // `run` stopped by a signal: its error says when.
+        Err(e) if INTERRUPTED.load(Ordering::SeqCst) => {
+            eprintln!("{}", one_line(&e));
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("error: {}", one_line(&e));
             ExitCode::from(2)
         }
     }
 }
+
+/// How long `run` has, after a signal, to stop by itself at its next
+/// check (every tick) before the signal handler ends the process: a tick
+/// may never end (an acknowledged `rk4_steps` of billions).
+const STOP_GRACE: std::time::Duration = std::time::Duration::from_millis(900);
 
 /// Set by the signal handler as it ends the process: the command's thread
 /// then waits for that exit instead of returning its own.

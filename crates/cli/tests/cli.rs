@@ -287,10 +287,60 @@ fn an_interrupted_run_leaves_no_partial_file() {
     let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(status.success());
     let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
     assert!(stderr(&out).contains("interrupted at t = "), "{}", stderr(&out));
     let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert!(left.is_empty(), "left behind: {left:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// How long a signalled quadcog may take to exit: the handler's grace for
+/// `run` to stop by itself (0.9 s) and the exit, with room for a busy
+/// machine (the issue asks for a second; the check is that it does not
+/// wait for the tick, which would take minutes).
+const SIGNAL_EXIT_SECONDS: f64 = 5.0;
+
+/// Before, a tick that never ends (an acknowledged `rk4_steps` of
+/// hundreds of millions) held `run` past SIGTERM: it stopped only at its
+/// next tick. Now the signal ends it within the grace, exit 130, nothing
+/// left behind.
+#[test]
+fn a_signal_ends_a_run_inside_a_tick() {
+    let dir = temp_dir("longtick");
+    let file = scenario_file(&dir, "longtick", |t| {
+        t.replace("duration = 20.0", "duration = 0.01")
+            + "\n[integration.equations]\nrk4_steps = 400000000\n\n[implausible]\n\
+               \"integration.equations.rk4_steps\" = \"a tick of minutes on purpose\"\n"
+    });
+    let out = dir.join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_quadcog"))
+        .args(["run", file.to_str().unwrap(), "--model", "equations", "--out", out.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // The run has begun once its folder and temporary file exist.
+    let start = std::time::Instant::now();
+    while !std::fs::read_dir(&out).is_ok_and(|mut d| d.next().is_some()) {
+        assert!(start.elapsed().as_secs() < 30, "the run did not start");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let signalled = std::time::Instant::now();
+    let status = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    // Waited for no longer than the tick would take (it would hang).
+    while child.try_wait().unwrap().is_none() && signalled.elapsed().as_secs_f64() < 6.0 * SIGNAL_EXIT_SECONDS
+    {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let took = signalled.elapsed().as_secs_f64();
+    let _ = child.kill();
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(took < SIGNAL_EXIT_SECONDS, "exited {took} s after the signal");
+    assert!(stderr(&o).contains("interrupted: nothing written"), "{}", stderr(&o));
+    assert!(!out.exists(), "the folder the run made goes again");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

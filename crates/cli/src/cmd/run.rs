@@ -78,9 +78,9 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
                         }
                         if s.k.is_multiple_of(1000) {
                             pb.set_position(s.k);
-                            if INTERRUPTED.load(Ordering::SeqCst) {
-                                return ControlFlow::Break(());
-                            }
+                        }
+                        if INTERRUPTED.load(Ordering::SeqCst) {
+                            return ControlFlow::Break(());
                         }
                         ControlFlow::Continue(())
                     });
