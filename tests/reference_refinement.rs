@@ -21,7 +21,9 @@ use quadcog_mutants::Slip;
 use quadcog_registry::{EngineDef, EngineStep, Model, ModelKind, Registry, SectionContext, Tolerance};
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Vehicle, VehiclePlant};
-use quadcog_verdict::{Flights, Outcome, REFERENCE_SHARE, Rule, judge_lookup, verdict_runs};
+use quadcog_verdict::{
+    Depth, Flights, Outcome, REFERENCE_SHARE, Rule, RunKey, judge_lookup, verdict_runs, worst_steps,
+};
 
 /// The reference's RK4 steps a controller period are multiplied by in the
 /// engine at its own step.
@@ -118,6 +120,18 @@ fn an_engine_more_accurate_than_the_reference_is_judged_on_its_own_error() {
     assert!(v.reference_share() <= REFERENCE_SHARE, "share {}", v.reference_share());
     assert_eq!(v.verdict, Outcome::Pass, "{:?}", v.models.iter().map(|m| &m.finding).collect::<Vec<_>>());
     assert!(worst(&v) < OWN_ERROR_RATIO, "the engine's own error: {}", worst(&v));
+    // Every run flown, the reference's refinements included, within the
+    // budget counted before the study (what `--max-steps` refuses past).
+    let flown: f64 = flights
+        .runs
+        .iter()
+        .map(|f| match f.key {
+            RunKey::Model { model, refinement } => scenario.flight_steps(model) * f64::from(refinement.get()),
+            RunKey::Twin(model) | RunKey::EngineTwin(model) => scenario.flight_steps(model),
+        })
+        .sum();
+    let budget = worst_steps(&scenario, Depth::Verdict { max_levels: 3 });
+    assert!(flown <= budget, "flew {flown} steps, counted {budget}");
     // docs/cross-validation.md says these numbers: the page holds what
     // this test measures.
     let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/cross-validation.md"))

@@ -31,6 +31,36 @@ pub const DEFAULT_MAX_DURATION: f64 = 600.0;
 /// `--max-duration`, set once in `main`.
 pub static MAX_DURATION: OnceLock<f64> = OnceLock::new();
 
+/// Default of `--max-steps`: the integration steps a command may ask for.
+/// The heaviest shipped study (`compare paper-payload-0.2kg` at its worst:
+/// every refinement the verdict may add) asks for 2.1e7; the same at
+/// 600 s, 6.3e8; `power` of it, 3.9e8 at least; a sweep of half a million
+/// of its cells, 1e10. Measured by `quadcog run` on two busy cores, an
+/// equations step costs at most 2 us (20 s in 0.04 s) and a welded step
+/// 21 us (200,000 in 4.2 s): 1e10 is hours of the one and days of the
+/// other, a bound on a typo (an `engine_dt` of 1e-12, an acknowledged
+/// `rk4_steps` of billions), not a schedule.
+pub const DEFAULT_MAX_STEPS: f64 = 1e10;
+
+/// `--max-steps`, set once in `main`.
+pub static MAX_STEPS: OnceLock<f64> = OnceLock::new();
+
+/// Ok if `steps` integration steps, what `what` asks of `origin`, are
+/// within `--max-steps`; else the one line saying the count.
+pub fn within_budget(origin: &Path, what: &str, steps: f64) -> Result<()> {
+    let max = *MAX_STEPS.get().unwrap_or(&DEFAULT_MAX_STEPS);
+    let short = quadcog_input::short;
+    anyhow::ensure!(
+        steps <= max,
+        "{}: {what}: {} integration steps, more than --max-steps {} (shorten the duration, take fewer \
+         steps a period, or raise --max-steps)",
+        origin.display(),
+        short(steps),
+        short(max)
+    );
+    Ok(())
+}
+
 /// Set by the first Ctrl-C: `run` stops at the next tick and removes its
 /// partial file; other commands exit at once (their files are written
 /// atomically, so none is left half-written under its name).

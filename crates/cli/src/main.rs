@@ -48,7 +48,9 @@ mod cmd {
     pub mod sweep;
 }
 
-use common::{DEFAULT_MAX_DURATION, INTERRUPTED, MAX_DURATION, POLLING, VERSION, one_line};
+use common::{
+    DEFAULT_MAX_DURATION, DEFAULT_MAX_STEPS, INTERRUPTED, MAX_DURATION, MAX_STEPS, POLLING, VERSION, one_line,
+};
 
 #[derive(Parser)]
 #[command(
@@ -64,6 +66,11 @@ struct Cli {
     /// 136 bytes a tick each).
     #[arg(long, global = true, default_value_t = DEFAULT_MAX_DURATION)]
     max_duration: f64,
+    /// Most integration steps a command may ask for (ticks x steps a tick
+    /// x refinements x models x cells), counted before anything flies:
+    /// more is refused saying the count (docs/robustness.md).
+    #[arg(long, global = true, default_value_t = DEFAULT_MAX_STEPS)]
+    max_steps: f64,
     /// A folder of outside engines (each `NAME/engine.toml`), or one
     /// engine's folder; repeatable. QUADCOG_ENGINES adds more
     /// (':'-separated); the shipped `engines/` are always read
@@ -207,10 +214,21 @@ fn main() -> ExitCode {
         Err(code) => return code,
     };
     if !(cli.max_duration.is_finite() && cli.max_duration > 0.0) {
-        eprintln!("error: --max-duration must be a positive number of seconds, got {}", cli.max_duration);
+        eprintln!(
+            "error: --max-duration must be a positive number of seconds, got {}",
+            quadcog_input::short(cli.max_duration)
+        );
+        return ExitCode::from(2);
+    }
+    if !(cli.max_steps.is_finite() && cli.max_steps >= 1.0) {
+        eprintln!(
+            "error: --max-steps must be a number of steps, 1 or more, got {}",
+            quadcog_input::short(cli.max_steps)
+        );
         return ExitCode::from(2);
     }
     let _ = MAX_DURATION.set(cli.max_duration);
+    let _ = MAX_STEPS.set(cli.max_steps);
     // On SIGINT, SIGTERM or SIGHUP: `run` stops at its next check and
     // ends with its error, exit 130; any other command, or a `run` that
     // has not stopped within STOP_GRACE (a tick that never ends: a second

@@ -608,3 +608,48 @@ fn a_permuted_rotor_order_is_refused_by_the_conventions_check() {
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!String::from_utf8_lossy(&o.stdout).contains("pre-flight"));
 }
+
+/// Before, one acknowledged setting asked for work without end and flew:
+/// `rk4_steps = 4294967295` made a tick that never ended, `engine_dt =
+/// 1e-300` a rapier step count past any clock. Now the steps a command
+/// asks for are counted before anything flies and refused past
+/// `--max-steps`, saying the count; the flag raises the bound.
+#[test]
+fn work_past_the_budget_is_refused_before_it_flies() {
+    let dir = temp_dir("budget");
+    let out = dir.join("o");
+    let acknowledged = |section: &str, field: &str| {
+        format!(
+            "\n[integration.{section}]\n{field}\n\n[implausible]\n\"integration.{section}.{}\" = \"on purpose\"\n",
+            field.split(' ').next().unwrap()
+        )
+    };
+    let rk4 = scenario(&dir, "rk4.toml", |t| t + &acknowledged("equations", "rk4_steps = 4294967295"));
+    let o = quadcog(&["run", rk4.to_str().unwrap(), "--model", "equations", "--out", out.to_str().unwrap()]);
+    refused(&o, &["rk4.toml", "a run of equations", "8.58993e13 integration steps", "--max-steps 1e10"]);
+    let tiny = scenario(&dir, "tiny.toml", |t| {
+        t + &acknowledged("welded", "engine_dt = 1e-300\nsubsteps = 1").replace(
+            "\"integration.welded.engine_dt\" = \"on purpose\"",
+            "\"integration.welded.engine_dt\" = \"on purpose\"\n\"integration.welded.substeps\" = \"on purpose\"",
+        )
+    });
+    for quick in [&["--quick"][..], &[]] {
+        let o = quadcog(
+            &[&["compare", tiny.to_str().unwrap()], quick, &["--out", out.to_str().unwrap()]].concat(),
+        );
+        refused(&o, &["tiny.toml", "integration steps, more than --max-steps"]);
+    }
+    // A bound below what a plain run asks is refused too, and raising it
+    // lets the same run fly.
+    let plain = ["run", "hover-no-payload", "--model", "equations", "--out", out.to_str().unwrap()];
+    let o = quadcog(&[&plain[..], &["--max-steps", "1000"]].concat());
+    refused(&o, &["a run of equations: 20000 integration steps, more than --max-steps 1000"]);
+    assert!(!out.exists(), "nothing was made");
+    let o = quadcog(&[&plain[..], &["--max-steps", "20000"]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for bad in ["0", "nan", "inf", "-5"] {
+        let o = quadcog(&[&plain[..], &[&format!("--max-steps={bad}")]].concat());
+        refused(&o, &["--max-steps must be a number of steps"]);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -52,6 +52,9 @@ impl Model for Equations {
     fn bounded_fields(&self) -> &'static [&'static str] {
         &["rk4_steps"]
     }
+    fn steps_per_period(&self, o: &EquationOptions, _ts: f64) -> f64 {
+        f64::from(o.rk4_steps().get())
+    }
     fn build(
         &self,
         vehicle: &Vehicle,

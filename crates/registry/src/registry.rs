@@ -143,6 +143,21 @@ pub trait Model: Send + Sync + 'static {
         self.default_settings()
     }
 
+    /// The integration steps one controller period of `ts` s costs the
+    /// model with `settings` at refinement 1 (a refinement multiplies
+    /// them): what a run's budget counts. An engine's default is its
+    /// steps a period, `ceil(ts / dt)` times its substeps; a model with no
+    /// engine step, 1.
+    fn steps_per_period(&self, settings: &Self::Settings, ts: f64) -> f64 {
+        match self.engine() {
+            Some(e) => {
+                let step = (e.step)(settings, NonZeroU32::MIN);
+                (ts / step.dt).ceil().max(1.0) * step.substeps.max(1) as f64
+            }
+            None => 1.0,
+        }
+    }
+
     /// The model's section of a scenario file, parsed and validated.
     fn parse_settings(
         &self,
@@ -278,6 +293,11 @@ impl Configured {
     pub fn settings(&self) -> &dyn Any {
         self.0.settings()
     }
+    /// Integration steps a controller period of `ts` costs at refinement
+    /// 1 ([`Model::steps_per_period`]).
+    pub fn steps_per_period(&self, ts: f64) -> f64 {
+        self.0.steps_per_period(ts)
+    }
 }
 
 /// An engine with the settings of one scenario: its order, its screen, and
@@ -302,6 +322,7 @@ trait ConfiguredModel: Send + Sync {
     fn engine(&self) -> Option<EngineAt<'_>>;
     fn refusal(&self, flight: &Flight<'_>) -> Option<String>;
     fn settings(&self) -> &dyn Any;
+    fn steps_per_period(&self, ts: f64) -> f64;
     fn debug(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result;
 }
 
@@ -326,6 +347,9 @@ impl<M: Model> ConfiguredModel for Bound<M> {
     }
     fn settings(&self) -> &dyn Any {
         &self.settings
+    }
+    fn steps_per_period(&self, ts: f64) -> f64 {
+        self.model.steps_per_period(&self.settings, ts)
     }
     fn debug(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}: {:?}", self.model.name(), self.settings)

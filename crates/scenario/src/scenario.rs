@@ -1007,6 +1007,14 @@ impl Scenario {
         self.configured(model).refusal(&flight)
     }
 
+    /// The integration steps one flight of `model` at refinement 1 costs:
+    /// the ticks times its steps a controller period
+    /// ([`quadcog_registry::Model::steps_per_period`]). What a budget
+    /// counts, before anything flies.
+    pub fn flight_steps(&self, model: ModelKind) -> f64 {
+        self.ticks() as f64 * self.configured(model).steps_per_period(self.ts())
+    }
+
     /// Every model flown that cannot fly this scenario, with its refusal.
     pub fn refusals(&self) -> Vec<(ModelKind, String)> {
         self.models().into_iter().filter_map(|m| self.refusal(m).map(|why| (m, why))).collect()

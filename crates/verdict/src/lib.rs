@@ -27,7 +27,7 @@ pub use convergence::{
 };
 pub use study::{
     Depth, EngineResult, Flights, Flown, MAX_REFERENCE_REFINEMENT, RunKey, ScreenCheck, Study, judge_lookup,
-    reference_refinements, refinements, run_study, study_runs, twin_start, verdict_runs,
+    reference_refinements, refinements, run_study, study_runs, twin_start, verdict_runs, worst_steps,
 };
 pub use verdict::{
     AMPLIFICATION_AGREEMENT, BREAK_SHARE, CLEARLY_OUTSIDE, ChannelVerdict, DEFAULT_MAX_LEVELS,

@@ -134,6 +134,30 @@ pub fn study_runs(registry: &Registry, depth: Depth) -> Vec<RunKey> {
     keys
 }
 
+/// The most integration steps a study of `scenario` at `depth` may ask
+/// for, before it flies: every run [`study_runs`] starts with and every
+/// refinement [`Flights::refined_verdict`] may add. The reference: its
+/// pilot and twin, and every refinement up to twice
+/// [`MAX_REFERENCE_REFINEMENT`] (1 + 2 + ... + 128 + 1 = 256 flights of its
+/// own steps); an engine: its twin and the ladder's first `max_levels`
+/// rungs (at five, 1 + 2 + 4 + 8 + 16 + 1 = 32). A quick screen: one run
+/// of each model.
+pub fn worst_steps(scenario: &Scenario, depth: Depth) -> f64 {
+    let reference = scenario.registry().reference();
+    let (reference_runs, engine_runs) = match depth {
+        Depth::Quick => (1.0, 1.0),
+        Depth::Verdict { max_levels } => {
+            let refinements = std::iter::successors(Some(1u32), |r| Some(2 * r))
+                .take_while(|&r| r <= 2 * MAX_REFERENCE_REFINEMENT)
+                .sum::<u32>();
+            let rungs = LADDER[..max_levels.clamp(3, LADDER.len())].iter().map(|r| r.get()).sum::<u32>();
+            (f64::from(refinements + 1), f64::from(rungs + 1))
+        }
+    };
+    scenario.flight_steps(reference) * reference_runs
+        + scenario.engines().into_iter().map(|m| scenario.flight_steps(m) * engine_runs).sum::<f64>()
+}
+
 /// One check of the quick screen: a group of channels of one engine model
 /// at its own step against its fixed tolerance.
 #[derive(Debug, Clone, Copy, PartialEq)]

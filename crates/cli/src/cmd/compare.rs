@@ -58,6 +58,11 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         let slip = Slip::parse_in(slip, registry).map_err(|e| anyhow::anyhow!("--slip {e}"))?;
         scenario = slip.apply(&scenario)?;
     }
+    let what = match depth {
+        Depth::Quick => "the screen, a run of each model",
+        Depth::Verdict { .. } => "the study at its worst (every refinement the verdict may add)",
+    };
+    crate::common::within_budget(scenario.origin(), what, quadcog_verdict::worst_steps(&scenario, depth))?;
     let staged = out_dir(&out)?;
     // The vehicle's conventions, before the verdict: a failure is said,
     // and the flights still run (a bad vehicle may be studied on purpose).

@@ -46,6 +46,12 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         "{}: the effects' vehicle needs both [motor] and [aero]",
         path.display()
     );
+    let runs = 2 * quadcog_control_studies::effects::VARIANTS.len();
+    crate::common::within_budget(
+        scenario.origin(),
+        &format!("{runs} runs of equations"),
+        runs as f64 * scenario.flight_steps(quadcog_models::EQUATIONS),
+    )?;
     let study = quadcog_control_studies::effects::measure(&scenario, &effects)?;
     let staged = out_dir(&out)?;
     let files = quadcog_report::effects::write_effects(&out, &study)?;

@@ -29,6 +29,14 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         "{}: no [[event]] to measure",
         scenario.origin().display()
     );
+    // Two controllers, each flying each event with and without it (a run
+    // no longer than the scenario).
+    let runs = 4 * scenario.events().len();
+    crate::common::within_budget(
+        scenario.origin(),
+        &format!("{runs} runs of equations"),
+        runs as f64 * scenario.flight_steps(quadcog_models::REFERENCE),
+    )?;
     let staged = out_dir(&args.out)?;
     let transients = quadcog_control_studies::events::transients(&scenario)?;
     let files = quadcog_report::events::write_events(&args.out, scenario.name(), &transients)?;

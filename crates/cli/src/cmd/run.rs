@@ -46,6 +46,11 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let model = registry.parse(&model).map_err(anyhow::Error::msg)?;
     let scenario = load(&scenario, registry)?;
     crate::common::can_fly(&scenario, model)?;
+    crate::common::within_budget(
+        scenario.origin(),
+        &format!("a run of {model}"),
+        scenario.flight_steps(model),
+    )?;
     let staged = out_dir(&out)?;
     // The vehicle's conventions before the flight (it still flies).
     crate::preflight::print(&crate::preflight::lines(&crate::preflight::scenario(&scenario)));

@@ -113,9 +113,14 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let base = load(&scenario, registry)?;
     check_reach(&grid, &base)?;
     check_heaviest(&grid, &base)?;
-    let staged = out_dir(&out)?;
     let all = grid.cells();
     let indices: Vec<usize> = (0..all.len()).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
+    crate::common::within_budget(
+        base.origin(),
+        &format!("{} cells of a run of equations", indices.len()),
+        indices.len() as f64 * base.flight_steps(quadcog_models::EQUATIONS),
+    )?;
+    let staged = out_dir(&out)?;
     let mine: Vec<_> = indices.iter().map(|&i| all[i]).collect();
     let multi = progress();
     let pb = bar(&multi, mine.len() as u64, "sweep cells");
