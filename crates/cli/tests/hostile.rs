@@ -653,3 +653,41 @@ fn work_past_the_budget_is_refused_before_it_flies() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Before, a vehicle whose `v_max` was 1e308 V (a thrust past any motor,
+/// infinite in f64) and a part turned by 1e300 rad flew, exit 0. Now the
+/// rotors' full thrust past 100 times the weight must be acknowledged, and
+/// an orientation angle is within a turn.
+#[test]
+fn a_vehicle_with_absurd_thrust_or_orientation_is_refused() {
+    let dir = temp_dir("vehicle");
+    let text = std::fs::read_to_string(fixtures().join("vehicles/paper.toml")).unwrap();
+    let write = |name: &str, text: String| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let thrust = write("thrust.toml", text.replace("v_max = 11.1", "v_max = 1e308"));
+    let o = quadcog(&["check", thrust.to_str().unwrap()]);
+    refused(&o, &["thrust.toml", "actuator", "inf times the vehicle's weight", "[implausible] \"actuator\""]);
+    // 2000 V: 405 times the weight, refused unless the file says why.
+    let strong = write("strong.toml", text.replace("v_max = 11.1", "v_max = 2000"));
+    refused(&quadcog(&["check", strong.to_str().unwrap()]), &["405.215 times the vehicle's weight"]);
+    let meant = write(
+        "meant.toml",
+        text.replace("v_max = 11.1", "v_max = 2000") + "\n[implausible]\nactuator = \"a test stand\"\n",
+    );
+    let o = quadcog(&["check", meant.to_str().unwrap()]);
+    assert_ne!(o.status.code(), Some(2), "acknowledged: {}", String::from_utf8_lossy(&o.stderr));
+    let turned = write(
+        "turned.toml",
+        text.replacen(
+            "position = [0.0, 0.0, 0.0]\n",
+            "position = [0.0, 0.0, 0.0]\norientation = [1e300, 0.0, 0.0]\n",
+            1,
+        ),
+    );
+    let o = quadcog(&["check", turned.to_str().unwrap()]);
+    refused(&o, &["turned.toml", "part[0].orientation[0]", "1e300 rad is more than a turn"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

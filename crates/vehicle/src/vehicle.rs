@@ -208,6 +208,16 @@ impl Aero {
 /// (about 2 m); outside, a file must say why.
 pub const PLAUSIBLE_ARM_LENGTH: (f64, f64) = (0.01, 5.0);
 
+/// Most plausible thrust-to-weight ratio at full voltage (the four rotors'
+/// `a v_max + b` against the vehicle's weight without payload): racing
+/// quadrotors reach about 15, the paper's vehicle and the Crazyflie about
+/// 2. Past 100 a file must say why (a `v_max` of 1e308 V flew).
+pub const PLAUSIBLE_THRUST_TO_WEIGHT: f64 = 100.0;
+
+/// The `[implausible]` key that acknowledges a thrust-to-weight ratio past
+/// [`PLAUSIBLE_THRUST_TO_WEIGHT`]: the actuator's numbers make it.
+pub const THRUST_TO_WEIGHT_FIELD: &str = "actuator";
+
 /// The `[implausible]` key that acknowledges an arm length outside
 /// [`PLAUSIBLE_ARM_LENGTH`]: the rotors' joints make it.
 pub const ARM_LENGTH_FIELD: &str = "rotor.joint";
@@ -377,11 +387,12 @@ impl Vehicle {
             if !fields.contains(field)
                 && !BOUNDED_SECTION_FIELDS.contains(&field.as_str())
                 && field != ARM_LENGTH_FIELD
+                && field != THRUST_TO_WEIGHT_FIELD
             {
                 return Err(v.0.invalid(
                     &format!("implausible.{field}"),
                     format!(
-                        "names no bounded field (a part position, {ARM_LENGTH_FIELD}, {})",
+                        "names no bounded field (a part position, {ARM_LENGTH_FIELD}, {THRUST_TO_WEIGHT_FIELD}, {})",
                         BOUNDED_SECTION_FIELDS.join(", ")
                     ),
                 ));
@@ -415,6 +426,23 @@ impl Vehicle {
                 format!(
                     "composite inertia about the CoG is not positive definite (eigenvalues {})",
                     eigen.iter().map(|e| quadcog_input::short(*e)).collect::<Vec<_>>().join(", ")
+                ),
+            ));
+        }
+        // Each rotor's full thrust and the weight, compared as a ratio of
+        // finite numbers (a v_max of 1e308 V makes an infinite thrust,
+        // which is past the bound as any number is).
+        let a = &vehicle.actuator;
+        let weight = vehicle.mass_properties().mass * quadcog_plant::STANDARD_GRAVITY;
+        let ratio = crate::ROTOR_COUNT as f64 * (a.a * a.v_max + a.b) / weight;
+        if ratio > PLAUSIBLE_THRUST_TO_WEIGHT && !spec.implausible.contains_key(THRUST_TO_WEIGHT_FIELD) {
+            return Err(v.0.invalid(
+                THRUST_TO_WEIGHT_FIELD,
+                format!(
+                    "the rotors' full thrust (4 (a v_max + b)) is {} times the vehicle's weight, more than \
+                     {PLAUSIBLE_THRUST_TO_WEIGHT}; if that is meant, say why in the file: [implausible] \
+                     \"{THRUST_TO_WEIGHT_FIELD}\" = \"...\"",
+                    quadcog_input::short(ratio)
                 ),
             ));
         }
@@ -665,7 +693,21 @@ impl Validator<'_> {
             self.shape(&format!("{field}.shape"), shape)?;
         }
         let R_BA = match spec.orientation {
-            Some(rpy) => rotation_rpy(&self.finite3(&format!("{field}.orientation"), &rpy)?),
+            Some(rpy) => {
+                let rpy = self.finite3(&format!("{field}.orientation"), &rpy)?;
+                // Any rotation has angles within a turn; past it, 1e300
+                // rad is a rotation no one chose (its sine is noise).
+                if let Some(i) = rpy.iter().position(|a| a.abs() > std::f64::consts::TAU) {
+                    return Err(self.0.invalid(
+                        &format!("{field}.orientation[{i}]"),
+                        format!(
+                            "{} rad is more than a turn (roll, pitch, yaw in radians, within 2 pi)",
+                            quadcog_input::short(rpy[i])
+                        ),
+                    ));
+                }
+                rotation_rpy(&rpy)
+            }
             None => Matrix3::identity(),
         };
         let (I_Acm_A, inertia_field) = match (spec.inertia, spec.inertia_tensor, &spec.shape) {
