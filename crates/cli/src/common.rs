@@ -117,8 +117,10 @@ pub fn load(name_or_path: &str, registry: &Arc<Registry>) -> Result<Scenario> {
     let duration = scenario.ticks() as f64 * scenario.ts();
     anyhow::ensure!(
         duration <= max,
-        "{}: duration: {duration} s exceeds the limit of {max} s (raise it with --max-duration)",
-        scenario.origin().display()
+        "{}: duration: {} s exceeds the limit of {} s (raise it with --max-duration)",
+        scenario.origin().display(),
+        quadcog_input::short(duration),
+        quadcog_input::short(max)
     );
     Ok(scenario)
 }
@@ -182,7 +184,8 @@ pub fn progress() -> MultiProgress {
     MultiProgress::with_draw_target(ProgressDrawTarget::stderr_with_hz(5))
 }
 
-/// The error and its causes on one line, each cause once: the workspace's
+/// The error and its causes on one line, each cause once, in short
+/// numbers: the workspace's
 /// errors include their cause in their own message (so that `to_string`
 /// is complete), and the chain repeats it; a cause already said is skipped.
 pub fn one_line(e: &anyhow::Error) -> String {
@@ -197,7 +200,9 @@ pub fn one_line(e: &anyhow::Error) -> String {
         }
         message.push_str(&text);
     }
-    message.replace('\n', " ")
+    // Numbers as long as an input can make them, in a message another
+    // crate wrote (serde's of a mistyped number), said short.
+    quadcog_input::shorten_numbers(&message.replace('\n', " "))
 }
 
 /// Checks, before any measurement, that the document at `path` has the
@@ -307,13 +312,25 @@ fn take_lock(lock: &Path) -> Result<()> {
                     .map_err(|e| anyhow::anyhow!("cannot write into it: {e}"));
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                let pid = std::fs::read_to_string(lock).unwrap_or_default();
-                let pid = pid.trim();
+                // Only a regular file is a lock (a FIFO would block the
+                // read), and only its first bytes are read.
+                let meta = std::fs::symlink_metadata(lock)?;
+                anyhow::ensure!(
+                    meta.is_file(),
+                    "{} is not a lock quadcog wrote (a folder, a link or a device): remove it",
+                    lock.display()
+                );
+                let mut head = Vec::new();
+                std::fs::File::open(lock)
+                    .and_then(|f| std::io::Read::read_to_end(&mut std::io::Read::take(f, 32), &mut head))
+                    .ok();
+                let pid = String::from_utf8_lossy(&head).trim().parse::<u32>().ok();
                 let gone = Path::new("/proc/self").exists()
-                    && pid.parse::<u32>().is_ok_and(|p| !Path::new(&format!("/proc/{p}")).exists());
+                    && pid.is_some_and(|p| !Path::new(&format!("/proc/{p}")).exists());
                 if !gone {
+                    let who = pid.map_or("it holds no process id".to_owned(), |p| format!("process {p}"));
                     anyhow::bail!(
-                        "another quadcog (process {pid}) is writing into it; if none is, remove {}",
+                        "another quadcog ({who}) is writing into it; if none is, remove {}",
                         lock.display()
                     );
                 }

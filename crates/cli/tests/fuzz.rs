@@ -26,6 +26,9 @@ const CASES: u32 = 1000;
 /// ticks, a few milliseconds; half a minute is a hang even on a loaded
 /// machine.
 const CASE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(30);
+/// The longest refusal, in characters (issue 43: a line a person reads;
+/// an MJCF `pos` of two million numbers was echoed, 4 MB).
+const MAX_MESSAGE_CHARS: usize = 300;
 /// The seed: the same cases on every run.
 const SEED: u64 = 0x0bad_f11e;
 /// Ticks a fuzzed scenario flies: its duration is set to this many
@@ -277,7 +280,23 @@ fn one_case(kind: &Kind, bytes: &[u8], case: &Path) -> Result<bool, String> {
     let accepted = match status.code() {
         Some(0) => true,
         Some(1) if kind.exit_one => true,
-        Some(2) if err.trim_end().lines().count() == 1 => false,
+        Some(2) if err.trim_end().lines().count() == 1 => {
+            // Short, in short numbers: what quadcog says, the case's own
+            // folder (a temporary path of the test's) named as `in/`.
+            let said = err.trim_end().replace(&format!("{}/", case.display()), "");
+            let chars = said.chars().count();
+            if chars > MAX_MESSAGE_CHARS {
+                return Err(format!(
+                    "a message of {chars} characters: {}",
+                    said.chars().take(400).collect::<String>()
+                ));
+            }
+            let digits = said.split(|c: char| !c.is_ascii_digit()).map(str::len).max().unwrap_or(0);
+            if digits > quadcog_input::MAX_MESSAGE_DIGITS {
+                return Err(format!("a number of {digits} digits: {said}"));
+            }
+            false
+        }
         Some(2) => return Err(format!("exit 2 with {} lines: {err}", err.lines().count())),
         other => return Err(format!("exit {other:?}: {err}")),
     };

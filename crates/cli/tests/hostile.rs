@@ -691,3 +691,42 @@ fn a_vehicle_with_absurd_thrust_or_orientation_is_refused() {
     refused(&o, &["turned.toml", "part[0].orientation[0]", "1e300 rad is more than a turn"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Before, an empty lock file or a folder in its place read "another
+/// quadcog (process ) is writing", and a FIFO there blocked the command
+/// for ever. Now each is said for what it is, at once.
+#[cfg(unix)]
+#[test]
+fn a_lock_that_is_not_a_process_id_is_said_as_such() {
+    let dir = temp_dir("lock");
+    let out = dir.join("o");
+    let lock = out.join(".quadcog-lock");
+    let compare = || quadcog(&["compare", "hover-no-payload", "--quick", "--out", out.to_str().unwrap()]);
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(&lock, "").unwrap();
+    refused(&compare(), &["another quadcog (it holds no process id) is writing into it", ".quadcog-lock"]);
+    std::fs::remove_file(&lock).unwrap();
+    std::fs::create_dir(&lock).unwrap();
+    refused(&compare(), &["is not a lock quadcog wrote"]);
+    std::fs::remove_dir(&lock).unwrap();
+    assert!(Command::new("mkfifo").arg(&lock).status().unwrap().success());
+    refused(&compare(), &["is not a lock quadcog wrote"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Before, an MJCF `pos` of two million numbers was echoed whole in the
+/// "one line" (4 MB) after all were parsed. Now the reader stops at the
+/// fourth, and the line repeats the attribute's first characters only.
+#[test]
+fn an_attribute_of_millions_of_numbers_is_refused_in_a_short_line() {
+    let dir = temp_dir("attribute");
+    let text = std::fs::read_to_string(fixtures().join("mjcf/turned-parts.xml")).unwrap();
+    assert!(text.contains("pos=\"0 .01 -.02\""), "the fixture's pod");
+    let numbers = vec!["0.1"; 2_000_000].join(" ");
+    let file = dir.join("big.xml");
+    std::fs::write(&file, text.replacen("pos=\"0 .01 -.02\"", &format!("pos=\"{numbers}\""), 1)).unwrap();
+    let o = quadcog(&["check", file.to_str().unwrap()]);
+    let err = refused(&o, &["big.xml", "geom 'pod'", "has more than 3 numbers"]);
+    assert!(err.len() < 300, "{} characters", err.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -67,19 +67,27 @@ impl<'a> Fields<'a> {
 
     /// `x`, if finite.
     pub fn finite(&self, field: &str, x: f64) -> Result<f64, FieldError> {
-        if x.is_finite() { Ok(x) } else { Err(self.invalid(field, format!("must be finite, got {x}"))) }
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.invalid(field, format!("must be finite, got {}", short(x))))
+        }
     }
 
     /// `x`, if finite and positive.
     pub fn positive(&self, field: &str, x: f64) -> Result<f64, FieldError> {
         self.finite(field, x)?;
-        if x > 0.0 { Ok(x) } else { Err(self.invalid(field, format!("must be positive, got {x}"))) }
+        if x > 0.0 { Ok(x) } else { Err(self.invalid(field, format!("must be positive, got {}", short(x)))) }
     }
 
     /// `x`, if finite and not negative.
     pub fn non_negative(&self, field: &str, x: f64) -> Result<f64, FieldError> {
         self.finite(field, x)?;
-        if x >= 0.0 { Ok(x) } else { Err(self.invalid(field, format!("must not be negative, got {x}"))) }
+        if x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(self.invalid(field, format!("must not be negative, got {}", short(x))))
+        }
     }
 
     /// `x`, if every component is finite (the error names `field[i]`).
@@ -94,6 +102,32 @@ impl<'a> Fields<'a> {
     pub fn not_blank<'t>(&self, field: &str, text: &'t str) -> Result<&'t str, FieldError> {
         if text.trim().is_empty() { Err(self.invalid(field, "must not be empty")) } else { Ok(text) }
     }
+}
+
+/// Most digits a number in a message keeps as it was written
+/// ([`shorten_numbers`]): a u64 as the input wrote it.
+pub const MAX_MESSAGE_DIGITS: usize = 20;
+
+/// `text` with every number of more than [`MAX_MESSAGE_DIGITS`] digits
+/// written [`short`]: what a message another crate formatted says of a
+/// huge or tiny input (serde writes `1e-300` as 302 digits).
+pub fn shorten_numbers(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
+        out.push_str(&rest[..start]);
+        rest = &rest[start..];
+        let end = rest.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(rest.len());
+        let number = rest[..end].trim_end_matches('.');
+        let digits = number.bytes().filter(u8::is_ascii_digit).count();
+        match number.parse::<f64>() {
+            Ok(x) if digits > MAX_MESSAGE_DIGITS => out.push_str(&short(x)),
+            _ => out.push_str(number),
+        }
+        rest = &rest[number.len()..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// `x` with at most six significant digits, for messages: `1.26592`,
@@ -124,6 +158,16 @@ mod tests {
     use super::*;
 
     /// Six significant digits at most, trailing zeros dropped.
+    #[test]
+    fn long_numbers_in_a_message_are_shortened() {
+        let tiny = format!("got `0.{}1`, expected u32", "0".repeat(299));
+        assert_eq!(shorten_numbers(&tiny), "got `1e-300`, expected u32");
+        let huge = format!("must be -1 or +1, got -1{}.", "0".repeat(300));
+        assert_eq!(shorten_numbers(&huge), "must be -1 or +1, got -1e300.");
+        let kept = "case 18446744073709551615 at t = 1.5 s, v1.2.3";
+        assert_eq!(shorten_numbers(kept), kept);
+    }
+
     #[test]
     fn short_numbers_have_six_significant_digits() {
         for (x, text) in [

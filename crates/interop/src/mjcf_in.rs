@@ -211,19 +211,40 @@ impl Frame {
     }
 }
 
+/// At most [`ECHO_CHARS`] characters of an attribute's text, for a
+/// message (an MJCF `pos` of two million numbers was echoed whole).
+fn echo(text: &str) -> String {
+    match text.char_indices().nth(ECHO_CHARS) {
+        Some((at, _)) => format!("{}...", &text[..at]),
+        None => text.to_owned(),
+    }
+}
+
+/// Characters of an attribute a message repeats.
+const ECHO_CHARS: usize = 40;
+
 impl<'a> Reader<'a> {
     fn error(&self, element: &str, problem: &str) -> InteropError {
         InteropError::element(self.origin, element, problem)
     }
 
-    fn numbers(&self, what: &str, key: &str, text: &str) -> Result<Vec<f64>, InteropError> {
-        text.split_whitespace()
-            .map(|t| {
-                t.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
-                    self.error(what, &format!("{key}=\"{text}\": '{t}' is not a finite number"))
-                })
-            })
-            .collect()
+    /// The numbers of an attribute, at most `most` of them: one more is an
+    /// error before it is parsed (an attribute of millions of numbers
+    /// costs no more than its text).
+    fn numbers(&self, what: &str, key: &str, text: &str, most: usize) -> Result<Vec<f64>, InteropError> {
+        let mut out = Vec::new();
+        for (i, t) in text.split_whitespace().enumerate() {
+            if i == most {
+                return Err(
+                    self.error(what, &format!("{key}=\"{}\" has more than {most} numbers", echo(text)))
+                );
+            }
+            let x = t.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
+                self.error(what, &format!("{key}=\"{}\": '{}' is not a finite number", echo(text), echo(t)))
+            })?;
+            out.push(x);
+        }
+        Ok(out)
     }
 
     fn fixed<const N: usize>(
@@ -233,11 +254,11 @@ impl<'a> Reader<'a> {
         key: &str,
     ) -> Result<Option<[f64; N]>, InteropError> {
         let Some(text) = attrs.get(key) else { return Ok(None) };
-        let v = self.numbers(what, key, text)?;
+        let v = self.numbers(what, key, text, N)?;
         let n = v.len();
         v.try_into()
             .map(Some)
-            .map_err(|_| self.error(what, &format!("{key}=\"{text}\" has {n} numbers, expected {N}")))
+            .map_err(|_| self.error(what, &format!("{key}=\"{}\" has {n} numbers, expected {N}", echo(text))))
     }
 
     /// The numbers of `key`, the first `N` given and the rest from `fill`
@@ -250,10 +271,7 @@ impl<'a> Reader<'a> {
         fill: [f64; N],
     ) -> Result<[f64; N], InteropError> {
         let Some(text) = attrs.get(key) else { return Ok(fill) };
-        let v = self.numbers(what, key, text)?;
-        if v.len() > N {
-            return Err(self.error(what, &format!("{key}=\"{text}\" has {} numbers, at most {N}", v.len())));
-        }
+        let v = self.numbers(what, key, text, N)?;
         let mut out = fill;
         out[..v.len()].copy_from_slice(&v);
         Ok(out)
@@ -807,7 +825,12 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
                 let data = c.get("data").unwrap_or_default();
                 aero_numbers.insert(
                     field.to_owned(),
-                    r.numbers(&format!("numeric '{}'", c.get("name").unwrap_or_default()), "data", data)?,
+                    r.numbers(
+                        &format!("numeric '{}'", echo(c.get("name").unwrap_or_default())),
+                        "data",
+                        data,
+                        3,
+                    )?,
                 );
             }
         }
@@ -1036,7 +1059,7 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
             ));
         }
         if let Some(g) = option.get("gravity") {
-            let g = r.numbers("<option>", "gravity", g)?;
+            let g = r.numbers("<option>", "gravity", g, 3)?;
             if g != [0.0, 0.0, -9.81] {
                 not_carried.push(format!(
                     "<option gravity> {g:?}: gravity belongs to the scenario (9.81 m/s^2 along -z by default)"

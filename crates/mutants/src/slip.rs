@@ -33,7 +33,9 @@ impl Slip {
 
 impl std::fmt::Display for Slip {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}:{}={}", self.model, self.path, self.factor)
+        // Debug is the shortest text that reads back the same factor, with
+        // an exponent past 1e16 (Display writes 1e300 as 301 digits).
+        write!(f, "{}:{}={:?}", self.model, self.path, self.factor)
     }
 }
 

@@ -175,8 +175,13 @@ impl Acknowledged {
         for (field, reason) in table {
             let key = format!("implausible.{field}");
             if !fields.contains(field) {
+                // The list is two dozen names long: the nearest is said.
+                let nearest = fields
+                    .iter()
+                    .min_by_key(|known| strsim::levenshtein(known, field))
+                    .map_or(String::new(), |n| format!("; the nearest is {n:?}"));
                 return Err(
-                    f.invalid(&key, format!("names no bounded field (those are: {})", fields.join(", ")))
+                    f.invalid(&key, format!("names no bounded field (of the {}{nearest})", fields.len()))
                 );
             }
             f.not_blank(&key, reason)?;
@@ -587,9 +592,21 @@ fn resolved(origin: &Path, path: &Path) -> PathBuf {
 const TICK_GRID_RELATIVE: f64 = 1e-9;
 
 /// A time as a whole number of controller periods `ts`.
+/// Most controller periods a time in a scenario may count: 2^53, the
+/// largest range of integers an f64 holds exactly.
+const MAX_TICKS: f64 = 9_007_199_254_740_992.0;
+
 fn grid_ticks(f: &Fields<'_>, field: &str, t: f64, ts: f64) -> Result<u64, FieldError> {
     f.non_negative(field, t)?;
     let k = (t / ts).round();
+    // Past 2^53 periods a tick count is no longer exact in f64, and past
+    // 2^64 it saturated (1e300 s read as 18446744073709550 s).
+    if k > MAX_TICKS {
+        return Err(f.invalid(
+            field,
+            format!("{} s is more than 2^53 controller periods ({} s)", short(t), short(ts)),
+        ));
+    }
     if (k * ts - t).abs() > TICK_GRID_RELATIVE * ts.max(t) {
         return Err(f.invalid(
             field,

@@ -671,7 +671,11 @@ impl Validator<'_> {
                 if wall > side / 2.0 {
                     return Err(self.0.invalid(
                         &format!("{field}.wall"),
-                        format!("wall {wall} m is thicker than half the side {side} m"),
+                        format!(
+                            "wall {} m is thicker than half the side {} m",
+                            quadcog_input::short(wall),
+                            quadcog_input::short(side)
+                        ),
                     ));
                 }
             }
@@ -722,7 +726,9 @@ impl Validator<'_> {
                     let f = format!("{field}.inertia[{i}]");
                     self.0.finite(&f, x)?;
                     if x < 0.0 {
-                        return Err(self.0.invalid(&f, format!("must not be negative, got {x}")));
+                        return Err(self
+                            .0
+                            .invalid(&f, format!("must not be negative, got {}", quadcog_input::short(x))));
                     }
                 }
                 (Matrix3::from_diagonal(&Vector3::from(inertia)), "inertia")
@@ -750,7 +756,10 @@ impl Validator<'_> {
             return Err(self.0.invalid(
                 &format!("{field}.{inertia_field}"),
                 format!(
-                    "is not positive semi-definite (principal moments {principal:?}, lowest {lowest}):                      no mass distribution has a negative moment"
+                    "is not positive semi-definite (principal moments {}, lowest {}): no mass distribution has a \
+                     negative moment",
+                    principal.iter().map(|m| quadcog_input::short(*m)).collect::<Vec<_>>().join(", "),
+                    quadcog_input::short(lowest)
                 ),
             ));
         }
@@ -810,7 +819,7 @@ impl Validator<'_> {
         if spec.reaction_sign != 1.0 && spec.reaction_sign != -1.0 {
             return Err(self.0.invalid(
                 &format!("{field}.reaction_sign"),
-                format!("must be -1 or +1, got {}", spec.reaction_sign),
+                format!("must be -1 or +1, got {}", quadcog_input::short(spec.reaction_sign)),
             ));
         }
         Ok(Rotor { index, p_OJ_B, reaction_sign: spec.reaction_sign })
@@ -856,9 +865,14 @@ impl Validator<'_> {
         let v_min = self.0.finite(&format!("{field}.v_min"), spec.v_min)?;
         let v_max = self.0.finite(&format!("{field}.v_max"), spec.v_max)?;
         if v_max <= v_min {
-            return Err(self
-                .0
-                .invalid(&format!("{field}.v_max"), format!("must exceed v_min = {v_min}, got {v_max}")));
+            return Err(self.0.invalid(
+                &format!("{field}.v_max"),
+                format!(
+                    "must exceed v_min = {}, got {}",
+                    quadcog_input::short(v_min),
+                    quadcog_input::short(v_max)
+                ),
+            ));
         }
         Ok(Actuator { a, b, c, d, v_min, v_max })
     }

@@ -125,12 +125,18 @@ pub fn run(args: Args) -> Result<Exit> {
     if !judged.conventions.holds() && !despite_check {
         let failed: Vec<&quadcog_conventions::Finding> =
             judged.conventions.findings.iter().filter(|f| f.counts && !f.holds).collect();
-        let first = failed.first().map(|f| format!("{}: {}", f.check.name(), f.problems.join("; ")));
+        // The first problem only: the line stays short, and `check` says
+        // every one.
+        let problems: usize = failed.iter().map(|f| f.problems.len()).sum();
+        let first = failed
+            .first()
+            .and_then(|f| f.problems.first().map(|p| format!("{}: {p}", f.check.name())))
+            .unwrap_or_default();
+        let more = if problems > 1 { format!("; {} more", problems - 1) } else { String::new() };
         anyhow::bail!(
-            "{origin}: the vehicle fails {} of its conventions ({}); --despite-check imports it as it is, \
-             and `quadcog check` on the vehicle written (or on an MJCF file itself) says each",
+            "{origin}: the vehicle fails {} of its conventions ({first}{more}); `quadcog check` says each, \
+             --despite-check imports it anyway",
             failed.len(),
-            first.unwrap_or_default()
         );
     }
     let body = toml::to_string(&spec)?;
