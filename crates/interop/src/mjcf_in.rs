@@ -299,22 +299,21 @@ impl<'a> Reader<'a> {
                 if [w, x, y, z] == [1.0, 0.0, 0.0, 0.0] {
                     None
                 } else {
-                    let q = nalgebra::Quaternion::new(w, x, y, z);
-                    if q.norm() == 0.0 {
+                    // Scaled by its largest component first: the norm of
+                    // "1e200 1e200 0 0" is inf, and q / inf a zero turn.
+                    let scale = [w, x, y, z].iter().fold(0.0_f64, |m, c| m.max(c.abs()));
+                    if scale == 0.0 {
                         return Err(self.error(what, "quat is zero"));
                     }
+                    let q = nalgebra::Quaternion::new(w / scale, x / scale, y / scale, z / scale);
                     Some(*UnitQuaternion::from_quaternion(q).to_rotation_matrix().matrix())
                 }
             }
             Some("axisangle") => {
                 let [x, y, z, angle] = self.fixed::<4>(what, attrs, "axisangle")?.expect("given");
-                let axis = Vector3::new(x, y, z);
-                if axis.norm() == 0.0 {
-                    return Err(self.error(what, "axisangle has a zero axis"));
-                }
-                (angle != 0.0).then(|| {
-                    *Rotation3::from_axis_angle(&Unit::new_normalize(axis), self.angle(angle)).matrix()
-                })
+                let axis = unit(&Vector3::new(x, y, z))
+                    .ok_or_else(|| self.error(what, "axisangle has a zero axis"))?;
+                (angle != 0.0).then(|| *Rotation3::from_axis_angle(&axis, self.angle(angle)).matrix())
             }
             Some("euler") => {
                 let angles = self.fixed::<3>(what, attrs, "euler")?.expect("given");
@@ -336,7 +335,8 @@ impl<'a> Reader<'a> {
                 let v = self.fixed::<6>(what, attrs, "xyaxes")?.expect("given");
                 let x = Vector3::new(v[0], v[1], v[2]);
                 let y = Vector3::new(v[3], v[4], v[5]);
-                let x = x.try_normalize(0.0).ok_or_else(|| self.error(what, "xyaxes has a zero x axis"))?;
+                let x = unit(&x).ok_or_else(|| self.error(what, "xyaxes has a zero x axis"))?.into_inner();
+                let y = unit(&y).ok_or_else(|| self.error(what, "xyaxes has a zero y axis"))?.into_inner();
                 let y = (y - x * x.dot(&y))
                     .try_normalize(0.0)
                     .ok_or_else(|| self.error(what, "xyaxes: its y axis is parallel to its x axis"))?;
@@ -344,7 +344,7 @@ impl<'a> Reader<'a> {
             }
             _ => {
                 let z = Vector3::from(self.fixed::<3>(what, attrs, "zaxis")?.expect("given"));
-                let z = z.try_normalize(0.0).ok_or_else(|| self.error(what, "zaxis is zero"))?;
+                let z = unit(&z).ok_or_else(|| self.error(what, "zaxis is zero"))?;
                 Some(z_to(&z))
             }
         };
@@ -353,6 +353,14 @@ impl<'a> Reader<'a> {
             Some(R) => Frame { p, R, turned: true },
         })
     }
+}
+
+/// `v` as a unit vector, `None` when it is zero; scaled by its largest
+/// component before its norm is taken, so that an axis of 1e200s is one
+/// (its norm is inf, and `v / inf` a zero vector that passed as a unit).
+fn unit(v: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
+    let scale = v.amax();
+    (scale > 0.0).then(|| Unit::new_normalize(v / scale))
 }
 
 /// The smallest rotation that takes the z axis to the unit vector `z`
@@ -421,8 +429,12 @@ struct Walk<'r, 'a> {
     next_suffix: std::collections::HashMap<String, usize>,
     parts: Vec<PartSpec>,
     sites: Vec<(String, Frame)>,
+    /// The sites' names the file gave (MuJoCo refuses a repeated one).
+    site_names: std::collections::HashSet<String>,
     meshes: usize,
     colliding: usize,
+    /// Geoms whose group is outside `inertiagrouprange`: no mass.
+    outside_group: usize,
     joints: Vec<String>,
 }
 
@@ -581,6 +593,15 @@ impl Walk<'_, '_> {
         let r = self.r;
         let attrs = r.defaults.resolve(e, "site", class, r)?;
         let frame = r.frame(&e.label(self.sites.len()), &attrs)?;
+        if let Some(name) = attrs.get("name")
+            && !self.site_names.insert(name.clone())
+        {
+            // MuJoCo refuses it; the rotors name their sites, and the
+            // first of two would have been taken without a word.
+            return Err(
+                r.error(&format!("site '{}'", echo(name)), "repeats a site's name (MuJoCo refuses it)")
+            );
+        }
         let name =
             attrs.get("name").cloned().unwrap_or_else(|| format!("{body_name}_site{}", self.sites.len() + 1));
         self.sites.push((name, at.then(&frame)));
@@ -657,7 +678,11 @@ impl Walk<'_, '_> {
             .map_err(|_| r.error(&what, "group is not an integer"))?
             .unwrap_or(0);
         let [lo, hi] = r.compiler.group_range;
-        if !counts || !(lo..=hi).contains(&group) {
+        if !counts {
+            return Ok(());
+        }
+        if !(lo..=hi).contains(&group) {
+            self.outside_group += 1;
             return Ok(());
         }
         let mass = r.fixed::<1>(&what, &attrs, "mass")?.map(|m| m[0]);
@@ -779,14 +804,25 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
                 .try_into()
                 .map_err(|_| probe.error("<compiler>", "inertiagrouprange needs two integers"))?;
         }
-        if c.get("settotalmass").and_then(|m| m.trim().parse::<f64>().ok()).is_some_and(|m| m > 0.0) {
+        // A number MuJoCo reads, or the file is refused as MuJoCo refuses
+        // it (settotalmass="abc" was ignored).
+        let number = |key: &str| -> Result<Option<f64>, InteropError> {
+            c.get(key)
+                .map(|m| {
+                    m.trim().parse::<f64>().ok().filter(|m| m.is_finite()).ok_or_else(|| {
+                        probe.error("<compiler>", &format!("{key}=\"{}\" is not a finite number", echo(m)))
+                    })
+                })
+                .transpose()
+        };
+        if number("settotalmass")?.is_some_and(|m| m > 0.0) {
             return Err(probe.error(
                 "<compiler>",
                 "settotalmass rescales every body's mass: write the masses themselves",
             ));
         }
         for key in ["boundmass", "boundinertia"] {
-            if c.get(key).and_then(|m| m.trim().parse::<f64>().ok()).is_some_and(|m| m > 0.0) {
+            if number(key)?.is_some_and(|m| m > 0.0) {
                 not_carried.push(format!(
                     "<compiler {key}>: MuJoCo raises lighter bodies to it; quadcog keeps the file's numbers"
                 ));
@@ -862,10 +898,12 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
         [b] => *b,
         [] => return Err(r.error("<worldbody>", "has no body with a free joint: no vehicle to import")),
         many => {
-            let names: Vec<String> = many.iter().enumerate().map(|(i, b)| b.label(i)).collect();
+            let names: Vec<String> =
+                many.iter().enumerate().take(3).map(|(i, b)| echo(&b.label(i))).collect();
+            let more = if many.len() > 3 { ", ..." } else { "" };
             return Err(r.error(
                 "<worldbody>",
-                &format!("has {} free bodies ({}): one vehicle per file", many.len(), names.join(", ")),
+                &format!("has {} free bodies ({}{more}): one vehicle per file", many.len(), names.join(", ")),
             ));
         }
     };
@@ -876,12 +914,21 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
         next_suffix: std::collections::HashMap::new(),
         parts: Vec::new(),
         sites: Vec::new(),
+        site_names: std::collections::HashSet::new(),
         meshes: 0,
         colliding: 0,
+        outside_group: 0,
         joints: Vec::new(),
     };
     walk.body(body, Frame::B, MAIN, true)?;
-    let Walk { mut parts, sites, meshes, colliding, joints, .. } = walk;
+    let Walk { mut parts, sites, meshes, colliding, outside_group, joints, .. } = walk;
+    if outside_group > 0 {
+        let [lo, hi] = r.compiler.group_range;
+        not_carried.push(format!(
+            "{outside_group} geoms of groups outside <compiler inertiagrouprange=\"{lo} {hi}\">: no mass or \
+             inertia, as in MuJoCo"
+        ));
+    }
     for part in &mut parts {
         let I = part.inertia_tensor.expect("every part has its tensor").matrix();
         let moments = principal_moments(&I);

@@ -190,6 +190,17 @@ fn every_way_of_writing_a_turn_gives_one_tensor() {
         (intrinsic - tensor("euler=\"20 -35 50\"", "eulerseq=\"xyz\"")).amax() > 1e-4,
         "the order matters"
     );
+    // Huge components are a direction like any other (issue 43: the norm
+    // of "1e200 0 0 1e200" overflowed, and the turn read as none).
+    for (huge, plain) in [
+        ("quat=\"1e200 0 0 1e200\"", ways[2]),
+        ("axisangle=\"0 0 1e200 90\"", ways[1]),
+        ("xyaxes=\"0 1e200 0 -1e200 0 0\"", ways[3]),
+    ] {
+        let t = tensor(huge, "angle=\"degree\"");
+        assert!((t - tensor(plain, "angle=\"degree\"")).amax() <= ULPS, "{huge}: {t}");
+    }
+    assert!((tensor("zaxis=\"1e200 0 0\"", "") - tensor("zaxis=\"1 0 0\"", "")).amax() <= ULPS);
     // zaxis and fromto give the smallest turn taking z to the axis.
     let z = tensor("zaxis=\"1 0 0\"", "");
     assert!((z[(0, 0)] - (0.01 + 0.04) / 3.0).abs() <= ULPS, "{z}");
@@ -312,6 +323,24 @@ fn what_cannot_be_carried_is_refused_in_one_line() {
             edit("<body name=\"x4\"", "<body name=\"x5\"><freejoint/></body><body name=\"x4\""),
             "2 free bodies",
         ),
+        // Issue 43: a repeated site name took the first (MuJoCo refuses
+        // it); settotalmass="abc" was ignored; an attribute of millions of
+        // numbers was parsed whole and echoed.
+        (
+            edit(
+                "<site name=\"thrust1\" pos=\"-.14 -.18 .05\"/>",
+                "<site name=\"thrust1\" pos=\"-.14 -.18 .05\"/><site name=\"thrust1\"/>",
+            ),
+            "site 'thrust1': repeats a site's name",
+        ),
+        (
+            edit("<compiler autolimits=\"true\"/>", "<compiler autolimits=\"true\" settotalmass=\"abc\"/>"),
+            "settotalmass=\"abc\" is not a finite number",
+        ),
+        (
+            edit("pos=\"-.14 -.18 .05\"", &format!("pos=\"{}\"", vec!["1"; 1000].join(" "))),
+            "has more than 3 numbers",
+        ),
         ("<robot name=\"r\"/>".to_owned(), "is not <mujoco>"),
         ("<mujoco><worldbody>".to_owned(), "not a readable MJCF file"),
     ];
@@ -411,4 +440,29 @@ fn geoms_of_one_name_get_distinct_names() {
     seen.sort_unstable();
     seen.dedup();
     assert_eq!(seen.len(), many + 1, "every part's name is its own");
+}
+
+/// `<compiler inertiagrouprange>` leaves geoms of other groups without
+/// mass, as MuJoCo does (its `mj_loadXML` of this edit of the published
+/// file weighs 0.08 kg, the gimbal's inertial alone: `mujoco` 3 in
+/// `.venv`, `sum(model.body_mass)`), and the import now says so: before,
+/// 1.83 kg became 0.08 kg without a word.
+#[test]
+fn geoms_outside_the_inertia_groups_are_said_to_weigh_nothing() {
+    let text = read("mjcf/x4-published.xml").replacen(
+        "<compiler autolimits=\"true\"/>",
+        "<compiler autolimits=\"true\" inertiagrouprange=\"0 0\"/>",
+        1,
+    );
+    let mjcf = read_mjcf(&text, "x4.xml", None).expect("reads");
+    let spec = mjcf.to_spec("x4.xml", None).expect("a vehicle");
+    let mass: f64 = spec.parts.iter().map(|p| p.mass).sum();
+    assert!((mass - 0.08).abs() <= MASS_ULPS, "{mass}");
+    let said: Vec<&String> = mjcf.not_carried.iter().filter(|l| l.contains("inertiagrouprange")).collect();
+    assert_eq!(said.len(), 1, "{:?}", mjcf.not_carried);
+    assert!(
+        said[0].contains("geoms of groups outside <compiler inertiagrouprange=\"0 0\">: no mass"),
+        "{}",
+        said[0]
+    );
 }
