@@ -1298,9 +1298,16 @@ fn rotor(r: &Reader, site: &str, frame: &Frame, acts: &[Actuated]) -> Result<Mjc
             ));
         }
     };
-    let n_site = thrust.force.normalize();
+    // Scaled before the norm: a gear of 1e200s is an axis like any other
+    // (its norm overflowed, and a valid gear read "not about its thrust
+    // axis").
+    let scale = thrust.force.amax();
+    let n_site = (thrust.force / scale).normalize();
     let n_B = frame.tensor_axis(&n_site);
-    let force_scale = thrust.force.norm();
+    let force_scale = scale * (thrust.force / scale).norm();
+    if !force_scale.is_finite() {
+        return Err(r.error(&what, &format!("its gear {} overflows a number", shorts(thrust.force.as_slice()))));
+    }
     // The moment's part along the thrust axis, per unit of its actuator's force.
     let (moment, law) = match torque {
         None => (thrust.torque, thrust),

@@ -344,6 +344,12 @@ fn what_cannot_be_carried_is_refused_in_one_line() {
         ("<robot name=\"r\"/>".to_owned(), "is not <mujoco>"),
         ("<mujoco><worldbody>".to_owned(), "not a readable MJCF file"),
     ];
+    // A gear of 1e200s is a thrust along z with its reaction (issue 43:
+    // its norm overflowed, and it read "not about its thrust axis").
+    let huge = lone_geom("size=\"0.1\"").replace("gear=\"0 0 1 0 0 ", "gear=\"0 0 1e200 0 0 1e200 * ");
+    let huge = huge.replace("1e200 * -0.01", "-1e198").replace("1e200 * 0.01", "1e198");
+    let mjcf = read_mjcf(&huge, "huge.xml", None).expect("a huge gear is a gear");
+    assert_eq!(mjcf.rotors.len(), 4, "{huge}");
     for (text, expected) in cases {
         let message = refused(&text);
         assert!(message.contains(expected), "expected {expected:?} in {message}");
