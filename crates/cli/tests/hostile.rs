@@ -730,3 +730,32 @@ fn an_attribute_of_millions_of_numbers_is_refused_in_a_short_line() {
     assert!(err.len() < 300, "{} characters", err.len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Before, a URDF whose part sat past the plausible reach was refused
+/// naming the `--out` file, which did not exist. Now the file read is
+/// named, and nothing is written.
+#[test]
+fn an_import_names_the_file_it_read() {
+    let dir = temp_dir("urdf-named");
+    let text = std::fs::read_to_string(fixtures().join("urdf/crazyflie2-plus.urdf")).unwrap();
+    let far = "<inertial>\n      <origin xyz=\"0.5 0 0\" rpy=\"0 0 0\"/>";
+    let urdf = dir.join("far.urdf");
+    std::fs::write(&urdf, text.replacen("<inertial>\n      <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>", far, 1))
+        .unwrap();
+    let out = dir.join("written.toml");
+    let like = fixtures().join("vehicles/crazyflie2-plus.toml");
+    let o = quadcog(&[
+        "import",
+        urdf.to_str().unwrap(),
+        "--like",
+        like.to_str().unwrap(),
+        "--rotors",
+        "prop_front,prop_right,prop_rear,prop_left",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = refused(&o, &["far.urdf", "more than 3 arm lengths"]);
+    assert!(!err.contains("written.toml"), "{err}");
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

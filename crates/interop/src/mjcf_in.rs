@@ -1306,7 +1306,9 @@ fn rotor(r: &Reader, site: &str, frame: &Frame, acts: &[Actuated]) -> Result<Mjc
     let n_B = frame.tensor_axis(&n_site);
     let force_scale = scale * (thrust.force / scale).norm();
     if !force_scale.is_finite() {
-        return Err(r.error(&what, &format!("its gear {} overflows a number", shorts(thrust.force.as_slice()))));
+        return Err(
+            r.error(&what, &format!("its gear {} overflows a number", shorts(thrust.force.as_slice())))
+        );
     }
     // The moment's part along the thrust axis, per unit of its actuator's force.
     let (moment, law) = match torque {

@@ -116,7 +116,8 @@ pub fn run(args: Args) -> Result<Exit> {
         ),
         None => anyhow::bail!("{origin}: not an XML file with a root element (MJCF or URDF)"),
     };
-    let vehicle = Vehicle::from_spec(&spec, &out)?;
+    // Checked as the file read: a problem names it, not the file written.
+    let vehicle = Vehicle::from_spec(&spec, &file)?;
     // The vehicle's conventions (an MJCF file's as it stands): a failed
     // one is refused before anything is written, unless --despite-check
     // says the vehicle is meant as it is; a mixer that does not fit is a
