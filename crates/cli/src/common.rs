@@ -154,7 +154,9 @@ pub fn load_vehicle(registry: &Arc<Registry>, arg: &str) -> Result<(Vehicle, Str
     if path.is_file() {
         let text = quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
             .with_context(|| format!("{arg}: cannot read"))?;
-        let is_vehicle = text.parse::<toml::Table>().is_ok_and(|t| t.contains_key("rotor"));
+        // Bounded before the parse (a scenario's load says why not).
+        let is_vehicle = quadcog_input::within_values(&text).is_ok()
+            && text.parse::<toml::Table>().is_ok_and(|t| t.contains_key("rotor"));
         if is_vehicle {
             return Ok((Vehicle::from_toml_str(&text, path)?, arg.to_owned()));
         }

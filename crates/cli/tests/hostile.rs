@@ -759,3 +759,30 @@ fn an_import_names_the_file_it_read() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Before, a vehicle whose `joint` held 3.9 million numbers (7.8 MB)
+/// took 600 MB to be refused, and a scenario of 390,000 reference steps
+/// 710 MB, and flew. Now a TOML document's values are counted before it
+/// is parsed (`MAX_TOML_VALUES`); peak memory of each kind's worst input
+/// is measured by `cargo bench -p quadcog --bench hostile_memory`.
+#[test]
+fn a_document_of_millions_of_values_is_refused_before_it_is_parsed() {
+    let dir = temp_dir("values");
+    let text = std::fs::read_to_string(fixtures().join("vehicles/paper.toml")).unwrap();
+    let joint = format!("joint = [{}]", vec!["0"; 3_900_000].join(","));
+    let file = dir.join("joint.toml");
+    std::fs::write(&file, text.replacen("joint = [0.285, 0.0, 0.02]", &joint, 1)).unwrap();
+    for command in ["check", "inspect"] {
+        let o = quadcog(&[command, file.to_str().unwrap()]);
+        refused(&o, &["joint.toml", "holds more than 100000 values", "by line 33"]);
+    }
+    let steps = vec!["{kind=\"step\",start=1,amplitude=0}"; 390_000].join(",");
+    let many = scenario(&dir, "steps.toml", |t| {
+        t.replacen("z = [{ kind = \"step\", start = 1.0, amplitude = 1.0 }]", &format!("z = [{steps}]"), 1)
+    });
+    let out = dir.join("o");
+    let o = quadcog(&["run", many.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    refused(&o, &["steps.toml", "holds more than 100000 values", "by line 14"]);
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -28,4 +28,4 @@ pub use read::{
     MAX_DOC_BYTES, MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, is_input, read_text, read_text_to_rewrite,
     refreshes,
 };
-pub use toml_input::from_toml_str;
+pub use toml_input::{MAX_TOML_VALUES, from_toml_str, within_values};

@@ -62,6 +62,8 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         let is_vehicle = path.is_file()
             && quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
                 .ok()
+                // Bounded before the parse (a scenario's load says why not).
+                .filter(|t| quadcog_input::within_values(t).is_ok())
                 .and_then(|t| t.parse::<toml::Table>().ok())
                 .is_some_and(|t| t.contains_key("rotor"));
         if is_vehicle {

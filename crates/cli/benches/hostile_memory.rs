@@ -1,0 +1,141 @@
+//! Peak memory of the worst input of each kind quadcog reads (issue 43,
+//! docs/robustness.md): each file as large as its reader takes and filled
+//! with what costs the most to hold (numbers in one array, reference steps,
+//! one MJCF attribute), handed to the command that reads it, against the
+//! same command on the shipped file it was grown from, measured in the
+//! same run. Each is refused, and its peak resident memory (`wait4`'s
+//! `ru_maxrss` of that process alone) must stay under [`MAX_PEAK_BYTES`].
+//!
+//! `cargo bench -p quadcog --bench hostile_memory`
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The bound issue 43 sets on any one input's peak memory.
+const MAX_PEAK_BYTES: u64 = 256 << 20;
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").canonicalize().expect("fixtures")
+}
+
+/// The exit code and peak resident bytes of `quadcog ARGS`.
+fn peak(args: &[&str]) -> (Option<i32>, u64) {
+    let child = Command::new(env!("CARGO_BIN_EXE_quadcog"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("starts");
+    let pid = libc::pid_t::try_from(child.id()).expect("a pid");
+    let mut status = 0;
+    // SAFETY: wait4(2) writes the status and the rusage we own, for the
+    // child we started and have not waited for.
+    let usage = unsafe {
+        let mut usage: libc::rusage = std::mem::zeroed();
+        assert_eq!(libc::wait4(pid, &mut status, 0, &mut usage), pid, "waited");
+        usage
+    };
+    let code = libc::WIFEXITED(status).then(|| libc::WEXITSTATUS(status));
+    // Linux reports ru_maxrss in KiB.
+    (code, u64::try_from(usage.ru_maxrss).unwrap_or(0) * 1024)
+}
+
+/// Writes `text` to `path` with the first `from` (which must be there)
+/// replaced by `open`, as many copies of `item` joined by `sep` as fit in
+/// `bytes`, and `close`: streamed, so that this process stays small (a
+/// child's peak counts its parent's until it execs).
+fn grown(
+    path: &Path,
+    text: &str,
+    from: &str,
+    (open, close): (&str, &str),
+    (item, sep): (&str, &str),
+    bytes: u64,
+) {
+    use std::io::Write;
+    let at = text.find(from).unwrap_or_else(|| panic!("{from}"));
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path).expect("created"));
+    w.write_all(text[..at].as_bytes()).expect("written");
+    w.write_all(open.as_bytes()).expect("written");
+    let n = usize::try_from(bytes).expect("fits") / (item.len() + sep.len());
+    for i in 0..n {
+        if i > 0 {
+            w.write_all(sep.as_bytes()).expect("written");
+        }
+        w.write_all(item.as_bytes()).expect("written");
+    }
+    w.write_all(close.as_bytes()).expect("written");
+    w.write_all(text[at + from.len()..].as_bytes()).expect("written");
+    w.flush().expect("written");
+}
+
+fn main() {
+    let dir = std::env::temp_dir().join(format!("quadcog-bench-memory-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a folder");
+    let f = fixtures();
+    let vehicle = std::fs::read_to_string(f.join("vehicles/paper.toml")).expect("paper");
+    let scenario =
+        std::fs::read_to_string(f.join("scenarios/paper-payload-0.2kg.toml")).expect("scenario").replace(
+            "\"../vehicles/paper.toml\"",
+            &format!("{:?}", f.join("vehicles/paper.toml").display().to_string()),
+        );
+    let mjcf = std::fs::read_to_string(f.join("mjcf/turned-parts.xml")).expect("mjcf");
+    // Room for the rest of each file under its reader's limit.
+    let toml_room = quadcog_input::MAX_TOML_BYTES - 64 * 1024;
+    let xml_room = quadcog_input::MAX_XML_BYTES - 64 * 1024;
+    let kinds: [(&str, &str, &str, &str, (&str, &str), (&str, &str), u64); 3] = [
+        (
+            "vehicle: one joint of numbers",
+            &vehicle,
+            "toml",
+            "joint = [0.285, 0.0, 0.02]",
+            ("joint = [", "]"),
+            ("0", ","),
+            toml_room,
+        ),
+        (
+            "scenario: reference steps",
+            &scenario,
+            "toml",
+            "z = [{ kind = \"step\", start = 1.0, amplitude = 1.0 }]",
+            ("z = [", "]"),
+            ("{kind=\"step\",start=1,amplitude=0}", ","),
+            toml_room,
+        ),
+        (
+            "MJCF: one attribute of numbers",
+            &mjcf,
+            "xml",
+            "pos=\"0 .01 -.02\"",
+            ("pos=\"", "\""),
+            ("0.1", " "),
+            xml_room,
+        ),
+    ];
+    let files: Vec<(&str, PathBuf, PathBuf, u64)> = kinds
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, text, ext, from, ends, items, room))| {
+            let (h, s) = (dir.join(format!("hostile-{i}.{ext}")), dir.join(format!("shipped-{i}.{ext}")));
+            grown(&h, text, from, ends, items, room);
+            std::fs::write(&s, text).expect("written");
+            (name, h.clone(), s, std::fs::metadata(&h).expect("written").len())
+        })
+        .collect();
+    println!("{:<34} {:>10} {:>12} {:>12} {:>7}", "input", "bytes", "peak", "baseline", "ratio");
+    let mut worst = 0;
+    for (name, h, s, size) in files {
+        let (code, bytes) = peak(&["check", h.to_str().unwrap()]);
+        let (_, base) = peak(&["check", s.to_str().unwrap()]);
+        assert_eq!(code, Some(2), "{name}: refused");
+        println!(
+            "{name:<34} {size:>10} {:>9.1} MB {:>9.1} MB {:>6.1}x",
+            bytes as f64 / 1e6,
+            base as f64 / 1e6,
+            bytes as f64 / base as f64
+        );
+        worst = worst.max(bytes);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(worst < MAX_PEAK_BYTES, "a peak of {worst} bytes, over {MAX_PEAK_BYTES}");
+}
