@@ -19,6 +19,7 @@ fn fixtures() -> PathBuf {
 }
 
 /// The exit code and peak resident bytes of `quadcog ARGS`.
+#[expect(clippy::zombie_processes, reason = "wait4 reaps the child, with its rusage")]
 fn peak(args: &[&str]) -> (Option<i32>, u64) {
     let child = Command::new(env!("CARGO_BIN_EXE_quadcog"))
         .args(args)
@@ -55,7 +56,7 @@ fn grown(
     use std::io::Write;
     let at = text.find(from).unwrap_or_else(|| panic!("{from}"));
     let mut w = std::io::BufWriter::new(std::fs::File::create(path).expect("created"));
-    w.write_all(text[..at].as_bytes()).expect("written");
+    w.write_all(&text.as_bytes()[..at]).expect("written");
     w.write_all(open.as_bytes()).expect("written");
     let n = usize::try_from(bytes).expect("fits") / (item.len() + sep.len());
     for i in 0..n {
@@ -65,8 +66,21 @@ fn grown(
         w.write_all(item.as_bytes()).expect("written");
     }
     w.write_all(close.as_bytes()).expect("written");
-    w.write_all(text[at + from.len()..].as_bytes()).expect("written");
+    w.write_all(&text.as_bytes()[at + from.len()..]).expect("written");
     w.flush().expect("written");
+}
+
+/// One kind of input: the shipped file it grows, where, and how far.
+struct Kind<'a> {
+    name: &'static str,
+    text: &'a str,
+    ext: &'static str,
+    /// What is replaced: by `ends.0`, `items` up to `room` bytes, `ends.1`.
+    from: &'static str,
+    ends: (&'static str, &'static str),
+    /// The item and its separator.
+    items: (&'static str, &'static str),
+    room: u64,
 }
 
 fn main() {
@@ -83,43 +97,44 @@ fn main() {
     // Room for the rest of each file under its reader's limit.
     let toml_room = quadcog_input::MAX_TOML_BYTES - 64 * 1024;
     let xml_room = quadcog_input::MAX_XML_BYTES - 64 * 1024;
-    let kinds: [(&str, &str, &str, &str, (&str, &str), (&str, &str), u64); 3] = [
-        (
-            "vehicle: one joint of numbers",
-            &vehicle,
-            "toml",
-            "joint = [0.285, 0.0, 0.02]",
-            ("joint = [", "]"),
-            ("0", ","),
-            toml_room,
-        ),
-        (
-            "scenario: reference steps",
-            &scenario,
-            "toml",
-            "z = [{ kind = \"step\", start = 1.0, amplitude = 1.0 }]",
-            ("z = [", "]"),
-            ("{kind=\"step\",start=1,amplitude=0}", ","),
-            toml_room,
-        ),
-        (
-            "MJCF: one attribute of numbers",
-            &mjcf,
-            "xml",
-            "pos=\"0 .01 -.02\"",
-            ("pos=\"", "\""),
-            ("0.1", " "),
-            xml_room,
-        ),
+    let kinds = [
+        Kind {
+            name: "vehicle: one joint of numbers",
+            text: &vehicle,
+            ext: "toml",
+            from: "joint = [0.285, 0.0, 0.02]",
+            ends: ("joint = [", "]"),
+            items: ("0", ","),
+            room: toml_room,
+        },
+        Kind {
+            name: "scenario: reference steps",
+            text: &scenario,
+            ext: "toml",
+            from: "z = [{ kind = \"step\", start = 1.0, amplitude = 1.0 }]",
+            ends: ("z = [", "]"),
+            items: ("{kind=\"step\",start=1,amplitude=0}", ","),
+            room: toml_room,
+        },
+        Kind {
+            name: "MJCF: one attribute of numbers",
+            text: &mjcf,
+            ext: "xml",
+            from: "pos=\"0 .01 -.02\"",
+            ends: ("pos=\"", "\""),
+            items: ("0.1", " "),
+            room: xml_room,
+        },
     ];
     let files: Vec<(&str, PathBuf, PathBuf, u64)> = kinds
         .into_iter()
         .enumerate()
-        .map(|(i, (name, text, ext, from, ends, items, room))| {
-            let (h, s) = (dir.join(format!("hostile-{i}.{ext}")), dir.join(format!("shipped-{i}.{ext}")));
-            grown(&h, text, from, ends, items, room);
-            std::fs::write(&s, text).expect("written");
-            (name, h.clone(), s, std::fs::metadata(&h).expect("written").len())
+        .map(|(i, k)| {
+            let (h, s) =
+                (dir.join(format!("hostile-{i}.{}", k.ext)), dir.join(format!("shipped-{i}.{}", k.ext)));
+            grown(&h, k.text, k.from, k.ends, k.items, k.room);
+            std::fs::write(&s, k.text).expect("written");
+            (k.name, h.clone(), s, std::fs::metadata(&h).expect("written").len())
         })
         .collect();
     println!("{:<34} {:>10} {:>12} {:>12} {:>7}", "input", "bytes", "peak", "baseline", "ratio");
