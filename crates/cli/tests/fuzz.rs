@@ -57,26 +57,51 @@ const REPLACEMENTS: [&str; 12] = [
 
 #[derive(Debug, Clone)]
 enum Mutation {
-    Truncate { at: usize },
-    FlipBit { at: usize, bit: u8 },
-    DuplicateLine { line: usize },
-    SwapLines { a: usize, b: usize },
-    DropLine { line: usize },
-    ReplaceNumber { which: usize, with: usize },
-    Nest { at: usize, depth: usize },
+    Truncate {
+        at: usize,
+    },
+    FlipBit {
+        at: usize,
+        bit: u8,
+    },
+    DuplicateLine {
+        line: usize,
+    },
+    SwapLines {
+        a: usize,
+        b: usize,
+    },
+    DropLine {
+        line: usize,
+    },
+    ReplaceNumber {
+        which: usize,
+        with: usize,
+    },
+    Nest {
+        at: usize,
+        depth: usize,
+    },
+    /// An array of more values than a document may hold, at a line's
+    /// start (`MAX_TOML_VALUES`: the parse of millions took 600 MB).
+    Grow {
+        at: usize,
+    },
 }
 
 fn mutation() -> impl Strategy<Value = Mutation> {
+    // A grown line is 200 KB to write and read: one case in thirty.
     prop_oneof![
-        any::<usize>().prop_map(|at| Mutation::Truncate { at }),
-        (any::<usize>(), 0u8..8).prop_map(|(at, bit)| Mutation::FlipBit { at, bit }),
-        any::<usize>().prop_map(|line| Mutation::DuplicateLine { line }),
-        (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Mutation::SwapLines { a, b }),
-        any::<usize>().prop_map(|line| Mutation::DropLine { line }),
-        (any::<usize>(), 0..REPLACEMENTS.len())
+        5 => any::<usize>().prop_map(|at| Mutation::Truncate { at }),
+        5 => (any::<usize>(), 0u8..8).prop_map(|(at, bit)| Mutation::FlipBit { at, bit }),
+        5 => any::<usize>().prop_map(|line| Mutation::DuplicateLine { line }),
+        5 => (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Mutation::SwapLines { a, b }),
+        5 => any::<usize>().prop_map(|line| Mutation::DropLine { line }),
+        5 => (any::<usize>(), 0..REPLACEMENTS.len())
             .prop_map(|(which, with)| Mutation::ReplaceNumber { which, with }),
-        (any::<usize>(), prop_oneof![Just(3usize), Just(200), Just(20_000)])
+        5 => (any::<usize>(), prop_oneof![Just(3usize), Just(200), Just(20_000)])
             .prop_map(|(at, depth)| Mutation::Nest { at, depth }),
+        1 => any::<usize>().prop_map(|at| Mutation::Grow { at }),
     ]
 }
 
@@ -126,6 +151,12 @@ fn apply(text: &str, m: &Mutation, (open, close): (&str, &str)) -> Vec<u8> {
             let k = at % lines.len();
             let mut ls: Vec<String> = lines.iter().map(|l| (*l).to_owned()).collect();
             ls.insert(k, format!("{}{}\n", open.repeat(depth), close.repeat(depth)));
+            ls.concat().into_bytes()
+        }
+        Mutation::Grow { at } => {
+            let k = at % lines.len();
+            let mut ls: Vec<String> = lines.iter().map(|l| (*l).to_owned()).collect();
+            ls.insert(k, format!("grown = [{}]\n", vec!["0"; quadcog_input::MAX_TOML_VALUES + 1].join(",")));
             ls.concat().into_bytes()
         }
     }
@@ -487,42 +518,63 @@ fn scenario_text() -> impl Strategy<Value = String> {
             "\"nothing\" = \"x\"",
         ]),
     );
-    (name, vehicle, duration, ts, payload, reference, events, wind, integration, implausible).prop_map(
-        |(name, vehicle, duration, ts, payload, reference, events, wind, integration, implausible)| {
-            let mut t = format!("name = \"{name}\"\nvehicle = \"{vehicle}\"\nduration = {duration}\n");
-            if let Some(ts) = ts {
-                t += &format!("ts = {ts}\n");
-            }
-            if let Some((mass, position)) = payload {
-                t += &format!("\n[payload]\nmass = {mass}\nposition = {position}\n");
-            }
-            // An empty [reference] holds no references; a channel named
-            // twice is a duplicate key.
-            t += "\n[reference]\n";
-            for (channel, segments) in reference {
-                t += &format!("{channel} = [{}]\n", segments.join(", "));
-            }
-            for (kind, at) in events {
-                t += &format!("\n[[event]]\nkind = \"{kind}\"\nat = {at}\n");
-            }
-            if let Some((velocity, gusts)) = wind {
-                let gusts: Vec<String> = gusts
-                    .into_iter()
-                    .map(|(start, width, v)| {
-                        format!("{{ start = {start}, width = {width}, velocity = {v} }}")
-                    })
-                    .collect();
-                t += &format!("\n[wind]\nvelocity = {velocity}\ngusts = [{}]\n", gusts.join(", "));
-            }
-            if let Some((model, settings)) = integration {
-                t += &format!("\n[integration.{model}]\n{settings}\n");
-            }
-            if let Some(line) = implausible {
-                t += &format!("\n[implausible]\n{line}\n");
-            }
-            t
-        },
-    )
+    // An acknowledged step count past the budget (4.3e9 and 1e9 steps a
+    // period, 20 periods: past --max-steps), or one that flies.
+    let heavy =
+        proptest::option::weighted(0.1, proptest::sample::select(vec!["4294967295", "1000000000", "7"]));
+    (name, vehicle, duration, ts, payload, reference, events, wind, (integration, heavy), implausible)
+        .prop_map(
+            |(
+                name,
+                vehicle,
+                duration,
+                ts,
+                payload,
+                reference,
+                events,
+                wind,
+                (integration, heavy),
+                implausible,
+            )| {
+                let mut t = format!("name = \"{name}\"\nvehicle = \"{vehicle}\"\nduration = {duration}\n");
+                if let Some(ts) = ts {
+                    t += &format!("ts = {ts}\n");
+                }
+                if let Some((mass, position)) = payload {
+                    t += &format!("\n[payload]\nmass = {mass}\nposition = {position}\n");
+                }
+                // An empty [reference] holds no references; a channel named
+                // twice is a duplicate key.
+                t += "\n[reference]\n";
+                for (channel, segments) in reference {
+                    t += &format!("{channel} = [{}]\n", segments.join(", "));
+                }
+                for (kind, at) in events {
+                    t += &format!("\n[[event]]\nkind = \"{kind}\"\nat = {at}\n");
+                }
+                if let Some((velocity, gusts)) = wind {
+                    let gusts: Vec<String> = gusts
+                        .into_iter()
+                        .map(|(start, width, v)| {
+                            format!("{{ start = {start}, width = {width}, velocity = {v} }}")
+                        })
+                        .collect();
+                    t += &format!("\n[wind]\nvelocity = {velocity}\ngusts = [{}]\n", gusts.join(", "));
+                }
+                if let Some((model, settings)) = integration {
+                    t += &format!("\n[integration.{model}]\n{settings}\n");
+                }
+                if let Some(line) = implausible {
+                    t += &format!("\n[implausible]\n{line}\n");
+                } else if let (Some(steps), None) = (heavy, integration) {
+                    t += &format!(
+                        "\n[integration.equations]\nrk4_steps = {steps}\n\n[implausible]\n\
+                     \"integration.equations.rk4_steps\" = \"heavy on purpose\"\n"
+                    );
+                }
+                t
+            },
+        )
 }
 
 /// Scenario files generated from the schema (not mutations of a shipped
@@ -1002,7 +1054,8 @@ fn arguments() -> impl Strategy<Value = String> {
     // Mostly what a flight takes (a mass, a short time, a budget), else
     // any number: a case that flies reaches what follows the checks.
     let usual = |lo: f64, hi: f64| prop_oneof![3 => (lo..hi).prop_map(|x| format!("{x:?}")), 1 => number()];
-    let grid = move || (usual(0.0, 0.5), usual(0.0, 0.5), count()).prop_map(|(a, b, n)| format!("{a}:{b}:{n}"));
+    let grid =
+        move || (usual(0.0, 0.5), usual(0.0, 0.5), count()).prop_map(|(a, b, n)| format!("{a}:{b}:{n}"));
     prop_oneof![
         (grid(), usual(-0.2, 0.2), usual(-0.2, 0.2), usual(-0.2, 0.2)).prop_map(|(mass, x, y, z)| {
             format!(

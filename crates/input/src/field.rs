@@ -104,6 +104,16 @@ impl<'a> Fields<'a> {
     }
 }
 
+/// `text` cut to at most `chars` characters, with `...` where it was
+/// cut: what a message repeats of a file's text (a parser's error quoting
+/// the 200,000 numbers it did not expect).
+pub fn clip(text: &str, chars: usize) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(chars) {
+        Some((at, _)) => format!("{}...", &text[..at]).into(),
+        None => text.into(),
+    }
+}
+
 /// Most digits a number in a message keeps as it was written
 /// ([`shorten_numbers`]): a u64 as the input wrote it.
 pub const MAX_MESSAGE_DIGITS: usize = 20;
@@ -158,6 +168,12 @@ mod tests {
     use super::*;
 
     /// Six significant digits at most, trailing zeros dropped.
+    #[test]
+    fn a_quote_is_clipped_by_characters() {
+        assert_eq!(clip("abc", 3), "abc");
+        assert_eq!(clip("\u{e9}\u{e9}\u{e9}\u{e9}", 2), "\u{e9}\u{e9}...");
+    }
+
     #[test]
     fn long_numbers_in_a_message_are_shortened() {
         let tiny = format!("got `0.{}1`, expected u32", "0".repeat(299));

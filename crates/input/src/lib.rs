@@ -23,7 +23,7 @@ mod field;
 mod read;
 mod toml_input;
 
-pub use field::{FieldError, Fields, MAX_MESSAGE_DIGITS, short, shorten_numbers};
+pub use field::{FieldError, Fields, MAX_MESSAGE_DIGITS, clip, short, shorten_numbers};
 pub use read::{
     MAX_DOC_BYTES, MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, is_input, read_text, read_text_to_rewrite,
     refreshes,

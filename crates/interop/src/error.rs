@@ -1,10 +1,15 @@
 //! What an export or an import cannot do, in one line naming the element.
 
+/// Characters of a parser's message, or of an element's label, a refusal
+/// repeats: both quote the file (a URDF's parser quoted a line of 200,000
+/// numbers it did not expect, 200 KB).
+const QUOTED_CHARS: usize = 160;
+
 /// An export or import that cannot be done.
 #[derive(Debug, thiserror::Error)]
 pub enum InteropError {
     /// The file is not a URDF or MJCF file the parser reads.
-    #[error("{origin}: not a readable {format}: {problem}")]
+    #[error("{origin}: not a readable {format}: {}", quadcog_input::clip(.problem, QUOTED_CHARS))]
     Parse {
         /// The file.
         origin: String,
@@ -14,7 +19,7 @@ pub enum InteropError {
         problem: String,
     },
     /// An element the vehicle schema cannot represent, or that is wrong.
-    #[error("{origin}: {element}: {problem}")]
+    #[error("{origin}: {}: {problem}", quadcog_input::clip(.element, QUOTED_CHARS))]
     Element {
         /// The file.
         origin: String,
