@@ -1,7 +1,7 @@
 //! Peak memory of the worst input of each kind quadcog reads (issue 43,
 //! docs/robustness.md): each file as large as its reader takes and filled
 //! with what costs the most to hold (numbers in one array, reference steps,
-//! one MJCF attribute), handed to the command that reads it, against the
+//! one MJCF attribute, one shard item), handed to the command that reads it, against the
 //! same command on the shipped file it was grown from, measured in the
 //! same run. Each is refused, and its peak resident memory (`wait4`'s
 //! `ru_maxrss` of that process alone) must stay under [`MAX_PEAK_BYTES`].
@@ -151,6 +151,43 @@ fn main() {
         );
         worst = worst.max(bytes);
     }
+    // A shard part at its limit: a one-cell sweep's item repeated (each
+    // parsed and held; the part is refused once read, its items' indices
+    // repeat). Its baseline: the part it was grown from.
+    let seed = dir.join("seed");
+    let made = Command::new(env!("CARGO_BIN_EXE_quadcog"))
+        .args(["sweep", "--mass", "0.2", "--x", "0", "--z", "-0.15", "--shard", "0/1", "--out"])
+        .arg(&seed)
+        .output()
+        .expect("runs");
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    let name = "sweep-shard-0-of-1.json";
+    let part = std::fs::read_to_string(seed.join(name)).expect("a part");
+    let (open, close) = (part.find("\"items\": [").expect("items") + 10, part.rfind(']').expect("items end"));
+    let item = part[open..close].trim().to_owned();
+    let grown_dir = dir.join("grown");
+    std::fs::create_dir_all(&grown_dir).expect("a folder");
+    grown(
+        &grown_dir.join(name),
+        &part,
+        &item,
+        ("", ""),
+        (&item, ","),
+        quadcog_input::MAX_SHARD_BYTES - 64 * 1024,
+    );
+    let size = std::fs::metadata(grown_dir.join(name)).expect("written").len();
+    let out = dir.join("merged");
+    let (code, bytes) = peak(&["merge", grown_dir.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (_, base) = peak(&["merge", seed.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "shard: refused");
+    println!(
+        "{:<34} {size:>10} {:>9.1} MB {:>9.1} MB {:>6.1}x",
+        "shard: one item repeated",
+        bytes as f64 / 1e6,
+        base as f64 / 1e6,
+        bytes as f64 / base as f64
+    );
+    worst = worst.max(bytes);
     let _ = std::fs::remove_dir_all(&dir);
     assert!(worst < MAX_PEAK_BYTES, "a peak of {worst} bytes, over {MAX_PEAK_BYTES}");
 }

@@ -156,8 +156,12 @@ impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
             ),
             _ => bail!("{}: {} shard files; give each shard's directory", dir.display(), found.len()),
         };
-        let text = quadcog_input::read_text(&path, quadcog_input::MAX_SHARD_BYTES)
-            .with_context(|| format!("{}: cannot read", path.display()))?;
+        // Parsed as it is read, twice: the part's text is never held whole
+        // beside its rows.
+        let open = || {
+            quadcog_input::open_bounded(&path, quadcog_input::MAX_SHARD_BYTES)
+                .with_context(|| format!("{}: cannot read", path.display()))
+        };
         // The run's models first: a model not registered here is named as
         // such, not as a malformed part.
         #[derive(Deserialize)]
@@ -165,7 +169,7 @@ impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
             run: R,
         }
         let not_a_part = || format!("{}: not a {} shard part", path.display(), R::KIND);
-        let RunOnly { run } = serde_json::from_str::<RunOnly<R>>(&text).with_context(not_a_part)?;
+        let RunOnly { run } = serde_json::from_reader::<_, RunOnly<R>>(open()?).with_context(not_a_part)?;
         if let Some(name) = run.models().iter().find(|m| registry.named(m).is_none()) {
             bail!(
                 "{}: the run flew the model {name}, which is not registered here (the models are: {}): \
@@ -174,8 +178,9 @@ impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
                 registry.names()
             );
         }
+        let reader = open()?;
         let part: Self =
-            quadcog_models::reading(registry, || serde_json::from_str(&text)).with_context(not_a_part)?;
+            quadcog_models::reading(registry, || serde_json::from_reader(reader)).with_context(not_a_part)?;
         part.check(&path, registry)?;
         Ok((path, part))
     }

@@ -25,7 +25,7 @@ mod toml_input;
 
 pub use field::{FieldError, Fields, MAX_MESSAGE_DIGITS, clip, short, shorten_numbers};
 pub use read::{
-    MAX_DOC_BYTES, MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, is_input, read_text, read_text_to_rewrite,
-    refreshes,
+    MAX_DOC_BYTES, MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, is_input, open_bounded, read_text,
+    read_text_to_rewrite, refreshes,
 };
 pub use toml_input::{MAX_TOML_VALUES, from_toml_str, within_values};

@@ -19,8 +19,11 @@ pub const MAX_TOML_BYTES: u64 = 16 << 20;
 pub const MAX_XML_BYTES: u64 = 64 << 20;
 
 /// The most bytes a shard's part may have: a campaign shard of 10,000
-/// cases is about 40 MiB.
-pub const MAX_SHARD_BYTES: u64 = 256 << 20;
+/// cases is about 40 MiB, a sweep's of 100,000 cells 42 MiB (a larger
+/// study takes more shards). Its rows are held once parsed (about 0.7 of
+/// the text): at 256 MiB the worst part's were past the 256 MB bound on
+/// an input's memory.
+pub const MAX_SHARD_BYTES: u64 = 64 << 20;
 
 /// The most bytes a document whose generated table a command rewrites
 /// (`--doc`) may have: the longest page of docs/ is under 64 KiB.
@@ -59,12 +62,59 @@ pub fn refreshes(path: &Path) {
 /// bad byte) are an [`std::io::ErrorKind::InvalidData`] error saying so.
 pub fn read_text(path: &Path, limit: u64) -> std::io::Result<String> {
     let (text, meta) = read_bounded(path, limit)?;
+    remember(&meta);
+    Ok(text)
+}
+
+/// `path` opened as a stream of at most `limit` bytes, checked and
+/// remembered as [`read_text`] does (a regular file, no larger than
+/// `limit`, an input of the process); a byte past `limit` (the file grew)
+/// is an [`std::io::ErrorKind::InvalidData`] error of the read. For an
+/// input parsed as it is read, whose text is never held whole (a shard's
+/// part). The parser checks the UTF-8.
+pub fn open_bounded(path: &Path, limit: u64) -> std::io::Result<impl Read> {
+    let meta = regular_within(path, limit)?;
+    let file = std::fs::File::open(path)?;
+    remember(&meta);
+    Ok(Bounded { inner: std::io::BufReader::new(file), left: limit, limit })
+}
+
+/// A reader that ends with an error one byte past its limit.
+struct Bounded<R> {
+    inner: R,
+    left: u64,
+    limit: u64,
+}
+
+impl<R: Read> Read for Bounded<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if buf.is_empty() {
+            return Ok(0);
+        }
+        if self.left == 0 {
+            // At the limit: the file ends here, or it grew.
+            let mut one = [0u8];
+            return match self.inner.read(&mut one)? {
+                0 => Ok(0),
+                _ => Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("grew past the {} MiB an input of its kind may have", self.limit >> 20),
+                )),
+            };
+        }
+        let n = buf.len().min(usize::try_from(self.left).unwrap_or(usize::MAX));
+        let read = self.inner.read(&mut buf[..n])?;
+        self.left -= read as u64;
+        Ok(read)
+    }
+}
+
+fn remember(meta: &std::fs::Metadata) {
     let id = (meta.dev(), meta.ino());
     let mut read = inputs();
     if !read.contains(&id) {
         read.push(id);
     }
-    Ok(text)
 }
 
 /// [`read_text`] for a file the command then rewrites in place (a
@@ -74,7 +124,9 @@ pub fn read_text_to_rewrite(path: &Path, limit: u64) -> std::io::Result<String> 
     read_bounded(path, limit).map(|(text, _)| text)
 }
 
-fn read_bounded(path: &Path, limit: u64) -> std::io::Result<(String, std::fs::Metadata)> {
+/// The metadata of `path` if it is a regular file of at most `limit`
+/// bytes; else the error saying what it is.
+fn regular_within(path: &Path, limit: u64) -> std::io::Result<std::fs::Metadata> {
     let invalid = |what: String| std::io::Error::new(std::io::ErrorKind::InvalidData, what);
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
@@ -88,6 +140,12 @@ fn read_bounded(path: &Path, limit: u64) -> std::io::Result<(String, std::fs::Me
             limit >> 20
         )));
     }
+    Ok(meta)
+}
+
+fn read_bounded(path: &Path, limit: u64) -> std::io::Result<(String, std::fs::Metadata)> {
+    let invalid = |what: String| std::io::Error::new(std::io::ErrorKind::InvalidData, what);
+    let meta = regular_within(path, limit)?;
     // The file may grow between the check and the read: read one byte
     // past the limit at most.
     let mut bytes = Vec::with_capacity(meta.len() as usize);
@@ -157,6 +215,22 @@ mod tests {
         for p in [a, b] {
             remove(&p);
         }
+    }
+
+    /// A stream ends at the file's end, or with an error a byte past its
+    /// limit; a file larger than the limit is refused before it opens.
+    #[test]
+    fn a_stream_is_bounded() {
+        let p = temp("stream", b"0123456789");
+        let mut text = String::new();
+        open_bounded(&p, 10).unwrap().read_to_string(&mut text).unwrap();
+        assert_eq!(text, "0123456789");
+        assert!(open_bounded(&p, 9).is_err());
+        let mut reader = open_bounded(&p, 10).unwrap();
+        std::fs::write(&p, b"0123456789ab").unwrap();
+        let e = reader.read_to_string(&mut String::new()).unwrap_err().to_string();
+        assert!(e.contains("grew past"), "{e}");
+        remove(&p);
     }
 
     /// A device is refused before a byte is read (`/dev/zero` never ends).
