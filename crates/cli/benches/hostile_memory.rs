@@ -94,6 +94,7 @@ fn main() {
             &format!("{:?}", f.join("vehicles/paper.toml").display().to_string()),
         );
     let mjcf = std::fs::read_to_string(f.join("mjcf/turned-parts.xml")).expect("mjcf");
+    let urdf = std::fs::read_to_string(f.join("urdf/crazyflie2-plus.urdf")).expect("urdf");
     // Room for the rest of each file under its reader's limit.
     let toml_room = quadcog_input::MAX_TOML_BYTES - 64 * 1024;
     let xml_room = quadcog_input::MAX_XML_BYTES - 64 * 1024;
@@ -117,6 +118,15 @@ fn main() {
             room: toml_room,
         },
         Kind {
+            name: "URDF: one attribute of numbers",
+            text: &urdf,
+            ext: "urdf",
+            from: "<origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>",
+            ends: ("<origin rpy=\"0 0 0\" xyz=\"", "\"/>"),
+            items: ("0", " "),
+            room: xml_room,
+        },
+        Kind {
             name: "MJCF: one attribute of numbers",
             text: &mjcf,
             ext: "xml",
@@ -126,7 +136,7 @@ fn main() {
             room: xml_room,
         },
     ];
-    let files: Vec<(&str, PathBuf, PathBuf, u64)> = kinds
+    let files: Vec<(&str, &str, PathBuf, PathBuf, u64)> = kinds
         .into_iter()
         .enumerate()
         .map(|(i, k)| {
@@ -134,14 +144,34 @@ fn main() {
                 (dir.join(format!("hostile-{i}.{}", k.ext)), dir.join(format!("shipped-{i}.{}", k.ext)));
             grown(&h, k.text, k.from, k.ends, k.items, k.room);
             std::fs::write(&s, k.text).expect("written");
-            (k.name, h.clone(), s, std::fs::metadata(&h).expect("written").len())
+            (k.name, k.ext, h.clone(), s, std::fs::metadata(&h).expect("written").len())
         })
         .collect();
     println!("{:<34} {:>10} {:>12} {:>12} {:>7}", "input", "bytes", "peak", "baseline", "ratio");
     let mut worst = 0;
-    for (name, h, s, size) in files {
-        let (code, bytes) = peak(&["check", h.to_str().unwrap()]);
-        let (_, base) = peak(&["check", s.to_str().unwrap()]);
+    // `check` reads a vehicle, a scenario or an MJCF file; a URDF is read
+    // by `import` (it has no actuators to check).
+    let like = f.join("vehicles/crazyflie2-plus.toml");
+    let out = dir.join("imported.toml");
+    let read = |ext: &str, file: &Path| -> (Option<i32>, u64) {
+        let file = file.to_str().unwrap();
+        match ext {
+            "urdf" => peak(&[
+                "import",
+                file,
+                "--like",
+                like.to_str().unwrap(),
+                "--rotors",
+                "prop_front,prop_right,prop_rear,prop_left",
+                "--out",
+                out.to_str().unwrap(),
+            ]),
+            _ => peak(&["check", file]),
+        }
+    };
+    for (name, ext, h, s, size) in files {
+        let (code, bytes) = read(ext, &h);
+        let (_, base) = read(ext, &s);
         assert_eq!(code, Some(2), "{name}: refused");
         println!(
             "{name:<34} {size:>10} {:>9.1} MB {:>9.1} MB {:>6.1}x",

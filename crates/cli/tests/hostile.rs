@@ -786,3 +786,34 @@ fn a_document_of_millions_of_values_is_refused_before_it_is_parsed() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Before, a URDF `xyz` of 33 million numbers (63 MiB) took its parser
+/// 586 MB to refuse, and the refusal quoted them. Now an attribute past
+/// 4096 bytes is refused before the parse, naming it.
+#[test]
+fn a_urdf_attribute_of_millions_of_numbers_is_refused_before_the_parse() {
+    let dir = temp_dir("urdf-attribute");
+    let text = std::fs::read_to_string(fixtures().join("urdf/crazyflie2-plus.urdf")).unwrap();
+    let xyz = vec!["0"; 1_000_000].join(" ");
+    let urdf = dir.join("big.urdf");
+    let origin = "<origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>";
+    assert!(text.contains(origin));
+    std::fs::write(&urdf, text.replacen(origin, &format!("<origin xyz=\"{xyz}\" rpy=\"0 0 0\"/>"), 1))
+        .unwrap();
+    let like = fixtures().join("vehicles/crazyflie2-plus.toml");
+    let out = dir.join("v.toml");
+    let o = quadcog(&[
+        "import",
+        urdf.to_str().unwrap(),
+        "--like",
+        like.to_str().unwrap(),
+        "--rotors",
+        "prop_front,prop_right,prop_rear,prop_left",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = refused(&o, &["big.urdf", "<origin xyz> is 1999999 bytes, more than 4096"]);
+    assert!(err.len() < 300, "{err}");
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

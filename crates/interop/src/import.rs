@@ -74,6 +74,30 @@ fn pose_problem(pose: &urdf_rs::Pose) -> Option<String> {
 /// nested thousands deep would overflow the stack.
 pub const MAX_XML_DEPTH: usize = 64;
 
+/// The longest attribute value a URDF may hold, in bytes: its values are
+/// three numbers, a name or a mesh's path; one of 63 MiB (33 million
+/// numbers in an `xyz`) took the parser 586 MB to refuse.
+pub const MAX_URDF_ATTRIBUTE_BYTES: usize = 4096;
+
+/// Ok unless an attribute of `e` is longer than
+/// [`MAX_URDF_ATTRIBUTE_BYTES`]; checked before the URDF is parsed.
+fn short_attributes(e: &BytesStart<'_>, origin: &str, at: u64) -> Result<(), InteropError> {
+    match e.attributes().flatten().find(|a| a.value.len() > MAX_URDF_ATTRIBUTE_BYTES) {
+        Some(a) => Err(InteropError::Parse {
+            format: "URDF",
+            origin: origin.to_owned(),
+            problem: format!(
+                "at byte {at}: <{} {}> is {} bytes, more than {MAX_URDF_ATTRIBUTE_BYTES} (a URDF's attribute is a few \
+                 numbers, a name or a path)",
+                String::from_utf8_lossy(e.name().as_ref()),
+                String::from_utf8_lossy(a.key.as_ref()),
+                a.value.len()
+            ),
+        }),
+        None => Ok(()),
+    }
+}
+
 fn scan(text: &str, origin: &str) -> Result<Scan, InteropError> {
     let mut reader = quick_xml::Reader::from_str(text);
     let mut out = Scan::default();
@@ -87,6 +111,9 @@ fn scan(text: &str, origin: &str) -> Result<Scan, InteropError> {
             origin: origin.to_owned(),
             problem: format!("at byte {}: {e}", reader.buffer_position()),
         })?;
+        if let Event::Start(e) | Event::Empty(e) = &event {
+            short_attributes(e, origin, reader.buffer_position())?;
+        }
         match event {
             Event::Start(e) => {
                 if stack.len() >= MAX_XML_DEPTH {
