@@ -837,27 +837,28 @@ fn a_sharded_sweep_merges_into_the_unsharded_one() {
 
 /// `quadcog --version` names the build's commit (what each shard records):
 /// the checkout's, as git says it here (with `+changes` only when tracked
-/// files differ from it). Before, the test passed on "(commit unknown)", which a
-/// build script that lost git would write (issue 44).
+/// files differ from it), or `unknown` only where git cannot say (no
+/// checkout, or one git refuses to read). Before, the test passed on
+/// "(commit unknown)" wherever it came from (issue 44).
 #[test]
 fn the_version_names_the_commit() {
     let git = |args: &[&str]| {
-        let o = Command::new("git").args(args).output().expect("git runs (the tests run in a checkout)");
-        assert!(o.status.success(), "git {args:?}: {}", String::from_utf8_lossy(&o.stderr));
-        String::from_utf8_lossy(&o.stdout).trim().to_owned()
+        let o = Command::new("git").args(args).output().ok()?;
+        o.status.success().then(|| String::from_utf8_lossy(&o.stdout).trim().to_owned())
     };
-    let hash = git(&["rev-parse", "--short=12", "HEAD"]);
-    assert!(hash.len() == 12 && hash.chars().all(|c| c.is_ascii_hexdigit()), "{hash}");
     let o = quadcog(&["--version"]);
     let text = String::from_utf8_lossy(&o.stdout);
+    let text = text.trim_end();
+    assert!(text.starts_with("quadcog "), "{text}");
+    let Some(hash) = git(&["rev-parse", "--short=12", "HEAD"]) else {
+        assert!(text.ends_with("(commit unknown)"), "{text}: git names no commit here");
+        return;
+    };
+    assert!(hash.len() == 12 && hash.chars().all(|c| c.is_ascii_hexdigit()), "{hash}");
     // A tree edited since the build may not have rebuilt the binary (the
     // build script reruns on a commit or a staged change): then either.
-    let dirty = !git(&["status", "--porcelain", "--untracked-files=no"]).is_empty();
-    let text = text.trim_end();
+    let dirty = git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
     let clean = text.ends_with(&format!("(commit {hash})"));
     let changed = text.ends_with(&format!("(commit {hash}+changes)"));
-    assert!(
-        text.starts_with("quadcog ") && (clean || (dirty && changed)),
-        "{text}: HEAD is {hash}, dirty {dirty}"
-    );
+    assert!(clean || (dirty && changed), "{text}: HEAD is {hash}, dirty {dirty}");
 }
