@@ -1130,4 +1130,9 @@ fn numbers_on_the_command_line_reach_a_result_or_one_line() {
     let accepted = accepted.into_inner();
     eprintln!("arguments: {} cases, {accepted} accepted", drawn.len());
     assert!(accepted > 0, "not vacuous: some command lines fly");
+    // docs/robustness.md says how many fly (the cases are the seed's).
+    let page = std::fs::read_to_string(fixtures().join("../docs/robustness.md")).unwrap();
+    let page = page.split_whitespace().collect::<Vec<_>>().join(" ");
+    let said = format!("{accepted} of the {} fly", drawn.len());
+    assert!(page.contains(&said), "docs/robustness.md does not say: {said}");
 }

@@ -651,6 +651,19 @@ fn work_past_the_budget_is_refused_before_it_flies() {
         let o = quadcog(&[&plain[..], &[&format!("--max-steps={bad}")]].concat());
         refused(&o, &["--max-steps must be a number of steps"]);
     }
+    // docs/performance.md says what the heaviest shipped study asks for:
+    // the count this refusal says.
+    let o = quadcog(&["compare", "paper-payload-0.2kg", "--max-steps", "1", "--out", out.to_str().unwrap()]);
+    let err = refused(&o, &["the study at its worst"]);
+    let count = err.split("may add): ").nth(1).and_then(|rest| rest.split(' ').next());
+    let count = count.unwrap_or_else(|| panic!("no count in {err}"));
+    assert!(count.parse::<f64>().is_ok_and(|c| c > 1.0), "{count}");
+    let page = std::fs::read_to_string(fixtures().join("../docs/performance.md")).unwrap();
+    let page = page.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        page.contains(&format!("asks for {count} integration steps")),
+        "docs/performance.md does not say {count}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -731,6 +744,22 @@ fn an_attribute_of_millions_of_numbers_is_refused_in_a_short_line() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `quadcog import URDF --out OUT` with the shipped Crazyflie's actuators
+/// and rotor links: what a URDF edited from the shipped one needs.
+fn import_crazyflie(urdf: &Path, out: &Path) -> Output {
+    let like = fixtures().join("vehicles/crazyflie2-plus.toml");
+    quadcog(&[
+        "import",
+        urdf.to_str().unwrap(),
+        "--like",
+        like.to_str().unwrap(),
+        "--rotors",
+        "prop_front,prop_right,prop_rear,prop_left",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 /// Before, a URDF whose part sat past the plausible reach was refused
 /// naming the `--out` file, which did not exist. Now the file read is
 /// named, and nothing is written.
@@ -743,17 +772,7 @@ fn an_import_names_the_file_it_read() {
     std::fs::write(&urdf, text.replacen("<inertial>\n      <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>", far, 1))
         .unwrap();
     let out = dir.join("written.toml");
-    let like = fixtures().join("vehicles/crazyflie2-plus.toml");
-    let o = quadcog(&[
-        "import",
-        urdf.to_str().unwrap(),
-        "--like",
-        like.to_str().unwrap(),
-        "--rotors",
-        "prop_front,prop_right,prop_rear,prop_left",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = import_crazyflie(&urdf, &out);
     let err = refused(&o, &["far.urdf", "more than 3 arm lengths"]);
     assert!(!err.contains("written.toml"), "{err}");
     assert!(!out.exists());
@@ -800,18 +819,8 @@ fn a_urdf_attribute_of_millions_of_numbers_is_refused_before_the_parse() {
     assert!(text.contains(origin));
     std::fs::write(&urdf, text.replacen(origin, &format!("<origin xyz=\"{xyz}\" rpy=\"0 0 0\"/>"), 1))
         .unwrap();
-    let like = fixtures().join("vehicles/crazyflie2-plus.toml");
     let out = dir.join("v.toml");
-    let o = quadcog(&[
-        "import",
-        urdf.to_str().unwrap(),
-        "--like",
-        like.to_str().unwrap(),
-        "--rotors",
-        "prop_front,prop_right,prop_rear,prop_left",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = import_crazyflie(&urdf, &out);
     let err = refused(&o, &["big.urdf", "<origin xyz> is 1999999 bytes, more than 4096"]);
     assert!(err.len() < 300, "{err}");
     assert!(!out.exists());

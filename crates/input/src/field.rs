@@ -167,13 +167,14 @@ pub fn short(x: f64) -> String {
 mod tests {
     use super::*;
 
-    /// Six significant digits at most, trailing zeros dropped.
+    /// A quote is cut by characters, not bytes, and says where.
     #[test]
     fn a_quote_is_clipped_by_characters() {
         assert_eq!(clip("abc", 3), "abc");
         assert_eq!(clip("\u{e9}\u{e9}\u{e9}\u{e9}", 2), "\u{e9}\u{e9}...");
     }
 
+    /// Only numbers past 20 digits are rewritten, sign and text kept.
     #[test]
     fn long_numbers_in_a_message_are_shortened() {
         let tiny = format!("got `0.{}1`, expected u32", "0".repeat(299));
@@ -184,6 +185,7 @@ mod tests {
         assert_eq!(shorten_numbers(kept), kept);
     }
 
+    /// Six significant digits at most, trailing zeros dropped.
     #[test]
     fn short_numbers_have_six_significant_digits() {
         for (x, text) in [

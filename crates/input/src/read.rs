@@ -76,7 +76,7 @@ pub fn open_bounded(path: &Path, limit: u64) -> std::io::Result<impl Read> {
     let meta = regular_within(path, limit)?;
     let file = std::fs::File::open(path)?;
     remember(&meta);
-    Ok(Bounded { inner: std::io::BufReader::new(file), left: limit, limit })
+    Ok(Bounded::new(std::io::BufReader::new(file), limit))
 }
 
 /// A reader that ends with an error one byte past its limit.
@@ -84,6 +84,12 @@ struct Bounded<R> {
     inner: R,
     left: u64,
     limit: u64,
+}
+
+impl<R> Bounded<R> {
+    fn new(inner: R, limit: u64) -> Self {
+        Self { inner, left: limit, limit }
+    }
 }
 
 impl<R: Read> Read for Bounded<R> {
@@ -146,13 +152,10 @@ fn regular_within(path: &Path, limit: u64) -> std::io::Result<std::fs::Metadata>
 fn read_bounded(path: &Path, limit: u64) -> std::io::Result<(String, std::fs::Metadata)> {
     let invalid = |what: String| std::io::Error::new(std::io::ErrorKind::InvalidData, what);
     let meta = regular_within(path, limit)?;
-    // The file may grow between the check and the read: read one byte
-    // past the limit at most.
+    // The file may grow between the check and the read: the reader stops
+    // one byte past the limit.
     let mut bytes = Vec::with_capacity(meta.len() as usize);
-    std::fs::File::open(path)?.take(limit + 1).read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > limit {
-        return Err(invalid(format!("grew past the {} MiB an input of its kind may have", limit >> 20)));
-    }
+    Bounded::new(std::fs::File::open(path)?, limit).read_to_end(&mut bytes)?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let bytes = e.as_bytes();

@@ -213,11 +213,8 @@ impl Frame {
 
 /// At most [`ECHO_CHARS`] characters of an attribute's text, for a
 /// message (an MJCF `pos` of two million numbers was echoed whole).
-fn echo(text: &str) -> String {
-    match text.char_indices().nth(ECHO_CHARS) {
-        Some((at, _)) => format!("{}...", &text[..at]),
-        None => text.to_owned(),
-    }
+fn echo(text: &str) -> std::borrow::Cow<'_, str> {
+    quadcog_input::clip(text, ECHO_CHARS)
 }
 
 /// Characters of an attribute a message repeats.
@@ -899,7 +896,7 @@ pub fn read_mjcf(text: &str, origin: &str, rotor_sites: Option<&[String]>) -> Re
         [] => return Err(r.error("<worldbody>", "has no body with a free joint: no vehicle to import")),
         many => {
             let names: Vec<String> =
-                many.iter().enumerate().take(3).map(|(i, b)| echo(&b.label(i))).collect();
+                many.iter().enumerate().take(3).map(|(i, b)| echo(&b.label(i)).into_owned()).collect();
             let more = if many.len() > 3 { ", ..." } else { "" };
             return Err(r.error(
                 "<worldbody>",
@@ -1302,9 +1299,10 @@ fn rotor(r: &Reader, site: &str, frame: &Frame, acts: &[Actuated]) -> Result<Mjc
     // (its norm overflowed, and a valid gear read "not about its thrust
     // axis").
     let scale = thrust.force.amax();
-    let n_site = (thrust.force / scale).normalize();
+    let scaled = thrust.force / scale;
+    let n_site = scaled.normalize();
     let n_B = frame.tensor_axis(&n_site);
-    let force_scale = scale * (thrust.force / scale).norm();
+    let force_scale = scale * scaled.norm();
     if !force_scale.is_finite() {
         return Err(
             r.error(&what, &format!("its gear {} overflows a number", shorts(thrust.force.as_slice())))

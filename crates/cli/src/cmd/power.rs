@@ -72,17 +72,17 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         only.unwrap_or_default(),
         scenario.name()
     );
-    // The baseline's study and one study a probe at least (each probe
-    // flies a slipped study a decade and model).
+    let total = probes.len();
+    let indices: Vec<usize> = (0..total).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
+    let probes: Vec<_> = indices.iter().map(|&i| probes[i].clone()).collect();
+    // The baseline's study and one study a probe of this shard at least
+    // (each probe flies a slipped study a decade and model).
     let study = quadcog_verdict::worst_steps(&scenario, quadcog_verdict::Depth::Verdict { max_levels: 3 });
     crate::common::within_budget(
         scenario.origin(),
         &format!("{} probes, at least", probes.len()),
         study * (1 + probes.len()) as f64,
     )?;
-    let total = probes.len();
-    let indices: Vec<usize> = (0..total).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
-    let probes: Vec<_> = indices.iter().map(|&i| probes[i].clone()).collect();
     let multi = progress();
     let pb = bar(&multi, probes.len() as u64, "probes");
     let rows = measure(&scenario, &probes, &|done, _| pb.set_position(done as u64));
