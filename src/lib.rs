@@ -76,18 +76,18 @@ fn cached(scenario: &Scenario, key: RunKey, own: bool) -> Arc<Trajectory> {
 }
 
 /// Every registered model of `vehicle` at its default settings, with its
-/// name and its engine step (0 for a model without one): what a physics
-/// test checks in every model alike.
+/// handle (it displays as its name) and its engine step (0 for a model
+/// without one): what a physics test checks in every model alike.
 pub fn every_model(
     vehicle: &quadcog_vehicle::Vehicle,
-) -> Vec<(&'static str, Box<dyn quadcog_vehicle::VehiclePlant + Send>, f64)> {
+) -> Vec<(quadcog_registry::ModelKind, Box<dyn quadcog_vehicle::VehiclePlant + Send>, f64)> {
     let registry = quadcog_models::builtin();
     registry
         .all()
         .into_iter()
         .filter_map(|m| {
             let (plant, step) = registry.build_default(m, vehicle)?;
-            Some((m.name(), plant, step.map_or(0.0, |s| s.dt)))
+            Some((m, plant, step.map_or(0.0, |s| s.dt)))
         })
         .collect()
 }

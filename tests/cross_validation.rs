@@ -4,7 +4,7 @@
 //! `quadcog_tests::for_each_scenario`, so a new scenario file is a new
 //! cross-check for free. Runs are cached for the whole test binary.
 
-use quadcog_harness::golden::{check_golden, departures, update_requested, write_golden};
+use quadcog_harness::golden::{check_golden, departures};
 use quadcog_harness::pilot::Decisions;
 use quadcog_harness::{CSV_HEADER, Run, Trajectory};
 use quadcog_mutants::Mutant;
@@ -160,12 +160,9 @@ fn goldens_match() {
             .models()
             .iter()
             .filter_map(|&model| {
-                let trajectory = run(scenario, model);
-                if update_requested() {
-                    write_golden(&trajectory, model).err().map(|e| e.to_string())
-                } else {
-                    check_golden(&trajectory, model).err().map(|e| e.to_string())
-                }
+                // Checked only: the goldens are refreshed by `quadcog golden
+                // --update` alone, never by a test (which then could not fail).
+                check_golden(&run(scenario, model), model).err().map(|e| e.to_string())
             })
             .collect()
     });
@@ -283,7 +280,9 @@ fn expected_rules(m: Mutant) -> &'static [Rule] {
 /// rule and the channel that caught it (where the band did, and when) are
 /// docs/cross-validation.md's table, which this test writes: a change that
 /// moves any of them fails until the table is renewed
-/// (`QUADCOG_UPDATE_GOLDEN=1`).
+/// (on a mismatch the test writes the renewed page beside the build,
+/// `target/renewed/cross-validation.md`, to review and copy: a test never
+/// rewrites what it checks).
 #[test]
 fn mutation_guard_on_the_verdict() {
     let rows = std::sync::Mutex::new(Vec::<(String, String)>::new());
@@ -374,14 +373,15 @@ fn mutation_guard_on_the_verdict() {
         quadcog_report::tables::generated_marker("tests/cross_validation.rs, mutation_guard_on_the_verdict");
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cross-validation.md");
     let doc = std::fs::read_to_string(&path).unwrap();
-    if quadcog_harness::golden::update_requested() {
+    if !quadcog_report::tables::holds_generated(&doc, &marker, &table) {
+        // The page renewed, beside the build, to review and copy.
         let renewed = quadcog_report::tables::splice_generated(&doc, &marker, &table).unwrap();
-        std::fs::write(&path, renewed).unwrap();
-    } else {
-        assert!(
-            quadcog_report::tables::holds_generated(&doc, &marker, &table),
-            "docs/cross-validation.md does not hold the verdict guard's table of today; renew it with \
-             QUADCOG_UPDATE_GOLDEN=1 cargo test --release --test cross_validation mutation_guard_on_the_verdict:\n{table}"
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/renewed");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("cross-validation.md"), renewed).unwrap();
+        panic!(
+            "docs/cross-validation.md does not hold the verdict guard's table of today; the page with \
+             today's table is target/renewed/cross-validation.md (review it, then copy it to docs/):\n{table}"
         );
     }
 }

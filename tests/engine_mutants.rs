@@ -39,8 +39,8 @@ fn faults_caught(
         .iter()
         .filter_map(|&fault| {
             let fly = |r: NonZeroU32, start: &BodyState| {
-                let options = s
-                    .settings_of::<MultibodyOptions>(quadcog_models::COMPOUND)
+                let options: MultibodyOptions = s
+                    .settings_as(&quadcog_multibody::Rapier(quadcog_multibody::Assembly::Compound))
                     .expect("the built-in registry holds the rapier assemblies")
                     .refined(r)
                     .with_fault(fault);

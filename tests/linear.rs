@@ -90,6 +90,10 @@ fn linearisation_reproduces_the_four_pid_loops_at_hover() {
 /// stable for any positive gains with kd kp > J ki.
 const SAMPLING_UNSTABLE_KD: f64 = 80.0;
 
+/// A mass of the sweep's grid, `0:0.4:N`, within rounding of the grid
+/// value it stands for (0.3 may be 0.30000000000000004).
+const GRID_ROUNDING: f64 = 1e-9;
+
 /// A loop unstable for a reason a continuous-time analysis cannot see: a
 /// large, positive roll derivative gain. The linearisation of the sampled
 /// loop finds it, the nonlinear run saturates, and the same gains at a ten
@@ -141,7 +145,7 @@ fn linear_prediction_and_sweep_differ_for_heavy_far_forward_payloads() {
         // payload's pitch moment m g x tilts the vehicle past the limit
         // before the integrator takes over, from 0.3 kg on.
         let cell = run_cell(&scenario, quadcog_models::EQUATIONS, m, p);
-        let expected = if m >= 0.3 - 1e-9 { Class::Diverged } else { Class::Stable };
+        let expected = if m >= 0.3 - GRID_ROUNDING { Class::Diverged } else { Class::Stable };
         assert_eq!(cell.class, expected, "m = {m}: largest tilt {} rad", cell.max_tilt);
     }
 }

@@ -48,11 +48,14 @@ fn roll_wraps(flights: &Flights, scenario: &Scenario) -> Vec<usize> {
         .collect()
 }
 
+/// The page writes a ratio of a thousand or more in scientific notation.
+const SCIENTIFIC_FROM: f64 = 1e3;
+
 /// The flight's row of docs/cross-validation.md's table: the window, each
 /// built-in engine's outcome with its worst `|R - y| / band` and column,
 /// and the reference's refinement, as measured here.
 fn doc_row(name: &str, v: &Verdict) -> String {
-    let number = |x: f64| if x >= 1e3 { format!("{x:.2e}") } else { format!("{x:.2}") };
+    let number = |x: f64| if x >= SCIENTIFIC_FROM { format!("{x:.2e}") } else { format!("{x:.2}") };
     let window = match v.window {
         WindowCut::Full => format!("whole run ({:.3} s)", v.duration_s),
         WindowCut::Horizon { .. } => {

@@ -19,6 +19,7 @@
 //! hundreds of cases with confidence bounds (docs/scale-out.md).
 
 use quadcog_mutants::campaign::{Found, draw, run_case, visible_numbers};
+use quadcog_vehicle::Number;
 
 /// Cases drawn (each is a correct run and a slipped one).
 const CASES: u64 = 7;
@@ -43,7 +44,20 @@ fn drawn_scenarios_pass_as_they_are_and_fail_with_a_slip_in_one_model() {
         let case = draw(SEED, id, &registry);
         let scenario =
             case.scenario(SEED, &registry).unwrap_or_else(|e| panic!("case {id} is no scenario: {e}"));
-        assert!(!visible_numbers(&scenario).is_empty());
+        // The numbers a case may slip are distinct, each moves the vehicle
+        // it names (a path that names nothing, or a number the slip leaves
+        // as it was, is refused or caught here), and the payload's are
+        // among them exactly when a payload is aboard.
+        let visible = visible_numbers(&scenario);
+        let distinct: std::collections::BTreeSet<&String> = visible.iter().collect();
+        assert_eq!(distinct.len(), visible.len(), "case {id}: {visible:?}");
+        for path in &visible {
+            let slipped = scenario.vehicle().with_slip(path, 1.0 + SLIP);
+            let slipped = slipped.unwrap_or_else(|e| panic!("case {id}: {path}: {e}"));
+            assert_ne!(slipped.identity(), scenario.vehicle().identity(), "case {id}: {path} moved nothing");
+        }
+        let payload = Number::PayloadMass.to_string();
+        assert_eq!(visible.contains(&payload), scenario.payload().is_some(), "case {id}: {visible:?}");
         let record = run_case(SEED, &case, SLIP, &registry);
         let Found::Judged { slip, correct, slipped, left_out } = &record.found else {
             panic!("case {id}: {:?}", record.found)

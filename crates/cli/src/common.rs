@@ -7,8 +7,8 @@ use quadcog_registry::Registry;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
-use std::sync::{Mutex, OnceLock};
 use std::time::Duration;
 
 use crate::shard::{Shard, ShardSpec};
@@ -28,9 +28,6 @@ pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("
 /// dozen), and about a minute of a welded run per minute simulated.
 pub const DEFAULT_MAX_DURATION: f64 = 600.0;
 
-/// `--max-duration`, set once in `main`.
-pub static MAX_DURATION: OnceLock<f64> = OnceLock::new();
-
 /// Default of `--max-steps`: the integration steps a command may ask for.
 /// The heaviest shipped study (`compare paper-payload-0.2kg` at its worst:
 /// every refinement the verdict may add) asks for 2.112e7 (docs/
@@ -43,23 +40,33 @@ pub static MAX_DURATION: OnceLock<f64> = OnceLock::new();
 /// `rk4_steps` of billions), not a schedule.
 pub const DEFAULT_MAX_STEPS: f64 = 1e10;
 
-/// `--max-steps`, set once in `main`.
-pub static MAX_STEPS: OnceLock<f64> = OnceLock::new();
+/// What every command is given: the models of the process and the
+/// limits of its command line. Passed to each command, never global.
+pub struct Invocation {
+    /// The models every command runs (built-ins, then the engines found).
+    pub registry: Arc<Registry>,
+    /// `--max-duration`, s.
+    pub max_duration: f64,
+    /// `--max-steps`.
+    pub max_steps: f64,
+}
 
-/// Ok if `steps` integration steps, what `what` asks of `origin`, are
-/// within `--max-steps`; else the one line saying the count.
-pub fn within_budget(origin: &Path, what: &str, steps: f64) -> Result<()> {
-    let max = *MAX_STEPS.get().unwrap_or(&DEFAULT_MAX_STEPS);
-    let short = quadcog_input::short;
-    anyhow::ensure!(
-        steps <= max,
-        "{}: {what}: {} integration steps, more than --max-steps {} (shorten the duration, take fewer \
-         steps a period, or raise --max-steps)",
-        origin.display(),
-        short(steps),
-        short(max)
-    );
-    Ok(())
+impl Invocation {
+    /// Ok if `steps` integration steps, what `what` asks of `origin`, are
+    /// within `--max-steps`; else the one line saying the count.
+    pub fn within_budget(&self, origin: &Path, what: &str, steps: f64) -> Result<()> {
+        let max = self.max_steps;
+        let short = quadcog_input::short;
+        anyhow::ensure!(
+            steps <= max,
+            "{}: {what}: {} integration steps, more than --max-steps {} (shorten the duration, take fewer \
+             steps a period, or raise --max-steps)",
+            origin.display(),
+            short(steps),
+            short(max)
+        );
+        Ok(())
+    }
 }
 
 /// Set by the first Ctrl-C: `run` stops at the next tick and removes its
@@ -109,12 +116,12 @@ impl From<Exit> for ExitCode {
 
 /// A shipped scenario or a file, refused if it asks for more simulated time
 /// than `--max-duration`.
-pub fn load(name_or_path: &str, registry: &Arc<Registry>) -> Result<Scenario> {
-    let scenario = Scenario::resolve_in(name_or_path, registry)?;
+pub fn load(name_or_path: &str, cx: &Invocation) -> Result<Scenario> {
+    let scenario = Scenario::resolve_in(name_or_path, &cx.registry)?;
     for model in scenario.models() {
         can_fly(&scenario, model)?;
     }
-    let max = *MAX_DURATION.get().unwrap_or(&DEFAULT_MAX_DURATION);
+    let max = cx.max_duration;
     let duration = scenario.ticks() as f64 * scenario.ts();
     anyhow::ensure!(
         duration <= max,
@@ -130,7 +137,8 @@ pub fn load(name_or_path: &str, registry: &Arc<Registry>) -> Result<Scenario> {
 /// that `what` cannot take an outside engine (`power --doc`: the documents'
 /// tables are the built-in models').
 pub fn builtin_only(registry: &Registry, what: &str) -> Result<()> {
-    let builtin = quadcog_models::builtin().registered();
+    let builtin = quadcog_models::builtin();
+    let builtin = builtin.registered();
     match registry.all().into_iter().find(|m| !builtin.contains(&m.name())) {
         Some(m) => anyhow::bail!(
             "{what} flies the built-in models only; --models names the outside engine {m} (docs/engines.md)"
@@ -150,7 +158,7 @@ pub fn can_fly(scenario: &Scenario, model: quadcog_registry::ModelKind) -> Resul
 
 /// A vehicle file (a TOML file with `[[rotor]]`s), or a scenario's vehicle
 /// with its payload aboard; with the label the export's header gives.
-pub fn load_vehicle(registry: &Arc<Registry>, arg: &str) -> Result<(Vehicle, String)> {
+pub fn load_vehicle(cx: &Invocation, arg: &str) -> Result<(Vehicle, String)> {
     let path = Path::new(arg);
     if path.is_file() {
         let text = quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
@@ -162,7 +170,7 @@ pub fn load_vehicle(registry: &Arc<Registry>, arg: &str) -> Result<(Vehicle, Str
             return Ok((Vehicle::from_toml_str(&text, path)?, arg.to_owned()));
         }
     }
-    let scenario = load(arg, registry)?;
+    let scenario = load(arg, cx)?;
     let label = format!("the scenario {}", scenario.name());
     Ok((scenario.vehicle().clone(), label))
 }

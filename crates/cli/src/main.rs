@@ -48,9 +48,7 @@ mod cmd {
     pub mod sweep;
 }
 
-use common::{
-    DEFAULT_MAX_DURATION, DEFAULT_MAX_STEPS, INTERRUPTED, MAX_DURATION, MAX_STEPS, POLLING, VERSION, one_line,
-};
+use common::{DEFAULT_MAX_DURATION, DEFAULT_MAX_STEPS, INTERRUPTED, POLLING, VERSION, one_line};
 
 #[derive(Parser)]
 #[command(
@@ -131,7 +129,7 @@ fn registry(engines: &[std::path::PathBuf], models: &[String]) -> anyhow::Result
     }
     folders.extend(engines.iter().cloned());
     let mut registry = quadcog_models::builtin();
-    let builtins = registry.registered();
+    let builtins: Vec<String> = registry.registered().into_iter().map(str::to_owned).collect();
     let specs = quadcog_engines::discover(&folders)?;
     for spec in &specs {
         let file = spec.dir.join(quadcog_engines::ENGINE_FILE);
@@ -140,7 +138,7 @@ fn registry(engines: &[std::path::PathBuf], models: &[String]) -> anyhow::Result
             .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     }
     let flown: Vec<&str> =
-        if models.is_empty() { builtins } else { models.iter().map(String::as_str).collect() };
+        if models.is_empty() { builtins.iter() } else { models.iter() }.map(String::as_str).collect();
     registry.flying(&flown).map_err(|e| anyhow::anyhow!("--models: {e}"))
 }
 
@@ -174,7 +172,7 @@ enum Command {
 fn parse(registry: &Registry) -> Result<Cli, ExitCode> {
     use clap::error::ErrorKind;
     use clap::{CommandFactory, FromArgMatches};
-    let names: Vec<&'static str> = registry.registered();
+    let names: Vec<String> = registry.registered().into_iter().map(str::to_owned).collect();
     let command = Cli::command().mut_subcommand("run", |c| {
         c.mut_arg("model", |a| a.value_parser(clap::builder::PossibleValuesParser::new(names)))
     });
@@ -227,8 +225,7 @@ fn main() -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let _ = MAX_DURATION.set(cli.max_duration);
-    let _ = MAX_STEPS.set(cli.max_steps);
+    let cx = common::Invocation { registry, max_duration: cli.max_duration, max_steps: cli.max_steps };
     // On SIGINT, SIGTERM or SIGHUP: `run` stops at its next check and
     // ends with its error, exit 130; any other command, or a `run` that
     // has not stopped within STOP_GRACE (a tick that never ends: a second
@@ -258,8 +255,7 @@ fn main() -> ExitCode {
             report(info);
         }
     }));
-    let dispatched =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command, &registry)));
+    let dispatched = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command, &cx)));
     // Interrupted: the handler is ending the process with 130.
     while ENDING.load(Ordering::SeqCst) {
         std::thread::sleep(std::time::Duration::from_millis(50));
@@ -310,25 +306,25 @@ fn is_broken_pipe(payload: &(dyn std::any::Any + Send)) -> bool {
 }
 
 /// Runs one command.
-fn dispatch(command: Command, registry: &Arc<Registry>) -> anyhow::Result<common::Exit> {
+fn dispatch(command: Command, cx: &common::Invocation) -> anyhow::Result<common::Exit> {
     match command {
-        Command::Run(args) => cmd::run::run(args, registry),
-        Command::Compare(args) => cmd::compare::run(args, registry),
-        Command::Power(args) => cmd::power::run(args, registry),
-        Command::Campaign(args) => cmd::campaign::run(args, registry),
-        Command::Agreement(args) => cmd::agreement::run(args, registry),
-        Command::Effects(args) => cmd::effects::run(args, registry),
-        Command::Events(args) => cmd::events::run(args, registry),
-        Command::Scenarios(args) => cmd::scenarios::run(args, registry),
-        Command::Golden(args) => cmd::golden::run(args, registry),
-        Command::Mutants(args) => cmd::mutants::run(args, registry),
-        Command::Sweep(args) => cmd::sweep::run(args, registry),
-        Command::Merge(args) => cmd::merge::run(args, registry),
-        Command::Linearise(args) => cmd::linearise::run(args, registry),
-        Command::Inspect(args) => cmd::inspect::run(args, registry),
-        Command::Check(args) => cmd::check::run(args, registry),
-        Command::Export(args) => cmd::export::run(args, registry),
+        Command::Run(args) => cmd::run::run(args, cx),
+        Command::Compare(args) => cmd::compare::run(args, cx),
+        Command::Power(args) => cmd::power::run(args, cx),
+        Command::Campaign(args) => cmd::campaign::run(args, cx),
+        Command::Agreement(args) => cmd::agreement::run(args, cx),
+        Command::Effects(args) => cmd::effects::run(args, cx),
+        Command::Events(args) => cmd::events::run(args, cx),
+        Command::Scenarios(args) => cmd::scenarios::run(args, cx),
+        Command::Golden(args) => cmd::golden::run(args, cx),
+        Command::Mutants(args) => cmd::mutants::run(args, cx),
+        Command::Sweep(args) => cmd::sweep::run(args, cx),
+        Command::Merge(args) => cmd::merge::run(args, cx),
+        Command::Linearise(args) => cmd::linearise::run(args, cx),
+        Command::Inspect(args) => cmd::inspect::run(args, cx),
+        Command::Check(args) => cmd::check::run(args, cx),
+        Command::Export(args) => cmd::export::run(args, cx),
         Command::Import(args) => cmd::import::run(args),
-        Command::Claims(args) => cmd::claims::run(args, registry),
+        Command::Claims(args) => cmd::claims::run(args, cx),
     }
 }

@@ -29,7 +29,7 @@ use quadcog_control_studies::sweep::{Cell, Class, GridAxis, SweepGrid};
 use quadcog_harness::output::write_file;
 use quadcog_mutants::campaign::{Envelope, Record, draw_in};
 use quadcog_mutants::power::{PowerRow, Probe, standard_probes};
-use quadcog_registry::Registry;
+use quadcog_registry::{Place, Registry};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -99,7 +99,7 @@ pub struct Part<R, T> {
     items: Vec<Item<T>>,
 }
 
-impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
+impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone + Place> Part<R, T> {
     /// The part of `shard`: `items[j]` is the whole run's item `indices[j]`.
     pub fn new(run: R, shard: Shard, indices: &[usize], items: &[T]) -> Result<Self> {
         debug_assert_eq!(run.shards(), shard.count());
@@ -178,9 +178,12 @@ impl<R: RunInputs<T>, T: Serialize + DeserializeOwned + Clone> Part<R, T> {
                 registry.names()
             );
         }
-        let reader = open()?;
-        let part: Self =
-            quadcog_models::reading(registry, || serde_json::from_reader(reader)).with_context(not_a_part)?;
+        let mut part: Self = serde_json::from_reader(open()?).with_context(not_a_part)?;
+        for Item { index, item, .. } in &mut part.items {
+            item.place(registry).map_err(|e| {
+                anyhow::anyhow!("{}: shard {}: item {index}: {e}", path.display(), part.shard)
+            })?;
+        }
         part.check(&path, registry)?;
         Ok((path, part))
     }
@@ -398,6 +401,13 @@ pub struct CellRow {
     max_tilt: f64,
     saturated_ticks: u64,
     diverged_at: Option<f64>,
+}
+
+/// A sweep's row names no model (it flies the reference alone).
+impl Place for CellRow {
+    fn place(&mut self, _: &Registry) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 impl From<&Cell> for CellRow {

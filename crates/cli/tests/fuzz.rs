@@ -412,7 +412,16 @@ fn the_command_line_takes_any_mutated_input_to_a_result_or_one_line() {
     // Not vacuous: every kind has cases its command accepts and refuses.
     for (kind, line) in kinds.iter().zip(&counts) {
         assert!(!line.ends_with(" 0 accepted"), "{}: nothing accepted ({line})", kind.name);
+        let (cases, accepted) = counted(line);
+        assert!(accepted < cases, "{}: nothing refused ({line})", kind.name);
     }
+}
+
+/// The cases and the accepted of a count line (`NAME: N cases, M accepted`).
+fn counted(line: &str) -> (usize, usize) {
+    let number =
+        |w: &str| line.split(w).next().and_then(|l| l.split_whitespace().last()).unwrap().parse().unwrap();
+    (number(" cases"), number(" accepted"))
 }
 
 /// A number a generated file may hold: ordinary, edge or absurd.
@@ -601,6 +610,7 @@ fn generated_scenarios_run_to_a_result_or_one_line() {
     eprintln!("generated scenarios: {cases} cases, {accepted} accepted");
     assert!(found.is_empty(), "{} findings:\n{}", found.len(), found.join("\n"));
     assert!(accepted > 0, "no generated scenario was accepted");
+    assert!(accepted + found.len() < cases as usize, "no generated scenario was refused");
 }
 
 /// `usual` nearly always (twenty to one), else one of `odd`: the
@@ -885,44 +895,76 @@ fn json_number() -> impl Strategy<Value = String> {
     ]
 }
 
-/// A sweep shard part drawn from its schema: the run (a scenario, a grid,
-/// a count of shards), digests (hex or not), and items.
-fn shard_text() -> impl Strategy<Value = String> {
-    let axis = (json_number(), json_number(), usually("1", vec!["0", "3", "1000001"]));
-    let grid = proptest::collection::vec(axis, 4..=4);
-    let digest =
-        || usually("e67077142e8229ff1ece67e6296a4c96951d12f8c4351a05c7246f47a69ef86b", vec!["", "zz", "00"]);
-    let item = (
-        usually("0", vec!["1", "-1", "99"]),
-        digest(),
-        json_number(),
-        (json_number(), json_number(), json_number()),
-        usually("stable", vec!["diverged", "odd"]),
-        json_number(),
-    );
+/// A sweep shard part as `quadcog sweep --shard 0/1` writes it (two
+/// cells of the paper's scenario): what the generated parts change.
+fn base_shard() -> serde_json::Value {
+    let out = std::env::temp_dir().join(format!("quadcog-fuzz-base-shard-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(env!("CARGO_BIN_EXE_quadcog"))
+        .args(["sweep", "--mass", "0:0.2:2", "--x", "0", "--z", "0", "--shard", "0/1", "--out", &s(&out)])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let part = std::fs::read_to_string(out.join("sweep-shard-0-of-1.json")).unwrap();
+    let _ = std::fs::remove_dir_all(&out);
+    serde_json::from_str(&part).unwrap()
+}
+
+/// The hex SHA-256 of `value`'s JSON: a shard's digest as quadcog computes
+/// it, so that a generated part can carry digests that hold.
+fn shard_digest(value: &serde_json::Value) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(serde_json::to_vec(value).unwrap()).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// A sweep shard part: `base` changed in one place drawn from its schema
+/// (the run's scenario, grid, shards, build or inputs; an item dropped,
+/// repeated, moved or changed; the shard's index), or not at all, and
+/// then its digests computed again (usually, so that most parts get past
+/// the digests to the checks behind them), left as they were, or garbage.
+fn shard_text(base: serde_json::Value) -> impl Strategy<Value = String> {
+    let value = |text: String| serde_json::from_str::<serde_json::Value>(&text).unwrap();
     (
-        usually("paper-payload-0.2kg", vec!["missing", "../x", ""]),
-        grid,
-        usually("1", vec!["0", "2", "18446744073709551615"]),
-        digest(),
-        usually("0", vec!["1", "7"]),
-        proptest::collection::vec(item, 0..3),
+        0usize..12,
+        json_number(),
+        0usize..4,
+        0usize..3,
+        prop_oneof![6 => Just(0u8), 1 => Just(1u8), 1 => Just(2u8)],
     )
-        .prop_map(|(scenario, grid, shards, run_digest, shard, items)| {
-            let grid: Vec<String> = grid.into_iter().map(|(lo, hi, n)| format!("[{lo}, {hi}, {n}]")).collect();
-            let items: Vec<String> = items
-                .into_iter()
-                .map(|(index, digest, mass, (x, y, z), class, overshoot)| {
-                    format!(
-                        "{{\"index\": {index}, \"digest\": \"{digest}\", \"item\": {{\"mass\": {mass}, \"position\": [{x}, {y}, {z}], \"class\": \"{class}\", \"settling_time\": null, \"overshoot\": {overshoot}, \"max_tilt\": 0.1, \"saturated_ticks\": 0, \"diverged_at\": null}}}}"
-                    )
-                })
-                .collect();
-            format!(
-                "{{\"run\": {{\"scenario\": \"{scenario}\", \"grid\": [{}], \"shards\": {shards}, \"build\": \"x\"}}, \"run_digest\": \"{run_digest}\", \"shard\": {shard}, \"items\": [{}]}}",
-                grid.join(", "),
-                items.join(", ")
-            )
+        .prop_map(move |(change, number, axis, item, digests)| {
+            let mut part = base.clone();
+            let items = part["items"].as_array().map_or(0, Vec::len);
+            let k = item % items.max(1);
+            match change {
+                0..=3 => {}
+                4 => part["run"]["grid"][axis][axis % 3] = value(number),
+                5 => part["run"]["shards"] = value(["0", "2", "18446744073709551615"][axis % 3].into()),
+                6 => part["run"]["scenario"] = ["missing", "../x", ""][axis % 3].into(),
+                7 => part["run"]["build"] = "x".into(),
+                8 => {
+                    let items = part["items"].as_array_mut().unwrap();
+                    if axis % 2 == 0 {
+                        items.remove(k);
+                    } else {
+                        items.push(items[k].clone());
+                    }
+                }
+                9 => part["items"][k]["index"] = value(["-1", "99", "1"][axis % 3].into()),
+                10 => part["items"][k]["item"][["mass", "overshoot", "class"][axis % 3]] = value(number),
+                _ => part["shard"] = 7.into(),
+            }
+            match digests {
+                0 => {
+                    part["run_digest"] = shard_digest(&part["run"]).into();
+                    for item in part["items"].as_array_mut().unwrap() {
+                        let pair = serde_json::json!([item["index"], item["item"]]);
+                        item["digest"] = shard_digest(&pair).into();
+                    }
+                }
+                1 => {}
+                _ => part["run_digest"] = "zz".into(),
+            }
+            serde_json::to_string_pretty(&part).unwrap()
         })
 }
 
@@ -987,6 +1029,8 @@ fn generated_vehicles_urdfs_mjcf_files_and_shards_reach_a_result_or_one_line() {
     };
     let check: fn(&Path, &Path, &Path) -> Vec<String> =
         |file, _, _| ["check", &s(file)].map(str::to_owned).to_vec();
+    // Each kind with its strategy and whether some of its drawn files
+    // are accepted (every kind now: a shard's digests are computed).
     let kinds: Vec<(Kind, BoxedStrategy<String>, bool)> = vec![
         (drawn("generated-vehicle", "v.toml", vec![], check, true), vehicle_text().boxed(), true),
         (
@@ -1014,9 +1058,8 @@ fn generated_vehicles_urdfs_mjcf_files_and_shards_reach_a_result_or_one_line() {
                 |_, dir, out| ["merge", &s(dir), "--out", &s(out)].map(str::to_owned).to_vec(),
                 false,
             ),
-            shard_text().boxed(),
-            // A shard's digests cannot be drawn: every one is refused.
-            false,
+            shard_text(base_shard()).boxed(),
+            true,
         ),
     ];
     let mut findings = Vec::new();
@@ -1024,11 +1067,13 @@ fn generated_vehicles_urdfs_mjcf_files_and_shards_reach_a_result_or_one_line() {
     for (k, (kind, strategy, some_accepted)) in kinds.iter().enumerate() {
         let cases = CASES * scale;
         let (accepted, found) = run_generated(kind, strategy.clone(), SEED ^ (0x9e00 + k as u64), cases);
+        let found_here = found.len();
         findings.extend(found);
         counts.push(format!("{}: {cases} cases, {accepted} accepted", kind.name));
         if *some_accepted {
             assert!(accepted > 0, "{}: nothing accepted", kind.name);
         }
+        assert!(accepted + found_here < cases as usize, "{}: nothing refused", kind.name);
     }
     eprintln!("{}", counts.join("; "));
     assert!(findings.is_empty(), "{} findings:\n{}", findings.len(), findings.join("\n"));
@@ -1130,6 +1175,7 @@ fn numbers_on_the_command_line_reach_a_result_or_one_line() {
     let accepted = accepted.into_inner();
     eprintln!("arguments: {} cases, {accepted} accepted", drawn.len());
     assert!(accepted > 0, "not vacuous: some command lines fly");
+    assert!(accepted < drawn.len(), "not vacuous: some command lines are refused");
     // docs/robustness.md says how many fly (the cases are the seed's).
     let page = std::fs::read_to_string(fixtures().join("../docs/robustness.md")).unwrap();
     let page = page.split_whitespace().collect::<Vec<_>>().join(" ");

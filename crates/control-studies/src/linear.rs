@@ -74,10 +74,7 @@ pub fn linearise(scenario: &Scenario) -> Linearisation {
         scenario.vehicle(),
         // The equation model's settings, or its defaults in a registry
         // without it.
-        scenario
-            .settings_of::<quadcog_equations::EquationOptions>(quadcog_models::EQUATIONS)
-            .copied()
-            .unwrap_or_default(),
+        scenario.settings_as(&quadcog_equations::Equations).unwrap_or_default(),
     );
     let actuator = scenario.vehicle().actuator();
     let trim = model.hover_trim(actuator).expect("four rotors balance any CoG");

@@ -151,7 +151,6 @@ fn greeted(spec: &EngineSpec, link: &mut Link) -> Result<Welcome, String> {
 
 /// An outside engine's run: the state of O as the engine last said it.
 pub(crate) struct OutsidePlant {
-    name: &'static str,
     vehicle: Vehicle,
     link: Option<Link>,
     fault: Option<String>,
@@ -183,19 +182,12 @@ pub(crate) fn divides(dt: f64, ts: f64) -> bool {
 
 impl OutsidePlant {
     /// Starts the engine of `spec` for `vehicle` at step `dt`.
-    pub(crate) fn start(
-        name: &'static str,
-        spec: &EngineSpec,
-        vehicle: &Vehicle,
-        dt: f64,
-        refinement: u32,
-    ) -> Self {
+    pub(crate) fn start(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Self {
         let (link, fault, features) = match start(spec, vehicle, dt, refinement) {
             Ok((link, welcome)) => (Some(link), None, welcome.features),
             Err(e) => (None, Some(e), Vec::new()),
         };
         Self {
-            name,
             vehicle: vehicle.clone(),
             link,
             fault,
@@ -254,7 +246,7 @@ fn state_values(state: &BodyState) -> [f64; 13] {
 
 impl Plant for OutsidePlant {
     fn name(&self) -> &str {
-        self.name
+        &self.spec.name
     }
 
     fn set_state(&mut self, state: &BodyState) {
@@ -298,7 +290,7 @@ impl Plant for OutsidePlant {
         if !divides(self.dt, dt) {
             self.fail(format!(
                 "cannot advance the controller period {dt} s in whole steps of {} s: choose a dt that divides it (engine.toml, or [integration.{}] dt)",
-                self.dt, self.name
+                self.dt, self.spec.name
             ));
             return;
         }

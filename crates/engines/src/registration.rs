@@ -16,20 +16,13 @@ use crate::spec::{EngineSpec, MAX_DT, MIN_DT};
 /// An outside engine: a [`Model`] whose plant is a process.
 #[derive(Debug, Clone)]
 pub struct Outside {
-    /// Its name for the registry's `&'static str`: made once per engine
-    /// and process ([`Outside::new`]).
-    name: &'static str,
     spec: Arc<EngineSpec>,
 }
 
 impl Outside {
-    /// The model of `spec`. Its name lives as long as the process: a
-    /// handful of bytes per engine registered (a model's name is a
-    /// `&'static str` throughout the workspace: in every handle, record
-    /// and report).
+    /// The model of `spec`.
     pub fn new(spec: EngineSpec) -> Self {
-        let name: &'static str = Box::leak(spec.name.clone().into_boxed_str());
-        Self { name, spec: Arc::new(spec) }
+        Self { spec: Arc::new(spec) }
     }
 
     /// Its registration.
@@ -67,8 +60,8 @@ struct Section {
 impl Model for Outside {
     type Settings = OutsideSettings;
 
-    fn name(&self) -> &'static str {
-        self.name
+    fn name(&self) -> &str {
+        &self.spec.name
     }
 
     fn engine(&self) -> Option<EngineDef<OutsideSettings>> {
@@ -108,9 +101,9 @@ impl Model for Outside {
                     "the engine {} cannot fly this scenario: its step {} s (set in [integration.{}]) does not divide \
                      the controller period {} s (set a divisor, or leave dt out: the step of {} is then fitted to \
                      the period)",
-                    self.name,
+                    self.spec.name,
                     settings.dt,
-                    self.name,
+                    self.spec.name,
                     flight.ts,
                     crate::spec::shown_file(&self.spec)
                 )
@@ -125,7 +118,7 @@ impl Model for Outside {
         refinement: NonZeroU32,
     ) -> Box<dyn VehiclePlant + Send> {
         let dt = settings.dt / f64::from(refinement.get());
-        Box::new(OutsidePlant::start(self.name, &self.spec, vehicle, dt, refinement.get()))
+        Box::new(OutsidePlant::start(&self.spec, vehicle, dt, refinement.get()))
     }
 }
 

@@ -11,8 +11,6 @@ use quadcog_scenario::fixtures_dir;
 /// Every `GOLDEN_DECIMATION`-th tick is kept (0.2 s at 1 ms): 101 rows for a
 /// 20 s run.
 pub const GOLDEN_DECIMATION: usize = 200;
-/// Environment variable that makes the golden tests rewrite the goldens.
-pub const UPDATE_ENV: &str = "QUADCOG_UPDATE_GOLDEN";
 /// The command that refreshes every golden.
 pub const REFRESH_COMMAND: &str = "cargo run --release -p quadcog -- golden --update";
 /// Allowed deviation, relative to the channel's largest magnitude in the
@@ -57,7 +55,7 @@ pub enum GoldenError {
     #[error(
         "{path}: {channel} at t = {time:.3} s is {got} instead of {expected} (off by {deviation:.3e} {unit}, \
          bound {bound:.1e}; first beyond it at t = {first:.3} s); if the change is intended, refresh with \
-         `{REFRESH_COMMAND}` (or {UPDATE_ENV}=1 cargo test); `quadcog golden --diff DIR` shows every channel"
+         `{REFRESH_COMMAND}`; `quadcog golden --diff DIR` shows every channel"
     )]
     Moved {
         /// The golden.
@@ -177,9 +175,4 @@ pub fn write_golden(run: &Trajectory, model: ModelKind) -> Result<PathBuf, Outpu
     let decimated = run.decimated(GOLDEN_DECIMATION);
     write_file(&path, |w| decimated.write_csv(w))?;
     Ok(path)
-}
-
-/// Whether the environment asks for a refresh instead of a comparison.
-pub fn update_requested() -> bool {
-    std::env::var_os(UPDATE_ENV).is_some_and(|v| v != "0" && !v.is_empty())
 }

@@ -162,8 +162,8 @@ fn rapier_model_loops_allocate_only_inside_rapier() {
     for (assembly, per_step) in RAPIER_ALLOCATIONS_PER_STEP {
         let model = quadcog_models::kind_of(assembly);
         let scenario = quadcog_models::resolve("lateral-payload-0.2kg").unwrap();
-        let options = *scenario
-            .settings_of::<MultibodyOptions>(quadcog_models::kind_of(assembly))
+        let options: MultibodyOptions = scenario
+            .settings_as(&quadcog_multibody::Rapier(assembly))
             .expect("the built-in registry holds the rapier assemblies");
         let steps_per_tick = (scenario.ts() / options.max_engine_dt()).round() as usize;
         let ticks = 1_000;

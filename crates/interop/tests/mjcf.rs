@@ -114,6 +114,10 @@ const ULPS: f64 = 1e-16;
 const SMALL_ULPS: f64 = 1e-18;
 /// The published file's total mass, a sum of nine masses below 1 kg.
 const MASS_ULPS: f64 = 1e-15;
+/// Two orders of the same Euler angles turn the box's tensor differently:
+/// its moments are about 3e-2 kg m^2, and a different order moves them by
+/// far more than this, and by far more than rounding.
+const ANOTHER_ORDER: f64 = 1e-4;
 
 fn lone_geom(geom: &str) -> String {
     format!(
@@ -187,7 +191,7 @@ fn every_way_of_writing_a_turn_gives_one_tensor() {
     let extrinsic = tensor("euler=\"50 -35 20\"", "eulerseq=\"XYZ\"");
     assert!((intrinsic - extrinsic).amax() <= ULPS);
     assert!(
-        (intrinsic - tensor("euler=\"20 -35 50\"", "eulerseq=\"xyz\"")).amax() > 1e-4,
+        (intrinsic - tensor("euler=\"20 -35 50\"", "eulerseq=\"xyz\"")).amax() > ANOTHER_ORDER,
         "the order matters"
     );
     // Huge components are a direction like any other (issue 43: the norm

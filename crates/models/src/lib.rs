@@ -53,44 +53,6 @@ pub fn kind_of(assembly: Assembly) -> ModelKind {
     }
 }
 
-thread_local! {
-    /// The registry records are read back with on this thread ([`reading`]).
-    static READING: std::cell::RefCell<Option<Registry>> = const { std::cell::RefCell::new(None) };
-}
-
-/// Runs `read` with the models of records read back on this thread found in
-/// `registry` (its outside engines too, flown or not): what `merge` does
-/// with the registry of its process. Outside a `reading`, a record names a
-/// built-in model. Nests; the previous registry is back afterwards, a
-/// panic included.
-pub fn reading<T>(registry: &Registry, read: impl FnOnce() -> T) -> T {
-    struct Restore(Option<Registry>);
-    impl Drop for Restore {
-        fn drop(&mut self) {
-            READING.with_borrow_mut(|r| *r = self.0.take());
-        }
-    }
-    let _restore = Restore(READING.with_borrow_mut(|r| r.replace(registry.clone())));
-    read()
-}
-
-/// The model a record names: in the registry of the enclosing [`reading`],
-/// else among the built-in models.
-pub fn record_model(name: &str) -> Result<ModelKind, String> {
-    READING.with_borrow(|r| match r {
-        Some(registry) => registry.parse(name),
-        None => builtin().parse(name),
-    })
-}
-
-/// A model by its name, for records read back (campaign and power shards):
-/// use as `#[serde(deserialize_with = "quadcog_models::by_name")]`; the
-/// name is looked up by [`record_model`].
-pub fn by_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<ModelKind, D::Error> {
-    let name = <String as serde::Deserialize>::deserialize(d)?;
-    record_model(&name).map_err(serde::de::Error::custom)
-}
-
 /// Reads a shipped scenario by name, or a scenario file by path, for the
 /// built-in models ([`Scenario::resolve_in`]).
 pub fn resolve(name_or_path: &str) -> Result<Scenario, ScenarioError> {
@@ -129,33 +91,5 @@ mod tests {
         assert_eq!([Assembly::Compound, Assembly::Welded].map(kind_of), [COMPOUND, WELDED]);
         let err = r.parse("rapier").unwrap_err();
         assert!(err.contains("equations, compound, welded"), "{err}");
-    }
-
-    #[test]
-    fn a_record_names_a_builtin_model() {
-        let read =
-            |name: &str| by_name(serde::de::value::StrDeserializer::<serde::de::value::Error>::new(name));
-        assert_eq!(read("compound"), Ok(COMPOUND));
-        assert!(read("rapier").unwrap_err().to_string().contains("equations, compound, welded"));
-    }
-
-    /// Within `reading`, a record names a model of that registry (at its
-    /// place there); afterwards, and after a panic, the built-ins again.
-    #[test]
-    fn a_record_read_with_a_registry_names_its_models() {
-        let read =
-            |name: &str| by_name(serde::de::value::StrDeserializer::<serde::de::value::Error>::new(name));
-        let mut mine = Registry::new(Equations).unwrap();
-        let welded = mine.register(Rapier(Assembly::Welded)).unwrap();
-        assert_ne!(welded, WELDED, "another place");
-        assert_eq!(reading(&mine, || read("welded")), Ok(welded));
-        assert!(reading(&mine, || read("compound")).is_err(), "not in that registry");
-        assert_eq!(reading(&mine, || reading(&builtin(), || read("welded"))), Ok(WELDED), "nested");
-        assert_eq!(reading(&mine, || read("welded")), Ok(welded), "the outer one back");
-        let panicked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            reading(&mine, || panic!("while reading"))
-        }));
-        assert!(panicked.is_err());
-        assert_eq!(read("welded"), Ok(WELDED), "the built-ins again after a panic");
     }
 }

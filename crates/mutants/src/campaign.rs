@@ -33,7 +33,7 @@
 use std::sync::Arc;
 
 use crate::Slip;
-use quadcog_registry::{ModelKind, Registry};
+use quadcog_registry::{ModelKind, Place, Registry};
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Number, PAPER_VEHICLE_TOML, PartNumber, Vehicle};
 use quadcog_verdict::{Flights, verdict_runs};
@@ -277,7 +277,6 @@ pub struct Case {
     /// The effects, in half the cases.
     pub effects: Option<Effects>,
     /// The slip's model (drawn among the models that fly the case).
-    #[serde(deserialize_with = "quadcog_models::by_name")]
     pub slip_model: ModelKind,
     /// The slip's number: an index into [`visible_numbers`] (taken modulo
     /// its length, which depends on the scenario).
@@ -560,7 +559,6 @@ pub fn visible_numbers_in(envelope: Envelope, s: &Scenario) -> Vec<String> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelJudged {
     /// The engine model.
-    #[serde(deserialize_with = "quadcog_models::by_name")]
     pub model: ModelKind,
     /// `PASS`, `FAIL`, `INCONCLUSIVE`.
     pub outcome: String,
@@ -644,7 +642,6 @@ impl Judged {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LeftOut {
     /// The engine.
-    #[serde(deserialize_with = "quadcog_models::by_name")]
     pub model: ModelKind,
     /// Its refusal: the features it lacks.
     pub why: String,
@@ -680,7 +677,6 @@ pub enum Found {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SlipRecord {
     /// The model.
-    #[serde(deserialize_with = "quadcog_models::by_name")]
     pub model: ModelKind,
     /// The vehicle path.
     pub path: String,
@@ -702,6 +698,22 @@ pub struct Record {
     pub case: Case,
     /// What it found.
     pub found: Found,
+}
+
+/// A record read back names its models; the registry that reads it places
+/// them: the case's slipped model, and every model of what it found.
+impl Place for Record {
+    fn place(&mut self, registry: &Registry) -> Result<(), String> {
+        self.case.slip_model.place(registry)?;
+        if let Found::Judged { slip, correct, slipped, left_out } = &mut self.found {
+            slip.model.place(registry)?;
+            for judged in [correct, slipped] {
+                judged.models.iter_mut().try_for_each(|m| m.model.place(registry))?;
+            }
+            left_out.iter_mut().try_for_each(|l| l.model.place(registry))?;
+        }
+        Ok(())
+    }
 }
 
 /// Runs case `case` of campaign `seed` with a slip of `size`: the verdict

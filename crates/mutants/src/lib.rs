@@ -24,7 +24,8 @@ use std::num::NonZeroU32;
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use quadcog_equations::{EquationModel, EquationOptions};
 use quadcog_plant::{BodyState, EulerAngles, Input, MOTOR_COUNT, MotorLoads, Plant, rotation_from_euler};
-use quadcog_vehicle::mass::{point_inertia, state_after};
+use quadcog_vehicle::mass::point_inertia;
+use quadcog_vehicle::state_after;
 use quadcog_vehicle::{MassProperties, PayloadChange, Rotor, Vehicle, VehiclePlant};
 
 use quadcog_harness::{Run, RunError, Trajectory};
@@ -163,8 +164,7 @@ impl Mutant {
     pub fn build_refined(self, scenario: &Scenario, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
         // The equation model's settings, or its defaults in a registry
         // without it.
-        let options =
-            scenario.settings_of::<EquationOptions>(quadcog_models::EQUATIONS).copied().unwrap_or_default();
+        let options = scenario.settings_as(&quadcog_equations::Equations).unwrap_or_default();
         self.build_for(
             scenario.vehicle(),
             options.with_rk4_steps(options.rk4_steps().saturating_mul(refinement)),

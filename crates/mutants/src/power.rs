@@ -10,7 +10,7 @@
 //! of it the welded assembly's finest runs (docs/cross-validation.md).
 
 use crate::Slip;
-use quadcog_registry::ModelKind;
+use quadcog_registry::{ModelKind, Place, Registry};
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Number, PartNumber};
 use quadcog_verdict::{Flights, verdict_runs};
@@ -130,23 +130,18 @@ pub struct PowerRow {
     /// Found with the slip in each model, in registry order (the
     /// reference first), and the verdict's rule that caught it there (at
     /// the smallest decade caught, or the flip).
-    #[serde(deserialize_with = "found_by_name")]
     pub found: Vec<ModelFound>,
 }
 
 /// What one model's slip found, and the rule that caught it.
 pub type ModelFound = (ModelKind, Found, Option<Rule>);
 
-/// A row's findings read back: each model by its name
-/// ([`quadcog_models::record_model`]: in the registry `merge` reads with).
-fn found_by_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<ModelFound>, D::Error> {
-    let named: Vec<(String, Found, Option<Rule>)> = serde::Deserialize::deserialize(d)?;
-    named
-        .into_iter()
-        .map(|(name, found, rule)| {
-            Ok((quadcog_models::record_model(&name).map_err(serde::de::Error::custom)?, found, rule))
-        })
-        .collect()
+/// A row read back names its models; the registry that reads it places
+/// them.
+impl Place for PowerRow {
+    fn place(&mut self, registry: &Registry) -> Result<(), String> {
+        self.found.iter_mut().try_for_each(|(model, _, _)| model.place(registry))
+    }
 }
 
 fn factor(probe: &Probe, decade: i32) -> f64 {

@@ -89,6 +89,10 @@ mod tests {
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
+    /// A central difference's error: truncation ~h^2 |third derivative|
+    /// plus rounding ~1e-16/h; both far below this here.
+    const CENTRAL_DIFFERENCE: f64 = 1e-7;
+
     /// Rounding of `a - 2 pi k` for |a| <= 100: a few ulps of 100.
     const WRAP_RESIDUAL: f64 = 1e-12;
     /// Two compositions of three rotations: a few ulps, rad.
@@ -157,12 +161,9 @@ mod tests {
             let ep = EulerAngles::from_rotation(plus.to_rotation_matrix().matrix());
             let em = EulerAngles::from_rotation(minus.to_rotation_matrix().matrix());
             let rates = euler_rates_from_body_rates(&e, &w);
-            // Central difference: truncation ~h^2 |third derivative| plus
-            // rounding ~1e-16/h; both far below 1e-7 here.
-            let tol = 1e-7;
-            prop_assert!(((ep.phi - em.phi) / (2.0 * h) - rates.phi_dot).abs() < tol);
-            prop_assert!(((ep.theta - em.theta) / (2.0 * h) - rates.theta_dot).abs() < tol);
-            prop_assert!(((ep.psi - em.psi) / (2.0 * h) - rates.psi_dot).abs() < tol);
+            prop_assert!(((ep.phi - em.phi) / (2.0 * h) - rates.phi_dot).abs() < CENTRAL_DIFFERENCE);
+            prop_assert!(((ep.theta - em.theta) / (2.0 * h) - rates.theta_dot).abs() < CENTRAL_DIFFERENCE);
+            prop_assert!(((ep.psi - em.psi) / (2.0 * h) - rates.psi_dot).abs() < CENTRAL_DIFFERENCE);
         }
     }
 

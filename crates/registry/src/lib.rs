@@ -24,6 +24,6 @@
 mod registry;
 
 pub use registry::{
-    Configured, Engine, EngineAt, EngineDef, EngineStep, Flight, Model, ModelKind, PlausibleCheck, Registry,
-    RegistryError, SectionContext, Tolerance,
+    Configured, Engine, EngineAt, EngineDef, EngineStep, Flight, MAX_NAME_LEN, Model, ModelKind, Place,
+    PlausibleCheck, Registry, RegistryError, SectionContext, Tolerance,
 };

@@ -1,4 +1,3 @@
-use std::any::Any;
 use std::num::NonZeroU32;
 use std::path::Path;
 use std::sync::Arc;
@@ -124,7 +123,7 @@ pub trait Model: Send + Sync + 'static {
 
     /// Lower-case name: on the command line, in file names, and the
     /// scenario file's section `[integration.<name>]`.
-    fn name(&self) -> &'static str;
+    fn name(&self) -> &str;
 
     /// `Some` for an engine: a model with a step the verdict refines.
     fn engine(&self) -> Option<EngineDef<Self::Settings>> {
@@ -214,37 +213,58 @@ pub enum RegistryError {
     Taken(String),
     /// The name cannot be used.
     #[error(
-        "model name {0:?}: use lower-case letters, digits and '-' (it names files and a scenario section)"
+        "model name {0:?}: use at most {max} lower-case letters, digits and '-' (it names files and a scenario section)",
+        max = MAX_NAME_LEN
     )]
     BadName(String),
     /// The registry is full.
-    #[error("a registry holds at most {} models", u16::MAX)]
+    #[error("a registry holds at most {} models", UNPLACED)]
     Full,
 }
+
+/// The longest model name, bytes: a handle holds its name inline, so that
+/// it is a small `Copy` value that owns what it says (no name outlives its
+/// registry by being leaked, and none is looked up in a global).
+pub const MAX_NAME_LEN: usize = 32;
 
 /// A model of a registry: its position (the reference is 0) and its name.
 /// A handle is only meaningful in the registry that holds that model at
 /// that place: every lookup checks both, so a handle of another registry
 /// finds nothing. The built-in models' handles (`quadcog_models::COMPOUND`,
 /// ...) are the same in every registry that begins with them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
 pub struct ModelKind {
     index: u16,
-    name: &'static str,
+    len: u8,
+    name: [u8; MAX_NAME_LEN],
 }
 
 impl ModelKind {
     /// The handle of the model named `name` at place `index`: what
     /// [`Registry::register`] returns, written as a constant where a list
     /// of models is fixed (the built-in list).
-    pub const fn new(index: u16, name: &'static str) -> Self {
-        Self { index, name }
+    ///
+    /// # Panics
+    /// If `name` is longer than [`MAX_NAME_LEN`] (a registration refuses
+    /// such a name first: [`RegistryError::BadName`]); in a constant, at
+    /// compile time.
+    pub const fn new(index: u16, name: &str) -> Self {
+        let bytes = name.as_bytes();
+        assert!(bytes.len() <= MAX_NAME_LEN, "a model name is at most MAX_NAME_LEN bytes");
+        let mut inline = [0u8; MAX_NAME_LEN];
+        let mut i = 0;
+        while i < bytes.len() {
+            inline[i] = bytes[i];
+            i += 1;
+        }
+        Self { index, len: bytes.len() as u8, name: inline }
     }
 
     /// Lower-case name used on the command line, in file names and as the
     /// scenario section `[integration.<name>]`.
-    pub fn name(self) -> &'static str {
-        self.name
+    pub fn name(&self) -> &str {
+        // `new` copied the bytes of a `&str` whole, so they are UTF-8.
+        std::str::from_utf8(&self.name[..usize::from(self.len)]).expect("a name copied from a str")
     }
 
     /// Its position in the registry (the reference is 0): what keys a
@@ -254,49 +274,135 @@ impl ModelKind {
     }
 }
 
+impl PartialOrd for ModelKind {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for ModelKind {
+    /// By place, then name.
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        (self.index, self.name()).cmp(&(other.index, other.name()))
+    }
+}
+
+impl std::fmt::Debug for ModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ModelKind").field("index", &self.index).field("name", &self.name()).finish()
+    }
+}
+
 impl std::fmt::Display for ModelKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name)
+        f.write_str(self.name())
     }
 }
 
 impl serde::Serialize for ModelKind {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(self.name)
+        s.serialize_str(self.name())
+    }
+}
+
+/// The place of a handle read back from a record before its registry
+/// places it ([`Place`]): no registry holds a model there.
+const UNPLACED: u16 = u16::MAX;
+
+/// A record's model, read back by its name alone: the handle is placed
+/// by the registry that reads the record ([`Place::place`]); until then
+/// no registry finds it.
+impl<'de> serde::Deserialize<'de> for ModelKind {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = <std::borrow::Cow<'de, str> as serde::Deserialize>::deserialize(d)?;
+        if !valid_name(&name) {
+            return Err(serde::de::Error::custom(RegistryError::BadName(name.into_owned())));
+        }
+        Ok(ModelKind::new(UNPLACED, &name))
+    }
+}
+
+/// Whether `name` can name a model: at most [`MAX_NAME_LEN`] lower-case
+/// letters, digits and '-'.
+fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= MAX_NAME_LEN
+        && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-')
+}
+
+/// A record read back (a shard's rows, a campaign's cases) holds its
+/// models by name; `place` finds each in the registry that reads it, so
+/// that the handles are that registry's (the registry is passed, never
+/// looked up: there is no registry of the process).
+pub trait Place {
+    /// Places every model handle of `self` in `registry`; an error names
+    /// a model it does not hold.
+    fn place(&mut self, registry: &Registry) -> Result<(), String>;
+}
+
+impl Place for ModelKind {
+    fn place(&mut self, registry: &Registry) -> Result<(), String> {
+        *self = registry.parse(self.name())?;
+        Ok(())
+    }
+}
+
+impl<T: Place> Place for Vec<T> {
+    fn place(&mut self, registry: &Registry) -> Result<(), String> {
+        self.iter_mut().try_for_each(|t| t.place(registry))
+    }
+}
+
+impl<T: Place> Place for Option<T> {
+    fn place(&mut self, registry: &Registry) -> Result<(), String> {
+        self.iter_mut().try_for_each(|t| t.place(registry))
     }
 }
 
 /// A model with the settings of one scenario ([`Registry::configure`]).
 #[derive(Clone)]
-pub struct Configured(Arc<dyn ConfiguredModel>);
+pub struct Configured {
+    model: Arc<dyn ConfiguredModel>,
+    /// The scenario file's section it was read from; `None` at defaults.
+    section: Option<toml::Value>,
+}
 
 impl std::fmt::Debug for Configured {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        self.0.debug(f)
+        self.model.debug(f)
     }
 }
 
 impl Configured {
     /// The model of `vehicle` at `refinement`.
     pub fn build(&self, vehicle: &Vehicle, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
-        self.0.build(vehicle, refinement)
+        self.model.build(vehicle, refinement)
     }
     /// `Some` for an engine: its order, screen and step.
     pub fn engine(&self) -> Option<EngineAt<'_>> {
-        self.0.engine()
+        self.model.engine()
     }
     /// Why it cannot fly `flight` ([`Model::refusal`]), if it cannot.
     pub fn refusal(&self, flight: &Flight<'_>) -> Option<String> {
-        self.0.refusal(flight)
-    }
-    /// The settings, as the model's own type behind `Any`.
-    pub fn settings(&self) -> &dyn Any {
-        self.0.settings()
+        self.model.refusal(flight)
     }
     /// Integration steps a controller period of `ts` costs at refinement
     /// 1 ([`Model::steps_per_period`]).
     pub fn steps_per_period(&self, ts: f64) -> f64 {
-        self.0.steps_per_period(ts)
+        self.model.steps_per_period(ts)
+    }
+    /// The settings `model` reads where this was configured: its parse of
+    /// the same section (`cx` says where it is), or its defaults for the
+    /// period when the file had none. Typed by `model` itself, so that code
+    /// that needs a model's settings (the mutants and the linearisation
+    /// need the equation model's) asks that model, not a value behind
+    /// `Any`; `None` when the section is not one `model` reads (another
+    /// model of the same name).
+    pub fn settings_as<M: Model>(&self, model: &M, cx: &SectionContext<'_>) -> Option<M::Settings> {
+        match &self.section {
+            None => Some(model.default_settings_for(cx.ts)),
+            Some(section) => model.parse_settings(section, cx).ok(),
+        }
     }
 }
 
@@ -321,7 +427,6 @@ trait ConfiguredModel: Send + Sync {
     fn build(&self, vehicle: &Vehicle, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send>;
     fn engine(&self) -> Option<EngineAt<'_>>;
     fn refusal(&self, flight: &Flight<'_>) -> Option<String>;
-    fn settings(&self) -> &dyn Any;
     fn steps_per_period(&self, ts: f64) -> f64;
     fn debug(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result;
 }
@@ -345,9 +450,6 @@ impl<M: Model> ConfiguredModel for Bound<M> {
     fn refusal(&self, flight: &Flight<'_>) -> Option<String> {
         self.model.refusal(&self.settings, flight)
     }
-    fn settings(&self) -> &dyn Any {
-        &self.settings
-    }
     fn steps_per_period(&self, ts: f64) -> f64 {
         self.model.steps_per_period(&self.settings, ts)
     }
@@ -358,7 +460,7 @@ impl<M: Model> ConfiguredModel for Bound<M> {
 
 /// A registered model, its settings type erased.
 trait Registered: Send + Sync {
-    fn name(&self) -> &'static str;
+    fn name(&self) -> &str;
     fn engine(&self) -> Option<Engine>;
     fn bounded_fields(&self) -> &'static [&'static str];
     fn defaults(&self) -> Configured;
@@ -367,7 +469,7 @@ trait Registered: Send + Sync {
 }
 
 impl<M: Model> Registered for Arc<M> {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         M::name(self)
     }
     fn engine(&self) -> Option<Engine> {
@@ -377,14 +479,17 @@ impl<M: Model> Registered for Arc<M> {
         M::bounded_fields(self)
     }
     fn defaults(&self) -> Configured {
-        Configured(Arc::new(Bound { model: Arc::clone(self), settings: self.default_settings() }))
+        let model = Arc::new(Bound { model: Arc::clone(self), settings: self.default_settings() });
+        Configured { model, section: None }
     }
     fn defaults_for(&self, ts: f64) -> Configured {
-        Configured(Arc::new(Bound { model: Arc::clone(self), settings: self.default_settings_for(ts) }))
+        let model = Arc::new(Bound { model: Arc::clone(self), settings: self.default_settings_for(ts) });
+        Configured { model, section: None }
     }
     fn parse(&self, section: &toml::Value, cx: &SectionContext<'_>) -> Result<Configured, FieldError> {
         let settings = self.parse_settings(section, cx)?;
-        Ok(Configured(Arc::new(Bound { model: Arc::clone(self), settings })))
+        let model = Arc::new(Bound { model: Arc::clone(self), settings });
+        Ok(Configured { model, section: Some(section.clone()) })
     }
 }
 
@@ -419,17 +524,18 @@ impl Registry {
     /// engine is judged against the reference).
     pub fn register<M: Model>(&mut self, model: M) -> Result<ModelKind, RegistryError> {
         let name = model.name();
-        if name.is_empty() || !name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-')
-        {
+        if !valid_name(name) {
             return Err(RegistryError::BadName(name.to_owned()));
         }
         if self.named(name).is_some() {
             return Err(RegistryError::Taken(name.to_owned()));
         }
-        let index = u16::try_from(self.models.len()).map_err(|_| RegistryError::Full)?;
+        let index =
+            u16::try_from(self.models.len()).ok().filter(|&i| i != UNPLACED).ok_or(RegistryError::Full)?;
+        let kind = ModelKind::new(index, name);
         self.models.push(Arc::new(Arc::new(model)));
         self.flown.push(true);
-        Ok(ModelKind::new(index, name))
+        Ok(kind)
     }
 
     /// A copy that flies only the models named in `names` and the
@@ -462,7 +568,7 @@ impl Registry {
     }
 
     /// Every registered model's name, flown or not.
-    pub fn registered(&self) -> Vec<&'static str> {
+    pub fn registered(&self) -> Vec<&str> {
         self.models.iter().map(|m| m.name()).collect()
     }
 
@@ -665,6 +771,54 @@ mod tests {
             assert!(Registry::new(Extra(bad, false)).is_err(), "{bad:?} as a reference");
         }
         assert_eq!(r.all().len(), 3, "nothing was added");
+    }
+
+    /// A record's model read back is found by the registry that places
+    /// it: at its place there, in each registry its own; one the registry
+    /// does not hold is an error naming the registered ones; before it is
+    /// placed no registry finds it; a name no model can have is refused
+    /// as it is read.
+    #[test]
+    fn a_record_read_back_is_placed_by_the_registry_passed_in() {
+        let read = |name: &str| -> Result<ModelKind, serde::de::value::Error> {
+            serde::Deserialize::deserialize(serde::de::value::StrDeserializer::new(name))
+        };
+        let (r, [_, a, b]) = three();
+        let mut other = Registry::new(Extra("reference", false)).unwrap();
+        let b_there = other.register(Extra("b", true)).unwrap();
+        assert_ne!(b, b_there, "b at another place");
+        let unplaced = read("b").unwrap();
+        assert_eq!((r.engine(unplaced), r.named("b")), (None, Some(b)), "nothing finds it unplaced");
+        let (mut here, mut there) = (unplaced, unplaced);
+        here.place(&r).unwrap();
+        there.place(&other).unwrap();
+        assert_eq!((here, there), (b, b_there));
+        let mut records = vec![Some(read("a").unwrap()), None, Some(read("b").unwrap())];
+        records.place(&r).unwrap();
+        assert_eq!(records, [Some(a), None, Some(b)]);
+        let err = read("a").unwrap().place(&other).unwrap_err();
+        assert!(err.contains("unknown model \"a\"") && err.contains("reference, b"), "{err}");
+        let refused = read("Not a name").unwrap_err().to_string();
+        assert!(refused.contains("lower-case"), "{refused}");
+    }
+
+    /// A handle holds its name inline: the longest name registers and
+    /// reads back whole, one byte more is refused (not cut, not leaked).
+    #[test]
+    fn a_name_is_at_most_max_name_len_bytes_and_the_handle_holds_it() {
+        let (mut r, _) = three();
+        let longest: &'static str = "a234567890123456789012345678901z";
+        assert_eq!(longest.len(), MAX_NAME_LEN);
+        let m = r.register(Extra(longest, true)).unwrap();
+        assert_eq!((m.name(), m.to_string(), r.named(longest)), (longest, longest.to_owned(), Some(m)));
+        let past: &'static str = "a234567890123456789012345678901zz";
+        assert_eq!(r.register(Extra(past, true)), Err(RegistryError::BadName(past.into())));
+        let said = RegistryError::BadName(past.into()).to_string();
+        assert!(said.contains(&format!("at most {MAX_NAME_LEN}")), "{said}");
+        assert!(
+            ModelKind::new(1, "b") < ModelKind::new(1, "c")
+                && ModelKind::new(1, "c") < ModelKind::new(2, "a")
+        );
     }
 
     #[test]

@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use crate::wind::{Wind, WindSpec};
 use nalgebra::Vector3;
-use quadcog_registry::{Configured, EngineAt, ModelKind, Registry};
+use quadcog_registry::{Configured, EngineAt, Model, ModelKind, Registry, SectionContext};
 use serde::Deserialize;
 
 /// The controller period of the paper, s.
@@ -1152,12 +1152,24 @@ impl Scenario {
     pub fn controller(&self) -> &ControllerConfig {
         &self.controller
     }
-    /// The settings of `model` (its section's, else its defaults) as the
-    /// model's own type `T`; `None` if the scenario's registry holds no
-    /// such model or they are of another type.
-    pub fn settings_of<T: 'static>(&self, model: ModelKind) -> Option<&T> {
-        let held = self.registry.named(model.name()).filter(|&m| m == model)?;
-        self.configured[held.index()].settings().downcast_ref()
+    /// The settings `model` reads from this scenario (its section of
+    /// `[integration]`, else its defaults for the period), typed by the
+    /// model's own parse ([`Configured::settings_as`]); `None` if the
+    /// scenario's registry holds no model of that name, or one whose
+    /// section `model` does not read.
+    pub fn settings_as<M: Model>(&self, model: &M) -> Option<M::Settings> {
+        let held = self.registry.named(model.name())?;
+        let f = Fields::file(&self.origin);
+        let plausible = |field: &str, ok: bool, problem: &dyn Fn() -> String| {
+            self.acknowledged.check(&f, field, ok, problem)
+        };
+        let cx = SectionContext {
+            origin: &self.origin,
+            section: format!("integration.{}", model.name()),
+            plausible: &plausible,
+            ts: self.ts(),
+        };
+        self.configured[held.index()].settings_as(model, &cx)
     }
 
     /// `model` with its settings: a handle of another registry is a

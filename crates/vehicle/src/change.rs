@@ -3,13 +3,13 @@
 //! A change is applied by the loop, once, for every plant, through
 //! [`change_payload`]: the vehicle after the change comes from
 //! [`Vehicle::after`], the state of O after it from
-//! [`crate::mass::state_after`] (the one state mapping), and the plant takes
+//! [`state_after`] (the one state mapping), and the plant takes
 //! both through [`VehiclePlant::carry`]. A plant only says how it takes new
 //! mass properties (rebuilt, or in place).
 
 use quadcog_plant::{BodyState, Plant};
 
-use crate::mass::state_after;
+use crate::mass::{MassProperties, grasp_velocities};
 use crate::vehicle::{Payload, Vehicle};
 
 /// A payload picked up or dropped in flight (at a tick boundary).
@@ -28,6 +28,35 @@ pub enum PayloadChange {
     Grasp(Payload),
     /// The payload aboard leaves.
     Release,
+}
+
+impl Vehicle {
+    /// The vehicle after `change`: the grasped payload aboard, or none
+    /// after a release.
+    pub fn after(&self, change: &PayloadChange) -> Self {
+        match change {
+            PayloadChange::Grasp(payload) => self.with_payload(payload),
+            PayloadChange::Release => self.without_payload(),
+        }
+    }
+}
+
+/// The state of O just after `change`, for a model whose mass properties
+/// go from `before` to `after`: continuous at a release, the velocities of
+/// [`grasp_velocities`] at a grasp (the pose never jumps).
+pub fn state_after(
+    change: &PayloadChange,
+    before: &MassProperties,
+    after: &MassProperties,
+    s: &BodyState,
+) -> BodyState {
+    match change {
+        PayloadChange::Grasp(_) => {
+            let (v_GO_B, w_GB_B) = grasp_velocities(before, after, &s.v_GO_B, &s.w_GB_B);
+            BodyState { v_GO_B, w_GB_B, ..*s }
+        }
+        PayloadChange::Release => *s,
+    }
 }
 
 /// A plant built from a [`Vehicle`]: what the loop needs to change its

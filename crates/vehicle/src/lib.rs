@@ -37,7 +37,7 @@ mod number;
 mod slip;
 mod vehicle;
 
-pub use change::{PayloadChange, VehiclePlant, change_payload};
+pub use change::{PayloadChange, VehiclePlant, change_payload, state_after};
 pub use description::{
     ActuatorSpec, AeroSpec, Axis, InertiaTensorSpec, MotorSpec, PartSpec, PayloadSpec, RotorSpec,
     SEA_LEVEL_AIR_DENSITY, ShapeSpec, Spin, VehicleSpec,

@@ -106,24 +106,6 @@ pub fn satisfies_triangle_inequality(principal: &[f64; 3]) -> bool {
     (0..3).all(|i| principal[i] <= principal[(i + 1) % 3] + principal[(i + 2) % 3] + slack)
 }
 
-/// The state of O just after `change`, for a model whose mass properties
-/// go from `before` to `after`: continuous at a release, the velocities of
-/// [`grasp_velocities`] at a grasp (the pose never jumps).
-pub fn state_after(
-    change: &crate::PayloadChange,
-    before: &MassProperties,
-    after: &MassProperties,
-    s: &quadcog_plant::BodyState,
-) -> quadcog_plant::BodyState {
-    match change {
-        crate::PayloadChange::Grasp(_) => {
-            let (v_GO_B, w_GB_B) = grasp_velocities(before, after, &s.v_GO_B, &s.w_GB_B);
-            quadcog_plant::BodyState { v_GO_B, w_GB_B, ..*s }
-        }
-        crate::PayloadChange::Release => *s,
-    }
-}
-
 /// The velocities of O just after a point mass at rest in {G} attaches
 /// rigidly (a perfectly inelastic impulsive grasp): linear momentum and
 /// angular momentum about the point of {G} that coincides with O are

@@ -543,15 +543,6 @@ impl Vehicle {
         self.rotor_parts
     }
 
-    /// The vehicle after `change`: the grasped payload aboard, or none
-    /// after a release.
-    pub fn after(&self, change: &crate::PayloadChange) -> Self {
-        match change {
-            crate::PayloadChange::Grasp(payload) => self.with_payload(payload),
-            crate::PayloadChange::Release => self.without_payload(),
-        }
-    }
-
     /// The description the vehicle was validated from (its payload, a part
     /// added afterwards, is not in it).
     pub fn spec(&self) -> &VehicleSpec {

@@ -1158,6 +1158,12 @@ mod tests {
 
     const TS: f64 = 1e-3;
     const TICKS: u64 = 2000;
+    /// A time read off the tick grid: within half a period of it.
+    const HALF_TICK: f64 = TS / 2.0;
+    /// The order observed from three levels of a sequence planted at an
+    /// exact order: its logarithm of ratios of rounded differences, well
+    /// within a thousandth of it.
+    const PLANTED_ORDER: f64 = 5e-4;
 
     /// A trajectory whose every channel is `f(t)`.
     fn traj(f: impl Fn(f64) -> f64) -> Trajectory {
@@ -1299,7 +1305,7 @@ mod tests {
         assert_eq!(v.models[0].rule, Rule::Order);
         assert!(
             matches!(&v.models[0].finding, Finding::NotAsymptotic { off, .. }
-                if off.iter().any(|(_, p)| (p - 0.5).abs() < 5e-4)),
+                if off.iter().any(|(_, p)| (p - 0.5).abs() < PLANTED_ORDER)),
             "{:?}",
             v.models[0].finding
         );
@@ -1486,7 +1492,7 @@ mod tests {
         let (first, second) = (&v.models[0], &v.models[1]);
         assert_eq!((first.outcome, first.rule), (Outcome::Fail, Rule::Divergence), "{:?}", first.finding);
         assert!(
-            matches!(first.finding, Finding::Diverged { t } if (t - 1.5).abs() < 5e-4),
+            matches!(first.finding, Finding::Diverged { t } if (t - 1.5).abs() < HALF_TICK),
             "{:?}",
             first.finding
         );

@@ -1,16 +1,14 @@
 //! `quadcog agreement`: every shipped scenario through the verdict, one
 //! row each.
 
-use quadcog_registry::Registry;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use quadcog_report::tables;
 use quadcog_scenario::shipped_names;
 use quadcog_verdict::{Depth, run_study};
 
-use crate::common::{Exit, bar, check_doc, load, progress, write_into_doc};
+use crate::common::{Exit, Invocation, bar, check_doc, load, progress, write_into_doc};
 
 /// Every shipped scenario through the verdict (three refinements): per
 /// scenario the window, the amplification, each engine's outcome and
@@ -25,7 +23,8 @@ pub struct Args {
 }
 
 /// Prints the table (and writes it into `--doc`).
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let _registry = &cx.registry;
     let marker = tables::generated_marker("quadcog agreement");
     if let Some(path) = &args.doc {
         check_doc(path, &marker)?;
@@ -35,7 +34,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     let pb = bar(&multi, names.len() as u64, "scenarios");
     let mut rows = Vec::new();
     for name in &names {
-        let scenario = load(name, registry)?;
+        let scenario = load(name, cx)?;
         let study = run_study(&scenario, Depth::Verdict { max_levels: 3 }, &|_, _| {});
         let verdict = study.verdict.context("a verdict study has a verdict")?;
         rows.push((name.clone(), verdict));

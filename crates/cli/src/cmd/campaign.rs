@@ -2,7 +2,7 @@
 //! cases (crates/mutants/src/campaign.rs), sharded like a sweep, and any
 //! case written as a scenario file (docs/scale-out.md).
 
-use quadcog_registry::Registry;
+use quadcog_registry::{ModelKind, Registry};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -13,7 +13,7 @@ use quadcog_harness::output::{Staging, write_file};
 use quadcog_mutants::campaign::{Envelope, Found, Record, draw_in, run_case};
 use quadcog_report::campaign::{CampaignInputs, campaign_csv, campaign_markdown};
 
-use crate::common::{Exit, VERSION, bar, out_dir, progress, resolve_shard};
+use crate::common::{Exit, Invocation, VERSION, bar, out_dir, progress, resolve_shard};
 use crate::shards::{CampaignPart, CampaignRun};
 
 /// The verdict's false-alarm and miss rates on N scenarios drawn from
@@ -59,7 +59,8 @@ pub struct Args {
 }
 
 /// The campaign, or with `--case` and `--emit` one case written out.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let registry = &cx.registry;
     let Args { cases, seed, slip, out, shard, case, emit, envelope } = args;
     let drawn = Drawn { envelope, seed, slip };
     ensure!(
@@ -275,8 +276,8 @@ fn emit_case(
     // The case's slip is drawn among the models that fly it: its compare
     // flies them.
     let left_out: Vec<_> = case.refusals(seed, registry).into_iter().map(|(m, _)| m).collect();
-    let flown: Vec<&str> =
-        registry.all().into_iter().filter(|m| !left_out.contains(m)).map(|m| m.name()).collect();
+    let flown: Vec<ModelKind> = registry.all().into_iter().filter(|m| !left_out.contains(m)).collect();
+    let flown: Vec<&str> = flown.iter().map(ModelKind::name).collect();
     let models = if flown == quadcog_models::builtin().registered() {
         String::new()
     } else {

@@ -1,12 +1,10 @@
 //! `quadcog check`: a vehicle's conventions before any flight.
 
 use std::path::Path;
-use std::sync::Arc;
 
 use anyhow::{Context, Result};
-use quadcog_registry::Registry;
 
-use crate::common::{Exit, load};
+use crate::common::{Exit, Invocation, load};
 use crate::preflight::{self, Configuration};
 
 /// A vehicle's conventions before any flight: its allocation matrix
@@ -39,7 +37,8 @@ struct Report<'a> {
 }
 
 /// Checks, prints, and exits 0 or 1.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let _registry = &cx.registry;
     let Args { vehicle: arg, rotors, json } = args;
     let path = Path::new(&arg);
     let mut source = arg.clone();
@@ -69,7 +68,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         if is_vehicle {
             vec![preflight::vehicle(&quadcog_vehicle::Vehicle::load(path)?)]
         } else {
-            let scenario = load(&arg, registry)?;
+            let scenario = load(&arg, cx)?;
             source = format!(
                 "the scenario {} (vehicle {})",
                 scenario.name(),

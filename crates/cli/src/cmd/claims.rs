@@ -1,8 +1,6 @@
 //! `quadcog claims`: the paper's claims measured on the shipped scenarios.
 
-use quadcog_registry::Registry;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use anyhow::Result;
 use quadcog_control_studies::claims::ClaimsStudy;
@@ -11,7 +9,7 @@ use quadcog_report::claims::claims_document;
 use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
 
-use crate::common::{Exit, bar, progress};
+use crate::common::{Exit, Invocation, bar, progress};
 
 /// Measure the paper's claims (docs/model.md section 7) on the shipped
 /// scenarios (20 s and 60 s runs, and the controller knowing the mass)
@@ -25,7 +23,8 @@ pub struct Args {
 }
 
 /// Measures the claims and prints (or writes) the document.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let registry = &cx.registry;
     // The paper's claims are about its own plant with a payload fixed for
     // the run: the scenarios with payload events or further dynamics are
     // not among them.

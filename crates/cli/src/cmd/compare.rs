@@ -1,10 +1,8 @@
 //! `quadcog compare`: every model through the verdict (or the quick
 //! screen), with the report, figures and verdict.json.
 
-use quadcog_registry::Registry;
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::sync::Mutex;
 
 use anyhow::Result;
@@ -15,7 +13,7 @@ use quadcog_report::study::write_study;
 use quadcog_verdict::DEFAULT_MAX_LEVELS;
 use quadcog_verdict::{Depth, run_study, study_runs};
 
-use crate::common::{Exit, bar, load, out_dir, progress};
+use crate::common::{Exit, Invocation, bar, load, out_dir, progress};
 
 /// Run every model, judge the engines on their convergence sequence, write
 /// CSVs, plots, report.md and verdict.json; exit 0 pass, 1 fail, 3
@@ -47,10 +45,11 @@ pub struct Args {
 }
 
 /// Flies the study, writes its files, prints each verdict's line.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let registry = &cx.registry;
     let Args { scenario, out, quick, slip, duration } = args;
     let depth = if quick { Depth::Quick } else { Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS } };
-    let mut scenario = load(&scenario, registry)?;
+    let mut scenario = load(&scenario, cx)?;
     if let Some(d) = duration {
         scenario = scenario.with_duration(d)?;
     }
@@ -62,7 +61,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         Depth::Quick => "the screen, a run of each model",
         Depth::Verdict { .. } => "the study at its worst (every refinement the verdict may add)",
     };
-    crate::common::within_budget(scenario.origin(), what, quadcog_verdict::worst_steps(&scenario, depth))?;
+    cx.within_budget(scenario.origin(), what, quadcog_verdict::worst_steps(&scenario, depth))?;
     let staged = out_dir(&out)?;
     // The vehicle's conventions, before the verdict: a failure is said,
     // and the flights still run (a bad vehicle may be studied on purpose).

@@ -1,13 +1,11 @@
 //! `quadcog effects`: what each effect beyond the paper does to a
 //! scenario.
 
-use quadcog_registry::Registry;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use anyhow::Result;
 
-use crate::common::{Exit, load, out_dir};
+use crate::common::{Exit, Invocation, load, out_dir};
 
 /// What each effect beyond the paper (docs/model.md section 8) does to a
 /// scenario, with and without its payload: the equation model on the
@@ -30,9 +28,10 @@ pub struct Args {
 }
 
 /// Measures the variants, writes the page and the figures.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let _registry = &cx.registry;
     let Args { scenario, effects: vehicle, out } = args;
-    let scenario = load(&scenario, registry)?;
+    let scenario = load(&scenario, cx)?;
     // The default names the shipped file: resolve it in the fixtures
     // folder when it is not found from here.
     let path = if vehicle.is_file() {
@@ -47,7 +46,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
         path.display()
     );
     let runs = 2 * quadcog_control_studies::effects::VARIANTS.len();
-    crate::common::within_budget(
+    cx.within_budget(
         scenario.origin(),
         &format!("{runs} runs of equations"),
         runs as f64 * scenario.flight_steps(quadcog_models::EQUATIONS),

@@ -1,12 +1,10 @@
 //! `quadcog events`: what each payload change of a scenario does.
 
-use quadcog_registry::Registry;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use anyhow::Result;
 
-use crate::common::{Exit, load, out_dir};
+use crate::common::{Exit, Invocation, load, out_dir};
 
 /// What each payload change of a scenario does: its transient against
 /// the run without it, with the controller compensating the
@@ -22,8 +20,9 @@ pub struct Args {
 }
 
 /// Measures the transients, writes the page and the figure.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
-    let scenario = load(&args.scenario, registry)?;
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let _registry = &cx.registry;
+    let scenario = load(&args.scenario, cx)?;
     anyhow::ensure!(
         !scenario.events().is_empty(),
         "{}: no [[event]] to measure",
@@ -32,7 +31,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     // Two controllers, each flying each event with and without it (a run
     // no longer than the scenario).
     let runs = 4 * scenario.events().len();
-    crate::common::within_budget(
+    cx.within_budget(
         scenario.origin(),
         &format!("{runs} runs of equations"),
         runs as f64 * scenario.flight_steps(quadcog_models::REFERENCE),

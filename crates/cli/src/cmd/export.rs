@@ -1,13 +1,11 @@
 //! `quadcog export`: a vehicle as MJCF or URDF.
 
-use quadcog_registry::Registry;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use anyhow::Result;
 use quadcog_harness::output::write_file;
 
-use crate::common::{Exit, load_vehicle};
+use crate::common::{Exit, Invocation, load_vehicle};
 
 /// Write a vehicle (with a scenario's payload) as MJCF for MuJoCo or as
 /// URDF for ROS tools, with the exact numbers of every part
@@ -34,9 +32,10 @@ enum Format {
 }
 
 /// Writes the file and flags the parts that are not physical rigid bodies.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let _registry = &cx.registry;
     let Args { vehicle, format, out } = args;
-    let (vehicle, label) = load_vehicle(registry, &vehicle)?;
+    let (vehicle, label) = load_vehicle(cx, &vehicle)?;
     let text = match format {
         Format::Mjcf => quadcog_interop::to_mjcf(&vehicle, &label),
         Format::Urdf => quadcog_interop::to_urdf(&vehicle, &label)?,

@@ -1,9 +1,7 @@
 //! `quadcog golden`: every shipped scenario against its goldens, or the
 //! goldens rewritten.
 
-use quadcog_registry::Registry;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use anyhow::Result;
 use quadcog_harness::Run;
@@ -13,7 +11,7 @@ use quadcog_report::golden::Moved;
 use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
 
-use crate::common::{Exit, out_dir};
+use crate::common::{Exit, Invocation, out_dir};
 use quadcog_harness::output::Staging;
 
 /// Check every shipped scenario against its goldens, or rewrite them.
@@ -33,7 +31,8 @@ pub struct Args {
 }
 
 /// Exit 1 when a golden moved.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let registry = &cx.registry;
     let Args { update, diff, scenario: only } = args;
     let mut ok = true;
     let mut moved = Vec::new();

@@ -1,10 +1,8 @@
 //! `quadcog inspect`: a vehicle's composite mass properties.
 
 use anyhow::Result;
-use quadcog_registry::Registry;
-use std::sync::Arc;
 
-use crate::common::{Exit, load_vehicle};
+use crate::common::{Exit, Invocation, load_vehicle};
 
 /// The composite mass properties of a vehicle (with a scenario's
 /// payload): mass, the CoG from O, the inertia about O and about the
@@ -20,8 +18,9 @@ pub struct Args {
 }
 
 /// Prints the report, as text or JSON.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
-    let (vehicle, _) = load_vehicle(registry, &args.vehicle)?;
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let _registry = &cx.registry;
+    let (vehicle, _) = load_vehicle(cx, &args.vehicle)?;
     let report = quadcog_interop::inspect(&vehicle);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);

@@ -5,13 +5,11 @@ use anyhow::Result;
 use nalgebra::Vector3;
 use quadcog_control_studies::linear::linearise;
 use quadcog_control_studies::sweep::{GridAxis, run_cell};
-use quadcog_registry::Registry;
 use quadcog_report::tables;
 use quadcog_vehicle::Payload;
-use std::sync::Arc;
 
 use super::sweep::parse_axis;
-use crate::common::{Exit, load};
+use crate::common::{Exit, Invocation, load};
 
 /// Linearise the closed loop about hover trim along a line of payload
 /// masses and compare its stability with the sweep's classification.
@@ -29,9 +27,10 @@ pub struct Args {
 }
 
 /// Prints one row a mass.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let _registry = &cx.registry;
     let Args { scenario, mass, position } = args;
-    let base = load(&scenario, registry)?;
+    let base = load(&scenario, cx)?;
     if let Some(tau) = base.vehicle().motor_time_constant() {
         anyhow::bail!(
             "{}: motor.time_constant: the linearisation has no motor-lag states, so it would linearise the loop \

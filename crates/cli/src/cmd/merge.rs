@@ -2,13 +2,11 @@
 //! joined into exactly what the unsharded command writes.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use anyhow::Result;
-use quadcog_registry::Registry;
 use quadcog_report::sweep::write_sweep;
 
-use crate::common::{Exit, VERSION, out_dir};
+use crate::common::{Exit, Invocation, VERSION, out_dir};
 use crate::shards;
 
 /// Join the shards of a sharded run (`--shard K/N`) into exactly the
@@ -24,7 +22,8 @@ pub struct Args {
 }
 
 /// Joins the shards in `dirs` into what the unsharded command writes.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let registry = &cx.registry;
     let Args { dirs, out } = args;
     let kind = shards::kind_in(&dirs[0])?;
     // The shards are read and checked before --out is made.

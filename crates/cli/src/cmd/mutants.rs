@@ -1,9 +1,7 @@
 //! `quadcog mutants`: the mutation guard's table, each deliberately wrong
 //! equation model against the compound assembly on every shipped scenario.
 
-use quadcog_registry::Registry;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use anyhow::Result;
 use quadcog_harness::Run;
@@ -13,7 +11,7 @@ use quadcog_report::tables;
 use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
 
-use crate::common::{Exit, check_doc, write_into_doc};
+use crate::common::{Exit, Invocation, check_doc, write_into_doc};
 
 /// Run the deliberately wrong equation models of the mutation guard
 /// against the compound assembly on every shipped scenario.
@@ -26,7 +24,8 @@ pub struct Args {
 }
 
 /// Prints the table (and writes it into `--doc`).
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let registry = &cx.registry;
     let marker = tables::generated_marker("quadcog mutants");
     if let Some(path) = &args.doc {
         check_doc(path, &marker)?;

@@ -1,9 +1,7 @@
 //! `quadcog power`: the verdict's detection power on one scenario, whole or
 //! one shard of its probes.
 
-use quadcog_registry::Registry;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use crate::shard::ShardSpec;
 use anyhow::Result;
@@ -11,7 +9,9 @@ use quadcog_harness::output::write_file;
 use quadcog_mutants::power::{PowerError, PowerRow, measure, standard_probes};
 use quadcog_report::tables;
 
-use crate::common::{Exit, VERSION, bar, check_doc, load, out_dir, progress, resolve_shard, write_into_doc};
+use crate::common::{
+    Exit, Invocation, VERSION, bar, check_doc, load, out_dir, progress, resolve_shard, write_into_doc,
+};
 use crate::shards;
 
 /// Measure the verdict's detection power: for each number of a standard
@@ -45,14 +45,15 @@ pub struct Args {
 
 /// Measures the table (or the shard's rows) and writes it; exit 3 when the
 /// unslipped verdict does not PASS, as there is nothing to measure then.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let registry = &cx.registry;
     let Args { scenario: name, out, only, duration, doc, shard } = args;
     let only = only.as_deref();
     let shard = resolve_shard(shard)?;
     if doc.is_some() {
         crate::common::builtin_only(registry, "power --doc")?;
     }
-    let mut scenario = load(&name, registry)?;
+    let mut scenario = load(&name, cx)?;
     if let Some(d) = duration {
         scenario = scenario.with_duration(d)?;
     }
@@ -78,7 +79,7 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     // The baseline's study and one study a probe of this shard at least
     // (each probe flies a slipped study a decade and model).
     let study = quadcog_verdict::worst_steps(&scenario, quadcog_verdict::Depth::Verdict { max_levels: 3 });
-    crate::common::within_budget(
+    cx.within_budget(
         scenario.origin(),
         &format!("{} probes, at least", probes.len()),
         study * (1 + probes.len()) as f64,

@@ -1,10 +1,8 @@
 //! `quadcog run`: one scenario through one model, streamed to a CSV.
 
-use quadcog_registry::Registry;
 use std::num::NonZeroU64;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
 use anyhow::Result;
@@ -12,7 +10,7 @@ use quadcog_harness::output::{csv_name, write_file};
 use quadcog_harness::{CsvRows, Sample, Step, simulate};
 use quadcog_plant::BodyState;
 
-use crate::common::{Exit, INTERRUPTED, POLLING, bar, load, out_dir, progress};
+use crate::common::{Exit, INTERRUPTED, Invocation, POLLING, bar, load, out_dir, progress};
 
 /// Run one scenario through one model; writes `DIR/MODEL-SCENARIO.csv`.
 #[derive(clap::Args)]
@@ -41,16 +39,13 @@ const BATCHES_IN_FLIGHT: usize = 8;
 /// them (the exact shortest round-trip text of every number costs more
 /// than the simulation). Memory does not grow with the duration; a
 /// divergence, an I/O error or Ctrl-C leaves no file.
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let registry = &cx.registry;
     let Args { scenario, model, out, every } = args;
     let model = registry.parse(&model).map_err(anyhow::Error::msg)?;
-    let scenario = load(&scenario, registry)?;
+    let scenario = load(&scenario, cx)?;
     crate::common::can_fly(&scenario, model)?;
-    crate::common::within_budget(
-        scenario.origin(),
-        &format!("a run of {model}"),
-        scenario.flight_steps(model),
-    )?;
+    cx.within_budget(scenario.origin(), &format!("a run of {model}"), scenario.flight_steps(model))?;
     let staged = out_dir(&out)?;
     // The vehicle's conventions before the flight (it still flies).
     crate::preflight::print(&crate::preflight::lines(&crate::preflight::scenario(&scenario)));

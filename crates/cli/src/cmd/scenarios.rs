@@ -1,10 +1,9 @@
 //! `quadcog scenarios`: the shipped scenarios, one line each.
 
+use crate::common::Invocation;
 use anyhow::{Context, Result};
-use quadcog_registry::Registry;
 use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
-use std::sync::Arc;
 
 use crate::common::Exit;
 
@@ -13,7 +12,8 @@ use crate::common::Exit;
 pub struct Args {}
 
 /// Prints each shipped scenario's name and description.
-pub fn run(_: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(_: Args, cx: &Invocation) -> Result<Exit> {
+    let registry = &cx.registry;
     for name in shipped_names() {
         let s = Scenario::resolve_in(&name, registry).with_context(|| format!("shipped scenario {name}"))?;
         println!("{name:24} {}", s.description());

@@ -1,9 +1,7 @@
 //! `quadcog sweep`: the stability envelope over a grid of payloads, whole
 //! or one shard of its cells.
 
-use quadcog_registry::Registry;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use crate::shard::ShardSpec;
 use anyhow::Result;
@@ -13,7 +11,7 @@ use quadcog_report::sweep::write_sweep;
 use quadcog_scenario::{Scenario, plausible};
 use quadcog_vehicle::Number;
 
-use crate::common::{Exit, VERSION, bar, load, out_dir, progress, resolve_shard};
+use crate::common::{Exit, Invocation, VERSION, bar, load, out_dir, progress, resolve_shard};
 use crate::shards;
 
 /// The stability envelope: run the paper's controller and references
@@ -99,7 +97,8 @@ fn check_heaviest(grid: &SweepGrid, base: &Scenario) -> Result<()> {
 }
 
 /// Flies the cells and writes the sweep (or the shard's part).
-pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let _registry = &cx.registry;
     let Args { scenario, mass, x, y, z, out, shard } = args;
     let grid = SweepGrid { mass, x, y, z };
     anyhow::ensure!(
@@ -110,12 +109,12 @@ pub fn run(args: Args, registry: &Arc<Registry>) -> Result<Exit> {
     );
     grid.size().map_err(|e| anyhow::anyhow!("--mass, --x, --y, --z: {e}"))?;
     let shard = resolve_shard(shard)?;
-    let base = load(&scenario, registry)?;
+    let base = load(&scenario, cx)?;
     check_reach(&grid, &base)?;
     check_heaviest(&grid, &base)?;
     let all = grid.cells();
     let indices: Vec<usize> = (0..all.len()).filter(|&i| shard.is_none_or(|s| s.takes(i))).collect();
-    crate::common::within_budget(
+    cx.within_budget(
         base.origin(),
         &format!("{} cells of a run of equations", indices.len()),
         indices.len() as f64 * base.flight_steps(quadcog_models::EQUATIONS),
