@@ -848,10 +848,14 @@ fn every_global_is_one_this_map_names() {
 /// (`quadcog-report`'s `words` does).
 #[test]
 fn the_verdict_words_nothing() {
-    for file in ["verdict.rs", "compare.rs"] {
-        let text = code_of(
-            &std::fs::read_to_string(root().join("crates/verdict/src").join(file)).expect("readable"),
-        );
-        assert!(!text.contains("format!"), "crates/verdict/src/{file} words a finding");
+    let src = root().join("crates/verdict/src");
+    let mut files = sources(&src.join("verdict"));
+    files.retain(|f| !f.ends_with("tests.rs"));
+    files.push(src.join("compare.rs"));
+    // Not vacuous: the rules' folder holds its files.
+    assert!(files.len() > 5, "{files:?}");
+    for file in files {
+        let text = code_of(&std::fs::read_to_string(&file).expect("readable"));
+        assert!(!text.contains("format!"), "{} words a finding", file.display());
     }
 }

@@ -1,5 +1,7 @@
 //! Scenarios as data (`fixtures/scenarios/*.toml`): vehicle, payload,
 //! references, duration, gains, integration settings and divergence limits.
+//! One front door: the items below; `scenario/` holds a file a stage (its
+//! `mod.rs` says which), `wind.rs` the wind.
 #![allow(non_snake_case)]
 
 mod scenario;

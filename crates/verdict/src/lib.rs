@@ -10,8 +10,12 @@
 //!
 //! One concept a file: `convergence.rs` the comparison vocabulary (the
 //! ladder, observed orders, Richardson), `compare.rs` the channel
-//! differences and the three-step convergence table, `verdict.rs` the
-//! rules, `study.rs` the runs of a comparison and their refinement.
+//! differences and the three-step convergence table, `verdict/` the rules
+//! (one a file: `band.rs`, `expansion.rs`, `flows.rs`, the window's in
+//! `window.rs`; `column.rs` the per-column accumulator, `model.rs` one
+//! model's verdict, `outcome.rs` what a verdict says, `policy.rs` the
+//! numbers the rules use, `mod.rs` the front door `judge`), `study.rs` the
+//! runs of a comparison and their refinement.
 #![allow(non_snake_case)]
 
 mod compare;

@@ -1,0 +1,24 @@
+use super::*;
+
+/// The workspace's `fixtures/` folder (override with `QUADCOG_FIXTURES`).
+pub fn fixtures_dir() -> PathBuf {
+    std::env::var_os("QUADCOG_FIXTURES").map(PathBuf::from).unwrap_or_else(|| {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+        dir.canonicalize().unwrap_or(dir)
+    })
+}
+
+/// Names of the shipped scenarios (`fixtures/scenarios/*.toml`), sorted.
+pub fn shipped_names() -> Vec<String> {
+    let dir = fixtures_dir().join("scenarios");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+        .collect();
+    names.sort();
+    names
+}
