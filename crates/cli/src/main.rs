@@ -82,36 +82,25 @@ struct Cli {
     models: Vec<String>,
 }
 
-/// The values of `--engines` and `--models` on the command line, read
-/// before clap parses it (the registry they make is what clap offers).
-/// Arguments are the operating system's: a folder may be named by bytes
-/// that are not UTF-8; a `--models` list that is not UTF-8 is left to
-/// clap, which refuses it in one line.
+/// The values of `--engines` and `--models` on the command line, as clap
+/// reads them before the registry exists (the registry they make is what
+/// clap then offers `run --model`): the same command line parsed by the
+/// same `Cli`, its errors left for the full parse to say. Arguments are
+/// the operating system's: a folder may be named by bytes that are not
+/// UTF-8; a `--models` list that is not UTF-8 is read as none here, and
+/// refused by the full parse in one line.
 fn prescan(args: &[std::ffi::OsString]) -> (Vec<std::path::PathBuf>, Vec<String>) {
-    use std::os::unix::ffi::OsStrExt;
-    let (mut engines, mut models) = (Vec::new(), Vec::new());
-    let mut it = args.iter().skip(1);
-    while let Some(arg) = it.next() {
-        let bytes = arg.as_bytes();
-        if bytes == b"--" {
-            break;
-        }
-        let (key, value) = match bytes.iter().position(|&b| b == b'=') {
-            Some(at) if bytes.starts_with(b"--") => {
-                (&bytes[..at], Some(std::ffi::OsStr::from_bytes(&bytes[at + 1..]).to_owned()))
-            }
-            _ => (bytes, None),
-        };
-        if key != b"--engines" && key != b"--models" {
-            continue;
-        }
-        let Some(value) = value.or_else(|| it.next().cloned()) else { break };
-        if key == b"--engines" {
-            engines.push(value.into());
-        } else if let Some(list) = value.to_str() {
-            models.extend(list.split(',').map(|m| m.trim().to_owned()).filter(|m| !m.is_empty()));
-        }
-    }
+    use clap::CommandFactory;
+    let command = Cli::command().ignore_errors(true).disable_help_flag(true).disable_version_flag(true);
+    let Ok(matches) = command.try_get_matches_from(args) else { return (Vec::new(), Vec::new()) };
+    let engines = matches.get_many::<std::path::PathBuf>("engines").into_iter().flatten().cloned().collect();
+    let models = matches
+        .get_many::<String>("models")
+        .into_iter()
+        .flatten()
+        .map(|m| m.trim().to_owned())
+        .filter(|m| !m.is_empty())
+        .collect();
     (engines, models)
 }
 
@@ -248,10 +237,11 @@ fn main() -> ExitCode {
     // head`) makes `println!` panic on the broken pipe. That is no bug: the
     // panic unwinds (the staged outputs and the lock go, as on a signal),
     // says nothing, and the process exits 141 as a Unix tool ended by
-    // SIGPIPE does. Any other panic is reported as usual.
+    // SIGPIPE does. Any other panic is reported as usual. Which it is, the
+    // pipe says (`stdout_reader_gone`), not the panic's words.
     let report = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        if !is_broken_pipe(info.payload()) {
+        if !stdout_reader_gone() {
             report(info);
         }
     }));
@@ -269,7 +259,7 @@ fn main() -> ExitCode {
     }
     let result = match dispatched {
         Ok(result) => result,
-        Err(payload) if is_broken_pipe(payload.as_ref()) => return ExitCode::from(141),
+        Err(_) if stdout_reader_gone() => return ExitCode::from(141),
         Err(payload) => std::panic::resume_unwind(payload),
     };
     match result {
@@ -295,14 +285,15 @@ const STOP_GRACE: std::time::Duration = std::time::Duration::from_millis(900);
 /// then waits for that exit instead of returning its own.
 static ENDING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
-/// Whether a panic is `println!`'s on a closed standard output.
-fn is_broken_pipe(payload: &(dyn std::any::Any + Send)) -> bool {
-    let text = payload
-        .downcast_ref::<String>()
-        .map(String::as_str)
-        .or_else(|| payload.downcast_ref::<&str>().copied())
-        .unwrap_or_default();
-    text.starts_with("failed printing to stdout") && text.contains("Broken pipe")
+/// Whether standard output's reader has gone: poll(2) says `POLLERR` for
+/// the write end of a pipe whose read end is closed (a file, a terminal or
+/// a pipe still read says no such thing), so that a panic there is
+/// `println!`'s on the broken pipe.
+fn stdout_reader_gone() -> bool {
+    let mut out = libc::pollfd { fd: libc::STDOUT_FILENO, events: libc::POLLOUT, revents: 0 };
+    // SAFETY: one valid pollfd for the length of the call; a zero timeout.
+    let ready = unsafe { libc::poll(&mut out, 1, 0) };
+    ready > 0 && out.revents & libc::POLLERR != 0
 }
 
 /// Runs one command.

@@ -21,9 +21,11 @@
 //! process do not see each other's models.
 #![allow(non_snake_case)]
 
+mod kind;
 mod registry;
 
+pub use kind::{MAX_NAME_LEN, ModelKind, Place};
 pub use registry::{
-    Configured, Engine, EngineAt, EngineDef, EngineStep, Flight, MAX_NAME_LEN, Model, ModelKind, Place,
-    PlausibleCheck, Registry, RegistryError, SectionContext, Tolerance,
+    Configured, Engine, EngineAt, EngineDef, EngineStep, Flight, Model, PlausibleCheck, Registry,
+    RegistryError, SectionContext, Tolerance,
 };
