@@ -107,7 +107,7 @@ fn every_power_table_in_the_docs_is_in_today_s_words() {
             }
         }
     }
-    // Not vacuous: docs/cross-validation.md, docs/effects.md and
-    // docs/power.md hold power tables.
+    // Not vacuous: docs/cross-validation.md and docs/power.md hold power
+    // tables (one and ten).
     assert!(tables >= 3, "{tables} power tables found");
 }
