@@ -133,7 +133,7 @@ fn only_the_engines_process_module_starts_processes() {
     for file in
         sources(&root().join("crates")).into_iter().filter(|f| f.components().any(|c| c.as_os_str() == "src"))
     {
-        let text = code_of(&std::fs::read_to_string(&file).expect("readable"));
+        let text = code_of_file(&file);
         if text.contains("Command::new") || text.contains("process::Command") {
             starters.push(
                 file.strip_prefix(root()).expect("under the root").to_string_lossy().replace('\\', "/"),
@@ -404,6 +404,7 @@ fn every_tolerance_in_a_test_is_a_named_constant() {
         let is_src = file.components().any(|c| c.as_os_str() == "src");
         // (its lines blanked before it, so that a line number is the file's).
         let test_code = match text.find("#[cfg(test)]") {
+            _ if is_test_module(&file) => text.clone(),
             Some(at) if is_src => "\n".repeat(text[..at].matches('\n').count()) + &text[at..],
             None if is_src => String::new(),
             _ => text.clone(),
@@ -489,6 +490,26 @@ fn nothing_cites_a_file_a_clone_does_not_have() {
 /// A library file's code: what comes before its test module, without
 /// comment lines (a doc link is no dependency).
 fn code_of(text: &str) -> String {
+    code_before_tests(text)
+}
+
+/// Whether `file` is a test module of its own (`tests.rs`, the file of a
+/// `#[cfg(test)] mod tests;`): all of it is test code.
+fn is_test_module(file: &Path) -> bool {
+    file.file_name().is_some_and(|n| n == "tests.rs") && file.components().any(|c| c.as_os_str() == "src")
+}
+
+/// The library code of `file`: none for a test module of its own, else
+/// [`code_of`] its text.
+fn code_of_file(file: &Path) -> String {
+    if is_test_module(file) {
+        return String::new();
+    }
+    code_of(&std::fs::read_to_string(file).expect("readable"))
+}
+
+/// What comes before a file's test module, without comment lines.
+fn code_before_tests(text: &str) -> String {
     let code = text.split("#[cfg(test)]").next().unwrap_or("");
     code.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n")
 }
@@ -643,7 +664,7 @@ fn module_edges(
     reexported: &BTreeMap<String, String>,
 ) -> BTreeMap<String, Vec<String>> {
     let mut edges: BTreeMap<String, Vec<String>> = BTreeMap::new();
-    for (file, text) in files {
+    for (file, text) in files.iter().filter(|(f, _)| !is_test_module(f)) {
         let Some(module) = module_of(src, file) else { continue };
         let named = named_modules(&code_of(text), reexported);
         edges.entry(module.clone()).or_default().extend(named.into_keys().filter(|m| *m != module));
@@ -698,7 +719,7 @@ fn the_scenario_the_loop_and_the_verdict_know_no_model() {
 fn a_model_is_one_file_of_its_crate_and_one_line_of_the_list() {
     let mut implementers = Vec::new();
     for file in sources(&root().join("crates")) {
-        let text = code_of(&std::fs::read_to_string(&file).expect("readable"));
+        let text = code_of_file(&file);
         let rel = file.strip_prefix(root()).expect("under the root").to_string_lossy().replace('\\', "/");
         if text.contains("impl Model for") {
             implementers.push(rel.clone());
@@ -731,7 +752,7 @@ fn crate_code() -> Vec<(String, String)> {
         .filter(|f| f.components().any(|c| c.as_os_str() == "src"))
         .map(|f| {
             let rel = f.strip_prefix(root()).expect("under the root").to_string_lossy().replace('\\', "/");
-            (rel, code_of(&std::fs::read_to_string(&f).expect("readable")))
+            (rel, code_of_file(&f))
         })
         .collect()
 }
@@ -855,7 +876,7 @@ fn the_verdict_words_nothing() {
     // Not vacuous: the rules' folder holds its files.
     assert!(files.len() > 5, "{files:?}");
     for file in files {
-        let text = code_of(&std::fs::read_to_string(&file).expect("readable"));
+        let text = code_of_file(&file);
         assert!(!text.contains("format!"), "{} words a finding", file.display());
     }
 }

@@ -1,8 +1,6 @@
 //! A model's handle: its place in a registry and its name, held inline
-//! ([`ModelKind`]), and how a record read back finds its registry's
-//! handles ([`Place`]).
-
-use crate::registry::{Registry, RegistryError};
+//! ([`ModelKind`]), and the rules of a name. A record read back is placed
+//! by its registry ([`crate::Place`]).
 
 /// The longest model name, bytes: a handle holds its name inline, so that
 /// it is a small `Copy` value that owns what it says (no name outlives its
@@ -28,7 +26,7 @@ impl ModelKind {
     ///
     /// # Panics
     /// If `name` is longer than [`MAX_NAME_LEN`] (a registration refuses
-    /// such a name first: [`RegistryError::BadName`]); in a constant, at
+    /// such a name first: [`crate::RegistryError::BadName`]); in a constant, at
     /// compile time.
     pub const fn new(index: u16, name: &str) -> Self {
         let bytes = name.as_bytes();
@@ -88,17 +86,17 @@ impl serde::Serialize for ModelKind {
 }
 
 /// The place of a handle read back from a record before its registry
-/// places it ([`Place`]): no registry holds a model there.
+/// places it ([`crate::Place`]): no registry holds a model there.
 pub(crate) const UNPLACED: u16 = u16::MAX;
 
 /// A record's model, read back by its name alone: the handle is placed
-/// by the registry that reads the record ([`Place::place`]); until then
+/// by the registry that reads the record ([`crate::Place::place`]); until then
 /// no registry finds it.
 impl<'de> serde::Deserialize<'de> for ModelKind {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let name = <std::borrow::Cow<'de, str> as serde::Deserialize>::deserialize(d)?;
         if !valid_name(&name) {
-            return Err(serde::de::Error::custom(RegistryError::BadName(name.into_owned())));
+            return Err(serde::de::Error::custom(name_problem(&name)));
         }
         Ok(ModelKind::new(UNPLACED, &name))
     }
@@ -112,31 +110,10 @@ pub(crate) fn valid_name(name: &str) -> bool {
         && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-')
 }
 
-/// A record read back (a shard's rows, a campaign's cases) holds its
-/// models by name; `place` finds each in the registry that reads it, so
-/// that the handles are that registry's (the registry is passed, never
-/// looked up: there is no registry of the process).
-pub trait Place {
-    /// Places every model handle of `self` in `registry`; an error names
-    /// a model it does not hold.
-    fn place(&mut self, registry: &Registry) -> Result<(), String>;
-}
-
-impl Place for ModelKind {
-    fn place(&mut self, registry: &Registry) -> Result<(), String> {
-        *self = registry.parse(self.name())?;
-        Ok(())
-    }
-}
-
-impl<T: Place> Place for Vec<T> {
-    fn place(&mut self, registry: &Registry) -> Result<(), String> {
-        self.iter_mut().try_for_each(|t| t.place(registry))
-    }
-}
-
-impl<T: Place> Place for Option<T> {
-    fn place(&mut self, registry: &Registry) -> Result<(), String> {
-        self.iter_mut().try_for_each(|t| t.place(registry))
-    }
+/// What is wrong with a name `valid_name` refuses, in one line.
+pub(crate) fn name_problem(name: &str) -> String {
+    format!(
+        "model name {name:?}: use at most {MAX_NAME_LEN} lower-case letters, digits and '-' (it names files and \
+         a scenario section)"
+    )
 }

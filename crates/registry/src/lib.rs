@@ -24,8 +24,8 @@
 mod kind;
 mod registry;
 
-pub use kind::{MAX_NAME_LEN, ModelKind, Place};
+pub use kind::{MAX_NAME_LEN, ModelKind};
 pub use registry::{
-    Configured, Engine, EngineAt, EngineDef, EngineStep, Flight, Model, PlausibleCheck, Registry,
+    Configured, Engine, EngineAt, EngineDef, EngineStep, Flight, Model, Place, PlausibleCheck, Registry,
     RegistryError, SectionContext, Tolerance,
 };

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use quadcog_input::{FieldError, Fields};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 
-use crate::kind::{MAX_NAME_LEN, ModelKind, UNPLACED, valid_name};
+use crate::kind::{ModelKind, UNPLACED, name_problem, valid_name};
 
 /// An engine's quick-screen tolerances against the reference over a
 /// scenario at its default settings.
@@ -214,14 +214,40 @@ pub enum RegistryError {
     #[error("a model named {0:?} is registered already")]
     Taken(String),
     /// The name cannot be used.
-    #[error(
-        "model name {0:?}: use at most {max} lower-case letters, digits and '-' (it names files and a scenario section)",
-        max = MAX_NAME_LEN
-    )]
+    #[error("{}", name_problem(.0))]
     BadName(String),
     /// The registry is full.
     #[error("a registry holds at most {} models", UNPLACED)]
     Full,
+}
+
+/// A record read back (a shard's rows, a campaign's cases) holds its
+/// models by name; `place` finds each in the registry that reads it, so
+/// that the handles are that registry's (the registry is passed, never
+/// looked up: there is no registry of the process).
+pub trait Place {
+    /// Places every model handle of `self` in `registry`; an error names
+    /// a model it does not hold.
+    fn place(&mut self, registry: &Registry) -> Result<(), String>;
+}
+
+impl Place for ModelKind {
+    fn place(&mut self, registry: &Registry) -> Result<(), String> {
+        *self = registry.parse(self.name())?;
+        Ok(())
+    }
+}
+
+impl<T: Place> Place for Vec<T> {
+    fn place(&mut self, registry: &Registry) -> Result<(), String> {
+        self.iter_mut().try_for_each(|t| t.place(registry))
+    }
+}
+
+impl<T: Place> Place for Option<T> {
+    fn place(&mut self, registry: &Registry) -> Result<(), String> {
+        self.iter_mut().try_for_each(|t| t.place(registry))
+    }
 }
 
 /// A model with the settings of one scenario ([`Registry::configure`]).
@@ -535,7 +561,7 @@ impl Registry {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kind::Place;
+    use crate::kind::MAX_NAME_LEN;
 
     /// A screen of no particular engine.
     const SCREEN: Tolerance = Tolerance { angles: 1e-4, z: 1e-4, xy_relative: 1e-4 };

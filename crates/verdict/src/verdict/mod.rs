@@ -84,8 +84,6 @@ mod inputs;
 mod model;
 mod outcome;
 mod policy;
-#[cfg(test)]
-mod tests;
 mod window;
 
 use band::band_and_divergence;
@@ -147,3 +145,6 @@ pub fn judge(inputs: &Inputs<'_>, sequences: &[Sequence<'_>]) -> Verdict {
         models,
     }
 }
+
+#[cfg(test)]
+mod tests;
