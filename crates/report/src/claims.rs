@@ -51,7 +51,7 @@ pub fn claims_document(study: &ClaimsStudy) -> String {
     );
     let _ = writeln!(
         w,
-        "## Metrics (`crates/control-studies/src/claims.rs`)\n\n\
+        "## Metrics (`crates/control-studies/src/claims/metrics.rs`)\n\n\
          - **Altitude overshoot**: peak of z above the step target, as a fraction of the step. **2 % \
          settling**: the last time z is outside the 2 % band, provided it then stays inside for 5 s \
          until the end of the run. **Sag**: `z - z_ref` at the tick before the step. **Steady mean** \
@@ -164,7 +164,7 @@ pub fn claims_document(study: &ClaimsStudy) -> String {
     let _ = writeln!(
         w,
         "\n## Verdicts\n\n\
-         Readings of the claims' words (named constants in claims.rs): \"the same response\" is no \
+         Readings of the claims' words (named constants in `crates/control-studies/src/claims/study.rs`): \"the same response\" is no \
          difference above {:.0} % of what is commanded; \"tracks the doublets\" is every half reaching \
          {:.0} % of its amplitude with the right sign; \"removes steady-state error\" is a signed mean \
          error below {:.0} % of the offset a proportional-only loop would keep.\n",
