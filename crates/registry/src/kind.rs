@@ -21,7 +21,7 @@ pub struct ModelKind {
 
 impl ModelKind {
     /// The handle of the model named `name` at place `index`: what
-    /// [`Registry::register`] returns, written as a constant where a list
+    /// [`crate::Registry::register`] returns, written as a constant where a list
     /// of models is fixed (the built-in list).
     ///
     /// # Panics
