@@ -1064,11 +1064,13 @@ fn generated_vehicles_urdfs_mjcf_files_and_shards_reach_a_result_or_one_line() {
     ];
     let mut findings = Vec::new();
     let mut counts = Vec::new();
+    let mut accepted_of = Vec::new();
     for (k, (kind, strategy, some_accepted)) in kinds.iter().enumerate() {
         let cases = CASES * scale;
         let (accepted, found) = run_generated(kind, strategy.clone(), SEED ^ (0x9e00 + k as u64), cases);
         let found_here = found.len();
         findings.extend(found);
+        accepted_of.push(accepted);
         counts.push(format!("{}: {cases} cases, {accepted} accepted", kind.name));
         if *some_accepted {
             assert!(accepted > 0, "{}: nothing accepted", kind.name);
@@ -1077,6 +1079,16 @@ fn generated_vehicles_urdfs_mjcf_files_and_shards_reach_a_result_or_one_line() {
     }
     eprintln!("{}", counts.join("; "));
     assert!(findings.is_empty(), "{} findings:\n{}", findings.len(), findings.join("\n"));
+    // docs/robustness.md says how many were accepted (the cases are the
+    // seed's), at the suite's own scale.
+    if scale == 1 {
+        let page = std::fs::read_to_string(fixtures().join("../docs/robustness.md")).unwrap();
+        let page = page.split_whitespace().collect::<Vec<_>>().join(" ");
+        let [vehicles, urdfs, mjcf, shards] = accepted_of[..] else { panic!("four kinds") };
+        let said =
+            format!("{vehicles} vehicles, {urdfs} URDFs, {mjcf} MJCF files and {shards} shards accepted");
+        assert!(page.contains(&said), "docs/robustness.md does not say: {said}");
+    }
 }
 
 /// Cases a template of the arguments fuzz draws: each a process that
