@@ -1,5 +1,6 @@
-# The image deploy/k8s's Jobs run: the quadcog binary and the shipped
-# fixtures (scenarios name their vehicles by relative path).
+# The image deploy/k8s's Jobs run: the quadcog binary, which carries the
+# shipped scenarios, vehicles, goldens and engines' files, unpacked at build
+# time into its data directory, /opt/quadcog (QUADCOG_DATA; docs/install.md).
 #   docker build -f deploy/k8s/Dockerfile -t quadcog:0.1.0 .
 FROM rust:1-bookworm AS build
 WORKDIR /src
@@ -8,6 +9,7 @@ RUN cargo build --release --locked -p quadcog
 
 FROM debian:bookworm-slim
 COPY --from=build /src/target/release/quadcog /usr/local/bin/quadcog
-COPY --from=build /src/fixtures /opt/quadcog/fixtures
+ENV QUADCOG_DATA=/opt/quadcog
+RUN quadcog data
 WORKDIR /opt/quadcog
 ENTRYPOINT ["quadcog"]

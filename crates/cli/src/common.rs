@@ -45,6 +45,8 @@ pub const DEFAULT_MAX_STEPS: f64 = 1e10;
 pub struct Invocation {
     /// The models every command runs (built-ins, then the engines found).
     pub registry: Arc<Registry>,
+    /// Where the shipped data is read from, ready to read.
+    pub data: quadcog_input::DataDir,
     /// `--max-duration`, s.
     pub max_duration: f64,
     /// `--max-steps`.

@@ -5,6 +5,7 @@
 //! quadcog compare paper-payload-0.2kg --out out/
 //! quadcog run paper-payload-0.2kg --model welded --out out/
 //! quadcog scenarios
+//! quadcog data
 //! quadcog golden [--update]
 //! quadcog claims
 //! quadcog mutants
@@ -22,6 +23,7 @@ use clap::{Parser, Subcommand};
 use quadcog_registry::Registry;
 
 mod common;
+mod data;
 mod preflight;
 mod shard;
 mod shards;
@@ -33,6 +35,7 @@ mod cmd {
     pub mod check;
     pub mod claims;
     pub mod compare;
+    pub mod data;
     pub mod effects;
     pub mod events;
     pub mod export;
@@ -71,8 +74,8 @@ struct Cli {
     max_steps: f64,
     /// A folder of outside engines (each `NAME/engine.toml`), or one
     /// engine's folder; repeatable. QUADCOG_ENGINES adds more
-    /// (':'-separated); the shipped `engines/` are always read
-    /// (docs/engines.md).
+    /// (':'-separated); the shipped `engines/` of the data directory
+    /// (`quadcog data`) are always read (docs/engines.md).
     #[arg(long, global = true, value_name = "DIR")]
     engines: Vec<std::path::PathBuf>,
     /// The models to fly, comma-separated: the built-ins (equations,
@@ -108,7 +111,7 @@ fn prescan(args: &[std::ffi::OsString]) -> (Vec<std::path::PathBuf>, Vec<String>
 /// of the shipped folder, QUADCOG_ENGINES and `--engines`, flying the
 /// built-ins or `--models`.
 fn registry(engines: &[std::path::PathBuf], models: &[String]) -> anyhow::Result<Registry> {
-    let shipped = std::path::PathBuf::from(quadcog_engines::SHIPPED_ENGINES);
+    let shipped = quadcog_input::engines_dir();
     let mut folders = vec![std::fs::canonicalize(&shipped).unwrap_or(shipped)];
     if let Some(paths) = std::env::var_os("QUADCOG_ENGINES") {
         folders.extend(std::env::split_paths(&paths).filter(|p| !p.as_os_str().is_empty()));
@@ -152,6 +155,7 @@ enum Command {
     Export(cmd::export::Args),
     Import(cmd::import::Args),
     Claims(cmd::claims::Args),
+    Data(cmd::data::Args),
 }
 
 /// The command line, its model arguments offering the models of
@@ -187,6 +191,15 @@ fn parse(registry: &Registry) -> Result<Cli, ExitCode> {
 }
 
 fn main() -> ExitCode {
+    // The shipped data: a checkout's, QUADCOG_DATA's, or this binary's own
+    // copy, unpacked on first use.
+    let data = match data::ready() {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("error: {}", one_line(&e));
+            return ExitCode::from(2);
+        }
+    };
     // The models every command runs: the one registry of the process.
     let (engines, models) = prescan(&std::env::args_os().collect::<Vec<_>>());
     let registry = match registry(&engines, &models) {
@@ -214,7 +227,7 @@ fn main() -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let cx = common::Invocation { registry, max_duration: cli.max_duration, max_steps: cli.max_steps };
+    let cx = common::Invocation { registry, data, max_duration: cli.max_duration, max_steps: cli.max_steps };
     // On SIGINT, SIGTERM or SIGHUP: `run` stops at its next check and
     // ends with its error, exit 130; any other command, or a `run` that
     // has not stopped within STOP_GRACE (a tick that never ends: a second
@@ -317,5 +330,6 @@ fn dispatch(command: Command, cx: &common::Invocation) -> anyhow::Result<common:
         Command::Export(args) => cmd::export::run(args, cx),
         Command::Import(args) => cmd::import::run(args),
         Command::Claims(args) => cmd::claims::run(args, cx),
+        Command::Data(args) => cmd::data::run(args, &cx.data),
     }
 }

@@ -16,7 +16,7 @@
 mod plant;
 pub use plant::FAULT_VARIABLE;
 mod process;
-pub use process::{SHIPPED_ENGINES, end_all, end_idle};
+pub use process::{end_all, end_idle};
 mod protocol;
 mod registration;
 mod spec;

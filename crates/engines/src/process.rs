@@ -20,10 +20,6 @@ use std::time::{Duration, Instant};
 use crate::protocol::{MAX_LINE, STATE_LEN, frame, state_of};
 use crate::spec::EngineSpec;
 
-/// The shipped engines' folder, which holds the Python helper
-/// `quadcog_engine.py` that every engine process finds on its PYTHONPATH.
-pub const SHIPPED_ENGINES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../engines");
-
 /// How long an engine may take to exit once its input is closed, before it
 /// is killed.
 const EXIT_GRACE: Duration = Duration::from_secs(2);
@@ -302,16 +298,18 @@ impl Drop for Link {
 
 impl Link {
     /// Starts `spec`'s engine (its folder as the working directory, the
-    /// shipped helper on its PYTHONPATH) for a run whose files are `files`.
+    /// shipped helper `quadcog_engine.py` of the data directory's
+    /// `engines/` on its PYTHONPATH) for a run whose files are `files`.
     pub(crate) fn spawn(spec: &EngineSpec, files: PathBuf) -> Result<Self, String> {
         static PROCESSES: AtomicU64 = AtomicU64::new(0);
+        let shipped = quadcog_input::engines_dir();
         let python_path = match std::env::var_os("PYTHONPATH") {
             Some(p) if !p.is_empty() => {
-                let mut paths = vec![PathBuf::from(SHIPPED_ENGINES)];
+                let mut paths = vec![shipped.clone()];
                 paths.extend(std::env::split_paths(&p));
-                std::env::join_paths(paths).unwrap_or_else(|_| SHIPPED_ENGINES.into())
+                std::env::join_paths(paths).unwrap_or_else(|_| shipped.into())
             }
-            _ => SHIPPED_ENGINES.into(),
+            _ => shipped.into(),
         };
         let program = spec.program();
         let spawned = Command::new(&program)

@@ -18,11 +18,13 @@
 //! assert_eq!(err.to_string(), "scenario.toml: duration: must be positive, got -1");
 //! ```
 
+pub mod data;
 pub mod exact;
 mod field;
 mod read;
 mod toml_input;
 
+pub use data::{DataDir, DataFrom, data_dir, engines_dir, fixtures_dir};
 pub use field::{FieldError, Fields, MAX_MESSAGE_DIGITS, clip, short, shorten_numbers};
 pub use read::{
     MAX_DOC_BYTES, MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, is_input, open_bounded, read_text,

@@ -1,12 +1,4 @@
-use super::*;
-
-/// The workspace's `fixtures/` folder (override with `QUADCOG_FIXTURES`).
-pub fn fixtures_dir() -> PathBuf {
-    std::env::var_os("QUADCOG_FIXTURES").map(PathBuf::from).unwrap_or_else(|| {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
-        dir.canonicalize().unwrap_or(dir)
-    })
-}
+pub use quadcog_input::fixtures_dir;
 
 /// Names of the shipped scenarios (`fixtures/scenarios/*.toml`), sorted.
 pub fn shipped_names() -> Vec<String> {
