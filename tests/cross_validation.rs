@@ -326,19 +326,7 @@ fn mutation_guard_on_the_verdict() {
                     }
                 });
                 let expected = if m.acts_in(scenario) { Outcome::Fail } else { Outcome::Pass };
-                let found: Vec<String> = v
-                    .models
-                    .iter()
-                    .map(|x| {
-                        let how = match &x.finding {
-                            quadcog_verdict::Finding::OutsideBand { channel, t, .. } => {
-                                format!("{} {channel} at {t:.3} s", x.rule.name())
-                            }
-                            _ => x.rule.name().to_owned(),
-                        };
-                        format!("{}: {} {how}", x.model, x.outcome.label())
-                    })
-                    .collect();
+                let found = outcomes(&v);
                 rows.lock().unwrap().push((format!("{} | {}", m.name(), scenario.name()), found.join("; ")));
                 v.models
                     .iter()
@@ -361,7 +349,29 @@ fn mutation_guard_on_the_verdict() {
             })
             .collect()
     });
-    let mut rows = rows.into_inner().unwrap();
+    the_page_holds(rows.into_inner().unwrap());
+}
+
+/// Each engine model's outcome and the rule that decided it (the band's
+/// column, where it is farthest outside).
+fn outcomes(v: &quadcog_verdict::Verdict) -> Vec<String> {
+    v.models
+        .iter()
+        .map(|x| {
+            let how = match &x.finding {
+                quadcog_verdict::Finding::OutsideBand { channel, t, .. } => {
+                    format!("{} {channel} at {t:.3} s", x.rule.name())
+                }
+                _ => x.rule.name().to_owned(),
+            };
+            format!("{}: {} {how}", x.model, x.outcome.label())
+        })
+        .collect()
+}
+
+/// docs/cross-validation.md holds the guard's table of `rows` (else the
+/// page renewed is written beside the build, to review and copy).
+fn the_page_holds(mut rows: Vec<(String, String)>) {
     rows.sort();
     let mut table = String::from(
         "| mutant | scenario | each engine model: outcome, rule (the band's column, where it is farthest outside) |\n|---|---|---|\n",

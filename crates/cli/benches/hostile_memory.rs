@@ -86,6 +86,50 @@ struct Kind<'a> {
 fn main() {
     let dir = std::env::temp_dir().join(format!("quadcog-bench-memory-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("a folder");
+    let files = hostile_files(&dir);
+    println!("{:<34} {:>10} {:>12} {:>12} {:>7}", "input", "bytes", "peak", "baseline", "ratio");
+    let mut worst = 0;
+    // `check` reads a vehicle, a scenario or an MJCF file; a URDF is read
+    // by `import` (it has no actuators to check).
+    let like = fixtures().join("vehicles/crazyflie2-plus.toml");
+    let out = dir.join("imported.toml");
+    let read = |ext: &str, file: &Path| -> (Option<i32>, u64) {
+        let file = file.to_str().unwrap();
+        match ext {
+            "urdf" => peak(&[
+                "import",
+                file,
+                "--like",
+                like.to_str().unwrap(),
+                "--rotors",
+                "prop_front,prop_right,prop_rear,prop_left",
+                "--out",
+                out.to_str().unwrap(),
+            ]),
+            _ => peak(&["check", file]),
+        }
+    };
+    for (name, ext, h, s, size) in files {
+        let (code, bytes) = read(ext, &h);
+        let (_, base) = read(ext, &s);
+        assert_eq!(code, Some(2), "{name}: refused");
+        println!(
+            "{name:<34} {size:>10} {:>9.1} MB {:>9.1} MB {:>6.1}x",
+            bytes as f64 / 1e6,
+            base as f64 / 1e6,
+            bytes as f64 / base as f64
+        );
+        worst = worst.max(bytes);
+    }
+    worst = worst.max(grown_shard(&dir));
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(worst < MAX_PEAK_BYTES, "a peak of {worst} bytes, over {MAX_PEAK_BYTES}");
+}
+
+/// A hostile file of each kind (grown to its reader's limit) beside the
+/// shipped one it grew from: each kind's name, extension, the two paths
+/// and the hostile one's size.
+fn hostile_files(dir: &Path) -> Vec<(&'static str, &'static str, PathBuf, PathBuf, u64)> {
     let f = fixtures();
     let vehicle = std::fs::read_to_string(f.join("vehicles/paper.toml")).expect("paper");
     let scenario =
@@ -136,7 +180,7 @@ fn main() {
             room: xml_room,
         },
     ];
-    let files: Vec<(&str, &str, PathBuf, PathBuf, u64)> = kinds
+    kinds
         .into_iter()
         .enumerate()
         .map(|(i, k)| {
@@ -146,44 +190,14 @@ fn main() {
             std::fs::write(&s, k.text).expect("written");
             (k.name, k.ext, h.clone(), s, std::fs::metadata(&h).expect("written").len())
         })
-        .collect();
-    println!("{:<34} {:>10} {:>12} {:>12} {:>7}", "input", "bytes", "peak", "baseline", "ratio");
-    let mut worst = 0;
-    // `check` reads a vehicle, a scenario or an MJCF file; a URDF is read
-    // by `import` (it has no actuators to check).
-    let like = f.join("vehicles/crazyflie2-plus.toml");
-    let out = dir.join("imported.toml");
-    let read = |ext: &str, file: &Path| -> (Option<i32>, u64) {
-        let file = file.to_str().unwrap();
-        match ext {
-            "urdf" => peak(&[
-                "import",
-                file,
-                "--like",
-                like.to_str().unwrap(),
-                "--rotors",
-                "prop_front,prop_right,prop_rear,prop_left",
-                "--out",
-                out.to_str().unwrap(),
-            ]),
-            _ => peak(&["check", file]),
-        }
-    };
-    for (name, ext, h, s, size) in files {
-        let (code, bytes) = read(ext, &h);
-        let (_, base) = read(ext, &s);
-        assert_eq!(code, Some(2), "{name}: refused");
-        println!(
-            "{name:<34} {size:>10} {:>9.1} MB {:>9.1} MB {:>6.1}x",
-            bytes as f64 / 1e6,
-            base as f64 / 1e6,
-            bytes as f64 / base as f64
-        );
-        worst = worst.max(bytes);
-    }
-    // A shard part at its limit: a one-cell sweep's item repeated (each
-    // parsed and held; the part is refused once read, its items' indices
-    // repeat). Its baseline: the part it was grown from.
+        .collect()
+}
+
+/// A shard part at its limit: a one-cell sweep's item repeated (each
+/// parsed and held; the part is refused once read, its items' indices
+/// repeat), merged beside its baseline, the part it was grown from; its
+/// peak.
+fn grown_shard(dir: &Path) -> u64 {
     let seed = dir.join("seed");
     let made = Command::new(env!("CARGO_BIN_EXE_quadcog"))
         .args(["sweep", "--mass", "0.2", "--x", "0", "--z", "-0.15", "--shard", "0/1", "--out"])
@@ -217,7 +231,5 @@ fn main() {
         base as f64 / 1e6,
         bytes as f64 / base as f64
     );
-    worst = worst.max(bytes);
-    let _ = std::fs::remove_dir_all(&dir);
-    assert!(worst < MAX_PEAK_BYTES, "a peak of {worst} bytes, over {MAX_PEAK_BYTES}");
+    bytes
 }

@@ -31,7 +31,7 @@ pub const DEFAULT_MAX_DURATION: f64 = 600.0;
 /// Default of `--max-steps`: the integration steps a command may ask for.
 /// The heaviest shipped study (`compare paper-payload-0.2kg` at its worst:
 /// every refinement the verdict may add) asks for 2.112e7 (docs/
-/// performance.md, checked by `hostile.rs`); the same at
+/// performance.md, checked by the `hostile` tests); the same at
 /// 600 s, 6.3e8; `power` of it, 3.9e8 at least; a sweep of half a million
 /// of its cells, 1e10. Measured by `quadcog run` on two busy cores, an
 /// equations step costs at most 2 us (20 s in 0.04 s) and a welded step

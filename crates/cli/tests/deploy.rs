@@ -66,23 +66,8 @@ fn the_indexed_job_is_consistent_and_its_pods_merge_into_the_unsharded_campaign(
     );
     let out = after("--out");
     let shard_prefix = out.strip_suffix("$(JOB_COMPLETION_INDEX)").expect("--out ends in the index");
-    // The merge reads every shard's folder and runs the same image.
-    let merge_pod = &merge["spec"]["template"]["spec"];
-    let merge_container = &merge_pod["containers"][0];
-    assert_eq!(merge_container["image"], container["image"], "the merge must run the build that ran");
-    let merge_line = strings(&merge_container["args"]).join(" ");
-    let merged = merge_line
-        .strip_prefix(&format!("exec quadcog merge {shard_prefix}* --out "))
-        .unwrap_or_else(|| panic!("the merge reads {shard_prefix}*: {merge_line}"));
-    // One volume, the claim the PVC manifest makes, at the same path.
-    let claim = pvc["metadata"]["name"].as_str().expect("a claim name");
-    for p in [pod, merge_pod] {
-        assert_eq!(p["volumes"][0]["persistentVolumeClaim"]["claimName"].as_str(), Some(claim));
-        assert_eq!(p["restartPolicy"].as_str(), Some("Never"));
-    }
+    let merged = the_merge_reads_the_shards_on_their_volume(&merge, &pvc, pod, container, shard_prefix, &out);
     let mount = container["volumeMounts"][0]["mountPath"].as_str().expect("a mount");
-    assert_eq!(merge_container["volumeMounts"][0]["mountPath"].as_str(), Some(mount));
-    assert!(out.starts_with(mount) && merged.starts_with(mount), "both write on the volume");
 
     // The pods, here: /runs is a temporary folder, the cases fewer.
     let root = std::env::temp_dir().join(format!("quadcog-k8s-{}", std::process::id()));
@@ -129,18 +114,50 @@ fn the_indexed_job_is_consistent_and_its_pods_merge_into_the_unsharded_campaign(
     let o = quadcog()
         .arg("merge")
         .args(&shards)
-        .args(["--out", local(merged).to_str().unwrap()])
+        .args(["--out", local(&merged).to_str().unwrap()])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for file in ["campaign.csv", "campaign.md"] {
         let (a, b) = (
             std::fs::read(root.join("whole").join(file)).unwrap(),
-            std::fs::read(local(merged).join(file)).unwrap(),
+            std::fs::read(local(&merged).join(file)).unwrap(),
         );
         assert!(a == b, "{file}: the merged pods differ from the unsharded campaign");
     }
     std::fs::remove_dir_all(&root).unwrap();
+}
+
+/// The merge Job reads every shard's folder, runs the same image and
+/// mounts the same claim at the same path as the shards; the folder it
+/// writes.
+fn the_merge_reads_the_shards_on_their_volume(
+    merge: &Value,
+    pvc: &Value,
+    pod: &Value,
+    container: &Value,
+    shard_prefix: &str,
+    out: &str,
+) -> String {
+    // The merge reads every shard's folder and runs the same image.
+    let merge_pod = &merge["spec"]["template"]["spec"];
+    let merge_container = &merge_pod["containers"][0];
+    assert_eq!(merge_container["image"], container["image"], "the merge must run the build that ran");
+    let merge_line = strings(&merge_container["args"]).join(" ");
+    let merged = merge_line
+        .strip_prefix(&format!("exec quadcog merge {shard_prefix}* --out "))
+        .unwrap_or_else(|| panic!("the merge reads {shard_prefix}*: {merge_line}"))
+        .to_owned();
+    // One volume, the claim the PVC manifest makes, at the same path.
+    let claim = pvc["metadata"]["name"].as_str().expect("a claim name");
+    for p in [pod, merge_pod] {
+        assert_eq!(p["volumes"][0]["persistentVolumeClaim"]["claimName"].as_str(), Some(claim));
+        assert_eq!(p["restartPolicy"].as_str(), Some("Never"));
+    }
+    let mount = container["volumeMounts"][0]["mountPath"].as_str().expect("a mount");
+    assert_eq!(merge_container["volumeMounts"][0]["mountPath"].as_str(), Some(mount));
+    assert!(out.starts_with(mount) && merged.starts_with(mount), "both write on the volume");
+    merged
 }
 
 /// The Slurm job script refuses to run outside an array, or in an array

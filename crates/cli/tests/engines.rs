@@ -239,39 +239,6 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
             "{err}"
         );
     }
-    // A controller period the engine file's step does not divide (the
-    // rogue's 1 ms against 0.5 ms): the step is fitted to it and the
-    // scenario flies; a section that sets a step that does not divide it
-    // is refused before any run; one that sets a divisor flies.
-    let half = dir.join("half-ms.toml");
-    let half_text = std::fs::read_to_string(scenario(&dir))
-        .unwrap()
-        .replace("duration = 4.0", "duration = 0.2\nts = 0.0005");
-    std::fs::write(&half, &half_text).unwrap();
-    let quick = || {
-        let _ = std::fs::remove_dir_all(dir.join("half"));
-        quadcog()
-            .arg("--engines")
-            .arg(test_engines())
-            .args(["compare", half.to_str().unwrap(), "--quick", "--models", "rogue", "--out"])
-            .arg(dir.join("half"))
-            .output()
-            .unwrap()
-    };
-    let o = quick();
-    assert!(dir.join("half/report.md").is_file(), "the step fitted to the period: {}", text(&o));
-    std::fs::write(&half, format!("{half_text}\n[integration.rogue]\ndt = 1e-3\n")).unwrap();
-    let o = quick();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    assert!(
-        err.contains("the engine rogue cannot fly this scenario: its step 0.001 s (set in [integration.rogue]) does not divide the controller period 0.0005 s"),
-        "{err}"
-    );
-    std::fs::write(&half, format!("{half_text}\n[integration.rogue]\ndt = 2.5e-4\n")).unwrap();
-    let o = quick();
-    assert!(dir.join("half/report.md").is_file(), "{}", text(&o));
     // The documents' power tables are the built-in models': `--doc`
     // refuses an engine rather than leave it out in silence.
     let o = quadcog()
@@ -320,6 +287,44 @@ fn a_scenario_needing_what_an_engine_lacks_is_refused_before_any_run() {
         err.contains("--models: unknown model \"nope\": expected one of equations, compound, welded"),
         "{err}"
     );
+}
+
+/// A controller period the engine file's step does not divide (the
+/// rogue's 1 ms against 0.5 ms): the step is fitted to it and the scenario
+/// flies; a section that sets a step that does not divide it is refused
+/// before any run; one that sets a divisor flies.
+#[test]
+fn an_engine_s_step_is_fitted_to_the_controller_period_or_refused() {
+    let dir = temp_dir("period");
+    let half = dir.join("half-ms.toml");
+    let half_text = std::fs::read_to_string(scenario(&dir))
+        .unwrap()
+        .replace("duration = 4.0", "duration = 0.2\nts = 0.0005");
+    std::fs::write(&half, &half_text).unwrap();
+    let quick = || {
+        let _ = std::fs::remove_dir_all(dir.join("half"));
+        quadcog()
+            .arg("--engines")
+            .arg(test_engines())
+            .args(["compare", half.to_str().unwrap(), "--quick", "--models", "rogue", "--out"])
+            .arg(dir.join("half"))
+            .output()
+            .unwrap()
+    };
+    let o = quick();
+    assert!(dir.join("half/report.md").is_file(), "the step fitted to the period: {}", text(&o));
+    std::fs::write(&half, format!("{half_text}\n[integration.rogue]\ndt = 1e-3\n")).unwrap();
+    let o = quick();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("the engine rogue cannot fly this scenario: its step 0.001 s (set in [integration.rogue]) does not divide the controller period 0.0005 s"),
+        "{err}"
+    );
+    std::fs::write(&half, format!("{half_text}\n[integration.rogue]\ndt = 2.5e-4\n")).unwrap();
+    let o = quick();
+    assert!(dir.join("half/report.md").is_file(), "{}", text(&o));
 }
 
 /// An engine that fails (the rogue's crash at tick 100) is no finding: a

@@ -9,7 +9,7 @@ use quadcog_input::short;
 use quadcog_plant::{BodyState, Input, MOTOR_COUNT, MotorLoads, Plant};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 
-use crate::process::Link;
+use crate::process::{Link, LinkError};
 use crate::protocol::{
     ADVANCE, CARRY, CARRY_LEN, Feature, NEXT, OLDEST_PROTOCOL, PROTOCOL_VERSION, RESET, RESET_LEN, STATE_LEN,
     Welcome, frame,
@@ -32,14 +32,12 @@ pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-6;
 
 /// A fresh folder for one run's vehicle files, in the temporary folder
 /// (`TMPDIR`), which must exist: quadcog makes no folder above its own.
-fn run_folder(engine: &str) -> Result<PathBuf, String> {
+fn run_folder(engine: &str) -> Result<PathBuf, LinkError> {
     static RUNS: AtomicU64 = AtomicU64::new(0);
     let n = RUNS.fetch_add(1, Ordering::Relaxed);
     let tmp = std::env::temp_dir();
     let dir = tmp.join(format!("quadcog-{engine}-{}-{n}", std::process::id()));
-    std::fs::create_dir(&dir).map_err(|e| {
-        format!("cannot make a folder for its files in {} (TMPDIR, which must exist): {e}", tmp.display())
-    })?;
+    std::fs::create_dir(&dir).map_err(|e| LinkError::Folder { dir: tmp.clone(), error: e.to_string() })?;
     Ok(dir)
 }
 
@@ -59,13 +57,13 @@ fn hello(
     vehicle: &Vehicle,
     dt: f64,
     refinement: u32,
-) -> Result<(PathBuf, String), String> {
+) -> Result<(PathBuf, String), LinkError> {
     let files = run_folder(&spec.name)?;
-    let write = |name: &str, text: &str| -> Result<PathBuf, String> {
+    let write = |name: &str, text: &str| -> Result<PathBuf, LinkError> {
         let path = files.join(name);
         std::fs::write(&path, text).map_err(|e| {
             let _ = std::fs::remove_dir_all(&files);
-            format!("cannot write {}: {e}", path.display())
+            LinkError::Write { path: path.clone(), error: e.to_string() }
         })?;
         Ok(path)
     };
@@ -78,8 +76,11 @@ fn hello(
         Ok(text) if inspection.physical => Some(write("vehicle.urdf", &text)?),
         _ => None,
     };
-    let inspect =
-        write("inspect.json", &serde_json::to_string_pretty(&inspection).map_err(|e| e.to_string())?)?;
+    let inspect = write(
+        "inspect.json",
+        &serde_json::to_string_pretty(&inspection)
+            .map_err(|e| LinkError::Write { path: files.join("inspect.json"), error: e.to_string() })?,
+    )?;
     let hello = serde_json::json!({
         "protocol": PROTOCOL_VERSION,
         "engine": spec.name,
@@ -98,7 +99,12 @@ fn hello(
 /// one (the hello); the link, or why not. A kept process that does not
 /// welcome the run is ended and a new one asked instead, so that a kept
 /// process never changes what a run says.
-fn start(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Result<(Link, Welcome), String> {
+fn start(
+    spec: &EngineSpec,
+    vehicle: &Vehicle,
+    dt: f64,
+    refinement: u32,
+) -> Result<(Link, Welcome), LinkError> {
     if let Some(mut link) = crate::process::take_idle(spec) {
         let (files, hello) = hello(spec, vehicle, dt, refinement)?;
         link.run_starts(files);
@@ -109,7 +115,7 @@ fn start(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Resu
             // again, and none of this engine is kept from now on.
             Err(e) => {
                 drop(link);
-                crate::process::keep_none(spec, &e);
+                crate::process::keep_none(spec, &e.to_string());
             }
         }
     }
@@ -117,7 +123,12 @@ fn start(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Resu
 }
 
 /// [`start`] in a new process.
-fn fresh(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Result<(Link, Welcome), String> {
+fn fresh(
+    spec: &EngineSpec,
+    vehicle: &Vehicle,
+    dt: f64,
+    refinement: u32,
+) -> Result<(Link, Welcome), LinkError> {
     let (files, hello) = hello(spec, vehicle, dt, refinement)?;
     let mut link = Link::spawn(spec, files)?;
     link.send_with_line(&[], &hello)?;
@@ -126,24 +137,30 @@ fn fresh(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Resu
 }
 
 /// The engine's welcome, checked against its file.
-fn greeted(spec: &EngineSpec, link: &mut Link) -> Result<Welcome, String> {
+fn greeted(spec: &EngineSpec, link: &mut Link) -> Result<Welcome, LinkError> {
     let line = link.welcome_line()?;
     let welcome: Welcome = serde_json::from_str(&line).map_err(|e| {
         let quoted: String = line.chars().take(80).collect();
-        format!("sent a malformed welcome ({e}): {quoted:?}")
+        LinkError::Protocol(format!("sent a malformed welcome ({e}): {quoted:?}"))
     })?;
     let who = format!("{} {}", welcome.engine, welcome.version);
     if !(OLDEST_PROTOCOL..=PROTOCOL_VERSION).contains(&welcome.protocol) {
-        return Err(format!(
+        return Err(LinkError::Protocol(format!(
             "{who} speaks protocol {}, quadcog {OLDEST_PROTOCOL} to {PROTOCOL_VERSION}",
             welcome.protocol
-        ));
+        )));
     }
     if welcome.order != spec.order {
-        return Err(format!("{who} says its order is {}, its engine.toml {}", welcome.order, spec.order));
+        return Err(LinkError::Protocol(format!(
+            "{who} says its order is {}, its engine.toml {}",
+            welcome.order, spec.order
+        )));
     }
     if let Some(f) = spec.features.iter().find(|f| !welcome.features.contains(f)) {
-        return Err(format!("{who} does not support {}, which its engine.toml claims", f.describe()));
+        return Err(LinkError::Protocol(format!(
+            "{who} does not support {}, which its engine.toml claims",
+            f.describe()
+        )));
     }
     link.protocol = welcome.protocol;
     Ok(welcome)
@@ -153,7 +170,7 @@ fn greeted(spec: &EngineSpec, link: &mut Link) -> Result<Welcome, String> {
 pub(crate) struct OutsidePlant {
     vehicle: Vehicle,
     link: Option<Link>,
-    fault: Option<String>,
+    fault: Option<LinkError>,
     state: BodyState,
     /// The engine's acting thrusts, after an advance with motor lag.
     lagged_thrust: Option<[f64; MOTOR_COUNT]>,
@@ -200,7 +217,7 @@ impl OutsidePlant {
         }
     }
 
-    fn fail(&mut self, what: String) {
+    fn fail(&mut self, what: LinkError) {
         if self.fault.is_none() {
             self.fault = Some(what);
         }
@@ -208,22 +225,25 @@ impl OutsidePlant {
     }
 
     /// Reads a state frame into the state, or fails.
-    fn take_state(&mut self, values: [f64; STATE_LEN]) -> Result<(), String> {
+    fn take_state(&mut self, values: [f64; STATE_LEN]) -> Result<(), LinkError> {
         if let Some(i) = values.iter().position(|x| !x.is_finite()) {
             const NAMES: [&str; STATE_LEN] = [
                 "p_GO_G.x", "p_GO_G.y", "p_GO_G.z", "q_GB.w", "q_GB.i", "q_GB.j", "q_GB.k", "v_GO_B.x",
                 "v_GO_B.y", "v_GO_B.z", "w_GB_B.x", "w_GB_B.y", "w_GB_B.z", "F_1", "F_2", "F_3", "F_4",
             ];
-            return Err(format!("sent a non-finite state: {} = {}", NAMES[i], values[i]));
+            return Err(LinkError::Protocol(format!(
+                "sent a non-finite state: {} = {}",
+                NAMES[i], values[i]
+            )));
         }
         let q = Quaternion::new(values[3], values[4], values[5], values[6]);
         let norm = q.norm();
         if (norm - 1.0).abs() > QUATERNION_NORM_TOLERANCE {
-            return Err(format!(
+            return Err(LinkError::Protocol(format!(
                 "sent a quaternion of norm {}, not of norm 1 within {QUATERNION_NORM_TOLERANCE:e} (normalise it \
                  before sending)",
                 short(norm)
-            ));
+            )));
         }
         self.state = BodyState {
             p_GO_G: Vector3::new(values[0], values[1], values[2]),
@@ -261,7 +281,7 @@ impl Plant for OutsidePlant {
         // The motors start again from the next command.
         self.lagged_thrust = None;
         if let Err(e) = result {
-            self.fail(format!("at its reset: {e}"));
+            self.fail(LinkError::At { when: "at its reset", error: Box::new(e) });
         }
     }
 
@@ -284,14 +304,14 @@ impl Plant for OutsidePlant {
             return;
         }
         if input.wind_G != Vector3::zeros() && !self.features.contains(&Feature::Wind) {
-            self.fail(format!("does not support {}, which the scenario asks for", Feature::Wind.describe()));
+            self.fail(LinkError::Unsupported(format!(
+                "{}, which the scenario asks for",
+                Feature::Wind.describe()
+            )));
             return;
         }
         if !divides(self.dt, dt) {
-            self.fail(format!(
-                "cannot advance the controller period {dt} s in whole steps of {} s: choose a dt that divides it (engine.toml, or [integration.{}] dt)",
-                self.dt, self.spec.name
-            ));
+            self.fail(LinkError::Step { period: dt, dt: self.dt, engine: self.spec.name.clone() });
             return;
         }
         let a = self.vehicle.actuator();
@@ -311,7 +331,7 @@ impl Plant for OutsidePlant {
     }
 
     fn fault(&self) -> Option<String> {
-        self.fault.clone()
+        self.fault.as_ref().map(LinkError::to_string)
     }
 }
 
@@ -340,7 +360,7 @@ impl VehiclePlant for OutsidePlant {
         self.vehicle = vehicle.clone();
         self.state = *state;
         if !self.features.contains(&Feature::PayloadEvents) {
-            self.fail(format!("does not support {}", Feature::PayloadEvents.describe()));
+            self.fail(LinkError::Unsupported(Feature::PayloadEvents.describe().to_owned()));
             return;
         }
         let Some(link) = self.link.as_mut() else { return };
@@ -363,7 +383,7 @@ impl VehiclePlant for OutsidePlant {
         values[11..].copy_from_slice(&state_values(state));
         let result = link.send(&values).and_then(|()| link.state()).and_then(|v| self.take_state(v));
         if let Err(e) = result {
-            self.fail(format!("at a payload change: {e}"));
+            self.fail(LinkError::At { when: "at a payload change", error: Box::new(e) });
         }
     }
 }

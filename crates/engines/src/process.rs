@@ -14,11 +14,48 @@ use std::os::unix::process::CommandExt;
 use std::path::PathBuf;
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::protocol::{MAX_LINE, STATE_LEN, frame, state_of};
 use crate::spec::EngineSpec;
+
+/// Why an engine's run cannot go on, in the words that follow the engine's
+/// name (`the engine mujoco ...`).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub(crate) enum LinkError {
+    /// The run's folder could not be made.
+    #[error("cannot make a folder for its files in {} (TMPDIR, which must exist): {error}", .dir.display())]
+    Folder { dir: PathBuf, error: String },
+    /// A file of the run could not be written.
+    #[error("cannot write {}: {error}", .path.display())]
+    Write { path: PathBuf, error: String },
+    /// The engine's program could not be started.
+    #[error("cannot start {} ({error}; command in {})", .program.display(), .file.display())]
+    Start { program: PathBuf, error: String, file: PathBuf },
+    /// The engine did not answer within its timeout, and was killed.
+    #[error("did not answer within {seconds} s (timeout in engine.toml); killed")]
+    Overdue { seconds: f64 },
+    /// The engine's pipe failed: how it ended, with its last word.
+    #[error("{0}")]
+    Ended(String),
+    /// The engine said what the protocol does not allow.
+    #[error("{0}")]
+    Protocol(String),
+    /// The run asks for what the engine does not support.
+    #[error("does not support {0}")]
+    Unsupported(String),
+    /// The engine's step does not divide the controller period.
+    #[error(
+        "cannot advance the controller period {period} s in whole steps of {dt} s: choose a dt that divides it \
+         (engine.toml, or [integration.{engine}] dt)"
+    )]
+    Step { period: f64, dt: f64, engine: String },
+    /// One of the above, at a moment of the run.
+    #[error("{when}: {error}")]
+    At { when: &'static str, error: Box<LinkError> },
+}
 
 /// How long an engine may take to exit once its input is closed, before it
 /// is killed.
@@ -162,7 +199,7 @@ pub(crate) fn take_idle(spec: &EngineSpec) -> Option<Link> {
         let running = waitable(&link.child()) == Some(false);
         if running {
             link.timeout = Duration::from_secs_f64(spec.timeout);
-            lock(&link.stderr).clear();
+            link.stderr.clear();
             return Some(link);
         }
     }
@@ -221,7 +258,9 @@ pub(crate) struct Link {
     stdin: Option<ChildStdin>,
     stdout: BufReader<ChildStdout>,
     watch: Arc<Watch>,
-    stderr: Arc<Mutex<Vec<String>>>,
+    /// The watchdog's thread, joined when the link ends.
+    watchdog: Option<JoinHandle<()>>,
+    stderr: Stderr,
     timeout: Duration,
     /// The files of the run it flies.
     files: Option<PathBuf>,
@@ -248,7 +287,8 @@ struct Watch {
 const WATCH_PERIOD: Duration = Duration::from_millis(50);
 
 impl Watch {
-    fn start(child: Arc<Mutex<Child>>) -> Arc<Self> {
+    /// The watchdog of `child`, and its thread.
+    fn start(child: Arc<Mutex<Child>>) -> (Arc<Self>, JoinHandle<()>) {
         let watch = Arc::new(Self {
             deadline: AtomicU64::new(0),
             start: Instant::now(),
@@ -256,9 +296,11 @@ impl Watch {
             done: AtomicBool::new(false),
         });
         let w = Arc::clone(&watch);
-        std::thread::spawn(move || {
+        // It looks every WATCH_PERIOD, and at once when the link ends
+        // (unparked): the end waits for no period.
+        let thread = std::thread::spawn(move || {
             while !w.done.load(Ordering::SeqCst) {
-                std::thread::sleep(WATCH_PERIOD);
+                std::thread::park_timeout(WATCH_PERIOD);
                 let deadline = w.deadline.load(Ordering::SeqCst);
                 if deadline != 0 && w.now() > deadline {
                     w.fired.store(true, Ordering::SeqCst);
@@ -267,7 +309,7 @@ impl Watch {
                 }
             }
         });
-        watch
+        (watch, thread)
     }
 
     fn now(&self) -> u64 {
@@ -287,12 +329,19 @@ impl Watch {
 impl Drop for Link {
     fn drop(&mut self) {
         self.watch.done.store(true, Ordering::SeqCst);
+        if let Some(watchdog) = &self.watchdog {
+            watchdog.thread().unpark();
+        }
         lock(&LIVE).retain(|(id, ..)| *id != self.id);
         // Closing its input ends the engine; one that does not end is
         // killed. Its group goes either way: a child it left behind dies.
         drop(self.stdin.take());
         reap_after_its_group(&self.child, EXIT_GRACE);
         self.run_ended();
+        if let Some(watchdog) = self.watchdog.take() {
+            let _ = watchdog.join();
+        }
+        self.stderr.join();
     }
 }
 
@@ -300,7 +349,7 @@ impl Link {
     /// Starts `spec`'s engine (its folder as the working directory, the
     /// shipped helper `quadcog_engine.py` of the data directory's
     /// `engines/` on its PYTHONPATH) for a run whose files are `files`.
-    pub(crate) fn spawn(spec: &EngineSpec, files: PathBuf) -> Result<Self, String> {
+    pub(crate) fn spawn(spec: &EngineSpec, files: PathBuf) -> Result<Self, LinkError> {
         static PROCESSES: AtomicU64 = AtomicU64::new(0);
         let shipped = quadcog_input::engines_dir();
         let python_path = match std::env::var_os("PYTHONPATH") {
@@ -326,22 +375,24 @@ impl Link {
             Ok(child) => child,
             Err(e) => {
                 let _ = std::fs::remove_dir_all(&files);
-                return Err(format!(
-                    "cannot start {} ({e}; command in {})",
-                    program.display(),
-                    spec.dir.join(crate::ENGINE_FILE).display()
-                ));
+                return Err(LinkError::Start {
+                    program,
+                    error: e.to_string(),
+                    file: spec.dir.join(crate::ENGINE_FILE),
+                });
             }
         };
         let stdout = child.stdout.take().expect("piped");
-        let stderr = keep_stderr(child.stderr.take().expect("piped"));
+        let stderr = Stderr::keep(child.stderr.take().expect("piped"));
         let stdin = child.stdin.take();
         let child = Arc::new(Mutex::new(child));
         let id = PROCESSES.fetch_add(1, Ordering::Relaxed);
         lock(&LIVE).push((id, Arc::clone(&child), Some(files.clone())));
+        let (watch, watchdog) = Watch::start(Arc::clone(&child));
         Ok(Link {
             id,
-            watch: Watch::start(Arc::clone(&child)),
+            watch,
+            watchdog: Some(watchdog),
             child,
             stdin,
             stdout: BufReader::with_capacity(1 << 12, stdout),
@@ -375,12 +426,12 @@ impl Link {
         lock(&self.child)
     }
 
-    pub(crate) fn send(&mut self, values: &[f64]) -> Result<(), String> {
+    pub(crate) fn send(&mut self, values: &[f64]) -> Result<(), LinkError> {
         self.write(&frame(values)[..8 * values.len()])
     }
 
     /// Writes `bytes` then `line` and a newline, at once.
-    pub(crate) fn send_with_line(&mut self, bytes: &[u8], line: &str) -> Result<(), String> {
+    pub(crate) fn send_with_line(&mut self, bytes: &[u8], line: &str) -> Result<(), LinkError> {
         let mut all = Vec::with_capacity(bytes.len() + line.len() + 1);
         all.extend_from_slice(bytes);
         all.extend_from_slice(line.as_bytes());
@@ -390,8 +441,8 @@ impl Link {
 
     /// Writes `bytes` to the engine, with the watchdog armed: an engine
     /// that does not read a hello larger than its pipe holds is killed.
-    fn write(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let stdin = self.stdin.as_mut().ok_or("its input is closed")?;
+    fn write(&mut self, bytes: &[u8]) -> Result<(), LinkError> {
+        let stdin = self.stdin.as_mut().ok_or_else(|| LinkError::Ended("its input is closed".into()))?;
         self.watch.arm(self.timeout);
         let written = stdin.write_all(bytes).and_then(|()| stdin.flush());
         self.watch.disarm();
@@ -401,8 +452,8 @@ impl Link {
         written.map_err(|e| self.ended(&format!("cannot be written to ({e})")))
     }
 
-    fn overdue(&self) -> String {
-        format!("did not answer within {} s (timeout in engine.toml); killed", self.timeout.as_secs_f64())
+    fn overdue(&self) -> LinkError {
+        LinkError::Overdue { seconds: self.timeout.as_secs_f64() }
     }
 
     /// Waits until the engine's output has bytes buffered or to read (or
@@ -411,7 +462,7 @@ impl Link {
     /// process that keeps the pipe open (a child that left the group)
     /// holds a read past the timeout, and a tick costs no second thread's
     /// wake-up.
-    fn readable(&mut self, deadline: Instant) -> Result<(), String> {
+    fn readable(&mut self, deadline: Instant) -> Result<(), LinkError> {
         if !self.stdout.buffer().is_empty() {
             return Ok(());
         }
@@ -431,14 +482,17 @@ impl Link {
                 return Ok(());
             }
             if n < 0 && std::io::Error::last_os_error().kind() != std::io::ErrorKind::Interrupted {
-                return Err(format!("cannot be waited for ({})", std::io::Error::last_os_error()));
+                return Err(LinkError::Ended(format!(
+                    "cannot be waited for ({})",
+                    std::io::Error::last_os_error()
+                )));
             }
         }
     }
 
     /// The engine's welcome line, at most [`MAX_LINE`] bytes, within the
     /// timeout.
-    pub(crate) fn welcome_line(&mut self) -> Result<String, String> {
+    pub(crate) fn welcome_line(&mut self) -> Result<String, LinkError> {
         let deadline = Instant::now() + self.timeout;
         let mut line = Vec::new();
         loop {
@@ -466,13 +520,13 @@ impl Link {
                 return Ok(String::from_utf8_lossy(&line).trim().to_owned());
             }
             if line.len() >= MAX_LINE {
-                return Err(format!("sent a welcome longer than {MAX_LINE} bytes"));
+                return Err(LinkError::Protocol(format!("sent a welcome longer than {MAX_LINE} bytes")));
             }
         }
     }
 
     /// The engine's next state frame, within the timeout.
-    pub(crate) fn state(&mut self) -> Result<[f64; STATE_LEN], String> {
+    pub(crate) fn state(&mut self) -> Result<[f64; STATE_LEN], LinkError> {
         let deadline = Instant::now() + self.timeout;
         let mut bytes = [0u8; STATE_LEN * 8];
         let mut filled = 0;
@@ -488,7 +542,7 @@ impl Link {
 
     /// What happened to an engine whose pipe failed: how it exited, if it
     /// did, with the last line of its standard error.
-    fn ended(&mut self, what: &str) -> String {
+    fn ended(&mut self, what: &str) -> LinkError {
         // A failed pipe ends the engine's run: it and its group go now.
         let status = reap_after_its_group(&self.child, ENDED_GRACE);
         let how = match status {
@@ -496,44 +550,95 @@ impl Link {
             Some(s) => format!("{what}: it crashed ({s})"),
             None => what.to_owned(),
         };
-        // The reader of standard error may lag the exit by a moment.
-        std::thread::sleep(Duration::from_millis(20));
-        let last = lock(&self.stderr).last().cloned();
-        match last {
-            Some(line) => format!("{how}; its last word: {line}"),
-            None => how,
+        // Its last word once the reader of standard error has read to the
+        // pipe's end (it closes with the group).
+        match self.stderr.last(STDERR_CLOSE_WAIT) {
+            Some(line) => LinkError::Ended(format!("{how}; its last word: {line}")),
+            None => LinkError::Ended(how),
         }
     }
+}
+
+/// How long an ended engine's standard error may take to reach its end
+/// (the group is gone, so the pipe closes at once, unless a process that
+/// left the group holds it: then what was read by then is its last word).
+const STDERR_CLOSE_WAIT: Duration = Duration::from_millis(200);
+
+/// The last lines of an engine's standard error and whether the pipe has
+/// ended.
+#[derive(Default)]
+struct StderrLines {
+    lines: Vec<String>,
+    closed: bool,
 }
 
 /// Keeps the last [`STDERR_LINES`] lines of an engine's standard error,
 /// each its first [`STDERR_LINE_BYTES`] bytes (the rest skipped: an engine
 /// that writes without a newline costs no memory), read on a thread of
-/// its own.
-fn keep_stderr(pipe: std::process::ChildStderr) -> Arc<Mutex<Vec<String>>> {
-    let stderr = Arc::new(Mutex::new(Vec::new()));
-    let kept = Arc::clone(&stderr);
-    std::thread::spawn(move || {
-        let mut reader = BufReader::new(pipe);
-        loop {
-            let mut line = Vec::new();
-            match (&mut reader).take(STDERR_LINE_BYTES).read_until(b'\n', &mut line) {
-                Ok(0) | Err(_) => break,
-                Ok(_) => {}
-            }
-            if !line.ends_with(b"\n") && reader.skip_until(b'\n').is_err() {
-                break;
-            }
-            let line = String::from_utf8_lossy(&line).trim().to_owned();
-            if line.is_empty() {
-                continue;
-            }
-            let mut kept = lock(&kept);
-            if kept.len() == STDERR_LINES {
-                kept.remove(0);
-            }
-            kept.push(line);
+/// its own, which says when the pipe ends.
+struct Stderr {
+    kept: Arc<(Mutex<StderrLines>, Condvar)>,
+    reader: Option<JoinHandle<()>>,
+}
+
+impl Stderr {
+    fn keep(pipe: std::process::ChildStderr) -> Self {
+        let kept = Arc::new((Mutex::new(StderrLines::default()), Condvar::new()));
+        let shared = Arc::clone(&kept);
+        let reader = std::thread::spawn(move || {
+            let (lines, ended) = &*shared;
+            read_lines(pipe, lines);
+            lock(lines).closed = true;
+            ended.notify_all();
+        });
+        Stderr { kept, reader: Some(reader) }
+    }
+
+    /// Forgets the lines kept (a kept process starts a new run).
+    fn clear(&self) {
+        lock(&self.kept.0).lines.clear();
+    }
+
+    /// The last line, once the pipe has ended or `wait` has passed.
+    fn last(&self, wait: Duration) -> Option<String> {
+        let (lines, ended) = &*self.kept;
+        let kept = ended
+            .wait_timeout_while(lock(lines), wait, |l| !l.closed)
+            .map_or_else(|e| e.into_inner().0, |r| r.0);
+        kept.lines.last().cloned()
+    }
+
+    /// Joins the reader once the pipe has ended (within
+    /// [`STDERR_CLOSE_WAIT`]); a reader of a pipe that a process outside
+    /// the group holds open ends when that process closes it.
+    fn join(&mut self) {
+        let _ = self.last(STDERR_CLOSE_WAIT);
+        if let Some(reader) = self.reader.take_if(|r| r.is_finished()) {
+            let _ = reader.join();
         }
-    });
-    stderr
+    }
+}
+
+/// Reads `pipe` line by line into `kept` until it ends.
+fn read_lines(pipe: std::process::ChildStderr, kept: &Mutex<StderrLines>) {
+    let mut reader = BufReader::new(pipe);
+    loop {
+        let mut line = Vec::new();
+        match (&mut reader).take(STDERR_LINE_BYTES).read_until(b'\n', &mut line) {
+            Ok(0) | Err(_) => break,
+            Ok(_) => {}
+        }
+        if !line.ends_with(b"\n") && reader.skip_until(b'\n').is_err() {
+            break;
+        }
+        let line = String::from_utf8_lossy(&line).trim().to_owned();
+        if line.is_empty() {
+            continue;
+        }
+        let mut kept = lock(kept);
+        if kept.lines.len() == STDERR_LINES {
+            kept.lines.remove(0);
+        }
+        kept.lines.push(line);
+    }
 }

@@ -198,6 +198,52 @@ pub fn from_urdf(
         problem: e.to_string().replace('\n', " "),
     })?;
     let element = |what: String, problem: String| InteropError::element(origin, what, problem);
+    fixed_joints(&robot, origin)?;
+    let tree = Tree::of(&robot, origin)?;
+    let rotor_names: Vec<&str> = rotors.iter().map(String::as_str).collect();
+    rotor_links(&rotor_names, &tree, origin)?;
+    let mut parts = Vec::new();
+    let root_link = robot.links.iter().filter(|l| l.name == tree.root);
+    for link in root_link.chain(robot.links.iter().filter(|l| l.name != tree.root)) {
+        parts.extend(part(link, &robot, &tree, &scanned, &rotor_names, origin)?);
+    }
+    if parts.is_empty() {
+        return Err(element("robot".into(), "has no link with a mass".into()));
+    }
+    let rotor_specs = rotor_specs(&rotor_names, &tree, like, origin)?;
+    // The `[implausible]` keys of the `--like` file that carry over: those
+    // of its `[motor]` and `[aero]` sections (its part positions are not
+    // the new vehicle's).
+    let implausible = like
+        .implausible
+        .iter()
+        .filter(|(k, _)| quadcog_vehicle::BOUNDED_SECTION_FIELDS.contains(&k.as_str()))
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
+    Ok(VehicleSpec {
+        name: robot.name.clone(),
+        description: format!(
+            "Imported from {origin} (URDF robot '{}') by quadcog import, rotors {}; the actuator, the \
+             reaction signs{}{} from the vehicle '{}'.",
+            robot.name,
+            rotor_names.join(", "),
+            if like.motor.is_some() { ", [motor]" } else { "" },
+            if like.aero.is_some() { ", [aero]" } else { "" },
+            like.name
+        ),
+        parts,
+        rotors: rotor_specs,
+        actuator: like.actuator,
+        motor: like.motor,
+        aero: like.aero,
+        implausible,
+    })
+}
+
+/// Every joint is fixed and posed in finite numbers: the vehicle is one
+/// rigid body.
+fn fixed_joints(robot: &urdf_rs::Robot, origin: &str) -> Result<(), InteropError> {
+    let element = |what: String, problem: String| InteropError::element(origin, what, problem);
     for joint in &robot.joints {
         if let Some(problem) = pose_problem(&joint.origin) {
             return Err(element(format!("joint '{}'", joint.name), problem));
@@ -214,170 +260,223 @@ pub fn from_urdf(
             ));
         }
     }
-    // A vehicle is one tree of links: each name once, every joint between
-    // two links, each link the child of one joint at most, one root, and
-    // every link reached from it (a link left over sits on a cycle). One
-    // pass over the joints and one walk from the root: linear in the file.
-    let mut names: Vec<&str> = Vec::with_capacity(robot.links.len());
-    let mut known: BTreeSet<&str> = BTreeSet::new();
-    for l in &robot.links {
-        if !known.insert(l.name.as_str()) {
-            return Err(element(
-                format!("link '{}'", l.name),
-                "is defined twice: a link's name is its key".into(),
-            ));
+    Ok(())
+}
+
+/// The links as one tree: each name once, every joint between two links,
+/// each link the child of one joint at most, one root, and each link's
+/// frame in the root's.
+struct Tree<'u> {
+    /// The links' names, in the file's order.
+    names: Vec<&'u str>,
+    /// The root link's name.
+    root: &'u str,
+    /// Each link's frame in the root's, through the fixed joints.
+    frames: BTreeMap<&'u str, Frame>,
+}
+
+impl<'u> Tree<'u> {
+    /// The tree of `robot`'s links, or the one line saying why they are none.
+    fn of(robot: &'u urdf_rs::Robot, origin: &str) -> Result<Self, InteropError> {
+        let element = |what: String, problem: String| InteropError::element(origin, what, problem);
+        // A vehicle is one tree of links: each name once, every joint between
+        // two links, each link the child of one joint at most, one root, and
+        // every link reached from it (a link left over sits on a cycle). One
+        // pass over the joints and one walk from the root: linear in the file.
+        let mut names: Vec<&str> = Vec::with_capacity(robot.links.len());
+        let mut known: BTreeSet<&str> = BTreeSet::new();
+        for l in &robot.links {
+            if !known.insert(l.name.as_str()) {
+                return Err(element(
+                    format!("link '{}'", l.name),
+                    "is defined twice: a link's name is its key".into(),
+                ));
+            }
+            names.push(l.name.as_str());
         }
-        names.push(l.name.as_str());
-    }
-    let mut parent_joint: BTreeMap<&str, &str> = BTreeMap::new();
-    let mut children: BTreeMap<&str, Vec<&urdf_rs::Joint>> = BTreeMap::new();
-    for joint in &robot.joints {
-        for link in [&joint.parent.link, &joint.child.link] {
-            if !known.contains(link.as_str()) {
-                return Err(element(format!("joint '{}'", joint.name), format!("names no link '{link}'")));
+        let mut parent_joint: BTreeMap<&str, &str> = BTreeMap::new();
+        let mut children: BTreeMap<&str, Vec<&urdf_rs::Joint>> = BTreeMap::new();
+        for joint in &robot.joints {
+            for link in [&joint.parent.link, &joint.child.link] {
+                if !known.contains(link.as_str()) {
+                    return Err(element(
+                        format!("joint '{}'", joint.name),
+                        format!("names no link '{link}'"),
+                    ));
+                }
+            }
+            if let Some(other) = parent_joint.insert(joint.child.link.as_str(), joint.name.as_str()) {
+                return Err(element(
+                    format!("link '{}'", joint.child.link),
+                    format!(
+                        "is the child of two joints ('{other}' and '{}'): a vehicle is one tree",
+                        joint.name
+                    ),
+                ));
+            }
+            children.entry(joint.parent.link.as_str()).or_default().push(joint);
+        }
+        let roots: Vec<&str> = names.iter().copied().filter(|n| !parent_joint.contains_key(n)).collect();
+        let root = match roots.as_slice() {
+            [root] => *root,
+            [] => {
+                return Err(element(
+                    "robot".into(),
+                    "has no root link (every link is a joint's child)".into(),
+                ));
+            }
+            _ => {
+                return Err(element(
+                    "robot".into(),
+                    format!("has {} root links ({}): a vehicle is one tree", roots.len(), listed(&roots)),
+                ));
+            }
+        };
+        // Each link's frame in the root's, through the fixed joints.
+        let mut frames: BTreeMap<&str, Frame> = BTreeMap::new();
+        frames.insert(root, Frame { p: Vector3::zeros(), R: Matrix3::identity() });
+        let mut queue = std::collections::VecDeque::from([root]);
+        while let Some(link) = queue.pop_front() {
+            let at = frames[link];
+            for joint in children.get(link).into_iter().flatten() {
+                let child = joint.child.link.as_str();
+                frames.insert(child, compose(&at, &pose_frame(&joint.origin)));
+                queue.push_back(child);
             }
         }
-        if let Some(other) = parent_joint.insert(joint.child.link.as_str(), joint.name.as_str()) {
+        if let Some(left) = names.iter().find(|n| !frames.contains_key(*n)) {
             return Err(element(
-                format!("link '{}'", joint.child.link),
-                format!("is the child of two joints ('{other}' and '{}'): a vehicle is one tree", joint.name),
+                format!("link '{left}'"),
+                format!(
+                    "is not reached from the root link '{root}': its joints form a cycle (through '{}')",
+                    parent_joint.get(left).copied().unwrap_or_default()
+                ),
             ));
         }
-        children.entry(joint.parent.link.as_str()).or_default().push(joint);
+        Ok(Tree { names, root, frames })
     }
-    let roots: Vec<&str> = names.iter().copied().filter(|n| !parent_joint.contains_key(n)).collect();
-    let root = match roots.as_slice() {
-        [root] => *root,
-        [] => return Err(element("robot".into(), "has no root link (every link is a joint's child)".into())),
-        _ => {
-            return Err(element(
-                "robot".into(),
-                format!("has {} root links ({}): a vehicle is one tree", roots.len(), listed(&roots)),
-            ));
-        }
-    };
-    // Each link's frame in the root's, through the fixed joints.
-    let mut frames: BTreeMap<&str, Frame> = BTreeMap::new();
-    frames.insert(root, Frame { p: Vector3::zeros(), R: Matrix3::identity() });
-    let mut queue = std::collections::VecDeque::from([root]);
-    while let Some(link) = queue.pop_front() {
-        let at = frames[link];
-        for joint in children.get(link).into_iter().flatten() {
-            let child = joint.child.link.as_str();
-            frames.insert(child, compose(&at, &pose_frame(&joint.origin)));
-            queue.push_back(child);
-        }
-    }
-    if let Some(left) = names.iter().find(|n| !frames.contains_key(*n)) {
-        return Err(element(
-            format!("link '{left}'"),
-            format!(
-                "is not reached from the root link '{root}': its joints form a cycle (through '{}')",
-                parent_joint.get(left).copied().unwrap_or_default()
-            ),
-        ));
-    }
-    let rotor_names: Vec<&str> = rotors.iter().map(String::as_str).collect();
+}
+
+/// The four rotor links exist, each named for one motor.
+fn rotor_links(rotor_names: &[&str], tree: &Tree, origin: &str) -> Result<(), InteropError> {
+    let element = |what: String, problem: String| InteropError::element(origin, what, problem);
+    let names = &tree.names;
     for (i, name) in rotor_names.iter().enumerate() {
         if !names.contains(name) {
             return Err(element(
                 format!("rotor link '{name}' (motor {})", i + 1),
-                format!("does not exist; the links are {}", listed(&names)),
+                format!("does not exist; the links are {}", listed(names)),
             ));
         }
         if rotor_names[..i].contains(name) {
             return Err(element(format!("rotor link '{name}'"), "is named for two motors".into()));
         }
     }
-    let mut parts = Vec::new();
-    let root_link = robot.links.iter().filter(|l| l.name == root);
-    for link in root_link.chain(robot.links.iter().filter(|l| l.name != root)) {
-        let name = link.name.as_str();
-        let what = format!("link '{name}'");
-        if !scanned.with_inertial.contains(name) {
-            if rotor_names.contains(&name) || (name == root && robot.links.len() > 1) {
-                // A rotor's or the root's frame may be massless.
-                continue;
-            }
-            return Err(element(
-                what,
-                "has no <inertial>: its mass is unknown (give it one, with mass 0 for a frame)".into(),
-            ));
+    Ok(())
+}
+
+/// The part a link is (none for a massless link, or a rotor's or the
+/// root's frame without an `<inertial>`), at its place in the root's frame.
+fn part(
+    link: &urdf_rs::Link,
+    robot: &urdf_rs::Robot,
+    tree: &Tree,
+    scanned: &Scan,
+    rotor_names: &[&str],
+    origin: &str,
+) -> Result<Option<PartSpec>, InteropError> {
+    let element = |what: String, problem: String| InteropError::element(origin, what, problem);
+    let root = tree.root;
+    let name = link.name.as_str();
+    let what = format!("link '{name}'");
+    if !scanned.with_inertial.contains(name) {
+        if rotor_names.contains(&name) || (name == root && robot.links.len() > 1) {
+            // A rotor's or the root's frame may be massless.
+            return Ok(None);
         }
-        let inertial = &link.inertial;
-        let mass = inertial.mass.value;
-        if !mass.is_finite() || mass < 0.0 {
+        return Err(element(
+            what,
+            "has no <inertial>: its mass is unknown (give it one, with mass 0 for a frame)".into(),
+        ));
+    }
+    let inertial = &link.inertial;
+    let mass = inertial.mass.value;
+    if !mass.is_finite() || mass < 0.0 {
+        return Err(element(
+            what,
+            format!("<mass value> must be a finite non-negative number, got {}", quadcog_input::short(mass)),
+        ));
+    }
+    if mass == 0.0 {
+        return Ok(None);
+    }
+    if let Some(problem) = pose_problem(&inertial.origin) {
+        return Err(element(format!("{what} <inertial>"), problem));
+    }
+    let frame = tree.frames[name];
+    let at = compose(&frame, &pose_frame(&inertial.origin));
+    let i = &inertial.inertia;
+    let tensor = InertiaTensorSpec { ixx: i.ixx, iyy: i.iyy, izz: i.izz, ixy: i.ixy, ixz: i.ixz, iyz: i.iyz };
+    if tensor.entries().iter().any(|x| !x.is_finite()) {
+        return Err(element(
+            what,
+            format!("<inertia> has a non-finite entry: {}", shorts(&tensor.entries())),
+        ));
+    }
+    let moments = principal_moments(&tensor.matrix());
+    let zero = tensor.entries().iter().all(|&x| x == 0.0);
+    if !zero && moments.iter().any(|&m| m <= 0.0) {
+        return Err(element(
+            what,
+            format!(
+                "<inertia> is not positive definite (principal moments {}); a point mass has \
+                 every entry 0",
+                shorts(&moments)
+            ),
+        ));
+    }
+    let non_physical_inertia = match (satisfies_triangle_inequality(&moments), scanned.non_physical.get(name))
+    {
+        (true, _) => None,
+        (false, Some(reason)) => Some(reason.clone()),
+        (false, None) => {
             return Err(element(
                 what,
                 format!(
-                    "<mass value> must be a finite non-negative number, got {}",
-                    quadcog_input::short(mass)
-                ),
-            ));
-        }
-        if mass == 0.0 {
-            continue;
-        }
-        if let Some(problem) = pose_problem(&inertial.origin) {
-            return Err(element(format!("{what} <inertial>"), problem));
-        }
-        let frame = frames[name];
-        let at = compose(&frame, &pose_frame(&inertial.origin));
-        let i = &inertial.inertia;
-        let tensor =
-            InertiaTensorSpec { ixx: i.ixx, iyy: i.iyy, izz: i.izz, ixy: i.ixy, ixz: i.ixz, iyz: i.iyz };
-        if tensor.entries().iter().any(|x| !x.is_finite()) {
-            return Err(element(
-                what,
-                format!("<inertia> has a non-finite entry: {}", shorts(&tensor.entries())),
-            ));
-        }
-        let moments = principal_moments(&tensor.matrix());
-        let zero = tensor.entries().iter().all(|&x| x == 0.0);
-        if !zero && moments.iter().any(|&m| m <= 0.0) {
-            return Err(element(
-                what,
-                format!(
-                    "<inertia> is not positive definite (principal moments {}); a point mass has \
-                     every entry 0",
+                    "<inertia> principal moments {} break the triangle inequality A + B >= C \
+                     (no mass distribution has them); a file written by quadcog export says why in \
+                     <quadcog:non_physical_inertia>",
                     shorts(&moments)
                 ),
             ));
         }
-        let non_physical_inertia =
-            match (satisfies_triangle_inequality(&moments), scanned.non_physical.get(name)) {
-                (true, _) => None,
-                (false, Some(reason)) => Some(reason.clone()),
-                (false, None) => {
-                    return Err(element(
-                        what,
-                        format!(
-                            "<inertia> principal moments {} break the triangle inequality A + B >= C \
-                         (no mass distribution has them); a file written by quadcog export says why in \
-                         <quadcog:non_physical_inertia>",
-                            shorts(&moments)
-                        ),
-                    ));
-                }
-            };
-        let orientation = (at.R != Matrix3::identity()).then(|| {
-            let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(at.R).euler_angles();
-            [roll, pitch, yaw]
-        });
-        parts.push(PartSpec {
-            name: name.to_owned(),
-            mass,
-            position: at.p.into(),
-            shape: None,
-            inertia: None,
-            inertia_tensor: Some(tensor),
-            orientation,
-            non_physical_inertia,
-        });
-    }
-    if parts.is_empty() {
-        return Err(element("robot".into(), "has no link with a mass".into()));
-    }
+    };
+    let orientation = (at.R != Matrix3::identity()).then(|| {
+        let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(at.R).euler_angles();
+        [roll, pitch, yaw]
+    });
+    Ok(Some(PartSpec {
+        name: name.to_owned(),
+        mass,
+        position: at.p.into(),
+        shape: None,
+        inertia: None,
+        inertia_tensor: Some(tensor),
+        orientation,
+        non_physical_inertia,
+    }))
+}
+
+/// Each rotor link's joint in the root's frame, its thrust along z of
+/// {B}, and the `--like` vehicle's reaction sign for its motor.
+fn rotor_specs(
+    rotor_names: &[&str],
+    tree: &Tree,
+    like: &VehicleSpec,
+    origin: &str,
+) -> Result<Vec<RotorSpec>, InteropError> {
+    let element = |what: String, problem: String| InteropError::element(origin, what, problem);
+    let (root, frames) = (tree.root, &tree.frames);
     let mut rotor_specs = Vec::new();
     for (i, name) in rotor_names.iter().enumerate() {
         let Some(frame) = frames.get(name) else {
@@ -410,31 +509,5 @@ pub fn from_urdf(
             spin: None,
         });
     }
-    // The `[implausible]` keys of the `--like` file that carry over: those
-    // of its `[motor]` and `[aero]` sections (its part positions are not
-    // the new vehicle's).
-    let implausible = like
-        .implausible
-        .iter()
-        .filter(|(k, _)| quadcog_vehicle::BOUNDED_SECTION_FIELDS.contains(&k.as_str()))
-        .map(|(k, v)| (k.clone(), v.clone()))
-        .collect();
-    Ok(VehicleSpec {
-        name: robot.name.clone(),
-        description: format!(
-            "Imported from {origin} (URDF robot '{}') by quadcog import, rotors {}; the actuator, the \
-             reaction signs{}{} from the vehicle '{}'.",
-            robot.name,
-            rotor_names.join(", "),
-            if like.motor.is_some() { ", [motor]" } else { "" },
-            if like.aero.is_some() { ", [aero]" } else { "" },
-            like.name
-        ),
-        parts,
-        rotors: rotor_specs,
-        actuator: like.actuator,
-        motor: like.motor,
-        aero: like.aero,
-        implausible,
-    })
+    Ok(rotor_specs)
 }

@@ -348,17 +348,21 @@ fn what_cannot_be_carried_is_refused_in_one_line() {
         ("<robot name=\"r\"/>".to_owned(), "is not <mujoco>"),
         ("<mujoco><worldbody>".to_owned(), "not a readable MJCF file"),
     ];
-    // A gear of 1e200s is a thrust along z with its reaction (issue 43:
-    // its norm overflowed, and it read "not about its thrust axis").
-    let huge = lone_geom("size=\"0.1\"").replace("gear=\"0 0 1 0 0 ", "gear=\"0 0 1e200 0 0 1e200 * ");
-    let huge = huge.replace("1e200 * -0.01", "-1e198").replace("1e200 * 0.01", "1e198");
-    let mjcf = read_mjcf(&huge, "huge.xml", None).expect("a huge gear is a gear");
-    assert_eq!(mjcf.rotors.len(), 4, "{huge}");
     for (text, expected) in cases {
         let message = refused(&text);
         assert!(message.contains(expected), "expected {expected:?} in {message}");
     }
-    // A site actuated by a body thrust and three body moments has no rotors.
+}
+
+/// A gear of 1e200s is a thrust along z with its reaction (issue 43: its
+/// norm overflowed, and it read "not about its thrust axis"); a site
+/// actuated by a body thrust and three body moments is a wrench, no rotor.
+#[test]
+fn a_huge_gear_is_a_rotor_and_a_body_wrench_is_none() {
+    let huge = lone_geom("size=\"0.1\"").replace("gear=\"0 0 1 0 0 ", "gear=\"0 0 1e200 0 0 1e200 * ");
+    let huge = huge.replace("1e200 * -0.01", "-1e198").replace("1e200 * 0.01", "1e198");
+    let mjcf = read_mjcf(&huge, "huge.xml", None).expect("a huge gear is a gear");
+    assert_eq!(mjcf.rotors.len(), 4, "{huge}");
     let wrench = "<mujoco><worldbody><body><freejoint/><geom size=\"0.1\"/><site name=\"cog\"/></body></worldbody><actuator>\
         <motor site=\"cog\" gear=\"0 0 1 0 0 0\" ctrlrange=\"0 30\"/><motor site=\"cog\" gear=\"0 0 0 1 0 0\" ctrlrange=\"-1 1\"/>\
         <motor site=\"cog\" gear=\"0 0 0 0 1 0\" ctrlrange=\"-1 1\"/><motor site=\"cog\" gear=\"0 0 0 0 0 1\" ctrlrange=\"-1 1\"/></actuator></mujoco>";

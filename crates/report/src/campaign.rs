@@ -13,12 +13,12 @@
 //! engine has its columns like a built-in one, and the cases it could not
 //! fly are listed with why.
 
-use quadcog_mutants::campaign::{Case, Envelope, EventKind, Found, Judged, Record, clopper_pearson};
+use quadcog_mutants::campaign::{
+    CONFIDENCE, Case, Counts, Envelope, EventKind, Found, Judged, Rate, Record, correct_counts,
+    slipped_counts, slipped_ratio,
+};
 use quadcog_registry::{ModelKind, Registry};
 use quadcog_verdict::Outcome;
-
-/// The confidence of the bounds.
-pub const CONFIDENCE: f64 = 0.95;
 
 /// The cases the margin tables list.
 const MARGIN_ROWS: usize = 5;
@@ -173,78 +173,12 @@ fn unjudged_label(found: &Found) -> &'static str {
     }
 }
 
-/// Counts of one kind of verdict.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Counts {
-    /// PASS.
-    pub pass: u64,
-    /// FAIL.
-    pub fail: u64,
-    /// INCONCLUSIVE.
-    pub inconclusive: u64,
-}
-
-impl Counts {
-    fn add(&mut self, outcome: &str) {
-        if outcome == Outcome::Pass.label() {
-            self.pass += 1;
-        } else if outcome == Outcome::Fail.label() {
-            self.fail += 1;
-        } else {
-            self.inconclusive += 1;
-        }
-    }
-    /// PASS and FAIL: the verdicts a rate counts.
-    pub fn decided(&self) -> u64 {
-        self.pass + self.fail
-    }
-    /// Every verdict counted.
-    pub fn all(&self) -> u64 {
-        self.decided() + self.inconclusive
-    }
-}
-
-/// The correct verdicts of engine model `model` (every engine model when
-/// `None`), one per case, each by its own outcome.
-pub fn correct_counts(records: &[Record], model: Option<ModelKind>) -> Counts {
-    let mut c = Counts::default();
-    for r in records {
-        if let Found::Judged { correct, .. } = &r.found {
-            for m in correct.models.iter().filter(|m| model.is_none_or(|k| m.model == k)) {
-                c.add(&m.outcome);
-            }
-        }
-    }
-    c
-}
-
-/// The slipped models' own verdicts ([`Judged::own_outcome`]), over the
-/// cases slipped in `model` (every case when `None`).
-pub fn slipped_counts(records: &[Record], model: Option<ModelKind>) -> Counts {
-    let mut c = Counts::default();
-    for r in records {
-        if let Found::Judged { slip, slipped, .. } = &r.found
-            && model.is_none_or(|m| slip.model == m)
-        {
-            c.add(slipped.own_outcome(slip.model));
-        }
-    }
-    c
-}
-
-/// The worst ratio that decides a slipped case: the slipped engine model's
-/// own, or for a slip of the reference the largest of the engine models'
-/// (the one that catches it most clearly).
-fn slipped_ratio(slipped: &Judged, model: ModelKind) -> f64 {
-    slipped.own(model).map_or_else(|| slipped.worst_ratio(None), |m| m.worst_ratio)
-}
-
+/// A rate and its bounds, in words.
 fn rate(k: u64, n: u64) -> String {
-    if n == 0 {
-        return "no decided case".into();
+    match Rate::of(k, n) {
+        None => "no decided case".into(),
+        Some(r) => format!("{k} / {n} = {:.4} (95 % CI {:.4} to {:.4})", r.value(), r.lo, r.hi),
     }
-    let (lo, hi) = clopper_pearson(k, n, CONFIDENCE);
-    format!("{k} / {n} = {:.4} (95 % CI {lo:.4} to {hi:.4})", k as f64 / n as f64)
 }
 
 /// `campaign.md`: the rates with their bounds, INCONCLUSIVE apart; the
@@ -270,6 +204,30 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
         CONFIDENCE * 100.0
     );
     let invalid: Vec<&Record> = records.iter().filter(|r| !matches!(r.found, Found::Judged { .. })).collect();
+    s += &rates(inputs, records, invalid.len());
+    s += &left_out(inputs, records);
+    s += &by_slipped_model(inputs, records);
+    let judged: Vec<JudgedRow> = records
+        .iter()
+        .filter_map(|r| match &r.found {
+            Found::Judged { slip, correct, slipped, .. } => {
+                Some((r, &**correct, &**slipped, slip.model, slip.slip().to_string()))
+            }
+            Found::Invalid(_) | Found::Refused(_) | Found::EngineFailed(_) | Found::Crashed(_) => None,
+        })
+        .collect();
+    s += &margins(&judged);
+    s += &unexpected(&judged, &invalid, records.len());
+    s
+}
+
+/// A judged case: its record, the correct and the slipped verdicts, the
+/// slipped model and the slip's words.
+type JudgedRow<'r> = (&'r Record, &'r Judged, &'r Judged, ModelKind, String);
+
+/// The rates: each engine's false alarms, every engine's, the misses.
+fn rates(inputs: &CampaignInputs, records: &[Record], invalid: usize) -> String {
+    let mut s = String::new();
     s += "| | verdicts | PASS | FAIL | INCONCLUSIVE | rate |\n|---|---:|---:|---:|---:|---|\n";
     // A row of counts and the rate of `wrong` (FAILs or PASSes) among them.
     let row = |label: &str, c: &Counts, wrong: u64| {
@@ -291,15 +249,20 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     let slipped = slipped_counts(records, None);
     s += &row("one slip, the slipped model's own verdict: misses", &slipped, slipped.pass);
     s.push('\n');
-    if !invalid.is_empty() {
+    if invalid > 0 {
         s += &format!(
             "{} drawn cases made no valid scenario, no engine model flown could fly them, an outside engine \
              failed on them, or they crashed quadcog (listed below).\n\n",
-            invalid.len()
+            invalid
         );
     }
-    // The engines left out of cases they cannot fly: how often, and the
-    // first refusal (they differ only by the features the case needs).
+    s
+}
+
+/// The engines left out of cases they cannot fly: how often, and the
+/// first refusal (they differ only by the features the case needs).
+fn left_out(inputs: &CampaignInputs, records: &[Record]) -> String {
+    let mut s = String::new();
     for &m in &inputs.engines {
         let mut why = records.iter().filter_map(|r| match &r.found {
             Found::Judged { left_out, .. } => left_out.iter().find(|l| l.model == m).map(|l| l.why.as_str()),
@@ -312,6 +275,12 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
             );
         }
     }
+    s
+}
+
+/// The misses by the slipped model.
+fn by_slipped_model(inputs: &CampaignInputs, records: &[Record]) -> String {
+    let mut s = String::new();
     s += "By the slipped model (its own verdict; a slip of the reference is caught when any engine model \
           FAILs it):\n\n| slip in | cases | caught | missed | INCONCLUSIVE | miss rate |\n|---|---:|---:|---:|---:|---|\n";
     for &m in &inputs.models {
@@ -325,18 +294,14 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
             rate(sl.pass, sl.decided())
         );
     }
-    let judged: Vec<(&Record, &Judged, &Judged, ModelKind, String)> = records
-        .iter()
-        .filter_map(|r| match &r.found {
-            Found::Judged { slip, correct, slipped, .. } => {
-                Some((r, &**correct, &**slipped, slip.model, slip.slip().to_string()))
-            }
-            Found::Invalid(_) | Found::Refused(_) | Found::EngineFailed(_) | Found::Crashed(_) => None,
-        })
-        .collect();
-    // Margins: the correct engine models nearest a false alarm (largest
-    // |R - y| / band of a PASS), the slipped models nearest a miss
-    // (smallest of a FAIL).
+    s
+}
+
+/// The slimmest margins: the correct engine models nearest a false alarm
+/// (largest |R - y| / band of a PASS), the slipped models nearest a miss
+/// (smallest of a FAIL).
+fn margins(judged: &[JudgedRow]) -> String {
+    let mut s = String::new();
     let mut near_alarm: Vec<(u64, ModelKind, f64, &str)> = judged
         .iter()
         .flat_map(|j| {
@@ -368,7 +333,13 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
             j.4
         );
     }
-    let as_expected = |j: &&(&Record, &Judged, &Judged, ModelKind, String)| {
+    s
+}
+
+/// The cases that did not come out as expected, each as it reproduces.
+fn unexpected(judged: &[JudgedRow], invalid: &[&Record], cases: usize) -> String {
+    let mut s = String::new();
+    let as_expected = |j: &&JudgedRow| {
         j.1.models.iter().all(|m| m.outcome == Outcome::Pass.label())
             && j.2.own_outcome(j.3) == Outcome::Fail.label()
     };
@@ -376,7 +347,7 @@ pub fn campaign_markdown(inputs: &CampaignInputs, records: &[Record], part: Opti
     s += &format!(
         "\n## Cases that did not come out as expected: {} of {}\n\n",
         unexpected.len() + invalid.len(),
-        records.len()
+        cases
     );
     if unexpected.is_empty() && invalid.is_empty() {
         s += "None: every correct verdict PASSed and every slipped one FAILed.\n";

@@ -36,9 +36,22 @@ fn altitude_row(out: &mut String, scenario: &str, label: &str, window: f64, m: &
 pub fn claims_document(study: &ClaimsStudy) -> String {
     let mut out = String::new();
     let w = &mut out;
+    introduction(w);
+    altitude(w, study);
+    doublets(w, study);
+    static_deflection(w, study);
+    agreement(w, study);
+    verdicts(w, study);
+    out.trim_end().to_owned() + "\n"
+}
+
+/// What the page is, how it is made, and the metrics' definitions.
+fn introduction(w: &mut String) {
     let _ = writeln!(
         w,
         "# The paper's claims, checked against the models\n\n\
+         This page answers: whether the paper's four claims hold, each measured on the shipped \
+         scenarios.\n\n\
          docs/model.md section 7 lists four claims of the paper. Every number below is computed by \
          `quadcog claims` from runs of the shipped scenarios whose payload stays aboard (the paper's \
          claims are about a fixed payload); regenerate this file with\n\n    {REGENERATE}\n\n\
@@ -70,7 +83,10 @@ pub fn claims_document(study: &ClaimsStudy) -> String {
          tilt). **Steady attitude bias**: the signed mean attitude error over the last \
          {STEADY_WINDOW} s.\n"
     );
+}
 
+/// The altitude's metrics, per scenario and model.
+fn altitude(w: &mut String, study: &ClaimsStudy) {
     let _ = writeln!(w, "## Altitude\n");
     let _ = writeln!(
         w,
@@ -85,7 +101,10 @@ pub fn claims_document(study: &ClaimsStudy) -> String {
         }
         altitude_row(w, &s.name, "equations, mass known", PAPER_WINDOW, &s.known_mass);
     }
+}
 
+/// The doublets' metrics over the paper's window.
+fn doublets(w: &mut String, study: &ClaimsStudy) {
     let _ = writeln!(w, "\n## Doublets ({PAPER_WINDOW} s)\n");
     let _ = writeln!(
         w,
@@ -109,7 +128,10 @@ pub fn claims_document(study: &ClaimsStudy) -> String {
             }
         }
     }
+}
 
+/// The equation model's static deflection and steady attitude.
+fn static_deflection(w: &mut String, study: &ClaimsStudy) {
     let _ = writeln!(w, "\n## Static deflection and steady attitude (equation model)\n");
     let _ = writeln!(
         w,
@@ -131,7 +153,10 @@ pub fn claims_document(study: &ClaimsStudy) -> String {
             steady[2]
         );
     }
+}
 
+/// How far each engine's run is from the equation model's.
+fn agreement(w: &mut String, study: &ClaimsStudy) {
     let _ = writeln!(w, "\n## Agreement of the engines with the equation model\n");
     let _ = writeln!(
         w,
@@ -160,7 +185,10 @@ pub fn claims_document(study: &ClaimsStudy) -> String {
             }
         }
     }
+}
 
+/// The claims' readings and verdicts.
+fn verdicts(w: &mut String, study: &ClaimsStudy) {
     let _ = writeln!(
         w,
         "\n## Verdicts\n\n\
@@ -182,5 +210,4 @@ pub fn claims_document(study: &ClaimsStudy) -> String {
             v.evidence
         );
     }
-    out.trim_end().to_owned() + "\n"
 }

@@ -10,11 +10,11 @@ use quadcog_harness::output::{OutputError, write_file, write_trajectory};
 use quadcog_harness::pilot::Departures;
 use quadcog_registry::ModelKind;
 use quadcog_vehicle::PayloadChange;
+use quadcog_verdict::RICHARDSON_GAIN;
 use quadcog_verdict::Study;
 use quadcog_verdict::{
     ChannelVerdict, ExpansionBreak, ORDER_BAND, Outcome, Rule, SAFETY_FACTOR, Verdict, WindowCut,
 };
-use quadcog_verdict::{RICHARDSON_GAIN, channel_diffs};
 
 use crate::plots::{
     Line, Panel, channel_points, difference_points, judged_difference_points, model_color, tick_points,
@@ -267,6 +267,36 @@ pub fn markdown(study: &Study, preflight: &[String]) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# quadcog compare: {}\n", sc.name());
     let _ = writeln!(s, "{}\n", sc.description());
+    scenario(&mut s, sc, preflight);
+    let _ = writeln!(s, "## Verdict: {}\n", study.outcome().label());
+    for (outcome, line) in crate::words::study_lines(study) {
+        let _ = writeln!(s, "- **{}** {line}", outcome.label());
+    }
+    if let Some(v) = &study.verdict {
+        verdict_tables(&mut s, v);
+    }
+    differences(&mut s, study);
+    convergence(&mut s, study);
+    let _ = writeln!(s, "## Figures\n");
+    for (file, what) in [
+        ("euler.png", "Euler angles per model (cf. paper Figs. 12 and 14)"),
+        ("altitude.png", "altitude per model (cf. paper Figs. 13 and 15)"),
+        ("differences.png", "engine models minus the equation model"),
+        ("verdict.png", "extrapolated differences against their bands (when the verdict ran)"),
+    ] {
+        let _ = writeln!(s, "![{what}]({file})\n");
+    }
+    let _ = writeln!(s, "## Runs\n");
+    for (label, seconds) in &study.timings {
+        let _ = writeln!(s, "- {label}: {seconds:.2} s wall clock");
+    }
+    let _ = writeln!(s, "\nReproduce: `cargo run --release -p quadcog -- compare {} --out <dir>`", sc.name());
+    s
+}
+
+/// What was flown: vehicle, payload, the pre-flight's notes, the effects,
+/// the payload's changes and the slips.
+fn scenario(s: &mut String, sc: &quadcog_scenario::Scenario, preflight: &[String]) {
     let payload = match sc.payload() {
         Some(p) => {
             let l = p.p_OL_B();
@@ -308,6 +338,19 @@ pub fn markdown(study: &Study, preflight: &[String]) -> String {
             crate::words::effects(sc).join("; ")
         );
     }
+    events(s, sc);
+    if !sc.changes().is_empty() {
+        let slips: Vec<String> = sc.changes().iter().map(|x| format!("`{x}`")).collect();
+        let _ = writeln!(
+            s,
+            "**Slipped on purpose**: {} (each in that model's copy of the vehicle only).\n",
+            slips.join(", ")
+        );
+    }
+}
+
+/// The payload's changes in flight, when it has any.
+fn events(s: &mut String, sc: &quadcog_scenario::Scenario) {
     if !sc.events().is_empty() {
         let events: Vec<String> = sc
             .events()
@@ -334,28 +377,17 @@ pub fn markdown(study: &Study, preflight: &[String]) -> String {
             }
         );
     }
-    if !sc.changes().is_empty() {
-        let slips: Vec<String> = sc.changes().iter().map(|x| format!("`{x}`")).collect();
-        let _ = writeln!(
-            s,
-            "**Slipped on purpose**: {} (each in that model's copy of the vehicle only).\n",
-            slips.join(", ")
-        );
-    }
-    let _ = writeln!(s, "## Verdict: {}\n", study.outcome().label());
-    for (outcome, line) in crate::words::study_lines(study) {
-        let _ = writeln!(s, "- **{}** {line}", outcome.label());
-    }
-    if let Some(v) = &study.verdict {
-        verdict_tables(&mut s, v);
-    }
+}
+
+/// Each engine's differences from the equation model, per channel.
+fn differences(s: &mut String, study: &Study) {
     let _ = writeln!(s, "\n## Differences from the equation model, per channel\n");
     let _ = write!(s, "| channel | unit |");
     for e in &study.engines {
         let _ = write!(s, " {0} max | {0} RMS | {0} t at max (s) |", e.model);
     }
     let _ = writeln!(s, "\n|---|---|{}", "---|---|---|".repeat(study.engines.len()));
-    let diffs: Vec<_> = study.engines.iter().map(|e| channel_diffs(&study.reference, &e.run)).collect();
+    let diffs: Vec<_> = study.engines.iter().map(|e| &e.diffs).collect();
     for (i, channel) in Channel::ALL.iter().enumerate() {
         let _ = write!(s, "| {channel} | {} |", channel.unit());
         for d in &diffs {
@@ -368,6 +400,10 @@ pub fn markdown(study: &Study, preflight: &[String]) -> String {
         "\nLargest horizontal excursion of the equation model: {:.3} m.\n",
         study.reference.max_excursion()
     );
+}
+
+/// The engines' differences as their step shrinks, and Richardson's.
+fn convergence(s: &mut String, study: &Study) {
     if study.engines.iter().any(|e| e.convergence.is_some()) {
         let _ = writeln!(s, "## Convergence as the engine step shrinks\n");
         let _ = writeln!(
@@ -399,21 +435,6 @@ pub fn markdown(study: &Study, preflight: &[String]) -> String {
         }
         let _ = writeln!(s);
     }
-    let _ = writeln!(s, "## Figures\n");
-    for (file, what) in [
-        ("euler.png", "Euler angles per model (cf. paper Figs. 12 and 14)"),
-        ("altitude.png", "altitude per model (cf. paper Figs. 13 and 15)"),
-        ("differences.png", "engine models minus the equation model"),
-        ("verdict.png", "extrapolated differences against their bands (when the verdict ran)"),
-    ] {
-        let _ = writeln!(s, "![{what}]({file})\n");
-    }
-    let _ = writeln!(s, "## Runs\n");
-    for (label, seconds) in &study.timings {
-        let _ = writeln!(s, "- {label}: {seconds:.2} s wall clock");
-    }
-    let _ = writeln!(s, "\nReproduce: `cargo run --release -p quadcog -- compare {} --out <dir>`", sc.name());
-    s
 }
 
 /// `verdict.json`: the verdict's data with its words beside them (each

@@ -68,49 +68,10 @@ pub fn run(args: Args) -> Result<Exit> {
     let text = quadcog_input::read_text(&file, quadcog_input::MAX_XML_BYTES)
         .with_context(|| format!("{}: cannot read", file.display()))?;
     let origin = file.display().to_string();
-    let (spec, not_carried, source, stated): (
-        VehicleSpec,
-        Vec<String>,
-        String,
-        Option<crate::preflight::Configuration>,
-    ) = match quadcog_interop::root_element(&text).as_deref() {
-        Some("mujoco") => {
-            let order = (!rotors.is_empty()).then_some(rotors.as_slice());
-            let mjcf = quadcog_interop::read_mjcf(&text, &origin, order)?;
-            let aero = like.as_ref().and_then(|l| l.spec().aero);
-            let spec = mjcf.to_spec(&origin, aero)?;
-            let sites: Vec<&str> = mjcf.rotors.iter().map(|r| r.site.as_str()).collect();
-            let source = match &like {
-                Some(l) => format!(
-                    "(MJCF, rotors at {}; [aero] of {} if the file has none)",
-                    sites.join(","),
-                    l.origin().display()
-                ),
-                None => format!("(MJCF, rotors at {})", sites.join(",")),
-            };
-            let stated = crate::preflight::mjcf(&mjcf, &origin, quadcog_plant::STANDARD_GRAVITY);
-            (spec, mjcf.not_carried.clone(), source, Some(stated))
-        }
-        Some("robot") => {
-            let like = like.ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "{origin}: a URDF has no actuators: give --like VEHICLE.toml for the actuator, reaction signs, [motor] and [aero]"
-                    )
-                })?;
-            let rotors: [String; 4] = match quadcog_interop::exported_rotor_links(&text) {
-                Some(written) if rotors.is_empty() => written,
-                _ => rotors.try_into().map_err(|r: Vec<String>| {
-                    anyhow::anyhow!("--rotors: expected 4 link names (motors 1..4), got {}", r.len())
-                })?,
-            };
-            let spec = quadcog_interop::from_urdf(&text, &origin, like.spec(), &rotors)?;
-            let source = format!(
-                "(URDF, rotors {}) with the actuator of {}",
-                rotors.join(","),
-                like.origin().display()
-            );
-            (spec, Vec::new(), source, None)
-        }
+    let (spec, not_carried, source, stated): Imported = match quadcog_interop::root_element(&text).as_deref()
+    {
+        Some("mujoco") => from_mjcf(&text, &origin, &rotors, like.as_ref())?,
+        Some("robot") => from_urdf(&text, &origin, rotors, like)?,
         Some(other) => anyhow::bail!(
             "{origin}: its root element is <{other}>: neither MJCF (<mujoco>) nor URDF (<robot>)"
         ),
@@ -123,22 +84,8 @@ pub fn run(args: Args) -> Result<Exit> {
     // says the vehicle is meant as it is; a mixer that does not fit is a
     // note only.
     let judged = stated.unwrap_or_else(|| crate::preflight::vehicle(&vehicle));
-    if !judged.conventions.holds() && !despite_check {
-        let failed: Vec<&quadcog_conventions::Finding> =
-            judged.conventions.findings.iter().filter(|f| f.counts && !f.holds).collect();
-        // The first problem only: the line stays short, and `check` says
-        // every one.
-        let problems: usize = failed.iter().map(|f| f.problems.len()).sum();
-        let first = failed
-            .first()
-            .and_then(|f| f.problems.first().map(|p| format!("{}: {p}", f.check.name())))
-            .unwrap_or_default();
-        let more = if problems > 1 { format!("; {} more", problems - 1) } else { String::new() };
-        anyhow::bail!(
-            "{origin}: the vehicle fails {} of its conventions ({first}{more}); `quadcog check` says each, \
-             --despite-check imports it anyway",
-            failed.len(),
-        );
+    if !despite_check {
+        holds(&judged, &origin)?;
     }
     let body = toml::to_string(&spec)?;
     let header = format!(
@@ -161,4 +108,70 @@ pub fn run(args: Args) -> Result<Exit> {
     }
     crate::preflight::print(&crate::preflight::lines(std::slice::from_ref(&judged)));
     Ok(Exit::Success)
+}
+
+/// What an import read: the vehicle description, what it does not carry,
+/// the words for its source, and the conventions of an MJCF file as it
+/// stands.
+type Imported = (VehicleSpec, Vec<String>, String, Option<crate::preflight::Configuration>);
+
+/// An MJCF file's vehicle, its rotors in `rotors`' order when given.
+fn from_mjcf(text: &str, origin: &str, rotors: &[String], like: Option<&Vehicle>) -> Result<Imported> {
+    let order = (!rotors.is_empty()).then_some(rotors);
+    let mjcf = quadcog_interop::read_mjcf(text, origin, order)?;
+    let aero = like.as_ref().and_then(|l| l.spec().aero);
+    let spec = mjcf.to_spec(origin, aero)?;
+    let sites: Vec<&str> = mjcf.rotors.iter().map(|r| r.site.as_str()).collect();
+    let source = match &like {
+        Some(l) => format!(
+            "(MJCF, rotors at {}; [aero] of {} if the file has none)",
+            sites.join(","),
+            l.origin().display()
+        ),
+        None => format!("(MJCF, rotors at {})", sites.join(",")),
+    };
+    let stated = crate::preflight::mjcf(&mjcf, origin, quadcog_plant::STANDARD_GRAVITY);
+    Ok((spec, mjcf.not_carried.clone(), source, Some(stated)))
+}
+
+/// A URDF's vehicle, with `like`'s actuator (a URDF has none).
+fn from_urdf(text: &str, origin: &str, rotors: Vec<String>, like: Option<Vehicle>) -> Result<Imported> {
+    let like = like.ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{origin}: a URDF has no actuators: give --like VEHICLE.toml for the actuator, reaction signs, [motor] and [aero]"
+                )
+            })?;
+    let rotors: [String; 4] = match quadcog_interop::exported_rotor_links(text) {
+        Some(written) if rotors.is_empty() => written,
+        _ => rotors.try_into().map_err(|r: Vec<String>| {
+            anyhow::anyhow!("--rotors: expected 4 link names (motors 1..4), got {}", r.len())
+        })?,
+    };
+    let spec = quadcog_interop::from_urdf(text, origin, like.spec(), &rotors)?;
+    let source =
+        format!("(URDF, rotors {}) with the actuator of {}", rotors.join(","), like.origin().display());
+    Ok((spec, Vec::new(), source, None))
+}
+
+/// Ok if the vehicle's conventions hold; else the first problem in one
+/// line (`check` says every one).
+fn holds(judged: &crate::preflight::Configuration, origin: &str) -> Result<()> {
+    if !judged.conventions.holds() {
+        let failed: Vec<&quadcog_conventions::Finding> =
+            judged.conventions.findings.iter().filter(|f| f.counts && !f.holds).collect();
+        // The first problem only: the line stays short, and `check` says
+        // every one.
+        let problems: usize = failed.iter().map(|f| f.problems.len()).sum();
+        let first = failed
+            .first()
+            .and_then(|f| f.problems.first().map(|p| format!("{}: {p}", f.check.name())))
+            .unwrap_or_default();
+        let more = if problems > 1 { format!("; {} more", problems - 1) } else { String::new() };
+        anyhow::bail!(
+            "{origin}: the vehicle fails {} of its conventions ({first}{more}); `quadcog check` says each, \
+             --despite-check imports it anyway",
+            failed.len(),
+        );
+    }
+    Ok(())
 }

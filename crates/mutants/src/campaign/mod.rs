@@ -65,7 +65,7 @@ pub use visible::{
 
 pub use judge::run_case;
 
-pub use rates::clopper_pearson;
+pub use rates::{CONFIDENCE, Counts, Rate, clopper_pearson, correct_counts, slipped_counts, slipped_ratio};
 
 #[cfg(test)]
 mod tests;

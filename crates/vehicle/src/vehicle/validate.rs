@@ -15,6 +15,41 @@ impl Vehicle {
     pub(super) fn validate(spec: &VehicleSpec, origin: &Path) -> Result<Self, FieldError> {
         let v = Validator(Fields::file(origin));
         v.0.not_blank("name", &spec.name)?;
+        let (parts, rotors, rotor_parts) = Self::parts_and_rotors(&v, spec)?;
+        let fields: Vec<String> = parts.iter().map(|(_, field)| format!("{field}.position")).collect();
+        let parts = parts.into_iter().map(|(part, _)| part).collect();
+        let actuator = v.actuator("actuator", &spec.actuator)?;
+        let motor_time_constant = Self::valid_motor_time_constant(&v, spec)?;
+        let aero = match &spec.aero {
+            None => None,
+            Some(a) => v.aero(a, &spec.implausible)?,
+        };
+        let vehicle = Self {
+            name: spec.name.clone(),
+            origin: origin.to_owned(),
+            spec: spec.clone(),
+            parts,
+            rotors,
+            rotor_parts,
+            actuator,
+            motor_time_constant,
+            aero,
+        };
+        vehicle.plausible_arm(&v)?;
+        Self::implausible_keys_name_fields(&v, spec, &fields)?;
+        vehicle.parts_within_reach(&v, &fields)?;
+        vehicle.physical(&v)?;
+        Ok(vehicle)
+    }
+
+    /// Every part (each with the field path it was read from: the
+    /// structure's, then each rotor's motor and propeller) and the four
+    /// rotors by index, each part's name once.
+    #[allow(clippy::type_complexity)]
+    fn parts_and_rotors(
+        v: &Validator,
+        spec: &VehicleSpec,
+    ) -> Result<(Vec<(Part, String)>, [Rotor; ROTOR_COUNT], [RotorParts; ROTOR_COUNT]), FieldError> {
         // Each part with the field path it was read from.
         let mut parts: Vec<(Part, String)> = Vec::new();
         if spec.parts.is_empty() {
@@ -66,10 +101,13 @@ impl Vehicle {
                     .invalid(&format!("{field}.name"), format!("duplicate part name {:?}", part.name)));
             }
         }
-        let fields: Vec<String> = parts.iter().map(|(_, field)| format!("{field}.position")).collect();
-        let parts = parts.into_iter().map(|(part, _)| part).collect();
-        let actuator = v.actuator("actuator", &spec.actuator)?;
-        let motor_time_constant = match &spec.motor {
+        Ok((parts, rotors, rotor_parts))
+    }
+
+    /// `[motor]`'s time constant: none, or a plausible one (or one the file
+    /// acknowledges).
+    fn valid_motor_time_constant(v: &Validator, spec: &VehicleSpec) -> Result<Option<f64>, FieldError> {
+        Ok(match &spec.motor {
             None => None,
             Some(m) => {
                 let field = Number::MotorTimeConstant.field();
@@ -87,30 +125,20 @@ impl Vehicle {
                 }
                 (tau > 0.0).then_some(tau)
             }
-        };
-        let aero = match &spec.aero {
-            None => None,
-            Some(a) => v.aero(a, &spec.implausible)?,
-        };
-        let vehicle = Self {
-            name: spec.name.clone(),
-            origin: origin.to_owned(),
-            spec: spec.clone(),
-            parts,
-            rotors,
-            rotor_parts,
-            actuator,
-            motor_time_constant,
-            aero,
-        };
+        })
+    }
+
+    /// The arm length is not zero, and plausible or the file says why.
+    fn plausible_arm(&self, v: &Validator) -> Result<(), FieldError> {
+        let spec = &self.spec;
         // Joints are finite, so the mean distance is a number.
-        if vehicle.arm_length() <= 0.0 {
+        if self.arm_length() <= 0.0 {
             return Err(v.0.invalid(
                 "rotor",
                 "every propeller joint is on the z axis: the mixer's arm length would be zero",
             ));
         }
-        let arm = vehicle.arm_length();
+        let arm = self.arm_length();
         let (lo, hi) = PLAUSIBLE_ARM_LENGTH;
         if !(lo..=hi).contains(&arm) && !spec.implausible.contains_key(ARM_LENGTH_FIELD) {
             return Err(v.0.invalid(
@@ -122,6 +150,42 @@ impl Vehicle {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// Every part's (and the centre of pressure's) distance from O is
+    /// plausible, or the file says why.
+    fn parts_within_reach(&self, v: &Validator, fields: &[String]) -> Result<(), FieldError> {
+        let spec = &self.spec;
+        let reach = self.plausible_reach();
+        let centre_of_pressure =
+            self.aero.map(|a| (a.p_OCp_B, Number::CentreOfPressure(0).field().to_owned()));
+        for (position, field) in
+            self.parts.iter().map(|p| p.p_OAcm_B).zip(fields.iter().cloned()).chain(centre_of_pressure)
+        {
+            let field = &field;
+            let distance = position.norm();
+            if distance > reach && !spec.implausible.contains_key(field) {
+                return Err(v.0.invalid(
+                    field,
+                    format!(
+                        "{} m from O is more than {PLAUSIBLE_REACH_ARM_LENGTHS} arm lengths ({} m); \
+                         if that is meant, say why in the file: [implausible] \"{field}\" = \"...\"",
+                        quadcog_input::short(distance),
+                        quadcog_input::short(reach)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Each `[implausible]` key names a bounded field, with a reason.
+    fn implausible_keys_name_fields(
+        v: &Validator,
+        spec: &VehicleSpec,
+        fields: &[String],
+    ) -> Result<(), FieldError> {
         for (field, reason) in &spec.implausible {
             if !fields.contains(field)
                 && !BOUNDED_SECTION_FIELDS.contains(&field.as_str())
@@ -138,27 +202,14 @@ impl Vehicle {
             }
             v.0.not_blank(&format!("implausible.{field}"), reason)?;
         }
-        let reach = vehicle.plausible_reach();
-        let centre_of_pressure =
-            vehicle.aero.map(|a| (a.p_OCp_B, Number::CentreOfPressure(0).field().to_owned()));
-        for (position, field) in
-            vehicle.parts.iter().map(|p| p.p_OAcm_B).zip(fields.iter().cloned()).chain(centre_of_pressure)
-        {
-            let field = &field;
-            let distance = position.norm();
-            if distance > reach && !spec.implausible.contains_key(field) {
-                return Err(v.0.invalid(
-                    field,
-                    format!(
-                        "{} m from O is more than {PLAUSIBLE_REACH_ARM_LENGTHS} arm lengths ({} m); \
-                         if that is meant, say why in the file: [implausible] \"{field}\" = \"...\"",
-                        quadcog_input::short(distance),
-                        quadcog_input::short(reach)
-                    ),
-                ));
-            }
-        }
-        let eigen = SymmetricEigen::new(vehicle.mass_properties().I_C_B).eigenvalues;
+        Ok(())
+    }
+
+    /// The composite inertia about the CoG is positive definite and the
+    /// rotors' full thrust a plausible multiple of the weight.
+    fn physical(&self, v: &Validator) -> Result<(), FieldError> {
+        let spec = &self.spec;
+        let eigen = SymmetricEigen::new(self.mass_properties().I_C_B).eigenvalues;
         if eigen.iter().any(|&e| e.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {
             return Err(v.0.invalid(
                 "part",
@@ -171,8 +222,8 @@ impl Vehicle {
         // Each rotor's full thrust and the weight, compared as a ratio of
         // finite numbers (a v_max of 1e308 V makes an infinite thrust,
         // which is past the bound as any number is).
-        let a = &vehicle.actuator;
-        let weight = vehicle.mass_properties().mass * quadcog_plant::STANDARD_GRAVITY;
+        let a = &self.actuator;
+        let weight = self.mass_properties().mass * quadcog_plant::STANDARD_GRAVITY;
         let ratio = crate::ROTOR_COUNT as f64 * (a.a * a.v_max + a.b) / weight;
         if ratio > PLAUSIBLE_THRUST_TO_WEIGHT && !spec.implausible.contains_key(THRUST_TO_WEIGHT_FIELD) {
             return Err(v.0.invalid(
@@ -185,7 +236,7 @@ impl Vehicle {
                 ),
             ));
         }
-        Ok(vehicle)
+        Ok(())
     }
 }
 
@@ -236,7 +287,33 @@ impl Validator<'_> {
         if let Some(shape) = &spec.shape {
             self.shape(&format!("{field}.shape"), shape)?;
         }
-        let R_BA = match spec.orientation {
+        let R_BA = self.orientation(field, spec)?;
+        let (I_Acm_A, inertia_field) = self.inertia(field, spec, mass)?;
+        self.physical_inertia(field, spec, &I_Acm_A, inertia_field)?;
+        // R I R^T rounds its two halves differently; an inertia tensor is
+        // symmetric, so the lower triangle mirrors the upper (what every
+        // export writes, so that a file reads back bit for bit).
+        let I_Acm_B = if spec.orientation.is_some() {
+            let turned = R_BA * I_Acm_A * R_BA.transpose();
+            Matrix3::from_fn(|i, j| turned[(i.min(j), i.max(j))])
+        } else {
+            I_Acm_A
+        };
+        Ok(Part {
+            name: spec.name.clone(),
+            role,
+            mass,
+            p_OAcm_B,
+            shape: spec.shape.clone(),
+            R_BA,
+            I_Acm_B,
+            explicit_inertia: spec.inertia.is_some() || spec.inertia_tensor.is_some(),
+        })
+    }
+
+    /// The part's orientation in {B} (roll, pitch, yaw within a turn).
+    fn orientation(&self, field: &str, spec: &PartSpec) -> Result<Matrix3<f64>, FieldError> {
+        Ok(match spec.orientation {
             Some(rpy) => {
                 let rpy = self.finite3(&format!("{field}.orientation"), &rpy)?;
                 // Any rotation has angles within a turn; past it, 1e300
@@ -253,8 +330,18 @@ impl Validator<'_> {
                 rotation_rpy(&rpy)
             }
             None => Matrix3::identity(),
-        };
-        let (I_Acm_A, inertia_field) = match (spec.inertia, spec.inertia_tensor, &spec.shape) {
+        })
+    }
+
+    /// The part's inertia about its centre of mass in its own frame, and
+    /// the field it came from: principal moments, a tensor, or its shape's.
+    fn inertia(
+        &self,
+        field: &str,
+        spec: &PartSpec,
+        mass: f64,
+    ) -> Result<(Matrix3<f64>, &'static str), FieldError> {
+        Ok(match (spec.inertia, spec.inertia_tensor, &spec.shape) {
             (Some(_), Some(_), _) => {
                 return Err(self.0.invalid(
                     &format!("{field}.inertia_tensor"),
@@ -288,8 +375,19 @@ impl Validator<'_> {
                     "a part needs a shape, or an explicit inertia or inertia_tensor",
                 ));
             }
-        };
-        let principal = principal_moments(&I_Acm_A);
+        })
+    }
+
+    /// The inertia is positive semi-definite, and physical unless the file
+    /// says why not (and only then).
+    fn physical_inertia(
+        &self,
+        field: &str,
+        spec: &PartSpec,
+        I_Acm_A: &Matrix3<f64>,
+        inertia_field: &str,
+    ) -> Result<(), FieldError> {
+        let principal = principal_moments(I_Acm_A);
         // Rounding slack of an eigen-solver: a few ulps of the trace.
         let slack = 8.0 * f64::EPSILON * I_Acm_A.trace().abs();
         if let Some(&lowest) = principal.iter().find(|&&e| e < -slack) {
@@ -327,25 +425,7 @@ impl Validator<'_> {
             }
             _ => {}
         }
-        // R I R^T rounds its two halves differently; an inertia tensor is
-        // symmetric, so the lower triangle mirrors the upper (what every
-        // export writes, so that a file reads back bit for bit).
-        let I_Acm_B = if spec.orientation.is_some() {
-            let turned = R_BA * I_Acm_A * R_BA.transpose();
-            Matrix3::from_fn(|i, j| turned[(i.min(j), i.max(j))])
-        } else {
-            I_Acm_A
-        };
-        Ok(Part {
-            name: spec.name.clone(),
-            role,
-            mass,
-            p_OAcm_B,
-            shape: spec.shape.clone(),
-            R_BA,
-            I_Acm_B,
-            explicit_inertia: spec.inertia.is_some() || spec.inertia_tensor.is_some(),
-        })
+        Ok(())
     }
 
     pub(super) fn rotor(&self, field: &str, spec: &RotorSpec) -> Result<Rotor, FieldError> {
