@@ -21,6 +21,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use quadcog_equations::{EquationModel, EquationOptions, RigidState};
+use quadcog_flights::{Depth, Study, run_study};
 use quadcog_harness::golden::{GOLDEN_DECIMATION, departures_between};
 use quadcog_harness::{Run, Trajectory};
 use quadcog_input::FieldError;
@@ -32,7 +33,6 @@ use quadcog_report::golden::Moved;
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 use quadcog_verdict::{DEFAULT_MAX_LEVELS, Outcome};
-use quadcog_verdict::{Depth, Study, run_study};
 
 /// The settings of the Euler engine: its longest step, s. A scenario file
 /// may set it in `[integration.euler] engine_dt = 5e-5`.

@@ -14,13 +14,13 @@ use std::collections::HashMap;
 use std::num::NonZeroU32;
 use std::sync::{Arc, Mutex, OnceLock};
 
+use quadcog_flights::{RunKey, judge_lookup, reference_refinements, verdict_runs};
 use quadcog_harness::pilot::Decisions;
 use quadcog_harness::{Run, Trajectory};
 use quadcog_registry::ModelKind;
 use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
 use quadcog_verdict::Verdict;
-use quadcog_verdict::{RunKey, judge_lookup, reference_refinements, verdict_runs};
 
 /// A scenario, a run, and whether it flies its own decisions (a plain
 /// flight) rather than the pilot's.
@@ -95,7 +95,7 @@ pub fn every_model(
 /// The verdict on `scenario` from the cached runs: the equation model, its
 /// fine and twin runs, each engine model at `h`, `h/2`, `h/4`, and the
 /// reference flown finer where its own error would take too much of a band
-/// (`quadcog_verdict::reference_refinements`, as `quadcog compare` flies
+/// (`quadcog_flights::reference_refinements`, as `quadcog compare` flies
 /// it; the shipped scenarios need no engine refinement; if one did, the
 /// verdict would say inconclusive).
 pub fn verdict(scenario: &Scenario) -> Verdict {

@@ -4,6 +4,7 @@
 //! `quadcog_tests::for_each_scenario`, so a new scenario file is a new
 //! cross-check for free. Runs are cached for the whole test binary.
 
+use quadcog_flights::{RunKey, judge_lookup, twin_start};
 use quadcog_harness::golden::{check_golden, departures};
 use quadcog_harness::pilot::Decisions;
 use quadcog_harness::{CSV_HEADER, Run, Trajectory};
@@ -14,7 +15,6 @@ use quadcog_scenario::shipped_names;
 use quadcog_tests::{for_each_scenario, plain_run, run, run_key, run_refined, verdict};
 use quadcog_verdict::Convergence;
 use quadcog_verdict::{LADDER, Outcome, Rule, ladder};
-use quadcog_verdict::{RunKey, judge_lookup, twin_start};
 
 /// The verdict on the convergence sequence passes for both engine models
 /// on every shipped scenario, over the whole run (no horizon, no

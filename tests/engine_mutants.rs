@@ -7,12 +7,12 @@
 
 use std::num::NonZeroU32;
 
+use quadcog_flights::{Flights, RunKey, judge_lookup, twin_start, verdict_runs};
 use quadcog_harness::{Run, Trajectory};
 use quadcog_multibody::{EngineFault, MultibodyModel, MultibodyOptions};
 use quadcog_plant::BodyState;
 use quadcog_registry::ModelKind;
 use quadcog_scenario::Scenario;
-use quadcog_verdict::{Flights, RunKey, judge_lookup, twin_start, verdict_runs};
 use quadcog_verdict::{LADDER, Outcome, Rule};
 
 /// Long enough for the roll doublet (3-5 s): every fault acts by then (the

@@ -16,14 +16,13 @@ use std::num::NonZeroU32;
 use std::sync::Arc;
 
 use quadcog_equations::{EquationModel, EquationOptions};
+use quadcog_flights::{Depth, Flights, RunKey, judge_lookup, verdict_runs, worst_steps};
 use quadcog_input::FieldError;
 use quadcog_mutants::Slip;
 use quadcog_registry::{EngineDef, EngineStep, Model, ModelKind, Registry, SectionContext, Tolerance};
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Vehicle, VehiclePlant};
-use quadcog_verdict::{
-    Depth, Flights, Outcome, REFERENCE_SHARE, Rule, RunKey, judge_lookup, verdict_runs, worst_steps,
-};
+use quadcog_verdict::{Outcome, REFERENCE_SHARE, Rule};
 
 /// The reference's RK4 steps a controller period are multiplied by in the
 /// engine at its own step.

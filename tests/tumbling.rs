@@ -13,10 +13,11 @@
 
 use std::path::Path;
 
+use quadcog_flights::{Flights, verdict_runs};
 use quadcog_mutants::Slip;
 use quadcog_registry::ModelKind;
 use quadcog_scenario::Scenario;
-use quadcog_verdict::{DEFAULT_MAX_LEVELS, Flights, Outcome, Rule, Verdict, WindowCut, verdict_runs};
+use quadcog_verdict::{DEFAULT_MAX_LEVELS, Outcome, Rule, Verdict, WindowCut};
 
 /// The factor a slip multiplies a number of one engine's copy by: the
 /// issue's 1e-5, a hundred times the smallest slip the verdict catches on
@@ -38,7 +39,7 @@ fn judged(scenario: &Scenario) -> (Verdict, Flights) {
 
 /// The ticks at which the pilot's sensed roll jumps across the cut at pi.
 fn roll_wraps(flights: &Flights, scenario: &Scenario) -> Vec<usize> {
-    let pilot = flights.get(&quadcog_verdict::RunKey::pilot(scenario.registry())).expect("the pilot flew");
+    let pilot = flights.get(&quadcog_flights::RunKey::pilot(scenario.registry())).expect("the pilot flew");
     pilot
         .samples
         .windows(2)
@@ -123,7 +124,7 @@ fn a_roll_over_after_saturation_passes_up_to_its_horizon_and_its_slip_fails() {
     let (v, flights) = judged(&s);
     let wraps = roll_wraps(&flights, &s);
     let first_clamp = flights
-        .get(&quadcog_verdict::RunKey::pilot(s.registry()))
+        .get(&quadcog_flights::RunKey::pilot(s.registry()))
         .expect("the pilot flew")
         .commands
         .iter()

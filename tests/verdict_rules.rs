@@ -5,11 +5,11 @@
 //! have made is reported.
 
 use quadcog_controller::Clamp;
+use quadcog_flights::{Depth, run_study};
 use quadcog_harness::Run;
 use quadcog_mutants::Slip;
 use quadcog_plant::BodyState;
 use quadcog_vehicle::{PAPER_VEHICLE_TOML, Vehicle};
-use quadcog_verdict::{Depth, run_study};
 use quadcog_verdict::{Outcome, Rule, WindowCut};
 
 /// How far under the voltage limit the reference's command sits at tick

@@ -3,17 +3,20 @@
 use super::*;
 
 /// The layers, bottom up: a crate may depend (in `[dependencies]`) only on
-/// crates of a lower layer. Input and plant; the vehicle; the controller,
+/// crates of a lower layer. Input and plant; the vehicle and output (atomic
+/// writes, the staging); the controller,
 /// the test kit, the vehicle's formats and the registry (which names no
 /// model); the two models (each with its `Model`), the outside engines
 /// (their `Model`, a process), the scenario and the vehicle's conventions
 /// (the pre-flight check); the
-/// built-in list; the loop; the verdict; the two families that use it;
-/// presentation; the command line.
-pub(crate) const LAYERS: [(&str, u8); 19] = [
+/// built-in list; the loop; the verdict (which judges data); the flights
+/// (which fly a study's runs and ask the verdict); the two families that
+/// use them; presentation; the command line.
+pub(crate) const LAYERS: [(&str, u8); 21] = [
     ("quadcog-input", 0),
     ("quadcog-plant", 0),
     ("quadcog-vehicle", 1),
+    ("quadcog-output", 1),
     ("quadcog-controller", 2),
     ("quadcog-testkit", 2),
     ("quadcog-interop", 2),
@@ -26,14 +29,15 @@ pub(crate) const LAYERS: [(&str, u8); 19] = [
     ("quadcog-models", 4),
     ("quadcog-harness", 5),
     ("quadcog-verdict", 6),
-    ("quadcog-mutants", 7),
-    ("quadcog-control-studies", 7),
-    ("quadcog-report", 8),
-    ("quadcog", 9),
+    ("quadcog-flights", 7),
+    ("quadcog-mutants", 8),
+    ("quadcog-control-studies", 8),
+    ("quadcog-report", 9),
+    ("quadcog", 10),
 ];
 
-/// The top layer of the cross-check core (the verdict).
-pub(crate) const CORE_TOP: u8 = 6;
+/// The top layer of the cross-check core (the flights).
+pub(crate) const CORE_TOP: u8 = 7;
 
 /// Every crate's package name and its `[dependencies]` (not dev).
 pub(crate) fn manifests() -> BTreeMap<String, (PathBuf, Vec<String>)> {

@@ -218,7 +218,7 @@ pub(crate) fn the_concept_crates_have_one_front_door() {
 #[test]
 pub(crate) fn the_scenario_the_loop_and_the_verdict_know_no_model() {
     let manifests = manifests();
-    for krate in ["quadcog-scenario", "quadcog-harness", "quadcog-verdict"] {
+    for krate in ["quadcog-scenario", "quadcog-harness", "quadcog-verdict", "quadcog-flights"] {
         let deps = &manifests[krate].1;
         for model in ["quadcog-equations", "quadcog-multibody"] {
             assert!(!deps.iter().any(|d| d == model), "{krate} depends on {model}");

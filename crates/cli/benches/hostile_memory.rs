@@ -102,7 +102,7 @@ fn main() {
                 "--like",
                 like.to_str().unwrap(),
                 "--rotors",
-                "prop_front,prop_right,prop_rear,prop_left",
+                quadcog_testkit::CRAZYFLIE_URDF_ROTORS,
                 "--out",
                 out.to_str().unwrap(),
             ]),

@@ -14,7 +14,7 @@ use std::time::Duration;
 use crate::shard::{Shard, ShardSpec};
 use anyhow::{Context, Result};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use quadcog_harness::output::{Staging, write_file};
+use quadcog_output::{Staging, write_file};
 use quadcog_report::tables;
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::Vehicle;
@@ -286,7 +286,7 @@ impl Held {
 /// is one line now instead of an error after the computation.
 ///
 /// Every file the command then writes, in `--out` or elsewhere, is staged
-/// ([`quadcog_harness::output::Staging`]): its temporary sibling until
+/// ([`quadcog_output::Staging`]): its temporary sibling until
 /// [`OutDir::commit`] renames them all into place. A command that fails,
 /// or a signal ([`interrupted`]), removes them, so either all of a
 /// command's outputs are replaced or none are; the directories made here
@@ -393,7 +393,7 @@ impl Drop for OutDir {
 pub fn interrupted() {
     // First `--out`'s state: this waits for a commit under way.
     let held = HELD.lock().unwrap_or_else(|e| e.into_inner()).take();
-    let removed = quadcog_harness::output::abandon_staged();
+    let removed = quadcog_output::abandon_staged();
     // Not eprintln: a closed standard error must not stop the exit.
     use std::io::Write;
     let mut err = std::io::stderr();

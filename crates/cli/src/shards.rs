@@ -26,9 +26,9 @@ use crate::shard::Shard;
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::Vector3;
 use quadcog_control_studies::sweep::{Cell, Class, GridAxis, SweepGrid};
-use quadcog_harness::output::write_file;
 use quadcog_mutants::campaign::{Envelope, Record, draw_in};
 use quadcog_mutants::power::{PowerRow, Probe, standard_probes};
+use quadcog_output::write_file;
 use quadcog_registry::{Place, Registry};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -535,6 +535,27 @@ pub struct CampaignRun {
     pub shards: usize,
     /// `quadcog --version` of the build that ran it.
     pub build: String,
+}
+
+impl CampaignRun {
+    /// The campaign's inputs as its files state them, its models placed
+    /// in `registry` in the run's order (a merging process may register
+    /// its engines in another).
+    pub fn inputs(&self, registry: &Registry) -> anyhow::Result<quadcog_report::campaign::CampaignInputs> {
+        let models = self
+            .models
+            .iter()
+            .map(|name| registry.parse(name).map_err(|e| anyhow::anyhow!("the campaign's models: {e}")))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let engines = models.iter().copied().filter(|&m| registry.engine(m).is_some()).collect();
+        Ok(quadcog_report::campaign::CampaignInputs {
+            seed: self.seed,
+            cases: self.cases,
+            slip: self.slip,
+            models,
+            engines,
+        })
+    }
 }
 
 impl RunInputs<Record> for CampaignRun {

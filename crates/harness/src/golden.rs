@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use crate::output::{OutputError, write_file};
 use crate::trajectory::{Channel, CsvError, Trajectory};
+use quadcog_output::{OutputError, write_file};
 use quadcog_registry::ModelKind;
 use quadcog_scenario::fixtures_dir;
 

@@ -6,7 +6,7 @@
 //! observe, advance. A [`Run`] records the [`Trajectory`]; the pilot's
 //! clamp decisions ([`pilot::Decisions`]) let every other run of a
 //! comparison apply the same inputs; goldens ([`golden`]) and atomic
-//! output files ([`output`]) keep what was recorded. Comparing and judging
+//! output files (`quadcog-output`: [`write_trajectory`]) keep what was recorded. Comparing and judging
 //! trajectories is `quadcog-verdict`'s; presentation is `quadcog-report`'s.
 //!
 //! ```no_run
@@ -25,7 +25,6 @@
 #![allow(non_snake_case)]
 
 pub mod golden;
-pub mod output;
 pub mod pilot;
 mod run;
 mod trajectory;
@@ -34,4 +33,7 @@ pub use run::{
     FOLLOWER_LIMIT_FACTOR, Observer, Recorder, Run, RunError, Step, Tick, control, input_of, simulate,
     simulate_following, tick,
 };
-pub use trajectory::{CSV_HEADER, Channel, Command, CsvError, CsvRows, Sample, Trajectory, rotation_between};
+pub use trajectory::{
+    CSV_HEADER, Channel, Command, CsvError, CsvRows, Sample, Trajectory, csv_name, rotation_between,
+    write_trajectory,
+};

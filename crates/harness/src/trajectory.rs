@@ -2,6 +2,7 @@
 //! docs/model.md section 6, and channel-wise access.
 
 use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
 
 use nalgebra::{UnitQuaternion, Vector3};
 use quadcog_plant::{BodyState, EulerAngles, MOTOR_COUNT, rotation_from_euler};
@@ -461,6 +462,18 @@ impl Trajectory {
         }
         Ok(Self::new(model, scenario, samples))
     }
+}
+
+/// File name of a model's trajectory CSV (docs/model.md section 6).
+pub fn csv_name(model: &str, scenario: &str) -> String {
+    format!("{model}-{scenario}.csv")
+}
+
+/// Writes `run` as `dir/<model>-<scenario>.csv`, atomically.
+pub fn write_trajectory(dir: &Path, run: &Trajectory) -> Result<PathBuf, quadcog_output::OutputError> {
+    let path = dir.join(csv_name(&run.model, &run.scenario));
+    quadcog_output::write_file(&path, |w| run.write_csv(w))?;
+    Ok(path)
 }
 
 #[cfg(test)]

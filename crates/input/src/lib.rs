@@ -27,7 +27,7 @@ mod toml_input;
 pub use data::{DataDir, DataFrom, data_dir, engines_dir, fixtures_dir};
 pub use field::{FieldError, Fields, MAX_MESSAGE_DIGITS, clip, short, shorten_numbers};
 pub use read::{
-    MAX_DOC_BYTES, MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, is_input, open_bounded, read_text,
-    read_text_to_rewrite, refreshes,
+    MAX_DOC_BYTES, MAX_SHARD_BYTES, MAX_TOML_BYTES, MAX_XML_BYTES, ReadError, is_input, open_bounded,
+    read_file, read_text, read_text_to_rewrite, refreshes,
 };
 pub use toml_input::{MAX_TOML_VALUES, from_toml_str, within_values};

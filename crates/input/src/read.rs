@@ -5,7 +5,7 @@
 
 use std::io::Read;
 use std::os::unix::fs::MetadataExt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 /// The most bytes a TOML input (a scenario, a vehicle) may have: the
@@ -53,6 +53,22 @@ pub fn refreshes(path: &Path) {
     if let Ok(meta) = std::fs::metadata(path) {
         inputs().retain(|&id| id != (meta.dev(), meta.ino()));
     }
+}
+
+/// A file that could not be read: which, and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{origin}: cannot read: {source}", origin = .origin.display())]
+pub struct ReadError {
+    /// The file.
+    pub origin: PathBuf,
+    /// The cause.
+    #[source]
+    pub source: std::io::Error,
+}
+
+/// [`read_text`], its error naming the file.
+pub fn read_file(path: &Path, limit: u64) -> Result<String, ReadError> {
+    read_text(path, limit).map_err(|source| ReadError { origin: path.to_owned(), source })
 }
 
 /// `path` as UTF-8 text of at most `limit` bytes, remembered as an input

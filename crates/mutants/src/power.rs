@@ -10,10 +10,10 @@
 //! of it the welded assembly's finest runs (docs/cross-validation.md).
 
 use crate::Slip;
+use quadcog_flights::{Flights, verdict_runs};
 use quadcog_registry::{ModelKind, Place, Registry};
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Number, PartNumber};
-use quadcog_verdict::{Flights, verdict_runs};
 use quadcog_verdict::{Outcome, Rule};
 
 /// The decades searched, largest first: relative slips `1e-1` to `1e-9`.

@@ -17,6 +17,9 @@ use quadcog_mutants::campaign::{
     CONFIDENCE, Case, Counts, Envelope, EventKind, Found, Judged, Rate, Record, correct_counts,
     slipped_counts, slipped_ratio,
 };
+use std::path::{Path, PathBuf};
+
+use quadcog_output::{OutputError, write_file};
 use quadcog_registry::{ModelKind, Registry};
 use quadcog_verdict::Outcome;
 
@@ -391,6 +394,20 @@ fn unexpected(judged: &[JudgedRow], invalid: &[&Record], cases: usize) -> String
     s
 }
 
+/// Writes a campaign's `campaign.csv` and `campaign.md` into `out`: the
+/// files, and the markdown (what the command prints).
+pub fn write_campaign(
+    out: &Path,
+    inputs: &CampaignInputs,
+    records: &[Record],
+    part: Option<&str>,
+) -> Result<(Vec<PathBuf>, String), OutputError> {
+    let md = campaign_markdown(inputs, records, part);
+    let (csv_path, md_path) = (out.join("campaign.csv"), out.join("campaign.md"));
+    write_file(&csv_path, |w| w.write_all(campaign_csv(records, &inputs.engines).as_bytes()))?;
+    write_file(&md_path, |w| w.write_all(md.as_bytes()))?;
+    Ok((vec![csv_path, md_path], md))
+}
 #[cfg(test)]
 mod tests {
     use super::*;

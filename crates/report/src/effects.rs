@@ -10,7 +10,7 @@ use quadcog_control_studies::claims::Axis;
 use quadcog_control_studies::effects::{
     EffectRun, EffectsStudy, GUST_START, GUST_WIDTH, VARIANTS, gust, steady_wind,
 };
-use quadcog_harness::output::{OutputError, write_file};
+use quadcog_output::{OutputError, write_file};
 
 use crate::plots::{Line, Panel, write_figure};
 

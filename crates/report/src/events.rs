@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use quadcog_control_studies::events::{ALTITUDE_BAND, ATTITUDE_BAND, Transient, WINDOW};
-use quadcog_harness::output::{OutputError, write_file};
+use quadcog_output::{OutputError, write_file};
 use quadcog_scenario::NominalMass;
 
 use crate::plots::{Line, Panel, write_figure};

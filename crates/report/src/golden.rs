@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use quadcog_harness::golden::{Departure, GOLDEN_DECIMATION};
-use quadcog_harness::output::{OutputError, write_file};
 use quadcog_harness::{Channel, Trajectory};
+use quadcog_output::{OutputError, write_file};
 use quadcog_registry::Registry;
 
 use crate::plots::{Line, Panel, model_color, write_figure};

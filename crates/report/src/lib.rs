@@ -9,7 +9,7 @@
 //!
 //! ```no_run
 //! use quadcog_scenario::Scenario;
-//! use quadcog_verdict::{Depth, run_study};
+//! use quadcog_flights::{Depth, run_study};
 //!
 //! let scenario = quadcog_models::resolve("paper-payload-0.2kg")?;
 //! let study = run_study(&scenario, Depth::Quick, &|_, _| {});

@@ -11,8 +11,8 @@ use plotters::style::{FontStyle, register_font};
 use image::ColorType;
 use image::ImageEncoder;
 use image::codecs::png::PngEncoder;
-use quadcog_harness::output::{OutputError, write_file};
 use quadcog_harness::{Channel, Trajectory, rotation_between};
+use quadcog_output::{OutputError, write_file};
 use quadcog_registry::Registry;
 
 const WIDTH: u32 = 1200;

@@ -5,13 +5,14 @@ use std::path::{Path, PathBuf};
 
 use plotters::style::RGBColor;
 
+use quadcog_flights::Study;
 use quadcog_harness::Channel;
-use quadcog_harness::output::{OutputError, write_file, write_trajectory};
 use quadcog_harness::pilot::Departures;
+use quadcog_harness::write_trajectory;
+use quadcog_output::{OutputError, write_file};
 use quadcog_registry::ModelKind;
 use quadcog_vehicle::PayloadChange;
 use quadcog_verdict::RICHARDSON_GAIN;
-use quadcog_verdict::Study;
 use quadcog_verdict::{
     ChannelVerdict, ExpansionBreak, ORDER_BAND, Outcome, Rule, SAFETY_FACTOR, Verdict, WindowCut,
 };

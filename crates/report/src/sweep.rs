@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::style::RGBColor;
 use quadcog_control_studies::sweep::{Cell, Class, GridAxis, SweepGrid, write_cells_csv};
-use quadcog_harness::output::{OutputError, write_file};
+use quadcog_output::{OutputError, write_file};
 
 use crate::plots::{HeatCell, write_heatmap};
 

@@ -1,11 +1,14 @@
 //! Markdown tables printed by `quadcog mutants` and `quadcog linearise`, a header and one row at a time (the command prints
 //! each row as soon as its runs are done).
 
+use std::path::{Path, PathBuf};
+
 use nalgebra::Vector3;
 use quadcog_control_studies::linear::Linearisation;
 use quadcog_control_studies::sweep::Cell;
 use quadcog_mutants::power::{Found, PowerRow};
 use quadcog_mutants::{Mutant, Outcome};
+use quadcog_output::{OutputError, write_file};
 use quadcog_registry::ModelKind;
 
 /// Header of the mutation guard's table, one column per scenario.
@@ -227,6 +230,22 @@ pub fn agreement_markdown(rows: &[(String, quadcog_verdict::Verdict)]) -> String
         ));
     }
     s
+}
+
+/// Writes a power table's `power-SCENARIO.md` and `.csv` into `out`: the
+/// files, and the markdown (what the command prints).
+pub fn write_power(
+    out: &Path,
+    scenario: &str,
+    rows: &[PowerRow],
+) -> Result<(Vec<PathBuf>, String), OutputError> {
+    let md = power_markdown(scenario, rows);
+    // Scenario names contain dots (`0.2kg`): no with_extension.
+    let (md_path, csv_path) =
+        (out.join(format!("power-{scenario}.md")), out.join(format!("power-{scenario}.csv")));
+    write_file(&md_path, |w| w.write_all(md.as_bytes()))?;
+    write_file(&csv_path, |w| w.write_all(power_csv(rows).as_bytes()))?;
+    Ok((vec![md_path, csv_path], md))
 }
 
 #[cfg(test)]

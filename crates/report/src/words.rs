@@ -5,6 +5,7 @@
 //! words them.
 
 use quadcog_controller::Clamp;
+use quadcog_flights::{ScreenCheck, Study};
 use quadcog_harness::RunError;
 use quadcog_harness::pilot::{ClampDeparture, Departures};
 use quadcog_registry::ModelKind;
@@ -13,7 +14,7 @@ use quadcog_verdict::{
     AMPLIFICATION_AGREEMENT, ExpansionBreak, Finding, MAX_AMPLIFICATION, MIN_BREAK_AMPLIFICATION,
     MIN_JUDGED_TICKS, Outcome, WindowCut,
 };
-use quadcog_verdict::{Convergence, LADDER, ORDER_BAND, RICHARDSON_GAIN, ScreenCheck, Study};
+use quadcog_verdict::{Convergence, LADDER, ORDER_BAND, RICHARDSON_GAIN};
 
 /// Why one engine model's verdict is what it is.
 pub fn finding(f: &Finding, model: ModelKind) -> String {

@@ -89,6 +89,10 @@ pub fn shipped_and_varied_vehicles() -> Vec<Vehicle> {
     out
 }
 
+/// The rotor links of `fixtures/urdf/crazyflie2-plus.urdf` in motor
+/// order, as `quadcog import --rotors` takes them.
+pub const CRAZYFLIE_URDF_ROTORS: &str = "prop_front,prop_right,prop_rear,prop_left";
+
 /// The turn of [`turned_vehicle`]'s even propellers (roll, pitch, yaw), rad.
 pub const TURN_RPY: [f64; 3] = [0.1, 0.2, 0.3];
 

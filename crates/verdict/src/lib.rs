@@ -1,12 +1,11 @@
 //! The verdict of quadcog: is each engine model the reference's dynamics,
-//! and how sure is that? One scenario's runs are flown (the pilot first,
-//! every other run following its decisions, [`Flights`]), compared channel
-//! by channel ([`channel_diffs`], [`Summary`]), screened against an
-//! engine's fixed tolerances ([`Depth::Quick`]) or judged on each engine's
+//! and how sure is that? It judges data and flies nothing: one scenario's
+//! runs, flown by `quadcog-flights`, are compared channel by channel
+//! ([`channel_diffs`], [`Summary`]) and judged on each engine's
 //! convergence sequence by Richardson extrapolation inside an
-//! error-controlled band ([`judge`], [`run_study`]). Everything returns
-//! data ([`Verdict`], [`Finding`], [`WindowCut`]); `quadcog-report` words
-//! and draws it.
+//! error-controlled band ([`judge`]). Everything returns data
+//! ([`Verdict`], [`Finding`], [`WindowCut`]); `quadcog-report` words and
+//! draws it.
 //!
 //! One concept a file: `convergence.rs` the comparison vocabulary (the
 //! ladder, observed orders, Richardson), `compare.rs` the channel
@@ -14,13 +13,11 @@
 //! (one a file: `band.rs`, `expansion.rs`, `flows.rs`, the window's in
 //! `window.rs`; `column.rs` the per-column accumulator, `model.rs` one
 //! model's verdict, `outcome.rs` what a verdict says, `policy.rs` the
-//! numbers the rules use, `mod.rs` the front door `judge`), `study.rs` the
-//! runs of a comparison and their refinement.
+//! numbers the rules use, `mod.rs` the front door `judge`).
 #![allow(non_snake_case)]
 
 mod compare;
 mod convergence;
-mod study;
 mod verdict;
 
 pub use compare::{ChannelDiff, Convergence, RICHARDSON_GAIN, Summary, channel_diffs};
@@ -28,10 +25,6 @@ pub use convergence::{
     LADDER, ORDER_BAND, ORDER_SLACK, extrapolation_change, ladder, observed_order, order_band, richardson,
     richardson_attitude, richardson_gain, richardson_minus, richardson_minus_of_order, richardson_of_order,
     richardson_sample,
-};
-pub use study::{
-    Depth, EngineResult, Flights, Flown, MAX_REFERENCE_REFINEMENT, RunKey, ScreenCheck, Study, judge_lookup,
-    reference_refinements, refinements, run_study, study_runs, twin_start, verdict_runs, worst_steps,
 };
 pub use verdict::{
     AMPLIFICATION_AGREEMENT, BREAK_SHARE, CLEARLY_OUTSIDE, ChannelVerdict, DEFAULT_MAX_LEVELS,

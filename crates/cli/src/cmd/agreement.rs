@@ -4,9 +4,9 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
+use quadcog_flights::{Depth, run_study};
 use quadcog_report::tables;
 use quadcog_scenario::shipped_names;
-use quadcog_verdict::{Depth, run_study};
 
 use crate::common::{Exit, Invocation, bar, check_doc, load, progress, write_into_doc};
 

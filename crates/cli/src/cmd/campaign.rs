@@ -9,9 +9,9 @@ use std::time::Instant;
 
 use crate::shard::ShardSpec;
 use anyhow::{Context, Result, ensure};
-use quadcog_harness::output::{Staging, write_file};
-use quadcog_mutants::campaign::{Envelope, Found, Record, draw_in, run_case};
-use quadcog_report::campaign::{CampaignInputs, campaign_csv, campaign_markdown};
+use quadcog_mutants::campaign::{Envelope, Found, draw_in, run_case};
+use quadcog_output::{Staging, write_file};
+use quadcog_report::campaign::write_campaign;
 
 use crate::common::{Exit, Invocation, VERSION, bar, out_dir, progress, resolve_shard};
 use crate::shards::{CampaignPart, CampaignRun};
@@ -168,7 +168,8 @@ fn campaign(
         shards: shard.map_or(1, |s| s.count()),
         build: VERSION.into(),
     };
-    let mut files = write(registry, out, &run, &records, part.as_deref())?;
+    let (mut files, md) = write_campaign(out, &run.inputs(registry)?, &records, part.as_deref())?;
+    print!("{md}");
     if let Some(shard) = shard {
         let indices: Vec<usize> = ids.iter().map(|&i| i as usize).collect();
         files.push(CampaignPart::new(run, shard, &indices, &records)?.write(out)?);
@@ -201,33 +202,6 @@ fn campaign(
         files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
     );
     Ok(())
-}
-
-/// DIR/campaign.csv and DIR/campaign.md of `records` (a part's own, named
-/// by `part`: `shard K/N` or the cases alone), the models those of `run`
-/// (found in `registry`); prints the markdown.
-pub fn write(
-    registry: &Registry,
-    out: &Path,
-    run: &CampaignRun,
-    records: &[Record],
-    part: Option<&str>,
-) -> Result<Vec<PathBuf>> {
-    // The models in the run's order (a merging process may register its
-    // engines in another).
-    let models = run
-        .models
-        .iter()
-        .map(|name| registry.parse(name).map_err(|e| anyhow::anyhow!("the campaign's models: {e}")))
-        .collect::<Result<Vec<_>>>()?;
-    let engines = models.iter().copied().filter(|&m| registry.engine(m).is_some()).collect();
-    let inputs = CampaignInputs { seed: run.seed, cases: run.cases, slip: run.slip, models, engines };
-    let md = campaign_markdown(&inputs, records, part);
-    let (csv_path, md_path) = (out.join("campaign.csv"), out.join("campaign.md"));
-    write_file(&csv_path, |w| w.write_all(campaign_csv(records, &inputs.engines).as_bytes()))?;
-    write_file(&md_path, |w| w.write_all(md.as_bytes()))?;
-    print!("{md}");
-    Ok(vec![csv_path, md_path])
 }
 
 /// Writes case `id` of `seed` as the scenario file `file` and its vehicle

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use quadcog_control_studies::claims::ClaimsStudy;
-use quadcog_harness::output::write_file;
+use quadcog_output::write_file;
 use quadcog_report::claims::claims_document;
 use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;

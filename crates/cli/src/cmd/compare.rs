@@ -7,11 +7,11 @@ use std::sync::Mutex;
 
 use anyhow::Result;
 use indicatif::ProgressBar;
+use quadcog_flights::{Depth, run_study, study_runs};
 use quadcog_harness::Sample;
 use quadcog_mutants::Slip;
 use quadcog_report::study::write_study;
 use quadcog_verdict::DEFAULT_MAX_LEVELS;
-use quadcog_verdict::{Depth, run_study, study_runs};
 
 use crate::common::{Exit, Invocation, bar, load, out_dir, progress};
 
@@ -61,7 +61,7 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
         Depth::Quick => "the screen, a run of each model",
         Depth::Verdict { .. } => "the study at its worst (every refinement the verdict may add)",
     };
-    cx.within_budget(scenario.origin(), what, quadcog_verdict::worst_steps(&scenario, depth))?;
+    cx.within_budget(scenario.origin(), what, quadcog_flights::worst_steps(&scenario, depth))?;
     let staged = out_dir(&out)?;
     // The vehicle's conventions, before the verdict: a failure is said,
     // and the flights still run (a bad vehicle may be studied on purpose).

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use quadcog_harness::output::write_file;
+use quadcog_output::write_file;
 
 use crate::common::{Exit, Invocation, load_vehicle};
 

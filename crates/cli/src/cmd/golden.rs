@@ -12,7 +12,7 @@ use quadcog_scenario::Scenario;
 use quadcog_scenario::shipped_names;
 
 use crate::common::{Exit, Invocation, out_dir};
-use quadcog_harness::output::Staging;
+use quadcog_output::Staging;
 
 /// Check every shipped scenario against its goldens, or rewrite them.
 #[derive(clap::Args)]

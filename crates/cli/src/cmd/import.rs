@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use quadcog_harness::output::write_file;
+use quadcog_output::write_file;
 use quadcog_vehicle::{Vehicle, VehicleSpec};
 
 use crate::common::Exit;

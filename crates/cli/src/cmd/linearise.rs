@@ -8,7 +8,6 @@ use quadcog_control_studies::sweep::{GridAxis, run_cell};
 use quadcog_report::tables;
 use quadcog_vehicle::Payload;
 
-use super::sweep::parse_axis;
 use crate::common::{Exit, Invocation, load};
 
 /// Linearise the closed loop about hover trim along a line of payload
@@ -19,7 +18,7 @@ pub struct Args {
     #[arg(long, default_value = "paper-payload-0.2kg")]
     scenario: String,
     /// Payload masses, kg: START:END:COUNT.
-    #[arg(long, default_value = "0:0.8:17", value_parser = parse_axis, allow_hyphen_values = true)]
+    #[arg(long, default_value = "0:0.8:17", value_parser = GridAxis::parse, allow_hyphen_values = true)]
     mass: GridAxis,
     /// Payload position in {B}, m.
     #[arg(long, num_args = 3, default_values_t = [0.1, 0.0, -0.15], allow_negative_numbers = true)]

@@ -38,13 +38,16 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
         "power" => {
             let (run, rows) = shards::PowerPart::merge(&dirs, VERSION, registry)?;
             let staged = out_dir(&out)?;
-            let files = super::power::write(&out, &run.scenario, &rows)?;
+            let (files, md) = quadcog_report::tables::write_power(&out, &run.scenario, &rows)?;
+            print!("{md}");
             (rows.len(), files.len(), staged)
         }
         _ => {
             let (run, records) = shards::CampaignPart::merge(&dirs, VERSION, registry)?;
             let staged = out_dir(&out)?;
-            let files = super::campaign::write(registry, &out, &run, &records, None)?;
+            let (files, md) =
+                quadcog_report::campaign::write_campaign(&out, &run.inputs(registry)?, &records, None)?;
+            print!("{md}");
             (records.len(), files.len(), staged)
         }
     };

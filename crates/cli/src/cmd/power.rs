@@ -1,12 +1,11 @@
 //! `quadcog power`: the verdict's detection power on one scenario, whole or
 //! one shard of its probes.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use crate::shard::ShardSpec;
 use anyhow::Result;
-use quadcog_harness::output::write_file;
-use quadcog_mutants::power::{PowerError, PowerRow, measure, standard_probes};
+use quadcog_mutants::power::{PowerError, measure, standard_probes};
 use quadcog_report::tables;
 
 use crate::common::{
@@ -78,7 +77,7 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
     let probes: Vec<_> = indices.iter().map(|&i| probes[i].clone()).collect();
     // The baseline's study and one study a probe of this shard at least
     // (each probe flies a slipped study a decade and model).
-    let study = quadcog_verdict::worst_steps(&scenario, quadcog_verdict::Depth::Verdict { max_levels: 3 });
+    let study = quadcog_flights::worst_steps(&scenario, quadcog_flights::Depth::Verdict { max_levels: 3 });
     cx.within_budget(
         scenario.origin(),
         &format!("{} probes, at least", probes.len()),
@@ -113,7 +112,8 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
         println!("{} of {total} probes (shard {shard}); wrote {}", rows.len(), path.display());
         return Ok(Exit::Success);
     }
-    let files = write(&out, scenario.name(), &rows)?;
+    let (files, md) = tables::write_power(&out, scenario.name(), &rows)?;
+    print!("{md}");
     if let Some(path) = &doc {
         let md = tables::power_markdown(scenario.name(), &rows);
         write_into_doc(path, &marker, &md)?;
@@ -121,17 +121,4 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
     staged.commit()?;
     println!("\nwrote {}", files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" and "));
     Ok(Exit::Success)
-}
-
-/// The power table of the scenario named `scenario`: DIR/power-SCENARIO.md
-/// and .csv; returns their paths.
-pub fn write(out: &Path, scenario: &str, rows: &[PowerRow]) -> Result<Vec<PathBuf>> {
-    let md = tables::power_markdown(scenario, rows);
-    // Scenario names contain dots (`0.2kg`): no with_extension.
-    let (md_path, csv_path) =
-        (out.join(format!("power-{scenario}.md")), out.join(format!("power-{scenario}.csv")));
-    write_file(&md_path, |w| w.write_all(md.as_bytes()))?;
-    write_file(&csv_path, |w| w.write_all(tables::power_csv(rows).as_bytes()))?;
-    print!("{md}");
-    Ok(vec![md_path, csv_path])
 }

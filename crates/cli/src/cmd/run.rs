@@ -6,8 +6,9 @@ use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 
 use anyhow::Result;
-use quadcog_harness::output::{csv_name, write_file};
+use quadcog_harness::csv_name;
 use quadcog_harness::{CsvRows, Sample, Step, simulate};
+use quadcog_output::write_file;
 use quadcog_plant::BodyState;
 
 use crate::common::{Exit, INTERRUPTED, Invocation, POLLING, bar, load, out_dir, progress};

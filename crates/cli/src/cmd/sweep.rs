@@ -24,16 +24,16 @@ pub struct Args {
     #[arg(long, default_value = "paper-payload-0.2kg")]
     scenario: String,
     /// Payload masses, kg: START:END:COUNT or one value.
-    #[arg(long, default_value = "0:0.8:25", value_parser = parse_axis, allow_hyphen_values = true)]
+    #[arg(long, default_value = "0:0.8:25", value_parser = GridAxis::parse, allow_hyphen_values = true)]
     mass: GridAxis,
     /// Payload x in {B}, m.
-    #[arg(long, default_value = "-0.1:0.1:20", value_parser = parse_axis, allow_hyphen_values = true)]
+    #[arg(long, default_value = "-0.1:0.1:20", value_parser = GridAxis::parse, allow_hyphen_values = true)]
     x: GridAxis,
     /// Payload y in {B}, m.
-    #[arg(long, default_value = "0", value_parser = parse_axis, allow_hyphen_values = true)]
+    #[arg(long, default_value = "0", value_parser = GridAxis::parse, allow_hyphen_values = true)]
     y: GridAxis,
     /// Payload z in {B}, m.
-    #[arg(long, default_value = "-0.3:0:20", value_parser = parse_axis, allow_hyphen_values = true)]
+    #[arg(long, default_value = "-0.3:0:20", value_parser = GridAxis::parse, allow_hyphen_values = true)]
     z: GridAxis,
     /// Output directory.
     #[arg(long, default_value = "out")]
@@ -43,11 +43,6 @@ pub struct Args {
     /// DIR/sweep-shard-K-of-N.json; `quadcog merge` joins the shards.
     #[arg(long, value_name = "K/N")]
     shard: Option<ShardSpec>,
-}
-
-/// A grid axis, `START:END:COUNT` or one value.
-pub fn parse_axis(text: &str) -> Result<GridAxis, String> {
-    GridAxis::parse(text)
 }
 
 /// A payload farther from O than the scenario's plausible reach is refused,

@@ -194,7 +194,7 @@ pub(crate) fn kinds(shard: String) -> Vec<Kind> {
             beside: vec![("like.toml", read("vehicles/crazyflie2-plus.toml"))],
             args: |file, dir, out| {
                 let (like, v) = (dir.join("like.toml"), out.join("v.toml"));
-                let rotors = "prop_front,prop_right,prop_rear,prop_left";
+                let rotors = quadcog_testkit::CRAZYFLIE_URDF_ROTORS;
                 ["import", &s(file), "--like", &s(&like), "--rotors", rotors, "--out", &s(&v)]
                     .map(str::to_owned)
                     .to_vec()

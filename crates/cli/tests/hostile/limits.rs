@@ -56,7 +56,7 @@ pub(crate) fn a_permuted_rotor_order_is_refused_by_the_conventions_check() {
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let said = String::from_utf8_lossy(&o.stdout);
     assert!(said.contains("pre-flight: FAIL spin: rotors 1 and 3 are neighbours"), "{said}");
-    let o = import("prop_front,prop_right,prop_rear,prop_left", &[]);
+    let o = import(quadcog_testkit::CRAZYFLIE_URDF_ROTORS, &[]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!String::from_utf8_lossy(&o.stdout).contains("pre-flight"));
 }
@@ -206,7 +206,7 @@ pub(crate) fn import_crazyflie(urdf: &Path, out: &Path) -> Output {
         "--like",
         like.to_str().unwrap(),
         "--rotors",
-        "prop_front,prop_right,prop_rear,prop_left",
+        quadcog_testkit::CRAZYFLIE_URDF_ROTORS,
         "--out",
         out.to_str().unwrap(),
     ])

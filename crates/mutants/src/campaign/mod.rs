@@ -38,10 +38,10 @@
 use std::sync::Arc;
 
 use crate::Slip;
+use quadcog_flights::{Flights, verdict_runs};
 use quadcog_registry::{ModelKind, Place, Registry};
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::{Number, PAPER_VEHICLE_TOML, PartNumber, Vehicle};
-use quadcog_verdict::{Flights, verdict_runs};
 use quadcog_verdict::{ModelVerdict, Verdict};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};

@@ -130,14 +130,8 @@ pub struct Scenario {
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("{origin}: cannot read: {source}")]
-    Io {
-        /// The file.
-        origin: PathBuf,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] quadcog_input::ReadError),
     /// Bad TOML, a field that does not match the schema, or a bad value.
     #[error(transparent)]
     Field(#[from] FieldError),

@@ -19,8 +19,7 @@ impl Scenario {
     /// Reads and validates a scenario file, and loads its vehicle, for the
     /// models of `registry`.
     pub fn load_in(path: &Path, registry: &Arc<Registry>) -> Result<Self, ScenarioError> {
-        let text = quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
-            .map_err(|source| ScenarioError::Io { origin: path.to_owned(), source })?;
+        let text = quadcog_input::read_file(path, quadcog_input::MAX_TOML_BYTES)?;
         ParsedScenario::parse_in(&text, path, registry)?.resolve()
     }
 

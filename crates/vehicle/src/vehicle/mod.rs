@@ -53,8 +53,7 @@ impl Vehicle {
     /// Reads and validates a vehicle file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, VehicleError> {
         let path = path.as_ref();
-        let text = quadcog_input::read_text(path, quadcog_input::MAX_TOML_BYTES)
-            .map_err(|source| VehicleError::Io { origin: path.to_owned(), source })?;
+        let text = quadcog_input::read_file(path, quadcog_input::MAX_TOML_BYTES)?;
         Self::from_toml_str(&text, path)
     }
 

@@ -344,7 +344,7 @@ pub struct Verdict {
     pub clamped_ticks: usize,
     /// Each run of the verdict whose own decisions would have differed
     /// from the pilot's somewhere (information, not a rule). Set by whoever
-    /// knows the runs ([`crate::study::judge_lookup`]).
+    /// knows the runs (`quadcog_flights::judge_lookup`).
     pub departures: Vec<Departures>,
     /// The dynamics beyond the paper that were on (docs/model.md, "Effects
     /// beyond the paper"), by name ([`quadcog_scenario::Scenario::effects`]): empty

@@ -41,7 +41,7 @@ pub const AMPLIFICATION_AGREEMENT: f64 = 10.0;
 /// The largest share of the rest of a band (the engine's estimate and the
 /// floor) that the reference's own error estimate may take at the tick
 /// that decides a column; beyond it the reference flies finer
-/// (`quadcog_verdict::Flights::refined_verdict`). The reference's error
+/// (`quadcog_flights::Flights::refined_verdict`). The reference's error
 /// enters the band as an estimate, `|y - y_fine| 2^p / (2^p - 1)`, exact
 /// only while its own sequence is asymptotic; an estimate wrong by its
 /// whole size then moves the band by at most a tenth, well inside the 25 %

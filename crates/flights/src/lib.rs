@@ -1,10 +1,12 @@
-//! A whole comparison of one scenario: the equation model, both rapier
-//! assemblies at a sequence of engine steps, the runs the verdict needs;
-//! then the verdict ([`crate::verdict`]), refining the engine step
-//! automatically within a budget when a sequence is not yet asymptotic.
-//! The pilot (the equation model at its own settings) flies first, with
-//! its own decisions; every other run follows them, in parallel
-//! ([`Flights`], [`crate::pilot`]).
+//! The flights of a study, one step of the pipeline: a whole comparison
+//! of one scenario flies the reference and every engine model at a
+//! sequence of engine steps, the runs the verdict needs; then the verdict
+//! (`quadcog-verdict`, which judges data and flies nothing), refining the
+//! engine step automatically within a budget when a sequence is not yet
+//! asymptotic. The pilot (the reference at its own settings) flies first,
+//! with its own decisions; every other run follows them, in parallel
+//! ([`Flights`], `quadcog_harness::pilot`).
+#![allow(non_snake_case)]
 
 use std::num::NonZeroU32;
 use std::time::Instant;
@@ -13,17 +15,17 @@ use nalgebra::{UnitQuaternion, Vector3};
 use quadcog_plant::BodyState;
 use quadcog_vehicle::VehiclePlant;
 
-use crate::compare::{ChannelDiff, Convergence, Summary, channel_diffs};
-use crate::convergence::{LADDER, ladder, richardson_of_order};
-use crate::verdict::{
-    self, Inputs, MIN_BREAK_AMPLIFICATION, ModelVerdict, Outcome, REFERENCE_ORDER, REFERENCE_SHARE, Rule,
-    Sequence, TWIN_PERTURBATION, Verdict,
-};
 use quadcog_harness::Trajectory;
 use quadcog_harness::pilot::{Decisions, departures};
 use quadcog_harness::{Run, RunError};
 use quadcog_registry::{ModelKind, Registry};
 use quadcog_scenario::Scenario;
+use quadcog_verdict::{
+    self as verdict, Inputs, MIN_BREAK_AMPLIFICATION, ModelVerdict, Outcome, REFERENCE_ORDER,
+    REFERENCE_SHARE, Rule, Sequence, TWIN_PERTURBATION, Verdict,
+};
+use quadcog_verdict::{ChannelDiff, Convergence, Summary, channel_diffs};
+use quadcog_verdict::{LADDER, ladder, richardson_of_order};
 
 /// One run of a study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -421,10 +423,10 @@ pub fn verdict_runs(registry: &Registry) -> Vec<RunKey> {
 /// The runs that refine `verdict`: the next level of each engine model
 /// that has fewer than `max_levels` and is INCONCLUSIVE, or FAILs by its
 /// band, on no column clearly outside it
-/// ([`crate::ChannelVerdict::clearly_outside`]), with a column that first
+/// ([`quadcog_verdict::ChannelVerdict::clearly_outside`]), with a column that first
 /// left its band where the flow had amplified perturbations at least
 /// [`MIN_BREAK_AMPLIFICATION`] times (there its expansion may have broken
-/// before, which only a fourth level can test, [`crate::EXPANSION_SLACK`];
+/// before, which only a fourth level can test, [`quadcog_verdict::EXPANSION_SLACK`];
 /// a column that left it earlier could only be preceded by a break of the
 /// engine's own, and one clearly outside is a difference of the models:
 /// neither can be rescued); none when nothing is left to refine.

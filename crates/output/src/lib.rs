@@ -12,8 +12,6 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use crate::trajectory::Trajectory;
-
 /// What the open staging holds: the temporary files written or being
 /// written, each with its final path, and the directories made for them.
 #[derive(Default)]
@@ -296,16 +294,4 @@ pub fn write_file(
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), OutputError> {
     write_atomic(path, fill).map_err(|source| OutputError { path: path.to_owned(), source })
-}
-
-/// File name of a model's trajectory CSV (docs/model.md section 6).
-pub fn csv_name(model: &str, scenario: &str) -> String {
-    format!("{model}-{scenario}.csv")
-}
-
-/// Writes `run` as `dir/<model>-<scenario>.csv`, atomically.
-pub fn write_trajectory(dir: &Path, run: &Trajectory) -> Result<PathBuf, OutputError> {
-    let path = dir.join(csv_name(&run.model, &run.scenario));
-    write_file(&path, |w| run.write_csv(w))?;
-    Ok(path)
 }

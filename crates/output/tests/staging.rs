@@ -1,4 +1,4 @@
-//! A staging of outputs (`quadcog_harness::output::Staging`): every file
+//! A staging of outputs (`quadcog_output::Staging`): every file
 //! written while it is open stays its temporary sibling until the commit
 //! renames them all; a staging dropped, or abandoned by a signal, removes
 //! them. One test, as the staging is the process's one: the steps run in
@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use quadcog_harness::output::{Staging, StagingError, abandon_staged, write_file};
+use quadcog_output::{Staging, StagingError, abandon_staged, write_file};
 
 fn every_file(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
