@@ -16,6 +16,7 @@
 //!
 //! The test `tests/adding_a_model.rs` runs [`run`] in the suite.
 
+use quadcog_harness::BuildPlant;
 use std::num::NonZeroU32;
 use std::path::Path;
 use std::sync::Arc;

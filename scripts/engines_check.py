@@ -38,6 +38,10 @@ CASES = [
     # The paper's vehicle, whose centre MuJoCo refuses: flown with the mend
     # of docs/interop.md (Drake validates inertia: none).
     ("paper-payload-0.2kg", 3.0, ["mujoco"], "centre"),
+    # The geometric controller through the vehicle's allocation, on the
+    # Crazyflie as an "x" (docs/controllers.md): the engines fly the motor
+    # loads whatever law computed them.
+    ("crazyflie-x-figure-eight", 3.0, ["mujoco", "drake"], "base_link"),
 ]
 
 # The slip each engine must be caught with: 1e-5 of a part's mass.

@@ -5,6 +5,7 @@
 //! cross-check for free. Runs are cached for the whole test binary.
 
 use quadcog_flights::{RunKey, judge_lookup, twin_start};
+use quadcog_harness::BuildPlant;
 use quadcog_harness::golden::{check_golden, departures};
 use quadcog_harness::pilot::Decisions;
 use quadcog_harness::{CSV_HEADER, Run, Trajectory};
@@ -49,11 +50,18 @@ fn verdict_passes_on_every_shipped_scenario() {
 /// judges above.
 #[test]
 fn the_agreement_table_in_the_docs_is_today_s() {
-    let rows: Vec<(String, quadcog_verdict::Verdict)> = shipped_names()
+    let rows: Vec<quadcog_report::tables::AgreementRow> = shipped_names()
         .into_iter()
         .map(|name| {
-            let v = verdict(&quadcog_models::resolve(&name).unwrap());
-            (name, v)
+            let scenario = quadcog_models::resolve(&name).unwrap();
+            let pilot =
+                quadcog_tests::run_key(&scenario, quadcog_flights::RunKey::pilot(scenario.registry()));
+            quadcog_report::tables::AgreementRow {
+                controller: quadcog_report::words::controller(&scenario),
+                tracking: quadcog_flights::tracking(&scenario, &pilot),
+                verdict: verdict(&scenario),
+                name,
+            }
         })
         .collect();
     assert_doc_holds("agreement", &quadcog_report::tables::agreement_markdown(&rows));
@@ -104,7 +112,14 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
             .filter_map(|&m| {
                 let expected = m.acts_in(scenario);
                 let c = m.judge(scenario, &plain_run(scenario, quadcog_mutants::REFERENCE)).caught();
-                (c != expected).then(|| {
+                // The screen's fixed tolerance may miss a slip that acts
+                // below it (the x4's own products of inertia, 1e-3 of its
+                // moments, in a gentle flight): the verdict must then FAIL
+                // it (mutation_guard_on_the_verdict holds the table).
+                let below_the_screen =
+                    || verdict_of_mutant(scenario, m).models.iter().all(|x| x.outcome == Outcome::Fail);
+                let missed_fairly = expected && !c && below_the_screen();
+                (c != expected && !missed_fairly).then(|| {
                     format!(
                         "{}: the cross-check {} it, but its slip {} here",
                         m.name(),
@@ -131,7 +146,16 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
         .filter(|s| Mutant::PaperLateralSlipOnly.fits(s) && Mutant::PaperLateralSlipOnly.acts_in(s))
         .map(|s| s.name())
         .collect();
-    assert_eq!(lateral, ["crazyflie-plus-payload", "grasp-climb-release", "lateral-payload-0.2kg"]);
+    assert_eq!(
+        lateral,
+        [
+            "crazyflie-plus-payload",
+            "crazyflie-x-figure-eight",
+            "crazyflie-x-payload",
+            "grasp-climb-release",
+            "lateral-payload-0.2kg"
+        ]
+    );
 }
 
 /// docs/cross-validation.md holds the mutation guard's table `quadcog
@@ -287,44 +311,11 @@ fn expected_rules(m: Mutant) -> &'static [Rule] {
 fn mutation_guard_on_the_verdict() {
     let rows = std::sync::Mutex::new(Vec::<(String, String)>::new());
     for_each_scenario(|scenario| {
-        let mut keys: Vec<RunKey> = scenario.engines().into_iter().map(RunKey::EngineTwin).collect();
-        for model in scenario.engines() {
-            keys.extend(LADDER[..3].iter().map(|&r| RunKey::Model { model, refinement: r }));
-        }
-        let cached: Vec<(RunKey, std::sync::Arc<Trajectory>)> =
-            keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
-        let pilot = Decisions::of(&run_key(scenario, RunKey::pilot(scenario.registry())));
         Mutant::ALL
             .iter()
             .filter(|m| m.fits(scenario))
             .flat_map(|&m| {
-                let fly = |refinement, start: &BodyState| {
-                    Run::record_following(
-                        m.build_refined(scenario, refinement).as_mut(),
-                        scenario,
-                        start,
-                        Some(&pilot),
-                        &mut |_| {},
-                    )
-                };
-                let mutant = fly(LADDER[0], &BodyState::at_rest_level());
-                // Its own finer run: its own integration error.
-                let fine = fly(LADDER[1], &BodyState::at_rest_level());
-                // Its own twin: the amplification is that of the mutant's flow.
-                let twin = fly(LADDER[0], &twin_start());
-                let reference = RunKey::pilot(scenario.registry());
-                let r = scenario.registry().reference();
-                let v = judge_lookup(scenario, &|key| {
-                    if *key == reference {
-                        Some(&mutant.trajectory)
-                    } else if *key == (RunKey::Model { model: r, refinement: LADDER[1] }) {
-                        Some(&fine.trajectory)
-                    } else if *key == RunKey::Twin(r) {
-                        Some(&twin.trajectory)
-                    } else {
-                        cached.iter().find(|(k, _)| k == key).map(|(_, t)| t.as_ref())
-                    }
-                });
+                let v = verdict_of_mutant(scenario, m);
                 let expected = if m.acts_in(scenario) { Outcome::Fail } else { Outcome::Pass };
                 let found = outcomes(&v);
                 rows.lock().unwrap().push((format!("{} | {}", m.name(), scenario.name()), found.join("; ")));
@@ -350,6 +341,46 @@ fn mutation_guard_on_the_verdict() {
             .collect()
     });
     the_page_holds(rows.into_inner().unwrap());
+}
+
+/// The verdict on the engine models with mutant `m` in the reference's
+/// place (its pilot run, its own finer run and its twin), the engines'
+/// runs from the cache.
+fn verdict_of_mutant(scenario: &Scenario, m: Mutant) -> quadcog_verdict::Verdict {
+    let mut keys: Vec<RunKey> = scenario.engines().into_iter().map(RunKey::EngineTwin).collect();
+    for model in scenario.engines() {
+        keys.extend(LADDER[..3].iter().map(|&r| RunKey::Model { model, refinement: r }));
+    }
+    let cached: Vec<(RunKey, std::sync::Arc<Trajectory>)> =
+        keys.iter().map(|&k| (k, run_key(scenario, k))).collect();
+    let pilot = Decisions::of(&run_key(scenario, RunKey::pilot(scenario.registry())));
+    let fly = |refinement, start: &BodyState| {
+        Run::record_following(
+            m.build_refined(scenario, refinement).as_mut(),
+            scenario,
+            start,
+            Some(&pilot),
+            &mut |_| {},
+        )
+    };
+    let mutant = fly(LADDER[0], &BodyState::at_rest_level());
+    // Its own finer run: its own integration error.
+    let fine = fly(LADDER[1], &BodyState::at_rest_level());
+    // Its own twin: the amplification is that of the mutant's flow.
+    let twin = fly(LADDER[0], &twin_start());
+    let reference = RunKey::pilot(scenario.registry());
+    let r = scenario.registry().reference();
+    judge_lookup(scenario, &|key| {
+        if *key == reference {
+            Some(&mutant.trajectory)
+        } else if *key == (RunKey::Model { model: r, refinement: LADDER[1] }) {
+            Some(&fine.trajectory)
+        } else if *key == RunKey::Twin(r) {
+            Some(&twin.trajectory)
+        } else {
+            cached.iter().find(|(k, _)| k == key).map(|(_, t)| t.as_ref())
+        }
+    })
 }
 
 /// Each engine model's outcome and the rule that decided it (the band's

@@ -6,6 +6,7 @@
 
 use quadcog_controller::Clamp;
 use quadcog_flights::{Depth, run_study};
+use quadcog_harness::BuildPlant;
 use quadcog_harness::Run;
 use quadcog_mutants::Slip;
 use quadcog_plant::BodyState;

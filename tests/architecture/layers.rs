@@ -5,10 +5,10 @@ use super::*;
 /// The layers, bottom up: a crate may depend (in `[dependencies]`) only on
 /// crates of a lower layer. Input and plant; the vehicle and output (atomic
 /// writes, the staging); the controller,
-/// the test kit, the vehicle's formats and the registry (which names no
-/// model); the two models (each with its `Model`), the outside engines
-/// (their `Model`, a process), the scenario and the vehicle's conventions
-/// (the pre-flight check); the
+/// the test kit and the vehicle's formats; the registry (which names no
+/// model, and holds the controller kinds) and the vehicle's conventions
+/// (the pre-flight check); the two models (each with its `Model`), the
+/// outside engines (their `Model`, a process) and the scenario; the
 /// built-in list; the loop; the verdict (which judges data); the flights
 /// (which fly a study's runs and ask the verdict); the two families that
 /// use them; presentation; the command line.
@@ -20,24 +20,24 @@ pub(crate) const LAYERS: [(&str, u8); 21] = [
     ("quadcog-controller", 2),
     ("quadcog-testkit", 2),
     ("quadcog-interop", 2),
-    ("quadcog-registry", 2),
-    ("quadcog-equations", 3),
-    ("quadcog-multibody", 3),
-    ("quadcog-scenario", 3),
+    ("quadcog-registry", 3),
     ("quadcog-conventions", 3),
-    ("quadcog-engines", 3),
-    ("quadcog-models", 4),
-    ("quadcog-harness", 5),
-    ("quadcog-verdict", 6),
-    ("quadcog-flights", 7),
-    ("quadcog-mutants", 8),
-    ("quadcog-control-studies", 8),
-    ("quadcog-report", 9),
-    ("quadcog", 10),
+    ("quadcog-equations", 4),
+    ("quadcog-multibody", 4),
+    ("quadcog-scenario", 4),
+    ("quadcog-engines", 4),
+    ("quadcog-models", 5),
+    ("quadcog-harness", 6),
+    ("quadcog-verdict", 7),
+    ("quadcog-flights", 8),
+    ("quadcog-mutants", 9),
+    ("quadcog-control-studies", 9),
+    ("quadcog-report", 10),
+    ("quadcog", 11),
 ];
 
 /// The top layer of the cross-check core (the flights).
-pub(crate) const CORE_TOP: u8 = 7;
+pub(crate) const CORE_TOP: u8 = 8;
 
 /// Every crate's package name and its `[dependencies]` (not dev).
 pub(crate) fn manifests() -> BTreeMap<String, (PathBuf, Vec<String>)> {
@@ -80,6 +80,33 @@ pub(crate) fn every_crate_depends_only_on_lower_layers() {
     assert!(problems.is_empty(), "{}", problems.join("\n"));
     // The rule is not vacuous: the built-in list sits above both models.
     assert!(manifests["quadcog-models"].1.iter().any(|d| d == "quadcog-multibody"));
+    let mut written = map_layers();
+    let mut expected: Vec<(String, u8)> = LAYERS.iter().map(|(n, l)| ((*n).to_owned(), *l)).collect();
+    written.sort();
+    expected.sort();
+    assert_eq!(written, expected, "ARCHITECTURE.md's layers and LAYERS differ");
+}
+
+/// The layers as ARCHITECTURE.md writes them, in the invariant "A crate
+/// may import only crates of lower layers": `N` then the layer's crates,
+/// backticked (`input` is `quadcog-input`, `quadcog` itself), layers
+/// apart by a middle dot.
+fn map_layers() -> Vec<(String, u8)> {
+    let map = std::fs::read_to_string(root().join("ARCHITECTURE.md")).expect("ARCHITECTURE.md");
+    let rule = "**A crate may import only crates of lower layers**:";
+    let from = map.find(rule).expect("the layer rule in ARCHITECTURE.md") + rule.len();
+    let list = map[from..].split(" (`tests/architecture/`").next().unwrap_or("");
+    let mut out = Vec::new();
+    for layer in list.split('·') {
+        let layer = layer.trim();
+        let (number, crates) = layer.split_once(' ').unwrap_or((layer, ""));
+        let number: u8 = number.parse().unwrap_or_else(|_| panic!("a layer without its number: {layer:?}"));
+        for name in crates.split('`').skip(1).step_by(2) {
+            let package = if name == "quadcog" { name.to_owned() } else { format!("quadcog-{name}") };
+            out.push((package, number));
+        }
+    }
+    out
 }
 
 /// The crates at or below the cross-check core.

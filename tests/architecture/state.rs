@@ -142,11 +142,12 @@ pub(crate) fn the_verdict_words_nothing() {
 /// What the verdict and the campaigns compute, by the functions that
 /// compute it: the report calls none of them (it words and draws results
 /// it is given).
-const COMPUTING: [&str; 8] = [
+const COMPUTING: [&str; 9] = [
     "channel_diffs(",
     "judge(",
     "judge_lookup(",
     "run_study(",
+    "run_plan(",
     "simulate(",
     "clopper_pearson(",
     "richardson_of_order(",

@@ -96,16 +96,11 @@ fn main() {
     let read = |ext: &str, file: &Path| -> (Option<i32>, u64) {
         let file = file.to_str().unwrap();
         match ext {
-            "urdf" => peak(&[
-                "import",
+            "urdf" => peak(&quadcog_testkit::crazyflie_import_args(
                 file,
-                "--like",
                 like.to_str().unwrap(),
-                "--rotors",
-                quadcog_testkit::CRAZYFLIE_URDF_ROTORS,
-                "--out",
                 out.to_str().unwrap(),
-            ]),
+            )),
             _ => peak(&["check", file]),
         }
     };

@@ -8,6 +8,7 @@
 //!
 //! `cargo bench -p quadcog --bench run_process`
 
+use quadcog_harness::BuildPlant;
 use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 

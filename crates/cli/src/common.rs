@@ -78,6 +78,17 @@ pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 /// Whether a command is polling [`INTERRUPTED`] (else Ctrl-C exits).
 pub static POLLING: AtomicBool = AtomicBool::new(false);
 
+/// The scenario a study flies and the folder it writes (`compare`,
+/// `power`).
+#[derive(clap::Args)]
+pub struct StudyTarget {
+    /// A shipped scenario name or a TOML file.
+    pub scenario: String,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
 /// How a command that did not fail with an error ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Exit {

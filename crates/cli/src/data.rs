@@ -42,9 +42,18 @@ pub fn ready() -> Result<DataDir> {
     Ok(dir)
 }
 
-/// The digest an unpacked copy at `root` says it holds.
+/// The most of a marker read: a digest and its newline are 17 bytes, so a
+/// larger file (a marker someone replaced) is read only this far and its
+/// digest does not match.
+const MARKER_BYTES: u64 = 64;
+
+/// The digest an unpacked copy at `root` says it holds (the marker's first
+/// [`MARKER_BYTES`] bytes).
 fn unpacked_digest(root: &Path) -> Option<String> {
-    std::fs::read_to_string(root.join(MARKER)).ok().map(|s| s.trim().to_owned())
+    use std::io::Read;
+    let mut text = String::new();
+    std::fs::File::open(root.join(MARKER)).ok()?.take(MARKER_BYTES).read_to_string(&mut text).ok()?;
+    Some(text.trim().to_owned())
 }
 
 /// Writes every carried file into `root`, all or none: into a sibling

@@ -3,8 +3,8 @@
 //! scenario flies, judged by `quadcog_conventions`.
 
 use nalgebra::Vector3;
-use quadcog_controller::ControllerConfig;
-use quadcog_conventions::{Conventions, Layout, RotorLayout, check};
+use quadcog_controller::{ControllerConfig, MixerKind};
+use quadcog_conventions::{Conventions, Layout, MixerFit, RotorLayout, check, check_with};
 use quadcog_interop::Mjcf;
 use quadcog_scenario::Scenario;
 use quadcog_vehicle::{PayloadChange, Vehicle};
@@ -34,7 +34,11 @@ pub fn vehicle(vehicle: &Vehicle) -> Configuration {
 /// scenario's controller.
 pub fn scenario(scenario: &Scenario) -> Vec<Configuration> {
     let config = scenario.controller();
-    let judge = |v: &Vehicle| check(&Layout::of(v, config.gravity()), Some(config));
+    let fit = match scenario.mixer().kind() {
+        MixerKind::Paper => MixerFit::Paper(config),
+        MixerKind::Vehicle => MixerFit::Vehicle(scenario.mixer(), config.actuator()),
+    };
+    let judge = |v: &Vehicle| check_with(&Layout::of(v, config.gravity()), Some(fit));
     let mut at = scenario.vehicle().clone();
     let mut out = vec![Configuration { label: "at the start".into(), conventions: judge(&at) }];
     for (i, event) in scenario.events().iter().enumerate() {

@@ -45,7 +45,12 @@ fn every_shipped_vehicle_and_scenario_holds_its_conventions() {
         assert_eq!(o.status.code(), Some(0), "{}: {}", arg.display(), stdout(&o));
         let text = stdout(&o);
         assert!(text.contains("every convention holds") && !text.contains("FAIL"), "{text}");
-        assert!(text.contains("fits mixer"), "{}: {text}", arg.display());
+        // A vehicle file is checked against the paper's "+" mixer, which
+        // does not fit an "x" (a note); every scenario flies a mixer that
+        // fits (the "x" its vehicle's own allocation).
+        let x = ["vehicles/crazyflie2-x.toml", "vehicles/x4-published.toml"].iter().any(|v| arg.ends_with(v));
+        let mixer = if x { "note mixer" } else { "fits mixer" };
+        assert!(text.contains(mixer), "{}: {text}", arg.display());
     }
     // A scenario with payload changes is judged in each configuration.
     let o = quadcog(&["check", "grasp-climb-release"]);

@@ -5,6 +5,7 @@
 //! and the claims' metrics ([`ClaimMetrics`]) of each run.
 
 use nalgebra::Vector3;
+use quadcog_harness::BuildPlant;
 use quadcog_harness::{Run, RunError, Trajectory};
 use quadcog_plant::BodyState;
 use quadcog_scenario::{Scenario, Wind};

@@ -4,6 +4,7 @@
 //! transient, with the controller compensating the payload-free mass (the
 //! paper's case) and with it told the mass aboard (`nominal_mass = "true"`).
 
+use quadcog_harness::BuildPlant;
 use quadcog_harness::{Run, RunError, Trajectory};
 use quadcog_plant::{BodyState, wrap_angle};
 use quadcog_scenario::{NominalMass, Scenario};

@@ -11,7 +11,7 @@
 //! eigenvalue lies inside the unit circle.
 
 use nalgebra::{SMatrix, SVector, Vector3};
-use quadcog_controller::{Controller, Integrators, Reference};
+use quadcog_controller::{Integrators, MixerKind, Reference};
 use quadcog_equations::EquationModel;
 use quadcog_plant::{BodyState, EulerAngles, Plant};
 
@@ -36,6 +36,18 @@ pub struct Linearisation {
     pub eigenvalues: Vec<(f64, f64)>,
     /// Whether a trim exists within the voltage limits.
     pub trim_within_limits: bool,
+}
+
+/// Why `scenario` cannot be linearised here, if it cannot: its controller
+/// is not the PID, whose integrators this map holds.
+pub fn linearisable(scenario: &Scenario) -> Option<String> {
+    (scenario.law().name() != quadcog_controller::PID_NAME).then(|| {
+        format!(
+            "the linearisation holds the PID's integrators; scenario {} flies the controller {:?}",
+            scenario.name(),
+            scenario.law().name()
+        )
+    })
 }
 
 fn pack(s: &BodyState, i: &Integrators) -> State {
@@ -69,6 +81,10 @@ fn unpack(x: &State) -> (BodyState, Integrators) {
 /// linear damping of the in-plane velocities, and the body drag, quadratic
 /// in the airspeed, has no linear part at hover. The scenario's wind is
 /// not in it (`quadcog linearise` refuses a windy scenario).
+///
+/// The law is the PID's (its integrators are the controller's state and
+/// the trim's): `quadcog linearise` refuses a scenario of another kind
+/// ([`linearisable`]).
 pub fn linearise(scenario: &Scenario) -> Linearisation {
     let model = EquationModel::new(
         scenario.vehicle(),
@@ -86,11 +102,22 @@ pub fn linearise(scenario: &Scenario) -> Linearisation {
     let g = c.gains();
     let l = c.arm_length();
     let f = trim.thrust;
+    // The moments about O the trim thrusts make: the paper's mixer's
+    // picture of them, or, through the vehicle's allocation, each rotor's
+    // thrust at its joint.
+    let (tau_x, tau_y) = match scenario.mixer().kind() {
+        MixerKind::Paper => (l * (f[3] - f[1]), l * (f[2] - f[0])),
+        MixerKind::Vehicle => {
+            let rotors = scenario.vehicle().rotors();
+            let at = |i: usize| rotors[i].p_OJ_B;
+            ((0..4).map(|i| at(i).y * f[i]).sum(), (0..4).map(|i| -at(i).x * f[i]).sum())
+        }
+    };
     // Integrators that make the controller output the trim at zero error.
     let trim_integrals = Integrators {
         z: (f.iter().sum::<f64>() - c.nominal_mass() * c.gravity()) / g.altitude.ki,
-        phi: l * (f[3] - f[1]) / g.roll.ki,
-        theta: l * (f[2] - f[0]) / g.pitch.ki,
+        phi: tau_x / g.roll.ki,
+        theta: tau_y / g.pitch.ki,
         psi: 0.0,
     };
     let hover = BodyState { p_GO_G: Vector3::new(0.0, 0.0, 1.0), ..BodyState::at_rest_level() };
@@ -100,10 +127,15 @@ pub fn linearise(scenario: &Scenario) -> Linearisation {
         let (state, integrals) = unpack(x);
         let mut plant = model.clone();
         plant.set_state(&state);
-        let mut controller = Controller::new(*c);
-        controller.set_integrals(integrals);
+        let mut controller = scenario.new_controller();
+        let i = integrals;
+        controller.set_law_state(&[i.z, i.phi, i.theta, i.psi]);
         tick(&mut plant, &mut controller, &reference, c.ts());
-        pack(&plant.state(), &controller.integrals())
+        let after = match controller.law_state()[..] {
+            [z, phi, theta, psi] => Integrators { z, phi, theta, psi },
+            _ => unreachable!("the PID's state is its four integrators"),
+        };
+        pack(&plant.state(), &after)
     };
     let mut jacobian = SMatrix::<f64, STATES, STATES>::zeros();
     for j in 0..STATES {

@@ -3,6 +3,7 @@
 //! scenario with that payload, classified and measured on the fly; cells run
 //! in parallel (rayon).
 
+use quadcog_harness::BuildPlant;
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicUsize, Ordering};
 

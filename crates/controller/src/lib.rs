@@ -1,6 +1,9 @@
-//! The controller of docs/model.md section 4, identical for every model.
+//! The controller of docs/model.md section 4, identical for every model:
+//! a control law ([`ControlLaw`]: the paper's [`Pid`] by default), a mixer
+//! ([`Mixer`]: the paper's, or the vehicle's own allocation inverted) and
+//! the voltage clamps, in a [`Controller`].
 //!
-//! Discrete PID at `Ts = 1 ms` with zero-order hold. Each tick reads the
+//! The paper's law is a discrete PID at `Ts = 1 ms` with zero-order hold. Each tick reads the
 //! sensed state of the body origin O and, per channel with error
 //! `e = ref - measured`, computes
 //!
@@ -34,10 +37,22 @@
 //! assert!((out.loads.thrust[0] - 1.61 * 9.81 / 4.0).abs() < 1e-12);
 //! ```
 
+#![allow(non_snake_case)]
+
+mod controller;
+mod geometric;
+mod law;
+mod mixer;
+mod output;
+mod path;
 mod pid;
 mod reference;
 
-pub use pid::{
-    Clamp, ControlOutput, Controller, ControllerConfig, Demand, Gains, Integrators, Measurement, PidGains,
-};
+pub use controller::Controller;
+pub use geometric::{GEOMETRIC_NAME, Geometric, GeometricGains};
+pub use law::ControlLaw;
+pub use mixer::{MIN_ALLOCATION_CONDITION, Mixer, MixerKind};
+pub use output::{Clamp, ControlOutput, Demand, Measurement};
+pub use path::{FlightPath, PathKind, PathPoint, Waypoint};
+pub use pid::{ControllerConfig, Gains, Integrators, PID_NAME, Pid, PidGains};
 pub use reference::{Reference, ReferenceSchedule, Segment, Signal};

@@ -1,5 +1,9 @@
 //! Reference signals as functions of the integer controller tick.
 
+use nalgebra::Vector3;
+
+use crate::path::FlightPath;
+
 /// One piece of a reference signal, in controller ticks.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Segment {
@@ -64,7 +68,10 @@ impl Signal {
     }
 }
 
-/// What each channel should track at a given tick.
+/// What each channel should track at a given tick. The paper's PID reads
+/// the altitude and the three angles; a law that tracks a position (the
+/// geometric controller) reads `x`, `y`, `z`, the velocity and
+/// acceleration, and the yaw.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reference {
     /// Altitude of O, m.
@@ -75,9 +82,17 @@ pub struct Reference {
     pub theta: f64,
     /// Yaw, rad.
     pub psi: f64,
+    /// Position of O along x of {G}, m.
+    pub x: f64,
+    /// Position of O along y of {G}, m.
+    pub y: f64,
+    /// Velocity of O in {G} a path asks for, m/s (zero without one).
+    pub v_G: Vector3<f64>,
+    /// Acceleration of O in {G} a path asks for, m/s^2 (zero without one).
+    pub a_G: Vector3<f64>,
 }
 
-/// The four reference signals.
+/// The reference signals, and a path if any.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ReferenceSchedule {
     /// Altitude, m.
@@ -88,6 +103,13 @@ pub struct ReferenceSchedule {
     pub theta: Signal,
     /// Yaw, rad.
     pub psi: Signal,
+    /// Position along x of {G}, m.
+    pub x: Signal,
+    /// Position along y of {G}, m.
+    pub y: Signal,
+    /// A path through space, added to the position signals, with its
+    /// velocity and acceleration.
+    pub path: Option<FlightPath>,
 }
 
 impl ReferenceSchedule {
@@ -102,13 +124,39 @@ impl ReferenceSchedule {
             phi: doublet(3000),
             theta: doublet(7000),
             psi: doublet(11000),
+            ..Self::default()
         }
     }
 
     /// The references at tick `k`.
     #[inline]
     pub fn at(&self, k: u64) -> Reference {
-        Reference { z: self.z.at(k), phi: self.phi.at(k), theta: self.theta.at(k), psi: self.psi.at(k) }
+        let plain = Reference {
+            z: self.z.at(k),
+            phi: self.phi.at(k),
+            theta: self.theta.at(k),
+            psi: self.psi.at(k),
+            x: self.x.at(k),
+            y: self.y.at(k),
+            v_G: Vector3::zeros(),
+            a_G: Vector3::zeros(),
+        };
+        // Without a path the signals are the reference as they sum (no
+        // zero added: a signal's -0.0 stays -0.0, as the goldens hold it).
+        match &self.path {
+            None => plain,
+            Some(path) => {
+                let on = path.at(k);
+                Reference {
+                    x: plain.x + on.p.x,
+                    y: plain.y + on.p.y,
+                    z: plain.z + on.p.z,
+                    v_G: on.v,
+                    a_G: on.a,
+                    ..plain
+                }
+            }
+        }
     }
 }
 

@@ -46,9 +46,9 @@
 use std::fmt::Write;
 
 use nalgebra::{DMatrix, Matrix4, Vector3, Vector4};
-use quadcog_controller::ControllerConfig;
+use quadcog_controller::{ControllerConfig, Demand, Mixer};
 use quadcog_input::short;
-use quadcog_vehicle::{Spin, Vehicle};
+use quadcog_vehicle::{Actuator, Spin, Vehicle};
 use serde::Serialize;
 
 mod allocation;
@@ -69,20 +69,26 @@ pub use findings::{Allocation, Check, Conventions, Finding, Hover};
 use findings::{list, sign, words};
 use hover::hover;
 pub use layout::{Layout, RotorLayout};
-pub use mixer::MIXER_FIT_TOLERANCE;
-use mixer::mixer;
+use mixer::mixer_fit;
+pub use mixer::{MIXER_FIT_TOLERANCE, MixerFit};
 use spin::spin;
 
-/// Every check of `layout`; the mixer's fit when `controller` is given.
+/// Every check of `layout`; the paper's mixer's fit when `controller` is
+/// given.
 pub fn check(layout: &Layout, controller: Option<&ControllerConfig>) -> Conventions {
+    check_with(layout, controller.map(MixerFit::Paper))
+}
+
+/// Every check of `layout`; the fit of the mixer `fit` names, when given.
+pub fn check_with(layout: &Layout, fit: Option<MixerFit<'_>>) -> Conventions {
     let A = matrix(layout);
     let (allocation, allocation_finding) = allocation(layout, &A);
     let rank = allocation.rank;
     let (hover_result, hover_finding) = hover(layout, &A, rank);
     let mut findings =
         vec![allocation_finding, spin(layout), thrust_axes(layout), hover_finding, cog(layout)];
-    if let Some(config) = controller {
-        findings.push(mixer(layout, &A, config));
+    if let Some(fit) = fit {
+        findings.push(mixer_fit(layout, &A, fit));
     }
     Conventions {
         vehicle: layout.name.clone(),

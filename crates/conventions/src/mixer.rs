@@ -17,15 +17,68 @@ const MIXER_ROTORS: [(&str, [f64; 2], f64); 4] = [
     ("left, +y", [0.0, 1.0], 1.0),
 ];
 
-pub(super) fn mixer(layout: &Layout, A: &DMatrix<f64>, config: &ControllerConfig) -> Finding {
-    if layout.rotors.len() != 4 {
-        return Finding {
-            check: Check::Mixer,
-            holds: false,
-            counts: false,
-            summary: "the controller's mixer drives four rotors".into(),
-            problems: vec![format!("the vehicle has {} rotors; the mixer drives four", layout.rotors.len())],
-        };
+/// The mixer a flight's controller uses, as the fit check reads it.
+#[derive(Debug, Clone, Copy)]
+pub enum MixerFit<'a> {
+    /// The paper's, for the controller of this configuration (its arm
+    /// length and actuator).
+    Paper(&'a ControllerConfig),
+    /// The vehicle's allocation, inverted ([`Mixer::of_vehicle`]), with
+    /// the controller's actuator.
+    Vehicle(&'a Mixer, &'a Actuator),
+}
+
+pub(super) fn mixer_fit(layout: &Layout, A: &DMatrix<f64>, fit: MixerFit<'_>) -> Finding {
+    match fit {
+        MixerFit::Paper(config) => mixer(layout, A, config),
+        MixerFit::Vehicle(m, act) => allocation_mixer(layout, A, m, act),
+    }
+}
+
+/// The finding of a layout that has not four rotors (every mixer drives
+/// four), if it has not.
+fn not_four(layout: &Layout) -> Option<Finding> {
+    (layout.rotors.len() != 4).then(|| Finding {
+        check: Check::Mixer,
+        holds: false,
+        counts: false,
+        summary: "the controller's mixer drives four rotors".into(),
+        problems: vec![format!("the vehicle has {} rotors; the mixer drives four", layout.rotors.len())],
+    })
+}
+
+/// The fit of a vehicle's allocation, inverted: it fits when the layout's
+/// allocation times the mixer's volts per command is the identity (which
+/// it is, up to rounding, for the vehicle it was made from).
+fn allocation_mixer(layout: &Layout, A: &DMatrix<f64>, m: &Mixer, act: &Actuator) -> Finding {
+    if let Some(refused) = not_four(layout) {
+        return refused;
+    }
+    // Volts per unit of each command: the mixer is affine, so its linear
+    // part is its answer to each unit command less its answer to none.
+    let zero = m.unclamped(&Demand::default(), act);
+    let unit = |command: usize| {
+        let mut d = [0.0; 4];
+        d[command] = 1.0;
+        Demand { thrust: d[0], tau_x: d[1], tau_y: d[2], tau_z: d[3] }
+    };
+    let X = Matrix4::from_fn(|i, command| m.unclamped(&unit(command), act)[i] - zero[i]);
+    let G = Matrix4::from_iterator(A.iter().copied()) * X;
+    let reach = layout.rotors.iter().map(|r| r.p_OJ_B.xy().norm()).fold(0.0, f64::max);
+    let D = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0 / reach, 1.0 / reach, 1.0 / reach));
+    let Gn = D * G * D.try_inverse().unwrap_or_else(Matrix4::identity);
+    let problems = command_problems(&G, &Gn);
+    let summary = if problems.is_empty() {
+        "the vehicle's own allocation, inverted, fits: each moment command moves its own axis only".to_owned()
+    } else {
+        "the vehicle's allocation, inverted, does not fit this configuration".to_owned()
+    };
+    Finding { check: Check::Mixer, holds: problems.is_empty(), counts: false, summary, problems }
+}
+
+fn mixer(layout: &Layout, A: &DMatrix<f64>, config: &ControllerConfig) -> Finding {
+    if let Some(refused) = not_four(layout) {
+        return refused;
     }
     let act = config.actuator();
     let l = config.arm_length();

@@ -601,19 +601,27 @@ impl Stderr {
 
     /// The last line, once the pipe has ended or `wait` has passed.
     fn last(&self, wait: Duration) -> Option<String> {
+        self.last_and_closed(wait).0
+    }
+
+    /// The last line and whether the pipe had ended, waiting up to `wait`
+    /// for it to end.
+    fn last_and_closed(&self, wait: Duration) -> (Option<String>, bool) {
         let (lines, ended) = &*self.kept;
         let kept = ended
             .wait_timeout_while(lock(lines), wait, |l| !l.closed)
             .map_or_else(|e| e.into_inner().0, |r| r.0);
-        kept.lines.last().cloned()
+        (kept.lines.last().cloned(), kept.closed)
     }
 
     /// Joins the reader once the pipe has ended (within
-    /// [`STDERR_CLOSE_WAIT`]); a reader of a pipe that a process outside
-    /// the group holds open ends when that process closes it.
+    /// [`STDERR_CLOSE_WAIT`]): a reader that has seen the end only has its
+    /// notification left to send, so it is joined whether or not it has
+    /// returned yet. A reader of a pipe that a process outside the group
+    /// holds open is left to end when that process closes it.
     fn join(&mut self) {
-        let _ = self.last(STDERR_CLOSE_WAIT);
-        if let Some(reader) = self.reader.take_if(|r| r.is_finished()) {
+        let (_, closed) = self.last_and_closed(STDERR_CLOSE_WAIT);
+        if let Some(reader) = self.reader.take_if(|r| closed || r.is_finished()) {
             let _ = reader.join();
         }
     }

@@ -8,8 +8,12 @@
 //! ([`Flights`], `quadcog_harness::pilot`).
 #![allow(non_snake_case)]
 
+use quadcog_harness::BuildPlant;
 use std::num::NonZeroU32;
+
+mod tracking;
 use std::time::Instant;
+pub use tracking::{Tracking, tracking};
 
 use nalgebra::{UnitQuaternion, Vector3};
 use quadcog_plant::BodyState;
@@ -116,6 +120,33 @@ pub enum Depth {
         /// Engine steps per model at most.
         max_levels: usize,
     },
+}
+
+/// What a study will fly before it flies: its depth and the runs it
+/// starts with ([`study_runs`]), computed once, so that a caller that
+/// shows them (a bar per run, the memory they hold) and the study that
+/// flies them ([`run_plan`]) read the same list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    depth: Depth,
+    runs: Vec<RunKey>,
+}
+
+impl Plan {
+    /// The plan of a study of the models of `registry` at `depth`.
+    pub fn new(registry: &Registry, depth: Depth) -> Self {
+        Plan { depth, runs: study_runs(registry, depth) }
+    }
+
+    /// The depth.
+    pub fn depth(&self) -> Depth {
+        self.depth
+    }
+
+    /// The runs the study starts with (refinement may add more).
+    pub fn runs(&self) -> &[RunKey] {
+        &self.runs
+    }
 }
 
 /// The runs a study of the models of `registry` starts with.
@@ -451,7 +482,13 @@ pub fn refinements(verdict: &Verdict, max_levels: usize) -> Vec<RunKey> {
 /// leaves the scenario's limits does not stop the study: it is recorded in
 /// [`Study::diverged`] and everything is judged up to it.
 pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Study {
-    let mut flights = Flights::fly(scenario, &study_runs(scenario.registry(), depth), progress);
+    run_plan(scenario, &Plan::new(scenario.registry(), depth), progress)
+}
+
+/// [`run_study`] of a plan made for `scenario`'s registry.
+pub fn run_plan(scenario: &Scenario, plan: &Plan, progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Study {
+    let depth = plan.depth;
+    let mut flights = Flights::fly(scenario, &plan.runs, progress);
     let verdict = match depth {
         Depth::Verdict { max_levels } => Some(flights.refined_verdict(scenario, max_levels, progress)),
         Depth::Quick => None,

@@ -5,13 +5,13 @@
 //!
 //! `cargo bench -p quadcog-harness --bench models`
 
+use quadcog_harness::BuildPlant;
 use std::hint::black_box;
 use std::ops::ControlFlow;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix6, Vector6};
-use quadcog_controller::Controller;
 use quadcog_plant::BodyState;
 
 use quadcog_harness::{Run, Step, simulate, tick};
@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
     let scenario = quadcog_models::resolve("paper-payload-0.2kg").expect("shipped scenario");
     for model in scenario.models() {
         let mut plant = scenario.build(model);
-        let mut controller = Controller::new(*scenario.controller());
+        let mut controller = scenario.new_controller();
         let mut k = 0u64;
         c.bench_function(&format!("interval/{model}"), |b| {
             b.iter(|| {

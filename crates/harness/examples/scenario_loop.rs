@@ -5,6 +5,7 @@
 //! `cargo build --release -p quadcog-harness --example scenario_loop &&
 //!  valgrind --tool=callgrind target/release/examples/scenario_loop 5`
 
+use quadcog_harness::BuildPlant;
 use std::ops::ControlFlow;
 
 use quadcog_harness::{Step, simulate};

@@ -10,7 +10,7 @@
 //! trajectories is `quadcog-verdict`'s; presentation is `quadcog-report`'s.
 //!
 //! ```no_run
-//! use quadcog_harness::Run;
+//! use quadcog_harness::{BuildPlant, Run};
 //! use quadcog_plant::BodyState;
 //! use quadcog_registry::ModelKind;
 //! use quadcog_scenario::Scenario;
@@ -24,11 +24,13 @@
 //! ```
 #![allow(non_snake_case)]
 
+mod build;
 pub mod golden;
 pub mod pilot;
 mod run;
 mod trajectory;
 
+pub use build::BuildPlant;
 pub use run::{
     FOLLOWER_LIMIT_FACTOR, Observer, Recorder, Run, RunError, Step, Tick, control, input_of, simulate,
     simulate_following, tick,

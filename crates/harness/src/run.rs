@@ -365,7 +365,7 @@ pub fn simulate_following(
     observer: &mut dyn Observer,
 ) -> Result<ControlFlow<u64>, RunError> {
     let factor = if pilot.is_some() { FOLLOWER_LIMIT_FACTOR } else { 1.0 };
-    let mut controller = Controller::new(*scenario.controller());
+    let mut controller = scenario.new_controller();
     plant.set_state(start);
     let ts = scenario.ts();
     let events = scenario.events();

@@ -4,12 +4,12 @@
 //! which crate's code made each one (from a backtrace taken inside the
 //! allocator).
 
+use quadcog_harness::BuildPlant;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::backtrace::Backtrace;
 use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 
-use quadcog_controller::Controller;
 use quadcog_harness::tick;
 use quadcog_multibody::{Assembly, MultibodyOptions};
 use quadcog_registry::ModelKind;
@@ -101,7 +101,7 @@ fn allocations_per_loop(
 ) -> (usize, BTreeMap<String, usize>) {
     let scenario = quadcog_models::resolve("lateral-payload-0.2kg").unwrap();
     let mut plant = scenario.build(model);
-    let mut controller = Controller::new(*scenario.controller());
+    let mut controller = scenario.new_controller();
     let mut step = |k: u64| {
         tick(plant.as_mut(), &mut controller, &scenario.schedule().at(k), scenario.ts());
     };

@@ -6,6 +6,7 @@
 //! panic, never a multi-line error, never a hang: an accepted file flies
 //! 20 ticks, and the plausibility bounds keep each tick's cost bounded.
 
+use quadcog_harness::BuildPlant;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 

@@ -2,6 +2,7 @@
 //! file and the field, and divergence stops a run with the time and the
 //! channel.
 
+use quadcog_harness::BuildPlant;
 use std::path::{Path, PathBuf};
 
 use quadcog_harness::{Run, RunError};
@@ -38,16 +39,30 @@ fn shipped_scenarios_load() {
         [
             "all-effects-lateral-0.2kg",
             "crazyflie-plus-payload",
+            "crazyflie-x-figure-eight",
+            "crazyflie-x-payload",
             "grasp-climb-release",
             "hover-no-payload",
             "lateral-payload-0.2kg",
             "motor-lag-doublets",
+            "paper-circle-geometric",
             "paper-payload-0.1kg",
             "paper-payload-0.2kg",
             "release-during-doublet",
-            "wind-gust-payload-0.2kg"
+            "wind-gust-payload-0.2kg",
+            "x4-minimum-jerk"
         ]
     );
+    // The scenarios of the geometric controller fly paths
+    // (docs/controllers.md), each through its vehicle's allocation.
+    let (paths, names): (Vec<String>, Vec<String>) =
+        names.into_iter().partition(|n| quadcog_models::resolve(n).unwrap().schedule().path.is_some());
+    assert_eq!(paths, ["crazyflie-x-figure-eight", "paper-circle-geometric", "x4-minimum-jerk"]);
+    for name in &paths {
+        let s = quadcog_models::resolve(name).unwrap();
+        assert_eq!(s.law().name(), quadcog_controller::GEOMETRIC_NAME, "{name}");
+        assert_eq!(s.mixer().kind(), quadcog_controller::MixerKind::Vehicle, "{name}");
+    }
     // The scenarios in wind fly references of their own.
     let (windy, still): (Vec<String>, Vec<String>) =
         names.into_iter().partition(|n| !quadcog_models::resolve(n).unwrap().wind().is_still());
@@ -55,13 +70,16 @@ fn shipped_scenarios_load() {
     let effects = |n: &str| quadcog_models::resolve(n).unwrap().effects();
     assert_eq!(effects(&windy[0]), ["motor lag", "rotor drag", "body drag", "wind"]);
     assert_eq!(effects(&windy[1]), ["rotor drag", "body drag", "wind"]);
-    // The second vehicle (docs/interop.md) flies references scaled to it.
+    // The second vehicle (docs/interop.md), as a "+" and as the "x" it
+    // flies as, flies references scaled to it.
     let (second, still): (Vec<String>, Vec<String>) = still
         .into_iter()
-        .partition(|n| quadcog_models::resolve(n).unwrap().vehicle().name() == "crazyflie2-plus");
-    assert_eq!(second, ["crazyflie-plus-payload"]);
-    let crazyflie = quadcog_models::resolve(&second[0]).unwrap();
-    assert_eq!((crazyflie.ticks(), crazyflie.schedule().at(1000).z), (10_000, 0.5));
+        .partition(|n| quadcog_models::resolve(n).unwrap().vehicle().name().starts_with("crazyflie2"));
+    assert_eq!(second, ["crazyflie-plus-payload", "crazyflie-x-payload"]);
+    for name in &second {
+        let crazyflie = quadcog_models::resolve(name).unwrap();
+        assert_eq!((crazyflie.ticks(), crazyflie.schedule().at(1000).z), (10_000, 0.5));
+    }
     for name in still {
         let s = quadcog_models::resolve(&name).unwrap();
         assert_eq!(s.ticks(), 20_000);

@@ -1,6 +1,7 @@
 //! Open-loop accuracy and cost of both assemblies against the equation model
 //! (2 s under constant unequal thrusts, lateral 0.2 kg payload), as a
-//! markdown table for `docs/multibody.md`.
+//! markdown table for `docs/multibody.md` (whose 1 ms rows
+//! `tests/consistency.rs` flies again: `the_pages_open_loop_rows_are_todays`).
 //!
 //! `cargo run --release -p quadcog-multibody --example convergence`
 

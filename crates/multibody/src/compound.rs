@@ -12,7 +12,7 @@ use rapier3d_f64::prelude::*;
 
 use crate::convert::{rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
 use crate::loads::{
-    Air, Lag, Motion, Rotors, apply_air, apply_loads, engine_step_loads, engine_steps, lagged,
+    Air, Lag, Motion, Rotors, apply_air, apply_loads, engine_step_loads, engine_steps, lagged, restart,
 };
 use crate::options::{EngineFault, MultibodyOptions, Workaround};
 use crate::parts::{Share, part_colliders};
@@ -124,9 +124,7 @@ impl Plant for CompoundModel {
 
     fn set_state(&mut self, state: &BodyState) {
         self.place(state);
-        if let Some(lag) = &mut self.lag {
-            lag.restart();
-        }
+        restart(&mut self.lag);
     }
 
     fn acting(&self, command: &MotorLoads) -> MotorLoads {

@@ -76,6 +76,14 @@ impl Lag {
     }
 }
 
+/// Starts a lag, if any, again from the next command (a plant's
+/// `set_state`).
+pub(crate) fn restart(lag: &mut Option<Lag>) {
+    if let Some(lag) = lag {
+        lag.restart();
+    }
+}
+
 /// The loads acting now under `command`.
 pub(crate) fn lagged(lag: &Option<Lag>, command: &MotorLoads) -> MotorLoads {
     lag.as_ref().map_or(*command, |l| l.current(command))

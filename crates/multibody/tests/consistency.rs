@@ -81,3 +81,25 @@ fn open_loop_difference_shrinks_at_first_order() {
         }
     }
 }
+
+/// docs/multibody.md's open-loop table is what
+/// `cargo run --release -p quadcog-multibody --example convergence` prints:
+/// its rows at the 1 ms engine step (the cheap ones: 2,000 to 8,000
+/// engine steps each) are flown again here and must be the page's, to the
+/// four digits it prints. The time column is wall-clock and is not read.
+#[test]
+fn the_pages_open_loop_rows_are_todays() {
+    let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/multibody.md"))
+        .expect("docs/multibody.md");
+    let payload = lateral_payload();
+    for assembly in ASSEMBLIES {
+        for substeps in [1, 4] {
+            let dt = 1e-3;
+            let mut mb = multibody_with(assembly, Some(&payload), dt, substeps);
+            let mut eq = equations(Some(&payload));
+            let (rad, m) = open_loop_difference(&mut mb, &mut eq, &tumbling_loads(), 2000);
+            let row = format!("| {} | {dt:.1e} | {substeps} | {rad:.3e} | {m:.3e} |", assembly.name());
+            assert!(page.contains(&row), "docs/multibody.md lacks the row {row} (rerun the example)");
+        }
+    }
+}

@@ -39,6 +39,16 @@ use quadcog_verdict::Summary;
 /// [`Mutant::judge`] applies.
 pub const REFERENCE: ModelKind = quadcog_models::COMPOUND;
 
+/// A CoG this far off the thrust axis (m, in x or y) counts as off it:
+/// the parts' sums of a vehicle symmetric about the axis leave at most a
+/// few ulps of its arm (about 1e-17 m); any real offset is above a micron.
+const OFF_AXIS_FLOOR_M: f64 = 1e-12;
+
+/// Products of inertia above this fraction of the largest moment count:
+/// a symmetric vehicle's cancel to a few ulps (1e-16 of it); an off-axis
+/// part's are 1e-4 of it or more.
+const PRODUCT_FLOOR: f64 = 1e-9;
+
 /// A wrong (or, for the control, a re-derived) equation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Mutant {
@@ -124,12 +134,30 @@ impl Mutant {
 
     /// Whether the defect acts in `scenario` (what the cross-check must then
     /// catch), where the mutant [`fits`](Mutant::fits); physics decides,
-    /// from the payload's position.
+    /// from the payload's position and the mass properties flown.
     pub fn acts_in(self, scenario: &Scenario) -> bool {
         // Every payload aboard at some time: at the start, or grasped.
         let aboard: Vec<Vector3<f64>> = scenario.payloads_aboard().iter().map(|p| p.p_OL_B()).collect();
-        let off_axis = aboard.iter().any(|l| l.x != 0.0 || l.y != 0.0);
         let lateral = aboard.iter().any(|l| l.y != 0.0);
+        // Every configuration flown: the vehicle at the start, then after
+        // each payload change. Its parts may put the CoG off the thrust
+        // axis and make products of inertia of their own (an imported
+        // vehicle's do), as an off-axis payload does.
+        let mut configurations = vec![scenario.vehicle().clone()];
+        for event in scenario.events() {
+            let next = configurations[configurations.len() - 1].after(&event.change);
+            configurations.push(next);
+        }
+        let mass = |v: &Vehicle| v.mass_properties();
+        let cog_off_axis = configurations.iter().any(|v| {
+            let c = mass(v).p_OC_B;
+            c.x.abs().max(c.y.abs()) > OFF_AXIS_FLOOR_M
+        });
+        let products = configurations.iter().any(|v| {
+            let i = mass(v).I_O_B;
+            let scale = i.diagonal().amax();
+            [i[(0, 1)], i[(0, 2)], i[(1, 2)]].iter().any(|p| p.abs() > PRODUCT_FLOOR * scale)
+        });
         let changes = |grasp: bool| {
             scenario.events().iter().any(|e| matches!(e.change, PayloadChange::Grasp(_)) == grasp)
         };
@@ -138,8 +166,10 @@ impl Mutant {
             // paper's gravity slip act.
             Mutant::FlippedReactionSign | Mutant::PaperWithSlips => true,
             // A payload on the z axis adds no product of inertia and moves
-            // the CoG only along the thrust.
-            Mutant::ProductsOfInertiaDropped | Mutant::ThrustAtCog => off_axis,
+            // the CoG only along the thrust; parts off the axes may do
+            // either.
+            Mutant::ProductsOfInertiaDropped => products,
+            Mutant::ThrustAtCog => cog_off_axis,
             Mutant::PayloadInertiaIgnored => !aboard.is_empty(),
             // The paper's z-row slip multiplies the lateral gravity terms.
             Mutant::PaperLateralSlipOnly => lateral,

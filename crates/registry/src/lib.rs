@@ -11,6 +11,11 @@
 //! order; the first is the **reference**, which every engine is judged
 //! against ([`Registry::new`] takes it).
 //!
+//! It holds the controller kinds too ([`ControllerKind`]): the paper's
+//! PID ([`PaperPid`]) in every registry, others added with
+//! [`Registry::register_controller`]; a scenario names one in
+//! `[controller] kind`.
+//!
 //! This crate names no model. Each model's own crate implements [`Model`]
 //! (`quadcog_equations::Equations`, `quadcog_multibody::Rapier`), and
 //! `quadcog_models::builtin()` is the one list of the built-in ones; a
@@ -21,11 +26,15 @@
 //! process do not see each other's models.
 #![allow(non_snake_case)]
 
+mod controllers;
 mod kind;
 mod registry;
+mod section;
 
+pub use controllers::{ConfiguredController, ControllerKind, GeometricKind, GeometricSettings, PaperPid};
 pub use kind::{MAX_NAME_LEN, ModelKind};
 pub use registry::{
-    Configured, Engine, EngineAt, EngineDef, EngineStep, Flight, Model, Place, PlausibleCheck, Registry,
-    RegistryError, SectionContext, Tolerance,
+    Configured, Engine, EngineAt, EngineDef, EngineStep, Flight, Model, Place, Registry, RegistryError,
+    Tolerance,
 };
+pub use section::{PlausibleCheck, SectionContext};

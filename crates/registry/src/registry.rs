@@ -5,7 +5,11 @@ use std::sync::Arc;
 use quadcog_input::{FieldError, Fields};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 
+use crate::controllers::{
+    ConfiguredController, ControllerKind, GeometricKind, PaperPid, RegisteredController,
+};
 use crate::kind::{ModelKind, UNPLACED, name_problem, valid_name};
+use crate::section::{PlausibleCheck, SectionContext};
 
 /// An engine's quick-screen tolerances against the reference over a
 /// scenario at its default settings.
@@ -54,67 +58,6 @@ pub struct EngineStep {
     pub dt: f64,
     /// Substeps per engine step.
     pub substeps: usize,
-}
-
-/// The check of one plausible bound: the field's dotted path, whether the
-/// value is plausible, and what to say when it is not.
-pub type PlausibleCheck<'a> = &'a dyn Fn(&str, bool, &dyn Fn() -> String) -> Result<(), FieldError>;
-
-/// What a model's settings parser may use: the file, the dotted path of
-/// the section, and the file's `[implausible]` acknowledgements.
-pub struct SectionContext<'a> {
-    /// The scenario file.
-    pub origin: &'a Path,
-    /// The section's dotted path (`integration.welded`).
-    pub section: String,
-    /// Checks one plausible bound ([`SectionContext::plausible`]).
-    pub plausible: PlausibleCheck<'a>,
-    /// The scenario's controller period, s.
-    pub ts: f64,
-}
-
-impl SectionContext<'_> {
-    /// Checks that name the file.
-    pub fn fields(&self) -> Fields<'_> {
-        Fields::file(self.origin)
-    }
-
-    /// An error of a settings type's own check (labelled, with a field
-    /// relative to the section), as found in this section of the file.
-    pub fn relabel(&self, e: FieldError) -> FieldError {
-        e.in_file(self.origin, &self.section)
-    }
-
-    /// The dotted path of `field` of the section.
-    pub fn path(&self, field: &str) -> String {
-        format!("{}.{field}", self.section)
-    }
-
-    /// An error at `field` of the section.
-    pub fn invalid(&self, field: &str, problem: impl Into<String>) -> FieldError {
-        self.fields().invalid(&self.path(field), problem)
-    }
-
-    /// Ok when `ok` or when the file acknowledges `field` of the section
-    /// in its `[implausible]` table (the field must be one of the model's
-    /// [`Model::bounded_fields`]); else an error saying what is
-    /// implausible and how to acknowledge it.
-    pub fn plausible(&self, field: &str, ok: bool, problem: &dyn Fn() -> String) -> Result<(), FieldError> {
-        (self.plausible)(&self.path(field), ok, problem)
-    }
-
-    /// The section deserialized into `T`; a field that does not match the
-    /// schema is an error naming its dotted path.
-    pub fn deserialize<T: serde::de::DeserializeOwned>(
-        &self,
-        section: &toml::Value,
-    ) -> Result<T, FieldError> {
-        serde_path_to_error::deserialize(section.clone()).map_err(|e| {
-            let path = e.path().to_string();
-            let field = if path == "." { self.section.clone() } else { self.path(&path) };
-            self.fields().invalid(&field, e.inner().message().to_owned())
-        })
-    }
 }
 
 /// A model: everything about it, in one place.
@@ -213,6 +156,9 @@ pub enum RegistryError {
     /// A model of that name is registered already.
     #[error("a model named {0:?} is registered already")]
     Taken(String),
+    /// A controller kind of that name is registered already.
+    #[error("a controller named {0:?} is registered already")]
+    ControllerTaken(String),
     /// The name cannot be used.
     #[error("{}", name_problem(.0))]
     BadName(String),
@@ -391,6 +337,9 @@ pub struct Registry {
     models: Vec<Arc<dyn Registered>>,
     /// Whether each model is flown ([`Registry::flying`]).
     flown: Vec<bool>,
+    /// The controller kinds a scenario may name, the paper's PID first
+    /// (the default).
+    controllers: Vec<Arc<dyn RegisteredController>>,
 }
 
 impl std::fmt::Debug for Registry {
@@ -404,9 +353,62 @@ impl Registry {
     /// judged against, at place 0. Engines and other models follow it
     /// ([`Registry::register`]).
     pub fn new<M: Model>(reference: M) -> Result<Self, RegistryError> {
-        let mut r = Self { models: Vec::new(), flown: Vec::new() };
+        let mut r = Self { models: Vec::new(), flown: Vec::new(), controllers: Vec::new() };
         r.register(reference)?;
+        r.register_controller(PaperPid)?;
+        r.register_controller(GeometricKind)?;
         Ok(r)
+    }
+
+    /// Adds the controller kind `kind`: a scenario resolved in the registry
+    /// may then name it in `[controller] kind` ([`ControllerKind`]). Every
+    /// registry holds the paper's PID ([`PaperPid`], the default) and the
+    /// geometric controller ([`GeometricKind`]).
+    pub fn register_controller<C: ControllerKind>(&mut self, kind: C) -> Result<(), RegistryError> {
+        let name = kind.name();
+        if !valid_name(name) {
+            return Err(RegistryError::BadName(name.to_owned()));
+        }
+        if self.controllers.iter().any(|c| c.name() == name) {
+            return Err(RegistryError::ControllerTaken(name.to_owned()));
+        }
+        self.controllers.push(Arc::new(Arc::new(kind)));
+        Ok(())
+    }
+
+    /// Every registered controller kind's name, the default first.
+    pub fn controllers(&self) -> Vec<&str> {
+        self.controllers.iter().map(|c| c.name()).collect()
+    }
+
+    /// The controller kind `kind` names (the default when `None`) with the
+    /// scenario's `[controller.settings]` `section` (its defaults when
+    /// `None`); an unknown name is an error at `controller.kind` listing
+    /// the registered ones.
+    pub fn configure_controller(
+        &self,
+        origin: &Path,
+        kind: Option<&str>,
+        section: Option<&toml::Value>,
+        plausible: PlausibleCheck<'_>,
+        ts: f64,
+    ) -> Result<ConfiguredController, FieldError> {
+        let registered = match kind {
+            None => &self.controllers[0],
+            Some(name) => self.controllers.iter().find(|c| c.name() == name).ok_or_else(|| {
+                Fields::file(origin).invalid(
+                    "controller.kind",
+                    format!("names no controller (the controllers are: {})", self.controllers().join(", ")),
+                )
+            })?,
+        };
+        match section {
+            None => Ok(registered.defaults()),
+            Some(section) => {
+                let cx = SectionContext { origin, section: "controller.settings".into(), plausible, ts };
+                registered.parse(section, &cx)
+            }
+        }
     }
 
     /// Adds `model` after the models already held: every scenario resolved

@@ -12,16 +12,10 @@ use quadcog_control_studies::effects::{
 };
 use quadcog_output::{OutputError, write_file};
 
-use crate::plots::{Line, Panel, write_figure};
+use crate::plots::{Line, Panel, colour, write_figure};
 
 /// One colour per variant, in [`VARIANTS`] order.
-const COLOURS: [RGBColor; 5] = [
-    RGBColor(0, 0, 0),
-    RGBColor(31, 119, 180),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(214, 39, 40),
-];
+const COLOURS: [RGBColor; 5] = [colour::BLACK, colour::BLUE, colour::GREEN, colour::ORANGE, colour::RED];
 
 fn percent(x: Option<f64>) -> String {
     x.map_or("-".to_owned(), |x| format!("{:.1}", 100.0 * x))

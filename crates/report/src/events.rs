@@ -75,9 +75,9 @@ pub fn write_events(
                 .map(|t| Line {
                     label: controller(t.controller).into(),
                     color: if t.controller == NominalMass::True {
-                        plotters::style::RGBColor(214, 39, 40)
+                        crate::plots::colour::RED
                     } else {
-                        plotters::style::RGBColor(31, 119, 180)
+                        crate::plots::colour::BLUE
                     },
                     dashed: false,
                     points: t.difference.iter().step_by(20).map(|d| (d.0, pick(d))).collect(),

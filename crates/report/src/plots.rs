@@ -59,23 +59,30 @@ pub struct Panel {
     pub events_label: &'static str,
 }
 
+/// The colours of the figures' lines (matplotlib's first six, and black).
+pub(crate) mod colour {
+    use plotters::style::RGBColor;
+    pub(crate) const BLACK: RGBColor = RGBColor(0, 0, 0);
+    pub(crate) const BLUE: RGBColor = RGBColor(31, 119, 180);
+    pub(crate) const ORANGE: RGBColor = RGBColor(255, 127, 14);
+    pub(crate) const GREEN: RGBColor = RGBColor(44, 160, 44);
+    pub(crate) const RED: RGBColor = RGBColor(214, 39, 40);
+    pub(crate) const BROWN: RGBColor = RGBColor(140, 86, 75);
+    pub(crate) const PINK: RGBColor = RGBColor(227, 119, 194);
+    pub(crate) const PURPLE: RGBColor = RGBColor(148, 103, 189);
+}
+
 /// The line colours of the registered models, by registry index (the
-/// reference first; a tenth model starts again).
-const MODEL_PALETTE: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-];
+/// reference first; a seventh model starts again).
+const MODEL_PALETTE: [RGBColor; 6] =
+    [colour::BLUE, colour::ORANGE, colour::GREEN, colour::RED, colour::BROWN, colour::PINK];
 
 /// Colour of each model's line (by its place in `registry`; anything
 /// else, such as a mutant, in purple).
 pub fn model_color(registry: &Registry, model: &str) -> RGBColor {
     match registry.named(model) {
         Some(m) => MODEL_PALETTE[m.index() % MODEL_PALETTE.len()],
-        None => RGBColor(148, 103, 189),
+        None => colour::PURPLE,
     }
 }
 

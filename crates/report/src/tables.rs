@@ -183,27 +183,43 @@ pub fn power_csv(rows: &[PowerRow]) -> String {
     s
 }
 
+/// One scenario of the agreement table: its verdict, the controller it
+/// flew and how well its reference run tracked.
+pub struct AgreementRow {
+    /// The scenario.
+    pub name: String,
+    /// The controller kind and its mixer, as the table says them.
+    pub controller: String,
+    /// The reference run's tracking.
+    pub tracking: quadcog_flights::Tracking,
+    /// The verdict.
+    pub verdict: quadcog_verdict::Verdict,
+}
+
 /// The agreement table of the shipped scenarios (`quadcog agreement`): per
 /// scenario the effects on, the judged window, the flow's amplification,
 /// each engine model's outcome and its worst column (`|R - y| / band`), and
 /// the observed orders.
-pub fn agreement_markdown(rows: &[(String, quadcog_verdict::Verdict)]) -> String {
+pub fn agreement_markdown(rows: &[AgreementRow]) -> String {
     let engines: Vec<ModelKind> = rows.first().map_or_else(
         || quadcog_models::builtin().engines(),
-        |(_, v)| v.models.iter().map(|m| m.model).collect(),
+        |r| r.verdict.models.iter().map(|m| m.model).collect(),
     );
     let mut s = format!(
         "Every shipped scenario through the verdict at three refinements (`h`, `h/2`, `h/4`): the judged \
          window, the flow's amplification, and per engine model its outcome and its worst column, the largest \
          `|R - y| / band` of the 16 (at or under `1 / (3 x {SAFETY}) = {:.3}` when the engine's own \
          second-order remainder is all that separates it from the equation model).\n\n\
-         | scenario | effects | judged (s) | amplification | {} | observed orders |\n|---|---|---|---|{}---|\n",
+         The controller's tracking of the reference run (RMS over the flight: altitude, horizontal position \
+         where the reference sets one, yaw) is the flight's quality, not the verdict's \
+         (docs/controllers.md).\n\n\
+         | scenario | effects | controller | tracking z, xy (m), psi (rad) | judged (s) | amplification | {} | observed orders |\n|---|---|---|---|---|---|{}---|\n",
         1.0 / (3.0 * quadcog_verdict::SAFETY_FACTOR),
         engines.iter().map(|m| format!("{m} worst")).collect::<Vec<_>>().join(" | "),
         "---|".repeat(engines.len()),
         SAFETY = quadcog_verdict::SAFETY_FACTOR,
     );
-    for (name, v) in rows {
+    for AgreementRow { name, controller, tracking, verdict: v } in rows {
         let cells: Vec<String> = v
             .models
             .iter()
@@ -220,8 +236,11 @@ pub fn agreement_markdown(rows: &[(String, quadcog_verdict::Verdict)]) -> String
         let (lo, hi) =
             orders.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &p| (lo.min(p), hi.max(p)));
         let effects = if v.effects.is_empty() { "-".to_owned() } else { v.effects.join(", ") };
+        let xy = tracking.horizontal_rms.map_or_else(|| "-".to_owned(), |m| format!("{m:.3}"));
         s.push_str(&format!(
-            "| {name} | {effects} | {:.3} of {:.3} | {:.1} | {} | {} |\n",
+            "| {name} | {effects} | {controller} | {:.3}, {xy}, {:.3} | {:.3} of {:.3} | {:.1} | {} | {} |\n",
+            tracking.altitude_rms,
+            tracking.yaw_rms,
             v.judged_until_s,
             v.duration_s,
             v.amplification,

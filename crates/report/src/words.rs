@@ -180,6 +180,12 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
     out
 }
 
+/// The controller `scenario` flies, as the tables say it: its kind and
+/// its mixer (`pid (paper mixer)`).
+pub fn controller(scenario: &Scenario) -> String {
+    format!("{} ({} mixer)", scenario.law().name(), scenario.mixer().kind().name())
+}
+
 /// Each effect of `scenario` beyond the paper with its numbers, for
 /// `report.md`: empty for the paper's plant.
 pub fn effects(scenario: &Scenario) -> Vec<String> {

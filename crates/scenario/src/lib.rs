@@ -9,7 +9,7 @@ mod wind;
 
 pub use scenario::{
     ControllerSpec, DEFAULT_TS, Event, EventSpec, GainsSpec, Limits, LimitsSpec, MAX_NAME_LEN, NominalMass,
-    ParsedScenario, PidSpec, ReferenceSpec, Scenario, ScenarioError, ScenarioSpec, SegmentSpec, fixtures_dir,
-    plausible, shipped_names,
+    ParsedScenario, PathSpec, PidSpec, ReferenceSpec, Scenario, ScenarioError, ScenarioSpec, SegmentSpec,
+    WaypointSpec, fixtures_dir, plausible, shipped_names,
 };
 pub use wind::{Gust, GustSpec, Wind, WindSpec};

@@ -93,6 +93,13 @@ pub fn shipped_and_varied_vehicles() -> Vec<Vehicle> {
 /// order, as `quadcog import --rotors` takes them.
 pub const CRAZYFLIE_URDF_ROTORS: &str = "prop_front,prop_right,prop_rear,prop_left";
 
+/// The arguments of `quadcog import` for a URDF edited from the shipped
+/// Crazyflie's: its vehicle file `like` for what a URDF does not say, its
+/// [`CRAZYFLIE_URDF_ROTORS`], the vehicle written to `out`.
+pub fn crazyflie_import_args<'a>(urdf: &'a str, like: &'a str, out: &'a str) -> [&'a str; 8] {
+    ["import", urdf, "--like", like, "--rotors", CRAZYFLIE_URDF_ROTORS, "--out", out]
+}
+
 /// The turn of [`turned_vehicle`]'s even propellers (roll, pitch, yaw), rad.
 pub const TURN_RPY: [f64; 3] = [0.1, 0.2, 0.3];
 

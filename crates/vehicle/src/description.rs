@@ -20,7 +20,7 @@ pub struct VehicleSpec {
     #[serde(rename = "rotor")]
     pub rotors: Vec<RotorSpec>,
     /// Motor model shared by all rotors.
-    pub actuator: ActuatorSpec,
+    pub actuator: Actuator,
     /// Motor dynamics (`[motor]`, optional: absent, the motors follow their
     /// command at once, as in the paper).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -281,22 +281,38 @@ impl Spin {
     }
 }
 
-/// Linear motor model `F = a v + b`, `M = c v + d` (paper eq. 19).
+/// Linear motor model `F = a v + b`, `M = c v + d` with voltage limits
+/// (paper eq. 19, docs/model.md section 3): as a file writes it, and, in a
+/// [`crate::Vehicle`], as validation checked it (`a` and `c` positive,
+/// `v_max > v_min`, all finite).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ActuatorSpec {
-    /// Thrust coefficient, N/V.
+pub struct Actuator {
+    /// Thrust coefficient `a`, N/V.
     pub a: f64,
-    /// Thrust constant, N.
+    /// Thrust constant `b`, N.
     pub b: f64,
-    /// Reaction torque coefficient, N m/V.
+    /// Reaction torque coefficient `c`, N m/V.
     pub c: f64,
-    /// Reaction torque constant, N m.
+    /// Reaction torque constant `d`, N m.
     pub d: f64,
     /// Lowest motor voltage, V.
     pub v_min: f64,
     /// Highest motor voltage, V.
     pub v_max: f64,
+}
+
+impl Actuator {
+    /// Thrust `F = a v + b`, N.
+    #[inline]
+    pub fn thrust(&self, volts: f64) -> f64 {
+        self.a * volts + self.b
+    }
+    /// Reaction torque magnitude `M = c v + d`, N m.
+    #[inline]
+    pub fn reaction(&self, volts: f64) -> f64 {
+        self.c * volts + self.d
+    }
 }
 
 /// A payload: a point mass rigidly attached to the body.

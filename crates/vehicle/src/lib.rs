@@ -39,14 +39,14 @@ mod vehicle;
 
 pub use change::{PayloadChange, VehiclePlant, change_payload, state_after};
 pub use description::{
-    ActuatorSpec, AeroSpec, Axis, InertiaTensorSpec, MotorSpec, PartSpec, PayloadSpec, RotorSpec,
+    Actuator, AeroSpec, Axis, InertiaTensorSpec, MotorSpec, PartSpec, PayloadSpec, RotorSpec,
     SEA_LEVEL_AIR_DENSITY, ShapeSpec, Spin, VehicleSpec,
 };
 pub use error::VehicleError;
 pub use mass::MassProperties;
 pub use number::{BOUNDED_SECTION_FIELDS, Number, PartNumber, RotorBody};
 pub use vehicle::{
-    ARM_LENGTH_FIELD, Actuator, Aero, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, PLAUSIBLE_AIR_DENSITY,
+    ARM_LENGTH_FIELD, Aero, PAPER_VEHICLE_TOML, PAYLOAD_PART_NAME, PLAUSIBLE_AIR_DENSITY,
     PLAUSIBLE_ARM_LENGTH, PLAUSIBLE_MOTOR_TIME_CONSTANT, PLAUSIBLE_REACH_ARM_LENGTHS, Part, PartRole,
     Payload, ROTOR_COUNT, Rotor, RotorParts, Vehicle, principal_moments, rotation_rpy,
 };

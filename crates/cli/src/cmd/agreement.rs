@@ -36,8 +36,10 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
     for name in &names {
         let scenario = load(name, cx)?;
         let study = run_study(&scenario, Depth::Verdict { max_levels: 3 }, &|_, _| {});
+        let flown = quadcog_flights::tracking(&scenario, &study.reference);
+        let controller = quadcog_report::words::controller(&scenario);
         let verdict = study.verdict.context("a verdict study has a verdict")?;
-        rows.push((name.clone(), verdict));
+        rows.push(tables::AgreementRow { name: name.clone(), controller, tracking: flown, verdict });
         pb.inc(1);
     }
     pb.finish_and_clear();

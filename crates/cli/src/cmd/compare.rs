@@ -2,29 +2,25 @@
 //! screen), with the report, figures and verdict.json.
 
 use std::collections::HashMap;
-use std::path::PathBuf;
 use std::sync::Mutex;
 
 use anyhow::Result;
 use indicatif::ProgressBar;
-use quadcog_flights::{Depth, run_study, study_runs};
+use quadcog_flights::{Depth, Plan, run_plan};
 use quadcog_harness::Sample;
 use quadcog_mutants::Slip;
 use quadcog_report::study::write_study;
 use quadcog_verdict::DEFAULT_MAX_LEVELS;
 
-use crate::common::{Exit, Invocation, bar, load, out_dir, progress};
+use crate::common::{Exit, Invocation, StudyTarget, bar, load, out_dir, progress};
 
 /// Run every model, judge the engines on their convergence sequence, write
 /// CSVs, plots, report.md and verdict.json; exit 0 pass, 1 fail, 3
 /// inconclusive.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A shipped scenario name or a TOML file.
-    scenario: String,
-    /// Output directory.
-    #[arg(long, default_value = "out")]
-    out: PathBuf,
+    #[command(flatten)]
+    target: StudyTarget,
     /// Only the quick screen: one run per model at its own engine step
     /// against fixed screening tolerances (no verdict).
     #[arg(long)]
@@ -47,7 +43,7 @@ pub struct Args {
 /// Flies the study, writes its files, prints each verdict's line.
 pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
     let registry = &cx.registry;
-    let Args { scenario, out, quick, slip, duration } = args;
+    let Args { target: StudyTarget { scenario, out }, quick, slip, duration } = args;
     let depth = if quick { Depth::Quick } else { Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS } };
     let mut scenario = load(&scenario, cx)?;
     if let Some(d) = duration {
@@ -68,7 +64,8 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
     let preflight = crate::preflight::lines(&crate::preflight::scenario(&scenario));
     crate::preflight::print(&preflight);
     // A study holds every run's trajectory: say how much.
-    let runs = study_runs(registry, depth).len();
+    let plan = Plan::new(scenario.registry(), depth);
+    let runs = plan.runs().len();
     let per_tick = std::mem::size_of::<Sample>() + std::mem::size_of::<quadcog_harness::Command>();
     let bytes = runs as f64 * (scenario.ticks() + 1) as f64 * per_tick as f64;
     eprintln!(
@@ -80,12 +77,12 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
     // One bar per run, created when the run first reports (refinement adds
     // runs while the study goes on).
     let bars: Mutex<HashMap<String, ProgressBar>> = Mutex::new(HashMap::new());
-    for key in study_runs(registry, depth) {
+    for key in plan.runs() {
         bars.lock()
             .unwrap_or_else(|e| e.into_inner())
             .insert(key.label(), bar(&multi, scenario.ticks(), &key.label()));
     }
-    let study = run_study(&scenario, depth, &|key, k| {
+    let study = run_plan(&scenario, &plan, &|key, k| {
         let mut bars = bars.lock().unwrap_or_else(|e| e.into_inner());
         bars.entry(key.label())
             .or_insert_with(|| bar(&multi, scenario.ticks(), &key.label()))

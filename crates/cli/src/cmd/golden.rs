@@ -1,6 +1,7 @@
 //! `quadcog golden`: every shipped scenario against its goldens, or the
 //! goldens rewritten.
 
+use quadcog_harness::BuildPlant;
 use std::path::PathBuf;
 
 use anyhow::Result;

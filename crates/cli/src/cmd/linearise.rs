@@ -37,6 +37,9 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
             base.vehicle().origin().display()
         );
     }
+    if let Some(problem) = quadcog_control_studies::linear::linearisable(&base) {
+        anyhow::bail!("{}: controller.kind: {problem}", base.origin().display());
+    }
     if !base.wind().is_still() {
         anyhow::bail!(
             "{}: wind: the linearisation is about hover in still air, and a wind moves the operating point \

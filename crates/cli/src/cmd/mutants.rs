@@ -1,6 +1,7 @@
 //! `quadcog mutants`: the mutation guard's table, each deliberately wrong
 //! equation model against the compound assembly on every shipped scenario.
 
+use quadcog_harness::BuildPlant;
 use std::path::PathBuf;
 
 use anyhow::Result;

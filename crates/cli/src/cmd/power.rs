@@ -9,7 +9,8 @@ use quadcog_mutants::power::{PowerError, measure, standard_probes};
 use quadcog_report::tables;
 
 use crate::common::{
-    Exit, Invocation, VERSION, bar, check_doc, load, out_dir, progress, resolve_shard, write_into_doc,
+    Exit, Invocation, StudyTarget, VERSION, bar, check_doc, load, out_dir, progress, resolve_shard,
+    write_into_doc,
 };
 use crate::shards;
 
@@ -18,11 +19,8 @@ use crate::shards;
 /// slip in each model in turn. Writes DIR/power-SCENARIO.md and .csv.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A shipped scenario name or a TOML file.
-    scenario: String,
-    /// Output directory.
-    #[arg(long, default_value = "out")]
-    out: PathBuf,
+    #[command(flatten)]
+    target: StudyTarget,
     /// Only the probes whose path contains this text.
     #[arg(long)]
     only: Option<String>,
@@ -46,7 +44,7 @@ pub struct Args {
 /// unslipped verdict does not PASS, as there is nothing to measure then.
 pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
     let registry = &cx.registry;
-    let Args { scenario: name, out, only, duration, doc, shard } = args;
+    let Args { target: StudyTarget { scenario: name, out }, only, duration, doc, shard } = args;
     let only = only.as_deref();
     let shard = resolve_shard(shard)?;
     if doc.is_some() {

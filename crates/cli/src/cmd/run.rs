@@ -1,5 +1,6 @@
 //! `quadcog run`: one scenario through one model, streamed to a CSV.
 
+use quadcog_harness::BuildPlant;
 use std::num::NonZeroU64;
 use std::ops::ControlFlow;
 use std::path::PathBuf;

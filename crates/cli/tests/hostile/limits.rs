@@ -200,16 +200,11 @@ pub(crate) fn an_attribute_of_millions_of_numbers_is_refused_in_a_short_line() {
 /// and rotor links: what a URDF edited from the shipped one needs.
 pub(crate) fn import_crazyflie(urdf: &Path, out: &Path) -> Output {
     let like = fixtures().join("vehicles/crazyflie2-plus.toml");
-    quadcog(&[
-        "import",
+    quadcog(&quadcog_testkit::crazyflie_import_args(
         urdf.to_str().unwrap(),
-        "--like",
         like.to_str().unwrap(),
-        "--rotors",
-        quadcog_testkit::CRAZYFLIE_URDF_ROTORS,
-        "--out",
         out.to_str().unwrap(),
-    ])
+    ))
 }
 
 /// Before, a URDF whose part sat past the plausible reach was refused

@@ -1,4 +1,5 @@
 use super::*;
+use quadcog_harness::BuildPlant;
 
 /// The paper's run length, s.
 pub const PAPER_WINDOW: f64 = 20.0;

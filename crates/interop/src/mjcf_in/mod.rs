@@ -24,7 +24,7 @@ use std::collections::BTreeMap;
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
 use quadcog_vehicle::mass::satisfies_triangle_inequality;
 use quadcog_vehicle::{
-    ActuatorSpec, AeroSpec, InertiaTensorSpec, MotorSpec, PartSpec, RotorSpec, SEA_LEVEL_AIR_DENSITY,
+    Actuator, AeroSpec, InertiaTensorSpec, MotorSpec, PartSpec, RotorSpec, SEA_LEVEL_AIR_DENSITY,
     VehicleSpec, principal_moments,
 };
 

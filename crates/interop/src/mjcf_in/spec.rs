@@ -35,7 +35,7 @@ impl Mjcf {
             ),
             parts: self.parts.clone(),
             rotors,
-            actuator: ActuatorSpec {
+            actuator: Actuator {
                 a: first.a,
                 b: first.b,
                 c: first.c.abs(),

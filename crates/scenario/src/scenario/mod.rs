@@ -7,22 +7,26 @@
 
 use std::path::{Path, PathBuf};
 
-use std::num::NonZeroU32;
-
-use quadcog_controller::{ControllerConfig, Gains, PidGains, ReferenceSchedule, Segment, Signal};
+use quadcog_controller::{
+    Controller, ControllerConfig, FlightPath, Gains, Mixer, MixerKind, PathKind, PidGains, ReferenceSchedule,
+    Segment, Signal, Waypoint,
+};
 use quadcog_input::{FieldError, Fields, from_toml_str, short};
 use quadcog_plant::STANDARD_GRAVITY;
-use quadcog_vehicle::{Number, Payload, PayloadChange, PayloadSpec, Vehicle, VehicleError, VehiclePlant};
+use quadcog_vehicle::{Number, Payload, PayloadChange, PayloadSpec, Vehicle, VehicleError};
 
 use std::sync::Arc;
 
 use crate::wind::{Wind, WindSpec};
 use nalgebra::Vector3;
-use quadcog_registry::{Configured, EngineAt, Model, ModelKind, Registry, SectionContext};
+use quadcog_registry::{
+    Configured, ConfiguredController, EngineAt, Model, ModelKind, Registry, SectionContext,
+};
 use serde::Deserialize;
 
 mod acknowledged;
 mod parse;
+mod paths;
 /// Bounds a real vehicle of this kind, and a sensible run of it, stay
 /// inside. A scenario outside one is refused with a one-line error naming
 /// the field, unless its `[implausible]` table names that field with a
@@ -41,8 +45,8 @@ use acknowledged::{Acknowledged, payload_plausible};
 use parse::duration_ticks;
 pub use shipped::{fixtures_dir, shipped_names};
 pub use spec::{
-    ControllerSpec, EventSpec, GainsSpec, LimitsSpec, NominalMass, PidSpec, ReferenceSpec, ScenarioSpec,
-    SegmentSpec,
+    ControllerSpec, EventSpec, GainsSpec, LimitsSpec, NominalMass, PathSpec, PidSpec, ReferenceSpec,
+    ScenarioSpec, SegmentSpec, WaypointSpec,
 };
 
 /// The controller period of the paper, s.
@@ -91,6 +95,8 @@ pub struct ParsedScenario {
     ts: f64,
     gains: Gains,
     nominal_mass: NominalMass,
+    law: ConfiguredController,
+    mixer: Option<MixerKind>,
     registry: Arc<Registry>,
     configured: Vec<Configured>,
     limits: Limits,
@@ -114,6 +120,10 @@ pub struct Scenario {
     ticks: u64,
     controller: ControllerConfig,
     nominal_mass: NominalMass,
+    /// The controller kind with its settings.
+    law: ConfiguredController,
+    /// The mixer it flies with, from the vehicle as the controller knows it.
+    mixer: Mixer,
     events: Vec<Event>,
     wind: Wind,
     /// The models it can be run through.

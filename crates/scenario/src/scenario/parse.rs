@@ -146,6 +146,15 @@ fn events(
     Ok(out)
 }
 
+/// The mixer of `kind` for `vehicle` (the paper's from its arm length and
+/// actuator; the vehicle's allocation inverted), or why it cannot be.
+pub(super) fn mixer_for(vehicle: &Vehicle, kind: MixerKind) -> Result<Mixer, String> {
+    match kind {
+        MixerKind::Paper => Ok(Mixer::paper(vehicle.arm_length(), vehicle.actuator())),
+        MixerKind::Vehicle => Mixer::of_vehicle(vehicle),
+    }
+}
+
 fn pid(p: &PidSpec) -> PidGains {
     PidGains { kp: p.kp, ki: p.ki, kd: p.kd }
 }
@@ -205,6 +214,18 @@ impl ParsedScenario {
         let plausible =
             |field: &str, ok: bool, problem: &dyn Fn() -> String| ack.check(&f, field, ok, problem);
         let configured = registry.configure(origin, &spec.integration, &plausible, ts)?;
+        let c = &spec.controller;
+        let law =
+            registry.configure_controller(origin, c.kind.as_deref(), c.settings.as_ref(), &plausible, ts)?;
+        let mixer = match c.mixer.as_deref() {
+            None => None,
+            Some(name) => Some(MixerKind::parse(name).ok_or_else(|| {
+                f.invalid(
+                    "controller.mixer",
+                    format!("{name:?} is not a mixer (the mixers are: paper, vehicle)"),
+                )
+            })?),
+        };
         let events = events(&f, origin, &spec.events, payload.is_some(), ts, ticks)?;
         let wind = match &spec.wind {
             None => Wind::default(),
@@ -229,6 +250,8 @@ impl ParsedScenario {
             ts,
             gains,
             nominal_mass,
+            law,
+            mixer,
             registry: Arc::clone(registry),
             configured,
             limits,
@@ -308,6 +331,8 @@ impl ParsedScenario {
             .and_then(|c| c.with_gravity(STANDARD_GRAVITY))
             .and_then(|c| c.with_nominal_mass(self.nominal_mass.of(&vehicle)))
             .map_err(relabel)?;
+        let mixer = mixer_for(&vehicle, self.mixer.unwrap_or(self.law.default_mixer()))
+            .map_err(|problem| Fields::file(&self.origin).invalid("controller.mixer", problem))?;
         Ok(Scenario {
             name: self.name,
             description: self.description,
@@ -319,6 +344,8 @@ impl ParsedScenario {
             ticks: self.ticks,
             controller,
             nominal_mass: self.nominal_mass,
+            law: self.law,
+            mixer,
             events: self.events,
             wind: self.wind,
             registry: self.registry,
@@ -344,8 +371,13 @@ fn schedule(
         phi: signal(f, "reference.phi", &r.phi, ts)?,
         theta: signal(f, "reference.theta", &r.theta, ts)?,
         psi: signal(f, "reference.psi", &r.psi, ts)?,
+        x: signal(f, "reference.x", &r.x, ts)?,
+        y: signal(f, "reference.y", &r.y, ts)?,
+        path: r.path.as_ref().map(|p| super::paths::path(f, ack, p, ts)).transpose()?,
     };
     for (field, signal, most, unit) in [
+        ("reference.x", &schedule.x, plausible::MAX_ALTITUDE_STEP, "m"),
+        ("reference.y", &schedule.y, plausible::MAX_ALTITUDE_STEP, "m"),
         ("reference.z", &schedule.z, plausible::MAX_ALTITUDE_STEP, "m"),
         ("reference.phi", &schedule.phi, plausible::MAX_ATTITUDE_STEP, "rad"),
         ("reference.theta", &schedule.theta, plausible::MAX_ATTITUDE_STEP, "rad"),

@@ -93,6 +93,8 @@ impl Scenario {
             ticks,
             controller,
             nominal_mass,
+            law,
+            mixer,
             events,
             wind,
             registry: _,
@@ -111,6 +113,7 @@ impl Scenario {
                 ticks,
                 controller,
                 nominal_mass,
+                (law, mixer),
                 events,
                 wind,
                 configured,
@@ -197,9 +200,10 @@ impl Scenario {
         self.configured[held.index()].settings_as(model, &cx)
     }
 
-    /// `model` with its settings: a handle of another registry is a
+    /// `model` with this scenario's settings (what builds its plant:
+    /// `quadcog_harness::BuildPlant`): a handle of another registry is a
     /// programming error.
-    pub(super) fn configured(&self, model: ModelKind) -> &Configured {
+    pub fn configured(&self, model: ModelKind) -> &Configured {
         match self.registry.named(model.name()) {
             Some(m) if m == model => &self.configured[m.index()],
             _ => panic!("model {model} is not of this scenario's registry ({:?})", self.registry),
@@ -212,20 +216,28 @@ impl Scenario {
         self.configured(model).engine()
     }
 
-    /// Builds `model` for this scenario at its own settings.
-    pub fn build(&self, model: ModelKind) -> Box<dyn VehiclePlant + Send> {
-        self.build_refined(model, NonZeroU32::MIN)
-    }
-
-    /// Builds `model` for this scenario (its copy of the vehicle, which may
-    /// be slipped), its step divided by `refinement`.
-    pub fn build_refined(&self, model: ModelKind, refinement: NonZeroU32) -> Box<dyn VehiclePlant + Send> {
-        self.configured(model).build(self.vehicle_for(model), refinement)
-    }
-
     /// Divergence limits.
     pub fn limits(&self) -> &Limits {
         &self.limits
+    }
+
+    /// The controller kind with the scenario's settings
+    /// (`[controller] kind`, `[controller.settings]`).
+    pub fn law(&self) -> &ConfiguredController {
+        &self.law
+    }
+
+    /// The mixer the controller flies with (`[controller] mixer`, else the
+    /// kind's own), for the vehicle as the controller knows it.
+    pub fn mixer(&self) -> &Mixer {
+        &self.mixer
+    }
+
+    /// A new controller for one run: the kind's law (its state zero) with
+    /// the mixer, on [`Scenario::controller`]'s period, nominal mass and
+    /// actuator. Every run of a scenario gets the same one.
+    pub fn new_controller(&self) -> Controller {
+        Controller::of(self.law.law(&self.controller), self.mixer, &self.controller)
     }
 
     /// Controller period, s.
@@ -245,14 +257,16 @@ impl Scenario {
 
     /// The first tick at which anything excites the vehicle: 0 with a
     /// payload aboard from the start (its weight and moment act at once)
-    /// or a steady wind, else the first change of a reference, the first
-    /// payload event or the first gust; past the end when nothing does.
+    /// or a steady wind, else the first change of a reference (a path's
+    /// first motion among them), the first payload event or the first
+    /// gust; past the end when nothing does.
     pub fn first_excitation_tick(&self) -> u64 {
         if self.payload().is_some() || self.wind.steady_G() != Vector3::zeros() {
             return 0;
         }
         let s = &self.schedule;
-        let reference = [&s.z, &s.phi, &s.theta, &s.psi]
+        let path = s.path.as_ref().and_then(|p| p.first_moving_tick());
+        let reference = [&s.z, &s.phi, &s.theta, &s.psi, &s.x, &s.y]
             .into_iter()
             .flat_map(|signal| &signal.segments)
             .filter_map(|segment| match *segment {
@@ -263,7 +277,7 @@ impl Scenario {
             });
         let events = self.events.iter().map(|e| e.tick);
         let gusts = self.wind.gusts().iter().map(|g| g.start);
-        reference.chain(events).chain(gusts).min().unwrap_or(self.ticks + 1)
+        reference.chain(events).chain(gusts).chain(path).min().unwrap_or(self.ticks + 1)
     }
 
     /// The dynamics beyond the paper that are on (docs/model.md section 8),
@@ -294,6 +308,9 @@ impl Scenario {
         let paper = Vehicle::paper();
         self.events.is_empty()
             && self.effects().is_empty()
+            && self.law.name() == quadcog_controller::PID_NAME
+            && self.mixer.kind() == MixerKind::Paper
+            && self.schedule.path.is_none()
             && self.vehicle.without_payload().parts() == paper.parts()
             && self.vehicle.actuator() == paper.actuator()
     }

@@ -83,6 +83,64 @@ pub struct ReferenceSpec {
     /// Yaw, rad.
     #[serde(default)]
     pub psi: Vec<SegmentSpec>,
+    /// Position of O along x of {G}, m.
+    #[serde(default)]
+    pub x: Vec<SegmentSpec>,
+    /// Position of O along y of {G}, m.
+    #[serde(default)]
+    pub y: Vec<SegmentSpec>,
+    /// A path through space (added to x, y and z), with its velocity and
+    /// acceleration: what a position-tracking controller follows.
+    #[serde(default)]
+    pub path: Option<PathSpec>,
+}
+
+/// A path as written (docs/controllers.md); times in s, positions of O in
+/// {G}, m.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PathSpec {
+    /// Around a circle, counter-clockwise from above, from its point
+    /// `centre + (radius, 0, 0)`.
+    Circle {
+        /// Centre.
+        #[serde(deserialize_with = "quadcog_input::exact::array")]
+        centre: [f64; 3],
+        /// Radius, m.
+        radius: f64,
+        /// Time of one turn, s.
+        period: f64,
+        /// When it leaves its first point, s.
+        start: f64,
+    },
+    /// A figure eight (the lemniscate of Gerono), from its centre.
+    FigureEight {
+        /// Centre.
+        #[serde(deserialize_with = "quadcog_input::exact::array")]
+        centre: [f64; 3],
+        /// Half its length along x, m.
+        radius: f64,
+        /// Time of once round, s.
+        period: f64,
+        /// When it leaves the centre, s.
+        start: f64,
+    },
+    /// Minimum-jerk legs from rest to rest between waypoints.
+    MinimumJerk {
+        /// The waypoints, in time order.
+        waypoints: Vec<WaypointSpec>,
+    },
+}
+
+/// One waypoint as written.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointSpec {
+    /// When, s.
+    pub at: f64,
+    /// Where, m.
+    #[serde(deserialize_with = "quadcog_input::exact::array")]
+    pub position: [f64; 3],
 }
 
 /// One reference segment; times in s, on the controller's tick grid.
@@ -135,12 +193,24 @@ pub struct GainsSpec {
 }
 
 /// What the controller knows of the vehicle.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
+    /// The controller kind (default `"pid"`, the paper's), one of the
+    /// registry's ([`quadcog_registry::Registry::controllers`]).
+    #[serde(default)]
+    pub kind: Option<String>,
+    /// The mixer, `"paper"` or `"vehicle"` (default: the kind's own; the
+    /// PID's is the paper's).
+    #[serde(default)]
+    pub mixer: Option<String>,
     /// The mass the altitude law compensates (default `"nominal"`).
     #[serde(default)]
     pub nominal_mass: Option<NominalMass>,
+    /// The kind's own settings (`[controller.settings]`), parsed by the
+    /// kind ([`quadcog_registry::ControllerKind::parse_settings`]).
+    #[serde(default)]
+    pub settings: Option<toml::Value>,
 }
 
 /// The mass the altitude law `T = (m_nom g + out) / (cos phi cos theta)`

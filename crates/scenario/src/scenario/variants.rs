@@ -1,4 +1,5 @@
 use super::*;
+use crate::scenario::parse::mixer_for;
 
 impl Scenario {
     /// The same scenario with `model` flying `vehicle` (its copy made
@@ -45,8 +46,9 @@ impl Scenario {
             Some(p) => vehicle.with_payload(&p),
             None => vehicle.without_payload(),
         };
-        // The paper's controller for this vehicle (its arm length and
-        // actuator), with the scenario's period, gains and gravity.
+        // The controller for this vehicle (its arm length, actuator and
+        // allocation), with the scenario's period, gains, gravity, kind and
+        // mixer.
         let c = &self.controller;
         let controller = ControllerConfig::paper(&vehicle)
             .with_ts(c.ts())
@@ -56,7 +58,10 @@ impl Scenario {
                 NominalMass::Kilograms(_) => n.with_nominal_mass(c.nominal_mass()),
                 other => n.with_nominal_mass(other.of(&vehicle)),
             })?;
-        let out = Self { vehicle, slipped: Vec::new(), changes: Vec::new(), controller, ..self.clone() };
+        let mixer = mixer_for(&vehicle, self.mixer.kind())
+            .map_err(|problem| Fields::file(&self.origin).invalid("controller.mixer", problem))?;
+        let out =
+            Self { vehicle, slipped: Vec::new(), changes: Vec::new(), controller, mixer, ..self.clone() };
         out.with_wind(wind)
     }
 

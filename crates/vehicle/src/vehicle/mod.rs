@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use crate::description::{
-    ActuatorSpec, AeroSpec, InertiaTensorSpec, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec,
+    Actuator, AeroSpec, InertiaTensorSpec, PartSpec, PayloadSpec, RotorSpec, ShapeSpec, VehicleSpec,
 };
 use crate::error::VehicleError;
 use crate::mass::{MassAccumulator, MassProperties, satisfies_triangle_inequality, shape_principal_inertia};
@@ -20,7 +20,7 @@ mod parts;
 mod plausible;
 mod validate;
 
-pub use parts::{Actuator, Aero, PAYLOAD_PART_NAME, Part, PartRole, Payload, Rotor, RotorParts};
+pub use parts::{Aero, PAYLOAD_PART_NAME, Part, PartRole, Payload, Rotor, RotorParts};
 pub use plausible::{
     ARM_LENGTH_FIELD, PLAUSIBLE_AIR_DENSITY, PLAUSIBLE_ARM_LENGTH, PLAUSIBLE_MOTOR_TIME_CONSTANT,
     PLAUSIBLE_REACH_ARM_LENGTHS, PLAUSIBLE_THRUST_TO_WEIGHT, THRUST_TO_WEIGHT_FIELD,

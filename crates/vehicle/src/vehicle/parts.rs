@@ -59,37 +59,6 @@ pub struct Rotor {
     pub reaction_sign: f64,
 }
 
-/// Linear motor model with voltage limits (paper eq. 19, docs/model.md
-/// section 3).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Actuator {
-    /// Thrust coefficient `a`, N/V (positive).
-    pub a: f64,
-    /// Thrust constant `b`, N.
-    pub b: f64,
-    /// Reaction torque coefficient `c`, N m/V.
-    pub c: f64,
-    /// Reaction torque constant `d`, N m.
-    pub d: f64,
-    /// Lowest voltage, V.
-    pub v_min: f64,
-    /// Highest voltage, V.
-    pub v_max: f64,
-}
-
-impl Actuator {
-    /// Thrust `F = a v + b`, N.
-    #[inline]
-    pub fn thrust(&self, volts: f64) -> f64 {
-        self.a * volts + self.b
-    }
-    /// Reaction torque magnitude `M = c v + d`, N m.
-    #[inline]
-    pub fn reaction(&self, volts: f64) -> f64 {
-        self.c * volts + self.d
-    }
-}
-
 /// A payload: a point mass rigidly attached to the body. Built only
 /// through [`Payload::new`] or [`Payload::from_spec`], so its numbers are
 /// checked.

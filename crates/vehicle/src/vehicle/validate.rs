@@ -474,7 +474,7 @@ impl Validator<'_> {
         Ok((aero.has_rotor_drag() || aero.has_body_drag()).then_some(aero))
     }
 
-    pub(super) fn actuator(&self, field: &str, spec: &ActuatorSpec) -> Result<Actuator, FieldError> {
+    pub(super) fn actuator(&self, field: &str, spec: &Actuator) -> Result<Actuator, FieldError> {
         let a = self.0.positive(&format!("{field}.a"), spec.a)?;
         let b = self.0.finite(&format!("{field}.b"), spec.b)?;
         // The reaction torque grows with the voltage (the propellers'

@@ -1,0 +1,222 @@
+//! Paths through space a reference may follow: a circle, a figure eight,
+//! and minimum-jerk legs between waypoints, each with its velocity and
+//! acceleration, as functions of the tick.
+
+use nalgebra::Vector3;
+
+/// One waypoint of a [`PathKind::MinimumJerk`] path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Waypoint {
+    /// When the vehicle should be there, at rest, s.
+    pub at: f64,
+    /// Where, O in {G}, m.
+    pub position: Vector3<f64>,
+}
+
+/// The shape of a path.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PathKind {
+    /// Counter-clockwise seen from above around `centre` at `radius`, one
+    /// turn every `period` s from `start` s on:
+    /// `p = c + r (cos w t, sin w t, 0)`, `w = 2 pi / period`,
+    /// `t` counted from `start`; before `start`, at rest at its first
+    /// point `c + (r, 0, 0)`.
+    Circle {
+        /// Centre, m, in {G}.
+        centre: Vector3<f64>,
+        /// Radius, m.
+        radius: f64,
+        /// Time of one turn, s.
+        period: f64,
+        /// When the vehicle leaves the first point, s.
+        start: f64,
+    },
+    /// A figure eight (the lemniscate of Gerono) about `centre`, its lobes
+    /// `radius` along x: `p = c + (r sin w t, (r / 2) sin 2 w t, 0)`, once
+    /// round every `period` s from `start` s on; before `start`, at rest at
+    /// the centre (where it crosses itself).
+    FigureEight {
+        /// Centre, m, in {G}.
+        centre: Vector3<f64>,
+        /// Half its length along x, m.
+        radius: f64,
+        /// Time of once round, s.
+        period: f64,
+        /// When the vehicle leaves the centre, s.
+        start: f64,
+    },
+    /// At rest at each waypoint at its time, each leg between two the
+    /// minimum-jerk (quintic) motion from rest to rest:
+    /// `p = p0 + (p1 - p0) (10 s^3 - 15 s^4 + 6 s^5)`, `s` the leg's time
+    /// from 0 to 1; at the first waypoint before it, at the last after.
+    MinimumJerk {
+        /// The waypoints, in time order (at least one).
+        waypoints: Vec<Waypoint>,
+    },
+}
+
+/// A path sampled on the controller's ticks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlightPath {
+    /// Its shape.
+    pub kind: PathKind,
+    /// The controller period, s: tick `k` is `t = k ts`.
+    pub ts: f64,
+}
+
+/// Position, velocity and acceleration of a path at one time, in {G}.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PathPoint {
+    /// Position, m.
+    pub p: Vector3<f64>,
+    /// Velocity, m/s.
+    pub v: Vector3<f64>,
+    /// Acceleration, m/s^2.
+    pub a: Vector3<f64>,
+}
+
+impl FlightPath {
+    /// The path at tick `k`.
+    pub fn at(&self, k: u64) -> PathPoint {
+        let t = k as f64 * self.ts;
+        match &self.kind {
+            PathKind::Circle { centre, radius, period, start } => {
+                let w = std::f64::consts::TAU / period;
+                let moving = t >= *start;
+                let angle = if moving { w * (t - start) } else { 0.0 };
+                let (s, c) = angle.sin_cos();
+                let (v, a) = if moving { (radius * w, -radius * w * w) } else { (0.0, 0.0) };
+                PathPoint {
+                    p: centre + Vector3::new(radius * c, radius * s, 0.0),
+                    v: Vector3::new(-v * s, v * c, 0.0),
+                    a: Vector3::new(a * c, a * s, 0.0),
+                }
+            }
+            PathKind::FigureEight { centre, radius, period, start } => {
+                if t < *start {
+                    return PathPoint { p: *centre, ..PathPoint::default() };
+                }
+                let w = std::f64::consts::TAU / period;
+                let tau = t - start;
+                let (s1, c1) = (w * tau).sin_cos();
+                let (s2, c2) = (2.0 * w * tau).sin_cos();
+                let r = *radius;
+                PathPoint {
+                    p: centre + Vector3::new(r * s1, 0.5 * r * s2, 0.0),
+                    v: Vector3::new(r * w * c1, r * w * c2, 0.0),
+                    a: Vector3::new(-r * w * w * s1, -2.0 * r * w * w * s2, 0.0),
+                }
+            }
+            PathKind::MinimumJerk { waypoints } => minimum_jerk(waypoints, t),
+        }
+    }
+}
+
+impl FlightPath {
+    /// The first tick at which the path asks O to be elsewhere than at
+    /// rest where the run starts (the origin of {G}): 0 when its first
+    /// point is elsewhere, else the first tick after it starts moving;
+    /// `None` when it never moves.
+    pub fn first_moving_tick(&self) -> Option<u64> {
+        if self.at(0).p != Vector3::zeros() {
+            return Some(0);
+        }
+        let after = |t: f64| (t / self.ts).floor() as u64 + 1;
+        match &self.kind {
+            PathKind::Circle { start, .. } | PathKind::FigureEight { start, .. } => Some(after(*start)),
+            PathKind::MinimumJerk { waypoints } => waypoints
+                .windows(2)
+                .find(|leg| leg[0].position != leg[1].position)
+                .map(|leg| after(leg[0].at)),
+        }
+    }
+}
+
+/// The minimum-jerk path through `waypoints` at `t`.
+fn minimum_jerk(waypoints: &[Waypoint], t: f64) -> PathPoint {
+    let Some(first) = waypoints.first() else { return PathPoint::default() };
+    let at_rest = |w: &Waypoint| PathPoint { p: w.position, ..PathPoint::default() };
+    if t <= first.at {
+        return at_rest(first);
+    }
+    for leg in waypoints.windows(2) {
+        let (from, to) = (&leg[0], &leg[1]);
+        if t < to.at {
+            let duration = to.at - from.at;
+            let s = (t - from.at) / duration;
+            let d = to.position - from.position;
+            let shape = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+            let rate = 30.0 * s * s * (1.0 - 2.0 * s + s * s) / duration;
+            let curvature = 60.0 * s * (1.0 - 3.0 * s + 2.0 * s * s) / (duration * duration);
+            return PathPoint { p: from.position + d * shape, v: d * rate, a: d * curvature };
+        }
+    }
+    at_rest(waypoints.last().unwrap_or(first))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A central difference of a path sampled at 1 us: its truncation is
+    /// `h^2 |p'''| / 6`, below 1e-9 for these paths (|p'''| < 100 m/s^3),
+    /// and its rounding `1e-16 |p| / h` about 1e-10.
+    const CENTRAL_DIFFERENCE: f64 = 1e-7;
+
+    fn paths() -> Vec<FlightPath> {
+        let centre = Vector3::new(0.3, -0.2, 1.0);
+        let kinds = vec![
+            PathKind::Circle { centre, radius: 1.0, period: 4.0, start: 0.5 },
+            PathKind::FigureEight { centre, radius: 0.8, period: 5.0, start: 0.5 },
+            PathKind::MinimumJerk {
+                waypoints: vec![
+                    Waypoint { at: 0.5, position: centre },
+                    Waypoint { at: 2.0, position: Vector3::new(1.0, 2.0, 1.5) },
+                    Waypoint { at: 3.5, position: Vector3::new(-1.0, 0.0, 0.5) },
+                ],
+            },
+        ];
+        kinds.into_iter().map(|kind| FlightPath { kind, ts: 1e-6 }).collect()
+    }
+
+    /// Each path's velocity and acceleration are its position's
+    /// derivatives (central differences away from the starts, where the
+    /// circle's and the figure eight's velocity jump).
+    #[test]
+    fn velocity_and_acceleration_are_the_derivatives_of_the_position() {
+        for path in paths() {
+            for k in [700_000u64, 1_300_000, 2_100_000, 2_900_000, 3_400_000] {
+                let (before, here, after) = (path.at(k - 1), path.at(k), path.at(k + 1));
+                let h = path.ts;
+                let v = (after.p - before.p) / (2.0 * h);
+                let a = (after.v - before.v) / (2.0 * h);
+                assert!(
+                    (v - here.v).amax() < CENTRAL_DIFFERENCE,
+                    "{:?} at {k}: v {v} against {}",
+                    path.kind,
+                    here.v
+                );
+                assert!(
+                    (a - here.a).amax() < CENTRAL_DIFFERENCE,
+                    "{:?} at {k}: a {a} against {}",
+                    path.kind,
+                    here.a
+                );
+            }
+        }
+    }
+
+    /// Where each path is before and after it moves, and at its waypoints.
+    #[test]
+    fn the_paths_start_and_end_where_they_say() {
+        let p = paths();
+        let centre = Vector3::new(0.3, -0.2, 1.0);
+        assert_eq!(p[0].at(0).p, centre + Vector3::new(1.0, 0.0, 0.0));
+        assert_eq!(p[0].at(0).v, Vector3::zeros());
+        assert_eq!(p[1].at(0).p, centre);
+        assert_eq!(p[2].at(0).p, centre);
+        assert_eq!(p[2].at(2_000_000).p, Vector3::new(1.0, 2.0, 1.5));
+        assert_eq!(p[2].at(2_000_000).v, Vector3::zeros());
+        assert_eq!(p[2].at(9_000_000).p, Vector3::new(-1.0, 0.0, 0.5));
+    }
+}

@@ -1,0 +1,121 @@
+//! The example of docs/controllers.md, run in the suite: a controller
+//! registered at run time is flown by every model, the verdict PASSes the
+//! models under it and still FAILs a slip of one of them; a bug in the
+//! controller (a gain typo) is not a model mismatch: the verdict PASSes,
+//! and the tracking says the flight got worse.
+
+#[path = "../examples/adding_a_controller.rs"]
+mod adding_a_controller;
+
+use std::sync::Arc;
+
+use quadcog_flights::{Depth, Study, run_study};
+use quadcog_registry::Registry;
+use quadcog_scenario::{ParsedScenario, Scenario, ScenarioError};
+use quadcog_verdict::Outcome;
+
+/// Seconds of the paper's scenario flown: the altitude step at 1 s and the
+/// whole roll doublet (3 s to 5 s).
+const SECONDS: f64 = 5.0;
+
+/// A slip the verdict catches in every model on every shipped scenario
+/// under the paper's PID (docs/power.md: every 1e-6 slip of a listed
+/// number FAILs), ten times larger.
+const SLIP: &str = "compound:payload.mass=1.00001";
+
+/// The gain typo: every gain of the PD a third of what was meant (0.3 for
+/// 1: a slipped digit).
+const TYPO_SCALE: f64 = 0.3;
+
+fn scenario(registry: &Arc<Registry>, controller: &str) -> Result<Scenario, ScenarioError> {
+    let dir = quadcog_scenario::fixtures_dir().join("scenarios");
+    let text = std::fs::read_to_string(dir.join("paper-payload-0.2kg.toml")).expect("the shipped scenario");
+    ParsedScenario::parse_in(&format!("{text}\n{controller}\n"), &dir.join("edited.toml"), registry)?
+        .resolve()
+        .map(|s| s.with_duration(SECONDS).expect("a whole number of periods"))
+}
+
+fn pd(registry: &Arc<Registry>, scale: f64) -> Scenario {
+    let section = format!("[controller]\nkind = \"pd\"\n\n[controller.settings]\nscale = {scale}\n");
+    scenario(registry, &section).expect("the PD scenario resolves")
+}
+
+fn verdict(s: &Scenario) -> Study {
+    run_study(s, Depth::Verdict { max_levels: 3 }, &|_, _| {})
+}
+
+/// RMS of the reference run's altitude error, m.
+fn altitude_rms(study: &Study) -> f64 {
+    let s = &study.scenario;
+    let samples = &study.reference.samples;
+    let sum: f64 = samples.iter().enumerate().map(|(k, x)| (x.z - s.schedule().at(k as u64).z).powi(2)).sum();
+    (sum / samples.len() as f64).sqrt()
+}
+
+#[test]
+fn a_controller_registered_at_run_time_is_flown_by_every_model_and_judged() {
+    let registry = Arc::new(adding_a_controller::registry());
+    assert_eq!(registry.controllers(), ["pid", "geometric", "pd"]);
+    let plain = pd(&registry, 1.0);
+    assert_eq!(plain.law().name(), "pd");
+    assert_eq!(plain.mixer().kind(), quadcog_controller::MixerKind::Vehicle, "a new kind's default");
+    let study = verdict(&plain);
+    assert_eq!(study.outcome(), Outcome::Pass, "{:?}", quadcog_report::words::study_lines(&study));
+    // A model slip is still caught under the new controller.
+    let slip = quadcog_mutants::Slip::parse_in(SLIP, &registry).expect("a slip");
+    let slipped = verdict(&slip.apply(&plain).expect("applies"));
+    assert_eq!(slipped.outcome(), Outcome::Fail, "{SLIP} under the PD");
+    // A gain typo is the controller's: both models fly the same wrong
+    // controller, so the verdict PASSes, and the tracking is what shows it.
+    let typo = verdict(&pd(&registry, TYPO_SCALE));
+    assert_eq!(typo.outcome(), Outcome::Pass, "the typo is no model mismatch");
+    let (good, bad) = (altitude_rms(&study), altitude_rms(&typo));
+    assert!(bad > good, "the typo flies worse: RMS {good} m, with it {bad} m");
+    println!("altitude RMS: PD {good:.4} m, with the gain typo x{TYPO_SCALE} {bad:.4} m");
+}
+
+#[test]
+fn a_controller_section_that_cannot_be_used_is_one_line_naming_the_field() {
+    let registry = Arc::new(adding_a_controller::registry());
+    let error = |section: &str| scenario(&registry, section).expect_err(section).to_string();
+    let e = error("[controller]\nkind = \"lqr\"");
+    assert!(
+        e.contains("controller.kind")
+            && e.contains("names no controller")
+            && e.contains("pid, geometric, pd"),
+        "{e}"
+    );
+    let e = error("[controller]\nkind = \"pd\"\n\n[controller.settings]\nscale = -1.0");
+    assert!(e.contains("controller.settings.scale") && e.contains("positive"), "{e}");
+    let e = error("[controller]\nkind = \"pd\"\n\n[controller.settings]\nscal = 1.0");
+    assert!(e.contains("controller.settings") && e.contains("scal"), "{e}");
+    let e = error("[controller.settings]\nscale = 1.0");
+    assert!(e.contains("controller.settings.scale") && e.contains("[gains]"), "the PID has none: {e}");
+    let e = error("[controller]\nmixer = \"x\"");
+    assert!(e.contains("controller.mixer") && e.contains("paper, vehicle"), "{e}");
+    assert!(!e.contains('\n'), "one line: {e}");
+    // A path that cannot be flown: one line naming its field.
+    let path = |p: &str| error(&format!("[reference.path]\n{p}"));
+    let circle = |radius: &str| {
+        path(&format!(
+            "kind = \"circle\"\ncentre = [0.0, 0.0, 1.0]\nradius = {radius}\nperiod = 4.0\nstart = 1.0"
+        ))
+    };
+    let e = circle("-1.0");
+    assert!(e.contains("reference.path.radius") && e.contains("positive"), "{e}");
+    let e = circle("nan");
+    assert!(e.contains("reference.path.radius"), "{e}");
+    let e = path(
+        "kind = \"minimum-jerk\"\nwaypoints = [{ at = 2.0, position = [0.0, 0.0, 1.0] }, { at = 1.0, position = [1.0, 0.0, 1.0] }]",
+    );
+    assert!(e.contains("reference.path.waypoints[1].at") && e.contains("not after"), "{e}");
+    let e = path("kind = \"minimum-jerk\"\nwaypoints = []");
+    assert!(e.contains("reference.path.waypoints") && e.contains("at least one"), "{e}");
+    let e =
+        path("kind = \"figure-eight\"\ncentre = [0.0, 0.0, 5000.0]\nradius = 1.0\nperiod = 4.0\nstart = 1.0");
+    assert!(e.contains("reference.path.centre") && e.contains("1000 m"), "{e}");
+    let e = path("kind = \"spiral\"");
+    assert!(e.contains("reference") && e.contains("spiral"), "{e}");
+    let e = error("[controller]\nkind = \"geometric\"\n\n[controller.settings]\nattitude_frequency = 5000.0");
+    assert!(e.contains("controller.settings.attitude_frequency") && e.contains("Nyquist"), "{e}");
+}
