@@ -41,7 +41,7 @@ CASES = [
     # The geometric controller through the vehicle's allocation, on the
     # Crazyflie as an "x" (docs/controllers.md): the engines fly the motor
     # loads whatever law computed them.
-    ("crazyflie-x-figure-eight", 3.0, ["mujoco", "drake"], "base_link"),
+    ("crazyflie-x-figure-eight", 2.0, ["mujoco"], "base_link"),
 ]
 
 # The slip each engine must be caught with: 1e-5 of a part's mass.

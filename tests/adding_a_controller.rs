@@ -2,7 +2,10 @@
 //! registered at run time is flown by every model, the verdict PASSes the
 //! models under it and still FAILs a slip of one of them; a bug in the
 //! controller (a gain typo) is not a model mismatch: the verdict PASSes,
-//! and the tracking says the flight got worse.
+//! and the tracking says the flight got worse. And the shipped scenarios
+//! of the geometric controller: a 1e-5 slip of one rotor's joint in one
+//! engine model FAILs under it on every one of them. (One test binary for
+//! both: each links the workspace.)
 
 #[path = "../examples/adding_a_controller.rs"]
 mod adding_a_controller;
@@ -118,4 +121,114 @@ fn a_controller_section_that_cannot_be_used_is_one_line_naming_the_field() {
     assert!(e.contains("reference") && e.contains("spiral"), "{e}");
     let e = error("[controller]\nkind = \"geometric\"\n\n[controller.settings]\nattitude_frequency = 5000.0");
     assert!(e.contains("controller.settings.attitude_frequency") && e.contains("Nyquist"), "{e}");
+}
+
+/// A controller bug that stops the run: from tick `from` on it asks for a
+/// thrust that is not a number.
+#[derive(Debug, Clone)]
+struct NanAfter {
+    tick: u64,
+    from: u64,
+    pid: quadcog_controller::Pid,
+}
+
+impl quadcog_controller::ControlLaw for NanAfter {
+    fn name(&self) -> &str {
+        "nan-after"
+    }
+
+    fn demand(
+        &mut self,
+        r: &quadcog_controller::Reference,
+        m: &quadcog_controller::Measurement,
+        pilot: Option<&quadcog_plant::EulerAngles>,
+    ) -> quadcog_controller::Demand {
+        let mut d = self.pid.demand(r, m, pilot);
+        if self.tick >= self.from {
+            d.thrust = f64::NAN;
+        }
+        self.tick += 1;
+        d
+    }
+
+    fn set_nominal_mass(&mut self, mass: f64) {
+        self.pid.set_nominal_mass(mass);
+    }
+
+    fn boxed_clone(&self) -> Box<dyn quadcog_controller::ControlLaw> {
+        Box::new(self.clone())
+    }
+}
+
+struct NanKind;
+
+impl quadcog_registry::ControllerKind for NanKind {
+    type Settings = ();
+
+    fn name(&self) -> &str {
+        "nan-after"
+    }
+
+    fn default_settings(&self) {}
+
+    fn parse_settings(
+        &self,
+        _: &toml::Value,
+        _: &quadcog_registry::SectionContext<'_>,
+    ) -> Result<(), quadcog_input::FieldError> {
+        Ok(())
+    }
+
+    fn build(
+        &self,
+        config: &quadcog_controller::ControllerConfig,
+        _: &(),
+    ) -> Box<dyn quadcog_controller::ControlLaw> {
+        Box::new(NanAfter { tick: 0, from: 1500, pid: quadcog_controller::Pid::new(*config) })
+    }
+}
+
+/// A controller that asks for a thrust that is not a number stops every
+/// run at that tick with one line naming the controller, the tick and what
+/// it asked for; the study gives it as a failure, not a model's (no
+/// verdict: `quadcog compare` prints the line and writes nothing).
+#[test]
+fn a_controller_that_asks_for_a_nan_stops_the_run_in_one_line() {
+    let mut registry = adding_a_controller::registry();
+    registry.register_controller(NanKind).expect("a free name");
+    let registry = Arc::new(registry);
+    let s = scenario(&registry, "[controller]\nkind = \"nan-after\"").expect("resolves");
+    let study = verdict(&s);
+    let fault = study.diverged.iter().find(|e| e.is_engine_fault()).expect("the controller's failure");
+    let line = fault.to_string();
+    assert!(
+        line.contains("the controller nan-after failed")
+            && line.contains("at tick 1500 (t = 1.500 s)")
+            && line.contains("thrust = NaN"),
+        "{line}"
+    );
+    assert!(!line.contains('\n'), "one line: {line}");
+}
+
+/// The slip: rotor 1's joint 1e-5 of its x further out in the compound
+/// assembly (2.9e-6 m on the paper vehicle, 2.8e-7 m on the Crazyflie,
+/// 1.4e-6 m on the x4); docs/power.md: every 1e-6 slip of a listed number
+/// FAILs on every shipped scenario of the PID.
+const JOINT_SLIP: &str = "compound:rotor.1.joint.0=1.00001";
+
+#[test]
+fn a_model_slip_fails_under_the_geometric_controller() {
+    let geometric: Vec<_> = quadcog_scenario::shipped_names()
+        .into_iter()
+        .map(|n| quadcog_models::resolve(&n).unwrap())
+        .filter(|s| s.law().name() == quadcog_controller::GEOMETRIC_NAME)
+        .collect();
+    assert_eq!(geometric.len(), 3, "the three shipped scenarios of the geometric controller");
+    for scenario in &geometric {
+        let slip = quadcog_mutants::Slip::parse_in(JOINT_SLIP, scenario.registry()).expect("a slip");
+        let flown = scenario.with_duration(SECONDS).expect("a whole number of periods");
+        let study = verdict(&slip.apply(&flown).expect("applies"));
+        let lines = quadcog_report::words::study_lines(&study);
+        assert_eq!(study.outcome(), Outcome::Fail, "{}: {JOINT_SLIP} passes: {lines:?}", scenario.name());
+    }
 }

@@ -71,13 +71,7 @@ pub fn mjcf(mjcf: &Mjcf, origin: &str, gravity: f64) -> Configuration {
         .map(|(i, r)| RotorLayout {
             label: format!("rotor {} (site '{}')", i + 1, r.site),
             number: i + 1,
-            p_OJ_B: r.p_OJ_B,
-            n_B: r.n_B,
-            a: r.a,
-            b: r.b,
-            c: r.c,
-            d: r.d,
-            range: r.range,
+            action: r.action,
             spin: None,
         })
         .collect();

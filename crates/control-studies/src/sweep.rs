@@ -219,7 +219,11 @@ pub fn run_cell(base: &Scenario, model: ModelKind, mass: f64, position: Vector3<
     });
     let diverged_at = match result {
         Ok(_) => None,
-        Err(RunError::Diverged { time, .. } | RunError::Engine { time, .. }) => Some(time),
+        Err(
+            RunError::Diverged { time, .. }
+            | RunError::Engine { time, .. }
+            | RunError::Controller { time, .. },
+        ) => Some(time),
     };
     let settling_time = step.settling_time().filter(|_| diverged_at.is_none());
     let saturating = saturated_ticks as f64 > SATURATION_FRACTION * (scenario.ticks() + 1) as f64;

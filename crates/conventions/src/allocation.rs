@@ -36,8 +36,8 @@ pub(super) fn matrix(layout: &Layout) -> DMatrix<f64> {
     let n = layout.rotors.len();
     DMatrix::from_fn(4, n, |row, i| {
         let r = &layout.rotors[i];
-        let force = r.n_B * r.a;
-        let moment = (r.p_OJ_B - layout.p_OC_B).cross(&force) + r.n_B * r.c;
+        let force = r.action.n_B * r.action.a;
+        let moment = (r.action.p_OJ_B - layout.p_OC_B).cross(&force) + r.action.n_B * r.action.c;
         [force.z, moment.x, moment.y, moment.z][row]
     })
 }
@@ -45,8 +45,8 @@ pub(super) fn matrix(layout: &Layout) -> DMatrix<f64> {
 /// The wrench of every rotor at zero command, in the matrix's rows.
 pub(super) fn bias(layout: &Layout) -> Vector4<f64> {
     layout.rotors.iter().fold(Vector4::zeros(), |sum, r| {
-        let force = r.n_B * r.b;
-        let moment = (r.p_OJ_B - layout.p_OC_B).cross(&force) + r.n_B * r.d;
+        let force = r.action.n_B * r.action.b;
+        let moment = (r.action.p_OJ_B - layout.p_OC_B).cross(&force) + r.action.n_B * r.action.d;
         sum + Vector4::new(force.z, moment.x, moment.y, moment.z)
     })
 }

@@ -22,37 +22,37 @@ pub(super) fn thrust_axes(layout: &Layout) -> Finding {
         };
     };
     for r in &layout.rotors {
-        if r.a <= 0.0 {
+        if r.action.a <= 0.0 {
             problems.push(format!(
                 "{}'s thrust does not rise with its command (a = {} N/{}): the controller's every thrust command would act backwards",
                 r.label,
-                short(r.a),
+                short(r.action.a),
                 layout.unit
             ));
         }
-        if r.n_B.z <= 0.0 {
+        if r.action.n_B.z <= 0.0 {
             problems.push(format!(
                 "{} thrusts {} ({}, {}, {}) of {{B}}: its thrust cannot hold the vehicle up",
                 r.label,
-                if r.n_B.z < 0.0 { "down, along" } else { "sideways, along" },
-                short(r.n_B.x),
-                short(r.n_B.y),
-                short(r.n_B.z)
+                if r.action.n_B.z < 0.0 { "down, along" } else { "sideways, along" },
+                short(r.action.n_B.x),
+                short(r.action.n_B.y),
+                short(r.action.n_B.z)
             ));
         }
     }
     for r in &layout.rotors[1..] {
-        if (r.n_B - first.n_B).norm() > AXIS_TOLERANCE {
+        if (r.action.n_B - first.action.n_B).norm() > AXIS_TOLERANCE {
             problems.push(format!(
                 "{}'s thrust axis is {} degrees from {}'s: the thrusts are not parallel, so collective thrust also pushes sideways and yaws",
                 r.label,
-                short(degrees(&r.n_B, &first.n_B)),
+                short(degrees(&r.action.n_B, &first.action.n_B)),
                 first.label
             ));
         }
     }
-    let lean = degrees(&first.n_B, &Vector3::z());
-    if problems.is_empty() && (first.n_B - Vector3::z()).norm() > AXIS_TOLERANCE {
+    let lean = degrees(&first.action.n_B, &Vector3::z());
+    if problems.is_empty() && (first.action.n_B - Vector3::z()).norm() > AXIS_TOLERANCE {
         problems.push(format!(
             "every thrust axis leans {} degrees from +z of {{B}}: the controller's altitude law takes thrust along z, so hover tilts the vehicle",
             short(lean)

@@ -30,7 +30,8 @@ fn hull(points: &[(f64, f64)]) -> Vec<usize> {
 }
 
 pub(super) fn cog(layout: &Layout) -> Finding {
-    let points: Vec<(f64, f64)> = layout.rotors.iter().map(|r| (r.p_OJ_B.x, r.p_OJ_B.y)).collect();
+    let points: Vec<(f64, f64)> =
+        layout.rotors.iter().map(|r| (r.action.p_OJ_B.x, r.action.p_OJ_B.y)).collect();
     let ring = hull(&points);
     let (cx, cy) = (layout.p_OC_B.x, layout.p_OC_B.y);
     let where_ = format!("({}, {}) m", short(cx), short(cy));

@@ -25,7 +25,7 @@ pub(super) fn hover(layout: &Layout, A: &DMatrix<f64>, rank: usize) -> (Option<H
     let mut problems = Vec::new();
     let unit = &layout.unit;
     for (i, r) in layout.rotors.iter().enumerate() {
-        let [lo, hi] = r.range;
+        let [lo, hi] = r.action.range;
         if u[i] < lo || u[i] > hi {
             problems.push(format!(
                 "hover needs {} {unit} on {}, {} its range [{}, {}] {unit}: the vehicle ({} kg) cannot hold itself level",
@@ -46,7 +46,7 @@ pub(super) fn hover(layout: &Layout, A: &DMatrix<f64>, rank: usize) -> (Option<H
                 (0..4)
                     .filter_map(|i| {
                         let du = s * direction[i];
-                        let [lo, hi] = layout.rotors[i].range;
+                        let [lo, hi] = layout.rotors[i].action.range;
                         if du > 0.0 {
                             Some((hi - u[i]) / du)
                         } else if du < 0.0 {
@@ -65,7 +65,7 @@ pub(super) fn hover(layout: &Layout, A: &DMatrix<f64>, rank: usize) -> (Option<H
     let commands: Vec<f64> = u.iter().copied().collect();
     let summary = {
         let volts: Vec<String> = commands.iter().map(|v| short(*v)).collect();
-        let [lo, hi] = layout.rotors[0].range;
+        let [lo, hi] = layout.rotors[0].action.range;
         let axis = |k: usize, unit: &str| {
             let [up, down] = margins[k];
             if (up - down).abs() <= 1e-9 * up.max(down) {

@@ -7,21 +7,8 @@ pub struct RotorLayout {
     pub label: String,
     /// Its number in motor order, 1-based.
     pub number: usize,
-    /// The propeller joint J_i from O, m.
-    pub p_OJ_B: Vector3<f64>,
-    /// The thrust's direction (a unit vector).
-    pub n_B: Vector3<f64>,
-    /// Thrust per unit of command along `n_B`, N/u.
-    pub a: f64,
-    /// Thrust at zero command, N.
-    pub b: f64,
-    /// Moment about `n_B` per unit of command, N m/u; its sign is the
-    /// reaction sign.
-    pub c: f64,
-    /// Moment about `n_B` at zero command, N m.
-    pub d: f64,
-    /// The command's range, u.
-    pub range: [f64; 2],
+    /// How it acts.
+    pub action: RotorAction,
     /// The propeller's spin, seen from above, where the file states it.
     pub spin: Option<Spin>,
 }
@@ -56,13 +43,15 @@ impl Layout {
             .map(|r| RotorLayout {
                 label: format!("rotor {}", r.index),
                 number: r.index,
-                p_OJ_B: r.p_OJ_B,
-                n_B: Vector3::z(),
-                a: act.a,
-                b: act.b,
-                c: r.reaction_sign * act.c,
-                d: r.reaction_sign * act.d,
-                range: [act.v_min, act.v_max],
+                action: RotorAction {
+                    p_OJ_B: r.p_OJ_B,
+                    n_B: Vector3::z(),
+                    a: act.a,
+                    b: act.b,
+                    c: r.reaction_sign * act.c,
+                    d: r.reaction_sign * act.d,
+                    range: [act.v_min, act.v_max],
+                },
                 spin: vehicle.spec().rotors.iter().find(|s| s.index as usize == r.index).and_then(|s| s.spin),
             })
             .collect();

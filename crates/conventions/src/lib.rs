@@ -48,7 +48,7 @@ use std::fmt::Write;
 use nalgebra::{DMatrix, Matrix4, Vector3, Vector4};
 use quadcog_controller::{ControllerConfig, Demand, Mixer};
 use quadcog_input::short;
-use quadcog_vehicle::{Actuator, Spin, Vehicle};
+use quadcog_vehicle::{Actuator, RotorAction, Spin, Vehicle};
 use serde::Serialize;
 
 mod allocation;

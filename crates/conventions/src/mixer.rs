@@ -64,7 +64,7 @@ fn allocation_mixer(layout: &Layout, A: &DMatrix<f64>, m: &Mixer, act: &Actuator
     };
     let X = Matrix4::from_fn(|i, command| m.unclamped(&unit(command), act)[i] - zero[i]);
     let G = Matrix4::from_iterator(A.iter().copied()) * X;
-    let reach = layout.rotors.iter().map(|r| r.p_OJ_B.xy().norm()).fold(0.0, f64::max);
+    let reach = layout.rotors.iter().map(|r| r.action.p_OJ_B.xy().norm()).fold(0.0, f64::max);
     let D = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0 / reach, 1.0 / reach, 1.0 / reach));
     let Gn = D * G * D.try_inverse().unwrap_or_else(Matrix4::identity);
     let problems = command_problems(&G, &Gn);
@@ -190,9 +190,9 @@ const PLACE_DEGREES: f64 = 1e-6;
 /// (rotor 1 front, 2 right, 3 rear, 4 left; its reaction signs).
 fn placement_problems(layout: &Layout) -> Vec<String> {
     let mut problems = Vec::new();
-    let centre = layout.rotors.iter().map(|r| r.p_OJ_B).sum::<Vector3<f64>>() / 4.0;
+    let centre = layout.rotors.iter().map(|r| r.action.p_OJ_B).sum::<Vector3<f64>>() / 4.0;
     for (r, (place, direction, reaction)) in layout.rotors.iter().zip(MIXER_ROTORS) {
-        let p = r.p_OJ_B - centre;
+        let p = r.action.p_OJ_B - centre;
         let at = p.y.atan2(p.x).to_degrees();
         let expected = direction[1].atan2(direction[0]).to_degrees();
         let off = (at - expected + 540.0).rem_euclid(360.0) - 180.0;
@@ -205,11 +205,11 @@ fn placement_problems(layout: &Layout) -> Vec<String> {
             short(expected)
         ));
         }
-        if r.c != 0.0 && r.c.signum() != reaction {
+        if r.action.c != 0.0 && r.action.c.signum() != reaction {
             problems.push(format!(
                 "{} turns the body {} where the mixer takes rotor {}'s reaction sign as {}",
                 r.label,
-                sign(r.c),
+                sign(r.action.c),
                 r.number,
                 sign(reaction)
             ));

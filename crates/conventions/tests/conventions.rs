@@ -9,7 +9,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 use quadcog_controller::ControllerConfig;
 use quadcog_conventions::{Check, Conventions, Layout, RotorLayout, check};
-use quadcog_vehicle::{Spin, Vehicle, VehicleSpec};
+use quadcog_vehicle::{RotorAction, Spin, Vehicle, VehicleSpec};
 
 /// The hover commands against the closed form `(m g / 4 - b) / a`, relative:
 /// a 4x4 inverse of order-one entries, a few ulps.
@@ -157,13 +157,15 @@ fn x_layout(signs: [f64; 4]) -> Layout {
             .map(|i| RotorLayout {
                 label: format!("rotor {}", i + 1),
                 number: i + 1,
-                p_OJ_B: Vector3::new(points[i].0, points[i].1, 0.05),
-                n_B: Vector3::z(),
-                a: 1.0,
-                b: 0.0,
-                c: 0.0201 * signs[i],
-                d: 0.0,
-                range: [0.0, 13.0],
+                action: RotorAction {
+                    p_OJ_B: Vector3::new(points[i].0, points[i].1, 0.05),
+                    n_B: Vector3::z(),
+                    a: 1.0,
+                    b: 0.0,
+                    c: 0.0201 * signs[i],
+                    d: 0.0,
+                    range: [0.0, 13.0],
+                },
                 spin: None,
             })
             .collect(),
@@ -194,15 +196,15 @@ fn the_x2_yaw_gear_error_is_named_with_its_rotors() {
 fn a_turned_rotor_fails_the_thrust_axes() {
     let mut layout = Layout::of(&Vehicle::paper(), 9.81);
     let tilt = 5f64.to_radians();
-    layout.rotors[1].n_B = Vector3::new(tilt.sin(), 0.0, tilt.cos());
+    layout.rotors[1].action.n_B = Vector3::new(tilt.sin(), 0.0, tilt.cos());
     let c = check(&layout, None);
     let axes = failed(&c, Check::ThrustAxes);
     assert!(axes.contains("rotor 2's thrust axis is 5 degrees from rotor 1's"), "{axes}");
-    layout.rotors[1].n_B = -Vector3::z();
+    layout.rotors[1].action.n_B = -Vector3::z();
     assert!(failed(&check(&layout, None), Check::ThrustAxes).contains("rotor 2 thrusts down"));
     // All four leaning alike: parallel, but not along z.
     for r in &mut layout.rotors {
-        r.n_B = Vector3::new(0.0, tilt.sin(), tilt.cos());
+        r.action.n_B = Vector3::new(0.0, tilt.sin(), tilt.cos());
     }
     assert!(failed(&check(&layout, None), Check::ThrustAxes).contains("every thrust axis leans 5 degrees"));
 }
@@ -245,11 +247,11 @@ fn a_stated_spin_must_agree_with_the_reaction_sign() {
 #[test]
 fn an_absurd_gain_ends_the_check_with_a_failure_not_a_hang() {
     let mut layout = Layout::of(&Vehicle::paper(), 9.81);
-    layout.rotors[1].n_B = Vector3::new(1.0, -2.6e-300, 0.0);
-    layout.rotors[1].a = 1e300;
+    layout.rotors[1].action.n_B = Vector3::new(1.0, -2.6e-300, 0.0);
+    layout.rotors[1].action.a = 1e300;
     let c = check(&layout, Some(&ControllerConfig::paper(&Vehicle::paper())));
     assert!(!c.holds(), "{}", c.text());
-    layout.rotors[1].a = f64::INFINITY;
+    layout.rotors[1].action.a = f64::INFINITY;
     let allocation = failed(&check(&layout, None), Check::Allocation);
     assert!(allocation.contains("cannot be decomposed: it has a non-finite entry"), "{allocation}");
 }

@@ -355,8 +355,9 @@ impl Flights {
     }
 
     /// The first run cut short by an outside engine's failure (a crash, a
-    /// timeout, a malformed frame: [`RunError::Engine`]), if one was: no
-    /// verdict is given on such runs (a caller reports the failure).
+    /// timeout, a malformed frame: [`RunError::Engine`]) or the
+    /// controller's ([`RunError::Controller`]), if one was: no verdict is
+    /// given on such runs (a caller reports the failure).
     pub fn engine_fault(&self) -> Option<&RunError> {
         self.runs.iter().filter_map(|f| f.diverged.as_ref()).find(|e| e.is_engine_fault())
     }

@@ -63,13 +63,48 @@ pub enum RunError {
         /// What happened.
         what: String,
     },
+    /// The controller asked for what no motor can be given: a thrust or a
+    /// moment that is not finite. No verdict is given on a run cut short
+    /// so: it is the controller's failure, not a model's.
+    #[error(
+        "the controller {controller} failed in {scenario} at tick {tick} (t = {time:.3} s), flying {model}: {what}"
+    )]
+    Controller {
+        /// The controller kind.
+        controller: String,
+        /// The model it flew.
+        model: String,
+        /// The scenario.
+        scenario: String,
+        /// The tick of the demand.
+        tick: u64,
+        /// Simulated time of the tick, s.
+        time: f64,
+        /// What it asked for.
+        what: String,
+    },
 }
 
 impl RunError {
-    /// Whether an outside engine failed (no model diverged).
+    /// Whether an outside engine or the controller failed (no model
+    /// diverged): no verdict is given.
     pub fn is_engine_fault(&self) -> bool {
-        matches!(self, RunError::Engine { .. })
+        matches!(self, RunError::Engine { .. } | RunError::Controller { .. })
     }
+}
+
+/// What is wrong with `demand`, if anything: a part of it that is not
+/// finite, by name.
+fn demand_problem(demand: &quadcog_controller::Demand) -> Option<String> {
+    let parts = [
+        ("thrust", demand.thrust),
+        ("tau_x", demand.tau_x),
+        ("tau_y", demand.tau_y),
+        ("tau_z", demand.tau_z),
+    ];
+    let bad: Vec<String> =
+        parts.iter().filter(|(_, x)| !x.is_finite()).map(|(n, x)| format!("{n} = {x}")).collect();
+    (!bad.is_empty()).then(|| format!("a demand that is not finite ({})", bad.join(", ")))
 }
 
 /// Checks one state against the scenario's limits times `factor` (1 for a
@@ -396,6 +431,16 @@ pub fn simulate_following(
         }
         let Tick { state, measurement, output } =
             control_following(plant, &mut controller, &reference, decided);
+        if let Some(what) = demand_problem(&output.demand) {
+            return Err(RunError::Controller {
+                controller: controller.name().to_owned(),
+                model: plant.name().to_owned(),
+                scenario: scenario.name().to_owned(),
+                tick: k,
+                time: k as f64 * ts,
+                what,
+            });
+        }
         if let Err((channel, value, problem)) = check(&state, &measurement.euler, scenario, factor) {
             return Err(RunError::Diverged {
                 model: plant.name().to_owned(),

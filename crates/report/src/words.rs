@@ -116,7 +116,9 @@ pub fn study_lines(study: &Study) -> Vec<(Outcome, String)> {
                 // The first run to leave the limits, and how many did.
                 let first = study.diverged.iter().min_by(|a, b| {
                     let t = |e: &RunError| match e {
-                        RunError::Diverged { time, .. } | RunError::Engine { time, .. } => *time,
+                        RunError::Diverged { time, .. }
+                        | RunError::Engine { time, .. }
+                        | RunError::Controller { time, .. } => *time,
                     };
                     t(a).total_cmp(&t(b))
                 });

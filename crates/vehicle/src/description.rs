@@ -325,3 +325,26 @@ pub struct PayloadSpec {
     #[serde(deserialize_with = "quadcog_input::exact::array")]
     pub position: [f64; 3],
 }
+
+/// How one rotor acts, as a file states it before it is a quadcog
+/// vehicle's: where it pushes, along what, and how its thrust and moment
+/// follow its command, in {B} (what `quadcog check` judges of a layout,
+/// and what MJCF in reads from a file's actuators).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RotorAction {
+    /// The propeller joint `J_i` from O, m.
+    pub p_OJ_B: nalgebra::Vector3<f64>,
+    /// The thrust's direction (a unit vector).
+    pub n_B: nalgebra::Vector3<f64>,
+    /// Thrust per unit of command along `n_B`, N/u.
+    pub a: f64,
+    /// Thrust at zero command, N.
+    pub b: f64,
+    /// Moment about `n_B` per unit of command, N m/u; its sign is the
+    /// reaction sign.
+    pub c: f64,
+    /// Moment about `n_B` at zero command, N m.
+    pub d: f64,
+    /// The command's range, u.
+    pub range: [f64; 2],
+}

@@ -39,7 +39,7 @@ mod vehicle;
 
 pub use change::{PayloadChange, VehiclePlant, change_payload, state_after};
 pub use description::{
-    Actuator, AeroSpec, Axis, InertiaTensorSpec, MotorSpec, PartSpec, PayloadSpec, RotorSpec,
+    Actuator, AeroSpec, Axis, InertiaTensorSpec, MotorSpec, PartSpec, PayloadSpec, RotorAction, RotorSpec,
     SEA_LEVEL_AIR_DENSITY, ShapeSpec, Spin, VehicleSpec,
 };
 pub use error::VehicleError;

@@ -179,13 +179,15 @@ pub(super) fn rotor(
     Ok(MjcfRotor {
         site: site.to_owned(),
         actuators: names,
-        p_OJ_B: frame.p,
-        n_B,
-        a: force_scale * thrust.gain,
-        b: force_scale * thrust.bias,
-        c: along * law.gain,
-        d: along * law.bias,
-        range: thrust.range,
+        action: RotorAction {
+            p_OJ_B: frame.p,
+            n_B,
+            a: force_scale * thrust.gain,
+            b: force_scale * thrust.bias,
+            c: along * law.gain,
+            d: along * law.bias,
+            range: thrust.range,
+        },
         time_constant: thrust.time_constant,
     })
 }

@@ -24,8 +24,8 @@ use std::collections::BTreeMap;
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
 use quadcog_vehicle::mass::satisfies_triangle_inequality;
 use quadcog_vehicle::{
-    Actuator, AeroSpec, InertiaTensorSpec, MotorSpec, PartSpec, RotorSpec, SEA_LEVEL_AIR_DENSITY,
-    VehicleSpec, principal_moments,
+    Actuator, AeroSpec, InertiaTensorSpec, MotorSpec, PartSpec, RotorAction, RotorSpec,
+    SEA_LEVEL_AIR_DENSITY, VehicleSpec, principal_moments,
 };
 
 use crate::InteropError;
@@ -55,21 +55,9 @@ pub struct MjcfRotor {
     pub site: String,
     /// The actuators that drive it (one, or a thrust and a torque).
     pub actuators: Vec<String>,
-    /// The site (the propeller joint J_i) from O, in {B}, m.
-    pub p_OJ_B: Vector3<f64>,
-    /// The thrust's direction in {B} (a unit vector).
-    pub n_B: Vector3<f64>,
-    /// Thrust per unit of control, along `n_B`, N/u.
-    pub a: f64,
-    /// Thrust at zero control, N.
-    pub b: f64,
-    /// Moment about `n_B` per unit of control, N m/u (its sign is the
-    /// reaction sign).
-    pub c: f64,
-    /// Moment about `n_B` at zero control, N m.
-    pub d: f64,
-    /// The control's range, u.
-    pub range: [f64; 2],
+    /// What one unit of control does there (the site is the propeller
+    /// joint `J_i`).
+    pub action: RotorAction,
     /// The first-order lag of the control, s, when the actuator filters.
     pub time_constant: Option<f64>,
 }

@@ -10,15 +10,15 @@ impl Mjcf {
     pub fn to_spec(&self, origin: &str, like_aero: Option<AeroSpec>) -> Result<VehicleSpec, InteropError> {
         self.four_alike(origin)?;
         let first = &self.rotors[0];
-        let sign = first.c.signum();
+        let sign = first.action.c.signum();
         let rotors = self
             .rotors
             .iter()
             .enumerate()
             .map(|(i, r)| RotorSpec {
                 index: i as u32 + 1,
-                joint: r.p_OJ_B.into(),
-                reaction_sign: r.c.signum(),
+                joint: r.action.p_OJ_B.into(),
+                reaction_sign: r.action.c.signum(),
                 spin: None,
                 motor: None,
                 propeller: None,
@@ -36,12 +36,12 @@ impl Mjcf {
             parts: self.parts.clone(),
             rotors,
             actuator: Actuator {
-                a: first.a,
-                b: first.b,
-                c: first.c.abs(),
-                d: first.d * sign,
-                v_min: first.range[0],
-                v_max: first.range[1],
+                a: first.action.a,
+                b: first.action.b,
+                c: first.action.c.abs(),
+                d: first.action.d * sign,
+                v_min: first.action.range[0],
+                v_max: first.action.range[1],
             },
             motor: first.time_constant.map(|time_constant| MotorSpec { time_constant }),
             aero: self.aero.or(like_aero),
@@ -68,50 +68,50 @@ impl Mjcf {
         let first = &self.rotors[0];
         for (i, r) in self.rotors.iter().enumerate() {
             let what = format!("rotor {} (site '{}')", i + 1, r.site);
-            if (r.n_B - Vector3::z()).amax() > MJCF_AXIS_TOLERANCE {
+            if (r.action.n_B - Vector3::z()).amax() > MJCF_AXIS_TOLERANCE {
                 return Err(error(
                     what,
                     format!(
                         "thrusts along {} of {{B}}: the vehicle schema carries thrust along +z of {{B}} only (`quadcog check` judges the file as it is)",
-                        shorts(r.n_B.as_slice())
+                        shorts(r.action.n_B.as_slice())
                     ),
                 ));
             }
-            if r.c == 0.0 {
+            if r.action.c == 0.0 {
                 return Err(error(
                     what,
                     "has no reaction moment about its axis: its yaw gear is 0, so yaw cannot be commanded"
                         .into(),
                 ));
             }
-            let same = r.a == first.a
-                && r.b == first.b
-                && r.c.abs() == first.c.abs()
-                && r.d * r.c.signum() == first.d * first.c.signum();
+            let same = r.action.a == first.action.a
+                && r.action.b == first.action.b
+                && r.action.c.abs() == first.action.c.abs()
+                && r.action.d * r.action.c.signum() == first.action.d * first.action.c.signum();
             if !same {
                 return Err(error(
                     what,
                     format!(
                         "F = {} u + {}, M = {} u + {} differs from rotor 1's F = {} u + {}, M = {} u + {}: the vehicle schema has one actuator for all four",
-                        short(r.a),
-                        short(r.b),
-                        short(r.c),
-                        short(r.d),
-                        short(first.a),
-                        short(first.b),
-                        short(first.c),
-                        short(first.d)
+                        short(r.action.a),
+                        short(r.action.b),
+                        short(r.action.c),
+                        short(r.action.d),
+                        short(first.action.a),
+                        short(first.action.b),
+                        short(first.action.c),
+                        short(first.action.d)
                     ),
                 ));
             }
-            if r.range != first.range || r.time_constant != first.time_constant {
+            if r.action.range != first.action.range || r.time_constant != first.time_constant {
                 return Err(error(
                     what,
                     format!(
                         "its control range {} or lag {:?} s differs from rotor 1's {}, {:?} s",
-                        shorts(&r.range),
+                        shorts(&r.action.range),
                         r.time_constant.map(short),
-                        shorts(&first.range),
+                        shorts(&first.action.range),
                         first.time_constant.map(short)
                     ),
                 ));
