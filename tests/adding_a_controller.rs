@@ -75,6 +75,12 @@ fn a_controller_registered_at_run_time_is_flown_by_every_model_and_judged() {
     let (good, bad) = (altitude_rms(&study), altitude_rms(&typo));
     assert!(bad > good, "the typo flies worse: RMS {good} m, with it {bad} m");
     println!("altitude RMS: PD {good:.4} m, with the gain typo x{TYPO_SCALE} {bad:.4} m");
+    // docs/controllers.md gives both, as this test measures them.
+    let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/controllers.md"))
+        .expect("the page");
+    let words = page.split_whitespace().collect::<Vec<_>>().join(" ");
+    let said = format!("from an RMS of {good:.2} m to {bad:.2} m");
+    assert!(words.contains(&said), "docs/controllers.md should say {said:?}");
 }
 
 #[test]
@@ -199,7 +205,7 @@ fn a_controller_that_asks_for_a_nan_stops_the_run_in_one_line() {
     let registry = Arc::new(registry);
     let s = scenario(&registry, "[controller]\nkind = \"nan-after\"").expect("resolves");
     let study = verdict(&s);
-    let fault = study.diverged.iter().find(|e| e.is_engine_fault()).expect("the controller's failure");
+    let fault = study.diverged.iter().find(|e| e.is_fault()).expect("the controller's failure");
     let line = fault.to_string();
     assert!(
         line.contains("the controller nan-after failed")

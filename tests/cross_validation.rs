@@ -426,3 +426,32 @@ fn the_page_holds(mut rows: Vec<(String, String)>) {
         );
     }
 }
+
+/// docs/controllers.md's table of the shipped scenarios flown under
+/// another controller than the paper's (another law, the vehicle's mixer
+/// or a path): every such scenario has its row, and each row names the
+/// scenario's controller and its mixer as the scenario resolves them.
+#[test]
+fn the_controllers_page_lists_every_scenario_not_flown_by_the_papers_controller() {
+    let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/controllers.md"))
+        .expect("the page");
+    let rows: Vec<Vec<&str>> = page
+        .lines()
+        .filter(|l| l.starts_with("| `"))
+        .map(|l| l.trim_matches('|').split('|').map(str::trim).collect())
+        .collect();
+    for name in shipped_names() {
+        let s = quadcog_models::resolve(&name).unwrap();
+        let papers = s.law().name() == quadcog_controller::PID_NAME
+            && s.mixer().kind() == quadcog_controller::MixerKind::Paper
+            && s.schedule().path.is_none();
+        let row = rows.iter().find(|r| r[0] == format!("`{name}`"));
+        match row {
+            None => assert!(papers, "docs/controllers.md: {name} flies another controller and has no row"),
+            Some(r) => {
+                let controller = format!("`{}`, {} mixer", s.law().name(), s.mixer().kind().name());
+                assert_eq!(r[2], controller, "docs/controllers.md: {name}'s controller");
+            }
+        }
+    }
+}

@@ -30,6 +30,15 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// Whether the vehicle file at `path` is a "+": every rotor joint on the x
+/// or the y axis of {B} (to a micrometre: joints are written to the
+/// micrometre or finer).
+fn is_plus(path: &Path) -> bool {
+    const ON_AXIS_M: f64 = 1e-6;
+    let vehicle = quadcog_vehicle::Vehicle::load(path).expect("a shipped vehicle");
+    vehicle.rotors().iter().all(|r| r.p_OJ_B.x.abs() < ON_AXIS_M || r.p_OJ_B.y.abs() < ON_AXIS_M)
+}
+
 #[test]
 fn every_shipped_vehicle_and_scenario_holds_its_conventions() {
     let mut args: Vec<PathBuf> = Vec::new();
@@ -48,7 +57,7 @@ fn every_shipped_vehicle_and_scenario_holds_its_conventions() {
         // A vehicle file is checked against the paper's "+" mixer, which
         // does not fit an "x" (a note); every scenario flies a mixer that
         // fits (the "x" its vehicle's own allocation).
-        let x = ["vehicles/crazyflie2-x.toml", "vehicles/x4-published.toml"].iter().any(|v| arg.ends_with(v));
+        let x = arg.parent().is_some_and(|d| d.ends_with("vehicles")) && !is_plus(arg);
         let mixer = if x { "note mixer" } else { "fits mixer" };
         assert!(text.contains(mixer), "{}: {text}", arg.display());
     }

@@ -280,18 +280,23 @@ mod tests {
         }
     }
 
+    /// The paper's vehicle with its rotors turned 45 degrees about z.
+    fn x_vehicle() -> Vehicle {
+        let text = quadcog_vehicle::PAPER_VEHICLE_TOML
+            .replace("joint = [0.285, 0.0, 0.02]", "joint = [0.2015254, -0.2015254, 0.02]")
+            .replace("joint = [0.0, -0.285, 0.02]", "joint = [-0.2015254, -0.2015254, 0.02]")
+            .replace("joint = [-0.285, 0.0, 0.02]", "joint = [-0.2015254, 0.2015254, 0.02]")
+            .replace("joint = [0.0, 0.285, 0.02]", "joint = [0.2015254, 0.2015254, 0.02]");
+        Vehicle::from_toml_str(&text, "x.toml").expect("an x vehicle")
+    }
+
     /// An "x" (the paper's rotors turned 45 degrees): the allocation makes
     /// exactly the moments asked for, where the paper's mixer couples roll
     /// and pitch (each gets cos 45 of what it asks, and the other axis as
     /// much).
     #[test]
     fn the_allocation_flies_an_x_and_the_paper_mixer_does_not() {
-        let text = quadcog_vehicle::PAPER_VEHICLE_TOML
-            .replace("joint = [0.285, 0.0, 0.02]", "joint = [0.2015254, -0.2015254, 0.02]")
-            .replace("joint = [0.0, -0.285, 0.02]", "joint = [-0.2015254, -0.2015254, 0.02]")
-            .replace("joint = [-0.285, 0.0, 0.02]", "joint = [-0.2015254, 0.2015254, 0.02]")
-            .replace("joint = [0.0, 0.285, 0.02]", "joint = [0.2015254, 0.2015254, 0.02]");
-        let x = Vehicle::from_toml_str(&text, "x.toml").expect("an x vehicle");
+        let x = x_vehicle();
         assert!(x.rotors()[0].p_OJ_B.y < 0.0, "the joints moved: {:?}", x.rotors()[0].p_OJ_B);
         let config = ControllerConfig::paper(&x);
         let roll = Demand { thrust: 16.0, tau_x: 0.1, ..Demand::default() };
@@ -317,6 +322,18 @@ mod tests {
         let cos45 = std::f64::consts::FRAC_1_SQRT_2;
         let near = |a: f64, b: f64| (a - b).abs() < JOINTS_ROUNDED_RELATIVE * b;
         assert!(near(paper_x, 0.1 * cos45) && near(paper_y.abs(), 0.1 * cos45), "{paper_x} {paper_y}");
+    }
+
+    /// A "+" and an "x" of alternating reaction signs have the condition
+    /// [`crate::MIN_ALLOCATION_CONDITION`]'s comment says, 1 / sqrt 2 (to
+    /// the rounding of an SVD, and the x's joints written to seven digits).
+    #[test]
+    fn a_plus_and_an_x_have_the_condition_the_comment_gives() {
+        const SVD_AND_JOINTS_ROUNDED: f64 = 1e-6;
+        for (name, vehicle) in [("+", Vehicle::paper()), ("x", x_vehicle())] {
+            let c = crate::allocation_condition(&vehicle);
+            assert!((c - std::f64::consts::FRAC_1_SQRT_2).abs() < SVD_AND_JOINTS_ROUNDED, "{name}: {c}");
+        }
     }
 
     /// Four rotors turning alike give no yaw command: the allocation is

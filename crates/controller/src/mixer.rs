@@ -7,11 +7,42 @@ use quadcog_vehicle::{Actuator, Vehicle};
 
 use crate::output::Demand;
 
+/// The allocation of `vehicle`: `(M, w0)` with `w = M v + w0` the
+/// thrust and moments about O of the motor voltages `v`.
+fn allocation(vehicle: &Vehicle) -> (Matrix4<f64>, Vector4<f64>) {
+    let act = vehicle.actuator();
+    let mut m = Matrix4::zeros();
+    let mut offset = Vector4::zeros();
+    for (i, r) in vehicle.rotors().iter().enumerate() {
+        let (x, y, s) = (r.p_OJ_B.x, r.p_OJ_B.y, r.reaction_sign);
+        m.set_column(i, &Vector4::new(act.a, act.a * y, -act.a * x, s * act.c));
+        offset += Vector4::new(act.b, act.b * y, -act.b * x, s * act.d);
+    }
+    (m, offset)
+}
+
+/// The farthest rotor joint's distance from the z axis of {B}, m.
+fn reach(vehicle: &Vehicle) -> f64 {
+    vehicle.rotors().iter().map(|r| r.p_OJ_B.xy().norm()).fold(0.0, f64::max)
+}
+
+/// The ratio of the least to the greatest singular value of `vehicle`'s
+/// allocation in the units of [`MIN_ALLOCATION_CONDITION`]: 1 / sqrt 2 for
+/// a "+" or an "x" of alternating reaction signs, 0 for a singular one.
+pub fn allocation_condition(vehicle: &Vehicle) -> f64 {
+    let act = vehicle.actuator();
+    let reach = reach(vehicle);
+    let scale = Vector4::new(1.0 / act.a, 1.0 / (act.a * reach), 1.0 / (act.a * reach), 1.0 / act.c);
+    let singular = (Matrix4::from_diagonal(&scale) * allocation(vehicle).0).singular_values();
+    let condition = singular.min() / singular.max();
+    if condition.is_finite() { condition } else { 0.0 }
+}
+
 /// The smallest ratio of the least to the greatest singular value of a
 /// vehicle's allocation (thrust in units of `a`, moments in units of `a`
 /// times the farthest rotor's reach, yaw in units of `c`) that
 /// [`Mixer::of_vehicle`] inverts. A "+" or an "x" of alternating reaction
-/// signs has 0.71; an allocation below 1e-6 would multiply a demand's
+/// signs has 1 / sqrt 2 ([`allocation_condition`]); an allocation below 1e-6 would multiply a demand's
 /// rounding a million times, and one with two rotors on one spot or all
 /// reaction signs alike is singular (0).
 pub const MIN_ALLOCATION_CONDITION: f64 = 1e-6;
@@ -86,19 +117,9 @@ impl Mixer {
     /// whose allocation is singular or nearly so,
     /// [`MIN_ALLOCATION_CONDITION`]).
     pub fn of_vehicle(vehicle: &Vehicle) -> Result<Self, String> {
-        let act = vehicle.actuator();
-        let rotors = vehicle.rotors();
-        let mut m = Matrix4::zeros();
-        let mut offset = Vector4::zeros();
-        for (i, r) in rotors.iter().enumerate() {
-            let (x, y, s) = (r.p_OJ_B.x, r.p_OJ_B.y, r.reaction_sign);
-            m.set_column(i, &Vector4::new(act.a, act.a * y, -act.a * x, s * act.c));
-            offset += Vector4::new(act.b, act.b * y, -act.b * x, s * act.d);
-        }
-        let reach = rotors.iter().map(|r| r.p_OJ_B.xy().norm()).fold(0.0, f64::max);
-        let scale = Vector4::new(1.0 / act.a, 1.0 / (act.a * reach), 1.0 / (act.a * reach), 1.0 / act.c);
-        let singular = (Matrix4::from_diagonal(&scale) * m).singular_values();
-        let condition = singular.min() / singular.max();
+        let (m, offset) = allocation(vehicle);
+        let reach = reach(vehicle);
+        let condition = allocation_condition(vehicle);
         let inverse = m.try_inverse().filter(|_| condition >= MIN_ALLOCATION_CONDITION && reach > 0.0);
         match inverse {
             Some(inverse) if inverse.iter().all(|x| x.is_finite()) => {

@@ -121,14 +121,33 @@ impl FlightPath {
         if self.at(0).p != Vector3::zeros() {
             return Some(0);
         }
-        let after = |t: f64| (t / self.ts).floor() as u64 + 1;
         match &self.kind {
-            PathKind::Circle { start, .. } | PathKind::FigureEight { start, .. } => Some(after(*start)),
+            // Their velocity is not zero from the tick at `start` on.
+            PathKind::Circle { start, .. } | PathKind::FigureEight { start, .. } => {
+                Some(self.first_tick_where(*start, |t| t >= *start))
+            }
+            // A leg is at rest at its first waypoint's time, moving after.
             PathKind::MinimumJerk { waypoints } => waypoints
                 .windows(2)
                 .find(|leg| leg[0].position != leg[1].position)
-                .map(|leg| after(leg[0].at)),
+                .map(|leg| self.first_tick_where(leg[0].at, |t| t > leg[0].at)),
         }
+    }
+
+    /// The first tick `k` whose time `k ts`, computed as [`FlightPath::at`]
+    /// computes it, satisfies `holds` (false before `from`, true after it):
+    /// the quotient's guess mended a step at a time, so that a time on the
+    /// grid is decided by the same rounding as the path itself.
+    fn first_tick_where(&self, from: f64, holds: impl Fn(f64) -> bool) -> u64 {
+        let time = |k: u64| k as f64 * self.ts;
+        let mut k = (from / self.ts).ceil().max(0.0) as u64;
+        while k > 0 && holds(time(k - 1)) {
+            k -= 1;
+        }
+        while !holds(time(k)) {
+            k += 1;
+        }
+        k
     }
 }
 
@@ -202,6 +221,34 @@ mod tests {
                     path.kind,
                     here.a
                 );
+            }
+        }
+    }
+
+    /// The first moving tick is the first whose reference differs from the
+    /// rest before it, for starts on the grid and between its points.
+    #[test]
+    fn the_first_moving_tick_is_the_first_that_moves() {
+        let centre = Vector3::zeros();
+        let away = Vector3::new(1.0, 0.0, 0.0);
+        for start in [0.5, 0.503, 0.0, 1.1, 0.7] {
+            let kinds = [
+                PathKind::FigureEight { centre, radius: 0.8, period: 5.0, start },
+                PathKind::MinimumJerk {
+                    waypoints: vec![
+                        Waypoint { at: start, position: centre },
+                        Waypoint { at: start + 1.0, position: away },
+                    ],
+                },
+            ];
+            for kind in kinds {
+                let path = FlightPath { kind, ts: 0.01 };
+                let k = path.first_moving_tick().expect("it moves");
+                let rest = PathPoint { p: centre, ..PathPoint::default() };
+                assert_ne!(path.at(k), rest, "{:?}: tick {k} should move", path.kind);
+                if k > 0 {
+                    assert_eq!(path.at(k - 1), rest, "{:?}: tick {} should rest", path.kind, k - 1);
+                }
             }
         }
     }

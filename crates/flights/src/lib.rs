@@ -359,7 +359,7 @@ impl Flights {
     /// controller's ([`RunError::Controller`]), if one was: no verdict is
     /// given on such runs (a caller reports the failure).
     pub fn engine_fault(&self) -> Option<&RunError> {
-        self.runs.iter().filter_map(|f| f.diverged.as_ref()).find(|e| e.is_engine_fault())
+        self.runs.iter().filter_map(|f| f.diverged.as_ref()).find(|e| e.is_fault())
     }
 
     /// The trajectory of run `key`, if it flew.

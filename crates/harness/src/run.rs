@@ -86,9 +86,10 @@ pub enum RunError {
 }
 
 impl RunError {
-    /// Whether an outside engine or the controller failed (no model
-    /// diverged): no verdict is given.
-    pub fn is_engine_fault(&self) -> bool {
+    /// Whether the run failed for a fault outside the models (an outside
+    /// engine's link, or the controller), not a model's divergence: no
+    /// verdict is given.
+    pub fn is_fault(&self) -> bool {
         matches!(self, RunError::Engine { .. } | RunError::Controller { .. })
     }
 }

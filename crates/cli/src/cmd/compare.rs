@@ -91,7 +91,7 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
     bars.into_inner().unwrap_or_else(|e| e.into_inner()).values().for_each(ProgressBar::finish_and_clear);
     // An outside engine that failed leaves no verdict: its line, nothing
     // written.
-    if let Some(fault) = study.diverged.iter().find(|e| e.is_engine_fault()) {
+    if let Some(fault) = study.diverged.iter().find(|e| e.is_fault()) {
         anyhow::bail!("{fault}");
     }
     let files = write_study(&out, &study, &preflight)?;
