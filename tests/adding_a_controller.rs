@@ -58,7 +58,7 @@ fn altitude_rms(study: &Study) -> f64 {
 #[test]
 fn a_controller_registered_at_run_time_is_flown_by_every_model_and_judged() {
     let registry = Arc::new(adding_a_controller::registry());
-    assert_eq!(registry.controllers(), ["pid", "geometric", "pd"]);
+    assert_eq!(registry.controllers(), ["pid", "geometric", "process", "pd"]);
     let plain = pd(&registry, 1.0);
     assert_eq!(plain.law().name(), "pd");
     assert_eq!(plain.mixer().kind(), quadcog_controller::MixerKind::Vehicle, "a new kind's default");
@@ -91,7 +91,7 @@ fn a_controller_section_that_cannot_be_used_is_one_line_naming_the_field() {
     assert!(
         e.contains("controller.kind")
             && e.contains("names no controller")
-            && e.contains("pid, geometric, pd"),
+            && e.contains("pid, geometric, process, pd"),
         "{e}"
     );
     let e = error("[controller]\nkind = \"pd\"\n\n[controller.settings]\nscale = -1.0");
@@ -229,7 +229,7 @@ fn a_model_slip_fails_under_the_geometric_controller() {
         .map(|n| quadcog_models::resolve(&n).unwrap())
         .filter(|s| s.law().name() == quadcog_controller::GEOMETRIC_NAME)
         .collect();
-    assert_eq!(geometric.len(), 3, "the three shipped scenarios of the geometric controller");
+    assert_eq!(geometric.len(), 4, "the four shipped scenarios of the geometric controller");
     for scenario in &geometric {
         let slip = quadcog_mutants::Slip::parse_in(JOINT_SLIP, scenario.registry()).expect("a slip");
         let flown = scenario.with_duration(SECONDS).expect("a whole number of periods");
@@ -237,4 +237,135 @@ fn a_model_slip_fails_under_the_geometric_controller() {
         let lines = quadcog_report::words::study_lines(&study);
         assert_eq!(study.outcome(), Outcome::Fail, "{}: {JOINT_SLIP} passes: {lines:?}", scenario.name());
     }
+}
+
+/// The outside controller of `examples/outside_controller/pd.py` (the
+/// PD in Python, in a process of its own) with `parameters`, as a
+/// scenario's section.
+fn outside(command: &[&str], timeout: f64, parameters: &str) -> String {
+    let command: Vec<String> = command.iter().map(|c| format!("{c:?}")).collect();
+    format!(
+        "[controller]\nkind = \"process\"\n\n[controller.settings]\ncommand = [{}]\ntimeout = {timeout:?}\nparameters = {{ {parameters} }}\n",
+        command.join(", ")
+    )
+}
+
+/// The example's program, by its absolute path.
+fn pd_py() -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/examples/outside_controller/pd.py").to_owned()
+}
+
+/// One run through the equation model.
+fn one_run(s: &Scenario) -> quadcog_harness::Run {
+    use quadcog_harness::BuildPlant;
+    let mut plant = s.build(quadcog_models::EQUATIONS);
+    quadcog_harness::Run::record(plant.as_mut(), s, &quadcog_plant::BodyState::at_rest_level(), &mut |_| {})
+}
+
+/// The outside PD flies every run of the verdict to the bit as the Rust PD
+/// does (the same arithmetic in the same order: the tick frame carries
+/// what the law reads, the demand comes back unrounded), the verdict
+/// PASSes under it, and a model slip still FAILs.
+#[test]
+fn an_outside_controller_flies_to_the_bit_as_the_same_law_in_rust() {
+    let registry = Arc::new(adding_a_controller::registry());
+    let rust = verdict(&pd(&registry, 1.0));
+    let section = outside(&["python3", &pd_py()], 30.0, "scale = 1.0");
+    let s = scenario(&registry, &section).expect("the outside scenario resolves");
+    assert_eq!(s.law().name(), "process");
+    let study = verdict(&s);
+    assert_eq!(study.outcome(), Outcome::Pass, "{:?}", quadcog_report::words::study_lines(&study));
+    assert_eq!(study.reference.samples, rust.reference.samples, "the outside PD is the Rust PD to the bit");
+    let slip = quadcog_mutants::Slip::parse_in(SLIP, &registry).expect("a slip");
+    assert_eq!(verdict(&slip.apply(&s).expect("applies")).outcome(), Outcome::Fail, "{SLIP} outside");
+}
+
+/// A controller program written for the test into `dir`: the example's PD
+/// until tick `at`, then `then` (Python statements).
+fn faulty(dir: &std::path::Path, name: &str, at: u64, then: &str) -> String {
+    let path = dir.join(name);
+    let text = format!(
+        "import sys, time, math\nimport quadcog_controller as qc\nsys.path.insert(0, {examples:?})\nimport pd\n\nclass Faulty(pd.Pd):\n    def demand(self, tick, m, r, pilot):\n        if tick >= {at}:\n{body}\n        return super().demand(tick, m, r, pilot)\n\nqc.serve(Faulty)\n",
+        examples = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/outside_controller"),
+        body = then.lines().map(|l| format!("            {l}\n")).collect::<String>(),
+    );
+    std::fs::write(&path, text).expect("the test's controller");
+    path.display().to_string()
+}
+
+/// An outside controller that stalls, crashes, answers nothing, breaks the
+/// handshake or cannot start stops the run at that tick in one line naming
+/// the controller, the tick and what happened; a scenario that names no
+/// command is refused at its field.
+#[test]
+fn an_outside_controller_that_fails_stops_the_run_in_one_line() {
+    /// Long enough for python3 to start under load, short enough for a
+    /// test: the stall is shown overdue after it.
+    const STALL_TIMEOUT_S: f64 = 3.0;
+    let registry = Arc::new(adding_a_controller::registry());
+    let dir = std::env::temp_dir().join(format!("quadcog-outside-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary folder");
+    let cases = [
+        (
+            faulty(&dir, "stall.py", 7, "time.sleep(600)"),
+            "at tick 7 (t = 0.007 s)",
+            "did not answer within 3 s (timeout in [controller.settings]); killed",
+        ),
+        (
+            faulty(
+                &dir,
+                "crash.py",
+                9,
+                "sys.stderr.write('segfault in the autopilot\\n')\nsys.stderr.flush()\nsys.exit(3)",
+            ),
+            "at tick 9 (t = 0.009 s)",
+            "it crashed (exit status: 3); its last word: segfault in the autopilot",
+        ),
+        (
+            faulty(&dir, "nan.py", 4, "return (math.nan, 0.0, 0.0, 0.0)"),
+            "at tick 4 (t = 0.004 s)",
+            "thrust = NaN",
+        ),
+        (
+            faulty(
+                &dir,
+                "short.py",
+                2,
+                "sys.stdout.buffer.write(b'12345678')\nsys.stdout.flush()\nsys.exit(0)",
+            ),
+            "at tick 2 (t = 0.002 s)",
+            "closed its output: it exited",
+        ),
+    ];
+    for (program, tick, what) in &cases {
+        let s = scenario(&registry, &outside(&["python3", program], STALL_TIMEOUT_S, "")).expect("resolves");
+        let run = one_run(&s);
+        let line = run.diverged.as_ref().expect("the controller's failure").to_string();
+        assert!(
+            line.contains("the controller process failed") && line.contains(tick) && line.contains(what),
+            "{program}: {line}"
+        );
+        assert!(!line.contains('\n'), "one line: {line}");
+    }
+    // A program that does not speak the controller role.
+    let wrong = dir.join("wrong.py");
+    std::fs::write(&wrong, "import sys\nsys.stdin.readline()\nprint('{\"protocol\": 2, \"role\": \"engine\", \"name\": \"x\", \"version\": \"1\"}', flush=True)\nsys.stdin.read()\n").unwrap();
+    let s = scenario(&registry, &outside(&["python3", &wrong.display().to_string()], 30.0, "")).unwrap();
+    let line = one_run(&s).diverged.expect("refused").to_string();
+    assert!(line.contains("at tick 0") && line.contains("welcomed as \"engine\" of protocol 2"), "{line}");
+    // A program that is not there.
+    let s = scenario(&registry, &outside(&["./no-such-controller"], 30.0, "")).unwrap();
+    let line = one_run(&s).diverged.expect("cannot start").to_string();
+    assert!(
+        line.contains("at tick 0") && line.contains("cannot start") && line.contains("no-such-controller"),
+        "{line}"
+    );
+    // Settings that cannot be used: one line at their field.
+    let e = scenario(&registry, "[controller]\nkind = \"process\"").expect_err("no command").to_string();
+    assert!(e.contains("controller.settings") && e.contains("needs its command"), "{e}");
+    let e = scenario(&registry, &outside(&[], 30.0, "")).expect_err("empty").to_string();
+    assert!(e.contains("controller.settings.command") && e.contains("names no program"), "{e}");
+    let e = scenario(&registry, &outside(&["python3"], -1.0, "")).expect_err("timeout").to_string();
+    assert!(e.contains("controller.settings.timeout"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -151,6 +151,7 @@ fn mutation_guard_catches_every_wrong_model_where_its_slip_acts() {
         [
             "crazyflie-plus-payload",
             "crazyflie-x-figure-eight",
+            "crazyflie-x-flip",
             "crazyflie-x-payload",
             "grasp-climb-release",
             "lateral-payload-0.2kg"

@@ -56,6 +56,11 @@ impl Controller {
         self.law.set_nominal_mass(mass);
     }
 
+    /// Why the law could not give its last demand ([`ControlLaw::fault`]).
+    pub fn fault(&self) -> Option<String> {
+        self.law.fault()
+    }
+
     /// Clears the law's state.
     pub fn reset(&mut self) {
         self.law.reset();

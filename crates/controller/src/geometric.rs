@@ -7,6 +7,7 @@ use quadcog_plant::EulerAngles;
 
 use crate::law::ControlLaw;
 use crate::output::{Demand, Measurement};
+use crate::path::AttitudeReference;
 use crate::pid::ControllerConfig;
 use crate::reference::Reference;
 
@@ -78,6 +79,33 @@ impl Geometric {
         Self { gains, mass: config.nominal_mass(), gravity: config.gravity(), inertia: *config.inertia() }
     }
 
+    /// The attitude-controlled flight mode of Lee, Leok and McClamroch
+    /// (their section IV-A), for an attitude reference (a flip): the
+    /// thrust the reference gives times the nominal weight, and
+    ///
+    /// ```text
+    /// e_R = (R_d^T R - R^T R_d)^v / 2,  e_W = W - R^T R_d W_d
+    /// M   = -k_R e_R - k_W e_W + W x J W - J (W x R^T R_d W_d - R^T R_d dW_d/dt)
+    /// ```
+    fn attitude_demand(&self, a: &AttitudeReference, sensed: &Measurement) -> Demand {
+        let g = &self.gains;
+        let R = sensed.body.q_GB.to_rotation_matrix().into_inner();
+        let Rd = a.q_GBd.to_rotation_matrix().into_inner();
+        let e_R = 0.5 * vee(&(Rd.transpose() * R - R.transpose() * Rd));
+        let RtRd = R.transpose() * Rd;
+        let w = sensed.body.w_GB_B;
+        let w_d = RtRd * a.w_d;
+        let e_W = w - w_d;
+        let moment = -g.kr.component_mul(&e_R) - g.kw.component_mul(&e_W) + w.cross(&(self.inertia * w))
+            - self.inertia * (w.cross(&w_d) - RtRd * a.w_d_dot);
+        Demand {
+            thrust: a.thrust * self.mass * self.gravity,
+            tau_x: moment.x,
+            tau_y: moment.y,
+            tau_z: moment.z,
+        }
+    }
+
     /// Its gains.
     pub fn gains(&self) -> &GeometricGains {
         &self.gains
@@ -95,6 +123,9 @@ impl ControlLaw for Geometric {
     }
 
     fn demand(&mut self, r: &Reference, sensed: &Measurement, _pilot: Option<&EulerAngles>) -> Demand {
+        if let Some(attitude) = &r.attitude {
+            return self.attitude_demand(attitude, sensed);
+        }
         let s = &sensed.body;
         let g = &self.gains;
         let e_x = s.p_GO_G - Vector3::new(r.x, r.y, r.z);
@@ -157,6 +188,38 @@ mod tests {
         let d = law().demand(&r, &at(hover), None);
         assert!((d.thrust - 1.61 * quadcog_plant::STANDARD_GRAVITY).abs() < ROUNDING, "{d:?}");
         assert!(d.tau_x.abs() < ROUNDING && d.tau_y.abs() < ROUNDING && d.tau_z.abs() < ROUNDING, "{d:?}");
+    }
+
+    /// On an attitude reference, turning as the reference turns, it asks
+    /// for the reference's thrust and for the moment that gives the
+    /// reference's angular acceleration, `J dW_d/dt` (no error to push
+    /// back; `W x J W` is zero for a turn about a principal axis).
+    #[test]
+    fn on_an_attitude_reference_it_tracks_the_turn() {
+        let (angle, rate, acceleration) = (2.0, 12.0, 40.0);
+        let q = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), angle);
+        let a = AttitudeReference {
+            q_GBd: q,
+            w_d: Vector3::new(rate, 0.0, 0.0),
+            w_d_dot: Vector3::new(acceleration, 0.0, 0.0),
+            thrust: 0.9,
+        };
+        let r = Reference { attitude: Some(a), ..Reference::default() };
+        let turning =
+            BodyState { q_GB: q, w_GB_B: Vector3::new(rate, 0.0, 0.0), ..BodyState::at_rest_level() };
+        let l = law();
+        let d = law().demand(&r, &at(turning), None);
+        let j = l.inertia * Vector3::new(acceleration, 0.0, 0.0);
+        // Gains of order 1 times errors that cancel to the rounding of
+        // angles and rates of order 10: a few ulps of 10.
+        const MOMENT_ROUNDING: f64 = 1e-11;
+        assert!((d.thrust - 0.9 * l.mass * l.gravity).abs() < ROUNDING, "{d:?}");
+        let moment = Vector3::new(d.tau_x, d.tau_y, d.tau_z);
+        assert!((moment - j).amax() < MOMENT_ROUNDING, "{moment} against {j}");
+        // Behind the turn, it turns harder.
+        let behind =
+            BodyState { q_GB: UnitQuaternion::from_axis_angle(&Vector3::x_axis(), angle - 0.1), ..turning };
+        assert!(law().demand(&r, &at(behind), None).tau_x > d.tau_x);
     }
 
     /// Each error is pushed back: a roll is rolled back, a yaw turned

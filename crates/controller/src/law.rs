@@ -45,6 +45,14 @@ pub trait ControlLaw: std::fmt::Debug + Send + Sync {
     /// Its state cleared: the law as built.
     fn reset(&mut self) {}
 
+    /// Why it could not give its last demand, if it could not (an outside
+    /// controller that stalled, crashed or broke its protocol): its demand
+    /// is then not finite, and the run stops at that tick with these
+    /// words. A law that cannot fail keeps the default, none.
+    fn fault(&self) -> Option<String> {
+        None
+    }
+
     /// A copy of it, state and all.
     fn boxed_clone(&self) -> Box<dyn ControlLaw>;
 }

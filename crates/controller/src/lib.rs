@@ -53,6 +53,6 @@ pub use geometric::{GEOMETRIC_NAME, Geometric, GeometricGains};
 pub use law::ControlLaw;
 pub use mixer::{MIN_ALLOCATION_CONDITION, Mixer, MixerKind, allocation_condition};
 pub use output::{Clamp, ControlOutput, Demand, Measurement};
-pub use path::{FlightPath, PathKind, PathPoint, Waypoint};
+pub use path::{AttitudeReference, FlightPath, PathKind, PathPoint, Waypoint};
 pub use pid::{ControllerConfig, Gains, Integrators, PID_NAME, Pid, PidGains};
 pub use reference::{Reference, ReferenceSchedule, Segment, Signal};

@@ -2,7 +2,7 @@
 //! and minimum-jerk legs between waypoints, each with its velocity and
 //! acceleration, as functions of the tick.
 
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 
 /// One waypoint of a [`PathKind::MinimumJerk`] path.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,6 +53,51 @@ pub enum PathKind {
         /// The waypoints, in time order (at least one).
         waypoints: Vec<Waypoint>,
     },
+    /// A flip: held at `position`, then from `start` one whole turn about
+    /// the body's x axis in `duration` s, its angle the minimum-jerk
+    /// `2 pi (10 s^3 - 15 s^4 + 6 s^5)`, `s` the flip's time from 0 to 1,
+    /// under a collective thrust of `thrust` times the nominal weight;
+    /// then held at `position` again. During the turn the reference is an
+    /// attitude ([`AttitudeReference`]), not a position.
+    Flip {
+        /// Where O is held before and after, m, in {G}.
+        position: Vector3<f64>,
+        /// When the turn starts, s.
+        start: f64,
+        /// How long it lasts, s.
+        duration: f64,
+        /// The collective thrust during it, a fraction of the nominal
+        /// weight.
+        thrust: f64,
+    },
+}
+
+/// An attitude to track instead of a position (a flip): the attitude
+/// `R_d`, its body rate `W_d` and that rate's derivative, in {B_d}, and
+/// the collective thrust, a fraction of the nominal weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttitudeReference {
+    /// `R_d`: {B_d} in {G}.
+    pub q_GBd: UnitQuaternion<f64>,
+    /// `W_d`, rad/s.
+    pub w_d: Vector3<f64>,
+    /// `dW_d / dt`, rad/s^2.
+    pub w_d_dot: Vector3<f64>,
+    /// The collective thrust, a fraction of the nominal weight.
+    pub thrust: f64,
+}
+
+impl AttitudeReference {
+    /// Level, at rest, no thrust: what a protocol frame carries where the
+    /// reference is no attitude.
+    pub fn none() -> Self {
+        Self {
+            q_GBd: UnitQuaternion::identity(),
+            w_d: Vector3::zeros(),
+            w_d_dot: Vector3::zeros(),
+            thrust: 0.0,
+        }
+    }
 }
 
 /// A path sampled on the controller's ticks.
@@ -73,6 +118,8 @@ pub struct PathPoint {
     pub v: Vector3<f64>,
     /// Acceleration, m/s^2.
     pub a: Vector3<f64>,
+    /// An attitude to track instead, during a flip.
+    pub attitude: Option<AttitudeReference>,
 }
 
 impl FlightPath {
@@ -90,6 +137,7 @@ impl FlightPath {
                     p: centre + Vector3::new(radius * c, radius * s, 0.0),
                     v: Vector3::new(-v * s, v * c, 0.0),
                     a: Vector3::new(a * c, a * s, 0.0),
+                    attitude: None,
                 }
             }
             PathKind::FigureEight { centre, radius, period, start } => {
@@ -105,9 +153,30 @@ impl FlightPath {
                     p: centre + Vector3::new(r * s1, 0.5 * r * s2, 0.0),
                     v: Vector3::new(r * w * c1, r * w * c2, 0.0),
                     a: Vector3::new(-r * w * w * s1, -2.0 * r * w * w * s2, 0.0),
+                    attitude: None,
                 }
             }
             PathKind::MinimumJerk { waypoints } => minimum_jerk(waypoints, t),
+            PathKind::Flip { position, start, duration, thrust } => {
+                let held = PathPoint { p: *position, ..PathPoint::default() };
+                if t < *start || t >= start + duration {
+                    return held;
+                }
+                let s = (t - start) / duration;
+                let turn = std::f64::consts::TAU;
+                let angle = turn * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+                let rate = turn * 30.0 * s * s * (1.0 - 2.0 * s + s * s) / duration;
+                let acceleration = turn * 60.0 * s * (1.0 - 3.0 * s + 2.0 * s * s) / (duration * duration);
+                PathPoint {
+                    attitude: Some(AttitudeReference {
+                        q_GBd: UnitQuaternion::from_axis_angle(&Vector3::x_axis(), angle),
+                        w_d: Vector3::new(rate, 0.0, 0.0),
+                        w_d_dot: Vector3::new(acceleration, 0.0, 0.0),
+                        thrust: *thrust,
+                    }),
+                    ..held
+                }
+            }
         }
     }
 }
@@ -131,6 +200,8 @@ impl FlightPath {
                 .windows(2)
                 .find(|leg| leg[0].position != leg[1].position)
                 .map(|leg| self.first_tick_where(leg[0].at, |t| t > leg[0].at)),
+            // Held where it starts, it turns from the tick at `start` on.
+            PathKind::Flip { start, .. } => Some(self.first_tick_where(*start, |t| t >= *start)),
         }
     }
 
@@ -167,7 +238,7 @@ fn minimum_jerk(waypoints: &[Waypoint], t: f64) -> PathPoint {
             let shape = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
             let rate = 30.0 * s * s * (1.0 - 2.0 * s + s * s) / duration;
             let curvature = 60.0 * s * (1.0 - 3.0 * s + 2.0 * s * s) / (duration * duration);
-            return PathPoint { p: from.position + d * shape, v: d * rate, a: d * curvature };
+            return PathPoint { p: from.position + d * shape, v: d * rate, a: d * curvature, attitude: None };
         }
     }
     at_rest(waypoints.last().unwrap_or(first))
@@ -251,6 +322,44 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A flip turns once, its attitude's rate and acceleration the
+    /// derivatives of its angle, and holds its position before and after.
+    #[test]
+    fn a_flip_turns_once_at_the_rate_it_gives() {
+        let position = Vector3::new(0.0, 0.0, 2.0);
+        let path = FlightPath {
+            kind: PathKind::Flip { position, start: 1.0, duration: 0.5, thrust: 0.9 },
+            ts: 1e-6,
+        };
+        // The angle of a turn about x: 2 atan2(i, w), exact to the rounding
+        // everywhere (acos of w loses half the digits near 0).
+        let angle = |k: u64| {
+            let q = path.at(k).attitude.expect("turning").q_GBd;
+            2.0 * q.i.atan2(q.w)
+        };
+        // Half a turn, through the rounding of sin and cos of pi / 2.
+        const HALF_TURN_ROUNDING: f64 = 1e-12;
+        for k in [1_100_000u64, 1_200_000, 1_300_000] {
+            let a = path.at(k).attitude.expect("turning");
+            // Unwrapped across the cut at pi: the step is far from 2 pi.
+            let mut d = angle(k + 1) - angle(k - 1);
+            d -= std::f64::consts::TAU * (d / std::f64::consts::TAU).round();
+            assert!((d / (2.0 * path.ts) - a.w_d.x).abs() < CENTRAL_DIFFERENCE, "{k}: {d} {}", a.w_d.x);
+            let dw = (path.at(k + 1).attitude.unwrap().w_d.x - path.at(k - 1).attitude.unwrap().w_d.x)
+                / (2.0 * path.ts);
+            assert!((dw - a.w_d_dot.x).abs() < CENTRAL_DIFFERENCE, "{k}: {dw} {}", a.w_d_dot.x);
+            assert_eq!(path.at(k).p, position);
+        }
+        assert_eq!(path.at(999_999).attitude, None);
+        assert_eq!(path.at(1_500_000).attitude, None);
+        assert_eq!(path.at(0).p, position);
+        assert_eq!(path.first_moving_tick(), Some(0), "held away from O's start");
+        assert!(
+            (angle(1_250_000) - std::f64::consts::PI).abs() < HALF_TURN_ROUNDING,
+            "half way: upside down"
+        );
     }
 
     /// Where each path is before and after it moves, and at its waypoints.

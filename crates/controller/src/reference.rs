@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use crate::path::FlightPath;
+use crate::path::{AttitudeReference, FlightPath};
 
 /// One piece of a reference signal, in controller ticks.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -90,6 +90,10 @@ pub struct Reference {
     pub v_G: Vector3<f64>,
     /// Acceleration of O in {G} a path asks for, m/s^2 (zero without one).
     pub a_G: Vector3<f64>,
+    /// An attitude a path asks for instead of its position (a flip's
+    /// turn), if any: a law that tracks attitudes flies it, one that does
+    /// not (the PID) holds the position.
+    pub attitude: Option<AttitudeReference>,
 }
 
 /// The reference signals, and a path if any.
@@ -140,6 +144,7 @@ impl ReferenceSchedule {
             y: self.y.at(k),
             v_G: Vector3::zeros(),
             a_G: Vector3::zeros(),
+            attitude: None,
         };
         // Without a path the signals are the reference as they sum (no
         // zero added: a signal's -0.0 stays -0.0, as the goldens hold it).
@@ -153,6 +158,7 @@ impl ReferenceSchedule {
                     z: plain.z + on.p.z,
                     v_G: on.v,
                     a_G: on.a,
+                    attitude: on.attitude,
                     ..plain
                 }
             }

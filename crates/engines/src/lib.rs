@@ -13,6 +13,8 @@
 //! so that a scenario an engine cannot fly is refused before any run. This is the one model crate that does I/O: it starts processes.
 #![allow(non_snake_case)]
 
+mod controller;
+pub use controller::{DEFAULT_CONTROLLER_TIMEOUT, PROCESS_NAME, ProcessController, ProcessSettings};
 mod plant;
 pub use plant::FAULT_VARIABLE;
 mod process;
@@ -22,7 +24,8 @@ mod registration;
 mod spec;
 
 pub use protocol::{
-    ADVANCE, Feature, MANY_RUNS, NEXT, OLDEST_PROTOCOL, PROTOCOL_VERSION, RESET, STATE_LEN, engine_view,
+    ADVANCE, CLEAR, CONTROLLER_PROTOCOL, DEMAND_LEN, Feature, MANY_RUNS, MASS, MASS_LEN, NEXT,
+    OLDEST_PROTOCOL, PROTOCOL_VERSION, RESET, STATE_LEN, TICK, TICK_LEN, engine_view,
 };
 pub use registration::{Outside, OutsideSettings};
 pub use spec::{ENGINE_FILE, EngineError, EngineSpec, discover};

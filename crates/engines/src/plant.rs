@@ -130,7 +130,7 @@ fn fresh(
     refinement: u32,
 ) -> Result<(Link, Welcome), LinkError> {
     let (files, hello) = hello(spec, vehicle, dt, refinement)?;
-    let mut link = Link::spawn(spec, files)?;
+    let mut link = Link::spawn(&crate::process::Launch::of(spec), Some(files))?;
     link.send_with_line(&[], &hello)?;
     let welcome = greeted(spec, &mut link)?;
     Ok((link, welcome))

@@ -18,7 +18,7 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crate::protocol::{MAX_LINE, STATE_LEN, frame, state_of};
+use crate::protocol::{MAX_LINE, STATE_LEN, frame};
 use crate::spec::EngineSpec;
 
 /// Why an engine's run cannot go on, in the words that follow the engine's
@@ -35,8 +35,8 @@ pub(crate) enum LinkError {
     #[error("cannot start {} ({error}; command in {})", .program.display(), .file.display())]
     Start { program: PathBuf, error: String, file: PathBuf },
     /// The engine did not answer within its timeout, and was killed.
-    #[error("did not answer within {seconds} s (timeout in engine.toml); killed")]
-    Overdue { seconds: f64 },
+    #[error("did not answer within {seconds} s (timeout in {set_in}); killed")]
+    Overdue { seconds: f64, set_in: &'static str },
     /// The engine's pipe failed: how it ended, with its last word.
     #[error("{0}")]
     Ended(String),
@@ -262,6 +262,8 @@ pub(crate) struct Link {
     watchdog: Option<JoinHandle<()>>,
     stderr: Stderr,
     timeout: Duration,
+    /// Where its timeout is set, in words.
+    timeout_set_in: &'static str,
     /// The files of the run it flies.
     files: Option<PathBuf>,
     /// The protocol its welcome named: 2 serves many runs.
@@ -345,11 +347,43 @@ impl Drop for Link {
     }
 }
 
+/// What to start: a program, its arguments and folder, the longest wait
+/// for one answer, and the file that says so (named when it cannot start).
+pub(crate) struct Launch {
+    /// The program.
+    pub program: PathBuf,
+    /// Its arguments.
+    pub args: Vec<String>,
+    /// Its working directory.
+    pub dir: PathBuf,
+    /// Longest wait for one answer, s.
+    pub timeout: f64,
+    /// The file that names the command.
+    pub file: PathBuf,
+    /// Where the timeout is set, in words.
+    pub timeout_set_in: &'static str,
+}
+
+impl Launch {
+    /// `spec`'s engine.
+    pub(crate) fn of(spec: &EngineSpec) -> Self {
+        Self {
+            program: spec.program(),
+            args: spec.command[1..].to_vec(),
+            dir: spec.dir.clone(),
+            timeout: spec.timeout,
+            file: spec.dir.join(crate::ENGINE_FILE),
+            timeout_set_in: crate::ENGINE_FILE,
+        }
+    }
+}
+
 impl Link {
-    /// Starts `spec`'s engine (its folder as the working directory, the
-    /// shipped helper `quadcog_engine.py` of the data directory's
-    /// `engines/` on its PYTHONPATH) for a run whose files are `files`.
-    pub(crate) fn spawn(spec: &EngineSpec, files: PathBuf) -> Result<Self, LinkError> {
+    /// Starts `launch`'s program (in its folder, the shipped helpers
+    /// `quadcog_engine.py` and `quadcog_controller.py` of the data
+    /// directory's `engines/` on its PYTHONPATH) for a run whose files, if
+    /// any, are `files`.
+    pub(crate) fn spawn(launch: &Launch, files: Option<PathBuf>) -> Result<Self, LinkError> {
         static PROCESSES: AtomicU64 = AtomicU64::new(0);
         let shipped = quadcog_input::engines_dir();
         let python_path = match std::env::var_os("PYTHONPATH") {
@@ -360,10 +394,9 @@ impl Link {
             }
             _ => shipped.into(),
         };
-        let program = spec.program();
-        let spawned = Command::new(&program)
-            .args(&spec.command[1..])
-            .current_dir(&spec.dir)
+        let spawned = Command::new(&launch.program)
+            .args(&launch.args)
+            .current_dir(&launch.dir)
             // The leader of a group of its own: ended as a group.
             .process_group(0)
             .env("PYTHONPATH", python_path)
@@ -374,11 +407,13 @@ impl Link {
         let mut child = match spawned {
             Ok(child) => child,
             Err(e) => {
-                let _ = std::fs::remove_dir_all(&files);
+                if let Some(files) = &files {
+                    let _ = std::fs::remove_dir_all(files);
+                }
                 return Err(LinkError::Start {
-                    program,
+                    program: launch.program.clone(),
                     error: e.to_string(),
-                    file: spec.dir.join(crate::ENGINE_FILE),
+                    file: launch.file.clone(),
                 });
             }
         };
@@ -387,7 +422,7 @@ impl Link {
         let stdin = child.stdin.take();
         let child = Arc::new(Mutex::new(child));
         let id = PROCESSES.fetch_add(1, Ordering::Relaxed);
-        lock(&LIVE).push((id, Arc::clone(&child), Some(files.clone())));
+        lock(&LIVE).push((id, Arc::clone(&child), files.clone()));
         let (watch, watchdog) = Watch::start(Arc::clone(&child));
         Ok(Link {
             id,
@@ -397,8 +432,9 @@ impl Link {
             stdin,
             stdout: BufReader::with_capacity(1 << 12, stdout),
             stderr,
-            timeout: Duration::from_secs_f64(spec.timeout),
-            files: Some(files),
+            timeout: Duration::from_secs_f64(launch.timeout),
+            timeout_set_in: launch.timeout_set_in,
+            files,
             protocol: 1,
         })
     }
@@ -441,7 +477,7 @@ impl Link {
 
     /// Writes `bytes` to the engine, with the watchdog armed: an engine
     /// that does not read a hello larger than its pipe holds is killed.
-    fn write(&mut self, bytes: &[u8]) -> Result<(), LinkError> {
+    pub(crate) fn write(&mut self, bytes: &[u8]) -> Result<(), LinkError> {
         let stdin = self.stdin.as_mut().ok_or_else(|| LinkError::Ended("its input is closed".into()))?;
         self.watch.arm(self.timeout);
         let written = stdin.write_all(bytes).and_then(|()| stdin.flush());
@@ -453,7 +489,7 @@ impl Link {
     }
 
     fn overdue(&self) -> LinkError {
-        LinkError::Overdue { seconds: self.timeout.as_secs_f64() }
+        LinkError::Overdue { seconds: self.timeout.as_secs_f64(), set_in: self.timeout_set_in }
     }
 
     /// Waits until the engine's output has bytes buffered or to read (or
@@ -527,17 +563,23 @@ impl Link {
 
     /// The engine's next state frame, within the timeout.
     pub(crate) fn state(&mut self) -> Result<[f64; STATE_LEN], LinkError> {
+        self.answer::<STATE_LEN>()
+    }
+
+    /// The next answer of `N` f64, within the timeout.
+    pub(crate) fn answer<const N: usize>(&mut self) -> Result<[f64; N], LinkError> {
         let deadline = Instant::now() + self.timeout;
-        let mut bytes = [0u8; STATE_LEN * 8];
+        let mut bytes = [[0u8; 8]; N];
+        let flat = bytes.as_flattened_mut();
         let mut filled = 0;
-        while filled < bytes.len() {
+        while filled < flat.len() {
             self.readable(deadline)?;
-            match self.stdout.read(&mut bytes[filled..]) {
+            match self.stdout.read(&mut flat[filled..]) {
                 Ok(0) | Err(_) => return Err(self.ended("closed its output")),
                 Ok(n) => filled += n,
             }
         }
-        Ok(state_of(&bytes))
+        Ok(bytes.map(f64::from_le_bytes))
     }
 
     /// What happened to an engine whose pipe failed: how it exited, if it

@@ -172,11 +172,31 @@ pub(crate) fn frame(values: &[f64]) -> [u8; CARRY_LEN * 8] {
     out
 }
 
-/// The f64 of a state frame's bytes.
-pub(crate) fn state_of(bytes: &[u8; STATE_LEN * 8]) -> [f64; STATE_LEN] {
-    std::array::from_fn(|i| {
-        let mut b = [0u8; 8];
-        b.copy_from_slice(&bytes[8 * i..8 * i + 8]);
-        f64::from_le_bytes(b)
-    })
-}
+/// The controller role's version (docs/controllers.md): an outside
+/// controller's process is told `"role": "controller"` and this number in
+/// its hello, and must welcome with both.
+pub const CONTROLLER_PROTOCOL: u32 = 1;
+
+/// The tag of a tick frame to a controller: it answers with its demand.
+pub const TICK: f64 = 1.0;
+/// The tag of a mass frame to a controller: it compensates the mass from
+/// now on (a payload grasped or released); no answer.
+pub const MASS: f64 = 2.0;
+/// The tag of a reset frame to a controller: its state cleared; no answer.
+pub const CLEAR: f64 = 3.0;
+
+/// f64 in a tick frame: the tag and the tick `k`; the measurement (`z`,
+/// `z_dot`, `phi`, `theta`, `psi`, their rates, `cos(phi) cos(theta)`,
+/// then the state of O: `p_GO_G` (3), `q_GB` (w, i, j, k), `v_GO_B` (3),
+/// `w_GB_B` (3)); the reference (`z`, `phi`, `theta`, `psi`, `x`, `y`,
+/// `v_G` (3), `a_G` (3)); whether a pilot is followed (1 or 0) and the
+/// pilot's sensed `phi`, `theta`, `psi`; whether the reference is an
+/// attitude (1 or 0: a flip's turn) and that attitude: `q_GBd` (w, i, j,
+/// k), `W_d` (3), `dW_d/dt` (3), the thrust as a fraction of the nominal
+/// weight.
+pub const TICK_LEN: usize = 52;
+/// f64 in a mass frame: the tag and the mass, kg.
+pub const MASS_LEN: usize = 2;
+/// f64 in a controller's answer: the demand, thrust along +z of {B} (N)
+/// and the moments about O in {B} (N m).
+pub const DEMAND_LEN: usize = 4;

@@ -432,7 +432,8 @@ pub fn simulate_following(
         }
         let Tick { state, measurement, output } =
             control_following(plant, &mut controller, &reference, decided);
-        if let Some(what) = demand_problem(&output.demand) {
+        if let Some(problem) = demand_problem(&output.demand) {
+            let what = controller.fault().unwrap_or(problem);
             return Err(RunError::Controller {
                 controller: controller.name().to_owned(),
                 model: plant.name().to_owned(),

@@ -40,6 +40,7 @@ fn shipped_scenarios_load() {
             "all-effects-lateral-0.2kg",
             "crazyflie-plus-payload",
             "crazyflie-x-figure-eight",
+            "crazyflie-x-flip",
             "crazyflie-x-payload",
             "grasp-climb-release",
             "hover-no-payload",
@@ -57,7 +58,10 @@ fn shipped_scenarios_load() {
     // (docs/controllers.md), each through its vehicle's allocation.
     let (paths, names): (Vec<String>, Vec<String>) =
         names.into_iter().partition(|n| quadcog_models::resolve(n).unwrap().schedule().path.is_some());
-    assert_eq!(paths, ["crazyflie-x-figure-eight", "paper-circle-geometric", "x4-minimum-jerk"]);
+    assert_eq!(
+        paths,
+        ["crazyflie-x-figure-eight", "crazyflie-x-flip", "paper-circle-geometric", "x4-minimum-jerk"]
+    );
     for name in &paths {
         let s = quadcog_models::resolve(name).unwrap();
         assert_eq!(s.law().name(), quadcog_controller::GEOMETRIC_NAME, "{name}");

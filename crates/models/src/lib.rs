@@ -1,6 +1,8 @@
 //! The built-in models, listed once: [`builtin`] registers the equation
 //! model (the reference), then the compound and the welded rapier
-//! assemblies. Each model's own crate holds everything about it (its
+//! assemblies, and, beside the registry's own controllers (the paper's PID
+//! and the geometric one), the outside controller of a process
+//! (`quadcog_engines::ProcessController`, `[controller] kind = "process"`). Each model's own crate holds everything about it (its
 //! [`quadcog_registry::Model`] implementation: name, settings section and
 //! bounds, order, screen, step, build); this crate holds only the list,
 //! the handles of its places ([`EQUATIONS`], [`COMPOUND`], [`WELDED`]),
@@ -39,6 +41,7 @@ pub fn builtin() -> Registry {
         let mut r = Registry::new(Equations)?;
         r.register(Rapier(Assembly::Compound))?;
         r.register(Rapier(Assembly::Welded))?;
+        r.register_controller(quadcog_engines::ProcessController)?;
         Ok(r)
     };
     // The names are fixed and distinct; the handles' test checks the places.

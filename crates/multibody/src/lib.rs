@@ -77,6 +77,7 @@
 
 mod compound;
 mod convert;
+mod layout;
 mod loads;
 mod model;
 mod options;
@@ -85,11 +86,9 @@ mod registration;
 mod welded;
 mod world;
 
-pub use compound::CompoundModel;
 pub use model::MultibodyModel;
 pub use options::{
     Assembly, DEFAULT_COMPOUND_DT, DEFAULT_COMPOUND_SUBSTEPS, DEFAULT_WELDED_DT, EngineFault,
     MultibodyOptions, Workaround,
 };
 pub use registration::{COMPOUND_TOLERANCE, MAX_SUBSTEPS, MIN_ENGINE_DT, Rapier, WELDED_TOLERANCE};
-pub use welded::WeldedModel;

@@ -5,21 +5,19 @@
 //! CoG, and a multibody cannot move its root against its links in place.
 
 use nalgebra::Vector3;
-use quadcog_plant::{BodyState, Input, MOTOR_COUNT, MotorLoads, Plant};
-use quadcog_vehicle::{MassProperties, PartRole, Vehicle, VehiclePlant};
+use quadcog_plant::{BodyState, MOTOR_COUNT};
+use quadcog_vehicle::{PartRole, Vehicle};
 use rapier3d_f64::prelude::*;
 
 use crate::convert::{rot_to_glam, rot_to_na, vec_to_glam, vec_to_na};
-use crate::loads::{
-    Air, Lag, Motion, Rotors, apply_air, apply_loads, engine_step_loads, engine_steps, lagged, restart,
-};
+use crate::layout::{Acting, Layout};
+use crate::loads::{Air, Motion};
 use crate::options::{MultibodyOptions, Workaround};
 use crate::parts::{Share, part_colliders};
-use crate::world::{engine_velocities, link_body, mass_properties_of, new_world, no_contacts, state_of_o};
+use crate::world::{engine_velocities, link_body, no_contacts, state_of_o};
 
 /// The vehicle as a tree of welded rapier bodies.
-pub struct WeldedModel {
-    world: PhysicsWorld,
+pub(crate) struct Welded {
     /// Massless root (see the crate docs).
     root: RigidBodyHandle,
     /// Where the root's origin (and so its centre of mass) sits: from O, in
@@ -30,24 +28,20 @@ pub struct WeldedModel {
     /// The body each rotor's loads act on: its propeller (its motor, or
     /// the centre, when the file gives no propeller body).
     propellers: [RigidBodyHandle; MOTOR_COUNT],
-    options: MultibodyOptions,
-    rotors: Rotors,
-    /// The motors' lag, if they lag.
-    lag: Option<Lag>,
-    /// The vehicle's drag, if it has any.
-    air: Option<Air>,
     /// The bodies whose forces an engine step sets: the propellers, and
     /// the centre's body when the body drags.
     loaded: Vec<RigidBodyHandle>,
-    /// The vehicle as built (its payload, if any, aboard).
-    vehicle: Vehicle,
 }
 
-impl WeldedModel {
-    /// Builds `vehicle` (its payload included), level at rest with O at the
-    /// origin.
-    pub fn new(vehicle: &Vehicle, options: MultibodyOptions) -> Self {
-        let mut world = new_world(&options);
+impl Welded {
+    /// Builds `vehicle` (its payload included) into `world`, O at the
+    /// origin; `air` is the vehicle's drag.
+    pub(crate) fn build(
+        world: &mut PhysicsWorld,
+        vehicle: &Vehicle,
+        options: &MultibodyOptions,
+        air: Option<&Air>,
+    ) -> Self {
         // The free root integrates its origin with the velocity the
         // dynamics treat as its centre-of-mass velocity: a massless root at
         // the composite CoG keeps both the same point.
@@ -56,8 +50,7 @@ impl WeldedModel {
         } else {
             Vector3::zeros()
         };
-        let (root, all, propellers) = build(&mut world, vehicle, &p_OR_B, &options);
-        let air = Air::of(vehicle);
+        let (root, all, propellers) = build(world, vehicle, &p_OR_B, options);
         // The centre is the first body after the root; rotors without a
         // propeller body may share one, listed once.
         let body_drag = air.is_some_and(|a| a.has_body_drag()).then_some(all[1]);
@@ -67,37 +60,7 @@ impl WeldedModel {
                 loaded.push(h);
             }
         }
-        let mut model = Self {
-            world,
-            root,
-            p_OR_B,
-            all,
-            propellers,
-            options,
-            rotors: Rotors::of(vehicle),
-            lag: Lag::of(vehicle),
-            air,
-            loaded,
-            vehicle: vehicle.clone(),
-        };
-        model.set_state(&BodyState::at_rest_level());
-        model
-    }
-
-    /// The engine settings.
-    pub fn options(&self) -> &MultibodyOptions {
-        &self.options
-    }
-
-    /// Mass, CoG and inertia about O summed over the link bodies as rapier
-    /// holds them, in {B}.
-    pub fn engine_mass_properties(&self) -> MassProperties {
-        mass_properties_of(&self.world, &self.all, &self.state())
-    }
-
-    /// The underlying rapier world (read-only), for inspection in tests.
-    pub fn world(&self) -> &PhysicsWorld {
-        &self.world
+        Self { root, p_OR_B, all, propellers, loaded }
     }
 }
 
@@ -182,88 +145,23 @@ fn build(
     (root, all, rotors.map(|r| r.propeller.or(r.motor).map_or(centre, |i| handle_of[i])))
 }
 
-impl Plant for WeldedModel {
-    fn name(&self) -> &str {
-        "welded"
-    }
-
-    fn set_state(&mut self, state: &BodyState) {
-        self.place(state);
-        restart(&mut self.lag);
-    }
-
-    fn acting(&self, command: &MotorLoads) -> MotorLoads {
-        lagged(&self.lag, command)
-    }
-
-    fn state(&self) -> BodyState {
-        self.read()
-    }
-
-    fn advance(&mut self, input: &Input, dt: f64) {
-        let n = engine_steps(&mut self.world, &self.options, dt);
-        let h = self.world.integration_parameters.dt;
-        for _ in 0..n {
-            let s = self.state();
-            let propellers = self.propellers;
-            // Each load on its propeller body, about that body's centre of
-            // mass from its current pose.
-            let on = |world: &PhysicsWorld, i: usize| (propellers[i], centre_of_mass(world, propellers[i]));
-            let loads = engine_step_loads(&mut self.lag, &input.command, h);
-            apply_loads(&mut self.world, &self.loaded, on, &s, &self.rotors, &loads, &self.options);
-            if let Some(air) = &self.air {
-                let motion = self.root_motion();
-                let centre = (self.all[1], centre_of_mass(&self.world, self.all[1]));
-                let (thrust, wind_G) = (&loads.thrust, &input.wind_G);
-                apply_air(
-                    &mut self.world,
-                    on,
-                    centre,
-                    &s,
-                    &motion,
-                    (air, &self.rotors),
-                    thrust,
-                    wind_G,
-                    &self.options,
-                );
-            }
-            self.world.step();
-        }
-    }
-}
-
 /// The centre of mass of `body` in {G}, from its current pose.
 fn centre_of_mass(world: &PhysicsWorld, body: RigidBodyHandle) -> Vector3<f64> {
     let rb = &world.bodies[body];
     vec_to_na(rb.position().transform_point(rb.mass_properties().local_mprops.local_com))
 }
 
-impl WeldedModel {
-    /// The root's motion from the generalized velocity (the link bodies'
-    /// own velocities are a substep stale): the velocity of the root's
-    /// origin R (the composite CoG) and the angular velocity, in {G}.
-    fn root_motion(&self) -> Motion {
-        let link = self.world.multibody_joints.rigid_body_link(self.root).expect("root is in a multibody");
-        let mb = self.world.multibody_joints.get_multibody(link.multibody).expect("multibody exists");
-        let gv = mb.generalized_velocity();
-        Motion {
-            p_GX_G: vec_to_na(mb.root().local_to_world().translation),
-            v_GX_G: Vector3::new(gv[0], gv[1], gv[2]),
-            w_GB_G: Vector3::new(gv[3], gv[4], gv[5]),
-        }
-    }
-
-    /// The pose and velocities of the tree for the state of O.
-    fn place(&mut self, state: &BodyState) {
-        let (v_GR_G, w_GB_G) = engine_velocities(state, &self.p_OR_B, &self.options);
+impl Layout for Welded {
+    fn place(&self, world: &mut PhysicsWorld, state: &BodyState, options: &MultibodyOptions) {
+        let (v_GR_G, w_GB_G) = engine_velocities(state, &self.p_OR_B, options);
         let p_GR_G = state.p_GO_G + state.q_GB * self.p_OR_B;
         let root = self.root;
-        self.world.bodies[root]
+        world.bodies[root]
             .set_position(Pose::from_parts(vec_to_glam(&p_GR_G), rot_to_glam(&state.q_GB)), true);
-        let link = *self.world.multibody_joints.rigid_body_link(root).expect("root in multibody");
-        let mb = self.world.multibody_joints.get_multibody_mut(link.multibody).expect("multibody");
-        mb.forward_kinematics(&self.world.bodies, true);
-        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        let link = *world.multibody_joints.rigid_body_link(root).expect("root in multibody");
+        let mb = world.multibody_joints.get_multibody_mut(link.multibody).expect("multibody");
+        mb.forward_kinematics(&world.bodies, true);
+        mb.update_rigid_bodies(&mut world.bodies, true);
         // Builder velocities of multibody links are ignored: set the
         // generalized velocity (root: CoM velocity, then angular).
         let mut gv = mb.generalized_velocity_mut();
@@ -275,36 +173,51 @@ impl WeldedModel {
     }
 
     /// The state of O from the root's pose and generalized velocity.
-    fn read(&self) -> BodyState {
-        let link = self.world.multibody_joints.rigid_body_link(self.root).expect("root is in a multibody");
-        let mb = self.world.multibody_joints.get_multibody(link.multibody).expect("multibody exists");
+    fn read(&self, world: &PhysicsWorld, options: &MultibodyOptions) -> BodyState {
+        let link = world.multibody_joints.rigid_body_link(self.root).expect("root is in a multibody");
+        let mb = world.multibody_joints.get_multibody(link.multibody).expect("multibody exists");
         let pose = mb.root().local_to_world();
         let q_GB = rot_to_na(pose.rotation);
         // Link velocities are a substep stale after a step: read the
         // generalized velocity (root: linear velocity of its centre of
         // mass, then angular velocity, both in {G}).
-        let (v_GR_G, w_GB_G) = if self.options.uses(Workaround::GeneralizedVelocity) {
+        let (v_GR_G, w_GB_G) = if options.uses(Workaround::GeneralizedVelocity) {
             let gv = mb.generalized_velocity();
             (Vector3::new(gv[0], gv[1], gv[2]), Vector3::new(gv[3], gv[4], gv[5]))
         } else {
-            let rb = &self.world.bodies[self.root];
+            let rb = &world.bodies[self.root];
             (vec_to_na(rb.linvel()), vec_to_na(rb.angvel()))
         };
         let p_GR_G = vec_to_na(pose.translation);
-        state_of_o(p_GR_G - q_GB * self.p_OR_B, q_GB, v_GR_G, w_GB_G, &self.p_OR_B, &self.options)
-    }
-}
-
-impl VehiclePlant for WeldedModel {
-    fn vehicle(&self) -> &Vehicle {
-        &self.vehicle
+        state_of_o(p_GR_G - q_GB * self.p_OR_B, q_GB, v_GR_G, w_GB_G, &self.p_OR_B, options)
     }
 
-    fn carry(&mut self, next: &Vehicle, state: &BodyState) {
-        let lag = self.lag;
-        *self = WeldedModel::new(next, self.options);
-        self.place(state);
-        // The motors carry on as they were.
-        self.lag = lag;
+    /// Each rotor's load on its propeller body, the body drag on the
+    /// centre's, about that body's centre of mass from its current pose.
+    fn acting(&self, world: &PhysicsWorld, _: &BodyState) -> Acting {
+        let at = |body: RigidBodyHandle| (body, centre_of_mass(world, body));
+        Acting { rotor: self.propellers.map(at), centre: at(self.all[1]) }
+    }
+
+    /// The root's motion from the generalized velocity (the link bodies'
+    /// own velocities are a substep stale): the velocity of the root's
+    /// origin R (the composite CoG) and the angular velocity, in {G}.
+    fn motion(&self, world: &PhysicsWorld, _: &BodyState) -> Motion {
+        let link = world.multibody_joints.rigid_body_link(self.root).expect("root is in a multibody");
+        let mb = world.multibody_joints.get_multibody(link.multibody).expect("multibody exists");
+        let gv = mb.generalized_velocity();
+        Motion {
+            p_GX_G: vec_to_na(mb.root().local_to_world().translation),
+            v_GX_G: Vector3::new(gv[0], gv[1], gv[2]),
+            w_GB_G: Vector3::new(gv[3], gv[4], gv[5]),
+        }
+    }
+
+    fn loaded(&self) -> &[RigidBodyHandle] {
+        &self.loaded
+    }
+
+    fn bodies(&self) -> &[RigidBodyHandle] {
+        &self.all
     }
 }

@@ -89,26 +89,8 @@ mod tests {
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
-    /// A central difference's error: truncation ~h^2 |third derivative|
-    /// plus rounding ~1e-16/h; both far below this here.
-    const CENTRAL_DIFFERENCE: f64 = 1e-7;
-
     /// Rounding of `a - 2 pi k` for |a| <= 100: a few ulps of 100.
     const WRAP_RESIDUAL: f64 = 1e-12;
-    /// Two compositions of three rotations: a few ulps, rad.
-    const COMPOSITION_RAD: f64 = 1e-12;
-    /// Extraction by asin/atan2 up to |theta| = 1.5, where asin's slope
-    /// 1/cos(theta) ~ 14 amplifies the rounding of the matrix entries: well
-    /// below 1e-12 in practice; 1e-9 leaves room near the edge, rad.
-    const EXTRACTION_RAD: f64 = 1e-9;
-    /// Rounding of the Euler-rate map, amplified by 1/cos(theta) <= 6 near
-    /// the edges of the drawn range, rad/s.
-    const RATE_ROUNDING: f64 = 1e-12;
-    /// A product of two cosines, and a rotated velocity of order 10 m/s: a
-    /// few ulps.
-    const PRODUCT_ROUNDING: f64 = 1e-14;
-    /// See [`PRODUCT_ROUNDING`], m/s (values of order 10).
-    const VELOCITY_ROUNDING: f64 = 1e-13;
 
     proptest! {
         /// The wrapped angle lies in (-pi, pi] and differs from the input by
@@ -135,6 +117,12 @@ mod tests {
         /// convention, and extraction inverts it away from the singularity.
         #[test]
         fn euler_round_trip(phi in -3.1f64..3.1, theta in -1.5f64..1.5, psi in -3.1f64..3.1) {
+            /// Two compositions of three rotations: a few ulps, rad.
+            const COMPOSITION_RAD: f64 = 1e-12;
+            /// Extraction by asin/atan2 up to |theta| = 1.5, where asin's slope
+            /// 1/cos(theta) ~ 14 amplifies the rounding of the matrix entries: well
+            /// below 1e-12 in practice; 1e-9 leaves room near the edge, rad.
+            const EXTRACTION_RAD: f64 = 1e-9;
             let e = EulerAngles { phi, theta, psi };
             let q = rotation_from_euler(&e);
             let q_na = UnitQuaternion::from_euler_angles(phi, theta, psi);
@@ -152,6 +140,9 @@ mod tests {
             phi in -1.0f64..1.0, theta in -1.0f64..1.0, psi in -3.0f64..3.0,
             p in -2.0f64..2.0, q in -2.0f64..2.0, r in -2.0f64..2.0,
         ) {
+            /// A central difference's error: truncation ~h^2 |third derivative|
+            /// plus rounding ~1e-16/h; both far below this here.
+            const CENTRAL_DIFFERENCE: f64 = 1e-7;
             let e = EulerAngles { phi, theta, psi };
             let w = Vector3::new(p, q, r);
             let h = 1e-6;
@@ -174,6 +165,14 @@ mod tests {
             phi in -1.4f64..1.4, theta in -1.4f64..1.4, psi in -3.0f64..3.0,
             w in prop::array::uniform3(-5.0f64..5.0), v in prop::array::uniform3(-5.0f64..5.0),
         ) {
+            /// Rounding of the Euler-rate map, amplified by 1/cos(theta) <= 6 near
+            /// the edges of the drawn range, rad/s.
+            const RATE_ROUNDING: f64 = 1e-12;
+            /// A product of two cosines, and a rotated velocity of order 10 m/s: a
+            /// few ulps.
+            const PRODUCT_ROUNDING: f64 = 1e-14;
+            /// See [`PRODUCT_ROUNDING`], m/s (values of order 10).
+            const VELOCITY_ROUNDING: f64 = 1e-13;
             let e = EulerAngles { phi, theta, psi };
             let s = crate::BodyState::from_euler(nalgebra::Vector3::zeros(), e, v.into(), w.into());
             let a = s.attitude();

@@ -26,6 +26,14 @@ pub trait ControllerKind: Send + Sync + 'static {
     /// `[controller.settings]`.
     fn default_settings(&self) -> Self::Settings;
 
+    /// Why a scenario must write `[controller.settings]` for it (an outside
+    /// controller's command), if it must: a scenario without the section
+    /// is then an error at `controller.settings` with these words; by
+    /// default, none ([`ControllerKind::default_settings`] serve).
+    fn needs_settings(&self) -> Option<&str> {
+        None
+    }
+
     /// The scenario's `[controller.settings]`, parsed and validated (`cx`
     /// names the section `controller.settings`).
     fn parse_settings(
@@ -215,6 +223,7 @@ impl<C: ControllerKind> BoundController for Bound<C> {
 pub(crate) trait RegisteredController: Send + Sync {
     fn name(&self) -> &str;
     fn defaults(&self) -> ConfiguredController;
+    fn needs_settings(&self) -> Option<&str>;
     fn parse(
         &self,
         section: &toml::Value,
@@ -230,6 +239,9 @@ impl<C: ControllerKind> RegisteredController for Arc<C> {
         ConfiguredController {
             bound: Arc::new(Bound { kind: Arc::clone(self), settings: self.default_settings() }),
         }
+    }
+    fn needs_settings(&self) -> Option<&str> {
+        ControllerKind::needs_settings(&**self)
     }
     fn parse(
         &self,

@@ -403,7 +403,10 @@ impl Registry {
             })?,
         };
         match section {
-            None => Ok(registered.defaults()),
+            None => match registered.needs_settings() {
+                Some(why) => Err(Fields::file(origin).invalid("controller.settings", why)),
+                None => Ok(registered.defaults()),
+            },
             Some(section) => {
                 let cx = SectionContext { origin, section: "controller.settings".into(), plausible, ts };
                 registered.parse(section, &cx)

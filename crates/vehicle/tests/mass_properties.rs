@@ -7,32 +7,21 @@ use quadcog_input::{Fields, from_toml_str};
 use quadcog_vehicle::mass::point_inertia;
 use quadcog_vehicle::{PAYLOAD_PART_NAME, PartRole, Payload, ShapeSpec, Vehicle, VehicleSpec};
 
-/// Paper Table IV totals: Ixx = Iyy = 0.0222, Izz = 0.0510 kg m^2. The paper
-/// leaves out the propellers and the motors' own inertia; docs/model.md
-/// section 2 says the parts reproduce the table to about 1 %.
-const TABLE_IV_RELATIVE: f64 = 0.01;
-/// Paper eq. 12 ignores that the unloaded CoG is 0.15 mm above O
-/// (propellers at z = +0.02); 0.2 mm is that offset with a margin.
-const EQ12_ABS_M: f64 = 2e-4;
 /// Summation of eleven terms in another order: a few ulps of the largest
 /// term, relative.
 const REORDER_RELATIVE: f64 = 1e-13;
-/// A sum of eleven masses against its decimal value: a few ulps, relative.
-const SUM_RELATIVE: f64 = 1e-12;
 /// Quantities of order 1e-4 (the unloaded CoG) or differences of sums of
 /// order 0.05 (which lose about 1e-17): one ulp of a unit-sized value.
 const ABSOLUTE_ROUNDING: f64 = 1e-15;
-/// Moving an inertia to the CoG and back: a few ulps, relative.
-const PARALLEL_AXIS_RELATIVE: f64 = 1e-14;
-/// The lateral payload's products of inertia about O are real: m x y
-/// = 0.2 * 0.02 * 0.03 = 1.2e-4 and m y z = 9e-4 kg m^2, far above these
-/// thresholds (a precondition, not a tolerance).
-const REAL_PRODUCT_XY: f64 = 1e-5;
-/// See [`REAL_PRODUCT_XY`].
-const REAL_PRODUCT_YZ: f64 = 1e-4;
 
 #[test]
 fn unloaded_vehicle_matches_table_iv() {
+    /// Paper Table IV totals: Ixx = Iyy = 0.0222, Izz = 0.0510 kg m^2. The paper
+    /// leaves out the propellers and the motors' own inertia; docs/model.md
+    /// section 2 says the parts reproduce the table to about 1 %.
+    const TABLE_IV_RELATIVE: f64 = 0.01;
+    /// A sum of eleven masses against its decimal value: a few ulps, relative.
+    const SUM_RELATIVE: f64 = 1e-12;
     let mp = Vehicle::paper().mass_properties();
     assert_relative_eq!(mp.mass, 1.61, max_relative = SUM_RELATIVE);
     for (i, paper) in [0.0222, 0.0222, 0.0510].into_iter().enumerate() {
@@ -51,6 +40,9 @@ fn unloaded_vehicle_matches_table_iv() {
 
 #[test]
 fn paper_payloads_match_eq_12() {
+    /// Paper eq. 12 ignores that the unloaded CoG is 0.15 mm above O
+    /// (propellers at z = +0.02); 0.2 mm is that offset with a margin.
+    const EQ12_ABS_M: f64 = 2e-4;
     let vehicle = Vehicle::paper();
     for (m_o, l_o) in [
         (0.1, Vector3::new(0.02, 0.0, -0.15)),
@@ -70,6 +62,14 @@ fn paper_payloads_match_eq_12() {
 
 #[test]
 fn inertia_about_cog_and_origin_are_consistent() {
+    /// Moving an inertia to the CoG and back: a few ulps, relative.
+    const PARALLEL_AXIS_RELATIVE: f64 = 1e-14;
+    /// The lateral payload's products of inertia about O are real: m x y
+    /// = 0.2 * 0.02 * 0.03 = 1.2e-4 and m y z = 9e-4 kg m^2, far above these
+    /// thresholds (a precondition, not a tolerance).
+    const REAL_PRODUCT_XY: f64 = 1e-5;
+    /// See [`REAL_PRODUCT_XY`].
+    const REAL_PRODUCT_YZ: f64 = 1e-4;
     let payload = Payload::new(0.2, Vector3::new(0.02, 0.03, -0.15)).unwrap();
     let mp = Vehicle::paper().with_payload(&payload).mass_properties();
     let back = mp.I_C_B + point_inertia(&mp.p_OC_B) * mp.mass;

@@ -1,5 +1,6 @@
 //! A scenario's path (`[reference] path`), checked: finite, positive
-//! sizes and times, waypoints in time order, and plausible in reach.
+//! sizes and times, waypoints in time order, a flip of at least ten
+//! ticks, and plausible in reach.
 
 use super::*;
 
@@ -61,6 +62,29 @@ pub(super) fn path(
                 out.push(Waypoint { at: when, position: reach(&format!("{name}.position"), w.position)? });
             }
             PathKind::MinimumJerk { waypoints: out }
+        }
+        PathSpec::Flip { position, start, duration, thrust } => {
+            // A turn in fewer ticks than this is no longer a reference
+            // the loop can follow: the attitude would move by more than a
+            // radian a tick.
+            const MIN_FLIP_TICKS: f64 = 10.0;
+            let duration = f.positive(&at("duration"), *duration)?;
+            if duration < MIN_FLIP_TICKS * ts {
+                return Err(f.invalid(
+                    &at("duration"),
+                    format!(
+                        "{} s is fewer than {MIN_FLIP_TICKS} controller periods ({} s)",
+                        short(duration),
+                        short(MIN_FLIP_TICKS * ts)
+                    ),
+                ));
+            }
+            PathKind::Flip {
+                position: reach("position", *position)?,
+                start: time("start", *start)?,
+                duration,
+                thrust: f.positive(&at("thrust"), *thrust)?,
+            }
         }
     };
     Ok(FlightPath { kind, ts })

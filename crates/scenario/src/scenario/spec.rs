@@ -130,6 +130,20 @@ pub enum PathSpec {
         /// The waypoints, in time order.
         waypoints: Vec<WaypointSpec>,
     },
+    /// A flip: held at `position`, one whole roll from `start` in
+    /// `duration` s under `thrust` times the nominal weight, held again.
+    Flip {
+        /// Where O is held.
+        #[serde(deserialize_with = "quadcog_input::exact::array")]
+        position: [f64; 3],
+        /// When the turn starts, s.
+        start: f64,
+        /// How long it lasts, s.
+        duration: f64,
+        /// The collective thrust during the turn, a fraction of the
+        /// nominal weight.
+        thrust: f64,
+    },
 }
 
 /// One waypoint as written.

@@ -1,0 +1,382 @@
+//! A controller in a process of its own (docs/controllers.md): the way an
+//! autopilot's software-in-the-loop build is attached. The lockstep
+//! protocol's controller role, version [`CONTROLLER_PROTOCOL`]: quadcog
+//! starts the program at a run's first tick, writes its **hello** line
+//! (`{"protocol", "role": "controller", "controller", "ts",
+//! "nominal_mass", "gravity", "arm_length", "inertia", "actuator",
+//! "gains", "parameters"}`), reads its **welcome** line (`{"protocol",
+//! "role": "controller", "name", "version"}`), then, each tick, sends a
+//! tick frame ([`TICK_LEN`] f64) and reads the demand ([`DEMAND_LEN`]
+//! f64); a mass frame tells it of a payload's grasp or release. At the
+//! run's end its input is closed.
+//!
+//! A scenario names it `[controller] kind = "process"` with
+//! `[controller.settings] command = [...]` (a path with a '/' relative to
+//! the scenario's folder, where it runs), `timeout` (s, the longest wait
+//! for one answer) and `parameters` (a table handed over in the hello).
+//! Whatever fails (it cannot start, stalls past its timeout, crashes,
+//! answers what the protocol does not allow) is the run's fault at that
+//! tick, in one line ([`ControlLaw::fault`]).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use quadcog_controller::{
+    AttitudeReference, ControlLaw, ControllerConfig, Demand, Measurement, MixerKind, PidGains, Reference,
+};
+use quadcog_input::FieldError;
+use quadcog_plant::EulerAngles;
+use quadcog_registry::{ControllerKind, SectionContext};
+use serde::Deserialize;
+
+use crate::process::{Launch, Link, LinkError};
+use crate::protocol::{CLEAR, CONTROLLER_PROTOCOL, DEMAND_LEN, MASS, MASS_LEN, TICK, TICK_LEN};
+
+/// The kind's name, as `[controller] kind` writes it.
+pub const PROCESS_NAME: &str = "process";
+
+/// Default of `timeout`, s: the longest wait for one answer (the first
+/// includes the program's start: a Python interpreter's import of numpy
+/// takes a second or two on this machine kind).
+pub const DEFAULT_CONTROLLER_TIMEOUT: f64 = 30.0;
+
+/// Longest `timeout` a scenario may set, s.
+const MAX_TIMEOUT: f64 = 3600.0;
+
+/// The settings of an outside controller, as a scenario's
+/// `[controller.settings]` writes them.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SettingsFile {
+    command: Vec<String>,
+    timeout: Option<f64>,
+    #[serde(default)]
+    parameters: toml::Table,
+}
+
+/// An outside controller's validated settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProcessSettings {
+    /// The program and its arguments (the program resolved against the
+    /// scenario's folder when it holds a '/').
+    pub command: Vec<String>,
+    /// Where it runs: the scenario's folder.
+    pub dir: PathBuf,
+    /// Longest wait for one answer, s.
+    pub timeout: f64,
+    /// The table handed over in the hello, as JSON.
+    pub parameters: serde_json::Value,
+    /// The scenario file that names it.
+    pub file: PathBuf,
+}
+
+/// A controller in a process of its own, as the registry holds it.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ProcessController;
+
+impl ControllerKind for ProcessController {
+    type Settings = ProcessSettings;
+
+    fn name(&self) -> &str {
+        PROCESS_NAME
+    }
+
+    fn default_settings(&self) -> ProcessSettings {
+        ProcessSettings {
+            command: Vec::new(),
+            dir: PathBuf::new(),
+            timeout: DEFAULT_CONTROLLER_TIMEOUT,
+            parameters: serde_json::Value::Null,
+            file: PathBuf::new(),
+        }
+    }
+
+    fn needs_settings(&self) -> Option<&str> {
+        Some("an outside controller needs its command: [controller.settings] command = [\"program\", ...]")
+    }
+
+    fn parse_settings(
+        &self,
+        section: &toml::Value,
+        cx: &SectionContext<'_>,
+    ) -> Result<ProcessSettings, FieldError> {
+        let file: SettingsFile = cx.deserialize(section)?;
+        if file.command.first().is_none_or(|p| p.is_empty()) {
+            return Err(cx.invalid("command", "names no program"));
+        }
+        let timeout = file.timeout.unwrap_or(DEFAULT_CONTROLLER_TIMEOUT);
+        if !(timeout.is_finite() && timeout > 0.0 && timeout <= MAX_TIMEOUT) {
+            return Err(cx.invalid("timeout", format!("{timeout} s: must be in (0, {MAX_TIMEOUT}] s")));
+        }
+        let parameters = serde_json::to_value(&file.parameters)
+            .map_err(|e| cx.invalid("parameters", format!("cannot be handed over as JSON: {e}")))?;
+        let folder = cx.origin.parent().unwrap_or(Path::new("."));
+        let dir = std::path::absolute(if folder.as_os_str().is_empty() { Path::new(".") } else { folder })
+            .unwrap_or_else(|_| folder.to_path_buf());
+        Ok(ProcessSettings { command: file.command, dir, timeout, parameters, file: cx.origin.to_path_buf() })
+    }
+
+    fn default_mixer(&self) -> MixerKind {
+        MixerKind::Vehicle
+    }
+
+    fn build(&self, config: &ControllerConfig, settings: &ProcessSettings) -> Box<dyn ControlLaw> {
+        Box::new(ProcessLaw {
+            settings: Arc::new(settings.clone()),
+            config: *config,
+            link: None,
+            fault: None,
+            tick: 0,
+            welcomed: None,
+        })
+    }
+}
+
+/// The law of one run: its process, started at the first tick.
+struct ProcessLaw {
+    settings: Arc<ProcessSettings>,
+    config: ControllerConfig,
+    link: Option<Link>,
+    /// Why it could not give its last demand.
+    fault: Option<String>,
+    /// The next tick's number.
+    tick: u64,
+    /// The name and version its welcome gave.
+    welcomed: Option<String>,
+}
+
+impl std::fmt::Debug for ProcessLaw {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ProcessLaw")
+            .field("command", &self.settings.command)
+            .field("tick", &self.tick)
+            .finish()
+    }
+}
+
+/// The welcome of an outside controller.
+#[derive(Debug, Deserialize)]
+struct Welcome {
+    protocol: u32,
+    role: String,
+    /// Its name and version, for the messages.
+    name: String,
+    version: String,
+}
+
+impl ProcessLaw {
+    /// The command as the messages name it (with the name and version it
+    /// welcomed with).
+    fn program(&self) -> String {
+        let program = self.settings.command.join(" ");
+        match &self.welcomed {
+            Some(w) => format!("{program} ({w})"),
+            None => program,
+        }
+    }
+
+    fn launch(&self) -> Launch {
+        let command = &self.settings.command;
+        let p = Path::new(&command[0]);
+        let program =
+            if command[0].contains('/') && p.is_relative() { self.settings.dir.join(p) } else { p.into() };
+        Launch {
+            program,
+            args: command[1..].to_vec(),
+            dir: self.settings.dir.clone(),
+            timeout: self.settings.timeout,
+            file: self.settings.file.clone(),
+            timeout_set_in: "[controller.settings]",
+        }
+    }
+
+    /// The hello line.
+    fn hello(&self) -> String {
+        let c = &self.config;
+        let gains = |k: &PidGains| serde_json::json!({"kp": k.kp, "ki": k.ki, "kd": k.kd});
+        let g = c.gains();
+        let a = c.actuator();
+        let i = c.inertia();
+        let inertia = [0, 1, 2].map(|r| [i[(r, 0)], i[(r, 1)], i[(r, 2)]]);
+        serde_json::json!({
+            "protocol": CONTROLLER_PROTOCOL,
+            "role": "controller",
+            "controller": PROCESS_NAME,
+            "ts": c.ts(),
+            "nominal_mass": c.nominal_mass(),
+            "gravity": c.gravity(),
+            "arm_length": c.arm_length(),
+            "inertia": inertia,
+            "actuator": {"a": a.a, "b": a.b, "c": a.c, "d": a.d, "v_min": a.v_min, "v_max": a.v_max},
+            "gains": {"altitude": gains(&g.altitude), "roll": gains(&g.roll), "pitch": gains(&g.pitch), "yaw": gains(&g.yaw)},
+            "parameters": self.settings.parameters,
+        })
+        .to_string()
+    }
+
+    /// Its process, started and welcomed.
+    fn started(&mut self) -> Result<&mut Link, LinkError> {
+        if self.link.is_none() {
+            let mut link = Link::spawn(&self.launch(), None)?;
+            link.send_with_line(&[], &self.hello()).map_err(|e| at("its hello", e))?;
+            let line = link.welcome_line().map_err(|e| at("its welcome", e))?;
+            let welcome: Welcome = serde_json::from_str(&line).map_err(|e| {
+                LinkError::Protocol(format!(
+                    "welcomed with {line:?}, not the controller role's welcome ({e})"
+                ))
+            })?;
+            if welcome.protocol != CONTROLLER_PROTOCOL || welcome.role != "controller" {
+                return Err(LinkError::Protocol(format!(
+                    "welcomed as {:?} of protocol {} (quadcog speaks the controller role of protocol {CONTROLLER_PROTOCOL})",
+                    welcome.role, welcome.protocol
+                )));
+            }
+            self.welcomed = Some(format!("{} {}", welcome.name, welcome.version));
+            self.link = Some(link);
+        }
+        Ok(self.link.as_mut().expect("started"))
+    }
+
+    fn tick_frame(&self, r: &Reference, m: &Measurement, pilot: Option<&EulerAngles>) -> [f64; TICK_LEN] {
+        let (e, w, b) = (&m.euler, &m.euler_rates, &m.body);
+        let q = b.q_GB.quaternion();
+        let p = pilot.copied().unwrap_or_default();
+        let (attitude, a) = match &r.attitude {
+            Some(a) => (1.0, *a),
+            None => (0.0, AttitudeReference::none()),
+        };
+        let qd = a.q_GBd.quaternion();
+        [
+            TICK,
+            self.tick as f64,
+            m.z,
+            m.z_dot,
+            e.phi,
+            e.theta,
+            e.psi,
+            w.phi_dot,
+            w.theta_dot,
+            w.psi_dot,
+            m.cos_phi_cos_theta,
+            b.p_GO_G.x,
+            b.p_GO_G.y,
+            b.p_GO_G.z,
+            q.w,
+            q.i,
+            q.j,
+            q.k,
+            b.v_GO_B.x,
+            b.v_GO_B.y,
+            b.v_GO_B.z,
+            b.w_GB_B.x,
+            b.w_GB_B.y,
+            b.w_GB_B.z,
+            r.z,
+            r.phi,
+            r.theta,
+            r.psi,
+            r.x,
+            r.y,
+            r.v_G.x,
+            r.v_G.y,
+            r.v_G.z,
+            r.a_G.x,
+            r.a_G.y,
+            r.a_G.z,
+            if pilot.is_some() { 1.0 } else { 0.0 },
+            p.phi,
+            p.theta,
+            p.psi,
+            attitude,
+            qd.w,
+            qd.i,
+            qd.j,
+            qd.k,
+            a.w_d.x,
+            a.w_d.y,
+            a.w_d.z,
+            a.w_d_dot.x,
+            a.w_d_dot.y,
+            a.w_d_dot.z,
+            a.thrust,
+        ]
+    }
+
+    fn ask(&mut self, frame: &[f64; TICK_LEN]) -> Result<[f64; DEMAND_LEN], LinkError> {
+        let link = self.started()?;
+        link.write(&frame.map(f64::to_le_bytes).concat())?;
+        link.answer::<DEMAND_LEN>()
+    }
+
+    /// Sends a frame that has no answer, if the process is started.
+    fn tell(&mut self, values: &[f64]) {
+        if self.fault.is_some() {
+            return;
+        }
+        if let Some(link) = self.link.as_mut()
+            && let Err(e) = link.send(values)
+        {
+            self.fault = Some(format!("{}: {e}", self.program()));
+        }
+    }
+}
+
+/// `error` at a moment of the handshake.
+fn at(when: &'static str, error: LinkError) -> LinkError {
+    LinkError::At { when, error: Box::new(error) }
+}
+
+/// A demand that is not one: the run stops at it with the law's fault.
+const NO_DEMAND: Demand = Demand { thrust: f64::NAN, tau_x: f64::NAN, tau_y: f64::NAN, tau_z: f64::NAN };
+
+impl ControlLaw for ProcessLaw {
+    fn name(&self) -> &str {
+        PROCESS_NAME
+    }
+
+    fn demand(&mut self, reference: &Reference, sensed: &Measurement, pilot: Option<&EulerAngles>) -> Demand {
+        if self.fault.is_some() {
+            return NO_DEMAND;
+        }
+        let frame = self.tick_frame(reference, sensed, pilot);
+        self.tick += 1;
+        match self.ask(&frame) {
+            Ok([thrust, tau_x, tau_y, tau_z]) => Demand { thrust, tau_x, tau_y, tau_z },
+            Err(e) => {
+                self.fault = Some(format!("{} {e}", self.program()));
+                self.link = None;
+                NO_DEMAND
+            }
+        }
+    }
+
+    fn set_nominal_mass(&mut self, mass: f64) {
+        if let Ok(config) = self.config.with_nominal_mass(mass) {
+            self.config = config;
+            let frame: [f64; MASS_LEN] = [MASS, mass];
+            self.tell(&frame);
+        }
+    }
+
+    fn reset(&mut self) {
+        self.tick = 0;
+        self.tell(&[CLEAR]);
+    }
+
+    fn fault(&self) -> Option<String> {
+        self.fault.clone()
+    }
+
+    /// A copy that starts a process of its own at its first tick: the
+    /// state of a process cannot be copied.
+    fn boxed_clone(&self) -> Box<dyn ControlLaw> {
+        Box::new(ProcessLaw {
+            settings: Arc::clone(&self.settings),
+            config: self.config,
+            link: None,
+            fault: None,
+            tick: 0,
+            welcomed: None,
+        })
+    }
+}
