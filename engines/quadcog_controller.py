@@ -52,6 +52,10 @@ class Controller:
 
     name = "controller"
     version = "0"
+    # "demand": `demand` returns (thrust, tau_x, tau_y, tau_z), mixed by the
+    # scenario's mixer; "voltages": it returns the four motor voltages, V,
+    # which quadcog clamps but does not mix (an autopilot's motor outputs).
+    output = "demand"
 
     def __init__(self, hello):
         self.hello = hello
@@ -62,7 +66,8 @@ class Controller:
         self.parameters = hello.get("parameters") or {}
 
     def demand(self, tick, m, r, pilot):
-        """The demand at this tick: (thrust, tau_x, tau_y, tau_z)."""
+        """The answer at this tick: (thrust, tau_x, tau_y, tau_z), or with
+        `output = "voltages"` the four motor voltages."""
         raise NotImplementedError
 
     def set_mass(self, mass):
@@ -112,7 +117,13 @@ def serve(make):
     if hello.get("role") != "controller" or hello.get("protocol") != PROTOCOL:
         sys.exit(f"not the controller role of protocol {PROTOCOL}: {hello.get('role')} {hello.get('protocol')}")
     controller = make(hello)
-    welcome = {"protocol": PROTOCOL, "role": "controller", "name": controller.name, "version": controller.version}
+    welcome = {
+        "protocol": PROTOCOL,
+        "role": "controller",
+        "name": controller.name,
+        "version": controller.version,
+        "output": controller.output,
+    }
     stdout.write((json.dumps(welcome) + "\n").encode())
     stdout.flush()
     while True:

@@ -280,6 +280,29 @@ fn an_outside_controller_flies_to_the_bit_as_the_same_law_in_rust() {
     assert_eq!(verdict(&slip.apply(&s).expect("applies")).outcome(), Outcome::Fail, "{SLIP} outside");
 }
 
+/// An outside controller that answers motor voltages (an autopilot's motor
+/// outputs: `examples/outside_controller/pd_motors.py`, the PD mixed in
+/// Python through the paper's mixer) flies to the bit as the Rust PD under
+/// the paper's mixer: quadcog clamps its voltages and does not mix them.
+#[test]
+fn an_outside_controller_that_commands_the_motors_flies_as_the_same_law_and_mixer_in_rust() {
+    let registry = Arc::new(adding_a_controller::registry());
+    let paper_mixer =
+        "[controller]\nkind = \"pd\"\nmixer = \"paper\"\n\n[controller.settings]\nscale = 1.0\n";
+    let rust = one_run(&scenario(&registry, paper_mixer).expect("the PD under the paper's mixer"));
+    let motors = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/outside_controller/pd_motors.py");
+    let section = outside(&["python3", motors], 30.0, "")
+        .replace("kind = \"process\"", "kind = \"process\"\nmixer = \"paper\"");
+    let s = scenario(&registry, &section).expect("resolves");
+    let run = one_run(&s);
+    assert_eq!(run.diverged, None);
+    assert_eq!(run.trajectory.samples, rust.trajectory.samples, "the motors' voltages fly as the Rust PD's");
+    assert!(
+        run.trajectory.commands.iter().any(|c| c != &run.trajectory.commands[0]),
+        "it commanded something"
+    );
+}
+
 /// A controller program written for the test into `dir`: the example's PD
 /// until tick `at`, then `then` (Python statements).
 fn faulty(dir: &std::path::Path, name: &str, at: u64, then: &str) -> String {

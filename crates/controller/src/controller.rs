@@ -81,7 +81,13 @@ impl Controller {
     #[inline]
     pub fn tick(&mut self, reference: &Reference, m: &Measurement) -> ControlOutput {
         let demand = self.law.demand(reference, m, None);
-        self.mix(&demand)
+        match self.law.motor_voltages() {
+            None => self.mix(&demand),
+            Some(v) => {
+                let a = &self.actuator;
+                self.output(&self.mixer.demand_of(&v, a), v, v.map(|v| Clamp::of(v, a)))
+            }
+        }
     }
 
     /// One controller tick that applies a pilot's decisions instead of its
@@ -97,7 +103,10 @@ impl Controller {
         pilot: &EulerAngles,
     ) -> ControlOutput {
         let demand = self.law.demand(reference, m, Some(pilot));
-        self.mix_following(&demand, clamps)
+        match self.law.motor_voltages() {
+            None => self.mix_following(&demand, clamps),
+            Some(v) => self.output(&self.mixer.demand_of(&v, &self.actuator), v, *clamps),
+        }
     }
 
     /// The mixer, the voltage clamp and the actuator model.
@@ -293,6 +302,27 @@ mod tests {
             .replace("joint = [-0.285, 0.0, 0.02]", "joint = [-0.2015254, 0.2015254, 0.02]")
             .replace("joint = [0.0, 0.285, 0.02]", "joint = [0.2015254, 0.2015254, 0.02]");
         Vehicle::from_toml_str(&text, "x.toml").expect("an x vehicle")
+    }
+
+    proptest! {
+        /// Each mixer's forward map undoes it: the demand of the voltages
+        /// it asks for is the demand, to the rounding of a 4x4 inverse.
+        #[test]
+        fn the_demand_of_a_mixers_voltages_is_the_demand(t in 8.0f64..24.0, tx in -0.3f64..0.3, ty in -0.3f64..0.3, tz in -0.05f64..0.05) {
+            /// Volts of order 5 through two 4x4 maps with entries of order
+            /// 1 to 10: a few ulps of the thrust.
+            const ROUND_TRIP: f64 = 1e-11;
+            let d = Demand { thrust: t, tau_x: tx, tau_y: ty, tau_z: tz };
+            for vehicle in [Vehicle::paper(), x_vehicle()] {
+                let config = ControllerConfig::paper(&vehicle);
+                let a = config.actuator();
+                for mixer in [Mixer::paper(config.arm_length(), a), Mixer::of_vehicle(&vehicle).expect("inverts")] {
+                    let back = mixer.demand_of(&mixer.unclamped(&d, a), a);
+                    let err = [back.thrust - t, back.tau_x - tx, back.tau_y - ty, back.tau_z - tz];
+                    prop_assert!(err.iter().all(|e| e.abs() < ROUND_TRIP), "{mixer:?}: {back:?} for {d:?}");
+                }
+            }
+        }
     }
 
     /// An "x" (the paper's rotors turned 45 degrees): the allocation makes

@@ -45,6 +45,16 @@ pub trait ControlLaw: std::fmt::Debug + Send + Sync {
     /// Its state cleared: the law as built.
     fn reset(&mut self) {}
 
+    /// The motor voltages its last demand stands for, V, when the law
+    /// commands the motors itself (an autopilot's motor outputs): the
+    /// controller then flies these, unmixed, through the clamps, and
+    /// records the demand its mixer's forward map makes of them
+    /// ([`crate::Mixer::demand_of`]). A law that asks for thrust and
+    /// moments keeps the default, none.
+    fn motor_voltages(&self) -> Option<[f64; quadcog_plant::MOTOR_COUNT]> {
+        None
+    }
+
     /// Why it could not give its last demand, if it could not (an outside
     /// controller that stalled, crashed or broke its protocol): its demand
     /// is then not finite, and the run stops at that tick with these

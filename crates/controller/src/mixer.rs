@@ -139,6 +139,29 @@ impl Mixer {
         }
     }
 
+    /// The demand the voltages `v` stand for: the map the mixer inverts,
+    /// forwards (the paper's `tau_x = l (F4 - F2)`, ..., or the vehicle's
+    /// `w = M v + w0`), for a law that commands the motors itself.
+    pub fn demand_of(&self, v: &[f64; MOTOR_COUNT], a: &Actuator) -> Demand {
+        match self {
+            Mixer::Paper { inv_two_l, inv_four_k, .. } => {
+                let f = v.map(|v| a.a * v + a.b);
+                let (l, k) = (0.5 / inv_two_l, 0.25 / inv_four_k);
+                Demand {
+                    thrust: f.iter().sum(),
+                    tau_x: l * (f[3] - f[1]),
+                    tau_y: l * (f[2] - f[0]),
+                    tau_z: k * (f[1] + f[3] - f[0] - f[2]),
+                }
+            }
+            Mixer::Allocation { inverse, offset } => {
+                let nan = Matrix4::repeat(f64::NAN);
+                let w = inverse.try_inverse().unwrap_or(nan) * Vector4::from(*v) + offset;
+                Demand { thrust: w[0], tau_x: w[1], tau_y: w[2], tau_z: w[3] }
+            }
+        }
+    }
+
     /// The voltages the mixer asks for, before any clamp, V.
     #[inline]
     pub fn unclamped(&self, d: &Demand, a: &Actuator) -> [f64; MOTOR_COUNT] {

@@ -5,10 +5,12 @@
 //! (`{"protocol", "role": "controller", "controller", "ts",
 //! "nominal_mass", "gravity", "arm_length", "inertia", "actuator",
 //! "gains", "parameters"}`), reads its **welcome** line (`{"protocol",
-//! "role": "controller", "name", "version"}`), then, each tick, sends a
-//! tick frame ([`TICK_LEN`] f64) and reads the demand ([`DEMAND_LEN`]
-//! f64); a mass frame tells it of a payload's grasp or release. At the
-//! run's end its input is closed.
+//! "role": "controller", "name", "version", "output"}`), then, each
+//! tick, sends a tick frame ([`TICK_LEN`] f64) and reads its answer
+//! ([`DEMAND_LEN`] f64): the demand (`"output": "demand"`, the default),
+//! or the four motor voltages (`"voltages"`: an autopilot's motor
+//! outputs, clamped but not mixed); a mass frame tells it of a payload's
+//! grasp or release. At the run's end its input is closed.
 //!
 //! A scenario names it `[controller] kind = "process"` with
 //! `[controller.settings] command = [...]` (a path with a '/' relative to
@@ -128,6 +130,8 @@ impl ControllerKind for ProcessController {
             fault: None,
             tick: 0,
             welcomed: None,
+            output: Output::Demand,
+            voltages: None,
         })
     }
 }
@@ -143,6 +147,10 @@ struct ProcessLaw {
     tick: u64,
     /// The name and version its welcome gave.
     welcomed: Option<String>,
+    /// What its answers are, as its welcome said.
+    output: Output,
+    /// Its last answer, when it answers voltages.
+    voltages: Option<[f64; DEMAND_LEN]>,
 }
 
 impl std::fmt::Debug for ProcessLaw {
@@ -162,6 +170,22 @@ struct Welcome {
     /// Its name and version, for the messages.
     name: String,
     version: String,
+    /// What its answers are: `"demand"` (the default: thrust and moments)
+    /// or `"voltages"` (the four motor voltages, unmixed).
+    #[serde(default)]
+    output: Output,
+}
+
+/// What an outside controller's answers are.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Output {
+    /// Thrust along +z of {B}, N, and the moments about O in {B}, N m:
+    /// mixed by the scenario's mixer.
+    #[default]
+    Demand,
+    /// The four motor voltages, V: clamped, not mixed.
+    Voltages,
 }
 
 impl ProcessLaw {
@@ -232,6 +256,7 @@ impl ProcessLaw {
                 )));
             }
             self.welcomed = Some(format!("{} {}", welcome.name, welcome.version));
+            self.output = welcome.output;
             self.link = Some(link);
         }
         Ok(self.link.as_mut().expect("started"))
@@ -340,7 +365,13 @@ impl ControlLaw for ProcessLaw {
         }
         let frame = self.tick_frame(reference, sensed, pilot);
         self.tick += 1;
+        self.voltages = None;
         match self.ask(&frame) {
+            Ok(volts) if self.output == Output::Voltages => {
+                // The controller records the demand its mixer makes of them.
+                self.voltages = Some(volts);
+                NO_DEMAND
+            }
             Ok([thrust, tau_x, tau_y, tau_z]) => Demand { thrust, tau_x, tau_y, tau_z },
             Err(e) => {
                 self.fault = Some(format!("{} {e}", self.program()));
@@ -363,6 +394,10 @@ impl ControlLaw for ProcessLaw {
         self.tell(&[CLEAR]);
     }
 
+    fn motor_voltages(&self) -> Option<[f64; DEMAND_LEN]> {
+        self.voltages
+    }
+
     fn fault(&self) -> Option<String> {
         self.fault.clone()
     }
@@ -377,6 +412,8 @@ impl ControlLaw for ProcessLaw {
             fault: None,
             tick: 0,
             welcomed: None,
+            output: Output::Demand,
+            voltages: None,
         })
     }
 }
