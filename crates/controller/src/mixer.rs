@@ -30,10 +30,14 @@ fn reach(vehicle: &Vehicle) -> f64 {
 /// allocation in the units of [`MIN_ALLOCATION_CONDITION`]: 1 / sqrt 2 for
 /// a "+" or an "x" of alternating reaction signs, 0 for a singular one.
 pub fn allocation_condition(vehicle: &Vehicle) -> f64 {
-    let act = vehicle.actuator();
-    let reach = reach(vehicle);
+    condition_of(&allocation(vehicle).0, vehicle.actuator(), reach(vehicle))
+}
+
+/// [`allocation_condition`] of the allocation `m` of rotors reaching
+/// `reach` with `act`.
+fn condition_of(m: &Matrix4<f64>, act: &Actuator, reach: f64) -> f64 {
     let scale = Vector4::new(1.0 / act.a, 1.0 / (act.a * reach), 1.0 / (act.a * reach), 1.0 / act.c);
-    let singular = (Matrix4::from_diagonal(&scale) * allocation(vehicle).0).singular_values();
+    let singular = (Matrix4::from_diagonal(&scale) * m).singular_values();
     let condition = singular.min() / singular.max();
     if condition.is_finite() { condition } else { 0.0 }
 }
@@ -42,9 +46,9 @@ pub fn allocation_condition(vehicle: &Vehicle) -> f64 {
 /// vehicle's allocation (thrust in units of `a`, moments in units of `a`
 /// times the farthest rotor's reach, yaw in units of `c`) that
 /// [`Mixer::of_vehicle`] inverts. A "+" or an "x" of alternating reaction
-/// signs has 1 / sqrt 2 ([`allocation_condition`]); an allocation below 1e-6 would multiply a demand's
-/// rounding a million times, and one with two rotors on one spot or all
-/// reaction signs alike is singular (0).
+/// signs has 1 / sqrt 2 ([`allocation_condition`]); an allocation below
+/// 1e-6 would multiply a demand's rounding a million times, and one with
+/// two rotors on one spot or all reaction signs alike is singular (0).
 pub const MIN_ALLOCATION_CONDITION: f64 = 1e-6;
 
 /// Which mixer a scenario's `[controller] mixer` names.
@@ -119,7 +123,7 @@ impl Mixer {
     pub fn of_vehicle(vehicle: &Vehicle) -> Result<Self, String> {
         let (m, offset) = allocation(vehicle);
         let reach = reach(vehicle);
-        let condition = allocation_condition(vehicle);
+        let condition = condition_of(&m, vehicle.actuator(), reach);
         let inverse = m.try_inverse().filter(|_| condition >= MIN_ALLOCATION_CONDITION && reach > 0.0);
         match inverse {
             Some(inverse) if inverse.iter().all(|x| x.is_finite()) => {

@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use quadcog_controller::{
-    AttitudeReference, ControlLaw, ControllerConfig, Demand, Measurement, MixerKind, PidGains, Reference,
+    AttitudeReference, ControlLaw, ControllerConfig, Demand, Measurement, PidGains, Reference,
 };
 use quadcog_input::FieldError;
 use quadcog_plant::EulerAngles;
@@ -118,21 +118,8 @@ impl ControllerKind for ProcessController {
         Ok(ProcessSettings { command: file.command, dir, timeout, parameters, file: cx.origin.to_path_buf() })
     }
 
-    fn default_mixer(&self) -> MixerKind {
-        MixerKind::Vehicle
-    }
-
     fn build(&self, config: &ControllerConfig, settings: &ProcessSettings) -> Box<dyn ControlLaw> {
-        Box::new(ProcessLaw {
-            settings: Arc::new(settings.clone()),
-            config: *config,
-            link: None,
-            fault: None,
-            tick: 0,
-            welcomed: None,
-            output: Output::Demand,
-            voltages: None,
-        })
+        Box::new(ProcessLaw::new(Arc::new(settings.clone()), *config))
     }
 }
 
@@ -189,6 +176,21 @@ enum Output {
 }
 
 impl ProcessLaw {
+    /// The law of `settings` for a controller that knows `config`, its
+    /// process not yet started.
+    fn new(settings: Arc<ProcessSettings>, config: ControllerConfig) -> Self {
+        Self {
+            settings,
+            config,
+            link: None,
+            fault: None,
+            tick: 0,
+            welcomed: None,
+            output: Output::Demand,
+            voltages: None,
+        }
+    }
+
     /// The command as the messages name it (with the name and version it
     /// welcomed with).
     fn program(&self) -> String {
@@ -201,11 +203,8 @@ impl ProcessLaw {
 
     fn launch(&self) -> Launch {
         let command = &self.settings.command;
-        let p = Path::new(&command[0]);
-        let program =
-            if command[0].contains('/') && p.is_relative() { self.settings.dir.join(p) } else { p.into() };
         Launch {
-            program,
+            program: crate::spec::program_in(&self.settings.dir, &command[0]),
             args: command[1..].to_vec(),
             dir: self.settings.dir.clone(),
             timeout: self.settings.timeout,
@@ -405,15 +404,6 @@ impl ControlLaw for ProcessLaw {
     /// A copy that starts a process of its own at its first tick: the
     /// state of a process cannot be copied.
     fn boxed_clone(&self) -> Box<dyn ControlLaw> {
-        Box::new(ProcessLaw {
-            settings: Arc::clone(&self.settings),
-            config: self.config,
-            link: None,
-            fault: None,
-            tick: 0,
-            welcomed: None,
-            output: Output::Demand,
-            voltages: None,
-        })
+        Box::new(ProcessLaw::new(Arc::clone(&self.settings), self.config))
     }
 }

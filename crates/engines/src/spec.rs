@@ -163,8 +163,7 @@ impl EngineSpec {
 
     /// The program to start: a path with a '/' relative to the folder.
     pub fn program(&self) -> PathBuf {
-        let p = Path::new(&self.command[0]);
-        if self.command[0].contains('/') && p.is_relative() { self.dir.join(p) } else { p.to_path_buf() }
+        program_in(&self.dir, &self.command[0])
     }
 
     /// Whether the engine supports `feature`.
@@ -260,6 +259,13 @@ pub(crate) fn refusal(spec: &EngineSpec, needs: &[Feature]) -> Option<String> {
             shown_file(spec)
         )
     })
+}
+
+/// The program a command names, as run in `dir`: a relative path with a
+/// '/' is joined to `dir`; a bare name is looked up in PATH.
+pub(crate) fn program_in(dir: &Path, program: &str) -> PathBuf {
+    let p = Path::new(program);
+    if program.contains('/') && p.is_relative() { dir.join(p) } else { p.to_path_buf() }
 }
 
 #[cfg(test)]

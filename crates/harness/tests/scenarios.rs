@@ -512,3 +512,30 @@ fn a_change_or_a_gust_at_the_end_of_the_run_is_implausible() {
     }
     assert!(load(&text("wind-gust-payload-0.2kg", "start = 6.5", "start = 11.999")).is_ok());
 }
+
+/// What docs/controllers.md and the scenario file say of `crazyflie-x-flip`:
+/// held at 2 m when the turn starts, it rolls through pi, no motor reaches
+/// a voltage limit, it falls to between 0 and 0.5 m and climbs back above
+/// 1.5 m by the end.
+#[test]
+fn the_flip_rolls_through_pi_with_every_motor_free_and_climbs_back() {
+    let s = quadcog_models::resolve("crazyflie-x-flip").unwrap();
+    let mut plant = s.build(quadcog_models::EQUATIONS);
+    let t = Run::record(plant.as_mut(), &s, &BodyState::at_rest_level(), &mut |_| {}).completed().unwrap();
+    let start = 6000;
+    // The hold at 2 m settles to within this before the turn (the position
+    // loop at 1 rad/s has had 6 s).
+    const HELD_M: f64 = 0.05;
+    assert!((t.samples[start].z - 2.0).abs() < HELD_M, "held at {} m", t.samples[start].z);
+    let most_roll = t.samples.iter().map(|x| x.phi.abs()).fold(0.0, f64::max);
+    assert!(most_roll > 3.0, "it rolls through pi: |phi| reaches only {most_roll}");
+    let free = quadcog_controller::Clamp::Free;
+    assert!(t.commands.iter().all(|c| c.clamps == [free; 4]), "a motor reached a voltage limit");
+    let lowest = t.samples[start..].iter().map(|x| x.z).fold(f64::INFINITY, f64::min);
+    assert!(lowest > 0.0 && lowest < 0.5, "it falls to {lowest} m");
+    assert!(
+        t.samples.last().unwrap().z > 1.5,
+        "it climbs back: {} m at the end",
+        t.samples.last().unwrap().z
+    );
+}
