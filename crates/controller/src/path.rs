@@ -209,9 +209,19 @@ impl FlightPath {
     /// computes it, satisfies `holds` (false before `from`, true after it):
     /// the quotient's guess mended a step at a time, so that a time on the
     /// grid is decided by the same rounding as the path itself.
+    /// A time at a tick past 2^53 (where a tick's number is no longer
+    /// exact in an f64, and no run reaches: the command's step limit is far
+    /// below) is `u64::MAX`: never.
     fn first_tick_where(&self, from: f64, holds: impl Fn(f64) -> bool) -> u64 {
+        /// 2^53: below it every tick's number is an exact f64, so that `k
+        /// ts` grows with `k` and the mending steps below stop.
+        const EXACT_TICKS: f64 = 9_007_199_254_740_992.0;
         let time = |k: u64| k as f64 * self.ts;
-        let mut k = (from / self.ts).ceil().max(0.0) as u64;
+        let guess = (from / self.ts).ceil().max(0.0);
+        if guess >= EXACT_TICKS {
+            return u64::MAX;
+        }
+        let mut k = guess as u64;
         while k > 0 && holds(time(k - 1)) {
             k -= 1;
         }
@@ -360,6 +370,16 @@ mod tests {
             (angle(1_250_000) - std::f64::consts::PI).abs() < HALF_TURN_ROUNDING,
             "half way: upside down"
         );
+    }
+
+    /// A start far past any run is never reached, and says so at once (a
+    /// guess saturated at u64::MAX once wrapped and counted up for ever).
+    #[test]
+    fn a_start_past_every_tick_is_never() {
+        let kind = PathKind::FigureEight { centre: Vector3::zeros(), radius: 0.8, period: 5.0, start: 1e300 };
+        assert_eq!(FlightPath { kind, ts: 1e-3 }.first_moving_tick(), Some(u64::MAX));
+        let kind = PathKind::Flip { position: Vector3::zeros(), start: 1e14, duration: 1.0, thrust: 0.9 };
+        assert_eq!(FlightPath { kind, ts: 1e-3 }.first_moving_tick(), Some(u64::MAX));
     }
 
     /// Where each path is before and after it moves, and at its waypoints.
