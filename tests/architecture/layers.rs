@@ -11,12 +11,13 @@ use super::*;
 /// outside engines (their `Model`, a process) and the scenario; the
 /// built-in list; the loop; the verdict (which judges data); the flights
 /// (which fly a study's runs and ask the verdict); the two families that
-/// use them; presentation; the command line.
-pub(crate) const LAYERS: [(&str, u8); 21] = [
+/// use them; presentation; the command line; the Python package over it.
+pub(crate) const LAYERS: [(&str, u8); 23] = [
     ("quadcog-input", 0),
     ("quadcog-plant", 0),
     ("quadcog-vehicle", 1),
     ("quadcog-output", 1),
+    ("quadcog-shipped", 1),
     ("quadcog-controller", 2),
     ("quadcog-testkit", 2),
     ("quadcog-interop", 2),
@@ -34,6 +35,7 @@ pub(crate) const LAYERS: [(&str, u8); 21] = [
     ("quadcog-control-studies", 9),
     ("quadcog-report", 10),
     ("quadcog", 11),
+    ("quadcog-python", 12),
 ];
 
 /// The top layer of the cross-check core (the flights).

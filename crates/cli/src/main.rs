@@ -22,36 +22,8 @@ use std::sync::atomic::Ordering;
 use clap::{Parser, Subcommand};
 use quadcog_registry::Registry;
 
-mod common;
-mod data;
-mod preflight;
-mod shard;
-mod shards;
-/// One file a command: its arguments (`Args`, whose doc comment is the
-/// command's help) and its `run`.
-mod cmd {
-    pub mod agreement;
-    pub mod campaign;
-    pub mod check;
-    pub mod claims;
-    pub mod compare;
-    pub mod data;
-    pub mod effects;
-    pub mod events;
-    pub mod export;
-    pub mod golden;
-    pub mod import;
-    pub mod inspect;
-    pub mod linearise;
-    pub mod merge;
-    pub mod mutants;
-    pub mod power;
-    pub mod run;
-    pub mod scenarios;
-    pub mod sweep;
-}
-
 use common::{DEFAULT_MAX_DURATION, DEFAULT_MAX_STEPS, INTERRUPTED, POLLING, VERSION, one_line};
+use quadcog::{cmd, common};
 
 #[derive(Parser)]
 #[command(
@@ -109,29 +81,13 @@ fn prescan(args: &[std::ffi::OsString]) -> (Vec<std::path::PathBuf>, Vec<String>
 
 /// The registry of this process: the built-ins, then every outside engine
 /// of the shipped folder, QUADCOG_ENGINES and `--engines`, flying the
-/// built-ins or `--models`.
+/// built-ins or `--models` ([`quadcog_models::with_engines`]).
 fn registry(engines: &[std::path::PathBuf], models: &[String]) -> anyhow::Result<Registry> {
-    let shipped = quadcog_input::engines_dir();
-    let mut folders = vec![std::fs::canonicalize(&shipped).unwrap_or(shipped)];
-    if let Some(paths) = std::env::var_os("QUADCOG_ENGINES") {
-        folders.extend(std::env::split_paths(&paths).filter(|p| !p.as_os_str().is_empty()));
-    }
     for dir in engines {
         anyhow::ensure!(dir.is_dir(), "--engines {}: no such folder", dir.display());
     }
-    folders.extend(engines.iter().cloned());
-    let mut registry = quadcog_models::builtin();
-    let builtins: Vec<String> = registry.registered().into_iter().map(str::to_owned).collect();
-    let specs = quadcog_engines::discover(&folders)?;
-    for spec in &specs {
-        let file = spec.dir.join(quadcog_engines::ENGINE_FILE);
-        registry
-            .register(quadcog_engines::Outside::new(spec.clone()))
-            .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
-    }
-    let flown: Vec<&str> =
-        if models.is_empty() { builtins.iter() } else { models.iter() }.map(String::as_str).collect();
-    registry.flying(&flown).map_err(|e| anyhow::anyhow!("--models: {e}"))
+    let registry = quadcog_models::with_engines(engines).map_err(anyhow::Error::msg)?;
+    quadcog_models::flying(&registry, models).map_err(|e| anyhow::anyhow!("--models: {e}"))
 }
 
 /// The commands, in the order `quadcog --help` lists them.
@@ -193,7 +149,7 @@ fn parse(registry: &Registry) -> Result<Cli, ExitCode> {
 fn main() -> ExitCode {
     // The shipped data: a checkout's, QUADCOG_DATA's, or this binary's own
     // copy, unpacked on first use.
-    let data = match data::ready() {
+    let data = match quadcog_shipped::ready() {
         Ok(d) => d,
         Err(e) => {
             eprintln!("error: {}", one_line(&e));

@@ -14,7 +14,9 @@
 #![allow(non_snake_case)]
 
 mod controller;
+mod here;
 pub use controller::{DEFAULT_CONTROLLER_TIMEOUT, PROCESS_NAME, ProcessController, ProcessSettings};
+pub use here::{Answerer, InProcess};
 mod plant;
 pub use plant::FAULT_VARIABLE;
 mod process;
@@ -24,8 +26,8 @@ mod registration;
 mod spec;
 
 pub use protocol::{
-    ADVANCE, CLEAR, CONTROLLER_PROTOCOL, DEMAND_LEN, Feature, MANY_RUNS, MASS, MASS_LEN, NEXT,
+    ADVANCE, CARRY, CLEAR, CONTROLLER_PROTOCOL, DEMAND_LEN, Feature, MANY_RUNS, MASS, MASS_LEN, NEXT,
     OLDEST_PROTOCOL, PROTOCOL_VERSION, RESET, STATE_LEN, TICK, TICK_LEN, engine_view,
 };
 pub use registration::{Outside, OutsideSettings};
-pub use spec::{ENGINE_FILE, EngineError, EngineSpec, discover};
+pub use spec::{DEFAULT_SCREEN, DEFAULT_TIMEOUT, ENGINE_FILE, EngineError, EngineSpec, discover};

@@ -9,6 +9,7 @@ use quadcog_input::short;
 use quadcog_plant::{BodyState, Input, MOTOR_COUNT, MotorLoads, Plant};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 
+use crate::here::{Answerer, InProcess};
 use crate::process::{Link, LinkError};
 use crate::protocol::{
     ADVANCE, CARRY, CARRY_LEN, Feature, NEXT, OLDEST_PROTOCOL, PROTOCOL_VERSION, RESET, RESET_LEN, STATE_LEN,
@@ -139,7 +140,31 @@ fn fresh(
 /// The engine's welcome, checked against its file.
 fn greeted(spec: &EngineSpec, link: &mut Link) -> Result<Welcome, LinkError> {
     let line = link.welcome_line()?;
-    let welcome: Welcome = serde_json::from_str(&line).map_err(|e| {
+    let welcome = welcomed(spec, &line)?;
+    link.protocol = welcome.protocol;
+    Ok(welcome)
+}
+
+/// A run of the in-process engine `here`: its files and hello, its
+/// welcome checked as a process's is.
+fn here_start(
+    spec: &EngineSpec,
+    here: &dyn InProcess,
+    vehicle: &Vehicle,
+    dt: f64,
+    refinement: u32,
+) -> Result<(Channel, Welcome), LinkError> {
+    let (files, hello) = hello(spec, vehicle, dt, refinement)?;
+    // The folder goes with the channel, or now.
+    let folder = Folder(files);
+    let (line, answerer) = here.start(&hello).map_err(LinkError::Raised)?;
+    let welcome = welcomed(spec, &line)?;
+    Ok((Channel::Here { answerer, _files: folder }, welcome))
+}
+
+/// The welcome line `line`, checked against the engine's file.
+fn welcomed(spec: &EngineSpec, line: &str) -> Result<Welcome, LinkError> {
+    let welcome: Welcome = serde_json::from_str(line).map_err(|e| {
         let quoted: String = line.chars().take(80).collect();
         LinkError::Protocol(format!("sent a malformed welcome ({e}): {quoted:?}"))
     })?;
@@ -162,14 +187,46 @@ fn greeted(spec: &EngineSpec, link: &mut Link) -> Result<Welcome, LinkError> {
             f.describe()
         )));
     }
-    link.protocol = welcome.protocol;
     Ok(welcome)
+}
+
+/// A run's folder of vehicle files, removed with the run (a process's
+/// link removes its own).
+struct Folder(PathBuf);
+
+impl Drop for Folder {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// How a run's frames reach its engine.
+enum Channel {
+    /// The pipes of a process.
+    Pipe(Link),
+    /// A call in this process.
+    Here {
+        /// The run's answerer.
+        answerer: Box<dyn Answerer>,
+        /// The run's vehicle files.
+        _files: Folder,
+    },
+}
+
+impl Channel {
+    /// Sends `values` and reads the engine's state frame.
+    fn exchange(&mut self, values: &[f64]) -> Result<[f64; STATE_LEN], LinkError> {
+        match self {
+            Channel::Pipe(link) => link.send(values).and_then(|()| link.state()),
+            Channel::Here { answerer, .. } => answerer.answer(values).map_err(LinkError::Raised),
+        }
+    }
 }
 
 /// An outside engine's run: the state of O as the engine last said it.
 pub(crate) struct OutsidePlant {
     vehicle: Vehicle,
-    link: Option<Link>,
+    link: Option<Channel>,
     fault: Option<LinkError>,
     state: BodyState,
     /// The engine's acting thrusts, after an advance with motor lag.
@@ -198,9 +255,20 @@ pub(crate) fn divides(dt: f64, ts: f64) -> bool {
 }
 
 impl OutsidePlant {
-    /// Starts the engine of `spec` for `vehicle` at step `dt`.
-    pub(crate) fn start(spec: &EngineSpec, vehicle: &Vehicle, dt: f64, refinement: u32) -> Self {
-        let (link, fault, features) = match start(spec, vehicle, dt, refinement) {
+    /// Starts the engine of `spec` for `vehicle` at step `dt`: its
+    /// process, or a run of `here` in this process.
+    pub(crate) fn start(
+        spec: &EngineSpec,
+        here: Option<&std::sync::Arc<dyn InProcess>>,
+        vehicle: &Vehicle,
+        dt: f64,
+        refinement: u32,
+    ) -> Self {
+        let started = match here {
+            Some(here) => here_start(spec, here.as_ref(), vehicle, dt, refinement),
+            None => start(spec, vehicle, dt, refinement).map(|(link, w)| (Channel::Pipe(link), w)),
+        };
+        let (link, fault, features) = match started {
             Ok((link, welcome)) => (Some(link), None, welcome.features),
             Err(e) => (None, Some(e), Vec::new()),
         };
@@ -277,7 +345,7 @@ impl Plant for OutsidePlant {
         let mut values = [0.0; RESET_LEN];
         values[0] = RESET;
         values[1..].copy_from_slice(&state_values(state));
-        let result = link.send(&values).and_then(|()| link.state()).and_then(|v| self.take_state(v));
+        let result = link.exchange(&values).and_then(|v| self.take_state(v));
         // The motors start again from the next command.
         self.lagged_thrust = None;
         if let Err(e) = result {
@@ -323,7 +391,7 @@ impl Plant for OutsidePlant {
         }
         values[6..9].copy_from_slice(input.wind_G.as_slice());
         let link = self.link.as_mut().expect("checked");
-        let result = link.send(&values).and_then(|()| link.state()).and_then(|v| self.take_state(v));
+        let result = link.exchange(&values).and_then(|v| self.take_state(v));
         self.periods += 1;
         if let Err(e) = result {
             self.fail(e);
@@ -339,7 +407,7 @@ impl Drop for OutsidePlant {
     /// A run that ended well leaves its process, if it serves many runs,
     /// to the next run of its engine; any other ends with it.
     fn drop(&mut self) {
-        if let Some(link) = self.link.take()
+        if let Some(Channel::Pipe(link)) = self.link.take()
             && self.fault.is_none()
             && link.protocol >= crate::protocol::MANY_RUNS
         {
@@ -381,7 +449,7 @@ impl VehiclePlant for OutsidePlant {
             i[(1, 2)],
         ]);
         values[11..].copy_from_slice(&state_values(state));
-        let result = link.send(&values).and_then(|()| link.state()).and_then(|v| self.take_state(v));
+        let result = link.exchange(&values).and_then(|v| self.take_state(v));
         if let Err(e) = result {
             self.fail(LinkError::At { when: "at a payload change", error: Box::new(e) });
         }

@@ -52,6 +52,10 @@ pub(crate) enum LinkError {
          (engine.toml, or [integration.{engine}] dt)"
     )]
     Step { period: f64, dt: f64, engine: String },
+    /// An in-process engine's answer failed (a model written in Python
+    /// raised, or answered what is not a state frame).
+    #[error("{0}")]
+    Raised(String),
     /// One of the above, at a moment of the run.
     #[error("{when}: {error}")]
     At { when: &'static str, error: Box<LinkError> },

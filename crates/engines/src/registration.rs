@@ -10,19 +10,29 @@ use quadcog_registry::{EngineDef, EngineStep, Flight, Model, SectionContext};
 use quadcog_vehicle::{Vehicle, VehiclePlant};
 use serde::Deserialize;
 
+use crate::here::InProcess;
 use crate::plant::OutsidePlant;
 use crate::spec::{EngineSpec, MAX_DT, MIN_DT};
 
-/// An outside engine: a [`Model`] whose plant is a process.
+/// An outside engine: a [`Model`] whose plant is a process, or an engine
+/// in quadcog's own process ([`Outside::in_process`]).
 #[derive(Debug, Clone)]
 pub struct Outside {
     spec: Arc<EngineSpec>,
+    here: Option<Arc<dyn InProcess>>,
 }
 
 impl Outside {
     /// The model of `spec`.
     pub fn new(spec: EngineSpec) -> Self {
-        Self { spec: Arc::new(spec) }
+        Self { spec: Arc::new(spec), here: None }
+    }
+
+    /// The model of `spec` (its `command`, `dir` and `timeout` unused)
+    /// whose runs `here` starts in this process: judged as any outside
+    /// engine is, its frames answered without a pipe.
+    pub fn in_process(spec: EngineSpec, here: Arc<dyn InProcess>) -> Self {
+        Self { spec: Arc::new(spec), here: Some(here) }
     }
 
     /// Its registration.
@@ -118,7 +128,7 @@ impl Model for Outside {
         refinement: NonZeroU32,
     ) -> Box<dyn VehiclePlant + Send> {
         let dt = settings.dt / f64::from(refinement.get());
-        Box::new(OutsidePlant::start(&self.spec, vehicle, dt, refinement.get()))
+        Box::new(OutsidePlant::start(&self.spec, self.here.as_ref(), vehicle, dt, refinement.get()))
     }
 }
 

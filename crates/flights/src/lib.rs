@@ -11,8 +11,10 @@
 use quadcog_harness::BuildPlant;
 use std::num::NonZeroU32;
 
+mod stop;
 mod tracking;
 use std::time::Instant;
+pub use stop::{STOPPED, Stop};
 pub use tracking::{Tracking, tracking};
 
 use nalgebra::{UnitQuaternion, Vector3};
@@ -130,12 +132,19 @@ pub enum Depth {
 pub struct Plan {
     depth: Depth,
     runs: Vec<RunKey>,
+    stop: Option<Stop>,
 }
 
 impl Plan {
     /// The plan of a study of the models of `registry` at `depth`.
     pub fn new(registry: &Registry, depth: Depth) -> Self {
-        Plan { depth, runs: study_runs(registry, depth) }
+        Plan { depth, runs: study_runs(registry, depth), stop: None }
+    }
+
+    /// The same plan, whose runs all end at their next tick once `stop`
+    /// is requested (no verdict is then given: [`Stop`]).
+    pub fn stopped_by(self, stop: Stop) -> Self {
+        Plan { stop: Some(stop), ..self }
     }
 
     /// The depth.
@@ -276,6 +285,7 @@ fn run_all(
     keys: &[RunKey],
     pilot: Option<&Decisions>,
     progress: &(dyn Fn(&RunKey, u64) + Sync),
+    stop: Option<&Stop>,
 ) -> Vec<Flown> {
     std::thread::scope(|s| {
         let handles: Vec<_> = keys
@@ -284,6 +294,9 @@ fn run_all(
                 s.spawn(move || {
                     let start = Instant::now();
                     let mut plant = key.build(scenario);
+                    if let Some(stop) = stop {
+                        plant = Box::new(stop::Stoppable { plant, stop: stop.clone() });
+                    }
                     let run =
                         Run::record_following(plant.as_mut(), scenario, &key.initial(), pilot, &mut |k| {
                             progress(key, k)
@@ -309,15 +322,28 @@ pub struct Flights {
     pub decisions: Decisions,
     /// Every run so far, the pilot first.
     pub runs: Vec<Flown>,
+    /// Ends every run at its next tick once requested.
+    stop: Option<Stop>,
 }
 
 impl Flights {
     /// Flies the pilot of `scenario` with its own decisions, then every
     /// other run of `keys` in parallel, following it.
     pub fn fly(scenario: &Scenario, keys: &[RunKey], progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Self {
-        let pilot = run_all(scenario, &[RunKey::pilot(scenario.registry())], None, progress);
+        Self::fly_until(scenario, keys, progress, None)
+    }
+
+    /// [`Flights::fly`], every run (those added later too) ending at its
+    /// next tick once `stop` is requested.
+    pub fn fly_until(
+        scenario: &Scenario,
+        keys: &[RunKey],
+        progress: &(dyn Fn(&RunKey, u64) + Sync),
+        stop: Option<Stop>,
+    ) -> Self {
+        let pilot = run_all(scenario, &[RunKey::pilot(scenario.registry())], None, progress, stop.as_ref());
         let decisions = Decisions::of(&pilot[0].trajectory);
-        let mut flights = Self { decisions, runs: pilot };
+        let mut flights = Self { decisions, runs: pilot, stop };
         flights.add(scenario, keys, progress);
         flights
     }
@@ -330,7 +356,7 @@ impl Flights {
                 new.push(*k);
             }
         }
-        let flown = run_all(scenario, &new, Some(&self.decisions), progress);
+        let flown = run_all(scenario, &new, Some(&self.decisions), progress, self.stop.as_ref());
         self.runs.extend(flown);
     }
 
@@ -341,7 +367,8 @@ impl Flights {
     pub fn slipped(&self, slipped: &Scenario, model: ModelKind) -> Self {
         let keys: Vec<RunKey> = self.runs.iter().map(|f| f.key).collect();
         let (decisions, mut runs) = if model == slipped.registry().reference() {
-            let pilot = run_all(slipped, &[RunKey::pilot(slipped.registry())], None, &|_, _| {});
+            let pilot =
+                run_all(slipped, &[RunKey::pilot(slipped.registry())], None, &|_, _| {}, self.stop.as_ref());
             (Decisions::of(&pilot[0].trajectory), pilot)
         } else {
             (self.decisions.clone(), Vec::new())
@@ -349,7 +376,7 @@ impl Flights {
         if decisions == self.decisions {
             runs.extend(self.runs.iter().filter(|f| !f.key.flies(model)).cloned());
         }
-        let mut flights = Self { decisions, runs };
+        let mut flights = Self { decisions, runs, stop: self.stop.clone() };
         flights.add(slipped, &keys, &|_, _| {});
         flights
     }
@@ -489,7 +516,7 @@ pub fn run_study(scenario: &Scenario, depth: Depth, progress: &(dyn Fn(&RunKey, 
 /// [`run_study`] of a plan made for `scenario`'s registry.
 pub fn run_plan(scenario: &Scenario, plan: &Plan, progress: &(dyn Fn(&RunKey, u64) + Sync)) -> Study {
     let depth = plan.depth;
-    let mut flights = Flights::fly(scenario, &plan.runs, progress);
+    let mut flights = Flights::fly_until(scenario, &plan.runs, progress, plan.stop.clone());
     let verdict = match depth {
         Depth::Verdict { max_levels } => Some(flights.refined_verdict(scenario, max_levels, progress)),
         Depth::Quick => None,

@@ -18,7 +18,7 @@
 //! assert_eq!(scenario.engines(), [quadcog_models::COMPOUND, quadcog_models::WELDED]);
 //! ```
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use quadcog_equations::Equations;
@@ -46,6 +46,39 @@ pub fn builtin() -> Registry {
     };
     // The names are fixed and distinct; the handles' test checks the places.
     list().expect("the built-in models register")
+}
+
+/// The built-ins, then every outside engine of the data directory's
+/// `engines/`, of `QUADCOG_ENGINES` (':'-separated folders) and of
+/// `folders`, in that order: the registry a program of quadcog flies (the
+/// command line, the Python package); or the line saying which engine
+/// file is wrong.
+pub fn with_engines(folders: &[PathBuf]) -> Result<Registry, String> {
+    let shipped = quadcog_input::engines_dir();
+    let mut all = vec![std::fs::canonicalize(&shipped).unwrap_or(shipped)];
+    if let Some(paths) = std::env::var_os("QUADCOG_ENGINES") {
+        all.extend(std::env::split_paths(&paths).filter(|p| !p.as_os_str().is_empty()));
+    }
+    all.extend(folders.iter().cloned());
+    let mut registry = builtin();
+    let specs = quadcog_engines::discover(&all).map_err(|e| e.to_string())?;
+    for spec in &specs {
+        let file = spec.dir.join(quadcog_engines::ENGINE_FILE);
+        registry
+            .register(quadcog_engines::Outside::new(spec.clone()))
+            .map_err(|e| format!("{}: {e}", file.display()))?;
+    }
+    Ok(registry)
+}
+
+/// `registry` flying `models` (names; the reference is always flown), or
+/// the built-in models when `models` is empty.
+pub fn flying(registry: &Registry, models: &[String]) -> Result<Registry, String> {
+    let builtins = builtin();
+    let builtins = builtins.registered();
+    let flown: Vec<&str> =
+        if models.is_empty() { builtins } else { models.iter().map(String::as_str).collect() };
+    registry.flying(&flown)
 }
 
 /// The handle of a rapier assembly in the built-in registry.

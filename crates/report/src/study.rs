@@ -116,8 +116,8 @@ pub fn write_study(dir: &Path, study: &Study, preflight: &[String]) -> Result<Ve
     if let Some(v) = &study.verdict {
         files.extend(write_verdict_figure(dir, study, v)?);
         let json = dir.join("verdict.json");
-        let text = serde_json::to_string_pretty(&VerdictJson::of(v, preflight))
-            .map_err(|e| OutputError { path: json.clone(), source: e.into() })?;
+        let text =
+            verdict_json(v, preflight).map_err(|e| OutputError { path: json.clone(), source: e.into() })?;
         write_file(&json, |w| w.write_all(text.as_bytes()))?;
         files.push(json);
     }
@@ -436,6 +436,12 @@ fn convergence(s: &mut String, study: &Study) {
         }
         let _ = writeln!(s);
     }
+}
+
+/// The text of `verdict.json` for `v` (`preflight`: the vehicle's failed
+/// conventions, one line each), as [`write_study`] writes it.
+pub fn verdict_json(v: &Verdict, preflight: &[String]) -> serde_json::Result<String> {
+    serde_json::to_string_pretty(&VerdictJson::of(v, preflight))
 }
 
 /// `verdict.json`: the verdict's data with its words beside them (each

@@ -91,7 +91,7 @@ fn check_slip(slip: f64) -> Result<()> {
 
 /// The most cases a campaign may ask for: 1000 times the largest record
 /// (seed 2027's 1,000), and at 6.1 core-seconds a case with the built-in
-/// engines ([`CORE_SECONDS_A_CASE`]) 71 core-days, half a day of a
+/// engines (`CORE_SECONDS_A_CASE`) 71 core-days, half a day of a
 /// 100-node, 2-core cluster; `--cases 18446744073709551615` was accepted
 /// and listed its ids.
 pub const MAX_CASES: u64 = 1_000_000;

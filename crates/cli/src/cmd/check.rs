@@ -36,21 +36,20 @@ struct Report<'a> {
     configurations: &'a [Configuration],
 }
 
-/// Checks, prints, and exits 0 or 1.
-pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
-    let _registry = &cx.registry;
-    let Args { vehicle: arg, rotors, json } = args;
-    let path = Path::new(&arg);
-    let mut source = arg.clone();
+/// The configurations `arg` names (a vehicle file, a scenario, an MJCF
+/// file with its rotor sites `rotors`), checked, and the source's words.
+fn configurations(arg: &str, rotors: &[String], cx: &Invocation) -> Result<(String, Vec<Configuration>)> {
+    let path = Path::new(arg);
+    let mut source = arg.to_owned();
     let configurations: Vec<Configuration> = if path.is_file()
         && path.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml"))
     {
         let text = quadcog_input::read_text(path, quadcog_input::MAX_XML_BYTES)
             .with_context(|| format!("{arg}: cannot read"))?;
-        let order = (!rotors.is_empty()).then_some(rotors.as_slice());
-        let mjcf = quadcog_interop::read_mjcf(&text, &arg, order)?;
+        let order = (!rotors.is_empty()).then_some(rotors);
+        let mjcf = quadcog_interop::read_mjcf(&text, arg, order)?;
         source = format!("{arg} (MJCF model '{}')", mjcf.model);
-        vec![preflight::mjcf(&mjcf, &arg, quadcog_plant::STANDARD_GRAVITY)]
+        vec![preflight::mjcf(&mjcf, arg, quadcog_plant::STANDARD_GRAVITY)]
     } else {
         anyhow::ensure!(
             !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")),
@@ -68,7 +67,7 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
         if is_vehicle {
             vec![preflight::vehicle(&quadcog_vehicle::Vehicle::load(path)?)]
         } else {
-            let scenario = load(&arg, cx)?;
+            let scenario = load(arg, cx)?;
             source = format!(
                 "the scenario {} (vehicle {})",
                 scenario.name(),
@@ -77,11 +76,29 @@ pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
             preflight::scenario(&scenario)
         }
     };
+    Ok((source, configurations))
+}
+
+/// What `quadcog check --json` prints of `arg` (see [`Args`]), and
+/// whether every convention holds.
+pub fn json(arg: &str, rotors: &[String], cx: &Invocation) -> Result<(String, bool)> {
+    let (source, configurations) = configurations(arg, rotors, cx)?;
     let holds = configurations.iter().all(|c| c.conventions.holds());
-    if json {
-        let report = Report { source: &source, holds, configurations: &configurations };
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
+    let report = Report { source: &source, holds, configurations: &configurations };
+    Ok((serde_json::to_string_pretty(&report)?, holds))
+}
+
+/// Checks, prints, and exits 0 or 1.
+pub fn run(args: Args, cx: &Invocation) -> Result<Exit> {
+    let Args { vehicle: arg, rotors, json: as_json } = args;
+    if as_json {
+        let (text, holds) = json(&arg, &rotors, cx)?;
+        println!("{text}");
+        return Ok(Exit::ok(holds));
+    }
+    let (source, configurations) = configurations(&arg, &rotors, cx)?;
+    let holds = configurations.iter().all(|c| c.conventions.holds());
+    {
         for c in &configurations {
             let v = &c.conventions;
             println!(

@@ -17,6 +17,6 @@ pub fn run(_: Args, data: &DataDir) -> Result<Exit> {
     println!("data directory: {} ({})", data.root.display(), data.from);
     println!("fixtures: {}", quadcog_input::fixtures_dir().display());
     println!("engines: {}", data.root.join("engines").display());
-    println!("carried: {} files, digest {}", crate::data::carried(), crate::data::DIGEST);
+    println!("carried: {} files, digest {}", quadcog_shipped::carried(), quadcog_shipped::DIGEST);
     Ok(Exit::Success)
 }

@@ -1,6 +1,7 @@
-//! The shipped data compiled into the binary (`build.rs`), and its unpacking
-//! into the data directory where no checkout is at hand
-//! (`quadcog_input::data` says where that is).
+//! quadcog's shipped data compiled in (`build.rs`), and its unpacking into
+//! the data directory where no checkout is at hand (`quadcog_input::data`
+//! says where that is): the `quadcog` binary and the Python package carry
+//! it alike.
 
 use std::path::{Path, PathBuf};
 
@@ -13,17 +14,17 @@ mod shipped {
     include!(concat!(env!("OUT_DIR"), "/shipped_data.rs"));
 }
 
-/// The digest of the data this binary carries.
+/// The digest of the data this build carries.
 pub const DIGEST: &str = shipped::DIGEST;
 
-/// How many files this binary carries.
+/// How many files this build carries.
 pub fn carried() -> usize {
     shipped::FILES.len()
 }
 
 /// The data directory, made ready: a checkout (or a folder holding the
 /// data as one does) is read as it stands; an unpacked copy of another
-/// build's data, an empty folder or none is given this binary's.
+/// build's data, an empty folder or none is given this build's.
 pub fn ready() -> Result<DataDir> {
     let dir = data_dir();
     if dir.from == DataFrom::Checkout
