@@ -5,8 +5,10 @@ same model over the lockstep protocol's pipes (docs/python.md), in one run:
 
 Two models, each flown both ways through one scenario (20,000 ticks, one
 step a tick): `still` answers the state it was reset to (the transport
-alone), `rigid-body` is the example of examples/python_model. The
-reference (equations) flies the same scenario as the baseline. Printed:
+alone), `rigid-body` is the example of examples/python_model. Then the
+controller of examples/outside_controller/pd.py flying the reference, in
+a process of its own and in-process (Scenario.with_controller). The
+reference (equations) under the paper's PID is the baseline. Printed:
 microseconds a tick, and each as a ratio to the baseline of this run."""
 import os
 import pathlib
@@ -18,6 +20,8 @@ import quadcog
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "examples" / "python_model"))
+sys.path.insert(0, str(ROOT / "examples" / "outside_controller"))
+import pd  # noqa: E402
 import rigid_body  # noqa: E402
 
 
@@ -89,12 +93,15 @@ def main():
             "    def advance(self, ts, volts, wind):\n        return self.frame\n", 1))
         piped_rigid = pipe_engine(tmp, "rigid-pipe", "rigid_body.RigidBody")
         base = per_tick(scenario, "equations")
+        piped_pd = quadcog.Scenario.load(str(ROOT / "examples" / "outside_controller" / "paper-pd.toml"))
         rows = [
             ("equations (the baseline)", base),
             ("still, in-process", per_tick(scenario, "still", [Still])),
             ("still, over the pipes", per_tick(scenario, "still-pipe", [os.fspath(piped_still)])),
             ("rigid-body, in-process", per_tick(scenario, "rigid-body", [rigid_body.RigidBody])),
             ("rigid-body, over the pipes", per_tick(scenario, "rigid-pipe", [os.fspath(piped_rigid)])),
+            ("pd.py controller, over the pipes", per_tick(piped_pd, "equations")),
+            ("pd.py controller, in-process", per_tick(piped_pd.with_controller(pd.Pd), "equations")),
         ]
     print(f"{'model':30} {'us a tick':>10} {'x baseline':>11}")
     for name, us in rows:

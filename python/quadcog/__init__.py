@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 from ._quadcog import (  # noqa: F401  (the package's API)
@@ -35,6 +36,14 @@ from ._quadcog import (  # noqa: F401  (the package's API)
     data_dir,
 )
 from . import _quadcog
+
+# The shipped helpers of the lockstep protocol (quadcog_engine for an
+# outside engine, quadcog_controller for an outside controller) are
+# importable once quadcog is: a controller class written for a process of
+# its own then flies in-process too (Scenario.with_controller).
+_helpers = os.path.join(data_dir(), "engines")
+if _helpers not in sys.path:
+    sys.path.append(_helpers)
 
 __all__ = [
     "Scenario",
@@ -163,14 +172,25 @@ def _engines(engines: Optional[Sequence[Any]]) -> Optional[List[Any]]:
     return [e if isinstance(e, type) else os.fspath(e) for e in engines]
 
 
+def _ratio(difference: float, band: float) -> float:
+    # As the verdict computes it (a column is outside above 1).
+    if difference == 0.0:
+        return 0.0
+    return difference / band if band > 0.0 else float("inf")
+
+
 class ModelVerdict:
     """One engine model's verdict: ``outcome`` (PASS, FAIL, INCONCLUSIVE),
     ``rule`` (the rule that decided it), ``reason`` (in words), the engine
     steps ``engine_dt`` (s), the window judged (``judged_until_s``), and
-    ``channels``: one dict a judged column with its ``band`` (the allowed
-    difference), ``extrapolated_diff`` (the difference of the model's
-    Richardson extrapolation from the reference, its peak), its observed
-    ``order``, its ratio to the band and more (the keys of verdict.json)."""
+    ``channels``: one dict a judged column (``channel``: phi, theta, psi as
+    one rotation, x, y, z, their rates ...) with its ``band`` (the allowed
+    difference, in the column's unit), ``extrapolated`` (the peak
+    difference of the model's Richardson extrapolation from the reference),
+    ``t_at_max`` (s), its observed ``order`` and more (the keys of
+    verdict.json, docs/cross-validation.md); ``ratios`` gives each
+    column's extrapolated difference over its band (1 is the band's
+    edge)."""
 
     def __init__(self, data: Dict[str, Any]):
         self.data = data
@@ -181,6 +201,16 @@ class ModelVerdict:
         self.engine_dt: List[float] = data["engine_dt"]
         self.judged_until_s: float = data["judged_until_s"]
         self.channels: List[Dict[str, Any]] = data["channels"]
+
+    @property
+    def ratios(self) -> Dict[str, float]:
+        """Each judged column's extrapolated difference over its band."""
+        return {c["channel"]: _ratio(c["extrapolated"], c["band"]) for c in self.channels}
+
+    @property
+    def worst_ratio(self) -> float:
+        """The largest of ``ratios``: at most 1 inside every band."""
+        return max(self.ratios.values(), default=0.0)
 
     def __repr__(self) -> str:
         return f"ModelVerdict({self.model}: {self.outcome} by {self.rule})"
@@ -254,9 +284,9 @@ class Verdict:
         if ax is None:
             _, ax = plt.subplots()
         for m in self.models:
-            names = [c.get("channel", str(i)) for i, c in enumerate(m.channels)]
-            ratios = [c.get("ratio") or 0.0 for c in m.channels]
-            ax.plot(names, ratios, marker="o", label=f"{m.model}: {m.outcome}")
+            ratios = m.ratios
+            ax.plot(list(ratios), list(ratios.values()), marker="o", label=f"{m.model}: {m.outcome}")
+        ax.set_yscale("log")
         ax.axhline(1.0, color="k", linestyle="--", linewidth=0.8)
         ax.set_ylabel("difference / band")
         ax.set_title(f"verdict: {self.outcome}")
@@ -278,7 +308,7 @@ class Verdict:
 
         rows = []
         for m in self.models:
-            worst = max((c.get("ratio") or 0.0 for c in m.channels), default=0.0)
+            worst = m.worst_ratio
             rows.append(
                 f"<tr><td>{escape(m.model)}</td><td><b>{escape(m.outcome)}</b></td>"
                 f"<td>{escape(m.rule)}</td><td>{worst:.3g}</td><td>{escape(m.reason)}</td></tr>"

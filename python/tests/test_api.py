@@ -9,10 +9,11 @@ import pytest
 import quadcog
 
 # Three scenarios the Python verdict must equal the command line's
-# verdict.json on, number for number: the paper's, one with a payload
-# event, one under the geometric controller (each shortened where its
-# first seconds already hold every kind of judgement, to keep CI short).
-VERDICT_SCENARIOS = [("paper-payload-0.2kg", "8"), ("release-during-doublet", "6"), ("paper-circle-geometric", "4")]
+# verdict.json on, number for number: the paper's (its roll doublet at
+# 3 s), one with a payload event (the release at 7.5 s), one under the
+# geometric controller (its circle from 2 s); each cut short after what
+# it is chosen for, to keep CI short.
+VERDICT_SCENARIOS = [("paper-payload-0.2kg", "5"), ("release-during-doublet", "8"), ("paper-circle-geometric", "4")]
 
 
 def test_the_shipped_scenarios_are_the_command_lines(cli):
@@ -42,12 +43,12 @@ def test_changed_copies_leave_the_original_as_it_was():
 
 
 def test_a_flight_is_the_command_lines_run_to_the_bit(cli, tmp_path):
-    run = quadcog.fly("paper-payload-0.2kg", model="welded")
+    run = quadcog.fly("paper-payload-0.2kg", model="compound")
     assert run.position.shape == (20001, 3) and run.thrust.shape == (20001, 4) and run.quaternion.shape == (20001, 4)
     # Handed to numpy without a copy: a view of the one buffer.
     assert run.position.base is not None and not run.position.flags["OWNDATA"]
-    cli("run", "paper-payload-0.2kg", "--model", "welded", "--out", str(tmp_path))
-    with open(tmp_path / "welded-paper-payload-0.2kg.csv") as f:
+    cli("run", "paper-payload-0.2kg", "--model", "compound", "--out", str(tmp_path))
+    with open(tmp_path / "compound-paper-payload-0.2kg.csv") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == len(run)
     columns = {"t": run.t, "x": run.position[:, 0], "z": run.position[:, 2], "theta": run.euler[:, 1],
@@ -79,3 +80,10 @@ def test_the_verdict_is_the_command_lines_verdict_json(cli, tmp_path, name, seco
     assert any(f.endswith("verdict.json") for f in files)
     assert (tmp_path / "py" / "verdict.json").read_text() == (tmp_path / "cli" / "verdict.json").read_text()
     assert "<table>" in verdict._repr_html_() and verdict.outcome in str(verdict)
+    for m in verdict.models:
+        # PASS is every column inside its band (a ratio of at most 1); a
+        # FAIL by the band has one outside.
+        if m.outcome == "PASS":
+            assert m.worst_ratio <= 1.0, (m.model, m.ratios)
+        if m.outcome == "FAIL" and m.rule == "band":
+            assert m.worst_ratio > 1.0, (m.model, m.ratios)

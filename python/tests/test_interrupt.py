@@ -10,8 +10,12 @@ import time
 # polled every 50 ms).
 WITHIN = 1.0
 
+# The child takes Ctrl-C as an interactive Python does: a shell that runs
+# a job in the background (as CI's may) starts it with SIGINT ignored, and
+# Python then installs no KeyboardInterrupt handler of its own.
 SCRIPT = """
-import sys, quadcog
+import signal, sys, quadcog
+signal.signal(signal.SIGINT, signal.default_int_handler)
 s = quadcog.Scenario.load("paper-payload-0.2kg")
 print("flying", flush=True)
 try:

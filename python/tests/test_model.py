@@ -36,6 +36,7 @@ def test_a_flipped_reaction_sign_fails_by_the_flows(scenario):
 def test_the_inertia_about_o_fails_by_the_band(scenario):
     verdict, m = judged(scenario, rigid_body.InertiaAboutO)
     assert verdict.outcome == "FAIL" and m.outcome == "FAIL" and m.rule == "band", m.reason
+    assert m.worst_ratio > 1.0
 
 
 def test_the_example_flies_as_the_reference_does_within_its_own_error(scenario):

@@ -19,6 +19,9 @@
 //! Whatever fails (it cannot start, stalls past its timeout, crashes,
 //! answers what the protocol does not allow) is the run's fault at that
 //! tick, in one line ([`ControlLaw::fault`]).
+//!
+//! The same law may run in quadcog's own process ([`HereController`], a
+//! Python class through the package): the same frames, each a call.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -119,15 +122,106 @@ impl ControllerKind for ProcessController {
     }
 
     fn build(&self, config: &ControllerConfig, settings: &ProcessSettings) -> Box<dyn ControlLaw> {
-        Box::new(ProcessLaw::new(Arc::new(settings.clone()), *config))
+        Box::new(ProcessLaw::new(Source::Process(Arc::new(settings.clone())), *config))
     }
 }
 
-/// The law of one run: its process, started at the first tick.
+/// The kind's name of a controller in quadcog's own process, as the run's
+/// messages name it.
+pub const HERE_NAME: &str = "python";
+
+/// A controller law that answers the controller role's frames in quadcog's
+/// own process (a Python class through the package): the same hello,
+/// welcome, tick, mass and clear frames as a process's, each a call.
+pub trait ControllerAnswerer: Send + Sync {
+    /// The answer to a tick frame ([`DEMAND_LEN`] values), none to a mass
+    /// or clear frame; or what went wrong, in one line.
+    fn answer(&mut self, frame: &[f64]) -> Result<Option<[f64; DEMAND_LEN]>, String>;
+}
+
+/// A controller in quadcog's own process ([`HereController`]).
+pub trait InProcessController: Send + Sync + std::fmt::Debug {
+    /// What the messages call it (`the Python controller Pd`).
+    fn describe(&self) -> String;
+    /// Starts one run's law from its hello line: the welcome line and its
+    /// answerer, or why not in one line.
+    fn start(&self, hello: &str) -> Result<(String, Box<dyn ControllerAnswerer>), String>;
+}
+
+/// A controller kind whose law runs in this process, registered by a
+/// program for its own calls (the Python package's `with_controller`):
+/// flown, faulted and judged as an outside controller in a process is.
+#[derive(Debug, Clone)]
+pub struct HereController(pub Arc<dyn InProcessController>);
+
+impl ControllerKind for HereController {
+    type Settings = ();
+
+    fn name(&self) -> &str {
+        HERE_NAME
+    }
+
+    fn default_settings(&self) {}
+
+    fn parse_settings(&self, _: &toml::Value, cx: &SectionContext<'_>) -> Result<(), FieldError> {
+        Err(cx.invalid(
+            ".",
+            "a controller in this process takes no [controller.settings]: its class holds them",
+        ))
+    }
+
+    fn build(&self, config: &ControllerConfig, (): &()) -> Box<dyn ControlLaw> {
+        Box::new(ProcessLaw::new(Source::Here(Arc::clone(&self.0)), *config))
+    }
+}
+
+/// Where a law's answers come from.
+#[derive(Debug, Clone)]
+enum Source {
+    /// A program, started at the run's first tick.
+    Process(Arc<ProcessSettings>),
+    /// A law in this process.
+    Here(Arc<dyn InProcessController>),
+}
+
+/// How a run's frames reach its law.
+enum Channel {
+    /// The pipes of its process.
+    Pipe(Link),
+    /// Calls in this process.
+    Here(Box<dyn ControllerAnswerer>),
+}
+
+impl Channel {
+    /// The answer to a tick frame.
+    fn ask(&mut self, frame: &[f64; TICK_LEN]) -> Result<[f64; DEMAND_LEN], LinkError> {
+        match self {
+            Channel::Pipe(link) => {
+                link.write(&frame.map(f64::to_le_bytes).concat())?;
+                link.answer::<DEMAND_LEN>()
+            }
+            Channel::Here(answerer) => answerer
+                .answer(frame)
+                .map_err(LinkError::Raised)?
+                .ok_or_else(|| LinkError::Raised("answered nothing to a tick".into())),
+        }
+    }
+
+    /// Sends a frame that has no answer.
+    fn tell(&mut self, values: &[f64]) -> Result<(), LinkError> {
+        match self {
+            Channel::Pipe(link) => link.send(values),
+            Channel::Here(answerer) => answerer.answer(values).map(|_| ()).map_err(LinkError::Raised),
+        }
+    }
+}
+
+/// The law of one run: its process (or its law in this process), started
+/// at the first tick.
 struct ProcessLaw {
-    settings: Arc<ProcessSettings>,
+    source: Source,
     config: ControllerConfig,
-    link: Option<Link>,
+    link: Option<Channel>,
     /// Why it could not give its last demand.
     fault: Option<String>,
     /// The next tick's number.
@@ -142,10 +236,7 @@ struct ProcessLaw {
 
 impl std::fmt::Debug for ProcessLaw {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ProcessLaw")
-            .field("command", &self.settings.command)
-            .field("tick", &self.tick)
-            .finish()
+        f.debug_struct("ProcessLaw").field("source", &self.source).field("tick", &self.tick).finish()
     }
 }
 
@@ -176,11 +267,11 @@ enum Output {
 }
 
 impl ProcessLaw {
-    /// The law of `settings` for a controller that knows `config`, its
+    /// The law of `source` for a controller that knows `config`, its
     /// process not yet started.
-    fn new(settings: Arc<ProcessSettings>, config: ControllerConfig) -> Self {
+    fn new(source: Source, config: ControllerConfig) -> Self {
         Self {
-            settings,
+            source,
             config,
             link: None,
             fault: None,
@@ -194,21 +285,24 @@ impl ProcessLaw {
     /// The command as the messages name it (with the name and version it
     /// welcomed with).
     fn program(&self) -> String {
-        let program = self.settings.command.join(" ");
+        let program = match &self.source {
+            Source::Process(settings) => settings.command.join(" "),
+            Source::Here(here) => here.describe(),
+        };
         match &self.welcomed {
             Some(w) => format!("{program} ({w})"),
             None => program,
         }
     }
 
-    fn launch(&self) -> Launch {
-        let command = &self.settings.command;
+    fn launch(settings: &ProcessSettings) -> Launch {
+        let command = &settings.command;
         Launch {
-            program: crate::spec::program_in(&self.settings.dir, &command[0]),
+            program: crate::spec::program_in(&settings.dir, &command[0]),
             args: command[1..].to_vec(),
-            dir: self.settings.dir.clone(),
-            timeout: self.settings.timeout,
-            file: self.settings.file.clone(),
+            dir: settings.dir.clone(),
+            timeout: settings.timeout,
+            file: settings.file.clone(),
             timeout_set_in: "[controller.settings]",
         }
     }
@@ -224,7 +318,7 @@ impl ProcessLaw {
         serde_json::json!({
             "protocol": CONTROLLER_PROTOCOL,
             "role": "controller",
-            "controller": PROCESS_NAME,
+            "controller": self.name(),
             "ts": c.ts(),
             "nominal_mass": c.nominal_mass(),
             "gravity": c.gravity(),
@@ -232,17 +326,30 @@ impl ProcessLaw {
             "inertia": inertia,
             "actuator": {"a": a.a, "b": a.b, "c": a.c, "d": a.d, "v_min": a.v_min, "v_max": a.v_max},
             "gains": {"altitude": gains(&g.altitude), "roll": gains(&g.roll), "pitch": gains(&g.pitch), "yaw": gains(&g.yaw)},
-            "parameters": self.settings.parameters,
+            "parameters": match &self.source {
+                Source::Process(settings) => settings.parameters.clone(),
+                Source::Here(_) => serde_json::Value::Null,
+            },
         })
         .to_string()
     }
 
-    /// Its process, started and welcomed.
-    fn started(&mut self) -> Result<&mut Link, LinkError> {
+    /// Its process (or its law here), started and welcomed.
+    fn started(&mut self) -> Result<&mut Channel, LinkError> {
         if self.link.is_none() {
-            let mut link = Link::spawn(&self.launch(), None)?;
-            link.send_with_line(&[], &self.hello()).map_err(|e| at("its hello", e))?;
-            let line = link.welcome_line().map_err(|e| at("its welcome", e))?;
+            let hello = self.hello();
+            let (channel, line) = match &self.source {
+                Source::Process(settings) => {
+                    let mut link = Link::spawn(&Self::launch(settings), None)?;
+                    link.send_with_line(&[], &hello).map_err(|e| at("its hello", e))?;
+                    let line = link.welcome_line().map_err(|e| at("its welcome", e))?;
+                    (Channel::Pipe(link), line)
+                }
+                Source::Here(here) => {
+                    let (line, answerer) = here.start(&hello).map_err(LinkError::Raised)?;
+                    (Channel::Here(answerer), line)
+                }
+            };
             let welcome: Welcome = serde_json::from_str(&line).map_err(|e| {
                 LinkError::Protocol(format!(
                     "welcomed with {line:?}, not the controller role's welcome ({e})"
@@ -256,7 +363,7 @@ impl ProcessLaw {
             }
             self.welcomed = Some(format!("{} {}", welcome.name, welcome.version));
             self.output = welcome.output;
-            self.link = Some(link);
+            self.link = Some(channel);
         }
         Ok(self.link.as_mut().expect("started"))
     }
@@ -327,9 +434,7 @@ impl ProcessLaw {
     }
 
     fn ask(&mut self, frame: &[f64; TICK_LEN]) -> Result<[f64; DEMAND_LEN], LinkError> {
-        let link = self.started()?;
-        link.write(&frame.map(f64::to_le_bytes).concat())?;
-        link.answer::<DEMAND_LEN>()
+        self.started()?.ask(frame)
     }
 
     /// Sends a frame that has no answer, if the process is started.
@@ -338,7 +443,7 @@ impl ProcessLaw {
             return;
         }
         if let Some(link) = self.link.as_mut()
-            && let Err(e) = link.send(values)
+            && let Err(e) = link.tell(values)
         {
             self.fault = Some(format!("{}: {e}", self.program()));
         }
@@ -355,7 +460,10 @@ const NO_DEMAND: Demand = Demand { thrust: f64::NAN, tau_x: f64::NAN, tau_y: f64
 
 impl ControlLaw for ProcessLaw {
     fn name(&self) -> &str {
-        PROCESS_NAME
+        match self.source {
+            Source::Process(_) => PROCESS_NAME,
+            Source::Here(_) => HERE_NAME,
+        }
     }
 
     fn demand(&mut self, reference: &Reference, sensed: &Measurement, pilot: Option<&EulerAngles>) -> Demand {
@@ -404,6 +512,6 @@ impl ControlLaw for ProcessLaw {
     /// A copy that starts a process of its own at its first tick: the
     /// state of a process cannot be copied.
     fn boxed_clone(&self) -> Box<dyn ControlLaw> {
-        Box::new(ProcessLaw::new(Arc::clone(&self.settings), self.config))
+        Box::new(ProcessLaw::new(self.source.clone(), self.config))
     }
 }

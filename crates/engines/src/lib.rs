@@ -15,7 +15,10 @@
 
 mod controller;
 mod here;
-pub use controller::{DEFAULT_CONTROLLER_TIMEOUT, PROCESS_NAME, ProcessController, ProcessSettings};
+pub use controller::{
+    ControllerAnswerer, DEFAULT_CONTROLLER_TIMEOUT, HERE_NAME, HereController, InProcessController,
+    PROCESS_NAME, ProcessController, ProcessSettings,
+};
 pub use here::{Answerer, InProcess};
 mod plant;
 pub use plant::FAULT_VARIABLE;

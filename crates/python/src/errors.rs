@@ -62,3 +62,29 @@ pub(crate) fn loading(py: Python<'_>, e: &anyhow::Error, file: &str) -> PyErr {
 pub(crate) fn of(e: &anyhow::Error) -> PyErr {
     QuadcogError::new_err(quadcog::common::one_line(e))
 }
+
+/// `e` in one line, as Python names it (`ValueError: ...`), with the call
+/// it came from.
+pub(crate) fn raised(py: Python<'_>, call: &str, e: PyErr) -> String {
+    let at = e
+        .traceback(py)
+        .and_then(|tb| {
+            let mut tb = tb.into_any();
+            while let Some(next) = tb.getattr("tb_next").ok().filter(|n| !n.is_none()) {
+                tb = next;
+            }
+            let line: u32 = tb.getattr("tb_lineno").ok()?.extract().ok()?;
+            let file: String = tb
+                .getattr("tb_frame")
+                .ok()?
+                .getattr("f_code")
+                .ok()?
+                .getattr("co_filename")
+                .ok()?
+                .extract()
+                .ok()?;
+            Some(format!(" ({file}:{line})"))
+        })
+        .unwrap_or_default();
+    format!("raised in {call}: {e}{at}")
+}

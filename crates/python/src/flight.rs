@@ -95,7 +95,7 @@ pub fn fly<'py>(
     engines: Option<Vec<Bound<'py, PyAny>>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (folders, here) = engines_of(py, engines)?;
-    let registry = crate::registry(&folders, &here, &[])?;
+    let registry = crate::registry(&folders, &here, &[], scenario.controller())?;
     let kind = registry
         .parse(model)
         .map_err(|e| errors::input(py, format!("model: {e}"), None, Some("model".into())))?;
@@ -183,14 +183,15 @@ impl Study {
     /// Writes into `dir` what `quadcog compare --out DIR` writes (the CSVs,
     /// the figures, report.md, verdict.json), all of it or nothing;
     /// returns the files written.
-    fn report(&self, dir: PathBuf) -> PyResult<Vec<String>> {
-        let write = || -> anyhow::Result<Vec<PathBuf>> {
+    fn report(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<String>> {
+        // The figures take a second or two: without the GIL.
+        let written = py.detach(|| -> anyhow::Result<Vec<PathBuf>> {
             let staged = quadcog::common::out_dir(&dir)?;
             let files = quadcog_report::study::write_study(&dir, &self.study, &self.preflight)?;
             staged.commit()?;
             Ok(files)
-        };
-        let files = write().map_err(|e| errors::of(&e))?;
+        });
+        let files = written.map_err(|e| errors::of(&e))?;
         Ok(files.into_iter().map(|f| f.display().to_string()).collect())
     }
 }
@@ -212,7 +213,7 @@ pub fn compare<'py>(
     quick: bool,
 ) -> PyResult<Study> {
     let (folders, here) = engines_of(py, engines)?;
-    let registry = crate::registry(&folders, &here, &models.unwrap_or_default())?;
+    let registry = crate::registry(&folders, &here, &models.unwrap_or_default(), scenario.controller())?;
     let scenario = scenario.in_registry(py, registry)?;
     let depth = if quick { Depth::Quick } else { Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS } };
     let cx = invocation(scenario.registry().clone().into()).map_err(|e| errors::of(&e))?;

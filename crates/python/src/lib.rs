@@ -15,6 +15,7 @@ use pyo3::prelude::*;
 use quadcog_flights::Stop;
 use quadcog_registry::Registry;
 
+mod control;
 mod errors;
 mod flight;
 mod model;
@@ -65,11 +66,13 @@ fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&Stop) -> T + Send) 
 
 /// The registry a call flies: the built-ins, the outside engines of the
 /// data directory, `QUADCOG_ENGINES` and `folders`, the Python models
-/// `here`, flying `models` (the built-ins when empty).
+/// `here`, flying `models` (the built-ins when empty); and the scenario's
+/// Python controller, if it has one.
 fn registry(
     folders: &[std::path::PathBuf],
     here: &[model::PythonModel],
     models: &[String],
+    controller: Option<Arc<control::PythonController>>,
 ) -> PyResult<Arc<Registry>> {
     for dir in folders {
         if !dir.is_dir() {
@@ -77,6 +80,11 @@ fn registry(
         }
     }
     let mut registry = quadcog_models::with_engines(folders).map_err(QuadcogError::new_err)?;
+    if let Some(c) = controller {
+        registry
+            .register_controller(quadcog_engines::HereController(c))
+            .map_err(|e| QuadcogError::new_err(e.to_string()))?;
+    }
     let mut flown = models.to_vec();
     for m in here {
         registry.register(m.model()).map_err(|e| InputError::new_err(format!("engines: {e}")))?;
@@ -92,6 +100,11 @@ fn registry(
     let registry =
         quadcog_models::flying(&registry, &flown).map_err(|e| InputError::new_err(format!("models: {e}")))?;
     Ok(Arc::new(registry))
+}
+
+/// `text` (JSON) as Python values.
+pub(crate) fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (text,))
 }
 
 /// The native half of the `quadcog` package.

@@ -17,7 +17,7 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use quadcog_engines::{ADVANCE, Answerer, CARRY, InProcess, Outside, PROTOCOL_VERSION, RESET, STATE_LEN};
 
-use crate::errors;
+use crate::errors::{self, raised};
 
 /// A model class written in Python, ready to register.
 pub(crate) struct PythonModel {
@@ -121,36 +121,10 @@ impl std::fmt::Debug for Starter {
     }
 }
 
-/// `e` in one line, as Python names it (`ValueError: ...`), with the call
-/// it came from.
-fn raised(py: Python<'_>, call: &str, e: PyErr) -> String {
-    let at = e
-        .traceback(py)
-        .and_then(|tb| {
-            let mut tb = tb.into_any();
-            while let Some(next) = tb.getattr("tb_next").ok().filter(|n| !n.is_none()) {
-                tb = next;
-            }
-            let line: u32 = tb.getattr("tb_lineno").ok()?.extract().ok()?;
-            let file: String = tb
-                .getattr("tb_frame")
-                .ok()?
-                .getattr("f_code")
-                .ok()?
-                .getattr("co_filename")
-                .ok()?
-                .extract()
-                .ok()?;
-            Some(format!(" ({file}:{line})"))
-        })
-        .unwrap_or_default();
-    format!("raised in {call}: {e}{at}")
-}
-
 impl InProcess for Starter {
     fn start(&self, hello: &str) -> Result<(String, Box<dyn Answerer>), String> {
         Python::attach(|py| {
-            let hello = crate::scenario::from_json(py, hello).map_err(|e| raised(py, "the hello", e))?;
+            let hello = crate::from_json(py, hello).map_err(|e| raised(py, "the hello", e))?;
             let instance = self.class.bind(py).call1((hello,)).map_err(|e| raised(py, "__init__()", e))?;
             let welcome = serde_json::json!({
                 "protocol": PROTOCOL_VERSION,

@@ -12,16 +12,19 @@ use quadcog::common::{DEFAULT_MAX_DURATION, DEFAULT_MAX_STEPS, Invocation};
 use quadcog_registry::Registry;
 use quadcog_vehicle::Payload;
 
+use crate::control::PythonController;
 use crate::errors;
 
 /// A change made to a scenario after it was read, replayed when the
 /// scenario is resolved again in a call's own registry.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 enum Edit {
     /// `with_payload`: a payload of mass (kg) at p_OL_B (m), or none.
     Payload(Option<(f64, [f64; 3])>),
     /// `with_duration`, s.
     Duration(f64),
+    /// `with_controller`: a controller class written in Python.
+    Controller(Arc<PythonController>),
 }
 
 /// A scenario: the vehicle and its payload, the controller, the reference,
@@ -52,9 +55,17 @@ pub(crate) fn invocation(registry: Arc<Registry>) -> anyhow::Result<Invocation> 
 }
 
 /// The default registry: the built-ins and every outside engine found,
-/// flying the built-ins.
-fn default_registry() -> PyResult<Arc<Registry>> {
-    crate::registry(&[], &[], &[])
+/// flying the built-ins; with the controller of `edits`, if any.
+fn default_registry(edits: &[Edit]) -> PyResult<Arc<Registry>> {
+    crate::registry(&[], &[], &[], controller_of(edits))
+}
+
+/// The controller class the last `with_controller` of `edits` set.
+fn controller_of(edits: &[Edit]) -> Option<Arc<PythonController>> {
+    edits.iter().rev().find_map(|e| match e {
+        Edit::Controller(c) => Some(Arc::clone(c)),
+        _ => None,
+    })
 }
 
 impl Scenario {
@@ -80,9 +91,18 @@ impl Scenario {
                 Edit::Duration(d) => scenario.with_duration(*d).map_err(|e| {
                     errors::input(py, format!("with_duration: {e}"), None, Some("duration".into()))
                 })?,
+                Edit::Controller(_) => scenario.with_controller(quadcog_engines::HERE_NAME).map_err(|e| {
+                    errors::input(py, format!("with_controller: {e}"), None, Some(e.field.clone()))
+                })?,
             };
         }
         Ok(Self { source: source.to_owned(), edits: edits.to_vec(), inner: scenario })
+    }
+
+    /// The controller class `with_controller` set, if any: a call's
+    /// registry holds it.
+    pub(crate) fn controller(&self) -> Option<Arc<PythonController>> {
+        controller_of(&self.edits)
     }
 
     /// This scenario resolved again in `registry` (a call's own models).
@@ -97,13 +117,9 @@ impl Scenario {
     fn edited(&self, py: Python<'_>, edit: Edit) -> PyResult<Self> {
         let mut edits = self.edits.clone();
         edits.push(edit);
-        Self::resolve(py, &self.source, &edits, default_registry()?)
+        let registry = default_registry(&edits)?;
+        Self::resolve(py, &self.source, &edits, registry)
     }
-}
-
-/// `text` (JSON) as Python values.
-pub(crate) fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
-    py.import("json")?.call_method1("loads", (text,))
 }
 
 #[pymethods]
@@ -114,7 +130,7 @@ impl Scenario {
     #[staticmethod]
     fn load(py: Python<'_>, name_or_path: std::path::PathBuf) -> PyResult<Self> {
         let source = name_or_path.to_string_lossy().into_owned();
-        Self::resolve(py, &source, &[], default_registry()?)
+        Self::resolve(py, &source, &[], default_registry(&[])?)
     }
 
     /// The scenario's name.
@@ -214,6 +230,17 @@ impl Scenario {
         self.edited(py, Edit::Payload(mass.map(|m| (m, [x, y, z]))))
     }
 
+    /// A copy flown by the controller class `controller` (a
+    /// `quadcog_controller.Controller`: its `demand(tick, m, r, pilot)`,
+    /// `set_mass`, `clear`), in this process: the same class a scenario's
+    /// `[controller] kind = "process"` flies in a process of its own, its
+    /// frames calls instead (docs/controllers.md). The scenario's mixer and
+    /// gains stay.
+    fn with_controller(&self, py: Python<'_>, controller: Bound<'_, PyAny>) -> PyResult<Self> {
+        let class = PythonController::of(py, &controller)?;
+        self.edited(py, Edit::Controller(class))
+    }
+
     /// A copy flying only the first `seconds` s (a whole number of
     /// controller periods; its events and wind within them).
     fn with_duration(&self, py: Python<'_>, seconds: f64) -> PyResult<Self> {
@@ -241,14 +268,14 @@ pub(crate) fn columns<'py>(py: Python<'py>, values: Vec<f64>, width: usize) -> P
 fn inspection<'py>(py: Python<'py>, vehicle: &quadcog_vehicle::Vehicle) -> PyResult<Bound<'py, PyAny>> {
     let report = quadcog_interop::inspect(vehicle);
     let text = serde_json::to_string(&report).map_err(|e| crate::QuadcogError::new_err(e.to_string()))?;
-    from_json(py, &text)
+    crate::from_json(py, &text)
 }
 
 /// The shipped scenarios: `(name, description)` pairs, as `quadcog
 /// scenarios` lists them.
 #[pyfunction]
 pub fn scenarios(py: Python<'_>) -> PyResult<Vec<(String, String)>> {
-    let registry = default_registry()?;
+    let registry = default_registry(&[])?;
     quadcog_shipped::ready().map_err(|e| errors::of(&e))?;
     quadcog_scenario::shipped_names()
         .into_iter()
@@ -273,7 +300,7 @@ pub fn data_dir() -> PyResult<String> {
 /// scenario file (its vehicle with its payload aboard).
 #[pyfunction]
 pub fn inspect<'py>(py: Python<'py>, vehicle: std::path::PathBuf) -> PyResult<Bound<'py, PyAny>> {
-    let cx = invocation(default_registry()?).map_err(|e| errors::of(&e))?;
+    let cx = invocation(default_registry(&[])?).map_err(|e| errors::of(&e))?;
     let arg = vehicle.to_string_lossy();
     let (v, _) = quadcog::common::load_vehicle(&cx, &arg).map_err(|e| errors::loading(py, &e, &arg))?;
     inspection(py, &v)
@@ -285,8 +312,8 @@ pub fn inspect<'py>(py: Python<'py>, vehicle: std::path::PathBuf) -> PyResult<Bo
 /// scenario's name or a scenario file (every configuration it flies).
 #[pyfunction]
 pub fn check<'py>(py: Python<'py>, vehicle: std::path::PathBuf) -> PyResult<Bound<'py, PyAny>> {
-    let cx = invocation(default_registry()?).map_err(|e| errors::of(&e))?;
+    let cx = invocation(default_registry(&[])?).map_err(|e| errors::of(&e))?;
     let arg = vehicle.to_string_lossy();
     let (text, _) = quadcog::cmd::check::json(&arg, &[], &cx).map_err(|e| errors::loading(py, &e, &arg))?;
-    from_json(py, &text)
+    crate::from_json(py, &text)
 }

@@ -104,6 +104,22 @@ impl Scenario {
         Ok(Self { controller: self.controller.with_gains(gains)?, ..self.clone() })
     }
 
+    /// The same scenario flown by the controller kind `kind` of its
+    /// registry, at that kind's default settings, with the scenario's
+    /// mixer and gains kept: how a program swaps in a law of its own (the
+    /// Python package's `with_controller`). An unknown kind, or one that
+    /// needs settings, is the error at `controller.kind` or
+    /// `controller.settings`.
+    pub fn with_controller(&self, kind: &str) -> Result<Self, FieldError> {
+        let plausible = |_: &str, _: bool, _: &dyn Fn() -> String| Ok(());
+        let law =
+            self.registry.configure_controller(&self.origin, Some(kind), None, &plausible, self.ts())?;
+        let mut out = self.clone();
+        out.changes.push(format!("flown by the controller {kind}"));
+        out.law = law;
+        Ok(out)
+    }
+
     /// The same scenario run for `duration` seconds instead (a positive
     /// whole number of controller periods).
     pub fn with_duration(&self, duration: f64) -> Result<Self, FieldError> {
