@@ -10,10 +10,15 @@ import quadcog
 
 # Three scenarios the Python verdict must equal the command line's
 # verdict.json on, number for number: the paper's (its roll doublet at
-# 3 s), one with a payload event (the release at 7.5 s), one under the
+# 3 s), one with a payload event (the grasp at 1.5 s), one under the
 # geometric controller (its circle from 2 s); each cut short after what
 # it is chosen for, to keep CI short.
-VERDICT_SCENARIOS = [("paper-payload-0.2kg", "5"), ("release-during-doublet", "8"), ("paper-circle-geometric", "4")]
+# How far the roll computed here from the quaternion may be from the
+# loop's Euler angle: the same formula in another order of operations,
+# a few ulps of a radian.
+ROLL_FROM_QUATERNION = 1e-12
+
+VERDICT_SCENARIOS = [("paper-payload-0.2kg", "5"), ("grasp-climb-release", "3"), ("paper-circle-geometric", "4")]
 
 
 def test_the_shipped_scenarios_are_the_command_lines(cli):
@@ -27,7 +32,7 @@ def test_a_scenario_reads_as_its_file_says():
     assert s.duration == 20.0 and s.ts == 1e-3 and s.ticks == 20000
     assert s.payload == (0.2, (0.02, 0.0, -0.15))
     assert s.models == ["equations", "compound", "welded"]
-    assert s.vehicle["mass"] == pytest.approx(quadcog.inspect("paper-payload-0.2kg")["mass"], rel=0, abs=0)
+    assert s.vehicle["mass"] == quadcog.inspect("paper-payload-0.2kg")["mass"]
     r = s.reference
     assert r["t"].shape == (20001,) and r["position"].shape == (20001, 3) and r["euler"].shape == (20001, 3)
 
@@ -58,7 +63,7 @@ def test_a_flight_is_the_command_lines_run_to_the_bit(cli, tmp_path):
     # The quaternion is the attitude the Euler angles are of (w first).
     w, x, y, z = run.quaternion[-1]
     phi = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    assert phi == pytest.approx(run.euler[-1, 0], abs=1e-12)
+    assert phi == pytest.approx(run.euler[-1, 0], abs=ROLL_FROM_QUATERNION)
 
 
 @pytest.mark.parametrize("name,seconds", VERDICT_SCENARIOS)

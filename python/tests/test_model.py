@@ -11,6 +11,12 @@ import rigid_body
 # in seconds (a numpy step costs tens of microseconds).
 SECONDS = 5.0
 
+# How far the example's O may be from the reference's over those 5 s, m:
+# explicit Euler at 1 ms against RK4 (measured 2.3 mm). A sanity bound on
+# the example's flight, not a judgement of it: the inertia fault stays
+# inside it too (2.2 mm), and only the verdict tells the two apart.
+EXAMPLE_POSITION_ERROR = 1e-2
+
 
 @pytest.fixture(scope="module")
 def scenario():
@@ -42,8 +48,7 @@ def test_the_inertia_about_o_fails_by_the_band(scenario):
 def test_the_example_flies_as_the_reference_does_within_its_own_error(scenario):
     run = quadcog.fly(scenario, model="rigid-body", engines=[rigid_body.RigidBody])
     reference = quadcog.fly(scenario)
-    # First order at 1 ms against RK4: a few millimetres over 5 s.
-    assert np.abs(run.position - reference.position).max() < 1e-2
+    assert np.abs(run.position - reference.position).max() < EXAMPLE_POSITION_ERROR
 
 
 def test_a_model_that_raises_is_an_engine_error_naming_the_call(scenario):
