@@ -131,8 +131,16 @@ impl From<Exit> for ExitCode {
 /// than `--max-duration`.
 pub fn load(name_or_path: &str, cx: &Invocation) -> Result<Scenario> {
     let scenario = Scenario::resolve_in(name_or_path, &cx.registry)?;
+    within_limits(&scenario, cx)?;
+    Ok(scenario)
+}
+
+/// Ok when every model of `scenario` can fly it and it asks for no more
+/// simulated time than `--max-duration` (what [`load`] checks once the
+/// scenario is read); else the one line refusing it.
+pub fn within_limits(scenario: &Scenario, cx: &Invocation) -> Result<()> {
     for model in scenario.models() {
-        can_fly(&scenario, model)?;
+        can_fly(scenario, model)?;
     }
     let max = cx.max_duration;
     let duration = scenario.ticks() as f64 * scenario.ts();
@@ -143,7 +151,7 @@ pub fn load(name_or_path: &str, cx: &Invocation) -> Result<Scenario> {
         quadcog_input::short(duration),
         quadcog_input::short(max)
     );
-    Ok(scenario)
+    Ok(())
 }
 
 /// Ok when `registry` flies built-in models only; else the one line saying

@@ -99,11 +99,11 @@ pub fn fly<'py>(
     let kind = registry
         .parse(model)
         .map_err(|e| errors::input(py, format!("model: {e}"), None, Some("model".into())))?;
-    let scenario = scenario.in_registry(py, registry)?;
+    let scenario = scenario.in_registry(py, registry.clone())?;
     if let Some(refusal) = scenario.refusal(kind) {
         return Err(errors::input(py, format!("{}: {refusal}", scenario.origin().display()), None, None));
     }
-    let cx = invocation(scenario.registry().clone().into()).map_err(|e| errors::of(&e))?;
+    let cx = invocation(registry).map_err(|e| errors::of(&e))?;
     cx.within_budget(scenario.origin(), &format!("a run of {kind}"), scenario.flight_steps(kind))
         .map_err(|e| errors::of(&e))?;
     let ended = interruptible(py, |stop| {
@@ -214,9 +214,9 @@ pub fn compare<'py>(
 ) -> PyResult<Study> {
     let (folders, here) = engines_of(py, engines)?;
     let registry = crate::registry(&folders, &here, &models.unwrap_or_default(), scenario.controller())?;
-    let scenario = scenario.in_registry(py, registry)?;
+    let scenario = scenario.in_registry(py, registry.clone())?;
     let depth = if quick { Depth::Quick } else { Depth::Verdict { max_levels: DEFAULT_MAX_LEVELS } };
-    let cx = invocation(scenario.registry().clone().into()).map_err(|e| errors::of(&e))?;
+    let cx = invocation(registry).map_err(|e| errors::of(&e))?;
     let what = "the study at its worst (every refinement the verdict may add)";
     cx.within_budget(scenario.origin(), what, quadcog_flights::worst_steps(&scenario, depth))
         .map_err(|e| errors::of(&e))?;

@@ -85,17 +85,17 @@ fn registry(
             .register_controller(quadcog_engines::HereController(c))
             .map_err(|e| QuadcogError::new_err(e.to_string()))?;
     }
-    let mut flown = models.to_vec();
+    // `models` (the built-ins when empty), and every Python model given.
+    let mut flown = if models.is_empty() {
+        quadcog_models::builtin().registered().into_iter().map(str::to_owned).collect()
+    } else {
+        models.to_vec()
+    };
     for m in here {
         registry.register(m.model()).map_err(|e| InputError::new_err(format!("engines: {e}")))?;
-        if !models.is_empty() && !flown.iter().any(|n| n == m.name()) {
+        if !flown.iter().any(|n| n == m.name()) {
             flown.push(m.name().to_owned());
         }
-    }
-    if models.is_empty() && !here.is_empty() {
-        let builtin = quadcog_models::builtin();
-        flown = builtin.registered().into_iter().map(str::to_owned).collect();
-        flown.extend(here.iter().map(|m| m.name().to_owned()));
     }
     let registry =
         quadcog_models::flying(&registry, &flown).map_err(|e| InputError::new_err(format!("models: {e}")))?;

@@ -71,13 +71,13 @@ fn controller_of(edits: &[Edit]) -> Option<Arc<PythonController>> {
 impl Scenario {
     /// `source` with `edits` applied, resolved in `registry`.
     fn resolve(py: Python<'_>, source: &str, edits: &[Edit], registry: Arc<Registry>) -> PyResult<Self> {
-        // Read first for its typed error (the file and the field), then
-        // through the command line's loader for its limits.
-        let read = quadcog_scenario::Scenario::resolve_in(source, &registry)
+        // Read for its typed error (the file and the field), then held to
+        // the command line's limits.
+        let mut scenario = quadcog_scenario::Scenario::resolve_in(source, &registry)
             .map_err(|e| errors::scenario(py, &e))?;
         let cx = invocation(registry).map_err(|e| errors::of(&e))?;
-        let mut scenario = quadcog::common::load(source, &cx)
-            .map_err(|e| errors::loading(py, &e, &read.origin().display().to_string()))?;
+        quadcog::common::within_limits(&scenario, &cx)
+            .map_err(|e| errors::loading(py, &e, &scenario.origin().display().to_string()))?;
         for edit in edits {
             scenario = match edit {
                 Edit::Payload(None) => scenario.with_payload(None),
